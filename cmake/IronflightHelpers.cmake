@@ -1,0 +1,57 @@
+# Helpers shared by every CMakeLists.txt of the project: one way to add a
+# library, a test or a program.
+
+set(IRONFLIGHT_WARNINGS -Wall -Wextra -Wpedantic -Wno-unused-parameter)
+
+# Lets a block be added to the tree before it has a CMakeLists.txt.
+function(ironflight_add_subdirectory_if_present dir)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endfunction()
+
+# ironflight_add_library(NAME SOURCES ... [PUBLIC_LIBS ...] [PRIVATE_LIBS ...])
+# Creates target ironflight_<NAME> with include/ as its public include dir.
+function(ironflight_add_library name)
+  cmake_parse_arguments(A "" "" "SOURCES;PUBLIC_LIBS;PRIVATE_LIBS" ${ARGN})
+  set(target ironflight_${name})
+  if(A_SOURCES)
+    add_library(${target} STATIC ${A_SOURCES})
+    target_include_directories(${target} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+    target_link_libraries(${target} PUBLIC ${A_PUBLIC_LIBS} PRIVATE ${A_PRIVATE_LIBS})
+    target_compile_options(${target} PRIVATE ${IRONFLIGHT_WARNINGS})
+    set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  else()
+    add_library(${target} INTERFACE)
+    target_include_directories(${target} INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+    target_link_libraries(${target} INTERFACE ${A_PUBLIC_LIBS})
+  endif()
+endfunction()
+
+# ironflight_add_test(NAME SOURCES ... LIBS ... [LABEL fast|integration] [TIMEOUT s])
+# One GoogleTest binary registered with ctest under a label:
+#   fast        - unit tests, seconds in total
+#   integration - multi-process, DDS, closed-loop lockstep runs
+function(ironflight_add_test name)
+  cmake_parse_arguments(A "" "LABEL;TIMEOUT" "SOURCES;LIBS" ${ARGN})
+  if(NOT A_LABEL)
+    set(A_LABEL fast)
+  endif()
+  if(NOT A_TIMEOUT)
+    set(A_TIMEOUT 300)
+  endif()
+  add_executable(${name} ${A_SOURCES})
+  target_link_libraries(${name} PRIVATE ${A_LIBS} GTest::gtest GTest::gtest_main)
+  target_compile_options(${name} PRIVATE ${IRONFLIGHT_WARNINGS})
+  add_test(NAME ${name} COMMAND ${name} WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(${name} PROPERTIES LABELS ${A_LABEL} TIMEOUT ${A_TIMEOUT}
+    ENVIRONMENT "IRONFLIGHT_SOURCE_DIR=${CMAKE_SOURCE_DIR};IRONFLIGHT_BIN_DIR=${CMAKE_BINARY_DIR}/bin")
+endfunction()
+
+# ironflight_add_program(NAME SOURCES ... LIBS ...)
+function(ironflight_add_program name)
+  cmake_parse_arguments(A "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${A_SOURCES})
+  target_link_libraries(${name} PRIVATE ${A_LIBS})
+  target_compile_options(${name} PRIVATE ${IRONFLIGHT_WARNINGS})
+endfunction()

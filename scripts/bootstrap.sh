@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# Installs every build and test dependency of ironflight from Debian packages.
+# Idempotent and non-interactive: safe to run on every build.
+set -euo pipefail
+
+PACKAGES=(
+  build-essential cmake pkg-config
+  libfastrtps-dev libfastcdr-dev fastddsgen   # DDS middleware (ROS 2 rmw_fastrtps wire)
+  libeigen3-dev                               # linear algebra for estimation/control
+  liburdfdom-dev                              # URDF parsing
+  libsimbody-dev                              # multibody plant
+  libsuitesparse-dev                          # sparse LDL^T for the QP solver
+  libgtest-dev libgmock-dev                   # tests
+  libyaml-cpp-dev                             # launch configs (line-accurate errors)
+  libsqlite3-dev                              # rosbag2 sqlite3 recordings
+  cyclonedds-dev cyclonedds-tools             # foreign DDS vendor for interop tests
+  iproute2                                    # network namespaces for distribution tests
+  gnuplot-nox                                 # flight report plots
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "bootstrap: all ${#PACKAGES[@]} packages present"
+  exit 0
+fi
+
+SUDO=""
+[ "$(id -u)" -eq 0 ] || SUDO="sudo"
+echo "bootstrap: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+echo "bootstrap: done"
