@@ -1,0 +1,7 @@
+ironflight_add_library(jet_model
+  SOURCES src/jet_model.cpp
+  PUBLIC_LIBS yaml-cpp)
+
+ironflight_add_test(test_jet_model
+  SOURCES test/test_jet_model.cpp
+  LIBS ironflight_jet_model)
