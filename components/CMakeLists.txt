@@ -1,0 +1,5 @@
+# Components of the flight stack. Absent directories are skipped.
+ironflight_add_subdirectory_if_present(base_estimator)
+ironflight_add_subdirectory_if_present(thrust_estimator)
+ironflight_add_subdirectory_if_present(flight_controller)
+ironflight_add_subdirectory_if_present(jet_control)

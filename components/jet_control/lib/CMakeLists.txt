@@ -1,0 +1,8 @@
+ironflight_add_library(jet_control
+  SOURCES src/jet_control.cpp
+  PUBLIC_LIBS ironflight_jet_model)
+
+ironflight_add_test(test_jet_control
+  SOURCES test/test_jet_control.cpp
+  LIBS ironflight_jet_control
+  LABEL fast)

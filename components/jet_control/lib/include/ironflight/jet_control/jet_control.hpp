@@ -1,0 +1,174 @@
+// Jet control: turns the flight controller's throttle setpoints into the
+// commands sent to the four turbines' ECUs, at 10 Hz (the rate of the
+// turbines' own controllers), and owns the interlocks that sit between the
+// flight software and the fuel.
+//
+// Inputs, one JetControlInput per step():
+//   - throttle setpoints [%] for the 4 jets, with the time they were produced;
+//   - the safety supervisor's state (active, jets armed, shutdown requested)
+//     and the time of its last heartbeat;
+//   - turbine telemetry per jet (shaft speed [kRPM], measured or estimated
+//     thrust [N], the status reported by the turbine's ECU, receive time);
+//   - the current time [s].
+// Outputs (JetControlOutput), per jet:
+//   - throttle command [%] in 0..100, limited and slew-rate limited;
+//   - turbine command: none / start / stop (a level, repeated every cycle);
+//   - the controller's view of the turbine state (TurbineState);
+//   - the thrust expected from the command at steady state [N] (not zero at
+//     idle: a lit turbine always pushes), from libs/jet_model.
+// Plus an event log: every state change and every interlock that acted, with
+// the reason.
+//
+// Per-jet state machine (see docs/jet_control.md):
+//   off -> starting -> idle <-> running -> shutting_down -> off
+//   any state -> fault on flameout, telemetry loss, failed start or an ECU fault.
+//
+// Interlocks:
+//   - no throttle above idle unless the supervisor is active and has armed the jets;
+//   - a supervisor shutdown request acts in the same step (the very next output);
+//   - dead-man: supervisor heartbeat older than heartbeat_timeout -> shut down;
+//   - stale setpoints: hold the last one, then ramp to idle.
+// A shutdown (requested or dead-man) stays latched until the supervisor
+// disarms the jets with a live heartbeat and no shutdown request; only then may
+// arming start the turbines again.
+#pragma once
+
+#include "ironflight/jet_model/jet_model.hpp"
+
+#include <array>
+#include <cstddef>
+#include <deque>
+#include <string>
+#include <vector>
+
+namespace ironflight::jet_control {
+
+constexpr std::size_t kJetCount = 4;
+
+enum class TurbineState { off, starting, idle, running, shutting_down, fault };
+enum class TurbineCommand { none, start, stop };
+// What the turbine's own ECU says it is doing.
+enum class TurbineReportedStatus { off, starting, idle, running, stopping, fault };
+
+const char* toString(TurbineState s);
+const char* toString(TurbineCommand c);
+const char* toString(TurbineReportedStatus s);
+
+struct JetControlParameters {
+  double period = 0.1;              // [s] nominal step (10 Hz); dt of the first step
+  // Throttle limits [%]: commands stay in [idle_throttle, throttle_max] while lit.
+  double idle_throttle = 0.0;       // what the ECU is sent at idle (idle thrust is not 0)
+  double throttle_max = 100.0;
+  double slew_rate_up = 50.0;       // [%/s]
+  double slew_rate_down = 100.0;    // [%/s]
+  // running -> idle once both setpoint and command are within this of idle [%].
+  double idle_band = 0.5;
+  // Start-up (ignition, preheat, spool-up to idle takes seconds).
+  double start_timeout = 30.0;      // [s] starting -> fault if idle not reached by then
+  double start_rpm_check_time = 8.0;  // [s] by then the shaft must turn at least...
+  double start_rpm_min_krpm = 5.0;  // [kRPM] ...this fast, or -> fault
+  double idle_reached_krpm = 33.0;  // [kRPM] starting -> idle above this
+  double flameout_krpm = 28.0;      // [kRPM] idle/running and below this -> fault (flameout)
+  double off_krpm = 5.0;            // [kRPM] shutting_down -> off below this; restarts allowed
+  double telemetry_timeout = 0.5;   // [s] no telemetry for longer -> fault
+  double heartbeat_timeout = 0.5;   // [s] dead-man on the supervisor heartbeat
+  double setpoint_hold_after = 0.3;  // [s] older setpoints: hold the last fresh one
+  double setpoint_ramp_after = 1.0;  // [s] older still: ramp to idle...
+  double stale_ramp_rate = 10.0;    // [%/s] ...at this rate
+  std::size_t event_log_capacity = 1000;
+  // Turbine model (libs/jet_model), for the expected thrust of a command.
+  jet_model::JetModelParameters turbine;
+};
+
+// Throws std::invalid_argument naming the first bad field.
+void validate(const JetControlParameters& p);
+
+struct SupervisorState {
+  bool active = false;              // supervisor lifecycle state is active
+  bool jets_armed = false;          // supervisor allows the jets to run above idle
+  bool shutdown_requested = false;  // supervisor wants the fuel cut now
+};
+
+struct TurbineTelemetry {
+  double krpm = 0.0;                // shaft speed [kRPM]
+  double thrust = 0.0;              // measured or estimated thrust [N] (logged)
+  TurbineReportedStatus status = TurbineReportedStatus::off;
+  double stamp = -1e300;            // receive time [s]; default: never received
+};
+
+struct JetControlInput {
+  double now = 0.0;                                 // [s]
+  std::array<double, kJetCount> throttle_setpoint{};  // [%]
+  double setpoint_stamp = -1e300;                   // [s] default: never received
+  SupervisorState supervisor;
+  double supervisor_heartbeat = -1e300;             // [s] last heartbeat; default: never
+  std::array<TurbineTelemetry, kJetCount> telemetry{};
+};
+
+struct JetOutput {
+  double throttle = 0.0;            // [%] 0..100
+  TurbineCommand command = TurbineCommand::none;
+  TurbineState state = TurbineState::off;
+  double expected_thrust = 0.0;     // [N] steady-state thrust of the command; 0 unless lit
+};
+
+struct JetControlOutput {
+  double stamp = 0.0;
+  std::array<JetOutput, kJetCount> jets{};
+  bool shutdown_latched = false;    // a shutdown/dead-man is holding the jets off
+  bool dead_man_tripped = false;    // the supervisor heartbeat is missing right now
+  bool setpoint_stale = false;
+};
+
+struct JetControlEvent {
+  double time = 0.0;
+  int jet = -1;                     // 0..3, or -1 for all jets / the controller
+  TurbineState from = TurbineState::off;
+  TurbineState to = TurbineState::off;
+  std::string what;                 // e.g. "state", "interlock", "dead_man", "start_refused"
+  std::string reason;               // human-readable, with the figures
+};
+
+class JetController {
+ public:
+  // Validates (throws std::invalid_argument) and resets all state: jets off.
+  void initialize(const JetControlParameters& parameters);
+  // One control cycle. Throws std::logic_error if not initialized.
+  const JetControlOutput& step(const JetControlInput& input);
+  const JetControlOutput& getOutput() const { return output_; }
+  const JetControlParameters& parameters() const { return p_; }
+
+  // Event log: the last event_log_capacity events, oldest first.
+  const std::deque<JetControlEvent>& events() const { return events_; }
+  // Returns and clears the events logged so far (for a node to publish them).
+  std::vector<JetControlEvent> takeEvents();
+
+ private:
+  struct Jet {
+    TurbineState state = TurbineState::off;
+    double entered = 0.0;             // time the state was entered
+    double throttle = 0.0;            // last throttle command
+    bool start_refused_logged = false;
+  };
+  void transition(std::size_t i, TurbineState to, double now, const std::string& reason);
+  void log(double now, int jet, TurbineState from, TurbineState to, const std::string& what,
+           const std::string& reason);
+
+  JetControlParameters p_;
+  bool initialized_ = false;
+  bool has_last_time_ = false;
+  double last_time_ = 0.0;
+  std::array<Jet, kJetCount> jets_{};
+  std::array<double, kJetCount> held_setpoint_{};  // last fresh setpoint
+  bool have_setpoint_ = false;
+  bool shutdown_latched_ = false;
+  bool dead_man_was_tripped_ = false;
+  bool stale_logged_ = false;
+  bool ramp_logged_ = false;
+  bool interlock_logged_ = false;
+  JetControlOutput output_;
+  std::deque<JetControlEvent> events_;
+  std::vector<JetControlEvent> pending_;  // not yet handed out by takeEvents()
+};
+
+}  // namespace ironflight::jet_control

@@ -1,0 +1,336 @@
+#include "ironflight/jet_control/jet_control.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+namespace ironflight::jet_control {
+
+const char* toString(TurbineState s) {
+  switch (s) {
+    case TurbineState::off: return "off";
+    case TurbineState::starting: return "starting";
+    case TurbineState::idle: return "idle";
+    case TurbineState::running: return "running";
+    case TurbineState::shutting_down: return "shutting_down";
+    case TurbineState::fault: return "fault";
+  }
+  return "?";
+}
+
+const char* toString(TurbineCommand c) {
+  switch (c) {
+    case TurbineCommand::none: return "none";
+    case TurbineCommand::start: return "start";
+    case TurbineCommand::stop: return "stop";
+  }
+  return "?";
+}
+
+const char* toString(TurbineReportedStatus s) {
+  switch (s) {
+    case TurbineReportedStatus::off: return "off";
+    case TurbineReportedStatus::starting: return "starting";
+    case TurbineReportedStatus::idle: return "idle";
+    case TurbineReportedStatus::running: return "running";
+    case TurbineReportedStatus::stopping: return "stopping";
+    case TurbineReportedStatus::fault: return "fault";
+  }
+  return "?";
+}
+
+namespace {
+
+std::string fmt(const char* format, double a, double b = 0.0, double c = 0.0) {
+  char buffer[256];
+  std::snprintf(buffer, sizeof buffer, format, a, b, c);
+  return buffer;
+}
+
+// Age of a stamp; NaN stamps count as infinitely old.
+double age(double now, double stamp) {
+  const double a = now - stamp;
+  return std::isnan(a) ? INFINITY : a;
+}
+
+}  // namespace
+
+void validate(const JetControlParameters& p) {
+  auto fail = [](const std::string& field, const std::string& why) {
+    throw std::invalid_argument("jet_control parameters: field '" + field + "' " + why);
+  };
+  auto positive = [&](double v, const char* field) {
+    if (!std::isfinite(v) || v <= 0.0) fail(field, "must be finite and > 0");
+  };
+  auto non_negative = [&](double v, const char* field) {
+    if (!std::isfinite(v) || v < 0.0) fail(field, "must be finite and >= 0");
+  };
+  positive(p.period, "period");
+  non_negative(p.idle_throttle, "idle_throttle");
+  if (!std::isfinite(p.throttle_max) || p.throttle_max > 100.0 || p.throttle_max <= p.idle_throttle)
+    fail("throttle_max", "must be in (idle_throttle, 100]");
+  positive(p.slew_rate_up, "slew_rate_up");
+  positive(p.slew_rate_down, "slew_rate_down");
+  non_negative(p.idle_band, "idle_band");
+  positive(p.start_timeout, "start_timeout");
+  positive(p.start_rpm_check_time, "start_rpm_check_time");
+  if (p.start_rpm_check_time >= p.start_timeout) fail("start_rpm_check_time", "must be < start_timeout");
+  positive(p.start_rpm_min_krpm, "start_rpm_min_krpm");
+  positive(p.idle_reached_krpm, "idle_reached_krpm");
+  positive(p.flameout_krpm, "flameout_krpm");
+  positive(p.off_krpm, "off_krpm");
+  if (p.flameout_krpm >= p.idle_reached_krpm) fail("flameout_krpm", "must be < idle_reached_krpm");
+  if (p.off_krpm >= p.flameout_krpm) fail("off_krpm", "must be < flameout_krpm");
+  if (p.start_rpm_min_krpm >= p.idle_reached_krpm)
+    fail("start_rpm_min_krpm", "must be < idle_reached_krpm");
+  positive(p.telemetry_timeout, "telemetry_timeout");
+  positive(p.heartbeat_timeout, "heartbeat_timeout");
+  positive(p.setpoint_hold_after, "setpoint_hold_after");
+  if (!std::isfinite(p.setpoint_ramp_after) || p.setpoint_ramp_after <= p.setpoint_hold_after)
+    fail("setpoint_ramp_after", "must be finite and > setpoint_hold_after");
+  positive(p.stale_ramp_rate, "stale_ramp_rate");
+  if (p.event_log_capacity == 0) fail("event_log_capacity", "must be > 0");
+  try {
+    jet_model::validate(p.turbine);
+  } catch (const std::invalid_argument& e) {
+    fail("turbine", std::string("is invalid: ") + e.what());
+  }
+}
+
+void JetController::initialize(const JetControlParameters& parameters) {
+  validate(parameters);
+  p_ = parameters;
+  initialized_ = true;
+  has_last_time_ = false;
+  last_time_ = 0.0;
+  jets_ = {};
+  held_setpoint_.fill(p_.idle_throttle);
+  have_setpoint_ = false;
+  shutdown_latched_ = false;
+  dead_man_was_tripped_ = false;
+  stale_logged_ = false;
+  ramp_logged_ = false;
+  interlock_logged_ = false;
+  output_ = {};
+  events_.clear();
+  pending_.clear();
+}
+
+std::vector<JetControlEvent> JetController::takeEvents() {
+  std::vector<JetControlEvent> out;
+  out.swap(pending_);
+  return out;
+}
+
+void JetController::log(double now, int jet, TurbineState from, TurbineState to,
+                        const std::string& what, const std::string& reason) {
+  JetControlEvent e{now, jet, from, to, what, reason};
+  events_.push_back(e);
+  while (events_.size() > p_.event_log_capacity) events_.pop_front();
+  pending_.push_back(std::move(e));
+  if (pending_.size() > p_.event_log_capacity) pending_.erase(pending_.begin());
+}
+
+void JetController::transition(std::size_t i, TurbineState to, double now, const std::string& reason) {
+  Jet& jet = jets_[i];
+  if (jet.state == to) return;
+  log(now, static_cast<int>(i), jet.state, to, "state", reason);
+  jet.state = to;
+  jet.entered = now;
+  jet.start_refused_logged = false;
+  if (to == TurbineState::idle || to == TurbineState::running) {
+    jet.throttle = std::max(jet.throttle, p_.idle_throttle);
+  } else {
+    jet.throttle = 0.0;
+  }
+}
+
+const JetControlOutput& JetController::step(const JetControlInput& in) {
+  if (!initialized_) throw std::logic_error("JetController::step called before initialize()");
+  const double now = in.now;
+  if (!std::isfinite(now)) throw std::invalid_argument("jet_control input: field 'now' is not finite");
+  double dt = has_last_time_ ? now - last_time_ : p_.period;
+  if (dt < 0.0) dt = 0.0;  // time went backwards: no slew this step
+  has_last_time_ = true;
+  last_time_ = now;
+  constexpr auto kAll = -1;
+  constexpr auto kOff = TurbineState::off;  // placeholder for controller-wide events
+
+  // --- Supervisor, dead-man and the shutdown latch --------------------------
+  const SupervisorState& sup = in.supervisor;
+  const double heartbeat_age = age(now, in.supervisor_heartbeat);
+  const bool dead_man = !(heartbeat_age <= p_.heartbeat_timeout);
+  if (dead_man && !dead_man_was_tripped_) {
+    log(now, kAll, kOff, kOff, "dead_man",
+        fmt("supervisor heartbeat missing for %.3f s > heartbeat_timeout %.3f s: shutting jets down",
+            heartbeat_age, p_.heartbeat_timeout));
+  } else if (!dead_man && dead_man_was_tripped_) {
+    log(now, kAll, kOff, kOff, "dead_man", "supervisor heartbeat back (shutdown stays latched until disarm)");
+  }
+  dead_man_was_tripped_ = dead_man;
+  if (!shutdown_latched_ && (dead_man || sup.shutdown_requested)) {
+    shutdown_latched_ = true;
+    log(now, kAll, kOff, kOff, "shutdown",
+        dead_man ? "latched by the dead-man" : "latched: shutdown requested by the supervisor");
+  } else if (shutdown_latched_ && !dead_man && !sup.shutdown_requested && !sup.jets_armed) {
+    shutdown_latched_ = false;
+    log(now, kAll, kOff, kOff, "shutdown", "latch released: supervisor alive, no shutdown request, jets disarmed");
+  }
+  const bool stop_all = shutdown_latched_;
+  const bool start_wanted = sup.active && sup.jets_armed && !stop_all;
+  const bool throttle_allowed = sup.active && sup.jets_armed && !stop_all;
+
+  // --- Setpoint freshness: fresh -> use, stale -> hold, very stale -> ramp to idle
+  const double setpoint_age = age(now, in.setpoint_stamp);
+  bool setpoint_finite = true;
+  for (double u : in.throttle_setpoint) setpoint_finite = setpoint_finite && std::isfinite(u);
+  const bool fresh = setpoint_age <= p_.setpoint_hold_after && setpoint_finite;
+  const bool ramp = !fresh && (!have_setpoint_ || setpoint_age > p_.setpoint_ramp_after || !setpoint_finite);
+  if (fresh) {
+    for (std::size_t i = 0; i < kJetCount; ++i)
+      held_setpoint_[i] = std::clamp(in.throttle_setpoint[i], p_.idle_throttle, p_.throttle_max);
+    have_setpoint_ = true;
+    if (stale_logged_ || ramp_logged_) log(now, kAll, kOff, kOff, "setpoint", "setpoints fresh again");
+    stale_logged_ = ramp_logged_ = false;
+  } else if (ramp && !ramp_logged_) {
+    ramp_logged_ = true;
+    log(now, kAll, kOff, kOff, "setpoint",
+        !setpoint_finite ? std::string("non-finite setpoint rejected: ramping to idle")
+                         : fmt("setpoints %.3f s old > setpoint_ramp_after %.3f s: ramping to idle at %.1f %%/s",
+                               setpoint_age, p_.setpoint_ramp_after, p_.stale_ramp_rate));
+  } else if (!ramp && !stale_logged_) {
+    stale_logged_ = true;
+    log(now, kAll, kOff, kOff, "setpoint",
+        fmt("setpoints %.3f s old > setpoint_hold_after %.3f s: holding the last one", setpoint_age,
+            p_.setpoint_hold_after));
+  }
+
+  // Interlock: nothing above idle unless the supervisor is active and armed.
+  bool interlock_acting = false;
+
+  for (std::size_t i = 0; i < kJetCount; ++i) {
+    Jet& jet = jets_[i];
+    const TurbineTelemetry& tel = in.telemetry[i];
+    const double telemetry_age = age(now, tel.stamp);
+    const bool telemetry_ok = telemetry_age <= p_.telemetry_timeout && std::isfinite(tel.krpm);
+    const double krpm = tel.krpm;
+    const double wanted = ramp ? p_.idle_throttle : held_setpoint_[i];
+    double target = throttle_allowed ? wanted : p_.idle_throttle;
+    const bool lit = jet.state == TurbineState::idle || jet.state == TurbineState::running;
+    if (!throttle_allowed && lit && wanted > p_.idle_throttle + p_.idle_band) interlock_acting = true;
+
+    // Faults that apply to every state.
+    if (jet.state != TurbineState::fault) {
+      if (!telemetry_ok) {
+        transition(i, TurbineState::fault, now,
+                   std::isfinite(tel.krpm)
+                       ? fmt("telemetry lost: %.3f s old > telemetry_timeout %.3f s", telemetry_age,
+                             p_.telemetry_timeout)
+                       : std::string("telemetry lost: non-finite RPM"));
+      } else if (tel.status == TurbineReportedStatus::fault) {
+        transition(i, TurbineState::fault, now, fmt("ECU reports fault at %.1f kRPM", krpm));
+      }
+    }
+
+    switch (jet.state) {
+      case TurbineState::off:
+        if (start_wanted) transition(i, TurbineState::starting, now, "start: supervisor active and jets armed");
+        break;
+      case TurbineState::starting: {
+        const double elapsed = now - jet.entered;
+        if (stop_all) {
+          transition(i, TurbineState::shutting_down, now, "start aborted: shutdown latched");
+        } else if (krpm >= p_.idle_reached_krpm) {
+          transition(i, TurbineState::idle, now,
+                     fmt("idle reached: %.1f kRPM >= %.1f kRPM after %.1f s", krpm, p_.idle_reached_krpm, elapsed));
+        } else if (elapsed >= p_.start_timeout) {
+          transition(i, TurbineState::fault, now,
+                     fmt("start failed: idle not reached in start_timeout %.1f s (%.1f kRPM)", p_.start_timeout, krpm));
+        } else if (elapsed >= p_.start_rpm_check_time && krpm < p_.start_rpm_min_krpm) {
+          transition(i, TurbineState::fault, now,
+                     fmt("start failed: RPM did not rise (%.1f kRPM < %.1f kRPM after %.1f s)", krpm,
+                         p_.start_rpm_min_krpm, elapsed));
+        }
+        break;
+      }
+      case TurbineState::idle:
+      case TurbineState::running:
+        if (stop_all) {
+          transition(i, TurbineState::shutting_down, now, "shutdown: fuel cut");
+        } else if (krpm < p_.flameout_krpm) {
+          transition(i, TurbineState::fault, now,
+                     fmt("flameout: %.1f kRPM < flameout_krpm %.1f while lit", krpm, p_.flameout_krpm));
+        } else if (jet.state == TurbineState::idle && target > p_.idle_throttle + p_.idle_band) {
+          transition(i, TurbineState::running, now, fmt("throttle up: setpoint %.1f %%", target));
+        } else if (jet.state == TurbineState::running && target <= p_.idle_throttle + p_.idle_band &&
+                   jet.throttle <= p_.idle_throttle + p_.idle_band) {
+          transition(i, TurbineState::idle, now, "throttle back at idle");
+        }
+        break;
+      case TurbineState::shutting_down:
+        if (krpm < p_.off_krpm) {
+          transition(i, TurbineState::off, now, fmt("spooled down: %.1f kRPM < off_krpm %.1f", krpm, p_.off_krpm));
+        } else if (start_wanted && !jet.start_refused_logged) {
+          jet.start_refused_logged = true;
+          log(now, static_cast<int>(i), jet.state, jet.state, "start_refused",
+              fmt("start refused during spool-down: %.1f kRPM >= off_krpm %.1f", krpm, p_.off_krpm));
+        }
+        break;
+      case TurbineState::fault:
+        if (!sup.jets_armed && telemetry_ok && tel.status != TurbineReportedStatus::fault && krpm < p_.off_krpm) {
+          transition(i, TurbineState::off, now, "fault cleared: jets disarmed, turbine stopped, telemetry fresh");
+        }
+        break;
+    }
+
+    // Output for the state reached in this very step.
+    JetOutput& out = output_.jets[i];
+    out.state = jet.state;
+    switch (jet.state) {
+      case TurbineState::off:
+        jet.throttle = 0.0;
+        out.command = TurbineCommand::none;
+        break;
+      case TurbineState::starting:
+        jet.throttle = 0.0;  // the ECU runs its own start sequence
+        out.command = TurbineCommand::start;
+        break;
+      case TurbineState::idle:
+        jet.throttle = p_.idle_throttle;
+        out.command = TurbineCommand::none;
+        break;
+      case TurbineState::running: {
+        const double down = ramp ? std::min(p_.slew_rate_down, p_.stale_ramp_rate) : p_.slew_rate_down;
+        double u = jet.throttle + std::clamp(target - jet.throttle, -down * dt, p_.slew_rate_up * dt);
+        if (!throttle_allowed) u = std::min(u, p_.idle_throttle);  // interlock acts at once, not slewed
+        jet.throttle = std::clamp(u, p_.idle_throttle, p_.throttle_max);
+        out.command = TurbineCommand::none;
+        break;
+      }
+      case TurbineState::shutting_down:
+      case TurbineState::fault:
+        jet.throttle = 0.0;
+        out.command = TurbineCommand::stop;
+        break;
+    }
+    out.throttle = jet.throttle;
+    const bool lit_now = jet.state == TurbineState::idle || jet.state == TurbineState::running;
+    out.expected_thrust = lit_now ? jet_model::steadyStateThrust(p_.turbine, jet.throttle) : 0.0;
+  }
+
+  if (interlock_acting && !interlock_logged_) {
+    log(now, kAll, kOff, kOff, "interlock",
+        stop_all ? "throttle held at idle: shutdown latched"
+                 : (sup.active ? "throttle held at idle: jets not armed" : "throttle held at idle: supervisor not active"));
+  }
+  interlock_logged_ = interlock_acting;
+
+  output_.stamp = now;
+  output_.shutdown_latched = shutdown_latched_;
+  output_.dead_man_tripped = dead_man;
+  output_.setpoint_stale = !fresh;
+  return output_;
+}
+
+}  // namespace ironflight::jet_control

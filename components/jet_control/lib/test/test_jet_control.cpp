@@ -1,0 +1,440 @@
+#include "ironflight/jet_control/jet_control.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <string>
+
+using namespace ironflight::jet_control;
+namespace jm = ironflight::jet_model;
+
+namespace {
+
+std::string sourceDir() {
+  const char* d = std::getenv("IRONFLIGHT_SOURCE_DIR");
+  return d ? d : ".";
+}
+
+JetControlParameters defaults() {
+  JetControlParameters p;
+  p.turbine = jm::loadJetModelParameters(sourceDir() + "/models/ironflight-mk3/jets.yaml");
+  return p;
+}
+
+// Drives a JetController at 10 Hz with hand-written telemetry: every jet's RPM
+// and ECU status are set by the test, stamps are fresh unless frozen.
+struct Rig {
+  JetControlParameters p = defaults();
+  JetController jc;
+  JetControlInput in;
+  bool telemetry_live = true;
+  bool heartbeat_live = true;
+  bool setpoints_live = true;
+
+  Rig() {
+    jc.initialize(p);
+    in.now = 0.0;
+    setKrpm(0.0);
+  }
+  void setKrpm(double krpm) {
+    for (auto& t : in.telemetry) t.krpm = krpm;
+  }
+  void setSetpoint(double u) { in.throttle_setpoint.fill(u); }
+  void arm(bool armed = true) {
+    in.supervisor.active = true;
+    in.supervisor.jets_armed = armed;
+  }
+  const JetControlOutput& step() {
+    if (telemetry_live)
+      for (auto& t : in.telemetry) t.stamp = in.now;
+    if (heartbeat_live) in.supervisor_heartbeat = in.now;
+    if (setpoints_live) in.setpoint_stamp = in.now;
+    const JetControlOutput& out = jc.step(in);
+    in.now += p.period;
+    return out;
+  }
+  // Steps until the given time (exclusive), returns the last output.
+  const JetControlOutput& runFor(double seconds) {
+    const double end = in.now + seconds - 1e-9;
+    const JetControlOutput* out = &step();
+    while (in.now < end) out = &step();
+    return *out;
+  }
+  // Arms and spools every jet up to idle.
+  void bringToIdle() {
+    arm();
+    setKrpm(0.0);
+    ASSERT_EQ(step().jets[0].state, TurbineState::starting);
+    setKrpm(20.0);
+    runFor(2.0);
+    setKrpm(36.0);
+    ASSERT_EQ(step().jets[0].state, TurbineState::idle);
+  }
+  void bringToRunning(double throttle) {
+    bringToIdle();
+    setKrpm(80.0);
+    setSetpoint(throttle);
+    runFor(5.0);
+    ASSERT_EQ(jc.getOutput().jets[0].state, TurbineState::running);
+    ASSERT_NEAR(jc.getOutput().jets[0].throttle, throttle, 1e-9);
+  }
+};
+
+bool hasEvent(const JetController& jc, const std::string& what, const std::string& reason_part = "") {
+  for (const auto& e : jc.events())
+    if (e.what == what && e.reason.find(reason_part) != std::string::npos) return true;
+  return false;
+}
+
+}  // namespace
+
+TEST(JetControlParameters, ValidationNamesTheField) {
+  auto expectField = [](JetControlParameters p, const std::string& field) {
+    try {
+      validate(p);
+      FAIL() << "no error for " << field;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("'" + field + "'"), std::string::npos) << e.what();
+    }
+  };
+  EXPECT_NO_THROW(validate(defaults()));
+  auto p = defaults();
+  p.slew_rate_up = -1.0;
+  expectField(p, "slew_rate_up");
+  p = defaults();
+  p.throttle_max = 120.0;
+  expectField(p, "throttle_max");
+  p = defaults();
+  p.flameout_krpm = 40.0;
+  expectField(p, "flameout_krpm");
+  p = defaults();
+  p.setpoint_ramp_after = 0.1;
+  expectField(p, "setpoint_ramp_after");
+  p = defaults();
+  p.heartbeat_timeout = std::nan("");
+  expectField(p, "heartbeat_timeout");
+  p = defaults();
+  p.turbine.thrust_max = 0.0;
+  expectField(p, "turbine");
+  JetController jc;
+  EXPECT_THROW(jc.step(JetControlInput{}), std::logic_error);
+}
+
+TEST(JetControlStateMachine, OffStaysOffUntilArmed) {
+  Rig r;
+  r.in.supervisor.active = true;
+  r.setSetpoint(50.0);
+  const auto& out = r.runFor(3.0);
+  for (const auto& j : out.jets) {
+    EXPECT_EQ(j.state, TurbineState::off);
+    EXPECT_EQ(j.command, TurbineCommand::none);
+    EXPECT_EQ(j.throttle, 0.0);
+    EXPECT_EQ(j.expected_thrust, 0.0);
+  }
+}
+
+TEST(JetControlStateMachine, StartSpoolsUpToIdleWithNonZeroIdleThrust) {
+  Rig r;
+  r.arm();
+  const auto& starting = r.step();
+  for (const auto& j : starting.jets) {
+    EXPECT_EQ(j.state, TurbineState::starting);
+    EXPECT_EQ(j.command, TurbineCommand::start);
+    EXPECT_EQ(j.throttle, 0.0);
+  }
+  r.setKrpm(25.0);  // spooling up, still below idle
+  EXPECT_EQ(r.runFor(5.0).jets[0].state, TurbineState::starting);
+  r.setKrpm(r.p.idle_reached_krpm + 1.0);
+  const auto& idle = r.step();
+  for (const auto& j : idle.jets) {
+    EXPECT_EQ(j.state, TurbineState::idle);
+    EXPECT_EQ(j.command, TurbineCommand::none);
+    EXPECT_EQ(j.throttle, r.p.idle_throttle);
+    EXPECT_NEAR(j.expected_thrust, r.p.turbine.thrust_min, 1e-6);
+    EXPECT_GT(j.expected_thrust, 0.0);
+  }
+  EXPECT_TRUE(hasEvent(r.jc, "state", "idle reached"));
+}
+
+TEST(JetControlStateMachine, StartTimeoutFaults) {
+  Rig r;
+  r.arm();
+  r.step();
+  r.setKrpm(20.0);  // turning, but never reaches idle
+  const double started = 0.0;
+  while (r.in.now < started + r.p.start_timeout - 0.05) {
+    ASSERT_EQ(r.step().jets[0].state, TurbineState::starting) << "t=" << r.in.now;
+  }
+  r.runFor(0.2);
+  const auto& out = r.jc.getOutput();
+  EXPECT_EQ(out.jets[0].state, TurbineState::fault);
+  EXPECT_EQ(out.jets[0].command, TurbineCommand::stop);
+  EXPECT_TRUE(hasEvent(r.jc, "state", "start_timeout"));
+}
+
+TEST(JetControlStateMachine, StartFaultsWhenRpmDoesNotRise) {
+  Rig r;
+  r.arm();
+  r.setKrpm(r.p.start_rpm_min_krpm - 1.0);
+  EXPECT_EQ(r.runFor(r.p.start_rpm_check_time - 0.2).jets[2].state, TurbineState::starting);
+  EXPECT_EQ(r.runFor(0.4).jets[2].state, TurbineState::fault);
+  EXPECT_TRUE(hasEvent(r.jc, "state", "RPM did not rise"));
+}
+
+TEST(JetControlStateMachine, IdleRunningIdle) {
+  Rig r;
+  r.bringToIdle();
+  r.setKrpm(60.0);
+  r.setSetpoint(40.0);
+  EXPECT_EQ(r.step().jets[1].state, TurbineState::running);
+  const auto& up = r.runFor(3.0);
+  EXPECT_NEAR(up.jets[1].throttle, 40.0, 1e-9);
+  EXPECT_GT(up.jets[1].expected_thrust, r.p.turbine.thrust_min);
+  EXPECT_NEAR(up.jets[1].expected_thrust, jm::steadyStateThrust(r.p.turbine, 40.0), 1e-9);
+  r.setSetpoint(0.0);
+  const auto& down = r.runFor(2.0);
+  EXPECT_EQ(down.jets[1].state, TurbineState::idle);
+  EXPECT_EQ(down.jets[1].throttle, r.p.idle_throttle);
+}
+
+TEST(JetControlStateMachine, FlameoutFromRunningAndIdleFaults) {
+  Rig r;
+  r.bringToRunning(50.0);
+  r.in.telemetry[3].krpm = r.p.flameout_krpm - 1.0;  // jet 3 flames out
+  const auto& out = r.step();
+  EXPECT_EQ(out.jets[3].state, TurbineState::fault);
+  EXPECT_EQ(out.jets[3].command, TurbineCommand::stop);
+  EXPECT_EQ(out.jets[3].throttle, 0.0);
+  EXPECT_EQ(out.jets[0].state, TurbineState::running);
+  EXPECT_TRUE(hasEvent(r.jc, "state", "flameout"));
+
+  Rig idle;
+  idle.bringToIdle();
+  idle.in.telemetry[0].krpm = idle.p.flameout_krpm - 0.5;
+  EXPECT_EQ(idle.step().jets[0].state, TurbineState::fault);
+}
+
+TEST(JetControlStateMachine, TelemetryLossFaultsFromAnyState) {
+  Rig r;
+  r.bringToRunning(30.0);
+  r.telemetry_live = false;
+  EXPECT_EQ(r.runFor(r.p.telemetry_timeout - 0.15).jets[0].state, TurbineState::running);
+  EXPECT_EQ(r.runFor(0.3).jets[0].state, TurbineState::fault);
+  EXPECT_TRUE(hasEvent(r.jc, "state", "telemetry lost"));
+
+  Rig off;  // even an off turbine whose telemetry is gone is not trusted
+  off.step();
+  off.telemetry_live = false;
+  EXPECT_EQ(off.runFor(1.0).jets[0].state, TurbineState::fault);
+}
+
+TEST(JetControlStateMachine, EcuFaultFaultsAndClearsOnlyWhenDisarmedAndStopped) {
+  Rig r;
+  r.bringToIdle();
+  r.in.telemetry[1].status = TurbineReportedStatus::fault;
+  EXPECT_EQ(r.step().jets[1].state, TurbineState::fault);
+  r.in.telemetry[1].status = TurbineReportedStatus::stopping;
+  r.in.telemetry[1].krpm = 2.0;
+  EXPECT_EQ(r.runFor(1.0).jets[1].state, TurbineState::fault) << "still armed: fault is latched";
+  r.arm(false);
+  r.in.telemetry[1].krpm = 20.0;
+  EXPECT_EQ(r.runFor(0.5).jets[1].state, TurbineState::fault) << "still spinning";
+  r.in.telemetry[1].krpm = 2.0;
+  r.in.telemetry[1].status = TurbineReportedStatus::off;
+  EXPECT_EQ(r.step().jets[1].state, TurbineState::off);
+}
+
+TEST(JetControlInterlock, ShutdownActsInTheVeryNextOutput) {
+  Rig r;
+  r.bringToRunning(80.0);
+  r.in.supervisor.shutdown_requested = true;
+  const auto& out = r.step();
+  for (const auto& j : out.jets) {
+    EXPECT_EQ(j.state, TurbineState::shutting_down);
+    EXPECT_EQ(j.command, TurbineCommand::stop);
+    EXPECT_EQ(j.throttle, 0.0);
+  }
+  EXPECT_TRUE(out.shutdown_latched);
+  // Spool-down, then off.
+  r.setKrpm(40.0);
+  EXPECT_EQ(r.runFor(1.0).jets[0].state, TurbineState::shutting_down);
+  r.setKrpm(r.p.off_krpm - 1.0);
+  EXPECT_EQ(r.step().jets[0].state, TurbineState::off);
+}
+
+TEST(JetControlInterlock, ShutdownDuringStartAborts) {
+  Rig r;
+  r.arm();
+  r.setKrpm(15.0);
+  r.runFor(1.0);
+  r.in.supervisor.shutdown_requested = true;
+  const auto& out = r.step();
+  EXPECT_EQ(out.jets[0].state, TurbineState::shutting_down);
+  EXPECT_EQ(out.jets[0].command, TurbineCommand::stop);
+}
+
+TEST(JetControlInterlock, NoRestartDuringSpoolDown) {
+  Rig r;
+  r.bringToRunning(60.0);
+  r.in.supervisor.shutdown_requested = true;
+  r.step();
+  // Operator clears the request, disarms and re-arms while the shafts still spin.
+  r.in.supervisor.shutdown_requested = false;
+  r.arm(false);
+  r.setKrpm(50.0);
+  EXPECT_FALSE(r.step().shutdown_latched);
+  r.arm(true);
+  const auto& refused = r.runFor(1.0);
+  for (const auto& j : refused.jets) {
+    EXPECT_EQ(j.state, TurbineState::shutting_down);
+    EXPECT_EQ(j.command, TurbineCommand::stop);
+  }
+  EXPECT_TRUE(hasEvent(r.jc, "start_refused", "spool-down"));
+  r.setKrpm(r.p.off_krpm + 0.5);
+  EXPECT_EQ(r.step().jets[0].state, TurbineState::shutting_down);
+  r.setKrpm(r.p.off_krpm - 0.5);
+  EXPECT_EQ(r.step().jets[0].state, TurbineState::off);
+  EXPECT_EQ(r.step().jets[0].state, TurbineState::starting) << "restart allowed once off";
+}
+
+TEST(JetControlInterlock, ShutdownStaysLatchedUntilDisarm) {
+  Rig r;
+  r.bringToIdle();
+  r.in.supervisor.shutdown_requested = true;
+  r.step();
+  r.in.supervisor.shutdown_requested = false;  // still armed
+  r.setKrpm(0.0);
+  const auto& out = r.runFor(2.0);
+  EXPECT_TRUE(out.shutdown_latched);
+  EXPECT_EQ(out.jets[0].state, TurbineState::off);
+  r.arm(false);
+  r.step();
+  r.arm(true);
+  EXPECT_EQ(r.step().jets[0].state, TurbineState::starting);
+}
+
+TEST(JetControlInterlock, NotArmedLimitsThrottleToIdle) {
+  Rig r;
+  r.bringToIdle();
+  r.arm(false);
+  r.setKrpm(40.0);
+  r.setSetpoint(80.0);
+  const auto& idle = r.runFor(2.0);
+  for (const auto& j : idle.jets) {
+    EXPECT_EQ(j.state, TurbineState::idle);
+    EXPECT_EQ(j.throttle, r.p.idle_throttle);
+  }
+  EXPECT_TRUE(hasEvent(r.jc, "interlock", "not armed"));
+
+  // Disarm while running: the throttle drops to idle at once, not slewed.
+  Rig running;
+  running.bringToRunning(70.0);
+  running.arm(false);
+  EXPECT_EQ(running.step().jets[0].throttle, running.p.idle_throttle);
+
+  // Armed but the supervisor is not active: same.
+  Rig inactive;
+  inactive.bringToRunning(70.0);
+  inactive.in.supervisor.active = false;
+  EXPECT_EQ(inactive.step().jets[2].throttle, inactive.p.idle_throttle);
+  EXPECT_TRUE(hasEvent(inactive.jc, "interlock", "not active"));
+}
+
+TEST(JetControlInterlock, DeadManShutsDownAndStaysLatched) {
+  Rig r;
+  r.p.heartbeat_timeout = 0.45;  // off the 10 Hz grid: no boundary ambiguity
+  r.jc.initialize(r.p);
+  r.bringToRunning(50.0);
+  r.heartbeat_live = false;
+  const double last_heartbeat = r.in.supervisor_heartbeat;
+  while (r.in.now - last_heartbeat <= r.p.heartbeat_timeout - 1e-9) {
+    const auto& out = r.step();
+    ASSERT_EQ(out.jets[0].state, TurbineState::running) << "t=" << out.stamp;
+    ASSERT_FALSE(out.dead_man_tripped);
+  }
+  const auto& out = r.step();
+  EXPECT_TRUE(out.dead_man_tripped);
+  for (const auto& j : out.jets) {
+    EXPECT_EQ(j.state, TurbineState::shutting_down);
+    EXPECT_EQ(j.command, TurbineCommand::stop);
+  }
+  EXPECT_TRUE(hasEvent(r.jc, "dead_man", "heartbeat missing"));
+  // Heartbeat returns, still armed: jets stay down.
+  r.heartbeat_live = true;
+  r.setKrpm(0.0);
+  const auto& later = r.runFor(1.0);
+  EXPECT_TRUE(later.shutdown_latched);
+  EXPECT_EQ(later.jets[0].state, TurbineState::off);
+}
+
+TEST(JetControlSetpoints, StaleSetpointIsHeldThenRampsToIdle) {
+  Rig r;
+  r.p.setpoint_hold_after = 0.25;  // off the 10 Hz grid
+  r.p.setpoint_ramp_after = 0.95;
+  r.jc.initialize(r.p);
+  r.bringToRunning(60.0);
+  r.setpoints_live = false;
+  const double last_stamp = r.in.setpoint_stamp;
+  while (r.in.now - last_stamp <= r.p.setpoint_ramp_after - 1e-9) {
+    // Once stale, values arriving with the old stamp are not used.
+    if (r.in.now - last_stamp > r.p.setpoint_hold_after) r.setSetpoint(90.0);
+    const auto& out = r.step();
+    ASSERT_NEAR(out.jets[0].throttle, 60.0, 1e-9) << "t=" << out.stamp;
+  }
+  EXPECT_TRUE(r.jc.getOutput().setpoint_stale);
+  EXPECT_TRUE(hasEvent(r.jc, "setpoint", "holding"));
+  double previous = r.jc.getOutput().jets[0].throttle;
+  for (int k = 0; k < 20; ++k) {
+    const double u = r.step().jets[0].throttle;
+    EXPECT_NEAR(previous - u, r.p.stale_ramp_rate * r.p.period, 1e-9);
+    previous = u;
+  }
+  EXPECT_TRUE(hasEvent(r.jc, "setpoint", "ramping to idle"));
+  const auto& idle = r.runFor(10.0);
+  EXPECT_EQ(idle.jets[0].state, TurbineState::idle);
+  EXPECT_EQ(idle.jets[0].throttle, r.p.idle_throttle);
+  EXPECT_EQ(idle.jets[0].command, TurbineCommand::none) << "stale setpoints idle the jets, not stop them";
+}
+
+TEST(JetControlSetpoints, NonFiniteSetpointIsRejected) {
+  Rig r;
+  r.bringToRunning(40.0);
+  r.in.throttle_setpoint[0] = std::nan("");
+  const double u = r.step().jets[0].throttle;
+  EXPECT_TRUE(std::isfinite(u));
+  EXPECT_LT(u, 40.0);
+}
+
+TEST(JetControlSetpoints, SlewRateAndLimits) {
+  Rig r;
+  r.bringToIdle();
+  r.setKrpm(80.0);
+  r.setSetpoint(150.0);  // beyond throttle_max
+  double previous = r.p.idle_throttle;
+  for (int k = 0; k < 40; ++k) {
+    const double u = r.step().jets[0].throttle;
+    EXPECT_LE(u - previous, r.p.slew_rate_up * r.p.period + 1e-9);
+    EXPECT_LE(u, r.p.throttle_max);
+    previous = u;
+  }
+  EXPECT_EQ(previous, r.p.throttle_max);
+  r.setSetpoint(0.0);
+  const double step_down = r.step().jets[0].throttle;
+  EXPECT_NEAR(previous - step_down, r.p.slew_rate_down * r.p.period, 1e-9);
+  r.setSetpoint(-20.0);
+  EXPECT_GE(r.runFor(3.0).jets[0].throttle, r.p.idle_throttle);
+}
+
+TEST(JetControlEvents, TakeEventsDrainsButLogKeepsHistory) {
+  Rig r;
+  r.bringToIdle();
+  const auto taken = r.jc.takeEvents();
+  ASSERT_FALSE(taken.empty());
+  EXPECT_TRUE(r.jc.takeEvents().empty());
+  EXPECT_EQ(r.jc.events().size(), taken.size());
+  bool saw_start = false;
+  for (const auto& e : taken)
+    if (e.what == "state" && e.from == TurbineState::off && e.to == TurbineState::starting) saw_start = true;
+  EXPECT_TRUE(saw_start);
+}
