@@ -1,0 +1,10 @@
+# State estimation: generic manifold UKF, base pose UKF, thrust UKF and a
+# synthetic truth generator shared by tests and the benchmark. Plain C++, no DDS.
+ironflight_add_library(estimation
+  SOURCES src/placeholder.cpp
+  PUBLIC_LIBS Eigen3::Eigen ironflight_jet_model)
+
+ironflight_add_test(test_ukf
+  SOURCES test/test_ukf.cpp
+  LIBS ironflight_estimation
+  LABEL fast)
