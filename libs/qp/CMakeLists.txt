@@ -1,0 +1,30 @@
+# ironflight_qp: sparse convex QP solver (interior point on SuiteSparse LDL/AMD).
+find_path(IRONFLIGHT_SUITESPARSE_INCLUDE_DIR ldl.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(IRONFLIGHT_LDL_LIBRARY ldl REQUIRED)
+find_library(IRONFLIGHT_AMD_LIBRARY amd REQUIRED)
+find_library(IRONFLIGHT_SUITESPARSECONFIG_LIBRARY suitesparseconfig REQUIRED)
+
+ironflight_add_library(qp
+  SOURCES src/qp_solver.cpp src/kkt_ldl.cpp
+  PUBLIC_LIBS Eigen3::Eigen
+  PRIVATE_LIBS ${IRONFLIGHT_LDL_LIBRARY} ${IRONFLIGHT_AMD_LIBRARY} ${IRONFLIGHT_SUITESPARSECONFIG_LIBRARY})
+target_include_directories(ironflight_qp PRIVATE ${IRONFLIGHT_SUITESPARSE_INCLUDE_DIR})
+
+ironflight_add_test(test_qp_solver
+  SOURCES test/test_qp_solver.cpp
+  LIBS ironflight_qp
+  LABEL fast)
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test/test_qp_io.cpp)
+  ironflight_add_test(test_qp_io
+    SOURCES test/test_qp_io.cpp
+    LIBS ironflight_qp
+    LABEL fast)
+endif()
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tools/qp_solve.cpp)
+  ironflight_add_program(qp_solve SOURCES tools/qp_solve.cpp LIBS ironflight_qp)
+endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/bench_qp.cpp)
+  ironflight_add_program(bench_qp SOURCES bench/bench_qp.cpp LIBS ironflight_qp)
+endif()

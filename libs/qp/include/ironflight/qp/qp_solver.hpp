@@ -1,0 +1,129 @@
+// Sparse convex quadratic program solver (primal-dual interior point).
+//
+//   minimise    ½ xᵀ P x + qᵀ x
+//   subject to  l ≤ A x ≤ u
+//
+// Inputs (QpProblem):
+//   P  n×n, symmetric positive semidefinite. Give either the upper triangle
+//      only, or the full symmetric matrix (then it is checked for symmetry).
+//      Only the upper triangle (row ≤ col) is used.
+//   q  n
+//   A  m×n (m may be 0)
+//   l, u  m; l_i = u_i is an equality; ±infinity (or |value| ≥ 1e20, treated
+//      as infinity) makes a bound one-sided or the row free.
+// Outputs (QpResult):
+//   status, x (n), y (m) with the sign convention of the Lagrangian
+//   ½xᵀPx + qᵀx + yᵀAx:  P x + q + Aᵀ y = 0,  y_i > 0 only where A_i x = u_i,
+//   y_i < 0 only where A_i x = l_i.  Residuals are measured on the original
+//   (unscaled) problem; Solved is only returned after they pass the tolerances.
+//   On PrimalInfeasible, y holds a certificate (Aᵀy ≈ 0, support of [l,u] in
+//   direction y < 0), normalised to ‖y‖∞ = 1; on DualInfeasible x holds a
+//   direction of unbounded descent (P x ≈ 0, qᵀx < 0, A x in the recession cone
+//   of [l,u]), normalised to ‖x‖∞ = 1.
+//
+// Method: homogeneous self-dual embedding, Mehrotra predictor-corrector,
+// Ruiz equilibration, quasi-definite KKT solved by SuiteSparse LDLᵀ with an AMD
+// ordering (symbolic analysis once per sparsity pattern), static
+// regularisation and iterative refinement. See docs/qp.md.
+//
+// Typical MPC use:
+//   QpSolver solver;
+//   solver.setup(problem, settings);           // symbolic analysis here
+//   every cycle: solver.updateVectors(q, l, u); // same sparsity, no re-analysis
+//                solver.updateMatrices(P, A);   // optional, same pattern
+//                solver.warmStart(previous.x, previous.y);
+//                QpResult r = solver.solve();
+#pragma once
+
+#include <Eigen/Dense>
+#include <Eigen/SparseCore>
+
+#include <memory>
+#include <string>
+
+namespace ironflight::qp {
+
+using SparseMatrix = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
+
+struct QpProblem {
+  SparseMatrix P;  // n×n, upper triangle or full symmetric
+  Eigen::VectorXd q;
+  SparseMatrix A;  // m×n
+  Eigen::VectorXd l, u;
+};
+
+struct QpSettings {
+  int max_iterations = 100;
+  double eps_abs = 1e-8;          // absolute tolerance on residuals and gap
+  double eps_rel = 1e-8;          // relative tolerance (scaled by the data/iterate norms)
+  double eps_infeasible = 1e-8;   // tolerance of infeasibility certificates (normalised)
+  int scaling_iterations = 15;    // Ruiz equilibration passes (0 disables)
+  double static_regularization = 1e-8;  // δ added to the KKT diagonal blocks (scaled problem)
+  int max_refinement_steps = 10;  // iterative refinement of every KKT solve
+  double warm_start_margin = 1e-2;  // minimum slack/multiplier of a warm-start point (scaled)
+  bool verbose = false;           // one line per iteration on stdout
+};
+
+enum class QpStatus {
+  Solved,
+  PrimalInfeasible,
+  DualInfeasible,
+  IterationLimit,
+  NumericalFailure,
+  InvalidProblem,
+};
+
+const char* toString(QpStatus status);
+
+struct QpResult {
+  QpStatus status = QpStatus::InvalidProblem;
+  Eigen::VectorXd x, y;
+  double objective = 0.0;        // ½xᵀPx + qᵀx of the returned x (NaN if infeasible)
+  double primal_residual = 0.0;  // ‖A x − Π_[l,u](A x)‖∞
+  double dual_residual = 0.0;    // ‖P x + q + Aᵀ y‖∞
+  double duality_gap = 0.0;      // |xᵀPx + qᵀx + support_[l,u](y)|
+  int iterations = 0;
+  double solve_time_s = 0.0;
+  std::string message;
+};
+
+// Empty string if the problem is well formed, else a message naming the bad field.
+std::string validateProblem(const QpProblem& problem);
+
+class QpSolver {
+ public:
+  QpSolver();
+  ~QpSolver();
+  QpSolver(QpSolver&&) noexcept;
+  QpSolver& operator=(QpSolver&&) noexcept;
+
+  // Validates, scales and does the symbolic analysis of the KKT system.
+  // An invalid problem is remembered: solve() then returns InvalidProblem.
+  void setup(const QpProblem& problem, const QpSettings& settings = {});
+  // New q, l, u with the dimensions of setup(). If a bound changes between
+  // finite and infinite (or a row becomes / stops being an equality) the KKT
+  // pattern changes and the symbolic analysis is redone, transparently.
+  void updateVectors(const Eigen::VectorXd& q, const Eigen::VectorXd& l, const Eigen::VectorXd& u);
+  // New values of P and A. Same sparsity pattern as in setup() keeps the
+  // symbolic analysis; a different pattern triggers a full setup().
+  void updateMatrices(const SparseMatrix& P, const SparseMatrix& A);
+  void updateSettings(const QpSettings& settings);
+  // Initial primal/dual guess for the next solve() only (original units,
+  // y with the sign convention above). Without it solve() starts cold.
+  void warmStart(const Eigen::VectorXd& x, const Eigen::VectorXd& y);
+  QpResult solve();
+
+  const QpProblem& problem() const;
+  const QpSettings& settings() const;
+  // Number of symbolic analyses (AMD + elimination tree) done so far.
+  int symbolicAnalysisCount() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// One-shot convenience: setup + solve.
+QpResult solveQp(const QpProblem& problem, const QpSettings& settings = {});
+
+}  // namespace ironflight::qp

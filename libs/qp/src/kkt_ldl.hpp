@@ -1,0 +1,42 @@
+// Internal: sparse LDLᵀ of a symmetric (quasi-definite) matrix given by its
+// upper triangle in CSC form, on SuiteSparse AMD + LDL.
+//
+// analyse() runs once per sparsity pattern: AMD fill-reducing ordering, the
+// permuted upper triangle C = upper(Π K Πᵀ) with a map from every entry of K to
+// its slot in C, and the elimination tree / column counts of L (ldl_symbolic).
+// factor() only scatters new values and runs ldl_numeric.
+#pragma once
+
+#include <vector>
+
+namespace ironflight::qp::detail {
+
+class KktLdl {
+ public:
+  // Kp (size n+1), Ki: upper-triangular CSC pattern of K, diagonal present in
+  // every column. expected_sign[i] = +1 or -1: sign the pivot of K(i,i) must
+  // have for the matrix to be quasi-definite with the intended inertia.
+  void analyse(int n, const std::vector<int>& Kp, const std::vector<int>& Ki,
+               const std::vector<int>& expected_sign);
+  // Kx in the order of Ki. Returns false on a zero pivot or a pivot of the
+  // wrong sign (the caller then increases the regularisation).
+  bool factor(const std::vector<double>& Kx);
+  // Solves K x = b in place (b in the original, unpermuted ordering).
+  void solve(double* b);
+
+  int size() const { return n_; }
+  long factorNonzeros() const { return Lp_.empty() ? 0 : Lp_[n_]; }
+  double minAbsPivot() const { return min_abs_pivot_; }
+
+ private:
+  int n_ = 0;
+  std::vector<int> perm_, pinv_;       // C = Π K Πᵀ: C(i,j) = K(perm[i], perm[j])
+  std::vector<int> Cp_, Ci_, k_to_c_;  // pattern of C and slot of each K entry
+  std::vector<double> Cx_;
+  std::vector<int> Lp_, Li_, parent_, lnz_, flag_, pattern_;
+  std::vector<double> Lx_, D_, Y_, work_;
+  std::vector<int> expected_sign_c_;  // in C ordering
+  double min_abs_pivot_ = 0.0;
+};
+
+}  // namespace ironflight::qp::detail
