@@ -1,0 +1,9 @@
+ironflight_add_library(safety_rules
+  SOURCES src/safety_rules.cpp src/safety_parameters_yaml.cpp
+  PUBLIC_LIBS ironflight_jet_model Eigen3::Eigen
+  PRIVATE_LIBS yaml-cpp)
+
+ironflight_add_test(test_safety_rules
+  SOURCES test/test_safety_rules.cpp
+  LIBS ironflight_safety_rules yaml-cpp
+  LABEL fast)

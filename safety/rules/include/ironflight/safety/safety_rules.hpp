@@ -1,0 +1,283 @@
+// Safety supervisor rules: decides, from a snapshot of everything the
+// supervisor listens to, which failsafe action the robot must take.
+// Plain C++, no DDS: the supervisor node fills the snapshot from its
+// subscriptions and calls evaluate() every cycle.
+//
+// Inputs (SafetySnapshot, each input carries the time it was received; an
+// input never received has stamp kNever and its rules stay quiet, except the
+// staleness/heartbeat rules which count from the start of monitoring):
+//   - raw IMU attitude and angular rate;
+//   - estimated base state (position, attitude, velocity) and estimator health;
+//   - flight reference (position, attitude);
+//   - per jet: commanded throttle, RPM, turbine state; thrust estimate + variance;
+//   - rope tension;
+//   - lifecycle state and last heartbeat of every node (name -> status);
+//   - operator emergency stop;
+//   and the current time, passed to evaluate().
+// Output (SafetyDecision): the action, max over fired rules, in PX4 failsafe
+// precedence none < warn < hold < land < jets_shutdown; plus a record for
+// every rule firing/clearing and every reset (log()).
+//
+// Each rule compares a measured value with a threshold. The condition is
+// hysteretic (set above `threshold`, cleared only below `clear_threshold`) and
+// must hold for `debounce` seconds before the rule fires. Rules whose action is
+// hold or above are latched until reset(); warn-level rules clear by
+// themselves once the condition clears. reset() forgets all rule state: a
+// condition that still holds fires again after its debounce.
+// See docs/safety.md for every rule, its parameters and defaults.
+#pragma once
+
+#include "ironflight/jet_model/jet_model.hpp"
+
+#include <Eigen/Geometry>
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <deque>
+#include <limits>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace YAML {
+class Node;
+}
+
+namespace ironflight::safety {
+
+constexpr std::size_t kJetCount = 4;
+// Stamp of an input that was never received.
+constexpr double kNever = -std::numeric_limits<double>::infinity();
+
+// Failsafe actions in order of precedence (PX4 failsafe framework order).
+enum class Action : std::uint8_t { none = 0, warn = 1, hold = 2, land = 3, jets_shutdown = 4 };
+const char* toString(Action a);
+Action parseAction(const std::string& name);  // throws std::invalid_argument
+inline Action maxAction(Action a, Action b) { return a < b ? b : a; }
+// Actions at or above hold are latched until reset().
+inline bool isLatched(Action a) { return a >= Action::hold; }
+
+// Mirrors jet_control::TurbineState (same order).
+enum class TurbineState : std::uint8_t { off, starting, idle, running, shutting_down, fault };
+
+// Same ids as lifecycle_msgs/msg/State and framework::LifecycleStateId, so a
+// static_cast converts.
+enum class NodeLifecycleState : std::uint8_t {
+  unknown = 0, unconfigured = 1, inactive = 2, active = 3, finalized = 4,
+  configuring = 10, cleaning_up = 11, shutting_down = 12, activating = 13,
+  deactivating = 14, error_processing = 15
+};
+
+struct ImuInput {
+  Eigen::Quaterniond attitude = Eigen::Quaterniond::Identity();  // IMU frame in world
+  Eigen::Vector3d angular_rate = Eigen::Vector3d::Zero();        // [rad/s], IMU frame
+  double stamp = kNever;
+};
+
+struct BaseEstimateInput {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();            // [m], world
+  Eigen::Quaterniond attitude = Eigen::Quaterniond::Identity();  // base frame in world
+  Eigen::Vector3d linear_velocity = Eigen::Vector3d::Zero();     // [m/s], world
+  bool healthy = false;  // estimator's own health flag
+  double stamp = kNever;
+};
+
+struct FlightReferenceInput {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond attitude = Eigen::Quaterniond::Identity();
+  double stamp = kNever;
+};
+
+struct JetInput {
+  // From jet control telemetry.
+  double commanded_throttle = 0.0;  // [%]
+  double krpm = 0.0;                // [kRPM]
+  TurbineState state = TurbineState::off;
+  double telemetry_stamp = kNever;
+  // From the thrust estimator.
+  double thrust_estimate = 0.0;     // [N]
+  double thrust_variance = 0.0;     // [N^2]
+  double estimate_stamp = kNever;
+};
+
+struct NodeInput {
+  NodeLifecycleState state = NodeLifecycleState::unknown;
+  double last_heartbeat = kNever;
+};
+
+// Everything the rules look at. The node updates one part per incoming
+// message (the setters stamp it) and evaluates the whole.
+struct SafetySnapshot {
+  ImuInput imu;
+  BaseEstimateInput estimate;
+  FlightReferenceInput reference;
+  std::array<JetInput, kJetCount> jets{};
+  double rope_tension = 0.0;  // [N]
+  double rope_tension_stamp = kNever;
+  std::map<std::string, NodeInput> nodes;
+  bool emergency_stop = false;
+  double emergency_stop_stamp = kNever;
+
+  void setImu(const Eigen::Quaterniond& attitude, const Eigen::Vector3d& angular_rate, double stamp);
+  void setEstimate(const Eigen::Vector3d& position, const Eigen::Quaterniond& attitude,
+                   const Eigen::Vector3d& linear_velocity, bool healthy, double stamp);
+  void setReference(const Eigen::Vector3d& position, const Eigen::Quaterniond& attitude, double stamp);
+  void setJetTelemetry(std::size_t jet, double commanded_throttle, double krpm, TurbineState state,
+                       double stamp);
+  void setThrustEstimate(std::size_t jet, double thrust, double variance, double stamp);
+  void setRopeTension(double tension, double stamp);
+  void setNodeState(const std::string& name, NodeLifecycleState state);
+  void setNodeHeartbeat(const std::string& name, double stamp);
+  void setEmergencyStop(bool pressed, double stamp);
+};
+
+struct ThresholdRuleParameters {
+  bool enabled = true;
+  double threshold = 0.0;        // fires when the measured value exceeds this...
+  double clear_threshold = 0.0;  // ...and its condition clears only below this (<= threshold)
+  double debounce = 0.0;         // [s] the condition must hold this long before firing
+  Action action = Action::land;
+};
+
+// Rules on a yes/no condition (measured value 1 or 0, threshold 0.5).
+struct EventRuleParameters {
+  bool enabled = true;
+  double debounce = 0.0;  // [s]
+  Action action = Action::land;
+};
+
+struct SafetyParameters {
+  // Geodesic angle on SO(3) between reference and estimated attitude [rad].
+  ThresholdRuleParameters orientation_error{true, 0.61, 0.44, 0.3, Action::land};
+  // Tether: the crane hook hangs above crane_axis_xy (world x, y).
+  Eigen::Vector2d crane_axis_xy = Eigen::Vector2d::Zero();  // [m]
+  ThresholdRuleParameters altitude_ceiling{true, 2.0, 1.9, 0.2, Action::land};  // base z [m]
+  ThresholdRuleParameters crane_distance{true, 1.0, 0.9, 0.2, Action::land};    // horizontal [m]
+  ThresholdRuleParameters rope_tension{true, 450.0, 400.0, 0.2, Action::land};  // [N]
+  // Estimator: age of the last estimate [s], and its health flag.
+  ThresholdRuleParameters estimator_stale{true, 0.1, 0.05, 0.0, Action::jets_shutdown};
+  EventRuleParameters estimator_unhealthy{true, 0.1, Action::jets_shutdown};
+  // Angle between the raw IMU attitude (mapped to the base) and the estimate [rad].
+  ThresholdRuleParameters imu_estimate_disagreement{true, 0.17, 0.12, 0.2, Action::land};
+  Eigen::Quaterniond imu_to_base = Eigen::Quaterniond::Identity();  // base frame in the IMU frame
+  // Compare only the tilt (gravity direction): the IMU's own yaw drifts.
+  bool imu_disagreement_tilt_only = true;
+  // Per jet, relative thrust deficit (expected - (estimate + k sigma)) / expected
+  // while the turbine is lit (idle/running); expected = steadyStateThrust(command).
+  ThresholdRuleParameters thrust_mismatch{true, 0.6, 0.4, 1.0, Action::jets_shutdown};
+  double thrust_mismatch_sigma = 2.0;     // k: the estimate's variance gives it the benefit of the doubt
+  jet_model::JetModelParameters jet_model;  // loaded from models/<robot>/jets.yaml by the node
+  // Critical nodes: leaving the active state, or heartbeat older than the threshold [s].
+  std::vector<std::string> critical_nodes{"base_estimator", "thrust_estimator", "flight_controller",
+                                          "jet_control"};
+  EventRuleParameters node_inactive{true, 0.2, Action::jets_shutdown};
+  ThresholdRuleParameters node_heartbeat{true, 0.5, 0.25, 0.0, Action::jets_shutdown};
+  EventRuleParameters non_finite_input{true, 0.0, Action::jets_shutdown};
+  EventRuleParameters emergency_stop{true, 0.0, Action::jets_shutdown};
+  std::size_t log_capacity = 10000;
+};
+
+// Throws std::invalid_argument naming the first bad field. check_jet_model =
+// false skips jet_model (for a file read before the jet model is loaded).
+void validate(const SafetyParameters& p, bool check_jet_model = true);
+
+// YAML (all keys optional, defaults above; unknown keys are errors):
+//   crane_axis_xy: [x, y]
+//   imu_to_base: [w, x, y, z]
+//   imu_disagreement_tilt_only: true
+//   thrust_mismatch_sigma: 2.0
+//   critical_nodes: [base_estimator, ...]
+//   log_capacity: 10000
+//   rules:
+//     orientation_error: {enabled: true, threshold: 0.61, clear_threshold: 0.44, debounce: 0.3, action: land}
+//     estimator_unhealthy: {enabled: true, debounce: 0.1, action: jets_shutdown}
+//     ...
+// The jet model is not in this file (the node loads jets.yaml into jet_model).
+// Errors name the source, line and field; the result is validated except for
+// jet_model.
+SafetyParameters safetyParametersFromYaml(const YAML::Node& root, const std::string& source = "<yaml>");
+SafetyParameters loadSafetyParameters(const std::string& yaml_file);
+
+enum class RecordKind : std::uint8_t { fired, cleared, reset };
+const char* toString(RecordKind k);
+
+struct SafetyRecord {
+  double time = 0.0;
+  RecordKind kind = RecordKind::fired;
+  std::string rule;        // e.g. "orientation_error", "thrust_mismatch[2]", "node_heartbeat[jet_control]"
+  double measured = 0.0;   // value when it fired / cleared
+  double threshold = 0.0;  // fire threshold (clear threshold for a clearing)
+  Action action = Action::none;    // the rule's action
+  Action decision = Action::none;  // the supervisor's decision after this record
+  std::string detail;      // e.g. the non-finite field's name
+};
+
+struct SafetyDecision {
+  Action action = Action::none;
+  std::string rule;  // the fired rule with the highest action (first in rule order on ties)
+  double since = 0.0;  // time the action was last changed
+  std::vector<std::string> fired_rules;
+};
+
+// State of one rule instance, for diagnostics.
+struct RuleStatus {
+  std::string name;
+  bool available = false;   // its inputs were there at the last evaluation
+  bool condition = false;   // hysteretic condition (before debounce)
+  bool fired = false;
+  double measured = 0.0;
+  double threshold = 0.0;
+  double clear_threshold = 0.0;
+  double debounce = 0.0;
+  Action action = Action::none;
+};
+
+class SafetyMonitor {
+ public:
+  // Validates (throws std::invalid_argument) and forgets all state.
+  void initialize(const SafetyParameters& parameters);
+  // Evaluates every rule at time now; throws std::logic_error if not initialized.
+  const SafetyDecision& evaluate(const SafetySnapshot& snapshot, double now);
+  // Operator reset: un-latches everything. Conditions still present fire again after debounce.
+  void reset(double now);
+
+  const SafetyDecision& decision() const { return decision_; }
+  const std::vector<RuleStatus>& rules() const { return rules_; }
+  const RuleStatus* rule(const std::string& name) const;
+  // The last log_capacity records, oldest first.
+  const std::deque<SafetyRecord>& log() const { return log_; }
+  // Returns and clears the records not yet taken (for the node to publish).
+  std::vector<SafetyRecord> takeRecords();
+  const SafetyParameters& parameters() const { return p_; }
+
+ private:
+  struct Measurement {
+    bool available = false;
+    double value = 0.0;
+    std::string detail;
+  };
+  void addRule(const std::string& name, const ThresholdRuleParameters& p);
+  void addRule(const std::string& name, const EventRuleParameters& p);
+  void update(std::size_t index, const Measurement& m, double now);
+  void record(double now, RecordKind kind, const RuleStatus& rule, double threshold, const std::string& detail);
+  Action currentAction() const;
+
+  SafetyParameters p_;
+  bool initialized_ = false;
+  bool started_ = false;
+  double start_time_ = 0.0;
+  std::vector<RuleStatus> rules_;
+  std::vector<bool> enabled_;
+  std::vector<double> condition_since_;
+  SafetyDecision decision_;
+  std::deque<SafetyRecord> log_;
+  std::vector<SafetyRecord> pending_;
+};
+
+// Geodesic distance on SO(3): the rotation angle of a^-1 b, in [0, pi].
+double geodesicAngle(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b);
+// Angle between the two frames' z axes (tilt only), in [0, pi].
+double tiltAngle(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b);
+
+}  // namespace ironflight::safety

@@ -1,0 +1,136 @@
+// YAML reader for SafetyParameters: every key optional, unknown keys refused
+// (a misspelt rule name must not silently leave a default in place).
+#include "ironflight/safety/safety_rules.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <set>
+#include <stdexcept>
+
+namespace ironflight::safety {
+
+namespace {
+
+struct Reader {
+  std::string source;
+
+  [[noreturn]] void fail(const YAML::Node& at, const std::string& field, const std::string& why) const {
+    throw std::runtime_error(source + ":" + std::to_string(at.Mark().line + 1) + ": field '" + field + "' " + why);
+  }
+  void onlyKeys(const YAML::Node& map, const std::string& where, const std::set<std::string>& allowed) const {
+    if (!map.IsMap()) fail(map, where.empty() ? "<root>" : where, "must be a map");
+    for (const auto& kv : map) {
+      const std::string key = kv.first.as<std::string>();
+      if (!allowed.count(key)) fail(kv.first, where.empty() ? key : where + "." + key, "is not a known key");
+    }
+  }
+  template <typename T>
+  void read(const YAML::Node& parent, const char* key, const std::string& field, T& out, const char* kind) const {
+    const YAML::Node n = parent[key];
+    if (!n) return;
+    try {
+      out = n.as<T>();
+    } catch (const YAML::Exception&) {
+      fail(n, field, std::string("must be ") + kind);
+    }
+  }
+  void readAction(const YAML::Node& parent, const std::string& field, Action& out) const {
+    const YAML::Node n = parent["action"];
+    if (!n) return;
+    try {
+      out = parseAction(n.as<std::string>());
+    } catch (const std::exception& e) {
+      fail(n, field + ".action", std::string("is invalid: ") + e.what());
+    }
+  }
+  void readRule(const YAML::Node& rules, const std::string& name, ThresholdRuleParameters& r) const {
+    const YAML::Node n = rules[name];
+    if (!n) return;
+    const std::string f = "rules." + name;
+    onlyKeys(n, f, {"enabled", "threshold", "clear_threshold", "debounce", "action"});
+    read(n, "enabled", f + ".enabled", r.enabled, "true or false");
+    read(n, "threshold", f + ".threshold", r.threshold, "a number");
+    read(n, "clear_threshold", f + ".clear_threshold", r.clear_threshold, "a number");
+    read(n, "debounce", f + ".debounce", r.debounce, "a number [s]");
+    readAction(n, f, r.action);
+  }
+  void readRule(const YAML::Node& rules, const std::string& name, EventRuleParameters& r) const {
+    const YAML::Node n = rules[name];
+    if (!n) return;
+    const std::string f = "rules." + name;
+    onlyKeys(n, f, {"enabled", "debounce", "action"});
+    read(n, "enabled", f + ".enabled", r.enabled, "true or false");
+    read(n, "debounce", f + ".debounce", r.debounce, "a number [s]");
+    readAction(n, f, r.action);
+  }
+  std::vector<double> numbers(const YAML::Node& parent, const char* key, std::size_t count) const {
+    const YAML::Node n = parent[key];
+    std::vector<double> v;
+    try {
+      v = n.as<std::vector<double>>();
+    } catch (const YAML::Exception&) {
+      fail(n, key, "must be a list of " + std::to_string(count) + " numbers");
+    }
+    if (v.size() != count) fail(n, key, "must have " + std::to_string(count) + " numbers");
+    return v;
+  }
+};
+
+}  // namespace
+
+SafetyParameters safetyParametersFromYaml(const YAML::Node& root, const std::string& source) {
+  Reader r{source};
+  SafetyParameters p;
+  if (!root || root.IsNull()) return p;
+  r.onlyKeys(root, "", {"crane_axis_xy", "imu_to_base", "imu_disagreement_tilt_only", "thrust_mismatch_sigma",
+                        "critical_nodes", "log_capacity", "rules"});
+  if (root["crane_axis_xy"]) {
+    const auto v = r.numbers(root, "crane_axis_xy", 2);
+    p.crane_axis_xy = {v[0], v[1]};
+  }
+  if (root["imu_to_base"]) {
+    const auto v = r.numbers(root, "imu_to_base", 4);
+    p.imu_to_base = Eigen::Quaterniond(v[0], v[1], v[2], v[3]);  // w, x, y, z
+  }
+  r.read(root, "imu_disagreement_tilt_only", "imu_disagreement_tilt_only", p.imu_disagreement_tilt_only,
+         "true or false");
+  r.read(root, "thrust_mismatch_sigma", "thrust_mismatch_sigma", p.thrust_mismatch_sigma, "a number");
+  r.read(root, "critical_nodes", "critical_nodes", p.critical_nodes, "a list of node names");
+  r.read(root, "log_capacity", "log_capacity", p.log_capacity, "a positive integer");
+  if (const YAML::Node rules = root["rules"]) {
+    r.onlyKeys(rules, "rules",
+               {"orientation_error", "altitude_ceiling", "crane_distance", "rope_tension", "estimator_stale",
+                "estimator_unhealthy", "imu_estimate_disagreement", "thrust_mismatch", "node_inactive",
+                "node_heartbeat", "non_finite_input", "emergency_stop"});
+    r.readRule(rules, "orientation_error", p.orientation_error);
+    r.readRule(rules, "altitude_ceiling", p.altitude_ceiling);
+    r.readRule(rules, "crane_distance", p.crane_distance);
+    r.readRule(rules, "rope_tension", p.rope_tension);
+    r.readRule(rules, "estimator_stale", p.estimator_stale);
+    r.readRule(rules, "estimator_unhealthy", p.estimator_unhealthy);
+    r.readRule(rules, "imu_estimate_disagreement", p.imu_estimate_disagreement);
+    r.readRule(rules, "thrust_mismatch", p.thrust_mismatch);
+    r.readRule(rules, "node_inactive", p.node_inactive);
+    r.readRule(rules, "node_heartbeat", p.node_heartbeat);
+    r.readRule(rules, "non_finite_input", p.non_finite_input);
+    r.readRule(rules, "emergency_stop", p.emergency_stop);
+  }
+  try {
+    validate(p, /*check_jet_model=*/false);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(source + ": " + e.what());
+  }
+  return p;
+}
+
+SafetyParameters loadSafetyParameters(const std::string& yaml_file) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(yaml_file);
+  } catch (const YAML::Exception& e) {
+    throw std::runtime_error(yaml_file + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+  return safetyParametersFromYaml(root, yaml_file);
+}
+
+}  // namespace ironflight::safety

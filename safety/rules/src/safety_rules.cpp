@@ -1,0 +1,440 @@
+#include "ironflight/safety/safety_rules.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace ironflight::safety {
+
+const char* toString(Action a) {
+  switch (a) {
+    case Action::none: return "none";
+    case Action::warn: return "warn";
+    case Action::hold: return "hold";
+    case Action::land: return "land";
+    case Action::jets_shutdown: return "jets_shutdown";
+  }
+  return "?";
+}
+
+Action parseAction(const std::string& name) {
+  for (Action a : {Action::none, Action::warn, Action::hold, Action::land, Action::jets_shutdown})
+    if (name == toString(a)) return a;
+  throw std::invalid_argument("unknown safety action '" + name +
+                              "' (expected none, warn, hold, land or jets_shutdown)");
+}
+
+const char* toString(RecordKind k) {
+  switch (k) {
+    case RecordKind::fired: return "fired";
+    case RecordKind::cleared: return "cleared";
+    case RecordKind::reset: return "reset";
+  }
+  return "?";
+}
+
+// --- Snapshot setters --------------------------------------------------------
+
+void SafetySnapshot::setImu(const Eigen::Quaterniond& attitude, const Eigen::Vector3d& angular_rate,
+                            double stamp) {
+  imu = {attitude, angular_rate, stamp};
+}
+void SafetySnapshot::setEstimate(const Eigen::Vector3d& position, const Eigen::Quaterniond& attitude,
+                                 const Eigen::Vector3d& linear_velocity, bool healthy, double stamp) {
+  estimate = {position, attitude, linear_velocity, healthy, stamp};
+}
+void SafetySnapshot::setReference(const Eigen::Vector3d& position, const Eigen::Quaterniond& attitude,
+                                  double stamp) {
+  reference = {position, attitude, stamp};
+}
+void SafetySnapshot::setJetTelemetry(std::size_t jet, double commanded_throttle, double krpm,
+                                     TurbineState state, double stamp) {
+  JetInput& j = jets.at(jet);
+  j.commanded_throttle = commanded_throttle;
+  j.krpm = krpm;
+  j.state = state;
+  j.telemetry_stamp = stamp;
+}
+void SafetySnapshot::setThrustEstimate(std::size_t jet, double thrust, double variance, double stamp) {
+  JetInput& j = jets.at(jet);
+  j.thrust_estimate = thrust;
+  j.thrust_variance = variance;
+  j.estimate_stamp = stamp;
+}
+void SafetySnapshot::setRopeTension(double tension, double stamp) {
+  rope_tension = tension;
+  rope_tension_stamp = stamp;
+}
+void SafetySnapshot::setNodeState(const std::string& name, NodeLifecycleState state) { nodes[name].state = state; }
+void SafetySnapshot::setNodeHeartbeat(const std::string& name, double stamp) { nodes[name].last_heartbeat = stamp; }
+void SafetySnapshot::setEmergencyStop(bool pressed, double stamp) {
+  emergency_stop = pressed;
+  emergency_stop_stamp = stamp;
+}
+
+// --- Geometry ------------------------------------------------------------------
+
+double geodesicAngle(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
+  // q and -q are the same rotation: |<a, b>| picks the short way round.
+  const double dot = std::abs(a.normalized().dot(b.normalized()));
+  return 2.0 * std::acos(std::min(1.0, dot));
+}
+
+double tiltAngle(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
+  // World z (gravity direction) seen in each body frame: invariant to yaw.
+  const Eigen::Vector3d za = a.normalized().conjugate() * Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d zb = b.normalized().conjugate() * Eigen::Vector3d::UnitZ();
+  return std::atan2(za.cross(zb).norm(), za.dot(zb));
+}
+
+// --- Parameters ------------------------------------------------------------------
+
+namespace {
+
+void validateRule(const ThresholdRuleParameters& r, const std::string& name) {
+  auto fail = [&](const std::string& field, const std::string& why) {
+    throw std::invalid_argument("safety parameters: field '" + name + "." + field + "' " + why);
+  };
+  if (!std::isfinite(r.threshold)) fail("threshold", "must be finite");
+  if (!std::isfinite(r.clear_threshold) || r.clear_threshold > r.threshold)
+    fail("clear_threshold", "must be finite and <= threshold");
+  if (!std::isfinite(r.debounce) || r.debounce < 0.0) fail("debounce", "must be finite and >= 0");
+  if (r.action > Action::jets_shutdown) fail("action", "is not a known action");
+}
+
+void validateRule(const EventRuleParameters& r, const std::string& name) {
+  if (!std::isfinite(r.debounce) || r.debounce < 0.0)
+    throw std::invalid_argument("safety parameters: field '" + name + ".debounce' must be finite and >= 0");
+  if (r.action > Action::jets_shutdown)
+    throw std::invalid_argument("safety parameters: field '" + name + ".action' is not a known action");
+}
+
+}  // namespace
+
+void validate(const SafetyParameters& p, bool check_jet_model) {
+  auto fail = [](const std::string& field, const std::string& why) {
+    throw std::invalid_argument("safety parameters: field '" + field + "' " + why);
+  };
+  validateRule(p.orientation_error, "orientation_error");
+  if (p.orientation_error.threshold <= 0.0 || p.orientation_error.threshold > M_PI)
+    fail("orientation_error.threshold", "must be in (0, pi] rad");
+  if (!p.crane_axis_xy.allFinite()) fail("crane_axis_xy", "must be finite");
+  validateRule(p.altitude_ceiling, "altitude_ceiling");
+  validateRule(p.crane_distance, "crane_distance");
+  if (p.crane_distance.threshold <= 0.0) fail("crane_distance.threshold", "must be > 0");
+  validateRule(p.rope_tension, "rope_tension");
+  if (p.rope_tension.threshold <= 0.0) fail("rope_tension.threshold", "must be > 0");
+  validateRule(p.estimator_stale, "estimator_stale");
+  if (p.estimator_stale.threshold <= 0.0) fail("estimator_stale.threshold", "must be > 0 s");
+  validateRule(p.estimator_unhealthy, "estimator_unhealthy");
+  validateRule(p.imu_estimate_disagreement, "imu_estimate_disagreement");
+  if (p.imu_estimate_disagreement.threshold <= 0.0 || p.imu_estimate_disagreement.threshold > M_PI)
+    fail("imu_estimate_disagreement.threshold", "must be in (0, pi] rad");
+  if (!p.imu_to_base.coeffs().allFinite() || std::abs(p.imu_to_base.norm() - 1.0) > 1e-6)
+    fail("imu_to_base", "must be a unit quaternion");
+  validateRule(p.thrust_mismatch, "thrust_mismatch");
+  if (p.thrust_mismatch.threshold <= 0.0 || p.thrust_mismatch.threshold > 1.0)
+    fail("thrust_mismatch.threshold", "must be in (0, 1] (relative thrust deficit)");
+  if (!std::isfinite(p.thrust_mismatch_sigma) || p.thrust_mismatch_sigma < 0.0)
+    fail("thrust_mismatch_sigma", "must be finite and >= 0");
+  if (check_jet_model && p.thrust_mismatch.enabled) {
+    try {
+      jet_model::validate(p.jet_model);
+    } catch (const std::invalid_argument& e) {
+      fail("jet_model", std::string("is invalid (needed by thrust_mismatch): ") + e.what());
+    }
+  }
+  for (std::size_t i = 0; i < p.critical_nodes.size(); ++i) {
+    const std::string& n = p.critical_nodes[i];
+    if (n.empty()) fail("critical_nodes[" + std::to_string(i) + "]", "is empty");
+    if (std::find(p.critical_nodes.begin(), p.critical_nodes.begin() + i, n) != p.critical_nodes.begin() + i)
+      fail("critical_nodes[" + std::to_string(i) + "]", "'" + n + "' is listed twice");
+  }
+  validateRule(p.node_inactive, "node_inactive");
+  validateRule(p.node_heartbeat, "node_heartbeat");
+  if (p.node_heartbeat.threshold <= 0.0) fail("node_heartbeat.threshold", "must be > 0 s");
+  validateRule(p.non_finite_input, "non_finite_input");
+  validateRule(p.emergency_stop, "emergency_stop");
+  if (p.log_capacity == 0) fail("log_capacity", "must be > 0");
+}
+
+// --- Monitor -------------------------------------------------------------------
+
+void SafetyMonitor::addRule(const std::string& name, const ThresholdRuleParameters& p) {
+  RuleStatus r;
+  r.name = name;
+  r.threshold = p.threshold;
+  r.clear_threshold = p.clear_threshold;
+  r.debounce = p.debounce;
+  r.action = p.action;
+  rules_.push_back(r);
+  enabled_.push_back(p.enabled);
+}
+
+void SafetyMonitor::addRule(const std::string& name, const EventRuleParameters& p) {
+  addRule(name, ThresholdRuleParameters{p.enabled, 0.5, 0.5, p.debounce, p.action});
+}
+
+void SafetyMonitor::initialize(const SafetyParameters& parameters) {
+  validate(parameters);
+  p_ = parameters;
+  rules_.clear();
+  enabled_.clear();
+  // Order matters only for ties in the decision's `rule` and for evaluate().
+  addRule("emergency_stop", p_.emergency_stop);
+  addRule("non_finite_input", p_.non_finite_input);
+  addRule("orientation_error", p_.orientation_error);
+  addRule("altitude_ceiling", p_.altitude_ceiling);
+  addRule("crane_distance", p_.crane_distance);
+  addRule("rope_tension", p_.rope_tension);
+  addRule("estimator_stale", p_.estimator_stale);
+  addRule("estimator_unhealthy", p_.estimator_unhealthy);
+  addRule("imu_estimate_disagreement", p_.imu_estimate_disagreement);
+  for (std::size_t i = 0; i < kJetCount; ++i)
+    addRule("thrust_mismatch[" + std::to_string(i) + "]", p_.thrust_mismatch);
+  for (const auto& n : p_.critical_nodes) addRule("node_inactive[" + n + "]", p_.node_inactive);
+  for (const auto& n : p_.critical_nodes) addRule("node_heartbeat[" + n + "]", p_.node_heartbeat);
+  condition_since_.assign(rules_.size(), 0.0);
+  decision_ = {};
+  log_.clear();
+  pending_.clear();
+  started_ = false;
+  initialized_ = true;
+}
+
+const RuleStatus* SafetyMonitor::rule(const std::string& name) const {
+  for (const auto& r : rules_)
+    if (r.name == name) return &r;
+  return nullptr;
+}
+
+std::vector<SafetyRecord> SafetyMonitor::takeRecords() {
+  std::vector<SafetyRecord> out;
+  out.swap(pending_);
+  return out;
+}
+
+Action SafetyMonitor::currentAction() const {
+  Action a = Action::none;
+  for (const auto& r : rules_)
+    if (r.fired) a = maxAction(a, r.action);
+  return a;
+}
+
+void SafetyMonitor::record(double now, RecordKind kind, const RuleStatus& rule, double threshold,
+                           const std::string& detail) {
+  // Keep the decision current so the record carries the decision it caused.
+  const Action before = decision_.action;
+  decision_.action = currentAction();
+  decision_.rule.clear();
+  decision_.fired_rules.clear();
+  for (const auto& r : rules_) {
+    if (!r.fired) continue;
+    decision_.fired_rules.push_back(r.name);
+    if (decision_.rule.empty() && r.action == decision_.action) decision_.rule = r.name;
+  }
+  if (decision_.action != before) decision_.since = now;
+  SafetyRecord rec{now, kind, rule.name, rule.measured, threshold, rule.action, decision_.action, detail};
+  log_.push_back(rec);
+  while (log_.size() > p_.log_capacity) log_.pop_front();
+  pending_.push_back(std::move(rec));
+  if (pending_.size() > p_.log_capacity) pending_.erase(pending_.begin());
+}
+
+void SafetyMonitor::update(std::size_t index, const Measurement& m, double now) {
+  RuleStatus& r = rules_[index];
+  if (!enabled_[index]) return;
+  r.available = m.available;
+  if (!m.available) {
+    // No data: nothing pending. A fired rule keeps its state (latched, or a
+    // warning that cannot be shown to have cleared).
+    r.condition = false;
+    return;
+  }
+  r.measured = m.value;
+  if (!r.condition) {
+    if (m.value > r.threshold) {
+      r.condition = true;
+      condition_since_[index] = now;
+    }
+  } else if (m.value < r.clear_threshold) {
+    r.condition = false;
+  }
+  if (r.condition && !r.fired && now - condition_since_[index] >= r.debounce) {
+    r.fired = true;
+    record(now, RecordKind::fired, r, r.threshold, m.detail);
+  } else if (!r.condition && r.fired && !isLatched(r.action)) {
+    r.fired = false;
+    record(now, RecordKind::cleared, r, r.clear_threshold, m.detail);
+  }
+}
+
+namespace {
+
+// Collects the names of non-finite fields of the received inputs.
+struct FiniteChecker {
+  std::vector<std::string> bad;
+  void check(double v, const std::string& name) {
+    if (!std::isfinite(v)) bad.push_back(name);
+  }
+  template <typename Derived>
+  void check(const Eigen::MatrixBase<Derived>& v, const std::string& name) {
+    if (!v.allFinite()) bad.push_back(name);
+  }
+  void check(const Eigen::Quaterniond& q, const std::string& name) {
+    if (!q.coeffs().allFinite()) bad.push_back(name);
+    else if (q.norm() < 1e-6) bad.push_back(name + " (zero quaternion)");
+  }
+  // kNever means not received; NaN or +inf stamps are themselves bad.
+  bool received(double stamp, const std::string& name) {
+    if (stamp == kNever) return false;
+    check(stamp, name);
+    return true;
+  }
+};
+
+}  // namespace
+
+const SafetyDecision& SafetyMonitor::evaluate(const SafetySnapshot& s, double now) {
+  if (!initialized_) throw std::logic_error("SafetyMonitor::evaluate called before initialize()");
+  const bool now_finite = std::isfinite(now);
+  if (now_finite && !started_) {
+    started_ = true;
+    start_time_ = now;
+  }
+
+  // Non-finite inputs. An input with a bad field is also unusable for the
+  // other rules (they see it as unavailable rather than as a huge error).
+  FiniteChecker fc;
+  if (!now_finite) fc.bad.push_back("now");
+  auto usable = [&](std::size_t bad_before, double stamp) {
+    return stamp != kNever && fc.bad.size() == bad_before;
+  };
+  std::size_t mark = fc.bad.size();
+  if (fc.received(s.imu.stamp, "imu.stamp")) {
+    fc.check(s.imu.attitude, "imu.attitude");
+    fc.check(s.imu.angular_rate, "imu.angular_rate");
+  }
+  const bool imu_ok = usable(mark, s.imu.stamp);
+  mark = fc.bad.size();
+  if (fc.received(s.estimate.stamp, "estimate.stamp")) {
+    fc.check(s.estimate.position, "estimate.position");
+    fc.check(s.estimate.attitude, "estimate.attitude");
+    fc.check(s.estimate.linear_velocity, "estimate.linear_velocity");
+  }
+  const bool estimate_ok = usable(mark, s.estimate.stamp);
+  mark = fc.bad.size();
+  if (fc.received(s.reference.stamp, "reference.stamp")) {
+    fc.check(s.reference.position, "reference.position");
+    fc.check(s.reference.attitude, "reference.attitude");
+  }
+  const bool reference_ok = usable(mark, s.reference.stamp);
+  std::array<bool, kJetCount> jet_ok{};
+  for (std::size_t i = 0; i < kJetCount; ++i) {
+    const JetInput& j = s.jets[i];
+    const std::string prefix = "jets[" + std::to_string(i) + "].";
+    mark = fc.bad.size();
+    if (fc.received(j.telemetry_stamp, prefix + "telemetry_stamp")) {
+      fc.check(j.commanded_throttle, prefix + "commanded_throttle");
+      fc.check(j.krpm, prefix + "krpm");
+    }
+    if (fc.received(j.estimate_stamp, prefix + "estimate_stamp")) {
+      fc.check(j.thrust_estimate, prefix + "thrust_estimate");
+      fc.check(j.thrust_variance, prefix + "thrust_variance");
+    }
+    jet_ok[i] = fc.bad.size() == mark && j.telemetry_stamp != kNever && j.estimate_stamp != kNever;
+  }
+  mark = fc.bad.size();
+  if (fc.received(s.rope_tension_stamp, "rope_tension_stamp")) fc.check(s.rope_tension, "rope_tension");
+  const bool rope_ok = usable(mark, s.rope_tension_stamp);
+  for (const auto& [name, node] : s.nodes) fc.received(node.last_heartbeat, "nodes[" + name + "].last_heartbeat");
+  fc.received(s.emergency_stop_stamp, "emergency_stop_stamp");
+
+  std::size_t index = 0;
+  auto next = [&](const Measurement& m) { update(index++, m, now); };
+
+  if (!now_finite) {
+    // Without a clock nothing can be debounced: fire the non-finite rule at once.
+    const std::size_t nan_rule = 1;
+    RuleStatus& r = rules_[nan_rule];
+    if (enabled_[nan_rule]) {
+      r.available = true;
+      r.condition = true;
+      r.measured = static_cast<double>(fc.bad.size());
+      if (!r.fired) {
+        r.fired = true;
+        record(now, RecordKind::fired, r, r.threshold, "now");
+      }
+    }
+    return decision_;
+  }
+
+  auto flag = [](bool b, std::string detail = {}) { return Measurement{true, b ? 1.0 : 0.0, std::move(detail)}; };
+  auto value = [](bool available, double v, std::string detail = {}) {
+    return Measurement{available, v, std::move(detail)};
+  };
+  auto since = [&](double stamp) { return stamp == kNever ? now - start_time_ : now - stamp; };
+
+  // Order as in initialize().
+  next(flag(s.emergency_stop, "operator emergency stop"));
+  {
+    std::string detail;
+    for (const auto& b : fc.bad) detail += (detail.empty() ? "" : ", ") + b;
+    next(value(true, static_cast<double>(fc.bad.size()), detail));
+  }
+  next(value(estimate_ok && reference_ok, geodesicAngle(s.reference.attitude, s.estimate.attitude)));
+  next(value(estimate_ok, s.estimate.position.z()));
+  next(value(estimate_ok, (s.estimate.position.head<2>() - p_.crane_axis_xy).norm()));
+  next(value(rope_ok, s.rope_tension));
+  next(value(true, since(s.estimate.stamp), s.estimate.stamp == kNever ? "no estimate received yet" : ""));
+  next(value(estimate_ok, s.estimate.healthy ? 0.0 : 1.0));
+  {
+    const bool available = estimate_ok && imu_ok;
+    const Eigen::Quaterniond imu_base = s.imu.attitude.normalized() * p_.imu_to_base;
+    const double angle = p_.imu_disagreement_tilt_only ? tiltAngle(imu_base, s.estimate.attitude)
+                                                       : geodesicAngle(imu_base, s.estimate.attitude);
+    next(value(available, angle));
+  }
+  for (std::size_t i = 0; i < kJetCount; ++i) {
+    const JetInput& j = s.jets[i];
+    const bool lit = j.state == TurbineState::idle || j.state == TurbineState::running;
+    const bool available = p_.thrust_mismatch.enabled && lit && jet_ok[i];
+    double deficit = 0.0;
+    std::string detail;
+    if (available) {
+      const double expected = jet_model::steadyStateThrust(p_.jet_model, j.commanded_throttle);
+      const double optimistic = j.thrust_estimate + p_.thrust_mismatch_sigma * std::sqrt(std::max(0.0, j.thrust_variance));
+      deficit = std::max(0.0, (expected - optimistic) / expected);
+      detail = "expected " + std::to_string(expected) + " N at " + std::to_string(j.commanded_throttle) +
+               " %, estimated " + std::to_string(j.thrust_estimate) + " N";
+    }
+    next(value(available, deficit, detail));
+  }
+  for (const auto& n : p_.critical_nodes) {
+    const auto it = s.nodes.find(n);
+    const NodeLifecycleState state = it == s.nodes.end() ? NodeLifecycleState::unknown : it->second.state;
+    next(flag(state != NodeLifecycleState::active,
+              "state " + std::to_string(static_cast<int>(state)) + (it == s.nodes.end() ? " (never reported)" : "")));
+  }
+  for (const auto& n : p_.critical_nodes) {
+    const auto it = s.nodes.find(n);
+    const double heartbeat = it == s.nodes.end() ? kNever : it->second.last_heartbeat;
+    next(value(true, since(heartbeat), heartbeat == kNever ? "no heartbeat received yet" : ""));
+  }
+  return decision_;
+}
+
+void SafetyMonitor::reset(double now) {
+  if (!initialized_) throw std::logic_error("SafetyMonitor::reset called before initialize()");
+  const Action before = decision_.action;
+  for (auto& r : rules_) {
+    r.fired = false;
+    r.condition = false;
+  }
+  RuleStatus reset_rule;
+  reset_rule.name = "operator_reset";
+  reset_rule.action = before;
+  record(now, RecordKind::reset, reset_rule, 0.0, std::string("was ") + toString(before));
+}
+
+}  // namespace ironflight::safety

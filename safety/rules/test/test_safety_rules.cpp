@@ -1,0 +1,561 @@
+#include "ironflight/safety/safety_rules.hpp"
+
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <functional>
+#include <string>
+
+using namespace ironflight::safety;
+namespace jm = ironflight::jet_model;
+using Eigen::AngleAxisd;
+using Eigen::Quaterniond;
+using Eigen::Vector3d;
+
+namespace {
+
+std::string sourceDir() {
+  const char* d = std::getenv("IRONFLIGHT_SOURCE_DIR");
+  return d ? d : ".";
+}
+
+SafetyParameters nominalParameters() {
+  SafetyParameters p;
+  p.jet_model = jm::loadJetModelParameters(sourceDir() + "/models/ironflight-mk3/jets.yaml");
+  p.crane_axis_xy = {0.5, -0.2};
+  return p;
+}
+
+constexpr double kDt = 0.01;  // the supervisor evaluates at 100 Hz
+constexpr double kThrottle = 50.0;
+
+// A flight where everything is nominal: hovering under the crane, estimate,
+// reference and IMU agree, jets running with the thrust their command implies,
+// every node active and beating. `tweak` then breaks one thing per test.
+struct Scene {
+  SafetyParameters p;
+  SafetyMonitor monitor;
+  SafetySnapshot s;
+  double now = 0.0;
+  std::function<void(SafetySnapshot&, double)> tweak;
+
+  explicit Scene(SafetyParameters parameters = nominalParameters()) : p(std::move(parameters)) {
+    monitor.initialize(p);
+  }
+  void refresh() {
+    const Vector3d hover(p.crane_axis_xy.x(), p.crane_axis_xy.y(), 1.0);
+    const Quaterniond level(AngleAxisd(0.3, Vector3d::UnitZ()));
+    s.setImu(level, Vector3d::Zero(), now);
+    s.setEstimate(hover, level, Vector3d::Zero(), true, now);
+    s.setReference(hover, level, now);
+    const double thrust = jm::steadyStateThrust(p.jet_model, kThrottle);
+    for (std::size_t i = 0; i < kJetCount; ++i) {
+      s.setJetTelemetry(i, kThrottle, 90.0, TurbineState::running, now);
+      s.setThrustEstimate(i, thrust, 4.0, now);
+    }
+    s.setRopeTension(80.0, now);
+    for (const auto& n : p.critical_nodes) {
+      s.setNodeState(n, NodeLifecycleState::active);
+      s.setNodeHeartbeat(n, now);
+    }
+    s.setEmergencyStop(false, now);
+    if (tweak) tweak(s, now);
+  }
+  Action tick() {
+    now += kDt;
+    refresh();
+    return monitor.evaluate(s, now).action;
+  }
+  // Runs for `seconds`, returns the last decision.
+  Action run(double seconds) {
+    const double end = now + seconds - 1e-9;
+    Action a = tick();
+    while (now < end) a = tick();
+    return a;
+  }
+  double measured(const std::string& rule) const {
+    const RuleStatus* r = monitor.rule(rule);
+    return r ? r->measured : NAN;
+  }
+};
+
+using Setter = std::function<void(SafetySnapshot&, double now, double value)>;
+
+// The same checks for every threshold rule: just below never fires, just above
+// fires only after the debounce time, a blip shorter than the debounce does not.
+void checkThresholdRule(ThresholdRuleParameters SafetyParameters::*member, const std::string& rule,
+                        const Setter& set) {
+  SafetyParameters p = nominalParameters();
+  ThresholdRuleParameters& r = p.*member;
+  r.debounce = 0.3;
+  r.action = Action::hold;
+  const double eps = 0.05 * std::abs(r.threshold);
+  const double below = r.threshold - eps, above = r.threshold + eps;
+
+  {
+    SCOPED_TRACE(rule + ": just below the threshold");
+    Scene sc(p);
+    sc.tweak = [&](SafetySnapshot& s, double now) { set(s, now, below); };
+    EXPECT_EQ(sc.run(2.0), Action::none);
+    EXPECT_NEAR(sc.measured(rule), below, 1e-6 * std::max(1.0, std::abs(below)));
+    EXPECT_TRUE(sc.monitor.log().empty());
+  }
+  {
+    SCOPED_TRACE(rule + ": above, debounced");
+    Scene sc(p);
+    sc.run(0.5);
+    sc.tweak = [&](SafetySnapshot& s, double now) { set(s, now, above); };
+    EXPECT_EQ(sc.run(r.debounce - 0.05), Action::none) << "fired before the debounce time";
+    EXPECT_EQ(sc.run(0.1), Action::hold);
+    EXPECT_EQ(sc.monitor.decision().rule, rule);
+    ASSERT_EQ(sc.monitor.log().size(), 1u);
+    const SafetyRecord& rec = sc.monitor.log().back();
+    EXPECT_EQ(rec.kind, RecordKind::fired);
+    EXPECT_EQ(rec.rule, rule);
+    EXPECT_NEAR(rec.measured, above, 1e-6 * std::max(1.0, std::abs(above)));
+    EXPECT_EQ(rec.threshold, r.threshold);
+    EXPECT_EQ(rec.action, Action::hold);
+    EXPECT_EQ(rec.decision, Action::hold);
+    EXPECT_NEAR(rec.time, 0.5 + r.debounce, 0.02);
+  }
+  {
+    SCOPED_TRACE(rule + ": short blip");
+    Scene sc(p);
+    sc.run(0.5);
+    sc.tweak = [&](SafetySnapshot& s, double now) { set(s, now, above + 10 * eps); };
+    sc.run(r.debounce - 0.1);
+    sc.tweak = nullptr;
+    EXPECT_EQ(sc.run(2.0), Action::none);
+  }
+}
+
+}  // namespace
+
+TEST(SafetyGeometry, GeodesicAngleOnSO3) {
+  const Quaterniond a(AngleAxisd(0.4, Vector3d(1, 2, 3).normalized()));
+  const Quaterniond delta(AngleAxisd(0.7, Vector3d(-1, 0, 2).normalized()));
+  EXPECT_NEAR(geodesicAngle(a, a * delta), 0.7, 1e-12);
+  EXPECT_NEAR(geodesicAngle(a, Quaterniond(-a.coeffs())), 0.0, 1e-7) << "q and -q are the same rotation";
+  EXPECT_NEAR(geodesicAngle(Quaterniond::Identity(), Quaterniond(AngleAxisd(3.0, Vector3d::UnitY()))), 3.0, 1e-12);
+  // Tilt ignores yaw.
+  const Quaterniond yawed = Quaterniond(AngleAxisd(1.2, Vector3d::UnitZ())) * a;
+  EXPECT_NEAR(tiltAngle(a, yawed), 0.0, 1e-12);
+  EXPECT_NEAR(tiltAngle(Quaterniond::Identity(), Quaterniond(AngleAxisd(0.25, Vector3d::UnitX()))), 0.25, 1e-12);
+}
+
+TEST(SafetyRules, NominalFlightFiresNothing) {
+  Scene sc;
+  EXPECT_EQ(sc.run(3.0), Action::none);
+  EXPECT_TRUE(sc.monitor.log().empty());
+  for (const auto& r : sc.monitor.rules()) {
+    EXPECT_TRUE(r.available) << r.name;
+    EXPECT_FALSE(r.fired) << r.name;
+  }
+}
+
+TEST(SafetyRules, OrientationError) {
+  checkThresholdRule(&SafetyParameters::orientation_error, "orientation_error",
+                     [](SafetySnapshot& s, double, double v) {
+                       s.reference.attitude = s.estimate.attitude * Quaterniond(AngleAxisd(v, Vector3d(1, 1, 0).normalized()));
+                     });
+}
+
+TEST(SafetyRules, AltitudeCeiling) {
+  checkThresholdRule(&SafetyParameters::altitude_ceiling, "altitude_ceiling",
+                     [](SafetySnapshot& s, double, double v) { s.estimate.position.z() = v; });
+}
+
+TEST(SafetyRules, CraneDistance) {
+  checkThresholdRule(&SafetyParameters::crane_distance, "crane_distance", [](SafetySnapshot& s, double, double v) {
+    const Eigen::Vector2d axis(0.5, -0.2);  // nominalParameters().crane_axis_xy
+    s.estimate.position.head<2>() = axis + v * Eigen::Vector2d(0.6, -0.8);
+  });
+}
+
+TEST(SafetyRules, RopeTension) {
+  checkThresholdRule(&SafetyParameters::rope_tension, "rope_tension",
+                     [](SafetySnapshot& s, double now, double v) { s.setRopeTension(v, now); });
+}
+
+TEST(SafetyRules, EstimatorStale) {
+  checkThresholdRule(&SafetyParameters::estimator_stale, "estimator_stale",
+                     [](SafetySnapshot& s, double now, double v) { s.estimate.stamp = now - v; });
+}
+
+TEST(SafetyRules, ImuEstimateDisagreement) {
+  checkThresholdRule(&SafetyParameters::imu_estimate_disagreement, "imu_estimate_disagreement",
+                     [](SafetySnapshot& s, double, double v) {
+                       s.imu.attitude = s.estimate.attitude * Quaterniond(AngleAxisd(v, Vector3d::UnitY()));
+                     });
+}
+
+TEST(SafetyRules, ThrustMismatch) {
+  for (std::size_t jet = 0; jet < kJetCount; jet += 3) {
+    checkThresholdRule(&SafetyParameters::thrust_mismatch, "thrust_mismatch[" + std::to_string(jet) + "]",
+                       [jet](SafetySnapshot& s, double now, double deficit) {
+                         const auto model = nominalParameters().jet_model;
+                         const double expected = jm::steadyStateThrust(model, kThrottle);
+                         s.setThrustEstimate(jet, expected * (1.0 - deficit), 0.0, now);
+                       });
+  }
+}
+
+TEST(SafetyRules, NodeHeartbeatTimeout) {
+  checkThresholdRule(&SafetyParameters::node_heartbeat, "node_heartbeat[jet_control]",
+                     [](SafetySnapshot& s, double now, double age) { s.setNodeHeartbeat("jet_control", now - age); });
+}
+
+TEST(SafetyRules, ImuYawDriftIsNotADisagreementInTiltMode) {
+  Scene tilt_only;
+  tilt_only.tweak = [](SafetySnapshot& s, double) {
+    s.imu.attitude = Quaterniond(AngleAxisd(0.8, Vector3d::UnitZ())) * s.estimate.attitude;
+  };
+  EXPECT_EQ(tilt_only.run(2.0), Action::none);
+
+  SafetyParameters p = nominalParameters();
+  p.imu_disagreement_tilt_only = false;
+  Scene full(p);
+  full.tweak = tilt_only.tweak;
+  EXPECT_EQ(full.run(2.0), p.imu_estimate_disagreement.action);
+  EXPECT_NEAR(full.measured("imu_estimate_disagreement"), 0.8, 1e-9);
+}
+
+TEST(SafetyRules, ImuMountingIsAppliedBeforeComparing) {
+  SafetyParameters p = nominalParameters();
+  p.imu_to_base = Quaterniond(AngleAxisd(0.5, Vector3d::UnitX()));
+  Scene sc(p);
+  // IMU frame rotated by -0.5 about x relative to the base: mapped back, it agrees.
+  sc.tweak = [&](SafetySnapshot& s, double) { s.imu.attitude = s.estimate.attitude * p.imu_to_base.conjugate(); };
+  EXPECT_EQ(sc.run(2.0), Action::none);
+  EXPECT_NEAR(sc.measured("imu_estimate_disagreement"), 0.0, 1e-9);
+}
+
+TEST(SafetyRules, ThrustMismatchDetectsFlameoutAtIdleAndRespectsVariance) {
+  const auto model = nominalParameters().jet_model;
+  Scene flameout;
+  flameout.tweak = [](SafetySnapshot& s, double now) {
+    s.setJetTelemetry(2, 0.0, 20.0, TurbineState::idle, now);  // idle: still expected to push thrust_min
+    s.setThrustEstimate(2, 0.0, 0.25, now);
+  };
+  EXPECT_EQ(flameout.run(1.5), Action::jets_shutdown);
+  EXPECT_EQ(flameout.monitor.decision().rule, "thrust_mismatch[2]");
+
+  Scene uncertain;  // same low estimate, but the estimator is not sure at all
+  uncertain.tweak = [&](SafetySnapshot& s, double now) {
+    const double expected = jm::steadyStateThrust(model, kThrottle);
+    s.setThrustEstimate(1, 0.2 * expected, std::pow(0.5 * expected, 2), now);
+  };
+  EXPECT_EQ(uncertain.run(3.0), Action::none);
+
+  Scene off;  // a jet that is not commanded to run is not checked
+  off.tweak = [](SafetySnapshot& s, double now) {
+    s.setJetTelemetry(0, kThrottle, 0.0, TurbineState::shutting_down, now);
+    s.setThrustEstimate(0, 0.0, 0.0, now);
+  };
+  EXPECT_EQ(off.run(3.0), Action::none);
+  EXPECT_FALSE(off.monitor.rule("thrust_mismatch[0]")->available);
+}
+
+TEST(SafetyRules, EstimatorUnhealthy) {
+  Scene sc;
+  sc.run(0.5);
+  sc.tweak = [](SafetySnapshot& s, double) { s.estimate.healthy = false; };
+  EXPECT_EQ(sc.run(sc.p.estimator_unhealthy.debounce - 0.03), Action::none);
+  EXPECT_EQ(sc.run(0.06), sc.p.estimator_unhealthy.action);
+  EXPECT_EQ(sc.monitor.decision().rule, "estimator_unhealthy");
+}
+
+TEST(SafetyRules, NodeLeavingActiveFires) {
+  Scene sc;
+  sc.run(0.5);
+  sc.tweak = [](SafetySnapshot& s, double) { s.setNodeState("flight_controller", NodeLifecycleState::inactive); };
+  EXPECT_EQ(sc.run(sc.p.node_inactive.debounce - 0.05), Action::none);
+  EXPECT_EQ(sc.run(0.1), Action::jets_shutdown);
+  EXPECT_EQ(sc.monitor.decision().rule, "node_inactive[flight_controller]");
+  EXPECT_EQ(sc.monitor.log().back().rule, "node_inactive[flight_controller]");
+}
+
+TEST(SafetyRules, CriticalNodeNeverHeardFromTimesOut) {
+  Scene sc;
+  sc.tweak = [](SafetySnapshot& s, double) { s.nodes.erase("thrust_estimator"); };
+  EXPECT_EQ(sc.run(sc.p.node_inactive.debounce - 0.05), Action::none);
+  sc.run(0.1);
+  EXPECT_TRUE(sc.monitor.rule("node_inactive[thrust_estimator]")->fired);
+  EXPECT_FALSE(sc.monitor.rule("node_heartbeat[thrust_estimator]")->fired);
+  sc.run(sc.p.node_heartbeat.threshold);
+  EXPECT_TRUE(sc.monitor.rule("node_heartbeat[thrust_estimator]")->fired);
+}
+
+TEST(SafetyRules, EmergencyStopFiresImmediately) {
+  Scene sc;
+  sc.run(0.2);
+  sc.tweak = [](SafetySnapshot& s, double now) { s.setEmergencyStop(true, now); };
+  EXPECT_EQ(sc.tick(), Action::jets_shutdown);
+  EXPECT_EQ(sc.monitor.decision().rule, "emergency_stop");
+}
+
+TEST(SafetyRules, NonFiniteInputsFireAndNameTheField) {
+  struct Case {
+    const char* field;
+    std::function<void(SafetySnapshot&, double)> corrupt;
+  };
+  const std::vector<Case> cases = {
+      {"estimate.position", [](SafetySnapshot& s, double) { s.estimate.position.z() = NAN; }},
+      {"imu.angular_rate", [](SafetySnapshot& s, double) { s.imu.angular_rate.x() = INFINITY; }},
+      {"reference.attitude", [](SafetySnapshot& s, double) { s.reference.attitude.w() = NAN; }},
+      {"imu.attitude (zero quaternion)", [](SafetySnapshot& s, double) { s.imu.attitude.coeffs().setZero(); }},
+      {"jets[3].thrust_variance", [](SafetySnapshot& s, double) { s.jets[3].thrust_variance = NAN; }},
+      {"rope_tension", [](SafetySnapshot& s, double) { s.rope_tension = -INFINITY; }},
+      {"nodes[jet_control].last_heartbeat", [](SafetySnapshot& s, double) { s.setNodeHeartbeat("jet_control", NAN); }},
+      {"estimate.stamp", [](SafetySnapshot& s, double) { s.estimate.stamp = NAN; }},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.field);
+    Scene sc;
+    sc.run(0.3);
+    sc.tweak = c.corrupt;
+    EXPECT_EQ(sc.tick(), Action::jets_shutdown);
+    EXPECT_EQ(sc.monitor.decision().rule, "non_finite_input");
+    ASSERT_FALSE(sc.monitor.log().empty());
+    EXPECT_NE(sc.monitor.log().front().detail.find(c.field), std::string::npos) << sc.monitor.log().front().detail;
+    // The bad input is not used by the other rules (a NaN is not a huge error).
+    for (const auto& rec : sc.monitor.log()) EXPECT_EQ(rec.rule, "non_finite_input");
+  }
+}
+
+TEST(SafetyRules, InputsNeverReceivedAreNotNonFinite) {
+  SafetyParameters p = nominalParameters();
+  p.critical_nodes.clear();
+  SafetyMonitor m;
+  m.initialize(p);
+  SafetySnapshot s;  // nothing received yet
+  s.setEstimate(Vector3d(0.5, -0.2, 1.0), Quaterniond::Identity(), Vector3d::Zero(), true, 0.0);
+  EXPECT_EQ(m.evaluate(s, 0.0).action, Action::none);
+  EXPECT_FALSE(m.rule("non_finite_input")->fired);
+  EXPECT_FALSE(m.rule("orientation_error")->available) << "no reference yet";
+  EXPECT_FALSE(m.rule("rope_tension")->available);
+}
+
+TEST(SafetyRules, NonFiniteTimeFiresAtOnce) {
+  Scene sc;
+  sc.run(0.3);
+  EXPECT_EQ(sc.monitor.evaluate(sc.s, NAN).action, Action::jets_shutdown);
+  EXPECT_EQ(sc.monitor.decision().rule, "non_finite_input");
+  EXPECT_EQ(sc.monitor.log().back().detail, "now");
+}
+
+TEST(SafetyRules, WarnLevelClearsWithHysteresis) {
+  SafetyParameters p = nominalParameters();
+  p.orientation_error.action = Action::warn;
+  p.orientation_error.debounce = 0.0;
+  const double fire = p.orientation_error.threshold, clear = p.orientation_error.clear_threshold;
+  Scene sc(p);
+  double angle = 0.0;
+  sc.tweak = [&](SafetySnapshot& s, double) {
+    s.reference.attitude = s.estimate.attitude * Quaterniond(AngleAxisd(angle, Vector3d::UnitX()));
+  };
+  angle = fire + 0.02;
+  EXPECT_EQ(sc.run(0.1), Action::warn);
+  angle = 0.5 * (fire + clear);  // between the thresholds: stays on
+  EXPECT_EQ(sc.run(1.0), Action::warn);
+  angle = clear + 0.01;
+  EXPECT_EQ(sc.run(1.0), Action::warn);
+  angle = clear - 0.01;
+  EXPECT_EQ(sc.tick(), Action::none);
+  EXPECT_EQ(sc.monitor.log().back().kind, RecordKind::cleared);
+  EXPECT_EQ(sc.monitor.log().back().threshold, clear);
+  // Going back between the thresholds does not fire again: only above `threshold`.
+  angle = 0.5 * (fire + clear);
+  EXPECT_EQ(sc.run(1.0), Action::none);
+}
+
+TEST(SafetyRules, HysteresisKeepsTheDebounceRunning) {
+  SafetyParameters p = nominalParameters();
+  const auto& r = p.orientation_error;
+  Scene sc(p);
+  double angle = r.threshold + 0.02;
+  sc.tweak = [&](SafetySnapshot& s, double) {
+    s.reference.attitude = s.estimate.attitude * Quaterniond(AngleAxisd(angle, Vector3d::UnitZ()));
+  };
+  sc.run(0.1);
+  angle = 0.5 * (r.threshold + r.clear_threshold);  // dips below threshold, not below clear
+  EXPECT_EQ(sc.run(r.debounce - 0.15), Action::none);
+  EXPECT_EQ(sc.run(0.1), r.action) << "the condition held throughout the debounce";
+}
+
+TEST(SafetyRules, LatchedActionStaysAfterTheConditionClears) {
+  Scene sc;
+  sc.run(0.2);
+  sc.tweak = [](SafetySnapshot& s, double) { s.estimate.position.z() = 3.0; };
+  EXPECT_EQ(sc.run(0.5), Action::land);
+  sc.tweak = nullptr;
+  EXPECT_EQ(sc.run(2.0), Action::land);
+  EXPECT_FALSE(sc.monitor.rule("altitude_ceiling")->condition);
+  EXPECT_TRUE(sc.monitor.rule("altitude_ceiling")->fired);
+}
+
+TEST(SafetyRules, PrecedenceTakesTheHighestAction) {
+  SafetyParameters p = nominalParameters();
+  p.rope_tension.action = Action::warn;
+  p.altitude_ceiling.action = Action::hold;
+  Scene sc(p);
+  sc.tweak = [](SafetySnapshot& s, double now) { s.setRopeTension(500.0, now); };
+  EXPECT_EQ(sc.run(0.5), Action::warn);
+  sc.tweak = [](SafetySnapshot& s, double now) {
+    s.setRopeTension(500.0, now);
+    s.estimate.position.z() = 2.5;
+  };
+  EXPECT_EQ(sc.run(0.5), Action::hold);
+  EXPECT_EQ(sc.monitor.decision().rule, "altitude_ceiling");
+  sc.tweak = [](SafetySnapshot& s, double now) {
+    s.setRopeTension(500.0, now);
+    s.estimate.position.z() = 2.5;
+    s.reference.attitude = s.estimate.attitude * Quaterniond(AngleAxisd(1.0, Vector3d::UnitX()));
+  };
+  EXPECT_EQ(sc.run(0.5), Action::land);
+  sc.tweak = [](SafetySnapshot& s, double now) { s.setEmergencyStop(true, now); };
+  EXPECT_EQ(sc.tick(), Action::jets_shutdown);
+  EXPECT_EQ(sc.monitor.decision().rule, "emergency_stop");
+  // The warning cleared with its condition; hold and land stay latched.
+  EXPECT_EQ(sc.monitor.decision().fired_rules,
+            (std::vector<std::string>{"emergency_stop", "orientation_error", "altitude_ceiling"}));
+  // A lower rule firing later does not lower the decision.
+  sc.tweak = [](SafetySnapshot& s, double) { s.estimate.healthy = false; };
+  EXPECT_EQ(sc.run(0.5), Action::jets_shutdown);
+}
+
+TEST(SafetyRules, ResetUnlatchesAndReFiresAfterDebounceIfStillTrue) {
+  Scene sc;
+  sc.run(0.2);
+  sc.tweak = [](SafetySnapshot& s, double now) { s.setEmergencyStop(true, now); };
+  EXPECT_EQ(sc.tick(), Action::jets_shutdown);
+  sc.tweak = nullptr;  // released: still latched
+  EXPECT_EQ(sc.run(1.0), Action::jets_shutdown);
+  sc.monitor.reset(sc.now);
+  EXPECT_EQ(sc.monitor.decision().action, Action::none);
+  EXPECT_EQ(sc.monitor.log().back().kind, RecordKind::reset);
+  EXPECT_EQ(sc.monitor.log().back().action, Action::jets_shutdown);
+  EXPECT_EQ(sc.run(1.0), Action::none);
+
+  // Reset while the condition still holds: fires again once debounced.
+  const double debounce = sc.p.orientation_error.debounce;
+  sc.tweak = [](SafetySnapshot& s, double) {
+    s.reference.attitude = s.estimate.attitude * Quaterniond(AngleAxisd(1.0, Vector3d::UnitY()));
+  };
+  EXPECT_EQ(sc.run(debounce + 0.05), Action::land);
+  sc.monitor.reset(sc.now);
+  EXPECT_EQ(sc.run(debounce - 0.05), Action::none);
+  EXPECT_EQ(sc.run(0.1), Action::land);
+}
+
+TEST(SafetyRules, RecordsTrackEveryDecisionChange) {
+  SafetyParameters p = nominalParameters();
+  p.rope_tension.action = Action::warn;
+  p.rope_tension.debounce = 0.0;
+  Scene sc(p);
+  sc.tweak = [](SafetySnapshot& s, double now) { s.setRopeTension(470.0, now); };
+  sc.run(0.1);
+  sc.tweak = nullptr;
+  sc.run(0.1);
+  sc.tweak = [](SafetySnapshot& s, double now) { s.setEmergencyStop(true, now); };
+  sc.tick();
+  sc.monitor.reset(sc.now);
+  const auto records = sc.monitor.takeRecords();
+  ASSERT_EQ(records.size(), 4u);
+  EXPECT_EQ(records[0].rule, "rope_tension");
+  EXPECT_EQ(records[0].kind, RecordKind::fired);
+  EXPECT_NEAR(records[0].measured, 470.0, 1e-9);
+  EXPECT_EQ(records[0].decision, Action::warn);
+  EXPECT_EQ(records[1].kind, RecordKind::cleared);
+  EXPECT_EQ(records[1].decision, Action::none);
+  EXPECT_EQ(records[2].rule, "emergency_stop");
+  EXPECT_EQ(records[2].decision, Action::jets_shutdown);
+  EXPECT_EQ(records[3].kind, RecordKind::reset);
+  EXPECT_EQ(records[3].decision, Action::none);
+  for (std::size_t i = 1; i < records.size(); ++i) EXPECT_GE(records[i].time, records[i - 1].time);
+  EXPECT_TRUE(sc.monitor.takeRecords().empty());
+  EXPECT_EQ(sc.monitor.log().size(), 4u);
+}
+
+TEST(SafetyRules, DisabledRuleNeverFires) {
+  SafetyParameters p = nominalParameters();
+  p.emergency_stop.enabled = false;
+  Scene sc(p);
+  sc.tweak = [](SafetySnapshot& s, double now) { s.setEmergencyStop(true, now); };
+  EXPECT_EQ(sc.run(1.0), Action::none);
+}
+
+TEST(SafetyParameters, ValidationNamesTheField) {
+  auto expectField = [](const SafetyParameters& p, const std::string& field) {
+    try {
+      validate(p);
+      FAIL() << "no error for " << field;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("'" + field + "'"), std::string::npos) << e.what();
+    }
+  };
+  EXPECT_NO_THROW(validate(nominalParameters()));
+  auto p = nominalParameters();
+  p.orientation_error.clear_threshold = 1.0;
+  expectField(p, "orientation_error.clear_threshold");
+  p = nominalParameters();
+  p.rope_tension.debounce = -0.1;
+  expectField(p, "rope_tension.debounce");
+  p = nominalParameters();
+  p.thrust_mismatch.threshold = 1.5;
+  expectField(p, "thrust_mismatch.threshold");
+  p = nominalParameters();
+  p.jet_model = {};
+  expectField(p, "jet_model");
+  p.thrust_mismatch.enabled = false;
+  EXPECT_NO_THROW(validate(p)) << "no jet model needed without the thrust rule";
+  p = nominalParameters();
+  p.critical_nodes.push_back("jet_control");
+  expectField(p, "critical_nodes[4]");
+  p = nominalParameters();
+  p.imu_to_base.coeffs() << 0, 0, 0, 2;
+  expectField(p, "imu_to_base");
+  SafetyMonitor m;
+  EXPECT_THROW(m.evaluate(SafetySnapshot{}, 0.0), std::logic_error);
+}
+
+TEST(SafetyParameters, YamlRoundTripAndErrors) {
+  const YAML::Node good = YAML::Load(R"(
+crane_axis_xy: [1.5, -2.0]
+imu_to_base: [0.0, 1.0, 0.0, 0.0]
+imu_disagreement_tilt_only: false
+critical_nodes: [flight_controller, jet_control]
+rules:
+  orientation_error: {threshold: 0.5, clear_threshold: 0.4, debounce: 0.1, action: hold}
+  emergency_stop: {action: land}
+  rope_tension: {enabled: false}
+)");
+  const SafetyParameters p = safetyParametersFromYaml(good, "good.yaml");
+  EXPECT_EQ(p.crane_axis_xy, Eigen::Vector2d(1.5, -2.0));
+  EXPECT_NEAR(p.imu_to_base.x(), 1.0, 1e-12);
+  EXPECT_FALSE(p.imu_disagreement_tilt_only);
+  EXPECT_EQ(p.critical_nodes.size(), 2u);
+  EXPECT_EQ(p.orientation_error.threshold, 0.5);
+  EXPECT_EQ(p.orientation_error.action, Action::hold);
+  EXPECT_EQ(p.emergency_stop.action, Action::land);
+  EXPECT_FALSE(p.rope_tension.enabled);
+  EXPECT_EQ(p.altitude_ceiling.threshold, SafetyParameters{}.altitude_ceiling.threshold) << "defaults kept";
+
+  auto expectError = [](const std::string& text, const std::string& part) {
+    try {
+      safetyParametersFromYaml(YAML::Load(text), "bad.yaml");
+      FAIL() << "no error for: " << text;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("bad.yaml"), std::string::npos) << e.what();
+    }
+  };
+  expectError("rules:\n  orientation_eror: {threshold: 0.5}\n", "'rules.orientation_eror' is not a known key");
+  expectError("rules:\n  rope_tension: {threshold: lots}\n", "'rules.rope_tension.threshold' must be a number");
+  expectError("rules:\n  rope_tension: {action: explode}\n", "'rules.rope_tension.action'");
+  expectError("rules:\n  rope_tension: {threshold: 100, clear_threshold: 200}\n", "rope_tension.clear_threshold");
+  expectError("crane_axis_xy: [1.0]\n", "'crane_axis_xy' must have 2 numbers");
+  expectError("rules:\n  estimator_unhealthy: {threshold: 1}\n", "'rules.estimator_unhealthy.threshold' is not a known key");
+}
