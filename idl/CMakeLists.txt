@@ -1,0 +1,135 @@
+# Message types: .idl files (ROS 2 layout idl/<pkg>/<msg|srv>/<Name>.idl) turned into
+# C++ by fastddsgen at build time, compiled into the static library ironflight_idl.
+#
+#   #include <lifecycle_msgs/msg/State.h>              // lifecycle_msgs::msg::State
+#   #include <lifecycle_msgs/msg/StatePubSubTypes.h>   // lifecycle_msgs::msg::StatePubSubType
+#   #include <ironflight/idl/ros_distro.hpp>           // Humble/Jazzy discovery types
+#
+# Generated code lives only in the build tree (${IRONFLIGHT_IDL_GENERATED_DIR}).
+# idl/ironflight_msgs/CMakeLists.txt is the ROS 2 (colcon) package and is NOT added here.
+
+find_program(FASTDDSGEN_EXECUTABLE fastddsgen REQUIRED)
+
+set(IRONFLIGHT_ROS_DISTRO "humble" CACHE STRING
+  "ROS 2 distro whose ros_discovery_info Gid layout is the default (humble: 24 bytes, jazzy: 16)")
+set_property(CACHE IRONFLIGHT_ROS_DISTRO PROPERTY STRINGS humble jazzy)
+if(NOT IRONFLIGHT_ROS_DISTRO MATCHES "^(humble|jazzy)$")
+  message(FATAL_ERROR "IRONFLIGHT_ROS_DISTRO must be humble or jazzy, not '${IRONFLIGHT_ROS_DISTRO}'")
+endif()
+
+set(IRONFLIGHT_IDL_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
+set(IRONFLIGHT_IDL_GENERATED_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated)
+set(IRONFLIGHT_IDL_GENERATED_DIR ${IRONFLIGHT_IDL_GENERATED_DIR} PARENT_SCOPE)
+
+# Every .idl compiled into ironflight_idl, relative to idl/.
+set(IRONFLIGHT_IDL_FILES
+  builtin_interfaces/msg/Time.idl
+  builtin_interfaces/msg/Duration.idl
+  std_msgs/msg/Header.idl
+  std_msgs/msg/String.idl
+  geometry_msgs/msg/Vector3.idl
+  geometry_msgs/msg/Point.idl
+  geometry_msgs/msg/Quaternion.idl
+  geometry_msgs/msg/Pose.idl
+  geometry_msgs/msg/PoseStamped.idl
+  geometry_msgs/msg/PoseWithCovariance.idl
+  geometry_msgs/msg/Twist.idl
+  geometry_msgs/msg/TwistStamped.idl
+  geometry_msgs/msg/TwistWithCovariance.idl
+  geometry_msgs/msg/Wrench.idl
+  geometry_msgs/msg/WrenchStamped.idl
+  geometry_msgs/msg/Transform.idl
+  geometry_msgs/msg/TransformStamped.idl
+  geometry_msgs/msg/Accel.idl
+  sensor_msgs/msg/Imu.idl
+  sensor_msgs/msg/JointState.idl
+  nav_msgs/msg/Odometry.idl
+  rosgraph_msgs/msg/Clock.idl
+  lifecycle_msgs/msg/State.idl
+  lifecycle_msgs/msg/Transition.idl
+  lifecycle_msgs/msg/TransitionDescription.idl
+  lifecycle_msgs/msg/TransitionEvent.idl
+  lifecycle_msgs/srv/ChangeState.idl
+  lifecycle_msgs/srv/GetState.idl
+  lifecycle_msgs/srv/GetAvailableStates.idl
+  lifecycle_msgs/srv/GetAvailableTransitions.idl
+  rmw_dds_common/msg/Gid.idl
+  rmw_dds_common/msg/NodeEntitiesInfo.idl
+  rmw_dds_common/msg/ParticipantEntitiesInfo.idl
+  rmw_dds_common_jazzy/msg/Gid.idl
+  rmw_dds_common_jazzy/msg/NodeEntitiesInfo.idl
+  rmw_dds_common_jazzy/msg/ParticipantEntitiesInfo.idl
+  ironflight_msgs/msg/JetCommand.idl
+  ironflight_msgs/msg/JetTelemetry.idl
+  ironflight_msgs/msg/ThrustEstimate.idl
+  ironflight_msgs/msg/FlightReference.idl
+  ironflight_msgs/msg/ControllerStatus.idl
+  ironflight_msgs/msg/SafetyStatus.idl
+  ironflight_msgs/msg/SafetyCommand.idl
+  ironflight_msgs/msg/SafetyEvent.idl
+  ironflight_msgs/msg/FaultInjection.idl
+  ironflight_msgs/msg/Heartbeat.idl
+  ironflight_msgs/msg/TetherState.idl
+  ironflight_msgs/msg/EstimatorHealth.idl
+  ironflight_msgs/srv/InjectFault.idl
+)
+
+# Direct #include "x/y/Z.idl" lines of an .idl, as absolute paths (rebuild dependencies).
+function(_ironflight_idl_includes idl out_var)
+  file(STRINGS ${idl} lines REGEX "^[ \t]*#include[ \t]+\"[^\"]+\"")
+  set(deps "")
+  foreach(line ${lines})
+    string(REGEX REPLACE "^[ \t]*#include[ \t]+\"([^\"]+)\".*" "\\1" inc "${line}")
+    list(APPEND deps ${IRONFLIGHT_IDL_ROOT}/${inc})
+  endforeach()
+  set(${out_var} ${deps} PARENT_SCOPE)
+endfunction()
+
+set(generated_sources "")
+set(generated_headers "")
+foreach(rel ${IRONFLIGHT_IDL_FILES})
+  set(idl ${IRONFLIGHT_IDL_ROOT}/${rel})
+  get_filename_component(name ${rel} NAME_WE)
+  get_filename_component(subdir ${rel} DIRECTORY)
+  set(out_dir ${IRONFLIGHT_IDL_GENERATED_DIR}/${subdir})
+  string(REPLACE "/" "_" work_name "${subdir}_${name}")
+  set(work_dir ${CMAKE_CURRENT_BINARY_DIR}/fastddsgen_work/${work_name})
+  # Files that spell the ROS 2 DDS name themselves (module dds_ { struct Name_ })
+  # are generated without -typeros2, which would otherwise add a second dds_.
+  file(STRINGS ${idl} explicit_dds REGEX "module[ \t]+dds_")
+  if(explicit_dds)
+    set(typeros2 OFF)
+  else()
+    set(typeros2 ON)
+  endif()
+  _ironflight_idl_includes(${idl} deps)
+  set(outputs ${out_dir}/${name}.h ${out_dir}/${name}.cxx
+    ${out_dir}/${name}PubSubTypes.h ${out_dir}/${name}PubSubTypes.cxx)
+  add_custom_command(
+    OUTPUT ${outputs}
+    COMMAND ${CMAKE_COMMAND}
+      -DFASTDDSGEN=${FASTDDSGEN_EXECUTABLE} -DIDL_ROOT=${IRONFLIGHT_IDL_ROOT}
+      -DIDL_FILE=${idl} -DNAME=${name} -DOUT_DIR=${out_dir} -DWORK_DIR=${work_dir}
+      -DTYPEROS2=${typeros2}
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/FastddsgenOne.cmake
+    DEPENDS ${idl} ${deps} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/FastddsgenOne.cmake
+    COMMENT "fastddsgen ${rel}"
+    VERBATIM)
+  list(APPEND generated_sources ${out_dir}/${name}.cxx ${out_dir}/${name}PubSubTypes.cxx)
+  list(APPEND generated_headers ${out_dir}/${name}.h ${out_dir}/${name}PubSubTypes.h)
+endforeach()
+
+# The default distro, for code that does not choose one at run time.
+configure_file(${CMAKE_CURRENT_SOURCE_DIR}/cmake/ros_distro_config.hpp.in
+  ${IRONFLIGHT_IDL_GENERATED_DIR}/ironflight/idl/ros_distro_config.hpp @ONLY)
+
+ironflight_add_library(idl
+  SOURCES ${generated_sources} ${generated_headers}
+  PUBLIC_LIBS fastrtps fastcdr)
+target_include_directories(ironflight_idl PUBLIC ${IRONFLIGHT_IDL_GENERATED_DIR})
+# Generated code is not ours to clean up: keep the build log readable.
+set_source_files_properties(${generated_sources} PROPERTIES COMPILE_OPTIONS -w)
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test/CMakeLists.txt)
+  add_subdirectory(test)
+endif()
