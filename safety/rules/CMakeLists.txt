@@ -7,3 +7,11 @@ ironflight_add_test(test_safety_rules
   SOURCES test/test_safety_rules.cpp
   LIBS ironflight_safety_rules yaml-cpp
   LABEL fast)
+
+# Jet control + safety rules on simulated turbines (components/ is configured before safety/).
+if(TARGET ironflight_jet_control)
+  ironflight_add_test(test_safety_with_jet_control
+    SOURCES test/test_safety_with_jet_control.cpp
+    LIBS ironflight_safety_rules ironflight_jet_control
+    LABEL fast)
+endif()

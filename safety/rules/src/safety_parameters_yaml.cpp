@@ -83,7 +83,7 @@ SafetyParameters safetyParametersFromYaml(const YAML::Node& root, const std::str
   SafetyParameters p;
   if (!root || root.IsNull()) return p;
   r.onlyKeys(root, "", {"crane_axis_xy", "imu_to_base", "imu_disagreement_tilt_only", "thrust_mismatch_sigma",
-                        "critical_nodes", "log_capacity", "rules"});
+                        "thrust_settle_time", "critical_nodes", "log_capacity", "rules"});
   if (root["crane_axis_xy"]) {
     const auto v = r.numbers(root, "crane_axis_xy", 2);
     p.crane_axis_xy = {v[0], v[1]};
@@ -95,12 +95,13 @@ SafetyParameters safetyParametersFromYaml(const YAML::Node& root, const std::str
   r.read(root, "imu_disagreement_tilt_only", "imu_disagreement_tilt_only", p.imu_disagreement_tilt_only,
          "true or false");
   r.read(root, "thrust_mismatch_sigma", "thrust_mismatch_sigma", p.thrust_mismatch_sigma, "a number");
+  r.read(root, "thrust_settle_time", "thrust_settle_time", p.thrust_settle_time, "a number [s]");
   r.read(root, "critical_nodes", "critical_nodes", p.critical_nodes, "a list of node names");
   r.read(root, "log_capacity", "log_capacity", p.log_capacity, "a positive integer");
   if (const YAML::Node rules = root["rules"]) {
     r.onlyKeys(rules, "rules",
                {"orientation_error", "altitude_ceiling", "crane_distance", "rope_tension", "estimator_stale",
-                "estimator_unhealthy", "imu_estimate_disagreement", "thrust_mismatch", "node_inactive",
+                "estimator_unhealthy", "imu_estimate_disagreement", "thrust_mismatch", "jet_fault", "node_inactive",
                 "node_heartbeat", "non_finite_input", "emergency_stop"});
     r.readRule(rules, "orientation_error", p.orientation_error);
     r.readRule(rules, "altitude_ceiling", p.altitude_ceiling);
@@ -110,6 +111,7 @@ SafetyParameters safetyParametersFromYaml(const YAML::Node& root, const std::str
     r.readRule(rules, "estimator_unhealthy", p.estimator_unhealthy);
     r.readRule(rules, "imu_estimate_disagreement", p.imu_estimate_disagreement);
     r.readRule(rules, "thrust_mismatch", p.thrust_mismatch);
+    r.readRule(rules, "jet_fault", p.jet_fault);
     r.readRule(rules, "node_inactive", p.node_inactive);
     r.readRule(rules, "node_heartbeat", p.node_heartbeat);
     r.readRule(rules, "non_finite_input", p.non_finite_input);

@@ -133,10 +133,13 @@ void validate(const SafetyParameters& p, bool check_jet_model) {
   if (!p.imu_to_base.coeffs().allFinite() || std::abs(p.imu_to_base.norm() - 1.0) > 1e-6)
     fail("imu_to_base", "must be a unit quaternion");
   validateRule(p.thrust_mismatch, "thrust_mismatch");
+  validateRule(p.jet_fault, "jet_fault");
   if (p.thrust_mismatch.threshold <= 0.0 || p.thrust_mismatch.threshold > 1.0)
     fail("thrust_mismatch.threshold", "must be in (0, 1] (relative thrust deficit)");
   if (!std::isfinite(p.thrust_mismatch_sigma) || p.thrust_mismatch_sigma < 0.0)
     fail("thrust_mismatch_sigma", "must be finite and >= 0");
+  if (!std::isfinite(p.thrust_settle_time) || p.thrust_settle_time < 0.0)
+    fail("thrust_settle_time", "must be finite and >= 0");
   if (check_jet_model && p.thrust_mismatch.enabled) {
     try {
       jet_model::validate(p.jet_model);
@@ -192,9 +195,11 @@ void SafetyMonitor::initialize(const SafetyParameters& parameters) {
   addRule("imu_estimate_disagreement", p_.imu_estimate_disagreement);
   for (std::size_t i = 0; i < kJetCount; ++i)
     addRule("thrust_mismatch[" + std::to_string(i) + "]", p_.thrust_mismatch);
+  for (std::size_t i = 0; i < kJetCount; ++i) addRule("jet_fault[" + std::to_string(i) + "]", p_.jet_fault);
   for (const auto& n : p_.critical_nodes) addRule("node_inactive[" + n + "]", p_.node_inactive);
   for (const auto& n : p_.critical_nodes) addRule("node_heartbeat[" + n + "]", p_.node_heartbeat);
   condition_since_.assign(rules_.size(), 0.0);
+  for (auto& w : command_window_) w.clear();
   decision_ = {};
   log_.clear();
   pending_.clear();
@@ -401,14 +406,25 @@ const SafetyDecision& SafetyMonitor::evaluate(const SafetySnapshot& s, double no
     const bool available = p_.thrust_mismatch.enabled && lit && jet_ok[i];
     double deficit = 0.0;
     std::string detail;
-    if (available) {
-      const double expected = jet_model::steadyStateThrust(p_.jet_model, j.commanded_throttle);
+    auto& window = command_window_[i];
+    if (!available) {
+      window.clear();
+    } else {
+      while (!window.empty() && window.back().second >= j.commanded_throttle) window.pop_back();
+      window.emplace_back(now, j.commanded_throttle);
+      while (window.front().first < now - p_.thrust_settle_time) window.pop_front();
+      const double settled_command = window.front().second;
+      const double expected = jet_model::steadyStateThrust(p_.jet_model, settled_command);
       const double optimistic = j.thrust_estimate + p_.thrust_mismatch_sigma * std::sqrt(std::max(0.0, j.thrust_variance));
       deficit = std::max(0.0, (expected - optimistic) / expected);
-      detail = "expected " + std::to_string(expected) + " N at " + std::to_string(j.commanded_throttle) +
+      detail = "expected " + std::to_string(expected) + " N for " + std::to_string(settled_command) +
                " %, estimated " + std::to_string(j.thrust_estimate) + " N";
     }
     next(value(available, deficit, detail));
+  }
+  for (std::size_t i = 0; i < kJetCount; ++i) {
+    const JetInput& j = s.jets[i];
+    next(value(j.telemetry_stamp != kNever, j.state == TurbineState::fault ? 1.0 : 0.0, "jet control reports fault"));
   }
   for (const auto& n : p_.critical_nodes) {
     const auto it = s.nodes.find(n);

@@ -258,6 +258,42 @@ TEST(SafetyRules, ThrustMismatchDetectsFlameoutAtIdleAndRespectsVariance) {
   EXPECT_FALSE(off.monitor.rule("thrust_mismatch[0]")->available);
 }
 
+TEST(SafetyRules, ThrustMismatchExpectsOnlyASettledCommand) {
+  const auto model = nominalParameters().jet_model;
+  Scene sc;
+  double command = 10.0;
+  sc.tweak = [&](SafetySnapshot& s, double now) {
+    s.setJetTelemetry(0, command, 60.0, TurbineState::running, now);
+    s.setThrustEstimate(0, jm::steadyStateThrust(model, 10.0), 0.0, now);  // never follows the step
+  };
+  sc.run(3.0);
+  command = 90.0;
+  const double settle = sc.p.thrust_settle_time, debounce = sc.p.thrust_mismatch.debounce;
+  EXPECT_EQ(sc.run(settle - 0.05), Action::none) << "the turbine is allowed its spool-up time";
+  EXPECT_LT(sc.measured("thrust_mismatch[0]"), 0.01);
+  EXPECT_EQ(sc.run(debounce + 0.1), Action::jets_shutdown);
+  EXPECT_EQ(sc.monitor.decision().rule, "thrust_mismatch[0]");
+  // Going down never raises the expectation.
+  Scene down;
+  command = 90.0;
+  down.tweak = [&](SafetySnapshot& s, double now) {
+    s.setJetTelemetry(0, command, 60.0, TurbineState::running, now);
+    s.setThrustEstimate(0, jm::steadyStateThrust(model, 90.0), 0.0, now);
+  };
+  down.run(3.0);
+  command = 10.0;
+  EXPECT_EQ(down.run(5.0), Action::none);
+}
+
+TEST(SafetyRules, JetFaultReportedByJetControlFires) {
+  Scene sc;
+  sc.run(0.5);
+  sc.tweak = [](SafetySnapshot& s, double now) { s.setJetTelemetry(2, 0.0, 20.0, TurbineState::fault, now); };
+  EXPECT_EQ(sc.tick(), Action::jets_shutdown);
+  EXPECT_EQ(sc.monitor.decision().rule, "jet_fault[2]");
+  EXPECT_FALSE(sc.monitor.rule("jet_fault[1]")->fired);
+}
+
 TEST(SafetyRules, EstimatorUnhealthy) {
   Scene sc;
   sc.run(0.5);

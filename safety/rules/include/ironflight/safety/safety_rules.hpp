@@ -164,10 +164,19 @@ struct SafetyParameters {
   // Compare only the tilt (gravity direction): the IMU's own yaw drifts.
   bool imu_disagreement_tilt_only = true;
   // Per jet, relative thrust deficit (expected - (estimate + k sigma)) / expected
-  // while the turbine is lit (idle/running); expected = steadyStateThrust(command).
-  ThresholdRuleParameters thrust_mismatch{true, 0.6, 0.4, 1.0, Action::jets_shutdown};
+  // while the turbine is lit (idle/running), with expected =
+  // steadyStateThrust(lowest command over the last thrust_settle_time): a
+  // turbine takes ~2 s to follow a throttle step up, so only a command held
+  // that long has a steady state to compare with (and commands going down
+  // never raise the expectation).
+  ThresholdRuleParameters thrust_mismatch{true, 0.6, 0.4, 0.5, Action::jets_shutdown};
   double thrust_mismatch_sigma = 2.0;     // k: the estimate's variance gives it the benefit of the doubt
+  double thrust_settle_time = 2.5;        // [s]
   jet_model::JetModelParameters jet_model;  // loaded from models/<robot>/jets.yaml by the node
+  // Per jet: jet control reports the turbine in fault (flameout, failed start,
+  // telemetry loss, ECU fault). Jet control cuts that jet's fuel itself and then
+  // commands it to stop, so thrust_mismatch no longer sees it lit: this rule does.
+  EventRuleParameters jet_fault{true, 0.0, Action::jets_shutdown};
   // Critical nodes: leaving the active state, or heartbeat older than the threshold [s].
   std::vector<std::string> critical_nodes{"base_estimator", "thrust_estimator", "flight_controller",
                                           "jet_control"};
@@ -187,6 +196,7 @@ void validate(const SafetyParameters& p, bool check_jet_model = true);
 //   imu_to_base: [w, x, y, z]
 //   imu_disagreement_tilt_only: true
 //   thrust_mismatch_sigma: 2.0
+//   thrust_settle_time: 2.5
 //   critical_nodes: [base_estimator, ...]
 //   log_capacity: 10000
 //   rules:
@@ -273,6 +283,9 @@ class SafetyMonitor {
   SafetyDecision decision_;
   std::deque<SafetyRecord> log_;
   std::vector<SafetyRecord> pending_;
+  // Per jet (time, commanded throttle) over the last thrust_settle_time, as a
+  // monotonic queue: the front is the window's minimum.
+  std::array<std::deque<std::pair<double, double>>, kJetCount> command_window_;
 };
 
 // Geodesic distance on SO(3): the rotation angle of a^-1 b, in [0, pi].
