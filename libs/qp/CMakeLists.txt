@@ -15,6 +15,11 @@ ironflight_add_test(test_qp_solver
   LIBS ironflight_qp
   LABEL fast)
 
+ironflight_add_test(test_qp_infeasible
+  SOURCES test/test_qp_infeasible.cpp
+  LIBS ironflight_qp
+  LABEL fast)
+
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test/test_qp_io.cpp)
   ironflight_add_test(test_qp_io
     SOURCES test/test_qp_io.cpp

@@ -415,6 +415,16 @@ struct QpSolver::Impl {
   }
 
   // ---- linear algebra --------------------------------------------------------
+  // The Newton matrix is K_δ = [P + δI, A_cᵀ; A_c, −(W + δI)] with the static
+  // δ = settings.static_regularization (a proximal term): K without δ is
+  // singular for LPs whose A_c lacks full column rank and for redundant or
+  // inconsistent equalities, and the τ-elimination below needs the exact
+  // identity of the matrix actually solved. Only the direction depends on δ;
+  // the residuals that decide termination are exact. The factorisation may
+  // use a larger δ after a failed pivot; iterative refinement then solves
+  // K_δ with the nominal δ, and also removes the rounding error of the LDLᵀ.
+  double nominalReg() const { return set.static_regularization; }
+
   VectorXd Psym(const VectorXd& x) const { return Ps.selfadjointView<Eigen::Upper>() * x; }
 
   void assembleK(const VectorXd& W, double delta) {
@@ -438,15 +448,16 @@ struct QpSolver::Impl {
     return false;
   }
 
-  // Unregularised K(W) · v.
+  // K_δ(W) · v with the nominal δ.
   void multiplyK(const VectorXd& W, const VectorXd& v, VectorXd& out) const {
     const VectorXd vx = v.head(n), vz = v.tail(mc);
+    const double d = nominalReg();
     out.resize(n + mc);
-    out.head(n) = Psym(vx) + AcTs * vz;
-    out.tail(mc) = Acs * vx - (W.array() * vz.array()).matrix();
+    out.head(n) = Psym(vx) + d * vx + AcTs * vz;
+    out.tail(mc) = Acs * vx - ((W.array() + d) * vz.array()).matrix();
   }
 
-  // Solves the unregularised K(W) v = rhs: regularised LDLᵀ + iterative refinement.
+  // Solves K_δ(W) v = rhs: LDLᵀ (possibly with a larger δ) + iterative refinement.
   VectorXd solveKkt(const VectorXd& W, const VectorXd& rhs) const {
     VectorXd v = rhs;
     auto& ldl = const_cast<detail::KktLdl&>(kkt);
@@ -629,19 +640,25 @@ struct QpSolver::Impl {
         last.y = VectorXd::Zero(m);
         return finish(QpStatus::NumericalFailure, last, 0, "KKT factorisation failed at the starting point");
       }
+      // Two regularised least-squares problems on the same factorisation
+      // (as CVXOPT's conelp): primal  min ½xᵀPx + ½‖s‖², A_c x + s = b  and
+      // dual  min ½‖z‖², P x + A_cᵀz + q = 0; then shift s, z into the cone.
+      // Keeping q out of the primal solve avoids x ~ q/δ along directions
+      // where P and A_c give no curvature (LPs, dual infeasible problems).
       VectorXd rhs(n + mc);
-      rhs << -qs, bs;
-      const VectorXd v = solveKkt(W, rhs);
-      x = v.head(n);
-      VectorXd zz = v.tail(mc);
+      rhs << VectorXd::Zero(n), bs;
+      const VectorXd vp = solveKkt(W, rhs);
+      rhs << -qs, VectorXd::Zero(mc);
+      const VectorXd vd = solveKkt(W, rhs);
+      x = vp.head(n);
       double min_s = kInf, min_z = kInf;
       for (int k = 0; k < mc; ++k) {
         if (stacked_eq[k]) {
-          z[k] = zz[k];
+          z[k] = vd[n + k];
           continue;
         }
-        s[k] = -zz[k];
-        z[k] = zz[k];
+        s[k] = -vp[n + k];
+        z[k] = vd[n + k];
         min_s = std::min(min_s, s[k]);
         min_z = std::min(min_z, z[k]);
       }
@@ -712,7 +729,12 @@ struct QpSolver::Impl {
       const VectorXd v2 = solveKkt(W, rhs);
       const VectorXd v2x = v2.head(n), v2z = v2.tail(mc);
       const VectorXd w = v2x - x / tau;
-      const double denom = kappa / tau + w.dot(Psym(w)) + v2z.dot((W.array() * v2z.array()).matrix());
+      // Denominator of the τ elimination, in the form that follows from
+      // K_δ v2 = [−q; b] (always positive):
+      //   κ/τ + xᵀPx/τ² − (q + 2Px/τ)ᵀv2x − bᵀv2z
+      //   = κ/τ + ‖v2x − x/τ‖²_P + δ‖v2x‖² + v2zᵀ(W + δI)v2z.
+      const double denom = kappa / tau + w.dot(Psym(w)) + nominalReg() * v2x.squaredNorm() +
+                           v2z.dot(((W.array() + nominalReg()) * v2z.array()).matrix());
       const VectorXd qPx = qs + 2.0 * Px / tau;
 
       // Direction for residual weight eta and complementarity targets rs (per row), rkappa.
