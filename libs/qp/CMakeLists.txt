@@ -5,7 +5,7 @@ find_library(IRONFLIGHT_AMD_LIBRARY amd REQUIRED)
 find_library(IRONFLIGHT_SUITESPARSECONFIG_LIBRARY suitesparseconfig REQUIRED)
 
 ironflight_add_library(qp
-  SOURCES src/qp_solver.cpp src/kkt_ldl.cpp
+  SOURCES src/qp_solver.cpp src/kkt_ldl.cpp src/qp_io.cpp
   PUBLIC_LIBS Eigen3::Eigen
   PRIVATE_LIBS ${IRONFLIGHT_LDL_LIBRARY} ${IRONFLIGHT_AMD_LIBRARY} ${IRONFLIGHT_SUITESPARSECONFIG_LIBRARY})
 target_include_directories(ironflight_qp PRIVATE ${IRONFLIGHT_SUITESPARSE_INCLUDE_DIR})
@@ -20,16 +20,15 @@ ironflight_add_test(test_qp_infeasible
   LIBS ironflight_qp
   LABEL fast)
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test/test_qp_io.cpp)
-  ironflight_add_test(test_qp_io
-    SOURCES test/test_qp_io.cpp
-    LIBS ironflight_qp
-    LABEL fast)
-endif()
+ironflight_add_program(qp_solve SOURCES tools/qp_solve.cpp LIBS ironflight_qp)
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tools/qp_solve.cpp)
-  ironflight_add_program(qp_solve SOURCES tools/qp_solve.cpp LIBS ironflight_qp)
-endif()
+# Also runs qp_solve (exit codes, output format): build it with the test.
+ironflight_add_test(test_qp_io
+  SOURCES test/test_qp_io.cpp
+  LIBS ironflight_qp
+  LABEL fast)
+add_dependencies(test_qp_io qp_solve)
+
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/bench_qp.cpp)
   ironflight_add_program(bench_qp SOURCES bench/bench_qp.cpp LIBS ironflight_qp)
 endif()
