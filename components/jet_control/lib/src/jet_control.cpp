@@ -260,7 +260,8 @@ const JetControlOutput& JetController::step(const JetControlInput& in) {
           transition(i, TurbineState::shutting_down, now, "shutdown: fuel cut");
         } else if (krpm < p_.flameout_krpm) {
           transition(i, TurbineState::fault, now,
-                     fmt("flameout: %.1f kRPM < flameout_krpm %.1f while lit", krpm, p_.flameout_krpm));
+                     fmt("flameout: %.1f kRPM < flameout_krpm %.1f while lit (thrust %.1f N)", krpm,
+                         p_.flameout_krpm, tel.thrust));
         } else if (jet.state == TurbineState::idle && target > p_.idle_throttle + p_.idle_band) {
           transition(i, TurbineState::running, now, fmt("throttle up: setpoint %.1f %%", target));
         } else if (jet.state == TurbineState::running && target <= p_.idle_throttle + p_.idle_band &&

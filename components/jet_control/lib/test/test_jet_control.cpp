@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
 #include <string>
 
 using namespace ironflight::jet_control;
@@ -437,4 +438,30 @@ TEST(JetControlEvents, TakeEventsDrainsButLogKeepsHistory) {
   for (const auto& e : taken)
     if (e.what == "state" && e.from == TurbineState::off && e.to == TurbineState::starting) saw_start = true;
   EXPECT_TRUE(saw_start);
+}
+
+TEST(JetControlParameters, YamlLoadsAndNamesBadFields) {
+  const auto turbine = defaults().turbine;
+  auto write = [](const std::string& name, const std::string& text) {
+    const std::string path = ::testing::TempDir() + "/" + name;
+    std::ofstream(path) << text;
+    return path;
+  };
+  const auto p = loadJetControlParameters(write("jc_good.yaml", "slew_rate_up: 40.0\nheartbeat_timeout: 0.3\n"), turbine);
+  EXPECT_EQ(p.slew_rate_up, 40.0);
+  EXPECT_EQ(p.heartbeat_timeout, 0.3);
+  EXPECT_EQ(p.slew_rate_down, JetControlParameters{}.slew_rate_down) << "defaults kept";
+  EXPECT_EQ(p.turbine.thrust_min, turbine.thrust_min);
+  auto expectError = [&](const std::string& text, const std::string& part) {
+    try {
+      loadJetControlParameters(write("jc_bad.yaml", text), turbine);
+      FAIL() << "no error for " << text;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("jc_bad.yaml"), std::string::npos) << e.what();
+    }
+  };
+  expectError("slew_rate_upp: 40\n", "'slew_rate_upp' is not a known");
+  expectError("\nslew_rate_up: fast\n", ":2: field 'slew_rate_up' must be a number");
+  expectError("off_krpm: 50\n", "'off_krpm'");
 }

@@ -83,6 +83,13 @@ struct JetControlParameters {
 // Throws std::invalid_argument naming the first bad field.
 void validate(const JetControlParameters& p);
 
+// Reads the fields above from a YAML map (all keys optional, unknown keys are
+// errors), e.g. {slew_rate_up: 40.0, heartbeat_timeout: 0.3}; `turbine` is
+// not in it: pass the jet model (loadJetModelParameters("models/.../jets.yaml")).
+// Errors name the file, line and field; the result is validated.
+JetControlParameters loadJetControlParameters(const std::string& yaml_file,
+                                              const jet_model::JetModelParameters& turbine);
+
 struct SupervisorState {
   bool active = false;              // supervisor lifecycle state is active
   bool jets_armed = false;          // supervisor allows the jets to run above idle
@@ -91,7 +98,7 @@ struct SupervisorState {
 
 struct TurbineTelemetry {
   double krpm = 0.0;                // shaft speed [kRPM]
-  double thrust = 0.0;              // measured or estimated thrust [N] (logged)
+  double thrust = 0.0;              // measured or estimated thrust [N] (only quoted in events)
   TurbineReportedStatus status = TurbineReportedStatus::off;
   double stamp = -1e300;            // receive time [s]; default: never received
 };
