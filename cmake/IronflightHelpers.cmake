@@ -4,8 +4,12 @@
 set(IRONFLIGHT_WARNINGS -Wall -Wextra -Wpedantic -Wno-unused-parameter)
 
 # Lets a block be added to the tree before it has a CMakeLists.txt.
+# IRONFLIGHT_SKIP_DIRS (a list) leaves blocks out of a developer's build.
+set(IRONFLIGHT_SKIP_DIRS "" CACHE STRING "Top-level blocks to leave out of the build (developer use)")
 function(ironflight_add_subdirectory_if_present dir)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+  if(dir IN_LIST IRONFLIGHT_SKIP_DIRS)
+    message(STATUS "ironflight: skipping ${dir} (IRONFLIGHT_SKIP_DIRS)")
+  elseif(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
 endfunction()

@@ -1,0 +1,136 @@
+// Context: one DDS DomainParticipant per process, hosting one or many nodes,
+// as a ROS 2 context does (rmw_fastrtps: one participant per context).
+//
+// - USER_DATA "enclave=/;" so the ROS 2 graph cache accepts the participant.
+// - Network: loopback by default. UDPv4 restricted to 127.0.0.1 plus shared
+//   memory; discovery by unicast to 127.0.0.1 only (no multicast locators are
+//   announced or used). ContextOptions::interfaces opens named addresses (a
+//   robot network or a test's veth) and ContextOptions::peers adds unicast
+//   discovery peers there. ROS_LOCALHOST_ONLY=1 forces loopback regardless.
+// - ROS_DOMAIN_ID selects the domain (ports 7400 + 250 d ...).
+// - The ROS graph: ros_discovery_info (rmw_dds_common ParticipantEntitiesInfo,
+//   Gid of 24 bytes for humble, 16 for jazzy) is republished on every change;
+//   the remote ones are cached so tools can list nodes.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace eprosima::fastdds::dds {
+class DomainParticipant;
+class Publisher;
+class Subscriber;
+class Topic;
+class TopicDataType;
+}  // namespace eprosima::fastdds::dds
+
+namespace ironflight::framework {
+
+enum class RosDistro { Humble, Jazzy };
+RosDistro parseRosDistro(const std::string& name);  // throws std::invalid_argument
+const char* toString(RosDistro d);
+
+// 12-byte GUID prefix + 4-byte entity id of a DDS entity.
+using Gid = std::array<std::uint8_t, 16>;
+std::string toString(const Gid& gid);
+
+struct ContextOptions {
+  int domain_id = -1;               // -1: ROS_DOMAIN_ID, else 0
+  RosDistro distro = RosDistro::Humble;
+  std::string enclave = "/";
+  std::string participant_name = "ironflight";
+  std::vector<std::string> interfaces;  // extra IPv4 addresses to open (empty: loopback only)
+  std::vector<std::string> peers;       // extra unicast discovery peers (IPv4 addresses)
+  bool shared_memory = true;
+  int max_participants_per_host = 32;   // discovery peers probed per address
+
+  // Defaults from the environment: ROS_DOMAIN_ID, ROS_LOCALHOST_ONLY,
+  // IRONFLIGHT_ROS_DISTRO.
+  static ContextOptions fromEnvironment();
+};
+
+struct NodeInfo {
+  std::string name_space;
+  std::string name;
+  std::string fullyQualified() const;
+};
+
+struct TopicInfo {
+  std::string name;   // ROS name (/foo), services as their base name
+  std::string type;   // ROS type (pkg/msg/Name)
+  bool is_service = false;
+  int publishers = 0;
+  int subscribers = 0;
+};
+
+struct AnnouncedLocator {
+  std::string text;  // e.g. "UDPv4:[127.0.0.1]:7411"
+  bool multicast = false;
+  bool shared_memory = false;
+  bool loopback = false;
+};
+
+struct ParticipantInfo {
+  Gid gid{};
+  std::string name;
+  std::string user_data;
+  std::vector<AnnouncedLocator> locators;
+};
+
+class Context {
+ public:
+  explicit Context(ContextOptions options = ContextOptions::fromEnvironment());
+  ~Context();
+  Context(const Context&) = delete;
+  Context& operator=(const Context&) = delete;
+
+  const ContextOptions& options() const { return options_; }
+  int domainId() const { return domain_id_; }
+  eprosima::fastdds::dds::DomainParticipant* participant() const { return participant_; }
+  eprosima::fastdds::dds::Publisher* publisher() const { return publisher_; }
+  eprosima::fastdds::dds::Subscriber* subscriber() const { return subscriber_; }
+  Gid participantGid() const;
+
+  // Registers a type once (by name) and finds or creates its topic.
+  eprosima::fastdds::dds::Topic* topic(const std::string& dds_name,
+                                       std::unique_ptr<eprosima::fastdds::dds::TopicDataType> type);
+
+  // Graph bookkeeping for this participant's nodes; each change republishes
+  // ros_discovery_info.
+  void addNode(const std::string& ns, const std::string& name);
+  void removeNode(const std::string& ns, const std::string& name);
+  void addEndpoint(const std::string& ns, const std::string& name, const Gid& gid, bool is_reader);
+  void removeEndpoint(const std::string& ns, const std::string& name, const Gid& gid, bool is_reader);
+
+  // The ROS graph as seen from here: every node of every participant that
+  // announced itself (this one included).
+  std::vector<NodeInfo> nodes() const;
+  // Every ROS topic and service known from DDS discovery (and local endpoints).
+  std::vector<TopicInfo> topics() const;
+  // Whether a remote (or local) endpoint on this DDS topic exists.
+  int endpointCount(const std::string& dds_topic, bool readers) const;
+
+  // Remote participants discovered so far, with the locators they announce.
+  std::vector<ParticipantInfo> discoveredParticipants() const;
+
+  struct Impl;
+
+ private:
+  void publishGraph();
+
+  ContextOptions options_;
+  int domain_id_ = 0;
+  eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace ironflight::framework

@@ -1,0 +1,95 @@
+// Executors: where callbacks run. DDS listeners only mark an entity ready and
+// wake the executor; the executor's thread(s) take the samples and call the
+// user's callbacks, as rclcpp's executors do. One entity's callbacks never
+// run concurrently with each other, even on the multi-threaded executor.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+namespace ironflight::framework {
+
+class Node;
+
+// Something with work to do when it is ready (a subscription with samples, a
+// service with requests, a due timer).
+class Executable {
+ public:
+  virtual ~Executable() = default;
+  // Runs the pending work; returns whether anything was done.
+  virtual bool execute() = 0;
+  // Timers: time of the next run on the wall clock, if any (for waiting).
+  virtual bool nextWallDeadline(std::chrono::steady_clock::time_point*) const { return false; }
+  virtual bool isDue() const { return false; }
+
+  std::atomic<bool> queued{false};
+  std::mutex execution_mutex;
+};
+
+// Wakes an executor; shared by every node it spins.
+class Notifier {
+ public:
+  void notify();
+  // Waits until notified after `seen` or until the deadline; returns the new generation.
+  std::uint64_t waitUntil(std::uint64_t seen, std::chrono::steady_clock::time_point deadline);
+  std::uint64_t generation() const;
+
+ private:
+  mutable std::mutex mutex_;
+  std::condition_variable cv_;
+  std::uint64_t generation_ = 0;
+};
+
+// A node's queue of ready entities.
+class CallbackQueue {
+ public:
+  CallbackQueue();
+  void push(const std::shared_ptr<Executable>& e);
+  std::shared_ptr<Executable> pop();
+  void setNotifier(std::shared_ptr<Notifier> n);
+  std::shared_ptr<Notifier> notifier() const;
+
+ private:
+  mutable std::mutex mutex_;
+  std::deque<std::weak_ptr<Executable>> ready_;
+  std::shared_ptr<Notifier> notifier_;
+};
+
+class Executor {
+ public:
+  // threads = 1: single-threaded executor; > 1: multi-threaded.
+  explicit Executor(int threads = 1);
+  ~Executor();
+
+  void add(Node& node);
+  void remove(Node& node);
+
+  // Runs every callback that is ready now (and due timers); returns how many ran.
+  int spinSome();
+  // Runs callbacks until cancel() (from a callback or another thread).
+  void spin();
+  // Runs callbacks until pred() holds or the timeout passes; returns pred().
+  bool spinUntil(const std::function<bool()>& pred, std::chrono::nanoseconds timeout);
+  void cancel();
+
+ private:
+  bool runOne();
+  std::chrono::steady_clock::time_point nextWake(std::chrono::steady_clock::time_point limit);
+  void worker();
+
+  int threads_;
+  std::shared_ptr<Notifier> notifier_;
+  std::mutex nodes_mutex_;
+  std::vector<Node*> nodes_;
+  std::atomic<bool> cancelled_{false};
+};
+
+}  // namespace ironflight::framework

@@ -1,0 +1,56 @@
+// LifecycleNode: a Node with the ROS 2 managed-node state machine and its
+// services and topic, names and types exactly as rclcpp_lifecycle's:
+//   ~/change_state               lifecycle_msgs/srv/ChangeState
+//   ~/get_state                  lifecycle_msgs/srv/GetState
+//   ~/get_available_states       lifecycle_msgs/srv/GetAvailableStates
+//   ~/get_available_transitions  lifecycle_msgs/srv/GetAvailableTransitions
+//   ~/get_transition_graph       lifecycle_msgs/srv/GetAvailableTransitions
+//   ~/transition_event           lifecycle_msgs/msg/TransitionEvent
+// Components override on_configure ... on_error; publishers created through
+// the node are managed: they drop data unless the node is active.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "ironflight/framework/lifecycle_state_machine.hpp"
+#include "ironflight/framework/node.hpp"
+
+namespace ironflight::framework {
+
+class LifecycleNode : public Node {
+ public:
+  LifecycleNode(Context& context, const std::string& name, const NodeOptions& options = {});
+  ~LifecycleNode() override;
+
+  LifecycleState currentState() const;
+  // Runs a transition from code (same path as the change_state service).
+  LifecycleStateMachine::Outcome trigger(std::uint8_t transition_id);
+  LifecycleStateMachine::Outcome trigger(const std::string& label);
+  LifecycleStateMachine::Outcome configure() { return trigger(1); }
+  LifecycleStateMachine::Outcome activate() { return trigger(3); }
+  LifecycleStateMachine::Outcome deactivate() { return trigger(4); }
+  LifecycleStateMachine::Outcome cleanup() { return trigger(2); }
+  LifecycleStateMachine::Outcome shutdown();
+
+  // Text of the last failed transition (for the lifecycle manager's report).
+  std::string lastError() const;
+
+ protected:
+  virtual CallbackResult on_configure(LifecycleStateId) { return CallbackResult::Success; }
+  virtual CallbackResult on_cleanup(LifecycleStateId) { return CallbackResult::Success; }
+  virtual CallbackResult on_activate(LifecycleStateId) { return CallbackResult::Success; }
+  virtual CallbackResult on_deactivate(LifecycleStateId) { return CallbackResult::Success; }
+  virtual CallbackResult on_shutdown(LifecycleStateId) { return CallbackResult::Success; }
+  virtual CallbackResult on_error(LifecycleStateId) { return CallbackResult::Success; }
+  // A component reports why a callback failed (shown by the manager and the CLI).
+  void setError(const std::string& message);
+
+  void registerPublisher(const std::shared_ptr<PublisherBase>& p) override;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace ironflight::framework

@@ -1,0 +1,362 @@
+// Node: a named participant of the ROS graph (not a DDS entity), with typed
+// publishers, subscriptions, service servers and clients, timers and
+// parameters. Topic and service names follow ROS 2 rules (names.hpp); types
+// are fastddsgen -typeros2 PubSubTypes, e.g. sensor_msgs::msg::ImuPubSubType.
+//
+//   Context ctx;                       // one per process
+//   Node node(ctx, "estimator", {.name_space = "/robot"});
+//   auto pub = node.createPublisher<nav_msgs::msg::OdometryPubSubType>("odom", QosProfile::defaults());
+//   auto sub = node.createSubscription<sensor_msgs::msg::ImuPubSubType>("imu", QosProfile::sensorData(),
+//       [](const sensor_msgs::msg::Imu& m) { ... });
+//   Executor exec; exec.add(node); exec.spin();
+#pragma once
+
+#include <chrono>
+#include <functional>
+#include <future>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ironflight/framework/clock.hpp"
+#include "ironflight/framework/context.hpp"
+#include "ironflight/framework/executor.hpp"
+#include "ironflight/framework/names.hpp"
+#include "ironflight/framework/parameters.hpp"
+#include "ironflight/framework/qos.hpp"
+
+namespace eprosima::fastdds::dds {
+class DataWriter;
+class DataReader;
+class SampleInfo;
+}  // namespace eprosima::fastdds::dds
+
+namespace ironflight::framework {
+
+class Node;
+
+// ---- untyped cores (node.cpp) ---------------------------------------------
+
+class PublisherBase {
+ public:
+  PublisherBase(Node& node, const std::string& topic, std::unique_ptr<eprosima::fastdds::dds::TopicDataType> type,
+                const QosProfile& qos);
+  virtual ~PublisherBase();
+  const std::string& topicName() const { return topic_; }
+  Gid gid() const { return gid_; }
+  int matchedSubscriptions() const;
+  // Managed publishers (lifecycle nodes) drop data while the node is inactive.
+  void setEnabled(bool on) { enabled_ = on; }
+  bool enabled() const { return enabled_; }
+
+ protected:
+  bool writeRaw(void* sample);
+
+ private:
+  Node& node_;
+  std::string topic_;
+  eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
+  Gid gid_{};
+  std::atomic<bool> enabled_{true};
+};
+
+class ReaderCore;  // listener that marks an Executable ready
+
+class SubscriptionBase : public Executable {
+ public:
+  SubscriptionBase(Node& node, const std::string& topic, std::unique_ptr<eprosima::fastdds::dds::TopicDataType> type,
+                   const QosProfile& qos);
+  ~SubscriptionBase() override;
+  const std::string& topicName() const { return topic_; }
+  Gid gid() const { return gid_; }
+  int matchedPublishers() const;
+  // Samples that failed to deserialize or were otherwise lost (for health).
+  std::uint64_t lostSamples() const;
+  // Attaches the listener once the object is owned by a shared_ptr.
+  void start(const std::shared_ptr<Executable>& self);
+
+ protected:
+  // Takes one sample into `sample`; returns false when none is left.
+  bool takeRaw(void* sample, eprosima::fastdds::dds::SampleInfo* info);
+  eprosima::fastdds::dds::DataReader* reader() const { return reader_; }
+
+ private:
+  Node& node_;
+  std::string topic_;
+  eprosima::fastdds::dds::DataReader* reader_ = nullptr;
+  std::unique_ptr<ReaderCore> listener_;
+  Gid gid_{};
+};
+
+// ---- typed endpoints -------------------------------------------------------
+
+template <class PubSubT>
+class Publisher : public PublisherBase {
+ public:
+  using Message = typename PubSubT::type;
+  Publisher(Node& node, const std::string& topic, const QosProfile& qos)
+      : PublisherBase(node, topic, std::make_unique<PubSubT>(), qos) {}
+  // Returns false when dropped (inactive managed publisher) or not written.
+  bool publish(const Message& m) { return enabled() && writeRaw(const_cast<Message*>(&m)); }
+};
+
+template <class PubSubT>
+class Subscription : public SubscriptionBase {
+ public:
+  using Message = typename PubSubT::type;
+  using Callback = std::function<void(const Message&)>;
+  Subscription(Node& node, const std::string& topic, const QosProfile& qos, Callback cb)
+      : SubscriptionBase(node, topic, std::make_unique<PubSubT>(), qos), callback_(std::move(cb)) {}
+  bool execute() override;
+
+ private:
+  Callback callback_;
+};
+
+// A request's identity as rmw_fastrtps builds it (writer GUID + sequence number).
+struct RequestId {
+  std::array<std::uint8_t, 16> writer_guid{};
+  std::int64_t sequence = 0;
+};
+
+class ServiceBase : public Executable {
+ public:
+  ServiceBase(Node& node, const std::string& service, std::unique_ptr<eprosima::fastdds::dds::TopicDataType> req,
+              std::unique_ptr<eprosima::fastdds::dds::TopicDataType> resp, const QosProfile& qos);
+  ~ServiceBase() override;
+  const std::string& serviceName() const { return service_; }
+  void start(const std::shared_ptr<Executable>& self);
+
+ protected:
+  bool takeRequest(void* request, RequestId* id);
+  bool sendReply(void* response, const RequestId& id);
+
+ private:
+  Node& node_;
+  std::string service_;
+  eprosima::fastdds::dds::DataReader* request_reader_ = nullptr;
+  eprosima::fastdds::dds::DataWriter* reply_writer_ = nullptr;
+  std::unique_ptr<ReaderCore> listener_;
+  Gid reader_gid_{}, writer_gid_{};
+};
+
+template <class RequestPubSubT, class ResponsePubSubT>
+class Service : public ServiceBase {
+ public:
+  using Request = typename RequestPubSubT::type;
+  using Response = typename ResponsePubSubT::type;
+  using Callback = std::function<void(const Request&, Response&)>;
+  Service(Node& node, const std::string& name, Callback cb, const QosProfile& qos = QosProfile::services())
+      : ServiceBase(node, name, std::make_unique<RequestPubSubT>(), std::make_unique<ResponsePubSubT>(), qos),
+        callback_(std::move(cb)) {}
+  bool execute() override {
+    bool any = false;
+    Request req;
+    RequestId id;
+    while (takeRequest(&req, &id)) {
+      Response resp;
+      callback_(req, resp);
+      sendReply(&resp, id);
+      any = true;
+    }
+    return any;
+  }
+
+ private:
+  Callback callback_;
+};
+
+class ClientBase : public Executable {
+ public:
+  ClientBase(Node& node, const std::string& service, std::unique_ptr<eprosima::fastdds::dds::TopicDataType> req,
+             std::unique_ptr<eprosima::fastdds::dds::TopicDataType> resp, const QosProfile& qos);
+  ~ClientBase() override;
+  const std::string& serviceName() const { return service_; }
+  // A server is there: its request reader and reply writer are matched.
+  bool serviceIsReady() const;
+  bool waitForService(std::chrono::nanoseconds timeout) const;
+  void start(const std::shared_ptr<Executable>& self);
+
+ protected:
+  // Sends a request; returns its sequence number (or -1).
+  std::int64_t sendRequest(void* request);
+  // Takes one reply addressed to this client; returns its sequence number or -1.
+  std::int64_t takeReply(void* response);
+
+ private:
+  Node& node_;
+  std::string service_;
+  eprosima::fastdds::dds::DataWriter* request_writer_ = nullptr;
+  eprosima::fastdds::dds::DataReader* reply_reader_ = nullptr;
+  std::unique_ptr<ReaderCore> listener_;
+  Gid reader_gid_{}, writer_gid_{};
+};
+
+template <class RequestPubSubT, class ResponsePubSubT>
+class Client : public ClientBase {
+ public:
+  using Request = typename RequestPubSubT::type;
+  using Response = typename ResponsePubSubT::type;
+  Client(Node& node, const std::string& name, const QosProfile& qos = QosProfile::services())
+      : ClientBase(node, name, std::make_unique<RequestPubSubT>(), std::make_unique<ResponsePubSubT>(), qos) {}
+
+  // Replies are matched to requests here, not in an executor: call() works
+  // from any thread, including a callback of another entity.
+  std::shared_future<Response> asyncSend(const Request& req) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const std::int64_t seq = sendRequest(const_cast<Request*>(&req));
+    std::promise<Response> p;
+    auto f = p.get_future().share();
+    if (seq < 0) {
+      p.set_exception(std::make_exception_ptr(std::runtime_error("request to " + serviceName() + " not sent")));
+      return f;
+    }
+    pending_.emplace(seq, std::move(p));
+    return f;
+  }
+  // Sends and waits for the reply; nullopt on timeout.
+  std::optional<Response> call(const Request& req, std::chrono::nanoseconds timeout) {
+    auto f = asyncSend(req);
+    if (f.wait_for(timeout) != std::future_status::ready) return std::nullopt;
+    try {
+      return f.get();
+    } catch (...) {
+      return std::nullopt;
+    }
+  }
+  bool execute() override {
+    bool any = false;
+    Response resp;
+    std::int64_t seq;
+    while ((seq = takeReply(&resp)) >= 0) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      auto it = pending_.find(seq);
+      if (it != pending_.end()) {
+        it->second.set_value(resp);
+        pending_.erase(it);
+      }
+      any = true;
+    }
+    return any;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::map<std::int64_t, std::promise<Response>> pending_;
+};
+
+class Timer : public Executable {
+ public:
+  Timer(Clock clock, std::chrono::nanoseconds period, std::function<void()> cb);
+  bool execute() override;
+  bool isDue() const override;
+  bool nextWallDeadline(std::chrono::steady_clock::time_point* t) const override;
+  void cancel() { cancelled_ = true; }
+  std::chrono::nanoseconds period() const { return period_; }
+
+ private:
+  Clock clock_;
+  std::chrono::nanoseconds period_;
+  std::function<void()> callback_;
+  std::int64_t next_ns_ = 0;
+  bool started_ = false;
+  std::atomic<bool> cancelled_{false};
+  mutable std::mutex mutex_;
+};
+
+// ---- the node ----------------------------------------------------------------
+
+struct NodeOptions {
+  std::string name_space = "/";
+  std::vector<std::string> remappings;  // "from:=to" rules
+  ParameterOverrides parameter_overrides;
+  bool use_sim_time = false;
+};
+
+class Node {
+ public:
+  Node(Context& context, const std::string& name, const NodeOptions& options = {});
+  virtual ~Node();
+  Node(const Node&) = delete;
+  Node& operator=(const Node&) = delete;
+
+  const std::string& name() const { return name_; }
+  const std::string& nameSpace() const { return namespace_; }
+  std::string fullyQualifiedName() const { return fullyQualifiedNodeName(namespace_, name_); }
+  Context& context() { return context_; }
+  CallbackQueue& queue() { return *queue_; }
+  const Clock& clock() const { return clock_; }
+  Parameters& parameters() { return parameters_; }
+
+  // Expands (~, relative, substitutions) and remaps a topic or service name.
+  std::string resolveName(const std::string& name) const;
+
+  template <class PubSubT>
+  std::shared_ptr<Publisher<PubSubT>> createPublisher(const std::string& topic, const QosProfile& qos = {}) {
+    auto p = std::make_shared<Publisher<PubSubT>>(*this, topic, qos);
+    registerPublisher(p);
+    return p;
+  }
+  template <class PubSubT>
+  std::shared_ptr<Subscription<PubSubT>> createSubscription(const std::string& topic, const QosProfile& qos,
+                                                            typename Subscription<PubSubT>::Callback cb) {
+    auto s = std::make_shared<Subscription<PubSubT>>(*this, topic, qos, std::move(cb));
+    keep(s);
+    s->start(s);
+    return s;
+  }
+  template <class ReqT, class RespT>
+  std::shared_ptr<Service<ReqT, RespT>> createService(const std::string& name,
+                                                      typename Service<ReqT, RespT>::Callback cb,
+                                                      const QosProfile& qos = QosProfile::services()) {
+    auto s = std::make_shared<Service<ReqT, RespT>>(*this, name, std::move(cb), qos);
+    keep(s);
+    s->start(s);
+    return s;
+  }
+  template <class ReqT, class RespT>
+  std::shared_ptr<Client<ReqT, RespT>> createClient(const std::string& name,
+                                                    const QosProfile& qos = QosProfile::services()) {
+    auto c = std::make_shared<Client<ReqT, RespT>>(*this, name, qos);
+    keep(c);
+    c->start(c);
+    return c;
+  }
+  // A timer on the node's ROS clock (simulated time when use_sim_time is set).
+  std::shared_ptr<Timer> createTimer(std::chrono::nanoseconds period, std::function<void()> cb);
+  // A timer on the steady wall clock, whatever use_sim_time says.
+  std::shared_ptr<Timer> createWallTimer(std::chrono::nanoseconds period, std::function<void()> cb);
+
+  // Every timer and entity of the node, for executors.
+  std::vector<std::shared_ptr<Executable>> executables();
+
+  // Entity bookkeeping for the graph (called by endpoints).
+  void announceEndpoint(const Gid& gid, bool is_reader);
+  void withdrawEndpoint(const Gid& gid, bool is_reader);
+
+ protected:
+  virtual void registerPublisher(const std::shared_ptr<PublisherBase>& p) { keepPublisher(p); }
+  void keepPublisher(const std::shared_ptr<PublisherBase>& p);
+
+ private:
+  void keep(const std::shared_ptr<Executable>& e);
+
+  Context& context_;
+  std::string name_;
+  std::string namespace_;
+  Remapper remapper_;
+  std::shared_ptr<CallbackQueue> queue_;
+  Clock clock_;
+  Parameters parameters_;
+  std::mutex mutex_;
+  std::vector<std::shared_ptr<Executable>> executables_;
+  std::vector<std::weak_ptr<PublisherBase>> publishers_;
+  std::shared_ptr<SubscriptionBase> clock_subscription_;
+};
+
+}  // namespace ironflight::framework
+
+#include "ironflight/framework/detail/subscription_impl.hpp"

@@ -1,0 +1,188 @@
+#include "ironflight/framework/executor.hpp"
+
+#include <algorithm>
+
+#include "ironflight/framework/node.hpp"
+
+namespace ironflight::framework {
+
+void Notifier::notify() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++generation_;
+  }
+  cv_.notify_all();
+}
+
+std::uint64_t Notifier::waitUntil(std::uint64_t seen, std::chrono::steady_clock::time_point deadline) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  cv_.wait_until(lock, deadline, [&] { return generation_ != seen; });
+  return generation_;
+}
+
+std::uint64_t Notifier::generation() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return generation_;
+}
+
+CallbackQueue::CallbackQueue() = default;
+
+void CallbackQueue::push(const std::shared_ptr<Executable>& e) {
+  std::shared_ptr<Notifier> n;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (e->queued.exchange(true)) return;  // already waiting to run
+    ready_.push_back(e);
+    n = notifier_;
+  }
+  if (n) n->notify();
+}
+
+std::shared_ptr<Executable> CallbackQueue::pop() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  while (!ready_.empty()) {
+    auto e = ready_.front().lock();
+    ready_.pop_front();
+    if (e) {
+      e->queued = false;
+      return e;
+    }
+  }
+  return nullptr;
+}
+
+void CallbackQueue::setNotifier(std::shared_ptr<Notifier> n) {
+  bool pending;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    notifier_ = std::move(n);
+    pending = !ready_.empty();
+  }
+  if (pending && notifier_) notifier_->notify();
+}
+
+std::shared_ptr<Notifier> CallbackQueue::notifier() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return notifier_;
+}
+
+Executor::Executor(int threads) : threads_(std::max(1, threads)), notifier_(std::make_shared<Notifier>()) {}
+
+Executor::~Executor() {
+  std::lock_guard<std::mutex> lock(nodes_mutex_);
+  for (Node* n : nodes_) n->queue().setNotifier(nullptr);
+}
+
+void Executor::add(Node& node) {
+  std::lock_guard<std::mutex> lock(nodes_mutex_);
+  if (std::find(nodes_.begin(), nodes_.end(), &node) != nodes_.end()) return;
+  nodes_.push_back(&node);
+  node.queue().setNotifier(notifier_);
+}
+
+void Executor::remove(Node& node) {
+  std::lock_guard<std::mutex> lock(nodes_mutex_);
+  nodes_.erase(std::remove(nodes_.begin(), nodes_.end(), &node), nodes_.end());
+  node.queue().setNotifier(nullptr);
+}
+
+namespace {
+// Runs e unless another thread is running it; returns whether it ran anything.
+// *busy tells the caller that e is running elsewhere.
+bool runExclusive(Executable& e, bool* busy = nullptr) {
+  std::unique_lock<std::mutex> lock(e.execution_mutex, std::try_to_lock);
+  if (busy) *busy = !lock.owns_lock();
+  if (!lock.owns_lock()) return false;
+  return e.execute();
+}
+}  // namespace
+
+bool Executor::runOne() {
+  std::vector<Node*> nodes;
+  {
+    std::lock_guard<std::mutex> lock(nodes_mutex_);
+    nodes = nodes_;
+  }
+  bool any = false;
+  // Ready entities first (data before timers, so timers see fresh inputs),
+  // in node order, then due timers: a fixed order for reproducible runs.
+  for (Node* n : nodes) {
+    while (auto e = n->queue().pop()) {
+      bool busy = false;
+      any |= runExclusive(*e, &busy);
+      if (busy) {  // another thread runs it: leave the new work for later
+        n->queue().push(e);
+        break;
+      }
+    }
+  }
+  for (Node* n : nodes) {
+    for (const auto& e : n->executables()) {
+      if (e->isDue()) any |= runExclusive(*e);
+    }
+  }
+  return any;
+}
+
+int Executor::spinSome() {
+  int count = 0;
+  while (runOne()) {
+    if (++count > 10000 || cancelled_) break;
+  }
+  return count;
+}
+
+std::chrono::steady_clock::time_point Executor::nextWake(std::chrono::steady_clock::time_point limit) {
+  std::vector<Node*> nodes;
+  {
+    std::lock_guard<std::mutex> lock(nodes_mutex_);
+    nodes = nodes_;
+  }
+  auto wake = limit;
+  for (Node* n : nodes) {
+    for (const auto& e : n->executables()) {
+      std::chrono::steady_clock::time_point t;
+      if (e->nextWallDeadline(&t)) wake = std::min(wake, t);
+    }
+  }
+  return wake;
+}
+
+void Executor::worker() {
+  while (!cancelled_) {
+    const std::uint64_t seen = notifier_->generation();
+    if (runOne()) continue;
+    // Simulated-time timers become due when /clock data arrives, which notifies.
+    const auto limit = std::chrono::steady_clock::now() + std::chrono::milliseconds(50);
+    notifier_->waitUntil(seen, nextWake(limit));
+  }
+}
+
+void Executor::spin() {
+  cancelled_ = false;
+  std::vector<std::thread> extra;
+  for (int i = 1; i < threads_; ++i) extra.emplace_back([this] { worker(); });
+  worker();
+  for (auto& t : extra) t.join();
+}
+
+bool Executor::spinUntil(const std::function<bool()>& pred, std::chrono::nanoseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  cancelled_ = false;
+  while (!pred()) {
+    if (cancelled_ || std::chrono::steady_clock::now() >= deadline) return pred();
+    const std::uint64_t seen = notifier_->generation();
+    if (runOne()) continue;
+    if (pred()) break;
+    const auto limit = std::min(deadline, std::chrono::steady_clock::now() + std::chrono::milliseconds(20));
+    notifier_->waitUntil(seen, nextWake(limit));
+  }
+  return true;
+}
+
+void Executor::cancel() {
+  cancelled_ = true;
+  notifier_->notify();
+}
+
+}  // namespace ironflight::framework

@@ -1,0 +1,157 @@
+#include "ironflight/framework/lifecycle_node.hpp"
+
+#include <lifecycle_msgs/msg/TransitionEventPubSubTypes.h>
+#include <lifecycle_msgs/srv/ChangeStatePubSubTypes.h>
+#include <lifecycle_msgs/srv/GetAvailableStatesPubSubTypes.h>
+#include <lifecycle_msgs/srv/GetAvailableTransitionsPubSubTypes.h>
+#include <lifecycle_msgs/srv/GetStatePubSubTypes.h>
+
+#include <mutex>
+
+namespace ironflight::framework {
+
+namespace lm = lifecycle_msgs;
+
+namespace {
+lm::msg::State toMsg(LifecycleStateId id) {
+  lm::msg::State s;
+  s.id(static_cast<std::uint8_t>(id));
+  s.label(stateLabel(id));
+  return s;
+}
+lm::msg::TransitionDescription toMsg(const LifecycleTransition& t) {
+  lm::msg::TransitionDescription d;
+  d.transition().id(static_cast<std::uint8_t>(t.id));
+  d.transition().label(t.label);
+  d.start_state(toMsg(t.start));
+  d.goal_state(toMsg(t.goal));
+  return d;
+}
+}  // namespace
+
+struct LifecycleNode::Impl {
+  std::unique_ptr<LifecycleStateMachine> machine;
+  mutable std::recursive_mutex mutex;  // one transition at a time
+  std::string last_error;
+  std::vector<std::weak_ptr<PublisherBase>> managed;
+  std::shared_ptr<Publisher<lm::msg::TransitionEventPubSubType>> events;
+  std::vector<std::shared_ptr<Executable>> services;
+
+  void setManaged(bool on) {
+    for (auto& w : managed)
+      if (auto p = w.lock()) p->setEnabled(on);
+  }
+};
+
+LifecycleNode::LifecycleNode(Context& context, const std::string& name, const NodeOptions& options)
+    : Node(context, name, options), impl_(std::make_unique<Impl>()) {
+  LifecycleStateMachine::Callbacks cb;
+  cb.on_configure = [this](LifecycleStateId s) { return on_configure(s); };
+  cb.on_cleanup = [this](LifecycleStateId s) { return on_cleanup(s); };
+  cb.on_activate = [this](LifecycleStateId s) {
+    const auto r = on_activate(s);
+    if (r == CallbackResult::Success) impl_->setManaged(true);
+    return r;
+  };
+  cb.on_deactivate = [this](LifecycleStateId s) {
+    const auto r = on_deactivate(s);
+    if (r == CallbackResult::Success) impl_->setManaged(false);
+    return r;
+  };
+  cb.on_shutdown = [this](LifecycleStateId s) {
+    impl_->setManaged(false);
+    return on_shutdown(s);
+  };
+  cb.on_error = [this](LifecycleStateId s) {
+    impl_->setManaged(false);
+    return on_error(s);
+  };
+  // The event publisher is created before the observer can fire, and it is
+  // not managed: transition events are published in every state.
+  impl_->events = std::make_shared<Publisher<lm::msg::TransitionEventPubSubType>>(
+      *this, "~/transition_event", QosProfile::defaults());
+  keepPublisher(impl_->events);
+  impl_->machine = std::make_unique<LifecycleStateMachine>(cb, [this](const LifecycleTransition& t) {
+    lm::msg::TransitionEvent e;
+    e.timestamp(static_cast<std::uint64_t>(clock().nowNs()));
+    e.transition().id(static_cast<std::uint8_t>(t.id));
+    e.transition().label(t.label);
+    e.start_state(toMsg(t.start));
+    e.goal_state(toMsg(t.goal));
+    impl_->events->publish(e);
+  });
+
+  impl_->services.push_back(createService<lm::srv::ChangeState_RequestPubSubType, lm::srv::ChangeState_ResponsePubSubType>(
+      "~/change_state", [this](const lm::srv::ChangeState_Request& req, lm::srv::ChangeState_Response& resp) {
+        // As rclcpp: a label is used when the id is 0 (create) and a label is given.
+        LifecycleStateMachine::Outcome o =
+            (req.transition().id() == 0 && !req.transition().label().empty()) ? trigger(req.transition().label())
+                                                                              : trigger(req.transition().id());
+        resp.success(o.accepted && o.result == CallbackResult::Success);
+      }));
+  impl_->services.push_back(createService<lm::srv::GetState_RequestPubSubType, lm::srv::GetState_ResponsePubSubType>(
+      "~/get_state", [this](const lm::srv::GetState_Request&, lm::srv::GetState_Response& resp) {
+        resp.current_state(toMsg(currentState().id));
+      }));
+  impl_->services.push_back(
+      createService<lm::srv::GetAvailableStates_RequestPubSubType, lm::srv::GetAvailableStates_ResponsePubSubType>(
+          "~/get_available_states",
+          [](const lm::srv::GetAvailableStates_Request&, lm::srv::GetAvailableStates_Response& resp) {
+            for (const auto& s : lifecycleStates()) resp.available_states().push_back(toMsg(s.id));
+          }));
+  using GatReq = lm::srv::GetAvailableTransitions_RequestPubSubType;
+  using GatResp = lm::srv::GetAvailableTransitions_ResponsePubSubType;
+  impl_->services.push_back(createService<GatReq, GatResp>(
+      "~/get_available_transitions",
+      [this](const lm::srv::GetAvailableTransitions_Request&, lm::srv::GetAvailableTransitions_Response& resp) {
+        std::lock_guard<std::recursive_mutex> lock(impl_->mutex);
+        for (const auto& t : impl_->machine->availableTransitions()) resp.available_transitions().push_back(toMsg(t));
+      }));
+  impl_->services.push_back(createService<GatReq, GatResp>(
+      "~/get_transition_graph",
+      [](const lm::srv::GetAvailableTransitions_Request&, lm::srv::GetAvailableTransitions_Response& resp) {
+        for (const auto& t : lifecycleTransitionGraph()) resp.available_transitions().push_back(toMsg(t));
+      }));
+}
+
+LifecycleNode::~LifecycleNode() = default;
+
+LifecycleState LifecycleNode::currentState() const {
+  std::lock_guard<std::recursive_mutex> lock(impl_->mutex);
+  return impl_->machine->current();
+}
+
+LifecycleStateMachine::Outcome LifecycleNode::trigger(std::uint8_t id) {
+  std::lock_guard<std::recursive_mutex> lock(impl_->mutex);
+  auto o = impl_->machine->trigger(id);
+  if (!o.message.empty()) impl_->last_error = o.message;
+  return o;
+}
+
+LifecycleStateMachine::Outcome LifecycleNode::trigger(const std::string& label) {
+  std::lock_guard<std::recursive_mutex> lock(impl_->mutex);
+  auto o = impl_->machine->trigger(label);
+  if (!o.message.empty()) impl_->last_error = o.message;
+  return o;
+}
+
+LifecycleStateMachine::Outcome LifecycleNode::shutdown() { return trigger("shutdown"); }
+
+std::string LifecycleNode::lastError() const {
+  std::lock_guard<std::recursive_mutex> lock(impl_->mutex);
+  return impl_->last_error;
+}
+
+void LifecycleNode::setError(const std::string& message) {
+  std::lock_guard<std::recursive_mutex> lock(impl_->mutex);
+  impl_->last_error = message;
+}
+
+void LifecycleNode::registerPublisher(const std::shared_ptr<PublisherBase>& p) {
+  keepPublisher(p);
+  p->setEnabled(currentState().id == LifecycleStateId::Active);
+  std::lock_guard<std::recursive_mutex> lock(impl_->mutex);
+  impl_->managed.push_back(p);
+}
+
+}  // namespace ironflight::framework

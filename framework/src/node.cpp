@@ -1,0 +1,436 @@
+#include "ironflight/framework/node.hpp"
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastrtps/rtps/common/WriteParams.h>
+
+#include <rosgraph_msgs/msg/ClockPubSubTypes.h>
+
+#include <chrono>
+#include <cstring>
+#include <thread>
+
+namespace ironflight::framework {
+
+namespace dds = eprosima::fastdds::dds;
+namespace rtps = eprosima::fastrtps::rtps;
+
+namespace {
+Gid gidOf(const rtps::GUID_t& guid) {
+  Gid g{};
+  std::memcpy(g.data(), guid.guidPrefix.value, 12);
+  std::memcpy(g.data() + 12, guid.entityId.value, 4);
+  return g;
+}
+rtps::GUID_t guidOf(const std::array<std::uint8_t, 16>& g) {
+  rtps::GUID_t guid;
+  std::memcpy(guid.guidPrefix.value, g.data(), 12);
+  std::memcpy(guid.entityId.value, g.data() + 12, 4);
+  return guid;
+}
+std::int64_t toInt64(const rtps::SequenceNumber_t& s) {
+  return (static_cast<std::int64_t>(s.high) << 32) | s.low;
+}
+rtps::SequenceNumber_t fromInt64(std::int64_t v) {
+  return rtps::SequenceNumber_t(static_cast<int32_t>(v >> 32), static_cast<uint32_t>(v & 0xffffffff));
+}
+}  // namespace
+
+// ---- clock -------------------------------------------------------------------
+
+void SimTime::set(std::int64_t ns) {
+  now_ns_ = ns;
+  started_ = true;
+  std::vector<std::shared_ptr<Notifier>> wake;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (auto& w : waiters_)
+      if (auto n = w.lock()) wake.push_back(n);
+  }
+  for (auto& n : wake) n->notify();
+}
+
+void SimTime::addWaiter(const std::weak_ptr<Notifier>& n) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  waiters_.push_back(n);
+}
+
+std::int64_t Clock::systemNowNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+std::int64_t Clock::steadyNowNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+std::int64_t Clock::nowNs() const {
+  switch (kind_) {
+    case Kind::Steady: return steadyNowNs();
+    case Kind::Ros: return sim_ ? sim_->nowNs() : systemNowNs();
+    case Kind::System: break;
+  }
+  return systemNowNs();
+}
+
+// ---- listener ----------------------------------------------------------------
+
+class ReaderCore : public dds::DataReaderListener {
+ public:
+  // direct: run the entity in the listener thread (clients), else queue it.
+  ReaderCore(std::weak_ptr<Executable> e, CallbackQueue* q, bool direct)
+      : entity_(std::move(e)), queue_(q), direct_(direct) {}
+  void on_data_available(dds::DataReader*) override {
+    auto e = entity_.lock();
+    if (!e) return;
+    if (direct_) {
+      std::lock_guard<std::mutex> lock(e->execution_mutex);
+      e->execute();
+    } else {
+      queue_->push(e);
+    }
+  }
+  void on_sample_lost(dds::DataReader*, const dds::SampleLostStatus& s) override { lost_ = s.total_count; }
+  std::uint64_t lost() const { return lost_; }
+
+ private:
+  std::weak_ptr<Executable> entity_;
+  CallbackQueue* queue_;
+  bool direct_;
+  std::atomic<std::uint64_t> lost_{0};
+};
+
+// ---- publisher -----------------------------------------------------------------
+
+PublisherBase::PublisherBase(Node& node, const std::string& topic, std::unique_ptr<dds::TopicDataType> type,
+                             const QosProfile& qos)
+    : node_(node), topic_(node.resolveName(topic)) {
+  Context& ctx = node.context();
+  dds::Topic* t = ctx.topic(ddsTopicName(topic_), std::move(type));
+  dds::DataWriterQos wq = ctx.publisher()->get_default_datawriter_qos();
+  toFastDds(qos, &wq);
+  writer_ = ctx.publisher()->create_datawriter(t, wq);
+  if (!writer_) throw std::runtime_error("could not create a publisher on " + topic_);
+  gid_ = gidOf(writer_->guid());
+  node_.announceEndpoint(gid_, false);
+}
+
+PublisherBase::~PublisherBase() {
+  node_.withdrawEndpoint(gid_, false);
+  node_.context().publisher()->delete_datawriter(writer_);
+}
+
+int PublisherBase::matchedSubscriptions() const {
+  dds::PublicationMatchedStatus s;
+  writer_->get_publication_matched_status(s);
+  return s.current_count;
+}
+
+bool PublisherBase::writeRaw(void* sample) { return writer_->write(sample); }
+
+// ---- subscription ----------------------------------------------------------------
+
+SubscriptionBase::SubscriptionBase(Node& node, const std::string& topic, std::unique_ptr<dds::TopicDataType> type,
+                                   const QosProfile& qos)
+    : node_(node), topic_(node.resolveName(topic)) {
+  Context& ctx = node.context();
+  dds::Topic* t = ctx.topic(ddsTopicName(topic_), std::move(type));
+  dds::DataReaderQos rq = ctx.subscriber()->get_default_datareader_qos();
+  toFastDds(qos, &rq);
+  reader_ = ctx.subscriber()->create_datareader(t, rq);
+  if (!reader_) throw std::runtime_error("could not create a subscription on " + topic_);
+  gid_ = gidOf(reader_->guid());
+  node_.announceEndpoint(gid_, true);
+}
+
+void SubscriptionBase::start(const std::shared_ptr<Executable>& self) {
+  listener_ = std::make_unique<ReaderCore>(std::weak_ptr<Executable>(self), &node_.queue(),
+                                           false);
+  reader_->set_listener(listener_.get());
+  node_.queue().push(self);  // samples that arrived before the listener
+}
+
+SubscriptionBase::~SubscriptionBase() {
+  reader_->set_listener(nullptr);
+  node_.withdrawEndpoint(gid_, true);
+  node_.context().subscriber()->delete_datareader(reader_);
+}
+
+int SubscriptionBase::matchedPublishers() const {
+  dds::SubscriptionMatchedStatus s;
+  reader_->get_subscription_matched_status(s);
+  return s.current_count;
+}
+
+std::uint64_t SubscriptionBase::lostSamples() const { return listener_ ? listener_->lost() : 0; }
+
+bool SubscriptionBase::takeRaw(void* sample, dds::SampleInfo* info) {
+  return reader_->take_next_sample(sample, info) == ReturnCode_t::RETCODE_OK;
+}
+
+// ---- service --------------------------------------------------------------------
+
+ServiceBase::ServiceBase(Node& node, const std::string& service, std::unique_ptr<dds::TopicDataType> req,
+                         std::unique_ptr<dds::TopicDataType> resp, const QosProfile& qos)
+    : node_(node), service_(node.resolveName(service)) {
+  Context& ctx = node.context();
+  dds::Topic* rq_topic = ctx.topic(ddsRequestTopicName(service_), std::move(req));
+  dds::Topic* rr_topic = ctx.topic(ddsReplyTopicName(service_), std::move(resp));
+  dds::DataReaderQos rq = ctx.subscriber()->get_default_datareader_qos();
+  toFastDds(qos, &rq);
+  dds::DataWriterQos wq = ctx.publisher()->get_default_datawriter_qos();
+  toFastDds(qos, &wq);
+  request_reader_ = ctx.subscriber()->create_datareader(rq_topic, rq);
+  reply_writer_ = ctx.publisher()->create_datawriter(rr_topic, wq);
+  if (!request_reader_ || !reply_writer_) throw std::runtime_error("could not create service " + service_);
+  reader_gid_ = gidOf(request_reader_->guid());
+  writer_gid_ = gidOf(reply_writer_->guid());
+  node_.announceEndpoint(reader_gid_, true);
+  node_.announceEndpoint(writer_gid_, false);
+}
+
+void ServiceBase::start(const std::shared_ptr<Executable>& self) {
+  listener_ = std::make_unique<ReaderCore>(std::weak_ptr<Executable>(self), &node_.queue(),
+                                           false);
+  request_reader_->set_listener(listener_.get());
+  node_.queue().push(self);
+}
+
+ServiceBase::~ServiceBase() {
+  request_reader_->set_listener(nullptr);
+  node_.withdrawEndpoint(reader_gid_, true);
+  node_.withdrawEndpoint(writer_gid_, false);
+  node_.context().subscriber()->delete_datareader(request_reader_);
+  node_.context().publisher()->delete_datawriter(reply_writer_);
+}
+
+bool ServiceBase::takeRequest(void* request, RequestId* id) {
+  dds::SampleInfo info;
+  while (request_reader_->take_next_sample(request, &info) == ReturnCode_t::RETCODE_OK) {
+    if (!info.valid_data) continue;
+    // rmw_fastrtps: the client names its reply reader in related_sample_identity.
+    rtps::GUID_t writer = info.sample_identity.writer_guid();
+    if (info.related_sample_identity.writer_guid() != rtps::GUID_t::unknown())
+      writer = info.related_sample_identity.writer_guid();
+    id->writer_guid = gidOf(writer);
+    id->sequence = toInt64(info.sample_identity.sequence_number());
+    return true;
+  }
+  return false;
+}
+
+bool ServiceBase::sendReply(void* response, const RequestId& id) {
+  rtps::WriteParams wp;  // fresh for every write: Fast DDS fills it in
+  wp.related_sample_identity().writer_guid(guidOf(id.writer_guid));
+  wp.related_sample_identity().sequence_number(fromInt64(id.sequence));
+  return reply_writer_->write(response, wp);
+}
+
+// ---- client ----------------------------------------------------------------------
+
+ClientBase::ClientBase(Node& node, const std::string& service, std::unique_ptr<dds::TopicDataType> req,
+                       std::unique_ptr<dds::TopicDataType> resp, const QosProfile& qos)
+    : node_(node), service_(node.resolveName(service)) {
+  Context& ctx = node.context();
+  dds::Topic* rq_topic = ctx.topic(ddsRequestTopicName(service_), std::move(req));
+  dds::Topic* rr_topic = ctx.topic(ddsReplyTopicName(service_), std::move(resp));
+  dds::DataWriterQos wq = ctx.publisher()->get_default_datawriter_qos();
+  toFastDds(qos, &wq);
+  dds::DataReaderQos rq = ctx.subscriber()->get_default_datareader_qos();
+  toFastDds(qos, &rq);
+  request_writer_ = ctx.publisher()->create_datawriter(rq_topic, wq);
+  reply_reader_ = ctx.subscriber()->create_datareader(rr_topic, rq);
+  if (!request_writer_ || !reply_reader_) throw std::runtime_error("could not create client for " + service_);
+  reader_gid_ = gidOf(reply_reader_->guid());
+  writer_gid_ = gidOf(request_writer_->guid());
+  node_.announceEndpoint(reader_gid_, true);
+  node_.announceEndpoint(writer_gid_, false);
+}
+
+void ClientBase::start(const std::shared_ptr<Executable>& self) {
+  listener_ = std::make_unique<ReaderCore>(std::weak_ptr<Executable>(self), &node_.queue(),
+                                           true);
+  reply_reader_->set_listener(listener_.get());
+}
+
+ClientBase::~ClientBase() {
+  reply_reader_->set_listener(nullptr);
+  node_.withdrawEndpoint(reader_gid_, true);
+  node_.withdrawEndpoint(writer_gid_, false);
+  node_.context().publisher()->delete_datawriter(request_writer_);
+  node_.context().subscriber()->delete_datareader(reply_reader_);
+}
+
+bool ClientBase::serviceIsReady() const {
+  dds::PublicationMatchedStatus ps;
+  request_writer_->get_publication_matched_status(ps);
+  dds::SubscriptionMatchedStatus ss;
+  reply_reader_->get_subscription_matched_status(ss);
+  return ps.current_count > 0 && ss.current_count > 0;
+}
+
+bool ClientBase::waitForService(std::chrono::nanoseconds timeout) const {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (!serviceIsReady()) {
+    if (std::chrono::steady_clock::now() >= deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return true;
+}
+
+std::int64_t ClientBase::sendRequest(void* request) {
+  rtps::WriteParams wp;  // fresh for every write: Fast DDS fills it in
+  wp.related_sample_identity().writer_guid(reply_reader_->guid());
+  if (!request_writer_->write(request, wp)) return -1;
+  return toInt64(wp.sample_identity().sequence_number());
+}
+
+std::int64_t ClientBase::takeReply(void* response) {
+  dds::SampleInfo info;
+  while (reply_reader_->take_next_sample(response, &info) == ReturnCode_t::RETCODE_OK) {
+    if (!info.valid_data) continue;
+    const auto& to = info.related_sample_identity.writer_guid();
+    if (to != reply_reader_->guid() && to != request_writer_->guid()) continue;  // another client's
+    return toInt64(info.related_sample_identity.sequence_number());
+  }
+  return -1;
+}
+
+// ---- timer -----------------------------------------------------------------------
+
+Timer::Timer(Clock clock, std::chrono::nanoseconds period, std::function<void()> cb)
+    : clock_(std::move(clock)), period_(period), callback_(std::move(cb)) {
+  if (period_.count() <= 0) throw std::invalid_argument("timer period must be positive");
+}
+
+bool Timer::isDue() const {
+  if (cancelled_) return false;
+  std::lock_guard<std::mutex> lock(mutex_);
+  const std::int64_t now = clock_.nowNs();
+  if (clock_.isSimulated() && now == 0) return false;  // no /clock yet
+  if (!started_) return true;                        // first call arms the timer
+  return now >= next_ns_;
+}
+
+bool Timer::execute() {
+  std::int64_t now;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (cancelled_) return false;
+    now = clock_.nowNs();
+    if (clock_.isSimulated() && now == 0) return false;
+    if (!started_) {
+      started_ = true;
+      next_ns_ = now + period_.count();
+      return true;  // armed: first run after one period, as rclcpp
+    }
+    if (now < next_ns_) return false;
+    next_ns_ += period_.count();
+    if (next_ns_ <= now) next_ns_ = now + period_.count();  // missed periods are skipped
+  }
+  callback_();
+  return true;
+}
+
+bool Timer::nextWallDeadline(std::chrono::steady_clock::time_point* t) const {
+  if (cancelled_ || clock_.isSimulated()) return false;
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!started_) {
+    *t = std::chrono::steady_clock::now();
+    return true;
+  }
+  const std::int64_t wait = next_ns_ - clock_.nowNs();
+  *t = std::chrono::steady_clock::now() + std::chrono::nanoseconds(std::max<std::int64_t>(0, wait));
+  return true;
+}
+
+// ---- node --------------------------------------------------------------------------
+
+namespace {
+Remapper remapperFrom(const std::vector<std::string>& rules) {
+  Remapper r;
+  for (const auto& s : rules) r.add(parseRemapRule(s));
+  return r;
+}
+}  // namespace
+
+Node::Node(Context& context, const std::string& name, const NodeOptions& options)
+    : context_(context),
+      remapper_(remapperFrom(options.remappings)),
+      queue_(std::make_shared<CallbackQueue>()),
+      parameters_(options.parameter_overrides) {
+  name_ = remapper_.nodeName(name);
+  namespace_ = remapper_.nodeNamespace(name, options.name_space);
+  validateNodeName(name_);
+  validateNamespace(namespace_);
+  bool use_sim_time = options.use_sim_time;
+  auto it = options.parameter_overrides.find("use_sim_time");
+  if (it != options.parameter_overrides.end()) use_sim_time = convertParameter<bool>("use_sim_time", it->second);
+  context_.addNode(namespace_, name_);
+  if (use_sim_time) {
+    auto sim = std::make_shared<SimTime>();
+    clock_ = Clock(Clock::Kind::Ros, sim);
+    clock_subscription_ = createSubscription<rosgraph_msgs::msg::ClockPubSubType>(
+        "/clock", QosProfile::clock(), [sim](const rosgraph_msgs::msg::Clock& c) {
+          sim->set(static_cast<std::int64_t>(c.clock().sec()) * 1000000000LL + c.clock().nanosec());
+        });
+  } else {
+    clock_ = Clock(Clock::Kind::Ros, nullptr);
+  }
+}
+
+Node::~Node() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    executables_.clear();
+  }
+  clock_subscription_.reset();
+  context_.removeNode(namespace_, name_);
+}
+
+std::string Node::resolveName(const std::string& name) const {
+  return remapper_.remapTopic(expandTopicName(name, name_, namespace_), name_, namespace_);
+}
+
+void Node::keep(const std::shared_ptr<Executable>& e) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  executables_.push_back(e);
+}
+
+void Node::keepPublisher(const std::shared_ptr<PublisherBase>& p) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  publishers_.push_back(p);
+}
+
+std::vector<std::shared_ptr<Executable>> Node::executables() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return executables_;
+}
+
+std::shared_ptr<Timer> Node::createTimer(std::chrono::nanoseconds period, std::function<void()> cb) {
+  auto t = std::make_shared<Timer>(clock_, period, std::move(cb));
+  keep(t);
+  if (auto n = queue_->notifier()) n->notify();
+  return t;
+}
+
+std::shared_ptr<Timer> Node::createWallTimer(std::chrono::nanoseconds period, std::function<void()> cb) {
+  auto t = std::make_shared<Timer>(Clock(Clock::Kind::Steady, nullptr), period, std::move(cb));
+  keep(t);
+  if (auto n = queue_->notifier()) n->notify();
+  return t;
+}
+
+void Node::announceEndpoint(const Gid& gid, bool is_reader) { context_.addEndpoint(namespace_, name_, gid, is_reader); }
+void Node::withdrawEndpoint(const Gid& gid, bool is_reader) {
+  context_.removeEndpoint(namespace_, name_, gid, is_reader);
+}
+
+}  // namespace ironflight::framework

@@ -1,0 +1,128 @@
+#include "ironflight/framework/parameters.hpp"
+
+#include <cmath>
+
+namespace ironflight::framework {
+
+std::string ParameterSource::where() const {
+  return file.empty() ? std::string("override") : file + ":" + std::to_string(line);
+}
+
+template <> const char* parameterTypeName<bool>() { return "bool"; }
+template <> const char* parameterTypeName<int>() { return "integer"; }
+template <> const char* parameterTypeName<long>() { return "integer"; }
+template <> const char* parameterTypeName<double>() { return "double"; }
+template <> const char* parameterTypeName<std::string>() { return "string"; }
+template <> const char* parameterTypeName<std::vector<double>>() { return "double_array"; }
+template <> const char* parameterTypeName<std::vector<std::string>>() { return "string_array"; }
+
+namespace {
+[[noreturn]] void typeError(const std::string& name, const ParameterSource& src, const char* expected) {
+  std::string shown;
+  try {
+    shown = src.value.IsScalar() ? "'" + src.value.Scalar() + "'" : std::string("a non-scalar value");
+  } catch (...) {
+    shown = "an unreadable value";
+  }
+  throw ParameterError("parameter '" + name + "' (" + src.where() + "): expected " + expected + ", got " + shown);
+}
+
+template <class T>
+T scalarAs(const std::string& name, const ParameterSource& src, const char* expected) {
+  if (!src.value.IsScalar()) typeError(name, src, expected);
+  try {
+    return src.value.as<T>();
+  } catch (const YAML::Exception&) {
+    typeError(name, src, expected);
+  }
+}
+}  // namespace
+
+template <>
+bool convertParameter<bool>(const std::string& n, const ParameterSource& s) {
+  return scalarAs<bool>(n, s, "a bool (true/false)");
+}
+template <>
+long convertParameter<long>(const std::string& n, const ParameterSource& s) {
+  return scalarAs<long>(n, s, "an integer");
+}
+template <>
+int convertParameter<int>(const std::string& n, const ParameterSource& s) {
+  return scalarAs<int>(n, s, "an integer");
+}
+template <>
+double convertParameter<double>(const std::string& n, const ParameterSource& s) {
+  const double v = scalarAs<double>(n, s, "a number");
+  if (!std::isfinite(v)) typeError(n, s, "a finite number");
+  return v;
+}
+template <>
+std::string convertParameter<std::string>(const std::string& n, const ParameterSource& s) {
+  return scalarAs<std::string>(n, s, "a string");
+}
+template <>
+std::vector<double> convertParameter<std::vector<double>>(const std::string& n, const ParameterSource& s) {
+  if (!s.value.IsSequence()) typeError(n, s, "a list of numbers");
+  std::vector<double> out;
+  for (const auto& e : s.value) {
+    ParameterSource one{e, s.file, static_cast<int>(e.Mark().line + 1)};
+    out.push_back(convertParameter<double>(n, one));
+  }
+  return out;
+}
+template <>
+std::vector<std::string> convertParameter<std::vector<std::string>>(const std::string& n,
+                                                                     const ParameterSource& s) {
+  if (!s.value.IsSequence()) typeError(n, s, "a list of strings");
+  std::vector<std::string> out;
+  for (const auto& e : s.value) {
+    ParameterSource one{e, s.file, static_cast<int>(e.Mark().line + 1)};
+    out.push_back(convertParameter<std::string>(n, one));
+  }
+  return out;
+}
+
+bool Parameters::has(const std::string& name) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return declared_.count(name) > 0;
+}
+
+std::vector<ParameterDescriptor> Parameters::list() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::vector<ParameterDescriptor> out;
+  for (const auto& [k, d] : declared_) out.push_back(d);
+  return out;
+}
+
+std::vector<std::string> Parameters::undeclaredOverrides() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::vector<std::string> out;
+  for (const auto& [k, v] : overrides_) {
+    if (!declared_.count(k) && k != "use_sim_time") out.push_back(k + " (" + v.where() + ")");
+  }
+  return out;
+}
+
+namespace {
+void flatten(const YAML::Node& m, const std::string& prefix, const std::string& file, ParameterOverrides* out) {
+  for (const auto& kv : m) {
+    const std::string key = prefix + kv.first.as<std::string>();
+    if (kv.second.IsMap()) {
+      flatten(kv.second, key + ".", file, out);
+    } else {
+      (*out)[key] = {kv.second, file, static_cast<int>(kv.second.Mark().line + 1)};
+    }
+  }
+}
+}  // namespace
+
+ParameterOverrides parameterOverridesFromYaml(const YAML::Node& mapping, const std::string& file) {
+  ParameterOverrides out;
+  if (!mapping) return out;
+  if (!mapping.IsMap())
+    throw ParameterError(file + ":" + std::to_string(mapping.Mark().line + 1) + ": 'parameters' must be a mapping");
+  flatten(mapping, "", file, &out);
+  return out;
+}
+
+}  // namespace ironflight::framework
