@@ -48,6 +48,14 @@ std::string fmt(const char* format, double a, double b = 0.0, double c = 0.0) {
   return buffer;
 }
 
+// Ages above this come from the "never received" default stamp.
+constexpr double kNeverAge = 1e200;
+
+// "0.512 s" or "never received" for messages.
+std::string ageText(double age) {
+  return age > kNeverAge ? std::string("never received") : fmt("%.3f s old", age);
+}
+
 // Age of a stamp; NaN stamps count as infinitely old.
 double age(double now, double stamp) {
   const double a = now - stamp;
@@ -151,7 +159,9 @@ const JetControlOutput& JetController::step(const JetControlInput& in) {
   const double now = in.now;
   if (!std::isfinite(now)) throw std::invalid_argument("jet_control input: field 'now' is not finite");
   double dt = has_last_time_ ? now - last_time_ : p_.period;
-  if (dt < 0.0) dt = 0.0;  // time went backwards: no slew this step
+  // Time went backwards: no slew this step. A late step may not turn a long
+  // gap into one large throttle jump: at most two periods' worth of slew.
+  dt = std::clamp(dt, 0.0, 2.0 * p_.period);
   has_last_time_ = true;
   last_time_ = now;
   constexpr auto kAll = -1;
@@ -163,8 +173,8 @@ const JetControlOutput& JetController::step(const JetControlInput& in) {
   const bool dead_man = !(heartbeat_age <= p_.heartbeat_timeout);
   if (dead_man && !dead_man_was_tripped_) {
     log(now, kAll, kOff, kOff, "dead_man",
-        fmt("supervisor heartbeat missing for %.3f s > heartbeat_timeout %.3f s: shutting jets down",
-            heartbeat_age, p_.heartbeat_timeout));
+        "supervisor heartbeat missing (" + ageText(heartbeat_age) +
+            fmt(" > heartbeat_timeout %.3f s): shutting jets down", p_.heartbeat_timeout));
   } else if (!dead_man && dead_man_was_tripped_) {
     log(now, kAll, kOff, kOff, "dead_man", "supervisor heartbeat back (shutdown stays latched until disarm)");
   }
@@ -197,13 +207,14 @@ const JetControlOutput& JetController::step(const JetControlInput& in) {
     ramp_logged_ = true;
     log(now, kAll, kOff, kOff, "setpoint",
         !setpoint_finite ? std::string("non-finite setpoint rejected: ramping to idle")
-                         : fmt("setpoints %.3f s old > setpoint_ramp_after %.3f s: ramping to idle at %.1f %%/s",
-                               setpoint_age, p_.setpoint_ramp_after, p_.stale_ramp_rate));
+                         : "setpoints " + ageText(setpoint_age) +
+                               fmt(" > setpoint_ramp_after %.3f s: ramping to idle at %.1f %%/s",
+                                   p_.setpoint_ramp_after, p_.stale_ramp_rate));
   } else if (!ramp && !stale_logged_) {
     stale_logged_ = true;
     log(now, kAll, kOff, kOff, "setpoint",
-        fmt("setpoints %.3f s old > setpoint_hold_after %.3f s: holding the last one", setpoint_age,
-            p_.setpoint_hold_after));
+        "setpoints " + ageText(setpoint_age) +
+            fmt(" > setpoint_hold_after %.3f s: holding the last one", p_.setpoint_hold_after));
   }
 
   // Interlock: nothing above idle unless the supervisor is active and armed.
@@ -225,8 +236,8 @@ const JetControlOutput& JetController::step(const JetControlInput& in) {
       if (!telemetry_ok) {
         transition(i, TurbineState::fault, now,
                    std::isfinite(tel.krpm)
-                       ? fmt("telemetry lost: %.3f s old > telemetry_timeout %.3f s", telemetry_age,
-                             p_.telemetry_timeout)
+                       ? "telemetry lost: " + ageText(telemetry_age) +
+                             fmt(" > telemetry_timeout %.3f s", p_.telemetry_timeout)
                        : std::string("telemetry lost: non-finite RPM"));
       } else if (tel.status == TurbineReportedStatus::fault) {
         transition(i, TurbineState::fault, now, fmt("ECU reports fault at %.1f kRPM", krpm));

@@ -427,6 +427,29 @@ TEST(JetControlSetpoints, SlewRateAndLimits) {
   EXPECT_GE(r.runFor(3.0).jets[0].throttle, r.p.idle_throttle);
 }
 
+TEST(JetControlSetpoints, LateStepDoesNotJumpTheThrottle) {
+  Rig r;
+  r.bringToIdle();
+  r.setKrpm(80.0);
+  r.setSetpoint(100.0);
+  const double before = r.step().jets[0].throttle;
+  r.in.now += 5.0;  // the node stalled for 5 s
+  const double after = r.step().jets[0].throttle;
+  EXPECT_LE(after - before, 2.0 * r.p.period * r.p.slew_rate_up + 1e-9);
+  r.in.now -= 1.0;  // clock stepped back: no slew at all
+  EXPECT_EQ(r.step().jets[0].throttle, after);
+}
+
+TEST(JetControlEvents, MessagesSayNeverReceived) {
+  JetController jc;
+  jc.initialize(defaults());
+  JetControlInput in;  // nothing ever received
+  jc.step(in);
+  EXPECT_TRUE(hasEvent(jc, "dead_man", "never received"));
+  EXPECT_TRUE(hasEvent(jc, "state", "telemetry lost: never received"));
+  for (const auto& e : jc.events()) EXPECT_LT(e.reason.size(), 160u) << e.reason;
+}
+
 TEST(JetControlEvents, TakeEventsDrainsButLogKeepsHistory) {
   Rig r;
   r.bringToIdle();
