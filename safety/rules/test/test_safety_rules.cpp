@@ -595,3 +595,35 @@ rules:
   expectError("crane_axis_xy: [1.0]\n", "'crane_axis_xy' must have 2 numbers");
   expectError("rules:\n  estimator_unhealthy: {threshold: 1}\n", "'rules.estimator_unhealthy.threshold' is not a known key");
 }
+
+TEST(SafetyParameters, DefaultsFileMatchesTheCompiledDefaults) {
+  const SafetyParameters file = loadSafetyParameters(sourceDir() + "/safety/rules/config/safety_defaults.yaml");
+  const SafetyParameters d;
+  auto same = [](const ThresholdRuleParameters& a, const ThresholdRuleParameters& b) {
+    return a.enabled == b.enabled && a.threshold == b.threshold && a.clear_threshold == b.clear_threshold &&
+           a.debounce == b.debounce && a.action == b.action;
+  };
+  auto sameEvent = [](const EventRuleParameters& a, const EventRuleParameters& b) {
+    return a.enabled == b.enabled && a.debounce == b.debounce && a.action == b.action;
+  };
+  EXPECT_EQ(file.crane_axis_xy, d.crane_axis_xy);
+  EXPECT_TRUE(file.imu_to_base.coeffs() == d.imu_to_base.coeffs());
+  EXPECT_EQ(file.imu_disagreement_tilt_only, d.imu_disagreement_tilt_only);
+  EXPECT_EQ(file.thrust_mismatch_sigma, d.thrust_mismatch_sigma);
+  EXPECT_EQ(file.thrust_settle_time, d.thrust_settle_time);
+  EXPECT_EQ(file.critical_nodes, d.critical_nodes);
+  EXPECT_EQ(file.log_capacity, d.log_capacity);
+  EXPECT_TRUE(sameEvent(file.emergency_stop, d.emergency_stop));
+  EXPECT_TRUE(sameEvent(file.non_finite_input, d.non_finite_input));
+  EXPECT_TRUE(same(file.orientation_error, d.orientation_error));
+  EXPECT_TRUE(same(file.altitude_ceiling, d.altitude_ceiling));
+  EXPECT_TRUE(same(file.crane_distance, d.crane_distance));
+  EXPECT_TRUE(same(file.rope_tension, d.rope_tension));
+  EXPECT_TRUE(same(file.estimator_stale, d.estimator_stale));
+  EXPECT_TRUE(sameEvent(file.estimator_unhealthy, d.estimator_unhealthy));
+  EXPECT_TRUE(same(file.imu_estimate_disagreement, d.imu_estimate_disagreement));
+  EXPECT_TRUE(same(file.thrust_mismatch, d.thrust_mismatch));
+  EXPECT_TRUE(sameEvent(file.jet_fault, d.jet_fault));
+  EXPECT_TRUE(sameEvent(file.node_inactive, d.node_inactive));
+  EXPECT_TRUE(same(file.node_heartbeat, d.node_heartbeat));
+}

@@ -303,7 +303,7 @@ TEST(JetControlInterlock, ShutdownStaysLatchedUntilDisarm) {
   Rig r;
   r.bringToIdle();
   r.in.supervisor.shutdown_requested = true;
-  r.step();
+  EXPECT_EQ(r.step().jets[0].state, TurbineState::shutting_down) << "idle -> shutting_down";
   r.in.supervisor.shutdown_requested = false;  // still armed
   r.setKrpm(0.0);
   const auto& out = r.runFor(2.0);
