@@ -1,10 +1,15 @@
 # State estimation: generic manifold UKF, base pose UKF, thrust UKF and a
 # synthetic truth generator shared by tests and the benchmark. Plain C++, no DDS.
 ironflight_add_library(estimation
-  SOURCES src/placeholder.cpp
+  SOURCES src/base_pose_ukf.cpp src/thrust_ukf.cpp src/synthetic_truth.cpp
   PUBLIC_LIBS Eigen3::Eigen ironflight_jet_model)
 
 ironflight_add_test(test_ukf
   SOURCES test/test_ukf.cpp
+  LIBS ironflight_estimation
+  LABEL fast)
+
+ironflight_add_test(test_base_pose_ukf
+  SOURCES test/test_base_pose_ukf.cpp
   LIBS ironflight_estimation
   LABEL fast)

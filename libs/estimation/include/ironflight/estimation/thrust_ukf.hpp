@@ -1,0 +1,152 @@
+// Thrust estimator for the four jets: one 3-state UKF per jet,
+//   x = [T, T', b]   thrust [N], thrust rate [N/s], force-torque bias along the jet axis [N],
+// with the jet_model second-order turbine model, driven by the commanded
+// throttle, as process model (jet_model::integrate on every sigma point).
+// The jets share no state and no measurement, so the joint 12-state covariance
+// is block diagonal: four independent filters are exact and cheaper.
+//
+// Inputs (per jet j = 0..3)
+//   setThrottle(j, u)            commanded throttle [%], held until the next call
+//   setForceTorque(j, sample)    six-axis wrench measured at the jet mount, in the
+//                                sensor frame, plus the sensor orientation in world
+//                                and (optionally) the turbine acceleration in world
+//   setRpm(j, sample)            turbine speed [kRPM]
+//   advance(now)                 predicts to now, fuses the newest unfused samples
+// Force-torque measurement: the sensor carries the turbine (mass m). The force
+// the turbine applies to the sensor is  f_s = T n_s + m R_ws' (g - a),  so
+//   T_meas = n_s . (f_s - m R_ws' (g - a))   (a = 0 unless given and enabled)
+// and the model is T_meas = T + b + noise, noise std = force_std + ratio * T
+// (vibration grows with thrust). A sample whose force exceeds the saturation
+// limit on any axis is flagged saturated and not used.
+// RPM measurement: thrustFromKrpm(rpm) = T + noise, the std is the fit slope
+// times the RPM noise plus the fit error. Missing RPM for longer than
+// rpm_timeout: model + force-torque only, health degraded.
+// Output (getOutput): per jet thrust, thrust rate, bias, their variances,
+// health with reason and counters.
+#pragma once
+
+#include "ironflight/estimation/base_pose_ukf.hpp"  // EstimatorHealth
+#include "ironflight/estimation/ukf.hpp"
+#include "ironflight/jet_model/jet_model.hpp"
+
+#include <Eigen/Dense>
+
+#include <array>
+#include <optional>
+#include <string>
+
+namespace ironflight::estimation {
+
+constexpr int kJetCount = 4;
+
+struct ForceTorqueSample {
+  double stamp = 0.0;
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();   // [N] applied by the turbine on the sensor, sensor frame
+  Eigen::Vector3d torque = Eigen::Vector3d::Zero();  // [Nm] sensor frame (checked, not used)
+  Eigen::Quaterniond sensor_orientation_world = Eigen::Quaterniond::Identity();  // sensor -> world
+  std::optional<Eigen::Vector3d> turbine_acceleration_world;  // [m/s^2], for inertial compensation
+};
+
+struct RpmSample {
+  double stamp = 0.0;
+  double krpm = 0.0;  // [thousands of RPM]
+};
+
+struct JetSensorParameters {
+  Eigen::Vector3d jet_axis_sensor = Eigen::Vector3d::UnitZ();  // thrust direction in the sensor frame (unit)
+  double turbine_mass = 2.8;              // [kg] mass carried by the sensor
+  double force_std = 1.0;                 // [N] force noise along the axis
+  double vibration_std_per_newton = 0.01; // [N/N] extra noise proportional to thrust
+  double force_saturation = 500.0;        // [N] per-axis sensor range
+  double rpm_std = 0.2;                   // [kRPM]
+  double rpm_fit_std = 0.5;               // [N] error of the RPM-to-thrust fit
+};
+
+struct ThrustUkfParameters {
+  std::array<jet_model::JetModelParameters, kJetCount> jet_models{};
+  std::array<JetSensorParameters, kJetCount> sensors{};
+  Eigen::Vector3d gravity_world{0.0, 0.0, -9.80665};
+  bool compensate_inertial_force = true;   // use turbine_acceleration_world when given
+
+  double thrust_acceleration_noise_density = 20.0;  // [N/s^2/sqrt(Hz)] model error on T''
+  double bias_random_walk = 0.02;                   // [N/sqrt(s)]
+  double initial_thrust_std = 5.0;                  // [N]
+  double initial_thrust_rate_std = 5.0;             // [N/s]
+  double initial_bias_std = 3.0;                    // [N]
+  double force_gate_nis = 15.13;  // 99.99% chi-square(1)
+  double rpm_gate_nis = 15.13;
+  double rpm_timeout = 0.1;           // [s] -> degraded, model + force-torque only
+  double force_torque_timeout = 0.1;  // [s] -> degraded
+  double max_prediction_step = 0.01;  // [s]
+  double max_thrust_std = 50.0;       // [N] above -> failed (diverged)
+  UkfParameters ukf;
+};
+
+void validate(const ThrustUkfParameters& p);
+
+struct JetCounters {
+  long force_torque_accepted = 0;
+  long force_torque_saturated = 0;
+  long force_torque_rejected_non_finite = 0;
+  long force_torque_gated = 0;
+  long rpm_accepted = 0;
+  long rpm_rejected = 0;  // non-finite or outside the fit's range
+  long rpm_gated = 0;
+};
+
+struct JetEstimate {
+  double thrust = 0.0;
+  double thrust_rate = 0.0;
+  double bias = 0.0;
+  double thrust_variance = 0.0;
+  double thrust_rate_variance = 0.0;
+  double bias_variance = 0.0;
+  bool force_torque_saturated = false;  // the newest sample was saturated
+  EstimatorHealth health = EstimatorHealth::kFailed;
+  std::string reason = "not initialised";
+  JetCounters counters;
+};
+
+struct ThrustEstimate {
+  double time = 0.0;
+  std::array<JetEstimate, kJetCount> jets;
+};
+
+class ThrustUkf {
+ public:
+  using Filter = UnscentedKalmanFilter<EuclideanSpace<3>>;
+
+  // Jets start at idle thrust (thrust_min, zero rate) at time start_time.
+  void initialize(const ThrustUkfParameters& parameters, double start_time = 0.0);
+  void setThrottle(int jet, double throttle_percent);
+  void setForceTorque(int jet, const ForceTorqueSample& sample);
+  void setRpm(int jet, const RpmSample& sample);
+  void advance(double now);
+  const ThrustEstimate& getOutput() const { return output_; }
+  const ThrustUkfParameters& parameters() const { return parameters_; }
+
+  // Thrust along the jet axis from a wrench (weight and optional inertial force removed).
+  static double thrustFromWrench(const JetSensorParameters& s, const Eigen::Vector3d& gravity_world,
+                                 const ForceTorqueSample& sample, bool compensate_inertial_force);
+
+ private:
+  struct Jet {
+    Filter ukf;
+    double throttle = 0.0;
+    std::optional<ForceTorqueSample> pending_ft;
+    std::optional<RpmSample> pending_rpm;
+    double last_ft_used = 0.0;
+    double last_rpm_used = 0.0;
+  };
+  void checkJet(int jet) const;
+  void fuse(int j);
+  void publish(int j, double now);
+
+  ThrustUkfParameters parameters_;
+  bool configured_ = false;
+  double time_ = 0.0;
+  std::array<Jet, kJetCount> jets_;
+  ThrustEstimate output_;
+};
+
+}  // namespace ironflight::estimation

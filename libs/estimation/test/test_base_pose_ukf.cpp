@@ -1,0 +1,199 @@
+// Base pose UKF on the synthetic flight truth: accuracy, yaw wrap, camera
+// dropout and recovery, NaN/outlier rejection, latency compensation, health.
+#include "estimation_test_helpers.hpp"
+
+#include <gtest/gtest.h>
+
+using namespace ironflight::estimation;
+using namespace ironflight::estimation::testing;
+
+namespace {
+constexpr double kDeg = M_PI / 180.0;
+}
+
+TEST(BasePoseUkf, TracksSyntheticFlightWithinBounds) {
+  const auto truth = defaultTruth(10.0);
+  int ok_steps = 0, steps = 0;
+  double worst_normalized = 0.0;
+  const auto s = runBasePose(truth, basePoseParametersFor(truth), 1.0, {},
+                             [&](const TruthFrame& f, const BasePoseEstimate& o) {
+                               if (f.time < 1.0) return;
+                               ++steps;
+                               ok_steps += o.health == EstimatorHealth::kOk;
+                               // Position error against its reported standard deviation.
+                               for (int i = 0; i < 3; ++i) {
+                                 const double e = o.position_world(i) - f.base.position(i);
+                                 worst_normalized = std::max(worst_normalized, std::abs(e) / std::sqrt(o.pose_covariance(i, i)));
+                               }
+                             });
+  EXPECT_LT(s.position_rmse, 0.005);
+  EXPECT_LT(s.orientation_rmse, 0.3 * kDeg);
+  EXPECT_LT(s.velocity_rmse, 0.02);
+  EXPECT_EQ(ok_steps, steps);
+  EXPECT_LT(worst_normalized, 6.0) << "reported covariance is far too small";
+  EXPECT_EQ(s.last.counters.camera_rejected_non_finite, 0);
+  EXPECT_GT(s.last.counters.camera_accepted, 1500);
+  // The biases are observable: the estimate approaches the simulated ones.
+  EXPECT_LT((s.last.gyro_bias - truth.sensors.gyro_bias).norm(), 1e-3);
+  EXPECT_LT((s.last.accel_bias - truth.sensors.accel_bias).norm(), 0.03);
+  // nav_msgs/Odometry covariances: symmetric, positive definite.
+  EXPECT_LT((s.last.pose_covariance - s.last.pose_covariance.transpose()).norm(), 1e-12);
+  EXPECT_EQ(Eigen::LLT<Matrix6d>(s.last.pose_covariance).info(), Eigen::Success);
+  EXPECT_EQ(Eigen::LLT<Matrix6d>(s.last.twist_covariance).info(), Eigen::Success);
+}
+
+TEST(BasePoseUkf, OrientationUnitAndContinuousThroughYawWrap) {
+  auto truth = defaultTruth(8.0);
+  truth.trajectory.yaw_rate = 3.0;  // ~4 crossings of +-pi
+  truth.trajectory.initial_yaw = 2.5;
+  Eigen::Quaterniond previous = Eigen::Quaterniond::Identity();
+  bool have_previous = false;
+  double max_jump = 0.0, max_norm_error = 0.0, previous_yaw = 0.0;
+  int crossings = 0;
+  const auto s = runBasePose(truth, basePoseParametersFor(truth), 0.5, {},
+                             [&](const TruthFrame&, const BasePoseEstimate& o) {
+                               if (!o.initialized) return;
+                               max_norm_error = std::max(max_norm_error, std::abs(o.orientation_world.norm() - 1.0));
+                               const Eigen::Matrix3d R = o.orientation_world.toRotationMatrix();
+                               const double yaw = std::atan2(R(1, 0), R(0, 0));
+                               if (have_previous) {
+                                 max_jump = std::max(max_jump, so3::angleBetween(previous, o.orientation_world));
+                                 if (std::abs(yaw - previous_yaw) > M_PI) ++crossings;
+                               }
+                               previous = o.orientation_world;
+                               previous_yaw = yaw;
+                               have_previous = true;
+                             });
+  EXPECT_GE(crossings, 3);
+  EXPECT_LT(max_norm_error, 1e-9);
+  EXPECT_LT(max_jump, 4.0 / 400.0 + 0.01);  // |omega| dt plus a margin: no flips
+  EXPECT_LT(s.max_orientation_error, 1.0 * kDeg);
+  EXPECT_LT(s.position_rmse, 0.01);
+}
+
+TEST(BasePoseUkf, CameraDropoutDegradesThenRecovers) {
+  auto truth = defaultTruth(9.0);
+  truth.sensors.camera_dropouts = {{5.0, 6.0}};
+  double std_before = 0.0, std_end_of_dropout = 0.0, max_error_dropout = 0.0, max_error_after = 0.0;
+  bool degraded_seen = false, ok_after = false;
+  std::string reason;
+  runBasePose(truth, basePoseParametersFor(truth), 1.0, {}, [&](const TruthFrame& f, const BasePoseEstimate& o) {
+    const double e = (o.position_world - f.base.position).norm();
+    const double sd = std::sqrt(o.pose_covariance.block<3, 3>(0, 0).trace());
+    if (f.time > 4.9 && f.time < 5.0) std_before = sd;
+    if (f.time > 5.0 && f.time < 6.0 + 0.03) {
+      max_error_dropout = std::max(max_error_dropout, e);
+      std_end_of_dropout = std::max(std_end_of_dropout, sd);
+    }
+    if (o.health == EstimatorHealth::kDegraded && f.time > 5.0 && f.time < 6.1) {
+      degraded_seen = true;
+      reason = o.reason;
+    }
+    if (f.time > 6.5) {
+      max_error_after = std::max(max_error_after, e);
+      ok_after = o.health == EstimatorHealth::kOk;
+    }
+  });
+  EXPECT_TRUE(degraded_seen);
+  EXPECT_NE(reason.find("camera lost"), std::string::npos) << reason;
+  EXPECT_GT(std_end_of_dropout, 3.0 * std_before) << "covariance must grow without the camera";
+  EXPECT_LT(max_error_dropout, 0.05);
+  EXPECT_LT(max_error_after, 0.01);
+  EXPECT_TRUE(ok_after);
+}
+
+TEST(BasePoseUkf, RejectsNonFiniteAndOutlierCameraSamples) {
+  const auto truth = defaultTruth(6.0);
+  long injected_nan = 0, injected_outliers = 0, camera_count = 0;
+  const auto s = runBasePose(truth, basePoseParametersFor(truth), 1.0, [&](TruthFrame& f) {
+    for (auto& c : f.camera) {
+      ++camera_count;
+      if (c.stamp < 1.0) continue;
+      if (camera_count % 40 == 0) {
+        c.position_world.x() = std::nan("");
+        ++injected_nan;
+      } else if (camera_count % 40 == 20) {
+        c.position_world += Eigen::Vector3d(0.3, -0.2, 0.1);  // a tracking glitch
+        ++injected_outliers;
+      } else if (camera_count % 40 == 30) {
+        c.orientation_world.coeffs() << INFINITY, 0, 0, 1;
+        ++injected_nan;
+      }
+    }
+  });
+  ASSERT_GT(injected_nan, 10);
+  EXPECT_EQ(s.last.counters.camera_rejected_non_finite, injected_nan);
+  EXPECT_GE(s.last.counters.camera_gated, injected_outliers);
+  EXPECT_LT(s.last.counters.camera_gated, injected_outliers + 20);
+  EXPECT_EQ(s.last.counters.resets_from_camera, 0);
+  EXPECT_LT(s.max_position_error, 0.02);
+  EXPECT_LT(s.position_rmse, 0.005);
+  EXPECT_EQ(s.last.health, EstimatorHealth::kOk);
+}
+
+TEST(BasePoseUkf, LatencyCompensationBeatsFusingOnArrival) {
+  auto truth = defaultTruth(8.0);
+  truth.sensors.camera_latency = 0.03;
+  auto compensated = basePoseParametersFor(truth);
+  auto uncompensated = compensated;
+  uncompensated.compensate_latency = false;
+  // Without compensation the delayed samples look like outliers: widen the gates
+  // so the comparison is about accuracy, not rejection.
+  uncompensated.camera_pose_twist_gate_nis = 1e9;
+  const auto a = runBasePose(truth, compensated, 1.0);
+  const auto b = runBasePose(truth, uncompensated, 1.0);
+  EXPECT_LT(a.position_rmse, 0.006);
+  EXPECT_LT(a.orientation_rmse, 0.3 * kDeg);
+  EXPECT_LT(a.position_rmse, 0.5 * b.position_rmse) << "uncompensated " << b.position_rmse;
+  EXPECT_LT(a.velocity_rmse, b.velocity_rmse);
+}
+
+TEST(BasePoseUkf, ReportsFailureWhenImuStops) {
+  const auto truth = defaultTruth(4.0);
+  std::string reason_at_end;
+  EstimatorHealth health_at_end = EstimatorHealth::kOk;
+  EstimatorHealth health_before = EstimatorHealth::kFailed;
+  runBasePose(truth, basePoseParametersFor(truth), 1.0,
+              [](TruthFrame& f) {
+                if (f.time > 3.0) f.imu.reset();
+              },
+              [&](const TruthFrame& f, const BasePoseEstimate& o) {
+                if (f.time > 2.9 && f.time < 3.0) health_before = o.health;
+                health_at_end = o.health;
+                reason_at_end = o.reason;
+              });
+  EXPECT_EQ(health_before, EstimatorHealth::kOk);
+  EXPECT_EQ(health_at_end, EstimatorHealth::kFailed);
+  EXPECT_NE(reason_at_end.find("no IMU"), std::string::npos) << reason_at_end;
+}
+
+TEST(BasePoseUkf, WaitsForCameraBeforeInitialising) {
+  const auto truth = defaultTruth(1.0);
+  BasePoseUkf ukf;
+  ukf.initialize(basePoseParametersFor(truth));
+  ukf.advance(0.0);
+  EXPECT_FALSE(ukf.getOutput().initialized);
+  EXPECT_EQ(ukf.getOutput().health, EstimatorHealth::kFailed);
+  EXPECT_NE(ukf.getOutput().reason.find("not initialised"), std::string::npos);
+  ImuSample imu;
+  imu.angular_velocity.x() = std::nan("");
+  ukf.setImu(imu);
+  EXPECT_EQ(ukf.getOutput().counters.imu_rejected_non_finite, 1);
+}
+
+TEST(BasePoseUkf, ValidatesParametersNamingTheField) {
+  BasePoseUkfParameters p;
+  p.gyro_noise_density = -1.0;
+  try {
+    validate(p);
+    FAIL() << "expected an exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("gyro_noise_density"), std::string::npos);
+  }
+  p = {};
+  p.camera_in_base.orientation.coeffs() << 0.0, 0.0, 0.0, 2.0;
+  EXPECT_THROW(validate(p), std::invalid_argument);
+  p = {};
+  p.imu_buffer_capacity = 8;  // cannot hold the fusion delay at 400 Hz
+  EXPECT_THROW(validate(p), std::invalid_argument);
+}
