@@ -13,3 +13,8 @@ ironflight_add_test(test_base_pose_ukf
   SOURCES test/test_base_pose_ukf.cpp
   LIBS ironflight_estimation
   LABEL fast)
+
+ironflight_add_test(test_thrust_ukf
+  SOURCES test/test_thrust_ukf.cpp
+  LIBS ironflight_estimation
+  LABEL fast)

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 using namespace ironflight::estimation;
 using namespace ironflight::estimation::testing;
 
@@ -26,6 +28,8 @@ TEST(BasePoseUkf, TracksSyntheticFlightWithinBounds) {
                                  worst_normalized = std::max(worst_normalized, std::abs(e) / std::sqrt(o.pose_covariance(i, i)));
                                }
                              });
+  std::printf("rmse: position %.4f m, orientation %.4f deg, velocity %.4f m/s\n", s.position_rmse,
+              s.orientation_rmse / kDeg, s.velocity_rmse);
   EXPECT_LT(s.position_rmse, 0.005);
   EXPECT_LT(s.orientation_rmse, 0.3 * kDeg);
   EXPECT_LT(s.velocity_rmse, 0.02);
@@ -94,6 +98,8 @@ TEST(BasePoseUkf, CameraDropoutDegradesThenRecovers) {
       ok_after = o.health == EstimatorHealth::kOk;
     }
   });
+  std::printf("dropout: max position error %.4f m, after %.4f m, position std %.4f -> %.4f m\n", max_error_dropout,
+              max_error_after, std_before, std_end_of_dropout);
   EXPECT_TRUE(degraded_seen);
   EXPECT_NE(reason.find("camera lost"), std::string::npos) << reason;
   EXPECT_GT(std_end_of_dropout, 3.0 * std_before) << "covariance must grow without the camera";
@@ -142,6 +148,7 @@ TEST(BasePoseUkf, LatencyCompensationBeatsFusingOnArrival) {
   uncompensated.camera_pose_twist_gate_nis = 1e9;
   const auto a = runBasePose(truth, compensated, 1.0);
   const auto b = runBasePose(truth, uncompensated, 1.0);
+  std::printf("position rmse: compensated %.4f m, fused on arrival %.4f m\n", a.position_rmse, b.position_rmse);
   EXPECT_LT(a.position_rmse, 0.006);
   EXPECT_LT(a.orientation_rmse, 0.3 * kDeg);
   EXPECT_LT(a.position_rmse, 0.5 * b.position_rmse) << "uncompensated " << b.position_rmse;
