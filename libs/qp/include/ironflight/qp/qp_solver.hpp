@@ -60,7 +60,7 @@ struct QpSettings {
   int scaling_iterations = 15;    // Ruiz equilibration passes (0 disables)
   double static_regularization = 1e-8;  // δ added to the KKT diagonal blocks (scaled problem)
   int max_refinement_steps = 10;  // iterative refinement of every KKT solve
-  double warm_start_margin = 1e-2;  // minimum slack/multiplier of a warm-start point (scaled)
+  double warm_start_margin = 0.1;   // minimum slack/multiplier of a warm-start point (scaled)
   bool verbose = false;           // one line per iteration on stdout
 };
 
