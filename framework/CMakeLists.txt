@@ -18,3 +18,10 @@ ironflight_add_test(test_lifecycle_state_machine
 ironflight_add_test(test_names
   SOURCES test/test_names.cpp
   LIBS ironflight_framework_core)
+
+if(TARGET ironflight_framework)
+  ironflight_add_test(test_runtime
+    SOURCES test/test_runtime.cpp
+    LIBS ironflight_framework
+    LABEL integration TIMEOUT 120)
+endif()

@@ -292,6 +292,8 @@ Context::Context(ContextOptions options) : options_(std::move(options)), impl_(s
   pqos.transport().use_builtin_transports = false;
   auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
   for (const auto& a : addresses) udp->interfaceWhiteList.push_back(a);
+  // Unicast discovery probes this many participant indices on every peer.
+  udp->maxInitialPeersRange = static_cast<uint32_t>(std::max(1, options_.max_participants_per_host));
   pqos.transport().user_transports.push_back(udp);
   if (options_.shared_memory) {
     pqos.transport().user_transports.push_back(
@@ -332,15 +334,13 @@ Context::Context(ContextOptions options) : options_(std::move(options)), impl_(s
       eprosima::fastrtps::Duration_t(0, 100000000);
   pqos.transport().listen_socket_buffer_size = 1 << 21;
   pqos.transport().send_socket_buffer_size = 1 << 21;
-  // Probe participant indices 0..N-1 on every peer address.
-  pqos.wire_protocol().port.participantIDGain = 2;
-  builtin.initialPeersList.reserve(builtin.initialPeersList.size());
-  (void)options_.max_participants_per_host;
 
-  auto mask = dds::StatusMask::none();
-  mask << dds::StatusMask::data_available();
+  // Discovery callbacks only; data events stay with each reader's own listener.
+  dds::StatusMask participant_mask = dds::StatusMask::all();
+  participant_mask >> dds::StatusMask::data_on_readers();
+  participant_mask >> dds::StatusMask::data_available();
   participant_ = dds::DomainParticipantFactory::get_instance()->create_participant(
-      static_cast<dds::DomainId_t>(domain_id_), pqos, impl_.get(), dds::StatusMask::none());
+      static_cast<dds::DomainId_t>(domain_id_), pqos, impl_.get(), participant_mask);
   if (!participant_) throw std::runtime_error("could not create the DDS participant (domain " +
                                               std::to_string(domain_id_) + ")");
   publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
@@ -366,8 +366,6 @@ Context::Context(ContextOptions options) : options_(std::move(options)), impl_(s
   impl_->graph_reader = subscriber_->create_datareader(graph_topic, rq, &impl_->graph_listener);
   if (!impl_->graph_writer || !impl_->graph_reader)
     throw std::runtime_error("could not create the ros_discovery_info endpoints");
-  // The participant listener only now: the graph endpoints exist.
-  participant_->set_listener(impl_.get(), dds::StatusMask::none());
   publishGraph();
 }
 
