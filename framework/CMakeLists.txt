@@ -1,14 +1,16 @@
 # framework_core: the parts of the node runtime that need no middleware
 # (managed-node state machine, ROS naming rules, parameters).
 ironflight_add_library(framework_core
-  SOURCES src/lifecycle_state_machine.cpp src/names.cpp src/parameters.cpp
+  SOURCES src/lifecycle_state_machine.cpp src/names.cpp src/parameters.cpp src/idl_reflection.cpp
   PUBLIC_LIBS yaml-cpp)
+target_compile_definitions(ironflight_framework_core PRIVATE
+  IRONFLIGHT_SOURCE_IDL_DIR="${CMAKE_SOURCE_DIR}/idl")
 
 # framework: the node runtime on Fast DDS (context, nodes, endpoints,
 # executors, clocks, lifecycle nodes, graph).
 if(TARGET ironflight_idl)
   ironflight_add_library(framework
-    SOURCES src/qos.cpp src/context.cpp src/executor.cpp src/node.cpp src/lifecycle_node.cpp
+    SOURCES src/qos.cpp src/context.cpp src/executor.cpp src/node.cpp src/lifecycle_node.cpp src/generic.cpp
     PUBLIC_LIBS ironflight_framework_core ironflight_idl fastrtps Threads::Threads)
 endif()
 
@@ -24,4 +26,7 @@ if(TARGET ironflight_framework)
     SOURCES test/test_runtime.cpp
     LIBS ironflight_framework
     LABEL integration TIMEOUT 120)
+  ironflight_add_test(test_idl_reflection
+    SOURCES test/test_idl_reflection.cpp
+    LIBS ironflight_framework)
 endif()

@@ -330,6 +330,9 @@ class Node {
   // A timer on the steady wall clock, whatever use_sim_time says.
   std::shared_ptr<Timer> createWallTimer(std::chrono::nanoseconds period, std::function<void()> cb);
 
+  // Keeps an entity created outside the create* helpers (generic endpoints).
+  void adopt(const std::shared_ptr<Executable>& e) { keep(e); }
+
   // Every timer and entity of the node, for executors.
   std::vector<std::shared_ptr<Executable>> executables();
 

@@ -1,0 +1,56 @@
+// Type-erased endpoints: subscribe to (or publish) any type by its DDS type
+// name and move serialized CDR payloads (with the encapsulation header), as
+// rclcpp's GenericSubscription does. Used by the CLI (topic echo/hz) and the
+// recorder; decode payloads with IdlRegistry.
+#pragma once
+
+#include <fastdds/dds/topic/TopicDataType.hpp>
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "ironflight/framework/node.hpp"
+
+namespace ironflight::framework {
+
+struct SerializedMessage {
+  std::vector<std::uint8_t> data;  // encapsulation header + CDR body
+  std::int64_t source_timestamp_ns = 0;
+};
+
+class SerializedPubSubType : public eprosima::fastdds::dds::TopicDataType {
+ public:
+  explicit SerializedPubSubType(const std::string& dds_type_name);
+  bool serialize(void* data, eprosima::fastrtps::rtps::SerializedPayload_t* payload) override;
+  bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t* payload, void* data) override;
+  std::function<uint32_t()> getSerializedSizeProvider(void* data) override;
+  void* createData() override;
+  void deleteData(void* data) override;
+  bool getKey(void*, eprosima::fastrtps::rtps::InstanceHandle_t*, bool) override { return false; }
+};
+
+class GenericSubscription : public SubscriptionBase {
+ public:
+  using Callback = std::function<void(const SerializedMessage&)>;
+  GenericSubscription(Node& node, const std::string& topic, const std::string& dds_type_name,
+                      const QosProfile& qos, Callback cb);
+  bool execute() override;
+
+ private:
+  Callback callback_;
+};
+
+class GenericPublisher : public PublisherBase {
+ public:
+  GenericPublisher(Node& node, const std::string& topic, const std::string& dds_type_name, const QosProfile& qos);
+  bool publish(const SerializedMessage& m);
+};
+
+std::shared_ptr<GenericSubscription> createGenericSubscription(Node& node, const std::string& topic,
+                                                               const std::string& dds_type_name,
+                                                               const QosProfile& qos,
+                                                               GenericSubscription::Callback cb);
+
+}  // namespace ironflight::framework

@@ -1,0 +1,74 @@
+#include "ironflight/framework/generic.hpp"
+
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+
+#include <cstring>
+
+namespace ironflight::framework {
+
+namespace rtps = eprosima::fastrtps::rtps;
+
+SerializedPubSubType::SerializedPubSubType(const std::string& name) {
+  setName(name.c_str());
+  m_typeSize = 4096;  // preallocation hint; larger samples reallocate
+  m_isGetKeyDefined = false;
+}
+
+bool SerializedPubSubType::serialize(void* data, rtps::SerializedPayload_t* payload) {
+  auto* m = static_cast<SerializedMessage*>(data);
+  if (m->data.size() < 4) return false;
+  if (payload->max_size < m->data.size()) payload->reserve(static_cast<uint32_t>(m->data.size()));
+  std::memcpy(payload->data, m->data.data(), m->data.size());
+  payload->length = static_cast<uint32_t>(m->data.size());
+  payload->encapsulation = m->data[1] == 1 ? CDR_LE : CDR_BE;
+  return true;
+}
+
+bool SerializedPubSubType::deserialize(rtps::SerializedPayload_t* payload, void* data) {
+  auto* m = static_cast<SerializedMessage*>(data);
+  m->data.assign(payload->data, payload->data + payload->length);
+  return true;
+}
+
+std::function<uint32_t()> SerializedPubSubType::getSerializedSizeProvider(void* data) {
+  return [data] { return static_cast<uint32_t>(static_cast<SerializedMessage*>(data)->data.size()); };
+}
+
+void* SerializedPubSubType::createData() { return new SerializedMessage(); }
+void SerializedPubSubType::deleteData(void* data) { delete static_cast<SerializedMessage*>(data); }
+
+GenericSubscription::GenericSubscription(Node& node, const std::string& topic, const std::string& type,
+                                         const QosProfile& qos, Callback cb)
+    : SubscriptionBase(node, topic, std::make_unique<SerializedPubSubType>(type), qos), callback_(std::move(cb)) {}
+
+bool GenericSubscription::execute() {
+  bool any = false;
+  SerializedMessage m;
+  eprosima::fastdds::dds::SampleInfo info;
+  while (takeRaw(&m, &info)) {
+    if (!info.valid_data) continue;
+    m.source_timestamp_ns = info.source_timestamp.to_ns();
+    callback_(m);
+    any = true;
+  }
+  return any;
+}
+
+GenericPublisher::GenericPublisher(Node& node, const std::string& topic, const std::string& type,
+                                   const QosProfile& qos)
+    : PublisherBase(node, topic, std::make_unique<SerializedPubSubType>(type), qos) {}
+
+bool GenericPublisher::publish(const SerializedMessage& m) {
+  return enabled() && writeRaw(const_cast<SerializedMessage*>(&m));
+}
+
+std::shared_ptr<GenericSubscription> createGenericSubscription(Node& node, const std::string& topic,
+                                                               const std::string& type, const QosProfile& qos,
+                                                               GenericSubscription::Callback cb) {
+  auto s = std::make_shared<GenericSubscription>(node, topic, type, qos, std::move(cb));
+  node.adopt(s);
+  s->start(s);
+  return s;
+}
+
+}  // namespace ironflight::framework
