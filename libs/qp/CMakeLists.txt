@@ -29,6 +29,5 @@ ironflight_add_test(test_qp_io
   LABEL fast)
 add_dependencies(test_qp_io qp_solve)
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/bench_qp.cpp)
-  ironflight_add_program(bench_qp SOURCES bench/bench_qp.cpp LIBS ironflight_qp)
-endif()
+# MPC-like benchmark: prints qp_mpc_like_* figures (see docs/qp.md).
+ironflight_add_program(bench_qp SOURCES bench/bench_qp.cpp LIBS ironflight_qp)

@@ -843,6 +843,16 @@ void QpSolver::updateMatrices(const SparseMatrix& P, const SparseMatrix& A) {
   s.applyScaling();
 }
 
+void QpSolver::updateValues(const VectorXd& q, const VectorXd& l, const VectorXd& u) { updateVectors(q, l, u); }
+
+void QpSolver::updateValues(const VectorXd& q, const VectorXd& l, const VectorXd& u, const SparseMatrix& P,
+                            const SparseMatrix& A) {
+  // Matrices first: a pattern change re-runs setup() with the stored vectors,
+  // which the vector update then overwrites.
+  updateMatrices(P, A);
+  updateVectors(q, l, u);
+}
+
 void QpSolver::updateSettings(const QpSettings& settings) {
   const bool rescale = settings.scaling_iterations != impl_->set.scaling_iterations;
   impl_->set = settings;

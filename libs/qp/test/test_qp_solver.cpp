@@ -398,3 +398,16 @@ TEST(QpStatusNames, ToString) {
   EXPECT_STREQ(toString(QpStatus::NumericalFailure), "NumericalFailure");
   EXPECT_STREQ(toString(QpStatus::InvalidProblem), "InvalidProblem");
 }
+
+TEST(QpWarmStart, UpdateValuesWithANewPatternRedoesTheSetup) {
+  QpProblem p = randomFeasibleProblem(25, 30, 95);
+  QpSolver solver;
+  solver.setup(p);
+  ASSERT_EQ(solver.solve().status, QpStatus::Solved);
+  // A different problem with another sparsity pattern and another row count.
+  const QpProblem p2 = randomFeasibleProblem(25, 35, 96);
+  solver.updateValues(p2.q, p2.l, p2.u, p2.P, p2.A);
+  const QpResult r = solver.solve();
+  expectKkt(p2, r, 1e-6);
+  EXPECT_EQ(solver.symbolicAnalysisCount(), 2);
+}

@@ -107,6 +107,11 @@ class QpSolver {
   // New values of P and A. Same sparsity pattern as in setup() keeps the
   // symbolic analysis; a different pattern triggers a full setup().
   void updateMatrices(const SparseMatrix& P, const SparseMatrix& A);
+  // Shorthands: updateValues(q, l, u) = updateVectors; the five-argument form
+  // also calls updateMatrices(P, A).
+  void updateValues(const Eigen::VectorXd& q, const Eigen::VectorXd& l, const Eigen::VectorXd& u);
+  void updateValues(const Eigen::VectorXd& q, const Eigen::VectorXd& l, const Eigen::VectorXd& u,
+                    const SparseMatrix& P, const SparseMatrix& A);
   void updateSettings(const QpSettings& settings);
   // Initial primal/dual guess for the next solve() only (original units,
   // y with the sign convention above). Without it solve() starts cold.
