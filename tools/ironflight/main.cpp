@@ -1,0 +1,46 @@
+// ironflight: the project's command-line tool, usable where ROS 2 is not
+// installed. Verbs and output follow ros2cli's.
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "cli.hpp"
+
+namespace {
+const char* kUsage = R"(usage: ironflight <command> [options]
+
+commands:
+  launch FILE              run a launch config (components, processes, lifecycle sequence)
+  node list                list the nodes of the ROS graph
+  topic list|echo|hz       inspect topics
+  lifecycle nodes|get|set|list
+                           inspect and drive managed (lifecycle) nodes
+
+Run 'ironflight <command> --help' for a command's options.
+Environment: ROS_DOMAIN_ID (domain), ROS_LOCALHOST_ONLY, IRONFLIGHT_ROS_DISTRO (humble|jazzy).
+)";
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> args(argv + 1, argv + argc);
+  if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
+    std::cout << kUsage;
+    return args.empty() ? 2 : 0;
+  }
+  const std::string cmd = args[0];
+  std::vector<std::string> rest(args.begin() + 1, args.end());
+  try {
+    if (cmd == "node") return ironflight::cli::nodeCommand(rest);
+    if (cmd == "topic") return ironflight::cli::topicCommand(rest);
+    if (cmd == "lifecycle") return ironflight::cli::lifecycleCommand(rest);
+    if (cmd == "launch") return ironflight::cli::launchCommand(rest);
+    std::cerr << "ironflight: unknown command '" << cmd << "'\n\n" << kUsage;
+    return 2;
+  } catch (const ironflight::cli::UsageError& e) {
+    std::cerr << "ironflight " << cmd << ": " << e.what() << " (see 'ironflight " << cmd << " --help')\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "ironflight " << cmd << ": error: " << e.what() << "\n";
+    return 1;
+  }
+}
