@@ -1,7 +1,7 @@
 # framework_core: the parts of the node runtime that need no middleware
 # (managed-node state machine, ROS naming rules, parameters).
 ironflight_add_library(framework_core
-  SOURCES src/lifecycle_state_machine.cpp src/names.cpp src/parameters.cpp src/idl_reflection.cpp
+  SOURCES src/lifecycle_state_machine.cpp src/names.cpp src/parameters.cpp src/idl_reflection.cpp src/launch_config.cpp
   PUBLIC_LIBS yaml-cpp)
 target_compile_definitions(ironflight_framework_core PRIVATE
   IRONFLIGHT_SOURCE_IDL_DIR="${CMAKE_SOURCE_DIR}/idl")
@@ -19,6 +19,9 @@ ironflight_add_test(test_lifecycle_state_machine
   LIBS ironflight_framework_core)
 ironflight_add_test(test_names
   SOURCES test/test_names.cpp
+  LIBS ironflight_framework_core)
+ironflight_add_test(test_launch_config
+  SOURCES test/test_launch_config.cpp
   LIBS ironflight_framework_core)
 
 if(TARGET ironflight_framework)

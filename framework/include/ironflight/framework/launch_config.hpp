@@ -1,0 +1,69 @@
+// Launch configs (launch_configs/*.yaml): which components run, in which
+// process, with which parameters and remappings, and the lifecycle sequence.
+// The schema is in docs/launch.md; every error names the file and line.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "ironflight/framework/parameters.hpp"
+
+namespace ironflight::framework {
+
+struct LaunchError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct ComponentConfig {
+  std::string name;       // key used in processes/sequence; also the default node name
+  std::string type;       // registered component type, e.g. "demo/Talker"
+  std::string node_name;
+  std::string name_space = "/";
+  ParameterOverrides parameters;
+  std::vector<std::string> remappings;
+  int line = 0;
+};
+
+struct ProcessConfig {
+  std::string name;
+  std::string network_namespace;  // run inside `ip netns exec` (empty: this host)
+  std::vector<std::string> components;
+  std::vector<std::string> interfaces;  // per-process override of network.interfaces
+  std::vector<std::string> peers;
+  int line = 0;
+};
+
+struct LifecycleStep {
+  std::string transition;  // configure | activate | deactivate | cleanup | shutdown
+  std::vector<std::string> components;
+  int line = 0;
+};
+
+struct LaunchConfig {
+  std::string file;
+  std::string name;
+  std::string description;
+  int domain_id = -1;
+  std::string distro = "humble";
+  std::vector<std::string> interfaces;
+  std::vector<std::string> peers;
+  bool shared_memory = true;
+  double duration_s = 0.0;  // 0: until interrupted (or the mission ends)
+  bool use_sim_time = false;
+  std::vector<ComponentConfig> components;
+  std::vector<ProcessConfig> processes;
+  std::string lifecycle_mode = "autostart";  // autostart | manual
+  double transition_timeout_s = 10.0;
+  std::vector<LifecycleStep> sequence;
+  YAML::Node extra;  // the `mission:` group, read by the mission runner
+
+  const ComponentConfig& component(const std::string& name) const;
+  const ProcessConfig* processOf(const std::string& component) const;
+};
+
+// Parses and validates; throws LaunchError "file:line: message".
+LaunchConfig loadLaunchConfig(const std::string& file);
+LaunchConfig parseLaunchConfig(const std::string& yaml_text, const std::string& file_label);
+
+}  // namespace ironflight::framework

@@ -1,0 +1,240 @@
+#include "ironflight/framework/launch_config.hpp"
+
+#include <algorithm>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "ironflight/framework/names.hpp"
+
+namespace ironflight::framework {
+
+namespace {
+
+struct Reader {
+  std::string file;
+
+  [[noreturn]] void fail(const YAML::Node& n, const std::string& msg) const {
+    throw LaunchError(file + ":" + std::to_string(n.Mark().line + 1) + ": " + msg);
+  }
+  void allowOnly(const YAML::Node& map, const std::string& what, const std::set<std::string>& keys) const {
+    if (!map.IsMap()) fail(map, what + " must be a mapping");
+    for (const auto& kv : map) {
+      const std::string k = kv.first.as<std::string>();
+      if (!keys.count(k)) {
+        std::string allowed;
+        for (const auto& a : keys) allowed += (allowed.empty() ? "" : ", ") + a;
+        fail(kv.first, "unknown key '" + k + "' in " + what + " (allowed: " + allowed + ")");
+      }
+    }
+  }
+  std::string str(const YAML::Node& parent, const std::string& key, const std::string& what, bool required,
+                  const std::string& fallback = "") const {
+    const YAML::Node n = parent[key];
+    if (!n) {
+      if (required) fail(parent, what + " needs '" + key + "'");
+      return fallback;
+    }
+    if (!n.IsScalar()) fail(n, "'" + key + "' must be a string");
+    return n.as<std::string>();
+  }
+  double num(const YAML::Node& parent, const std::string& key, double fallback) const {
+    const YAML::Node n = parent[key];
+    if (!n) return fallback;
+    try {
+      return n.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(n, "'" + key + "' must be a number");
+    }
+  }
+  bool boolean(const YAML::Node& parent, const std::string& key, bool fallback) const {
+    const YAML::Node n = parent[key];
+    if (!n) return fallback;
+    try {
+      return n.as<bool>();
+    } catch (const YAML::Exception&) {
+      fail(n, "'" + key + "' must be true or false");
+    }
+  }
+  std::vector<std::string> list(const YAML::Node& parent, const std::string& key) const {
+    const YAML::Node n = parent[key];
+    std::vector<std::string> out;
+    if (!n) return out;
+    if (!n.IsSequence()) fail(n, "'" + key + "' must be a list");
+    for (const auto& e : n) {
+      if (!e.IsScalar()) fail(e, "items of '" + key + "' must be strings");
+      out.push_back(e.as<std::string>());
+    }
+    return out;
+  }
+};
+
+}  // namespace
+
+const ComponentConfig& LaunchConfig::component(const std::string& n) const {
+  for (const auto& c : components)
+    if (c.name == n) return c;
+  throw LaunchError(file + ": no component named '" + n + "'");
+}
+
+const ProcessConfig* LaunchConfig::processOf(const std::string& comp) const {
+  for (const auto& p : processes)
+    if (std::find(p.components.begin(), p.components.end(), comp) != p.components.end()) return &p;
+  return nullptr;
+}
+
+LaunchConfig parseLaunchConfig(const std::string& text, const std::string& file) {
+  Reader r{file};
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw LaunchError(file + ":" + std::to_string(e.mark.line + 1) + ": invalid YAML: " + e.msg);
+  }
+  if (!root || !root.IsMap()) throw LaunchError(file + ":1: a launch config is a YAML mapping");
+  r.allowOnly(root, "the launch config",
+              {"name", "description", "ros", "network", "run", "components", "processes", "lifecycle", "mission"});
+  LaunchConfig c;
+  c.file = file;
+  c.name = r.str(root, "name", "the launch config", true);
+  c.description = r.str(root, "description", "", false);
+  if (root["ros"]) {
+    const YAML::Node ros = root["ros"];
+    r.allowOnly(ros, "ros", {"domain_id", "distro"});
+    c.domain_id = static_cast<int>(r.num(ros, "domain_id", -1));
+    if (ros["domain_id"] && (c.domain_id < 0 || c.domain_id > 232)) r.fail(ros["domain_id"], "domain_id must be 0-232");
+    c.distro = r.str(ros, "distro", "", false, "humble");
+    if (c.distro != "humble" && c.distro != "jazzy") r.fail(ros["distro"], "distro must be humble or jazzy");
+  }
+  if (root["network"]) {
+    const YAML::Node net = root["network"];
+    r.allowOnly(net, "network", {"interfaces", "peers", "shared_memory"});
+    c.interfaces = r.list(net, "interfaces");
+    c.peers = r.list(net, "peers");
+    c.shared_memory = r.boolean(net, "shared_memory", true);
+  }
+  if (root["run"]) {
+    const YAML::Node run = root["run"];
+    r.allowOnly(run, "run", {"duration", "use_sim_time"});
+    c.duration_s = r.num(run, "duration", 0.0);
+    if (c.duration_s < 0) r.fail(run["duration"], "duration must be >= 0");
+    c.use_sim_time = r.boolean(run, "use_sim_time", false);
+  }
+
+  const YAML::Node comps = root["components"];
+  if (!comps) r.fail(root, "the launch config needs 'components'");
+  if (!comps.IsSequence() || comps.size() == 0) r.fail(comps, "'components' must be a non-empty list");
+  std::set<std::string> names;
+  for (const auto& n : comps) {
+    r.allowOnly(n, "a component", {"name", "type", "node_name", "namespace", "parameters", "remappings"});
+    ComponentConfig cc;
+    cc.line = static_cast<int>(n.Mark().line + 1);
+    cc.name = r.str(n, "name", "a component", true);
+    if (!names.insert(cc.name).second) r.fail(n, "component '" + cc.name + "' is defined twice");
+    cc.type = r.str(n, "type", "component '" + cc.name + "'", true);
+    cc.node_name = r.str(n, "node_name", "", false, cc.name);
+    cc.name_space = r.str(n, "namespace", "", false, "/");
+    try {
+      validateNodeName(cc.node_name);
+      validateNamespace(cc.name_space);
+    } catch (const NameError& e) {
+      r.fail(n, std::string("component '") + cc.name + "': " + e.what());
+    }
+    try {
+      cc.parameters = parameterOverridesFromYaml(n["parameters"], file);
+    } catch (const ParameterError& e) {
+      throw LaunchError(e.what());
+    }
+    if (c.use_sim_time && !cc.parameters.count("use_sim_time"))
+      cc.parameters["use_sim_time"] = {YAML::Node(true), file, cc.line};
+    cc.remappings = r.list(n, "remappings");
+    for (const auto& rule : cc.remappings) {
+      try {
+        parseRemapRule(rule);
+      } catch (const NameError& e) {
+        r.fail(n["remappings"], std::string("component '") + cc.name + "': " + e.what());
+      }
+    }
+    c.components.push_back(cc);
+  }
+
+  if (root["processes"]) {
+    const YAML::Node procs = root["processes"];
+    if (!procs.IsSequence() || procs.size() == 0) r.fail(procs, "'processes' must be a non-empty list");
+    std::set<std::string> pnames, placed;
+    for (const auto& p : procs) {
+      r.allowOnly(p, "a process", {"name", "components", "network_namespace", "interfaces", "peers"});
+      ProcessConfig pc;
+      pc.line = static_cast<int>(p.Mark().line + 1);
+      pc.name = r.str(p, "name", "a process", true);
+      if (!pnames.insert(pc.name).second) r.fail(p, "process '" + pc.name + "' is defined twice");
+      pc.network_namespace = r.str(p, "network_namespace", "", false);
+      pc.interfaces = r.list(p, "interfaces");
+      pc.peers = r.list(p, "peers");
+      pc.components = r.list(p, "components");
+      if (pc.components.empty()) r.fail(p, "process '" + pc.name + "' has no components");
+      for (const auto& comp : pc.components) {
+        if (!names.count(comp)) r.fail(p["components"], "process '" + pc.name + "' names unknown component '" + comp + "'");
+        if (!placed.insert(comp).second) r.fail(p["components"], "component '" + comp + "' is placed in two processes");
+      }
+      c.processes.push_back(pc);
+    }
+    for (const auto& cc : c.components)
+      if (!placed.count(cc.name))
+        throw LaunchError(file + ":" + std::to_string(cc.line) + ": component '" + cc.name + "' is in no process");
+  } else {
+    ProcessConfig all;
+    all.name = "main";
+    for (const auto& cc : c.components) all.components.push_back(cc.name);
+    c.processes.push_back(all);
+  }
+
+  if (root["lifecycle"]) {
+    const YAML::Node lc = root["lifecycle"];
+    r.allowOnly(lc, "lifecycle", {"mode", "transition_timeout", "sequence"});
+    c.lifecycle_mode = r.str(lc, "mode", "", false, "autostart");
+    if (c.lifecycle_mode != "autostart" && c.lifecycle_mode != "manual")
+      r.fail(lc["mode"], "lifecycle mode must be autostart or manual");
+    c.transition_timeout_s = r.num(lc, "transition_timeout", 10.0);
+    if (c.transition_timeout_s <= 0) r.fail(lc["transition_timeout"], "transition_timeout must be > 0");
+    if (lc["sequence"]) {
+      const YAML::Node seq = lc["sequence"];
+      if (!seq.IsSequence()) r.fail(seq, "'sequence' must be a list of steps");
+      for (const auto& s : seq) {
+        r.allowOnly(s, "a lifecycle step", {"transition", "components"});
+        LifecycleStep step;
+        step.line = static_cast<int>(s.Mark().line + 1);
+        step.transition = r.str(s, "transition", "a lifecycle step", true);
+        static const std::set<std::string> ok = {"configure", "activate", "deactivate", "cleanup", "shutdown"};
+        if (!ok.count(step.transition))
+          r.fail(s["transition"], "unknown transition '" + step.transition +
+                                      "' (configure, activate, deactivate, cleanup, shutdown)");
+        step.components = r.list(s, "components");
+        if (step.components.empty()) r.fail(s, "a lifecycle step needs 'components'");
+        for (const auto& comp : step.components)
+          if (!names.count(comp)) r.fail(s["components"], "lifecycle step names unknown component '" + comp + "'");
+        c.sequence.push_back(step);
+      }
+    }
+  }
+  if (c.sequence.empty()) {  // default: configure all, then activate all, in listed order
+    LifecycleStep conf{"configure", {}, 0}, act{"activate", {}, 0};
+    for (const auto& cc : c.components) {
+      conf.components.push_back(cc.name);
+      act.components.push_back(cc.name);
+    }
+    c.sequence = {conf, act};
+  }
+  c.extra = root["mission"];
+  return c;
+}
+
+LaunchConfig loadLaunchConfig(const std::string& file) {
+  std::ifstream f(file);
+  if (!f) throw LaunchError(file + ": cannot open launch config");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return parseLaunchConfig(ss.str(), file);
+}
+
+}  // namespace ironflight::framework

@@ -1,0 +1,104 @@
+#include "ironflight/framework/launch_config.hpp"
+
+#include <gtest/gtest.h>
+
+using namespace ironflight::framework;
+
+namespace {
+std::string errorOf(const std::string& yaml) {
+  try {
+    parseLaunchConfig(yaml, "test.yaml");
+  } catch (const LaunchError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(LaunchConfig, ParsesComponentsProcessesAndSequence) {
+  const auto c = parseLaunchConfig(R"(
+name: demo
+ros: {domain_id: 7, distro: jazzy}
+run: {duration: 2.5, use_sim_time: true}
+components:
+  - name: talker
+    type: demo/Talker
+    namespace: /demo
+    parameters: {rate_hz: 20.0, nested: {gain: 2}}
+    remappings: ["chatter:=/demo/chat"]
+  - name: listener
+    type: demo/Listener
+processes:
+  - {name: a, components: [talker]}
+  - {name: b, components: [listener]}
+lifecycle:
+  mode: manual
+  sequence:
+    - {transition: configure, components: [listener, talker]}
+)", "test.yaml");
+  EXPECT_EQ(c.name, "demo");
+  EXPECT_EQ(c.domain_id, 7);
+  EXPECT_EQ(c.distro, "jazzy");
+  ASSERT_EQ(c.components.size(), 2u);
+  EXPECT_EQ(c.components[0].name_space, "/demo");
+  EXPECT_EQ(c.components[0].parameters.at("rate_hz").line, 9);  // the raw string starts with a newline
+  EXPECT_EQ(c.components[0].parameters.at("nested.gain").value.as<int>(), 2);
+  EXPECT_TRUE(c.components[1].parameters.at("use_sim_time").value.as<bool>());
+  EXPECT_EQ(c.processOf("listener")->name, "b");
+  EXPECT_EQ(c.lifecycle_mode, "manual");
+  ASSERT_EQ(c.sequence.size(), 1u);
+  EXPECT_EQ(c.sequence[0].components[0], "listener");
+}
+
+TEST(LaunchConfig, DefaultsToOneProcessAndConfigureThenActivate) {
+  const auto c = parseLaunchConfig("name: x\ncomponents:\n  - {name: a, type: demo/Talker}\n", "t.yaml");
+  ASSERT_EQ(c.processes.size(), 1u);
+  ASSERT_EQ(c.sequence.size(), 2u);
+  EXPECT_EQ(c.sequence[0].transition, "configure");
+  EXPECT_EQ(c.sequence[1].transition, "activate");
+}
+
+TEST(LaunchConfig, ErrorsNameFileLineAndProblem) {
+  EXPECT_EQ(errorOf("name: x\ncomponents:\n  - {name: a, type: t}\nbogus: 1\n"),
+            "test.yaml:4: unknown key 'bogus' in the launch config (allowed: components, description, lifecycle, "
+            "mission, name, network, processes, ros, run)");
+  EXPECT_EQ(errorOf("name: x\ncomponents:\n  - {name: a}\n"), "test.yaml:3: component 'a' needs 'type'");
+  EXPECT_EQ(errorOf("name: x\ncomponents:\n  - {name: a, type: t}\n  - {name: a, type: t}\n"),
+            "test.yaml:4: component 'a' is defined twice");
+  EXPECT_NE(errorOf("name: x\ncomponents:\n  - {name: a, type: t, namespace: relative}\n").find("test.yaml:3:"),
+            std::string::npos);
+  EXPECT_EQ(errorOf("name: x\ncomponents:\n  - {name: a, type: t}\nprocesses:\n  - {name: p, components: [b]}\n"),
+            "test.yaml:5: process 'p' names unknown component 'b'");
+  EXPECT_EQ(errorOf("name: x\ncomponents:\n  - {name: a, type: t}\nlifecycle:\n  sequence:\n    - {transition: fly, "
+                    "components: [a]}\n"),
+            "test.yaml:6: unknown transition 'fly' (configure, activate, deactivate, cleanup, shutdown)");
+  EXPECT_NE(errorOf("name: [unclosed\n").find("test.yaml:"), std::string::npos);
+  EXPECT_EQ(errorOf("name: x\nrun: {duration: soon}\ncomponents:\n  - {name: a, type: t}\n"),
+            "test.yaml:2: 'duration' must be a number");
+}
+
+TEST(Parameters, DeclaredParametersCheckTypeAndRangeAndNameTheSource) {
+  const auto c = parseLaunchConfig(
+      "name: x\ncomponents:\n  - name: a\n    type: t\n    parameters:\n      rate_hz: 5000.0\n      label: 3\n"
+      "      mode: fast\n",
+      "p.yaml");
+  Parameters p(c.components[0].parameters);
+  try {
+    p.declare<double>("rate_hz", 200.0, "loop rate", ParameterRange{1.0, 1000.0});
+    FAIL();
+  } catch (const ParameterError& e) {
+    EXPECT_NE(std::string(e.what()).find("parameter 'rate_hz' (p.yaml:6)"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("outside its range"), std::string::npos) << e.what();
+  }
+  try {
+    p.declare<bool>("mode", false);
+    FAIL();
+  } catch (const ParameterError& e) {
+    EXPECT_NE(std::string(e.what()).find("(p.yaml:8): expected a bool"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(p.declare<std::string>("label", "x"), "3");
+  EXPECT_EQ(p.declare<double>("missing", 1.5), 1.5);
+  EXPECT_EQ(p.get<double>("missing"), 1.5);
+  const auto unused = p.undeclaredOverrides();
+  ASSERT_EQ(unused.size(), 2u);  // rate_hz and mode failed to declare
+}
