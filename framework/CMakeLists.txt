@@ -11,6 +11,7 @@ target_compile_definitions(ironflight_framework_core PRIVATE
 if(TARGET ironflight_idl)
   ironflight_add_library(framework
     SOURCES src/qos.cpp src/context.cpp src/executor.cpp src/node.cpp src/lifecycle_node.cpp src/generic.cpp
+      src/component_registry.cpp src/lifecycle_manager.cpp
     PUBLIC_LIBS ironflight_framework_core ironflight_idl fastrtps Threads::Threads)
 endif()
 

@@ -68,10 +68,9 @@ std::shared_ptr<Notifier> CallbackQueue::notifier() const {
 
 Executor::Executor(int threads) : threads_(std::max(1, threads)), notifier_(std::make_shared<Notifier>()) {}
 
-Executor::~Executor() {
-  std::lock_guard<std::mutex> lock(nodes_mutex_);
-  for (Node* n : nodes_) n->queue().setNotifier(nullptr);
-}
+// Nodes may be gone before their executor: the destructor touches none of
+// them (their queues hold the notifier by shared_ptr).
+Executor::~Executor() = default;
 
 void Executor::add(Node& node) {
   std::lock_guard<std::mutex> lock(nodes_mutex_);

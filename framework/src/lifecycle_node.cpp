@@ -1,5 +1,6 @@
 #include "ironflight/framework/lifecycle_node.hpp"
 
+#include <ironflight_msgs/msg/HeartbeatPubSubTypes.h>
 #include <lifecycle_msgs/msg/TransitionEventPubSubTypes.h>
 #include <lifecycle_msgs/srv/ChangeStatePubSubTypes.h>
 #include <lifecycle_msgs/srv/GetAvailableStatesPubSubTypes.h>
@@ -36,6 +37,9 @@ struct LifecycleNode::Impl {
   std::vector<std::weak_ptr<PublisherBase>> managed;
   std::shared_ptr<Publisher<lm::msg::TransitionEventPubSubType>> events;
   std::vector<std::shared_ptr<Executable>> services;
+  std::shared_ptr<Publisher<ironflight_msgs::msg::HeartbeatPubSubType>> heartbeat;
+  std::shared_ptr<Timer> heartbeat_timer;
+  std::uint64_t heartbeat_sequence = 0;
 
   void setManaged(bool on) {
     for (auto& w : managed)
@@ -79,6 +83,23 @@ LifecycleNode::LifecycleNode(Context& context, const std::string& name, const No
     e.start_state(toMsg(t.start));
     e.goal_state(toMsg(t.goal));
     impl_->events->publish(e);
+  });
+
+  // Heartbeat (the bond the lifecycle manager and the supervisor watch): on
+  // the wall clock, in every state, so a dead process is noticed even when
+  // simulated time stands still.
+  impl_->heartbeat = std::make_shared<Publisher<ironflight_msgs::msg::HeartbeatPubSubType>>(
+      *this, "/heartbeat", QosProfile::defaults().bestEffort());
+  keepPublisher(impl_->heartbeat);
+  impl_->heartbeat_timer = createWallTimer(std::chrono::milliseconds(100), [this] {
+    ironflight_msgs::msg::Heartbeat h;
+    const std::int64_t now = clock().nowNs();
+    h.header().stamp().sec(static_cast<std::int32_t>(now / 1000000000));
+    h.header().stamp().nanosec(static_cast<std::uint32_t>(now % 1000000000));
+    h.node_name(fullyQualifiedName());
+    h.lifecycle_state_id(static_cast<std::uint8_t>(currentState().id));
+    h.sequence_number(++impl_->heartbeat_sequence);
+    impl_->heartbeat->publish(h);
   });
 
   impl_->services.push_back(createService<lm::srv::ChangeState_RequestPubSubType, lm::srv::ChangeState_ResponsePubSubType>(

@@ -1,13 +1,218 @@
-// ironflight launch FILE
+// ironflight launch FILE — runs a launch config: instantiates its components
+// (all in this process, or one child process per `processes:` entry, inside
+// a network namespace where one is named), then drives the lifecycle
+// sequence with the lifecycle manager over the lifecycle_msgs services.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <cstring>
 #include <iostream>
+#include <thread>
 
 #include "cli.hpp"
+#include "components.hpp"
+#include "ironflight/framework/component_registry.hpp"
+#include "ironflight/framework/launch_config.hpp"
+#include "ironflight/framework/lifecycle_manager.hpp"
 
 namespace ironflight::cli {
 
+using namespace framework;
+
+namespace {
+std::atomic<bool> g_stop{false};
+void onSignal(int) { g_stop = true; }
+
+const char* kHelp =
+    "usage: ironflight launch FILE [--manual] [--duration S] [--list-components]\n"
+    "  Runs the components of a launch config (schema: docs/launch.md) and its lifecycle\n"
+    "  sequence. Processes named in the config run as child processes.\n"
+    "  --manual           bring the graph up but leave every transition to the operator\n"
+    "                     ('ironflight lifecycle set NODE configure', or ros2 lifecycle set)\n"
+    "  --duration S       stop after S seconds (overrides run.duration; 0 = until Ctrl-C)\n"
+    "  --list-components  print the registered component types and exit\n"
+    "Exit code: 0 when every transition succeeded and the run ended normally.\n";
+
+ContextOptions contextOptions(const LaunchConfig& c, const ProcessConfig* p) {
+  ContextOptions o = ContextOptions::fromEnvironment();
+  if (c.domain_id >= 0) o.domain_id = c.domain_id;
+  o.distro = parseRosDistro(c.distro);
+  o.interfaces = p && !p->interfaces.empty() ? p->interfaces : c.interfaces;
+  o.peers = p && !p->peers.empty() ? p->peers : c.peers;
+  o.shared_memory = c.shared_memory;
+  o.participant_name = c.name + (p ? "/" + p->name : "");
+  return o;
+}
+
+std::string fqName(const ComponentConfig& cc) { return fullyQualifiedNodeName(cc.name_space, cc.node_name); }
+
+std::vector<std::unique_ptr<LifecycleNode>> instantiate(Context& ctx, const LaunchConfig& c,
+                                                        const ProcessConfig& p) {
+  std::vector<std::unique_ptr<LifecycleNode>> nodes;
+  for (const auto& name : p.components) {
+    const ComponentConfig& cc = c.component(name);
+    NodeOptions o;
+    o.name_space = cc.name_space;
+    o.remappings = cc.remappings;
+    o.parameter_overrides = cc.parameters;
+    try {
+      nodes.push_back(ComponentRegistry::instance().create(cc.type, ctx, cc.node_name, o));
+    } catch (const std::exception& e) {
+      throw LaunchError(c.file + ":" + std::to_string(cc.line) + ": component '" + cc.name + "': " + e.what());
+    }
+  }
+  return nodes;
+}
+
+// Container mode: one process of a multi-process launch.
+int runContainer(const LaunchConfig& c, const std::string& process_name) {
+  const ProcessConfig* p = nullptr;
+  for (const auto& pc : c.processes)
+    if (pc.name == process_name) p = &pc;
+  if (!p) throw LaunchError(c.file + ": no process named '" + process_name + "'");
+  Context ctx(contextOptions(c, p));
+  auto nodes = instantiate(ctx, c, *p);
+  Executor exec(2);
+  for (auto& n : nodes) exec.add(*n);
+  std::thread spinner([&] { exec.spin(); });
+  while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  exec.cancel();
+  spinner.join();
+  for (auto& n : nodes) {
+    const auto s = n->currentState().id;
+    if (s == LifecycleStateId::Active) n->deactivate();
+    if (n->currentState().id != LifecycleStateId::Finalized) n->shutdown();
+  }
+  return 0;
+}
+
+pid_t spawn(const std::string& file, const ProcessConfig& p) {
+  char self[4096];
+  const ssize_t len = readlink("/proc/self/exe", self, sizeof(self) - 1);
+  if (len <= 0) throw std::runtime_error("cannot find this program's path");
+  self[len] = '\0';
+  std::vector<std::string> args;
+  if (!p.network_namespace.empty()) args = {"ip", "netns", "exec", p.network_namespace};
+  args.insert(args.end(), {self, "launch", file, "--process", p.name});
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
+  if (pid == 0) {
+    std::vector<char*> cargs;
+    for (auto& a : args) cargs.push_back(a.data());
+    cargs.push_back(nullptr);
+    execvp(cargs[0], cargs.data());
+    std::cerr << "ironflight launch: cannot start " << args[0] << ": " << std::strerror(errno) << "\n";
+    _exit(127);
+  }
+  return pid;
+}
+}  // namespace
+
 int launchCommand(const std::vector<std::string>& argv) {
-  (void)argv;
-  throw std::runtime_error("launch is not available yet");
+  Args a(argv, {"--duration", "--process"}, {"--manual", "--help", "-h", "--list-components"});
+  registerAllComponents();
+  if (a.flag("--help") || a.flag("-h")) {
+    std::cout << kHelp;
+    return 0;
+  }
+  if (a.flag("--list-components")) {
+    for (const auto& [type, desc] : ComponentRegistry::instance().types()) std::cout << type << "\t" << desc << "\n";
+    return 0;
+  }
+  if (a.positional().size() != 1) throw UsageError("expected one launch config file");
+  const LaunchConfig c = loadLaunchConfig(a.positional()[0]);
+  for (const auto& cc : c.components)
+    if (!ComponentRegistry::instance().has(cc.type))
+      throw LaunchError(c.file + ":" + std::to_string(cc.line) + ": unknown component type '" + cc.type +
+                        "' (see 'ironflight launch --list-components')");
+  std::signal(SIGINT, onSignal);
+  std::signal(SIGTERM, onSignal);
+  if (!a.value("--process", "").empty()) return runContainer(c, a.value("--process", ""));
+
+  const double duration = a.number("--duration", c.duration_s);
+  const bool manual = a.flag("--manual") || c.lifecycle_mode == "manual";
+  const bool in_process = c.processes.size() == 1 && c.processes[0].network_namespace.empty();
+
+  // The launcher's own context hosts the lifecycle manager (and, for a
+  // single-process launch, the components themselves).
+  Context ctx(contextOptions(c, in_process ? &c.processes[0] : nullptr));
+  std::vector<std::unique_ptr<LifecycleNode>> local;
+  std::vector<std::pair<std::string, pid_t>> children;
+  if (in_process) {
+    local = instantiate(ctx, c, c.processes[0]);
+  } else {
+    for (const auto& p : c.processes) {
+      children.emplace_back(p.name, spawn(c.file, p));
+      std::cout << "[launch] started process '" << p.name << "' (pid " << children.back().second << ")"
+                << (p.network_namespace.empty() ? "" : " in network namespace " + p.network_namespace) << std::endl;
+    }
+  }
+  Node manager_node(ctx, "_lifecycle_manager");
+  Executor exec(2);
+  for (auto& n : local) exec.add(*n);
+  exec.add(manager_node);
+  std::thread spinner([&] { exec.spin(); });
+  LifecycleManager manager(manager_node, std::chrono::milliseconds(static_cast<int>(c.transition_timeout_s * 1000)));
+
+  std::vector<std::string> all_nodes;
+  for (const auto& cc : c.components) all_nodes.push_back(fqName(cc));
+  int rc = 0;
+  auto stopAll = [&] {
+    std::cout << "[launch] shutting down" << std::endl;
+    const auto r = manager.bringDown(all_nodes);
+    if (!r.ok) std::cerr << "[launch] " << r.node << ": " << r.transition << " failed: " << r.message << std::endl;
+    exec.cancel();
+    spinner.join();
+    for (auto& [name, pid] : children) kill(pid, SIGTERM);
+    for (auto& [name, pid] : children) {
+      int status = 0;
+      waitpid(pid, &status, 0);
+    }
+    for (auto& n : local) exec.remove(*n);
+    local.clear();
+  };
+
+  if (manual) {
+    std::cout << "[launch] " << c.name << ": manual mode, " << all_nodes.size()
+              << " nodes waiting for the operator:" << std::endl;
+    for (const auto& n : all_nodes) std::cout << "  ironflight lifecycle set " << n << " configure" << std::endl;
+  } else {
+    for (const auto& step : c.sequence) {
+      for (const auto& comp : step.components) {
+        const std::string fq = fqName(c.component(comp));
+        auto r = manager.transition(fq, step.transition);
+        std::cout << "[launch] " << step.transition << " " << fq << ": " << (r.ok ? "ok" : "FAILED: " + r.message)
+                  << std::endl;
+        if (!r.ok) {
+          rc = 1;
+          g_stop = true;
+          break;
+        }
+      }
+      if (rc) break;
+    }
+  }
+  const auto start = std::chrono::steady_clock::now();
+  while (!g_stop) {
+    if (duration > 0 && std::chrono::steady_clock::now() - start > std::chrono::duration<double>(duration)) break;
+    for (auto& [name, pid] : children) {
+      int status = 0;
+      if (pid > 0 && waitpid(pid, &status, WNOHANG) == pid) {
+        std::cerr << "[launch] process '" << name << "' exited unexpectedly (status " << status << ")" << std::endl;
+        pid = -1;
+        rc = 1;
+        g_stop = true;
+      }
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  children.erase(std::remove_if(children.begin(), children.end(), [](auto& c) { return c.second <= 0; }),
+                 children.end());
+  stopAll();
+  return rc;
 }
 
 }  // namespace ironflight::cli

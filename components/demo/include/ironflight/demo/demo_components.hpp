@@ -1,0 +1,11 @@
+// Demo components for the foundation's demo graph: a managed talker and a
+// managed listener on std_msgs/Header.
+//
+// demo/Talker   publishes ~ "chatter" (std_msgs/Header, frame_id "hello N")
+//               at parameter rate_hz (default 10) while active.
+// demo/Listener subscribes "chatter"; counts and logs what it hears while active.
+#pragma once
+
+namespace ironflight::demo {
+void registerComponents();
+}  // namespace ironflight::demo
