@@ -1,0 +1,4 @@
+ironflight_add_test(idl_roundtrip_test SOURCES idl_roundtrip_test.cpp LIBS ironflight_idl LABEL fast)
+ironflight_add_test(idl_wire_bytes_test SOURCES idl_wire_bytes_test.cpp LIBS ironflight_idl LABEL fast)
+ironflight_add_test(idl_ros_distro_test SOURCES idl_ros_distro_test.cpp LIBS ironflight_idl LABEL fast)
+ironflight_add_test(idl_fuzz_test SOURCES idl_fuzz_test.cpp LIBS ironflight_idl LABEL fast)
