@@ -1,0 +1,34 @@
+find_package(Simbody REQUIRED)
+find_package(urdfdom REQUIRED)
+
+ironflight_add_library(plant
+  SOURCES src/robot_model.cpp src/plant.cpp src/plant_parameters.cpp
+  PUBLIC_LIBS ironflight_jet_model Eigen3::Eigen
+  PRIVATE_LIBS ${Simbody_LIBRARIES} urdfdom::urdfdom_model yaml-cpp)
+target_include_directories(ironflight_plant SYSTEM PRIVATE ${Simbody_INCLUDE_DIR} ${urdfdom_INCLUDE_DIRS})
+# Debian's Simbody 3.7 is built without NDEBUG, and its headers change the
+# layout of SimTK::CacheEntryInfo with NDEBUG: code including Simbody.h must
+# be compiled without it too (else inline State code crashes). Public headers
+# of this library do not include Simbody.
+target_compile_options(ironflight_plant PRIVATE -UNDEBUG -Wno-deprecated-declarations)
+
+ironflight_add_test(test_plant_model
+  SOURCES test/test_robot_model.cpp
+  LIBS ironflight_plant
+  LABEL fast)
+ironflight_add_test(test_plant_physics
+  SOURCES test/test_plant_physics.cpp
+  LIBS ironflight_plant
+  LABEL integration)
+ironflight_add_test(test_plant_sensors_faults
+  SOURCES test/test_plant_sensors_faults.cpp
+  LIBS ironflight_plant
+  LABEL integration)
+ironflight_add_test(test_plant_real_model
+  SOURCES test/test_plant_real_model.cpp
+  LIBS ironflight_plant
+  LABEL integration)
+
+ironflight_add_program(bench_plant
+  SOURCES bench/bench_plant.cpp
+  LIBS ironflight_plant)

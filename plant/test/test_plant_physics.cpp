@@ -1,0 +1,247 @@
+// Physics of the plant on the project's model: standing, lift-off, jets,
+// tether, joint loop, FT at rest.
+#include "test_common.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+using namespace ironflight::plant;
+
+namespace {
+
+double footForceZ(const GroundTruth& g) {
+  double f = 0.0;
+  for (const auto& foot : g.feet) f += foot.force.z();
+  return f;
+}
+
+}  // namespace
+
+TEST(PlantPhysics, StandsOnTheGround) {
+  Plant plant;
+  plant.initialize(test::ownParameters());
+  const double mg = plant.totalMass() * 9.81;
+  plant.advance(1.0);
+  const GroundTruth g0 = plant.groundTruth();
+  plant.advance(2.0);
+  const GroundTruth g = plant.groundTruth();
+  ASSERT_EQ(g.feet.size(), 2u);
+  // Feet carry the weight (the slack rope carries nothing), shared evenly.
+  EXPECT_NEAR(footForceZ(g), mg, 0.01 * mg);
+  EXPECT_NEAR(g.feet[0].force.z(), g.feet[1].force.z(), 0.05 * mg);
+  EXPECT_EQ(g.feet[0].active_points, 4);
+  EXPECT_DOUBLE_EQ(g.cable_tension[0], 0.0);
+  EXPECT_LT(g.cable_stretch[0], 0.0);
+  // No drift between t = 1 s and t = 3 s.
+  EXPECT_LT((g.base_position - g0.base_position).norm(), 1e-3);
+  EXPECT_LT(g.base_linear_velocity.norm(), 1e-3);
+  EXPECT_LT(g.base_orientation.angularDistance(g0.base_orientation), 1e-3);
+}
+
+TEST(PlantPhysics, StartupTakesSecondsAndThrustNeverJumps) {
+  PlantParameters p = test::ownParameters();
+  Plant plant;
+  plant.initialize(p);
+  plant.setJetPower({true, true, true, true});
+  plant.setThrottleCommands({30, 30, 30, 30});
+  double previous = 0.0, max_jump = 0.0, time_to_idle = -1.0;
+  const double idle = p.jets.model.thrust_min;
+  for (int k = 0; k < 12000; ++k) {  // 12 s at 1 kHz
+    plant.advance(0.001);
+    const GroundTruth g = plant.groundTruth();
+    max_jump = std::max(max_jump, std::abs(g.thrust[0] - previous));
+    previous = g.thrust[0];
+    if (time_to_idle < 0.0 && g.turbine_status[0] == TurbineStatus::Running) time_to_idle = g.time;
+  }
+  EXPECT_NEAR(time_to_idle, p.jets.startup_time, 0.01);
+  EXPECT_GT(previous, idle + 5.0);  // running and following the 30 % throttle
+  EXPECT_LT(max_jump, 0.5);         // [N] per ms
+  plant.setJetPower({false, false, false, false});
+  plant.advance(0.5);
+  const double after_half_second = plant.groundTruth().thrust[0];
+  EXPECT_GT(after_half_second, 0.3 * previous);  // decays over seconds, not at once
+  plant.advance(15.0);
+  EXPECT_EQ(plant.groundTruth().turbine_status[0], TurbineStatus::Off);
+  EXPECT_DOUBLE_EQ(plant.groundTruth().thrust[0], 0.0);
+}
+
+// A symmetric test rig (box body, four jets around the COM, written here as a
+// URDF): open loop, thrust lines balanced, so lift-off needs no controller.
+// The humanoid itself is open-loop unstable in thrust (flight control is not
+// the plant's job).
+TEST(PlantPhysics, ThrustAboveWeightLiftsOffAndLandsAgain) {
+  const std::string urdf = testing::TempDir() + "/ironflight_jet_rig.urdf";
+  {
+    std::ofstream out(urdf);
+    out << "<robot name=\"rig\"><link name=\"root_link\"><inertial><origin xyz=\"0 0 0.2\"/><mass value=\"50\"/>"
+           "<inertia ixx=\"2\" ixy=\"0\" ixz=\"0\" iyy=\"2\" iyz=\"0\" izz=\"2\"/></inertial></link>"
+           "<link name=\"root_link_imu\"/><joint name=\"imu_j\" type=\"fixed\"><parent link=\"root_link\"/><child link=\"root_link_imu\"/></joint>"
+           "<link name=\"tether_eyelet\"/><joint name=\"eye_j\" type=\"fixed\"><origin xyz=\"0 0 0.5\"/><parent link=\"root_link\"/><child link=\"tether_eyelet\"/></joint>";
+    const double corners[4][2] = {{0.3, 0.3}, {0.3, -0.3}, {-0.3, 0.3}, {-0.3, -0.3}};
+    for (int i = 0; i < 4; ++i) {
+      out << "<link name=\"jet" << i << "\"><inertial><origin xyz=\"0 0 -0.15\"/><mass value=\"2.5\"/>"
+          << "<inertia ixx=\"0.02\" ixy=\"0\" ixz=\"0\" iyy=\"0.02\" iyz=\"0\" izz=\"0.005\"/></inertial></link>"
+          << "<joint name=\"jet" << i << "_j\" type=\"fixed\"><origin xyz=\"" << corners[i][0] << " " << corners[i][1]
+          << " 0.35\" rpy=\"3.14159265358979 0 0\"/><parent link=\"root_link\"/><child link=\"jet" << i << "\"/></joint>";
+    }
+    out << "</robot>";
+  }
+  PlantParameters p = test::ownParameters();
+  p.urdf_file = urdf;
+  p.initial.joint_positions.clear();
+  p.jets.start_running = true;
+  p.jets.jets.clear();
+  for (int i = 0; i < 4; ++i) p.jets.jets.push_back({"jet" + std::to_string(i), "", "", 1.0});
+  p.contact.feet.clear();
+  for (int f = 0; f < 2; ++f) {
+    FootParameters foot;
+    foot.name = f == 0 ? "left" : "right";
+    for (double x : {0.2, -0.2}) foot.points.push_back({"root_link", Eigen::Vector3d(x, f == 0 ? 0.2 : -0.2, 0.0)});
+    p.contact.feet.push_back(foot);
+  }
+  p.wind.link = "root_link";
+  p.sensors.camera.frame = "root_link";
+  // No crane: two safety cables from ground anchors to the eyelet, 15 cm slack.
+  p.cables.clear();
+  for (double y : {0.5, -0.5}) {
+    CableParameters c;
+    c.name = "safety";
+    c.anchor = Eigen::Vector3d(0.0, y, 0.0);
+    c.initial_slack = 0.15;
+    c.stiffness = 5000.0;
+    c.damping = 200.0;
+    p.cables.push_back(c);
+  }
+  Plant plant;
+  plant.initialize(p);
+  const double mg = plant.totalMass() * 9.81;
+  EXPECT_NEAR(plant.totalMass(), 60.0, 1e-9);
+  plant.advance(0.5);
+  const GroundTruth g0 = plant.groundTruth();
+  const double z0 = g0.base_position.z();
+  EXPECT_NEAR(footForceZ(g0) + 4 * p.jets.model.thrust_min, mg, 0.01 * mg);
+  const double u = ironflight::jet_model::steadyStateThrottle(p.jets.model, 1.2 * mg / 4.0);
+  plant.setThrottleCommands({u, u, u, u});
+  double min_feet = 1e9, max_z = 0.0;
+  for (int k = 0; k < 100; ++k) {
+    plant.advance(0.1);
+    const GroundTruth g = plant.groundTruth();
+    min_feet = std::min(min_feet, footForceZ(g));
+    max_z = std::max(max_z, g.base_position.z());
+  }
+  const GroundTruth g = plant.groundTruth();
+  double thrust = 0.0;
+  for (double t : g.thrust) thrust += t;
+  EXPECT_GT(thrust, 1.15 * mg);
+  EXPECT_DOUBLE_EQ(min_feet, 0.0);            // feet unloaded
+  EXPECT_GT(g.base_position.z(), z0 + 0.1);   // lifted off ...
+  EXPECT_LT(max_z, z0 + 0.3);                 // ... and held by the safety cables
+  // At rest on the cables: their vertical pull balances thrust - weight.
+  double pull = 0.0;
+  const Eigen::Vector3d eyelet = plant.framePose("tether_eyelet").translation();
+  for (size_t i = 0; i < 2; ++i) {
+    pull += g.cable_tension[i] * (eyelet - p.cables[i].anchor).normalized().z();
+    EXPECT_NEAR(g.cable_tension[i], p.cables[i].stiffness * g.cable_stretch[i], 0.02 * mg);
+  }
+  EXPECT_NEAR(pull, thrust - mg, 0.03 * mg);
+  EXPECT_LT(g.base_orientation.angularDistance(g0.base_orientation), 0.05);
+  // Back to idle: it comes down and stands again.
+  plant.setThrottleCommands({0, 0, 0, 0});
+  plant.advance(8.0);
+  const GroundTruth down = plant.groundTruth();
+  double idle_thrust = 0.0;
+  for (double t : down.thrust) idle_thrust += t;
+  EXPECT_NEAR(footForceZ(down) + idle_thrust, mg, 0.02 * mg);
+  EXPECT_NEAR(down.base_position.z(), z0, 0.01);
+  EXPECT_LT(down.base_linear_velocity.norm(), 0.01);
+  EXPECT_DOUBLE_EQ(down.cable_tension[0], 0.0);
+}
+
+TEST(PlantPhysics, TetherTautAndSlack) {
+  PlantParameters p = test::ownParameters();
+  Plant plant;
+  plant.initialize(p);
+  plant.advance(0.5);
+  EXPECT_DOUBLE_EQ(plant.groundTruth().cable_tension[0], 0.0);  // slightly slack at rest
+  // Lower the ground away: the robot hangs on the rope.
+  PlantParameters hang = p;
+  hang.contact.ground_height = -1.0;
+  hang.initial.place_on_ground = false;
+  hang.initial.base_position = plant.groundTruth().base_position;
+  hang.cables[0].rest_length = 0.5;
+  hang.cables[0].anchor_above_attach = false;
+  const Eigen::Vector3d eyelet = plant.framePose("tether_eyelet").translation();
+  hang.cables[0].anchor = eyelet + Eigen::Vector3d(0, 0, 0.6);  // above the eyelet
+  Plant hanging;
+  hanging.initialize(hang);
+  hanging.advance(3.0);
+  // Averaged over 2 s (the robot swings on the rope): T = m g = k stretch.
+  double tension = 0.0, stretch = 0.0, feet = 0.0;
+  const int n = 400;
+  for (int k = 0; k < n; ++k) {
+    hanging.advance(0.005);
+    const GroundTruth g = hanging.groundTruth();
+    tension += g.cable_tension[0] / n;
+    stretch += g.cable_stretch[0] / n;
+    feet += footForceZ(g);
+    EXPECT_GE(g.cable_tension[0], 0.0);
+  }
+  const double mg = hanging.totalMass() * 9.81;
+  EXPECT_NEAR(tension, mg, 0.02 * mg);
+  EXPECT_NEAR(tension, hang.cables[0].stiffness * stretch, 0.01 * mg);
+  EXPECT_DOUBLE_EQ(feet, 0.0);
+  // Release the rope (tether "off" fault): no tension at all.
+  hanging.injectFault({"tether", FaultKind::Off, hanging.time(), 0.0, 0.0});
+  hanging.advance(0.01);
+  EXPECT_DOUBLE_EQ(hanging.groundTruth().cable_tension[0], 0.0);
+}
+
+TEST(PlantPhysics, FtReadsThrustPlusTurbineWeightAtRest) {
+  PlantParameters p = test::ownParameters();
+  p.jets.start_running = true;
+  Plant plant;
+  plant.initialize(p);
+  plant.advance(2.0);
+  const auto w = plant.trueFtWrenches();
+  const auto g = plant.groundTruth();
+  const auto& model = plant.robotModel();
+  for (size_t i = 0; i < w.size(); ++i) {
+    const auto& jet = p.jets.jets[i];
+    const double m = model.link(jet.frame).mass_properties.mass;
+    const Eigen::Isometry3d ft = plant.framePose(jet.ft_frame);
+    const Eigen::Isometry3d nozzle = plant.framePose(jet.frame);
+    const Eigen::Vector3d expected_world = -nozzle.linear().col(2) * g.thrust[i] + Eigen::Vector3d(0, 0, -9.81 * m);
+    const Eigen::Vector3d measured_world = ft.linear() * w[i].head<3>();
+    EXPECT_LT((measured_world - expected_world).norm(), 0.05) << jet.frame << " " << measured_world.transpose();
+  }
+}
+
+TEST(PlantPhysics, JointLoopTracksAStepWithinLimits) {
+  Plant plant;
+  plant.initialize(test::ownParameters());
+  const auto& names = plant.jointNames();
+  const auto& model = plant.robotModel();
+  plant.advance(0.5);
+  // Step the left elbow by 0.5 rad and ask the shoulder pitch past its limit.
+  const int elbow = model.jointIndex("l_elbow"), pitch = model.jointIndex("l_shoulder_pitch");
+  const double elbow_target = plant.groundTruth().joint_position[elbow] + 0.5;
+  plant.setJointReferences({"l_elbow", "l_shoulder_pitch"}, {elbow_target, 1.0});
+  double max_speed = 0.0, max_pitch = -1e9, max_torque = 0.0;
+  for (int k = 0; k < 1500; ++k) {
+    plant.advance(0.001);
+    const auto g = plant.groundTruth();
+    max_speed = std::max(max_speed, std::abs(g.joint_velocity[elbow]));
+    max_pitch = std::max(max_pitch, g.joint_position[pitch]);
+    max_torque = std::max(max_torque, std::abs(g.joint_torque[elbow]));
+  }
+  const auto g = plant.groundTruth();
+  EXPECT_NEAR(g.joint_position[elbow], elbow_target, 0.03);
+  EXPECT_LT(max_speed, 1.2 * model.joints[elbow].velocity_limit);
+  EXPECT_LE(max_torque, model.joints[elbow].effort_limit + 1e-9);
+  EXPECT_LT(max_pitch, model.joints[pitch].upper + 0.01);  // reference clamped into the limits
+  EXPECT_NEAR(g.joint_position[pitch], model.joints[pitch].upper, 0.03);
+  EXPECT_EQ(names.size(), 8u);
+  EXPECT_THROW(plant.setJointReferences({"no_such_joint"}, {0.0}), std::invalid_argument);
+}
