@@ -43,4 +43,35 @@ inline PlantParameters ownParameters(bool noise_free = true) {
   return p;
 }
 
+// Plant parameters for the real iRonCub-Mk3 URDF in `dir`: the project's
+// sensor/contact/jet settings with the real model's frames. Leg joints are
+// locked (welded at 0): the flight controller does not use them and the
+// light feet on PD-held ankles would need a much smaller step.
+inline PlantParameters realModelParameters(const std::string& dir, bool noise_free = true) {
+  PlantParameters p = ownParameters(noise_free);
+  p.urdf_file = dir + "/model.urdf";
+  p.initial.joint_positions.clear();
+  p.initial.joint_positions["l_shoulder_roll"] = p.initial.joint_positions["r_shoulder_roll"] = 0.3;
+  p.initial.joint_positions["l_elbow"] = p.initial.joint_positions["r_elbow"] = 0.3;
+  p.joint_control.locked_joints = {"l_hip_*", "r_hip_*", "l_knee", "r_knee", "l_ankle_*", "r_ankle_*"};
+  p.jets.jets = {{"l_arm_jet_turbine", "", "", 1.0},
+                 {"r_arm_jet_turbine", "", "", 1.0},
+                 {"chest_l_jet_turbine", "l_jet_ft", "", 1.0},
+                 {"chest_r_jet_turbine", "r_jet_ft", "", 1.0}};
+  p.contact.feet.clear();
+  for (const char* side : {"l", "r"}) {
+    FootParameters foot;
+    foot.name = side[0] == 'l' ? "left" : "right";
+    for (int k = 1; k <= 4; ++k) {
+      foot.points.push_back({std::string(side) + "_sole_" + std::to_string(k), Eigen::Vector3d(0.0, 0.0, p.contact.sphere_radius)});
+    }
+    p.contact.feet.push_back(foot);
+  }
+  p.cables.clear();  // the real model has no eyelet frame
+  p.wind.link = "chest";
+  p.sensors.imu.frame = "root_link";
+  p.sensors.camera.frame = "realsense_imu";
+  return p;
+}
+
 }  // namespace ironflight::plant::test
