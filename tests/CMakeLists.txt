@@ -1,0 +1,1 @@
+ironflight_add_subdirectory_if_present(interop)
