@@ -1,0 +1,286 @@
+// Sensors (rates, latency, noise, bias, vibration, FT, RPM), fault injection
+// (each kind changes the right channel at the scheduled time) and
+// bit-identical determinism.
+#include "test_common.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+using namespace ironflight::plant;
+
+namespace {
+
+template <class T>
+double stdOf(const std::vector<T>& v) {
+  double mean = 0.0, sq = 0.0;
+  for (const auto& x : v) mean += x;
+  mean /= static_cast<double>(v.size());
+  for (const auto& x : v) sq += (x - mean) * (x - mean);
+  return std::sqrt(sq / static_cast<double>(v.size() - 1));
+}
+
+template <class T>
+bool sameBits(const T& a, const T& b) {
+  return std::memcmp(&a, &b, sizeof(T)) == 0;
+}
+
+}  // namespace
+
+TEST(PlantSensors, RatesAndNoiseFreeValuesAtRest) {
+  Plant plant;
+  plant.initialize(test::ownParameters());
+  plant.advance(1.0);
+  plant.takeImuSamples();
+  plant.takeCameraSamples();
+  plant.takeFtSamples();
+  plant.takeJointStateSamples();
+  plant.takeRpmSamples();
+  plant.advance(1.0);
+  const auto imu = plant.takeImuSamples();
+  const auto cam = plant.takeCameraSamples();
+  const auto ft = plant.takeFtSamples();
+  const auto joints = plant.takeJointStateSamples();
+  const auto rpm = plant.takeRpmSamples();
+  EXPECT_EQ(imu.size(), 400u);
+  EXPECT_EQ(cam.size(), 200u);
+  EXPECT_EQ(ft.size(), 4u * 200u);
+  EXPECT_EQ(joints.size(), 1000u);
+  EXPECT_EQ(rpm.size(), 4u * 10u);
+  // Standing still: the IMU measures the specific force -g, i.e. +9.81 up.
+  const Eigen::Vector3d up_in_imu = imu.back().orientation.inverse() * Eigen::Vector3d(0, 0, 9.81);
+  EXPECT_LT((imu.back().linear_acceleration - up_in_imu).norm(), 0.02);
+  EXPECT_LT(imu.back().angular_velocity.norm(), 1e-3);
+  // Camera sample = the camera frame's true pose at capture time.
+  const Eigen::Isometry3d cam_now = plant.framePose("head_tracking_camera");
+  EXPECT_LT((cam.back().position - cam_now.translation()).norm(), 1e-4);
+  EXPECT_NEAR(cam.back().stamp, plant.time() - plant.parameters().sensors.camera.latency, 1e-9);
+  for (const auto& s : rpm) EXPECT_DOUBLE_EQ(s.krpm, 0.0);  // jets off
+  ASSERT_EQ(joints.back().position.size(), plant.jointNames().size());
+}
+
+TEST(PlantSensors, NoiseBiasAndVibration) {
+  auto imuAccelX = [](bool jets_running) {
+    PlantParameters p = test::ownParameters(false);
+    p.jets.start_running = jets_running;
+    Plant plant;
+    plant.initialize(p);
+    plant.advance(1.0);
+    plant.takeImuSamples();
+    plant.advance(2.0);
+    std::vector<double> x;
+    for (const auto& s : plant.takeImuSamples()) x.push_back(s.linear_acceleration.x());
+    return x;
+  };
+  const PlantParameters p = test::ownParameters(false);
+  const auto& a = p.sensors.imu.accelerometer;
+  const double quiet = stdOf(imuAccelX(false));
+  const double loud = stdOf(imuAccelX(true));
+  EXPECT_NEAR(quiet, a.white_std, 0.15 * a.white_std);
+  const double idle_total = 4.0 * p.jets.model.thrust_min;
+  EXPECT_NEAR(loud, a.white_std + a.vibration_std_per_newton * idle_total, 0.15 * a.white_std);
+  EXPECT_GT(loud, quiet * 1.2);
+
+  // FT: mean over 2 s = true wrench + a constant bias of the configured size.
+  PlantParameters q = test::ownParameters(false);
+  Plant plant;
+  plant.initialize(q);
+  plant.advance(1.0);
+  plant.takeFtSamples();
+  const Vector6d truth = plant.trueFtWrenches()[0];
+  plant.advance(2.0);
+  Vector6d mean = Vector6d::Zero();
+  int n = 0;
+  for (const auto& s : plant.takeFtSamples()) {
+    if (s.jet != 0) continue;
+    mean += s.wrench;
+    ++n;
+  }
+  mean /= n;
+  const Eigen::Vector3d bias = (mean - truth).head<3>();
+  EXPECT_GT(bias.norm(), 0.0);
+  EXPECT_LT(bias.norm(), 5.0 * q.sensors.ft.force.bias_std);
+}
+
+TEST(PlantSensors, RpmFollowsThrustNotGain) {
+  PlantParameters p = test::ownParameters();
+  p.jets.start_running = true;
+  p.jets.jets[1].thrust_gain = 1.2;
+  Plant plant;
+  plant.initialize(p);
+  plant.advance(0.5);
+  const auto g = plant.groundTruth();
+  EXPECT_NEAR(g.thrust[1], 1.2 * g.thrust[0], 1e-9);
+  plant.takeRpmSamples();
+  plant.advance(0.2);
+  const auto rpm = plant.takeRpmSamples();
+  ASSERT_GE(rpm.size(), 4u);
+  const double expected = ironflight::jet_model::krpmFromThrust(p.jets.model, p.jets.model.thrust_min);
+  for (const auto& s : rpm) EXPECT_NEAR(s.krpm, expected, 1e-6);  // same RPM despite the gain
+}
+
+TEST(PlantFaults, SensorFaultsHitTheRightChannelAtTheScheduledTime) {
+  PlantParameters p = test::ownParameters();
+  p.jets.start_running = true;
+  p.sensors.camera.position_std = 0.002;  // so that a stuck camera is visible
+  Plant plant;
+  plant.initialize(p);
+  plant.injectFault({"imu", FaultKind::Off, 0.5, 0.2, 0.0});
+  plant.injectFault({"camera", FaultKind::Stuck, 0.5, 0.2, 0.0});
+  plant.injectFault({"ft_1", FaultKind::Garbage, 0.5, 0.2, 0.0});
+  FaultRequest wrong{"rpm_chest_l_jet_turbine", FaultKind::Wrong, 0.5, 0.5, 1.0};
+  wrong.scale = 2.0;
+  plant.injectFault(wrong);
+  plant.injectFault({"joints", FaultKind::Intermittent, 0.5, 0.2, 0.5});
+  plant.injectFault({"ft_3", FaultKind::Delayed, 0.5, 0.2, 0.05});
+  std::vector<ImuSample> imu;
+  std::vector<CameraSample> cam;
+  std::vector<FtSample> ft;
+  std::vector<RpmSample> rpm;
+  std::vector<JointStateSample> joints;
+  double max_ft3_delay = 0.0;
+  for (int k = 0; k < 1000; ++k) {
+    plant.advance(0.001);
+    for (auto& s : plant.takeImuSamples()) imu.push_back(s);
+    for (auto& s : plant.takeCameraSamples()) cam.push_back(s);
+    for (auto& s : plant.takeFtSamples()) {
+      if (s.jet == 3) max_ft3_delay = std::max(max_ft3_delay, plant.time() - s.stamp);
+      ft.push_back(s);
+    }
+    for (auto& s : plant.takeRpmSamples()) rpm.push_back(s);
+    for (auto& s : plant.takeJointStateSamples()) joints.push_back(s);
+  }
+  auto in = [](double t, double a, double b) { return t >= a - 1e-9 && t < b - 1e-9; };
+  int imu_in = 0, imu_before = 0, imu_after = 0;
+  for (const auto& s : imu) (in(s.stamp, 0.5, 0.7) ? imu_in : s.stamp < 0.5 ? imu_before : imu_after)++;
+  EXPECT_EQ(imu_in, 0);
+  EXPECT_GT(imu_before, 150);
+  EXPECT_GT(imu_after, 100);
+  // Camera: identical values during the fault, fresh stamps.
+  const CameraSample* first_stuck = nullptr;
+  int stuck = 0;
+  for (const auto& s : cam) {
+    if (!in(s.stamp, 0.5, 0.7)) continue;
+    if (!first_stuck) first_stuck = &s;
+    EXPECT_EQ(s.position, first_stuck->position);
+    ++stuck;
+  }
+  EXPECT_GT(stuck, 30);
+  int changed = 0;  // outside the fault the noisy camera never repeats itself
+  for (size_t i = 1; i < cam.size(); ++i) {
+    if (!in(cam[i].stamp, 0.5, 0.7) && cam[i].position != cam[i - 1].position) ++changed;
+  }
+  EXPECT_GT(changed, 100);
+  // FT 1 garbage, FT 0 untouched.
+  int garbage = 0;
+  for (const auto& s : ft) {
+    const bool bad = !s.wrench.allFinite() || s.wrench.cwiseAbs().maxCoeff() > 1e8;
+    if (s.jet == 1 && in(s.stamp, 0.5, 0.7)) garbage += bad;
+    if (s.jet == 0 || !in(s.stamp, 0.5, 0.7)) EXPECT_FALSE(bad) << s.jet << " at " << s.stamp;
+  }
+  EXPECT_EQ(garbage, 40);
+  EXPECT_NEAR(max_ft3_delay, 0.05, 1e-6);
+  // RPM of jet 2: 2 x + 1 while the fault lasts.
+  const double idle = ironflight::jet_model::krpmFromThrust(p.jets.model, p.jets.model.thrust_min);
+  int wrong_count = 0;
+  for (const auto& s : rpm) {
+    if (s.jet == 2 && in(s.stamp, 0.5, 1.0)) {
+      EXPECT_NEAR(s.krpm, 2.0 * idle + 1.0, 1e-6);
+      ++wrong_count;
+    } else {
+      EXPECT_NEAR(s.krpm, idle, 1e-6);
+    }
+  }
+  EXPECT_EQ(wrong_count, 5);
+  int joints_in = 0;
+  for (const auto& s : joints) joints_in += in(s.stamp, 0.5, 0.7);
+  EXPECT_GT(joints_in, 60);
+  EXPECT_LT(joints_in, 140);  // about half of 200
+}
+
+TEST(PlantFaults, JetTetherAndWindFaults) {
+  PlantParameters p = test::ownParameters();
+  p.jets.start_running = true;
+  Plant plant;
+  plant.initialize(p);
+  plant.setThrottleCommands({40, 40, 40, 40});
+  plant.advance(3.0);
+  plant.injectFault({"jet_0", FaultKind::Flameout, 3.0, 0.0, 0.0});
+  plant.injectFault({"jet_1", FaultKind::ThrustLoss, 3.0, 0.0, 0.5});
+  plant.injectFault({"jet_2", FaultKind::StuckThrottle, 3.0, 0.0, 0.0});
+  FaultRequest gust{"wind", FaultKind::Gust, 3.0, 0.5, 40.0};
+  gust.direction = Eigen::Vector3d(0, 1, 0);
+  plant.injectFault(gust);
+  plant.injectFault({"tether", FaultKind::Snag, 3.0, 0.0, 0.2});
+  const GroundTruth before = plant.groundTruth();
+  plant.setThrottleCommands({40, 40, 80, 40});
+  double max_jump0 = 0.0, previous0 = before.thrust[0];
+  bool gust_seen = false;
+  for (int k = 0; k < 1000; ++k) {
+    plant.advance(0.001);
+    const GroundTruth g = plant.groundTruth();
+    max_jump0 = std::max(max_jump0, std::abs(g.thrust[0] - previous0));
+    previous0 = g.thrust[0];
+    if (k < 400) gust_seen = gust_seen || (g.wind_force - Eigen::Vector3d(0, 40, 0)).norm() < 1e-9;
+  }
+  const GroundTruth g = plant.groundTruth();
+  EXPECT_EQ(g.turbine_status[0], TurbineStatus::Failed);
+  EXPECT_LT(g.thrust[0], 0.2 * before.thrust[0]);
+  EXPECT_LT(max_jump0, 1.0);                                  // decays, no jump
+  EXPECT_NEAR(g.thrust[1], 0.5 * g.thrust[3], 0.02 * g.thrust[3]);  // half of its twin
+  EXPECT_NEAR(g.throttle[2], 40.0, 1e-9);                     // ignores the 80 % command
+  EXPECT_TRUE(gust_seen);
+  EXPECT_TRUE(g.wind_force.isZero());                         // gust over after 0.5 s
+  EXPECT_GT(g.cable_tension[0], 50.0);                        // snagged rope pulls
+  // Start failure: the turbine never reaches running.
+  PlantParameters q = test::ownParameters();
+  Plant cold;
+  cold.initialize(q);
+  cold.injectFault({"jet_3", FaultKind::StartFailure, 0.0, 0.0, 0.0});
+  cold.setJetPower({true, true, true, true});
+  cold.advance(q.jets.startup_time + 1.0);
+  const GroundTruth c = cold.groundTruth();
+  EXPECT_EQ(c.turbine_status[0], TurbineStatus::Running);
+  EXPECT_EQ(c.turbine_status[3], TurbineStatus::Failed);
+  // Bad requests name the problem.
+  EXPECT_THROW(plant.injectFault({"imu", FaultKind::Flameout, 0.0, 0.0, 0.0}), std::invalid_argument);
+  EXPECT_THROW(plant.injectFault({"jet_9", FaultKind::Flameout, 0.0, 0.0, 0.0}), std::invalid_argument);
+  EXPECT_THROW(plant.injectFault({"sonar", FaultKind::Off, 0.0, 0.0, 0.0}), std::invalid_argument);
+  EXPECT_EQ(faultKindFromString("stuck_throttle"), FaultKind::StuckThrottle);
+}
+
+TEST(PlantDeterminism, SameSeedBitIdenticalTwice) {
+  auto run = [](unsigned long long seed) {
+    PlantParameters p = test::ownParameters(false);
+    p.seed = seed;
+    p.jets.start_running = true;
+    p.wind.gust_std = 10.0;
+    Plant plant;
+    plant.initialize(p);
+    plant.injectFault({"imu", FaultKind::Intermittent, 0.2, 0.3, 0.3});
+    std::vector<double> out;
+    for (int k = 0; k < 200; ++k) {
+      plant.setThrottleCommands({10.0 + k * 0.1, 20, 30, 40});
+      plant.advance(0.005);
+      const GroundTruth g = plant.groundTruth();
+      for (int i = 0; i < 3; ++i) out.push_back(g.base_position(i));
+      for (int i = 0; i < 4; ++i) out.push_back(g.base_orientation.coeffs()(i));
+      out.insert(out.end(), g.thrust.begin(), g.thrust.end());
+      out.insert(out.end(), g.joint_position.begin(), g.joint_position.end());
+      for (const auto& f : g.feet) out.push_back(f.force.z());
+      for (const auto& s : plant.takeImuSamples()) {
+        out.push_back(s.stamp);
+        for (int i = 0; i < 3; ++i) out.push_back(s.linear_acceleration(i));
+      }
+      for (const auto& s : plant.takeCameraSamples()) out.push_back(s.position.x());
+      for (const auto& s : plant.takeFtSamples()) out.push_back(s.wrench(2));
+      for (const auto& s : plant.takeJointStateSamples()) out.push_back(s.velocity[0]);
+    }
+    return out;
+  };
+  const auto a = run(7), b = run(7), c = run(8);
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)), 0);
+  EXPECT_TRUE(a.size() != c.size() || std::memcmp(a.data(), c.data(), a.size() * sizeof(double)) != 0);
+}
