@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 
 using namespace ironflight::plant;
 
@@ -127,4 +129,29 @@ TEST(RobotModel, RealModelCounts) {
   for (const char* jet : {"l_arm_jet_turbine", "r_arm_jet_turbine", "chest_l_jet_turbine", "chest_r_jet_turbine"}) {
     EXPECT_NO_THROW(m.link(jet)) << jet;
   }
+}
+
+TEST(PlantParametersYaml, LoadsTheProjectFileAndNamesBadFields) {
+  const PlantParameters p = loadPlantParameters(test::ownModelDir() + "/plant.yaml");
+  EXPECT_EQ(p.jets.jets.size(), 4u);
+  EXPECT_EQ(p.jets.jets[2].frame, "chest_l_jet_turbine");
+  EXPECT_NEAR(p.jets.model.thrust_max, 227.03, 1e-9);  // from jets.yaml beside it
+  EXPECT_EQ(p.contact.feet.size(), 2u);
+  EXPECT_EQ(p.cables.size(), 1u);
+  EXPECT_TRUE(std::filesystem::exists(p.urdf_file));
+
+  const std::string file = testing::TempDir() + "/bad_plant.yaml";
+  auto errorOfYaml = [&](const std::string& text) {
+    std::ofstream(file) << text;
+    try {
+      loadPlantParameters(file);
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(errorOfYaml("urdf_file: x.urdf\nintegration_step: fast\n").find("integration_step"), std::string::npos);
+  EXPECT_NE(errorOfYaml("integration_step: 0.001\n").find("urdf_file"), std::string::npos);
+  EXPECT_NE(errorOfYaml("urdf_file: x.urdf\ninitial:\n  base_rpy: [0, 1]\n").find("initial.base_rpy"), std::string::npos);
+  EXPECT_NE(errorOfYaml("urdf_file: x.urdf\njets:\n  jets:\n    - {frame: a}\n").find("jets.model_file"), std::string::npos);
 }
