@@ -20,6 +20,13 @@ ironflight_add_test(test_qp_infeasible
   LIBS ironflight_qp
   LABEL fast)
 
+# Many random problems (feasible, badly scaled, infeasible): a few seconds.
+ironflight_add_test(test_qp_stress
+  SOURCES test/test_qp_stress.cpp
+  LIBS ironflight_qp
+  LABEL integration
+  TIMEOUT 120)
+
 ironflight_add_program(qp_solve SOURCES tools/qp_solve.cpp LIBS ironflight_qp)
 
 # Also runs qp_solve (exit codes, output format): build it with the test.

@@ -415,14 +415,14 @@ struct QpSolver::Impl {
   }
 
   // ---- linear algebra --------------------------------------------------------
-  // The Newton matrix is K_δ = [P + δI, A_cᵀ; A_c, −(W + δI)] with the static
-  // δ = settings.static_regularization (a proximal term): K without δ is
-  // singular for LPs whose A_c lacks full column rank and for redundant or
-  // inconsistent equalities, and the τ-elimination below needs the exact
-  // identity of the matrix actually solved. Only the direction depends on δ;
-  // the residuals that decide termination are exact. The factorisation may
-  // use a larger δ after a failed pivot; iterative refinement then solves
-  // K_δ with the nominal δ, and also removes the rounding error of the LDLᵀ.
+  // The Newton matrix is K = [P, A_cᵀ; A_c, −W]. It is factorised as
+  // K_δ = K + diag(δI, −δI) (quasi-definite for any δ > 0, so the LDLᵀ exists
+  // for any symmetric ordering) and iterative refinement against K itself
+  // removes the effect of δ and the rounding error of the factorisation.
+  // K is singular for LPs whose A_c lacks full column rank and for
+  // redundant or inconsistent equalities: refinement then stops as soon as
+  // it no longer reduces the residual, and the solve returns the K_δ-like
+  // solution. The τ elimination below stays consistent in both cases.
   double nominalReg() const { return set.static_regularization; }
 
   VectorXd Psym(const VectorXd& x) const { return Ps.selfadjointView<Eigen::Upper>() * x; }
@@ -448,16 +448,16 @@ struct QpSolver::Impl {
     return false;
   }
 
-  // K_δ(W) · v with the nominal δ.
+
+  // K(W) · v (no regularisation).
   void multiplyK(const VectorXd& W, const VectorXd& v, VectorXd& out) const {
     const VectorXd vx = v.head(n), vz = v.tail(mc);
-    const double d = nominalReg();
     out.resize(n + mc);
-    out.head(n) = Psym(vx) + d * vx + AcTs * vz;
-    out.tail(mc) = Acs * vx - ((W.array() + d) * vz.array()).matrix();
+    out.head(n) = Psym(vx) + AcTs * vz;
+    out.tail(mc) = Acs * vx - (W.array() * vz.array()).matrix();
   }
 
-  // Solves K_δ(W) v = rhs: LDLᵀ (possibly with a larger δ) + iterative refinement.
+  // Solves K(W) v = rhs: LDLᵀ of K_δ + iterative refinement against K.
   VectorXd solveKkt(const VectorXd& W, const VectorXd& rhs) const {
     VectorXd v = rhs;
     auto& ldl = const_cast<detail::KktLdl&>(kkt);
@@ -715,6 +715,13 @@ struct QpSolver::Impl {
         return finish(QpStatus::DualInfeasible, e, iter,
                       "dual infeasible (unbounded below): descent direction in result.x (Px ~ 0, q'x < 0)");
       }
+      // τ and κ both vanishing: the embedding is heading for its trivial
+      // point (ill-posed or nearly infeasible problem, or numerical trouble);
+      // neither a solution nor a certificate will follow.
+      if (std::max(tau, kappa) < 1e-13) {
+        return finish(QpStatus::NumericalFailure, last, iter,
+                      "tau and kappa both vanished: ill-posed or nearly infeasible problem");
+      }
       if (iter >= set.max_iterations) {
         return finish(QpStatus::IterationLimit, last, iter, "iteration limit reached before convergence");
       }
@@ -728,14 +735,19 @@ struct QpSolver::Impl {
       rhs << -qs, bs;
       const VectorXd v2 = solveKkt(W, rhs);
       const VectorXd v2x = v2.head(n), v2z = v2.tail(mc);
-      const VectorXd w = v2x - x / tau;
-      // Denominator of the τ elimination, in the form that follows from
-      // K_δ v2 = [−q; b] (always positive):
-      //   κ/τ + xᵀPx/τ² − (q + 2Px/τ)ᵀv2x − bᵀv2z
-      //   = κ/τ + ‖v2x − x/τ‖²_P + δ‖v2x‖² + v2zᵀ(W + δI)v2z.
-      const double denom = kappa / tau + w.dot(Psym(w)) + nominalReg() * v2x.squaredNorm() +
-                           v2z.dot(((W.array() + nominalReg()) * v2z.array()).matrix());
       const VectorXd qPx = qs + 2.0 * Px / tau;
+      // Denominator of the τ elimination. Row 3 of the Newton system gives
+      //   D = κ/τ + xᵀPx/τ² − (q + 2Px/τ)ᵀv2x − bᵀv2z
+      // for whatever v2 the solve returned (so row 3 holds exactly). If
+      // K v2 = [−q; b] holds it equals κ/τ + ‖v2x − x/τ‖²_P + v2zᵀWv2z > 0;
+      // if rounding makes the first form non-positive, fall back to the
+      // second form with the δ terms of K_δ (always positive).
+      double denom = kappa / tau + xPx / (tau * tau) - qPx.dot(v2x) - bs.dot(v2z);
+      if (!(denom > 0.0) || !std::isfinite(denom)) {
+        const VectorXd w = v2x - x / tau;
+        denom = kappa / tau + w.dot(Psym(w)) + nominalReg() * v2x.squaredNorm() +
+                v2z.dot(((W.array() + nominalReg()) * v2z.array()).matrix());
+      }
 
       // Direction for residual weight eta and complementarity targets rs (per row), rkappa.
       VectorXd dx, dz, ds(mc);

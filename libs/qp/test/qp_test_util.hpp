@@ -14,7 +14,21 @@
 
 namespace ironflight::qp::test {
 
+using Eigen::VectorXd;
+
 constexpr double kInf = std::numeric_limits<double>::infinity();
+
+inline SparseMatrix identity(int n) {
+  SparseMatrix I(n, n);
+  I.setIdentity();
+  return I;
+}
+
+inline SparseMatrix dense(const Eigen::MatrixXd& M) {
+  SparseMatrix S = M.sparseView(0.0, 0.0);
+  S.makeCompressed();
+  return S;
+}
 
 inline SparseMatrix randomSparse(int rows, int cols, double density, std::mt19937& rng) {
   std::uniform_real_distribution<double> val(-1.0, 1.0), coin(0.0, 1.0);
@@ -126,16 +140,78 @@ inline void expectKkt(const QpProblem& p, const QpResult& r, double tol) {
   EXPECT_NEAR(r.objective, obj, 1e-9 * (1.0 + std::abs(obj)));
 }
 
-inline SparseMatrix identity(int n) {
-  SparseMatrix I(n, n);
-  I.setIdentity();
-  return I;
+// Feasible two-sided rows around A x0, then one extra row that is a positive
+// combination of some rows with an upper bound below the combination of their
+// lower bounds.
+inline QpProblem randomPrimalInfeasible(int n, int m, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::uniform_real_distribution<double> w(0.1, 1.0);
+  QpProblem p;
+  p.P = randomPsd(n, std::min(1.0, 4.0 / n), 1e-2, rng);
+  p.q = VectorXd::NullaryExpr(n, [&]() { return g(rng); });
+  const SparseMatrix A0 = randomSparse(m, n, std::min(1.0, 3.0 / n), rng);
+  const VectorXd x0 = VectorXd::NullaryExpr(n, [&]() { return g(rng); });
+  const VectorXd Ax0 = A0 * x0;
+  VectorXd l(m + 1), u(m + 1);
+  for (int i = 0; i < m; ++i) {
+    l[i] = Ax0[i] - w(rng);
+    u[i] = (i % 3 == 0) ? kInf : Ax0[i] + w(rng);
+  }
+  Eigen::RowVectorXd combo = Eigen::RowVectorXd::Zero(n);
+  double lower_of_combo = 0.0;
+  const Eigen::MatrixXd A0d(A0);
+  for (int i = 0; i < m; i += 2) {
+    const double c = w(rng);
+    combo += c * A0d.row(i);
+    lower_of_combo += c * l[i];
+  }
+  l[m] = -kInf;
+  u[m] = lower_of_combo - 0.5;
+  Eigen::MatrixXd A(m + 1, n);
+  A << A0d, combo;
+  p.A = dense(A);
+  p.l = l;
+  p.u = u;
+  return p;
 }
 
-inline SparseMatrix dense(const Eigen::MatrixXd& M) {
-  SparseMatrix S = M.sparseView(0.0, 0.0);
-  S.makeCompressed();
-  return S;
+// PSD P with null vector d, qᵀd = −1, every constraint row either orthogonal
+// to d (equality) or bounded only on the side d moves away from.
+inline QpProblem randomDualInfeasible(int n, int m, unsigned seed, bool linear) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::uniform_real_distribution<double> w(0.1, 1.0);
+  const VectorXd d = VectorXd::NullaryExpr(n, [&]() { return g(rng); });
+  const Eigen::MatrixXd proj = Eigen::MatrixXd::Identity(n, n) - d * d.transpose() / d.squaredNorm();
+  QpProblem p;
+  if (linear) {
+    p.P = SparseMatrix(n, n);
+  } else {
+    const Eigen::MatrixXd M = Eigen::MatrixXd::NullaryExpr(n / 2, n, [&]() { return g(rng); }) * proj;
+    p.P = dense(M.transpose() * M);
+  }
+  const VectorXd q0 = VectorXd::NullaryExpr(n, [&]() { return g(rng); });
+  p.q = q0 - (q0.dot(d) + 1.0) / d.squaredNorm() * d;
+  Eigen::MatrixXd A = Eigen::MatrixXd::NullaryExpr(m, n, [&]() { return g(rng); });
+  const VectorXd x0 = VectorXd::NullaryExpr(n, [&]() { return g(rng); });
+  p.l.resize(m);
+  p.u.resize(m);
+  for (int i = 0; i < m; ++i) {
+    if (i % 4 == 0) A.row(i) = A.row(i) * proj;  // orthogonal to d
+    const double ad = A.row(i).dot(d), ax = A.row(i).dot(x0);
+    if (i % 4 == 0) {
+      p.l[i] = p.u[i] = ax;
+    } else if (ad > 0) {
+      p.l[i] = ax - w(rng);
+      p.u[i] = kInf;
+    } else {
+      p.l[i] = -kInf;
+      p.u[i] = ax + w(rng);
+    }
+  }
+  p.A = dense(A);
+  return p;
 }
 
 }  // namespace ironflight::qp::test

@@ -56,7 +56,7 @@ struct QpSettings {
   int max_iterations = 100;
   double eps_abs = 1e-8;          // absolute tolerance on residuals and gap
   double eps_rel = 1e-8;          // relative tolerance (scaled by the data/iterate norms)
-  double eps_infeasible = 1e-8;   // tolerance of infeasibility certificates (normalised)
+  double eps_infeasible = 1e-7;   // tolerance of infeasibility certificates (see docs/qp.md)
   int scaling_iterations = 15;    // Ruiz equilibration passes (0 disables)
   double static_regularization = 1e-8;  // δ added to the KKT diagonal blocks (scaled problem)
   int max_refinement_steps = 10;  // iterative refinement of every KKT solve
