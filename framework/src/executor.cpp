@@ -27,11 +27,11 @@ std::uint64_t Notifier::generation() const {
 
 CallbackQueue::CallbackQueue() = default;
 
-void CallbackQueue::push(const std::shared_ptr<Executable>& e) {
+void CallbackQueue::push(const std::weak_ptr<Executable>& e, Executable* raw) {
   std::shared_ptr<Notifier> n;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (e->queued.exchange(true)) return;  // already waiting to run
+    if (raw->queued.exchange(true)) return;  // already waiting to run
     ready_.push_back(e);
     n = notifier_;
   }

@@ -82,27 +82,36 @@ std::int64_t Clock::nowNs() const {
 
 // ---- listener ----------------------------------------------------------------
 
+// Marks an entity ready (or, for clients, runs it) from Fast DDS's thread.
+// It never owns the entity: an entity destroyed from inside a Fast DDS
+// callback deadlocks Fast DDS, so destructors detach() first, which waits for
+// a callback in flight.
 class ReaderCore : public dds::DataReaderListener {
  public:
-  // direct: run the entity in the listener thread (clients), else queue it.
-  ReaderCore(std::weak_ptr<Executable> e, CallbackQueue* q, bool direct)
-      : entity_(std::move(e)), queue_(q), direct_(direct) {}
+  ReaderCore(const std::shared_ptr<Executable>& e, std::shared_ptr<CallbackQueue> q, bool direct)
+      : raw_(e.get()), weak_(e), queue_(std::move(q)), direct_(direct) {}
   void on_data_available(dds::DataReader*) override {
-    auto e = entity_.lock();
-    if (!e) return;
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!raw_) return;
     if (direct_) {
-      std::lock_guard<std::mutex> lock(e->execution_mutex);
-      e->execute();
+      std::lock_guard<std::mutex> exec_lock(raw_->execution_mutex);
+      raw_->execute();
     } else {
-      queue_->push(e);
+      queue_->push(weak_, raw_);
     }
   }
   void on_sample_lost(dds::DataReader*, const dds::SampleLostStatus& s) override { lost_ = s.total_count; }
   std::uint64_t lost() const { return lost_; }
+  void detach() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    raw_ = nullptr;
+  }
 
  private:
-  std::weak_ptr<Executable> entity_;
-  CallbackQueue* queue_;
+  std::mutex mutex_;
+  Executable* raw_;
+  std::weak_ptr<Executable> weak_;
+  std::shared_ptr<CallbackQueue> queue_;
   bool direct_;
   std::atomic<std::uint64_t> lost_{0};
 };
@@ -151,13 +160,14 @@ SubscriptionBase::SubscriptionBase(Node& node, const std::string& topic, std::un
 }
 
 void SubscriptionBase::start(const std::shared_ptr<Executable>& self) {
-  listener_ = std::make_unique<ReaderCore>(std::weak_ptr<Executable>(self), &node_.queue(),
+  listener_ = std::make_unique<ReaderCore>(self, node_.queuePtr(),
                                            false);
   reader_->set_listener(listener_.get());
   node_.queue().push(self);  // samples that arrived before the listener
 }
 
 SubscriptionBase::~SubscriptionBase() {
+  if (listener_) listener_->detach();
   reader_->set_listener(nullptr);
   node_.withdrawEndpoint(gid_, true);
   node_.context().subscriber()->delete_datareader(reader_);
@@ -197,13 +207,14 @@ ServiceBase::ServiceBase(Node& node, const std::string& service, std::unique_ptr
 }
 
 void ServiceBase::start(const std::shared_ptr<Executable>& self) {
-  listener_ = std::make_unique<ReaderCore>(std::weak_ptr<Executable>(self), &node_.queue(),
+  listener_ = std::make_unique<ReaderCore>(self, node_.queuePtr(),
                                            false);
   request_reader_->set_listener(listener_.get());
   node_.queue().push(self);
 }
 
 ServiceBase::~ServiceBase() {
+  if (listener_) listener_->detach();
   request_reader_->set_listener(nullptr);
   node_.withdrawEndpoint(reader_gid_, true);
   node_.withdrawEndpoint(writer_gid_, false);
@@ -255,12 +266,13 @@ ClientBase::ClientBase(Node& node, const std::string& service, std::unique_ptr<d
 }
 
 void ClientBase::start(const std::shared_ptr<Executable>& self) {
-  listener_ = std::make_unique<ReaderCore>(std::weak_ptr<Executable>(self), &node_.queue(),
+  listener_ = std::make_unique<ReaderCore>(self, node_.queuePtr(),
                                            true);
   reply_reader_->set_listener(listener_.get());
 }
 
 ClientBase::~ClientBase() {
+  if (listener_) listener_->detach();
   reply_reader_->set_listener(nullptr);
   node_.withdrawEndpoint(reader_gid_, true);
   node_.withdrawEndpoint(writer_gid_, false);

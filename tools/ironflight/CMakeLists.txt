@@ -1,3 +1,8 @@
 ironflight_add_program(ironflight
   SOURCES main.cpp cli_common.cpp cli_graph.cpp cli_lifecycle.cpp cli_launch.cpp components.cpp
   LIBS ironflight_framework ironflight_demo_components)
+
+ironflight_add_test(test_cli
+  SOURCES test/test_cli.cpp
+  LABEL integration TIMEOUT 180)
+add_dependencies(test_cli ironflight)

@@ -55,7 +55,8 @@ double Args::number(const std::string& name, double fallback) const {
 
 void waitForGraph(framework::Context& ctx, std::chrono::milliseconds limit) {
   // Discovery by unicast probes answers within a few hundred ms on loopback;
-  // stop once nodes and topics have not changed for 400 ms.
+  // stop once nodes and topics have not changed for 500 ms, after at least
+  // 1.2 s (a graph seen as empty too early would be a wrong answer).
   const auto start = std::chrono::steady_clock::now();
   auto last_change = start;
   std::size_t nodes = 0, topics = 0;
@@ -66,8 +67,8 @@ void waitForGraph(framework::Context& ctx, std::chrono::milliseconds limit) {
       topics = t;
       last_change = std::chrono::steady_clock::now();
     }
-    if (std::chrono::steady_clock::now() - last_change > std::chrono::milliseconds(400) &&
-        std::chrono::steady_clock::now() - start > std::chrono::milliseconds(600))
+    if (std::chrono::steady_clock::now() - last_change > std::chrono::milliseconds(500) &&
+        std::chrono::steady_clock::now() - start > std::chrono::milliseconds(1200))
       break;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }

@@ -102,7 +102,11 @@ int topicCommand(const std::vector<std::string>& argv) {
   if (verb != "echo" && verb != "hz") throw UsageError("unknown verb '" + verb + "'");
   if (a.positional().size() != 2) throw UsageError("expected a topic name");
   const std::string topic = expandTopicName(a.positional()[1], "ironflight_cli", "/");
+  // Read every numeric option before waiting on the graph: bad input fails at once.
   const double timeout = a.number("--timeout", 10.0);
+  const long count_option = static_cast<long>(a.number("--count", 0));
+  const std::size_t window = static_cast<std::size_t>(a.number("--window", 10000));
+  const double duration = a.number("--duration", 0.0);
   const std::string type =
       a.value("--type", "").empty() ? waitForTopicType(ctx, topic, timeout) : ddsTypeName(a.value("--type", ""));
   Node node(ctx, cliNodeName());
@@ -113,7 +117,7 @@ int topicCommand(const std::vector<std::string>& argv) {
   if (verb == "echo") {
     IdlRegistry reg(IdlRegistry::defaultRoot());
     reg.structForType(type);  // fails early, clearly, for a type we cannot decode
-    const long wanted = a.flag("--once") ? 1 : static_cast<long>(a.number("--count", 0));
+    const long wanted = a.flag("--once") ? 1 : count_option;
     std::atomic<long> printed{0};
     auto sub = createGenericSubscription(node, topic, type, qos, [&](const SerializedMessage& msg) {
       std::lock_guard<std::mutex> lock(m);
@@ -132,8 +136,6 @@ int topicCommand(const std::vector<std::string>& argv) {
   }
 
   // hz
-  const std::size_t window = static_cast<std::size_t>(a.number("--window", 10000));
-  const double duration = a.number("--duration", 0.0);
   std::vector<double> stamps;
   auto sub = createGenericSubscription(node, topic, type, qos, [&](const SerializedMessage&) {
     std::lock_guard<std::mutex> lock(m);

@@ -52,7 +52,9 @@ class Notifier {
 class CallbackQueue {
  public:
   CallbackQueue();
-  void push(const std::shared_ptr<Executable>& e);
+  void push(const std::shared_ptr<Executable>& e) { push(e, e.get()); }
+  // From a listener that must not own the entity: `raw` is alive meanwhile.
+  void push(const std::weak_ptr<Executable>& e, Executable* raw);
   std::shared_ptr<Executable> pop();
   void setNotifier(std::shared_ptr<Notifier> n);
   std::shared_ptr<Notifier> notifier() const;

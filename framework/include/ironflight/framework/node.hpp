@@ -288,6 +288,7 @@ class Node {
   std::string fullyQualifiedName() const { return fullyQualifiedNodeName(namespace_, name_); }
   Context& context() { return context_; }
   CallbackQueue& queue() { return *queue_; }
+  const std::shared_ptr<CallbackQueue>& queuePtr() const { return queue_; }
   const Clock& clock() const { return clock_; }
   Parameters& parameters() { return parameters_; }
 

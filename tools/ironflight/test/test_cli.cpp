@@ -1,0 +1,122 @@
+// The ironflight CLI against a launch in another process (manual mode): the
+// operator's path to driving lifecycles, as 'ros2 lifecycle' would.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <thread>
+
+namespace {
+
+std::string bin() { return std::string(std::getenv("IRONFLIGHT_BIN_DIR")) + "/ironflight"; }
+
+struct CliRun {
+  int rc;
+  std::string out;
+};
+
+CliRun run(const std::string& args) {
+  const std::string cmd = bin() + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf{};
+  while (fgets(buf.data(), buf.size(), p)) out += buf.data();
+  const int status = pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+class CliAgainstManualLaunch : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    setenv("ROS_DOMAIN_ID", std::to_string(100 + getpid() % 120).c_str(), 1);
+    launcher_ = fork();
+    if (launcher_ == 0) {
+      const std::string b = bin();
+      execl(b.c_str(), b.c_str(), "launch", "launch_configs/demo.yaml", "--manual", "--duration", "120",
+            static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    // Wait until both lifecycle nodes are visible.
+    for (int i = 0; i < 50; ++i) {
+      const CliRun r = run("lifecycle nodes --wait 1");
+      if (r.out.find("/demo/listener") != std::string::npos && r.out.find("/demo/talker") != std::string::npos)
+        return;
+    }
+    FAIL() << "the launched nodes never appeared";
+  }
+  void TearDown() override {
+    kill(launcher_, SIGINT);
+    int status = 0;
+    waitpid(launcher_, &status, 0);
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "launcher status " << status;
+  }
+  pid_t launcher_ = -1;
+};
+
+}  // namespace
+
+TEST_F(CliAgainstManualLaunch, LifecycleVerbsDriveNodesInAnotherProcess) {
+  EXPECT_EQ(run("lifecycle get /demo/talker").out, "unconfigured [1]\n");
+  const CliRun list = run("lifecycle list /demo/talker");
+  EXPECT_EQ(list.out,
+            "- configure [1]\n\tStart: unconfigured\n\tGoal: configuring\n"
+            "- shutdown [5]\n\tStart: unconfigured\n\tGoal: shuttingdown\n");
+  EXPECT_EQ(run("lifecycle set /demo/talker configure").out, "Transitioning successful\n");
+  EXPECT_EQ(run("lifecycle set /demo/listener 1").out, "Transitioning successful\n");  // by id
+  EXPECT_EQ(run("lifecycle get /demo/talker").out, "inactive [2]\n");
+  EXPECT_EQ(run("lifecycle set demo/talker activate").rc, 0);
+  EXPECT_EQ(run("lifecycle set /demo/listener activate").rc, 0);
+  EXPECT_EQ(run("lifecycle get /demo/talker").out, "active [3]\n");
+
+  const CliRun bad = run("lifecycle set /demo/talker fly");
+  EXPECT_EQ(bad.rc, 1);
+  EXPECT_NE(bad.out.find("Unknown transition requested, available ones are:\n- deactivate [4]\n- shutdown [7]"),
+            std::string::npos)
+      << bad.out;
+  const CliRun missing = run("lifecycle get /nobody --timeout 1");
+  EXPECT_EQ(missing.rc, 1);
+  EXPECT_NE(missing.out.find("'/nobody/get_state' is not available"), std::string::npos) << missing.out;
+  EXPECT_EQ(run("lifecycle set").rc, 2);  // usage error
+
+  // The graph and the data, seen from a third process.
+  const CliRun nodes = run("node list");
+  EXPECT_NE(nodes.out.find("/demo/talker\n"), std::string::npos) << nodes.out;
+  EXPECT_EQ(nodes.out.find("_lifecycle_manager"), std::string::npos) << "hidden nodes are hidden";
+  const CliRun topics = run("topic list -t");
+  EXPECT_NE(topics.out.find("/demo/chatter [std_msgs/msg/Header]"), std::string::npos) << topics.out;
+  EXPECT_NE(topics.out.find("/demo/talker/transition_event [lifecycle_msgs/msg/TransitionEvent]"),
+            std::string::npos)
+      << topics.out;
+  const CliRun echo = run("topic echo /demo/chatter --once");
+  EXPECT_EQ(echo.rc, 0);
+  EXPECT_NE(echo.out.find("frame_id: hello "), std::string::npos) << echo.out;
+  EXPECT_NE(echo.out.find("---"), std::string::npos);
+  const CliRun hz = run("topic hz /demo/chatter --duration 2.5");
+  EXPECT_EQ(hz.rc, 0);
+  const auto pos = hz.out.rfind("average rate: ");
+  ASSERT_NE(pos, std::string::npos) << hz.out;
+  const double rate = std::stod(hz.out.substr(pos + 14));
+  EXPECT_GT(rate, 10.0);  // the demo talker publishes at 20 Hz
+  EXPECT_LT(rate, 30.0);
+}
+
+TEST(Cli, BadInputGivesClearErrorsAndExitCodes) {
+  EXPECT_EQ(run("").rc, 2);
+  EXPECT_EQ(run("--help").rc, 0);
+  EXPECT_EQ(run("frobnicate").rc, 2);
+  EXPECT_EQ(run("topic").rc, 2);
+  EXPECT_EQ(run("topic echo /x --count many").rc, 2);
+  const CliRun missing_file = run("launch /no/such/file.yaml");
+  EXPECT_EQ(missing_file.rc, 1);
+  EXPECT_NE(missing_file.out.find("/no/such/file.yaml: cannot open launch config"), std::string::npos);
+  for (const char* verb : {"node", "topic", "lifecycle", "launch"}) {
+    const CliRun h = run(std::string(verb) + " --help");
+    EXPECT_EQ(h.rc, 0) << verb;
+    EXPECT_NE(h.out.find("usage: ironflight"), std::string::npos) << verb;
+  }
+}
