@@ -720,8 +720,10 @@ void Plant::Impl::computeGains() {
   for (size_t i = 0; i < model.joints.size(); ++i) {
     const int u = mobod(model.joints[i].child_body).getFirstUIndex(state);
     const double inertia = M(u, u);
-    kp[i] = inertia * wn * wn;
-    kd[i] = 2.0 * zeta * inertia * wn;
+    // A stance ankle carries the whole robot although its own inertia is a
+    // foot's: the stiffness floor keeps such joints from folding.
+    kp[i] = std::max(inertia * wn * wn, p.joint_control.min_stiffness);
+    kd[i] = 2.0 * zeta * std::sqrt(kp[i] * inertia);
   }
 }
 

@@ -177,7 +177,9 @@ TEST(PlantFaults, SensorFaultsHitTheRightChannelAtTheScheduledTime) {
   for (const auto& s : ft) {
     const bool bad = !s.wrench.allFinite() || s.wrench.cwiseAbs().maxCoeff() > 1e8;
     if (s.jet == 1 && in(s.stamp, 0.5, 0.7)) garbage += bad;
-    if (s.jet == 0 || !in(s.stamp, 0.5, 0.7)) EXPECT_FALSE(bad) << s.jet << " at " << s.stamp;
+    if (s.jet == 0 || !in(s.stamp, 0.5, 0.7)) {
+      EXPECT_FALSE(bad) << s.jet << " at " << s.stamp;
+    }
   }
   EXPECT_EQ(garbage, 40);
   EXPECT_NEAR(max_ft3_delay, 0.05, 1e-6);
