@@ -11,7 +11,7 @@ target_compile_definitions(ironflight_framework_core PRIVATE
 if(TARGET ironflight_idl)
   ironflight_add_library(framework
     SOURCES src/qos.cpp src/context.cpp src/executor.cpp src/node.cpp src/lifecycle_node.cpp src/generic.cpp
-      src/component_registry.cpp src/lifecycle_manager.cpp
+      src/component_registry.cpp src/lifecycle_manager.cpp src/lockstep.cpp
     PUBLIC_LIBS ironflight_framework_core ironflight_idl fastrtps Threads::Threads)
 endif()
 
@@ -28,6 +28,10 @@ ironflight_add_test(test_launch_config
 if(TARGET ironflight_framework)
   ironflight_add_test(test_runtime
     SOURCES test/test_runtime.cpp
+    LIBS ironflight_framework
+    LABEL integration TIMEOUT 120)
+  ironflight_add_test(test_lockstep
+    SOURCES test/test_lockstep.cpp
     LIBS ironflight_framework
     LABEL integration TIMEOUT 120)
   ironflight_add_test(test_idl_reflection

@@ -120,6 +120,8 @@ bool Executor::runOne() {
       if (e->isDue()) any |= runExclusive(*e);
     }
   }
+  // Lockstep: a node acknowledges a tick only after its work for it is done.
+  for (Node* n : nodes) n->lockstepAfterWork();
   return any;
 }
 

@@ -12,6 +12,7 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastrtps/rtps/common/WriteParams.h>
 
+#include <ironflight_msgs/msg/HeartbeatPubSubTypes.h>
 #include <rosgraph_msgs/msg/ClockPubSubTypes.h>
 
 #include <chrono>
@@ -385,13 +386,25 @@ Node::Node(Context& context, const std::string& name, const NodeOptions& options
   bool use_sim_time = options.use_sim_time;
   auto it = options.parameter_overrides.find("use_sim_time");
   if (it != options.parameter_overrides.end()) use_sim_time = convertParameter<bool>("use_sim_time", it->second);
+  bool lockstep = options.lockstep;
+  auto ls = options.parameter_overrides.find("lockstep");
+  if (ls != options.parameter_overrides.end()) lockstep = convertParameter<bool>("lockstep", ls->second);
   context_.addNode(namespace_, name_);
-  if (use_sim_time) {
+  if (use_sim_time || lockstep) {
     auto sim = std::make_shared<SimTime>();
     clock_ = Clock(Clock::Kind::Ros, sim);
+    // Lockstep needs every tick: a reliable /clock (a reliable writer still
+    // serves ROS 2's best-effort /clock readers).
+    const QosProfile clock_qos = lockstep ? QosProfile{}.reliable().keepLast(100) : QosProfile::clock();
+    if (lockstep) {
+      lockstep_ack_ = std::make_shared<Publisher<ironflight_msgs::msg::HeartbeatPubSubType>>(
+          *this, "/lockstep/ack", QosProfile{}.reliable().keepLast(100));
+    }
     clock_subscription_ = createSubscription<rosgraph_msgs::msg::ClockPubSubType>(
-        "/clock", QosProfile::clock(), [sim](const rosgraph_msgs::msg::Clock& c) {
-          sim->set(static_cast<std::int64_t>(c.clock().sec()) * 1000000000LL + c.clock().nanosec());
+        "/clock", clock_qos, [this, sim](const rosgraph_msgs::msg::Clock& c) {
+          const std::int64_t t = static_cast<std::int64_t>(c.clock().sec()) * 1000000000LL + c.clock().nanosec();
+          if (t >= sim->nowNs()) sim->set(t);
+          if (lockstep_ack_) tick_to_ack_ = t;
         });
   } else {
     clock_ = Clock(Clock::Kind::Ros, nullptr);
@@ -438,6 +451,22 @@ std::shared_ptr<Timer> Node::createWallTimer(std::chrono::nanoseconds period, st
   keep(t);
   if (auto n = queue_->notifier()) n->notify();
   return t;
+}
+
+void Node::lockstepAfterWork() {
+  if (!lockstep_ack_) return;
+  const std::int64_t t = tick_to_ack_.load();
+  if (t < 0) return;
+  for (const auto& e : executables())
+    if (e->isDue()) return;  // work left for this tick
+  std::int64_t expected = t;
+  if (!tick_to_ack_.compare_exchange_strong(expected, -1)) return;  // a newer tick came in
+  ironflight_msgs::msg::Heartbeat ack;
+  ack.header().stamp().sec(static_cast<std::int32_t>(t / 1000000000));
+  ack.header().stamp().nanosec(static_cast<std::uint32_t>(t % 1000000000));
+  ack.node_name(fullyQualifiedName());
+  ack.sequence_number(++tick_index_);
+  static_cast<Publisher<ironflight_msgs::msg::HeartbeatPubSubType>*>(lockstep_ack_.get())->publish(ack);
 }
 
 void Node::announceEndpoint(const Gid& gid, bool is_reader) { context_.addEndpoint(namespace_, name_, gid, is_reader); }

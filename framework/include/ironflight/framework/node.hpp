@@ -274,6 +274,10 @@ struct NodeOptions {
   std::vector<std::string> remappings;  // "from:=to" rules
   ParameterOverrides parameter_overrides;
   bool use_sim_time = false;
+  // Lockstep (docs/architecture.md): simulated time from a reliable /clock,
+  // and an acknowledgement on /lockstep/ack once the node's work for each
+  // tick is done. Implies use_sim_time. Also set by the parameter "lockstep".
+  bool lockstep = false;
 };
 
 class Node {
@@ -337,6 +341,11 @@ class Node {
   // Every timer and entity of the node, for executors.
   std::vector<std::shared_ptr<Executable>> executables();
 
+  // Lockstep: called by the executor after each pass; acknowledges the
+  // current tick once nothing of this node is due any more.
+  void lockstepAfterWork();
+  bool lockstep() const { return lockstep_ack_ != nullptr; }
+
   // Entity bookkeeping for the graph (called by endpoints).
   void announceEndpoint(const Gid& gid, bool is_reader);
   void withdrawEndpoint(const Gid& gid, bool is_reader);
@@ -359,6 +368,9 @@ class Node {
   std::vector<std::shared_ptr<Executable>> executables_;
   std::vector<std::weak_ptr<PublisherBase>> publishers_;
   std::shared_ptr<SubscriptionBase> clock_subscription_;
+  std::shared_ptr<PublisherBase> lockstep_ack_;
+  std::atomic<std::int64_t> tick_to_ack_{-1};
+  std::atomic<std::uint64_t> tick_index_{0};
 };
 
 }  // namespace ironflight::framework
