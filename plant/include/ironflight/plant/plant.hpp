@@ -13,8 +13,9 @@
 //  - scheduled fault injection.
 //
 // Inputs:  setJointReferences, setThrottleCommands, setJetPower, injectFault.
-// Step:    advance(dt) integrates exactly round(dt / integration_step) fixed
-//          steps (remainders carry over), so time is deterministic.
+// Step:    advance(dt) integrates the fixed steps (integration_step, 0.5 ms)
+//          that fit in the accumulated time; remainders carry over, so the
+//          time grid does not depend on how dt is split.
 // Outputs: take*() drain the samples produced since the last call (each
 //          stamped with its capture time); latest*() peek at the newest one;
 //          groundTruth() is exact and noise-free at the current time.
