@@ -12,7 +12,7 @@ if(TARGET ironflight_idl)
   ironflight_add_library(framework
     SOURCES src/qos.cpp src/context.cpp src/executor.cpp src/node.cpp src/lifecycle_node.cpp src/generic.cpp
       src/component_registry.cpp src/lifecycle_manager.cpp src/lockstep.cpp
-    PUBLIC_LIBS ironflight_framework_core ironflight_idl fastrtps Threads::Threads)
+    PUBLIC_LIBS ironflight_framework_core ironflight_idl fastrtps Threads::Threads Eigen3::Eigen)
 endif()
 
 ironflight_add_test(test_lifecycle_state_machine
@@ -34,6 +34,9 @@ if(TARGET ironflight_framework)
     SOURCES test/test_lockstep.cpp
     LIBS ironflight_framework
     LABEL integration TIMEOUT 120)
+  ironflight_add_test(test_msg_conversions
+    SOURCES test/test_msg_conversions.cpp
+    LIBS ironflight_framework)
   ironflight_add_test(test_idl_reflection
     SOURCES test/test_idl_reflection.cpp
     LIBS ironflight_framework)
