@@ -451,36 +451,58 @@ struct QpSolver::Impl {
 
   // K(W) · v (no regularisation).
   void multiplyK(const VectorXd& W, const VectorXd& v, VectorXd& out) const {
-    const VectorXd vx = v.head(n), vz = v.tail(mc);
-    out.resize(n + mc);
-    out.head(n) = Psym(vx) + AcTs * vz;
-    out.tail(mc) = Acs * vx - (W.array() * vz.array()).matrix();
+    // One pass over the upper triangle of P and over A_cᵀ (whose column k is
+    // row k of A_c), no temporaries: this runs after every KKT solve.
+    out.setZero(n + mc);
+    const double* vx = v.data();
+    const double* vz = v.data() + n;
+    double* ox = out.data();
+    double* oz = out.data() + n;
+    const int* pp = Ps.outerIndexPtr();
+    const int* pi = Ps.innerIndexPtr();
+    const double* pv = Ps.valuePtr();
+    for (int j = 0; j < n; ++j) {
+      for (int p = pp[j]; p < pp[j + 1]; ++p) {
+        const int i = pi[p];
+        ox[i] += pv[p] * vx[j];
+        if (i != j) ox[j] += pv[p] * vx[i];
+      }
+    }
+    const int* ap = AcTs.outerIndexPtr();
+    const int* ai = AcTs.innerIndexPtr();
+    const double* av = AcTs.valuePtr();
+    for (int k = 0; k < mc; ++k) {
+      double acc = -W[k] * vz[k];
+      for (int p = ap[k]; p < ap[k + 1]; ++p) {
+        const int j = ai[p];
+        ox[j] += av[p] * vz[k];
+        acc += av[p] * vx[j];
+      }
+      oz[k] = acc;
+    }
   }
 
   // Solves K(W) v = rhs: LDLᵀ of K_δ + iterative refinement against K.
-  VectorXd solveKkt(const VectorXd& W, const VectorXd& rhs) const {
+  VectorXd solveKkt(const VectorXd& W, const VectorXd& rhs) {
     VectorXd v = rhs;
-    auto& ldl = const_cast<detail::KktLdl&>(kkt);
-    ldl.solve(v.data());
+    kkt.solve(v.data());
     const double tol = 1e-13 * (1.0 + infNorm(rhs));
-    VectorXd r, kv;
-    multiplyK(W, v, kv);
-    r = rhs - kv;
-    double rnorm = infNorm(r);
+    multiplyK(W, v, ws_kv);
+    ws_r = rhs - ws_kv;
+    double rnorm = infNorm(ws_r);
     for (int it = 0; it < set.max_refinement_steps && rnorm > tol; ++it) {
-      VectorXd dv = r;
-      ldl.solve(dv.data());
-      VectorXd v_new = v + dv;
-      multiplyK(W, v_new, kv);
-      VectorXd r_new = rhs - kv;
-      const double rn = infNorm(r_new);
+      kkt.solve(ws_r.data());  // ws_r now holds the correction
+      ws_vnew = v + ws_r;
+      multiplyK(W, ws_vnew, ws_kv);
+      ws_r = rhs - ws_kv;
+      const double rn = infNorm(ws_r);
       if (!(rn < rnorm)) break;  // not improving (e.g. singular unregularised K)
-      v = std::move(v_new);
-      r = std::move(r_new);
+      v.swap(ws_vnew);
       rnorm = rn;
     }
     return v;
   }
+  VectorXd ws_r, ws_kv, ws_vnew;  // refinement workspaces
 
   // ---- residuals on the original problem ------------------------------------
   struct Evaluation {
@@ -693,7 +715,10 @@ struct QpSolver::Impl {
       }
       if (last.converged) return finish(QpStatus::Solved, last, iter, "solved");
       VectorXd cert;
-      if (primalInfeasible(z, cert)) {
+      // Certificates only emerge as τ → 0 with κ > 0; skipping the checks
+      // while τ ≥ κ saves their matrix-vector products on feasible problems.
+      const bool may_be_infeasible = tau < kappa;
+      if (may_be_infeasible && primalInfeasible(z, cert)) {
         Evaluation e;
         e.x = VectorXd::Zero(n);
         e.y = cert;
@@ -704,7 +729,7 @@ struct QpSolver::Impl {
         return finish(QpStatus::PrimalInfeasible, e, iter,
                       "primal infeasible: certificate y in result.y (A'y ~ 0, support of [l,u] along y < 0)");
       }
-      if (dualInfeasible(x, cert)) {
+      if (may_be_infeasible && dualInfeasible(x, cert)) {
         Evaluation e;
         e.x = cert;
         e.y = VectorXd::Zero(m);
