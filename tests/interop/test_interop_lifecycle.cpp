@@ -100,6 +100,40 @@ TEST(LifecycleAcrossProcesses, ConfigureActivateDeactivateCleanupShutdown) {
   EXPECT_EQ(last, std::optional<std::string>("stopping in state 4")) << peer.transcript();
 }
 
+// The same walk with the ironflight CLI (`ironflight lifecycle set/get`, the
+// ros2 lifecycle equivalent) as the driving process. The CLI is another
+// block's program: the test runs it from IRONFLIGHT_BIN_DIR when it is built.
+TEST(LifecycleAcrossProcesses, IronflightCliSetAndGet) {
+  const char* bin_dir = std::getenv("IRONFLIGHT_BIN_DIR");
+  const std::string cli = std::string(bin_dir ? bin_dir : "build/bin") + "/ironflight";
+  if (access(cli.c_str(), X_OK) != 0) GTEST_SKIP() << cli << " is not built";
+  const std::string domain = std::to_string(isolatedDomainId());
+  ChildProcess peer({INTEROP_LIFECYCLE_PEER, "--domain", domain, "--name", "peer"});
+  ASSERT_TRUE(peer.waitForLine("ready", 10s).has_value()) << peer.transcript();
+  // Runs the CLI in the peer's domain; its exit status and first stdout line.
+  auto run = [&](const std::vector<std::string>& args) {
+    std::vector<std::string> argv = {cli, "lifecycle"};
+    argv.insert(argv.end(), args.begin(), args.end());
+    argv.push_back("--timeout");
+    argv.push_back("15");
+    ChildProcess p(argv, {"ROS_DOMAIN_ID=" + domain});
+    const auto line = p.readLine(30s);
+    const auto status = p.wait(30s);
+    return std::make_pair(status.value_or(-1), line.value_or(""));
+  };
+  using Result = std::pair<int, std::string>;
+  EXPECT_EQ(run({"get", "/peer"}), Result(0, "unconfigured [1]"));
+  EXPECT_EQ(run({"set", "/peer", "configure"}), Result(0, "Transitioning successful"));
+  EXPECT_EQ(run({"get", "/peer"}), Result(0, "inactive [2]"));
+  EXPECT_EQ(run({"set", "/peer", "3"}), Result(0, "Transitioning successful"));  // activate, by id
+  EXPECT_EQ(run({"get", "/peer"}), Result(0, "active [3]"));
+  EXPECT_EQ(run({"set", "/peer", "configure"}).first, 1);  // not available from active
+  EXPECT_EQ(run({"set", "/peer", "deactivate"}), Result(0, "Transitioning successful"));
+  EXPECT_EQ(run({"set", "/peer", "cleanup"}), Result(0, "Transitioning successful"));
+  EXPECT_EQ(run({"set", "/peer", "shutdown"}), Result(0, "Transitioning successful"));
+  EXPECT_EQ(run({"get", "/peer"}), Result(0, "finalized [4]"));
+}
+
 // Two network namespaces joined by a veth pair: two "hosts" of our own.
 class LifecycleAcrossNetworkNamespaces : public ::testing::Test {
  protected:
