@@ -264,3 +264,41 @@ TEST(Runtime, SimulatedTimeDrivesTimers) {
   EXPECT_EQ(fired.front(), 15000000);
   EXPECT_EQ(fired.back(), 45000000);
 }
+
+TEST(Runtime, MultiThreadedExecutorRunsEntitiesInParallelButEachOneSerially) {
+  Context ctx(isolatedOptions());
+  Node pub_node(ctx, "pubs");
+  Node sub_node(ctx, "subs");
+  std::atomic<int> in_flight{0}, max_in_flight{0}, done{0};
+  std::atomic<int> in_a{0}, in_b{0}, max_a{0}, max_b{0};
+  auto body = [&](std::atomic<int>& mine, std::atomic<int>& mine_max) {
+    const int now = ++in_flight;
+    max_in_flight = std::max(max_in_flight.load(), now);
+    const int m = ++mine;
+    mine_max = std::max(mine_max.load(), m);
+    std::this_thread::sleep_for(std::chrono::milliseconds(40));
+    --mine;
+    --in_flight;
+    ++done;
+  };
+  auto sa = sub_node.createSubscription<std_msgs::msg::HeaderPubSubType>(
+      "/a", QosProfile::defaults(), [&](const std_msgs::msg::Header&) { body(in_a, max_a); });
+  auto sb = sub_node.createSubscription<std_msgs::msg::HeaderPubSubType>(
+      "/b", QosProfile::defaults(), [&](const std_msgs::msg::Header&) { body(in_b, max_b); });
+  auto pa = pub_node.createPublisher<std_msgs::msg::HeaderPubSubType>("/a");
+  auto pb = pub_node.createPublisher<std_msgs::msg::HeaderPubSubType>("/b");
+  ASSERT_TRUE(eventually([&] { return pa->matchedSubscriptions() == 1 && pb->matchedSubscriptions() == 1; }));
+  Executor exec(2);
+  exec.add(sub_node);
+  {
+    SpinThread spin(exec);
+    for (int i = 0; i < 4; ++i) {
+      pa->publish(std_msgs::msg::Header{});
+      pb->publish(std_msgs::msg::Header{});
+    }
+    EXPECT_TRUE(eventually([&] { return done == 8; }));
+  }
+  EXPECT_EQ(max_a, 1);  // one entity's callbacks never overlap
+  EXPECT_EQ(max_b, 1);
+  EXPECT_EQ(max_in_flight, 2);  // two entities did run at once
+}
