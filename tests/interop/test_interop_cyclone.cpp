@@ -128,6 +128,20 @@ TEST(CycloneInterop, HeaderBothWaysWithCycloneDds) {
   // What Cyclone's writer put on the wire, seen by a Fast DDS reader.
   EXPECT_EQ(cyclone_encapsulation.load(), 0x0001) << "Cyclone did not write XCDR1 little endian";
 
+  // Cyclone announced only loopback unicast locators (GUID prefixes start
+  // with the vendor id: 01.10 is Eclipse Cyclone DDS, 01.0f eProsima).
+  int cyclone_participants = 0;
+  for (const auto& p : ctx.discoveredParticipants()) {
+    if (p.gid[0] != 0x01 || p.gid[1] != 0x10) continue;
+    ++cyclone_participants;
+    EXPECT_FALSE(p.locators.empty());
+    for (const auto& l : p.locators) {
+      EXPECT_FALSE(l.multicast) << "Cyclone announced " << l.text;
+      EXPECT_TRUE(l.loopback) << "Cyclone announced " << l.text;
+    }
+  }
+  EXPECT_EQ(cyclone_participants, 1);
+
   const auto status = cyclone.wait(15s);
   ASSERT_TRUE(status.has_value()) << "cyclone_peer did not finish";
   EXPECT_EQ(*status, 0) << cyclone.transcript();
