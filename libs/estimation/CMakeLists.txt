@@ -3,6 +3,8 @@
 ironflight_add_library(estimation
   SOURCES src/base_pose_ukf.cpp src/thrust_ukf.cpp src/synthetic_truth.cpp
   PUBLIC_LIBS Eigen3::Eigen ironflight_jet_model)
+# The filters run at 400 Hz on fixed-size Eigen matrices: -O3 buys ~10% per step.
+target_compile_options(ironflight_estimation PRIVATE -O3)
 
 ironflight_add_test(test_ukf
   SOURCES test/test_ukf.cpp
@@ -18,3 +20,7 @@ ironflight_add_test(test_thrust_ukf
   SOURCES test/test_thrust_ukf.cpp
   LIBS ironflight_estimation
   LABEL fast)
+
+ironflight_add_program(bench_estimators
+  SOURCES bench/bench_estimators.cpp
+  LIBS ironflight_estimation)

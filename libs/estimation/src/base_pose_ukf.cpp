@@ -167,11 +167,12 @@ BasePoseState BasePoseUkf::propagate(const BasePoseUkfParameters& p, const BaseP
     specific_force -= domega.cross(r) + omega.cross(omega.cross(r));
   }
   BasePoseState y = x;
-  const Quaterniond q_mid = x.orientation * so3::exp(0.5 * dt * omega);
+  const Quaterniond half_step = so3::exp(0.5 * dt * omega);
+  const Quaterniond q_mid = x.orientation * half_step;
   const Vector3d a = q_mid * specific_force + p.gravity_world;
   y.position = x.position + dt * x.velocity + 0.5 * dt * dt * a;
   y.velocity = x.velocity + dt * a;
-  y.orientation = (x.orientation * so3::exp(dt * omega)).normalized();
+  y.orientation = (q_mid * half_step).normalized();
   return y;
 }
 

@@ -95,6 +95,12 @@ SyntheticTruthSource::SyntheticTruthSource(const SyntheticTruthParameters& param
   if (!(s.camera_latency >= 0.0)) throw std::invalid_argument("synthetic truth: camera_latency must be >= 0");
   if (!(parameters.duration > 0.0)) throw std::invalid_argument("synthetic truth: duration must be > 0");
   jet_model::validate(parameters.jet_model);
+  if (!(std::abs(parameters.jet_model_input_gain_error) < 0.5))
+    throw std::invalid_argument("synthetic truth: jet_model_input_gain_error must be within (-0.5, 0.5)");
+  truth_jet_model_ = parameters.jet_model;
+  truth_jet_model_.B_U *= 1.0 + parameters.jet_model_input_gain_error;
+  truth_jet_model_.B_T *= 1.0 + parameters.jet_model_input_gain_error;
+  truth_jet_model_.B_D *= 1.0 + parameters.jet_model_input_gain_error;
   step_ = 1.0 / s.imu_rate_hz;
   camera_every_ = std::max<long>(1, std::lround(s.imu_rate_hz / s.camera_rate_hz));
   for (auto& j : jets_) j = {parameters.jet_model.thrust_min, 0.0};
@@ -185,7 +191,7 @@ bool SyntheticTruthSource::next(TruthFrame& frame) {
                                          });
     if (!rpm_dropped) frame.rpm[j] = makeRpm(j, t, jets_[j].thrust);
     // Truth moves on with the throttle held over the step.
-    jets_[j] = jet_model::integrate(parameters_.jet_model, jets_[j], frame.throttle[j], step_);
+    jets_[j] = jet_model::integrate(truth_jet_model_, jets_[j], frame.throttle[j], step_);
   }
   ++index_;
   return true;
@@ -205,7 +211,7 @@ BasePoseUkfParameters basePoseParametersFor(const SyntheticTruthParameters& trut
   p.camera_linear_velocity_std = s.camera_linear_velocity_std;
   p.camera_angular_velocity_std = s.camera_angular_velocity_std;
   p.ahrs_tilt_std = std::max(2.0 * s.ahrs_orientation_std, 1e-3);
-  p.fusion_delay = std::max(0.04, s.camera_latency + 2.0 / s.imu_rate_hz);
+  p.fusion_delay = s.camera_latency + 0.01;  // margin over the simulated latency
   p.imu_buffer_capacity = std::max<std::size_t>(
       64, static_cast<std::size_t>(std::ceil(4.0 * p.fusion_delay * s.imu_rate_hz)));
   return p;

@@ -109,6 +109,22 @@ TEST(ThrustUkf, TakeOffProfileRmseBelowOnePercentOfPeak) {
     EXPECT_NEAR(s.last.jets[j].bias, truth.sensors.force_bias_along_axis[j], 1.0) << "jet " << j;
 }
 
+// The simulated turbines respond 8% more strongly to the throttle than the
+// estimator's model: the measurements must carry the estimate.
+TEST(ThrustUkf, ToleratesJetModelError) {
+  auto truth = defaultTruth(20.0);
+  truth.jet_model_input_gain_error = 0.08;
+  const auto s = runThrust(truth, thrustParametersFor(truth));
+  std::printf("thrust rmse with 8%% model gain error: %.3f N\n", s.overall_rmse);
+  for (int j = 0; j < kJetCount; ++j) EXPECT_LT(s.rmse[j], 0.01 * kPeakThrust) << "jet " << j;
+  // Without the RPM the force-torque bias cannot be told from thrust: worse.
+  SyntheticTruthParameters no_rpm = defaultTruth(20.0);
+  no_rpm.jet_model_input_gain_error = 0.08;
+  for (int j = 0; j < kJetCount; ++j) no_rpm.sensors.rpm_dropouts.push_back({j, {0.0, 100.0}});
+  const auto r = runThrust(no_rpm, thrustParametersFor(no_rpm));
+  EXPECT_GT(r.overall_rmse, s.overall_rmse) << "RPM must help";
+}
+
 TEST(ThrustUkf, SaturatedForceTorqueIsFlaggedAndNotUsed) {
   auto truth = defaultTruth(16.0);
   truth.sensors.force_range = 150.0;  // below the jetpack's hover thrust: readings clip

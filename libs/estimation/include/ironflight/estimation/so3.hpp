@@ -23,10 +23,10 @@ inline Eigen::Matrix3d hat(const Eigen::Vector3d& w) {
 inline Eigen::Quaterniond exp(const Eigen::Vector3d& w) {
   const double angle2 = w.squaredNorm();
   double s, c;
-  if (angle2 < 1e-16) {
-    // Taylor expansion keeps the map smooth (and exact to double) near zero.
-    c = 1.0 - angle2 / 8.0;
-    s = 0.5 - angle2 / 48.0;
+  if (angle2 < 1e-4) {
+    // Taylor series (next terms < 1e-16 relative below 0.01 rad): no libm call on the hot path.
+    c = 1.0 - angle2 / 8.0 + angle2 * angle2 / 384.0;
+    s = 0.5 - angle2 / 48.0 + angle2 * angle2 / 3840.0;
   } else {
     const double angle = std::sqrt(angle2);
     c = std::cos(0.5 * angle);
@@ -42,8 +42,11 @@ inline Eigen::Vector3d log(const Eigen::Quaterniond& q_in) {
   if (q.w() < 0.0) q.coeffs() = -q.coeffs();
   const Eigen::Vector3d v = q.vec();
   const double sin_half = v.norm();
-  if (sin_half < 1e-12) {
-    return 2.0 * v / q.w();  // first order; exact to double for tiny angles
+  const double ratio = sin_half / q.w();  // tan(angle / 2)
+  if (ratio < 1e-2) {
+    // atan(r)/r series (next term r^6/7 < 2e-13 relative): no libm call on the hot path.
+    const double r2 = ratio * ratio;
+    return (2.0 / q.w()) * (1.0 - r2 / 3.0 + r2 * r2 / 5.0) * v;
   }
   const double angle = 2.0 * std::atan2(sin_half, q.w());
   return (angle / sin_half) * v;

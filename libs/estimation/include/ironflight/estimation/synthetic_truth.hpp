@@ -123,7 +123,10 @@ struct SyntheticTruthParameters {
   FlightTrajectoryParameters trajectory;
   ThrottleProfileParameters throttle;
   SyntheticSensorParameters sensors;
-  jet_model::JetModelParameters jet_model;  // all four jets
+  jet_model::JetModelParameters jet_model;  // nominal model (the estimator's and the throttle profile's)
+  // Model error of the simulated turbines: their throttle gains (B_U, B_T, B_D)
+  // are (1 + error) times the nominal ones, so the estimator's model is wrong.
+  double jet_model_input_gain_error = 0.0;
   std::uint32_t seed = 1;
 };
 
@@ -169,6 +172,7 @@ class SyntheticTruthSource final : public TruthSource {
   double step_;
   long index_ = 0;
   long camera_every_;
+  jet_model::JetModelParameters truth_jet_model_;
   std::array<jet_model::JetState, kJetCount> jets_{};
   std::vector<CameraSample> in_flight_;  // exposed, not yet delivered
   std::mt19937 rng_;

@@ -6,6 +6,7 @@
 //   using Point = ...;                    // the stored state (e.g. position + quaternion)
 //   static Point plus(const Point& x, const Tangent& d);    // x ⊞ d
 //   static Tangent minus(const Point& y, const Point& x);   // y ⊟ x, with x ⊞ (y ⊟ x) = y
+//                                                           // and (x ⊞ d) ⊟ x = d for |d| within the chart
 //   static bool isFinite(const Point& x);
 // Measurements are described by a traits type of the same shape, so that a
 // measured orientation is compared through ⊟ rather than by subtracting quaternions.
@@ -55,7 +56,7 @@ struct UkfParameters {
   double beta = 2.0;    // prior knowledge of the distribution (2 is optimal for Gaussians)
   double kappa = 0.0;   // secondary scaling; n + kappa > 0 required
   int mean_max_iterations = 10;     // intrinsic averaging on manifolds
-  double mean_tolerance = 1e-10;    // [tangent units] stop when the averaging step is below
+  double mean_tolerance = 1e-9;     // [tangent units] stop when the averaging step is below
   double initial_jitter = 1e-12;    // relative to the mean diagonal, grown x100 per retry
   int max_jitter_attempts = 6;
 };
@@ -126,6 +127,8 @@ class UnscentedKalmanFilter {
     wm0_ = lambda / (n + lambda);
     wc0_ = wm0_ + (1.0 - parameters.alpha * parameters.alpha + parameters.beta);
     wi_ = 1.0 / (2.0 * (n + lambda));
+    weights_.setConstant(wi_);
+    weights_(0) = wc0_;
     x_ = x0;
     P_ = symmetrized(P0);
     diagnostics_ = {};
@@ -151,10 +154,11 @@ class UnscentedKalmanFilter {
     std::array<Point, kSigmaCount> sigma;
     makeSigmaPoints(sigma);
     for (auto& s : sigma) s = f(static_cast<const Point&>(s));
-    std::array<Tangent, kSigmaCount> dev;
+    Eigen::Matrix<double, N, kSigmaCount> dev;
     x_ = mean<Space>(sigma, dev);
-    Covariance P = wc0_ * dev[0] * dev[0].transpose();
-    for (int i = 1; i < kSigmaCount; ++i) P.noalias() += wi_ * dev[i] * dev[i].transpose();
+    // Weighted outer products as one matrix product: P = D W D'.
+    const Eigen::Matrix<double, N, kSigmaCount> weighted = dev * weights_.asDiagonal();
+    const Covariance P = weighted.lazyProduct(dev.transpose());
     P_ = symmetrized(Covariance(P + Q));
   }
 
@@ -165,7 +169,6 @@ class UnscentedKalmanFilter {
                                     const Eigen::Matrix<double, MSpace::kDim, MSpace::kDim>& R,
                                     double gate_threshold = std::numeric_limits<double>::infinity()) {
     constexpr int M = MSpace::kDim;
-    using MTangent = Eigen::Matrix<double, M, 1>;
     UpdateResult<M> result;
     if (!initialized_) return result;
     if (!MSpace::isFinite(z) || !R.allFinite()) {
@@ -173,18 +176,19 @@ class UnscentedKalmanFilter {
       return result;
     }
     std::array<Point, kSigmaCount> sigma;
-    makeSigmaPoints(sigma);
+    const Covariance L = makeSigmaPoints(sigma);
     std::array<typename MSpace::Point, kSigmaCount> zs;
     for (int i = 0; i < kSigmaCount; ++i) zs[i] = h(static_cast<const Point&>(sigma[i]));
-    std::array<MTangent, kSigmaCount> zdev;
+    Eigen::Matrix<double, M, kSigmaCount> zdev;
     const typename MSpace::Point z_pred = mean<MSpace>(zs, zdev);
-    // State deviations at the current mean (sigma points were built around x_).
-    Eigen::Matrix<double, M, M> S = wc0_ * zdev[0] * zdev[0].transpose();
-    Eigen::Matrix<double, N, M> Pxz = wc0_ * Space::minus(sigma[0], x_) * zdev[0].transpose();
-    for (int i = 1; i < kSigmaCount; ++i) {
-      S.noalias() += wi_ * zdev[i] * zdev[i].transpose();
-      Pxz.noalias() += wi_ * Space::minus(sigma[i], x_) * zdev[i].transpose();
-    }
+    // State deviations from the current mean: the sigma points are x_ ⊞ (0, +L, -L).
+    Eigen::Matrix<double, N, kSigmaCount> xdev;
+    xdev.col(0).setZero();
+    xdev.template middleCols<N>(1) = L;
+    xdev.template rightCols<N>() = -L;
+    const Eigen::Matrix<double, M, kSigmaCount> zweighted = zdev * weights_.asDiagonal();
+    Eigen::Matrix<double, M, M> S = zweighted.lazyProduct(zdev.transpose());
+    const Eigen::Matrix<double, N, M> Pxz = xdev.lazyProduct(zweighted.transpose());
     S = symmetrized(Eigen::Matrix<double, M, M>(S + R));
     result.innovation = MSpace::minus(z, z_pred);
     result.innovation_covariance = S;
@@ -201,7 +205,7 @@ class UnscentedKalmanFilter {
     // K = Pxz S^-1, computed as (S^-1 Pxz')'.
     const Eigen::Matrix<double, N, M> K = llt.solve(Pxz.transpose()).transpose();
     x_ = Space::plus(x_, K * result.innovation);
-    P_ = symmetrized(Covariance(P_ - K * S * K.transpose()));
+    P_ = symmetrized(Covariance(P_ - K * Pxz.transpose()));  // K S K' = K Pxz'
     result.outcome = UpdateOutcome::kAccepted;
     return result;
   }
@@ -237,39 +241,44 @@ class UnscentedKalmanFilter {
     return D.cwiseSqrt();
   }
 
-  void makeSigmaPoints(std::array<Point, kSigmaCount>& sigma) {
+  // Fills the sigma points and returns the scaled square root L they were built from.
+  Covariance makeSigmaPoints(std::array<Point, kSigmaCount>& sigma) {
     const Covariance L = spread_ * factor();
     sigma[0] = x_;
     for (int i = 0; i < N; ++i) {
       sigma[1 + i] = Space::plus(x_, L.col(i));
       sigma[1 + N + i] = Space::plus(x_, -L.col(i));
     }
+    return L;
   }
 
-  // Weighted mean of points of space S, and the deviations of the points from it.
+  // Weighted mean of points of space S, and the deviations (columns) of the points from it.
   template <class S, class Points, class Devs>
   typename S::Point mean(const Points& pts, Devs& dev) {
     using P = typename S::Point;
     if constexpr (S::kIsLinear) {
       P m = wm0_ * pts[0];
       for (int i = 1; i < kSigmaCount; ++i) m += wi_ * pts[i];
-      for (int i = 0; i < kSigmaCount; ++i) dev[i] = S::minus(pts[i], m);
+      for (int i = 0; i < kSigmaCount; ++i) dev.col(i) = S::minus(pts[i], m);
       return m;
     } else {
       P m = pts[0];
       bool converged = false;
       for (int it = 0; it < parameters_.mean_max_iterations; ++it) {
-        for (int i = 0; i < kSigmaCount; ++i) dev[i] = S::minus(pts[i], m);
-        auto step = (wm0_ * dev[0]).eval();
-        for (int i = 1; i < kSigmaCount; ++i) step += wi_ * dev[i];
+        for (int i = 0; i < kSigmaCount; ++i) dev.col(i) = S::minus(pts[i], m);
+        const auto step = (wm0_ * dev.col(0) + wi_ * dev.rightCols(kSigmaCount - 1).rowwise().sum()).eval();
         m = S::plus(m, step);
         if (step.norm() < parameters_.mean_tolerance) {
+          // The step is negligible: shifting the deviations is exact to O(step^2).
+          dev.colwise() -= step;
           converged = true;
           break;
         }
       }
-      if (!converged) ++diagnostics_.mean_not_converged;
-      for (int i = 0; i < kSigmaCount; ++i) dev[i] = S::minus(pts[i], m);
+      if (!converged) {
+        ++diagnostics_.mean_not_converged;
+        for (int i = 0; i < kSigmaCount; ++i) dev.col(i) = S::minus(pts[i], m);
+      }
       return m;
     }
   }
@@ -277,6 +286,7 @@ class UnscentedKalmanFilter {
   UkfParameters parameters_;
   bool initialized_ = false;
   double spread_ = 1.0, wm0_ = 0.0, wc0_ = 0.0, wi_ = 0.0;
+  Eigen::Matrix<double, kSigmaCount, 1> weights_ = Eigen::Matrix<double, kSigmaCount, 1>::Zero();  // covariance weights
   Point x_{};
   Covariance P_ = Covariance::Zero();
   UkfDiagnostics diagnostics_;
