@@ -81,7 +81,7 @@ TEST(BasePoseUkf, CameraDropoutDegradesThenRecovers) {
   double std_before = 0.0, std_end_of_dropout = 0.0, max_error_dropout = 0.0, max_error_after = 0.0;
   bool degraded_seen = false, ok_after = false;
   std::string reason;
-  runBasePose(truth, basePoseParametersFor(truth), 1.0, {}, [&](const TruthFrame& f, const BasePoseEstimate& o) {
+  const auto s = runBasePose(truth, basePoseParametersFor(truth), 1.0, {}, [&](const TruthFrame& f, const BasePoseEstimate& o) {
     const double e = (o.position_world - f.base.position).norm();
     const double sd = std::sqrt(o.pose_covariance.block<3, 3>(0, 0).trace());
     if (f.time > 4.9 && f.time < 5.0) std_before = sd;
@@ -106,6 +106,41 @@ TEST(BasePoseUkf, CameraDropoutDegradesThenRecovers) {
   EXPECT_LT(max_error_dropout, 0.05);
   EXPECT_LT(max_error_after, 0.01);
   EXPECT_TRUE(ok_after);
+  EXPECT_GT(s.last.counters.ahrs_tilt_updates, 50) << "tilt aiding runs while the camera is lost";
+}
+
+// The camera's world frame jumps (tracking relocalisation): after the
+// configured number of consecutive rejections the filter re-initialises from it.
+TEST(BasePoseUkf, ResetsFromCameraAfterPersistentRejections) {
+  const auto truth = defaultTruth(6.0);
+  const Eigen::Vector3d jump(0.4, 0.0, 0.0);
+  double error_to_shifted_end = 1.0;
+  const auto s = runBasePose(
+      truth, basePoseParametersFor(truth), 1.0,
+      [&](TruthFrame& f) {
+        for (auto& c : f.camera)
+          if (c.stamp >= 3.0) c.position_world += jump;
+      },
+      [&](const TruthFrame& f, const BasePoseEstimate& o) {
+        error_to_shifted_end = (o.position_world - (f.base.position + jump)).norm();
+      });
+  EXPECT_EQ(s.last.counters.resets_from_camera, 1);
+  EXPECT_GE(s.last.counters.camera_gated, basePoseParametersFor(truth).reset_after_consecutive_rejections);
+  EXPECT_LT(error_to_shifted_end, 0.01);
+  EXPECT_EQ(s.last.health, EstimatorHealth::kOk);
+}
+
+// Samples older than the fusion horizon cannot be fused at their stamp: they
+// are counted as too late and the camera is reported lost.
+TEST(BasePoseUkf, CameraLaterThanFusionDelayIsCountedAndDegrades) {
+  auto truth = defaultTruth(3.0);
+  truth.sensors.camera_latency = 0.06;
+  auto p = basePoseParametersFor(truth);
+  p.fusion_delay = 0.03;
+  const auto s = runBasePose(truth, p, 1.0);
+  EXPECT_GT(s.last.counters.camera_too_late, 300);
+  EXPECT_EQ(s.last.counters.camera_accepted, 0);
+  EXPECT_EQ(s.last.health, EstimatorHealth::kDegraded);
 }
 
 TEST(BasePoseUkf, RejectsNonFiniteAndOutlierCameraSamples) {
