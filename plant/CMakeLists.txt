@@ -28,6 +28,10 @@ ironflight_add_test(test_plant_real_model
   SOURCES test/test_plant_real_model.cpp
   LIBS ironflight_plant
   LABEL integration)
+ironflight_add_test(test_plant_conservation
+  SOURCES test/test_plant_conservation.cpp
+  LIBS ironflight_plant
+  LABEL fast)
 
 ironflight_add_program(bench_plant
   SOURCES bench/bench_plant.cpp

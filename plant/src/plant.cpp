@@ -98,12 +98,14 @@ const char* toString(FaultKind kind) {
     case FaultKind::StartFailure: return "start_failure";
     case FaultKind::Gust: return "gust";
     case FaultKind::Snag: return "snag";
+    case FaultKind::Slow: return "slow";
+    case FaultKind::SlowSpool: return "slow_spool";
   }
   return "?";
 }
 
 FaultKind faultKindFromString(const std::string& name) {
-  for (int k = 0; k <= static_cast<int>(FaultKind::Snag); ++k) {
+  for (int k = 0; k <= static_cast<int>(FaultKind::SlowSpool); ++k) {
     if (name == toString(static_cast<FaultKind>(k))) return static_cast<FaultKind>(k);
   }
   throw std::invalid_argument("unknown fault kind '" + name + "'");
@@ -134,6 +136,7 @@ struct Plant::Impl {
     double throttle_command = 0.0;
     double throttle_held = 0.0;
     bool throttle_stuck = false;
+    double spool_slowdown = 1.0;  // SlowSpool: the model runs this many times slower
     bool start_will_fail = false;
     double loss_factor = 1.0;     // filtered (1 - loss)
     double loss_target = 1.0;
@@ -207,6 +210,7 @@ struct Plant::Impl {
   struct SensorEffect {
     bool off = false, stuck = false, garbage = false, wrong = false;
     double scale = 1.0, bias = 0.0, extra_delay = 0.0, drop_probability = 0.0;
+    double slow_rate = 0.0;  // > 0: Slow fault, produce at most this many samples per second
   };
 
   template <class Sample>
@@ -216,6 +220,7 @@ struct Plant::Impl {
     std::vector<Sample> delivered;
     std::optional<Sample> latest;        // newest delivered
     std::optional<Sample> last_emitted;  // newest produced (for stuck)
+    std::optional<double> last_produced_stamp;  // (for slow)
     long long garbage_count = 0;
     std::mt19937_64 rng;
   };
@@ -429,6 +434,11 @@ struct Plant::Impl {
             const std::function<void(Sample&, const SensorEffect&)>& wrong,
             const std::function<void(Sample&, double)>& garbage) {
     if (e.off) return;
+    if (e.slow_rate > 0.0 && ch.last_produced_stamp &&
+        sample.stamp - *ch.last_produced_stamp < 1.0 / e.slow_rate - 1e-9) {
+      return;  // rate drop: this sample is not produced
+    }
+    ch.last_produced_stamp = sample.stamp;
     if (e.drop_probability > 0.0) {
       std::uniform_real_distribution<double> u(0.0, 1.0);
       if (u(ch.rng) < e.drop_probability) return;
@@ -746,6 +756,7 @@ Plant::Impl::SensorEffect Plant::Impl::effectFor(int kind, int index) const {
         break;
       case FaultKind::Delayed: e.extra_delay += r.magnitude; break;
       case FaultKind::Intermittent: e.drop_probability = std::max(e.drop_probability, r.magnitude); break;
+      case FaultKind::Slow: e.slow_rate = e.slow_rate > 0.0 ? std::min(e.slow_rate, r.magnitude) : r.magnitude; break;
       default: break;
     }
   }
@@ -758,6 +769,7 @@ void Plant::Impl::updateFaults() {
   for (auto& jet : jets) {
     jet.throttle_stuck = false;
     jet.loss_target = 1.0;
+    jet.spool_slowdown = 1.0;
   }
   for (auto& c : cables) c.released = false;
   for (auto& f : faults) {
@@ -779,6 +791,7 @@ void Plant::Impl::updateFaults() {
       if (r.kind == FaultKind::StartFailure && first) jet.start_will_fail = true;
       if (r.kind == FaultKind::StuckThrottle && active) jet.throttle_stuck = true;
       if (r.kind == FaultKind::ThrustLoss && active) jet.loss_target *= std::clamp(1.0 - r.magnitude, 0.0, 1.0);
+      if (r.kind == FaultKind::SlowSpool && active) jet.spool_slowdown *= r.magnitude;
     } else if (kind == kTether) {
       auto& cable = cables[static_cast<size_t>(index)];
       if (r.kind == FaultKind::Off && active) cable.released = true;
@@ -837,7 +850,16 @@ void Plant::Impl::jetsStep() {
         break;
       }
       case TurbineStatus::Running:
-        jet.x = jet_model::integrate(jp.model, jet.x, jet.throttle_held, h);
+        if (jet.spool_slowdown == 1.0) {
+          jet.x = jet_model::integrate(jp.model, jet.x, jet.throttle_held, h);
+        } else {
+          // Slow spool: T_slow(t) = T(t / f). In model time the rate is f T'_slow
+          // and the step h / f; the rate is converted back to real time.
+          const double f = jet.spool_slowdown;
+          jet_model::JetState model_time{jet.x.thrust, jet.x.thrust_rate * f};
+          model_time = jet_model::integrate(jp.model, model_time, jet.throttle_held, h / f);
+          jet.x = {model_time.thrust, model_time.thrust_rate / f};
+        }
         break;
       case TurbineStatus::ShuttingDown:
       case TurbineStatus::Failed: {
@@ -1136,11 +1158,11 @@ void Plant::injectFault(const FaultRequest& fault) {
 
   const FaultKind k = fault.kind;
   const bool sensor_kind = k == FaultKind::Off || k == FaultKind::Stuck || k == FaultKind::Garbage || k == FaultKind::Wrong ||
-                           k == FaultKind::Delayed || k == FaultKind::Intermittent;
+                           k == FaultKind::Delayed || k == FaultKind::Intermittent || k == FaultKind::Slow;
   bool ok = false;
   if (kind <= kRpm) ok = sensor_kind;
   else if (kind == kJet) ok = k == FaultKind::Off || k == FaultKind::Flameout || k == FaultKind::StuckThrottle ||
-                              k == FaultKind::ThrustLoss || k == FaultKind::StartFailure;
+                              k == FaultKind::ThrustLoss || k == FaultKind::StartFailure || k == FaultKind::SlowSpool;
   else if (kind == kTether) ok = k == FaultKind::Off || k == FaultKind::Snag;
   else if (kind == kWind) ok = k == FaultKind::Gust;
   if (!ok) throw std::invalid_argument(std::string("injectFault: kind '") + toString(k) + "' does not apply to target '" + t + "'");
@@ -1148,6 +1170,12 @@ void Plant::injectFault(const FaultRequest& fault) {
     throw std::invalid_argument("injectFault: start_time and duration must be >= 0 and magnitude finite");
   }
   if (k == FaultKind::Gust && fault.direction.norm() < 1e-9) throw std::invalid_argument("injectFault: gust direction is zero");
+  if (k == FaultKind::Slow && !(fault.magnitude > 0.0)) {
+    throw std::invalid_argument("injectFault: slow: magnitude is the reduced rate [Hz] and must be > 0");
+  }
+  if (k == FaultKind::SlowSpool && !(fault.magnitude >= 1.0)) {
+    throw std::invalid_argument("injectFault: slow_spool: magnitude is the slow-down factor and must be >= 1");
+  }
   Impl::ScheduledFault f;
   f.request = fault;
   f.index = kind * 1000 + index;
@@ -1254,6 +1282,12 @@ GroundTruth Plant::groundTruth() const {
   g.cable_tension = in.tension;
   g.cable_stretch = in.stretch;
   g.wind_force = in.wind;
+  g.kinetic_energy = impl.matter->calcKineticEnergy(s);
+  g.gravity_potential_energy = impl.model.total_mass * impl.p.gravity * g.com_position.z();
+  for (size_t i = 0; i < impl.cables.size(); ++i) {
+    const double stretch = in.stretch[i];
+    if (!impl.cables[i].released && stretch > 0.0) g.cable_elastic_energy += 0.5 * impl.cables[i].stiffness * stretch * stretch;
+  }
   for (size_t i = 0; i < impl.model.joints.size(); ++i) {
     const auto& mb = impl.mobod(impl.model.joints[i].child_body);
     g.joint_position.push_back(mb.getOneQ(s, 0));

@@ -99,6 +99,12 @@ struct GroundTruth {
   std::vector<double> cable_stretch;       // [m] length - rest length (negative: slack)
   Eigen::Vector3d wind_force = Eigen::Vector3d::Zero();
   std::vector<double> joint_position, joint_velocity, joint_torque;
+  // Mechanical energy [J] (for conservation checks): kinetic energy of all
+  // bodies, gravity potential m g z_com, and the cables' elastic energy
+  // (k s^2 / 2 while stretched). Contact and joint-stop springs not included.
+  double kinetic_energy = 0.0;
+  double gravity_potential_energy = 0.0;
+  double cable_elastic_energy = 0.0;
 };
 
 // PX4-style failure taxonomy (docs/plant.md).
@@ -115,6 +121,8 @@ enum class FaultKind {
   StartFailure,   // jet: the next (or current) start-up fails
   Gust,           // wind: extra force `magnitude` [N] along `direction`
   Snag,           // tether: the rope stops paying out, rest length shortened by `magnitude` [m]
+  Slow,           // sensor: rate drops to `magnitude` [Hz] (samples in between are not produced)
+  SlowSpool,      // jet: spool dynamics `magnitude` (> 1) times slower (time-scaled model), same steady state
 };
 const char* toString(FaultKind kind);
 FaultKind faultKindFromString(const std::string& name);  // throws std::invalid_argument
