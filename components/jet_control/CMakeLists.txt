@@ -1,2 +1,12 @@
-# Jet control: the plain C++ library; a node wrapping it can go beside it.
 add_subdirectory(lib)
+
+# The lifecycle component over the library.
+if(TARGET ironflight_framework)
+  ironflight_add_library(jet_control_node
+    SOURCES src/jet_control_node.cpp
+    PUBLIC_LIBS ironflight_framework ironflight_jet_control)
+  ironflight_add_test(test_jet_control_node
+    SOURCES test/test_jet_control_node.cpp
+    LIBS ironflight_jet_control_node
+    LABEL integration TIMEOUT 120)
+endif()

@@ -76,12 +76,14 @@ void Executor::add(Node& node) {
   std::lock_guard<std::mutex> lock(nodes_mutex_);
   if (std::find(nodes_.begin(), nodes_.end(), &node) != nodes_.end()) return;
   nodes_.push_back(&node);
+  nodes_snapshot_.reset();
   node.queue().setNotifier(notifier_);
 }
 
 void Executor::remove(Node& node) {
   std::lock_guard<std::mutex> lock(nodes_mutex_);
   nodes_.erase(std::remove(nodes_.begin(), nodes_.end(), &node), nodes_.end());
+  nodes_snapshot_.reset();
   node.queue().setNotifier(nullptr);
 }
 
@@ -96,12 +98,15 @@ bool runExclusive(Executable& e, bool* busy = nullptr) {
 }
 }  // namespace
 
+std::shared_ptr<const std::vector<Node*>> Executor::nodeList() {
+  std::lock_guard<std::mutex> lock(nodes_mutex_);
+  if (!nodes_snapshot_) nodes_snapshot_ = std::make_shared<const std::vector<Node*>>(nodes_);
+  return nodes_snapshot_;
+}
+
 bool Executor::runOne() {
-  std::vector<Node*> nodes;
-  {
-    std::lock_guard<std::mutex> lock(nodes_mutex_);
-    nodes = nodes_;
-  }
+  const auto list = nodeList();
+  const auto& nodes = *list;
   bool any = false;
   // Ready entities first (data before timers, so timers see fresh inputs),
   // in node order, then due timers: a fixed order for reproducible runs.
@@ -116,7 +121,7 @@ bool Executor::runOne() {
     }
   }
   for (Node* n : nodes) {
-    for (const auto& e : n->executables()) {
+    for (const auto& e : *n->executables()) {
       if (e->isDue()) any |= runExclusive(*e);
     }
   }
@@ -134,14 +139,11 @@ int Executor::spinSome() {
 }
 
 std::chrono::steady_clock::time_point Executor::nextWake(std::chrono::steady_clock::time_point limit) {
-  std::vector<Node*> nodes;
-  {
-    std::lock_guard<std::mutex> lock(nodes_mutex_);
-    nodes = nodes_;
-  }
+  const auto list = nodeList();
+  const auto& nodes = *list;
   auto wake = limit;
   for (Node* n : nodes) {
-    for (const auto& e : n->executables()) {
+    for (const auto& e : *n->executables()) {
       std::chrono::steady_clock::time_point t;
       if (e->nextWallDeadline(&t)) wake = std::min(wake, t);
     }

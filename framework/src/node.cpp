@@ -415,6 +415,7 @@ Node::~Node() {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     executables_.clear();
+    snapshot_.reset();
   }
   clock_subscription_.reset();
   context_.removeNode(namespace_, name_);
@@ -427,6 +428,7 @@ std::string Node::resolveName(const std::string& name) const {
 void Node::keep(const std::shared_ptr<Executable>& e) {
   std::lock_guard<std::mutex> lock(mutex_);
   executables_.push_back(e);
+  snapshot_.reset();
 }
 
 void Node::keepPublisher(const std::shared_ptr<PublisherBase>& p) {
@@ -434,9 +436,10 @@ void Node::keepPublisher(const std::shared_ptr<PublisherBase>& p) {
   publishers_.push_back(p);
 }
 
-std::vector<std::shared_ptr<Executable>> Node::executables() {
+std::shared_ptr<const Node::ExecutableList> Node::executables() {
   std::lock_guard<std::mutex> lock(mutex_);
-  return executables_;
+  if (!snapshot_) snapshot_ = std::make_shared<const ExecutableList>(executables_);
+  return snapshot_;
 }
 
 std::shared_ptr<Timer> Node::createTimer(std::chrono::nanoseconds period, std::function<void()> cb) {
@@ -457,7 +460,7 @@ void Node::lockstepAfterWork() {
   if (!lockstep_ack_) return;
   const std::int64_t t = tick_to_ack_.load();
   if (t < 0) return;
-  for (const auto& e : executables())
+  for (const auto& e : *executables())
     if (e->isDue()) return;  // work left for this tick
   std::int64_t expected = t;
   if (!tick_to_ack_.compare_exchange_strong(expected, -1)) return;  // a newer tick came in

@@ -1,6 +1,8 @@
 #include "components.hpp"
 
 #include "ironflight/demo/demo_components.hpp"
+#include "ironflight/plant_node/plant_node.hpp"
+#include "ironflight/jet_control_node/jet_control_node.hpp"
 
 namespace ironflight::cli {
 
@@ -9,6 +11,8 @@ void registerAllComponents() {
   if (done) return;
   done = true;
   demo::registerComponents();
+  ironflight::plant_node::registerComponents();
+  jet_control_node::registerComponents();
 }
 
 }  // namespace ironflight::cli

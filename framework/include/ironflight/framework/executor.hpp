@@ -89,8 +89,10 @@ class Executor {
 
   int threads_;
   std::shared_ptr<Notifier> notifier_;
+  std::shared_ptr<const std::vector<Node*>> nodeList();
   std::mutex nodes_mutex_;
   std::vector<Node*> nodes_;
+  std::shared_ptr<const std::vector<Node*>> nodes_snapshot_;  // rebuilt on add/remove
   std::atomic<bool> cancelled_{false};
 };
 

@@ -339,7 +339,10 @@ class Node {
   void adopt(const std::shared_ptr<Executable>& e) { keep(e); }
 
   // Every timer and entity of the node, for executors.
-  std::vector<std::shared_ptr<Executable>> executables();
+  // A snapshot, rebuilt only when the set changes (executors read it on
+  // every pass: no copy, no allocation on the hot path).
+  using ExecutableList = std::vector<std::shared_ptr<Executable>>;
+  std::shared_ptr<const ExecutableList> executables();
 
   // Lockstep: called by the executor after each pass; acknowledges the
   // current tick once nothing of this node is due any more.
@@ -366,6 +369,7 @@ class Node {
   Parameters parameters_;
   std::mutex mutex_;
   std::vector<std::shared_ptr<Executable>> executables_;
+  std::shared_ptr<const ExecutableList> snapshot_;
   std::vector<std::weak_ptr<PublisherBase>> publishers_;
   std::shared_ptr<SubscriptionBase> clock_subscription_;
   std::shared_ptr<PublisherBase> lockstep_ack_;

@@ -1,0 +1,147 @@
+#include "ironflight/jet_control_node/jet_control_node.hpp"
+
+#include <ironflight_msgs/msg/HeartbeatPubSubTypes.h>
+#include <ironflight_msgs/msg/JetCommandPubSubTypes.h>
+#include <ironflight_msgs/msg/JetTelemetryPubSubTypes.h>
+#include <ironflight_msgs/msg/SafetyStatusPubSubTypes.h>
+
+#include <iostream>
+#include <mutex>
+
+#include "ironflight/framework/component_registry.hpp"
+#include "ironflight/framework/msg_conversions.hpp"
+#include "ironflight/jet_control/jet_control.hpp"
+
+namespace ironflight::jet_control_node {
+
+using namespace framework;
+namespace msg = ironflight_msgs::msg;
+namespace jc = ironflight::jet_control;
+
+namespace {
+
+jc::TurbineReportedStatus fromTelemetryState(std::uint8_t s) {
+  switch (s) {
+    case msg::JetTelemetry_Constants::STATE_STARTING: return jc::TurbineReportedStatus::starting;
+    case msg::JetTelemetry_Constants::STATE_IDLE: return jc::TurbineReportedStatus::idle;
+    case msg::JetTelemetry_Constants::STATE_RUNNING: return jc::TurbineReportedStatus::running;
+    case msg::JetTelemetry_Constants::STATE_STOPPING: return jc::TurbineReportedStatus::stopping;
+    case msg::JetTelemetry_Constants::STATE_FAULT: return jc::TurbineReportedStatus::fault;
+    default: return jc::TurbineReportedStatus::off;
+  }
+}
+
+class JetControlNode : public LifecycleNode {
+ public:
+  using LifecycleNode::LifecycleNode;
+
+ protected:
+  CallbackResult on_configure(LifecycleStateId) override {
+    const double rate = parameters().declare<double>("rate_hz", 10.0, "control rate", ParameterRange{1.0, 100.0});
+    supervisor_ = parameters().declare<std::string>("supervisor_node", "/safety_supervisor",
+                                                    "fully qualified name of the safety supervisor");
+    const auto jet_file = parameters().declare<std::string>("jet_model", "models/ironflight-mk3/jets.yaml",
+                                                            "turbine model YAML");
+    const auto params_file = parameters().declare<std::string>("jet_control", "", "JetControlParameters YAML");
+    try {
+      const auto turbine = jet_model::loadJetModelParameters(jet_file);
+      jc::JetControlParameters p;
+      if (params_file.empty()) {
+        p.turbine = turbine;
+        p.period = 1.0 / rate;
+      } else {
+        p = jc::loadJetControlParameters(params_file, turbine);
+      }
+      controller_.initialize(p);
+    } catch (const std::exception& e) {
+      setError(e.what());
+      std::cerr << "[" << fullyQualifiedName() << "] configure failed: " << e.what() << std::endl;
+      return CallbackResult::Failure;
+    }
+    command_pub_ = createPublisher<msg::JetCommandPubSubType>("/jets/command", QosProfile{}.reliable().keepLast(10));
+    setpoint_sub_ = createSubscription<msg::JetCommandPubSubType>(
+        "/jets/setpoint", QosProfile{}.reliable().keepLast(10), [this](const msg::JetCommand& m) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          for (std::size_t i = 0; i < 4; ++i) input_.throttle_setpoint[i] = m.throttle()[i];
+          input_.setpoint_stamp = toSeconds(m.header().stamp());
+        });
+    status_sub_ = createSubscription<msg::SafetyStatusPubSubType>(
+        "/safety/status", QosProfile{}.reliable().keepLast(10), [this](const msg::SafetyStatus& s) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          input_.supervisor.jets_armed = s.armed();
+          input_.supervisor.shutdown_requested = s.action() >= msg::SafetyStatus_Constants::ACTION_JETS_SHUTDOWN;
+          input_.supervisor_heartbeat = toSeconds(s.header().stamp());
+        });
+    heartbeat_sub_ = createSubscription<msg::HeartbeatPubSubType>(
+        "/heartbeat", QosProfile::defaults().bestEffort(), [this](const msg::Heartbeat& h) {
+          if (h.node_name() != supervisor_) return;
+          std::lock_guard<std::mutex> lock(mutex_);
+          input_.supervisor.active = h.lifecycle_state_id() == static_cast<std::uint8_t>(LifecycleStateId::Active);
+        });
+    telemetry_sub_ = createSubscription<msg::JetTelemetryPubSubType>(
+        "/jets/telemetry", QosProfile{}.reliable().keepLast(10), [this](const msg::JetTelemetry& t) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          const double now = clock().nowSeconds();
+          for (std::size_t i = 0; i < 4; ++i) {
+            input_.telemetry[i].krpm = t.rpm()[i] / 1000.0;
+            input_.telemetry[i].thrust = t.thrust_measured()[i];
+            input_.telemetry[i].status = fromTelemetryState(t.state()[i]);
+            input_.telemetry[i].stamp = now;
+          }
+        });
+    timer_ = createTimer(std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / rate)), [this] { step(); });
+    return CallbackResult::Success;
+  }
+  CallbackResult on_cleanup(LifecycleStateId) override {
+    if (timer_) timer_->cancel();
+    return CallbackResult::Success;
+  }
+
+ private:
+  void step() {
+    if (currentState().id != LifecycleStateId::Active) return;
+    jc::JetControlOutput out;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      input_.now = clock().nowSeconds();
+      out = controller_.step(input_);
+    }
+    msg::JetCommand cmd;
+    cmd.header().stamp(toTimeMsg(clock().nowNs()));
+    for (std::size_t i = 0; i < 4; ++i) {
+      cmd.throttle()[i] = out.jets[i].throttle;
+      cmd.turbine_command()[i] = out.jets[i].command == jc::TurbineCommand::start
+                                     ? msg::JetCommand_Constants::TURBINE_START
+                                 : out.jets[i].command == jc::TurbineCommand::stop
+                                     ? msg::JetCommand_Constants::TURBINE_STOP
+                                     : msg::JetCommand_Constants::TURBINE_NO_CHANGE;
+    }
+    command_pub_->publish(cmd);
+    for (const auto& e : controller_.takeEvents())
+      std::cout << "[" << fullyQualifiedName() << "] t=" << e.time << " jet " << e.jet << " " << e.what << ": "
+                << e.reason << std::endl;
+  }
+
+  std::string supervisor_;
+  jc::JetController controller_;
+  std::mutex mutex_;
+  jc::JetControlInput input_;
+  std::shared_ptr<Publisher<msg::JetCommandPubSubType>> command_pub_;
+  std::shared_ptr<Subscription<msg::JetCommandPubSubType>> setpoint_sub_;
+  std::shared_ptr<Subscription<msg::SafetyStatusPubSubType>> status_sub_;
+  std::shared_ptr<Subscription<msg::HeartbeatPubSubType>> heartbeat_sub_;
+  std::shared_ptr<Subscription<msg::JetTelemetryPubSubType>> telemetry_sub_;
+  std::shared_ptr<Timer> timer_;
+};
+
+}  // namespace
+
+void registerComponents() {
+  ComponentRegistry::instance().add(
+      "ironflight/JetControl", "10 Hz turbine throttle and start/stop with the supervisor's interlocks",
+      [](Context& ctx, const std::string& name, const NodeOptions& o) -> std::unique_ptr<LifecycleNode> {
+        return std::make_unique<JetControlNode>(ctx, name, o);
+      });
+}
+
+}  // namespace ironflight::jet_control_node
