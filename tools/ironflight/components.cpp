@@ -1,7 +1,6 @@
 #include "components.hpp"
 
 #include "ironflight/demo/demo_components.hpp"
-#include "ironflight/plant_node/plant_node.hpp"
 #include "ironflight/jet_control_node/jet_control_node.hpp"
 
 namespace ironflight::cli {
@@ -11,7 +10,6 @@ void registerAllComponents() {
   if (done) return;
   done = true;
   demo::registerComponents();
-  ironflight::plant_node::registerComponents();
   jet_control_node::registerComponents();
 }
 
