@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 
 using namespace ironflight::plant;
@@ -207,6 +208,14 @@ TEST(PlantPhysics, FtReadsThrustPlusTurbineWeightAtRest) {
   const auto w = plant.trueFtWrenches();
   const auto g = plant.groundTruth();
   const auto& model = plant.robotModel();
+  // The (noise-free) FT samples taken now report exactly that wrench.
+  const auto samples = plant.takeFtSamples();
+  ASSERT_GE(samples.size(), w.size());
+  for (size_t k = samples.size() - w.size(); k < samples.size(); ++k) {
+    const auto& s = samples[k];
+    EXPECT_NEAR(s.stamp, g.time, 1e-12);
+    EXPECT_LT((s.wrench - w[static_cast<size_t>(s.jet)]).norm(), 1e-9) << "jet " << s.jet;
+  }
   for (size_t i = 0; i < w.size(); ++i) {
     const auto& jet = p.jets.jets[i];
     const double m = model.link(jet.frame).mass_properties.mass;
@@ -244,4 +253,52 @@ TEST(PlantPhysics, JointLoopTracksAStepWithinLimits) {
   EXPECT_NEAR(g.joint_position[pitch], model.joints[pitch].upper, 0.03);
   EXPECT_EQ(names.size(), 8u);
   EXPECT_THROW(plant.setJointReferences({"no_such_joint"}, {0.0}), std::invalid_argument);
+}
+
+// Lifted off the ground and hanging still on the rope: tension = m g within
+// 1 %. The robot is pitched so that its COM is right below the eyelet, the
+// anchor right above it and the rest length set for the static stretch, so
+// it starts (almost) at equilibrium and there is no pendulum swing to average.
+TEST(PlantPhysics, HangingStillRopeTensionIsWeight) {
+  PlantParameters p = test::ownParameters();
+  p.contact.ground_height = -5.0;
+  p.initial.place_on_ground = false;
+  p.initial.base_position = Eigen::Vector3d(0.0, 0.0, 1.0);
+  p.cables.resize(1);
+  Eigen::Vector3d eyelet;
+  double mass = 0.0;
+  {
+    Plant probe;
+    probe.initialize(p);
+    mass = probe.totalMass();
+    const Eigen::Vector3d d = probe.framePose("tether_eyelet").translation() - probe.groundTruth().com_position;
+    p.initial.base_rpy.y() = std::atan2(-d.x(), d.z());  // R_y(pitch) d is vertical
+    Plant pitched;
+    pitched.initialize(p);
+    eyelet = pitched.framePose("tether_eyelet").translation();
+    const Eigen::Vector3d below = eyelet - pitched.groundTruth().com_position;
+    EXPECT_LT(below.head<2>().norm(), 1e-9);
+  }
+  auto& rope = p.cables[0];
+  rope.anchor_above_attach = false;
+  rope.anchor = eyelet + Eigen::Vector3d(0.0, 0.0, 0.6);
+  rope.rest_length = 0.6 - mass * p.gravity / rope.stiffness;  // static stretch
+  Plant plant;
+  plant.initialize(p);
+  const double mg = plant.totalMass() * p.gravity;
+  plant.advance(3.0);
+  double min_tension = 1e9, max_tension = 0.0;
+  for (int k = 0; k < 500; ++k) {
+    plant.advance(0.001);
+    const GroundTruth g = plant.groundTruth();
+    min_tension = std::min(min_tension, g.cable_tension[0]);
+    max_tension = std::max(max_tension, g.cable_tension[0]);
+    EXPECT_DOUBLE_EQ(footForceZ(g), 0.0);
+  }
+  const GroundTruth g = plant.groundTruth();
+  std::printf("hanging: tension %.2f .. %.2f N over 0.5 s, m g = %.2f N\n", min_tension, max_tension, mg);
+  EXPECT_NEAR(min_tension, mg, 0.01 * mg);
+  EXPECT_NEAR(max_tension, mg, 0.01 * mg);
+  EXPECT_NEAR(g.cable_tension[0], p.cables[0].stiffness * g.cable_stretch[0], 0.01 * mg);
+  EXPECT_LT(g.com_velocity.norm(), 0.01);  // still
 }

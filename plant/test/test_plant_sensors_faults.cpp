@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 
 using namespace ironflight::plant;
@@ -285,4 +286,148 @@ TEST(PlantDeterminism, SameSeedBitIdenticalTwice) {
   ASSERT_EQ(a.size(), b.size());
   EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)), 0);
   EXPECT_TRUE(a.size() != c.size() || std::memcmp(a.data(), c.data(), a.size() * sizeof(double)) != 0);
+}
+
+namespace {
+
+// Rotation vector of a^-1 b (the small rotation perturb() applied).
+Eigen::Vector3d rotationBetween(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
+  const Eigen::AngleAxisd d(a.inverse() * b);
+  double angle = d.angle();
+  if (angle > M_PI) angle -= 2.0 * M_PI;
+  return angle * d.axis();
+}
+
+void append(std::vector<double>& out, const Eigen::Vector3d& v) {
+  for (int i = 0; i < 3; ++i) out.push_back(v(i));
+}
+
+}  // namespace
+
+// Every white-noise channel: the measured standard deviation is within 5 % of
+// the configured one. Two plants with the same seed, one noisy and one
+// noise-free: the physics does not depend on the sensors, so sample by sample
+// noisy - clean is the noise itself (no truth to model). Bias and vibration
+// are off; all rates are raised to 2 kHz so that every channel gets > 20000
+// scalar samples in 4 s (std estimate rel. error ~1/sqrt(2N) < 0.5 %: the 5 %
+// bound is > 10 sigma).
+TEST(PlantSensors, WhiteNoiseStdWithinFivePercent) {
+  auto make = [](bool noisy) {
+    PlantParameters p = test::ownParameters(!noisy);
+    p.jets.start_running = true;  // RPM noise only when the turbine turns
+    auto& s = p.sensors;
+    s.imu.gyro.bias_std = s.imu.gyro.vibration_std_per_newton = 0.0;
+    s.imu.accelerometer.bias_std = s.imu.accelerometer.vibration_std_per_newton = 0.0;
+    s.ft.force.bias_std = s.ft.force.vibration_std_per_newton = 0.0;
+    s.ft.torque.bias_std = s.ft.torque.vibration_std_per_newton = 0.0;
+    s.imu.rate = s.camera.rate = s.ft.rate = s.joints.rate = s.rpm.rate = 2000.0;
+    return p;
+  };
+  const PlantParameters pn = make(true);
+  Plant noisy, clean;
+  noisy.initialize(pn);
+  clean.initialize(make(false));
+  noisy.advance(4.0);
+  clean.advance(4.0);
+  const auto imu_n = noisy.takeImuSamples(), imu_c = clean.takeImuSamples();
+  const auto cam_n = noisy.takeCameraSamples(), cam_c = clean.takeCameraSamples();
+  const auto ft_n = noisy.takeFtSamples(), ft_c = clean.takeFtSamples();
+  const auto js_n = noisy.takeJointStateSamples(), js_c = clean.takeJointStateSamples();
+  const auto rpm_n = noisy.takeRpmSamples(), rpm_c = clean.takeRpmSamples();
+  ASSERT_EQ(imu_n.size(), imu_c.size());
+  ASSERT_EQ(cam_n.size(), cam_c.size());
+  ASSERT_EQ(ft_n.size(), ft_c.size());
+  ASSERT_EQ(js_n.size(), js_c.size());
+  ASSERT_EQ(rpm_n.size(), rpm_c.size());
+  std::vector<double> gyro, accel, imu_orientation, cam_position, cam_orientation, cam_velocity, cam_rate, ft_force,
+      ft_torque, joint_position, joint_velocity, joint_effort, krpm;
+  for (size_t k = 0; k < imu_n.size(); ++k) {
+    append(gyro, imu_n[k].angular_velocity - imu_c[k].angular_velocity);
+    append(accel, imu_n[k].linear_acceleration - imu_c[k].linear_acceleration);
+    append(imu_orientation, rotationBetween(imu_c[k].orientation, imu_n[k].orientation));
+  }
+  for (size_t k = 0; k < cam_n.size(); ++k) {
+    append(cam_position, cam_n[k].position - cam_c[k].position);
+    append(cam_orientation, rotationBetween(cam_c[k].orientation, cam_n[k].orientation));
+    append(cam_velocity, cam_n[k].linear_velocity - cam_c[k].linear_velocity);
+    append(cam_rate, cam_n[k].angular_velocity - cam_c[k].angular_velocity);
+  }
+  for (size_t k = 0; k < ft_n.size(); ++k) {
+    ASSERT_EQ(ft_n[k].jet, ft_c[k].jet);
+    const Vector6d d = ft_n[k].wrench - ft_c[k].wrench;
+    append(ft_force, d.head<3>());
+    append(ft_torque, d.tail<3>());
+  }
+  for (size_t k = 0; k < js_n.size(); ++k) {
+    for (size_t j = 0; j < js_n[k].position.size(); ++j) {
+      joint_position.push_back(js_n[k].position[j] - js_c[k].position[j]);
+      joint_velocity.push_back(js_n[k].velocity[j] - js_c[k].velocity[j]);
+      joint_effort.push_back(js_n[k].effort[j] - js_c[k].effort[j]);
+    }
+  }
+  for (size_t k = 0; k < rpm_n.size(); ++k) krpm.push_back(rpm_n[k].krpm - rpm_c[k].krpm);
+  const auto& s = pn.sensors;
+  const struct {
+    const char* name;
+    const std::vector<double>& errors;
+    double configured;
+  } channels[] = {
+      {"imu gyro", gyro, s.imu.gyro.white_std},
+      {"imu accelerometer", accel, s.imu.accelerometer.white_std},
+      {"imu orientation", imu_orientation, s.imu.orientation_std},
+      {"camera position", cam_position, s.camera.position_std},
+      {"camera orientation", cam_orientation, s.camera.orientation_std},
+      {"camera linear velocity", cam_velocity, s.camera.linear_velocity_std},
+      {"camera angular velocity", cam_rate, s.camera.angular_velocity_std},
+      {"ft force", ft_force, s.ft.force.white_std},
+      {"ft torque", ft_torque, s.ft.torque.white_std},
+      {"joint position", joint_position, s.joints.position_std},
+      {"joint velocity", joint_velocity, s.joints.velocity_std},
+      {"joint effort", joint_effort, s.joints.effort_std},
+      {"rpm", krpm, s.rpm.std_krpm},
+  };
+  for (const auto& c : channels) {
+    ASSERT_GT(c.configured, 0.0) << c.name;
+    EXPECT_GE(c.errors.size(), 20000u) << c.name;
+    std::printf("%-24s n %6zu  measured/configured std %.4f\n", c.name, c.errors.size(), stdOf(c.errors) / c.configured);
+    EXPECT_NEAR(stdOf(c.errors), c.configured, 0.05 * c.configured) << c.name << " over " << c.errors.size();
+  }
+}
+
+// Slow (rate drop): while the fault lasts the channel produces at most
+// `magnitude` samples per second, evenly spaced; other channels and the time
+// outside the window keep their rate.
+TEST(PlantFaults, SlowDropsTheRate) {
+  Plant plant;
+  plant.initialize(test::ownParameters());
+  plant.injectFault({"imu", FaultKind::Slow, 0.5, 0.5, 50.0});
+  plant.injectFault({"ft_2", FaultKind::Slow, 0.5, 0.5, 20.0});
+  plant.injectFault({"joints", FaultKind::Slow, 0.5, 0.0, 100.0});  // permanent
+  plant.advance(1.5);
+  auto in = [](double t) { return t >= 0.5 - 1e-9 && t < 1.0 - 1e-9; };
+  std::vector<double> imu_in;
+  int imu_before = 0, imu_after = 0;
+  for (const auto& s : plant.takeImuSamples()) {
+    if (in(s.stamp)) imu_in.push_back(s.stamp);
+    else (s.stamp < 0.5 ? imu_before : imu_after)++;
+  }
+  // The first slow sample comes one slow period after the last normal one.
+  EXPECT_EQ(imu_in.size(), 25u);  // 50 Hz over 0.5 s
+  for (size_t k = 1; k < imu_in.size(); ++k) EXPECT_NEAR(imu_in[k] - imu_in[k - 1], 0.02, 1e-9);
+  EXPECT_EQ(imu_before, 200);  // 400 Hz from t = 0
+  EXPECT_EQ(imu_after, 201);   // 400 Hz again from t = 1.0 to 1.5 inclusive
+  int ft2_in = 0, ft0_in = 0;
+  for (const auto& s : plant.takeFtSamples()) {
+    if (!in(s.stamp)) continue;
+    ft2_in += s.jet == 2;
+    ft0_in += s.jet == 0;
+  }
+  EXPECT_EQ(ft2_in, 10);   // 20 Hz
+  EXPECT_EQ(ft0_in, 100);  // 200 Hz untouched
+  int joints_late = 0;
+  for (const auto& s : plant.takeJointStateSamples()) joints_late += s.stamp >= 1.0 - 1e-9;
+  EXPECT_EQ(joints_late, 50);  // still 100 Hz after 1 s (permanent)
+  EXPECT_THROW(plant.injectFault({"imu", FaultKind::Slow, 0.0, 0.0, 0.0}), std::invalid_argument);
+  EXPECT_THROW(plant.injectFault({"jet_0", FaultKind::Slow, 0.0, 0.0, 10.0}), std::invalid_argument);
+  EXPECT_EQ(faultKindFromString("slow"), FaultKind::Slow);
 }
