@@ -173,7 +173,7 @@ int main(int argc, char** argv) {
     inits.push_back(xs);
   }
 
-  int failures = 0, active_total = 0;
+  int failures = 0, active_total = 0, polished = 0;
   auto run = [&](bool warm, std::vector<double>& us, std::vector<double>& cpu, std::vector<double>& its) {
     QpResult last = prev;
     for (int s = 0; s < kSolves; ++s) {
@@ -190,6 +190,7 @@ int main(int argc, char** argv) {
         ++failures;
         continue;
       }
+      polished += res.message == "solved (polished)";
       if (warm) {
         for (int i = 0; i < res.y.size(); ++i)  // inequality rows with a nonzero multiplier
           active_total += m.qp.l[i] != m.qp.u[i] && std::abs(res.y[i]) > 1e-6;
@@ -206,6 +207,7 @@ int main(int argc, char** argv) {
   std::printf("qp_mpc_like_solves: %d\n", kSolves);
   std::printf("qp_mpc_like_failures: %d\n", failures);
   std::printf("qp_mpc_like_active_inequalities_mean: %.1f\n", static_cast<double>(active_total) / kSolves);
+  std::printf("qp_mpc_like_polished_solves: %d\n", polished);
   std::printf("qp_mpc_like_setup_us: %.1f\n", setup_us);
   std::printf("qp_mpc_like_solve_us_median: %.1f\n", median(warm_us));
   std::printf("qp_mpc_like_solve_cpu_us_median: %.1f\n", median(warm_cpu));

@@ -432,7 +432,15 @@ struct QpSolver::Impl {
     for (int j = 0; j < n; ++j) Kx[k_of_P[pdiag_pos[j]]] += delta;
     for (int p = 0; p < AcTs.nonZeros(); ++p) Kx[k_of_AcT[p]] = AcTs.valuePtr()[p];
     for (int k = 0; k < mc; ++k) Kx[k_of_zdiag[k]] = -W[k] - delta;
+    if (!row_mask.empty()) {  // rows switched off (polishing): decoupled, same pattern
+      for (int k = 0; k < mc; ++k)
+        if (!row_mask[k])
+          for (int p = AcTs.outerIndexPtr()[k]; p < AcTs.outerIndexPtr()[k + 1]; ++p) Kx[k_of_AcT[p]] = 0.0;
+    }
   }
+  // Non-empty only while polishing: row_mask[k] = 0 removes stacked row k
+  // from the KKT matrix (its entries are zeroed, the pattern is kept).
+  std::vector<char> row_mask;
 
   // Factors K(W) with static regularisation, raising it if a pivot fails.
   bool factorKkt(const VectorXd& W) {
@@ -473,6 +481,10 @@ struct QpSolver::Impl {
     const double* av = AcTs.valuePtr();
     for (int k = 0; k < mc; ++k) {
       double acc = -W[k] * vz[k];
+      if (!row_mask.empty() && !row_mask[k]) {
+        oz[k] = acc;
+        continue;
+      }
       for (int p = ap[k]; p < ap[k + 1]; ++p) {
         const int j = ai[p];
         ox[j] += av[p] * vz[k];
@@ -509,6 +521,7 @@ struct QpSolver::Impl {
     VectorXd x, y;
     double objective = 0, pres = 0, dres = 0, gap = 0;
     bool converged = false;
+    double score = kInf;  // max over the three tests of residual / tolerance
   };
 
   // Support function of [l, u] in direction y (bounds that y does not load are skipped).
@@ -549,10 +562,13 @@ struct QpSolver::Impl {
     const double dual_objective = -0.5 * xPx - support(e.y);
     e.gap = std::abs(e.objective - dual_objective);
     const double ea = set.eps_abs, er = set.eps_rel;
-    e.converged = std::isfinite(e.pres) && std::isfinite(e.dres) && std::isfinite(e.gap) &&
-                  e.pres <= ea + er * std::max(infNorm(Ax), proj_norm) &&
-                  e.dres <= ea + er * std::max({infNorm(Px), infNorm(Aty), infNorm(prob.q)}) &&
-                  e.gap <= ea + er * std::max(std::abs(e.objective), std::abs(dual_objective));
+    const double tol_p = ea + er * std::max(infNorm(Ax), proj_norm);
+    const double tol_d = ea + er * std::max({infNorm(Px), infNorm(Aty), infNorm(prob.q)});
+    const double tol_g = ea + er * std::max(std::abs(e.objective), std::abs(dual_objective));
+    e.converged = std::isfinite(e.pres) && std::isfinite(e.dres) && std::isfinite(e.gap) && e.pres <= tol_p &&
+                  e.dres <= tol_d && e.gap <= tol_g;
+    e.score = std::max({e.pres / tol_p, e.dres / tol_d, e.gap / tol_g});
+    if (!std::isfinite(e.score)) e.score = kInf;
     return e;
   }
 
@@ -609,6 +625,60 @@ struct QpSolver::Impl {
     if (dtau < 0) a = std::min(a, -tau / dtau);
     if (dkappa < 0) a = std::min(a, -kappa / dkappa);
     return a;
+  }
+
+  // Polishing: guess the active set from the converged iterate (slack below
+  // multiplier), solve the equality-constrained KKT system of that guess on
+  // the same sparsity pattern (active rows: W = 0; inactive rows: entries
+  // zeroed and W = 1, so z = 0 exactly) and keep the result only if it
+  // passes the termination tests with a better score than the IPM iterate.
+  // Removes the √eps inaccuracy of interior points on degenerate problems.
+  bool polish(const VectorXd& s, const VectorXd& z, Evaluation& best) {
+    std::vector<char> active(mc);
+    for (int k = 0; k < mc; ++k) active[k] = stacked_eq[k] || s[k] < z[k];
+    VectorXd v;
+    // Up to 3 rounds: a guessed-active row whose multiplier comes out
+    // negative is released, a guessed-inactive row that ends up violated is
+    // added, and the system is solved again (same pattern, new factorisation).
+    for (int round = 0; round < 3; ++round) {
+      VectorXd Wp = VectorXd::Zero(mc), rhs(n + mc);
+      row_mask.assign(active.begin(), active.end());
+      for (int k = 0; k < mc; ++k)
+        if (!active[k]) Wp[k] = 1.0;  // decoupled row: z_k = 0
+      const bool ok = factorKkt(Wp);
+      if (ok) {
+        rhs.head(n) = -qs;
+        for (int k = 0; k < mc; ++k) rhs[n + k] = active[k] ? bs[k] : 0.0;
+        v = solveKkt(Wp, rhs);
+      }
+      row_mask.clear();
+      if (!ok || !v.allFinite()) return false;
+      const VectorXd slack = bs - Acs * v.head(n);
+      const double ztol = 1e-12 * (1.0 + infNorm(v.tail(mc))), stol = 1e-12 * (1.0 + infNorm(bs));
+      bool changed = false;
+      for (int k = 0; k < mc; ++k) {
+        if (stacked_eq[k]) continue;
+        if (active[k] && v[n + k] < -ztol) {
+          active[k] = 0;
+          changed = true;
+        } else if (!active[k] && slack[k] < -stol) {
+          active[k] = 1;
+          changed = true;
+        }
+      }
+      if (!changed) break;
+    }
+    VectorXd zp = v.tail(mc);
+    for (int k = 0; k < mc; ++k)
+      if (!stacked_eq[k] && zp[k] < 0.0) zp[k] = 0.0;  // wrong sign left: clipped, the tests below decide
+    Evaluation e = evaluate(v.head(n), zp, 1.0);
+    if (set.verbose) {
+      std::printf("polish: pres %.2e dres %.2e gap %.2e score %.2e (iterate score %.2e)\n", e.pres, e.dres, e.gap,
+                  e.score, best.score);
+    }
+    if (!e.converged || !(e.score <= best.score)) return false;
+    best = std::move(e);
+    return true;
   }
 
   QpResult run() {
@@ -713,7 +783,10 @@ struct QpSolver::Impl {
         std::printf("iter %3d  obj % .6e  pres %.2e  dres %.2e  gap %.2e  mu %.2e  tau %.2e  kappa %.2e\n",
                     iter, last.objective, last.pres, last.dres, last.gap, mu, tau, kappa);
       }
-      if (last.converged) return finish(QpStatus::Solved, last, iter, "solved");
+      if (last.converged) {
+        const bool polished = set.polish && polish(s, z, last);
+        return finish(QpStatus::Solved, last, iter, polished ? "solved (polished)" : "solved");
+      }
       VectorXd cert;
       // Certificates only emerge as τ → 0 with κ > 0; skipping the checks
       // while τ ≥ κ saves their matrix-vector products on feasible problems.

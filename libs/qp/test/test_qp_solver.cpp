@@ -177,15 +177,42 @@ TEST(QpDegenerate, ActiveConstraintWithZeroMultiplier) {
   p.l << -kInf, c[1];
   p.u = VectorXd(2);
   p.u << c[0], kInf;
+  // Polished (default): exact up to rounding.
   const QpResult r = solveQp(p);
   ASSERT_EQ(r.status, QpStatus::Solved) << r.message;
-  // Without strict complementarity an interior-point iterate converges like
-  // sqrt(gap): x and y are only accurate to ~sqrt(eps) here.
-  EXPECT_NEAR(r.x[0], c[0], 2e-4);
-  EXPECT_NEAR(r.x[1], c[1], 2e-4);
-  EXPECT_NEAR(r.y[0], 0.0, 2e-4);
-  EXPECT_NEAR(r.y[1], 0.0, 2e-4);
+  EXPECT_NE(r.message.find("polished"), std::string::npos) << r.message;
+  EXPECT_NEAR(r.x[0], c[0], 1e-9);
+  EXPECT_NEAR(r.x[1], c[1], 1e-9);
+  EXPECT_NEAR(r.y[0], 0.0, 1e-9);
+  EXPECT_NEAR(r.y[1], 0.0, 1e-9);
   expectKkt(p, r, 1e-7);
+  // Without polishing an interior-point iterate converges like sqrt(gap):
+  // x and y are only accurate to ~sqrt(eps) here.
+  QpSettings no_polish;
+  no_polish.polish = false;
+  const QpResult rn = solveQp(p, no_polish);
+  ASSERT_EQ(rn.status, QpStatus::Solved) << rn.message;
+  EXPECT_EQ(rn.message, "solved");
+  EXPECT_NEAR(rn.x[0], c[0], 2e-4);
+  EXPECT_NEAR(rn.x[1], c[1], 2e-4);
+  EXPECT_NEAR(rn.y[0], 0.0, 2e-4);
+  EXPECT_NEAR(rn.y[1], 0.0, 2e-4);
+  expectKkt(p, rn, 1e-7);
+}
+
+TEST(QpPolish, NeverWorseThanTheInteriorPointIterate) {
+  for (unsigned seed = 60; seed < 70; ++seed) {
+    const QpProblem p = randomFeasibleProblem(40, 60, seed);
+    QpSettings off;
+    off.polish = false;
+    const QpResult a = solveQp(p), b = solveQp(p, off);
+    expectKkt(p, a, 1e-6);
+    expectKkt(p, b, 1e-6);
+    EXPECT_NEAR(a.objective, b.objective, 1e-6 * (1 + std::abs(b.objective))) << "seed " << seed;
+    if (a.message == "solved (polished)") {
+      EXPECT_LE(a.duality_gap, std::max(b.duality_gap, 1e-9)) << "seed " << seed;
+    }
+  }
 }
 
 TEST(QpIllConditioned, ConditionNumber1e8) {

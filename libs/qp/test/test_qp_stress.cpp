@@ -53,7 +53,7 @@ void badlyScale(QpProblem& p, unsigned seed) {
 }  // namespace
 
 TEST(QpStress, RandomFeasibleProblemsAreSolved) {
-  int solved = 0, total = 0;
+  int solved = 0, polished = 0, total = 0;
   for (unsigned seed = 100; seed < 400; ++seed, ++total) {
     const int n = 5 + (seed * 7) % 80, m = 3 + (seed * 13) % 120;
     const bool singular = seed % 3 == 0;
@@ -64,10 +64,13 @@ TEST(QpStress, RandomFeasibleProblemsAreSolved) {
     ASSERT_NE(r.status, QpStatus::DualInfeasible) << "seed " << seed;
     if (r.status == QpStatus::Solved) {
       ++solved;
+      polished += r.message == "solved (polished)";
       expectKkt(p, r, 1e-5);
     }
   }
   EXPECT_EQ(solved, total);
+  EXPECT_GT(polished, total / 2);
+  std::printf("feasible solved %d/%d, polished %d\n", solved, total, polished);
 }
 
 TEST(QpStress, BadlyScaledProblemsAreSolved) {

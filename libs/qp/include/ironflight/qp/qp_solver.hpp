@@ -61,6 +61,7 @@ struct QpSettings {
   double static_regularization = 1e-8;  // δ added to the KKT diagonal blocks (scaled problem)
   int max_refinement_steps = 10;  // iterative refinement of every KKT solve
   double warm_start_margin = 0.1;   // minimum slack/multiplier of a warm-start point (scaled)
+  bool polish = true;             // active-set polishing of the final iterate (kept only if better)
   bool verbose = false;           // one line per iteration on stdout
 };
 
