@@ -1,52 +1,110 @@
-// Real-time factor of the plant (simulated seconds per wall-clock second, one
-// core), lockstep at 1 kHz with every sensor drained, as the DDS layer will
-// drive it. Run from the repository root:
+// Real-time factor of the plant (simulated seconds per wall-clock second) on
+// one core, lockstep at 1 kHz (advance(0.001) per tick) with every sensor
+// drained and the robot standing on the ground (contact active), as the DDS
+// node drives it. Run from the repository root:
 //   build/bin/bench_plant [simulated_seconds]
-// Prints plant_realtime_factor_own_model: X (and _real_model: Y when
-// ../shared/models/ironcub-mk3 or $IRONFLIGHT_SHARED_DIR/models/ironcub-mk3 exists).
+// Prints
+//   rtf_own_model: X     (models/ironflight-mk3)
+//   rtf_real_urdf: Y     (/work/shared/models/ironcub-mk3/model.urdf, or
+//                         $IRONFLIGHT_SHARED_DIR/models/ironcub-mk3, or
+//                         ../shared/models/ironcub-mk3; "skipped" if absent)
+//   rtf_goal: 10
+//   rtf_own_model_over_goal / rtf_real_urdf_over_goal: ratio to the goal
+//   rtf_*_cpu_time: the same per second of the thread's CPU time (what a
+//                   dedicated core would give on a shared machine)
 #include "../test/test_common.hpp"
+
+#include <sched.h>
+#include <time.h>
 
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 
 using namespace ironflight::plant;
 
 namespace {
 
-double realtimeFactor(const PlantParameters& p, double seconds, size_t& samples) {
+constexpr double kGoal = 10.0;
+
+struct Result {
+  double rtf = 0.0;
+  double rtf_cpu = 0.0;    // simulated s per s of this thread's CPU time
+  int contact_points = 0;  // active contact spheres at the end
+};
+
+double threadCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+Result realtimeFactor(const PlantParameters& p, double seconds, size_t& samples) {
   Plant plant;
   plant.initialize(p);
   const int steps = static_cast<int>(seconds * 1000.0);
+  const std::vector<double> throttle(plant.jetNames().size(), 10.0);
+  const double cpu_start = threadCpuSeconds();
   const auto start = std::chrono::steady_clock::now();
   for (int k = 0; k < steps; ++k) {
-    plant.setThrottleCommands(std::vector<double>(plant.jetNames().size(), 10.0));
+    plant.setThrottleCommands(throttle);
     plant.advance(0.001);
     samples += plant.takeImuSamples().size() + plant.takeCameraSamples().size() + plant.takeFtSamples().size() +
                plant.takeJointStateSamples().size() + plant.takeRpmSamples().size();
     if (k % 10 == 0) (void)plant.groundTruth();
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return seconds / wall;
+  const double cpu = threadCpuSeconds() - cpu_start;
+  Result r;
+  r.rtf = seconds / wall;
+  r.rtf_cpu = seconds / cpu;
+  for (const auto& foot : plant.groundTruth().feet) r.contact_points += foot.active_points;
+  return r;
+}
+
+std::string realUrdfDir() {
+  const std::string fixed = "/work/shared/models/ironcub-mk3";
+  if (std::filesystem::exists(fixed + "/model.urdf")) return fixed;
+  return test::realModelDir();
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   const double seconds = argc > 1 ? std::atof(argv[1]) : 20.0;
+  // Single core: pin to the CPU we start on (the plant is single-threaded).
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  const int cpu = sched_getcpu();
+  CPU_SET(cpu >= 0 ? cpu : 0, &set);
+  const bool pinned = sched_setaffinity(0, sizeof(set), &set) == 0;
   size_t samples = 0;
   PlantParameters own = test::ownParameters(false);
   own.jets.start_running = true;
-  std::printf("plant_realtime_factor_own_model: %.2f\n", realtimeFactor(own, seconds, samples));
-  const std::string real = test::realModelDir();
+  const Result own_result = realtimeFactor(own, seconds, samples);
+  std::printf("rtf_own_model: %.2f\n", own_result.rtf);
+  const std::string real = realUrdfDir();
+  Result real_result;
   if (real.empty()) {
-    std::printf("plant_realtime_factor_real_model: skipped (../shared/models/ironcub-mk3 not found)\n");
+    std::printf("rtf_real_urdf: skipped (/work/shared/models/ironcub-mk3/model.urdf not found)\n");
   } else {
     PlantParameters p = test::realModelParameters(real, false);
     p.jets.start_running = true;
-    std::printf("plant_realtime_factor_real_model: %.2f\n", realtimeFactor(p, seconds, samples));
+    real_result = realtimeFactor(p, seconds, samples);
+    std::printf("rtf_real_urdf: %.2f\n", real_result.rtf);
   }
-  std::printf("# %.0f simulated s per model, step %.4f s, %zu sensor samples drained\n", seconds,
-              own.integration_step, samples);
+  std::printf("rtf_goal: %.0f\n", kGoal);
+  std::printf("rtf_own_model_over_goal: %.2f\n", own_result.rtf / kGoal);
+  if (!real.empty()) std::printf("rtf_real_urdf_over_goal: %.2f\n", real_result.rtf / kGoal);
+  // On a shared machine the wall-clock figure includes time the core spent
+  // on other processes; the CPU-time figure is what a dedicated core gives.
+  std::printf("rtf_own_model_cpu_time: %.2f\n", own_result.rtf_cpu);
+  if (!real.empty()) std::printf("rtf_real_urdf_cpu_time: %.2f\n", real_result.rtf_cpu);
+  std::printf("# %.0f simulated s per model at 1 kHz lockstep, integration step %.4f s, %s, %zu sensor samples drained\n",
+              seconds, own.integration_step, pinned ? "pinned to one core" : "not pinned", samples);
+  std::printf("# contact points active at the end: own %d%s\n", own_result.contact_points,
+              real.empty() ? "" : (", real " + std::to_string(real_result.contact_points)).c_str());
+  if (!real.empty()) std::printf("# real URDF: %s/model.urdf (legs locked, 14 controlled joints)\n", real.c_str());
   return 0;
 }

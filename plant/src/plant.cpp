@@ -942,8 +942,14 @@ void Plant::Impl::sampleSensors() {
   const bool ft_due = step % ft_period == 0 && !jets.empty();
   const bool joints_due = step % joint_sensor_period == 0, rpm_due = step % rpm_period == 0;
   if (!(imu_due || camera_due || ft_due || joints_due || rpm_due)) return;
-  state.invalidateAllCacheAtOrAbove(SimTK::Stage::Dynamics);
-  system->realize(state, SimTK::Stage::Acceleration);
+  // Accelerations (one more force evaluation) only for the IMU and FT
+  // sensors; joint states, camera and RPM need positions and velocities.
+  if (imu_due || ft_due) {
+    state.invalidateAllCacheAtOrAbove(SimTK::Stage::Dynamics);
+    system->realize(state, SimTK::Stage::Acceleration);
+  } else {
+    system->realize(state, SimTK::Stage::Velocity);
+  }
   const double thrust = totalThrust();
 
   if (imu_due) {

@@ -129,7 +129,7 @@ TEST(PlantConservation, UndampedRopePendulumConservesEnergy) {
   p.cables[0].damping = 300.0;
   Plant damped;
   damped.initialize(p);
-  damped.advance(5.0);
+  damped.advance(2.0);
   EXPECT_LT(energy(damped.groundTruth()), e0 - 0.1 * max_kinetic);
 }
 
