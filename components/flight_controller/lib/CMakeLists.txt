@@ -1,0 +1,28 @@
+ironflight_add_library(flight_control
+  SOURCES src/multi_rate_mpc.cpp src/mpc_parameters.cpp src/reference_generator.cpp
+  PUBLIC_LIBS ironflight_qp ironflight_jet_model Eigen3::Eigen
+  PRIVATE_LIBS yaml-cpp)
+
+ironflight_add_test(test_flight_control_parameters
+  SOURCES test/test_mpc_parameters.cpp
+  LIBS ironflight_flight_control
+  LABEL fast)
+
+ironflight_add_test(test_flight_control_reference
+  SOURCES test/test_reference_generator.cpp
+  LIBS ironflight_flight_control
+  LABEL fast)
+
+ironflight_add_test(test_flight_control_mpc
+  SOURCES test/test_multi_rate_mpc.cpp
+  LIBS ironflight_flight_control
+  LABEL fast)
+
+ironflight_add_test(test_flight_control_closed_loop
+  SOURCES test/test_closed_loop.cpp
+  LIBS ironflight_flight_control
+  LABEL integration)
+
+ironflight_add_program(bench_mpc
+  SOURCES bench/bench_mpc.cpp
+  LIBS ironflight_flight_control)

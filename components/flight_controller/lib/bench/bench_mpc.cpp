@@ -1,0 +1,69 @@
+// bench_mpc: solve time of the multi-rate MPC in the closed-loop point-mass
+// scenario (take-off with the alpha ramp, 1 m climb, hover), 200 Hz.
+//   bench_mpc [--cycles N] [--config components/flight_controller/lib/config/mpc.yaml]
+// Prints medians/p99 of the whole advance() (wall clock and this thread's CPU
+// time) and of the QP iterations, and the ratio of the median to the 5 ms period.
+#include "../test/closed_loop_scenario.hpp"
+
+#include "ironflight/flight_control/mpc_parameters.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+using namespace ironflight::flight_control;
+
+namespace {
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const size_t i = std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5));
+  return v[i];
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  int cycles = 400;
+  std::string config = "components/flight_controller/lib/config/mpc.yaml";
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--cycles" && i + 1 < argc) {
+      cycles = std::atoi(argv[++i]);
+    } else if (a == "--config" && i + 1 < argc) {
+      config = argv[++i];
+    } else {
+      std::fprintf(stderr, "usage: bench_mpc [--cycles N] [--config mpc.yaml]\n");
+      return 2;
+    }
+  }
+  MpcParameters p = loadMpcParameters(config);
+  // Posture and limits of the analytic test arms (all-zero hover posture).
+  p.joints.posture.setZero();
+  p.joints.position_min.setConstant(-1.0);
+  p.joints.position_max.setConstant(1.0);
+  auto mission = testing::shortMission();
+  // Start the benchmark at the end of the take-off so that most cycles fly.
+  const auto log = testing::runClosedLoop(p, mission, cycles);
+  std::vector<double> wall_ms, cpu_ms, qp_ms, iters;
+  for (size_t k = 0; k < log.time.size(); ++k) {
+    wall_ms.push_back(1e3 * log.cycle_wall_s[k]);
+    cpu_ms.push_back(1e3 * log.cycle_cpu_s[k]);
+    qp_ms.push_back(1e3 * log.qp_solve_s[k]);
+    iters.push_back(log.iterations[k]);
+  }
+  const double median = quantile(wall_ms, 0.5);
+  std::printf("mpc_cycles: %zu\n", log.time.size());
+  std::printf("mpc_simulated_s: %.3f\n", log.time.empty() ? 0.0 : log.time.back() + p.horizon.mpc_period);
+  std::printf("mpc_not_ok_cycles: %d\n", log.not_ok);
+  std::printf("mpc_solve_ms_median: %.3f\n", median);
+  std::printf("mpc_solve_ms_p99: %.3f\n", quantile(wall_ms, 0.99));
+  std::printf("mpc_solve_cpu_ms_median: %.3f\n", quantile(cpu_ms, 0.5));
+  std::printf("mpc_solve_cpu_ms_p99: %.3f\n", quantile(cpu_ms, 0.99));
+  std::printf("mpc_qp_solver_ms_median: %.3f\n", quantile(qp_ms, 0.5));
+  std::printf("mpc_qp_iterations_median: %.0f\n", quantile(iters, 0.5));
+  std::printf("mpc_qp_iterations_max: %.0f\n", quantile(iters, 1.0));
+  std::printf("mpc_solve_ratio_to_5ms: %.3f\n", median / 5.0);
+  std::printf("mpc_solve_cpu_ratio_to_5ms: %.3f\n", quantile(cpu_ms, 0.5) / 5.0);
+  return 0;
+}

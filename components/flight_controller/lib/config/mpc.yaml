@@ -1,0 +1,42 @@
+# Multi-rate LPV MPC of the flight controller (ironflight::flight_control).
+# Every key is optional; see mpc_parameters.hpp for meanings and units.
+jets_file: models/ironflight-mk3/jets.yaml
+horizon:
+  fine_steps: 7          # warped steps, growing from first_step, summing to fine_duration
+  first_step: 0.005      # [s]
+  fine_duration: 0.1     # [s]
+  coarse_steps: 10
+  coarse_step: 0.1       # [s]
+  throttle_period: 0.1   # [s] jet control applies throttles at 10 Hz
+  mpc_period: 0.005      # [s] 200 Hz
+joints:                  # order: l_shoulder_pitch/roll/yaw, l_elbow, r_...
+  position_min: [-1.5, -0.1, -0.8, 0.1, -1.5, -0.1, -0.8, 0.1]
+  position_max: [ 0.5,  1.5,  0.8, 1.6,  0.5,  1.5,  0.8, 1.6]
+  velocity_max: 1.0      # [rad/s]
+  max_increment: 0.0     # [rad] per step, 0 = only the rate limit
+  limit_tolerance: 0.02  # [rad]
+  posture: [0.0, 0.2, 0.0, 0.6, 0.0, 0.2, 0.0, 0.6]
+throttle_min: 0.0
+throttle_max: 100.0
+weights:                 # cost ½ Σ w e² per node
+  com_position: [100, 100, 200]
+  linear_momentum: 0.05
+  rpy: [200, 200, 100]
+  angular_momentum: 1.0
+  com_error_integral: [20, 20, 40]
+  rpy_error_integral: 10
+  thrust_rate: 0.0
+  joint_increment: 200
+  joint_posture: 1.0
+  throttle_smoothness: 0.05
+  thrust_slack_linear: 1000
+  thrust_slack_quadratic: 1000
+gravity: 9.81
+com_integral_limit: 0.5
+rpy_integral_limit: 0.3
+fallback_max_duration: 0.1   # [s]
+max_abs_pitch: 1.2           # [rad]
+qp:
+  max_iterations: 50
+  eps_abs: 1.0e-6
+  eps_rel: 1.0e-6

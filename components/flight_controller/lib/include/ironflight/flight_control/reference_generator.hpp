@@ -1,0 +1,70 @@
+// Mission reference for the flight controller: take-off, climb, a square in
+// the horizontal plane, hover, descent and landing.
+//
+// Inputs: start(time, initial CoM position, initial base rpy); then
+// evaluate(t) at any t ≥ start time. Output: ReferencePoint (CoM position and
+// velocity, base rpy — always the initial one — and alpha, the fraction of
+// the robot's weight the MPC's model must carry: 0 on the ground, 1 in flight).
+//
+// Phases (durations in ReferenceParameters):
+//   takeoff  alpha 0 → 1 (smooth ramp), CoM held at its initial position
+//   climb    altitude rises by climb_height (smooth profile)
+//   square   four legs of square_side: +x, +y, −x, −y (smooth per leg)
+//   hover    hold
+//   descent  altitude back to the initial one
+//   landing  alpha 1 → 0, CoM held
+//   finished alpha 0, CoM held
+#pragma once
+
+#include <Eigen/Dense>
+
+#include <string>
+#include <vector>
+
+namespace ironflight::flight_control {
+
+struct ReferencePoint {
+  Eigen::Vector3d com_position = Eigen::Vector3d::Zero();  // [m] world
+  Eigen::Vector3d com_velocity = Eigen::Vector3d::Zero();  // [m/s] world
+  Eigen::Vector3d rpy = Eigen::Vector3d::Zero();           // [rad]
+  double alpha = 1.0;  // weight scaling of the prediction model, 0..1
+};
+
+enum class FlightPhase { Takeoff, Climb, Square, Hover, Descent, Landing, Finished };
+const char* toString(FlightPhase phase);
+
+struct ReferenceParameters {
+  double takeoff_duration = 25.0;   // [s] alpha ramp 0 → 1
+  double climb_height = 1.0;        // [m]
+  double climb_duration = 10.0;     // [s]
+  double square_side = 0.5;         // [m]; 0 skips the square
+  double square_leg_duration = 8.0; // [s] per side
+  double hover_duration = 10.0;     // [s]
+  double descent_duration = 10.0;   // [s]
+  double landing_duration = 25.0;   // [s] alpha ramp 1 → 0
+};
+
+// Throws std::invalid_argument naming the bad field.
+void validate(const ReferenceParameters& p);
+
+class ReferenceGenerator {
+ public:
+  void initialize(const ReferenceParameters& parameters);
+  void start(double time, const Eigen::Vector3d& initial_com, const Eigen::Vector3d& initial_rpy);
+  bool started() const { return started_; }
+
+  ReferencePoint evaluate(double time) const;
+  FlightPhase phase(double time) const;
+  // Start time of a phase (absolute); Finished gives the end of the landing.
+  double phaseStart(FlightPhase phase) const;
+  // evaluate() at time + each offset (e.g. MultiRateMpc::horizonNodeTimes()).
+  std::vector<ReferencePoint> sample(double time, const std::vector<double>& offsets) const;
+
+ private:
+  ReferenceParameters p_;
+  bool started_ = false;
+  double t0_ = 0.0;
+  Eigen::Vector3d com0_ = Eigen::Vector3d::Zero(), rpy0_ = Eigen::Vector3d::Zero();
+};
+
+}  // namespace ironflight::flight_control

@@ -1,0 +1,281 @@
+// Validation of MpcParameters, the warped horizon and the YAML loader.
+#include "ironflight/flight_control/mpc_parameters.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+namespace ironflight::flight_control {
+
+const std::array<const char*, kNumJoints> kArmJointNames = {
+    "l_shoulder_pitch", "l_shoulder_roll", "l_shoulder_yaw", "l_elbow",
+    "r_shoulder_pitch", "r_shoulder_roll", "r_shoulder_yaw", "r_elbow"};
+
+namespace {
+
+[[noreturn]] void bad(const std::string& field, const std::string& why, double value) {
+  std::ostringstream s;
+  s << "MpcParameters." << field << " " << why << " (got " << value << ")";
+  throw std::invalid_argument(s.str());
+}
+void positive(const std::string& f, double v) {
+  if (!(v > 0.0) || !std::isfinite(v)) bad(f, "must be > 0 and finite", v);
+}
+void nonNegative(const std::string& f, double v) {
+  if (!(v >= 0.0) || !std::isfinite(v)) bad(f, "must be >= 0 and finite", v);
+}
+template <typename V>
+void nonNegativeVector(const std::string& f, const V& v) {
+  for (int i = 0; i < v.size(); ++i) nonNegative(f + "[" + std::to_string(i) + "]", v[i]);
+}
+template <typename V>
+void positiveVector(const std::string& f, const V& v) {
+  for (int i = 0; i < v.size(); ++i) positive(f + "[" + std::to_string(i) + "]", v[i]);
+}
+
+// Ratio r of the geometric fine steps: first·(rⁿ − 1)/(r − 1) = duration.
+double warpRatio(int n, double first, double duration) {
+  auto sum = [&](double r) {
+    double s = 0.0, d = first;
+    for (int i = 0; i < n; ++i, d *= r) s += d;
+    return s;
+  };
+  double lo = 1.0, hi = 2.0;
+  while (sum(hi) < duration) hi *= 2.0;
+  if (sum(lo) > duration) lo = 1e-6;
+  for (int it = 0; it < 200; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (sum(mid) < duration ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+}  // namespace
+
+std::vector<double> horizonStepDurations(const HorizonParameters& h) {
+  if (h.fine_steps < 1) bad("horizon.fine_steps", "must be >= 1", h.fine_steps);
+  if (h.coarse_steps < 0) bad("horizon.coarse_steps", "must be >= 0", h.coarse_steps);
+  positive("horizon.first_step", h.first_step);
+  positive("horizon.fine_duration", h.fine_duration);
+  if (h.first_step * h.fine_steps > h.fine_duration * (1.0 + 1e-9) && h.fine_steps > 1)
+    bad("horizon.first_step", "times fine_steps must not exceed fine_duration (steps only grow)", h.first_step);
+  if (h.fine_steps == 1 && std::abs(h.first_step - h.fine_duration) > 1e-12)
+    bad("horizon.first_step", "must equal fine_duration when fine_steps is 1", h.first_step);
+  std::vector<double> dt;
+  const double r = h.fine_steps > 1 ? warpRatio(h.fine_steps, h.first_step, h.fine_duration) : 1.0;
+  double d = h.first_step, sum = 0.0;
+  for (int i = 0; i < h.fine_steps; ++i, d *= r) {
+    dt.push_back(d);
+    sum += d;
+  }
+  dt.back() += h.fine_duration - sum;  // exact sum despite rounding
+  if (h.coarse_steps > 0) positive("horizon.coarse_step", h.coarse_step);
+  for (int i = 0; i < h.coarse_steps; ++i) dt.push_back(h.coarse_step);
+  return dt;
+}
+
+void validate(const MpcParameters& p) {
+  horizonStepDurations(p.horizon);
+  positive("horizon.throttle_period", p.horizon.throttle_period);
+  positive("horizon.mpc_period", p.horizon.mpc_period);
+  if (p.horizon.mpc_period > p.horizon.first_step * (1.0 + 1e-9))
+    bad("horizon.mpc_period", "must be <= horizon.first_step", p.horizon.mpc_period);
+  try {
+    jet_model::validate(p.jets);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("MpcParameters.jets: ") + e.what());
+  }
+  const auto& j = p.joints;
+  for (int i = 0; i < kNumJoints; ++i) {
+    const std::string n = "[" + std::to_string(i) + "]";
+    if (!std::isfinite(j.position_min[i])) bad("joints.position_min" + n, "must be finite", j.position_min[i]);
+    if (!std::isfinite(j.position_max[i])) bad("joints.position_max" + n, "must be finite", j.position_max[i]);
+    if (!(j.position_min[i] < j.position_max[i]))
+      bad("joints.position_max" + n, "must be > position_min" + n, j.position_max[i]);
+    positive("joints.velocity_max" + n, j.velocity_max[i]);
+    if (!std::isfinite(j.posture[i])) bad("joints.posture" + n, "must be finite", j.posture[i]);
+  }
+  if (!std::isfinite(j.max_increment)) bad("joints.max_increment", "must be finite", j.max_increment);
+  nonNegative("joints.limit_tolerance", j.limit_tolerance);
+  nonNegative("throttle_min", p.throttle_min);
+  if (!(p.throttle_max > p.throttle_min) || !std::isfinite(p.throttle_max))
+    bad("throttle_max", "must be finite and > throttle_min", p.throttle_max);
+  const auto& w = p.weights;
+  nonNegativeVector("weights.com_position", w.com_position);
+  nonNegativeVector("weights.linear_momentum", w.linear_momentum);
+  nonNegativeVector("weights.rpy", w.rpy);
+  nonNegativeVector("weights.angular_momentum", w.angular_momentum);
+  nonNegativeVector("weights.com_error_integral", w.com_error_integral);
+  nonNegativeVector("weights.rpy_error_integral", w.rpy_error_integral);
+  nonNegative("weights.thrust_rate", w.thrust_rate);
+  positiveVector("weights.joint_increment", w.joint_increment);
+  nonNegativeVector("weights.joint_posture", w.joint_posture);
+  positive("weights.throttle_smoothness", w.throttle_smoothness);
+  nonNegative("weights.thrust_slack_linear", w.thrust_slack_linear);
+  positive("weights.thrust_slack_quadratic", w.thrust_slack_quadratic);
+  positive("gravity", p.gravity);
+  positiveVector("com_integral_limit", p.com_integral_limit);
+  positiveVector("rpy_integral_limit", p.rpy_integral_limit);
+  nonNegative("fallback_max_duration", p.fallback_max_duration);
+  if (!(p.max_abs_pitch > 0.0 && p.max_abs_pitch < 1.5))
+    bad("max_abs_pitch", "must be in (0, 1.5) rad: the RPY map is singular at ±pi/2", p.max_abs_pitch);
+  if (p.qp.max_iterations < 1) bad("qp.max_iterations", "must be >= 1", p.qp.max_iterations);
+  positive("qp.eps_abs", p.qp.eps_abs);
+  positive("qp.eps_rel", p.qp.eps_rel);
+}
+
+// ---------------------------------------------------------------- YAML loader
+
+namespace {
+
+struct Loader {
+  std::string file;
+  [[noreturn]] void fail(const YAML::Node& at, const std::string& field, const std::string& why) const {
+    throw std::runtime_error(file + ":" + std::to_string(at.Mark().line + 1) + ": field '" + field + "' " + why);
+  }
+  double number(const YAML::Node& n, const std::string& field) const {
+    try {
+      return n.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(n, field, "must be a number");
+    }
+  }
+  int integer(const YAML::Node& n, const std::string& field) const {
+    try {
+      return n.as<int>();
+    } catch (const YAML::Exception&) {
+      fail(n, field, "must be an integer");
+    }
+  }
+  template <int N>
+  void vector(const YAML::Node& n, const std::string& field, Eigen::Matrix<double, N, 1>& out) const {
+    if (n.IsScalar()) {  // one value for every entry
+      out.setConstant(number(n, field));
+      return;
+    }
+    if (!n.IsSequence() || static_cast<int>(n.size()) != N)
+      fail(n, field, "must be a number or a list of " + std::to_string(N) + " numbers");
+    for (int i = 0; i < N; ++i) out[i] = number(n[i], field + "[" + std::to_string(i) + "]");
+  }
+  // Visits a map, refusing unknown keys.
+  void map(const YAML::Node& n, const std::string& prefix,
+           const std::map<std::string, std::function<void(const YAML::Node&, const std::string&)>>& keys) const {
+    if (!n.IsMap()) fail(n, prefix.empty() ? "<root>" : prefix, "must be a map");
+    for (const auto& kv : n) {
+      const std::string key = kv.first.as<std::string>();
+      const std::string field = prefix.empty() ? key : prefix + "." + key;
+      auto it = keys.find(key);
+      if (it == keys.end()) fail(kv.first, field, "is not a known parameter");
+      it->second(kv.second, field);
+    }
+  }
+};
+
+}  // namespace
+
+MpcParameters loadMpcParameters(const std::string& yaml_file) {
+  namespace fs = std::filesystem;
+  Loader L{yaml_file};
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(yaml_file);
+  } catch (const YAML::Exception& e) {
+    throw std::runtime_error(yaml_file + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+  MpcParameters p;
+  std::string jets_file;
+  if (root && !root.IsNull()) {
+    auto num = [&](double& target) {
+      return [&L, &target](const YAML::Node& n, const std::string& f) { target = L.number(n, f); };
+    };
+    auto integer = [&](int& target) {
+      return [&L, &target](const YAML::Node& n, const std::string& f) { target = L.integer(n, f); };
+    };
+    auto v3 = [&](Eigen::Vector3d& target) {
+      return [&L, &target](const YAML::Node& n, const std::string& f) { L.vector<3>(n, f, target); };
+    };
+    auto v8 = [&](JointVector& target) {
+      return [&L, &target](const YAML::Node& n, const std::string& f) { L.vector<8>(n, f, target); };
+    };
+    L.map(root, "",
+          {{"jets_file", [&](const YAML::Node& n, const std::string&) { jets_file = n.as<std::string>(); }},
+           {"horizon",
+            [&](const YAML::Node& n, const std::string& f) {
+              auto& h = p.horizon;
+              L.map(n, f,
+                    {{"fine_steps", integer(h.fine_steps)},
+                     {"first_step", num(h.first_step)},
+                     {"fine_duration", num(h.fine_duration)},
+                     {"coarse_steps", integer(h.coarse_steps)},
+                     {"coarse_step", num(h.coarse_step)},
+                     {"throttle_period", num(h.throttle_period)},
+                     {"mpc_period", num(h.mpc_period)}});
+            }},
+           {"joints",
+            [&](const YAML::Node& n, const std::string& f) {
+              auto& j = p.joints;
+              L.map(n, f,
+                    {{"position_min", v8(j.position_min)},
+                     {"position_max", v8(j.position_max)},
+                     {"velocity_max", v8(j.velocity_max)},
+                     {"max_increment", num(j.max_increment)},
+                     {"limit_tolerance", num(j.limit_tolerance)},
+                     {"posture", v8(j.posture)}});
+            }},
+           {"throttle_min", num(p.throttle_min)},
+           {"throttle_max", num(p.throttle_max)},
+           {"weights",
+            [&](const YAML::Node& n, const std::string& f) {
+              auto& w = p.weights;
+              L.map(n, f,
+                    {{"com_position", v3(w.com_position)},
+                     {"linear_momentum", v3(w.linear_momentum)},
+                     {"rpy", v3(w.rpy)},
+                     {"angular_momentum", v3(w.angular_momentum)},
+                     {"com_error_integral", v3(w.com_error_integral)},
+                     {"rpy_error_integral", v3(w.rpy_error_integral)},
+                     {"thrust_rate", num(w.thrust_rate)},
+                     {"joint_increment", v8(w.joint_increment)},
+                     {"joint_posture", v8(w.joint_posture)},
+                     {"throttle_smoothness", num(w.throttle_smoothness)},
+                     {"thrust_slack_linear", num(w.thrust_slack_linear)},
+                     {"thrust_slack_quadratic", num(w.thrust_slack_quadratic)}});
+            }},
+           {"gravity", num(p.gravity)},
+           {"com_integral_limit", v3(p.com_integral_limit)},
+           {"rpy_integral_limit", v3(p.rpy_integral_limit)},
+           {"fallback_max_duration", num(p.fallback_max_duration)},
+           {"max_abs_pitch", num(p.max_abs_pitch)},
+           {"qp", [&](const YAML::Node& n, const std::string& f) {
+              L.map(n, f,
+                    {{"max_iterations", integer(p.qp.max_iterations)},
+                     {"eps_abs", num(p.qp.eps_abs)},
+                     {"eps_rel", num(p.qp.eps_rel)},
+                     {"warm_start_margin", num(p.qp.warm_start_margin)},
+                     {"scaling_iterations", integer(p.qp.scaling_iterations)},
+                     {"max_refinement_steps", integer(p.qp.max_refinement_steps)}});
+            }}});
+  }
+  if (jets_file.empty())
+    throw std::runtime_error(yaml_file + ": field 'jets_file' is required (the turbine model YAML)");
+  fs::path jets(jets_file);
+  if (jets.is_relative() && !fs::exists(jets)) jets = fs::path(yaml_file).parent_path() / jets_file;
+  try {
+    p.jets = jet_model::loadJetModelParameters(jets.string());
+  } catch (const std::exception& e) {
+    throw std::runtime_error(yaml_file + ": field 'jets_file': " + e.what());
+  }
+  try {
+    validate(p);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(yaml_file + ": " + e.what());
+  }
+  return p;
+}
+
+}  // namespace ironflight::flight_control

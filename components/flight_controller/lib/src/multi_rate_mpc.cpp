@@ -1,0 +1,558 @@
+// Multi-rate LPV MPC: sparse stage-wise QP with a fixed pattern.
+//
+// Decision variables (x₀, q₀ and the throttle segment in force are data):
+//   x_k   k = 1..N      26 states (StateIndex)
+//   q_k   k = 1..N      8 arm joint positions; Δq_k = q_{k+1} − q_k
+//   u_s   s = 1..S−1    4 throttles of the 10 Hz segment s (segment 0 = now)
+//   σ_k   k = 1..N      4 slacks of the soft thrust bounds at node k
+// Rows: Euler dynamics (26 per step), joint increments (8 per step), joint
+// positions (8 per node), throttles (4 per segment), soft thrust bounds (2×4
+// per node), slacks (4). Every cycle only values change.
+#include "ironflight/flight_control/multi_rate_mpc.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+namespace ironflight::flight_control {
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+using SI = StateIndex;
+
+Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d s;
+  s << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return s;
+}
+
+double wrapNear(double angle, double target) {
+  // angle + 2πk closest to target
+  const double two_pi = 2.0 * M_PI;
+  return angle + two_pi * std::round((target - angle) / two_pi);
+}
+
+template <typename M>
+void requireFinite(const M& m, const std::string& field) {
+  if (!m.allFinite()) throw std::invalid_argument("MpcInput." + field + " must be finite");
+}
+}  // namespace
+
+const char* toString(MpcStatus status) {
+  switch (status) {
+    case MpcStatus::Ok: return "ok";
+    case MpcStatus::Fallback: return "fallback";
+    case MpcStatus::Failed: return "failed";
+  }
+  return "unknown";
+}
+
+Eigen::Matrix3d rpyRateToAngularVelocity(const Eigen::Vector3d& rpy) {
+  const double cp = std::cos(rpy.y()), sp = std::sin(rpy.y());
+  const double cy = std::cos(rpy.z()), sy = std::sin(rpy.z());
+  Eigen::Matrix3d E;
+  E << cy * cp, -sy, 0.0,  //
+      sy * cp, cy, 0.0,    //
+      -sp, 0.0, 1.0;
+  return E;
+}
+
+struct MultiRateMpc::Impl {
+  MpcParameters p;
+  bool initialized = false;
+  bool has_input = false;
+  MpcInput input;
+  MpcOutput output;
+
+  std::vector<double> dt, tau;  // step durations, node offsets
+  int N = 0, S = 0, n = 0;
+  std::vector<int> seg_min, seg_max;  // structural throttle segments of each step
+  int off_q = 0, off_u = 0, off_slack = 0;
+  bool a_mask[kNumStates][kNumStates] = {};
+
+  qp::QpSolver solver;
+  qp::QpProblem problem;
+  bool solver_ready = false;
+  Eigen::VectorXd warm_x, warm_y;
+  bool have_warm = false;
+
+  Eigen::Vector3d int_com = Eigen::Vector3d::Zero(), int_rpy = Eigen::Vector3d::Zero();
+  double last_time = std::numeric_limits<double>::quiet_NaN();
+
+  // Last good plan, for the fallback.
+  bool have_plan = false;
+  double plan_time = 0.0;
+  std::vector<PredictedNode> plan_nodes;
+  std::vector<ThrottleSegment> plan_segments;
+
+  int X(int k) const { return (k - 1) * kNumStates; }
+  int Q(int k) const { return off_q + (k - 1) * kNumJoints; }
+  int U(int s) const { return off_u + (s - 1) * kNumJets; }
+  int Sl(int k) const { return off_slack + (k - 1) * kNumJets; }
+
+  void setupStructure();
+  void buildCost();
+  bool solveCycle(std::string& why);
+  void fallback(const std::string& why);
+};
+
+void MultiRateMpc::Impl::setupStructure() {
+  dt = horizonStepDurations(p.horizon);
+  N = static_cast<int>(dt.size());
+  tau.assign(N + 1, 0.0);
+  for (int k = 0; k < N; ++k) tau[k + 1] = tau[k] + dt[k];
+  const double Tp = p.horizon.throttle_period;
+  S = static_cast<int>(std::floor((tau[N] - 1e-9) / Tp)) + 2;
+  seg_min.resize(N);
+  seg_max.resize(N);
+  for (int k = 0; k < N; ++k) {
+    seg_min[k] = static_cast<int>(std::floor(tau[k] / Tp + 1e-9));
+    seg_max[k] = std::min(S - 1, static_cast<int>(std::floor((tau[k + 1] - 1e-9) / Tp)) + 1);
+  }
+  off_q = N * kNumStates;
+  off_u = off_q + N * kNumJoints;
+  off_slack = off_u + (S - 1) * kNumJets;
+  n = off_slack + N * kNumJets;
+
+  // Structural pattern of the continuous-time state matrix (plus identity).
+  for (auto& row : a_mask) std::fill(std::begin(row), std::end(row), false);
+  for (int i = 0; i < kNumStates; ++i) a_mask[i][i] = true;
+  for (int a = 0; a < 3; ++a) {
+    a_mask[SI::com_position + a][SI::linear_momentum + a] = true;
+    a_mask[SI::com_error_integral + a][SI::com_position + a] = true;
+    a_mask[SI::rpy_error_integral + a][SI::rpy + a] = true;
+    for (int b = 0; b < 3; ++b) a_mask[SI::rpy + a][SI::angular_momentum + b] = true;
+    for (int j = 0; j < kNumJets; ++j) {
+      a_mask[SI::linear_momentum + a][SI::thrust + j] = true;
+      a_mask[SI::angular_momentum + a][SI::thrust + j] = true;
+    }
+  }
+  for (int j = 0; j < kNumJets; ++j) {
+    a_mask[SI::thrust + j][SI::thrust_rate + j] = true;
+    a_mask[SI::thrust_rate + j][SI::thrust + j] = true;
+  }
+}
+
+void MultiRateMpc::Impl::buildCost() {
+  const auto& w = p.weights;
+  StateVector wx = StateVector::Zero();
+  wx.segment<3>(SI::com_position) = w.com_position;
+  wx.segment<3>(SI::linear_momentum) = w.linear_momentum;
+  wx.segment<3>(SI::rpy) = w.rpy;
+  wx.segment<3>(SI::angular_momentum) = w.angular_momentum;
+  wx.segment<4>(SI::thrust_rate).setConstant(w.thrust_rate);
+  wx.segment<3>(SI::com_error_integral) = w.com_error_integral;
+  wx.segment<3>(SI::rpy_error_integral) = w.rpy_error_integral;
+  std::vector<Eigen::Triplet<double>> t;
+  for (int k = 1; k <= N; ++k)
+    for (int i = 0; i < kNumStates; ++i) t.emplace_back(X(k) + i, X(k) + i, wx[i]);
+  // Joints: posture on every node, increments between consecutive nodes.
+  for (int k = 1; k <= N; ++k) {
+    for (int j = 0; j < kNumJoints; ++j) {
+      double d = w.joint_posture[j] + w.joint_increment[j];  // increment k−1 → k
+      if (k < N) d += w.joint_increment[j];                   // increment k → k+1
+      t.emplace_back(Q(k) + j, Q(k) + j, d);
+      if (k < N) t.emplace_back(Q(k) + j, Q(k + 1) + j, -w.joint_increment[j]);
+    }
+  }
+  // Throttle smoothness between segments (segment 0 is data).
+  for (int s = 1; s < S; ++s) {
+    for (int j = 0; j < kNumJets; ++j) {
+      double d = w.throttle_smoothness;
+      if (s + 1 < S) d += w.throttle_smoothness;
+      t.emplace_back(U(s) + j, U(s) + j, d);
+      if (s + 1 < S) t.emplace_back(U(s) + j, U(s + 1) + j, -w.throttle_smoothness);
+    }
+  }
+  for (int i = 0; i < N * kNumJets; ++i) t.emplace_back(off_slack + i, off_slack + i, w.thrust_slack_quadratic);
+  problem.P.resize(n, n);
+  problem.P.setFromTriplets(t.begin(), t.end());
+}
+
+bool MultiRateMpc::Impl::solveCycle(std::string& why) {
+  const MpcInput& in = input;
+  const auto& g = in.geometry;
+  const double m = g.mass;
+  const double Tp = p.horizon.throttle_period;
+
+  if (std::abs(in.rpy.y()) > p.max_abs_pitch) {
+    std::ostringstream s;
+    s << "pitch " << in.rpy.y() << " rad outside the envelope |pitch| <= " << p.max_abs_pitch
+      << " (RPY map singular at ±pi/2)";
+    why = s.str();
+    return false;
+  }
+
+  // References at the nodes.
+  std::vector<ReferencePoint> ref(N + 1);
+  for (int k = 0; k <= N; ++k) ref[k] = in.reference.size() == 1 ? in.reference[0] : in.reference[k];
+  for (auto& r : ref)
+    for (int a = 0; a < 3; ++a) r.rpy[a] = wrapNear(r.rpy[a], in.rpy[a]);
+
+  // Integral states (anti-windup clamp).
+  if (std::isfinite(last_time)) {
+    const double h = std::clamp(in.time - last_time, 0.0, 4.0 * p.horizon.mpc_period);
+    int_com += h * (in.com_position - ref[0].com_position);
+    int_rpy += h * (in.rpy - ref[0].rpy);
+    int_com = int_com.cwiseMax(-p.com_integral_limit).cwiseMin(p.com_integral_limit);
+    int_rpy = int_rpy.cwiseMax(-p.rpy_integral_limit).cwiseMin(p.rpy_integral_limit);
+  }
+  last_time = in.time;
+
+  StateVector x0;
+  x0.segment<3>(SI::com_position) = in.com_position;
+  x0.segment<3>(SI::linear_momentum) = in.linear_momentum;
+  x0.segment<3>(SI::rpy) = in.rpy;
+  x0.segment<3>(SI::angular_momentum) = in.angular_momentum;
+  x0.segment<4>(SI::thrust) = in.thrust;
+  x0.segment<4>(SI::thrust_rate) = in.thrust_rate;
+  x0.segment<3>(SI::com_error_integral) = int_com;
+  x0.segment<3>(SI::rpy_error_integral) = int_rpy;
+
+  // Continuous-time LPV model, frozen at the current point.
+  Eigen::Matrix<double, kNumStates, kNumStates> Ac = Eigen::Matrix<double, kNumStates, kNumStates>::Zero();
+  Eigen::Matrix<double, 6, kNumJoints> Bq = Eigen::Matrix<double, 6, kNumJoints>::Zero();  // rows p, L
+  JetVector Bu, c_jet;
+  for (int a = 0; a < 3; ++a) {
+    Ac(SI::com_position + a, SI::linear_momentum + a) = 1.0 / m;
+    Ac(SI::com_error_integral + a, SI::com_position + a) = 1.0;
+    Ac(SI::rpy_error_integral + a, SI::rpy + a) = 1.0;
+  }
+  const Eigen::Matrix3d E = rpyRateToAngularVelocity(in.rpy);
+  Ac.block<3, 3>(SI::rpy, SI::angular_momentum) = E.inverse() * g.centroidal_inertia.inverse();
+  for (int i = 0; i < kNumJets; ++i) {
+    const Eigen::Vector3d r = g.positions_rel_com.col(i), a = g.axes.col(i);
+    Ac.block<3, 1>(SI::linear_momentum, SI::thrust + i) = a;
+    Ac.block<3, 1>(SI::angular_momentum, SI::thrust + i) = r.cross(a);
+    // ∂(T a)/∂q and ∂(r × T a)/∂q at the current thrust (first-order in q).
+    Bq.topRows<3>() += in.thrust[i] * g.d_axis_d_joint[i];
+    Bq.bottomRows<3>() += in.thrust[i] * (-skew(a) * g.d_position_d_joint[i] + skew(r) * g.d_axis_d_joint[i]);
+    const auto J = jet_model::linearize(p.jets, {in.thrust[i], in.thrust_rate[i]}, in.throttles[i]);
+    Ac(SI::thrust + i, SI::thrust_rate + i) = 1.0;
+    Ac(SI::thrust_rate + i, SI::thrust + i) = J.d_thrust;
+    Ac(SI::thrust_rate + i, SI::thrust_rate + i) = J.d_thrust_rate;
+    Bu[i] = J.d_throttle;
+    c_jet[i] = J.thrust_acceleration - J.d_thrust * in.thrust[i] - J.d_thrust_rate * in.thrust_rate[i] -
+               J.d_throttle * in.throttles[i];
+  }
+  const Eigen::Matrix<double, 6, 1> c_joint = -Bq * in.joint_positions;
+
+  // Throttle segments: 0 = [.., φ) in force now, s ≥ 1 = [φ + (s−1)Tp, φ + s Tp).
+  const double n_now = std::floor(in.time / Tp + 1e-9);
+  const double seg0_start = n_now * Tp;
+  // In (0, Tp]; the clamp absorbs the rounding of a time sampled on the 10 Hz clock.
+  const double phi = std::clamp(seg0_start + Tp - in.time, 1e-12, Tp);
+  auto segStart = [&](int s) { return s == 0 ? -kInf : phi + (s - 1) * Tp; };
+  auto segEnd = [&](int s) { return s == S - 1 ? kInf : phi + s * Tp; };
+
+  std::vector<Eigen::Triplet<double>> t;
+  t.reserve(N * 200);
+  std::vector<double> lo, hi;
+  lo.reserve(N * 80);
+  hi.reserve(N * 80);
+  int row = 0;
+  // Dynamics: x_{k+1} − (I + dt A) x_k − dt Bq q_k − dt Σ f_ks Bu u_s = dt c_k (+ data terms).
+  for (int k = 0; k < N; ++k) {
+    const double h = dt[k];
+    StateVector rhs = StateVector::Zero();
+    rhs.segment<3>(SI::linear_momentum) = h * (ref[k].alpha * m * Eigen::Vector3d(0, 0, -p.gravity) + c_joint.head<3>());
+    rhs.segment<3>(SI::angular_momentum) = h * c_joint.tail<3>();
+    rhs.segment<4>(SI::thrust_rate) = h * c_jet;
+    rhs.segment<3>(SI::com_error_integral) = -h * ref[k].com_position;
+    rhs.segment<3>(SI::rpy_error_integral) = -h * ref[k].rpy;
+    for (int i = 0; i < kNumStates; ++i) t.emplace_back(row + i, X(k + 1) + i, 1.0);
+    if (k == 0) {
+      rhs += x0 + h * Ac * x0;
+      rhs.segment<3>(SI::linear_momentum) += h * Bq.topRows<3>() * in.joint_positions;
+      rhs.segment<3>(SI::angular_momentum) += h * Bq.bottomRows<3>() * in.joint_positions;
+    } else {
+      for (int r = 0; r < kNumStates; ++r)
+        for (int c = 0; c < kNumStates; ++c)
+          if (a_mask[r][c]) t.emplace_back(row + r, X(k) + c, -((r == c ? 1.0 : 0.0) + h * Ac(r, c)));
+      for (int r = 0; r < 6; ++r) {
+        const int state_row = r < 3 ? SI::linear_momentum + r : SI::angular_momentum + r - 3;
+        for (int j = 0; j < kNumJoints; ++j) t.emplace_back(row + state_row, Q(k) + j, -h * Bq(r, j));
+      }
+    }
+    // Fractions of the step under each throttle segment.
+    const double a = tau[k], b = tau[k + 1];
+    for (int s = 0; s < S; ++s) {
+      const double f = std::max(0.0, std::min(b, segEnd(s)) - std::max(a, segStart(s))) / h;
+      const bool structural = s >= seg_min[k] && s <= seg_max[k];
+      if (f > 1e-9 && !structural) {
+        why = "internal: throttle segment outside the fixed pattern";
+        return false;
+      }
+      if (!structural) continue;
+      if (s == 0) {
+        rhs.segment<4>(SI::thrust_rate) += h * f * Bu.cwiseProduct(in.throttles);
+      } else {
+        for (int j = 0; j < kNumJets; ++j) t.emplace_back(row + SI::thrust_rate + j, U(s) + j, -h * f * Bu[j]);
+      }
+    }
+    for (int i = 0; i < kNumStates; ++i) {
+      lo.push_back(rhs[i]);
+      hi.push_back(rhs[i]);
+    }
+    row += kNumStates;
+  }
+  // Joint increments: |q_{k+1} − q_k| ≤ min(v_max dt, max_increment).
+  for (int k = 0; k < N; ++k) {
+    for (int j = 0; j < kNumJoints; ++j) {
+      double bound = p.joints.velocity_max[j] * dt[k];
+      if (p.joints.max_increment > 0.0) bound = std::min(bound, p.joints.max_increment);
+      t.emplace_back(row, Q(k + 1) + j, 1.0);
+      const double base = k == 0 ? in.joint_positions[j] : 0.0;
+      if (k > 0) t.emplace_back(row, Q(k) + j, -1.0);
+      lo.push_back(base - bound);
+      hi.push_back(base + bound);
+      ++row;
+    }
+  }
+  // Joint positions (widened to the measurement within limit_tolerance).
+  JointVector qmin = p.joints.position_min, qmax = p.joints.position_max;
+  for (int j = 0; j < kNumJoints; ++j) {
+    const double q = in.joint_positions[j];
+    if (q < qmin[j] && q >= qmin[j] - p.joints.limit_tolerance) qmin[j] = q;
+    if (q > qmax[j] && q <= qmax[j] + p.joints.limit_tolerance) qmax[j] = q;
+  }
+  for (int k = 1; k <= N; ++k)
+    for (int j = 0; j < kNumJoints; ++j) {
+      t.emplace_back(row++, Q(k) + j, 1.0);
+      lo.push_back(qmin[j]);
+      hi.push_back(qmax[j]);
+    }
+  // Throttles.
+  for (int s = 1; s < S; ++s)
+    for (int j = 0; j < kNumJets; ++j) {
+      t.emplace_back(row++, U(s) + j, 1.0);
+      lo.push_back(p.throttle_min);
+      hi.push_back(p.throttle_max);
+    }
+  // Soft thrust bounds: T + σ ≥ T_min, T − σ ≤ T_max, σ ≥ 0.
+  for (int k = 1; k <= N; ++k)
+    for (int j = 0; j < kNumJets; ++j) {
+      t.emplace_back(row, X(k) + SI::thrust + j, 1.0);
+      t.emplace_back(row++, Sl(k) + j, 1.0);
+      lo.push_back(p.jets.thrust_min);
+      hi.push_back(kInf);
+      t.emplace_back(row, X(k) + SI::thrust + j, 1.0);
+      t.emplace_back(row++, Sl(k) + j, -1.0);
+      lo.push_back(-kInf);
+      hi.push_back(p.jets.thrust_max);
+    }
+  for (int i = 0; i < N * kNumJets; ++i) {
+    t.emplace_back(row++, off_slack + i, 1.0);
+    lo.push_back(0.0);
+    hi.push_back(kInf);
+  }
+  problem.A.resize(row, n);
+  problem.A.setFromTriplets(t.begin(), t.end());
+  problem.l = Eigen::Map<Eigen::VectorXd>(lo.data(), row);
+  problem.u = Eigen::Map<Eigen::VectorXd>(hi.data(), row);
+
+  // Linear cost terms.
+  const auto& w = p.weights;
+  problem.q = Eigen::VectorXd::Zero(n);
+  for (int k = 1; k <= N; ++k) {
+    problem.q.segment<3>(X(k) + SI::com_position) = -w.com_position.cwiseProduct(ref[k].com_position);
+    problem.q.segment<3>(X(k) + SI::linear_momentum) = -w.linear_momentum.cwiseProduct(m * ref[k].com_velocity);
+    problem.q.segment<3>(X(k) + SI::rpy) = -w.rpy.cwiseProduct(ref[k].rpy);
+    problem.q.segment<kNumJoints>(Q(k)) = -w.joint_posture.cwiseProduct(p.joints.posture);
+  }
+  problem.q.segment<kNumJoints>(Q(1)) -= w.joint_increment.cwiseProduct(in.joint_positions);
+  problem.q.segment<kNumJets>(U(1)) -= w.throttle_smoothness * in.throttles;
+  problem.q.segment(off_slack, N * kNumJets).setConstant(w.thrust_slack_linear);
+
+  if (!solver_ready) {
+    solver.setup(problem, p.qp);
+    solver_ready = true;
+  } else {
+    solver.updateValues(problem.q, problem.l, problem.u, problem.P, problem.A);
+  }
+  if (have_warm) solver.warmStart(warm_x, warm_y);
+  const qp::QpResult r = solver.solve();
+  output.qp_status = r.status;
+  output.qp_iterations = r.iterations;
+  output.qp_solve_time_s = r.solve_time_s;
+  if (r.status != qp::QpStatus::Solved) {
+    why = std::string("QP ") + qp::toString(r.status) + (r.message.empty() ? "" : ": " + r.message);
+    return false;
+  }
+  warm_x = r.x;
+  warm_y = r.y;
+  have_warm = true;
+
+  // Plan.
+  std::vector<JetVector> seg_u(S);
+  seg_u[0] = in.throttles;
+  for (int s = 1; s < S; ++s) seg_u[s] = r.x.segment<kNumJets>(U(s));
+  output.throttle_plan.resize(S);
+  for (int s = 0; s < S; ++s) output.throttle_plan[s] = {seg0_start + s * Tp, seg_u[s]};
+  output.predicted.resize(N + 1);
+  for (int k = 0; k <= N; ++k) {
+    auto& node = output.predicted[k];
+    node.time = in.time + tau[k];
+    node.state = k == 0 ? x0 : StateVector(r.x.segment<kNumStates>(X(k)));
+    node.joint_positions = k == 0 ? in.joint_positions : JointVector(r.x.segment<kNumJoints>(Q(k)));
+    node.throttle.setZero();
+    if (k < N) {
+      for (int s = seg_min[k]; s <= seg_max[k]; ++s) {
+        const double f = std::max(0.0, std::min(tau[k + 1], segEnd(s)) - std::max(tau[k], segStart(s))) / dt[k];
+        node.throttle += f * seg_u[s];
+      }
+    } else {
+      node.throttle = output.predicted[N - 1].throttle;
+    }
+  }
+  output.joint_position_references = output.predicted[1].joint_positions;
+  output.throttle_setpoints = seg_u[1];
+  output.throttle_setpoint_time = seg0_start + Tp;
+  have_plan = true;
+  plan_time = in.time;
+  plan_nodes = output.predicted;
+  plan_segments = output.throttle_plan;
+  return true;
+}
+
+void MultiRateMpc::Impl::fallback(const std::string& why) {
+  const double t = input.time;
+  const double Tp = p.horizon.throttle_period;
+  output.fallback_active = true;
+  if (!have_plan) {
+    output.status = MpcStatus::Failed;
+    output.message = why + "; no previous plan to hold";
+    output.joint_position_references = input.joint_positions;
+    output.throttle_setpoints = input.throttles;
+    output.throttle_setpoint_time = (std::floor(t / Tp + 1e-9) + 1.0) * Tp;
+    output.predicted.clear();
+    output.throttle_plan.clear();
+    return;
+  }
+  // Last good plan, shifted: joints at t + first step, throttle of the next segment.
+  const double tj = t + dt[0];
+  JointVector qref = plan_nodes.back().joint_positions;
+  for (size_t k = 0; k + 1 < plan_nodes.size(); ++k) {
+    if (tj <= plan_nodes[k + 1].time) {
+      const double s = std::clamp((tj - plan_nodes[k].time) / (plan_nodes[k + 1].time - plan_nodes[k].time), 0.0, 1.0);
+      qref = (1.0 - s) * plan_nodes[k].joint_positions + s * plan_nodes[k + 1].joint_positions;
+      break;
+    }
+  }
+  const double next_boundary = (std::floor(t / Tp + 1e-9) + 1.0) * Tp;
+  JetVector u = plan_segments.back().throttle;
+  for (const auto& seg : plan_segments)
+    if (seg.start_time <= next_boundary + 1e-9) u = seg.throttle;
+  output.predicted = plan_nodes;
+  output.throttle_plan = plan_segments;
+  output.throttle_setpoints = u;
+  output.throttle_setpoint_time = next_boundary;
+  const double held = t - plan_time;
+  if (held <= p.fallback_max_duration + 1e-12) {
+    output.status = MpcStatus::Fallback;
+    output.joint_position_references = qref;
+    std::ostringstream s;
+    s << why << "; holding the plan of t=" << plan_time << " (" << held << " s of " << p.fallback_max_duration
+      << " s allowed)";
+    output.message = s.str();
+  } else {
+    output.status = MpcStatus::Failed;
+    output.joint_position_references = input.joint_positions;
+    std::ostringstream s;
+    s << why << "; last good plan at t=" << plan_time << " is older than fallback_max_duration "
+      << p.fallback_max_duration << " s";
+    output.message = s.str();
+  }
+}
+
+MultiRateMpc::MultiRateMpc() : impl_(std::make_unique<Impl>()) {}
+MultiRateMpc::~MultiRateMpc() = default;
+MultiRateMpc::MultiRateMpc(MultiRateMpc&&) noexcept = default;
+MultiRateMpc& MultiRateMpc::operator=(MultiRateMpc&&) noexcept = default;
+
+void MultiRateMpc::initialize(const MpcParameters& parameters) {
+  validate(parameters);
+  auto fresh = std::make_unique<Impl>();
+  fresh->p = parameters;
+  fresh->setupStructure();
+  fresh->buildCost();
+  fresh->initialized = true;
+  impl_ = std::move(fresh);
+}
+
+void MultiRateMpc::setInput(const MpcInput& in) {
+  if (!impl_->initialized) throw std::logic_error("MultiRateMpc::setInput before initialize()");
+  if (!std::isfinite(in.time)) throw std::invalid_argument("MpcInput.time must be finite");
+  requireFinite(in.com_position, "com_position");
+  requireFinite(in.linear_momentum, "linear_momentum");
+  requireFinite(in.rpy, "rpy");
+  requireFinite(in.angular_momentum, "angular_momentum");
+  requireFinite(in.thrust, "thrust");
+  requireFinite(in.thrust_rate, "thrust_rate");
+  requireFinite(in.joint_positions, "joint_positions");
+  requireFinite(in.throttles, "throttles");
+  const auto& g = in.geometry;
+  requireFinite(g.positions_rel_com, "geometry.positions_rel_com");
+  requireFinite(g.axes, "geometry.axes");
+  for (int i = 0; i < kNumJets; ++i) {
+    requireFinite(g.d_position_d_joint[i], "geometry.d_position_d_joint[" + std::to_string(i) + "]");
+    requireFinite(g.d_axis_d_joint[i], "geometry.d_axis_d_joint[" + std::to_string(i) + "]");
+    if (std::abs(g.axes.col(i).norm() - 1.0) > 1e-3)
+      throw std::invalid_argument("MpcInput.geometry.axes column " + std::to_string(i) + " must be a unit vector");
+  }
+  requireFinite(g.centroidal_inertia, "geometry.centroidal_inertia");
+  if (!(g.mass > 0.0) || !std::isfinite(g.mass)) throw std::invalid_argument("MpcInput.geometry.mass must be > 0");
+  Eigen::LLT<Eigen::Matrix3d> llt(0.5 * (g.centroidal_inertia + g.centroidal_inertia.transpose()));
+  if (llt.info() != Eigen::Success)
+    throw std::invalid_argument("MpcInput.geometry.centroidal_inertia must be symmetric positive definite");
+  const size_t nodes = impl_->tau.size();
+  if (in.reference.size() != 1 && in.reference.size() != nodes)
+    throw std::invalid_argument("MpcInput.reference must have 1 or " + std::to_string(nodes) + " points (got " +
+                                std::to_string(in.reference.size()) + ")");
+  for (size_t k = 0; k < in.reference.size(); ++k) {
+    const auto& r = in.reference[k];
+    const std::string f = "MpcInput.reference[" + std::to_string(k) + "]";
+    if (!r.com_position.allFinite() || !r.com_velocity.allFinite() || !r.rpy.allFinite())
+      throw std::invalid_argument(f + " must be finite");
+    if (!(r.alpha >= 0.0 && r.alpha <= 1.0)) throw std::invalid_argument(f + ".alpha must be in [0, 1]");
+  }
+  impl_->input = in;
+  impl_->has_input = true;
+}
+
+bool MultiRateMpc::advance() {
+  auto& I = *impl_;
+  if (!I.initialized || !I.has_input) throw std::logic_error("MultiRateMpc::advance needs initialize() and setInput()");
+  const auto start = std::chrono::steady_clock::now();
+  std::string why;
+  I.output.qp_iterations = 0;
+  I.output.qp_solve_time_s = 0.0;
+  bool ok = false;
+  try {
+    ok = I.solveCycle(why);
+  } catch (const std::exception& e) {
+    why = std::string("exception: ") + e.what();
+  }
+  if (ok) {
+    I.output.status = MpcStatus::Ok;
+    I.output.fallback_active = false;
+    I.output.message = "ok";
+  } else {
+    I.fallback(why);
+  }
+  I.output.cycle_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return ok;
+}
+
+const MpcOutput& MultiRateMpc::getOutput() const { return impl_->output; }
+const std::vector<double>& MultiRateMpc::stepDurations() const { return impl_->dt; }
+const std::vector<double>& MultiRateMpc::horizonNodeTimes() const { return impl_->tau; }
+const qp::QpProblem& MultiRateMpc::qpProblem() const { return impl_->problem; }
+int MultiRateMpc::symbolicAnalysisCount() const { return impl_->solver.symbolicAnalysisCount(); }
+Eigen::Vector3d MultiRateMpc::comErrorIntegral() const { return impl_->int_com; }
+Eigen::Vector3d MultiRateMpc::rpyErrorIntegral() const { return impl_->int_rpy; }
+
+}  // namespace ironflight::flight_control

@@ -1,0 +1,84 @@
+// Closed-loop scenario shared by test_closed_loop and bench_mpc: the MPC at
+// 200 Hz on PointMassSim, driven by the ReferenceGenerator (take-off with the
+// alpha ramp, climb, optional square, hover).
+#pragma once
+
+#include "ironflight/flight_control/multi_rate_mpc.hpp"
+#include "ironflight/flight_control/reference_generator.hpp"
+#include "point_mass_sim.hpp"
+
+#include <ctime>
+#include <string>
+#include <vector>
+
+namespace ironflight::flight_control::testing {
+
+struct ClosedLoopLog {
+  std::vector<double> time, cycle_wall_s, cycle_cpu_s, qp_solve_s;
+  std::vector<int> iterations;
+  std::vector<Eigen::Vector3d> com, com_reference;
+  std::vector<FlightPhase> phase;
+  std::vector<MpcStatus> status;
+  std::vector<double> max_throttle, min_throttle, max_joint_abs;
+  int not_ok = 0;
+  std::vector<std::string> not_ok_messages;  // "t=<time>: <message>"
+};
+
+inline double threadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+inline ReferenceParameters shortMission() {
+  ReferenceParameters r;
+  r.takeoff_duration = 3.0;
+  r.climb_height = 1.0;
+  r.climb_duration = 4.0;
+  r.square_side = 0.0;
+  r.hover_duration = 3.0;
+  return r;
+}
+
+// Runs `cycles` MPC cycles (or until the mission's descent starts if cycles < 0).
+inline ClosedLoopLog runClosedLoop(const MpcParameters& mpc_parameters, const ReferenceParameters& mission,
+                                   int cycles = -1) {
+  PointMassSim sim(mpc_parameters.jets);
+  MultiRateMpc mpc;
+  mpc.initialize(mpc_parameters);
+  ReferenceGenerator reference;
+  reference.initialize(mission);
+  reference.start(sim.time, sim.com, sim.rpy);
+  const double period = mpc_parameters.horizon.mpc_period;
+  const double end = reference.phaseStart(FlightPhase::Descent);
+  ClosedLoopLog log;
+  for (int c = 0; cycles < 0 ? sim.time < end - 1e-9 : c < cycles; ++c) {
+    MpcInput in = sim.mpcInput();
+    in.reference = reference.sample(sim.time, mpc.horizonNodeTimes());
+    const double cpu0 = threadCpuSeconds();
+    mpc.setInput(in);
+    mpc.advance();
+    const double cpu = threadCpuSeconds() - cpu0;
+    const MpcOutput& out = mpc.getOutput();
+    log.time.push_back(sim.time);
+    log.cycle_wall_s.push_back(out.cycle_time_s);
+    log.cycle_cpu_s.push_back(cpu);
+    log.qp_solve_s.push_back(out.qp_solve_time_s);
+    log.iterations.push_back(out.qp_iterations);
+    log.com.push_back(sim.com);
+    log.com_reference.push_back(in.reference[0].com_position);
+    log.phase.push_back(reference.phase(sim.time));
+    log.status.push_back(out.status);
+    log.max_throttle.push_back(out.throttle_setpoints.maxCoeff());
+    log.min_throttle.push_back(out.throttle_setpoints.minCoeff());
+    log.max_joint_abs.push_back(out.joint_position_references.cwiseAbs().maxCoeff());
+    if (out.status != MpcStatus::Ok) {
+      ++log.not_ok;
+      log.not_ok_messages.push_back("t=" + std::to_string(sim.time) + ": " + out.message);
+    }
+    sim.step(period, out.joint_position_references, out.throttle_setpoints);
+  }
+  return log;
+}
+
+}  // namespace ironflight::flight_control::testing
