@@ -155,3 +155,41 @@ TEST(PlantParametersYaml, LoadsTheProjectFileAndNamesBadFields) {
   EXPECT_NE(errorOfYaml("urdf_file: x.urdf\ninitial:\n  base_rpy: [0, 1]\n").find("initial.base_rpy"), std::string::npos);
   EXPECT_NE(errorOfYaml("urdf_file: x.urdf\njets:\n  jets:\n    - {frame: a}\n").find("jets.model_file"), std::string::npos);
 }
+
+// Bad configurations reaching Plant::initialize name the field or file.
+TEST(PlantParametersYaml, InitializeNamesTheBadField) {
+  auto errorOfInit = [](const PlantParameters& p) {
+    try {
+      Plant plant;
+      plant.initialize(p);
+    } catch (const std::exception& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  const PlantParameters good = test::ownParameters();
+  PlantParameters p = good;
+  p.jets.jets[0].frame = "no_such_frame";
+  EXPECT_NE(errorOfInit(p).find("jets.jets[0].frame"), std::string::npos) << errorOfInit(p);
+  p = good;
+  p.sensors.imu.rate = 0.0;
+  EXPECT_NE(errorOfInit(p).find("sensors.imu.rate"), std::string::npos) << errorOfInit(p);
+  p = good;
+  p.joint_control.locked_joints = {"no_joint_*"};
+  EXPECT_NE(errorOfInit(p).find("locked_joints"), std::string::npos) << errorOfInit(p);
+  p = good;
+  p.contact.feet[1].points[0].frame = "nowhere";
+  EXPECT_NE(errorOfInit(p).find("contact.feet[1].points[0]"), std::string::npos) << errorOfInit(p);
+  p = good;
+  p.urdf_file = "/nonexistent/robot.urdf";
+  EXPECT_NE(errorOfInit(p).find("/nonexistent/robot.urdf"), std::string::npos) << errorOfInit(p);
+  const std::string broken = testing::TempDir() + "/broken.urdf";
+  std::ofstream(broken) << "<robot name=\"x\"><link name=\"a\"></robot";
+  p.urdf_file = broken;
+  EXPECT_FALSE(errorOfInit(p).empty());
+  p = good;
+  p.integration_step = 0.0;
+  EXPECT_NE(errorOfInit(p).find("integration_step"), std::string::npos) << errorOfInit(p);
+  Plant uninitialized;
+  EXPECT_THROW(uninitialized.advance(0.001), std::logic_error);
+}
