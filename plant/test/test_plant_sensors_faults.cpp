@@ -272,13 +272,38 @@ TEST(PlantDeterminism, SameSeedBitIdenticalTwice) {
       out.insert(out.end(), g.thrust.begin(), g.thrust.end());
       out.insert(out.end(), g.joint_position.begin(), g.joint_position.end());
       for (const auto& f : g.feet) out.push_back(f.force.z());
+      // Every field of every sample of every sensor stream.
+      auto put3 = [&out](const Eigen::Vector3d& v) { out.insert(out.end(), v.data(), v.data() + 3); };
+      auto put4 = [&out](const Eigen::Quaterniond& q) { out.insert(out.end(), q.coeffs().data(), q.coeffs().data() + 4); };
       for (const auto& s : plant.takeImuSamples()) {
         out.push_back(s.stamp);
-        for (int i = 0; i < 3; ++i) out.push_back(s.linear_acceleration(i));
+        put4(s.orientation);
+        put3(s.angular_velocity);
+        put3(s.linear_acceleration);
       }
-      for (const auto& s : plant.takeCameraSamples()) out.push_back(s.position.x());
-      for (const auto& s : plant.takeFtSamples()) out.push_back(s.wrench(2));
-      for (const auto& s : plant.takeJointStateSamples()) out.push_back(s.velocity[0]);
+      for (const auto& s : plant.takeCameraSamples()) {
+        out.push_back(s.stamp);
+        put3(s.position);
+        put4(s.orientation);
+        put3(s.linear_velocity);
+        put3(s.angular_velocity);
+      }
+      for (const auto& s : plant.takeFtSamples()) {
+        out.push_back(s.stamp);
+        out.push_back(s.jet);
+        out.insert(out.end(), s.wrench.data(), s.wrench.data() + 6);
+      }
+      for (const auto& s : plant.takeJointStateSamples()) {
+        out.push_back(s.stamp);
+        out.insert(out.end(), s.position.begin(), s.position.end());
+        out.insert(out.end(), s.velocity.begin(), s.velocity.end());
+        out.insert(out.end(), s.effort.begin(), s.effort.end());
+      }
+      for (const auto& s : plant.takeRpmSamples()) {
+        out.push_back(s.stamp);
+        out.push_back(s.jet);
+        out.push_back(s.krpm);
+      }
     }
     return out;
   };
