@@ -24,7 +24,8 @@
 // Method: homogeneous self-dual embedding, Mehrotra predictor-corrector,
 // Ruiz equilibration, quasi-definite KKT solved by SuiteSparse LDLᵀ with an AMD
 // ordering (symbolic analysis once per sparsity pattern), static
-// regularisation and iterative refinement. See docs/qp.md.
+// regularisation and iterative refinement, then an active-set polishing step
+// (kept only if it passes the tests better). See docs/qp.md.
 //
 // Typical MPC use:
 //   QpSolver solver;
