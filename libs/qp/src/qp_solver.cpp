@@ -823,6 +823,10 @@ struct QpSolver::Impl {
       if (iter >= set.max_iterations) {
         return finish(QpStatus::IterationLimit, last, iter, "iteration limit reached before convergence");
       }
+      if (set.time_limit_s > 0.0 &&
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > set.time_limit_s) {
+        return finish(QpStatus::IterationLimit, last, iter, "time limit reached before convergence");
+      }
 
       // ---- Newton system
       for (int k = 0; k < mc; ++k) W[k] = stacked_eq[k] ? 0.0 : s[k] / z[k];

@@ -373,6 +373,18 @@ TEST(QpLimits, IterationLimitIsReported) {
   EXPECT_EQ(r.x.size(), 50);
 }
 
+TEST(QpLimits, TimeLimitIsReportedAsIterationLimit) {
+  const QpProblem p = randomFeasibleProblem(150, 200, 12);
+  QpSettings s;
+  s.time_limit_s = 1e-9;  // expires before the first Newton step
+  const QpResult r = solveQp(p, s);
+  EXPECT_EQ(r.status, QpStatus::IterationLimit);
+  EXPECT_NE(r.message.find("time limit"), std::string::npos) << r.message;
+  EXPECT_LT(r.iterations, 3);
+  s.time_limit_s = 10.0;  // generous: solves normally
+  EXPECT_EQ(solveQp(p, s).status, QpStatus::Solved);
+}
+
 TEST(QpInvalid, RejectsMalformedProblems) {
   const QpProblem good = randomFeasibleProblem(6, 5, 1);
   ASSERT_TRUE(validateProblem(good).empty());

@@ -55,6 +55,7 @@ struct QpProblem {
 
 struct QpSettings {
   int max_iterations = 100;
+  double time_limit_s = 0.0;      // > 0: stop with IterationLimit once solve() has run this long
   double eps_abs = 1e-8;          // absolute tolerance on residuals and gap
   double eps_rel = 1e-8;          // relative tolerance (scaled by the data/iterate norms)
   double eps_infeasible = 1e-7;   // tolerance of infeasibility certificates (see docs/qp.md)
