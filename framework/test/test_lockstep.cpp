@@ -68,7 +68,7 @@ std::vector<double> flyOverDds(bool loaded) {
   std::vector<std::thread> load;
   if (loaded)
     for (int i = 0; i < 3; ++i)
-      load.emplace_back([&] {
+      load.emplace_back([&stop_load, i] {
         volatile double sink = 0;
         while (!stop_load) sink = sink + std::sqrt(static_cast<double>(i) + sink);
       });
