@@ -158,7 +158,8 @@ class UnscentedKalmanFilter {
     x_ = mean<Space>(sigma, dev);
     // Weighted outer products as one matrix product: P = D W D'.
     const Eigen::Matrix<double, N, kSigmaCount> weighted = dev * weights_.asDiagonal();
-    const Covariance P = weighted.lazyProduct(dev.transpose());
+    Covariance P;
+    P.noalias() = weighted * dev.transpose();
     P_ = symmetrized(Covariance(P + Q));
   }
 
@@ -187,8 +188,10 @@ class UnscentedKalmanFilter {
     xdev.template middleCols<N>(1) = L;
     xdev.template rightCols<N>() = -L;
     const Eigen::Matrix<double, M, kSigmaCount> zweighted = zdev * weights_.asDiagonal();
-    Eigen::Matrix<double, M, M> S = zweighted.lazyProduct(zdev.transpose());
-    const Eigen::Matrix<double, N, M> Pxz = xdev.lazyProduct(zweighted.transpose());
+    Eigen::Matrix<double, M, M> S;
+    S.noalias() = zweighted * zdev.transpose();
+    Eigen::Matrix<double, N, M> Pxz;
+    Pxz.noalias() = xdev * zweighted.transpose();
     S = symmetrized(Eigen::Matrix<double, M, M>(S + R));
     result.innovation = MSpace::minus(z, z_pred);
     result.innovation_covariance = S;
