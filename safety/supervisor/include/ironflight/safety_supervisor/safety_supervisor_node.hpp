@@ -1,0 +1,30 @@
+// Component `ironflight/SafetySupervisor`: the dedicated, independent guard of
+// the flight stack, a thin lifecycle node over ironflight::safety::SafetyMonitor
+// (safety/rules). It listens to the raw sensors and to every critical node, not
+// to the loop's own verdicts, fills a safety::SafetySnapshot, evaluates it at
+// `rate_hz` on the node clock (simulated time in lockstep) and publishes the
+// decision. See docs/safety_supervisor.md.
+//
+// Ports (absolute topics; remap in the launch config):
+//   in   /imu                     sensor_msgs/Imu                 raw IMU attitude and rate
+//   in   /estimation/base         nav_msgs/Odometry               base estimate (pose, twist)
+//   in   /estimation/base/health  ironflight_msgs/EstimatorHealth estimator health (OK/DEGRADED = healthy)
+//   in   /jets/telemetry          ironflight_msgs/JetTelemetry    throttle, rpm, turbine state
+//   in   /estimation/thrust       ironflight_msgs/ThrustEstimate  thrust and variance per jet
+//   in   /flight/reference        ironflight_msgs/FlightReference reference attitude and position
+//   in   /tether                  ironflight_msgs/TetherState     rope tension
+//   in   /heartbeat               ironflight_msgs/Heartbeat       lifecycle state + liveliness of critical nodes
+//   in   /safety/command          ironflight_msgs/SafetyCommand   ARM, DISARM, EMERGENCY_STOP (RESET: see below)
+//   out  /safety/status           ironflight_msgs/SafetyStatus    every evaluation; stamp = node clock
+//   out  /safety/events           ironflight_msgs/SafetyEvent     one per rule record (fired/cleared/reset)
+// Parameters: rules (safety YAML), critical_nodes (fully qualified names;
+//   empty = the rules file's list), rate_hz (200), auto_arm (false),
+//   jet_model (turbine YAML, for the thrust mismatch rule).
+// Reset policy: latched actions are cleared only by the lifecycle transition
+//   deactivate -> activate (on_activate calls SafetyMonitor::reset). A RESET
+//   command is rejected (logged) in every state.
+#pragma once
+
+namespace ironflight::safety_supervisor {
+void registerComponents();
+}  // namespace ironflight::safety_supervisor

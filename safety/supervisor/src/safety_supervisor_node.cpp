@@ -1,0 +1,345 @@
+#include "ironflight/safety_supervisor/safety_supervisor_node.hpp"
+
+#include <ironflight_msgs/msg/EstimatorHealthPubSubTypes.h>
+#include <ironflight_msgs/msg/FlightReferencePubSubTypes.h>
+#include <ironflight_msgs/msg/HeartbeatPubSubTypes.h>
+#include <ironflight_msgs/msg/JetTelemetryPubSubTypes.h>
+#include <ironflight_msgs/msg/SafetyCommandPubSubTypes.h>
+#include <ironflight_msgs/msg/SafetyEventPubSubTypes.h>
+#include <ironflight_msgs/msg/SafetyStatusPubSubTypes.h>
+#include <ironflight_msgs/msg/TetherStatePubSubTypes.h>
+#include <ironflight_msgs/msg/ThrustEstimatePubSubTypes.h>
+#include <nav_msgs/msg/OdometryPubSubTypes.h>
+#include <sensor_msgs/msg/ImuPubSubTypes.h>
+
+#include <iomanip>
+#include <iostream>
+#include <mutex>
+#include <set>
+#include <sstream>
+
+#include "ironflight/framework/component_registry.hpp"
+#include "ironflight/framework/msg_conversions.hpp"
+#include "ironflight/framework/names.hpp"
+#include "ironflight/jet_model/jet_model.hpp"
+#include "ironflight/safety/safety_rules.hpp"
+
+namespace ironflight::safety_supervisor {
+
+using namespace framework;
+namespace msg = ironflight_msgs::msg;
+
+namespace {
+
+// The rules library's Action is the wire value of SafetyStatus.action / SafetyEvent.action.
+static_assert(static_cast<std::uint8_t>(safety::Action::none) == msg::SafetyStatus_Constants::ACTION_NONE);
+static_assert(static_cast<std::uint8_t>(safety::Action::warn) == msg::SafetyStatus_Constants::ACTION_WARN);
+static_assert(static_cast<std::uint8_t>(safety::Action::hold) == msg::SafetyStatus_Constants::ACTION_HOLD);
+static_assert(static_cast<std::uint8_t>(safety::Action::land) == msg::SafetyStatus_Constants::ACTION_LAND);
+static_assert(static_cast<std::uint8_t>(safety::Action::jets_shutdown) ==
+              msg::SafetyStatus_Constants::ACTION_JETS_SHUTDOWN);
+
+safety::TurbineState fromTelemetryState(std::uint8_t s) {
+  switch (s) {
+    case msg::JetTelemetry_Constants::STATE_STARTING: return safety::TurbineState::starting;
+    case msg::JetTelemetry_Constants::STATE_IDLE: return safety::TurbineState::idle;
+    case msg::JetTelemetry_Constants::STATE_RUNNING: return safety::TurbineState::running;
+    case msg::JetTelemetry_Constants::STATE_STOPPING: return safety::TurbineState::shutting_down;
+    case msg::JetTelemetry_Constants::STATE_FAULT: return safety::TurbineState::fault;
+    default: return safety::TurbineState::off;
+  }
+}
+
+// A degraded estimator (e.g. camera dropout, running on the IMU) still flies
+// the robot; initializing, diverged and failed do not.
+bool isHealthy(std::uint8_t status) {
+  return status == msg::EstimatorHealth_Constants::STATUS_OK ||
+         status == msg::EstimatorHealth_Constants::STATUS_DEGRADED;
+}
+
+// Declares on the first configure, reads the declared value on a later one
+// (after cleanup), since a parameter cannot be declared twice.
+template <class T>
+T declareOnce(Parameters& p, const std::string& name, const T& def, const std::string& description,
+              std::optional<ParameterRange> range = std::nullopt) {
+  if (p.has(name)) return p.get<T>(name);
+  return p.declare<T>(name, def, description, range);
+}
+
+class SafetySupervisorNode : public LifecycleNode {
+ public:
+  using LifecycleNode::LifecycleNode;
+
+ protected:
+  CallbackResult on_configure(LifecycleStateId) override {
+    auto& P = parameters();
+    const auto rules_file = declareOnce<std::string>(P, "rules", "safety/rules/config/safety_defaults.yaml",
+                                                     "safety parameters YAML (docs/safety.md)");
+    auto critical = declareOnce<std::vector<std::string>>(
+        P, "critical_nodes", {},
+        "fully qualified names of the critical nodes; empty: the rules file's critical_nodes");
+    const double rate = declareOnce<double>(P, "rate_hz", 200.0, "evaluation rate on the node clock",
+                                            ParameterRange{1.0, 1000.0});
+    auto_arm_ = declareOnce<bool>(P, "auto_arm", false, "arm on activation without an ARM command");
+    const auto jet_file = declareOnce<std::string>(P, "jet_model", "models/ironflight-mk3/jets.yaml",
+                                                   "turbine model YAML (thrust mismatch rule)");
+    safety::SafetyParameters p;
+    try {
+      try {
+        p = safety::loadSafetyParameters(rules_file);
+      } catch (const std::exception& e) {
+        throw std::runtime_error("cannot load the safety rules (parameter 'rules' = '" + rules_file +
+                                 "'): " + e.what());
+      }
+      if (critical.empty()) critical = p.critical_nodes;
+      p.critical_nodes.clear();
+      for (const auto& n : critical)  // relative names live in the supervisor's namespace
+        p.critical_nodes.push_back(!n.empty() && n[0] == '/' ? n : fullyQualifiedNodeName(nameSpace(), n));
+      try {
+        p.jet_model = jet_model::loadJetModelParameters(jet_file);
+      } catch (const std::exception& e) {
+        throw std::runtime_error("cannot load the jet model (parameter 'jet_model' = '" + jet_file +
+                                 "'): " + e.what());
+      }
+      std::lock_guard<std::mutex> lock(mutex_);
+      monitor_.initialize(p);
+      snapshot_ = safety::SafetySnapshot{};
+      critical_.clear();
+      critical_.insert(p.critical_nodes.begin(), p.critical_nodes.end());
+      monitor_ran_ = false;
+      arm_requested_ = false;
+      note_.clear();
+    } catch (const std::exception& e) {
+      setError(e.what());
+      std::cerr << "[" << fullyQualifiedName() << "] configure failed: " << e.what() << std::endl;
+      return CallbackResult::Failure;
+    }
+    if (!status_pub_) createEndpoints();
+    if (timer_) timer_->cancel();
+    timer_ = createTimer(std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / rate)), [this] { step(); });
+    std::ostringstream nodes;
+    for (const auto& n : p.critical_nodes) nodes << " " << n;
+    std::ostringstream hz;
+    hz << rate;
+    log("configured: rules " + rules_file + ", " + hz.str() + " Hz, critical nodes:" + nodes.str() +
+        (auto_arm_ ? ", auto_arm" : ""));
+    return CallbackResult::Success;
+  }
+
+  CallbackResult on_activate(LifecycleStateId) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const double now = clock().nowSeconds();
+    // The operator reset: the transition deactivate -> activate un-latches.
+    if (monitor_ran_) monitor_.reset(now);
+    if (snapshot_.emergency_stop) snapshot_.setEmergencyStop(false, now);  // released by the reset
+    arm_requested_ = auto_arm_;
+    note_.clear();
+    log(std::string("activated") + (monitor_ran_ ? ": operator reset, latched actions cleared" : "") +
+        (auto_arm_ ? ", armed (auto_arm)" : ", disarmed until ARM"));
+    return CallbackResult::Success;
+  }
+
+  CallbackResult on_deactivate(LifecycleStateId) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    arm_requested_ = false;
+    log("deactivated: disarmed; activate again to reset latched actions");
+    return CallbackResult::Success;
+  }
+
+  CallbackResult on_cleanup(LifecycleStateId) override {
+    if (timer_) timer_->cancel();
+    return CallbackResult::Success;
+  }
+
+ private:
+  void createEndpoints() {
+    const auto reliable = QosProfile{}.reliable().keepLast(10);
+    status_pub_ = createPublisher<msg::SafetyStatusPubSubType>("/safety/status", reliable);
+    event_pub_ = createPublisher<msg::SafetyEventPubSubType>("/safety/events", QosProfile{}.reliable().keepLast(100));
+    imu_sub_ = createSubscription<sensor_msgs::msg::ImuPubSubType>(
+        "/imu", reliable, [this](const sensor_msgs::msg::Imu& m) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          snapshot_.setImu(toEigen(m.orientation()), toEigen(m.angular_velocity()), toSeconds(m.header().stamp()));
+        });
+    estimate_sub_ = createSubscription<nav_msgs::msg::OdometryPubSubType>(
+        "/estimation/base", reliable, [this](const nav_msgs::msg::Odometry& m) {
+          const Eigen::Quaterniond q = toEigen(m.pose().pose().orientation());
+          // ROS convention: the twist is in child_frame_id (the base); the rules want world.
+          const Eigen::Vector3d v_world = q * toEigen(m.twist().twist().linear());
+          std::lock_guard<std::mutex> lock(mutex_);
+          snapshot_.setEstimate(toEigen(m.pose().pose().position()), q, v_world, snapshot_.estimate.healthy,
+                                toSeconds(m.header().stamp()));
+        });
+    health_sub_ = createSubscription<msg::EstimatorHealthPubSubType>(
+        "/estimation/base/health", reliable, [this](const msg::EstimatorHealth& m) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          snapshot_.estimate.healthy = isHealthy(m.status());
+        });
+    telemetry_sub_ = createSubscription<msg::JetTelemetryPubSubType>(
+        "/jets/telemetry", reliable, [this](const msg::JetTelemetry& m) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          const double t = toSeconds(m.header().stamp());
+          for (std::size_t i = 0; i < safety::kJetCount; ++i)
+            snapshot_.setJetTelemetry(i, m.throttle()[i], m.rpm()[i] / 1000.0, fromTelemetryState(m.state()[i]), t);
+        });
+    thrust_sub_ = createSubscription<msg::ThrustEstimatePubSubType>(
+        "/estimation/thrust", reliable, [this](const msg::ThrustEstimate& m) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          const double t = toSeconds(m.header().stamp());
+          for (std::size_t i = 0; i < safety::kJetCount; ++i)
+            snapshot_.setThrustEstimate(i, m.thrust()[i], m.thrust_variance()[i], t);
+        });
+    reference_sub_ = createSubscription<msg::FlightReferencePubSubType>(
+        "/flight/reference", reliable, [this](const msg::FlightReference& m) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          snapshot_.setReference(toEigen(m.com_position()), toEigen(m.base_orientation()),
+                                 toSeconds(m.header().stamp()));
+        });
+    tether_sub_ = createSubscription<msg::TetherStatePubSubType>(
+        "/tether", reliable, [this](const msg::TetherState& m) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          snapshot_.setRopeTension(m.tension(), toSeconds(m.header().stamp()));
+        });
+    // Heartbeats are wall-clock messages: their age is measured on arrival, on
+    // the node clock the rules run on.
+    heartbeat_sub_ = createSubscription<msg::HeartbeatPubSubType>(
+        "/heartbeat", QosProfile::defaults().bestEffort(), [this](const msg::Heartbeat& h) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          if (!critical_.count(h.node_name())) return;
+          snapshot_.setNodeState(h.node_name(), static_cast<safety::NodeLifecycleState>(h.lifecycle_state_id()));
+          snapshot_.setNodeHeartbeat(h.node_name(), clock().nowSeconds());
+        });
+    command_sub_ = createSubscription<msg::SafetyCommandPubSubType>(
+        "/safety/command", reliable, [this](const msg::SafetyCommand& c) { onCommand(c); });
+  }
+
+  void onCommand(const msg::SafetyCommand& c) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const double now = clock().nowSeconds();
+    const bool active = currentState().id == LifecycleStateId::Active;
+    const std::string why = c.reason().empty() ? "" : " (" + c.reason() + ")";
+    std::string outcome;
+    switch (c.command()) {
+      case msg::SafetyCommand_Constants::ARM:
+        if (!active) {
+          outcome = "ARM rejected: the supervisor is not active";
+        } else if (monitor_.decision().action >= safety::Action::jets_shutdown) {
+          outcome = "ARM rejected: jets_shutdown latched by " + monitor_.decision().rule +
+                    "; reset by deactivate + activate";
+        } else {
+          arm_requested_ = true;
+          outcome = "ARM accepted";
+        }
+        break;
+      case msg::SafetyCommand_Constants::DISARM:
+        arm_requested_ = false;
+        outcome = "DISARM accepted";
+        break;
+      case msg::SafetyCommand_Constants::EMERGENCY_STOP:
+        snapshot_.setEmergencyStop(true, now);
+        arm_requested_ = false;
+        outcome = "EMERGENCY_STOP accepted";
+        break;
+      case msg::SafetyCommand_Constants::RESET:
+        outcome = "RESET rejected: latched actions are reset only by the lifecycle transition deactivate -> "
+                  "activate";
+        break;
+      default:
+        outcome = "command " + std::to_string(static_cast<int>(c.command())) + " rejected: unknown";
+    }
+    note_ = outcome + why;
+    log("t=" + formatTime(now) + " " + note_);
+  }
+
+  void step() {
+    if (currentState().id != LifecycleStateId::Active) return;
+    const double now = clock().nowSeconds();
+    msg::SafetyStatus status;
+    std::vector<safety::SafetyRecord> records;
+    std::string disarmed_by;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      const safety::SafetyDecision& d = monitor_.evaluate(snapshot_, now);
+      monitor_ran_ = true;
+      records = monitor_.takeRecords();
+      if (d.action >= safety::Action::jets_shutdown && arm_requested_) {
+        arm_requested_ = false;  // after the reset the operator arms again
+        disarmed_by = d.rule;
+      }
+      status.header().stamp(toTimeMsg(clock().nowNs()));
+      status.armed(arm_requested_ && d.action < safety::Action::jets_shutdown);
+      status.action(static_cast<std::uint8_t>(d.action));
+      status.latched(safety::isLatched(d.action));
+      status.fired_rules(d.fired_rules);
+      std::ostringstream text;
+      if (d.action == safety::Action::none) {
+        text << "nominal";
+      } else {
+        text << safety::toString(d.action) << " by " << d.rule << " since t=" << formatTime(d.since);
+        if (safety::isLatched(d.action)) text << " (latched: deactivate + activate to reset)";
+      }
+      if (!note_.empty()) text << "; " << note_;
+      status.message(text.str());
+    }
+    for (const auto& r : records) {
+      msg::SafetyEvent e;
+      e.header().stamp(toTimeMsg(r.time));
+      e.header().frame_id(safety::toString(r.kind));  // fired | cleared | reset
+      e.rule(r.rule);
+      e.value(r.measured);
+      e.threshold(r.threshold);
+      e.action(static_cast<std::uint8_t>(r.action));
+      event_pub_->publish(e);
+      std::ostringstream line;
+      line << "t=" << formatTime(r.time) << " " << safety::toString(r.kind) << " " << r.rule
+           << " measured=" << r.measured << " threshold=" << r.threshold << " action=" << safety::toString(r.action)
+           << " -> decision " << safety::toString(r.decision);
+      if (!r.detail.empty()) line << " (" << r.detail << ")";
+      log(line.str());
+    }
+    if (!disarmed_by.empty()) log("t=" + formatTime(now) + " disarmed: jets_shutdown by " + disarmed_by);
+    status_pub_->publish(status);
+  }
+
+  static std::string formatTime(double t) {
+    std::ostringstream s;
+    s << std::fixed << std::setprecision(3) << t;
+    return s.str();
+  }
+  void log(const std::string& text) const { std::cout << "[" << fullyQualifiedName() << "] " << text << std::endl; }
+
+  std::mutex mutex_;
+  safety::SafetyMonitor monitor_;
+  safety::SafetySnapshot snapshot_;
+  std::set<std::string> critical_;
+  bool monitor_ran_ = false;    // evaluated since configure: an activation then is a reset
+  bool auto_arm_ = false;
+  bool arm_requested_ = false;  // ARM (or auto_arm) and no DISARM / e-stop / jets_shutdown since
+  std::string note_;            // outcome of the last operator command, shown in the status message
+
+  std::shared_ptr<Publisher<msg::SafetyStatusPubSubType>> status_pub_;
+  std::shared_ptr<Publisher<msg::SafetyEventPubSubType>> event_pub_;
+  std::shared_ptr<Subscription<sensor_msgs::msg::ImuPubSubType>> imu_sub_;
+  std::shared_ptr<Subscription<nav_msgs::msg::OdometryPubSubType>> estimate_sub_;
+  std::shared_ptr<Subscription<msg::EstimatorHealthPubSubType>> health_sub_;
+  std::shared_ptr<Subscription<msg::JetTelemetryPubSubType>> telemetry_sub_;
+  std::shared_ptr<Subscription<msg::ThrustEstimatePubSubType>> thrust_sub_;
+  std::shared_ptr<Subscription<msg::FlightReferencePubSubType>> reference_sub_;
+  std::shared_ptr<Subscription<msg::TetherStatePubSubType>> tether_sub_;
+  std::shared_ptr<Subscription<msg::HeartbeatPubSubType>> heartbeat_sub_;
+  std::shared_ptr<Subscription<msg::SafetyCommandPubSubType>> command_sub_;
+  std::shared_ptr<Timer> timer_;
+};
+
+}  // namespace
+
+void registerComponents() {
+  ComponentRegistry::instance().add(
+      "ironflight/SafetySupervisor",
+      "independent safety guard: failsafe rules on raw sensors, estimates and node heartbeats; arming",
+      [](Context& ctx, const std::string& name, const NodeOptions& o) -> std::unique_ptr<LifecycleNode> {
+        return std::make_unique<SafetySupervisorNode>(ctx, name, o);
+      });
+}
+
+}  // namespace ironflight::safety_supervisor
