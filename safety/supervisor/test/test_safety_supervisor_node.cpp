@@ -64,11 +64,12 @@ bool contains(const std::vector<std::string>& v, const std::string& s) {
 
 class Harness {
  public:
-  explicit Harness(const std::string& rules = "") {
+  explicit Harness(const std::string& rules = "", bool auto_arm = false) {
     ironflight::safety_supervisor::registerComponents();
     NodeOptions o;
     o.use_sim_time = true;
     if (!rules.empty()) o.parameter_overrides["rules"] = {YAML::Node(rules), "", 0};
+    if (auto_arm) o.parameter_overrides["auto_arm"] = {YAML::Node(true), "", 0};
     // One absolute and one relative name (resolved in the supervisor's namespace "/").
     YAML::Node critical;
     critical.push_back("/base_estimator");
@@ -431,6 +432,26 @@ TEST(SafetySupervisorNode, EmergencyStopShutsDownUntilReactivation) {
   ASSERT_EQ(h.node->deactivate().final_state, LifecycleStateId::Inactive);
   ASSERT_EQ(h.node->activate().final_state, LifecycleStateId::Active);
   s = h.run(scene, 0.1);
+  EXPECT_EQ(s.action(), SS::ACTION_NONE) << s.message();
+}
+
+// auto_arm (the automated mission): armed at activation without ARM; an
+// e-stop disarms; the reactivation (reset) arms again.
+TEST(SafetySupervisorNode, AutoArmArmsAtActivationAndAgainAfterTheReset) {
+  Harness h("", true);
+  h.start();
+  Scene scene;
+  auto s = h.run(scene, 0.2);
+  EXPECT_TRUE(s.armed()) << s.message();
+  EXPECT_EQ(s.action(), SS::ACTION_NONE) << s.message();
+  h.send(SC::EMERGENCY_STOP);
+  s = h.tick(scene);
+  EXPECT_FALSE(s.armed());
+  EXPECT_EQ(s.action(), SS::ACTION_JETS_SHUTDOWN);
+  ASSERT_EQ(h.node->deactivate().final_state, LifecycleStateId::Inactive);
+  ASSERT_EQ(h.node->activate().final_state, LifecycleStateId::Active);
+  s = h.run(scene, 0.1);
+  EXPECT_TRUE(s.armed()) << s.message();
   EXPECT_EQ(s.action(), SS::ACTION_NONE) << s.message();
 }
 
