@@ -107,6 +107,7 @@ class SafetySupervisorNode : public LifecycleNode {
       critical_.clear();
       critical_.insert(p.critical_nodes.begin(), p.critical_nodes.end());
       monitor_ran_ = false;
+      reset_pending_ = false;
       arm_requested_ = false;
       note_.clear();
     } catch (const std::exception& e) {
@@ -130,7 +131,10 @@ class SafetySupervisorNode : public LifecycleNode {
     std::lock_guard<std::mutex> lock(mutex_);
     const double now = clock().nowSeconds();
     // The operator reset: the transition deactivate -> activate un-latches.
-    if (monitor_ran_) monitor_.reset(now);
+    if (monitor_ran_) {
+      monitor_.reset(now);
+      reset_pending_ = true;  // decision() is the pre-reset one until the next evaluate()
+    }
     if (snapshot_.emergency_stop) snapshot_.setEmergencyStop(false, now);  // released by the reset
     arm_requested_ = auto_arm_;
     note_.clear();
@@ -223,7 +227,7 @@ class SafetySupervisorNode : public LifecycleNode {
       case msg::SafetyCommand_Constants::ARM:
         if (!active) {
           outcome = "ARM rejected: the supervisor is not active";
-        } else if (monitor_.decision().action >= safety::Action::jets_shutdown) {
+        } else if (!reset_pending_ && monitor_.decision().action >= safety::Action::jets_shutdown) {
           outcome = "ARM rejected: jets_shutdown latched by " + monitor_.decision().rule +
                     "; reset by deactivate + activate";
         } else {
@@ -261,6 +265,7 @@ class SafetySupervisorNode : public LifecycleNode {
       std::lock_guard<std::mutex> lock(mutex_);
       const safety::SafetyDecision& d = monitor_.evaluate(snapshot_, now);
       monitor_ran_ = true;
+      reset_pending_ = false;
       records = monitor_.takeRecords();
       if (d.action >= safety::Action::jets_shutdown && arm_requested_) {
         arm_requested_ = false;  // after the reset the operator arms again
@@ -313,6 +318,7 @@ class SafetySupervisorNode : public LifecycleNode {
   safety::SafetySnapshot snapshot_;
   std::set<std::string> critical_;
   bool monitor_ran_ = false;    // evaluated since configure: an activation then is a reset
+  bool reset_pending_ = false;  // reset at activation, not evaluated since
   bool auto_arm_ = false;
   bool arm_requested_ = false;  // ARM (or auto_arm) and no DISARM / e-stop / jets_shutdown since
   std::string note_;            // outcome of the last operator command, shown in the status message

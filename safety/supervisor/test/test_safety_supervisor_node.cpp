@@ -414,7 +414,8 @@ TEST(SafetySupervisorNode, NonFiniteInputFires) {
 }
 
 // (5) EMERGENCY_STOP: jets_shutdown at the next evaluation, disarmed; the
-// reactivation (operator reset) releases it.
+// reactivation (operator reset) releases it, and an ARM sent right after the
+// activation (before the first evaluation after the reset) is accepted.
 TEST(SafetySupervisorNode, EmergencyStopShutsDownUntilReactivation) {
   Harness h;
   h.start();
@@ -431,8 +432,10 @@ TEST(SafetySupervisorNode, EmergencyStopShutsDownUntilReactivation) {
   EXPECT_EQ(s.action(), SS::ACTION_JETS_SHUTDOWN);
   ASSERT_EQ(h.node->deactivate().final_state, LifecycleStateId::Inactive);
   ASSERT_EQ(h.node->activate().final_state, LifecycleStateId::Active);
+  h.send(SC::ARM);  // right after the reset, before its first evaluation
   s = h.run(scene, 0.1);
   EXPECT_EQ(s.action(), SS::ACTION_NONE) << s.message();
+  EXPECT_TRUE(s.armed()) << s.message();
 }
 
 // auto_arm (the automated mission): armed at activation without ARM; an
