@@ -23,6 +23,11 @@ ironflight_add_test(test_flight_control_closed_loop
   LIBS ironflight_flight_control
   LABEL integration)
 
+ironflight_add_test(test_flight_control_mass_mismatch
+  SOURCES test/test_mass_mismatch.cpp
+  LIBS ironflight_flight_control
+  LABEL integration)
+
 ironflight_add_program(bench_mpc
   SOURCES bench/bench_mpc.cpp
   LIBS ironflight_flight_control)

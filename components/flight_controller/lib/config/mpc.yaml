@@ -9,6 +9,7 @@ horizon:
   coarse_step: 0.1       # [s]
   throttle_period: 0.1   # [s] jet control applies throttles at 10 Hz
   mpc_period: 0.005      # [s] 200 Hz
+  joint_control_nodes: 10  # joints move over the first 10 nodes (0.4 s), held after; 0 = all
 joints:                  # order: l_shoulder_pitch/roll/yaw, l_elbow, r_...
   position_min: [-1.5, -0.1, -0.8, 0.1, -1.5, -0.1, -0.8, 0.1]
   position_max: [ 0.5,  1.5,  0.8, 1.6,  0.5,  1.5,  0.8, 1.6]
@@ -19,11 +20,11 @@ joints:                  # order: l_shoulder_pitch/roll/yaw, l_elbow, r_...
 throttle_min: 0.0
 throttle_max: 100.0
 weights:                 # cost ½ Σ w e² per node
-  com_position: [100, 100, 200]
+  com_position: [1000, 1000, 1000]
   linear_momentum: 0.05
   rpy: [200, 200, 100]
   angular_momentum: 1.0
-  com_error_integral: [20, 20, 40]
+  com_error_integral: [3000, 3000, 3000]
   rpy_error_integral: 10
   thrust_rate: 0.0
   joint_increment: 200
@@ -32,7 +33,7 @@ weights:                 # cost ½ Σ w e² per node
   thrust_slack_linear: 1000
   thrust_slack_quadratic: 1000
 gravity: 9.81
-com_integral_limit: 0.5
+com_integral_limit: 2.0
 rpy_integral_limit: 0.3
 fallback_max_duration: 0.1   # [s]
 max_abs_pitch: 1.2           # [rad]

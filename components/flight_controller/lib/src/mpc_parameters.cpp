@@ -82,6 +82,9 @@ std::vector<double> horizonStepDurations(const HorizonParameters& h) {
 void validate(const MpcParameters& p) {
   horizonStepDurations(p.horizon);
   positive("horizon.throttle_period", p.horizon.throttle_period);
+  const int nodes = p.horizon.fine_steps + p.horizon.coarse_steps;
+  if (p.horizon.joint_control_nodes < 0 || p.horizon.joint_control_nodes > nodes)
+    bad("horizon.joint_control_nodes", "must be in [0, fine_steps + coarse_steps] (0 = all)", p.horizon.joint_control_nodes);
   positive("horizon.mpc_period", p.horizon.mpc_period);
   if (p.horizon.mpc_period > p.horizon.first_step * (1.0 + 1e-9))
     bad("horizon.mpc_period", "must be <= horizon.first_step", p.horizon.mpc_period);
@@ -214,7 +217,8 @@ MpcParameters loadMpcParameters(const std::string& yaml_file) {
                      {"coarse_steps", integer(h.coarse_steps)},
                      {"coarse_step", num(h.coarse_step)},
                      {"throttle_period", num(h.throttle_period)},
-                     {"mpc_period", num(h.mpc_period)}});
+                     {"mpc_period", num(h.mpc_period)},
+                     {"joint_control_nodes", integer(h.joint_control_nodes)}});
             }},
            {"joints",
             [&](const YAML::Node& n, const std::string& f) {

@@ -2,7 +2,8 @@
 //
 // Decision variables (x₀, q₀ and the throttle segment in force are data):
 //   x_k   k = 1..N      26 states (StateIndex)
-//   q_k   k = 1..N      8 arm joint positions; Δq_k = q_{k+1} − q_k
+//   q_k   k = 1..K      8 arm joint positions; Δq_k = q_{k+1} − q_k; q_k = q_K
+//                       beyond the joint control horizon K (≤ N)
 //   u_s   s = 1..S−1    4 throttles of the 10 Hz segment s (segment 0 = now)
 //   σ_k   k = 1..N      4 slacks of the soft thrust bounds at node k
 // Rows: Euler dynamics (26 per step), joint increments (8 per step), joint
@@ -69,6 +70,7 @@ struct MultiRateMpc::Impl {
 
   std::vector<double> dt, tau;  // step durations, node offsets
   int N = 0, S = 0, n = 0;
+  int K = 0;  // nodes with free joints; q_k = q_K for k > K
   std::vector<int> seg_min, seg_max;  // structural throttle segments of each step
   int off_q = 0, off_u = 0, off_slack = 0;
   bool a_mask[kNumStates][kNumStates] = {};
@@ -89,7 +91,7 @@ struct MultiRateMpc::Impl {
   std::vector<ThrottleSegment> plan_segments;
 
   int X(int k) const { return (k - 1) * kNumStates; }
-  int Q(int k) const { return off_q + (k - 1) * kNumJoints; }
+  int Q(int k) const { return off_q + (std::min(k, K) - 1) * kNumJoints; }
   int U(int s) const { return off_u + (s - 1) * kNumJets; }
   int Sl(int k) const { return off_slack + (k - 1) * kNumJets; }
 
@@ -113,7 +115,8 @@ void MultiRateMpc::Impl::setupStructure() {
     seg_max[k] = std::min(S - 1, static_cast<int>(std::floor((tau[k + 1] - 1e-9) / Tp)) + 1);
   }
   off_q = N * kNumStates;
-  off_u = off_q + N * kNumJoints;
+  K = p.horizon.joint_control_nodes > 0 ? p.horizon.joint_control_nodes : N;
+  off_u = off_q + K * kNumJoints;
   off_slack = off_u + (S - 1) * kNumJets;
   n = off_slack + N * kNumJets;
 
@@ -150,12 +153,13 @@ void MultiRateMpc::Impl::buildCost() {
   for (int k = 1; k <= N; ++k)
     for (int i = 0; i < kNumStates; ++i) t.emplace_back(X(k) + i, X(k) + i, wx[i]);
   // Joints: posture on every node, increments between consecutive nodes.
-  for (int k = 1; k <= N; ++k) {
+  for (int k = 1; k <= K; ++k) {
     for (int j = 0; j < kNumJoints; ++j) {
-      double d = w.joint_posture[j] + w.joint_increment[j];  // increment k−1 → k
-      if (k < N) d += w.joint_increment[j];                   // increment k → k+1
+      // Posture counted once per node (q_K stands for nodes K..N).
+      double d = (k == K ? N - K + 1 : 1) * w.joint_posture[j] + w.joint_increment[j];  // increment k−1 → k
+      if (k < K) d += w.joint_increment[j];                   // increment k → k+1
       t.emplace_back(Q(k) + j, Q(k) + j, d);
-      if (k < N) t.emplace_back(Q(k) + j, Q(k + 1) + j, -w.joint_increment[j]);
+      if (k < K) t.emplace_back(Q(k) + j, Q(k + 1) + j, -w.joint_increment[j]);
     }
   }
   // Throttle smoothness between segments (segment 0 is data).
@@ -300,7 +304,7 @@ bool MultiRateMpc::Impl::solveCycle(std::string& why) {
     row += kNumStates;
   }
   // Joint increments: |q_{k+1} − q_k| ≤ min(v_max dt, max_increment).
-  for (int k = 0; k < N; ++k) {
+  for (int k = 0; k < K; ++k) {
     for (int j = 0; j < kNumJoints; ++j) {
       double bound = p.joints.velocity_max[j] * dt[k];
       if (p.joints.max_increment > 0.0) bound = std::min(bound, p.joints.max_increment);
@@ -319,7 +323,7 @@ bool MultiRateMpc::Impl::solveCycle(std::string& why) {
     if (q < qmin[j] && q >= qmin[j] - p.joints.limit_tolerance) qmin[j] = q;
     if (q > qmax[j] && q <= qmax[j] + p.joints.limit_tolerance) qmax[j] = q;
   }
-  for (int k = 1; k <= N; ++k)
+  for (int k = 1; k <= K; ++k)
     for (int j = 0; j < kNumJoints; ++j) {
       t.emplace_back(row++, Q(k) + j, 1.0);
       lo.push_back(qmin[j]);
@@ -361,7 +365,7 @@ bool MultiRateMpc::Impl::solveCycle(std::string& why) {
     problem.q.segment<3>(X(k) + SI::com_position) = -w.com_position.cwiseProduct(ref[k].com_position);
     problem.q.segment<3>(X(k) + SI::linear_momentum) = -w.linear_momentum.cwiseProduct(m * ref[k].com_velocity);
     problem.q.segment<3>(X(k) + SI::rpy) = -w.rpy.cwiseProduct(ref[k].rpy);
-    problem.q.segment<kNumJoints>(Q(k)) = -w.joint_posture.cwiseProduct(p.joints.posture);
+    problem.q.segment<kNumJoints>(Q(k)) -= w.joint_posture.cwiseProduct(p.joints.posture);
   }
   problem.q.segment<kNumJoints>(Q(1)) -= w.joint_increment.cwiseProduct(in.joint_positions);
   problem.q.segment<kNumJets>(U(1)) -= w.throttle_smoothness * in.throttles;

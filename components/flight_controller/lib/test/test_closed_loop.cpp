@@ -41,3 +41,4 @@ TEST(ClosedLoop, TakesOffClimbsOneMetreAndHovers) {
   EXPECT_LT(final_error.norm(), 0.05);
   EXPECT_NEAR(log.com.back().z(), z0 + mission.climb_height, 0.05);
 }
+

@@ -78,7 +78,7 @@ TEST(MpcParameters, LoadsTheShippedConfig) {
   const auto p = loadMpcParameters("components/flight_controller/lib/config/mpc.yaml");
   EXPECT_EQ(p.horizon.fine_steps, 7);
   EXPECT_DOUBLE_EQ(p.joints.position_max[3], 1.6);
-  EXPECT_DOUBLE_EQ(p.weights.com_position[2], 200.0);
+  EXPECT_DOUBLE_EQ(p.weights.com_position[2], 1000.0);
   EXPECT_DOUBLE_EQ(p.weights.rpy_error_integral[1], 10.0);  // scalar broadcast
   EXPECT_DOUBLE_EQ(p.jets.thrust_max, 227.03);
   EXPECT_EQ(p.qp.max_iterations, 50);

@@ -49,6 +49,9 @@ struct HorizonParameters {
   double coarse_step = 0.1;      // [s]
   double throttle_period = 0.1;  // [s] jet control applies throttles at multiples of this
   double mpc_period = 0.005;     // [s] nominal call period (integral states, fallback shift)
+  // Joints move over the first joint_control_nodes nodes and are held after
+  // (a control horizon, as in the iRonCub MPC); 0 = the whole horizon.
+  int joint_control_nodes = 10;
 };
 
 struct JointLimits {
@@ -64,11 +67,11 @@ struct JointLimits {
 };
 
 struct MpcWeights {
-  Eigen::Vector3d com_position{100.0, 100.0, 200.0};
+  Eigen::Vector3d com_position{1000.0, 1000.0, 1000.0};
   Eigen::Vector3d linear_momentum{0.05, 0.05, 0.05};
   Eigen::Vector3d rpy{200.0, 200.0, 100.0};
   Eigen::Vector3d angular_momentum{1.0, 1.0, 1.0};
-  Eigen::Vector3d com_error_integral{20.0, 20.0, 40.0};
+  Eigen::Vector3d com_error_integral{3000.0, 3000.0, 3000.0};
   Eigen::Vector3d rpy_error_integral{10.0, 10.0, 10.0};
   double thrust_rate = 0.0;               // per jet, on Ṫ (damping of the jet plan)
   JointVector joint_increment = JointVector::Constant(200.0);  // on Δq per step
@@ -86,7 +89,7 @@ struct MpcParameters {
   double throttle_max = 100.0;  // [%]
   MpcWeights weights;
   double gravity = 9.81;                     // [m/s²], along −z
-  Eigen::Vector3d com_integral_limit{0.5, 0.5, 0.5};  // anti-windup clamp [m s]
+  Eigen::Vector3d com_integral_limit{2.0, 2.0, 2.0};  // anti-windup clamp [m s]
   Eigen::Vector3d rpy_integral_limit{0.3, 0.3, 0.3};  // [rad s]
   double fallback_max_duration = 0.1;  // [s] hold the last good plan at most this long
   double max_abs_pitch = 1.2;          // [rad] refuse to run near the RPY singularity (±π/2)
