@@ -2,6 +2,7 @@
 
 #include "ironflight/demo/demo_components.hpp"
 #include "ironflight/jet_control_node/jet_control_node.hpp"
+#include "ironflight/safety_supervisor/safety_supervisor_node.hpp"
 
 namespace ironflight::cli {
 
@@ -11,6 +12,7 @@ void registerAllComponents() {
   done = true;
   demo::registerComponents();
   jet_control_node::registerComponents();
+  safety_supervisor::registerComponents();
 }
 
 }  // namespace ironflight::cli
