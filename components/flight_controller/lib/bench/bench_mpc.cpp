@@ -1,6 +1,6 @@
 // bench_mpc: solve time of the multi-rate MPC in the closed-loop point-mass
 // scenario (take-off with the alpha ramp, 1 m climb, hover), 200 Hz.
-//   bench_mpc [--cycles N] [--config components/flight_controller/lib/config/mpc.yaml]
+//   bench_mpc [--cycles N (default: whole mission)] [--config components/flight_controller/lib/config/mpc.yaml]
 // Prints medians/p99 of the whole advance() (wall clock and this thread's CPU
 // time) and of the QP iterations, and the ratio of the median to the 5 ms period.
 #include "../test/closed_loop_scenario.hpp"
@@ -24,7 +24,7 @@ double quantile(std::vector<double> v, double q) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  int cycles = 400;
+  int cycles = -1;  // the whole mission: 3 s take-off, 4 s climb of 1 m, 3 s hover = 2000 cycles
   std::string config = "components/flight_controller/lib/config/mpc.yaml";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -43,7 +43,6 @@ int main(int argc, char** argv) {
   p.joints.position_min.setConstant(-1.0);
   p.joints.position_max.setConstant(1.0);
   auto mission = testing::shortMission();
-  // Start the benchmark at the end of the take-off so that most cycles fly.
   const auto log = testing::runClosedLoop(p, mission, cycles);
   std::vector<double> wall_ms, cpu_ms, qp_ms, iters;
   for (size_t k = 0; k < log.time.size(); ++k) {
@@ -56,6 +55,11 @@ int main(int argc, char** argv) {
   std::printf("mpc_cycles: %zu\n", log.time.size());
   std::printf("mpc_simulated_s: %.3f\n", log.time.empty() ? 0.0 : log.time.back() + p.horizon.mpc_period);
   std::printf("mpc_not_ok_cycles: %d\n", log.not_ok);
+  double max_hover_error = 0.0;
+  for (size_t k = 0; k < log.time.size(); ++k)
+    if (log.phase[k] == FlightPhase::Hover)
+      max_hover_error = std::max(max_hover_error, (log.com[k] - log.com_reference[k]).norm());
+  std::printf("mpc_hover_com_error_max_m: %.4f\n", max_hover_error);
   std::printf("mpc_solve_ms_median: %.3f\n", median);
   std::printf("mpc_solve_ms_p99: %.3f\n", quantile(wall_ms, 0.99));
   std::printf("mpc_solve_cpu_ms_median: %.3f\n", quantile(cpu_ms, 0.5));
