@@ -5,7 +5,8 @@
 //   q_k   k = 1..K      8 arm joint positions; Δq_k = q_{k+1} − q_k; q_k = q_K
 //                       beyond the joint control horizon K (≤ N)
 //   u_s   s = 1..S−1    4 throttles of the 10 Hz segment s (segment 0 = now)
-//   σ_k   k = 1..N      4 slacks of the soft thrust bounds at node k
+//   σ_k   k = B..N      4 slacks of the soft thrust bounds at node k (B = end
+//                       of the fine part)
 // Rows: Euler dynamics (26 per step), joint increments (8 per step), joint
 // positions (8 per node), throttles (4 per segment), soft thrust bounds (2×4
 // per node), slacks (4). Every cycle only values change.
@@ -71,6 +72,7 @@ struct MultiRateMpc::Impl {
   std::vector<double> dt, tau;  // step durations, node offsets
   int N = 0, S = 0, n = 0;
   int K = 0;  // nodes with free joints; q_k = q_K for k > K
+  int B = 1;  // first node with (soft) thrust bounds: the end of the fine part
   std::vector<int> seg_min, seg_max;  // structural throttle segments of each step
   int off_q = 0, off_u = 0, off_slack = 0;
   bool a_mask[kNumStates][kNumStates] = {};
@@ -93,7 +95,7 @@ struct MultiRateMpc::Impl {
   int X(int k) const { return (k - 1) * kNumStates; }
   int Q(int k) const { return off_q + (std::min(k, K) - 1) * kNumJoints; }
   int U(int s) const { return off_u + (s - 1) * kNumJets; }
-  int Sl(int k) const { return off_slack + (k - 1) * kNumJets; }
+  int Sl(int k) const { return off_slack + (k - B) * kNumJets; }
 
   void setupStructure();
   void buildCost();
@@ -118,7 +120,8 @@ void MultiRateMpc::Impl::setupStructure() {
   K = p.horizon.joint_control_nodes > 0 ? p.horizon.joint_control_nodes : N;
   off_u = off_q + K * kNumJoints;
   off_slack = off_u + (S - 1) * kNumJets;
-  n = off_slack + N * kNumJets;
+  B = std::min(N, p.horizon.fine_steps);
+  n = off_slack + (N - B + 1) * kNumJets;
 
   // Structural pattern of the continuous-time state matrix (plus identity).
   for (auto& row : a_mask) std::fill(std::begin(row), std::end(row), false);
@@ -171,7 +174,7 @@ void MultiRateMpc::Impl::buildCost() {
       if (s + 1 < S) t.emplace_back(U(s) + j, U(s + 1) + j, -w.throttle_smoothness);
     }
   }
-  for (int i = 0; i < N * kNumJets; ++i) t.emplace_back(off_slack + i, off_slack + i, w.thrust_slack_quadratic);
+  for (int i = 0; i < (N - B + 1) * kNumJets; ++i) t.emplace_back(off_slack + i, off_slack + i, w.thrust_slack_quadratic);
   problem.P.resize(n, n);
   problem.P.setFromTriplets(t.begin(), t.end());
 }
@@ -336,8 +339,9 @@ bool MultiRateMpc::Impl::solveCycle(std::string& why) {
       lo.push_back(p.throttle_min);
       hi.push_back(p.throttle_max);
     }
-  // Soft thrust bounds: T + σ ≥ T_min, T − σ ≤ T_max, σ ≥ 0.
-  for (int k = 1; k <= N; ++k)
+  // Soft thrust bounds: T + σ ≥ T_min, T − σ ≤ T_max, σ ≥ 0, from node B on
+  // (within the first 0.1 s the thrust is set by the measured T, Ṫ anyway).
+  for (int k = B; k <= N; ++k)
     for (int j = 0; j < kNumJets; ++j) {
       t.emplace_back(row, X(k) + SI::thrust + j, 1.0);
       t.emplace_back(row++, Sl(k) + j, 1.0);
@@ -348,7 +352,7 @@ bool MultiRateMpc::Impl::solveCycle(std::string& why) {
       lo.push_back(-kInf);
       hi.push_back(p.jets.thrust_max);
     }
-  for (int i = 0; i < N * kNumJets; ++i) {
+  for (int i = 0; i < (N - B + 1) * kNumJets; ++i) {
     t.emplace_back(row++, off_slack + i, 1.0);
     lo.push_back(0.0);
     hi.push_back(kInf);
@@ -369,7 +373,7 @@ bool MultiRateMpc::Impl::solveCycle(std::string& why) {
   }
   problem.q.segment<kNumJoints>(Q(1)) -= w.joint_increment.cwiseProduct(in.joint_positions);
   problem.q.segment<kNumJets>(U(1)) -= w.throttle_smoothness * in.throttles;
-  problem.q.segment(off_slack, N * kNumJets).setConstant(w.thrust_slack_linear);
+  problem.q.segment(off_slack, (N - B + 1) * kNumJets).setConstant(w.thrust_slack_linear);
 
   if (!solver_ready) {
     solver.setup(problem, p.qp);
