@@ -57,6 +57,9 @@ TEST(MpcParameters, ErrorsNameTheField) {
   p = valid();
   p.jets.thrust_max = 0.0;
   expectError(p, "jets");
+  p = valid();
+  p.horizon.joint_control_nodes = 18;  // more than the 17 nodes
+  expectError(p, "horizon.joint_control_nodes");
 }
 
 TEST(MpcParameters, WarpedStepsGrowAndSum) {

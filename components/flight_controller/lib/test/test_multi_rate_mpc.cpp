@@ -268,6 +268,8 @@ TEST(MultiRateMpc, FallbackHoldsLastPlanThenFails) {
   EXPECT_TRUE(mpc.advance());
   EXPECT_EQ(mpc.getOutput().status, MpcStatus::Ok);
   EXPECT_FALSE(mpc.getOutput().fallback_active);
+  // Infeasible cycles only changed values: still one symbolic analysis.
+  EXPECT_EQ(mpc.symbolicAnalysisCount(), 1);
 }
 
 TEST(MultiRateMpc, FailsWithoutAnyPlan) {
