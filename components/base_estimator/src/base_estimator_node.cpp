@@ -217,7 +217,7 @@ class BasePoseEstimatorNode : public LifecycleNode {
       const auto& e = ukf_.getOutput();
       h.status(healthStatus(e));
       const auto& c = e.counters;
-      h.message(e.reason + " (imu " + std::to_string(c.imu_samples) + ", imu rejected " +
+      h.message((e.reason.empty() ? std::string(est::toString(e.health)) : e.reason) + " (imu " + std::to_string(c.imu_samples) + ", imu rejected " +
                 std::to_string(c.imu_rejected_non_finite + c.imu_rejected_out_of_order) + ", camera accepted " +
                 std::to_string(c.camera_accepted) + ", gated " + std::to_string(c.camera_gated) + ", too late " +
                 std::to_string(c.camera_too_late) + ", non-finite " + std::to_string(c.camera_rejected_non_finite) +

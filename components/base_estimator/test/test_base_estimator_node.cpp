@@ -11,6 +11,7 @@
 #include <sensor_msgs/msg/ImuPubSubTypes.h>
 
 #include <cmath>
+#include <iostream>
 #include <limits>
 #include <mutex>
 #include <vector>
@@ -142,6 +143,11 @@ TEST(BasePoseEstimatorNode, StationaryRobotConvergesToTheCameraPoseWithFiniteCov
     EXPECT_GT(last.twist().covariance()[static_cast<std::size_t>(7 * i)], 0.0) << i;
   }
   EXPECT_LT(last.pose().covariance()[0], 1e-3);  // position std well below 3 cm
+  std::cout << "outputs: " << rig.odoms.size() << " position_error_m: "
+            << (toEigen(last.pose().pose().position()) - kCameraPosition).norm()
+            << " orientation_error_rad: " << q.angularDistance(kCameraOrientation)
+            << " position_std_x_m: " << std::sqrt(last.pose().covariance()[0])
+            << " health: " << rig.healths.back().message() << std::endl;
   ASSERT_GE(rig.healths.size(), 5u);
   EXPECT_EQ(rig.healths.back().estimator(), "base");
   EXPECT_EQ(rig.healths.back().status(), msg::EstimatorHealth_Constants::STATUS_OK) << rig.healths.back().message();

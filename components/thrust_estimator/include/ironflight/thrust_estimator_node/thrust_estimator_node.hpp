@@ -1,0 +1,23 @@
+// Component `ironflight/ThrustEstimator`: a thin lifecycle node over
+// ironflight::estimation::ThrustUkf (libs/estimation), one 3-state UKF per jet.
+//
+// Ports (absolute names; remap in the launch config):
+//   in   /ft/<jet>           geometry_msgs/WrenchStamped     force the turbine applies on its mount sensor, sensor
+//                                                            frame (one topic per name in `jets`, JET_* order)
+//   in   /jets/telemetry     ironflight_msgs/JetTelemetry    rpm[4] [RPM] -> RPM measurement; throttle[4] is the
+//                                                            process input only until a /jets/command arrives
+//   in   /jets/command       ironflight_msgs/JetCommand      commanded throttle [%] = the process-model input
+//   in   /estimation/base    nav_msgs/Odometry               base orientation: sensor orientation in world =
+//                                                            q_base * ft_orientation_in_base[j] (identity until
+//                                                            the first estimate), used to remove the turbine weight
+//   out  /estimation/thrust  ironflight_msgs/ThrustEstimate  thrust, thrust rate, variances, health per jet, at
+//                                                            `rate_hz` (100) on the node clock
+// Inputs are cached in the callbacks and fused in the timer (lockstep determinism).
+// Parameters: rate_hz, jets, jet_model (YAML), the JetSensorParameters (shared by the
+// four jets), ft_orientation_in_base, and the ThrustUkfParameters noise/timeouts
+// (see docs/estimator_components.md).
+#pragma once
+
+namespace ironflight::thrust_estimator_node {
+void registerComponents();
+}  // namespace ironflight::thrust_estimator_node
