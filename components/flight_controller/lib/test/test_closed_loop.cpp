@@ -42,3 +42,44 @@ TEST(ClosedLoop, TakesOffClimbsOneMetreAndHovers) {
   EXPECT_NEAR(log.com.back().z(), z0 + mission.climb_height, 0.05);
 }
 
+
+// The horizontal square (0.5 m sides, 4 s legs) flown from hover: the MPC
+// moves the CoM sideways by tilting the arm jets through the joints.
+TEST(ClosedLoop, FliesTheHorizontalSquare) {
+  MpcParameters p = loadMpcParameters("components/flight_controller/lib/config/mpc.yaml");
+  p.joints.posture.setZero();
+  p.joints.position_min.setConstant(-1.0);
+  p.joints.position_max.setConstant(1.0);
+  ReferenceParameters mission = shortMission();
+  mission.square_side = 0.5;
+  mission.square_leg_duration = 4.0;
+  ReferenceGenerator reference;
+  reference.initialize(mission);
+  PointMassSim sim(p.jets);
+  reference.start(0.0, sim.com, sim.rpy);
+  // Start in hover at the top of the climb, when the square begins.
+  sim.time = reference.phaseStart(FlightPhase::Square);
+  sim.com = reference.evaluate(sim.time).com_position;
+  for (auto& j : sim.jets) j = {sim.mass * sim.gravity / 4.0, 0.0};
+  sim.applied_throttle.setConstant(ironflight::jet_model::steadyStateThrottle(p.jets, sim.jets[0].thrust));
+  MultiRateMpc mpc;
+  mpc.initialize(p);
+  double max_error = 0.0, max_joint = 0.0, max_x = 0.0, max_y = 0.0;
+  while (sim.time < reference.phaseStart(FlightPhase::Hover) + 0.5) {
+    MpcInput in = sim.mpcInput();
+    in.reference = reference.sample(sim.time, mpc.horizonNodeTimes());
+    mpc.setInput(in);
+    ASSERT_TRUE(mpc.advance()) << mpc.getOutput().message;
+    sim.step(0.005, mpc.getOutput().joint_position_references, mpc.getOutput().throttle_setpoints);
+    max_error = std::max(max_error, (sim.com - reference.evaluate(sim.time).com_position).norm());
+    max_joint = std::max(max_joint, sim.joints.cwiseAbs().maxCoeff());
+    max_x = std::max(max_x, sim.com.x());
+    max_y = std::max(max_y, sim.com.y());
+  }
+  std::printf("square_max_error_m: %.4f max_joint_rad: %.3f max_x_m: %.3f max_y_m: %.3f\n", max_error, max_joint,
+              max_x, max_y);
+  EXPECT_LT(max_error, 0.05);
+  EXPECT_GT(max_x, 0.45);
+  EXPECT_GT(max_y, 0.45);
+  EXPECT_GT(max_joint, 0.01);  // the arms did work
+}
