@@ -2,7 +2,9 @@
 
 #include "ironflight/demo/demo_components.hpp"
 #include "ironflight/jet_control_node/jet_control_node.hpp"
+#include "ironflight/base_estimator_node/base_estimator_node.hpp"
 #include "ironflight/safety_supervisor/safety_supervisor_node.hpp"
+#include "ironflight/thrust_estimator_node/thrust_estimator_node.hpp"
 
 namespace ironflight::cli {
 
@@ -13,6 +15,8 @@ void registerAllComponents() {
   demo::registerComponents();
   jet_control_node::registerComponents();
   safety_supervisor::registerComponents();
+  base_estimator_node::registerComponents();
+  thrust_estimator_node::registerComponents();
 }
 
 }  // namespace ironflight::cli
