@@ -36,3 +36,4 @@ ironflight_add_test(test_plant_conservation
 ironflight_add_program(bench_plant
   SOURCES bench/bench_plant.cpp
   LIBS ironflight_plant)
+add_subdirectory(node)

@@ -1,0 +1,53 @@
+// ironflight/Plant: the Simbody plant (ironflight_plant) as a lifecycle
+// component, and the lockstep coordinator that owns simulated time.
+// Topics, parameters, fault format and the lockstep role: docs/plant_node.md.
+//
+//   on_configure  reads the parameters, loads URDF + plant.yaml into a Plant,
+//                 schedules the `faults` parameter, creates the endpoints
+//   on_activate   starts the simulation thread; per tick of `tick` seconds:
+//                 /clock = t (LockstepCoordinator::step, waits for every
+//                 `lockstep_participants` ack) -> latest commands -> advance
+//                 -> sensor samples of the interval (stamped at capture) ->
+//                 ground truth at t + tick
+//   on_deactivate stops the thread: simulated time freezes (resumes on activate)
+//   on_cleanup / on_shutdown release the plant and the publishers
+//
+// Inputs: /jets/command, /joint_references, /faults/inject, ~/inject_fault.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "ironflight/framework/lifecycle_node.hpp"
+
+namespace ironflight::plant_node {
+
+// Registers "ironflight/Plant" with framework::ComponentRegistry.
+void registerComponents();
+
+class PlantNode : public framework::LifecycleNode {
+ public:
+  PlantNode(framework::Context& context, const std::string& name, const framework::NodeOptions& options = {});
+  ~PlantNode() override;
+
+  // Simulated time of the plant [ns] (0 before the first tick).
+  std::int64_t simulatedTimeNs() const;
+  std::uint64_t ticks() const;
+  // Why the simulation loop stopped by itself (e.g. a lockstep timeout), or "".
+  std::string loopError() const;
+
+ protected:
+  framework::CallbackResult on_configure(framework::LifecycleStateId) override;
+  framework::CallbackResult on_activate(framework::LifecycleStateId) override;
+  framework::CallbackResult on_deactivate(framework::LifecycleStateId) override;
+  framework::CallbackResult on_cleanup(framework::LifecycleStateId) override;
+  framework::CallbackResult on_shutdown(framework::LifecycleStateId) override;
+  framework::CallbackResult on_error(framework::LifecycleStateId) override;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace ironflight::plant_node
