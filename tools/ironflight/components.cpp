@@ -1,6 +1,7 @@
 #include "components.hpp"
 
 #include "ironflight/demo/demo_components.hpp"
+#include "ironflight/plant_node/plant_node.hpp"
 #include "ironflight/jet_control_node/jet_control_node.hpp"
 #include "ironflight/base_estimator_node/base_estimator_node.hpp"
 #include "ironflight/safety_supervisor/safety_supervisor_node.hpp"
@@ -13,6 +14,7 @@ void registerAllComponents() {
   if (done) return;
   done = true;
   demo::registerComponents();
+  ironflight::plant_node::registerComponents();
   jet_control_node::registerComponents();
   safety_supervisor::registerComponents();
   base_estimator_node::registerComponents();
