@@ -121,7 +121,8 @@ bool Executor::runOne() {
     }
   }
   for (Node* n : nodes) {
-    for (const auto& e : *n->executables()) {
+    const auto entities = n->executables();  // keeps the snapshot alive while iterating
+    for (const auto& e : *entities) {
       if (e->isDue()) any |= runExclusive(*e);
     }
   }
@@ -143,7 +144,8 @@ std::chrono::steady_clock::time_point Executor::nextWake(std::chrono::steady_clo
   const auto& nodes = *list;
   auto wake = limit;
   for (Node* n : nodes) {
-    for (const auto& e : *n->executables()) {
+    const auto entities = n->executables();
+    for (const auto& e : *entities) {
       std::chrono::steady_clock::time_point t;
       if (e->nextWallDeadline(&t)) wake = std::min(wake, t);
     }
@@ -162,18 +164,22 @@ void Executor::worker() {
 }
 
 void Executor::spin() {
-  cancelled_ = false;
+  // A cancel() that came before spin() still stops it; the flag is re-armed
+  // when spinning ends, so the executor can be spun again.
   std::vector<std::thread> extra;
   for (int i = 1; i < threads_; ++i) extra.emplace_back([this] { worker(); });
   worker();
   for (auto& t : extra) t.join();
+  cancelled_ = false;
 }
 
 bool Executor::spinUntil(const std::function<bool()>& pred, std::chrono::nanoseconds timeout) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
-  cancelled_ = false;
   while (!pred()) {
-    if (cancelled_ || std::chrono::steady_clock::now() >= deadline) return pred();
+    if (cancelled_ || std::chrono::steady_clock::now() >= deadline) {
+      cancelled_ = false;
+      return pred();
+    }
     const std::uint64_t seen = notifier_->generation();
     if (runOne()) continue;
     if (pred()) break;

@@ -2,6 +2,7 @@
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
@@ -16,7 +17,9 @@
 #include <rosgraph_msgs/msg/ClockPubSubTypes.h>
 
 #include <chrono>
+#include <condition_variable>
 #include <cstring>
+#include <set>
 #include <thread>
 
 namespace ironflight::framework {
@@ -167,8 +170,12 @@ void SubscriptionBase::start(const std::shared_ptr<Executable>& self) {
   node_.queue().push(self);  // samples that arrived before the listener
 }
 
-SubscriptionBase::~SubscriptionBase() {
+void SubscriptionBase::detachListener() {
   if (listener_) listener_->detach();
+}
+
+SubscriptionBase::~SubscriptionBase() {
+  detachListener();
   reader_->set_listener(nullptr);
   node_.withdrawEndpoint(gid_, true);
   node_.context().subscriber()->delete_datareader(reader_);
@@ -188,6 +195,31 @@ bool SubscriptionBase::takeRaw(void* sample, dds::SampleInfo* info) {
 
 // ---- service --------------------------------------------------------------------
 
+// The readers a service's reply writer is matched with (Fast DDS 2.9 has no
+// working get_matched_subscriptions), so a reply waits for its client.
+class ReplyMatches : public dds::DataWriterListener {
+ public:
+  void on_publication_matched(dds::DataWriter*, const dds::PublicationMatchedStatus& s) override {
+    rtps::GUID_t g;
+    rtps::iHandle2GUID(g, s.last_subscription_handle);
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (s.current_count_change > 0) matched_.insert(g);
+      else if (s.current_count_change < 0) matched_.erase(g);
+    }
+    cv_.notify_all();
+  }
+  void waitFor(const rtps::GUID_t& reader, std::chrono::milliseconds timeout) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    cv_.wait_for(lock, timeout, [&] { return matched_.count(reader) > 0; });
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::set<rtps::GUID_t> matched_;
+};
+
 ServiceBase::ServiceBase(Node& node, const std::string& service, std::unique_ptr<dds::TopicDataType> req,
                          std::unique_ptr<dds::TopicDataType> resp, const QosProfile& qos)
     : node_(node), service_(node.resolveName(service)) {
@@ -199,7 +231,9 @@ ServiceBase::ServiceBase(Node& node, const std::string& service, std::unique_ptr
   dds::DataWriterQos wq = ctx.publisher()->get_default_datawriter_qos();
   toFastDds(qos, &wq);
   request_reader_ = ctx.subscriber()->create_datareader(rq_topic, rq);
-  reply_writer_ = ctx.publisher()->create_datawriter(rr_topic, wq);
+  reply_matches_ = std::make_unique<ReplyMatches>();
+  auto writer_mask = dds::StatusMask::publication_matched();
+  reply_writer_ = ctx.publisher()->create_datawriter(rr_topic, wq, reply_matches_.get(), writer_mask);
   if (!request_reader_ || !reply_writer_) throw std::runtime_error("could not create service " + service_);
   reader_gid_ = gidOf(request_reader_->guid());
   writer_gid_ = gidOf(reply_writer_->guid());
@@ -214,12 +248,17 @@ void ServiceBase::start(const std::shared_ptr<Executable>& self) {
   node_.queue().push(self);
 }
 
-ServiceBase::~ServiceBase() {
+void ServiceBase::detachListener() {
   if (listener_) listener_->detach();
+}
+
+ServiceBase::~ServiceBase() {
+  detachListener();
   request_reader_->set_listener(nullptr);
   node_.withdrawEndpoint(reader_gid_, true);
   node_.withdrawEndpoint(writer_gid_, false);
   node_.context().subscriber()->delete_datareader(request_reader_);
+  reply_writer_->set_listener(nullptr);
   node_.context().publisher()->delete_datawriter(reply_writer_);
 }
 
@@ -239,6 +278,14 @@ bool ServiceBase::takeRequest(void* request, RequestId* id) {
 }
 
 bool ServiceBase::sendReply(void* response, const RequestId& id) {
+  // A client may see this service before this reply writer has matched the
+  // client's reply reader; a reply written then would be lost (volatile).
+  // Wait a bounded time for the match, as rmw_fastrtps' server does.
+  const rtps::GUID_t client = guidOf(id.writer_guid);
+  const auto kind = client.entityId.value[3];
+  // Clients that name their request writer instead (not a reader's entity
+  // kind 0x04/0x07) give nothing to wait for.
+  if (kind == 0x04 || kind == 0x07) reply_matches_->waitFor(client, std::chrono::milliseconds(500));
   rtps::WriteParams wp;  // fresh for every write: Fast DDS fills it in
   wp.related_sample_identity().writer_guid(guidOf(id.writer_guid));
   wp.related_sample_identity().sequence_number(fromInt64(id.sequence));
@@ -272,8 +319,12 @@ void ClientBase::start(const std::shared_ptr<Executable>& self) {
   reply_reader_->set_listener(listener_.get());
 }
 
-ClientBase::~ClientBase() {
+void ClientBase::detachListener() {
   if (listener_) listener_->detach();
+}
+
+ClientBase::~ClientBase() {
+  detachListener();
   reply_reader_->set_listener(nullptr);
   node_.withdrawEndpoint(reader_gid_, true);
   node_.withdrawEndpoint(writer_gid_, false);
@@ -460,7 +511,8 @@ void Node::lockstepAfterWork() {
   if (!lockstep_ack_) return;
   const std::int64_t t = tick_to_ack_.load();
   if (t < 0) return;
-  for (const auto& e : *executables())
+  const auto entities = executables();
+  for (const auto& e : *entities)
     if (e->isDue()) return;  // work left for this tick
   std::int64_t expected = t;
   if (!tick_to_ack_.compare_exchange_strong(expected, -1)) return;  // a newer tick came in

@@ -36,6 +36,7 @@ class GenericSubscription : public SubscriptionBase {
   using Callback = std::function<void(const SerializedMessage&)>;
   GenericSubscription(Node& node, const std::string& topic, const std::string& dds_type_name,
                       const QosProfile& qos, Callback cb);
+  ~GenericSubscription() override { detachListener(); }
   bool execute() override;
 
  private:

@@ -63,7 +63,8 @@ class PublisherBase {
   std::atomic<bool> enabled_{true};
 };
 
-class ReaderCore;  // listener that marks an Executable ready
+class ReaderCore;    // listener that marks an Executable ready
+class ReplyMatches;  // readers a service's reply writer is matched with
 
 class SubscriptionBase : public Executable {
  public:
@@ -79,6 +80,9 @@ class SubscriptionBase : public Executable {
   void start(const std::shared_ptr<Executable>& self);
 
  protected:
+  // Derived classes call this first in their destructor: no callback may
+  // reach members that are already destroyed.
+  void detachListener();
   // Takes one sample into `sample`; returns false when none is left.
   bool takeRaw(void* sample, eprosima::fastdds::dds::SampleInfo* info);
   eprosima::fastdds::dds::DataReader* reader() const { return reader_; }
@@ -110,6 +114,7 @@ class Subscription : public SubscriptionBase {
   using Callback = std::function<void(const Message&)>;
   Subscription(Node& node, const std::string& topic, const QosProfile& qos, Callback cb)
       : SubscriptionBase(node, topic, std::make_unique<PubSubT>(), qos), callback_(std::move(cb)) {}
+  ~Subscription() override { detachListener(); }
   bool execute() override;
 
  private:
@@ -131,6 +136,7 @@ class ServiceBase : public Executable {
   void start(const std::shared_ptr<Executable>& self);
 
  protected:
+  void detachListener();
   bool takeRequest(void* request, RequestId* id);
   bool sendReply(void* response, const RequestId& id);
 
@@ -140,6 +146,7 @@ class ServiceBase : public Executable {
   eprosima::fastdds::dds::DataReader* request_reader_ = nullptr;
   eprosima::fastdds::dds::DataWriter* reply_writer_ = nullptr;
   std::unique_ptr<ReaderCore> listener_;
+  std::unique_ptr<ReplyMatches> reply_matches_;
   Gid reader_gid_{}, writer_gid_{};
 };
 
@@ -152,6 +159,7 @@ class Service : public ServiceBase {
   Service(Node& node, const std::string& name, Callback cb, const QosProfile& qos = QosProfile::services())
       : ServiceBase(node, name, std::make_unique<RequestPubSubT>(), std::make_unique<ResponsePubSubT>(), qos),
         callback_(std::move(cb)) {}
+  ~Service() override { detachListener(); }
   bool execute() override {
     bool any = false;
     Request req;
@@ -181,6 +189,7 @@ class ClientBase : public Executable {
   void start(const std::shared_ptr<Executable>& self);
 
  protected:
+  void detachListener();
   // Sends a request; returns its sequence number (or -1).
   std::int64_t sendRequest(void* request);
   // Takes one reply addressed to this client; returns its sequence number or -1.
@@ -202,6 +211,7 @@ class Client : public ClientBase {
   using Response = typename ResponsePubSubT::type;
   Client(Node& node, const std::string& name, const QosProfile& qos = QosProfile::services())
       : ClientBase(node, name, std::make_unique<RequestPubSubT>(), std::make_unique<ResponsePubSubT>(), qos) {}
+  ~Client() override { detachListener(); }
 
   // Replies are matched to requests here, not in an executor: call() works
   // from any thread, including a callback of another entity.
