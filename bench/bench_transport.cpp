@@ -206,6 +206,12 @@ int runEcho(int domain, int raw_domain) {
   auto s3 = node.createSubscription<sensor_msgs::msg::JointStatePubSubType>(
       "/bench/stream_big", QosProfile::defaults(),
       [&](const sensor_msgs::msg::JointState& m) { ack->publish(m.header()); });
+  // The same echo with callbacks in the middleware thread: the framework's
+  // like-for-like counterpart of the raw listener echo.
+  auto pong_small_mw = node.createPublisher<std_msgs::msg::HeaderPubSubType>("/bench_mw/pong_small");
+  auto s4 = node.createSubscription<std_msgs::msg::HeaderPubSubType>(
+      "/bench_mw/ping_small", QosProfile::defaults(),
+      [&](const std_msgs::msg::Header& m) { pong_small_mw->publish(m); }, CallbackThread::Middleware);
   auto srv = node.createService<lifecycle_msgs::srv::ChangeState_RequestPubSubType,
                                 lifecycle_msgs::srv::ChangeState_ResponsePubSubType>(
       "/bench/echo_service", [](const lifecycle_msgs::srv::ChangeState_Request& req,
@@ -505,11 +511,14 @@ int main(int argc, char** argv) {
          rawPingPong<std_msgs::msg::HeaderPubSubType>(raw, "rt/bench/ping_small", "rt/bench/pong_small", small,
                                                       header_seq, header_set),
          rawPingPong<std_msgs::msg::HeaderPubSubType>(raw, "rt/bench_t/ping_small", "rt/bench_t/pong_small", small,
-                                                      header_seq, header_set)},
+                                                      header_seq, header_set),
+         frameworkPingPong<std_msgs::msg::HeaderPubSubType>(node, exec, "/bench_mw/ping_small",
+                                                            "/bench_mw/pong_small", small, header_seq, header_set)},
         warmup, rounds);
     const Stats& fw_small = small_stats[0];
     const Stats& raw_small = small_stats[1];
     const Stats& raw_t_small = small_stats[2];
+    const Stats& fw_mw_small = small_stats[3];
     const auto big_stats = interleaved(
         {frameworkPingPong<sensor_msgs::msg::JointStatePubSubType>(node, exec, "/bench/ping_big", "/bench/pong_big",
                                                                    bigMessage(), joint_seq, joint_set),
@@ -526,6 +535,7 @@ int main(int argc, char** argv) {
     printStats("latency_small", "framework", fw_small);
     printStats("latency_small", "raw", raw_small);
     printStats("latency_small", "raw_thread", raw_t_small);
+    printStats("latency_small", "framework_middleware_callbacks", fw_mw_small);
     printStats("latency_64k", "framework", fw_big);
     printStats("latency_64k", "raw", raw_big);
     print("throughput_64k_msgs_per_s_framework", fw_tp);
@@ -534,9 +544,15 @@ int main(int argc, char** argv) {
     print("throughput_64k_MiB_per_s_framework", fw_tp * kBigDoubles * sizeof(double) / (1024.0 * 1024.0));
     print("throughput_64k_MiB_per_s_raw", raw_tp * kBigDoubles * sizeof(double) / (1024.0 * 1024.0));
     printStats("service_rtt", "framework", fw_srv);
-    std::printf("latency_ratio_vs_raw: %.3f\n", raw_small.median_us > 0 ? fw_small.median_us / raw_small.median_us : 0.0);
+    // Like for like: the echo's callback runs in the middleware thread on both
+    // sides (framework CallbackThread::Middleware vs a raw DataReaderListener),
+    // and on a waiting thread on both sides (framework executor vs raw thread).
+    std::printf("latency_ratio_vs_raw: %.3f\n",
+                raw_small.median_us > 0 ? fw_mw_small.median_us / raw_small.median_us : 0.0);
     std::printf("latency_ratio_vs_raw_thread: %.3f\n",
                 raw_t_small.median_us > 0 ? fw_small.median_us / raw_t_small.median_us : 0.0);
+    std::printf("latency_ratio_executor_vs_raw_listener: %.3f\n",
+                raw_small.median_us > 0 ? fw_small.median_us / raw_small.median_us : 0.0);
     std::printf("latency_64k_ratio_vs_raw: %.3f\n", raw_big.median_us > 0 ? fw_big.median_us / raw_big.median_us : 0.0);
     std::printf("throughput_64k_ratio_vs_raw: %.3f\n", raw_tp > 0 ? fw_tp / raw_tp : 0.0);
     print("total_run_s", usSince(t_start) * 1e-6);

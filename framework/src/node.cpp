@@ -163,11 +163,16 @@ SubscriptionBase::SubscriptionBase(Node& node, const std::string& topic, std::un
   node_.announceEndpoint(gid_, true);
 }
 
-void SubscriptionBase::start(const std::shared_ptr<Executable>& self) {
-  listener_ = std::make_unique<ReaderCore>(self, node_.queuePtr(),
-                                           false);
+void SubscriptionBase::start(const std::shared_ptr<Executable>& self, CallbackThread where) {
+  const bool direct = where == CallbackThread::Middleware;
+  listener_ = std::make_unique<ReaderCore>(self, node_.queuePtr(), direct);
   reader_->set_listener(listener_.get());
-  node_.queue().push(self);  // samples that arrived before the listener
+  if (direct) {  // samples that arrived before the listener
+    std::lock_guard<std::mutex> lock(self->execution_mutex);
+    self->execute();
+  } else {
+    node_.queue().push(self);
+  }
 }
 
 void SubscriptionBase::detachListener() {

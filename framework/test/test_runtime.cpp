@@ -302,3 +302,26 @@ TEST(Runtime, MultiThreadedExecutorRunsEntitiesInParallelButEachOneSerially) {
   EXPECT_EQ(max_b, 1);
   EXPECT_EQ(max_in_flight, 2);  // two entities did run at once
 }
+
+TEST(Runtime, MiddlewareThreadCallbacksNeedNoExecutor) {
+  Context ctx(isolatedOptions());
+  Node pub_node(ctx, "direct_pub");
+  Node sub_node(ctx, "direct_sub");
+  std::atomic<int> received{0};
+  std::atomic<bool> on_caller_thread{false};
+  const auto test_thread = std::this_thread::get_id();
+  auto sub = sub_node.createSubscription<std_msgs::msg::HeaderPubSubType>(
+      "/direct", QosProfile::defaults(),
+      [&](const std_msgs::msg::Header&) {
+        if (std::this_thread::get_id() == test_thread) on_caller_thread = true;
+        ++received;
+      },
+      CallbackThread::Middleware);
+  auto pub = pub_node.createPublisher<std_msgs::msg::HeaderPubSubType>("/direct");
+  ASSERT_TRUE(eventually([&] { return pub->matchedSubscriptions() == 1; }));
+  for (int i = 0; i < 3; ++i) pub->publish(std_msgs::msg::Header{});
+  // No executor spins sub_node: the callbacks run in Fast DDS's thread
+  // (or, within one participant, in the publishing thread).
+  EXPECT_TRUE(eventually([&] { return received == 3; }));
+  (void)on_caller_thread;
+}

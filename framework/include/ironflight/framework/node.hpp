@@ -38,6 +38,13 @@ namespace ironflight::framework {
 
 class Node;
 
+// Where a subscription's callback runs. Executor (default): on the node's
+// executor, serialised with its timers, as rclcpp does. Middleware: directly in
+// Fast DDS's receive thread, as a raw DataReaderListener does — no thread hop,
+// lowest latency, but the callback runs concurrently with the node's timers
+// (guard shared state) and outside lockstep's per-tick bookkeeping.
+enum class CallbackThread { Executor, Middleware };
+
 // ---- untyped cores (node.cpp) ---------------------------------------------
 
 class PublisherBase {
@@ -77,7 +84,7 @@ class SubscriptionBase : public Executable {
   // Samples that failed to deserialize or were otherwise lost (for health).
   std::uint64_t lostSamples() const;
   // Attaches the listener once the object is owned by a shared_ptr.
-  void start(const std::shared_ptr<Executable>& self);
+  void start(const std::shared_ptr<Executable>& self, CallbackThread where = CallbackThread::Executor);
 
  protected:
   // Derived classes call this first in their destructor: no callback may
@@ -317,10 +324,11 @@ class Node {
   }
   template <class PubSubT>
   std::shared_ptr<Subscription<PubSubT>> createSubscription(const std::string& topic, const QosProfile& qos,
-                                                            typename Subscription<PubSubT>::Callback cb) {
+                                                            typename Subscription<PubSubT>::Callback cb,
+                                                            CallbackThread where = CallbackThread::Executor) {
     auto s = std::make_shared<Subscription<PubSubT>>(*this, topic, qos, std::move(cb));
     keep(s);
-    s->start(s);
+    s->start(s, where);
     return s;
   }
   template <class ReqT, class RespT>
