@@ -25,6 +25,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "dds_guid.hpp"
 #include "ironflight/framework/names.hpp"
 
 namespace ironflight::framework {
@@ -67,14 +68,9 @@ ContextOptions ContextOptions::fromEnvironment() {
   return o;
 }
 
-namespace {
+using detail::gidOf;
 
-Gid gidOf(const rtps::GUID_t& guid) {
-  Gid g{};
-  std::memcpy(g.data(), guid.guidPrefix.value, 12);
-  std::memcpy(g.data() + 12, guid.entityId.value, 4);
-  return g;
-}
+namespace {
 
 bool localhostOnlyForced() {
   const char* v = std::getenv("ROS_LOCALHOST_ONLY");

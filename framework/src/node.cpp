@@ -16,6 +16,8 @@
 #include <ironflight_msgs/msg/HeartbeatPubSubTypes.h>
 #include <rosgraph_msgs/msg/ClockPubSubTypes.h>
 
+#include "dds_guid.hpp"
+
 #include <chrono>
 #include <condition_variable>
 #include <cstring>
@@ -27,19 +29,10 @@ namespace ironflight::framework {
 namespace dds = eprosima::fastdds::dds;
 namespace rtps = eprosima::fastrtps::rtps;
 
+using detail::gidOf;
+using detail::guidOf;
+
 namespace {
-Gid gidOf(const rtps::GUID_t& guid) {
-  Gid g{};
-  std::memcpy(g.data(), guid.guidPrefix.value, 12);
-  std::memcpy(g.data() + 12, guid.entityId.value, 4);
-  return g;
-}
-rtps::GUID_t guidOf(const std::array<std::uint8_t, 16>& g) {
-  rtps::GUID_t guid;
-  std::memcpy(guid.guidPrefix.value, g.data(), 12);
-  std::memcpy(guid.entityId.value, g.data() + 12, 4);
-  return guid;
-}
 std::int64_t toInt64(const rtps::SequenceNumber_t& s) {
   return (static_cast<std::int64_t>(s.high) << 32) | s.low;
 }

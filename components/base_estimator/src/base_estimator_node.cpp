@@ -243,12 +243,9 @@ class BasePoseEstimatorNode : public LifecycleNode {
 }  // namespace
 
 void registerComponents() {
-  ComponentRegistry::instance().add(
+  ComponentRegistry::instance().add<BasePoseEstimatorNode>(
       "ironflight/BasePoseEstimator",
-      "base pose/twist UKF from /imu and the delayed /camera/odom -> /estimation/base (+ health)",
-      [](Context& ctx, const std::string& name, const NodeOptions& o) -> std::unique_ptr<LifecycleNode> {
-        return std::make_unique<BasePoseEstimatorNode>(ctx, name, o);
-      });
+      "base pose/twist UKF from /imu and the delayed /camera/odom -> /estimation/base (+ health)");
 }
 
 }  // namespace ironflight::base_estimator_node

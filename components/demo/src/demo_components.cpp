@@ -69,19 +69,12 @@ class Listener : public LifecycleNode {
   std::shared_ptr<Subscription<std_msgs::msg::HeaderPubSubType>> sub_;
 };
 
-template <class T>
-ComponentFactory factory() {
-  return [](Context& ctx, const std::string& name, const NodeOptions& o) -> std::unique_ptr<LifecycleNode> {
-    return std::make_unique<T>(ctx, name, o);
-  };
-}
-
 }  // namespace
 
 void registerComponents() {
   auto& r = ComponentRegistry::instance();
-  r.add("demo/Talker", "publishes std_msgs/Header on 'chatter' at rate_hz while active", factory<Talker>());
-  r.add("demo/Listener", "logs what it hears on 'chatter' while active", factory<Listener>());
+  r.add<Talker>("demo/Talker", "publishes std_msgs/Header on 'chatter' at rate_hz while active");
+  r.add<Listener>("demo/Listener", "logs what it hears on 'chatter' while active");
 }
 
 }  // namespace ironflight::demo

@@ -137,11 +137,9 @@ class JetControlNode : public LifecycleNode {
 }  // namespace
 
 void registerComponents() {
-  ComponentRegistry::instance().add(
-      "ironflight/JetControl", "10 Hz turbine throttle and start/stop with the supervisor's interlocks",
-      [](Context& ctx, const std::string& name, const NodeOptions& o) -> std::unique_ptr<LifecycleNode> {
-        return std::make_unique<JetControlNode>(ctx, name, o);
-      });
+  ComponentRegistry::instance().add<JetControlNode>(
+      "ironflight/JetControl",
+      "10 Hz turbine throttle and start/stop with the supervisor's interlocks");
 }
 
 }  // namespace ironflight::jet_control_node

@@ -229,12 +229,9 @@ class ThrustEstimatorNode : public LifecycleNode {
 }  // namespace
 
 void registerComponents() {
-  ComponentRegistry::instance().add(
+  ComponentRegistry::instance().add<ThrustEstimatorNode>(
       "ironflight/ThrustEstimator",
-      "per-jet thrust UKF from /ft/<jet>, /jets/telemetry rpm and /jets/command -> /estimation/thrust",
-      [](Context& ctx, const std::string& name, const NodeOptions& o) -> std::unique_ptr<LifecycleNode> {
-        return std::make_unique<ThrustEstimatorNode>(ctx, name, o);
-      });
+      "per-jet thrust UKF from /ft/<jet>, /jets/telemetry rpm and /jets/command -> /estimation/thrust");
 }
 
 }  // namespace ironflight::thrust_estimator_node

@@ -799,13 +799,10 @@ CallbackResult PlantNode::on_error(LifecycleStateId) {
 }
 
 void registerComponents() {
-  ComponentRegistry::instance().add(
+  ComponentRegistry::instance().add<PlantNode>(
       "ironflight/Plant",
       "Simbody plant + lockstep coordinator: /clock, sensors (/imu, /camera/odom, /ft/*, /joint_states, "
-      "/jets/telemetry, /tether), /ground_truth/*; commands /jets/command, /joint_references; faults",
-      [](Context& ctx, const std::string& name, const NodeOptions& o) -> std::unique_ptr<LifecycleNode> {
-        return std::make_unique<PlantNode>(ctx, name, o);
-      });
+      "/jets/telemetry, /tether), /ground_truth/*; commands /jets/command, /joint_references; faults");
 }
 
 }  // namespace ironflight::plant_node

@@ -340,12 +340,9 @@ class SafetySupervisorNode : public LifecycleNode {
 }  // namespace
 
 void registerComponents() {
-  ComponentRegistry::instance().add(
+  ComponentRegistry::instance().add<SafetySupervisorNode>(
       "ironflight/SafetySupervisor",
-      "independent safety guard: failsafe rules on raw sensors, estimates and node heartbeats; arming",
-      [](Context& ctx, const std::string& name, const NodeOptions& o) -> std::unique_ptr<LifecycleNode> {
-        return std::make_unique<SafetySupervisorNode>(ctx, name, o);
-      });
+      "independent safety guard: failsafe rules on raw sensors, estimates and node heartbeats; arming");
 }
 
 }  // namespace ironflight::safety_supervisor

@@ -22,6 +22,12 @@ class ComponentRegistry {
  public:
   static ComponentRegistry& instance();
   void add(const std::string& type, const std::string& description, ComponentFactory factory);
+  // Registers a LifecycleNode subclass constructible as T(Context&, name, NodeOptions).
+  template <class T>
+  void add(const std::string& type, const std::string& description) {
+    add(type, description, [](Context& ctx, const std::string& name, const NodeOptions& o)
+                               -> std::unique_ptr<LifecycleNode> { return std::make_unique<T>(ctx, name, o); });
+  }
   bool has(const std::string& type) const;
   // Throws std::invalid_argument listing the known types when `type` is unknown.
   std::unique_ptr<LifecycleNode> create(const std::string& type, Context& ctx, const std::string& node_name,
