@@ -13,6 +13,10 @@ if(TARGET ironflight_idl)
     SOURCES src/qos.cpp src/context.cpp src/executor.cpp src/node.cpp src/lifecycle_node.cpp src/generic.cpp
       src/component_registry.cpp src/lifecycle_manager.cpp src/lockstep.cpp
     PUBLIC_LIBS ironflight_framework_core ironflight_idl fastrtps Threads::Threads Eigen3::Eigen)
+  # Helpers shared by every DDS test of the project (domain reservation, polling, spinning).
+  add_library(ironflight_test_support INTERFACE)
+  target_include_directories(ironflight_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/testing/include)
+  target_link_libraries(ironflight_test_support INTERFACE ironflight_framework)
 endif()
 
 ironflight_add_test(test_lifecycle_state_machine
@@ -28,11 +32,11 @@ ironflight_add_test(test_launch_config
 if(TARGET ironflight_framework)
   ironflight_add_test(test_runtime
     SOURCES test/test_runtime.cpp
-    LIBS ironflight_framework
+    LIBS ironflight_framework ironflight_test_support
     LABEL integration TIMEOUT 120)
   ironflight_add_test(test_lockstep
     SOURCES test/test_lockstep.cpp
-    LIBS ironflight_framework
+    LIBS ironflight_framework ironflight_test_support
     LABEL integration TIMEOUT 120)
   ironflight_add_test(test_msg_conversions
     SOURCES test/test_msg_conversions.cpp

@@ -6,6 +6,6 @@ if(TARGET ironflight_framework AND TARGET ironflight_estimation)
     PUBLIC_LIBS ironflight_framework ironflight_estimation)
   ironflight_add_test(test_base_estimator_node
     SOURCES test/test_base_estimator_node.cpp
-    LIBS ironflight_base_estimator_node
+    LIBS ironflight_base_estimator_node ironflight_test_support
     LABEL integration TIMEOUT 60)
 endif()

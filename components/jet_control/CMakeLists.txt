@@ -7,6 +7,6 @@ if(TARGET ironflight_framework)
     PUBLIC_LIBS ironflight_framework ironflight_jet_control)
   ironflight_add_test(test_jet_control_node
     SOURCES test/test_jet_control_node.cpp
-    LIBS ironflight_jet_control_node
+    LIBS ironflight_jet_control_node ironflight_test_support
     LABEL integration TIMEOUT 120)
 endif()

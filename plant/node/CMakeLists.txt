@@ -9,13 +9,13 @@ ironflight_add_library(plant_node
 
 ironflight_add_test(test_plant_node
   SOURCES test/test_plant_node.cpp
-  LIBS ironflight_plant_node yaml-cpp
+  LIBS ironflight_plant_node ironflight_test_support yaml-cpp
   LABEL integration TIMEOUT 180)
 ironflight_add_test(test_plant_node_lockstep
   SOURCES test/test_plant_node_lockstep.cpp
-  LIBS ironflight_plant_node yaml-cpp
+  LIBS ironflight_plant_node ironflight_test_support yaml-cpp
   LABEL integration TIMEOUT 120)
 ironflight_add_test(test_plant_node_faults
   SOURCES test/test_fault_requests.cpp
-  LIBS ironflight_plant_node
+  LIBS ironflight_plant_node ironflight_test_support
   LABEL fast)

@@ -6,5 +6,5 @@ ironflight_add_library(safety_supervisor
 
 ironflight_add_test(test_safety_supervisor_node
   SOURCES test/test_safety_supervisor_node.cpp
-  LIBS ironflight_safety_supervisor ironflight_jet_model
+  LIBS ironflight_safety_supervisor ironflight_jet_model ironflight_test_support
   LABEL integration TIMEOUT 180)

@@ -15,9 +15,8 @@ ironflight_add_program(interop_lifecycle_driver
 
 ironflight_add_test(test_interop_lifecycle
   SOURCES test_interop_lifecycle.cpp
-  LIBS ironflight_framework
+  LIBS ironflight_framework ironflight_test_support
   LABEL integration TIMEOUT 150)
-target_include_directories(test_interop_lifecycle PRIVATE ${CMAKE_SOURCE_DIR}/framework/test)
 target_compile_definitions(test_interop_lifecycle PRIVATE
   INTEROP_LIFECYCLE_PEER="$<TARGET_FILE:interop_lifecycle_peer>"
   INTEROP_LIFECYCLE_DRIVER="$<TARGET_FILE:interop_lifecycle_driver>")
@@ -34,9 +33,8 @@ if(CycloneDDS_FOUND)
 
   ironflight_add_test(test_interop_cyclone
     SOURCES test_interop_cyclone.cpp
-    LIBS ironflight_framework
+    LIBS ironflight_framework ironflight_test_support
     LABEL integration TIMEOUT 120)
-  target_include_directories(test_interop_cyclone PRIVATE ${CMAKE_SOURCE_DIR}/framework/test)
   target_compile_definitions(test_interop_cyclone PRIVATE
     INTEROP_CYCLONE_PEER="$<TARGET_FILE:interop_cyclone_peer>")
   add_dependencies(test_interop_cyclone interop_cyclone_peer)

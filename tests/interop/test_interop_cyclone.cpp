@@ -17,12 +17,12 @@
 
 #include "child_process.hpp"
 #include "ironflight/framework/node.hpp"
-#include "test_support.hpp"
+#include "ironflight/testing/dds_test_support.hpp"
 
 using namespace ironflight::framework;
 using namespace std::chrono_literals;
-using ironflight::framework::testing::isolatedDomainId;
-using ironflight::framework::testing::isolatedOptions;
+using ironflight::testing::isolatedDomainId;
+using ironflight::testing::isolatedOptions;
 using ironflight::interop::ChildProcess;
 
 namespace {

@@ -19,15 +19,15 @@
 
 #include "child_process.hpp"
 #include "lifecycle_remote.hpp"
-#include "test_support.hpp"
+#include "ironflight/testing/dds_test_support.hpp"
 
 using namespace ironflight::framework;
 using namespace ironflight::interop;
 using namespace std::chrono_literals;
-using ironflight::framework::testing::eventually;
-using ironflight::framework::testing::isolatedDomainId;
-using ironflight::framework::testing::isolatedOptions;
-using ironflight::framework::testing::SpinThread;
+using ironflight::testing::eventually;
+using ironflight::testing::isolatedDomainId;
+using ironflight::testing::isolatedOptions;
+using ironflight::testing::SpinThread;
 
 namespace {
 

@@ -5,5 +5,6 @@ ironflight_add_program(ironflight
 
 ironflight_add_test(test_cli
   SOURCES test/test_cli.cpp
+  LIBS ironflight_test_support
   LABEL integration TIMEOUT 180)
 add_dependencies(test_cli ironflight)

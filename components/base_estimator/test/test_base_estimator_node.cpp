@@ -16,6 +16,7 @@
 #include <mutex>
 #include <vector>
 
+#include "ironflight/testing/dds_test_support.hpp"
 #include "ironflight/base_estimator_node/base_estimator_node.hpp"
 #include "ironflight/framework/component_registry.hpp"
 #include "ironflight/framework/msg_conversions.hpp"
@@ -26,7 +27,7 @@ namespace msg = ironflight_msgs::msg;
 namespace {
 ContextOptions isolated() {
   ContextOptions o;
-  o.domain_id = 100 + static_cast<int>(getpid() % 120);
+  o.domain_id = ironflight::testing::isolatedDomainId();
   return o;
 }
 

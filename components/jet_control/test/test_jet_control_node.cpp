@@ -12,6 +12,7 @@
 #include <mutex>
 #include <thread>
 
+#include "ironflight/testing/dds_test_support.hpp"
 #include "ironflight/framework/component_registry.hpp"
 #include "ironflight/framework/msg_conversions.hpp"
 #include "ironflight/jet_control_node/jet_control_node.hpp"
@@ -22,7 +23,7 @@ namespace msg = ironflight_msgs::msg;
 namespace {
 ContextOptions isolated() {
   ContextOptions o;
-  o.domain_id = 100 + static_cast<int>(getpid() % 120);
+  o.domain_id = ironflight::testing::isolatedDomainId();
   return o;
 }
 }  // namespace

@@ -16,6 +16,7 @@
 #include <mutex>
 #include <vector>
 
+#include "ironflight/testing/dds_test_support.hpp"
 #include "ironflight/framework/component_registry.hpp"
 #include "ironflight/framework/msg_conversions.hpp"
 #include "ironflight/jet_model/jet_model.hpp"
@@ -28,7 +29,7 @@ using WrenchPST = geometry_msgs::msg::WrenchStampedPubSubType;
 namespace {
 ContextOptions isolated() {
   ContextOptions o;
-  o.domain_id = 100 + static_cast<int>(getpid() % 120);
+  o.domain_id = ironflight::testing::isolatedDomainId();
   return o;
 }
 const std::vector<std::string> kJets{"l_arm_jet_turbine", "r_arm_jet_turbine", "chest_l_jet_turbine",

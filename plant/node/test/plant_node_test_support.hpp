@@ -16,49 +16,20 @@
 #include "ironflight/framework/context.hpp"
 #include "ironflight/framework/executor.hpp"
 #include "ironflight/plant_node/plant_node.hpp"
+#include "ironflight/testing/dds_test_support.hpp"
 
 namespace ironflight::plant_node::testing {
 
 using namespace ironflight::framework;
 
-// A domain of this test process alone (tests of other blocks run in parallel).
-inline int isolatedDomainId() { return 100 + static_cast<int>((getpid() * 7) % 120); }
-
-inline ContextOptions isolatedOptions(const std::string& name) {
-  ContextOptions o;
-  o.domain_id = isolatedDomainId();
-  o.participant_name = name;
-  return o;
-}
-
+using ironflight::testing::isolatedDomainId;
+using ironflight::testing::isolatedOptions;
+using ironflight::testing::SpinThread;
+// Plant runs need a longer default timeout than the framework's.
 inline bool eventually(const std::function<bool()>& pred,
                        std::chrono::milliseconds timeout = std::chrono::milliseconds(60000)) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (!pred()) {
-    if (std::chrono::steady_clock::now() > deadline) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  return true;
+  return ironflight::testing::eventually(pred, timeout);
 }
-
-// Spins an executor on a thread for the scope's lifetime. Stops on a flag
-// checked by spinUntil, so a stop right after the start is not lost (spin()
-// clears a cancel() that came before it).
-class SpinThread {
- public:
-  explicit SpinThread(Executor& e)
-      : exec_(e), thread_([this] { exec_.spinUntil([this] { return stop_.load(); }, std::chrono::hours(24)); }) {}
-  ~SpinThread() {
-    stop_ = true;
-    exec_.cancel();
-    thread_.join();
-  }
-
- private:
-  Executor& exec_;
-  std::atomic<bool> stop_{false};
-  std::thread thread_;
-};
 
 inline void setParameter(NodeOptions& o, const std::string& name, const YAML::Node& value,
                          const std::string& file = "", int line = 0) {

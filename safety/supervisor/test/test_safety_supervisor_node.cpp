@@ -26,6 +26,7 @@
 #include <mutex>
 #include <set>
 
+#include "ironflight/testing/dds_test_support.hpp"
 #include "ironflight/framework/component_registry.hpp"
 #include "ironflight/framework/msg_conversions.hpp"
 #include "ironflight/jet_model/jet_model.hpp"
@@ -42,7 +43,7 @@ constexpr double kTick = 0.005;  // the supervisor's default 200 Hz
 
 ContextOptions isolated() {
   ContextOptions o;
-  o.domain_id = 100 + static_cast<int>(getpid() % 120);
+  o.domain_id = ironflight::testing::isolatedDomainId();
   return o;
 }
 

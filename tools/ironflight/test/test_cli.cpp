@@ -11,6 +11,8 @@
 #include <string>
 #include <thread>
 
+#include "ironflight/testing/dds_test_support.hpp"
+
 namespace {
 
 std::string bin() { return std::string(std::getenv("IRONFLIGHT_BIN_DIR")) + "/ironflight"; }
@@ -33,7 +35,7 @@ CliRun run(const std::string& args) {
 class CliAgainstManualLaunch : public ::testing::Test {
  protected:
   void SetUp() override {
-    setenv("ROS_DOMAIN_ID", std::to_string(100 + getpid() % 120).c_str(), 1);
+    setenv("ROS_DOMAIN_ID", std::to_string(ironflight::testing::isolatedDomainId()).c_str(), 1);
     launcher_ = fork();
     if (launcher_ == 0) {
       const std::string b = bin();

@@ -1,0 +1,90 @@
+// Shared helpers for every DDS test of the project (one way to do each):
+//   isolatedDomainId()   a DDS domain id reserved for this test process alone
+//   isolatedOptions(n)   ContextOptions on that domain, participant name n
+//   eventually(pred, t)  polls pred until it holds or t passes
+//   SpinThread           spins an executor on a thread for a scope's lifetime
+#pragma once
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <stdexcept>
+#include <string>
+#include <thread>
+
+#include "ironflight/framework/context.hpp"
+#include "ironflight/framework/executor.hpp"
+
+namespace ironflight::testing {
+
+// Tests of different blocks run in parallel (ctest -j): each process must
+// have a domain of its own, or their graphs mix. A pid-derived guess can
+// collide, so the id is reserved with an flock on /tmp/ironflight-test-domain-<id>.lock,
+// held (file left open) until the process exits. Domains 100..219 (ports
+// stay below 65535 with the default RTPS port mapping).
+inline int isolatedDomainId() {
+  static const int id = [] {
+    constexpr int kFirst = 100, kCount = 120;
+    const int start = static_cast<int>(getpid() % kCount);
+    for (int k = 0; k < kCount; ++k) {
+      const int candidate = kFirst + (start + k) % kCount;
+      const std::string path = "/tmp/ironflight-test-domain-" + std::to_string(candidate) + ".lock";
+      const int fd = ::open(path.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0666);
+      if (fd < 0) continue;
+      if (::flock(fd, LOCK_EX | LOCK_NB) == 0) return candidate;  // fd stays open: reservation held
+      ::close(fd);
+    }
+    throw std::runtime_error("isolatedDomainId: all 120 test domains are in use");
+  }();
+  return id;
+}
+
+inline framework::ContextOptions isolatedOptions(const std::string& name = "test") {
+  framework::ContextOptions o;
+  o.domain_id = isolatedDomainId();
+  o.participant_name = name;
+  return o;
+}
+
+inline bool eventually(const std::function<bool()>& pred,
+                       std::chrono::milliseconds timeout = std::chrono::milliseconds(10000)) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (!pred()) {
+    if (std::chrono::steady_clock::now() > deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return true;
+}
+
+// Spins an executor (with all its threads) on a thread for a scope's
+// lifetime; joins even when an assertion returns early. spin() forgets a
+// cancel() that came before it started, so the destructor cancels until the
+// spin has returned.
+class SpinThread {
+ public:
+  explicit SpinThread(framework::Executor& e)
+      : exec_(e), thread_([this] {
+          exec_.spin();
+          finished_ = true;
+        }) {}
+  ~SpinThread() {
+    while (!finished_) {
+      exec_.cancel();
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    thread_.join();
+  }
+  SpinThread(const SpinThread&) = delete;
+  SpinThread& operator=(const SpinThread&) = delete;
+
+ private:
+  framework::Executor& exec_;
+  std::atomic<bool> finished_{false};
+  std::thread thread_;
+};
+
+}  // namespace ironflight::testing
