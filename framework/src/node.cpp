@@ -139,7 +139,10 @@ int PublisherBase::matchedSubscriptions() const {
   return s.current_count;
 }
 
-bool PublisherBase::writeRaw(void* sample) { return writer_->write(sample); }
+bool PublisherBase::writeRaw(void* sample) {
+  if (!runs_while_stalled_ && node_.stalled()) return false;
+  return writer_->write(sample);
+}
 
 // ---- subscription ----------------------------------------------------------------
 
@@ -188,6 +191,7 @@ int SubscriptionBase::matchedPublishers() const {
 std::uint64_t SubscriptionBase::lostSamples() const { return listener_ ? listener_->lost() : 0; }
 
 bool SubscriptionBase::takeRaw(void* sample, dds::SampleInfo* info) {
+  if (!runs_while_stalled_ && node_.stalled()) return false;  // samples wait in the reader
   return reader_->take_next_sample(sample, info) == ReturnCode_t::RETCODE_OK;
 }
 
@@ -261,6 +265,7 @@ ServiceBase::~ServiceBase() {
 }
 
 bool ServiceBase::takeRequest(void* request, RequestId* id) {
+  if (node_.stalled()) return false;  // requests wait in the reader
   dds::SampleInfo info;
   while (request_reader_->take_next_sample(request, &info) == ReturnCode_t::RETCODE_OK) {
     if (!info.valid_data) continue;
@@ -373,7 +378,7 @@ Timer::Timer(Clock clock, std::chrono::nanoseconds period, std::function<void()>
 }
 
 bool Timer::isDue() const {
-  if (cancelled_) return false;
+  if (cancelled_ || stalled()) return false;
   std::lock_guard<std::mutex> lock(mutex_);
   const std::int64_t now = clock_.nowNs();
   if (clock_.isSimulated() && now == 0) return false;  // no /clock yet
@@ -385,7 +390,7 @@ bool Timer::execute() {
   std::int64_t now;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (cancelled_) return false;
+    if (cancelled_ || stalled()) return false;
     now = clock_.nowNs();
     if (clock_.isSimulated() && now == 0) return false;
     if (!started_) {
@@ -402,7 +407,7 @@ bool Timer::execute() {
 }
 
 bool Timer::nextWallDeadline(std::chrono::steady_clock::time_point* t) const {
-  if (cancelled_ || clock_.isSimulated()) return false;
+  if (cancelled_ || stalled() || clock_.isSimulated()) return false;
   std::lock_guard<std::mutex> lock(mutex_);
   if (!started_) {
     *t = std::chrono::steady_clock::now();
@@ -448,13 +453,17 @@ Node::Node(Context& context, const std::string& name, const NodeOptions& options
     if (lockstep) {
       lockstep_ack_ = std::make_shared<Publisher<ironflight_msgs::msg::HeartbeatPubSubType>>(
           *this, "/lockstep/ack", QosProfile{}.reliable().keepLast(100));
+      lockstep_ack_->runs_while_stalled_ = true;
     }
     clock_subscription_ = createSubscription<rosgraph_msgs::msg::ClockPubSubType>(
         "/clock", clock_qos, [this, sim](const rosgraph_msgs::msg::Clock& c) {
           const std::int64_t t = static_cast<std::int64_t>(c.clock().sec()) * 1000000000LL + c.clock().nanosec();
           if (t >= sim->nowNs()) sim->set(t);
+          // Before this tick's work: the executor runs timers after ready entities.
+          if (const std::int64_t from = stall_from_.load(); from >= 0) setStalled(t >= from && t < stall_until_.load());
           if (lockstep_ack_) tick_to_ack_ = t;
         });
+    clock_subscription_->runs_while_stalled_ = true;
   } else {
     clock_ = Clock(Clock::Kind::Ros, nullptr);
   }
@@ -493,6 +502,7 @@ std::shared_ptr<const Node::ExecutableList> Node::executables() {
 
 std::shared_ptr<Timer> Node::createTimer(std::chrono::nanoseconds period, std::function<void()> cb) {
   auto t = std::make_shared<Timer>(clock_, period, std::move(cb));
+  t->stalled_ = stalled_;
   keep(t);
   if (auto n = queue_->notifier()) n->notify();
   return t;
@@ -500,6 +510,7 @@ std::shared_ptr<Timer> Node::createTimer(std::chrono::nanoseconds period, std::f
 
 std::shared_ptr<Timer> Node::createWallTimer(std::chrono::nanoseconds period, std::function<void()> cb) {
   auto t = std::make_shared<Timer>(Clock(Clock::Kind::Steady, nullptr), period, std::move(cb));
+  t->stalled_ = stalled_;
   keep(t);
   if (auto n = queue_->notifier()) n->notify();
   return t;
@@ -520,6 +531,24 @@ void Node::lockstepAfterWork() {
   ack.node_name(fullyQualifiedName());
   ack.sequence_number(++tick_index_);
   static_cast<Publisher<ironflight_msgs::msg::HeartbeatPubSubType>*>(lockstep_ack_.get())->publish(ack);
+}
+
+void Node::setStalled(bool stalled) {
+  if (stalled_->exchange(stalled) == stalled || stalled) return;
+  // Resuming: samples and requests that waited in the readers raised no new
+  // event, so every entity is queued once; due timers run on the next pass.
+  for (const auto& e : *executables()) queue_->push(e);
+  if (auto n = queue_->notifier()) n->notify();
+}
+
+void Node::stallDuring(std::int64_t from_ns, std::int64_t until_ns) {
+  if (!clock_subscription_)
+    throw std::logic_error("stallDuring: node " + fullyQualifiedName() + " has no simulated time (use_sim_time/lockstep)");
+  if (from_ns < 0 || until_ns < from_ns)
+    throw std::invalid_argument("stallDuring: window [" + std::to_string(from_ns) + ", " + std::to_string(until_ns) +
+                                ") ns is not an interval of non-negative times");
+  stall_until_ = until_ns;
+  stall_from_ = from_ns;
 }
 
 void Node::announceEndpoint(const Gid& gid, bool is_reader) { context_.addEndpoint(namespace_, name_, gid, is_reader); }

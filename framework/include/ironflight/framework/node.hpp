@@ -14,6 +14,7 @@
 #include <chrono>
 #include <functional>
 #include <future>
+#include <limits>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -63,11 +64,13 @@ class PublisherBase {
   bool writeRaw(void* sample);
 
  private:
+  friend class Node;
   Node& node_;
   std::string topic_;
   eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
   Gid gid_{};
   std::atomic<bool> enabled_{true};
+  bool runs_while_stalled_ = false;  // the lockstep ack (Node::setStalled)
 };
 
 class ReaderCore;    // listener that marks an Executable ready
@@ -95,11 +98,13 @@ class SubscriptionBase : public Executable {
   eprosima::fastdds::dds::DataReader* reader() const { return reader_; }
 
  private:
+  friend class Node;
   Node& node_;
   std::string topic_;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
   std::unique_ptr<ReaderCore> listener_;
   Gid gid_{};
+  bool runs_while_stalled_ = false;  // the lockstep /clock (Node::setStalled)
 };
 
 // ---- typed endpoints -------------------------------------------------------
@@ -275,6 +280,9 @@ class Timer : public Executable {
   std::chrono::nanoseconds period() const { return period_; }
 
  private:
+  friend class Node;
+  bool stalled() const { return stalled_ && stalled_->load(); }
+  std::shared_ptr<const std::atomic<bool>> stalled_;  // the owning node's Node::setStalled flag
   Clock clock_;
   std::chrono::nanoseconds period_;
   std::function<void()> callback_;
@@ -367,6 +375,24 @@ class Node {
   void lockstepAfterWork();
   bool lockstep() const { return lockstep_ack_ != nullptr; }
 
+  // Fault injection: a hung component in a live process. While stalled, the
+  // node's timers do not fire, its subscriptions and services take nothing
+  // (samples and requests wait in their readers, up to their history depth),
+  // and its publishers publish nothing (a lifecycle node's heartbeat stops
+  // too). The lockstep /clock subscription and ack keep working, so
+  // simulated time goes on. setStalled(false) resumes: due timers fire on the
+  // next pass (missed periods skipped), waiting samples are taken. Clients
+  // are not affected. Do not stall a lockstep coordinator's node.
+  void setStalled(bool stalled);
+  bool stalled() const { return stalled_->load(); }
+  // The same, deterministic in simulated time (use_sim_time or lockstep
+  // nodes; throws std::logic_error otherwise): stalled for every tick t with
+  // from_ns <= t < until_ns, decided as each /clock tick arrives and before
+  // the node's work for it. Inputs published before /clock(from_ns) are
+  // still taken; at /clock(until_ns) the node resumes. Replaces any earlier
+  // window; setStalled() is overridden at the next tick while one is set.
+  void stallDuring(std::int64_t from_ns, std::int64_t until_ns = std::numeric_limits<std::int64_t>::max());
+
   // Entity bookkeeping for the graph (called by endpoints).
   void announceEndpoint(const Gid& gid, bool is_reader);
   void withdrawEndpoint(const Gid& gid, bool is_reader);
@@ -392,6 +418,8 @@ class Node {
   std::shared_ptr<SubscriptionBase> clock_subscription_;
   std::shared_ptr<PublisherBase> lockstep_ack_;
   std::atomic<std::int64_t> tick_to_ack_{-1};
+  std::shared_ptr<std::atomic<bool>> stalled_ = std::make_shared<std::atomic<bool>>(false);
+  std::atomic<std::int64_t> stall_from_{-1}, stall_until_{-1};  // stallDuring window, -1: none
   std::atomic<std::uint64_t> tick_index_{0};
 };
 
