@@ -3,11 +3,48 @@
 #include <ironflight_msgs/msg/HeartbeatPubSubTypes.h>
 #include <rosgraph_msgs/msg/ClockPubSubTypes.h>
 
+#include <algorithm>
+#include <cstdio>
+#include <iostream>
+#include <set>
+
 namespace ironflight::framework {
+
+LockstepTimeoutPolicy parseLockstepTimeoutPolicy(const std::string& text) {
+  if (text == "stop") return LockstepTimeoutPolicy::Stop;
+  if (text == "drop") return LockstepTimeoutPolicy::Drop;
+  throw std::invalid_argument("lockstep timeout policy '" + text + "' is not one of: stop, drop");
+}
+
+const char* toString(LockstepTimeoutPolicy policy) {
+  return policy == LockstepTimeoutPolicy::Stop ? "stop" : "drop";
+}
+
+const char* toString(LockstepLoss::Reason reason) {
+  return reason == LockstepLoss::Reason::LeftGraph ? "left the graph" : "ack timeout";
+}
+
+namespace {
+std::string seconds(std::int64_t t_ns) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6f s", static_cast<double>(t_ns) * 1e-9);
+  return buf;
+}
+}  // namespace
 
 LockstepCoordinator::LockstepCoordinator(Node& node, std::vector<std::string> participants,
                                          std::chrono::milliseconds ack_timeout)
-    : participants_(std::move(participants)), timeout_(ack_timeout) {
+    : LockstepCoordinator(node, std::move(participants), LockstepOptions{ack_timeout}) {}
+
+LockstepCoordinator::LockstepCoordinator(Node& node, std::vector<std::string> participants,
+                                         const LockstepOptions& options)
+    : node_(node), options_(options) {
+  if (options_.ack_timeout.count() <= 0) throw std::invalid_argument("lockstep: ack_timeout must be positive");
+  for (auto& p : participants) {
+    if (participants_.count(p)) continue;  // listed twice: waited for once
+    participants_[p] = Participant{};
+    order_.push_back(std::move(p));
+  }
   clock_pub_ = node.createPublisher<rosgraph_msgs::msg::ClockPubSubType>("/clock", QosProfile{}.reliable().keepLast(100));
   // Acks are handled in the listener thread: step() blocks the coordinator's
   // own thread, which may be the one its executor would use.
@@ -15,16 +52,81 @@ LockstepCoordinator::LockstepCoordinator(Node& node, std::vector<std::string> pa
       node, "/lockstep/ack", QosProfile{}.reliable().keepLast(100), [this](const ironflight_msgs::msg::Heartbeat& a) {
         const std::int64_t t = static_cast<std::int64_t>(a.header().stamp().sec()) * 1000000000LL +
                                a.header().stamp().nanosec();
-        {
-          std::lock_guard<std::mutex> lock(mutex_);
-          auto& latest = acked_[a.node_name()];
-          latest = std::max(latest, t);
-        }
-        cv_.notify_all();
+        onAck(a.node_name(), t);
       });
   ack_sub_ = sub;
   node.adopt(sub);
   sub->start(sub);
+}
+
+void LockstepCoordinator::onAck(const std::string& name, std::int64_t t) {
+  std::string rejoined;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = participants_.find(name);
+    if (it == participants_.end()) return;  // not in this loop
+    Participant& p = it->second;
+    p.acked = std::max(p.acked, t);
+    p.acked_since_admission = p.acked_since_admission || p.waited_for;
+    // Acks older than the drop are leftovers of the lost instance.
+    if (!p.waited_for && t >= p.dropped_at) {
+      p.waited_for = true;
+      p.seen_in_graph = false;  // a new instance: it must be seen again before it can leave
+      p.acked_since_admission = true;
+      p.absent_since.reset();
+      rejoined = "lockstep: participant " + name + " is back (acknowledged t=" + seconds(t) + "); waiting for it again";
+    }
+  }
+  cv_.notify_all();
+  if (!rejoined.empty()) warn({rejoined});
+}
+
+bool LockstepCoordinator::allAckedLocked(std::int64_t t_ns) const {
+  for (const auto& [name, p] : participants_)
+    if (p.waited_for && p.acked < t_ns) return false;
+  return true;
+}
+
+std::string LockstepCoordinator::dropLocked(const std::string& name, Participant& p, std::int64_t t_ns,
+                                            LockstepLoss::Reason reason) {
+  p.waited_for = false;
+  p.seen_in_graph = false;
+  p.acked_since_admission = false;
+  p.absent_since.reset();
+  p.dropped_at = t_ns;
+  losses_.push_back({name, t_ns, reason});
+  if (reason == LockstepLoss::Reason::LeftGraph)
+    return "lockstep: participant " + name + " left the graph at t=" + seconds(t_ns) + "; continuing without it";
+  return "lockstep: participant " + name + " silent for " + std::to_string(options_.ack_timeout.count()) +
+         " ms at t=" + seconds(t_ns) + "; continuing without it";
+}
+
+void LockstepCoordinator::checkGraph(std::int64_t t_ns, std::chrono::steady_clock::time_point now) {
+  if (now - last_graph_check_ < options_.graph_check_period) return;
+  last_graph_check_ = now;
+  if (participants_.empty()) return;
+  std::set<std::string> present;
+  for (const auto& n : node_.context().nodes()) present.insert(n.fullyQualified());
+  std::vector<std::string> warnings;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (auto& [name, p] : participants_) {
+      if (present.count(name)) {
+        p.seen_in_graph = true;
+        p.absent_since.reset();
+        continue;
+      }
+      if (!p.waited_for) continue;
+      if (!p.absent_since) p.absent_since = now;
+      if (p.seen_in_graph || (p.acked_since_admission && now - *p.absent_since >= kUnseenGrace))
+        warnings.push_back(dropLocked(name, p, t_ns, LockstepLoss::Reason::LeftGraph));
+    }
+  }
+  warn(warnings);
+}
+
+void LockstepCoordinator::warn(const std::vector<std::string>& messages) const {
+  for (const auto& m : messages) std::cerr << "[" << node_.fullyQualifiedName() << "] " << m << std::endl;
 }
 
 void LockstepCoordinator::step(std::int64_t t_ns) {
@@ -32,13 +134,10 @@ void LockstepCoordinator::step(std::int64_t t_ns) {
   c.clock().sec(static_cast<std::int32_t>(t_ns / 1000000000));
   c.clock().nanosec(static_cast<std::uint32_t>(t_ns % 1000000000));
   auto* pub = static_cast<Publisher<rosgraph_msgs::msg::ClockPubSubType>*>(clock_pub_.get());
-  const auto deadline = std::chrono::steady_clock::now() + timeout_;
-  auto all_acked = [&] {
-    for (const auto& p : participants_) {
-      auto it = acked_.find(p);
-      if (it == acked_.end() || it->second < t_ns) return false;
-    }
-    return true;
+  const auto deadline = std::chrono::steady_clock::now() + options_.ack_timeout;
+  auto complete = [&] {
+    now_ns_ = t_ns;
+    ++ticks_;
   };
   // The acks arrive on a listener thread; this thread drives the subscription.
   auto* sub = static_cast<Executable*>(ack_sub_.get());
@@ -50,26 +149,57 @@ void LockstepCoordinator::step(std::int64_t t_ns) {
         std::lock_guard<std::mutex> exec_lock(sub->execution_mutex);
         sub->execute();
       }
+      const auto now = std::chrono::steady_clock::now();
+      checkGraph(t_ns, now);
       std::unique_lock<std::mutex> lock(mutex_);
-      if (all_acked()) {
-        now_ns_ = t_ns;
-        ++ticks_;
+      if (allAckedLocked(t_ns)) {
+        complete();
         return;
       }
-      if (std::chrono::steady_clock::now() >= retry) break;
+      if (now >= retry) break;
       cv_.wait_for(lock, std::chrono::microseconds(200));
     }
     if (std::chrono::steady_clock::now() >= deadline) {
-      std::string missing;
-      std::lock_guard<std::mutex> lock(mutex_);
-      for (const auto& p : participants_) {
-        auto it = acked_.find(p);
-        if (it == acked_.end() || it->second < t_ns) missing += (missing.empty() ? "" : ", ") + p;
+      std::vector<std::string> missing, warnings;
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        for (const auto& name : order_) {
+          Participant& p = participants_[name];
+          if (!p.waited_for || p.acked >= t_ns) continue;
+          missing.push_back(name);
+          if (options_.on_timeout == LockstepTimeoutPolicy::Drop)
+            warnings.push_back(dropLocked(name, p, t_ns, LockstepLoss::Reason::Timeout));
+        }
       }
+      if (missing.empty() || options_.on_timeout == LockstepTimeoutPolicy::Drop) {  // empty: acked just now
+        warn(warnings);
+        complete();
+        return;
+      }
+      std::string names;
+      for (const auto& m : missing) names += (names.empty() ? "" : ", ") + m;
       throw LockstepError("lockstep: no acknowledgement of t=" + std::to_string(t_ns) + " ns within " +
-                          std::to_string(timeout_.count()) + " ms from " + missing);
+                          std::to_string(options_.ack_timeout.count()) + " ms from " + names);
     }
   }
+}
+
+std::vector<LockstepLoss> LockstepCoordinator::losses() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return losses_;
+}
+
+std::size_t LockstepCoordinator::lossCount() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return losses_.size();
+}
+
+std::vector<std::string> LockstepCoordinator::lostParticipants() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::vector<std::string> out;
+  for (const auto& name : order_)
+    if (!participants_.at(name).waited_for) out.push_back(name);
+  return out;
 }
 
 }  // namespace ironflight::framework

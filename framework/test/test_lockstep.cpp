@@ -2,15 +2,23 @@
 // participants run a closed loop on simulated time. The trajectory must be
 // bit-identical run to run, idle or loaded, and equal to the same loop
 // computed without middleware (no sample lost or late).
+// Faults: a participant that is destroyed (node or whole DDS participant)
+// or that stops acknowledging (drop policy) is dropped and the others still
+// get every tick; a stalled node runs nothing but keeps simulated time going.
 #include <gtest/gtest.h>
 
 #include <geometry_msgs/msg/PoseStampedPubSubTypes.h>
+#include <ironflight_msgs/msg/HeartbeatPubSubTypes.h>
 
 #include <atomic>
 #include <cstring>
 #include <cmath>
+#include <iostream>
+#include <memory>
+#include <mutex>
 #include <thread>
 
+#include "ironflight/framework/lifecycle_node.hpp"
 #include "ironflight/framework/lockstep.hpp"
 #include "ironflight/framework/node.hpp"
 #include "test_support.hpp"
@@ -18,6 +26,7 @@
 using namespace ironflight::framework;
 using ironflight::framework::testing::isolatedOptions;
 using ironflight::framework::testing::SpinThread;
+using ironflight::framework::testing::eventually;
 using Pose = geometry_msgs::msg::PoseStamped;
 using PosePST = geometry_msgs::msg::PoseStampedPubSubType;
 
@@ -151,4 +160,324 @@ TEST(Lockstep, MissingParticipantIsReportedByName) {
   } catch (const LockstepError& e) {
     EXPECT_NE(std::string(e.what()).find("/ghost"), std::string::npos) << e.what();
   }
+}
+
+// ---- participants that go away ------------------------------------------------
+
+namespace {
+
+NodeOptions lockstepNode() {
+  NodeOptions o;
+  o.lockstep = true;
+  return o;
+}
+
+// A lockstep participant whose work is a timer at the tick period: it records
+// the simulated time of every run, so a skipped tick shows as a gap.
+class TickRecorder {
+ public:
+  TickRecorder(Context& ctx, const std::string& name) : node_(ctx, name, lockstepNode()) {
+    timer_ = node_.createTimer(std::chrono::nanoseconds(kDt), [this] {
+      std::lock_guard<std::mutex> lock(mutex_);
+      runs_.push_back(node_.clock().nowNs());
+    });
+    exec_.add(node_);
+    startSpinning();
+  }
+  ~TickRecorder() { stopSpinning(); }
+  void startSpinning() { spin_ = std::make_unique<SpinThread>(exec_); }
+  void stopSpinning() { spin_.reset(); }  // the node stays in the graph but stops acknowledging
+  std::vector<std::int64_t> runs() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return runs_;
+  }
+
+ private:
+  Node node_;
+  std::shared_ptr<Timer> timer_;
+  std::mutex mutex_;
+  std::vector<std::int64_t> runs_;
+  Executor exec_;
+  std::unique_ptr<SpinThread> spin_;
+};
+
+bool inGraph(Context& ctx, const std::string& name) {
+  for (const auto& n : ctx.nodes())
+    if (n.fullyQualified() == name) return true;
+  return false;
+}
+
+// The timer armed on the first tick it saw and ran on every tick from the
+// next one to `last`: no tick skipped.
+void expectEveryTick(const std::vector<std::int64_t>& runs, std::int64_t last) {
+  ASSERT_FALSE(runs.empty());
+  for (std::size_t i = 1; i < runs.size(); ++i)
+    ASSERT_EQ(runs[i] - runs[i - 1], kDt) << "tick skipped or repeated after t = " << runs[i - 1];
+  EXPECT_EQ(runs.back(), last);
+}
+
+enum class Loss { NodeDestroyed, ParticipantDestroyed };
+
+void destroyedParticipantIsDropped(Loss loss) {
+  Context plant_ctx(isolatedOptions("plant"));
+  Context survivor_ctx(isolatedOptions("survivor"));
+  auto victim_ctx = std::make_unique<Context>(isolatedOptions("victim"));
+  TickRecorder survivor(survivor_ctx, "survivor");
+  auto victim = std::make_unique<TickRecorder>(*victim_ctx, "victim");
+  Node plant(plant_ctx, "plant");
+  // Stop policy with a timeout far above the bound asserted below: only the
+  // graph can have let the loop go on.
+  LockstepCoordinator coordinator(plant, {"/survivor", "/victim"}, std::chrono::milliseconds(20000));
+  ASSERT_TRUE(eventually([&] { return inGraph(plant_ctx, "/survivor") && inGraph(plant_ctx, "/victim"); }));
+
+  constexpr int kTicks = 600, kLossAt = 200;
+  double slowest_after_loss = 0.0;
+  for (int k = 1; k <= kTicks; ++k) {
+    if (k == kLossAt + 1) {
+      victim.reset();  // stops its executor, destroys its node
+      if (loss == Loss::ParticipantDestroyed) victim_ctx.reset();
+    }
+    const auto wall0 = std::chrono::steady_clock::now();
+    ASSERT_NO_THROW(coordinator.step(k * kDt)) << "at tick " << k;
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    if (k > kLossAt) slowest_after_loss = std::max(slowest_after_loss, wall);
+  }
+  EXPECT_EQ(coordinator.ticks(), static_cast<std::uint64_t>(kTicks));
+  EXPECT_LT(slowest_after_loss, 2.0) << "the loss was noticed by the timeout, not the graph";
+  std::cout << "[ figure   ] " << (loss == Loss::NodeDestroyed ? "node" : "DDS participant")
+            << " destroyed: slowest step after the loss " << slowest_after_loss * 1e3 << " ms wall" << std::endl;
+  const auto losses = coordinator.losses();
+  ASSERT_EQ(losses.size(), 1u);
+  EXPECT_EQ(coordinator.lossCount(), 1u);
+  EXPECT_EQ(losses[0].node, "/victim");
+  EXPECT_EQ(losses[0].reason, LockstepLoss::Reason::LeftGraph);
+  EXPECT_GT(losses[0].t_ns, kLossAt * kDt);
+  EXPECT_EQ(coordinator.lostParticipants(), std::vector<std::string>{"/victim"});
+  ASSERT_TRUE(eventually([&] { return survivor.runs().size() >= static_cast<std::size_t>(kTicks - 1); }));
+  expectEveryTick(survivor.runs(), kTicks * kDt);
+
+  // The same name comes back: once it acknowledges, it is waited for again
+  // (seen here as a second, timeout-free loss when it is destroyed again).
+  if (!victim_ctx) victim_ctx = std::make_unique<Context>(isolatedOptions("victim2"));
+  victim = std::make_unique<TickRecorder>(*victim_ctx, "victim");
+  int k = kTicks;
+  const auto back_by = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (!coordinator.lostParticipants().empty() && std::chrono::steady_clock::now() < back_by)
+    coordinator.step(++k * kDt);
+  ASSERT_TRUE(coordinator.lostParticipants().empty()) << "the returning /victim was not taken back";
+  const int back_at = k;
+  for (int i = 0; i < 50; ++i) coordinator.step(++k * kDt);
+  ASSERT_TRUE(eventually([&] { return !victim->runs().empty() && victim->runs().back() == k * kDt; }))
+      << "the returning /victim did not get every tick after it was taken back";
+  expectEveryTick(victim->runs(), k * kDt);
+  EXPECT_LE(victim->runs().front(), (back_at + 1) * kDt);
+  victim.reset();
+  for (int i = 0; i < 50; ++i) coordinator.step(++k * kDt);
+  EXPECT_EQ(coordinator.lossCount(), 2u);
+  EXPECT_EQ(coordinator.lostParticipants(), std::vector<std::string>{"/victim"});
+  ASSERT_TRUE(eventually([&] { return survivor.runs().back() == k * kDt; }));
+  expectEveryTick(survivor.runs(), k * kDt);
+}
+
+}  // namespace
+
+TEST(LockstepFaults, DestroyedNodeIsDroppedAndTheOtherParticipantGetsEveryTick) {
+  destroyedParticipantIsDropped(Loss::NodeDestroyed);
+}
+
+TEST(LockstepFaults, DestroyedDdsParticipantIsDroppedAndTheOtherParticipantGetsEveryTick) {
+  destroyedParticipantIsDropped(Loss::ParticipantDestroyed);
+}
+
+TEST(LockstepFaults, DropPolicyDropsASilentParticipantAfterTheTimeoutAndTakesItBack) {
+  Context plant_ctx(isolatedOptions("plant"));
+  Context survivor_ctx(isolatedOptions("survivor"));
+  Context silent_ctx(isolatedOptions("silent"));
+  TickRecorder survivor(survivor_ctx, "survivor");
+  TickRecorder silent(silent_ctx, "silent");
+  Node plant(plant_ctx, "plant");
+  LockstepOptions options;
+  options.ack_timeout = std::chrono::milliseconds(500);
+  options.on_timeout = LockstepTimeoutPolicy::Drop;
+  LockstepCoordinator coordinator(plant, {"/survivor", "/silent"}, options);
+  ASSERT_TRUE(eventually([&] { return inGraph(plant_ctx, "/survivor") && inGraph(plant_ctx, "/silent"); }));
+
+  int k = 0;
+  for (; k < 100; ++k) coordinator.step((k + 1) * kDt);
+  silent.stopSpinning();  // alive and in the graph, but acknowledges nothing
+  const auto wall0 = std::chrono::steady_clock::now();
+  coordinator.step(++k * kDt);
+  const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  std::cout << "[ figure   ] silent participant dropped after " << waited * 1e3 << " ms wall (timeout 500 ms)"
+            << std::endl;
+  EXPECT_GE(waited, 0.5);
+  EXPECT_LT(waited, 2.5);
+  ASSERT_EQ(coordinator.losses().size(), 1u);
+  EXPECT_EQ(coordinator.losses()[0].node, "/silent");
+  EXPECT_EQ(coordinator.losses()[0].reason, LockstepLoss::Reason::Timeout);
+  EXPECT_EQ(coordinator.losses()[0].t_ns, k * kDt);
+  // Still in the graph, but not waited for: the next ticks are quick.
+  const auto wall1 = std::chrono::steady_clock::now();
+  for (int i = 0; i < 200; ++i) coordinator.step(++k * kDt);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - wall1).count(), 2.0);
+  EXPECT_EQ(coordinator.lostParticipants(), std::vector<std::string>{"/silent"});
+
+  // It resumes: it works through the /clock it missed, acknowledges the latest
+  // tick and is waited for again.
+  silent.startSpinning();
+  const auto back_by = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (!coordinator.lostParticipants().empty() && std::chrono::steady_clock::now() < back_by)
+    coordinator.step(++k * kDt);
+  ASSERT_TRUE(coordinator.lostParticipants().empty());
+  for (int i = 0; i < 50; ++i) coordinator.step(++k * kDt);
+  ASSERT_TRUE(eventually([&] { return silent.runs().back() == k * kDt; }));
+  EXPECT_EQ(coordinator.lossCount(), 1u);
+  ASSERT_TRUE(eventually([&] { return survivor.runs().back() == k * kDt; }));
+  expectEveryTick(survivor.runs(), k * kDt);
+}
+
+TEST(LockstepFaults, TimeoutPolicyNamesParseAndBadOnesAreRefused) {
+  EXPECT_EQ(parseLockstepTimeoutPolicy("stop"), LockstepTimeoutPolicy::Stop);
+  EXPECT_EQ(parseLockstepTimeoutPolicy("drop"), LockstepTimeoutPolicy::Drop);
+  EXPECT_STREQ(toString(LockstepTimeoutPolicy::Drop), "drop");
+  try {
+    parseLockstepTimeoutPolicy("pause");
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("'pause'"), std::string::npos) << e.what();
+  }
+}
+
+// ---- a stalled node ------------------------------------------------------------
+
+namespace {
+// The stalled component: a lifecycle node (so it has a heartbeat) with a 5 ms
+// timer on simulated time that publishes /out, and a /data subscription.
+class Stallee {
+ public:
+  explicit Stallee(Context& ctx) : node_(ctx, "stallee", lockstepNode()) {
+    const auto q = QosProfile{}.reliable().keepLast(10);
+    out_ = node_.createPublisher<PosePST>("/out", q);
+    data_ = node_.createSubscription<PosePST>("/data", q, [this](const Pose&) { ++data_seen_; });
+    timer_ = node_.createTimer(std::chrono::nanoseconds(kPeriod), [this] {
+      const std::int64_t t = node_.clock().nowNs();
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        runs_.push_back(t);
+      }
+      out_->publish(stamped(0.0, t));
+    });
+    exec_.add(node_);
+    spin_ = std::make_unique<SpinThread>(exec_);
+  }
+  ~Stallee() { spin_.reset(); }
+  LifecycleNode& node() { return node_; }
+  std::vector<std::int64_t> runs() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return runs_;
+  }
+  int dataSeen() const { return data_seen_; }
+
+ private:
+  LifecycleNode node_;
+  std::shared_ptr<Publisher<PosePST>> out_;
+  std::shared_ptr<Subscription<PosePST>> data_;
+  std::shared_ptr<Timer> timer_;
+  std::mutex mutex_;
+  std::vector<std::int64_t> runs_;
+  std::atomic<int> data_seen_{0};
+  Executor exec_;
+  std::unique_ptr<SpinThread> spin_;
+};
+}  // namespace
+
+TEST(LockstepFaults, StalledNodeRunsNothingButKeepsAcknowledgingAndResumes) {
+  Context plant_ctx(isolatedOptions("plant"));
+  Context stallee_ctx(isolatedOptions("stallee"));
+  Stallee stallee(stallee_ctx);
+  ASSERT_EQ(stallee.node().configure().final_state, LifecycleStateId::Inactive);
+  ASSERT_EQ(stallee.node().activate().final_state, LifecycleStateId::Active);
+  constexpr int kFrom = 201, kUntil = 601, kEnd = 700;  // ticks [ms]: stalled for 201..600
+  stallee.node().stallDuring(kFrom * kDt, kUntil * kDt);
+
+  Node plant(plant_ctx, "plant");
+  std::atomic<int> heartbeats{0};
+  std::mutex outs_mutex;
+  std::vector<std::int64_t> outs;  // stamps of the stallee's /out
+  auto hb_sub = plant.createSubscription<ironflight_msgs::msg::HeartbeatPubSubType>(
+      "/heartbeat", QosProfile::defaults().bestEffort(),
+      [&](const ironflight_msgs::msg::Heartbeat& h) {
+        if (h.node_name() == "/stallee") ++heartbeats;
+      },
+      CallbackThread::Middleware);
+  auto out_sub = plant.createSubscription<PosePST>(
+      "/out", QosProfile{}.reliable().keepLast(10),
+      [&](const Pose& p) {
+        std::lock_guard<std::mutex> lock(outs_mutex);
+        outs.push_back(static_cast<std::int64_t>(p.header().stamp().sec()) * 1000000000LL + p.header().stamp().nanosec());
+      },
+      CallbackThread::Middleware);
+  auto data_pub = plant.createPublisher<PosePST>("/data", QosProfile{}.reliable().keepLast(10));
+  LockstepCoordinator coordinator(plant, {"/stallee"}, std::chrono::milliseconds(5000));
+  ASSERT_TRUE(eventually([&] { return data_pub->matchedSubscriptions() == 1 && out_sub->matchedPublishers() == 1; }));
+  ASSERT_TRUE(eventually([&] { return heartbeats >= 2; }));
+
+  int hb_at_stall = 0, data_at_stall = 0;
+  for (int k = 1; k <= kEnd; ++k) {
+    data_pub->publish(stamped(0.0, k * kDt));  // an input for tick k, before /clock = k
+    ASSERT_NO_THROW(coordinator.step(k * kDt)) << "tick " << k;
+    if (k == kFrom - 1) {
+      ASSERT_TRUE(eventually([&] { return stallee.dataSeen() == kFrom - 1; }));
+    }
+    if (k >= kFrom && k < kUntil) {
+      EXPECT_TRUE(stallee.node().stalled());
+      // Paced: the stall lasts ~0.8 s of wall time, eight heartbeat periods.
+      std::this_thread::sleep_for(std::chrono::microseconds(2000));
+      if (k == kFrom + 100) {  // a heartbeat sent before the stall has landed by now
+        hb_at_stall = heartbeats;
+        data_at_stall = stallee.dataSeen();
+      }
+    }
+    if (k == kUntil - 1) {
+      EXPECT_EQ(heartbeats.load(), hb_at_stall) << "a stalled node's heartbeat went on";
+      EXPECT_EQ(stallee.dataSeen(), data_at_stall) << "a stalled node's subscription ran";
+      // The input published before /clock(kFrom) was taken before the stall began.
+      EXPECT_EQ(data_at_stall, kFrom);
+      EXPECT_EQ(stallee.node().clock().nowNs(), k * kDt) << "simulated time stopped for the stalled node";
+    }
+  }
+  EXPECT_FALSE(stallee.node().stalled());
+  EXPECT_EQ(coordinator.ticks(), static_cast<std::uint64_t>(kEnd)) << "acknowledgements stopped";
+  EXPECT_TRUE(coordinator.lostParticipants().empty());
+
+  // Timer runs: armed at 1 ms, every 5 ms up to 196 ms; none while stalled;
+  // at the resume tick (missed periods skipped), then every 5 ms to 696 ms.
+  std::vector<std::int64_t> expected;
+  for (std::int64_t t = 6; t < kFrom; t += 5) expected.push_back(t * kDt);
+  for (std::int64_t t = kUntil; t <= kEnd; t += 5) expected.push_back(t * kDt);
+  EXPECT_EQ(stallee.runs(), expected);
+  ASSERT_TRUE(eventually([&] {
+    std::lock_guard<std::mutex> lock(outs_mutex);
+    return outs.size() == expected.size();
+  }));
+  {
+    std::lock_guard<std::mutex> lock(outs_mutex);
+    EXPECT_EQ(outs, expected) << "published while stalled, or lost";
+  }
+  // After resuming: the inputs that waited (the reader's depth, 10, the last
+  // of them published for the resume tick) and the later ones.
+  EXPECT_TRUE(eventually([&] { return stallee.dataSeen() == data_at_stall + 10 + (kEnd - kUntil); }))
+      << stallee.dataSeen();
+  EXPECT_TRUE(eventually([&] { return heartbeats > hb_at_stall; })) << "heartbeat did not resume";
+}
+
+TEST(LockstepFaults, StallWindowNeedsSimulatedTime) {
+  Context ctx(isolatedOptions());
+  Node wall(ctx, "wall_clock_node");
+  EXPECT_THROW(wall.stallDuring(0, 1), std::logic_error);
+  NodeOptions o;
+  o.use_sim_time = true;
+  Node sim(ctx, "sim_node", o);
+  EXPECT_THROW(sim.stallDuring(5, 1), std::invalid_argument);
+  EXPECT_NO_THROW(sim.stallDuring(1, 5));
 }

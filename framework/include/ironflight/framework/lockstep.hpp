@@ -3,12 +3,33 @@
 // t on /lockstep/ack, i.e. has run all its work due at t. Between steps the
 // owner (the plant) integrates physics. Protocol and the argument for its
 // determinism: docs/architecture.md, "Lockstep".
+//
+// Participants that go away (fault injection: a crashed component) do not stop
+// the loop:
+//   - a participant that was seen in the ROS graph (ros_discovery_info) and is
+//     no longer there (its node was destroyed, or its DDS participant was
+//     removed or its lease expired) is dropped from the set step() waits for
+//     (noticed within graph_check_period of wall time while step() waits);
+//   - with LockstepTimeoutPolicy::Drop, a participant that has not acknowledged
+//     the current tick after ack_timeout (wall time) is dropped the same way;
+//     with Stop (the default) step() throws LockstepError instead.
+// Each drop is logged once on stderr ("lockstep: participant /x left the graph
+// at t=... s; continuing without it") and recorded (losses()). A dropped
+// participant that acknowledges a tick at or after the one it was dropped at
+// is waited for again from then on.
+//
+// Inputs: the participant list (fully qualified node names), acks on
+// /lockstep/ack, the graph of the coordinator node's Context.
+// Outputs: /clock; now(), ticks(), losses(), lostParticipants().
+// Thread safety: step() from one thread; the accessors from any thread.
 #pragma once
 
 #include <chrono>
 #include <condition_variable>
+#include <cstdint>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -21,27 +42,87 @@ struct LockstepError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// What step() does when a participant stays silent for the ack timeout.
+enum class LockstepTimeoutPolicy {
+  Stop,  // throw LockstepError naming the silent nodes (the loop stops)
+  Drop,  // drop the silent nodes, complete the tick, keep stepping
+};
+// "stop" / "drop"; throws std::invalid_argument naming the bad value.
+LockstepTimeoutPolicy parseLockstepTimeoutPolicy(const std::string& text);
+const char* toString(LockstepTimeoutPolicy policy);
+
+struct LockstepOptions {
+  std::chrono::milliseconds ack_timeout{10000};
+  LockstepTimeoutPolicy on_timeout = LockstepTimeoutPolicy::Stop;
+  // How often step() looks at the ROS graph for participants that left
+  // (wall time; the graph is only read, never waited for).
+  std::chrono::milliseconds graph_check_period{10};
+};
+
+// One participant dropped from the set step() waits for.
+struct LockstepLoss {
+  enum class Reason { LeftGraph, Timeout };
+  std::string node;       // fully qualified name
+  std::int64_t t_ns = 0;  // the tick step() was completing when it was dropped
+  Reason reason = Reason::LeftGraph;
+};
+const char* toString(LockstepLoss::Reason reason);
+
 class LockstepCoordinator {
  public:
   // participants: fully qualified names of the nodes in the loop.
   LockstepCoordinator(Node& node, std::vector<std::string> participants,
                       std::chrono::milliseconds ack_timeout = std::chrono::milliseconds(10000));
+  LockstepCoordinator(Node& node, std::vector<std::string> participants, const LockstepOptions& options);
 
-  // Publishes t and waits for every participant's acknowledgement of t.
-  // Re-publishes t while waiting (a node that joined late still gets it).
-  // Throws LockstepError naming the silent nodes after the timeout.
+  // Publishes t and waits for every participant still in the loop to
+  // acknowledge t. Re-publishes t every 200 ms while waiting (a node that
+  // joined late still gets it). Throws LockstepError naming the silent nodes
+  // after the timeout under the Stop policy.
   void step(std::int64_t t_ns);
   std::int64_t now() const { return now_ns_; }
   std::uint64_t ticks() const { return ticks_; }
 
+  // Every drop so far, in order (a participant dropped twice appears twice).
+  std::vector<LockstepLoss> losses() const;
+  std::size_t lossCount() const;
+  // Listed participants step() does not wait for at the moment (dropped and
+  // not back), in list order.
+  std::vector<std::string> lostParticipants() const;
+  const LockstepOptions& options() const { return options_; }
+
  private:
+  struct Participant {
+    std::int64_t acked = -1;     // latest acknowledged time
+    bool waited_for = true;      // in the set step() waits for
+    // Since it was (re)admitted. Only a participant known to exist can
+    // "leave": one seen in the graph is dropped as soon as it is absent; one
+    // that acknowledged but was never seen (its graph entry may trail its
+    // first ack) only once absent for kUnseenGrace.
+    bool seen_in_graph = false;
+    bool acked_since_admission = false;
+    std::optional<std::chrono::steady_clock::time_point> absent_since;
+    std::int64_t dropped_at = 0;
+  };
+  static constexpr std::chrono::milliseconds kUnseenGrace{500};
+  void onAck(const std::string& name, std::int64_t t);
+  // Drops the waited-for participants absent from the graph (rate limited).
+  void checkGraph(std::int64_t t_ns, std::chrono::steady_clock::time_point now);
+  // Caller holds mutex_; returns the warning to print.
+  std::string dropLocked(const std::string& name, Participant& p, std::int64_t t_ns, LockstepLoss::Reason reason);
+  bool allAckedLocked(std::int64_t t_ns) const;
+  void warn(const std::vector<std::string>& messages) const;
+
+  Node& node_;
+  LockstepOptions options_;
   std::shared_ptr<PublisherBase> clock_pub_;
   std::shared_ptr<SubscriptionBase> ack_sub_;
-  std::vector<std::string> participants_;
-  std::chrono::milliseconds timeout_;
-  std::mutex mutex_;
+  std::vector<std::string> order_;  // participants in list order
+  mutable std::mutex mutex_;
   std::condition_variable cv_;
-  std::map<std::string, std::int64_t> acked_;  // node -> latest acknowledged time
+  std::map<std::string, Participant> participants_;
+  std::vector<LockstepLoss> losses_;
+  std::chrono::steady_clock::time_point last_graph_check_{};
   std::int64_t now_ns_ = 0;
   std::uint64_t ticks_ = 0;
 };
