@@ -121,6 +121,7 @@ struct Settings {
   bool lockstep = true;
   std::vector<std::string> participants;
   double lockstep_timeout = 10.0;
+  LockstepTimeoutPolicy lockstep_on_timeout = LockstepTimeoutPolicy::Stop;
   double real_time_factor = 1.0;
   double ground_truth_rate = 1000.0;
   double tether_rate = 100.0;
@@ -228,8 +229,17 @@ Settings PlantNode::Impl::declareParameters() {
                                "wait each tick for every lockstep_participants acknowledgement");
   s.participants = p.declare<std::vector<std::string>>(
       "lockstep_participants", {}, "fully qualified names of the nodes that must acknowledge each tick");
-  s.lockstep_timeout = p.declare<double>("lockstep_timeout", 10.0, "[s] a silent participant stops the loop",
-                                         ParameterRange{0.1, 3600.0});
+  s.lockstep_timeout = p.declare<double>(
+      "lockstep_timeout", 10.0, "[s] a participant silent this long stops the loop (or is dropped, see lockstep_on_timeout)",
+      ParameterRange{0.1, 3600.0});
+  const std::string on_timeout = p.declare<std::string>(
+      "lockstep_on_timeout", "stop", "stop: a silent participant stops the loop; drop: it is dropped and the loop goes on");
+  try {
+    s.lockstep_on_timeout = parseLockstepTimeoutPolicy(on_timeout);
+  } catch (const std::exception& e) {
+    auto src = p.overrides().find("lockstep_on_timeout");
+    throw ParameterError("parameter 'lockstep_on_timeout' (" + src->second.where() + "): " + e.what());
+  }
   s.real_time_factor = p.declare<double>("real_time_factor", 1.0,
                                          "pace against the wall clock (simulated / wall); 0 = as fast as possible",
                                          ParameterRange{0.0, 1000.0});
@@ -356,6 +366,7 @@ void PlantNode::Impl::createEntities(const NodeOptions& options) {
   bool lockstep = true;
   std::vector<std::string> participants;
   double timeout_s = 10.0;
+  LockstepTimeoutPolicy on_timeout = LockstepTimeoutPolicy::Stop;
   try {
     if (lockstep_source) lockstep = convertParameter<bool>("lockstep", *lockstep_source);
     auto it = options.parameter_overrides.find("lockstep_participants");
@@ -364,12 +375,22 @@ void PlantNode::Impl::createEntities(const NodeOptions& options) {
     it = options.parameter_overrides.find("lockstep_timeout");
     if (it != options.parameter_overrides.end()) timeout_s = convertParameter<double>("lockstep_timeout", it->second);
     if (!(timeout_s >= 0.1 && timeout_s <= 3600.0)) timeout_s = 10.0;  // the declaration at configure reports it
+    it = options.parameter_overrides.find("lockstep_on_timeout");
+    if (it != options.parameter_overrides.end()) {
+      try {
+        on_timeout = parseLockstepTimeoutPolicy(convertParameter<std::string>("lockstep_on_timeout", it->second));
+      } catch (const std::invalid_argument&) {
+        // the declaration at configure reports it
+      }
+    }
   } catch (const std::exception& e) {
     construction_error = e.what();  // reported by configure
   }
+  LockstepOptions lockstep_options;
+  lockstep_options.ack_timeout = std::chrono::milliseconds(static_cast<std::int64_t>(timeout_s * 1000.0));
+  lockstep_options.on_timeout = on_timeout;
   coordinator = std::make_unique<LockstepCoordinator>(
-      node, lockstep ? participants : std::vector<std::string>{},
-      std::chrono::milliseconds(static_cast<std::int64_t>(timeout_s * 1000.0)));
+      node, lockstep ? participants : std::vector<std::string>{}, lockstep_options);
   jet_command_sub = node.createSubscription<JetCommandPST>(
       "/jets/command", commandQos(), [this](const ironflight_msgs::msg::JetCommand& m) {
         std::lock_guard<std::mutex> lock(inputs_mutex);
@@ -750,6 +771,8 @@ std::string PlantNode::loopError() const {
   std::lock_guard<std::mutex> lock(impl_->error_mutex);
   return impl_->loop_error;
 }
+std::vector<std::string> PlantNode::lostParticipants() const { return impl_->coordinator->lostParticipants(); }
+std::vector<LockstepLoss> PlantNode::lockstepLosses() const { return impl_->coordinator->losses(); }
 
 CallbackResult PlantNode::on_configure(LifecycleStateId) {
   try {

@@ -2,6 +2,9 @@
 // controller node (reads /imu, publishes /joint_references and /jets/command
 // from a timer on simulated time) in separate DDS participants fly the same
 // closed loop twice; the ground-truth trajectories must be bit-identical.
+// Participant loss: a second participant that disappears (its DDS participant
+// destroyed) or stops acknowledging (lockstep_on_timeout: drop) is dropped and
+// the loop goes on, every tick of it.
 #include <gtest/gtest.h>
 
 #include <ironflight_msgs/msg/JetCommandPubSubTypes.h>
@@ -163,4 +166,104 @@ TEST(PlantNodeLockstep, ClosedLoopGroundTruthIsBitIdenticalTwice) {
   const std::size_t commands = std::min(a.commands.size(), b.commands.size());
   ASSERT_GE(commands, 100u);
   for (std::size_t i = 0; i < 100; ++i) ASSERT_EQ(std::memcmp(&a.commands[i], &b.commands[i], sizeof(double)), 0);
+}
+
+// ---- participants that go away ---------------------------------------------------
+
+namespace {
+
+// A lockstep participant with no work: it only acknowledges /clock.
+class Bystander {
+ public:
+  Bystander(Context& ctx, const std::string& name) : node_(ctx, name, options()) {
+    exec_.add(node_);
+    spin_ = std::make_unique<SpinThread>(exec_);
+  }
+  ~Bystander() { spin_.reset(); }
+  void stopAcknowledging() { spin_.reset(); }  // stays in the graph
+
+ private:
+  static NodeOptions options() {
+    NodeOptions o;
+    o.lockstep = true;
+    return o;
+  }
+  Node node_;
+  Executor exec_;
+  std::unique_ptr<SpinThread> spin_;
+};
+
+bool inGraph(Context& ctx, const std::string& name) {
+  for (const auto& n : ctx.nodes())
+    if (n.fullyQualified() == name) return true;
+  return false;
+}
+
+enum class Loss { ParticipantDestroyed, StopsAcknowledging };
+
+// Flies 1 s with /controller and /victim; the victim goes away at 0.3 s.
+void flyLosingAParticipant(Loss loss) {
+  Context plant_ctx(isolatedOptions("plant_loss"));
+  NodeOptions o = plantOptions({"/controller", "/victim"});  // timeout 20 s
+  if (loss == Loss::StopsAcknowledging) {
+    setParameter(o, "lockstep_on_timeout", YAML::Node("drop"));
+    setParameter(o, "lockstep_timeout", YAML::Node(0.5));
+  }
+  auto plant = makePlant(plant_ctx, o);
+  auto& plant_node = static_cast<PlantNode&>(*plant);
+  Executor plant_exec;
+  plant_exec.add(*plant);
+  SpinThread plant_spin(plant_exec);
+  Context ctrl_ctx(isolatedOptions("controller_loss"));
+  Controller controller(ctrl_ctx);
+  auto victim_ctx = std::make_unique<Context>(isolatedOptions("victim"));
+  auto victim = std::make_unique<Bystander>(*victim_ctx, "victim");
+  ASSERT_EQ(plant->configure().final_state, LifecycleStateId::Inactive) << plant->lastError();
+  ASSERT_TRUE(eventually([&] { return controller.matched() && inGraph(plant_ctx, "/victim"); }));
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  ASSERT_EQ(plant->activate().final_state, LifecycleStateId::Active);
+  ASSERT_TRUE(eventually([&] { return controller.now() >= 0.3; })) << plant_node.loopError();
+  EXPECT_TRUE(plant_node.lostParticipants().empty());
+  if (loss == Loss::ParticipantDestroyed) {
+    victim.reset();
+    victim_ctx.reset();
+  } else {
+    victim->stopAcknowledging();
+  }
+  // Well inside the 20 s timeout of the stop policy: the graph let it go on.
+  const bool done = eventually([&] { return controller.now() >= kDuration + 0.01; }, std::chrono::milliseconds(10000));
+  plant->deactivate();
+  ASSERT_TRUE(done) << "stopped at t = " << controller.now() << " s: " << plant_node.loopError();
+  EXPECT_EQ(plant_node.loopError(), "");
+  EXPECT_EQ(plant_node.lostParticipants(), std::vector<std::string>{"/victim"});
+  const auto losses = plant_node.lockstepLosses();
+  ASSERT_EQ(losses.size(), 1u);
+  EXPECT_EQ(losses[0].node, "/victim");
+  EXPECT_EQ(losses[0].reason, loss == Loss::ParticipantDestroyed ? LockstepLoss::Reason::LeftGraph
+                                                                 : LockstepLoss::Reason::Timeout);
+  EXPECT_GE(losses[0].t_ns, 300000000LL);
+  // The surviving participant got a ground-truth sample for every 1 ms tick.
+  const Trajectory t = controller.trajectory();
+  ASSERT_GE(t.stamps.size(), 1001u);
+  for (std::size_t i = 0; i <= 1000; ++i) ASSERT_EQ(t.stamps[i], static_cast<std::int64_t>(i) * 1000000) << i;
+}
+
+}  // namespace
+
+TEST(PlantNodeLockstep, ParticipantWhoseDdsParticipantIsDestroyedIsDroppedAndTheLoopGoesOn) {
+  flyLosingAParticipant(Loss::ParticipantDestroyed);
+}
+
+TEST(PlantNodeLockstep, DropPolicyDropsAParticipantThatStopsAcknowledging) {
+  flyLosingAParticipant(Loss::StopsAcknowledging);
+}
+
+TEST(PlantNodeLockstep, BadTimeoutPolicyFailsConfigureNamingTheParameter) {
+  Context ctx(isolatedOptions("plant_bad_policy"));
+  NodeOptions o = plantOptions({});
+  setParameter(o, "lockstep_on_timeout", YAML::Node("pause"));
+  auto plant = makePlant(ctx, o);
+  EXPECT_EQ(plant->configure().final_state, LifecycleStateId::Unconfigured);
+  EXPECT_NE(plant->lastError().find("lockstep_on_timeout"), std::string::npos) << plant->lastError();
+  EXPECT_NE(plant->lastError().find("pause"), std::string::npos) << plant->lastError();
 }

@@ -6,7 +6,8 @@
 //                 schedules the `faults` parameter, creates the endpoints
 //   on_activate   starts the simulation thread; per tick of `tick` seconds:
 //                 /clock = t (LockstepCoordinator::step, waits for every
-//                 `lockstep_participants` ack) -> latest commands -> advance
+//                 `lockstep_participants` ack; participants that left the
+//                 graph are dropped, see lockstep.hpp) -> latest commands -> advance
 //                 -> sensor samples of the interval (stamped at capture) ->
 //                 ground truth at t + tick
 //   on_deactivate stops the thread: simulated time freezes (resumes on activate)
@@ -18,8 +19,10 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "ironflight/framework/lifecycle_node.hpp"
+#include "ironflight/framework/lockstep.hpp"
 
 namespace ironflight::plant_node {
 
@@ -36,6 +39,11 @@ class PlantNode : public framework::LifecycleNode {
   std::uint64_t ticks() const;
   // Why the simulation loop stopped by itself (e.g. a lockstep timeout), or "".
   std::string loopError() const;
+  // Lockstep participants the loop no longer waits for (left the graph, or
+  // silent for lockstep_timeout with lockstep_on_timeout: drop), and every
+  // such drop so far (each is also logged once on stderr).
+  std::vector<std::string> lostParticipants() const;
+  std::vector<framework::LockstepLoss> lockstepLosses() const;
 
  protected:
   framework::CallbackResult on_configure(framework::LifecycleStateId) override;
