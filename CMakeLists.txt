@@ -30,6 +30,7 @@ enable_testing()
 
 # Shared math libraries: plain C++, no DDS.
 ironflight_add_subdirectory_if_present(libs/jet_model)
+ironflight_add_subdirectory_if_present(libs/robot_model)
 ironflight_add_subdirectory_if_present(libs/qp)
 ironflight_add_subdirectory_if_present(libs/estimation)
 # Messages and the node runtime.

@@ -1,11 +1,7 @@
-find_package(Simbody REQUIRED)
-find_package(urdfdom REQUIRED)
-
 ironflight_add_library(plant
-  SOURCES src/robot_model.cpp src/plant.cpp src/plant_parameters.cpp
-  PUBLIC_LIBS ironflight_jet_model Eigen3::Eigen
-  PRIVATE_LIBS ${Simbody_LIBRARIES} urdfdom::urdfdom_model yaml-cpp)
-target_include_directories(ironflight_plant SYSTEM PRIVATE ${Simbody_INCLUDE_DIR} ${urdfdom_INCLUDE_DIRS})
+  SOURCES src/plant.cpp src/plant_parameters.cpp
+  PUBLIC_LIBS ironflight_jet_model ironflight_robot_model Eigen3::Eigen
+  PRIVATE_LIBS yaml-cpp)
 # Debian's Simbody 3.7 is built without NDEBUG, and its headers change the
 # layout of SimTK::CacheEntryInfo with NDEBUG: code including Simbody.h must
 # be compiled without it too (else inline State code crashes). Public headers

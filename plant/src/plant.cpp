@@ -1,6 +1,6 @@
 #include "ironflight/plant/plant.hpp"
 
-#include "Simbody.h"
+#include "ironflight/robot_model/simbody_tree.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -15,33 +15,8 @@ namespace ironflight::plant {
 
 namespace {
 
-SimTK::Vec3 toSimTK(const Eigen::Vector3d& v) { return SimTK::Vec3(v.x(), v.y(), v.z()); }
-Eigen::Vector3d toEigen(const SimTK::Vec3& v) { return Eigen::Vector3d(v[0], v[1], v[2]); }
-
-SimTK::Rotation toSimTK(const Eigen::Matrix3d& m) {
-  SimTK::Mat33 r;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) r(i, j) = m(i, j);
-  return SimTK::Rotation(r, true);
-}
-
-Eigen::Matrix3d toEigen(const SimTK::Rotation& r) {
-  Eigen::Matrix3d m;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) m(i, j) = r.asMat33()(i, j);
-  return m;
-}
-
-SimTK::Transform toSimTK(const Eigen::Isometry3d& x) {
-  return SimTK::Transform(toSimTK(Eigen::Matrix3d(x.linear())), toSimTK(Eigen::Vector3d(x.translation())));
-}
-
-Eigen::Isometry3d toEigen(const SimTK::Transform& x) {
-  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
-  out.linear() = toEigen(x.R());
-  out.translation() = toEigen(x.p());
-  return out;
-}
+using robot_model::toEigen;
+using robot_model::toSimTK;
 
 double smoothstep(double s) {
   s = std::clamp(s, 0.0, 1.0);
@@ -528,26 +503,7 @@ void Plant::Impl::build(const PlantParameters& params) {
   forces = std::make_unique<SimTK::GeneralForceSubsystem>(*system);
   gravity = SimTK::Vec3(0, 0, -p.gravity);
   SimTK::Force::UniformGravity(*forces, *matter, gravity);
-  mobods.reserve(model.bodies.size());
-  for (const auto& body : model.bodies) {
-    const auto& mp = body.mass_properties;
-    const Eigen::Matrix3d I_o =
-        mp.inertia_about_com + mp.mass * (mp.com.squaredNorm() * Eigen::Matrix3d::Identity() - mp.com * mp.com.transpose());
-    SimTK::Inertia inertia(SimTK::Vec3(I_o(0, 0), I_o(1, 1), I_o(2, 2)), SimTK::Vec3(I_o(0, 1), I_o(0, 2), I_o(1, 2)));
-    SimTK::Body::Rigid rigid(SimTK::MassProperties(mp.mass, toSimTK(mp.com), inertia));
-    if (body.parent < 0) {
-      mobods.push_back(SimTK::MobilizedBody::Free(matter->Ground(), SimTK::Transform(), rigid, SimTK::Transform()));
-      continue;
-    }
-    const auto& joint = model.joints[static_cast<size_t>(body.joint)];
-    const SimTK::Transform X_PF = toSimTK(joint.parent_from_joint), X_BM = toSimTK(joint.child_from_joint);
-    auto& parent = mobods[static_cast<size_t>(body.parent)];
-    if (joint.type == JointType::Prismatic) {
-      mobods.push_back(SimTK::MobilizedBody::Slider(parent, X_PF, rigid, X_BM));
-    } else {
-      mobods.push_back(SimTK::MobilizedBody::Pin(parent, X_PF, rigid, X_BM));
-    }
-  }
+  mobods = robot_model::addRobotToSimbody(model, *matter);
   SimTK::Force::Custom(*forces, new ForceElement(this));
 
   // Joint control limits.

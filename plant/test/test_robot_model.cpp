@@ -1,6 +1,6 @@
 // URDF -> rigid-body tree: masses, joints, limits, fixed-joint merging and
 // the errors for unsupported files.
-#include "ironflight/plant/robot_model.hpp"
+#include "ironflight/robot_model/robot_model.hpp"
 #include "test_common.hpp"
 
 #include <gtest/gtest.h>
@@ -10,6 +10,7 @@
 #include <fstream>
 
 using namespace ironflight::plant;
+using namespace ironflight::robot_model;
 
 namespace {
 

@@ -26,7 +26,7 @@
 #pragma once
 
 #include "ironflight/plant/plant_parameters.hpp"
-#include "ironflight/plant/robot_model.hpp"
+#include "ironflight/robot_model/robot_model.hpp"
 
 #include <Eigen/Geometry>
 
@@ -36,6 +36,15 @@
 #include <vector>
 
 namespace ironflight::plant {
+
+// The rigid-body tree the plant is built from (libs/robot_model).
+using robot_model::JointType;
+using robot_model::loadRobotModel;
+using robot_model::MassProperties;
+using robot_model::RobotBody;
+using robot_model::RobotJoint;
+using robot_model::RobotLink;
+using robot_model::RobotModel;
 
 using Vector6d = Eigen::Matrix<double, 6, 1>;
 

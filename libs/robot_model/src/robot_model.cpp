@@ -1,4 +1,4 @@
-#include "ironflight/plant/robot_model.hpp"
+#include "ironflight/robot_model/robot_model.hpp"
 
 #include <tinyxml.h>
 #include <urdf_parser/urdf_parser.h>
@@ -12,7 +12,7 @@
 #include <sstream>
 #include <stdexcept>
 
-namespace ironflight::plant {
+namespace ironflight::robot_model {
 
 namespace {
 
@@ -243,4 +243,4 @@ RobotModel parseRobotModel(const std::string& xml, const std::string& source,
   return model;
 }
 
-}  // namespace ironflight::plant
+}  // namespace ironflight::robot_model

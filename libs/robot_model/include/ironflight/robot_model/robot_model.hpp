@@ -21,7 +21,7 @@
 #include <string>
 #include <vector>
 
-namespace ironflight::plant {
+namespace ironflight::robot_model {
 
 enum class JointType { Revolute, Continuous, Prismatic };
 
@@ -89,4 +89,4 @@ RobotModel parseRobotModel(const std::string& urdf_xml, const std::string& sourc
                            const std::set<std::string>& locked_joints = {},
                            const std::map<std::string, double>& locked_positions = {});
 
-}  // namespace ironflight::plant
+}  // namespace ironflight::robot_model
