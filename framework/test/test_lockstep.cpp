@@ -372,6 +372,8 @@ class Stallee {
   }
   ~Stallee() { spin_.reset(); }
   LifecycleNode& node() { return node_; }
+  // From another thread of the component (not its executor).
+  bool publishOut(std::int64_t t) { return out_->publish(stamped(0.0, t)); }
   std::vector<std::int64_t> runs() {
     std::lock_guard<std::mutex> lock(mutex_);
     return runs_;
@@ -433,6 +435,7 @@ TEST(LockstepFaults, StalledNodeRunsNothingButKeepsAcknowledgingAndResumes) {
       EXPECT_TRUE(stallee.node().stalled());
       // Paced: the stall lasts ~0.8 s of wall time, eight heartbeat periods.
       std::this_thread::sleep_for(std::chrono::microseconds(2000));
+      if (k == kFrom + 50) EXPECT_FALSE(stallee.publishOut(k * kDt)) << "a stalled node published";
       if (k == kFrom + 100) {  // a heartbeat sent before the stall has landed by now
         hb_at_stall = heartbeats;
         data_at_stall = stallee.dataSeen();

@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <iostream>
 #include <map>
 #include <mutex>
 
@@ -231,8 +232,14 @@ void flyLosingAParticipant(Loss loss) {
     victim->stopAcknowledging();
   }
   // Well inside the 20 s timeout of the stop policy: the graph let it go on.
+  const auto wall0 = std::chrono::steady_clock::now();
+  const double t_loss = controller.now();
   const bool done = eventually([&] { return controller.now() >= kDuration + 0.01; }, std::chrono::milliseconds(10000));
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   plant->deactivate();
+  std::cout << "[ figure   ] " << (loss == Loss::ParticipantDestroyed ? "participant destroyed" : "participant silent")
+            << " at " << t_loss << " s simulated; " << wall << " s wall from there to " << kDuration + 0.01
+            << " s simulated" << std::endl;
   ASSERT_TRUE(done) << "stopped at t = " << controller.now() << " s: " << plant_node.loopError();
   EXPECT_EQ(plant_node.loopError(), "");
   EXPECT_EQ(plant_node.lostParticipants(), std::vector<std::string>{"/victim"});
