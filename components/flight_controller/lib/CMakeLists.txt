@@ -1,6 +1,6 @@
 ironflight_add_library(flight_control
-  SOURCES src/multi_rate_mpc.cpp src/mpc_parameters.cpp src/reference_generator.cpp
-  PUBLIC_LIBS ironflight_qp ironflight_jet_model Eigen3::Eigen
+  SOURCES src/multi_rate_mpc.cpp src/mpc_parameters.cpp src/reference_generator.cpp src/centroidal_state.cpp
+  PUBLIC_LIBS ironflight_qp ironflight_jet_model ironflight_robot_model Eigen3::Eigen
   PRIVATE_LIBS yaml-cpp)
 
 ironflight_add_test(test_flight_control_parameters
@@ -15,6 +15,11 @@ ironflight_add_test(test_flight_control_reference
 
 ironflight_add_test(test_flight_control_mpc
   SOURCES test/test_multi_rate_mpc.cpp
+  LIBS ironflight_flight_control
+  LABEL fast)
+
+ironflight_add_test(test_flight_control_centroidal_state
+  SOURCES test/test_centroidal_state.cpp
   LIBS ironflight_flight_control
   LABEL fast)
 
