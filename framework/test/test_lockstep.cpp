@@ -10,7 +10,13 @@
 #include <geometry_msgs/msg/PoseStampedPubSubTypes.h>
 #include <ironflight_msgs/msg/HeartbeatPubSubTypes.h>
 
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <atomic>
+#include <cstdlib>
 #include <cstring>
 #include <cmath>
 #include <iostream>
@@ -287,6 +293,74 @@ TEST(LockstepFaults, DestroyedNodeIsDroppedAndTheOtherParticipantGetsEveryTick) 
 
 TEST(LockstepFaults, DestroyedDdsParticipantIsDroppedAndTheOtherParticipantGetsEveryTick) {
   destroyedParticipantIsDropped(Loss::ParticipantDestroyed);
+}
+
+// The child's role in KilledProcessIsDroppedWhenItsLeaseExpires: a lockstep
+// participant in a process of its own, spinning until it is killed. Run only
+// when that test starts this binary with the domain to join.
+TEST(LockstepFaults, DISABLED_ChildParticipant) {
+  const char* domain = std::getenv("IRONFLIGHT_LOCKSTEP_CHILD_DOMAIN");
+  if (!domain) GTEST_SKIP() << "only run as the child of KilledProcessIsDroppedWhenItsLeaseExpires";
+  ContextOptions o;
+  o.domain_id = std::atoi(domain);
+  o.participant_name = "child";
+  Context ctx(o);
+  Node node(ctx, "child", lockstepNode());
+  Executor exec;
+  exec.add(node);
+  exec.spin();  // until SIGKILL
+}
+
+namespace {
+// Kills the child on every path out of the test.
+struct ChildProcess {
+  pid_t pid = -1;
+  ~ChildProcess() { kill(); }
+  void kill() {
+    if (pid <= 0) return;
+    ::kill(pid, SIGKILL);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    pid = -1;
+  }
+};
+}  // namespace
+
+// A process that is killed deletes nothing: its DDS participant leaves the
+// graph when its lease (10 s, context.cpp) expires, and only then is it dropped.
+TEST(LockstepFaults, KilledProcessIsDroppedWhenItsLeaseExpires) {
+  Context plant_ctx(isolatedOptions("plant"));
+  Context survivor_ctx(isolatedOptions("survivor"));
+  TickRecorder survivor(survivor_ctx, "survivor");
+  ChildProcess child;
+  const std::string domain = std::to_string(plant_ctx.domainId());
+  ::setenv("IRONFLIGHT_LOCKSTEP_CHILD_DOMAIN", domain.c_str(), 1);
+  std::vector<std::string> args = {"test_lockstep", "--gtest_filter=LockstepFaults.DISABLED_ChildParticipant",
+                                   "--gtest_also_run_disabled_tests"};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  ASSERT_EQ(::posix_spawn(&child.pid, "/proc/self/exe", nullptr, nullptr, argv.data(), environ), 0);
+  ::unsetenv("IRONFLIGHT_LOCKSTEP_CHILD_DOMAIN");
+  Node plant(plant_ctx, "plant");
+  LockstepCoordinator coordinator(plant, {"/survivor", "/child"}, std::chrono::milliseconds(30000));
+  ASSERT_TRUE(eventually([&] { return inGraph(plant_ctx, "/survivor") && inGraph(plant_ctx, "/child"); },
+                         std::chrono::milliseconds(20000)));
+  int k = 0;
+  for (; k < 200; ++k) coordinator.step((k + 1) * kDt);
+  child.kill();
+  const auto wall0 = std::chrono::steady_clock::now();
+  ASSERT_NO_THROW(coordinator.step(++k * kDt));
+  const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  std::cout << "[ figure   ] killed process dropped after " << waited << " s wall (participant lease 10 s)" << std::endl;
+  EXPECT_LT(waited, 25.0) << "dropped by the 30 s timeout, not by the graph";
+  for (int i = 0; i < 100; ++i) coordinator.step(++k * kDt);
+  ASSERT_EQ(coordinator.losses().size(), 1u);
+  EXPECT_EQ(coordinator.losses()[0].node, "/child");
+  EXPECT_EQ(coordinator.losses()[0].reason, LockstepLoss::Reason::LeftGraph);
+  EXPECT_EQ(coordinator.losses()[0].t_ns, 201 * kDt);
+  ASSERT_TRUE(eventually([&] { return survivor.runs().back() == k * kDt; }));
+  expectEveryTick(survivor.runs(), k * kDt);
 }
 
 TEST(LockstepFaults, DropPolicyDropsASilentParticipantAfterTheTimeoutAndTakesItBack) {
