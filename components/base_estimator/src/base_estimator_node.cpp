@@ -87,6 +87,8 @@ class BasePoseEstimatorNode : public LifecycleNode {
       num("gyro_bias_random_walk", p.gyro_bias_random_walk, "[rad/s^2/sqrt(Hz)]");
       num("accel_bias_random_walk", p.accel_bias_random_walk, "[m/s^3/sqrt(Hz)]");
       num("nominal_imu_rate_hz", p.nominal_imu_rate_hz, "[Hz]");
+      num("max_angular_rate", p.max_angular_rate, "[rad/s] per axis; beyond: the IMU sample is rejected");
+      num("max_specific_force", p.max_specific_force, "[m/s^2] per axis; beyond: the IMU sample is rejected");
       p.compensate_imu_lever_arm = param<bool>(ps, "compensate_imu_lever_arm", p.compensate_imu_lever_arm, "");
       num("camera_position_std", p.camera_position_std, "[m]");
       num("camera_orientation_std", p.camera_orientation_std, "[rad]");
@@ -218,7 +220,7 @@ class BasePoseEstimatorNode : public LifecycleNode {
       h.status(healthStatus(e));
       const auto& c = e.counters;
       h.message((e.reason.empty() ? std::string(est::toString(e.health)) : e.reason) + " (imu " + std::to_string(c.imu_samples) + ", imu rejected " +
-                std::to_string(c.imu_rejected_non_finite + c.imu_rejected_out_of_order) + ", camera accepted " +
+                std::to_string(c.imu_rejected_non_finite + c.imu_rejected_out_of_order + c.imu_rejected_out_of_range) + ", camera accepted " +
                 std::to_string(c.camera_accepted) + ", gated " + std::to_string(c.camera_gated) + ", too late " +
                 std::to_string(c.camera_too_late) + ", non-finite " + std::to_string(c.camera_rejected_non_finite) +
                 ")");

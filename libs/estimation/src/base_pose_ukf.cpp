@@ -122,6 +122,8 @@ void validate(const BasePoseUkfParameters& p) {
   nonNegative(p.gyro_bias_random_walk, "gyro_bias_random_walk");
   nonNegative(p.accel_bias_random_walk, "accel_bias_random_walk");
   positive(p.nominal_imu_rate_hz, "nominal_imu_rate_hz");
+  positive(p.max_angular_rate, "max_angular_rate");
+  positive(p.max_specific_force, "max_specific_force");
   positive(p.angular_acceleration_time_constant, "angular_acceleration_time_constant");
   positive(p.camera_position_std, "camera_position_std");
   positive(p.camera_orientation_std, "camera_orientation_std");
@@ -228,6 +230,11 @@ void BasePoseUkf::setImu(const ImuSample& s) {
   if (!configured_) throw std::logic_error("base pose UKF: setImu before initialize");
   if (!std::isfinite(s.stamp) || !s.angular_velocity.allFinite() || !s.linear_acceleration.allFinite()) {
     ++output_.counters.imu_rejected_non_finite;
+    return;
+  }
+  if (s.angular_velocity.cwiseAbs().maxCoeff() > parameters_.max_angular_rate ||
+      s.linear_acceleration.cwiseAbs().maxCoeff() > parameters_.max_specific_force) {
+    ++output_.counters.imu_rejected_out_of_range;
     return;
   }
   if (have_imu_ && s.stamp <= last_imu_stamp_) {

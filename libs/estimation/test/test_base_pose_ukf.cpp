@@ -239,3 +239,28 @@ TEST(BasePoseUkf, ValidatesParametersNamingTheField) {
   p.imu_buffer_capacity = 8;  // cannot hold the fusion delay at 400 Hz
   EXPECT_THROW(validate(p), std::invalid_argument);
 }
+
+// A corrupted but finite IMU frame (the plant's `garbage` fault sends 1e9) must
+// not be integrated: one such gyro sample would spin the attitude by 2.5e6 rad.
+TEST(BasePoseUkf, RejectsOutOfRangeImuSamples) {
+  const auto truth = defaultTruth(6.0);
+  long imu_count = 0, injected = 0;
+  const auto s = runBasePose(truth, basePoseParametersFor(truth), 1.0, [&](TruthFrame& f) {
+    if (!f.imu) return;
+    ++imu_count;
+    if (f.time < 1.0) return;
+    if (imu_count % 100 == 0) {
+      f.imu->angular_velocity.y() = 1e9;
+      ++injected;
+    } else if (imu_count % 100 == 50) {
+      f.imu->linear_acceleration.x() = -1e9;
+      ++injected;
+    }
+  });
+  ASSERT_GT(injected, 20);
+  EXPECT_EQ(s.last.counters.imu_rejected_out_of_range, injected);
+  EXPECT_EQ(s.last.counters.imu_rejected_non_finite, 0);
+  EXPECT_LT(s.position_rmse, 0.005);
+  EXPECT_LT(s.max_position_error, 0.02);
+  EXPECT_EQ(s.last.health, EstimatorHealth::kOk);
+}

@@ -95,6 +95,10 @@ struct BasePoseUkfParameters {
   double gyro_bias_random_walk = 1e-5;      // [rad/s^2/sqrt(Hz)]
   double accel_bias_random_walk = 2e-4;     // [m/s^3/sqrt(Hz)]
   double nominal_imu_rate_hz = 400.0;       // to turn densities into per-sample noise
+  // Plausibility range of an IMU sample (about a 2000 deg/s, 16 g MEMS unit):
+  // a finite sample outside it (a corrupted frame, e.g. 1e9) is rejected and counted.
+  double max_angular_rate = 35.0;     // [rad/s] per axis
+  double max_specific_force = 160.0;  // [m/s^2] per axis
   // Lever-arm compensation uses d(omega)/dt from the gyro, low-pass filtered.
   bool compensate_imu_lever_arm = true;
   double angular_acceleration_time_constant = 0.02;  // [s]
@@ -149,6 +153,7 @@ struct BasePoseCounters {
   long imu_samples = 0;
   long imu_rejected_non_finite = 0;
   long imu_rejected_out_of_order = 0;
+  long imu_rejected_out_of_range = 0;  // finite but beyond max_angular_rate / max_specific_force
   long imu_dropped_buffer_full = 0;
   long camera_accepted = 0;
   long camera_rejected_non_finite = 0;
