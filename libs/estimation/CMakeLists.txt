@@ -24,3 +24,14 @@ ironflight_add_test(test_thrust_ukf
 ironflight_add_program(bench_estimators
   SOURCES bench/bench_estimators.cpp
   LIBS ironflight_estimation)
+
+# With the plant in the build, bench_estimators also scores the filters on the
+# Simbody plant's ground truth. plant/ is added after libs/ (top-level order),
+# so whether ironflight_plant exists is decided at the end of the configure step.
+function(ironflight_estimation_bench_with_plant)
+  if(TARGET ironflight_plant)
+    target_link_libraries(bench_estimators PRIVATE ironflight_plant)
+    target_compile_definitions(bench_estimators PRIVATE IRONFLIGHT_BENCH_WITH_PLANT=1)
+  endif()
+endfunction()
+cmake_language(DEFER DIRECTORY ${CMAKE_SOURCE_DIR} CALL ironflight_estimation_bench_with_plant)
