@@ -177,3 +177,44 @@ TEST(EstimationClosedLoop, RpmDropoutOfOneJetKeepsItsThrustBounded) {
   EXPECT_EQ(degraded, samples);
   EXPECT_EQ(others_not_ok, 0);
 }
+
+// The crane rope snags and is shortened by 10 cm at 0.5 s: the robot is
+// lifted off the ground and hangs on the rope (bouncing and swinging), partly
+// carried by the jets. A dynamic case for the base estimator: accelerations of
+// several m/s^2 and angular rates well above the standing case.
+TEST(EstimationClosedLoop, HangingOnTheCraneRopeWithJets) {
+  RunOptions o;
+  o.duration = 4.0;
+  o.faults = {"tether:snag:0.5:0:0.1"};
+  const RunRecord r = runClosedLoop(o);
+  expectCoverage(r, o.duration);
+  ASSERT_TRUE(allFinite(r));
+  // The robot left the ground and moved.
+  double z0 = r.truth.begin()->second.position.z(), z_max = z0, speed_max = 0.0;
+  for (const auto& [stamp, t] : r.truth) {
+    z_max = std::max(z_max, t.position.z());
+    speed_max = std::max(speed_max, t.linear_velocity_base.norm());
+  }
+  std::cout << "base lifted by " << z_max - z0 << " m, peak speed " << speed_max << " m/s" << std::endl;
+  const auto pos = baseError(r, kSettle, o.duration, positionError);
+  const auto ori = baseError(r, kSettle, o.duration, orientationErrorDeg);
+  const auto vel = baseError(r, kSettle, o.duration, velocityError);
+  print("position_error_m", pos);
+  print("orientation_error_deg", ori);
+  print("velocity_error_mps", vel);
+  EXPECT_GT(z_max - z0, 0.05) << "the robot was not lifted";
+  EXPECT_GT(speed_max, 0.3) << "the robot hardly moved";
+  EXPECT_LT(pos.rms, kPositionGoal);
+  EXPECT_LT(ori.rms, kOrientationGoal);
+  EXPECT_LT(vel.rms, kVelocityGoal);
+  EXPECT_LT(pos.max, kPositionGoal);
+  EXPECT_LT(ori.max, kOrientationGoal);
+  // The turbine's inertial force on its FT sensor is not compensated (the
+  // component has no turbine acceleration input): thrust errors grow with the
+  // bouncing, and stay within the goal on average.
+  for (int j = 0; j < kJets; ++j) {
+    const auto th = thrustError(r, j, kSettle, o.duration);
+    print(("thrust_error_N jet " + std::to_string(j)).c_str(), th);
+    EXPECT_LT(th.rms, kThrustGoal) << "jet " << j;
+  }
+}
