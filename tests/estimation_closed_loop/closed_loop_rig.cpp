@@ -144,9 +144,7 @@ NodeOptions thrustEstimatorOptions(const Calibration& c, double total_thrust) {
     q.insert(q.end(), v.begin(), v.end());
   }
   set(o, "ft_orientation_in_base", seq(q));
-  double mean_mass = 0.0;
-  for (double m : c.turbine_mass) mean_mass += m / kJets;
-  set(o, "turbine_mass", YAML::Node(mean_mass));
+  set(o, "turbine_masses", seq({c.turbine_mass[0], c.turbine_mass[1], c.turbine_mass[2], c.turbine_mass[3]}));
   // FT white noise plus the vibration part, which grows with the total thrust.
   set(o, "force_std", YAML::Node(s.ft.force.white_std + s.ft.force.vibration_std_per_newton * total_thrust));
   set(o, "vibration_std_per_newton", YAML::Node(0.0));

@@ -71,6 +71,11 @@ class ThrustEstimatorNode : public LifecycleNode {
       if (axis.size() != 3) throw std::invalid_argument("parameter 'jet_axis_sensor': expected 3 values [x, y, z]");
       s.jet_axis_sensor = Eigen::Vector3d(axis[0], axis[1], axis[2]);
       s.turbine_mass = param<double>(ps, "turbine_mass", ds.turbine_mass, "[kg] mass carried by each FT sensor");
+      const auto masses = param<std::vector<double>>(
+          ps, "turbine_masses", {}, "[kg] per jet (JET_* order), overrides turbine_mass; empty = turbine_mass for all");
+      if (!masses.empty() && masses.size() != static_cast<std::size_t>(est::kJetCount))
+        throw std::invalid_argument("parameter 'turbine_masses': expected " + std::to_string(est::kJetCount) +
+                                    " values or none, got " + std::to_string(masses.size()));
       s.force_std = param<double>(ps, "force_std", ds.force_std, "[N]");
       s.vibration_std_per_newton = param<double>(ps, "vibration_std_per_newton", ds.vibration_std_per_newton, "[N/N]");
       s.force_saturation = param<double>(ps, "force_saturation", ds.force_saturation, "[N] per axis");
@@ -103,6 +108,7 @@ class ThrustEstimatorNode : public LifecycleNode {
       for (int j = 0; j < est::kJetCount; ++j) {
         p.jet_models[static_cast<std::size_t>(j)] = model;
         p.sensors[static_cast<std::size_t>(j)] = s;
+        if (!masses.empty()) p.sensors[static_cast<std::size_t>(j)].turbine_mass = masses[static_cast<std::size_t>(j)];
       }
       est::validate(p);
       ukf_params_ = p;
@@ -175,8 +181,6 @@ class ThrustEstimatorNode : public LifecycleNode {
       try {
         for (int j = 0; j < est::kJetCount; ++j) {
           const auto u = static_cast<std::size_t>(j);
-          if (have_command_) ukf_.setThrottle(j, command_throttle_[u]);
-          else if (have_telemetry_throttle_) ukf_.setThrottle(j, telemetry_throttle_[u]);
           if (ft_[u]) {
             ft_[u]->sensor_orientation_world = base_orientation_ * sensor_in_base_[u];
             ukf_.setForceTorque(j, *ft_[u]);
@@ -188,6 +192,14 @@ class ThrustEstimatorNode : public LifecycleNode {
           }
         }
         ukf_.advance(now);
+        // The throttle is the process input from now on (the library holds it
+        // until the next call): set after the prediction to now, so a command
+        // is not applied to the interval before it was received.
+        for (int j = 0; j < est::kJetCount; ++j) {
+          const auto u = static_cast<std::size_t>(j);
+          if (have_command_) ukf_.setThrottle(j, command_throttle_[u]);
+          else if (have_telemetry_throttle_) ukf_.setThrottle(j, telemetry_throttle_[u]);
+        }
       } catch (const std::exception& e) {
         std::cerr << "[" << fullyQualifiedName() << "] t=" << now << ": " << e.what() << std::endl;
       }

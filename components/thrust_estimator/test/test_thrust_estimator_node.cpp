@@ -138,3 +138,14 @@ TEST(ThrustEstimatorNode, BadParameterFailsConfigureNamingTheField) {
   EXPECT_NE(node->currentState().id, LifecycleStateId::Inactive);
   EXPECT_NE(node->lastError().find("jets"), std::string::npos) << node->lastError();
 }
+
+TEST(ThrustEstimatorNode, TurbineMassesNeedOneValuePerJet) {
+  ironflight::thrust_estimator_node::registerComponents();
+  Context ctx(isolated());
+  NodeOptions o;
+  o.parameter_overrides["turbine_masses"] = {YAML::Node(std::vector<double>{2.1, 2.5}), "", 0};
+  auto node = ComponentRegistry::instance().create("ironflight/ThrustEstimator", ctx, "thrust_estimator", o);
+  node->configure();
+  EXPECT_NE(node->currentState().id, LifecycleStateId::Inactive);
+  EXPECT_NE(node->lastError().find("turbine_masses"), std::string::npos) << node->lastError();
+}
