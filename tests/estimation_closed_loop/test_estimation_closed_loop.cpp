@@ -13,6 +13,7 @@
 #include <ironflight_msgs/msg/ThrustEstimatePubSubTypes.h>
 
 #include <cmath>
+#include <cstring>
 #include <iostream>
 
 #include "closed_loop_rig.hpp"
@@ -217,4 +218,35 @@ TEST(EstimationClosedLoop, HangingOnTheCraneRopeWithJets) {
     print(("thrust_error_N jet " + std::to_string(j)).c_str(), th);
     EXPECT_LT(th.rms, kThrustGoal) << "jet " << j;
   }
+}
+
+// Lockstep promise (docs/architecture.md): the same closed loop gives the same
+// result whatever the scheduling. Both estimators' outputs must be
+// bit-identical over two runs of the most dynamic case.
+TEST(EstimationClosedLoop, EstimatesAreBitIdenticalOverTwoRuns) {
+  RunOptions o;
+  o.duration = 2.0;
+  o.faults = {"tether:snag:0.5:0:0.1"};
+  const RunRecord a = runClosedLoop(o);
+  const RunRecord b = runClosedLoop(o);
+  auto compareUpTo = [&](const auto& ma, const auto& mb, const char* what, auto equal) {
+    int compared = 0;
+    for (const auto& [stamp, x] : ma) {
+      if (stamp * 1e-9 > o.duration) break;
+      auto it = mb.find(stamp);
+      ASSERT_NE(it, mb.end()) << what << ": no output at t = " << stamp * 1e-9 << " in the second run";
+      ASSERT_TRUE(equal(x, it->second)) << what << " differs at t = " << stamp * 1e-9 << " s";
+      ++compared;
+    }
+    EXPECT_GT(compared, 100) << what;
+  };
+  compareUpTo(a.estimate, b.estimate, "base estimate", [](const BaseSample& x, const BaseSample& y) {
+    return std::memcmp(x.position.data(), y.position.data(), 3 * sizeof(double)) == 0 &&
+           std::memcmp(x.orientation.coeffs().data(), y.orientation.coeffs().data(), 4 * sizeof(double)) == 0 &&
+           std::memcmp(x.linear_velocity_base.data(), y.linear_velocity_base.data(), 3 * sizeof(double)) == 0;
+  });
+  compareUpTo(a.thrust_estimate, b.thrust_estimate, "thrust estimate", [](const ThrustSample& x, const ThrustSample& y) {
+    return std::memcmp(x.thrust.data(), y.thrust.data(), sizeof(x.thrust)) == 0 &&
+           std::memcmp(x.variance.data(), y.variance.data(), sizeof(x.variance)) == 0;
+  });
 }

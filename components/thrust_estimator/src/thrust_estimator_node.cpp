@@ -8,6 +8,7 @@
 
 #include <array>
 #include <cmath>
+#include <deque>
 #include <iostream>
 #include <mutex>
 #include <optional>
@@ -42,6 +43,33 @@ std::uint8_t healthOf(est::EstimatorHealth h) {
     default: return msg::ThrustEstimate_Constants::HEALTH_FAILED;
   }
 }
+
+// Messages that other lockstep nodes publish in the same tick may reach this
+// node before or after its timer runs at that tick; taking only those stamped
+// strictly before now makes a tick's result independent of that race (inputs of
+// earlier ticks are all in, docs/architecture.md "Lockstep").
+template <class T>
+class StampedHistory {
+ public:
+  void add(std::int64_t stamp_ns, const T& value) {
+    if (entries_.size() >= 64) entries_.pop_front();
+    entries_.emplace_back(stamp_ns, value);
+  }
+  // The newest value stamped before now_ns, if any; it and older ones are
+  // removed (the caller keeps the current value).
+  std::optional<T> latestBefore(std::int64_t now_ns) {
+    std::optional<T> found;
+    while (!entries_.empty() && entries_.front().first < now_ns) {
+      found = entries_.front().second;
+      entries_.pop_front();
+    }
+    return found;
+  }
+  void clear() { entries_.clear(); }
+
+ private:
+  std::deque<std::pair<std::int64_t, T>> entries_;  // in arrival order
+};
 
 class ThrustEstimatorNode : public LifecycleNode {
  public:
@@ -145,16 +173,17 @@ class ThrustEstimatorNode : public LifecycleNode {
         });
     command_sub_ = createSubscription<msg::JetCommandPubSubType>(
         "/jets/command", reliable, [this](const msg::JetCommand& c) {
+          std::array<double, 4> throttle{};
+          for (std::size_t j = 0; j < 4; ++j) throttle[j] = c.throttle()[j];
           std::lock_guard<std::mutex> lock(mutex_);
-          for (std::size_t j = 0; j < 4; ++j) command_throttle_[j] = c.throttle()[j];
-          have_command_ = true;
+          commands_.add(toNanoseconds(c.header().stamp()), throttle);
         });
     base_sub_ = createSubscription<nav_msgs::msg::OdometryPubSubType>(
         "/estimation/base", reliable, [this](const nav_msgs::msg::Odometry& o) {
           const Eigen::Quaterniond q = toEigen(o.pose().pose().orientation());
           if (!std::isfinite(q.norm()) || q.norm() < 0.5) return;
           std::lock_guard<std::mutex> lock(mutex_);
-          base_orientation_ = q.normalized();
+          base_orientations_.add(toNanoseconds(o.header().stamp()), q.normalized());
         });
     timer_ = createTimer(period_, [this] { step(); });
     return CallbackResult::Success;
@@ -174,10 +203,16 @@ class ThrustEstimatorNode : public LifecycleNode {
  private:
   void step() {
     if (currentState().id != LifecycleStateId::Active) return;
-    const double now = clock().nowSeconds();
+    const std::int64_t now_ns = clock().nowNs();
+    const double now = static_cast<double>(now_ns) * 1e-9;
     msg::ThrustEstimate out;
     {
       std::lock_guard<std::mutex> lock(mutex_);
+      if (const auto q = base_orientations_.latestBefore(now_ns)) base_orientation_ = *q;
+      if (const auto c = commands_.latestBefore(now_ns)) {
+        command_throttle_ = *c;
+        have_command_ = true;
+      }
       try {
         for (int j = 0; j < est::kJetCount; ++j) {
           const auto u = static_cast<std::size_t>(j);
@@ -230,6 +265,8 @@ class ThrustEstimatorNode : public LifecycleNode {
   bool have_command_ = false;
   bool have_telemetry_throttle_ = false;
   Eigen::Quaterniond base_orientation_ = Eigen::Quaterniond::Identity();
+  StampedHistory<Eigen::Quaterniond> base_orientations_;
+  StampedHistory<std::array<double, 4>> commands_;
   std::shared_ptr<Publisher<msg::ThrustEstimatePubSubType>> thrust_pub_;
   std::vector<std::shared_ptr<Subscription<WrenchPST>>> ft_subs_;
   std::shared_ptr<Subscription<msg::JetTelemetryPubSubType>> telemetry_sub_;
