@@ -120,7 +120,8 @@ struct Scenario {
 
 struct Figures {
   double position = 0.0, orientation_deg = 0.0, velocity = 0.0, thrust_percent = 0.0;
-  double thrust_max_error = 0.0;
+  double thrust_max_error = 0.0, thrust_max_error_time = 0.0;
+  int thrust_max_error_jet = 0;
   double base_step = 0.0, base_step_camera = 0.0, base_step_imu_only = 0.0, thrust_step = 0.0;
   std::string base_health;
 };
@@ -294,7 +295,8 @@ Figures score(Scenario& sc) {
   thrust.initialize(sc.thrust, 0.0);
 
   const double base_settle = 1.0, thrust_settle = 0.5;
-  double sp = 0.0, so = 0.0, sv = 0.0, st = 0.0, st_max = 0.0;
+  double sp = 0.0, so = 0.0, sv = 0.0, st = 0.0, st_max = 0.0, st_max_time = 0.0;
+  int st_max_jet = 0;
   long nb = 0, nt = 0;
   std::vector<double> base_us, thrust_us, base_camera_us, base_imu_only_us;
   using Clock = std::chrono::steady_clock;
@@ -328,7 +330,11 @@ Figures score(Scenario& sc) {
       for (int j = 0; j < kJetCount; ++j) {
         const double e = thrust.getOutput().jets[j].thrust - f.jets[j].thrust;
         st += e * e;
-        st_max = std::max(st_max, std::abs(e));
+        if (std::abs(e) > st_max) {
+          st_max = std::abs(e);
+          st_max_time = f.time;
+          st_max_jet = j;
+        }
         ++nt;
       }
     }
@@ -340,6 +346,8 @@ Figures score(Scenario& sc) {
   r.velocity = std::sqrt(sv / nb);
   r.thrust_percent = 100.0 * std::sqrt(st / nt) / kPeakThrust;
   r.thrust_max_error = st_max;
+  r.thrust_max_error_time = st_max_time;
+  r.thrust_max_error_jet = st_max_jet;
   r.base_step = median(base_us);
   r.base_step_camera = median(base_camera_us);
   r.base_step_imu_only = median(base_imu_only_us);
@@ -365,6 +373,7 @@ bool print(const std::string& prefix, const std::string& source, double duration
   std::printf("%sthrust_rmse_percent_of_peak: %.6f\n", p, r.thrust_percent);
   std::printf("%sthrust_ratio_to_goal: %.3f\n", p, r.thrust_percent / goal.thrust_percent);
   std::printf("%sthrust_max_error_n: %.3f\n", p, r.thrust_max_error);
+  std::printf("%sthrust_max_error_at: jet %d, t = %.4f s\n", p, r.thrust_max_error_jet, r.thrust_max_error_time);
   std::printf("%sbase_step_us: %.3f\n", p, r.base_step);
   std::printf("%sbase_step_ratio_to_goal: %.3f\n", p, r.base_step / goal.step_us);
   std::printf("%sbase_step_with_camera_us: %.3f\n", p, r.base_step_camera);
