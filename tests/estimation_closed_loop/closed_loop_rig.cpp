@@ -337,7 +337,11 @@ ErrorStats baseError(const RunRecord& r, double from, double to, const BaseError
     if (it == r.truth.end()) continue;
     const double err = f(e, it->second);
     sum += err * err;
-    s.max = std::max(s.max, std::isfinite(err) ? err : INFINITY);
+    const double abs_err = std::isfinite(err) ? err : INFINITY;
+    if (abs_err > s.max || s.samples == 0) {
+      s.max = abs_err;
+      s.max_time = t;
+    }
     ++s.samples;
   }
   s.rms = s.samples > 0 ? std::sqrt(sum / s.samples) : NAN;
@@ -355,7 +359,11 @@ ErrorStats thrustError(const RunRecord& r, int jet, double from, double to) {
     if (it == r.thrust_truth.end()) continue;
     const double err = std::abs(e.thrust[j] - it->second.thrust[j]);
     sum += err * err;
-    s.max = std::max(s.max, std::isfinite(err) ? err : INFINITY);
+    const double abs_err = std::isfinite(err) ? err : INFINITY;
+    if (abs_err > s.max || s.samples == 0) {
+      s.max = abs_err;
+      s.max_time = t;
+    }
     ++s.samples;
   }
   s.rms = s.samples > 0 ? std::sqrt(sum / s.samples) : NAN;

@@ -87,6 +87,7 @@ struct ErrorStats {
   int samples = 0;
   double rms = 0.0;
   double max = 0.0;
+  double max_time = 0.0;  // [s] stamp of the largest error
 };
 using BaseErrorFn = std::function<double(const BaseSample& estimate, const BaseSample& truth)>;
 ErrorStats baseError(const RunRecord& r, double from, double to, const BaseErrorFn& f);

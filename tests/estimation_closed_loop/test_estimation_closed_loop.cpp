@@ -30,7 +30,8 @@ constexpr double kThrustGoal = 0.01 * 250;  // [N]
 constexpr double kSettle = 0.5;             // [s] initialisation transient left out of the figures
 
 void print(const char* what, const ErrorStats& s) {
-  std::cout << what << ": rms " << s.rms << " max " << s.max << " (" << s.samples << " samples)" << std::endl;
+  std::cout << what << ": rms " << s.rms << " max " << s.max << " at t = " << s.max_time << " s (" << s.samples
+            << " samples)" << std::endl;
 }
 
 void expectCoverage(const RunRecord& r, double duration) {
@@ -203,6 +204,11 @@ TEST(EstimationClosedLoop, HangingOnTheCraneRopeWithJets) {
   print("position_error_m", pos);
   print("orientation_error_deg", ori);
   print("velocity_error_mps", vel);
+  // The snag is a jerk (the rope goes from slack to ~1 kN in milliseconds):
+  // the largest velocity errors are right after it.
+  const auto vel_after_jerk = baseError(r, 0.7, o.duration, velocityError);
+  print("velocity_error_mps from 0.7 s", vel_after_jerk);
+  EXPECT_LT(vel_after_jerk.max, 1.5 * kVelocityGoal);
   EXPECT_GT(z_max - z0, 0.05) << "the robot was not lifted";
   EXPECT_GT(speed_max, 0.3) << "the robot hardly moved";
   EXPECT_LT(pos.rms, kPositionGoal);
