@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <thread>
@@ -44,8 +45,16 @@ std::string sourceDir() {
 
 // plant.yaml with the turbines already running (the real 6 s start-up would
 // make every test long) and absolute paths, written once per process.
+// Removes the file when the process ends.
+struct TemporaryFile {
+  std::string path;
+  ~TemporaryFile() {
+    if (!path.empty()) std::remove(path.c_str());
+  }
+};
+
 const std::string& plantConfigPath() {
-  static const std::string path = [] {
+  static const TemporaryFile file{[] {
     YAML::Node cfg = YAML::LoadFile(sourceDir() + "/models/ironflight-mk3/plant.yaml");
     cfg["urdf_file"] = sourceDir() + "/models/ironflight-mk3/ironflight_mk3.urdf";
     cfg["jets"]["model_file"] = sourceDir() + "/models/ironflight-mk3/jets.yaml";
@@ -53,8 +62,8 @@ const std::string& plantConfigPath() {
     const std::string p = "/tmp/ironflight_estimation_closed_loop_" + std::to_string(getpid()) + ".yaml";
     std::ofstream(p) << cfg;
     return p;
-  }();
-  return path;
+  }()};
+  return file.path;
 }
 
 jet_model::JetModelParameters jetModel() {
