@@ -372,8 +372,8 @@ std::int64_t ClientBase::takeReply(void* response) {
 
 // ---- timer -----------------------------------------------------------------------
 
-Timer::Timer(Clock clock, std::chrono::nanoseconds period, std::function<void()> cb)
-    : clock_(std::move(clock)), period_(period), callback_(std::move(cb)) {
+Timer::Timer(Clock clock, std::chrono::nanoseconds period, std::function<void()> cb, TimerPhase phase)
+    : clock_(std::move(clock)), period_(period), callback_(std::move(cb)), phase_(phase) {
   if (period_.count() <= 0) throw std::invalid_argument("timer period must be positive");
 }
 
@@ -395,8 +395,9 @@ bool Timer::execute() {
     if (clock_.isSimulated() && now == 0) return false;
     if (!started_) {
       started_ = true;
-      next_ns_ = now + period_.count();
-      return true;  // armed: first run after one period, as rclcpp
+      next_ns_ = phase_ == TimerPhase::AlignedToPeriod ? (now / period_.count() + 1) * period_.count()
+                                                       : now + period_.count();
+      return true;  // armed: first run after one period (as rclcpp) or at the next multiple of it
     }
     if (now < next_ns_) return false;
     next_ns_ += period_.count();
@@ -500,8 +501,9 @@ std::shared_ptr<const Node::ExecutableList> Node::executables() {
   return snapshot_;
 }
 
-std::shared_ptr<Timer> Node::createTimer(std::chrono::nanoseconds period, std::function<void()> cb) {
-  auto t = std::make_shared<Timer>(clock_, period, std::move(cb));
+std::shared_ptr<Timer> Node::createTimer(std::chrono::nanoseconds period, std::function<void()> cb,
+                                         TimerPhase phase) {
+  auto t = std::make_shared<Timer>(clock_, period, std::move(cb), phase);
   t->stalled_ = stalled_;
   keep(t);
   if (auto n = queue_->notifier()) n->notify();

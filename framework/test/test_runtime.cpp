@@ -245,6 +245,9 @@ TEST(Runtime, SimulatedTimeDrivesTimers) {
   auto clock_pub = clock_node.createPublisher<rosgraph_msgs::msg::ClockPubSubType>("/clock", QosProfile::clock());
   std::vector<std::int64_t> fired;
   auto timer = sim_node.createTimer(10ms, [&] { fired.push_back(sim_node.clock().nowNs()); });
+  std::vector<std::int64_t> aligned;
+  auto aligned_timer = sim_node.createTimer(
+      10ms, [&] { aligned.push_back(sim_node.clock().nowNs()); }, TimerPhase::AlignedToPeriod);
   Executor exec;
   exec.add(sim_node);
   ASSERT_TRUE(eventually([&] { return clock_pub->matchedSubscriptions() == 1; }));
@@ -263,6 +266,10 @@ TEST(Runtime, SimulatedTimeDrivesTimers) {
   ASSERT_EQ(fired.size(), 4u);
   EXPECT_EQ(fired.front(), 15000000);
   EXPECT_EQ(fired.back(), 45000000);
+  // Aligned: armed at 5 ms, then at the multiples of 10 ms: 10, 20, 30, 40, 50.
+  ASSERT_EQ(aligned.size(), 5u);
+  EXPECT_EQ(aligned.front(), 10000000);
+  EXPECT_EQ(aligned.back(), 50000000);
 }
 
 TEST(Runtime, MultiThreadedExecutorRunsEntitiesInParallelButEachOneSerially) {

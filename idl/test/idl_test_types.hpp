@@ -440,6 +440,8 @@ inline void fill(ironflight_msgs::msg::ControllerStatus& m, ValueGenerator& g) {
   fill(m.com_position_error(), g);
   fill(m.com_velocity_error(), g);
   m.orientation_error(g.real());
+  m.status(ironflight_msgs::msg::ControllerStatus_Constants::STATUS_FALLBACK);
+  m.message(g.text("qp failed"));
 }
 inline void fill(ironflight_msgs::msg::SafetyStatus& m, ValueGenerator& g) {
   fill(m.header(), g);

@@ -1,6 +1,7 @@
 #include "components.hpp"
 
 #include "ironflight/demo/demo_components.hpp"
+#include "ironflight/flight_controller_node/flight_controller_node.hpp"
 #include "ironflight/plant_node/plant_node.hpp"
 #include "ironflight/jet_control_node/jet_control_node.hpp"
 #include "ironflight/base_estimator_node/base_estimator_node.hpp"
@@ -19,6 +20,7 @@ void registerAllComponents() {
   safety_supervisor::registerComponents();
   base_estimator_node::registerComponents();
   thrust_estimator_node::registerComponents();
+  flight_controller_node::registerComponents();
 }
 
 }  // namespace ironflight::cli

@@ -89,7 +89,10 @@ class JetControlNode : public LifecycleNode {
             input_.telemetry[i].stamp = now;
           }
         });
-    timer_ = createTimer(std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / rate)), [this] { step(); });
+    // Aligned to the multiples of the period: the flight controller plans its
+    // throttle segments on that absolute 10 Hz grid (docs/flight_controller.md).
+    timer_ = createTimer(std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / rate)), [this] { step(); },
+                         TimerPhase::AlignedToPeriod);
     return CallbackResult::Success;
   }
   CallbackResult on_cleanup(LifecycleStateId) override {

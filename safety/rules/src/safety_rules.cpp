@@ -202,6 +202,7 @@ void SafetyMonitor::initialize(const SafetyParameters& parameters) {
   for (auto& w : command_window_) w.clear();
   decision_ = {};
   log_.clear();
+  seen_active_.clear();
   pending_.clear();
   started_ = false;
   initialized_ = true;
@@ -427,10 +428,15 @@ const SafetyDecision& SafetyMonitor::evaluate(const SafetySnapshot& s, double no
     next(value(j.telemetry_stamp != kNever, j.state == TurbineState::fault ? 1.0 : 0.0, "jet control reports fault"));
   }
   for (const auto& n : p_.critical_nodes) {
+    // "Leaving the active state": a node not yet activated (the flight
+    // controller before take-off) is not a fault; one that was active since
+    // initialize() and is not any more is. The heartbeat rule covers a
+    // node that never showed up.
     const auto it = s.nodes.find(n);
     const NodeLifecycleState state = it == s.nodes.end() ? NodeLifecycleState::unknown : it->second.state;
-    next(flag(state != NodeLifecycleState::active,
-              "state " + std::to_string(static_cast<int>(state)) + (it == s.nodes.end() ? " (never reported)" : "")));
+    if (state == NodeLifecycleState::active) seen_active_.insert(n);
+    next(flag(seen_active_.count(n) && state != NodeLifecycleState::active,
+              "left the active state: state " + std::to_string(static_cast<int>(state))));
   }
   for (const auto& n : p_.critical_nodes) {
     const auto it = s.nodes.find(n);

@@ -313,15 +313,30 @@ TEST(SafetyRules, NodeLeavingActiveFires) {
   EXPECT_EQ(sc.monitor.log().back().rule, "node_inactive[flight_controller]");
 }
 
-TEST(SafetyRules, CriticalNodeNeverHeardFromTimesOut) {
+TEST(SafetyRules, CriticalNodeNeverHeardFromTimesOutOnItsHeartbeat) {
   Scene sc;
   sc.tweak = [](SafetySnapshot& s, double) { s.nodes.erase("thrust_estimator"); };
-  EXPECT_EQ(sc.run(sc.p.node_inactive.debounce - 0.05), Action::none);
-  sc.run(0.1);
-  EXPECT_TRUE(sc.monitor.rule("node_inactive[thrust_estimator]")->fired);
-  EXPECT_FALSE(sc.monitor.rule("node_heartbeat[thrust_estimator]")->fired);
+  sc.run(sc.p.node_inactive.debounce + 0.1);
+  // Never active is not "left the active state"; the heartbeat rule covers it.
+  EXPECT_FALSE(sc.monitor.rule("node_inactive[thrust_estimator]")->fired);
   sc.run(sc.p.node_heartbeat.threshold);
   EXPECT_TRUE(sc.monitor.rule("node_heartbeat[thrust_estimator]")->fired);
+}
+
+TEST(SafetyRules, NodeNotYetActiveIsNoFaultUntilItLeavesActive) {
+  // The flight controller is activated after the supervisor (take-off sequence).
+  Scene sc;
+  bool fc_active = false;
+  sc.tweak = [&](SafetySnapshot& s, double) {
+    s.setNodeState("flight_controller", fc_active ? NodeLifecycleState::active : NodeLifecycleState::inactive);
+  };
+  EXPECT_EQ(sc.run(1.0), Action::none);
+  EXPECT_FALSE(sc.monitor.rule("node_inactive[flight_controller]")->fired);
+  fc_active = true;
+  EXPECT_EQ(sc.run(0.5), Action::none);
+  fc_active = false;
+  EXPECT_EQ(sc.run(sc.p.node_inactive.debounce + 0.1), Action::jets_shutdown);
+  EXPECT_EQ(sc.monitor.decision().rule, "node_inactive[flight_controller]");
 }
 
 TEST(SafetyRules, EmergencyStopFiresImmediately) {

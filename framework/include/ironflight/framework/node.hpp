@@ -270,9 +270,16 @@ class Client : public ClientBase {
   std::map<std::int64_t, std::promise<Response>> pending_;
 };
 
+// When a timer first fires: one period after it is armed (rclcpp's
+// behaviour), or at the next multiple of its period on its clock, so that
+// timers of different nodes with the same period tick together (jet control
+// and the flight controller's 10 Hz throttle grid, whatever their start time).
+enum class TimerPhase { FromStart, AlignedToPeriod };
+
 class Timer : public Executable {
  public:
-  Timer(Clock clock, std::chrono::nanoseconds period, std::function<void()> cb);
+  Timer(Clock clock, std::chrono::nanoseconds period, std::function<void()> cb,
+        TimerPhase phase = TimerPhase::FromStart);
   bool execute() override;
   bool isDue() const override;
   bool nextWallDeadline(std::chrono::steady_clock::time_point* t) const override;
@@ -286,6 +293,7 @@ class Timer : public Executable {
   Clock clock_;
   std::chrono::nanoseconds period_;
   std::function<void()> callback_;
+  TimerPhase phase_ = TimerPhase::FromStart;
   std::int64_t next_ns_ = 0;
   bool started_ = false;
   std::atomic<bool> cancelled_{false};
@@ -357,7 +365,8 @@ class Node {
     return c;
   }
   // A timer on the node's ROS clock (simulated time when use_sim_time is set).
-  std::shared_ptr<Timer> createTimer(std::chrono::nanoseconds period, std::function<void()> cb);
+  std::shared_ptr<Timer> createTimer(std::chrono::nanoseconds period, std::function<void()> cb,
+                                     TimerPhase phase = TimerPhase::FromStart);
   // A timer on the steady wall clock, whatever use_sim_time says.
   std::shared_ptr<Timer> createWallTimer(std::chrono::nanoseconds period, std::function<void()> cb);
 

@@ -37,6 +37,7 @@
 #include <deque>
 #include <limits>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -262,6 +263,7 @@ class SafetyMonitor {
   const SafetyParameters& parameters() const { return p_; }
 
  private:
+  std::set<std::string> seen_active_;  // critical nodes seen active since initialize()
   struct Measurement {
     bool available = false;
     double value = 0.0;

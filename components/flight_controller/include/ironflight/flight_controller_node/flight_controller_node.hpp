@@ -1,0 +1,24 @@
+// Component ironflight/FlightController: the multi-rate LPV MPC
+// (ironflight_flight_control) as a lifecycle node. Thin: topics, parameters,
+// timing; the math is the library's.
+//
+// Ports (docs/flight_controller_node.md):
+//   in   /estimation/base     nav_msgs/Odometry            base pose (world), twist (base frame)
+//   in   /estimation/thrust   ironflight_msgs/ThrustEstimate  thrust and thrust rate per jet
+//   in   /joint_states        sensor_msgs/JointState       measured joints (by name)
+//   in   /jets/command        ironflight_msgs/JetCommand   throttles jet control applies now
+//   in   /jets/telemetry      ironflight_msgs/JetTelemetry  turbine states: take-off waits for all lit
+//   out  /joint_references    sensor_msgs/JointState       8 arm joints, every cycle (200 Hz)
+//   out  /jets/setpoint       ironflight_msgs/JetCommand   throttles for the next 10 Hz boundary
+//   out  /flight/reference    ironflight_msgs/FlightReference  reference now, phase, alpha
+//   out  /controller/status   ironflight_msgs/ControllerStatus  QP status, errors, OK/FALLBACK/FAILED
+// Timing: one MPC cycle per `mpc_period` of the node clock (simulated time in
+// lockstep), on the multiples of the period.
+#pragma once
+
+namespace ironflight::flight_controller_node {
+
+// Adds "ironflight/FlightController" to the framework's ComponentRegistry.
+void registerComponents();
+
+}  // namespace ironflight::flight_controller_node

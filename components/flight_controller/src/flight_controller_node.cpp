@@ -1,0 +1,428 @@
+#include "ironflight/flight_controller_node/flight_controller_node.hpp"
+
+#include <ironflight_msgs/msg/ControllerStatusPubSubTypes.h>
+#include <ironflight_msgs/msg/FlightReferencePubSubTypes.h>
+#include <ironflight_msgs/msg/JetCommandPubSubTypes.h>
+#include <ironflight_msgs/msg/JetTelemetryPubSubTypes.h>
+#include <ironflight_msgs/msg/ThrustEstimatePubSubTypes.h>
+#include <nav_msgs/msg/OdometryPubSubTypes.h>
+#include <sensor_msgs/msg/JointStatePubSubTypes.h>
+
+#include <cmath>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <mutex>
+#include <optional>
+#include <sstream>
+
+#include "ironflight/flight_control/centroidal_state.hpp"
+#include "ironflight/flight_control/multi_rate_mpc.hpp"
+#include "ironflight/flight_control/reference_generator.hpp"
+#include "ironflight/framework/component_registry.hpp"
+#include "ironflight/framework/msg_conversions.hpp"
+#include "ironflight/qp/qp_io.hpp"
+
+namespace ironflight::flight_controller_node {
+
+using namespace framework;
+namespace msg = ironflight_msgs::msg;
+namespace fc = ironflight::flight_control;
+
+namespace {
+
+std::string resolvePath(const std::string& path) {
+  if (path.empty() || std::filesystem::path(path).is_absolute() || std::filesystem::exists(path)) return path;
+  if (const char* src = std::getenv("IRONFLIGHT_SOURCE_DIR")) {
+    const std::string p = std::string(src) + "/" + path;
+    if (std::filesystem::exists(p)) return p;
+  }
+  return path;
+}
+
+std::uint8_t phaseMsg(fc::FlightPhase p) {
+  namespace C = msg::FlightReference_Constants;
+  switch (p) {
+    case fc::FlightPhase::Takeoff: return C::PHASE_TAKEOFF;
+    case fc::FlightPhase::Climb: return C::PHASE_CLIMB;
+    case fc::FlightPhase::Square: return C::PHASE_SQUARE;
+    case fc::FlightPhase::Hover: return C::PHASE_HOVER;
+    case fc::FlightPhase::Descent: return C::PHASE_DESCENT;
+    case fc::FlightPhase::Landing: return C::PHASE_LANDING;
+    case fc::FlightPhase::Finished: return C::PHASE_LANDED;
+  }
+  return C::PHASE_GROUNDED;
+}
+
+std::uint8_t qpStatusMsg(qp::QpStatus s) {
+  namespace C = msg::ControllerStatus_Constants;
+  switch (s) {
+    case qp::QpStatus::Solved: return C::QP_SOLVED;
+    case qp::QpStatus::IterationLimit: return C::QP_MAX_ITERATIONS;
+    case qp::QpStatus::PrimalInfeasible:
+    case qp::QpStatus::DualInfeasible: return C::QP_INFEASIBLE;
+    case qp::QpStatus::NumericalFailure: return C::QP_NUMERICAL_ERROR;
+    default: return C::QP_NOT_RUN;
+  }
+}
+
+Eigen::Quaterniond quaternionFromRpy(const Eigen::Vector3d& rpy) {
+  return Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
+         Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX());
+}
+
+class FlightControllerNode : public LifecycleNode {
+ public:
+  using LifecycleNode::LifecycleNode;
+
+ protected:
+  CallbackResult on_configure(LifecycleStateId) override {
+    try {
+      if (!declared_) declareParameters();
+      configureFromParameters();
+    } catch (const std::exception& e) {
+      setError(std::string("flight controller: ") + e.what());
+      std::cerr << "[" << fullyQualifiedName() << "] configure failed: " << e.what() << std::endl;
+      return CallbackResult::Failure;
+    }
+    if (!command_pub_) createEndpoints();
+    return CallbackResult::Success;
+  }
+
+  CallbackResult on_activate(LifecycleStateId) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    try {
+      mpc_.initialize(mpc_parameters_);  // fresh integrals and no stale plan
+    } catch (const std::exception& e) {
+      setError(std::string("flight controller: ") + e.what());
+      return CallbackResult::Failure;
+    }
+    reference_.initialize(reference_parameters_);  // the mission starts at the first cycle with all inputs
+    last_status_ = 255;
+    cycles_ = 0;
+    return CallbackResult::Success;
+  }
+
+  CallbackResult on_deactivate(LifecycleStateId) override { return CallbackResult::Success; }
+
+ private:
+  void declareParameters() {
+    auto& ps = parameters();
+    mpc_file_ = ps.declare<std::string>("mpc_config", "components/flight_controller/lib/config/mpc.yaml",
+                                        "MpcParameters YAML (docs/flight_controller.md)");
+    model_file_ = ps.declare<std::string>("model", "models/ironflight-mk3/ironflight_mk3.urdf",
+                                          "URDF of the robot (jet geometry, CoM, momenta)");
+    jet_frames_ = ps.declare<std::vector<std::string>>(
+        "jet_frames", {"l_arm_jet_turbine", "r_arm_jet_turbine", "chest_l_jet_turbine", "chest_r_jet_turbine"},
+        "URDF frames of the 4 jets (thrust along -z), in ThrustEstimate/JetCommand order");
+    input_timeout_ = ps.declare<double>("input_timeout", 0.05, "[s] estimates older than this: no command",
+                                        ParameterRange{0.001, 10.0});
+    wait_for_jets_ = ps.declare<bool>("wait_for_jets", true,
+                                      "start the mission reference (alpha ramp) only once /jets/telemetry reports "
+                                      "every turbine idle or running");
+    log_period_ = ps.declare<double>("log_period", 0.0, "[s] print a one-line state summary this often; 0 = off",
+                                     ParameterRange{0.0, 3600.0});
+    qp_dump_dir_ = ps.declare<std::string>("qp_dump_dir", "",
+                                           "folder where the QP of every failed cycle is written (qp_io format)");
+    fc::ReferenceParameters d;
+    auto& r = reference_parameters_;
+    r.takeoff_duration = ps.declare<double>("takeoff_duration", d.takeoff_duration, "[s] alpha ramp 0 -> 1");
+    r.climb_height = ps.declare<double>("climb_height", d.climb_height, "[m]");
+    r.climb_duration = ps.declare<double>("climb_duration", d.climb_duration, "[s]");
+    r.square_side = ps.declare<double>("square_side", d.square_side, "[m]; 0 skips the square");
+    r.square_leg_duration = ps.declare<double>("square_leg_duration", d.square_leg_duration, "[s] per side");
+    r.hover_duration = ps.declare<double>("hover_duration", d.hover_duration, "[s]");
+    r.descent_duration = ps.declare<double>("descent_duration", d.descent_duration, "[s]");
+    r.landing_duration = ps.declare<double>("landing_duration", d.landing_duration, "[s] alpha ramp 1 -> 0");
+    declared_ = true;
+  }
+
+  void configureFromParameters() {
+    if (jet_frames_.size() != static_cast<size_t>(fc::kNumJets)) {
+      throw std::invalid_argument("parameter 'jet_frames': expected 4 frame names, got " +
+                                  std::to_string(jet_frames_.size()));
+    }
+    fc::validate(reference_parameters_);
+    mpc_parameters_ = fc::loadMpcParameters(resolvePath(mpc_file_));
+    mpc_.initialize(mpc_parameters_);  // validates (names the field)
+    std::array<std::string, fc::kNumJets> frames;
+    for (int i = 0; i < fc::kNumJets; ++i) frames[static_cast<size_t>(i)] = jet_frames_[static_cast<size_t>(i)];
+    state_builder_.initialize(robot_model::loadRobotModel(resolvePath(model_file_)), frames);
+    model_joint_names_ = state_builder_.kinematics().jointNames();
+    if (!qp_dump_dir_.empty()) std::filesystem::create_directories(qp_dump_dir_);
+  }
+
+  void createEndpoints() {
+    const auto reliable = QosProfile{}.reliable().keepLast(10);
+    joint_reference_pub_ = createPublisher<sensor_msgs::msg::JointStatePubSubType>("/joint_references", reliable);
+    command_pub_ = createPublisher<msg::JetCommandPubSubType>("/jets/setpoint", reliable);
+    reference_pub_ = createPublisher<msg::FlightReferencePubSubType>("/flight/reference", reliable);
+    status_pub_ = createPublisher<msg::ControllerStatusPubSubType>("/controller/status", reliable);
+    base_sub_ = createSubscription<nav_msgs::msg::OdometryPubSubType>(
+        "/estimation/base", reliable, [this](const nav_msgs::msg::Odometry& m) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          base_ = m;
+        });
+    thrust_sub_ = createSubscription<msg::ThrustEstimatePubSubType>(
+        "/estimation/thrust", reliable, [this](const msg::ThrustEstimate& m) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          thrust_ = m;
+        });
+    joints_sub_ = createSubscription<sensor_msgs::msg::JointStatePubSubType>(
+        "/joint_states", QosProfile{}.reliable().keepLast(100), [this](const sensor_msgs::msg::JointState& m) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          joints_ = m;
+        });
+    applied_sub_ = createSubscription<msg::JetCommandPubSubType>(
+        "/jets/command", reliable, [this](const msg::JetCommand& m) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          applied_ = m;
+        });
+    telemetry_sub_ = createSubscription<msg::JetTelemetryPubSubType>(
+        "/jets/telemetry", reliable, [this](const msg::JetTelemetry& m) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          telemetry_ = m;
+        });
+    const auto period = std::chrono::nanoseconds(static_cast<std::int64_t>(std::llround(mpc_parameters_.horizon.mpc_period * 1e9)));
+    timer_ = createTimer(period, [this] { cycle(); }, TimerPhase::AlignedToPeriod);
+  }
+
+  bool jetsLit() const {
+    if (!telemetry_) return false;
+    namespace T = msg::JetTelemetry_Constants;
+    for (auto st : telemetry_->state()) {
+      if (st != T::STATE_IDLE && st != T::STATE_RUNNING) return false;
+    }
+    return true;
+  }
+
+  // Why the inputs cannot make an MPC input now ("" when they can).
+  std::string buildInput(double now, fc::MpcInput& in) {
+    if (!base_) return "no base estimate on /estimation/base";
+    if (!thrust_) return "no thrust estimate on /estimation/thrust";
+    if (!joints_) return "no /joint_states";
+    const double base_age = now - toSeconds(base_->header().stamp());
+    const double thrust_age = now - toSeconds(thrust_->header().stamp());
+    const double joints_age = now - toSeconds(joints_->header().stamp());
+    std::ostringstream why;
+    if (base_age > input_timeout_) why << "base estimate " << base_age << " s old; ";
+    if (thrust_age > input_timeout_) why << "thrust estimate " << thrust_age << " s old; ";
+    if (joints_age > input_timeout_) why << "joint states " << joints_age << " s old; ";
+    if (!why.str().empty()) return why.str();
+
+    robot_model::KinematicState ks;
+    const auto& pose = base_->pose().pose();
+    const Eigen::Quaterniond q = toEigen(pose.orientation()).normalized();
+    ks.base_pose.linear() = q.toRotationMatrix();
+    ks.base_pose.translation() = toEigen(pose.position());
+    // nav_msgs convention: the twist is in child_frame_id (the base frame).
+    ks.base_linear_velocity = q * toEigen(base_->twist().twist().linear());
+    ks.base_angular_velocity = q * toEigen(base_->twist().twist().angular());
+    const auto nj = static_cast<Eigen::Index>(model_joint_names_.size());
+    ks.joint_positions = Eigen::VectorXd::Zero(nj);
+    ks.joint_velocities = Eigen::VectorXd::Zero(nj);
+    const auto& names = joints_->name();
+    std::vector<bool> seen(static_cast<size_t>(nj), false);
+    for (size_t k = 0; k < names.size(); ++k) {
+      for (Eigen::Index j = 0; j < nj; ++j) {
+        if (model_joint_names_[static_cast<size_t>(j)] != names[k]) continue;
+        if (k < joints_->position().size()) ks.joint_positions[j] = joints_->position()[k];
+        if (k < joints_->velocity().size()) ks.joint_velocities[j] = joints_->velocity()[k];
+        seen[static_cast<size_t>(j)] = true;
+      }
+    }
+    for (int a = 0; a < fc::kNumJoints; ++a) {
+      if (!seen[static_cast<size_t>(state_builder_.armJointIndices()[static_cast<size_t>(a)])])
+        return std::string("arm joint '") + fc::kArmJointNames[static_cast<size_t>(a)] + "' missing from /joint_states";
+    }
+    state_builder_.compute(ks, in);
+    for (int i = 0; i < fc::kNumJets; ++i) {
+      in.thrust[i] = thrust_->thrust()[static_cast<size_t>(i)];
+      in.thrust_rate[i] = thrust_->thrust_rate()[static_cast<size_t>(i)];
+      in.throttles[i] = applied_ ? applied_->throttle()[static_cast<size_t>(i)] : 0.0;
+    }
+    in.time = now;
+    return "";
+  }
+
+  void cycle() {
+    if (currentState().id != LifecycleStateId::Active) return;
+    std::lock_guard<std::mutex> lock(mutex_);
+    const double now = clock().nowSeconds();
+    const auto stamp = toTimeMsg(clock().nowNs());
+    fc::MpcInput in;
+    std::string waiting;
+    try {
+      waiting = buildInput(now, in);
+    } catch (const std::exception& e) {
+      waiting = std::string("bad input: ") + e.what();
+    }
+    msg::ControllerStatus status;
+    status.header().stamp(stamp);
+    if (!waiting.empty()) {
+      status.status(msg::ControllerStatus_Constants::STATUS_WAITING);
+      status.qp_status(msg::ControllerStatus_Constants::QP_NOT_RUN);
+      status.message(waiting);
+      status.phase(reference_.started() ? phaseMsg(reference_.phase(now)) : msg::FlightReference_Constants::PHASE_GROUNDED);
+      report(status);
+      status_pub_->publish(status);
+      return;
+    }
+    if (!reference_.started()) {
+      if (wait_for_jets_ && !jetsLit()) {
+        status.status(msg::ControllerStatus_Constants::STATUS_WAITING);
+        status.qp_status(msg::ControllerStatus_Constants::QP_NOT_RUN);
+        status.phase(msg::FlightReference_Constants::PHASE_SPOOL_UP);
+        std::ostringstream why;
+        why << "waiting for every turbine to reach idle (/jets/telemetry)";
+        status.message(why.str());
+        report(status);
+        status_pub_->publish(status);
+        return;
+      }
+      reference_.start(now, in.com_position, in.rpy);
+      std::cout << "[" << fullyQualifiedName() << "] t=" << now << " mission reference started at CoM ("
+                << in.com_position.transpose() << "), alpha ramp of " << reference_parameters_.takeoff_duration
+                << " s" << std::endl;
+    }
+    in.reference = reference_.sample(now, mpc_.horizonNodeTimes());
+    bool ok = false;
+    try {
+      mpc_.setInput(in);
+      ok = mpc_.advance();
+    } catch (const std::exception& e) {
+      status.status(msg::ControllerStatus_Constants::STATUS_WAITING);
+      status.message(std::string("bad MPC input: ") + e.what());
+      report(status);
+      status_pub_->publish(status);
+      return;
+    }
+    ++cycles_;
+    const fc::MpcOutput& out = mpc_.getOutput();
+    if (!ok && !qp_dump_dir_.empty() && out.qp_status != qp::QpStatus::Solved) {
+      std::ostringstream f;
+      f << qp_dump_dir_ << "/qp_t" << std::fixed << std::setprecision(3) << now << ".qp";
+      try {
+        qp::writeQp(f.str(), mpc_.qpProblem());
+      } catch (const std::exception& e) {
+        std::cerr << "[" << fullyQualifiedName() << "] cannot write " << f.str() << ": " << e.what() << std::endl;
+      }
+    }
+
+    if (out.status != fc::MpcStatus::Failed) {
+      sensor_msgs::msg::JointState refs;
+      refs.header().stamp(stamp);
+      for (int j = 0; j < fc::kNumJoints; ++j) {
+        refs.name().push_back(fc::kArmJointNames[static_cast<size_t>(j)]);
+        refs.position().push_back(out.joint_position_references[j]);
+      }
+      joint_reference_pub_->publish(refs);
+      // The last cycle before a 10 Hz boundary decides the throttle applied there.
+      if (now + mpc_parameters_.horizon.mpc_period > out.throttle_setpoint_time - 1e-9) {
+        msg::JetCommand sp;
+        sp.header().stamp(stamp);
+        for (int i = 0; i < fc::kNumJets; ++i) sp.throttle()[static_cast<size_t>(i)] = out.throttle_setpoints[i];
+        command_pub_->publish(sp);
+      }
+    }
+
+    const fc::ReferencePoint r = reference_.evaluate(now);
+    const fc::FlightPhase phase = reference_.phase(now);
+    msg::FlightReference ref;
+    ref.header().stamp(stamp);
+    ref.header().frame_id("world");
+    ref.com_position(toPointMsg(r.com_position));
+    ref.com_velocity(toVector3Msg(r.com_velocity));
+    ref.base_orientation(toQuaternionMsg(quaternionFromRpy(r.rpy)));
+    ref.alpha(r.alpha);
+    ref.phase(phaseMsg(phase));
+    reference_pub_->publish(ref);
+
+    namespace C = msg::ControllerStatus_Constants;
+    status.phase(phaseMsg(phase));
+    status.alpha(r.alpha);
+    status.qp_status(qpStatusMsg(out.qp_status));
+    status.qp_iterations(static_cast<std::uint32_t>(out.qp_iterations));
+    status.solve_time(out.cycle_time_s);
+    status.fallback_active(out.fallback_active);
+    status.com_position_error(toVector3Msg(r.com_position - in.com_position));
+    status.com_velocity_error(toVector3Msg(r.com_velocity - in.linear_momentum / in.geometry.mass));
+    const Eigen::Quaterniond q_meas = quaternionFromRpy(in.rpy), q_ref = quaternionFromRpy(r.rpy);
+    status.orientation_error(q_meas.angularDistance(q_ref));
+    status.status(out.status == fc::MpcStatus::Ok ? C::STATUS_OK
+                  : out.status == fc::MpcStatus::Fallback ? C::STATUS_FALLBACK
+                                                          : C::STATUS_FAILED);
+    status.message(out.status == fc::MpcStatus::Ok ? "" : out.message);
+    report(status);
+    status_pub_->publish(status);
+    if (log_period_ > 0.0 && now >= next_log_) {
+      next_log_ = now + log_period_;
+      std::ostringstream l;
+      l << std::fixed << std::setprecision(3) << "[" << fullyQualifiedName() << "] t=" << now << " " << fc::toString(phase)
+        << " alpha=" << r.alpha << " com=(" << in.com_position.transpose() << ") ref=(" << r.com_position.transpose()
+        << ") rpy=(" << in.rpy.transpose() << ") L=(" << in.angular_momentum.transpose() << ") T=("
+        << in.thrust.transpose() << ") u=(" << out.throttle_setpoints.transpose() << ") q=("
+        << out.joint_position_references.transpose() << ") qp=" << qp::toString(out.qp_status) << "/"
+        << out.qp_iterations;
+      std::cout << l.str() << std::endl;
+    }
+    if (phase != last_phase_) {
+      std::cout << "[" << fullyQualifiedName() << "] t=" << now << " phase " << fc::toString(phase) << std::endl;
+      last_phase_ = phase;
+    }
+  }
+
+  // Logs status changes (not every cycle).
+  void report(const msg::ControllerStatus& s) {
+    if (s.status() == last_status_) return;
+    last_status_ = s.status();
+    static const char* names[] = {"OK", "FALLBACK", "FAILED", "WAITING"};
+    std::cout << "[" << fullyQualifiedName() << "] t=" << clock().nowSeconds() << " status "
+              << (s.status() < 4 ? names[s.status()] : "?") << (s.message().empty() ? "" : ": ") << s.message()
+              << std::endl;
+  }
+
+  bool declared_ = false;
+  std::string mpc_file_, model_file_, qp_dump_dir_;
+  std::vector<std::string> jet_frames_;
+  double input_timeout_ = 0.05;
+  bool wait_for_jets_ = true;
+  double log_period_ = 0.0, next_log_ = 0.0;
+  fc::MpcParameters mpc_parameters_;
+  fc::ReferenceParameters reference_parameters_;
+  fc::MultiRateMpc mpc_;
+  fc::ReferenceGenerator reference_;
+  fc::CentroidalStateBuilder state_builder_;
+  std::vector<std::string> model_joint_names_;
+
+  std::mutex mutex_;
+  std::optional<nav_msgs::msg::Odometry> base_;
+  std::optional<msg::ThrustEstimate> thrust_;
+  std::optional<sensor_msgs::msg::JointState> joints_;
+  std::optional<msg::JetCommand> applied_;
+  std::optional<msg::JetTelemetry> telemetry_;
+  std::uint8_t last_status_ = 255;
+  fc::FlightPhase last_phase_ = fc::FlightPhase::Finished;
+  long cycles_ = 0;
+
+  std::shared_ptr<Publisher<sensor_msgs::msg::JointStatePubSubType>> joint_reference_pub_;
+  std::shared_ptr<Publisher<msg::JetCommandPubSubType>> command_pub_;
+  std::shared_ptr<Publisher<msg::FlightReferencePubSubType>> reference_pub_;
+  std::shared_ptr<Publisher<msg::ControllerStatusPubSubType>> status_pub_;
+  std::shared_ptr<Subscription<nav_msgs::msg::OdometryPubSubType>> base_sub_;
+  std::shared_ptr<Subscription<msg::ThrustEstimatePubSubType>> thrust_sub_;
+  std::shared_ptr<Subscription<sensor_msgs::msg::JointStatePubSubType>> joints_sub_;
+  std::shared_ptr<Subscription<msg::JetCommandPubSubType>> applied_sub_;
+  std::shared_ptr<Subscription<msg::JetTelemetryPubSubType>> telemetry_sub_;
+  std::shared_ptr<Timer> timer_;
+};
+
+}  // namespace
+
+void registerComponents() {
+  ComponentRegistry::instance().add<FlightControllerNode>(
+      "ironflight/FlightController",
+      "200 Hz multi-rate LPV MPC: /joint_references every cycle, /jets/setpoint at 10 Hz, alpha take-off");
+}
+
+}  // namespace ironflight::flight_controller_node
