@@ -1,1 +1,4 @@
+ironflight_add_subdirectory_if_present(bag)
+ironflight_add_subdirectory_if_present(report)
+ironflight_add_subdirectory_if_present(mission)
 ironflight_add_subdirectory_if_present(ironflight)
