@@ -1,0 +1,24 @@
+# Mission runner (docs/mission.md): mission_core is the plain part (the
+# `mission:` schema, statistics from time-stamped samples, the summary; no DDS),
+# mission the thin DDS runner used by `ironflight launch`.
+ironflight_add_library(mission_core
+  SOURCES src/mission_config.cpp src/mission_monitor.cpp src/mission_summary.cpp
+  PUBLIC_LIBS ironflight_framework_core Eigen3::Eigen yaml-cpp)
+
+ironflight_add_test(test_mission_config
+  SOURCES test/test_mission_config.cpp
+  LIBS ironflight_mission_core)
+ironflight_add_test(test_mission_monitor
+  SOURCES test/test_mission_monitor.cpp
+  LIBS ironflight_mission_core)
+
+if(TARGET ironflight_framework)
+  ironflight_add_library(mission
+    SOURCES src/mission_runner.cpp
+    PUBLIC_LIBS ironflight_mission_core ironflight_framework)
+  ironflight_add_test(test_mission_launch
+    SOURCES test/test_mission_launch.cpp
+    LIBS ironflight_test_support
+    LABEL integration TIMEOUT 240)
+  add_dependencies(test_mission_launch ironflight)
+endif()

@@ -1,0 +1,140 @@
+// MissionMonitor: what the mission runner knows about a flight, from
+// time-stamped samples (no DDS here; the runner feeds it from the topics).
+//
+// Inputs (all times in simulated seconds, the sample's header stamp):
+//   setClock(t)                        /clock
+//   addReference(t, com, q, alpha, ph) /flight/reference
+//   addGroundTruthCom(t, com)          /ground_truth/com
+//   addGroundTruthBase(t, q)           /ground_truth/base (orientation)
+//   setControllerStatus(t, status, orientation_error)   /controller/status
+//   setSafetyStatus(t, armed, action, fired_rules)      /safety/status
+//   addSafetyEvent(event)                               /safety/events
+//   setJetStates(t, states)                             /jets/telemetry
+// Outputs:
+//   conditions (jetsLit(), landed(), ...), abortReason(), progressLine(),
+//   statistics() -> FlightStatistics.
+//
+// Tracking errors compare each ground-truth sample with the reference
+// interpolated at the sample's time (the reference runs at the controller's
+// 200 Hz, ground truth at 1 kHz; samples of either topic can arrive first, so a
+// ground-truth sample waits until a reference at or after its time is known).
+// Ground-truth samples before the first reference are not scored.
+// Thread-safe: every method locks (the runner's callbacks run in DDS threads).
+#pragma once
+
+#include <Eigen/Geometry>
+#include <array>
+#include <cstdint>
+#include <deque>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ironflight/mission/mission_config.hpp"
+
+namespace ironflight::mission {
+
+// Values of ironflight_msgs (kept here so that this library needs no IDL).
+namespace codes {
+constexpr std::uint8_t kPhaseLanded = 8;
+constexpr std::uint8_t kActionLand = 3;
+constexpr std::uint8_t kActionJetsShutdown = 4;
+constexpr std::uint8_t kJetOff = 0, kJetStarting = 1, kJetIdle = 2, kJetRunning = 3, kJetStopping = 4, kJetFault = 5;
+constexpr std::uint8_t kControllerFailed = 2;
+}  // namespace codes
+
+std::string phaseName(std::uint8_t phase);    // "takeoff", ...
+std::string actionName(std::uint8_t action);  // "NONE", "JETS_SHUTDOWN", ...
+std::string jetStateName(std::uint8_t state);  // "RUNNING", ...
+
+struct SafetyEventRecord {
+  double t = 0.0;
+  std::string rule;
+  std::uint8_t action = 0;
+  std::string kind;  // fired | cleared | reset
+  double value = 0.0;
+  double threshold = 0.0;
+};
+
+struct FlightStatistics {
+  double sim_start_s = 0.0, sim_end_s = 0.0;  // first and last /clock seen
+  std::size_t tracked_samples = 0;            // ground-truth CoM samples scored against the reference
+  Eigen::Vector3d com_rmse = Eigen::Vector3d::Zero();       // [m] per axis
+  Eigen::Vector3d com_max_error = Eigen::Vector3d::Zero();  // [m] per axis, absolute
+  double max_attitude_error_deg = 0.0;                      // ground truth vs reference base orientation
+  double max_attitude_error_at_s = 0.0;
+  std::size_t attitude_samples = 0;
+  double time_airborne_s = 0.0;       // ground-truth CoM z > initial + airborne_margin
+  double initial_com_z = 0.0;
+  double max_com_z = 0.0;             // [m] world
+  bool has_ground_truth = false;
+  std::vector<SafetyEventRecord> safety_events;
+};
+
+class MissionMonitor {
+ public:
+  explicit MissionMonitor(double airborne_margin_m = 0.05);
+
+  void setClock(double t);
+  void addReference(double t, const Eigen::Vector3d& com, const Eigen::Quaterniond& base_orientation, double alpha,
+                    std::uint8_t phase);
+  void addGroundTruthCom(double t, const Eigen::Vector3d& com);
+  void addGroundTruthBase(double t, const Eigen::Quaterniond& base_orientation);
+  void setControllerStatus(double t, std::uint8_t status, double orientation_error_rad);
+  void setSafetyStatus(double t, bool armed, std::uint8_t action, const std::vector<std::string>& fired_rules);
+  void addSafetyEvent(const SafetyEventRecord& e);
+  void setJetStates(double t, const std::array<std::uint8_t, 4>& states);
+
+  // Latest simulated time (nullopt before the first /clock).
+  std::optional<double> now() const;
+  // Whether `c` holds now (Time never holds: the runner times it).
+  bool holds(WaitCondition c) const;
+  // The first of `conditions` that holds, as a reason ("safety action JETS_SHUTDOWN (rules: ...)").
+  std::optional<std::string> abortReason(const std::vector<AbortCondition>& conditions) const;
+  // `[mission] t=12.3 s  phase takeoff  alpha 0.42  z 0.64 m (ref 0.64)  att.err 1.2 deg  jets RUNNING x4  safety NONE armed`
+  std::string progressLine() const;
+  // Scores pending ground-truth samples against the last reference (hold) and returns the figures.
+  FlightStatistics statistics();
+
+ private:
+  struct Reference {
+    double t;
+    Eigen::Vector3d com;
+    Eigen::Quaterniond q;
+  };
+  struct Pending {
+    double t;
+    bool is_com;
+    Eigen::Vector3d com;
+    Eigen::Quaterniond q;
+  };
+  void addPendingLocked(const Pending& p);
+  void scorePendingLocked(bool flush);
+  void scoreLocked(const Pending& p, const Reference& ref);
+  std::optional<Reference> referenceAtLocked(double t) const;
+
+  mutable std::mutex mutex_;
+  double airborne_margin_;
+  std::optional<double> first_clock_, clock_;
+  std::deque<Reference> references_;
+  std::deque<Pending> pending_;
+  // latest values, for conditions and the progress line
+  std::optional<std::uint8_t> phase_;
+  double alpha_ = 0.0;
+  std::optional<Eigen::Vector3d> ref_com_, gt_com_;
+  double last_attitude_error_deg_ = 0.0;
+  bool have_attitude_error_ = false;
+  std::optional<std::uint8_t> controller_status_;
+  bool armed_ = false, have_safety_ = false;
+  std::uint8_t action_ = 0;
+  std::vector<std::string> fired_rules_;
+  std::optional<std::array<std::uint8_t, 4>> jets_;
+  // statistics
+  FlightStatistics stats_;
+  Eigen::Vector3d sq_sum_ = Eigen::Vector3d::Zero();
+  std::optional<double> last_gt_com_t_;
+  bool last_airborne_ = false;
+};
+
+}  // namespace ironflight::mission

@@ -1,0 +1,65 @@
+// MissionRunner: runs a launch config's `mission:` steps in the launcher's
+// process (docs/mission.md). It is an ordinary framework Node that only
+// observes: it is not a lockstep participant, its subscriptions take samples
+// in the middleware's threads (no executor, so it never delays the lockstep
+// executor), and the high-rate topics (/clock, /ground_truth/*) are read
+// best-effort so the plant never waits for it.
+//
+// Subscribes: /clock, /flight/reference, /controller/status, /safety/status,
+// /safety/events, /jets/telemetry, /ground_truth/com, /ground_truth/base.
+// Publishes: /safety/command (safety_command steps).
+// Drives lifecycle transitions through the launcher's LifecycleManager.
+//
+//   MissionRunner runner(ctx, launch, missionFromLaunchConfig(launch), manager);
+//   MissionSummary s = runner.run(options);   // steps, progress lines, abort checks
+//   ... bring the graph down ...
+//   finishMission(s, options);                // prints the summary, writes the YAML
+#pragma once
+
+#include <functional>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "ironflight/framework/lifecycle_manager.hpp"
+#include "ironflight/mission/mission_config.hpp"
+#include "ironflight/mission/mission_monitor.hpp"
+#include "ironflight/mission/mission_summary.hpp"
+
+namespace ironflight::mission {
+
+struct MissionRunOptions {
+  std::function<bool()> stop_requested;  // e.g. Ctrl-C; the mission then fails as "interrupted"
+  double wall_limit_s = 0.0;             // > 0: the mission fails when it runs longer (wall seconds)
+  std::string summary_path;              // --summary FILE; empty: next to the bag, or none
+  std::ostream* out = &std::cout;
+};
+
+class MissionRunner {
+ public:
+  MissionRunner(framework::Context& context, const framework::LaunchConfig& launch, MissionConfig mission,
+                framework::LifecycleManager& manager);
+  ~MissionRunner();
+
+  // Runs every step in order; returns at the first failure or after the last
+  // step. The summary has no bag path yet (finishMission adds it).
+  MissionSummary run(const MissionRunOptions& options);
+  MissionMonitor& monitor();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Where the YAML summary goes: `summary_flag` if set, else <bag_path>.mission.yaml
+// when recorded, else "" (not written).
+std::string summaryPathFor(const std::string& summary_flag, const std::string& bag_path);
+
+// Adds the bag path, prints the summary to options.out and writes the YAML
+// (summaryPathFor). Returns the exit code: 0 when the mission succeeded.
+int finishMission(MissionSummary& summary, const MissionRunOptions& options, const std::string& bag_path);
+
+// `--summary FILE` (or --summary=FILE) on ironflight launch: removes it from argv.
+std::string takeSummaryFlag(std::vector<std::string>& argv);
+
+}  // namespace ironflight::mission

@@ -1,0 +1,172 @@
+#include "ironflight/mission/mission_config.hpp"
+
+#include <map>
+#include <set>
+#include <sstream>
+
+namespace ironflight::mission {
+
+namespace {
+
+struct Reader {
+  std::string file;
+  [[noreturn]] void fail(const YAML::Node& n, const std::string& msg) const {
+    throw MissionConfigError(file + ":" + std::to_string(n.Mark().line + 1) + ": " + msg);
+  }
+  void allowOnly(const YAML::Node& map, const std::string& what, const std::set<std::string>& keys) const {
+    if (!map.IsMap()) fail(map, what + " must be a mapping");
+    for (const auto& kv : map) {
+      const std::string k = kv.first.as<std::string>();
+      if (!keys.count(k)) {
+        std::string allowed;
+        for (const auto& a : keys) allowed += (allowed.empty() ? "" : ", ") + a;
+        fail(kv.first, "unknown key '" + k + "' in " + what + " (allowed: " + allowed + ")");
+      }
+    }
+  }
+  std::string scalar(const YAML::Node& n, const std::string& key) const {
+    if (!n.IsScalar()) fail(n, "'" + key + "' must be a string");
+    return n.as<std::string>();
+  }
+  double num(const YAML::Node& parent, const std::string& key, double fallback) const {
+    const YAML::Node n = parent[key];
+    if (!n) return fallback;
+    try {
+      return n.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(n, "'" + key + "' must be a number");
+    }
+  }
+};
+
+template <class E>
+E pick(const Reader& r, const YAML::Node& n, const std::string& key, const std::map<std::string, E>& options) {
+  const std::string v = r.scalar(n, key);
+  const auto it = options.find(v);
+  if (it == options.end()) {
+    std::string allowed;
+    for (const auto& [k, e] : options) allowed += (allowed.empty() ? "" : ", ") + k;
+    r.fail(n, "unknown " + key + " '" + v + "' (" + allowed + ")");
+  }
+  return it->second;
+}
+
+const std::map<std::string, WaitCondition> kWaits = {
+    {"jets_lit", WaitCondition::JetsLit}, {"jets_off", WaitCondition::JetsOff},   {"landed", WaitCondition::Landed},
+    {"armed", WaitCondition::Armed},      {"disarmed", WaitCondition::Disarmed}, {"time", WaitCondition::Time}};
+const std::map<std::string, SafetyCommandKind> kCommands = {{"arm", SafetyCommandKind::Arm},
+                                                            {"disarm", SafetyCommandKind::Disarm},
+                                                            {"emergency_stop", SafetyCommandKind::EmergencyStop},
+                                                            {"reset", SafetyCommandKind::Reset}};
+const std::map<std::string, AbortCondition> kAborts = {{"jets_shutdown", AbortCondition::JetsShutdown},
+                                                       {"land", AbortCondition::Land},
+                                                       {"controller_failed", AbortCondition::ControllerFailed},
+                                                       {"jet_fault", AbortCondition::JetFault}};
+
+template <class E>
+std::string nameOf(const std::map<std::string, E>& m, E e) {
+  for (const auto& [k, v] : m)
+    if (v == e) return k;
+  return "?";
+}
+
+}  // namespace
+
+std::string toString(WaitCondition c) { return nameOf(kWaits, c); }
+std::string toString(SafetyCommandKind c) { return nameOf(kCommands, c); }
+std::string toString(AbortCondition c) { return nameOf(kAborts, c); }
+
+std::string MissionStep::describe() const {
+  std::ostringstream s;
+  switch (kind) {
+    case StepKind::Transition: {
+      s << transition;
+      for (const auto& c : components) s << " " << c;
+      break;
+    }
+    case StepKind::SafetyCommand:
+      s << "safety_command " << toString(command);
+      break;
+    case StepKind::Wait:
+      s << "wait " << toString(condition) << " (" << (condition == WaitCondition::Time ? "" : "timeout ") << timeout_s
+        << " s)";
+      break;
+  }
+  return s.str();
+}
+
+MissionConfig parseMissionConfig(const YAML::Node& mission, const std::string& file,
+                                 const std::vector<std::string>& component_names) {
+  MissionConfig m;
+  if (!mission || mission.IsNull()) return m;
+  const Reader r{file};
+  r.allowOnly(mission, "mission", {"steps", "abort_on", "progress_period", "clock_stall_timeout"});
+  m.present = true;
+  m.line = static_cast<int>(mission.Mark().line + 1);
+  m.progress_period_s = r.num(mission, "progress_period", 1.0);
+  if (m.progress_period_s < 0) r.fail(mission["progress_period"], "progress_period must be >= 0");
+  m.clock_stall_timeout_s = r.num(mission, "clock_stall_timeout", 30.0);
+  if (m.clock_stall_timeout_s <= 0) r.fail(mission["clock_stall_timeout"], "clock_stall_timeout must be > 0");
+
+  if (const YAML::Node abort = mission["abort_on"]) {
+    if (!abort.IsSequence()) r.fail(abort, "'abort_on' must be a list");
+    for (const auto& a : abort) m.abort_on.push_back(pick(r, a, "abort condition", kAborts));
+  }
+
+  const YAML::Node steps = mission["steps"];
+  if (!steps) r.fail(mission, "mission needs 'steps'");
+  if (!steps.IsSequence() || steps.size() == 0) r.fail(steps, "'steps' must be a non-empty list");
+  const std::set<std::string> known(component_names.begin(), component_names.end());
+  for (const auto& s : steps) {
+    if (!s.IsMap()) r.fail(s, "a mission step must be a mapping");
+    MissionStep step;
+    step.line = static_cast<int>(s.Mark().line + 1);
+    const int kinds = (s["transition"] ? 1 : 0) + (s["safety_command"] ? 1 : 0) + (s["wait"] ? 1 : 0);
+    if (kinds != 1) r.fail(s, "a mission step needs exactly one of 'transition', 'safety_command', 'wait'");
+    if (s["transition"]) {
+      r.allowOnly(s, "a transition step", {"transition", "components"});
+      step.kind = StepKind::Transition;
+      step.transition = r.scalar(s["transition"], "transition");
+      static const std::set<std::string> ok = {"configure", "activate", "deactivate", "cleanup", "shutdown"};
+      if (!ok.count(step.transition))
+        r.fail(s["transition"], "unknown transition '" + step.transition +
+                                    "' (configure, activate, deactivate, cleanup, shutdown)");
+      const YAML::Node comps = s["components"];
+      if (!comps) r.fail(s, "a transition step needs 'components'");
+      if (!comps.IsSequence() || comps.size() == 0) r.fail(comps, "'components' must be a non-empty list");
+      for (const auto& c : comps) {
+        const std::string name = r.scalar(c, "components");
+        if (name == "all") {
+          step.components.insert(step.components.end(), component_names.begin(), component_names.end());
+        } else if (!known.count(name)) {
+          r.fail(c, "mission step names unknown component '" + name + "'");
+        } else {
+          step.components.push_back(name);
+        }
+      }
+    } else if (s["safety_command"]) {
+      r.allowOnly(s, "a safety_command step", {"safety_command", "timeout"});
+      step.kind = StepKind::SafetyCommand;
+      step.command = pick(r, s["safety_command"], "safety_command", kCommands);
+      step.timeout_s = r.num(s, "timeout", 5.0);
+      if (step.timeout_s <= 0) r.fail(s["timeout"], "timeout must be > 0 (simulated seconds)");
+    } else {
+      r.allowOnly(s, "a wait step", {"wait", "timeout"});
+      step.kind = StepKind::Wait;
+      step.condition = pick(r, s["wait"], "wait condition", kWaits);
+      if (!s["timeout"]) r.fail(s, "a wait step needs 'timeout' (simulated seconds)");
+      step.timeout_s = r.num(s, "timeout", 0.0);
+      if (step.timeout_s <= 0) r.fail(s["timeout"], "timeout must be > 0 (simulated seconds)");
+    }
+    m.steps.push_back(step);
+  }
+  return m;
+}
+
+MissionConfig missionFromLaunchConfig(const framework::LaunchConfig& launch) {
+  std::vector<std::string> names;
+  for (const auto& c : launch.components) names.push_back(c.name);
+  return parseMissionConfig(launch.extra, launch.file, names);
+}
+
+}  // namespace ironflight::mission

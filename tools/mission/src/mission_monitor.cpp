@@ -1,0 +1,249 @@
+#include "ironflight/mission/mission_monitor.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+
+namespace ironflight::mission {
+
+namespace {
+constexpr std::size_t kMaxPending = 20000;      // ~10 s of both ground-truth topics at 1 kHz
+constexpr double kReferenceWindow_s = 10.0;     // references kept for interpolation
+constexpr double kHoldAfterLastReference_s = 0.02;
+
+double angleDeg(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
+  const Eigen::Quaterniond rel = a.conjugate() * b;
+  const double angle = 2.0 * std::atan2(rel.vec().norm(), std::abs(rel.w()));
+  return angle * 180.0 / M_PI;
+}
+}  // namespace
+
+std::string phaseName(std::uint8_t p) {
+  static const char* names[] = {"grounded", "spool_up", "takeoff", "climb", "square",
+                                "hover",    "descent",  "landing", "landed"};
+  return p < 9 ? names[p] : "phase" + std::to_string(p);
+}
+std::string actionName(std::uint8_t a) {
+  static const char* names[] = {"NONE", "WARN", "HOLD", "LAND", "JETS_SHUTDOWN"};
+  return a < 5 ? names[a] : "ACTION" + std::to_string(a);
+}
+std::string jetStateName(std::uint8_t s) {
+  static const char* names[] = {"OFF", "STARTING", "IDLE", "RUNNING", "STOPPING", "FAULT"};
+  return s < 6 ? names[s] : "STATE" + std::to_string(s);
+}
+
+MissionMonitor::MissionMonitor(double airborne_margin_m) : airborne_margin_(airborne_margin_m) {}
+
+void MissionMonitor::setClock(double t) {
+  std::lock_guard<std::mutex> l(mutex_);
+  if (!first_clock_) first_clock_ = t;
+  if (!clock_ || t > *clock_) clock_ = t;
+}
+
+void MissionMonitor::addReference(double t, const Eigen::Vector3d& com, const Eigen::Quaterniond& q, double alpha,
+                                  std::uint8_t phase) {
+  std::lock_guard<std::mutex> l(mutex_);
+  if (!references_.empty() && t < references_.back().t) return;  // out of order: ignore
+  references_.push_back({t, com, q.normalized()});
+  while (references_.size() > 2 && references_.front().t < t - kReferenceWindow_s) references_.pop_front();
+  phase_ = phase;
+  alpha_ = alpha;
+  ref_com_ = com;
+  scorePendingLocked(false);
+}
+
+void MissionMonitor::addGroundTruthCom(double t, const Eigen::Vector3d& com) {
+  std::lock_guard<std::mutex> l(mutex_);
+  if (!stats_.has_ground_truth) {
+    stats_.has_ground_truth = true;
+    stats_.initial_com_z = com.z();
+    stats_.max_com_z = com.z();
+  }
+  stats_.max_com_z = std::max(stats_.max_com_z, com.z());
+  const bool airborne = com.z() > stats_.initial_com_z + airborne_margin_;
+  if (last_gt_com_t_ && t > *last_gt_com_t_ && last_airborne_ && airborne) stats_.time_airborne_s += t - *last_gt_com_t_;
+  last_gt_com_t_ = t;
+  last_airborne_ = airborne;
+  gt_com_ = com;
+  if (references_.empty()) return;  // not scored before the first reference
+  addPendingLocked({t, true, com, Eigen::Quaterniond::Identity()});
+}
+
+void MissionMonitor::addGroundTruthBase(double t, const Eigen::Quaterniond& q) {
+  std::lock_guard<std::mutex> l(mutex_);
+  if (references_.empty()) return;
+  addPendingLocked({t, false, Eigen::Vector3d::Zero(), q.normalized()});
+}
+
+void MissionMonitor::addPendingLocked(const Pending& p) {
+  // Scored at once when the reference already covers it, else when one arrives.
+  if (p.t <= references_.back().t) {
+    if (auto r = referenceAtLocked(p.t)) scoreLocked(p, *r);
+    return;
+  }
+  pending_.push_back(p);
+  if (pending_.size() > kMaxPending) pending_.pop_front();
+}
+
+void MissionMonitor::setControllerStatus(double, std::uint8_t status, double) {
+  std::lock_guard<std::mutex> l(mutex_);
+  controller_status_ = status;
+}
+
+void MissionMonitor::setSafetyStatus(double, bool armed, std::uint8_t action, const std::vector<std::string>& rules) {
+  std::lock_guard<std::mutex> l(mutex_);
+  have_safety_ = true;
+  armed_ = armed;
+  action_ = action;
+  fired_rules_ = rules;
+}
+
+void MissionMonitor::addSafetyEvent(const SafetyEventRecord& e) {
+  std::lock_guard<std::mutex> l(mutex_);
+  stats_.safety_events.push_back(e);
+}
+
+void MissionMonitor::setJetStates(double, const std::array<std::uint8_t, 4>& states) {
+  std::lock_guard<std::mutex> l(mutex_);
+  jets_ = states;
+}
+
+std::optional<double> MissionMonitor::now() const {
+  std::lock_guard<std::mutex> l(mutex_);
+  return clock_;
+}
+
+bool MissionMonitor::holds(WaitCondition c) const {
+  std::lock_guard<std::mutex> l(mutex_);
+  auto allJets = [&](auto pred) { return jets_ && std::all_of(jets_->begin(), jets_->end(), pred); };
+  switch (c) {
+    case WaitCondition::JetsLit:
+      return allJets([](std::uint8_t s) { return s == codes::kJetIdle || s == codes::kJetRunning; });
+    case WaitCondition::JetsOff:
+      return allJets([](std::uint8_t s) { return s == codes::kJetOff; });
+    case WaitCondition::Landed:
+      return phase_ && *phase_ == codes::kPhaseLanded;
+    case WaitCondition::Armed:
+      return have_safety_ && armed_;
+    case WaitCondition::Disarmed:
+      return have_safety_ && !armed_;
+    case WaitCondition::Time:
+      return false;
+  }
+  return false;
+}
+
+std::optional<std::string> MissionMonitor::abortReason(const std::vector<AbortCondition>& conditions) const {
+  std::lock_guard<std::mutex> l(mutex_);
+  auto rules = [&] {
+    std::string s;
+    for (const auto& r : fired_rules_) s += (s.empty() ? "" : ", ") + r;
+    return s.empty() ? std::string() : " (rules: " + s + ")";
+  };
+  for (const auto c : conditions) {
+    switch (c) {
+      case AbortCondition::JetsShutdown: {
+        if (have_safety_ && action_ >= codes::kActionJetsShutdown)
+          return "safety action " + actionName(action_) + rules();
+        for (const auto& e : stats_.safety_events)
+          if (e.kind == "fired" && e.action >= codes::kActionJetsShutdown)
+            return "safety event " + e.rule + " -> " + actionName(e.action) + " at t=" + std::to_string(e.t) + " s";
+        break;
+      }
+      case AbortCondition::Land:
+        if (have_safety_ && action_ >= codes::kActionLand) return "safety action " + actionName(action_) + rules();
+        break;
+      case AbortCondition::ControllerFailed:
+        if (controller_status_ && *controller_status_ == codes::kControllerFailed)
+          return "flight controller status FAILED";
+        break;
+      case AbortCondition::JetFault:
+        if (jets_)
+          for (std::size_t i = 0; i < 4; ++i)
+            if ((*jets_)[i] == codes::kJetFault) return "jet " + std::to_string(i) + " in FAULT";
+        break;
+    }
+  }
+  return std::nullopt;
+}
+
+std::string MissionMonitor::progressLine() const {
+  std::lock_guard<std::mutex> l(mutex_);
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(1) << "[mission] t=";
+  if (clock_) s << *clock_; else s << "-";
+  s << " s  phase " << (phase_ ? phaseName(*phase_) : "-") << std::setprecision(2) << "  alpha " << alpha_ << "  z ";
+  if (gt_com_) s << gt_com_->z(); else s << "-";
+  s << " m (ref ";
+  if (ref_com_) s << ref_com_->z(); else s << "-";
+  s << ")  att.err ";
+  if (have_attitude_error_) s << std::setprecision(1) << last_attitude_error_deg_ << " deg"; else s << "-";
+  s << "  jets ";
+  if (!jets_) {
+    s << "-";
+  } else if (std::all_of(jets_->begin(), jets_->end(), [&](std::uint8_t x) { return x == (*jets_)[0]; })) {
+    s << jetStateName((*jets_)[0]) << " x4";
+  } else {
+    for (std::size_t i = 0; i < 4; ++i) s << (i ? "/" : "") << jetStateName((*jets_)[i]);
+  }
+  s << "  safety ";
+  if (have_safety_) s << actionName(action_) << (armed_ ? " armed" : " disarmed"); else s << "-";
+  return s.str();
+}
+
+std::optional<MissionMonitor::Reference> MissionMonitor::referenceAtLocked(double t) const {
+  if (references_.empty() || t < references_.front().t || t > references_.back().t) return std::nullopt;
+  auto it = std::lower_bound(references_.begin(), references_.end(), t,
+                             [](const Reference& r, double v) { return r.t < v; });
+  if (it->t == t || it == references_.begin()) return *it;
+  const Reference& b = *it;
+  const Reference& a = *(it - 1);
+  const double w = (t - a.t) / (b.t - a.t);
+  return Reference{t, a.com + w * (b.com - a.com), a.q.slerp(w, b.q)};
+}
+
+void MissionMonitor::scoreLocked(const Pending& p, const Reference& ref) {
+  if (p.is_com) {
+    const Eigen::Vector3d e = p.com - ref.com;
+    sq_sum_ += e.cwiseProduct(e);
+    stats_.com_max_error = stats_.com_max_error.cwiseMax(e.cwiseAbs());
+    ++stats_.tracked_samples;
+  } else {
+    const double deg = angleDeg(ref.q, p.q);
+    last_attitude_error_deg_ = deg;
+    have_attitude_error_ = true;
+    ++stats_.attitude_samples;
+    if (deg > stats_.max_attitude_error_deg) {
+      stats_.max_attitude_error_deg = deg;
+      stats_.max_attitude_error_at_s = p.t;
+    }
+  }
+}
+
+void MissionMonitor::scorePendingLocked(bool flush) {
+  const double last_ref = references_.empty() ? -1e300 : references_.back().t;
+  std::deque<Pending> keep;
+  for (const auto& p : pending_) {
+    if (p.t <= last_ref) {
+      if (auto r = referenceAtLocked(p.t)) scoreLocked(p, *r);  // else: older than the kept window, dropped
+    } else if (flush) {
+      if (p.t <= last_ref + kHoldAfterLastReference_s) scoreLocked(p, references_.back());
+    } else {
+      keep.push_back(p);
+    }
+  }
+  pending_.swap(keep);
+}
+
+FlightStatistics MissionMonitor::statistics() {
+  std::lock_guard<std::mutex> l(mutex_);
+  scorePendingLocked(true);
+  FlightStatistics s = stats_;
+  if (first_clock_) s.sim_start_s = *first_clock_;
+  if (clock_) s.sim_end_s = *clock_;
+  if (s.tracked_samples > 0) s.com_rmse = (sq_sum_ / static_cast<double>(s.tracked_samples)).cwiseSqrt();
+  return s;
+}
+
+}  // namespace ironflight::mission

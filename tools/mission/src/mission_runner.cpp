@@ -1,0 +1,300 @@
+#include "ironflight/mission/mission_runner.hpp"
+
+#include <geometry_msgs/msg/PoseStampedPubSubTypes.h>
+#include <ironflight_msgs/msg/ControllerStatusPubSubTypes.h>
+#include <ironflight_msgs/msg/FlightReferencePubSubTypes.h>
+#include <ironflight_msgs/msg/JetTelemetryPubSubTypes.h>
+#include <ironflight_msgs/msg/SafetyCommandPubSubTypes.h>
+#include <ironflight_msgs/msg/SafetyEventPubSubTypes.h>
+#include <ironflight_msgs/msg/SafetyStatusPubSubTypes.h>
+#include <nav_msgs/msg/OdometryPubSubTypes.h>
+#include <rosgraph_msgs/msg/ClockPubSubTypes.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <thread>
+
+#include "ironflight/framework/msg_conversions.hpp"
+#include "ironflight/framework/names.hpp"
+
+namespace ironflight::mission {
+
+using namespace framework;
+namespace msg = ironflight_msgs::msg;
+using SteadyClock = std::chrono::steady_clock;
+
+namespace {
+double secondsSince(SteadyClock::time_point t) {
+  return std::chrono::duration<double>(SteadyClock::now() - t).count();
+}
+Eigen::Quaterniond quat(const geometry_msgs::msg::Quaternion& q) { return {q.w(), q.x(), q.y(), q.z()}; }
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+}  // namespace
+
+struct MissionRunner::Impl {
+  Impl(Context& ctx, const LaunchConfig& l, MissionConfig m, LifecycleManager& mgr)
+      : launch(l), mission(std::move(m)), manager(mgr), node(ctx, "_mission_runner") {
+    const auto fast = QosProfile{}.bestEffort().keepLast(100);
+    const auto reliable = QosProfile{}.reliable().keepLast(100);
+    const auto mw = CallbackThread::Middleware;
+    subs.push_back(node.createSubscription<rosgraph_msgs::msg::ClockPubSubType>(
+        "/clock", fast, [this](const rosgraph_msgs::msg::Clock& c) { monitor.setClock(toSeconds(c.clock())); }, mw));
+    subs.push_back(node.createSubscription<msg::FlightReferencePubSubType>(
+        "/flight/reference", reliable,
+        [this](const msg::FlightReference& r) {
+          const auto& p = r.com_position();
+          monitor.addReference(toSeconds(r.header().stamp()), {p.x(), p.y(), p.z()}, quat(r.base_orientation()),
+                               r.alpha(), r.phase());
+        },
+        mw));
+    subs.push_back(node.createSubscription<msg::ControllerStatusPubSubType>(
+        "/controller/status", reliable,
+        [this](const msg::ControllerStatus& s) {
+          monitor.setControllerStatus(toSeconds(s.header().stamp()), s.status(), s.orientation_error());
+        },
+        mw));
+    subs.push_back(node.createSubscription<msg::SafetyStatusPubSubType>(
+        "/safety/status", reliable,
+        [this](const msg::SafetyStatus& s) {
+          monitor.setSafetyStatus(toSeconds(s.header().stamp()), s.armed(), s.action(), s.fired_rules());
+        },
+        mw));
+    subs.push_back(node.createSubscription<msg::SafetyEventPubSubType>(
+        "/safety/events", reliable,
+        [this](const msg::SafetyEvent& e) {
+          SafetyEventRecord r;
+          r.t = toSeconds(e.header().stamp());
+          r.rule = e.rule();
+          r.action = e.action();
+          r.kind = e.header().frame_id();
+          r.value = e.value();
+          r.threshold = e.threshold();
+          monitor.addSafetyEvent(r);
+        },
+        mw));
+    subs.push_back(node.createSubscription<msg::JetTelemetryPubSubType>(
+        "/jets/telemetry", reliable,
+        [this](const msg::JetTelemetry& t) {
+          std::array<std::uint8_t, 4> s{};
+          for (std::size_t i = 0; i < 4; ++i) s[i] = t.state()[i];
+          monitor.setJetStates(toSeconds(t.header().stamp()), s);
+        },
+        mw));
+    subs.push_back(node.createSubscription<geometry_msgs::msg::PoseStampedPubSubType>(
+        "/ground_truth/com", fast,
+        [this](const geometry_msgs::msg::PoseStamped& p) {
+          const auto& x = p.pose().position();
+          monitor.addGroundTruthCom(toSeconds(p.header().stamp()), {x.x(), x.y(), x.z()});
+        },
+        mw));
+    subs.push_back(node.createSubscription<nav_msgs::msg::OdometryPubSubType>(
+        "/ground_truth/base", fast,
+        [this](const nav_msgs::msg::Odometry& o) {
+          monitor.addGroundTruthBase(toSeconds(o.header().stamp()), quat(o.pose().pose().orientation()));
+        },
+        mw));
+    command_pub = node.createPublisher<msg::SafetyCommandPubSubType>("/safety/command",
+                                                                       QosProfile{}.reliable().keepLast(10));
+  }
+
+  // Polls until `done` holds; fails on stop, abort, simulated timeout (when
+  // timeout_s > 0) or a stalled clock. Prints progress meanwhile.
+  // Returns "" on success, else the reason.
+  std::string waitUntil(const std::function<bool()>& done, double timeout_s, bool timeout_is_success,
+                        const std::string& what) {
+    std::optional<double> start_sim = monitor.now();
+    std::optional<double> last_sim = start_sim;
+    wait_started = std::nullopt;
+    auto last_sim_change = SteadyClock::now();
+    while (true) {
+      if (auto r = stopReason()) return *r;
+      if (done && done()) return "";
+      const auto now = monitor.now();
+      if (now && (!last_sim || *now != *last_sim)) {
+        last_sim = now;
+        last_sim_change = SteadyClock::now();
+      }
+      if (now && !start_sim) start_sim = now;  // simulated time started during the wait
+      if (start_sim) wait_started = start_sim;
+      if (start_sim && now && *now - *start_sim >= timeout_s) {
+        if (timeout_is_success) return "";
+        return "timeout: " + what + " not reached after " + std::to_string(timeout_s) + " s simulated";
+      }
+      if (secondsSince(last_sim_change) > mission.clock_stall_timeout_s)
+        return "simulated time did not advance for " + std::to_string(mission.clock_stall_timeout_s) +
+               " s wall during " + what;
+      maybeProgress();
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  }
+
+  std::optional<std::string> stopReason() {
+    if (options->stop_requested && options->stop_requested()) return std::string("interrupted");
+    if (options->wall_limit_s > 0 && secondsSince(wall_start) > options->wall_limit_s)
+      return "run duration " + std::to_string(options->wall_limit_s) + " s (wall) exceeded";
+    if (abort_active)
+      if (auto a = monitor.abortReason(mission.abort_on)) return "abort: " + *a;
+    return std::nullopt;
+  }
+
+  void maybeProgress() {
+    if (mission.progress_period_s <= 0) return;
+    if (secondsSince(last_progress) < mission.progress_period_s) return;
+    last_progress = SteadyClock::now();
+    *options->out << monitor.progressLine() << std::endl;
+  }
+
+  std::string runTransition(const MissionStep& step) {
+    for (const auto& comp : step.components) {
+      const ComponentConfig& cc = launch.component(comp);
+      const std::string fq = fullyQualifiedNodeName(cc.name_space, cc.node_name);
+      const auto r = manager.transition(fq, step.transition);
+      *options->out << "[mission] " << step.transition << " " << fq << ": " << (r.ok ? "ok" : "FAILED: " + r.message)
+                    << std::endl;
+      if (!r.ok) return step.transition + " of " + fq + " failed: " + r.message;
+      if (auto s = stopReason()) return *s;
+    }
+    return "";
+  }
+
+  std::string runSafetyCommand(const MissionStep& step) {
+    // A reliable volatile sample sent before the supervisor's reader matched would be lost.
+    const auto t0 = SteadyClock::now();
+    while (command_pub->matchedSubscriptions() == 0) {
+      if (secondsSince(t0) > 10.0) return "no subscriber on /safety/command (is the safety supervisor running?)";
+      if (auto s = stopReason()) return *s;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    msg::SafetyCommand c;
+    switch (step.command) {
+      case SafetyCommandKind::Arm: c.command(msg::SafetyCommand_Constants::ARM); break;
+      case SafetyCommandKind::Disarm: c.command(msg::SafetyCommand_Constants::DISARM); break;
+      case SafetyCommandKind::EmergencyStop: c.command(msg::SafetyCommand_Constants::EMERGENCY_STOP); break;
+      case SafetyCommandKind::Reset: c.command(msg::SafetyCommand_Constants::RESET); break;
+    }
+    c.reason("mission " + launch.name + " (" + launch.file + ":" + std::to_string(step.line) + ")");
+    if (auto now = monitor.now()) c.header().stamp(toTimeMsg(*now));
+    command_pub->publish(c);
+    *options->out << "[mission] safety_command " << toString(step.command) << " sent" << std::endl;
+    if (step.command == SafetyCommandKind::Disarm || step.command == SafetyCommandKind::EmergencyStop)
+      abort_active = false;  // the jets are shut down on purpose from here on
+    if (step.command != SafetyCommandKind::Arm && step.command != SafetyCommandKind::Disarm) return "";
+    const WaitCondition confirm =
+        step.command == SafetyCommandKind::Arm ? WaitCondition::Armed : WaitCondition::Disarmed;
+    return waitUntil([&] { return monitor.holds(confirm); }, step.timeout_s, false,
+                     "/safety/status " + toString(confirm) + " after " + toString(step.command));
+  }
+
+  MissionSummary run(const MissionRunOptions& o) {
+    options = &o;
+    wall_start = SteadyClock::now();
+    last_progress = wall_start;
+    std::vector<StepRecord> records;
+    std::string failure;
+    *options->out << "[mission] " << launch.name << ": " << mission.steps.size() << " steps" << std::endl;
+    for (const auto& step : mission.steps) {
+      StepRecord rec;
+      rec.step = step.describe();
+      rec.line = step.line;
+      rec.sim_start_s = monitor.now().value_or(kNaN);
+      *options->out << "[mission] step " << (records.size() + 1) << "/" << mission.steps.size() << ": "
+                    << rec.step << "  (" << launch.file << ":" << step.line << ")" << std::endl;
+      std::string why;
+      switch (step.kind) {
+        case StepKind::Transition: why = runTransition(step); break;
+        case StepKind::SafetyCommand: why = runSafetyCommand(step); break;
+        case StepKind::Wait:
+          if (step.condition == WaitCondition::Time)
+            why = waitUntil(nullptr, step.timeout_s, true, rec.step);
+          else
+            why = waitUntil([&] { return monitor.holds(step.condition); }, step.timeout_s, false,
+                            "wait " + toString(step.condition));
+          break;
+      }
+      if (step.kind == StepKind::Wait && wait_started) rec.sim_start_s = *wait_started;
+      rec.sim_end_s = monitor.now().value_or(kNaN);
+      rec.ok = why.empty();
+      rec.message = why;
+      records.push_back(rec);
+      if (!why.empty()) {
+        failure = why + " (step " + std::to_string(records.size()) + " '" + rec.step + "', " + launch.file + ":" +
+                  std::to_string(step.line) + ")";
+        *options->out << "[mission] FAILED: " << failure << std::endl;
+        break;
+      }
+      *options->out << "[mission] step " << records.size() << " done" << std::endl;
+    }
+    *options->out << monitor.progressLine() << std::endl;
+    return makeSummary(launch.name, launch.file, failure.empty(), failure, secondsSince(wall_start),
+                       monitor.statistics(), records, "");
+  }
+
+  const LaunchConfig& launch;
+  MissionConfig mission;
+  LifecycleManager& manager;
+  MissionMonitor monitor;
+  Node node;
+  std::vector<std::shared_ptr<SubscriptionBase>> subs;
+  std::shared_ptr<Publisher<msg::SafetyCommandPubSubType>> command_pub;
+  const MissionRunOptions* options = nullptr;
+  SteadyClock::time_point wall_start, last_progress;
+  bool abort_active = true;
+  std::optional<double> wait_started;  // simulated time the last wait started counting from
+};
+
+MissionRunner::MissionRunner(Context& context, const LaunchConfig& launch, MissionConfig mission,
+                             LifecycleManager& manager)
+    : impl_(std::make_unique<Impl>(context, launch, std::move(mission), manager)) {}
+MissionRunner::~MissionRunner() = default;
+MissionSummary MissionRunner::run(const MissionRunOptions& options) { return impl_->run(options); }
+MissionMonitor& MissionRunner::monitor() { return impl_->monitor; }
+
+std::string summaryPathFor(const std::string& summary_flag, const std::string& bag_path) {
+  if (!summary_flag.empty()) return summary_flag;
+  if (!bag_path.empty()) {
+    std::string b = bag_path;
+    while (b.size() > 1 && b.back() == '/') b.pop_back();
+    return b + ".mission.yaml";
+  }
+  return "";
+}
+
+int finishMission(MissionSummary& summary, const MissionRunOptions& options, const std::string& bag_path) {
+  summary.bag_path = bag_path;
+  *options.out << formatSummary(summary);
+  const std::string path = summaryPathFor(options.summary_path, bag_path);
+  if (!path.empty()) {
+    try {
+      writeSummaryYaml(summary, path);
+      *options.out << "[mission] summary written to " << path << std::endl;
+    } catch (const std::exception& e) {
+      *options.out << "[mission] " << e.what() << std::endl;
+      return 1;
+    }
+  }
+  *options.out << std::flush;
+  return summary.ok ? 0 : 1;
+}
+
+std::string takeSummaryFlag(std::vector<std::string>& argv) {
+  std::string out;
+  for (std::size_t i = 0; i < argv.size(); ++i) {
+    if (argv[i].rfind("--summary=", 0) == 0) {
+      out = argv[i].substr(10);
+      argv.erase(argv.begin() + static_cast<long>(i));
+      --i;
+    } else if (argv[i] == "--summary") {
+      if (i + 1 >= argv.size() || argv[i + 1].rfind("-", 0) == 0)
+        throw std::invalid_argument("--summary needs a FILE");
+      out = argv[i + 1];
+      argv.erase(argv.begin() + static_cast<long>(i), argv.begin() + static_cast<long>(i) + 2);
+      --i;
+    }
+  }
+  return out;
+}
+
+}  // namespace ironflight::mission
