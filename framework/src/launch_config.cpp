@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <fstream>
+#include <iomanip>
+#include <regex>
 #include <set>
 #include <sstream>
 
@@ -115,10 +117,39 @@ LaunchConfig parseLaunchConfig(const std::string& text, const std::string& file)
   }
   if (root["run"]) {
     const YAML::Node run = root["run"];
-    r.allowOnly(run, "run", {"duration", "use_sim_time"});
+    r.allowOnly(run, "run", {"duration", "use_sim_time", "record"});
     c.duration_s = r.num(run, "duration", 0.0);
     if (c.duration_s < 0) r.fail(run["duration"], "duration must be >= 0");
     c.use_sim_time = r.boolean(run, "use_sim_time", false);
+    if (run["record"]) {
+      const YAML::Node rec = run["record"];
+      r.allowOnly(rec, "run.record", {"enabled", "path", "topics", "exclude"});
+      c.record.line = static_cast<int>(rec.Mark().line + 1);
+      c.record.enabled = r.boolean(rec, "enabled", true);
+      c.record.path = r.str(rec, "path", "", false, c.record.path);
+      if (c.record.path.empty()) r.fail(rec["path"], "record path must not be empty");
+      for (std::size_t pos = c.record.path.find("${"); pos != std::string::npos;
+           pos = c.record.path.find("${", pos + 2)) {
+        const auto end = c.record.path.find('}', pos);
+        const std::string var = end == std::string::npos ? c.record.path.substr(pos) : c.record.path.substr(pos, end - pos + 1);
+        if (var != "${name}" && var != "${stamp}")
+          r.fail(rec["path"], "record path: unknown variable '" + var + "' (${name}, ${stamp})");
+      }
+      c.record.topics = r.list(rec, "topics");
+      for (const auto& t : c.record.topics) {
+        try {
+          validateFullyQualifiedName(t);
+        } catch (const NameError& e) {
+          r.fail(rec["topics"], "record topic '" + t + "': " + e.what());
+        }
+      }
+      c.record.exclude = r.str(rec, "exclude", "", false);
+      try {
+        std::regex check(c.record.exclude, std::regex::ECMAScript);
+      } catch (const std::regex_error& e) {
+        r.fail(rec["exclude"], "record exclude '" + c.record.exclude + "' is not a valid regex: " + e.what());
+      }
+    }
   }
 
   const YAML::Node comps = root["components"];
@@ -227,6 +258,20 @@ LaunchConfig parseLaunchConfig(const std::string& text, const std::string& file)
   }
   c.extra = root["mission"];
   return c;
+}
+
+std::string expandRecordPath(const std::string& pattern, const std::string& launch_name, std::time_t now) {
+  std::tm tm{};
+  localtime_r(&now, &tm);
+  std::ostringstream stamp;
+  stamp << std::put_time(&tm, "%Y_%m_%d-%H_%M_%S");
+  std::string out = pattern;
+  for (const auto& [var, value] : {std::pair<std::string, std::string>{"${name}", launch_name},
+                                   std::pair<std::string, std::string>{"${stamp}", stamp.str()}}) {
+    for (auto pos = out.find(var); pos != std::string::npos; pos = out.find(var, pos + value.size()))
+      out.replace(pos, var.size(), value);
+  }
+  return out;
 }
 
 LaunchConfig loadLaunchConfig(const std::string& file) {

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <ctime>
+
 using namespace ironflight::framework;
 
 namespace {
@@ -75,6 +77,54 @@ TEST(LaunchConfig, ErrorsNameFileLineAndProblem) {
   EXPECT_NE(errorOf("name: [unclosed\n").find("test.yaml:"), std::string::npos);
   EXPECT_EQ(errorOf("name: x\nrun: {duration: soon}\ncomponents:\n  - {name: a, type: t}\n"),
             "test.yaml:2: 'duration' must be a number");
+}
+
+TEST(LaunchConfig, RecordSectionIsParsedAndValidatedWithFileAndLine) {
+  const auto off = parseLaunchConfig("name: x\ncomponents:\n  - {name: a, type: t}\n", "t.yaml");
+  EXPECT_FALSE(off.record.enabled);
+  EXPECT_EQ(off.record.path, "recordings/${name}_${stamp}");
+  const auto c = parseLaunchConfig(R"(
+name: hover
+run:
+  use_sim_time: true
+  record:
+    enabled: true
+    path: "out/${name}-${stamp}"
+    topics: [/ground_truth/com, /flight/reference]
+    exclude: "^/lockstep"
+components:
+  - {name: a, type: t}
+)", "t.yaml");
+  EXPECT_TRUE(c.record.enabled);
+  EXPECT_EQ(c.record.line, 6);
+  EXPECT_EQ(c.record.topics, (std::vector<std::string>{"/ground_truth/com", "/flight/reference"}));
+  EXPECT_EQ(c.record.exclude, "^/lockstep");
+  // 2026-12-12 15:04:05 local time.
+  std::tm tm{};
+  tm.tm_year = 126;
+  tm.tm_mon = 11;
+  tm.tm_mday = 12;
+  tm.tm_hour = 15;
+  tm.tm_min = 4;
+  tm.tm_sec = 5;
+  tm.tm_isdst = -1;
+  EXPECT_EQ(expandRecordPath(c.record.path, c.name, std::mktime(&tm)), "out/hover-2026_12_12-15_04_05");
+  // `record: {}` alone means enabled, with the default path.
+  EXPECT_TRUE(parseLaunchConfig("name: x\nrun: {record: {}}\ncomponents:\n  - {name: a, type: t}\n", "t.yaml")
+                  .record.enabled);
+
+  EXPECT_EQ(errorOf("name: x\nrun:\n  record: {enabled: true, dir: a}\ncomponents:\n  - {name: a, type: t}\n"),
+            "test.yaml:3: unknown key 'dir' in run.record (allowed: enabled, exclude, path, topics)");
+  EXPECT_EQ(errorOf("name: x\nrun:\n  record:\n    path: \"a/${user}\"\ncomponents:\n  - {name: a, type: t}\n"),
+            "test.yaml:4: record path: unknown variable '${user}' (${name}, ${stamp})");
+  EXPECT_NE(errorOf("name: x\nrun:\n  record:\n    exclude: \"([\"\ncomponents:\n  - {name: a, type: t}\n")
+                .find("test.yaml:4: record exclude '([' is not a valid regex"),
+            std::string::npos);
+  EXPECT_NE(errorOf("name: x\nrun:\n  record:\n    topics: [relative]\ncomponents:\n  - {name: a, type: t}\n")
+                .find("test.yaml:4: record topic 'relative'"),
+            std::string::npos);
+  EXPECT_EQ(errorOf("name: x\nrun:\n  record: {enabled: maybe}\ncomponents:\n  - {name: a, type: t}\n"),
+            "test.yaml:3: 'enabled' must be true or false");
 }
 
 TEST(Parameters, DeclaredParametersCheckTypeAndRangeAndNameTheSource) {

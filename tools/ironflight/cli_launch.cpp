@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "cli.hpp"
+#include "cli_record.hpp"
 #include "components.hpp"
 #include "ironflight/framework/component_registry.hpp"
 #include "ironflight/framework/launch_config.hpp"
@@ -34,6 +35,8 @@ const char* kHelp =
     "                     ('ironflight lifecycle set NODE configure', or ros2 lifecycle set)\n"
     "  --duration S       stop after S seconds (overrides run.duration; 0 = until Ctrl-C)\n"
     "  --list-components  print the registered component types and exit\n"
+    "  --record [DIR]     record the whole run into a rosbag2 bag (default: run.record.path,\n"
+    "                     else recordings/<name>_<stamp>; docs/recording.md)\n"
     "Exit code: 0 when every transition succeeded and the run ended normally.\n";
 
 ContextOptions contextOptions(const LaunchConfig& c, const ProcessConfig* p) {
@@ -111,7 +114,9 @@ pid_t spawn(const std::string& file, const ProcessConfig& p) {
 }
 }  // namespace
 
-int launchCommand(const std::vector<std::string>& argv) {
+int launchCommand(const std::vector<std::string>& argv_in) {
+  std::vector<std::string> argv = argv_in;
+  const auto record_flag = takeRecordFlag(argv);
   Args a(argv, {"--duration", "--process"}, {"--manual", "--help", "-h", "--list-components"});
   registerAllComponents();
   if (a.flag("--help") || a.flag("-h")) {
@@ -150,6 +155,7 @@ int launchCommand(const std::vector<std::string>& argv) {
                 << (p.network_namespace.empty() ? "" : " in network namespace " + p.network_namespace) << std::endl;
     }
   }
+  auto recorder = startLaunchRecording(c, record_flag, contextOptions(c, nullptr));
   Node manager_node(ctx, "_lifecycle_manager");
   Executor exec(2);
   for (auto& n : local) exec.add(*n);
@@ -173,6 +179,7 @@ int launchCommand(const std::vector<std::string>& argv) {
     }
     for (auto& n : local) exec.remove(*n);
     local.clear();
+    finishLaunchRecording(recorder);
   };
 
   if (manual) {

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "cli.hpp"
+#include "cli_record.hpp"
 
 namespace {
 const char* kUsage = R"(usage: ironflight <command> [options]
@@ -15,6 +16,10 @@ commands:
   topic list|echo|hz       inspect topics
   lifecycle nodes|get|set|list
                            inspect and drive managed (lifecycle) nodes
+  record [-o DIR] [--topics T ...] [--exclude REGEX] [--duration S]
+                           record topics into a rosbag2 bag (sqlite3, Humble layout)
+  bag info DIR             what 'ros2 bag info' prints
+  report BAG_DIR [-o DIR]  flight report (PNG plots + report.html) from a recording
 
 Run 'ironflight <command> --help' for a command's options.
 Environment: ROS_DOMAIN_ID (domain), ROS_LOCALHOST_ONLY, IRONFLIGHT_ROS_DISTRO (humble|jazzy).
@@ -34,6 +39,9 @@ int main(int argc, char** argv) {
     if (cmd == "topic") return ironflight::cli::topicCommand(rest);
     if (cmd == "lifecycle") return ironflight::cli::lifecycleCommand(rest);
     if (cmd == "launch") return ironflight::cli::launchCommand(rest);
+    if (cmd == "record") return ironflight::cli::recordCommand(rest);
+    if (cmd == "bag") return ironflight::cli::bagCommand(rest);
+    if (cmd == "report") return ironflight::cli::reportCommand(rest);
     std::cerr << "ironflight: unknown command '" << cmd << "'\n\n" << kUsage;
     return 2;
   } catch (const ironflight::cli::UsageError& e) {

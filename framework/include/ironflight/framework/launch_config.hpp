@@ -3,6 +3,7 @@
 // The schema is in docs/launch.md; every error names the file and line.
 #pragma once
 
+#include <ctime>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -40,6 +41,19 @@ struct LifecycleStep {
   int line = 0;
 };
 
+// run.record: record the whole run into a rosbag2 bag (tools/bag, docs/recording.md).
+struct RecordConfig {
+  bool enabled = false;
+  // ${name}: the launch's name; ${stamp}: start time as rosbag2 names bags (YYYY_MM_DD-HH_MM_SS).
+  std::string path = "recordings/${name}_${stamp}";
+  std::vector<std::string> topics;  // absolute topic names; empty: every topic
+  std::string exclude;              // ECMAScript regex on topic names; empty: none
+  int line = 0;
+};
+
+// The record path with ${name} and ${stamp} (local time `now`) substituted.
+std::string expandRecordPath(const std::string& pattern, const std::string& launch_name, std::time_t now);
+
 struct LaunchConfig {
   std::string file;
   std::string name;
@@ -51,6 +65,7 @@ struct LaunchConfig {
   bool shared_memory = true;
   double duration_s = 0.0;  // 0: until interrupted (or the mission ends)
   bool use_sim_time = false;
+  RecordConfig record;
   std::vector<ComponentConfig> components;
   std::vector<ProcessConfig> processes;
   std::string lifecycle_mode = "autostart";  // autostart | manual
