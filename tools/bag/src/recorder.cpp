@@ -86,6 +86,12 @@ struct Recorder::Impl {
   RecorderOptions options;
   std::unique_ptr<framework::Context> context;
   std::unique_ptr<framework::Node> node;
+  // use_sim_time: the clock's node lives in a participant of its own, because
+  // its typed /clock reader would give the recording participant the
+  // generated Clock type, and /clock must be recorded type-erased.
+  std::unique_ptr<framework::Context> clock_context;
+  std::unique_ptr<framework::Node> clock_node;
+  const framework::Clock& clock() const { return clock_node ? clock_node->clock() : node->clock(); }
   std::unique_ptr<framework::Executor> executor;
   std::unique_ptr<BagWriter> writer;
 
@@ -115,7 +121,7 @@ struct Recorder::Impl {
                                                    const QosProfile& qos,
                                                    const std::shared_ptr<std::atomic<std::uint64_t>>& count) {
     auto cb = [this, topic, count](const SerializedMessage& m) {
-      const std::int64_t stamp = node->clock().nowNs();
+      const std::int64_t stamp = clock().nowNs();
       std::lock_guard<std::mutex> lock(pending_mutex);
       pending.push_back({topic, stamp, m.data});
       ++*count;
@@ -299,11 +305,18 @@ Recorder::Recorder(framework::ContextOptions context, RecorderOptions options) :
   if (context.participant_name == "ironflight") context.participant_name = "ironflight_recorder";
   impl_->writer = std::make_unique<BagWriter>(impl_->options.output_dir);
   impl_->context = std::make_unique<framework::Context>(context);
-  framework::NodeOptions no;
-  no.use_sim_time = impl_->options.use_sim_time;
-  impl_->node = std::make_unique<framework::Node>(*impl_->context, impl_->options.node_name, no);
+  impl_->node = std::make_unique<framework::Node>(*impl_->context, impl_->options.node_name);
   impl_->executor = std::make_unique<framework::Executor>();
   impl_->executor->add(*impl_->node);
+  if (impl_->options.use_sim_time) {
+    framework::ContextOptions cc = context;
+    cc.participant_name = context.participant_name + "_clock";
+    impl_->clock_context = std::make_unique<framework::Context>(cc);
+    framework::NodeOptions no;
+    no.use_sim_time = true;
+    impl_->clock_node = std::make_unique<framework::Node>(*impl_->clock_context, impl_->options.node_name + "_clock", no);
+    impl_->executor->add(*impl_->clock_node);
+  }
 }
 
 Recorder::~Recorder() {

@@ -152,11 +152,14 @@ TEST(Recorder, StampsWithSimulatedTimeUnderUseSimTime) {
                                                                             QosProfile{}.reliable().keepLast(10));
   bag::RecorderOptions ro;
   ro.output_dir = out;
-  ro.topics = {"/sim/data"};
+  // /clock too: the recorder's own sim-time clock reads /clock with the
+  // generated type, which must not leak into the type-erased recording.
+  ro.topics = {"/sim/data", "/clock"};
   ro.use_sim_time = true;
   bag::Recorder recorder(isolatedOptions("sim_recorder"), ro);
   recorder.start();
-  ASSERT_TRUE(eventually([&] { return clock->matchedSubscriptions() >= 1 && data->matchedSubscriptions() >= 1; }));
+  // /clock has two readers: the recorder's clock and the recording of /clock.
+  ASSERT_TRUE(eventually([&] { return clock->matchedSubscriptions() >= 2 && data->matchedSubscriptions() >= 1; }));
   const std::int64_t t_sim = 4242LL * 1000000000LL + 5;
   rosgraph_msgs::msg::Clock c;
   c.clock().sec(4242);
@@ -167,16 +170,26 @@ TEST(Recorder, StampsWithSimulatedTimeUnderUseSimTime) {
     clock->publish(c);
     data->publish(h);
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    return recorder.messageCount("/sim/data") >= 3;
+    return recorder.messageCount("/sim/data") >= 20;
   }));
   recorder.stop();
   bag::BagReader reader(out);
-  ASSERT_EQ(reader.topics().size(), 1u);  // only the listed topic, not /clock
+  ASSERT_EQ(reader.topics().size(), 2u);  // the listed topics only
+  reader.setFilter({"/sim/data"});
   const auto all = reader.readAll();
   ASSERT_FALSE(all.empty());
   // Once the first /clock arrived every stamp is that simulated time.
   EXPECT_EQ(all.back().timestamp_ns, t_sim);
   for (const auto& msg : all) EXPECT_TRUE(msg.timestamp_ns == t_sim || msg.timestamp_ns == 0) << msg.timestamp_ns;
+  reader.setFilter({"/clock"});
+  const auto clocks = reader.readAll();
+  ASSERT_FALSE(clocks.empty());
+  framework::IdlRegistry idl(framework::IdlRegistry::defaultRoot());
+  for (const auto& msg : clocks) {
+    const auto v = idl.decode("rosgraph_msgs/msg/Clock", msg.data);
+    EXPECT_EQ(at(at(v, "clock"), "sec").text, "4242");
+    EXPECT_EQ(at(at(v, "clock"), "nanosec").text, "5");
+  }
 }
 
 TEST(Recorder, RejectsBadOptionsClearly) {

@@ -215,6 +215,15 @@ std::string fmt(double v, int precision = 3) {
   return s.str();
 }
 
+// 1, 2 or 5 times a power of ten, at least `raw` (tick spacing of small panels).
+double niceStep(double raw) {
+  if (!(raw > 0)) return 1.0;
+  const double p = std::pow(10.0, std::floor(std::log10(raw)));
+  for (double m : {1.0, 2.0, 5.0})
+    if (m * p >= raw) return m * p;
+  return 10.0 * p;
+}
+
 std::string html(const std::string& s) {
   std::string out;
   for (char c : s) {
@@ -482,7 +491,7 @@ ReportResult writeFlightReport(const ReportOptions& o) {
          "/ground_truth/thrust) and alpha\"\n"
       << xrange << "set xlabel \"time [s]\"\nset ylabel \"thrust [N]\"\nset y2label \"alpha [-]\"\n"
       << "set y2range [0:1.05]\nset y2tics\nset ytics nomirror\nset key inside bottom right opaque\n"
-      << "set xtics " << fmt(std::max(0.001, d.duration_s / 4.0), 3) << "\n";
+      << "set xtics " << niceStep(d.duration_s / 4.0) << "\n";
     const std::string e = d.thrust_estimated.empty() ? "" : data("thrust_estimated", d.thrust_estimated);
     const std::string m = d.thrust_measured.empty() ? "" : data("thrust_measured", d.thrust_measured);
     const std::string a = d.alpha.empty() ? "" : data("alpha", d.alpha);
