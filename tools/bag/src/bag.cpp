@@ -344,6 +344,22 @@ bool BagWriter::hasTopic(const std::string& name) const {
   return false;
 }
 
+void BagWriter::updateTopicQos(const std::string& name, const std::string& offered_qos_profiles) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (closed_) throw BagError("bag '" + directory_ + "' is closed");
+  auto it = std::find_if(topics_.begin(), topics_.end(), [&](const Topic& t) { return t.meta.name == name; });
+  if (it == topics_.end()) throw BagError("topic '" + name + "' has not been created yet (createTopic first)");
+  sqlite3_stmt* st = nullptr;
+  check(sqlite3_prepare_v2(db_, "UPDATE topics SET offered_qos_profiles = ? WHERE id = ?;", -1, &st, nullptr), db_,
+        "prepare topic update");
+  sqlite3_bind_text(st, 1, offered_qos_profiles.c_str(), -1, SQLITE_TRANSIENT);
+  sqlite3_bind_int64(st, 2, it->id);
+  const int rc = sqlite3_step(st);
+  sqlite3_finalize(st);
+  check(rc, db_, "update topic '" + name + "'");
+  it->meta.offered_qos_profiles = offered_qos_profiles;
+}
+
 void BagWriter::write(const std::string& topic, std::int64_t timestamp_ns, std::vector<std::uint8_t> data) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (closed_) throw BagError("bag '" + directory_ + "' is closed");

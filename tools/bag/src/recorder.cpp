@@ -160,11 +160,7 @@ struct Recorder::Impl {
       sub.reset();
       sub = subscribe(t.name, dds_type, qos, count);
     }
-    OfferedQos offer;
-    offer.reliability = qos.reliability == QosProfile::Reliability::Reliable ? 1 : 2;
-    offer.durability = qos.durability == QosProfile::Durability::TransientLocal ? 1 : 2;
-    TopicMetadata meta{t.name, t.type, "cdr",
-                       offeredQosToYaml(std::vector<OfferedQos>(std::max(1, t.publishers), offer))};
+    TopicMetadata meta{t.name, t.type, "cdr", offersYaml(qos, t.publishers)};
     writer->createTopic(meta);
     Entry e;
     e.info = {t.name, t.type, qos.reliability == QosProfile::Reliability::Reliable,
@@ -181,7 +177,17 @@ struct Recorder::Impl {
   // than a topic's subscription requests never matches it: weaken the
   // subscription. The new one starts before the old one goes, so nothing of
   // the writers already matched is lost (at worst a message is stored twice).
+  static std::string offersYaml(const QosProfile& qos, int publishers) {
+    OfferedQos offer;
+    offer.reliability = qos.reliability == QosProfile::Reliability::Reliable ? 1 : 2;
+    offer.durability = qos.durability == QosProfile::Durability::TransientLocal ? 1 : 2;
+    return offeredQosToYaml(std::vector<OfferedQos>(std::max(1, publishers), offer));
+  }
+
   void adaptToNewWriters() {
+    std::map<std::string, int> publishers;
+    for (const auto& t : context->topics())
+      if (!t.is_service) publishers[t.name] = t.publishers;
     std::vector<std::string> names;
     {
       std::lock_guard<std::mutex> lock(entries_mutex);
@@ -213,8 +219,10 @@ struct Recorder::Impl {
       }
       if (!changed) continue;
       auto replacement = subscribe(name, dds_type, qos, count);
+      writer->updateTopicQos(name, offersYaml(qos, publishers[name]));
       std::lock_guard<std::mutex> lock(entries_mutex);
       Entry& e = entries[name];
+      e.info.publishers = publishers[name];
       e.subscription = std::move(replacement);
       e.qos = qos;
       e.info.reliable = qos.reliability == QosProfile::Reliability::Reliable;

@@ -96,6 +96,14 @@ TEST(Recorder, RecordsEarlyAndLateTopicsCompletelyWithAdaptedQos) {
   EXPECT_TRUE(find(topics, "/test/late_pose")->transient_local);
   EXPECT_FALSE(find(topics, "/test/best_effort")->reliable);
   EXPECT_EQ(find(topics, "/test/excluded"), nullptr);
+  // A best-effort writer joins the reliable topic: the recorder weakens its
+  // subscription (a reliable reader would never match it) and keeps recording.
+  auto late_best_effort = talker.createPublisher<ironflight_msgs::msg::HeartbeatPubSubType>(
+      "/test/heartbeat", QosProfile{}.bestEffort().keepLast(5));
+  ASSERT_TRUE(eventually([&] {
+    const auto* t = find(recorder.recordedTopics(), "/test/heartbeat");
+    return t && !t->reliable && late_best_effort->matchedSubscriptions() >= 1;
+  }));
   const auto wall_end = framework::Clock::systemNowNs();
   const bag::BagMetadata meta = recorder.stop();
   EXPECT_EQ(recorder.path(), out);
@@ -109,11 +117,16 @@ TEST(Recorder, RecordsEarlyAndLateTopicsCompletelyWithAdaptedQos) {
   EXPECT_EQ(types["/test/late_pose"], "geometry_msgs/msg/PoseStamped");
   EXPECT_EQ(types.count("/test/excluded"), 0u);
   for (const auto& t : reader.topics()) {
-    if (t.name != "/test/late_pose") continue;
     const auto offers = bag::offeredQosFromYaml(t.offered_qos_profiles);
-    ASSERT_EQ(offers.size(), 1u);
-    EXPECT_EQ(offers[0].reliability, 1);
-    EXPECT_EQ(offers[0].durability, 1);
+    if (t.name == "/test/late_pose") {
+      ASSERT_EQ(offers.size(), 1u);
+      EXPECT_EQ(offers[0].reliability, 1);
+      EXPECT_EQ(offers[0].durability, 1);
+    } else if (t.name == "/test/heartbeat") {  // updated when the best-effort writer joined
+      ASSERT_EQ(offers.size(), 2u);
+      EXPECT_EQ(offers[0].reliability, 2);
+      EXPECT_EQ(offers[0].durability, 2);
+    }
   }
 
   framework::IdlRegistry idl(framework::IdlRegistry::defaultRoot());

@@ -115,6 +115,8 @@ class BagWriter {
   // Adds a topic (once per name; a second call with the same name is a no-op).
   void createTopic(const TopicMetadata& topic);
   bool hasTopic(const std::string& name) const;
+  // Replaces a created topic's offered_qos_profiles (topics table and metadata).
+  void updateTopicQos(const std::string& name, const std::string& offered_qos_profiles);
   // Buffers one message of a created topic. Thread-safe.
   void write(const std::string& topic, std::int64_t timestamp_ns, std::vector<std::uint8_t> data);
   // Commits every buffered message in one transaction. Thread-safe.
