@@ -2,8 +2,9 @@
 # five components in one process, lockstep on simulated time, driven by the
 # mission runner (docs/mission.md): configure, activate the plant, estimators
 # and jet control, activate the supervisor, ARM, wait for the turbines,
-# activate the flight controller, wait for the landing, DISARM, wait for the
-# turbines off. Flight (the flight controller's parameters): alpha ramp 25 s,
+# activate the flight controller, wait for the landing, DISARM (idle), emergency
+# stop (jet control stops the turbines on the supervisor's jets_shutdown), wait
+# for the turbines off. Flight (the flight controller's parameters): alpha ramp 25 s,
 # climb 1 m in 10 s, square 0.5 m at 8 s per leg, hover 10 s, descent 10 s,
 # landing ramp 25 s. Plant and estimator parameters as takeoff_hover_short.yaml.
 #   build/bin/ironflight launch launch_configs/takeoff_square.yaml [--summary FILE]
@@ -85,7 +86,8 @@ mission:
     - {wait: jets_lit, timeout: 20}          # every turbine IDLE or RUNNING (simulated s)
     - {transition: activate, components: [flight_controller]}
     - {wait: landed, timeout: 200}            # /flight/reference phase PHASE_LANDED
-    - {safety_command: disarm}                # jet control shuts the jets down
+    - {safety_command: disarm}                # jets back to idle (disarming does not stop them, docs/jet_control.md)
+    - {safety_command: emergency_stop}        # supervisor JETS_SHUTDOWN: jet control stops the turbines
     - {wait: jets_off, timeout: 30}
   abort_on: [jets_shutdown, controller_failed, jet_fault]
   progress_period: 1.0                        # wall seconds between progress lines

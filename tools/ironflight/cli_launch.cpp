@@ -18,6 +18,7 @@
 #include "ironflight/framework/component_registry.hpp"
 #include "ironflight/framework/launch_config.hpp"
 #include "ironflight/framework/lifecycle_manager.hpp"
+#include "ironflight/mission/mission_runner.hpp"
 
 namespace ironflight::cli {
 
@@ -37,6 +38,8 @@ const char* kHelp =
     "  --list-components  print the registered component types and exit\n"
     "  --record [DIR]     record the whole run into a rosbag2 bag (default: run.record.path,\n"
     "                     else recordings/<name>_<stamp>; docs/recording.md)\n"
+    "  --summary FILE     with a mission: section, write the mission summary YAML there\n"
+    "                     (default: next to the bag when recording; docs/mission.md)\n"
     "Exit code: 0 when every transition succeeded and the run ended normally.\n";
 
 ContextOptions contextOptions(const LaunchConfig& c, const ProcessConfig* p) {
@@ -117,6 +120,7 @@ pid_t spawn(const std::string& file, const ProcessConfig& p) {
 int launchCommand(const std::vector<std::string>& argv_in) {
   std::vector<std::string> argv = argv_in;
   const auto record_flag = takeRecordFlag(argv);
+  const std::string summary_flag = mission::takeSummaryFlag(argv);
   Args a(argv, {"--duration", "--process"}, {"--manual", "--help", "-h", "--list-components"});
   registerAllComponents();
   if (a.flag("--help") || a.flag("-h")) {
@@ -136,6 +140,7 @@ int launchCommand(const std::vector<std::string>& argv_in) {
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
   if (!a.value("--process", "").empty()) return runContainer(c, a.value("--process", ""));
+  const mission::MissionConfig mission_config = mission::missionFromLaunchConfig(c);
 
   const double duration = a.number("--duration", c.duration_s);
   const bool manual = a.flag("--manual") || c.lifecycle_mode == "manual";
@@ -182,6 +187,18 @@ int launchCommand(const std::vector<std::string>& argv_in) {
     finishLaunchRecording(recorder);
   };
 
+  if (mission_config.present && !manual) {
+    // The mission runner replaces lifecycle.sequence and ends the run (docs/mission.md).
+    mission::MissionRunOptions mo;
+    mo.stop_requested = [] { return g_stop.load(); };
+    mo.wall_limit_s = duration;
+    mo.summary_path = summary_flag;
+    mission::MissionRunner runner(ctx, c, mission_config, manager);
+    mission::MissionSummary summary = runner.run(mo);
+    const std::string bag_path = recorder ? recorder->path() : "";
+    stopAll();
+    return mission::finishMission(summary, mo, bag_path);
+  }
   if (manual) {
     std::cout << "[launch] " << c.name << ": manual mode, " << all_nodes.size()
               << " nodes waiting for the operator:" << std::endl;
@@ -190,6 +207,8 @@ int launchCommand(const std::vector<std::string>& argv_in) {
     for (const auto& step : c.sequence) {
       for (const auto& comp : step.components) {
         const std::string fq = fqName(c.component(comp));
+        if (recorder && step.transition == "activate")
+          recorder->waitUntilSubscribed(std::chrono::seconds(2), std::chrono::milliseconds(50));
         auto r = manager.transition(fq, step.transition);
         std::cout << "[launch] " << step.transition << " " << fq << ": " << (r.ok ? "ok" : "FAILED: " + r.message)
                   << std::endl;

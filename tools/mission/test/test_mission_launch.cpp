@@ -45,12 +45,13 @@ TEST(MissionLaunch, ArmLightDisarmSucceeds) {
   std::cout << r.out;
   EXPECT_EQ(r.rc, 0) << r.out;
   EXPECT_NE(r.out.find("[mission] result: OK"), std::string::npos);
-  EXPECT_NE(r.out.find("jets IDLE x4"), std::string::npos) << "a progress line with every turbine lit";
+  EXPECT_NE(r.out.find("[mission] t="), std::string::npos) << "progress lines";
+  EXPECT_NE(r.out.find("jets OFF x4"), std::string::npos) << "the last progress line";
   ASSERT_TRUE(std::filesystem::exists(summary));
   const YAML::Node y = YAML::LoadFile(summary);
   EXPECT_EQ(y["result"].as<std::string>(), "OK");
   EXPECT_EQ(y["reason"].as<std::string>(), "");
-  EXPECT_EQ(y["steps"].size(), 7u);
+  EXPECT_EQ(y["steps"].size(), 8u);
   for (const auto& s : y["steps"]) EXPECT_TRUE(s["ok"].as<bool>()) << s["step"].as<std::string>();
   // The turbines take several simulated seconds to light: time really advanced.
   EXPECT_GT(y["sim_duration_s"].as<double>(), 1.0);
@@ -58,6 +59,8 @@ TEST(MissionLaunch, ArmLightDisarmSucceeds) {
   EXPECT_GT(y["real_time_factor"].as<double>(), 0.0);
   // Ground truth arrived; the robot stood on the ground (no flight controller).
   EXPECT_TRUE(y["flight"]["ground_truth"].as<bool>());
+  // The emergency stop that shut the jets down is in the safety events.
+  EXPECT_GE(y["safety_events"]["count"].as<int>(), 1);
   EXPECT_DOUBLE_EQ(y["flight"]["time_airborne_s"].as<double>(), 0.0);
   EXPECT_EQ(y["tracking"]["samples"].as<int>(), 0);  // no /flight/reference
   std::filesystem::remove(summary);

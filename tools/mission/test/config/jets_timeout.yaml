@@ -17,7 +17,7 @@ components:
     parameters: {lockstep: true}
   - name: safety_supervisor
     type: ironflight/SafetySupervisor
-    parameters: {lockstep: true, auto_arm: false, critical_nodes: [/jet_control]}
+    parameters: {lockstep: true, auto_arm: false, rules: tools/mission/test/config/jets_only_rules.yaml}
 lifecycle:
   transition_timeout: 30.0
 mission:
