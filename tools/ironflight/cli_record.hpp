@@ -202,6 +202,8 @@ inline std::unique_ptr<bag::Recorder> startLaunchRecording(const framework::Laun
   options.participant_name = c.name + "/recorder";
   auto r = std::make_unique<bag::Recorder>(options, ro);
   r->start();
+  // Discover the launch's participants and subscribe before any transition.
+  r->waitUntilSubscribed(std::chrono::seconds(3), std::chrono::milliseconds(500));
   std::cout << "[launch] recording to " << r->path() << std::endl;
   return r;
 }

@@ -10,6 +10,7 @@
 #include <atomic>
 #include <condition_variable>
 #include <mutex>
+#include <optional>
 #include <regex>
 #include <set>
 #include <thread>
@@ -230,17 +231,29 @@ struct Recorder::Impl {
     }
   }
 
-  void discoverOnce() {
-    adaptToNewWriters();
+  std::optional<std::regex> exclude;  // compiled once
+  bool selects(const std::string& topic) const {
+    RecorderOptions o = options;
+    o.exclude_regex.clear();
+    if (!recorderSelects(o, topic)) return false;
+    return !(exclude && std::regex_search(topic, *exclude));
+  }
+
+  std::map<std::string, std::vector<framework::TopicInfo>> selectedTopics() const {
     std::map<std::string, std::vector<framework::TopicInfo>> by_name;
     for (const auto& t : context->topics())
-      if (!t.is_service && t.publishers > 0) by_name[t.name].push_back(t);
+      if (!t.is_service && t.publishers > 0 && selects(t.name)) by_name[t.name].push_back(t);
+    return by_name;
+  }
+
+  void discoverOnce() {
+    adaptToNewWriters();
+    const auto by_name = selectedTopics();
     for (const auto& [name, infos] : by_name) {
       {
         std::lock_guard<std::mutex> lock(entries_mutex);
         if (entries.count(name) || skipped.count(name)) continue;
       }
-      if (!recorderSelects(options, name)) continue;
       if (infos.size() != 1) {
         std::lock_guard<std::mutex> lock(entries_mutex);
         skipped.insert(name);
@@ -310,6 +323,8 @@ Recorder::Recorder(framework::ContextOptions context, RecorderOptions options) :
     }
   }
   impl_->options = std::move(options);
+  if (!impl_->options.exclude_regex.empty())
+    impl_->exclude.emplace(impl_->options.exclude_regex, std::regex::ECMAScript);
   if (context.participant_name == "ironflight") context.participant_name = "ironflight_recorder";
   impl_->writer = std::make_unique<BagWriter>(impl_->options.output_dir);
   impl_->context = std::make_unique<framework::Context>(context);
@@ -382,6 +397,33 @@ BagMetadata Recorder::stop() {
   std::lock_guard<std::mutex> lock(s.error_mutex);
   if (!s.error.empty()) throw BagError("recorder: " + s.error + " (the bag was closed: " + s.writer->directory() + ")");
   return s.result;
+}
+
+bool Recorder::waitUntilSubscribed(std::chrono::milliseconds timeout, std::chrono::milliseconds settle) const {
+  const auto start = std::chrono::steady_clock::now();
+  const auto deadline = start + timeout;
+  std::set<std::string> last;
+  auto last_change = start;
+  while (true) {
+    bool all = true;
+    const auto topics = impl_->selectedTopics();
+    std::set<std::string> names;
+    {
+      std::lock_guard<std::mutex> lock(impl_->entries_mutex);
+      for (const auto& [name, infos] : topics) {
+        names.insert(name);
+        if (!impl_->entries.count(name) && !impl_->skipped.count(name)) all = false;
+      }
+    }
+    const auto now = std::chrono::steady_clock::now();
+    if (names != last) {
+      last = names;
+      last_change = now;
+    }
+    if (all && now - last_change >= settle) return true;
+    if (std::chrono::steady_clock::now() > deadline || !impl_->running) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
 }
 
 const std::string& Recorder::path() const { return impl_->writer->directory(); }

@@ -44,7 +44,7 @@ struct RecorderOptions {
   std::string output_dir;                  // the bag directory (must not exist, or be empty)
   std::vector<std::string> topics;         // record only these (absolute names); empty = every topic
   std::string exclude_regex;               // ECMAScript regex on topic names; empty = none
-  std::chrono::milliseconds discovery_period{100};
+  std::chrono::milliseconds discovery_period{20};
   std::chrono::milliseconds flush_period{100};
   std::chrono::milliseconds qos_probe_timeout{500};  // longest wait for every writer to answer the QoS probe
   bool use_sim_time = false;               // stamp with /clock time
@@ -67,6 +67,14 @@ class Recorder {
   void start();
   // Stops, writes what was received and closes the bag. Idempotent.
   BagMetadata stop();
+
+  // Waits until every selected topic in the graph (with a publisher) is
+  // subscribed and the set of topics has not changed for `settle` (discovery
+  // of other participants takes a few hundred ms); false on timeout. A
+  // launcher calls it after start() and before activating nodes, so that the
+  // first messages of the run are recorded too.
+  bool waitUntilSubscribed(std::chrono::milliseconds timeout,
+                           std::chrono::milliseconds settle = std::chrono::milliseconds(0)) const;
 
   const std::string& path() const;
   // Topics subscribed so far, with the QoS chosen for each.
