@@ -148,7 +148,7 @@ std::optional<std::string> MissionMonitor::abortReason(const std::vector<AbortCo
           return "safety action " + actionName(action_) + rules();
         for (const auto& e : stats_.safety_events)
           if (e.kind == "fired" && e.action >= codes::kActionJetsShutdown)
-            return "safety event " + e.rule + " -> " + actionName(e.action) + " at t=" + std::to_string(e.t) + " s";
+            return "safety event " + e.rule + " -> " + actionName(e.action) + " at t=" + [&] { std::ostringstream o; o << e.t; return o.str(); }() + " s";
         break;
       }
       case AbortCondition::Land:

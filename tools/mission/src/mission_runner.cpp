@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 #include <thread>
 
@@ -32,6 +33,11 @@ double secondsSince(SteadyClock::time_point t) {
 }
 Eigen::Quaterniond quat(const geometry_msgs::msg::Quaternion& q) { return {q.w(), q.x(), q.y(), q.z()}; }
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+std::string num(double v) {  // 30 -> "30", 2.5 -> "2.5" (std::to_string prints 30.000000)
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
 }  // namespace
 
 struct MissionRunner::Impl {
@@ -121,10 +127,10 @@ struct MissionRunner::Impl {
       if (start_sim) wait_started = start_sim;
       if (start_sim && now && *now - *start_sim >= timeout_s) {
         if (timeout_is_success) return "";
-        return "timeout: " + what + " not reached after " + std::to_string(timeout_s) + " s simulated";
+        return "timeout: " + what + " not reached after " + num(timeout_s) + " s simulated";
       }
       if (secondsSince(last_sim_change) > mission.clock_stall_timeout_s)
-        return "simulated time did not advance for " + std::to_string(mission.clock_stall_timeout_s) +
+        return "simulated time did not advance for " + num(mission.clock_stall_timeout_s) +
                " s wall during " + what;
       maybeProgress();
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -134,7 +140,7 @@ struct MissionRunner::Impl {
   std::optional<std::string> stopReason() {
     if (options->stop_requested && options->stop_requested()) return std::string("interrupted");
     if (options->wall_limit_s > 0 && secondsSince(wall_start) > options->wall_limit_s)
-      return "run duration " + std::to_string(options->wall_limit_s) + " s (wall) exceeded";
+      return "run duration " + num(options->wall_limit_s) + " s (wall) exceeded";
     if (abort_active)
       if (auto a = monitor.abortReason(mission.abort_on)) return "abort: " + *a;
     return std::nullopt;
