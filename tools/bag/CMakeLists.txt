@@ -22,3 +22,12 @@ if(TARGET ironflight_framework)
     LIBS ironflight_recorder ironflight_test_support
     LABEL integration TIMEOUT 120)
 endif()
+
+# The commands end to end through the ironflight binary (defined in tools/ironflight).
+if(TARGET ironflight_recorder AND EXISTS ${CMAKE_SOURCE_DIR}/tools/ironflight/CMakeLists.txt)
+  ironflight_add_test(test_record_cli
+    SOURCES test/test_record_cli.cpp
+    LIBS ironflight_bag ironflight_test_support
+    LABEL integration TIMEOUT 120)
+  add_dependencies(test_record_cli ironflight)
+endif()
