@@ -76,6 +76,46 @@ void MissionMonitor::addGroundTruthBase(double t, const Eigen::Quaterniond& q) {
   addPendingLocked({t, false, Eigen::Vector3d::Zero(), q.normalized()});
 }
 
+void MissionMonitor::addGroundTruthBase(double t, const Eigen::Quaterniond& q, const Eigen::Vector3d& position) {
+  {
+    std::lock_guard<std::mutex> l(mutex_);
+    if (gt_base_.empty() || t > gt_base_.back().t) {
+      gt_base_.push_back({t, position, q.normalized()});
+      while (gt_base_.size() > 2 && gt_base_.front().t < t - kReferenceWindow_s) gt_base_.pop_front();
+      scoreEstimatesLocked();
+    }
+  }
+  addGroundTruthBase(t, q);
+}
+
+void MissionMonitor::addEstimatedBase(double t, const Eigen::Vector3d& position, const Eigen::Quaterniond& q) {
+  std::lock_guard<std::mutex> l(mutex_);
+  estimates_.push_back({t, position, q.normalized()});
+  if (estimates_.size() > kMaxPending) estimates_.pop_front();
+  scoreEstimatesLocked();
+}
+
+void MissionMonitor::scoreEstimatesLocked() {
+  // Estimates before the first ground truth, or older than the kept window, are dropped.
+  while (!estimates_.empty() && !gt_base_.empty() && estimates_.front().t <= gt_base_.back().t) {
+    const Pose e = estimates_.front();
+    estimates_.pop_front();
+    if (e.t < gt_base_.front().t) continue;
+    auto it = std::lower_bound(gt_base_.begin(), gt_base_.end(), e.t, [](const Pose& a, double v) { return a.t < v; });
+    Pose g = *it;
+    if (it->t != e.t && it != gt_base_.begin()) {
+      const Pose& a = *(it - 1);
+      const double w = (e.t - a.t) / (it->t - a.t);
+      g = {e.t, a.p + w * (it->p - a.p), a.q.slerp(w, it->q)};
+    }
+    const double err = (e.p - g.p).norm();
+    estimate_sq_sum_ += err * err;
+    ++stats_.estimate_samples;
+    stats_.estimate_position_max_error = std::max(stats_.estimate_position_max_error, err);
+    stats_.estimate_orientation_max_error_deg = std::max(stats_.estimate_orientation_max_error_deg, angleDeg(g.q, e.q));
+  }
+}
+
 void MissionMonitor::addPendingLocked(const Pending& p) {
   // Scored at once when the reference already covers it, else when one arrives.
   if (p.t <= references_.back().t) {
@@ -242,6 +282,7 @@ FlightStatistics MissionMonitor::statistics() {
   FlightStatistics s = stats_;
   if (first_clock_) s.sim_start_s = *first_clock_;
   if (clock_) s.sim_end_s = *clock_;
+  if (s.estimate_samples > 0) s.estimate_position_rmse = std::sqrt(estimate_sq_sum_ / static_cast<double>(s.estimate_samples));
   if (s.tracked_samples > 0) s.com_rmse = (sq_sum_ / static_cast<double>(s.tracked_samples)).cwiseSqrt();
   return s;
 }

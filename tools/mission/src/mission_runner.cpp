@@ -99,7 +99,17 @@ struct MissionRunner::Impl {
     subs.push_back(node.createSubscription<nav_msgs::msg::OdometryPubSubType>(
         "/ground_truth/base", fast,
         [this](const nav_msgs::msg::Odometry& o) {
-          monitor.addGroundTruthBase(toSeconds(o.header().stamp()), quat(o.pose().pose().orientation()));
+          const auto& x = o.pose().pose().position();
+          monitor.addGroundTruthBase(toSeconds(o.header().stamp()), quat(o.pose().pose().orientation()),
+                                     {x.x(), x.y(), x.z()});
+        },
+        mw));
+    subs.push_back(node.createSubscription<nav_msgs::msg::OdometryPubSubType>(
+        "/estimation/base", fast,
+        [this](const nav_msgs::msg::Odometry& o) {
+          const auto& x = o.pose().pose().position();
+          monitor.addEstimatedBase(toSeconds(o.header().stamp()), {x.x(), x.y(), x.z()},
+                                   quat(o.pose().pose().orientation()));
         },
         mw));
     command_pub = node.createPublisher<msg::SafetyCommandPubSubType>("/safety/command",

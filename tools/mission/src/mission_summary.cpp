@@ -47,6 +47,10 @@ std::string formatSummary(const MissionSummary& s) {
   if (f.attitude_samples > 0)
     o << std::setprecision(2) << "[mission] largest attitude error " << f.max_attitude_error_deg << " deg at t="
       << f.max_attitude_error_at_s << " s\n";
+  if (f.estimate_samples > 0)
+    o << std::setprecision(4) << "[mission] base estimate vs ground truth (" << f.estimate_samples
+      << " samples): position RMSE " << f.estimate_position_rmse << " m, max " << f.estimate_position_max_error
+      << " m, orientation max " << std::setprecision(2) << f.estimate_orientation_max_error_deg << " deg\n";
   if (f.has_ground_truth)
     o << std::setprecision(3) << "[mission] airborne " << f.time_airborne_s << " s, max CoM z " << f.max_com_z
       << " m (initial " << f.initial_com_z << " m, +" << (f.max_com_z - f.initial_com_z) << " m)\n";
@@ -85,6 +89,10 @@ std::string summaryToYaml(const MissionSummary& s) {
   n["tracking"]["com_max_error_m"] = vec(f.com_max_error);
   n["tracking"]["max_attitude_error_deg"] = f.max_attitude_error_deg;
   n["tracking"]["max_attitude_error_at_s"] = f.max_attitude_error_at_s;
+  n["estimation"]["samples"] = f.estimate_samples;
+  n["estimation"]["base_position_rmse_m"] = f.estimate_position_rmse;
+  n["estimation"]["base_position_max_error_m"] = f.estimate_position_max_error;
+  n["estimation"]["base_orientation_max_error_deg"] = f.estimate_orientation_max_error_deg;
   n["flight"]["ground_truth"] = f.has_ground_truth;
   n["flight"]["time_airborne_s"] = f.time_airborne_s;
   n["flight"]["initial_com_z_m"] = f.initial_com_z;

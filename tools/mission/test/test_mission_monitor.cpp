@@ -147,6 +147,34 @@ TEST(MissionMonitor, ProgressLine) {
   EXPECT_NE(m.progressLine().find("jets RUNNING/IDLE/RUNNING/RUNNING"), std::string::npos) << m.progressLine();
 }
 
+TEST(MissionMonitor, BaseEstimateAgainstInterpolatedGroundTruth) {
+  // Ground truth base at 1 kHz moving linearly; estimates at 400 Hz (stamps between
+  // ground-truth ticks), offset by a known error, some arriving before the ground truth.
+  MissionMonitor m;
+  auto gtP = [](double t) { return Eigen::Vector3d(0.2 * t, 0.0, 0.64 + 0.05 * t); };
+  auto estErr = [](double t) { return Eigen::Vector3d(0.003, -0.004 * std::cos(2.0 * t), 0.0); };
+  const double tilt = 2.0 * M_PI / 180.0;
+  double sq = 0.0, mx = 0.0;
+  int n = 0;
+  for (int k = 0; k <= 3000; ++k) {
+    const double t = k * 1e-3;
+    if (k % 5 == 2) {  // an estimate stamped 0.5 ms after this tick, published before the next ground truth
+      const double te = t + 0.0005;
+      const Eigen::Vector3d e = estErr(te);
+      m.addEstimatedBase(te, gtP(te) + e, refQ(te) * Eigen::Quaterniond(Eigen::AngleAxisd(tilt, Eigen::Vector3d::UnitY())));
+      sq += e.squaredNorm();
+      mx = std::max(mx, e.norm());
+      ++n;
+    }
+    m.addGroundTruthBase(t, refQ(t), gtP(t));
+  }
+  const auto s = m.statistics();
+  EXPECT_EQ(s.estimate_samples, static_cast<std::size_t>(n));
+  EXPECT_NEAR(s.estimate_position_rmse, std::sqrt(sq / n), 1e-9);
+  EXPECT_NEAR(s.estimate_position_max_error, mx, 1e-9);
+  EXPECT_NEAR(s.estimate_orientation_max_error_deg, 2.0, 1e-6);
+}
+
 TEST(MissionSummary, TextAndYamlCarryTheFigures) {
   MissionMonitor m;
   feed(m);

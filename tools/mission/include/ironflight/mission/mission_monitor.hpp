@@ -5,7 +5,8 @@
 //   setClock(t)                        /clock
 //   addReference(t, com, q, alpha, ph) /flight/reference
 //   addGroundTruthCom(t, com)          /ground_truth/com
-//   addGroundTruthBase(t, q)           /ground_truth/base (orientation)
+//   addGroundTruthBase(t, q[, p])      /ground_truth/base (orientation, position)
+//   addEstimatedBase(t, p, q)          /estimation/base (the base estimator's pose)
 //   setControllerStatus(t, status, orientation_error)   /controller/status
 //   setSafetyStatus(t, armed, action, fired_rules)      /safety/status
 //   addSafetyEvent(event)                               /safety/events
@@ -69,6 +70,12 @@ struct FlightStatistics {
   double initial_com_z = 0.0;
   double max_com_z = 0.0;             // [m] world
   bool has_ground_truth = false;
+  // Base estimator vs ground truth (the root link pose, ground truth
+  // interpolated at each estimate's stamp).
+  std::size_t estimate_samples = 0;
+  double estimate_position_rmse = 0.0;       // [m] norm of the 3D error
+  double estimate_position_max_error = 0.0;  // [m]
+  double estimate_orientation_max_error_deg = 0.0;
   std::vector<SafetyEventRecord> safety_events;
 };
 
@@ -81,6 +88,8 @@ class MissionMonitor {
                     std::uint8_t phase);
   void addGroundTruthCom(double t, const Eigen::Vector3d& com);
   void addGroundTruthBase(double t, const Eigen::Quaterniond& base_orientation);
+  void addGroundTruthBase(double t, const Eigen::Quaterniond& base_orientation, const Eigen::Vector3d& base_position);
+  void addEstimatedBase(double t, const Eigen::Vector3d& base_position, const Eigen::Quaterniond& base_orientation);
   void setControllerStatus(double t, std::uint8_t status, double orientation_error_rad);
   void setSafetyStatus(double t, bool armed, std::uint8_t action, const std::vector<std::string>& fired_rules);
   void addSafetyEvent(const SafetyEventRecord& e);
@@ -113,6 +122,15 @@ class MissionMonitor {
   void scorePendingLocked(bool flush);
   void scoreLocked(const Pending& p, const Reference& ref);
   std::optional<Reference> referenceAtLocked(double t) const;
+  struct Pose {
+    double t;
+    Eigen::Vector3d p;
+    Eigen::Quaterniond q;
+  };
+  void scoreEstimatesLocked();
+  std::deque<Pose> gt_base_;    // recent ground-truth base poses
+  std::deque<Pose> estimates_;  // estimates waiting for ground truth at their stamp
+  double estimate_sq_sum_ = 0.0;
 
   mutable std::mutex mutex_;
   double airborne_margin_;

@@ -6,7 +6,8 @@
 // best-effort so the plant never waits for it.
 //
 // Subscribes: /clock, /flight/reference, /controller/status, /safety/status,
-// /safety/events, /jets/telemetry, /ground_truth/com, /ground_truth/base.
+// /safety/events, /jets/telemetry, /ground_truth/com, /ground_truth/base,
+// /estimation/base (base estimate vs ground truth in the summary).
 // Publishes: /safety/command (safety_command steps).
 // Drives lifecycle transitions through the launcher's LifecycleManager.
 //
