@@ -86,3 +86,25 @@ TEST(MissionLaunch, WaitTimeoutFailsWithTheReason) {
   EXPECT_GE(y["steps"][3]["sim_end_s"].as<double>() - y["steps"][3]["sim_start_s"].as<double>(), 2.0 - 1e-6);
   std::filesystem::remove(summary);
 }
+
+TEST(MissionLaunch, JetsShutdownAbortsTheMission) {
+  const std::string summary = tempSummary("abort.yaml");
+  const LaunchRun r = launch("tools/mission/test/config/jets_abort.yaml", summary);
+  std::cout << r.out;
+  EXPECT_NE(r.rc, 0) << r.out;
+  EXPECT_NE(r.out.find("[mission] result: FAILED: abort: safety action JETS_SHUTDOWN (rules: node_inactive[/jet_control])"),
+            std::string::npos)
+      << r.out;
+  ASSERT_TRUE(std::filesystem::exists(summary));
+  const YAML::Node y = YAML::LoadFile(summary);
+  EXPECT_EQ(y["result"].as<std::string>(), "FAILED");
+  ASSERT_EQ(y["steps"].size(), 7u);
+  EXPECT_FALSE(y["steps"][6]["ok"].as<bool>());
+  // Aborted during the 5 s pause, not at its end.
+  EXPECT_LT(y["steps"][6]["sim_end_s"].as<double>() - y["steps"][6]["sim_start_s"].as<double>(), 4.0);
+  bool shutdown_event = false;
+  for (const auto& e : y["safety_events"]["events"])
+    shutdown_event |= e["rule"].as<std::string>() == "node_inactive[/jet_control]" && e["action"].as<std::string>() == "JETS_SHUTDOWN";
+  EXPECT_TRUE(shutdown_event);
+  std::filesystem::remove(summary);
+}
