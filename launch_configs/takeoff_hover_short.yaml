@@ -1,6 +1,6 @@
 # Short closed-loop take-off (development and tests): the Simbody plant and
 # the five components in one process, lockstep on simulated time. Alpha ramp
-# 5 s, climb 0.5 m in 5 s, hover 3 s, descent 5 s, landing ramp 5 s.
+# 10 s, climb 0.5 m in 5 s, hover 3 s, descent 5 s, landing ramp 5 s.
 #   build/bin/ironflight launch launch_configs/takeoff_hover_short.yaml
 name: takeoff_hover_short
 description: "closed loop: plant + estimators + jet control + supervisor + MPC, short take-off and hover"
@@ -40,8 +40,8 @@ components:
     parameters:
       lockstep: true
       jet_axis_sensor: [0.0, 0.0, -1.0]
-      ft_orientation_in_base: [0.994386, -0.00561446, 0.0747191, -0.0747191,
-                               0.994386, 0.00561446, 0.0747191, 0.0747191,
+      ft_orientation_in_base: [0.997189, -0.00748049, 0.0, -0.0745554,
+                               0.997189, 0.00748049, 0.0, 0.0745554,
                                0.991445, 0.0, 0.0, -0.130526,
                                0.991445, 0.0, 0.0, 0.130526]
       turbine_masses: [2.115, 2.115, 2.485, 2.485]
@@ -58,7 +58,7 @@ components:
     type: ironflight/FlightController
     parameters:
       lockstep: true
-      takeoff_duration: 5.0
+      takeoff_duration: 10.0
       climb_height: 0.5
       climb_duration: 5.0
       square_side: 0.0

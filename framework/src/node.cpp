@@ -162,11 +162,17 @@ SubscriptionBase::SubscriptionBase(Node& node, const std::string& topic, std::un
 void SubscriptionBase::start(const std::shared_ptr<Executable>& self, CallbackThread where) {
   const bool direct = where == CallbackThread::Middleware;
   listener_ = std::make_unique<ReaderCore>(self, node_.queuePtr(), direct);
-  reader_->set_listener(listener_.get());
-  if (direct) {  // samples that arrived before the listener
-    std::lock_guard<std::mutex> lock(self->execution_mutex);
+  if (direct) {
+    // Samples that arrived before the listener, taken before it is set: no
+    // middleware thread can run the callback yet, so no lock is needed. (Taking
+    // them under execution_mutex after set_listener deadlocked: Fast DDS calls
+    // the listener holding the reader's lock, which take() needs, in the
+    // opposite order.) A sample landing between this drain and set_listener
+    // waits for the next arrival.
     self->execute();
+    reader_->set_listener(listener_.get());
   } else {
+    reader_->set_listener(listener_.get());
     node_.queue().push(self);
   }
 }

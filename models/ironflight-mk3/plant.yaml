@@ -11,14 +11,14 @@ initial:
   base_rpy: [0.0, 0.0, 0.0]
   place_on_ground: true
   joint_positions:                 # hover-like arm pose; others start at 0
-    l_shoulder_pitch: 0.0
-    r_shoulder_pitch: 0.0
+    l_shoulder_pitch: 0.1          # with the elbow at 0.1: arm jets vertical in the sagittal plane (no fore-aft push)
+    r_shoulder_pitch: 0.1
     l_shoulder_roll: 0.15
     r_shoulder_roll: 0.15
     l_shoulder_yaw: 0.0
     r_shoulder_yaw: 0.0
-    l_elbow: 0.15
-    r_elbow: 0.15
+    l_elbow: 0.1
+    r_elbow: 0.1
 
 joint_control:
   rate: 1000.0               # [Hz] PD position loop

@@ -100,6 +100,7 @@ class FlightControllerNode : public LifecycleNode {
     reference_.initialize(reference_parameters_);  // the mission starts at the first cycle with all inputs
     last_status_ = 255;
     cycles_ = 0;
+    has_commanded_joints_ = false;  // first cycle plans from the measured joints
     return CallbackResult::Success;
   }
 
@@ -241,6 +242,12 @@ class FlightControllerNode : public LifecycleNode {
       in.thrust_rate[i] = thrust_->thrust_rate()[static_cast<size_t>(i)];
       in.throttles[i] = applied_ ? applied_->throttle()[static_cast<size_t>(i)] : 0.0;
     }
+    // The arms are position controlled: the MPC plans increments from the
+    // configuration it last commanded, not from the measured one. Planning from
+    // the measurement made the references walk: the jets' thrust deflects the
+    // joints a little, each cycle re-anchored there, and the elbows crept by
+    // tenths of a radian during the take-off on the plant.
+    if (has_commanded_joints_) in.joint_positions = commanded_joints_;
     in.time = now;
     return "";
   }
@@ -317,6 +324,8 @@ class FlightControllerNode : public LifecycleNode {
         refs.position().push_back(out.joint_position_references[j]);
       }
       joint_reference_pub_->publish(refs);
+      commanded_joints_ = out.joint_position_references;
+      has_commanded_joints_ = true;
       // The last cycle before a 10 Hz boundary decides the throttle applied there.
       if (now + mpc_parameters_.horizon.mpc_period > out.throttle_setpoint_time - 1e-9) {
         msg::JetCommand sp;
@@ -387,6 +396,8 @@ class FlightControllerNode : public LifecycleNode {
   std::vector<std::string> jet_frames_;
   double input_timeout_ = 0.05;
   bool wait_for_jets_ = true;
+  fc::JointVector commanded_joints_ = fc::JointVector::Zero();
+  bool has_commanded_joints_ = false;
   double log_period_ = 0.0, next_log_ = 0.0;
   fc::MpcParameters mpc_parameters_;
   fc::ReferenceParameters reference_parameters_;

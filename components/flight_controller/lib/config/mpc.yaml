@@ -16,19 +16,19 @@ joints:                  # order: l_shoulder_pitch/roll/yaw, l_elbow, r_...
   velocity_max: 1.0      # [rad/s]
   max_increment: 0.0     # [rad] per step, 0 = only the rate limit
   limit_tolerance: 0.02  # [rad]
-  posture: [0.0, 0.2, 0.0, 0.6, 0.0, 0.2, 0.0, 0.6]
+  posture: [0.1, 0.15, 0.0, 0.1, 0.1, 0.15, 0.0, 0.1]   # the hover arm pose of models/ironflight-mk3/plant.yaml (arm jets vertical, 59 % of the weight on them)
 throttle_min: 0.0
 throttle_max: 100.0
 weights:                 # cost ½ Σ w e² per node
   com_position: [1000, 1000, 1000]
   linear_momentum: 0.05
-  rpy: [200, 200, 100]
-  angular_momentum: 1.0
+  rpy: [1000, 1000, 200]
+  angular_momentum: 5.0
   com_error_integral: [3000, 3000, 3000]
   rpy_error_integral: 10
   thrust_rate: 0.0
   joint_increment: 200
-  joint_posture: 1.0
+  joint_posture: 5.0     # weak pull to the hover pose: the arms may move in flight (50 kept them put and the arm jets saturated in hover on the plant)
   throttle_smoothness: 0.05
   thrust_slack_linear: 1000
   thrust_slack_quadratic: 1000
@@ -37,6 +37,7 @@ com_integral_limit: 2.0
 rpy_integral_limit: 0.3
 fallback_max_duration: 0.1   # [s]
 max_abs_pitch: 1.2           # [rad]
+hold_joints_below_alpha: 0.9  # arms still while alpha is below this (feet on the ground); 0 = never
 qp:
   max_iterations: 50
   eps_abs: 1.0e-6

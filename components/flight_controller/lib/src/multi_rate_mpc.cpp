@@ -201,7 +201,12 @@ bool MultiRateMpc::Impl::solveCycle(std::string& why) {
 
   // Integral states (anti-windup clamp).
   if (std::isfinite(last_time)) {
-    const double h = std::clamp(in.time - last_time, 0.0, 4.0 * p.horizon.mpc_period);
+    // While the feet still carry part of the weight (alpha < 1) the error is
+    // the ground's to hold: integrating it fully winds up a push against the
+    // feet (seen on the Simbody plant: the robot tipped over backwards at
+    // alpha ~0.8). The integrators run at rate alpha.
+    const double h = std::clamp(in.time - last_time, 0.0, 4.0 * p.horizon.mpc_period) *
+                     std::clamp(ref[0].alpha, 0.0, 1.0);
     int_com += h * (in.com_position - ref[0].com_position);
     int_rpy += h * (in.rpy - ref[0].rpy);
     int_com = int_com.cwiseMax(-p.com_integral_limit).cwiseMin(p.com_integral_limit);
@@ -307,9 +312,14 @@ bool MultiRateMpc::Impl::solveCycle(std::string& why) {
     row += kNumStates;
   }
   // Joint increments: |q_{k+1} − q_k| ≤ min(v_max dt, max_increment).
+  // While the feet carry weight (alpha < hold_joints_below_alpha) the arms hold
+  // still: the model is free flight, and there a tilted thrust would move
+  // the CoM, but on the ground the feet's friction reacts to it and the
+  // robot tips over (seen on the Simbody plant at alpha ~0.7).
   for (int k = 0; k < K; ++k) {
+    const bool grounded = ref[static_cast<size_t>(k)].alpha < p.hold_joints_below_alpha - 1e-9;
     for (int j = 0; j < kNumJoints; ++j) {
-      double bound = p.joints.velocity_max[j] * dt[k];
+      double bound = grounded ? 0.0 : p.joints.velocity_max[j] * dt[k];
       if (p.joints.max_increment > 0.0) bound = std::min(bound, p.joints.max_increment);
       t.emplace_back(row, Q(k + 1) + j, 1.0);
       const double base = k == 0 ? in.joint_positions[j] : 0.0;

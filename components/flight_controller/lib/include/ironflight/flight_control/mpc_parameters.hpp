@@ -93,6 +93,7 @@ struct MpcParameters {
   Eigen::Vector3d rpy_integral_limit{0.3, 0.3, 0.3};  // [rad s]
   double fallback_max_duration = 0.1;  // [s] hold the last good plan at most this long
   double max_abs_pitch = 1.2;          // [rad] refuse to run near the RPY singularity (±π/2)
+  double hold_joints_below_alpha = 1.0;  // no arm motion on nodes with alpha below this (feet on the ground); 0 = never
   qp::QpSettings qp;
 };
 
