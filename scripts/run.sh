@@ -6,4 +6,4 @@ cd "$(dirname "$0")/.."
 bash scripts/bootstrap.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=RelWithDebInfo > /dev/null
 cmake --build build -j2 --target ironflight
-exec build/bin/ironflight launch "${IRONFLIGHT_LAUNCH:-launch_configs/demo.yaml}" "$@"
+exec build/bin/ironflight launch "${IRONFLIGHT_LAUNCH:-launch_configs/takeoff_square.yaml}" "$@"
