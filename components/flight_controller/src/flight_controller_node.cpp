@@ -4,6 +4,7 @@
 #include <ironflight_msgs/msg/FlightReferencePubSubTypes.h>
 #include <ironflight_msgs/msg/JetCommandPubSubTypes.h>
 #include <ironflight_msgs/msg/JetTelemetryPubSubTypes.h>
+#include <ironflight_msgs/msg/SafetyStatusPubSubTypes.h>
 #include <ironflight_msgs/msg/ThrustEstimatePubSubTypes.h>
 #include <nav_msgs/msg/OdometryPubSubTypes.h>
 #include <sensor_msgs/msg/JointStatePubSubTypes.h>
@@ -101,6 +102,7 @@ class FlightControllerNode : public LifecycleNode {
     last_status_ = 255;
     cycles_ = 0;
     has_commanded_joints_ = false;  // first cycle plans from the measured joints
+    land_requested_ = false;
     return CallbackResult::Success;
   }
 
@@ -183,6 +185,11 @@ class FlightControllerNode : public LifecycleNode {
         "/jets/telemetry", reliable, [this](const msg::JetTelemetry& m) {
           std::lock_guard<std::mutex> lock(mutex_);
           telemetry_ = m;
+        });
+    safety_sub_ = createSubscription<msg::SafetyStatusPubSubType>(
+        "/safety/status", reliable, [this](const msg::SafetyStatus& m) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          if (m.action() == msg::SafetyStatus_Constants::ACTION_LAND) land_requested_ = true;
         });
     const auto period = std::chrono::nanoseconds(static_cast<std::int64_t>(std::llround(mpc_parameters_.horizon.mpc_period * 1e9)));
     timer_ = createTimer(period, [this] { cycle(); }, TimerPhase::AlignedToPeriod);
@@ -292,6 +299,11 @@ class FlightControllerNode : public LifecycleNode {
                 << in.com_position.transpose() << "), alpha ramp of " << reference_parameters_.takeoff_duration
                 << " s" << std::endl;
     }
+    if (land_requested_ && reference_.land(now)) {
+      std::cout << "[" << fullyQualifiedName() << "] t=" << now
+                << " safety supervisor LAND: controlled descent from the current reference, then the landing ramp"
+                << std::endl;
+    }
     in.reference = reference_.sample(now, mpc_.horizonNodeTimes());
     bool ok = false;
     try {
@@ -398,6 +410,7 @@ class FlightControllerNode : public LifecycleNode {
   bool wait_for_jets_ = true;
   fc::JointVector commanded_joints_ = fc::JointVector::Zero();
   bool has_commanded_joints_ = false;
+  bool land_requested_ = false;  // the supervisor asked for LAND (latched until reactivation)
   double log_period_ = 0.0, next_log_ = 0.0;
   fc::MpcParameters mpc_parameters_;
   fc::ReferenceParameters reference_parameters_;
@@ -425,6 +438,7 @@ class FlightControllerNode : public LifecycleNode {
   std::shared_ptr<Subscription<sensor_msgs::msg::JointStatePubSubType>> joints_sub_;
   std::shared_ptr<Subscription<msg::JetCommandPubSubType>> applied_sub_;
   std::shared_ptr<Subscription<msg::JetTelemetryPubSubType>> telemetry_sub_;
+  std::shared_ptr<Subscription<msg::SafetyStatusPubSubType>> safety_sub_;
   std::shared_ptr<Timer> timer_;
 };
 

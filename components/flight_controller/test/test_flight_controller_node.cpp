@@ -1,13 +1,16 @@
 // The FlightController component alone on DDS: bad parameters fail configure
 // naming the field; once active it reports WAITING (and commands nothing)
 // until estimates arrive, and it waits for every turbine to be lit before
-// starting the take-off reference. Simulated time is stepped by the test.
+// starting the take-off reference, and a supervisor LAND switches it to the
+// landing ramp. Simulated time is stepped by the test.
 // The closed loop with the plant is tests/closed_loop.
 #include <gtest/gtest.h>
 
 #include <ironflight_msgs/msg/ControllerStatusPubSubTypes.h>
 #include <ironflight_msgs/msg/FlightReferencePubSubTypes.h>
 #include <ironflight_msgs/msg/JetCommandPubSubTypes.h>
+#include <ironflight_msgs/msg/JetTelemetryPubSubTypes.h>
+#include <ironflight_msgs/msg/SafetyStatusPubSubTypes.h>
 #include <ironflight_msgs/msg/ThrustEstimatePubSubTypes.h>
 #include <nav_msgs/msg/OdometryPubSubTypes.h>
 #include <rosgraph_msgs/msg/ClockPubSubTypes.h>
@@ -53,7 +56,7 @@ TEST(FlightControllerNode, BadParametersFailConfigureNamingTheField) {
   EXPECT_NE(fc2->lastError().find("robot.urdf"), std::string::npos) << fc2->lastError();
 }
 
-TEST(FlightControllerNode, WaitsForEstimatesThenForLitJetsAndCommandsNothingMeanwhile) {
+TEST(FlightControllerNode, WaitsForEstimatesThenForLitJetsThenLandsOnTheSupervisorsLand) {
   Context ctx(isolatedOptions("fc"));
   auto fc = makeController(ctx, {});
   Node test(ctx, "test_driver");
@@ -64,6 +67,14 @@ TEST(FlightControllerNode, WaitsForEstimatesThenForLitJetsAndCommandsNothingMean
   auto joints = test.createPublisher<sensor_msgs::msg::JointStatePubSubType>("/joint_states", q);
   std::mutex m;
   std::vector<msg::ControllerStatus> statuses;
+  auto telemetry = test.createPublisher<msg::JetTelemetryPubSubType>("/jets/telemetry", q);
+  auto safety = test.createPublisher<msg::SafetyStatusPubSubType>("/safety/status", q);
+  std::vector<std::uint8_t> phases;
+  auto ref_sub = test.createSubscription<msg::FlightReferencePubSubType>(
+      "/flight/reference", q, [&](const msg::FlightReference& r) {
+        std::lock_guard<std::mutex> lock(m);
+        phases.push_back(r.phase());
+      });
   int setpoints = 0;
   auto status_sub = test.createSubscription<msg::ControllerStatusPubSubType>(
       "/controller/status", q, [&](const msg::ControllerStatus& s) {
@@ -127,9 +138,35 @@ TEST(FlightControllerNode, WaitsForEstimatesThenForLitJetsAndCommandsNothingMean
     std::lock_guard<std::mutex> lock(m);
     return !statuses.empty();
   }));
+  {
+    std::lock_guard<std::mutex> lock(m);
+    EXPECT_EQ(statuses.back().status(), msg::ControllerStatus_Constants::STATUS_WAITING);
+    EXPECT_EQ(statuses.back().phase(), msg::FlightReference_Constants::PHASE_SPOOL_UP);
+    EXPECT_NE(statuses.back().message().find("turbine"), std::string::npos) << statuses.back().message();
+    EXPECT_EQ(setpoints, 0);
+  }
+  // Turbines lit: the take-off reference starts.
+  ASSERT_TRUE(eventually([&] { return telemetry->matchedSubscriptions() > 0 && safety->matchedSubscriptions() > 0 &&
+                                      ref_sub->matchedPublishers() > 0; }));
+  msg::JetTelemetry lit;
+  for (auto& st : lit.state()) st = msg::JetTelemetry_Constants::STATE_IDLE;
+  telemetry->publish(lit);
+  for (int k = 31; k <= 60; ++k) step(k * 5000000LL, true);
+  ASSERT_TRUE(eventually([&] {
+    exec.spinSome();
+    std::lock_guard<std::mutex> lock(m);
+    return !phases.empty() && phases.back() == msg::FlightReference_Constants::PHASE_TAKEOFF;
+  })) << "take-off reference did not start once the jets were lit";
+  // The supervisor's LAND: the reference ramps back down (still on the ground).
+  msg::SafetyStatus land;
+  land.action(msg::SafetyStatus_Constants::ACTION_LAND);
+  safety->publish(land);
+  for (int k = 61; k <= 90; ++k) step(k * 5000000LL, true);
+  ASSERT_TRUE(eventually([&] {
+    exec.spinSome();
+    std::lock_guard<std::mutex> lock(m);
+    return !phases.empty() && phases.back() == msg::FlightReference_Constants::PHASE_LANDING;
+  })) << "LAND from the supervisor did not switch the reference to landing";
   std::lock_guard<std::mutex> lock(m);
-  EXPECT_EQ(statuses.back().status(), msg::ControllerStatus_Constants::STATUS_WAITING);
-  EXPECT_EQ(statuses.back().phase(), msg::FlightReference_Constants::PHASE_SPOOL_UP);
-  EXPECT_NE(statuses.back().message().find("turbine"), std::string::npos) << statuses.back().message();
-  EXPECT_EQ(setpoints, 0);
+  EXPECT_GT(setpoints, 0);  // flying: setpoints for jet control every 10 Hz boundary
 }

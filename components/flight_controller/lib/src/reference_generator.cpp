@@ -55,6 +55,7 @@ void ReferenceGenerator::initialize(const ReferenceParameters& parameters) {
   validate(parameters);
   p_ = parameters;
   started_ = false;
+  landing_requested_ = false;
 }
 
 void ReferenceGenerator::start(double time, const Eigen::Vector3d& initial_com, const Eigen::Vector3d& initial_rpy) {
@@ -62,6 +63,22 @@ void ReferenceGenerator::start(double time, const Eigen::Vector3d& initial_com, 
   com0_ = initial_com;
   rpy0_ = initial_rpy;
   started_ = true;
+  landing_requested_ = false;
+}
+
+bool ReferenceGenerator::land(double time) {
+  if (!started_) throw std::logic_error("ReferenceGenerator::land before start()");
+  if (landing_requested_) return false;
+  const FlightPhase ph = phase(time);
+  if (ph == FlightPhase::Descent || ph == FlightPhase::Landing || ph == FlightPhase::Finished) return false;
+  const ReferencePoint now = evaluate(time);
+  land_t0_ = time;
+  land_from_ = now.com_position;
+  land_alpha0_ = now.alpha;
+  // Still on the ground (alpha ramp not finished): no descent, only the ramp back down.
+  land_descent_ = ph == FlightPhase::Takeoff ? 0.0 : p_.descent_duration;
+  landing_requested_ = true;
+  return true;
 }
 
 double ReferenceGenerator::phaseStart(FlightPhase phase) const {
@@ -74,6 +91,11 @@ double ReferenceGenerator::phaseStart(FlightPhase phase) const {
 }
 
 FlightPhase ReferenceGenerator::phase(double time) const {
+  if (landing_requested_ && time >= land_t0_) {
+    if (time < land_t0_ + land_descent_) return FlightPhase::Descent;
+    if (time < land_t0_ + land_descent_ + p_.landing_duration) return FlightPhase::Landing;
+    return FlightPhase::Finished;
+  }
   // Latest phase already begun; a phase of zero duration is skipped.
   for (int i = static_cast<int>(FlightPhase::Finished); i > 0; --i) {
     if (time >= phaseStart(static_cast<FlightPhase>(i))) return static_cast<FlightPhase>(i);
@@ -86,6 +108,21 @@ ReferencePoint ReferenceGenerator::evaluate(double time) const {
   ReferencePoint r;
   r.rpy = rpy0_;
   r.com_position = com0_;
+  if (landing_requested_ && time >= land_t0_) {
+    // Land where the robot is: down to the initial altitude, then alpha back to 0.
+    const Eigen::Vector3d ground(land_from_.x(), land_from_.y(), com0_.z());
+    const double local = time - land_t0_;
+    if (local < land_descent_) {
+      const double s = local / land_descent_;
+      r.alpha = 1.0;
+      r.com_position = land_from_ + smooth(s) * (ground - land_from_);
+      r.com_velocity = smoothRate(s) / land_descent_ * (ground - land_from_);
+    } else {
+      r.com_position = ground;
+      r.alpha = land_alpha0_ * (1.0 - smooth((local - land_descent_) / p_.landing_duration));
+    }
+    return r;
+  }
   const Eigen::Vector3d up(0.0, 0.0, p_.climb_height);
   const FlightPhase ph = phase(time);
   const double local = time - phaseStart(ph);

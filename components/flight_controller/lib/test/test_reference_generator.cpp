@@ -65,3 +65,43 @@ TEST(ReferenceGenerator, ZeroSquareIsSkippedAndBadParametersNamed) {
   ReferenceGenerator not_started;
   EXPECT_THROW(not_started.evaluate(0.0), std::logic_error);
 }
+
+TEST(ReferenceGenerator, SafetyLandDescendsWhereTheRobotIsThenRampsAlphaDown) {
+  ReferenceParameters p;  // takeoff 25, climb 1 m / 10 s, square 0.5 m, 8 s legs
+  ReferenceGenerator g;
+  g.initialize(p);
+  const Eigen::Vector3d c0(0.1, 0.0, 0.64);
+  g.start(0.0, c0, Eigen::Vector3d::Zero());
+  const double t = p.takeoff_duration + p.climb_duration + 1.5 * p.square_leg_duration;  // mid second leg
+  const ReferencePoint before = g.evaluate(t);
+  ASSERT_TRUE(g.land(t));
+  EXPECT_FALSE(g.land(t + 1.0));  // once
+  EXPECT_TRUE(g.landingRequested());
+  EXPECT_EQ(g.phase(t + 0.1), FlightPhase::Descent);
+  EXPECT_LT((g.evaluate(t).com_position - before.com_position).norm(), 1e-12);  // continuous
+  const ReferencePoint bottom = g.evaluate(t + p.descent_duration);
+  EXPECT_NEAR(bottom.com_position.z(), c0.z(), 1e-12);
+  EXPECT_NEAR(bottom.com_position.x(), before.com_position.x(), 1e-12);  // straight down
+  EXPECT_NEAR(bottom.com_position.y(), before.com_position.y(), 1e-12);
+  EXPECT_LT(g.evaluate(t + 0.5 * p.descent_duration).com_velocity.z(), 0.0);
+  EXPECT_EQ(g.phase(t + p.descent_duration + 1.0), FlightPhase::Landing);
+  EXPECT_NEAR(g.evaluate(t + p.descent_duration + 0.5 * p.landing_duration).alpha, 0.5, 1e-12);
+  EXPECT_EQ(g.phase(t + p.descent_duration + p.landing_duration + 0.1), FlightPhase::Finished);
+  EXPECT_EQ(g.evaluate(t + p.descent_duration + p.landing_duration + 0.1).alpha, 0.0);
+
+  // During the take-off ramp: only the ramp back down, from the alpha reached.
+  ReferenceGenerator ground;
+  ground.initialize(p);
+  ground.start(0.0, c0, Eigen::Vector3d::Zero());
+  const double a = ground.evaluate(10.0).alpha;
+  ASSERT_TRUE(ground.land(10.0));
+  EXPECT_EQ(ground.phase(10.1), FlightPhase::Landing);
+  EXPECT_NEAR(ground.evaluate(10.0).alpha, a, 1e-12);
+  EXPECT_LT(ground.evaluate(10.0 + 0.5 * p.landing_duration).alpha, a);
+  EXPECT_LT((ground.evaluate(12.0).com_position - c0).norm(), 1e-12);
+  // Already landing: nothing to do.
+  ReferenceGenerator late;
+  late.initialize(p);
+  late.start(0.0, c0, Eigen::Vector3d::Zero());
+  EXPECT_FALSE(late.land(late.phaseStart(FlightPhase::Descent) + 1.0));
+}

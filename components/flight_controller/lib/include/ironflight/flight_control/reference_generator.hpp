@@ -54,6 +54,13 @@ class ReferenceGenerator {
   bool started() const { return started_; }
 
   ReferencePoint evaluate(double time) const;
+  // Safety LAND: from `time` on, descend from the reference CoM of that time
+  // straight down to the initial altitude (descent_duration), then ramp
+  // alpha to 0 (landing_duration). During the take-off ramp (still on the
+  // ground) only the alpha ramp back down. Returns false (no change) when the
+  // mission is already descending, landing or finished, or land() was called.
+  bool land(double time);
+  bool landingRequested() const { return landing_requested_; }
   FlightPhase phase(double time) const;
   // Start time of a phase (absolute); Finished gives the end of the landing.
   double phaseStart(FlightPhase phase) const;
@@ -65,6 +72,9 @@ class ReferenceGenerator {
   bool started_ = false;
   double t0_ = 0.0;
   Eigen::Vector3d com0_ = Eigen::Vector3d::Zero(), rpy0_ = Eigen::Vector3d::Zero();
+  bool landing_requested_ = false;
+  double land_t0_ = 0.0, land_descent_ = 0.0, land_alpha0_ = 1.0;
+  Eigen::Vector3d land_from_ = Eigen::Vector3d::Zero();
 };
 
 }  // namespace ironflight::flight_control
