@@ -60,14 +60,17 @@ int main(int argc, char** argv) {
     if (log.phase[k] == FlightPhase::Hover)
       max_hover_error = std::max(max_hover_error, (log.com[k] - log.com_reference[k]).norm());
   std::printf("mpc_hover_com_error_max_m: %.4f\n", max_hover_error);
-  std::printf("mpc_solve_ms_median: %.3f\n", median);
-  std::printf("mpc_solve_ms_p99: %.3f\n", quantile(wall_ms, 0.99));
-  std::printf("mpc_solve_cpu_ms_median: %.3f\n", quantile(cpu_ms, 0.5));
-  std::printf("mpc_solve_cpu_ms_p99: %.3f\n", quantile(cpu_ms, 0.99));
+  // Names as issue 5 asks: mpc_step_* = the wall time of one MPC cycle (advance()).
+  std::printf("mpc_step_median_ms: %.3f\n", median);
+  std::printf("mpc_step_p99_ms: %.3f\n", quantile(wall_ms, 0.99));
+  std::printf("mpc_step_cpu_median_ms: %.3f\n", quantile(cpu_ms, 0.5));
+  std::printf("mpc_step_cpu_p99_ms: %.3f\n", quantile(cpu_ms, 0.99));
   std::printf("mpc_qp_solver_ms_median: %.3f\n", quantile(qp_ms, 0.5));
-  std::printf("mpc_qp_iterations_median: %.0f\n", quantile(iters, 0.5));
-  std::printf("mpc_qp_iterations_max: %.0f\n", quantile(iters, 1.0));
-  std::printf("mpc_solve_ratio_to_5ms: %.3f\n", median / 5.0);
-  std::printf("mpc_solve_cpu_ratio_to_5ms: %.3f\n", quantile(cpu_ms, 0.5) / 5.0);
+  std::printf("qp_iterations_median: %.0f\n", quantile(iters, 0.5));
+  std::printf("qp_iterations_max: %.0f\n", quantile(iters, 1.0));
+  // Goal: median <= 1 ms (issue 5); the 5 ms period is the hard bound.
+  std::printf("mpc_step_ratio_to_1ms_goal: %.3f\n", median / 1.0);
+  std::printf("mpc_step_ratio_to_5ms_period: %.3f\n", median / 5.0);
+  std::printf("mpc_step_cpu_ratio_to_5ms_period: %.3f\n", quantile(cpu_ms, 0.5) / 5.0);
   return 0;
 }
