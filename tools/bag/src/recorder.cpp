@@ -29,29 +29,11 @@ namespace {
 
 bool isHidden(const std::string& topic) { return topic.find("/_") != std::string::npos; }
 
-// A type-erased subscription that can also report which QoS policies the
+// The framework's type-erased subscription, plus which QoS policies the
 // writers it met were incompatible with (the recorder's QoS probe).
-class RecordingSubscription : public framework::SubscriptionBase {
+class RecordingSubscription : public framework::GenericSubscription {
  public:
-  using Callback = std::function<void(const SerializedMessage&)>;
-  RecordingSubscription(framework::Node& node, const std::string& topic, const std::string& dds_type,
-                        const QosProfile& qos, Callback cb)
-      : SubscriptionBase(node, topic, std::make_unique<framework::SerializedPubSubType>(dds_type), qos),
-        callback_(std::move(cb)) {}
-  ~RecordingSubscription() override { detachListener(); }
-
-  bool execute() override {
-    bool any = false;
-    SerializedMessage m;
-    eprosima::fastdds::dds::SampleInfo info;
-    while (takeRaw(&m, &info)) {
-      if (!info.valid_data) continue;
-      m.source_timestamp_ns = info.source_timestamp.to_ns();
-      callback_(m);
-      any = true;
-    }
-    return any;
-  }
+  using GenericSubscription::GenericSubscription;
 
   struct Incompatible {
     std::uint32_t writers = 0, reliability = 0, durability = 0;
@@ -65,9 +47,6 @@ class RecordingSubscription : public framework::SubscriptionBase {
     out.durability = s.policies[eprosima::fastdds::dds::DURABILITY_QOS_POLICY_ID].count;
     return out;
   }
-
- private:
-  Callback callback_;
 };
 
 }  // namespace
