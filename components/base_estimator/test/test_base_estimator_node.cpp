@@ -25,17 +25,12 @@ using namespace ironflight::framework;
 namespace msg = ironflight_msgs::msg;
 
 namespace {
-ContextOptions isolated() {
-  ContextOptions o;
-  o.domain_id = ironflight::testing::isolatedDomainId();
-  return o;
-}
 
 const Eigen::Vector3d kCameraPosition(1.0, -2.0, 0.8);
 const Eigen::Quaterniond kCameraOrientation(Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitZ()));
 
 struct Rig {
-  Context ctx{isolated()};
+  Context ctx{ironflight::testing::isolatedOptions()};
   std::unique_ptr<LifecycleNode> node;
   Node test{ctx, "test_driver"};
   std::shared_ptr<Publisher<rosgraph_msgs::msg::ClockPubSubType>> clock;
@@ -168,7 +163,7 @@ TEST(BasePoseEstimatorNode, NonFiniteImuSampleIsRejectedAndOutputStaysFinite) {
 
 TEST(BasePoseEstimatorNode, BadParameterFailsConfigureNamingTheField) {
   ironflight::base_estimator_node::registerComponents();
-  Context ctx(isolated());
+  Context ctx(ironflight::testing::isolatedOptions());
   NodeOptions o;
   o.use_sim_time = true;
   o.parameter_overrides["gyro_noise_density"] = {YAML::Node(-1.0), "", 0};

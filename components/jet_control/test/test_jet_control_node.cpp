@@ -20,17 +20,9 @@
 using namespace ironflight::framework;
 namespace msg = ironflight_msgs::msg;
 
-namespace {
-ContextOptions isolated() {
-  ContextOptions o;
-  o.domain_id = ironflight::testing::isolatedDomainId();
-  return o;
-}
-}  // namespace
-
 TEST(JetControlNode, ArmsStartsFollowsSetpointAndShutsDownWithinOneCycle) {
   ironflight::jet_control_node::registerComponents();
-  Context ctx(isolated());
+  Context ctx(ironflight::testing::isolatedOptions());
   NodeOptions o;
   o.use_sim_time = true;
   o.parameter_overrides["supervisor_node"] = {YAML::Node("/safety_supervisor"), "", 0};

@@ -27,11 +27,6 @@ namespace msg = ironflight_msgs::msg;
 using WrenchPST = geometry_msgs::msg::WrenchStampedPubSubType;
 
 namespace {
-ContextOptions isolated() {
-  ContextOptions o;
-  o.domain_id = ironflight::testing::isolatedDomainId();
-  return o;
-}
 const std::vector<std::string> kJets{"l_arm_jet_turbine", "r_arm_jet_turbine", "chest_l_jet_turbine",
                                      "chest_r_jet_turbine"};
 }  // namespace
@@ -44,7 +39,7 @@ TEST(ThrustEstimatorNode, ConstantInputsFor100NewtonsSettleAt100NewtonsAndDeacti
   const double kMass = 2.8;  // the component's default turbine_mass
 
   ironflight::thrust_estimator_node::registerComponents();
-  Context ctx(isolated());
+  Context ctx(ironflight::testing::isolatedOptions());
   NodeOptions o;
   o.use_sim_time = true;
   auto node = ComponentRegistry::instance().create("ironflight/ThrustEstimator", ctx, "thrust_estimator", o);
@@ -130,7 +125,7 @@ TEST(ThrustEstimatorNode, ConstantInputsFor100NewtonsSettleAt100NewtonsAndDeacti
 
 TEST(ThrustEstimatorNode, BadParameterFailsConfigureNamingTheField) {
   ironflight::thrust_estimator_node::registerComponents();
-  Context ctx(isolated());
+  Context ctx(ironflight::testing::isolatedOptions());
   NodeOptions o;
   o.parameter_overrides["jets"] = {YAML::Node(std::vector<std::string>{"a", "b"}), "", 0};
   auto node = ComponentRegistry::instance().create("ironflight/ThrustEstimator", ctx, "thrust_estimator", o);
@@ -141,7 +136,7 @@ TEST(ThrustEstimatorNode, BadParameterFailsConfigureNamingTheField) {
 
 TEST(ThrustEstimatorNode, TurbineMassesNeedOneValuePerJet) {
   ironflight::thrust_estimator_node::registerComponents();
-  Context ctx(isolated());
+  Context ctx(ironflight::testing::isolatedOptions());
   NodeOptions o;
   o.parameter_overrides["turbine_masses"] = {YAML::Node(std::vector<double>{2.1, 2.5}), "", 0};
   auto node = ComponentRegistry::instance().create("ironflight/ThrustEstimator", ctx, "thrust_estimator", o);

@@ -41,11 +41,6 @@ namespace {
 
 constexpr double kTick = 0.005;  // the supervisor's default 200 Hz
 
-ContextOptions isolated() {
-  ContextOptions o;
-  o.domain_id = ironflight::testing::isolatedDomainId();
-  return o;
-}
 
 // What the synthetic robot shows the supervisor in one tick: hovering on the
 // tether, estimate and IMU agreeing with the reference, jets at 50 % giving the
@@ -180,7 +175,7 @@ class Harness {
   double nan_position_x = 0.0;
   bool poison = false;
 
-  Context ctx{isolated()};
+  Context ctx{ironflight::testing::isolatedOptions()};
   std::unique_ptr<LifecycleNode> node;
   Node test{ctx, "test_driver"};
   Executor exec;
