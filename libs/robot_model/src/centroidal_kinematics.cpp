@@ -22,6 +22,10 @@ struct CentroidalKinematics::Impl {
   void requireState() const {
     if (!has_state) throw std::logic_error("CentroidalKinematics: setState() was not called");
   }
+  void requireJoint(int j) const {
+    if (j < 0 || j >= static_cast<int>(model.joints.size()))
+      throw std::out_of_range("CentroidalKinematics: joint index " + std::to_string(j) + " out of range");
+  }
   // World origin and unit axis of joint j (z of the joint frame for a pin, x for a slider).
   void jointAxis(int j, Eigen::Vector3d& origin, Eigen::Vector3d& axis, bool& prismatic) const {
     const auto& joint = model.joints[static_cast<size_t>(j)];
@@ -149,7 +153,7 @@ Eigen::Matrix3Xd CentroidalKinematics::framePositionJacobian(const std::string& 
   Eigen::Matrix3Xd J = Eigen::Matrix3Xd::Zero(3, static_cast<Eigen::Index>(joints.size()));
   for (size_t k = 0; k < joints.size(); ++k) {
     const int j = joints[k];
-    if (j < 0 || j >= static_cast<int>(impl_->model.joints.size())) throw std::out_of_range("CentroidalKinematics: joint index out of range");
+    impl_->requireJoint(j);
     if (!impl_->is_descendant[static_cast<size_t>(j)][static_cast<size_t>(l.body)]) continue;
     Eigen::Vector3d origin, axis;
     bool prismatic = false;
@@ -166,7 +170,7 @@ Eigen::Matrix3Xd CentroidalKinematics::frameAxisJacobian(const std::string& link
   Eigen::Matrix3Xd J = Eigen::Matrix3Xd::Zero(3, static_cast<Eigen::Index>(joints.size()));
   for (size_t k = 0; k < joints.size(); ++k) {
     const int j = joints[k];
-    if (j < 0 || j >= static_cast<int>(impl_->model.joints.size())) throw std::out_of_range("CentroidalKinematics: joint index out of range");
+    impl_->requireJoint(j);
     if (!impl_->is_descendant[static_cast<size_t>(j)][static_cast<size_t>(l.body)]) continue;
     Eigen::Vector3d origin, axis;
     bool prismatic = false;
@@ -184,7 +188,7 @@ Eigen::Matrix3Xd CentroidalKinematics::comJacobian(const std::vector<int>& joint
   if (!(M > 0.0)) return J;
   for (size_t k = 0; k < joints.size(); ++k) {
     const int j = joints[k];
-    if (j < 0 || j >= static_cast<int>(model.joints.size())) throw std::out_of_range("CentroidalKinematics: joint index out of range");
+    impl_->requireJoint(j);
     // dc/dq_j = (1/M) sum over the moving subtree of m_b * (w x (c_b - p)) (or m_b * w for a slider).
     Eigen::Vector3d origin, axis;
     bool prismatic = false;
