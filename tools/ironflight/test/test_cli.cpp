@@ -17,20 +17,8 @@ namespace {
 
 std::string bin() { return std::string(std::getenv("IRONFLIGHT_BIN_DIR")) + "/ironflight"; }
 
-struct CliRun {
-  int rc;
-  std::string out;
-};
-
-CliRun run(const std::string& args) {
-  const std::string cmd = bin() + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int status = pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+using ironflight::testing::CliRun;
+CliRun run(const std::string& args) { return ironflight::testing::runIronflight(args); }
 
 class CliAgainstManualLaunch : public ::testing::Test {
  protected:

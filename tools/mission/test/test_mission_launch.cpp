@@ -14,21 +14,11 @@
 
 namespace {
 
-struct LaunchRun {
-  int rc;
-  std::string out;
-};
+using LaunchRun = ironflight::testing::CliRun;
 
 LaunchRun launch(const std::string& config, const std::string& summary) {
   setenv("ROS_DOMAIN_ID", std::to_string(ironflight::testing::isolatedDomainId()).c_str(), 1);
-  const std::string cmd = std::string(std::getenv("IRONFLIGHT_BIN_DIR")) + "/ironflight launch " + config +
-                          " --summary " + summary + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int status = pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+  return ironflight::testing::runIronflight("launch " + config + " --summary " + summary);
 }
 
 std::string tempSummary(const std::string& name) {
