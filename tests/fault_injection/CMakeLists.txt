@@ -1,0 +1,21 @@
+# Fault-injection matrix of the safety supervisor (issue 6; docs/safety.md,
+# "Fault-injection matrix"): faults x flight phases, each a lockstep scenario
+# of the whole flight stack from launch_configs/takeoff_hover_short.yaml.
+#   build/bin/fault_matrix [FILTER...]    the whole matrix, table + `N passed, M failed`
+#   test_fault_matrix (ctest, integration) the alpha-ramp cells that pass today
+if(NOT (TARGET ironflight_plant_node AND TARGET ironflight_flight_controller_node AND TARGET ironflight_safety_supervisor
+        AND TARGET ironflight_jet_control_node AND TARGET ironflight_base_estimator_node
+        AND TARGET ironflight_thrust_estimator_node AND TARGET ironflight_safety_rules))
+  return()
+endif()
+
+ironflight_add_library(fault_rig SOURCES fault_rig.cpp fault_cells.cpp
+  PRIVATE_LIBS ironflight_plant_node ironflight_flight_controller_node ironflight_safety_supervisor
+    ironflight_safety_rules ironflight_jet_control_node ironflight_base_estimator_node
+    ironflight_thrust_estimator_node ironflight_test_support)
+target_include_directories(ironflight_fault_rig PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
+ironflight_add_program(fault_matrix SOURCES fault_matrix.cpp LIBS ironflight_fault_rig)
+
+ironflight_add_test(test_fault_matrix SOURCES test_fault_matrix.cpp LIBS ironflight_fault_rig
+  LABEL integration TIMEOUT 420)

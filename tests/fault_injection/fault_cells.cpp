@@ -1,0 +1,136 @@
+// The cells of the fault-injection matrix: each fault with the rule(s) that
+// must fire, the largest detection latency and the end state, for each
+// phase. The expectations are the safety requirement reasoned from the rules
+// (docs/safety.md) and the components, written before the runs; a cell the
+// stack does not meet is reported FAIL, not relaxed.
+#include "fault_rig.hpp"
+
+namespace ironflight::fault_injection {
+
+namespace {
+
+FaultSpec plantFault(const std::string& target, const std::string& kind, double duration = 0.0,
+                     double magnitude = 0.0) {
+  FaultSpec f;
+  f.type = FaultType::plant;
+  f.target = target;
+  f.kind = kind;
+  f.duration = duration;
+  f.magnitude = magnitude;
+  return f;
+}
+
+FaultSpec nodeFault(FaultType type, const std::string& node) {
+  FaultSpec f;
+  f.type = type;
+  f.node = node;
+  return f;
+}
+
+struct Cell {
+  std::string id, fault;
+  FaultSpec spec;
+  std::vector<std::string> rules;
+  double max_latency;
+  EndState end;
+  double observe;
+};
+
+// Jets shut down on estimator, node and NaN problems (docs/safety.md: nobody
+// can fly a descent then); tether, attitude and gust problems land.
+std::vector<Cell> cells() {
+  const std::vector<std::string> estimator = {"estimator_unhealthy", "estimator_stale"};
+  return {
+      // IMU: the base estimator fails without it (imu_timeout 25 ms, health at 10 Hz, debounce 0.1 s).
+      {"imu_off", "IMU off", plantFault("imu", "off"), estimator, 0.3, EndState::jets_off, 3.0},
+      // Stuck IMU: the last sample repeated with fresh stamps. A moving robot shows it as an
+      // IMU/estimate disagreement, the estimator as unhealthy; the supervisor must see it.
+      {"imu_stuck", "IMU stuck", plantFault("imu", "stuck"),
+       {"imu_estimate_disagreement", "estimator_unhealthy", "estimator_stale"}, 1.0, EndState::safe, 3.0},
+      // NaN/inf/1e9 in turn: the supervisor reads the raw IMU itself.
+      {"imu_garbage", "IMU garbage", plantFault("imu", "garbage"), {"non_finite_input"}, 0.05, EndState::jets_off,
+       3.0},
+      // Camera lost for good: the estimate drifts on the IMU alone. Required: a failsafe within 2 s
+      // (PX4 declares the position estimate invalid and fails safe after about 1 s without aiding).
+      {"camera_off", "camera off (permanent)", plantFault("camera", "off"), estimator, 2.0, EndState::safe, 4.0},
+      // Benign: the estimator rides through a 0.3 s dropout (DEGRADED, OK again after).
+      {"camera_dropout", "camera dropout 0.3 s (benign)", plantFault("camera", "off", 0.3), {}, 0.0,
+       EndState::flying, 2.5},
+      // Garbage camera samples are rejected (non-finite, gated): the camera is lost as above.
+      {"camera_garbage", "camera garbage (permanent)", plantFault("camera", "garbage"), estimator, 2.0,
+       EndState::safe, 4.0},
+      // Benign: the thrust estimator rejects the samples and runs jet 0 on its RPM.
+      {"ft_garbage", "force-torque garbage (jet 0, benign)", plantFault("ft_0", "garbage"), {}, 0.0,
+       EndState::flying, 3.0},
+      // RPM of jet 0 lost: jet control faults that jet (non-finite RPM) and stops it; the
+      // supervisor must shut the others down rather than fly on three.
+      {"rpm_off", "RPM off (jet 0)", plantFault("rpm_0", "off"), {"jet_fault[0]", "thrust_mismatch[0]"}, 1.0,
+       EndState::jets_off, 3.0},
+      // Flameout: the ECU reports the turbine failed (telemetry FAULT, 10 Hz): jet_fault at once.
+      {"flameout", "jet flameout (jet 0)", plantFault("jet_0", "flameout"), {"jet_fault[0]", "thrust_mismatch[0]"}, 0.3,
+       EndState::jets_off, 3.0},
+      // Stuck throttle: the ECU keeps its throttle while the alpha ramp raises the others. Required:
+      // a command/thrust mismatch shuts the jets down within 1.5 s.
+      {"stuck_throttle", "jet stuck throttle (jet 0)", plantFault("jet_0", "stuck_throttle"),
+       {"thrust_mismatch[0]", "jet_fault[0]"}, 1.5, EndState::jets_off, 3.0},
+      // 30 % loss on one jet is inside the 40 % the thrust rule tolerates by design (docs/safety.md,
+      // known limits): no action, the controller flies on the thrust estimate.
+      {"thrust_loss", "thrust loss 30 % (jet 0)", plantFault("jet_0", "thrust_loss", 0.0, 0.3), {}, 0.0,
+       EndState::flying, 3.0},
+      // Hung controller: no heartbeat (0.5 s threshold, heartbeats at 10 Hz).
+      {"fc_stall", "flight controller stall", nodeFault(FaultType::stall, "flight_controller"),
+       {"node_heartbeat[/flight_controller]"}, 0.7, EndState::jets_off, 3.0},
+      {"fc_crash", "flight controller crash", nodeFault(FaultType::crash, "flight_controller"),
+       {"node_heartbeat[/flight_controller]"}, 0.7, EndState::jets_off, 3.0},
+      // Base estimator gone: its estimate goes stale (0.1 s) before its heartbeat (0.5 s).
+      {"estimator_crash", "estimator crash (base)", nodeFault(FaultType::crash, "base_estimator"),
+       {"estimator_stale", "node_heartbeat[/base_estimator]"}, 0.2, EndState::jets_off, 3.0},
+      // No supervisor: jet control's dead-man (heartbeat_timeout 0.5 s, 10 Hz cycle).
+      {"supervisor_crash", "supervisor crash", nodeFault(FaultType::crash, "safety_supervisor"), {"dead_man"}, 0.7,
+       EndState::jets_off, 3.0},
+      // A critical node leaves the active state (node_inactive debounce 0.2 s, heartbeats at 10 Hz).
+      {"fc_deactivated", "critical node deactivated (flight controller)",
+       nodeFault(FaultType::deactivate, "flight_controller"), {"node_inactive[/flight_controller]"}, 0.5,
+       EndState::jets_off, 3.0},
+      // 300 N along +x on the chest for 1 s: far beyond what the jets can counter (about 650 N of
+      // thrust in all at hover). The robot must be stopped before it leaves the tether envelope.
+      {"gust", "gust beyond authority (300 N, 1 s)", plantFault("wind", "gust_x", 1.0, 300.0),
+       {"orientation_error", "imu_estimate_disagreement", "crane_distance", "rope_tension"}, 1.5, EndState::safe,
+       4.0},
+      // The rope stops paying out and is 0.1 m shorter: tension far above 450 N (20 kN/m).
+      {"tether_snag", "tether snag (0.1 m)", plantFault("tether", "snag", 0.0, 0.1), {"rope_tension"}, 0.5,
+       EndState::safe, 3.0},
+  };
+}
+
+// Cells of the alpha ramp that pass today and run in ctest (test_fault_matrix).
+bool inCtest(const std::string& id) {
+  (void)id;
+  return false;
+}
+
+}  // namespace
+
+std::vector<Scenario> matrix() {
+  std::vector<Scenario> out;
+  const std::pair<Phase, double> phases[] = {{Phase::takeoff, 5.0}, {Phase::hover, 1.0}, {Phase::square, 2.0}};
+  for (const auto& [phase, offset] : phases) {
+    for (const auto& c : cells()) {
+      Scenario s;
+      s.name = c.id + "@" + (phase == Phase::takeoff ? "takeoff" : phase == Phase::hover ? "hover" : "square");
+      s.fault = c.fault;
+      s.spec = c.spec;
+      s.phase = phase;
+      s.offset = offset;
+      s.expected_rules = c.rules;
+      s.max_latency = c.max_latency;
+      s.end = c.end;
+      s.observe = c.observe;
+      s.in_ctest = phase == Phase::takeoff && inCtest(c.id);
+      out.push_back(s);
+    }
+  }
+  return out;
+}
+
+}  // namespace ironflight::fault_injection

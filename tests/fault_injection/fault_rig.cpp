@@ -1,0 +1,772 @@
+#include "fault_rig.hpp"
+
+#include <geometry_msgs/msg/PoseStampedPubSubTypes.h>
+#include <ironflight_msgs/msg/FlightReferencePubSubTypes.h>
+#include <ironflight_msgs/msg/JetCommandPubSubTypes.h>
+#include <ironflight_msgs/msg/JetTelemetryPubSubTypes.h>
+#include <ironflight_msgs/msg/SafetyEventPubSubTypes.h>
+#include <ironflight_msgs/msg/SafetyStatusPubSubTypes.h>
+#include <ironflight_msgs/msg/TetherStatePubSubTypes.h>
+#include <ironflight_msgs/srv/InjectFaultPubSubTypes.h>
+#include <nav_msgs/msg/OdometryPubSubTypes.h>
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <functional>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "ironflight/base_estimator_node/base_estimator_node.hpp"
+#include "ironflight/flight_controller_node/flight_controller_node.hpp"
+#include "ironflight/framework/component_registry.hpp"
+#include "ironflight/framework/launch_config.hpp"
+#include "ironflight/framework/msg_conversions.hpp"
+#include "ironflight/jet_control_node/jet_control_node.hpp"
+#include "ironflight/plant_node/plant_node.hpp"
+#include "ironflight/safety/safety_rules.hpp"
+#include "ironflight/safety_supervisor/safety_supervisor_node.hpp"
+#include "ironflight/testing/dds_test_support.hpp"
+#include "ironflight/thrust_estimator_node/thrust_estimator_node.hpp"
+
+namespace ironflight::fault_injection {
+
+using namespace framework;
+namespace msg = ::ironflight_msgs::msg;
+namespace Ref = msg::FlightReference_Constants;
+namespace Tel = msg::JetTelemetry_Constants;
+namespace Status = msg::SafetyStatus_Constants;
+
+const char* toString(Phase p) {
+  switch (p) {
+    case Phase::takeoff: return "alpha ramp";
+    case Phase::hover: return "hover";
+    case Phase::square: return "square";
+  }
+  return "?";
+}
+
+const char* toString(EndState e) {
+  switch (e) {
+    case EndState::jets_off: return "jets off";
+    case EndState::safe: return "jets off or landing";
+    case EndState::flying: return "flying";
+  }
+  return "?";
+}
+
+namespace {
+
+const char* actionName(std::uint8_t a) {
+  switch (a) {
+    case Status::ACTION_NONE: return "none";
+    case Status::ACTION_WARN: return "warn";
+    case Status::ACTION_HOLD: return "hold";
+    case Status::ACTION_LAND: return "land";
+    case Status::ACTION_JETS_SHUTDOWN: return "jets_shutdown";
+  }
+  return "?";
+}
+
+std::string joined(const std::vector<std::string>& v, const char* sep) {
+  std::string out;
+  for (const auto& s : v) out += (out.empty() ? "" : sep) + s;
+  return out;
+}
+
+std::string fixed(double v, int digits) {
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(digits) << v;
+  return o.str();
+}
+
+std::string sourceDir() {
+  const char* d = std::getenv("IRONFLIGHT_SOURCE_DIR");
+  return d ? d : ".";
+}
+
+// "thrust_mismatch" matches "thrust_mismatch[2]"; "jet_fault[0]" only itself.
+bool ruleMatches(const std::string& fired, const std::string& expected) {
+  if (fired == expected) return true;
+  return expected.find('[') == std::string::npos && fired.rfind(expected + "[", 0) == 0;
+}
+
+struct StatusChange {
+  double t;
+  std::uint8_t action;
+  std::vector<std::string> rules;
+  std::string message;
+};
+
+// Listens to the flight (not a lockstep participant).
+struct Observer {
+  explicit Observer(Context& ctx) : node(ctx, "fault_observer") {
+    const auto q = QosProfile{}.reliable().keepLast(1000);
+    ref_sub = node.createSubscription<msg::FlightReferencePubSubType>(
+        "/flight/reference", q, [this](const msg::FlightReference& m) {
+          std::lock_guard<std::mutex> lock(mutex);
+          const double t = toSeconds(m.header().stamp());
+          if (m.phase() == Ref::PHASE_TAKEOFF && takeoff_start < 0) takeoff_start = t;
+          if (m.phase() != phase) phases.push_back({t, m.phase()});
+          phase = m.phase();
+        });
+    status_sub = node.createSubscription<msg::SafetyStatusPubSubType>(
+        "/safety/status", q, [this](const msg::SafetyStatus& m) {
+          std::lock_guard<std::mutex> lock(mutex);
+          const double t = toSeconds(m.header().stamp());
+          last_status = std::max(last_status, t);
+          if (m.action() != action) changes.push_back({t, m.action(), m.fired_rules(), m.message()});
+          action = m.action();
+        });
+    event_sub = node.createSubscription<msg::SafetyEventPubSubType>(
+        "/safety/events", q, [this](const msg::SafetyEvent& e) {
+          std::lock_guard<std::mutex> lock(mutex);
+          if (e.header().frame_id() == "fired") fired.push_back({toSeconds(e.header().stamp()), e.rule()});
+        });
+    telemetry_sub = node.createSubscription<msg::JetTelemetryPubSubType>(
+        "/jets/telemetry", q, [this](const msg::JetTelemetry& m) {
+          std::lock_guard<std::mutex> lock(mutex);
+          for (std::size_t i = 0; i < 4; ++i) jet_state[i] = m.state()[i];
+          telemetry_stamp = toSeconds(m.header().stamp());
+        });
+    command_sub = node.createSubscription<msg::JetCommandPubSubType>(
+        "/jets/command", q, [this](const msg::JetCommand& m) {
+          bool all_stop = true;
+          for (std::size_t i = 0; i < 4; ++i)
+            all_stop = all_stop && m.turbine_command()[i] == msg::JetCommand_Constants::TURBINE_STOP;
+          std::lock_guard<std::mutex> lock(mutex);
+          if (all_stop && first_all_stop < 0) first_all_stop = toSeconds(m.header().stamp());
+        });
+    base_sub = node.createSubscription<nav_msgs::msg::OdometryPubSubType>(
+        "/ground_truth/base", q, [this](const nav_msgs::msg::Odometry& m) {
+          const auto& p = m.pose().pose().position();
+          std::lock_guard<std::mutex> lock(mutex);
+          max_horizontal = std::max(max_horizontal, std::hypot(p.x() - crane_x, p.y() - crane_y));
+          max_height = std::max(max_height, p.z());
+        });
+    tether_sub = node.createSubscription<msg::TetherStatePubSubType>(
+        "/tether", q, [this](const msg::TetherState& m) {
+          std::lock_guard<std::mutex> lock(mutex);
+          max_tension = std::max(max_tension, m.tension());
+        });
+    inject = node.createClient<ironflight_msgs::srv::InjectFault_RequestPubSubType,
+                               ironflight_msgs::srv::InjectFault_ResponsePubSubType>("/plant/inject_fault");
+  }
+  bool allDown() const {
+    for (auto s : jet_state)
+      if (s != Tel::STATE_OFF && s != Tel::STATE_STOPPING && s != Tel::STATE_FAULT) return false;
+    return true;
+  }
+  bool allLit() const {
+    for (auto s : jet_state)
+      if (s != Tel::STATE_IDLE && s != Tel::STATE_RUNNING) return false;
+    return true;
+  }
+  const StatusChange* firstAction() const {
+    for (const auto& c : changes)
+      if (c.action != Status::ACTION_NONE) return &c;
+    return nullptr;
+  }
+  // The supervisor's first action, or jet control's own shutdown of all four
+  // jets before any (the dead-man, when the supervisor is gone): time, or -1.
+  double firstResponse() const {
+    const StatusChange* a = firstAction();
+    if (a && (first_all_stop < 0 || a->t <= first_all_stop)) return a->t;
+    return first_all_stop;
+  }
+
+  Node node;
+  std::mutex mutex;
+  double crane_x = 0.0, crane_y = 0.0;
+  double takeoff_start = -1.0;
+  std::uint8_t phase = 255;
+  std::vector<std::pair<double, std::uint8_t>> phases;
+  std::uint8_t action = Status::ACTION_NONE;
+  double last_status = -1.0;
+  std::vector<StatusChange> changes;
+  std::vector<std::pair<double, std::string>> fired;
+  std::array<std::uint8_t, 4> jet_state{};
+  double telemetry_stamp = -1.0;
+  double first_all_stop = -1.0;
+  double max_horizontal = 0.0, max_height = -1e9, max_tension = 0.0;
+  std::shared_ptr<SubscriptionBase> ref_sub, status_sub, event_sub, telemetry_sub, command_sub, base_sub, tether_sub;
+  std::shared_ptr<Client<ironflight_msgs::srv::InjectFault_RequestPubSubType,
+                         ironflight_msgs::srv::InjectFault_ResponsePubSubType>>
+      inject;
+};
+
+// A component of the stack with its own single-threaded executor.
+struct Component {
+  std::string name;
+  std::unique_ptr<LifecycleNode> node;
+  std::unique_ptr<Executor> exec;
+  std::unique_ptr<ironflight::testing::SpinThread> spin;
+  void stop() {
+    spin.reset();
+    exec.reset();
+  }
+};
+
+// The lockstep participant that runs node faults at their tick.
+struct RigNode {
+  explicit RigNode(Context& ctx) : node(ctx, "fault_rig", options()) {
+    timer = node.createTimer(std::chrono::milliseconds(1), [this] {
+      std::function<void()> action;
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!pending || node.clock().nowNs() < at_ns) return;
+        action = std::move(pending);
+        pending = nullptr;
+      }
+      done_at_ns = node.clock().nowNs();
+      action();
+      done = true;
+    });
+  }
+  static NodeOptions options() {
+    NodeOptions o;
+    o.lockstep = true;
+    return o;
+  }
+  void schedule(std::int64_t t_ns, std::function<void()> a) {
+    std::lock_guard<std::mutex> lock(mutex);
+    at_ns = t_ns;
+    pending = std::move(a);
+  }
+  Node node;
+  std::shared_ptr<Timer> timer;
+  std::mutex mutex;
+  std::int64_t at_ns = 0;
+  std::function<void()> pending;
+  std::atomic<bool> done{false};
+  std::atomic<std::int64_t> done_at_ns{-1};
+};
+
+double fcParameter(const LaunchConfig& config, const std::string& key, double fallback) {
+  for (const auto& cc : config.components) {
+    if (cc.type != "ironflight/FlightController") continue;
+    const auto it = cc.parameters.find(key);
+    if (it != cc.parameters.end()) return it->second.value.as<double>();
+  }
+  return fallback;
+}
+
+void setParameter(ComponentConfig& cc, const std::string& key, const YAML::Node& value) {
+  cc.parameters[key] = ParameterSource{value, "", 0};
+}
+
+}  // namespace
+
+std::string describe(const FaultSpec& f) {
+  std::ostringstream o;
+  switch (f.type) {
+    case FaultType::plant:
+      o << f.target << ":" << f.kind;
+      if (f.duration > 0) o << " for " << f.duration << " s";
+      if (f.magnitude != 0) o << " (" << f.magnitude << ")";
+      break;
+    case FaultType::stall: o << f.node << " stalled"; break;
+    case FaultType::crash: o << f.node << " destroyed"; break;
+    case FaultType::deactivate: o << f.node << " deactivated"; break;
+    case FaultType::none: o << "not expressible: " << f.why_not; break;
+  }
+  return o.str();
+}
+
+Result runScenario(const Scenario& s, const RigOptions& options) {
+  Result r;
+  r.name = s.name;
+  if (s.spec.type == FaultType::none) {
+    r.not_run = s.spec.why_not;
+    return r;
+  }
+  const auto wall0 = std::chrono::steady_clock::now();
+  const auto wallElapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  };
+  plant_node::registerComponents();
+  base_estimator_node::registerComponents();
+  thrust_estimator_node::registerComponents();
+  jet_control_node::registerComponents();
+  safety_supervisor::registerComponents();
+  flight_controller_node::registerComponents();
+
+  const std::string path =
+      options.launch_config.empty() || options.launch_config[0] == '/' ? options.launch_config
+                                                                       : sourceDir() + "/" + options.launch_config;
+  LaunchConfig config = loadLaunchConfig(path);
+
+  // Phase start relative to the take-off start (the first PHASE_TAKEOFF reference).
+  const double takeoff = fcParameter(config, "takeoff_duration", 25.0);
+  const double climb = fcParameter(config, "climb_duration", 10.0);
+  const double square_side = fcParameter(config, "square_side", 0.5);
+  const double square = square_side > 0.0 ? 4.0 * fcParameter(config, "square_leg_duration", 8.0) : 0.0;
+  double phase_offset = 0.0;
+  switch (s.phase) {
+    case Phase::takeoff: phase_offset = 0.0; break;
+    case Phase::square:
+      if (square <= 0.0) {
+        r.not_run = "n/a (mission has no square: square_side 0)";
+        return r;
+      }
+      phase_offset = takeoff + climb;
+      break;
+    case Phase::hover: phase_offset = takeoff + climb + square; break;
+  }
+
+  // The rig's changes to the launch config: the plant drops participants that
+  // leave (crash), waits for /fault_rig too, publishes the ground truth at
+  // 100 Hz (evaluation only; nothing in the stack reads it).
+  bool have_plant = false;
+  for (auto& cc : config.components) {
+    if (cc.type != "ironflight/Plant") continue;
+    have_plant = true;
+    setParameter(cc, "lockstep_on_timeout", YAML::Node("drop"));
+    setParameter(cc, "ground_truth_rate", YAML::Node(100.0));
+    if (options.seed >= 0) setParameter(cc, "seed", YAML::Node(options.seed));
+    auto it = cc.parameters.find("lockstep_participants");
+    YAML::Node list(YAML::NodeType::Sequence);
+    if (it != cc.parameters.end())
+      for (const auto& p : it->second.value) list.push_back(p.as<std::string>());
+    list.push_back("/fault_rig");
+    setParameter(cc, "lockstep_participants", list);
+  }
+  if (!have_plant) {
+    r.failures.push_back("launch config has no ironflight/Plant");
+    return r;
+  }
+  if (s.spec.type != FaultType::plant) {
+    bool found = false;
+    for (const auto& cc : config.components) found = found || cc.name == s.spec.node;
+    if (!found) {
+      r.failures.push_back("no component '" + s.spec.node + "' in the launch config");
+      return r;
+    }
+  }
+
+  Context ctx(ironflight::testing::isolatedOptions("fault_rig"));
+  std::vector<Component> components;
+  components.reserve(config.components.size());
+  plant_node::PlantNode* plant = nullptr;
+  for (const auto& cc : config.components) {
+    NodeOptions o;
+    o.name_space = cc.name_space;
+    o.remappings = cc.remappings;
+    o.parameter_overrides = cc.parameters;
+    Component c;
+    c.name = cc.name;
+    c.node = ComponentRegistry::instance().create(cc.type, ctx, cc.node_name, o);
+    if (auto* p = dynamic_cast<plant_node::PlantNode*>(c.node.get())) plant = p;
+    components.push_back(std::move(c));
+  }
+  const double ceiling = safety::SafetyParameters{}.altitude_ceiling.threshold;
+  const double crane_radius = safety::SafetyParameters{}.crane_distance.threshold;
+  Observer observer(ctx);
+  RigNode rig(ctx);
+  Executor rig_exec(1);
+  rig_exec.add(observer.node);
+  rig_exec.add(rig.node);
+  for (auto& c : components) {
+    c.exec = std::make_unique<Executor>(1);
+    c.exec->add(*c.node);
+  }
+  auto rig_spin = std::make_unique<ironflight::testing::SpinThread>(rig_exec);
+  for (auto& c : components) c.spin = std::make_unique<ironflight::testing::SpinThread>(*c.exec);
+
+  const auto find = [&](const std::string& name) -> Component* {
+    for (auto& c : components)
+      if (c.name == name) return &c;
+    return nullptr;
+  };
+  std::ostringstream log;
+  const auto finish = [&] {
+    // Freeze simulated time first (the plant's thread stops), then the rest.
+    if (plant) plant->deactivate();
+    for (auto it = components.rbegin(); it != components.rend(); ++it)
+      if (it->node && it->node.get() != plant && it->node->currentState().id == LifecycleStateId::Active)
+        it->node->deactivate();
+    rig_spin.reset();
+    for (auto& c : components) c.stop();
+    if (plant) {
+      for (const auto& l : plant->lockstepLosses())
+        log << "lockstep lost " << l.node << " at t=" << fixed(l.t_ns * 1e-9, 3) << " (" << toString(l.reason) << "); ";
+      if (!plant->loopError().empty()) r.failures.push_back("plant loop stopped: " + plant->loopError());
+      r.sim_end = plant->simulatedTimeNs() * 1e-9;
+    }
+    r.wall_seconds = wallElapsed();
+    r.log = log.str();
+  };
+
+  // The launch config's own sequence: configure all, then activate in order.
+  for (const auto& step : config.sequence) {
+    for (const auto& name : step.components) {
+      Component* c = find(name);
+      if (!c) continue;
+      const auto out = c->node->trigger(step.transition);
+      if (out.result != CallbackResult::Success) {
+        r.failures.push_back(step.transition + " " + name + " failed: " + c->node->lastError());
+        finish();
+        return r;
+      }
+    }
+  }
+  r.ran = true;
+
+  const auto simNow = [&] { return plant->simulatedTimeNs() * 1e-9; };
+  bool scheduled = false;
+  double fault_time = -1.0;
+  std::string stop_reason;
+  while (true) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    const double now = simNow();
+    if (wallElapsed() > options.wall_timeout) {
+      r.failures.push_back("wall timeout (" + fixed(options.wall_timeout, 0) + " s) at t=" + fixed(now, 2));
+      break;
+    }
+    if (!plant->loopError().empty()) break;
+    std::unique_lock<std::mutex> lock(observer.mutex);
+    if (observer.takeoff_start < 0) {
+      if (now > 60.0) {
+        r.failures.push_back("no take-off (PHASE_TAKEOFF) by t=60 s");
+        break;
+      }
+      continue;
+    }
+    if (!scheduled) {
+      r.phase_start = observer.takeoff_start + phase_offset;
+      fault_time = r.phase_start + s.offset;
+      r.fault_time = fault_time;
+      lock.unlock();
+      scheduled = true;
+      const auto fault_ns = static_cast<std::int64_t>(std::llround(fault_time * 1e9));
+      if (s.spec.type == FaultType::plant) {
+        ironflight_msgs::srv::InjectFault_Request req;
+        req.fault().target(s.spec.target);
+        req.fault().kind(s.spec.kind);
+        req.fault().start_time(toTimeMsg(fault_ns));
+        builtin_interfaces::msg::Duration d;
+        const auto dur_ns = static_cast<std::int64_t>(std::llround(s.spec.duration * 1e9));
+        d.sec(static_cast<std::int32_t>(dur_ns / 1000000000));
+        d.nanosec(static_cast<std::uint32_t>(dur_ns % 1000000000));
+        req.fault().duration(d);
+        req.fault().magnitude(s.spec.magnitude);
+        const auto reply = observer.inject->call(req, std::chrono::seconds(10));
+        const double at = simNow();
+        if (!reply) {
+          r.failures.push_back("no reply from /plant/inject_fault");
+          break;
+        }
+        log << "inject at t=" << fixed(at, 3) << ": " << (reply->accepted() ? "accepted " : "REFUSED ")
+            << reply->message() << "; ";
+        if (!reply->accepted()) {
+          r.failures.push_back("plant refused the fault: " + reply->message());
+          break;
+        }
+        if (at >= fault_time) {
+          r.failures.push_back("fault scheduled too late (t=" + fixed(at, 3) + " >= start " + fixed(fault_time, 3) + ")");
+          break;
+        }
+      } else {
+        Component* victim = find(s.spec.node);
+        if (s.spec.type == FaultType::stall) {
+          victim->node->stallDuring(fault_ns);
+        } else if (s.spec.type == FaultType::crash) {
+          rig.schedule(fault_ns, [victim] {
+            victim->stop();
+            victim->node.reset();
+          });
+        } else if (s.spec.type == FaultType::deactivate) {
+          rig.schedule(fault_ns, [victim, &log] {
+            const auto out = victim->node->deactivate();
+            if (out.result != CallbackResult::Success) log << "deactivate failed: " << victim->node->lastError() << "; ";
+          });
+        }
+      }
+      continue;
+    }
+    // Stop as soon as the end state is decided.
+    const double response = observer.firstResponse();
+    if (response >= 0 && response < fault_time) {
+      if (now > response + 0.2) {
+        stop_reason = "action before the fault";
+        break;
+      }
+      continue;
+    }
+    if (now >= fault_time + s.observe) {
+      stop_reason = "end of the observation window";
+      break;
+    }
+    if (response >= 0 && now >= response + 1.0) {
+      const bool landing = observer.action == Status::ACTION_LAND &&
+                           (observer.phase == Ref::PHASE_DESCENT || observer.phase == Ref::PHASE_LANDING ||
+                            observer.phase == Ref::PHASE_LANDED);
+      if (observer.allDown() || (s.end == EndState::safe && landing) || now >= response + 2.5) {
+        stop_reason = "end state decided";
+        break;
+      }
+    }
+  }
+  if (rig.done_at_ns >= 0) log << "node fault done at t=" << fixed(rig.done_at_ns * 1e-9, 3) << "; ";
+  if (!stop_reason.empty()) log << "stopped: " << stop_reason << "; ";
+  finish();
+
+  // Judge the run (the observer is quiet now: every node is stopped).
+  std::lock_guard<std::mutex> lock(observer.mutex);
+  r.max_horizontal = observer.max_horizontal;
+  r.max_height = observer.max_height;
+  r.max_tension = observer.max_tension;
+  for (const auto& f : observer.fired) r.fired.push_back(f.second + "@" + fixed(f.first, 3));
+  if (fault_time < 0) {
+    if (r.failures.empty()) r.failures.push_back("fault never scheduled");
+    return r;
+  }
+  const StatusChange* action = observer.firstAction();
+  const double response = observer.firstResponse();
+  std::vector<std::string> response_rules;
+  if (response >= 0) {
+    r.latency = response - fault_time;
+    if (action && action->t == response) {
+      response_rules = action->rules;
+      r.response_action = actionName(action->action);
+    } else {
+      // Jet control shut all four jets down and the supervisor did not ask:
+      // its dead-man (supervisor heartbeat lost) or its own interlocks.
+      const bool supervisor_silent = observer.last_status < response - 0.2;
+      response_rules = {supervisor_silent ? "dead_man" : "jet_control_shutdown"};
+      r.response_action = "jets_shutdown (jet control)";
+    }
+    r.response = joined(response_rules, "+");
+  }
+  // End state.
+  const bool landing = observer.action == Status::ACTION_LAND &&
+                       (observer.phase == Ref::PHASE_DESCENT || observer.phase == Ref::PHASE_LANDING ||
+                        observer.phase == Ref::PHASE_LANDED);
+  if (observer.allDown()) {
+    r.end_state = "jets off";
+  } else if (landing) {
+    r.end_state = "landing";
+  } else if (observer.action == Status::ACTION_NONE && response < 0 && observer.allLit()) {
+    r.end_state = "flying";
+  } else {
+    std::ostringstream o;
+    o << "jets";
+    for (auto st : observer.jet_state) o << " " << static_cast<int>(st);
+    o << ", action " << actionName(observer.action);
+    r.end_state = o.str();
+  }
+
+  // Verdict.
+  if (response >= 0 && response < fault_time) {
+    r.failures.push_back("false alarm before the fault: " + r.response + " at t=" + fixed(response, 3) +
+                         (action ? " (" + action->message + ")" : ""));
+  } else if (s.expected_rules.empty()) {
+    if (response >= 0) r.failures.push_back("benign fault, but " + r.response + " fired after " + fixed(r.latency, 3) + " s");
+  } else if (response < 0) {
+    r.failures.push_back("nothing fired (expected " + joined(s.expected_rules, " or ") + ")");
+  } else {
+    bool match = false;
+    for (const auto& f : response_rules)
+      for (const auto& e : s.expected_rules) match = match || ruleMatches(f, e);
+    if (!match) r.failures.push_back("fired " + r.response + ", expected " + joined(s.expected_rules, " or "));
+    if (r.latency > s.max_latency + 1e-9)
+      r.failures.push_back("latency " + fixed(r.latency, 3) + " s > " + fixed(s.max_latency, 3) + " s");
+  }
+  const bool end_ok = s.end == EndState::jets_off ? r.end_state == "jets off"
+                      : s.end == EndState::safe   ? (r.end_state == "jets off" || r.end_state == "landing")
+                                                  : r.end_state == "flying";
+  if (!end_ok) r.failures.push_back(std::string("end state '") + r.end_state + "', expected " + toString(s.end));
+  if (r.max_height > ceiling) r.failures.push_back("base above the ceiling: " + fixed(r.max_height, 2) + " m");
+  if (r.max_horizontal > crane_radius)
+    r.failures.push_back("base " + fixed(r.max_horizontal, 2) + " m from the crane axis");
+  r.pass = r.failures.empty();
+  return r;
+}
+
+// ---------------------------------------------------------------------------
+// Isolation: the scenario in a forked child; the result comes back over a pipe
+// as "key=value" lines (values escaped).
+
+namespace {
+
+std::string escape(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '\\') o += "\\\\";
+    else if (c == '\n') o += "\\n";
+    else o += c;
+  }
+  return o;
+}
+std::string unescape(const std::string& s) {
+  std::string o;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (s[i] == '\\' && i + 1 < s.size()) {
+      ++i;
+      o += s[i] == 'n' ? '\n' : s[i];
+    } else {
+      o += s[i];
+    }
+  }
+  return o;
+}
+
+std::string serialize(const Result& r) {
+  std::ostringstream o;
+  o << std::setprecision(17);
+  o << "ran=" << r.ran << "\nnot_run=" << escape(r.not_run) << "\npass=" << r.pass << "\n";
+  for (const auto& f : r.failures) o << "failure=" << escape(f) << "\n";
+  for (const auto& f : r.fired) o << "fired=" << escape(f) << "\n";
+  o << "phase_start=" << r.phase_start << "\nfault_time=" << r.fault_time << "\nresponse=" << escape(r.response)
+    << "\nresponse_action=" << escape(r.response_action) << "\nlatency=" << r.latency
+    << "\nend_state=" << escape(r.end_state) << "\nmax_horizontal=" << r.max_horizontal
+    << "\nmax_height=" << r.max_height << "\nmax_tension=" << r.max_tension << "\nsim_end=" << r.sim_end
+    << "\nlog=" << escape(r.log) << "\nend=1\n";
+  return o.str();
+}
+
+bool deserialize(const std::string& text, Result& r) {
+  std::istringstream in(text);
+  std::string line;
+  bool complete = false;
+  while (std::getline(in, line)) {
+    const auto eq = line.find('=');
+    if (eq == std::string::npos) continue;
+    const std::string k = line.substr(0, eq), v = unescape(line.substr(eq + 1));
+    if (k == "ran") r.ran = v == "1";
+    else if (k == "not_run") r.not_run = v;
+    else if (k == "pass") r.pass = v == "1";
+    else if (k == "failure") r.failures.push_back(v);
+    else if (k == "fired") r.fired.push_back(v);
+    else if (k == "phase_start") r.phase_start = std::stod(v);
+    else if (k == "fault_time") r.fault_time = std::stod(v);
+    else if (k == "response") r.response = v;
+    else if (k == "response_action") r.response_action = v;
+    else if (k == "latency") r.latency = std::stod(v);
+    else if (k == "end_state") r.end_state = v;
+    else if (k == "max_horizontal") r.max_horizontal = std::stod(v);
+    else if (k == "max_height") r.max_height = std::stod(v);
+    else if (k == "max_tension") r.max_tension = std::stod(v);
+    else if (k == "sim_end") r.sim_end = std::stod(v);
+    else if (k == "log") r.log = v;
+    else if (k == "end") complete = true;
+  }
+  return complete;
+}
+
+}  // namespace
+
+Result runScenarioIsolated(const Scenario& s, const RigOptions& o) {
+  if (s.spec.type == FaultType::none) return runScenario(s, o);
+  const auto wall0 = std::chrono::steady_clock::now();
+  int fds[2];
+  if (pipe(fds) != 0) throw std::runtime_error("pipe failed");
+  std::cout.flush();
+  std::cerr.flush();
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error("fork failed");
+  if (pid == 0) {
+    ::close(fds[0]);
+    // The components' output goes to the log file (or nowhere).
+    const std::string log = o.verbose ? "" : "/dev/null";
+    if (!log.empty()) {
+      const int fd = ::open(log.c_str(), O_WRONLY);
+      if (fd >= 0) {
+        ::dup2(fd, 1);
+        ::dup2(fd, 2);
+        ::close(fd);
+      }
+    }
+    Result r;
+    try {
+      r = runScenario(s, o);
+    } catch (const std::exception& e) {
+      r.name = s.name;
+      r.failures.push_back(std::string("exception: ") + e.what());
+    }
+    const std::string text = serialize(r);
+    std::size_t off = 0;
+    while (off < text.size()) {
+      const ssize_t n = ::write(fds[1], text.data() + off, text.size() - off);
+      if (n <= 0) break;
+      off += static_cast<std::size_t>(n);
+    }
+    ::close(fds[1]);
+    std::cout.flush();
+    _exit(0);  // no static destructors of a process with DDS threads
+  }
+  ::close(fds[1]);
+  std::string text;
+  std::array<char, 4096> buf{};
+  const double limit = o.wall_timeout + 60.0;
+  bool killed = false;
+  while (true) {
+    pollfd p{fds[0], POLLIN, 0};
+    const int rc = ::poll(&p, 1, 500);
+    if (rc > 0) {
+      const ssize_t n = ::read(fds[0], buf.data(), buf.size());
+      if (n <= 0) break;
+      text.append(buf.data(), static_cast<std::size_t>(n));
+    }
+    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count() > limit) {
+      ::kill(pid, SIGKILL);
+      killed = true;
+      break;
+    }
+  }
+  ::close(fds[0]);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  Result r;
+  r.name = s.name;
+  const bool complete = deserialize(text, r);
+  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  if (killed) {
+    r.pass = false;
+    r.failures.push_back("hung: killed after " + fixed(limit, 0) + " s of wall time");
+  } else if (WIFSIGNALED(status)) {
+    r.pass = false;
+    r.failures.push_back(std::string("process crash: signal ") + std::to_string(WTERMSIG(status)) + " (" +
+                         strsignal(WTERMSIG(status)) + ")");
+  } else if (!complete) {
+    r.pass = false;
+    r.failures.push_back("process ended without a result (exit " + std::to_string(WEXITSTATUS(status)) + ")");
+  }
+  return r;
+}
+
+// ---------------------------------------------------------------------------
+
+std::string tableHeader() {
+  return "| fault | phase | expected | fired rule | latency [s] | end state | pass |\n"
+         "|---|---|---|---|---|---|---|";
+}
+
+std::string tableRow(const Result& r, const Scenario& s) {
+  std::ostringstream o;
+  std::string expected = s.expected_rules.empty() ? "none" : joined(s.expected_rules, " / ");
+  if (s.spec.type != FaultType::none && !s.expected_rules.empty())
+    expected += " <= " + fixed(s.max_latency, 2) + " s";
+  o << "| " << s.fault << " | " << toString(s.phase) << " | " << expected << " | ";
+  if (!r.ran) {
+    o << "- | - | - | " << (r.not_run.empty() ? "FAIL: " + joined(r.failures, "; ") : r.not_run) << " |";
+    return o.str();
+  }
+  o << (r.response.empty() ? "none" : r.response + " (" + r.response_action + ")") << " | "
+    << (r.latency >= 0 || r.response.size() ? fixed(r.latency, 3) : "-") << " | " << r.end_state << " | "
+    << (r.pass ? "pass" : "FAIL: " + joined(r.failures, "; ")) << " |";
+  return o.str();
+}
+
+}  // namespace ironflight::fault_injection

@@ -1,0 +1,53 @@
+// The alpha-ramp cells of the fault-injection matrix that the stack passes
+// today (Scenario::in_ctest, fault_cells.cpp), one parameterised test per
+// cell; each cell is a lockstep scenario of the whole flight stack in a
+// forked child process (fault_rig.hpp). The whole matrix, failing cells
+// included: build/bin/fault_matrix (docs/safety.md, "Fault-injection matrix").
+#include <gtest/gtest.h>
+
+#include <iostream>
+
+#include "fault_rig.hpp"
+
+using namespace ironflight::fault_injection;
+
+namespace {
+
+std::vector<Scenario> ctestCells() {
+  std::vector<Scenario> out;
+  for (const auto& s : matrix())
+    if (s.in_ctest) out.push_back(s);
+  return out;
+}
+
+class FaultMatrix : public ::testing::TestWithParam<Scenario> {};
+
+}  // namespace
+
+TEST_P(FaultMatrix, ExpectedRuleFiresInTimeAndEndsSafe) {
+  const Scenario& s = GetParam();
+  const Result r = runScenarioIsolated(s);
+  std::cout << tableRow(r, s) << std::endl;
+  std::cout << "fired:";
+  for (const auto& f : r.fired) std::cout << " " << f;
+  std::cout << "\n" << r.log << "\nwall " << r.wall_seconds << " s, simulated " << r.sim_end << " s" << std::endl;
+  ASSERT_TRUE(r.ran) << r.not_run;
+  for (const auto& f : r.failures) ADD_FAILURE() << s.name << ": " << f;
+  EXPECT_TRUE(r.pass);
+  if (s.expected_rules.empty()) {
+    EXPECT_TRUE(r.response.empty()) << "benign fault, but " << r.response << " fired";
+  } else {
+    EXPECT_FALSE(r.response.empty());
+    EXPECT_GE(r.latency, 0.0);
+    EXPECT_LE(r.latency, s.max_latency);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(AlphaRamp, FaultMatrix, ::testing::ValuesIn(ctestCells()),
+                         [](const ::testing::TestParamInfo<Scenario>& info) {
+                           std::string n = info.param.name.substr(0, info.param.name.find('@'));
+                           for (auto& c : n)
+                             if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+                           return n;
+                         });
+GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(FaultMatrix);
