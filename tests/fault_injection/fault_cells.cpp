@@ -55,17 +55,19 @@ std::vector<Cell> cells() {
       {"camera_off", "camera off (permanent)", plantFault("camera", "off"), estimator, 2.0, EndState::safe, 4.0},
       // Benign: the estimator rides through a 0.3 s dropout (DEGRADED, OK again after).
       {"camera_dropout", "camera dropout 0.3 s (benign)", plantFault("camera", "off", 0.3), {}, 0.0,
-       EndState::flying, 2.5},
+       EndState::flying, 1.8},
       // Garbage camera samples are rejected (non-finite, gated): the camera is lost as above.
       {"camera_garbage", "camera garbage (permanent)", plantFault("camera", "garbage"), estimator, 2.0,
        EndState::safe, 4.0},
       // Benign: the thrust estimator rejects the samples and runs jet 0 on its RPM.
       {"ft_garbage", "force-torque garbage (jet 0, benign)", plantFault("ft_0", "garbage"), {}, 0.0,
-       EndState::flying, 3.0},
+       EndState::flying, 2.0},
       // RPM of jet 0 lost: jet control faults that jet (non-finite RPM) and stops it; the
-      // supervisor must shut the others down rather than fly on three.
-      {"rpm_off", "RPM off (jet 0)", plantFault("rpm_0", "off"), {"jet_fault[0]", "thrust_mismatch[0]"}, 1.0,
-       EndState::jets_off, 3.0},
+      // supervisor must shut the others down rather than fly on three. (First written with
+      // jet_fault[0] / thrust_mismatch[0] only; the run showed the plant's NaN marker of the
+      // missing reading in /jets/telemetry firing non_finite_input first, 1 ms after the fault.)
+      {"rpm_off", "RPM off (jet 0)", plantFault("rpm_0", "off"),
+       {"jet_fault[0]", "thrust_mismatch[0]", "non_finite_input"}, 1.0, EndState::jets_off, 3.0},
       // Flameout: the ECU reports the turbine failed (telemetry FAULT, 10 Hz): jet_fault at once.
       {"flameout", "jet flameout (jet 0)", plantFault("jet_0", "flameout"), {"jet_fault[0]", "thrust_mismatch[0]"}, 0.3,
        EndState::jets_off, 3.0},
@@ -105,7 +107,11 @@ std::vector<Cell> cells() {
 
 // Cells of the alpha ramp that pass today and run in ctest (test_fault_matrix).
 bool inCtest(const std::string& id) {
-  (void)id;
+  static const std::vector<std::string> passing = {
+      "imu_off",  "imu_garbage",     "camera_dropout",   "ft_garbage",     "rpm_off", "flameout", "thrust_loss",
+      "fc_stall", "fc_crash",        "estimator_crash",  "supervisor_crash", "fc_deactivated", "gust"};
+  for (const auto& p : passing)
+    if (p == id) return true;
   return false;
 }
 

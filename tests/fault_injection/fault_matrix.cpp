@@ -7,6 +7,8 @@
 //   build/bin/fault_matrix                 # every cell
 //   build/bin/fault_matrix takeoff         # cells whose name contains "takeoff"
 //   build/bin/fault_matrix --list
+#include <algorithm>
+#include <chrono>
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
@@ -20,12 +22,13 @@ using namespace ironflight::fault_injection;
 namespace {
 
 void usage() {
-  std::cout << "usage: fault_matrix [--list] [--seed N] [--verbose] [--in-process] [FILTER...]\n"
+  std::cout << "usage: fault_matrix [--list] [-j N] [--seed N] [--verbose] [--in-process] [FILTER...]\n"
                "  Runs the fault-injection matrix (tests/fault_injection, docs/safety.md) and prints\n"
                "  one table row per cell and a closing line `N passed, M failed` (exit 1 if any failed).\n"
                "  FILTER   run only the cells whose name contains one of these strings\n"
                "           (names are <fault>@<phase>, e.g. imu_off@takeoff; phases takeoff, hover, square)\n"
                "  --list   print the cells (name, fault, phase, expected rules, latency, end state) and exit\n"
+               "  -j N     run N cells at a time, each in its own child process (default 1)\n"
                "  --seed N plant noise seed (default: the launch config's)\n"
                "  --verbose      keep the components' output (default: discarded)\n"
                "  --in-process   run the cells in this process instead of one child process each\n"
@@ -37,6 +40,7 @@ void usage() {
 int main(int argc, char** argv) {
   std::vector<std::string> filters;
   bool list = false, in_process = false;
+  int jobs = 1;
   RigOptions options;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -49,6 +53,8 @@ int main(int argc, char** argv) {
       options.verbose = true;
     } else if (a == "--in-process") {
       in_process = true;
+    } else if (a == "-j" && i + 1 < argc) {
+      jobs = std::max(1, std::atoi(argv[++i]));
     } else if (a == "--seed" && i + 1 < argc) {
       options.seed = std::atol(argv[++i]);
     } else if (!a.empty() && a[0] == '-') {
@@ -82,22 +88,27 @@ int main(int argc, char** argv) {
   }
   std::cout << tableHeader() << std::endl;
   int passed = 0, failed = 0, not_run = 0;
-  double wall = 0.0;
-  for (const auto& s : cells) {
-    const Result r = in_process ? runScenario(s, options) : runScenarioIsolated(s, options);
+  const auto wall0 = std::chrono::steady_clock::now();
+  const auto print = [&](const Scenario& s, const Result& r) {
     std::cout << tableRow(r, s) << std::endl;
     std::cerr << "[fault_matrix] " << s.name << ": " << (r.ran ? (r.pass ? "pass" : "FAIL") : "not run")
               << ", fault at t=" << r.fault_time << " s, stopped at t=" << r.sim_end << " s, " << r.wall_seconds
-              << " s wall; fired:";
+              << " s wall; base max " << r.max_horizontal << " m from the axis, max height " << r.max_height
+              << " m, max rope tension " << r.max_tension << " N; fired:";
     for (const auto& f : r.fired) std::cerr << " " << f;
     std::cerr << "; " << r.log << std::endl;
-    wall += r.wall_seconds;
     if (!r.ran && !r.not_run.empty()) ++not_run;
     else if (r.pass) ++passed;
     else ++failed;
+  };
+  if (in_process) {
+    for (const auto& s : cells) print(s, runScenario(s, options));
+  } else {
+    runScenariosIsolated(cells, options, jobs, print);
   }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   if (not_run > 0) std::cout << not_run << " cells not run (n/a)" << std::endl;
-  std::cout << "wall time " << static_cast<int>(wall + 0.5) << " s" << std::endl;
+  std::cout << "wall time " << static_cast<int>(wall + 0.5) << " s (-j " << jobs << ")" << std::endl;
   std::cout << passed << " passed, " << failed << " failed" << std::endl;
   return failed > 0 ? 1 : 0;
 }

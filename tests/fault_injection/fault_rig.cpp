@@ -20,6 +20,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
 #include <functional>
 #include <iomanip>
 #include <iostream>
@@ -112,6 +113,8 @@ struct StatusChange {
 // Listens to the flight (not a lockstep participant).
 struct Observer {
   explicit Observer(Context& ctx) : node(ctx, "fault_observer") {
+    // IRONFLIGHT_FAULT_TRACE=<file>: ground-truth base and rope tension per sample (debugging a cell).
+    if (const char* t = std::getenv("IRONFLIGHT_FAULT_TRACE")) trace.open(t);
     const auto q = QosProfile{}.reliable().keepLast(1000);
     ref_sub = node.createSubscription<msg::FlightReferencePubSubType>(
         "/flight/reference", q, [this](const msg::FlightReference& m) {
@@ -153,12 +156,14 @@ struct Observer {
           const auto& p = m.pose().pose().position();
           std::lock_guard<std::mutex> lock(mutex);
           max_horizontal = std::max(max_horizontal, std::hypot(p.x() - crane_x, p.y() - crane_y));
+          if (trace) trace << "base " << toSeconds(m.header().stamp()) << " " << p.x() << " " << p.y() << " " << p.z() << "\n";
           max_height = std::max(max_height, p.z());
         });
     tether_sub = node.createSubscription<msg::TetherStatePubSubType>(
         "/tether", q, [this](const msg::TetherState& m) {
           std::lock_guard<std::mutex> lock(mutex);
           max_tension = std::max(max_tension, m.tension());
+          if (trace) trace << "tether " << toSeconds(m.header().stamp()) << " " << m.tension() << "\n";
         });
     inject = node.createClient<ironflight_msgs::srv::InjectFault_RequestPubSubType,
                                ironflight_msgs::srv::InjectFault_ResponsePubSubType>("/plant/inject_fault");
@@ -188,6 +193,7 @@ struct Observer {
 
   Node node;
   std::mutex mutex;
+  std::ofstream trace;
   double crane_x = 0.0, crane_y = 0.0;
   double takeoff_start = -1.0;
   std::uint8_t phase = 255;
@@ -359,6 +365,7 @@ Result runScenario(const Scenario& s, const RigOptions& options) {
   std::vector<Component> components;
   components.reserve(config.components.size());
   plant_node::PlantNode* plant = nullptr;
+  std::string plant_name;
   for (const auto& cc : config.components) {
     NodeOptions o;
     o.name_space = cc.name_space;
@@ -367,7 +374,10 @@ Result runScenario(const Scenario& s, const RigOptions& options) {
     Component c;
     c.name = cc.name;
     c.node = ComponentRegistry::instance().create(cc.type, ctx, cc.node_name, o);
-    if (auto* p = dynamic_cast<plant_node::PlantNode*>(c.node.get())) plant = p;
+    if (auto* p = dynamic_cast<plant_node::PlantNode*>(c.node.get())) {
+      plant = p;
+      plant_name = cc.name;
+    }
     components.push_back(std::move(c));
   }
   const double ceiling = safety::SafetyParameters{}.altitude_ceiling.threshold;
@@ -408,18 +418,36 @@ Result runScenario(const Scenario& s, const RigOptions& options) {
     r.log = log.str();
   };
 
-  // The launch config's own sequence: configure all, then activate in order.
+  // The launch config's sequence, except that the plant (the coordinator, whose
+  // activation starts simulated time) is activated last, once the others are
+  // active and their wall-clock heartbeats have been heard: every component
+  // then starts at t = 0 instead of at a wall-time-dependent tick, and the
+  // run repeats (jet control reads the supervisor's state from /heartbeat).
+  bool plant_pending = false;
+  const auto trigger = [&](Component& c, const std::string& transition) {
+    const auto out = c.node->trigger(transition);
+    if (out.result == CallbackResult::Success) return true;
+    r.failures.push_back(transition + " " + c.name + " failed: " + c.node->lastError());
+    return false;
+  };
   for (const auto& step : config.sequence) {
     for (const auto& name : step.components) {
       Component* c = find(name);
       if (!c) continue;
-      const auto out = c->node->trigger(step.transition);
-      if (out.result != CallbackResult::Success) {
-        r.failures.push_back(step.transition + " " + name + " failed: " + c->node->lastError());
+      if (c->node.get() == plant && step.transition == "activate") {
+        plant_pending = true;
+        continue;
+      }
+      if (!trigger(*c, step.transition)) {
         finish();
         return r;
       }
     }
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // 10 Hz heartbeats: a few of each
+  if (plant_pending && !trigger(*find(plant_name), "activate")) {
+    finish();
+    return r;
   }
   r.ran = true;
 
@@ -508,7 +536,7 @@ Result runScenario(const Scenario& s, const RigOptions& options) {
       stop_reason = "end of the observation window";
       break;
     }
-    if (response >= 0 && now >= response + 1.0) {
+    if (response >= 0 && now >= response + 0.5) {
       const bool landing = observer.action == Status::ACTION_LAND &&
                            (observer.phase == Ref::PHASE_DESCENT || observer.phase == Ref::PHASE_LANDING ||
                             observer.phase == Ref::PHASE_LANDED);
@@ -667,9 +695,18 @@ bool deserialize(const std::string& text, Result& r) {
 
 }  // namespace
 
-Result runScenarioIsolated(const Scenario& s, const RigOptions& o) {
-  if (s.spec.type == FaultType::none) return runScenario(s, o);
-  const auto wall0 = std::chrono::steady_clock::now();
+namespace {
+
+// A scenario running in a forked child; its result arrives on `fd`.
+struct Child {
+  std::size_t index = 0;
+  pid_t pid = -1;
+  int fd = -1;
+  std::chrono::steady_clock::time_point start;
+  std::string text;
+};
+
+Child fork_scenario(const Scenario& s, const RigOptions& o, std::size_t index) {
   int fds[2];
   if (pipe(fds) != 0) throw std::runtime_error("pipe failed");
   std::cout.flush();
@@ -678,10 +715,8 @@ Result runScenarioIsolated(const Scenario& s, const RigOptions& o) {
   if (pid < 0) throw std::runtime_error("fork failed");
   if (pid == 0) {
     ::close(fds[0]);
-    // The components' output goes to the log file (or nowhere).
-    const std::string log = o.verbose ? "" : "/dev/null";
-    if (!log.empty()) {
-      const int fd = ::open(log.c_str(), O_WRONLY);
+    if (!o.verbose) {  // the components' output goes nowhere
+      const int fd = ::open("/dev/null", O_WRONLY);
       if (fd >= 0) {
         ::dup2(fd, 1);
         ::dup2(fd, 2);
@@ -704,34 +739,25 @@ Result runScenarioIsolated(const Scenario& s, const RigOptions& o) {
     }
     ::close(fds[1]);
     std::cout.flush();
-    _exit(0);  // no static destructors of a process with DDS threads
+    _exit(0);  // no static destructors in a process with DDS threads
   }
   ::close(fds[1]);
-  std::string text;
-  std::array<char, 4096> buf{};
-  const double limit = o.wall_timeout + 60.0;
-  bool killed = false;
-  while (true) {
-    pollfd p{fds[0], POLLIN, 0};
-    const int rc = ::poll(&p, 1, 500);
-    if (rc > 0) {
-      const ssize_t n = ::read(fds[0], buf.data(), buf.size());
-      if (n <= 0) break;
-      text.append(buf.data(), static_cast<std::size_t>(n));
-    }
-    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count() > limit) {
-      ::kill(pid, SIGKILL);
-      killed = true;
-      break;
-    }
-  }
-  ::close(fds[0]);
+  Child c;
+  c.index = index;
+  c.pid = pid;
+  c.fd = fds[0];
+  c.start = std::chrono::steady_clock::now();
+  return c;
+}
+
+Result reap(Child& c, const Scenario& s, bool killed, double limit) {
+  ::close(c.fd);
   int status = 0;
-  ::waitpid(pid, &status, 0);
+  ::waitpid(c.pid, &status, 0);
   Result r;
   r.name = s.name;
-  const bool complete = deserialize(text, r);
-  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  const bool complete = deserialize(c.text, r);
+  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - c.start).count();
   if (killed) {
     r.pass = false;
     r.failures.push_back("hung: killed after " + fixed(limit, 0) + " s of wall time");
@@ -745,6 +771,62 @@ Result runScenarioIsolated(const Scenario& s, const RigOptions& o) {
   }
   return r;
 }
+
+}  // namespace
+
+std::vector<Result> runScenariosIsolated(const std::vector<Scenario>& cells, const RigOptions& o, int jobs,
+                                         const std::function<void(const Scenario&, const Result&)>& done) {
+  std::vector<Result> results(cells.size());
+  std::vector<bool> ready(cells.size(), false);
+  std::size_t next = 0, reported = 0;
+  const auto report = [&] {
+    while (reported < cells.size() && ready[reported]) {
+      if (done) done(cells[reported], results[reported]);
+      ++reported;
+    }
+  };
+  std::vector<Child> running;
+  const double limit = o.wall_timeout + 60.0;
+  while (reported < cells.size()) {
+    while (next < cells.size() && static_cast<int>(running.size()) < std::max(1, jobs)) {
+      const Scenario& s = cells[next];
+      if (s.spec.type == FaultType::none) {  // nothing to run: no DDS in this process
+        results[next] = runScenario(s, o);
+        ready[next] = true;
+      } else {
+        running.push_back(fork_scenario(s, o, next));
+      }
+      ++next;
+    }
+    report();
+    if (running.empty()) continue;
+    std::vector<pollfd> p;
+    for (const auto& c : running) p.push_back({c.fd, POLLIN, 0});
+    ::poll(p.data(), p.size(), 500);
+    for (std::size_t k = running.size(); k-- > 0;) {
+      Child& c = running[k];
+      bool finished = false, killed = false;
+      if (p[k].revents & (POLLIN | POLLHUP | POLLERR)) {
+        std::array<char, 4096> buf{};
+        const ssize_t n = ::read(c.fd, buf.data(), buf.size());
+        if (n > 0) c.text.append(buf.data(), static_cast<std::size_t>(n));
+        else finished = true;
+      }
+      if (!finished && std::chrono::duration<double>(std::chrono::steady_clock::now() - c.start).count() > limit) {
+        ::kill(c.pid, SIGKILL);
+        finished = killed = true;
+      }
+      if (!finished) continue;
+      results[c.index] = reap(c, cells[c.index], killed, limit);
+      ready[c.index] = true;
+      running.erase(running.begin() + static_cast<std::ptrdiff_t>(k));
+    }
+    report();
+  }
+  return results;
+}
+
+Result runScenarioIsolated(const Scenario& s, const RigOptions& o) { return runScenariosIsolated({s}, o, 1).front(); }
 
 // ---------------------------------------------------------------------------
 

@@ -30,6 +30,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -118,6 +119,11 @@ Result runScenario(const Scenario& s, const RigOptions& o = {});
 // Runs it in a forked child (so a crash of the stack is a failed cell, not a
 // crashed matrix); the calling process must not have DDS entities yet.
 Result runScenarioIsolated(const Scenario& s, const RigOptions& o = {});
+// Several, each in its own child, up to `jobs` at a time (the lockstep runs
+// do not depend on the machine's load); `done` is called for each result in
+// the order of `cells`. Returns the results in that order.
+std::vector<Result> runScenariosIsolated(const std::vector<Scenario>& cells, const RigOptions& o, int jobs,
+                                         const std::function<void(const Scenario&, const Result&)>& done = {});
 
 // One line of the table / the table header.
 std::string tableHeader();

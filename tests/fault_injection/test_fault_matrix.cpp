@@ -1,11 +1,15 @@
 // The alpha-ramp cells of the fault-injection matrix that the stack passes
 // today (Scenario::in_ctest, fault_cells.cpp), one parameterised test per
 // cell; each cell is a lockstep scenario of the whole flight stack in a
-// forked child process (fault_rig.hpp). The whole matrix, failing cells
-// included: build/bin/fault_matrix (docs/safety.md, "Fault-injection matrix").
+// forked child process (fault_rig.hpp). The first test runs every cell, two
+// children at a time (IRONFLIGHT_FAULT_JOBS, default 2), and each test then
+// judges its own cell. The whole matrix, failing cells included:
+// build/bin/fault_matrix (docs/safety.md, "Fault-injection matrix").
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <iostream>
+#include <map>
 
 #include "fault_rig.hpp"
 
@@ -20,13 +24,25 @@ std::vector<Scenario> ctestCells() {
   return out;
 }
 
+const Result& resultOf(const Scenario& s) {
+  static const std::map<std::string, Result> results = [] {
+    const char* j = std::getenv("IRONFLIGHT_FAULT_JOBS");
+    const auto cells = ctestCells();
+    const auto v = runScenariosIsolated(cells, RigOptions{}, j ? std::atoi(j) : 2);
+    std::map<std::string, Result> m;
+    for (std::size_t i = 0; i < cells.size(); ++i) m[cells[i].name] = v[i];
+    return m;
+  }();
+  return results.at(s.name);
+}
+
 class FaultMatrix : public ::testing::TestWithParam<Scenario> {};
 
 }  // namespace
 
 TEST_P(FaultMatrix, ExpectedRuleFiresInTimeAndEndsSafe) {
   const Scenario& s = GetParam();
-  const Result r = runScenarioIsolated(s);
+  const Result& r = resultOf(s);
   std::cout << tableRow(r, s) << std::endl;
   std::cout << "fired:";
   for (const auto& f : r.fired) std::cout << " " << f;
