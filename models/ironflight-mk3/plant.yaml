@@ -24,7 +24,8 @@ joint_control:
   rate: 1000.0               # [Hz] PD position loop
   natural_frequency: 40.0    # [rad/s] kp = I wn^2, kd = 2 zeta I wn (I: joint inertia at start)
   damping_ratio: 0.9
-  min_stiffness: 0.0         # [N m/rad] floor on kp; kd = 2 zeta sqrt(kp I)
+  min_stiffness: 1500.0      # [N m/rad] floor on kp; kd = 2 zeta sqrt(kp I)
+  max_natural_frequency: 250.0  # [rad/s] the floor never raises sqrt(kp/I) above this (ZOH stability at 1 kHz)
   max_effort: 200.0          # [N m] caps URDF effort limits
   max_velocity: 3.0          # [rad/s] caps URDF velocity limits (reference slew)
   limit_stiffness: 2000.0    # [N m/rad] joint-limit stops

@@ -238,6 +238,11 @@ struct Plant::Impl {
   // Joint loop.
   long long joint_period = 1;
   std::vector<double> kp, kd, effort_limit, velocity_limit, reference, setpoint, torque;
+  // Joint damping torque -kd u of the last step (implicit, see integrateStep).
+  std::vector<double> damping_torque;
+  bool undamped_pass = false;  // applyForces leaves the joint damping out
+  std::vector<int> joint_u_index;  // each joint's mobility in the state's u
+  Eigen::MatrixXd mass_matrix_work;
 
   // Jets.
   long long ecu_period = 1;
@@ -299,7 +304,10 @@ struct Plant::Impl {
       for (size_t i = 0; i < model.joints.size(); ++i) {
         const auto& joint = model.joints[i];
         const auto& mb = mobod(joint.child_body);
-        double tau = torque[i];
+        // Damping -kd u: left out of the undamped pass of integrateStep, which
+        // applies it implicitly; in every other evaluation (sensors, contact
+        // and FT accelerations) it is the torque the step applied.
+        double tau = torque[i] + (undamped_pass ? 0.0 : -kd[i] * mb.getOneU(s, 0));
         if (joint.has_position_limits) {
           const double q = mb.getOneQ(s, 0), u = mb.getOneU(s, 0);
           if (q > joint.upper) tau -= jc.limit_stiffness * (q - joint.upper) + jc.limit_damping * std::max(u, 0.0);
@@ -398,6 +406,7 @@ struct Plant::Impl {
   void jetsStep();
   void windTick();
   void integrateStep();
+  void applyJointDampingImplicitly();
   void sampleSensors();
   void deliverSamples();
 
@@ -681,14 +690,23 @@ void Plant::Impl::computeGains() {
   if (!(wn > 0.0) || !(zeta >= 0.0)) {
     throw std::invalid_argument("plant parameters: joint_control.natural_frequency must be > 0, damping_ratio >= 0");
   }
+  const double wn_max = p.joint_control.max_natural_frequency;
+  if (!(wn_max >= wn)) {
+    throw std::invalid_argument("plant parameters: joint_control.max_natural_frequency (" + std::to_string(wn_max) +
+                                ") must be >= natural_frequency (" + std::to_string(wn) + ")");
+  }
   kp.assign(model.joints.size(), 0.0);
   kd.assign(model.joints.size(), 0.0);
+  damping_torque.assign(model.joints.size(), 0.0);
+  joint_u_index.assign(model.joints.size(), 0);
   for (size_t i = 0; i < model.joints.size(); ++i) {
     const int u = mobod(model.joints[i].child_body).getFirstUIndex(state);
+    joint_u_index[i] = u;
     const double inertia = M(u, u);
     // A stance ankle carries the whole robot although its own inertia is a
     // foot's: the stiffness floor keeps such joints from folding.
-    kp[i] = std::max(inertia * wn * wn, p.joint_control.min_stiffness);
+    // Capped at the 1 kHz loop's stable bandwidth so light links stay stable.
+    kp[i] = std::max(inertia * wn * wn, std::min(p.joint_control.min_stiffness, inertia * wn_max * wn_max));
     kd[i] = 2.0 * zeta * std::sqrt(kp[i] * inertia);
   }
 }
@@ -775,8 +793,10 @@ void Plant::Impl::jointControllerTick() {
     const double max_step = velocity_limit[i] * dt;
     setpoint[i] += std::clamp(reference[i] - setpoint[i], -max_step, max_step);
     const auto& mb = mobod(j.child_body);
-    const double q = mb.getOneQ(state, 0), u = mb.getOneU(state, 0);
-    torque[i] = std::clamp(kp[i] * (setpoint[i] - q) - kd[i] * u, -effort_limit[i], effort_limit[i]);
+    const double q = mb.getOneQ(state, 0);
+    // The stiffness part is the digital loop's (held for the tick); the
+    // damping part is applied implicitly in integrateStep.
+    torque[i] = std::clamp(kp[i] * (setpoint[i] - q), -effort_limit[i], effort_limit[i]);
   }
 }
 
@@ -846,13 +866,41 @@ void Plant::Impl::windTick() {
   for (int i = 0; i < 3; ++i) gust(i) = a * gust(i) + b * sigma(i) * n(wind_rng);
 }
 
+void Plant::Impl::applyJointDampingImplicitly() {
+  // Backward Euler on the joint damping: (M + h Kd) u_new = M u*, with u* the
+  // velocity after the undamped step. An explicit -kd u at the 1 kHz tick goes
+  // unstable once h kd exceeds twice a joint's *effective* inertia (a shoulder
+  // yaw's is a few g m^2, far below its mass-matrix diagonal), which is what
+  // kept the arms soft; implicit damping is unconditionally stable. The real
+  // joints' damping (motor back-EMF, current loop) is continuous as well.
+  if (joint_u_index.empty()) return;
+  SimTK::Matrix M;
+  matter->calcM(state, M);
+  const int n = M.nrow();
+  mass_matrix_work.resize(n, n);
+  for (int r = 0; r < n; ++r)
+    for (int c = 0; c < n; ++c) mass_matrix_work(r, c) = M(r, c);
+  Eigen::VectorXd u_star(n);
+  const SimTK::Vector& u = state.getU();
+  for (int r = 0; r < n; ++r) u_star[r] = u[r];
+  const Eigen::VectorXd rhs = mass_matrix_work * u_star;
+  for (size_t i = 0; i < joint_u_index.size(); ++i) mass_matrix_work(joint_u_index[i], joint_u_index[i]) += h * kd[i];
+  const Eigen::VectorXd u_new = mass_matrix_work.ldlt().solve(rhs);
+  SimTK::Vector& uw = state.updU();
+  for (int r = 0; r < n; ++r) uw[r] = u_new[r];
+  for (size_t i = 0; i < joint_u_index.size(); ++i) damping_torque[i] = -kd[i] * u_new[joint_u_index[i]];
+}
+
 void Plant::Impl::integrateStep() {
   // Semi-explicit (symplectic) Euler with a fixed step: u <- u + h udot(q, u),
   // q <- q + h qdot(q, u_new); the root quaternion is renormalised.
   state.invalidateAllCacheAtOrAbove(SimTK::Stage::Dynamics);
+  undamped_pass = !joint_u_index.empty();
   system->realize(state, SimTK::Stage::Acceleration);
   const SimTK::Vector udot = state.getUDot();
+  undamped_pass = false;
   state.updU() += h * udot;
+  applyJointDampingImplicitly();
   system->realize(state, SimTK::Stage::Velocity);
   const SimTK::Vector qdot = state.getQDot();
   state.updQ() += h * qdot;
@@ -983,7 +1031,7 @@ void Plant::Impl::sampleSensors() {
       const auto& mb = mobod(model.joints[i].child_body);
       s.position.push_back(mb.getOneQ(state, 0) + gaussian(joint_sensor.rng, jp.position_std));
       s.velocity.push_back(mb.getOneU(state, 0) + gaussian(joint_sensor.rng, jp.velocity_std));
-      s.effort.push_back(torque[i] + gaussian(joint_sensor.rng, jp.effort_std));
+      s.effort.push_back(torque[i] + damping_torque[i] + gaussian(joint_sensor.rng, jp.effort_std));
     }
     emit<JointStateSample>(joint_sensor, s, 0.0, effectFor(kJoints, 0),
                            [](JointStateSample& x, const SensorEffect& e) {
@@ -1254,7 +1302,7 @@ GroundTruth Plant::groundTruth() const {
     const auto& mb = impl.mobod(impl.model.joints[i].child_body);
     g.joint_position.push_back(mb.getOneQ(s, 0));
     g.joint_velocity.push_back(mb.getOneU(s, 0));
-    g.joint_torque.push_back(impl.torque[i]);
+    g.joint_torque.push_back(impl.torque[i] + impl.damping_torque[i]);
   }
   return g;
 }

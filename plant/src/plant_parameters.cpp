@@ -93,6 +93,7 @@ PlantParameters loadPlantParameters(const std::string& yaml_file) {
     r.get(n, "natural_frequency", s, j.natural_frequency);
     r.get(n, "damping_ratio", s, j.damping_ratio);
     r.get(n, "min_stiffness", s, j.min_stiffness);
+    r.get(n, "max_natural_frequency", s, j.max_natural_frequency);
     r.get(n, "max_effort", s, j.max_effort);
     r.get(n, "max_velocity", s, j.max_velocity);
     r.get(n, "limit_stiffness", s, j.limit_stiffness);

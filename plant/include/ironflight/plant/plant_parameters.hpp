@@ -49,6 +49,10 @@ struct JointControlParameters {
   double natural_frequency = 40.0;    // [rad/s]
   double damping_ratio = 0.9;
   double min_stiffness = 0.0;         // [N m/rad] floor on kp (then kd = 2 zeta sqrt(kp I))
+  // The floor never raises a joint's bandwidth sqrt(kp/I) above this: a
+  // zero-order-hold PD at `rate` goes unstable as wn approaches rate, and light
+  // links (hands, head) would oscillate under a floor meant for the arms.
+  double max_natural_frequency = 250.0;  // [rad/s]
   double max_effort = 200.0;          // [N m] caps URDF effort limits (0 or huge = unlimited)
   double max_velocity = 3.0;          // [rad/s] caps URDF velocity limits (reference slew rate)
   double limit_stiffness = 2000.0;    // [N m/rad] joint-limit stop
