@@ -46,10 +46,11 @@ components:
     parameters:
       lockstep: true
       jet_axis_sensor: [0.0, 0.0, -1.0]
-      ft_orientation_in_base: [0.997189, -0.00748049, 0.0, -0.0745554,
-                               0.997189, 0.00748049, 0.0, 0.0745554,
-                               0.991445, 0.0, 0.0, -0.130526,
-                               0.991445, 0.0, 0.0, 0.130526]
+      # [x, y, z, w] per jet (FT frame -> base at the initial arm pose)
+      ft_orientation_in_base: [-0.00748049, 0.0, -0.0745554, 0.997189,
+                               0.00748049, 0.0, 0.0745554, 0.997189,
+                               0.0, 0.0, -0.130526, 0.991445,
+                               0.0, 0.0, 0.130526, 0.991445]
       turbine_masses: [2.115, 2.115, 2.485, 2.485]
       force_std: 1.6
       vibration_std_per_newton: 0.0
