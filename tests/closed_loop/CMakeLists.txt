@@ -1,15 +1,16 @@
 # Closed-loop flight: the Simbody plant and the five components in one
 # process, lockstep on simulated time, brought up from
-# launch_configs/takeoff_hover_short.yaml. Not yet part of the ctest suite:
-# the flight is not robust yet (docs/flight_controller.md, "What flying the
-# Simbody plant changed"); run it by hand:  build/bin/closed_loop_takeoff
+# launch_configs/takeoff_hover_short.yaml (docs/flight_controller.md,
+# "What flying the Simbody plant changed"). IRONFLIGHT_CLOSED_LOOP_CONFIG
+# flies a variant launch config instead (tuning experiments).
 if(NOT (TARGET ironflight_plant_node AND TARGET ironflight_flight_controller_node AND TARGET ironflight_safety_supervisor
         AND TARGET ironflight_jet_control_node AND TARGET ironflight_base_estimator_node
         AND TARGET ironflight_thrust_estimator_node))
   return()
 endif()
 
-ironflight_add_program(closed_loop_takeoff
+ironflight_add_test(test_closed_loop_takeoff
   SOURCES test_closed_loop_takeoff.cpp
   LIBS ironflight_plant_node ironflight_flight_controller_node ironflight_safety_supervisor ironflight_jet_control_node
-    ironflight_base_estimator_node ironflight_thrust_estimator_node ironflight_test_support GTest::gtest GTest::gtest_main)
+    ironflight_base_estimator_node ironflight_thrust_estimator_node ironflight_test_support
+  LABEL integration TIMEOUT 400)

@@ -9,6 +9,7 @@
 
 #include <geometry_msgs/msg/PoseStampedPubSubTypes.h>
 #include <ironflight_msgs/msg/ControllerStatusPubSubTypes.h>
+#include <nav_msgs/msg/OdometryPubSubTypes.h>
 #include <ironflight_msgs/msg/FlightReferencePubSubTypes.h>
 #include <ironflight_msgs/msg/SafetyStatusPubSubTypes.h>
 #include <ironflight_msgs/msg/ThrustEstimatePubSubTypes.h>
@@ -43,14 +44,21 @@ struct Sample {
   Eigen::Vector3d v;
 };
 
-// Observes the flight (not a lockstep participant: it only listens).
+// Observes the flight (not a lockstep participant: it only listens): ground
+// truth, the estimates against it, the reference, safety decisions.
 struct Observer {
   explicit Observer(Context& ctx) : node(ctx, "closed_loop_observer") {
     const auto q = QosProfile{}.reliable().keepLast(1000);
     com_sub = node.createSubscription<geometry_msgs::msg::PoseStampedPubSubType>(
         "/ground_truth/com", q, [this](const geometry_msgs::msg::PoseStamped& m) {
           std::lock_guard<std::mutex> lock(mutex);
-          com.push_back({toSeconds(m.header().stamp()), toEigen(m.pose().position())});
+          const double t = toSeconds(m.header().stamp());
+          com.push_back({t, toEigen(m.pose().position())});
+          if (t >= next_print) {
+            next_print = t + 2.0;
+            std::cout << "[observer] t=" << t << " phase " << int(phase) << " CoM " << com.back().v.transpose()
+                      << std::endl;
+          }
         });
     ref_sub = node.createSubscription<msg::FlightReferencePubSubType>(
         "/flight/reference", q, [this](const msg::FlightReference& m) {
@@ -67,18 +75,35 @@ struct Observer {
             first_action = m.message() + " (action " + std::to_string(m.action()) + ") at t=" +
                            std::to_string(toSeconds(m.header().stamp()));
         });
-    thrust_sub = node.createSubscription<msg::ThrustEstimatePubSubType>(
-        "/ground_truth/thrust", q, [this](const msg::ThrustEstimate& m) {
-          const double t = toSeconds(m.header().stamp());
-          if (t < next_print) return;
-          next_print = t + 2.0;
-          std::cout << "[observer] t=" << t << " true thrust " << m.thrust()[0] << " " << m.thrust()[1] << " "
-                    << m.thrust()[2] << " " << m.thrust()[3] << std::endl;
-        });
     status_sub = node.createSubscription<msg::ControllerStatusPubSubType>(
         "/controller/status", q, [this](const msg::ControllerStatus& m) {
           std::lock_guard<std::mutex> lock(mutex);
           if (m.status() == msg::ControllerStatus_Constants::STATUS_FAILED) ++failed_cycles;
+        });
+    // Estimates against the truth of the same tick (the plant publishes the
+    // truth every tick, before the estimators run on it).
+    true_base_sub = node.createSubscription<nav_msgs::msg::OdometryPubSubType>(
+        "/ground_truth/base", q, [this](const nav_msgs::msg::Odometry& m) {
+          std::lock_guard<std::mutex> lock(mutex);
+          base_truth = toEigen(m.pose().pose().position());
+        });
+    base_sub = node.createSubscription<nav_msgs::msg::OdometryPubSubType>(
+        "/estimation/base", q, [this](const nav_msgs::msg::Odometry& m) {
+          std::lock_guard<std::mutex> lock(mutex);
+          if (takeoff_start < 0) return;  // from the start of the mission on
+          max_base_error = std::max(max_base_error, (toEigen(m.pose().pose().position()) - base_truth).norm());
+        });
+    true_thrust_sub = node.createSubscription<msg::ThrustEstimatePubSubType>(
+        "/ground_truth/thrust", q, [this](const msg::ThrustEstimate& m) {
+          std::lock_guard<std::mutex> lock(mutex);
+          for (int i = 0; i < 4; ++i) thrust_truth[i] = m.thrust()[static_cast<size_t>(i)];
+        });
+    thrust_sub = node.createSubscription<msg::ThrustEstimatePubSubType>(
+        "/estimation/thrust", q, [this](const msg::ThrustEstimate& m) {
+          std::lock_guard<std::mutex> lock(mutex);
+          if (takeoff_start < 0) return;
+          for (int i = 0; i < 4; ++i)
+            max_thrust_error = std::max(max_thrust_error, std::abs(m.thrust()[static_cast<size_t>(i)] - thrust_truth[i]));
         });
   }
   Node node;
@@ -89,7 +114,11 @@ struct Observer {
   std::string first_action;
   int failed_cycles = 0;
   double next_print = 0.0;
-  std::shared_ptr<SubscriptionBase> com_sub, ref_sub, safety_sub, status_sub, thrust_sub;
+  Eigen::Vector3d base_truth = Eigen::Vector3d::Zero();
+  double thrust_truth[4] = {0, 0, 0, 0};
+  double max_base_error = 0.0, max_thrust_error = 0.0;
+  std::shared_ptr<SubscriptionBase> com_sub, ref_sub, safety_sub, status_sub, true_base_sub, base_sub, true_thrust_sub,
+      thrust_sub;
 };
 
 // Ground-truth CoM at time t (the last sample at or before t).
@@ -111,7 +140,10 @@ TEST(ClosedLoop, TakeoffClimbHoverAndLandOnTheSimbodyPlant) {
   ironflight::jet_control_node::registerComponents();
   ironflight::safety_supervisor::registerComponents();
   ironflight::flight_controller_node::registerComponents();
-  const LaunchConfig config = loadLaunchConfig(sourceDir() + "/launch_configs/takeoff_hover_short.yaml");
+  // IRONFLIGHT_CLOSED_LOOP_CONFIG flies a variant (tuning experiments).
+  const char* variant = std::getenv("IRONFLIGHT_CLOSED_LOOP_CONFIG");
+  const LaunchConfig config =
+      loadLaunchConfig(variant ? std::string(variant) : sourceDir() + "/launch_configs/takeoff_hover_short.yaml");
 
   Context ctx(ironflight::testing::isolatedOptions("closed_loop"));
   std::vector<std::unique_ptr<LifecycleNode>> nodes;
@@ -165,9 +197,30 @@ TEST(ClosedLoop, TakeoffClimbHoverAndLandOnTheSimbodyPlant) {
     if (r.t < t0 + 10.0 || r.t > t0 + 18.0) continue;
     max_error = std::max(max_error, (at(observer.com, r.t) - r.v).norm());
   }
-  std::cout << "max CoM error in climb + hover: " << max_error << " m" << std::endl;
-  EXPECT_LT(max_error, 0.15);
+  // Mean absolute error per axis over the climb and hover (issue 5's goal:
+  // 0.02 m per axis) and the horizontal drift during the alpha ramp (goal
+  // 0.05 m; the feet must not slide while they unload).
+  Eigen::Vector3d mae = Eigen::Vector3d::Zero();
+  int n = 0;
+  for (const auto& r : observer.reference) {
+    if (r.t < t0 + 10.0 || r.t > t0 + 18.0) continue;
+    mae += (at(observer.com, r.t) - r.v).cwiseAbs();
+    ++n;
+  }
+  ASSERT_GT(n, 0);
+  mae /= n;
+  const double takeoff_drift = (at(observer.com, t0 + 10.0) - c0).head<2>().norm();
+  std::cout << "max CoM error in climb + hover: " << max_error << " m; MAE x/y/z " << mae.transpose()
+            << " m; horizontal drift over the alpha ramp " << takeoff_drift << " m" << std::endl;
+  EXPECT_LT(max_error, 0.05);
+  EXPECT_LT(mae.maxCoeff(), 0.02);
+  EXPECT_LT(takeoff_drift, 0.05);
   EXPECT_EQ(observer.failed_cycles, 0);
+  // The estimates the controller flew on, against the truth, from the mission start on.
+  std::cout << "largest base position estimate error " << observer.max_base_error << " m, thrust estimate error "
+            << observer.max_thrust_error << " N" << std::endl;
+  EXPECT_LT(observer.max_base_error, 0.02);
+  EXPECT_LT(observer.max_thrust_error, 10.0);
   // Landed: back near the initial height at the end.
   EXPECT_LT(std::abs(observer.com.back().v.z() - c0.z()), 0.05);
 }
