@@ -302,3 +302,15 @@ TEST(PlantPhysics, HangingStillRopeTensionIsWeight) {
   EXPECT_NEAR(g.cable_tension[0], p.cables[0].stiffness * g.cable_stretch[0], 0.01 * mg);
   EXPECT_LT(g.com_velocity.norm(), 0.01);  // still
 }
+
+TEST(PlantPhysics, StiffnessFloorCapRejectsABandwidthBelowTheLoopsOwn) {
+  PlantParameters p = test::ownParameters();
+  p.joint_control.max_natural_frequency = p.joint_control.natural_frequency - 1.0;
+  Plant plant;
+  try {
+    plant.initialize(p);
+    FAIL() << "initialize accepted max_natural_frequency < natural_frequency";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("max_natural_frequency"), std::string::npos) << e.what();
+  }
+}
