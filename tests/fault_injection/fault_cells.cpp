@@ -40,7 +40,11 @@ struct Cell {
 // can fly a descent then); tether, attitude and gust problems land.
 std::vector<Cell> cells() {
   const std::vector<std::string> estimator = {"estimator_unhealthy", "estimator_stale"};
+  FaultSpec nominal;
+  nominal.type = FaultType::nominal;
   return {
+      // No fault: the nominal flight through the phase; nothing may fire (no false alarm).
+      {"nominal", "none (nominal flight)", nominal, {}, 0.0, EndState::flying, 3.0},
       // IMU: the base estimator fails without it (imu_timeout 25 ms, health at 10 Hz, debounce 0.1 s).
       {"imu_off", "IMU off", plantFault("imu", "off"), estimator, 0.3, EndState::jets_off, 3.0},
       // Stuck IMU: the last sample repeated with fresh stamps. A moving robot shows it as an
@@ -50,6 +54,13 @@ std::vector<Cell> cells() {
       // NaN/inf/1e9 in turn: the supervisor reads the raw IMU itself.
       {"imu_garbage", "IMU garbage", plantFault("imu", "garbage"), {"non_finite_input"}, 0.05, EndState::jets_off,
        3.0},
+      // Gyro and accelerometer biased by 0.3 (rad/s, m/s^2) on every axis: a failed IMU; the
+      // estimate tilts away from the IMU's own attitude, or the estimator flags it.
+      {"imu_wrong", "IMU wrong (bias 0.3)", plantFault("imu", "bias", 0.0, 0.3),
+       {"imu_estimate_disagreement", "estimator_unhealthy", "estimator_stale"}, 1.0, EndState::safe, 3.0},
+      // 50 ms extra IMU latency: samples older than the estimator's imu_timeout (25 ms).
+      {"imu_delayed", "IMU delayed 50 ms", plantFault("imu", "delayed", 0.0, 0.05), estimator, 0.3,
+       EndState::jets_off, 3.0},
       // Camera lost for good: the estimate drifts on the IMU alone. Required: a failsafe within 2 s
       // (PX4 declares the position estimate invalid and fails safe after about 1 s without aiding).
       {"camera_off", "camera off (permanent)", plantFault("camera", "off"), estimator, 2.0, EndState::safe, 4.0},
@@ -58,6 +69,12 @@ std::vector<Cell> cells() {
        EndState::flying, 1.8},
       // Garbage camera samples are rejected (non-finite, gated): the camera is lost as above.
       {"camera_garbage", "camera garbage (permanent)", plantFault("camera", "garbage"), estimator, 2.0,
+       EndState::safe, 4.0},
+      // Frozen camera pose with fresh stamps: the estimate is pulled to a pose that no longer moves.
+      {"camera_stuck", "camera stuck (permanent)", plantFault("camera", "stuck"), estimator, 2.0, EndState::safe, 4.0},
+      // 100 ms extra camera latency: beyond the estimator's fusion_delay (20 ms), the samples are
+      // too late to fuse: the camera is lost as above.
+      {"camera_delayed", "camera delayed 100 ms", plantFault("camera", "delayed", 0.0, 0.1), estimator, 2.0,
        EndState::safe, 4.0},
       // Benign: the thrust estimator rejects the samples and runs jet 0 on its RPM.
       {"ft_garbage", "force-torque garbage (jet 0, benign)", plantFault("ft_0", "garbage"), {}, 0.0,
@@ -106,10 +123,14 @@ std::vector<Cell> cells() {
 }
 
 // Cells of the alpha ramp that pass today and run in ctest (test_fault_matrix).
+// Not gust: it passed in two runs and failed in a third (the base reached
+// 0.979 m and 1.001 m from the crane axis in the two runs that printed it; the
+// envelope is 1.0 m): at the edge, so flaky.
 bool inCtest(const std::string& id) {
   static const std::vector<std::string> passing = {
-      "imu_off",  "imu_garbage",     "camera_dropout",   "ft_garbage",     "rpm_off", "flameout", "thrust_loss",
-      "fc_stall", "fc_crash",        "estimator_crash",  "supervisor_crash", "fc_deactivated", "gust"};
+      "nominal",  "imu_off",         "imu_garbage",      "camera_dropout", "ft_garbage",
+      "rpm_off",  "flameout",        "thrust_loss",      "fc_stall",       "fc_crash",
+      "estimator_crash", "supervisor_crash", "fc_deactivated"};
   for (const auto& p : passing)
     if (p == id) return true;
   return false;

@@ -22,13 +22,16 @@ using namespace ironflight::fault_injection;
 namespace {
 
 void usage() {
-  std::cout << "usage: fault_matrix [--list] [-j N] [--seed N] [--verbose] [--in-process] [FILTER...]\n"
+  std::cout << "usage: fault_matrix [--list] [-j N] [--launch FILE] [--seed N] [--verbose] [--in-process] [FILTER...]\n"
                "  Runs the fault-injection matrix (tests/fault_injection, docs/safety.md) and prints\n"
                "  one table row per cell and a closing line `N passed, M failed` (exit 1 if any failed).\n"
                "  FILTER   run only the cells whose name contains one of these strings\n"
                "           (names are <fault>@<phase>, e.g. imu_off@takeoff; phases takeoff, hover, square)\n"
                "  --list   print the cells (name, fault, phase, expected rules, latency, end state) and exit\n"
                "  -j N     run N cells at a time, each in its own child process (default 1)\n"
+               "  --launch FILE  launch config of the stack (default launch_configs/takeoff_hover_short.yaml);\n"
+               "                 it must bring the stack up by its lifecycle.sequence with auto_arm\n"
+               "                 (mission-runner configs such as takeoff_square.yaml are refused)\n"
                "  --seed N plant noise seed (default: the launch config's)\n"
                "  --verbose      keep the components' output (default: discarded)\n"
                "  --in-process   run the cells in this process instead of one child process each\n"
@@ -55,6 +58,8 @@ int main(int argc, char** argv) {
       in_process = true;
     } else if (a == "-j" && i + 1 < argc) {
       jobs = std::max(1, std::atoi(argv[++i]));
+    } else if (a == "--launch" && i + 1 < argc) {
+      options.launch_config = argv[++i];
     } else if (a == "--seed" && i + 1 < argc) {
       options.seed = std::atol(argv[++i]);
     } else if (!a.empty() && a[0] == '-') {

@@ -285,6 +285,7 @@ std::string describe(const FaultSpec& f) {
     case FaultType::stall: o << f.node << " stalled"; break;
     case FaultType::crash: o << f.node << " destroyed"; break;
     case FaultType::deactivate: o << f.node << " deactivated"; break;
+    case FaultType::nominal: o << "no fault"; break;
     case FaultType::none: o << "not expressible: " << f.why_not; break;
   }
   return o.str();
@@ -352,7 +353,11 @@ Result runScenario(const Scenario& s, const RigOptions& options) {
     r.failures.push_back("launch config has no ironflight/Plant");
     return r;
   }
-  if (s.spec.type != FaultType::plant) {
+  if (config.sequence.empty()) {
+    r.failures.push_back("launch config has no lifecycle.sequence (mission-runner configs are not supported)");
+    return r;
+  }
+  if (s.spec.type != FaultType::plant && s.spec.type != FaultType::nominal) {
     bool found = false;
     for (const auto& cc : config.components) found = found || cc.name == s.spec.node;
     if (!found) {
@@ -505,7 +510,7 @@ Result runScenario(const Scenario& s, const RigOptions& options) {
           r.failures.push_back("fault scheduled too late (t=" + fixed(at, 3) + " >= start " + fixed(fault_time, 3) + ")");
           break;
         }
-      } else {
+      } else if (s.spec.type != FaultType::nominal) {
         Component* victim = find(s.spec.node);
         if (s.spec.type == FaultType::stall) {
           victim->node->stallDuring(fault_ns);

@@ -46,6 +46,7 @@ enum class FaultType {
   stall,       // Node::stallDuring on `node` from the fault time on (alive, acking, doing nothing)
   crash,       // `node` destroyed in-process at the fault tick (its executor stopped first)
   deactivate,  // lifecycle transition "deactivate" of `node` at the fault tick
+  nominal,     // no fault: the nominal flight, nothing may fire (false alarms)
   none,        // not expressible by the plant or the stack: the cell is reported, not run
 };
 
