@@ -71,11 +71,12 @@ contact:
 
 cables:
   - name: crane
-    anchor: [0.0, 0.0, 2.0]       # x, y replaced by the eyelet's (anchor_above_attach)
+    anchor: [0.0, 0.0, 4.0]       # crane hook 4 m up; x, y replaced by the eyelet's (anchor_above_attach)
     anchor_above_attach: true
     attach_frame: tether_eyelet
     rest_length: -1.0             # < 0: initial distance + initial_slack
-    initial_slack: 0.05
+    initial_slack: 0.1            # taut only beyond ~0.7 m from the crane axis near the ground (a 2 m hook left
+                                  # the rope taut 0.5 m up and 0.7 m out: it pulled the robot out of the square)
     stiffness: 20000.0            # [N/m]
     damping: 300.0                # [N s/m], only while taut
 
