@@ -1,16 +1,26 @@
 # Closed-loop flight: the Simbody plant and the five components in one
 # process, lockstep on simulated time, brought up from
-# launch_configs/takeoff_hover_short.yaml (docs/flight_controller.md,
-# "What flying the Simbody plant changed"). IRONFLIGHT_CLOSED_LOOP_CONFIG
-# flies a variant launch config instead (tuning experiments).
+# launch_configs/takeoff_hover_short.yaml (closed_loop_flight.hpp;
+# docs/flight_controller.md, "What flying the Simbody plant changed").
 if(NOT (TARGET ironflight_plant_node AND TARGET ironflight_flight_controller_node AND TARGET ironflight_safety_supervisor
         AND TARGET ironflight_jet_control_node AND TARGET ironflight_base_estimator_node
         AND TARGET ironflight_thrust_estimator_node))
   return()
 endif()
 
+add_library(ironflight_closed_loop_flight STATIC closed_loop_flight.cpp)
+target_include_directories(ironflight_closed_loop_flight PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(ironflight_closed_loop_flight PUBLIC ironflight_plant_node ironflight_flight_controller_node
+  ironflight_safety_supervisor ironflight_jet_control_node ironflight_base_estimator_node
+  ironflight_thrust_estimator_node ironflight_test_support)
+target_compile_options(ironflight_closed_loop_flight PRIVATE ${IRONFLIGHT_WARNINGS})
+
 ironflight_add_test(test_closed_loop_takeoff
   SOURCES test_closed_loop_takeoff.cpp
-  LIBS ironflight_plant_node ironflight_flight_controller_node ironflight_safety_supervisor ironflight_jet_control_node
-    ironflight_base_estimator_node ironflight_thrust_estimator_node ironflight_test_support
-  LABEL integration TIMEOUT 400)
+  LIBS ironflight_closed_loop_flight
+  LABEL integration TIMEOUT 700)
+
+# The tracking figures of issue 5 over the default mission's flight profile (~6 min).
+ironflight_add_program(bench_closed_loop_flight
+  SOURCES bench_closed_loop_flight.cpp
+  LIBS ironflight_closed_loop_flight)

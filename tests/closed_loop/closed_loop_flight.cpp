@@ -1,0 +1,239 @@
+#include "closed_loop_flight.hpp"
+
+#include <geometry_msgs/msg/PoseStampedPubSubTypes.h>
+#include <ironflight_msgs/msg/ControllerStatusPubSubTypes.h>
+#include <ironflight_msgs/msg/FlightReferencePubSubTypes.h>
+#include <ironflight_msgs/msg/SafetyStatusPubSubTypes.h>
+#include <ironflight_msgs/msg/ThrustEstimatePubSubTypes.h>
+#include <nav_msgs/msg/OdometryPubSubTypes.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <mutex>
+
+#include "ironflight/base_estimator_node/base_estimator_node.hpp"
+#include "ironflight/flight_controller_node/flight_controller_node.hpp"
+#include "ironflight/framework/component_registry.hpp"
+#include "ironflight/framework/msg_conversions.hpp"
+#include "ironflight/jet_control_node/jet_control_node.hpp"
+#include "ironflight/plant_node/plant_node.hpp"
+#include "ironflight/safety_supervisor/safety_supervisor_node.hpp"
+#include "ironflight/testing/dds_test_support.hpp"
+#include "ironflight/thrust_estimator_node/thrust_estimator_node.hpp"
+
+namespace ironflight::closed_loop {
+namespace {
+
+using namespace ironflight::framework;
+namespace msg = ironflight_msgs::msg;
+
+struct Sample {
+  double t;
+  Eigen::Vector3d v;
+};
+
+struct ReferenceSample {
+  double t;
+  Eigen::Vector3d com;
+  double attitude_error;  // [rad] true base orientation vs the reference's, same tick
+};
+
+// Observes the flight (not a lockstep participant: it only listens): ground
+// truth, the estimates against it, the reference, safety decisions.
+struct Observer {
+  Observer(Context& ctx, double progress_period) : node(ctx, "closed_loop_observer"), progress_period(progress_period) {
+    const auto q = QosProfile{}.reliable().keepLast(1000);
+    com_sub = node.createSubscription<geometry_msgs::msg::PoseStampedPubSubType>(
+        "/ground_truth/com", q, [this](const geometry_msgs::msg::PoseStamped& m) {
+          std::lock_guard<std::mutex> lock(mutex);
+          const double t = toSeconds(m.header().stamp());
+          com.push_back({t, toEigen(m.pose().position())});
+          if (this->progress_period > 0.0 && t >= next_print) {
+            next_print = t + this->progress_period;
+            std::cout << "[observer] t=" << t << " phase " << int(phase) << " CoM " << com.back().v.transpose()
+                      << std::endl;
+          }
+        });
+    // The plant publishes the truth every tick before the components run on
+    // it, so the latest truth is the one of the tick an estimate is for.
+    true_base_sub = node.createSubscription<nav_msgs::msg::OdometryPubSubType>(
+        "/ground_truth/base", q, [this](const nav_msgs::msg::Odometry& m) {
+          std::lock_guard<std::mutex> lock(mutex);
+          base_truth = toEigen(m.pose().pose().position());
+          orientation_truth = toEigen(m.pose().pose().orientation()).normalized();
+        });
+    ref_sub = node.createSubscription<msg::FlightReferencePubSubType>(
+        "/flight/reference", q, [this](const msg::FlightReference& m) {
+          std::lock_guard<std::mutex> lock(mutex);
+          const double t = toSeconds(m.header().stamp());
+          const Eigen::Quaterniond q_ref = toEigen(m.base_orientation()).normalized();
+          reference.push_back({t, toEigen(m.com_position()), orientation_truth.angularDistance(q_ref)});
+          phase = m.phase();
+          if (m.phase() == msg::FlightReference_Constants::PHASE_TAKEOFF && takeoff_start < 0) takeoff_start = t;
+        });
+    safety_sub = node.createSubscription<msg::SafetyStatusPubSubType>(
+        "/safety/status", q, [this](const msg::SafetyStatus& m) {
+          std::lock_guard<std::mutex> lock(mutex);
+          if (m.action() != msg::SafetyStatus_Constants::ACTION_NONE && first_action.empty())
+            first_action = m.message() + " (action " + std::to_string(m.action()) + ") at t=" +
+                           std::to_string(toSeconds(m.header().stamp()));
+        });
+    status_sub = node.createSubscription<msg::ControllerStatusPubSubType>(
+        "/controller/status", q, [this](const msg::ControllerStatus& m) {
+          std::lock_guard<std::mutex> lock(mutex);
+          if (m.status() == msg::ControllerStatus_Constants::STATUS_FAILED) ++failed_cycles;
+        });
+    base_sub = node.createSubscription<nav_msgs::msg::OdometryPubSubType>(
+        "/estimation/base", q, [this](const nav_msgs::msg::Odometry& m) {
+          std::lock_guard<std::mutex> lock(mutex);
+          if (takeoff_start < 0) return;
+          max_base_error = std::max(max_base_error, (toEigen(m.pose().pose().position()) - base_truth).norm());
+        });
+    true_thrust_sub = node.createSubscription<msg::ThrustEstimatePubSubType>(
+        "/ground_truth/thrust", q, [this](const msg::ThrustEstimate& m) {
+          std::lock_guard<std::mutex> lock(mutex);
+          for (int i = 0; i < 4; ++i) thrust_truth[i] = m.thrust()[static_cast<size_t>(i)];
+        });
+    thrust_sub = node.createSubscription<msg::ThrustEstimatePubSubType>(
+        "/estimation/thrust", q, [this](const msg::ThrustEstimate& m) {
+          std::lock_guard<std::mutex> lock(mutex);
+          if (takeoff_start < 0) return;
+          for (int i = 0; i < 4; ++i)
+            max_thrust_error = std::max(max_thrust_error, std::abs(m.thrust()[static_cast<size_t>(i)] - thrust_truth[i]));
+        });
+  }
+  Node node;
+  double progress_period;
+  std::mutex mutex;
+  std::vector<Sample> com;
+  std::vector<ReferenceSample> reference;
+  std::uint8_t phase = 0;
+  double takeoff_start = -1.0;
+  std::string first_action;
+  int failed_cycles = 0;
+  double next_print = 0.0;
+  Eigen::Vector3d base_truth = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond orientation_truth = Eigen::Quaterniond::Identity();
+  double thrust_truth[4] = {0, 0, 0, 0};
+  double max_base_error = 0.0, max_thrust_error = 0.0;
+  std::shared_ptr<SubscriptionBase> com_sub, true_base_sub, ref_sub, safety_sub, status_sub, base_sub, true_thrust_sub,
+      thrust_sub;
+};
+
+// Ground-truth CoM at time t (the last sample at or before t).
+Eigen::Vector3d at(const std::vector<Sample>& s, double t) {
+  auto it = std::upper_bound(s.begin(), s.end(), t, [](double x, const Sample& a) { return x < a.t; });
+  if (it == s.begin()) return s.empty() ? Eigen::Vector3d::Zero() : s.front().v;
+  return std::prev(it)->v;
+}
+
+void registerFlightComponents() {
+  plant_node::registerComponents();
+  base_estimator_node::registerComponents();
+  thrust_estimator_node::registerComponents();
+  jet_control_node::registerComponents();
+  safety_supervisor::registerComponents();
+  flight_controller_node::registerComponents();
+}
+
+}  // namespace
+
+std::string sourceDir() {
+  const char* d = std::getenv("IRONFLIGHT_SOURCE_DIR");
+  return d ? d : ".";
+}
+
+void applyProfile(framework::LaunchConfig& config, const FlightProfile& p) {
+  for (auto& cc : config.components) {
+    if (cc.type != "ironflight/FlightController") continue;
+    auto set = [&cc](const char* name, double v) {
+      cc.parameters[name] = framework::ParameterSource{YAML::Node(v), "", 0};
+    };
+    set("takeoff_duration", p.takeoff);
+    set("climb_height", p.climb_height);
+    set("climb_duration", p.climb);
+    set("square_side", p.square_side);
+    set("square_leg_duration", p.square_leg);
+    set("hover_duration", p.hover);
+    set("descent_duration", p.descent);
+    set("landing_duration", p.landing);
+  }
+}
+
+FlightFigures fly(const framework::LaunchConfig& config, const FlightProfile& profile, std::chrono::seconds wall_timeout,
+                  double progress_period) {
+  registerFlightComponents();
+  FlightFigures f;
+  const auto wall_start = std::chrono::steady_clock::now();
+  Context ctx(ironflight::testing::isolatedOptions("closed_loop"));
+  std::vector<std::unique_ptr<LifecycleNode>> nodes;
+  for (const auto& cc : config.components) {
+    NodeOptions o;
+    o.name_space = cc.name_space;
+    o.remappings = cc.remappings;
+    o.parameter_overrides = cc.parameters;
+    nodes.push_back(ComponentRegistry::instance().create(cc.type, ctx, cc.node_name, o));
+  }
+  Observer observer(ctx, progress_period);
+  Executor exec(2);
+  for (auto& n : nodes) exec.add(*n);
+  exec.add(observer.node);
+  ironflight::testing::SpinThread spin(exec);
+  // The launch config's own sequence: configure all, then activate in order.
+  f.configured = true;
+  for (const auto& step : config.sequence) {
+    for (const auto& name : step.components) {
+      for (size_t i = 0; i < config.components.size() && f.configured; ++i) {
+        if (config.components[i].name != name) continue;
+        const auto out = nodes[i]->trigger(step.transition);
+        if (out.result != CallbackResult::Success) {
+          f.configured = false;
+          f.error = step.transition + " " + name + ": " + nodes[i]->lastError();
+        }
+      }
+    }
+  }
+  if (f.configured) {
+    f.landed = ironflight::testing::eventually(
+        [&] {
+          std::lock_guard<std::mutex> lock(observer.mutex);
+          return observer.phase == msg::FlightReference_Constants::PHASE_LANDED || !observer.first_action.empty();
+        },
+        wall_timeout);
+  }
+  for (auto it = nodes.rbegin(); it != nodes.rend(); ++it) (*it)->deactivate();
+  f.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+
+  std::lock_guard<std::mutex> lock(observer.mutex);
+  f.landed = f.landed && observer.phase == msg::FlightReference_Constants::PHASE_LANDED;
+  f.first_action = observer.first_action;
+  f.failed_cycles = observer.failed_cycles;
+  f.takeoff_start = observer.takeoff_start;
+  f.max_base_position_error = observer.max_base_error;
+  f.max_thrust_error = observer.max_thrust_error;
+  if (observer.com.empty() || observer.takeoff_start < 0.0) return f;
+  f.simulated_seconds = observer.com.back().t;
+  const double t0 = observer.takeoff_start;
+  f.com_start = at(observer.com, t0);
+  f.com_mid_hover = at(observer.com, t0 + profile.trackingEnd() - 0.5 * profile.hover);
+  f.com_final = observer.com.back().v;
+  f.takeoff_drift = (at(observer.com, t0 + profile.takeoff) - f.com_start).head<2>().norm();
+  for (const auto& c : observer.com)
+    if (c.t >= t0) f.farthest_horizontal = std::max(f.farthest_horizontal, (c.v - f.com_start).head<2>().norm());
+  int n = 0;
+  for (const auto& r : observer.reference) {
+    if (r.t < t0) continue;
+    if (r.t <= t0 + profile.trackingEnd()) f.attitude_max_error_deg = std::max(f.attitude_max_error_deg, r.attitude_error);
+    if (r.t < t0 + profile.trackingStart() || r.t > t0 + profile.trackingEnd()) continue;
+    const Eigen::Vector3d e = at(observer.com, r.t) - r.com;
+    f.com_mae += e.cwiseAbs();
+    f.com_max_error = std::max(f.com_max_error, e.norm());
+    ++n;
+  }
+  if (n > 0) f.com_mae /= n;
+  f.attitude_max_error_deg *= 180.0 / M_PI;
+  return f;
+}
+
+}  // namespace ironflight::closed_loop
