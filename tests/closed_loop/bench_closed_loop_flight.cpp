@@ -1,7 +1,7 @@
 // Tracking benchmark of issue 5: the whole stack flies the default mission's
 // flight profile (launch_configs/takeoff_square.yaml's flight controller: 25 s
 // alpha ramp, 1 m climb in 10 s, 0.5 m square at 8 s per leg, 10 s hover,
-// 10 s descent, 25 s landing ramp) on the Simbody plant, lockstep, with the
+// 10 s descent, 5 s landing ramp) on the Simbody plant, lockstep, with the
 // components and sensor setup of launch_configs/takeoff_hover_short.yaml
 // (the same plant and estimator parameters; one process, no mission runner).
 //
@@ -16,7 +16,7 @@
 // reference orientation, take-off start to the end of the hover),
 // takeoff_drift_m (horizontal CoM displacement over the alpha ramp), each with
 // its ratio to the goal (0.02 m, 2 deg, 0.05 m), and the run's outcome.
-// About 6 minutes wall on the 2-core machine (118 s simulated).
+// About 5 minutes wall on the 2-core machine (98 s simulated).
 #include <cstdio>
 #include <cstring>
 #include <sstream>
@@ -78,7 +78,7 @@ int main(int argc, char** argv) {
       profile.square_leg = 8.0;
       profile.hover = 10.0;
       profile.descent = 10.0;
-      profile.landing = 25.0;
+      profile.landing = 5.0;
     }
     cl::applyProfile(config, profile);
     const auto f = cl::fly(config, profile, std::chrono::seconds(1800), 5.0);
