@@ -68,6 +68,8 @@ int main(int argc, char** argv) {
   std::printf("mpc_qp_solver_ms_median: %.3f\n", quantile(qp_ms, 0.5));
   std::printf("qp_iterations_median: %.0f\n", quantile(iters, 0.5));
   std::printf("qp_iterations_max: %.0f\n", quantile(iters, 1.0));
+  std::printf("qp_residual_max: %.3g\n", quantile(log.qp_residual, 1.0));
+  std::printf("qp_residual_ratio_to_1e-6_goal: %.3f\n", quantile(log.qp_residual, 1.0) / 1e-6);
   // Goal: median <= 1 ms (issue 5); the 5 ms period is the hard bound.
   std::printf("mpc_step_ratio_to_1ms_goal: %.3f\n", median / 1.0);
   std::printf("mpc_step_ratio_to_5ms_period: %.3f\n", median / 5.0);

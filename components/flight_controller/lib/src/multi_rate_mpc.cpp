@@ -395,6 +395,8 @@ bool MultiRateMpc::Impl::solveCycle(std::string& why) {
   const qp::QpResult r = solver.solve();
   output.qp_status = r.status;
   output.qp_iterations = r.iterations;
+  output.qp_primal_residual = r.primal_residual;
+  output.qp_dual_residual = r.dual_residual;
   output.qp_solve_time_s = r.solve_time_s;
   if (r.status != qp::QpStatus::Solved) {
     why = std::string("QP ") + qp::toString(r.status) + (r.message.empty() ? "" : ": " + r.message);
