@@ -6,7 +6,7 @@
 # stop (jet control stops the turbines on the supervisor's jets_shutdown), wait
 # for the turbines off. Flight (the flight controller's parameters): alpha ramp 25 s,
 # climb 1 m in 10 s, square 0.5 m at 8 s per leg, hover 10 s, descent 10 s,
-# landing ramp 25 s. Plant and estimator parameters as takeoff_hover_short.yaml.
+# landing ramp 5 s. Plant and estimator parameters as takeoff_hover_short.yaml.
 #   build/bin/ironflight launch launch_configs/takeoff_square.yaml [--summary FILE]
 name: takeoff_square
 description: "closed loop mission: take-off, 1 m climb, 0.5 m square, hover, descent, landing (mission runner)"
@@ -72,7 +72,7 @@ components:
       square_leg_duration: 8.0
       hover_duration: 10.0
       descent_duration: 10.0
-      landing_duration: 25.0
+      landing_duration: 5.0     # a slow ramp leaves the robot long at alpha 0.7-0.95, where the feet carry too little to hold a torque imbalance: it tipped over at alpha 0.85 in a 25 s ramp
       log_period: 0.0
 lifecycle:
   mode: autostart
