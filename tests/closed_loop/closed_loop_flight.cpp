@@ -128,6 +128,8 @@ Eigen::Vector3d at(const std::vector<Sample>& s, double t) {
   return std::prev(it)->v;
 }
 
+}  // namespace
+
 void registerFlightComponents() {
   plant_node::registerComponents();
   base_estimator_node::registerComponents();
@@ -136,8 +138,6 @@ void registerFlightComponents() {
   safety_supervisor::registerComponents();
   flight_controller_node::registerComponents();
 }
-
-}  // namespace
 
 std::string sourceDir() {
   const char* d = std::getenv("IRONFLIGHT_SOURCE_DIR");

@@ -60,6 +60,10 @@ struct FlightFigures {
 // The repository root (IRONFLIGHT_SOURCE_DIR, set by ctest; "." otherwise).
 std::string sourceDir();
 
+// Registers the six component types a flight graph uses (plant, estimators,
+// jet control, supervisor, flight controller). Idempotent.
+void registerFlightComponents();
+
 // Sets the flight controller component's mission durations from `profile`.
 void applyProfile(framework::LaunchConfig& config, const FlightProfile& profile);
 

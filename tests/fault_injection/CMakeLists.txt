@@ -12,7 +12,7 @@ endif()
 ironflight_add_library(fault_rig SOURCES fault_rig.cpp fault_cells.cpp
   PRIVATE_LIBS ironflight_plant_node ironflight_flight_controller_node ironflight_safety_supervisor
     ironflight_safety_rules ironflight_jet_control_node ironflight_base_estimator_node
-    ironflight_thrust_estimator_node ironflight_test_support)
+    ironflight_thrust_estimator_node ironflight_test_support ironflight_closed_loop_flight)
 target_include_directories(ironflight_fault_rig PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 ironflight_add_program(fault_matrix SOURCES fault_matrix.cpp LIBS ironflight_fault_rig)

@@ -1,5 +1,7 @@
 #include "fault_rig.hpp"
 
+#include "closed_loop_flight.hpp"
+
 #include <geometry_msgs/msg/PoseStampedPubSubTypes.h>
 #include <ironflight_msgs/msg/FlightReferencePubSubTypes.h>
 #include <ironflight_msgs/msg/JetCommandPubSubTypes.h>
@@ -92,10 +94,7 @@ std::string fixed(double v, int digits) {
   return o.str();
 }
 
-std::string sourceDir() {
-  const char* d = std::getenv("IRONFLIGHT_SOURCE_DIR");
-  return d ? d : ".";
-}
+using closed_loop::sourceDir;
 
 // "thrust_mismatch" matches "thrust_mismatch[2]"; "jet_fault[0]" only itself.
 bool ruleMatches(const std::string& fired, const std::string& expected) {
@@ -302,12 +301,7 @@ Result runScenario(const Scenario& s, const RigOptions& options) {
   const auto wallElapsed = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   };
-  plant_node::registerComponents();
-  base_estimator_node::registerComponents();
-  thrust_estimator_node::registerComponents();
-  jet_control_node::registerComponents();
-  safety_supervisor::registerComponents();
-  flight_controller_node::registerComponents();
+  closed_loop::registerFlightComponents();
 
   const std::string path =
       options.launch_config.empty() || options.launch_config[0] == '/' ? options.launch_config
