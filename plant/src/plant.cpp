@@ -892,7 +892,8 @@ void Plant::Impl::applyJointDampingImplicitly() {
 }
 
 void Plant::Impl::integrateStep() {
-  // Semi-explicit (symplectic) Euler with a fixed step: u <- u + h udot(q, u),
+  // Semi-explicit (symplectic) Euler with a fixed step: u* = u + h udot(q, u)
+  // without the joint damping, then the damping implicitly (u_new), then
   // q <- q + h qdot(q, u_new); the root quaternion is renormalised.
   state.invalidateAllCacheAtOrAbove(SimTK::Stage::Dynamics);
   undamped_pass = !joint_u_index.empty();
