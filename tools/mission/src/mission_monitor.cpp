@@ -186,9 +186,11 @@ std::optional<std::string> MissionMonitor::abortReason(const std::vector<AbortCo
       case AbortCondition::JetsShutdown: {
         if (have_safety_ && action_ >= codes::kActionJetsShutdown)
           return "safety action " + actionName(action_) + rules();
+        // The event can arrive before the status that carries the same action:
+        // report it in the same words so the reason does not depend on that race.
         for (const auto& e : stats_.safety_events)
           if (e.kind == "fired" && e.action >= codes::kActionJetsShutdown)
-            return "safety event " + e.rule + " -> " + actionName(e.action) + " at t=" + [&] { std::ostringstream o; o << e.t; return o.str(); }() + " s";
+            return "safety action " + actionName(e.action) + " (rules: " + e.rule + ")";
         break;
       }
       case AbortCondition::Land:

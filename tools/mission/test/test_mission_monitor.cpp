@@ -128,7 +128,9 @@ TEST(MissionMonitor, JetsShutdownEventAbortsEvenIfTheStatusWasMissed) {
   m.addSafetyEvent({2.5, "orientation_error", codes::kActionJetsShutdown, "fired", 0.8, 0.61});
   const auto r = m.abortReason({AbortCondition::JetsShutdown});
   ASSERT_TRUE(r);
-  EXPECT_NE(r->find("orientation_error"), std::string::npos) << *r;
+  // Same words as when the status carries the action: the reason must not
+  // depend on which of the two messages arrived first.
+  EXPECT_EQ(*r, "safety action JETS_SHUTDOWN (rules: orientation_error)");
   EXPECT_EQ(m.statistics().safety_events.size(), 1u);
 }
 
