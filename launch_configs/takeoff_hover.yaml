@@ -1,0 +1,96 @@
+# User story: take-off and hover, no square. The default mission's graph and
+# sequence (launch_configs/takeoff_square.yaml: the Simbody plant and the five
+# components in one process, lockstep on simulated time, driven by the mission
+# runner, docs/mission.md) with a flight of: alpha ramp 25 s, climb 1 m in 10 s,
+# hover 20 s in place, descent 10 s, landing ramp 5 s; then DISARM, emergency
+# stop, turbines off.
+# Run:
+#   build/bin/ironflight launch launch_configs/takeoff_hover.yaml [--summary FILE] [--record]
+#   (or IRONFLIGHT_LAUNCH=launch_configs/takeoff_hover.yaml bash scripts/run.sh)
+# Expect: a progress line per second (phase takeoff, climb, hover, descent,
+# landing, landed), then "result: OK" and exit code 0. Seen 2026-12-17: OK,
+# 84.5 s simulated in 231 s wall, CoM RMSE x/y/z 4.2/1.1/2.5 mm, largest
+# attitude error 1.93 deg, 36 s airborne, max CoM z +1.003 m.
+name: takeoff_hover
+description: "closed loop mission: take-off, 1 m climb, 20 s hover, descent, landing (mission runner)"
+run:
+  duration: 0.0
+  use_sim_time: true
+components:
+  - name: plant
+    type: ironflight/Plant
+    parameters:
+      seed: 1
+      tick: 0.001
+      lockstep: true
+      lockstep_participants: [/base_estimator, /thrust_estimator, /jet_control, /safety_supervisor, /flight_controller]
+      real_time_factor: 0.0
+  # Sensor placement and noise of models/ironflight-mk3 (URDF frames at the
+  # plant's initial pose, plant.yaml noise with the vibration part at hover
+  # thrust ~650 N; same derivation as tests/estimation_closed_loop).
+  - name: base_estimator
+    type: ironflight/BasePoseEstimator
+    parameters:
+      lockstep: true
+      imu_in_base: {position: [0.0, 0.0, 0.02], orientation: [0.0, 0.0, 0.0, 1.0]}
+      camera_in_base: {position: [0.09, 0.0, 0.64], orientation: [0.0, 0.0, 0.0, 1.0]}
+      gravity_world: [0.0, 0.0, -9.81]
+      gyro_noise_density: 4.25e-4
+      accel_noise_density: 7.5e-3
+      nominal_imu_rate_hz: 400.0
+      camera_position_std: 0.002
+      camera_orientation_std: 0.002
+      camera_linear_velocity_std: 0.01
+      camera_angular_velocity_std: 0.005
+      ahrs_tilt_std: 0.01
+      fusion_delay: 0.02
+  - name: thrust_estimator
+    type: ironflight/ThrustEstimator
+    parameters:
+      lockstep: true
+      jet_axis_sensor: [0.0, 0.0, -1.0]
+      # [x, y, z, w] per jet (FT frame -> base at the initial arm pose)
+      ft_orientation_in_base: [-0.00748049, 0.0, -0.0745554, 0.997189,
+                               0.00748049, 0.0, 0.0745554, 0.997189,
+                               0.0, 0.0, -0.130526, 0.991445,
+                               0.0, 0.0, 0.130526, 0.991445]
+      turbine_masses: [2.115, 2.115, 2.485, 2.485]
+      force_std: 1.6
+      vibration_std_per_newton: 0.0
+      rpm_std: 0.2
+  - name: jet_control
+    type: ironflight/JetControl
+    parameters: {lockstep: true}
+  - name: safety_supervisor
+    type: ironflight/SafetySupervisor
+    parameters: {lockstep: true, auto_arm: false}  # the mission arms it
+  - name: flight_controller
+    type: ironflight/FlightController
+    parameters:
+      lockstep: true
+      takeoff_duration: 25.0
+      climb_height: 1.0
+      climb_duration: 10.0
+      square_side: 0.0          # no square
+      hover_duration: 20.0
+      descent_duration: 10.0
+      landing_duration: 5.0     # a slow ramp leaves the robot long at alpha 0.7-0.95, where the feet carry too little to hold a torque imbalance: it tipped over at alpha 0.85 in a 25 s ramp
+      log_period: 0.0
+lifecycle:
+  mode: autostart
+  transition_timeout: 30.0
+# The mission runner (docs/mission.md) drives the lifecycle instead of lifecycle.sequence.
+mission:
+  steps:
+    - {transition: configure, components: [all]}
+    - {transition: activate, components: [plant, base_estimator, thrust_estimator, jet_control]}
+    - {transition: activate, components: [safety_supervisor]}
+    - {safety_command: arm}
+    - {wait: jets_lit, timeout: 20}          # every turbine IDLE or RUNNING (simulated s)
+    - {transition: activate, components: [flight_controller]}
+    - {wait: landed, timeout: 200}            # /flight/reference phase PHASE_LANDED
+    - {safety_command: disarm}                # jets back to idle (disarming does not stop them, docs/jet_control.md)
+    - {safety_command: emergency_stop}        # supervisor JETS_SHUTDOWN: jet control stops the turbines
+    - {wait: jets_off, timeout: 30}
+  abort_on: [jets_shutdown, controller_failed, jet_fault]
+  progress_period: 1.0                        # wall seconds between progress lines
