@@ -16,6 +16,7 @@ PACKAGES=(
   cyclonedds-dev cyclonedds-tools             # foreign DDS vendor for interop tests
   iproute2                                    # network namespaces for distribution tests
   gnuplot-nox                                 # flight report plots
+  graphviz                                    # docs/architecture.svg (scripts/render_docs.sh)
 )
 
 missing=()
