@@ -1,12 +1,14 @@
 # Safety supervisor rules: the defaults of SafetyParameters written out
 # (test_safety_rules checks this file equals the compiled-in defaults).
 # Angles [rad], times [s], distances [m], forces [N]. Copy and edit for a
-# setup; every key is optional. See docs/safety.md.
+# setup; every key is optional. See docs/safety.md. Threshold rules also take
+# `hard_limit` (fire at once, no debounce, above it; default .inf = none).
 crane_axis_xy: [0.0, 0.0]
 imu_to_base: [1.0, 0.0, 0.0, 0.0]   # w, x, y, z: the base frame in the IMU frame
 imu_disagreement_tilt_only: true
 thrust_mismatch_sigma: 2.0
 thrust_settle_time: 2.5
+estimator_degraded_timeout: 1.0   # [s] DEGRADED (no position aiding) longer than this -> estimator_unhealthy
 critical_nodes: [base_estimator, thrust_estimator, flight_controller, jet_control]
 log_capacity: 10000
 rules:
@@ -15,7 +17,7 @@ rules:
   orientation_error:         {enabled: true, threshold: 0.61, clear_threshold: 0.44, debounce: 0.3, action: land}
   altitude_ceiling:          {enabled: true, threshold: 2.0, clear_threshold: 1.9, debounce: 0.2, action: land}
   crane_distance:            {enabled: true, threshold: 1.0, clear_threshold: 0.9, debounce: 0.2, action: land}
-  rope_tension:              {enabled: true, threshold: 450.0, clear_threshold: 400.0, debounce: 0.2, action: land}
+  rope_tension:              {enabled: true, threshold: 450.0, clear_threshold: 400.0, debounce: 0.2, hard_limit: 900.0, action: land}
   estimator_stale:           {enabled: true, threshold: 0.1, clear_threshold: 0.05, debounce: 0.0, action: jets_shutdown}
   estimator_unhealthy:       {enabled: true, debounce: 0.1, action: jets_shutdown}
   imu_estimate_disagreement: {enabled: true, threshold: 0.17, clear_threshold: 0.12, debounce: 0.2, action: land}

@@ -47,11 +47,12 @@ struct Reader {
     const YAML::Node n = rules[name];
     if (!n) return;
     const std::string f = "rules." + name;
-    onlyKeys(n, f, {"enabled", "threshold", "clear_threshold", "debounce", "action"});
+    onlyKeys(n, f, {"enabled", "threshold", "clear_threshold", "debounce", "hard_limit", "action"});
     read(n, "enabled", f + ".enabled", r.enabled, "true or false");
     read(n, "threshold", f + ".threshold", r.threshold, "a number");
     read(n, "clear_threshold", f + ".clear_threshold", r.clear_threshold, "a number");
     read(n, "debounce", f + ".debounce", r.debounce, "a number [s]");
+    read(n, "hard_limit", f + ".hard_limit", r.hard_limit, "a number (.inf: none)");
     readAction(n, f, r.action);
   }
   void readRule(const YAML::Node& rules, const std::string& name, EventRuleParameters& r) const {
@@ -83,7 +84,8 @@ SafetyParameters safetyParametersFromYaml(const YAML::Node& root, const std::str
   SafetyParameters p;
   if (!root || root.IsNull()) return p;
   r.onlyKeys(root, "", {"crane_axis_xy", "imu_to_base", "imu_disagreement_tilt_only", "thrust_mismatch_sigma",
-                        "thrust_settle_time", "critical_nodes", "log_capacity", "rules"});
+                        "thrust_settle_time", "estimator_degraded_timeout", "critical_nodes", "log_capacity",
+                        "rules"});
   if (root["crane_axis_xy"]) {
     const auto v = r.numbers(root, "crane_axis_xy", 2);
     p.crane_axis_xy = {v[0], v[1]};
@@ -96,6 +98,8 @@ SafetyParameters safetyParametersFromYaml(const YAML::Node& root, const std::str
          "true or false");
   r.read(root, "thrust_mismatch_sigma", "thrust_mismatch_sigma", p.thrust_mismatch_sigma, "a number");
   r.read(root, "thrust_settle_time", "thrust_settle_time", p.thrust_settle_time, "a number [s]");
+  r.read(root, "estimator_degraded_timeout", "estimator_degraded_timeout", p.estimator_degraded_timeout,
+         "a number [s]");
   r.read(root, "critical_nodes", "critical_nodes", p.critical_nodes, "a list of node names");
   r.read(root, "log_capacity", "log_capacity", p.log_capacity, "a positive integer");
   if (const YAML::Node rules = root["rules"]) {

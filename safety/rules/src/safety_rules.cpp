@@ -41,7 +41,12 @@ void SafetySnapshot::setImu(const Eigen::Quaterniond& attitude, const Eigen::Vec
 }
 void SafetySnapshot::setEstimate(const Eigen::Vector3d& position, const Eigen::Quaterniond& attitude,
                                  const Eigen::Vector3d& linear_velocity, bool healthy, double stamp) {
-  estimate = {position, attitude, linear_velocity, healthy, stamp};
+  const bool degraded = estimate.degraded;  // set by setEstimatorHealth, from another topic
+  estimate = {position, attitude, linear_velocity, healthy, degraded, stamp};
+}
+void SafetySnapshot::setEstimatorHealth(bool healthy, bool degraded) {
+  estimate.healthy = healthy;
+  estimate.degraded = healthy && degraded;
 }
 void SafetySnapshot::setReference(const Eigen::Vector3d& position, const Eigen::Quaterniond& attitude,
                                   double stamp) {
@@ -99,6 +104,7 @@ void validateRule(const ThresholdRuleParameters& r, const std::string& name) {
   if (!std::isfinite(r.clear_threshold) || r.clear_threshold > r.threshold)
     fail("clear_threshold", "must be finite and <= threshold");
   if (!std::isfinite(r.debounce) || r.debounce < 0.0) fail("debounce", "must be finite and >= 0");
+  if (std::isnan(r.hard_limit) || r.hard_limit < r.threshold) fail("hard_limit", "must be >= threshold (+inf: none)");
   if (r.action > Action::jets_shutdown) fail("action", "is not a known action");
 }
 
@@ -127,6 +133,8 @@ void validate(const SafetyParameters& p, bool check_jet_model) {
   validateRule(p.estimator_stale, "estimator_stale");
   if (p.estimator_stale.threshold <= 0.0) fail("estimator_stale.threshold", "must be > 0 s");
   validateRule(p.estimator_unhealthy, "estimator_unhealthy");
+  if (!std::isfinite(p.estimator_degraded_timeout) || p.estimator_degraded_timeout < 0.0)
+    fail("estimator_degraded_timeout", "must be finite and >= 0 s");
   validateRule(p.imu_estimate_disagreement, "imu_estimate_disagreement");
   if (p.imu_estimate_disagreement.threshold <= 0.0 || p.imu_estimate_disagreement.threshold > M_PI)
     fail("imu_estimate_disagreement.threshold", "must be in (0, pi] rad");
@@ -169,6 +177,7 @@ void SafetyMonitor::addRule(const std::string& name, const ThresholdRuleParamete
   r.threshold = p.threshold;
   r.clear_threshold = p.clear_threshold;
   r.debounce = p.debounce;
+  r.hard_limit = p.hard_limit;
   r.action = p.action;
   rules_.push_back(r);
   enabled_.push_back(p.enabled);
@@ -200,6 +209,7 @@ void SafetyMonitor::initialize(const SafetyParameters& parameters) {
   for (const auto& n : p_.critical_nodes) addRule("node_heartbeat[" + n + "]", p_.node_heartbeat);
   condition_since_.assign(rules_.size(), 0.0);
   for (auto& w : command_window_) w.clear();
+  degraded_since_ = kNever;
   decision_ = {};
   log_.clear();
   seen_active_.clear();
@@ -266,7 +276,12 @@ void SafetyMonitor::update(std::size_t index, const Measurement& m, double now) 
   } else if (m.value < r.clear_threshold) {
     r.condition = false;
   }
-  if (r.condition && !r.fired && now - condition_since_[index] >= r.debounce) {
+  if (r.condition && !r.fired && m.value > r.hard_limit) {
+    // Beyond the hard limit: no debounce (a bouncing value may never hold above the threshold that long).
+    r.fired = true;
+    record(now, RecordKind::fired, r, r.hard_limit,
+           m.detail.empty() ? std::string("above hard_limit: no debounce") : m.detail + "; above hard_limit");
+  } else if (r.condition && !r.fired && now - condition_since_[index] >= r.debounce) {
     r.fired = true;
     record(now, RecordKind::fired, r, r.threshold, m.detail);
   } else if (!r.condition && r.fired && !isLatched(r.action)) {
@@ -393,7 +408,20 @@ const SafetyDecision& SafetyMonitor::evaluate(const SafetySnapshot& s, double no
   next(value(estimate_ok, (s.estimate.position.head<2>() - p_.crane_axis_xy).norm()));
   next(value(rope_ok, s.rope_tension));
   next(value(true, since(s.estimate.stamp), s.estimate.stamp == kNever ? "no estimate received yet" : ""));
-  next(value(estimate_ok, s.estimate.healthy ? 0.0 : 1.0));
+  {
+    // Unhealthy, or degraded (no position aiding) for longer than the timeout.
+    const bool degraded = estimate_ok && s.estimate.healthy && s.estimate.degraded;
+    if (!degraded) degraded_since_ = kNever;
+    else if (degraded_since_ == kNever) degraded_since_ = now;
+    const double degraded_for = degraded ? now - degraded_since_ : 0.0;
+    const bool too_long = degraded && degraded_for > p_.estimator_degraded_timeout;
+    std::string detail;
+    if (!s.estimate.healthy) detail = "estimator reports unhealthy";
+    else if (too_long)
+      detail = "estimator degraded (no position aiding) for " + std::to_string(degraded_for) +
+               " s > estimator_degraded_timeout " + std::to_string(p_.estimator_degraded_timeout) + " s";
+    next(value(estimate_ok, (!s.estimate.healthy || too_long) ? 1.0 : 0.0, detail));
+  }
   {
     const bool available = estimate_ok && imu_ok;
     const Eigen::Quaterniond imu_base = s.imu.attitude.normalized() * p_.imu_to_base;

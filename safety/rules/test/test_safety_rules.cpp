@@ -303,6 +303,121 @@ TEST(SafetyRules, EstimatorUnhealthy) {
   EXPECT_EQ(sc.monitor.decision().rule, "estimator_unhealthy");
 }
 
+// DEGRADED (no position aiding, IMU only) is healthy for estimator_degraded_timeout only:
+// a camera dropout shorter than that fires nothing, a lost camera fires after it.
+TEST(SafetyRules, EstimatorDegradedLongerThanTheTimeoutIsUnhealthy) {
+  const SafetyParameters p = nominalParameters();
+  ASSERT_EQ(p.estimator_degraded_timeout, 1.0);
+  const double fire_after = p.estimator_degraded_timeout + p.estimator_unhealthy.debounce;
+  {
+    SCOPED_TRACE("dropouts shorter than the timeout, again and again");
+    Scene sc(p);
+    sc.run(0.5);
+    for (int i = 0; i < 5; ++i) {
+      sc.tweak = [](SafetySnapshot& s, double) { s.setEstimatorHealth(true, true); };
+      EXPECT_EQ(sc.run(p.estimator_degraded_timeout - 0.05), Action::none);
+      sc.tweak = [](SafetySnapshot& s, double) { s.setEstimatorHealth(true, false); };
+      EXPECT_EQ(sc.run(0.05), Action::none);  // one OK health message resets the timer
+    }
+    EXPECT_TRUE(sc.monitor.log().empty());
+  }
+  {
+    SCOPED_TRACE("degraded for good");
+    Scene sc(p);
+    sc.run(0.5);
+    sc.tweak = [](SafetySnapshot& s, double) { s.setEstimatorHealth(true, true); };
+    EXPECT_EQ(sc.run(fire_after - 0.03), Action::none) << "fired before timeout + debounce";
+    EXPECT_EQ(sc.run(0.06), p.estimator_unhealthy.action);
+    EXPECT_EQ(sc.monitor.decision().rule, "estimator_unhealthy");
+    ASSERT_EQ(sc.monitor.log().size(), 1u);
+    EXPECT_NEAR(sc.monitor.log().back().time, 0.5 + fire_after, 0.02);
+    EXPECT_NE(sc.monitor.log().back().detail.find("estimator_degraded_timeout"), std::string::npos)
+        << sc.monitor.log().back().detail;
+  }
+  {
+    SCOPED_TRACE("a longer timeout from YAML");
+    SafetyParameters q = p;
+    const SafetyParameters y =
+        safetyParametersFromYaml(YAML::Load("estimator_degraded_timeout: 3.0\n"), "t.yaml");
+    q.estimator_degraded_timeout = y.estimator_degraded_timeout;
+    Scene sc(q);
+    sc.run(0.5);
+    sc.tweak = [](SafetySnapshot& s, double) { s.setEstimatorHealth(true, true); };
+    EXPECT_EQ(sc.run(2.9), Action::none);
+    EXPECT_EQ(sc.run(0.3), p.estimator_unhealthy.action);
+  }
+  {
+    SCOPED_TRACE("setEstimate keeps the degraded flag of the health topic");
+    SafetySnapshot s;
+    s.setEstimatorHealth(true, true);
+    s.setEstimate(Vector3d::Zero(), Quaterniond::Identity(), Vector3d::Zero(), true, 1.0);
+    EXPECT_TRUE(s.estimate.degraded);
+    EXPECT_EQ(s.estimate.stamp, 1.0);
+    s.setEstimatorHealth(false, true);  // failed is not "degraded"
+    EXPECT_FALSE(s.estimate.degraded);
+  }
+}
+
+// A snagged rope bounces the robot: the tension crosses the threshold and falls
+// below the clear level sooner than the debounce. Above hard_limit the rule
+// fires at once; below it the debounce still filters the bounces.
+TEST(SafetyRules, RopeTensionAboveTheHardLimitFiresWithoutDebounce) {
+  const SafetyParameters p = nominalParameters();
+  ASSERT_EQ(p.rope_tension.hard_limit, 900.0);
+  auto bounce = [](double high) {
+    return [high](SafetySnapshot& s, double now) {
+      // 0.1 s above, 0.1 s slack, as the snag cell's trace shows (0.05-0.18 s above 450 N).
+      const bool up = std::fmod(now + 1e-9, 0.2) < 0.1;
+      s.setRopeTension(up ? high : 300.0, now);
+    };
+  };
+  {
+    SCOPED_TRACE("bouncing to 700 N, below the hard limit: the debounce filters it");
+    Scene sc(p);
+    sc.run(0.5);
+    sc.tweak = bounce(700.0);
+    EXPECT_EQ(sc.run(3.0), Action::none);
+  }
+  {
+    SCOPED_TRACE("bouncing to 1900 N: fires at the first sample above 900 N");
+    Scene sc(p);
+    sc.run(0.55);
+    sc.tweak = bounce(1900.0);
+    double first_above = -1.0;
+    Action a = Action::none;
+    for (int i = 0; i < 100 && a == Action::none; ++i) {
+      a = sc.tick();
+      if (first_above < 0.0 && sc.s.rope_tension > 900.0) first_above = sc.now;
+    }
+    EXPECT_EQ(a, p.rope_tension.action);
+    EXPECT_EQ(sc.monitor.decision().rule, "rope_tension");
+    ASSERT_EQ(sc.monitor.log().size(), 1u);
+    const SafetyRecord& rec = sc.monitor.log().back();
+    EXPECT_EQ(rec.time, first_above) << "no debounce above the hard limit";
+    EXPECT_EQ(rec.threshold, 900.0);
+    EXPECT_EQ(rec.measured, 1900.0);
+  }
+  {
+    SCOPED_TRACE("hard_limit below the threshold is refused; .inf from YAML disables it");
+    SafetyParameters q = p;
+    q.rope_tension.hard_limit = 400.0;
+    try {
+      validate(q);
+      FAIL() << "hard_limit < threshold accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("'rope_tension.hard_limit'"), std::string::npos) << e.what();
+    }
+    const SafetyParameters y =
+        safetyParametersFromYaml(YAML::Load("rules:\n  rope_tension: {hard_limit: .inf}\n"), "t.yaml");
+    EXPECT_TRUE(std::isinf(y.rope_tension.hard_limit));
+    q.rope_tension.hard_limit = y.rope_tension.hard_limit;
+    Scene sc(q);
+    sc.run(0.5);
+    sc.tweak = bounce(1900.0);
+    EXPECT_EQ(sc.run(3.0), Action::none) << "without a hard limit, the bounces never fire (the old gap)";
+  }
+}
+
 TEST(SafetyRules, NodeLeavingActiveFires) {
   Scene sc;
   sc.run(0.5);
@@ -616,7 +731,7 @@ TEST(SafetyParameters, DefaultsFileMatchesTheCompiledDefaults) {
   const SafetyParameters d;
   auto same = [](const ThresholdRuleParameters& a, const ThresholdRuleParameters& b) {
     return a.enabled == b.enabled && a.threshold == b.threshold && a.clear_threshold == b.clear_threshold &&
-           a.debounce == b.debounce && a.action == b.action;
+           a.debounce == b.debounce && a.action == b.action && a.hard_limit == b.hard_limit;
   };
   auto sameEvent = [](const EventRuleParameters& a, const EventRuleParameters& b) {
     return a.enabled == b.enabled && a.debounce == b.debounce && a.action == b.action;
@@ -626,6 +741,7 @@ TEST(SafetyParameters, DefaultsFileMatchesTheCompiledDefaults) {
   EXPECT_EQ(file.imu_disagreement_tilt_only, d.imu_disagreement_tilt_only);
   EXPECT_EQ(file.thrust_mismatch_sigma, d.thrust_mismatch_sigma);
   EXPECT_EQ(file.thrust_settle_time, d.thrust_settle_time);
+  EXPECT_EQ(file.estimator_degraded_timeout, d.estimator_degraded_timeout);
   EXPECT_EQ(file.critical_nodes, d.critical_nodes);
   EXPECT_EQ(file.log_capacity, d.log_capacity);
   EXPECT_TRUE(sameEvent(file.emergency_stop, d.emergency_stop));

@@ -51,7 +51,8 @@ safety::TurbineState fromTelemetryState(std::uint8_t s) {
 }
 
 // A degraded estimator (e.g. camera dropout, running on the IMU) still flies
-// the robot; initializing, diverged and failed do not.
+// the robot for a while (the rules bound how long: estimator_degraded_timeout);
+// initializing, diverged and failed do not.
 bool isHealthy(std::uint8_t status) {
   return status == msg::EstimatorHealth_Constants::STATUS_OK ||
          status == msg::EstimatorHealth_Constants::STATUS_DEGRADED;
@@ -177,7 +178,9 @@ class SafetySupervisorNode : public LifecycleNode {
     health_sub_ = createSubscription<msg::EstimatorHealthPubSubType>(
         "/estimation/base/health", reliable, [this](const msg::EstimatorHealth& m) {
           std::lock_guard<std::mutex> lock(mutex_);
-          snapshot_.estimate.healthy = isHealthy(m.status());
+          // DEGRADED counts as healthy for estimator_degraded_timeout only (the rules time it).
+          snapshot_.setEstimatorHealth(isHealthy(m.status()),
+                                       m.status() == msg::EstimatorHealth_Constants::STATUS_DEGRADED);
         });
     telemetry_sub_ = createSubscription<msg::JetTelemetryPubSubType>(
         "/jets/telemetry", reliable, [this](const msg::JetTelemetry& m) {

@@ -80,7 +80,11 @@ struct BaseEstimateInput {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();            // [m], world
   Eigen::Quaterniond attitude = Eigen::Quaterniond::Identity();  // base frame in world
   Eigen::Vector3d linear_velocity = Eigen::Vector3d::Zero();     // [m/s], world
-  bool healthy = false;  // estimator's own health flag
+  bool healthy = false;   // estimator's own health flag
+  // The estimator runs without position aiding (DEGRADED: e.g. the camera is
+  // lost and it integrates the IMU alone). Healthy for a while only: see
+  // SafetyParameters::estimator_degraded_timeout.
+  bool degraded = false;
   double stamp = kNever;
 };
 
@@ -127,6 +131,8 @@ struct SafetySnapshot {
   void setJetTelemetry(std::size_t jet, double commanded_throttle, double krpm, TurbineState state,
                        double stamp);
   void setThrustEstimate(std::size_t jet, double thrust, double variance, double stamp);
+  // Estimator health from its health topic: healthy (OK or DEGRADED) and degraded (DEGRADED).
+  void setEstimatorHealth(bool healthy, bool degraded);
   void setRopeTension(double tension, double stamp);
   void setNodeState(const std::string& name, NodeLifecycleState state);
   void setNodeHeartbeat(const std::string& name, double stamp);
@@ -139,6 +145,9 @@ struct ThresholdRuleParameters {
   double clear_threshold = 0.0;  // ...and its condition clears only below this (<= threshold)
   double debounce = 0.0;         // [s] the condition must hold this long before firing
   Action action = Action::land;
+  // Above this the rule fires at once, without debounce (a value no bounce can
+  // excuse); +inf: none. Must be >= threshold.
+  double hard_limit = std::numeric_limits<double>::infinity();
 };
 
 // Rules on a yes/no condition (measured value 1 or 0, threshold 0.5).
@@ -155,10 +164,17 @@ struct SafetyParameters {
   Eigen::Vector2d crane_axis_xy = Eigen::Vector2d::Zero();  // [m]
   ThresholdRuleParameters altitude_ceiling{true, 2.0, 1.9, 0.2, Action::land};  // base z [m]
   ThresholdRuleParameters crane_distance{true, 1.0, 0.9, 0.2, Action::land};    // horizontal [m]
-  ThresholdRuleParameters rope_tension{true, 450.0, 400.0, 0.2, Action::land};  // [N]
+  // Rope tension [N]. A snagged rope bounces the robot: the tension crosses
+  // 450 N and falls below 400 N within 0.05-0.18 s, shorter than the debounce,
+  // so above hard_limit the rule fires at once.
+  ThresholdRuleParameters rope_tension{true, 450.0, 400.0, 0.2, Action::land, 900.0};  // [N]
   // Estimator: age of the last estimate [s], and its health flag.
   ThresholdRuleParameters estimator_stale{true, 0.1, 0.05, 0.0, Action::jets_shutdown};
+  // Unhealthy = not OK/DEGRADED, or DEGRADED (no position aiding) for longer
+  // than estimator_degraded_timeout [s] (PX4 fails safe ~1 s after losing
+  // position aiding): an IMU-only estimate drifts quadratically.
   EventRuleParameters estimator_unhealthy{true, 0.1, Action::jets_shutdown};
+  double estimator_degraded_timeout = 1.0;  // [s]
   // Angle between the raw IMU attitude (mapped to the base) and the estimate [rad].
   ThresholdRuleParameters imu_estimate_disagreement{true, 0.17, 0.12, 0.2, Action::land};
   Eigen::Quaterniond imu_to_base = Eigen::Quaterniond::Identity();  // base frame in the IMU frame
@@ -198,10 +214,12 @@ void validate(const SafetyParameters& p, bool check_jet_model = true);
 //   imu_disagreement_tilt_only: true
 //   thrust_mismatch_sigma: 2.0
 //   thrust_settle_time: 2.5
+//   estimator_degraded_timeout: 1.0
 //   critical_nodes: [base_estimator, ...]
 //   log_capacity: 10000
 //   rules:
 //     orientation_error: {enabled: true, threshold: 0.61, clear_threshold: 0.44, debounce: 0.3, action: land}
+//     rope_tension: {threshold: 450.0, clear_threshold: 400.0, debounce: 0.2, hard_limit: 900.0}  # hard_limit: optional
 //     estimator_unhealthy: {enabled: true, debounce: 0.1, action: jets_shutdown}
 //     ...
 // The jet model is not in this file (the node loads jets.yaml into jet_model).
@@ -241,6 +259,7 @@ struct RuleStatus {
   double threshold = 0.0;
   double clear_threshold = 0.0;
   double debounce = 0.0;
+  double hard_limit = std::numeric_limits<double>::infinity();
   Action action = Action::none;
 };
 
@@ -288,6 +307,8 @@ class SafetyMonitor {
   // Per jet (time, commanded throttle) over the last thrust_settle_time, as a
   // monotonic queue: the front is the window's minimum.
   std::array<std::deque<std::pair<double, double>>, kJetCount> command_window_;
+  // Time the base estimator was first seen DEGRADED in the current stretch (kNever: not degraded).
+  double degraded_since_ = kNever;
 };
 
 // Geodesic distance on SO(3): the rotation angle of a^-1 b, in [0, pi].
