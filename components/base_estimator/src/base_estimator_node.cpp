@@ -89,6 +89,8 @@ class BasePoseEstimatorNode : public LifecycleNode {
       num("nominal_imu_rate_hz", p.nominal_imu_rate_hz, "[Hz]");
       num("max_angular_rate", p.max_angular_rate, "[rad/s] per axis; beyond: the IMU sample is rejected");
       num("max_specific_force", p.max_specific_force, "[m/s^2] per axis; beyond: the IMU sample is rejected");
+      p.imu_stuck_after = param<int>(ps, "imu_stuck_after", p.imu_stuck_after,
+                                     "bit-identical IMU samples in a row -> rejected as stuck; 0 disables");
       p.compensate_imu_lever_arm = param<bool>(ps, "compensate_imu_lever_arm", p.compensate_imu_lever_arm, "");
       num("camera_position_std", p.camera_position_std, "[m]");
       num("camera_orientation_std", p.camera_orientation_std, "[rad]");
@@ -99,6 +101,11 @@ class BasePoseEstimatorNode : public LifecycleNode {
       num("camera_pose_gate_nis", p.camera_pose_gate_nis, "chi-square gate (6 dof)");
       p.reset_after_consecutive_rejections =
           param<int>(ps, "reset_after_consecutive_rejections", p.reset_after_consecutive_rejections, "0 disables");
+      num("camera_workspace_bound", p.camera_workspace_bound,
+          "[m] largest plausible |x|, |y|, |z| of the camera; beyond: the sample is refused");
+      num("camera_max_speed", p.camera_max_speed, "[m/s] per axis; beyond: the camera sample is refused");
+      p.camera_stuck_after = param<int>(ps, "camera_stuck_after", p.camera_stuck_after,
+                                        "bit-identical camera poses in a row -> rejected as stuck; 0 disables");
       num("ahrs_tilt_std", p.ahrs_tilt_std, "[rad], 0 disables AHRS tilt aiding");
       num("fusion_delay", p.fusion_delay, "[s] >= largest camera latency");
       p.compensate_latency = param<bool>(ps, "compensate_latency", p.compensate_latency, "");
@@ -220,10 +227,12 @@ class BasePoseEstimatorNode : public LifecycleNode {
       h.status(healthStatus(e));
       const auto& c = e.counters;
       h.message((e.reason.empty() ? std::string(est::toString(e.health)) : e.reason) + " (imu " + std::to_string(c.imu_samples) + ", imu rejected " +
-                std::to_string(c.imu_rejected_non_finite + c.imu_rejected_out_of_order + c.imu_rejected_out_of_range) + ", camera accepted " +
+                std::to_string(c.imu_rejected_non_finite + c.imu_rejected_out_of_order + c.imu_rejected_out_of_range +
+                               c.imu_rejected_stuck) + ", camera accepted " +
                 std::to_string(c.camera_accepted) + ", gated " + std::to_string(c.camera_gated) + ", too late " +
                 std::to_string(c.camera_too_late) + ", non-finite " + std::to_string(c.camera_rejected_non_finite) +
-                ")");
+                ", implausible " + std::to_string(c.camera_rejected_implausible) + ", stuck " +
+                std::to_string(c.camera_rejected_stuck) + ")");
     }
     health_pub_->publish(h);
   }

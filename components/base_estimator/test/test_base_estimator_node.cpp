@@ -47,6 +47,11 @@ struct Rig {
     ironflight::base_estimator_node::registerComponents();
     NodeOptions o;
     o.use_sim_time = true;
+    // The synthetic sensors are noise-free and the robot stands still: every
+    // sample repeats the previous one bit for bit, which the frozen-sensor
+    // checks would (rightly) reject as stuck.
+    o.parameter_overrides["imu_stuck_after"] = {YAML::Node(0), "", 0};
+    o.parameter_overrides["camera_stuck_after"] = {YAML::Node(0), "", 0};
     node = ComponentRegistry::instance().create("ironflight/BasePoseEstimator", ctx, "base_estimator", o);
     clock = test.createPublisher<rosgraph_msgs::msg::ClockPubSubType>("/clock", QosProfile{}.reliable());
     imu = test.createPublisher<sensor_msgs::msg::ImuPubSubType>("/imu", QosProfile{}.reliable().keepLast(100));

@@ -132,6 +132,10 @@ void validate(const BasePoseUkfParameters& p) {
   positive(p.camera_pose_twist_gate_nis, "camera_pose_twist_gate_nis");
   positive(p.camera_pose_gate_nis, "camera_pose_gate_nis");
   if (p.reset_after_consecutive_rejections < 0) fail("reset_after_consecutive_rejections", "must be >= 0");
+  positive(p.camera_workspace_bound, "camera_workspace_bound");
+  positive(p.camera_max_speed, "camera_max_speed");
+  if (p.camera_stuck_after < 0) fail("camera_stuck_after", "must be >= 0");
+  if (p.imu_stuck_after < 0) fail("imu_stuck_after", "must be >= 0");
   nonNegative(p.ahrs_tilt_std, "ahrs_tilt_std");
   if (p.ahrs_tilt_every_n_samples < 1) fail("ahrs_tilt_every_n_samples", "must be >= 1");
   positive(p.ahrs_tilt_gate_nis, "ahrs_tilt_gate_nis");
@@ -205,6 +209,10 @@ void BasePoseUkf::initialize(const BasePoseUkfParameters& parameters) {
   have_imu_ = false;
   last_imu_stamp_ = last_camera_accepted_ = last_camera_processed_stamp_ = -1e300;
   consecutive_camera_rejections_ = 0;
+  have_last_camera_received_ = have_last_imu_received_ = imu_stuck_ = false;
+  camera_identical_run_ = imu_identical_run_ = 0;
+  last_camera_refusal_ = CameraRefusal::none;
+  last_camera_refusal_stamp_ = -1e300;
   fused_imu_samples_ = 0;
   filter_time_ = 0.0;
   output_ = BasePoseEstimate();
@@ -237,6 +245,19 @@ void BasePoseUkf::setImu(const ImuSample& s) {
     ++output_.counters.imu_rejected_out_of_range;
     return;
   }
+  // Frozen IMU: the same gyro and accelerometer bits again, with a new stamp.
+  if (have_last_imu_received_ && s.stamp != last_imu_received_.stamp) {
+    const bool identical = s.angular_velocity == last_imu_received_.angular_velocity &&
+                           s.linear_acceleration == last_imu_received_.linear_acceleration;
+    imu_identical_run_ = identical ? imu_identical_run_ + 1 : 0;
+  }
+  have_last_imu_received_ = true;
+  last_imu_received_ = s;
+  imu_stuck_ = parameters_.imu_stuck_after > 0 && imu_identical_run_ >= parameters_.imu_stuck_after;
+  if (imu_stuck_) {
+    ++output_.counters.imu_rejected_stuck;
+    return;
+  }
   if (have_imu_ && s.stamp <= last_imu_stamp_) {
     ++output_.counters.imu_rejected_out_of_order;
     return;
@@ -266,6 +287,32 @@ void BasePoseUkf::setCamera(const CameraSample& c) {
   if (!configured_) throw std::logic_error("base pose UKF: setCamera before initialize");
   if (!cameraSampleFinite(c)) {
     ++output_.counters.camera_rejected_non_finite;
+    return;
+  }
+  const auto& p = parameters_;
+  // Implausible (garbage such as 1e9): refused outright, so it can neither be
+  // fused nor, gated 40 times, re-initialise the filter at a garbage pose.
+  if (c.position_world.cwiseAbs().maxCoeff() > p.camera_workspace_bound ||
+      c.linear_velocity_world.cwiseAbs().maxCoeff() > p.camera_max_speed ||
+      c.angular_velocity_world.cwiseAbs().maxCoeff() > p.max_angular_rate ||
+      std::abs(c.orientation_world.norm() - 1.0) > 0.01) {
+    ++output_.counters.camera_rejected_implausible;
+    last_camera_refusal_ = CameraRefusal::implausible;
+    last_camera_refusal_stamp_ = c.stamp;
+    return;
+  }
+  // Frozen camera: the same pose bits again, with a new stamp.
+  if (have_last_camera_received_ && c.stamp != last_camera_received_.stamp) {
+    const bool identical = c.position_world == last_camera_received_.position_world &&
+                           c.orientation_world.coeffs() == last_camera_received_.orientation_world.coeffs();
+    camera_identical_run_ = identical ? camera_identical_run_ + 1 : 0;
+  }
+  have_last_camera_received_ = true;
+  last_camera_received_ = c;
+  if (p.camera_stuck_after > 0 && camera_identical_run_ >= p.camera_stuck_after) {
+    ++output_.counters.camera_rejected_stuck;
+    last_camera_refusal_ = CameraRefusal::stuck;
+    last_camera_refusal_stamp_ = c.stamp;
     return;
   }
   if (camera_queue_.size() >= parameters_.camera_queue_capacity) {
@@ -405,6 +452,8 @@ void BasePoseUkf::fuseCamera(const CameraSample& c) {
     return;
   }
   ++output_.counters.camera_gated;
+  last_camera_refusal_ = CameraRefusal::gated;
+  last_camera_refusal_stamp_ = c.stamp;
   ++consecutive_camera_rejections_;
   if (p.reset_after_consecutive_rejections > 0 &&
       consecutive_camera_rejections_ >= p.reset_after_consecutive_rejections) {
@@ -459,6 +508,8 @@ void BasePoseUkf::advance(double now) {
         const CameraSample& c = camera_queue_.front();
         if (c.stamp < filter_time_ - 1e-9) {
           ++output_.counters.camera_too_late;
+          last_camera_refusal_ = CameraRefusal::too_late;
+          last_camera_refusal_stamp_ = c.stamp;
           camera_queue_.erase(camera_queue_.begin());
           continue;
         }
@@ -546,6 +597,7 @@ void BasePoseUkf::publish(double now) {
   std::ostringstream why;
   if (!have_imu_ || now - last_imu_stamp_ > p.imu_timeout) {
     o.health = EstimatorHealth::kFailed;
+    if (imu_stuck_) why << "IMU stuck (" << imu_identical_run_ << " bit-identical samples in a row, rejected): ";
     why << "no IMU sample for " << (have_imu_ ? now - last_imu_stamp_ : INFINITY) << " s";
   } else if (!BasePoseSpace::isFinite(x) || !P.allFinite()) {
     o.health = EstimatorHealth::kFailed;
@@ -555,8 +607,18 @@ void BasePoseUkf::publish(double now) {
     why << "diverged: position std " << position_std << " m, orientation std " << orientation_std << " rad";
   } else if (cameraLostAt(filter_time_)) {
     o.health = EstimatorHealth::kDegraded;
-    if (last_camera_processed_stamp_ > last_camera_accepted_ + p.camera_timeout)
-      why << "camera samples rejected for " << filter_time_ - last_camera_accepted_ << " s";
+    const double lost_for = filter_time_ - last_camera_accepted_;
+    const bool refused = last_camera_refusal_stamp_ > last_camera_accepted_ + p.camera_timeout;
+    if (refused && last_camera_refusal_ == CameraRefusal::stuck)
+      why << "camera stuck (bit-identical pose repeated, samples rejected) for " << lost_for << " s";
+    else if (refused && last_camera_refusal_ == CameraRefusal::implausible)
+      why << "camera samples implausible (beyond camera_workspace_bound " << p.camera_workspace_bound
+          << " m or camera_max_speed) for " << lost_for << " s";
+    else if (refused && last_camera_refusal_ == CameraRefusal::too_late)
+      why << "camera samples too late (older than fusion_delay " << p.fusion_delay << " s on arrival) for "
+          << lost_for << " s";
+    else if (last_camera_processed_stamp_ > last_camera_accepted_ + p.camera_timeout)
+      why << "camera samples rejected for " << lost_for << " s";
     else
       why << "camera lost for " << filter_time_ - last_camera_accepted_ << " s: IMU-only prediction";
   } else {

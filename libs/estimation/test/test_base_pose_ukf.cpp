@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <optional>
 
 using namespace ironflight::estimation;
 using namespace ironflight::estimation::testing;
@@ -36,6 +37,10 @@ TEST(BasePoseUkf, TracksSyntheticFlightWithinBounds) {
   EXPECT_EQ(ok_steps, steps);
   EXPECT_LT(worst_normalized, 6.0) << "reported covariance is far too small";
   EXPECT_EQ(s.last.counters.camera_rejected_non_finite, 0);
+  // No false alarm from the frozen-sensor and plausibility checks on noisy sensors.
+  EXPECT_EQ(s.last.counters.camera_rejected_stuck, 0);
+  EXPECT_EQ(s.last.counters.camera_rejected_implausible, 0);
+  EXPECT_EQ(s.last.counters.imu_rejected_stuck, 0);
   EXPECT_GT(s.last.counters.camera_accepted, 1500);
   // The biases are observable: the estimate approaches the simulated ones.
   EXPECT_LT((s.last.gyro_bias - truth.sensors.gyro_bias).norm(), 1e-3);
@@ -141,6 +146,7 @@ TEST(BasePoseUkf, CameraLaterThanFusionDelayIsCountedAndDegrades) {
   EXPECT_GT(s.last.counters.camera_too_late, 300);
   EXPECT_EQ(s.last.counters.camera_accepted, 0);
   EXPECT_EQ(s.last.health, EstimatorHealth::kDegraded);
+  EXPECT_NE(s.last.reason.find("too late"), std::string::npos) << s.last.reason;
 }
 
 TEST(BasePoseUkf, RejectsNonFiniteAndOutlierCameraSamples) {
@@ -170,6 +176,162 @@ TEST(BasePoseUkf, RejectsNonFiniteAndOutlierCameraSamples) {
   EXPECT_LT(s.max_position_error, 0.02);
   EXPECT_LT(s.position_rmse, 0.005);
   EXPECT_EQ(s.last.health, EstimatorHealth::kOk);
+}
+
+// A frozen camera (the plant's `stuck` fault: the last pose repeated, bit for
+// bit, with fresh stamps) is no position aiding: rejected, health degraded.
+TEST(BasePoseUkf, StuckCameraIsRejectedAndDegrades) {
+  const auto truth = defaultTruth(4.5);
+  std::optional<CameraSample> frozen;
+  auto freeze = [&](TruthFrame& f) {
+    for (auto& c : f.camera) {
+      if (c.stamp < 3.0) {
+        frozen = c;
+        continue;
+      }
+      const double stamp = c.stamp;
+      c = *frozen;
+      c.stamp = stamp;
+    }
+  };
+  EstimatorHealth health_at_3_3 = EstimatorHealth::kOk;
+  const auto s = runBasePose(truth, basePoseParametersFor(truth), 1.0, freeze,
+                             [&](const TruthFrame& f, const BasePoseEstimate& o) {
+                               if (std::abs(f.time - 3.3) < 1e-9) health_at_3_3 = o.health;
+                             });
+  EXPECT_GT(s.last.counters.camera_rejected_stuck, 250);
+  EXPECT_EQ(health_at_3_3, EstimatorHealth::kDegraded);
+  EXPECT_EQ(s.last.health, EstimatorHealth::kDegraded);
+  EXPECT_NE(s.last.reason.find("camera stuck"), std::string::npos) << s.last.reason;
+  // Disabled (noise-free synthetic cameras): the frozen pose is not refused as stuck.
+  auto p = basePoseParametersFor(truth);
+  p.camera_stuck_after = 0;
+  EXPECT_EQ(runBasePose(truth, p, 1.0, freeze).last.counters.camera_rejected_stuck, 0);
+}
+
+// camera_stuck_after / imu_stuck_after are a debounce: a shorter run of
+// bit-identical samples (a driver repeating a frame) is fused as before.
+TEST(BasePoseUkf, ShortRunsOfIdenticalSamplesAreNotStuck) {
+  const auto truth = defaultTruth(5.0);
+  const auto p0 = basePoseParametersFor(truth);
+  ASSERT_EQ(p0.camera_stuck_after, 3);
+  ASSERT_EQ(p0.imu_stuck_after, 10);
+  for (int camera_repeats : {p0.camera_stuck_after - 1, p0.camera_stuck_after}) {
+    const int imu_repeats = camera_repeats == p0.camera_stuck_after ? p0.imu_stuck_after : p0.imu_stuck_after - 1;
+    SCOPED_TRACE("camera repeats " + std::to_string(camera_repeats) + ", IMU repeats " + std::to_string(imu_repeats));
+    long camera_count = 0, imu_count = 0, events = 0, imu_events = 0;
+    CameraSample last_camera;
+    ImuSample last_imu;
+    const auto s = runBasePose(truth, p0, 1.0, [&](TruthFrame& f) {
+      if (f.imu) {
+        // Every 200th IMU sample starts a run of imu_repeats copies.
+        const long k = imu_count++ % 200;
+        if (k >= 1 && k <= imu_repeats && f.time > 1.0) {
+          const double stamp = f.imu->stamp;
+          *f.imu = last_imu;
+          f.imu->stamp = stamp;
+          if (k == 1) ++imu_events;
+        } else {
+          last_imu = *f.imu;
+        }
+      }
+      for (auto& c : f.camera) {
+        const long k = camera_count++ % 50;
+        if (k >= 1 && k <= camera_repeats && c.stamp > 1.0) {
+          const double stamp = c.stamp;
+          c = last_camera;
+          c.stamp = stamp;
+          if (k == 1) ++events;
+        } else {
+          last_camera = c;
+        }
+      }
+    });
+    ASSERT_GT(events, 10);
+    ASSERT_GT(imu_events, 5);
+    if (camera_repeats < p0.camera_stuck_after) {
+      EXPECT_EQ(s.last.counters.camera_rejected_stuck, 0);
+      EXPECT_EQ(s.last.counters.imu_rejected_stuck, 0);
+    } else {
+      EXPECT_EQ(s.last.counters.camera_rejected_stuck, events);  // the last copy of each run
+      EXPECT_EQ(s.last.counters.imu_rejected_stuck, imu_events);
+    }
+    EXPECT_EQ(s.last.health, EstimatorHealth::kOk) << s.last.reason;
+    EXPECT_LT(s.max_position_error, 0.02);
+  }
+}
+
+// Garbage camera samples (the plant's cycle NaN, +inf, -inf, 1e9 on every
+// field): the finite 1e9 ones are implausible and refused outright. They used
+// to be gated, and after reset_after_consecutive_rejections the filter
+// re-initialised at 1e9 m with health OK.
+TEST(BasePoseUkf, ImplausibleCameraSamplesAreRefusedAndNeverReinitialise) {
+  const auto truth = defaultTruth(4.0);
+  long n = 0;
+  double max_error_after = 0.0;
+  EstimatorHealth health_at_3_5 = EstimatorHealth::kOk;
+  long gated_before = -1;
+  const auto s = runBasePose(
+      truth, basePoseParametersFor(truth), 1.0,
+      [&](TruthFrame& f) {
+        for (auto& c : f.camera) {
+          if (c.stamp < 3.0) continue;
+          const double v = (n % 4 == 0) ? NAN : (n % 4 == 1) ? INFINITY : (n % 4 == 2) ? -INFINITY : 1e9;
+          ++n;
+          c.position_world.setConstant(v);
+          c.linear_velocity_world.setConstant(v);
+          c.angular_velocity_world.setConstant(v);
+          c.orientation_world.coeffs().setConstant(v);
+        }
+      },
+      [&](const TruthFrame& f, const BasePoseEstimate& o) {
+        if (f.time > 3.0) max_error_after = std::max(max_error_after, (o.position_world - f.base.position).norm());
+        if (std::abs(f.time - 3.5) < 1e-9) health_at_3_5 = o.health;
+        if (f.time <= 3.0) gated_before = o.counters.camera_gated;
+      });
+  ASSERT_GT(n, 100);
+  EXPECT_EQ(s.last.counters.resets_from_camera, 0);
+  EXPECT_GE(s.last.counters.camera_rejected_implausible, n / 4);
+  EXPECT_EQ(s.last.counters.camera_gated, gated_before) << "no garbage sample reaches the gate";
+  EXPECT_EQ(health_at_3_5, EstimatorHealth::kDegraded);
+  EXPECT_LT(max_error_after, 1.0) << "the estimate stays the IMU-only prediction, not the garbage";
+  EXPECT_NE(s.last.reason.find("implausible"), std::string::npos) << s.last.reason;
+  // A camera beyond the workspace bound is implausible even when the rest of the sample is fine.
+  auto p = basePoseParametersFor(truth);
+  p.camera_workspace_bound = 0.05;
+  const auto far = runBasePose(truth, p, 1.0);
+  EXPECT_EQ(far.last.counters.camera_accepted, 0);
+  EXPECT_GT(far.last.counters.camera_rejected_implausible, 0);
+}
+
+// A frozen IMU (the last sample repeated with fresh stamps) is no IMU: the
+// samples are rejected, the IMU times out and the health is failed.
+TEST(BasePoseUkf, StuckImuIsRejectedAndFails) {
+  const auto truth = defaultTruth(3.5);
+  std::optional<ImuSample> frozen;
+  double failed_at = -1.0;
+  const auto s = runBasePose(
+      truth, basePoseParametersFor(truth), 1.0,
+      [&](TruthFrame& f) {
+        if (!f.imu) return;
+        if (f.imu->stamp < 3.0) {
+          frozen = *f.imu;
+          return;
+        }
+        const double stamp = f.imu->stamp;
+        *f.imu = *frozen;
+        f.imu->stamp = stamp;
+      },
+      [&](const TruthFrame& f, const BasePoseEstimate& o) {
+        if (failed_at < 0.0 && f.time > 3.0 && o.health == EstimatorHealth::kFailed) failed_at = f.time;
+      });
+  EXPECT_GT(s.last.counters.imu_rejected_stuck, 100);
+  EXPECT_EQ(s.last.health, EstimatorHealth::kFailed);
+  EXPECT_NE(s.last.reason.find("IMU stuck"), std::string::npos) << s.last.reason;
+  // imu_stuck_after samples at 400 Hz, then imu_timeout.
+  const auto p = basePoseParametersFor(truth);
+  EXPECT_GT(failed_at, 3.0 + p.imu_timeout);
+  EXPECT_LT(failed_at, 3.0 + p.imu_stuck_after / p.nominal_imu_rate_hz + p.imu_timeout + 0.01);
 }
 
 TEST(BasePoseUkf, LatencyCompensationBeatsFusingOnArrival) {

@@ -99,6 +99,11 @@ struct BasePoseUkfParameters {
   // a finite sample outside it (a corrupted frame, e.g. 1e9) is rejected and counted.
   double max_angular_rate = 35.0;     // [rad/s] per axis
   double max_specific_force = 160.0;  // [m/s^2] per axis
+  // Frozen IMU: a real IMU's noise never repeats a sample bit for bit. After
+  // this many bit-identical samples in a row (gyro and accelerometer, fresh
+  // stamps) the samples are rejected as stuck, so the IMU times out (health
+  // failed); 0 disables (noise-free synthetic IMUs).
+  int imu_stuck_after = 10;
   // Lever-arm compensation uses d(omega)/dt from the gyro, low-pass filtered.
   bool compensate_imu_lever_arm = true;
   double angular_acceleration_time_constant = 0.02;  // [s]
@@ -115,6 +120,17 @@ struct BasePoseUkfParameters {
   // After this many consecutive gated camera samples the pose and velocity are
   // re-initialised from the camera (biases kept); 0 disables.
   int reset_after_consecutive_rejections = 40;
+  // Plausibility of a camera sample, checked on arrival: a sample beyond it
+  // (garbage such as 1e9) is refused outright, never fused, gated or counted
+  // toward the re-initialisation above, so the camera counts as lost (health
+  // degraded) instead of the filter restarting at a garbage pose.
+  double camera_workspace_bound = 100.0;  // [m] largest plausible |x|, |y|, |z| of the camera position
+  double camera_max_speed = 50.0;         // [m/s] per axis; angular velocity: max_angular_rate
+  // Frozen camera: a tracking camera's noise never repeats a pose bit for bit.
+  // After this many bit-identical poses in a row with fresh stamps the samples
+  // are rejected as stuck (the camera counts as lost); 0 disables (noise-free
+  // synthetic cameras).
+  int camera_stuck_after = 3;
 
   // AHRS tilt aiding (gravity direction from the IMU's own orientation), used
   // only while the camera is lost when ahrs_tilt_only_without_camera.
@@ -132,6 +148,9 @@ struct BasePoseUkfParameters {
 
   // Latency handling.
   bool compensate_latency = true;  // false: fuse each camera sample as if taken on arrival
+  // A camera sample older than the fusion horizon when it arrives is too late
+  // to fuse (counted camera_too_late): a camera delayed beyond fusion_delay
+  // counts as lost (health degraded, reason "too late").
   double fusion_delay = 0.04;      // [s] >= the largest expected camera latency
   std::size_t imu_buffer_capacity = 256;    // samples kept for fusion and output prediction
   std::size_t camera_queue_capacity = 32;
@@ -154,9 +173,12 @@ struct BasePoseCounters {
   long imu_rejected_non_finite = 0;
   long imu_rejected_out_of_order = 0;
   long imu_rejected_out_of_range = 0;  // finite but beyond max_angular_rate / max_specific_force
+  long imu_rejected_stuck = 0;         // bit-identical to the previous ones (imu_stuck_after)
   long imu_dropped_buffer_full = 0;
   long camera_accepted = 0;
   long camera_rejected_non_finite = 0;
+  long camera_rejected_implausible = 0;  // beyond camera_workspace_bound / camera_max_speed, non-unit quaternion
+  long camera_rejected_stuck = 0;        // bit-identical pose repeated (camera_stuck_after)
   long camera_gated = 0;
   long camera_too_late = 0;
   long camera_dropped_queue_full = 0;
@@ -235,6 +257,18 @@ class BasePoseUkf {
   double last_camera_accepted_ = -1e300;
   double last_camera_processed_stamp_ = -1e300;  // newest camera stamp fused or gated
   int consecutive_camera_rejections_ = 0;
+  // Frozen-sensor detection: previous sample received and the run of bit-identical ones.
+  bool have_last_camera_received_ = false;
+  CameraSample last_camera_received_;
+  int camera_identical_run_ = 0;
+  bool have_last_imu_received_ = false;
+  ImuSample last_imu_received_;
+  int imu_identical_run_ = 0;
+  bool imu_stuck_ = false;
+  // Why the last camera sample that was not fused was refused, and its stamp (health reason).
+  enum class CameraRefusal { none, gated, too_late, implausible, stuck };
+  CameraRefusal last_camera_refusal_ = CameraRefusal::none;
+  double last_camera_refusal_stamp_ = -1e300;
   long fused_imu_samples_ = 0;
   BasePoseEstimate output_;
 };
