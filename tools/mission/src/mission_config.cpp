@@ -52,7 +52,8 @@ E pick(const Reader& r, const YAML::Node& n, const std::string& key, const std::
 }
 
 const std::map<std::string, WaitCondition> kWaits = {
-    {"jets_lit", WaitCondition::JetsLit}, {"jets_off", WaitCondition::JetsOff},   {"landed", WaitCondition::Landed},
+    {"jets_lit", WaitCondition::JetsLit}, {"jets_off", WaitCondition::JetsOff},
+    {"jets_stopped", WaitCondition::JetsStopped},   {"landed", WaitCondition::Landed},
     {"armed", WaitCondition::Armed},      {"disarmed", WaitCondition::Disarmed}, {"time", WaitCondition::Time}};
 const std::map<std::string, SafetyCommandKind> kCommands = {{"arm", SafetyCommandKind::Arm},
                                                             {"disarm", SafetyCommandKind::Disarm},
@@ -62,6 +63,9 @@ const std::map<std::string, AbortCondition> kAborts = {{"jets_shutdown", AbortCo
                                                        {"land", AbortCondition::Land},
                                                        {"controller_failed", AbortCondition::ControllerFailed},
                                                        {"jet_fault", AbortCondition::JetFault}};
+
+const std::map<std::string, ExpectedAction> kExpects = {{"land", ExpectedAction::Land},
+                                                        {"jets_shutdown", ExpectedAction::JetsShutdown}};
 
 template <class E>
 std::string nameOf(const std::map<std::string, E>& m, E e) {
@@ -75,6 +79,7 @@ std::string nameOf(const std::map<std::string, E>& m, E e) {
 std::string toString(WaitCondition c) { return nameOf(kWaits, c); }
 std::string toString(SafetyCommandKind c) { return nameOf(kCommands, c); }
 std::string toString(AbortCondition c) { return nameOf(kAborts, c); }
+std::string toString(ExpectedAction a) { return nameOf(kExpects, a); }
 
 std::string MissionStep::describe() const {
   std::ostringstream s;
@@ -91,6 +96,21 @@ std::string MissionStep::describe() const {
       s << "wait " << toString(condition) << " (" << (condition == WaitCondition::Time ? "" : "timeout ") << timeout_s
         << " s)";
       break;
+    case StepKind::Fault:
+      s << "fault " << fault_target << " " << fault_kind;
+      if (fault_magnitude != 0.0) s << " magnitude " << fault_magnitude;
+      if (fault_duration_s > 0.0) s << " for " << fault_duration_s << " s";
+      if (fault_delay_s > 0.0) s << " in " << fault_delay_s << " s";
+      break;
+    case StepKind::Expect: {
+      s << "expect " << toString(expect_action);
+      if (!expect_rules.empty()) {
+        s << " from";
+        for (std::size_t i = 0; i < expect_rules.size(); ++i) s << (i ? " / " : " ") << expect_rules[i];
+      }
+      s << " (timeout " << timeout_s << " s)";
+      break;
+    }
   }
   return s.str();
 }
@@ -121,8 +141,10 @@ MissionConfig parseMissionConfig(const YAML::Node& mission, const std::string& f
     if (!s.IsMap()) r.fail(s, "a mission step must be a mapping");
     MissionStep step;
     step.line = static_cast<int>(s.Mark().line + 1);
-    const int kinds = (s["transition"] ? 1 : 0) + (s["safety_command"] ? 1 : 0) + (s["wait"] ? 1 : 0);
-    if (kinds != 1) r.fail(s, "a mission step needs exactly one of 'transition', 'safety_command', 'wait'");
+    const int kinds = (s["transition"] ? 1 : 0) + (s["safety_command"] ? 1 : 0) + (s["wait"] ? 1 : 0) +
+                      (s["fault"] ? 1 : 0) + (s["expect"] ? 1 : 0);
+    if (kinds != 1)
+      r.fail(s, "a mission step needs exactly one of 'transition', 'safety_command', 'wait', 'fault', 'expect'");
     if (s["transition"]) {
       r.allowOnly(s, "a transition step", {"transition", "components"});
       step.kind = StepKind::Transition;
@@ -149,6 +171,30 @@ MissionConfig parseMissionConfig(const YAML::Node& mission, const std::string& f
       step.kind = StepKind::SafetyCommand;
       step.command = pick(r, s["safety_command"], "safety_command", kCommands);
       step.timeout_s = r.num(s, "timeout", 5.0);
+      if (step.timeout_s <= 0) r.fail(s["timeout"], "timeout must be > 0 (simulated seconds)");
+    } else if (s["fault"]) {
+      r.allowOnly(s, "a fault step", {"fault", "kind", "duration", "magnitude", "delay", "service"});
+      step.kind = StepKind::Fault;
+      step.fault_target = r.scalar(s["fault"], "fault");
+      if (step.fault_target.empty()) r.fail(s["fault"], "'fault' names the plant's fault target (imu, jet_0, tether, ...)");
+      if (!s["kind"]) r.fail(s, "a fault step needs 'kind' (off, flameout, snag, ...: docs/plant_node.md)");
+      step.fault_kind = r.scalar(s["kind"], "kind");
+      step.fault_duration_s = r.num(s, "duration", 0.0);
+      if (step.fault_duration_s < 0) r.fail(s["duration"], "duration must be >= 0 (simulated seconds, 0 = permanent)");
+      step.fault_magnitude = r.num(s, "magnitude", 0.0);
+      step.fault_delay_s = r.num(s, "delay", 0.0);
+      if (step.fault_delay_s < 0) r.fail(s["delay"], "delay must be >= 0 (simulated seconds)");
+      if (s["service"]) step.fault_service = r.scalar(s["service"], "service");
+    } else if (s["expect"]) {
+      r.allowOnly(s, "an expect step", {"expect", "rules", "timeout"});
+      step.kind = StepKind::Expect;
+      step.expect_action = pick(r, s["expect"], "expected action", kExpects);
+      if (const YAML::Node rules = s["rules"]) {
+        if (!rules.IsSequence()) r.fail(rules, "'rules' must be a list of rule names");
+        for (const auto& n : rules) step.expect_rules.push_back(r.scalar(n, "rules"));
+      }
+      if (!s["timeout"]) r.fail(s, "an expect step needs 'timeout' (simulated seconds)");
+      step.timeout_s = r.num(s, "timeout", 0.0);
       if (step.timeout_s <= 0) r.fail(s["timeout"], "timeout must be > 0 (simulated seconds)");
     } else {
       r.allowOnly(s, "a wait step", {"wait", "timeout"});

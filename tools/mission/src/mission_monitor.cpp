@@ -162,6 +162,8 @@ bool MissionMonitor::holds(WaitCondition c) const {
       return allJets([](std::uint8_t s) { return s == codes::kJetIdle || s == codes::kJetRunning; });
     case WaitCondition::JetsOff:
       return allJets([](std::uint8_t s) { return s == codes::kJetOff; });
+    case WaitCondition::JetsStopped:
+      return allJets([](std::uint8_t s) { return s == codes::kJetOff || s == codes::kJetFault; });
     case WaitCondition::Landed:
       return phase_ && *phase_ == codes::kPhaseLanded;
     case WaitCondition::Armed:
@@ -172,6 +174,25 @@ bool MissionMonitor::holds(WaitCondition c) const {
       return false;
   }
   return false;
+}
+
+std::optional<SafetyEventRecord> MissionMonitor::firedSince(double since_s, std::uint8_t min_action,
+                                                            const std::vector<std::string>& rules,
+                                                            std::vector<SafetyEventRecord>* others) const {
+  std::lock_guard<std::mutex> l(mutex_);
+  auto matches = [&](const std::string& rule) {
+    if (rules.empty()) return true;
+    for (const auto& r : rules)
+      if (rule == r || (r.find('[') == std::string::npos && rule.rfind(r + "[", 0) == 0)) return true;
+    return false;
+  };
+  if (others) others->clear();
+  for (const auto& e : stats_.safety_events) {
+    if (e.kind != "fired" || e.t < since_s) continue;
+    if (e.action >= min_action && matches(e.rule)) return e;
+    if (others) others->push_back(e);
+  }
+  return std::nullopt;
 }
 
 std::optional<std::string> MissionMonitor::abortReason(const std::vector<AbortCondition>& conditions) const {

@@ -7,6 +7,7 @@
 #include <ironflight_msgs/msg/SafetyCommandPubSubTypes.h>
 #include <ironflight_msgs/msg/SafetyEventPubSubTypes.h>
 #include <ironflight_msgs/msg/SafetyStatusPubSubTypes.h>
+#include <ironflight_msgs/srv/InjectFaultPubSubTypes.h>
 #include <nav_msgs/msg/OdometryPubSubTypes.h>
 #include <rosgraph_msgs/msg/ClockPubSubTypes.h>
 
@@ -14,6 +15,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -204,6 +206,79 @@ struct MissionRunner::Impl {
                      "/safety/status " + toString(confirm) + " after " + toString(step.command));
   }
 
+  // Requests a plant fault over its inject_fault service, starting
+  // fault_delay_s after the latest simulated time seen here (a start already
+  // past takes effect at the plant's next tick).
+  std::string runFault(const MissionStep& step) {
+    using Srv = ironflight_msgs::srv::InjectFault_RequestPubSubType;
+    using SrvReply = ironflight_msgs::srv::InjectFault_ResponsePubSubType;
+    auto& client = fault_clients[step.fault_service];
+    if (!client) client = node.createClient<Srv, SrvReply>(step.fault_service);
+    auto* c = static_cast<Client<Srv, SrvReply>*>(client.get());
+    const auto t0 = SteadyClock::now();
+    while (!c->serviceIsReady()) {
+      if (secondsSince(t0) > 10.0) return "no server on " + step.fault_service + " (is the plant running?)";
+      if (auto s = stopReason()) return *s;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    const double now = monitor.now().value_or(0.0);
+    const double start = now + step.fault_delay_s;
+    ironflight_msgs::srv::InjectFault_Request req;
+    auto& f = req.fault();
+    f.header().stamp(toTimeMsg(now));
+    f.target(step.fault_target);
+    f.kind(step.fault_kind);
+    f.start_time(toTimeMsg(start));
+    const auto d_ns = static_cast<std::int64_t>(std::llround(step.fault_duration_s * 1e9));
+    f.duration().sec(static_cast<std::int32_t>(d_ns / 1000000000));
+    f.duration().nanosec(static_cast<std::uint32_t>(d_ns % 1000000000));
+    f.magnitude(step.fault_magnitude);
+    const auto reply = c->call(req, std::chrono::seconds(5));
+    if (!reply) return "no reply from " + step.fault_service + " within 5 s";
+    *options->out << "[mission] fault " << step.fault_target << " " << step.fault_kind << " from t=" << num(start)
+                  << " s: " << (reply->accepted() ? "accepted" : "REFUSED") << " (" << reply->message() << ")"
+                  << std::endl;
+    if (!reply->accepted()) return "the plant refused the fault: " + reply->message();
+    last_fault_start = start;
+    abort_active = false;  // the fault is deliberate: what it causes is for the expect step to judge
+    return "";
+  }
+
+  // Waits for the supervisor's expected action, counted from the previous
+  // step: the fault's start after a fault step, else the simulated time the
+  // previous step began (e.g. a deactivate transition). From here on the
+  // abort conditions are not checked: the action is the point.
+  std::string runExpect(const MissionStep& step, std::string* note) {
+    abort_active = false;
+    const std::uint8_t min_action =
+        step.expect_action == ExpectedAction::Land ? codes::kActionLand : codes::kActionJetsShutdown;
+    const double since = previous_was_fault && last_fault_start ? *last_fault_start
+                                                                : previous_step_start.value_or(0.0);
+    const std::optional<double> fault_start = previous_was_fault ? last_fault_start : std::nullopt;
+    std::optional<SafetyEventRecord> hit;
+    const std::string why = waitUntil(
+        [&] {
+          hit = monitor.firedSince(since, min_action, step.expect_rules);
+          return hit.has_value();
+        },
+        step.timeout_s, false, step.describe());
+    if (!why.empty()) {
+      std::vector<SafetyEventRecord> others;
+      monitor.firedSince(since, min_action, step.expect_rules, &others);
+      std::string fired;
+      for (const auto& e : others)
+        fired += (fired.empty() ? "" : ", ") + e.rule + " " + actionName(e.action) + " at t=" + num(e.t) + " s";
+      return why + "; fired instead: " + (fired.empty() ? "nothing" : fired);
+    }
+    std::ostringstream m;
+    m << hit->rule << " " << actionName(hit->action) << " at t=" << hit->t << " s";
+    if (fault_start) m << ", " << (hit->t - *fault_start) << " s after the fault";
+    else m << ", " << (hit->t - since) << " s after the previous step began";
+    *note = m.str();
+    *options->out << "[mission] expected action seen: " << *note << std::endl;
+    return "";
+  }
+
   MissionSummary run(const MissionRunOptions& o) {
     options = &o;
     wall_start = SteadyClock::now();
@@ -218,8 +293,11 @@ struct MissionRunner::Impl {
       rec.sim_start_s = monitor.now().value_or(kNaN);
       *options->out << "[mission] step " << (records.size() + 1) << "/" << mission.steps.size() << ": "
                     << rec.step << "  (" << launch.file << ":" << step.line << ")" << std::endl;
-      std::string why;
+      std::string why, note;
+      const std::optional<double> step_start = monitor.now();
       switch (step.kind) {
+        case StepKind::Fault: why = runFault(step); break;
+        case StepKind::Expect: why = runExpect(step, &note); break;
         case StepKind::Transition: why = runTransition(step); break;
         case StepKind::SafetyCommand: why = runSafetyCommand(step); break;
         case StepKind::Wait:
@@ -230,11 +308,14 @@ struct MissionRunner::Impl {
                             "wait " + toString(step.condition));
           break;
       }
-      if (step.kind == StepKind::Wait && wait_started) rec.sim_start_s = *wait_started;
+      if ((step.kind == StepKind::Wait || step.kind == StepKind::Expect) && wait_started)
+        rec.sim_start_s = *wait_started;
       rec.sim_end_s = monitor.now().value_or(kNaN);
       rec.ok = why.empty();
-      rec.message = why;
+      rec.message = why.empty() ? note : why;
       records.push_back(rec);
+      previous_step_start = step_start;
+      previous_was_fault = step.kind == StepKind::Fault;
       if (!why.empty()) {
         failure = why + " (step " + std::to_string(records.size()) + " '" + rec.step + "', " + launch.file + ":" +
                   std::to_string(step.line) + ")";
@@ -258,6 +339,10 @@ struct MissionRunner::Impl {
   const MissionRunOptions* options = nullptr;
   SteadyClock::time_point wall_start, last_progress;
   bool abort_active = true;
+  std::map<std::string, std::shared_ptr<ClientBase>> fault_clients;  // by service name
+  std::optional<double> last_fault_start;  // simulated start of the last requested fault
+  std::optional<double> previous_step_start;  // simulated time the previous step began
+  bool previous_was_fault = false;
   std::optional<double> wait_started;  // simulated time the last wait started counting from
 };
 

@@ -85,7 +85,8 @@ TEST(MissionConfig, ErrorsNameFileAndLine) {
   EXPECT_NE(w.find("jets_lit"), std::string::npos) << w;
   // two kinds in one step
   EXPECT_EQ(errorOf("mission:\n  steps:\n    - {safety_command: arm, wait: armed, timeout: 1}\n"),
-            "test.yaml:8: a mission step needs exactly one of 'transition', 'safety_command', 'wait'");
+            "test.yaml:8: a mission step needs exactly one of 'transition', 'safety_command', 'wait', 'fault', "
+            "'expect'");
   // negative timeout: the line of the value
   EXPECT_EQ(errorOf("mission:\n  steps:\n    - wait: jets_off\n      timeout: -1\n"),
             "test.yaml:9: timeout must be > 0 (simulated seconds)");
@@ -126,4 +127,51 @@ TEST(MissionConfig, TheShippedTakeoffSquareConfigParses) {
   for (const auto& s : m.steps) waits_landed |= s.kind == StepKind::Wait && s.condition == WaitCondition::Landed;
   EXPECT_TRUE(waits_landed);
   EXPECT_FALSE(m.abort_on.empty());
+}
+
+TEST(MissionConfig, ParsesFaultAndExpectSteps) {
+  const auto m = parse(
+      "mission:\n"                                                                          // 6
+      "  steps:\n"                                                                          // 7
+      "    - {fault: imu, kind: 'off'}\n"                                                   // 8
+      "    - {fault: jet_0, kind: thrust_loss, magnitude: 0.3, duration: 2, delay: 0.5}\n"  // 9
+      "    - {expect: jets_shutdown, rules: [estimator_unhealthy, 'jet_fault[0]'], timeout: 1}\n"  // 10
+      "    - {expect: land, timeout: 2.5}\n");                                              // 11
+  ASSERT_EQ(m.steps.size(), 4u);
+  EXPECT_EQ(m.steps[0].kind, StepKind::Fault);
+  EXPECT_EQ(m.steps[0].fault_target, "imu");
+  EXPECT_EQ(m.steps[0].fault_kind, "off");
+  EXPECT_EQ(m.steps[0].fault_duration_s, 0.0);
+  EXPECT_EQ(m.steps[0].fault_service, "/plant/inject_fault");
+  EXPECT_EQ(m.steps[1].fault_magnitude, 0.3);
+  EXPECT_EQ(m.steps[1].fault_duration_s, 2.0);
+  EXPECT_EQ(m.steps[1].fault_delay_s, 0.5);
+  EXPECT_EQ(m.steps[1].describe(), "fault jet_0 thrust_loss magnitude 0.3 for 2 s in 0.5 s");
+  EXPECT_EQ(m.steps[2].kind, StepKind::Expect);
+  EXPECT_EQ(m.steps[2].expect_action, ExpectedAction::JetsShutdown);
+  EXPECT_EQ(m.steps[2].expect_rules, (std::vector<std::string>{"estimator_unhealthy", "jet_fault[0]"}));
+  EXPECT_EQ(m.steps[2].timeout_s, 1.0);
+  EXPECT_EQ(m.steps[2].line, 10);
+  EXPECT_EQ(m.steps[3].expect_action, ExpectedAction::Land);
+  EXPECT_TRUE(m.steps[3].expect_rules.empty());
+  EXPECT_EQ(m.steps[3].describe(), "expect land (timeout 2.5 s)");
+}
+
+TEST(MissionConfig, FaultAndExpectErrorsNameTheLine) {
+  EXPECT_EQ(errorOf("mission:\n  steps:\n    - {fault: imu}\n"),
+            "test.yaml:8: a fault step needs 'kind' (off, flameout, snag, ...: docs/plant_node.md)");
+  EXPECT_EQ(errorOf("mission:\n  steps:\n    - {fault: imu, kind: 'off', delay: -1}\n"),
+            "test.yaml:8: delay must be >= 0 (simulated seconds)");
+  EXPECT_EQ(errorOf("mission:\n  steps:\n    - {fault: imu, kind: 'off', start: 3}\n"),
+            "test.yaml:8: unknown key 'start' in a fault step (allowed: delay, duration, fault, kind, magnitude, "
+            "service)");
+  EXPECT_EQ(errorOf("mission:\n  steps:\n    - {expect: explode, timeout: 1}\n"),
+            "test.yaml:8: unknown expected action 'explode' (jets_shutdown, land)");
+  EXPECT_EQ(errorOf("mission:\n  steps:\n    - {expect: land}\n"),
+            "test.yaml:8: an expect step needs 'timeout' (simulated seconds)");
+  EXPECT_EQ(errorOf("mission:\n  steps:\n    - {expect: land, rules: estimator_stale, timeout: 1}\n"),
+            "test.yaml:8: 'rules' must be a list of rule names");
+  EXPECT_EQ(errorOf("mission:\n  steps:\n    - {expect: land, wait: time, timeout: 1}\n"),
+            "test.yaml:8: a mission step needs exactly one of 'transition', 'safety_command', 'wait', 'fault', "
+            "'expect'");
 }

@@ -97,6 +97,12 @@ TEST(MissionMonitor, ConditionsAndAbortReasons) {
   m.setJetStates(2.0, {2, 3, 1, 3});
   EXPECT_FALSE(m.holds(WaitCondition::JetsLit));
   EXPECT_FALSE(m.holds(WaitCondition::JetsOff));
+  EXPECT_FALSE(m.holds(WaitCondition::JetsStopped));
+  m.setJetStates(2.5, {codes::kJetFault, codes::kJetOff, codes::kJetOff, codes::kJetOff});
+  EXPECT_TRUE(m.holds(WaitCondition::JetsStopped));  // a failed turbine stays FAULT
+  EXPECT_FALSE(m.holds(WaitCondition::JetsOff));
+  m.setJetStates(2.6, {codes::kJetFault, codes::kJetStopping, codes::kJetOff, codes::kJetOff});
+  EXPECT_FALSE(m.holds(WaitCondition::JetsStopped));
   m.setJetStates(3.0, {2, 3, 3, 2});
   EXPECT_TRUE(m.holds(WaitCondition::JetsLit));
   EXPECT_FALSE(m.holds(WaitCondition::Armed));
@@ -132,6 +138,28 @@ TEST(MissionMonitor, JetsShutdownEventAbortsEvenIfTheStatusWasMissed) {
   // depend on which of the two messages arrived first.
   EXPECT_EQ(*r, "safety action JETS_SHUTDOWN (rules: orientation_error)");
   EXPECT_EQ(m.statistics().safety_events.size(), 1u);
+}
+
+TEST(MissionMonitor, FiredSinceMatchesActionRuleAndTime) {
+  MissionMonitor m;
+  m.addSafetyEvent({1.0, "estimator_unhealthy", codes::kActionJetsShutdown, "fired", 1, 0});    // before the fault
+  m.addSafetyEvent({2.1, "crane_distance", codes::kActionLand, "fired", 1.1, 1.0});            // too mild
+  m.addSafetyEvent({2.2, "jet_fault[1]", codes::kActionJetsShutdown, "cleared", 0, 0});        // not fired
+  m.addSafetyEvent({2.3, "jet_fault[0]", codes::kActionJetsShutdown, "fired", 1, 0});
+  std::vector<SafetyEventRecord> others;
+  auto e = m.firedSince(2.0, codes::kActionJetsShutdown, {"jet_fault"}, &others);
+  ASSERT_TRUE(e);  // a name without [..] matches every instance
+  EXPECT_EQ(e->rule, "jet_fault[0]");
+  EXPECT_DOUBLE_EQ(e->t, 2.3);
+  ASSERT_EQ(others.size(), 1u);  // what fired before it since the fault, for the failure message
+  EXPECT_EQ(others[0].rule, "crane_distance");
+  EXPECT_FALSE(m.firedSince(2.0, codes::kActionJetsShutdown, {"jet_fault[1]"}));   // exact instance
+  EXPECT_FALSE(m.firedSince(2.0, codes::kActionJetsShutdown, {"estimator_unhealthy"}));  // only before 2.0
+  EXPECT_TRUE(m.firedSince(0.5, codes::kActionJetsShutdown, {"estimator_unhealthy"}));
+  auto land = m.firedSince(2.0, codes::kActionLand, {});  // any rule, LAND or worse
+  ASSERT_TRUE(land);
+  EXPECT_EQ(land->rule, "crane_distance");
+  EXPECT_FALSE(m.firedSince(2.4, codes::kActionLand, {}));
 }
 
 TEST(MissionMonitor, ProgressLine) {

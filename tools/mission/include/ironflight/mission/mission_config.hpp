@@ -26,12 +26,16 @@ struct MissionConfigError : framework::LaunchError {
   using framework::LaunchError::LaunchError;
 };
 
-enum class StepKind { Transition, SafetyCommand, Wait };
+enum class StepKind { Transition, SafetyCommand, Wait, Fault, Expect };
+
+// The safety action an `expect` step waits for (at least this severe).
+enum class ExpectedAction { Land, JetsShutdown };
 
 // What a wait step waits for (all observed on the graph, see MissionMonitor).
 enum class WaitCondition {
   JetsLit,   // /jets/telemetry: every turbine IDLE or RUNNING
   JetsOff,   // /jets/telemetry: every turbine OFF
+  JetsStopped,  // /jets/telemetry: every turbine OFF or FAULT (a failed turbine stays FAULT)
   Landed,    // /flight/reference phase PHASE_LANDED
   Armed,     // /safety/status armed
   Disarmed,  // /safety/status not armed
@@ -54,7 +58,19 @@ struct MissionStep {
   std::vector<std::string> components;  // Transition: launch component names ("all" expanded, in listed order)
   SafetyCommandKind command = SafetyCommandKind::Arm;  // SafetyCommand
   WaitCondition condition = WaitCondition::JetsLit;    // Wait
-  // Wait: simulated seconds before the step fails. SafetyCommand: simulated
+  // Fault: a plant fault requested over the plant's inject_fault service,
+  // starting `fault_delay_s` simulated seconds after the step runs.
+  std::string fault_target, fault_kind;            // plant names: imu, jet_0, tether, ...; off, flameout, snag, ...
+  double fault_duration_s = 0.0;                   // 0 = permanent
+  double fault_magnitude = 0.0;                    // kind specific (docs/plant_node.md)
+  double fault_delay_s = 0.0;
+  std::string fault_service = "/plant/inject_fault";
+  // Expect: a /safety/events record `fired` with at least `expect_action`,
+  // from one of `expect_rules` (a name without [..] matches every instance;
+  // empty: any rule), stamped at or after the last fault's start.
+  ExpectedAction expect_action = ExpectedAction::JetsShutdown;
+  std::vector<std::string> expect_rules;
+  // Wait / Expect: simulated seconds before the step fails. SafetyCommand: simulated
   // seconds for /safety/status to confirm arm / disarm (default 5).
   double timeout_s = 0.0;
   int line = 0;
@@ -82,5 +98,6 @@ MissionConfig missionFromLaunchConfig(const framework::LaunchConfig& launch);
 std::string toString(WaitCondition c);
 std::string toString(SafetyCommandKind c);
 std::string toString(AbortCondition c);
+std::string toString(ExpectedAction a);
 
 }  // namespace ironflight::mission

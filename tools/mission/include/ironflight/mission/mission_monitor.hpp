@@ -101,6 +101,13 @@ class MissionMonitor {
   bool holds(WaitCondition c) const;
   // The first of `conditions` that holds, as a reason ("safety action JETS_SHUTDOWN (rules: ...)").
   std::optional<std::string> abortReason(const std::vector<AbortCondition>& conditions) const;
+  // The first /safety/events record `fired` at or after `since_s` with an
+  // action at least `min_action` whose rule matches one of `rules` ("rule"
+  // matches "rule" and every "rule[..]"; empty: any rule). `others` (if given)
+  // gets every other record fired since then, for a failure message.
+  std::optional<SafetyEventRecord> firedSince(double since_s, std::uint8_t min_action,
+                                              const std::vector<std::string>& rules,
+                                              std::vector<SafetyEventRecord>* others = nullptr) const;
   // `[mission] t=12.3 s  phase takeoff  alpha 0.42  z 0.64 m (ref 0.64)  att.err 1.2 deg  jets RUNNING x4  safety NONE armed`
   std::string progressLine() const;
   // Scores pending ground-truth samples against the last reference (hold) and returns the figures.
