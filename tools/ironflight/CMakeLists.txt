@@ -1,5 +1,5 @@
 ironflight_add_program(ironflight
-  SOURCES main.cpp cli_common.cpp cli_graph.cpp cli_lifecycle.cpp cli_launch.cpp components.cpp
+  SOURCES main.cpp cli_common.cpp cli_graph.cpp cli_lifecycle.cpp cli_launch.cpp cli_params.cpp components.cpp
   LIBS ironflight_framework ironflight_demo_components ironflight_plant_node ironflight_jet_control_node ironflight_safety_supervisor
     ironflight_base_estimator_node ironflight_thrust_estimator_node ironflight_flight_controller_node
     ironflight_mission ironflight_recorder ironflight_report)
@@ -9,3 +9,11 @@ ironflight_add_test(test_cli
   LIBS ironflight_test_support
   LABEL integration TIMEOUT 180)
 add_dependencies(test_cli ironflight)
+
+# Shipped launch configs load; docs/parameters.md and docs/architecture.{dot,svg} agree with the code.
+ironflight_add_test(test_docs_and_configs
+  SOURCES test/test_docs_and_configs.cpp components.cpp
+  LIBS ironflight_test_support ironflight_demo_components ironflight_plant_node ironflight_jet_control_node
+    ironflight_safety_supervisor ironflight_base_estimator_node ironflight_thrust_estimator_node
+    ironflight_flight_controller_node ironflight_mission_core
+  LABEL fast TIMEOUT 120)

@@ -39,5 +39,6 @@ int nodeCommand(const std::vector<std::string>& args);
 int topicCommand(const std::vector<std::string>& args);
 int lifecycleCommand(const std::vector<std::string>& args);
 int launchCommand(const std::vector<std::string>& args);
+int paramsCommand(const std::vector<std::string>& args);
 
 }  // namespace ironflight::cli

@@ -20,6 +20,8 @@ commands:
                            record topics into a rosbag2 bag (sqlite3, Humble layout)
   bag info DIR             what 'ros2 bag info' prints
   report BAG_DIR [-o DIR]  flight report (PNG plots + report.html) from a recording
+  params [TYPE ...] [--markdown|--names]
+                           the parameters each component type declares (docs/parameters.md)
 
 Run 'ironflight <command> --help' for a command's options.
 Environment: ROS_DOMAIN_ID (domain), ROS_LOCALHOST_ONLY, IRONFLIGHT_ROS_DISTRO (humble|jazzy).
@@ -42,6 +44,7 @@ int main(int argc, char** argv) {
     if (cmd == "record") return ironflight::cli::recordCommand(rest);
     if (cmd == "bag") return ironflight::cli::bagCommand(rest);
     if (cmd == "report") return ironflight::cli::reportCommand(rest);
+    if (cmd == "params") return ironflight::cli::paramsCommand(rest);
     std::cerr << "ironflight: unknown command '" << cmd << "'\n\n" << kUsage;
     return 2;
   } catch (const ironflight::cli::UsageError& e) {
