@@ -86,6 +86,7 @@ class JetControlNode : public LifecycleNode {
             input_.telemetry[i].krpm = t.rpm()[i] / 1000.0;
             input_.telemetry[i].thrust = t.thrust_measured()[i];
             input_.telemetry[i].status = fromTelemetryState(t.state()[i]);
+            input_.telemetry[i].throttle = t.throttle()[i];  // what the ECU applies (stuck-throttle check)
             input_.telemetry[i].stamp = now;
           }
         });

@@ -66,6 +66,11 @@ void SafetySnapshot::setThrustEstimate(std::size_t jet, double thrust, double va
   j.thrust_variance = variance;
   j.estimate_stamp = stamp;
 }
+void SafetySnapshot::setJetCommand(std::size_t jet, bool stop_commanded, double stamp) {
+  JetInput& j = jets.at(jet);
+  j.stop_commanded = stop_commanded;
+  j.command_stamp = stamp;
+}
 void SafetySnapshot::setRopeTension(double tension, double stamp) {
   rope_tension = tension;
   rope_tension_stamp = stamp;
@@ -210,6 +215,8 @@ void SafetyMonitor::initialize(const SafetyParameters& parameters) {
   condition_since_.assign(rules_.size(), 0.0);
   for (auto& w : command_window_) w.clear();
   degraded_since_ = kNever;
+  stopped_by_jet_control_.fill(false);
+  lit_without_stop_.fill(false);
   decision_ = {};
   log_.clear();
   seen_active_.clear();
@@ -363,6 +370,7 @@ const SafetyDecision& SafetyMonitor::evaluate(const SafetySnapshot& s, double no
       fc.check(j.thrust_estimate, prefix + "thrust_estimate");
       fc.check(j.thrust_variance, prefix + "thrust_variance");
     }
+    fc.received(j.command_stamp, prefix + "command_stamp");
     jet_ok[i] = fc.bad.size() == mark && j.telemetry_stamp != kNever && j.estimate_stamp != kNever;
   }
   mark = fc.bad.size();
@@ -453,7 +461,26 @@ const SafetyDecision& SafetyMonitor::evaluate(const SafetySnapshot& s, double no
   }
   for (std::size_t i = 0; i < kJetCount; ++i) {
     const JetInput& j = s.jets[i];
-    next(value(j.telemetry_stamp != kNever, j.state == TurbineState::fault ? 1.0 : 0.0, "jet control reports fault"));
+    // Jet control stopping a lit turbine that the supervisor did not shut down
+    // is jet control's own fault verdict (e.g. a stuck throttle): the robot has
+    // lost a jet. "Lit" is the ECU's state at the last evaluation before the
+    // stop command (the ECU may report STOPPING by the first evaluation that
+    // sees the command); a stop under the supervisor's own jets_shutdown, or
+    // one still going on after an operator reset, is not jet control's.
+    const bool lit = j.state == TurbineState::idle || j.state == TurbineState::running;
+    const bool stop = j.command_stamp != kNever && j.stop_commanded;
+    if (!stop) {
+      stopped_by_jet_control_[i] = false;
+      lit_without_stop_[i] = lit;
+    } else if (decision_.action >= Action::jets_shutdown) {
+      lit_without_stop_[i] = false;
+    } else if (lit_without_stop_[i] || lit) {
+      stopped_by_jet_control_[i] = true;
+    }
+    const bool ecu_fault = j.state == TurbineState::fault;
+    next(value(j.telemetry_stamp != kNever || j.command_stamp != kNever,
+               ecu_fault || stopped_by_jet_control_[i] ? 1.0 : 0.0,
+               ecu_fault ? "turbine reports fault" : "jet control stopped the lit turbine (its fault) without a supervisor shutdown"));
   }
   for (const auto& n : p_.critical_nodes) {
     // "Leaving the active state": a node not yet activated (the flight
@@ -481,6 +508,8 @@ void SafetyMonitor::reset(double now) {
     r.fired = false;
     r.condition = false;
   }
+  stopped_by_jet_control_.fill(false);
+  lit_without_stop_.fill(false);
   RuleStatus reset_rule;
   reset_rule.name = "operator_reset";
   reset_rule.action = before;

@@ -294,6 +294,75 @@ TEST(SafetyRules, JetFaultReportedByJetControlFires) {
   EXPECT_FALSE(sc.monitor.rule("jet_fault[1]")->fired);
 }
 
+// Jet control stops a lit turbine on its own fault verdict (e.g. the ECU does
+// not follow the throttle command): the ECU then reports STOPPING, not FAULT,
+// so the stop command itself is the report. Only when the supervisor has not
+// ordered the shutdown, and only from a lit turbine.
+TEST(SafetyRules, JetControlStoppingALitTurbineIsAJetFault) {
+  {
+    SCOPED_TRACE("a running jet commanded to stop by jet control");
+    Scene sc;
+    sc.run(0.5);
+    sc.tweak = [](SafetySnapshot& s, double now) {
+      for (std::size_t i = 0; i < kJetCount; ++i) s.setJetCommand(i, false, now);
+    };
+    EXPECT_EQ(sc.run(0.5), Action::none) << "commands without stop are nominal";
+    sc.tweak = [](SafetySnapshot& s, double now) {
+      for (std::size_t i = 0; i < kJetCount; ++i) s.setJetCommand(i, i == 1, now);
+    };
+    EXPECT_EQ(sc.tick(), Action::jets_shutdown) << "no debounce";
+    EXPECT_EQ(sc.monitor.decision().rule, "jet_fault[1]");
+    EXPECT_FALSE(sc.monitor.rule("jet_fault[0]")->fired);
+    EXPECT_NE(sc.monitor.log().back().detail.find("jet control stopped"), std::string::npos);
+  }
+  {
+    SCOPED_TRACE("the ECU already reports stopping when the stop command is first seen (same-tick race)");
+    Scene sc;
+    sc.run(0.5);
+    sc.tweak = [](SafetySnapshot& s, double now) {
+      s.setJetCommand(2, true, now);
+      s.setJetTelemetry(2, 0.0, 80.0, TurbineState::shutting_down, now);
+    };
+    EXPECT_EQ(sc.tick(), Action::jets_shutdown);
+    EXPECT_EQ(sc.monitor.decision().rule, "jet_fault[2]");
+  }
+  {
+    SCOPED_TRACE("the supervisor's own shutdown, then an operator reset while the jets spool down");
+    Scene sc;
+    sc.run(0.5);
+    sc.tweak = [](SafetySnapshot& s, double now) { s.setEmergencyStop(true, now); };
+    EXPECT_EQ(sc.tick(), Action::jets_shutdown);
+    // Jet control obeys: stop commands while the ECUs still report running, then stopping.
+    sc.tweak = [](SafetySnapshot& s, double now) {
+      s.setEmergencyStop(true, now);
+      for (std::size_t i = 0; i < kJetCount; ++i) s.setJetCommand(i, true, now);
+    };
+    sc.run(0.1);
+    sc.tweak = [](SafetySnapshot& s, double now) {
+      for (std::size_t i = 0; i < kJetCount; ++i) {
+        s.setJetCommand(i, true, now);
+        s.setJetTelemetry(i, 0.0, 60.0, TurbineState::shutting_down, now);
+      }
+    };
+    sc.run(0.5);
+    for (std::size_t i = 0; i < kJetCount; ++i)
+      EXPECT_FALSE(sc.monitor.rule("jet_fault[" + std::to_string(i) + "]")->fired) << "the supervisor's own order";
+    sc.monitor.reset(sc.now);
+    EXPECT_EQ(sc.run(1.0), Action::none) << "still stopping after the reset: not a new fault";
+  }
+  {
+    SCOPED_TRACE("stop commanded to a turbine that is off (jet control's boot-time fault)");
+    Scene sc;
+    sc.tweak = [](SafetySnapshot& s, double now) {
+      for (std::size_t i = 0; i < kJetCount; ++i) {
+        s.setJetCommand(i, true, now);
+        s.setJetTelemetry(i, 0.0, 0.0, TurbineState::off, now);
+      }
+    };
+    EXPECT_EQ(sc.run(1.0), Action::none);
+  }
+}
+
 TEST(SafetyRules, EstimatorUnhealthy) {
   Scene sc;
   sc.run(0.5);

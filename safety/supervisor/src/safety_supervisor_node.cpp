@@ -7,6 +7,7 @@
 #include <ironflight_msgs/msg/SafetyCommandPubSubTypes.h>
 #include <ironflight_msgs/msg/SafetyEventPubSubTypes.h>
 #include <ironflight_msgs/msg/SafetyStatusPubSubTypes.h>
+#include <ironflight_msgs/msg/JetCommandPubSubTypes.h>
 #include <ironflight_msgs/msg/TetherStatePubSubTypes.h>
 #include <ironflight_msgs/msg/ThrustEstimatePubSubTypes.h>
 #include <nav_msgs/msg/OdometryPubSubTypes.h>
@@ -189,6 +190,14 @@ class SafetySupervisorNode : public LifecycleNode {
           for (std::size_t i = 0; i < safety::kJetCount; ++i)
             snapshot_.setJetTelemetry(i, m.throttle()[i], m.rpm()[i] / 1000.0, fromTelemetryState(m.state()[i]), t);
         });
+    // Jet control's own command: a lit turbine it stops without our shutdown is its fault verdict.
+    jet_command_sub_ = createSubscription<msg::JetCommandPubSubType>(
+        "/jets/command", reliable, [this](const msg::JetCommand& m) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          const double t = toSeconds(m.header().stamp());
+          for (std::size_t i = 0; i < safety::kJetCount; ++i)
+            snapshot_.setJetCommand(i, m.turbine_command()[i] == msg::JetCommand_Constants::TURBINE_STOP, t);
+        });
     thrust_sub_ = createSubscription<msg::ThrustEstimatePubSubType>(
         "/estimation/thrust", reliable, [this](const msg::ThrustEstimate& m) {
           std::lock_guard<std::mutex> lock(mutex_);
@@ -335,6 +344,7 @@ class SafetySupervisorNode : public LifecycleNode {
   std::shared_ptr<Subscription<msg::ThrustEstimatePubSubType>> thrust_sub_;
   std::shared_ptr<Subscription<msg::FlightReferencePubSubType>> reference_sub_;
   std::shared_ptr<Subscription<msg::TetherStatePubSubType>> tether_sub_;
+  std::shared_ptr<Subscription<msg::JetCommandPubSubType>> jet_command_sub_;
   std::shared_ptr<Subscription<msg::HeartbeatPubSubType>> heartbeat_sub_;
   std::shared_ptr<Subscription<msg::SafetyCommandPubSubType>> command_sub_;
   std::shared_ptr<Timer> timer_;

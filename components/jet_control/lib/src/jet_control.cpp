@@ -98,6 +98,9 @@ void validate(const JetControlParameters& p) {
   if (!std::isfinite(p.setpoint_ramp_after) || p.setpoint_ramp_after <= p.setpoint_hold_after)
     fail("setpoint_ramp_after", "must be finite and > setpoint_hold_after");
   positive(p.stale_ramp_rate, "stale_ramp_rate");
+  positive(p.throttle_feedback_tolerance, "throttle_feedback_tolerance");
+  non_negative(p.throttle_feedback_delay, "throttle_feedback_delay");
+  non_negative(p.throttle_feedback_debounce, "throttle_feedback_debounce");
   if (p.event_log_capacity == 0) fail("event_log_capacity", "must be > 0");
   try {
     jet_model::validate(p.turbine);
@@ -244,6 +247,38 @@ const JetControlOutput& JetController::step(const JetControlInput& in) {
       }
     }
 
+    // Throttle feedback: the ECU must apply what it was sent (within the
+    // commands of the last throttle_feedback_delay, it samples at its own rate).
+    output_.throttle_feedback_error[i] = 0.0;
+    while (!jet.sent.empty() && jet.sent.front().first < now - p_.throttle_feedback_delay - 1e-9)
+      jet.sent.pop_front();
+    const bool lit_before = jet.state == TurbineState::idle || jet.state == TurbineState::running;
+    if (lit_before && telemetry_ok && std::isfinite(tel.throttle) && !jet.sent.empty()) {
+      double lo = jet.sent.front().second, hi = lo;
+      for (const auto& [t, u] : jet.sent) {
+        lo = std::min(lo, u);
+        hi = std::max(hi, u);
+      }
+      const double error = std::max({0.0, lo - tel.throttle, tel.throttle - hi});
+      output_.throttle_feedback_error[i] = error;
+      if (error <= p_.throttle_feedback_tolerance) {
+        jet.feedback_mismatch_since = -1.0;
+      } else {
+        if (jet.feedback_mismatch_since < 0.0) jet.feedback_mismatch_since = now;
+        const double held = now - jet.feedback_mismatch_since;
+        if (held >= p_.throttle_feedback_debounce - 1e-9) {
+          char reason[256];
+          std::snprintf(reason, sizeof reason,
+                        "throttle feedback: ECU applies %.1f %% while commanded %.1f-%.1f %% over the last %.2f s, "
+                        "off by %.1f %% > throttle_feedback_tolerance %.1f %% for %.2f s (stuck throttle)",
+                        tel.throttle, lo, hi, p_.throttle_feedback_delay, error, p_.throttle_feedback_tolerance, held);
+          transition(i, TurbineState::fault, now, reason);
+        }
+      }
+    } else {
+      jet.feedback_mismatch_since = -1.0;
+    }
+
     switch (jet.state) {
       case TurbineState::off:
         if (start_wanted) transition(i, TurbineState::starting, now, "start: supervisor active and jets armed");
@@ -327,6 +362,12 @@ const JetControlOutput& JetController::step(const JetControlInput& in) {
         break;
     }
     out.throttle = jet.throttle;
+    if (jet.state == TurbineState::idle || jet.state == TurbineState::running) {
+      jet.sent.emplace_back(now, jet.throttle);
+    } else {
+      jet.sent.clear();
+      jet.feedback_mismatch_since = -1.0;
+    }
     const bool lit_now = jet.state == TurbineState::idle || jet.state == TurbineState::running;
     out.expected_thrust = lit_now ? jet_model::steadyStateThrust(p_.turbine, jet.throttle) : 0.0;
   }

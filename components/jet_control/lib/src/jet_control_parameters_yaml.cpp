@@ -44,6 +44,9 @@ JetControlParameters loadJetControlParameters(const std::string& file, const jet
       {"setpoint_hold_after", &p.setpoint_hold_after},
       {"setpoint_ramp_after", &p.setpoint_ramp_after},
       {"stale_ramp_rate", &p.stale_ramp_rate},
+      {"throttle_feedback_tolerance", &p.throttle_feedback_tolerance},
+      {"throttle_feedback_delay", &p.throttle_feedback_delay},
+      {"throttle_feedback_debounce", &p.throttle_feedback_debounce},
   };
   for (const auto& kv : root) {
     const std::string key = kv.first.as<std::string>();

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <deque>
 #include <cstdlib>
 #include <fstream>
 #include <string>
@@ -487,4 +489,148 @@ TEST(JetControlParameters, YamlLoadsAndNamesBadFields) {
   expectError("slew_rate_upp: 40\n", "'slew_rate_upp' is not a known");
   expectError("\nslew_rate_up: fast\n", ":2: field 'slew_rate_up' must be a number");
   expectError("off_krpm: 50\n", "'off_krpm'");
+}
+
+// --- Throttle feedback (stuck throttle) -------------------------------------
+
+namespace {
+
+// The ECU of the plant: samples the command at its own 10 Hz and reports the
+// throttle it applies, `lag` cycles after jet control sent it; stuck from
+// `stuck_from` on (jet 0 only), wrong by `offset` (jet 0) in [offset_from, offset_to).
+struct EcuRig : Rig {
+  int lag = 2;
+  double stuck_from = INFINITY;
+  double offset = 0.0, offset_from = INFINITY, offset_to = INFINITY;
+  std::deque<std::array<double, kJetCount>> sent;
+  std::array<double, kJetCount> held{};
+  double max_error = 0.0;
+
+  // The ECU already applies what jet control sends (after Rig::bringTo*, which has no ECU).
+  void syncEcu() {
+    std::array<double, kJetCount> u{};
+    for (std::size_t i = 0; i < kJetCount; ++i) u[i] = held[i] = jc.getOutput().jets[i].throttle;
+    sent.assign(static_cast<std::size_t>(lag), u);
+  }
+  const JetControlOutput& ecuStep() {
+    const double t = in.now;
+    for (std::size_t i = 0; i < kJetCount; ++i) {
+      const bool stuck = i == 0 && t >= stuck_from;
+      if (!stuck && sent.size() >= static_cast<std::size_t>(lag)) held[i] = sent[sent.size() - lag][i];
+      in.telemetry[i].throttle = held[i] + (i == 0 && t >= offset_from && t < offset_to ? offset : 0.0);
+    }
+    const JetControlOutput& out = step();
+    std::array<double, kJetCount> u{};
+    for (std::size_t i = 0; i < kJetCount; ++i) {
+      u[i] = out.jets[i].throttle;
+      max_error = std::max(max_error, out.throttle_feedback_error[i]);
+    }
+    sent.push_back(u);
+    return out;
+  }
+  const JetControlOutput& ecuRunFor(double seconds) {
+    const double end = in.now + seconds - 1e-9;
+    const JetControlOutput* out = &ecuStep();
+    while (in.now < end) out = &ecuStep();
+    return *out;
+  }
+};
+
+}  // namespace
+
+// No false alarm: an ECU that follows with its lag (up to two 10 Hz cycles)
+// through an aggressive profile at the slew limits never faults.
+TEST(JetControlThrottleFeedback, EcuFollowingWithItsLagIsNoFault) {
+  for (int lag : {1, 2}) {
+    SCOPED_TRACE("ECU lag " + std::to_string(lag) + " cycles");
+    EcuRig r;
+    r.lag = lag;
+    r.bringToIdle();
+    r.setKrpm(80.0);
+    for (int k = 0; k < 12; ++k) {
+      r.setSetpoint(k % 2 ? 10.0 : 90.0);
+      r.ecuRunFor(2.0);
+    }
+    for (int k = 0; k < 6; ++k) {
+      r.setSetpoint(k % 2 ? 0.0 : 100.0);
+      r.ecuRunFor(2.0);
+    }
+    for (const auto& j : r.jc.getOutput().jets) EXPECT_NE(j.state, TurbineState::fault);
+    EXPECT_FALSE(hasEvent(r.jc, "state", "throttle feedback"));
+    EXPECT_LE(r.max_error, 1e-9) << "a lag of up to two cycles is inside the window";
+  }
+}
+
+// The ECU keeps its throttle while the command ramps up: fault once the
+// reported throttle is off by more than the tolerance for the debounce time.
+TEST(JetControlThrottleFeedback, StuckThrottleFaultsAfterTheDebounce) {
+  EcuRig r;
+  const auto& p = r.p;
+  r.bringToRunning(20.0);
+  r.syncEcu();
+  r.stuck_from = r.in.now;
+  r.setSetpoint(60.0);  // slews up at 50 %/s: 5 % per cycle
+  double first_over = -1.0, fault_at = -1.0;
+  for (int k = 0; k < 30 && fault_at < 0.0; ++k) {
+    const double t = r.in.now;
+    const JetControlOutput& out = r.ecuStep();
+    if (first_over < 0.0 && out.throttle_feedback_error[0] > p.throttle_feedback_tolerance) first_over = t;
+    if (out.jets[0].state == TurbineState::fault) fault_at = t;
+    for (std::size_t i = 1; i < kJetCount; ++i) ASSERT_EQ(out.jets[i].state, TurbineState::running);
+  }
+  ASSERT_GT(first_over, 0.0);
+  ASSERT_GT(fault_at, 0.0) << "stuck throttle never faulted";
+  EXPECT_NEAR(fault_at - first_over, p.throttle_feedback_debounce, 1e-6);
+  EXPECT_EQ(r.jc.getOutput().jets[0].command, TurbineCommand::stop);
+  EXPECT_TRUE(hasEvent(r.jc, "state", "stuck throttle"));
+}
+
+// A mismatch shorter than the debounce, or within the tolerance, is no fault.
+TEST(JetControlThrottleFeedback, ShortOrSmallMismatchIsNoFault) {
+  {
+    EcuRig r;
+    r.bringToRunning(40.0);
+    r.syncEcu();
+    r.offset = 20.0;
+    r.offset_from = r.in.now + 1.0;
+    r.offset_to = r.offset_from + r.p.throttle_feedback_debounce - 0.1;
+    r.ecuRunFor(3.0);
+    EXPECT_NEAR(r.max_error, 20.0, 1e-9) << "the blip was seen";
+    EXPECT_EQ(r.jc.getOutput().jets[0].state, TurbineState::running);
+  }
+  {
+    EcuRig r;
+    r.bringToRunning(40.0);
+    r.syncEcu();
+    r.offset = r.p.throttle_feedback_tolerance - 0.5;
+    r.offset_from = r.in.now;
+    r.ecuRunFor(3.0);
+    EXPECT_EQ(r.jc.getOutput().jets[0].state, TurbineState::running);
+  }
+  {
+    // No reported throttle (NaN, an ECU without the field): no check.
+    Rig r;
+    r.bringToRunning(40.0);
+    r.runFor(3.0);
+    EXPECT_EQ(r.jc.getOutput().jets[0].state, TurbineState::running);
+    EXPECT_EQ(r.jc.getOutput().throttle_feedback_error[0], 0.0);
+  }
+}
+
+TEST(JetControlThrottleFeedback, ParametersAreValidatedAndReadFromYaml) {
+  auto p = defaults();
+  p.throttle_feedback_tolerance = 0.0;
+  try {
+    validate(p);
+    FAIL() << "tolerance 0 accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("'throttle_feedback_tolerance'"), std::string::npos) << e.what();
+  }
+  const std::string file = ::testing::TempDir() + "/jet_control_feedback.yaml";
+  std::ofstream(file) << "throttle_feedback_tolerance: 8.0\nthrottle_feedback_delay: 0.35\n"
+                         "throttle_feedback_debounce: 0.5\n";
+  const auto q = loadJetControlParameters(file, defaults().turbine);
+  EXPECT_EQ(q.throttle_feedback_tolerance, 8.0);
+  EXPECT_EQ(q.throttle_feedback_delay, 0.35);
+  EXPECT_EQ(q.throttle_feedback_debounce, 0.5);
 }

@@ -104,6 +104,9 @@ struct JetInput {
   double thrust_estimate = 0.0;     // [N]
   double thrust_variance = 0.0;     // [N^2]
   double estimate_stamp = kNever;
+  // From jet control's command (/jets/command): it commands this turbine to stop.
+  bool stop_commanded = false;
+  double command_stamp = kNever;
 };
 
 struct NodeInput {
@@ -131,6 +134,7 @@ struct SafetySnapshot {
   void setJetTelemetry(std::size_t jet, double commanded_throttle, double krpm, TurbineState state,
                        double stamp);
   void setThrustEstimate(std::size_t jet, double thrust, double variance, double stamp);
+  void setJetCommand(std::size_t jet, bool stop_commanded, double stamp);
   // Estimator health from its health topic: healthy (OK or DEGRADED) and degraded (DEGRADED).
   void setEstimatorHealth(bool healthy, bool degraded);
   void setRopeTension(double tension, double stamp);
@@ -190,9 +194,11 @@ struct SafetyParameters {
   double thrust_mismatch_sigma = 2.0;     // k: the estimate's variance gives it the benefit of the doubt
   double thrust_settle_time = 2.5;        // [s]
   jet_model::JetModelParameters jet_model;  // loaded from models/<robot>/jets.yaml by the node
-  // Per jet: jet control reports the turbine in fault (flameout, failed start,
-  // telemetry loss, ECU fault). Jet control cuts that jet's fuel itself and then
-  // commands it to stop, so thrust_mismatch no longer sees it lit: this rule does.
+  // Per jet: the ECU reports the turbine in fault, or jet control commands a
+  // lit turbine to stop while the supervisor has not decided jets_shutdown.
+  // Jet control cuts a jet's fuel itself on its own faults (flameout, failed
+  // start, telemetry loss, ECU fault, a throttle the ECU does not follow), so
+  // thrust_mismatch no longer sees it lit: this rule does.
   EventRuleParameters jet_fault{true, 0.0, Action::jets_shutdown};
   // Critical nodes: leaving the active state, or heartbeat older than the threshold [s].
   std::vector<std::string> critical_nodes{"base_estimator", "thrust_estimator", "flight_controller",
@@ -309,6 +315,10 @@ class SafetyMonitor {
   std::array<std::deque<std::pair<double, double>>, kJetCount> command_window_;
   // Time the base estimator was first seen DEGRADED in the current stretch (kNever: not degraded).
   double degraded_since_ = kNever;
+  // Per jet: jet control stopped a lit turbine without a supervisor shutdown (held while it commands stop).
+  std::array<bool, kJetCount> stopped_by_jet_control_{};
+  // Per jet: lit at the last evaluation without a stop command (a stop that follows is jet control's).
+  std::array<bool, kJetCount> lit_without_stop_{};
 };
 
 // Geodesic distance on SO(3): the rotation angle of a^-1 b, in [0, pi].

@@ -21,7 +21,8 @@
 //
 // Per-jet state machine (see docs/jet_control.md):
 //   off -> starting -> idle <-> running -> shutting_down -> off
-//   any state -> fault on flameout, telemetry loss, failed start or an ECU fault.
+//   any state -> fault on flameout, telemetry loss, failed start, an ECU fault,
+//   or (lit) an ECU throttle that does not follow the command (stuck throttle).
 //
 // Interlocks:
 //   - no throttle above idle unless the supervisor is active and has armed the jets;
@@ -38,7 +39,9 @@
 #include <array>
 #include <cstddef>
 #include <deque>
+#include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace ironflight::jet_control {
@@ -75,6 +78,14 @@ struct JetControlParameters {
   double setpoint_hold_after = 0.3;  // [s] older setpoints: hold the last fresh one
   double setpoint_ramp_after = 1.0;  // [s] older still: ramp to idle...
   double stale_ramp_rate = 10.0;    // [%/s] ...at this rate
+  // Throttle feedback (stuck throttle): while lit, the throttle the ECU
+  // reports it applies must lie within throttle_feedback_tolerance of the
+  // commands sent over the last throttle_feedback_delay (the ECU samples the
+  // command at its own 10 Hz and reports at 10 Hz, so it lags by up to two
+  // cycles). Outside it for longer than throttle_feedback_debounce -> fault.
+  double throttle_feedback_tolerance = 5.0;  // [%]
+  double throttle_feedback_delay = 0.25;     // [s]
+  double throttle_feedback_debounce = 0.3;   // [s]
   std::size_t event_log_capacity = 1000;
   // Turbine model (libs/jet_model), for the expected thrust of a command.
   jet_model::JetModelParameters turbine;
@@ -101,6 +112,9 @@ struct TurbineTelemetry {
   double thrust = 0.0;              // measured or estimated thrust [N] (only quoted in events)
   TurbineReportedStatus status = TurbineReportedStatus::off;
   double stamp = -1e300;            // receive time [s]; default: never received
+  // Throttle the ECU reports it applies [%]; NaN: not reported (no feedback check).
+  // Last, so that {krpm, thrust, status, stamp} initialisers keep their meaning.
+  double throttle = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct JetControlInput {
@@ -122,6 +136,9 @@ struct JetOutput {
 struct JetControlOutput {
   double stamp = 0.0;
   std::array<JetOutput, kJetCount> jets{};
+  // Per jet: distance [%] of the ECU's reported throttle from the recent commands (0 when
+  // within them, or not checked), the throttle_feedback measurement.
+  std::array<double, kJetCount> throttle_feedback_error{};
   bool shutdown_latched = false;    // a shutdown/dead-man is holding the jets off
   bool dead_man_tripped = false;    // the supervisor heartbeat is missing right now
   bool setpoint_stale = false;
@@ -156,6 +173,8 @@ class JetController {
     double entered = 0.0;             // time the state was entered
     double throttle = 0.0;            // last throttle command
     bool start_refused_logged = false;
+    std::deque<std::pair<double, double>> sent;  // (time, throttle) sent while lit, last throttle_feedback_delay
+    double feedback_mismatch_since = -1.0;       // < 0: reported throttle within tolerance
   };
   void transition(std::size_t i, TurbineState to, double now, const std::string& reason);
   void log(double now, int jet, TurbineState from, TurbineState to, const std::string& what,
