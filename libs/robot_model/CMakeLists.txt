@@ -5,7 +5,7 @@ find_package(Simbody REQUIRED)
 find_package(urdfdom REQUIRED)
 
 ironflight_add_library(robot_model
-  SOURCES src/robot_model.cpp src/centroidal_kinematics.cpp
+  SOURCES src/robot_model.cpp src/centroidal_kinematics.cpp src/sensor_frame_kinematics.cpp
   PUBLIC_LIBS Eigen3::Eigen
   PRIVATE_LIBS ${Simbody_LIBRARIES} urdfdom::urdfdom_model)
 # simbody_tree.hpp is public (the plant uses it): users include Simbody too.
@@ -20,5 +20,10 @@ target_compile_options(ironflight_robot_model PRIVATE -UNDEBUG -Wno-deprecated-d
 # the plant's model-folder helpers and the real-URDF skip logic.
 ironflight_add_test(test_centroidal_kinematics
   SOURCES test/test_centroidal_kinematics.cpp
+  LIBS ironflight_robot_model
+  LABEL fast)
+
+ironflight_add_test(test_sensor_frame_kinematics
+  SOURCES test/test_sensor_frame_kinematics.cpp
   LIBS ironflight_robot_model
   LABEL fast)

@@ -147,6 +147,13 @@ Eigen::Isometry3d CentroidalKinematics::framePose(const std::string& link) const
   return toEigen(impl_->mobods[static_cast<size_t>(l.body)].getBodyTransform(impl_->state)) * l.body_from_link;
 }
 
+Eigen::Vector3d CentroidalKinematics::linkPointVelocity(const std::string& link, const Eigen::Vector3d& point_in_link) const {
+  impl_->requireState();
+  const RobotLink& l = impl_->model.link(link);
+  const Eigen::Vector3d on_body = l.body_from_link * point_in_link;
+  return toEigen(impl_->mobods[static_cast<size_t>(l.body)].findStationVelocityInGround(impl_->state, toSimTK(on_body)));
+}
+
 Eigen::Matrix3Xd CentroidalKinematics::framePositionJacobian(const std::string& link, const std::vector<int>& joints) const {
   const RobotLink& l = impl_->model.link(link);
   const Eigen::Vector3d r = framePose(link).translation();

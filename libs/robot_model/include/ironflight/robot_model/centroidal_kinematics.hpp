@@ -62,6 +62,8 @@ class CentroidalKinematics {
   Eigen::Matrix3d centroidalInertia() const;
   // Throws std::out_of_range naming the link.
   Eigen::Isometry3d framePose(const std::string& link) const;
+  // World velocity of a point fixed in a link (point in link coordinates).
+  Eigen::Vector3d linkPointVelocity(const std::string& link, const Eigen::Vector3d& point_in_link) const;
 
   // 3 x joints.size(): d(origin of link)/dq, d(R_link * axis_in_link)/dq,
   // d(CoM)/dq, for the joints given as indices into jointNames().
