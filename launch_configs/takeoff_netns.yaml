@@ -1,0 +1,106 @@
+# User story: the robot's computer and the control room as two hosts. Every
+# component of the default mission (launch_configs/takeoff_square.yaml) runs in
+# one process inside the network namespace ifl_onboard; the launcher (lifecycle
+# manager, mission runner: the operator's tools) runs inside ifl_control; they
+# talk over a veth pair only (10.232.0.1 <-> 10.232.0.2, shared memory off).
+# Needs root: scripts/netns.sh creates the namespaces. A short mission: the
+# turbines are lit and the flight controller runs 5 s of its alpha ramp, then
+# DISARM, emergency stop, turbines off.
+# Run (as root):
+#   bash scripts/netns.sh up
+#   ip netns exec ifl_control build/bin/ironflight launch launch_configs/takeoff_netns.yaml
+#   bash scripts/netns.sh bytes; bash scripts/netns.sh down
+# Expect: "[launch] started process 'onboard' (pid N) in network namespace
+# ifl_onboard", the mission's progress lines, "result: OK", exit code 0, and the
+# veth counters grown by the lifecycle services, /clock and the runner's topics.
+# Seen 2026-12-17 (one run, as root): OK, 19.5 s simulated in 108 s wall, 38.0 MB
+# over the veth (docs/launch.md).
+name: takeoff_netns
+description: "onboard computer and control room in two network namespaces (short mission)"
+network:
+  interfaces: [10.232.0.2]    # the launcher: the control room's end of the veth
+  peers: [10.232.0.1]
+  shared_memory: false        # both namespaces see the same /dev/shm: force the traffic onto the veth
+run:
+  duration: 0.0
+  use_sim_time: true
+components:
+  - name: plant
+    type: ironflight/Plant
+    parameters:
+      seed: 1
+      tick: 0.001
+      lockstep: true
+      lockstep_participants: [/base_estimator, /thrust_estimator, /jet_control, /safety_supervisor, /flight_controller]
+      real_time_factor: 0.0
+  # Sensor placement and noise of models/ironflight-mk3 (URDF frames at the
+  # plant's initial pose, plant.yaml noise with the vibration part at hover
+  # thrust ~650 N; same derivation as tests/estimation_closed_loop).
+  - name: base_estimator
+    type: ironflight/BasePoseEstimator
+    parameters:
+      lockstep: true
+      imu_in_base: {position: [0.0, 0.0, 0.02], orientation: [0.0, 0.0, 0.0, 1.0]}
+      camera_in_base: {position: [0.09, 0.0, 0.64], orientation: [0.0, 0.0, 0.0, 1.0]}
+      gravity_world: [0.0, 0.0, -9.81]
+      gyro_noise_density: 4.25e-4
+      accel_noise_density: 7.5e-3
+      nominal_imu_rate_hz: 400.0
+      camera_position_std: 0.002
+      camera_orientation_std: 0.002
+      camera_linear_velocity_std: 0.01
+      camera_angular_velocity_std: 0.005
+      ahrs_tilt_std: 0.01
+      fusion_delay: 0.02
+  - name: thrust_estimator
+    type: ironflight/ThrustEstimator
+    parameters:
+      lockstep: true
+      jet_axis_sensor: [0.0, 0.0, -1.0]
+      # FT sensor orientations: from /joint_states and the model (defaults: model, ft_frames)
+      turbine_masses: [2.115, 2.115, 2.485, 2.485]
+      force_std: 1.6
+      vibration_std_per_newton: 0.0
+      rpm_std: 0.2
+  - name: jet_control
+    type: ironflight/JetControl
+    parameters: {lockstep: true}
+  - name: safety_supervisor
+    type: ironflight/SafetySupervisor
+    parameters: {lockstep: true, auto_arm: false}  # the mission arms it
+  - name: flight_controller
+    type: ironflight/FlightController
+    parameters:
+      lockstep: true
+      takeoff_duration: 25.0
+      climb_height: 1.0
+      climb_duration: 10.0
+      square_side: 0.5
+      square_leg_duration: 8.0
+      hover_duration: 10.0
+      descent_duration: 10.0
+      landing_duration: 5.0     # a slow ramp leaves the robot long at alpha 0.7-0.95, where the feet carry too little to hold a torque imbalance: it tipped over at alpha 0.85 in a 25 s ramp
+      log_period: 0.0
+processes:
+  - name: onboard
+    components: [plant, base_estimator, thrust_estimator, jet_control, safety_supervisor, flight_controller]
+    network_namespace: ifl_onboard
+    interfaces: [10.232.0.1]
+    peers: [10.232.0.2]
+lifecycle:
+  mode: autostart
+  transition_timeout: 30.0
+mission:
+  steps:
+    - {transition: configure, components: [all]}
+    - {transition: activate, components: [plant, base_estimator, thrust_estimator, jet_control]}
+    - {transition: activate, components: [safety_supervisor]}
+    - {safety_command: arm}
+    - {wait: jets_lit, timeout: 20}
+    - {transition: activate, components: [flight_controller]}
+    - {wait: time, timeout: 5}                # 5 s of the alpha ramp, on the ground
+    - {safety_command: disarm}
+    - {safety_command: emergency_stop}
+    - {wait: jets_off, timeout: 30}
+  abort_on: [jets_shutdown, controller_failed, jet_fault]
+  progress_period: 1.0
