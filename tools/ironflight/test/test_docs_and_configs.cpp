@@ -18,6 +18,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "../components.hpp"
+#include "ironflight/framework/lifecycle_node.hpp"
 #include "ironflight/framework/component_registry.hpp"
 #include "ironflight/framework/launch_config.hpp"
 #include "ironflight/mission/mission_config.hpp"
@@ -152,4 +153,42 @@ TEST(ArchitectureDrawing, EveryTopicOfTheTableIsDrawn) {
   }
   EXPECT_GE(topics, 20);
   EXPECT_NE(md.find("architecture.svg"), std::string::npos) << "the drawing is not embedded";
+}
+
+// The other direction: every topic the default mission's components create
+// when configured (their publishers and subscriptions, as the ROS graph lists
+// them) is in the table and the drawing. Per-jet, ground-truth and per-node
+// topics are drawn as /ft/<jet>, /ground_truth/... and /<node>/transition_event.
+TEST(ArchitectureDrawing, EveryTopicTheComponentsCreateIsDrawn) {
+  cli::registerAllComponents();
+  const std::string md = readFile(sourceDir() + "/docs/architecture.md");
+  const std::string dot = readFile(sourceDir() + "/docs/architecture.dot");
+  const auto launch = framework::loadLaunchConfig(sourceDir() + "/launch_configs/takeoff_square.yaml");
+  framework::Context ctx(ironflight::testing::isolatedOptions("test_docs_graph"));
+  std::vector<std::unique_ptr<framework::LifecycleNode>> nodes;
+  for (const auto& cc : launch.components) {
+    framework::NodeOptions o;
+    o.name_space = cc.name_space;
+    o.remappings = cc.remappings;
+    o.parameter_overrides = cc.parameters;
+    nodes.push_back(framework::ComponentRegistry::instance().create(cc.type, ctx, cc.node_name, o));
+    nodes.back()->configure();
+    EXPECT_EQ(nodes.back()->currentState().id, framework::LifecycleStateId::Inactive) << cc.name;
+  }
+  int checked = 0;
+  for (const auto& t : ctx.topics()) {
+    if (t.is_service || t.name.rfind("/", 0) != 0) continue;
+    std::string drawn = t.name;
+    if (drawn.rfind("/ft/", 0) == 0) drawn = "/ft/<jet>";
+    if (drawn.rfind("/ground_truth/", 0) == 0) drawn = "/ground_truth/...";
+    const std::string te = "/transition_event";
+    if (drawn.size() > te.size() && drawn.compare(drawn.size() - te.size(), te.size(), te) == 0)
+      drawn = "/<node>/transition_event";
+    ++checked;
+    EXPECT_NE(md.find("`" + drawn + "`"), std::string::npos)
+        << t.name << " (" << t.type << ") is not in docs/architecture.md's topic table";
+    EXPECT_NE(dot.find("\"" + drawn + "\\n"), std::string::npos) << t.name << " is not in docs/architecture.dot";
+  }
+  EXPECT_GE(checked, 15);
+  for (auto& n : nodes) n->shutdown();
 }
