@@ -6,10 +6,12 @@
 #include <ironflight_msgs/msg/SafetyStatusPubSubTypes.h>
 #include <ironflight_msgs/msg/ThrustEstimatePubSubTypes.h>
 #include <nav_msgs/msg/OdometryPubSubTypes.h>
+#include <sensor_msgs/msg/JointStatePubSubTypes.h>
 
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <map>
 #include <mutex>
 
 #include "ironflight/base_estimator_node/base_estimator_node.hpp"
@@ -18,6 +20,7 @@
 #include "ironflight/framework/msg_conversions.hpp"
 #include "ironflight/jet_control_node/jet_control_node.hpp"
 #include "ironflight/plant_node/plant_node.hpp"
+#include "ironflight/robot_model/robot_model.hpp"
 #include "ironflight/safety_supervisor/safety_supervisor_node.hpp"
 #include "ironflight/testing/dds_test_support.hpp"
 #include "ironflight/thrust_estimator_node/thrust_estimator_node.hpp"
@@ -42,8 +45,25 @@ struct ReferenceSample {
 // Observes the flight (not a lockstep participant: it only listens): ground
 // truth, the estimates against it, the reference, safety decisions.
 struct Observer {
-  Observer(Context& ctx, double progress_period) : node(ctx, "closed_loop_observer"), progress_period(progress_period) {
+  Observer(Context& ctx, double progress_period, const robot_model::RobotModel& model)
+      : node(ctx, "closed_loop_observer"), progress_period(progress_period) {
     const auto q = QosProfile{}.reliable().keepLast(1000);
+    for (const auto& j : model.joints)
+      if (j.has_position_limits) limits[j.name] = {j.lower, j.upper};
+    // How far the measured joints went past the model's limits (< 0: inside).
+    joints_sub = node.createSubscription<sensor_msgs::msg::JointStatePubSubType>(
+        "/joint_states", q, [this](const sensor_msgs::msg::JointState& m) {
+          std::lock_guard<std::mutex> lock(mutex);
+          for (std::size_t k = 0; k < m.name().size() && k < m.position().size(); ++k) {
+            const auto it = limits.find(m.name()[k]);
+            if (it == limits.end()) continue;
+            const double past = std::max(it->second.first - m.position()[k], m.position()[k] - it->second.second);
+            if (past > joint_limit_excess) {
+              joint_limit_excess = past;
+              joint_limit_joint = m.name()[k];
+            }
+          }
+        });
     com_sub = node.createSubscription<geometry_msgs::msg::PoseStampedPubSubType>(
         "/ground_truth/com", q, [this](const geometry_msgs::msg::PoseStamped& m) {
           std::lock_guard<std::mutex> lock(mutex);
@@ -99,8 +119,13 @@ struct Observer {
         "/estimation/thrust", q, [this](const msg::ThrustEstimate& m) {
           std::lock_guard<std::mutex> lock(mutex);
           if (takeoff_start < 0) return;
-          for (int i = 0; i < 4; ++i)
-            max_thrust_error = std::max(max_thrust_error, std::abs(m.thrust()[static_cast<size_t>(i)] - thrust_truth[i]));
+          for (int i = 0; i < 4; ++i) {
+            const double e = std::abs(m.thrust()[static_cast<size_t>(i)] - thrust_truth[i]);
+            if (e <= max_thrust_error) continue;
+            max_thrust_error = e;
+            max_thrust_error_jet = i;
+            max_thrust_error_time = toSeconds(m.header().stamp());
+          }
         });
   }
   Node node;
@@ -116,8 +141,12 @@ struct Observer {
   Eigen::Vector3d base_truth = Eigen::Vector3d::Zero();
   Eigen::Quaterniond orientation_truth = Eigen::Quaterniond::Identity();
   double thrust_truth[4] = {0, 0, 0, 0};
-  double max_base_error = 0.0, max_thrust_error = 0.0;
-  std::shared_ptr<SubscriptionBase> com_sub, true_base_sub, ref_sub, safety_sub, status_sub, base_sub, true_thrust_sub,
+  double max_base_error = 0.0, max_thrust_error = 0.0, max_thrust_error_time = 0.0;
+  int max_thrust_error_jet = -1;
+  std::map<std::string, std::pair<double, double>> limits;  // joint -> [lower, upper]
+  double joint_limit_excess = -1e9;
+  std::string joint_limit_joint;
+  std::shared_ptr<SubscriptionBase> joints_sub, com_sub, true_base_sub, ref_sub, safety_sub, status_sub, base_sub, true_thrust_sub,
       thrust_sub;
 };
 
@@ -175,7 +204,12 @@ FlightFigures fly(const framework::LaunchConfig& config, const FlightProfile& pr
     o.parameter_overrides = cc.parameters;
     nodes.push_back(ComponentRegistry::instance().create(cc.type, ctx, cc.node_name, o));
   }
-  Observer observer(ctx, progress_period);
+  // The joint limits the flight is judged against: the flight controller's model.
+  std::string model_file = sourceDir() + "/models/ironflight-mk3/ironflight_mk3.urdf";
+  for (const auto& cc : config.components)
+    if (cc.type == "ironflight/FlightController" && cc.parameters.count("model"))
+      model_file = cc.parameters.at("model").value.as<std::string>();
+  Observer observer(ctx, progress_period, robot_model::loadRobotModel(model_file));
   Executor exec(2);
   for (auto& n : nodes) exec.add(*n);
   exec.add(observer.node);
@@ -212,6 +246,10 @@ FlightFigures fly(const framework::LaunchConfig& config, const FlightProfile& pr
   f.takeoff_start = observer.takeoff_start;
   f.max_base_position_error = observer.max_base_error;
   f.max_thrust_error = observer.max_thrust_error;
+  f.max_thrust_error_jet = observer.max_thrust_error_jet;
+  f.max_thrust_error_time = observer.max_thrust_error_time;
+  f.joint_limit_excess = observer.joint_limit_excess;
+  f.joint_limit_joint = observer.joint_limit_joint;
   if (observer.com.empty() || observer.takeoff_start < 0.0) return f;
   f.simulated_seconds = observer.com.back().t;
   const double t0 = observer.takeoff_start;

@@ -53,6 +53,12 @@ struct FlightFigures {
   // Estimates against the truth, from the take-off start on.
   double max_base_position_error = 0.0;                // [m]
   double max_thrust_error = 0.0;                       // [N]
+  int max_thrust_error_jet = -1;                       // where and when (simulated s)
+  double max_thrust_error_time = 0.0;
+  // Largest excursion of a measured joint past its URDF limit over the whole
+  // run ([rad]; < 0: every joint stayed inside by that much), and which joint.
+  double joint_limit_excess = 0.0;
+  std::string joint_limit_joint;
   double simulated_seconds = 0.0;
   double wall_seconds = 0.0;
 };

@@ -36,8 +36,10 @@ TEST(ClosedLoop, TakeoffClimbSquareHoverAndLandOnTheSimbodyPlant) {
             << f.com_mae.transpose() << " m; largest attitude error " << f.attitude_max_error_deg
             << " deg; horizontal drift over the alpha ramp " << f.takeoff_drift
             << " m\nlargest base position estimate error " << f.max_base_position_error
-            << " m, thrust estimate error " << f.max_thrust_error << " N; " << f.simulated_seconds << " s simulated in "
-            << f.wall_seconds << " s" << std::endl;
+            << " m, thrust estimate error " << f.max_thrust_error << " N (jet " << f.max_thrust_error_jet << " at t="
+            << f.max_thrust_error_time << " s); " << f.simulated_seconds << " s simulated in "
+            << f.wall_seconds << " s\njoints: at most " << f.joint_limit_excess << " rad past a URDF limit ("
+            << f.joint_limit_joint << "; < 0 = inside)" << std::endl;
   EXPECT_GT(f.com_mid_hover.z() - f.com_start.z(), 0.4) << "did not climb";
   EXPECT_LT(f.com_mid_hover.z() - f.com_start.z(), 0.6);
   // It flew the square: the CoM went out to the far corner (0.3 m, 0.3 m).
@@ -53,6 +55,9 @@ TEST(ClosedLoop, TakeoffClimbSquareHoverAndLandOnTheSimbodyPlant) {
   // The estimates the controller flew on, against the truth.
   EXPECT_LT(f.max_base_position_error, 0.02);
   EXPECT_LT(f.max_thrust_error, 10.0);
+  // Every measured joint within its URDF limits, all run long, give or take
+  // the controller's limit_tolerance (0.02 rad) that the joint loop may overshoot.
+  EXPECT_LT(f.joint_limit_excess, 0.02) << f.joint_limit_joint;
   // Landed: back near the initial height at the end.
   EXPECT_LT(std::abs(f.com_final.z() - f.com_start.z()), 0.05);
 }

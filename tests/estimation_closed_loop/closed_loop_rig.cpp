@@ -86,7 +86,7 @@ std::vector<double> xyz(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}
 // model (the same URDF and plant.yaml), at the initial standing pose.
 struct Calibration {
   Eigen::Isometry3d imu_in_base, camera_in_base;
-  std::array<Eigen::Quaterniond, kJets> ft_in_base;
+  std::vector<std::string> ft_frames;  // the estimator turns them with /joint_states
   std::array<double, kJets> turbine_mass{};
   double gravity = 9.81;
   plant::SensorParameters sensors;  // noise figures of plant.yaml
@@ -103,8 +103,7 @@ Calibration calibration() {
   for (int j = 0; j < kJets; ++j) {
     const auto& jet = pp.jets.jets[static_cast<std::size_t>(j)];
     const std::string ft = jet.ft_frame.empty() ? jet.frame : jet.ft_frame;
-    c.ft_in_base[static_cast<std::size_t>(j)] =
-        Eigen::Quaterniond((base.inverse() * p.framePose(ft)).linear()).normalized();
+    c.ft_frames.push_back(ft);
     c.turbine_mass[static_cast<std::size_t>(j)] =
         p.robotModel().link(jet.turbine_link.empty() ? jet.frame : jet.turbine_link).mass_properties.mass;
   }
@@ -147,12 +146,8 @@ NodeOptions thrustEstimatorOptions(const Calibration& c, double total_thrust) {
   set(o, "jet_model", YAML::Node(sourceDir() + "/models/ironflight-mk3/jets.yaml"));
   // The thrust acts along -z of the jet frame; the FT frame has the jet's orientation.
   set(o, "jet_axis_sensor", seq({0.0, 0.0, -1.0}));
-  std::vector<double> q;
-  for (const auto& qj : c.ft_in_base) {
-    const auto v = xyzw(qj);
-    q.insert(q.end(), v.begin(), v.end());
-  }
-  set(o, "ft_orientation_in_base", seq(q));
+  set(o, "model", YAML::Node(sourceDir() + "/models/ironflight-mk3/ironflight_mk3.urdf"));
+  set(o, "ft_frames", YAML::Node(c.ft_frames));
   set(o, "turbine_masses", seq({c.turbine_mass[0], c.turbine_mass[1], c.turbine_mass[2], c.turbine_mass[3]}));
   // FT white noise plus the vibration part, which grows with the total thrust.
   set(o, "force_std", YAML::Node(s.ft.force.white_std + s.ft.force.vibration_std_per_newton * total_thrust));

@@ -5,6 +5,8 @@
 #include <ironflight_msgs/msg/JetTelemetryPubSubTypes.h>
 #include <ironflight_msgs/msg/ThrustEstimatePubSubTypes.h>
 #include <nav_msgs/msg/OdometryPubSubTypes.h>
+#include <sensor_msgs/msg/ImuPubSubTypes.h>
+#include <sensor_msgs/msg/JointStatePubSubTypes.h>
 
 #include <array>
 #include <cmath>
@@ -12,6 +14,7 @@
 #include <iostream>
 #include <mutex>
 #include <optional>
+#include <sstream>
 #include <stdexcept>
 #include <vector>
 
@@ -19,6 +22,7 @@
 #include "ironflight/framework/component_registry.hpp"
 #include "ironflight/framework/msg_conversions.hpp"
 #include "ironflight/jet_model/jet_model.hpp"
+#include "ironflight/robot_model/sensor_frame_kinematics.hpp"
 
 namespace ironflight::thrust_estimator_node {
 
@@ -54,6 +58,18 @@ class StampedHistory {
   void add(std::int64_t stamp_ns, const T& value) {
     if (entries_.size() >= 64) entries_.pop_front();
     entries_.emplace_back(stamp_ns, value);
+  }
+  // The mean of the values stamped before now_ns, if any; they are removed.
+  std::optional<T> meanBefore(std::int64_t now_ns) {
+    std::optional<T> sum;
+    int n = 0;
+    while (!entries_.empty() && entries_.front().first < now_ns) {
+      sum = sum ? T(*sum + entries_.front().second) : entries_.front().second;
+      ++n;
+      entries_.pop_front();
+    }
+    if (sum) *sum /= n;
+    return sum;
   }
   // The newest value stamped before now_ns, if any; it and older ones are
   // removed (the caller keeps the current value).
@@ -109,21 +125,45 @@ class ThrustEstimatorNode : public LifecycleNode {
       s.force_saturation = param<double>(ps, "force_saturation", ds.force_saturation, "[N] per axis");
       s.rpm_std = param<double>(ps, "rpm_std", ds.rpm_std, "[kRPM]");
       s.rpm_fit_std = param<double>(ps, "rpm_fit_std", ds.rpm_fit_std, "[N]");
-      const auto q_in_base = param<std::vector<double>>(
-          ps, "ft_orientation_in_base", std::vector<double>{0, 0, 0, 1},
-          "FT sensor -> base quaternion(s) [x,y,z,w]: 4 values for all jets or 16 (one per jet)");
-      if (q_in_base.size() != 4 && q_in_base.size() != 16)
-        throw std::invalid_argument("parameter 'ft_orientation_in_base': expected 4 or 16 values, got " +
-                                    std::to_string(q_in_base.size()));
-      for (int j = 0; j < est::kJetCount; ++j) {
-        const std::size_t o = q_in_base.size() == 16 ? static_cast<std::size_t>(4 * j) : 0;
-        const Eigen::Quaterniond q(q_in_base[o + 3], q_in_base[o], q_in_base[o + 1], q_in_base[o + 2]);
-        if (!std::isfinite(q.norm()) || std::abs(q.norm() - 1.0) > 1e-3)
-          throw std::invalid_argument("parameter 'ft_orientation_in_base': quaternion of jet " + std::to_string(j) +
-                                      " is not unit");
-        sensor_in_base_[static_cast<std::size_t>(j)] = q.normalized();
+      // The FT sensors sit on the jet mounts; the forearm ones turn with the
+      // arm joints, so their orientation comes from /joint_states and the
+      // robot's kinematics, composed with the estimated base orientation.
+      const auto model_file = param<std::string>(ps, "model", "models/ironflight-mk3/ironflight_mk3.urdf",
+                                                 "URDF of the robot: FT sensor frames from /joint_states");
+      const auto ft_frames = param<std::vector<std::string>>(
+          ps, "ft_frames", {"l_arm_jet_ft", "r_arm_jet_ft", "chest_l_jet_ft", "chest_r_jet_ft"},
+          "URDF links of the 4 jet-mount FT sensors (JET_* order)");
+      if (ft_frames.size() != static_cast<std::size_t>(est::kJetCount))
+        throw std::invalid_argument("parameter 'ft_frames': expected " + std::to_string(est::kJetCount) +
+                                    " link names, got " + std::to_string(ft_frames.size()));
+      robot_model::RobotModel robot;
+      try {
+        robot = robot_model::loadRobotModel(model_file);
+      } catch (const std::exception& e) {
+        throw std::invalid_argument("parameter 'model': " + std::string(e.what()));
       }
-      p.compensate_inertial_force = false;  // no turbine acceleration input on these ports
+      try {
+        sensor_frames_.initialize(robot, ft_frames);
+      } catch (const std::out_of_range& e) {
+        throw std::invalid_argument(std::string("parameter 'ft_frames': ") + e.what());
+      }
+      turbine_links_ = param<std::vector<std::string>>(
+          ps, "turbine_links", {"l_arm_jet_turbine", "r_arm_jet_turbine", "chest_l_jet_turbine", "chest_r_jet_turbine"},
+          "URDF links of the 4 turbines (JET_* order): their centre of mass moves with the arm joints");
+      if (turbine_links_.size() != static_cast<std::size_t>(est::kJetCount))
+        throw std::invalid_argument("parameter 'turbine_links': expected " + std::to_string(est::kJetCount) +
+                                    " link names, got " + std::to_string(turbine_links_.size()));
+      for (std::size_t j = 0; j < turbine_links_.size(); ++j) {
+        try {
+          turbine_com_[j] = robot.link(turbine_links_[j]).mass_properties.com;
+        } catch (const std::out_of_range& e) {
+          throw std::invalid_argument(std::string("parameter 'turbine_links': ") + e.what());
+        }
+      }
+      p.compensate_inertial_force = param<bool>(
+          ps, "compensate_inertial_force", true,
+          "remove the turbine's inertial force m*a from the FT reading: a = the IMU's acceleration in world "
+          "plus the turbine's own from the arm joint velocities (the base's rotation terms are left out)");
       p.thrust_acceleration_noise_density = param<double>(ps, "thrust_acceleration_noise_density",
                                                           p.thrust_acceleration_noise_density, "[N/s^2/sqrt(Hz)]");
       p.bias_random_walk = param<double>(ps, "bias_random_walk", p.bias_random_walk, "[N/sqrt(s)]");
@@ -165,10 +205,14 @@ class ThrustEstimatorNode : public LifecycleNode {
         "/jets/telemetry", reliable, [this](const msg::JetTelemetry& t) {
           std::lock_guard<std::mutex> lock(mutex_);
           const double stamp = toSeconds(t.header().stamp());
+          namespace T = msg::JetTelemetry_Constants;
+          std::array<bool, 4> lit{};
           for (std::size_t j = 0; j < 4; ++j) {
             rpm_[j] = est::RpmSample{stamp, t.rpm()[j] / 1000.0};  // NaN (missing) is rejected by the UKF
             telemetry_throttle_[j] = t.throttle()[j];
+            lit[j] = t.state()[j] == T::STATE_IDLE || t.state()[j] == T::STATE_RUNNING;
           }
+          lit_history_.add(toNanoseconds(t.header().stamp()), lit);
           have_telemetry_throttle_ = true;
         });
     command_sub_ = createSubscription<msg::JetCommandPubSubType>(
@@ -178,6 +222,25 @@ class ThrustEstimatorNode : public LifecycleNode {
           std::lock_guard<std::mutex> lock(mutex_);
           commands_.add(toNanoseconds(c.header().stamp()), throttle);
         });
+    joints_sub_ = createSubscription<sensor_msgs::msg::JointStatePubSubType>(
+        "/joint_states", QosProfile{}.reliable().keepLast(100), [this](const sensor_msgs::msg::JointState& m) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          joint_states_.add(toNanoseconds(m.header().stamp()),
+                            JointPositions{toSeconds(m.header().stamp()), m.name(), m.position(), m.velocity()});
+        });
+    imu_sub_.reset();
+    if (ukf_params_.compensate_inertial_force) {
+      imu_sub_ = createSubscription<sensor_msgs::msg::ImuPubSubType>(
+          "/imu", QosProfile{}.reliable().keepLast(100), [this](const sensor_msgs::msg::Imu& m) {
+            // Acceleration of the IMU in world: its specific force turned by its
+            // own orientation estimate, plus gravity.
+            const Eigen::Quaterniond q = toEigen(m.orientation());
+            const Eigen::Vector3d a = q.normalized() * toEigen(m.linear_acceleration()) + ukf_params_.gravity_world;
+            if (!a.allFinite() || std::abs(q.norm() - 1.0) > 0.1) return;  // the base estimator reports bad IMU data
+            std::lock_guard<std::mutex> lock(mutex_);
+            imu_accelerations_.add(toNanoseconds(m.header().stamp()), a);
+          });
+    }
     base_sub_ = createSubscription<nav_msgs::msg::OdometryPubSubType>(
         "/estimation/base", reliable, [this](const nav_msgs::msg::Odometry& o) {
           const Eigen::Quaterniond q = toEigen(o.pose().pose().orientation());
@@ -193,6 +256,26 @@ class ThrustEstimatorNode : public LifecycleNode {
     ukf_.initialize(ukf_params_, clock().nowSeconds());  // fresh start at idle thrust
     for (auto& f : ft_) f.reset();
     for (auto& r : rpm_) r.reset();
+    imu_acceleration_.reset();
+    lit_.fill(true);
+    was_lit_.fill(true);
+    lit_history_.clear();
+    arm_velocity_stamp_.reset();
+    for (auto& a : arm_acceleration_) a.setZero();
+    return CallbackResult::Success;
+  }
+  CallbackResult on_deactivate(LifecycleStateId) override {
+    // What the run's sensors were worth: a jet whose force-torque samples
+    // were mostly gated ran on its RPM alone.
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto& e = ukf_.getOutput();
+    std::ostringstream s;
+    s << "[" << fullyQualifiedName() << "] deactivated; per jet FT accepted/gated/saturated/non-finite, RPM accepted/gated:";
+    for (const auto& j : e.jets)
+      s << "  " << j.counters.force_torque_accepted << "/" << j.counters.force_torque_gated << "/"
+        << j.counters.force_torque_saturated << "/" << j.counters.force_torque_rejected_non_finite << ", "
+        << j.counters.rpm_accepted << "/" << j.counters.rpm_gated;
+    std::cout << s.str() << std::endl;
     return CallbackResult::Success;
   }
   CallbackResult on_cleanup(LifecycleStateId) override {
@@ -209,6 +292,18 @@ class ThrustEstimatorNode : public LifecycleNode {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       if (const auto q = base_orientations_.latestBefore(now_ns)) base_orientation_ = *q;
+      if (const auto a = imu_accelerations_.meanBefore(now_ns)) imu_acceleration_ = *a;
+      if (const auto l = lit_history_.latestBefore(now_ns)) lit_ = *l;
+      if (const auto js = joint_states_.latestBefore(now_ns)) {
+        try {
+          sensor_frames_.setJointState(js->names, js->positions, js->velocities);
+          have_joint_states_ = true;
+          if (ukf_params_.compensate_inertial_force) updateArmAccelerations(js->stamp);
+        } catch (const std::exception& e) {
+          // Keeps the last good pose; the error names the joint.
+          std::cerr << "[" << fullyQualifiedName() << "] t=" << now << ": " << e.what() << std::endl;
+        }
+      }
       if (const auto c = commands_.latestBefore(now_ns)) {
         command_throttle_ = *c;
         have_command_ = true;
@@ -216,11 +311,27 @@ class ThrustEstimatorNode : public LifecycleNode {
       try {
         for (int j = 0; j < est::kJetCount; ++j) {
           const auto u = static_cast<std::size_t>(j);
-          if (ft_[u]) {
-            ft_[u]->sensor_orientation_world = base_orientation_ * sensor_in_base_[u];
-            ukf_.setForceTorque(j, *ft_[u]);
+          // The jet model describes a lit turbine only: a starting or stopped
+          // one reads nearly no thrust while the model expects idle, and the
+          // filter would learn that gap as sensor bias. So its samples are not
+          // fused, and it starts afresh at idle once lit.
+          if (lit_[u] && !was_lit_[u]) ukf_.resetJet(j);
+          was_lit_[u] = lit_[u];
+          if (!lit_[u]) {
             ft_[u].reset();
+            rpm_[u].reset();
           }
+          // Without joint states the forearm sensors' orientation is unknown:
+          // their samples wait (the UKF runs on the model and RPM meanwhile).
+          if (ft_[u] && have_joint_states_) {
+            ft_[u]->sensor_orientation_world =
+                base_orientation_ * Eigen::Quaterniond(sensor_frames_.frameInBase(u).linear());
+            // The base's acceleration (IMU) plus the turbine's own, from the arm
+            // joints; without an IMU sample yet: weight only.
+            if (imu_acceleration_) ft_[u]->turbine_acceleration_world = *imu_acceleration_ + arm_acceleration_[u];
+            ukf_.setForceTorque(j, *ft_[u]);
+          }
+          ft_[u].reset();
           if (rpm_[u]) {
             ukf_.setRpm(j, *rpm_[u]);
             rpm_[u].reset();
@@ -254,14 +365,43 @@ class ThrustEstimatorNode : public LifecycleNode {
   std::vector<std::string> jets_;
   std::chrono::nanoseconds period_{10000000};
   est::ThrustUkfParameters ukf_params_;
-  std::array<Eigen::Quaterniond, 4> sensor_in_base_{Eigen::Quaterniond::Identity(), Eigen::Quaterniond::Identity(),
-                                                    Eigen::Quaterniond::Identity(), Eigen::Quaterniond::Identity()};
+  // Acceleration of each turbine's centre of mass due to the arm joints alone,
+  // in world axes: the difference of its velocity between two joint states.
+  void updateArmAccelerations(double stamp) {
+    for (std::size_t j = 0; j < turbine_links_.size(); ++j) {
+      const Eigen::Vector3d v = base_orientation_ * sensor_frames_.linkPointVelocityInBase(turbine_links_[j], turbine_com_[j]);
+      if (arm_velocity_stamp_ && stamp > *arm_velocity_stamp_)
+        arm_acceleration_[j] = (v - arm_velocity_[j]) / (stamp - *arm_velocity_stamp_);
+      arm_velocity_[j] = v;
+    }
+    arm_velocity_stamp_ = stamp;
+  }
+
+  struct JointPositions {
+    double stamp;
+    std::vector<std::string> names;
+    std::vector<double> positions;
+    std::vector<double> velocities;
+  };
+  std::vector<std::string> turbine_links_;
+  std::array<Eigen::Vector3d, 4> turbine_com_{};  // in the turbine link
+  std::array<Eigen::Vector3d, 4> arm_velocity_{}, arm_acceleration_{};
+  std::optional<double> arm_velocity_stamp_;
+  robot_model::SensorFrameKinematics sensor_frames_;
+  StampedHistory<JointPositions> joint_states_;
+  StampedHistory<Eigen::Vector3d> imu_accelerations_;
+  std::optional<Eigen::Vector3d> imu_acceleration_;
+  bool have_joint_states_ = false;
   std::mutex mutex_;
   est::ThrustUkf ukf_;
   std::array<std::optional<est::ForceTorqueSample>, 4> ft_;
   std::array<std::optional<est::RpmSample>, 4> rpm_;
   std::array<double, 4> command_throttle_{};
   std::array<double, 4> telemetry_throttle_{};
+  // Telemetry says IDLE or RUNNING; until the first telemetry, assume lit
+  // (a rig without turbine telemetry still gets estimates).
+  std::array<bool, 4> lit_{true, true, true, true}, was_lit_{true, true, true, true};
+  StampedHistory<std::array<bool, 4>> lit_history_;
   bool have_command_ = false;
   bool have_telemetry_throttle_ = false;
   Eigen::Quaterniond base_orientation_ = Eigen::Quaterniond::Identity();
@@ -272,6 +412,8 @@ class ThrustEstimatorNode : public LifecycleNode {
   std::shared_ptr<Subscription<msg::JetTelemetryPubSubType>> telemetry_sub_;
   std::shared_ptr<Subscription<msg::JetCommandPubSubType>> command_sub_;
   std::shared_ptr<Subscription<nav_msgs::msg::OdometryPubSubType>> base_sub_;
+  std::shared_ptr<Subscription<sensor_msgs::msg::JointStatePubSubType>> joints_sub_;
+  std::shared_ptr<Subscription<sensor_msgs::msg::ImuPubSubType>> imu_sub_;
   std::shared_ptr<Timer> timer_;
 };
 

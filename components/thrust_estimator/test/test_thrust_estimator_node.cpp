@@ -1,7 +1,15 @@
 // The ThrustEstimator component on DDS: constant throttle, RPM and force-torque
 // readings consistent with 100 N per jet are published by a test node while
 // the test steps simulated time on /clock; the estimate settles at 100 N.
-// Deactivating the node stops its output.
+// Halfway the left elbow turns by 1.2 rad: the left forearm's FT sensor sees
+// the turbine's weight from another angle (17 N less along the jet axis), and
+// the estimate stays at 100 N only if the node takes the sensor's orientation
+// from /joint_states. At the same time the robot accelerates upwards at
+// 3 m/s^2 (the IMU says so): the sensors carry m*a = 8.4 N more, which the
+// node removes (compensate_inertial_force). The first 0.3 s the turbines are
+// still starting (no thrust) while the jet model expects idle: fusing that
+// would teach the filter a bias of the idle thrust (15 N).
+// Deactivating stops its output.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -10,6 +18,8 @@
 #include <ironflight_msgs/msg/JetTelemetryPubSubTypes.h>
 #include <ironflight_msgs/msg/ThrustEstimatePubSubTypes.h>
 #include <rosgraph_msgs/msg/ClockPubSubTypes.h>
+#include <sensor_msgs/msg/ImuPubSubTypes.h>
+#include <sensor_msgs/msg/JointStatePubSubTypes.h>
 
 #include <cmath>
 #include <iostream>
@@ -20,6 +30,7 @@
 #include "ironflight/framework/component_registry.hpp"
 #include "ironflight/framework/msg_conversions.hpp"
 #include "ironflight/jet_model/jet_model.hpp"
+#include "ironflight/robot_model/sensor_frame_kinematics.hpp"
 #include "ironflight/thrust_estimator_node/thrust_estimator_node.hpp"
 
 using namespace ironflight::framework;
@@ -29,13 +40,16 @@ using WrenchPST = geometry_msgs::msg::WrenchStampedPubSubType;
 namespace {
 const std::vector<std::string> kJets{"l_arm_jet_turbine", "r_arm_jet_turbine", "chest_l_jet_turbine",
                                      "chest_r_jet_turbine"};
+const std::vector<std::string> kFtFrames{"l_arm_jet_ft", "r_arm_jet_ft", "chest_l_jet_ft", "chest_r_jet_ft"};
+const std::vector<std::string> kArmJoints{"l_shoulder_pitch", "l_shoulder_roll", "l_shoulder_yaw", "l_elbow",
+                                          "r_shoulder_pitch", "r_shoulder_roll", "r_shoulder_yaw", "r_elbow"};
 }  // namespace
 
 TEST(ThrustEstimatorNode, ConstantInputsFor100NewtonsSettleAt100NewtonsAndDeactivateStopsOutput) {
   const auto model = ironflight::jet_model::loadJetModelParameters("models/ironflight-mk3/jets.yaml");
   const double kThrust = 100.0;
   const double throttle = ironflight::jet_model::steadyStateThrottle(model, kThrust);
-  const double rpm = 1000.0 * ironflight::jet_model::krpmFromThrust(model, kThrust);
+  ironflight::jet_model::JetState truth{model.thrust_min, 0.0};  // idle once lit
   const double kMass = 2.8;  // the component's default turbine_mass
 
   ironflight::thrust_estimator_node::registerComponents();
@@ -47,6 +61,12 @@ TEST(ThrustEstimatorNode, ConstantInputsFor100NewtonsSettleAt100NewtonsAndDeacti
   auto clock = test.createPublisher<rosgraph_msgs::msg::ClockPubSubType>("/clock", QosProfile{}.reliable());
   auto telemetry = test.createPublisher<msg::JetTelemetryPubSubType>("/jets/telemetry", QosProfile{}.reliable());
   auto command = test.createPublisher<msg::JetCommandPubSubType>("/jets/command", QosProfile{}.reliable());
+  auto joints = test.createPublisher<sensor_msgs::msg::JointStatePubSubType>("/joint_states", QosProfile{}.reliable());
+  ironflight::robot_model::SensorFrameKinematics frames;  // the test's own copy, to make consistent readings
+  frames.initialize(ironflight::robot_model::loadRobotModel("models/ironflight-mk3/ironflight_mk3.urdf"), kFtFrames);
+  std::vector<double> arm_pose = {0.1, 0.15, 0.0, 0.1, 0.1, 0.15, 0.0, 0.1};
+  auto imu = test.createPublisher<sensor_msgs::msg::ImuPubSubType>("/imu", QosProfile{}.reliable());
+  double acceleration_up = 0.0;  // [m/s^2] of the whole robot (arms held still)
   std::vector<std::shared_ptr<Publisher<WrenchPST>>> ft;
   for (const auto& j : kJets) ft.push_back(test.createPublisher<WrenchPST>("/ft/" + j, QosProfile{}.reliable()));
   std::mutex m;
@@ -63,7 +83,8 @@ TEST(ThrustEstimatorNode, ConstantInputsFor100NewtonsSettleAt100NewtonsAndDeacti
   exec.add(test);
   exec.spinUntil([&] {
     bool ok = sub->matchedPublishers() == 1 && clock->matchedSubscriptions() >= 1 &&
-              telemetry->matchedSubscriptions() == 1 && command->matchedSubscriptions() == 1;
+              telemetry->matchedSubscriptions() == 1 && command->matchedSubscriptions() == 1 &&
+              joints->matchedSubscriptions() == 1 && imu->matchedSubscriptions() == 1;
     for (auto& p : ft) ok = ok && p->matchedSubscriptions() == 1;
     return ok;
   }, std::chrono::seconds(10));
@@ -75,20 +96,42 @@ TEST(ThrustEstimatorNode, ConstantInputsFor100NewtonsSettleAt100NewtonsAndDeacti
     c.header().stamp(toTimeMsg(t));
     msg::JetTelemetry tm;
     tm.header().stamp(toTimeMsg(t));
+    // The first 0.3 s the turbines are still starting (no thrust, no RPM yet),
+    // then idle for 0.2 s, then throttled up for 100 N: the true thrust spools
+    // up as the jet model says (the same model the estimator runs).
+    const bool starting = k <= 30, idle = !starting && k <= 50;
+    namespace T = msg::JetTelemetry_Constants;
+    if (!starting && !idle) truth = ironflight::jet_model::integrate(model, truth, throttle, 0.01);
+    const double thrust = starting ? 0.0 : truth.thrust;
     for (std::size_t i = 0; i < 4; ++i) {
-      c.throttle()[i] = throttle;
-      tm.state()[i] = msg::JetTelemetry_Constants::STATE_RUNNING;
-      tm.throttle()[i] = throttle;
-      tm.rpm()[i] = rpm;
+      c.throttle()[i] = starting || idle ? 0.0 : throttle;
+      tm.state()[i] = starting ? T::STATE_STARTING : idle ? T::STATE_IDLE : T::STATE_RUNNING;
+      tm.throttle()[i] = c.throttle()[i];
+      tm.rpm()[i] = starting ? 0.0 : 1000.0 * ironflight::jet_model::krpmFromThrust(model, thrust);
     }
     command->publish(c);
     telemetry->publish(tm);
-    for (auto& p : ft) {
+    sensor_msgs::msg::JointState js;
+    js.header().stamp(toTimeMsg(t));
+    js.name(kArmJoints);
+    js.position(arm_pose);
+    joints->publish(js);
+    sensor_msgs::msg::Imu im;  // level, so its specific force is g + a straight up
+    im.header().stamp(toTimeMsg(t));
+    im.orientation().w(1.0);
+    im.linear_acceleration(toVector3Msg(Eigen::Vector3d(0.0, 0.0, 9.80665 + acceleration_up)));
+    imu->publish(im);
+    frames.setJointState(kArmJoints, arm_pose);
+    for (std::size_t j = 0; j < ft.size(); ++j) {
       geometry_msgs::msg::WrenchStamped w;
       w.header().stamp(toTimeMsg(t));
-      // Sensor level (no base estimate: identity), jet axis +z: thrust plus the turbine's weight.
-      w.wrench().force(toVector3Msg(Eigen::Vector3d(0.0, 0.0, kThrust - kMass * 9.80665)));
-      p->publish(w);
+      // No base estimate: base = world. Jet axis +z (the default) in the sensor
+      // frame: thrust plus the turbine's weight, seen in the sensor frame.
+      const Eigen::Matrix3d R_ws = frames.frameInBase(j).linear();
+      const Eigen::Vector3d f = thrust * Eigen::Vector3d::UnitZ() +
+                                R_ws.transpose() * Eigen::Vector3d(0.0, 0.0, -kMass * (9.80665 + acceleration_up));
+      w.wrench().force(toVector3Msg(f));
+      ft[j]->publish(w);
     }
     exec.spinUntil([] { return false; }, std::chrono::milliseconds(10));  // inputs first
     const std::size_t before = count();
@@ -98,19 +141,23 @@ TEST(ThrustEstimatorNode, ConstantInputsFor100NewtonsSettleAt100NewtonsAndDeacti
     if (expect_output) exec.spinUntil([&] { return count() > before; }, std::chrono::milliseconds(300));
     else exec.spinUntil([] { return false; }, std::chrono::milliseconds(20));
   };
-  for (int k = 1; k <= 300; ++k) tick(k, true);  // 3 s of simulated time
+  for (int k = 1; k <= 150; ++k) tick(k, true);
+  arm_pose[3] += 1.2;  // l_elbow
+  acceleration_up = 3.0;
+  for (int k = 151; k <= 300; ++k) tick(k, true);  // 3 s of simulated time in all
   {
     std::lock_guard<std::mutex> lock(m);
     ASSERT_GE(out.size(), 250u) << "the estimator did not publish at 100 Hz";
     const auto& last = out.back();
     EXPECT_NEAR(toSeconds(last.header().stamp()), 3.0, 1e-9);
+    std::cout << "true thrust at the end: " << truth.thrust << " N\n";
     std::cout << "outputs: " << out.size() << " first_thrust_N: " << out.front().thrust()[0]
               << " final_thrust_N: " << last.thrust()[0] << " " << last.thrust()[1] << " " << last.thrust()[2]
               << " " << last.thrust()[3] << " final_thrust_std_N: " << std::sqrt(last.thrust_variance()[0])
               << std::endl;
     for (std::size_t j = 0; j < 4; ++j) {
-      EXPECT_NEAR(last.thrust()[j], kThrust, 3.0) << j;
-      EXPECT_LT(std::abs(last.thrust_rate()[j]), 20.0) << j;
+      EXPECT_NEAR(last.thrust()[j], truth.thrust, 3.0) << j;
+      EXPECT_NEAR(last.thrust_rate()[j], truth.thrust_rate, 20.0) << j;
       EXPECT_GT(last.thrust_variance()[j], 0.0) << j;
       EXPECT_LT(last.thrust_variance()[j], 9.0) << j;
       EXPECT_TRUE(std::isfinite(last.thrust_rate_variance()[j])) << j;

@@ -68,18 +68,22 @@ void ThrustUkf::initialize(const ThrustUkfParameters& parameters, double start_t
   time_ = start_time;
   output_ = ThrustEstimate();
   output_.time = start_time;
-  const Vec3 sd(parameters.initial_thrust_std, parameters.initial_thrust_rate_std, parameters.initial_bias_std);
-  for (int j = 0; j < kJetCount; ++j) {
-    Jet& jet = jets_[j];
-    jet.throttle = 0.0;
-    jet.pending_ft.reset();
-    jet.pending_rpm.reset();
-    jet.ukf.initialize(parameters.ukf, Vec3(parameters.jet_models[j].thrust_min, 0.0, 0.0),
-                       sd.cwiseAbs2().asDiagonal());
-    jet.last_ft_used = jet.last_rpm_used = start_time;
-  }
   configured_ = true;
-  for (int j = 0; j < kJetCount; ++j) publish(j, start_time);
+  for (int j = 0; j < kJetCount; ++j) resetJet(j);
+}
+
+void ThrustUkf::resetJet(int j) {
+  checkJet(j);
+  const Vec3 sd(parameters_.initial_thrust_std, parameters_.initial_thrust_rate_std, parameters_.initial_bias_std);
+  Jet& jet = jets_[j];
+  jet.throttle = 0.0;
+  jet.pending_ft.reset();
+  jet.pending_rpm.reset();
+  jet.ukf.initialize(parameters_.ukf, Vec3(parameters_.jet_models[j].thrust_min, 0.0, 0.0), sd.cwiseAbs2().asDiagonal());
+  jet.last_ft_used = jet.last_rpm_used = time_;
+  const JetCounters counters = output_.jets[j].counters;  // the run's counts survive a relight
+  publish(j, time_);
+  output_.jets[j].counters = counters;
 }
 
 void ThrustUkf::checkJet(int jet) const {

@@ -219,3 +219,38 @@ TEST(ThrustUkf, ValidatesInputsAndParameters) {
   EXPECT_THROW(ukf.setThrottle(4, 10.0), std::out_of_range);
   EXPECT_THROW(ukf.setThrottle(0, std::nan("")), std::invalid_argument);
 }
+
+TEST(ThrustUkf, ResetJetStartsThatJetAfreshAtIdleAndKeepsTheOthers) {
+  // A jet whose force-torque readings were 12 N low for 10 s (a turbine still
+  // spooling up reads nearly nothing while the model already expects idle)
+  // has learned a bias; resetJet forgets it, the other jets keep theirs.
+  auto truth = defaultTruth(10.0);
+  const auto parameters = thrustParametersFor(truth);
+  SyntheticTruthSource source(truth);
+  ThrustUkf ukf;
+  ukf.initialize(parameters, 0.0);
+  TruthFrame f;
+  while (source.next(f)) {
+    for (int j = 0; j < kJetCount; ++j) {
+      if (f.force_torque[j]) {
+        auto s = *f.force_torque[j];
+        s.force += 12.0 * parameters.sensors[j].jet_axis_sensor * -1.0;
+        ukf.setForceTorque(j, s);
+      }
+    }
+    ukf.advance(f.time);
+    for (int j = 0; j < kJetCount; ++j) ukf.setThrottle(j, f.throttle[j]);
+  }
+  const ThrustEstimate before = ukf.getOutput();
+  ASSERT_LT(before.jets[0].bias, -3.0) << "no bias was learned: the test shows nothing";
+  ukf.resetJet(0);
+  const ThrustEstimate& after = ukf.getOutput();
+  EXPECT_DOUBLE_EQ(after.jets[0].thrust, parameters.jet_models[0].thrust_min);
+  EXPECT_DOUBLE_EQ(after.jets[0].bias, 0.0);
+  EXPECT_DOUBLE_EQ(after.jets[0].thrust_rate, 0.0);
+  EXPECT_NEAR(std::sqrt(after.jets[0].bias_variance), parameters.initial_bias_std, 1e-12);
+  EXPECT_EQ(after.jets[0].counters.force_torque_accepted, before.jets[0].counters.force_torque_accepted);
+  EXPECT_DOUBLE_EQ(after.jets[1].bias, before.jets[1].bias);
+  EXPECT_DOUBLE_EQ(after.jets[1].thrust, before.jets[1].thrust);
+  EXPECT_THROW(ukf.resetJet(4), std::out_of_range);
+}

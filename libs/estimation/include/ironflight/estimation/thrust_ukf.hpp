@@ -118,6 +118,10 @@ class ThrustUkf {
 
   // Jets start at idle thrust (thrust_min, zero rate) at time start_time.
   void initialize(const ThrustUkfParameters& parameters, double start_time = 0.0);
+  // Starts jet `jet` afresh at idle thrust, as initialize does: for a turbine
+  // that has just lit (its start-up is not what the jet model describes, and
+  // the bias learned meanwhile would be wrong).
+  void resetJet(int jet);
   void setThrottle(int jet, double throttle_percent);
   void setForceTorque(int jet, const ForceTorqueSample& sample);
   void setRpm(int jet, const RpmSample& sample);
