@@ -14,8 +14,9 @@
 #   node_inactive[/flight_controller] JETS_SHUTDOWN ..." within 0.5 s, the turbines off;
 #   "result: OK" and exit code 0 when the supervisor answered as expected; "FAILED:
 #   timeout: expect ..." with what fired instead (exit 1) when it did not.
-# Seen 2026-12-17 (one run): node_inactive[/flight_controller] JETS_SHUTDOWN 0.321 s after the
-#   deactivate step began; OK, 19.8 s simulated in 32 s wall.
+# Seen 2026-12-17, two runs (the second at 5acb455): node_inactive[/flight_controller]
+#   JETS_SHUTDOWN 0.321 / 0.208 s after the deactivate step began (the transition itself takes
+#   wall time); OK, 19.8 / 19.7 s simulated in 32 / 92 s wall.
 # abort_on is empty: the deactivation is deliberate and the expect step judges it
 # (an abort check during the transition would race with the expected action).
 name: fault_node
