@@ -59,17 +59,14 @@ class StampedHistory {
     if (entries_.size() >= 64) entries_.pop_front();
     entries_.emplace_back(stamp_ns, value);
   }
-  // The mean of the values stamped before now_ns, if any; they are removed.
-  std::optional<T> meanBefore(std::int64_t now_ns) {
-    std::optional<T> sum;
-    int n = 0;
-    while (!entries_.empty() && entries_.front().first < now_ns) {
-      sum = sum ? T(*sum + entries_.front().second) : entries_.front().second;
-      ++n;
-      entries_.pop_front();
-    }
-    if (sum) *sum /= n;
-    return sum;
+  // The newest value stamped at or before stamp_ns and at most max_age_ns
+  // older, if any (nothing is removed: add() keeps the last 64).
+  std::optional<T> atOrBefore(std::int64_t stamp_ns, std::int64_t max_age_ns) const {
+    const auto* best = static_cast<const std::pair<std::int64_t, T>*>(nullptr);
+    for (const auto& e : entries_)
+      if (e.first <= stamp_ns && (!best || e.first > best->first)) best = &e;
+    if (!best || stamp_ns - best->first > max_age_ns) return std::nullopt;
+    return best->second;
   }
   // The newest value stamped before now_ns, if any; it and older ones are
   // removed (the caller keeps the current value).
@@ -256,7 +253,7 @@ class ThrustEstimatorNode : public LifecycleNode {
     ukf_.initialize(ukf_params_, clock().nowSeconds());  // fresh start at idle thrust
     for (auto& f : ft_) f.reset();
     for (auto& r : rpm_) r.reset();
-    imu_acceleration_.reset();
+    imu_accelerations_.clear();
     lit_.fill(true);
     was_lit_.fill(true);
     lit_history_.clear();
@@ -292,7 +289,6 @@ class ThrustEstimatorNode : public LifecycleNode {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       if (const auto q = base_orientations_.latestBefore(now_ns)) base_orientation_ = *q;
-      if (const auto a = imu_accelerations_.meanBefore(now_ns)) imu_acceleration_ = *a;
       if (const auto l = lit_history_.latestBefore(now_ns)) lit_ = *l;
       if (const auto js = joint_states_.latestBefore(now_ns)) {
         try {
@@ -326,9 +322,13 @@ class ThrustEstimatorNode : public LifecycleNode {
           if (ft_[u] && have_joint_states_) {
             ft_[u]->sensor_orientation_world =
                 base_orientation_ * Eigen::Quaterniond(sensor_frames_.frameInBase(u).linear());
-            // The base's acceleration (IMU) plus the turbine's own, from the arm
-            // joints; without an IMU sample yet: weight only.
-            if (imu_acceleration_) ft_[u]->turbine_acceleration_world = *imu_acceleration_ + arm_acceleration_[u];
+            // The base's acceleration from the IMU sample of the same instant
+            // (at contact the acceleration changes within milliseconds) plus
+            // the turbine's own from the arm joints; no such IMU sample: weight only.
+            const auto imu = imu_accelerations_.atOrBefore(static_cast<std::int64_t>(std::llround(ft_[u]->stamp * 1e9)),
+                                                           kImuMatchWindowNs);
+            if (ukf_params_.compensate_inertial_force && imu)
+              ft_[u]->turbine_acceleration_world = *imu + arm_acceleration_[u];
             ukf_.setForceTorque(j, *ft_[u]);
           }
           ft_[u].reset();
@@ -390,7 +390,7 @@ class ThrustEstimatorNode : public LifecycleNode {
   robot_model::SensorFrameKinematics sensor_frames_;
   StampedHistory<JointPositions> joint_states_;
   StampedHistory<Eigen::Vector3d> imu_accelerations_;
-  std::optional<Eigen::Vector3d> imu_acceleration_;
+  static constexpr std::int64_t kImuMatchWindowNs = 3000000;  // the IMU runs at 400 Hz
   bool have_joint_states_ = false;
   std::mutex mutex_;
   est::ThrustUkf ukf_;
