@@ -56,7 +56,7 @@ components:
       jet_axis_sensor: [0.0, 0.0, -1.0]
       # FT sensor orientations: from /joint_states and the model (defaults: model, ft_frames)
       turbine_masses: [2.115, 2.115, 2.485, 2.485]
-      force_std: 1.6
+      force_std: 3.0   # [N] FT noise in flight (docs/estimator_components.md: 1.6 left 1 % of the arm-jet samples gated)
       vibration_std_per_newton: 0.0
       rpm_std: 0.2
   - name: jet_control

@@ -109,6 +109,9 @@ struct Observer {
           std::lock_guard<std::mutex> lock(mutex);
           if (takeoff_start < 0) return;
           max_base_error = std::max(max_base_error, (toEigen(m.pose().pose().position()) - base_truth).norm());
+          max_base_orientation_error = std::max(
+              max_base_orientation_error,
+              toEigen(m.pose().pose().orientation()).normalized().angularDistance(orientation_truth));
         });
     true_thrust_sub = node.createSubscription<msg::ThrustEstimatePubSubType>(
         "/ground_truth/thrust", q, [this](const msg::ThrustEstimate& m) {
@@ -141,7 +144,7 @@ struct Observer {
   Eigen::Vector3d base_truth = Eigen::Vector3d::Zero();
   Eigen::Quaterniond orientation_truth = Eigen::Quaterniond::Identity();
   double thrust_truth[4] = {0, 0, 0, 0};
-  double max_base_error = 0.0, max_thrust_error = 0.0, max_thrust_error_time = 0.0;
+  double max_base_error = 0.0, max_base_orientation_error = 0.0, max_thrust_error = 0.0, max_thrust_error_time = 0.0;
   int max_thrust_error_jet = -1;
   std::map<std::string, std::pair<double, double>> limits;  // joint -> [lower, upper]
   double joint_limit_excess = -1e9;
@@ -245,6 +248,7 @@ FlightFigures fly(const framework::LaunchConfig& config, const FlightProfile& pr
   f.failed_cycles = observer.failed_cycles;
   f.takeoff_start = observer.takeoff_start;
   f.max_base_position_error = observer.max_base_error;
+  f.max_base_orientation_error_deg = observer.max_base_orientation_error * 180.0 / M_PI;
   f.max_thrust_error = observer.max_thrust_error;
   f.max_thrust_error_jet = observer.max_thrust_error_jet;
   f.max_thrust_error_time = observer.max_thrust_error_time;
@@ -262,7 +266,10 @@ FlightFigures fly(const framework::LaunchConfig& config, const FlightProfile& pr
   int n = 0;
   for (const auto& r : observer.reference) {
     if (r.t < t0) continue;
-    if (r.t <= t0 + profile.trackingEnd()) f.attitude_max_error_deg = std::max(f.attitude_max_error_deg, r.attitude_error);
+    if (r.t <= t0 + profile.trackingEnd() && r.attitude_error > f.attitude_max_error_deg) {
+      f.attitude_max_error_deg = r.attitude_error;
+      f.attitude_max_error_time = r.t;
+    }
     if (r.t < t0 + profile.trackingStart() || r.t > t0 + profile.trackingEnd()) continue;
     const Eigen::Vector3d e = at(observer.com, r.t) - r.com;
     f.com_mae += e.cwiseAbs();

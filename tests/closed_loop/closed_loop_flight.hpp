@@ -47,11 +47,13 @@ struct FlightFigures {
   Eigen::Vector3d com_mae = Eigen::Vector3d::Zero();  // [m] per axis
   double com_max_error = 0.0;                          // [m] norm
   double attitude_max_error_deg = 0.0;                 // true base vs reference orientation
+  double attitude_max_error_time = 0.0;                // [s] simulated, when
   // Horizontal CoM displacement between the take-off start and the end of the alpha ramp.
   double takeoff_drift = 0.0;                          // [m]
   double farthest_horizontal = 0.0;                    // [m] from the take-off start
   // Estimates against the truth, from the take-off start on.
   double max_base_position_error = 0.0;                // [m]
+  double max_base_orientation_error_deg = 0.0;         // [deg]
   double max_thrust_error = 0.0;                       // [N]
   int max_thrust_error_jet = -1;                       // where and when (simulated s)
   double max_thrust_error_time = 0.0;
