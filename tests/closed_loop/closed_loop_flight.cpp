@@ -82,6 +82,7 @@ struct Observer {
           std::lock_guard<std::mutex> lock(mutex);
           base_truth = toEigen(m.pose().pose().position());
           orientation_truth = toEigen(m.pose().pose().orientation()).normalized();
+          velocity_truth = toEigen(m.twist().twist().linear());
         });
     ref_sub = node.createSubscription<msg::FlightReferencePubSubType>(
         "/flight/reference", q, [this](const msg::FlightReference& m) {
@@ -112,6 +113,9 @@ struct Observer {
           max_base_orientation_error = std::max(
               max_base_orientation_error,
               toEigen(m.pose().pose().orientation()).normalized().angularDistance(orientation_truth));
+          // Both twists in the base frame (nav_msgs/Odometry: child frame).
+          base_velocity_sq_sum += (toEigen(m.twist().twist().linear()) - velocity_truth).squaredNorm();
+          ++base_velocity_samples;
         });
     true_thrust_sub = node.createSubscription<msg::ThrustEstimatePubSubType>(
         "/ground_truth/thrust", q, [this](const msg::ThrustEstimate& m) {
@@ -143,6 +147,9 @@ struct Observer {
   double next_print = 0.0;
   Eigen::Vector3d base_truth = Eigen::Vector3d::Zero();
   Eigen::Quaterniond orientation_truth = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d velocity_truth = Eigen::Vector3d::Zero();
+  double base_velocity_sq_sum = 0.0;
+  long base_velocity_samples = 0;
   double thrust_truth[4] = {0, 0, 0, 0};
   double max_base_error = 0.0, max_base_orientation_error = 0.0, max_thrust_error = 0.0, max_thrust_error_time = 0.0;
   int max_thrust_error_jet = -1;
@@ -249,6 +256,8 @@ FlightFigures fly(const framework::LaunchConfig& config, const FlightProfile& pr
   f.takeoff_start = observer.takeoff_start;
   f.max_base_position_error = observer.max_base_error;
   f.max_base_orientation_error_deg = observer.max_base_orientation_error * 180.0 / M_PI;
+  if (observer.base_velocity_samples > 0)
+    f.base_velocity_rmse = std::sqrt(observer.base_velocity_sq_sum / static_cast<double>(observer.base_velocity_samples));
   f.max_thrust_error = observer.max_thrust_error;
   f.max_thrust_error_jet = observer.max_thrust_error_jet;
   f.max_thrust_error_time = observer.max_thrust_error_time;

@@ -54,6 +54,7 @@ struct FlightFigures {
   // Estimates against the truth, from the take-off start on.
   double max_base_position_error = 0.0;                // [m]
   double max_base_orientation_error_deg = 0.0;         // [deg]
+  double base_velocity_rmse = 0.0;                     // [m/s] linear, base frame
   double max_thrust_error = 0.0;                       // [N]
   int max_thrust_error_jet = -1;                       // where and when (simulated s)
   double max_thrust_error_time = 0.0;

@@ -36,7 +36,8 @@ TEST(ClosedLoop, TakeoffClimbSquareHoverAndLandOnTheSimbodyPlant) {
             << f.com_mae.transpose() << " m; largest attitude error " << f.attitude_max_error_deg
             << " deg (t=" << f.attitude_max_error_time << " s); horizontal drift over the alpha ramp " << f.takeoff_drift
             << " m\nlargest base position estimate error " << f.max_base_position_error << " m, orientation "
-            << f.max_base_orientation_error_deg << " deg, thrust estimate error " << f.max_thrust_error << " N (jet " << f.max_thrust_error_jet << " at t="
+            << f.max_base_orientation_error_deg << " deg, velocity RMSE " << f.base_velocity_rmse
+            << " m/s, thrust estimate error " << f.max_thrust_error << " N (jet " << f.max_thrust_error_jet << " at t="
             << f.max_thrust_error_time << " s); " << f.simulated_seconds << " s simulated in "
             << f.wall_seconds << " s\njoints: at most " << f.joint_limit_excess << " rad past a URDF limit ("
             << f.joint_limit_joint << "; < 0 = inside)" << std::endl;
@@ -57,10 +58,12 @@ TEST(ClosedLoop, TakeoffClimbSquareHoverAndLandOnTheSimbodyPlant) {
   EXPECT_EQ(f.failed_cycles, 0);
   // The estimates the controller flew on, against the truth, from the take-off
   // start on. Issue 4's accuracy goals are RMSE (position 0.01 m, orientation
-  // 0.5 deg, thrust 1 % of 250 N); the largest errors are held to them here
-  // (measured: ~1.5 mm, thrust 0.9-1.4 N).
+  // 0.5 deg, velocity 0.02 m/s, thrust 1 % of 250 N); the largest errors are
+  // held to them here, the velocity by its RMSE (measured: ~1.5 mm, 0.06 deg,
+  // thrust 0.9-1.4 N).
   EXPECT_LT(f.max_base_position_error, 0.01);
   EXPECT_LT(f.max_base_orientation_error_deg, 0.5);
+  EXPECT_LT(f.base_velocity_rmse, 0.02);
   EXPECT_LT(f.max_thrust_error, 2.5);
   // Every measured joint within its URDF limits, all run long, give or take
   // the controller's limit_tolerance (0.02 rad) that the joint loop may overshoot.
