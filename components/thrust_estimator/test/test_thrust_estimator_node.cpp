@@ -22,6 +22,7 @@
 #include <sensor_msgs/msg/JointStatePubSubTypes.h>
 
 #include <cmath>
+#include <map>
 #include <iostream>
 #include <mutex>
 #include <vector>
@@ -50,6 +51,7 @@ TEST(ThrustEstimatorNode, ConstantInputsFor100NewtonsSettleAt100NewtonsAndDeacti
   const double kThrust = 100.0;
   const double throttle = ironflight::jet_model::steadyStateThrottle(model, kThrust);
   ironflight::jet_model::JetState truth{model.thrust_min, 0.0};  // idle once lit
+  std::map<int, double> truth_at;  // tick -> true thrust [N]
   const double kMass = 2.8;  // the component's default turbine_mass
 
   ironflight::thrust_estimator_node::registerComponents();
@@ -103,6 +105,7 @@ TEST(ThrustEstimatorNode, ConstantInputsFor100NewtonsSettleAt100NewtonsAndDeacti
     namespace T = msg::JetTelemetry_Constants;
     if (!starting && !idle) truth = ironflight::jet_model::integrate(model, truth, throttle, 0.01);
     const double thrust = starting ? 0.0 : truth.thrust;
+    truth_at[k] = thrust;
     for (std::size_t i = 0; i < 4; ++i) {
       c.throttle()[i] = starting || idle ? 0.0 : throttle;
       tm.state()[i] = starting ? T::STATE_STARTING : idle ? T::STATE_IDLE : T::STATE_RUNNING;
@@ -155,6 +158,24 @@ TEST(ThrustEstimatorNode, ConstantInputsFor100NewtonsSettleAt100NewtonsAndDeacti
               << " final_thrust_N: " << last.thrust()[0] << " " << last.thrust()[1] << " " << last.thrust()[2]
               << " " << last.thrust()[3] << " final_thrust_std_N: " << std::sqrt(last.thrust_variance()[0])
               << std::endl;
+    // The estimate follows the truth all along once lit (0.6 s on). An FT
+    // offset the filter cannot explain (weight seen from a wrong angle, the
+    // inertial force, a bias learned during start-up) gets the FT samples
+    // gated: the health check below (DEGRADED) catches it.
+    double max_error = 0.0;
+    double max_error_t = 0.0;
+    for (const auto& e : out) {
+      const double t = toSeconds(e.header().stamp());
+      const auto it = truth_at.find(static_cast<int>(std::lround(t / 0.01)));
+      if (t < 0.6 || it == truth_at.end()) continue;
+      for (std::size_t j = 0; j < 4; ++j) {
+        if (std::abs(e.thrust()[j] - it->second) <= max_error) continue;
+        max_error = std::abs(e.thrust()[j] - it->second);
+        max_error_t = t;
+      }
+    }
+    std::cout << "largest thrust error from 0.6 s on: " << max_error << " N at t=" << max_error_t << " s\n";
+    EXPECT_LT(max_error, 3.0) << "at t=" << max_error_t;
     for (std::size_t j = 0; j < 4; ++j) {
       EXPECT_NEAR(last.thrust()[j], truth.thrust, 3.0) << j;
       EXPECT_NEAR(last.thrust_rate()[j], truth.thrust_rate, 20.0) << j;
