@@ -57,12 +57,16 @@ struct Rig {
     in.now += p.period;
     return out;
   }
-  // Steps until the given time (exclusive), returns the last output.
-  const JetControlOutput& runFor(double seconds) {
+  // Steps (with `next`, by default step()) for the given time, returns the last output.
+  template <class Next>
+  const JetControlOutput& runFor(double seconds, Next next) {
     const double end = in.now + seconds - 1e-9;
-    const JetControlOutput* out = &step();
-    while (in.now < end) out = &step();
+    const JetControlOutput* out = &next();
+    while (in.now < end) out = &next();
     return *out;
+  }
+  const JetControlOutput& runFor(double seconds) {
+    return runFor(seconds, [this]() -> const JetControlOutput& { return step(); });
   }
   // Arms and spools every jet up to idle.
   void bringToIdle() {
@@ -529,10 +533,7 @@ struct EcuRig : Rig {
     return out;
   }
   const JetControlOutput& ecuRunFor(double seconds) {
-    const double end = in.now + seconds - 1e-9;
-    const JetControlOutput* out = &ecuStep();
-    while (in.now < end) out = &ecuStep();
-    return *out;
+    return runFor(seconds, [this]() -> const JetControlOutput& { return ecuStep(); });
   }
 };
 
