@@ -102,7 +102,8 @@ class FlightControllerNode : public LifecycleNode {
     last_status_ = 255;
     cycles_ = 0;
     has_commanded_joints_ = false;  // first cycle plans from the measured joints
-    land_requested_ = false;
+    hold_requested_ = land_requested_ = jets_shut_down_ = false;
+    stop_time_ = -1.0;
     return CallbackResult::Success;
   }
 
@@ -189,7 +190,10 @@ class FlightControllerNode : public LifecycleNode {
     safety_sub_ = createSubscription<msg::SafetyStatusPubSubType>(
         "/safety/status", reliable, [this](const msg::SafetyStatus& m) {
           std::lock_guard<std::mutex> lock(mutex_);
-          if (m.action() == msg::SafetyStatus_Constants::ACTION_LAND) land_requested_ = true;
+          namespace A = msg::SafetyStatus_Constants;
+          if (m.action() == A::ACTION_HOLD) hold_requested_ = true;
+          if (m.action() == A::ACTION_LAND) land_requested_ = true;
+          if (m.action() == A::ACTION_JETS_SHUTDOWN) jets_shut_down_ = true;
         });
     const auto period = std::chrono::nanoseconds(static_cast<std::int64_t>(std::llround(mpc_parameters_.horizon.mpc_period * 1e9)));
     timer_ = createTimer(period, [this] { cycle(); }, TimerPhase::AlignedToPeriod);
@@ -273,6 +277,26 @@ class FlightControllerNode : public LifecycleNode {
     }
     msg::ControllerStatus status;
     status.header().stamp(stamp);
+    if (jets_shut_down_) {
+      // Nothing left to control: the mission clock stops (the reference no
+      // longer ramps alpha or climbs), no joint or throttle command is sent.
+      if (stop_time_ < 0.0) {
+        stop_time_ = now;
+        std::cout << "[" << fullyQualifiedName() << "] t=" << now
+                  << " safety supervisor JETS_SHUTDOWN: mission stopped, no commands sent" << std::endl;
+      }
+      status.status(msg::ControllerStatus_Constants::STATUS_WAITING);
+      status.qp_status(msg::ControllerStatus_Constants::QP_NOT_RUN);
+      status.message("jets shut down by the safety supervisor: mission stopped (reactivate after the operator reset)");
+      status.phase(msg::FlightReference_Constants::PHASE_GROUNDED);
+      if (reference_.started()) {
+        status.phase(publishReference(stop_time_, stamp));  // the reference of the instant it stopped
+        status.alpha(reference_.evaluate(stop_time_).alpha);
+      }
+      report(status);
+      status_pub_->publish(status);
+      return;
+    }
     if (!waiting.empty()) {
       status.status(msg::ControllerStatus_Constants::STATUS_WAITING);
       status.qp_status(msg::ControllerStatus_Constants::QP_NOT_RUN);
@@ -298,6 +322,11 @@ class FlightControllerNode : public LifecycleNode {
       std::cout << "[" << fullyQualifiedName() << "] t=" << now << " mission reference started at CoM ("
                 << in.com_position.transpose() << "), alpha ramp of " << reference_parameters_.takeoff_duration
                 << " s" << std::endl;
+    }
+    if (hold_requested_ && reference_.hold(now)) {
+      std::cout << "[" << fullyQualifiedName() << "] t=" << now
+                << " safety supervisor HOLD: the mission reference stops here (a LAND still descends from it)"
+                << std::endl;
     }
     if (land_requested_ && reference_.land(now)) {
       std::cout << "[" << fullyQualifiedName() << "] t=" << now
@@ -349,15 +378,7 @@ class FlightControllerNode : public LifecycleNode {
 
     const fc::ReferencePoint r = reference_.evaluate(now);
     const fc::FlightPhase phase = reference_.phase(now);
-    msg::FlightReference ref;
-    ref.header().stamp(stamp);
-    ref.header().frame_id("world");
-    ref.com_position(toPointMsg(r.com_position));
-    ref.com_velocity(toVector3Msg(r.com_velocity));
-    ref.base_orientation(toQuaternionMsg(quaternionFromRpy(r.rpy)));
-    ref.alpha(r.alpha);
-    ref.phase(phaseMsg(phase));
-    reference_pub_->publish(ref);
+    publishReference(now, stamp);
 
     namespace C = msg::ControllerStatus_Constants;
     status.phase(phaseMsg(phase));
@@ -393,6 +414,21 @@ class FlightControllerNode : public LifecycleNode {
     }
   }
 
+  // Publishes the mission reference of `now` on /flight/reference; returns its phase.
+  std::uint8_t publishReference(double now, const builtin_interfaces::msg::Time& stamp) {
+    const fc::ReferencePoint r = reference_.evaluate(now);
+    msg::FlightReference ref;
+    ref.header().stamp(stamp);
+    ref.header().frame_id("world");
+    ref.com_position(toPointMsg(r.com_position));
+    ref.com_velocity(toVector3Msg(r.com_velocity));
+    ref.base_orientation(toQuaternionMsg(quaternionFromRpy(r.rpy)));
+    ref.alpha(r.alpha);
+    ref.phase(phaseMsg(reference_.phase(now)));
+    reference_pub_->publish(ref);
+    return ref.phase();
+  }
+
   // Logs status changes (not every cycle).
   void report(const msg::ControllerStatus& s) {
     if (s.status() == last_status_) return;
@@ -410,7 +446,11 @@ class FlightControllerNode : public LifecycleNode {
   bool wait_for_jets_ = true;
   fc::JointVector commanded_joints_ = fc::JointVector::Zero();
   bool has_commanded_joints_ = false;
-  bool land_requested_ = false;  // the supervisor asked for LAND (latched until reactivation)
+  // The supervisor's decisions, latched until reactivation (as the supervisor latches them).
+  bool hold_requested_ = false;   // HOLD: the mission reference stops
+  bool land_requested_ = false;   // LAND: controlled descent and landing ramp
+  bool jets_shut_down_ = false;   // JETS_SHUTDOWN: no commands, mission stopped
+  double stop_time_ = -1.0;       // [s] when it stopped (< 0: not stopped)
   double log_period_ = 0.0, next_log_ = 0.0;
   fc::MpcParameters mpc_parameters_;
   fc::ReferenceParameters reference_parameters_;

@@ -56,7 +56,7 @@ TEST(FlightControllerNode, BadParametersFailConfigureNamingTheField) {
   EXPECT_NE(fc2->lastError().find("robot.urdf"), std::string::npos) << fc2->lastError();
 }
 
-TEST(FlightControllerNode, WaitsForEstimatesThenForLitJetsThenLandsOnTheSupervisorsLand) {
+TEST(FlightControllerNode, WaitsForEstimatesAndLitJetsThenHoldsLandsAndStopsOnTheSupervisorsDecisions) {
   Context ctx(isolatedOptions("fc"));
   auto fc = makeController(ctx, {});
   Node test(ctx, "test_driver");
@@ -70,10 +70,18 @@ TEST(FlightControllerNode, WaitsForEstimatesThenForLitJetsThenLandsOnTheSupervis
   auto telemetry = test.createPublisher<msg::JetTelemetryPubSubType>("/jets/telemetry", q);
   auto safety = test.createPublisher<msg::SafetyStatusPubSubType>("/safety/status", q);
   std::vector<std::uint8_t> phases;
+  std::vector<double> alphas;
   auto ref_sub = test.createSubscription<msg::FlightReferencePubSubType>(
       "/flight/reference", q, [&](const msg::FlightReference& r) {
         std::lock_guard<std::mutex> lock(m);
         phases.push_back(r.phase());
+        alphas.push_back(r.alpha());
+      });
+  int joint_references = 0;
+  auto jref_sub = test.createSubscription<sensor_msgs::msg::JointStatePubSubType>(
+      "/joint_references", q, [&](const sensor_msgs::msg::JointState&) {
+        std::lock_guard<std::mutex> lock(m);
+        ++joint_references;
       });
   int setpoints = 0;
   auto status_sub = test.createSubscription<msg::ControllerStatusPubSubType>(
@@ -157,16 +165,57 @@ TEST(FlightControllerNode, WaitsForEstimatesThenForLitJetsThenLandsOnTheSupervis
     std::lock_guard<std::mutex> lock(m);
     return !phases.empty() && phases.back() == msg::FlightReference_Constants::PHASE_TAKEOFF;
   })) << "take-off reference did not start once the jets were lit";
+  // The supervisor's HOLD: the alpha ramp stops where it is.
+  msg::SafetyStatus decision;
+  decision.action(msg::SafetyStatus_Constants::ACTION_HOLD);
+  safety->publish(decision);
+  for (int k = 61; k <= 70; ++k) step(k * 5000000LL, true);
+  {
+    std::lock_guard<std::mutex> lock(m);
+    alphas.clear();
+  }
+  for (int k = 71; k <= 100; ++k) step(k * 5000000LL, true);
+  {
+    std::lock_guard<std::mutex> lock(m);
+    ASSERT_GE(alphas.size(), 20u);
+    EXPECT_GT(alphas.front(), 0.0);
+    EXPECT_EQ(alphas.front(), alphas.back()) << "HOLD did not stop the alpha ramp";
+    EXPECT_EQ(phases.back(), msg::FlightReference_Constants::PHASE_TAKEOFF);
+  }
   // The supervisor's LAND: the reference ramps back down (still on the ground).
-  msg::SafetyStatus land;
-  land.action(msg::SafetyStatus_Constants::ACTION_LAND);
-  safety->publish(land);
-  for (int k = 61; k <= 90; ++k) step(k * 5000000LL, true);
+  decision.action(msg::SafetyStatus_Constants::ACTION_LAND);
+  safety->publish(decision);
+  for (int k = 101; k <= 130; ++k) step(k * 5000000LL, true);
   ASSERT_TRUE(eventually([&] {
     exec.spinSome();
     std::lock_guard<std::mutex> lock(m);
     return !phases.empty() && phases.back() == msg::FlightReference_Constants::PHASE_LANDING;
   })) << "LAND from the supervisor did not switch the reference to landing";
+  int setpoints_before = 0, joint_references_before = 0;
+  {
+    std::lock_guard<std::mutex> lock(m);
+    EXPECT_GT(setpoints, 0);  // flying: setpoints for jet control every 10 Hz boundary
+    EXPECT_GT(joint_references, 0);
+  }
+  // The supervisor's JETS_SHUTDOWN: no more commands, the mission stops.
+  decision.action(msg::SafetyStatus_Constants::ACTION_JETS_SHUTDOWN);
+  safety->publish(decision);
+  for (int k = 131; k <= 140; ++k) step(k * 5000000LL, true);
+  {
+    std::lock_guard<std::mutex> lock(m);
+    setpoints_before = setpoints;
+    joint_references_before = joint_references;
+    alphas.clear();
+    statuses.clear();
+  }
+  for (int k = 141; k <= 180; ++k) step(k * 5000000LL, true);
   std::lock_guard<std::mutex> lock(m);
-  EXPECT_GT(setpoints, 0);  // flying: setpoints for jet control every 10 Hz boundary
+  EXPECT_EQ(setpoints, setpoints_before) << "throttle setpoints after the jets were shut down";
+  EXPECT_EQ(joint_references, joint_references_before) << "joint references after the jets were shut down";
+  ASSERT_FALSE(statuses.empty());
+  EXPECT_EQ(statuses.back().status(), msg::ControllerStatus_Constants::STATUS_WAITING);
+  EXPECT_NE(statuses.back().message().find("shut down"), std::string::npos) << statuses.back().message();
+  ASSERT_GE(alphas.size(), 20u);
+  EXPECT_EQ(alphas.front(), alphas.back()) << "the landing ramp went on after the jets were shut down";
+  EXPECT_EQ(phases.back(), msg::FlightReference_Constants::PHASE_LANDING);
 }

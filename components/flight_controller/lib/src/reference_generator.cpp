@@ -56,6 +56,7 @@ void ReferenceGenerator::initialize(const ReferenceParameters& parameters) {
   p_ = parameters;
   started_ = false;
   landing_requested_ = false;
+  held_ = false;
 }
 
 void ReferenceGenerator::start(double time, const Eigen::Vector3d& initial_com, const Eigen::Vector3d& initial_rpy) {
@@ -64,6 +65,15 @@ void ReferenceGenerator::start(double time, const Eigen::Vector3d& initial_com, 
   rpy0_ = initial_rpy;
   started_ = true;
   landing_requested_ = false;
+  held_ = false;
+}
+
+bool ReferenceGenerator::hold(double time) {
+  if (!started_) throw std::logic_error("ReferenceGenerator::hold before start()");
+  if (held_) return false;
+  hold_time_ = time;
+  held_ = true;
+  return true;
 }
 
 bool ReferenceGenerator::land(double time) {
@@ -91,6 +101,8 @@ double ReferenceGenerator::phaseStart(FlightPhase phase) const {
 }
 
 FlightPhase ReferenceGenerator::phase(double time) const {
+  // Held: the mission clock stopped (a landing requested later runs on).
+  if (held_ && time > hold_time_ && !(landing_requested_ && time >= land_t0_)) time = hold_time_;
   if (landing_requested_ && time >= land_t0_) {
     if (time < land_t0_ + land_descent_) return FlightPhase::Descent;
     if (time < land_t0_ + land_descent_ + p_.landing_duration) return FlightPhase::Landing;
@@ -105,6 +117,11 @@ FlightPhase ReferenceGenerator::phase(double time) const {
 
 ReferencePoint ReferenceGenerator::evaluate(double time) const {
   if (!started_) throw std::logic_error("ReferenceGenerator::evaluate before start()");
+  if (held_ && time > hold_time_ && !(landing_requested_ && time >= land_t0_)) {
+    ReferencePoint r = evaluate(hold_time_);
+    r.com_velocity.setZero();
+    return r;
+  }
   ReferencePoint r;
   r.rpy = rpy0_;
   r.com_position = com0_;

@@ -105,3 +105,46 @@ TEST(ReferenceGenerator, SafetyLandDescendsWhereTheRobotIsThenRampsAlphaDown) {
   late.start(0.0, c0, Eigen::Vector3d::Zero());
   EXPECT_FALSE(late.land(late.phaseStart(FlightPhase::Descent) + 1.0));
 }
+
+TEST(ReferenceGenerator, HoldStopsTheMissionClockAndALaterLandStartsFromTheHeldPoint) {
+  ReferenceParameters p;  // 25 s take-off, 10 s climb of 1 m
+  ReferenceGenerator g;
+  g.initialize(p);
+  const Eigen::Vector3d c0(0.0, 0.0, 0.6);
+  g.start(0.0, c0, Eigen::Vector3d::Zero());
+  // Held mid-climb: the climb does not go on, the reference rests there.
+  const double t_hold = 30.0;
+  const ReferencePoint at_hold = g.evaluate(t_hold);
+  ASSERT_GT(at_hold.com_velocity.z(), 0.0);
+  ASSERT_TRUE(g.hold(t_hold));
+  EXPECT_FALSE(g.hold(t_hold + 1.0));  // once
+  EXPECT_TRUE(g.held());
+  for (double t : {t_hold + 0.1, t_hold + 20.0, t_hold + 500.0}) {
+    EXPECT_EQ(g.phase(t), FlightPhase::Climb) << t;
+    EXPECT_LT((g.evaluate(t).com_position - at_hold.com_position).norm(), 1e-12) << t;
+    EXPECT_EQ(g.evaluate(t).com_velocity.norm(), 0.0) << t;
+    EXPECT_EQ(g.evaluate(t).alpha, 1.0);
+  }
+  // Before the hold the reference is unchanged (climbing).
+  EXPECT_GT(g.evaluate(28.0).com_velocity.z(), 0.0);
+  // LAND overrides the hold: descent from the held point, then the ramp.
+  ASSERT_TRUE(g.land(t_hold + 5.0));
+  EXPECT_EQ(g.phase(t_hold + 6.0), FlightPhase::Descent);
+  EXPECT_LT((g.evaluate(t_hold + 5.0).com_position - at_hold.com_position).norm(), 1e-9);
+  EXPECT_NEAR(g.evaluate(t_hold + 5.0 + p.descent_duration).com_position.z(), c0.z(), 1e-12);
+  EXPECT_EQ(g.phase(t_hold + 5.0 + p.descent_duration + p.landing_duration + 1.0), FlightPhase::Finished);
+
+  // Held during the alpha ramp: alpha stays where it was.
+  ReferenceGenerator ramp;
+  ramp.initialize(p);
+  ramp.start(0.0, c0, Eigen::Vector3d::Zero());
+  const double a = ramp.evaluate(10.0).alpha;
+  ASSERT_GT(a, 0.0);
+  ASSERT_LT(a, 1.0);
+  ramp.hold(10.0);
+  EXPECT_EQ(ramp.evaluate(40.0).alpha, a);
+  EXPECT_EQ(ramp.phase(40.0), FlightPhase::Takeoff);
+  ReferenceGenerator unstarted;
+  unstarted.initialize(p);
+  EXPECT_THROW(unstarted.hold(0.0), std::logic_error);
+}

@@ -61,6 +61,13 @@ class ReferenceGenerator {
   // mission is already descending, landing or finished, or land() was called.
   bool land(double time);
   bool landingRequested() const { return landing_requested_; }
+  // Safety HOLD (or a jets shutdown): the mission clock stops at `time`; from
+  // then on evaluate() gives the reference of that instant at rest (zero
+  // velocity, alpha as it was) and phase() that instant's phase. A later
+  // land() still descends from the held point. Returns false (no change) when
+  // already held.
+  bool hold(double time);
+  bool held() const { return held_; }
   FlightPhase phase(double time) const;
   // Start time of a phase (absolute); Finished gives the end of the landing.
   double phaseStart(FlightPhase phase) const;
@@ -73,6 +80,8 @@ class ReferenceGenerator {
   double t0_ = 0.0;
   Eigen::Vector3d com0_ = Eigen::Vector3d::Zero(), rpy0_ = Eigen::Vector3d::Zero();
   bool landing_requested_ = false;
+  bool held_ = false;
+  double hold_time_ = 0.0;
   double land_t0_ = 0.0, land_descent_ = 0.0, land_alpha0_ = 1.0;
   Eigen::Vector3d land_from_ = Eigen::Vector3d::Zero();
 };
