@@ -209,8 +209,9 @@ void BasePoseUkf::initialize(const BasePoseUkfParameters& parameters) {
   have_imu_ = false;
   last_imu_stamp_ = last_camera_accepted_ = last_camera_processed_stamp_ = -1e300;
   consecutive_camera_rejections_ = 0;
-  have_last_camera_received_ = have_last_imu_received_ = imu_stuck_ = false;
-  camera_identical_run_ = imu_identical_run_ = 0;
+  camera_repeats_ = {};
+  imu_repeats_ = {};
+  imu_stuck_ = false;
   last_camera_refusal_ = CameraRefusal::none;
   last_camera_refusal_stamp_ = -1e300;
   fused_imu_samples_ = 0;
@@ -246,14 +247,10 @@ void BasePoseUkf::setImu(const ImuSample& s) {
     return;
   }
   // Frozen IMU: the same gyro and accelerometer bits again, with a new stamp.
-  if (have_last_imu_received_ && s.stamp != last_imu_received_.stamp) {
-    const bool identical = s.angular_velocity == last_imu_received_.angular_velocity &&
-                           s.linear_acceleration == last_imu_received_.linear_acceleration;
-    imu_identical_run_ = identical ? imu_identical_run_ + 1 : 0;
-  }
-  have_last_imu_received_ = true;
-  last_imu_received_ = s;
-  imu_stuck_ = parameters_.imu_stuck_after > 0 && imu_identical_run_ >= parameters_.imu_stuck_after;
+  const int repeats = imu_repeats_.add(s, [](const ImuSample& a, const ImuSample& b) {
+    return a.angular_velocity == b.angular_velocity && a.linear_acceleration == b.linear_acceleration;
+  });
+  imu_stuck_ = parameters_.imu_stuck_after > 0 && repeats >= parameters_.imu_stuck_after;
   if (imu_stuck_) {
     ++output_.counters.imu_rejected_stuck;
     return;
@@ -302,14 +299,10 @@ void BasePoseUkf::setCamera(const CameraSample& c) {
     return;
   }
   // Frozen camera: the same pose bits again, with a new stamp.
-  if (have_last_camera_received_ && c.stamp != last_camera_received_.stamp) {
-    const bool identical = c.position_world == last_camera_received_.position_world &&
-                           c.orientation_world.coeffs() == last_camera_received_.orientation_world.coeffs();
-    camera_identical_run_ = identical ? camera_identical_run_ + 1 : 0;
-  }
-  have_last_camera_received_ = true;
-  last_camera_received_ = c;
-  if (p.camera_stuck_after > 0 && camera_identical_run_ >= p.camera_stuck_after) {
+  const int repeats = camera_repeats_.add(c, [](const CameraSample& a, const CameraSample& b) {
+    return a.position_world == b.position_world && a.orientation_world.coeffs() == b.orientation_world.coeffs();
+  });
+  if (p.camera_stuck_after > 0 && repeats >= p.camera_stuck_after) {
     ++output_.counters.camera_rejected_stuck;
     last_camera_refusal_ = CameraRefusal::stuck;
     last_camera_refusal_stamp_ = c.stamp;
@@ -597,7 +590,7 @@ void BasePoseUkf::publish(double now) {
   std::ostringstream why;
   if (!have_imu_ || now - last_imu_stamp_ > p.imu_timeout) {
     o.health = EstimatorHealth::kFailed;
-    if (imu_stuck_) why << "IMU stuck (" << imu_identical_run_ << " bit-identical samples in a row, rejected): ";
+    if (imu_stuck_) why << "IMU stuck (" << imu_repeats_.length << " bit-identical samples in a row, rejected): ";
     why << "no IMU sample for " << (have_imu_ ? now - last_imu_stamp_ : INFINITY) << " s";
   } else if (!BasePoseSpace::isFinite(x) || !P.allFinite()) {
     o.health = EstimatorHealth::kFailed;

@@ -257,13 +257,23 @@ class BasePoseUkf {
   double last_camera_accepted_ = -1e300;
   double last_camera_processed_stamp_ = -1e300;  // newest camera stamp fused or gated
   int consecutive_camera_rejections_ = 0;
-  // Frozen-sensor detection: previous sample received and the run of bit-identical ones.
-  bool have_last_camera_received_ = false;
-  CameraSample last_camera_received_;
-  int camera_identical_run_ = 0;
-  bool have_last_imu_received_ = false;
-  ImuSample last_imu_received_;
-  int imu_identical_run_ = 0;
+  // Frozen-sensor detection: how many samples in a row, each with a fresh
+  // stamp, repeated the previous one's measured bits (`same` compares them).
+  template <class Sample>
+  struct RepeatRun {
+    bool have_last = false;
+    Sample last;
+    int length = 0;
+    template <class SameBits>
+    int add(const Sample& s, SameBits same) {
+      if (have_last && s.stamp != last.stamp) length = same(s, last) ? length + 1 : 0;
+      have_last = true;
+      last = s;
+      return length;
+    }
+  };
+  RepeatRun<CameraSample> camera_repeats_;
+  RepeatRun<ImuSample> imu_repeats_;
   bool imu_stuck_ = false;
   // Why the last camera sample that was not fused was refused, and its stamp (health reason).
   enum class CameraRefusal { none, gated, too_late, implausible, stuck };
