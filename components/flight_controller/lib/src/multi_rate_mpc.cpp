@@ -85,6 +85,7 @@ struct MultiRateMpc::Impl {
 
   Eigen::Vector3d int_com = Eigen::Vector3d::Zero(), int_rpy = Eigen::Vector3d::Zero();
   double last_time = std::numeric_limits<double>::quiet_NaN();
+  double last_alpha = std::numeric_limits<double>::quiet_NaN();
 
   // Last good plan, for the fallback.
   bool have_plan = false;
@@ -212,6 +213,17 @@ bool MultiRateMpc::Impl::solveCycle(std::string& why) {
     int_com = int_com.cwiseMax(-p.com_integral_limit).cwiseMin(p.com_integral_limit);
     int_rpy = int_rpy.cwiseMax(-p.rpy_integral_limit).cwiseMin(p.rpy_integral_limit);
   }
+  // On the way down (alpha falling: the landing ramp) the integrals fade with
+  // alpha. What they learnt in flight is a bias the jets carried; on the
+  // ground the feet carry it, and pursued further it tilts the robot on the
+  // edge of its feet, where the free-flight model's attitude correction makes
+  // it worse (seen on the Simbody plant: tipped over at alpha ~0.5).
+  const double alpha_now = std::clamp(ref[0].alpha, 0.0, 1.0);
+  if (std::isfinite(last_alpha) && alpha_now < last_alpha && last_alpha > 0.0) {
+    int_com *= alpha_now / last_alpha;
+    int_rpy *= alpha_now / last_alpha;
+  }
+  last_alpha = alpha_now;
   last_time = in.time;
 
   StateVector x0;
