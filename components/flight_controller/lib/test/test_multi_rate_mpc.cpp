@@ -323,3 +323,46 @@ TEST(MultiRateMpc, BadInputsNameTheField) {
   expectThrow(in, "alpha");
   EXPECT_THROW(MultiRateMpc().advance(), std::logic_error);
 }
+
+TEST(MultiRateMpc, IntegralsFadeWithAlphaOnTheWayDown) {
+  const auto jp = jets();
+  MultiRateMpc mpc;
+  mpc.initialize(parameters());
+  const PointMassSim sim = hoverSim(jp);
+  // Hovering 2 cm below the reference and tilted: both integrals grow.
+  MpcInput in = hoverInput(sim, sim.com + Eigen::Vector3d(0, 0, 0.02));
+  in.reference[0].rpy.x() = sim.rpy.x() - 0.01;
+  for (int cycle = 0; cycle < 20; ++cycle) {
+    in.time = sim.time + 0.005 * cycle;
+    mpc.setInput(in);
+    ASSERT_TRUE(mpc.advance()) << mpc.getOutput().message;
+  }
+  const Eigen::Vector3d com_integral = mpc.comErrorIntegral(), rpy_integral = mpc.rpyErrorIntegral();
+  ASSERT_LT(com_integral.z(), -1e-3);
+  ASSERT_GT(rpy_integral.x(), 1e-5);
+  // The landing ramp, on the reference: alpha 1 -> 0.5 -> 0 with no error
+  // left (nothing new to integrate): the integrals scale with alpha.
+  MpcInput ground = hoverInput(sim, sim.com);
+  double t = in.time;
+  for (double alpha : {0.5, 0.0}) {
+    ground.time = (t += 0.005);
+    ground.reference[0].alpha = alpha;
+    mpc.setInput(ground);
+    mpc.advance();
+    EXPECT_LT((mpc.comErrorIntegral() - alpha * com_integral).norm(), 1e-12) << "alpha " << alpha;
+    EXPECT_LT((mpc.rpyErrorIntegral() - alpha * rpy_integral).norm(), 1e-12) << "alpha " << alpha;
+  }
+  // On the way up (take-off) nothing is scaled: the integrals run at rate alpha.
+  MultiRateMpc up;
+  up.initialize(parameters());
+  MpcInput rising = hoverInput(sim, sim.com + Eigen::Vector3d(0, 0, 0.02));
+  rising.reference[0].alpha = 0.5;
+  rising.time = 0.0;
+  up.setInput(rising);
+  up.advance();
+  rising.reference[0].alpha = 0.6;
+  rising.time = 0.005;
+  up.setInput(rising);
+  up.advance();
+  EXPECT_NEAR(up.comErrorIntegral().z(), -0.02 * 0.005 * 0.6, 1e-12);
+}
