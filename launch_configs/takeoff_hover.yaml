@@ -88,5 +88,5 @@ mission:
     - {safety_command: disarm}                # jets back to idle (disarming does not stop them, docs/jet_control.md)
     - {safety_command: emergency_stop}        # supervisor JETS_SHUTDOWN: jet control stops the turbines
     - {wait: jets_off, timeout: 30}
-  abort_on: [jets_shutdown, controller_failed, jet_fault]
+  abort_on: [jets_shutdown, controller_failed, jet_fault, tipped_over]
   progress_period: 1.0                        # wall seconds between progress lines

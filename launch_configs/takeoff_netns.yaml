@@ -102,5 +102,5 @@ mission:
     - {safety_command: disarm}
     - {safety_command: emergency_stop}
     - {wait: jets_off, timeout: 30}
-  abort_on: [jets_shutdown, controller_failed, jet_fault]
+  abort_on: [jets_shutdown, controller_failed, jet_fault, tipped_over]
   progress_period: 1.0

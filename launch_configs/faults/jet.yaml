@@ -93,5 +93,5 @@ mission:
     - {fault: jet_0, kind: flameout}         # no restart
     - {expect: jets_shutdown, rules: [jet_fault, thrust_mismatch], timeout: 0.5}
     - {wait: jets_stopped, timeout: 20}       # jet 0 stays FAULT (its ECU reports the flameout), the others OFF
-  abort_on: [jets_shutdown, controller_failed, jet_fault]   # checked until the fault step
+  abort_on: [jets_shutdown, controller_failed, jet_fault, tipped_over]   # checked until the fault step
   progress_period: 1.0

@@ -93,5 +93,5 @@ mission:
     - {fault: imu, kind: "off"}             # permanent; /plant/inject_fault, from the current simulated time
     - {expect: jets_shutdown, rules: [estimator_unhealthy, estimator_stale], timeout: 0.5}
     - {wait: jets_off, timeout: 20}
-  abort_on: [jets_shutdown, controller_failed, jet_fault]   # checked until the fault step
+  abort_on: [jets_shutdown, controller_failed, jet_fault, tipped_over]   # checked until the fault step
   progress_period: 1.0

@@ -95,5 +95,5 @@ mission:
     - {expect: land, rules: [rope_tension], timeout: 0.5}
     - {safety_command: emergency_stop}        # jets_shutdown: jet control stops the turbines
     - {wait: jets_off, timeout: 20}
-  abort_on: [jets_shutdown, controller_failed, jet_fault]   # checked until the fault step
+  abort_on: [jets_shutdown, controller_failed, jet_fault, tipped_over]   # checked until the fault step
   progress_period: 1.0

@@ -62,7 +62,8 @@ const std::map<std::string, SafetyCommandKind> kCommands = {{"arm", SafetyComman
 const std::map<std::string, AbortCondition> kAborts = {{"jets_shutdown", AbortCondition::JetsShutdown},
                                                        {"land", AbortCondition::Land},
                                                        {"controller_failed", AbortCondition::ControllerFailed},
-                                                       {"jet_fault", AbortCondition::JetFault}};
+                                                       {"jet_fault", AbortCondition::JetFault},
+                                                       {"tipped_over", AbortCondition::TippedOver}};
 
 const std::map<std::string, ExpectedAction> kExpects = {{"land", ExpectedAction::Land},
                                                         {"jets_shutdown", ExpectedAction::JetsShutdown}};
@@ -120,11 +121,13 @@ MissionConfig parseMissionConfig(const YAML::Node& mission, const std::string& f
   MissionConfig m;
   if (!mission || mission.IsNull()) return m;
   const Reader r{file};
-  r.allowOnly(mission, "mission", {"steps", "abort_on", "progress_period", "clock_stall_timeout"});
+  r.allowOnly(mission, "mission", {"steps", "abort_on", "progress_period", "clock_stall_timeout", "tip_over_deg"});
   m.present = true;
   m.line = static_cast<int>(mission.Mark().line + 1);
   m.progress_period_s = r.num(mission, "progress_period", 1.0);
   if (m.progress_period_s < 0) r.fail(mission["progress_period"], "progress_period must be >= 0");
+  m.tip_over_deg = r.num(mission, "tip_over_deg", 10.0);
+  if (!(m.tip_over_deg > 0 && m.tip_over_deg < 180)) r.fail(mission["tip_over_deg"], "tip_over_deg must be in (0, 180)");
   m.clock_stall_timeout_s = r.num(mission, "clock_stall_timeout", 30.0);
   if (m.clock_stall_timeout_s <= 0) r.fail(mission["clock_stall_timeout"], "clock_stall_timeout must be > 0");
 

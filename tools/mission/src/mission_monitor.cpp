@@ -35,6 +35,11 @@ std::string jetStateName(std::uint8_t s) {
 
 MissionMonitor::MissionMonitor(double airborne_margin_m) : airborne_margin_(airborne_margin_m) {}
 
+void MissionMonitor::setTipOverThreshold(double deg) {
+  std::lock_guard<std::mutex> l(mutex_);
+  tip_over_deg_ = deg;
+}
+
 void MissionMonitor::setClock(double t) {
   std::lock_guard<std::mutex> l(mutex_);
   if (!first_clock_) first_clock_ = t;
@@ -45,7 +50,7 @@ void MissionMonitor::addReference(double t, const Eigen::Vector3d& com, const Ei
                                   std::uint8_t phase) {
   std::lock_guard<std::mutex> l(mutex_);
   if (!references_.empty() && t < references_.back().t) return;  // out of order: ignore
-  references_.push_back({t, com, q.normalized()});
+  references_.push_back({t, com, q.normalized(), phase});
   while (references_.size() > 2 && references_.front().t < t - kReferenceWindow_s) references_.pop_front();
   phase_ = phase;
   alpha_ = alpha;
@@ -221,6 +226,15 @@ std::optional<std::string> MissionMonitor::abortReason(const std::vector<AbortCo
         if (controller_status_ && *controller_status_ == codes::kControllerFailed)
           return "flight controller status FAILED";
         break;
+      case AbortCondition::TippedOver:
+        if (ground_attitude_error_deg_ > tip_over_deg_) {
+          std::ostringstream s;
+          s << std::fixed << std::setprecision(1) << "tipped over: attitude error " << ground_attitude_error_deg_
+            << " deg > tip_over_deg " << tip_over_deg_ << " in phase " << phaseName(ground_attitude_error_phase_)
+            << " at t=" << ground_attitude_error_t_ << " s";
+          return s.str();
+        }
+        break;
       case AbortCondition::JetFault:
         if (jets_)
           for (std::size_t i = 0; i < 4; ++i)
@@ -263,7 +277,7 @@ std::optional<MissionMonitor::Reference> MissionMonitor::referenceAtLocked(doubl
   const Reference& b = *it;
   const Reference& a = *(it - 1);
   const double w = (t - a.t) / (b.t - a.t);
-  return Reference{t, a.com + w * (b.com - a.com), a.q.slerp(w, b.q)};
+  return Reference{t, a.com + w * (b.com - a.com), a.q.slerp(w, b.q), a.phase};
 }
 
 void MissionMonitor::scoreLocked(const Pending& p, const Reference& ref) {
@@ -280,6 +294,13 @@ void MissionMonitor::scoreLocked(const Pending& p, const Reference& ref) {
     if (deg > stats_.max_attitude_error_deg) {
       stats_.max_attitude_error_deg = deg;
       stats_.max_attitude_error_at_s = p.t;
+    }
+    const bool on_ground = ref.phase == codes::kPhaseTakeoff || ref.phase == codes::kPhaseDescent ||
+                           ref.phase == codes::kPhaseLanding || ref.phase == codes::kPhaseLanded;
+    if (on_ground && deg > ground_attitude_error_deg_) {
+      ground_attitude_error_deg_ = deg;
+      ground_attitude_error_t_ = p.t;
+      ground_attitude_error_phase_ = ref.phase;
     }
   }
 }

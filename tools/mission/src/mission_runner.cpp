@@ -45,6 +45,7 @@ std::string num(double v) {  // 30 -> "30", 2.5 -> "2.5" (std::to_string prints 
 struct MissionRunner::Impl {
   Impl(Context& ctx, const LaunchConfig& l, MissionConfig m, LifecycleManager& mgr)
       : launch(l), mission(std::move(m)), manager(mgr), node(ctx, "_mission_runner") {
+    monitor.setTipOverThreshold(mission.tip_over_deg);
     const auto fast = QosProfile{}.bestEffort().keepLast(100);
     const auto reliable = QosProfile{}.reliable().keepLast(100);
     const auto mw = CallbackThread::Middleware;

@@ -1,6 +1,8 @@
 // The `mission:` schema: valid steps, and errors naming file:line.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <string>
 
 #include "ironflight/mission/mission_config.hpp"
@@ -109,6 +111,8 @@ TEST(MissionConfig, ErrorsNameFileAndLine) {
             "test.yaml:8: 'timeout' must be a number");
   EXPECT_EQ(errorOf("mission:\n  steps:\n    - {wait: armed, timeout: 1}\n  progress_period: -2\n"),
             "test.yaml:9: progress_period must be >= 0");
+  EXPECT_EQ(errorOf("mission:\n  steps:\n    - {wait: armed, timeout: 1}\n  tip_over_deg: 0\n"),
+            "test.yaml:9: tip_over_deg must be in (0, 180)");
 }
 
 TEST(MissionConfig, ErrorIsALaunchError) {
@@ -127,6 +131,9 @@ TEST(MissionConfig, TheShippedTakeoffSquareConfigParses) {
   for (const auto& s : m.steps) waits_landed |= s.kind == StepKind::Wait && s.condition == WaitCondition::Landed;
   EXPECT_TRUE(waits_landed);
   EXPECT_FALSE(m.abort_on.empty());
+  // A robot that tipped over on landing is a failed mission.
+  EXPECT_NE(std::find(m.abort_on.begin(), m.abort_on.end(), AbortCondition::TippedOver), m.abort_on.end());
+  EXPECT_EQ(m.tip_over_deg, 10.0);
 }
 
 TEST(MissionConfig, ParsesFaultAndExpectSteps) {

@@ -128,6 +128,32 @@ TEST(MissionMonitor, ConditionsAndAbortReasons) {
   EXPECT_EQ(*m.abortReason({AbortCondition::JetFault}), "jet 1 in FAULT");
 }
 
+TEST(MissionMonitor, TippedOverOnlyWithTheFeetOnTheGround) {
+  MissionMonitor m;
+  m.setTipOverThreshold(10.0);
+  const Eigen::Quaterniond upright = Eigen::Quaterniond::Identity();
+  auto tilted = [](double deg) { return Eigen::Quaterniond(Eigen::AngleAxisd(deg * M_PI / 180.0, Eigen::Vector3d::UnitY())); };
+  // In flight (hover) a 15 deg error is the supervisor's business, not a tip-over.
+  m.addReference(10.0, {0, 0, 1.6}, upright, 1.0, 5);
+  m.addGroundTruthBase(10.0, tilted(15.0));
+  m.addReference(10.005, {0, 0, 1.6}, upright, 1.0, 5);
+  EXPECT_FALSE(m.abortReason({AbortCondition::TippedOver}));
+  // In the landing ramp, 8 deg is within the threshold, 12 deg is not.
+  m.addReference(20.0, {0, 0, 0.64}, upright, 0.6, codes::kPhaseLanding);
+  m.addGroundTruthBase(20.0, tilted(8.0));
+  m.addReference(20.005, {0, 0, 0.64}, upright, 0.6, codes::kPhaseLanding);
+  EXPECT_FALSE(m.abortReason({AbortCondition::TippedOver}));
+  m.addGroundTruthBase(21.0, tilted(12.0));
+  m.addReference(21.005, {0, 0, 0.64}, upright, 0.5, codes::kPhaseLanding);
+  const auto why = m.abortReason({AbortCondition::TippedOver});
+  ASSERT_TRUE(why);
+  EXPECT_EQ(*why, "tipped over: attitude error 12.0 deg > tip_over_deg 10.0 in phase landing at t=21.0 s");
+  // Latched: standing back up does not clear it (the mission already failed).
+  m.addGroundTruthBase(22.0, upright);
+  m.addReference(22.005, {0, 0, 0.64}, upright, 0.4, codes::kPhaseLanding);
+  EXPECT_TRUE(m.abortReason({AbortCondition::TippedOver}));
+}
+
 TEST(MissionMonitor, JetsShutdownEventAbortsEvenIfTheStatusWasMissed) {
   MissionMonitor m;
   m.setSafetyStatus(1.0, true, 0, {});

@@ -50,6 +50,7 @@ enum class AbortCondition {
   Land,              // /safety/status action LAND or worse
   ControllerFailed,  // /controller/status status STATUS_FAILED
   JetFault,          // /jets/telemetry a turbine in FAULT
+  TippedOver,        // ground-truth attitude error > tip_over_deg with the feet on the ground
 };
 
 struct MissionStep {
@@ -82,6 +83,10 @@ struct MissionConfig {
   std::vector<MissionStep> steps;
   std::vector<AbortCondition> abort_on;
   double progress_period_s = 1.0;  // wall seconds between progress lines; 0: none
+  // tipped_over: the largest ground-truth attitude error (base vs reference)
+  // allowed in the phases with the feet on the ground (take-off ramp,
+  // descent, landing ramp, landed) [deg].
+  double tip_over_deg = 10.0;
   // Wall seconds without a new /clock before a wait fails (the simulation
   // stopped advancing, so simulated timeouts would never expire).
   double clock_stall_timeout_s = 30.0;

@@ -38,7 +38,7 @@ namespace ironflight::mission {
 
 // Values of ironflight_msgs (kept here so that this library needs no IDL).
 namespace codes {
-constexpr std::uint8_t kPhaseLanded = 8;
+constexpr std::uint8_t kPhaseTakeoff = 2, kPhaseDescent = 6, kPhaseLanding = 7, kPhaseLanded = 8;
 constexpr std::uint8_t kActionLand = 3;
 constexpr std::uint8_t kActionJetsShutdown = 4;
 constexpr std::uint8_t kJetOff = 0, kJetStarting = 1, kJetIdle = 2, kJetRunning = 3, kJetStopping = 4, kJetFault = 5;
@@ -94,6 +94,9 @@ class MissionMonitor {
   void setSafetyStatus(double t, bool armed, std::uint8_t action, const std::vector<std::string>& fired_rules);
   void addSafetyEvent(const SafetyEventRecord& e);
   void setJetStates(double t, const std::array<std::uint8_t, 4>& states);
+  // tipped_over: the largest ground-truth attitude error allowed in the
+  // phases with the feet on the ground (takeoff, descent, landing, landed) [deg].
+  void setTipOverThreshold(double deg);
 
   // Latest simulated time (nullopt before the first /clock).
   std::optional<double> now() const;
@@ -118,6 +121,7 @@ class MissionMonitor {
     double t;
     Eigen::Vector3d com;
     Eigen::Quaterniond q;
+    std::uint8_t phase = 0;
   };
   struct Pending {
     double t;
@@ -150,6 +154,10 @@ class MissionMonitor {
   std::optional<Eigen::Vector3d> ref_com_, gt_com_;
   double last_attitude_error_deg_ = 0.0;
   bool have_attitude_error_ = false;
+  // Largest attitude error with the feet on the ground, when and in which phase.
+  double tip_over_deg_ = 10.0;
+  double ground_attitude_error_deg_ = 0.0, ground_attitude_error_t_ = 0.0;
+  std::uint8_t ground_attitude_error_phase_ = 0;
   std::optional<std::uint8_t> controller_status_;
   bool armed_ = false, have_safety_ = false;
   std::uint8_t action_ = 0;
