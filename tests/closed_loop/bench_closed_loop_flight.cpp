@@ -103,6 +103,9 @@ int main(int argc, char** argv) {
     std::printf("max_base_position_estimate_error_m: %.4f\n", f.max_base_position_error);
     std::printf("max_thrust_estimate_error_n: %.3f\n", f.max_thrust_error);
     std::printf("landed: %s\n", f.landed ? "yes" : "no");
+    std::printf("landing_attitude_max_error_deg: %.3f\n", f.landing_attitude_max_error_deg);
+    std::printf("landing_attitude_max_error_alpha: %.3f\n", f.landing_attitude_max_error_alpha);
+    std::printf("final_attitude_error_deg: %.3f\n", f.final_attitude_error_deg);
     std::printf("safety_action: %s\n", f.first_action.empty() ? "none" : f.first_action.c_str());
     std::printf("simulated_s: %.1f\nwall_s: %.1f\n", f.simulated_seconds, f.wall_seconds);
     const bool met = f.landed && f.first_action.empty() && f.com_mae.maxCoeff() <= goal_mae &&

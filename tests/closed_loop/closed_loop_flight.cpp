@@ -40,6 +40,8 @@ struct ReferenceSample {
   double t;
   Eigen::Vector3d com;
   double attitude_error;  // [rad] true base orientation vs the reference's, same tick
+  double alpha;
+  std::uint8_t phase;
 };
 
 // Observes the flight (not a lockstep participant: it only listens): ground
@@ -89,8 +91,19 @@ struct Observer {
           std::lock_guard<std::mutex> lock(mutex);
           const double t = toSeconds(m.header().stamp());
           const Eigen::Quaterniond q_ref = toEigen(m.base_orientation()).normalized();
-          reference.push_back({t, toEigen(m.com_position()), orientation_truth.angularDistance(q_ref)});
+          reference.push_back(
+              {t, toEigen(m.com_position()), orientation_truth.angularDistance(q_ref), m.alpha(), m.phase()});
           phase = m.phase();
+          if (m.phase() == msg::FlightReference_Constants::PHASE_LANDED && landed_time < 0) landed_time = t;
+          // The landing, traced (descent on): where a tip-over starts.
+          if (this->progress_period > 0.0 && m.phase() >= msg::FlightReference_Constants::PHASE_DESCENT &&
+              t >= next_landing_print) {
+            next_landing_print = t + 0.5;
+            const Eigen::Vector3d c = com.empty() ? Eigen::Vector3d::Zero() : com.back().v;
+            std::cout << "[landing] t=" << t << " phase " << int(m.phase()) << " alpha " << m.alpha()
+                      << " attitude error " << reference.back().attitude_error * 180.0 / M_PI << " deg, CoM "
+                      << c.transpose() << " (ref " << reference.back().com.transpose() << ")" << std::endl;
+          }
           if (m.phase() == msg::FlightReference_Constants::PHASE_TAKEOFF && takeoff_start < 0) takeoff_start = t;
         });
     safety_sub = node.createSubscription<msg::SafetyStatusPubSubType>(
@@ -142,6 +155,8 @@ struct Observer {
   std::vector<ReferenceSample> reference;
   std::uint8_t phase = 0;
   double takeoff_start = -1.0;
+  double landed_time = -1.0;  // [s] simulated, first PHASE_LANDED
+  double next_landing_print = 0.0;
   std::string first_action;
   int failed_cycles = 0;
   double next_print = 0.0;
@@ -242,7 +257,10 @@ FlightFigures fly(const framework::LaunchConfig& config, const FlightProfile& pr
     f.landed = ironflight::testing::eventually(
         [&] {
           std::lock_guard<std::mutex> lock(observer.mutex);
-          return observer.phase == msg::FlightReference_Constants::PHASE_LANDED || !observer.first_action.empty();
+          // Landed and then stood `settle` simulated seconds (a tip-over shows there).
+          const bool stood = observer.landed_time >= 0.0 && !observer.com.empty() &&
+                             observer.com.back().t >= observer.landed_time + profile.settle;
+          return stood || !observer.first_action.empty();
         },
         wall_timeout);
   }
@@ -279,6 +297,11 @@ FlightFigures fly(const framework::LaunchConfig& config, const FlightProfile& pr
       f.attitude_max_error_deg = r.attitude_error;
       f.attitude_max_error_time = r.t;
     }
+    if (r.t > t0 + profile.trackingEnd() && r.attitude_error > f.landing_attitude_max_error_deg) {
+      f.landing_attitude_max_error_deg = r.attitude_error;
+      f.landing_attitude_max_error_time = r.t;
+      f.landing_attitude_max_error_alpha = r.alpha;
+    }
     if (r.t < t0 + profile.trackingStart() || r.t > t0 + profile.trackingEnd()) continue;
     const Eigen::Vector3d e = at(observer.com, r.t) - r.com;
     f.com_mae += e.cwiseAbs();
@@ -287,6 +310,8 @@ FlightFigures fly(const framework::LaunchConfig& config, const FlightProfile& pr
   }
   if (n > 0) f.com_mae /= n;
   f.attitude_max_error_deg *= 180.0 / M_PI;
+  f.landing_attitude_max_error_deg *= 180.0 / M_PI;
+  if (!observer.reference.empty()) f.final_attitude_error_deg = observer.reference.back().attitude_error * 180.0 / M_PI;
   return f;
 }
 

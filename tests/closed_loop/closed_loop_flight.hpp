@@ -2,7 +2,8 @@
 // process, lockstep on simulated time: the components of a launch config
 // (plant + estimators + jet control + supervisor + flight controller), its
 // lifecycle sequence, the flight controller's mission durations from a
-// FlightProfile, flown until the reference says LANDED or the supervisor acts.
+// FlightProfile, flown until the reference says LANDED (and `settle` seconds
+// more) or the supervisor acts.
 // Shared by test_closed_loop_takeoff (asserts) and bench_closed_loop_flight
 // (prints the tracking figures of issue 5).
 #pragma once
@@ -26,6 +27,7 @@ struct FlightProfile {
   double hover = 3.0;          // [s]
   double descent = 5.0;        // [s]
   double landing = 5.0;        // [s]
+  double settle = 2.0;         // [s] flown on after LANDED: the robot must stand
   double squareDuration() const { return square_side > 0.0 ? 4.0 * square_leg : 0.0; }
   // Tracking window, from the take-off start: climb, square and hover.
   double trackingStart() const { return takeoff; }
@@ -48,6 +50,13 @@ struct FlightFigures {
   double com_max_error = 0.0;                          // [m] norm
   double attitude_max_error_deg = 0.0;                 // true base vs reference orientation
   double attitude_max_error_time = 0.0;                // [s] simulated, when
+  // From the descent start to the end of the settle time: the largest
+  // attitude error (a tip-over at touchdown shows here), when, at which alpha,
+  // and the error at the end.
+  double landing_attitude_max_error_deg = 0.0;
+  double landing_attitude_max_error_time = 0.0;
+  double landing_attitude_max_error_alpha = 0.0;
+  double final_attitude_error_deg = 0.0;
   // Horizontal CoM displacement between the take-off start and the end of the alpha ramp.
   double takeoff_drift = 0.0;                          // [m]
   double farthest_horizontal = 0.0;                    // [m] from the take-off start

@@ -5,7 +5,8 @@
 // (closed_loop_flight.hpp). The mission: take-off (10 s alpha ramp), 0.5 m
 // climb, a 0.3 m square (4 s legs, the default mission's speed), hover,
 // descent, landing; checked against the ground truth: lift-off, tracking, no
-// foot slide during the ramp, estimates, no safety action, landed.
+// foot slide during the ramp, estimates, no safety action, landed and
+// standing upright 2 s later.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -40,7 +41,10 @@ TEST(ClosedLoop, TakeoffClimbSquareHoverAndLandOnTheSimbodyPlant) {
             << " m/s, thrust estimate error " << f.max_thrust_error << " N (jet " << f.max_thrust_error_jet << " at t="
             << f.max_thrust_error_time << " s); " << f.simulated_seconds << " s simulated in "
             << f.wall_seconds << " s\njoints: at most " << f.joint_limit_excess << " rad past a URDF limit ("
-            << f.joint_limit_joint << "; < 0 = inside)" << std::endl;
+            << f.joint_limit_joint << "; < 0 = inside)\nlanding (descent to " << profile.settle
+            << " s after LANDED): largest attitude error " << f.landing_attitude_max_error_deg << " deg (t="
+            << f.landing_attitude_max_error_time << " s, alpha " << f.landing_attitude_max_error_alpha << "), at the end "
+            << f.final_attitude_error_deg << " deg" << std::endl;
   EXPECT_GT(f.com_mid_hover.z() - f.com_start.z(), 0.4) << "did not climb";
   EXPECT_LT(f.com_mid_hover.z() - f.com_start.z(), 0.6);
   // It flew the square: the CoM went out to the far corner (0.3 m, 0.3 m).
@@ -68,6 +72,11 @@ TEST(ClosedLoop, TakeoffClimbSquareHoverAndLandOnTheSimbodyPlant) {
   // Every measured joint within its URDF limits, all run long, give or take
   // the controller's limit_tolerance (0.02 rad) that the joint loop may overshoot.
   EXPECT_LT(f.joint_limit_excess, 0.02) << f.joint_limit_joint;
-  // Landed: back near the initial height at the end.
+  // Landed: back near the initial height at the end, and standing upright
+  // (a tip-over at touchdown shows as a growing attitude error; measured
+  // 2.25 deg at most, in the descent, and 0.42 deg at the end, the standing
+  // robot's own lean).
   EXPECT_LT(std::abs(f.com_final.z() - f.com_start.z()), 0.05);
+  EXPECT_LT(f.landing_attitude_max_error_deg, 4.0);
+  EXPECT_LT(f.final_attitude_error_deg, 2.0);
 }
