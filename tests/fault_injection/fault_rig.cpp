@@ -141,6 +141,11 @@ struct Observer {
           std::lock_guard<std::mutex> lock(mutex);
           for (std::size_t i = 0; i < 4; ++i) jet_state[i] = m.state()[i];
           telemetry_stamp = toSeconds(m.header().stamp());
+          if (trace) {
+            trace << "telemetry " << telemetry_stamp;
+            for (std::size_t i = 0; i < 4; ++i) trace << " " << m.throttle()[i];
+            trace << "\n";
+          }
         });
     command_sub = node.createSubscription<msg::JetCommandPubSubType>(
         "/jets/command", q, [this](const msg::JetCommand& m) {
@@ -149,6 +154,11 @@ struct Observer {
             all_stop = all_stop && m.turbine_command()[i] == msg::JetCommand_Constants::TURBINE_STOP;
           std::lock_guard<std::mutex> lock(mutex);
           if (all_stop && first_all_stop < 0) first_all_stop = toSeconds(m.header().stamp());
+          if (trace) {
+            trace << "command " << toSeconds(m.header().stamp());
+            for (std::size_t i = 0; i < 4; ++i) trace << " " << m.throttle()[i];
+            trace << "\n";
+          }
         });
     base_sub = node.createSubscription<nav_msgs::msg::OdometryPubSubType>(
         "/ground_truth/base", q, [this](const nav_msgs::msg::Odometry& m) {
@@ -407,6 +417,10 @@ Result runScenario(const Scenario& s, const RigOptions& options) {
         it->node->deactivate();
     rig_spin.reset();
     for (auto& c : components) c.stop();
+    for (auto& c : components)
+      if (c.node)
+        for (const auto& a : safety_supervisor::closestApproaches(*c.node))
+          r.approaches.push_back({a.name, a.peak, a.peak_time, a.threshold});
     if (plant) {
       for (const auto& l : plant->lockstepLosses())
         log << "lockstep lost " << l.node << " at t=" << fixed(l.t_ns * 1e-9, 3) << " (" << toString(l.reason) << "); ";
@@ -655,6 +669,8 @@ std::string serialize(const Result& r) {
   o << "ran=" << r.ran << "\nnot_run=" << escape(r.not_run) << "\npass=" << r.pass << "\n";
   for (const auto& f : r.failures) o << "failure=" << escape(f) << "\n";
   for (const auto& f : r.fired) o << "fired=" << escape(f) << "\n";
+  for (const auto& a : r.approaches)
+    o << "approach=" << escape(a.rule) << "\t" << a.peak << "\t" << a.peak_time << "\t" << a.threshold << "\n";
   o << "phase_start=" << r.phase_start << "\nfault_time=" << r.fault_time << "\nresponse=" << escape(r.response)
     << "\nresponse_action=" << escape(r.response_action) << "\nlatency=" << r.latency
     << "\nend_state=" << escape(r.end_state) << "\nmax_horizontal=" << r.max_horizontal
@@ -676,6 +692,19 @@ bool deserialize(const std::string& text, Result& r) {
     else if (k == "pass") r.pass = v == "1";
     else if (k == "failure") r.failures.push_back(v);
     else if (k == "fired") r.fired.push_back(v);
+    else if (k == "approach") {
+      std::istringstream f(v);
+      Result::Approach a;
+      std::string peak, peak_time, threshold;
+      std::getline(f, a.rule, '\t');
+      std::getline(f, peak, '\t');
+      std::getline(f, peak_time, '\t');
+      std::getline(f, threshold, '\t');
+      a.peak = std::stod(peak);
+      a.peak_time = std::stod(peak_time);
+      a.threshold = std::stod(threshold);
+      r.approaches.push_back(a);
+    }
     else if (k == "phase_start") r.phase_start = std::stod(v);
     else if (k == "fault_time") r.fault_time = std::stod(v);
     else if (k == "response") r.response = v;

@@ -104,6 +104,13 @@ struct Result {
   double max_horizontal = 0.0, max_height = 0.0;  // ground-truth base, from the phase start [m]
   double max_tension = 0.0;   // [N]
   double sim_end = 0.0;       // [s] simulated time when the scenario stopped
+  // Every supervisor rule's closest approach to its threshold over the run
+  // (safety_supervisor::closestApproaches; empty if the supervisor is gone).
+  struct Approach {
+    std::string rule;
+    double peak = 0.0, peak_time = 0.0, threshold = 0.0;
+  };
+  std::vector<Approach> approaches;
   double wall_seconds = 0.0;
   std::string log;            // notes of the run (injection reply, losses)
 };

@@ -275,6 +275,10 @@ void SafetyMonitor::update(std::size_t index, const Measurement& m, double now) 
     return;
   }
   r.measured = m.value;
+  if (m.value > r.peak) {
+    r.peak = m.value;
+    r.peak_time = now;
+  }
   if (!r.condition) {
     if (m.value > r.threshold) {
       r.condition = true;

@@ -126,8 +126,17 @@ void checkThresholdRule(ThresholdRuleParameters SafetyParameters::*member, const
     sc.run(0.5);
     sc.tweak = [&](SafetySnapshot& s, double now) { set(s, now, above + 10 * eps); };
     sc.run(r.debounce - 0.1);
+    const double blip_end = sc.now;
     sc.tweak = nullptr;
     EXPECT_EQ(sc.run(2.0), Action::none);
+    // The closest approach stays the blip's, over a reset too.
+    sc.monitor.reset(sc.now);
+    sc.run(0.1);
+    const RuleStatus* st = sc.monitor.rule(rule);
+    ASSERT_NE(st, nullptr);
+    EXPECT_NEAR(st->peak, above + 10 * eps, 1e-6 * std::max(1.0, std::abs(above + 10 * eps)));
+    EXPECT_GT(st->peak_time, 0.5);
+    EXPECT_LE(st->peak_time, blip_end + 1e-9);
   }
 }
 
@@ -152,7 +161,13 @@ TEST(SafetyRules, NominalFlightFiresNothing) {
   for (const auto& r : sc.monitor.rules()) {
     EXPECT_TRUE(r.available) << r.name;
     EXPECT_FALSE(r.fired) << r.name;
+    EXPECT_LT(r.peak, r.threshold) << r.name << ": closest approach";
+    EXPECT_GT(r.peak_time, 0.0) << r.name;
   }
+  SafetyMonitor never;
+  never.initialize(nominalParameters());
+  EXPECT_EQ(never.rules().front().peak, -std::numeric_limits<double>::infinity()) << "never available";
+  EXPECT_EQ(never.rules().front().peak_time, kNever);
 }
 
 TEST(SafetyRules, OrientationError) {

@@ -72,6 +72,14 @@ class SafetySupervisorNode : public LifecycleNode {
  public:
   using LifecycleNode::LifecycleNode;
 
+  std::vector<RuleApproach> closestApproaches() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::vector<RuleApproach> out;
+    for (const auto& r : monitor_.rules())
+      out.push_back({r.name, r.peak, r.peak_time, r.threshold, r.hard_limit, r.fired});
+    return out;
+  }
+
  protected:
   CallbackResult on_configure(LifecycleStateId) override {
     auto& P = parameters();
@@ -351,6 +359,11 @@ class SafetySupervisorNode : public LifecycleNode {
 };
 
 }  // namespace
+
+std::vector<RuleApproach> closestApproaches(framework::LifecycleNode& node) {
+  auto* supervisor = dynamic_cast<SafetySupervisorNode*>(&node);
+  return supervisor ? supervisor->closestApproaches() : std::vector<RuleApproach>{};
+}
 
 void registerComponents() {
   ComponentRegistry::instance().add<SafetySupervisorNode>(

@@ -267,6 +267,11 @@ struct RuleStatus {
   double debounce = 0.0;
   double hard_limit = std::numeric_limits<double>::infinity();
   Action action = Action::none;
+  // Closest approach to the threshold: the largest measured value since
+  // initialize() (kept over reset()) and when it was seen; -inf / kNever
+  // while the rule was never available.
+  double peak = -std::numeric_limits<double>::infinity();
+  double peak_time = kNever;
 };
 
 class SafetyMonitor {
