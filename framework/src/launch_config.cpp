@@ -71,6 +71,47 @@ struct Reader {
   }
 };
 
+// A ROS 2 parameter file (`<node>: {ros__parameters: {...}}`), the entries
+// for the node `fq_name` in file order: `/**` (every node), the fully
+// qualified name, or that name without its leading slash. `path` relative to
+// the launch config's folder. Throws LaunchError naming the file and line.
+ParameterOverrides loadParameterFile(const std::string& path, const std::string& launch_file,
+                                     const std::string& fq_name, const std::string& where) {
+  std::string resolved = path;
+  if (!path.empty() && path[0] != '/') {
+    const auto slash = launch_file.find_last_of('/');
+    if (slash != std::string::npos) resolved = launch_file.substr(0, slash + 1) + path;
+  }
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(resolved);
+  } catch (const YAML::BadFile&) {
+    throw LaunchError(where + ": cannot open parameter file '" + resolved + "'");
+  } catch (const YAML::Exception& e) {
+    throw LaunchError(resolved + ":" + std::to_string(e.mark.line + 1) + ": invalid YAML: " + e.msg);
+  }
+  const Reader r{resolved};
+  if (!root || !root.IsMap()) throw LaunchError(resolved + ":1: a parameter file maps node names to ros__parameters");
+  ParameterOverrides out;
+  bool matched = false;
+  for (const auto& kv : root) {
+    const std::string key = kv.first.as<std::string>();
+    if (key != "/**" && key != fq_name && "/" + key != fq_name) continue;
+    r.allowOnly(kv.second, "'" + key + "'", {"ros__parameters"});
+    const YAML::Node params = kv.second["ros__parameters"];
+    if (!params.IsMap()) r.fail(params, "'" + key + ".ros__parameters' must be a mapping");
+    try {
+      for (auto& [name, source] : parameterOverridesFromYaml(params, resolved)) out[name] = source;
+    } catch (const ParameterError& e) {
+      throw LaunchError(e.what());
+    }
+    matched = true;
+  }
+  if (!matched)
+    throw LaunchError(where + ": parameter file '" + resolved + "' has no entry for " + fq_name + " (nor /**)");
+  return out;
+}
+
 }  // namespace
 
 const ComponentConfig& LaunchConfig::component(const std::string& n) const {
@@ -157,7 +198,8 @@ LaunchConfig parseLaunchConfig(const std::string& text, const std::string& file)
   if (!comps.IsSequence() || comps.size() == 0) r.fail(comps, "'components' must be a non-empty list");
   std::set<std::string> names;
   for (const auto& n : comps) {
-    r.allowOnly(n, "a component", {"name", "type", "node_name", "namespace", "parameters", "remappings"});
+    r.allowOnly(n, "a component",
+                {"name", "type", "node_name", "namespace", "parameter_files", "parameters", "remappings"});
     ComponentConfig cc;
     cc.line = static_cast<int>(n.Mark().line + 1);
     cc.name = r.str(n, "name", "a component", true);
@@ -171,8 +213,14 @@ LaunchConfig parseLaunchConfig(const std::string& text, const std::string& file)
     } catch (const NameError& e) {
       r.fail(n, std::string("component '") + cc.name + "': " + e.what());
     }
+    // Parameter files first, in order, then the inline `parameters` (each value keeps its own file and line).
+    const std::string fq_name = (cc.name_space == "/" ? "" : cc.name_space) + "/" + cc.node_name;
+    for (const auto& pf : r.list(n, "parameter_files"))
+      for (auto& [name, source] :
+           loadParameterFile(pf, file, fq_name, file + ":" + std::to_string(n["parameter_files"].Mark().line + 1)))
+        cc.parameters[name] = source;
     try {
-      cc.parameters = parameterOverridesFromYaml(n["parameters"], file);
+      for (auto& [name, source] : parameterOverridesFromYaml(n["parameters"], file)) cc.parameters[name] = source;
     } catch (const ParameterError& e) {
       throw LaunchError(e.what());
     }

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <ctime>
+#include <fstream>
 
 using namespace ironflight::framework;
 
@@ -151,4 +153,77 @@ TEST(Parameters, DeclaredParametersCheckTypeAndRangeAndNameTheSource) {
   EXPECT_EQ(p.get<double>("missing"), 1.5);
   const auto unused = p.undeclaredOverrides();
   ASSERT_EQ(unused.size(), 2u);  // rate_hz and mode failed to declare
+}
+
+// ROS 2 parameter files: `/**` and the node's own entry, in file order, then
+// the inline parameters; each value keeps its file and line.
+TEST(LaunchConfig, ParameterFilesMergeBeforeTheInlineParametersKeepingTheirSource) {
+  const std::string dir = ::testing::TempDir() + "ironflight_param_files_" + std::to_string(std::time(nullptr));
+  ASSERT_EQ(std::system(("mkdir -p " + dir + "/params").c_str()), 0);
+  {
+    std::ofstream f(dir + "/params/common.yaml");
+    f << "/**:\n  ros__parameters:\n    lockstep: true\n    rate_hz: 100.0\n"
+         "/robot/estimator:\n  ros__parameters:\n    rate_hz: 200.0\n    ukf:\n      alpha: 0.5\n"
+         "/other:\n  ros__parameters:\n    rate_hz: 1.0\n";
+  }
+  {
+    std::ofstream f(dir + "/flight.yaml");
+    f << "name: flight\ncomponents:\n"
+         "  - name: estimator\n    type: t\n    namespace: /robot\n"
+         "    parameter_files: [params/common.yaml]\n"
+         "    parameters: {ukf: {alpha: 0.9}}\n"
+         "  - name: lone\n    type: t\n    parameter_files: [params/missing.yaml]\n";
+  }
+  try {
+    loadLaunchConfig(dir + "/flight.yaml");
+    FAIL() << "a missing parameter file must fail";
+  } catch (const LaunchError& e) {
+    EXPECT_NE(std::string(e.what()).find(dir + "/flight.yaml:10: cannot open parameter file '" + dir +
+                                         "/params/missing.yaml'"),
+              std::string::npos)
+        << e.what();
+  }
+  {
+    std::ofstream f(dir + "/flight.yaml");
+    f << "name: flight\ncomponents:\n"
+         "  - name: estimator\n    type: t\n    namespace: /robot\n"
+         "    parameter_files: [params/common.yaml]\n"
+         "    parameters: {ukf: {alpha: 0.9}}\n";
+  }
+  const LaunchConfig c = loadLaunchConfig(dir + "/flight.yaml");
+  const auto& p = c.component("estimator").parameters;
+  EXPECT_TRUE(p.at("lockstep").value.as<bool>());                       // /**
+  EXPECT_EQ(p.at("rate_hz").value.as<double>(), 200.0);                 // its own entry, after /**
+  EXPECT_EQ(p.at("rate_hz").file, dir + "/params/common.yaml");
+  EXPECT_EQ(p.at("rate_hz").line, 7);
+  EXPECT_EQ(p.at("ukf.alpha").value.as<double>(), 0.9);                 // inline wins
+  EXPECT_EQ(p.at("ukf.alpha").file, dir + "/flight.yaml");
+  // A file with no entry for the node is an error, not silence.
+  {
+    std::ofstream f(dir + "/params/only_other.yaml");
+    f << "/other:\n  ros__parameters:\n    rate_hz: 1.0\n";
+    std::ofstream g(dir + "/flight.yaml");
+    g << "name: flight\ncomponents:\n  - {name: lone, type: t, parameter_files: [params/only_other.yaml]}\n";
+  }
+  try {
+    loadLaunchConfig(dir + "/flight.yaml");
+    FAIL() << "a parameter file without an entry for the node must fail";
+  } catch (const LaunchError& e) {
+    EXPECT_NE(std::string(e.what()).find("has no entry for /lone (nor /**)"), std::string::npos) << e.what();
+  }
+  // Not ros__parameters: named with its file and line.
+  {
+    std::ofstream f(dir + "/params/bad.yaml");
+    f << "/**:\n  parameters:\n    rate_hz: 1.0\n";
+    std::ofstream g(dir + "/flight.yaml");
+    g << "name: flight\ncomponents:\n  - {name: lone, type: t, parameter_files: [params/bad.yaml]}\n";
+  }
+  try {
+    loadLaunchConfig(dir + "/flight.yaml");
+    FAIL() << "a parameter file without ros__parameters must fail";
+  } catch (const LaunchError& e) {
+    EXPECT_NE(std::string(e.what()).find(dir + "/params/bad.yaml:2: unknown key 'parameters' in '/**'"),
+              std::string::npos)
+        << e.what();
+  }
 }
