@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <stdexcept>
 
 namespace ironflight::jet_control {
@@ -101,6 +102,12 @@ void validate(const JetControlParameters& p) {
   positive(p.throttle_feedback_tolerance, "throttle_feedback_tolerance");
   non_negative(p.throttle_feedback_delay, "throttle_feedback_delay");
   non_negative(p.throttle_feedback_debounce, "throttle_feedback_debounce");
+  if (!std::isfinite(p.throttle_frozen_window) || p.throttle_frozen_window <= p.throttle_feedback_delay)
+    fail("throttle_frozen_window", "must be finite and > throttle_feedback_delay");
+  positive(p.throttle_frozen_command_span, "throttle_frozen_command_span");
+  non_negative(p.throttle_echo_resolution, "throttle_echo_resolution");
+  if (p.throttle_echo_resolution >= p.throttle_frozen_command_span)
+    fail("throttle_echo_resolution", "must be < throttle_frozen_command_span");
   if (p.event_log_capacity == 0) fail("event_log_capacity", "must be > 0");
   try {
     jet_model::validate(p.turbine);
@@ -250,12 +257,16 @@ const JetControlOutput& JetController::step(const JetControlInput& in) {
     // Throttle feedback: the ECU must apply what it was sent (within the
     // commands of the last throttle_feedback_delay, it samples at its own rate).
     output_.throttle_feedback_error[i] = 0.0;
-    while (!jet.sent.empty() && jet.sent.front().first < now - p_.throttle_feedback_delay - 1e-9)
-      jet.sent.pop_front();
+    output_.frozen_command_span[i] = output_.frozen_echo_span[i] = 0.0;
+    const double keep = std::max(p_.throttle_feedback_delay, p_.throttle_frozen_window);
+    while (!jet.sent.empty() && jet.sent.front().first < now - keep - 1e-9) jet.sent.pop_front();
     const bool lit_before = jet.state == TurbineState::idle || jet.state == TurbineState::running;
-    if (lit_before && telemetry_ok && std::isfinite(tel.throttle) && !jet.sent.empty()) {
-      double lo = jet.sent.front().second, hi = lo;
+    bool recent = false;  // a command sent within throttle_feedback_delay
+    for (const auto& [t, u] : jet.sent) recent = recent || t >= now - p_.throttle_feedback_delay - 1e-9;
+    if (lit_before && telemetry_ok && std::isfinite(tel.throttle) && recent) {
+      double lo = std::numeric_limits<double>::infinity(), hi = -lo;
       for (const auto& [t, u] : jet.sent) {
+        if (t < now - p_.throttle_feedback_delay - 1e-9) continue;
         lo = std::min(lo, u);
         hi = std::max(hi, u);
       }
@@ -277,6 +288,42 @@ const JetControlOutput& JetController::step(const JetControlInput& in) {
       }
     } else {
       jet.feedback_mismatch_since = -1.0;
+    }
+
+    // Frozen echo: the commands moved, the ECU's report did not.
+    if (lit_before && telemetry_ok && std::isfinite(tel.throttle) && jet.state != TurbineState::fault) {
+      if (jet.echoes.empty() || tel.stamp > jet.echoes.back().first) jet.echoes.emplace_back(tel.stamp, tel.throttle);
+      while (!jet.echoes.empty() && jet.echoes.front().first < now - p_.throttle_frozen_window - 1e-9)
+        jet.echoes.pop_front();
+      const double first = jet.echoes.front().first, last = jet.echoes.back().first;
+      double elo = std::numeric_limits<double>::infinity(), ehi = -elo;
+      for (const auto& [t, u] : jet.echoes) {
+        elo = std::min(elo, u);
+        ehi = std::max(ehi, u);
+      }
+      double clo = std::numeric_limits<double>::infinity(), chi = -clo;
+      int sampled = 0;  // commands the ECU must have taken between the first and the last report
+      for (const auto& [t, u] : jet.sent) {
+        if (t < first - 1e-9 || t > last - p_.throttle_feedback_delay + 1e-9) continue;
+        clo = std::min(clo, u);
+        chi = std::max(chi, u);
+        ++sampled;
+      }
+      if (jet.echoes.size() >= 3 && sampled >= 2) {
+        output_.frozen_command_span[i] = chi - clo;
+        output_.frozen_echo_span[i] = ehi - elo;
+        if (chi - clo > p_.throttle_frozen_command_span && ehi - elo <= p_.throttle_echo_resolution) {
+          char reason[320];
+          std::snprintf(reason, sizeof reason,
+                        "throttle frozen: ECU reports %.2f-%.2f %% over the last %.2f s (%zu reports) while the "
+                        "commands it must have sampled moved %.2f-%.2f %% (> throttle_frozen_command_span %.2f %%; "
+                        "stuck throttle)",
+                        elo, ehi, last - first, jet.echoes.size(), clo, chi, p_.throttle_frozen_command_span);
+          transition(i, TurbineState::fault, now, reason);
+        }
+      }
+    } else {
+      jet.echoes.clear();
     }
 
     switch (jet.state) {
@@ -366,6 +413,7 @@ const JetControlOutput& JetController::step(const JetControlInput& in) {
       jet.sent.emplace_back(now, jet.throttle);
     } else {
       jet.sent.clear();
+      jet.echoes.clear();
       jet.feedback_mismatch_since = -1.0;
     }
     const bool lit_now = jet.state == TurbineState::idle || jet.state == TurbineState::running;

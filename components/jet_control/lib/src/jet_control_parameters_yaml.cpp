@@ -47,6 +47,9 @@ JetControlParameters loadJetControlParameters(const std::string& file, const jet
       {"throttle_feedback_tolerance", &p.throttle_feedback_tolerance},
       {"throttle_feedback_delay", &p.throttle_feedback_delay},
       {"throttle_feedback_debounce", &p.throttle_feedback_debounce},
+      {"throttle_frozen_window", &p.throttle_frozen_window},
+      {"throttle_frozen_command_span", &p.throttle_frozen_command_span},
+      {"throttle_echo_resolution", &p.throttle_echo_resolution},
   };
   for (const auto& kv : root) {
     const std::string key = kv.first.as<std::string>();

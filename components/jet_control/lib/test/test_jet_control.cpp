@@ -564,8 +564,25 @@ TEST(JetControlThrottleFeedback, EcuFollowingWithItsLagIsNoFault) {
 
 // The ECU keeps its throttle while the command ramps up: fault once the
 // reported throttle is off by more than the tolerance for the debounce time.
+// (The frozen-report check is switched off here; with it, the same ramp faults
+// sooner: FrozenReportFaultsOnceTheCommandMoves, and below.)
 TEST(JetControlThrottleFeedback, StuckThrottleFaultsAfterTheDebounce) {
+  {
+    EcuRig r;
+    r.bringToRunning(20.0);
+    r.syncEcu();
+    r.ecuRunFor(1.0);
+    r.stuck_from = r.in.now;
+    const double moved = r.in.now;
+    r.setSetpoint(60.0);
+    r.ecuRunFor(r.p.throttle_feedback_delay + r.p.period);
+    EXPECT_EQ(r.jc.getOutput().jets[0].state, TurbineState::fault)
+        << "with the frozen-report check: fault within " << r.in.now - moved << " s";
+    EXPECT_TRUE(hasEvent(r.jc, "state", "throttle frozen"));
+  }
   EcuRig r;
+  r.p.throttle_frozen_command_span = 1e3;  // the frozen-report check never fires
+  r.jc.initialize(r.p);
   const auto& p = r.p;
   r.bringToRunning(20.0);
   r.syncEcu();
@@ -584,6 +601,62 @@ TEST(JetControlThrottleFeedback, StuckThrottleFaultsAfterTheDebounce) {
   EXPECT_NEAR(fault_at - first_over, p.throttle_feedback_debounce, 1e-6);
   EXPECT_EQ(r.jc.getOutput().jets[0].command, TurbineCommand::stop);
   EXPECT_TRUE(hasEvent(r.jc, "state", "stuck throttle"));
+}
+
+// A throttle stuck where the command is (steady hover) is benign until the
+// command moves: then the frozen report faults the jet, while a move smaller
+// than throttle_frozen_command_span does not.
+TEST(JetControlThrottleFeedback, FrozenReportFaultsOnceTheCommandMoves) {
+  EcuRig r;
+  const auto& p = r.p;
+  r.bringToRunning(70.0);
+  r.syncEcu();
+  r.stuck_from = r.in.now;
+  r.ecuRunFor(2.0);  // the command does not move: nothing to see, nothing wrong
+  EXPECT_EQ(r.jc.getOutput().jets[0].state, TurbineState::running);
+  r.setSetpoint(70.0 + 0.7 * p.throttle_frozen_command_span);
+  r.ecuRunFor(2.0);
+  EXPECT_EQ(r.jc.getOutput().jets[0].state, TurbineState::running) << "a move below the span is no evidence";
+  EXPECT_NEAR(r.jc.getOutput().frozen_command_span[0], 0.0, 1e-9) << "the window has only the new command";
+  r.setSetpoint(70.0 + 2.0 * p.throttle_frozen_command_span);
+  const double moved = r.in.now;
+  double fault_at = -1.0;
+  for (int k = 0; k < 20 && fault_at < 0.0; ++k) {
+    const double t = r.in.now;
+    const JetControlOutput& out = r.ecuStep();
+    if (out.jets[0].state == TurbineState::fault) fault_at = t;
+    for (std::size_t i = 1; i < kJetCount; ++i) ASSERT_EQ(out.jets[i].state, TurbineState::running);
+  }
+  ASSERT_GT(fault_at, 0.0) << "frozen report never faulted";
+  // Faults once the moved command is one the ECU must have sampled: after throttle_feedback_delay.
+  EXPECT_GE(fault_at - moved, p.throttle_feedback_delay - 1e-9);
+  EXPECT_LE(fault_at - moved, p.throttle_feedback_delay + p.period + 1e-9);
+  EXPECT_EQ(r.jc.getOutput().jets[0].command, TurbineCommand::stop);
+  EXPECT_TRUE(hasEvent(r.jc, "state", "throttle frozen"));
+  EXPECT_TRUE(hasEvent(r.jc, "state", "stuck throttle"));
+}
+
+// No false alarm from the frozen-report check: a hover-like command that
+// wanders by 0.1-1 % per cycle, through an ECU whose lag jumps between one and
+// two cycles (a command skipped, one reported twice), never faults; nor does
+// a command that holds still (the report then holds still too).
+TEST(JetControlThrottleFeedback, WanderingCommandAndJitteryEcuIsNoFault) {
+  EcuRig r;
+  r.bringToRunning(70.0);
+  r.syncEcu();
+  const double start = r.in.now;
+  for (int k = 0; k < 300; ++k) {
+    const double t = r.in.now - start;
+    r.lag = (k / 7) % 2 ? 1 : 2;
+    r.setSetpoint(70.0 + 1.5 * std::sin(1.3 * t) + 0.4 * std::sin(7.1 * t));
+    const JetControlOutput& out = r.ecuStep();
+    for (std::size_t i = 0; i < kJetCount; ++i) ASSERT_EQ(out.jets[i].state, TurbineState::running) << "t=" << t;
+  }
+  EXPECT_GT(r.jc.getOutput().frozen_command_span[0], r.p.throttle_frozen_command_span) << "the check was exercised";
+  r.setSetpoint(72.0);
+  r.ecuRunFor(3.0);
+  for (const auto& j : r.jc.getOutput().jets) EXPECT_EQ(j.state, TurbineState::running);
+  EXPECT_FALSE(hasEvent(r.jc, "state", "stuck throttle"));
 }
 
 // A mismatch shorter than the debounce, or within the tolerance, is no fault.
@@ -634,4 +707,16 @@ TEST(JetControlThrottleFeedback, ParametersAreValidatedAndReadFromYaml) {
   EXPECT_EQ(q.throttle_feedback_tolerance, 8.0);
   EXPECT_EQ(q.throttle_feedback_delay, 0.35);
   EXPECT_EQ(q.throttle_feedback_debounce, 0.5);
+  auto bad = defaults();
+  bad.throttle_frozen_window = bad.throttle_feedback_delay;
+  EXPECT_THROW(validate(bad), std::invalid_argument);
+  bad = defaults();
+  bad.throttle_echo_resolution = bad.throttle_frozen_command_span;
+  EXPECT_THROW(validate(bad), std::invalid_argument);
+  std::ofstream(file) << "throttle_frozen_window: 0.9\nthrottle_frozen_command_span: 0.4\n"
+                         "throttle_echo_resolution: 0.1\n";
+  const auto f = loadJetControlParameters(file, defaults().turbine);
+  EXPECT_EQ(f.throttle_frozen_window, 0.9);
+  EXPECT_EQ(f.throttle_frozen_command_span, 0.4);
+  EXPECT_EQ(f.throttle_echo_resolution, 0.1);
 }

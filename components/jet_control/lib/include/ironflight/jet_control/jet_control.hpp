@@ -86,6 +86,17 @@ struct JetControlParameters {
   double throttle_feedback_tolerance = 5.0;  // [%]
   double throttle_feedback_delay = 0.25;     // [s]
   double throttle_feedback_debounce = 0.3;   // [s]
+  // Frozen echo (a throttle stuck near the command, e.g. in a steady hover,
+  // where the tolerance above cannot see it): while lit, over the ECU reports
+  // received in the last throttle_frozen_window, the commands the ECU must
+  // have sampled in that time (sent from the first report to the last one
+  // minus throttle_feedback_delay) moved by more than
+  // throttle_frozen_command_span while the reported throttle moved by no more
+  // than throttle_echo_resolution -> fault at once. A live ECU's report moves
+  // with every command it samples.
+  double throttle_frozen_window = 0.6;        // [s]
+  double throttle_frozen_command_span = 0.3;  // [%]
+  double throttle_echo_resolution = 0.05;     // [%]
   std::size_t event_log_capacity = 1000;
   // Turbine model (libs/jet_model), for the expected thrust of a command.
   jet_model::JetModelParameters turbine;
@@ -139,6 +150,11 @@ struct JetControlOutput {
   // Per jet: distance [%] of the ECU's reported throttle from the recent commands (0 when
   // within them, or not checked), the throttle_feedback measurement.
   std::array<double, kJetCount> throttle_feedback_error{};
+  // Per jet: over the last throttle_frozen_window, how far the commands the ECU
+  // must have sampled moved [%] and how far its reported throttle moved [%]
+  // (0 / 0 until enough reports).
+  std::array<double, kJetCount> frozen_command_span{};
+  std::array<double, kJetCount> frozen_echo_span{};
   bool shutdown_latched = false;    // a shutdown/dead-man is holding the jets off
   bool dead_man_tripped = false;    // the supervisor heartbeat is missing right now
   bool setpoint_stale = false;
@@ -173,8 +189,10 @@ class JetController {
     double entered = 0.0;             // time the state was entered
     double throttle = 0.0;            // last throttle command
     bool start_refused_logged = false;
-    std::deque<std::pair<double, double>> sent;  // (time, throttle) sent while lit, last throttle_feedback_delay
+    // (time, throttle) sent while lit, over the last max(throttle_feedback_delay, throttle_frozen_window)
+    std::deque<std::pair<double, double>> sent;
     double feedback_mismatch_since = -1.0;       // < 0: reported throttle within tolerance
+    std::deque<std::pair<double, double>> echoes;  // (stamp, reported throttle) while lit, last throttle_frozen_window
   };
   void transition(std::size_t i, TurbineState to, double now, const std::string& reason);
   void log(double now, int jet, TurbineState from, TurbineState to, const std::string& what,
