@@ -65,6 +65,8 @@ TEST(ShippedLaunchConfigs, EveryFileLoadsWithTheLaunchersLoader) {
   int files = 0;
   for (const auto& e : fs::recursive_directory_iterator(sourceDir() + "/launch_configs")) {
     if (!e.is_regular_file() || e.path().extension() != ".yaml") continue;
+    // launch_configs/params/ holds ROS 2 parameter files the configs include.
+    if (e.path().parent_path().filename() == "params") continue;
     ++files;
     SCOPED_TRACE(e.path().string());
     try {
@@ -83,6 +85,30 @@ TEST(ShippedLaunchConfigs, EveryFileLoadsWithTheLaunchersLoader) {
     EXPECT_NE(text.find("ironflight launch"), std::string::npos) << "the top comment does not say how to run it";
   }
   EXPECT_GE(files, 5);
+}
+
+// Every shared parameter file is included by some config and loads as one
+// (the launcher's loader checks the ros__parameters layout).
+TEST(ShippedLaunchConfigs, EveryParameterFileIsIncludedAndLoads) {
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(sourceDir() + "/launch_configs/params")) {
+    if (!e.is_regular_file() || e.path().extension() != ".yaml") continue;
+    ++files;
+    SCOPED_TRACE(e.path().string());
+    const std::string name = e.path().filename().string();
+    std::string includer;
+    for (const auto& c : fs::recursive_directory_iterator(sourceDir() + "/launch_configs"))
+      if (c.is_regular_file() && c.path().parent_path().filename() != "params" &&
+          readFile(c.path()).find("params/" + name) != std::string::npos)
+        includer = c.path().string();
+    ASSERT_FALSE(includer.empty()) << "no launch config includes it";
+    const auto config = framework::loadLaunchConfig(includer);
+    bool from_file = false;
+    for (const auto& cc : config.components)
+      for (const auto& [key, source] : cc.parameters) from_file |= source.file.find(name) != std::string::npos;
+    EXPECT_TRUE(from_file) << includer << " takes no value from it";
+  }
+  EXPECT_GE(files, 1);
 }
 
 TEST(ParametersDoc, ListsExactlyTheDeclaredParametersOfEveryType) {
