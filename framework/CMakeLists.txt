@@ -2,6 +2,7 @@
 # (managed-node state machine, ROS naming rules, parameters).
 ironflight_add_library(framework_core
   SOURCES src/lifecycle_state_machine.cpp src/names.cpp src/parameters.cpp src/idl_reflection.cpp src/launch_config.cpp
+    src/data_path.cpp
   PUBLIC_LIBS yaml-cpp)
 target_compile_definitions(ironflight_framework_core PRIVATE
   IRONFLIGHT_SOURCE_IDL_DIR="${CMAKE_SOURCE_DIR}/idl")
@@ -27,6 +28,9 @@ ironflight_add_test(test_names
   LIBS ironflight_framework_core)
 ironflight_add_test(test_launch_config
   SOURCES test/test_launch_config.cpp
+  LIBS ironflight_framework_core)
+ironflight_add_test(test_data_path
+  SOURCES test/test_data_path.cpp
   LIBS ironflight_framework_core)
 
 if(TARGET ironflight_framework)

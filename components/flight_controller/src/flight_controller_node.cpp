@@ -20,6 +20,7 @@
 #include "ironflight/flight_control/centroidal_state.hpp"
 #include "ironflight/flight_control/multi_rate_mpc.hpp"
 #include "ironflight/flight_control/reference_generator.hpp"
+#include "ironflight/framework/data_path.hpp"
 #include "ironflight/framework/component_registry.hpp"
 #include "ironflight/framework/msg_conversions.hpp"
 #include "ironflight/qp/qp_io.hpp"
@@ -31,15 +32,6 @@ namespace msg = ironflight_msgs::msg;
 namespace fc = ironflight::flight_control;
 
 namespace {
-
-std::string resolvePath(const std::string& path) {
-  if (path.empty() || std::filesystem::path(path).is_absolute() || std::filesystem::exists(path)) return path;
-  if (const char* src = std::getenv("IRONFLIGHT_SOURCE_DIR")) {
-    const std::string p = std::string(src) + "/" + path;
-    if (std::filesystem::exists(p)) return p;
-  }
-  return path;
-}
 
 std::uint8_t phaseMsg(fc::FlightPhase p) {
   namespace C = msg::FlightReference_Constants;
@@ -147,11 +139,11 @@ class FlightControllerNode : public LifecycleNode {
                                   std::to_string(jet_frames_.size()));
     }
     fc::validate(reference_parameters_);
-    mpc_parameters_ = fc::loadMpcParameters(resolvePath(mpc_file_));
+    mpc_parameters_ = fc::loadMpcParameters(resolveDataPath(mpc_file_));
     mpc_.initialize(mpc_parameters_);  // validates (names the field)
     std::array<std::string, fc::kNumJets> frames;
     for (int i = 0; i < fc::kNumJets; ++i) frames[static_cast<size_t>(i)] = jet_frames_[static_cast<size_t>(i)];
-    state_builder_.initialize(robot_model::loadRobotModel(resolvePath(model_file_)), frames);
+    state_builder_.initialize(robot_model::loadRobotModel(resolveDataPath(model_file_)), frames);
     model_joint_names_ = state_builder_.kinematics().jointNames();
     if (!qp_dump_dir_.empty()) std::filesystem::create_directories(qp_dump_dir_);
   }

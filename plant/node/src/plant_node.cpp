@@ -24,6 +24,7 @@
 #include <optional>
 #include <thread>
 
+#include "ironflight/framework/data_path.hpp"
 #include "ironflight/framework/component_registry.hpp"
 #include "ironflight/framework/lockstep.hpp"
 #include "ironflight/framework/msg_conversions.hpp"
@@ -60,16 +61,6 @@ QosProfile sensorQos() { return QosProfile{}.reliable().keepLast(100); }
 QosProfile commandQos() { return QosProfile{}.reliable().keepLast(10); }
 
 std::int64_t secondsToNs(double s) { return static_cast<std::int64_t>(std::llround(s * 1e9)); }
-
-std::string resolvePath(const std::string& path) {
-  if (path.empty() || path[0] == '/') return path;
-  if (std::ifstream(path).good()) return path;
-  if (const char* root = std::getenv("IRONFLIGHT_SOURCE_DIR")) {
-    const std::string p = std::string(root) + "/" + path;
-    if (std::ifstream(p).good()) return p;
-  }
-  return path;
-}
 
 void setHeader(std_msgs::msg::Header& h, std::int64_t stamp_ns, const std::string& frame) {
   h.stamp(toTimeMsg(stamp_ns));
@@ -284,12 +275,12 @@ void PlantNode::Impl::configure() {
     auto it = node.parameters().overrides().find(name);
     return it == node.parameters().overrides().end() ? std::string() : " (" + it->second.where() + ")";
   };
-  const std::string config = resolvePath(s.plant_config);
+  const std::string config = resolveDataPath(s.plant_config);
   if (!std::ifstream(config).good())
     throw std::runtime_error("parameter 'plant_config'" + where("plant_config") + ": cannot read '" + s.plant_config + "'");
   plant::PlantParameters pp = plant::loadPlantParameters(config);
   if (!s.model.empty()) {
-    const std::string urdf = resolvePath(s.model);
+    const std::string urdf = resolveDataPath(s.model);
     if (!std::ifstream(urdf).good()) throw std::runtime_error("parameter 'model'" + where("model") + ": cannot read URDF '" + s.model + "'");
     pp.urdf_file = urdf;
   }
