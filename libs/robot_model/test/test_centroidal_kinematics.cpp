@@ -4,17 +4,14 @@
 
 #include <gtest/gtest.h>
 
+#include "own_model.hpp"
+
 #include <cstdlib>
 #include <string>
 
 using namespace ironflight::robot_model;
 
 namespace {
-
-std::string modelPath() {
-  const char* d = std::getenv("IRONFLIGHT_SOURCE_DIR");
-  return std::string(d ? d : ".") + "/models/ironflight-mk3/ironflight_mk3.urdf";
-}
 
 const char* kJets[] = {"l_arm_jet_turbine", "r_arm_jet_turbine", "chest_l_jet_turbine", "chest_r_jet_turbine"};
 
@@ -23,7 +20,7 @@ struct Fixture {
   KinematicState s;
   std::vector<int> arm;
   Fixture() {
-    k.initialize(loadRobotModel(modelPath()));
+    k.initialize(loadRobotModel(ownModelUrdf()));
     for (const char* n : {"l_shoulder_pitch", "l_shoulder_roll", "l_shoulder_yaw", "l_elbow", "r_shoulder_pitch",
                           "r_shoulder_roll", "r_shoulder_yaw", "r_elbow"}) {
       arm.push_back(k.jointIndex(n));

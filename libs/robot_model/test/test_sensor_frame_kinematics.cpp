@@ -5,17 +5,14 @@
 
 #include <gtest/gtest.h>
 
+#include "own_model.hpp"
+
 #include <cstdlib>
 #include <string>
 
 using namespace ironflight::robot_model;
 
 namespace {
-
-std::string modelPath() {
-  const char* d = std::getenv("IRONFLIGHT_SOURCE_DIR");
-  return std::string(d ? d : ".") + "/models/ironflight-mk3/ironflight_mk3.urdf";
-}
 
 const std::vector<std::string> kFrames = {"l_arm_jet_ft", "r_arm_jet_ft", "chest_l_jet_ft", "chest_r_jet_ft"};
 const std::vector<std::string> kArm = {"l_shoulder_pitch", "l_shoulder_roll", "l_shoulder_yaw", "l_elbow",
@@ -29,7 +26,7 @@ double angleBetween(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
 
 TEST(SensorFrameKinematics, ArmFramesDependOnTheArmJointsJetpackFramesOnNone) {
   SensorFrameKinematics k;
-  k.initialize(loadRobotModel(modelPath()), kFrames);
+  k.initialize(loadRobotModel(ownModelUrdf()), kFrames);
   ASSERT_EQ(k.frameCount(), 4u);
   EXPECT_EQ(k.jointsMoving(0), (std::vector<std::string>{"l_shoulder_pitch", "l_shoulder_roll", "l_shoulder_yaw", "l_elbow"}));
   EXPECT_EQ(k.jointsMoving(1), (std::vector<std::string>{"r_shoulder_pitch", "r_shoulder_roll", "r_shoulder_yaw", "r_elbow"}));
@@ -39,7 +36,7 @@ TEST(SensorFrameKinematics, ArmFramesDependOnTheArmJointsJetpackFramesOnNone) {
 
 TEST(SensorFrameKinematics, ElbowRotationTurnsTheForearmFrameByTheSameAngleOnly) {
   SensorFrameKinematics k;
-  k.initialize(loadRobotModel(modelPath()), kFrames);
+  k.initialize(loadRobotModel(ownModelUrdf()), kFrames);
   std::vector<double> q = {0.1, 0.15, 0.0, 0.1, 0.1, 0.15, 0.0, 0.1};
   k.setJointState(kArm, q);
   const Eigen::Isometry3d l0 = k.frameInBase(0), r0 = k.frameInBase(1), c0 = k.frameInBase(2);
@@ -54,8 +51,8 @@ TEST(SensorFrameKinematics, ElbowRotationTurnsTheForearmFrameByTheSameAngleOnly)
 
 TEST(SensorFrameKinematics, NamesInAnyOrderAndExtraJointsAreIgnored) {
   SensorFrameKinematics a, b;
-  a.initialize(loadRobotModel(modelPath()), kFrames);
-  b.initialize(loadRobotModel(modelPath()), kFrames);
+  a.initialize(loadRobotModel(ownModelUrdf()), kFrames);
+  b.initialize(loadRobotModel(ownModelUrdf()), kFrames);
   const std::vector<double> q = {0.2, 0.1, -0.1, 0.4, 0.3, 0.2, 0.1, 0.5};
   a.setJointState(kArm, q);
   std::vector<std::string> names(kArm.rbegin(), kArm.rend());
@@ -68,7 +65,7 @@ TEST(SensorFrameKinematics, NamesInAnyOrderAndExtraJointsAreIgnored) {
 
 TEST(SensorFrameKinematics, MissingOrNonFiniteJointIsRefusedNamingIt) {
   SensorFrameKinematics k;
-  k.initialize(loadRobotModel(modelPath()), kFrames);
+  k.initialize(loadRobotModel(ownModelUrdf()), kFrames);
   std::vector<std::string> names = kArm;
   std::vector<double> q(8, 0.1);
   names.pop_back();  // r_elbow
@@ -83,12 +80,12 @@ TEST(SensorFrameKinematics, MissingOrNonFiniteJointIsRefusedNamingIt) {
   q[1] = std::nan("");
   EXPECT_THROW(k.setJointState(kArm, q), std::invalid_argument);
   EXPECT_THROW(k.setJointState(kArm, {0.1}), std::invalid_argument);
-  EXPECT_THROW(SensorFrameKinematics().initialize(loadRobotModel(modelPath()), {"no_such_link"}), std::out_of_range);
+  EXPECT_THROW(SensorFrameKinematics().initialize(loadRobotModel(ownModelUrdf()), {"no_such_link"}), std::out_of_range);
 }
 
 TEST(SensorFrameKinematics, PointVelocityMatchesTheFiniteDifferenceOfItsPosition) {
   SensorFrameKinematics k;
-  k.initialize(loadRobotModel(modelPath()), {"l_arm_jet_turbine"});
+  k.initialize(loadRobotModel(ownModelUrdf()), {"l_arm_jet_turbine"});
   const std::vector<double> q = {0.2, 0.1, -0.1, 0.4, 0.3, 0.2, 0.1, 0.5};
   const std::vector<double> qd = {0.5, -0.3, 0.2, 1.0, 0.0, 0.0, 0.0, 0.0};
   const Eigen::Vector3d com(0.0, 0.0, -0.15);  // the turbine's centre of mass in its link
