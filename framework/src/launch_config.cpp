@@ -8,68 +8,13 @@
 #include <sstream>
 
 #include "ironflight/framework/names.hpp"
+#include "ironflight/framework/yaml_reader.hpp"
 
 namespace ironflight::framework {
 
 namespace {
 
-struct Reader {
-  std::string file;
-
-  [[noreturn]] void fail(const YAML::Node& n, const std::string& msg) const {
-    throw LaunchError(file + ":" + std::to_string(n.Mark().line + 1) + ": " + msg);
-  }
-  void allowOnly(const YAML::Node& map, const std::string& what, const std::set<std::string>& keys) const {
-    if (!map.IsMap()) fail(map, what + " must be a mapping");
-    for (const auto& kv : map) {
-      const std::string k = kv.first.as<std::string>();
-      if (!keys.count(k)) {
-        std::string allowed;
-        for (const auto& a : keys) allowed += (allowed.empty() ? "" : ", ") + a;
-        fail(kv.first, "unknown key '" + k + "' in " + what + " (allowed: " + allowed + ")");
-      }
-    }
-  }
-  std::string str(const YAML::Node& parent, const std::string& key, const std::string& what, bool required,
-                  const std::string& fallback = "") const {
-    const YAML::Node n = parent[key];
-    if (!n) {
-      if (required) fail(parent, what + " needs '" + key + "'");
-      return fallback;
-    }
-    if (!n.IsScalar()) fail(n, "'" + key + "' must be a string");
-    return n.as<std::string>();
-  }
-  double num(const YAML::Node& parent, const std::string& key, double fallback) const {
-    const YAML::Node n = parent[key];
-    if (!n) return fallback;
-    try {
-      return n.as<double>();
-    } catch (const YAML::Exception&) {
-      fail(n, "'" + key + "' must be a number");
-    }
-  }
-  bool boolean(const YAML::Node& parent, const std::string& key, bool fallback) const {
-    const YAML::Node n = parent[key];
-    if (!n) return fallback;
-    try {
-      return n.as<bool>();
-    } catch (const YAML::Exception&) {
-      fail(n, "'" + key + "' must be true or false");
-    }
-  }
-  std::vector<std::string> list(const YAML::Node& parent, const std::string& key) const {
-    const YAML::Node n = parent[key];
-    std::vector<std::string> out;
-    if (!n) return out;
-    if (!n.IsSequence()) fail(n, "'" + key + "' must be a list");
-    for (const auto& e : n) {
-      if (!e.IsScalar()) fail(e, "items of '" + key + "' must be strings");
-      out.push_back(e.as<std::string>());
-    }
-    return out;
-  }
-};
+using Reader = YamlReader<LaunchError>;
 
 // A ROS 2 parameter file (`<node>: {ros__parameters: {...}}`), the entries
 // for the node `fq_name` in file order: `/**` (every node), the fully

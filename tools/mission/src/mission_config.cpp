@@ -1,5 +1,7 @@
 #include "ironflight/mission/mission_config.hpp"
 
+#include "ironflight/framework/yaml_reader.hpp"
+
 #include <map>
 #include <set>
 #include <sstream>
@@ -8,36 +10,7 @@ namespace ironflight::mission {
 
 namespace {
 
-struct Reader {
-  std::string file;
-  [[noreturn]] void fail(const YAML::Node& n, const std::string& msg) const {
-    throw MissionConfigError(file + ":" + std::to_string(n.Mark().line + 1) + ": " + msg);
-  }
-  void allowOnly(const YAML::Node& map, const std::string& what, const std::set<std::string>& keys) const {
-    if (!map.IsMap()) fail(map, what + " must be a mapping");
-    for (const auto& kv : map) {
-      const std::string k = kv.first.as<std::string>();
-      if (!keys.count(k)) {
-        std::string allowed;
-        for (const auto& a : keys) allowed += (allowed.empty() ? "" : ", ") + a;
-        fail(kv.first, "unknown key '" + k + "' in " + what + " (allowed: " + allowed + ")");
-      }
-    }
-  }
-  std::string scalar(const YAML::Node& n, const std::string& key) const {
-    if (!n.IsScalar()) fail(n, "'" + key + "' must be a string");
-    return n.as<std::string>();
-  }
-  double num(const YAML::Node& parent, const std::string& key, double fallback) const {
-    const YAML::Node n = parent[key];
-    if (!n) return fallback;
-    try {
-      return n.as<double>();
-    } catch (const YAML::Exception&) {
-      fail(n, "'" + key + "' must be a number");
-    }
-  }
-};
+using Reader = framework::YamlReader<MissionConfigError>;
 
 template <class E>
 E pick(const Reader& r, const YAML::Node& n, const std::string& key, const std::map<std::string, E>& options) {
