@@ -1,6 +1,7 @@
 #include "ironflight/framework/parameters.hpp"
 
 #include <cmath>
+#include <cstdlib>
 
 namespace ironflight::framework {
 
@@ -103,14 +104,55 @@ std::vector<std::string> Parameters::undeclaredOverrides() const {
   return out;
 }
 
+std::string substituteEnvironment(const std::string& text, const std::string& where) {
+  static const std::string open = "$(env ";
+  std::string out;
+  std::size_t pos = 0;
+  for (std::size_t start; (start = text.find(open, pos)) != std::string::npos;) {
+    const std::size_t close = text.find(')', start);
+    if (close == std::string::npos) throw ParameterError(where + ": unterminated '$(env ...)' in '" + text + "'");
+    const std::string body = text.substr(start + open.size(), close - start - open.size());
+    const std::size_t space = body.find(' ');
+    const std::string name = body.substr(0, space);
+    if (name.empty()) throw ParameterError(where + ": '$(env ...)' without a variable name in '" + text + "'");
+    out += text.substr(pos, start - pos);
+    const char* value = std::getenv(name.c_str());
+    if (value && *value) {
+      out += value;
+    } else if (space != std::string::npos) {
+      out += body.substr(space + 1);
+    } else {
+      throw ParameterError(where + ": environment variable " + name + " is not set (and '$(env " + name +
+                           ")' has no default)");
+    }
+    pos = close + 1;
+  }
+  return out + text.substr(pos);
+}
+
 namespace {
+// A scalar (or a list's scalars) with $(env ...) in it, substituted.
+YAML::Node substituted(const YAML::Node& n, const std::string& where) {
+  if (n.IsScalar() && n.Scalar().find("$(env ") != std::string::npos)
+    return YAML::Node(substituteEnvironment(n.Scalar(), where));
+  if (!n.IsSequence()) return n;
+  bool any = false;
+  for (const auto& e : n) any = any || (e.IsScalar() && e.Scalar().find("$(env ") != std::string::npos);
+  if (!any) return n;
+  YAML::Node copy(YAML::NodeType::Sequence);
+  for (const auto& e : n) copy.push_back(substituted(e, where));
+  return copy;
+}
+
 void flatten(const YAML::Node& m, const std::string& prefix, const std::string& file, ParameterOverrides* out) {
   for (const auto& kv : m) {
     const std::string key = prefix + kv.first.as<std::string>();
     if (kv.second.IsMap()) {
       flatten(kv.second, key + ".", file, out);
     } else {
-      (*out)[key] = {kv.second, file, static_cast<int>(kv.second.Mark().line + 1)};
+      const int line = static_cast<int>(kv.second.Mark().line + 1);
+      const std::string where = "parameter '" + key + "' (" + file + ":" + std::to_string(line) + ")";
+      (*out)[key] = {substituted(kv.second, where), file, line};
     }
   }
 }

@@ -227,3 +227,33 @@ TEST(LaunchConfig, ParameterFilesMergeBeforeTheInlineParametersKeepingTheirSourc
         << e.what();
   }
 }
+
+TEST(LaunchConfig, ParameterValuesTakeEnvironmentVariablesWithDefaults) {
+  setenv("IRONFLIGHT_TEST_SHARED", "/data/shared", 1);
+  unsetenv("IRONFLIGHT_TEST_UNSET");
+  const auto c = parseLaunchConfig(R"(
+name: env
+components:
+  - name: plant
+    type: ironflight/Plant
+    parameters:
+      model: "$(env IRONFLIGHT_TEST_SHARED ../shared)/models/m.urdf"
+      other: "$(env IRONFLIGHT_TEST_UNSET ../shared)/models/m.urdf"
+      frames: ["$(env IRONFLIGHT_TEST_UNSET a)_x", b]
+      rate: 5
+)", "test.yaml");
+  const auto& p = c.components[0].parameters;
+  EXPECT_EQ(p.at("model").value.as<std::string>(), "/data/shared/models/m.urdf");
+  EXPECT_EQ(p.at("model").line, 7);
+  EXPECT_EQ(p.at("other").value.as<std::string>(), "../shared/models/m.urdf");  // unset: the default
+  EXPECT_EQ(p.at("frames").value[0].as<std::string>(), "a_x");
+  EXPECT_EQ(p.at("frames").value[1].as<std::string>(), "b");
+  EXPECT_EQ(p.at("rate").value.as<int>(), 5);
+  const std::string e = errorOf(
+      "name: env\ncomponents:\n  - name: a\n    type: t\n    parameters:\n      model: \"$(env IRONFLIGHT_TEST_UNSET)/m\"\n");
+  EXPECT_NE(e.find("parameter 'model' (test.yaml:6): environment variable IRONFLIGHT_TEST_UNSET is not set"),
+            std::string::npos)
+      << e;
+  EXPECT_NE(errorOf("name: env\ncomponents:\n  - {name: a, type: t, parameters: {m: \"$(env X\"}}\n").find("unterminated"),
+            std::string::npos);
+}

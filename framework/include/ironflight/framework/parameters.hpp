@@ -107,6 +107,14 @@ T Parameters::get(const std::string& name) const {
 
 // Reads the `parameters:` mapping of one node from a launch YAML node,
 // keeping file and line. Nested mappings become dotted names ("ukf.alpha").
+// String values (and strings in lists) have `$(env NAME)` and
+// `$(env NAME DEFAULT)` replaced, as ROS 2 launch files do: the variable's
+// value, or DEFAULT when it is unset or empty; unset without a default throws
+// ParameterError naming the parameter, file and line.
 ParameterOverrides parameterOverridesFromYaml(const YAML::Node& mapping, const std::string& file);
+
+// The `$(env NAME [DEFAULT])` substitution of parameterOverridesFromYaml on
+// one string; `where` prefixes the error message.
+std::string substituteEnvironment(const std::string& text, const std::string& where);
 
 }  // namespace ironflight::framework
