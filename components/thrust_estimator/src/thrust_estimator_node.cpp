@@ -14,6 +14,7 @@
 #include <iostream>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
@@ -133,9 +134,32 @@ class ThrustEstimatorNode : public LifecycleNode {
       if (ft_frames.size() != static_cast<std::size_t>(est::kJetCount))
         throw std::invalid_argument("parameter 'ft_frames': expected " + std::to_string(est::kJetCount) +
                                     " link names, got " + std::to_string(ft_frames.size()));
+      // Joints the plant welds (absent from /joint_states): welded at 0 here too.
+      const auto locked_patterns = param<std::vector<std::string>>(
+          ps, "locked_joints", {},
+          "URDF joints welded at 0, as the plant's joint_control.locked_joints (not in /joint_states); "
+          "'*' suffix = prefix match");
       robot_model::RobotModel robot;
       try {
         robot = robot_model::loadRobotModel(model_file);
+        if (!locked_patterns.empty()) {
+          std::set<std::string> locked;
+          for (const auto& pattern : locked_patterns) {
+            const bool prefix = !pattern.empty() && pattern.back() == '*';
+            const std::string stem = prefix ? pattern.substr(0, pattern.size() - 1) : pattern;
+            bool any = false;
+            for (const auto& j : robot.joints) {
+              if (prefix ? j.name.compare(0, stem.size(), stem) == 0 : j.name == stem) {
+                locked.insert(j.name);
+                any = true;
+              }
+            }
+            if (!any) throw std::invalid_argument("parameter 'locked_joints': '" + pattern + "' matches no movable joint");
+          }
+          robot = robot_model::loadRobotModel(model_file, locked);
+        }
+      } catch (const std::invalid_argument&) {
+        throw;
       } catch (const std::exception& e) {
         throw std::invalid_argument("parameter 'model': " + std::string(e.what()));
       }
