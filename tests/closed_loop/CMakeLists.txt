@@ -20,6 +20,14 @@ ironflight_add_test(test_closed_loop_takeoff
   LIBS ironflight_closed_loop_flight
   LABEL integration TIMEOUT 700)
 
+# Issue 7's real-URDF variant (launch_configs/takeoff_hover_real_urdf.yaml):
+# take-off and hover of the real iRonCub-Mk3 model; skipped when
+# ../shared/models/ironcub-mk3 is absent (~2.5 min alone).
+ironflight_add_test(test_closed_loop_real_urdf
+  SOURCES test_closed_loop_real_urdf.cpp
+  LIBS ironflight_closed_loop_flight
+  LABEL integration TIMEOUT 700)
+
 # The tracking figures of issue 5 over the default mission's flight profile (~6 min).
 ironflight_add_program(bench_closed_loop_flight
   SOURCES bench_closed_loop_flight.cpp
