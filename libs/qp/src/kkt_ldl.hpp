@@ -1,12 +1,14 @@
 // Internal: sparse LDLᵀ of a symmetric (quasi-definite) matrix given by its
 // upper triangle in CSC form, on SuiteSparse AMD + LDL.
 //
-// analyse() runs once per sparsity pattern: AMD fill-reducing ordering, the
+// analyse() runs once per sparsity pattern: a fill-reducing ordering (AMD, or
+// CHOLMOD's nested dissection when its factorisation needs fewer operations), the
 // permuted upper triangle C = upper(Π K Πᵀ) with a map from every entry of K to
 // its slot in C, and the elimination tree / column counts of L (ldl_symbolic).
 // factor() only scatters new values and runs ldl_numeric.
 #pragma once
 
+#include <string>
 #include <vector>
 
 namespace ironflight::qp::detail {
@@ -27,6 +29,10 @@ class KktLdl {
   int size() const { return n_; }
   long factorNonzeros() const { return Lp_.empty() ? 0 : Lp_[n_]; }
   double minAbsPivot() const { return min_abs_pivot_; }
+  // "amd" or "nested dissection": the ordering analyse() kept.
+  const std::string& ordering() const { return ordering_; }
+  // Below this size only AMD is tried (nested dissection is not worth its setup time).
+  static constexpr int kNestedDissectionMinSize = 200;
 
  private:
   int n_ = 0;
@@ -37,6 +43,7 @@ class KktLdl {
   std::vector<double> Lx_, D_, Y_, work_;
   std::vector<int> expected_sign_c_;  // in C ordering
   double min_abs_pivot_ = 0.0;
+  std::string ordering_ = "amd";
 };
 
 }  // namespace ironflight::qp::detail
