@@ -447,6 +447,7 @@ struct QpSolver::Impl {
     double delta = set.static_regularization;
     for (int attempt = 0; attempt < 8; ++attempt) {
       assembleK(W, delta);
+      ++factor_count;
       if (kkt.factor(Kx)) {
         reg = delta;
         return true;
@@ -498,12 +499,14 @@ struct QpSolver::Impl {
   VectorXd solveKkt(const VectorXd& W, const VectorXd& rhs) {
     VectorXd v = rhs;
     kkt.solve(v.data());
+    ++solve_count;
     const double tol = 1e-13 * (1.0 + infNorm(rhs));
     multiplyK(W, v, ws_kv);
     ws_r = rhs - ws_kv;
     double rnorm = infNorm(ws_r);
     for (int it = 0; it < set.max_refinement_steps && rnorm > tol; ++it) {
       kkt.solve(ws_r.data());  // ws_r now holds the correction
+      ++solve_count;
       ws_vnew = v + ws_r;
       multiplyK(W, ws_vnew, ws_kv);
       ws_r = rhs - ws_kv;
@@ -515,6 +518,7 @@ struct QpSolver::Impl {
     return v;
   }
   VectorXd ws_r, ws_kv, ws_vnew;  // refinement workspaces
+  int factor_count = 0, solve_count = 0;  // of the current run()
 
   // ---- residuals on the original problem ------------------------------------
   struct Evaluation {
@@ -633,14 +637,14 @@ struct QpSolver::Impl {
   // zeroed and W = 1, so z = 0 exactly) and keep the result only if it
   // passes the termination tests with a better score than the IPM iterate.
   // Removes the √eps inaccuracy of interior points on degenerate problems.
-  bool polish(const VectorXd& s, const VectorXd& z, Evaluation& best) {
+  bool polish(const VectorXd& s, const VectorXd& z, Evaluation& best, int max_rounds = 3) {
     std::vector<char> active(mc);
     for (int k = 0; k < mc; ++k) active[k] = stacked_eq[k] || s[k] < z[k];
     VectorXd v;
     // Up to 3 rounds: a guessed-active row whose multiplier comes out
     // negative is released, a guessed-inactive row that ends up violated is
     // added, and the system is solved again (same pattern, new factorisation).
-    for (int round = 0; round < 3; ++round) {
+    for (int round = 0; round < max_rounds; ++round) {
       VectorXd Wp = VectorXd::Zero(mc), rhs(n + mc);
       row_mask.assign(active.begin(), active.end());
       for (int k = 0; k < mc; ++k)
@@ -684,6 +688,7 @@ struct QpSolver::Impl {
   QpResult run() {
     QpResult res;
     const auto t0 = std::chrono::steady_clock::now();
+    factor_count = solve_count = 0;
     auto finish = [&](QpStatus st, const Evaluation& e, int iters, std::string msg) {
       res.status = st;
       res.x = e.x;
@@ -693,6 +698,8 @@ struct QpSolver::Impl {
       res.dual_residual = e.dres;
       res.duality_gap = e.gap;
       res.iterations = iters;
+      res.factorizations = factor_count;
+      res.kkt_solves = solve_count;
       res.message = std::move(msg);
       res.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       return res;
@@ -713,18 +720,37 @@ struct QpSolver::Impl {
       x = (warm_x.array() / D.array()).matrix();
       const VectorXd Ax = Acs * x;
       const double margin = set.warm_start_margin;
+      VectorXd s_raw(mc), z_raw(mc);
       for (int k = 0; k < mc; ++k) {
         const double yk = warm_y[stacked_row[k]];
         const double zk = c * (stacked_sign[k] > 0 ? yk : -yk) / E[k];  // original z = E z̃ / c
+        s_raw[k] = bs[k] - Ax[k];
+        z_raw[k] = zk;
         if (stacked_eq[k]) {
           s[k] = 0.0;
           z[k] = zk;
         } else {
-          s[k] = std::max(bs[k] - Ax[k], margin);
+          s[k] = std::max(s_raw[k], margin);
           z[k] = std::max(zk, margin);
         }
       }
       has_warm = false;
+      // Active set of the warm-start point: if it is still the optimal one
+      // (an MPC whose constraints did not switch since the last cycle), the
+      // polishing solve on it gives the solution with one factorisation. It
+      // is kept only if it passes the termination tests; otherwise the
+      // interior-point method runs from the warm start as usual. Two rounds
+      // (one correction of the guess) and a score 100x inside the tolerances:
+      // a wrong guess that passes the tests only barely (a clipped multiplier)
+      // is left to the interior point. On the MPC bench_mpc this took the
+      // factorisations per solve from 5.6 to 1.8 (docs/qp.md).
+      if (set.polish && set.warm_start_active_set) {
+        Evaluation direct;
+        direct.score = 1e-2;  // polish() keeps its point only if its score is at most this
+        if (polish(s_raw, z_raw, direct, 2)) {
+          return finish(QpStatus::Solved, direct, 0, "solved (active set of the warm start)");
+        }
+      }
     } else {
       for (int k = 0; k < mc; ++k) W[k] = stacked_eq[k] ? 0.0 : 1.0;
       if (!factorKkt(W)) {

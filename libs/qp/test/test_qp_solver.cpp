@@ -450,3 +450,50 @@ TEST(QpWarmStart, UpdateValuesWithANewPatternRedoesTheSetup) {
   expectKkt(p2, r, 1e-6);
   EXPECT_EQ(solver.symbolicAnalysisCount(), 2);
 }
+
+TEST(QpWarmStart, ActiveSetOfTheWarmStartSolvesWithOneFactorisation) {
+  // Warm start at the solution of a slightly different problem with the same
+  // active set: the active-set solve of the warm start is the answer.
+  QpProblem p = randomFeasibleProblem(60, 90, 41);
+  QpSolver solver;
+  solver.setup(p);
+  const QpResult r0 = solver.solve();
+  ASSERT_EQ(r0.status, QpStatus::Solved);
+  QpProblem p2 = solver.problem();
+  p2.q *= 1.0 + 1e-6;  // tiny change: same active set, new solution
+  solver.updateVectors(p2.q, p2.l, p2.u);
+  solver.warmStart(r0.x, r0.y);
+  const QpResult warm = solver.solve();
+  expectKkt(p2, warm, 1e-6);
+  EXPECT_EQ(warm.iterations, 0) << warm.message;
+  EXPECT_EQ(warm.factorizations, 1);
+  EXPECT_NE(warm.message.find("active set of the warm start"), std::string::npos) << warm.message;
+  // Switched off: the interior-point method runs (and agrees).
+  QpSettings off;
+  off.warm_start_active_set = false;
+  solver.updateSettings(off);
+  solver.warmStart(r0.x, r0.y);
+  const QpResult ipm = solver.solve();
+  expectKkt(p2, ipm, 1e-6);
+  EXPECT_GT(ipm.iterations, 0);
+  EXPECT_GT(ipm.factorizations, 1);
+  EXPECT_NEAR(ipm.objective, warm.objective, 1e-6 * (1 + std::abs(warm.objective)));
+}
+
+TEST(QpWarmStart, WrongActiveSetInTheWarmStartStillGivesTheSolution) {
+  // Warm start from the solution of a problem with other bounds: the active
+  // set guess is wrong, the solver must fall back to the interior point.
+  const QpProblem p = randomFeasibleProblem(60, 90, 43);
+  const QpResult r = solveQp(p);
+  ASSERT_EQ(r.status, QpStatus::Solved);
+  QpProblem p2 = p;
+  p2.q = -p.q;  // pushes the solution to other constraints
+  QpSolver solver;
+  solver.setup(p2);
+  solver.warmStart(r.x, r.y);
+  const QpResult warm = solver.solve();
+  expectKkt(p2, warm, 1e-6);
+  const QpResult cold = solveQp(p2);
+  ASSERT_EQ(cold.status, QpStatus::Solved);
+  EXPECT_NEAR(warm.objective, cold.objective, 1e-6 * (1 + std::abs(cold.objective)));
+}

@@ -64,6 +64,10 @@ struct QpSettings {
   int max_refinement_steps = 10;  // iterative refinement of every KKT solve
   double warm_start_margin = 0.1;   // minimum slack/multiplier of a warm-start point (scaled)
   bool polish = true;             // active-set polishing of the final iterate (kept only if better)
+  // With a warm start (and polish): first solve on the active set of the
+  // warm-start point; that solution is returned (0 iterations) only if it
+  // passes the termination tests, else the interior-point method runs.
+  bool warm_start_active_set = true;
   bool verbose = false;           // one line per iteration on stdout
 };
 
@@ -86,6 +90,8 @@ struct QpResult {
   double dual_residual = 0.0;    // ‖P x + q + Aᵀ y‖∞
   double duality_gap = 0.0;      // |xᵀPx + qᵀx + support_[l,u](y)|
   int iterations = 0;
+  int factorizations = 0;  // numeric LDLᵀ factorisations of the KKT matrix in this solve (polishing included)
+  int kkt_solves = 0;      // triangular solve pairs with the factor (iterative refinement included)
   double solve_time_s = 0.0;
   std::string message;
 };
