@@ -24,12 +24,18 @@ double quantile(std::vector<double> v, double q) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  std::string csv;  // per-cycle times, iterations and residuals
+  int repeat = 1;  // > 1: the scenario is run again and each cycle keeps its fastest time
   int cycles = -1;  // the whole mission: 3 s take-off, 4 s climb of 1 m, 3 s hover = 2000 cycles
   std::string config = "components/flight_controller/lib/config/mpc.yaml";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--cycles" && i + 1 < argc) {
       cycles = std::atoi(argv[++i]);
+    } else if (a == "--csv" && i + 1 < argc) {
+      csv = argv[++i];
+    } else if (a == "--repeat" && i + 1 < argc) {
+      repeat = std::max(1, std::atoi(argv[++i]));
     } else if (a == "--config" && i + 1 < argc) {
       config = argv[++i];
     } else {
@@ -43,7 +49,29 @@ int main(int argc, char** argv) {
   p.joints.position_min.setConstant(-1.0);
   p.joints.position_max.setConstant(1.0);
   auto mission = testing::shortMission();
-  const auto log = testing::runClosedLoop(p, mission, cycles);
+  auto log = testing::runClosedLoop(p, mission, cycles);
+  for (int r = 1; r < repeat; ++r) {
+    // Same inputs, same results (deterministic in one process): only the
+    // times differ, and the minimum over the runs filters out the load.
+    const auto again = testing::runClosedLoop(p, mission, cycles);
+    for (size_t k = 0; k < log.time.size() && k < again.time.size(); ++k) {
+      log.cycle_wall_s[k] = std::min(log.cycle_wall_s[k], again.cycle_wall_s[k]);
+      log.cycle_cpu_s[k] = std::min(log.cycle_cpu_s[k], again.cycle_cpu_s[k]);
+      log.qp_solve_s[k] = std::min(log.qp_solve_s[k], again.qp_solve_s[k]);
+    }
+  }
+  if (!csv.empty()) {
+    FILE* f = std::fopen(csv.c_str(), "w");
+    if (!f) {
+      std::fprintf(stderr, "bench_mpc: cannot write %s\n", csv.c_str());
+      return 1;
+    }
+    std::fprintf(f, "time,cpu_ms,wall_ms,qp_ms,iterations,factorizations,kkt_solves,residual\n");
+    for (size_t k = 0; k < log.time.size(); ++k)
+      std::fprintf(f, "%.4f,%.4f,%.4f,%.4f,%d,%d,%d,%.3g\n", log.time[k], 1e3 * log.cycle_cpu_s[k], 1e3 * log.cycle_wall_s[k],
+                   1e3 * log.qp_solve_s[k], log.iterations[k], log.factorizations[k], log.kkt_solves[k], log.qp_residual[k]);
+    std::fclose(f);
+  }
   std::vector<double> wall_ms, cpu_ms, qp_ms, iters;
   for (size_t k = 0; k < log.time.size(); ++k) {
     wall_ms.push_back(1e3 * log.cycle_wall_s[k]);
@@ -68,7 +96,18 @@ int main(int argc, char** argv) {
   std::printf("mpc_qp_solver_ms_median: %.3f\n", quantile(qp_ms, 0.5));
   std::printf("qp_iterations_median: %.0f\n", quantile(iters, 0.5));
   std::printf("qp_iterations_max: %.0f\n", quantile(iters, 1.0));
+  double nf = 0, ns = 0;
+  for (size_t k = 0; k < log.time.size(); ++k) {
+    nf += log.factorizations[k];
+    ns += log.kkt_solves[k];
+  }
+  const double cyc = std::max<size_t>(1, log.time.size());
+  std::printf("qp_factorizations_mean: %.2f\n", nf / cyc);
+  std::printf("qp_kkt_solves_mean: %.2f\n", ns / cyc);
+  std::printf("qp_residual_median: %.3g\n", quantile(log.qp_residual, 0.5));
   std::printf("qp_residual_max: %.3g\n", quantile(log.qp_residual, 1.0));
+  std::printf("qp_residual_above_1e-6_cycles: %ld\n",
+              static_cast<long>(std::count_if(log.qp_residual.begin(), log.qp_residual.end(), [](double r) { return r > 1e-6; })));
   std::printf("qp_residual_ratio_to_1e-6_goal: %.3f\n", quantile(log.qp_residual, 1.0) / 1e-6);
   // Goal: median <= 1 ms (issue 5); the 5 ms period is the hard bound.
   std::printf("mpc_step_ratio_to_1ms_goal: %.3f\n", median / 1.0);

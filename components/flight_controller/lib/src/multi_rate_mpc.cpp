@@ -82,6 +82,8 @@ struct MultiRateMpc::Impl {
   bool solver_ready = false;
   Eigen::VectorXd warm_x, warm_y;
   bool have_warm = false;
+  double warm_segment = 0.0;  // throttle segment index (floor(t / Tp)) of the warm start
+  int row_u = 0;              // first constraint row of the throttle bounds
 
   Eigen::Vector3d int_com = Eigen::Vector3d::Zero(), int_rpy = Eigen::Vector3d::Zero();
   double last_time = std::numeric_limits<double>::quiet_NaN();
@@ -355,6 +357,7 @@ bool MultiRateMpc::Impl::solveCycle(std::string& why) {
       hi.push_back(qmax[j]);
     }
   // Throttles.
+  row_u = row;
   for (int s = 1; s < S; ++s)
     for (int j = 0; j < kNumJets; ++j) {
       t.emplace_back(row++, U(s) + j, 1.0);
@@ -403,10 +406,23 @@ bool MultiRateMpc::Impl::solveCycle(std::string& why) {
   } else {
     solver.updateValues(problem.q, problem.l, problem.u, problem.P, problem.A);
   }
-  if (have_warm) solver.warmStart(warm_x, warm_y);
+  if (have_warm) {
+    // A throttle boundary passed since the warm start: its segment 1 is now
+    // segment 0 (data), so segment s of the new problem is s + 1 of the old
+    // one. Shifting keeps the warm start (and its active set) aligned.
+    if (n_now == warm_segment + 1.0) {
+      for (int s = 1; s + 1 < S; ++s) {
+        warm_x.segment<kNumJets>(U(s)) = warm_x.segment<kNumJets>(U(s + 1));
+        warm_y.segment<kNumJets>(row_u + (s - 1) * kNumJets) = warm_y.segment<kNumJets>(row_u + s * kNumJets);
+      }
+    }
+    solver.warmStart(warm_x, warm_y);
+  }
   const qp::QpResult r = solver.solve();
   output.qp_status = r.status;
   output.qp_iterations = r.iterations;
+  output.qp_factorizations = r.factorizations;
+  output.qp_kkt_solves = r.kkt_solves;
   output.qp_primal_residual = r.primal_residual;
   output.qp_dual_residual = r.dual_residual;
   output.qp_solve_time_s = r.solve_time_s;
@@ -416,6 +432,7 @@ bool MultiRateMpc::Impl::solveCycle(std::string& why) {
   }
   warm_x = r.x;
   warm_y = r.y;
+  warm_segment = n_now;
   have_warm = true;
 
   // Plan.
@@ -561,6 +578,8 @@ bool MultiRateMpc::advance() {
   const auto start = std::chrono::steady_clock::now();
   std::string why;
   I.output.qp_iterations = 0;
+  I.output.qp_factorizations = 0;
+  I.output.qp_kkt_solves = 0;
   I.output.qp_solve_time_s = 0.0;
   bool ok = false;
   try {

@@ -15,7 +15,7 @@ namespace ironflight::flight_control::testing {
 
 struct ClosedLoopLog {
   std::vector<double> time, cycle_wall_s, cycle_cpu_s, qp_solve_s;
-  std::vector<int> iterations;
+  std::vector<int> iterations, factorizations, kkt_solves;
   std::vector<double> qp_residual;  // max(primal, dual) of each solve
   std::vector<Eigen::Vector3d> com, com_reference;
   std::vector<FlightPhase> phase;
@@ -66,6 +66,8 @@ inline ClosedLoopLog runClosedLoop(const MpcParameters& mpc_parameters, const Re
     log.cycle_cpu_s.push_back(cpu);
     log.qp_solve_s.push_back(out.qp_solve_time_s);
     log.iterations.push_back(out.qp_iterations);
+    log.factorizations.push_back(out.qp_factorizations);
+    log.kkt_solves.push_back(out.qp_kkt_solves);
     log.qp_residual.push_back(std::max(out.qp_primal_residual, out.qp_dual_residual));
     log.com.push_back(sim.com);
     log.com_reference.push_back(in.reference[0].com_position);

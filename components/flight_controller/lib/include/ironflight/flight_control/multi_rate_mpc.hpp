@@ -100,6 +100,8 @@ struct MpcOutput {
   std::vector<ThrottleSegment> throttle_plan;  // segment 0 = the throttles applied now
   qp::QpStatus qp_status = qp::QpStatus::InvalidProblem;
   int qp_iterations = 0;
+  int qp_factorizations = 0;  // KKT factorisations / triangular solves of the last solve (cost proxies)
+  int qp_kkt_solves = 0;
   double qp_primal_residual = 0.0;  // of the last solve (qp::QpResult, infinity norms)
   double qp_dual_residual = 0.0;
   double qp_solve_time_s = 0.0;  // inside the solver
