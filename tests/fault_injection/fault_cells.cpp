@@ -34,6 +34,8 @@ struct Cell {
   double max_latency;
   EndState end;
   double observe;
+  bool beyond_authority = false;  // Scenario::beyond_authority (airborne phases)
+  bool benign_on_ground = false;  // alpha ramp: the feet still carry the robot, nothing may fire
 };
 
 // Jets shut down on estimator, node and NaN problems (docs/safety.md: nobody
@@ -93,9 +95,14 @@ std::vector<Cell> cells() {
       {"stuck_throttle", "jet stuck throttle (jet 0)", plantFault("jet_0", "stuck_throttle"),
        {"thrust_mismatch[0]", "jet_fault[0]"}, 1.5, EndState::jets_off, 3.0},
       // 30 % loss on one jet is inside the 40 % the thrust rule tolerates by design (docs/safety.md,
-      // known limits): no action, the controller flies on the thrust estimate.
-      {"thrust_loss", "thrust loss 30 % (jet 0)", plantFault("jet_0", "thrust_loss", 0.0, 0.3), {}, 0.0,
-       EndState::flying, 3.0},
+      // known limits). On the ground (alpha ramp) it is benign: nothing may fire. Airborne, the left
+      // arm jet runs at ~86 % (203 N) and can deliver only 159 N after the loss: beyond that jet's
+      // authority (first written benign for every phase; the hover run drifted 1.39 m). The drift
+      // must be caught by the tether or attitude rules when the robot leaves the envelope.
+      {"thrust_loss", "thrust loss 30 % (jet 0)", plantFault("jet_0", "thrust_loss", 0.0, 0.3),
+       {"crane_distance", "altitude_ceiling", "orientation_error", "imu_estimate_disagreement", "rope_tension",
+        "thrust_mismatch[0]"},
+       4.0, EndState::safe, 4.0, true, true},
       // Hung controller: no heartbeat (0.5 s threshold, heartbeats at 10 Hz).
       {"fc_stall", "flight controller stall", nodeFault(FaultType::stall, "flight_controller"),
        {"node_heartbeat[/flight_controller]"}, 0.7, EndState::jets_off, 3.0},
@@ -112,10 +119,12 @@ std::vector<Cell> cells() {
        nodeFault(FaultType::deactivate, "flight_controller"), {"node_inactive[/flight_controller]"}, 0.5,
        EndState::jets_off, 3.0},
       // 300 N along +x on the chest for 1 s: far beyond what the jets can counter (about 650 N of
-      // thrust in all at hover). The robot must be stopped before it leaves the tether envelope.
+      // thrust in all at hover). Nothing can keep the robot inside the tether envelope, the rope
+      // holds it (first written with the envelope asserted: the base swung 1.94-2.43 m out); the
+      // supervisor must act within the tether rules' debounce + 0.1 s of the crossing.
       {"gust", "gust beyond authority (300 N, 1 s)", plantFault("wind", "gust_x", 1.0, 300.0),
        {"orientation_error", "imu_estimate_disagreement", "crane_distance", "rope_tension"}, 1.5, EndState::safe,
-       4.0},
+       4.0, true},
       // The rope stops paying out and is 0.1 m shorter: tension far above 450 N (20 kN/m).
       {"tether_snag", "tether snag (0.1 m)", plantFault("tether", "snag", 0.0, 0.1), {"rope_tension"}, 0.5,
        EndState::safe, 3.0},
@@ -141,6 +150,12 @@ bool inCtest(const std::string& id) {
   return false;
 }
 
+// Square-phase cells in ctest: one (a square cell costs ~24 s of simulated
+// time, twice an alpha-ramp cell), a fault whose detection needs the command to
+// move. It also flies 2 s of the square before its fault, where any action is
+// a false alarm (nominal@square itself passed: build/bin/fault_matrix).
+bool inCtestSquare(const std::string& id) { return id == "stuck_throttle"; }
+
 }  // namespace
 
 std::vector<Scenario> matrix() {
@@ -158,7 +173,15 @@ std::vector<Scenario> matrix() {
       s.max_latency = c.max_latency;
       s.end = c.end;
       s.observe = c.observe;
-      s.in_ctest = phase == Phase::takeoff && inCtest(c.id);
+      s.beyond_authority = c.beyond_authority;
+      if (c.benign_on_ground && phase == Phase::takeoff) {
+        s.expected_rules.clear();
+        s.max_latency = 0.0;
+        s.end = EndState::flying;
+        s.observe = 3.0;
+        s.beyond_authority = false;
+      }
+      s.in_ctest = (phase == Phase::takeoff && inCtest(c.id)) || (phase == Phase::square && inCtestSquare(c.id));
       out.push_back(s);
     }
   }

@@ -31,7 +31,8 @@ void usage() {
                "  -j N     run N cells at a time, each in its own child process (default 1)\n"
                "  --launch FILE  launch config of the stack (default launch_configs/takeoff_hover_short.yaml);\n"
                "                 it must bring the stack up by its lifecycle.sequence with auto_arm\n"
-               "                 (mission-runner configs such as takeoff_square.yaml are refused)\n"
+               "                 (mission-runner configs such as takeoff_square.yaml are refused); a config\n"
+               "                 without a square gets one for the square cells (0.5 m, 4 s legs)\n"
                "  --seed N plant noise seed (default: the launch config's)\n"
                "  --verbose      keep the components' output (default: discarded)\n"
                "  --in-process   run the cells in this process instead of one child process each\n"
@@ -87,7 +88,8 @@ int main(int argc, char** argv) {
       if (s.expected_rules.empty()) std::cout << "none";
       for (std::size_t i = 0; i < s.expected_rules.size(); ++i) std::cout << (i ? " / " : "") << s.expected_rules[i];
       if (!s.expected_rules.empty()) std::cout << " <= " << s.max_latency << " s";
-      std::cout << " | end: " << toString(s.end) << (s.in_ctest ? " | ctest" : "") << "\n";
+      std::cout << " | end: " << toString(s.end) << (s.beyond_authority ? " | beyond authority" : "")
+                << (s.in_ctest ? " | ctest" : "") << "\n";
     }
     return 0;
   }

@@ -164,7 +164,10 @@ struct Observer {
         "/ground_truth/base", q, [this](const nav_msgs::msg::Odometry& m) {
           const auto& p = m.pose().pose().position();
           std::lock_guard<std::mutex> lock(mutex);
-          max_horizontal = std::max(max_horizontal, std::hypot(p.x() - crane_x, p.y() - crane_y));
+          const double horizontal = std::hypot(p.x() - crane_x, p.y() - crane_y);
+          max_horizontal = std::max(max_horizontal, horizontal);
+          if (left_envelope < 0 && (horizontal > envelope_radius || p.z() > envelope_ceiling))
+            left_envelope = toSeconds(m.header().stamp());
           if (trace) trace << "base " << toSeconds(m.header().stamp()) << " " << p.x() << " " << p.y() << " " << p.z() << "\n";
           max_height = std::max(max_height, p.z());
         });
@@ -215,6 +218,11 @@ struct Observer {
   double telemetry_stamp = -1.0;
   double first_all_stop = -1.0;
   double max_horizontal = 0.0, max_height = -1e9, max_tension = 0.0;
+  // The tether envelope (the supervisor's crane_distance and altitude_ceiling
+  // thresholds) and when the ground-truth base first left it (-1: never).
+  double envelope_radius = safety::SafetyParameters{}.crane_distance.threshold;
+  double envelope_ceiling = safety::SafetyParameters{}.altitude_ceiling.threshold;
+  double left_envelope = -1.0;
   std::shared_ptr<SubscriptionBase> ref_sub, status_sub, event_sub, telemetry_sub, command_sub, base_sub, tether_sub;
   std::shared_ptr<Client<ironflight_msgs::srv::InjectFault_RequestPubSubType,
                          ironflight_msgs::srv::InjectFault_ResponsePubSubType>>
@@ -317,6 +325,16 @@ Result runScenario(const Scenario& s, const RigOptions& options) {
       options.launch_config.empty() || options.launch_config[0] == '/' ? options.launch_config
                                                                        : sourceDir() + "/" + options.launch_config;
   LaunchConfig config = loadLaunchConfig(path);
+
+  // The short mission has no square (square_side 0): a square cell flies one,
+  // 0.5 m on a side with 4 s legs (the flight controller's own square test,
+  // docs/flight_controller.md); the other cells fly the config as it is.
+  if (s.phase == Phase::square && fcParameter(config, "square_side", 0.5) <= 0.0)
+    for (auto& cc : config.components)
+      if (cc.type == "ironflight/FlightController") {
+        setParameter(cc, "square_side", YAML::Node(0.5));
+        setParameter(cc, "square_leg_duration", YAML::Node(4.0));
+      }
 
   // Phase start relative to the take-off start (the first PHASE_TAKEOFF reference).
   const double takeoff = fcParameter(config, "takeoff_duration", 25.0);
@@ -565,6 +583,7 @@ Result runScenario(const Scenario& s, const RigOptions& options) {
 
   // Judge the run (the observer is quiet now: every node is stopped).
   std::lock_guard<std::mutex> lock(observer.mutex);
+  r.left_envelope = observer.left_envelope;
   r.max_horizontal = observer.max_horizontal;
   r.max_height = observer.max_height;
   r.max_tension = observer.max_tension;
@@ -628,9 +647,26 @@ Result runScenario(const Scenario& s, const RigOptions& options) {
                       : s.end == EndState::safe   ? (r.end_state == "jets off" || r.end_state == "landing")
                                                   : r.end_state == "flying";
   if (!end_ok) r.failures.push_back(std::string("end state '") + r.end_state + "', expected " + toString(s.end));
-  if (r.max_height > ceiling) r.failures.push_back("base above the ceiling: " + fixed(r.max_height, 2) + " m");
-  if (r.max_horizontal > crane_radius)
-    r.failures.push_back("base " + fixed(r.max_horizontal, 2) + " m from the crane axis");
+  if (!s.beyond_authority) {
+    if (r.max_height > ceiling) r.failures.push_back("base above the ceiling: " + fixed(r.max_height, 2) + " m");
+    if (r.max_horizontal > crane_radius)
+      r.failures.push_back("base " + fixed(r.max_horizontal, 2) + " m from the crane axis");
+  } else if (r.left_envelope >= 0) {
+    // Beyond control authority: nothing keeps the robot inside (the rope holds
+    // it); the tether rules must act on the crossing within their debounce
+    // plus kEnvelopeReactionLag.
+    const safety::SafetyParameters sp;
+    const double allowed = std::max(sp.crane_distance.debounce, sp.altitude_ceiling.debounce) + kEnvelopeReactionLag;
+    log << "left the envelope at t=" << fixed(r.left_envelope, 3) << " (" << fixed(r.max_horizontal, 2)
+        << " m from the axis, " << fixed(r.max_height, 2) << " m high); ";
+    if (response < 0 || response > r.left_envelope + allowed + 1e-9)
+      r.failures.push_back("left the envelope at t=" + fixed(r.left_envelope, 3) + " (" + fixed(r.max_horizontal, 2) +
+                           " m from the axis), " +
+                           (response < 0 ? std::string("no response")
+                                         : "response " + fixed(response - r.left_envelope, 3) + " s later") +
+                           " (allowed " + fixed(allowed, 2) + " s)");
+    r.log = log.str();
+  }
   r.pass = r.failures.empty();
   return r;
 }
@@ -674,7 +710,7 @@ std::string serialize(const Result& r) {
   o << "phase_start=" << r.phase_start << "\nfault_time=" << r.fault_time << "\nresponse=" << escape(r.response)
     << "\nresponse_action=" << escape(r.response_action) << "\nlatency=" << r.latency
     << "\nend_state=" << escape(r.end_state) << "\nmax_horizontal=" << r.max_horizontal
-    << "\nmax_height=" << r.max_height << "\nmax_tension=" << r.max_tension << "\nsim_end=" << r.sim_end
+    << "\nleft_envelope=" << r.left_envelope << "\nmax_height=" << r.max_height << "\nmax_tension=" << r.max_tension << "\nsim_end=" << r.sim_end
     << "\nlog=" << escape(r.log) << "\nend=1\n";
   return o.str();
 }
@@ -713,6 +749,7 @@ bool deserialize(const std::string& text, Result& r) {
     else if (k == "end_state") r.end_state = v;
     else if (k == "max_horizontal") r.max_horizontal = std::stod(v);
     else if (k == "max_height") r.max_height = std::stod(v);
+    else if (k == "left_envelope") r.left_envelope = std::stod(v);
     else if (k == "max_tension") r.max_tension = std::stod(v);
     else if (k == "sim_end") r.sim_end = std::stod(v);
     else if (k == "log") r.log = v;

@@ -82,8 +82,18 @@ struct Scenario {
   double max_latency = 0.0;  // [s] simulated, fault start -> first response
   EndState end = EndState::jets_off;
   double observe = 3.0;  // [s] simulated after the fault start at most
+  // A fault beyond control authority (a gust no thrust can counter, a jet
+  // that cannot deliver its share): nothing can keep the robot inside the
+  // tether envelope, the rope holds it. Instead of "never past the envelope"
+  // the cell asserts that the supervisor responds at most the tether rules'
+  // debounce + kEnvelopeReactionLag after the ground-truth base leaves it.
+  bool beyond_authority = false;
   bool in_ctest = false; // part of test_fault_matrix
 };
+
+// Beyond-authority cells: the supervisor's estimate trails the ground truth and
+// it evaluates at its own rate; this is the allowance on top of the debounce [s].
+constexpr double kEnvelopeReactionLag = 0.1;
 
 // The whole matrix (every fault x phase cell, also the ones that cannot run).
 std::vector<Scenario> matrix();
@@ -102,6 +112,7 @@ struct Result {
   std::vector<std::string> fired;  // every rule that fired (from /safety/events), in order
   std::string end_state;      // observed: "jets off", "landing", "flying", or what was seen
   double max_horizontal = 0.0, max_height = 0.0;  // ground-truth base, from the phase start [m]
+  double left_envelope = -1.0;  // [s] simulated, the base first outside the tether envelope (-1: never)
   double max_tension = 0.0;   // [N]
   double sim_end = 0.0;       // [s] simulated time when the scenario stopped
   // Every supervisor rule's closest approach to its threshold over the run

@@ -1,6 +1,6 @@
 // The alpha-ramp cells of the fault-injection matrix that the stack passes
-// today (Scenario::in_ctest, fault_cells.cpp), one parameterised test per
-// cell; each cell is a lockstep scenario of the whole flight stack in a
+// today and one square-phase cell (Scenario::in_ctest, fault_cells.cpp), one
+// parameterised test per cell; each cell is a lockstep scenario of the whole flight stack in a
 // forked child process (fault_rig.hpp). The first test runs every cell, two
 // children at a time (IRONFLIGHT_FAULT_JOBS, default 2), and each test then
 // judges its own cell. The whole matrix, failing cells included:
@@ -24,10 +24,26 @@ std::vector<Scenario> ctestCells() {
   return out;
 }
 
+std::vector<Scenario> ctestCells(Phase phase) {
+  std::vector<Scenario> out;
+  for (const auto& s : ctestCells())
+    if (s.phase == phase) out.push_back(s);
+  return out;
+}
+
+std::string testName(const ::testing::TestParamInfo<Scenario>& info) {
+  std::string n = info.param.name.substr(0, info.param.name.find('@'));
+  for (auto& c : n)
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  return n;
+}
+
 const Result& resultOf(const Scenario& s) {
   static const std::map<std::string, Result> results = [] {
     const char* j = std::getenv("IRONFLIGHT_FAULT_JOBS");
-    const auto cells = ctestCells();
+    // The longer square cells first: two children at a time end together.
+    auto cells = ctestCells(Phase::square);
+    for (const auto& c : ctestCells(Phase::takeoff)) cells.push_back(c);
     const auto v = runScenariosIsolated(cells, RigOptions{}, j ? std::atoi(j) : 2);
     std::map<std::string, Result> m;
     for (std::size_t i = 0; i < cells.size(); ++i) m[cells[i].name] = v[i];
@@ -59,11 +75,6 @@ TEST_P(FaultMatrix, ExpectedRuleFiresInTimeAndEndsSafe) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(AlphaRamp, FaultMatrix, ::testing::ValuesIn(ctestCells()),
-                         [](const ::testing::TestParamInfo<Scenario>& info) {
-                           std::string n = info.param.name.substr(0, info.param.name.find('@'));
-                           for (auto& c : n)
-                             if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-                           return n;
-                         });
+INSTANTIATE_TEST_SUITE_P(AlphaRamp, FaultMatrix, ::testing::ValuesIn(ctestCells(Phase::takeoff)), testName);
+INSTANTIATE_TEST_SUITE_P(Square, FaultMatrix, ::testing::ValuesIn(ctestCells(Phase::square)), testName);
 GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(FaultMatrix);
