@@ -1,9 +1,17 @@
-// bench_mpc: solve time of the multi-rate MPC in the closed-loop point-mass
-// scenario (take-off with the alpha ramp, 1 m climb, hover), 200 Hz.
-//   bench_mpc [--cycles N (default: whole mission)] [--config components/flight_controller/lib/config/mpc.yaml]
+// bench_mpc: solve time of the multi-rate MPC, 200 Hz, either in the
+// closed-loop point-mass scenario (take-off with the alpha ramp, 1 m climb,
+// hover; the default) or over a recorded closed-loop flight (--recording:
+// the flight controller's inputs replayed from a rosbag2 recording, see
+// recording_replay.hpp).
+//   bench_mpc [--cycles N (default: whole mission / recording)]
+//             [--config components/flight_controller/lib/config/mpc.yaml]
+//             [--recording DIR [--model URDF]] [--repeat R] [--csv FILE]
 // Prints medians/p99 of the whole advance() (wall clock and this thread's CPU
 // time) and of the QP iterations, and the ratio of the median to the 5 ms period.
+// --repeat R runs it R times and keeps each cycle's fastest time (load filter);
+// --csv writes one line per cycle.
 #include "../test/closed_loop_scenario.hpp"
+#include "recording_replay.hpp"
 
 #include "ironflight/flight_control/mpc_parameters.hpp"
 
@@ -28,6 +36,7 @@ int main(int argc, char** argv) {
   int repeat = 1;  // > 1: the scenario is run again and each cycle keeps its fastest time
   int cycles = -1;  // the whole mission: 3 s take-off, 4 s climb of 1 m, 3 s hover = 2000 cycles
   std::string config = "components/flight_controller/lib/config/mpc.yaml";
+  bench::RecordingReplayOptions replay;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--cycles" && i + 1 < argc) {
@@ -38,22 +47,44 @@ int main(int argc, char** argv) {
       repeat = std::max(1, std::atoi(argv[++i]));
     } else if (a == "--config" && i + 1 < argc) {
       config = argv[++i];
+    } else if (a == "--recording" && i + 1 < argc) {
+      replay.recording = argv[++i];
+    } else if (a == "--model" && i + 1 < argc) {
+      replay.model = argv[++i];
     } else {
-      std::fprintf(stderr, "usage: bench_mpc [--cycles N] [--config mpc.yaml]\n");
+      std::fprintf(stderr,
+                   "usage: bench_mpc [--cycles N] [--config mpc.yaml] [--recording DIR [--model URDF]] [--repeat R] "
+                   "[--csv FILE]\n");
       return 2;
     }
   }
   MpcParameters p = loadMpcParameters(config);
-  // Posture and limits of the analytic test arms (all-zero hover posture).
-  p.joints.posture.setZero();
-  p.joints.position_min.setConstant(-1.0);
-  p.joints.position_max.setConstant(1.0);
-  auto mission = testing::shortMission();
-  auto log = testing::runClosedLoop(p, mission, cycles);
+  const bool from_recording = !replay.recording.empty();
+  if (!from_recording) {
+    // Posture and limits of the analytic test arms (all-zero hover posture).
+    p.joints.posture.setZero();
+    p.joints.position_min.setConstant(-1.0);
+    p.joints.position_max.setConstant(1.0);
+  }
+  replay.max_cycles = cycles;
+  const auto mission = testing::shortMission();
+  bench::RecordingReplay recorded;
+  auto run = [&]() {
+    if (!from_recording) return testing::runClosedLoop(p, mission, cycles);
+    recorded = bench::replayRecording(p, replay);
+    return recorded.log;
+  };
+  testing::ClosedLoopLog log;
+  try {
+    log = run();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_mpc: %s\n", e.what());
+    return 1;
+  }
   for (int r = 1; r < repeat; ++r) {
     // Same inputs, same results (deterministic in one process): only the
     // times differ, and the minimum over the runs filters out the load.
-    const auto again = testing::runClosedLoop(p, mission, cycles);
+    const auto again = run();
     for (size_t k = 0; k < log.time.size() && k < again.time.size(); ++k) {
       log.cycle_wall_s[k] = std::min(log.cycle_wall_s[k], again.cycle_wall_s[k]);
       log.cycle_cpu_s[k] = std::min(log.cycle_cpu_s[k], again.cycle_cpu_s[k]);
@@ -81,13 +112,29 @@ int main(int argc, char** argv) {
   }
   const double median = quantile(wall_ms, 0.5);
   std::printf("mpc_cycles: %zu\n", log.time.size());
-  std::printf("mpc_simulated_s: %.3f\n", log.time.empty() ? 0.0 : log.time.back() + p.horizon.mpc_period);
+  if (from_recording) {
+    std::printf("recording: %s\n", replay.recording.c_str());
+    std::printf("recording_replayed_s: %.3f .. %.3f\n", recorded.first_time, recorded.last_time);
+    std::printf("recording_skipped_cycles: %d\n", recorded.skipped_cycles);
+    std::vector<double> rec_ms, rec_it;
+    for (double t : recorded.recorded_solve_time_s) rec_ms.push_back(1e3 * t);
+    for (int i : recorded.recorded_iterations) rec_it.push_back(i);
+    // What the controller reported in flight (its solver then, wall clock,
+    // the whole simulation sharing the machine).
+    std::printf("recorded_mpc_step_median_ms: %.3f\n", quantile(rec_ms, 0.5));
+    std::printf("recorded_mpc_step_p99_ms: %.3f\n", quantile(rec_ms, 0.99));
+    std::printf("recorded_qp_iterations_median: %.0f\n", quantile(rec_it, 0.5));
+  } else {
+    std::printf("mpc_simulated_s: %.3f\n", log.time.empty() ? 0.0 : log.time.back() + p.horizon.mpc_period);
+  }
   std::printf("mpc_not_ok_cycles: %d\n", log.not_ok);
-  double max_hover_error = 0.0;
-  for (size_t k = 0; k < log.time.size(); ++k)
-    if (log.phase[k] == FlightPhase::Hover)
-      max_hover_error = std::max(max_hover_error, (log.com[k] - log.com_reference[k]).norm());
-  std::printf("mpc_hover_com_error_max_m: %.4f\n", max_hover_error);
+  if (!from_recording) {
+    double max_hover_error = 0.0;
+    for (size_t k = 0; k < log.time.size(); ++k)
+      if (log.phase[k] == FlightPhase::Hover)
+        max_hover_error = std::max(max_hover_error, (log.com[k] - log.com_reference[k]).norm());
+    std::printf("mpc_hover_com_error_max_m: %.4f\n", max_hover_error);
+  }
   // Names as issue 5 asks: mpc_step_* = the wall time of one MPC cycle (advance()).
   std::printf("mpc_step_median_ms: %.3f\n", median);
   std::printf("mpc_step_p99_ms: %.3f\n", quantile(wall_ms, 0.99));
