@@ -51,6 +51,11 @@ std::shared_ptr<Executable> CallbackQueue::pop() {
   return nullptr;
 }
 
+bool CallbackQueue::empty() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return ready_.empty();
+}
+
 void CallbackQueue::setNotifier(std::shared_ptr<Notifier> n) {
   bool pending;
   {
@@ -110,9 +115,12 @@ bool Executor::runOne() {
   bool any = false;
   // Ready entities first (data before timers, so timers see fresh inputs),
   // in node order, then due timers: a fixed order for reproducible runs.
+  // Each run is counted on its node while it runs: another thread must not
+  // acknowledge the node's tick meanwhile (lockstepAfterWork).
   for (Node* n : nodes) {
     while (auto e = n->queue().pop()) {
       bool busy = false;
+      const Node::WorkInFlight counted(*n);
       any |= runExclusive(*e, &busy);
       if (busy) {  // another thread runs it: leave the new work for later
         n->queue().push(e);
@@ -123,7 +131,9 @@ bool Executor::runOne() {
   for (Node* n : nodes) {
     const auto entities = n->executables();  // keeps the snapshot alive while iterating
     for (const auto& e : *entities) {
-      if (e->isDue()) any |= runExclusive(*e);
+      if (!e->isDue()) continue;
+      const Node::WorkInFlight counted(*n);
+      any |= runExclusive(*e);
     }
   }
   // Lockstep: a node acknowledges a tick only after its work for it is done.

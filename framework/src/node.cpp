@@ -528,6 +528,7 @@ void Node::lockstepAfterWork() {
   if (!lockstep_ack_) return;
   const std::int64_t t = tick_to_ack_.load();
   if (t < 0) return;
+  if (work_in_flight_.load() > 0 || !queue_->empty()) return;  // running or queued work for this tick
   const auto entities = executables();
   for (const auto& e : *entities)
     if (e->isDue()) return;  // work left for this tick

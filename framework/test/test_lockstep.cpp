@@ -54,12 +54,16 @@ Pose stamped(double value, std::int64_t t) {
 // The controller component: caches its input, computes in its timer.
 class Controller {
  public:
-  explicit Controller(Context& ctx) : node_(ctx, "controller", lockstepOptions()) {
+  // `work`: wall time the timer callback takes before publishing (a slow
+  // computation such as the MPC), so that another executor thread runs meanwhile.
+  explicit Controller(Context& ctx, std::chrono::microseconds work = std::chrono::microseconds(0))
+      : node_(ctx, "controller", lockstepOptions()), work_(work) {
     cmd_ = node_.createPublisher<PosePST>("/command", QosProfile{}.reliable().keepLast(10));
     state_ = node_.createSubscription<PosePST>("/state", QosProfile{}.reliable().keepLast(10),
                                                [this](const Pose& p) { x_ = p.pose().position().x(); });
     timer_ = node_.createTimer(std::chrono::nanoseconds(kPeriod), [this] {
       const std::int64_t t = node_.clock().nowNs();
+      if (work_.count() > 0) std::this_thread::sleep_for(work_);
       cmd_->publish(stamped(control(x_, static_cast<double>(t) * 1e-9), t));
     });
   }
@@ -72,13 +76,17 @@ class Controller {
     return o;
   }
   Node node_;
+  std::chrono::microseconds work_;
   double x_ = 0.0;
   std::shared_ptr<Publisher<PosePST>> cmd_;
   std::shared_ptr<Subscription<PosePST>> state_;
   std::shared_ptr<Timer> timer_;
 };
 
-std::vector<double> flyOverDds(bool loaded) {
+// `controller_threads` executor threads for the controller, whose timer
+// callback takes `work` of wall time.
+std::vector<double> flyOverDds(bool loaded, int controller_threads = 1,
+                               std::chrono::microseconds work = std::chrono::microseconds(0)) {
   std::atomic<bool> stop_load{false};
   std::vector<std::thread> load;
   if (loaded)
@@ -90,8 +98,8 @@ std::vector<double> flyOverDds(bool loaded) {
 
   Context plant_ctx(isolatedOptions("plant"));
   Context ctrl_ctx(isolatedOptions("controller"));
-  Controller controller(ctrl_ctx);
-  Executor ctrl_exec;
+  Controller controller(ctrl_ctx, work);
+  Executor ctrl_exec(controller_threads);
   ctrl_exec.add(controller.node());
   SpinThread spin(ctrl_exec);
 
@@ -154,6 +162,18 @@ TEST(Lockstep, ClosedLoopIsBitIdenticalIdleOrLoadedAndLosesNothing) {
     ASSERT_EQ(std::memcmp(&idle[i], &reference[i], sizeof(double)), 0) << "DDS run differs from reference at tick " << i;
   }
   EXPECT_NE(reference.front(), reference.back());  // the loop did something
+}
+
+// A multi-threaded executor (the launcher's has two threads) must not
+// acknowledge a tick while another of its threads still runs the node's
+// callback for it: the coordinator would step on before the command is out.
+TEST(Lockstep, MultiThreadedExecutorAcknowledgesOnlyAfterASlowCallbackFinished) {
+  const auto reference = flyWithoutMiddleware();
+  const auto run = flyOverDds(false, 2, std::chrono::microseconds(3000));
+  ASSERT_EQ(run.size(), reference.size());
+  for (std::size_t i = 0; i < reference.size(); ++i)
+    ASSERT_EQ(std::memcmp(&run[i], &reference[i], sizeof(double)), 0)
+        << "two executor threads and a 3 ms callback: the run differs from the reference at tick " << i;
 }
 
 TEST(Lockstep, MissingParticipantIsReportedByName) {

@@ -56,6 +56,7 @@ class CallbackQueue {
   // From a listener that must not own the entity: `raw` is alive meanwhile.
   void push(const std::weak_ptr<Executable>& e, Executable* raw);
   std::shared_ptr<Executable> pop();
+  bool empty() const;
   void setNotifier(std::shared_ptr<Notifier> n);
   std::shared_ptr<Notifier> notifier() const;
 

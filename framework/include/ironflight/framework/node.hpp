@@ -380,8 +380,21 @@ class Node {
   std::shared_ptr<const ExecutableList> executables();
 
   // Lockstep: called by the executor after each pass; acknowledges the
-  // current tick once nothing of this node is due any more.
+  // current tick once nothing of this node is due, queued or running any
+  // more (with several executor threads another one may still be running
+  // the node's callback for the tick: its outputs must be out first).
   void lockstepAfterWork();
+  // Counts a callback of this node running on an executor thread (scope).
+  class WorkInFlight {
+   public:
+    explicit WorkInFlight(Node& n) : n_(n) { n_.work_in_flight_.fetch_add(1); }
+    ~WorkInFlight() { n_.work_in_flight_.fetch_sub(1); }
+    WorkInFlight(const WorkInFlight&) = delete;
+    WorkInFlight& operator=(const WorkInFlight&) = delete;
+
+   private:
+    Node& n_;
+  };
   bool lockstep() const { return lockstep_ack_ != nullptr; }
 
   // Fault injection: a hung component in a live process. While stalled, the
@@ -427,6 +440,7 @@ class Node {
   std::shared_ptr<SubscriptionBase> clock_subscription_;
   std::shared_ptr<PublisherBase> lockstep_ack_;
   std::atomic<std::int64_t> tick_to_ack_{-1};
+  std::atomic<int> work_in_flight_{0};
   std::shared_ptr<std::atomic<bool>> stalled_ = std::make_shared<std::atomic<bool>>(false);
   std::atomic<std::int64_t> stall_from_{-1}, stall_until_{-1};  // stallDuring window, -1: none
   std::atomic<std::uint64_t> tick_index_{0};
