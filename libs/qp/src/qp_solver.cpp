@@ -284,17 +284,32 @@ struct QpSolver::Impl {
   }
 
   // Ruiz equilibration of [P A_cᵀ; A_c 0] followed by a cost scaling.
-  void computeScaling() {
-    D = VectorXd::Ones(n);
-    E = VectorXd::Ones(mc);
+  // from_current: new values of the same pattern (updateMatrices); the passes
+  // start from the current D, E and only kRefreshScalingPasses are run (an
+  // MPC's matrices change little from cycle to cycle; 15 passes from scratch
+  // were ~10 % of bench_mpc's time once a solve took one factorisation).
+  static constexpr int kRefreshScalingPasses = 2;
+  void computeScaling(bool from_current = false) {
+    if (!from_current || D.size() != n || E.size() != mc) {
+      from_current = false;
+      D = VectorXd::Ones(n);
+      E = VectorXd::Ones(mc);
+    }
     std::vector<double> pv(Pu.valuePtr(), Pu.valuePtr() + Pu.nonZeros());
     std::vector<double> av(Ac.valuePtr(), Ac.valuePtr() + Ac.nonZeros());
+    if (from_current) {
+      for (int j = 0; j < n; ++j) {
+        for (int p = Pu.outerIndexPtr()[j]; p < Pu.outerIndexPtr()[j + 1]; ++p) pv[p] *= D[Pu.innerIndexPtr()[p]] * D[j];
+        for (int p = Ac.outerIndexPtr()[j]; p < Ac.outerIndexPtr()[j + 1]; ++p) av[p] *= E[Ac.innerIndexPtr()[p]] * D[j];
+      }
+    }
+    const int passes = from_current ? std::min(set.scaling_iterations, kRefreshScalingPasses) : set.scaling_iterations;
     VectorXd cx(n), cz(mc);
     auto clip = [](double norm) {
       if (norm < 1e-4) return 1.0;  // empty / tiny column: leave alone
       return std::clamp(1.0 / std::sqrt(norm), 1e-4, 1e4);
     };
-    for (int it = 0; it < set.scaling_iterations; ++it) {
+    for (int it = 0; it < passes; ++it) {
       cx.setZero();
       cz.setZero();
       for (int j = 0; j < n; ++j) {
@@ -979,7 +994,7 @@ void QpSolver::updateMatrices(const SparseMatrix& P, const SparseMatrix& A) {
   }
   s.fillPuValues();
   s.fillStackedValues();
-  s.computeScaling();
+  s.computeScaling(/*from_current=*/true);
   s.applyScaling();
 }
 
