@@ -17,7 +17,13 @@
 #   build/bin/ironflight launch launch_configs/takeoff_hover_real_urdf.yaml [--summary FILE]
 # (from the repository root; or IRONFLIGHT_SHARED_DIR=/path/to/shared ...).
 # The ctest test test_closed_loop_real_urdf flies it with a 10 s ramp.
-# Figures measured: docs/flight_controller.md, "Flying the real iRonCub-Mk3 URDF".
+# Expect: a progress line per second (takeoff, climb, hover, descent, landing,
+# landed), then "result: OK". Seen 2026-12-17: take-off, climb and hover in all
+# three runs; the run with input_timeout 0.4 (as below) landed, result OK, 65 s
+# simulated in 205 s wall, CoM RMSE x/y/z 1.7/4.5/3.2 mm, largest attitude
+# error 2.36 deg (landing ramp); the two earlier runs (0.05 s) tipped over in
+# the landing ramp ("FAILED: abort: tipped over"). Figures and commands:
+# docs/flight_controller.md, "Flying the real iRonCub-Mk3 URDF".
 name: takeoff_hover_real_urdf
 description: "closed loop on the real iRonCub-Mk3 URDF: take-off, 0.5 m climb, hover, descent, landing"
 run:
@@ -85,6 +91,12 @@ components:
       model: "$(env IRONFLIGHT_SHARED_DIR ../shared)/models/ironcub-mk3/model.urdf"
       mpc_config: models/ironcub-mk3/mpc.yaml
       jet_frames: [l_arm_jet_turbine, r_arm_jet_turbine, chest_l_jet_turbine, chest_r_jet_turbine]  # jets.ini link-jets
+      # 0.05 s by default. Launched runs saw /joint_states go 0.05-0.3 s stale a few times a flight
+      # (cause not found; our model's flights show it too), and the controller then sent nothing:
+      # one such 0.3 s stall at lift-off tipped the robot 10 deg on its feet. The MPC plans from
+      # the joints it commanded, so joint states a few tenths old only shift the CoM and jet
+      # geometry a little; a stale base estimate is the supervisor's estimator_stale rule (0.1 s).
+      input_timeout: 0.4
       takeoff_duration: 25.0
       climb_height: 0.5
       climb_duration: 5.0
