@@ -134,6 +134,12 @@ struct Observer {
         "/ground_truth/thrust", q, [this](const msg::ThrustEstimate& m) {
           std::lock_guard<std::mutex> lock(mutex);
           for (int i = 0; i < 4; ++i) thrust_truth[i] = m.thrust()[static_cast<size_t>(i)];
+          if (takeoff_start < 0) return;
+          for (int i = 0; i < 4; ++i) {
+            if (thrust_truth[i] <= max_true_thrust) continue;
+            max_true_thrust = thrust_truth[i];
+            max_true_thrust_jet = i;
+          }
         });
     thrust_sub = node.createSubscription<msg::ThrustEstimatePubSubType>(
         "/estimation/thrust", q, [this](const msg::ThrustEstimate& m) {
@@ -168,6 +174,8 @@ struct Observer {
   double thrust_truth[4] = {0, 0, 0, 0};
   double max_base_error = 0.0, max_base_orientation_error = 0.0, max_thrust_error = 0.0, max_thrust_error_time = 0.0;
   int max_thrust_error_jet = -1;
+  double max_true_thrust = 0.0;
+  int max_true_thrust_jet = -1;
   std::map<std::string, std::pair<double, double>> limits;  // joint -> [lower, upper]
   double joint_limit_excess = -1e9;
   std::string joint_limit_joint;
@@ -278,6 +286,8 @@ FlightFigures fly(const framework::LaunchConfig& config, const FlightProfile& pr
     f.base_velocity_rmse = std::sqrt(observer.base_velocity_sq_sum / static_cast<double>(observer.base_velocity_samples));
   f.max_thrust_error = observer.max_thrust_error;
   f.max_thrust_error_jet = observer.max_thrust_error_jet;
+  f.max_true_thrust = observer.max_true_thrust;
+  f.max_true_thrust_jet = observer.max_true_thrust_jet;
   f.max_thrust_error_time = observer.max_thrust_error_time;
   f.joint_limit_excess = observer.joint_limit_excess;
   f.joint_limit_joint = observer.joint_limit_joint;

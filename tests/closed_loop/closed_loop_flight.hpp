@@ -67,6 +67,9 @@ struct FlightFigures {
   double max_thrust_error = 0.0;                       // [N]
   int max_thrust_error_jet = -1;                       // where and when (simulated s)
   double max_thrust_error_time = 0.0;
+  // Largest true thrust of a jet from the take-off start on, and which jet.
+  double max_true_thrust = 0.0;                        // [N]
+  int max_true_thrust_jet = -1;
   // Largest excursion of a measured joint past its URDF limit over the whole
   // run ([rad]; < 0: every joint stayed inside by that much), and which joint.
   double joint_limit_excess = 0.0;

@@ -8,7 +8,7 @@
 // same ramp as test_closed_loop_takeoff) to keep the wall time down: ramp,
 // 0.5 m climb in 5 s, 5 s hover, 5 s descent, 5 s landing ramp. Asserted
 // against the plant's ground truth: take-off (CoM up by the climb), a stable
-// hover (CoM error, attitude error, joints within the URDF's limits), the
+// hover (CoM error, attitude error, thrust and joints within limits), the
 // estimates the controller flew on, no safety action before the descent; the
 // landing is printed, not asserted.
 #include <gtest/gtest.h>
@@ -131,7 +131,8 @@ TEST(ClosedLoopRealUrdf, TakeoffAndStableHoverOfTheRealIronCubMk3) {
             << " m, orientation " << f.max_base_orientation_error_deg << " deg, velocity RMSE " << f.base_velocity_rmse
             << " m/s, thrust estimate error " << f.max_thrust_error << " N (jet " << f.max_thrust_error_jet
             << " at t=" << f.max_thrust_error_time << " s); joints at most " << f.joint_limit_excess
-            << " rad past a URDF limit (" << f.joint_limit_joint << "; < 0 = inside); " << f.simulated_seconds
+            << " rad past a URDF limit (" << f.joint_limit_joint << "; < 0 = inside); largest thrust "
+            << f.max_true_thrust << " N (jet " << f.max_true_thrust_jet << "); " << f.simulated_seconds
             << " s simulated in " << f.wall_seconds << " s" << std::endl;
   // No safety action in take-off, climb and hover. The landing is reported,
   // not asserted: on this model as on ours it is marginal (the 25 s launch
@@ -169,6 +170,10 @@ TEST(ClosedLoopRealUrdf, TakeoffAndStableHoverOfTheRealIronCubMk3) {
   EXPECT_LT(f.max_base_orientation_error_deg, 0.5);
   EXPECT_LT(f.base_velocity_rmse, 0.02);
   EXPECT_LT(f.max_thrust_error, 2.5);
+  // Thrust within the turbine's usable range with margin (hover ~175 N of 227 N):
+  // the posture leaves authority for attitude control.
+  const auto jets = ironflight::jet_model::loadJetModelParameters(cl::sourceDir() + "/models/ironflight-mk3/jets.yaml");
+  EXPECT_LT(f.max_true_thrust, 0.95 * jets.thrust_max) << "jet " << f.max_true_thrust_jet;
   // Arms within the URDF's limits all run long (the MPC's limit_tolerance is 0.02 rad).
   EXPECT_LT(f.joint_limit_excess, 0.02) << f.joint_limit_joint;
   // The flight got through the hover (the descent started).
