@@ -129,6 +129,8 @@ void validate(const MpcParameters& p) {
     bad("max_abs_pitch", "must be in (0, 1.5) rad: the RPY map is singular at ±pi/2", p.max_abs_pitch);
   if (!(p.hold_joints_below_alpha >= 0.0 && p.hold_joints_below_alpha <= 1.0))
     bad("hold_joints_below_alpha", "must be in [0, 1]", p.hold_joints_below_alpha);
+  if (!(p.grounded_posture_rate >= 0.0 && std::isfinite(p.grounded_posture_rate)))
+    bad("grounded_posture_rate", "must be >= 0 [rad/s]", p.grounded_posture_rate);
   if (p.qp.max_iterations < 1) bad("qp.max_iterations", "must be >= 1", p.qp.max_iterations);
   positive("qp.eps_abs", p.qp.eps_abs);
   positive("qp.eps_rel", p.qp.eps_rel);
@@ -258,6 +260,7 @@ MpcParameters loadMpcParameters(const std::string& yaml_file) {
            {"fallback_max_duration", num(p.fallback_max_duration)},
            {"max_abs_pitch", num(p.max_abs_pitch)},
            {"hold_joints_below_alpha", num(p.hold_joints_below_alpha)},
+           {"grounded_posture_rate", num(p.grounded_posture_rate)},
            {"qp", [&](const YAML::Node& n, const std::string& f) {
               L.map(n, f,
                     {{"max_iterations", integer(p.qp.max_iterations)},

@@ -326,20 +326,33 @@ bool MultiRateMpc::Impl::solveCycle(std::string& why) {
     row += kNumStates;
   }
   // Joint increments: |q_{k+1} − q_k| ≤ min(v_max dt, max_increment).
-  // While the feet carry weight (alpha < hold_joints_below_alpha) the arms hold
-  // still: the model is free flight, and there a tilted thrust would move
-  // the CoM, but on the ground the feet's friction reacts to it and the
-  // robot tips over (seen on the Simbody plant at alpha ~0.7).
+  // While the feet carry weight (alpha < hold_joints_below_alpha) the MPC does
+  // not move the arms: the model is free flight, and there a tilted thrust
+  // would move the CoM, but on the ground the feet's friction reacts to it
+  // and the robot tips over (seen on the Simbody plant at alpha ~0.7). There
+  // the increments are fixed: a walk to the posture (jets vertical) at
+  // grounded_posture_rate, so that a landing does not freeze the arms where
+  // the flight had them, their jets tilted (a sideways thrust the feet must
+  // hold; the default mission tipped over in its landing ramp).
+  JointVector walk = in.joint_positions;  // the fixed walk's configuration at node k
   for (int k = 0; k < K; ++k) {
     const bool grounded = ref[static_cast<size_t>(k)].alpha < p.hold_joints_below_alpha - 1e-9;
     for (int j = 0; j < kNumJoints; ++j) {
-      double bound = grounded ? 0.0 : p.joints.velocity_max[j] * dt[k];
+      double bound = p.joints.velocity_max[j] * dt[k];
       if (p.joints.max_increment > 0.0) bound = std::min(bound, p.joints.max_increment);
       t.emplace_back(row, Q(k + 1) + j, 1.0);
       const double base = k == 0 ? in.joint_positions[j] : 0.0;
       if (k > 0) t.emplace_back(row, Q(k) + j, -1.0);
-      lo.push_back(base - bound);
-      hi.push_back(base + bound);
+      if (grounded) {
+        const double step = std::min(p.grounded_posture_rate * dt[k], bound);
+        const double d = std::clamp(p.joints.posture[j] - walk[j], -step, step);
+        walk[j] += d;
+        lo.push_back(base + d);
+        hi.push_back(base + d);
+      } else {
+        lo.push_back(base - bound);
+        hi.push_back(base + bound);
+      }
       ++row;
     }
   }

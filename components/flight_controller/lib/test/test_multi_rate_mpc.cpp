@@ -366,3 +366,41 @@ TEST(MultiRateMpc, IntegralsFadeWithAlphaOnTheWayDown) {
   up.advance();
   EXPECT_NEAR(up.comErrorIntegral().z(), -0.02 * 0.005 * 0.6, 1e-12);
 }
+
+TEST(MultiRateMpc, OnTheGroundTheArmsWalkToThePostureAtTheGroundedRate) {
+  const auto jp = jets();
+  MpcParameters p = parameters();
+  p.hold_joints_below_alpha = 0.9;
+  p.grounded_posture_rate = 0.1;
+  PointMassSim sim = hoverSim(jp);
+  p.joints.posture = sim.joints;
+  // The flight left the arms 0.05 rad off the posture; the landing ramp is at alpha 0.5.
+  const JointVector off = sim.joints + JointVector::Constant(0.05);
+  MpcInput in = hoverInput(sim, sim.com);
+  in.joint_positions = off;
+  in.reference[0].alpha = 0.5;
+  MultiRateMpc mpc;
+  mpc.initialize(p);
+  mpc.setInput(in);
+  ASSERT_TRUE(mpc.advance()) << mpc.getOutput().message;
+  const auto& out = mpc.getOutput();
+  const double dt0 = mpc.horizonNodeTimes()[1] - mpc.horizonNodeTimes()[0];
+  // First increment: the rate times the first step, towards the posture.
+  EXPECT_LT((out.joint_position_references - (off - JointVector::Constant(0.1 * dt0))).cwiseAbs().maxCoeff(), 1e-7);
+  // Along the plan the arms keep walking and never pass the posture.
+  double last = 0.05;
+  for (const auto& node : out.predicted) {
+    const double dev = (node.joint_positions - sim.joints).maxCoeff();
+    EXPECT_LE(dev, last + 1e-9);
+    EXPECT_GE(dev, -1e-9);
+    last = dev;
+  }
+  EXPECT_LT(last, 0.05 - 0.03);  // walked at 0.1 rad/s over the joint plan (0.04 rad in its 0.4 s)
+  // Rate 0: held where they are (the old behaviour).
+  p.grounded_posture_rate = 0.0;
+  MultiRateMpc held;
+  held.initialize(p);
+  held.setInput(in);
+  ASSERT_TRUE(held.advance());
+  EXPECT_LT((held.getOutput().joint_position_references - off).cwiseAbs().maxCoeff(), 1e-9);
+}
