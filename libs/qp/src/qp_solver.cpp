@@ -652,6 +652,7 @@ struct QpSolver::Impl {
   // zeroed and W = 1, so z = 0 exactly) and keep the result only if it
   // passes the termination tests with a better score than the IPM iterate.
   // Removes the √eps inaccuracy of interior points on degenerate problems.
+  static constexpr int kWarmActiveSetRounds = 5;
   bool polish(const VectorXd& s, const VectorXd& z, Evaluation& best, int max_rounds = 3) {
     std::vector<char> active(mc);
     for (int k = 0; k < mc; ++k) active[k] = stacked_eq[k] || s[k] < z[k];
@@ -754,15 +755,16 @@ struct QpSolver::Impl {
       // (an MPC whose constraints did not switch since the last cycle), the
       // polishing solve on it gives the solution with one factorisation. It
       // is kept only if it passes the termination tests; otherwise the
-      // interior-point method runs from the warm start as usual. Two rounds
-      // (one correction of the guess) and a score 100x inside the tolerances:
-      // a wrong guess that passes the tests only barely (a clipped multiplier)
-      // is left to the interior point. On the MPC bench_mpc this took the
-      // factorisations per solve from 5.6 to 1.8 (docs/qp.md).
+      // interior-point method runs from the warm start as usual. Up to five
+      // rounds (four corrections of the guess: on a recorded plant flight the
+      // MPC's active set changes by a few rows per cycle, and two rounds
+      // rarely sufficed there) and a score 100x inside the tolerances: a
+      // wrong guess that passes the tests only barely (a clipped multiplier)
+      // is left to the interior point. bench_mpc: docs/qp.md.
       if (set.polish && set.warm_start_active_set) {
         Evaluation direct;
         direct.score = 1e-2;  // polish() keeps its point only if its score is at most this
-        if (polish(s_raw, z_raw, direct, 2)) {
+        if (polish(s_raw, z_raw, direct, kWarmActiveSetRounds)) {
           return finish(QpStatus::Solved, direct, 0, "solved (active set of the warm start)");
         }
       }
