@@ -19,10 +19,10 @@
 # The ctest test test_closed_loop_real_urdf flies it with a 10 s ramp.
 # Expect: a progress line per second (takeoff, climb, hover, descent, landing,
 # landed), then "result: OK". Seen 2026-12-17: take-off, climb and hover in all
-# three runs; the run with input_timeout 0.4 (as below) landed, result OK, 65 s
-# simulated in 205 s wall, CoM RMSE x/y/z 1.7/4.5/3.2 mm, largest attitude
-# error 2.36 deg (landing ramp); the two earlier runs (0.05 s) tipped over in
-# the landing ramp ("FAILED: abort: tipped over"). Figures and commands:
+# four runs; the two with input_timeout 0.4 (as below) landed, result OK (last:
+# 64.5 s simulated in 295 s wall, CoM RMSE x/y/z 1.6/2.0/3.1 mm, largest
+# attitude error 1.16 deg); the two earlier runs (0.05 s) tipped over in the
+# landing ramp ("FAILED: abort: tipped over"). Figures and commands:
 # docs/flight_controller.md, "Flying the real iRonCub-Mk3 URDF".
 name: takeoff_hover_real_urdf
 description: "closed loop on the real iRonCub-Mk3 URDF: take-off, 0.5 m climb, hover, descent, landing"
