@@ -455,8 +455,10 @@ TEST(QpWarmStart, ActiveSetOfTheWarmStartSolvesWithOneFactorisation) {
   // Warm start at the solution of a slightly different problem with the same
   // active set: the active-set solve of the warm start is the answer.
   QpProblem p = randomFeasibleProblem(60, 90, 41);
+  QpSettings on;
+  on.warm_start_active_set = true;
   QpSolver solver;
-  solver.setup(p);
+  solver.setup(p, on);
   const QpResult r0 = solver.solve();
   ASSERT_EQ(r0.status, QpStatus::Solved);
   QpProblem p2 = solver.problem();
@@ -488,8 +490,10 @@ TEST(QpWarmStart, WrongActiveSetInTheWarmStartStillGivesTheSolution) {
   ASSERT_EQ(r.status, QpStatus::Solved);
   QpProblem p2 = p;
   p2.q = -p.q;  // pushes the solution to other constraints
+  QpSettings on;
+  on.warm_start_active_set = true;
   QpSolver solver;
-  solver.setup(p2);
+  solver.setup(p2, on);
   solver.warmStart(r.x, r.y);
   const QpResult warm = solver.solve();
   expectKkt(p2, warm, 1e-6);

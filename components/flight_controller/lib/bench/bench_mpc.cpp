@@ -9,7 +9,8 @@
 // Prints medians/p99 of the whole advance() (wall clock and this thread's CPU
 // time) and of the QP iterations, and the ratio of the median to the 5 ms period.
 // --repeat R runs it R times and keeps each cycle's fastest time (load filter);
-// --csv writes one line per cycle.
+// --csv writes one line per cycle; --warm-active-set turns on
+// QpSettings::warm_start_active_set (off by default, docs/qp.md).
 #include "../test/closed_loop_scenario.hpp"
 #include "recording_replay.hpp"
 
@@ -37,6 +38,7 @@ int main(int argc, char** argv) {
   int cycles = -1;  // the whole mission: 3 s take-off, 4 s climb of 1 m, 3 s hover = 2000 cycles
   std::string config = "components/flight_controller/lib/config/mpc.yaml";
   bench::RecordingReplayOptions replay;
+  bool warm_active_set = false;  // QpSettings::warm_start_active_set (off by default, docs/qp.md)
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--cycles" && i + 1 < argc) {
@@ -47,6 +49,8 @@ int main(int argc, char** argv) {
       repeat = std::max(1, std::atoi(argv[++i]));
     } else if (a == "--config" && i + 1 < argc) {
       config = argv[++i];
+    } else if (a == "--warm-active-set") {
+      warm_active_set = true;
     } else if (a == "--recording" && i + 1 < argc) {
       replay.recording = argv[++i];
     } else if (a == "--model" && i + 1 < argc) {
@@ -54,11 +58,12 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(stderr,
                    "usage: bench_mpc [--cycles N] [--config mpc.yaml] [--recording DIR [--model URDF]] [--repeat R] "
-                   "[--csv FILE]\n");
+                   "[--csv FILE] [--warm-active-set]\n");
       return 2;
     }
   }
   MpcParameters p = loadMpcParameters(config);
+  if (warm_active_set) p.qp.warm_start_active_set = true;
   const bool from_recording = !replay.recording.empty();
   if (!from_recording) {
     // Posture and limits of the analytic test arms (all-zero hover posture).

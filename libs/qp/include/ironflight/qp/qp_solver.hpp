@@ -67,7 +67,9 @@ struct QpSettings {
   // With a warm start (and polish): first solve on the active set of the
   // warm-start point; that solution is returned (0 iterations) only if it
   // passes the termination tests, else the interior-point method runs.
-  bool warm_start_active_set = true;
+  // Off by default: with it on, test_closed_loop_takeoff's landing tipped
+  // (18 deg, two runs of two; passes with it off), not yet understood.
+  bool warm_start_active_set = false;
   bool verbose = false;           // one line per iteration on stdout
 };
 
