@@ -8,6 +8,7 @@
 #include <iostream>
 #include <mutex>
 
+#include "ironflight/framework/data_path.hpp"
 #include "ironflight/framework/component_registry.hpp"
 #include "ironflight/framework/msg_conversions.hpp"
 #include "ironflight/jet_control/jet_control.hpp"
@@ -44,13 +45,13 @@ class JetControlNode : public LifecycleNode {
                                                             "turbine model YAML");
     const auto params_file = parameters().declare<std::string>("jet_control", "", "JetControlParameters YAML");
     try {
-      const auto turbine = jet_model::loadJetModelParameters(jet_file);
+      const auto turbine = jet_model::loadJetModelParameters(resolveDataPath(jet_file));
       jc::JetControlParameters p;
       if (params_file.empty()) {
         p.turbine = turbine;
         p.period = 1.0 / rate;
       } else {
-        p = jc::loadJetControlParameters(params_file, turbine);
+        p = jc::loadJetControlParameters(resolveDataPath(params_file), turbine);
       }
       controller_.initialize(p);
     } catch (const std::exception& e) {

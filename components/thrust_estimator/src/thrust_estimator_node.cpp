@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "ironflight/estimation/thrust_ukf.hpp"
+#include "ironflight/framework/data_path.hpp"
 #include "ironflight/framework/component_registry.hpp"
 #include "ironflight/framework/msg_conversions.hpp"
 #include "ironflight/jet_model/jet_model.hpp"
@@ -141,7 +142,7 @@ class ThrustEstimatorNode : public LifecycleNode {
           "'*' suffix = prefix match");
       robot_model::RobotModel robot;
       try {
-        robot = robot_model::loadRobotModel(model_file);
+        robot = robot_model::loadRobotModel(resolveDataPath(model_file));
         if (!locked_patterns.empty()) {
           std::set<std::string> locked;
           for (const auto& pattern : locked_patterns) {
@@ -156,7 +157,7 @@ class ThrustEstimatorNode : public LifecycleNode {
             }
             if (!any) throw std::invalid_argument("parameter 'locked_joints': '" + pattern + "' matches no movable joint");
           }
-          robot = robot_model::loadRobotModel(model_file, locked);
+          robot = robot_model::loadRobotModel(resolveDataPath(model_file), locked);
         }
       } catch (const std::invalid_argument&) {
         throw;
@@ -193,7 +194,7 @@ class ThrustEstimatorNode : public LifecycleNode {
       p.rpm_timeout = param<double>(ps, "rpm_timeout", p.rpm_timeout, "[s]");
       p.force_torque_timeout = param<double>(ps, "force_torque_timeout", p.force_torque_timeout, "[s]");
       p.max_thrust_std = param<double>(ps, "max_thrust_std", p.max_thrust_std, "[N]");
-      const auto model = jet_model::loadJetModelParameters(jet_file);
+      const auto model = jet_model::loadJetModelParameters(resolveDataPath(jet_file));
       for (int j = 0; j < est::kJetCount; ++j) {
         p.jet_models[static_cast<std::size_t>(j)] = model;
         p.sensors[static_cast<std::size_t>(j)] = s;

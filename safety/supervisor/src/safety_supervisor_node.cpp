@@ -19,6 +19,7 @@
 #include <set>
 #include <sstream>
 
+#include "ironflight/framework/data_path.hpp"
 #include "ironflight/framework/component_registry.hpp"
 #include "ironflight/framework/msg_conversions.hpp"
 #include "ironflight/framework/names.hpp"
@@ -96,7 +97,7 @@ class SafetySupervisorNode : public LifecycleNode {
     safety::SafetyParameters p;
     try {
       try {
-        p = safety::loadSafetyParameters(rules_file);
+        p = safety::loadSafetyParameters(resolveDataPath(rules_file));
       } catch (const std::exception& e) {
         throw std::runtime_error("cannot load the safety rules (parameter 'rules' = '" + rules_file +
                                  "'): " + e.what());
@@ -106,7 +107,7 @@ class SafetySupervisorNode : public LifecycleNode {
       for (const auto& n : critical)  // relative names live in the supervisor's namespace
         p.critical_nodes.push_back(!n.empty() && n[0] == '/' ? n : fullyQualifiedNodeName(nameSpace(), n));
       try {
-        p.jet_model = jet_model::loadJetModelParameters(jet_file);
+        p.jet_model = jet_model::loadJetModelParameters(resolveDataPath(jet_file));
       } catch (const std::exception& e) {
         throw std::runtime_error("cannot load the jet model (parameter 'jet_model' = '" + jet_file +
                                  "'): " + e.what());
