@@ -153,26 +153,13 @@ RecordingReplay replayRecording(const MpcParameters& parameters, const Recording
       mpc.advance();
       const double cpu = testing::threadCpuSeconds() - cpu0;
       const MpcOutput& o = mpc.getOutput();
-      auto& log = out.log;
-      log.time.push_back(now);
-      log.cycle_wall_s.push_back(o.cycle_time_s);
-      log.cycle_cpu_s.push_back(cpu);
-      log.qp_solve_s.push_back(o.qp_solve_time_s);
-      log.iterations.push_back(o.qp_iterations);
-      log.factorizations.push_back(o.qp_factorizations);
-      log.kkt_solves.push_back(o.qp_kkt_solves);
-      log.qp_residual.push_back(std::max(o.qp_primal_residual, o.qp_dual_residual));
-      log.status.push_back(o.status);
-      if (o.status != MpcStatus::Ok) {
-        ++log.not_ok;
-        log.not_ok_messages.push_back("t=" + std::to_string(now) + ": " + o.message);
-      }
+      out.log.addCycle(now, o, cpu);
       out.recorded_solve_time_s.push_back(status.solve_time());
       out.recorded_iterations.push_back(static_cast<int>(status.qp_iterations()));
       if (first) out.first_time = now;
       first = false;
       out.last_time = now;
-      if (options.max_cycles >= 0 && static_cast<int>(log.time.size()) >= options.max_cycles) break;
+      if (options.max_cycles >= 0 && static_cast<int>(out.log.time.size()) >= options.max_cycles) break;
     }
   }
   return out;

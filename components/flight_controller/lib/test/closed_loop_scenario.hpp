@@ -7,6 +7,7 @@
 #include "ironflight/flight_control/reference_generator.hpp"
 #include "point_mass_sim.hpp"
 
+#include <algorithm>
 #include <ctime>
 #include <string>
 #include <vector>
@@ -23,6 +24,24 @@ struct ClosedLoopLog {
   std::vector<double> max_throttle, min_throttle, max_joint_abs;
   int not_ok = 0;
   std::vector<std::string> not_ok_messages;  // "t=<time>: <message>"
+
+  // One MPC cycle at time t: its timing, QP figures and status (the
+  // scenario adds com, phase and the command extremes itself).
+  void addCycle(double t, const MpcOutput& o, double cpu_s) {
+    time.push_back(t);
+    cycle_wall_s.push_back(o.cycle_time_s);
+    cycle_cpu_s.push_back(cpu_s);
+    qp_solve_s.push_back(o.qp_solve_time_s);
+    iterations.push_back(o.qp_iterations);
+    factorizations.push_back(o.qp_factorizations);
+    kkt_solves.push_back(o.qp_kkt_solves);
+    qp_residual.push_back(std::max(o.qp_primal_residual, o.qp_dual_residual));
+    status.push_back(o.status);
+    if (o.status != MpcStatus::Ok) {
+      ++not_ok;
+      not_ok_messages.push_back("t=" + std::to_string(t) + ": " + o.message);
+    }
+  }
 };
 
 inline double threadCpuSeconds() {
@@ -61,25 +80,13 @@ inline ClosedLoopLog runClosedLoop(const MpcParameters& mpc_parameters, const Re
     mpc.advance();
     const double cpu = threadCpuSeconds() - cpu0;
     const MpcOutput& out = mpc.getOutput();
-    log.time.push_back(sim.time);
-    log.cycle_wall_s.push_back(out.cycle_time_s);
-    log.cycle_cpu_s.push_back(cpu);
-    log.qp_solve_s.push_back(out.qp_solve_time_s);
-    log.iterations.push_back(out.qp_iterations);
-    log.factorizations.push_back(out.qp_factorizations);
-    log.kkt_solves.push_back(out.qp_kkt_solves);
-    log.qp_residual.push_back(std::max(out.qp_primal_residual, out.qp_dual_residual));
+    log.addCycle(sim.time, out, cpu);
     log.com.push_back(sim.com);
     log.com_reference.push_back(in.reference[0].com_position);
     log.phase.push_back(reference.phase(sim.time));
-    log.status.push_back(out.status);
     log.max_throttle.push_back(out.throttle_setpoints.maxCoeff());
     log.min_throttle.push_back(out.throttle_setpoints.minCoeff());
     log.max_joint_abs.push_back(out.joint_position_references.cwiseAbs().maxCoeff());
-    if (out.status != MpcStatus::Ok) {
-      ++log.not_ok;
-      log.not_ok_messages.push_back("t=" + std::to_string(sim.time) + ": " + out.message);
-    }
     sim.step(period, out.joint_position_references, out.throttle_setpoints);
   }
   return log;
