@@ -68,6 +68,11 @@ void ReferenceGenerator::start(double time, const Eigen::Vector3d& initial_com, 
   held_ = false;
 }
 
+// Held: the mission clock stopped at hold_time_ (a landing requested later runs on).
+bool ReferenceGenerator::heldAt(double time) const {
+  return held_ && time > hold_time_ && !(landing_requested_ && time >= land_t0_);
+}
+
 bool ReferenceGenerator::hold(double time) {
   if (!started_) throw std::logic_error("ReferenceGenerator::hold before start()");
   if (held_) return false;
@@ -101,8 +106,7 @@ double ReferenceGenerator::phaseStart(FlightPhase phase) const {
 }
 
 FlightPhase ReferenceGenerator::phase(double time) const {
-  // Held: the mission clock stopped (a landing requested later runs on).
-  if (held_ && time > hold_time_ && !(landing_requested_ && time >= land_t0_)) time = hold_time_;
+  if (heldAt(time)) time = hold_time_;
   if (landing_requested_ && time >= land_t0_) {
     if (time < land_t0_ + land_descent_) return FlightPhase::Descent;
     if (time < land_t0_ + land_descent_ + p_.landing_duration) return FlightPhase::Landing;
@@ -117,7 +121,7 @@ FlightPhase ReferenceGenerator::phase(double time) const {
 
 ReferencePoint ReferenceGenerator::evaluate(double time) const {
   if (!started_) throw std::logic_error("ReferenceGenerator::evaluate before start()");
-  if (held_ && time > hold_time_ && !(landing_requested_ && time >= land_t0_)) {
+  if (heldAt(time)) {
     ReferencePoint r = evaluate(hold_time_);
     r.com_velocity.setZero();
     return r;

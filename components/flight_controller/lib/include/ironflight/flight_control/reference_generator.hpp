@@ -75,6 +75,7 @@ class ReferenceGenerator {
   std::vector<ReferencePoint> sample(double time, const std::vector<double>& offsets) const;
 
  private:
+  bool heldAt(double time) const;
   ReferenceParameters p_;
   bool started_ = false;
   double t0_ = 0.0;
