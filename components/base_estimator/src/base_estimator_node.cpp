@@ -101,6 +101,10 @@ class BasePoseEstimatorNode : public LifecycleNode {
       num("camera_pose_gate_nis", p.camera_pose_gate_nis, "chi-square gate (6 dof)");
       p.reset_after_consecutive_rejections =
           param<int>(ps, "reset_after_consecutive_rejections", p.reset_after_consecutive_rejections, "0 disables");
+      p.inconsistent_after_resets =
+          param<int>(ps, "inconsistent_after_resets", p.inconsistent_after_resets,
+                     "re-initialisations from the camera within inconsistent_reset_window -> failed; 0 disables");
+      num("inconsistent_reset_window", p.inconsistent_reset_window, "[s]");
       num("camera_workspace_bound", p.camera_workspace_bound,
           "[m] largest plausible |x|, |y|, |z| of the camera; beyond: the sample is refused");
       num("camera_max_speed", p.camera_max_speed, "[m/s] per axis; beyond: the camera sample is refused");

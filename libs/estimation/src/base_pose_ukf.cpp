@@ -132,6 +132,8 @@ void validate(const BasePoseUkfParameters& p) {
   positive(p.camera_pose_twist_gate_nis, "camera_pose_twist_gate_nis");
   positive(p.camera_pose_gate_nis, "camera_pose_gate_nis");
   if (p.reset_after_consecutive_rejections < 0) fail("reset_after_consecutive_rejections", "must be >= 0");
+  if (p.inconsistent_after_resets < 0) fail("inconsistent_after_resets", "must be >= 0");
+  positive(p.inconsistent_reset_window, "inconsistent_reset_window");
   positive(p.camera_workspace_bound, "camera_workspace_bound");
   positive(p.camera_max_speed, "camera_max_speed");
   if (p.camera_stuck_after < 0) fail("camera_stuck_after", "must be >= 0");
@@ -209,6 +211,7 @@ void BasePoseUkf::initialize(const BasePoseUkfParameters& parameters) {
   have_imu_ = false;
   last_imu_stamp_ = last_camera_accepted_ = last_camera_processed_stamp_ = -1e300;
   consecutive_camera_rejections_ = 0;
+  camera_reset_stamps_.clear();
   camera_repeats_ = {};
   imu_repeats_ = {};
   imu_stuck_ = false;
@@ -394,6 +397,14 @@ bool BasePoseUkf::initializeFromCamera(const CameraSample& c, const Filter::Cova
 
 bool BasePoseUkf::cameraLostAt(double t) const { return t - last_camera_accepted_ > parameters_.camera_timeout; }
 
+bool BasePoseUkf::imuCameraInconsistent() {
+  const auto& p = parameters_;
+  while (!camera_reset_stamps_.empty() && camera_reset_stamps_.front() < filter_time_ - p.inconsistent_reset_window)
+    camera_reset_stamps_.pop_front();
+  return p.inconsistent_after_resets > 0 &&
+         static_cast<int>(camera_reset_stamps_.size()) >= p.inconsistent_after_resets;
+}
+
 void BasePoseUkf::fuseCamera(const CameraSample& c) {
   const auto& p = parameters_;
   last_camera_processed_stamp_ = c.stamp;
@@ -454,6 +465,7 @@ void BasePoseUkf::fuseCamera(const CameraSample& c) {
     const Filter::Covariance P = ukf_.covariance();
     initializeFromCamera(c, &P);
     ++output_.counters.resets_from_camera;
+    camera_reset_stamps_.push_back(c.stamp);
   }
 }
 
@@ -598,6 +610,12 @@ void BasePoseUkf::publish(double now) {
   } else if (position_std > p.max_position_std || orientation_std > p.max_orientation_std) {
     o.health = EstimatorHealth::kFailed;
     why << "diverged: position std " << position_std << " m, orientation std " << orientation_std << " rad";
+  } else if (imuCameraInconsistent()) {
+    o.health = EstimatorHealth::kFailed;
+    why << "IMU and camera inconsistent: " << camera_reset_stamps_.size()
+        << " re-initialisations from the camera within " << p.inconsistent_reset_window
+        << " s (the camera gated " << p.reset_after_consecutive_rejections
+        << " times in a row before each; a biased or wrong IMU, or a wrong camera)";
   } else if (cameraLostAt(filter_time_)) {
     o.health = EstimatorHealth::kDegraded;
     const double lost_for = filter_time_ - last_camera_accepted_;

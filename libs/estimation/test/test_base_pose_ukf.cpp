@@ -426,3 +426,38 @@ TEST(BasePoseUkf, RejectsOutOfRangeImuSamples) {
   EXPECT_LT(s.max_position_error, 0.02);
   EXPECT_EQ(s.last.health, EstimatorHealth::kOk);
 }
+
+// A failed IMU (gyro and accelerometer biased by 0.3 on every axis from t = 3 s):
+// the camera is gated sample after sample, the filter re-initialises from it
+// again and again; the second re-initialisation within the window reports
+// the estimator failed (a single one, a relocalisation, does not: above).
+TEST(BasePoseUkf, BiasedImuIsReportedInconsistentWithTheCameraAndFails) {
+  const auto truth = defaultTruth(5.0);
+  const double fault_at = 3.0;
+  double failed_at = -1.0;
+  bool failed_before = false;
+  std::string reason;
+  const auto s = runBasePose(
+      truth, basePoseParametersFor(truth), 1.0,
+      [&](TruthFrame& f) {
+        if (f.time >= fault_at && f.imu) {
+          f.imu->angular_velocity += Eigen::Vector3d::Constant(0.3);
+          f.imu->linear_acceleration += Eigen::Vector3d::Constant(0.3);
+        }
+      },
+      [&](const TruthFrame& f, const BasePoseEstimate& o) {
+        if (!o.initialized || o.health != EstimatorHealth::kFailed) return;
+        if (f.time < fault_at) failed_before = true;
+        if (failed_at < 0.0) {
+          failed_at = f.time;
+          reason = o.reason;
+        }
+      });
+  std::printf("biased IMU: failed %.3f s after the fault, %ld re-initialisations: %s\n", failed_at - fault_at,
+              s.last.counters.resets_from_camera, reason.c_str());
+  EXPECT_FALSE(failed_before);
+  ASSERT_GE(failed_at, fault_at) << "a biased IMU must be reported";
+  EXPECT_LT(failed_at - fault_at, 0.6);
+  EXPECT_NE(reason.find("IMU and camera inconsistent"), std::string::npos) << reason;
+  EXPECT_EQ(s.last.health, EstimatorHealth::kFailed) << "the failure lasts while the IMU stays biased";
+}

@@ -120,6 +120,14 @@ struct BasePoseUkfParameters {
   // After this many consecutive gated camera samples the pose and velocity are
   // re-initialised from the camera (biases kept); 0 disables.
   int reset_after_consecutive_rejections = 40;
+  // One re-initialisation is a camera relocalisation; repeated ones mean the
+  // IMU-propagated state and the camera keep disagreeing (a biased or wrong
+  // IMU, or a wrong camera): the filter cannot tell which is right, so this
+  // many re-initialisations within inconsistent_reset_window report the
+  // estimator failed (PX4's EKF2 likewise fails on persistent innovation
+  // test failures); 0 disables.
+  int inconsistent_after_resets = 2;
+  double inconsistent_reset_window = 1.0;  // [s]
   // Plausibility of a camera sample, checked on arrival: a sample beyond it
   // (garbage such as 1e9) is refused outright, never fused, gated or counted
   // toward the re-initialisation above, so the camera counts as lost (health
@@ -245,6 +253,7 @@ class BasePoseUkf {
   bool initializeFromCamera(const CameraSample& c, const Filter::Covariance* keep_bias_covariance);
   void publish(double now);
   bool cameraLostAt(double t) const;
+  bool imuCameraInconsistent();  // drops the re-initialisations older than the window
 
   BasePoseUkfParameters parameters_;
   bool configured_ = false;
@@ -257,6 +266,7 @@ class BasePoseUkf {
   double last_camera_accepted_ = -1e300;
   double last_camera_processed_stamp_ = -1e300;  // newest camera stamp fused or gated
   int consecutive_camera_rejections_ = 0;
+  std::deque<double> camera_reset_stamps_;  // of the re-initialisations within inconsistent_reset_window
   // Frozen-sensor detection: how many samples in a row, each with a fresh
   // stamp, repeated the previous one's measured bits (`same` compares them).
   template <class Sample>
