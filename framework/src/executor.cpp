@@ -117,7 +117,18 @@ bool Executor::runOne() {
   // in node order, then due timers: a fixed order for reproducible runs.
   // Each run is counted on its node while it runs: another thread must not
   // acknowledge the node's tick meanwhile (lockstepAfterWork).
+  // A lockstep node runs one callback at a time, in this fixed order (as
+  // rclcpp's default mutually exclusive callback group): two of its timers
+  // due on the same tick on two threads would finish in a different order
+  // each run, and the run would not repeat.
+  auto exclusive = [](Node& n) {
+    std::unique_lock<std::mutex> lock(n.lockstepCallbackMutex(), std::defer_lock);
+    if (n.lockstep()) lock.try_lock();
+    return lock;
+  };
   for (Node* n : nodes) {
+    const auto node_lock = exclusive(*n);
+    if (n->lockstep() && !node_lock.owns_lock()) continue;  // its other callback runs on another thread
     while (auto e = n->queue().pop()) {
       bool busy = false;
       const Node::WorkInFlight counted(*n);
@@ -129,6 +140,8 @@ bool Executor::runOne() {
     }
   }
   for (Node* n : nodes) {
+    const auto node_lock = exclusive(*n);
+    if (n->lockstep() && !node_lock.owns_lock()) continue;
     const auto entities = n->executables();  // keeps the snapshot alive while iterating
     for (const auto& e : *entities) {
       if (!e->isDue()) continue;

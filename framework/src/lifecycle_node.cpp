@@ -1,5 +1,6 @@
 #include "ironflight/framework/lifecycle_node.hpp"
 
+#include <atomic>
 #include <ironflight_msgs/msg/HeartbeatPubSubTypes.h>
 #include <lifecycle_msgs/msg/TransitionEventPubSubTypes.h>
 #include <lifecycle_msgs/srv/ChangeStatePubSubTypes.h>
@@ -39,13 +40,25 @@ struct LifecycleNode::Impl {
   std::vector<std::shared_ptr<Executable>> services;
   std::shared_ptr<Publisher<ironflight_msgs::msg::HeartbeatPubSubType>> heartbeat;
   std::shared_ptr<Timer> heartbeat_timer;
-  std::uint64_t heartbeat_sequence = 0;
+  std::atomic<std::uint64_t> heartbeat_sequence{0};  // the wall timer and transitions publish
 
   void setManaged(bool on) {
     for (auto& w : managed)
       if (auto p = w.lock()) p->setEnabled(on);
   }
 };
+
+void LifecycleNode::publishHeartbeat(LifecycleStateId state) {
+  if (!impl_->heartbeat) return;  // a transition before the publisher exists
+  ironflight_msgs::msg::Heartbeat h;
+  const std::int64_t now = clock().nowNs();
+  h.header().stamp().sec(static_cast<std::int32_t>(now / 1000000000));
+  h.header().stamp().nanosec(static_cast<std::uint32_t>(now % 1000000000));
+  h.node_name(fullyQualifiedName());
+  h.lifecycle_state_id(static_cast<std::uint8_t>(state));
+  h.sequence_number(++impl_->heartbeat_sequence);
+  impl_->heartbeat->publish(h);
+}
 
 LifecycleNode::LifecycleNode(Context& context, const std::string& name, const NodeOptions& options)
     : Node(context, name, options), impl_(std::make_unique<Impl>()) {
@@ -83,24 +96,19 @@ LifecycleNode::LifecycleNode(Context& context, const std::string& name, const No
     e.start_state(toMsg(t.start));
     e.goal_state(toMsg(t.goal));
     impl_->events->publish(e);
+    // A state change is heard at once, not up to a heartbeat period later
+    // (in lockstep, at a wall-time-dependent tick): jet control reads the
+    // supervisor's state from it.
+    publishHeartbeat(t.goal);
   });
 
   // Heartbeat (the bond the lifecycle manager and the supervisor watch): on
   // the wall clock, in every state, so a dead process is noticed even when
-  // simulated time stands still.
+  // simulated time stands still; and on every state change.
   impl_->heartbeat = std::make_shared<Publisher<ironflight_msgs::msg::HeartbeatPubSubType>>(
       *this, "/heartbeat", QosProfile::defaults().bestEffort());
   keepPublisher(impl_->heartbeat);
-  impl_->heartbeat_timer = createWallTimer(std::chrono::milliseconds(100), [this] {
-    ironflight_msgs::msg::Heartbeat h;
-    const std::int64_t now = clock().nowNs();
-    h.header().stamp().sec(static_cast<std::int32_t>(now / 1000000000));
-    h.header().stamp().nanosec(static_cast<std::uint32_t>(now % 1000000000));
-    h.node_name(fullyQualifiedName());
-    h.lifecycle_state_id(static_cast<std::uint8_t>(currentState().id));
-    h.sequence_number(++impl_->heartbeat_sequence);
-    impl_->heartbeat->publish(h);
-  });
+  impl_->heartbeat_timer = createWallTimer(std::chrono::milliseconds(100), [this] { publishHeartbeat(currentState().id); });
 
   impl_->services.push_back(createService<lm::srv::ChangeState_RequestPubSubType, lm::srv::ChangeState_ResponsePubSubType>(
       "~/change_state", [this](const lm::srv::ChangeState_Request& req, lm::srv::ChangeState_Response& resp) {

@@ -141,7 +141,13 @@ int PublisherBase::matchedSubscriptions() const {
 
 bool PublisherBase::writeRaw(void* sample) {
   if (!runs_while_stalled_ && node_.stalled()) return false;
-  return writer_->write(sample);
+  // Lockstep: the source timestamp carries the simulated tick of publication
+  // (SubscriptionBase::lockstepTag); before the first /clock there is none.
+  const std::int64_t now = node_.lockstep() ? node_.clock().nowNs() : 0;
+  if (now <= 0) return writer_->write(sample);
+  const eprosima::fastrtps::Time_t stamp(static_cast<std::int32_t>(now / 1000000000),
+                               static_cast<std::uint32_t>(now % 1000000000));
+  return writer_->write_w_timestamp(sample, dds::HANDLE_NIL, stamp) == ReturnCode_t::RETCODE_OK;
 }
 
 // ---- subscription ----------------------------------------------------------------
@@ -194,11 +200,41 @@ int SubscriptionBase::matchedPublishers() const {
   return s.current_count;
 }
 
-std::uint64_t SubscriptionBase::lostSamples() const { return listener_ ? listener_->lost() : 0; }
+std::uint64_t SubscriptionBase::lostSamples() const {
+  return (listener_ ? listener_->lost() : 0) + held_dropped_.load();
+}
 
 bool SubscriptionBase::takeRaw(void* sample, dds::SampleInfo* info) {
-  if (!runs_while_stalled_ && node_.stalled()) return false;  // samples wait in the reader
+  if (paused()) return false;  // samples wait in the reader
   return reader_->take_next_sample(sample, info) == ReturnCode_t::RETCODE_OK;
+}
+
+bool SubscriptionBase::paused() const { return !runs_while_stalled_ && node_.stalled(); }
+
+namespace {
+thread_local const Node* t_draining_node = nullptr;  // the node whose /clock drain runs on this thread
+}  // namespace
+
+bool SubscriptionBase::mayTakeNow() const {
+  return runs_while_stalled_ || !node_.lockstep() || node_.deliveryHorizon() == 0 || t_draining_node == &node_;
+}
+
+namespace {
+// Source timestamps below this are simulated ticks set by lockstep publishers
+// (PublisherBase::writeRaw); a wall-clock stamp is far above it (2001-09-09).
+constexpr std::int64_t kSimulatedTagLimitNs = 1000000000LL * 1000000000LL;
+// RTPS carries time in 2^-32 s fractions: a tick comes back within a few ns.
+constexpr std::int64_t kTagToleranceNs = 1000;
+}  // namespace
+
+std::int64_t SubscriptionBase::lockstepTag(const dds::SampleInfo& info) const {
+  if (!node_.lockstep()) return -1;
+  const std::int64_t ns = info.source_timestamp.to_ns();
+  return ns > 0 && ns < kSimulatedTagLimitNs ? ns : -1;
+}
+
+bool SubscriptionBase::deliverable(std::int64_t tag) const {
+  return tag < 0 || tag + kTagToleranceNs < node_.deliveryHorizon();
 }
 
 // ---- service --------------------------------------------------------------------
@@ -465,9 +501,21 @@ Node::Node(Context& context, const std::string& name, const NodeOptions& options
     clock_subscription_ = createSubscription<rosgraph_msgs::msg::ClockPubSubType>(
         "/clock", clock_qos, [this, sim](const rosgraph_msgs::msg::Clock& c) {
           const std::int64_t t = static_cast<std::int64_t>(c.clock().sec()) * 1000000000LL + c.clock().nanosec();
+          // The stall window, decided before this tick's work (the executor runs
+          // timers after ready entities): a node resuming at t takes the inputs
+          // that waited; one stalling at t still takes those published before t.
+          const std::int64_t from = stall_from_.load();
+          const bool stall = from >= 0 && t >= from && t < stall_until_.load();
+          if (from >= 0 && !stall) setStalled(false);
+          // Lockstep: the inputs of tick t are exactly what other nodes published
+          // before t, whichever thread or process got there first; handed on
+          // before the time moves, so that no timer of t runs without them.
+          if (lockstep_ack_ && t > delivery_horizon_.load()) {
+            delivery_horizon_ = t;
+            deliverInputsBefore(t);
+          }
+          if (stall) setStalled(true);
           if (t >= sim->nowNs()) sim->set(t);
-          // Before this tick's work: the executor runs timers after ready entities.
-          if (const std::int64_t from = stall_from_.load(); from >= 0) setStalled(t >= from && t < stall_until_.load());
           if (lockstep_ack_) tick_to_ack_ = t;
         });
     clock_subscription_->runs_while_stalled_ = true;
@@ -522,6 +570,16 @@ std::shared_ptr<Timer> Node::createWallTimer(std::chrono::nanoseconds period, st
   keep(t);
   if (auto n = queue_->notifier()) n->notify();
   return t;
+}
+
+void Node::deliverInputsBefore(std::int64_t) {
+  t_draining_node = this;
+  for (const auto& e : *executables()) {
+    if (e.get() == clock_subscription_.get() || !dynamic_cast<SubscriptionBase*>(e.get())) continue;
+    std::lock_guard<std::mutex> lock(e->execution_mutex);
+    e->execute();
+  }
+  t_draining_node = nullptr;
 }
 
 void Node::lockstepAfterWork() {

@@ -176,6 +176,57 @@ TEST(Lockstep, MultiThreadedExecutorAcknowledgesOnlyAfterASlowCallbackFinished) 
         << "two executor threads and a 3 ms callback: the run differs from the reference at tick " << i;
 }
 
+// Two lockstep nodes in one process, one feeding the other, whose timers fire
+// on the same ticks, each on its own executor (so they race freely): the
+// consumer must see the producer's output of the previous tick, never the
+// current one, whichever thread gets there first (docs/architecture.md). A
+// 300 us pause before the consumer reads its input gives the producer ample
+// time to publish first; before the tick tags, it did so in most ticks.
+TEST(Lockstep, NodesOfOneProcessSeeEachOthersOutputsOfThePreviousTickOnly) {
+  Context ctx(isolatedOptions("chain"));
+  NodeOptions o;
+  o.lockstep = true;
+  Node producer(ctx, "producer", o), consumer(ctx, "consumer", o);
+  auto estimate = producer.createPublisher<PosePST>("/estimate", QosProfile{}.reliable().keepLast(10));
+  auto producer_timer = producer.createTimer(std::chrono::nanoseconds(kDt), [&] {
+    const std::int64_t t = producer.clock().nowNs();
+    estimate->publish(stamped(static_cast<double>(t), t));
+  });
+  std::atomic<std::int64_t> seen_stamp{-1};
+  auto estimate_sub = consumer.createSubscription<PosePST>(
+      "/estimate", QosProfile{}.reliable().keepLast(10),
+      [&](const Pose& p) { seen_stamp = static_cast<std::int64_t>(p.header().stamp().sec()) * 1000000000LL +
+                                        p.header().stamp().nanosec(); });
+  std::mutex lags_mutex;
+  std::vector<std::int64_t> lags;  // tick minus the stamp of the input used, per consumer tick
+  auto consumer_timer = consumer.createTimer(std::chrono::nanoseconds(kDt), [&] {
+    const std::int64_t t = consumer.clock().nowNs();
+    std::this_thread::sleep_for(std::chrono::microseconds(300));
+    const std::int64_t s = seen_stamp.load();
+    std::lock_guard<std::mutex> lock(lags_mutex);
+    if (s >= 0) lags.push_back(t - s);
+  });
+  Executor producer_exec, consumer_exec;
+  producer_exec.add(producer);
+  consumer_exec.add(consumer);
+  SpinThread spin_producer(producer_exec), spin_consumer(consumer_exec);
+
+  Node plant(ctx, "plant");
+  LockstepCoordinator coordinator(plant, {"/producer", "/consumer"});
+  ASSERT_TRUE(eventually([&] { return estimate->matchedSubscriptions() == 1; }));
+  for (int k = 1; k <= 300; ++k) coordinator.step(k * kDt);
+
+  std::lock_guard<std::mutex> lock(lags_mutex);
+  ASSERT_GT(lags.size(), 250u);
+  int same_tick = 0, other = 0;
+  for (const auto lag : lags) {
+    same_tick += lag == 0;
+    other += lag != 0 && lag != kDt;
+  }
+  EXPECT_EQ(same_tick, 0) << "ticks whose input came from the same tick, of " << lags.size();
+  EXPECT_EQ(other, 0) << "ticks whose input was older than the previous tick, of " << lags.size();
+}
+
 TEST(Lockstep, MissingParticipantIsReportedByName) {
   Context ctx(isolatedOptions());
   Node plant(ctx, "plant");

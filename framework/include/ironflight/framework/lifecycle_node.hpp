@@ -49,6 +49,7 @@ class LifecycleNode : public Node {
   void registerPublisher(const std::shared_ptr<PublisherBase>& p) override;
 
  private:
+  void publishHeartbeat(LifecycleStateId state);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -12,6 +12,7 @@
 #pragma once
 
 #include <chrono>
+#include <deque>
 #include <functional>
 #include <future>
 #include <limits>
@@ -96,6 +97,21 @@ class SubscriptionBase : public Executable {
   // Takes one sample into `sample`; returns false when none is left.
   bool takeRaw(void* sample, eprosima::fastdds::dds::SampleInfo* info);
   eprosima::fastdds::dds::DataReader* reader() const { return reader_; }
+  // Lockstep delivery (docs/architecture.md): the simulated tick a sample was
+  // published in (its source timestamp, set by lockstep publishers), or -1
+  // for a sample from outside the loop (the plant, tools, wall-clock time).
+  std::int64_t lockstepTag(const eprosima::fastdds::dds::SampleInfo& info) const;
+  // Whether a sample of that tag may reach the callback now: a lockstep node
+  // sees what other nodes published in tick t only from tick t + 1 on.
+  bool deliverable(std::int64_t tag) const;
+  bool paused() const;  // the node is stalled (fault injection): take nothing
+  // A lockstep node takes samples only at /clock, in its own thread's drain
+  // (Node::deliverInputsBefore), one subscription after the other in a fixed
+  // order: executor threads racing for samples as they arrive would hand
+  // them on in a different order each run. Before the first /clock: always.
+  bool mayTakeNow() const;
+  void countHeldDropped() { ++held_dropped_; }
+  static constexpr std::size_t kMaxHeldSamples = 10000;
 
  private:
   friend class Node;
@@ -105,6 +121,7 @@ class SubscriptionBase : public Executable {
   std::unique_ptr<ReaderCore> listener_;
   Gid gid_{};
   bool runs_while_stalled_ = false;  // the lockstep /clock (Node::setStalled)
+  std::atomic<std::uint64_t> held_dropped_{0};
 };
 
 // ---- typed endpoints -------------------------------------------------------
@@ -131,6 +148,8 @@ class Subscription : public SubscriptionBase {
 
  private:
   Callback callback_;
+  // Samples published in the current tick of a lockstep loop, held for the next one.
+  std::deque<std::pair<std::int64_t, Message>> held_;
 };
 
 // A request's identity as rmw_fastrtps builds it (writer GUID + sequence number).
@@ -396,6 +415,11 @@ class Node {
     Node& n_;
   };
   bool lockstep() const { return lockstep_ack_ != nullptr; }
+  // Held by the executor while it runs a callback of a lockstep node.
+  std::mutex& lockstepCallbackMutex() { return lockstep_callback_mutex_; }
+  // Lockstep: samples of other lockstep nodes tagged (published) before this
+  // simulated time reach the callbacks; later ones are held (docs/architecture.md).
+  std::int64_t deliveryHorizon() const { return delivery_horizon_.load(); }
 
   // Fault injection: a hung component in a live process. While stalled, the
   // node's timers do not fire, its subscriptions and services take nothing
@@ -425,6 +449,9 @@ class Node {
 
  private:
   void keep(const std::shared_ptr<Executable>& e);
+  // Lockstep, at /clock(t) before the node's time moves: every subscription
+  // takes what is in its reader and hands on what was published before t.
+  void deliverInputsBefore(std::int64_t t);
 
   Context& context_;
   std::string name_;
@@ -440,7 +467,9 @@ class Node {
   std::shared_ptr<SubscriptionBase> clock_subscription_;
   std::shared_ptr<PublisherBase> lockstep_ack_;
   std::atomic<std::int64_t> tick_to_ack_{-1};
+  std::atomic<std::int64_t> delivery_horizon_{0};
   std::atomic<int> work_in_flight_{0};
+  std::mutex lockstep_callback_mutex_;
   std::shared_ptr<std::atomic<bool>> stalled_ = std::make_shared<std::atomic<bool>>(false);
   std::atomic<std::int64_t> stall_from_{-1}, stall_until_{-1};  // stallDuring window, -1: none
   std::atomic<std::uint64_t> tick_index_{0};
