@@ -41,4 +41,6 @@ lifecycle:
   transition_timeout: 30.0
   sequence:
     - {transition: configure, components: [plant, base_estimator, thrust_estimator, jet_control, safety_supervisor, flight_controller]}
-    - {transition: activate, components: [plant, base_estimator, thrust_estimator, jet_control, flight_controller, safety_supervisor]}
+    # The plant (the lockstep coordinator) last: simulated time starts once every
+    # component is active, so each starts at t = 0 and runs repeat bit for bit.
+    - {transition: activate, components: [base_estimator, thrust_estimator, jet_control, flight_controller, safety_supervisor, plant]}

@@ -97,17 +97,22 @@ TEST(ClosedLoopRealUrdf, TakeoffAndStableHoverOfTheRealIronCubMk3) {
   setenv("IRONFLIGHT_SHARED_DIR", std::filesystem::absolute(shared).lexically_normal().c_str(), 1);
   auto config = ironflight::framework::loadLaunchConfig(cl::sourceDir() + "/launch_configs/takeoff_hover_real_urdf.yaml");
   // Instead of the mission runner: configure all, activate with the supervisor
-  // last and auto-armed (takeoff_hover_short.yaml's sequence).
+  // auto-armed and then the plant last, so that simulated time starts once all
+  // are active (takeoff_hover_short.yaml's sequence).
   ironflight::framework::LifecycleStep configure, activate;
   configure.transition = "configure";
   activate.transition = "activate";
+  std::string plant;
   for (auto& cc : config.components) {
     configure.components.push_back(cc.name);
-    if (cc.type != "ironflight/SafetySupervisor") activate.components.push_back(cc.name);
+    if (cc.type == "ironflight/Plant") plant = cc.name;
+    else if (cc.type != "ironflight/SafetySupervisor") activate.components.push_back(cc.name);
     if (cc.type == "ironflight/SafetySupervisor")
       cc.parameters["auto_arm"] = ironflight::framework::ParameterSource{YAML::Node(true), "", 0};
   }
   activate.components.push_back("safety_supervisor");
+  ASSERT_FALSE(plant.empty()) << "no ironflight/Plant in the launch config";
+  activate.components.push_back(plant);
   config.sequence = {configure, activate};
   cl::FlightProfile profile;
   profile.takeoff = 10.0;  // the launch config's 25 s ramp, shortened
