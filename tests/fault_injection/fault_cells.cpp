@@ -138,13 +138,14 @@ std::vector<Cell> cells() {
 // fixes of issue 6 (docs/safety.md), one per fix, to keep ctest near 5 min on
 // a loaded machine: camera_garbage (implausible samples refused, then
 // estimator_degraded_timeout), stuck_throttle (throttle feedback, jet_fault on
-// jet control's stop), tether_snag (rope hard_limit). All 20 took 392 s.
+// jet control's stop), tether_snag (rope hard_limit), imu_wrong (the base
+// estimator's IMU/camera inconsistency). All 20 took 392 s.
 bool inCtest(const std::string& id) {
   static const std::vector<std::string> passing = {
       "nominal",  "imu_off",         "imu_garbage",      "camera_dropout", "ft_garbage",
       "rpm_off",  "flameout",        "thrust_loss",      "fc_stall",       "fc_crash",
       "estimator_crash", "supervisor_crash", "fc_deactivated",
-      "camera_garbage", "stuck_throttle", "tether_snag"};
+      "camera_garbage", "stuck_throttle", "tether_snag", "imu_wrong"};
   for (const auto& p : passing)
     if (p == id) return true;
   return false;
