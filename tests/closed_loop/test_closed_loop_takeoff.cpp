@@ -52,12 +52,12 @@ TEST(ClosedLoop, TakeoffClimbSquareHoverAndLandOnTheSimbodyPlant) {
   // Issue 5's goals: MAE 0.02 m per axis (measured ~0.003), drift 0.05 m
   // (~0.005); attitude 2 deg: over eight runs on 2026-12-17 with the FT
   // samples fused (docs/estimator_components.md) 1.4-3.4 deg, the largest in
-  // the square's last leg; runs are not bit-identical. Asserted at 4 so that
-  // this spread does not fail the suite; bench_closed_loop_flight reports it
-  // against the goal.
+  // the square's last leg; runs were not bit-identical then (they are since:
+  // 1.57 deg in every run, docs/architecture.md "Lockstep"), so the goal
+  // itself is asserted now (was 4, to absorb that spread).
   EXPECT_LT(f.com_mae.maxCoeff(), 0.02);
   EXPECT_LT(f.com_max_error, 0.05);
-  EXPECT_LT(f.attitude_max_error_deg, 4.0);
+  EXPECT_LT(f.attitude_max_error_deg, 2.0);
   EXPECT_LT(f.takeoff_drift, 0.05);
   EXPECT_EQ(f.failed_cycles, 0);
   // The estimates the controller flew on, against the truth, from the take-off
