@@ -157,6 +157,12 @@ bool inCtest(const std::string& id) {
 // a false alarm (nominal@square itself passed: build/bin/fault_matrix).
 bool inCtestSquare(const std::string& id) { return id == "stuck_throttle"; }
 
+// Hover cells in ctest: two (~23 s of simulated time each). The nominal hover
+// (no false alarm while the robot hangs still on its jets) and the stuck
+// throttle, whose frozen-ECU-report check exists for the hover, where the
+// command hardly moves.
+bool inCtestHover(const std::string& id) { return id == "nominal" || id == "stuck_throttle"; }
+
 }  // namespace
 
 std::vector<Scenario> matrix() {
@@ -182,7 +188,8 @@ std::vector<Scenario> matrix() {
         s.observe = 3.0;
         s.beyond_authority = false;
       }
-      s.in_ctest = (phase == Phase::takeoff && inCtest(c.id)) || (phase == Phase::square && inCtestSquare(c.id));
+      s.in_ctest = (phase == Phase::takeoff && inCtest(c.id)) || (phase == Phase::hover && inCtestHover(c.id)) ||
+                   (phase == Phase::square && inCtestSquare(c.id));
       out.push_back(s);
     }
   }

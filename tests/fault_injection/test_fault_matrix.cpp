@@ -1,5 +1,5 @@
 // The alpha-ramp cells of the fault-injection matrix that the stack passes
-// today and one square-phase cell (Scenario::in_ctest, fault_cells.cpp), one
+// today, two hover cells and one square cell (Scenario::in_ctest, fault_cells.cpp), one
 // parameterised test per cell; each cell is a lockstep scenario of the whole flight stack in a
 // forked child process (fault_rig.hpp). The first test runs every cell, two
 // children at a time (IRONFLIGHT_FAULT_JOBS, default 2), and each test then
@@ -43,6 +43,7 @@ const Result& resultOf(const Scenario& s) {
     const char* j = std::getenv("IRONFLIGHT_FAULT_JOBS");
     // The longer square cells first: two children at a time end together.
     auto cells = ctestCells(Phase::square);
+    for (const auto& c : ctestCells(Phase::hover)) cells.push_back(c);
     for (const auto& c : ctestCells(Phase::takeoff)) cells.push_back(c);
     const auto v = runScenariosIsolated(cells, RigOptions{}, j ? std::atoi(j) : 2);
     std::map<std::string, Result> m;
@@ -76,5 +77,6 @@ TEST_P(FaultMatrix, ExpectedRuleFiresInTimeAndEndsSafe) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AlphaRamp, FaultMatrix, ::testing::ValuesIn(ctestCells(Phase::takeoff)), testName);
+INSTANTIATE_TEST_SUITE_P(Hover, FaultMatrix, ::testing::ValuesIn(ctestCells(Phase::hover)), testName);
 INSTANTIATE_TEST_SUITE_P(Square, FaultMatrix, ::testing::ValuesIn(ctestCells(Phase::square)), testName);
 GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(FaultMatrix);
