@@ -512,7 +512,7 @@ Node::Node(Context& context, const std::string& name, const NodeOptions& options
           // before the time moves, so that no timer of t runs without them.
           if (lockstep_ack_ && t > delivery_horizon_.load()) {
             delivery_horizon_ = t;
-            deliverInputsBefore(t);
+            deliverInputs();
           }
           if (stall) setStalled(true);
           if (t >= sim->nowNs()) sim->set(t);
@@ -572,7 +572,7 @@ std::shared_ptr<Timer> Node::createWallTimer(std::chrono::nanoseconds period, st
   return t;
 }
 
-void Node::deliverInputsBefore(std::int64_t) {
+void Node::deliverInputs() {
   t_draining_node = this;
   for (const auto& e : *executables()) {
     if (e.get() == clock_subscription_.get() || !dynamic_cast<SubscriptionBase*>(e.get())) continue;

@@ -106,7 +106,7 @@ class SubscriptionBase : public Executable {
   bool deliverable(std::int64_t tag) const;
   bool paused() const;  // the node is stalled (fault injection): take nothing
   // A lockstep node takes samples only at /clock, in its own thread's drain
-  // (Node::deliverInputsBefore), one subscription after the other in a fixed
+  // (Node::deliverInputs), one subscription after the other in a fixed
   // order: executor threads racing for samples as they arrive would hand
   // them on in a different order each run. Before the first /clock: always.
   bool mayTakeNow() const;
@@ -450,8 +450,9 @@ class Node {
  private:
   void keep(const std::shared_ptr<Executable>& e);
   // Lockstep, at /clock(t) before the node's time moves: every subscription
-  // takes what is in its reader and hands on what was published before t.
-  void deliverInputsBefore(std::int64_t t);
+  // takes what is in its reader and hands on what was published before the
+  // delivery horizon (t).
+  void deliverInputs();
 
   Context& context_;
   std::string name_;
