@@ -141,8 +141,9 @@ class ThrustEstimatorNode : public LifecycleNode {
           "URDF joints welded at 0, as the plant's joint_control.locked_joints (not in /joint_states); "
           "'*' suffix = prefix match");
       robot_model::RobotModel robot;
+      const std::string model_path = resolveDataPath(model_file);
       try {
-        robot = robot_model::loadRobotModel(resolveDataPath(model_file));
+        robot = robot_model::loadRobotModel(model_path);
         if (!locked_patterns.empty()) {
           std::set<std::string> locked;
           for (const auto& pattern : locked_patterns) {
@@ -157,7 +158,7 @@ class ThrustEstimatorNode : public LifecycleNode {
             }
             if (!any) throw std::invalid_argument("parameter 'locked_joints': '" + pattern + "' matches no movable joint");
           }
-          robot = robot_model::loadRobotModel(resolveDataPath(model_file), locked);
+          robot = robot_model::loadRobotModel(model_path, locked);
         }
       } catch (const std::invalid_argument&) {
         throw;
