@@ -11,6 +11,7 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
 #include <fastrtps/rtps/common/WriteParams.h>
 
 #include <ironflight_msgs/msg/HeartbeatPubSubTypes.h>
@@ -18,7 +19,11 @@
 
 #include "dds_guid.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cstdlib>
+#include <fstream>
+#include <map>
 #include <condition_variable>
 #include <cstring>
 #include <set>
@@ -139,8 +144,55 @@ int PublisherBase::matchedSubscriptions() const {
   return s.current_count;
 }
 
+namespace {
+// Debugging aid for lockstep reproducibility: IRONFLIGHT_LOCKSTEP_TRACE=<dir>
+// makes every node append, to <dir>/<node>.trace, one line per sample it
+// publishes (P) or hands to a callback (D): node time [ns], topic, lockstep
+// tag, FNV-1a hash of the CDR payload. Two runs that should be identical are
+// compared with diff; the first differing line says where they part.
+class SampleTrace {
+ public:
+  static SampleTrace* instance() {
+    static SampleTrace* trace = [] {
+      const char* dir = std::getenv("IRONFLIGHT_LOCKSTEP_TRACE");
+      return dir && *dir ? new SampleTrace(dir) : nullptr;
+    }();
+    return trace;
+  }
+  void record(const std::string& node, char kind, const std::string& topic, std::int64_t now, std::int64_t tag,
+              dds::TypeSupport type, void* sample) {
+    std::uint32_t size = type->getSerializedSizeProvider(sample)();
+    rtps::SerializedPayload_t payload(size);
+    std::uint64_t hash = 1469598103934665603ULL;
+    if (type.serialize(sample, &payload))
+      for (std::uint32_t i = 0; i < payload.length; ++i) hash = (hash ^ payload.data[i]) * 1099511628211ULL;
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto& f = files_[node];
+    if (!f) {
+      std::string name = node;
+      std::replace(name.begin(), name.end(), '/', '_');
+      f = std::make_unique<std::ofstream>(dir_ + "/" + name + ".trace");
+    }
+    *f << now << ' ' << kind << ' ' << topic << ' ' << tag << ' ' << std::hex << hash << std::dec << '\n';
+  }
+
+ private:
+  explicit SampleTrace(std::string dir) : dir_(std::move(dir)) {}
+  std::string dir_;
+  std::mutex mutex_;
+  std::map<std::string, std::unique_ptr<std::ofstream>> files_;
+};
+}  // namespace
+
+void SubscriptionBase::traceDelivery(void* sample, std::int64_t tag) const {
+  if (auto* trace = SampleTrace::instance())
+    trace->record(node_.fullyQualifiedName(), 'D', topic_, node_.clock().nowNs(), tag, reader_->type(), sample);
+}
+
 bool PublisherBase::writeRaw(void* sample) {
   if (!runs_while_stalled_ && node_.stalled()) return false;
+  if (auto* trace = SampleTrace::instance())
+    trace->record(node_.fullyQualifiedName(), 'P', topic_, node_.clock().nowNs(), 0, writer_->get_type(), sample);
   // Lockstep: the source timestamp carries the simulated tick of publication
   // (SubscriptionBase::lockstepTag); before the first /clock there is none.
   const std::int64_t now = node_.lockstep() ? node_.clock().nowNs() : 0;

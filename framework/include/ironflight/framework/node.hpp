@@ -112,6 +112,8 @@ class SubscriptionBase : public Executable {
   bool mayTakeNow() const;
   void countHeldDropped() { ++held_dropped_; }
   static constexpr std::size_t kMaxHeldSamples = 10000;
+  // Records a sample handed to the callback when IRONFLIGHT_LOCKSTEP_TRACE is set.
+  void traceDelivery(void* sample, std::int64_t tag) const;
 
  private:
   friend class Node;

@@ -13,8 +13,10 @@ bool Subscription<PubSubT>::execute() {
   if (paused() || !mayTakeNow()) return false;
   bool any = false;
   while (!held_.empty() && deliverable(held_.front().first)) {
-    const Message m = std::move(held_.front().second);
+    Message m = std::move(held_.front().second);
+    const std::int64_t tag = held_.front().first;
     held_.pop_front();
+    traceDelivery(&m, tag);
     callback_(m);
     any = true;
   }
@@ -24,6 +26,7 @@ bool Subscription<PubSubT>::execute() {
     if (!info.valid_data) continue;
     const std::int64_t tag = lockstepTag(info);
     if (held_.empty() && deliverable(tag)) {
+      traceDelivery(&m, tag);
       callback_(m);
       any = true;
       continue;
