@@ -419,6 +419,7 @@ inline void fill(ironflight_msgs::msg::ThrustEstimate& m, ValueGenerator& g) {
   fillArray(m.thrust_rate(), [&] { return g.real(); });
   fillArray(m.thrust_variance(), [&] { return g.real(); });
   fillArray(m.thrust_rate_variance(), [&] { return g.real(); });
+  fillArray(m.efficiency(), [&] { return g.real(); });
   fillArray(m.health(), [&] { return g.u8(); });
 }
 inline void fill(ironflight_msgs::msg::FlightReference& m, ValueGenerator& g) {

@@ -9,6 +9,7 @@
 #include <nav_msgs/msg/OdometryPubSubTypes.h>
 #include <sensor_msgs/msg/JointStatePubSubTypes.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
@@ -243,6 +244,10 @@ class FlightControllerNode : public LifecycleNode {
     for (int i = 0; i < fc::kNumJets; ++i) {
       in.thrust[i] = thrust_->thrust()[static_cast<size_t>(i)];
       in.thrust_rate[i] = thrust_->thrust_rate()[static_cast<size_t>(i)];
+      // A jet that lost thrust (shaft at speed) gets a smaller share; an
+      // estimate outside the plausible range is not trusted.
+      const double e = thrust_->efficiency()[static_cast<size_t>(i)];
+      in.thrust_efficiency[i] = std::isfinite(e) && e > 0.0 ? std::clamp(e, 0.2, 1.2) : 1.0;
       in.throttles[i] = applied_ ? applied_->throttle()[static_cast<size_t>(i)] : 0.0;
     }
     // The arms are position controlled: the MPC plans increments from the

@@ -192,6 +192,15 @@ class ThrustEstimatorNode : public LifecycleNode {
       p.bias_random_walk = param<double>(ps, "bias_random_walk", p.bias_random_walk, "[N/sqrt(s)]");
       p.initial_thrust_std = param<double>(ps, "initial_thrust_std", p.initial_thrust_std, "[N]");
       p.initial_bias_std = param<double>(ps, "initial_bias_std", p.initial_bias_std, "[N]");
+      p.efficiency_random_walk =
+          param<double>(ps, "efficiency_random_walk", p.efficiency_random_walk, "[1/sqrt(s)] thrust efficiency drift");
+      p.efficiency_reset_window = param<double>(
+          ps, "efficiency_reset_window", p.efficiency_reset_window,
+          "[s] force-torque gated this long (RPM in use) with agreeing implied efficiencies: efficiency reset");
+      p.efficiency_reset_spread = param<double>(ps, "efficiency_reset_spread", p.efficiency_reset_spread,
+                                                "[-] largest std of the implied efficiencies for a reset");
+      p.efficiency_min_thrust = param<double>(ps, "efficiency_min_thrust", p.efficiency_min_thrust,
+                                              "[N] no efficiency reset below this core thrust");
       p.rpm_timeout = param<double>(ps, "rpm_timeout", p.rpm_timeout, "[s]");
       p.force_torque_timeout = param<double>(ps, "force_torque_timeout", p.force_torque_timeout, "[s]");
       p.max_thrust_std = param<double>(ps, "max_thrust_std", p.max_thrust_std, "[N]");
@@ -381,6 +390,7 @@ class ThrustEstimatorNode : public LifecycleNode {
         out.thrust_rate()[j] = e.jets[j].thrust_rate;
         out.thrust_variance()[j] = e.jets[j].thrust_variance;
         out.thrust_rate_variance()[j] = e.jets[j].thrust_rate_variance;
+        out.efficiency()[j] = e.jets[j].efficiency;
         out.health()[j] = healthOf(e.jets[j].health);
       }
     }

@@ -8,7 +8,7 @@
 namespace ironflight::estimation {
 
 using Eigen::Vector3d;
-using Vec3 = Eigen::Matrix<double, 3, 1>;
+using Vec4 = Eigen::Matrix<double, 4, 1>;
 using Mat1 = Eigen::Matrix<double, 1, 1>;
 
 void validate(const ThrustUkfParameters& p) {
@@ -41,16 +41,25 @@ void validate(const ThrustUkfParameters& p) {
   if (!p.gravity_world.allFinite()) fail("gravity_world", "must be finite");
   positive(p.thrust_acceleration_noise_density, "thrust_acceleration_noise_density");
   nonNegative(p.bias_random_walk, "bias_random_walk");
+  nonNegative(p.efficiency_random_walk, "efficiency_random_walk");
   positive(p.initial_thrust_std, "initial_thrust_std");
   positive(p.initial_thrust_rate_std, "initial_thrust_rate_std");
   positive(p.initial_bias_std, "initial_bias_std");
+  positive(p.initial_efficiency_std, "initial_efficiency_std");
+  positive(p.efficiency_reset_window, "efficiency_reset_window");
+  positive(p.efficiency_reset_spread, "efficiency_reset_spread");
+  positive(p.efficiency_reset_std, "efficiency_reset_std");
+  nonNegative(p.efficiency_min_thrust, "efficiency_min_thrust");
+  positive(p.efficiency_min, "efficiency_min");
+  if (!(std::isfinite(p.efficiency_max) && p.efficiency_max > p.efficiency_min))
+    fail("efficiency_max", "must be finite and > efficiency_min");
   positive(p.force_gate_nis, "force_gate_nis");
   positive(p.rpm_gate_nis, "rpm_gate_nis");
   positive(p.rpm_timeout, "rpm_timeout");
   positive(p.force_torque_timeout, "force_torque_timeout");
   positive(p.max_prediction_step, "max_prediction_step");
   positive(p.max_thrust_std, "max_thrust_std");
-  validate(p.ukf, 3);
+  validate(p.ukf, 4);
 }
 
 double ThrustUkf::thrustFromWrench(const JetSensorParameters& s, const Vector3d& gravity_world,
@@ -74,12 +83,15 @@ void ThrustUkf::initialize(const ThrustUkfParameters& parameters, double start_t
 
 void ThrustUkf::resetJet(int j) {
   checkJet(j);
-  const Vec3 sd(parameters_.initial_thrust_std, parameters_.initial_thrust_rate_std, parameters_.initial_bias_std);
+  const Vec4 sd(parameters_.initial_thrust_std, parameters_.initial_thrust_rate_std, parameters_.initial_bias_std,
+                parameters_.initial_efficiency_std);
   Jet& jet = jets_[j];
   jet.throttle = 0.0;
   jet.pending_ft.reset();
   jet.pending_rpm.reset();
-  jet.ukf.initialize(parameters_.ukf, Vec3(parameters_.jet_models[j].thrust_min, 0.0, 0.0), sd.cwiseAbs2().asDiagonal());
+  jet.gated_efficiencies.clear();
+  jet.ukf.initialize(parameters_.ukf, Vec4(parameters_.jet_models[j].thrust_min, 0.0, 0.0, 1.0),
+                     sd.cwiseAbs2().asDiagonal());
   jet.last_ft_used = jet.last_rpm_used = time_;
   const JetCounters counters = output_.jets[j].counters;  // the run's counts survive a relight
   publish(j, time_);
@@ -114,6 +126,7 @@ void ThrustUkf::advance(double now) {
   const auto& p = parameters_;
   const double q = p.thrust_acceleration_noise_density * p.thrust_acceleration_noise_density;
   const double qb = p.bias_random_walk * p.bias_random_walk;
+  const double qe = p.efficiency_random_walk * p.efficiency_random_walk;
   for (int j = 0; j < kJetCount; ++j) {
     Jet& jet = jets_[j];
     const auto& model = p.jet_models[j];
@@ -125,11 +138,12 @@ void ThrustUkf::advance(double now) {
       Q(0, 1) = Q(1, 0) = q * dt * dt / 2.0;
       Q(1, 1) = q * dt;
       Q(2, 2) = qb * dt;
+      Q(3, 3) = qe * dt;
       const double u = jet.throttle;
       jet.ukf.predict(
-          [&](const Vec3& x) {
+          [&](const Vec4& x) {
             const jet_model::JetState y = jet_model::integrate(model, {x(0), x(1)}, u, dt);
-            return Vec3(y.thrust, y.thrust_rate, x(2));
+            return Vec4(y.thrust, y.thrust_rate, x(2), x(3));
           },
           Q);
       t += dt;
@@ -164,13 +178,15 @@ void ThrustUkf::fuse(int j) {
       normalized.sensor_orientation_world.normalize();
       const double z = thrustFromWrench(s, p.gravity_world, normalized, p.compensate_inertial_force);
       const double sigma = s.force_std + s.vibration_std_per_newton * std::max(0.0, jet.ukf.state()(0));
-      const auto r = jet.ukf.update<EuclideanSpace<1>>([](const Vec3& x) { return Mat1(x(0) + x(2)); }, Mat1(z),
-                                                       Mat1(sigma * sigma), p.force_gate_nis);
+      const auto r = jet.ukf.update<EuclideanSpace<1>>([](const Vec4& x) { return Mat1(x(3) * x(0) + x(2)); },
+                                                       Mat1(z), Mat1(sigma * sigma), p.force_gate_nis);
       if (r.accepted()) {
         ++o.counters.force_torque_accepted;
         jet.last_ft_used = f.stamp;
+        jet.gated_efficiencies.clear();
       } else {
         ++o.counters.force_torque_gated;
+        considerEfficiencyReset(j, f.stamp, z);
       }
     }
   }
@@ -185,7 +201,7 @@ void ThrustUkf::fuse(int j) {
       const auto& a = model.rpm_to_thrust;
       const double slope = (3.0 * a[0] * r.krpm + 2.0 * a[1]) * r.krpm + a[2];  // dT/dr
       const double var = slope * slope * s.rpm_std * s.rpm_std + s.rpm_fit_std * s.rpm_fit_std;
-      const auto u = jet.ukf.update<EuclideanSpace<1>>([](const Vec3& x) { return Mat1(x(0)); }, Mat1(z), Mat1(var),
+      const auto u = jet.ukf.update<EuclideanSpace<1>>([](const Vec4& x) { return Mat1(x(0)); }, Mat1(z), Mat1(var),
                                                        p.rpm_gate_nis);
       if (u.accepted()) {
         ++o.counters.rpm_accepted;
@@ -197,18 +213,60 @@ void ThrustUkf::fuse(int j) {
   }
 }
 
+// A thrust lost at once (shaft at speed) puts the force-torque samples far
+// outside the gate while the RPM still agrees with the model: the filter
+// would never learn the step through its slow random walk. When every sample
+// of the last efficiency_reset_window was gated and their implied efficiencies
+// agree (a broken sensor's do not), the efficiency restarts at their mean.
+void ThrustUkf::considerEfficiencyReset(int j, double stamp, double thrust_measured) {
+  Jet& jet = jets_[j];
+  const auto& p = parameters_;
+  const Vec4& x = jet.ukf.state();
+  const bool rpm_in_use = stamp - jet.last_rpm_used <= p.rpm_timeout;
+  const double implied = x(0) > 0.0 ? (thrust_measured - x(2)) / x(0) : 0.0;
+  if (!rpm_in_use || x(0) < p.efficiency_min_thrust || !(implied >= p.efficiency_min && implied <= p.efficiency_max)) {
+    jet.gated_efficiencies.clear();
+    return;
+  }
+  auto& g = jet.gated_efficiencies;
+  g.emplace_back(stamp, implied);
+  // Samples older than the window are not needed for the decision.
+  while (g.size() > 1 && g[1].first <= stamp - p.efficiency_reset_window) g.erase(g.begin());
+  if (g.size() < 3 || g.front().first > stamp - p.efficiency_reset_window) return;
+  double mean = 0.0;
+  for (const auto& [t, e] : g) mean += e;
+  mean /= static_cast<double>(g.size());
+  double var = 0.0;
+  for (const auto& [t, e] : g) var += (e - mean) * (e - mean);
+  var /= static_cast<double>(g.size() - 1);
+  if (std::sqrt(var) > p.efficiency_reset_spread) return;
+  Vec4 xr = x;
+  xr(3) = mean;
+  Filter::Covariance P = jet.ukf.covariance();
+  P.row(3).setZero();
+  P.col(3).setZero();
+  P(3, 3) = p.efficiency_reset_std * p.efficiency_reset_std;
+  jet.ukf.setState(xr, P);
+  g.clear();
+  ++output_.jets[j].counters.efficiency_resets;
+}
+
 void ThrustUkf::publish(int j, double now) {
   const Jet& jet = jets_[j];
   JetEstimate& o = output_.jets[j];
   const auto& p = parameters_;
-  const Vec3& x = jet.ukf.state();
+  const Vec4& x = jet.ukf.state();
   const auto& P = jet.ukf.covariance();
-  o.thrust = x(0);
-  o.thrust_rate = x(1);
+  // Delivered thrust e T and its rate; variances to first order.
+  o.thrust = x(3) * x(0);
+  o.thrust_rate = x(3) * x(1);
   o.bias = x(2);
-  o.thrust_variance = P(0, 0);
-  o.thrust_rate_variance = P(1, 1);
+  o.efficiency = x(3);
+  o.core_thrust = x(0);
+  o.thrust_variance = x(3) * x(3) * P(0, 0) + x(0) * x(0) * P(3, 3) + 2.0 * x(3) * x(0) * P(0, 3);
+  o.thrust_rate_variance = x(3) * x(3) * P(1, 1) + x(1) * x(1) * P(3, 3) + 2.0 * x(3) * x(1) * P(1, 3);
   o.bias_variance = P(2, 2);
+  o.efficiency_variance = P(3, 3);
   const bool ft_lost = now - jet.last_ft_used > p.force_torque_timeout;
   const bool rpm_lost = now - jet.last_rpm_used > p.rpm_timeout;
   std::ostringstream why;

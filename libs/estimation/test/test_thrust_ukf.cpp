@@ -6,7 +6,9 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cmath>
 #include <functional>
+#include <random>
 
 using namespace ironflight::estimation;
 using namespace ironflight::estimation::testing;
@@ -253,4 +255,73 @@ TEST(ThrustUkf, ResetJetStartsThatJetAfreshAtIdleAndKeepsTheOthers) {
   EXPECT_DOUBLE_EQ(after.jets[1].bias, before.jets[1].bias);
   EXPECT_DOUBLE_EQ(after.jets[1].thrust, before.jets[1].thrust);
   EXPECT_THROW(ukf.resetJet(4), std::out_of_range);
+}
+
+namespace {
+// A thrust lost at once on jet 0 with its shaft at speed (a damaged nozzle):
+// from t_loss on the force-torque sensor sees (1 - loss_factor) of the thrust
+// fade away with the plant's 0.1 s time constant; the RPM still reads the core.
+struct ThrustLossTamper {
+  double t_loss = 10.0;
+  double efficiency = 0.7;
+  Eigen::Vector3d axis_sensor = Eigen::Vector3d::UnitZ();
+  double factorAt(double t) const {
+    return t < t_loss ? 1.0 : efficiency + (1.0 - efficiency) * std::exp(-(t - t_loss) / 0.1);
+  }
+  void operator()(TruthFrame& f) const {
+    const double e = factorAt(f.time);
+    if (e == 1.0) return;
+    if (f.force_torque[0]) f.force_torque[0]->force -= (1.0 - e) * f.jets[0].thrust * axis_sensor;
+    f.jets[0].thrust *= e;  // the truth the estimate is judged against: the delivered thrust
+    f.jets[0].thrust_rate *= e;
+  }
+};
+}  // namespace
+
+TEST(ThrustUkf, ThrustLossWithTheShaftAtSpeedIsLearnedAsAnEfficiency) {
+  const auto truth = defaultTruth(20.0);
+  ThrustLossTamper loss;
+  loss.axis_sensor = truth.sensors.jet_axis_sensor.normalized();
+  double t_converged = -1.0;
+  const auto s = runThrust(truth, thrustParametersFor(truth), std::ref(loss),
+                           [&](const TruthFrame& f, const ThrustEstimate& o) {
+                             if (f.time < loss.t_loss) {
+                               for (int j = 0; j < kJetCount; ++j)
+                                 EXPECT_NEAR(o.jets[j].efficiency, 1.0, 0.02) << "jet " << j << " t=" << f.time;
+                               return;
+                             }
+                             const bool close = std::abs(o.jets[0].thrust - f.jets[0].thrust) < 0.03 * f.jets[0].thrust;
+                             if (close && t_converged < 0.0) t_converged = f.time;
+                             if (!close) t_converged = -1.0;
+                           });
+  std::printf("30%% thrust loss on jet 0: efficiency %.4f (std %.4f), %ld reset(s), within 3%% of the delivered "
+              "thrust from %.3f s after the loss on; rmse per jet [N]: %.3f %.3f %.3f %.3f\n",
+              s.last.jets[0].efficiency, std::sqrt(s.last.jets[0].efficiency_variance),
+              s.last.jets[0].counters.efficiency_resets, t_converged - loss.t_loss, s.rmse[0], s.rmse[1], s.rmse[2],
+              s.rmse[3]);
+  EXPECT_NEAR(s.last.jets[0].efficiency, loss.efficiency, 0.02);
+  EXPECT_GE(s.last.jets[0].counters.efficiency_resets, 1);
+  ASSERT_GT(t_converged, 0.0) << "the estimate never settled on the delivered thrust";
+  EXPECT_LT(t_converged - loss.t_loss, 0.6) << "within 0.6 s of the loss";
+  EXPECT_NEAR(s.last.jets[0].core_thrust / s.last.jets[0].thrust, 1.0 / loss.efficiency, 0.03);
+  for (int j = 1; j < kJetCount; ++j) {
+    EXPECT_EQ(s.last.jets[j].counters.efficiency_resets, 0) << "jet " << j;
+    EXPECT_NEAR(s.last.jets[j].efficiency, 1.0, 0.02) << "jet " << j;
+    EXPECT_LT(s.rmse[j], 0.01 * kPeakThrust) << "jet " << j;
+  }
+  EXPECT_EQ(s.last.jets[0].health, EstimatorHealth::kOk);
+}
+
+TEST(ThrustUkf, GarbageForceTorqueDoesNotResetTheEfficiency) {
+  // A broken sensor's readings do not agree with each other: no efficiency
+  // reset, the RPM carries the estimate.
+  const auto truth = defaultTruth(16.0);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> garbage(-400.0, 400.0);
+  const auto s = runThrust(truth, thrustParametersFor(truth), [&](TruthFrame& f) {
+    if (f.time >= 8.0 && f.force_torque[0]) f.force_torque[0]->force = Eigen::Vector3d(garbage(rng), garbage(rng), garbage(rng));
+  });
+  EXPECT_EQ(s.last.jets[0].counters.efficiency_resets, 0);
+  EXPECT_NEAR(s.last.jets[0].efficiency, 1.0, 0.05);
+  EXPECT_LT(s.rmse[0], 0.02 * kPeakThrust);
 }

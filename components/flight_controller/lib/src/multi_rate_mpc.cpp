@@ -256,13 +256,17 @@ bool MultiRateMpc::Impl::solveCycle(std::string& why) {
     // ∂(T a)/∂q and ∂(r × T a)/∂q at the current thrust (first-order in q).
     Bq.topRows<3>() += in.thrust[i] * g.d_axis_d_joint[i];
     Bq.bottomRows<3>() += in.thrust[i] * (-skew(a) * g.d_position_d_joint[i] + skew(r) * g.d_axis_d_joint[i]);
-    const auto J = jet_model::linearize(p.jets, {in.thrust[i], in.thrust_rate[i]}, in.throttles[i]);
+    // The jet model gives the core thrust T_c; the state is the delivered
+    // thrust T = e T_c (e = thrust efficiency), so T'' = e f(T / e, T' / e, u):
+    // ∂/∂T = f_T, ∂/∂T' = f_D, ∂/∂u = e f_u at the core point.
+    const double e = in.thrust_efficiency[i];
+    const auto J = jet_model::linearize(p.jets, {in.thrust[i] / e, in.thrust_rate[i] / e}, in.throttles[i]);
     Ac(SI::thrust + i, SI::thrust_rate + i) = 1.0;
     Ac(SI::thrust_rate + i, SI::thrust + i) = J.d_thrust;
     Ac(SI::thrust_rate + i, SI::thrust_rate + i) = J.d_thrust_rate;
-    Bu[i] = J.d_throttle;
-    c_jet[i] = J.thrust_acceleration - J.d_thrust * in.thrust[i] - J.d_thrust_rate * in.thrust_rate[i] -
-               J.d_throttle * in.throttles[i];
+    Bu[i] = e * J.d_throttle;
+    c_jet[i] = e * J.thrust_acceleration - J.d_thrust * in.thrust[i] - J.d_thrust_rate * in.thrust_rate[i] -
+               Bu[i] * in.throttles[i];
   }
   const Eigen::Matrix<double, 6, 1> c_joint = -Bq * in.joint_positions;
 
@@ -383,12 +387,12 @@ bool MultiRateMpc::Impl::solveCycle(std::string& why) {
     for (int j = 0; j < kNumJets; ++j) {
       t.emplace_back(row, X(k) + SI::thrust + j, 1.0);
       t.emplace_back(row++, Sl(k) + j, 1.0);
-      lo.push_back(p.jets.thrust_min);
+      lo.push_back(in.thrust_efficiency[j] * p.jets.thrust_min);
       hi.push_back(kInf);
       t.emplace_back(row, X(k) + SI::thrust + j, 1.0);
       t.emplace_back(row++, Sl(k) + j, -1.0);
       lo.push_back(-kInf);
-      hi.push_back(p.jets.thrust_max);
+      hi.push_back(in.thrust_efficiency[j] * p.jets.thrust_max);  // a jet that lost thrust delivers less
     }
   for (int i = 0; i < (N - B + 1) * kNumJets; ++i) {
     t.emplace_back(row++, off_slack + i, 1.0);
@@ -554,6 +558,10 @@ void MultiRateMpc::setInput(const MpcInput& in) {
   requireFinite(in.angular_momentum, "angular_momentum");
   requireFinite(in.thrust, "thrust");
   requireFinite(in.thrust_rate, "thrust_rate");
+  for (int i = 0; i < kNumJets; ++i)
+    if (!(in.thrust_efficiency[i] >= 0.1 && in.thrust_efficiency[i] <= 2.0))
+      throw std::invalid_argument("MpcInput.thrust_efficiency[" + std::to_string(i) + "] must be in [0.1, 2] (got " +
+                                  std::to_string(in.thrust_efficiency[i]) + ")");
   requireFinite(in.joint_positions, "joint_positions");
   requireFinite(in.throttles, "throttles");
   const auto& g = in.geometry;

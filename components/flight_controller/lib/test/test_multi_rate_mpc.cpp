@@ -404,3 +404,45 @@ TEST(MultiRateMpc, OnTheGroundTheArmsWalkToThePostureAtTheGroundedRate) {
   ASSERT_TRUE(held.advance());
   EXPECT_LT((held.getOutput().joint_position_references - off).cwiseAbs().maxCoeff(), 1e-9);
 }
+
+// Jet 0 delivers half its core thrust (efficiency 0.5, from the thrust
+// estimator): the MPC must not plan more than half its thrust limit from it
+// and must give the others its share. With the efficiency left at 1 the same
+// measured thrust deficit is planned to be made up by jet 0 itself.
+TEST(MultiRateMpc, AJetThatLostThrustGetsASmallerShare) {
+  const auto jp = jets();
+  const PointMassSim sim = hoverSim(jp);
+  const double weight = sim.mass * sim.gravity;
+  ASSERT_GT(weight / 4.0, 0.5 * jp.thrust_max + 10.0) << "the test needs jet 0's share beyond its reduced limit";
+  auto plan = [&](double efficiency) {
+    MultiRateMpc mpc;
+    mpc.initialize(parameters());
+    MpcInput in = hoverInput(sim, sim.com);
+    in.thrust[0] *= 0.5;  // what jet 0 delivers now
+    in.thrust_efficiency[0] = efficiency;
+    mpc.setInput(in);
+    EXPECT_TRUE(mpc.advance()) << mpc.getOutput().message;
+    return mpc.getOutput();
+  };
+  const auto lost = plan(0.5);
+  const auto& end = lost.predicted.back().state;
+  EXPECT_LT(end[StateIndex::thrust + 0], 0.5 * jp.thrust_max + 1.0);
+  EXPECT_GT(end.segment<4>(StateIndex::thrust).sum(), 0.95 * weight) << "the others take over";
+  for (int j = 1; j < 4; ++j) EXPECT_GT(end[StateIndex::thrust + j], weight / 4.0 + 5.0) << "jet " << j;
+  const auto naive = plan(1.0);
+  EXPECT_GT(naive.predicted.back().state[StateIndex::thrust + 0], 0.5 * jp.thrust_max + 10.0)
+      << "without the efficiency the MPC counts on jet 0's lost thrust";
+}
+
+TEST(MultiRateMpc, RefusesAnImplausibleThrustEfficiency) {
+  MultiRateMpc mpc;
+  mpc.initialize(parameters());
+  MpcInput in = hoverInput(hoverSim(jets()), Eigen::Vector3d(0.0, 0.0, 1.6));
+  in.thrust_efficiency[3] = 0.0;
+  try {
+    mpc.setInput(in);
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("thrust_efficiency[3]"), std::string::npos) << e.what();
+  }
+}

@@ -1,7 +1,15 @@
-// Thrust estimator for the four jets: one 3-state UKF per jet,
-//   x = [T, T', b]   thrust [N], thrust rate [N/s], force-torque bias along the jet axis [N],
+// Thrust estimator for the four jets: one 4-state UKF per jet,
+//   x = [T, T', b, e]   core thrust [N], its rate [N/s], force-torque bias along
+//                       the jet axis [N], thrust efficiency e [-] (delivered / core),
 // with the jet_model second-order turbine model, driven by the commanded
 // throttle, as process model (jet_model::integrate on every sigma point).
+// The core thrust is what the turbine's speed says (the RPM fit); the
+// delivered thrust e T is what pushes the robot (the force-torque sensor).
+// e is 1 for a healthy jet; a damaged nozzle or mount (thrust lost with the
+// shaft at speed) lowers it. It moves by a slow random walk; a step (a sudden
+// loss) is caught by the efficiency reset: while the RPM is in use, force-torque
+// samples gated for efficiency_reset_window whose implied efficiencies
+// (z - b) / T agree within efficiency_reset_spread re-initialise e to their mean.
 // The jets share no state and no measurement, so the joint 12-state covariance
 // is block diagonal: four independent filters are exact and cheaper.
 //
@@ -13,16 +21,16 @@
 //   setRpm(j, sample)            turbine speed [kRPM]
 //   advance(now)                 predicts to now, fuses the newest unfused samples
 // Force-torque measurement: the sensor carries the turbine (mass m). The force
-// the turbine applies to the sensor is  f_s = T n_s + m R_ws' (g - a),  so
+// the turbine applies to the sensor is  f_s = e T n_s + m R_ws' (g - a),  so
 //   T_meas = n_s . (f_s - m R_ws' (g - a))   (a = 0 unless given and enabled)
-// and the model is T_meas = T + b + noise, noise std = force_std + ratio * T
+// and the model is T_meas = e T + b + noise, noise std = force_std + ratio * T
 // (vibration grows with thrust). A sample whose force exceeds the saturation
 // limit on any axis is flagged saturated and not used.
 // RPM measurement: thrustFromKrpm(rpm) = T + noise, the std is the fit slope
 // times the RPM noise plus the fit error. Missing RPM for longer than
 // rpm_timeout: model + force-torque only, health degraded.
-// Output (getOutput): per jet thrust, thrust rate, bias, their variances,
-// health with reason and counters.
+// Output (getOutput): per jet delivered thrust e T and its rate, bias,
+// efficiency, their variances (first order), health with reason and counters.
 #pragma once
 
 #include "ironflight/estimation/base_pose_ukf.hpp"  // EstimatorHealth
@@ -34,6 +42,8 @@
 #include <array>
 #include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace ironflight::estimation {
 
@@ -70,9 +80,18 @@ struct ThrustUkfParameters {
 
   double thrust_acceleration_noise_density = 20.0;  // [N/s^2/sqrt(Hz)] model error on T''
   double bias_random_walk = 0.02;                   // [N/sqrt(s)]
+  double efficiency_random_walk = 0.002;            // [1/sqrt(s)] slow wear; steps go through the reset
   double initial_thrust_std = 5.0;                  // [N]
   double initial_thrust_rate_std = 5.0;             // [N/s]
   double initial_bias_std = 3.0;                    // [N]
+  double initial_efficiency_std = 0.01;             // [-] a lit turbine starts healthy
+  // Efficiency reset (a thrust lost at once, shaft at speed).
+  double efficiency_reset_window = 0.1;      // [s] force-torque gated this long, RPM in use
+  double efficiency_reset_spread = 0.05;     // [-] implied efficiencies agree within this (max - min)
+  double efficiency_reset_std = 0.03;        // [-] efficiency std after a reset
+  double efficiency_min_thrust = 40.0;       // [N] core thrust below this says little about e
+  double efficiency_min = 0.2;               // [-] implied efficiencies outside [min, max] are
+  double efficiency_max = 1.2;               //     not a thrust loss (a broken sensor): no reset
   double force_gate_nis = 15.13;  // 99.99% chi-square(1)
   double rpm_gate_nis = 15.13;
   double rpm_timeout = 0.1;           // [s] -> degraded, model + force-torque only
@@ -92,15 +111,19 @@ struct JetCounters {
   long rpm_accepted = 0;
   long rpm_rejected = 0;  // non-finite or outside the fit's range
   long rpm_gated = 0;
+  long efficiency_resets = 0;
 };
 
 struct JetEstimate {
-  double thrust = 0.0;
-  double thrust_rate = 0.0;
+  double thrust = 0.0;       // [N] delivered, e T
+  double thrust_rate = 0.0;  // [N/s] e T'
   double bias = 0.0;
+  double efficiency = 1.0;   // [-] delivered / core thrust
+  double core_thrust = 0.0;  // [N] T, what the turbine speed says
   double thrust_variance = 0.0;
   double thrust_rate_variance = 0.0;
   double bias_variance = 0.0;
+  double efficiency_variance = 0.0;
   bool force_torque_saturated = false;  // the newest sample was saturated
   EstimatorHealth health = EstimatorHealth::kFailed;
   std::string reason = "not initialised";
@@ -114,7 +137,7 @@ struct ThrustEstimate {
 
 class ThrustUkf {
  public:
-  using Filter = UnscentedKalmanFilter<EuclideanSpace<3>>;
+  using Filter = UnscentedKalmanFilter<EuclideanSpace<4>>;
 
   // Jets start at idle thrust (thrust_min, zero rate) at time start_time.
   void initialize(const ThrustUkfParameters& parameters, double start_time = 0.0);
@@ -141,7 +164,10 @@ class ThrustUkf {
     std::optional<RpmSample> pending_rpm;
     double last_ft_used = 0.0;
     double last_rpm_used = 0.0;
+    // Gated force-torque samples since the last accepted one: (stamp, implied efficiency).
+    std::vector<std::pair<double, double>> gated_efficiencies;
   };
+  void considerEfficiencyReset(int j, double stamp, double thrust_measured);
   void checkJet(int jet) const;
   void fuse(int j);
   void publish(int j, double now);

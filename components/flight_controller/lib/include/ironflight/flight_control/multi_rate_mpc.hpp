@@ -13,6 +13,10 @@
 //   rpy                      base roll, pitch, yaw [rad], R = Rz(yaw) Ry(pitch) Rx(roll)
 //   angular_momentum         L about the CoM [kg m²/s]
 //   thrust, thrust_rate      per jet, from the thrust estimator [N], [N/s]
+//   thrust_efficiency        per jet, delivered / core thrust from the thrust
+//                            estimator (1 healthy): scales the jet model and
+//                            the thrust limits, so a jet that lost thrust gets
+//                            a smaller share of the wrench
 //   geometry                 jet positions r_i − c and axes a_i (unit), their
 //                            Jacobians w.r.t. the 8 arm joints, centroidal
 //                            inertia (world axes), total mass
@@ -68,6 +72,7 @@ struct MpcInput {
   Eigen::Vector3d angular_momentum = Eigen::Vector3d::Zero();
   JetVector thrust = JetVector::Zero();
   JetVector thrust_rate = JetVector::Zero();
+  JetVector thrust_efficiency = JetVector::Ones();
   JetGeometry geometry;
   JointVector joint_positions = JointVector::Zero();
   JetVector throttles = JetVector::Zero();
