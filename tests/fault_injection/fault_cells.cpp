@@ -35,7 +35,6 @@ struct Cell {
   EndState end;
   double observe;
   bool beyond_authority = false;  // Scenario::beyond_authority (airborne phases)
-  bool benign_on_ground = false;  // alpha ramp: the feet still carry the robot, nothing may fire
 };
 
 // Jets shut down on estimator, node and NaN problems (docs/safety.md: nobody
@@ -94,15 +93,14 @@ std::vector<Cell> cells() {
       // a command/thrust mismatch shuts the jets down within 1.5 s.
       {"stuck_throttle", "jet stuck throttle (jet 0)", plantFault("jet_0", "stuck_throttle"),
        {"thrust_mismatch[0]", "jet_fault[0]"}, 1.5, EndState::jets_off, 3.0},
-      // 30 % loss on one jet is inside the 40 % the thrust rule tolerates by design (docs/safety.md,
-      // known limits). On the ground (alpha ramp) it is benign: nothing may fire. Airborne, the left
-      // arm jet runs at ~86 % (203 N) and can deliver only 159 N after the loss: beyond that jet's
-      // authority (first written benign for every phase; the hover run drifted 1.39 m). The drift
-      // must be caught by the tether or attitude rules when the robot leaves the envelope.
-      {"thrust_loss", "thrust loss 30 % (jet 0)", plantFault("jet_0", "thrust_loss", 0.0, 0.3),
-       {"crane_distance", "altitude_ceiling", "orientation_error", "imu_estimate_disagreement", "rope_tension",
-        "thrust_mismatch[0]"},
-       4.0, EndState::safe, 4.0, true, true},
+      // 30 % loss on one jet with its shaft at speed (a damaged nozzle): the RPM still says
+      // full thrust, the force-torque sensor does not. Benign in every phase: the thrust
+      // estimator learns the jet's efficiency (0.7) and the MPC gives the other jets and the
+      // arms its share, so nothing may fire and the robot stays inside the envelope. (Airborne,
+      // the left arm jet runs at ~86 %, 203 N, and can deliver only 159 N after the loss:
+      // before the efficiency estimate the hover drifted 1.39 m and crane_distance fired.)
+      {"thrust_loss", "thrust loss 30 % (jet 0)", plantFault("jet_0", "thrust_loss", 0.0, 0.3), {}, 0.0,
+       EndState::flying, 4.0},
       // Hung controller: no heartbeat (0.5 s threshold, heartbeats at 10 Hz).
       {"fc_stall", "flight controller stall", nodeFault(FaultType::stall, "flight_controller"),
        {"node_heartbeat[/flight_controller]"}, 0.7, EndState::jets_off, 3.0},
@@ -181,13 +179,6 @@ std::vector<Scenario> matrix() {
       s.end = c.end;
       s.observe = c.observe;
       s.beyond_authority = c.beyond_authority;
-      if (c.benign_on_ground && phase == Phase::takeoff) {
-        s.expected_rules.clear();
-        s.max_latency = 0.0;
-        s.end = EndState::flying;
-        s.observe = 3.0;
-        s.beyond_authority = false;
-      }
       s.in_ctest = (phase == Phase::takeoff && inCtest(c.id)) || (phase == Phase::hover && inCtestHover(c.id)) ||
                    (phase == Phase::square && inCtestSquare(c.id));
       out.push_back(s);
