@@ -53,7 +53,7 @@ TEST(ClosedLoop, TakeoffClimbSquareHoverAndLandOnTheSimbodyPlant) {
   // (~0.005); attitude 2 deg: over eight runs on 2026-12-17 with the FT
   // samples fused (docs/estimator_components.md) 1.4-3.4 deg, the largest in
   // the square's last leg; runs were not bit-identical then (they are since:
-  // 1.57 deg in every run, docs/architecture.md "Lockstep"), so the goal
+  // 1.57 deg in every run, 1.49 since the thrust efficiency; docs/architecture.md "Lockstep"), so the goal
   // itself is asserted now (was 4, to absorb that spread).
   EXPECT_LT(f.com_mae.maxCoeff(), 0.02);
   EXPECT_LT(f.com_max_error, 0.05);
