@@ -32,7 +32,8 @@ Message decode(const bag::BagMessage& m) {
   Message out;
   if (!type.deserialize(&payload, &out)) {
     throw std::runtime_error("recording: cannot decode a message of " + m.topic + " at " +
-                             std::to_string(m.timestamp_ns) + " ns");
+                             std::to_string(m.timestamp_ns) + " ns (" + std::to_string(m.data.size()) +
+                             " bytes): recorded with an older version of its message type? Record the flight again");
   }
   return out;
 }
