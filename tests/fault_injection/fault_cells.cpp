@@ -155,11 +155,12 @@ bool inCtest(const std::string& id) {
 // a false alarm (nominal@square itself passed: build/bin/fault_matrix).
 bool inCtestSquare(const std::string& id) { return id == "stuck_throttle"; }
 
-// Hover cells in ctest: two (~23 s of simulated time each). The nominal hover
-// (no false alarm while the robot hangs still on its jets) and the stuck
+// Hover cells in ctest: three (~23 s of simulated time each). The nominal
+// hover (no false alarm while the robot hangs still on its jets), the stuck
 // throttle, whose frozen-ECU-report check exists for the hover, where the
-// command hardly moves.
-bool inCtestHover(const std::string& id) { return id == "nominal" || id == "stuck_throttle"; }
+// command hardly moves, and the thrust loss (flown around on the thrust
+// efficiency estimate, inside the envelope).
+bool inCtestHover(const std::string& id) { return id == "nominal" || id == "stuck_throttle" || id == "thrust_loss"; }
 
 }  // namespace
 
