@@ -42,6 +42,10 @@ if(TARGET ironflight_framework)
     SOURCES test/test_lockstep.cpp
     LIBS ironflight_framework ironflight_test_support
     LABEL integration TIMEOUT 120)
+  ironflight_add_test(test_lockstep_trace
+    SOURCES test/test_lockstep_trace.cpp
+    LIBS ironflight_framework ironflight_test_support
+    LABEL integration TIMEOUT 60)
   ironflight_add_test(test_msg_conversions
     SOURCES test/test_msg_conversions.cpp
     LIBS ironflight_framework)

@@ -126,12 +126,17 @@ bool Executor::runOne() {
     if (n.lockstep()) lock.try_lock();
     return lock;
   };
+  // The work is counted before it is taken (popped, or found due), not once
+  // it runs: another thread's lockstepAfterWork that saw the queue empty or
+  // the timer no longer due must then see it in flight.
   for (Node* n : nodes) {
     const auto node_lock = exclusive(*n);
     if (n->lockstep() && !node_lock.owns_lock()) continue;  // its other callback runs on another thread
-    while (auto e = n->queue().pop()) {
-      bool busy = false;
+    while (true) {
       const Node::WorkInFlight counted(*n);
+      auto e = n->queue().pop();
+      if (!e) break;
+      bool busy = false;
       any |= runExclusive(*e, &busy);
       if (busy) {  // another thread runs it: leave the new work for later
         n->queue().push(e);
@@ -144,8 +149,8 @@ bool Executor::runOne() {
     if (n->lockstep() && !node_lock.owns_lock()) continue;
     const auto entities = n->executables();  // keeps the snapshot alive while iterating
     for (const auto& e : *entities) {
-      if (!e->isDue()) continue;
       const Node::WorkInFlight counted(*n);
+      if (!e->isDue()) continue;
       any |= runExclusive(*e);
     }
   }

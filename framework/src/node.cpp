@@ -173,7 +173,9 @@ class SampleTrace {
       std::replace(name.begin(), name.end(), '/', '_');
       f = std::make_unique<std::ofstream>(dir_ + "/" + name + ".trace");
     }
-    *f << now << ' ' << kind << ' ' << topic << ' ' << tag << ' ' << std::hex << hash << std::dec << '\n';
+    // Flushed per line: a process that is killed (fault injection) or never
+    // destroys this singleton must not lose its last samples.
+    *f << now << ' ' << kind << ' ' << topic << ' ' << tag << ' ' << std::hex << hash << std::dec << std::endl;
   }
 
  private:
@@ -638,10 +640,15 @@ void Node::lockstepAfterWork() {
   if (!lockstep_ack_) return;
   const std::int64_t t = tick_to_ack_.load();
   if (t < 0) return;
-  if (work_in_flight_.load() > 0 || !queue_->empty()) return;  // running or queued work for this tick
+  // Queued or due work first, work in flight last: the executor counts work
+  // before it pops it or finds it due, so a callback taken between these
+  // checks is seen by the last one (the other order acked while a timer that
+  // had just started ran on another thread).
+  if (!queue_->empty()) return;  // queued work for this tick
   const auto entities = executables();
   for (const auto& e : *entities)
     if (e->isDue()) return;  // work left for this tick
+  if (work_in_flight_.load() > 0) return;  // running on another thread
   std::int64_t expected = t;
   if (!tick_to_ack_.compare_exchange_strong(expected, -1)) return;  // a newer tick came in
   ironflight_msgs::msg::Heartbeat ack;
