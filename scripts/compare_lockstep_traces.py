@@ -43,6 +43,14 @@ def read(path):
     return rows, acknowledges
 
 
+def by_topic(rows):
+    """Each (kind, topic)'s payload hashes, in trace order."""
+    groups = {}
+    for r in rows:
+        groups.setdefault((r[1], r[2]), []).append(r[4])
+    return groups
+
+
 def first_difference(a, b):
     for i, (x, y) in enumerate(zip(a, b)):
         if x != y:
@@ -59,13 +67,12 @@ def compare(path_a, path_b):
         if i is None:
             return True, "identical (%d samples compared)" % min(len(sa), len(sb))
         return False, "parts at sample %d: %s | %s" % (i + 1, " ".join(sa[i]), " ".join(sb[i]))
-    topics = sorted({(r[1], r[2]) for r in a} | {(r[1], r[2]) for r in b})
+    ga, gb = by_topic(a), by_topic(b)
     total = 0
-    for kind, topic in topics:
+    for kind, topic in sorted(set(ga) | set(gb)):
         if kind == "D" and topic == "/clock":  # re-sent ticks arrive as wall time has it
             continue
-        sa = [r[4] for r in a if r[1] == kind and r[2] == topic]
-        sb = [r[4] for r in b if r[1] == kind and r[2] == topic]
+        sa, sb = ga.get((kind, topic), []), gb.get((kind, topic), [])
         i = first_difference(sa, sb)
         if i is not None:
             return False, "%s %s parts at its sample %d" % (kind, topic, i + 1)
