@@ -24,6 +24,7 @@
 #include "ironflight/framework/data_path.hpp"
 #include "ironflight/framework/component_registry.hpp"
 #include "ironflight/framework/msg_conversions.hpp"
+#include "ironflight/jet_model/jet_model.hpp"
 #include "ironflight/qp/qp_io.hpp"
 
 namespace ironflight::flight_controller_node {
@@ -247,7 +248,8 @@ class FlightControllerNode : public LifecycleNode {
       // A jet that lost thrust (shaft at speed) gets a smaller share; an
       // estimate outside the plausible range is not trusted.
       const double e = thrust_->efficiency()[static_cast<size_t>(i)];
-      in.thrust_efficiency[i] = std::isfinite(e) && e > 0.0 ? std::clamp(e, 0.2, 1.2) : 1.0;
+      in.thrust_efficiency[i] = std::isfinite(e) && e > 0.0 ? std::clamp(e, jet_model::kThrustEfficiencyMin, jet_model::kThrustEfficiencyMax)
+                                                                 : 1.0;
       in.throttles[i] = applied_ ? applied_->throttle()[static_cast<size_t>(i)] : 0.0;
     }
     // The arms are position controlled: the MPC plans increments from the

@@ -50,9 +50,14 @@ void validate(const ThrustUkfParameters& p) {
   positive(p.efficiency_reset_spread, "efficiency_reset_spread");
   positive(p.efficiency_reset_std, "efficiency_reset_std");
   nonNegative(p.efficiency_min_thrust, "efficiency_min_thrust");
-  positive(p.efficiency_min, "efficiency_min");
-  if (!(std::isfinite(p.efficiency_max) && p.efficiency_max > p.efficiency_min))
-    fail("efficiency_max", "must be finite and > efficiency_min");
+  {
+    std::ostringstream range;  // jet_model's plausible efficiencies: what the flight controller accepts
+    range << "[" << jet_model::kThrustEfficiencyMin << ", " << jet_model::kThrustEfficiencyMax << "]";
+    if (!(p.efficiency_min >= jet_model::kThrustEfficiencyMin && p.efficiency_min < jet_model::kThrustEfficiencyMax))
+      fail("efficiency_min", "must be in " + range.str() + ", below its upper end");
+    if (!(p.efficiency_max > p.efficiency_min && p.efficiency_max <= jet_model::kThrustEfficiencyMax))
+      fail("efficiency_max", "must be in " + range.str() + ", above efficiency_min");
+  }
   positive(p.force_gate_nis, "force_gate_nis");
   positive(p.rpm_gate_nis, "rpm_gate_nis");
   positive(p.rpm_timeout, "rpm_timeout");

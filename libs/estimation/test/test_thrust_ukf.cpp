@@ -216,6 +216,15 @@ TEST(ThrustUkf, ValidatesInputsAndParameters) {
     EXPECT_NE(std::string(e.what()).find("jet 2"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("jet_axis_sensor"), std::string::npos) << e.what();
   }
+  // The reset range must lie within the efficiencies the flight controller accepts.
+  auto wide = thrustParametersFor(truth);
+  wide.efficiency_max = ironflight::jet_model::kThrustEfficiencyMax + 0.3;
+  try {
+    validate(wide);
+    FAIL() << "efficiency_max beyond the plausible range was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("efficiency_max"), std::string::npos) << e.what();
+  }
   ThrustUkf ukf;
   ukf.initialize(thrustParametersFor(truth));
   EXPECT_THROW(ukf.setThrottle(4, 10.0), std::out_of_range);

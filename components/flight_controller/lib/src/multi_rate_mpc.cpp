@@ -559,9 +559,13 @@ void MultiRateMpc::setInput(const MpcInput& in) {
   requireFinite(in.thrust, "thrust");
   requireFinite(in.thrust_rate, "thrust_rate");
   for (int i = 0; i < kNumJets; ++i)
-    if (!(in.thrust_efficiency[i] >= 0.1 && in.thrust_efficiency[i] <= 2.0))
-      throw std::invalid_argument("MpcInput.thrust_efficiency[" + std::to_string(i) + "] must be in [0.1, 2] (got " +
-                                  std::to_string(in.thrust_efficiency[i]) + ")");
+    if (!(in.thrust_efficiency[i] >= jet_model::kThrustEfficiencyMin &&
+          in.thrust_efficiency[i] <= jet_model::kThrustEfficiencyMax)) {
+      std::ostringstream s;
+      s << "MpcInput.thrust_efficiency[" << i << "] must be in [" << jet_model::kThrustEfficiencyMin << ", "
+        << jet_model::kThrustEfficiencyMax << "] (got " << in.thrust_efficiency[i] << ")";
+      throw std::invalid_argument(s.str());
+    }
   requireFinite(in.joint_positions, "joint_positions");
   requireFinite(in.throttles, "throttles");
   const auto& g = in.geometry;

@@ -438,11 +438,18 @@ TEST(MultiRateMpc, RefusesAnImplausibleThrustEfficiency) {
   MultiRateMpc mpc;
   mpc.initialize(parameters());
   MpcInput in = hoverInput(hoverSim(jets()), Eigen::Vector3d(0.0, 0.0, 1.6));
-  in.thrust_efficiency[3] = 0.0;
-  try {
-    mpc.setInput(in);
-    FAIL() << "no exception";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("thrust_efficiency[3]"), std::string::npos) << e.what();
+  for (double e : {0.0, jm::kThrustEfficiencyMin - 0.01, jm::kThrustEfficiencyMax + 0.01}) {
+    in.thrust_efficiency[3] = e;
+    try {
+      mpc.setInput(in);
+      FAIL() << "no exception for efficiency " << e;
+    } catch (const std::invalid_argument& ex) {
+      EXPECT_NE(std::string(ex.what()).find("thrust_efficiency[3]"), std::string::npos) << ex.what();
+    }
   }
+  // The ends of the plausible range are what the flight controller node clamps to.
+  in.thrust_efficiency[3] = jm::kThrustEfficiencyMin;
+  EXPECT_NO_THROW(mpc.setInput(in));
+  in.thrust_efficiency[3] = jm::kThrustEfficiencyMax;
+  EXPECT_NO_THROW(mpc.setInput(in));
 }

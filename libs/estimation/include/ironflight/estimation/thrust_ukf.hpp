@@ -90,8 +90,10 @@ struct ThrustUkfParameters {
   double efficiency_reset_spread = 0.05;     // [-] implied efficiencies agree within this (max - min)
   double efficiency_reset_std = 0.03;        // [-] efficiency std after a reset
   double efficiency_min_thrust = 40.0;       // [N] core thrust below this says little about e
-  double efficiency_min = 0.2;               // [-] implied efficiencies outside [min, max] are
-  double efficiency_max = 1.2;               //     not a thrust loss (a broken sensor): no reset
+  // [-] implied efficiencies outside [min, max] are not a thrust loss (a
+  // broken sensor): no reset. Within jet_model's plausible range.
+  double efficiency_min = jet_model::kThrustEfficiencyMin;
+  double efficiency_max = jet_model::kThrustEfficiencyMax;
   double force_gate_nis = 15.13;  // 99.99% chi-square(1)
   double rpm_gate_nis = 15.13;
   double rpm_timeout = 0.1;           // [s] -> degraded, model + force-torque only

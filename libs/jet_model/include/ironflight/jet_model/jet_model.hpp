@@ -15,6 +15,15 @@
 
 namespace ironflight::jet_model {
 
+// Thrust efficiency e = delivered / core thrust: what a damaged nozzle or
+// blade leaves of the thrust the shaft speed says (1 for a healthy jet).
+// Outside this range a measured e is not a loss a jet can have and still fly
+// but a broken sensor. One definition for its users: the thrust UKF resets e
+// only to values inside it, the flight controller clamps the estimate to it,
+// the MPC refuses anything outside it.
+inline constexpr double kThrustEfficiencyMin = 0.2;
+inline constexpr double kThrustEfficiencyMax = 1.2;
+
 struct JetModelParameters {
   double K_T = 0.0, K_TT = 0.0, K_D = 0.0, K_DD = 0.0, K_TD = 0.0;
   double B_U = 0.0, B_T = 0.0, B_D = 0.0, B_UU = 0.0, c = 0.0;
