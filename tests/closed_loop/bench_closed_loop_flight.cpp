@@ -5,11 +5,12 @@
 // components and sensor setup of launch_configs/takeoff_hover_short.yaml
 // (the same plant and estimator parameters; one process, no mission runner).
 //
-//   build/bin/bench_closed_loop_flight [--quick] [--profile T,H,C,S,L,HV,D,LD] [--help]
+//   build/bin/bench_closed_loop_flight [--quick] [--profile T,H,C,S,L,HV,D,LD] [--seed N] [--help]
 //     --quick   the short profile of test_closed_loop_takeoff instead (10 s ramp,
 //               0.5 m climb, 0.3 m square at 4 s per leg)
 //     --profile alpha ramp [s], climb height [m], climb [s], square side [m],
 //               square leg [s], hover [s], descent [s], landing ramp [s]
+//     --seed    plant noise seed (default: the launch config's)
 //
 // Prints `key: value` lines: com_mae_x_m, com_mae_y_m, com_mae_z_m (over climb,
 // square and hover), com_max_error_m, attitude_max_error_deg (true base vs
@@ -18,6 +19,7 @@
 // its ratio to the goal (0.02 m, 2 deg, 0.05 m), and the run's outcome.
 // About 5 minutes wall on the 2-core machine (98 s simulated).
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <sstream>
 #include <string>
@@ -28,6 +30,7 @@
 int main(int argc, char** argv) {
   namespace cl = ironflight::closed_loop;
   bool quick = false;
+  long seed = -1;  // -1: the launch config's plant seed
   std::vector<double> custom;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--quick")) {
@@ -48,14 +51,23 @@ int main(int argc, char** argv) {
                      custom.size());
         return 2;
       }
+    } else if (!std::strcmp(argv[i], "--seed") && i + 1 < argc) {
+      char* end = nullptr;
+      seed = std::strtol(argv[++i], &end, 10);
+      if (*end != '\0' || seed < 0) {
+        std::fprintf(stderr, "bench_closed_loop_flight: --seed takes a non-negative integer, got '%s'\n", argv[i]);
+        return 2;
+      }
     } else if (!std::strcmp(argv[i], "--help") || !std::strcmp(argv[i], "-h")) {
       std::printf(
-          "usage: bench_closed_loop_flight [--quick] [--profile T,H,C,S,L,HV,D,LD]\n"
+          "usage: bench_closed_loop_flight [--quick] [--profile T,H,C,S,L,HV,D,LD] [--seed N]\n"
           "Flies the default mission's flight profile (or, with --quick, the short one of\n"
           "test_closed_loop_takeoff) on the Simbody plant in lockstep and prints the\n"
           "tracking figures of issue 5 with their ratios to the goals.\n"
           "  --profile  alpha ramp [s], climb height [m], climb [s], square side [m],\n"
-          "             square leg [s], hover [s], descent [s], landing ramp [s]\n");
+          "             square leg [s], hover [s], descent [s], landing ramp [s]\n"
+          "  --seed     plant noise seed (default: the launch config's); flying several\n"
+          "             seeds shows how much a figure owes to one noise sequence\n");
       return 0;
     } else {
       std::fprintf(stderr, "bench_closed_loop_flight: unknown argument '%s' (try --help)\n", argv[i]);
@@ -81,12 +93,17 @@ int main(int argc, char** argv) {
       profile.landing = 5.0;
     }
     cl::applyProfile(config, profile);
+    if (seed >= 0)
+      for (auto& cc : config.components)
+        if (cc.type == "ironflight/Plant")
+          cc.parameters["seed"] = ironflight::framework::ParameterSource{YAML::Node(seed), "--seed", 0};
     const auto f = cl::fly(config, profile, std::chrono::seconds(1800), 5.0);
     if (!f.configured) {
       std::fprintf(stderr, "bench_closed_loop_flight: %s\n", f.error.c_str());
       return 1;
     }
     const double goal_mae = 0.02, goal_attitude = 2.0, goal_drift = 0.05;
+    if (seed >= 0) std::printf("seed: %ld\n", seed);
     std::printf("profile: %s\n", !custom.empty() ? "custom"
                                   : quick         ? "quick (test_closed_loop_takeoff)"
                                                   : "default mission (takeoff_square.yaml)");
