@@ -35,6 +35,7 @@ struct Cell {
   EndState end;
   double observe;
   bool beyond_authority = false;  // Scenario::beyond_authority (airborne phases)
+  std::vector<std::string> warnings{};  // Scenario::expected_warnings
 };
 
 // Jets shut down on estimator, node and NaN problems (docs/safety.md: nobody
@@ -96,11 +97,12 @@ std::vector<Cell> cells() {
       // 30 % loss on one jet with its shaft at speed (a damaged nozzle): the RPM still says
       // full thrust, the force-torque sensor does not. Benign in every phase: the thrust
       // estimator learns the jet's efficiency (0.7) and the MPC gives the other jets and the
-      // arms its share, so nothing may fire and the robot stays inside the envelope. (Airborne,
+      // arms its share, so no action may be taken and the robot stays inside the envelope. (Airborne,
       // the left arm jet runs at ~86 %, 203 N, and can deliver only 159 N after the loss:
       // before the efficiency estimate the hover drifted 1.39 m and crane_distance fired.)
+      // The supervisor warns the operator that jet 0 is damaged (thrust_efficiency_loss[0]).
       {"thrust_loss", "thrust loss 30 % (jet 0)", plantFault("jet_0", "thrust_loss", 0.0, 0.3), {}, 0.0,
-       EndState::flying, 4.0},
+       EndState::flying, 4.0, false, {"thrust_efficiency_loss[0]"}},
       // Hung controller: no heartbeat (0.5 s threshold, heartbeats at 10 Hz).
       {"fc_stall", "flight controller stall", nodeFault(FaultType::stall, "flight_controller"),
        {"node_heartbeat[/flight_controller]"}, 0.7, EndState::jets_off, 3.0},
@@ -180,6 +182,7 @@ std::vector<Scenario> matrix() {
       s.end = c.end;
       s.observe = c.observe;
       s.beyond_authority = c.beyond_authority;
+      s.expected_warnings = c.warnings;
       s.in_ctest = (phase == Phase::takeoff && inCtest(c.id)) || (phase == Phase::hover && inCtestHover(c.id)) ||
                    (phase == Phase::square && inCtestSquare(c.id));
       out.push_back(s);

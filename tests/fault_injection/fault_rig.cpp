@@ -17,6 +17,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <chrono>
@@ -134,7 +135,9 @@ struct Observer {
     event_sub = node.createSubscription<msg::SafetyEventPubSubType>(
         "/safety/events", q, [this](const msg::SafetyEvent& e) {
           std::lock_guard<std::mutex> lock(mutex);
-          if (e.header().frame_id() == "fired") fired.push_back({toSeconds(e.header().stamp()), e.rule()});
+          if (e.header().frame_id() != "fired") return;
+          fired.push_back({toSeconds(e.header().stamp()), e.rule()});
+          if (e.action() == Status::ACTION_WARN) warnings.push_back({toSeconds(e.header().stamp()), e.rule()});
         });
     telemetry_sub = node.createSubscription<msg::JetTelemetryPubSubType>(
         "/jets/telemetry", q, [this](const msg::JetTelemetry& m) {
@@ -190,9 +193,10 @@ struct Observer {
       if (s != Tel::STATE_IDLE && s != Tel::STATE_RUNNING) return false;
     return true;
   }
+  // A warning is advisory (the robot flies on): not an action.
   const StatusChange* firstAction() const {
     for (const auto& c : changes)
-      if (c.action != Status::ACTION_NONE) return &c;
+      if (c.action != Status::ACTION_NONE && c.action != Status::ACTION_WARN) return &c;
     return nullptr;
   }
   // The supervisor's first action, or jet control's own shutdown of all four
@@ -214,6 +218,7 @@ struct Observer {
   double last_status = -1.0;
   std::vector<StatusChange> changes;
   std::vector<std::pair<double, std::string>> fired;
+  std::vector<std::pair<double, std::string>> warnings;  // the warn-level ones
   std::array<std::uint8_t, 4> jet_state{};
   double telemetry_stamp = -1.0;
   double first_all_stop = -1.0;
@@ -588,6 +593,7 @@ Result runScenario(const Scenario& s, const RigOptions& options) {
   r.max_height = observer.max_height;
   r.max_tension = observer.max_tension;
   for (const auto& f : observer.fired) r.fired.push_back(f.second + "@" + fixed(f.first, 3));
+  for (const auto& w : observer.warnings) r.warnings.push_back(w.second + "@" + fixed(w.first, 3));
   if (fault_time < 0) {
     if (r.failures.empty()) r.failures.push_back("fault never scheduled");
     return r;
@@ -617,7 +623,8 @@ Result runScenario(const Scenario& s, const RigOptions& options) {
     r.end_state = "jets off";
   } else if (landing) {
     r.end_state = "landing";
-  } else if (observer.action == Status::ACTION_NONE && response < 0 && observer.allLit()) {
+  } else if ((observer.action == Status::ACTION_NONE || observer.action == Status::ACTION_WARN) && response < 0 &&
+             observer.allLit()) {
     r.end_state = "flying";
   } else {
     std::ostringstream o;
@@ -642,6 +649,20 @@ Result runScenario(const Scenario& s, const RigOptions& options) {
     if (!match) r.failures.push_back("fired " + r.response + ", expected " + joined(s.expected_rules, " or "));
     if (r.latency > s.max_latency + 1e-9)
       r.failures.push_back("latency " + fixed(r.latency, 3) + " s > " + fixed(s.max_latency, 3) + " s");
+  }
+  // Warnings: the expected ones after the fault, no others.
+  for (const auto& e : s.expected_warnings) {
+    bool seen = false;
+    for (const auto& w : observer.warnings) seen = seen || (w.first >= fault_time && ruleMatches(w.second, e));
+    if (!seen) r.failures.push_back("expected warning " + e + " did not fire");
+  }
+  for (const auto& w : observer.warnings) {
+    bool expected = false;
+    for (const auto& e : s.expected_warnings) expected = expected || ruleMatches(w.second, e);
+    if (w.first < fault_time)
+      r.failures.push_back("false alarm before the fault: warning " + w.second + " at t=" + fixed(w.first, 3));
+    else if (!expected && (response < 0 || w.first < response))  // after the response: beside the point
+      r.failures.push_back("unexpected warning " + w.second + " at t=" + fixed(w.first, 3));
   }
   const bool end_ok = s.end == EndState::jets_off ? r.end_state == "jets off"
                       : s.end == EndState::safe   ? (r.end_state == "jets off" || r.end_state == "landing")
@@ -705,6 +726,7 @@ std::string serialize(const Result& r) {
   o << "ran=" << r.ran << "\nnot_run=" << escape(r.not_run) << "\npass=" << r.pass << "\n";
   for (const auto& f : r.failures) o << "failure=" << escape(f) << "\n";
   for (const auto& f : r.fired) o << "fired=" << escape(f) << "\n";
+  for (const auto& w : r.warnings) o << "warning=" << escape(w) << "\n";
   for (const auto& a : r.approaches)
     o << "approach=" << escape(a.rule) << "\t" << a.peak << "\t" << a.peak_time << "\t" << a.threshold << "\n";
   o << "phase_start=" << r.phase_start << "\nfault_time=" << r.fault_time << "\nresponse=" << escape(r.response)
@@ -728,6 +750,7 @@ bool deserialize(const std::string& text, Result& r) {
     else if (k == "pass") r.pass = v == "1";
     else if (k == "failure") r.failures.push_back(v);
     else if (k == "fired") r.fired.push_back(v);
+    else if (k == "warning") r.warnings.push_back(v);
     else if (k == "approach") {
       std::istringstream f(v);
       Result::Approach a;
@@ -905,12 +928,19 @@ std::string tableRow(const Result& r, const Scenario& s) {
   std::string expected = s.expected_rules.empty() ? "none" : joined(s.expected_rules, " / ");
   if (s.spec.type != FaultType::none && !s.expected_rules.empty())
     expected += " <= " + fixed(s.max_latency, 2) + " s";
+  if (!s.expected_warnings.empty()) expected += "; warns " + joined(s.expected_warnings, ", ");
   o << "| " << s.fault << " | " << toString(s.phase) << " | " << expected << " | ";
   if (!r.ran) {
     o << "- | - | - | " << (r.not_run.empty() ? "FAIL: " + joined(r.failures, "; ") : r.not_run) << " |";
     return o.str();
   }
-  o << (r.response.empty() ? "none" : r.response + " (" + r.response_action + ")") << " | "
+  std::vector<std::string> warned;  // rule names, once each
+  for (const auto& w : r.warnings) {
+    const std::string rule = w.substr(0, w.rfind('@'));
+    if (std::find(warned.begin(), warned.end(), rule) == warned.end()) warned.push_back(rule);
+  }
+  o << (r.response.empty() ? "none" : r.response + " (" + r.response_action + ")")
+    << (warned.empty() ? "" : "; warned " + joined(warned, ", ")) << " | "
     << (r.latency >= 0 || r.response.size() ? fixed(r.latency, 3) : "-") << " | " << r.end_state << " | "
     << (r.pass ? "pass" : "FAIL: " + joined(r.failures, "; ")) << " |";
   return o.str();

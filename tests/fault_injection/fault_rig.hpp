@@ -79,6 +79,10 @@ struct Scenario {
   // name one of these rules (a name without [..] matches every instance).
   // Empty: benign, nothing may fire in the whole observation.
   std::vector<std::string> expected_rules;
+  // Warn-level rules (advisory: the robot flies on, they are not a response)
+  // that must fire after the fault and within the observation; any other
+  // warning before the first response fails the cell, as does one before the fault.
+  std::vector<std::string> expected_warnings;
   double max_latency = 0.0;  // [s] simulated, fault start -> first response
   EndState end = EndState::jets_off;
   double observe = 3.0;  // [s] simulated after the fault start at most
@@ -110,6 +114,7 @@ struct Result {
   std::string response_action;  // "jets_shutdown", "land", ..., "" = none
   double latency = -1.0;      // [s] simulated
   std::vector<std::string> fired;  // every rule that fired (from /safety/events), in order
+  std::vector<std::string> warnings;  // the warn-level ones among them ("rule@time")
   std::string end_state;      // observed: "jets off", "landing", "flying", or what was seen
   double max_horizontal = 0.0, max_height = 0.0;  // ground-truth base, from the phase start [m]
   double left_envelope = -1.0;  // [s] simulated, the base first outside the tether envelope (-1: never)

@@ -8,6 +8,7 @@ imu_to_base: [1.0, 0.0, 0.0, 0.0]   # w, x, y, z: the base frame in the IMU fram
 imu_disagreement_tilt_only: true
 thrust_mismatch_sigma: 2.0
 thrust_settle_time: 2.5
+thrust_efficiency_min_thrust: 40.0   # [N] thrust_efficiency_loss looks only at jets delivering this much
 estimator_degraded_timeout: 1.0   # [s] DEGRADED (no position aiding) longer than this -> estimator_unhealthy
 critical_nodes: [base_estimator, thrust_estimator, flight_controller, jet_control]
 log_capacity: 10000
@@ -22,6 +23,7 @@ rules:
   estimator_unhealthy:       {enabled: true, debounce: 0.1, action: jets_shutdown}
   imu_estimate_disagreement: {enabled: true, threshold: 0.17, clear_threshold: 0.12, debounce: 0.2, action: land}
   thrust_mismatch:           {enabled: true, threshold: 0.6, clear_threshold: 0.4, debounce: 0.5, action: jets_shutdown}
+  thrust_efficiency_loss:    {enabled: true, threshold: 0.15, clear_threshold: 0.1, debounce: 0.5, action: warn}
   jet_fault:                 {enabled: true, debounce: 0.0, action: jets_shutdown}
   node_inactive:             {enabled: true, debounce: 0.2, action: jets_shutdown}
   node_heartbeat:            {enabled: true, threshold: 0.5, clear_threshold: 0.25, debounce: 0.0, action: jets_shutdown}

@@ -84,7 +84,8 @@ SafetyParameters safetyParametersFromYaml(const YAML::Node& root, const std::str
   SafetyParameters p;
   if (!root || root.IsNull()) return p;
   r.onlyKeys(root, "", {"crane_axis_xy", "imu_to_base", "imu_disagreement_tilt_only", "thrust_mismatch_sigma",
-                        "thrust_settle_time", "estimator_degraded_timeout", "critical_nodes", "log_capacity",
+                        "thrust_settle_time", "thrust_efficiency_min_thrust", "estimator_degraded_timeout",
+                        "critical_nodes", "log_capacity",
                         "rules"});
   if (root["crane_axis_xy"]) {
     const auto v = r.numbers(root, "crane_axis_xy", 2);
@@ -98,6 +99,8 @@ SafetyParameters safetyParametersFromYaml(const YAML::Node& root, const std::str
          "true or false");
   r.read(root, "thrust_mismatch_sigma", "thrust_mismatch_sigma", p.thrust_mismatch_sigma, "a number");
   r.read(root, "thrust_settle_time", "thrust_settle_time", p.thrust_settle_time, "a number [s]");
+  r.read(root, "thrust_efficiency_min_thrust", "thrust_efficiency_min_thrust", p.thrust_efficiency_min_thrust,
+         "a number [N]");
   r.read(root, "estimator_degraded_timeout", "estimator_degraded_timeout", p.estimator_degraded_timeout,
          "a number [s]");
   r.read(root, "critical_nodes", "critical_nodes", p.critical_nodes, "a list of node names");
@@ -105,7 +108,8 @@ SafetyParameters safetyParametersFromYaml(const YAML::Node& root, const std::str
   if (const YAML::Node rules = root["rules"]) {
     r.onlyKeys(rules, "rules",
                {"orientation_error", "altitude_ceiling", "crane_distance", "rope_tension", "estimator_stale",
-                "estimator_unhealthy", "imu_estimate_disagreement", "thrust_mismatch", "jet_fault", "node_inactive",
+                "estimator_unhealthy", "imu_estimate_disagreement", "thrust_mismatch", "thrust_efficiency_loss", "jet_fault",
+                "node_inactive",
                 "node_heartbeat", "non_finite_input", "emergency_stop"});
     r.readRule(rules, "orientation_error", p.orientation_error);
     r.readRule(rules, "altitude_ceiling", p.altitude_ceiling);
@@ -115,6 +119,7 @@ SafetyParameters safetyParametersFromYaml(const YAML::Node& root, const std::str
     r.readRule(rules, "estimator_unhealthy", p.estimator_unhealthy);
     r.readRule(rules, "imu_estimate_disagreement", p.imu_estimate_disagreement);
     r.readRule(rules, "thrust_mismatch", p.thrust_mismatch);
+    r.readRule(rules, "thrust_efficiency_loss", p.thrust_efficiency_loss);
     r.readRule(rules, "jet_fault", p.jet_fault);
     r.readRule(rules, "node_inactive", p.node_inactive);
     r.readRule(rules, "node_heartbeat", p.node_heartbeat);

@@ -60,10 +60,12 @@ void SafetySnapshot::setJetTelemetry(std::size_t jet, double commanded_throttle,
   j.state = state;
   j.telemetry_stamp = stamp;
 }
-void SafetySnapshot::setThrustEstimate(std::size_t jet, double thrust, double variance, double stamp) {
+void SafetySnapshot::setThrustEstimate(std::size_t jet, double thrust, double variance, double efficiency,
+                                       double stamp) {
   JetInput& j = jets.at(jet);
   j.thrust_estimate = thrust;
   j.thrust_variance = variance;
+  j.thrust_efficiency = efficiency;
   j.estimate_stamp = stamp;
 }
 void SafetySnapshot::setJetCommand(std::size_t jet, bool stop_commanded, double stamp) {
@@ -153,6 +155,11 @@ void validate(const SafetyParameters& p, bool check_jet_model) {
     fail("thrust_mismatch_sigma", "must be finite and >= 0");
   if (!std::isfinite(p.thrust_settle_time) || p.thrust_settle_time < 0.0)
     fail("thrust_settle_time", "must be finite and >= 0");
+  validateRule(p.thrust_efficiency_loss, "thrust_efficiency_loss");
+  if (p.thrust_efficiency_loss.threshold <= 0.0 || p.thrust_efficiency_loss.threshold >= 1.0)
+    fail("thrust_efficiency_loss.threshold", "must be in (0, 1) (efficiency loss 1 - e)");
+  if (!std::isfinite(p.thrust_efficiency_min_thrust) || p.thrust_efficiency_min_thrust < 0.0)
+    fail("thrust_efficiency_min_thrust", "must be finite and >= 0 N");
   if (check_jet_model && p.thrust_mismatch.enabled) {
     try {
       jet_model::validate(p.jet_model);
@@ -209,6 +216,8 @@ void SafetyMonitor::initialize(const SafetyParameters& parameters) {
   addRule("imu_estimate_disagreement", p_.imu_estimate_disagreement);
   for (std::size_t i = 0; i < kJetCount; ++i)
     addRule("thrust_mismatch[" + std::to_string(i) + "]", p_.thrust_mismatch);
+  for (std::size_t i = 0; i < kJetCount; ++i)
+    addRule("thrust_efficiency_loss[" + std::to_string(i) + "]", p_.thrust_efficiency_loss);
   for (std::size_t i = 0; i < kJetCount; ++i) addRule("jet_fault[" + std::to_string(i) + "]", p_.jet_fault);
   for (const auto& n : p_.critical_nodes) addRule("node_inactive[" + n + "]", p_.node_inactive);
   for (const auto& n : p_.critical_nodes) addRule("node_heartbeat[" + n + "]", p_.node_heartbeat);
@@ -373,6 +382,7 @@ const SafetyDecision& SafetyMonitor::evaluate(const SafetySnapshot& s, double no
     if (fc.received(j.estimate_stamp, prefix + "estimate_stamp")) {
       fc.check(j.thrust_estimate, prefix + "thrust_estimate");
       fc.check(j.thrust_variance, prefix + "thrust_variance");
+      fc.check(j.thrust_efficiency, prefix + "thrust_efficiency");
     }
     fc.received(j.command_stamp, prefix + "command_stamp");
     jet_ok[i] = fc.bad.size() == mark && j.telemetry_stamp != kNever && j.estimate_stamp != kNever;
@@ -462,6 +472,15 @@ const SafetyDecision& SafetyMonitor::evaluate(const SafetySnapshot& s, double no
                " %, estimated " + std::to_string(j.thrust_estimate) + " N";
     }
     next(value(available, deficit, detail));
+  }
+  for (std::size_t i = 0; i < kJetCount; ++i) {
+    const JetInput& j = s.jets[i];
+    const bool lit = j.state == TurbineState::idle || j.state == TurbineState::running;
+    const bool available = lit && jet_ok[i] && j.thrust_estimate >= p_.thrust_efficiency_min_thrust;
+    next(value(available, 1.0 - j.thrust_efficiency,
+               available ? "efficiency " + std::to_string(j.thrust_efficiency) + " at " +
+                               std::to_string(j.thrust_estimate) + " N"
+                         : std::string()));
   }
   for (std::size_t i = 0; i < kJetCount; ++i) {
     const JetInput& j = s.jets[i];

@@ -53,7 +53,7 @@ struct Scene {
     const double thrust = jm::steadyStateThrust(p.jet_model, kThrottle);
     for (std::size_t i = 0; i < kJetCount; ++i) {
       s.setJetTelemetry(i, kThrottle, 90.0, TurbineState::running, now);
-      s.setThrustEstimate(i, thrust, 4.0, now);
+      s.setThrustEstimate(i, thrust, 4.0, 1.0, now);
     }
     s.setRopeTension(80.0, now);
     for (const auto& n : p.critical_nodes) {
@@ -212,9 +212,41 @@ TEST(SafetyRules, ThrustMismatch) {
                        [jet](SafetySnapshot& s, double now, double deficit) {
                          const auto model = nominalParameters().jet_model;
                          const double expected = jm::steadyStateThrust(model, kThrottle);
-                         s.setThrustEstimate(jet, expected * (1.0 - deficit), 0.0, now);
+                         s.setThrustEstimate(jet, expected * (1.0 - deficit), 0.0, 1.0, now);
                        });
   }
+}
+
+TEST(SafetyRules, ThrustEfficiencyLoss) {
+  for (std::size_t jet = 1; jet < kJetCount; jet += 2) {
+    checkThresholdRule(&SafetyParameters::thrust_efficiency_loss,
+                       "thrust_efficiency_loss[" + std::to_string(jet) + "]",
+                       [jet](SafetySnapshot& s, double, double loss) { s.jets[jet].thrust_efficiency = 1.0 - loss; });
+  }
+}
+
+TEST(SafetyRules, ThrustEfficiencyLossOnlyWarnsAndLooksOnlyAtAJetThatPushes) {
+  Scene damaged;  // 30 % thrust loss on jet 0, flown around by the controller
+  damaged.tweak = [](SafetySnapshot& s, double) { s.jets[0].thrust_efficiency = 0.7; };
+  EXPECT_EQ(damaged.run(damaged.p.thrust_efficiency_loss.debounce + 0.1), Action::warn);
+  EXPECT_EQ(damaged.monitor.decision().rule, "thrust_efficiency_loss[0]");
+  damaged.tweak = nullptr;  // the estimate recovers (e.g. a sensor glitch): a warning clears by itself
+  EXPECT_EQ(damaged.run(0.1), Action::none);
+
+  Scene idle;  // an idle jet's efficiency is barely observable: not judged
+  const double idle_thrust = jm::steadyStateThrust(idle.p.jet_model, 0.0);
+  ASSERT_LT(idle_thrust, idle.p.thrust_efficiency_min_thrust);
+  idle.tweak = [&](SafetySnapshot& s, double now) {
+    s.setJetTelemetry(2, 0.0, 35.0, TurbineState::idle, now);
+    s.setThrustEstimate(2, idle_thrust, 4.0, 0.5, now);
+  };
+  EXPECT_EQ(idle.run(2.0), Action::none);
+  EXPECT_FALSE(idle.monitor.rule("thrust_efficiency_loss[2]")->available);
+
+  Scene garbage;  // a non-finite efficiency is a bad input, not a loss
+  garbage.tweak = [](SafetySnapshot& s, double) { s.jets[1].thrust_efficiency = std::nan(""); };
+  EXPECT_EQ(garbage.run(0.2), garbage.p.non_finite_input.action);
+  EXPECT_EQ(garbage.monitor.decision().rule, "non_finite_input");
 }
 
 TEST(SafetyRules, NodeHeartbeatTimeout) {
@@ -252,7 +284,7 @@ TEST(SafetyRules, ThrustMismatchDetectsFlameoutAtIdleAndRespectsVariance) {
   Scene flameout;
   flameout.tweak = [](SafetySnapshot& s, double now) {
     s.setJetTelemetry(2, 0.0, 20.0, TurbineState::idle, now);  // idle: still expected to push thrust_min
-    s.setThrustEstimate(2, 0.0, 0.25, now);
+    s.setThrustEstimate(2, 0.0, 0.25, 1.0, now);
   };
   EXPECT_EQ(flameout.run(1.5), Action::jets_shutdown);
   EXPECT_EQ(flameout.monitor.decision().rule, "thrust_mismatch[2]");
@@ -260,14 +292,14 @@ TEST(SafetyRules, ThrustMismatchDetectsFlameoutAtIdleAndRespectsVariance) {
   Scene uncertain;  // same low estimate, but the estimator is not sure at all
   uncertain.tweak = [&](SafetySnapshot& s, double now) {
     const double expected = jm::steadyStateThrust(model, kThrottle);
-    s.setThrustEstimate(1, 0.2 * expected, std::pow(0.5 * expected, 2), now);
+    s.setThrustEstimate(1, 0.2 * expected, std::pow(0.5 * expected, 2), 1.0, now);
   };
   EXPECT_EQ(uncertain.run(3.0), Action::none);
 
   Scene off;  // a jet that is not commanded to run is not checked
   off.tweak = [](SafetySnapshot& s, double now) {
     s.setJetTelemetry(0, kThrottle, 0.0, TurbineState::shutting_down, now);
-    s.setThrustEstimate(0, 0.0, 0.0, now);
+    s.setThrustEstimate(0, 0.0, 0.0, 1.0, now);
   };
   EXPECT_EQ(off.run(3.0), Action::none);
   EXPECT_FALSE(off.monitor.rule("thrust_mismatch[0]")->available);
@@ -279,7 +311,7 @@ TEST(SafetyRules, ThrustMismatchExpectsOnlyASettledCommand) {
   double command = 10.0;
   sc.tweak = [&](SafetySnapshot& s, double now) {
     s.setJetTelemetry(0, command, 60.0, TurbineState::running, now);
-    s.setThrustEstimate(0, jm::steadyStateThrust(model, 10.0), 0.0, now);  // never follows the step
+    s.setThrustEstimate(0, jm::steadyStateThrust(model, 10.0), 0.0, 1.0, now);  // never follows the step
   };
   sc.run(3.0);
   command = 90.0;
@@ -293,7 +325,7 @@ TEST(SafetyRules, ThrustMismatchExpectsOnlyASettledCommand) {
   command = 90.0;
   down.tweak = [&](SafetySnapshot& s, double now) {
     s.setJetTelemetry(0, command, 60.0, TurbineState::running, now);
-    s.setThrustEstimate(0, jm::steadyStateThrust(model, 90.0), 0.0, now);
+    s.setThrustEstimate(0, jm::steadyStateThrust(model, 90.0), 0.0, 1.0, now);
   };
   down.run(3.0);
   command = 10.0;

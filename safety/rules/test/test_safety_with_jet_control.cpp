@@ -127,7 +127,7 @@ struct Bench {
         turbines[i].step(0.01, out.jets[i].command, out.jets[i].throttle);
         snapshot.setJetTelemetry(i, out.jets[i].throttle, turbines[i].krpm,
                                  static_cast<sf::TurbineState>(out.jets[i].state), now);
-        snapshot.setThrustEstimate(i, turbines[i].x.thrust, 4.0, now);  // estimator with 2 N sigma
+        snapshot.setThrustEstimate(i, turbines[i].x.thrust, 4.0, 1.0, now);  // estimator with 2 N sigma
       }
       now += 0.01;
       if (corrupt) corrupt(snapshot, now);
@@ -190,7 +190,7 @@ TEST(SafetyWithJetControl, ThrustLossWithHealthyRpmIsCaughtByThrustMismatch) {
   b.run(8.0, [](double) { return 0.0; });
   b.run(5.0, [](double) { return 60.0; });
   const double t0 = b.now;
-  b.corrupt = [](sf::SafetySnapshot& s, double now) { s.setThrustEstimate(3, 5.0, 4.0, now); };
+  b.corrupt = [](sf::SafetySnapshot& s, double now) { s.setThrustEstimate(3, 5.0, 4.0, 1.0, now); };
   double t_decision = -1.0;
   for (int k = 0; k < 300 && t_decision < 0; ++k) {
     b.run(0.01, [](double) { return 60.0; });

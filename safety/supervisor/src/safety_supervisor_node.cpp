@@ -212,7 +212,7 @@ class SafetySupervisorNode : public LifecycleNode {
           std::lock_guard<std::mutex> lock(mutex_);
           const double t = toSeconds(m.header().stamp());
           for (std::size_t i = 0; i < safety::kJetCount; ++i)
-            snapshot_.setThrustEstimate(i, m.thrust()[i], m.thrust_variance()[i], t);
+            snapshot_.setThrustEstimate(i, m.thrust()[i], m.thrust_variance()[i], m.efficiency()[i], t);
         });
     reference_sub_ = createSubscription<msg::FlightReferencePubSubType>(
         "/flight/reference", reliable, [this](const msg::FlightReference& m) {

@@ -224,6 +224,7 @@ class Harness {
       tm.rpm()[i] = 1000.0 * ironflight::jet_model::krpmFromThrust(jets, thrust_n);
       te.thrust()[i] = thrust_n;
       te.thrust_variance()[i] = 4.0;
+      te.efficiency()[i] = 1.0;  // healthy jets (0, the message default, is a 100 % loss)
     }
     telemetry->publish(tm);
     thrust->publish(te);

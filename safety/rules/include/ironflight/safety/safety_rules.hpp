@@ -103,6 +103,7 @@ struct JetInput {
   // From the thrust estimator.
   double thrust_estimate = 0.0;     // [N]
   double thrust_variance = 0.0;     // [N^2]
+  double thrust_efficiency = 1.0;   // [-] delivered / core thrust (the estimator's; 1 healthy)
   double estimate_stamp = kNever;
   // From jet control's command (/jets/command): it commands this turbine to stop.
   bool stop_commanded = false;
@@ -133,7 +134,7 @@ struct SafetySnapshot {
   void setReference(const Eigen::Vector3d& position, const Eigen::Quaterniond& attitude, double stamp);
   void setJetTelemetry(std::size_t jet, double commanded_throttle, double krpm, TurbineState state,
                        double stamp);
-  void setThrustEstimate(std::size_t jet, double thrust, double variance, double stamp);
+  void setThrustEstimate(std::size_t jet, double thrust, double variance, double efficiency, double stamp);
   void setJetCommand(std::size_t jet, bool stop_commanded, double stamp);
   // Estimator health from its health topic: healthy (OK or DEGRADED) and degraded (DEGRADED).
   void setEstimatorHealth(bool healthy, bool degraded);
@@ -193,6 +194,14 @@ struct SafetyParameters {
   ThresholdRuleParameters thrust_mismatch{true, 0.6, 0.4, 0.5, Action::jets_shutdown};
   double thrust_mismatch_sigma = 2.0;     // k: the estimate's variance gives it the benefit of the doubt
   double thrust_settle_time = 2.5;        // [s]
+  // Per jet, efficiency loss 1 - e (e = delivered / core thrust, from the
+  // thrust estimator) while the jet is lit and delivers at least
+  // thrust_efficiency_min_thrust. The flight controller flies a partial loss
+  // around (it gives that jet a smaller share), so this only warns: the
+  // operator learns the jet is damaged and the margin smaller. A jet that
+  // cannot carry its share shows up in the tracking rules.
+  ThresholdRuleParameters thrust_efficiency_loss{true, 0.15, 0.10, 0.5, Action::warn};
+  double thrust_efficiency_min_thrust = 40.0;  // [N] below, e says little (as the estimator's reset)
   jet_model::JetModelParameters jet_model;  // loaded from models/<robot>/jets.yaml by the node
   // Per jet: the ECU reports the turbine in fault, or jet control commands a
   // lit turbine to stop while the supervisor has not decided jets_shutdown.
@@ -220,6 +229,7 @@ void validate(const SafetyParameters& p, bool check_jet_model = true);
 //   imu_disagreement_tilt_only: true
 //   thrust_mismatch_sigma: 2.0
 //   thrust_settle_time: 2.5
+//   thrust_efficiency_min_thrust: 40.0
 //   estimator_degraded_timeout: 1.0
 //   critical_nodes: [base_estimator, ...]
 //   log_capacity: 10000
