@@ -44,7 +44,7 @@ com_integral_limit: 2.0
 rpy_integral_limit: 0.3
 fallback_max_duration: 0.1
 max_abs_pitch: 1.2
-hold_joints_below_alpha: 0.9
+grounded_below_alpha: 0.3   # as the default mpc.yaml (docs/flight_controller.md, "Landing, second look")
 grounded_posture_rate: 0.1   # [rad/s] as the default mpc.yaml: grounded, the arms walk to the posture
 qp:
   max_iterations: 50

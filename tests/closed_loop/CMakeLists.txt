@@ -20,6 +20,13 @@ ironflight_add_test(test_closed_loop_takeoff
   LIBS ironflight_closed_loop_flight
   LABEL integration TIMEOUT 700)
 
+# The landing with a 15 s alpha ramp (~2 min alone): tipped over before the
+# grounded threshold went to 0.3.
+ironflight_add_test(test_closed_loop_slow_landing
+  SOURCES test_closed_loop_slow_landing.cpp
+  LIBS ironflight_closed_loop_flight
+  LABEL integration TIMEOUT 700)
+
 # Issue 7's real-URDF variant (launch_configs/takeoff_hover_real_urdf.yaml):
 # take-off and hover of the real iRonCub-Mk3 model; skipped when
 # ../shared/models/ironcub-mk3 is absent (~2.5 min alone).

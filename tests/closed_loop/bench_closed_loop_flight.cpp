@@ -115,6 +115,7 @@ int main(int argc, char** argv) {
     std::printf("com_max_error_m: %.4f\n", f.com_max_error);
     std::printf("attitude_max_error_deg: %.3f\n", f.attitude_max_error_deg);
     std::printf("attitude_max_error_ratio_to_goal: %.3f\n", f.attitude_max_error_deg / goal_attitude);
+    std::printf("attitude_max_error_at_s: %.3f\n", f.attitude_max_error_time);
     std::printf("takeoff_drift_m: %.4f\n", f.takeoff_drift);
     std::printf("takeoff_drift_ratio_to_goal: %.3f\n", f.takeoff_drift / goal_drift);
     std::printf("max_base_position_estimate_error_m: %.4f\n", f.max_base_position_error);

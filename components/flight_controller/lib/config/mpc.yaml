@@ -37,7 +37,7 @@ com_integral_limit: 2.0
 rpy_integral_limit: 0.3
 fallback_max_duration: 0.1   # [s]
 max_abs_pitch: 1.2           # [rad]
-hold_joints_below_alpha: 0.9  # the MPC does not move the arms while alpha is below this (feet on the ground); 0 = never
+grounded_below_alpha: 0.3    # nodes with alpha below this are grounded (the feet carry most of the weight): arms walk to the posture, no CoM xy cost; 0 = never
 grounded_posture_rate: 0.1    # [rad/s] there the arms walk to the posture (jets vertical) instead of staying where the flight left them; 0 = hold still
 qp:
   max_iterations: 50

@@ -127,8 +127,8 @@ void validate(const MpcParameters& p) {
   nonNegative("fallback_max_duration", p.fallback_max_duration);
   if (!(p.max_abs_pitch > 0.0 && p.max_abs_pitch < 1.5))
     bad("max_abs_pitch", "must be in (0, 1.5) rad: the RPY map is singular at ±pi/2", p.max_abs_pitch);
-  if (!(p.hold_joints_below_alpha >= 0.0 && p.hold_joints_below_alpha <= 1.0))
-    bad("hold_joints_below_alpha", "must be in [0, 1]", p.hold_joints_below_alpha);
+  if (!(p.grounded_below_alpha >= 0.0 && p.grounded_below_alpha <= 1.0))
+    bad("grounded_below_alpha", "must be in [0, 1]", p.grounded_below_alpha);
   if (!(p.grounded_posture_rate >= 0.0 && std::isfinite(p.grounded_posture_rate)))
     bad("grounded_posture_rate", "must be >= 0 [rad/s]", p.grounded_posture_rate);
   if (p.qp.max_iterations < 1) bad("qp.max_iterations", "must be >= 1", p.qp.max_iterations);
@@ -259,7 +259,7 @@ MpcParameters loadMpcParameters(const std::string& yaml_file) {
            {"rpy_integral_limit", v3(p.rpy_integral_limit)},
            {"fallback_max_duration", num(p.fallback_max_duration)},
            {"max_abs_pitch", num(p.max_abs_pitch)},
-           {"hold_joints_below_alpha", num(p.hold_joints_below_alpha)},
+           {"grounded_below_alpha", num(p.grounded_below_alpha)},
            {"grounded_posture_rate", num(p.grounded_posture_rate)},
            {"qp", [&](const YAML::Node& n, const std::string& f) {
               L.map(n, f,

@@ -330,7 +330,7 @@ bool MultiRateMpc::Impl::solveCycle(std::string& why) {
     row += kNumStates;
   }
   // Joint increments: |q_{k+1} − q_k| ≤ min(v_max dt, max_increment).
-  // While the feet carry weight (alpha < hold_joints_below_alpha) the MPC does
+  // While the feet carry weight (alpha < grounded_below_alpha) the MPC does
   // not move the arms: the model is free flight, and there a tilted thrust
   // would move the CoM, but on the ground the feet's friction reacts to it
   // and the robot tips over (seen on the Simbody plant at alpha ~0.7). There
@@ -340,7 +340,7 @@ bool MultiRateMpc::Impl::solveCycle(std::string& why) {
   // hold; the default mission tipped over in its landing ramp).
   JointVector walk = in.joint_positions;  // the fixed walk's configuration at node k
   for (int k = 0; k < K; ++k) {
-    const bool grounded = ref[static_cast<size_t>(k)].alpha < p.hold_joints_below_alpha - 1e-9;
+    const bool grounded = ref[static_cast<size_t>(k)].alpha < p.grounded_below_alpha - 1e-9;
     for (int j = 0; j < kNumJoints; ++j) {
       double bound = p.joints.velocity_max[j] * dt[k];
       if (p.joints.max_increment > 0.0) bound = std::min(bound, p.joints.max_increment);
@@ -416,6 +416,24 @@ bool MultiRateMpc::Impl::solveCycle(std::string& why) {
   problem.q.segment<kNumJoints>(Q(1)) -= w.joint_increment.cwiseProduct(in.joint_positions);
   problem.q.segment<kNumJets>(U(1)) -= w.throttle_smoothness * in.throttles;
   problem.q.segment(off_slack, (N - B + 1) * kNumJets).setConstant(w.thrust_slack_linear);
+  // Grounded nodes (alpha < grounded_below_alpha): the feet hold the CoM's
+  // horizontal position, so the free-flight model must not chase it. With an
+  // xy cost there, the arms' walk to the posture (their jets tilting) made the
+  // MPC pitch the body to cancel the horizontal force, as it would in flight,
+  // and on the feet that tipped the robot over (the Simbody plant, landing
+  // ramps of 15 and 25 s, tipped forward at alpha 0.65-0.78). Height and
+  // attitude keep their costs: thrust against alpha m g, upright.
+  for (int k = 1; k <= N; ++k) {
+    const bool grounded = ref[static_cast<size_t>(k)].alpha < p.grounded_below_alpha - 1e-9;
+    for (int a = 0; a < 2; ++a) {
+      const int c_pos = X(k) + SI::com_position + a, c_mom = X(k) + SI::linear_momentum + a,
+                c_int = X(k) + SI::com_error_integral + a;
+      problem.P.coeffRef(c_pos, c_pos) = grounded ? 0.0 : w.com_position[a];
+      problem.P.coeffRef(c_mom, c_mom) = grounded ? 0.0 : w.linear_momentum[a];
+      problem.P.coeffRef(c_int, c_int) = grounded ? 0.0 : w.com_error_integral[a];
+      if (grounded) problem.q[c_pos] = problem.q[c_mom] = 0.0;
+    }
+  }
 
   if (!solver_ready) {
     solver.setup(problem, p.qp);

@@ -370,7 +370,7 @@ TEST(MultiRateMpc, IntegralsFadeWithAlphaOnTheWayDown) {
 TEST(MultiRateMpc, OnTheGroundTheArmsWalkToThePostureAtTheGroundedRate) {
   const auto jp = jets();
   MpcParameters p = parameters();
-  p.hold_joints_below_alpha = 0.9;
+  p.grounded_below_alpha = 0.9;
   p.grounded_posture_rate = 0.1;
   PointMassSim sim = hoverSim(jp);
   p.joints.posture = sim.joints;
@@ -403,6 +403,38 @@ TEST(MultiRateMpc, OnTheGroundTheArmsWalkToThePostureAtTheGroundedRate) {
   held.setInput(in);
   ASSERT_TRUE(held.advance());
   EXPECT_LT((held.getOutput().joint_position_references - off).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+// A CoM 0.1 m behind its reference: in the air the MPC plans to fly there
+// (tilting the thrust, so pitching); on grounded nodes the feet hold the CoM's
+// horizontal position and the plan leaves it, and the attitude, alone.
+TEST(MultiRateMpc, GroundedNodesLeaveTheHorizontalCoMToTheFeet) {
+  const auto jp = jets();
+  MpcParameters p = parameters();
+  p.grounded_below_alpha = 0.9;
+  PointMassSim sim = hoverSim(jp);
+  p.joints.posture = sim.joints;
+  MultiRateMpc mpc;
+  mpc.initialize(p);
+  auto plan = [&](double alpha, double& com_dx, double& max_tilt) {
+    MpcInput in = hoverInput(sim, sim.com + Eigen::Vector3d(0.1, 0.0, 0.0));
+    in.reference[0].alpha = alpha;
+    mpc.setInput(in);
+    ASSERT_TRUE(mpc.advance()) << mpc.getOutput().message;
+    com_dx = 0.0;
+    max_tilt = 0.0;
+    for (const auto& node : mpc.getOutput().predicted) {
+      com_dx = std::max(com_dx, node.state[StateIndex::com_position] - sim.com.x());
+      max_tilt = std::max({max_tilt, std::abs(node.state[StateIndex::rpy]), std::abs(node.state[StateIndex::rpy + 1])});
+    }
+  };
+  double air_dx = 0.0, air_tilt = 0.0, ground_dx = 0.0, ground_tilt = 0.0;
+  plan(1.0, air_dx, air_tilt);
+  plan(0.5, ground_dx, ground_tilt);
+  EXPECT_GT(air_dx, 0.01) << "in the air the plan flies towards the reference";
+  EXPECT_GT(air_tilt, 0.005) << "by tilting the thrust";
+  EXPECT_LT(ground_dx, 1e-3) << "on the ground the plan chased the CoM reference";
+  EXPECT_LT(ground_tilt, 1e-3) << "on the ground the plan tilted the robot";
 }
 
 // Jet 0 delivers half its core thrust (efficiency 0.5, from the thrust

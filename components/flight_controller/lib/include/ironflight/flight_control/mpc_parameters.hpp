@@ -93,9 +93,13 @@ struct MpcParameters {
   Eigen::Vector3d rpy_integral_limit{0.3, 0.3, 0.3};  // [rad s]
   double fallback_max_duration = 0.1;  // [s] hold the last good plan at most this long
   double max_abs_pitch = 1.2;          // [rad] refuse to run near the RPY singularity (±π/2)
-  double hold_joints_below_alpha = 1.0;  // no arm motion on nodes with alpha below this (feet on the ground); 0 = never
-  // On those nodes the arms are not left where the flight had them: they walk
-  // to `joints.posture` (jets vertical) at this rate [rad/s]; 0 = hold still.
+  // Horizon nodes with alpha below this are "grounded" (the feet carry part of
+  // the weight; 0 = never): there the arms do not move freely and the CoM's
+  // horizontal position, momentum and integral carry no cost (the feet hold
+  // them, not the jets).
+  double grounded_below_alpha = 1.0;
+  // On grounded nodes the arms are not left where the flight had them: they
+  // walk to `joints.posture` (jets vertical) at this rate [rad/s]; 0 = hold still.
   double grounded_posture_rate = 0.1;
   qp::QpSettings qp;
 };
