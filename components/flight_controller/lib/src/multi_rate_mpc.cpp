@@ -330,6 +330,8 @@ bool MultiRateMpc::Impl::solveCycle(std::string& why) {
     row += kNumStates;
   }
   // Joint increments: |q_{k+1} − q_k| ≤ min(v_max dt, max_increment).
+  // Horizon node k is grounded: the feet carry part of the weight there.
+  const auto grounded = [&](int k) { return ref[static_cast<size_t>(k)].alpha < p.grounded_below_alpha - 1e-9; };
   // While the feet carry weight (alpha < grounded_below_alpha) the MPC does
   // not move the arms: the model is free flight, and there a tilted thrust
   // would move the CoM, but on the ground the feet's friction reacts to it
@@ -340,14 +342,14 @@ bool MultiRateMpc::Impl::solveCycle(std::string& why) {
   // hold; the default mission tipped over in its landing ramp).
   JointVector walk = in.joint_positions;  // the fixed walk's configuration at node k
   for (int k = 0; k < K; ++k) {
-    const bool grounded = ref[static_cast<size_t>(k)].alpha < p.grounded_below_alpha - 1e-9;
+    const bool on_ground = grounded(k);
     for (int j = 0; j < kNumJoints; ++j) {
       double bound = p.joints.velocity_max[j] * dt[k];
       if (p.joints.max_increment > 0.0) bound = std::min(bound, p.joints.max_increment);
       t.emplace_back(row, Q(k + 1) + j, 1.0);
       const double base = k == 0 ? in.joint_positions[j] : 0.0;
       if (k > 0) t.emplace_back(row, Q(k) + j, -1.0);
-      if (grounded) {
+      if (on_ground) {
         const double step = std::min(p.grounded_posture_rate * dt[k], bound);
         const double d = std::clamp(p.joints.posture[j] - walk[j], -step, step);
         walk[j] += d;
@@ -424,14 +426,14 @@ bool MultiRateMpc::Impl::solveCycle(std::string& why) {
   // ramps of 15 and 25 s, tipped forward at alpha 0.65-0.78). Height and
   // attitude keep their costs: thrust against alpha m g, upright.
   for (int k = 1; k <= N; ++k) {
-    const bool grounded = ref[static_cast<size_t>(k)].alpha < p.grounded_below_alpha - 1e-9;
+    const bool on_ground = grounded(k);
     for (int a = 0; a < 2; ++a) {
       const int c_pos = X(k) + SI::com_position + a, c_mom = X(k) + SI::linear_momentum + a,
                 c_int = X(k) + SI::com_error_integral + a;
-      problem.P.coeffRef(c_pos, c_pos) = grounded ? 0.0 : w.com_position[a];
-      problem.P.coeffRef(c_mom, c_mom) = grounded ? 0.0 : w.linear_momentum[a];
-      problem.P.coeffRef(c_int, c_int) = grounded ? 0.0 : w.com_error_integral[a];
-      if (grounded) problem.q[c_pos] = problem.q[c_mom] = 0.0;
+      problem.P.coeffRef(c_pos, c_pos) = on_ground ? 0.0 : w.com_position[a];
+      problem.P.coeffRef(c_mom, c_mom) = on_ground ? 0.0 : w.linear_momentum[a];
+      problem.P.coeffRef(c_int, c_int) = on_ground ? 0.0 : w.com_error_integral[a];
+      if (on_ground) problem.q[c_pos] = problem.q[c_mom] = 0.0;
     }
   }
 
