@@ -312,6 +312,9 @@ void SafetyMonitor::update(std::size_t index, const Measurement& m, double now) 
 
 namespace {
 
+// A lit turbine pushes (idle or running): the jet rules judge only those.
+bool isLit(TurbineState s) { return s == TurbineState::idle || s == TurbineState::running; }
+
 // Collects the names of non-finite fields of the received inputs.
 struct FiniteChecker {
   std::vector<std::string> bad;
@@ -453,7 +456,7 @@ const SafetyDecision& SafetyMonitor::evaluate(const SafetySnapshot& s, double no
   }
   for (std::size_t i = 0; i < kJetCount; ++i) {
     const JetInput& j = s.jets[i];
-    const bool lit = j.state == TurbineState::idle || j.state == TurbineState::running;
+    const bool lit = isLit(j.state);
     const bool available = p_.thrust_mismatch.enabled && lit && jet_ok[i];
     double deficit = 0.0;
     std::string detail;
@@ -475,7 +478,7 @@ const SafetyDecision& SafetyMonitor::evaluate(const SafetySnapshot& s, double no
   }
   for (std::size_t i = 0; i < kJetCount; ++i) {
     const JetInput& j = s.jets[i];
-    const bool lit = j.state == TurbineState::idle || j.state == TurbineState::running;
+    const bool lit = isLit(j.state);
     const bool available = lit && jet_ok[i] && j.thrust_estimate >= p_.thrust_efficiency_min_thrust;
     next(value(available, 1.0 - j.thrust_efficiency,
                available ? "efficiency " + std::to_string(j.thrust_efficiency) + " at " +
@@ -490,7 +493,7 @@ const SafetyDecision& SafetyMonitor::evaluate(const SafetySnapshot& s, double no
     // stop command (the ECU may report STOPPING by the first evaluation that
     // sees the command); a stop under the supervisor's own jets_shutdown, or
     // one still going on after an operator reset, is not jet control's.
-    const bool lit = j.state == TurbineState::idle || j.state == TurbineState::running;
+    const bool lit = isLit(j.state);
     const bool stop = j.command_stamp != kNever && j.stop_commanded;
     if (!stop) {
       stopped_by_jet_control_[i] = false;
