@@ -285,9 +285,15 @@ bool inGraph(Context& ctx, const std::string& name) {
 }
 
 // The timer armed on the first tick it saw and ran on every tick from the
-// next one to `last`: no tick skipped.
-void expectEveryTick(const std::vector<std::int64_t>& runs, std::int64_t last) {
+// next one (or from `first`, if later) to `last`: no tick skipped.
+void expectEveryTick(const std::vector<std::int64_t>& all_runs, std::int64_t last, std::int64_t first = 0) {
+  std::vector<std::int64_t> runs;
+  for (const auto t : all_runs)
+    if (t >= first) runs.push_back(t);
   ASSERT_FALSE(runs.empty());
+  if (first > 0) {
+    EXPECT_EQ(runs.front(), first) << "no run at the first tick checked";
+  }
   for (std::size_t i = 1; i < runs.size(); ++i)
     ASSERT_EQ(runs[i] - runs[i - 1], kDt) << "tick skipped or repeated after t = " << runs[i - 1];
   EXPECT_EQ(runs.back(), last);
@@ -346,7 +352,11 @@ void destroyedParticipantIsDropped(Loss loss) {
   for (int i = 0; i < 50; ++i) coordinator.step(++k * kDt);
   ASSERT_TRUE(eventually([&] { return !victim->runs().empty() && victim->runs().back() == k * kDt; }))
       << "the returning /victim did not get every tick after it was taken back";
-  expectEveryTick(victim->runs(), k * kDt);
+  // Before it was taken back nothing waited for it: its /clock reader may
+  // have matched before the coordinator saw its acks, and then it could take
+  // two ticks in one go (and skip a run). Every tick is owed from the first
+  // step that certainly waited for it.
+  expectEveryTick(victim->runs(), k * kDt, (back_at + 1) * kDt);
   EXPECT_LE(victim->runs().front(), (back_at + 1) * kDt);
   victim.reset();
   for (int i = 0; i < 50; ++i) coordinator.step(++k * kDt);
@@ -580,7 +590,9 @@ TEST(LockstepFaults, StalledNodeRunsNothingButKeepsAcknowledgingAndResumes) {
       EXPECT_TRUE(stallee.node().stalled());
       // Paced: the stall lasts ~0.8 s of wall time, eight heartbeat periods.
       std::this_thread::sleep_for(std::chrono::microseconds(2000));
-      if (k == kFrom + 50) EXPECT_FALSE(stallee.publishOut(k * kDt)) << "a stalled node published";
+      if (k == kFrom + 50) {
+        EXPECT_FALSE(stallee.publishOut(k * kDt)) << "a stalled node published";
+      }
       if (k == kFrom + 100) {  // a heartbeat sent before the stall has landed by now
         hb_at_stall = heartbeats;
         data_at_stall = stallee.dataSeen();
