@@ -95,7 +95,7 @@ int runContainer(const LaunchConfig& c, const std::string& process_name) {
   return 0;
 }
 
-pid_t spawn(const std::string& file, const ProcessConfig& p) {
+pid_t spawn(const std::string& file, const ProcessConfig& p, bool manual) {
   char self[4096];
   const ssize_t len = readlink("/proc/self/exe", self, sizeof(self) - 1);
   if (len <= 0) throw std::runtime_error("cannot find this program's path");
@@ -103,6 +103,7 @@ pid_t spawn(const std::string& file, const ProcessConfig& p) {
   std::vector<std::string> args;
   if (!p.network_namespace.empty()) args = {"ip", "netns", "exec", p.network_namespace};
   args.insert(args.end(), {self, "launch", file, "--process", p.name});
+  if (manual) args.push_back("--manual");  // the process's plant then waits for no mission runner
   const pid_t pid = fork();
   if (pid < 0) throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
   if (pid == 0) {
@@ -132,18 +133,20 @@ int launchCommand(const std::vector<std::string>& argv_in) {
     return 0;
   }
   if (a.positional().size() != 1) throw UsageError("expected one launch config file");
-  const LaunchConfig c = loadLaunchConfig(a.positional()[0]);
+  LaunchConfig c = loadLaunchConfig(a.positional()[0]);
   for (const auto& cc : c.components)
     if (!ComponentRegistry::instance().has(cc.type))
       throw LaunchError(c.file + ":" + std::to_string(cc.line) + ": unknown component type '" + cc.type +
                         "' (see 'ironflight launch --list-components')");
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
-  if (!a.value("--process", "").empty()) return runContainer(c, a.value("--process", ""));
   const mission::MissionConfig mission_config = mission::missionFromLaunchConfig(c);
+  const bool manual = a.flag("--manual") || c.lifecycle_mode == "manual";
+  // Every process alike: a plant in lockstep waits for the runner's decisions.
+  if (mission_config.present && !manual) mission::joinMissionRunnerToLockstep(c);
+  if (!a.value("--process", "").empty()) return runContainer(c, a.value("--process", ""));
 
   const double duration = a.number("--duration", c.duration_s);
-  const bool manual = a.flag("--manual") || c.lifecycle_mode == "manual";
   const bool in_process = c.processes.size() == 1 && c.processes[0].network_namespace.empty();
 
   // The launcher's own context hosts the lifecycle manager (and, for a
@@ -155,7 +158,7 @@ int launchCommand(const std::vector<std::string>& argv_in) {
     local = instantiate(ctx, c, c.processes[0]);
   } else {
     for (const auto& p : c.processes) {
-      children.emplace_back(p.name, spawn(c.file, p));
+      children.emplace_back(p.name, spawn(c.file, p, manual));
       std::cout << "[launch] started process '" << p.name << "' (pid " << children.back().second << ")"
                 << (p.network_namespace.empty() ? "" : " in network namespace " + p.network_namespace) << std::endl;
     }

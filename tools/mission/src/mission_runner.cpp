@@ -16,12 +16,15 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
 
 #include "ironflight/framework/msg_conversions.hpp"
 #include "ironflight/framework/names.hpp"
+#include "ironflight/framework/parameters.hpp"
+#include "runner_lockstep.hpp"
 
 namespace ironflight::mission {
 
@@ -40,17 +43,58 @@ std::string num(double v) {  // 30 -> "30", 2.5 -> "2.5" (std::to_string prints 
   s << v;
   return s.str();
 }
+
+// The component whose lockstep loop the runner takes part in, and the other
+// participants of that loop; none when no component lists the runner.
+struct RunnerLoop {
+  std::string coordinator;  // component name
+  std::vector<std::string> others;
+};
+std::optional<RunnerLoop> runnerLoop(const LaunchConfig& launch) {
+  for (const auto& cc : launch.components) {
+    auto it = cc.parameters.find("lockstep_participants");
+    if (it == cc.parameters.end()) continue;
+    const auto list = convertParameter<std::vector<std::string>>("lockstep_participants", it->second);
+    if (std::find(list.begin(), list.end(), kMissionRunnerNode) == list.end()) continue;
+    RunnerLoop loop{cc.name, {}};
+    for (const auto& p : list)
+      if (p != kMissionRunnerNode) loop.others.push_back(p);
+    return loop;
+  }
+  return std::nullopt;
+}
 }  // namespace
+
+void joinMissionRunnerToLockstep(LaunchConfig& launch) {
+  for (auto& cc : launch.components) {
+    auto ls = cc.parameters.find("lockstep");
+    auto it = cc.parameters.find("lockstep_participants");
+    if (ls == cc.parameters.end() || it == cc.parameters.end()) continue;
+    if (!convertParameter<bool>("lockstep", ls->second)) continue;
+    auto list = convertParameter<std::vector<std::string>>("lockstep_participants", it->second);
+    if (std::find(list.begin(), list.end(), kMissionRunnerNode) != list.end()) continue;
+    list.push_back(kMissionRunnerNode);
+    YAML::Node value(YAML::NodeType::Sequence);
+    for (const auto& p : list) value.push_back(p);
+    it->second.value = value;  // file and line stay those of the list it extends
+  }
+}
 
 struct MissionRunner::Impl {
   Impl(Context& ctx, const LaunchConfig& l, MissionConfig m, LifecycleManager& mgr)
-      : launch(l), mission(std::move(m)), manager(mgr), node(ctx, "_mission_runner") {
+      : launch(l), mission(std::move(m)), manager(mgr), loop(runnerLoop(l)),
+        node(ctx, kMissionRunnerNode.substr(1)) {
     monitor.setTipOverThreshold(mission.tip_over_deg);
     const auto fast = QosProfile{}.bestEffort().keepLast(100);
     const auto reliable = QosProfile{}.reliable().keepLast(100);
     const auto mw = CallbackThread::Middleware;
-    subs.push_back(node.createSubscription<rosgraph_msgs::msg::ClockPubSubType>(
-        "/clock", fast, [this](const rosgraph_msgs::msg::Clock& c) { monitor.setClock(toSeconds(c.clock())); }, mw));
+    if (loop) {  // the clock comes with each decision tick (nextTick)
+      lockstep = std::make_unique<RunnerLockstep>(node, loop->others, kMissionDecisionPeriodNs);
+    } else {
+      subs.push_back(node.createSubscription<rosgraph_msgs::msg::ClockPubSubType>(
+          "/clock", fast, [this](const rosgraph_msgs::msg::Clock& c) { monitor.setClock(toSeconds(c.clock())); },
+          mw));
+    }
     subs.push_back(node.createSubscription<msg::FlightReferencePubSubType>(
         "/flight/reference", reliable,
         [this](const msg::FlightReference& r) {
@@ -128,26 +172,62 @@ struct MissionRunner::Impl {
     std::optional<double> last_sim = start_sim;
     wait_started = std::nullopt;
     auto last_sim_change = SteadyClock::now();
+    bool fresh = true;  // the state may have changed since the last look
     while (true) {
       if (auto r = stopReason()) return *r;
-      if (done && done()) return "";
-      const auto now = monitor.now();
-      if (now && (!last_sim || *now != *last_sim)) {
-        last_sim = now;
-        last_sim_change = SteadyClock::now();
-      }
-      if (now && !start_sim) start_sim = now;  // simulated time started during the wait
-      if (start_sim) wait_started = start_sim;
-      if (start_sim && now && *now - *start_sim >= timeout_s) {
-        if (timeout_is_success) return "";
-        return "timeout: " + what + " not reached after " + num(timeout_s) + " s simulated";
+      if (fresh) {
+        if (done && done()) return "";
+        const auto now = monitor.now();
+        if (now && (!last_sim || *now != *last_sim)) {
+          last_sim = now;
+          last_sim_change = SteadyClock::now();
+        }
+        if (now && !start_sim) start_sim = now;  // simulated time started during the wait
+        if (start_sim) wait_started = start_sim;
+        if (start_sim && now && *now - *start_sim >= timeout_s) {
+          if (timeout_is_success) return "";
+          return "timeout: " + what + " not reached after " + num(timeout_s) + " s simulated";
+        }
       }
       if (secondsSince(last_sim_change) > mission.clock_stall_timeout_s)
         return "simulated time did not advance for " + num(mission.clock_stall_timeout_s) +
                " s wall during " + what;
       maybeProgress();
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      fresh = nextTick();
     }
+  }
+
+  // In a lockstep loop: lets the held decision tick go and holds the next one
+  // (false: none within 10 ms wall). Observing: sleeps 10 ms.
+  bool nextTick() {
+    if (!lockstep) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      return true;
+    }
+    const auto t = lockstep->advance(std::chrono::milliseconds(10));
+    if (!t) return false;
+    monitor.setClock(static_cast<double>(*t) * 1e-9);
+    for (const auto& name : lockstep->late())
+      if (reported_late.insert(name).second)
+        *options->out << "[mission] lockstep: " << name << " did not acknowledge a decision tick within "
+                      << RunnerLockstep::kOthersTimeout.count() << " ms; deciding without it" << std::endl;
+    return true;
+  }
+
+  // Before an action (transition, command, fault) once simulated time runs in
+  // the runner's lockstep loop: holds a decision tick of its own, so the
+  // action falls between two ticks of every component, at the same tick in
+  // every run. "" or why not.
+  std::string holdFreshTick(const std::string& what) {
+    if (!lockstep || !coordinator_active.value_or(lockstep->sawTicks())) return "";  // time stands still
+    const auto t0 = SteadyClock::now();
+    while (!nextTick()) {
+      if (auto r = stopReason()) return *r;
+      if (secondsSince(t0) > mission.clock_stall_timeout_s)
+        return "simulated time did not advance for " + num(mission.clock_stall_timeout_s) + " s wall before " + what;
+      maybeProgress();
+    }
+    return "";
   }
 
   std::optional<std::string> stopReason() {
@@ -170,7 +250,10 @@ struct MissionRunner::Impl {
     for (const auto& comp : step.components) {
       const ComponentConfig& cc = launch.component(comp);
       const std::string fq = fullyQualifiedNodeName(cc.name_space, cc.node_name);
+      if (const auto why = holdFreshTick(step.transition + " of " + fq); !why.empty()) return why;
       const auto r = manager.transition(fq, step.transition);
+      if (r.ok && loop && comp == loop->coordinator && step.transition != "configure")
+        coordinator_active = step.transition == "activate";
       *options->out << "[mission] " << step.transition << " " << fq << ": " << (r.ok ? "ok" : "FAILED: " + r.message)
                     << std::endl;
       if (!r.ok) return step.transition + " of " + fq + " failed: " + r.message;
@@ -187,6 +270,7 @@ struct MissionRunner::Impl {
       if (auto s = stopReason()) return *s;
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
+    if (const auto why = holdFreshTick("safety_command " + toString(step.command)); !why.empty()) return why;
     msg::SafetyCommand c;
     switch (step.command) {
       case SafetyCommandKind::Arm: c.command(msg::SafetyCommand_Constants::ARM); break;
@@ -222,6 +306,7 @@ struct MissionRunner::Impl {
       if (auto s = stopReason()) return *s;
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
+    if (const auto why = holdFreshTick("fault " + step.fault_target); !why.empty()) return why;
     const double now = monitor.now().value_or(0.0);
     const double start = now + step.fault_delay_s;
     ironflight_msgs::srv::InjectFault_Request req;
@@ -325,6 +410,7 @@ struct MissionRunner::Impl {
       }
       *options->out << "[mission] step " << records.size() << " done" << std::endl;
     }
+    if (lockstep) lockstep->open();  // bringing the graph down is not part of the mission
     *options->out << monitor.progressLine() << std::endl;
     return makeSummary(launch.name, launch.file, failure.empty(), failure, secondsSince(wall_start),
                        monitor.statistics(), records, "");
@@ -334,7 +420,11 @@ struct MissionRunner::Impl {
   MissionConfig mission;
   LifecycleManager& manager;
   MissionMonitor monitor;
+  const std::optional<RunnerLoop> loop;  // the lockstep loop the runner takes part in, if any
   Node node;
+  std::unique_ptr<RunnerLockstep> lockstep;  // with `loop`
+  std::optional<bool> coordinator_active;    // set by the mission's transitions of the loop's plant
+  std::set<std::string> reported_late;
   std::vector<std::shared_ptr<SubscriptionBase>> subs;
   std::shared_ptr<Publisher<msg::SafetyCommandPubSubType>> command_pub;
   const MissionRunOptions* options = nullptr;

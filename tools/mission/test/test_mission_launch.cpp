@@ -5,6 +5,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -97,4 +98,47 @@ TEST(MissionLaunch, JetsShutdownAbortsTheMission) {
     shutdown_event |= e["rule"].as<std::string>() == "node_inactive[/jet_control]" && e["action"].as<std::string>() == "JETS_SHUTDOWN";
   EXPECT_TRUE(shutdown_event);
   std::filesystem::remove(summary);
+}
+
+// The plant waits each tick for the runner (joinMissionRunnerToLockstep), and
+// the runner acts only on its decision ticks once every component finished
+// them: a mission repeats tick for tick (docs/mission.md, "Deterministic
+// missions"). Two runs of the same mission: every step begins and ends at the
+// same simulated time, and the safety events are the same, to the last digit.
+TEST(MissionLaunch, TwoRunsTakeEveryStepAtTheSameTick) {
+  YAML::Node runs[2];
+  for (int i = 0; i < 2; ++i) {
+    const std::string summary = tempSummary("repeat" + std::to_string(i) + ".yaml");
+    const LaunchRun r = launch("tools/mission/test/config/jets_mission.yaml", summary);
+    ASSERT_EQ(r.rc, 0) << r.out;
+    EXPECT_EQ(r.out.find("lockstep: participant"), std::string::npos) << "the plant lost a participant:\n" << r.out;
+    runs[i] = YAML::LoadFile(summary);
+    std::filesystem::remove(summary);
+  }
+  const YAML::Node& a = runs[0];
+  const YAML::Node& b = runs[1];
+  ASSERT_EQ(a["steps"].size(), b["steps"].size());
+  int timed = 0;
+  for (std::size_t i = 0; i < a["steps"].size(); ++i) {
+    const std::string step = a["steps"][i]["step"].as<std::string>();
+    for (const char* key : {"sim_start_s", "sim_end_s"}) {
+      ASSERT_EQ(static_cast<bool>(a["steps"][i][key]), static_cast<bool>(b["steps"][i][key])) << step << " " << key;
+      if (!a["steps"][i][key]) continue;
+      const double ta = a["steps"][i][key].as<double>();
+      EXPECT_EQ(ta, b["steps"][i][key].as<double>()) << step << " " << key;
+      // The runner acts on its 10 ms decision grid (the plant's tick is 1 ms).
+      EXPECT_NEAR(ta * 100.0, std::round(ta * 100.0), 1e-6) << step << " " << key << " = " << ta;
+      ++timed;
+    }
+  }
+  EXPECT_GE(timed, 12) << "steps with simulated start and end times";
+  EXPECT_EQ(a["sim_duration_s"].as<double>(), b["sim_duration_s"].as<double>());
+  ASSERT_EQ(a["safety_events"]["count"].as<int>(), b["safety_events"]["count"].as<int>());
+  ASSERT_GE(a["safety_events"]["count"].as<int>(), 1);
+  for (std::size_t i = 0; i < a["safety_events"]["events"].size(); ++i) {
+    const auto& ea = a["safety_events"]["events"][i];
+    const auto& eb = b["safety_events"]["events"][i];
+    EXPECT_EQ(ea["rule"].as<std::string>(), eb["rule"].as<std::string>());
+    EXPECT_EQ(ea["t"].as<double>(), eb["t"].as<double>()) << ea["rule"].as<std::string>();
+  }
 }

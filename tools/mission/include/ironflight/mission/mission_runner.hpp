@@ -1,9 +1,11 @@
 // MissionRunner: runs a launch config's `mission:` steps in the launcher's
-// process (docs/mission.md). It is an ordinary framework Node that only
-// observes: it is not a lockstep participant, its subscriptions take samples
-// in the middleware's threads (no executor, so it never delays the lockstep
-// executor), and the high-rate topics (/clock, /ground_truth/*) are read
-// best-effort so the plant never waits for it.
+// process (docs/mission.md). It is a framework Node whose subscriptions take
+// samples in the middleware's threads (no executor, so it never delays the
+// lockstep executor); the high-rate topics (/ground_truth/*) are read
+// best-effort. When the plant lists it among its lockstep participants
+// (joinMissionRunnerToLockstep) it takes its decisions on simulated-time
+// ticks the plant waits for (RunnerLockstep, "Deterministic missions"), so a
+// mission repeats tick for tick; otherwise it only observes (/clock best effort).
 //
 // Subscribes: /clock, /flight/reference, /controller/status, /safety/status,
 // /safety/events, /jets/telemetry, /ground_truth/com, /ground_truth/base,
@@ -17,6 +19,7 @@
 //   finishMission(s, options);                // prints the summary, writes the YAML
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <iostream>
 #include <memory>
@@ -35,6 +38,18 @@ struct MissionRunOptions {
   std::string summary_path;              // --summary FILE; empty: next to the bag, or none
   std::ostream* out = &std::cout;
 };
+
+// The runner's node (fully qualified).
+inline const std::string kMissionRunnerNode = "/_mission_runner";
+// Simulated time between two of the runner's decisions in a lockstep loop:
+// a step begins on the first plant tick at or after a multiple of it.
+inline constexpr std::int64_t kMissionDecisionPeriodNs = 10000000;
+
+// Makes the runner a participant of the launch config's lockstep loop: appends
+// kMissionRunnerNode to the lockstep_participants of every component with
+// `lockstep: true` that lists participants (the plant). The launcher calls it
+// in every process when the mission runs (not with --manual).
+void joinMissionRunnerToLockstep(framework::LaunchConfig& launch);
 
 class MissionRunner {
  public:
