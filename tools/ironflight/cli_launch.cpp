@@ -40,6 +40,8 @@ const char* kHelp =
     "                     else recordings/<name>_<stamp>; docs/recording.md)\n"
     "  --summary FILE     with a mission: section, write the mission summary YAML there\n"
     "                     (default: next to the bag when recording; docs/mission.md)\n"
+    "A mission: section runs unless --manual; a lockstep plant then also waits for the mission\n"
+    "runner's decisions (/_mission_runner, every 10 ms simulated): a mission repeats tick for tick.\n"
     "Exit code: 0 when every transition succeeded and the run ended normally.\n";
 
 ContextOptions contextOptions(const LaunchConfig& c, const ProcessConfig* p) {
