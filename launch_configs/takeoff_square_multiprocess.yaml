@@ -8,7 +8,9 @@
 # Expect: "[launch] started process '<name>' (pid N)" six times, then the same
 # progress and summary as takeoff_square.yaml ("result: OK", exit code 0).
 # Seen 2026-12-17 (one run): OK, 107.0 s simulated in 625 s wall, CoM RMSE
-# x/y/z 3.5/1.5/7.3 mm, largest attitude error 2.55 deg (docs/launch.md).
+# x/y/z 3.5/1.5/7.3 mm, largest attitude error 2.55 deg (docs/launch.md). With
+# the mission runner in the lockstep (21:46-21:53): OK, 106.5 s in 391 s wall,
+# every step at the same tick as takeoff_square.yaml, attitude 2.42 deg alike.
 name: takeoff_square_multiprocess
 description: "the default mission with one process per component (mission runner and lifecycle manager in the launcher)"
 run:

@@ -100,45 +100,56 @@ TEST(MissionLaunch, JetsShutdownAbortsTheMission) {
   std::filesystem::remove(summary);
 }
 
-// The plant waits each tick for the runner (joinMissionRunnerToLockstep), and
+// The plant waits for the runner's decisions (joinMissionRunnerToLockstep), and
 // the runner acts only on its decision ticks once every component finished
 // them: a mission repeats tick for tick (docs/mission.md, "Deterministic
-// missions"). Two runs of the same mission: every step begins and ends at the
-// same simulated time, and the safety events are the same, to the last digit.
-TEST(MissionLaunch, TwoRunsTakeEveryStepAtTheSameTick) {
-  YAML::Node runs[2];
-  for (int i = 0; i < 2; ++i) {
+// missions"), whatever the process layout. Two runs of the jets-only mission
+// in one process and one with a process per component: every step begins and
+// ends at the same simulated time, and the safety events are the same, to the
+// last digit.
+TEST(MissionLaunch, RunsAndLayoutsTakeEveryStepAtTheSameTick) {
+  const char* configs[] = {"tools/mission/test/config/jets_mission.yaml", "tools/mission/test/config/jets_mission.yaml",
+                           "tools/mission/test/config/jets_mission_multiprocess.yaml"};
+  YAML::Node runs[3];
+  for (int i = 0; i < 3; ++i) {
     const std::string summary = tempSummary("repeat" + std::to_string(i) + ".yaml");
-    const LaunchRun r = launch("tools/mission/test/config/jets_mission.yaml", summary);
+    const LaunchRun r = launch(configs[i], summary);
     ASSERT_EQ(r.rc, 0) << r.out;
     EXPECT_EQ(r.out.find("lockstep: participant"), std::string::npos) << "the plant lost a participant:\n" << r.out;
+    EXPECT_EQ(r.out.find("did not acknowledge"), std::string::npos) << "the runner decided without one:\n" << r.out;
+    if (i == 2) {
+      EXPECT_NE(r.out.find("[launch] started process 'safety_supervisor'"), std::string::npos) << r.out;
+    }
     runs[i] = YAML::LoadFile(summary);
     std::filesystem::remove(summary);
   }
   const YAML::Node& a = runs[0];
-  const YAML::Node& b = runs[1];
-  ASSERT_EQ(a["steps"].size(), b["steps"].size());
-  int timed = 0;
-  for (std::size_t i = 0; i < a["steps"].size(); ++i) {
-    const std::string step = a["steps"][i]["step"].as<std::string>();
-    for (const char* key : {"sim_start_s", "sim_end_s"}) {
-      ASSERT_EQ(static_cast<bool>(a["steps"][i][key]), static_cast<bool>(b["steps"][i][key])) << step << " " << key;
-      if (!a["steps"][i][key]) continue;
-      const double ta = a["steps"][i][key].as<double>();
-      EXPECT_EQ(ta, b["steps"][i][key].as<double>()) << step << " " << key;
-      // The runner acts on its 10 ms decision grid (the plant's tick is 1 ms).
-      EXPECT_NEAR(ta * 100.0, std::round(ta * 100.0), 1e-6) << step << " " << key << " = " << ta;
-      ++timed;
+  for (int run = 1; run < 3; ++run) {
+    SCOPED_TRACE(std::string("run ") + std::to_string(run + 1) + " (" + configs[run] + ") against run 1");
+    const YAML::Node& b = runs[run];
+    ASSERT_EQ(a["steps"].size(), b["steps"].size());
+    int timed = 0;
+    for (std::size_t i = 0; i < a["steps"].size(); ++i) {
+      const std::string step = a["steps"][i]["step"].as<std::string>();
+      for (const char* key : {"sim_start_s", "sim_end_s"}) {
+        ASSERT_EQ(static_cast<bool>(a["steps"][i][key]), static_cast<bool>(b["steps"][i][key])) << step << " " << key;
+        if (!a["steps"][i][key]) continue;
+        const double ta = a["steps"][i][key].as<double>();
+        EXPECT_EQ(ta, b["steps"][i][key].as<double>()) << step << " " << key;
+        // The runner acts on its 10 ms decision grid (the plant's tick is 1 ms).
+        EXPECT_NEAR(ta * 100.0, std::round(ta * 100.0), 1e-6) << step << " " << key << " = " << ta;
+        ++timed;
+      }
     }
-  }
-  EXPECT_GE(timed, 12) << "steps with simulated start and end times";
-  EXPECT_EQ(a["sim_duration_s"].as<double>(), b["sim_duration_s"].as<double>());
-  ASSERT_EQ(a["safety_events"]["count"].as<int>(), b["safety_events"]["count"].as<int>());
-  ASSERT_GE(a["safety_events"]["count"].as<int>(), 1);
-  for (std::size_t i = 0; i < a["safety_events"]["events"].size(); ++i) {
-    const auto& ea = a["safety_events"]["events"][i];
-    const auto& eb = b["safety_events"]["events"][i];
-    EXPECT_EQ(ea["rule"].as<std::string>(), eb["rule"].as<std::string>());
-    EXPECT_EQ(ea["t"].as<double>(), eb["t"].as<double>()) << ea["rule"].as<std::string>();
+    EXPECT_GE(timed, 12) << "steps with simulated start and end times";
+    EXPECT_EQ(a["sim_duration_s"].as<double>(), b["sim_duration_s"].as<double>());
+    ASSERT_EQ(a["safety_events"]["count"].as<int>(), b["safety_events"]["count"].as<int>());
+    ASSERT_GE(a["safety_events"]["count"].as<int>(), 1);
+    for (std::size_t i = 0; i < a["safety_events"]["events"].size(); ++i) {
+      const auto& ea = a["safety_events"]["events"][i];
+      const auto& eb = b["safety_events"]["events"][i];
+      EXPECT_EQ(ea["rule"].as<std::string>(), eb["rule"].as<std::string>());
+      EXPECT_EQ(ea["t"].as<double>(), eb["t"].as<double>()) << ea["rule"].as<std::string>();
+    }
   }
 }
