@@ -33,6 +33,8 @@ using namespace ironflight::framework;
 using ironflight::framework::testing::isolatedOptions;
 using ironflight::framework::testing::SpinThread;
 using ironflight::framework::testing::eventually;
+using ironflight::framework::testing::inGraph;
+using ironflight::framework::testing::lockstepNodeOptions;
 using Pose = geometry_msgs::msg::PoseStamped;
 using PosePST = geometry_msgs::msg::PoseStampedPubSubType;
 
@@ -57,7 +59,7 @@ class Controller {
   // `work`: wall time the timer callback takes before publishing (a slow
   // computation such as the MPC), so that another executor thread runs meanwhile.
   explicit Controller(Context& ctx, std::chrono::microseconds work = std::chrono::microseconds(0))
-      : node_(ctx, "controller", lockstepOptions()), work_(work) {
+      : node_(ctx, "controller", lockstepNodeOptions()), work_(work) {
     cmd_ = node_.createPublisher<PosePST>("/command", QosProfile{}.reliable().keepLast(10));
     state_ = node_.createSubscription<PosePST>("/state", QosProfile{}.reliable().keepLast(10),
                                                [this](const Pose& p) { x_ = p.pose().position().x(); });
@@ -70,11 +72,6 @@ class Controller {
   Node& node() { return node_; }
 
  private:
-  static NodeOptions lockstepOptions() {
-    NodeOptions o;
-    o.lockstep = true;
-    return o;
-  }
   Node node_;
   std::chrono::microseconds work_;
   double x_ = 0.0;
@@ -184,9 +181,7 @@ TEST(Lockstep, MultiThreadedExecutorAcknowledgesOnlyAfterASlowCallbackFinished) 
 // time to publish first; before the tick tags, it did so in most ticks.
 TEST(Lockstep, NodesOfOneProcessSeeEachOthersOutputsOfThePreviousTickOnly) {
   Context ctx(isolatedOptions("chain"));
-  NodeOptions o;
-  o.lockstep = true;
-  Node producer(ctx, "producer", o), consumer(ctx, "consumer", o);
+  Node producer(ctx, "producer", lockstepNodeOptions()), consumer(ctx, "consumer", lockstepNodeOptions());
   auto estimate = producer.createPublisher<PosePST>("/estimate", QosProfile{}.reliable().keepLast(10));
   auto producer_timer = producer.createTimer(std::chrono::nanoseconds(kDt), [&] {
     const std::int64_t t = producer.clock().nowNs();
@@ -243,17 +238,11 @@ TEST(Lockstep, MissingParticipantIsReportedByName) {
 
 namespace {
 
-NodeOptions lockstepNode() {
-  NodeOptions o;
-  o.lockstep = true;
-  return o;
-}
-
 // A lockstep participant whose work is a timer at the tick period: it records
 // the simulated time of every run, so a skipped tick shows as a gap.
 class TickRecorder {
  public:
-  TickRecorder(Context& ctx, const std::string& name) : node_(ctx, name, lockstepNode()) {
+  TickRecorder(Context& ctx, const std::string& name) : node_(ctx, name, lockstepNodeOptions()) {
     timer_ = node_.createTimer(std::chrono::nanoseconds(kDt), [this] {
       std::lock_guard<std::mutex> lock(mutex_);
       runs_.push_back(node_.clock().nowNs());
@@ -277,12 +266,6 @@ class TickRecorder {
   Executor exec_;
   std::unique_ptr<SpinThread> spin_;
 };
-
-bool inGraph(Context& ctx, const std::string& name) {
-  for (const auto& n : ctx.nodes())
-    if (n.fullyQualified() == name) return true;
-  return false;
-}
 
 // The timer armed on the first tick it saw and ran on every tick from the
 // next one (or from `first`, if later) to `last`: no tick skipped.
@@ -386,7 +369,7 @@ TEST(LockstepFaults, DISABLED_ChildParticipant) {
   o.domain_id = std::atoi(domain);
   o.participant_name = "child";
   Context ctx(o);
-  Node node(ctx, "child", lockstepNode());
+  Node node(ctx, "child", lockstepNodeOptions());
   Executor exec;
   exec.add(node);
   exec.spin();  // until SIGKILL
@@ -510,7 +493,7 @@ namespace {
 // timer on simulated time that publishes /out, and a /data subscription.
 class Stallee {
  public:
-  explicit Stallee(Context& ctx) : node_(ctx, "stallee", lockstepNode()) {
+  explicit Stallee(Context& ctx) : node_(ctx, "stallee", lockstepNodeOptions()) {
     const auto q = QosProfile{}.reliable().keepLast(10);
     out_ = node_.createPublisher<PosePST>("/out", q);
     data_ = node_.createSubscription<PosePST>("/data", q, [this](const Pose&) { ++data_seen_; });

@@ -5,7 +5,9 @@
 
 namespace ironflight::framework::testing {
 using ironflight::testing::eventually;
+using ironflight::testing::inGraph;
 using ironflight::testing::isolatedDomainId;
 using ironflight::testing::isolatedOptions;
+using ironflight::testing::lockstepNodeOptions;
 using ironflight::testing::SpinThread;
 }  // namespace ironflight::framework::testing

@@ -23,7 +23,9 @@ namespace ironflight::plant_node::testing {
 using namespace ironflight::framework;
 
 using ironflight::testing::isolatedDomainId;
+using ironflight::testing::inGraph;
 using ironflight::testing::isolatedOptions;
+using ironflight::testing::lockstepNodeOptions;
 using ironflight::testing::SpinThread;
 // Plant runs need a longer default timeout than the framework's.
 inline bool eventually(const std::function<bool()>& pred,

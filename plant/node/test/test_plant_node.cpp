@@ -37,7 +37,7 @@ QosProfile reliable() { return QosProfile{}.reliable().keepLast(100); }
 class Observer {
  public:
   explicit Observer(Context& ctx, std::function<void(std::int64_t, msgs::JetCommand&)> command = nullptr)
-      : node_(ctx, "observer", lockstepOptions()), command_(std::move(command)) {
+      : node_(ctx, "observer", lockstepNodeOptions()), command_(std::move(command)) {
     subs_.push_back(node_.createSubscription<sensor_msgs::msg::ImuPubSubType>(
         "/imu", reliable(), [this](const sensor_msgs::msg::Imu& m) {
           std::lock_guard<std::mutex> l(mutex_);
@@ -103,11 +103,6 @@ class Observer {
   std::atomic<int> ft_{0}, joint_states_{0};
 
  private:
-  static NodeOptions lockstepOptions() {
-    NodeOptions o;
-    o.lockstep = true;
-    return o;
-  }
   Node node_;
   std::function<void(std::int64_t, msgs::JetCommand&)> command_;
   std::vector<std::shared_ptr<SubscriptionBase>> subs_;

@@ -39,7 +39,7 @@ struct Trajectory {
 // pitch rate and a sine (a closed loop through the plant's noisy IMU).
 class Controller {
  public:
-  explicit Controller(Context& ctx) : node_(ctx, "controller", options()) {
+  explicit Controller(Context& ctx) : node_(ctx, "controller", lockstepNodeOptions()) {
     const auto q = QosProfile{}.reliable().keepLast(100);
     refs_ = node_.createPublisher<sensor_msgs::msg::JointStatePubSubType>("/joint_references", q);
     jets_ = node_.createPublisher<ironflight_msgs::msg::JetCommandPubSubType>("/jets/command", q);
@@ -100,11 +100,6 @@ class Controller {
   }
 
  private:
-  static NodeOptions options() {
-    NodeOptions o;
-    o.lockstep = true;
-    return o;
-  }
   Node node_;
   std::shared_ptr<Publisher<sensor_msgs::msg::JointStatePubSubType>> refs_;
   std::shared_ptr<Publisher<ironflight_msgs::msg::JetCommandPubSubType>> jets_;
@@ -176,7 +171,7 @@ namespace {
 // A lockstep participant with no work: it only acknowledges /clock.
 class Bystander {
  public:
-  Bystander(Context& ctx, const std::string& name) : node_(ctx, name, options()) {
+  Bystander(Context& ctx, const std::string& name) : node_(ctx, name, lockstepNodeOptions()) {
     exec_.add(node_);
     spin_ = std::make_unique<SpinThread>(exec_);
   }
@@ -184,21 +179,10 @@ class Bystander {
   void stopAcknowledging() { spin_.reset(); }  // stays in the graph
 
  private:
-  static NodeOptions options() {
-    NodeOptions o;
-    o.lockstep = true;
-    return o;
-  }
   Node node_;
   Executor exec_;
   std::unique_ptr<SpinThread> spin_;
 };
-
-bool inGraph(Context& ctx, const std::string& name) {
-  for (const auto& n : ctx.nodes())
-    if (n.fullyQualified() == name) return true;
-  return false;
-}
 
 enum class Loss { ParticipantDestroyed, StopsAcknowledging };
 

@@ -20,22 +20,18 @@ namespace {
 using namespace ironflight::framework;
 using ironflight::mission::RunnerLockstep;
 using ironflight::testing::eventually;
+using ironflight::testing::inGraph;
 using ironflight::testing::isolatedOptions;
+using ironflight::testing::lockstepNodeOptions;
 using ironflight::testing::SpinThread;
 
 constexpr std::int64_t kMs = 1000000;
-
-bool inGraph(Context& ctx, const std::string& name) {
-  for (const auto& n : ctx.nodes())
-    if (n.fullyQualified() == name) return true;
-  return false;
-}
 
 // A lockstep participant whose work at every tick takes 20 ms of wall time:
 // it records the tick it finished last.
 class SlowWorker {
  public:
-  explicit SlowWorker(Context& ctx) : node_(ctx, "worker", options()) {
+  explicit SlowWorker(Context& ctx) : node_(ctx, "worker", lockstepNodeOptions()) {
     timer_ = node_.createTimer(std::chrono::milliseconds(1), [this] {
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
       finished_ = node_.clock().nowNs();
@@ -47,11 +43,6 @@ class SlowWorker {
   std::int64_t finished() const { return finished_.load(); }
 
  private:
-  static NodeOptions options() {
-    NodeOptions o;
-    o.lockstep = true;
-    return o;
-  }
   Node node_;
   std::shared_ptr<Timer> timer_;
   std::atomic<std::int64_t> finished_{-1};

@@ -1,6 +1,8 @@
 // Shared helpers for every DDS test of the project (one way to do each):
 //   isolatedDomainId()   a DDS domain id reserved for this test process alone
 //   isolatedOptions(n)   ContextOptions on that domain, participant name n
+//   lockstepNodeOptions() NodeOptions of a lockstep participant
+//   inGraph(ctx, name)   whether a node (fully qualified name) is in ctx's ROS graph
 //   eventually(pred, t)  polls pred until it holds or t passes
 //   SpinThread           spins an executor on a thread for a scope's lifetime
 //   runIronflight(args)  runs build/bin/ironflight with args, stdout+stderr and exit code
@@ -23,6 +25,7 @@
 
 #include "ironflight/framework/context.hpp"
 #include "ironflight/framework/executor.hpp"
+#include "ironflight/framework/node.hpp"
 
 namespace ironflight::testing {
 
@@ -53,6 +56,18 @@ inline framework::ContextOptions isolatedOptions(const std::string& name = "test
   o.domain_id = isolatedDomainId();
   o.participant_name = name;
   return o;
+}
+
+inline framework::NodeOptions lockstepNodeOptions() {
+  framework::NodeOptions o;
+  o.lockstep = true;
+  return o;
+}
+
+inline bool inGraph(const framework::Context& ctx, const std::string& fq_name) {
+  for (const auto& n : ctx.nodes())
+    if (n.fullyQualified() == fq_name) return true;
+  return false;
 }
 
 inline bool eventually(const std::function<bool()>& pred,
