@@ -95,8 +95,8 @@ std::optional<std::int64_t> RunnerLockstep::advance(std::chrono::milliseconds wa
   std::optional<std::int64_t> release;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (held_) release = next_decision_ns_ - 1;
-    held_.reset();
+    if (holding_) release = next_decision_ns_ - 1;
+    holding_ = false;
   }
   if (release) acknowledge(*release);
   std::unique_lock<std::mutex> lock(mutex_);
@@ -115,8 +115,8 @@ std::optional<std::int64_t> RunnerLockstep::advance(std::chrono::milliseconds wa
       return std::nullopt;
   }
   taken_ = decision_;
-  held_ = decision_;
-  return held_;
+  holding_ = true;
+  return taken_;
 }
 
 bool RunnerLockstep::sawTicks() const {
@@ -134,7 +134,7 @@ void RunnerLockstep::open() {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     open_ = true;
-    held_.reset();
+    holding_ = false;
     latest = latest_clock_;
   }
   cv_.notify_all();
