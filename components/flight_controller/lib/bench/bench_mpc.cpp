@@ -6,19 +6,24 @@
 //   bench_mpc [--cycles N (default: whole mission / recording)]
 //             [--config components/flight_controller/lib/config/mpc.yaml]
 //             [--recording DIR [--model URDF]] [--repeat R] [--csv FILE]
+//             [--write-qps DIR] [--warm-active-set]
 // Prints medians/p99 of the whole advance() (wall clock and this thread's CPU
 // time) and of the QP iterations, and the ratio of the median to the 5 ms period.
 // --repeat R runs it R times and keeps each cycle's fastest time (load filter);
 // --csv writes one line per cycle; --warm-active-set turns on
-// QpSettings::warm_start_active_set (off by default, docs/qp.md).
+// QpSettings::warm_start_active_set (off by default, docs/qp.md);
+// --write-qps DIR writes the QP of every cycle (first run only) as
+// DIR/mpc_qp_NNNNNN.qp in the ironflight-qp format (qp_io.hpp), for qp_solve.
 #include "../test/closed_loop_scenario.hpp"
 #include "recording_replay.hpp"
 
 #include "ironflight/flight_control/mpc_parameters.hpp"
+#include "ironflight/qp/qp_io.hpp"
 
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <string>
 
 using namespace ironflight::flight_control;
@@ -30,6 +35,19 @@ double quantile(std::vector<double> v, double q) {
   const size_t i = std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5));
   return v[i];
 }
+constexpr const char* kUsage =
+    "usage: bench_mpc [--cycles N] [--config mpc.yaml] [--recording DIR [--model URDF]] [--repeat R]\n"
+    "                 [--csv FILE] [--write-qps DIR] [--warm-active-set]\n"
+    "  Times the multi-rate MPC's advance() over the point-mass closed loop (default) or a\n"
+    "  recorded flight (--recording) and prints medians, p99, QP iterations and residuals.\n"
+    "  --cycles N        stop after N cycles (default: the whole scenario / recording)\n"
+    "  --config FILE     MPC parameters (default components/flight_controller/lib/config/mpc.yaml)\n"
+    "  --recording DIR   replay a rosbag2 recording of a flight (docs/recording.md)\n"
+    "  --model URDF      robot model for --recording (default the flight controller's)\n"
+    "  --repeat R        run R times, keep each cycle's fastest time (load filter)\n"
+    "  --csv FILE        one line per cycle: times, iterations, factorisations, residual\n"
+    "  --write-qps DIR   write every cycle's QP to DIR/mpc_qp_NNNNNN.qp (for qp_solve)\n"
+    "  --warm-active-set turn on QpSettings::warm_start_active_set (docs/qp.md)\n";
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -39,6 +57,7 @@ int main(int argc, char** argv) {
   std::string config = "components/flight_controller/lib/config/mpc.yaml";
   bench::RecordingReplayOptions replay;
   bool warm_active_set = false;  // QpSettings::warm_start_active_set (off by default, docs/qp.md)
+  std::string qp_dir;  // --write-qps
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--cycles" && i + 1 < argc) {
@@ -49,6 +68,11 @@ int main(int argc, char** argv) {
       repeat = std::max(1, std::atoi(argv[++i]));
     } else if (a == "--config" && i + 1 < argc) {
       config = argv[++i];
+    } else if (a == "--write-qps" && i + 1 < argc) {
+      qp_dir = argv[++i];
+    } else if (a == "--help" || a == "-h") {
+      std::fputs(kUsage, stdout);
+      return 0;
     } else if (a == "--warm-active-set") {
       warm_active_set = true;
     } else if (a == "--recording" && i + 1 < argc) {
@@ -56,9 +80,7 @@ int main(int argc, char** argv) {
     } else if (a == "--model" && i + 1 < argc) {
       replay.model = argv[++i];
     } else {
-      std::fprintf(stderr,
-                   "usage: bench_mpc [--cycles N] [--config mpc.yaml] [--recording DIR [--model URDF]] [--repeat R] "
-                   "[--csv FILE] [--warm-active-set]\n");
+      std::fprintf(stderr, "bench_mpc: unknown or incomplete option '%s'\n%s", a.c_str(), kUsage);
       return 2;
     }
   }
@@ -73,15 +95,33 @@ int main(int argc, char** argv) {
   }
   replay.max_cycles = cycles;
   const auto mission = testing::shortMission();
+  int qps_written = 0;
+  std::function<void(const MultiRateMpc&)> write_qp;
+  if (!qp_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(qp_dir, ec);
+    if (ec) {
+      std::fprintf(stderr, "bench_mpc: cannot create %s: %s\n", qp_dir.c_str(), ec.message().c_str());
+      return 1;
+    }
+    write_qp = [&](const MultiRateMpc& mpc) {
+      char name[32];
+      std::snprintf(name, sizeof name, "mpc_qp_%06d.qp", qps_written++);
+      ironflight::qp::writeQp((std::filesystem::path(qp_dir) / name).string(), mpc.qpProblem());
+    };
+  }
   bench::RecordingReplay recorded;
-  auto run = [&]() {
-    if (!from_recording) return testing::runClosedLoop(p, mission, cycles);
+  // Only the first run writes QPs (a repeat solves the same ones again).
+  auto run = [&](bool first) {
+    const auto after_cycle = first ? write_qp : std::function<void(const MultiRateMpc&)>{};
+    if (!from_recording) return testing::runClosedLoop(p, mission, cycles, after_cycle);
+    replay.after_cycle = after_cycle;
     recorded = bench::replayRecording(p, replay);
     return recorded.log;
   };
   testing::ClosedLoopLog log;
   try {
-    log = run();
+    log = run(true);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_mpc: %s\n", e.what());
     return 1;
@@ -89,7 +129,7 @@ int main(int argc, char** argv) {
   for (int r = 1; r < repeat; ++r) {
     // Same inputs, same results (deterministic in one process): only the
     // times differ, and the minimum over the runs filters out the load.
-    const auto again = run();
+    const auto again = run(false);
     for (size_t k = 0; k < log.time.size() && k < again.time.size(); ++k) {
       log.cycle_wall_s[k] = std::min(log.cycle_wall_s[k], again.cycle_wall_s[k]);
       log.cycle_cpu_s[k] = std::min(log.cycle_cpu_s[k], again.cycle_cpu_s[k]);
@@ -133,6 +173,7 @@ int main(int argc, char** argv) {
     std::printf("mpc_simulated_s: %.3f\n", log.time.empty() ? 0.0 : log.time.back() + p.horizon.mpc_period);
   }
   std::printf("mpc_not_ok_cycles: %d\n", log.not_ok);
+  if (!qp_dir.empty()) std::printf("qps_written: %d to %s\n", qps_written, qp_dir.c_str());
   if (!from_recording) {
     double max_hover_error = 0.0;
     for (size_t k = 0; k < log.time.size(); ++k)

@@ -153,6 +153,7 @@ RecordingReplay replayRecording(const MpcParameters& parameters, const Recording
       mpc.setInput(in);
       mpc.advance();
       const double cpu = testing::threadCpuSeconds() - cpu0;
+      if (options.after_cycle) options.after_cycle(mpc);
       const MpcOutput& o = mpc.getOutput();
       out.log.addCycle(now, o, cpu);
       out.recorded_solve_time_s.push_back(status.solve_time());

@@ -23,6 +23,7 @@
 
 #include "ironflight/flight_control/mpc_parameters.hpp"
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,8 @@ struct RecordingReplayOptions {
   std::array<std::string, kNumJets> jet_frames = {"l_arm_jet_turbine", "r_arm_jet_turbine", "chest_l_jet_turbine",
                                                   "chest_r_jet_turbine"};
   int max_cycles = -1;  // < 0: every MPC cycle of the recording
+  // Called after every replayed advance(), outside the timed part (bench_mpc --write-qps).
+  std::function<void(const MultiRateMpc&)> after_cycle;
 };
 
 struct RecordingReplay {

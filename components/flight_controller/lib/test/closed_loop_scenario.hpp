@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <ctime>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -61,8 +62,11 @@ inline ReferenceParameters shortMission() {
 }
 
 // Runs `cycles` MPC cycles (or until the mission's descent starts if cycles < 0).
+// after_cycle (optional) sees the MPC after every advance() (bench_mpc
+// --write-qps writes its QP there), outside the timed part.
 inline ClosedLoopLog runClosedLoop(const MpcParameters& mpc_parameters, const ReferenceParameters& mission,
-                                   int cycles = -1) {
+                                   int cycles = -1,
+                                   const std::function<void(const MultiRateMpc&)>& after_cycle = {}) {
   PointMassSim sim(mpc_parameters.jets);
   MultiRateMpc mpc;
   mpc.initialize(mpc_parameters);
@@ -79,6 +83,7 @@ inline ClosedLoopLog runClosedLoop(const MpcParameters& mpc_parameters, const Re
     mpc.setInput(in);
     mpc.advance();
     const double cpu = threadCpuSeconds() - cpu0;
+    if (after_cycle) after_cycle(mpc);
     const MpcOutput& out = mpc.getOutput();
     log.addCycle(sim.time, out, cpu);
     log.com.push_back(sim.com);

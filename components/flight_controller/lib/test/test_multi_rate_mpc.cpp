@@ -1,11 +1,14 @@
 // Unit tests of MultiRateMpc on the analytic jet geometry of point_mass_sim.hpp.
 #include "ironflight/flight_control/multi_rate_mpc.hpp"
+#include "ironflight/qp/qp_io.hpp"
 #include "point_mass_sim.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <random>
+#include <unistd.h>
 
 using namespace ironflight::flight_control;
 using ironflight::flight_control::testing::PointMassSim;
@@ -100,6 +103,39 @@ TEST(MultiRateMpc, QpPatternIsConstantAcrossCycles) {
     }
   }
   EXPECT_EQ(mpc.symbolicAnalysisCount(), 1);
+}
+
+// bench_mpc --write-qps and the node's qp_dump_dir write qpProblem(): it must
+// be the QP of that cycle, and the file must give it back exactly.
+TEST(MultiRateMpc, WrittenQpIsTheSolvedOneAndReadsBackExactly) {
+  const auto jp = jets();
+  MultiRateMpc mpc;
+  mpc.initialize(parameters());
+  PointMassSim sim = hoverSim(jp);
+  sim.com.x() += 0.03;
+  for (auto& j : sim.jets) j.thrust += 5.0;
+  mpc.setInput(hoverInput(sim, Eigen::Vector3d(0.0, 0.0, 1.7)));
+  ASSERT_TRUE(mpc.advance()) << mpc.getOutput().message;
+  const ironflight::qp::QpProblem& qp = mpc.qpProblem();
+  const std::string path =
+      (std::filesystem::temp_directory_path() / ("mpc_qp_" + std::to_string(::getpid()) + ".qp")).string();
+  ironflight::qp::writeQp(path, qp);
+  const ironflight::qp::QpProblem back = ironflight::qp::readQp(path);
+  std::filesystem::remove(path);
+  using Upper = Eigen::MatrixXd;
+  EXPECT_EQ(Upper(Eigen::MatrixXd(qp.P).triangularView<Eigen::Upper>()),
+            Upper(Eigen::MatrixXd(back.P).triangularView<Eigen::Upper>()));
+  EXPECT_EQ(Eigen::MatrixXd(qp.A), Eigen::MatrixXd(back.A));
+  EXPECT_EQ(qp.q, back.q);
+  EXPECT_EQ(qp.l, back.l);
+  EXPECT_EQ(qp.u, back.u);
+  // The file alone is enough to solve that cycle again (qp_solve does this).
+  ironflight::qp::QpSettings settings = parameters().qp;
+  const ironflight::qp::QpResult r = ironflight::qp::solveQp(back, settings);
+  ASSERT_EQ(r.status, ironflight::qp::QpStatus::Solved) << r.message;
+  EXPECT_EQ(mpc.getOutput().qp_status, ironflight::qp::QpStatus::Solved);
+  EXPECT_LE(r.primal_residual, 1e-6);
+  EXPECT_LE(r.dual_residual, 1e-6);
 }
 
 TEST(MultiRateMpc, HoverEquilibriumGivesZeroIncrementsAndSteadyThrottles) {
