@@ -21,6 +21,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <string>
 
 using namespace ironflight::plant;
 
@@ -72,7 +73,24 @@ std::string realUrdfDir() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const double seconds = argc > 1 ? std::atof(argv[1]) : 20.0;
+  double seconds = 20.0;
+  if (argc > 2 || (argc == 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h"))) {
+    std::printf(
+        "usage: bench_plant [SECONDS]\n"
+        "  Real-time factor of the Simbody plant at 1 kHz, single core, contact active, for our model\n"
+        "  and the real iRonCub-Mk3 URDF (skipped without ../shared): SECONDS simulated per model\n"
+        "  (default 20). Prints rtf_own_model, rtf_real_urdf, the ratios to the goal of 10 and the\n"
+        "  factors per CPU second.\n");
+    return argc == 2 ? 0 : 2;
+  }
+  if (argc == 2) {
+    char* end = nullptr;
+    seconds = std::strtod(argv[1], &end);
+    if (end == argv[1] || *end != '\0' || !(seconds > 0.0)) {
+      std::fprintf(stderr, "bench_plant: SECONDS must be a positive number, got '%s' (--help)\n", argv[1]);
+      return 2;
+    }
+  }
   // Single core: pin to the CPU we start on (the plant is single-threaded).
   cpu_set_t set;
   CPU_ZERO(&set);
