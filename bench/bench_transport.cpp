@@ -462,9 +462,40 @@ int intFlag(const std::vector<std::string>& args, const std::string& name, int f
 
 }  // namespace
 
+constexpr const char* kUsage =
+    "usage: bench_transport [--rounds N] [--big-rounds N] [--stream N] [--window W] [--domain D]\n"
+    "  Two-process transport figures of the ironflight node runtime next to raw Fast DDS (loopback):\n"
+    "  ping-pong latency (small and 64 KiB), 64 KiB stream throughput, service round trip.\n"
+    "  --rounds N      small-message round trips (default 2000)\n"
+    "  --big-rounds N  64 KiB round trips (default 2000)\n"
+    "  --stream N      64 KiB samples streamed (default 2000)\n"
+    "  --window W      unacknowledged samples allowed in the stream (default 2)\n"
+    "  --domain D      DDS domain (default 100 + pid % 120; D + 1 for the raw pair)\n";
+
+// Every argument is "--flag value" with a known flag (or --echo, the child).
+bool validArguments(const std::vector<std::string>& args) {
+  static const std::vector<std::string> flags = {"--rounds", "--big-rounds", "--stream", "--window", "--domain"};
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (args[i] == "--echo") continue;
+    if (std::find(flags.begin(), flags.end(), args[i]) == flags.end() || i + 1 >= args.size()) return false;
+    const std::string& v = args[++i];
+    if (v.empty() || v.find_first_not_of("0123456789") != std::string::npos) return false;
+  }
+  return true;
+}
+
 int main(int argc, char** argv) {
   try {
     const std::vector<std::string> args(argv + 1, argv + argc);
+    if (std::find(args.begin(), args.end(), "--help") != args.end() ||
+        std::find(args.begin(), args.end(), "-h") != args.end()) {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+    if (!validArguments(args)) {
+      std::fprintf(stderr, "bench_transport: bad arguments (every option takes a non-negative integer)\n%s", kUsage);
+      return 2;
+    }
     const int domain = intFlag(args, "--domain", 100 + static_cast<int>(getpid() % 120));
     const int raw_domain = domain + 1;
     if (std::find(args.begin(), args.end(), "--echo") != args.end()) return runEcho(domain, raw_domain);

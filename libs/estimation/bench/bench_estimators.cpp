@@ -387,7 +387,25 @@ bool print(const std::string& prefix, const std::string& source, double duration
 
 }  // namespace
 
+constexpr const char* kUsage =
+    "usage: bench_estimators [--key=value ...]\n"
+    "  Accuracy and step cost of the base pose UKF and the thrust UKF against the Simbody plant's\n"
+    "  truth and a synthetic one; prints key: value figures and their ratios to the goals.\n"
+    "  --truth=both|plant|synthetic  --plant_duration=10 --plant_seed=1\n"
+    "  --plant_config=models/ironflight-mk3/plant.yaml  --plant_throttle_input=command|held\n"
+    "  --duration=20 --seed=1 --gyro_noise=0.005 --accel_noise=0.05 --imu_rate=400\n"
+    "  --camera_rate=200 --camera_latency=0.02 --camera_position_noise=0.002\n"
+    "  --camera_orientation_noise_deg=0.1 --force_noise=1.0 --vibration_noise_ratio=0.01\n"
+    "  --rpm_noise=0.2 --jet_model_error=0.0 --jets_yaml=models/ironflight-mk3/jets.yaml\n"
+    "  (units and meanings: the top of libs/estimation/bench/bench_estimators.cpp, docs/estimation.md)\n";
+
 int main(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    if (std::string(argv[i]) == "--help" || std::string(argv[i]) == "-h") {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+  }
   try {
     Arguments args(argc, argv);
     SyntheticTruthParameters truth;
