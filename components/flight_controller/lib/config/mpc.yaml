@@ -27,7 +27,7 @@ weights:                 # cost ½ Σ w e² per node
   com_error_integral: [3000, 3000, 3000]
   rpy_error_integral: 10
   thrust_rate: 0.0
-  joint_increment: 200
+  joint_increment: 800   # 200 let estimate noise swing the hover arms (~0.3 rad in 0.25 s) and their reaction yawed the base: largest attitude error 2.2-2.7 deg, 1.1-1.4 with 800 (docs/flight_controller.md)
   joint_posture: 5.0     # weak pull to the hover pose: the arms may move in flight (50 kept them put and the arm jets saturated in hover on the plant)
   throttle_smoothness: 0.05
   thrust_slack_linear: 1000
