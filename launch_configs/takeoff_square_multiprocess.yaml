@@ -10,7 +10,8 @@
 # Seen 2026-12-17 (one run): OK, 107.0 s simulated in 625 s wall, CoM RMSE
 # x/y/z 3.5/1.5/7.3 mm, largest attitude error 2.55 deg (docs/launch.md). With
 # the mission runner in the lockstep (21:46-21:53): OK, 106.5 s in 391 s wall,
-# every step at the same tick as takeoff_square.yaml, attitude 2.42 deg alike.
+# every step at the same tick as takeoff_square.yaml, attitude 2.42 deg alike
+# (before the MPC's joint_increment weight went to 800 on 2026-12-18).
 name: takeoff_square_multiprocess
 description: "the default mission with one process per component (mission runner and lifecycle manager in the launcher)"
 run:

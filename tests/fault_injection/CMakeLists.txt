@@ -18,9 +18,11 @@ target_include_directories(ironflight_fault_rig PUBLIC ${CMAKE_CURRENT_SOURCE_DI
 
 ironflight_add_program(fault_matrix SOURCES fault_matrix.cpp LIBS ironflight_fault_rig)
 
-# 17 cells (16 alpha-ramp, 1 square): 390 s at load average 10-13, hence 600.
+# 21 cells (17 alpha-ramp, 3 hover, 1 square), two children at a time: 335 s alone on
+# the 2 cores (2026-12-18), 491 s in CI beside the other tests, 600 s exceeded beside
+# test_no_false_alarms and a default mission; the timeout is a hang guard, hence 900.
 ironflight_add_test(test_fault_matrix SOURCES test_fault_matrix.cpp LIBS ironflight_fault_rig
-  LABEL integration TIMEOUT 600)
+  LABEL integration TIMEOUT 900)
 
 # No false alarms: the nominal short flight (alpha ramp, climb, 1.5 s of hover)
 # with three other plant noise seeds, one after the other (~1-2 min each).
