@@ -54,14 +54,15 @@ TEST(ClosedLoop, TakeoffClimbSquareHoverAndLandOnTheSimbodyPlant) {
   // samples fused (docs/estimator_components.md) 1.4-3.4 deg, the largest in
   // the square's last leg; runs were not bit-identical then (they are since:
   // 1.57 deg in every run, 1.49 since the thrust efficiency; docs/architecture.md "Lockstep"), and the goal
-  // itself was asserted. Since the grounded threshold went to 0.9 -> 0.3 (the
-  // landing fix) this flight peaks at 2.42 deg, a yaw transient at a square
-  // corner; over other seeds and profiles the figure spreads 1.2-2.7 deg
-  // (docs/flight_controller.md). Bound 3 deg here; the 2 deg goal is
-  // bench_closed_loop_flight's figure, not met in every flight.
+  // itself was asserted. After the landing fix (grounded threshold 0.9 -> 0.3)
+  // this flight peaked at 2.42 deg, a yaw transient at a square corner, and
+  // the bound was 3; the transient came from noise-driven arm motion, and
+  // with the MPC's joint_increment weight at 800 (2026-12-18) it peaks at
+  // 1.61 deg (t = 34.3 s), so the goal is asserted again
+  // (docs/flight_controller.md, "Closed-loop tracking benchmark").
   EXPECT_LT(f.com_mae.maxCoeff(), 0.02);
   EXPECT_LT(f.com_max_error, 0.05);
-  EXPECT_LT(f.attitude_max_error_deg, 3.0);
+  EXPECT_LT(f.attitude_max_error_deg, 2.0);
   EXPECT_LT(f.takeoff_drift, 0.05);
   EXPECT_EQ(f.failed_cycles, 0);
   // The estimates the controller flew on, against the truth, from the take-off
