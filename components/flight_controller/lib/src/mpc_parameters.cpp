@@ -185,8 +185,21 @@ struct Loader {
 
 }  // namespace
 
-MpcParameters loadMpcParameters(const std::string& yaml_file) {
+namespace {
+
+// A relative path named in `file`: first the working directory, then the file's directory.
+std::string resolveBeside(const std::string& file, const std::string& path) {
   namespace fs = std::filesystem;
+  fs::path r(path);
+  if (r.is_relative() && !fs::exists(r)) r = fs::path(file).parent_path() / path;
+  return r.string();
+}
+
+// Applies the keys of yaml_file over p: first those of its `base` file (if
+// any, recursively), then its own. jets_file gets the resolved path of the
+// last file that names one.
+void applyMpcYaml(const std::string& yaml_file, MpcParameters& p, std::string& jets_file, int depth) {
+  constexpr int kMaxBaseDepth = 8;
   Loader L{yaml_file};
   YAML::Node root;
   try {
@@ -194,8 +207,15 @@ MpcParameters loadMpcParameters(const std::string& yaml_file) {
   } catch (const YAML::Exception& e) {
     throw std::runtime_error(yaml_file + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
-  MpcParameters p;
-  std::string jets_file;
+  if (root && root.IsMap() && root["base"]) {
+    const YAML::Node base = root["base"];
+    if (!base.IsScalar()) L.fail(base, "base", "must be the path of another MPC YAML file");
+    if (depth >= kMaxBaseDepth)
+      L.fail(base, "base", "nests more than " + std::to_string(kMaxBaseDepth) + " files deep (a cycle?)");
+    const std::string base_file = resolveBeside(yaml_file, base.as<std::string>());
+    if (!std::filesystem::exists(base_file)) L.fail(base, "base", "names '" + base_file + "', which does not exist");
+    applyMpcYaml(base_file, p, jets_file, depth + 1);
+  }
   if (root && !root.IsNull()) {
     auto num = [&](double& target) {
       return [&L, &target](const YAML::Node& n, const std::string& f) { target = L.number(n, f); };
@@ -210,7 +230,9 @@ MpcParameters loadMpcParameters(const std::string& yaml_file) {
       return [&L, &target](const YAML::Node& n, const std::string& f) { L.vector<8>(n, f, target); };
     };
     L.map(root, "",
-          {{"jets_file", [&](const YAML::Node& n, const std::string&) { jets_file = n.as<std::string>(); }},
+          {{"base", [](const YAML::Node&, const std::string&) {}},  // applied above
+           {"jets_file",
+            [&](const YAML::Node& n, const std::string&) { jets_file = resolveBeside(yaml_file, n.as<std::string>()); }},
            {"horizon",
             [&](const YAML::Node& n, const std::string& f) {
               auto& h = p.horizon;
@@ -271,12 +293,18 @@ MpcParameters loadMpcParameters(const std::string& yaml_file) {
                      {"max_refinement_steps", integer(p.qp.max_refinement_steps)}});
             }}});
   }
+}
+
+}  // namespace
+
+MpcParameters loadMpcParameters(const std::string& yaml_file) {
+  MpcParameters p;
+  std::string jets_file;
+  applyMpcYaml(yaml_file, p, jets_file, 0);
   if (jets_file.empty())
     throw std::runtime_error(yaml_file + ": field 'jets_file' is required (the turbine model YAML)");
-  fs::path jets(jets_file);
-  if (jets.is_relative() && !fs::exists(jets)) jets = fs::path(yaml_file).parent_path() / jets_file;
   try {
-    p.jets = jet_model::loadJetModelParameters(jets.string());
+    p.jets = jet_model::loadJetModelParameters(jets_file);
   } catch (const std::exception& e) {
     throw std::runtime_error(yaml_file + ": field 'jets_file': " + e.what());
   }

@@ -22,7 +22,7 @@ RobotModel ownModel() {
 }  // namespace
 
 TEST(CentroidalState, RpyRoundTrip) {
-  for (const Eigen::Vector3d rpy : {Eigen::Vector3d(0.1, -0.2, 0.3), Eigen::Vector3d(-0.5, 0.4, -3.0),
+  for (const Eigen::Vector3d& rpy : {Eigen::Vector3d(0.1, -0.2, 0.3), Eigen::Vector3d(-0.5, 0.4, -3.0),
                                     Eigen::Vector3d(0.0, 0.0, 3.1)}) {
     const Eigen::Matrix3d R = (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
                                Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *

@@ -108,3 +108,43 @@ TEST(MpcParameters, YamlErrorsNameFileLineAndField) {
   m = message(writeTemp("mpc_nojets.yaml", "gravity: 9.81\n"));
   EXPECT_NE(m.find("jets_file"), std::string::npos) << m;
 }
+
+// `base:` loads another file first; this file's keys override it (how a
+// robot's config names only what differs from the default).
+TEST(MpcParameters, BaseFileIsLoadedFirstAndOverridden) {
+  const std::string src = std::getenv("IRONFLIGHT_SOURCE_DIR") ? std::getenv("IRONFLIGHT_SOURCE_DIR") : ".";
+  const std::string base = src + "/components/flight_controller/lib/config/mpc.yaml";
+  const MpcParameters d = loadMpcParameters(base);
+  const MpcParameters p = loadMpcParameters(writeTemp(
+      "mpc_layered.yaml", "base: " + base + "\nweights:\n  joint_increment: 123\njoints:\n  posture: 0.2\n"));
+  EXPECT_DOUBLE_EQ(p.weights.joint_increment[5], 123.0);
+  EXPECT_DOUBLE_EQ(p.joints.posture[0], 0.2);
+  EXPECT_NE(d.weights.joint_increment[5], 123.0);
+  // Everything else is the base's, the jets model included (its path is
+  // resolved beside the base file).
+  EXPECT_EQ(p.weights.com_position, d.weights.com_position);
+  EXPECT_EQ(p.joints.position_max, d.joints.position_max);
+  EXPECT_EQ(p.horizon.joint_control_nodes, d.horizon.joint_control_nodes);
+  EXPECT_DOUBLE_EQ(p.grounded_below_alpha, d.grounded_below_alpha);
+  EXPECT_DOUBLE_EQ(p.jets.thrust_max, d.jets.thrust_max);
+  EXPECT_DOUBLE_EQ(p.qp.eps_rel, d.qp.eps_rel);
+}
+
+TEST(MpcParameters, BadBaseFilesAreNamed) {
+  auto message = [](const std::string& path) {
+    try {
+      loadMpcParameters(path);
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  std::string m = message(writeTemp("mpc_nobase.yaml", "base: does_not_exist.yaml\n"));
+  EXPECT_NE(m.find("field 'base'"), std::string::npos) << m;
+  EXPECT_NE(m.find("does_not_exist.yaml"), std::string::npos) << m;
+  const std::string a = std::string(::testing::TempDir()) + "mpc_cycle_a.yaml";
+  writeTemp("mpc_cycle_b.yaml", "base: " + a + "\n");
+  writeTemp("mpc_cycle_a.yaml", "base: " + std::string(::testing::TempDir()) + "mpc_cycle_b.yaml\n");
+  m = message(a);
+  EXPECT_NE(m.find("deep (a cycle?)"), std::string::npos) << m;
+}
