@@ -28,6 +28,15 @@ std::string writeTemp(const std::string& name, const std::string& text) {
   std::ofstream(path) << text;
   return path;
 }
+// What loadMpcParameters(path) throws ("no error" if it does not).
+std::string message(const std::string& path) {
+  try {
+    loadMpcParameters(path);
+  } catch (const std::runtime_error& e) {
+    return std::string(e.what());
+  }
+  return std::string("no error");
+}
 }  // namespace
 
 TEST(MpcParameters, DefaultsAreValid) { EXPECT_NO_THROW(validate(valid())); }
@@ -90,14 +99,6 @@ TEST(MpcParameters, LoadsTheShippedConfig) {
 TEST(MpcParameters, YamlErrorsNameFileLineAndField) {
   const std::string jets = std::string(std::getenv("IRONFLIGHT_SOURCE_DIR") ? std::getenv("IRONFLIGHT_SOURCE_DIR") : ".") +
                            "/models/ironflight-mk3/jets.yaml";
-  auto message = [](const std::string& path) {
-    try {
-      loadMpcParameters(path);
-    } catch (const std::runtime_error& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
   std::string m = message(writeTemp("mpc_unknown.yaml", "jets_file: " + jets + "\nweights:\n  com_positon: 1\n"));
   EXPECT_NE(m.find("weights.com_positon"), std::string::npos) << m;
   EXPECT_NE(m.find(":3:"), std::string::npos) << m;
@@ -131,14 +132,6 @@ TEST(MpcParameters, BaseFileIsLoadedFirstAndOverridden) {
 }
 
 TEST(MpcParameters, BadBaseFilesAreNamed) {
-  auto message = [](const std::string& path) {
-    try {
-      loadMpcParameters(path);
-    } catch (const std::runtime_error& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
   std::string m = message(writeTemp("mpc_nobase.yaml", "base: does_not_exist.yaml\n"));
   EXPECT_NE(m.find("field 'base'"), std::string::npos) << m;
   EXPECT_NE(m.find("does_not_exist.yaml"), std::string::npos) << m;
