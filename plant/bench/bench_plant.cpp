@@ -75,7 +75,7 @@ std::string realUrdfDir() {
 int main(int argc, char** argv) {
   double seconds = 20.0;
   if (argc > 2 || (argc == 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h"))) {
-    std::printf(
+    std::fprintf(argc == 2 ? stdout : stderr,
         "usage: bench_plant [SECONDS]\n"
         "  Real-time factor of the Simbody plant at 1 kHz, single core, contact active, for our model\n"
         "  and the real iRonCub-Mk3 URDF (skipped without ../shared): SECONDS simulated per model\n"

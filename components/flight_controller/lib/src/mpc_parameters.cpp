@@ -183,10 +183,6 @@ struct Loader {
   }
 };
 
-}  // namespace
-
-namespace {
-
 // A relative path named in `file`: first the working directory, then the file's directory.
 std::string resolveBeside(const std::string& file, const std::string& path) {
   namespace fs = std::filesystem;
