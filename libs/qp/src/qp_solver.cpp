@@ -407,6 +407,7 @@ struct QpSolver::Impl {
     ++symbolic_count;
   }
 
+
   void fullSetup() {
     valid = false;
     invalid_message = validateProblem(prob);
@@ -754,16 +755,17 @@ struct QpSolver::Impl {
       // Active set of the warm-start point: if it is still the optimal one
       // (an MPC whose constraints did not switch since the last cycle), the
       // polishing solve on it gives the solution with one factorisation. It
-      // is kept only if it passes the termination tests; otherwise the
-      // interior-point method runs from the warm start as usual. Up to five
-      // rounds (four corrections of the guess: on a recorded plant flight the
-      // MPC's active set changes by a few rows per cycle, and two rounds
-      // rarely sufficed there) and a score 100x inside the tolerances: a
-      // wrong guess that passes the tests only barely (a clipped multiplier)
-      // is left to the interior point. bench_mpc: docs/qp.md.
+      // is kept if it passes the termination tests (score <= 1, as a polished
+      // interior-point iterate); otherwise the interior-point method runs
+      // from the warm start as usual. Up to five rounds (four corrections of
+      // the guess: on a recorded plant flight the MPC's active set changes by
+      // a few rows per cycle, and two rounds rarely sufficed there). A bar of
+      // 1e-2 (tried first) sent the MPC's throttle-boundary cycles to the
+      // interior point, whose polishing then returned the very point the bar
+      // had refused (scores 1.2e-2, 0.73), 8-10 iterations later. docs/qp.md.
       if (set.polish && set.warm_start_active_set) {
         Evaluation direct;
-        direct.score = 1e-2;  // polish() keeps its point only if its score is at most this
+        direct.score = 1.0;  // polish() keeps its point only if its score is at most this
         if (polish(s_raw, z_raw, direct, kWarmActiveSetRounds)) {
           return finish(QpStatus::Solved, direct, 0, "solved (active set of the warm start)");
         }

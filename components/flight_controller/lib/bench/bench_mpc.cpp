@@ -6,12 +6,12 @@
 //   bench_mpc [--cycles N (default: whole mission / recording)]
 //             [--config components/flight_controller/lib/config/mpc.yaml]
 //             [--recording DIR [--model URDF]] [--repeat R] [--csv FILE]
-//             [--write-qps DIR] [--warm-active-set]
+//             [--write-qps DIR] [--no-warm-active-set]
 // Prints medians/p99 of the whole advance() (wall clock and this thread's CPU
 // time) and of the QP iterations, and the ratio of the median to the 5 ms period.
 // --repeat R runs it R times and keeps each cycle's fastest time (load filter);
-// --csv writes one line per cycle; --warm-active-set turns on
-// QpSettings::warm_start_active_set (off by default, docs/qp.md);
+// --csv writes one line per cycle; --no-warm-active-set turns off
+// QpSettings::warm_start_active_set (on in config/mpc.yaml, docs/qp.md);
 // --write-qps DIR writes the QP of every cycle (first run only) as
 // DIR/mpc_qp_NNNNNN.qp in the ironflight-qp format (qp_io.hpp), for qp_solve.
 #include "../test/closed_loop_scenario.hpp"
@@ -37,7 +37,7 @@ double quantile(std::vector<double> v, double q) {
 }
 constexpr const char* kUsage =
     "usage: bench_mpc [--cycles N] [--config mpc.yaml] [--recording DIR [--model URDF]] [--repeat R]\n"
-    "                 [--csv FILE] [--write-qps DIR] [--warm-active-set]\n"
+    "                 [--csv FILE] [--write-qps DIR] [--no-warm-active-set]\n"
     "  Times the multi-rate MPC's advance() over the point-mass closed loop (default) or a\n"
     "  recorded flight (--recording) and prints medians, p99, QP iterations and residuals.\n"
     "  --cycles N        stop after N cycles (default: the whole scenario / recording)\n"
@@ -47,7 +47,8 @@ constexpr const char* kUsage =
     "  --repeat R        run R times, keep each cycle's fastest time (load filter)\n"
     "  --csv FILE        one line per cycle: times, iterations, factorisations, residual\n"
     "  --write-qps DIR   write every cycle's QP to DIR/mpc_qp_NNNNNN.qp (for qp_solve)\n"
-    "  --warm-active-set turn on QpSettings::warm_start_active_set (docs/qp.md)\n";
+    "  --no-warm-active-set  turn off QpSettings::warm_start_active_set (on in the config;\n"
+    "                    the interior point runs every cycle, docs/qp.md)\n";
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -56,7 +57,7 @@ int main(int argc, char** argv) {
   int cycles = -1;  // the whole mission: 3 s take-off, 4 s climb of 1 m, 3 s hover = 2000 cycles
   std::string config = "components/flight_controller/lib/config/mpc.yaml";
   bench::RecordingReplayOptions replay;
-  bool warm_active_set = false;  // QpSettings::warm_start_active_set (off by default, docs/qp.md)
+  bool no_warm_active_set = false;  // --no-warm-active-set: QpSettings::warm_start_active_set off
   std::string qp_dir;  // --write-qps
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -73,8 +74,8 @@ int main(int argc, char** argv) {
     } else if (a == "--help" || a == "-h") {
       std::fputs(kUsage, stdout);
       return 0;
-    } else if (a == "--warm-active-set") {
-      warm_active_set = true;
+    } else if (a == "--no-warm-active-set") {
+      no_warm_active_set = true;
     } else if (a == "--recording" && i + 1 < argc) {
       replay.recording = argv[++i];
     } else if (a == "--model" && i + 1 < argc) {
@@ -85,7 +86,7 @@ int main(int argc, char** argv) {
     }
   }
   MpcParameters p = loadMpcParameters(config);
-  if (warm_active_set) p.qp.warm_start_active_set = true;
+  if (no_warm_active_set) p.qp.warm_start_active_set = false;
   const bool from_recording = !replay.recording.empty();
   if (!from_recording) {
     // Posture and limits of the analytic test arms (all-zero hover posture).

@@ -159,6 +159,13 @@ struct Loader {
       fail(n, field, "must be an integer");
     }
   }
+  bool boolean(const YAML::Node& n, const std::string& field) const {
+    try {
+      return n.as<bool>();
+    } catch (const YAML::Exception&) {
+      fail(n, field, "must be true or false");
+    }
+  }
   template <int N>
   void vector(const YAML::Node& n, const std::string& field, Eigen::Matrix<double, N, 1>& out) const {
     if (n.IsScalar()) {  // one value for every entry
@@ -218,6 +225,9 @@ void applyMpcYaml(const std::string& yaml_file, MpcParameters& p, std::string& j
     };
     auto integer = [&](int& target) {
       return [&L, &target](const YAML::Node& n, const std::string& f) { target = L.integer(n, f); };
+    };
+    auto boolean = [&](bool& target) {
+      return [&L, &target](const YAML::Node& n, const std::string& f) { target = L.boolean(n, f); };
     };
     auto v3 = [&](Eigen::Vector3d& target) {
       return [&L, &target](const YAML::Node& n, const std::string& f) { L.vector<3>(n, f, target); };
@@ -286,7 +296,8 @@ void applyMpcYaml(const std::string& yaml_file, MpcParameters& p, std::string& j
                      {"eps_rel", num(p.qp.eps_rel)},
                      {"warm_start_margin", num(p.qp.warm_start_margin)},
                      {"scaling_iterations", integer(p.qp.scaling_iterations)},
-                     {"max_refinement_steps", integer(p.qp.max_refinement_steps)}});
+                     {"max_refinement_steps", integer(p.qp.max_refinement_steps)},
+                     {"warm_start_active_set", boolean(p.qp.warm_start_active_set)}});
             }}});
   }
 }

@@ -94,6 +94,7 @@ TEST(MpcParameters, LoadsTheShippedConfig) {
   EXPECT_DOUBLE_EQ(p.weights.rpy_error_integral[1], 10.0);  // scalar broadcast
   EXPECT_DOUBLE_EQ(p.jets.thrust_max, 227.03);
   EXPECT_EQ(p.qp.max_iterations, 50);
+  EXPECT_TRUE(p.qp.warm_start_active_set);  // off in QpSettings, on for the MPC
 }
 
 TEST(MpcParameters, YamlErrorsNameFileLineAndField) {
@@ -106,6 +107,8 @@ TEST(MpcParameters, YamlErrorsNameFileLineAndField) {
   EXPECT_NE(m.find("joints.posture"), std::string::npos) << m;
   m = message(writeTemp("mpc_value.yaml", "jets_file: " + jets + "\nweights:\n  rpy: [1, -2, 3]\n"));
   EXPECT_NE(m.find("weights.rpy[1]"), std::string::npos) << m;
+  m = message(writeTemp("mpc_bool.yaml", "jets_file: " + jets + "\nqp:\n  warm_start_active_set: maybe\n"));
+  EXPECT_NE(m.find("qp.warm_start_active_set' must be true or false"), std::string::npos) << m;
   m = message(writeTemp("mpc_nojets.yaml", "gravity: 9.81\n"));
   EXPECT_NE(m.find("jets_file"), std::string::npos) << m;
 }

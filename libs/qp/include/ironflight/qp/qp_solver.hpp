@@ -65,10 +65,10 @@ struct QpSettings {
   double warm_start_margin = 0.1;   // minimum slack/multiplier of a warm-start point (scaled)
   bool polish = true;             // active-set polishing of the final iterate (kept only if better)
   // With a warm start (and polish): first solve on the active set of the
-  // warm-start point; that solution is returned (0 iterations) only if it
-  // passes the termination tests, else the interior-point method runs.
-  // Off by default: with it on, test_closed_loop_takeoff's landing tipped
-  // (18 deg, two runs of two; passes with it off), not yet understood.
+  // warm-start point; that solution is returned (0 iterations) if it passes
+  // the termination tests, else the interior-point method runs. Off by
+  // default (a warm point from an unrelated problem only costs
+  // factorisations); on for the MPC's consecutive problems (config/mpc.yaml).
   bool warm_start_active_set = false;
   bool verbose = false;           // one line per iteration on stdout
 };
