@@ -42,5 +42,5 @@ grounded_posture_rate: 0.1    # [rad/s] there the arms walk to the posture (jets
 qp:
   max_iterations: 50
   eps_abs: 1.0e-6
-  eps_rel: 1.0e-6
+  eps_rel: 1.0e-8   # 1e-6 left 30 of 18408 cycles of a recorded mission above a residual of 1e-6 (1 with 1e-8), at the same median: most cycles are exact active-set solutions (bench_mpc, docs/flight_controller.md)
   warm_start_active_set: true   # first try the warm start's active set (one factorisation when it still holds; docs/qp.md): bench_mpc median 2.7 -> 0.5 ms
