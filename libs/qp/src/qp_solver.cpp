@@ -407,7 +407,6 @@ struct QpSolver::Impl {
     ++symbolic_count;
   }
 
-
   void fullSetup() {
     valid = false;
     invalid_message = validateProblem(prob);
@@ -759,10 +758,11 @@ struct QpSolver::Impl {
       // interior-point iterate); otherwise the interior-point method runs
       // from the warm start as usual. Up to five rounds (four corrections of
       // the guess: on a recorded plant flight the MPC's active set changes by
-      // a few rows per cycle, and two rounds rarely sufficed there). A bar of
-      // 1e-2 (tried first) sent the MPC's throttle-boundary cycles to the
-      // interior point, whose polishing then returned the very point the bar
-      // had refused (scores 1.2e-2, 0.73), 8-10 iterations later. docs/qp.md.
+      // a few rows per cycle, and two rounds rarely sufficed there). The bar
+      // was a score of 1e-2 before: it sent the MPC's throttle-boundary
+      // cycles to the interior point, whose polishing then returned the very
+      // point it had refused (scores 1.2e-2, 0.73), 8-10 iterations later.
+      // docs/qp.md.
       if (set.polish && set.warm_start_active_set) {
         Evaluation direct;
         direct.score = 1.0;  // polish() keeps its point only if its score is at most this
