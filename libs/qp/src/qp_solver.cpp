@@ -761,7 +761,7 @@ struct QpSolver::Impl {
       // a few rows per cycle, and two rounds rarely sufficed there). The bar
       // was a score of 1e-2 before: it sent the MPC's throttle-boundary
       // cycles to the interior point, whose polishing then returned the very
-      // point it had refused (scores 1.2e-2, 0.73), 8-10 iterations later.
+      // point it had refused, 8-10 iterations later.
       // docs/qp.md.
       if (set.polish && set.warm_start_active_set) {
         Evaluation direct;
