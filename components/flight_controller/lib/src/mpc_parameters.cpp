@@ -9,6 +9,7 @@
 #include <map>
 #include <sstream>
 #include <stdexcept>
+#include <type_traits>
 
 namespace ironflight::flight_control {
 
@@ -145,27 +146,16 @@ struct Loader {
   [[noreturn]] void fail(const YAML::Node& at, const std::string& field, const std::string& why) const {
     throw std::runtime_error(file + ":" + std::to_string(at.Mark().line + 1) + ": field '" + field + "' " + why);
   }
-  double number(const YAML::Node& n, const std::string& field) const {
+  // A scalar as T; `expected` names T in the error ("must be a number").
+  template <typename T>
+  T scalar(const YAML::Node& n, const std::string& field, const char* expected) const {
     try {
-      return n.as<double>();
+      return n.as<T>();
     } catch (const YAML::Exception&) {
-      fail(n, field, "must be a number");
+      fail(n, field, std::string("must be ") + expected);
     }
   }
-  int integer(const YAML::Node& n, const std::string& field) const {
-    try {
-      return n.as<int>();
-    } catch (const YAML::Exception&) {
-      fail(n, field, "must be an integer");
-    }
-  }
-  bool boolean(const YAML::Node& n, const std::string& field) const {
-    try {
-      return n.as<bool>();
-    } catch (const YAML::Exception&) {
-      fail(n, field, "must be true or false");
-    }
-  }
+  double number(const YAML::Node& n, const std::string& field) const { return scalar<double>(n, field, "a number"); }
   template <int N>
   void vector(const YAML::Node& n, const std::string& field, Eigen::Matrix<double, N, 1>& out) const {
     if (n.IsScalar()) {  // one value for every entry
@@ -220,15 +210,14 @@ void applyMpcYaml(const std::string& yaml_file, MpcParameters& p, std::string& j
     applyMpcYaml(base_file, p, jets_file, depth + 1);
   }
   if (root && !root.IsNull()) {
-    auto num = [&](double& target) {
-      return [&L, &target](const YAML::Node& n, const std::string& f) { target = L.number(n, f); };
+    auto scalar = [&](auto& target, const char* expected) {
+      return [&L, &target, expected](const YAML::Node& n, const std::string& f) {
+        target = L.scalar<std::decay_t<decltype(target)>>(n, f, expected);
+      };
     };
-    auto integer = [&](int& target) {
-      return [&L, &target](const YAML::Node& n, const std::string& f) { target = L.integer(n, f); };
-    };
-    auto boolean = [&](bool& target) {
-      return [&L, &target](const YAML::Node& n, const std::string& f) { target = L.boolean(n, f); };
-    };
+    auto num = [&](double& target) { return scalar(target, "a number"); };
+    auto integer = [&](int& target) { return scalar(target, "an integer"); };
+    auto boolean = [&](bool& target) { return scalar(target, "true or false"); };
     auto v3 = [&](Eigen::Vector3d& target) {
       return [&L, &target](const YAML::Node& n, const std::string& f) { L.vector<3>(n, f, target); };
     };
