@@ -148,11 +148,25 @@ bool KktLdl::factor(const std::vector<double>& Kx) {
 
 void KktLdl::solve(double* b) {
   if (n_ == 0) return;
-  for (int k = 0; k < n_; ++k) work_[k] = b[perm_[k]];
-  ldl_lsolve(n_, work_.data(), Lp_.data(), Li_.data(), Lx_.data());
-  ldl_dsolve(n_, work_.data(), D_.data());
-  ldl_ltsolve(n_, work_.data(), Lp_.data(), Li_.data(), Lx_.data());
-  for (int k = 0; k < n_; ++k) b[perm_[k]] = work_[k];
+  forward(b, work_.data());
+  backward(work_.data(), b);
+}
+
+void KktLdl::forward(const double* b, double* w) const {
+  for (int k = 0; k < n_; ++k) w[k] = b[perm_[k]];
+  // ldl_lsolve with a skip of zero entries.
+  for (int j = 0; j < n_; ++j) {
+    const double wj = w[j];
+    if (wj == 0.0) continue;
+    for (int p = Lp_[j]; p < Lp_[j + 1]; ++p) w[Li_[p]] -= Lx_[p] * wj;
+  }
+}
+
+void KktLdl::backward(double* w, double* b) const {
+  if (n_ == 0) return;
+  ldl_dsolve(n_, w, const_cast<double*>(D_.data()));
+  ldl_ltsolve(n_, w, const_cast<int*>(Lp_.data()), const_cast<int*>(Li_.data()), const_cast<double*>(Lx_.data()));
+  for (int k = 0; k < n_; ++k) b[perm_[k]] = w[k];
 }
 
 }  // namespace ironflight::qp::detail

@@ -25,6 +25,13 @@ class KktLdl {
   bool factor(const std::vector<double>& Kx);
   // Solves K x = b in place (b in the original, unpermuted ordering).
   void solve(double* b);
+  // The two halves of solve(), for callers that work between them (bordered
+  // solves): w = L⁻¹ Π b, in the factor's ordering (zero entries of Π b are
+  // skipped, so a sparse b only costs its reach), and b = Πᵀ L⁻ᵀ D⁻¹ w.
+  void forward(const double* b, double* w) const;
+  void backward(double* w, double* b) const;
+  // D of the factor, in the factor's ordering.
+  const std::vector<double>& pivots() const { return D_; }
 
   int size() const { return n_; }
   long factorNonzeros() const { return Lp_.empty() ? 0 : Lp_[n_]; }

@@ -510,18 +510,132 @@ struct QpSolver::Impl {
     }
   }
 
+  // ---- bordered solves (active-set corrections) -------------------------------
+  // A correction round of polish() changes the status of a few stacked rows
+  // against the factored matrix K0 = Πᵀ L D Lᵀ Π. Instead of a new
+  // factorisation (~17 solves' worth on the MPC), K of the new guess is
+  // solved as K0 bordered by those rows:
+  //   [K0  G] [v]   [r]    released row k (active in K0):  G = e_{n+k}, H = 0
+  //   [Gᵀ  H] [t] = [h]    (t_k absorbs row n+k, z_k = 0); added row k (inactive
+  // in K0): G = [a_k; 0], H = −δ, t_k is its multiplier z_k. With the forward
+  // halves F = L⁻¹ Π G (one sparse forward solve per border row, cached for
+  // the whole polish() call) and the dense Schur complement
+  // S = H − Fᵀ D⁻¹ F: u = L⁻¹ Π r, t = S⁻¹(h − Fᵀ D⁻¹ u),
+  // v = Πᵀ L⁻ᵀ D⁻¹ (u − F t): one solve's work plus 2·(border rows) dense
+  // vector products. Iterative refinement in solveKkt() runs against K of the
+  // new guess as usual. docs/qp.md, "Bordered corrections".
+  static constexpr int kMaxBorderRows = 32;  // beyond this a new factorisation is cheaper
+  std::vector<int> border_rows;               // stacked rows whose status differs from K0's
+  std::vector<char> border_added;             // per border row: 1 added, 0 released
+  std::vector<int> border_slot;               // per stacked row: its column of border_f, −1 none
+  Eigen::MatrixXd border_f;                   // cached columns of F (factor ordering)
+  int border_f_cols = 0;
+  Eigen::MatrixXd border_fd;                  // D⁻¹ F for the current border, packed
+  Eigen::PartialPivLU<Eigen::MatrixXd> border_lu;
+  VectorXd border_u;                          // workspace of applyInverse
+
+  double rowDot(int k, const VectorXd& v) const {  // (A_c row k, scaled) · v.head(n)
+    double acc = 0.0;
+    for (int p = AcTs.outerIndexPtr()[k]; p < AcTs.outerIndexPtr()[k + 1]; ++p)
+      acc += AcTs.valuePtr()[p] * v[AcTs.innerIndexPtr()[p]];
+    return acc;
+  }
+
+  void clearBorder() {
+    border_rows.clear();
+    border_added.clear();
+    border_slot.assign(mc, -1);
+    border_f_cols = 0;
+  }
+
+  // Sets the border to the rows where `active` differs from `factored`
+  // (the active set K0 was factored with). False if it is too large or S is
+  // numerically singular: the caller factorises instead.
+  bool setBorder(const std::vector<char>& active, const std::vector<char>& factored) {
+    border_rows.clear();
+    border_added.clear();
+    for (int k = 0; k < mc; ++k) {
+      if (active[k] == factored[k]) continue;
+      border_rows.push_back(k);
+      border_added.push_back(active[k]);
+    }
+    const int nb = static_cast<int>(border_rows.size());
+    if (nb > kMaxBorderRows) {
+      border_rows.clear();
+      return false;
+    }
+    const int N = n + mc;
+    if (border_f.rows() != N) border_f.resize(N, 0);
+    VectorXd g(N);
+    for (int i = 0; i < nb; ++i) {
+      const int k = border_rows[i];
+      if (border_slot[k] >= 0) continue;
+      g.setZero();
+      if (border_added[i]) {
+        for (int p = AcTs.outerIndexPtr()[k]; p < AcTs.outerIndexPtr()[k + 1]; ++p)
+          g[AcTs.innerIndexPtr()[p]] = AcTs.valuePtr()[p];
+      } else {
+        g[n + k] = 1.0;
+      }
+      if (border_f_cols == border_f.cols()) border_f.conservativeResize(N, std::max(8, 2 * border_f_cols));
+      kkt.forward(g.data(), border_f.col(border_f_cols).data());
+      border_slot[k] = border_f_cols++;
+    }
+    const Eigen::Map<const VectorXd> d_inv_src(kkt.pivots().data(), N);
+    const VectorXd d_inv = d_inv_src.cwiseInverse();
+    Eigen::MatrixXd F(N, nb);
+    for (int i = 0; i < nb; ++i) F.col(i) = border_f.col(border_slot[border_rows[i]]);
+    border_fd = d_inv.asDiagonal() * F;
+    Eigen::MatrixXd S = -(F.transpose() * border_fd);
+    for (int i = 0; i < nb; ++i)
+      if (border_added[i]) S(i, i) -= reg;
+    border_f_packed = std::move(F);
+    border_lu.compute(S);
+    if (nb > 0 && !(border_lu.rcond() > 1e-13)) {
+      border_rows.clear();
+      return false;
+    }
+    return true;
+  }
+  Eigen::MatrixXd border_f_packed;  // F for the current border (columns in border order)
+
+  // b ← K⁻¹ b with the factor (bordered if a border is set).
+  void applyInverse(VectorXd& b) {
+    ++solve_count;
+    const int nb = static_cast<int>(border_rows.size());
+    if (nb == 0) {
+      kkt.solve(b.data());
+      return;
+    }
+    VectorXd saved(nb);
+    for (int i = 0; i < nb; ++i) {
+      saved[i] = b[n + border_rows[i]];
+      b[n + border_rows[i]] = 0.0;
+    }
+    border_u.resize(n + mc);
+    kkt.forward(b.data(), border_u.data());
+    VectorXd rt = -(border_fd.transpose() * border_u);
+    for (int i = 0; i < nb; ++i)
+      if (border_added[i]) rt[i] += saved[i];
+    const VectorXd t = border_lu.solve(rt);
+    border_u.noalias() -= border_f_packed * t;
+    kkt.backward(border_u.data(), b.data());
+    for (int i = 0; i < nb; ++i) {
+      const int k = border_rows[i];
+      b[n + k] = border_added[i] ? t[i] : -saved[i];  // released row: −W z_k = r_k with W = 1
+    }
+  }
+
   // Solves K(W) v = rhs: LDLᵀ of K_δ + iterative refinement against K.
   VectorXd solveKkt(const VectorXd& W, const VectorXd& rhs) {
     VectorXd v = rhs;
-    kkt.solve(v.data());
-    ++solve_count;
+    applyInverse(v);
     const double tol = 1e-13 * (1.0 + infNorm(rhs));
     multiplyK(W, v, ws_kv);
     ws_r = rhs - ws_kv;
     double rnorm = infNorm(ws_r);
     for (int it = 0; it < set.max_refinement_steps && rnorm > tol; ++it) {
-      kkt.solve(ws_r.data());  // ws_r now holds the correction
-      ++solve_count;
+      applyInverse(ws_r);  // ws_r now holds the correction
       ws_vnew = v + ws_r;
       multiplyK(W, ws_vnew, ws_kv);
       ws_r = rhs - ws_kv;
@@ -652,26 +766,40 @@ struct QpSolver::Impl {
   // zeroed and W = 1, so z = 0 exactly) and keep the result only if it
   // passes the termination tests with a better score than the IPM iterate.
   // Removes the √eps inaccuracy of interior points on degenerate problems.
-  static constexpr int kWarmActiveSetRounds = 5;
-  bool polish(const VectorXd& s, const VectorXd& z, Evaluation& best, int max_rounds = 3) {
+  // activity_ratio: a row is guessed active if s < activity_ratio · z (z > 0).
+  static constexpr int kIterateRounds = 3;
+  static constexpr int kWarmActiveSetRounds = 10;
+  static constexpr double kWarmActivityRatio = 1e3;
+  bool polish(const VectorXd& s, const VectorXd& z, Evaluation& best, int max_rounds = kIterateRounds,
+              double activity_ratio = 1.0) {
     std::vector<char> active(mc);
-    for (int k = 0; k < mc; ++k) active[k] = stacked_eq[k] || s[k] < z[k];
+    for (int k = 0; k < mc; ++k) active[k] = stacked_eq[k] || s[k] < (z[k] > 0 ? activity_ratio * z[k] : z[k]);
     VectorXd v;
-    // Up to 3 rounds: a guessed-active row whose multiplier comes out
-    // negative is released, a guessed-inactive row that ends up violated is
-    // added, and the system is solved again (same pattern, new factorisation).
+    // Rounds: a guessed-active row whose multiplier comes out negative is
+    // released, a guessed-inactive row that ends up violated is added, and the
+    // system is solved again: on the factor of the first round bordered by the
+    // rows that changed since (applyInverse), or on a new factorisation once
+    // the border would exceed kMaxBorderRows.
+    std::vector<char> factored;  // active set of the current factor
+    clearBorder();
     for (int round = 0; round < max_rounds; ++round) {
       VectorXd Wp = VectorXd::Zero(mc), rhs(n + mc);
       row_mask.assign(active.begin(), active.end());
       for (int k = 0; k < mc; ++k)
         if (!active[k]) Wp[k] = 1.0;  // decoupled row: z_k = 0
-      const bool ok = factorKkt(Wp);
+      bool ok = !factored.empty() && setBorder(active, factored);
+      if (!ok) {
+        clearBorder();
+        ok = factorKkt(Wp);
+        factored = active;
+      }
       if (ok) {
         rhs.head(n) = -qs;
         for (int k = 0; k < mc; ++k) rhs[n + k] = active[k] ? bs[k] : 0.0;
         v = solveKkt(Wp, rhs);
       }
       row_mask.clear();
+      border_rows.clear();  // later solves (interior point) use the plain factor; Z stays cached
       if (!ok || !v.allFinite()) return false;
       const VectorXd slack = bs - Acs * v.head(n);
       const double ztol = 1e-12 * (1.0 + infNorm(v.tail(mc))), stol = 1e-12 * (1.0 + infNorm(bs));
@@ -756,17 +884,23 @@ struct QpSolver::Impl {
       // polishing solve on it gives the solution with one factorisation. It
       // is kept if it passes the termination tests (score <= 1, as a polished
       // interior-point iterate); otherwise the interior-point method runs
-      // from the warm start as usual. Up to five rounds (four corrections of
-      // the guess: on a recorded plant flight the MPC's active set changes by
-      // a few rows per cycle, and two rounds rarely sufficed there). The bar
-      // was a score of 1e-2 before: it sent the MPC's throttle-boundary
-      // cycles to the interior point, whose polishing then returned the very
-      // point it had refused, 8-10 iterations later.
-      // docs/qp.md.
+      // from the warm start as usual. The bar was a score of 1e-2 before: it
+      // sent the MPC's throttle-boundary cycles to the interior point, whose
+      // polishing then returned the very point it had refused.
+      // Guess: a row the warm start loads stays active unless its slack is
+      // above kWarmActivityRatio times its multiplier. The MPC's rate bounds
+      // at node 0 move with the measured joints, so after a cycle they sit at
+      // a clear slack although the new optimum presses on them again (s < z
+      // missed them in most cycles of a recorded flight); multipliers of
+      // inactive rows from an interior point (z ~ μ / s) stay far below.
+      // Up to kWarmActiveSetRounds rounds: after the first they are bordered
+      // solves on its factor, and the recorded flight's corrections come one
+      // throttle segment at a time (releasing the bound of segment s exposes
+      // the wrong-sign multiplier of segment s + 1). docs/qp.md.
       if (set.polish && set.warm_start_active_set) {
         Evaluation direct;
         direct.score = 1.0;  // polish() keeps its point only if its score is at most this
-        if (polish(s_raw, z_raw, direct, kWarmActiveSetRounds)) {
+        if (polish(s_raw, z_raw, direct, kWarmActiveSetRounds, kWarmActivityRatio)) {
           return finish(QpStatus::Solved, direct, 0, "solved (active set of the warm start)");
         }
       }

@@ -501,3 +501,34 @@ TEST(QpWarmStart, WrongActiveSetInTheWarmStartStillGivesTheSolution) {
   ASSERT_EQ(cold.status, QpStatus::Solved);
   EXPECT_NEAR(warm.objective, cold.objective, 1e-6 * (1 + std::abs(cold.objective)));
 }
+
+TEST(QpWarmStart, ActiveSetCorrectionsAreBorderedSolvesOnTheFirstFactor) {
+  // Warm start at the solution of a problem whose linear cost differs by a few
+  // percent: a few rows enter or leave the active set. The corrections of the
+  // guess reuse the first factorisation (bordered solves, docs/qp.md) and the
+  // result must still be the exact solution.
+  const QpProblem p = randomFeasibleProblem(60, 90, 47);
+  QpSettings on;
+  on.warm_start_active_set = true;
+  QpSolver solver;
+  solver.setup(p, on);
+  const QpResult r0 = solver.solve();
+  ASSERT_EQ(r0.status, QpStatus::Solved);
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 0.05);
+  QpProblem p2 = solver.problem();
+  for (int i = 0; i < p2.q.size(); ++i) p2.q[i] += noise(rng) * (1.0 + std::abs(p2.q[i]));
+  solver.updateVectors(p2.q, p2.l, p2.u);
+  solver.warmStart(r0.x, r0.y);
+  const QpResult warm = solver.solve();
+  expectKkt(p2, warm, 1e-6);
+  EXPECT_EQ(warm.iterations, 0) << warm.message;
+  EXPECT_EQ(warm.factorizations, 1);
+  // More solves than one round's (a solve and its refinement steps): the
+  // guess was corrected at least once.
+  EXPECT_GT(warm.kkt_solves, 4);
+  const QpResult cold = solveQp(p2);
+  ASSERT_EQ(cold.status, QpStatus::Solved);
+  EXPECT_NEAR(warm.objective, cold.objective, 1e-7 * (1 + std::abs(cold.objective)));
+  EXPECT_LT((warm.x - cold.x).lpNorm<Eigen::Infinity>(), 1e-5 * (1 + cold.x.lpNorm<Eigen::Infinity>()));
+}
