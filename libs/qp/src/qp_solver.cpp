@@ -530,16 +530,10 @@ struct QpSolver::Impl {
   std::vector<int> border_slot;               // per stacked row: its column of border_f, −1 none
   Eigen::MatrixXd border_f;                   // cached columns of F (factor ordering)
   int border_f_cols = 0;
-  Eigen::MatrixXd border_fd;                  // D⁻¹ F for the current border, packed
+  Eigen::MatrixXd border_f_packed;            // F of the current border (its columns in border order)
+  Eigen::MatrixXd border_fd;                  // D⁻¹ F of the current border
   Eigen::PartialPivLU<Eigen::MatrixXd> border_lu;
   VectorXd border_u;                          // workspace of applyInverse
-
-  double rowDot(int k, const VectorXd& v) const {  // (A_c row k, scaled) · v.head(n)
-    double acc = 0.0;
-    for (int p = AcTs.outerIndexPtr()[k]; p < AcTs.outerIndexPtr()[k + 1]; ++p)
-      acc += AcTs.valuePtr()[p] * v[AcTs.innerIndexPtr()[p]];
-    return acc;
-  }
 
   void clearBorder() {
     border_rows.clear();
@@ -597,8 +591,6 @@ struct QpSolver::Impl {
     }
     return true;
   }
-  Eigen::MatrixXd border_f_packed;  // F for the current border (columns in border order)
-
   // b ← K⁻¹ b with the factor (bordered if a border is set).
   void applyInverse(VectorXd& b) {
     ++solve_count;

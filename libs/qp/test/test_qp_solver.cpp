@@ -451,21 +451,34 @@ TEST(QpWarmStart, UpdateValuesWithANewPatternRedoesTheSetup) {
   EXPECT_EQ(solver.symbolicAnalysisCount(), 2);
 }
 
+namespace {
+
+// Sets solver up on p with the warm start's active set on and solves once.
+QpResult setUpAndSolveWithWarmActiveSet(QpSolver& solver, const QpProblem& p) {
+  QpSettings on;
+  on.warm_start_active_set = true;
+  solver.setup(p, on);
+  return solver.solve();
+}
+
+// Solves p2 (the solver's pattern, new vectors) warm-started at previous.
+QpResult solveWarmStarted(QpSolver& solver, const QpProblem& p2, const QpResult& previous) {
+  solver.updateVectors(p2.q, p2.l, p2.u);
+  solver.warmStart(previous.x, previous.y);
+  return solver.solve();
+}
+
+}  // namespace
+
 TEST(QpWarmStart, ActiveSetOfTheWarmStartSolvesWithOneFactorisation) {
   // Warm start at the solution of a slightly different problem with the same
   // active set: the active-set solve of the warm start is the answer.
-  QpProblem p = randomFeasibleProblem(60, 90, 41);
-  QpSettings on;
-  on.warm_start_active_set = true;
   QpSolver solver;
-  solver.setup(p, on);
-  const QpResult r0 = solver.solve();
+  const QpResult r0 = setUpAndSolveWithWarmActiveSet(solver, randomFeasibleProblem(60, 90, 41));
   ASSERT_EQ(r0.status, QpStatus::Solved);
   QpProblem p2 = solver.problem();
   p2.q *= 1.0 + 1e-6;  // tiny change: same active set, new solution
-  solver.updateVectors(p2.q, p2.l, p2.u);
-  solver.warmStart(r0.x, r0.y);
-  const QpResult warm = solver.solve();
+  const QpResult warm = solveWarmStarted(solver, p2, r0);
   expectKkt(p2, warm, 1e-6);
   EXPECT_EQ(warm.iterations, 0) << warm.message;
   EXPECT_EQ(warm.factorizations, 1);
@@ -507,20 +520,14 @@ TEST(QpWarmStart, ActiveSetCorrectionsAreBorderedSolvesOnTheFirstFactor) {
   // percent: a few rows enter or leave the active set. The corrections of the
   // guess reuse the first factorisation (bordered solves, docs/qp.md) and the
   // result must still be the exact solution.
-  const QpProblem p = randomFeasibleProblem(60, 90, 47);
-  QpSettings on;
-  on.warm_start_active_set = true;
   QpSolver solver;
-  solver.setup(p, on);
-  const QpResult r0 = solver.solve();
+  const QpResult r0 = setUpAndSolveWithWarmActiveSet(solver, randomFeasibleProblem(60, 90, 47));
   ASSERT_EQ(r0.status, QpStatus::Solved);
   std::mt19937 rng(7);
   std::normal_distribution<double> noise(0.0, 0.05);
   QpProblem p2 = solver.problem();
   for (int i = 0; i < p2.q.size(); ++i) p2.q[i] += noise(rng) * (1.0 + std::abs(p2.q[i]));
-  solver.updateVectors(p2.q, p2.l, p2.u);
-  solver.warmStart(r0.x, r0.y);
-  const QpResult warm = solver.solve();
+  const QpResult warm = solveWarmStarted(solver, p2, r0);
   expectKkt(p2, warm, 1e-6);
   EXPECT_EQ(warm.iterations, 0) << warm.message;
   EXPECT_EQ(warm.factorizations, 1);
