@@ -791,7 +791,7 @@ struct QpSolver::Impl {
         v = solveKkt(Wp, rhs);
       }
       row_mask.clear();
-      border_rows.clear();  // later solves (interior point) use the plain factor; Z stays cached
+      border_rows.clear();  // later solves (interior point) use the plain factor; F stays cached
       if (!ok || !v.allFinite()) return false;
       const VectorXd slack = bs - Acs * v.head(n);
       const double ztol = 1e-12 * (1.0 + infNorm(v.tail(mc))), stol = 1e-12 * (1.0 + infNorm(bs));
