@@ -883,7 +883,7 @@ struct QpSolver::Impl {
       // above kWarmActivityRatio times its multiplier. The MPC's rate bounds
       // at node 0 move with the measured joints, so after a cycle they sit at
       // a clear slack although the new optimum presses on them again (s < z
-      // missed them in most cycles of a recorded flight); multipliers of
+      // missed them cycle after cycle on a recorded flight); multipliers of
       // inactive rows from an interior point (z ~ μ / s) stay far below.
       // Up to kWarmActiveSetRounds rounds: after the first they are bordered
       // solves on its factor, and the recorded flight's corrections come one
