@@ -558,6 +558,7 @@ struct QpSolver::Impl {
       border_rows.clear();
       return false;
     }
+    if (nb == 0) return true;  // the guess is back at the factored set: plain solves
     const int N = n + mc;
     if (border_f.rows() != N) border_f.resize(N, 0);
     VectorXd g(N);
@@ -585,7 +586,7 @@ struct QpSolver::Impl {
       if (border_added[i]) S(i, i) -= reg;
     border_f_packed = std::move(F);
     border_lu.compute(S);
-    if (nb > 0 && !(border_lu.rcond() > 1e-13)) {
+    if (!(border_lu.rcond() > 1e-13)) {
       border_rows.clear();
       return false;
     }
