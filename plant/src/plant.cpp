@@ -122,46 +122,107 @@ struct Plant::Impl {
     int foot = 0;
     int body = -1;
     SimTK::Vec3 station{0.0};
+    int which_surface = 0;        // index among the body's contact surfaces
+    SimTK::ContactSurfaceIndex surface;  // in the tracker (set after realizeTopology)
     bool anchored = false;        // touching: tied to `anchor` by the stiction spring
     SimTK::Vec3 anchor{0.0};      // ground point [m]
   };
 
-  // Normal force of one sphere (0 when not touching); fills the ground
-  // contact point and the sphere centre velocity.
-  double contactNormal(const SimTK::State& s, const ContactSphere& sphere, SimTK::Vec3& point, SimTK::Vec3& v) const {
-    const auto& c = p.contact;
-    const auto& mb = mobod(sphere.body);
-    const SimTK::Vec3 centre = mb.findStationLocationInGround(s, sphere.station);
-    const double depth = c.sphere_radius - (centre[2] - c.ground_height);
-    if (depth <= 0.0) return 0.0;
-    v = mb.findStationVelocityInGround(s, sphere.station);
-    point = SimTK::Vec3(centre[0], centre[1], c.ground_height);
-    return std::max(0.0, c.stiffness * depth * std::sqrt(depth) * (1.0 + 1.5 * c.dissipation * (-v[2])));
+  // Force of one foot sphere on the ground half-space, as Simbody's
+  // HertzCircular generator computes the normal force (Hertz k = 4/3 E sqrt(R)
+  // with Hunt-Crossley dissipation; the ground is rigid, so the sphere's
+  // material alone), with the friction of the ground anchor in place of
+  // Simbody's Stribeck law: a stiff regularised Coulomb law chatters with the
+  // explicit step and a soft one creeps (docs/plant.md "Ground contact").
+  // Measured and expressed in the ground surface frame S1, applied to the
+  // sphere (surface 2).
+  void calcFootContactForce(const SimTK::CircularPointContact& contact, const SimTK::SpatialVec& V_S1S2,
+                            SimTK::ContactForce& out) const {
+    using SimTK::Vec3;
+    const double x = contact.getDepth();
+    if (x <= 0.0) {
+      out.clear();
+      return;
+    }
+    if (contact.getSurface1() != ground_surface) {
+      throw std::logic_error("plant: foot contact without the ground as its first surface");
+    }
+    const ContactSphere& sphere = spheres[static_cast<size_t>(sphere_of_surface[contact.getSurface2()])];
+    const SimTK::ContactMaterial& material = tracker->getContactSurface(contact.getSurface2()).getMaterial();
+    const SimTK::UnitVec3& n = contact.getNormal();
+    // The contact origin is half way into the overlap; on a rigid ground the
+    // contact point is on the ground surface.
+    const Vec3 point = contact.getOrigin() + 0.5 * x * Vec3(n);
+    const Vec3 vel = V_S1S2[1] + SimTK::cross(V_S1S2[0], point - contact.getTransform().p());
+    const double xdot = -SimTK::dot(vel, n);
+    const double f_hertz = (4.0 / 3.0) * material.getStiffness() * std::sqrt(contact.getEffectiveRadius() * x) * x;
+    const double fn = f_hertz * (1.0 + 1.5 * material.getDissipation() * xdot);
+    if (fn <= 0.0) {  // pulling away faster than the material recovers: no force
+      out.setTo(contact.getContactId(), point, SimTK::SpatialVec(Vec3(0.0), Vec3(0.0)), 0.0, 0.0);
+      return;
+    }
+    const Vec3 vel_tangent = vel - SimTK::dot(vel, n) * Vec3(n);
+    Vec3 friction = -p.contact.tangential_damping * vel_tangent;
+    if (sphere.anchored) {
+      const Vec3 stretch = point - ~ground_from_surface * sphere.anchor;
+      friction -= p.contact.tangential_stiffness * (stretch - SimTK::dot(stretch, n) * Vec3(n));
+    }
+    const double magnitude = friction.norm();
+    if (magnitude > material.getStaticFriction() * fn) friction *= material.getDynamicFriction() * fn / magnitude;
+    const double power = f_hertz * 1.5 * material.getDissipation() * xdot * xdot - SimTK::dot(friction, vel_tangent);
+    out.setTo(contact.getContactId(), point, SimTK::SpatialVec(Vec3(0.0), fn * Vec3(n) + friction), 0.4 * f_hertz * x,
+              power);
+  }
+
+  // The sphere each contact force of the current state acts on, with the
+  // force (ground frame); `visit(sphere_index, force)`.
+  template <class Visit>
+  void forEachFootContact(const SimTK::State& s, Visit visit) const {
+    const SimTK::ContactSnapshot& active = tracker->getActiveContacts(s);
+    const int count = contact_forces->getNumContactForces(s);
+    for (int k = 0; k < count; ++k) {
+      const SimTK::ContactForce& f = contact_forces->getContactForce(s, k);
+      const SimTK::Contact& c = active.getContactById(f.getContactId());
+      visit(static_cast<size_t>(sphere_of_surface[c.getSurface2()]), f);
+    }
   }
 
   // After each step: new contacts get an anchor, lost contacts drop it, and
   // anchors slide when the stiction spring exceeds the static friction.
+  // Anchors are not Simbody state: when one changes, the contact forces
+  // cached at this state (a Velocity-stage cache) are recomputed.
   void updateContactAnchors() {
     const auto& c = p.contact;
     system->realize(state, SimTK::Stage::Velocity);
-    for (auto& sphere : spheres) {
-      SimTK::Vec3 point, v;
-      const double fn = contactNormal(state, sphere, point, v);
-      if (fn <= 0.0) {
-        sphere.anchored = false;
-        continue;
-      }
+    std::vector<char> touching(spheres.size(), 0);
+    bool changed = false;
+    forEachFootContact(state, [&](size_t i, const SimTK::ContactForce& f) {
+      const double fn = f.getForceOnSurface2()[1][2];
+      if (fn <= 0.0) return;
+      touching[i] = 1;
+      auto& sphere = spheres[i];
+      const SimTK::Vec3& point = f.getContactPoint();
       if (!sphere.anchored) {
         sphere.anchored = true;
         sphere.anchor = point;
-        continue;
+        changed = true;
+        return;
       }
       const SimTK::Vec3 d = point - sphere.anchor;
       const double stretch = d.norm();
-      if (c.tangential_stiffness * stretch > c.static_friction * fn) {
-        sphere.anchor = point - d * (c.dynamic_friction * fn / (c.tangential_stiffness * stretch));
+      const SimTK::ContactMaterial& material = tracker->getContactSurface(sphere.surface).getMaterial();
+      if (c.tangential_stiffness * stretch > material.getStaticFriction() * fn) {
+        sphere.anchor = point - d * (material.getDynamicFriction() * fn / (c.tangential_stiffness * stretch));
+        changed = true;
+      }
+    });
+    for (size_t i = 0; i < spheres.size(); ++i) {
+      if (spheres[i].anchored && !touching[i]) {
+        spheres[i].anchored = false;
+        changed = true;
       }
     }
+    if (changed) state.invalidateAllCacheAtOrAbove(SimTK::Stage::Velocity);
   }
 
   struct Cable {
@@ -220,6 +281,26 @@ struct Plant::Impl {
     const Impl* impl_;
   };
 
+  // The compliant contact subsystem's generator for sphere-on-half-space
+  // (CircularPointContact) contacts.
+  class FootGroundContact : public SimTK::ContactForceGenerator {
+   public:
+    explicit FootGroundContact(const Impl* impl)
+        : SimTK::ContactForceGenerator(SimTK::CircularPointContact::classTypeId()), impl_(impl) {}
+    void calcContactForce(const SimTK::State&, const SimTK::Contact& overlapping, const SimTK::SpatialVec& V_S1S2,
+                          SimTK::ContactForce& force) const override {
+      impl_->calcFootContactForce(SimTK::CircularPointContact::getAs(overlapping), V_S1S2, force);
+    }
+    void calcContactPatch(const SimTK::State& s, const SimTK::Contact& overlapping, const SimTK::SpatialVec& V_S1S2,
+                          SimTK::ContactPatch& patch) const override {
+      patch.clear();
+      calcContactForce(s, overlapping, V_S1S2, patch.m_resultant);
+    }
+
+   private:
+    const Impl* impl_;
+  };
+
   PlantParameters p;
   RobotModel model;
   std::vector<std::string> joint_names;
@@ -231,6 +312,8 @@ struct Plant::Impl {
   // Handles declared after the system: destroyed before it.
   std::unique_ptr<SimTK::SimbodyMatterSubsystem> matter;
   std::unique_ptr<SimTK::GeneralForceSubsystem> forces;
+  std::unique_ptr<SimTK::ContactTrackerSubsystem> tracker;
+  std::unique_ptr<SimTK::CompliantContactSubsystem> contact_forces;
   std::vector<SimTK::MobilizedBody> mobods;  // per RobotBody
   SimTK::State state;
   SimTK::Vec3 gravity{0.0};
@@ -249,6 +332,11 @@ struct Plant::Impl {
   std::vector<Jet> jets;
 
   std::vector<ContactSphere> spheres;
+  std::vector<int> sphere_of_surface;          // per tracker surface: sphere index, -1 for the ground
+  SimTK::ContactSurfaceIndex ground_surface;
+  // Ground surface frame: Simbody's half-space fills x > 0 of its frame, so
+  // its x axis points down (-z world) and its origin is on the ground.
+  SimTK::Transform ground_from_surface;
   std::vector<Cable> cables;
 
   // Wind.
@@ -326,34 +414,8 @@ struct Plant::Impl {
         mb.applyForceToBodyPoint(s, jet.frame.body_from_frame.p(), force, *body_forces);
       }
     }
-    // Ground contact: Hunt-Crossley normal force; friction: stiction spring-damper
-    // to a ground anchor, limited by Coulomb (static/dynamic coefficients).
-    const auto& c = p.contact;
-    if (out) {
-      out->feet.assign(c.feet.size(), FootContact{});
-      for (size_t f = 0; f < c.feet.size(); ++f) out->feet[f].name = c.feet[f].name;
-    }
-    for (const auto& sphere : spheres) {
-      const auto& mb = mobod(sphere.body);
-      Vec3 point, v;
-      const double fn = contactNormal(s, sphere, point, v);
-      if (fn <= 0.0) continue;
-      Vec3 friction = -c.tangential_damping * Vec3(v[0], v[1], 0.0);
-      if (sphere.anchored) friction -= c.tangential_stiffness * (point - sphere.anchor);
-      const double magnitude = friction.norm();
-      if (magnitude > c.static_friction * fn) friction *= c.dynamic_friction * fn / magnitude;
-      const Vec3 force = friction + Vec3(0.0, 0.0, fn);
-      if (body_forces) {
-        const SimTK::Transform& X_GB = mb.getBodyTransform(s);
-        mb.applyForceToBodyPoint(s, ~X_GB * point, force, *body_forces);
-      }
-      if (out) {
-        auto& foot = out->feet[static_cast<size_t>(sphere.foot)];
-        foot.force += toEigen(force);
-        foot.active_points += 1;
-        foot.torque += toEigen(SimTK::cross(point, force));  // about the world origin, see finishFeet()
-      }
-    }
+    // Ground contact is Simbody's CompliantContactSubsystem (calcFootContactForce).
+    if (out) reportFootContacts(s, *out);
     // Cables: tension only when stretched; damping only while taut.
     if (out) {
       out->tension.assign(cables.size(), 0.0);
@@ -382,17 +444,25 @@ struct Plant::Impl {
     }
   }
 
-  // Foot torques are reported about the world origin inside applyForces; move
-  // them to each foot's first contact point here.
-  void finishFeet(const SimTK::State& s, Interaction& in) const {
-    for (size_t f = 0; f < in.feet.size(); ++f) {
-      for (const auto& sphere : spheres) {
-        if (sphere.foot != static_cast<int>(f)) continue;
-        const Eigen::Vector3d ref = toEigen(mobod(sphere.body).findStationLocationInGround(s, sphere.station));
-        in.feet[f].torque -= ref.cross(in.feet[f].force);
-        break;
-      }
+  // Per-foot contact wrench (ground on foot, world frame; torque about the
+  // foot's first contact sphere centre) from the contact forces at `s`.
+  void reportFootContacts(const SimTK::State& s, Interaction& in) const {
+    const auto& feet = p.contact.feet;
+    in.feet.assign(feet.size(), FootContact{});
+    std::vector<SimTK::Vec3> reference(feet.size(), SimTK::Vec3(0.0));
+    for (size_t f = 0; f < feet.size(); ++f) in.feet[f].name = feet[f].name;
+    for (auto it = spheres.rbegin(); it != spheres.rend(); ++it) {
+      reference[static_cast<size_t>(it->foot)] = mobod(it->body).findStationLocationInGround(s, it->station);
     }
+    forEachFootContact(s, [&](size_t i, const SimTK::ContactForce& f) {
+      const SimTK::SpatialVec& wrench = f.getForceOnSurface2();
+      if (wrench[1][2] <= 0.0) return;
+      const size_t foot = static_cast<size_t>(spheres[i].foot);
+      auto& out = in.feet[foot];
+      out.force += toEigen(wrench[1]);
+      out.torque += toEigen(wrench[0] + SimTK::cross(f.getContactPoint() - reference[foot], wrench[1]));
+      out.active_points += 1;
+    });
   }
 
   // ------------------------------------------------------------------ setup
@@ -561,19 +631,45 @@ void Plant::Impl::build(const PlantParameters& params) {
     jets.push_back(jet);
   }
 
-  // Contact spheres.
+  // Ground contact: Simbody's contact tracker finds the foot spheres that
+  // overlap the ground half-space; its compliant contact subsystem applies
+  // calcFootContactForce to them.
   spheres.clear();
-  if (!(p.contact.sphere_radius > 0.0)) throw std::invalid_argument("plant parameters: contact.sphere_radius must be > 0");
-  if (p.contact.tangential_stiffness < 0.0 || p.contact.tangential_damping < 0.0) {
+  const auto& cp = p.contact;
+  if (!(cp.sphere_radius > 0.0)) throw std::invalid_argument("plant parameters: contact.sphere_radius must be > 0");
+  if (!(cp.stiffness > 0.0) || cp.dissipation < 0.0) {
+    throw std::invalid_argument("plant parameters: contact.stiffness must be > 0, dissipation >= 0");
+  }
+  if (!(cp.dynamic_friction >= 0.0) || !(cp.static_friction >= cp.dynamic_friction)) {
+    throw std::invalid_argument("plant parameters: contact friction needs static_friction >= dynamic_friction >= 0");
+  }
+  if (cp.tangential_stiffness < 0.0 || cp.tangential_damping < 0.0) {
     throw std::invalid_argument("plant parameters: contact.tangential_stiffness/damping must be >= 0");
   }
-  for (size_t f = 0; f < p.contact.feet.size(); ++f) {
-    const auto& foot = p.contact.feet[f];
+  tracker = std::make_unique<SimTK::ContactTrackerSubsystem>(*system);
+  contact_forces = std::make_unique<SimTK::CompliantContactSubsystem>(*system, *tracker);
+  contact_forces->adoptForceGenerator(new FootGroundContact(this));
+  // Hertz: k delta^1.5 = 4/3 E sqrt(R) delta^1.5 for a sphere on a rigid plane.
+  const SimTK::ContactMaterial sphere_material(3.0 * cp.stiffness / (4.0 * std::sqrt(cp.sphere_radius)), cp.dissipation,
+                                               cp.static_friction, cp.dynamic_friction);
+  ground_from_surface = SimTK::Transform(SimTK::Rotation(0.5 * SimTK::Pi, SimTK::YAxis), SimTK::Vec3(0, 0, cp.ground_height));
+  matter->updGround().updBody().addContactSurface(ground_from_surface,
+                                                  SimTK::ContactSurface(SimTK::ContactGeometry::HalfSpace(), sphere_material));
+  const SimTK::ContactCliqueId feet_clique = SimTK::ContactSurface::createNewContactClique();  // spheres touch only the ground
+  for (size_t f = 0; f < cp.feet.size(); ++f) {
+    const auto& foot = cp.feet[f];
     if (foot.points.empty()) throw std::invalid_argument("plant parameters: contact.feet[" + std::to_string(f) + "] has no points");
     for (size_t k = 0; k < foot.points.size(); ++k) {
       const auto& pt = foot.points[k];
       const FrameRef fr = frameRef(pt.frame, "contact.feet[" + std::to_string(f) + "].points[" + std::to_string(k) + "]");
-      spheres.push_back(ContactSphere{static_cast<int>(f), fr.body, fr.body_from_frame * toSimTK(pt.offset)});
+      ContactSphere sphere;
+      sphere.foot = static_cast<int>(f);
+      sphere.body = fr.body;
+      sphere.station = fr.body_from_frame * toSimTK(pt.offset);
+      SimTK::ContactSurface surface(SimTK::ContactGeometry::Sphere(cp.sphere_radius), sphere_material);
+      surface.joinClique(feet_clique);
+      sphere.which_surface = mobods[static_cast<size_t>(fr.body)].updBody().addContactSurface(SimTK::Transform(sphere.station), surface);
+      spheres.push_back(sphere);
     }
   }
 
@@ -641,6 +737,12 @@ void Plant::Impl::build(const PlantParameters& params) {
   faults.clear();
 
   system->realizeTopology();
+  ground_surface = tracker->getContactSurfaceIndex(matter->getGround().getMobilizedBodyIndex(), 0);
+  sphere_of_surface.assign(static_cast<size_t>(tracker->getNumSurfaces()), -1);
+  for (size_t i = 0; i < spheres.size(); ++i) {
+    spheres[i].surface = tracker->getContactSurfaceIndex(mobod(spheres[i].body).getMobilizedBodyIndex(), spheres[i].which_surface);
+    sphere_of_surface[spheres[i].surface] = static_cast<int>(i);
+  }
   state = system->getDefaultState();
   placeInitialState();
   computeGains();
@@ -1288,7 +1390,6 @@ GroundTruth Plant::groundTruth() const {
   }
   Impl::Interaction in;
   impl.applyForces(s, nullptr, nullptr, &in);
-  impl.finishFeet(s, in);
   g.feet = in.feet;
   g.cable_tension = in.tension;
   g.cable_stretch = in.stretch;

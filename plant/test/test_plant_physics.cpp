@@ -41,6 +41,39 @@ TEST(PlantPhysics, StandsOnTheGround) {
   EXPECT_LT(g.base_orientation.angularDistance(g0.base_orientation), 1e-3);
 }
 
+// The feet's friction (ground anchors on Simbody's compliant contact): a
+// steady push below the static limit does not make them creep, one above the
+// dynamic limit makes them slide. Low friction coefficients keep the push
+// small enough not to tip the robot over.
+TEST(PlantPhysics, FeetHoldBelowTheStaticFrictionLimitAndSlideAbove) {
+  auto sole_shift = [](double push_over_weight) {
+    PlantParameters p = test::ownParameters();
+    p.contact.static_friction = 0.03;
+    p.contact.dynamic_friction = 0.02;
+    Plant probe;
+    probe.initialize(p);
+    p.wind.steady_force = Eigen::Vector3d(push_over_weight * probe.totalMass() * 9.81, 0.0, 0.0);
+    p.wind.gust_std = 0.0;
+    Plant plant;
+    plant.initialize(p);
+    plant.advance(0.5);
+    const Eigen::Vector3d start = plant.framePose(p.contact.feet[0].points[0].frame).translation();
+    plant.advance(2.0);
+    if (push_over_weight < p.contact.static_friction) {
+      const GroundTruth g = plant.groundTruth();
+      EXPECT_EQ(g.feet[0].active_points + g.feet[1].active_points, 8);
+    }
+    return (plant.framePose(p.contact.feet[0].points[0].frame).translation() - start).x();
+  };
+  const double held = sole_shift(0.015), slid = sole_shift(0.05);
+  std::printf("sole shift over 2 s: push 0.015 m g %.3g m, push 0.05 m g %.3g m\n", held, slid);
+  EXPECT_LT(std::abs(held), 1e-4);
+  // Sliding from t = 0 against the dynamic friction, the robot accelerates at
+  // a = (0.05 - 0.02) g: x(2.5 s) - x(0.5 s) = a (2.5^2 - 0.5^2) / 2 = 3 a.
+  const double a = (0.05 - 0.02) * 9.81;
+  EXPECT_NEAR(slid, 3.0 * a, 0.1 * 3.0 * a);
+}
+
 TEST(PlantPhysics, StartupTakesSecondsAndThrustNeverJumps) {
   PlantParameters p = test::ownParameters();
   Plant plant;

@@ -182,6 +182,12 @@ TEST(PlantParametersYaml, InitializeNamesTheBadField) {
   p.contact.feet[1].points[0].frame = "nowhere";
   EXPECT_NE(errorOfInit(p).find("contact.feet[1].points[0]"), std::string::npos) << errorOfInit(p);
   p = good;
+  p.contact.stiffness = 0.0;
+  EXPECT_NE(errorOfInit(p).find("contact.stiffness"), std::string::npos) << errorOfInit(p);
+  p = good;
+  p.contact.dynamic_friction = p.contact.static_friction + 0.1;
+  EXPECT_NE(errorOfInit(p).find("static_friction >= dynamic_friction"), std::string::npos) << errorOfInit(p);
+  p = good;
   p.urdf_file = "/nonexistent/robot.urdf";
   EXPECT_NE(errorOfInit(p).find("/nonexistent/robot.urdf"), std::string::npos) << errorOfInit(p);
   const std::string broken = testing::TempDir() + "/broken.urdf";

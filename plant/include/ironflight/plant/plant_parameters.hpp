@@ -71,17 +71,19 @@ struct FootParameters {
 };
 
 struct ContactParameters {
+  // Simbody compliant contact: a sphere per foot point on the ground half-space
+  // (docs/plant.md "Ground contact, tether, wind").
   std::vector<FootParameters> feet;
   double sphere_radius = 0.01;        // [m]
-  double stiffness = 2.0e6;           // Hertz-like: fn = k delta^1.5 (1 + 1.5 c v) [N/m^1.5]
+  double stiffness = 2.0e6;           // Hertz: fn = k delta^1.5 (1 + 1.5 c v) [N/m^1.5]
   double dissipation = 1.0;           // Hunt-Crossley c [s/m]
   double static_friction = 0.9;
   double dynamic_friction = 0.7;
   // Stiction: each touching sphere is tied to an anchor on the ground by a
   // tangential spring-damper; when its force exceeds static_friction * fn the
   // anchor slides (force dynamic_friction * fn). Unlike a regularised
-  // Coulomb law this holds a standing robot without creep and stays stable
-  // with an explicit fixed step.
+  // Coulomb law (Simbody's Stribeck) this holds a standing robot without
+  // creep and stays stable with an explicit fixed step.
   double tangential_stiffness = 2.0e4;  // [N/m] per sphere
   double tangential_damping = 100.0;    // [N s/m] per sphere
   double ground_height = 0.0;         // [m]
