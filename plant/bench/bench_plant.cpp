@@ -2,7 +2,7 @@
 // one core, lockstep at 1 kHz (advance(0.001) per tick) with every sensor
 // drained and the robot standing on the ground (contact active), as the DDS
 // node drives it. Run from the repository root:
-//   build/bin/bench_plant [simulated_seconds]
+//   build/bin/bench_plant [simulated_seconds] [--repeat N]
 // Prints
 //   rtf_own_model: X     (models/ironflight-mk3)
 //   rtf_real_urdf: Y     (/work/shared/models/ironcub-mk3/model.urdf, or
@@ -12,6 +12,8 @@
 //   rtf_own_model_over_goal / rtf_real_urdf_over_goal: ratio to the goal
 //   rtf_*_cpu_time: the same per second of the thread's CPU time (what a
 //                   dedicated core would give on a shared machine)
+// With --repeat N the models run N times, alternating, each run is printed
+// ("# run k: ...") and the rtf_* lines give the best run.
 #include "../test/test_common.hpp"
 
 #include <sched.h>
@@ -74,22 +76,38 @@ std::string realUrdfDir() {
 
 int main(int argc, char** argv) {
   double seconds = 20.0;
-  if (argc > 2 || (argc == 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h"))) {
-    std::fprintf(argc == 2 ? stdout : stderr,
-        "usage: bench_plant [SECONDS]\n"
-        "  Real-time factor of the Simbody plant at 1 kHz, single core, contact active, for our model\n"
-        "  and the real iRonCub-Mk3 URDF (skipped without ../shared): SECONDS simulated per model\n"
-        "  (default 20). Prints rtf_own_model, rtf_real_urdf, the ratios to the goal of 10 and the\n"
-        "  factors per CPU second.\n");
-    return argc == 2 ? 0 : 2;
-  }
-  if (argc == 2) {
+  int repeat = 1;
+  bool seconds_given = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--help" || arg == "-h") {
+      std::printf(
+          "usage: bench_plant [SECONDS] [--repeat N]\n"
+          "  Real-time factor of the Simbody plant at 1 kHz, single core, contact active, for our model\n"
+          "  and the real iRonCub-Mk3 URDF (skipped without ../shared): SECONDS simulated per model\n"
+          "  (default 20). Prints rtf_own_model, rtf_real_urdf, the ratios to the goal of 10 and the\n"
+          "  factors per CPU second. With --repeat N (default 1) both models run N times, alternating;\n"
+          "  each run is printed and the rtf_* lines give the best run (the least disturbed by other\n"
+          "  processes on a shared machine).\n");
+      return 0;
+    }
     char* end = nullptr;
-    seconds = std::strtod(argv[1], &end);
-    if (end == argv[1] || *end != '\0' || !(seconds > 0.0)) {
-      std::fprintf(stderr, "bench_plant: SECONDS must be a positive number, got '%s' (--help)\n", argv[1]);
+    if (arg == "--repeat" && i + 1 < argc) {
+      const long n = std::strtol(argv[++i], &end, 10);
+      if (*end != '\0' || n < 1 || n > 100) {
+        std::fprintf(stderr, "bench_plant: --repeat needs a count in 1..100, got '%s' (--help)\n", argv[i]);
+        return 2;
+      }
+      repeat = static_cast<int>(n);
+      continue;
+    }
+    seconds = std::strtod(argv[i], &end);
+    if (seconds_given || end == argv[i] || *end != '\0' || !(seconds > 0.0)) {
+      std::fprintf(stderr, "bench_plant: unexpected argument '%s': SECONDS must be one positive number (--help)\n",
+                   argv[i]);
       return 2;
     }
+    seconds_given = true;
   }
   // Single core: pin to the CPU we start on (the plant is single-threaded).
   cpu_set_t set;
@@ -100,16 +118,32 @@ int main(int argc, char** argv) {
   size_t samples = 0;
   PlantParameters own = test::ownParameters(false);
   own.jets.start_running = true;
-  const Result own_result = realtimeFactor(own, seconds, samples);
-  std::printf("rtf_own_model: %.2f\n", own_result.rtf);
   const std::string real = realUrdfDir();
-  Result real_result;
+  PlantParameters real_parameters;
+  if (!real.empty()) {
+    real_parameters = test::realModelParameters(real, false);
+    real_parameters.jets.start_running = true;
+  }
+  auto better = [](const Result& a, const Result& b) { return b.rtf > a.rtf ? b : a; };
+  Result own_result, real_result;
+  for (int k = 0; k < repeat; ++k) {
+    const Result own_run = realtimeFactor(own, seconds, samples);
+    own_result = better(own_result, own_run);
+    Result real_run;
+    if (!real.empty()) {
+      real_run = realtimeFactor(real_parameters, seconds, samples);
+      real_result = better(real_result, real_run);
+    }
+    if (repeat > 1) {
+      std::printf("# run %d: own model %.2f (cpu %.2f), real URDF %.2f (cpu %.2f)\n", k + 1, own_run.rtf, own_run.rtf_cpu,
+                  real_run.rtf, real_run.rtf_cpu);
+      std::fflush(stdout);
+    }
+  }
+  std::printf("rtf_own_model: %.2f\n", own_result.rtf);
   if (real.empty()) {
     std::printf("rtf_real_urdf: skipped (/work/shared/models/ironcub-mk3/model.urdf not found)\n");
   } else {
-    PlantParameters p = test::realModelParameters(real, false);
-    p.jets.start_running = true;
-    real_result = realtimeFactor(p, seconds, samples);
     std::printf("rtf_real_urdf: %.2f\n", real_result.rtf);
   }
   std::printf("rtf_goal: %.0f\n", kGoal);
@@ -119,8 +153,9 @@ int main(int argc, char** argv) {
   // on other processes; the CPU-time figure is what a dedicated core gives.
   std::printf("rtf_own_model_cpu_time: %.2f\n", own_result.rtf_cpu);
   if (!real.empty()) std::printf("rtf_real_urdf_cpu_time: %.2f\n", real_result.rtf_cpu);
-  std::printf("# %.0f simulated s per model at 1 kHz lockstep, integration step %.4f s, %s, %zu sensor samples drained\n",
-              seconds, own.integration_step, pinned ? "pinned to one core" : "not pinned", samples);
+  std::printf("# %.0f simulated s per model at 1 kHz lockstep, integration step %.4f s, %s, %zu sensor samples drained%s\n",
+              seconds, own.integration_step, pinned ? "pinned to one core" : "not pinned", samples,
+              repeat > 1 ? (", best of " + std::to_string(repeat) + " runs").c_str() : "");
   std::printf("# contact points active at the end: own %d%s\n", own_result.contact_points,
               real.empty() ? "" : (", real " + std::to_string(real_result.contact_points)).c_str());
   if (!real.empty()) std::printf("# real URDF: %s/model.urdf (legs locked, 14 controlled joints)\n", real.c_str());

@@ -325,7 +325,10 @@ struct Plant::Impl {
   std::vector<double> damping_torque;
   bool undamped_pass = false;  // applyForces leaves the joint damping out
   std::vector<int> joint_u_index;  // each joint's mobility in the state's u
-  Eigen::MatrixXd mass_matrix_work;
+  // LU of I + h A D of the implicit joint damping (applyJointDampingImplicitly).
+  static constexpr long long kDampingRefreshSteps = 10;
+  Eigen::PartialPivLU<Eigen::MatrixXd> damping_factor;
+  bool damping_factor_valid = false;
 
   // Jets.
   long long ecu_period = 1;
@@ -799,6 +802,7 @@ void Plant::Impl::computeGains() {
   }
   kp.assign(model.joints.size(), 0.0);
   kd.assign(model.joints.size(), 0.0);
+  damping_factor_valid = false;
   damping_torque.assign(model.joints.size(), 0.0);
   joint_u_index.assign(model.joints.size(), 0);
   for (size_t i = 0; i < model.joints.size(); ++i) {
@@ -975,22 +979,39 @@ void Plant::Impl::applyJointDampingImplicitly() {
   // yaw's is a few g m^2, far below its mass-matrix diagonal), which is what
   // kept the arms soft; implicit damping is unconditionally stable. The real
   // joints' damping (motor back-EMF, current loop) is continuous as well.
-  if (joint_u_index.empty()) return;
-  SimTK::Matrix M;
-  matter->calcM(state, M);
-  const int n = M.nrow();
-  mass_matrix_work.resize(n, n);
-  for (int r = 0; r < n; ++r)
-    for (int c = 0; c < n; ++c) mass_matrix_work(r, c) = M(r, c);
-  Eigen::VectorXd u_star(n);
+  // Solved in joint space without forming M: with P selecting the damped
+  // mobilities, D = diag(kd) and A = P M^-1 P^T, the joint velocities
+  // y = P u_new solve (I + h A D) y = P u*, and the damping torque -D y is
+  // applied through the exact dynamics, u_new = u* - h M^-1 P^T D y (one
+  // articulated-body sweep). A (J sweeps) is refreshed every
+  // kDampingRefreshSteps: a lagged Jacobian, as in Rosenbrock-W methods; the
+  // torque stays internal (momentum exact), only its implicitness lags.
+  const size_t nj = joint_u_index.size();
+  if (nj == 0) return;
+  const int n = state.getNU();
+  const auto J = static_cast<Eigen::Index>(nj);
+  SimTK::Vector f(n, 0.0), du(n);
+  if (step % kDampingRefreshSteps == 0 || !damping_factor_valid) {
+    Eigen::MatrixXd system_matrix = Eigen::MatrixXd::Identity(J, J);
+    for (Eigen::Index j = 0; j < J; ++j) {
+      f[joint_u_index[j]] = 1.0;
+      matter->multiplyByMInv(state, f, du);
+      f[joint_u_index[j]] = 0.0;
+      for (Eigen::Index i = 0; i < J; ++i) system_matrix(i, j) += h * du[joint_u_index[i]] * kd[j];
+    }
+    damping_factor.compute(system_matrix);
+    damping_factor_valid = true;
+  }
   const SimTK::Vector& u = state.getU();
-  for (int r = 0; r < n; ++r) u_star[r] = u[r];
-  const Eigen::VectorXd rhs = mass_matrix_work * u_star;
-  for (size_t i = 0; i < joint_u_index.size(); ++i) mass_matrix_work(joint_u_index[i], joint_u_index[i]) += h * kd[i];
-  const Eigen::VectorXd u_new = mass_matrix_work.ldlt().solve(rhs);
-  SimTK::Vector& uw = state.updU();
-  for (int r = 0; r < n; ++r) uw[r] = u_new[r];
-  for (size_t i = 0; i < joint_u_index.size(); ++i) damping_torque[i] = -kd[i] * u_new[joint_u_index[i]];
+  Eigen::VectorXd joint_u_star(J);
+  for (Eigen::Index i = 0; i < J; ++i) joint_u_star[i] = u[joint_u_index[i]];
+  const Eigen::VectorXd y = damping_factor.solve(joint_u_star);
+  for (Eigen::Index j = 0; j < J; ++j) {
+    damping_torque[j] = -kd[j] * y[j];
+    f[joint_u_index[j]] = h * damping_torque[j];
+  }
+  matter->multiplyByMInv(state, f, du);
+  state.updU() += du;
 }
 
 void Plant::Impl::integrateStep() {
