@@ -1023,6 +1023,10 @@ void Plant::Impl::integrateStep() {
   system->realize(state, SimTK::Stage::Acceleration);
   const SimTK::Vector udot = state.getUDot();
   undamped_pass = false;
+  // What a Simbody integrator does after each step: the contact tracker's
+  // active contacts of this state become the previous ones of the next, so
+  // a touching sphere keeps its ContactId (else every step makes new ones).
+  state.autoUpdateDiscreteVariables();
   state.updU() += h * udot;
   applyJointDampingImplicitly();
   system->realize(state, SimTK::Stage::Velocity);
