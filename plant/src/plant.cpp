@@ -395,10 +395,11 @@ struct Plant::Impl {
       for (size_t i = 0; i < model.joints.size(); ++i) {
         const auto& joint = model.joints[i];
         const auto& mb = mobod(joint.child_body);
-        // Damping -kd u: left out of the undamped pass of integrateStep, which
-        // applies it implicitly; in every other evaluation (sensors, contact
-        // and FT accelerations) it is the torque the step applied.
-        double tau = torque[i] + (undamped_pass ? 0.0 : -kd[i] * mb.getOneU(s, 0));
+        // Damping: left out of the undamped pass of integrateStep, which
+        // applies it implicitly; every other evaluation (sensors, contact
+        // and FT accelerations, after the step) adds the torque the step
+        // applied, -kd times its end-of-step joint velocity.
+        double tau = torque[i] + (undamped_pass ? 0.0 : damping_torque[i]);
         if (joint.has_position_limits) {
           const double q = mb.getOneQ(s, 0), u = mb.getOneU(s, 0);
           if (q > joint.upper) tau -= jc.limit_stiffness * (q - joint.upper) + jc.limit_damping * std::max(u, 0.0);
