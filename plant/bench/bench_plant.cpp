@@ -92,9 +92,13 @@ int main(int argc, char** argv) {
       return 0;
     }
     char* end = nullptr;
-    if (arg == "--repeat" && i + 1 < argc) {
+    if (arg == "--repeat") {
+      if (i + 1 == argc) {
+        std::fprintf(stderr, "bench_plant: --repeat needs a count in 1..100 (--help)\n");
+        return 2;
+      }
       const long n = std::strtol(argv[++i], &end, 10);
-      if (*end != '\0' || n < 1 || n > 100) {
+      if (end == argv[i] || *end != '\0' || n < 1 || n > 100) {
         std::fprintf(stderr, "bench_plant: --repeat needs a count in 1..100, got '%s' (--help)\n", argv[i]);
         return 2;
       }
