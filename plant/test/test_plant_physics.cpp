@@ -41,6 +41,40 @@ TEST(PlantPhysics, StandsOnTheGround) {
   EXPECT_LT(g.base_orientation.angularDistance(g0.base_orientation), 1e-3);
 }
 
+// place_on_ground sinks the feet by the static penetration of the weight, so
+// the robot starts at rest: no free fall into the contact, no bounce that the
+// FT sensors and the IMU would report as a jolt in the first milliseconds
+// (such a jolt, taken as FT bias at the thrust UKF's first sample, put a
+// chest jet 10 N off).
+TEST(PlantPhysics, StartsAtRestOnTheGround) {
+  PlantParameters p = test::ownParameters();
+  p.jets.start_running = true;
+  Plant plant;
+  plant.initialize(p);
+  const double mg = plant.totalMass() * 9.81;
+  const auto at_rest = plant.trueFtWrenches();
+  double largest_ft_change = 0.0, largest_speed = 0.0, largest_load_error = 0.0;
+  for (int k = 0; k < 50; ++k) {
+    plant.advance(0.001);
+    const auto w = plant.trueFtWrenches();
+    for (size_t i = 0; i < w.size(); ++i)
+      largest_ft_change = std::max(largest_ft_change, (w[i].head<3>() - at_rest[i].head<3>()).norm());
+    const GroundTruth g = plant.groundTruth();
+    largest_speed = std::max(largest_speed, g.base_linear_velocity.norm());
+    double lift = 0.0;
+    for (double t : g.thrust) lift += t;  // upper bound of the jets' upward part
+    largest_load_error = std::max(largest_load_error, std::abs(footForceZ(g) - mg) - lift);
+  }
+  // The feet carry the weight from the first step (placed just touching, they
+  // carried nothing, then 1.7 mg at 16 ms). The FT force changes by less than
+  // 10 N: the arms' slow sag under gravity into their PD posture turns the
+  // turbines' weight in the sensor frames (placed just touching: 39 N, the
+  // turbine's weight and more, within 16 ms).
+  EXPECT_LT(largest_load_error, 0.05 * mg);
+  EXPECT_LT(largest_ft_change, 10.0);
+  EXPECT_LT(largest_speed, 0.05);
+}
+
 // The feet's friction (ground anchors on Simbody's compliant contact): a
 // steady push below the static limit does not make them creep, one above the
 // dynamic limit makes them slide. Low friction coefficients keep the push
