@@ -1,3 +1,17 @@
+# The estimators scored on the Simbody plant's truth without DDS (the plant
+# library stepped in lockstep with the filters): shared by the accuracy test
+# below and bench/bench_estimators (docs/estimation.md, "Benchmark").
+if(TARGET ironflight_plant)
+  add_library(ironflight_estimator_scoring STATIC estimator_scoring.cpp)
+  target_include_directories(ironflight_estimator_scoring PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(ironflight_estimator_scoring PUBLIC ironflight_estimation PRIVATE ironflight_plant)
+  target_compile_options(ironflight_estimator_scoring PRIVATE ${IRONFLIGHT_WARNINGS})
+  ironflight_add_test(test_estimators_on_plant_truth
+    SOURCES test_estimators_on_plant_truth.cpp
+    LIBS ironflight_estimator_scoring
+    LABEL fast)
+endif()
+
 # Closed-loop lockstep tests of the estimator components against the plant
 # component (docs/estimation.md, "Closed loop against the plant").
 if(TARGET ironflight_plant_node AND TARGET ironflight_base_estimator_node AND TARGET ironflight_thrust_estimator_node)
