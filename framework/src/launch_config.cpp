@@ -109,7 +109,7 @@ LaunchConfig parseLaunchConfig(const std::string& text, const std::string& file)
     c.use_sim_time = r.boolean(run, "use_sim_time", false);
     if (run["record"]) {
       const YAML::Node rec = run["record"];
-      r.allowOnly(rec, "run.record", {"enabled", "path", "topics", "exclude"});
+      r.allowOnly(rec, "run.record", {"enabled", "path", "topics", "exclude", "include_internal"});
       c.record.line = static_cast<int>(rec.Mark().line + 1);
       c.record.enabled = r.boolean(rec, "enabled", true);
       c.record.path = r.str(rec, "path", "", false, c.record.path);
@@ -130,6 +130,7 @@ LaunchConfig parseLaunchConfig(const std::string& text, const std::string& file)
         }
       }
       c.record.exclude = r.str(rec, "exclude", "", false);
+      c.record.include_internal = r.boolean(rec, "include_internal", false);
       try {
         std::regex check(c.record.exclude, std::regex::ECMAScript);
       } catch (const std::regex_error& e) {

@@ -1,4 +1,5 @@
 #include "ironflight/framework/lockstep.hpp"
+#include "ironflight/framework/internal_topics.hpp"
 
 #include <ironflight_msgs/msg/HeartbeatPubSubTypes.h>
 #include <rosgraph_msgs/msg/ClockPubSubTypes.h>
@@ -49,7 +50,7 @@ LockstepCoordinator::LockstepCoordinator(Node& node, std::vector<std::string> pa
   // Acks are handled in the listener thread: step() blocks the coordinator's
   // own thread, which may be the one its executor would use.
   auto sub = std::make_shared<Subscription<ironflight_msgs::msg::HeartbeatPubSubType>>(
-      node, "/lockstep/ack", QosProfile{}.reliable().keepLast(100), [this](const ironflight_msgs::msg::Heartbeat& a) {
+      node, kLockstepAckTopic, QosProfile{}.reliable().keepLast(100), [this](const ironflight_msgs::msg::Heartbeat& a) {
         const std::int64_t t = static_cast<std::int64_t>(a.header().stamp().sec()) * 1000000000LL +
                                a.header().stamp().nanosec();
         onAck(a.node_name(), t);

@@ -18,6 +18,7 @@
 #include <rosgraph_msgs/msg/ClockPubSubTypes.h>
 
 #include "dds_guid.hpp"
+#include "ironflight/framework/internal_topics.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -549,7 +550,7 @@ Node::Node(Context& context, const std::string& name, const NodeOptions& options
     const QosProfile clock_qos = lockstep ? QosProfile{}.reliable().keepLast(100) : QosProfile::clock();
     if (lockstep) {
       lockstep_ack_ = std::make_shared<Publisher<ironflight_msgs::msg::HeartbeatPubSubType>>(
-          *this, "/lockstep/ack", QosProfile{}.reliable().keepLast(100));
+          *this, kLockstepAckTopic, QosProfile{}.reliable().keepLast(100));
       lockstep_ack_->runs_while_stalled_ = true;
     }
     clock_subscription_ = createSubscription<rosgraph_msgs::msg::ClockPubSubType>(

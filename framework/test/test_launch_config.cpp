@@ -101,6 +101,10 @@ components:
   EXPECT_EQ(c.record.line, 6);
   EXPECT_EQ(c.record.topics, (std::vector<std::string>{"/ground_truth/com", "/flight/reference"}));
   EXPECT_EQ(c.record.exclude, "^/lockstep");
+  EXPECT_FALSE(c.record.include_internal);
+  EXPECT_TRUE(parseLaunchConfig("name: x\nrun: {record: {include_internal: true}}\ncomponents:\n  - {name: a, type: t}\n",
+                                "t.yaml")
+                  .record.include_internal);
   // 2026-12-12 15:04:05 local time.
   std::tm tm{};
   tm.tm_year = 126;
@@ -116,7 +120,7 @@ components:
                   .record.enabled);
 
   EXPECT_EQ(errorOf("name: x\nrun:\n  record: {enabled: true, dir: a}\ncomponents:\n  - {name: a, type: t}\n"),
-            "test.yaml:3: unknown key 'dir' in run.record (allowed: enabled, exclude, path, topics)");
+            "test.yaml:3: unknown key 'dir' in run.record (allowed: enabled, exclude, include_internal, path, topics)");
   EXPECT_EQ(errorOf("name: x\nrun:\n  record:\n    path: \"a/${user}\"\ncomponents:\n  - {name: a, type: t}\n"),
             "test.yaml:4: record path: unknown variable '${user}' (${name}, ${stamp})");
   EXPECT_NE(errorOf("name: x\nrun:\n  record:\n    exclude: \"([\"\ncomponents:\n  - {name: a, type: t}\n")

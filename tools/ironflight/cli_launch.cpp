@@ -38,6 +38,7 @@ const char* kHelp =
     "  --list-components  print the registered component types and exit\n"
     "  --record [DIR]     record the whole run into a rosbag2 bag (default: run.record.path,\n"
     "                     else recordings/<name>_<stamp>; docs/recording.md)\n"
+    "  --include-internal with recording: also record the lockstep's /lockstep/ack traffic\n"
     "  --summary FILE     with a mission: section, write the mission summary YAML there\n"
     "                     (default: next to the bag when recording; docs/mission.md)\n"
     "A mission: section runs unless --manual; a lockstep plant then also waits for the mission\n"
@@ -124,7 +125,7 @@ int launchCommand(const std::vector<std::string>& argv_in) {
   std::vector<std::string> argv = argv_in;
   const auto record_flag = takeRecordFlag(argv);
   const std::string summary_flag = mission::takeSummaryFlag(argv);
-  Args a(argv, {"--duration", "--process"}, {"--manual", "--help", "-h", "--list-components"});
+  Args a(argv, {"--duration", "--process"}, {"--manual", "--help", "-h", "--list-components", "--include-internal"});
   registerAllComponents();
   if (a.flag("--help") || a.flag("-h")) {
     std::cout << kHelp;
@@ -165,7 +166,7 @@ int launchCommand(const std::vector<std::string>& argv_in) {
                 << (p.network_namespace.empty() ? "" : " in network namespace " + p.network_namespace) << std::endl;
     }
   }
-  auto recorder = startLaunchRecording(c, record_flag, contextOptions(c, nullptr));
+  auto recorder = startLaunchRecording(c, record_flag, a.flag("--include-internal"), contextOptions(c, nullptr));
   Node manager_node(ctx, "_lifecycle_manager");
   Executor exec(2);
   for (auto& n : local) exec.add(*n);

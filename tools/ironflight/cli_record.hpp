@@ -44,7 +44,7 @@ inline void printSummary(const bag::BagMetadata& m, const std::string& dir) {
 inline int recordCommand(const std::vector<std::string>& argv_in) {
   const char* help =
       "usage: ironflight record [-o DIR] [--topics T1 T2 ...] [--exclude REGEX] [--duration S]\n"
-      "                         [--use-sim-time] [--include-hidden-topics]\n"
+      "                         [--use-sim-time] [--include-hidden-topics] [--include-internal]\n"
       "  Records topics of the ROS graph into a rosbag2 bag (sqlite3, as ROS 2 Humble writes it),\n"
       "  as 'ros2 bag record -a' (or with the listed topics). Topics appearing later are recorded too.\n"
       "  -o, --output DIR         bag directory (default rosbag2_YYYY_MM_DD-HH_MM_SS); must not exist\n"
@@ -53,6 +53,7 @@ inline int recordCommand(const std::vector<std::string>& argv_in) {
       "  --duration S             stop after S seconds (default: until Ctrl-C)\n"
       "  --use-sim-time           stamp messages with /clock time\n"
       "  --include-hidden-topics  also record topics with a token starting with '_'\n"
+      "  --include-internal       also record the framework's lockstep traffic (/lockstep/ack)\n"
       "Then: 'ironflight bag info DIR', 'ironflight report DIR'.\n";
   // --topics takes every following argument up to the next option.
   std::vector<std::string> argv, topics;
@@ -65,7 +66,7 @@ inline int recordCommand(const std::vector<std::string>& argv_in) {
     }
   }
   Args a(argv, {"-o", "--output", "--exclude", "--duration"},
-         {"--help", "-h", "--use-sim-time", "--include-hidden-topics", "-a", "--all"});
+         {"--help", "-h", "--use-sim-time", "--include-hidden-topics", "--include-internal", "-a", "--all"});
   if (a.flag("--help") || a.flag("-h")) {
     std::cout << help;
     return 0;
@@ -82,6 +83,7 @@ inline int recordCommand(const std::vector<std::string>& argv_in) {
   ro.exclude_regex = a.value("--exclude", "");
   ro.use_sim_time = a.flag("--use-sim-time");
   ro.include_hidden_topics = a.flag("--include-hidden-topics");
+  ro.include_internal_topics = a.flag("--include-internal");
   ro.node_name = "_ironflight_record_" + std::to_string(::getpid());
   framework::ContextOptions co = framework::ContextOptions::fromEnvironment();
   co.participant_name = "ironflight_record";
@@ -191,6 +193,7 @@ inline std::optional<std::string> takeRecordFlag(std::vector<std::string>& argv)
 // asks for it (nullptr otherwise). Same domain and network as the launch.
 inline std::unique_ptr<bag::Recorder> startLaunchRecording(const framework::LaunchConfig& c,
                                                            const std::optional<std::string>& flag,
+                                                           bool include_internal,
                                                            framework::ContextOptions options) {
   if (!c.record.enabled && !flag) return nullptr;
   bag::RecorderOptions ro;
@@ -198,6 +201,7 @@ inline std::unique_ptr<bag::Recorder> startLaunchRecording(const framework::Laun
                                               std::time(nullptr));
   ro.topics = c.record.topics;
   ro.exclude_regex = c.record.exclude;
+  ro.include_internal_topics = include_internal || c.record.include_internal;
   ro.use_sim_time = c.use_sim_time;
   options.participant_name = c.name + "/recorder";
   auto r = std::make_unique<bag::Recorder>(options, ro);

@@ -17,6 +17,7 @@
 
 #include "ironflight/framework/generic.hpp"
 #include "ironflight/framework/idl_reflection.hpp"
+#include "ironflight/framework/internal_topics.hpp"
 #include "ironflight/framework/names.hpp"
 #include "ironflight/framework/node.hpp"
 
@@ -54,7 +55,8 @@ class RecordingSubscription : public framework::GenericSubscription {
 bool recorderSelects(const RecorderOptions& o, const std::string& topic) {
   if (!o.topics.empty()) {
     if (std::find(o.topics.begin(), o.topics.end(), topic) == o.topics.end()) return false;
-  } else if (!o.include_hidden_topics && isHidden(topic)) {
+  } else if ((!o.include_hidden_topics && isHidden(topic)) ||
+             (!o.include_internal_topics && framework::isInternalTopic(topic))) {
     return false;
   }
   if (!o.exclude_regex.empty() && std::regex_search(topic, std::regex(o.exclude_regex, std::regex::ECMAScript)))

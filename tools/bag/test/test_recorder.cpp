@@ -222,3 +222,16 @@ TEST(Recorder, RejectsBadOptionsClearly) {
   EXPECT_TRUE(bag::recorderSelects(bag::RecorderOptions{}, "/a/b"));
   EXPECT_FALSE(bag::recorderSelects(bag::RecorderOptions{}, "/a/_hidden"));
 }
+
+TEST(Recorder, LeavesTheLockstepTrafficOutUnlessAsked) {
+  bag::RecorderOptions ro;
+  EXPECT_FALSE(bag::recorderSelects(ro, "/lockstep/ack"));
+  EXPECT_TRUE(bag::recorderSelects(ro, "/clock"));
+  EXPECT_TRUE(bag::recorderSelects(ro, "/lockstep/other"));
+  ro.include_internal_topics = true;
+  EXPECT_TRUE(bag::recorderSelects(ro, "/lockstep/ack"));
+  // A topic named explicitly is recorded whatever the flag says.
+  bag::RecorderOptions named;
+  named.topics = {"/lockstep/ack"};
+  EXPECT_TRUE(bag::recorderSelects(named, "/lockstep/ack"));
+}

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 
+#include "ironflight/framework/internal_topics.hpp"
 #include "ironflight/framework/msg_conversions.hpp"
 
 namespace ironflight::mission {
@@ -19,12 +20,12 @@ RunnerLockstep::RunnerLockstep(Node& node, std::vector<std::string> others, std:
   for (auto& o : others) others_acked_[o] = -1;
   // The QoS of a lockstep participant (Node, "lockstep"): the plant's reliable /clock and acks.
   const auto qos = QosProfile{}.reliable().keepLast(100);
-  ack_pub_ = node.createPublisher<Heartbeat>("/lockstep/ack", qos);
+  ack_pub_ = node.createPublisher<Heartbeat>(kLockstepAckTopic, qos);
   // Not kept by the node: destroyed (listeners detached) with this object.
   auto clock = std::make_shared<Subscription<ClockMsg>>(
       node, "/clock", qos, [this](const rosgraph_msgs::msg::Clock& c) { onClock(toNanoseconds(c.clock())); });
   clock->start(clock, CallbackThread::Middleware);
-  auto acks = std::make_shared<Subscription<Heartbeat>>(node, "/lockstep/ack", qos,
+  auto acks = std::make_shared<Subscription<Heartbeat>>(node, kLockstepAckTopic, qos,
                                                         [this](const ironflight_msgs::msg::Heartbeat& a) {
                                                           onAck(a.node_name(), toNanoseconds(a.header().stamp()));
                                                         });

@@ -48,6 +48,7 @@ struct RecordConfig {
   std::string path = "recordings/${name}_${stamp}";
   std::vector<std::string> topics;  // absolute topic names; empty: every topic
   std::string exclude;              // ECMAScript regex on topic names; empty: none
+  bool include_internal = false;    // also record the framework's own topics (/lockstep/ack)
   int line = 0;
 };
 

@@ -2,7 +2,8 @@
 // `ros2 bag record` does, from inside any process of the framework.
 //
 // Inputs:  ContextOptions (domain, distro, network) and RecorderOptions
-//          (output directory, topic list or all, exclude regex, use_sim_time).
+//          (output directory, topic list or all, exclude regex, use_sim_time,
+//          hidden and framework-internal topics left out by default).
 // Output:  the bag directory; stop() closes it and returns its metadata.
 //
 // - The recorder owns its participant (Context), node and executor, even
@@ -49,6 +50,10 @@ struct RecorderOptions {
   std::chrono::milliseconds qos_probe_timeout{500};  // longest wait for every writer to answer the QoS probe
   bool use_sim_time = false;               // stamp with /clock time
   bool include_hidden_topics = false;      // topics with a token starting with '_' (as rosbag2's flag)
+  // The framework's own traffic (framework::isInternalTopic: /lockstep/ack) is
+  // left out of an all-topics recording unless this is set; a topic named in
+  // `topics` is always recorded.
+  bool include_internal_topics = false;
   std::string node_name = "_ironflight_recorder";
 };
 
