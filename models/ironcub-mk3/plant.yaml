@@ -15,7 +15,7 @@ integration_step: 0.0005     # [s] fixed-step semi-explicit Euler
 seed: 1
 
 initial:
-  base_position: [0.0, 0.0, 0.0]   # z is computed: the feet touch the ground
+  base_position: [0.0, 0.0, 0.0]   # z is computed: the feet rest on the ground, sunk by the static penetration
   base_rpy: [0.0, 0.0, 0.0]
   place_on_ground: true
   joint_positions:                 # the hover arm pose (models/ironcub-mk3/mpc.yaml posture):

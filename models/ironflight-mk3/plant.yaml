@@ -7,7 +7,7 @@ integration_step: 0.0005     # [s] fixed-step semi-explicit Euler
 seed: 1                      # every noise stream and the gusts derive from it
 
 initial:
-  base_position: [0.0, 0.0, 0.0]   # z is computed: the feet touch the ground
+  base_position: [0.0, 0.0, 0.0]   # z is computed: the feet rest on the ground, sunk by the static penetration
   base_rpy: [0.0, 0.0, 0.0]
   place_on_ground: true
   joint_positions:                 # hover-like arm pose; others start at 0
