@@ -4,7 +4,8 @@
 # machine line. The figures and goals are listed in bench/goals.tsv.
 #
 #   bash scripts/bench.sh                 run all steps, print the table
-#   bash scripts/bench.sh --write-docs    ... and write docs/benchmarks.md from it
+#   bash scripts/bench.sh --write-docs    ... and write docs/benchmarks.md and the README's
+#                                         status table from it
 #   bash scripts/bench.sh --only a,b      run only these steps (names below)
 #
 # Needs a build (bash scripts/test.sh, or cmake --build build). Each step's full
@@ -15,7 +16,7 @@ cd "$(dirname "$0")/.."
 ROOT=$PWD
 
 usage() {
-  sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//'
+  sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//'
   echo "steps: transport qp estimators plant mission mpc closed_loop fault_matrix"
 }
 
@@ -164,5 +165,12 @@ if [ "$WRITE_DOCS" = 1 ]; then
     echo
     echo "Steps run: ${STEPS[*]}."
   } > docs/benchmarks.md
-  echo "[bench] wrote docs/benchmarks.md" >&2
+  # The README's status table: the same table between its two markers.
+  block=$(printf '%s\n\n%s\n\n%s' "Measured on $(date -u +%Y-%m-%d) at commit ${COMMIT}${DIRTY}." "$TABLE" "$MACHINE")
+  BLOCK="$block" awk '
+    /<!-- bench-table:start -->/ { print; print ENVIRON["BLOCK"]; skip = 1; next }
+    /<!-- bench-table:end -->/ { skip = 0 }
+    !skip
+  ' README.md > README.md.new && mv README.md.new README.md
+  echo "[bench] wrote docs/benchmarks.md and the README's status table" >&2
 fi
