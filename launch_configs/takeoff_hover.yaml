@@ -8,10 +8,8 @@
 #   build/bin/ironflight launch launch_configs/takeoff_hover.yaml [--summary FILE] [--record]
 #   (or IRONFLIGHT_LAUNCH=launch_configs/takeoff_hover.yaml bash scripts/run.sh)
 # Expect: a progress line per second (phase takeoff, climb, hover, descent,
-# landing, landed), then "result: OK" and exit code 0. Seen 2026-12-17: OK,
-# 84.5 s simulated in 231 s wall, CoM RMSE x/y/z 4.2/1.1/2.5 mm, largest
-# attitude error 1.93 deg, 36 s airborne, max CoM z +1.003 m (MPC joint_increment
-# weight 200 then, 800 since 2026-12-18).
+# landing, landed), then "result: OK" and exit code 0, with max CoM z about
+# +1 m (the 1 m climb).
 name: takeoff_hover
 description: "closed loop mission: take-off, 1 m climb, 20 s hover, descent, landing (mission runner)"
 run:

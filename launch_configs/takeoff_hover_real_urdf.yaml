@@ -18,11 +18,9 @@
 # (from the repository root; or IRONFLIGHT_SHARED_DIR=/path/to/shared ...).
 # The ctest test test_closed_loop_real_urdf flies it with a 10 s ramp.
 # Expect: a progress line per second (takeoff, climb, hover, descent, landing,
-# landed), then "result: OK". Seen 2026-12-17: take-off, climb and hover in all
-# four runs; the two with input_timeout 0.4 (as below) landed, result OK (last:
-# 64.5 s simulated in 295 s wall, CoM RMSE x/y/z 1.6/2.0/3.1 mm, largest
-# attitude error 1.16 deg); the two earlier runs (0.05 s) tipped over in the
-# landing ramp ("FAILED: abort: tipped over"). Figures and commands:
+# landed), then "result: OK". The flight controller's input_timeout 0.4 (below)
+# is what lets it land: with the default 0.05 s it tips over in the landing
+# ramp ("FAILED: abort: tipped over"). Figures and commands:
 # docs/flight_controller.md, "Flying the real iRonCub-Mk3 URDF".
 name: takeoff_hover_real_urdf
 description: "closed loop on the real iRonCub-Mk3 URDF: take-off, 0.5 m climb, hover, descent, landing"
@@ -91,9 +89,9 @@ components:
       model: "$(env IRONFLIGHT_SHARED_DIR ../shared)/models/ironcub-mk3/model.urdf"
       mpc_config: models/ironcub-mk3/mpc.yaml
       jet_frames: [l_arm_jet_turbine, r_arm_jet_turbine, chest_l_jet_turbine, chest_r_jet_turbine]  # jets.ini link-jets
-      # 0.05 s by default. Launched runs saw /joint_states go 0.05-0.3 s stale a few times a flight
-      # (cause not found; our model's flights show it too), and the controller then sent nothing:
-      # one such 0.3 s stall at lift-off tipped the robot 10 deg on its feet. The MPC plans from
+      # 0.05 s by default. In a launched flight /joint_states goes 0.05-0.3 s stale a few times
+      # (cause not found; our model's flights show it too), and the controller then sends nothing:
+      # a 0.3 s stall at lift-off tips the robot 10 deg on its feet. The MPC plans from
       # the joints it commanded, so joint states a few tenths old only shift the CoM and jet
       # geometry a little; a stale base estimate is the supervisor's estimator_stale rule (0.1 s).
       input_timeout: 0.4

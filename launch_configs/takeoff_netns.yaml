@@ -12,10 +12,8 @@
 #   bash scripts/netns.sh bytes; bash scripts/netns.sh down
 # Expect: "[launch] started process 'onboard' (pid N) in network namespace
 # ifl_onboard", the mission's progress lines, "result: OK", exit code 0, and the
-# veth counters grown by the lifecycle services, /clock and the runner's topics.
-# Seen 2026-12-17 (one run, as root): OK, 19.5 s simulated in 108 s wall, 38.0 MB
-# over the veth (docs/launch.md); with the mission runner in the lockstep (21:55):
-# OK, 19.5 s simulated in 39 s wall, 59.7 MB.
+# veth counters grown by the lifecycle services, /clock and the runner's topics
+# (docs/launch.md, "Process layouts with the take-off mission").
 name: takeoff_netns
 description: "onboard computer and control room in two network namespaces (short mission)"
 network:

@@ -21,8 +21,7 @@
 # jet control's activation /jets/telemetry goes STARTING then IDLE x4; after the
 # flight controller's, /flight/reference runs through the phases to landed. Ctrl-C
 # on the launcher brings every node down. Jet control activated long before the
-# supervisor latches a dead-man shutdown (docs/operator.md). Seen 2026-12-17
-# (scripted): every transition successful, turbines IDLE x4, phase takeoff.
+# supervisor latches a dead-man shutdown (docs/operator.md).
 name: takeoff_operator
 description: "operator manual take-off: the take-off + hover graph waiting for a person to command each transition"
 run:

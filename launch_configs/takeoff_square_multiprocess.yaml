@@ -2,16 +2,14 @@
 # components, parameters and mission steps) with one process per component:
 # six child processes, lockstep on simulated time across processes over DDS
 # (loopback UDP and shared memory), the lifecycle manager and the mission runner
-# in the launcher's process (docs/launch.md, "Processes"; docs/mission.md).
+# in the launcher's process (docs/launch.md, "Process layouts with the take-off
+# mission"; docs/architecture.md, "Processes"; docs/mission.md).
 # Run:
 #   build/bin/ironflight launch launch_configs/takeoff_square_multiprocess.yaml [--summary FILE]
 # Expect: "[launch] started process '<name>' (pid N)" six times, then the same
-# progress and summary as takeoff_square.yaml ("result: OK", exit code 0).
-# Seen 2026-12-17 (one run): OK, 107.0 s simulated in 625 s wall, CoM RMSE
-# x/y/z 3.5/1.5/7.3 mm, largest attitude error 2.55 deg (docs/launch.md). With
-# the mission runner in the lockstep (21:46-21:53): OK, 106.5 s in 391 s wall,
-# every step at the same tick as takeoff_square.yaml, attitude 2.42 deg alike
-# (before the MPC's joint_increment weight went to 800 on 2026-12-18).
+# progress and summary as takeoff_square.yaml ("result: OK", exit code 0):
+# the mission runner is in the lockstep, so every step lands at the same
+# simulated tick as in takeoff_square.yaml.
 name: takeoff_square_multiprocess
 description: "the default mission with one process per component (mission runner and lifecycle manager in the launcher)"
 run:

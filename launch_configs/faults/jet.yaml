@@ -14,8 +14,8 @@
 #   within 0.5 s, then jet 0 FAULT and the others OFF (wait jets_stopped);
 #   "result: OK" and exit code 0 when the supervisor answered as expected; "FAILED:
 #   timeout: expect ..." with what fired instead (exit 1) when it did not.
-# Seen 2026-12-17, two runs (the second at 5acb455): jet_fault[0] JETS_SHUTDOWN 0.094 /
-#   0.095 s after the fault; OK, 19.6 s simulated in 43 / 83 s wall.
+#   jet_fault[0] fires about 0.1 s after the fault: the time jet control takes to see
+#   the flameout on RPM (the rule itself has no debounce).
 name: fault_jet
 description: "fault family jet: jet 0 flameout in the alpha ramp, the supervisor shuts the jets down"
 run:

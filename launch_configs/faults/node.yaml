@@ -14,10 +14,9 @@
 #   node_inactive[/flight_controller] JETS_SHUTDOWN ..." within 0.5 s, the turbines off;
 #   "result: OK" and exit code 0 when the supervisor answered as expected; "FAILED:
 #   timeout: expect ..." with what fired instead (exit 1) when it did not.
-# Seen 2026-12-17, two runs (the second at 5acb455): node_inactive[/flight_controller]
-#   JETS_SHUTDOWN 0.321 / 0.208 s after the deactivate step began (the transition itself took
-#   wall time); OK, 19.8 / 19.7 s simulated in 32 / 92 s wall. With the mission runner in the
-#   lockstep (21:57-21:59, two runs): 0.211 s in both, identical summaries, 19.7 s in 45 s wall.
+#   node_inactive[/flight_controller] fires about 0.21 s after the deactivate step
+#   begins (the rule's 0.2 s debounce); the mission runner is in the lockstep, so a
+#   rerun gives the same latency and summary.
 # abort_on is empty: the deactivation is deliberate and the expect step judges it
 # (an abort check during the transition would race with the expected action).
 name: fault_node

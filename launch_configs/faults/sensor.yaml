@@ -14,8 +14,8 @@
 #   JETS_SHUTDOWN ... s after the fault" within 0.5 s, the turbines off;
 #   "result: OK" and exit code 0 when the supervisor answered as expected; "FAILED:
 #   timeout: expect ..." with what fired instead (exit 1) when it did not.
-# Seen 2026-12-17, two runs (the second at 5acb455): estimator_unhealthy JETS_SHUTDOWN
-#   at t = 11.411 s, 0.201 / 0.21 s after the fault; OK, 19.7 s simulated in 65 / 104 s wall.
+#   estimator_unhealthy fires about 0.2 s after the fault (the estimator reporting the
+#   lost IMU input, then the rule's 0.1 s debounce).
 name: fault_sensor
 description: "fault family sensor: IMU off in the alpha ramp, the supervisor shuts the jets down"
 run:

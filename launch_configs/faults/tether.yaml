@@ -15,8 +15,8 @@
 #   e-stop and the turbines off;
 #   "result: OK" and exit code 0 when the supervisor answered as expected; "FAILED:
 #   timeout: expect ..." with what fired instead (exit 1) when it did not.
-# Seen 2026-12-17, two runs (the second at 5acb455): rope_tension LAND 0.007 / 0.006 s after
-#   the snag (its 900 N hard limit); OK, 19.5 s simulated in 70 / 86 s wall.
+#   rope_tension fires LAND within a few ms of the snag (its 900 N hard limit, which
+#   has no debounce).
 name: fault_tether
 description: "fault family tether: rope snag in the alpha ramp, the supervisor demands a landing"
 run:

@@ -1,7 +1,7 @@
 # Closed-loop flight: the Simbody plant and the five components in one
 # process, lockstep on simulated time, brought up from
 # launch_configs/takeoff_hover_short.yaml (closed_loop_flight.hpp;
-# docs/flight_controller.md, "What flying the Simbody plant changed").
+# docs/flight_controller.md, "Closed-loop tests on the Simbody plant").
 if(NOT (TARGET ironflight_plant_node AND TARGET ironflight_flight_controller_node AND TARGET ironflight_safety_supervisor
         AND TARGET ironflight_jet_control_node AND TARGET ironflight_base_estimator_node
         AND TARGET ironflight_thrust_estimator_node))
@@ -20,8 +20,8 @@ ironflight_add_test(test_closed_loop_takeoff
   LIBS ironflight_closed_loop_flight
   LABEL integration TIMEOUT 700)
 
-# The landing with a 15 s alpha ramp (~2 min alone): tipped over before the
-# grounded threshold went to 0.3.
+# The landing with a 15 s alpha ramp (~2 min alone): it tips over with a
+# grounded threshold of 0.9 rather than 0.3.
 ironflight_add_test(test_closed_loop_slow_landing
   SOURCES test_closed_loop_slow_landing.cpp
   LIBS ironflight_closed_loop_flight

@@ -243,9 +243,9 @@ FlightFigures fly(const framework::LaunchConfig& config, const FlightProfile& pr
     if (cc.type == "ironflight/FlightController" && cc.parameters.count("model"))
       model_file = cc.parameters.at("model").value.as<std::string>();
   Observer observer(ctx, progress_period, robot_model::loadRobotModel(model_file));
-  // One executor thread: runs then repeat bit for bit (with two, the flights
-  // still parted after 10-30 s in three pairs of runs on 2026-12-17, the
-  // source not found; docs/architecture.md) and took 125-145 s instead of ~100 s.
+  // One executor thread: runs then repeat bit for bit and the flight is faster
+  // (with two, flights part after 10-30 s, the cause not found;
+  // docs/architecture.md, "Lockstep").
   Executor exec(1);
   for (auto& n : nodes) exec.add(*n);
   exec.add(observer.node);

@@ -141,7 +141,7 @@ TEST(ClosedLoopRealUrdf, TakeoffAndStableHoverOfTheRealIronCubMk3) {
             << " s simulated in " << f.wall_seconds << " s" << std::endl;
   // No safety action in take-off, climb and hover. The landing is reported,
   // not asserted: on this model as on ours it is marginal (the 25 s launch
-  // config tipped over at alpha 0.4 in one run; docs/flight_controller.md).
+  // config can tip over at alpha 0.4; docs/flight_controller.md).
   const double hover_end = f.takeoff_start + profile.trackingEnd();
   if (!f.first_action.empty()) {
     const double t = std::stod(f.first_action.substr(f.first_action.rfind("at t=") + 5));
@@ -162,9 +162,9 @@ TEST(ClosedLoopRealUrdf, TakeoffAndStableHoverOfTheRealIronCubMk3) {
   // iRonCub-Mk3 URDF"), with margin: issue 5's goals.
   EXPECT_LT(f.com_mae.maxCoeff(), 0.02);
   EXPECT_LT(f.com_max_error, 0.05);
-  // Attitude: 0.73 deg measured; one run saw 5.4 deg of yaw after the flight
-  // controller sat 0.2 s WAITING on stale /joint_states (seen on our own model's
-  // flights too; docs/flight_controller.md), hence 6.
+  // Attitude: 0.73 deg measured; 0.2 s of the flight controller WAITING on
+  // stale /joint_states (which our own model's flights show too;
+  // docs/flight_controller.md, "Known limits") can yaw the base by 5.4 deg, hence 6.
   EXPECT_LT(f.attitude_max_error_deg, 6.0);
   EXPECT_LT(f.takeoff_drift, 0.05) << "the feet slid during the alpha ramp";
   EXPECT_LT(f.farthest_horizontal, 0.1);

@@ -3,9 +3,10 @@
 // hover, and lands with a 15 s alpha ramp, three times the default mission's.
 // A slow ramp keeps the robot long at alpha 0.6-0.95, where the feet carry too
 // little weight to hold a pitch-moment imbalance: with the arms held from
-// alpha 0.9 down this profile tipped over forward in every run (31-33 deg,
-// docs/flight_controller.md, "Landing, second look"). Asserted: no safety
-// action, landed, upright through the ramp and standing after it.
+// alpha 0.9 down this profile tips over forward (31-33 deg), hence the MPC's
+// grounded threshold of 0.3 (docs/flight_controller.md, "Grounded nodes
+// (take-off and landing)"). Asserted: no safety action, landed, upright
+// through the ramp and standing after it.
 #include <gtest/gtest.h>
 
 #include <cmath>

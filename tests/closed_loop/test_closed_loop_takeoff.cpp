@@ -50,16 +50,11 @@ TEST(ClosedLoop, TakeoffClimbSquareHoverAndLandOnTheSimbodyPlant) {
   // It flew the square: the CoM went out to the far corner (0.3 m, 0.3 m).
   EXPECT_GT(f.farthest_horizontal, 0.3 * std::sqrt(2.0) - 0.05);
   // Issue 5's goals: MAE 0.02 m per axis (measured ~0.003), drift 0.05 m
-  // (~0.005); attitude 2 deg: over eight runs on 2026-12-17 with the FT
-  // samples fused (docs/estimator_components.md) 1.4-3.4 deg, the largest in
-  // the square's last leg; runs were not bit-identical then (they are since:
-  // 1.57 deg in every run, 1.49 since the thrust efficiency; docs/architecture.md "Lockstep"), and the goal
-  // itself was asserted. After the landing fix (grounded threshold 0.9 -> 0.3)
-  // this flight peaked at 2.42 deg, a yaw transient at a square corner, and
-  // the bound was 3; the transient came from noise-driven arm motion, and
-  // with the MPC's joint_increment weight at 800 (2026-12-18) it peaks at
-  // 1.61 deg (t = 34.3 s), so the goal is asserted again
-  // (docs/flight_controller.md, "Closed-loop tracking benchmark").
+  // (~0.005); attitude 2 deg, asserted as the goal itself: a run repeats bit
+  // for bit (docs/architecture.md, "Lockstep"), and the MPC's joint_increment
+  // weight of 800 keeps estimate noise from swinging the arms, whose reaction
+  // would yaw the base past the goal at a square corner (docs/flight_controller.md,
+  // "Closed-loop tracking benchmark" and "Design decisions").
   EXPECT_LT(f.com_mae.maxCoeff(), 0.02);
   EXPECT_LT(f.com_max_error, 0.05);
   EXPECT_LT(f.attitude_max_error_deg, 2.0);
