@@ -131,24 +131,12 @@ std::vector<Cell> cells() {
   };
 }
 
-// Cells of the alpha ramp that pass today and run in ctest (test_fault_matrix).
-// Not gust: it passed in two runs and failed in a third (the base reached
-// 0.979 m and 1.001 m from the crane axis in the two runs that printed it; the
-// envelope is 1.0 m): at the edge, so flaky. Of the cells that pass since the
-// fixes of issue 6 (docs/safety.md), one per fix, to keep ctest near 5 min on
-// a loaded machine: camera_garbage (implausible samples refused, then
-// estimator_degraded_timeout), stuck_throttle (throttle feedback, jet_fault on
-// jet control's stop), tether_snag (rope hard_limit), imu_wrong (the base
-// estimator's IMU/camera inconsistency). All 20 took 392 s.
+// Cells of the alpha ramp in ctest (test_fault_matrix): all but gust, each
+// asserting its verdict, its fired rule and its detection latency. Not gust:
+// the base ends 0.98-1.00 m from the crane axis with a 1.0 m envelope, at the
+// edge, so a small change of the flight flips its verdict.
 bool inCtest(const std::string& id) {
-  static const std::vector<std::string> passing = {
-      "nominal",  "imu_off",         "imu_garbage",      "camera_dropout", "ft_garbage",
-      "rpm_off",  "flameout",        "thrust_loss",      "fc_stall",       "fc_crash",
-      "estimator_crash", "supervisor_crash", "fc_deactivated",
-      "camera_garbage", "stuck_throttle", "tether_snag", "imu_wrong"};
-  for (const auto& p : passing)
-    if (p == id) return true;
-  return false;
+  return id != "gust";
 }
 
 // Square-phase cells in ctest: one (a square cell costs ~24 s of simulated
