@@ -117,16 +117,31 @@ inline int recordCommand(const std::vector<std::string>& argv_in) {
 inline int bagCommand(const std::vector<std::string>& argv) {
   const char* help =
       "usage: ironflight bag info DIR\n"
-      "  Prints a bag's files, size, storage, duration, start and end, message count and topics\n"
-      "  (type, count, serialization format), as 'ros2 bag info DIR'.\n";
+      "       ironflight bag reindex DIR\n"
+      "  info     prints a bag's files, size, storage, duration, start and end, message count and\n"
+      "           topics (type, count, serialization format), as 'ros2 bag info DIR'. A recording\n"
+      "           that was killed before it closed is read from its database (every committed message).\n"
+      "  reindex  rebuilds DIR/metadata.yaml from the bag's .db3 files, as 'ros2 bag reindex DIR':\n"
+      "           for a recording that died before closing.\n";
   Args a(argv, {}, {"--help", "-h"});
   if (a.flag("--help") || a.flag("-h")) {
     std::cout << help;
     return 0;
   }
-  if (a.positional().empty() || a.positional()[0] != "info") throw UsageError("expected 'bag info DIR'");
-  if (a.positional().size() != 2) throw UsageError("expected one bag directory");
-  const bag::BagReader reader(a.positional()[1]);
+  const auto& p = a.positional();
+  if (p.empty() || (p[0] != "info" && p[0] != "reindex")) throw UsageError("expected 'bag info DIR' or 'bag reindex DIR'");
+  if (p.size() != 2) throw UsageError("expected one bag directory");
+  if (p[0] == "reindex") {
+    const bag::BagMetadata m = bag::reindexBag(p[1]);
+    std::cout << "[bag] reindexed " << p[1] << ": " << m.message_count << " messages on "
+              << m.topics_with_message_count.size() << " topics in " << m.relative_file_paths.size()
+              << " file(s); wrote " << p[1] << "/metadata.yaml" << std::endl;
+    return 0;
+  }
+  const bag::BagReader reader(p[1]);
+  if (reader.recovered())
+    std::cerr << "[bag] note: this recording was not closed (killed or crashed); figures read from its database. "
+                 "'ironflight bag reindex " << p[1] << "' rewrites its metadata.yaml\n";
   std::cout << bag::formatBagInfo(reader.metadata());
   return 0;
 }

@@ -19,6 +19,7 @@ commands:
   record [-o DIR] [--topics T ...] [--exclude REGEX] [--duration S]
                            record topics into a rosbag2 bag (sqlite3, Humble layout)
   bag info DIR             what 'ros2 bag info' prints
+  bag reindex DIR          rebuild a killed recording's metadata.yaml ('ros2 bag reindex')
   report BAG_DIR [-o DIR]  flight report (PNG plots + report.html) from a recording
   params [TYPE ...] [--markdown|--names]
                            the parameters each component type declares (docs/parameters.md)

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <iomanip>
 #include <limits>
+#include <map>
 #include <sstream>
 
 namespace ironflight::bag {
@@ -265,6 +266,100 @@ std::string formatBagInfo(const BagMetadata& m) {
   return s.str();
 }
 
+namespace {
+
+// Replaces DIR/metadata.yaml atomically: a reader (or a crash) never sees half a file.
+void writeMetadataFile(const fs::path& dir, const BagMetadata& m) {
+  const fs::path meta = dir / "metadata.yaml", tmp = dir / "metadata.yaml.tmp";
+  {
+    std::ofstream f(tmp);
+    f << metadataToYaml(m);
+    f.flush();
+    if (!f) throw BagError("cannot write '" + tmp.string() + "'");
+  }
+  std::error_code ec;
+  fs::rename(tmp, meta, ec);
+  if (ec) throw BagError("cannot write '" + meta.string() + "': " + ec.message());
+}
+
+// Whether the writer closed this database (rosbag2 schema >= 3 stores the
+// metadata in it at close). A database without the table is an older bag,
+// whose metadata.yaml is all there is.
+bool databaseClosed(sqlite3* db) {
+  sqlite3_stmt* st = nullptr;
+  if (sqlite3_prepare_v2(db, "SELECT COUNT(*) FROM metadata;", -1, &st, nullptr) != SQLITE_OK) {
+    sqlite3_finalize(st);
+    return true;
+  }
+  const bool closed = sqlite3_step(st) == SQLITE_ROW && sqlite3_column_int64(st, 0) > 0;
+  sqlite3_finalize(st);
+  return closed;
+}
+
+// The metadata that the databases themselves hold: topics, per-topic counts,
+// per-file time ranges. `files`: (database, path relative to the bag).
+BagMetadata metadataFromDatabases(const std::vector<std::pair<sqlite3*, std::string>>& files) {
+  BagMetadata m;
+  bool any = false;
+  std::int64_t first = 0, last = 0;
+  for (const auto& [db, rel] : files) {
+    m.relative_file_paths.push_back(rel);
+    std::map<std::int64_t, std::size_t> topic_of_id;  // topics table id -> index in m
+    sqlite3_stmt* st = nullptr;
+    check(sqlite3_prepare_v2(db, "SELECT id, name, type, serialization_format, offered_qos_profiles FROM topics;", -1,
+                             &st, nullptr),
+          db, "'" + rel + "' is not a rosbag2 sqlite3 file");
+    auto text = [&st](int i) {
+      const auto* t = sqlite3_column_text(st, i);
+      return t ? std::string(reinterpret_cast<const char*>(t)) : std::string();
+    };
+    while (sqlite3_step(st) == SQLITE_ROW) {
+      TopicMetadata t{text(1), text(2), text(3), text(4)};
+      auto it = std::find_if(m.topics_with_message_count.begin(), m.topics_with_message_count.end(),
+                             [&](const TopicInformation& x) { return x.topic_metadata.name == t.name; });
+      if (it == m.topics_with_message_count.end()) {
+        m.topics_with_message_count.push_back({t, 0});
+        it = m.topics_with_message_count.end() - 1;
+      }
+      topic_of_id[sqlite3_column_int64(st, 0)] = static_cast<std::size_t>(it - m.topics_with_message_count.begin());
+    }
+    sqlite3_finalize(st);
+    check(sqlite3_prepare_v2(db, "SELECT topic_id, COUNT(*), MIN(timestamp), MAX(timestamp) FROM messages GROUP BY topic_id;",
+                             -1, &st, nullptr),
+          db, "count messages in '" + rel + "'");
+    FileInformation file{rel, 0, 0, 0};
+    bool file_any = false;
+    std::int64_t file_first = 0, file_last = 0;
+    int rc;
+    while ((rc = sqlite3_step(st)) == SQLITE_ROW) {
+      const auto count = static_cast<std::uint64_t>(sqlite3_column_int64(st, 1));
+      const std::int64_t lo = sqlite3_column_int64(st, 2), hi = sqlite3_column_int64(st, 3);
+      auto t = topic_of_id.find(sqlite3_column_int64(st, 0));
+      if (t != topic_of_id.end()) m.topics_with_message_count[t->second].message_count += count;
+      file.message_count += count;
+      file_first = file_any ? std::min(file_first, lo) : lo;
+      file_last = file_any ? std::max(file_last, hi) : hi;
+      file_any = true;
+    }
+    check(rc, db, "count messages in '" + rel + "'");
+    sqlite3_finalize(st);
+    if (file_any) {
+      file.starting_time_ns = file_first;
+      file.duration_ns = file_last - file_first;
+      first = any ? std::min(first, file_first) : file_first;
+      last = any ? std::max(last, file_last) : file_last;
+      any = true;
+    }
+    m.message_count += file.message_count;
+    m.files.push_back(file);
+  }
+  m.starting_time_ns = any ? first : 0;
+  m.duration_ns = any ? last - first : 0;
+  return m;
+}
+
+}  // namespace
+
 // ---- writer -----------------------------------------------------------------
 
 BagWriter::BagWriter(const std::string& directory, BagWriterOptions options)
@@ -306,6 +401,13 @@ BagWriter::BagWriter(const std::string& directory, BagWriterOptions options)
   check(sqlite3_prepare_v2(db_, "INSERT INTO messages (timestamp, topic_id, data) VALUES (?, ?, ?);", -1, &insert_,
                            nullptr),
         db_, "prepare message insert");
+  // A bag from its first moment: a recording killed before any flush still opens.
+  writeMetadataFileLocked();
+}
+
+void BagWriter::writeMetadataFileLocked() {
+  writeMetadataFile(fs::path(directory_), computeMetadata());
+  metadata_written_ = std::chrono::steady_clock::now();
 }
 
 BagWriter::~BagWriter() {
@@ -399,6 +501,7 @@ void BagWriter::flushLocked() {
   }
   exec(db_, "COMMIT;");
   buffer_.clear();
+  if (std::chrono::steady_clock::now() - metadata_written_ >= options_.metadata_period) writeMetadataFileLocked();
 }
 
 std::uint64_t BagWriter::messageCount() const {
@@ -440,10 +543,7 @@ BagMetadata BagWriter::close() {
   closed_ = true;
   std::error_code ec;
   final_.bag_size = fs::file_size(fs::path(directory_) / file_name_, ec);
-  const fs::path meta = fs::path(directory_) / "metadata.yaml";
-  std::ofstream f(meta);
-  f << metadataToYaml(final_);
-  if (!f) throw BagError("cannot write '" + meta.string() + "'");
+  writeMetadataFile(fs::path(directory_), final_);
   return final_;
 }
 
@@ -455,7 +555,9 @@ BagReader::BagReader(const std::string& directory) : directory_(directory) {
   if (!fs::exists(dir, ec)) throw BagError("no such bag directory: '" + directory_ + "'");
   if (!fs::is_directory(dir, ec)) throw BagError("'" + directory_ + "' is not a directory (a bag is a directory)");
   const fs::path meta = dir / "metadata.yaml";
-  if (!fs::exists(meta, ec)) throw BagError("'" + directory_ + "' is not a bag: it has no metadata.yaml");
+  if (!fs::exists(meta, ec))
+    throw BagError("'" + directory_ + "' is not a bag: it has no metadata.yaml (a recording that died before " +
+                   "writing it: 'ironflight bag reindex " + directory_ + "' rebuilds it from the database)");
   metadata_ = metadataFromYaml(readText(meta), meta.string());
   if (metadata_.storage_identifier != "sqlite3")
     throw BagError(meta.string() + ": storage '" + metadata_.storage_identifier + "' is not supported (only sqlite3)");
@@ -493,6 +595,17 @@ BagReader::BagReader(const std::string& directory) : directory_(directory) {
         topics_.push_back(t);
     }
     sqlite3_finalize(st);
+  }
+  // Never closed (killed mid-recording): metadata.yaml may lag the database.
+  if (std::any_of(dbs_.begin(), dbs_.end(), [](sqlite3* db) { return !databaseClosed(db); })) {
+    std::vector<std::pair<sqlite3*, std::string>> files;
+    for (std::size_t i = 0; i < dbs_.size(); ++i) files.emplace_back(dbs_[i], metadata_.relative_file_paths[i]);
+    BagMetadata m = metadataFromDatabases(files);
+    m.version = metadata_.version;
+    m.storage_identifier = metadata_.storage_identifier;
+    m.bag_size = metadata_.bag_size;
+    metadata_ = m;
+    recovered_ = true;
   }
 }
 
@@ -550,6 +663,66 @@ std::vector<BagMessage> BagReader::readAll() {
   BagMessage m;
   while (readNext(&m)) out.push_back(m);
   return out;
+}
+
+// ---- reindex ----------------------------------------------------------------
+
+BagMetadata reindexBag(const std::string& directory) {
+  const fs::path dir(directory);
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw BagError("no such bag directory: '" + directory + "'");
+  // The storage files: <name>_<N>.db3, in N order (rosbag2 splits so).
+  std::vector<std::pair<long, std::string>> found;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (e.path().extension() != ".db3") continue;
+    const auto us = name.rfind('_');
+    long index = 0;
+    try {
+      index = us == std::string::npos ? 0 : std::stol(name.substr(us + 1));
+    } catch (const std::exception&) {
+      index = 0;
+    }
+    found.emplace_back(index, name);
+  }
+  if (found.empty()) throw BagError("'" + directory + "' holds no .db3 file to reindex");
+  std::sort(found.begin(), found.end());
+  std::vector<std::pair<sqlite3*, std::string>> files;
+  auto closeAll = [&files] {
+    for (auto& f : files) sqlite3_close(f.first);
+  };
+  try {
+    for (const auto& [index, name] : found) {
+      sqlite3* db = nullptr;
+      const std::string path = (dir / name).string();
+      // Read-write: opening replays the WAL of a killed writer, closing checkpoints it.
+      const int rc = sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr);
+      files.emplace_back(db, name);
+      check(rc, db, "cannot open '" + path + "'");
+    }
+    BagMetadata m = metadataFromDatabases(files);
+    // Mark each database closed, as the writer does, so readers trust metadata.yaml again.
+    for (const auto& [db, name] : files) {
+      if (databaseClosed(db)) continue;
+      sqlite3_stmt* st = nullptr;
+      check(sqlite3_prepare_v2(db, "INSERT INTO metadata (metadata_version, metadata) VALUES (?, ?);", -1, &st, nullptr),
+            db, "'" + name + "': prepare metadata insert");
+      const std::string inner = dump(metadataNode(m));
+      sqlite3_bind_int(st, 1, m.version);
+      sqlite3_bind_text(st, 2, inner.c_str(), -1, SQLITE_TRANSIENT);
+      const int rc = sqlite3_step(st);
+      sqlite3_finalize(st);
+      check(rc, db, "'" + name + "': insert metadata");
+    }
+    closeAll();
+    files.clear();
+    for (const auto& [index, name] : found) m.bag_size += fs::file_size(dir / name, ec);
+    writeMetadataFile(dir, m);
+    return m;
+  } catch (...) {
+    closeAll();
+    throw;
+  }
 }
 
 }  // namespace ironflight::bag

@@ -2,7 +2,10 @@
 // (Humble) creates it, metadata.yaml as rosbag2_storage writes it, errors.
 #include <gtest/gtest.h>
 #include <sqlite3.h>
+#include <sys/wait.h>
 #include <unistd.h>
+
+#include <csignal>
 #include <yaml-cpp/yaml.h>
 
 #include <filesystem>
@@ -316,4 +319,89 @@ TEST(OfferedQos, YamlRoundTrip) {
   EXPECT_EQ(back[0].durability, 1);
   EXPECT_EQ(back[0].deadline_ns, 0);  // infinite
   EXPECT_EQ(back[1].deadline_ns, 1500000000);
+}
+
+// A writer killed mid-recording (SIGKILL: no close, no destructor) leaves a
+// bag: metadata.yaml from the start, every committed batch in the database;
+// the reader takes the counts from the database, reindexBag() rewrites
+// metadata.yaml and marks the database closed.
+TEST(BagWriterReader, AKilledWriterLeavesABagThatReadsAndReindexes) {
+  TempDir tmp;
+  const std::string dir = tmp.bag("killed");
+  int ready[2];
+  ASSERT_EQ(pipe(ready), 0);
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    BagWriterOptions o = batchOf(100);
+    o.metadata_period = std::chrono::hours(1);  // metadata.yaml only from the start: the database must tell the rest
+    BagWriter w(dir, o);
+    w.createTopic(topic("/imu", "sensor_msgs/msg/Imu", 2));
+    w.createTopic(topic("/clock", "rosgraph_msgs/msg/Clock"));
+    for (int i = 0; i < 1050; ++i) w.write(i % 3 ? "/imu" : "/clock", 1000 + i, {0, 1, 0, 0, 7});
+    w.flush();
+    for (int i = 0; i < 10; ++i) w.write("/imu", 5000 + i, {0, 1, 0, 0, 8});  // buffered, never committed
+    const char c = 1;
+    if (write(ready[1], &c, 1) != 1) _exit(3);
+    pause();
+    _exit(0);
+  }
+  char c = 0;
+  ASSERT_EQ(read(ready[0], &c, 1), 1);
+  kill(child, SIGKILL);
+  int status = 0;
+  waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status));
+  close(ready[0]);
+  close(ready[1]);
+
+  ASSERT_TRUE(fs::exists(dir + "/metadata.yaml"));
+  {
+    const BagReader r(dir);
+    EXPECT_TRUE(r.recovered());
+    EXPECT_EQ(r.metadata().message_count, 1050u);
+    EXPECT_EQ(r.metadata().starting_time_ns, 1000);
+    EXPECT_EQ(r.metadata().duration_ns, 1049);
+    ASSERT_EQ(r.metadata().topics_with_message_count.size(), 2u);
+    EXPECT_EQ(r.metadata().topics_with_message_count[0].message_count, 700u);  // /imu
+    EXPECT_EQ(r.metadata().topics_with_message_count[1].message_count, 350u);  // /clock
+    EXPECT_EQ(BagReader(dir).readAll().size(), 1050u);
+  }
+  // metadata.yaml itself still says what it said at the start.
+  EXPECT_EQ(metadataFromYaml(YAML::Dump(YAML::LoadFile(dir + "/metadata.yaml")), "m").message_count, 0u);
+
+  const BagMetadata m = reindexBag(dir);
+  EXPECT_EQ(m.message_count, 1050u);
+  EXPECT_EQ(m.relative_file_paths, std::vector<std::string>{"killed_0.db3"});
+  const BagMetadata on_disk = metadataFromYaml(YAML::Dump(YAML::LoadFile(dir + "/metadata.yaml")), "m");
+  EXPECT_EQ(on_disk.message_count, 1050u);
+  EXPECT_EQ(on_disk.duration_ns, 1049);
+  EXPECT_FALSE(fs::exists(dir + "/killed_0.db3-wal")) << "reindex checkpoints the WAL";
+  BagReader after(dir);
+  EXPECT_FALSE(after.recovered());
+  EXPECT_EQ(after.metadata().message_count, 1050u);
+  EXPECT_EQ(after.readAll().size(), 1050u);
+
+  EXPECT_THROW(reindexBag(tmp.bag("nothing_here")), BagError);
+}
+
+// metadata.yaml is kept current while recording (metadata_period), so a
+// rosbag2 reader that trusts it finds the messages of a killed recording too.
+TEST(BagWriterReader, MetadataYamlIsKeptCurrentWhileWriting) {
+  TempDir tmp;
+  const std::string dir = tmp.bag("current");
+  BagWriterOptions o = batchOf(1000);
+  o.metadata_period = std::chrono::milliseconds(0);
+  BagWriter w(dir, o);
+  auto onDisk = [&dir] { return metadataFromYaml(YAML::Dump(YAML::LoadFile(dir + "/metadata.yaml")), "m"); };
+  EXPECT_EQ(onDisk().message_count, 0u);
+  EXPECT_EQ(onDisk().relative_file_paths, std::vector<std::string>{"current_0.db3"});
+  w.createTopic(topic("/imu", "sensor_msgs/msg/Imu", 2));
+  for (int i = 0; i < 40; ++i) w.write("/imu", i, {0, 1, 0, 0});
+  w.flush();
+  EXPECT_EQ(onDisk().message_count, 40u);
+  ASSERT_EQ(onDisk().topics_with_message_count.size(), 1u);
+  EXPECT_FALSE(fs::exists(dir + "/metadata.yaml.tmp"));
+  w.close();
+  EXPECT_EQ(onDisk().message_count, 40u);
 }

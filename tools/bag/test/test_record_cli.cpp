@@ -1,19 +1,26 @@
 // The recording commands end to end, through the ironflight binary:
 // 'launch --record DIR', run.record in a launch config, 'bag info', 'report',
-// 'record' against a running launch, and their errors.
+// 'record' against a running launch, a recording killed mid-flight, and their errors.
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <rosgraph_msgs/msg/ClockPubSubTypes.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <array>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <regex>
+#include <set>
 #include <sstream>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "ironflight/bag/bag.hpp"
 #include "ironflight/testing/dds_test_support.hpp"
@@ -131,4 +138,104 @@ TEST_F(RecordCli, ClearErrors) {
   r = run("record --help");
   EXPECT_EQ(r.rc, 0);
   EXPECT_NE(r.out.find("usage: ironflight record"), std::string::npos);
+}
+
+// A recording launcher killed with SIGKILL mid-flight: the bag opens (bag info,
+// BagReader), every /clock tick that a witness subscriber heard up to one
+// second before the kill is in it, metadata.yaml (what rosbag2 reads) covers
+// at least that far, and bag reindex closes it.
+TEST_F(RecordCli, AKilledRecordingKeepsEverythingUpToOneSecondBeforeTheKill) {
+  using namespace ironflight;
+  using Clock = std::chrono::steady_clock;
+  const std::string bag = (dir_ / "killed").string();
+  // The witness: the same domain as the launch, best effort (not a lockstep participant).
+  framework::ContextOptions co;
+  co.domain_id = std::atoi(std::getenv("ROS_DOMAIN_ID"));
+  co.participant_name = "kill_witness";
+  framework::Context ctx(co);
+  framework::Node node(ctx, "kill_witness");
+  std::mutex mutex;
+  std::vector<std::pair<Clock::time_point, std::int64_t>> heard;  // (wall, /clock ns)
+  auto sub = node.createSubscription<rosgraph_msgs::msg::ClockPubSubType>(
+      "/clock", framework::QosProfile{}.bestEffort().keepLast(1000),
+      [&](const rosgraph_msgs::msg::Clock& c) {
+        std::lock_guard<std::mutex> l(mutex);
+        heard.emplace_back(Clock::now(), std::int64_t{c.clock().sec()} * 1000000000LL + c.clock().nanosec());
+      },
+      framework::CallbackThread::Middleware);
+
+  const char* bin_dir = std::getenv("IRONFLIGHT_BIN_DIR");
+  const std::string program = std::string(bin_dir ? bin_dir : "build/bin") + "/ironflight";
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    const int null = ::open("/dev/null", O_WRONLY);
+    dup2(null, 1);
+    dup2(null, 2);
+    execl(program.c_str(), program.c_str(), "launch", "launch_configs/takeoff_hover_short.yaml", "--record",
+          bag.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Kill once simulated time has run 4 s (the graph is up, the recorder busy).
+  const auto deadline = Clock::now() + std::chrono::seconds(90);
+  for (;;) {
+    {
+      std::lock_guard<std::mutex> l(mutex);
+      if (!heard.empty() && heard.back().second >= 4000000000LL) break;
+    }
+    ASSERT_LT(Clock::now(), deadline) << "simulated time did not reach 4 s";
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  const auto kill_time = Clock::now();
+  ASSERT_EQ(kill(child, SIGKILL), 0);
+  int status = 0;
+  waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status));
+  std::vector<std::int64_t> before;  // ticks heard up to one second before the kill
+  {
+    std::lock_guard<std::mutex> l(mutex);
+    for (const auto& [wall, t] : heard)
+      if (wall <= kill_time - std::chrono::seconds(1)) before.push_back(t);
+  }
+  ASSERT_GT(before.size(), 100u);
+
+  const CliRun info = run("bag info " + bag);
+  ASSERT_EQ(info.rc, 0) << info.out;
+  EXPECT_NE(info.out.find("was not closed"), std::string::npos) << info.out;
+  std::set<std::int64_t> in_bag;
+  {
+    bag::BagReader reader(bag);
+    EXPECT_TRUE(reader.recovered());
+    reader.setFilter({"/clock"});
+    bag::BagMessage m;
+    while (reader.readNext(&m)) {
+      ASSERT_GE(m.data.size(), 12u);
+      std::int32_t sec = 0;
+      std::uint32_t nsec = 0;
+      std::memcpy(&sec, m.data.data() + 4, 4);  // after the CDR encapsulation header (little endian)
+      std::memcpy(&nsec, m.data.data() + 8, 4);
+      in_bag.insert(std::int64_t{sec} * 1000000000LL + nsec);
+    }
+  }
+  std::size_t missing = 0;
+  for (std::int64_t t : before) missing += in_bag.count(t) ? 0 : 1;
+  EXPECT_EQ(missing, 0u) << "of " << before.size() << " ticks heard up to 1 s before the kill, up to t = "
+                         << before.back() * 1e-9 << " s";
+  // What a rosbag2 reader trusts: metadata.yaml, kept current while recording.
+  const auto on_disk = bag::metadataFromYaml(
+      [&] {
+        std::ifstream f(bag + "/metadata.yaml");
+        std::stringstream s;
+        s << f.rdbuf();
+        return s.str();
+      }(),
+      "metadata.yaml");
+  EXPECT_GE(on_disk.starting_time_ns + on_disk.duration_ns, before.back());
+  EXPECT_GT(countOf(on_disk, "/clock"), 0u);
+
+  const CliRun reindex = run("bag reindex " + bag);
+  ASSERT_EQ(reindex.rc, 0) << reindex.out;
+  const bag::BagReader closed(bag);
+  EXPECT_FALSE(closed.recovered());
+  EXPECT_EQ(countOf(closed.metadata(), "/clock"), in_bag.size());
 }

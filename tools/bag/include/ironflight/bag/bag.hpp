@@ -16,9 +16,17 @@
 // BagWriter: createTopic() then write() (buffered; flush() commits the buffer
 // in one transaction, the database is in WAL mode); close() flushes, stores
 // the metadata in the metadata table and writes metadata.yaml.
+// Crash safety: metadata.yaml is written when the bag is created and again
+// after a flush once metadata_period has passed (replaced atomically), so a
+// recording killed mid-run is still a bag that rosbag2 opens; its database
+// holds every committed batch (WAL). A bag that was never closed has no row in
+// the db3's metadata table: BagReader then takes the topics and counts from
+// the database itself (recovered()), and reindexBag() rewrites metadata.yaml
+// from it, as `ros2 bag reindex` does.
 // BagReader: metadata(), topics(), readNext() in timestamp order.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <mutex>
@@ -102,6 +110,9 @@ struct BagMessage {
 struct BagWriterOptions {
   std::size_t batch_size = 1000;  // write() flushes by itself past this many buffered messages
   std::string ros_distro = "humble";
+  // metadata.yaml is rewritten after a flush once this much wall time passed
+  // since the last write (0: at every flush).
+  std::chrono::milliseconds metadata_period{500};
 };
 
 class BagWriter {
@@ -131,6 +142,7 @@ class BagWriter {
  private:
   void flushLocked();
   BagMetadata computeMetadata();
+  void writeMetadataFileLocked();
 
   std::string directory_;
   std::string file_name_;
@@ -149,6 +161,7 @@ class BagWriter {
   std::uint64_t total_ = 0;
   bool closed_ = false;
   BagMetadata final_;
+  std::chrono::steady_clock::time_point metadata_written_;
 };
 
 class BagReader {
@@ -161,6 +174,9 @@ class BagReader {
   BagReader& operator=(const BagReader&) = delete;
 
   const BagMetadata& metadata() const { return metadata_; }
+  // The recording was not closed (killed, crashed): metadata() was read from
+  // the database, not from metadata.yaml (which may be behind).
+  bool recovered() const { return recovered_; }
   // Topics as stored in the db3 topics table(s), in id order.
   const std::vector<TopicMetadata>& topics() const { return topics_; }
   // Restricts readNext() to these topics (empty: all); restarts reading.
@@ -179,6 +195,13 @@ class BagReader {
   std::vector<std::string> filter_;
   std::size_t file_index_ = 0;
   sqlite3_stmt* query_ = nullptr;
+  bool recovered_ = false;
 };
+
+// Rebuilds DIR/metadata.yaml from the bag's db3 files (every `*_N.db3` in DIR,
+// in N order), as `ros2 bag reindex` does: for a recording that was killed
+// before it closed. Opens each database read-write, which replays its WAL.
+// Returns the metadata written; throws BagError naming the problem.
+BagMetadata reindexBag(const std::string& directory);
 
 }  // namespace ironflight::bag
