@@ -27,6 +27,14 @@ FaultSpec nodeFault(FaultType type, const std::string& node) {
   return f;
 }
 
+FaultSpec componentFault(const std::string& node, const std::string& kind) {
+  FaultSpec f;
+  f.type = FaultType::component;
+  f.node = node;
+  f.kind = kind;
+  return f;
+}
+
 struct Cell {
   std::string id, fault;
   FaultSpec spec;
@@ -121,10 +129,20 @@ std::vector<Cell> cells() {
       // 300 N along +x on the chest for 1 s: far beyond what the jets can counter (about 650 N of
       // thrust in all at hover). Nothing can keep the robot inside the tether envelope, the rope
       // holds it (first written with the envelope asserted: the base swung 1.94-2.43 m out); the
-      // supervisor must act within the tether rules' debounce + 0.1 s of the crossing.
+      // supervisor must act within the tether rules' debounce + 0.1 s of the crossing. The push
+      // tilts the robot past 20 deg: orientation_error_warn warns.
       {"gust", "gust beyond authority (300 N, 1 s)", plantFault("wind", "gust_x", 1.0, 300.0),
        {"orientation_error", "imu_estimate_disagreement", "crane_distance", "rope_tension"}, 1.5, EndState::safe,
-       4.0, true},
+       4.0, true, {"orientation_error_warn"}},
+      // The flight controller reads the base roll with the wrong sign (a frame bug): it drives the
+      // roll away instead of back, and no sensor or estimator is wrong, so only the attitude tells.
+      // orientation_error's stages: warn at 20 deg, land at 35 deg for 0.3 s or at once past 45 deg
+      // (the response), jets off at 60 deg for 0.3 s or at once past 75 deg: the turbines must end
+      // off. The latency bound is the ground phase's: with the feet carrying most of the weight the
+      // wrong commands take about 3.5 s to tip the robot; airborne it rolls past 45 deg within 1.2 s.
+      // Beyond authority: nothing keeps a flipping robot inside the envelope, the rope holds it.
+      {"fc_mirrored_roll", "flight controller roll sign error", componentFault("flight_controller", "mirrored_roll"),
+       {"orientation_error"}, 4.0, EndState::jets_off, 5.0, true, {"orientation_error_warn"}},
       // The rope stops paying out and is 0.1 m shorter: tension far above 450 N (20 kN/m).
       {"tether_snag", "tether snag (0.1 m)", plantFault("tether", "snag", 0.0, 0.1), {"rope_tension"}, 0.5,
        EndState::safe, 3.0},
@@ -139,18 +157,21 @@ bool inCtest(const std::string& id) {
   return id != "gust";
 }
 
-// Square-phase cells in ctest: one (a square cell costs ~24 s of simulated
-// time, twice an alpha-ramp cell), a fault whose detection needs the command to
-// move. It also flies 2 s of the square before its fault, where any action is
-// a false alarm (nominal@square itself passed: build/bin/fault_matrix).
-bool inCtestSquare(const std::string& id) { return id == "stuck_throttle"; }
+// Square-phase cells in ctest: two (a square cell costs ~24 s of simulated
+// time, twice an alpha-ramp cell): a fault whose detection needs the command to
+// move, and the attitude divergence that only orientation_error can catch. They
+// also fly 2 s of the square before the fault, where any action is a false alarm
+// (nominal@square itself: build/bin/fault_matrix).
+bool inCtestSquare(const std::string& id) { return id == "stuck_throttle" || id == "fc_mirrored_roll"; }
 
-// Hover cells in ctest: three (~23 s of simulated time each). The nominal
+// Hover cells in ctest: four (~23 s of simulated time each). The nominal
 // hover (no false alarm while the robot hangs still on its jets), the stuck
 // throttle, whose frozen-ECU-report check exists for the hover, where the
-// command hardly moves, and the thrust loss (flown around on the thrust
-// efficiency estimate, inside the envelope).
-bool inCtestHover(const std::string& id) { return id == "nominal" || id == "stuck_throttle" || id == "thrust_loss"; }
+// command hardly moves, the thrust loss (flown around on the thrust
+// efficiency estimate, inside the envelope) and the attitude divergence.
+bool inCtestHover(const std::string& id) {
+  return id == "nominal" || id == "stuck_throttle" || id == "thrust_loss" || id == "fc_mirrored_roll";
+}
 
 }  // namespace
 

@@ -3,6 +3,7 @@
 #include "closed_loop_flight.hpp"
 
 #include <geometry_msgs/msg/PoseStampedPubSubTypes.h>
+#include <ironflight_msgs/msg/FaultInjectionPubSubTypes.h>
 #include <ironflight_msgs/msg/FlightReferencePubSubTypes.h>
 #include <ironflight_msgs/msg/JetCommandPubSubTypes.h>
 #include <ironflight_msgs/msg/JetTelemetryPubSubTypes.h>
@@ -182,6 +183,8 @@ struct Observer {
         });
     inject = node.createClient<ironflight_msgs::srv::InjectFault_RequestPubSubType,
                                ironflight_msgs::srv::InjectFault_ResponsePubSubType>("/plant/inject_fault");
+    component_fault = node.createPublisher<ironflight_msgs::msg::FaultInjectionPubSubType>(
+        "/faults/inject", QosProfile{}.reliable().keepLast(10));
   }
   bool allDown() const {
     for (auto s : jet_state)
@@ -232,6 +235,7 @@ struct Observer {
   std::shared_ptr<Client<ironflight_msgs::srv::InjectFault_RequestPubSubType,
                          ironflight_msgs::srv::InjectFault_ResponsePubSubType>>
       inject;
+  std::shared_ptr<Publisher<ironflight_msgs::msg::FaultInjectionPubSubType>> component_fault;
 };
 
 // A component of the stack with its own single-threaded executor.
@@ -307,6 +311,7 @@ std::string describe(const FaultSpec& f) {
     case FaultType::stall: o << f.node << " stalled"; break;
     case FaultType::crash: o << f.node << " destroyed"; break;
     case FaultType::deactivate: o << f.node << " deactivated"; break;
+    case FaultType::component: o << f.node << ":" << f.kind; break;
     case FaultType::nominal: o << "no fault"; break;
     case FaultType::none: o << "not expressible: " << f.why_not; break;
   }
@@ -541,6 +546,17 @@ Result runScenario(const Scenario& s, const RigOptions& options) {
           r.failures.push_back("fault scheduled too late (t=" + fixed(at, 3) + " >= start " + fixed(fault_time, 3) + ")");
           break;
         }
+      } else if (s.spec.type == FaultType::component) {
+        // On the wire, as an operator or a mission would send it; the component
+        // applies it from start_time on.
+        ironflight_msgs::msg::FaultInjection f;
+        f.target("/" + s.spec.node);
+        f.kind(s.spec.kind);
+        f.start_time(toTimeMsg(fault_ns));
+        f.magnitude(s.spec.magnitude);
+        observer.component_fault->publish(f);
+        log << "published /faults/inject for /" << s.spec.node << " (" << s.spec.kind << ") at t=" << fixed(simNow(), 3)
+            << "; ";
       } else if (s.spec.type != FaultType::nominal) {
         Component* victim = find(s.spec.node);
         if (s.spec.type == FaultType::stall) {

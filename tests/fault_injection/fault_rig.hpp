@@ -46,13 +46,14 @@ enum class FaultType {
   stall,       // Node::stallDuring on `node` from the fault time on (alive, acking, doing nothing)
   crash,       // `node` destroyed in-process at the fault tick (its executor stopped first)
   deactivate,  // lifecycle transition "deactivate" of `node` at the fault tick
+  component,   // a fault request on /faults/inject for the component `node` (target "/<node>"): `kind`
   nominal,     // no fault: the nominal flight, nothing may fire (false alarms)
   none,        // not expressible by the plant or the stack: the cell is reported, not run
 };
 
 struct FaultSpec {
   FaultType type = FaultType::none;
-  std::string target, kind;  // plant faults
+  std::string target, kind;  // plant faults (kind also for component faults)
   double duration = 0.0;     // [s], 0 = permanent
   double magnitude = 0.0;
   std::string node;          // component name in the launch config ("flight_controller")

@@ -1,6 +1,7 @@
 #include "ironflight/flight_controller_node/flight_controller_node.hpp"
 
 #include <ironflight_msgs/msg/ControllerStatusPubSubTypes.h>
+#include <ironflight_msgs/msg/FaultInjectionPubSubTypes.h>
 #include <ironflight_msgs/msg/FlightReferencePubSubTypes.h>
 #include <ironflight_msgs/msg/JetCommandPubSubTypes.h>
 #include <ironflight_msgs/msg/JetTelemetryPubSubTypes.h>
@@ -97,6 +98,7 @@ class FlightControllerNode : public LifecycleNode {
     cycles_ = 0;
     has_commanded_joints_ = false;  // first cycle plans from the measured joints
     hold_requested_ = land_requested_ = jets_shut_down_ = false;
+    mirrored_roll_from_.reset();
     stop_time_ = -1.0;
     return CallbackResult::Success;
   }
@@ -189,6 +191,23 @@ class FlightControllerNode : public LifecycleNode {
           if (m.action() == A::ACTION_LAND) land_requested_ = true;
           if (m.action() == A::ACTION_JETS_SHUTDOWN) jets_shut_down_ = true;
         });
+    // Fault injection for safety tests (docs/flight_controller_node.md): a
+    // request whose target is this node. "mirrored_roll": from start_time on
+    // the controller reads the base roll with the wrong sign, as a frame bug
+    // would, and so drives the roll away instead of back.
+    fault_sub_ = createSubscription<msg::FaultInjectionPubSubType>(
+        "/faults/inject", reliable, [this](const msg::FaultInjection& m) {
+          if (m.target() != fullyQualifiedName()) return;
+          std::lock_guard<std::mutex> lock(mutex_);
+          if (m.kind() == "mirrored_roll") {
+            mirrored_roll_from_ = toSeconds(m.start_time());
+            std::cerr << "[" << fullyQualifiedName() << "] /faults/inject: mirrored_roll from t = " << *mirrored_roll_from_
+                      << " s" << std::endl;
+          } else {
+            std::cerr << "[" << fullyQualifiedName() << "] /faults/inject: refused: unknown kind '" << m.kind()
+                      << "' (known: mirrored_roll)" << std::endl;
+          }
+        });
     const auto period = std::chrono::nanoseconds(static_cast<std::int64_t>(std::llround(mpc_parameters_.horizon.mpc_period * 1e9)));
     timer_ = createTimer(period, [this] { cycle(); }, TimerPhase::AlignedToPeriod);
   }
@@ -218,12 +237,21 @@ class FlightControllerNode : public LifecycleNode {
 
     robot_model::KinematicState ks;
     const auto& pose = base_->pose().pose();
-    const Eigen::Quaterniond q = toEigen(pose.orientation()).normalized();
+    const Eigen::Quaterniond q_estimate = toEigen(pose.orientation()).normalized();
+    Eigen::Quaterniond q = q_estimate;
+    // nav_msgs convention: the twist is in child_frame_id (the base frame).
+    Eigen::Vector3d angular_in_base = toEigen(base_->twist().twist().angular());
+    if (mirrored_roll_from_ && now >= *mirrored_roll_from_) {
+      // Injected fault: R = Rz Ry Rx(roll) read as Rz Ry Rx(-roll).
+      const Eigen::Matrix3d R = q_estimate.toRotationMatrix();
+      const double roll = std::atan2(R(2, 1), R(2, 2));
+      q = (q_estimate * Eigen::AngleAxisd(-2.0 * roll, Eigen::Vector3d::UnitX())).normalized();
+      angular_in_base.x() = -angular_in_base.x();
+    }
     ks.base_pose.linear() = q.toRotationMatrix();
     ks.base_pose.translation() = toEigen(pose.position());
-    // nav_msgs convention: the twist is in child_frame_id (the base frame).
-    ks.base_linear_velocity = q * toEigen(base_->twist().twist().linear());
-    ks.base_angular_velocity = q * toEigen(base_->twist().twist().angular());
+    ks.base_linear_velocity = q_estimate * toEigen(base_->twist().twist().linear());
+    ks.base_angular_velocity = q * angular_in_base;
     const auto nj = static_cast<Eigen::Index>(model_joint_names_.size());
     ks.joint_positions = Eigen::VectorXd::Zero(nj);
     ks.joint_velocities = Eigen::VectorXd::Zero(nj);
@@ -450,6 +478,7 @@ class FlightControllerNode : public LifecycleNode {
   bool land_requested_ = false;   // LAND: controlled descent and landing ramp
   bool jets_shut_down_ = false;   // JETS_SHUTDOWN: no commands, mission stopped
   double stop_time_ = -1.0;       // [s] when it stopped (< 0: not stopped)
+  std::optional<double> mirrored_roll_from_;  // injected fault (fault_sub_): [s] simulated start
   double log_period_ = 0.0, next_log_ = 0.0;
   fc::MpcParameters mpc_parameters_;
   fc::ReferenceParameters reference_parameters_;
@@ -478,6 +507,7 @@ class FlightControllerNode : public LifecycleNode {
   std::shared_ptr<Subscription<msg::JetCommandPubSubType>> applied_sub_;
   std::shared_ptr<Subscription<msg::JetTelemetryPubSubType>> telemetry_sub_;
   std::shared_ptr<Subscription<msg::SafetyStatusPubSubType>> safety_sub_;
+  std::shared_ptr<Subscription<msg::FaultInjectionPubSubType>> fault_sub_;
   std::shared_ptr<Timer> timer_;
 };
 

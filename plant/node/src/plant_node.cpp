@@ -399,6 +399,8 @@ void PlantNode::Impl::createEntities(const NodeOptions& options) {
       });
   fault_sub = node.createSubscription<FaultPST>(
       "/faults/inject", commandQos(), [this](const ironflight_msgs::msg::FaultInjection& m) {
+        // A target naming a node ("/flight_controller") is a component's fault, not the plant's.
+        if (!m.target().empty() && m.target()[0] == '/') return;
         bool accepted = false;
         std::string message;
         try {

@@ -15,7 +15,13 @@ log_capacity: 10000
 rules:
   emergency_stop:            {enabled: true, debounce: 0.0, action: jets_shutdown}
   non_finite_input:          {enabled: true, debounce: 0.0, action: jets_shutdown}
-  orientation_error:         {enabled: true, threshold: 0.61, clear_threshold: 0.44, debounce: 0.3, action: land}
+  # Orientation error, staged (docs/safety.md, "Orientation error"): warn at 20 deg; land at 35 deg;
+  # jets off at 60 deg for 0.3 s (PX4's attitude failure detector, FD_FAIL_R/P and _TTRI) or at
+  # 30 deg for 2 s (ArduCopter's crash check: 30 deg from the target for 2 s disarms).
+  orientation_error_warn:       {enabled: true, threshold: 0.35, clear_threshold: 0.26, debounce: 0.2, action: warn}
+  orientation_error:            {enabled: true, threshold: 0.61, clear_threshold: 0.44, debounce: 0.3, hard_limit: 0.79, action: land}
+  orientation_error_growing:    {enabled: true, threshold: 1.05, clear_threshold: 0.87, debounce: 0.3, hard_limit: 1.31, action: jets_shutdown}
+  orientation_error_persistent: {enabled: true, threshold: 0.52, clear_threshold: 0.44, debounce: 2.0, action: jets_shutdown}
   altitude_ceiling:          {enabled: true, threshold: 2.0, clear_threshold: 1.9, debounce: 0.2, action: land}
   crane_distance:            {enabled: true, threshold: 1.0, clear_threshold: 0.9, debounce: 0.2, action: land}
   rope_tension:              {enabled: true, threshold: 450.0, clear_threshold: 400.0, debounce: 0.2, hard_limit: 900.0, action: land}

@@ -107,11 +107,15 @@ SafetyParameters safetyParametersFromYaml(const YAML::Node& root, const std::str
   r.read(root, "log_capacity", "log_capacity", p.log_capacity, "a positive integer");
   if (const YAML::Node rules = root["rules"]) {
     r.onlyKeys(rules, "rules",
-               {"orientation_error", "altitude_ceiling", "crane_distance", "rope_tension", "estimator_stale",
+               {"orientation_error_warn", "orientation_error", "orientation_error_growing", "orientation_error_persistent",
+                "altitude_ceiling", "crane_distance", "rope_tension", "estimator_stale",
                 "estimator_unhealthy", "imu_estimate_disagreement", "thrust_mismatch", "thrust_efficiency_loss", "jet_fault",
                 "node_inactive",
                 "node_heartbeat", "non_finite_input", "emergency_stop"});
+    r.readRule(rules, "orientation_error_warn", p.orientation_error_warn);
     r.readRule(rules, "orientation_error", p.orientation_error);
+    r.readRule(rules, "orientation_error_growing", p.orientation_error_growing);
+    r.readRule(rules, "orientation_error_persistent", p.orientation_error_persistent);
     r.readRule(rules, "altitude_ceiling", p.altitude_ceiling);
     r.readRule(rules, "crane_distance", p.crane_distance);
     r.readRule(rules, "rope_tension", p.rope_tension);

@@ -128,9 +128,15 @@ void validate(const SafetyParameters& p, bool check_jet_model) {
   auto fail = [](const std::string& field, const std::string& why) {
     throw std::invalid_argument("safety parameters: field '" + field + "' " + why);
   };
-  validateRule(p.orientation_error, "orientation_error");
-  if (p.orientation_error.threshold <= 0.0 || p.orientation_error.threshold > M_PI)
-    fail("orientation_error.threshold", "must be in (0, pi] rad");
+  const std::pair<const ThresholdRuleParameters*, const char*> orientation_stages[] = {
+      {&p.orientation_error_warn, "orientation_error_warn"},
+      {&p.orientation_error, "orientation_error"},
+      {&p.orientation_error_growing, "orientation_error_growing"},
+      {&p.orientation_error_persistent, "orientation_error_persistent"}};
+  for (const auto& [rule, name] : orientation_stages) {
+    validateRule(*rule, name);
+    if (rule->threshold <= 0.0 || rule->threshold > M_PI) fail(std::string(name) + ".threshold", "must be in (0, pi] rad");
+  }
   if (!p.crane_axis_xy.allFinite()) fail("crane_axis_xy", "must be finite");
   validateRule(p.altitude_ceiling, "altitude_ceiling");
   validateRule(p.crane_distance, "crane_distance");
@@ -207,7 +213,10 @@ void SafetyMonitor::initialize(const SafetyParameters& parameters) {
   // Order matters only for ties in the decision's `rule` and for evaluate().
   addRule("emergency_stop", p_.emergency_stop);
   addRule("non_finite_input", p_.non_finite_input);
+  addRule("orientation_error_warn", p_.orientation_error_warn);
   addRule("orientation_error", p_.orientation_error);
+  addRule("orientation_error_growing", p_.orientation_error_growing);
+  addRule("orientation_error_persistent", p_.orientation_error_persistent);
   addRule("altitude_ceiling", p_.altitude_ceiling);
   addRule("crane_distance", p_.crane_distance);
   addRule("rope_tension", p_.rope_tension);
@@ -428,7 +437,11 @@ const SafetyDecision& SafetyMonitor::evaluate(const SafetySnapshot& s, double no
     for (const auto& b : fc.bad) detail += (detail.empty() ? "" : ", ") + b;
     next(value(true, static_cast<double>(fc.bad.size()), detail));
   }
-  next(value(estimate_ok && reference_ok, geodesicAngle(s.reference.attitude, s.estimate.attitude)));
+  {
+    // One measurement, four stages (warn, land, growing, persistent).
+    const Measurement attitude = value(estimate_ok && reference_ok, geodesicAngle(s.reference.attitude, s.estimate.attitude));
+    for (int stage = 0; stage < 4; ++stage) next(attitude);
+  }
   next(value(estimate_ok, s.estimate.position.z()));
   next(value(estimate_ok, (s.estimate.position.head<2>() - p_.crane_axis_xy).norm()));
   next(value(rope_ok, s.rope_tension));

@@ -1,6 +1,8 @@
 #include "ironflight/safety/safety_rules.hpp"
 
 #include <gtest/gtest.h>
+
+#include <map>
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
@@ -25,6 +27,18 @@ SafetyParameters nominalParameters() {
   SafetyParameters p;
   p.jet_model = jm::loadJetModelParameters(sourceDir() + "/models/ironflight-mk3/jets.yaml");
   p.crane_axis_xy = {0.5, -0.2};
+  return p;
+}
+
+// The generic rule checks below use orientation_error as their example; its
+// other stages (warn, growing, persistent) share its measurement and would
+// fire too, so they are off there, and so is its hard limit (the checks are of
+// the debounce).
+SafetyParameters withOrientationErrorAlone(SafetyParameters p = nominalParameters()) {
+  p.orientation_error.hard_limit = std::numeric_limits<double>::infinity();
+  p.orientation_error_warn.enabled = false;
+  p.orientation_error_growing.enabled = false;
+  p.orientation_error_persistent.enabled = false;
   return p;
 }
 
@@ -87,7 +101,7 @@ using Setter = std::function<void(SafetySnapshot&, double now, double value)>;
 // fires only after the debounce time, a blip shorter than the debounce does not.
 void checkThresholdRule(ThresholdRuleParameters SafetyParameters::*member, const std::string& rule,
                         const Setter& set) {
-  SafetyParameters p = nominalParameters();
+  SafetyParameters p = withOrientationErrorAlone();
   ThresholdRuleParameters& r = p.*member;
   r.debounce = 0.3;
   r.action = Action::hold;
@@ -629,7 +643,7 @@ TEST(SafetyRules, NonFiniteTimeFiresAtOnce) {
 }
 
 TEST(SafetyRules, WarnLevelClearsWithHysteresis) {
-  SafetyParameters p = nominalParameters();
+  SafetyParameters p = withOrientationErrorAlone();
   p.orientation_error.action = Action::warn;
   p.orientation_error.debounce = 0.0;
   const double fire = p.orientation_error.threshold, clear = p.orientation_error.clear_threshold;
@@ -654,7 +668,7 @@ TEST(SafetyRules, WarnLevelClearsWithHysteresis) {
 }
 
 TEST(SafetyRules, HysteresisKeepsTheDebounceRunning) {
-  SafetyParameters p = nominalParameters();
+  SafetyParameters p = withOrientationErrorAlone();
   const auto& r = p.orientation_error;
   Scene sc(p);
   double angle = r.threshold + 0.02;
@@ -709,7 +723,7 @@ TEST(SafetyRules, PrecedenceTakesTheHighestAction) {
 }
 
 TEST(SafetyRules, ResetUnlatchesAndReFiresAfterDebounceIfStillTrue) {
-  Scene sc;
+  Scene sc(withOrientationErrorAlone());
   sc.run(0.2);
   sc.tweak = [](SafetySnapshot& s, double now) { s.setEmergencyStop(true, now); };
   EXPECT_EQ(sc.tick(), Action::jets_shutdown);
@@ -862,7 +876,10 @@ TEST(SafetyParameters, DefaultsFileMatchesTheCompiledDefaults) {
   EXPECT_EQ(file.log_capacity, d.log_capacity);
   EXPECT_TRUE(sameEvent(file.emergency_stop, d.emergency_stop));
   EXPECT_TRUE(sameEvent(file.non_finite_input, d.non_finite_input));
+  EXPECT_TRUE(same(file.orientation_error_warn, d.orientation_error_warn));
   EXPECT_TRUE(same(file.orientation_error, d.orientation_error));
+  EXPECT_TRUE(same(file.orientation_error_growing, d.orientation_error_growing));
+  EXPECT_TRUE(same(file.orientation_error_persistent, d.orientation_error_persistent));
   EXPECT_TRUE(same(file.altitude_ceiling, d.altitude_ceiling));
   EXPECT_TRUE(same(file.crane_distance, d.crane_distance));
   EXPECT_TRUE(same(file.rope_tension, d.rope_tension));
@@ -873,4 +890,53 @@ TEST(SafetyParameters, DefaultsFileMatchesTheCompiledDefaults) {
   EXPECT_TRUE(sameEvent(file.jet_fault, d.jet_fault));
   EXPECT_TRUE(sameEvent(file.node_inactive, d.node_inactive));
   EXPECT_TRUE(same(file.node_heartbeat, d.node_heartbeat));
+}
+
+// The orientation error staged as the hazard grows: a steadily diverging
+// attitude warns at 20 deg, lands at 35 deg and shuts the jets down at 60 deg,
+// each after its debounce; an error that stays at 40 deg (a landing that never
+// recovers it) shuts them down after 2 s.
+TEST(SafetyRules, OrientationErrorWarnsThenLandsThenShutsTheJetsDown) {
+  const double rate = 0.5;  // [rad/s] divergence
+  Scene sc;
+  sc.run(0.2);
+  const double start = sc.now;
+  sc.tweak = [&](SafetySnapshot& s, double now) {
+    s.reference.attitude = s.estimate.attitude * Quaterniond(AngleAxisd(rate * (now - start), Vector3d::UnitX()));
+  };
+  std::map<std::string, double> fired_at;
+  for (int k = 0; k < 400 && sc.monitor.decision().action != Action::jets_shutdown; ++k) {
+    sc.tick();
+    for (const auto& r : sc.monitor.rules())
+      if (r.fired && !fired_at.count(r.name)) fired_at[r.name] = sc.now - start;
+  }
+  EXPECT_EQ(sc.monitor.decision().action, Action::jets_shutdown);
+  EXPECT_EQ(sc.monitor.decision().rule, "orientation_error_growing");
+  ASSERT_TRUE(fired_at.count("orientation_error_warn"));
+  ASSERT_TRUE(fired_at.count("orientation_error"));
+  ASSERT_TRUE(fired_at.count("orientation_error_growing"));
+  const SafetyParameters& p = sc.p;
+  // Each stage fires its debounce after the error crossed its threshold (to a tick).
+  EXPECT_NEAR(fired_at["orientation_error_warn"], p.orientation_error_warn.threshold / rate + p.orientation_error_warn.debounce, 2 * kDt);
+  EXPECT_NEAR(fired_at["orientation_error"], p.orientation_error.threshold / rate + p.orientation_error.debounce, 2 * kDt);
+  EXPECT_NEAR(fired_at["orientation_error_growing"], p.orientation_error_growing.threshold / rate + p.orientation_error_growing.debounce, 2 * kDt);
+  EXPECT_LT(fired_at["orientation_error_warn"], fired_at["orientation_error"]);
+  EXPECT_LT(fired_at["orientation_error"], fired_at["orientation_error_growing"]);
+
+  Scene held;
+  held.run(0.2);
+  held.tweak = [](SafetySnapshot& s, double) {
+    s.reference.attitude = s.estimate.attitude * Quaterniond(AngleAxisd(0.7, Vector3d::UnitY()));  // 40 deg
+  };
+  EXPECT_EQ(held.run(1.0), Action::land);
+  EXPECT_EQ(held.monitor.decision().rule, "orientation_error");
+  EXPECT_EQ(held.run(1.1), Action::jets_shutdown);
+  EXPECT_EQ(held.monitor.decision().rule, "orientation_error_persistent");
+
+  // Below the warning: nothing.
+  Scene small;
+  small.tweak = [](SafetySnapshot& s, double) {
+    s.reference.attitude = s.estimate.attitude * Quaterniond(AngleAxisd(0.3, Vector3d::UnitZ()));
+  };
+  EXPECT_EQ(small.run(5.0), Action::none);
 }

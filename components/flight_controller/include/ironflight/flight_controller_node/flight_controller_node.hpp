@@ -8,7 +8,9 @@
 //   in   /joint_states        sensor_msgs/JointState       measured joints (by name)
 //   in   /jets/command        ironflight_msgs/JetCommand   throttles jet control applies now
 //   in   /jets/telemetry      ironflight_msgs/JetTelemetry  turbine states: take-off waits for all lit
-//   in   /safety/status       ironflight_msgs/SafetyStatus  action LAND: controlled descent + landing ramp
+//   in   /safety/status       ironflight_msgs/SafetyStatus  HOLD: reference stops; LAND: controlled descent +
+//                                                       landing ramp; JETS_SHUTDOWN: no more commands
+//   in   /faults/inject       ironflight_msgs/FaultInjection  target = this node: kind mirrored_roll (safety tests)
 //   out  /joint_references    sensor_msgs/JointState       8 arm joints, every cycle (200 Hz)
 //   out  /jets/setpoint       ironflight_msgs/JetCommand   throttles for the next 10 Hz boundary
 //   out  /flight/reference    ironflight_msgs/FlightReference  reference now, phase, alpha

@@ -163,8 +163,21 @@ struct EventRuleParameters {
 };
 
 struct SafetyParameters {
-  // Geodesic angle on SO(3) between reference and estimated attitude [rad].
-  ThresholdRuleParameters orientation_error{true, 0.61, 0.44, 0.3, Action::land};
+  // Geodesic angle on SO(3) between reference and estimated attitude [rad],
+  // staged as the hazard grows (docs/safety.md, "Orientation error"):
+  //   warn      20 deg for 0.2 s: the operator learns the margin is going;
+  //   land      35 deg for 0.3 s (orientation_error): still controllable, come down;
+  //   shutdown  60 deg for 0.3 s (orientation_error_growing): PX4's attitude
+  //             failure detector (FD_FAIL_R/P 60 deg, FD_FAIL_R/P_TTRI 0.3 s)
+  //             terminates the flight there; past it the jets push sideways or
+  //             down and the tether is the only safe place for the robot;
+  //   shutdown  30 deg for 2 s (orientation_error_persistent): ArduCopter's
+  //             crash check (30 deg from the target for 2 s disarms): a landing
+  //             that does not recover the attitude is a crash in slow motion.
+  ThresholdRuleParameters orientation_error_warn{true, 0.35, 0.26, 0.2, Action::warn};
+  ThresholdRuleParameters orientation_error{true, 0.61, 0.44, 0.3, Action::land, 0.79};
+  ThresholdRuleParameters orientation_error_growing{true, 1.05, 0.87, 0.3, Action::jets_shutdown, 1.31};
+  ThresholdRuleParameters orientation_error_persistent{true, 0.52, 0.44, 2.0, Action::jets_shutdown};
   // Tether: the crane hook hangs above crane_axis_xy (world x, y).
   Eigen::Vector2d crane_axis_xy = Eigen::Vector2d::Zero();  // [m]
   ThresholdRuleParameters altitude_ceiling{true, 2.0, 1.9, 0.2, Action::land};  // base z [m]
@@ -234,7 +247,10 @@ void validate(const SafetyParameters& p, bool check_jet_model = true);
 //   critical_nodes: [base_estimator, ...]
 //   log_capacity: 10000
 //   rules:
+//     orientation_error_warn: {threshold: 0.35, clear_threshold: 0.26, debounce: 0.2, action: warn}
 //     orientation_error: {enabled: true, threshold: 0.61, clear_threshold: 0.44, debounce: 0.3, action: land}
+//     orientation_error_growing: {threshold: 1.05, clear_threshold: 0.87, debounce: 0.3, action: jets_shutdown}
+//     orientation_error_persistent: {threshold: 0.52, clear_threshold: 0.44, debounce: 2.0, action: jets_shutdown}
 //     rope_tension: {threshold: 450.0, clear_threshold: 400.0, debounce: 0.2, hard_limit: 900.0}  # hard_limit: optional
 //     estimator_unhealthy: {enabled: true, debounce: 0.1, action: jets_shutdown}
 //     ...
