@@ -26,7 +26,12 @@ using namespace framework;
 
 namespace {
 std::atomic<bool> g_stop{false};
-void onSignal(int) { g_stop = true; }
+std::atomic<int> g_signal{0}, g_signal_count{0};
+void onSignal(int s) {
+  g_signal = s;
+  ++g_signal_count;
+  g_stop = true;
+}
 
 const char* kHelp =
     "usage: ironflight launch FILE [--manual] [--duration S] [--list-components]\n"
@@ -43,7 +48,11 @@ const char* kHelp =
     "                     (default: next to the bag when recording; docs/mission.md)\n"
     "A mission: section runs unless --manual; a lockstep plant then also waits for the mission\n"
     "runner's decisions (/_mission_runner, every 10 ms simulated): a mission repeats tick for tick.\n"
-    "Exit code: 0 when every transition succeeded and the run ended normally.\n";
+    "Ctrl-C or SIGTERM during a mission aborts it in order: the supervisor shuts the jets down,\n"
+    "simulated time runs until every turbine is off (a second Ctrl-C stops waiting), the\n"
+    "recording is closed and the summary says ABORTED.\n"
+    "Exit code: 0 when every transition succeeded and the run ended normally; 128 + the signal\n"
+    "for an aborted mission.\n";
 
 ContextOptions contextOptions(const LaunchConfig& c, const ProcessConfig* p) {
   ContextOptions o = ContextOptions::fromEnvironment();
@@ -197,13 +206,16 @@ int launchCommand(const std::vector<std::string>& argv_in) {
     // The mission runner replaces lifecycle.sequence and ends the run (docs/mission.md).
     mission::MissionRunOptions mo;
     mo.stop_requested = [] { return g_stop.load(); };
+    mo.force_stop_requested = [] { return g_signal_count.load() > 1; };
     mo.wall_limit_s = duration;
     mo.summary_path = summary_flag;
     mission::MissionRunner runner(ctx, c, mission_config, manager);
     mission::MissionSummary summary = runner.run(mo);
     const std::string bag_path = recorder ? recorder->path() : "";
     stopAll();
-    return mission::finishMission(summary, mo, bag_path);
+    const int mission_rc = mission::finishMission(summary, mo, bag_path);
+    // Aborted by a signal: the shell's convention, 128 + the signal.
+    return summary.aborted && g_signal.load() ? 128 + g_signal.load() : mission_rc;
   }
   if (manual) {
     std::cout << "[launch] " << c.name << ": manual mode, " << all_nodes.size()

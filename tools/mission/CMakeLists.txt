@@ -18,7 +18,7 @@ if(TARGET ironflight_framework)
     PUBLIC_LIBS ironflight_mission_core ironflight_framework)
   ironflight_add_test(test_mission_launch
     SOURCES test/test_mission_launch.cpp
-    LIBS ironflight_test_support
+    LIBS ironflight_test_support ironflight_bag
     LABEL integration TIMEOUT 240)
   add_dependencies(test_mission_launch ironflight)
   ironflight_add_test(test_runner_lockstep

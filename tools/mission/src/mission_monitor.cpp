@@ -159,6 +159,11 @@ std::optional<double> MissionMonitor::now() const {
   return clock_;
 }
 
+bool MissionMonitor::hasJetTelemetry() const {
+  std::lock_guard<std::mutex> l(mutex_);
+  return jets_.has_value();
+}
+
 bool MissionMonitor::holds(WaitCondition c) const {
   std::lock_guard<std::mutex> l(mutex_);
   auto allJets = [&](auto pred) { return jets_ && std::all_of(jets_->begin(), jets_->end(), pred); };

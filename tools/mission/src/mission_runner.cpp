@@ -231,7 +231,11 @@ struct MissionRunner::Impl {
   }
 
   std::optional<std::string> stopReason() {
-    if (options->stop_requested && options->stop_requested()) return std::string("interrupted");
+    if (shutting_down) {
+      if (options->force_stop_requested && options->force_stop_requested()) return std::string("interrupted twice");
+    } else if (options->stop_requested && options->stop_requested()) {
+      return std::string(kInterrupted);
+    }
     if (options->wall_limit_s > 0 && secondsSince(wall_start) > options->wall_limit_s)
       return "run duration " + num(options->wall_limit_s) + " s (wall) exceeded";
     if (abort_active)
@@ -405,15 +409,45 @@ struct MissionRunner::Impl {
       if (!why.empty()) {
         failure = why + " (step " + std::to_string(records.size()) + " '" + rec.step + "', " + launch.file + ":" +
                   std::to_string(step.line) + ")";
-        *options->out << "[mission] FAILED: " << failure << std::endl;
+        *options->out << (why == kInterrupted ? "[mission] " : "[mission] FAILED: ") << failure << std::endl;
         break;
       }
       *options->out << "[mission] step " << records.size() << " done" << std::endl;
     }
+    const bool aborted = failure.rfind(kInterrupted, 0) == 0;
+    if (aborted) failure = "interrupted: " + shutDownJets();
     if (lockstep) lockstep->open();  // bringing the graph down is not part of the mission
     *options->out << monitor.progressLine() << std::endl;
-    return makeSummary(launch.name, launch.file, failure.empty(), failure, secondsSince(wall_start),
-                       monitor.statistics(), records, "");
+    MissionSummary summary = makeSummary(launch.name, launch.file, failure.empty(), failure, secondsSince(wall_start),
+                                         monitor.statistics(), records, "");
+    summary.aborted = aborted;
+    return summary;
+  }
+
+  // An interrupted flight ends in order: the supervisor shuts the jets down
+  // (as an operator's e-stop) and simulated time goes on, the runner still
+  // deciding in the lockstep, until every turbine is off. What happened, for
+  // the summary.
+  std::string shutDownJets() {
+    shutting_down = true;
+    const auto lit = [&] { return !monitor.holds(WaitCondition::JetsStopped); };
+    if (!monitor.hasJetTelemetry()) return "no turbine telemetry: nothing to shut down";
+    if (command_pub->matchedSubscriptions() == 0) return "no safety supervisor to shut the jets down";
+    if (!lit()) return "the turbines were already off";
+    if (const auto why = holdFreshTick("the shutdown"); !why.empty()) return "jets not shut down: " + why;
+    msg::SafetyCommand c;
+    c.command(msg::SafetyCommand_Constants::EMERGENCY_STOP);
+    c.reason("mission " + launch.name + " interrupted");
+    if (auto now = monitor.now()) c.header().stamp(toTimeMsg(*now));
+    command_pub->publish(c);
+    abort_active = false;
+    *options->out << "[mission] interrupted: emergency stop sent, waiting for the turbines to stop" << std::endl;
+    const std::string why = waitUntil([&] { return !lit(); }, options->shutdown_timeout_s, false, "turbines off");
+    if (!why.empty()) return "jets shut down by the supervisor, but " + why;
+    std::ostringstream m;
+    m << "jets shut down by the supervisor, turbines off at t=" << monitor.now().value_or(kNaN) << " s";
+    *options->out << "[mission] " << m.str() << std::endl;
+    return m.str();
   }
 
   const LaunchConfig& launch;
@@ -428,6 +462,8 @@ struct MissionRunner::Impl {
   std::vector<std::shared_ptr<SubscriptionBase>> subs;
   std::shared_ptr<Publisher<msg::SafetyCommandPubSubType>> command_pub;
   const MissionRunOptions* options = nullptr;
+  static constexpr const char* kInterrupted = "interrupted";
+  bool shutting_down = false;  // an interrupted flight is being brought to jets off
   SteadyClock::time_point wall_start, last_progress;
   bool abort_active = true;
   std::map<std::string, std::shared_ptr<ClientBase>> fault_clients;  // by service name

@@ -33,7 +33,7 @@ std::string formatSummary(const MissionSummary& s) {
   const auto& f = s.flight;
   o << std::fixed;
   o << "[mission] ===== summary: " << s.launch_name << " =====\n";
-  o << "[mission] result: " << (s.ok ? "OK" : "FAILED: " + s.reason) << "\n";
+  o << "[mission] result: " << (s.ok ? "OK" : (s.aborted ? "ABORTED: " : "FAILED: ") + s.reason) << "\n";
   o << std::setprecision(2) << "[mission] simulated " << s.sim_duration_s << " s, wall " << s.wall_duration_s
     << " s, real-time factor " << std::setprecision(3) << s.real_time_factor << "\n";
   if (f.tracked_samples > 0) {
@@ -79,7 +79,7 @@ std::string summaryToYaml(const MissionSummary& s) {
   YAML::Node n;
   n["launch"] = s.launch_name;
   n["launch_file"] = s.launch_file;
-  n["result"] = s.ok ? "OK" : "FAILED";
+  n["result"] = s.ok ? "OK" : s.aborted ? "ABORTED" : "FAILED";
   n["reason"] = s.reason;
   n["sim_duration_s"] = s.sim_duration_s;
   n["wall_duration_s"] = s.wall_duration_s;

@@ -1,8 +1,12 @@
 // The mission runner end to end: the real `ironflight launch` on tiny mission
-// configs (plant + jet control + supervisor in lockstep), in a domain of its own.
+// configs (plant + jet control + supervisor in lockstep), in a domain of its own;
+// an interrupted mission (SIGINT, SIGTERM) ending with the jets off.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 #include <yaml-cpp/yaml.h>
+
+#include <csignal>
 
 #include <array>
 #include <cmath>
@@ -11,6 +15,7 @@
 #include <filesystem>
 #include <string>
 
+#include "ironflight/bag/bag.hpp"
 #include "ironflight/testing/dds_test_support.hpp"
 
 namespace {
@@ -153,3 +158,71 @@ TEST(MissionLaunch, RunsAndLayoutsTakeEveryStepAtTheSameTick) {
     }
   }
 }
+
+// SIGINT or SIGTERM to the launcher mid-mission: the supervisor shuts the jets
+// down, simulated time runs until every turbine is off, the recording is
+// closed, the summary says ABORTED and the exit code is 128 + the signal.
+class MissionInterrupted : public ::testing::TestWithParam<int> {};
+
+TEST_P(MissionInterrupted, ShutsTheJetsDownClosesTheRecordingAndSaysAborted) {
+  const int signal_number = GetParam();
+  setenv("ROS_DOMAIN_ID", std::to_string(ironflight::testing::isolatedDomainId()).c_str(), 1);
+  const std::string summary = tempSummary("interrupted_" + std::to_string(signal_number) + ".yaml");
+  const std::string bag = tempSummary("interrupted_bag_" + std::to_string(signal_number));
+  std::filesystem::remove_all(bag);
+  const char* bin_dir = std::getenv("IRONFLIGHT_BIN_DIR");
+  const std::string program = std::string(bin_dir ? bin_dir : "build/bin") + "/ironflight";
+  int out[2];
+  ASSERT_EQ(pipe(out), 0);
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    dup2(out[1], 1);
+    dup2(out[1], 2);
+    close(out[0]);
+    execl(program.c_str(), program.c_str(), "launch", "tools/mission/test/config/jets_interrupted.yaml", "--record",
+          bag.c_str(), "--summary", summary.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  close(out[1]);
+  FILE* in = fdopen(out[0], "r");
+  std::string text;
+  std::array<char, 4096> line{};
+  bool interrupted = false;
+  while (fgets(line.data(), line.size(), in)) {
+    text += line.data();
+    // Step 5 (jets lit) done: the turbines burn; interrupt the pause that follows.
+    if (!interrupted && text.find("[mission] step 5 done") != std::string::npos) {
+      kill(child, signal_number);
+      interrupted = true;
+    }
+  }
+  fclose(in);
+  int status = 0;
+  waitpid(child, &status, 0);
+  std::cout << text;
+  ASSERT_TRUE(interrupted) << "the turbines never lit";
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 128 + signal_number);
+  EXPECT_NE(text.find("emergency stop sent"), std::string::npos);
+  EXPECT_NE(text.find("turbines off at t="), std::string::npos);
+  EXPECT_NE(text.find("[mission] result: ABORTED"), std::string::npos);
+  EXPECT_NE(text.find("jets OFF x4"), std::string::npos) << "the last progress line";
+  const YAML::Node y = YAML::LoadFile(summary);
+  EXPECT_EQ(y["result"].as<std::string>(), "ABORTED");
+  EXPECT_NE(y["reason"].as<std::string>().find("jets shut down by the supervisor, turbines off"), std::string::npos);
+  bool emergency_stop = false;
+  for (const auto& e : y["safety_events"]["events"])
+    emergency_stop = emergency_stop || (e["rule"].as<std::string>() == "emergency_stop" &&
+                                        e["action"].as<std::string>() == "JETS_SHUTDOWN");
+  EXPECT_TRUE(emergency_stop);
+  // The recording was closed (not left for reindex).
+  const ironflight::bag::BagReader reader(bag);
+  EXPECT_FALSE(reader.recovered());
+  EXPECT_GT(reader.metadata().message_count, 0u);
+  std::filesystem::remove(summary);
+  std::filesystem::remove_all(bag);
+}
+
+INSTANTIATE_TEST_SUITE_P(Signals, MissionInterrupted, ::testing::Values(SIGINT, SIGTERM),
+                         [](const ::testing::TestParamInfo<int>& i) { return i.param == SIGINT ? "Sigint" : "Sigterm"; });

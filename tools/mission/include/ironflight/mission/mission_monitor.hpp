@@ -102,6 +102,8 @@ class MissionMonitor {
   std::optional<double> now() const;
   // Whether `c` holds now (Time never holds: the runner times it).
   bool holds(WaitCondition c) const;
+  // Whether /jets/telemetry was heard at all.
+  bool hasJetTelemetry() const;
   // The first of `conditions` that holds, as a reason ("safety action JETS_SHUTDOWN (rules: ...)").
   std::optional<std::string> abortReason(const std::vector<AbortCondition>& conditions) const;
   // The first /safety/events record `fired` at or after `since_s` with an

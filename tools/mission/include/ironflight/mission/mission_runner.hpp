@@ -33,7 +33,14 @@
 namespace ironflight::mission {
 
 struct MissionRunOptions {
-  std::function<bool()> stop_requested;  // e.g. Ctrl-C; the mission then fails as "interrupted"
+  // e.g. Ctrl-C or SIGTERM: the mission is aborted in order: the supervisor is
+  // told to shut the jets down (EMERGENCY_STOP on /safety/command) and the runner
+  // keeps simulated time going until every turbine is off (at most
+  // shutdown_timeout_s simulated), then the summary says ABORTED.
+  std::function<bool()> stop_requested;
+  // A second request (another Ctrl-C): stop waiting for the turbines.
+  std::function<bool()> force_stop_requested;
+  double shutdown_timeout_s = 30.0;
   double wall_limit_s = 0.0;             // > 0: the mission fails when it runs longer (wall seconds)
   std::string summary_path;              // --summary FILE; empty: next to the bag, or none
   std::ostream* out = &std::cout;

@@ -22,7 +22,8 @@ struct MissionSummary {
   std::string launch_name;
   std::string launch_file;
   bool ok = false;
-  std::string reason;  // why it failed (empty when ok)
+  bool aborted = false;  // stopped from outside (signal) before the end: result ABORTED
+  std::string reason;  // why it failed or was aborted (empty when ok)
   double sim_duration_s = 0.0;
   double wall_duration_s = 0.0;
   double real_time_factor = 0.0;  // sim / wall
