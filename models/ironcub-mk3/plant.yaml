@@ -53,6 +53,8 @@ jets:
   flameout_time_constant: 0.4
   start_failure_time: 3.0
   start_running: false
+  command_loss_idle_after: 0.5  # [s] ECU failsafe: no command this long -> idle...
+  command_loss_off_after: 2.0   # [s] ...and this long -> turbine off (0: off)
   jets:                      # jets.ini link-jets, thrust along -z of each (jets.ini jet-axis)
     - {frame: l_arm_jet_turbine,   ft_frame: "",       thrust_gain: 1.0}   # no jet FT on the arms in the URDF: measured at the jet frame
     - {frame: r_arm_jet_turbine,   ft_frame: "",       thrust_gain: 1.0}

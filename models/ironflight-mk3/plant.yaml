@@ -40,6 +40,8 @@ jets:
   flameout_time_constant: 0.4
   start_failure_time: 3.0
   start_running: false
+  command_loss_idle_after: 0.5  # [s] ECU failsafe: no command this long -> idle...
+  command_loss_off_after: 2.0   # [s] ...and this long -> turbine off (0: off)
   jets:
     - {frame: l_arm_jet_turbine,   ft_frame: l_arm_jet_ft,   thrust_gain: 1.0}
     - {frame: r_arm_jet_turbine,   ft_frame: r_arm_jet_ft,   thrust_gain: 1.0}

@@ -109,6 +109,8 @@ struct Plant::Impl {
     double phase_time = 0.0;      // time in Starting
     double start_thrust = 0.0;    // thrust when the start began
     double throttle_command = 0.0;
+    double last_command_time = -1.0;  // [s] the last setThrottleCommands (< 0: never: no failsafe yet)
+    bool command_lost = false;        // the ECU's failsafe took over (idle, then off)
     double throttle_held = 0.0;
     bool throttle_stuck = false;
     double spool_slowdown = 1.0;  // SlowSpool: the model runs this many times slower
@@ -551,6 +553,15 @@ void Plant::Impl::build(const PlantParameters& params) {
   step = 0;
   target_time = 0.0;
   if (!p.jets.jets.empty()) jet_model::validate(p.jets.model);
+  const auto& loss = p.jets;
+  if (!(loss.command_loss_idle_after >= 0.0) || !(loss.command_loss_off_after >= 0.0) ||
+      !std::isfinite(loss.command_loss_idle_after) || !std::isfinite(loss.command_loss_off_after))
+    throw std::invalid_argument("plant parameters: jets.command_loss_idle_after and command_loss_off_after must be finite and >= 0 (0: off)");
+  if (loss.command_loss_idle_after > 0.0 && loss.command_loss_off_after > 0.0 &&
+      loss.command_loss_off_after < loss.command_loss_idle_after)
+    throw std::invalid_argument("plant parameters: jets.command_loss_off_after (" + std::to_string(loss.command_loss_off_after) +
+                                " s) must not be shorter than command_loss_idle_after (" +
+                                std::to_string(loss.command_loss_idle_after) + " s)");
 
   // Locked joints: expand prefix patterns against the URDF's movable joints.
   const RobotModel full = loadRobotModel(p.urdf_file);
@@ -924,8 +935,19 @@ void Plant::Impl::jointControllerTick() {
 void Plant::Impl::jetsStep() {
   const auto& jp = p.jets;
   const bool ecu_tick = step % ecu_period == 0;
+  const double t = now();
   for (auto& jet : jets) {
-    if (ecu_tick && !jet.throttle_stuck) jet.throttle_held = std::clamp(jet.throttle_command, 0.0, jp.model.throttle_max);
+    // The ECU's failsafe on command loss: idle, then off (a real ECU's
+    // "failsafe time" on a lost throttle signal); a new command ends it.
+    const double silent = jet.last_command_time < 0.0 ? 0.0 : t - jet.last_command_time;
+    const bool to_idle = jp.command_loss_idle_after > 0.0 && silent > jp.command_loss_idle_after;
+    if (jp.command_loss_off_after > 0.0 && silent > jp.command_loss_off_after && !jet.command_lost &&
+        (jet.status == TurbineStatus::Running || jet.status == TurbineStatus::Starting)) {
+      jet.command_lost = true;
+      jet.status = TurbineStatus::ShuttingDown;
+    }
+    if (ecu_tick && !jet.throttle_stuck)
+      jet.throttle_held = to_idle ? 0.0 : std::clamp(jet.throttle_command, 0.0, jp.model.throttle_max);
     switch (jet.status) {
       case TurbineStatus::Off:
         jet.x = {};
@@ -1265,6 +1287,8 @@ void Plant::setThrottleCommands(const std::vector<double>& throttle) {
   for (size_t i = 0; i < throttle.size(); ++i) {
     if (!std::isfinite(throttle[i])) throw std::invalid_argument("setThrottleCommands: non-finite throttle for jet " + std::to_string(i));
     impl_->jets[i].throttle_command = throttle[i];
+    impl_->jets[i].last_command_time = impl_->now();
+    impl_->jets[i].command_lost = false;
   }
 }
 

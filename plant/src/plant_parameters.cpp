@@ -118,6 +118,8 @@ PlantParameters loadPlantParameters(const std::string& yaml_file) {
     r.get(n, "flameout_time_constant", s, j.flameout_time_constant);
     r.get(n, "start_failure_time", s, j.start_failure_time);
     r.get(n, "start_running", s, j.start_running);
+    r.get(n, "command_loss_idle_after", s, j.command_loss_idle_after);
+    r.get(n, "command_loss_off_after", s, j.command_loss_off_after);
     const auto list = n["jets"];
     if (list.IsDefined() && !list.IsSequence()) r.fail(list, "jets.jets", "expected a list");
     for (size_t i = 0; list.IsDefined() && i < list.size(); ++i) {

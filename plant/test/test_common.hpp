@@ -29,6 +29,11 @@ inline std::string realModelDir() {
 // The project's model with noise-free sensors (tests that compare physics).
 inline PlantParameters ownParameters(bool noise_free = true) {
   PlantParameters p = loadPlantParameters(ownModelDir() + "/plant.yaml");
+  // These tests set a throttle once and hold it, where jet control would
+  // command at 10 Hz: the ECU's command-loss failsafe is off here and has a
+  // test of its own (EcuFailsafeIdlesThenStopsATurbineWhoseCommandsStop).
+  p.jets.command_loss_idle_after = 0.0;
+  p.jets.command_loss_off_after = 0.0;
   if (noise_free) {
     auto& s = p.sensors;
     s.imu.gyro = {};

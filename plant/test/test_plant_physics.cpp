@@ -381,3 +381,61 @@ TEST(PlantPhysics, StiffnessFloorCapRejectsABandwidthBelowTheLoopsOwn) {
     EXPECT_NE(std::string(e.what()).find("max_natural_frequency"), std::string::npos) << e.what();
   }
 }
+
+// The ECU's failsafe on command loss: commands stop (jet control died) and
+// the turbine goes to idle after command_loss_idle_after, then shuts down
+// after command_loss_off_after; a turbine that never had a command keeps
+// running (start_running), and commands that go on keep it where they say.
+TEST(PlantPhysics, EcuFailsafeIdlesThenStopsATurbineWhoseCommandsStop) {
+  PlantParameters p = test::ownParameters();
+  p.jets.start_running = true;
+  const PlantParameters shipped = loadPlantParameters(test::ownModelDir() + "/plant.yaml");
+  p.jets.command_loss_idle_after = shipped.jets.command_loss_idle_after;  // 0.5 s
+  p.jets.command_loss_off_after = shipped.jets.command_loss_off_after;    // 2 s
+  ASSERT_GT(p.jets.command_loss_idle_after, 0.0);
+  ASSERT_GT(p.jets.command_loss_off_after, p.jets.command_loss_idle_after);
+  Plant plant;
+  plant.initialize(p);
+  const std::size_t n = p.jets.jets.size();
+  plant.advance(3.0);  // never commanded: no failsafe
+  for (auto s : plant.groundTruth().turbine_status) EXPECT_EQ(s, TurbineStatus::Running);
+  // 40 % at 10 Hz for 2 s, as jet control commands, then nothing (jet control died).
+  for (int k = 0; k < 20; ++k) {
+    plant.setThrottleCommands(std::vector<double>(n, 40.0));
+    plant.advance(0.1);
+  }
+  EXPECT_NEAR(plant.groundTruth().throttle[0], 40.0, 1e-9);
+  const double silent_from = plant.time() - 0.1;  // the last command
+  double idle_at = -1.0, stopping_at = -1.0;
+  while (plant.time() < silent_from + 4.0) {
+    plant.advance(0.01);
+    const GroundTruth g = plant.groundTruth();
+    if (idle_at < 0 && g.throttle[0] == 0.0) idle_at = plant.time() - silent_from;
+    if (stopping_at < 0 && g.turbine_status[0] != TurbineStatus::Running) stopping_at = plant.time() - silent_from;
+  }
+  // Idle at the first ECU sample (10 Hz) past 0.5 s; off past 2 s (to one 10 ms look).
+  EXPECT_GT(idle_at, p.jets.command_loss_idle_after);
+  EXPECT_LE(idle_at, p.jets.command_loss_idle_after + 0.1 + 0.01 + 1e-9);
+  EXPECT_GT(stopping_at, p.jets.command_loss_off_after);
+  EXPECT_LE(stopping_at, p.jets.command_loss_off_after + 0.01 + 1e-9);
+  for (auto s : plant.groundTruth().turbine_status) EXPECT_EQ(s, TurbineStatus::ShuttingDown);
+  EXPECT_LT(plant.groundTruth().thrust[0], p.jets.model.thrust_min);  // spooling down
+
+  // With the failsafe off (0) the last command holds for ever.
+  PlantParameters hold = test::ownParameters();
+  hold.jets.start_running = true;
+  hold.jets.command_loss_idle_after = 0.0;
+  hold.jets.command_loss_off_after = 0.0;
+  Plant held;
+  held.initialize(hold);
+  held.setThrottleCommands(std::vector<double>(n, 40.0));
+  held.advance(5.0);
+  EXPECT_NEAR(held.groundTruth().throttle[0], 40.0, 1e-9);
+  for (auto s : held.groundTruth().turbine_status) EXPECT_EQ(s, TurbineStatus::Running);
+
+  PlantParameters bad = test::ownParameters();
+  bad.jets.command_loss_idle_after = 1.0;
+  bad.jets.command_loss_off_after = 0.5;
+  Plant refused;
+  EXPECT_THROW(refused.initialize(bad), std::invalid_argument);
+}

@@ -116,6 +116,11 @@ std::vector<Cell> cells() {
        {"node_heartbeat[/flight_controller]"}, 0.7, EndState::jets_off, 3.0},
       {"fc_crash", "flight controller crash", nodeFault(FaultType::crash, "flight_controller"),
        {"node_heartbeat[/flight_controller]"}, 0.7, EndState::jets_off, 3.0},
+      // Jet control gone: nobody commands the turbines, so the supervisor's shutdown cannot reach
+      // them. Its heartbeat stops (0.5 s); the turbines' own ECU failsafe (plant
+      // jets.command_loss_*: idle after 0.5 s without a command, off after 2 s) must end them off.
+      {"jc_crash", "jet control crash", nodeFault(FaultType::crash, "jet_control"), {"node_heartbeat[/jet_control]"},
+       0.7, EndState::jets_off, 3.0},
       // Base estimator gone: its estimate goes stale (0.1 s) before its heartbeat (0.5 s).
       {"estimator_crash", "estimator crash (base)", nodeFault(FaultType::crash, "base_estimator"),
        {"estimator_stale", "node_heartbeat[/base_estimator]"}, 0.2, EndState::jets_off, 3.0},
@@ -164,13 +169,15 @@ bool inCtest(const std::string& id) {
 // (nominal@square itself: build/bin/fault_matrix).
 bool inCtestSquare(const std::string& id) { return id == "stuck_throttle" || id == "fc_mirrored_roll"; }
 
-// Hover cells in ctest: four (~23 s of simulated time each). The nominal
+// Hover cells in ctest: five (~23 s of simulated time each). The nominal
 // hover (no false alarm while the robot hangs still on its jets), the stuck
 // throttle, whose frozen-ECU-report check exists for the hover, where the
 // command hardly moves, the thrust loss (flown around on the thrust
-// efficiency estimate, inside the envelope) and the attitude divergence.
+// efficiency estimate, inside the envelope), the attitude divergence, and jet
+// control's crash airborne (only the turbines' own failsafe ends them off).
 bool inCtestHover(const std::string& id) {
-  return id == "nominal" || id == "stuck_throttle" || id == "thrust_loss" || id == "fc_mirrored_roll";
+  return id == "nominal" || id == "stuck_throttle" || id == "thrust_loss" || id == "fc_mirrored_roll" ||
+         id == "jc_crash";
 }
 
 }  // namespace

@@ -1,5 +1,5 @@
 // The alpha-ramp cells of the fault-injection matrix but gust (at the edge of
-// its envelope), four hover cells and two square cells (Scenario::in_ctest, fault_cells.cpp), one
+// its envelope), five hover cells and two square cells (Scenario::in_ctest, fault_cells.cpp), one
 // parameterised test per cell; each cell is a lockstep scenario of the whole flight stack in a
 // forked child process (fault_rig.hpp). The first test runs every cell, two
 // children at a time (IRONFLIGHT_FAULT_JOBS, default 2), and each test then

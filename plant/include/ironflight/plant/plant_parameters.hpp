@@ -32,6 +32,11 @@ struct JetsParameters {
   double flameout_time_constant = 0.4;     // [s] thrust decay after a flameout
   double start_failure_time = 3.0;         // [s] into a failing start the turbine gives up
   bool start_running = false;              // true: jets run at idle at t = 0
+  // The ECU's own failsafe on command loss (docs/plant.md, "Jets"): once it has
+  // had a command, no new one for this long takes the throttle to idle, and
+  // for this long shuts the turbine down. 0: off.
+  double command_loss_idle_after = 0.5;    // [s]
+  double command_loss_off_after = 2.0;     // [s]
 };
 
 struct InitialState {
