@@ -18,6 +18,7 @@
 #include "ironflight/framework/component_registry.hpp"
 #include "ironflight/framework/launch_config.hpp"
 #include "ironflight/framework/lifecycle_manager.hpp"
+#include "ironflight/mission/jet_shutdown.hpp"
 #include "ironflight/mission/mission_runner.hpp"
 
 namespace ironflight::cli {
@@ -50,7 +51,8 @@ const char* kHelp =
     "runner's decisions (/_mission_runner, every 10 ms simulated): a mission repeats tick for tick.\n"
     "Ctrl-C or SIGTERM during a mission aborts it in order: the supervisor shuts the jets down,\n"
     "simulated time runs until every turbine is off (a second Ctrl-C stops waiting), the\n"
-    "recording is closed and the summary says ABORTED.\n"
+    "recording is closed and the summary says ABORTED. Without a mission the launcher sends the\n"
+    "same emergency stop and waits (at most 30 s) for the turbines off before bringing the graph down.\n"
     "Exit code: 0 when every transition succeeded and the run ended normally; 128 + the signal\n"
     "for an aborted mission.\n";
 
@@ -255,6 +257,13 @@ int launchCommand(const std::vector<std::string>& argv_in) {
   }
   children.erase(std::remove_if(children.begin(), children.end(), [](auto& c) { return c.second <= 0; }),
                  children.end());
+  if (g_signal.load() && !manual) {
+    // Interrupted mid-run: nothing may be left burning (docs/mission.md, "Interrupted missions").
+    std::cout << "[launch] interrupted: shutting the jets down before bringing the graph down" << std::endl;
+    const auto r = mission::shutDownJets(manager_node, std::chrono::seconds(30),
+                                         [] { return g_signal_count.load() > 1; });
+    std::cout << "[launch] " << r.message << std::endl;
+  }
   stopAll();
   return rc;
 }

@@ -14,7 +14,7 @@ ironflight_add_test(test_mission_monitor
 
 if(TARGET ironflight_framework)
   ironflight_add_library(mission
-    SOURCES src/mission_runner.cpp src/runner_lockstep.cpp
+    SOURCES src/mission_runner.cpp src/runner_lockstep.cpp src/jet_shutdown.cpp
     PUBLIC_LIBS ironflight_mission_core ironflight_framework)
   ironflight_add_test(test_mission_launch
     SOURCES test/test_mission_launch.cpp

@@ -1,12 +1,20 @@
 // The mission runner end to end: the real `ironflight launch` on tiny mission
 // configs (plant + jet control + supervisor in lockstep), in a domain of its own;
 // an interrupted mission (SIGINT, SIGTERM) ending with the jets off.
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <ironflight_msgs/msg/JetTelemetryPubSubTypes.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <csignal>
+#include <fstream>
+#include <iterator>
+#include <mutex>
+#include <thread>
+#include <vector>
 
 #include <array>
 #include <cmath>
@@ -226,3 +234,65 @@ TEST_P(MissionInterrupted, ShutsTheJetsDownClosesTheRecordingAndSaysAborted) {
 
 INSTANTIATE_TEST_SUITE_P(Signals, MissionInterrupted, ::testing::Values(SIGINT, SIGTERM),
                          [](const ::testing::TestParamInfo<int>& i) { return i.param == SIGINT ? "Sigint" : "Sigterm"; });
+
+// Without a mission (a lifecycle sequence brings the graph up): SIGINT to the
+// launcher with the turbines lit sends the emergency stop and waits for every
+// turbine off before the graph goes down; a witness hears them off.
+TEST(LaunchInterrupted, WithoutAMissionTheJetsAreShutDownBeforeExit) {
+  using namespace ironflight;
+  const int domain = ironflight::testing::isolatedDomainId();
+  setenv("ROS_DOMAIN_ID", std::to_string(domain).c_str(), 1);
+  framework::ContextOptions co;
+  co.domain_id = domain;
+  co.participant_name = "jets_witness";
+  framework::Context ctx(co);
+  framework::Node node(ctx, "jets_witness");
+  std::mutex mutex;
+  std::vector<std::uint8_t> last;
+  bool lit = false;
+  auto sub = node.createSubscription<ironflight_msgs::msg::JetTelemetryPubSubType>(
+      "/jets/telemetry", framework::QosProfile{}.reliable().keepLast(10),
+      [&](const ironflight_msgs::msg::JetTelemetry& t) {
+        std::lock_guard<std::mutex> l(mutex);
+        last.assign(t.state().begin(), t.state().end());
+        namespace T = ironflight_msgs::msg::JetTelemetry_Constants;
+        lit = lit || std::all_of(last.begin(), last.end(), [](std::uint8_t s) { return s == T::STATE_IDLE || s == T::STATE_RUNNING; });
+      },
+      framework::CallbackThread::Middleware);
+  const char* bin_dir = std::getenv("IRONFLIGHT_BIN_DIR");
+  const std::string program = std::string(bin_dir ? bin_dir : "build/bin") + "/ironflight";
+  const std::string log = tempSummary("autostart.log");
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    dup2(fd, 1);
+    dup2(fd, 2);
+    execl(program.c_str(), program.c_str(), "launch", "tools/mission/test/config/jets_autostart.yaml",
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  for (;;) {
+    {
+      std::lock_guard<std::mutex> l(mutex);
+      if (lit) break;
+    }
+    ASSERT_LT(std::chrono::steady_clock::now(), deadline) << "the turbines never lit";
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  kill(child, SIGINT);
+  int status = 0;
+  waitpid(child, &status, 0);
+  std::ifstream f(log);
+  const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  std::cout << text;
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  EXPECT_NE(text.find("[launch] emergency stop sent; every turbine off"), std::string::npos);
+  std::lock_guard<std::mutex> l(mutex);
+  namespace T = ironflight_msgs::msg::JetTelemetry_Constants;
+  ASSERT_FALSE(last.empty());
+  for (auto s : last) EXPECT_TRUE(s == T::STATE_OFF || s == T::STATE_FAULT) << "turbine state " << int(s);
+  std::filesystem::remove(log);
+}
