@@ -2,7 +2,7 @@
 # "Fault-injection matrix"): faults x flight phases, each a lockstep scenario
 # of the whole flight stack from launch_configs/takeoff_hover_short.yaml.
 #   build/bin/fault_matrix [FILTER...]    the whole matrix, table + `N passed, M failed`
-#   test_fault_matrix (ctest, integration) the alpha-ramp cells that pass today, one square cell
+#   test_fault_matrix (ctest, integration) every cell of the matrix, each with its verdict and latency
 #   test_no_false_alarms (ctest, integration) nominal flights with other noise seeds fire nothing
 if(NOT (TARGET ironflight_plant_node AND TARGET ironflight_flight_controller_node AND TARGET ironflight_safety_supervisor
         AND TARGET ironflight_jet_control_node AND TARGET ironflight_base_estimator_node
@@ -22,7 +22,7 @@ ironflight_add_program(fault_matrix SOURCES fault_matrix.cpp LIBS ironflight_fau
 # the 2 cores (2026-12-18), 491 s in CI beside the other tests, 600 s exceeded beside
 # test_no_false_alarms and a default mission; the timeout is a hang guard, hence 900.
 ironflight_add_test(test_fault_matrix SOURCES test_fault_matrix.cpp LIBS ironflight_fault_rig
-  LABEL integration TIMEOUT 900)
+  LABEL integration TIMEOUT 1800)
 
 # No false alarms: the nominal short flight (alpha ramp, climb, 1.5 s of hover)
 # with three other plant noise seeds, one after the other (~1-2 min each).

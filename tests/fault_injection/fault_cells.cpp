@@ -154,31 +154,6 @@ std::vector<Cell> cells() {
   };
 }
 
-// Cells of the alpha ramp in ctest (test_fault_matrix): all but gust, each
-// asserting its verdict, its fired rule and its detection latency. Not gust:
-// the base ends 0.98-1.00 m from the crane axis with a 1.0 m envelope, at the
-// edge, so a small change of the flight flips its verdict.
-bool inCtest(const std::string& id) {
-  return id != "gust";
-}
-
-// Square-phase cells in ctest: two (a square cell costs ~24 s of simulated
-// time, twice an alpha-ramp cell): a fault whose detection needs the command to
-// move, and the attitude divergence that only orientation_error can catch. They
-// also fly 2 s of the square before the fault, where any action is a false alarm
-// (nominal@square itself: build/bin/fault_matrix).
-bool inCtestSquare(const std::string& id) { return id == "stuck_throttle" || id == "fc_mirrored_roll"; }
-
-// Hover cells in ctest: five (~23 s of simulated time each). The nominal
-// hover (no false alarm while the robot hangs still on its jets), the stuck
-// throttle, whose frozen-ECU-report check exists for the hover, where the
-// command hardly moves, the thrust loss (flown around on the thrust
-// efficiency estimate, inside the envelope), the attitude divergence, and jet
-// control's crash airborne (only the turbines' own failsafe ends them off).
-bool inCtestHover(const std::string& id) {
-  return id == "nominal" || id == "stuck_throttle" || id == "thrust_loss" || id == "fc_mirrored_roll" ||
-         id == "jc_crash";
-}
 
 }  // namespace
 
@@ -199,8 +174,6 @@ std::vector<Scenario> matrix() {
       s.observe = c.observe;
       s.beyond_authority = c.beyond_authority;
       s.expected_warnings = c.warnings;
-      s.in_ctest = (phase == Phase::takeoff && inCtest(c.id)) || (phase == Phase::hover && inCtestHover(c.id)) ||
-                   (phase == Phase::square && inCtestSquare(c.id));
       out.push_back(s);
     }
   }

@@ -91,7 +91,7 @@ int main(int argc, char** argv) {
       for (std::size_t i = 0; i < s.expected_warnings.size(); ++i)
         std::cout << (i ? ", " : "; warns ") << s.expected_warnings[i];
       std::cout << " | end: " << toString(s.end) << (s.beyond_authority ? " | beyond authority" : "")
-                << (s.in_ctest ? " | ctest" : "") << "\n";
+                << "\n";
     }
     return 0;
   }

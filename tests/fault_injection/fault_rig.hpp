@@ -93,7 +93,6 @@ struct Scenario {
   // the cell asserts that the supervisor responds at most the tether rules'
   // debounce + kEnvelopeReactionLag after the ground-truth base leaves it.
   bool beyond_authority = false;
-  bool in_ctest = false; // part of test_fault_matrix
 };
 
 // Beyond-authority cells: the supervisor's estimate trails the ground truth and

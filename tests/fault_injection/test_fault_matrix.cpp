@@ -1,10 +1,11 @@
-// The alpha-ramp cells of the fault-injection matrix but gust (at the edge of
-// its envelope), five hover cells and two square cells (Scenario::in_ctest, fault_cells.cpp), one
-// parameterised test per cell; each cell is a lockstep scenario of the whole flight stack in a
-// forked child process (fault_rig.hpp). The first test runs every cell, two
-// children at a time (IRONFLIGHT_FAULT_JOBS, default 2), and each test then
-// judges its own cell. The whole matrix, failing cells included:
-// build/bin/fault_matrix (docs/safety.md, "Fault-injection matrix").
+// The whole fault-injection matrix (fault_cells.cpp), one parameterised test
+// per cell: each asserts its verdict, that an expected rule fired, its
+// detection latency against the cell's limit and its end state. Each cell is
+// a lockstep scenario of the whole flight stack in a forked child process
+// (fault_rig.hpp); lockstep makes every cell repeat bit for bit. The first
+// test runs every cell, two children at a time (IRONFLIGHT_FAULT_JOBS,
+// default 2), and each test then judges its own cell. The same matrix as a
+// table: build/bin/fault_matrix (docs/safety.md, "Fault-injection matrix").
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -17,16 +18,9 @@ using namespace ironflight::fault_injection;
 
 namespace {
 
-std::vector<Scenario> ctestCells() {
+std::vector<Scenario> cellsOf(Phase phase) {
   std::vector<Scenario> out;
   for (const auto& s : matrix())
-    if (s.in_ctest) out.push_back(s);
-  return out;
-}
-
-std::vector<Scenario> ctestCells(Phase phase) {
-  std::vector<Scenario> out;
-  for (const auto& s : ctestCells())
     if (s.phase == phase) out.push_back(s);
   return out;
 }
@@ -42,9 +36,9 @@ const Result& resultOf(const Scenario& s) {
   static const std::map<std::string, Result> results = [] {
     const char* j = std::getenv("IRONFLIGHT_FAULT_JOBS");
     // The longer square cells first: two children at a time end together.
-    auto cells = ctestCells(Phase::square);
-    for (const auto& c : ctestCells(Phase::hover)) cells.push_back(c);
-    for (const auto& c : ctestCells(Phase::takeoff)) cells.push_back(c);
+    auto cells = cellsOf(Phase::square);
+    for (const auto& c : cellsOf(Phase::hover)) cells.push_back(c);
+    for (const auto& c : cellsOf(Phase::takeoff)) cells.push_back(c);
     const auto v = runScenariosIsolated(cells, RigOptions{}, j ? std::atoi(j) : 2);
     std::map<std::string, Result> m;
     for (std::size_t i = 0; i < cells.size(); ++i) m[cells[i].name] = v[i];
@@ -76,7 +70,7 @@ TEST_P(FaultMatrix, ExpectedRuleFiresInTimeAndEndsSafe) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(AlphaRamp, FaultMatrix, ::testing::ValuesIn(ctestCells(Phase::takeoff)), testName);
-INSTANTIATE_TEST_SUITE_P(Hover, FaultMatrix, ::testing::ValuesIn(ctestCells(Phase::hover)), testName);
-INSTANTIATE_TEST_SUITE_P(Square, FaultMatrix, ::testing::ValuesIn(ctestCells(Phase::square)), testName);
+INSTANTIATE_TEST_SUITE_P(AlphaRamp, FaultMatrix, ::testing::ValuesIn(cellsOf(Phase::takeoff)), testName);
+INSTANTIATE_TEST_SUITE_P(Hover, FaultMatrix, ::testing::ValuesIn(cellsOf(Phase::hover)), testName);
+INSTANTIATE_TEST_SUITE_P(Square, FaultMatrix, ::testing::ValuesIn(cellsOf(Phase::square)), testName);
 GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(FaultMatrix);
