@@ -79,14 +79,14 @@ derive() {
       [ -f "$y" ] || return 0
       awk '
         /^result:/ { print "mission_ok: " ($2 == "OK" ? 1 : 0) }
-        /^real_time_factor:/ { print "mission_rtf: " $2 }
+        /^real_time_factor:/ { printf "mission_rtf: %.2f\n", $2 }
         /^tracking:/ { t = 1; next }
         /^[a-z]/ { t = 0 }
         t && /^  com_rmse_m:/ { r = 1; next }
         t && /^  [a-z]/ { r = 0 }
         t && r && /^    [xyz]:/ { if ($2 > m) m = $2 }
-        t && /^  max_attitude_error_deg:/ { print "mission_attitude_max_error_deg: " $2 }
-        END { print "mission_com_rmse_max_axis_m: " m }
+        t && /^  max_attitude_error_deg:/ { printf "mission_attitude_max_error_deg: %.3f\n", $2 }
+        END { printf "mission_com_rmse_max_axis_m: %.4f\n", m }
       ' "$y" >> "$file" ;;
     fault_matrix)
       awk '
