@@ -781,20 +781,19 @@ void Plant::Impl::placeInitialState() {
   mobods[0].setQToFitTransform(state, SimTK::Transform(toSimTK(R), toSimTK(position)));
   if (init.place_on_ground && !spheres.empty()) {
     system->realize(state, SimTK::Stage::Position);
-    double lowest = std::numeric_limits<double>::infinity();
-    for (const auto& s : spheres) lowest = std::min(lowest, mobod(s.body).findStationLocationInGround(state, s.station)[2]);
+    std::vector<double> heights;
+    for (const auto& s : spheres) heights.push_back(mobod(s.body).findStationLocationInGround(state, s.station)[2]);
+    const double lowest = *std::min_element(heights.begin(), heights.end());
     // Sink the lowest spheres by the static penetration of the weight shared
     // among them (fn = k d^1.5), so the robot starts at rest on the ground:
     // placed just touching it would fall freely for the first milliseconds
     // and bounce, a jolt that the IMU and the FT sensors report.
-    int lowest_count = 0;
-    for (const auto& s : spheres)
-      if (mobod(s.body).findStationLocationInGround(state, s.station)[2] < lowest + 1e-6) ++lowest_count;
+    const auto lowest_count = std::count_if(heights.begin(), heights.end(), [&](double z) { return z < lowest + 1e-6; });
     double lift = 0.0;  // the thrust's upward part (idle jets of start_running)
     for (const auto& jet : jets)
       lift += (mobod(jet.frame.body).getBodyRotation(state) * (jet.frame.body_from_frame.R() * SimTK::Vec3(0, 0, -1)))[2] *
               jet.applied_thrust;
-    const double load = std::max(0.0, model.total_mass * p.gravity - lift) / lowest_count;
+    const double load = std::max(0.0, model.total_mass * p.gravity - lift) / static_cast<double>(lowest_count);
     const double penetration = std::pow(load / p.contact.stiffness, 2.0 / 3.0);
     position.z() += p.contact.ground_height + p.contact.sphere_radius - lowest - penetration;
     mobods[0].setQToFitTransform(state, SimTK::Transform(toSimTK(R), toSimTK(position)));

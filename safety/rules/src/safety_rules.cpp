@@ -1,6 +1,7 @@
 #include "ironflight/safety/safety_rules.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 
@@ -122,18 +123,23 @@ void validateRule(const EventRuleParameters& r, const std::string& name) {
     throw std::invalid_argument("safety parameters: field '" + name + ".action' is not a known action");
 }
 
+// The orientation error's stages, in rule order: rules on one measurement.
+constexpr std::size_t kOrientationStages = 4;
+std::array<std::pair<const ThresholdRuleParameters*, const char*>, kOrientationStages> orientationStages(
+    const SafetyParameters& p) {
+  return {{{&p.orientation_error_warn, "orientation_error_warn"},
+           {&p.orientation_error, "orientation_error"},
+           {&p.orientation_error_growing, "orientation_error_growing"},
+           {&p.orientation_error_persistent, "orientation_error_persistent"}}};
+}
+
 }  // namespace
 
 void validate(const SafetyParameters& p, bool check_jet_model) {
   auto fail = [](const std::string& field, const std::string& why) {
     throw std::invalid_argument("safety parameters: field '" + field + "' " + why);
   };
-  const std::pair<const ThresholdRuleParameters*, const char*> orientation_stages[] = {
-      {&p.orientation_error_warn, "orientation_error_warn"},
-      {&p.orientation_error, "orientation_error"},
-      {&p.orientation_error_growing, "orientation_error_growing"},
-      {&p.orientation_error_persistent, "orientation_error_persistent"}};
-  for (const auto& [rule, name] : orientation_stages) {
+  for (const auto& [rule, name] : orientationStages(p)) {
     validateRule(*rule, name);
     if (rule->threshold <= 0.0 || rule->threshold > M_PI) fail(std::string(name) + ".threshold", "must be in (0, pi] rad");
   }
@@ -213,10 +219,7 @@ void SafetyMonitor::initialize(const SafetyParameters& parameters) {
   // Order matters only for ties in the decision's `rule` and for evaluate().
   addRule("emergency_stop", p_.emergency_stop);
   addRule("non_finite_input", p_.non_finite_input);
-  addRule("orientation_error_warn", p_.orientation_error_warn);
-  addRule("orientation_error", p_.orientation_error);
-  addRule("orientation_error_growing", p_.orientation_error_growing);
-  addRule("orientation_error_persistent", p_.orientation_error_persistent);
+  for (const auto& [rule, name] : orientationStages(p_)) addRule(name, *rule);
   addRule("altitude_ceiling", p_.altitude_ceiling);
   addRule("crane_distance", p_.crane_distance);
   addRule("rope_tension", p_.rope_tension);
@@ -438,9 +441,9 @@ const SafetyDecision& SafetyMonitor::evaluate(const SafetySnapshot& s, double no
     next(value(true, static_cast<double>(fc.bad.size()), detail));
   }
   {
-    // One measurement, four stages (warn, land, growing, persistent).
+    // One measurement for every stage (orientationStages).
     const Measurement attitude = value(estimate_ok && reference_ok, geodesicAngle(s.reference.attitude, s.estimate.attitude));
-    for (int stage = 0; stage < 4; ++stage) next(attitude);
+    for (std::size_t stage = 0; stage < kOrientationStages; ++stage) next(attitude);
   }
   next(value(estimate_ok, s.estimate.position.z()));
   next(value(estimate_ok, (s.estimate.position.head<2>() - p_.crane_axis_xy).norm()));

@@ -296,6 +296,20 @@ bool databaseClosed(sqlite3* db) {
   return closed;
 }
 
+// Stores the metadata in the db3's metadata table, as rosbag2 (schema >= 3)
+// does at close: the mark of a closed database (databaseClosed).
+void insertMetadataRow(sqlite3* db, const BagMetadata& m, const std::string& label) {
+  sqlite3_stmt* st = nullptr;
+  check(sqlite3_prepare_v2(db, "INSERT INTO metadata (metadata_version, metadata) VALUES (?, ?);", -1, &st, nullptr),
+        db, label + "prepare metadata insert");
+  const std::string inner = dump(metadataNode(m));
+  sqlite3_bind_int(st, 1, m.version);
+  sqlite3_bind_text(st, 2, inner.c_str(), -1, SQLITE_TRANSIENT);
+  const int rc = sqlite3_step(st);
+  sqlite3_finalize(st);
+  check(rc, db, label + "insert metadata");
+}
+
 // The metadata that the databases themselves hold: topics, per-topic counts,
 // per-file time ranges. `files`: (database, path relative to the bag).
 BagMetadata metadataFromDatabases(const std::vector<std::pair<sqlite3*, std::string>>& files) {
@@ -525,16 +539,7 @@ BagMetadata BagWriter::close() {
   if (closed_) return final_;
   flushLocked();
   final_ = computeMetadata();
-  // As rosbag2 (schema >= 3): the metadata also lives inside the db3.
-  sqlite3_stmt* st = nullptr;
-  check(sqlite3_prepare_v2(db_, "INSERT INTO metadata (metadata_version, metadata) VALUES (?, ?);", -1, &st, nullptr),
-        db_, "prepare metadata insert");
-  const std::string inner = dump(metadataNode(final_));
-  sqlite3_bind_int(st, 1, final_.version);
-  sqlite3_bind_text(st, 2, inner.c_str(), -1, SQLITE_TRANSIENT);
-  const int rc = sqlite3_step(st);
-  sqlite3_finalize(st);
-  check(rc, db_, "insert metadata");
+  insertMetadataRow(db_, final_, "");
   sqlite3_finalize(insert_);
   insert_ = nullptr;
   // Closing the last connection checkpoints the WAL into the db3 and removes it.
@@ -702,18 +707,8 @@ BagMetadata reindexBag(const std::string& directory) {
     }
     BagMetadata m = metadataFromDatabases(files);
     // Mark each database closed, as the writer does, so readers trust metadata.yaml again.
-    for (const auto& [db, name] : files) {
-      if (databaseClosed(db)) continue;
-      sqlite3_stmt* st = nullptr;
-      check(sqlite3_prepare_v2(db, "INSERT INTO metadata (metadata_version, metadata) VALUES (?, ?);", -1, &st, nullptr),
-            db, "'" + name + "': prepare metadata insert");
-      const std::string inner = dump(metadataNode(m));
-      sqlite3_bind_int(st, 1, m.version);
-      sqlite3_bind_text(st, 2, inner.c_str(), -1, SQLITE_TRANSIENT);
-      const int rc = sqlite3_step(st);
-      sqlite3_finalize(st);
-      check(rc, db, "'" + name + "': insert metadata");
-    }
+    for (const auto& [db, name] : files)
+      if (!databaseClosed(db)) insertMetadataRow(db, m, "'" + name + "': ");
     closeAll();
     files.clear();
     for (const auto& [index, name] : found) m.bag_size += fs::file_size(dir / name, ec);

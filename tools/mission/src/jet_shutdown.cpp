@@ -3,13 +3,11 @@
 #include <ironflight_msgs/msg/JetTelemetryPubSubTypes.h>
 #include <ironflight_msgs/msg/SafetyCommandPubSubTypes.h>
 
-#include <algorithm>
 #include <array>
 #include <memory>
-#include <mutex>
-#include <optional>
 #include <thread>
 
+#include "ironflight/framework/msg_conversions.hpp"
 #include "ironflight/mission/mission_monitor.hpp"
 
 namespace ironflight::mission {
@@ -19,24 +17,18 @@ using namespace framework;
 using SteadyClock = std::chrono::steady_clock;
 
 JetShutdownResult shutDownJets(Node& node, std::chrono::milliseconds timeout, const std::function<bool()>& give_up) {
-  std::mutex mutex;
-  std::optional<std::vector<std::uint8_t>> states;
+  // The turbine states as the runner keeps them (MissionMonitor::setJetStates).
+  MissionMonitor monitor;
   // Not kept by the node: its listener goes with this function's locals.
   auto telemetry = std::make_shared<Subscription<msg::JetTelemetryPubSubType>>(
-      node, "/jets/telemetry", QosProfile{}.reliable().keepLast(10), [&](const msg::JetTelemetry& t) {
-        std::lock_guard<std::mutex> l(mutex);
-        states.emplace(t.state().begin(), t.state().end());
+      node, "/jets/telemetry", QosProfile{}.reliable().keepLast(10), [&monitor](const msg::JetTelemetry& t) {
+        std::array<std::uint8_t, 4> states{};
+        for (std::size_t i = 0; i < states.size() && i < t.state().size(); ++i) states[i] = t.state()[i];
+        monitor.setJetStates(toSeconds(t.header().stamp()), states);
       });
   telemetry->start(telemetry, CallbackThread::Middleware);
-  auto stopped = [&] {
-    std::lock_guard<std::mutex> l(mutex);
-    return states && std::all_of(states->begin(), states->end(),
-                                 [](std::uint8_t s) { return s == codes::kJetOff || s == codes::kJetFault; });
-  };
-  auto heard = [&] {
-    std::lock_guard<std::mutex> l(mutex);
-    return states.has_value();
-  };
+  auto stopped = [&monitor] { return monitor.holds(WaitCondition::JetsStopped); };
+  auto heard = [&monitor] { return monitor.hasJetTelemetry(); };
   const auto start = SteadyClock::now();
   auto waitFor = [&](const std::function<bool()>& done, std::chrono::milliseconds limit) {
     while (!done()) {

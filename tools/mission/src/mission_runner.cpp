@@ -234,7 +234,8 @@ struct MissionRunner::Impl {
     if (shutting_down) {
       if (options->force_stop_requested && options->force_stop_requested()) return std::string("interrupted twice");
     } else if (options->stop_requested && options->stop_requested()) {
-      return std::string(kInterrupted);
+      interrupted = true;
+      return std::string("interrupted");
     }
     if (options->wall_limit_s > 0 && secondsSince(wall_start) > options->wall_limit_s)
       return "run duration " + num(options->wall_limit_s) + " s (wall) exceeded";
@@ -266,7 +267,9 @@ struct MissionRunner::Impl {
     return "";
   }
 
-  std::string runSafetyCommand(const MissionStep& step) {
+  // Sends a command to the supervisor between two ticks of every component.
+  // "" or why not.
+  std::string sendSafetyCommand(SafetyCommandKind kind, const std::string& reason) {
     // A reliable volatile sample sent before the supervisor's reader matched would be lost.
     const auto t0 = SteadyClock::now();
     while (command_pub->matchedSubscriptions() == 0) {
@@ -274,20 +277,28 @@ struct MissionRunner::Impl {
       if (auto s = stopReason()) return *s;
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
-    if (const auto why = holdFreshTick("safety_command " + toString(step.command)); !why.empty()) return why;
+    if (const auto why = holdFreshTick("safety_command " + toString(kind)); !why.empty()) return why;
     msg::SafetyCommand c;
-    switch (step.command) {
+    switch (kind) {
       case SafetyCommandKind::Arm: c.command(msg::SafetyCommand_Constants::ARM); break;
       case SafetyCommandKind::Disarm: c.command(msg::SafetyCommand_Constants::DISARM); break;
       case SafetyCommandKind::EmergencyStop: c.command(msg::SafetyCommand_Constants::EMERGENCY_STOP); break;
       case SafetyCommandKind::Reset: c.command(msg::SafetyCommand_Constants::RESET); break;
     }
-    c.reason("mission " + launch.name + " (" + launch.file + ":" + std::to_string(step.line) + ")");
+    c.reason(reason);
     if (auto now = monitor.now()) c.header().stamp(toTimeMsg(*now));
     command_pub->publish(c);
-    *options->out << "[mission] safety_command " << toString(step.command) << " sent" << std::endl;
-    if (step.command == SafetyCommandKind::Disarm || step.command == SafetyCommandKind::EmergencyStop)
+    if (kind == SafetyCommandKind::Disarm || kind == SafetyCommandKind::EmergencyStop)
       abort_active = false;  // the jets are shut down on purpose from here on
+    return "";
+  }
+
+  std::string runSafetyCommand(const MissionStep& step) {
+    if (const auto why = sendSafetyCommand(step.command, "mission " + launch.name + " (" + launch.file + ":" +
+                                                             std::to_string(step.line) + ")");
+        !why.empty())
+      return why;
+    *options->out << "[mission] safety_command " << toString(step.command) << " sent" << std::endl;
     if (step.command != SafetyCommandKind::Arm && step.command != SafetyCommandKind::Disarm) return "";
     const WaitCondition confirm =
         step.command == SafetyCommandKind::Arm ? WaitCondition::Armed : WaitCondition::Disarmed;
@@ -409,18 +420,17 @@ struct MissionRunner::Impl {
       if (!why.empty()) {
         failure = why + " (step " + std::to_string(records.size()) + " '" + rec.step + "', " + launch.file + ":" +
                   std::to_string(step.line) + ")";
-        *options->out << (why == kInterrupted ? "[mission] " : "[mission] FAILED: ") << failure << std::endl;
+        *options->out << (interrupted ? "[mission] " : "[mission] FAILED: ") << failure << std::endl;
         break;
       }
       *options->out << "[mission] step " << records.size() << " done" << std::endl;
     }
-    const bool aborted = failure.rfind(kInterrupted, 0) == 0;
-    if (aborted) failure = "interrupted: " + shutDownJets();
+    if (interrupted) failure = "interrupted: " + shutDownJets();
     if (lockstep) lockstep->open();  // bringing the graph down is not part of the mission
     *options->out << monitor.progressLine() << std::endl;
     MissionSummary summary = makeSummary(launch.name, launch.file, failure.empty(), failure, secondsSince(wall_start),
                                          monitor.statistics(), records, "");
-    summary.aborted = aborted;
+    summary.aborted = interrupted;
     return summary;
   }
 
@@ -434,13 +444,9 @@ struct MissionRunner::Impl {
     if (!monitor.hasJetTelemetry()) return "no turbine telemetry: nothing to shut down";
     if (command_pub->matchedSubscriptions() == 0) return "no safety supervisor to shut the jets down";
     if (!lit()) return "the turbines were already off";
-    if (const auto why = holdFreshTick("the shutdown"); !why.empty()) return "jets not shut down: " + why;
-    msg::SafetyCommand c;
-    c.command(msg::SafetyCommand_Constants::EMERGENCY_STOP);
-    c.reason("mission " + launch.name + " interrupted");
-    if (auto now = monitor.now()) c.header().stamp(toTimeMsg(*now));
-    command_pub->publish(c);
-    abort_active = false;
+    if (const auto why = sendSafetyCommand(SafetyCommandKind::EmergencyStop, "mission " + launch.name + " interrupted");
+        !why.empty())
+      return "jets not shut down: " + why;
     *options->out << "[mission] interrupted: emergency stop sent, waiting for the turbines to stop" << std::endl;
     const std::string why = waitUntil([&] { return !lit(); }, options->shutdown_timeout_s, false, "turbines off");
     if (!why.empty()) return "jets shut down by the supervisor, but " + why;
@@ -462,7 +468,7 @@ struct MissionRunner::Impl {
   std::vector<std::shared_ptr<SubscriptionBase>> subs;
   std::shared_ptr<Publisher<msg::SafetyCommandPubSubType>> command_pub;
   const MissionRunOptions* options = nullptr;
-  static constexpr const char* kInterrupted = "interrupted";
+  bool interrupted = false;    // stop_requested ended the steps: the flight is aborted
   bool shutting_down = false;  // an interrupted flight is being brought to jets off
   SteadyClock::time_point wall_start, last_progress;
   bool abort_active = true;
