@@ -443,6 +443,12 @@ inline void fill(ironflight_msgs::msg::ControllerStatus& m, ValueGenerator& g) {
   m.orientation_error(g.real());
   m.status(ironflight_msgs::msg::ControllerStatus_Constants::STATUS_FALLBACK);
   m.message(g.text("qp failed"));
+  m.deadline_misses(g.u32());
+  m.deadline_miss_ratio(g.real());
+  m.cycle_lateness(g.real());
+  m.command_latency(g.real());
+  m.command_latency_median(g.real());
+  m.command_latency_p99(g.real());
 }
 inline void fill(ironflight_msgs::msg::SafetyStatus& m, ValueGenerator& g) {
   fill(m.header(), g);

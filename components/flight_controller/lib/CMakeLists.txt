@@ -1,5 +1,6 @@
 ironflight_add_library(flight_control
   SOURCES src/multi_rate_mpc.cpp src/mpc_parameters.cpp src/reference_generator.cpp src/centroidal_state.cpp
+    src/cycle_timing.cpp
   PUBLIC_LIBS ironflight_qp ironflight_jet_model ironflight_robot_model Eigen3::Eigen
   PRIVATE_LIBS yaml-cpp)
 
@@ -20,6 +21,11 @@ ironflight_add_test(test_flight_control_mpc
 
 ironflight_add_test(test_flight_control_centroidal_state
   SOURCES test/test_centroidal_state.cpp
+  LIBS ironflight_flight_control
+  LABEL fast)
+
+ironflight_add_test(test_flight_control_cycle_timing
+  SOURCES test/test_cycle_timing.cpp
   LIBS ironflight_flight_control
   LABEL fast)
 

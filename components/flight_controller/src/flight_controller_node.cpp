@@ -8,18 +8,23 @@
 #include <ironflight_msgs/msg/SafetyStatusPubSubTypes.h>
 #include <ironflight_msgs/msg/ThrustEstimatePubSubTypes.h>
 #include <nav_msgs/msg/OdometryPubSubTypes.h>
+#include <sensor_msgs/msg/ImuPubSubTypes.h>
 #include <sensor_msgs/msg/JointStatePubSubTypes.h>
 
 #include <algorithm>
 #include <cmath>
+#include <deque>
 #include <filesystem>
+#include <limits>
 #include <iomanip>
 #include <iostream>
 #include <mutex>
 #include <optional>
 #include <sstream>
+#include <thread>
 
 #include "ironflight/flight_control/centroidal_state.hpp"
+#include "ironflight/flight_control/cycle_timing.hpp"
 #include "ironflight/flight_control/multi_rate_mpc.hpp"
 #include "ironflight/flight_control/reference_generator.hpp"
 #include "ironflight/framework/data_path.hpp"
@@ -99,7 +104,10 @@ class FlightControllerNode : public LifecycleNode {
     has_commanded_joints_ = false;  // first cycle plans from the measured joints
     hold_requested_ = land_requested_ = jets_shut_down_ = false;
     mirrored_roll_from_.reset();
+    slow_cycle_from_.reset();
     stop_time_ = -1.0;
+    timing_.initialize({mpc_parameters_.horizon.mpc_period, 1.0, 600});
+    imu_stamps_.clear();
     return CallbackResult::Success;
   }
 
@@ -163,6 +171,14 @@ class FlightControllerNode : public LifecycleNode {
           std::lock_guard<std::mutex> lock(mutex_);
           base_ = m;
         });
+    // Only the stamps: the end-to-end latency runs from the IMU sample behind
+    // the base estimate to the jet command (cycle_timing.hpp).
+    imu_sub_ = createSubscription<sensor_msgs::msg::ImuPubSubType>(
+        "/imu", QosProfile{}.reliable().keepLast(100), [this](const sensor_msgs::msg::Imu& m) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          imu_stamps_.push_back(toSeconds(m.header().stamp()));
+          while (imu_stamps_.size() > kImuStampHistory) imu_stamps_.pop_front();
+        });
     thrust_sub_ = createSubscription<msg::ThrustEstimatePubSubType>(
         "/estimation/thrust", reliable, [this](const msg::ThrustEstimate& m) {
           std::lock_guard<std::mutex> lock(mutex_);
@@ -194,7 +210,9 @@ class FlightControllerNode : public LifecycleNode {
     // Fault injection for safety tests (docs/flight_controller_node.md): a
     // request whose target is this node. "mirrored_roll": from start_time on
     // the controller reads the base roll with the wrong sign, as a frame bug
-    // would, and so drives the roll away instead of back.
+    // would, and so drives the roll away instead of back. "slow_cycle": from
+    // start_time on every cycle takes `magnitude` seconds of wall time more,
+    // as an overloaded computer would (deadline misses in wall-clock mode).
     fault_sub_ = createSubscription<msg::FaultInjectionPubSubType>(
         "/faults/inject", reliable, [this](const msg::FaultInjection& m) {
           if (m.target() != fullyQualifiedName()) return;
@@ -203,9 +221,16 @@ class FlightControllerNode : public LifecycleNode {
             mirrored_roll_from_ = toSeconds(m.start_time());
             std::cerr << "[" << fullyQualifiedName() << "] /faults/inject: mirrored_roll from t = " << *mirrored_roll_from_
                       << " s" << std::endl;
+          } else if (m.kind() == "slow_cycle" && std::isfinite(m.magnitude()) && m.magnitude() > 0.0 &&
+                     m.magnitude() <= 1.0) {
+            slow_cycle_from_ = toSeconds(m.start_time());
+            slow_cycle_seconds_ = m.magnitude();
+            std::cerr << "[" << fullyQualifiedName() << "] /faults/inject: slow_cycle (+" << slow_cycle_seconds_
+                      << " s of wall time per cycle) from t = " << *slow_cycle_from_ << " s" << std::endl;
           } else {
-            std::cerr << "[" << fullyQualifiedName() << "] /faults/inject: refused: unknown kind '" << m.kind()
-                      << "' (known: mirrored_roll)" << std::endl;
+            std::cerr << "[" << fullyQualifiedName() << "] /faults/inject: refused: kind '" << m.kind()
+                      << "' magnitude " << m.magnitude()
+                      << " (known: mirrored_roll; slow_cycle with magnitude in (0, 1] s)" << std::endl;
           }
         });
     const auto period = std::chrono::nanoseconds(static_cast<std::int64_t>(std::llround(mpc_parameters_.horizon.mpc_period * 1e9)));
@@ -295,6 +320,9 @@ class FlightControllerNode : public LifecycleNode {
     std::lock_guard<std::mutex> lock(mutex_);
     const double now = clock().nowSeconds();
     const auto stamp = toTimeMsg(clock().nowNs());
+    // The timer is aligned to the period: this cycle was due at the last multiple of it.
+    const double period = mpc_parameters_.horizon.mpc_period;
+    const double due = std::floor(now / period + 1e-6) * period;
     fc::MpcInput in;
     std::string waiting;
     try {
@@ -320,8 +348,7 @@ class FlightControllerNode : public LifecycleNode {
         status.phase(publishReference(stop_time_, stamp));  // the reference of the instant it stopped
         status.alpha(reference_.evaluate(stop_time_).alpha);
       }
-      report(status);
-      status_pub_->publish(status);
+      publishStatus(status, due);
       return;
     }
     if (!waiting.empty()) {
@@ -329,8 +356,7 @@ class FlightControllerNode : public LifecycleNode {
       status.qp_status(msg::ControllerStatus_Constants::QP_NOT_RUN);
       status.message(waiting);
       status.phase(reference_.started() ? phaseMsg(reference_.phase(now)) : msg::FlightReference_Constants::PHASE_GROUNDED);
-      report(status);
-      status_pub_->publish(status);
+      publishStatus(status, due);
       return;
     }
     if (!reference_.started()) {
@@ -341,8 +367,7 @@ class FlightControllerNode : public LifecycleNode {
         std::ostringstream why;
         why << "waiting for every turbine to reach idle (/jets/telemetry)";
         status.message(why.str());
-        report(status);
-        status_pub_->publish(status);
+        publishStatus(status, due);
         return;
       }
       reference_.start(now, in.com_position, in.rpy);
@@ -368,11 +393,12 @@ class FlightControllerNode : public LifecycleNode {
     } catch (const std::exception& e) {
       status.status(msg::ControllerStatus_Constants::STATUS_WAITING);
       status.message(std::string("bad MPC input: ") + e.what());
-      report(status);
-      status_pub_->publish(status);
+      publishStatus(status, due);
       return;
     }
     ++cycles_;
+    if (slow_cycle_from_ && now >= *slow_cycle_from_)
+      std::this_thread::sleep_for(std::chrono::duration<double>(slow_cycle_seconds_));
     const fc::MpcOutput& out = mpc_.getOutput();
     if (!ok && !qp_dump_dir_.empty() && out.qp_status != qp::QpStatus::Solved) {
       std::ostringstream f;
@@ -384,6 +410,7 @@ class FlightControllerNode : public LifecycleNode {
       }
     }
 
+    command_latency_ = kNoLatency;
     if (out.status != fc::MpcStatus::Failed) {
       sensor_msgs::msg::JointState refs;
       refs.header().stamp(stamp);
@@ -400,6 +427,9 @@ class FlightControllerNode : public LifecycleNode {
         sp.header().stamp(stamp);
         for (int i = 0; i < fc::kNumJets; ++i) sp.throttle()[static_cast<size_t>(i)] = out.throttle_setpoints[i];
         command_pub_->publish(sp);
+        const double imu_stamp = imuStampBehind(toSeconds(base_->header().stamp()));
+        command_latency_ = std::isfinite(imu_stamp) ? clock().nowSeconds() - imu_stamp : kNoLatency;
+        timing_.recordLatency(command_latency_);
       }
     }
 
@@ -422,8 +452,7 @@ class FlightControllerNode : public LifecycleNode {
                   : out.status == fc::MpcStatus::Fallback ? C::STATUS_FALLBACK
                                                           : C::STATUS_FAILED);
     status.message(out.status == fc::MpcStatus::Ok ? "" : out.message);
-    report(status);
-    status_pub_->publish(status);
+    publishStatus(status, due);
     if (log_period_ > 0.0 && now >= next_log_) {
       next_log_ = now + log_period_;
       std::ostringstream l;
@@ -456,6 +485,28 @@ class FlightControllerNode : public LifecycleNode {
     return ref.phase();
   }
 
+  // The newest IMU stamp not younger than `estimate_stamp` (NaN: none heard).
+  double imuStampBehind(double estimate_stamp) const {
+    for (auto it = imu_stamps_.rbegin(); it != imu_stamps_.rend(); ++it)
+      if (*it <= estimate_stamp) return *it;
+    return kNoLatency;
+  }
+
+  // Fills the timing fields (the cycle ends here), logs a status change and publishes.
+  void publishStatus(msg::ControllerStatus& status, double due) {
+    timing_.recordCycle(due, clock().nowSeconds());
+    const fc::CycleTimingOutput& t = timing_.getOutput();
+    status.deadline_misses(static_cast<std::uint32_t>(std::min<std::uint64_t>(t.deadline_misses, UINT32_MAX)));
+    status.deadline_miss_ratio(t.miss_ratio);
+    status.cycle_lateness(t.last_lateness);
+    status.command_latency(command_latency_);
+    status.command_latency_median(t.latency_samples ? t.latency_median : kNoLatency);
+    status.command_latency_p99(t.latency_samples ? t.latency_p99 : kNoLatency);
+    command_latency_ = kNoLatency;
+    report(status);
+    status_pub_->publish(status);
+  }
+
   // Logs status changes (not every cycle).
   void report(const msg::ControllerStatus& s) {
     if (s.status() == last_status_) return;
@@ -479,12 +530,19 @@ class FlightControllerNode : public LifecycleNode {
   bool jets_shut_down_ = false;   // JETS_SHUTDOWN: no commands, mission stopped
   double stop_time_ = -1.0;       // [s] when it stopped (< 0: not stopped)
   std::optional<double> mirrored_roll_from_;  // injected fault (fault_sub_): [s] simulated start
+  std::optional<double> slow_cycle_from_;     // injected fault: [s] simulated start
+  double slow_cycle_seconds_ = 0.0;           // [s] of wall time added to each cycle
   double log_period_ = 0.0, next_log_ = 0.0;
   fc::MpcParameters mpc_parameters_;
   fc::ReferenceParameters reference_parameters_;
   fc::MultiRateMpc mpc_;
   fc::ReferenceGenerator reference_;
   fc::CentroidalStateBuilder state_builder_;
+  fc::CycleTiming timing_;
+  static constexpr double kNoLatency = std::numeric_limits<double>::quiet_NaN();
+  static constexpr std::size_t kImuStampHistory = 64;  // 160 ms at 400 Hz: longer than input_timeout allows
+  std::deque<double> imu_stamps_;
+  double command_latency_ = kNoLatency;  // [s] of this cycle's jet command
   std::vector<std::string> model_joint_names_;
 
   std::mutex mutex_;
@@ -503,6 +561,7 @@ class FlightControllerNode : public LifecycleNode {
   std::shared_ptr<Publisher<msg::ControllerStatusPubSubType>> status_pub_;
   std::shared_ptr<Subscription<nav_msgs::msg::OdometryPubSubType>> base_sub_;
   std::shared_ptr<Subscription<msg::ThrustEstimatePubSubType>> thrust_sub_;
+  std::shared_ptr<Subscription<sensor_msgs::msg::ImuPubSubType>> imu_sub_;
   std::shared_ptr<Subscription<sensor_msgs::msg::JointStatePubSubType>> joints_sub_;
   std::shared_ptr<Subscription<msg::JetCommandPubSubType>> applied_sub_;
   std::shared_ptr<Subscription<msg::JetTelemetryPubSubType>> telemetry_sub_;

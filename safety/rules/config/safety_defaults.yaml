@@ -33,3 +33,5 @@ rules:
   jet_fault:                 {enabled: true, debounce: 0.0, action: jets_shutdown}
   node_inactive:             {enabled: true, debounce: 0.2, action: jets_shutdown}
   node_heartbeat:            {enabled: true, threshold: 0.5, clear_threshold: 0.25, debounce: 0.0, action: jets_shutdown}
+  # The flight controller late on a fifth of its cycles for a second (wall-clock mode; never in lockstep).
+  controller_deadline:       {enabled: true, threshold: 0.2, clear_threshold: 0.1, debounce: 1.0, action: land}

@@ -111,7 +111,7 @@ SafetyParameters safetyParametersFromYaml(const YAML::Node& root, const std::str
                 "altitude_ceiling", "crane_distance", "rope_tension", "estimator_stale",
                 "estimator_unhealthy", "imu_estimate_disagreement", "thrust_mismatch", "thrust_efficiency_loss", "jet_fault",
                 "node_inactive",
-                "node_heartbeat", "non_finite_input", "emergency_stop"});
+                "node_heartbeat", "controller_deadline", "non_finite_input", "emergency_stop"});
     r.readRule(rules, "orientation_error_warn", p.orientation_error_warn);
     r.readRule(rules, "orientation_error", p.orientation_error);
     r.readRule(rules, "orientation_error_growing", p.orientation_error_growing);
@@ -127,6 +127,7 @@ SafetyParameters safetyParametersFromYaml(const YAML::Node& root, const std::str
     r.readRule(rules, "jet_fault", p.jet_fault);
     r.readRule(rules, "node_inactive", p.node_inactive);
     r.readRule(rules, "node_heartbeat", p.node_heartbeat);
+    r.readRule(rules, "controller_deadline", p.controller_deadline);
     r.readRule(rules, "non_finite_input", p.non_finite_input);
     r.readRule(rules, "emergency_stop", p.emergency_stop);
   }

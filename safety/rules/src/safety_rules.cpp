@@ -80,6 +80,10 @@ void SafetySnapshot::setRopeTension(double tension, double stamp) {
 }
 void SafetySnapshot::setNodeState(const std::string& name, NodeLifecycleState state) { nodes[name].state = state; }
 void SafetySnapshot::setNodeHeartbeat(const std::string& name, double stamp) { nodes[name].last_heartbeat = stamp; }
+void SafetySnapshot::setControllerTiming(double deadline_miss_ratio, double stamp) {
+  controller.deadline_miss_ratio = deadline_miss_ratio;
+  controller.stamp = stamp;
+}
 void SafetySnapshot::setEmergencyStop(bool pressed, double stamp) {
   emergency_stop = pressed;
   emergency_stop_stamp = stamp;
@@ -188,6 +192,9 @@ void validate(const SafetyParameters& p, bool check_jet_model) {
   validateRule(p.node_inactive, "node_inactive");
   validateRule(p.node_heartbeat, "node_heartbeat");
   if (p.node_heartbeat.threshold <= 0.0) fail("node_heartbeat.threshold", "must be > 0 s");
+  validateRule(p.controller_deadline, "controller_deadline");
+  if (p.controller_deadline.threshold <= 0.0 || p.controller_deadline.threshold > 1.0)
+    fail("controller_deadline.threshold", "must be a ratio in (0, 1]");
   validateRule(p.non_finite_input, "non_finite_input");
   validateRule(p.emergency_stop, "emergency_stop");
   if (p.log_capacity == 0) fail("log_capacity", "must be > 0");
@@ -233,6 +240,7 @@ void SafetyMonitor::initialize(const SafetyParameters& parameters) {
   for (std::size_t i = 0; i < kJetCount; ++i) addRule("jet_fault[" + std::to_string(i) + "]", p_.jet_fault);
   for (const auto& n : p_.critical_nodes) addRule("node_inactive[" + n + "]", p_.node_inactive);
   for (const auto& n : p_.critical_nodes) addRule("node_heartbeat[" + n + "]", p_.node_heartbeat);
+  addRule("controller_deadline", p_.controller_deadline);
   condition_since_.assign(rules_.size(), 0.0);
   for (auto& w : command_window_) w.clear();
   degraded_since_ = kNever;
@@ -407,6 +415,10 @@ const SafetyDecision& SafetyMonitor::evaluate(const SafetySnapshot& s, double no
   const bool rope_ok = usable(mark, s.rope_tension_stamp);
   for (const auto& [name, node] : s.nodes) fc.received(node.last_heartbeat, "nodes[" + name + "].last_heartbeat");
   fc.received(s.emergency_stop_stamp, "emergency_stop_stamp");
+  mark = fc.bad.size();
+  if (fc.received(s.controller.stamp, "controller.stamp"))
+    fc.check(s.controller.deadline_miss_ratio, "controller.deadline_miss_ratio");
+  const bool controller_ok = usable(mark, s.controller.stamp);
 
   std::size_t index = 0;
   auto next = [&](const Measurement& m) { update(index++, m, now); };
@@ -540,6 +552,9 @@ const SafetyDecision& SafetyMonitor::evaluate(const SafetySnapshot& s, double no
     const double heartbeat = it == s.nodes.end() ? kNever : it->second.last_heartbeat;
     next(value(true, since(heartbeat), heartbeat == kNever ? "no heartbeat received yet" : ""));
   }
+  next(value(controller_ok, s.controller.deadline_miss_ratio,
+             "flight controller late on " + std::to_string(100.0 * s.controller.deadline_miss_ratio) +
+                 " % of its cycles over the last second"));
   return decision_;
 }
 

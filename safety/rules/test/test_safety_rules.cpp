@@ -75,6 +75,7 @@ struct Scene {
       s.setNodeHeartbeat(n, now);
     }
     s.setEmergencyStop(false, now);
+    s.setControllerTiming(0.0, now);
     if (tweak) tweak(s, now);
   }
   Action tick() {
@@ -266,6 +267,29 @@ TEST(SafetyRules, ThrustEfficiencyLossOnlyWarnsAndLooksOnlyAtAJetThatPushes) {
 TEST(SafetyRules, NodeHeartbeatTimeout) {
   checkThresholdRule(&SafetyParameters::node_heartbeat, "node_heartbeat[jet_control]",
                      [](SafetySnapshot& s, double now, double age) { s.setNodeHeartbeat("jet_control", now - age); });
+}
+
+TEST(SafetyRules, ControllerDeadline) {
+  checkThresholdRule(&SafetyParameters::controller_deadline, "controller_deadline",
+                     [](SafetySnapshot& s, double now, double ratio) { s.setControllerTiming(ratio, now); });
+}
+
+// The defaults: a controller late on a third of its cycles lands after 1 s;
+// one late now and then (5 %) never does; a ratio that is no number is a bad input.
+TEST(SafetyRules, ControllerLateOnAThirdOfItsCyclesLandsAfterASecond) {
+  Scene late;
+  late.run(0.5);
+  late.tweak = [](SafetySnapshot& s, double now) { s.setControllerTiming(0.33, now); };
+  EXPECT_EQ(late.run(0.95), Action::none);
+  EXPECT_EQ(late.run(0.1), Action::land);
+  EXPECT_EQ(late.monitor.decision().rule, "controller_deadline");
+  Scene sporadic;
+  sporadic.tweak = [](SafetySnapshot& s, double now) { s.setControllerTiming(0.05, now); };
+  EXPECT_EQ(sporadic.run(5.0), Action::none);
+  Scene garbage;
+  garbage.tweak = [](SafetySnapshot& s, double now) { s.setControllerTiming(std::nan(""), now); };
+  EXPECT_EQ(garbage.run(0.1), garbage.p.non_finite_input.action);
+  EXPECT_EQ(garbage.monitor.decision().rule, "non_finite_input");
 }
 
 TEST(SafetyRules, ImuYawDriftIsNotADisagreementInTiltMode) {
@@ -890,6 +914,7 @@ TEST(SafetyParameters, DefaultsFileMatchesTheCompiledDefaults) {
   EXPECT_TRUE(sameEvent(file.jet_fault, d.jet_fault));
   EXPECT_TRUE(sameEvent(file.node_inactive, d.node_inactive));
   EXPECT_TRUE(same(file.node_heartbeat, d.node_heartbeat));
+  EXPECT_TRUE(same(file.controller_deadline, d.controller_deadline));
 }
 
 // The orientation error staged as the hazard grows: a steadily diverging

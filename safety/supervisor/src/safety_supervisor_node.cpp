@@ -1,5 +1,6 @@
 #include "ironflight/safety_supervisor/safety_supervisor_node.hpp"
 
+#include <ironflight_msgs/msg/ControllerStatusPubSubTypes.h>
 #include <ironflight_msgs/msg/EstimatorHealthPubSubTypes.h>
 #include <ironflight_msgs/msg/FlightReferencePubSubTypes.h>
 #include <ironflight_msgs/msg/HeartbeatPubSubTypes.h>
@@ -220,6 +221,11 @@ class SafetySupervisorNode : public LifecycleNode {
           snapshot_.setReference(toEigen(m.com_position()), toEigen(m.base_orientation()),
                                  toSeconds(m.header().stamp()));
         });
+    controller_sub_ = createSubscription<msg::ControllerStatusPubSubType>(
+        "/controller/status", reliable, [this](const msg::ControllerStatus& m) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          snapshot_.setControllerTiming(m.deadline_miss_ratio(), toSeconds(m.header().stamp()));
+        });
     tether_sub_ = createSubscription<msg::TetherStatePubSubType>(
         "/tether", reliable, [this](const msg::TetherState& m) {
           std::lock_guard<std::mutex> lock(mutex_);
@@ -355,6 +361,7 @@ class SafetySupervisorNode : public LifecycleNode {
   std::shared_ptr<Subscription<msg::TetherStatePubSubType>> tether_sub_;
   std::shared_ptr<Subscription<msg::JetCommandPubSubType>> jet_command_sub_;
   std::shared_ptr<Subscription<msg::HeartbeatPubSubType>> heartbeat_sub_;
+  std::shared_ptr<Subscription<msg::ControllerStatusPubSubType>> controller_sub_;
   std::shared_ptr<Subscription<msg::SafetyCommandPubSubType>> command_sub_;
   std::shared_ptr<Timer> timer_;
 };

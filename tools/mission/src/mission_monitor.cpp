@@ -136,6 +136,20 @@ void MissionMonitor::setControllerStatus(double, std::uint8_t status, double) {
   controller_status_ = status;
 }
 
+void MissionMonitor::addControllerTiming(const ControllerTiming& t) {
+  std::lock_guard<std::mutex> l(mutex_);
+  auto& s = stats_;
+  ++s.controller_cycles;
+  s.deadline_misses = std::max(s.deadline_misses, t.deadline_misses);
+  if (std::isfinite(t.cycle_lateness)) s.max_cycle_lateness_s = std::max(s.max_cycle_lateness_s, t.cycle_lateness);
+  if (std::isfinite(t.command_latency)) {
+    ++s.command_latency_samples;
+    s.command_latency_max_s = std::max(s.command_latency_max_s, t.command_latency);
+  }
+  if (std::isfinite(t.command_latency_median)) s.command_latency_median_s = t.command_latency_median;
+  if (std::isfinite(t.command_latency_p99)) s.command_latency_p99_s = t.command_latency_p99;
+}
+
 void MissionMonitor::setSafetyStatus(double, bool armed, std::uint8_t action, const std::vector<std::string>& rules) {
   std::lock_guard<std::mutex> l(mutex_);
   have_safety_ = true;

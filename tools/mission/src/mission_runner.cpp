@@ -107,6 +107,8 @@ struct MissionRunner::Impl {
         "/controller/status", reliable,
         [this](const msg::ControllerStatus& s) {
           monitor.setControllerStatus(toSeconds(s.header().stamp()), s.status(), s.orientation_error());
+          monitor.addControllerTiming({s.deadline_misses(), s.cycle_lateness(), s.command_latency(),
+                                       s.command_latency_median(), s.command_latency_p99()});
         },
         mw));
     subs.push_back(node.createSubscription<msg::SafetyStatusPubSubType>(

@@ -56,6 +56,16 @@ std::string formatSummary(const MissionSummary& s) {
       << " m (initial " << f.initial_com_z << " m, +" << (f.max_com_z - f.initial_com_z) << " m)\n";
   else
     o << "[mission] no ground truth received\n";
+  if (f.controller_cycles > 0) {
+    o << "[mission] flight controller: " << f.controller_cycles << " cycles, " << f.deadline_misses
+      << " deadline misses (latest end " << std::setprecision(1) << 1e3 * f.max_cycle_lateness_s
+      << " ms after due); IMU-to-jet-command latency";
+    if (f.command_latency_samples > 0)
+      o << " median " << 1e3 * f.command_latency_median_s << " ms, p99 " << 1e3 * f.command_latency_p99_s
+        << " ms, max " << 1e3 * f.command_latency_max_s << " ms (" << f.command_latency_samples << " commands)\n";
+    else
+      o << ": no command sent\n";
+  }
   o << "[mission] safety events: " << f.safety_events.size() << "\n";
   for (const auto& e : f.safety_events)
     o << std::setprecision(3) << "[mission]   t=" << e.t << " s " << e.kind << " " << e.rule << " action "
@@ -97,6 +107,13 @@ std::string summaryToYaml(const MissionSummary& s) {
   n["flight"]["time_airborne_s"] = f.time_airborne_s;
   n["flight"]["initial_com_z_m"] = f.initial_com_z;
   n["flight"]["max_com_z_m"] = f.max_com_z;
+  n["controller"]["cycles"] = f.controller_cycles;
+  n["controller"]["deadline_misses"] = f.deadline_misses;
+  n["controller"]["max_cycle_lateness_s"] = f.max_cycle_lateness_s;
+  n["controller"]["command_latency"]["samples"] = f.command_latency_samples;
+  n["controller"]["command_latency"]["median_s"] = f.command_latency_median_s;
+  n["controller"]["command_latency"]["p99_s"] = f.command_latency_p99_s;
+  n["controller"]["command_latency"]["max_s"] = f.command_latency_max_s;
   n["safety_events"]["count"] = f.safety_events.size();
   YAML::Node events(YAML::NodeType::Sequence);
   for (const auto& e : f.safety_events) {

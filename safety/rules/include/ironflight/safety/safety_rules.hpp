@@ -12,6 +12,7 @@
 //   - per jet: commanded throttle, RPM, turbine state; thrust estimate + variance;
 //   - rope tension;
 //   - lifecycle state and last heartbeat of every node (name -> status);
+//   - the flight controller's deadline-miss ratio (its /controller/status);
 //   - operator emergency stop;
 //   and the current time, passed to evaluate().
 // Output (SafetyDecision): the action, max over fired rules, in PX4 failsafe
@@ -110,6 +111,12 @@ struct JetInput {
   double command_stamp = kNever;
 };
 
+// The flight controller's loop timing (ControllerStatus.deadline_miss_ratio).
+struct ControllerTimingInput {
+  double deadline_miss_ratio = 0.0;  // [-] cycles that ended after the next was due, last second
+  double stamp = kNever;
+};
+
 struct NodeInput {
   NodeLifecycleState state = NodeLifecycleState::unknown;
   double last_heartbeat = kNever;
@@ -125,6 +132,7 @@ struct SafetySnapshot {
   double rope_tension = 0.0;  // [N]
   double rope_tension_stamp = kNever;
   std::map<std::string, NodeInput> nodes;
+  ControllerTimingInput controller;
   bool emergency_stop = false;
   double emergency_stop_stamp = kNever;
 
@@ -141,6 +149,7 @@ struct SafetySnapshot {
   void setRopeTension(double tension, double stamp);
   void setNodeState(const std::string& name, NodeLifecycleState state);
   void setNodeHeartbeat(const std::string& name, double stamp);
+  void setControllerTiming(double deadline_miss_ratio, double stamp);
   void setEmergencyStop(bool pressed, double stamp);
 };
 
@@ -227,6 +236,13 @@ struct SafetyParameters {
                                           "jet_control"};
   EventRuleParameters node_inactive{true, 0.2, Action::jets_shutdown};
   ThresholdRuleParameters node_heartbeat{true, 0.5, 0.25, 0.0, Action::jets_shutdown};
+  // The flight controller's deadline-miss ratio over its last second of
+  // cycles [-]. Sporadic misses (a page fault, a log flush) cost one late
+  // command; a controller late on a fifth of its cycles for a second flies
+  // on stale estimates at a rate its gains were not tuned for: come down
+  // while it still can (PX4 reports such overruns as "control loop
+  // overrun" and its failure detector lands on the attitude that follows).
+  ThresholdRuleParameters controller_deadline{true, 0.2, 0.1, 1.0, Action::land};
   EventRuleParameters non_finite_input{true, 0.0, Action::jets_shutdown};
   EventRuleParameters emergency_stop{true, 0.0, Action::jets_shutdown};
   std::size_t log_capacity = 10000;
@@ -253,6 +269,7 @@ void validate(const SafetyParameters& p, bool check_jet_model = true);
 //     orientation_error_persistent: {threshold: 0.52, clear_threshold: 0.44, debounce: 2.0, action: jets_shutdown}
 //     rope_tension: {threshold: 450.0, clear_threshold: 400.0, debounce: 0.2, hard_limit: 900.0}  # hard_limit: optional
 //     estimator_unhealthy: {enabled: true, debounce: 0.1, action: jets_shutdown}
+//     controller_deadline: {threshold: 0.2, clear_threshold: 0.1, debounce: 1.0, action: land}
 //     ...
 // The jet model is not in this file (the node loads jets.yaml into jet_model).
 // Errors name the source, line and field; the result is validated except for

@@ -13,6 +13,7 @@
 //   in   /estimation/thrust       ironflight_msgs/ThrustEstimate  thrust and variance per jet
 //   in   /flight/reference        ironflight_msgs/FlightReference reference attitude and position
 //   in   /tether                  ironflight_msgs/TetherState     rope tension
+//   in   /controller/status       ironflight_msgs/ControllerStatus the flight controller's deadline-miss ratio
 //   in   /heartbeat               ironflight_msgs/Heartbeat       lifecycle state + liveliness of critical nodes
 //   in   /safety/command          ironflight_msgs/SafetyCommand   ARM, DISARM, EMERGENCY_STOP (RESET: see below)
 //   out  /safety/status           ironflight_msgs/SafetyStatus    every evaluation; stamp = node clock

@@ -8,6 +8,7 @@
 //   addGroundTruthBase(t, q[, p])      /ground_truth/base (orientation, position)
 //   addEstimatedBase(t, p, q)          /estimation/base (the base estimator's pose)
 //   setControllerStatus(t, status, orientation_error)   /controller/status
+//   addControllerTiming(timing)                         /controller/status
 //   setSafetyStatus(t, armed, action, fired_rules)      /safety/status
 //   addSafetyEvent(event)                               /safety/events
 //   setJetStates(t, states)                             /jets/telemetry
@@ -77,6 +78,24 @@ struct FlightStatistics {
   double estimate_position_max_error = 0.0;  // [m]
   double estimate_orientation_max_error_deg = 0.0;
   std::vector<SafetyEventRecord> safety_events;
+  // The flight controller's loop timing (its /controller/status): counts and
+  // maxima over every status heard, median and p99 as it last reported them
+  // (over its last 600 commands). Lockstep runs on simulated time: no misses.
+  std::size_t controller_cycles = 0;      // statuses heard
+  std::uint32_t deadline_misses = 0;
+  double max_cycle_lateness_s = 0.0;
+  std::size_t command_latency_samples = 0;  // statuses with a command
+  double command_latency_median_s = 0.0;
+  double command_latency_p99_s = 0.0;
+  double command_latency_max_s = 0.0;
+};
+
+// The timing fields of one /controller/status (ControllerStatus.idl).
+struct ControllerTiming {
+  std::uint32_t deadline_misses = 0;
+  double cycle_lateness = 0.0;   // [s]
+  double command_latency = 0.0;  // [s], NaN: no command this cycle
+  double command_latency_median = 0.0, command_latency_p99 = 0.0;  // [s], NaN before the first command
 };
 
 class MissionMonitor {
@@ -91,6 +110,7 @@ class MissionMonitor {
   void addGroundTruthBase(double t, const Eigen::Quaterniond& base_orientation, const Eigen::Vector3d& base_position);
   void addEstimatedBase(double t, const Eigen::Vector3d& base_position, const Eigen::Quaterniond& base_orientation);
   void setControllerStatus(double t, std::uint8_t status, double orientation_error_rad);
+  void addControllerTiming(const ControllerTiming& timing);
   void setSafetyStatus(double t, bool armed, std::uint8_t action, const std::vector<std::string>& fired_rules);
   void addSafetyEvent(const SafetyEventRecord& e);
   void setJetStates(double t, const std::array<std::uint8_t, 4>& states);
