@@ -497,11 +497,18 @@ bool Timer::execute() {
       return true;  // armed: first run after one period (as rclcpp) or at the next multiple of it
     }
     if (now < next_ns_) return false;
-    next_ns_ += period_.count();
-    if (next_ns_ <= now) next_ns_ = now + period_.count();  // missed periods are skipped
+    due_ns_ = next_ns_;
+    // Missed periods are skipped and the phase kept, as rclcpp's timers do:
+    // the next run is the first multiple of the period after now.
+    next_ns_ += ((now - next_ns_) / period_.count() + 1) * period_.count();
   }
   callback_();
   return true;
+}
+
+std::int64_t Timer::dueNs() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return due_ns_;
 }
 
 bool Timer::nextWallDeadline(std::chrono::steady_clock::time_point* t) const {

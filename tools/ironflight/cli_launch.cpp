@@ -87,6 +87,35 @@ std::vector<std::unique_ptr<LifecycleNode>> instantiate(Context& ctx, const Laun
   return nodes;
 }
 
+// Every node of a launch on a single-threaded executor and thread of its own,
+// as the fault rig runs them: a busy node (the MPC, a UKF) does not hold up
+// another's /clock or timers (in wall-clock mode a shared two-thread executor
+// started the flight controller's cycles up to 4 ms late); lockstep makes the
+// result independent of threads either way.
+class NodeSpinners {
+ public:
+  void add(Node& node) {
+    auto e = std::make_unique<Executor>(1);
+    e->add(node);
+    Executor* raw = e.get();
+    threads_.emplace_back([raw] { raw->spin(); });
+    executors_.push_back({std::move(e), &node});
+  }
+  // Stops every executor and removes its node (the nodes stay alive).
+  void stop() {
+    for (auto& [e, node] : executors_) e->cancel();
+    for (auto& t : threads_) t.join();
+    for (auto& [e, node] : executors_) e->remove(*node);
+    threads_.clear();
+    executors_.clear();
+  }
+  ~NodeSpinners() { stop(); }
+
+ private:
+  std::vector<std::pair<std::unique_ptr<Executor>, Node*>> executors_;
+  std::vector<std::thread> threads_;
+};
+
 // Container mode: one process of a multi-process launch.
 int runContainer(const LaunchConfig& c, const std::string& process_name) {
   const ProcessConfig* p = nullptr;
@@ -95,12 +124,10 @@ int runContainer(const LaunchConfig& c, const std::string& process_name) {
   if (!p) throw LaunchError(c.file + ": no process named '" + process_name + "'");
   Context ctx(contextOptions(c, p));
   auto nodes = instantiate(ctx, c, *p);
-  Executor exec(2);
-  for (auto& n : nodes) exec.add(*n);
-  std::thread spinner([&] { exec.spin(); });
+  NodeSpinners spinners;
+  for (auto& n : nodes) spinners.add(*n);
   while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  exec.cancel();
-  spinner.join();
+  spinners.stop();
   for (auto& n : nodes) {
     const auto s = n->currentState().id;
     if (s == LifecycleStateId::Active) n->deactivate();
@@ -179,10 +206,9 @@ int launchCommand(const std::vector<std::string>& argv_in) {
   }
   auto recorder = startLaunchRecording(c, record_flag, a.flag("--include-internal"), contextOptions(c, nullptr));
   Node manager_node(ctx, "_lifecycle_manager");
-  Executor exec(2);
-  for (auto& n : local) exec.add(*n);
-  exec.add(manager_node);
-  std::thread spinner([&] { exec.spin(); });
+  NodeSpinners spinners;
+  for (auto& n : local) spinners.add(*n);
+  spinners.add(manager_node);
   LifecycleManager manager(manager_node, std::chrono::milliseconds(static_cast<int>(c.transition_timeout_s * 1000)));
 
   std::vector<std::string> all_nodes;
@@ -192,14 +218,12 @@ int launchCommand(const std::vector<std::string>& argv_in) {
     std::cout << "[launch] shutting down" << std::endl;
     const auto r = manager.bringDown(all_nodes);
     if (!r.ok) std::cerr << "[launch] " << r.node << ": " << r.transition << " failed: " << r.message << std::endl;
-    exec.cancel();
-    spinner.join();
+    spinners.stop();
     for (auto& [name, pid] : children) kill(pid, SIGTERM);
     for (auto& [name, pid] : children) {
       int status = 0;
       waitpid(pid, &status, 0);
     }
-    for (auto& n : local) exec.remove(*n);
     local.clear();
     finishLaunchRecording(recorder);
   };

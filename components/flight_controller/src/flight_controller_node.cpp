@@ -320,9 +320,9 @@ class FlightControllerNode : public LifecycleNode {
     std::lock_guard<std::mutex> lock(mutex_);
     const double now = clock().nowSeconds();
     const auto stamp = toTimeMsg(clock().nowNs());
-    // The timer is aligned to the period: this cycle was due at the last multiple of it.
-    const double period = mpc_parameters_.horizon.mpc_period;
-    const double due = std::floor(now / period + 1e-6) * period;
+    const double due = static_cast<double>(timer_->dueNs()) * 1e-9;
+    cycle_start_wall_ = std::chrono::steady_clock::now();
+    cycle_start_ = now;
     fc::MpcInput in;
     std::string waiting;
     try {
@@ -428,7 +428,10 @@ class FlightControllerNode : public LifecycleNode {
         for (int i = 0; i < fc::kNumJets; ++i) sp.throttle()[static_cast<size_t>(i)] = out.throttle_setpoints[i];
         command_pub_->publish(sp);
         const double imu_stamp = imuStampBehind(toSeconds(base_->header().stamp()));
-        command_latency_ = std::isfinite(imu_stamp) ? clock().nowSeconds() - imu_stamp : kNoLatency;
+        const double sent = lockstep() ? now
+                                       : now + std::chrono::duration<double>(std::chrono::steady_clock::now() -
+                                                                             cycle_start_wall_).count();
+        command_latency_ = std::isfinite(imu_stamp) ? sent - imu_stamp : kNoLatency;
         timing_.recordLatency(command_latency_);
       }
     }
@@ -494,7 +497,14 @@ class FlightControllerNode : public LifecycleNode {
 
   // Fills the timing fields (the cycle ends here), logs a status change and publishes.
   void publishStatus(msg::ControllerStatus& status, double due) {
-    timing_.recordCycle(due, clock().nowSeconds());
+    // When the cycle ended. In lockstep simulated time waits for the node: the
+    // node clock is the answer. Otherwise time runs on while the cycle works,
+    // but a /clock-driven node clock only moves between callbacks (the /clock
+    // subscription shares the executor), so the wall time the cycle took counts.
+    const double clock_end = clock().nowSeconds();
+    const double wall_elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - cycle_start_wall_).count();
+    timing_.recordCycle(due, lockstep() ? clock_end : std::max(clock_end, cycle_start_ + wall_elapsed));
     const fc::CycleTimingOutput& t = timing_.getOutput();
     status.deadline_misses(static_cast<std::uint32_t>(std::min<std::uint64_t>(t.deadline_misses, UINT32_MAX)));
     status.deadline_miss_ratio(t.miss_ratio);
@@ -543,6 +553,8 @@ class FlightControllerNode : public LifecycleNode {
   static constexpr std::size_t kImuStampHistory = 64;  // 160 ms at 400 Hz: longer than input_timeout allows
   std::deque<double> imu_stamps_;
   double command_latency_ = kNoLatency;  // [s] of this cycle's jet command
+  std::chrono::steady_clock::time_point cycle_start_wall_{};  // this cycle's start, wall time
+  double cycle_start_ = 0.0;                                  // [s] node clock
   std::vector<std::string> model_joint_names_;
 
   std::mutex mutex_;

@@ -2,6 +2,7 @@
 
 #include <geometry_msgs/msg/PoseStampedPubSubTypes.h>
 #include <ironflight_msgs/msg/ControllerStatusPubSubTypes.h>
+#include <ironflight_msgs/msg/FaultInjectionPubSubTypes.h>
 #include <ironflight_msgs/msg/FlightReferencePubSubTypes.h>
 #include <ironflight_msgs/msg/JetTelemetryPubSubTypes.h>
 #include <ironflight_msgs/msg/SafetyCommandPubSubTypes.h>
@@ -308,10 +309,55 @@ struct MissionRunner::Impl {
                      "/safety/status " + toString(confirm) + " after " + toString(step.command));
   }
 
+  // A fault request for the component node `step.fault_target` ("/flight_controller")
+  // on /faults/inject (the components' fault path, docs/plant_node.md): published
+  // once the node is in the graph and every reader of the topic is matched.
+  std::string runComponentFault(const MissionStep& step) {
+    if (!component_fault_pub)
+      component_fault_pub = node.createPublisher<msg::FaultInjectionPubSubType>("/faults/inject",
+                                                                               QosProfile{}.reliable().keepLast(10));
+    const auto t0 = SteadyClock::now();
+    const std::string dds_topic = ddsTopicName("/faults/inject");
+    for (;;) {
+      bool present = false;
+      for (const auto& n : node.context().nodes()) present = present || n.fullyQualified() == step.fault_target;
+      const int readers = node.context().endpointCount(dds_topic, true);
+      if (present && readers > 0 && component_fault_pub->matchedSubscriptions() >= readers) break;
+      if (secondsSince(t0) > 10.0)
+        return "no node " + step.fault_target + " listening on /faults/inject within 10 s (is it running?)";
+      if (auto s = stopReason()) return *s;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    if (const auto why = holdFreshTick("fault " + step.fault_target); !why.empty()) return why;
+    const double now = monitor.now().value_or(0.0);
+    const double start = now + step.fault_delay_s;
+    component_fault_pub->publish(faultMessage(step, now, start));
+    *options->out << "[mission] fault " << step.fault_target << " " << step.fault_kind << " from t=" << num(start)
+                  << " s: published on /faults/inject (the component logs whether it accepted it)" << std::endl;
+    last_fault_start = start;
+    abort_active = false;
+    return "";
+  }
+
+  static msg::FaultInjection faultMessage(const MissionStep& step, double now, double start) {
+    msg::FaultInjection f;
+    f.header().stamp(toTimeMsg(now));
+    f.target(step.fault_target);
+    f.kind(step.fault_kind);
+    f.start_time(toTimeMsg(start));
+    const auto d_ns = static_cast<std::int64_t>(std::llround(step.fault_duration_s * 1e9));
+    f.duration().sec(static_cast<std::int32_t>(d_ns / 1000000000));
+    f.duration().nanosec(static_cast<std::uint32_t>(d_ns % 1000000000));
+    f.magnitude(step.fault_magnitude);
+    return f;
+  }
+
   // Requests a plant fault over its inject_fault service, starting
   // fault_delay_s after the latest simulated time seen here (a start already
-  // past takes effect at the plant's next tick).
+  // past takes effect at the plant's next tick). A target naming a node
+  // ("/flight_controller") is that component's fault: runComponentFault.
   std::string runFault(const MissionStep& step) {
+    if (!step.fault_target.empty() && step.fault_target[0] == '/') return runComponentFault(step);
     using Srv = ironflight_msgs::srv::InjectFault_RequestPubSubType;
     using SrvReply = ironflight_msgs::srv::InjectFault_ResponsePubSubType;
     auto& client = fault_clients[step.fault_service];
@@ -327,15 +373,7 @@ struct MissionRunner::Impl {
     const double now = monitor.now().value_or(0.0);
     const double start = now + step.fault_delay_s;
     ironflight_msgs::srv::InjectFault_Request req;
-    auto& f = req.fault();
-    f.header().stamp(toTimeMsg(now));
-    f.target(step.fault_target);
-    f.kind(step.fault_kind);
-    f.start_time(toTimeMsg(start));
-    const auto d_ns = static_cast<std::int64_t>(std::llround(step.fault_duration_s * 1e9));
-    f.duration().sec(static_cast<std::int32_t>(d_ns / 1000000000));
-    f.duration().nanosec(static_cast<std::uint32_t>(d_ns % 1000000000));
-    f.magnitude(step.fault_magnitude);
+    req.fault(faultMessage(step, now, start));
     const auto reply = c->call(req, std::chrono::seconds(5));
     if (!reply) return "no reply from " + step.fault_service + " within 5 s";
     *options->out << "[mission] fault " << step.fault_target << " " << step.fault_kind << " from t=" << num(start)
@@ -475,6 +513,7 @@ struct MissionRunner::Impl {
   SteadyClock::time_point wall_start, last_progress;
   bool abort_active = true;
   std::map<std::string, std::shared_ptr<ClientBase>> fault_clients;  // by service name
+  std::shared_ptr<Publisher<msg::FaultInjectionPubSubType>> component_fault_pub;
   std::optional<double> last_fault_start;  // simulated start of the last requested fault
   std::optional<double> previous_step_start;  // simulated time the previous step began
   bool previous_was_fault = false;

@@ -306,6 +306,9 @@ class Timer : public Executable {
   bool nextWallDeadline(std::chrono::steady_clock::time_point* t) const override;
   void cancel() { cancelled_ = true; }
   std::chrono::nanoseconds period() const { return period_; }
+  // The time the run in progress (or the last one) was due [ns, the timer's
+  // clock]: a late run started after it.
+  std::int64_t dueNs() const;
 
  private:
   friend class Node;
@@ -316,6 +319,7 @@ class Timer : public Executable {
   std::function<void()> callback_;
   TimerPhase phase_ = TimerPhase::FromStart;
   std::int64_t next_ns_ = 0;
+  std::int64_t due_ns_ = 0;
   bool started_ = false;
   std::atomic<bool> cancelled_{false};
   mutable std::mutex mutex_;
