@@ -17,6 +17,7 @@ PACKAGES=(
   iproute2                                    # network namespaces for distribution tests
   gnuplot-nox                                 # flight report plots
   graphviz                                    # docs/architecture.svg (scripts/render_docs.sh)
+  stress-ng                                   # CPU load for the under-load mission test
 )
 
 missing=()

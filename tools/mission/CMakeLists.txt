@@ -21,6 +21,11 @@ if(TARGET ironflight_framework)
     LIBS ironflight_test_support ironflight_bag
     LABEL integration TIMEOUT 240)
   add_dependencies(test_mission_launch ironflight)
+  ironflight_add_test(test_mission_timing
+    SOURCES test/test_mission_timing.cpp
+    LIBS ironflight_test_support
+    LABEL integration TIMEOUT 300)
+  add_dependencies(test_mission_timing ironflight)
   ironflight_add_test(test_runner_lockstep
     SOURCES test/test_runner_lockstep.cpp
     LIBS ironflight_mission ironflight_test_support

@@ -49,6 +49,7 @@ void MissionMonitor::setClock(double t) {
 void MissionMonitor::addReference(double t, const Eigen::Vector3d& com, const Eigen::Quaterniond& q, double alpha,
                                   std::uint8_t phase) {
   std::lock_guard<std::mutex> l(mutex_);
+  if (t > scoring_end_) return;
   if (!references_.empty() && t < references_.back().t) return;  // out of order: ignore
   references_.push_back({t, com, q.normalized(), phase});
   while (references_.size() > 2 && references_.front().t < t - kReferenceWindow_s) references_.pop_front();
@@ -60,6 +61,8 @@ void MissionMonitor::addReference(double t, const Eigen::Vector3d& com, const Ei
 
 void MissionMonitor::addGroundTruthCom(double t, const Eigen::Vector3d& com) {
   std::lock_guard<std::mutex> l(mutex_);
+  last_heard_.gt_com = std::max(last_heard_.gt_com, t);
+  if (t > scoring_end_) return;
   if (!stats_.has_ground_truth) {
     stats_.has_ground_truth = true;
     stats_.initial_com_z = com.z();
@@ -77,14 +80,15 @@ void MissionMonitor::addGroundTruthCom(double t, const Eigen::Vector3d& com) {
 
 void MissionMonitor::addGroundTruthBase(double t, const Eigen::Quaterniond& q) {
   std::lock_guard<std::mutex> l(mutex_);
-  if (references_.empty()) return;
+  last_heard_.gt_base = std::max(last_heard_.gt_base, t);
+  if (t > scoring_end_ || references_.empty()) return;
   addPendingLocked({t, false, Eigen::Vector3d::Zero(), q.normalized()});
 }
 
 void MissionMonitor::addGroundTruthBase(double t, const Eigen::Quaterniond& q, const Eigen::Vector3d& position) {
   {
     std::lock_guard<std::mutex> l(mutex_);
-    if (gt_base_.empty() || t > gt_base_.back().t) {
+    if (t <= scoring_end_ && (gt_base_.empty() || t > gt_base_.back().t)) {
       gt_base_.push_back({t, position, q.normalized()});
       while (gt_base_.size() > 2 && gt_base_.front().t < t - kReferenceWindow_s) gt_base_.pop_front();
       scoreEstimatesLocked();
@@ -95,6 +99,9 @@ void MissionMonitor::addGroundTruthBase(double t, const Eigen::Quaterniond& q, c
 
 void MissionMonitor::addEstimatedBase(double t, const Eigen::Vector3d& position, const Eigen::Quaterniond& q) {
   std::lock_guard<std::mutex> l(mutex_);
+  last_heard_.estimate_seen = true;
+  last_heard_.estimate = std::max(last_heard_.estimate, t);
+  if (t > scoring_end_) return;
   estimates_.push_back({t, position, q.normalized()});
   if (estimates_.size() > kMaxPending) estimates_.pop_front();
   scoreEstimatesLocked();
@@ -136,8 +143,21 @@ void MissionMonitor::setControllerStatus(double, std::uint8_t status, double) {
   controller_status_ = status;
 }
 
-void MissionMonitor::addControllerTiming(const ControllerTiming& t) {
+void MissionMonitor::endScoringAt(double t) {
   std::lock_guard<std::mutex> l(mutex_);
+  scoring_end_ = t;
+}
+
+bool MissionMonitor::heardPast(double t) const {
+  std::lock_guard<std::mutex> l(mutex_);
+  const bool ground_truth = last_heard_.gt_com > t && last_heard_.gt_base > t;
+  const bool estimate = !last_heard_.estimate_seen || last_heard_.estimate > t;
+  return ground_truth && estimate;
+}
+
+void MissionMonitor::addControllerTiming(double stamp, const ControllerTiming& t) {
+  std::lock_guard<std::mutex> l(mutex_);
+  if (stamp > scoring_end_) return;
   auto& s = stats_;
   ++s.controller_cycles;
   s.deadline_misses = std::max(s.deadline_misses, t.deadline_misses);

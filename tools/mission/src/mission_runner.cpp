@@ -108,7 +108,7 @@ struct MissionRunner::Impl {
         "/controller/status", reliable,
         [this](const msg::ControllerStatus& s) {
           monitor.setControllerStatus(toSeconds(s.header().stamp()), s.status(), s.orientation_error());
-          monitor.addControllerTiming({s.deadline_misses(), s.cycle_lateness(), s.command_latency(),
+          monitor.addControllerTiming(toSeconds(s.header().stamp()), {s.deadline_misses(), s.cycle_lateness(), s.command_latency(),
                                        s.command_latency_median(), s.command_latency_p99()});
         },
         mw));
@@ -466,7 +466,15 @@ struct MissionRunner::Impl {
       *options->out << "[mission] step " << records.size() << " done" << std::endl;
     }
     if (interrupted) failure = "interrupted: " + shutDownJets();
+    // The figures end with the last step; what is still in flight up to then
+    // arrives before the samples past it (at most 2 s wall).
+    const std::optional<double> end = monitor.now();
+    if (end) monitor.endScoringAt(*end);
     if (lockstep) lockstep->open();  // bringing the graph down is not part of the mission
+    if (end) {
+      const auto t0 = SteadyClock::now();
+      while (!monitor.heardPast(*end) && secondsSince(t0) < 2.0) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
     *options->out << monitor.progressLine() << std::endl;
     MissionSummary summary = makeSummary(launch.name, launch.file, failure.empty(), failure, secondsSince(wall_start),
                                          monitor.statistics(), records, "");

@@ -8,7 +8,7 @@
 //   addGroundTruthBase(t, q[, p])      /ground_truth/base (orientation, position)
 //   addEstimatedBase(t, p, q)          /estimation/base (the base estimator's pose)
 //   setControllerStatus(t, status, orientation_error)   /controller/status
-//   addControllerTiming(timing)                         /controller/status
+//   addControllerTiming(t, timing)                      /controller/status
 //   setSafetyStatus(t, armed, action, fired_rules)      /safety/status
 //   addSafetyEvent(event)                               /safety/events
 //   setJetStates(t, states)                             /jets/telemetry
@@ -28,6 +28,7 @@
 #include <array>
 #include <cstdint>
 #include <deque>
+#include <limits>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -110,7 +111,14 @@ class MissionMonitor {
   void addGroundTruthBase(double t, const Eigen::Quaterniond& base_orientation, const Eigen::Vector3d& base_position);
   void addEstimatedBase(double t, const Eigen::Vector3d& base_position, const Eigen::Quaterniond& base_orientation);
   void setControllerStatus(double t, std::uint8_t status, double orientation_error_rad);
-  void addControllerTiming(const ControllerTiming& timing);
+  void addControllerTiming(double t, const ControllerTiming& timing);
+  // Samples stamped after `t` are no longer scored: the mission's figures end
+  // where its last step ended, not where the observation happened to stop (in
+  // lockstep the same figures whatever the wall-clock timing of the end).
+  void endScoringAt(double t);
+  // Whether the ground truth (and the base estimate, once heard) arrived past
+  // `t`: every sample before it is in (each topic is delivered in order).
+  bool heardPast(double t) const;
   void setSafetyStatus(double t, bool armed, std::uint8_t action, const std::vector<std::string>& fired_rules);
   void addSafetyEvent(const SafetyEventRecord& e);
   void setJetStates(double t, const std::array<std::uint8_t, 4>& states);
@@ -166,6 +174,13 @@ class MissionMonitor {
   double estimate_sq_sum_ = 0.0;
 
   mutable std::mutex mutex_;
+  double scoring_end_ = std::numeric_limits<double>::infinity();  // endScoringAt
+  struct LastHeard {
+    double gt_com = -std::numeric_limits<double>::infinity();
+    double gt_base = -std::numeric_limits<double>::infinity();
+    double estimate = -std::numeric_limits<double>::infinity();
+    bool estimate_seen = false;
+  } last_heard_;  // newest stamps heard, scored or not (heardPast)
   double airborne_margin_;
   std::optional<double> first_clock_, clock_;
   std::deque<Reference> references_;
