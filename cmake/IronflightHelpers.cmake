@@ -32,12 +32,15 @@ function(ironflight_add_library name)
   endif()
 endfunction()
 
-# ironflight_add_test(NAME SOURCES ... LIBS ... [LABEL fast|integration] [TIMEOUT s])
+# ironflight_add_test(NAME SOURCES ... LIBS ... [LABEL fast|integration] [TIMEOUT s] [SHARDS n])
 # One GoogleTest binary registered with ctest under a label:
 #   fast        - unit tests, seconds in total
 #   integration - multi-process, DDS, closed-loop lockstep runs
+# SHARDS n registers it n times (NAME_shard0 .. NAME_shard<n-1>), each running
+# every n-th test (GoogleTest's GTEST_TOTAL_SHARDS / GTEST_SHARD_INDEX), so that
+# ctest -j2 runs long parameterised suites side by side.
 function(ironflight_add_test name)
-  cmake_parse_arguments(A "" "LABEL;TIMEOUT" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(A "" "LABEL;TIMEOUT;SHARDS" "SOURCES;LIBS" ${ARGN})
   if(NOT A_LABEL)
     set(A_LABEL fast)
   endif()
@@ -47,9 +50,18 @@ function(ironflight_add_test name)
   add_executable(${name} ${A_SOURCES})
   target_link_libraries(${name} PRIVATE ${A_LIBS} GTest::gtest GTest::gtest_main)
   target_compile_options(${name} PRIVATE ${IRONFLIGHT_WARNINGS})
-  add_test(NAME ${name} COMMAND ${name} WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
-  set_tests_properties(${name} PROPERTIES LABELS ${A_LABEL} TIMEOUT ${A_TIMEOUT}
-    ENVIRONMENT "IRONFLIGHT_SOURCE_DIR=${CMAKE_SOURCE_DIR};IRONFLIGHT_BIN_DIR=${CMAKE_BINARY_DIR}/bin")
+  set(env "IRONFLIGHT_SOURCE_DIR=${CMAKE_SOURCE_DIR};IRONFLIGHT_BIN_DIR=${CMAKE_BINARY_DIR}/bin")
+  if(NOT A_SHARDS)
+    add_test(NAME ${name} COMMAND ${name} WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+    set_tests_properties(${name} PROPERTIES LABELS ${A_LABEL} TIMEOUT ${A_TIMEOUT} ENVIRONMENT "${env}")
+    return()
+  endif()
+  math(EXPR last "${A_SHARDS} - 1")
+  foreach(i RANGE ${last})
+    add_test(NAME ${name}_shard${i} COMMAND ${name} WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+    set_tests_properties(${name}_shard${i} PROPERTIES LABELS ${A_LABEL} TIMEOUT ${A_TIMEOUT}
+      ENVIRONMENT "${env};GTEST_TOTAL_SHARDS=${A_SHARDS};GTEST_SHARD_INDEX=${i}")
+  endforeach()
 endfunction()
 
 # ironflight_add_program(NAME SOURCES ... LIBS ...)

@@ -18,13 +18,13 @@ target_include_directories(ironflight_fault_rig PUBLIC ${CMAKE_CURRENT_SOURCE_DI
 
 ironflight_add_program(fault_matrix SOURCES fault_matrix.cpp LIBS ironflight_fault_rig)
 
-# 21 cells (17 alpha-ramp, 3 hover, 1 square), two children at a time: 335 s alone on
-# the 2 cores (2026-12-18), 491 s in CI beside the other tests, 600 s exceeded beside
-# test_no_false_alarms and a default mission; the timeout is a hang guard, hence 900.
+# Every cell of the matrix, two children at a time: 418-540 s in CI beside the
+# other tests; the timeout is a hang guard.
 ironflight_add_test(test_fault_matrix SOURCES test_fault_matrix.cpp LIBS ironflight_fault_rig
   LABEL integration TIMEOUT 1800)
 
 # No false alarms: the nominal short flight (alpha ramp, climb, 1.5 s of hover)
-# with three other plant noise seeds, one after the other (~1-2 min each).
+# with 20 other plant noise seeds (about 30 s each), in four ctest shards of
+# five flights that ctest -j2 runs beside the other tests.
 ironflight_add_test(test_no_false_alarms SOURCES test_no_false_alarms.cpp LIBS ironflight_fault_rig
-  LABEL integration TIMEOUT 900)
+  LABEL integration TIMEOUT 900 SHARDS 4)

@@ -3,7 +3,8 @@
 // kHoverSeconds of the hover) flown with plant noise seeds other than the
 // launch config's, one after the other in forked children (fault_rig.hpp),
 // must fire no supervisor action and never have jet control shut the jets
-// down. Each seed prints every rule's closest approach to its threshold
+// down. 20 seeds, in four ctest shards (tests/fault_injection/CMakeLists.txt).
+// Each seed prints every rule's closest approach to its threshold
 // (safety::RuleStatus::peak). The matrix's `nominal` cells fly seed 1.
 #include <gtest/gtest.h>
 
@@ -78,7 +79,8 @@ TEST_P(NoFalseAlarm, NominalFlightFiresNothing) {
   EXPECT_TRUE(orientation) << "orientation_error was never evaluated";
 }
 
-INSTANTIATE_TEST_SUITE_P(Seeds, NoFalseAlarm, ::testing::Values(2L, 3L, 4L),
+// 20 seeds (2..21): the launch config's seed 1 is the matrix's nominal cells.
+INSTANTIATE_TEST_SUITE_P(Seeds, NoFalseAlarm, ::testing::Range(2L, 22L),
                          [](const ::testing::TestParamInfo<long>& info) {
                            return "seed" + std::to_string(info.param);
                          });
