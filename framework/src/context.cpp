@@ -1,5 +1,7 @@
 #include "ironflight/framework/context.hpp"
 
+#include "checked_type.hpp"
+
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
@@ -389,7 +391,8 @@ dds::Topic* Context::topic(const std::string& dds_name, std::unique_ptr<dds::Top
   }
   const std::string type_name = type->getName();
   if (!participant_->find_type(type_name).get()) {
-    dds::TypeSupport ts(type.release());
+    // Counts the samples that fail to deserialize (checked_type.hpp).
+    dds::TypeSupport ts(new detail::CheckedType(std::move(type)));
     if (ts.register_type(participant_) != ReturnCode_t::RETCODE_OK)
       throw std::runtime_error("could not register type " + type_name);
   }

@@ -57,6 +57,7 @@ void LifecycleNode::publishHeartbeat(LifecycleStateId state) {
   h.node_name(fullyQualifiedName());
   h.lifecycle_state_id(static_cast<std::uint8_t>(state));
   h.sequence_number(++impl_->heartbeat_sequence);
+  h.rejected_inputs(rejectedInputs());
   impl_->heartbeat->publish(h);
 }
 

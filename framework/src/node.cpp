@@ -17,10 +17,12 @@
 #include <ironflight_msgs/msg/HeartbeatPubSubTypes.h>
 #include <rosgraph_msgs/msg/ClockPubSubTypes.h>
 
+#include "checked_type.hpp"
 #include "dds_guid.hpp"
 #include "ironflight/framework/internal_topics.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cstdlib>
 #include <fstream>
@@ -261,7 +263,20 @@ std::uint64_t SubscriptionBase::lostSamples() const {
 
 bool SubscriptionBase::takeRaw(void* sample, dds::SampleInfo* info) {
   if (paused()) return false;  // samples wait in the reader
-  return reader_->take_next_sample(sample, info) == ReturnCode_t::RETCODE_OK;
+  const std::uint64_t malformed_before = malformed_.load();
+  bool ok = false;
+  {
+    detail::TakeScope scope(&malformed_);  // a sample that fails to deserialize is skipped inside take
+    ok = reader_->take_next_sample(sample, info) == ReturnCode_t::RETCODE_OK;
+  }
+  if (const std::uint64_t skipped = malformed_.load() - malformed_before)
+    node_.noteRejectedInput(topic_, "malformed CDR (does not deserialize as the topic's type)", skipped);
+  return ok;
+}
+
+void SubscriptionBase::reject(const std::string& reason) {
+  ++rejected_;
+  node_.noteRejectedInput(topic_, reason);
 }
 
 bool SubscriptionBase::paused() const { return !runs_while_stalled_ && node_.stalled(); }
@@ -683,6 +698,29 @@ void Node::stallDuring(std::int64_t from_ns, std::int64_t until_ns) {
                                 ") ns is not an interval of non-negative times");
   stall_until_ = until_ns;
   stall_from_ = from_ns;
+}
+
+void Node::noteRejectedInput(const std::string& topic, const std::string& reason, std::uint64_t count) {
+  rejected_inputs_.fetch_add(count);
+  // The first of each kind of refusal on a topic (the reason with its numbers
+  // left out), then each power of ten of the topic's count: a flood costs a
+  // few lines, and every kind of bad input is named once.
+  std::string kind = topic + " ";
+  for (char c : reason)
+    if (!std::isdigit(static_cast<unsigned char>(c)) && c != '.' && c != '-') kind += c;
+  std::uint64_t before = 0, after = 0;
+  bool new_kind = false;
+  {
+    std::lock_guard<std::mutex> lock(rejected_mutex_);
+    before = rejected_by_topic_[topic];
+    after = rejected_by_topic_[topic] = before + count;
+    if (rejected_kinds_.size() < kMaxRejectedKinds) new_kind = rejected_kinds_.insert(kind).second;
+  }
+  std::uint64_t mark = 1;
+  while (mark <= before) mark *= 10;
+  if (after < mark && !new_kind) return;
+  std::cerr << "[" << fullyQualifiedName() << "] rejected input on " << topic << " (" << after
+            << (after == 1 ? " sample" : " samples") << " so far): " << reason << std::endl;
 }
 
 void Node::announceEndpoint(const Gid& gid, bool is_reader) { context_.addEndpoint(namespace_, name_, gid, is_reader); }

@@ -483,6 +483,7 @@ inline void fill(ironflight_msgs::msg::Heartbeat& m, ValueGenerator& g) {
   m.node_name(g.text("controller"));
   m.lifecycle_state_id(lifecycle_msgs::msg::State_Constants::PRIMARY_STATE_ACTIVE);
   m.sequence_number(g.u64());
+  m.rejected_inputs(g.u64());
 }
 inline void fill(ironflight_msgs::msg::TetherState& m, ValueGenerator& g) {
   fill(m.header(), g);

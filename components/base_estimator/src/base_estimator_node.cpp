@@ -13,6 +13,7 @@
 
 #include "ironflight/estimation/base_pose_ukf.hpp"
 #include "ironflight/framework/component_registry.hpp"
+#include "ironflight/framework/input_checks.hpp"
 #include "ironflight/framework/msg_conversions.hpp"
 
 namespace ironflight::base_estimator_node {
@@ -162,6 +163,7 @@ class BasePoseEstimatorNode : public LifecycleNode {
     s.angular_velocity = toEigen(m.angular_velocity());
     s.linear_acceleration = toEigen(m.linear_acceleration());
     std::lock_guard<std::mutex> lock(mutex_);
+    imu_stamps_.check(s.stamp, clock().nowSeconds());  // out of order or far ahead: refused
     if (imu_pending_.size() < 4096) imu_pending_.push_back(s);
   }
   void onCamera(const nav_msgs::msg::Odometry& m) {
@@ -175,6 +177,7 @@ class BasePoseEstimatorNode : public LifecycleNode {
     s.linear_velocity_world = R * toEigen(m.twist().twist().linear());
     s.angular_velocity_world = R * toEigen(m.twist().twist().angular());
     std::lock_guard<std::mutex> lock(mutex_);
+    camera_stamps_.check(s.stamp, clock().nowSeconds());
     if (camera_pending_.size() < 1024) camera_pending_.push_back(s);
   }
 
@@ -245,6 +248,7 @@ class BasePoseEstimatorNode : public LifecycleNode {
   std::chrono::nanoseconds period_{5000000};
   est::BasePoseUkfParameters ukf_params_;
   std::mutex mutex_;
+  StampGate imu_stamps_, camera_stamps_;
   est::BasePoseUkf ukf_;
   std::vector<est::ImuSample> imu_pending_;
   std::vector<est::CameraSample> camera_pending_;

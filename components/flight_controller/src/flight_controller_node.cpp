@@ -29,6 +29,7 @@
 #include "ironflight/flight_control/reference_generator.hpp"
 #include "ironflight/framework/data_path.hpp"
 #include "ironflight/framework/component_registry.hpp"
+#include "ironflight/framework/input_checks.hpp"
 #include "ironflight/framework/msg_conversions.hpp"
 #include "ironflight/jet_model/jet_model.hpp"
 #include "ironflight/qp/qp_io.hpp"
@@ -168,7 +169,14 @@ class FlightControllerNode : public LifecycleNode {
     status_pub_ = createPublisher<msg::ControllerStatusPubSubType>("/controller/status", reliable);
     base_sub_ = createSubscription<nav_msgs::msg::OdometryPubSubType>(
         "/estimation/base", reliable, [this](const nav_msgs::msg::Odometry& m) {
+          const auto& p = m.pose().pose();
+          const auto& v = m.twist().twist();
+          for (double x : {p.position().x(), p.position().y(), p.position().z(), p.orientation().w(),
+                           p.orientation().x(), p.orientation().y(), p.orientation().z(), v.linear().x(),
+                           v.linear().y(), v.linear().z(), v.angular().x(), v.angular().y(), v.angular().z()})
+            requireFinite(x, "base estimate");
           std::lock_guard<std::mutex> lock(mutex_);
+          base_stamps_.check(toSeconds(m.header().stamp()), clock().nowSeconds());
           base_ = m;
         });
     // Only the stamps: the end-to-end latency runs from the IMU sample behind
@@ -176,31 +184,44 @@ class FlightControllerNode : public LifecycleNode {
     imu_sub_ = createSubscription<sensor_msgs::msg::ImuPubSubType>(
         "/imu", QosProfile{}.reliable().keepLast(100), [this](const sensor_msgs::msg::Imu& m) {
           std::lock_guard<std::mutex> lock(mutex_);
+          imu_stamps_gate_.check(toSeconds(m.header().stamp()), clock().nowSeconds());
           imu_stamps_.push_back(toSeconds(m.header().stamp()));
           while (imu_stamps_.size() > kImuStampHistory) imu_stamps_.pop_front();
         });
     thrust_sub_ = createSubscription<msg::ThrustEstimatePubSubType>(
         "/estimation/thrust", reliable, [this](const msg::ThrustEstimate& m) {
+          requireFinite(m.thrust().begin(), m.thrust().end(), "thrust");
+          requireFinite(m.thrust_rate().begin(), m.thrust_rate().end(), "thrust_rate");
           std::lock_guard<std::mutex> lock(mutex_);
+          thrust_stamps_.check(toSeconds(m.header().stamp()), clock().nowSeconds());
           thrust_ = m;
         });
     joints_sub_ = createSubscription<sensor_msgs::msg::JointStatePubSubType>(
         "/joint_states", QosProfile{}.reliable().keepLast(100), [this](const sensor_msgs::msg::JointState& m) {
+          requireSizeAtMost(m.name().size(), kMaxJointStateEntries, "joint names");
+          requireInput(m.position().size() <= m.name().size() && m.velocity().size() <= m.name().size(),
+                       "more positions or velocities than joint names");
+          requireFinite(m.position().begin(), m.position().end(), "joint position");
+          requireFinite(m.velocity().begin(), m.velocity().end(), "joint velocity");
           std::lock_guard<std::mutex> lock(mutex_);
+          joints_stamps_.check(toSeconds(m.header().stamp()), clock().nowSeconds());
           joints_ = m;
         });
     applied_sub_ = createSubscription<msg::JetCommandPubSubType>(
         "/jets/command", reliable, [this](const msg::JetCommand& m) {
+          requireFinite(m.throttle().begin(), m.throttle().end(), "throttle");
           std::lock_guard<std::mutex> lock(mutex_);
           applied_ = m;
         });
     telemetry_sub_ = createSubscription<msg::JetTelemetryPubSubType>(
         "/jets/telemetry", reliable, [this](const msg::JetTelemetry& m) {
+          for (auto st : m.state()) requireEnumAtMost(st, msg::JetTelemetry_Constants::STATE_FAULT, "turbine state");
           std::lock_guard<std::mutex> lock(mutex_);
           telemetry_ = m;
         });
     safety_sub_ = createSubscription<msg::SafetyStatusPubSubType>(
         "/safety/status", reliable, [this](const msg::SafetyStatus& m) {
+          requireEnumAtMost(m.action(), msg::SafetyStatus_Constants::ACTION_JETS_SHUTDOWN, "action");
           std::lock_guard<std::mutex> lock(mutex_);
           namespace A = msg::SafetyStatus_Constants;
           if (m.action() == A::ACTION_HOLD) hold_requested_ = true;
@@ -552,6 +573,8 @@ class FlightControllerNode : public LifecycleNode {
   static constexpr double kNoLatency = std::numeric_limits<double>::quiet_NaN();
   static constexpr std::size_t kImuStampHistory = 64;  // 160 ms at 400 Hz: longer than input_timeout allows
   std::deque<double> imu_stamps_;
+  StampGate base_stamps_, thrust_stamps_, joints_stamps_, imu_stamps_gate_;  // out-of-order and far-future stamps
+  static constexpr std::size_t kMaxJointStateEntries = 256;  // a humanoid's joints, with room
   double command_latency_ = kNoLatency;  // [s] of this cycle's jet command
   std::chrono::steady_clock::time_point cycle_start_wall_{};  // this cycle's start, wall time
   double cycle_start_ = 0.0;                                  // [s] node clock

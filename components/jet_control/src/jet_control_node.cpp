@@ -10,6 +10,7 @@
 
 #include "ironflight/framework/data_path.hpp"
 #include "ironflight/framework/component_registry.hpp"
+#include "ironflight/framework/input_checks.hpp"
 #include "ironflight/framework/msg_conversions.hpp"
 #include "ironflight/jet_control/jet_control.hpp"
 
@@ -62,13 +63,17 @@ class JetControlNode : public LifecycleNode {
     command_pub_ = createPublisher<msg::JetCommandPubSubType>("/jets/command", QosProfile{}.reliable().keepLast(10));
     setpoint_sub_ = createSubscription<msg::JetCommandPubSubType>(
         "/jets/setpoint", QosProfile{}.reliable().keepLast(10), [this](const msg::JetCommand& m) {
+          requireFinite(m.throttle().begin(), m.throttle().end(), "throttle");  // the last good setpoint stays
           std::lock_guard<std::mutex> lock(mutex_);
+          setpoint_stamps_.check(toSeconds(m.header().stamp()), clock().nowSeconds());
           for (std::size_t i = 0; i < 4; ++i) input_.throttle_setpoint[i] = m.throttle()[i];
           input_.setpoint_stamp = toSeconds(m.header().stamp());
         });
     status_sub_ = createSubscription<msg::SafetyStatusPubSubType>(
         "/safety/status", QosProfile{}.reliable().keepLast(10), [this](const msg::SafetyStatus& s) {
+          requireEnumAtMost(s.action(), msg::SafetyStatus_Constants::ACTION_JETS_SHUTDOWN, "action");
           std::lock_guard<std::mutex> lock(mutex_);
+          status_stamps_.check(toSeconds(s.header().stamp()), clock().nowSeconds());
           input_.supervisor.jets_armed = s.armed();
           input_.supervisor.shutdown_requested = s.action() >= msg::SafetyStatus_Constants::ACTION_JETS_SHUTDOWN;
           input_.supervisor_heartbeat = toSeconds(s.header().stamp());
@@ -76,11 +81,13 @@ class JetControlNode : public LifecycleNode {
     heartbeat_sub_ = createSubscription<msg::HeartbeatPubSubType>(
         "/heartbeat", QosProfile::defaults().bestEffort(), [this](const msg::Heartbeat& h) {
           if (h.node_name() != supervisor_) return;
+          requireEnumAtMost(h.lifecycle_state_id(), static_cast<unsigned>(LifecycleStateId::ErrorProcessing), "lifecycle_state_id");
           std::lock_guard<std::mutex> lock(mutex_);
           input_.supervisor.active = h.lifecycle_state_id() == static_cast<std::uint8_t>(LifecycleStateId::Active);
         });
     telemetry_sub_ = createSubscription<msg::JetTelemetryPubSubType>(
         "/jets/telemetry", QosProfile{}.reliable().keepLast(10), [this](const msg::JetTelemetry& t) {
+          for (auto st : t.state()) requireEnumAtMost(st, msg::JetTelemetry_Constants::STATE_FAULT, "turbine state");
           std::lock_guard<std::mutex> lock(mutex_);
           const double now = clock().nowSeconds();
           for (std::size_t i = 0; i < 4; ++i) {
@@ -130,6 +137,7 @@ class JetControlNode : public LifecycleNode {
   std::string supervisor_;
   jc::JetController controller_;
   std::mutex mutex_;
+  StampGate setpoint_stamps_, status_stamps_;  // rejects out-of-order and far-future stamps
   jc::JetControlInput input_;
   std::shared_ptr<Publisher<msg::JetCommandPubSubType>> command_pub_;
   std::shared_ptr<Subscription<msg::JetCommandPubSubType>> setpoint_sub_;

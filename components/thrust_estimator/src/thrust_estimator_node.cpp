@@ -22,6 +22,7 @@
 #include "ironflight/estimation/thrust_ukf.hpp"
 #include "ironflight/framework/data_path.hpp"
 #include "ironflight/framework/component_registry.hpp"
+#include "ironflight/framework/input_checks.hpp"
 #include "ironflight/framework/msg_conversions.hpp"
 #include "ironflight/jet_model/jet_model.hpp"
 #include "ironflight/robot_model/sensor_frame_kinematics.hpp"
@@ -225,6 +226,10 @@ class ThrustEstimatorNode : public LifecycleNode {
     for (std::size_t j = 0; j < jets_.size(); ++j) {
       ft_subs_.push_back(createSubscription<WrenchPST>(
           "/ft/" + jets_[j], reliable, [this, j](const geometry_msgs::msg::WrenchStamped& m) {
+            {
+              std::lock_guard<std::mutex> lock(mutex_);
+              ft_stamps_[j].check(toSeconds(m.header().stamp()), clock().nowSeconds());
+            }
             est::ForceTorqueSample s;
             s.stamp = toSeconds(m.header().stamp());
             s.force = toEigen(m.wrench().force());
@@ -235,7 +240,9 @@ class ThrustEstimatorNode : public LifecycleNode {
     }
     telemetry_sub_ = createSubscription<msg::JetTelemetryPubSubType>(
         "/jets/telemetry", reliable, [this](const msg::JetTelemetry& t) {
+          for (auto st : t.state()) requireEnumAtMost(st, msg::JetTelemetry_Constants::STATE_FAULT, "turbine state");
           std::lock_guard<std::mutex> lock(mutex_);
+          telemetry_stamps_.check(toSeconds(t.header().stamp()), clock().nowSeconds());
           const double stamp = toSeconds(t.header().stamp());
           namespace T = msg::JetTelemetry_Constants;
           std::array<bool, 4> lit{};
@@ -251,12 +258,18 @@ class ThrustEstimatorNode : public LifecycleNode {
         "/jets/command", reliable, [this](const msg::JetCommand& c) {
           std::array<double, 4> throttle{};
           for (std::size_t j = 0; j < 4; ++j) throttle[j] = c.throttle()[j];
+          requireFinite(throttle.begin(), throttle.end(), "throttle");
           std::lock_guard<std::mutex> lock(mutex_);
+          command_stamps_.check(toSeconds(c.header().stamp()), clock().nowSeconds());
           commands_.add(toNanoseconds(c.header().stamp()), throttle);
         });
     joints_sub_ = createSubscription<sensor_msgs::msg::JointStatePubSubType>(
         "/joint_states", QosProfile{}.reliable().keepLast(100), [this](const sensor_msgs::msg::JointState& m) {
+          requireSizeAtMost(m.name().size(), kMaxJointStateEntries, "joint names");
+          requireInput(m.position().size() <= m.name().size() && m.velocity().size() <= m.name().size(),
+                       "more positions or velocities than joint names");
           std::lock_guard<std::mutex> lock(mutex_);
+          joints_stamps_.check(toSeconds(m.header().stamp()), clock().nowSeconds());
           joint_states_.add(toNanoseconds(m.header().stamp()),
                             JointPositions{toSeconds(m.header().stamp()), m.name(), m.position(), m.velocity()});
         });
@@ -270,6 +283,7 @@ class ThrustEstimatorNode : public LifecycleNode {
             const Eigen::Vector3d a = q.normalized() * toEigen(m.linear_acceleration()) + ukf_params_.gravity_world;
             if (!a.allFinite() || std::abs(q.norm() - 1.0) > 0.1) return;  // the base estimator reports bad IMU data
             std::lock_guard<std::mutex> lock(mutex_);
+            imu_stamps_.check(toSeconds(m.header().stamp()), clock().nowSeconds());
             imu_accelerations_.add(toNanoseconds(m.header().stamp()), a);
           });
     }
@@ -278,6 +292,7 @@ class ThrustEstimatorNode : public LifecycleNode {
           const Eigen::Quaterniond q = toEigen(o.pose().pose().orientation());
           if (!std::isfinite(q.norm()) || q.norm() < 0.5) return;
           std::lock_guard<std::mutex> lock(mutex_);
+          base_stamps_.check(toSeconds(o.header().stamp()), clock().nowSeconds());
           base_orientations_.add(toNanoseconds(o.header().stamp()), q.normalized());
         });
     timer_ = createTimer(period_, [this] { step(); });
@@ -429,6 +444,10 @@ class ThrustEstimatorNode : public LifecycleNode {
   static constexpr std::int64_t kImuMatchWindowNs = 3000000;  // the IMU runs at 400 Hz
   bool have_joint_states_ = false;
   std::mutex mutex_;
+  // Out-of-order and far-future stamps are refused (the histories are in stamp order).
+  std::array<StampGate, est::kJetCount> ft_stamps_;
+  StampGate telemetry_stamps_, command_stamps_, joints_stamps_, imu_stamps_, base_stamps_;
+  static constexpr std::size_t kMaxJointStateEntries = 256;
   est::ThrustUkf ukf_;
   std::array<std::optional<est::ForceTorqueSample>, 4> ft_;
   std::array<std::optional<est::RpmSample>, 4> rpm_;

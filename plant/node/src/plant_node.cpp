@@ -26,6 +26,7 @@
 
 #include "ironflight/framework/data_path.hpp"
 #include "ironflight/framework/component_registry.hpp"
+#include "ironflight/framework/input_checks.hpp"
 #include "ironflight/framework/lockstep.hpp"
 #include "ironflight/framework/msg_conversions.hpp"
 #include "ironflight/plant/plant.hpp"
@@ -384,6 +385,10 @@ void PlantNode::Impl::createEntities(const NodeOptions& options) {
       node, lockstep ? participants : std::vector<std::string>{}, lockstep_options);
   jet_command_sub = node.createSubscription<JetCommandPST>(
       "/jets/command", commandQos(), [this](const ironflight_msgs::msg::JetCommand& m) {
+        // As an ECU would: a command it cannot read changes nothing (its command-loss failsafe times it).
+        requireFinite(m.throttle().begin(), m.throttle().end(), "throttle");
+        for (auto c : m.turbine_command())
+          requireEnumAtMost(c, ironflight_msgs::msg::JetCommand_Constants::TURBINE_STOP, "turbine_command");
         std::lock_guard<std::mutex> lock(inputs_mutex);
         std::array<double, kMsgJets> th{};
         for (std::size_t i = 0; i < kMsgJets; ++i) th[i] = m.throttle()[i];
@@ -394,6 +399,9 @@ void PlantNode::Impl::createEntities(const NodeOptions& options) {
       });
   joint_reference_sub = node.createSubscription<JointStatePST>(
       "/joint_references", commandQos(), [this](const sensor_msgs::msg::JointState& m) {
+        requireSizeAtMost(m.name().size(), 256, "joint names");
+        requireInput(m.position().size() == m.name().size(), "joint references: positions and names differ in number");
+        requireFinite(m.position().begin(), m.position().end(), "joint reference");
         std::lock_guard<std::mutex> lock(inputs_mutex);
         inputs.joint_references = std::make_pair(m.name(), m.position());
       });

@@ -22,6 +22,7 @@
 
 #include "ironflight/framework/data_path.hpp"
 #include "ironflight/framework/component_registry.hpp"
+#include "ironflight/framework/input_checks.hpp"
 #include "ironflight/framework/msg_conversions.hpp"
 #include "ironflight/framework/names.hpp"
 #include "ironflight/jet_model/jet_model.hpp"
@@ -175,6 +176,7 @@ class SafetySupervisorNode : public LifecycleNode {
     imu_sub_ = createSubscription<sensor_msgs::msg::ImuPubSubType>(
         "/imu", reliable, [this](const sensor_msgs::msg::Imu& m) {
           std::lock_guard<std::mutex> lock(mutex_);
+          checkStamp(imu_stamps_, m.header().stamp());
           snapshot_.setImu(toEigen(m.orientation()), toEigen(m.angular_velocity()), toSeconds(m.header().stamp()));
         });
     estimate_sub_ = createSubscription<nav_msgs::msg::OdometryPubSubType>(
@@ -183,11 +185,13 @@ class SafetySupervisorNode : public LifecycleNode {
           // ROS convention: the twist is in child_frame_id (the base); the rules want world.
           const Eigen::Vector3d v_world = q * toEigen(m.twist().twist().linear());
           std::lock_guard<std::mutex> lock(mutex_);
+          checkStamp(estimate_stamps_, m.header().stamp());
           snapshot_.setEstimate(toEigen(m.pose().pose().position()), q, v_world, snapshot_.estimate.healthy,
                                 toSeconds(m.header().stamp()));
         });
     health_sub_ = createSubscription<msg::EstimatorHealthPubSubType>(
         "/estimation/base/health", reliable, [this](const msg::EstimatorHealth& m) {
+          requireEnumAtMost(m.status(), msg::EstimatorHealth_Constants::STATUS_FAILED, "estimator status");
           std::lock_guard<std::mutex> lock(mutex_);
           // DEGRADED counts as healthy for estimator_degraded_timeout only (the rules time it).
           snapshot_.setEstimatorHealth(isHealthy(m.status()),
@@ -195,7 +199,9 @@ class SafetySupervisorNode : public LifecycleNode {
         });
     telemetry_sub_ = createSubscription<msg::JetTelemetryPubSubType>(
         "/jets/telemetry", reliable, [this](const msg::JetTelemetry& m) {
+          for (auto st : m.state()) requireEnumAtMost(st, msg::JetTelemetry_Constants::STATE_FAULT, "turbine state");
           std::lock_guard<std::mutex> lock(mutex_);
+          checkStamp(telemetry_stamps_, m.header().stamp());
           const double t = toSeconds(m.header().stamp());
           for (std::size_t i = 0; i < safety::kJetCount; ++i)
             snapshot_.setJetTelemetry(i, m.throttle()[i], m.rpm()[i] / 1000.0, fromTelemetryState(m.state()[i]), t);
@@ -203,7 +209,10 @@ class SafetySupervisorNode : public LifecycleNode {
     // Jet control's own command: a lit turbine it stops without our shutdown is its fault verdict.
     jet_command_sub_ = createSubscription<msg::JetCommandPubSubType>(
         "/jets/command", reliable, [this](const msg::JetCommand& m) {
+          for (auto c : m.turbine_command())
+            requireEnumAtMost(c, msg::JetCommand_Constants::TURBINE_STOP, "turbine_command");
           std::lock_guard<std::mutex> lock(mutex_);
+          checkStamp(jet_command_stamps_, m.header().stamp());
           const double t = toSeconds(m.header().stamp());
           for (std::size_t i = 0; i < safety::kJetCount; ++i)
             snapshot_.setJetCommand(i, m.turbine_command()[i] == msg::JetCommand_Constants::TURBINE_STOP, t);
@@ -211,6 +220,7 @@ class SafetySupervisorNode : public LifecycleNode {
     thrust_sub_ = createSubscription<msg::ThrustEstimatePubSubType>(
         "/estimation/thrust", reliable, [this](const msg::ThrustEstimate& m) {
           std::lock_guard<std::mutex> lock(mutex_);
+          checkStamp(thrust_stamps_, m.header().stamp());
           const double t = toSeconds(m.header().stamp());
           for (std::size_t i = 0; i < safety::kJetCount; ++i)
             snapshot_.setThrustEstimate(i, m.thrust()[i], m.thrust_variance()[i], m.efficiency()[i], t);
@@ -218,17 +228,20 @@ class SafetySupervisorNode : public LifecycleNode {
     reference_sub_ = createSubscription<msg::FlightReferencePubSubType>(
         "/flight/reference", reliable, [this](const msg::FlightReference& m) {
           std::lock_guard<std::mutex> lock(mutex_);
+          checkStamp(reference_stamps_, m.header().stamp());
           snapshot_.setReference(toEigen(m.com_position()), toEigen(m.base_orientation()),
                                  toSeconds(m.header().stamp()));
         });
     controller_sub_ = createSubscription<msg::ControllerStatusPubSubType>(
         "/controller/status", reliable, [this](const msg::ControllerStatus& m) {
           std::lock_guard<std::mutex> lock(mutex_);
+          checkStamp(controller_stamps_, m.header().stamp());
           snapshot_.setControllerTiming(m.deadline_miss_ratio(), toSeconds(m.header().stamp()));
         });
     tether_sub_ = createSubscription<msg::TetherStatePubSubType>(
         "/tether", reliable, [this](const msg::TetherState& m) {
           std::lock_guard<std::mutex> lock(mutex_);
+          checkStamp(tether_stamps_, m.header().stamp());
           snapshot_.setRopeTension(m.tension(), toSeconds(m.header().stamp()));
         });
     // Heartbeats are wall-clock messages: their age is measured on arrival, on
@@ -237,11 +250,23 @@ class SafetySupervisorNode : public LifecycleNode {
         "/heartbeat", QosProfile::defaults().bestEffort(), [this](const msg::Heartbeat& h) {
           std::lock_guard<std::mutex> lock(mutex_);
           if (!critical_.count(h.node_name())) return;
+          requireEnumAtMost(h.lifecycle_state_id(), static_cast<unsigned>(LifecycleStateId::ErrorProcessing),
+                            "lifecycle_state_id");
           snapshot_.setNodeState(h.node_name(), static_cast<safety::NodeLifecycleState>(h.lifecycle_state_id()));
           snapshot_.setNodeHeartbeat(h.node_name(), clock().nowSeconds());
         });
     command_sub_ = createSubscription<msg::SafetyCommandPubSubType>(
-        "/safety/command", reliable, [this](const msg::SafetyCommand& c) { onCommand(c); });
+        "/safety/command", reliable, [this](const msg::SafetyCommand& c) {
+          onCommand(c);  // an unknown command is answered there ("rejected: unknown") and counted here
+          requireInput(c.command() >= msg::SafetyCommand_Constants::ARM && c.command() <= msg::SafetyCommand_Constants::RESET,
+                       "unknown safety command");
+        });
+  }
+
+  // Out-of-order or far-future stamps are refused: a future stamp would keep
+  // an input fresh for the staleness rules for ever.
+  void checkStamp(StampGate& gate, const builtin_interfaces::msg::Time& stamp) {
+    gate.check(toSeconds(stamp), clock().nowSeconds());
   }
 
   void onCommand(const msg::SafetyCommand& c) {
@@ -341,6 +366,8 @@ class SafetySupervisorNode : public LifecycleNode {
   void log(const std::string& text) const { std::cout << "[" << fullyQualifiedName() << "] " << text << std::endl; }
 
   std::mutex mutex_;
+  StampGate imu_stamps_, estimate_stamps_, telemetry_stamps_, jet_command_stamps_, thrust_stamps_, reference_stamps_,
+      controller_stamps_, tether_stamps_;
   safety::SafetyMonitor monitor_;
   safety::SafetySnapshot snapshot_;
   std::set<std::string> critical_;

@@ -19,6 +19,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <optional>
 #include <string>
 #include <vector>
@@ -85,8 +86,12 @@ class SubscriptionBase : public Executable {
   const std::string& topicName() const { return topic_; }
   Gid gid() const { return gid_; }
   int matchedPublishers() const;
-  // Samples that failed to deserialize or were otherwise lost (for health).
+  // Samples lost by DDS or dropped while held (for health).
   std::uint64_t lostSamples() const;
+  // Samples refused: malformed CDR (failed to deserialize) or rejected by the
+  // callback (it threw, e.g. InputRejected from input_checks.hpp).
+  std::uint64_t malformedSamples() const { return malformed_.load(); }
+  std::uint64_t rejectedSamples() const { return rejected_.load(); }
   // Attaches the listener once the object is owned by a shared_ptr.
   void start(const std::shared_ptr<Executable>& self, CallbackThread where = CallbackThread::Executor);
 
@@ -111,6 +116,19 @@ class SubscriptionBase : public Executable {
   // them on in a different order each run. Before the first /clock: always.
   bool mayTakeNow() const;
   void countHeldDropped() { ++held_dropped_; }
+  // Runs the callback on one sample; an exception rejects the sample (counted
+  // and logged via the node) instead of reaching the executor.
+  template <class F>
+  void deliver(F&& callback) {
+    try {
+      callback();
+    } catch (const std::exception& e) {
+      reject(e.what());
+    } catch (...) {
+      reject("unknown exception");
+    }
+  }
+  void reject(const std::string& reason);
   static constexpr std::size_t kMaxHeldSamples = 10000;
   // Records a sample handed to the callback when IRONFLIGHT_LOCKSTEP_TRACE is set.
   void traceDelivery(void* sample, std::int64_t tag) const;
@@ -124,6 +142,8 @@ class SubscriptionBase : public Executable {
   Gid gid_{};
   bool runs_while_stalled_ = false;  // the lockstep /clock (Node::setStalled)
   std::atomic<std::uint64_t> held_dropped_{0};
+  std::atomic<std::uint64_t> malformed_{0};
+  std::atomic<std::uint64_t> rejected_{0};
 };
 
 // ---- typed endpoints -------------------------------------------------------
@@ -445,6 +465,13 @@ class Node {
   // window; setStalled() is overridden at the next tick while one is set.
   void stallDuring(std::int64_t from_ns, std::int64_t until_ns = std::numeric_limits<std::int64_t>::max());
 
+  // Inputs refused by this node's subscriptions (malformed CDR, rejected by
+  // a callback), since the node was created; reported in lifecycle heartbeats.
+  std::uint64_t rejectedInputs() const { return rejected_inputs_.load(); }
+  // Counts `count` refused samples on `topic`; logs the first of each kind of
+  // refusal on the topic and each time the topic's count reaches a power of ten.
+  void noteRejectedInput(const std::string& topic, const std::string& reason, std::uint64_t count = 1);
+
   // Entity bookkeeping for the graph (called by endpoints).
   void announceEndpoint(const Gid& gid, bool is_reader);
   void withdrawEndpoint(const Gid& gid, bool is_reader);
@@ -478,6 +505,11 @@ class Node {
   std::atomic<int> work_in_flight_{0};
   std::mutex lockstep_callback_mutex_;
   std::shared_ptr<std::atomic<bool>> stalled_ = std::make_shared<std::atomic<bool>>(false);
+  std::atomic<std::uint64_t> rejected_inputs_{0};
+  std::mutex rejected_mutex_;
+  std::map<std::string, std::uint64_t> rejected_by_topic_;
+  std::set<std::string> rejected_kinds_;  // topic + reason without numbers: logged once each
+  static constexpr std::size_t kMaxRejectedKinds = 256;
   std::atomic<std::int64_t> stall_from_{-1}, stall_until_{-1};  // stallDuring window, -1: none
   std::atomic<std::uint64_t> tick_index_{0};
 };

@@ -17,7 +17,7 @@ bool Subscription<PubSubT>::execute() {
     const std::int64_t tag = held_.front().first;
     held_.pop_front();
     traceDelivery(&m, tag);
-    callback_(m);
+    deliver([&] { callback_(m); });
     any = true;
   }
   Message m;
@@ -27,7 +27,7 @@ bool Subscription<PubSubT>::execute() {
     const std::int64_t tag = lockstepTag(info);
     if (held_.empty() && deliverable(tag)) {
       traceDelivery(&m, tag);
-      callback_(m);
+      deliver([&] { callback_(m); });
       any = true;
       continue;
     }
