@@ -27,6 +27,20 @@ LifecycleManager::LifecycleManager(Node& node, std::chrono::milliseconds timeout
         std::lock_guard<std::mutex> lock(heartbeat_mutex_);
         last_heartbeat_[h.node_name()] = std::chrono::steady_clock::now();
       });
+  // The operator's heartbeat, as lifecycle nodes beat: on the wall clock every
+  // 100 ms, so the robot's supervisor knows the control room is there.
+  operator_heartbeat_pub_ = node_.createPublisher<ironflight_msgs::msg::HeartbeatPubSubType>(
+      "/heartbeat", QosProfile::defaults().bestEffort());
+  operator_heartbeat_timer_ = node_.createWallTimer(std::chrono::milliseconds(100), [this] {
+    ironflight_msgs::msg::Heartbeat h;
+    const std::int64_t now = node_.clock().nowNs();
+    h.header().stamp().sec(static_cast<std::int32_t>(now / 1000000000));
+    h.header().stamp().nanosec(static_cast<std::uint32_t>(now % 1000000000));
+    h.node_name(node_.fullyQualifiedName());
+    h.lifecycle_state_id(0);  // not a lifecycle node: PRIMARY_STATE_UNKNOWN
+    h.sequence_number(++operator_heartbeat_sequence_);
+    operator_heartbeat_pub_->publish(h);
+  });
 }
 
 LifecycleManager::~LifecycleManager() = default;

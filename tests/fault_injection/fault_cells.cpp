@@ -35,6 +35,12 @@ FaultSpec componentFault(const std::string& node, const std::string& kind) {
   return f;
 }
 
+FaultSpec operatorLost() {
+  FaultSpec f;
+  f.type = FaultType::operator_lost;
+  return f;
+}
+
 struct Cell {
   std::string id, fault;
   FaultSpec spec;
@@ -124,6 +130,9 @@ std::vector<Cell> cells() {
       // Base estimator gone: its estimate goes stale (0.1 s) before its heartbeat (0.5 s).
       {"estimator_crash", "estimator crash (base)", nodeFault(FaultType::crash, "base_estimator"),
        {"estimator_stale", "node_heartbeat[/base_estimator]"}, 0.2, EndState::jets_off, 3.0},
+      // The control room gone (the operator's heartbeat stops): the onboard supervisor lands
+      // alone 2 s after the last beat (operator_heartbeat; beats every 100 ms).
+      {"operator_lost", "operator heartbeat lost", operatorLost(), {"operator_heartbeat"}, 2.2, EndState::safe, 3.5},
       // No supervisor: jet control's dead-man (heartbeat_timeout 0.5 s, 10 Hz cycle).
       {"supervisor_crash", "supervisor crash", nodeFault(FaultType::crash, "safety_supervisor"), {"dead_man"}, 0.7,
        EndState::jets_off, 3.0},

@@ -5,6 +5,7 @@
 #include <geometry_msgs/msg/PoseStampedPubSubTypes.h>
 #include <ironflight_msgs/msg/FaultInjectionPubSubTypes.h>
 #include <ironflight_msgs/msg/FlightReferencePubSubTypes.h>
+#include <ironflight_msgs/msg/HeartbeatPubSubTypes.h>
 #include <ironflight_msgs/msg/JetCommandPubSubTypes.h>
 #include <ironflight_msgs/msg/JetTelemetryPubSubTypes.h>
 #include <ironflight_msgs/msg/SafetyEventPubSubTypes.h>
@@ -28,6 +29,7 @@
 #include <functional>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <sstream>
@@ -250,10 +252,23 @@ struct Component {
   }
 };
 
-// The lockstep participant that runs node faults at their tick.
+// The lockstep participant that runs node faults at their tick, and beats for
+// the operator as the launcher's lifecycle manager does (every 100 ms,
+// simulated here, so the cells repeat) until operator_until_ns.
 struct RigNode {
   explicit RigNode(Context& ctx) : node(ctx, "fault_rig", options()) {
+    operator_heartbeat = node.createPublisher<ironflight_msgs::msg::HeartbeatPubSubType>(
+        "/heartbeat", QosProfile::defaults().bestEffort());
     timer = node.createTimer(std::chrono::milliseconds(1), [this] {
+      const std::int64_t now = node.clock().nowNs();
+      if (now >= next_beat_ns && now < operator_until_ns.load()) {
+        next_beat_ns = now + 100000000;
+        ironflight_msgs::msg::Heartbeat h;
+        h.header().stamp(toTimeMsg(now));
+        h.node_name(safety::SafetyParameters{}.operator_nodes.front());
+        h.sequence_number(++beats);
+        operator_heartbeat->publish(h);
+      }
       std::function<void()> action;
       {
         std::lock_guard<std::mutex> lock(mutex);
@@ -277,6 +292,10 @@ struct RigNode {
     pending = std::move(a);
   }
   Node node;
+  std::shared_ptr<Publisher<ironflight_msgs::msg::HeartbeatPubSubType>> operator_heartbeat;
+  std::int64_t next_beat_ns = 0;
+  std::uint64_t beats = 0;
+  std::atomic<std::int64_t> operator_until_ns{std::numeric_limits<std::int64_t>::max()};
   std::shared_ptr<Timer> timer;
   std::mutex mutex;
   std::int64_t at_ns = 0;
@@ -312,6 +331,7 @@ std::string describe(const FaultSpec& f) {
     case FaultType::crash: o << f.node << " destroyed"; break;
     case FaultType::deactivate: o << f.node << " deactivated"; break;
     case FaultType::component: o << f.node << ":" << f.kind; break;
+    case FaultType::operator_lost: o << "operator heartbeat lost"; break;
     case FaultType::nominal: o << "no fault"; break;
     case FaultType::none: o << "not expressible: " << f.why_not; break;
   }
@@ -389,7 +409,7 @@ Result runScenario(const Scenario& s, const RigOptions& options) {
     r.failures.push_back("launch config has no lifecycle.sequence (mission-runner configs are not supported)");
     return r;
   }
-  if (s.spec.type != FaultType::plant && s.spec.type != FaultType::nominal) {
+  if (s.spec.type != FaultType::plant && s.spec.type != FaultType::nominal && s.spec.type != FaultType::operator_lost) {
     bool found = false;
     for (const auto& cc : config.components) found = found || cc.name == s.spec.node;
     if (!found) {
@@ -557,6 +577,9 @@ Result runScenario(const Scenario& s, const RigOptions& options) {
         observer.component_fault->publish(f);
         log << "published /faults/inject for /" << s.spec.node << " (" << s.spec.kind << ") at t=" << fixed(simNow(), 3)
             << "; ";
+      } else if (s.spec.type == FaultType::operator_lost) {
+        rig.operator_until_ns = fault_ns;  // the last beat is the one before the fault
+        log << "operator heartbeat stops at t=" << fixed(fault_time, 3) << "; ";
       } else if (s.spec.type != FaultType::nominal) {
         Component* victim = find(s.spec.node);
         if (s.spec.type == FaultType::stall) {

@@ -11,6 +11,9 @@
 //                    deactivate = its lifecycle transition) run inside that
 //                    timer at the fault's tick, so the plant waits for them
 //                    and they happen between two ticks, not at a wall time;
+//                    it also beats for the operator on /heartbeat every
+//                    100 ms (as the launcher's lifecycle manager does) until
+//                    the operator_lost fault stops it;
 //   /fault_observer  listens only: /flight/reference (phases), /safety/status,
 //                    /safety/events, /jets/telemetry, /jets/command,
 //                    /ground_truth/base, /tether.
@@ -47,6 +50,7 @@ enum class FaultType {
   crash,       // `node` destroyed in-process at the fault tick (its executor stopped first)
   deactivate,  // lifecycle transition "deactivate" of `node` at the fault tick
   component,   // a fault request on /faults/inject for the component `node` (target "/<node>"): `kind`
+  operator_lost,  // the operator's heartbeat (the rig beats as the launcher's lifecycle manager) stops
   nominal,     // no fault: the nominal flight, nothing may fire (false alarms)
   none,        // not expressible by the plant or the stack: the cell is reported, not run
 };

@@ -11,6 +11,7 @@ thrust_settle_time: 2.5
 thrust_efficiency_min_thrust: 40.0   # [N] thrust_efficiency_loss looks only at jets delivering this much
 estimator_degraded_timeout: 1.0   # [s] DEGRADED (no position aiding) longer than this -> estimator_unhealthy
 critical_nodes: [base_estimator, thrust_estimator, flight_controller, jet_control]
+operator_nodes: [/_lifecycle_manager]   # the launcher's lifecycle manager beats for the operator
 log_capacity: 10000
 rules:
   emergency_stop:            {enabled: true, debounce: 0.0, action: jets_shutdown}
@@ -35,3 +36,5 @@ rules:
   node_heartbeat:            {enabled: true, threshold: 0.5, clear_threshold: 0.25, debounce: 0.0, action: jets_shutdown}
   # The flight controller late on a fifth of its cycles for a second (wall-clock mode; never in lockstep).
   controller_deadline:       {enabled: true, threshold: 0.2, clear_threshold: 0.1, debounce: 1.0, action: land}
+  # The operator's link lost for 2 s (watched once heard): land, the onboard supervisor decides alone.
+  operator_heartbeat:        {enabled: true, threshold: 2.0, clear_threshold: 1.0, debounce: 0.0, action: land}

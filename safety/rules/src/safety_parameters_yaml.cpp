@@ -85,7 +85,7 @@ SafetyParameters safetyParametersFromYaml(const YAML::Node& root, const std::str
   if (!root || root.IsNull()) return p;
   r.onlyKeys(root, "", {"crane_axis_xy", "imu_to_base", "imu_disagreement_tilt_only", "thrust_mismatch_sigma",
                         "thrust_settle_time", "thrust_efficiency_min_thrust", "estimator_degraded_timeout",
-                        "critical_nodes", "log_capacity",
+                        "critical_nodes", "operator_nodes", "log_capacity",
                         "rules"});
   if (root["crane_axis_xy"]) {
     const auto v = r.numbers(root, "crane_axis_xy", 2);
@@ -104,6 +104,7 @@ SafetyParameters safetyParametersFromYaml(const YAML::Node& root, const std::str
   r.read(root, "estimator_degraded_timeout", "estimator_degraded_timeout", p.estimator_degraded_timeout,
          "a number [s]");
   r.read(root, "critical_nodes", "critical_nodes", p.critical_nodes, "a list of node names");
+  r.read(root, "operator_nodes", "operator_nodes", p.operator_nodes, "a list of node names");
   r.read(root, "log_capacity", "log_capacity", p.log_capacity, "a positive integer");
   if (const YAML::Node rules = root["rules"]) {
     r.onlyKeys(rules, "rules",
@@ -111,7 +112,7 @@ SafetyParameters safetyParametersFromYaml(const YAML::Node& root, const std::str
                 "altitude_ceiling", "crane_distance", "rope_tension", "estimator_stale",
                 "estimator_unhealthy", "imu_estimate_disagreement", "thrust_mismatch", "thrust_efficiency_loss", "jet_fault",
                 "node_inactive",
-                "node_heartbeat", "controller_deadline", "non_finite_input", "emergency_stop"});
+                "node_heartbeat", "controller_deadline", "operator_heartbeat", "non_finite_input", "emergency_stop"});
     r.readRule(rules, "orientation_error_warn", p.orientation_error_warn);
     r.readRule(rules, "orientation_error", p.orientation_error);
     r.readRule(rules, "orientation_error_growing", p.orientation_error_growing);
@@ -128,6 +129,7 @@ SafetyParameters safetyParametersFromYaml(const YAML::Node& root, const std::str
     r.readRule(rules, "node_inactive", p.node_inactive);
     r.readRule(rules, "node_heartbeat", p.node_heartbeat);
     r.readRule(rules, "controller_deadline", p.controller_deadline);
+    r.readRule(rules, "operator_heartbeat", p.operator_heartbeat);
     r.readRule(rules, "non_finite_input", p.non_finite_input);
     r.readRule(rules, "emergency_stop", p.emergency_stop);
   }

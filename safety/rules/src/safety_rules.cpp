@@ -80,6 +80,7 @@ void SafetySnapshot::setRopeTension(double tension, double stamp) {
 }
 void SafetySnapshot::setNodeState(const std::string& name, NodeLifecycleState state) { nodes[name].state = state; }
 void SafetySnapshot::setNodeHeartbeat(const std::string& name, double stamp) { nodes[name].last_heartbeat = stamp; }
+void SafetySnapshot::setOperatorHeartbeat(double stamp) { operator_heartbeat = stamp; }
 void SafetySnapshot::setControllerTiming(double deadline_miss_ratio, double stamp) {
   controller.deadline_miss_ratio = deadline_miss_ratio;
   controller.stamp = stamp;
@@ -192,6 +193,10 @@ void validate(const SafetyParameters& p, bool check_jet_model) {
   validateRule(p.node_inactive, "node_inactive");
   validateRule(p.node_heartbeat, "node_heartbeat");
   if (p.node_heartbeat.threshold <= 0.0) fail("node_heartbeat.threshold", "must be > 0 s");
+  validateRule(p.operator_heartbeat, "operator_heartbeat");
+  if (p.operator_heartbeat.threshold <= 0.0) fail("operator_heartbeat.threshold", "must be > 0 s");
+  for (std::size_t i = 0; i < p.operator_nodes.size(); ++i)
+    if (p.operator_nodes[i].empty()) fail("operator_nodes[" + std::to_string(i) + "]", "is empty");
   validateRule(p.controller_deadline, "controller_deadline");
   if (p.controller_deadline.threshold <= 0.0 || p.controller_deadline.threshold > 1.0)
     fail("controller_deadline.threshold", "must be a ratio in (0, 1]");
@@ -241,6 +246,7 @@ void SafetyMonitor::initialize(const SafetyParameters& parameters) {
   for (const auto& n : p_.critical_nodes) addRule("node_inactive[" + n + "]", p_.node_inactive);
   for (const auto& n : p_.critical_nodes) addRule("node_heartbeat[" + n + "]", p_.node_heartbeat);
   addRule("controller_deadline", p_.controller_deadline);
+  addRule("operator_heartbeat", p_.operator_heartbeat);
   condition_since_.assign(rules_.size(), 0.0);
   for (auto& w : command_window_) w.clear();
   degraded_since_ = kNever;
@@ -415,6 +421,7 @@ const SafetyDecision& SafetyMonitor::evaluate(const SafetySnapshot& s, double no
   const bool rope_ok = usable(mark, s.rope_tension_stamp);
   for (const auto& [name, node] : s.nodes) fc.received(node.last_heartbeat, "nodes[" + name + "].last_heartbeat");
   fc.received(s.emergency_stop_stamp, "emergency_stop_stamp");
+  fc.received(s.operator_heartbeat, "operator_heartbeat");
   mark = fc.bad.size();
   if (fc.received(s.controller.stamp, "controller.stamp"))
     fc.check(s.controller.deadline_miss_ratio, "controller.deadline_miss_ratio");
@@ -555,6 +562,8 @@ const SafetyDecision& SafetyMonitor::evaluate(const SafetySnapshot& s, double no
   next(value(controller_ok, s.controller.deadline_miss_ratio,
              "flight controller late on " + std::to_string(100.0 * s.controller.deadline_miss_ratio) +
                  " % of its cycles over the last second"));
+  next(value(s.operator_heartbeat != kNever, since(s.operator_heartbeat),
+             "no operator heartbeat (the link to the control room)"));
   return decision_;
 }
 

@@ -76,6 +76,7 @@ struct Scene {
     }
     s.setEmergencyStop(false, now);
     s.setControllerTiming(0.0, now);
+    s.setOperatorHeartbeat(now);
     if (tweak) tweak(s, now);
   }
   Action tick() {
@@ -290,6 +291,27 @@ TEST(SafetyRules, ControllerLateOnAThirdOfItsCyclesLandsAfterASecond) {
   garbage.tweak = [](SafetySnapshot& s, double now) { s.setControllerTiming(std::nan(""), now); };
   EXPECT_EQ(garbage.run(0.1), garbage.p.non_finite_input.action);
   EXPECT_EQ(garbage.monitor.decision().rule, "non_finite_input");
+}
+
+TEST(SafetyRules, OperatorHeartbeat) {
+  checkThresholdRule(&SafetyParameters::operator_heartbeat, "operator_heartbeat",
+                     [](SafetySnapshot& s, double now, double age) { s.setOperatorHeartbeat(now - age); });
+}
+
+// No operator ever heard (a test rig, a robot flown without a control room):
+// nothing to lose. Heard, then silent: land 2 s after the last heartbeat.
+TEST(SafetyRules, TheOperatorLinkIsWatchedOnceItWasHeard) {
+  Scene never;
+  never.tweak = [](SafetySnapshot& s, double) { s.operator_heartbeat = kNever; };
+  EXPECT_EQ(never.run(10.0), Action::none);
+  EXPECT_FALSE(never.monitor.rule("operator_heartbeat")->available);
+  Scene lost;
+  lost.run(1.0);
+  const double last = lost.now;
+  lost.tweak = [last](SafetySnapshot& s, double) { s.setOperatorHeartbeat(last); };
+  EXPECT_EQ(lost.run(1.95), Action::none);
+  EXPECT_EQ(lost.run(0.1), Action::land);
+  EXPECT_EQ(lost.monitor.decision().rule, "operator_heartbeat");
 }
 
 TEST(SafetyRules, ImuYawDriftIsNotADisagreementInTiltMode) {
@@ -915,6 +937,8 @@ TEST(SafetyParameters, DefaultsFileMatchesTheCompiledDefaults) {
   EXPECT_TRUE(sameEvent(file.node_inactive, d.node_inactive));
   EXPECT_TRUE(same(file.node_heartbeat, d.node_heartbeat));
   EXPECT_TRUE(same(file.controller_deadline, d.controller_deadline));
+  EXPECT_TRUE(same(file.operator_heartbeat, d.operator_heartbeat));
+  EXPECT_EQ(file.operator_nodes, d.operator_nodes);
 }
 
 // The orientation error staged as the hazard grows: a steadily diverging

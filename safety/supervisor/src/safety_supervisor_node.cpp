@@ -119,6 +119,9 @@ class SafetySupervisorNode : public LifecycleNode {
       snapshot_ = safety::SafetySnapshot{};
       critical_.clear();
       critical_.insert(p.critical_nodes.begin(), p.critical_nodes.end());
+      operators_.clear();
+      for (const auto& n : p.operator_nodes)
+        operators_.insert(!n.empty() && n[0] == '/' ? n : fullyQualifiedNodeName(nameSpace(), n));
       monitor_ran_ = false;
       reset_pending_ = false;
       arm_requested_ = false;
@@ -249,6 +252,10 @@ class SafetySupervisorNode : public LifecycleNode {
     heartbeat_sub_ = createSubscription<msg::HeartbeatPubSubType>(
         "/heartbeat", QosProfile::defaults().bestEffort(), [this](const msg::Heartbeat& h) {
           std::lock_guard<std::mutex> lock(mutex_);
+          if (operators_.count(h.node_name())) {
+            snapshot_.setOperatorHeartbeat(clock().nowSeconds());
+            return;
+          }
           if (!critical_.count(h.node_name())) return;
           requireEnumAtMost(h.lifecycle_state_id(), static_cast<unsigned>(LifecycleStateId::ErrorProcessing),
                             "lifecycle_state_id");
@@ -371,6 +378,7 @@ class SafetySupervisorNode : public LifecycleNode {
   safety::SafetyMonitor monitor_;
   safety::SafetySnapshot snapshot_;
   std::set<std::string> critical_;
+  std::set<std::string> operators_;  // operator_nodes, fully qualified
   bool monitor_ran_ = false;    // evaluated since configure: an activation then is a reset
   bool reset_pending_ = false;  // reset at activation, not evaluated since
   bool auto_arm_ = false;

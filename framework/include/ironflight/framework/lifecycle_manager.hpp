@@ -3,8 +3,12 @@
 // services (so it works on nodes in any process, ours or rclcpp's), in order,
 // with a timeout per transition, and reports which node failed and why.
 // It also watches the /heartbeat topic that every LifecycleNode publishes,
-// to notice a node that died (a bond).
+// to notice a node that died (a bond), and beats there itself for the
+// operator (every 100 ms of wall time, as its node's name): the safety
+// supervisor's operator_heartbeat rule watches the link to the control room.
 #pragma once
+
+#include <ironflight_msgs/msg/HeartbeatPubSubTypes.h>
 
 #include <chrono>
 #include <map>
@@ -54,6 +58,9 @@ class LifecycleManager {
   mutable std::mutex heartbeat_mutex_;
   std::map<std::string, std::chrono::steady_clock::time_point> last_heartbeat_;
   std::shared_ptr<SubscriptionBase> heartbeat_sub_;
+  std::shared_ptr<Publisher<ironflight_msgs::msg::HeartbeatPubSubType>> operator_heartbeat_pub_;
+  std::shared_ptr<Timer> operator_heartbeat_timer_;
+  std::uint64_t operator_heartbeat_sequence_ = 0;
 };
 
 }  // namespace ironflight::framework

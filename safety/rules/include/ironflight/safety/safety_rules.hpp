@@ -133,6 +133,7 @@ struct SafetySnapshot {
   double rope_tension_stamp = kNever;
   std::map<std::string, NodeInput> nodes;
   ControllerTimingInput controller;
+  double operator_heartbeat = kNever;  // the newest heartbeat of an operator node (received on the rules' clock)
   bool emergency_stop = false;
   double emergency_stop_stamp = kNever;
 
@@ -150,6 +151,7 @@ struct SafetySnapshot {
   void setNodeState(const std::string& name, NodeLifecycleState state);
   void setNodeHeartbeat(const std::string& name, double stamp);
   void setControllerTiming(double deadline_miss_ratio, double stamp);
+  void setOperatorHeartbeat(double stamp);
   void setEmergencyStop(bool pressed, double stamp);
 };
 
@@ -243,6 +245,15 @@ struct SafetyParameters {
   // while it still can (PX4 reports such overruns as "control loop
   // overrun" and its failure detector lands on the attitude that follows).
   ThresholdRuleParameters controller_deadline{true, 0.2, 0.1, 1.0, Action::land};
+  // The operator's link: age of the newest heartbeat from any of
+  // operator_nodes (the launcher's lifecycle manager publishes one every
+  // 100 ms) [s], watched once one was heard (as PX4's data-link loss: no link,
+  // nothing lost). ArduCopter's FS_GCS_TIMEOUT is 5 s and PX4's COM_DL_LOSS_T
+  // 10 s for vehicles far away; a tethered flight a few metres from its
+  // operator loses the e-stop when it loses the link, so 2 s, then land: the
+  // onboard supervisor decides alone.
+  std::vector<std::string> operator_nodes{"/_lifecycle_manager"};
+  ThresholdRuleParameters operator_heartbeat{true, 2.0, 1.0, 0.0, Action::land};
   EventRuleParameters non_finite_input{true, 0.0, Action::jets_shutdown};
   EventRuleParameters emergency_stop{true, 0.0, Action::jets_shutdown};
   std::size_t log_capacity = 10000;
@@ -261,6 +272,7 @@ void validate(const SafetyParameters& p, bool check_jet_model = true);
 //   thrust_efficiency_min_thrust: 40.0
 //   estimator_degraded_timeout: 1.0
 //   critical_nodes: [base_estimator, ...]
+//   operator_nodes: [/_lifecycle_manager]
 //   log_capacity: 10000
 //   rules:
 //     orientation_error_warn: {threshold: 0.35, clear_threshold: 0.26, debounce: 0.2, action: warn}
