@@ -6,11 +6,16 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <cstring>
 #include <iostream>
+#include <mutex>
+#include <sstream>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include "cli.hpp"
 #include "cli_record.hpp"
@@ -116,6 +121,60 @@ class NodeSpinners {
   std::vector<std::thread> threads_;
 };
 
+// The launch's child processes: reaps one that exits on its own (a crash),
+// says so at once and remembers it for the mission summary.
+class ChildWatch {
+ public:
+  void add(const std::string& name, pid_t pid) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    children_.push_back({name, pid});
+  }
+  // Reaps the children that exited; true when one did.
+  bool poll() {
+    bool any = false;
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (auto& [name, pid] : children_) {
+      int status = 0;
+      if (pid <= 0 || waitpid(pid, &status, WNOHANG) != pid) continue;
+      std::ostringstream what;
+      what << "process '" << name << "' (pid " << pid << ") ";
+      if (WIFSIGNALED(status)) what << "killed by signal " << WTERMSIG(status) << " (" << strsignal(WTERMSIG(status)) << ")";
+      else what << "exited with code " << WEXITSTATUS(status);
+      std::cerr << "[launch] " << what.str() << ": it is gone, the others go on" << std::endl;
+      lost_.push_back(what.str());
+      lost_names_.push_back(name);
+      pid = -1;
+      any = true;
+    }
+    return any;
+  }
+  std::vector<std::string> lost() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return lost_;
+  }
+  std::vector<std::string> lostNames() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return lost_names_;
+  }
+  // SIGTERM to the ones left, then waits for them.
+  void stopAll() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (auto& [name, pid] : children_)
+      if (pid > 0) kill(pid, SIGTERM);
+    for (auto& [name, pid] : children_) {
+      int status = 0;
+      if (pid > 0) waitpid(pid, &status, 0);
+      pid = -1;
+    }
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::vector<std::pair<std::string, pid_t>> children_;
+  std::vector<std::string> lost_;
+  std::vector<std::string> lost_names_;  // process names, for the bring-down
+};
+
 // Container mode: one process of a multi-process launch.
 int runContainer(const LaunchConfig& c, const std::string& process_name) {
   const ProcessConfig* p = nullptr;
@@ -194,13 +253,14 @@ int launchCommand(const std::vector<std::string>& argv_in) {
   // single-process launch, the components themselves).
   Context ctx(contextOptions(c, in_process ? &c.processes[0] : nullptr));
   std::vector<std::unique_ptr<LifecycleNode>> local;
-  std::vector<std::pair<std::string, pid_t>> children;
+  ChildWatch children;
   if (in_process) {
     local = instantiate(ctx, c, c.processes[0]);
   } else {
     for (const auto& p : c.processes) {
-      children.emplace_back(p.name, spawn(c.file, p, manual));
-      std::cout << "[launch] started process '" << p.name << "' (pid " << children.back().second << ")"
+      const pid_t pid = spawn(c.file, p, manual);
+      children.add(p.name, pid);
+      std::cout << "[launch] started process '" << p.name << "' (pid " << pid << ")"
                 << (p.network_namespace.empty() ? "" : " in network namespace " + p.network_namespace) << std::endl;
     }
   }
@@ -216,14 +276,20 @@ int launchCommand(const std::vector<std::string>& argv_in) {
   int rc = 0;
   auto stopAll = [&] {
     std::cout << "[launch] shutting down" << std::endl;
-    const auto r = manager.bringDown(all_nodes);
+    // The nodes of a process that died are gone: no transition can reach them.
+    std::vector<std::string> reachable;
+    const auto gone = children.lostNames();
+    for (const auto& p : c.processes) {
+      if (std::find(gone.begin(), gone.end(), p.name) != gone.end()) continue;
+      for (const auto& comp : p.components) reachable.push_back(fqName(c.component(comp)));
+    }
+    std::vector<std::string> down;
+    for (const auto& n : all_nodes)
+      if (std::find(reachable.begin(), reachable.end(), n) != reachable.end()) down.push_back(n);
+    const auto r = manager.bringDown(down);
     if (!r.ok) std::cerr << "[launch] " << r.node << ": " << r.transition << " failed: " << r.message << std::endl;
     spinners.stop();
-    for (auto& [name, pid] : children) kill(pid, SIGTERM);
-    for (auto& [name, pid] : children) {
-      int status = 0;
-      waitpid(pid, &status, 0);
-    }
+    children.stopAll();
     local.clear();
     finishLaunchRecording(recorder);
   };
@@ -236,7 +302,20 @@ int launchCommand(const std::vector<std::string>& argv_in) {
     mo.wall_limit_s = duration;
     mo.summary_path = summary_flag;
     mission::MissionRunner runner(ctx, c, mission_config, manager);
+    // A crashed process is said at once; the mission goes on (what its loss
+    // causes is for the supervisor and the mission's steps) and its summary lists it.
+    std::atomic<bool> mission_done{false};
+    std::thread watch([&] {
+      while (!mission_done) {
+        children.poll();
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      }
+    });
     mission::MissionSummary summary = runner.run(mo);
+    mission_done = true;
+    watch.join();
+    children.poll();
+    summary.lost_processes = children.lost();
     const std::string bag_path = recorder ? recorder->path() : "";
     stopAll();
     const int mission_rc = mission::finishMission(summary, mo, bag_path);
@@ -268,19 +347,12 @@ int launchCommand(const std::vector<std::string>& argv_in) {
   const auto start = std::chrono::steady_clock::now();
   while (!g_stop) {
     if (duration > 0 && std::chrono::steady_clock::now() - start > std::chrono::duration<double>(duration)) break;
-    for (auto& [name, pid] : children) {
-      int status = 0;
-      if (pid > 0 && waitpid(pid, &status, WNOHANG) == pid) {
-        std::cerr << "[launch] process '" << name << "' exited unexpectedly (status " << status << ")" << std::endl;
-        pid = -1;
-        rc = 1;
-        g_stop = true;
-      }
+    if (children.poll()) {
+      rc = 1;
+      g_stop = true;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
-  children.erase(std::remove_if(children.begin(), children.end(), [](auto& c) { return c.second <= 0; }),
-                 children.end());
   if (g_signal.load() && !manual) {
     // Interrupted mid-run: nothing may be left burning (docs/mission.md, "Interrupted missions").
     std::cout << "[launch] interrupted: shutting the jets down before bringing the graph down" << std::endl;

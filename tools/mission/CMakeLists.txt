@@ -26,6 +26,11 @@ if(TARGET ironflight_framework)
     LIBS ironflight_test_support
     LABEL integration TIMEOUT 300)
   add_dependencies(test_mission_timing ironflight)
+  ironflight_add_test(test_process_crash
+    SOURCES test/test_process_crash.cpp
+    LIBS ironflight_test_support
+    LABEL integration TIMEOUT 600)
+  add_dependencies(test_process_crash ironflight)
   ironflight_add_test(test_runner_lockstep
     SOURCES test/test_runner_lockstep.cpp
     LIBS ironflight_mission ironflight_test_support

@@ -70,6 +70,7 @@ std::string formatSummary(const MissionSummary& s) {
   for (const auto& e : f.safety_events)
     o << std::setprecision(3) << "[mission]   t=" << e.t << " s " << e.kind << " " << e.rule << " action "
       << actionName(e.action) << " (value " << e.value << ", threshold " << e.threshold << ")\n";
+  for (const auto& p : s.lost_processes) o << "[mission] lost " << p << "\n";
   if (!s.bag_path.empty()) o << "[mission] recording: " << s.bag_path << "\n";
   return o.str();
 }
@@ -139,6 +140,11 @@ std::string summaryToYaml(const MissionSummary& s) {
     steps.push_back(y);
   }
   n["steps"] = steps;
+  if (!s.lost_processes.empty()) {
+    YAML::Node lost(YAML::NodeType::Sequence);
+    for (const auto& p : s.lost_processes) lost.push_back(p);
+    n["lost_processes"] = lost;
+  }
   if (!s.bag_path.empty()) n["bag"] = s.bag_path;
   YAML::Emitter out;
   out << n;

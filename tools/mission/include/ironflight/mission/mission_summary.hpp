@@ -30,6 +30,8 @@ struct MissionSummary {
   FlightStatistics flight;
   std::vector<StepRecord> steps;
   std::string bag_path;  // empty: not recorded
+  // Processes of the launch that died during the run ("process 'x' (pid N) killed by signal 9 (Killed)").
+  std::vector<std::string> lost_processes;
 };
 
 // Fills the durations from the statistics and the wall time.
