@@ -7,7 +7,7 @@
 //     turbines' own ECU failsafe), and the launcher names the lost process;
 //   - the two-namespace layout (config/stack_netns.yaml, root): SIGKILL to the
 //     onboard process makes the control room's mission fail, saying the
-//     process is gone; the veth cut mid-flight makes the onboard supervisor
+//     process is gone; the veth cut in the hover makes the onboard supervisor
 //     land alone on the lost operator heartbeat.
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -169,7 +169,7 @@ TEST_F(TwoHosts, TheOnboardProcessKilledMakesTheControlRoomSaySo) {
       << r.summary["reason"].as<std::string>();
 }
 
-TEST_F(TwoHosts, TheLinkCutMidFlightMakesTheOnboardSupervisorLandAlone) {
+TEST_F(TwoHosts, TheLinkCutInTheHoverMakesTheOnboardSupervisorLandAlone) {
   const std::string summary = tempPath("cut.yaml");
   bool cut = false, landed = false, restored = false;
   const LaunchRun r = launch(summary, [&](const std::string& out, pid_t launcher) {

@@ -1,8 +1,9 @@
 # launch_configs/takeoff_netns.yaml's two hosts (the stack in ifl_onboard, the
 # launcher: lifecycle manager and mission runner, in ifl_control, over a veth
 # pair), lockstep; the plant drops the mission runner when the control room
-# stops answering for 1 s. The mission lights the turbines, runs 3 s of the
-# alpha ramp and waits for the turbines off: test_process_crash cuts the veth
+# stops answering for 3 s. The mission lights the turbines, flies the alpha
+# ramp and the climb into the hover, and waits for the turbines off there:
+# test_process_crash cuts the veth
 # (the onboard supervisor must land alone on the lost operator heartbeat) or
 # kills the onboard process (the control room must say so). Needs root.
 name: stack_netns
@@ -35,14 +36,13 @@ components:
     type: ironflight/FlightController
     parameter_files: [../../../../launch_configs/params/ironflight_mk3_flight.yaml]
     parameters:
-      takeoff_duration: 25.0
-      climb_height: 1.0
-      climb_duration: 10.0
-      square_side: 0.5
-      square_leg_duration: 8.0
+      takeoff_duration: 10.0    # takeoff_hover_short.yaml's profile: in hover 15 s after the activation
+      climb_height: 0.5
+      climb_duration: 5.0
+      square_side: 0.0
       hover_duration: 10.0
-      descent_duration: 10.0
-      landing_duration: 5.0     # a slow ramp leaves the robot long at alpha 0.7-0.95, where the feet carry too little to hold a torque imbalance: it tipped over at alpha 0.85 in a 25 s ramp
+      descent_duration: 5.0
+      landing_duration: 5.0
       log_period: 0.0
 processes:
   - name: onboard
@@ -61,7 +61,7 @@ mission:
     - {safety_command: arm}
     - {wait: jets_lit, timeout: 20}
     - {transition: activate, components: [flight_controller]}
-    - {wait: time, timeout: 3}
+    - {wait: time, timeout: 16}               # alpha ramp 10 s, climb 5 s, then 1 s of hover
     - {wait: jets_off, timeout: 60}           # test_process_crash cuts the link or kills the onboard process here
   abort_on: [tipped_over]
   progress_period: 1.0
