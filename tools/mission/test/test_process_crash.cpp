@@ -128,7 +128,9 @@ TEST_P(ComponentProcessKilled, TheRestOfTheStackEndsWithTheTurbinesOff) {
                                 e["action"].as<std::string>() == "JETS_SHUTDOWN");
     EXPECT_TRUE(heartbeat) << "no node_heartbeat[/flight_controller] JETS_SHUTDOWN in the summary";
   }
-  if (victim == "safety_supervisor") EXPECT_NE(r.out.find("dead-man"), std::string::npos) << r.out;
+  if (victim == "safety_supervisor") {
+    EXPECT_NE(r.out.find("dead-man"), std::string::npos) << r.out;
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Components, ComponentProcessKilled,
