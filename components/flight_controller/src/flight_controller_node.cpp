@@ -431,7 +431,6 @@ class FlightControllerNode : public LifecycleNode {
       }
     }
 
-    command_latency_ = kNoLatency;
     if (out.status != fc::MpcStatus::Failed) {
       sensor_msgs::msg::JointState refs;
       refs.header().stamp(stamp);
@@ -449,10 +448,7 @@ class FlightControllerNode : public LifecycleNode {
         for (int i = 0; i < fc::kNumJets; ++i) sp.throttle()[static_cast<size_t>(i)] = out.throttle_setpoints[i];
         command_pub_->publish(sp);
         const double imu_stamp = imuStampBehind(toSeconds(base_->header().stamp()));
-        const double sent = lockstep() ? now
-                                       : now + std::chrono::duration<double>(std::chrono::steady_clock::now() -
-                                                                             cycle_start_wall_).count();
-        command_latency_ = std::isfinite(imu_stamp) ? sent - imu_stamp : kNoLatency;
+        command_latency_ = std::isfinite(imu_stamp) ? cycleClockNow() - imu_stamp : kNoLatency;
         timing_.recordLatency(command_latency_);
       }
     }
@@ -516,16 +512,21 @@ class FlightControllerNode : public LifecycleNode {
     return kNoLatency;
   }
 
-  // Fills the timing fields (the cycle ends here), logs a status change and publishes.
-  void publishStatus(msg::ControllerStatus& status, double due) {
-    // When the cycle ended. In lockstep simulated time waits for the node: the
-    // node clock is the answer. Otherwise time runs on while the cycle works,
-    // but a /clock-driven node clock only moves between callbacks (the /clock
-    // subscription shares the executor), so the wall time the cycle took counts.
-    const double clock_end = clock().nowSeconds();
+  // The time now, within the cycle. In lockstep simulated time waits for the
+  // node: the node clock is the answer. Otherwise time runs on while the cycle
+  // works, but a /clock-driven node clock only moves between callbacks (the
+  // /clock subscription shares the executor), so the wall time the cycle took counts.
+  double cycleClockNow() const {
+    const double clock_now = clock().nowSeconds();
+    if (lockstep()) return clock_now;
     const double wall_elapsed =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - cycle_start_wall_).count();
-    timing_.recordCycle(due, lockstep() ? clock_end : std::max(clock_end, cycle_start_ + wall_elapsed));
+    return std::max(clock_now, cycle_start_ + wall_elapsed);
+  }
+
+  // Fills the timing fields (the cycle ends here), logs a status change and publishes.
+  void publishStatus(msg::ControllerStatus& status, double due) {
+    timing_.recordCycle(due, cycleClockNow());
     const fc::CycleTimingOutput& t = timing_.getOutput();
     status.deadline_misses(static_cast<std::uint32_t>(std::min<std::uint64_t>(t.deadline_misses, UINT32_MAX)));
     status.deadline_miss_ratio(t.miss_ratio);
