@@ -1,7 +1,7 @@
 ironflight_add_library(plant
   SOURCES src/plant.cpp src/plant_parameters.cpp
   PUBLIC_LIBS ironflight_jet_model ironflight_robot_model Eigen3::Eigen
-  PRIVATE_LIBS yaml-cpp)
+  PRIVATE_LIBS yaml-cpp ironflight_config)
 # Debian's Simbody 3.7 is built without NDEBUG, and its headers change the
 # layout of SimTK::CacheEntryInfo with NDEBUG: code including Simbody.h must
 # be compiled without it too (else inline State code crashes). Public headers

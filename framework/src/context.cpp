@@ -35,14 +35,6 @@ namespace ironflight::framework {
 namespace dds = eprosima::fastdds::dds;
 namespace rtps = eprosima::fastrtps::rtps;
 
-RosDistro parseRosDistro(const std::string& name) {
-  if (name == "humble") return RosDistro::Humble;
-  if (name == "jazzy" || name == "iron") return RosDistro::Jazzy;
-  throw std::invalid_argument("unknown ROS distro '" + name + "' (expected humble or jazzy)");
-}
-
-const char* toString(RosDistro d) { return d == RosDistro::Humble ? "humble" : "jazzy"; }
-
 std::string toString(const Gid& gid) {
   std::ostringstream s;
   static const char* hex = "0123456789abcdef";

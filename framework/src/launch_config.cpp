@@ -8,13 +8,13 @@
 #include <sstream>
 
 #include "ironflight/framework/names.hpp"
-#include "ironflight/framework/yaml_reader.hpp"
+#include "ironflight/config/yaml_reader.hpp"
 
 namespace ironflight::framework {
 
 namespace {
 
-using Reader = YamlReader<LaunchError>;
+using Reader = config::YamlReader<LaunchError>;
 
 // A ROS 2 parameter file (`<node>: {ros__parameters: {...}}`), the entries
 // for the node `fq_name` in file order: `/**` (every node), the fully

@@ -7,20 +7,20 @@
 namespace ironflight::idl::test {
 namespace {
 
-using Humble = DiscoveryTypes<RosDistro::humble>;
-using Jazzy = DiscoveryTypes<RosDistro::jazzy>;
+using Humble = DiscoveryTypes<RosDistro::Humble>;
+using Jazzy = DiscoveryTypes<RosDistro::Jazzy>;
 
 const std::array<std::uint8_t, 16> kGuid = {0x01, 0x0f, 0x20, 0x30, 0x40, 0x50, 0x60, 0x70,
                                             0x80, 0x90, 0xa0, 0xb0,   // 12-byte prefix
                                             0x00, 0x00, 0x01, 0xc1};  // entity id
 
 TEST(IdlRosDistro, ParseAndSizes) {
-  EXPECT_EQ(parseRosDistro("humble"), RosDistro::humble);
-  EXPECT_EQ(parseRosDistro("jazzy"), RosDistro::jazzy);
-  EXPECT_EQ(parseRosDistro("iron"), RosDistro::jazzy);
+  EXPECT_EQ(parseRosDistro("humble"), RosDistro::Humble);
+  EXPECT_EQ(parseRosDistro("jazzy"), RosDistro::Jazzy);
+  EXPECT_EQ(parseRosDistro("iron"), RosDistro::Jazzy);
   EXPECT_THROW(parseRosDistro("foxy"), std::invalid_argument);
-  EXPECT_EQ(gidSize(RosDistro::humble), 24u);
-  EXPECT_EQ(gidSize(RosDistro::jazzy), 16u);
+  EXPECT_EQ(gidSize(RosDistro::Humble), 24u);
+  EXPECT_EQ(gidSize(RosDistro::Jazzy), 16u);
   EXPECT_STREQ(toString(configuredRosDistro()), kConfiguredRosDistro);
 }
 

@@ -1,6 +1,7 @@
 ironflight_add_library(jet_model
   SOURCES src/jet_model.cpp
-  PUBLIC_LIBS yaml-cpp)
+  PUBLIC_LIBS yaml-cpp
+  PRIVATE_LIBS ironflight_config)
 
 ironflight_add_test(test_jet_model
   SOURCES test/test_jet_model.cpp

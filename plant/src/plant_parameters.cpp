@@ -1,46 +1,45 @@
 #include "ironflight/plant/plant_parameters.hpp"
 
-#include <yaml-cpp/yaml.h>
+#include "ironflight/config/yaml_reader.hpp"
 
 #include <filesystem>
 #include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <vector>
 
 namespace ironflight::plant {
 
 namespace {
 
-class Reader {
- public:
-  explicit Reader(std::string file) : file_(std::move(file)) {}
+// What a value of type T must be, for the error message.
+template <class T>
+const char* expectedValue() {
+  if constexpr (std::is_same_v<T, bool>) return "true or false";
+  else if constexpr (std::is_integral_v<T>) return "an integer";
+  else if constexpr (std::is_floating_point_v<T>) return "a number";
+  else if constexpr (std::is_same_v<T, std::string>) return "a string";
+  else return "a list";
+}
 
+// The project's reader with the plant file's shapes: dotted paths built from
+// a prefix, 3-vectors, noise groups and paths beside the file.
+struct Reader : config::YamlReader<> {
+  using config::YamlReader<>::fail;
   [[noreturn]] void fail(const YAML::Node& node, const std::string& field, const std::string& what) const {
-    std::string where = file_;
-    if (node.IsDefined() && node.Mark().line >= 0) where += ":" + std::to_string(node.Mark().line + 1);
-    throw std::runtime_error("plant parameters " + where + ": field '" + field + "': " + what);
+    fail(node, "'" + field + "' " + what);
   }
 
   template <class T>
   void get(const YAML::Node& parent, const std::string& key, const std::string& path, T& out) const {
-    const YAML::Node node = parent[key];
-    if (!node.IsDefined() || node.IsNull()) return;
-    try {
-      out = node.as<T>();
-    } catch (const YAML::Exception& e) {
-      fail(node, path + key, std::string("bad value (") + e.what() + ")");
-    }
+    read(parent, key, path + key, out, expectedValue<T>());
   }
 
   void vec3(const YAML::Node& parent, const std::string& key, const std::string& path, Eigen::Vector3d& out) const {
     const YAML::Node node = parent[key];
     if (!node.IsDefined() || node.IsNull()) return;
-    if (!node.IsSequence() || node.size() != 3) fail(node, path + key, "expected a list of 3 numbers");
-    for (int i = 0; i < 3; ++i) {
-      try {
-        out(i) = node[i].as<double>();
-      } catch (const YAML::Exception& e) {
-        fail(node, path + key, std::string("bad number (") + e.what() + ")");
-      }
-    }
+    const std::vector<double> v = numbers(node, path + key, 3);
+    out = Eigen::Vector3d(v[0], v[1], v[2]);
   }
 
   void noise(const YAML::Node& parent, const std::string& key, const std::string& path, NoiseParameters3& out) const {
@@ -54,26 +53,18 @@ class Reader {
 
   std::string resolve(const std::string& path) const {
     if (path.empty() || std::filesystem::path(path).is_absolute()) return path;
-    return (std::filesystem::path(file_).parent_path() / path).lexically_normal().string();
+    return (std::filesystem::path(file).parent_path() / path).lexically_normal().string();
   }
-
- private:
-  std::string file_;
 };
 
 }  // namespace
 
 PlantParameters loadPlantParameters(const std::string& yaml_file) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(yaml_file);
-  } catch (const YAML::Exception& e) {
-    throw std::runtime_error("plant parameters " + yaml_file + ": cannot be read (" + e.what() + ")");
-  }
-  const Reader r(yaml_file);
+  const Reader r{{yaml_file}};
+  const YAML::Node root = r.load();
   PlantParameters p;
   r.get(root, "urdf_file", "", p.urdf_file);
-  if (p.urdf_file.empty()) r.fail(root, "urdf_file", "missing");
+  if (p.urdf_file.empty()) r.fail(root, "urdf_file", "is missing");
   p.urdf_file = r.resolve(p.urdf_file);
   r.get(root, "root_link", "", p.root_link);
   r.get(root, "gravity", "", p.gravity);
@@ -109,7 +100,7 @@ PlantParameters loadPlantParameters(const std::string& yaml_file) {
       try {
         j.model = jet_model::loadJetModelParameters(j.model_file);
       } catch (const std::exception& e) {
-        r.fail(n["model_file"], "jets.model_file", e.what());
+        r.fail(n["model_file"], "jets.model_file", std::string("cannot be loaded: ") + e.what());
       }
     }
     r.get(n, "controller_rate", s, j.controller_rate);
@@ -121,18 +112,18 @@ PlantParameters loadPlantParameters(const std::string& yaml_file) {
     r.get(n, "command_loss_idle_after", s, j.command_loss_idle_after);
     r.get(n, "command_loss_off_after", s, j.command_loss_off_after);
     const auto list = n["jets"];
-    if (list.IsDefined() && !list.IsSequence()) r.fail(list, "jets.jets", "expected a list");
+    if (list.IsDefined() && !list.IsSequence()) r.fail(list, "jets.jets", "must be a list");
     for (size_t i = 0; list.IsDefined() && i < list.size(); ++i) {
       const std::string f = "jets.jets[" + std::to_string(i) + "].";
       JetParameters jet;
       r.get(list[i], "frame", f, jet.frame);
-      if (jet.frame.empty()) r.fail(list[i], f + "frame", "missing");
+      if (jet.frame.empty()) r.fail(list[i], f + "frame", "is missing");
       r.get(list[i], "ft_frame", f, jet.ft_frame);
       r.get(list[i], "turbine_link", f, jet.turbine_link);
       r.get(list[i], "thrust_gain", f, jet.thrust_gain);
       j.jets.push_back(jet);
     }
-    if (!j.jets.empty() && j.model_file.empty()) r.fail(n, "jets.model_file", "missing (needed when jets are listed)");
+    if (!j.jets.empty() && j.model_file.empty()) r.fail(n, "jets.model_file", "is missing (needed when jets are listed)");
   }
   if (const auto n = root["contact"]; n.IsDefined()) {
     auto& c = p.contact;
@@ -151,12 +142,12 @@ PlantParameters loadPlantParameters(const std::string& yaml_file) {
       FootParameters foot;
       r.get(feet[i], "name", f, foot.name);
       const auto points = feet[i]["points"];
-      if (!points.IsDefined() || !points.IsSequence()) r.fail(feet[i], f + "points", "expected a list");
+      if (!points.IsDefined() || !points.IsSequence()) r.fail(feet[i], f + "points", "must be a list");
       for (size_t k = 0; k < points.size(); ++k) {
         ContactPoint pt;
         const std::string pf = f + "points[" + std::to_string(k) + "].";
         r.get(points[k], "frame", pf, pt.frame);
-        if (pt.frame.empty()) r.fail(points[k], pf + "frame", "missing");
+        if (pt.frame.empty()) r.fail(points[k], pf + "frame", "is missing");
         r.vec3(points[k], "offset", pf, pt.offset);
         foot.points.push_back(pt);
       }

@@ -1,7 +1,7 @@
 ironflight_add_library(safety_rules
   SOURCES src/safety_rules.cpp src/safety_parameters_yaml.cpp
   PUBLIC_LIBS ironflight_jet_model Eigen3::Eigen
-  PRIVATE_LIBS yaml-cpp)
+  PRIVATE_LIBS yaml-cpp ironflight_config)
 
 ironflight_add_test(test_safety_rules
   SOURCES test/test_safety_rules.cpp

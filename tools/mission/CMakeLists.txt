@@ -3,7 +3,8 @@
 # mission the thin DDS runner used by `ironflight launch`.
 ironflight_add_library(mission_core
   SOURCES src/mission_config.cpp src/mission_monitor.cpp src/mission_summary.cpp
-  PUBLIC_LIBS ironflight_framework_core Eigen3::Eigen yaml-cpp)
+  PUBLIC_LIBS ironflight_framework_core Eigen3::Eigen yaml-cpp
+  PRIVATE_LIBS ironflight_config)
 
 ironflight_add_test(test_mission_config
   SOURCES test/test_mission_config.cpp

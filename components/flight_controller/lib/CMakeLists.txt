@@ -2,7 +2,7 @@ ironflight_add_library(flight_control
   SOURCES src/multi_rate_mpc.cpp src/mpc_parameters.cpp src/reference_generator.cpp src/centroidal_state.cpp
     src/cycle_timing.cpp
   PUBLIC_LIBS ironflight_qp ironflight_jet_model ironflight_robot_model Eigen3::Eigen
-  PRIVATE_LIBS yaml-cpp)
+  PRIVATE_LIBS yaml-cpp ironflight_config)
 
 ironflight_add_test(test_flight_control_parameters
   SOURCES test/test_mpc_parameters.cpp

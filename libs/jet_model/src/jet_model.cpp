@@ -1,11 +1,11 @@
 #include "ironflight/jet_model/jet_model.hpp"
 
-#include <yaml-cpp/yaml.h>
+#include "ironflight/config/yaml_reader.hpp"
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
+#include <vector>
 
 namespace ironflight::jet_model {
 
@@ -117,32 +117,11 @@ JetState integrate(const JetModelParameters& p, const JetState& x0, double u, do
 }
 
 JetModelParameters loadJetModelParameters(const std::string& file) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file);
-  } catch (const YAML::Exception& e) {
-    throw std::runtime_error(file + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  }
-  auto need = [&](const YAML::Node& parent, const char* key) -> YAML::Node {
-    YAML::Node n = parent[key];
-    if (!n) {
-      std::ostringstream s;
-      s << file << ":" << parent.Mark().line + 1 << ": missing field '" << key << "'";
-      throw std::runtime_error(s.str());
-    }
-    return n;
-  };
-  auto num = [&](const YAML::Node& parent, const char* key) {
-    YAML::Node n = need(parent, key);
-    try {
-      return n.as<double>();
-    } catch (const YAML::Exception&) {
-      throw std::runtime_error(file + ":" + std::to_string(n.Mark().line + 1) + ": field '" + key +
-                               "' must be a number");
-    }
-  };
+  const config::YamlReader<> r{file};
+  const YAML::Node root = r.load();
+  auto num = [&](const YAML::Node& parent, const char* key) { return r.number(r.need(parent, key, "the jet model"), key); };
   JetModelParameters p;
-  YAML::Node c = need(root, "coefficients");
+  const YAML::Node c = r.need(root, "coefficients", "the jet model");
   p.K_T = num(c, "K_T");
   p.K_TT = num(c, "K_TT");
   p.K_D = num(c, "K_D");
@@ -155,14 +134,10 @@ JetModelParameters loadJetModelParameters(const std::string& file) {
   p.c = num(c, "c");
   p.thrust_min = num(root, "thrust_min");
   p.thrust_max = num(root, "thrust_max");
-  if (root["throttle_max"]) p.throttle_max = num(root, "throttle_max");
-  if (root["idle_krpm"]) p.idle_krpm = num(root, "idle_krpm");
-  YAML::Node fit = need(root, "rpm_to_thrust");
-  if (!fit.IsSequence() || fit.size() != 4) {
-    throw std::runtime_error(file + ":" + std::to_string(fit.Mark().line + 1) +
-                             ": field 'rpm_to_thrust' must be a list of 4 numbers");
-  }
-  for (int i = 0; i < 4; ++i) p.rpm_to_thrust[i] = fit[i].as<double>();
+  r.read(root, "throttle_max", "throttle_max", p.throttle_max, "a number");
+  r.read(root, "idle_krpm", "idle_krpm", p.idle_krpm, "a number");
+  const std::vector<double> fit = r.numbers(r.need(root, "rpm_to_thrust", "the jet model"), "rpm_to_thrust", 4);
+  std::copy(fit.begin(), fit.end(), p.rpm_to_thrust.begin());
   try {
     validate(p);
   } catch (const std::invalid_argument& e) {

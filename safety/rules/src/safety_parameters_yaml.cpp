@@ -2,7 +2,7 @@
 // (a misspelt rule name must not silently leave a default in place).
 #include "ironflight/safety/safety_rules.hpp"
 
-#include <yaml-cpp/yaml.h>
+#include "ironflight/config/yaml_reader.hpp"
 
 #include <set>
 #include <stdexcept>
@@ -11,43 +11,22 @@ namespace ironflight::safety {
 
 namespace {
 
-struct Reader {
-  std::string source;
-
-  [[noreturn]] void fail(const YAML::Node& at, const std::string& field, const std::string& why) const {
-    throw std::runtime_error(source + ":" + std::to_string(at.Mark().line + 1) + ": field '" + field + "' " + why);
-  }
-  void onlyKeys(const YAML::Node& map, const std::string& where, const std::set<std::string>& allowed) const {
-    if (!map.IsMap()) fail(map, where.empty() ? "<root>" : where, "must be a map");
-    for (const auto& kv : map) {
-      const std::string key = kv.first.as<std::string>();
-      if (!allowed.count(key)) fail(kv.first, where.empty() ? key : where + "." + key, "is not a known key");
-    }
-  }
-  template <typename T>
-  void read(const YAML::Node& parent, const char* key, const std::string& field, T& out, const char* kind) const {
-    const YAML::Node n = parent[key];
-    if (!n) return;
-    try {
-      out = n.as<T>();
-    } catch (const YAML::Exception&) {
-      fail(n, field, std::string("must be ") + kind);
-    }
-  }
+// The project's reader plus the two shapes of a rule.
+struct Reader : config::YamlReader<> {
   void readAction(const YAML::Node& parent, const std::string& field, Action& out) const {
     const YAML::Node n = parent["action"];
     if (!n) return;
     try {
       out = parseAction(n.as<std::string>());
     } catch (const std::exception& e) {
-      fail(n, field + ".action", std::string("is invalid: ") + e.what());
+      fail(n, "'" + field + ".action' is invalid: " + e.what());
     }
   }
   void readRule(const YAML::Node& rules, const std::string& name, ThresholdRuleParameters& r) const {
     const YAML::Node n = rules[name];
     if (!n) return;
     const std::string f = "rules." + name;
-    onlyKeys(n, f, {"enabled", "threshold", "clear_threshold", "debounce", "hard_limit", "action"});
+    allowOnly(n, f, {"enabled", "threshold", "clear_threshold", "debounce", "hard_limit", "action"});
     read(n, "enabled", f + ".enabled", r.enabled, "true or false");
     read(n, "threshold", f + ".threshold", r.threshold, "a number");
     read(n, "clear_threshold", f + ".clear_threshold", r.clear_threshold, "a number");
@@ -59,40 +38,29 @@ struct Reader {
     const YAML::Node n = rules[name];
     if (!n) return;
     const std::string f = "rules." + name;
-    onlyKeys(n, f, {"enabled", "debounce", "action"});
+    allowOnly(n, f, {"enabled", "debounce", "action"});
     read(n, "enabled", f + ".enabled", r.enabled, "true or false");
     read(n, "debounce", f + ".debounce", r.debounce, "a number [s]");
     readAction(n, f, r.action);
-  }
-  std::vector<double> numbers(const YAML::Node& parent, const char* key, std::size_t count) const {
-    const YAML::Node n = parent[key];
-    std::vector<double> v;
-    try {
-      v = n.as<std::vector<double>>();
-    } catch (const YAML::Exception&) {
-      fail(n, key, "must be a list of " + std::to_string(count) + " numbers");
-    }
-    if (v.size() != count) fail(n, key, "must have " + std::to_string(count) + " numbers");
-    return v;
   }
 };
 
 }  // namespace
 
 SafetyParameters safetyParametersFromYaml(const YAML::Node& root, const std::string& source) {
-  Reader r{source};
+  const Reader r{{source}};
   SafetyParameters p;
   if (!root || root.IsNull()) return p;
-  r.onlyKeys(root, "", {"crane_axis_xy", "imu_to_base", "imu_disagreement_tilt_only", "thrust_mismatch_sigma",
+  r.allowOnly(root, "the safety parameters", {"crane_axis_xy", "imu_to_base", "imu_disagreement_tilt_only", "thrust_mismatch_sigma",
                         "thrust_settle_time", "thrust_efficiency_min_thrust", "estimator_degraded_timeout",
                         "critical_nodes", "operator_nodes", "log_capacity",
                         "rules"});
   if (root["crane_axis_xy"]) {
-    const auto v = r.numbers(root, "crane_axis_xy", 2);
+    const auto v = r.numbers(root["crane_axis_xy"], "crane_axis_xy", 2);
     p.crane_axis_xy = {v[0], v[1]};
   }
   if (root["imu_to_base"]) {
-    const auto v = r.numbers(root, "imu_to_base", 4);
+    const auto v = r.numbers(root["imu_to_base"], "imu_to_base", 4);
     p.imu_to_base = Eigen::Quaterniond(v[0], v[1], v[2], v[3]);  // w, x, y, z
   }
   r.read(root, "imu_disagreement_tilt_only", "imu_disagreement_tilt_only", p.imu_disagreement_tilt_only,
@@ -107,7 +75,7 @@ SafetyParameters safetyParametersFromYaml(const YAML::Node& root, const std::str
   r.read(root, "operator_nodes", "operator_nodes", p.operator_nodes, "a list of node names");
   r.read(root, "log_capacity", "log_capacity", p.log_capacity, "a positive integer");
   if (const YAML::Node rules = root["rules"]) {
-    r.onlyKeys(rules, "rules",
+    r.allowOnly(rules, "rules",
                {"orientation_error_warn", "orientation_error", "orientation_error_growing", "orientation_error_persistent",
                 "altitude_ceiling", "crane_distance", "rope_tension", "estimator_stale",
                 "estimator_unhealthy", "imu_estimate_disagreement", "thrust_mismatch", "thrust_efficiency_loss", "jet_fault",
@@ -142,13 +110,7 @@ SafetyParameters safetyParametersFromYaml(const YAML::Node& root, const std::str
 }
 
 SafetyParameters loadSafetyParameters(const std::string& yaml_file) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(yaml_file);
-  } catch (const YAML::Exception& e) {
-    throw std::runtime_error(yaml_file + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  }
-  return safetyParametersFromYaml(root, yaml_file);
+  return safetyParametersFromYaml(config::YamlReader<>{yaml_file}.load(), yaml_file);
 }
 
 }  // namespace ironflight::safety

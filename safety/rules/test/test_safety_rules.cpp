@@ -894,12 +894,12 @@ rules:
       EXPECT_NE(std::string(e.what()).find("bad.yaml"), std::string::npos) << e.what();
     }
   };
-  expectError("rules:\n  orientation_eror: {threshold: 0.5}\n", "'rules.orientation_eror' is not a known key");
+  expectError("rules:\n  orientation_eror: {threshold: 0.5}\n", "unknown key 'orientation_eror' in rules");
   expectError("rules:\n  rope_tension: {threshold: lots}\n", "'rules.rope_tension.threshold' must be a number");
   expectError("rules:\n  rope_tension: {action: explode}\n", "'rules.rope_tension.action'");
   expectError("rules:\n  rope_tension: {threshold: 100, clear_threshold: 200}\n", "rope_tension.clear_threshold");
-  expectError("crane_axis_xy: [1.0]\n", "'crane_axis_xy' must have 2 numbers");
-  expectError("rules:\n  estimator_unhealthy: {threshold: 1}\n", "'rules.estimator_unhealthy.threshold' is not a known key");
+  expectError("crane_axis_xy: [1.0]\n", "'crane_axis_xy' must be a list of 2 numbers");
+  expectError("rules:\n  estimator_unhealthy: {threshold: 1}\n", "unknown key 'threshold' in rules.estimator_unhealthy");
 }
 
 TEST(SafetyParameters, DefaultsFileMatchesTheCompiledDefaults) {

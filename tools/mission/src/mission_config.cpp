@@ -1,6 +1,6 @@
 #include "ironflight/mission/mission_config.hpp"
 
-#include "ironflight/framework/yaml_reader.hpp"
+#include "ironflight/config/yaml_reader.hpp"
 
 #include <map>
 #include <set>
@@ -10,7 +10,7 @@ namespace ironflight::mission {
 
 namespace {
 
-using Reader = framework::YamlReader<MissionConfigError>;
+using Reader = config::YamlReader<MissionConfigError>;
 
 template <class E>
 E pick(const Reader& r, const YAML::Node& n, const std::string& key, const std::map<std::string, E>& options) {

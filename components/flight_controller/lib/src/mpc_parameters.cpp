@@ -1,15 +1,17 @@
 // Validation of MpcParameters, the warped horizon and the YAML loader.
 #include "ironflight/flight_control/mpc_parameters.hpp"
 
-#include <yaml-cpp/yaml.h>
+#include "ironflight/config/yaml_reader.hpp"
 
 #include <cmath>
 #include <filesystem>
 #include <functional>
 #include <map>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 #include <type_traits>
+#include <vector>
 
 namespace ironflight::flight_control {
 
@@ -141,41 +143,27 @@ void validate(const MpcParameters& p) {
 
 namespace {
 
-struct Loader {
-  std::string file;
-  [[noreturn]] void fail(const YAML::Node& at, const std::string& field, const std::string& why) const {
-    throw std::runtime_error(file + ":" + std::to_string(at.Mark().line + 1) + ": field '" + field + "' " + why);
-  }
-  // A scalar as T; `expected` names T in the error ("must be a number").
-  template <typename T>
-  T scalar(const YAML::Node& n, const std::string& field, const char* expected) const {
-    try {
-      return n.as<T>();
-    } catch (const YAML::Exception&) {
-      fail(n, field, std::string("must be ") + expected);
-    }
-  }
-  double number(const YAML::Node& n, const std::string& field) const { return scalar<double>(n, field, "a number"); }
+// The project's reader plus the MPC file's two shapes: vectors given as one
+// value or N values, and maps of named sections.
+struct Loader : config::YamlReader<> {
   template <int N>
   void vector(const YAML::Node& n, const std::string& field, Eigen::Matrix<double, N, 1>& out) const {
     if (n.IsScalar()) {  // one value for every entry
       out.setConstant(number(n, field));
       return;
     }
-    if (!n.IsSequence() || static_cast<int>(n.size()) != N)
-      fail(n, field, "must be a number or a list of " + std::to_string(N) + " numbers");
-    for (int i = 0; i < N; ++i) out[i] = number(n[i], field + "[" + std::to_string(i) + "]");
+    const std::vector<double> v = numbers(n, field, N);
+    for (int i = 0; i < N; ++i) out[i] = v[i];
   }
   // Visits a map, refusing unknown keys.
   void map(const YAML::Node& n, const std::string& prefix,
            const std::map<std::string, std::function<void(const YAML::Node&, const std::string&)>>& keys) const {
-    if (!n.IsMap()) fail(n, prefix.empty() ? "<root>" : prefix, "must be a map");
+    std::set<std::string> names;
+    for (const auto& kv : keys) names.insert(kv.first);
+    allowOnly(n, prefix.empty() ? "the MPC parameters" : prefix, names);
     for (const auto& kv : n) {
       const std::string key = kv.first.as<std::string>();
-      const std::string field = prefix.empty() ? key : prefix + "." + key;
-      auto it = keys.find(key);
-      if (it == keys.end()) fail(kv.first, field, "is not a known parameter");
-      it->second(kv.second, field);
+      keys.at(key)(kv.second, prefix.empty() ? key : prefix + "." + key);
     }
   }
 };
@@ -193,26 +181,21 @@ std::string resolveBeside(const std::string& file, const std::string& path) {
 // last file that names one.
 void applyMpcYaml(const std::string& yaml_file, MpcParameters& p, std::string& jets_file, int depth) {
   constexpr int kMaxBaseDepth = 8;
-  Loader L{yaml_file};
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(yaml_file);
-  } catch (const YAML::Exception& e) {
-    throw std::runtime_error(yaml_file + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  }
+  const Loader L{{yaml_file}};
+  const YAML::Node root = L.load();
   if (root && root.IsMap() && root["base"]) {
     const YAML::Node base = root["base"];
-    if (!base.IsScalar()) L.fail(base, "base", "must be the path of another MPC YAML file");
+    if (!base.IsScalar()) L.fail(base, "'base' must be the path of another MPC YAML file");
     if (depth >= kMaxBaseDepth)
-      L.fail(base, "base", "nests more than " + std::to_string(kMaxBaseDepth) + " files deep (a cycle?)");
+      L.fail(base, "'base' nests more than " + std::to_string(kMaxBaseDepth) + " files deep (a cycle?)");
     const std::string base_file = resolveBeside(yaml_file, base.as<std::string>());
-    if (!std::filesystem::exists(base_file)) L.fail(base, "base", "names '" + base_file + "', which does not exist");
+    if (!std::filesystem::exists(base_file)) L.fail(base, "'base' names '" + base_file + "', which does not exist");
     applyMpcYaml(base_file, p, jets_file, depth + 1);
   }
   if (root && !root.IsNull()) {
     auto scalar = [&](auto& target, const char* expected) {
       return [&L, &target, expected](const YAML::Node& n, const std::string& f) {
-        target = L.scalar<std::decay_t<decltype(target)>>(n, f, expected);
+        target = L.as<std::decay_t<decltype(target)>>(n, f, expected);
       };
     };
     auto num = [&](double& target) { return scalar(target, "a number"); };

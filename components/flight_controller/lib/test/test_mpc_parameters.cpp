@@ -101,7 +101,7 @@ TEST(MpcParameters, YamlErrorsNameFileLineAndField) {
   const std::string jets = std::string(std::getenv("IRONFLIGHT_SOURCE_DIR") ? std::getenv("IRONFLIGHT_SOURCE_DIR") : ".") +
                            "/models/ironflight-mk3/jets.yaml";
   std::string m = message(writeTemp("mpc_unknown.yaml", "jets_file: " + jets + "\nweights:\n  com_positon: 1\n"));
-  EXPECT_NE(m.find("weights.com_positon"), std::string::npos) << m;
+  EXPECT_NE(m.find("unknown key 'com_positon' in weights"), std::string::npos) << m;
   EXPECT_NE(m.find(":3:"), std::string::npos) << m;
   m = message(writeTemp("mpc_size.yaml", "jets_file: " + jets + "\njoints:\n  posture: [1, 2]\n"));
   EXPECT_NE(m.find("joints.posture"), std::string::npos) << m;
@@ -136,7 +136,7 @@ TEST(MpcParameters, BaseFileIsLoadedFirstAndOverridden) {
 
 TEST(MpcParameters, BadBaseFilesAreNamed) {
   std::string m = message(writeTemp("mpc_nobase.yaml", "base: does_not_exist.yaml\n"));
-  EXPECT_NE(m.find("field 'base'"), std::string::npos) << m;
+  EXPECT_NE(m.find("'base' names"), std::string::npos) << m;
   EXPECT_NE(m.find("does_not_exist.yaml"), std::string::npos) << m;
   const std::string a = std::string(::testing::TempDir()) + "mpc_cycle_a.yaml";
   writeTemp("mpc_cycle_b.yaml", "base: " + a + "\n");

@@ -2,30 +2,19 @@
 // refused so that a misspelt limit cannot silently keep its default.
 #include "ironflight/jet_control/jet_control.hpp"
 
-#include <yaml-cpp/yaml.h>
+#include "ironflight/config/yaml_reader.hpp"
 
+#include <set>
 #include <stdexcept>
 #include <utility>
 
 namespace ironflight::jet_control {
 
 JetControlParameters loadJetControlParameters(const std::string& file, const jet_model::JetModelParameters& turbine) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file);
-  } catch (const YAML::Exception& e) {
-    throw std::runtime_error(file + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  }
+  const config::YamlReader<> r{file};
+  const YAML::Node root = r.load();
   JetControlParameters p;
   p.turbine = turbine;
-  if (!root || root.IsNull()) {
-    validate(p);
-    return p;
-  }
-  auto fail = [&](const YAML::Node& at, const std::string& field, const std::string& why) {
-    throw std::runtime_error(file + ":" + std::to_string(at.Mark().line + 1) + ": field '" + field + "' " + why);
-  };
-  if (!root.IsMap()) fail(root, "<root>", "must be a map");
   std::pair<const char*, double*> numbers[] = {
       {"period", &p.period},
       {"idle_throttle", &p.idle_throttle},
@@ -51,27 +40,12 @@ JetControlParameters loadJetControlParameters(const std::string& file, const jet
       {"throttle_frozen_command_span", &p.throttle_frozen_command_span},
       {"throttle_echo_resolution", &p.throttle_echo_resolution},
   };
-  for (const auto& kv : root) {
-    const std::string key = kv.first.as<std::string>();
-    bool known = false;
-    for (auto& [name, target] : numbers) {
-      if (key != name) continue;
-      known = true;
-      try {
-        *target = kv.second.as<double>();
-      } catch (const YAML::Exception&) {
-        fail(kv.second, key, "must be a number");
-      }
-    }
-    if (key == "event_log_capacity") {
-      known = true;
-      try {
-        p.event_log_capacity = kv.second.as<std::size_t>();
-      } catch (const YAML::Exception&) {
-        fail(kv.second, key, "must be a positive integer");
-      }
-    }
-    if (!known) fail(kv.first, key, "is not a known jet_control parameter");
+  if (root && !root.IsNull()) {
+    std::set<std::string> keys{"event_log_capacity"};
+    for (const auto& [name, target] : numbers) keys.insert(name);
+    r.allowOnly(root, "the jet_control parameters", keys);
+    for (const auto& [name, target] : numbers) r.read(root, name, name, *target, "a number");
+    r.read(root, "event_log_capacity", "event_log_capacity", p.event_log_capacity, "a positive integer");
   }
   try {
     validate(p);

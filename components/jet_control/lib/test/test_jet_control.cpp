@@ -490,8 +490,8 @@ TEST(JetControlParameters, YamlLoadsAndNamesBadFields) {
       EXPECT_NE(std::string(e.what()).find("jc_bad.yaml"), std::string::npos) << e.what();
     }
   };
-  expectError("slew_rate_upp: 40\n", "'slew_rate_upp' is not a known");
-  expectError("\nslew_rate_up: fast\n", ":2: field 'slew_rate_up' must be a number");
+  expectError("slew_rate_upp: 40\n", "unknown key 'slew_rate_upp' in the jet_control parameters");
+  expectError("\nslew_rate_up: fast\n", ":2: 'slew_rate_up' must be a number");
   expectError("off_krpm: 50\n", "'off_krpm'");
 }
 

@@ -13,6 +13,8 @@
 //   the remote ones are cached so tools can list nodes.
 #pragma once
 
+#include <ironflight/idl/ros_distro_id.hpp>
+
 #include <array>
 #include <cstdint>
 #include <functional>
@@ -33,9 +35,10 @@ class TopicDataType;
 
 namespace ironflight::framework {
 
-enum class RosDistro { Humble, Jazzy };
-RosDistro parseRosDistro(const std::string& name);  // throws std::invalid_argument
-const char* toString(RosDistro d);
+// The distro is the IDL layer's (one definition, beside the discovery types).
+using idl::RosDistro;
+using idl::parseRosDistro;
+using idl::toString;
 
 // 12-byte GUID prefix + 4-byte entity id of a DDS entity.
 using Gid = std::array<std::uint8_t, 16>;

@@ -10,10 +10,11 @@
 //           <rmw_dds_common_jazzy/msg/*.h>
 // Pick one at compile time with DiscoveryTypes<RosDistro::...>, at run time with
 // parseRosDistro(), or take the configure-time default
-// (cmake -DIRONFLIGHT_ROS_DISTRO=humble|jazzy) from configuredRosDistro().
+// (cmake -DIRONFLIGHT_ROS_DISTRO=humble|jazzy) from configuredRosDistro()
+// (ros_distro_id.hpp).
 #pragma once
 
-#include <ironflight/idl/ros_distro_config.hpp>
+#include <ironflight/idl/ros_distro_id.hpp>
 
 #include <rmw_dds_common/msg/Gid.h>
 #include <rmw_dds_common/msg/GidPubSubTypes.h>
@@ -39,13 +40,11 @@
 
 namespace ironflight::idl {
 
-enum class RosDistro { humble, jazzy };
-
 template <RosDistro distro>
 struct DiscoveryTypes;
 
 template <>
-struct DiscoveryTypes<RosDistro::humble> {
+struct DiscoveryTypes<RosDistro::Humble> {
   using Gid = rmw_dds_common::msg::Gid;
   using GidPubSubType = rmw_dds_common::msg::GidPubSubType;
   using NodeEntitiesInfo = rmw_dds_common::msg::NodeEntitiesInfo;
@@ -56,7 +55,7 @@ struct DiscoveryTypes<RosDistro::humble> {
 };
 
 template <>
-struct DiscoveryTypes<RosDistro::jazzy> {
+struct DiscoveryTypes<RosDistro::Jazzy> {
   using Gid = rmw_dds_common::msg::dds_::Gid_;
   using GidPubSubType = rmw_dds_common::msg::dds_::Gid_PubSubType;
   using NodeEntitiesInfo = rmw_dds_common::msg::dds_::NodeEntitiesInfo_;
@@ -69,31 +68,16 @@ struct DiscoveryTypes<RosDistro::jazzy> {
 
 // The generated arrays must have the sizes the distros use on the wire.
 static_assert(std::tuple_size<std::remove_reference_t<decltype(
-                  std::declval<DiscoveryTypes<RosDistro::humble>::Gid&>().data())>>::value ==
-              DiscoveryTypes<RosDistro::humble>::kGidSize);
+                  std::declval<DiscoveryTypes<RosDistro::Humble>::Gid&>().data())>>::value ==
+              DiscoveryTypes<RosDistro::Humble>::kGidSize);
 static_assert(std::tuple_size<std::remove_reference_t<decltype(
-                  std::declval<DiscoveryTypes<RosDistro::jazzy>::Gid&>().data())>>::value ==
-              DiscoveryTypes<RosDistro::jazzy>::kGidSize);
+                  std::declval<DiscoveryTypes<RosDistro::Jazzy>::Gid&>().data())>>::value ==
+              DiscoveryTypes<RosDistro::Jazzy>::kGidSize);
 
 constexpr std::size_t gidSize(RosDistro distro) {
-  return distro == RosDistro::humble ? DiscoveryTypes<RosDistro::humble>::kGidSize
-                                     : DiscoveryTypes<RosDistro::jazzy>::kGidSize;
+  return distro == RosDistro::Humble ? DiscoveryTypes<RosDistro::Humble>::kGidSize
+                                     : DiscoveryTypes<RosDistro::Jazzy>::kGidSize;
 }
-
-// "humble" or "jazzy" ("iron" is accepted as jazzy: same 16-byte layout).
-inline RosDistro parseRosDistro(std::string_view name) {
-  if (name == "humble") return RosDistro::humble;
-  if (name == "jazzy" || name == "iron") return RosDistro::jazzy;
-  throw std::invalid_argument("ros_distro: unknown ROS 2 distro '" + std::string(name) +
-                              "' (expected humble, iron or jazzy)");
-}
-
-inline const char* toString(RosDistro distro) {
-  return distro == RosDistro::humble ? "humble" : "jazzy";
-}
-
-// The default chosen with -DIRONFLIGHT_ROS_DISTRO at configure time.
-inline RosDistro configuredRosDistro() { return parseRosDistro(kConfiguredRosDistro); }
 
 // A Gid is the 16-byte DDS GUID (12-byte prefix, 4-byte entity id) zero-padded to
 // the Gid size of the distro.
