@@ -18,6 +18,7 @@ PACKAGES=(
   gnuplot-nox                                 # flight report plots
   graphviz                                    # docs/architecture.svg (scripts/render_docs.sh)
   stress-ng                                   # CPU load for the under-load mission test
+  clang-format clang-tidy                     # the one C++ style (scripts/style.sh)
 )
 
 missing=()

@@ -17,3 +17,11 @@ ironflight_add_test(test_docs_and_configs
     ironflight_safety_supervisor ironflight_base_estimator_node ironflight_thrust_estimator_node
     ironflight_flight_controller_node ironflight_mission_core
   LABEL fast TIMEOUT 120)
+
+# Each component header's Ports block lists exactly the endpoints its node creates.
+ironflight_add_test(test_node_ports
+  SOURCES test/test_node_ports.cpp components.cpp
+  LIBS ironflight_test_support ironflight_demo_components ironflight_plant_node ironflight_jet_control_node
+    ironflight_safety_supervisor ironflight_base_estimator_node ironflight_thrust_estimator_node
+    ironflight_flight_controller_node
+  LABEL integration TIMEOUT 120)

@@ -13,7 +13,24 @@
 //   on_deactivate stops the thread: simulated time freezes (resumes on activate)
 //   on_cleanup / on_shutdown release the plant and the publishers
 //
-// Inputs: /jets/command, /joint_references, /faults/inject, ~/inject_fault.
+// Ports (absolute names; remap in the launch config; service ~/inject_fault):
+//   in   /jets/command               ironflight_msgs/JetCommand      throttle + start/stop per turbine (the ECUs)
+//   in   /joint_references           sensor_msgs/JointState          arm joint references for the 1 kHz joint loop
+//   in   /faults/inject              ironflight_msgs/FaultInjection  plant faults (target "plant" or empty)
+//   in   /lockstep/ack               ironflight_msgs/Heartbeat       participants' acks of each tick
+//   out  /clock                      rosgraph_msgs/Clock             simulated time, one tick per `tick`
+//   out  /imu                        sensor_msgs/Imu                 specific force, rate, AHRS attitude
+//   out  /camera/odom                nav_msgs/Odometry               tracking-camera pose and twist (latency)
+//   out  /ft/<jet>                   geometry_msgs/WrenchStamped     force-torque sensor under each turbine
+//   out  /joint_states               sensor_msgs/JointState          measured joints
+//   out  /jets/telemetry             ironflight_msgs/JetTelemetry    ECU telemetry: throttle, rpm, state
+//   out  /tether                     ironflight_msgs/TetherState     crane rope tension and length
+//   out  /ground_truth/base          nav_msgs/Odometry               true base pose and twist (scoring only)
+//   out  /ground_truth/com           geometry_msgs/PoseStamped       true centre of mass
+//   out  /ground_truth/com_velocity  geometry_msgs/TwistStamped      true CoM velocity
+//   out  /ground_truth/thrust        ironflight_msgs/ThrustEstimate  true thrust per jet
+//   out  /ground_truth/joint_states  sensor_msgs/JointState          true joints
+//   out  /ground_truth/contact/<foot> geometry_msgs/WrenchStamped    ground contact wrench per foot
 #pragma once
 
 #include <cstdint>
