@@ -34,8 +34,3 @@ ironflight_add_test(test_closed_loop_real_urdf
   SOURCES test_closed_loop_real_urdf.cpp
   LIBS ironflight_closed_loop_flight
   LABEL integration TIMEOUT 700)
-
-# The tracking figures of issue 5 over the default mission's flight profile (~6 min).
-ironflight_add_program(bench_closed_loop_flight
-  SOURCES bench_closed_loop_flight.cpp
-  LIBS ironflight_closed_loop_flight)

@@ -38,10 +38,3 @@ ironflight_add_test(test_flight_control_mass_mismatch
   SOURCES test/test_mass_mismatch.cpp
   LIBS ironflight_flight_control
   LABEL integration)
-
-# bench_mpc: point-mass scenario, or --recording DIR (rosbag2 replay: the bag
-# reader of tools/bag and the generated message types of idl/; both targets
-# are defined after this directory, CMake resolves them at generation).
-ironflight_add_program(bench_mpc
-  SOURCES bench/bench_mpc.cpp bench/recording_replay.cpp
-  LIBS ironflight_flight_control ironflight_bag ironflight_idl)

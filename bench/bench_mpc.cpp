@@ -2,7 +2,7 @@
 // closed-loop point-mass scenario (take-off with the alpha ramp, 1 m climb,
 // hover; the default) or over a recorded closed-loop flight (--recording:
 // the flight controller's inputs replayed from a rosbag2 recording, see
-// recording_replay.hpp).
+// mpc_recording_replay.hpp).
 //   bench_mpc [--cycles N (default: whole mission / recording)]
 //             [--config components/flight_controller/lib/config/mpc.yaml]
 //             [--recording DIR [--model URDF]] [--repeat R] [--csv FILE]
@@ -14,8 +14,8 @@
 // QpSettings::warm_start_active_set (on in config/mpc.yaml, docs/qp.md);
 // --write-qps DIR writes the QP of every cycle (first run only) as
 // DIR/mpc_qp_NNNNNN.qp in the ironflight-qp format (qp_io.hpp), for qp_solve.
-#include "../test/closed_loop_scenario.hpp"
-#include "recording_replay.hpp"
+#include "closed_loop_scenario.hpp"
+#include "mpc_recording_replay.hpp"
 
 #include "ironflight/flight_control/mpc_parameters.hpp"
 #include "ironflight/qp/qp_io.hpp"

@@ -1,4 +1,4 @@
-#include "recording_replay.hpp"
+#include "mpc_recording_replay.hpp"
 
 #include "ironflight/bag/bag.hpp"
 #include "ironflight/flight_control/centroidal_state.hpp"
