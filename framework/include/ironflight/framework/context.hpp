@@ -35,10 +35,12 @@ namespace ironflight::framework {
 
 enum class RosDistro { Humble, Jazzy };
 RosDistro parseRosDistro(const std::string& name);  // throws std::invalid_argument
+// "humble" or "jazzy" (what parseRosDistro reads back).
 const char* toString(RosDistro d);
 
 // 12-byte GUID prefix + 4-byte entity id of a DDS entity.
 using Gid = std::array<std::uint8_t, 16>;
+// Lower-case hex, '|' between the 12-byte GUID prefix and the entity id.
 std::string toString(const Gid& gid);
 
 struct ContextOptions {
@@ -59,6 +61,7 @@ struct ContextOptions {
 struct NodeInfo {
   std::string name_space;
   std::string name;
+  // "/ns/name" ("/name" in the root namespace).
   std::string fullyQualified() const;
 };
 
@@ -86,16 +89,21 @@ struct ParticipantInfo {
 
 class Context {
  public:
+  // Creates the participant and the ros_discovery_info endpoints. Throws std::invalid_argument (domain id above 232,
+  // bad ROS_DOMAIN_ID, an interface or peer that is not IPv4) or std::runtime_error (Fast DDS refused).
   explicit Context(ContextOptions options = ContextOptions::fromEnvironment());
   ~Context();
   Context(const Context&) = delete;
   Context& operator=(const Context&) = delete;
 
+  // domainId(): the domain in use (options' -1 resolved to 0).
   const ContextOptions& options() const { return options_; }
   int domainId() const { return domain_id_; }
+  // The Fast DDS participant and its one publisher and subscriber, owned here and shared by every node's endpoints.
   eprosima::fastdds::dds::DomainParticipant* participant() const { return participant_; }
   eprosima::fastdds::dds::Publisher* publisher() const { return publisher_; }
   eprosima::fastdds::dds::Subscriber* subscriber() const { return subscriber_; }
+  // The participant's GUID as a Gid (the gid of its ros_discovery_info message).
   Gid participantGid() const;
 
   // Registers a type once (by name) and finds or creates its topic.
@@ -114,7 +122,7 @@ class Context {
   std::vector<NodeInfo> nodes() const;
   // Every ROS topic and service known from DDS discovery (and local endpoints).
   std::vector<TopicInfo> topics() const;
-  // Whether a remote (or local) endpoint on this DDS topic exists.
+  // How many remote (or local) readers, or writers, on this DDS topic discovery knows of.
   int endpointCount(const std::string& dds_topic, bool readers) const;
 
   // Remote participants discovered so far, with the locators they announce.

@@ -28,6 +28,7 @@ class Executable {
   virtual bool execute() = 0;
   // Timers: time of the next run on the wall clock, if any (for waiting).
   virtual bool nextWallDeadline(std::chrono::steady_clock::time_point*) const { return false; }
+  // Timers: whether a run is due now (executors check it after the ready queue, on every pass).
   virtual bool isDue() const { return false; }
 
   std::atomic<bool> queued{false};
@@ -37,9 +38,11 @@ class Executable {
 // Wakes an executor; shared by every node it spins.
 class Notifier {
  public:
+  // Bumps the generation and wakes every waiting executor thread; callable from any thread.
   void notify();
   // Waits until notified after `seen` or until the deadline; returns the new generation.
   std::uint64_t waitUntil(std::uint64_t seen, std::chrono::steady_clock::time_point deadline);
+  // Increases with each notify(): read it before looking for work, then waitUntil() it changes (no lost wake-up).
   std::uint64_t generation() const;
 
  private:
@@ -51,12 +54,17 @@ class Notifier {
 // A node's queue of ready entities.
 class CallbackQueue {
  public:
+  // Empty, and without a notifier until an executor adds the node.
   CallbackQueue();
+  // Queues the entity unless it is already queued, and notifies the executor; callable from any thread.
   void push(const std::shared_ptr<Executable>& e) { push(e, e.get()); }
   // From a listener that must not own the entity: `raw` is alive meanwhile.
   void push(const std::weak_ptr<Executable>& e, Executable* raw);
+  // The oldest queued entity still alive (its queued flag cleared), or nullptr when none is left.
   std::shared_ptr<Executable> pop();
+  // No entity queued (lockstep: nothing left for the current tick's ack).
   bool empty() const;
+  // Set by Executor::add, cleared by remove(); notifies at once when entities are already queued.
   void setNotifier(std::shared_ptr<Notifier> n);
   std::shared_ptr<Notifier> notifier() const;
 
@@ -72,6 +80,8 @@ class Executor {
   explicit Executor(int threads = 1);
   ~Executor();
 
+  // The executor drains the node's queue and polls its timers until remove(); adding twice is a no-op. Not owned: the
+  // node must be removed (or the executor no longer spun) before it is destroyed.
   void add(Node& node);
   void remove(Node& node);
 
@@ -81,6 +91,7 @@ class Executor {
   void spin();
   // Runs callbacks until pred() holds or the timeout passes; returns pred().
   bool spinUntil(const std::function<bool()>& pred, std::chrono::nanoseconds timeout);
+  // Stops spin() on every thread (also when called before it) and makes a running spinUntil() return pred().
   void cancel();
 
  private:

@@ -49,6 +49,7 @@ enum class LockstepTimeoutPolicy {
 };
 // "stop" / "drop"; throws std::invalid_argument naming the bad value.
 LockstepTimeoutPolicy parseLockstepTimeoutPolicy(const std::string& text);
+// The text parseLockstepTimeoutPolicy reads back.
 const char* toString(LockstepTimeoutPolicy policy);
 
 struct LockstepOptions {
@@ -66,6 +67,7 @@ struct LockstepLoss {
   std::int64_t t_ns = 0;  // the tick step() was completing when it was dropped
   Reason reason = Reason::LeftGraph;
 };
+// "left the graph" or "ack timeout".
 const char* toString(LockstepLoss::Reason reason);
 
 class LockstepCoordinator {
@@ -73,6 +75,8 @@ class LockstepCoordinator {
   // participants: fully qualified names of the nodes in the loop.
   LockstepCoordinator(Node& node, std::vector<std::string> participants,
                       std::chrono::milliseconds ack_timeout = std::chrono::milliseconds(10000));
+  // The same, every option. Both throw std::invalid_argument unless ack_timeout > 0; a name listed twice is waited for once.
+  // step() drives the /lockstep/ack subscription itself: the node need not be spun while it waits.
   LockstepCoordinator(Node& node, std::vector<std::string> participants, const LockstepOptions& options);
 
   // Publishes t and waits for every participant still in the loop to
@@ -80,15 +84,18 @@ class LockstepCoordinator {
   // joined late still gets it). Throws LockstepError naming the silent nodes
   // after the timeout under the Stop policy.
   void step(std::int64_t t_ns);
+  // The last completed tick [ns] (0 before the first step()) and how many step() calls completed.
   std::int64_t now() const { return now_ns_; }
   std::uint64_t ticks() const { return ticks_; }
 
   // Every drop so far, in order (a participant dropped twice appears twice).
   std::vector<LockstepLoss> losses() const;
+  // losses().size(), without copying them.
   std::size_t lossCount() const;
   // Listed participants step() does not wait for at the moment (dropped and
   // not back), in list order.
   std::vector<std::string> lostParticipants() const;
+  // As given to the constructor (ack_timeout also when given alone).
   const LockstepOptions& options() const { return options_; }
 
  private:

@@ -13,6 +13,7 @@
 
 namespace ironflight::framework {
 
+// ns (or s) since the epoch to a Time; negative times floor, so nanosec stays in [0, 1e9). Seconds round to the ns.
 inline builtin_interfaces::msg::Time toTimeMsg(std::int64_t ns) {
   builtin_interfaces::msg::Time t;
   const std::int64_t sec = ns >= 0 ? ns / 1000000000 : (ns - 999999999) / 1000000000;
@@ -23,11 +24,13 @@ inline builtin_interfaces::msg::Time toTimeMsg(std::int64_t ns) {
 inline builtin_interfaces::msg::Time toTimeMsg(double seconds) {
   return toTimeMsg(static_cast<std::int64_t>(std::llround(seconds * 1e9)));
 }
+// A Time to ns (or s) since the epoch.
 inline std::int64_t toNanoseconds(const builtin_interfaces::msg::Time& t) {
   return static_cast<std::int64_t>(t.sec()) * 1000000000LL + t.nanosec();
 }
 inline double toSeconds(const builtin_interfaces::msg::Time& t) { return static_cast<double>(toNanoseconds(t)) * 1e-9; }
 
+// Vectors between messages and Eigen, component by component (no frame change).
 inline geometry_msgs::msg::Vector3 toVector3Msg(const Eigen::Vector3d& v) {
   geometry_msgs::msg::Vector3 m;
   m.x(v.x());
@@ -37,6 +40,7 @@ inline geometry_msgs::msg::Vector3 toVector3Msg(const Eigen::Vector3d& v) {
 }
 inline Eigen::Vector3d toEigen(const geometry_msgs::msg::Vector3& m) { return {m.x(), m.y(), m.z()}; }
 
+// The same for points.
 inline geometry_msgs::msg::Point toPointMsg(const Eigen::Vector3d& v) {
   geometry_msgs::msg::Point m;
   m.x(v.x());
@@ -46,6 +50,7 @@ inline geometry_msgs::msg::Point toPointMsg(const Eigen::Vector3d& v) {
 }
 inline Eigen::Vector3d toEigen(const geometry_msgs::msg::Point& m) { return {m.x(), m.y(), m.z()}; }
 
+// Quaternions between messages and Eigen, component by component (not normalised).
 inline geometry_msgs::msg::Quaternion toQuaternionMsg(const Eigen::Quaterniond& q) {
   geometry_msgs::msg::Quaternion m;
   m.x(q.x());

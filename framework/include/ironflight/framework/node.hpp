@@ -52,17 +52,22 @@ enum class CallbackThread { Executor, Middleware };
 
 class PublisherBase {
  public:
+  // Creates the DataWriter on the node's resolved (expanded, remapped) topic and announces it in the ROS graph. Throws
+  // NameError (bad name), std::invalid_argument (topic has another type), std::runtime_error (Fast DDS refused).
   PublisherBase(Node& node, const std::string& topic, std::unique_ptr<eprosima::fastdds::dds::TopicDataType> type,
                 const QosProfile& qos);
   virtual ~PublisherBase();
+  // The resolved topic name (absolute, after remapping) and the DataWriter's GID as announced in ros_discovery_info.
   const std::string& topicName() const { return topic_; }
   Gid gid() const { return gid_; }
+  // Readers (local and remote) currently matched with the writer.
   int matchedSubscriptions() const;
   // Managed publishers (lifecycle nodes) drop data while the node is inactive.
   void setEnabled(bool on) { enabled_ = on; }
   bool enabled() const { return enabled_; }
 
  protected:
+  // Writes one sample, stamped with the simulated tick in lockstep; false when the node is stalled or the write fails.
   bool writeRaw(void* sample);
 
  private:
@@ -80,11 +85,14 @@ class ReplyMatches;  // readers a service's reply writer is matched with
 
 class SubscriptionBase : public Executable {
  public:
+  // Creates the DataReader on the resolved topic (no callback before start()); throws as PublisherBase's constructor.
   SubscriptionBase(Node& node, const std::string& topic, std::unique_ptr<eprosima::fastdds::dds::TopicDataType> type,
                    const QosProfile& qos);
   ~SubscriptionBase() override;
+  // The resolved topic name (absolute, after remapping) and the DataReader's GID as announced in ros_discovery_info.
   const std::string& topicName() const { return topic_; }
   Gid gid() const { return gid_; }
+  // Writers (local and remote) currently matched with the reader.
   int matchedPublishers() const;
   // Samples lost by DDS or dropped while held (for health).
   std::uint64_t lostSamples() const;
@@ -101,6 +109,7 @@ class SubscriptionBase : public Executable {
   void detachListener();
   // Takes one sample into `sample`; returns false when none is left.
   bool takeRaw(void* sample, eprosima::fastdds::dds::SampleInfo* info);
+  // The Fast DDS reader, owned by this subscription: for status queries (the recorder's incompatible-QoS count).
   eprosima::fastdds::dds::DataReader* reader() const { return reader_; }
   // Lockstep delivery (docs/architecture.md): the simulated tick a sample was
   // published in (its source timestamp, set by lockstep publishers), or -1
@@ -115,6 +124,7 @@ class SubscriptionBase : public Executable {
   // order: executor threads racing for samples as they arrive would hand
   // them on in a different order each run. Before the first /clock: always.
   bool mayTakeNow() const;
+  // A held lockstep sample dropped because kMaxHeldSamples were held; counted in lostSamples().
   void countHeldDropped() { ++held_dropped_; }
   // Runs the callback on one sample; an exception rejects the sample (counted
   // and logged via the node) instead of reaching the executor.
@@ -128,6 +138,7 @@ class SubscriptionBase : public Executable {
       reject("unknown exception");
     }
   }
+  // Counts one rejected sample and reports it to the node (Node::noteRejectedInput logs it).
   void reject(const std::string& reason);
   static constexpr std::size_t kMaxHeldSamples = 10000;
   // Records a sample handed to the callback when IRONFLIGHT_LOCKSTEP_TRACE is set.
@@ -152,6 +163,7 @@ template <class PubSubT>
 class Publisher : public PublisherBase {
  public:
   using Message = typename PubSubT::type;
+  // Use Node::createPublisher instead: it registers the publisher with the node (a lifecycle node manages it).
   Publisher(Node& node, const std::string& topic, const QosProfile& qos)
       : PublisherBase(node, topic, std::make_unique<PubSubT>(), qos) {}
   // Returns false when dropped (inactive managed publisher) or not written.
@@ -163,9 +175,12 @@ class Subscription : public SubscriptionBase {
  public:
   using Message = typename PubSubT::type;
   using Callback = std::function<void(const Message&)>;
+  // Use Node::createSubscription instead: it keeps the subscription in the node and start()s it.
   Subscription(Node& node, const std::string& topic, const QosProfile& qos, Callback cb)
       : SubscriptionBase(node, topic, std::make_unique<PubSubT>(), qos), callback_(std::move(cb)) {}
   ~Subscription() override { detachListener(); }
+  // Hands every sample available (lockstep: every deliverable one, holding the rest) to the callback, on the caller's
+  // thread; returns whether the callback ran (subscription_impl.hpp).
   bool execute() override;
 
  private:
@@ -182,15 +197,21 @@ struct RequestId {
 
 class ServiceBase : public Executable {
  public:
+  // Creates the request reader and reply writer on rq/<service>Request and rr/<service>Reply, as rmw_fastrtps names
+  // them; throws as PublisherBase's constructor.
   ServiceBase(Node& node, const std::string& service, std::unique_ptr<eprosima::fastdds::dds::TopicDataType> req,
               std::unique_ptr<eprosima::fastdds::dds::TopicDataType> resp, const QosProfile& qos);
   ~ServiceBase() override;
+  // The resolved service name (absolute, after remapping).
   const std::string& serviceName() const { return service_; }
+  // Attaches the request listener (requests are answered on the node's executor) and queues a first pass.
   void start(const std::shared_ptr<Executable>& self);
 
  protected:
   void detachListener();
+  // Takes the next valid request and its id; false when none is left or the node is stalled (requests wait).
   bool takeRequest(void* request, RequestId* id);
+  // Writes the reply for `id`, first waiting up to 500 ms for the client's reply reader to match; false if not written.
   bool sendReply(void* response, const RequestId& id);
 
  private:
@@ -209,10 +230,13 @@ class Service : public ServiceBase {
   using Request = typename RequestPubSubT::type;
   using Response = typename ResponsePubSubT::type;
   using Callback = std::function<void(const Request&, Response&)>;
+  // Use Node::createService instead: it keeps the service in the node and start()s it.
   Service(Node& node, const std::string& name, Callback cb, const QosProfile& qos = QosProfile::services())
       : ServiceBase(node, name, std::make_unique<RequestPubSubT>(), std::make_unique<ResponsePubSubT>(), qos),
         callback_(std::move(cb)) {}
   ~Service() override { detachListener(); }
+  // Answers every waiting request: the callback fills the response, which is sent back to the requester. An exception
+  // from the callback propagates to the executor (unlike a subscription's).
   bool execute() override {
     bool any = false;
     Request req;
@@ -232,13 +256,17 @@ class Service : public ServiceBase {
 
 class ClientBase : public Executable {
  public:
+  // Creates the request writer and reply reader (rmw_fastrtps's rq/...Request, rr/...Reply); throws as ServiceBase's.
   ClientBase(Node& node, const std::string& service, std::unique_ptr<eprosima::fastdds::dds::TopicDataType> req,
              std::unique_ptr<eprosima::fastdds::dds::TopicDataType> resp, const QosProfile& qos);
   ~ClientBase() override;
+  // The resolved service name (absolute, after remapping).
   const std::string& serviceName() const { return service_; }
   // A server is there: its request reader and reply writer are matched.
   bool serviceIsReady() const;
+  // Polls serviceIsReady() every 10 ms on the calling thread until it holds or `timeout` (wall time) passes.
   bool waitForService(std::chrono::nanoseconds timeout) const;
+  // Attaches the reply listener: replies are matched in Fast DDS's receive thread, no executor needed.
   void start(const std::shared_ptr<Executable>& self);
 
  protected:
@@ -262,6 +290,7 @@ class Client : public ClientBase {
  public:
   using Request = typename RequestPubSubT::type;
   using Response = typename ResponsePubSubT::type;
+  // Use Node::createClient instead: it keeps the client in the node and start()s it.
   Client(Node& node, const std::string& name, const QosProfile& qos = QosProfile::services())
       : ClientBase(node, name, std::make_unique<RequestPubSubT>(), std::make_unique<ResponsePubSubT>(), qos) {}
   ~Client() override { detachListener(); }
@@ -290,6 +319,7 @@ class Client : public ClientBase {
       return std::nullopt;
     }
   }
+  // Fulfils the pending future of every reply taken (in Fast DDS's thread); replies to no pending request are dropped.
   bool execute() override {
     bool any = false;
     Response resp;
@@ -319,12 +349,20 @@ enum class TimerPhase { FromStart, AlignedToPeriod };
 
 class Timer : public Executable {
  public:
+  // Use Node::createTimer or createWallTimer instead (they tie the timer to the node's stall flag and executor).
+  // Throws std::invalid_argument unless period > 0.
   Timer(Clock clock, std::chrono::nanoseconds period, std::function<void()> cb,
         TimerPhase phase = TimerPhase::FromStart);
+  // The first call arms the timer (no callback); later ones run the callback when due, skipping missed periods.
+  // Never due on a simulated clock before the first /clock, nor while cancelled or the node is stalled.
   bool execute() override;
+  // Whether execute() would do something now: the timer is not armed yet, or its next run is due.
   bool isDue() const override;
+  // Steady-clock time of the next run (now if not armed); false for simulated-time, cancelled or stalled timers.
   bool nextWallDeadline(std::chrono::steady_clock::time_point* t) const override;
+  // No run after this one (a run in progress finishes); a cancelled timer cannot be restarted.
   void cancel() { cancelled_ = true; }
+  // As created: a late run does not shift the grid of due times.
   std::chrono::nanoseconds period() const { return period_; }
   // The time the run in progress (or the last one) was due [ns, the timer's
   // clock]: a late run started after it.
@@ -360,29 +398,39 @@ struct NodeOptions {
 
 class Node {
  public:
+  // Registers the node in the context (throws std::invalid_argument if the name is taken in this process, NameError if
+  // invalid); parameter overrides use_sim_time/lockstep win over options; either one subscribes the node to /clock.
   Node(Context& context, const std::string& name, const NodeOptions& options = {});
   virtual ~Node();
   Node(const Node&) = delete;
   Node& operator=(const Node&) = delete;
 
+  // Name and namespace after __node/__ns remapping; fullyQualifiedName() joins them ("/ns/name", "/name").
   const std::string& name() const { return name_; }
   const std::string& nameSpace() const { return namespace_; }
   std::string fullyQualifiedName() const { return fullyQualifiedNodeName(namespace_, name_); }
+  // The context (DDS participant) the node lives in; it must outlive the node.
   Context& context() { return context_; }
+  // The node's ready entities, drained by the executor it is added to; queuePtr() for listeners that share it.
   CallbackQueue& queue() { return *queue_; }
   const std::shared_ptr<CallbackQueue>& queuePtr() const { return queue_; }
+  // ROS time: simulated (from /clock) with use_sim_time or lockstep, else system time; 0 before the first /clock.
   const Clock& clock() const { return clock_; }
+  // The node's parameters, seeded from NodeOptions::parameter_overrides (not served over ROS services).
   Parameters& parameters() { return parameters_; }
 
   // Expands (~, relative, substitutions) and remaps a topic or service name.
   std::string resolveName(const std::string& name) const;
 
+  // A publisher kept (weakly) by the node; a lifecycle node's publishers publish only while it is active.
   template <class PubSubT>
   std::shared_ptr<Publisher<PubSubT>> createPublisher(const std::string& topic, const QosProfile& qos = {}) {
     auto p = std::make_shared<Publisher<PubSubT>>(*this, topic, qos);
     registerPublisher(p);
     return p;
   }
+  // The callback runs on the node's executor, or in Fast DDS's thread with CallbackThread::Middleware; an exception it
+  // throws rejects the sample (rejectedSamples) and does not reach the executor.
   template <class PubSubT>
   std::shared_ptr<Subscription<PubSubT>> createSubscription(const std::string& topic, const QosProfile& qos,
                                                             typename Subscription<PubSubT>::Callback cb,
@@ -392,6 +440,7 @@ class Node {
     s->start(s, where);
     return s;
   }
+  // The callback runs on the node's executor and fills the response, which is sent back to the requester.
   template <class ReqT, class RespT>
   std::shared_ptr<Service<ReqT, RespT>> createService(const std::string& name,
                                                       typename Service<ReqT, RespT>::Callback cb,
@@ -401,6 +450,7 @@ class Node {
     s->start(s);
     return s;
   }
+  // Replies are matched in Fast DDS's thread: Client::call() may block in any thread, a callback of this node included.
   template <class ReqT, class RespT>
   std::shared_ptr<Client<ReqT, RespT>> createClient(const std::string& name,
                                                     const QosProfile& qos = QosProfile::services()) {
@@ -440,6 +490,7 @@ class Node {
    private:
     Node& n_;
   };
+  // Whether the node runs in lockstep (NodeOptions::lockstep or the "lockstep" parameter override).
   bool lockstep() const { return lockstep_ack_ != nullptr; }
   // Held by the executor while it runs a callback of a lockstep node.
   std::mutex& lockstepCallbackMutex() { return lockstep_callback_mutex_; }
@@ -455,6 +506,7 @@ class Node {
   // simulated time goes on. setStalled(false) resumes: due timers fire on the
   // next pass (missed periods skipped), waiting samples are taken. Clients
   // are not affected. Do not stall a lockstep coordinator's node.
+  // stalled(): whether it is stalled now, by setStalled or by a stallDuring window.
   void setStalled(bool stalled);
   bool stalled() const { return stalled_->load(); }
   // The same, deterministic in simulated time (use_sim_time or lockstep
@@ -477,7 +529,9 @@ class Node {
   void withdrawEndpoint(const Gid& gid, bool is_reader);
 
  protected:
+  // Called by createPublisher; LifecycleNode overrides it to manage the publisher (enabled only while active).
   virtual void registerPublisher(const std::shared_ptr<PublisherBase>& p) { keepPublisher(p); }
+  // Records the publisher weakly: its owner (the caller of createPublisher) keeps it alive.
   void keepPublisher(const std::shared_ptr<PublisherBase>& p);
 
  private:

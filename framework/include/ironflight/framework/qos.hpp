@@ -23,6 +23,7 @@ struct QosProfile {
   std::chrono::nanoseconds lifespan{0};
   std::chrono::nanoseconds liveliness_lease{0};
 
+  // Fluent setters, chained as rclcpp::QoS's: QosProfile{}.bestEffort().keepLast(5). keepAll() leaves depth unused.
   QosProfile& keepLast(std::size_t d) { history = History::KeepLast; depth = d; return *this; }
   QosProfile& keepAll() { history = History::KeepAll; return *this; }
   QosProfile& reliable() { reliability = Reliability::Reliable; return *this; }
@@ -40,6 +41,8 @@ struct QosProfile {
   static QosProfile latched() { return QosProfile{}.transientLocal().keepLast(1); }
 };
 
+// Fill Fast DDS QoS from p: zero durations infinite, realloc-able preallocated history, data sharing off;
+// writers publish synchronously (a sample is on its way when publish() returns, which lockstep relies on).
 void toFastDds(const QosProfile& p, eprosima::fastdds::dds::DataWriterQos* q);
 void toFastDds(const QosProfile& p, eprosima::fastdds::dds::DataReaderQos* q);
 
