@@ -20,7 +20,9 @@ using ComponentFactory =
 
 class ComponentRegistry {
  public:
+  // The process-wide registry (not thread-safe: register everything before launching).
   static ComponentRegistry& instance();
+  // Registers (or replaces) a factory under `type`; the description is shown by `ironflight launch --list-components`.
   void add(const std::string& type, const std::string& description, ComponentFactory factory);
   // Registers a LifecycleNode subclass constructible as T(Context&, name, NodeOptions).
   template <class T>
@@ -28,6 +30,7 @@ class ComponentRegistry {
     add(type, description, [](Context& ctx, const std::string& name, const NodeOptions& o)
                                -> std::unique_ptr<LifecycleNode> { return std::make_unique<T>(ctx, name, o); });
   }
+  // Whether `type` is registered; types() lists (type, description) pairs sorted by type.
   bool has(const std::string& type) const;
   // Throws std::invalid_argument listing the known types when `type` is unknown.
   std::unique_ptr<LifecycleNode> create(const std::string& type, Context& ctx, const std::string& node_name,

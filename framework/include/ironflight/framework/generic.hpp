@@ -22,7 +22,9 @@ struct SerializedMessage {
 
 class SerializedPubSubType : public eprosima::fastdds::dds::TopicDataType {
  public:
+  // Any DDS type by name (e.g. "sensor_msgs::msg::dds_::Imu_"), keyless; samples are SerializedMessage.
   explicit SerializedPubSubType(const std::string& dds_type_name);
+  // TopicDataType's interface: payloads are copied unchanged both ways; serialize fails below 4 bytes (no header).
   bool serialize(void* data, eprosima::fastrtps::rtps::SerializedPayload_t* payload) override;
   bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t* payload, void* data) override;
   std::function<uint32_t()> getSerializedSizeProvider(void* data) override;
@@ -34,9 +36,12 @@ class SerializedPubSubType : public eprosima::fastdds::dds::TopicDataType {
 class GenericSubscription : public SubscriptionBase {
  public:
   using Callback = std::function<void(const SerializedMessage&)>;
+  // Use createGenericSubscription, which keeps and starts it. Throws as SubscriptionBase's constructor.
   GenericSubscription(Node& node, const std::string& topic, const std::string& dds_type_name,
                       const QosProfile& qos, Callback cb);
   ~GenericSubscription() override { detachListener(); }
+  // Hands every sample, with its source timestamp, to the callback; unlike a typed subscription's it holds nothing in
+  // lockstep and lets a callback's exception reach the executor.
   bool execute() override;
 
  private:
@@ -45,10 +50,13 @@ class GenericSubscription : public SubscriptionBase {
 
 class GenericPublisher : public PublisherBase {
  public:
+  // Not registered with the node (never managed by a lifecycle node); throws as PublisherBase's constructor.
   GenericPublisher(Node& node, const std::string& topic, const std::string& dds_type_name, const QosProfile& qos);
+  // Writes the bytes unchanged (encapsulation header first); false if disabled, stalled, under 4 bytes or not written.
   bool publish(const SerializedMessage& m);
 };
 
+// A GenericSubscription adopted by the node and started: its callback runs on the node's executor.
 std::shared_ptr<GenericSubscription> createGenericSubscription(Node& node, const std::string& topic,
                                                                const std::string& dds_type_name,
                                                                const QosProfile& qos,

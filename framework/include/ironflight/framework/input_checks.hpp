@@ -29,6 +29,7 @@ void requireFinite(It first, It last, const char* what) {
   for (; first != last; ++first)
     if (!std::isfinite(static_cast<double>(*first))) throw InputRejected(std::string("non-finite ") + what);
 }
+// The same for one value.
 inline void requireFinite(double v, const char* what) {
   if (!std::isfinite(v)) throw InputRejected(std::string("non-finite ") + what);
 }
@@ -52,7 +53,9 @@ inline void requireSizeAtMost(std::size_t size, std::size_t largest, const char*
 // clock (a future stamp would look fresh for ever to an age check) is rejected.
 class StampGate {
  public:
+  // max_ahead [s]: how far ahead of the node clock a stamp may be.
   explicit StampGate(double max_ahead = 1.0) : max_ahead_(max_ahead) {}
+  // Accepts `stamp` (a repeat of the last one included) or throws InputRejected; both in seconds on the node's clock.
   void check(double stamp, double now) {
     requireFinite(stamp, "stamp");
     if (stamp > now + max_ahead_)
@@ -63,6 +66,7 @@ class StampGate {
                           std::to_string(last_) + " s");
     last_ = stamp;
   }
+  // Forgets the last stamp, so that an older one passes again (a source that restarted, or time set back).
   void reset() { last_ = -std::numeric_limits<double>::infinity(); }
 
  private:

@@ -10,6 +10,7 @@ namespace ironflight::framework {
 // unless asked (RecorderOptions::include_internal_topics).
 inline constexpr const char* kLockstepAckTopic = "/lockstep/ack";
 
+// Whether `topic` (absolute, as recorded) is one of the framework's own, left out of recordings by default.
 inline bool isInternalTopic(const std::string& topic) { return topic == kLockstepAckTopic; }
 
 }  // namespace ironflight::framework

@@ -74,12 +74,15 @@ struct LaunchConfig {
   std::vector<LifecycleStep> sequence;
   YAML::Node extra;  // the `mission:` group, read by the mission runner
 
+  // The component with that key (throws LaunchError if none), and the process that runs it: every component of a parsed
+  // config is in exactly one (the default process "main" without `processes:`), so nullptr means an unknown name.
   const ComponentConfig& component(const std::string& name) const;
   const ProcessConfig* processOf(const std::string& component) const;
 };
 
 // Parses and validates; throws LaunchError "file:line: message".
 LaunchConfig loadLaunchConfig(const std::string& file);
+// The same from text in memory; `file_label` stands for the file in errors and in LaunchConfig::file.
 LaunchConfig parseLaunchConfig(const std::string& yaml_text, const std::string& file_label);
 
 }  // namespace ironflight::framework

@@ -31,6 +31,8 @@ struct TransitionResult {
 
 class LifecycleManager {
  public:
+  // Subscribes to /heartbeat and beats there as `node` (spin it on an executor for both); transition_timeout bounds
+  // each service wait and each call. The calls below block for up to that; make them from one thread (no lock).
   LifecycleManager(Node& node, std::chrono::milliseconds transition_timeout);
   ~LifecycleManager();
 

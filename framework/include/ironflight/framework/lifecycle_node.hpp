@@ -20,13 +20,17 @@ namespace ironflight::framework {
 
 class LifecycleNode : public Node {
  public:
+  // Starts unconfigured, with the lifecycle services and topic above and /heartbeat (every 100 ms on the wall clock, in
+  // every state, and at each state change); throws as Node's constructor.
   LifecycleNode(Context& context, const std::string& name, const NodeOptions& options = {});
   ~LifecycleNode() override;
 
+  // Waits for a transition in progress on another thread; called from a transition hook, the transition state.
   LifecycleState currentState() const;
   // Runs a transition from code (same path as the change_state service).
   LifecycleStateMachine::Outcome trigger(std::uint8_t transition_id);
   LifecycleStateMachine::Outcome trigger(const std::string& label);
+  // Shorthands for trigger() by lifecycle_msgs' transition id; shutdown() from whichever primary state the node is in.
   LifecycleStateMachine::Outcome configure() { return trigger(1); }
   LifecycleStateMachine::Outcome activate() { return trigger(3); }
   LifecycleStateMachine::Outcome deactivate() { return trigger(4); }
@@ -37,6 +41,8 @@ class LifecycleNode : public Node {
   std::string lastError() const;
 
  protected:
+  // Transition hooks, run on the triggering thread (the executor for change_state), given the start state. Failure
+  // returns there (failed shutdown: finalized); Error or a throw runs on_error (Success: unconfigured, else finalized).
   virtual CallbackResult on_configure(LifecycleStateId) { return CallbackResult::Success; }
   virtual CallbackResult on_cleanup(LifecycleStateId) { return CallbackResult::Success; }
   virtual CallbackResult on_activate(LifecycleStateId) { return CallbackResult::Success; }
@@ -46,6 +52,7 @@ class LifecycleNode : public Node {
   // A component reports why a callback failed (shown by the manager and the CLI).
   void setError(const std::string& message);
 
+  // Manages the publisher: enabled at once only if active, then on at activation, off at deactivation, shutdown, error.
   void registerPublisher(const std::shared_ptr<PublisherBase>& p) override;
 
  private:

@@ -68,8 +68,11 @@ struct LifecycleTransition {
   LifecycleStateId goal;
 };
 
+// lifecycle_msgs' label ("unconfigured", "errorprocessing", ...), "unknown" for Unknown.
 const char* stateLabel(LifecycleStateId id);
+// Unconfigured, inactive, active or finalized.
 bool isPrimaryState(LifecycleStateId id);
+// One of lifecycle_msgs' state ids: 0-4 or 10-15 (0 is unknown).
 bool isValidStateId(std::uint8_t id);
 
 // Every transition of the default state machine (what get_transition_graph returns).
@@ -96,8 +99,10 @@ class LifecycleStateMachine {
     std::string message;     // why it was refused, or the exception's text
   };
 
+  // Starts unconfigured; the observer is not called for that initial state.
   explicit LifecycleStateMachine(Callbacks callbacks = {}, ObserverFn observer = {});
 
+  // The current state, a transition state while a callback runs. Not thread-safe: LifecycleNode serialises access.
   LifecycleState current() const;
   // Transitions that can be requested now (from a primary state).
   std::vector<LifecycleTransition> availableTransitions() const;

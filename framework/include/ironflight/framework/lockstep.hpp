@@ -75,7 +75,7 @@ class LockstepCoordinator {
   // participants: fully qualified names of the nodes in the loop.
   LockstepCoordinator(Node& node, std::vector<std::string> participants,
                       std::chrono::milliseconds ack_timeout = std::chrono::milliseconds(10000));
-  // The same, every option. Both throw std::invalid_argument unless ack_timeout > 0; a name listed twice is waited for once.
+  // With every option. Both throw std::invalid_argument unless ack_timeout > 0; a name listed twice is waited for once.
   // step() drives the /lockstep/ack subscription itself: the node need not be spun while it waits.
   LockstepCoordinator(Node& node, std::vector<std::string> participants, const LockstepOptions& options);
 

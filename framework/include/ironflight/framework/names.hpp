@@ -19,6 +19,7 @@ struct NameError : std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
 
+// Throw NameError unless the name follows the rules above (the message says which one it breaks).
 void validateNodeName(const std::string& name);
 void validateNamespace(const std::string& ns);
 // Validates a fully qualified (expanded) topic or service name.
@@ -43,6 +44,7 @@ RemapRule parseRemapRule(const std::string& rule);
 
 class Remapper {
  public:
+  // Rules apply in the order given (add() appends); for each name the first matching rule wins, as in rcl.
   Remapper() = default;
   explicit Remapper(std::vector<RemapRule> rules) : rules_(std::move(rules)) {}
   void add(const RemapRule& rule) { rules_.push_back(rule); }

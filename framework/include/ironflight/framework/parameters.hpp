@@ -42,6 +42,7 @@ struct ParameterDescriptor {
 
 class Parameters {
  public:
+  // Without overrides every declare() returns its default; overrides come from launch YAML or NodeOptions.
   Parameters() = default;
   explicit Parameters(ParameterOverrides overrides) : overrides_(std::move(overrides)) {}
 
@@ -51,13 +52,16 @@ class Parameters {
   T declare(const std::string& name, const T& default_value, const std::string& description = "",
             std::optional<ParameterRange> range = std::nullopt);
 
+  // A declared parameter's value; throws ParameterError if `name` was never declared (an override alone is not enough).
   template <class T>
   T get(const std::string& name) const;
 
+  // Whether `name` was declared; list(): every declared parameter, sorted by name.
   bool has(const std::string& name) const;
   std::vector<ParameterDescriptor> list() const;
   // Overrides that no declaration consumed (typos in a launch file).
   std::vector<std::string> undeclaredOverrides() const;
+  // Every override given, consumed or not.
   const ParameterOverrides& overrides() const { return overrides_; }
 
  private:
@@ -66,6 +70,7 @@ class Parameters {
   std::map<std::string, ParameterDescriptor> declared_;
 };
 
+// "bool", "integer" (int, long), "double", "string", "double_array", "string_array": ParameterDescriptor::type.
 template <class T>
 const char* parameterTypeName();
 

@@ -16,6 +16,7 @@ template <class Error>
 struct YamlReader {
   std::string file;
 
+  // Throws Error("file:line: msg"), the line (1-based) being n's.
   [[noreturn]] void fail(const YAML::Node& n, const std::string& msg) const {
     throw Error(file + ":" + std::to_string(n.Mark().line + 1) + ": " + msg);
   }
@@ -46,6 +47,7 @@ struct YamlReader {
     }
     return scalar(n, key);
   }
+  // parent[key] as a number, or `fallback` when absent; fails on anything else.
   double num(const YAML::Node& parent, const std::string& key, double fallback) const {
     const YAML::Node n = parent[key];
     if (!n) return fallback;
@@ -55,6 +57,7 @@ struct YamlReader {
       fail(n, "'" + key + "' must be a number");
     }
   }
+  // parent[key] as a YAML boolean (true/false, yes/no, on/off), or `fallback` when absent.
   bool boolean(const YAML::Node& parent, const std::string& key, bool fallback) const {
     const YAML::Node n = parent[key];
     if (!n) return fallback;
@@ -64,6 +67,7 @@ struct YamlReader {
       fail(n, "'" + key + "' must be true or false");
     }
   }
+  // parent[key] as a list of strings; empty when absent.
   std::vector<std::string> list(const YAML::Node& parent, const std::string& key) const {
     const YAML::Node n = parent[key];
     std::vector<std::string> out;
