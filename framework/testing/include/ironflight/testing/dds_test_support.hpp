@@ -51,6 +51,7 @@ inline int isolatedDomainId() {
   return id;
 }
 
+// Default options (loopback, humble) on isolatedDomainId() instead of the environment's ROS_DOMAIN_ID.
 inline framework::ContextOptions isolatedOptions(const std::string& name = "test") {
   framework::ContextOptions o;
   o.domain_id = isolatedDomainId();
@@ -58,18 +59,21 @@ inline framework::ContextOptions isolatedOptions(const std::string& name = "test
   return o;
 }
 
+// Root namespace, lockstep (hence simulated time): its timers run only as /clock (a LockstepCoordinator) advances.
 inline framework::NodeOptions lockstepNodeOptions() {
   framework::NodeOptions o;
   o.lockstep = true;
   return o;
 }
 
+// Local nodes are in at once, remote ones once their participant's ros_discovery_info has arrived.
 inline bool inGraph(const framework::Context& ctx, const std::string& fq_name) {
   for (const auto& n : ctx.nodes())
     if (n.fullyQualified() == fq_name) return true;
   return false;
 }
 
+// Polls every 5 ms on the calling thread: true once pred() holds, false after `timeout` of wall time.
 inline bool eventually(const std::function<bool()>& pred,
                        std::chrono::milliseconds timeout = std::chrono::milliseconds(10000)) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
@@ -81,11 +85,11 @@ inline bool eventually(const std::function<bool()>& pred,
 }
 
 // Spins an executor (with all its threads) on a thread for a scope's
-// lifetime; joins even when an assertion returns early. spin() forgets a
-// cancel() that came before it started, so the destructor cancels until the
-// spin has returned.
+// lifetime; joins even when an assertion returns early. The destructor
+// cancels until the spin has returned.
 class SpinThread {
  public:
+  // Starts spinning `e` at once; `e` must outlive this object.
   explicit SpinThread(framework::Executor& e)
       : exec_(e), thread_([this] {
           exec_.spin();
