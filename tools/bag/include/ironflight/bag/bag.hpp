@@ -58,6 +58,7 @@ struct OfferedQos {
 };
 // The YAML list rosbag2 stores in the offered_qos_profiles column/field.
 std::string offeredQosToYaml(const std::vector<OfferedQos>& profiles);
+// Its inverse: empty text gives no profile, a missing key keeps OfferedQos's default; bad YAML throws BagError.
 std::vector<OfferedQos> offeredQosFromYaml(const std::string& yaml);
 
 struct TopicMetadata {
@@ -125,6 +126,7 @@ class BagWriter {
 
   // Adds a topic (once per name; a second call with the same name is a no-op).
   void createTopic(const TopicMetadata& topic);
+  // Whether createTopic() added `name` (creating throws BagError once closed, or without a name or type). Thread-safe.
   bool hasTopic(const std::string& name) const;
   // Replaces a created topic's offered_qos_profiles (topics table and metadata).
   void updateTopicQos(const std::string& name, const std::string& offered_qos_profiles);
@@ -136,6 +138,7 @@ class BagWriter {
   // closes the database. Further writes throw. Returns the metadata written.
   BagMetadata close();
 
+  // As given; messageCount(): messages written so far, the buffered ones included.
   const std::string& directory() const { return directory_; }
   std::uint64_t messageCount() const;
 
@@ -173,6 +176,7 @@ class BagReader {
   BagReader(const BagReader&) = delete;
   BagReader& operator=(const BagReader&) = delete;
 
+  // From metadata.yaml, or from the database when recovered(); bag_size is the storage files' size on disk.
   const BagMetadata& metadata() const { return metadata_; }
   // The recording was not closed (killed, crashed): metadata() was read from
   // the database, not from metadata.yaml (which may be behind).
@@ -183,6 +187,7 @@ class BagReader {
   void setFilter(const std::vector<std::string>& topics);
   // Next message in timestamp order (then insertion order); false at the end.
   bool readNext(BagMessage* out);
+  // The remaining messages (readNext() to the end), all in memory.
   std::vector<BagMessage> readAll();
 
  private:

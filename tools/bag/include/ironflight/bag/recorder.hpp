@@ -81,6 +81,7 @@ class Recorder {
   bool waitUntilSubscribed(std::chrono::milliseconds timeout,
                            std::chrono::milliseconds settle = std::chrono::milliseconds(0)) const;
 
+  // The bag directory (RecorderOptions::output_dir).
   const std::string& path() const;
   // Topics subscribed so far, with the QoS chosen for each.
   struct RecordedTopic {
@@ -91,6 +92,7 @@ class Recorder {
     int publishers = 0;
   };
   std::vector<RecordedTopic> recordedTopics() const;
+  // Messages received so far on `topic` (0 if it is not recorded), or on every topic; some may not be committed yet.
   std::uint64_t messageCount(const std::string& topic) const;
   std::uint64_t messageCount() const;
 
