@@ -20,7 +20,8 @@ struct JetShutdownResult {
   std::string message;     // what happened, for the terminal
 };
 
-// `give_up`: polled while waiting (e.g. a second Ctrl-C). Needs the node to be spun.
+// `give_up`: polled while waiting (e.g. a second Ctrl-C). Blocks the caller until every turbine is off, at most
+// `timeout` of wall time from the call; the node need not be spun (its subscription runs in the middleware's thread).
 JetShutdownResult shutDownJets(framework::Node& node, std::chrono::milliseconds timeout,
                                const std::function<bool()>& give_up);
 

@@ -100,6 +100,7 @@ MissionConfig parseMissionConfig(const YAML::Node& mission, const std::string& f
 // The same on a parsed launch config (its `extra` node and components).
 MissionConfig missionFromLaunchConfig(const framework::LaunchConfig& launch);
 
+// The names the mission schema uses ("jets_lit", "emergency_stop", "tipped_over", ...).
 std::string toString(WaitCondition c);
 std::string toString(SafetyCommandKind c);
 std::string toString(AbortCondition c);

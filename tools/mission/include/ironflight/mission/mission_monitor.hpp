@@ -101,16 +101,24 @@ struct ControllerTiming {
 
 class MissionMonitor {
  public:
+  // airborne_margin_m [m]: how far above its first ground-truth height the CoM must be to count as airborne.
   explicit MissionMonitor(double airborne_margin_m = 0.05);
 
+  // The latest /clock [s]; it never goes back, and the first one heard is the statistics' sim_start_s.
   void setClock(double t);
+  // A reference older than the last one is ignored; ground-truth samples that waited for it are scored now.
   void addReference(double t, const Eigen::Vector3d& com, const Eigen::Quaterniond& base_orientation, double alpha,
                     std::uint8_t phase);
+  // Airborne time and height from every sample; tracking error only once a reference was heard.
   void addGroundTruthCom(double t, const Eigen::Vector3d& com);
+  // The attitude error (and tipped_over) against the reference; with the position, also the base estimate's truth.
   void addGroundTruthBase(double t, const Eigen::Quaterniond& base_orientation);
   void addGroundTruthBase(double t, const Eigen::Quaterniond& base_orientation, const Eigen::Vector3d& base_position);
+  // Scored against the ground-truth base pose interpolated at t; estimates before the first ground truth are dropped.
   void addEstimatedBase(double t, const Eigen::Vector3d& base_position, const Eigen::Quaterniond& base_orientation);
+  // The latest status (FAILED: the controller_failed abort); t and the orientation error are not used.
   void setControllerStatus(double t, std::uint8_t status, double orientation_error_rad);
+  // Counts and maxima over every status up to endScoringAt; median and p99 as last reported (NaN fields skipped).
   void addControllerTiming(double t, const ControllerTiming& timing);
   // Samples stamped after `t` are no longer scored: the mission's figures end
   // where its last step ended, not where the observation happened to stop (in
@@ -119,8 +127,11 @@ class MissionMonitor {
   // Whether the ground truth (and the base estimate, once heard) arrived past
   // `t`: every sample before it is in (each topic is delivered in order).
   bool heardPast(double t) const;
+  // The latest /safety/status (armed, land and jets_shutdown conditions); t is not used.
   void setSafetyStatus(double t, bool armed, std::uint8_t action, const std::vector<std::string>& fired_rules);
+  // Appended to statistics().safety_events (firedSince looks there), whatever its stamp.
   void addSafetyEvent(const SafetyEventRecord& e);
+  // The latest state of the four jets (jets_lit, jets_off, jets_stopped, jet_fault); t is not used.
   void setJetStates(double t, const std::array<std::uint8_t, 4>& states);
   // tipped_over: the largest ground-truth attitude error allowed in the
   // phases with the feet on the ground (takeoff, descent, landing, landed) [deg].

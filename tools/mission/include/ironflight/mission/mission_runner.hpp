@@ -60,6 +60,8 @@ void joinMissionRunnerToLockstep(framework::LaunchConfig& launch);
 
 class MissionRunner {
  public:
+  // Creates the node kMissionRunnerNode in `context` and subscribes at once (lockstep if the launch's plant lists it);
+  // `launch` and `manager` are kept by reference and must outlive the runner.
   MissionRunner(framework::Context& context, const framework::LaunchConfig& launch, MissionConfig mission,
                 framework::LifecycleManager& manager);
   ~MissionRunner();
@@ -67,6 +69,7 @@ class MissionRunner {
   // Runs every step in order; returns at the first failure or after the last
   // step. The summary has no bag path yet (finishMission adds it).
   MissionSummary run(const MissionRunOptions& options);
+  // What the runner observed so far (fed from its subscriptions, in the middleware's threads).
   MissionMonitor& monitor();
 
  private:
