@@ -75,6 +75,7 @@ static_assert(std::tuple_size<std::remove_reference_t<decltype(
                   std::declval<DiscoveryTypes<RosDistro::jazzy>::Gid&>().data())>>::value ==
               DiscoveryTypes<RosDistro::jazzy>::kGidSize);
 
+// Bytes of a Gid on the wire: 24 (humble) or 16 (jazzy).
 constexpr std::size_t gidSize(RosDistro distro) {
   return distro == RosDistro::humble ? DiscoveryTypes<RosDistro::humble>::kGidSize
                                      : DiscoveryTypes<RosDistro::jazzy>::kGidSize;
@@ -88,6 +89,7 @@ inline RosDistro parseRosDistro(std::string_view name) {
                               "' (expected humble, iron or jazzy)");
 }
 
+// "humble" or "jazzy" (iron reads back as jazzy).
 inline const char* toString(RosDistro distro) {
   return distro == RosDistro::humble ? "humble" : "jazzy";
 }

@@ -51,6 +51,8 @@ struct JetModelJacobian {
 // Throws std::invalid_argument naming the first inconsistent field.
 void validate(const JetModelParameters& p);
 
+// T'' [N/s^2] by the formula above, as is: neither throttle nor thrust is clamped (integrate() applies the limits).
+// linearize(): its partial derivatives at (x, throttle), for the MPC's LPV model.
 double thrustAcceleration(const JetModelParameters& p, const JetState& x, double throttle);
 JetModelJacobian linearize(const JetModelParameters& p, const JetState& x, double throttle);
 
@@ -59,6 +61,7 @@ double steadyStateThrottle(const JetModelParameters& p, double thrust);
 // Equilibrium thrust for throttle u (inverse of steadyStateThrottle), clamped to limits.
 double steadyStateThrust(const JetModelParameters& p, double throttle);
 
+// The RPM fit: thrust [N] at `krpm` thousand RPM, the cubic as is (not clamped).
 double thrustFromKrpm(const JetModelParameters& p, double krpm);
 // Inverse of the RPM fit on its monotone branch (idle .. thrust_max).
 double krpmFromThrust(const JetModelParameters& p, double thrust);

@@ -39,6 +39,7 @@ struct KinematicState {
 
 class CentroidalKinematics {
  public:
+  // Unusable until initialize(); every state query throws std::logic_error before the first setState().
   CentroidalKinematics();
   ~CentroidalKinematics();
   CentroidalKinematics(CentroidalKinematics&&) noexcept;
@@ -49,12 +50,16 @@ class CentroidalKinematics {
   // Throws std::invalid_argument for wrong sizes or non-finite values.
   void setState(const KinematicState& state);
 
+  // The model given to initialize() (a copy).
   const RobotModel& model() const;
   const std::vector<std::string>& jointNames() const;  // movable joints, model order
   // Index in jointNames(); throws std::out_of_range naming the joint.
   int jointIndex(const std::string& name) const;
+  // [kg], from the model: needs no state.
   double totalMass() const;
 
+  // At the last setState(), world axes: CoM [m], CoM velocity [m/s], linear momentum [kg m/s], angular momentum
+  // [kg m^2/s] and locked-joint inertia [kg m^2], both about the CoM.
   Eigen::Vector3d comPosition() const;
   Eigen::Vector3d comVelocity() const;
   Eigen::Vector3d linearMomentum() const;

@@ -29,9 +29,12 @@ class SensorFrameKinematics {
  public:
   // Throws std::out_of_range naming a frame that is not a link of the model.
   void initialize(const RobotModel& model, const std::vector<std::string>& frames);
+  // Names the model locks or lacks are ignored. Throws std::invalid_argument (see above; also mismatched sizes), the
+  // frames then unchanged, though the joints already read from the message keep their new values for the next call.
   void setJointState(const std::vector<std::string>& names, const std::vector<double>& positions,
                      const std::vector<double>& velocities = {});
 
+  // frames.size(); frameInBase(i): X_base_frame of frames[i] at the last joint state (std::out_of_range for a bad i).
   std::size_t frameCount() const { return frames_.size(); }
   const Eigen::Isometry3d& frameInBase(std::size_t i) const { return frame_in_base_.at(i); }
   // Throws std::out_of_range naming a link that is not in the model.

@@ -14,6 +14,7 @@
 
 namespace ironflight::robot_model {
 
+// Eigen <-> SimTK vectors, rotations and transforms, element by element (toSimTK of a rotation assumes it orthonormal).
 inline SimTK::Vec3 toSimTK(const Eigen::Vector3d& v) { return SimTK::Vec3(v.x(), v.y(), v.z()); }
 inline Eigen::Vector3d toEigen(const SimTK::Vec3& v) { return Eigen::Vector3d(v[0], v[1], v[2]); }
 inline SimTK::Rotation toSimTK(const Eigen::Matrix3d& m) {

@@ -44,6 +44,7 @@ struct Series {
   std::vector<std::string> names;
   std::vector<double> t;         // [s] since the bag start
   std::vector<std::vector<double>> rows;  // rows[i][column]
+  // No sample: the topic was not recorded, or none of its messages decoded.
   bool empty() const { return t.empty(); }
 };
 
