@@ -208,6 +208,7 @@ class ServiceBase : public Executable {
   void start(const std::shared_ptr<Executable>& self);
 
  protected:
+  // As SubscriptionBase's: the derived destructor calls it first.
   void detachListener();
   // Takes the next valid request and its id; false when none is left or the node is stalled (requests wait).
   bool takeRequest(void* request, RequestId* id);
@@ -270,6 +271,7 @@ class ClientBase : public Executable {
   void start(const std::shared_ptr<Executable>& self);
 
  protected:
+  // As SubscriptionBase's: the derived destructor calls it first.
   void detachListener();
   // Sends a request; returns its sequence number (or -1).
   std::int64_t sendRequest(void* request);
