@@ -424,7 +424,7 @@ class Node {
   // Expands (~, relative, substitutions) and remaps a topic or service name.
   std::string resolveName(const std::string& name) const;
 
-  // A publisher kept (weakly) by the node; a lifecycle node's publishers publish only while it is active.
+  // The caller owns the publisher (the node keeps it weakly); a lifecycle node's publish only while it is active.
   template <class PubSubT>
   std::shared_ptr<Publisher<PubSubT>> createPublisher(const std::string& topic, const QosProfile& qos = {}) {
     auto p = std::make_shared<Publisher<PubSubT>>(*this, topic, qos);
