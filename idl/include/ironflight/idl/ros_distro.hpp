@@ -74,6 +74,7 @@ static_assert(std::tuple_size<std::remove_reference_t<decltype(
                   std::declval<DiscoveryTypes<RosDistro::Jazzy>::Gid&>().data())>>::value ==
               DiscoveryTypes<RosDistro::Jazzy>::kGidSize);
 
+// Bytes of a Gid on the wire: 24 (humble) or 16 (jazzy).
 constexpr std::size_t gidSize(RosDistro distro) {
   return distro == RosDistro::Humble ? DiscoveryTypes<RosDistro::Humble>::kGidSize
                                      : DiscoveryTypes<RosDistro::Jazzy>::kGidSize;
