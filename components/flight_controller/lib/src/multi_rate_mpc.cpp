@@ -100,10 +100,58 @@ struct MultiRateMpc::Impl {
   int U(int s) const { return off_u + (s - 1) * kNumJets; }
   int Sl(int k) const { return off_slack + (k - B) * kNumJets; }
 
+  // The continuous-time LPV model, frozen at the current point.
+  struct LinearModel {
+    Eigen::Matrix<double, kNumStates, kNumStates> Ac = Eigen::Matrix<double, kNumStates, kNumStates>::Zero();
+    Eigen::Matrix<double, 6, kNumJoints> Bq = Eigen::Matrix<double, 6, kNumJoints>::Zero();  // rows p, L
+    JetVector Bu, c_jet;
+    Eigen::Matrix<double, 6, 1> c_joint;
+  };
+  // This cycle's throttle segments: 0 = [.., φ) in force now, s ≥ 1 = [φ + (s−1)Tp, φ + s Tp).
+  struct SegmentClock {
+    double n_now = 0.0;       // floor(t / Tp): the 10 Hz segment index of now
+    double seg0_start = 0.0;  // [s] absolute start of segment 0
+    double phi = 0.0;         // [s] time left in segment 0, in (0, Tp]
+    double Tp = 0.0;
+    int S = 0;
+    double start(int s) const { return s == 0 ? -kInf : phi + (s - 1) * Tp; }  // relative to now
+    double end(int s) const { return s == S - 1 ? kInf : phi + s * Tp; }
+  };
+  // Constraint rows under construction: the triplets of A and the bounds.
+  struct ConstraintRows {
+    std::vector<Eigen::Triplet<double>> t;
+    std::vector<double> lo, hi;
+    int row = 0;
+  };
+
   void setupStructure();
   void buildCost();
   bool solveCycle(std::string& why);
   void fallback(const std::string& why);
+
+  // The steps of solveCycle, in order.
+  bool pitchInEnvelope(std::string& why) const;
+  std::vector<ReferencePoint> nodeReferences() const;
+  void updateIntegrals(const ReferencePoint& ref_now);
+  StateVector initialState() const;
+  LinearModel linearize() const;
+  SegmentClock segmentClock() const;
+  bool buildConstraints(const std::vector<ReferencePoint>& ref, const StateVector& x0, const LinearModel& model,
+                        const SegmentClock& clock, std::string& why);
+  bool addDynamicsRows(const std::vector<ReferencePoint>& ref, const StateVector& x0, const LinearModel& model,
+                       const SegmentClock& clock, ConstraintRows& c, std::string& why) const;
+  void addJointIncrementRows(const std::vector<ReferencePoint>& ref, ConstraintRows& c) const;
+  void addJointPositionRows(ConstraintRows& c) const;
+  void addThrottleRows(ConstraintRows& c);
+  void addThrustBoundRows(ConstraintRows& c) const;
+  void buildLinearCost(const std::vector<ReferencePoint>& ref);
+  void applyGroundedCosts(const std::vector<ReferencePoint>& ref);
+  qp::QpResult solveQp(const SegmentClock& clock);
+  void extractPlan(const qp::QpResult& r, const StateVector& x0, const SegmentClock& clock);
+  // Horizon node k is grounded: the feet carry part of the weight there.
+  bool grounded(const std::vector<ReferencePoint>& ref, int k) const {
+    return ref[static_cast<size_t>(k)].alpha < p.grounded_below_alpha - 1e-9;
+  }
 };
 
 void MultiRateMpc::Impl::setupStructure() {
@@ -182,36 +230,65 @@ void MultiRateMpc::Impl::buildCost() {
   problem.P.setFromTriplets(t.begin(), t.end());
 }
 
+// One cycle: the pitch guard, the references and integral states, the model
+// linearised at the current point, the QP's constraints and costs, the solve
+// and the plan it gives.
 bool MultiRateMpc::Impl::solveCycle(std::string& why) {
-  const MpcInput& in = input;
-  const auto& g = in.geometry;
-  const double m = g.mass;
-  const double Tp = p.horizon.throttle_period;
+  if (!pitchInEnvelope(why)) return false;
+  const std::vector<ReferencePoint> ref = nodeReferences();
+  updateIntegrals(ref[0]);
+  const StateVector x0 = initialState();
+  const LinearModel model = linearize();
+  const SegmentClock clock = segmentClock();
+  if (!buildConstraints(ref, x0, model, clock, why)) return false;
+  buildLinearCost(ref);
+  applyGroundedCosts(ref);
+  const qp::QpResult r = solveQp(clock);
+  if (r.status != qp::QpStatus::Solved) {
+    why = std::string("QP ") + qp::toString(r.status) + (r.message.empty() ? "" : ": " + r.message);
+    return false;
+  }
+  warm_x = r.x;
+  warm_y = r.y;
+  warm_segment = clock.n_now;
+  have_warm = true;
+  extractPlan(r, x0, clock);
+  return true;
+}
 
-  if (std::abs(in.rpy.y()) > p.max_abs_pitch) {
+bool MultiRateMpc::Impl::pitchInEnvelope(std::string& why) const {
+  if (std::abs(input.rpy.y()) > p.max_abs_pitch) {
     std::ostringstream s;
-    s << "pitch " << in.rpy.y() << " rad outside the envelope |pitch| <= " << p.max_abs_pitch
+    s << "pitch " << input.rpy.y() << " rad outside the envelope |pitch| <= " << p.max_abs_pitch
       << " (RPY map singular at ±pi/2)";
     why = s.str();
     return false;
   }
+  return true;
+}
 
-  // References at the nodes.
+// References at the nodes.
+std::vector<ReferencePoint> MultiRateMpc::Impl::nodeReferences() const {
+  const MpcInput& in = input;
   std::vector<ReferencePoint> ref(N + 1);
   for (int k = 0; k <= N; ++k) ref[k] = in.reference.size() == 1 ? in.reference[0] : in.reference[k];
   for (auto& r : ref)
     for (int a = 0; a < 3; ++a) r.rpy[a] = wrapNear(r.rpy[a], in.rpy[a]);
+  return ref;
+}
 
-  // Integral states (anti-windup clamp).
+// Integral states (anti-windup clamp).
+void MultiRateMpc::Impl::updateIntegrals(const ReferencePoint& ref_now) {
+  const MpcInput& in = input;
   if (std::isfinite(last_time)) {
     // While the feet still carry part of the weight (alpha < 1) the error is
     // the ground's to hold: integrating it fully winds up a push against the
     // feet (seen on the Simbody plant: the robot tipped over backwards at
     // alpha ~0.8). The integrators run at rate alpha.
     const double h = std::clamp(in.time - last_time, 0.0, 4.0 * p.horizon.mpc_period) *
-                     std::clamp(ref[0].alpha, 0.0, 1.0);
-    int_com += h * (in.com_position - ref[0].com_position);
-    int_rpy += h * (in.rpy - ref[0].rpy);
+                     std::clamp(ref_now.alpha, 0.0, 1.0);
+    int_com += h * (in.com_position - ref_now.com_position);
+    int_rpy += h * (in.rpy - ref_now.rpy);
     int_com = int_com.cwiseMax(-p.com_integral_limit).cwiseMin(p.com_integral_limit);
     int_rpy = int_rpy.cwiseMax(-p.rpy_integral_limit).cwiseMin(p.rpy_integral_limit);
   }
@@ -220,14 +297,17 @@ bool MultiRateMpc::Impl::solveCycle(std::string& why) {
   // ground the feet carry it, and pursued further it tilts the robot on the
   // edge of its feet, where the free-flight model's attitude correction makes
   // it worse (seen on the Simbody plant: tipped over at alpha ~0.5).
-  const double alpha_now = std::clamp(ref[0].alpha, 0.0, 1.0);
+  const double alpha_now = std::clamp(ref_now.alpha, 0.0, 1.0);
   if (std::isfinite(last_alpha) && alpha_now < last_alpha && last_alpha > 0.0) {
     int_com *= alpha_now / last_alpha;
     int_rpy *= alpha_now / last_alpha;
   }
   last_alpha = alpha_now;
   last_time = in.time;
+}
 
+StateVector MultiRateMpc::Impl::initialState() const {
+  const MpcInput& in = input;
   StateVector x0;
   x0.segment<3>(SI::com_position) = in.com_position;
   x0.segment<3>(SI::linear_momentum) = in.linear_momentum;
@@ -237,11 +317,17 @@ bool MultiRateMpc::Impl::solveCycle(std::string& why) {
   x0.segment<4>(SI::thrust_rate) = in.thrust_rate;
   x0.segment<3>(SI::com_error_integral) = int_com;
   x0.segment<3>(SI::rpy_error_integral) = int_rpy;
+  return x0;
+}
 
-  // Continuous-time LPV model, frozen at the current point.
-  Eigen::Matrix<double, kNumStates, kNumStates> Ac = Eigen::Matrix<double, kNumStates, kNumStates>::Zero();
-  Eigen::Matrix<double, 6, kNumJoints> Bq = Eigen::Matrix<double, 6, kNumJoints>::Zero();  // rows p, L
-  JetVector Bu, c_jet;
+// Continuous-time LPV model, frozen at the current point.
+MultiRateMpc::Impl::LinearModel MultiRateMpc::Impl::linearize() const {
+  const MpcInput& in = input;
+  const auto& g = in.geometry;
+  const double m = g.mass;
+  LinearModel model;
+  auto& Ac = model.Ac;
+  auto& Bq = model.Bq;
   for (int a = 0; a < 3; ++a) {
     Ac(SI::com_position + a, SI::linear_momentum + a) = 1.0 / m;
     Ac(SI::com_error_integral + a, SI::com_position + a) = 1.0;
@@ -264,33 +350,64 @@ bool MultiRateMpc::Impl::solveCycle(std::string& why) {
     Ac(SI::thrust + i, SI::thrust_rate + i) = 1.0;
     Ac(SI::thrust_rate + i, SI::thrust + i) = J.d_thrust;
     Ac(SI::thrust_rate + i, SI::thrust_rate + i) = J.d_thrust_rate;
-    Bu[i] = e * J.d_throttle;
-    c_jet[i] = e * J.thrust_acceleration - J.d_thrust * in.thrust[i] - J.d_thrust_rate * in.thrust_rate[i] -
-               Bu[i] * in.throttles[i];
+    model.Bu[i] = e * J.d_throttle;
+    model.c_jet[i] = e * J.thrust_acceleration - J.d_thrust * in.thrust[i] - J.d_thrust_rate * in.thrust_rate[i] -
+                     model.Bu[i] * in.throttles[i];
   }
-  const Eigen::Matrix<double, 6, 1> c_joint = -Bq * in.joint_positions;
+  model.c_joint = -Bq * in.joint_positions;
+  return model;
+}
 
-  // Throttle segments: 0 = [.., φ) in force now, s ≥ 1 = [φ + (s−1)Tp, φ + s Tp).
-  const double n_now = std::floor(in.time / Tp + 1e-9);
-  const double seg0_start = n_now * Tp;
+// Throttle segments: 0 = [.., φ) in force now, s ≥ 1 = [φ + (s−1)Tp, φ + s Tp).
+MultiRateMpc::Impl::SegmentClock MultiRateMpc::Impl::segmentClock() const {
+  SegmentClock clock;
+  clock.Tp = p.horizon.throttle_period;
+  clock.S = S;
+  clock.n_now = std::floor(input.time / clock.Tp + 1e-9);
+  clock.seg0_start = clock.n_now * clock.Tp;
   // In (0, Tp]; the clamp absorbs the rounding of a time sampled on the 10 Hz clock.
-  const double phi = std::clamp(seg0_start + Tp - in.time, 1e-12, Tp);
-  auto segStart = [&](int s) { return s == 0 ? -kInf : phi + (s - 1) * Tp; };
-  auto segEnd = [&](int s) { return s == S - 1 ? kInf : phi + s * Tp; };
+  clock.phi = std::clamp(clock.seg0_start + clock.Tp - input.time, 1e-12, clock.Tp);
+  return clock;
+}
 
-  std::vector<Eigen::Triplet<double>> t;
-  t.reserve(N * 200);
-  std::vector<double> lo, hi;
-  lo.reserve(N * 80);
-  hi.reserve(N * 80);
-  int row = 0;
-  // Dynamics: x_{k+1} − (I + dt A) x_k − dt Bq q_k − dt Σ f_ks Bu u_s = dt c_k (+ data terms).
+// The rows of A and their bounds, in this order: dynamics, joint increments,
+// joint positions, throttles, soft thrust bounds, slacks.
+bool MultiRateMpc::Impl::buildConstraints(const std::vector<ReferencePoint>& ref, const StateVector& x0,
+                                          const LinearModel& model, const SegmentClock& clock, std::string& why) {
+  ConstraintRows c;
+  c.t.reserve(N * 200);
+  c.lo.reserve(N * 80);
+  c.hi.reserve(N * 80);
+  if (!addDynamicsRows(ref, x0, model, clock, c, why)) return false;
+  addJointIncrementRows(ref, c);
+  addJointPositionRows(c);
+  addThrottleRows(c);
+  addThrustBoundRows(c);
+  problem.A.resize(c.row, n);
+  problem.A.setFromTriplets(c.t.begin(), c.t.end());
+  problem.l = Eigen::Map<Eigen::VectorXd>(c.lo.data(), c.row);
+  problem.u = Eigen::Map<Eigen::VectorXd>(c.hi.data(), c.row);
+  return true;
+}
+
+// Dynamics: x_{k+1} − (I + dt A) x_k − dt Bq q_k − dt Σ f_ks Bu u_s = dt c_k (+ data terms).
+bool MultiRateMpc::Impl::addDynamicsRows(const std::vector<ReferencePoint>& ref, const StateVector& x0,
+                                         const LinearModel& model, const SegmentClock& clock, ConstraintRows& c,
+                                         std::string& why) const {
+  const MpcInput& in = input;
+  const double m = in.geometry.mass;
+  const auto& Ac = model.Ac;
+  const auto& Bq = model.Bq;
+  const auto& Bu = model.Bu;
+  auto& t = c.t;
+  int& row = c.row;
   for (int k = 0; k < N; ++k) {
     const double h = dt[k];
     StateVector rhs = StateVector::Zero();
-    rhs.segment<3>(SI::linear_momentum) = h * (ref[k].alpha * m * Eigen::Vector3d(0, 0, -p.gravity) + c_joint.head<3>());
-    rhs.segment<3>(SI::angular_momentum) = h * c_joint.tail<3>();
-    rhs.segment<4>(SI::thrust_rate) = h * c_jet;
+    rhs.segment<3>(SI::linear_momentum) =
+        h * (ref[k].alpha * m * Eigen::Vector3d(0, 0, -p.gravity) + model.c_joint.head<3>());
+    rhs.segment<3>(SI::angular_momentum) = h * model.c_joint.tail<3>();
+    rhs.segment<4>(SI::thrust_rate) = h * model.c_jet;
     rhs.segment<3>(SI::com_error_integral) = -h * ref[k].com_position;
     rhs.segment<3>(SI::rpy_error_integral) = -h * ref[k].rpy;
     for (int i = 0; i < kNumStates; ++i) t.emplace_back(row + i, X(k + 1) + i, 1.0);
@@ -300,8 +417,8 @@ bool MultiRateMpc::Impl::solveCycle(std::string& why) {
       rhs.segment<3>(SI::angular_momentum) += h * Bq.bottomRows<3>() * in.joint_positions;
     } else {
       for (int r = 0; r < kNumStates; ++r)
-        for (int c = 0; c < kNumStates; ++c)
-          if (a_mask[r][c]) t.emplace_back(row + r, X(k) + c, -((r == c ? 1.0 : 0.0) + h * Ac(r, c)));
+        for (int col = 0; col < kNumStates; ++col)
+          if (a_mask[r][col]) t.emplace_back(row + r, X(k) + col, -((r == col ? 1.0 : 0.0) + h * Ac(r, col)));
       for (int r = 0; r < 6; ++r) {
         const int state_row = r < 3 ? SI::linear_momentum + r : SI::angular_momentum + r - 3;
         for (int j = 0; j < kNumJoints; ++j) t.emplace_back(row + state_row, Q(k) + j, -h * Bq(r, j));
@@ -310,7 +427,7 @@ bool MultiRateMpc::Impl::solveCycle(std::string& why) {
     // Fractions of the step under each throttle segment.
     const double a = tau[k], b = tau[k + 1];
     for (int s = 0; s < S; ++s) {
-      const double f = std::max(0.0, std::min(b, segEnd(s)) - std::max(a, segStart(s))) / h;
+      const double f = std::max(0.0, std::min(b, clock.end(s)) - std::max(a, clock.start(s))) / h;
       const bool structural = s >= seg_min[k] && s <= seg_max[k];
       if (f > 1e-9 && !structural) {
         why = "internal: throttle segment outside the fixed pattern";
@@ -324,14 +441,17 @@ bool MultiRateMpc::Impl::solveCycle(std::string& why) {
       }
     }
     for (int i = 0; i < kNumStates; ++i) {
-      lo.push_back(rhs[i]);
-      hi.push_back(rhs[i]);
+      c.lo.push_back(rhs[i]);
+      c.hi.push_back(rhs[i]);
     }
     row += kNumStates;
   }
-  // Joint increments: |q_{k+1} − q_k| ≤ min(v_max dt, max_increment).
-  // Horizon node k is grounded: the feet carry part of the weight there.
-  const auto grounded = [&](int k) { return ref[static_cast<size_t>(k)].alpha < p.grounded_below_alpha - 1e-9; };
+  return true;
+}
+
+// Joint increments: |q_{k+1} − q_k| ≤ min(v_max dt, max_increment).
+void MultiRateMpc::Impl::addJointIncrementRows(const std::vector<ReferencePoint>& ref, ConstraintRows& c) const {
+  const MpcInput& in = input;
   // While the feet carry weight (alpha < grounded_below_alpha) the MPC does
   // not move the arms: the model is free flight, and there a tilted thrust
   // would move the CoM, but on the ground the feet's friction reacts to it
@@ -341,28 +461,33 @@ bool MultiRateMpc::Impl::solveCycle(std::string& why) {
   // the flight had them, their jets tilted (a sideways thrust the feet must
   // hold; the default mission tipped over in its landing ramp).
   JointVector walk = in.joint_positions;  // the fixed walk's configuration at node k
+  int& row = c.row;
   for (int k = 0; k < K; ++k) {
-    const bool on_ground = grounded(k);
+    const bool on_ground = grounded(ref, k);
     for (int j = 0; j < kNumJoints; ++j) {
       double bound = p.joints.velocity_max[j] * dt[k];
       if (p.joints.max_increment > 0.0) bound = std::min(bound, p.joints.max_increment);
-      t.emplace_back(row, Q(k + 1) + j, 1.0);
+      c.t.emplace_back(row, Q(k + 1) + j, 1.0);
       const double base = k == 0 ? in.joint_positions[j] : 0.0;
-      if (k > 0) t.emplace_back(row, Q(k) + j, -1.0);
+      if (k > 0) c.t.emplace_back(row, Q(k) + j, -1.0);
       if (on_ground) {
         const double step = std::min(p.grounded_posture_rate * dt[k], bound);
         const double d = std::clamp(p.joints.posture[j] - walk[j], -step, step);
         walk[j] += d;
-        lo.push_back(base + d);
-        hi.push_back(base + d);
+        c.lo.push_back(base + d);
+        c.hi.push_back(base + d);
       } else {
-        lo.push_back(base - bound);
-        hi.push_back(base + bound);
+        c.lo.push_back(base - bound);
+        c.hi.push_back(base + bound);
       }
       ++row;
     }
   }
-  // Joint positions (widened to the measurement within limit_tolerance).
+}
+
+// Joint positions (widened to the measurement within limit_tolerance).
+void MultiRateMpc::Impl::addJointPositionRows(ConstraintRows& c) const {
+  const MpcInput& in = input;
   JointVector qmin = p.joints.position_min, qmax = p.joints.position_max;
   for (int j = 0; j < kNumJoints; ++j) {
     const double q = in.joint_positions[j];
@@ -371,42 +496,51 @@ bool MultiRateMpc::Impl::solveCycle(std::string& why) {
   }
   for (int k = 1; k <= K; ++k)
     for (int j = 0; j < kNumJoints; ++j) {
-      t.emplace_back(row++, Q(k) + j, 1.0);
-      lo.push_back(qmin[j]);
-      hi.push_back(qmax[j]);
+      c.t.emplace_back(c.row++, Q(k) + j, 1.0);
+      c.lo.push_back(qmin[j]);
+      c.hi.push_back(qmax[j]);
     }
-  // Throttles.
-  row_u = row;
+}
+
+// Throttles.
+void MultiRateMpc::Impl::addThrottleRows(ConstraintRows& c) {
+  row_u = c.row;
   for (int s = 1; s < S; ++s)
     for (int j = 0; j < kNumJets; ++j) {
-      t.emplace_back(row++, U(s) + j, 1.0);
-      lo.push_back(p.throttle_min);
-      hi.push_back(p.throttle_max);
+      c.t.emplace_back(c.row++, U(s) + j, 1.0);
+      c.lo.push_back(p.throttle_min);
+      c.hi.push_back(p.throttle_max);
     }
-  // Soft thrust bounds: T + σ ≥ T_min, T − σ ≤ T_max, σ ≥ 0, from node B on
-  // (within the first 0.1 s the thrust is set by the measured T, Ṫ anyway).
+}
+
+// Soft thrust bounds: T + σ ≥ T_min, T − σ ≤ T_max, σ ≥ 0, from node B on
+// (within the first 0.1 s the thrust is set by the measured T, Ṫ anyway).
+void MultiRateMpc::Impl::addThrustBoundRows(ConstraintRows& c) const {
+  const MpcInput& in = input;
+  auto& t = c.t;
+  int& row = c.row;
   for (int k = B; k <= N; ++k)
     for (int j = 0; j < kNumJets; ++j) {
       t.emplace_back(row, X(k) + SI::thrust + j, 1.0);
       t.emplace_back(row++, Sl(k) + j, 1.0);
-      lo.push_back(in.thrust_efficiency[j] * p.jets.thrust_min);
-      hi.push_back(kInf);
+      c.lo.push_back(in.thrust_efficiency[j] * p.jets.thrust_min);
+      c.hi.push_back(kInf);
       t.emplace_back(row, X(k) + SI::thrust + j, 1.0);
       t.emplace_back(row++, Sl(k) + j, -1.0);
-      lo.push_back(-kInf);
-      hi.push_back(in.thrust_efficiency[j] * p.jets.thrust_max);  // a jet that lost thrust delivers less
+      c.lo.push_back(-kInf);
+      c.hi.push_back(in.thrust_efficiency[j] * p.jets.thrust_max);  // a jet that lost thrust delivers less
     }
   for (int i = 0; i < (N - B + 1) * kNumJets; ++i) {
     t.emplace_back(row++, off_slack + i, 1.0);
-    lo.push_back(0.0);
-    hi.push_back(kInf);
+    c.lo.push_back(0.0);
+    c.hi.push_back(kInf);
   }
-  problem.A.resize(row, n);
-  problem.A.setFromTriplets(t.begin(), t.end());
-  problem.l = Eigen::Map<Eigen::VectorXd>(lo.data(), row);
-  problem.u = Eigen::Map<Eigen::VectorXd>(hi.data(), row);
+}
 
-  // Linear cost terms.
+// Linear cost terms.
+void MultiRateMpc::Impl::buildLinearCost(const std::vector<ReferencePoint>& ref) {
+  const MpcInput& in = input;
+  const double m = in.geometry.mass;
   const auto& w = p.weights;
   problem.q = Eigen::VectorXd::Zero(n);
   for (int k = 1; k <= N; ++k) {
@@ -418,15 +552,19 @@ bool MultiRateMpc::Impl::solveCycle(std::string& why) {
   problem.q.segment<kNumJoints>(Q(1)) -= w.joint_increment.cwiseProduct(in.joint_positions);
   problem.q.segment<kNumJets>(U(1)) -= w.throttle_smoothness * in.throttles;
   problem.q.segment(off_slack, (N - B + 1) * kNumJets).setConstant(w.thrust_slack_linear);
-  // Grounded nodes (alpha < grounded_below_alpha): the feet hold the CoM's
-  // horizontal position, so the free-flight model must not chase it. With an
-  // xy cost there, the arms' walk to the posture (their jets tilting) made the
-  // MPC pitch the body to cancel the horizontal force, as it would in flight,
-  // and on the feet that tipped the robot over (the Simbody plant, landing
-  // ramps of 15 and 25 s, tipped forward at alpha 0.65-0.78). Height and
-  // attitude keep their costs: thrust against alpha m g, upright.
+}
+
+// Grounded nodes (alpha < grounded_below_alpha): the feet hold the CoM's
+// horizontal position, so the free-flight model must not chase it. With an
+// xy cost there, the arms' walk to the posture (their jets tilting) made the
+// MPC pitch the body to cancel the horizontal force, as it would in flight,
+// and on the feet that tipped the robot over (the Simbody plant, landing
+// ramps of 15 and 25 s, tipped forward at alpha 0.65-0.78). Height and
+// attitude keep their costs: thrust against alpha m g, upright.
+void MultiRateMpc::Impl::applyGroundedCosts(const std::vector<ReferencePoint>& ref) {
+  const auto& w = p.weights;
   for (int k = 1; k <= N; ++k) {
-    const bool on_ground = grounded(k);
+    const bool on_ground = grounded(ref, k);
     for (int a = 0; a < 2; ++a) {
       const int c_pos = X(k) + SI::com_position + a, c_mom = X(k) + SI::linear_momentum + a,
                 c_int = X(k) + SI::com_error_integral + a;
@@ -436,7 +574,11 @@ bool MultiRateMpc::Impl::solveCycle(std::string& why) {
       if (on_ground) problem.q[c_pos] = problem.q[c_mom] = 0.0;
     }
   }
+}
 
+// Sets the solver up (first cycle) or updates its values, warm-starts it and
+// solves; the QP figures go to the output.
+qp::QpResult MultiRateMpc::Impl::solveQp(const SegmentClock& clock) {
   if (!solver_ready) {
     solver.setup(problem, p.qp);
     solver_ready = true;
@@ -447,7 +589,7 @@ bool MultiRateMpc::Impl::solveCycle(std::string& why) {
     // A throttle boundary passed since the warm start: its segment 1 is now
     // segment 0 (data), so segment s of the new problem is s + 1 of the old
     // one. Shifting keeps the warm start (and its active set) aligned.
-    if (n_now == warm_segment + 1.0) {
+    if (clock.n_now == warm_segment + 1.0) {
       for (int s = 1; s + 1 < S; ++s) {
         warm_x.segment<kNumJets>(U(s)) = warm_x.segment<kNumJets>(U(s + 1));
         warm_y.segment<kNumJets>(row_u + (s - 1) * kNumJets) = warm_y.segment<kNumJets>(row_u + s * kNumJets);
@@ -455,7 +597,7 @@ bool MultiRateMpc::Impl::solveCycle(std::string& why) {
     }
     solver.warmStart(warm_x, warm_y);
   }
-  const qp::QpResult r = solver.solve();
+  qp::QpResult r = solver.solve();
   output.qp_status = r.status;
   output.qp_iterations = r.iterations;
   output.qp_factorizations = r.factorizations;
@@ -463,21 +605,18 @@ bool MultiRateMpc::Impl::solveCycle(std::string& why) {
   output.qp_primal_residual = r.primal_residual;
   output.qp_dual_residual = r.dual_residual;
   output.qp_solve_time_s = r.solve_time_s;
-  if (r.status != qp::QpStatus::Solved) {
-    why = std::string("QP ") + qp::toString(r.status) + (r.message.empty() ? "" : ": " + r.message);
-    return false;
-  }
-  warm_x = r.x;
-  warm_y = r.y;
-  warm_segment = n_now;
-  have_warm = true;
+  return r;
+}
 
-  // Plan.
+// Plan: the predicted nodes, the throttle segments and the commands; kept for the fallback.
+void MultiRateMpc::Impl::extractPlan(const qp::QpResult& r, const StateVector& x0, const SegmentClock& clock) {
+  const MpcInput& in = input;
+  const double Tp = clock.Tp;
   std::vector<JetVector> seg_u(S);
   seg_u[0] = in.throttles;
   for (int s = 1; s < S; ++s) seg_u[s] = r.x.segment<kNumJets>(U(s));
   output.throttle_plan.resize(S);
-  for (int s = 0; s < S; ++s) output.throttle_plan[s] = {seg0_start + s * Tp, seg_u[s]};
+  for (int s = 0; s < S; ++s) output.throttle_plan[s] = {clock.seg0_start + s * Tp, seg_u[s]};
   output.predicted.resize(N + 1);
   for (int k = 0; k <= N; ++k) {
     auto& node = output.predicted[k];
@@ -487,7 +626,8 @@ bool MultiRateMpc::Impl::solveCycle(std::string& why) {
     node.throttle.setZero();
     if (k < N) {
       for (int s = seg_min[k]; s <= seg_max[k]; ++s) {
-        const double f = std::max(0.0, std::min(tau[k + 1], segEnd(s)) - std::max(tau[k], segStart(s))) / dt[k];
+        const double f =
+            std::max(0.0, std::min(tau[k + 1], clock.end(s)) - std::max(tau[k], clock.start(s))) / dt[k];
         node.throttle += f * seg_u[s];
       }
     } else {
@@ -496,12 +636,11 @@ bool MultiRateMpc::Impl::solveCycle(std::string& why) {
   }
   output.joint_position_references = output.predicted[1].joint_positions;
   output.throttle_setpoints = seg_u[1];
-  output.throttle_setpoint_time = seg0_start + Tp;
+  output.throttle_setpoint_time = clock.seg0_start + Tp;
   have_plan = true;
   plan_time = in.time;
   plan_nodes = output.predicted;
   plan_segments = output.throttle_plan;
-  return true;
 }
 
 void MultiRateMpc::Impl::fallback(const std::string& why) {
