@@ -1,6 +1,6 @@
 ironflight_add_library(flight_control
   SOURCES src/multi_rate_mpc.cpp src/mpc_parameters.cpp src/reference_generator.cpp src/centroidal_state.cpp
-    src/cycle_timing.cpp
+    src/cycle_timing.cpp src/mission_sequencer.cpp
   PUBLIC_LIBS ironflight_qp ironflight_jet_model ironflight_robot_model Eigen3::Eigen
   PRIVATE_LIBS yaml-cpp)
 
@@ -26,6 +26,11 @@ ironflight_add_test(test_flight_control_centroidal_state
 
 ironflight_add_test(test_flight_control_cycle_timing
   SOURCES test/test_cycle_timing.cpp
+  LIBS ironflight_flight_control
+  LABEL fast)
+
+ironflight_add_test(test_flight_control_mission_sequencer
+  SOURCES test/test_mission_sequencer.cpp
   LIBS ironflight_flight_control
   LABEL fast)
 
