@@ -25,6 +25,7 @@
 
 #include "ironflight/flight_control/centroidal_state.hpp"
 #include "ironflight/flight_control/cycle_timing.hpp"
+#include "ironflight/flight_control/mission_sequencer.hpp"
 #include "ironflight/flight_control/multi_rate_mpc.hpp"
 #include "ironflight/flight_control/reference_generator.hpp"
 #include "ironflight/framework/data_path.hpp"
@@ -73,6 +74,17 @@ Eigen::Quaterniond quaternionFromRpy(const Eigen::Vector3d& rpy) {
          Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX());
 }
 
+fc::SupervisorAction supervisorAction(std::uint8_t action) {
+  namespace A = msg::SafetyStatus_Constants;
+  switch (action) {
+    case A::ACTION_WARN: return fc::SupervisorAction::Warn;
+    case A::ACTION_HOLD: return fc::SupervisorAction::Hold;
+    case A::ACTION_LAND: return fc::SupervisorAction::Land;
+    case A::ACTION_JETS_SHUTDOWN: return fc::SupervisorAction::JetsShutdown;
+    default: return fc::SupervisorAction::None;
+  }
+}
+
 class FlightControllerNode : public LifecycleNode {
  public:
   using LifecycleNode::LifecycleNode;
@@ -95,18 +107,17 @@ class FlightControllerNode : public LifecycleNode {
     std::lock_guard<std::mutex> lock(mutex_);
     try {
       mpc_.initialize(mpc_parameters_);  // fresh integrals and no stale plan
+      // The mission starts at the first cycle with all inputs, no supervisor
+      // decision latched, the first cycle plans from the measured joints.
+      sequencer_.initialize(sequencer_parameters_, mpc_.horizonNodeTimes());
     } catch (const std::exception& e) {
       setError(std::string("flight controller: ") + e.what());
       return CallbackResult::Failure;
     }
-    reference_.initialize(reference_parameters_);  // the mission starts at the first cycle with all inputs
     last_status_ = 255;
     cycles_ = 0;
-    has_commanded_joints_ = false;  // first cycle plans from the measured joints
-    hold_requested_ = land_requested_ = jets_shut_down_ = false;
     mirrored_roll_from_.reset();
     slow_cycle_from_.reset();
-    stop_time_ = -1.0;
     timing_.initialize({mpc_parameters_.horizon.mpc_period, 1.0, 600});
     imu_stamps_.clear();
     return CallbackResult::Success;
@@ -126,15 +137,16 @@ class FlightControllerNode : public LifecycleNode {
         "URDF frames of the 4 jets (thrust along -z), in ThrustEstimate/JetCommand order");
     input_timeout_ = ps.declare<double>("input_timeout", 0.05, "[s] estimates older than this: no command",
                                         ParameterRange{0.001, 10.0});
-    wait_for_jets_ = ps.declare<bool>("wait_for_jets", true,
-                                      "start the mission reference (alpha ramp) only once /jets/telemetry reports "
-                                      "every turbine idle or running");
+    sequencer_parameters_.wait_for_jets =
+        ps.declare<bool>("wait_for_jets", true,
+                         "start the mission reference (alpha ramp) only once /jets/telemetry reports "
+                         "every turbine idle or running");
     log_period_ = ps.declare<double>("log_period", 0.0, "[s] print a one-line state summary this often; 0 = off",
                                      ParameterRange{0.0, 3600.0});
     qp_dump_dir_ = ps.declare<std::string>("qp_dump_dir", "",
                                            "folder where the QP of every failed cycle is written (qp_io format)");
     fc::ReferenceParameters d;
-    auto& r = reference_parameters_;
+    auto& r = sequencer_parameters_.reference;
     r.takeoff_duration = ps.declare<double>("takeoff_duration", d.takeoff_duration, "[s] alpha ramp 0 -> 1");
     r.climb_height = ps.declare<double>("climb_height", d.climb_height, "[m]");
     r.climb_duration = ps.declare<double>("climb_duration", d.climb_duration, "[s]");
@@ -151,9 +163,10 @@ class FlightControllerNode : public LifecycleNode {
       throw std::invalid_argument("parameter 'jet_frames': expected 4 frame names, got " +
                                   std::to_string(jet_frames_.size()));
     }
-    fc::validate(reference_parameters_);
+    fc::validate(sequencer_parameters_.reference);
     mpc_parameters_ = fc::loadMpcParameters(resolveDataPath(mpc_file_));
     mpc_.initialize(mpc_parameters_);  // validates (names the field)
+    sequencer_parameters_.mpc_period = mpc_parameters_.horizon.mpc_period;
     std::array<std::string, fc::kNumJets> frames;
     for (int i = 0; i < fc::kNumJets; ++i) frames[static_cast<size_t>(i)] = jet_frames_[static_cast<size_t>(i)];
     state_builder_.initialize(robot_model::loadRobotModel(resolveDataPath(model_file_)), frames);
@@ -223,10 +236,7 @@ class FlightControllerNode : public LifecycleNode {
         "/safety/status", reliable, [this](const msg::SafetyStatus& m) {
           requireEnumAtMost(m.action(), msg::SafetyStatus_Constants::ACTION_JETS_SHUTDOWN, "action");
           std::lock_guard<std::mutex> lock(mutex_);
-          namespace A = msg::SafetyStatus_Constants;
-          if (m.action() == A::ACTION_HOLD) hold_requested_ = true;
-          if (m.action() == A::ACTION_LAND) land_requested_ = true;
-          if (m.action() == A::ACTION_JETS_SHUTDOWN) jets_shut_down_ = true;
+          sequencer_.requestAction(supervisorAction(m.action()));  // latched until reactivation
         });
     // Fault injection for safety tests (docs/flight_controller_node.md): a
     // request whose target is this node. "mirrored_roll": from start_time on
@@ -267,7 +277,9 @@ class FlightControllerNode : public LifecycleNode {
     return true;
   }
 
-  // Why the inputs cannot make an MPC input now ("" when they can).
+  // Why the inputs cannot make an MPC input now ("" when they can). Fills the
+  // measured state; time, reference and the joints the MPC plans from are the
+  // sequencer's.
   std::string buildInput(double now, fc::MpcInput& in) {
     if (!base_) return "no base estimate on /estimation/base";
     if (!thrust_) return "no thrust estimate on /estimation/thrust";
@@ -326,13 +338,6 @@ class FlightControllerNode : public LifecycleNode {
                                                                  : 1.0;
       in.throttles[i] = applied_ ? applied_->throttle()[static_cast<size_t>(i)] : 0.0;
     }
-    // The arms are position controlled: the MPC plans increments from the
-    // configuration it last commanded, not from the measured one. Planning from
-    // the measurement made the references walk: the jets' thrust deflects the
-    // joints a little, each cycle re-anchored there, and the elbows crept by
-    // tenths of a radian during the take-off on the plant.
-    if (has_commanded_joints_) in.joint_positions = commanded_joints_;
-    in.time = now;
     return "";
   }
 
@@ -344,20 +349,24 @@ class FlightControllerNode : public LifecycleNode {
     const double due = static_cast<double>(timer_->dueNs()) * 1e-9;
     cycle_start_wall_ = std::chrono::steady_clock::now();
     cycle_start_ = now;
-    fc::MpcInput in;
+    fc::MissionSequencerInput next;
+    next.time = now;
     std::string waiting;
     try {
-      waiting = buildInput(now, in);
+      waiting = buildInput(now, next.mpc_input);
     } catch (const std::exception& e) {
       waiting = std::string("bad input: ") + e.what();
     }
+    next.estimates_ready = waiting.empty();
+    next.jets_lit = jetsLit();
+    sequencer_.setInput(next);
+    sequencer_.advance();
+    const fc::MissionSequencerOutput& decision = sequencer_.getOutput();
+    const fc::ReferenceGenerator& reference = sequencer_.reference();
     msg::ControllerStatus status;
     status.header().stamp(stamp);
-    if (jets_shut_down_) {
-      // Nothing left to control: the mission clock stops (the reference no
-      // longer ramps alpha or climbs), no joint or throttle command is sent.
-      if (stop_time_ < 0.0) {
-        stop_time_ = now;
+    if (decision.mode == fc::CycleMode::Stopped) {
+      if (decision.stopped_now) {
         std::cout << "[" << fullyQualifiedName() << "] t=" << now
                   << " safety supervisor JETS_SHUTDOWN: mission stopped, no commands sent" << std::endl;
       }
@@ -365,48 +374,45 @@ class FlightControllerNode : public LifecycleNode {
       status.qp_status(msg::ControllerStatus_Constants::QP_NOT_RUN);
       status.message("jets shut down by the safety supervisor: mission stopped (reactivate after the operator reset)");
       status.phase(msg::FlightReference_Constants::PHASE_GROUNDED);
-      if (reference_.started()) {
-        status.phase(publishReference(stop_time_, stamp));  // the reference of the instant it stopped
-        status.alpha(reference_.evaluate(stop_time_).alpha);
+      if (reference.started()) {
+        status.phase(publishReference(decision.stop_time, stamp));  // the reference of the instant it stopped
+        status.alpha(reference.evaluate(decision.stop_time).alpha);
       }
       publishStatus(status, due);
       return;
     }
-    if (!waiting.empty()) {
+    if (decision.mode == fc::CycleMode::WaitingForEstimates) {
       status.status(msg::ControllerStatus_Constants::STATUS_WAITING);
       status.qp_status(msg::ControllerStatus_Constants::QP_NOT_RUN);
       status.message(waiting);
-      status.phase(reference_.started() ? phaseMsg(reference_.phase(now)) : msg::FlightReference_Constants::PHASE_GROUNDED);
+      status.phase(reference.started() ? phaseMsg(reference.phase(now)) : msg::FlightReference_Constants::PHASE_GROUNDED);
       publishStatus(status, due);
       return;
     }
-    if (!reference_.started()) {
-      if (wait_for_jets_ && !jetsLit()) {
-        status.status(msg::ControllerStatus_Constants::STATUS_WAITING);
-        status.qp_status(msg::ControllerStatus_Constants::QP_NOT_RUN);
-        status.phase(msg::FlightReference_Constants::PHASE_SPOOL_UP);
-        std::ostringstream why;
-        why << "waiting for every turbine to reach idle (/jets/telemetry)";
-        status.message(why.str());
-        publishStatus(status, due);
-        return;
-      }
-      reference_.start(now, in.com_position, in.rpy);
-      std::cout << "[" << fullyQualifiedName() << "] t=" << now << " mission reference started at CoM ("
-                << in.com_position.transpose() << "), alpha ramp of " << reference_parameters_.takeoff_duration
-                << " s" << std::endl;
+    if (decision.mode == fc::CycleMode::WaitingForJets) {
+      status.status(msg::ControllerStatus_Constants::STATUS_WAITING);
+      status.qp_status(msg::ControllerStatus_Constants::QP_NOT_RUN);
+      status.phase(msg::FlightReference_Constants::PHASE_SPOOL_UP);
+      status.message("waiting for every turbine to reach idle (/jets/telemetry)");
+      publishStatus(status, due);
+      return;
     }
-    if (hold_requested_ && reference_.hold(now)) {
+    const fc::MpcInput& in = decision.mpc_input;
+    if (decision.started_now) {
+      std::cout << "[" << fullyQualifiedName() << "] t=" << now << " mission reference started at CoM ("
+                << in.com_position.transpose() << "), alpha ramp of "
+                << sequencer_parameters_.reference.takeoff_duration << " s" << std::endl;
+    }
+    if (decision.held_now) {
       std::cout << "[" << fullyQualifiedName() << "] t=" << now
                 << " safety supervisor HOLD: the mission reference stops here (a LAND still descends from it)"
                 << std::endl;
     }
-    if (land_requested_ && reference_.land(now)) {
+    if (decision.landing_now) {
       std::cout << "[" << fullyQualifiedName() << "] t=" << now
                 << " safety supervisor LAND: controlled descent from the current reference, then the landing ramp"
                 << std::endl;
     }
-    in.reference = reference_.sample(now, mpc_.horizonNodeTimes());
     bool ok = false;
     try {
       mpc_.setInput(in);
@@ -431,7 +437,8 @@ class FlightControllerNode : public LifecycleNode {
       }
     }
 
-    if (out.status != fc::MpcStatus::Failed) {
+    const fc::MissionCommands commands = sequencer_.commandsFor(out);
+    if (commands.joint_references) {
       sensor_msgs::msg::JointState refs;
       refs.header().stamp(stamp);
       for (int j = 0; j < fc::kNumJoints; ++j) {
@@ -439,22 +446,19 @@ class FlightControllerNode : public LifecycleNode {
         refs.position().push_back(out.joint_position_references[j]);
       }
       joint_reference_pub_->publish(refs);
-      commanded_joints_ = out.joint_position_references;
-      has_commanded_joints_ = true;
-      // The last cycle before a 10 Hz boundary decides the throttle applied there.
-      if (now + mpc_parameters_.horizon.mpc_period > out.throttle_setpoint_time - 1e-9) {
-        msg::JetCommand sp;
-        sp.header().stamp(stamp);
-        for (int i = 0; i < fc::kNumJets; ++i) sp.throttle()[static_cast<size_t>(i)] = out.throttle_setpoints[i];
-        command_pub_->publish(sp);
-        const double imu_stamp = imuStampBehind(toSeconds(base_->header().stamp()));
-        command_latency_ = std::isfinite(imu_stamp) ? cycleClockNow() - imu_stamp : kNoLatency;
-        timing_.recordLatency(command_latency_);
-      }
+    }
+    if (commands.throttle_setpoints) {
+      msg::JetCommand sp;
+      sp.header().stamp(stamp);
+      for (int i = 0; i < fc::kNumJets; ++i) sp.throttle()[static_cast<size_t>(i)] = out.throttle_setpoints[i];
+      command_pub_->publish(sp);
+      const double imu_stamp = imuStampBehind(toSeconds(base_->header().stamp()));
+      command_latency_ = std::isfinite(imu_stamp) ? cycleClockNow() - imu_stamp : kNoLatency;
+      timing_.recordLatency(command_latency_);
     }
 
-    const fc::ReferencePoint r = reference_.evaluate(now);
-    const fc::FlightPhase phase = reference_.phase(now);
+    const fc::ReferencePoint r = reference.evaluate(now);
+    const fc::FlightPhase phase = reference.phase(now);
     publishReference(now, stamp);
 
     namespace C = msg::ControllerStatus_Constants;
@@ -492,7 +496,7 @@ class FlightControllerNode : public LifecycleNode {
 
   // Publishes the mission reference of `now` on /flight/reference; returns its phase.
   std::uint8_t publishReference(double now, const builtin_interfaces::msg::Time& stamp) {
-    const fc::ReferencePoint r = reference_.evaluate(now);
+    const fc::ReferencePoint r = sequencer_.reference().evaluate(now);
     msg::FlightReference ref;
     ref.header().stamp(stamp);
     ref.header().frame_id("world");
@@ -500,7 +504,7 @@ class FlightControllerNode : public LifecycleNode {
     ref.com_velocity(toVector3Msg(r.com_velocity));
     ref.base_orientation(toQuaternionMsg(quaternionFromRpy(r.rpy)));
     ref.alpha(r.alpha);
-    ref.phase(phaseMsg(reference_.phase(now)));
+    ref.phase(phaseMsg(sequencer_.reference().phase(now)));
     reference_pub_->publish(ref);
     return ref.phase();
   }
@@ -553,22 +557,14 @@ class FlightControllerNode : public LifecycleNode {
   std::string mpc_file_, model_file_, qp_dump_dir_;
   std::vector<std::string> jet_frames_;
   double input_timeout_ = 0.05;
-  bool wait_for_jets_ = true;
-  fc::JointVector commanded_joints_ = fc::JointVector::Zero();
-  bool has_commanded_joints_ = false;
-  // The supervisor's decisions, latched until reactivation (as the supervisor latches them).
-  bool hold_requested_ = false;   // HOLD: the mission reference stops
-  bool land_requested_ = false;   // LAND: controlled descent and landing ramp
-  bool jets_shut_down_ = false;   // JETS_SHUTDOWN: no commands, mission stopped
-  double stop_time_ = -1.0;       // [s] when it stopped (< 0: not stopped)
   std::optional<double> mirrored_roll_from_;  // injected fault (fault_sub_): [s] simulated start
   std::optional<double> slow_cycle_from_;     // injected fault: [s] simulated start
   double slow_cycle_seconds_ = 0.0;           // [s] of wall time added to each cycle
   double log_period_ = 0.0, next_log_ = 0.0;
   fc::MpcParameters mpc_parameters_;
-  fc::ReferenceParameters reference_parameters_;
+  fc::MissionSequencerParameters sequencer_parameters_;  // mission reference, wait_for_jets, mpc_period
   fc::MultiRateMpc mpc_;
-  fc::ReferenceGenerator reference_;
+  fc::MissionSequencer sequencer_;  // mission reference, the supervisor's decisions latched, the joint anchor
   fc::CentroidalStateBuilder state_builder_;
   fc::CycleTiming timing_;
   static constexpr double kNoLatency = std::numeric_limits<double>::quiet_NaN();
