@@ -16,5 +16,6 @@
 #pragma once
 
 namespace ironflight::base_estimator_node {
+// Adds "ironflight/BasePoseEstimator" to the framework's ComponentRegistry.
 void registerComponents();
 }  // namespace ironflight::base_estimator_node

@@ -7,5 +7,6 @@
 #pragma once
 
 namespace ironflight::demo {
+// Adds "demo/Talker" and "demo/Listener" to the framework's ComponentRegistry.
 void registerComponents();
 }  // namespace ironflight::demo

@@ -31,6 +31,7 @@ class CentroidalStateBuilder {
   // Throws std::invalid_argument for a malformed state.
   void compute(const robot_model::KinematicState& state, MpcInput& input);
 
+  // The kinematics at the state of the last compute() (CoM, frame poses, Jacobians).
   const robot_model::CentroidalKinematics& kinematics() const { return kinematics_; }
   // Model joint index of each arm joint (kArmJointNames order).
   const std::array<int, kNumJoints>& armJointIndices() const { return arm_; }

@@ -46,11 +46,14 @@ struct CycleTimingOutput {
 
 class CycleTiming {
  public:
+  // Validates (throws std::invalid_argument naming the field) and clears every count and window.
   void initialize(const CycleTimingParameters& parameters);
   // Non-finite or negative-duration inputs are counted as they come: a cycle
   // that ended before it was due has lateness 0.
   void recordCycle(double scheduled, double ended);
+  // One command's latency [s]; a non-finite one is ignored.
   void recordLatency(double latency);
+  // The figures so far (all zero before the first record) and the parameters of initialize().
   const CycleTimingOutput& getOutput() const { return output_; }
   const CycleTimingParameters& parameters() const { return parameters_; }
 

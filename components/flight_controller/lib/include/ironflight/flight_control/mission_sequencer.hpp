@@ -67,6 +67,7 @@ struct MissionSequencerInput {
 };
 
 enum class CycleMode { Stopped, WaitingForEstimates, WaitingForJets, RunMpc };
+// Lower-case text for logs, e.g. "waiting for jets".
 const char* toString(CycleMode mode);
 
 struct MissionSequencerOutput {
@@ -97,15 +98,18 @@ class MissionSequencer {
   void setInput(const MissionSequencerInput& input);
   // Decides this cycle's mode and, when the MPC runs, completes its input.
   void advance();
+  // The last advance()'s decision (mode WaitingForEstimates before the first).
   const MissionSequencerOutput& getOutput() const { return output_; }
   // After the MPC of a RunMpc cycle: which commands go out; records the joints commanded.
   MissionCommands commandsFor(const MpcOutput& mpc_output);
 
   // The mission reference (started once a cycle ran the MPC).
   const ReferenceGenerator& reference() const { return reference_; }
+  // The supervisor actions latched by requestAction() (cleared only by initialize()).
   bool holdRequested() const { return hold_requested_; }
   bool landRequested() const { return land_requested_; }
   bool jetsShutDown() const { return jets_shut_down_; }
+  // As given to initialize().
   const MissionSequencerParameters& parameters() const { return parameters_; }
 
  private:

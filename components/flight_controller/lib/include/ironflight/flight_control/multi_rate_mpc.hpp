@@ -56,6 +56,7 @@ struct JetGeometry {
   Eigen::Matrix<double, 3, 8> d_axis_d_joint[4];      // ∂a_i/∂q [1/rad]
   Eigen::Matrix3d centroidal_inertia = Eigen::Matrix3d::Identity();  // [kg m²]
   double mass = 0.0;  // [kg]
+  // Zeroes the Jacobians (fixed-size Eigen matrices are otherwise left uninitialised).
   JetGeometry() {
     for (int i = 0; i < 4; ++i) {
       d_position_d_joint[i].setZero();
@@ -80,6 +81,7 @@ struct MpcInput {
 };
 
 enum class MpcStatus { Ok, Fallback, Failed };
+// "ok", "fallback" or "failed" (for logs).
 const char* toString(MpcStatus status);
 
 struct PredictedNode {
@@ -115,6 +117,8 @@ struct MpcOutput {
 
 class MultiRateMpc {
  public:
+  // Uninitialised: setInput() and advance() throw std::logic_error until initialize(). Move-only; a
+  // moved-from MPC must be initialize()d again before any other call.
   MultiRateMpc();
   ~MultiRateMpc();
   MultiRateMpc(MultiRateMpc&&) noexcept;
@@ -128,6 +132,7 @@ class MultiRateMpc {
   // Linearises, fills the QP values and solves one QP. Returns false when the
   // output status is not Ok.
   bool advance();
+  // The last advance()'s output (status Failed, message "not run" before the first).
   const MpcOutput& getOutput() const;
 
   // Horizon: N step durations and N + 1 node offsets from the input time.

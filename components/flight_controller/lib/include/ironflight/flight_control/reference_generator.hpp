@@ -31,6 +31,7 @@ struct ReferencePoint {
 };
 
 enum class FlightPhase { Takeoff, Climb, Square, Hover, Descent, Landing, Finished };
+// Lower-case name for logs, e.g. "takeoff".
 const char* toString(FlightPhase phase);
 
 struct ReferenceParameters {
@@ -49,10 +50,16 @@ void validate(const ReferenceParameters& p);
 
 class ReferenceGenerator {
  public:
+  // Validates (throws std::invalid_argument naming the field); clears the start, hold and landing.
   void initialize(const ReferenceParameters& parameters);
+  // (Re)starts the mission at `time` [s] from the initial CoM [m] and base rpy [rad]; clears hold and
+  // landing.
   void start(double time, const Eigen::Vector3d& initial_com, const Eigen::Vector3d& initial_rpy);
+  // start() was called since initialize().
   bool started() const { return started_; }
 
+  // The reference at `time` [s] (before the start time: that of the start); throws std::logic_error
+  // before start().
   ReferencePoint evaluate(double time) const;
   // Safety LAND: from `time` on, descend from the reference CoM of that time
   // straight down to the initial altitude (descent_duration), then ramp
@@ -60,14 +67,18 @@ class ReferenceGenerator {
   // ground) only the alpha ramp back down. Returns false (no change) when the
   // mission is already descending, landing or finished, or land() was called.
   bool land(double time);
+  // land() took effect (until the next start() or initialize()).
   bool landingRequested() const { return landing_requested_; }
-  // Safety HOLD (or a jets shutdown): the mission clock stops at `time`; from
+  // Safety HOLD: the mission clock stops at `time`; from
   // then on evaluate() gives the reference of that instant at rest (zero
   // velocity, alpha as it was) and phase() that instant's phase. A later
   // land() still descends from the held point. Returns false (no change) when
   // already held.
   bool hold(double time);
+  // hold() took effect (until the next start() or initialize()).
   bool held() const { return held_; }
+  // Phase at `time` [s]: when held, the hold instant's; after land(), Descent (none from the take-off), Landing,
+  // Finished.
   FlightPhase phase(double time) const;
   // Start time of a phase (absolute); Finished gives the end of the landing.
   double phaseStart(FlightPhase phase) const;
