@@ -1,5 +1,6 @@
 ironflight_add_library(plant
-  SOURCES src/plant.cpp src/plant_parameters.cpp
+  SOURCES src/plant.cpp src/plant_contact.cpp src/plant_faults.cpp src/plant_forces.cpp src/plant_sensors.cpp
+          src/plant_wind.cpp src/plant_parameters.cpp
   PUBLIC_LIBS ironflight_jet_model ironflight_robot_model Eigen3::Eigen
   PRIVATE_LIBS yaml-cpp)
 # Debian's Simbody 3.7 is built without NDEBUG, and its headers change the
