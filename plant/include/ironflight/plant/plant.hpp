@@ -83,6 +83,7 @@ struct RpmSample {
 };
 
 enum class TurbineStatus { Off, Starting, Running, ShuttingDown, Failed };
+// Lower-case name: "off", "starting", "running", "shutting_down", "failed".
 const char* toString(TurbineStatus status);
 
 struct FootContact {
@@ -133,6 +134,7 @@ enum class FaultKind {
   Slow,           // sensor: rate drops to `magnitude` [Hz] (samples in between are not produced)
   SlowSpool,      // jet: spool dynamics `magnitude` (> 1) times slower (time-scaled model), same steady state
 };
+// Snake-case name ("stuck_throttle"), the form faultKindFromString and the fault specs accept.
 const char* toString(FaultKind kind);
 FaultKind faultKindFromString(const std::string& name);  // throws std::invalid_argument
 
@@ -150,6 +152,7 @@ struct FaultRequest {
 
 class Plant {
  public:
+  // Empty until initialize(): before it the other methods throw std::logic_error (time() returns 0).
   Plant();
   ~Plant();
   Plant(const Plant&) = delete;
@@ -168,26 +171,37 @@ class Plant {
   void setThrottleCommands(const std::vector<double>& throttle_percent);
   // Start (true) or stop (false) each turbine.
   void setJetPower(const std::vector<bool>& on);
+  // Schedules a fault; throws std::invalid_argument for an unknown target, a kind that does not apply to it, or
+  // bad timing/magnitude. A start_time already past takes effect at the next step.
   void injectFault(const FaultRequest& fault);
 
+  // Simulates dt [s] more (see "Step" above); dt must be finite and >= 0 (else std::invalid_argument).
   void advance(double dt);
 
+  // Simulated time [s]: integration steps done times integration_step (0 before initialize()).
   double time() const;
+  // The parameters given to initialize().
   const PlantParameters& parameters() const;
+  // The rigid-body tree as simulated (fixed joints merged, locked joints welded).
   const RobotModel& robotModel() const;
   const std::vector<std::string>& jointNames() const;  // controlled joints
+  // Jet frame names in jet index order (FtSample::jet, RpmSample::jet, throttle and power vectors).
   std::vector<std::string> jetNames() const;
+  // Mass of the whole robot [kg] (every URDF link, turbines included).
   double totalMass() const;
 
+  // Samples delivered since the last call, in capture order; FT and RPM of all jets merged by stamp.
   std::vector<ImuSample> takeImuSamples();
   std::vector<CameraSample> takeCameraSamples();
   std::vector<FtSample> takeFtSamples();
   std::vector<JointStateSample> takeJointStateSamples();
   std::vector<RpmSample> takeRpmSamples();
+  // Newest delivered sample (take*() does not clear it); nullopt until the first delivery.
   std::optional<ImuSample> latestImu() const;
   std::optional<CameraSample> latestCamera() const;
   std::optional<JointStateSample> latestJointState() const;
 
+  // Exact, noise-free state at time() (see GroundTruth).
   GroundTruth groundTruth() const;
   // Noise-free FT wrench of each jet mount now (for tests and ground truth).
   std::vector<Vector6d> trueFtWrenches() const;

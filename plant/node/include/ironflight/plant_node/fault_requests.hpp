@@ -32,9 +32,11 @@ plant::FaultRequest faultFromSpec(const std::string& spec);
 // (required), duration, magnitude, scale, direction ([x, y, z], gust).
 plant::FaultRequest faultFromYaml(const YAML::Node& node);
 
+// start_time and duration converted to seconds, then as makeFaultRequest; the message has no scale or direction
+// (scale 1; a gust is along +x unless its kind is gust_x|gust_y|gust_z).
 plant::FaultRequest faultFromMessage(const ironflight_msgs::msg::FaultInjection& message);
 
-// "imu off at 0.5 s for 0 s (magnitude 0)" for logs and service replies.
+// "imu off at 0.5 s (permanent)", "jet_0 thrust_loss at 3 s for 2 s, magnitude 0.4": for logs and service replies.
 std::string describe(const plant::FaultRequest& fault);
 
 }  // namespace ironflight::plant_node

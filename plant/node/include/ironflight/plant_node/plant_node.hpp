@@ -31,11 +31,15 @@ void registerComponents();
 
 class PlantNode : public framework::LifecycleNode {
  public:
+  // Creates the lockstep coordinator, the input subscriptions and ~/inject_fault; the parameters are declared and
+  // the plant built at configure (which also reports bad lockstep overrides).
   PlantNode(framework::Context& context, const std::string& name, const framework::NodeOptions& options = {});
+  // Stops the simulation thread.
   ~PlantNode() override;
 
   // Simulated time of the plant [ns] (0 before the first tick).
   std::int64_t simulatedTimeNs() const;
+  // Ticks simulated since the last configure (simulatedTimeNs() = ticks() * tick).
   std::uint64_t ticks() const;
   // Why the simulation loop stopped by itself (e.g. a lockstep timeout), or "".
   std::string loopError() const;
