@@ -67,7 +67,7 @@ plant::FaultRequest makeFaultRequest(const std::string& target, const std::strin
       throw std::invalid_argument(
           "unknown fault kind '" + kind +
           "' (off, stuck, garbage, wrong, bias, scale, delayed, intermittent, flameout, stuck_throttle, thrust_loss, "
-          "start_failure, gust, gust_x, gust_y, gust_z, snag)");
+          "start_failure, gust, gust_x, gust_y, gust_z, snag, slow, slow_spool)");
     }
   }
   return f;

@@ -46,7 +46,7 @@ using Gid = std::array<std::uint8_t, 16>;
 std::string toString(const Gid& gid);
 
 struct ContextOptions {
-  int domain_id = -1;               // -1: ROS_DOMAIN_ID, else 0
+  int domain_id = -1;               // -1: domain 0 (fromEnvironment() sets ROS_DOMAIN_ID's)
   RosDistro distro = RosDistro::Humble;
   std::string enclave = "/";
   std::string participant_name = "ironflight";
