@@ -6,7 +6,9 @@ find_library(IRONFLIGHT_CHOLMOD_LIBRARY cholmod REQUIRED)
 find_library(IRONFLIGHT_SUITESPARSECONFIG_LIBRARY suitesparseconfig REQUIRED)
 
 ironflight_add_library(qp
-  SOURCES src/qp_solver.cpp src/kkt_ldl.cpp src/qp_io.cpp
+  SOURCES src/qp_solver.cpp src/qp_validate.cpp src/qp_setup.cpp src/qp_scaling.cpp src/qp_kkt.cpp
+          src/qp_residuals.cpp src/qp_infeasibility.cpp src/qp_interior_point.cpp src/qp_polish.cpp
+          src/kkt_ldl.cpp src/qp_io.cpp
   PUBLIC_LIBS Eigen3::Eigen
   PRIVATE_LIBS ${IRONFLIGHT_LDL_LIBRARY} ${IRONFLIGHT_CHOLMOD_LIBRARY} ${IRONFLIGHT_AMD_LIBRARY} ${IRONFLIGHT_SUITESPARSECONFIG_LIBRARY})
 target_include_directories(ironflight_qp PRIVATE ${IRONFLIGHT_SUITESPARSE_INCLUDE_DIR})
