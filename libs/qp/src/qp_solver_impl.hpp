@@ -30,8 +30,10 @@
 
 #include "kkt_ldl.hpp"
 
+#include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -178,11 +180,53 @@ struct QpSolver::Impl {
   bool dualInfeasible(const VectorXd& xs, VectorXd& cert) const;
 
   // ---- the interior-point iteration (qp_interior_point.cpp) ------------------
+  using Clock = std::chrono::steady_clock;
+  // Iterate of the embedding (scaled).
+  struct Iterate {
+    VectorXd x, s, z;
+    double tau = 1.0, kappa = 1.0;
+  };
+  // Residuals of the embedding at an iterate (scaled) and the terms the Newton system reuses.
+  struct EmbeddingResiduals {
+    VectorXd Px, rx, rz;  // P x, dual and primal residuals
+    double xPx = 0, rtau = 0, mu = 0;  // xᵀPx, residual of the τ row, complementarity measure
+  };
+  // Second KKT solve of the Newton system, K v2 = [−q; b], and the denominator of the τ elimination.
+  struct TauElimination {
+    VectorXd v2x, v2z, qPx;  // qPx = q + 2Px/τ
+    double denom = 0;
+  };
+  // Search direction of the embedding.
+  struct Direction {
+    VectorXd dx, dz, ds;
+    double dtau = 0, dkappa = 0;
+  };
+
+  // The solve: starting point, iteration, termination.
+  QpResult run();
+  // QpResult of a solve started at t0 that ends with evaluation e after iters iterations.
+  QpResult finish(Clock::time_point t0, QpStatus status, const Evaluation& e, int iters, std::string message) const;
+  // Starting point from the warm start; s_raw, z_raw: its slacks and multipliers before the margin.
+  void warmStartPoint(Iterate& pt, VectorXd& s_raw, VectorXd& z_raw);
+  // Starting point from two regularised least-squares solves; false if the factorisation fails.
+  bool coldStartPoint(Iterate& pt);
+  // The predictor-corrector iteration from pt until a termination test ends it.
+  QpResult interiorPoint(Iterate& pt, Clock::time_point t0);
+  // Residuals of the embedding at pt.
+  EmbeddingResiduals embeddingResiduals(const Iterate& pt) const;
+  // The result if a termination test ends the solve at pt (last: its evaluation, polished if converged).
+  std::optional<QpResult> checkTermination(const Iterate& pt, Evaluation& last, int iter, Clock::time_point t0);
+  // v2 and the τ-elimination denominator on the current factor of K(W).
+  TauElimination eliminateTau(const Iterate& pt, const EmbeddingResiduals& r, const VectorXd& W);
+  // d = direction for residual weight eta and complementarity targets rs (per row), rkappa.
+  void direction(const Iterate& pt, const EmbeddingResiduals& r, const TauElimination& te, const VectorXd& W,
+                 double eta, const VectorXd& rs, double rkappa, Direction& d);
+  // Mehrotra predictor-corrector: the corrected direction in d; returns its step length.
+  double predictorCorrector(const Iterate& pt, const EmbeddingResiduals& r, const TauElimination& te,
+                            const VectorXd& W, Direction& d);
   // Largest step along (ds, dz, dtau, dkappa) keeping s, z, τ, κ nonnegative.
   double maxStep(const VectorXd& s, const VectorXd& ds, const VectorXd& z, const VectorXd& dz, double tau,
                  double dtau, double kappa, double dkappa) const;
-  // The solve: starting point, iteration, termination.
-  QpResult run();
 
   // ---- polishing (qp_polish.cpp) ---------------------------------------------
   static constexpr int kIterateRounds = 3;            // correction rounds polishing an iterate
