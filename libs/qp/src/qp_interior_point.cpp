@@ -166,7 +166,8 @@ QpResult QpSolver::Impl::interiorPoint(Iterate& pt, Clock::time_point t0) {
     if (std::optional<QpResult> done = checkTermination(pt, last, iter, t0)) return std::move(*done);
 
     // ---- Newton system
-    for (int k = 0; k < mc; ++k) W[k] = stacked_eq[k] ? 0.0 : pt.s[k] / pt.z[k];
+    const double *s = pt.s.data(), *z = pt.z.data();  // raw pointers in hot loops: see predictorCorrector()
+    for (int k = 0; k < mc; ++k) W[k] = stacked_eq[k] ? 0.0 : s[k] / z[k];
     if (!factorKkt(W)) {
       return finish(t0, QpStatus::NumericalFailure, last, iter, "KKT factorisation failed");
     }
@@ -190,16 +191,17 @@ QpResult QpSolver::Impl::interiorPoint(Iterate& pt, Clock::time_point t0) {
 
 QpSolver::Impl::EmbeddingResiduals QpSolver::Impl::embeddingResiduals(const Iterate& pt) const {
   const VectorXd &x = pt.x, &s = pt.s, &z = pt.z;
-  EmbeddingResiduals r;
-  r.Px = Psym(x);
-  r.rx.noalias() = r.Px + AcTs * z + qs * pt.tau;
-  r.rz.noalias() = Acs * x + s - bs * pt.tau;
-  r.xPx = x.dot(r.Px);
-  r.rtau = qs.dot(x) + bs.dot(z) + pt.kappa + r.xPx / pt.tau;
+  const double tau = pt.tau, kappa = pt.kappa;
+  VectorXd Px = Psym(x);
+  VectorXd rx = Px + AcTs * z + qs * tau;
+  VectorXd rz = Acs * x + s - bs * tau;
+  const double xPx = x.dot(Px);
+  const double rtau = qs.dot(x) + bs.dot(z) + kappa + xPx / tau;
+  const double *sp = s.data(), *zp = z.data();  // raw pointers in hot loops: see predictorCorrector()
   double sz = 0.0;
-  for (int k = 0; k < mc; ++k) sz += stacked_eq[k] ? 0.0 : s[k] * z[k];
-  r.mu = (sz + pt.tau * pt.kappa) / (m_nonneg + 1);
-  return r;
+  for (int k = 0; k < mc; ++k) sz += stacked_eq[k] ? 0.0 : sp[k] * zp[k];
+  const double mu = (sz + tau * kappa) / (m_nonneg + 1);
+  return {std::move(Px), std::move(rx), std::move(rz), xPx, rtau, mu};
 }
 
 std::optional<QpResult> QpSolver::Impl::checkTermination(const Iterate& pt, Evaluation& last, int iter,
@@ -294,32 +296,23 @@ void QpSolver::Impl::direction(const Iterate& pt, const EmbeddingResiduals& r, c
 
 double QpSolver::Impl::predictorCorrector(const Iterate& pt, const EmbeddingResiduals& r, const TauElimination& te,
                                           const VectorXd& W, Direction& d) {
-  const VectorXd &s = pt.s, &z = pt.z;
-  const double tau = pt.tau, kappa = pt.kappa;
+  // The per-row loops read through raw pointers and scalar locals: their reads are conditional, and the
+  // compiler does not hoist a vector's data pointer reached through a reference out of such a loop (nor a
+  // double member, as the loop stores doubles), which cost ~1 % of the iteration's instructions.
+  const double *s = pt.s.data(), *z = pt.z.data();
+  const double tau = pt.tau, kappa = pt.kappa, mu = r.mu;
   // Predictor (affine scaling).
   VectorXd rs(mc);
   for (int k = 0; k < mc; ++k) rs[k] = stacked_eq[k] ? 0.0 : s[k] * z[k];
   direction(pt, r, te, W, 1.0, rs, tau * kappa, d);
-  const double alpha_aff = std::min(1.0, maxStep(s, d.ds, z, d.dz, tau, d.dtau, kappa, d.dkappa));
+  const double alpha_aff = std::min(1.0, maxStep(pt.s, d.ds, pt.z, d.dz, tau, d.dtau, kappa, d.dkappa));
   const double sigma = std::pow(1.0 - alpha_aff, 3);
   // Corrector (centring + second-order term).
-  for (int k = 0; k < mc; ++k) rs[k] = stacked_eq[k] ? 0.0 : s[k] * z[k] - sigma * r.mu + d.ds[k] * d.dz[k];
-  const double rkappa = tau * kappa - sigma * r.mu + d.dtau * d.dkappa;
+  const double *ds = d.ds.data(), *dz = d.dz.data();
+  for (int k = 0; k < mc; ++k) rs[k] = stacked_eq[k] ? 0.0 : s[k] * z[k] - sigma * mu + ds[k] * dz[k];
+  const double rkappa = tau * kappa - sigma * mu + d.dtau * d.dkappa;
   direction(pt, r, te, W, 1.0 - sigma, rs, rkappa, d);
-  return std::min(1.0, 0.99 * maxStep(s, d.ds, z, d.dz, tau, d.dtau, kappa, d.dkappa));
-}
-
-double QpSolver::Impl::maxStep(const VectorXd& s, const VectorXd& ds, const VectorXd& z, const VectorXd& dz, double tau,
-                               double dtau, double kappa, double dkappa) const {
-  double a = kInf;
-  for (int k = 0; k < mc; ++k) {
-    if (stacked_eq[k]) continue;
-    if (ds[k] < 0) a = std::min(a, -s[k] / ds[k]);
-    if (dz[k] < 0) a = std::min(a, -z[k] / dz[k]);
-  }
-  if (dtau < 0) a = std::min(a, -tau / dtau);
-  if (dkappa < 0) a = std::min(a, -kappa / dkappa);
-  return a;
+  return std::min(1.0, 0.99 * maxStep(pt.s, d.ds, pt.z, d.dz, tau, d.dtau, kappa, d.dkappa));
 }
 
 }  // namespace ironflight::qp

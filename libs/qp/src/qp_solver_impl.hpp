@@ -30,6 +30,7 @@
 
 #include "kkt_ldl.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -224,9 +225,21 @@ struct QpSolver::Impl {
   // Mehrotra predictor-corrector: the corrected direction in d; returns its step length.
   double predictorCorrector(const Iterate& pt, const EmbeddingResiduals& r, const TauElimination& te,
                             const VectorXd& W, Direction& d);
-  // Largest step along (ds, dz, dtau, dkappa) keeping s, z, τ, κ nonnegative.
+  // Largest step along (ds, dz, dtau, dkappa) keeping s, z, τ, κ nonnegative. Defined here so that it is
+  // inlined into predictorCorrector() (two calls per iteration).
   double maxStep(const VectorXd& s, const VectorXd& ds, const VectorXd& z, const VectorXd& dz, double tau,
-                 double dtau, double kappa, double dkappa) const;
+                 double dtau, double kappa, double dkappa) const {
+    const double *sp = s.data(), *dsp = ds.data(), *zp = z.data(), *dzp = dz.data();  // see predictorCorrector()
+    double a = detail::kInf;
+    for (int k = 0; k < mc; ++k) {
+      if (stacked_eq[k]) continue;
+      if (dsp[k] < 0) a = std::min(a, -sp[k] / dsp[k]);
+      if (dzp[k] < 0) a = std::min(a, -zp[k] / dzp[k]);
+    }
+    if (dtau < 0) a = std::min(a, -tau / dtau);
+    if (dkappa < 0) a = std::min(a, -kappa / dkappa);
+    return a;
+  }
 
   // ---- polishing (qp_polish.cpp) ---------------------------------------------
   static constexpr int kIterateRounds = 3;            // correction rounds polishing an iterate
