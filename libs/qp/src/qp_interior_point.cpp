@@ -36,24 +36,24 @@ QpResult QpSolver::Impl::run() {
   if (has_warm) {
     VectorXd s_raw, z_raw;
     warmStartPoint(pt, s_raw, z_raw);
-  // Active set of the warm-start point: if it is still the optimal one
-  // (an MPC whose constraints did not switch since the last cycle), the
-  // polishing solve on it gives the solution with one factorisation. It
-  // is kept if it passes the termination tests (score <= 1, as a polished
-  // interior-point iterate); otherwise the interior-point method runs
-  // from the warm start as usual. The bar was a score of 1e-2 before: it
-  // sent the MPC's throttle-boundary cycles to the interior point, whose
-  // polishing then returned the very point it had refused.
-  // Guess: a row the warm start loads stays active unless its slack is
-  // above kWarmActivityRatio times its multiplier. The MPC's rate bounds
-  // at node 0 move with the measured joints, so after a cycle they sit at
-  // a clear slack although the new optimum presses on them again (s < z
-  // missed them cycle after cycle on a recorded flight); multipliers of
-  // inactive rows from an interior point (z ~ μ / s) stay far below.
-  // Up to kWarmActiveSetRounds rounds: after the first they are bordered
-  // solves on its factor, and the recorded flight's corrections come one
-  // throttle segment at a time (releasing the bound of segment s exposes
-  // the wrong-sign multiplier of segment s + 1). docs/qp.md.
+    // Active set of the warm-start point: if it is still the optimal one
+    // (an MPC whose constraints did not switch since the last cycle), the
+    // polishing solve on it gives the solution with one factorisation. It
+    // is kept if it passes the termination tests (score <= 1, as a polished
+    // interior-point iterate); otherwise the interior-point method runs
+    // from the warm start as usual. The bar was a score of 1e-2 before: it
+    // sent the MPC's throttle-boundary cycles to the interior point, whose
+    // polishing then returned the very point it had refused.
+    // Guess: a row the warm start loads stays active unless its slack is
+    // above kWarmActivityRatio times its multiplier. The MPC's rate bounds
+    // at node 0 move with the measured joints, so after a cycle they sit at
+    // a clear slack although the new optimum presses on them again (s < z
+    // missed them cycle after cycle on a recorded flight); multipliers of
+    // inactive rows from an interior point (z ~ μ / s) stay far below.
+    // Up to kWarmActiveSetRounds rounds: after the first they are bordered
+    // solves on its factor, and the recorded flight's corrections come one
+    // throttle segment at a time (releasing the bound of segment s exposes
+    // the wrong-sign multiplier of segment s + 1). docs/qp.md.
     if (set.polish && set.warm_start_active_set) {
       Evaluation direct;
       direct.score = 1.0;  // polish() keeps its point only if its score is at most this
@@ -114,11 +114,11 @@ bool QpSolver::Impl::coldStartPoint(Iterate& pt) {
   VectorXd W(mc);
   for (int k = 0; k < mc; ++k) W[k] = stacked_eq[k] ? 0.0 : 1.0;
   if (!factorKkt(W)) return false;
-// Two regularised least-squares problems on the same factorisation
-// (as CVXOPT's conelp): primal  min ½xᵀPx + ½‖s‖², A_c x + s = b  and
-// dual  min ½‖z‖², P x + A_cᵀz + q = 0; then shift s, z into the cone.
-// Keeping q out of the primal solve avoids x ~ q/δ along directions
-// where P and A_c give no curvature (LPs, dual infeasible problems).
+  // Two regularised least-squares problems on the same factorisation
+  // (as CVXOPT's conelp): primal  min ½xᵀPx + ½‖s‖², A_c x + s = b  and
+  // dual  min ½‖z‖², P x + A_cᵀz + q = 0; then shift s, z into the cone.
+  // Keeping q out of the primal solve avoids x ~ q/δ along directions
+  // where P and A_c give no curvature (LPs, dual infeasible problems).
   VectorXd rhs(n + mc);
   rhs << VectorXd::Zero(n), bs;
   const VectorXd vp = solveKkt(W, rhs);
@@ -211,8 +211,8 @@ std::optional<QpResult> QpSolver::Impl::checkTermination(const Iterate& pt, Eval
     return finish(t0, QpStatus::Solved, last, iter, polished ? "solved (polished)" : "solved");
   }
   VectorXd cert;
-// Certificates only emerge as τ → 0 with κ > 0; skipping the checks
-// while τ ≥ κ saves their matrix-vector products on feasible problems.
+  // Certificates only emerge as τ → 0 with κ > 0; skipping the checks
+  // while τ ≥ κ saves their matrix-vector products on feasible problems.
   const bool may_be_infeasible = pt.tau < pt.kappa;
   if (may_be_infeasible && primalInfeasible(pt.z, cert)) {
     Evaluation e;
@@ -236,9 +236,9 @@ std::optional<QpResult> QpSolver::Impl::checkTermination(const Iterate& pt, Eval
     return finish(t0, QpStatus::DualInfeasible, e, iter,
                   "dual infeasible (unbounded below): descent direction in result.x (Px ~ 0, q'x < 0)");
   }
-// τ and κ both vanishing: the embedding is heading for its trivial
-// point (ill-posed or nearly infeasible problem, or numerical trouble);
-// neither a solution nor a certificate will follow.
+  // τ and κ both vanishing: the embedding is heading for its trivial
+  // point (ill-posed or nearly infeasible problem, or numerical trouble);
+  // neither a solution nor a certificate will follow.
   if (std::max(pt.tau, pt.kappa) < 1e-13) {
     return finish(t0, QpStatus::NumericalFailure, last, iter,
                   "tau and kappa both vanished: ill-posed or nearly infeasible problem");
@@ -263,12 +263,12 @@ QpSolver::Impl::TauElimination QpSolver::Impl::eliminateTau(const Iterate& pt, c
   te.v2x = v2.head(n);
   te.v2z = v2.tail(mc);
   te.qPx = qs + 2.0 * r.Px / tau;
-// Denominator of the τ elimination. Row 3 of the Newton system gives
-//   D = κ/τ + xᵀPx/τ² − (q + 2Px/τ)ᵀv2x − bᵀv2z
-// for whatever v2 the solve returned (so row 3 holds exactly). If
-// K v2 = [−q; b] holds it equals κ/τ + ‖v2x − x/τ‖²_P + v2zᵀWv2z > 0;
-// if rounding makes the first form non-positive, fall back to the
-// second form with the δ terms of K_δ (always positive).
+  // Denominator of the τ elimination. Row 3 of the Newton system gives
+  //   D = κ/τ + xᵀPx/τ² − (q + 2Px/τ)ᵀv2x − bᵀv2z
+  // for whatever v2 the solve returned (so row 3 holds exactly). If
+  // K v2 = [−q; b] holds it equals κ/τ + ‖v2x − x/τ‖²_P + v2zᵀWv2z > 0;
+  // if rounding makes the first form non-positive, fall back to the
+  // second form with the δ terms of K_δ (always positive).
   te.denom = pt.kappa / tau + r.xPx / (tau * tau) - te.qPx.dot(te.v2x) - bs.dot(te.v2z);
   if (!(te.denom > 0.0) || !std::isfinite(te.denom)) {
     const VectorXd w = te.v2x - x / tau;
