@@ -5,7 +5,7 @@ find_package(Simbody REQUIRED)
 find_package(urdfdom REQUIRED)
 
 ironflight_add_library(robot_model
-  SOURCES src/robot_model.cpp src/centroidal_kinematics.cpp src/sensor_frame_kinematics.cpp
+  SOURCES src/robot_model.cpp src/centroidal_kinematics.cpp src/sensor_frame_kinematics.cpp src/joint_patterns.cpp
   PUBLIC_LIBS Eigen3::Eigen
   PRIVATE_LIBS ${Simbody_LIBRARIES} urdfdom::urdfdom_model)
 # simbody_tree.hpp is public (the plant uses it): users include Simbody too.
@@ -25,5 +25,10 @@ ironflight_add_test(test_centroidal_kinematics
 
 ironflight_add_test(test_sensor_frame_kinematics
   SOURCES test/test_sensor_frame_kinematics.cpp
+  LIBS ironflight_robot_model
+  LABEL fast)
+
+ironflight_add_test(test_joint_patterns
+  SOURCES test/test_joint_patterns.cpp
   LIBS ironflight_robot_model
   LABEL fast)

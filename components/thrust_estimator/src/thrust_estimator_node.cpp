@@ -10,7 +10,6 @@
 
 #include <array>
 #include <cmath>
-#include <deque>
 #include <iostream>
 #include <mutex>
 #include <optional>
@@ -19,12 +18,15 @@
 #include <stdexcept>
 #include <vector>
 
+#include "ironflight/estimation/stamped_history.hpp"
 #include "ironflight/estimation/thrust_ukf.hpp"
+#include "ironflight/estimation/thrust_ukf_configuration.hpp"
 #include "ironflight/framework/data_path.hpp"
 #include "ironflight/framework/component_registry.hpp"
 #include "ironflight/framework/input_checks.hpp"
 #include "ironflight/framework/msg_conversions.hpp"
 #include "ironflight/jet_model/jet_model.hpp"
+#include "ironflight/robot_model/joint_patterns.hpp"
 #include "ironflight/robot_model/sensor_frame_kinematics.hpp"
 
 namespace ironflight::thrust_estimator_node {
@@ -51,41 +53,85 @@ std::uint8_t healthOf(est::EstimatorHealth h) {
   }
 }
 
-// Messages that other lockstep nodes publish in the same tick may reach this
-// node before or after its timer runs at that tick; taking only those stamped
-// strictly before now makes a tick's result independent of that race (inputs of
-// earlier ticks are all in, docs/architecture.md "Lockstep").
-template <class T>
-class StampedHistory {
- public:
-  void add(std::int64_t stamp_ns, const T& value) {
-    if (entries_.size() >= 64) entries_.pop_front();
-    entries_.emplace_back(stamp_ns, value);
-  }
-  // The newest value stamped at or before stamp_ns and at most max_age_ns
-  // older, if any (nothing is removed: add() keeps the last 64).
-  std::optional<T> atOrBefore(std::int64_t stamp_ns, std::int64_t max_age_ns) const {
-    const auto* best = static_cast<const std::pair<std::int64_t, T>*>(nullptr);
-    for (const auto& e : entries_)
-      if (e.first <= stamp_ns && (!best || e.first > best->first)) best = &e;
-    if (!best || stamp_ns - best->first > max_age_ns) return std::nullopt;
-    return best->second;
-  }
-  // The newest value stamped before now_ns, if any; it and older ones are
-  // removed (the caller keeps the current value).
-  std::optional<T> latestBefore(std::int64_t now_ns) {
-    std::optional<T> found;
-    while (!entries_.empty() && entries_.front().first < now_ns) {
-      found = entries_.front().second;
-      entries_.pop_front();
-    }
-    return found;
-  }
-  void clear() { entries_.clear(); }
-
- private:
-  std::deque<std::pair<std::int64_t, T>> entries_;  // in arrival order
+// The node's parameters (docs/estimator_components.md), as on_configure reads them.
+struct NodeParameters {
+  double rate_hz = 100.0;
+  std::vector<std::string> jets;        // JET_* order: subscribes /ft/<jet>
+  std::string jet_model;                // turbine model YAML (all jets)
+  est::JetSensorParameters sensor;      // shared by the four jets
+  std::vector<double> turbine_masses;   // [kg] per jet, overrides sensor.turbine_mass; empty: none
+  std::string model;                    // URDF: FT sensor frames and turbine centres of mass
+  std::vector<std::string> ft_frames;   // URDF links of the FT sensors, JET_* order
+  std::vector<std::string> locked_joints;  // patterns of the joints the plant welds
+  std::vector<std::string> turbine_links;  // URDF links of the turbines, JET_* order
+  est::ThrustUkfParameters filter;      // noise, timeouts, options; the jets' models and sensors are not set yet
 };
+
+// Declares (once) and reads the node's parameters, checking each list's shape as it is read.
+NodeParameters readParameters(Parameters& ps) {
+  NodeParameters n;
+  n.rate_hz = param<double>(ps, "rate_hz", 100.0, "output rate [Hz], node clock", ParameterRange{1.0, 1000.0});
+  n.jets = param<std::vector<std::string>>(
+      ps, "jets", {"l_arm_jet_turbine", "r_arm_jet_turbine", "chest_l_jet_turbine", "chest_r_jet_turbine"},
+      "jet names (JET_* order); subscribes /ft/<jet>");
+  est::validateJetNames(n.jets);
+  n.jet_model = param<std::string>(ps, "jet_model", "models/ironflight-mk3/jets.yaml", "turbine model YAML (all jets)");
+  const est::JetSensorParameters ds;
+  est::JetSensorParameters& s = n.sensor;
+  s.jet_axis_sensor = est::jetAxisFromList(param<std::vector<double>>(
+      ps, "jet_axis_sensor", {ds.jet_axis_sensor.x(), ds.jet_axis_sensor.y(), ds.jet_axis_sensor.z()},
+      "thrust direction in the FT sensor frame (unit)"));
+  s.turbine_mass = param<double>(ps, "turbine_mass", ds.turbine_mass, "[kg] mass carried by each FT sensor");
+  n.turbine_masses = param<std::vector<double>>(
+      ps, "turbine_masses", {}, "[kg] per jet (JET_* order), overrides turbine_mass; empty = turbine_mass for all");
+  est::validateTurbineMasses(n.turbine_masses);
+  s.force_std = param<double>(ps, "force_std", ds.force_std, "[N]");
+  s.vibration_std_per_newton = param<double>(ps, "vibration_std_per_newton", ds.vibration_std_per_newton, "[N/N]");
+  s.force_saturation = param<double>(ps, "force_saturation", ds.force_saturation, "[N] per axis");
+  s.rpm_std = param<double>(ps, "rpm_std", ds.rpm_std, "[kRPM]");
+  s.rpm_fit_std = param<double>(ps, "rpm_fit_std", ds.rpm_fit_std, "[N]");
+  // The FT sensors sit on the jet mounts; the forearm ones turn with the
+  // arm joints, so their orientation comes from /joint_states and the
+  // robot's kinematics, composed with the estimated base orientation.
+  n.model = param<std::string>(ps, "model", "models/ironflight-mk3/ironflight_mk3.urdf",
+                               "URDF of the robot: FT sensor frames from /joint_states");
+  n.ft_frames = param<std::vector<std::string>>(
+      ps, "ft_frames", {"l_arm_jet_ft", "r_arm_jet_ft", "chest_l_jet_ft", "chest_r_jet_ft"},
+      "URDF links of the 4 jet-mount FT sensors (JET_* order)");
+  est::requireOnePerJet("ft_frames", n.ft_frames.size(), "link names");
+  // Joints the plant welds (absent from /joint_states): welded at 0 here too.
+  n.locked_joints = param<std::vector<std::string>>(
+      ps, "locked_joints", {},
+      "URDF joints welded at 0, as the plant's joint_control.locked_joints (not in /joint_states); "
+      "'*' suffix = prefix match");
+  n.turbine_links = param<std::vector<std::string>>(
+      ps, "turbine_links", {"l_arm_jet_turbine", "r_arm_jet_turbine", "chest_l_jet_turbine", "chest_r_jet_turbine"},
+      "URDF links of the 4 turbines (JET_* order): their centre of mass moves with the arm joints");
+  est::requireOnePerJet("turbine_links", n.turbine_links.size(), "link names");
+  est::ThrustUkfParameters& p = n.filter;
+  p.compensate_inertial_force = param<bool>(
+      ps, "compensate_inertial_force", true,
+      "remove the turbine's inertial force m*a from the FT reading: a = the IMU's acceleration in world "
+      "plus the turbine's own from the arm joint velocities (the base's rotation terms are left out)");
+  p.thrust_acceleration_noise_density = param<double>(ps, "thrust_acceleration_noise_density",
+                                                      p.thrust_acceleration_noise_density, "[N/s^2/sqrt(Hz)]");
+  p.bias_random_walk = param<double>(ps, "bias_random_walk", p.bias_random_walk, "[N/sqrt(s)]");
+  p.initial_thrust_std = param<double>(ps, "initial_thrust_std", p.initial_thrust_std, "[N]");
+  p.initial_bias_std = param<double>(ps, "initial_bias_std", p.initial_bias_std, "[N]");
+  p.efficiency_random_walk =
+      param<double>(ps, "efficiency_random_walk", p.efficiency_random_walk, "[1/sqrt(s)] thrust efficiency drift");
+  p.efficiency_reset_window = param<double>(
+      ps, "efficiency_reset_window", p.efficiency_reset_window,
+      "[s] force-torque gated this long (RPM in use) with agreeing implied efficiencies: efficiency reset");
+  p.efficiency_reset_spread = param<double>(ps, "efficiency_reset_spread", p.efficiency_reset_spread,
+                                            "[-] largest std of the implied efficiencies for a reset");
+  p.efficiency_min_thrust = param<double>(ps, "efficiency_min_thrust", p.efficiency_min_thrust,
+                                          "[N] no efficiency reset below this core thrust");
+  p.rpm_timeout = param<double>(ps, "rpm_timeout", p.rpm_timeout, "[s]");
+  p.force_torque_timeout = param<double>(ps, "force_torque_timeout", p.force_torque_timeout, "[s]");
+  p.max_thrust_std = param<double>(ps, "max_thrust_std", p.max_thrust_std, "[N]");
+  return n;
+}
 
 class ThrustEstimatorNode : public LifecycleNode {
  public:
@@ -94,207 +140,19 @@ class ThrustEstimatorNode : public LifecycleNode {
  protected:
   CallbackResult on_configure(LifecycleStateId) override {
     try {
-      auto& ps = parameters();
-      const double rate = param<double>(ps, "rate_hz", 100.0, "output rate [Hz], node clock", ParameterRange{1.0, 1000.0});
-      jets_ = param<std::vector<std::string>>(
-          ps, "jets", {"l_arm_jet_turbine", "r_arm_jet_turbine", "chest_l_jet_turbine", "chest_r_jet_turbine"},
-          "jet names (JET_* order); subscribes /ft/<jet>");
-      if (jets_.size() != static_cast<std::size_t>(est::kJetCount))
-        throw std::invalid_argument("parameter 'jets': expected " + std::to_string(est::kJetCount) + " names, got " +
-                                    std::to_string(jets_.size()));
-      for (const auto& j : jets_)
-        if (j.empty()) throw std::invalid_argument("parameter 'jets': empty jet name");
-      const auto jet_file =
-          param<std::string>(ps, "jet_model", "models/ironflight-mk3/jets.yaml", "turbine model YAML (all jets)");
-      est::ThrustUkfParameters p;
-      const est::JetSensorParameters ds;
-      est::JetSensorParameters s = ds;
-      const auto axis = param<std::vector<double>>(ps, "jet_axis_sensor", {ds.jet_axis_sensor.x(),
-                                                   ds.jet_axis_sensor.y(), ds.jet_axis_sensor.z()},
-                                                   "thrust direction in the FT sensor frame (unit)");
-      if (axis.size() != 3) throw std::invalid_argument("parameter 'jet_axis_sensor': expected 3 values [x, y, z]");
-      s.jet_axis_sensor = Eigen::Vector3d(axis[0], axis[1], axis[2]);
-      s.turbine_mass = param<double>(ps, "turbine_mass", ds.turbine_mass, "[kg] mass carried by each FT sensor");
-      const auto masses = param<std::vector<double>>(
-          ps, "turbine_masses", {}, "[kg] per jet (JET_* order), overrides turbine_mass; empty = turbine_mass for all");
-      if (!masses.empty() && masses.size() != static_cast<std::size_t>(est::kJetCount))
-        throw std::invalid_argument("parameter 'turbine_masses': expected " + std::to_string(est::kJetCount) +
-                                    " values or none, got " + std::to_string(masses.size()));
-      s.force_std = param<double>(ps, "force_std", ds.force_std, "[N]");
-      s.vibration_std_per_newton = param<double>(ps, "vibration_std_per_newton", ds.vibration_std_per_newton, "[N/N]");
-      s.force_saturation = param<double>(ps, "force_saturation", ds.force_saturation, "[N] per axis");
-      s.rpm_std = param<double>(ps, "rpm_std", ds.rpm_std, "[kRPM]");
-      s.rpm_fit_std = param<double>(ps, "rpm_fit_std", ds.rpm_fit_std, "[N]");
-      // The FT sensors sit on the jet mounts; the forearm ones turn with the
-      // arm joints, so their orientation comes from /joint_states and the
-      // robot's kinematics, composed with the estimated base orientation.
-      const auto model_file = param<std::string>(ps, "model", "models/ironflight-mk3/ironflight_mk3.urdf",
-                                                 "URDF of the robot: FT sensor frames from /joint_states");
-      const auto ft_frames = param<std::vector<std::string>>(
-          ps, "ft_frames", {"l_arm_jet_ft", "r_arm_jet_ft", "chest_l_jet_ft", "chest_r_jet_ft"},
-          "URDF links of the 4 jet-mount FT sensors (JET_* order)");
-      if (ft_frames.size() != static_cast<std::size_t>(est::kJetCount))
-        throw std::invalid_argument("parameter 'ft_frames': expected " + std::to_string(est::kJetCount) +
-                                    " link names, got " + std::to_string(ft_frames.size()));
-      // Joints the plant welds (absent from /joint_states): welded at 0 here too.
-      const auto locked_patterns = param<std::vector<std::string>>(
-          ps, "locked_joints", {},
-          "URDF joints welded at 0, as the plant's joint_control.locked_joints (not in /joint_states); "
-          "'*' suffix = prefix match");
-      robot_model::RobotModel robot;
-      const std::string model_path = resolveDataPath(model_file);
-      try {
-        robot = robot_model::loadRobotModel(model_path);
-        if (!locked_patterns.empty()) {
-          std::set<std::string> locked;
-          for (const auto& pattern : locked_patterns) {
-            const bool prefix = !pattern.empty() && pattern.back() == '*';
-            const std::string stem = prefix ? pattern.substr(0, pattern.size() - 1) : pattern;
-            bool any = false;
-            for (const auto& j : robot.joints) {
-              if (prefix ? j.name.compare(0, stem.size(), stem) == 0 : j.name == stem) {
-                locked.insert(j.name);
-                any = true;
-              }
-            }
-            if (!any) throw std::invalid_argument("parameter 'locked_joints': '" + pattern + "' matches no movable joint");
-          }
-          robot = robot_model::loadRobotModel(model_path, locked);
-        }
-      } catch (const std::invalid_argument&) {
-        throw;
-      } catch (const std::exception& e) {
-        throw std::invalid_argument("parameter 'model': " + std::string(e.what()));
-      }
-      try {
-        sensor_frames_.initialize(robot, ft_frames);
-      } catch (const std::out_of_range& e) {
-        throw std::invalid_argument(std::string("parameter 'ft_frames': ") + e.what());
-      }
-      turbine_links_ = param<std::vector<std::string>>(
-          ps, "turbine_links", {"l_arm_jet_turbine", "r_arm_jet_turbine", "chest_l_jet_turbine", "chest_r_jet_turbine"},
-          "URDF links of the 4 turbines (JET_* order): their centre of mass moves with the arm joints");
-      if (turbine_links_.size() != static_cast<std::size_t>(est::kJetCount))
-        throw std::invalid_argument("parameter 'turbine_links': expected " + std::to_string(est::kJetCount) +
-                                    " link names, got " + std::to_string(turbine_links_.size()));
-      for (std::size_t j = 0; j < turbine_links_.size(); ++j) {
-        try {
-          turbine_com_[j] = robot.link(turbine_links_[j]).mass_properties.com;
-        } catch (const std::out_of_range& e) {
-          throw std::invalid_argument(std::string("parameter 'turbine_links': ") + e.what());
-        }
-      }
-      p.compensate_inertial_force = param<bool>(
-          ps, "compensate_inertial_force", true,
-          "remove the turbine's inertial force m*a from the FT reading: a = the IMU's acceleration in world "
-          "plus the turbine's own from the arm joint velocities (the base's rotation terms are left out)");
-      p.thrust_acceleration_noise_density = param<double>(ps, "thrust_acceleration_noise_density",
-                                                          p.thrust_acceleration_noise_density, "[N/s^2/sqrt(Hz)]");
-      p.bias_random_walk = param<double>(ps, "bias_random_walk", p.bias_random_walk, "[N/sqrt(s)]");
-      p.initial_thrust_std = param<double>(ps, "initial_thrust_std", p.initial_thrust_std, "[N]");
-      p.initial_bias_std = param<double>(ps, "initial_bias_std", p.initial_bias_std, "[N]");
-      p.efficiency_random_walk =
-          param<double>(ps, "efficiency_random_walk", p.efficiency_random_walk, "[1/sqrt(s)] thrust efficiency drift");
-      p.efficiency_reset_window = param<double>(
-          ps, "efficiency_reset_window", p.efficiency_reset_window,
-          "[s] force-torque gated this long (RPM in use) with agreeing implied efficiencies: efficiency reset");
-      p.efficiency_reset_spread = param<double>(ps, "efficiency_reset_spread", p.efficiency_reset_spread,
-                                                "[-] largest std of the implied efficiencies for a reset");
-      p.efficiency_min_thrust = param<double>(ps, "efficiency_min_thrust", p.efficiency_min_thrust,
-                                              "[N] no efficiency reset below this core thrust");
-      p.rpm_timeout = param<double>(ps, "rpm_timeout", p.rpm_timeout, "[s]");
-      p.force_torque_timeout = param<double>(ps, "force_torque_timeout", p.force_torque_timeout, "[s]");
-      p.max_thrust_std = param<double>(ps, "max_thrust_std", p.max_thrust_std, "[N]");
-      const auto model = jet_model::loadJetModelParameters(resolveDataPath(jet_file));
-      for (int j = 0; j < est::kJetCount; ++j) {
-        p.jet_models[static_cast<std::size_t>(j)] = model;
-        p.sensors[static_cast<std::size_t>(j)] = s;
-        if (!masses.empty()) p.sensors[static_cast<std::size_t>(j)].turbine_mass = masses[static_cast<std::size_t>(j)];
-      }
-      est::validate(p);
-      ukf_params_ = p;
+      const NodeParameters p = readParameters(parameters());
+      jets_ = p.jets;
+      loadRobot(p);
+      ukf_params_ = est::buildThrustUkfParameters(
+          p.filter, jet_model::loadJetModelParameters(resolveDataPath(p.jet_model)), p.sensor, p.turbine_masses);
       ukf_.initialize(ukf_params_, clock().nowSeconds());
-      period_ = std::chrono::nanoseconds(static_cast<std::int64_t>(std::llround(1e9 / rate)));
+      period_ = std::chrono::nanoseconds(static_cast<std::int64_t>(std::llround(1e9 / p.rate_hz)));
     } catch (const std::exception& e) {
       setError(e.what());
       std::cerr << "[" << fullyQualifiedName() << "] configure failed: " << e.what() << std::endl;
       return CallbackResult::Failure;
     }
-    const auto reliable = QosProfile{}.reliable().keepLast(10);
-    thrust_pub_ = createPublisher<msg::ThrustEstimatePubSubType>("/estimation/thrust", reliable);
-    ft_subs_.clear();
-    for (std::size_t j = 0; j < jets_.size(); ++j) {
-      ft_subs_.push_back(createSubscription<WrenchPST>(
-          "/ft/" + jets_[j], reliable, [this, j](const geometry_msgs::msg::WrenchStamped& m) {
-            {
-              std::lock_guard<std::mutex> lock(mutex_);
-              ft_stamps_[j].check(toSeconds(m.header().stamp()), clock().nowSeconds());
-            }
-            est::ForceTorqueSample s;
-            s.stamp = toSeconds(m.header().stamp());
-            s.force = toEigen(m.wrench().force());
-            s.torque = toEigen(m.wrench().torque());
-            std::lock_guard<std::mutex> lock(mutex_);
-            ft_[j] = s;  // the newest sample; the UKF fuses the newest unfused one anyway
-          }));
-    }
-    telemetry_sub_ = createSubscription<msg::JetTelemetryPubSubType>(
-        "/jets/telemetry", reliable, [this](const msg::JetTelemetry& t) {
-          for (auto st : t.state()) requireEnumAtMost(st, msg::JetTelemetry_Constants::STATE_FAULT, "turbine state");
-          std::lock_guard<std::mutex> lock(mutex_);
-          telemetry_stamps_.check(toSeconds(t.header().stamp()), clock().nowSeconds());
-          const double stamp = toSeconds(t.header().stamp());
-          namespace T = msg::JetTelemetry_Constants;
-          std::array<bool, 4> lit{};
-          for (std::size_t j = 0; j < 4; ++j) {
-            rpm_[j] = est::RpmSample{stamp, t.rpm()[j] / 1000.0};  // NaN (missing) is rejected by the UKF
-            telemetry_throttle_[j] = t.throttle()[j];
-            lit[j] = t.state()[j] == T::STATE_IDLE || t.state()[j] == T::STATE_RUNNING;
-          }
-          lit_history_.add(toNanoseconds(t.header().stamp()), lit);
-          have_telemetry_throttle_ = true;
-        });
-    command_sub_ = createSubscription<msg::JetCommandPubSubType>(
-        "/jets/command", reliable, [this](const msg::JetCommand& c) {
-          std::array<double, 4> throttle{};
-          for (std::size_t j = 0; j < 4; ++j) throttle[j] = c.throttle()[j];
-          requireFinite(throttle.begin(), throttle.end(), "throttle");
-          std::lock_guard<std::mutex> lock(mutex_);
-          command_stamps_.check(toSeconds(c.header().stamp()), clock().nowSeconds());
-          commands_.add(toNanoseconds(c.header().stamp()), throttle);
-        });
-    joints_sub_ = createSubscription<sensor_msgs::msg::JointStatePubSubType>(
-        "/joint_states", QosProfile{}.reliable().keepLast(100), [this](const sensor_msgs::msg::JointState& m) {
-          requireSizeAtMost(m.name().size(), kMaxJointStateEntries, "joint names");
-          requireInput(m.position().size() <= m.name().size() && m.velocity().size() <= m.name().size(),
-                       "more positions or velocities than joint names");
-          std::lock_guard<std::mutex> lock(mutex_);
-          joints_stamps_.check(toSeconds(m.header().stamp()), clock().nowSeconds());
-          joint_states_.add(toNanoseconds(m.header().stamp()),
-                            JointPositions{toSeconds(m.header().stamp()), m.name(), m.position(), m.velocity()});
-        });
-    imu_sub_.reset();
-    if (ukf_params_.compensate_inertial_force) {
-      imu_sub_ = createSubscription<sensor_msgs::msg::ImuPubSubType>(
-          "/imu", QosProfile{}.reliable().keepLast(100), [this](const sensor_msgs::msg::Imu& m) {
-            // Acceleration of the IMU in world: its specific force turned by its
-            // own orientation estimate, plus gravity.
-            const Eigen::Quaterniond q = toEigen(m.orientation());
-            const Eigen::Vector3d a = q.normalized() * toEigen(m.linear_acceleration()) + ukf_params_.gravity_world;
-            if (!a.allFinite() || std::abs(q.norm() - 1.0) > 0.1) return;  // the base estimator reports bad IMU data
-            std::lock_guard<std::mutex> lock(mutex_);
-            imu_stamps_.check(toSeconds(m.header().stamp()), clock().nowSeconds());
-            imu_accelerations_.add(toNanoseconds(m.header().stamp()), a);
-          });
-    }
-    base_sub_ = createSubscription<nav_msgs::msg::OdometryPubSubType>(
-        "/estimation/base", reliable, [this](const nav_msgs::msg::Odometry& o) {
-          const Eigen::Quaterniond q = toEigen(o.pose().pose().orientation());
-          if (!std::isfinite(q.norm()) || q.norm() < 0.5) return;
-          std::lock_guard<std::mutex> lock(mutex_);
-          base_stamps_.check(toSeconds(o.header().stamp()), clock().nowSeconds());
-          base_orientations_.add(toNanoseconds(o.header().stamp()), q.normalized());
-        });
+    createEndpoints();
     timer_ = createTimer(period_, [this] { step(); });
     return CallbackResult::Success;
   }
@@ -331,6 +189,133 @@ class ThrustEstimatorNode : public LifecycleNode {
   }
 
  private:
+  // The URDF (with the locked joints welded) for the FT sensor frames and the turbines' centres of mass.
+  void loadRobot(const NodeParameters& p) {
+    robot_model::RobotModel robot;
+    const std::string model_path = resolveDataPath(p.model);
+    try {
+      robot = robot_model::loadRobotModel(model_path);
+      if (!p.locked_joints.empty()) {
+        std::set<std::string> locked;
+        try {
+          locked = robot_model::matchingJoints(robot, p.locked_joints);
+        } catch (const std::invalid_argument& e) {
+          throw std::invalid_argument(std::string("parameter 'locked_joints': ") + e.what());
+        }
+        robot = robot_model::loadRobotModel(model_path, locked);
+      }
+    } catch (const std::invalid_argument&) {
+      throw;
+    } catch (const std::exception& e) {
+      throw std::invalid_argument("parameter 'model': " + std::string(e.what()));
+    }
+    try {
+      sensor_frames_.initialize(robot, p.ft_frames);
+    } catch (const std::out_of_range& e) {
+      throw std::invalid_argument(std::string("parameter 'ft_frames': ") + e.what());
+    }
+    turbine_links_ = p.turbine_links;
+    for (std::size_t j = 0; j < turbine_links_.size(); ++j) {
+      try {
+        turbine_com_[j] = robot.link(turbine_links_[j]).mass_properties.com;
+      } catch (const std::out_of_range& e) {
+        throw std::invalid_argument(std::string("parameter 'turbine_links': ") + e.what());
+      }
+    }
+  }
+
+  // The output and the subscriptions (/imu only with inertial compensation); the callbacks cache, step() fuses.
+  void createEndpoints() {
+    const auto reliable = QosProfile{}.reliable().keepLast(10);
+    thrust_pub_ = createPublisher<msg::ThrustEstimatePubSubType>("/estimation/thrust", reliable);
+    ft_subs_.clear();
+    for (std::size_t j = 0; j < jets_.size(); ++j) {
+      ft_subs_.push_back(createSubscription<WrenchPST>(
+          "/ft/" + jets_[j], reliable, [this, j](const geometry_msgs::msg::WrenchStamped& m) { onForceTorque(j, m); }));
+    }
+    telemetry_sub_ = createSubscription<msg::JetTelemetryPubSubType>(
+        "/jets/telemetry", reliable, [this](const msg::JetTelemetry& t) { onTelemetry(t); });
+    command_sub_ = createSubscription<msg::JetCommandPubSubType>(
+        "/jets/command", reliable, [this](const msg::JetCommand& c) { onCommand(c); });
+    joints_sub_ = createSubscription<sensor_msgs::msg::JointStatePubSubType>(
+        "/joint_states", QosProfile{}.reliable().keepLast(100),
+        [this](const sensor_msgs::msg::JointState& m) { onJointState(m); });
+    imu_sub_.reset();
+    if (ukf_params_.compensate_inertial_force) {
+      imu_sub_ = createSubscription<sensor_msgs::msg::ImuPubSubType>(
+          "/imu", QosProfile{}.reliable().keepLast(100), [this](const sensor_msgs::msg::Imu& m) { onImu(m); });
+    }
+    base_sub_ = createSubscription<nav_msgs::msg::OdometryPubSubType>(
+        "/estimation/base", reliable, [this](const nav_msgs::msg::Odometry& o) { onBaseEstimate(o); });
+  }
+
+  void onForceTorque(std::size_t j, const geometry_msgs::msg::WrenchStamped& m) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      ft_stamps_[j].check(toSeconds(m.header().stamp()), clock().nowSeconds());
+    }
+    est::ForceTorqueSample s;
+    s.stamp = toSeconds(m.header().stamp());
+    s.force = toEigen(m.wrench().force());
+    s.torque = toEigen(m.wrench().torque());
+    std::lock_guard<std::mutex> lock(mutex_);
+    ft_[j] = s;  // the newest sample; the UKF fuses the newest unfused one anyway
+  }
+
+  void onTelemetry(const msg::JetTelemetry& t) {
+    for (auto st : t.state()) requireEnumAtMost(st, msg::JetTelemetry_Constants::STATE_FAULT, "turbine state");
+    std::lock_guard<std::mutex> lock(mutex_);
+    telemetry_stamps_.check(toSeconds(t.header().stamp()), clock().nowSeconds());
+    const double stamp = toSeconds(t.header().stamp());
+    namespace T = msg::JetTelemetry_Constants;
+    std::array<bool, 4> lit{};
+    for (std::size_t j = 0; j < 4; ++j) {
+      rpm_[j] = est::RpmSample{stamp, t.rpm()[j] / 1000.0};  // NaN (missing) is rejected by the UKF
+      telemetry_throttle_[j] = t.throttle()[j];
+      lit[j] = t.state()[j] == T::STATE_IDLE || t.state()[j] == T::STATE_RUNNING;
+    }
+    lit_history_.add(toNanoseconds(t.header().stamp()), lit);
+    have_telemetry_throttle_ = true;
+  }
+
+  void onCommand(const msg::JetCommand& c) {
+    std::array<double, 4> throttle{};
+    for (std::size_t j = 0; j < 4; ++j) throttle[j] = c.throttle()[j];
+    requireFinite(throttle.begin(), throttle.end(), "throttle");
+    std::lock_guard<std::mutex> lock(mutex_);
+    command_stamps_.check(toSeconds(c.header().stamp()), clock().nowSeconds());
+    commands_.add(toNanoseconds(c.header().stamp()), throttle);
+  }
+
+  void onJointState(const sensor_msgs::msg::JointState& m) {
+    requireSizeAtMost(m.name().size(), kMaxJointStateEntries, "joint names");
+    requireInput(m.position().size() <= m.name().size() && m.velocity().size() <= m.name().size(),
+                 "more positions or velocities than joint names");
+    std::lock_guard<std::mutex> lock(mutex_);
+    joints_stamps_.check(toSeconds(m.header().stamp()), clock().nowSeconds());
+    joint_states_.add(toNanoseconds(m.header().stamp()),
+                      JointPositions{toSeconds(m.header().stamp()), m.name(), m.position(), m.velocity()});
+  }
+
+  void onImu(const sensor_msgs::msg::Imu& m) {
+    // Acceleration of the IMU in world: its specific force turned by its
+    // own orientation estimate, plus gravity.
+    const Eigen::Quaterniond q = toEigen(m.orientation());
+    const Eigen::Vector3d a = q.normalized() * toEigen(m.linear_acceleration()) + ukf_params_.gravity_world;
+    if (!a.allFinite() || std::abs(q.norm() - 1.0) > 0.1) return;  // the base estimator reports bad IMU data
+    std::lock_guard<std::mutex> lock(mutex_);
+    imu_stamps_.check(toSeconds(m.header().stamp()), clock().nowSeconds());
+    imu_accelerations_.add(toNanoseconds(m.header().stamp()), a);
+  }
+
+  void onBaseEstimate(const nav_msgs::msg::Odometry& o) {
+    const Eigen::Quaterniond q = toEigen(o.pose().pose().orientation());
+    if (!std::isfinite(q.norm()) || q.norm() < 0.5) return;
+    std::lock_guard<std::mutex> lock(mutex_);
+    base_stamps_.check(toSeconds(o.header().stamp()), clock().nowSeconds());
+    base_orientations_.add(toNanoseconds(o.header().stamp()), q.normalized());
+  }
+
   void step() {
     if (currentState().id != LifecycleStateId::Active) return;
     const std::int64_t now_ns = clock().nowNs();
@@ -338,6 +323,8 @@ class ThrustEstimatorNode : public LifecycleNode {
     msg::ThrustEstimate out;
     {
       std::lock_guard<std::mutex> lock(mutex_);
+      // Only inputs stamped before now: other lockstep nodes publish theirs at
+      // this same tick, before or after this timer runs (StampedHistory).
       if (const auto q = base_orientations_.latestBefore(now_ns)) base_orientation_ = *q;
       if (const auto l = lit_history_.latestBefore(now_ns)) lit_ = *l;
       if (const auto js = joint_states_.latestBefore(now_ns)) {
@@ -439,8 +426,8 @@ class ThrustEstimatorNode : public LifecycleNode {
   std::array<Eigen::Vector3d, 4> arm_velocity_{}, arm_acceleration_{};
   std::optional<double> arm_velocity_stamp_;
   robot_model::SensorFrameKinematics sensor_frames_;
-  StampedHistory<JointPositions> joint_states_;
-  StampedHistory<Eigen::Vector3d> imu_accelerations_;
+  est::StampedHistory<JointPositions> joint_states_;
+  est::StampedHistory<Eigen::Vector3d> imu_accelerations_;
   static constexpr std::int64_t kImuMatchWindowNs = 3000000;  // the IMU runs at 400 Hz
   bool have_joint_states_ = false;
   std::mutex mutex_;
@@ -456,12 +443,12 @@ class ThrustEstimatorNode : public LifecycleNode {
   // Telemetry says IDLE or RUNNING; until the first telemetry, assume lit
   // (a rig without turbine telemetry still gets estimates).
   std::array<bool, 4> lit_{true, true, true, true}, was_lit_{true, true, true, true};
-  StampedHistory<std::array<bool, 4>> lit_history_;
+  est::StampedHistory<std::array<bool, 4>> lit_history_;
   bool have_command_ = false;
   bool have_telemetry_throttle_ = false;
   Eigen::Quaterniond base_orientation_ = Eigen::Quaterniond::Identity();
-  StampedHistory<Eigen::Quaterniond> base_orientations_;
-  StampedHistory<std::array<double, 4>> commands_;
+  est::StampedHistory<Eigen::Quaterniond> base_orientations_;
+  est::StampedHistory<std::array<double, 4>> commands_;
   std::shared_ptr<Publisher<msg::ThrustEstimatePubSubType>> thrust_pub_;
   std::vector<std::shared_ptr<Subscription<WrenchPST>>> ft_subs_;
   std::shared_ptr<Subscription<msg::JetTelemetryPubSubType>> telemetry_sub_;
