@@ -32,6 +32,7 @@
 #include <limits>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -198,6 +199,11 @@ struct Observer {
       if (s != Tel::STATE_IDLE && s != Tel::STATE_RUNNING) return false;
     return true;
   }
+  // The supervisor asked to land and the reference descends, lands or has landed.
+  bool landing() const {
+    return action == Status::ACTION_LAND &&
+           (phase == Ref::PHASE_DESCENT || phase == Ref::PHASE_LANDING || phase == Ref::PHASE_LANDED);
+  }
   // A warning is advisory (the robot flies on): not an action.
   const StatusChange* firstAction() const {
     for (const auto& c : changes)
@@ -338,55 +344,52 @@ std::string describe(const FaultSpec& f) {
   return o.str();
 }
 
-Result runScenario(const Scenario& s, const RigOptions& options) {
-  Result r;
-  r.name = s.name;
-  if (s.spec.type == FaultType::none) {
-    r.not_run = s.spec.why_not;
-    return r;
-  }
-  const auto wall0 = std::chrono::steady_clock::now();
-  const auto wallElapsed = [&] {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  };
-  closed_loop::registerFlightComponents();
+namespace {
 
-  const std::string path =
-      options.launch_config.empty() || options.launch_config[0] == '/' ? options.launch_config
-                                                                       : sourceDir() + "/" + options.launch_config;
-  LaunchConfig config = loadLaunchConfig(path);
+// Wall time since the scenario started.
+struct WallClock {
+  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+  double elapsed() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); }
+};
 
-  // The short mission has no square (square_side 0): a square cell flies one,
-  // 0.5 m on a side with 4 s legs (the flight controller's own square test,
-  // docs/flight_controller.md); the other cells fly the config as it is.
+// ---------------------------------------------------------------------------
+// Setting up the stack: the launch config as the cell flies it, the nodes and
+// their executors, the lifecycle sequence.
+
+// The short mission has no square (square_side 0): a square cell flies one,
+// 0.5 m on a side with 4 s legs (the flight controller's own square test,
+// docs/flight_controller.md); the other cells fly the config as it is.
+void addSquareIfMissing(const Scenario& s, LaunchConfig& config) {
   if (s.phase == Phase::square && fcParameter(config, "square_side", 0.5) <= 0.0)
     for (auto& cc : config.components)
       if (cc.type == "ironflight/FlightController") {
         setParameter(cc, "square_side", YAML::Node(0.5));
         setParameter(cc, "square_leg_duration", YAML::Node(4.0));
       }
+}
 
-  // Phase start relative to the take-off start (the first PHASE_TAKEOFF reference).
+// Phase start relative to the take-off start (the first PHASE_TAKEOFF reference) [s],
+// from the flight controller's durations; none if the mission has no square.
+std::optional<double> phaseOffset(Phase phase, const LaunchConfig& config) {
   const double takeoff = fcParameter(config, "takeoff_duration", 25.0);
   const double climb = fcParameter(config, "climb_duration", 10.0);
   const double square_side = fcParameter(config, "square_side", 0.5);
   const double square = square_side > 0.0 ? 4.0 * fcParameter(config, "square_leg_duration", 8.0) : 0.0;
-  double phase_offset = 0.0;
-  switch (s.phase) {
-    case Phase::takeoff: phase_offset = 0.0; break;
+  switch (phase) {
+    case Phase::takeoff: return 0.0;
     case Phase::square:
-      if (square <= 0.0) {
-        r.not_run = "n/a (mission has no square: square_side 0)";
-        return r;
-      }
-      phase_offset = takeoff + climb;
-      break;
-    case Phase::hover: phase_offset = takeoff + climb + square; break;
+      if (square <= 0.0) return std::nullopt;
+      return takeoff + climb;
+    case Phase::hover: return takeoff + climb + square;
   }
+  return 0.0;
+}
 
-  // The rig's changes to the launch config: the plant drops participants that
-  // leave (crash), waits for /fault_rig too, publishes the ground truth at
-  // 100 Hz (evaluation only; nothing in the stack reads it).
+// The rig's changes to the launch config: the plant drops participants that
+// leave (crash), waits for /fault_rig too, publishes the ground truth at
+// 100 Hz (evaluation only; nothing in the stack reads it). False (the failure
+// in r) for a config the rig cannot run the cell on.
+bool adaptLaunchConfig(const Scenario& s, const RigOptions& options, LaunchConfig& config, Result& r) {
   bool have_plant = false;
   for (auto& cc : config.components) {
     if (cc.type != "ironflight/Plant") continue;
@@ -403,26 +406,27 @@ Result runScenario(const Scenario& s, const RigOptions& options) {
   }
   if (!have_plant) {
     r.failures.push_back("launch config has no ironflight/Plant");
-    return r;
+    return false;
   }
   if (config.sequence.empty()) {
     r.failures.push_back("launch config has no lifecycle.sequence (mission-runner configs are not supported)");
-    return r;
+    return false;
   }
   if (s.spec.type != FaultType::plant && s.spec.type != FaultType::nominal && s.spec.type != FaultType::operator_lost) {
     bool found = false;
     for (const auto& cc : config.components) found = found || cc.name == s.spec.node;
     if (!found) {
       r.failures.push_back("no component '" + s.spec.node + "' in the launch config");
-      return r;
+      return false;
     }
   }
+  return true;
+}
 
-  Context ctx(ironflight::testing::isolatedOptions("fault_rig"));
+// The launch config's components, created (not yet configured) in its order.
+std::vector<Component> createComponents(Context& ctx, const LaunchConfig& config) {
   std::vector<Component> components;
   components.reserve(config.components.size());
-  plant_node::PlantNode* plant = nullptr;
-  std::string plant_name;
   for (const auto& cc : config.components) {
     NodeOptions o;
     o.name_space = cc.name_space;
@@ -431,33 +435,79 @@ Result runScenario(const Scenario& s, const RigOptions& options) {
     Component c;
     c.name = cc.name;
     c.node = ComponentRegistry::instance().create(cc.type, ctx, cc.node_name, o);
-    if (auto* p = dynamic_cast<plant_node::PlantNode*>(c.node.get())) {
-      plant = p;
-      plant_name = cc.name;
-    }
     components.push_back(std::move(c));
   }
-  const double ceiling = safety::SafetyParameters{}.altitude_ceiling.threshold;
-  const double crane_radius = safety::SafetyParameters{}.crane_distance.threshold;
-  Observer observer(ctx);
-  RigNode rig(ctx);
-  Executor rig_exec(1);
-  rig_exec.add(observer.node);
-  rig_exec.add(rig.node);
-  for (auto& c : components) {
-    c.exec = std::make_unique<Executor>(1);
-    c.exec->add(*c.node);
-  }
-  auto rig_spin = std::make_unique<ironflight::testing::SpinThread>(rig_exec);
-  for (auto& c : components) c.spin = std::make_unique<ironflight::testing::SpinThread>(*c.exec);
+  return components;
+}
 
-  const auto find = [&](const std::string& name) -> Component* {
+// The whole stack of one cell in this process: the components, each spinning
+// on its own single-threaded executor, and the observer and the rig's node
+// spinning on one more.
+struct Stack {
+  explicit Stack(const LaunchConfig& config)
+      : ctx(ironflight::testing::isolatedOptions("fault_rig")),
+        components(createComponents(ctx, config)),
+        observer(ctx),
+        rig(ctx),
+        rig_exec(1) {
+    for (const auto& c : components)
+      if (auto* p = dynamic_cast<plant_node::PlantNode*>(c.node.get())) {
+        plant = p;
+        plant_name = c.name;
+      }
+    rig_exec.add(observer.node);
+    rig_exec.add(rig.node);
+    for (auto& c : components) {
+      c.exec = std::make_unique<Executor>(1);
+      c.exec->add(*c.node);
+    }
+    rig_spin = std::make_unique<ironflight::testing::SpinThread>(rig_exec);
+    for (auto& c : components) c.spin = std::make_unique<ironflight::testing::SpinThread>(*c.exec);
+  }
+
+  // The component named `name` in the launch config, or null.
+  Component* find(const std::string& name) {
     for (auto& c : components)
       if (c.name == name) return &c;
     return nullptr;
-  };
-  std::ostringstream log;
-  const auto finish = [&] {
+  }
+
+  // The plant's simulated time [s].
+  double simNow() const { return plant->simulatedTimeNs() * 1e-9; }
+
+  // The launch config's sequence, except that the plant (the coordinator, whose
+  // activation starts simulated time) is activated last, once the others are
+  // active and their wall-clock heartbeats have been heard: every component
+  // then starts at t = 0 instead of at a wall-time-dependent tick, and the
+  // run repeats (jet control reads the supervisor's state from /heartbeat).
+  // False (the failure in r) if a transition failed.
+  bool bringUp(const LaunchConfig& config, Result& r) {
+    bool plant_pending = false;
+    const auto trigger = [&](Component& c, const std::string& transition) {
+      const auto out = c.node->trigger(transition);
+      if (out.result == CallbackResult::Success) return true;
+      r.failures.push_back(transition + " " + c.name + " failed: " + c.node->lastError());
+      return false;
+    };
+    for (const auto& step : config.sequence) {
+      for (const auto& name : step.components) {
+        Component* c = find(name);
+        if (!c) continue;
+        if (c->node.get() == plant && step.transition == "activate") {
+          plant_pending = true;
+          continue;
+        }
+        if (!trigger(*c, step.transition)) return false;
+      }
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));  // 10 Hz heartbeats: a few of each
+    return !(plant_pending && !trigger(*find(plant_name), "activate"));
+  }
+
+  // Stops the stack and takes its own figures into r: the supervisor's
+  // closest approaches, the plant's lockstep losses (to the log), loop error
+  // and end time, the wall time, the log so far.
+  void finish(Result& r, std::ostringstream& log, const WallClock& wall) {
     // Freeze simulated time first (the plant's thread stops), then the rest.
     if (plant) plant->deactivate();
     for (auto it = components.rbegin(); it != components.rend(); ++it)
@@ -475,55 +525,120 @@ Result runScenario(const Scenario& s, const RigOptions& options) {
       if (!plant->loopError().empty()) r.failures.push_back("plant loop stopped: " + plant->loopError());
       r.sim_end = plant->simulatedTimeNs() * 1e-9;
     }
-    r.wall_seconds = wallElapsed();
+    r.wall_seconds = wall.elapsed();
     r.log = log.str();
-  };
+  }
 
-  // The launch config's sequence, except that the plant (the coordinator, whose
-  // activation starts simulated time) is activated last, once the others are
-  // active and their wall-clock heartbeats have been heard: every component
-  // then starts at t = 0 instead of at a wall-time-dependent tick, and the
-  // run repeats (jet control reads the supervisor's state from /heartbeat).
-  bool plant_pending = false;
-  const auto trigger = [&](Component& c, const std::string& transition) {
-    const auto out = c.node->trigger(transition);
-    if (out.result == CallbackResult::Success) return true;
-    r.failures.push_back(transition + " " + c.name + " failed: " + c.node->lastError());
-    return false;
-  };
-  for (const auto& step : config.sequence) {
-    for (const auto& name : step.components) {
-      Component* c = find(name);
-      if (!c) continue;
-      if (c->node.get() == plant && step.transition == "activate") {
-        plant_pending = true;
-        continue;
-      }
-      if (!trigger(*c, step.transition)) {
-        finish();
-        return r;
-      }
+  Context ctx;
+  std::vector<Component> components;
+  plant_node::PlantNode* plant = nullptr;
+  std::string plant_name;
+  Observer observer;
+  RigNode rig;
+  Executor rig_exec;
+  std::unique_ptr<ironflight::testing::SpinThread> rig_spin;
+};
+
+// ---------------------------------------------------------------------------
+// Running the phases and injecting the fault.
+
+// Schedules the cell's fault at fault_time (simulated): a plant fault request
+// (answered before it starts), a component fault on /faults/inject, the
+// operator's heartbeat stopping, or a node fault the rig runs at that tick.
+// False (the failure in r) if the plant did not accept it in time.
+bool injectFault(const Scenario& s, double fault_time, Stack& stack, std::ostringstream& log, Result& r) {
+  const auto fault_ns = static_cast<std::int64_t>(std::llround(fault_time * 1e9));
+  if (s.spec.type == FaultType::plant) {
+    ironflight_msgs::srv::InjectFault_Request req;
+    req.fault().target(s.spec.target);
+    req.fault().kind(s.spec.kind);
+    req.fault().start_time(toTimeMsg(fault_ns));
+    builtin_interfaces::msg::Duration d;
+    const auto dur_ns = static_cast<std::int64_t>(std::llround(s.spec.duration * 1e9));
+    d.sec(static_cast<std::int32_t>(dur_ns / 1000000000));
+    d.nanosec(static_cast<std::uint32_t>(dur_ns % 1000000000));
+    req.fault().duration(d);
+    req.fault().magnitude(s.spec.magnitude);
+    const auto reply = stack.observer.inject->call(req, std::chrono::seconds(10));
+    const double at = stack.simNow();
+    if (!reply) {
+      r.failures.push_back("no reply from /plant/inject_fault");
+      return false;
+    }
+    log << "inject at t=" << fixed(at, 3) << ": " << (reply->accepted() ? "accepted " : "REFUSED ")
+        << reply->message() << "; ";
+    if (!reply->accepted()) {
+      r.failures.push_back("plant refused the fault: " + reply->message());
+      return false;
+    }
+    if (at >= fault_time) {
+      r.failures.push_back("fault scheduled too late (t=" + fixed(at, 3) + " >= start " + fixed(fault_time, 3) + ")");
+      return false;
+    }
+  } else if (s.spec.type == FaultType::component) {
+    // On the wire, as an operator or a mission would send it; the component
+    // applies it from start_time on.
+    ironflight_msgs::msg::FaultInjection f;
+    f.target("/" + s.spec.node);
+    f.kind(s.spec.kind);
+    f.start_time(toTimeMsg(fault_ns));
+    f.magnitude(s.spec.magnitude);
+    stack.observer.component_fault->publish(f);
+    log << "published /faults/inject for /" << s.spec.node << " (" << s.spec.kind << ") at t=" << fixed(stack.simNow(), 3)
+        << "; ";
+  } else if (s.spec.type == FaultType::operator_lost) {
+    stack.rig.operator_until_ns = fault_ns;  // the last beat is the one before the fault
+    log << "operator heartbeat stops at t=" << fixed(fault_time, 3) << "; ";
+  } else if (s.spec.type != FaultType::nominal) {
+    Component* victim = stack.find(s.spec.node);
+    if (s.spec.type == FaultType::stall) {
+      victim->node->stallDuring(fault_ns);
+    } else if (s.spec.type == FaultType::crash) {
+      stack.rig.schedule(fault_ns, [victim] {
+        victim->stop();
+        victim->node.reset();
+      });
+    } else if (s.spec.type == FaultType::deactivate) {
+      stack.rig.schedule(fault_ns, [victim, &log] {
+        const auto out = victim->node->deactivate();
+        if (out.result != CallbackResult::Success) log << "deactivate failed: " << victim->node->lastError() << "; ";
+      });
     }
   }
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // 10 Hz heartbeats: a few of each
-  if (plant_pending && !trigger(*find(plant_name), "activate")) {
-    finish();
-    return r;
-  }
-  r.ran = true;
+  return true;
+}
 
-  const auto simNow = [&] { return plant->simulatedTimeNs() * 1e-9; };
+// Why the run stops now that the fault is scheduled ("": it goes on): as soon
+// as the end state is decided. The observer is locked.
+std::string stopReason(const Scenario& s, const Observer& observer, double now, double fault_time) {
+  const double response = observer.firstResponse();
+  if (response >= 0 && response < fault_time) return now > response + 0.2 ? "action before the fault" : "";
+  if (now >= fault_time + s.observe) return "end of the observation window";
+  if (response >= 0 && now >= response + 0.5) {
+    if (observer.allDown() || (s.end == EndState::safe && observer.landing()) || now >= response + 2.5)
+      return "end state decided";
+  }
+  return "";
+}
+
+// Flies the cell on the running stack: waits for the take-off, injects the
+// fault at its phase's start plus the offset, and stops when stopReason says
+// so, at the wall timeout or when the plant's loop stops. Returns the fault
+// time [s] (-1: never scheduled); failures go to r.
+double runPhases(const Scenario& s, double phase_offset, const RigOptions& options, const WallClock& wall,
+                 Stack& stack, std::ostringstream& log, Result& r) {
+  Observer& observer = stack.observer;
   bool scheduled = false;
   double fault_time = -1.0;
   std::string stop_reason;
   while (true) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    const double now = simNow();
-    if (wallElapsed() > options.wall_timeout) {
+    const double now = stack.simNow();
+    if (wall.elapsed() > options.wall_timeout) {
       r.failures.push_back("wall timeout (" + fixed(options.wall_timeout, 0) + " s) at t=" + fixed(now, 2));
       break;
     }
-    if (!plant->loopError().empty()) break;
+    if (!stack.plant->loopError().empty()) break;
     std::unique_lock<std::mutex> lock(observer.mutex);
     if (observer.takeoff_start < 0) {
       if (now > 60.0) {
@@ -538,105 +653,33 @@ Result runScenario(const Scenario& s, const RigOptions& options) {
       r.fault_time = fault_time;
       lock.unlock();
       scheduled = true;
-      const auto fault_ns = static_cast<std::int64_t>(std::llround(fault_time * 1e9));
-      if (s.spec.type == FaultType::plant) {
-        ironflight_msgs::srv::InjectFault_Request req;
-        req.fault().target(s.spec.target);
-        req.fault().kind(s.spec.kind);
-        req.fault().start_time(toTimeMsg(fault_ns));
-        builtin_interfaces::msg::Duration d;
-        const auto dur_ns = static_cast<std::int64_t>(std::llround(s.spec.duration * 1e9));
-        d.sec(static_cast<std::int32_t>(dur_ns / 1000000000));
-        d.nanosec(static_cast<std::uint32_t>(dur_ns % 1000000000));
-        req.fault().duration(d);
-        req.fault().magnitude(s.spec.magnitude);
-        const auto reply = observer.inject->call(req, std::chrono::seconds(10));
-        const double at = simNow();
-        if (!reply) {
-          r.failures.push_back("no reply from /plant/inject_fault");
-          break;
-        }
-        log << "inject at t=" << fixed(at, 3) << ": " << (reply->accepted() ? "accepted " : "REFUSED ")
-            << reply->message() << "; ";
-        if (!reply->accepted()) {
-          r.failures.push_back("plant refused the fault: " + reply->message());
-          break;
-        }
-        if (at >= fault_time) {
-          r.failures.push_back("fault scheduled too late (t=" + fixed(at, 3) + " >= start " + fixed(fault_time, 3) + ")");
-          break;
-        }
-      } else if (s.spec.type == FaultType::component) {
-        // On the wire, as an operator or a mission would send it; the component
-        // applies it from start_time on.
-        ironflight_msgs::msg::FaultInjection f;
-        f.target("/" + s.spec.node);
-        f.kind(s.spec.kind);
-        f.start_time(toTimeMsg(fault_ns));
-        f.magnitude(s.spec.magnitude);
-        observer.component_fault->publish(f);
-        log << "published /faults/inject for /" << s.spec.node << " (" << s.spec.kind << ") at t=" << fixed(simNow(), 3)
-            << "; ";
-      } else if (s.spec.type == FaultType::operator_lost) {
-        rig.operator_until_ns = fault_ns;  // the last beat is the one before the fault
-        log << "operator heartbeat stops at t=" << fixed(fault_time, 3) << "; ";
-      } else if (s.spec.type != FaultType::nominal) {
-        Component* victim = find(s.spec.node);
-        if (s.spec.type == FaultType::stall) {
-          victim->node->stallDuring(fault_ns);
-        } else if (s.spec.type == FaultType::crash) {
-          rig.schedule(fault_ns, [victim] {
-            victim->stop();
-            victim->node.reset();
-          });
-        } else if (s.spec.type == FaultType::deactivate) {
-          rig.schedule(fault_ns, [victim, &log] {
-            const auto out = victim->node->deactivate();
-            if (out.result != CallbackResult::Success) log << "deactivate failed: " << victim->node->lastError() << "; ";
-          });
-        }
-      }
+      if (!injectFault(s, fault_time, stack, log, r)) break;
       continue;
     }
-    // Stop as soon as the end state is decided.
-    const double response = observer.firstResponse();
-    if (response >= 0 && response < fault_time) {
-      if (now > response + 0.2) {
-        stop_reason = "action before the fault";
-        break;
-      }
-      continue;
-    }
-    if (now >= fault_time + s.observe) {
-      stop_reason = "end of the observation window";
-      break;
-    }
-    if (response >= 0 && now >= response + 0.5) {
-      const bool landing = observer.action == Status::ACTION_LAND &&
-                           (observer.phase == Ref::PHASE_DESCENT || observer.phase == Ref::PHASE_LANDING ||
-                            observer.phase == Ref::PHASE_LANDED);
-      if (observer.allDown() || (s.end == EndState::safe && landing) || now >= response + 2.5) {
-        stop_reason = "end state decided";
-        break;
-      }
-    }
+    stop_reason = stopReason(s, observer, now, fault_time);
+    if (!stop_reason.empty()) break;
   }
-  if (rig.done_at_ns >= 0) log << "node fault done at t=" << fixed(rig.done_at_ns * 1e-9, 3) << "; ";
+  if (stack.rig.done_at_ns >= 0) log << "node fault done at t=" << fixed(stack.rig.done_at_ns * 1e-9, 3) << "; ";
   if (!stop_reason.empty()) log << "stopped: " << stop_reason << "; ";
-  finish();
+  return fault_time;
+}
 
-  // Judge the run (the observer is quiet now: every node is stopped).
-  std::lock_guard<std::mutex> lock(observer.mutex);
+// ---------------------------------------------------------------------------
+// Scoring: the observations of the stopped run against the cell's
+// expectations. The observer is locked.
+
+// What the observer saw of the flight: envelope, height, tension, the rules that fired.
+void recordObservations(const Observer& observer, Result& r) {
   r.left_envelope = observer.left_envelope;
   r.max_horizontal = observer.max_horizontal;
   r.max_height = observer.max_height;
   r.max_tension = observer.max_tension;
   for (const auto& f : observer.fired) r.fired.push_back(f.second + "@" + fixed(f.first, 3));
   for (const auto& w : observer.warnings) r.warnings.push_back(w.second + "@" + fixed(w.first, 3));
-  if (fault_time < 0) {
-    if (r.failures.empty()) r.failures.push_back("fault never scheduled");
-    return r;
-  }
+}
+
+// The first response into r (latency, rules, action); returns its rules (none: empty).
+std::vector<std::string> recordResponse(const Observer& observer, double fault_time, Result& r) {
   const StatusChange* action = observer.firstAction();
   const double response = observer.firstResponse();
   std::vector<std::string> response_rules;
@@ -654,26 +697,28 @@ Result runScenario(const Scenario& s, const RigOptions& options) {
     }
     r.response = joined(response_rules, "+");
   }
-  // End state.
-  const bool landing = observer.action == Status::ACTION_LAND &&
-                       (observer.phase == Ref::PHASE_DESCENT || observer.phase == Ref::PHASE_LANDING ||
-                        observer.phase == Ref::PHASE_LANDED);
-  if (observer.allDown()) {
-    r.end_state = "jets off";
-  } else if (landing) {
-    r.end_state = "landing";
-  } else if ((observer.action == Status::ACTION_NONE || observer.action == Status::ACTION_WARN) && response < 0 &&
-             observer.allLit()) {
-    r.end_state = "flying";
-  } else {
-    std::ostringstream o;
-    o << "jets";
-    for (auto st : observer.jet_state) o << " " << static_cast<int>(st);
-    o << ", action " << actionName(observer.action);
-    r.end_state = o.str();
-  }
+  return response_rules;
+}
 
-  // Verdict.
+// The end state seen: "jets off", "landing", "flying", or the jet states and the supervisor's action.
+std::string observedEndState(const Observer& observer, double response) {
+  if (observer.allDown()) return "jets off";
+  if (observer.landing()) return "landing";
+  if ((observer.action == Status::ACTION_NONE || observer.action == Status::ACTION_WARN) && response < 0 &&
+      observer.allLit())
+    return "flying";
+  std::ostringstream o;
+  o << "jets";
+  for (auto st : observer.jet_state) o << " " << static_cast<int>(st);
+  o << ", action " << actionName(observer.action);
+  return o.str();
+}
+
+// The first response against the expected rules and latency (none for a benign cell, none before the fault).
+void checkResponse(const Scenario& s, const Observer& observer, double fault_time,
+                   const std::vector<std::string>& response_rules, Result& r) {
+  const StatusChange* action = observer.firstAction();
+  const double response = observer.firstResponse();
   if (response >= 0 && response < fault_time) {
     r.failures.push_back("false alarm before the fault: " + r.response + " at t=" + fixed(response, 3) +
                          (action ? " (" + action->message + ")" : ""));
@@ -689,7 +734,11 @@ Result runScenario(const Scenario& s, const RigOptions& options) {
     if (r.latency > s.max_latency + 1e-9)
       r.failures.push_back("latency " + fixed(r.latency, 3) + " s > " + fixed(s.max_latency, 3) + " s");
   }
-  // Warnings: the expected ones after the fault, no others.
+}
+
+// Warnings: the expected ones after the fault, no others.
+void checkWarnings(const Scenario& s, const Observer& observer, double fault_time, Result& r) {
+  const double response = observer.firstResponse();
   for (const auto& e : s.expected_warnings) {
     bool seen = false;
     for (const auto& w : observer.warnings) seen = seen || (w.first >= fault_time && ruleMatches(w.second, e));
@@ -703,10 +752,13 @@ Result runScenario(const Scenario& s, const RigOptions& options) {
     else if (!expected && (response < 0 || w.first < response))  // after the response: beside the point
       r.failures.push_back("unexpected warning " + w.second + " at t=" + fixed(w.first, 3));
   }
-  const bool end_ok = s.end == EndState::jets_off ? r.end_state == "jets off"
-                      : s.end == EndState::safe   ? (r.end_state == "jets off" || r.end_state == "landing")
-                                                  : r.end_state == "flying";
-  if (!end_ok) r.failures.push_back(std::string("end state '") + r.end_state + "', expected " + toString(s.end));
+}
+
+// The tether envelope: never left, or for a fault beyond authority, left with
+// the tether rules acting on the crossing in time.
+void checkEnvelope(const Scenario& s, double response, std::ostringstream& log, Result& r) {
+  const double ceiling = safety::SafetyParameters{}.altitude_ceiling.threshold;
+  const double crane_radius = safety::SafetyParameters{}.crane_distance.threshold;
   if (!s.beyond_authority) {
     if (r.max_height > ceiling) r.failures.push_back("base above the ceiling: " + fixed(r.max_height, 2) + " m");
     if (r.max_horizontal > crane_radius)
@@ -727,7 +779,63 @@ Result runScenario(const Scenario& s, const RigOptions& options) {
                            " (allowed " + fixed(allowed, 2) + " s)");
     r.log = log.str();
   }
+}
+
+// Judges the stopped run (the observer is quiet now: every node is stopped): the verdict into r.
+void score(const Scenario& s, Observer& observer, double fault_time, std::ostringstream& log, Result& r) {
+  std::lock_guard<std::mutex> lock(observer.mutex);
+  recordObservations(observer, r);
+  if (fault_time < 0) {
+    if (r.failures.empty()) r.failures.push_back("fault never scheduled");
+    return;
+  }
+  const std::vector<std::string> response_rules = recordResponse(observer, fault_time, r);
+  const double response = observer.firstResponse();
+  r.end_state = observedEndState(observer, response);
+  checkResponse(s, observer, fault_time, response_rules, r);
+  checkWarnings(s, observer, fault_time, r);
+  const bool end_ok = s.end == EndState::jets_off ? r.end_state == "jets off"
+                      : s.end == EndState::safe   ? (r.end_state == "jets off" || r.end_state == "landing")
+                                                  : r.end_state == "flying";
+  if (!end_ok) r.failures.push_back(std::string("end state '") + r.end_state + "', expected " + toString(s.end));
+  checkEnvelope(s, response, log, r);
   r.pass = r.failures.empty();
+}
+
+}  // namespace
+
+Result runScenario(const Scenario& s, const RigOptions& options) {
+  Result r;
+  r.name = s.name;
+  if (s.spec.type == FaultType::none) {
+    r.not_run = s.spec.why_not;
+    return r;
+  }
+  const WallClock wall;
+  closed_loop::registerFlightComponents();
+
+  const std::string path =
+      options.launch_config.empty() || options.launch_config[0] == '/' ? options.launch_config
+                                                                       : sourceDir() + "/" + options.launch_config;
+  LaunchConfig config = loadLaunchConfig(path);
+  addSquareIfMissing(s, config);
+  const std::optional<double> phase_offset = phaseOffset(s.phase, config);
+  if (!phase_offset) {
+    r.not_run = "n/a (mission has no square: square_side 0)";
+    return r;
+  }
+  if (!adaptLaunchConfig(s, options, config, r)) return r;
+
+  std::ostringstream log;
+  Stack stack(config);
+  if (!stack.bringUp(config, r)) {
+    stack.finish(r, log, wall);
+    return r;
+  }
+  r.ran = true;
+  const double fault_time = runPhases(s, *phase_offset, options, wall, stack, log, r);
+  stack.finish(r, log, wall);
+  score(s, stack.observer, fault_time, log, r);
   return r;
 }
 
