@@ -212,3 +212,18 @@ TEST(ThrustEstimatorNode, TurbineMassesNeedOneValuePerJet) {
   EXPECT_NE(node->currentState().id, LifecycleStateId::Inactive);
   EXPECT_NE(node->lastError().find("turbine_masses"), std::string::npos) << node->lastError();
 }
+
+TEST(ThrustEstimatorNode, LockedJointsAreWeldedAndAPatternMatchingNoneFailsConfigureNamingIt) {
+  ironflight::thrust_estimator_node::registerComponents();
+  Context ctx(ironflight::testing::isolatedOptions());
+  NodeOptions o;
+  o.parameter_overrides["locked_joints"] = {YAML::Node(std::vector<std::string>{"r_shoulder_*", "r_elbow"}), "", 0};
+  auto welded = ComponentRegistry::instance().create("ironflight/ThrustEstimator", ctx, "welded", o);
+  EXPECT_TRUE(welded->configure().accepted) << welded->lastError();
+  EXPECT_EQ(welded->currentState().id, LifecycleStateId::Inactive);
+  o.parameter_overrides["locked_joints"] = {YAML::Node(std::vector<std::string>{"l_elbow", "l_hip_*"}), "", 0};
+  auto node = ComponentRegistry::instance().create("ironflight/ThrustEstimator", ctx, "thrust_estimator", o);
+  node->configure();
+  EXPECT_NE(node->currentState().id, LifecycleStateId::Inactive);
+  EXPECT_EQ(node->lastError(), "parameter 'locked_joints': 'l_hip_*' matches no movable joint");
+}
