@@ -584,8 +584,8 @@ bool injectFault(const Scenario& s, double fault_time, Stack& stack, std::ostrin
     f.start_time(toTimeMsg(fault_ns));
     f.magnitude(s.spec.magnitude);
     stack.observer.component_fault->publish(f);
-    log << "published /faults/inject for /" << s.spec.node << " (" << s.spec.kind << ") at t=" << fixed(stack.simNow(), 3)
-        << "; ";
+    log << "published /faults/inject for /" << s.spec.node << " (" << s.spec.kind
+        << ") at t=" << fixed(stack.simNow(), 3) << "; ";
   } else if (s.spec.type == FaultType::operator_lost) {
     stack.rig.operator_until_ns = fault_ns;  // the last beat is the one before the fault
     log << "operator heartbeat stops at t=" << fixed(fault_time, 3) << "; ";
