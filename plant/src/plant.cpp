@@ -2,6 +2,7 @@
 // accessors and the ground truth. The other parts are in plant_*.cpp
 // (plant_impl.hpp lists them).
 #include "plant_impl.hpp"
+#include "ironflight/robot_model/joint_patterns.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -12,17 +13,6 @@
 #include <vector>
 
 namespace ironflight::plant {
-
-namespace {
-
-bool matchesPattern(const std::string& name, const std::string& pattern) {
-  if (!pattern.empty() && pattern.back() == '*') {
-    return name.compare(0, pattern.size() - 1, pattern, 0, pattern.size() - 1) == 0;
-  }
-  return name == pattern;
-}
-
-}  // namespace
 
 // ---------------------------------------------------------------------------
 // The sections in order: later ones use what earlier ones built (the random
@@ -75,16 +65,11 @@ void Plant::Impl::setParameters(const PlantParameters& params) {
 void Plant::Impl::loadModel() {
   const RobotModel full = loadRobotModel(p.urdf_file);
   std::set<std::string> locked;
-  for (const auto& pattern : p.joint_control.locked_joints) {
-    bool any = false;
-    for (const auto& j : full.joints) {
-      if (matchesPattern(j.name, pattern)) {
-        locked.insert(j.name);
-        any = true;
-      }
-    }
-    if (!any) throw std::runtime_error("plant parameters: joint_control.locked_joints: '" + pattern +
-                                       "' matches no movable joint of '" + p.urdf_file + "'");
+  try {
+    locked = robot_model::matchingJoints(full, p.joint_control.locked_joints);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error("plant parameters: joint_control.locked_joints: " + std::string(e.what()) + " of '" +
+                             p.urdf_file + "'");
   }
   for (const auto& [name, q] : p.initial.joint_positions) {
     bool found = false;
