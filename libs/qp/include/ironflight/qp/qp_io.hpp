@@ -26,6 +26,7 @@ namespace ironflight::qp {
 // Malformed file: what() is "<path>:<line>: <what is wrong>".
 class QpFileError : public std::runtime_error {
  public:
+  // line: 1-based line of the file (blank and comment lines counted), 0 if it could not be opened; line() returns it.
   QpFileError(const std::string& path, int line, const std::string& what);
   int line() const { return line_; }
 

@@ -23,7 +23,7 @@
 //
 // Method: homogeneous self-dual embedding, Mehrotra predictor-corrector,
 // Ruiz equilibration, quasi-definite KKT solved by SuiteSparse LDLᵀ with an AMD
-// ordering (symbolic analysis once per sparsity pattern), static
+// ordering, or nested dissection where that is cheaper (symbolic analysis once per sparsity pattern), static
 // regularisation and iterative refinement, then an active-set polishing step
 // (kept only if it passes the tests better). See docs/qp.md.
 //
@@ -82,6 +82,7 @@ enum class QpStatus {
   InvalidProblem,
 };
 
+// The enumerator's name ("Solved", ...); "Unknown" for a value outside the enum.
 const char* toString(QpStatus status);
 
 struct QpResult {
@@ -103,6 +104,8 @@ std::string validateProblem(const QpProblem& problem);
 
 class QpSolver {
  public:
+  // Not set up: solve() returns InvalidProblem ("setup() was not called"). Move-only; a moved-from solver may
+  // only be assigned to or destroyed.
   QpSolver();
   ~QpSolver();
   QpSolver(QpSolver&&) noexcept;
@@ -123,12 +126,16 @@ class QpSolver {
   void updateValues(const Eigen::VectorXd& q, const Eigen::VectorXd& l, const Eigen::VectorXd& u);
   void updateValues(const Eigen::VectorXd& q, const Eigen::VectorXd& l, const Eigen::VectorXd& u,
                     const SparseMatrix& P, const SparseMatrix& A);
+  // Settings for the following solves; a changed scaling_iterations redoes the scaling (not the symbolic analysis).
   void updateSettings(const QpSettings& settings);
   // Initial primal/dual guess for the next solve() only (original units,
   // y with the sign convention above). Without it solve() starts cold.
   void warmStart(const Eigen::VectorXd& x, const Eigen::VectorXd& y);
+  // Solves the current problem, from a pending warmStart() guess if there is one, else cold. An invalid problem
+  // gives InvalidProblem with the reason in message.
   QpResult solve();
 
+  // The problem and settings as last given to setup() and the update functions (original units, unscaled).
   const QpProblem& problem() const;
   const QpSettings& settings() const;
   // Number of symbolic analyses (AMD + elimination tree) done so far.
