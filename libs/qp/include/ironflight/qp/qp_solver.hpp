@@ -88,7 +88,7 @@ const char* toString(QpStatus status);
 struct QpResult {
   QpStatus status = QpStatus::InvalidProblem;
   Eigen::VectorXd x, y;
-  double objective = 0.0;        // ½xᵀPx + qᵀx of the returned x (NaN if infeasible)
+  double objective = 0.0;        // ½xᵀPx + qᵀx of the returned x (NaN if primal, -inf if dual infeasible)
   double primal_residual = 0.0;  // ‖A x − Π_[l,u](A x)‖∞
   double dual_residual = 0.0;    // ‖P x + q + Aᵀ y‖∞
   double duality_gap = 0.0;      // |xᵀPx + qᵀx + support_[l,u](y)|
