@@ -19,5 +19,6 @@
 #pragma once
 
 namespace ironflight::thrust_estimator_node {
+// Adds "ironflight/ThrustEstimator" to the framework's ComponentRegistry.
 void registerComponents();
 }  // namespace ironflight::thrust_estimator_node

@@ -43,6 +43,7 @@
 namespace ironflight::estimation {
 
 enum class EstimatorHealth { kOk, kDegraded, kFailed };
+// "ok", "degraded" or "failed".
 const char* toString(EstimatorHealth h);
 
 // Pose of a child frame in a parent frame: v_parent = orientation * v_child + position.
@@ -79,6 +80,8 @@ struct BasePoseSpace {
   static constexpr bool kIsLinear = false;
   using Point = BasePoseState;
   using Tangent = Eigen::Matrix<double, 15, 1>;
+  // ⊞ / ⊟ in the tangent order above: vector parts add, orientation q * exp(dtheta) (renormalised, body side);
+  // finite: every member.
   static Point plus(const Point& x, const Tangent& d);
   static Tangent minus(const Point& y, const Point& x);
   static bool isFinite(const Point& x);
@@ -219,14 +222,24 @@ class BasePoseUkf {
  public:
   using Filter = UnscentedKalmanFilter<BasePoseSpace>;
 
+  // Validates (throws as validate does) and clears everything; the filter then starts from a camera sample in
+  // advance (or from setInitialState). The other non-const calls throw std::logic_error before it.
   void initialize(const BasePoseUkfParameters& parameters);
   // Optional: start from a known state instead of the first camera sample.
   void setInitialState(double stamp, const BasePoseState& state);
+  // Buffers the sample; a non-finite, out-of-range, stuck or not newer one is dropped and counted, a full
+  // buffer drops its oldest. A non-finite or zero AHRS orientation only disables the tilt aiding for that sample.
   void setImu(const ImuSample& sample);
+  // Queues the sample by stamp, to be fused at its stamp; a non-finite, implausible or stuck one is refused and
+  // counted, a full queue drops its earliest stamp.
   void setCamera(const CameraSample& sample);
+  // Initialises from the camera if needed, fuses up to now - fusion_delay (now without compensate_latency),
+  // predicts the output to now [s]; throws std::invalid_argument for a non-finite now.
   void advance(double now);
+  // The estimate as of the last advance.
   const BasePoseEstimate& getOutput() const { return output_; }
 
+  // For tests and diagnostics: the UKF, the time [s] its state is at (the fusion time), the parameters.
   const Filter& filter() const { return ukf_; }
   double filterTime() const { return filter_time_; }
   const BasePoseUkfParameters& parameters() const { return parameters_; }
@@ -237,6 +250,8 @@ class BasePoseUkf {
     Eigen::Vector3d linear_acceleration = Eigen::Vector3d::Zero();   // IMU frame
     Eigen::Vector3d angular_acceleration = Eigen::Vector3d::Zero();  // IMU frame (filtered)
   };
+  // x after dt [s] of IMU input u: biases of x removed, lever arm compensated if enabled, midpoint
+  // orientation for the world acceleration; the biases are held.
   static BasePoseState propagate(const BasePoseUkfParameters& p, const BasePoseState& x,
                                  const ImuInput& u, double dt);
 

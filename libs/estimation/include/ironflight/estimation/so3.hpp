@@ -13,6 +13,7 @@
 
 namespace ironflight::estimation::so3 {
 
+// Skew-symmetric (cross-product) matrix of w: hat(w) * v = w x v.
 inline Eigen::Matrix3d hat(const Eigen::Vector3d& w) {
   Eigen::Matrix3d m;
   m << 0.0, -w.z(), w.y(), w.z(), 0.0, -w.x(), -w.y(), w.x(), 0.0;
@@ -68,6 +69,7 @@ struct RotationSpace {
   static constexpr bool kIsLinear = false;
   using Point = Eigen::Quaterniond;
   using Tangent = Eigen::Vector3d;
+  // q ⊞ d = q * exp(d), renormalised; a ⊟ b = log(b^-1 * a) (body-side, see above); finite: no NaN/inf coefficient.
   static Point plus(const Point& q, const Tangent& d) { return (q * so3::exp(d)).normalized(); }
   static Tangent minus(const Point& a, const Point& b) { return so3::log(b.conjugate() * a); }
   static bool isFinite(const Point& q) { return q.coeffs().allFinite(); }

@@ -58,6 +58,7 @@ struct FlightTrajectoryParameters {
   double yaw_rate = 0.0;     // [rad/s] constant yaw rate on top of the oscillation
 };
 
+// Base truth at time t [s], analytic (the angular acceleration by a central difference).
 BaseTruth flightTruthAt(const FlightTrajectoryParameters& p, double t);
 
 struct ThrottleProfileParameters {
@@ -76,6 +77,7 @@ double throttleAt(const jet_model::JetModelParameters& model, const ThrottleProf
 
 struct TimeWindow {
   double start = 0.0, end = 0.0;
+  // True for t in [start, end).
   bool contains(double t) const { return t >= start && t < end; }
 };
 
@@ -144,6 +146,7 @@ struct TruthFrame {
 class TruthSource {
  public:
   virtual ~TruthSource() = default;
+  // Name of the source (e.g. "synthetic"); time [s] between frames.
   virtual std::string name() const = 0;
   virtual double timeStep() const = 0;
   // Fills the next frame; false once the run is over.
@@ -152,10 +155,14 @@ class TruthSource {
 
 class SyntheticTruthSource final : public TruthSource {
  public:
+  // Throws std::invalid_argument unless 0 < camera_rate_hz <= imu_rate_hz, camera_latency >= 0, duration > 0,
+  // the jet model is valid and |jet_model_input_gain_error| < 0.5.
   explicit SyntheticTruthSource(const SyntheticTruthParameters& parameters);
+  // "synthetic"; timeStep() = 1 / imu_rate_hz; next() yields frames at t = 0, step, 2 step, ... up to duration.
   std::string name() const override { return "synthetic"; }
   double timeStep() const override { return step_; }
   bool next(TruthFrame& frame) override;
+  // The parameters given to the constructor.
   const SyntheticTruthParameters& parameters() const { return parameters_; }
 
   // Sensor models, usable on their own.

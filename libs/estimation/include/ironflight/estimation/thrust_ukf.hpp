@@ -26,8 +26,8 @@
 // and the model is T_meas = e T + b + noise, noise std = force_std + ratio * T
 // (vibration grows with thrust). A sample whose force exceeds the saturation
 // limit on any axis is flagged saturated and not used.
-// RPM measurement: thrustFromKrpm(rpm) = T + noise, the std is the fit slope
-// times the RPM noise plus the fit error. Missing RPM for longer than
+// RPM measurement: thrustFromKrpm(rpm) = T + noise, the variance is (fit slope
+// x RPM noise)^2 plus the fit error^2. Missing RPM for longer than
 // rpm_timeout: model + force-torque only, health degraded.
 // Output (getOutput): per jet delivered thrust e T and its rate, bias,
 // efficiency, their variances (first order), health with reason and counters.
@@ -103,6 +103,7 @@ struct ThrustUkfParameters {
   UkfParameters ukf;
 };
 
+// Throws std::invalid_argument ("thrust UKF parameters: [jet j: ]<field> ...") naming the first bad field.
 void validate(const ThrustUkfParameters& p);
 
 struct JetCounters {
@@ -147,10 +148,17 @@ class ThrustUkf {
   // that has just lit (its start-up is not what the jet model describes, and
   // the bias learned meanwhile would be wrong).
   void resetJet(int jet);
+  // Commanded throttle [%] of `jet`, clamped to [0, throttle_max], held until the next call; throws
+  // std::invalid_argument if not finite. The per-jet calls throw std::out_of_range for a jet outside 0..3.
   void setThrottle(int jet, double throttle_percent);
+  // Keeps the sample for the next advance, replacing one not yet fused; it is checked (finite, saturation,
+  // RPM range) only when fused.
   void setForceTorque(int jet, const ForceTorqueSample& sample);
   void setRpm(int jet, const RpmSample& sample);
+  // Predicts every jet to now [s] (steps <= max_prediction_step), fuses its pending samples, refreshes getOutput.
+  // Throws std::invalid_argument for a non-finite now; it and the per-jet calls std::logic_error before initialize.
   void advance(double now);
+  // The estimate as of the last advance (initialize and resetJet publish too); the validated parameters.
   const ThrustEstimate& getOutput() const { return output_; }
   const ThrustUkfParameters& parameters() const { return parameters_; }
 

@@ -46,6 +46,7 @@ struct EuclideanSpace {
   static constexpr bool kIsLinear = true;
   using Point = Eigen::Matrix<double, N, 1>;
   using Tangent = Eigen::Matrix<double, N, 1>;
+  // Plain vector arithmetic: x ⊞ d = x + d, y ⊟ x = y - x; finite: every coefficient finite.
   static Point plus(const Point& x, const Tangent& d) { return x + d; }
   static Tangent minus(const Point& y, const Point& x) { return y - x; }
   static bool isFinite(const Point& x) { return x.allFinite(); }
@@ -61,6 +62,7 @@ struct UkfParameters {
   int max_jitter_attempts = 6;
 };
 
+// Throws std::invalid_argument ("ukf parameters: ...") at the first bad field; n: state (tangent) dimension.
 inline void validate(const UkfParameters& p, int n) {
   auto fail = [](const std::string& what) { throw std::invalid_argument("ukf parameters: " + what); };
   if (!(p.alpha > 0.0 && p.alpha <= 1.0)) fail("alpha must be in (0, 1]");
@@ -80,6 +82,7 @@ enum class UpdateOutcome {
   kNotInitialized,
 };
 
+// Short English description of o, e.g. "gated (NIS above threshold)", for logs and health reasons.
 inline const char* toString(UpdateOutcome o) {
   switch (o) {
     case UpdateOutcome::kAccepted: return "accepted";
@@ -97,6 +100,7 @@ struct UpdateResult {
   Eigen::Matrix<double, M, 1> innovation = Eigen::Matrix<double, M, 1>::Zero();  // z ⊟ z_pred
   Eigen::Matrix<double, M, M> innovation_covariance = Eigen::Matrix<double, M, M>::Zero();
   double nis = std::numeric_limits<double>::quiet_NaN();  // innovation' S^-1 innovation
+  // True when the update was applied to the state.
   bool accepted() const { return outcome == UpdateOutcome::kAccepted; }
 };
 
@@ -116,6 +120,8 @@ class UnscentedKalmanFilter {
   using Tangent = Eigen::Matrix<double, N, 1>;
   using Covariance = Eigen::Matrix<double, N, N>;
 
+  // Sets the sigma-point weights, the state x0 and covariance P0 (symmetrised), clears the diagnostics; throws
+  // std::invalid_argument for bad parameters (as validate does) or a non-finite x0 or P0.
   void initialize(const UkfParameters& parameters, const Point& x0, const Covariance& P0) {
     validate(parameters, N);
     if (!Space::isFinite(x0)) throw std::invalid_argument("ukf: initial state is not finite");
@@ -135,6 +141,7 @@ class UnscentedKalmanFilter {
     initialized_ = true;
   }
 
+  // Accessors; state() and covariance() (over the tangent space at the state) are meaningful once initialized().
   bool initialized() const { return initialized_; }
   const Point& state() const { return x_; }
   const Covariance& covariance() const { return P_; }
