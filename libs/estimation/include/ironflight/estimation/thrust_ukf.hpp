@@ -87,7 +87,7 @@ struct ThrustUkfParameters {
   double initial_efficiency_std = 0.01;             // [-] a lit turbine starts healthy
   // Efficiency reset (a thrust lost at once, shaft at speed).
   double efficiency_reset_window = 0.1;      // [s] force-torque gated this long, RPM in use
-  double efficiency_reset_spread = 0.05;     // [-] implied efficiencies agree within this (max - min)
+  double efficiency_reset_spread = 0.05;     // [-] largest sample std of the implied efficiencies
   double efficiency_reset_std = 0.03;        // [-] efficiency std after a reset
   double efficiency_min_thrust = 40.0;       // [N] core thrust below this says little about e
   // [-] implied efficiencies outside [min, max] are not a thrust loss (a
