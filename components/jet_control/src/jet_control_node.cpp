@@ -13,6 +13,7 @@
 #include "ironflight/framework/input_checks.hpp"
 #include "ironflight/framework/msg_conversions.hpp"
 #include "ironflight/jet_control/jet_control.hpp"
+#include "ironflight/jet_model/turbine_state.hpp"
 
 namespace ironflight::jet_control_node {
 
@@ -22,16 +23,11 @@ namespace jc = ironflight::jet_control;
 
 namespace {
 
-jc::TurbineReportedStatus fromTelemetryState(std::uint8_t s) {
-  switch (s) {
-    case msg::JetTelemetry_Constants::STATE_STARTING: return jc::TurbineReportedStatus::starting;
-    case msg::JetTelemetry_Constants::STATE_IDLE: return jc::TurbineReportedStatus::idle;
-    case msg::JetTelemetry_Constants::STATE_RUNNING: return jc::TurbineReportedStatus::running;
-    case msg::JetTelemetry_Constants::STATE_STOPPING: return jc::TurbineReportedStatus::stopping;
-    case msg::JetTelemetry_Constants::STATE_FAULT: return jc::TurbineReportedStatus::fault;
-    default: return jc::TurbineReportedStatus::off;
-  }
-}
+// The telemetry's state byte is jet_model::TurbineState's value (turbineStateFromTelemetry).
+static_assert(jet_model::matchesTelemetryStates(
+    msg::JetTelemetry_Constants::STATE_OFF, msg::JetTelemetry_Constants::STATE_STARTING,
+    msg::JetTelemetry_Constants::STATE_IDLE, msg::JetTelemetry_Constants::STATE_RUNNING,
+    msg::JetTelemetry_Constants::STATE_STOPPING, msg::JetTelemetry_Constants::STATE_FAULT));
 
 class JetControlNode : public LifecycleNode {
  public:
@@ -93,7 +89,7 @@ class JetControlNode : public LifecycleNode {
           for (std::size_t i = 0; i < 4; ++i) {
             input_.telemetry[i].krpm = t.rpm()[i] / 1000.0;
             input_.telemetry[i].thrust = t.thrust_measured()[i];
-            input_.telemetry[i].status = fromTelemetryState(t.state()[i]);
+            input_.telemetry[i].status = jet_model::turbineStateFromTelemetry(t.state()[i]);
             input_.telemetry[i].throttle = t.throttle()[i];  // what the ECU applies (stuck-throttle check)
             input_.telemetry[i].stamp = now;
           }
@@ -113,11 +109,24 @@ class JetControlNode : public LifecycleNode {
   void step() {
     if (currentState().id != LifecycleStateId::Active) return;
     jc::JetControlOutput out;
+    double now = 0.0;
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      input_.now = clock().nowSeconds();
+      input_.now = now = clock().nowSeconds();
       out = controller_.step(input_);
     }
+    if (out.status != jc::StepStatus::Ok) {
+      // Misuse of the controller, not a turbine fault: command nothing new. The ECUs keep the
+      // last command and fall back to their own command-loss failsafe, as when jet control is lost.
+      if (!step_refused_)
+        std::cerr << "[" << fullyQualifiedName() << "] t=" << now << " step refused ("
+                  << jc::toString(out.status) << "): " << out.status_message << "; no jet command until it runs"
+                  << std::endl;
+      step_refused_ = true;
+      return;
+    }
+    if (step_refused_) std::cerr << "[" << fullyQualifiedName() << "] t=" << now << " steps again" << std::endl;
+    step_refused_ = false;
     msg::JetCommand cmd;
     cmd.header().stamp(toTimeMsg(clock().nowNs()));
     for (std::size_t i = 0; i < 4; ++i) {
@@ -136,6 +145,7 @@ class JetControlNode : public LifecycleNode {
 
   std::string supervisor_;
   jc::JetController controller_;
+  bool step_refused_ = false;  // the last step was refused (logged once per stretch)
   std::mutex mutex_;
   StampGate setpoint_stamps_, status_stamps_;  // rejects out-of-order and far-future stamps
   jc::JetControlInput input_;

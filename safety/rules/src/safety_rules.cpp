@@ -25,6 +25,14 @@ Action parseAction(const std::string& name) {
                               "' (expected none, warn, hold, land or jets_shutdown)");
 }
 
+const char* toString(EvaluationStatus s) {
+  switch (s) {
+    case EvaluationStatus::Ok: return "ok";
+    case EvaluationStatus::NotInitialized: return "not initialized";
+  }
+  return "?";
+}
+
 const char* toString(RecordKind k) {
   switch (k) {
     case RecordKind::fired: return "fired";
@@ -338,9 +346,6 @@ void SafetyMonitor::update(std::size_t index, const Measurement& m, double now) 
 
 namespace {
 
-// A lit turbine pushes (idle or running): the jet rules judge only those.
-bool isLit(TurbineState s) { return s == TurbineState::idle || s == TurbineState::running; }
-
 // Collects the names of non-finite fields of the received inputs.
 struct FiniteChecker {
   std::vector<std::string> bad;
@@ -365,17 +370,51 @@ struct FiniteChecker {
 
 }  // namespace
 
+// A yes/no rule's measurement: 1 or 0 against 0.5.
+SafetyMonitor::Measurement SafetyMonitor::flag(bool b, std::string detail) {
+  return Measurement{true, b ? 1.0 : 0.0, std::move(detail)};
+}
+
+SafetyMonitor::Measurement SafetyMonitor::value(bool available, double v, std::string detail) {
+  return Measurement{available, v, std::move(detail)};
+}
+
+double SafetyMonitor::since(double stamp, double now) const {
+  return stamp == kNever ? now - start_time_ : now - stamp;
+}
+
 const SafetyDecision& SafetyMonitor::evaluate(const SafetySnapshot& s, double now) {
-  if (!initialized_) throw std::logic_error("SafetyMonitor::evaluate called before initialize()");
+  if (!initialized_) {
+    decision_.status = EvaluationStatus::NotInitialized;
+    decision_.status_message = "SafetyMonitor::evaluate called before initialize()";
+    return decision_;
+  }
+  decision_.status = EvaluationStatus::Ok;
+  decision_.status_message.clear();
   const bool now_finite = std::isfinite(now);
   if (now_finite && !started_) {
     started_ = true;
     start_time_ = now;
   }
+  const InputCheck inputs = checkInputs(s, now_finite);
+  if (!now_finite) {
+    fireNonFiniteTime(inputs.bad.size(), now);
+    return decision_;
+  }
+  // Order as in initialize().
+  std::size_t index = 0;
+  evaluateOperatorAndInputRules(s, inputs, index, now);
+  evaluateFlightRules(s, inputs, index, now);
+  evaluateJetRules(s, inputs, index, now);
+  evaluateNodeRules(s, inputs, index, now);
+  return decision_;
+}
 
-  // Non-finite inputs. An input with a bad field is also unusable for the
-  // other rules (they see it as unavailable rather than as a huge error).
+// Non-finite inputs. An input with a bad field is also unusable for the
+// other rules (they see it as unavailable rather than as a huge error).
+SafetyMonitor::InputCheck SafetyMonitor::checkInputs(const SafetySnapshot& s, bool now_finite) const {
   FiniteChecker fc;
+  InputCheck c;
   if (!now_finite) fc.bad.push_back("now");
   auto usable = [&](std::size_t bad_before, double stamp) {
     return stamp != kNever && fc.bad.size() == bad_before;
@@ -385,21 +424,20 @@ const SafetyDecision& SafetyMonitor::evaluate(const SafetySnapshot& s, double no
     fc.check(s.imu.attitude, "imu.attitude");
     fc.check(s.imu.angular_rate, "imu.angular_rate");
   }
-  const bool imu_ok = usable(mark, s.imu.stamp);
+  c.imu = usable(mark, s.imu.stamp);
   mark = fc.bad.size();
   if (fc.received(s.estimate.stamp, "estimate.stamp")) {
     fc.check(s.estimate.position, "estimate.position");
     fc.check(s.estimate.attitude, "estimate.attitude");
     fc.check(s.estimate.linear_velocity, "estimate.linear_velocity");
   }
-  const bool estimate_ok = usable(mark, s.estimate.stamp);
+  c.estimate = usable(mark, s.estimate.stamp);
   mark = fc.bad.size();
   if (fc.received(s.reference.stamp, "reference.stamp")) {
     fc.check(s.reference.position, "reference.position");
     fc.check(s.reference.attitude, "reference.attitude");
   }
-  const bool reference_ok = usable(mark, s.reference.stamp);
-  std::array<bool, kJetCount> jet_ok{};
+  c.reference = usable(mark, s.reference.stamp);
   for (std::size_t i = 0; i < kJetCount; ++i) {
     const JetInput& j = s.jets[i];
     const std::string prefix = "jets[" + std::to_string(i) + "].";
@@ -414,135 +452,149 @@ const SafetyDecision& SafetyMonitor::evaluate(const SafetySnapshot& s, double no
       fc.check(j.thrust_efficiency, prefix + "thrust_efficiency");
     }
     fc.received(j.command_stamp, prefix + "command_stamp");
-    jet_ok[i] = fc.bad.size() == mark && j.telemetry_stamp != kNever && j.estimate_stamp != kNever;
+    c.jets[i] = fc.bad.size() == mark && j.telemetry_stamp != kNever && j.estimate_stamp != kNever;
   }
   mark = fc.bad.size();
   if (fc.received(s.rope_tension_stamp, "rope_tension_stamp")) fc.check(s.rope_tension, "rope_tension");
-  const bool rope_ok = usable(mark, s.rope_tension_stamp);
+  c.rope = usable(mark, s.rope_tension_stamp);
   for (const auto& [name, node] : s.nodes) fc.received(node.last_heartbeat, "nodes[" + name + "].last_heartbeat");
   fc.received(s.emergency_stop_stamp, "emergency_stop_stamp");
   fc.received(s.operator_heartbeat, "operator_heartbeat");
   mark = fc.bad.size();
   if (fc.received(s.controller.stamp, "controller.stamp"))
     fc.check(s.controller.deadline_miss_ratio, "controller.deadline_miss_ratio");
-  const bool controller_ok = usable(mark, s.controller.stamp);
+  c.controller = usable(mark, s.controller.stamp);
+  c.bad = std::move(fc.bad);
+  return c;
+}
 
-  std::size_t index = 0;
-  auto next = [&](const Measurement& m) { update(index++, m, now); };
-
-  if (!now_finite) {
-    // Without a clock nothing can be debounced: fire the non-finite rule at once.
-    const std::size_t nan_rule = 1;
-    RuleStatus& r = rules_[nan_rule];
-    if (enabled_[nan_rule]) {
-      r.available = true;
-      r.condition = true;
-      r.measured = static_cast<double>(fc.bad.size());
-      if (!r.fired) {
-        r.fired = true;
-        record(now, RecordKind::fired, r, r.threshold, "now");
-      }
-    }
-    return decision_;
+// Without a clock nothing can be debounced: fire the non-finite rule at once.
+void SafetyMonitor::fireNonFiniteTime(std::size_t bad_count, double now) {
+  const std::size_t nan_rule = 1;
+  RuleStatus& r = rules_[nan_rule];
+  if (!enabled_[nan_rule]) return;
+  r.available = true;
+  r.condition = true;
+  r.measured = static_cast<double>(bad_count);
+  if (!r.fired) {
+    r.fired = true;
+    record(now, RecordKind::fired, r, r.threshold, "now");
   }
+}
 
-  auto flag = [](bool b, std::string detail = {}) { return Measurement{true, b ? 1.0 : 0.0, std::move(detail)}; };
-  auto value = [](bool available, double v, std::string detail = {}) {
-    return Measurement{available, v, std::move(detail)};
-  };
-  auto since = [&](double stamp) { return stamp == kNever ? now - start_time_ : now - stamp; };
+// emergency_stop, non_finite_input.
+void SafetyMonitor::evaluateOperatorAndInputRules(const SafetySnapshot& s, const InputCheck& inputs,
+                                                  std::size_t& index, double now) {
+  update(index++, flag(s.emergency_stop, "operator emergency stop"), now);
+  std::string detail;
+  for (const auto& b : inputs.bad) detail += (detail.empty() ? "" : ", ") + b;
+  update(index++, value(true, static_cast<double>(inputs.bad.size()), detail), now);
+}
 
-  // Order as in initialize().
-  next(flag(s.emergency_stop, "operator emergency stop"));
-  {
-    std::string detail;
-    for (const auto& b : fc.bad) detail += (detail.empty() ? "" : ", ") + b;
-    next(value(true, static_cast<double>(fc.bad.size()), detail));
-  }
+// The orientation stages, the tether envelope, the estimator, the IMU against the estimate.
+void SafetyMonitor::evaluateFlightRules(const SafetySnapshot& s, const InputCheck& inputs, std::size_t& index,
+                                        double now) {
   {
     // One measurement for every stage (orientationStages).
-    const Measurement attitude = value(estimate_ok && reference_ok, geodesicAngle(s.reference.attitude, s.estimate.attitude));
-    for (std::size_t stage = 0; stage < kOrientationStages; ++stage) next(attitude);
+    const Measurement attitude =
+        value(inputs.estimate && inputs.reference, geodesicAngle(s.reference.attitude, s.estimate.attitude));
+    for (std::size_t stage = 0; stage < kOrientationStages; ++stage) update(index++, attitude, now);
   }
-  next(value(estimate_ok, s.estimate.position.z()));
-  next(value(estimate_ok, (s.estimate.position.head<2>() - p_.crane_axis_xy).norm()));
-  next(value(rope_ok, s.rope_tension));
-  next(value(true, since(s.estimate.stamp), s.estimate.stamp == kNever ? "no estimate received yet" : ""));
+  update(index++, value(inputs.estimate, s.estimate.position.z()), now);
+  update(index++, value(inputs.estimate, (s.estimate.position.head<2>() - p_.crane_axis_xy).norm()), now);
+  update(index++, value(inputs.rope, s.rope_tension), now);
+  update(index++,
+         value(true, since(s.estimate.stamp, now), s.estimate.stamp == kNever ? "no estimate received yet" : ""), now);
+  update(index++, estimatorHealth(s.estimate, inputs.estimate, now), now);
   {
-    // Unhealthy, or degraded (no position aiding) for longer than the timeout.
-    const bool degraded = estimate_ok && s.estimate.healthy && s.estimate.degraded;
-    if (!degraded) degraded_since_ = kNever;
-    else if (degraded_since_ == kNever) degraded_since_ = now;
-    const double degraded_for = degraded ? now - degraded_since_ : 0.0;
-    const bool too_long = degraded && degraded_for > p_.estimator_degraded_timeout;
-    std::string detail;
-    if (!s.estimate.healthy) detail = "estimator reports unhealthy";
-    else if (too_long)
-      detail = "estimator degraded (no position aiding) for " + std::to_string(degraded_for) +
-               " s > estimator_degraded_timeout " + std::to_string(p_.estimator_degraded_timeout) + " s";
-    next(value(estimate_ok, (!s.estimate.healthy || too_long) ? 1.0 : 0.0, detail));
-  }
-  {
-    const bool available = estimate_ok && imu_ok;
+    const bool available = inputs.estimate && inputs.imu;
     const Eigen::Quaterniond imu_base = s.imu.attitude.normalized() * p_.imu_to_base;
     const double angle = p_.imu_disagreement_tilt_only ? tiltAngle(imu_base, s.estimate.attitude)
                                                        : geodesicAngle(imu_base, s.estimate.attitude);
-    next(value(available, angle));
+    update(index++, value(available, angle), now);
   }
+}
+
+// Unhealthy, or degraded (no position aiding) for longer than the timeout.
+SafetyMonitor::Measurement SafetyMonitor::estimatorHealth(const BaseEstimateInput& e, bool estimate_ok, double now) {
+  const bool degraded = estimate_ok && e.healthy && e.degraded;
+  if (!degraded) degraded_since_ = kNever;
+  else if (degraded_since_ == kNever) degraded_since_ = now;
+  const double degraded_for = degraded ? now - degraded_since_ : 0.0;
+  const bool too_long = degraded && degraded_for > p_.estimator_degraded_timeout;
+  std::string detail;
+  if (!e.healthy) detail = "estimator reports unhealthy";
+  else if (too_long)
+    detail = "estimator degraded (no position aiding) for " + std::to_string(degraded_for) +
+             " s > estimator_degraded_timeout " + std::to_string(p_.estimator_degraded_timeout) + " s";
+  return value(estimate_ok, (!e.healthy || too_long) ? 1.0 : 0.0, detail);
+}
+
+// thrust_mismatch, thrust_efficiency_loss and jet_fault, per jet.
+void SafetyMonitor::evaluateJetRules(const SafetySnapshot& s, const InputCheck& inputs, std::size_t& index,
+                                     double now) {
+  for (std::size_t i = 0; i < kJetCount; ++i) update(index++, thrustDeficit(i, s.jets[i], inputs.jets[i], now), now);
   for (std::size_t i = 0; i < kJetCount; ++i) {
     const JetInput& j = s.jets[i];
-    const bool lit = isLit(j.state);
-    const bool available = p_.thrust_mismatch.enabled && lit && jet_ok[i];
-    double deficit = 0.0;
-    std::string detail;
-    auto& window = command_window_[i];
-    if (!available) {
-      window.clear();
-    } else {
-      while (!window.empty() && window.back().second >= j.commanded_throttle) window.pop_back();
-      window.emplace_back(now, j.commanded_throttle);
-      while (window.front().first < now - p_.thrust_settle_time) window.pop_front();
-      const double settled_command = window.front().second;
-      const double expected = jet_model::steadyStateThrust(p_.jet_model, settled_command);
-      const double optimistic = j.thrust_estimate + p_.thrust_mismatch_sigma * std::sqrt(std::max(0.0, j.thrust_variance));
-      deficit = std::max(0.0, (expected - optimistic) / expected);
-      detail = "expected " + std::to_string(expected) + " N for " + std::to_string(settled_command) +
-               " %, estimated " + std::to_string(j.thrust_estimate) + " N";
-    }
-    next(value(available, deficit, detail));
+    const bool available = isLit(j.state) && inputs.jets[i] && j.thrust_estimate >= p_.thrust_efficiency_min_thrust;
+    update(index++,
+           value(available, 1.0 - j.thrust_efficiency,
+                 available ? "efficiency " + std::to_string(j.thrust_efficiency) + " at " +
+                                 std::to_string(j.thrust_estimate) + " N"
+                           : std::string()),
+           now);
   }
-  for (std::size_t i = 0; i < kJetCount; ++i) {
-    const JetInput& j = s.jets[i];
-    const bool lit = isLit(j.state);
-    const bool available = lit && jet_ok[i] && j.thrust_estimate >= p_.thrust_efficiency_min_thrust;
-    next(value(available, 1.0 - j.thrust_efficiency,
-               available ? "efficiency " + std::to_string(j.thrust_efficiency) + " at " +
-                               std::to_string(j.thrust_estimate) + " N"
-                         : std::string()));
+  // After the rules above: a jet fault reads the decision they made in this evaluation.
+  for (std::size_t i = 0; i < kJetCount; ++i) update(index++, jetFault(i, s.jets[i]), now);
+}
+
+// Relative thrust deficit of a lit jet against the steady state of its settled command.
+SafetyMonitor::Measurement SafetyMonitor::thrustDeficit(std::size_t i, const JetInput& j, bool jet_ok, double now) {
+  const bool available = p_.thrust_mismatch.enabled && isLit(j.state) && jet_ok;
+  auto& window = command_window_[i];
+  if (!available) {
+    window.clear();
+    return value(false, 0.0, "");
   }
-  for (std::size_t i = 0; i < kJetCount; ++i) {
-    const JetInput& j = s.jets[i];
-    // Jet control stopping a lit turbine that the supervisor did not shut down
-    // is jet control's own fault verdict (e.g. a stuck throttle): the robot has
-    // lost a jet. "Lit" is the ECU's state at the last evaluation before the
-    // stop command (the ECU may report STOPPING by the first evaluation that
-    // sees the command); a stop under the supervisor's own jets_shutdown, or
-    // one still going on after an operator reset, is not jet control's.
-    const bool lit = isLit(j.state);
-    const bool stop = j.command_stamp != kNever && j.stop_commanded;
-    if (!stop) {
-      stopped_by_jet_control_[i] = false;
-      lit_without_stop_[i] = lit;
-    } else if (decision_.action >= Action::jets_shutdown) {
-      lit_without_stop_[i] = false;
-    } else if (lit_without_stop_[i] || lit) {
-      stopped_by_jet_control_[i] = true;
-    }
-    const bool ecu_fault = j.state == TurbineState::fault;
-    next(value(j.telemetry_stamp != kNever || j.command_stamp != kNever,
+  while (!window.empty() && window.back().second >= j.commanded_throttle) window.pop_back();
+  window.emplace_back(now, j.commanded_throttle);
+  while (window.front().first < now - p_.thrust_settle_time) window.pop_front();
+  const double settled_command = window.front().second;
+  const double expected = jet_model::steadyStateThrust(p_.jet_model, settled_command);
+  const double optimistic = j.thrust_estimate + p_.thrust_mismatch_sigma * std::sqrt(std::max(0.0, j.thrust_variance));
+  const double deficit = std::max(0.0, (expected - optimistic) / expected);
+  return value(true, deficit,
+               "expected " + std::to_string(expected) + " N for " + std::to_string(settled_command) +
+                   " %, estimated " + std::to_string(j.thrust_estimate) + " N");
+}
+
+SafetyMonitor::Measurement SafetyMonitor::jetFault(std::size_t i, const JetInput& j) {
+  // Jet control stopping a lit turbine that the supervisor did not shut down
+  // is jet control's own fault verdict (e.g. a stuck throttle): the robot has
+  // lost a jet. "Lit" is the ECU's state at the last evaluation before the
+  // stop command (the ECU may report STOPPING by the first evaluation that
+  // sees the command); a stop under the supervisor's own jets_shutdown, or
+  // one still going on after an operator reset, is not jet control's.
+  const bool lit = isLit(j.state);
+  const bool stop = j.command_stamp != kNever && j.stop_commanded;
+  if (!stop) {
+    stopped_by_jet_control_[i] = false;
+    lit_without_stop_[i] = lit;
+  } else if (decision_.action >= Action::jets_shutdown) {
+    lit_without_stop_[i] = false;
+  } else if (lit_without_stop_[i] || lit) {
+    stopped_by_jet_control_[i] = true;
+  }
+  const bool ecu_fault = j.state == TurbineState::fault;
+  return value(j.telemetry_stamp != kNever || j.command_stamp != kNever,
                ecu_fault || stopped_by_jet_control_[i] ? 1.0 : 0.0,
-               ecu_fault ? "turbine reports fault" : "jet control stopped the lit turbine (its fault) without a supervisor shutdown"));
-  }
+               ecu_fault ? "turbine reports fault"
+                         : "jet control stopped the lit turbine (its fault) without a supervisor shutdown");
+}
+
+// node_inactive and node_heartbeat per critical node, controller_deadline, operator_heartbeat.
+void SafetyMonitor::evaluateNodeRules(const SafetySnapshot& s, const InputCheck& inputs, std::size_t& index,
+                                      double now) {
   for (const auto& n : p_.critical_nodes) {
     // "Leaving the active state": a node not yet activated (the flight
     // controller before take-off) is not a fault; one that was active since
@@ -551,20 +603,25 @@ const SafetyDecision& SafetyMonitor::evaluate(const SafetySnapshot& s, double no
     const auto it = s.nodes.find(n);
     const NodeLifecycleState state = it == s.nodes.end() ? NodeLifecycleState::unknown : it->second.state;
     if (state == NodeLifecycleState::active) seen_active_.insert(n);
-    next(flag(seen_active_.count(n) && state != NodeLifecycleState::active,
-              "left the active state: state " + std::to_string(static_cast<int>(state))));
+    update(index++,
+           flag(seen_active_.count(n) && state != NodeLifecycleState::active,
+                "left the active state: state " + std::to_string(static_cast<int>(state))),
+           now);
   }
   for (const auto& n : p_.critical_nodes) {
     const auto it = s.nodes.find(n);
     const double heartbeat = it == s.nodes.end() ? kNever : it->second.last_heartbeat;
-    next(value(true, since(heartbeat), heartbeat == kNever ? "no heartbeat received yet" : ""));
+    update(index++, value(true, since(heartbeat, now), heartbeat == kNever ? "no heartbeat received yet" : ""), now);
   }
-  next(value(controller_ok, s.controller.deadline_miss_ratio,
-             "flight controller late on " + std::to_string(100.0 * s.controller.deadline_miss_ratio) +
-                 " % of its cycles over the last second"));
-  next(value(s.operator_heartbeat != kNever, since(s.operator_heartbeat),
-             "no operator heartbeat (the link to the control room)"));
-  return decision_;
+  update(index++,
+         value(inputs.controller, s.controller.deadline_miss_ratio,
+               "flight controller late on " + std::to_string(100.0 * s.controller.deadline_miss_ratio) +
+                   " % of its cycles over the last second"),
+         now);
+  update(index++,
+         value(s.operator_heartbeat != kNever, since(s.operator_heartbeat, now),
+               "no operator heartbeat (the link to the control room)"),
+         now);
 }
 
 void SafetyMonitor::reset(double now) {

@@ -859,8 +859,26 @@ TEST(SafetyParameters, ValidationNamesTheField) {
   p = nominalParameters();
   p.imu_to_base.coeffs() << 0, 0, 0, 2;
   expectField(p, "imu_to_base");
+}
+
+TEST(SafetyRules, EvaluateBeforeInitializeIsRefused) {
   SafetyMonitor m;
-  EXPECT_THROW(m.evaluate(SafetySnapshot{}, 0.0), std::logic_error);
+  SafetySnapshot s;
+  s.setEmergencyStop(true, 0.0);
+  EXPECT_NO_THROW(m.evaluate(s, 0.0));
+  const SafetyDecision& d = m.evaluate(s, 0.1);
+  EXPECT_EQ(d.status, EvaluationStatus::NotInitialized);
+  EXPECT_NE(d.status_message.find("before initialize"), std::string::npos) << d.status_message;
+  EXPECT_EQ(d.action, Action::none) << "nothing was evaluated";
+  EXPECT_TRUE(d.fired_rules.empty());
+  EXPECT_TRUE(m.takeRecords().empty());
+  EXPECT_TRUE(m.rules().empty());
+  m.initialize(nominalParameters());
+  const SafetyDecision& after = m.evaluate(s, 0.2);
+  EXPECT_EQ(after.status, EvaluationStatus::Ok);
+  EXPECT_TRUE(after.status_message.empty());
+  EXPECT_EQ(after.action, Action::jets_shutdown);
+  EXPECT_EQ(after.rule, "emergency_stop");
 }
 
 TEST(SafetyParameters, YamlRoundTripAndErrors) {

@@ -18,11 +18,6 @@ namespace jc = ironflight::jet_control;
 namespace jm = ironflight::jet_model;
 namespace sf = ironflight::safety;
 
-static_assert(static_cast<int>(jc::TurbineState::fault) == static_cast<int>(sf::TurbineState::fault) &&
-                  static_cast<int>(jc::TurbineState::running) == static_cast<int>(sf::TurbineState::running) &&
-                  static_cast<int>(jc::TurbineState::idle) == static_cast<int>(sf::TurbineState::idle),
-              "safety::TurbineState mirrors jet_control::TurbineState");
-
 namespace {
 
 std::string sourceDir() {
@@ -72,14 +67,14 @@ struct SimTurbine {
         break;
     }
   }
-  jc::TurbineReportedStatus status() const {
+  jm::TurbineState status() const {
     switch (phase) {
-      case Phase::off: return jc::TurbineReportedStatus::off;
-      case Phase::starting: return jc::TurbineReportedStatus::starting;
-      case Phase::lit: return jc::TurbineReportedStatus::running;
-      case Phase::spooling_down: return jc::TurbineReportedStatus::stopping;
+      case Phase::off: return jm::TurbineState::off;
+      case Phase::starting: return jm::TurbineState::starting;
+      case Phase::lit: return jm::TurbineState::running;
+      case Phase::spooling_down: return jm::TurbineState::shutting_down;
     }
-    return jc::TurbineReportedStatus::fault;
+    return jm::TurbineState::fault;
   }
 };
 
@@ -125,8 +120,7 @@ struct Bench {
       const auto& out = control.getOutput();
       for (std::size_t i = 0; i < jc::kJetCount; ++i) {
         turbines[i].step(0.01, out.jets[i].command, out.jets[i].throttle);
-        snapshot.setJetTelemetry(i, out.jets[i].throttle, turbines[i].krpm,
-                                 static_cast<sf::TurbineState>(out.jets[i].state), now);
+        snapshot.setJetTelemetry(i, out.jets[i].throttle, turbines[i].krpm, out.jets[i].state, now);
         snapshot.setThrustEstimate(i, turbines[i].x.thrust, 4.0, 1.0, now);  // estimator with 2 N sigma
       }
       now += 0.01;

@@ -26,6 +26,7 @@
 #include "ironflight/framework/msg_conversions.hpp"
 #include "ironflight/framework/names.hpp"
 #include "ironflight/jet_model/jet_model.hpp"
+#include "ironflight/jet_model/turbine_state.hpp"
 #include "ironflight/safety/safety_rules.hpp"
 
 namespace ironflight::safety_supervisor {
@@ -43,16 +44,11 @@ static_assert(static_cast<std::uint8_t>(safety::Action::land) == msg::SafetyStat
 static_assert(static_cast<std::uint8_t>(safety::Action::jets_shutdown) ==
               msg::SafetyStatus_Constants::ACTION_JETS_SHUTDOWN);
 
-safety::TurbineState fromTelemetryState(std::uint8_t s) {
-  switch (s) {
-    case msg::JetTelemetry_Constants::STATE_STARTING: return safety::TurbineState::starting;
-    case msg::JetTelemetry_Constants::STATE_IDLE: return safety::TurbineState::idle;
-    case msg::JetTelemetry_Constants::STATE_RUNNING: return safety::TurbineState::running;
-    case msg::JetTelemetry_Constants::STATE_STOPPING: return safety::TurbineState::shutting_down;
-    case msg::JetTelemetry_Constants::STATE_FAULT: return safety::TurbineState::fault;
-    default: return safety::TurbineState::off;
-  }
-}
+// The telemetry's state byte is jet_model::TurbineState's value (turbineStateFromTelemetry).
+static_assert(jet_model::matchesTelemetryStates(
+    msg::JetTelemetry_Constants::STATE_OFF, msg::JetTelemetry_Constants::STATE_STARTING,
+    msg::JetTelemetry_Constants::STATE_IDLE, msg::JetTelemetry_Constants::STATE_RUNNING,
+    msg::JetTelemetry_Constants::STATE_STOPPING, msg::JetTelemetry_Constants::STATE_FAULT));
 
 // A degraded estimator (e.g. camera dropout, running on the IMU) still flies
 // the robot for a while (the rules bound how long: estimator_degraded_timeout);
@@ -124,6 +120,7 @@ class SafetySupervisorNode : public LifecycleNode {
         operators_.insert(!n.empty() && n[0] == '/' ? n : fullyQualifiedNodeName(nameSpace(), n));
       monitor_ran_ = false;
       reset_pending_ = false;
+      evaluation_error_.clear();
       arm_requested_ = false;
       note_.clear();
     } catch (const std::exception& e) {
@@ -152,6 +149,7 @@ class SafetySupervisorNode : public LifecycleNode {
       reset_pending_ = true;  // decision() is the pre-reset one until the next evaluate()
     }
     if (snapshot_.emergency_stop) snapshot_.setEmergencyStop(false, now);  // released by the reset
+    evaluation_error_.clear();  // the supervisor's own fault too; it comes back at once if it persists
     arm_requested_ = auto_arm_;
     note_.clear();
     log(std::string("activated") + (monitor_ran_ ? ": operator reset, latched actions cleared" : "") +
@@ -207,7 +205,8 @@ class SafetySupervisorNode : public LifecycleNode {
           checkStamp(telemetry_stamps_, m.header().stamp());
           const double t = toSeconds(m.header().stamp());
           for (std::size_t i = 0; i < safety::kJetCount; ++i)
-            snapshot_.setJetTelemetry(i, m.throttle()[i], m.rpm()[i] / 1000.0, fromTelemetryState(m.state()[i]), t);
+            snapshot_.setJetTelemetry(i, m.throttle()[i], m.rpm()[i] / 1000.0,
+                                      jet_model::turbineStateFromTelemetry(m.state()[i]), t);
         });
     // Jet control's own command: a lit turbine it stops without our shutdown is its fault verdict.
     jet_command_sub_ = createSubscription<msg::JetCommandPubSubType>(
@@ -286,6 +285,9 @@ class SafetySupervisorNode : public LifecycleNode {
       case msg::SafetyCommand_Constants::ARM:
         if (!active) {
           outcome = "ARM rejected: the supervisor is not active";
+        } else if (!evaluation_error_.empty()) {
+          outcome = "ARM rejected: jets_shutdown latched by the supervisor's own fault (" + evaluation_error_ +
+                    "); reset by deactivate + activate";
         } else if (!reset_pending_ && monitor_.decision().action >= safety::Action::jets_shutdown) {
           outcome = "ARM rejected: jets_shutdown latched by " + monitor_.decision().rule +
                     "; reset by deactivate + activate";
@@ -320,23 +322,36 @@ class SafetySupervisorNode : public LifecycleNode {
     msg::SafetyStatus status;
     std::vector<safety::SafetyRecord> records;
     std::string disarmed_by;
+    std::string evaluation_failed;  // the first failed evaluation since the reset: logged once
     {
       std::lock_guard<std::mutex> lock(mutex_);
       const safety::SafetyDecision& d = monitor_.evaluate(snapshot_, now);
-      monitor_ran_ = true;
-      reset_pending_ = false;
+      if (d.status == safety::EvaluationStatus::Ok) {
+        monitor_ran_ = true;
+        reset_pending_ = false;
+      } else if (evaluation_error_.empty()) {
+        evaluation_error_ = std::string("evaluation failed (") + safety::toString(d.status) + "): " + d.status_message;
+        evaluation_failed = evaluation_error_;
+      }
       records = monitor_.takeRecords();
-      if (d.action >= safety::Action::jets_shutdown && arm_requested_) {
+      // A supervisor that cannot evaluate its rules guards nothing: its own fault, which shuts the
+      // jets down and stays latched until the operator reset, as a jets_shutdown rule would.
+      const bool self_fault = !evaluation_error_.empty();
+      const safety::Action action = self_fault ? safety::Action::jets_shutdown : d.action;
+      if (action >= safety::Action::jets_shutdown && arm_requested_) {
         arm_requested_ = false;  // after the reset the operator arms again
-        disarmed_by = d.rule;
+        disarmed_by = self_fault ? "the supervisor's own fault" : d.rule;
       }
       status.header().stamp(toTimeMsg(clock().nowNs()));
-      status.armed(arm_requested_ && d.action < safety::Action::jets_shutdown);
-      status.action(static_cast<std::uint8_t>(d.action));
-      status.latched(safety::isLatched(d.action));
+      status.armed(arm_requested_ && action < safety::Action::jets_shutdown);
+      status.action(static_cast<std::uint8_t>(action));
+      status.latched(safety::isLatched(action));
       status.fired_rules(d.fired_rules);
       std::ostringstream text;
-      if (d.action == safety::Action::none) {
+      if (self_fault) {
+        text << "jets_shutdown by the supervisor's own fault: " << evaluation_error_
+             << " (latched: deactivate + activate to reset)";
+      } else if (d.action == safety::Action::none) {
         text << "nominal";
       } else {
         text << safety::toString(d.action) << " by " << d.rule << " since t=" << formatTime(d.since);
@@ -345,6 +360,8 @@ class SafetySupervisorNode : public LifecycleNode {
       if (!note_.empty()) text << "; " << note_;
       status.message(text.str());
     }
+    if (!evaluation_failed.empty())
+      log("t=" + formatTime(now) + " the supervisor's own fault: " + evaluation_failed + " -> decision jets_shutdown");
     for (const auto& r : records) {
       msg::SafetyEvent e;
       e.header().stamp(toTimeMsg(r.time));
@@ -381,6 +398,9 @@ class SafetySupervisorNode : public LifecycleNode {
   std::set<std::string> operators_;  // operator_nodes, fully qualified
   bool monitor_ran_ = false;    // evaluated since configure: an activation then is a reset
   bool reset_pending_ = false;  // reset at activation, not evaluated since
+  // Why an evaluation failed (empty: none since the reset): the supervisor's own fault,
+  // jets_shutdown latched until the operator reset.
+  std::string evaluation_error_;
   bool auto_arm_ = false;
   bool arm_requested_ = false;  // ARM (or auto_arm) and no DISARM / e-stop / jets_shutdown since
   std::string note_;            // outcome of the last operator command, shown in the status message

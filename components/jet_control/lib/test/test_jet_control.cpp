@@ -7,6 +7,7 @@
 #include <deque>
 #include <cstdlib>
 #include <fstream>
+#include <limits>
 #include <string>
 
 using namespace ironflight::jet_control;
@@ -124,8 +125,63 @@ TEST(JetControlParameters, ValidationNamesTheField) {
   p = defaults();
   p.turbine.thrust_max = 0.0;
   expectField(p, "turbine");
+}
+
+TEST(JetControlStepStatus, StepBeforeInitializeIsRefusedWithJetsOff) {
   JetController jc;
-  EXPECT_THROW(jc.step(JetControlInput{}), std::logic_error);
+  JetControlInput in;
+  in.supervisor = {true, true, false};
+  in.supervisor_heartbeat = in.setpoint_stamp = 0.0;
+  in.throttle_setpoint.fill(50.0);
+  EXPECT_NO_THROW(jc.step(in));
+  const JetControlOutput& out = jc.step(in);
+  EXPECT_EQ(out.status, StepStatus::NotInitialized);
+  EXPECT_NE(out.status_message.find("before initialize"), std::string::npos) << out.status_message;
+  for (const auto& j : out.jets) {
+    EXPECT_EQ(j.state, TurbineState::off);
+    EXPECT_EQ(j.command, TurbineCommand::none);
+    EXPECT_EQ(j.throttle, 0.0);
+  }
+  EXPECT_TRUE(jc.takeEvents().empty());
+  jc.initialize(defaults());
+  EXPECT_EQ(jc.step(in).status, StepStatus::Ok);
+  EXPECT_TRUE(jc.step(in).status_message.empty());
+}
+
+TEST(JetControlStepStatus, NonFiniteTimeIsRefusedAndChangesNothing) {
+  Rig r;
+  r.bringToRunning(60.0);
+  const JetControlOutput before = r.jc.getOutput();
+  const std::size_t events = r.jc.events().size();
+  const double next = r.in.now;
+  const double inf = std::numeric_limits<double>::infinity();
+  for (double bad : {std::nan(""), inf, -inf}) {
+    r.in.now = bad;
+    r.setSetpoint(0.0);
+    r.in.supervisor.shutdown_requested = true;  // would act at once if the step ran
+    const JetControlOutput* out = nullptr;
+    EXPECT_NO_THROW(out = &r.jc.step(r.in));
+    ASSERT_NE(out, nullptr);
+    EXPECT_EQ(out->status, StepStatus::NonFiniteTime);
+    EXPECT_NE(out->status_message.find("'now'"), std::string::npos) << out->status_message;
+    EXPECT_EQ(out->stamp, before.stamp);
+    EXPECT_FALSE(out->shutdown_latched);
+    for (std::size_t i = 0; i < kJetCount; ++i) {
+      EXPECT_EQ(out->jets[i].state, before.jets[i].state);
+      EXPECT_EQ(out->jets[i].command, before.jets[i].command);
+      EXPECT_EQ(out->jets[i].throttle, before.jets[i].throttle);
+    }
+  }
+  EXPECT_EQ(r.jc.events().size(), events) << "a refused step logs nothing";
+  // The next good step runs from where the last good one left off.
+  r.in.now = next;
+  r.in.supervisor.shutdown_requested = false;
+  r.setSetpoint(60.0);
+  const JetControlOutput& out = r.step();
+  EXPECT_EQ(out.status, StepStatus::Ok);
+  EXPECT_TRUE(out.status_message.empty());
+  EXPECT_EQ(out.jets[0].state, TurbineState::running);
+  EXPECT_NEAR(out.jets[0].throttle, 60.0, 1e-9);
 }
 
 TEST(JetControlStateMachine, OffStaysOffUntilArmed) {
@@ -239,16 +295,16 @@ TEST(JetControlStateMachine, TelemetryLossFaultsFromAnyState) {
 TEST(JetControlStateMachine, EcuFaultFaultsAndClearsOnlyWhenDisarmedAndStopped) {
   Rig r;
   r.bringToIdle();
-  r.in.telemetry[1].status = TurbineReportedStatus::fault;
+  r.in.telemetry[1].status = TurbineState::fault;
   EXPECT_EQ(r.step().jets[1].state, TurbineState::fault);
-  r.in.telemetry[1].status = TurbineReportedStatus::stopping;
+  r.in.telemetry[1].status = TurbineState::shutting_down;
   r.in.telemetry[1].krpm = 2.0;
   EXPECT_EQ(r.runFor(1.0).jets[1].state, TurbineState::fault) << "still armed: fault is latched";
   r.arm(false);
   r.in.telemetry[1].krpm = 20.0;
   EXPECT_EQ(r.runFor(0.5).jets[1].state, TurbineState::fault) << "still spinning";
   r.in.telemetry[1].krpm = 2.0;
-  r.in.telemetry[1].status = TurbineReportedStatus::off;
+  r.in.telemetry[1].status = TurbineState::off;
   EXPECT_EQ(r.step().jets[1].state, TurbineState::off);
 }
 

@@ -25,10 +25,13 @@
 // hold or above are latched until reset(); warn-level rules clear by
 // themselves once the condition clears. reset() forgets all rule state: a
 // condition that still holds fires again after its debounce.
+// evaluate() never throws: misuse (a call before initialize()) is the
+// decision's status, and the evaluation then changes nothing.
 // See docs/safety.md for every rule, its parameters and defaults.
 #pragma once
 
 #include "ironflight/jet_model/jet_model.hpp"
+#include "ironflight/jet_model/turbine_state.hpp"
 
 #include <Eigen/Geometry>
 
@@ -60,8 +63,8 @@ inline Action maxAction(Action a, Action b) { return a < b ? b : a; }
 // Actions at or above hold are latched until reset().
 inline bool isLatched(Action a) { return a >= Action::hold; }
 
-// Mirrors jet_control::TurbineState (same order).
-enum class TurbineState : std::uint8_t { off, starting, idle, running, shutting_down, fault };
+// The turbine's state as its ECU reports it (libs/jet_model; jet control uses the same type).
+using jet_model::TurbineState;
 
 // Same ids as lifecycle_msgs/msg/State and framework::LifecycleStateId, so a
 // static_cast converts.
@@ -292,6 +295,10 @@ SafetyParameters loadSafetyParameters(const std::string& yaml_file);
 enum class RecordKind : std::uint8_t { fired, cleared, reset };
 const char* toString(RecordKind k);
 
+// Whether evaluate() ran; misuse of the monitor is reported here, not thrown.
+enum class EvaluationStatus : std::uint8_t { Ok, NotInitialized };
+const char* toString(EvaluationStatus s);
+
 struct SafetyRecord {
   double time = 0.0;
   RecordKind kind = RecordKind::fired;
@@ -308,6 +315,10 @@ struct SafetyDecision {
   std::string rule;  // the fired rule with the highest action (first in rule order on ties)
   double since = 0.0;  // time the action was last changed
   std::vector<std::string> fired_rules;
+  // Ok: evaluate() judged the rules. Otherwise it did not run (misuse of the
+  // monitor): the fields above are as before the call, status_message says why.
+  EvaluationStatus status = EvaluationStatus::Ok;
+  std::string status_message;
 };
 
 // State of one rule instance, for diagnostics.
@@ -333,7 +344,8 @@ class SafetyMonitor {
  public:
   // Validates (throws std::invalid_argument) and forgets all state.
   void initialize(const SafetyParameters& parameters);
-  // Evaluates every rule at time now; throws std::logic_error if not initialized.
+  // Evaluates every rule at time now. Never throws: before initialize() it
+  // evaluates nothing and returns the decision with that status.
   const SafetyDecision& evaluate(const SafetySnapshot& snapshot, double now);
   // Operator reset: un-latches everything. Conditions still present fire again after debounce.
   void reset(double now);
@@ -356,6 +368,28 @@ class SafetyMonitor {
   };
   void addRule(const std::string& name, const ThresholdRuleParameters& p);
   void addRule(const std::string& name, const EventRuleParameters& p);
+  // Which received inputs hold only finite values, so that the other rules may use them.
+  struct InputCheck {
+    std::vector<std::string> bad;  // the non-finite fields, named (non_finite_input)
+    bool imu = false, estimate = false, reference = false, rope = false, controller = false;
+    std::array<bool, kJetCount> jets{};  // telemetry and thrust estimate both received and finite
+  };
+  static Measurement flag(bool b, std::string detail = {});
+  static Measurement value(bool available, double v, std::string detail = {});
+  // Age of a stamp, or time since monitoring started for an input never received.
+  double since(double stamp, double now) const;
+  InputCheck checkInputs(const SafetySnapshot& s, bool now_finite) const;
+  void fireNonFiniteTime(std::size_t bad_count, double now);
+  // The rules, in initialize()'s order; index is the next rule's and advances past them.
+  void evaluateOperatorAndInputRules(const SafetySnapshot& s, const InputCheck& inputs, std::size_t& index,
+                                     double now);
+  void evaluateFlightRules(const SafetySnapshot& s, const InputCheck& inputs, std::size_t& index, double now);
+  void evaluateJetRules(const SafetySnapshot& s, const InputCheck& inputs, std::size_t& index, double now);
+  void evaluateNodeRules(const SafetySnapshot& s, const InputCheck& inputs, std::size_t& index, double now);
+  // Measurements of the rules that keep state between evaluations.
+  Measurement estimatorHealth(const BaseEstimateInput& e, bool estimate_ok, double now);
+  Measurement thrustDeficit(std::size_t jet, const JetInput& j, bool jet_ok, double now);
+  Measurement jetFault(std::size_t jet, const JetInput& j);
   void update(std::size_t index, const Measurement& m, double now);
   void record(double now, RecordKind kind, const RuleStatus& rule, double threshold, const std::string& detail);
   Action currentAction() const;

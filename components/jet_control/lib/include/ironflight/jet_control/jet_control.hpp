@@ -13,7 +13,7 @@
 // Outputs (JetControlOutput), per jet:
 //   - throttle command [%] in 0..100, limited and slew-rate limited;
 //   - turbine command: none / start / stop (a level, repeated every cycle);
-//   - the controller's view of the turbine state (TurbineState);
+//   - the controller's view of the turbine state (TurbineState, libs/jet_model);
 //   - the thrust expected from the command at steady state [N] (not zero at
 //     idle: a lit turbine always pushes), from libs/jet_model.
 // Plus an event log: every state change and every interlock that acted, with
@@ -32,9 +32,12 @@
 // A shutdown (requested or dead-man) stays latched until the supervisor
 // disarms the jets with a live heartbeat and no shutdown request; only then may
 // arming start the turbines again.
+// step() never throws: misuse (a step before initialize(), a non-finite time)
+// is the output's status, and the step then changes nothing.
 #pragma once
 
 #include "ironflight/jet_model/jet_model.hpp"
+#include "ironflight/jet_model/turbine_state.hpp"
 
 #include <array>
 #include <cstddef>
@@ -48,14 +51,15 @@ namespace ironflight::jet_control {
 
 constexpr std::size_t kJetCount = 4;
 
-enum class TurbineState { off, starting, idle, running, shutting_down, fault };
+// Both the controller's view of a jet and what the jet's ECU reports it is doing.
+using jet_model::TurbineState;
+using jet_model::toString;
 enum class TurbineCommand { none, start, stop };
-// What the turbine's own ECU says it is doing.
-enum class TurbineReportedStatus { off, starting, idle, running, stopping, fault };
+// Whether step() ran; misuse of the controller is reported here, not thrown.
+enum class StepStatus { Ok, NotInitialized, NonFiniteTime };
 
-const char* toString(TurbineState s);
 const char* toString(TurbineCommand c);
-const char* toString(TurbineReportedStatus s);
+const char* toString(StepStatus s);
 
 struct JetControlParameters {
   double period = 0.1;              // [s] nominal step (10 Hz); dt of the first step
@@ -121,7 +125,7 @@ struct SupervisorState {
 struct TurbineTelemetry {
   double krpm = 0.0;                // shaft speed [kRPM]
   double thrust = 0.0;              // measured or estimated thrust [N] (only quoted in events)
-  TurbineReportedStatus status = TurbineReportedStatus::off;
+  TurbineState status = TurbineState::off;  // what the ECU reports
   double stamp = -1e300;            // receive time [s]; default: never received
   // Throttle the ECU reports it applies [%]; NaN: not reported (no feedback check).
   // Last, so that {krpm, thrust, status, stamp} initialisers keep their meaning.
@@ -158,6 +162,11 @@ struct JetControlOutput {
   bool shutdown_latched = false;    // a shutdown/dead-man is holding the jets off
   bool dead_man_tripped = false;    // the supervisor heartbeat is missing right now
   bool setpoint_stale = false;
+  // Ok: this is the step's output. Otherwise the step did not run (misuse of the
+  // controller): nothing above changed since the last step that did (all jets off
+  // before initialize()), and status_message says why.
+  StepStatus status = StepStatus::Ok;
+  std::string status_message;
 };
 
 struct JetControlEvent {
@@ -173,7 +182,8 @@ class JetController {
  public:
   // Validates (throws std::invalid_argument) and resets all state: jets off.
   void initialize(const JetControlParameters& parameters);
-  // One control cycle. Throws std::logic_error if not initialized.
+  // One control cycle. Never throws: before initialize() or with a non-finite
+  // input.now it changes nothing and returns the output with that status.
   const JetControlOutput& step(const JetControlInput& input);
   const JetControlOutput& getOutput() const { return output_; }
   const JetControlParameters& parameters() const { return p_; }
@@ -194,6 +204,37 @@ class JetController {
     double feedback_mismatch_since = -1.0;       // < 0: reported throttle within tolerance
     std::deque<std::pair<double, double>> echoes;  // (stamp, reported throttle) while lit, last throttle_frozen_window
   };
+  // What the supervisor and the setpoints allow this step, the same for every jet.
+  struct StepPlan {
+    double now = 0.0;
+    double dt = 0.0;                 // [s] for the slew limits
+    bool stop_all = false;           // shutdown latched
+    bool start_wanted = false;
+    bool throttle_allowed = false;   // above idle
+    bool jets_armed = false;
+    bool ramp = false;               // setpoints very stale or rejected: ramp to idle
+  };
+  // The output unchanged but for its status (a step that cannot run).
+  const JetControlOutput& refuse(StepStatus status, const std::string& message);
+  // Dead-man and the shutdown latch; returns whether the dead-man is tripped.
+  bool updateShutdownLatch(const JetControlInput& in, double now);
+  // Setpoint freshness: fresh -> held_setpoint_, stale -> hold, very stale -> ramp.
+  // Returns whether the setpoints are fresh; sets plan.ramp.
+  bool updateSetpoints(const JetControlInput& in, StepPlan& plan);
+  // One jet's faults, state machine and command; returns whether the interlock holds it at idle.
+  bool stepJet(std::size_t i, const TurbineTelemetry& tel, const StepPlan& plan);
+  // Faults that apply to every state: telemetry lost, ECU fault.
+  void checkTelemetry(std::size_t i, const TurbineTelemetry& tel, bool telemetry_ok, double telemetry_age,
+                      double now);
+  // Stuck throttle: the ECU's reported throttle outside the recent commands for too long.
+  void checkThrottleFeedback(std::size_t i, const TurbineTelemetry& tel, bool lit, bool telemetry_ok, double now);
+  // Stuck throttle: the commands moved, the ECU's report did not.
+  void checkFrozenEcho(std::size_t i, const TurbineTelemetry& tel, bool lit, bool telemetry_ok, double now);
+  // The state machine's transitions of this step.
+  void advanceState(std::size_t i, const TurbineTelemetry& tel, bool telemetry_ok, double target,
+                    const StepPlan& plan);
+  // The command for the state reached in this very step, into output_.jets[i].
+  void commandJet(std::size_t i, double target, const StepPlan& plan);
   void transition(std::size_t i, TurbineState to, double now, const std::string& reason);
   void log(double now, int jet, TurbineState from, TurbineState to, const std::string& what,
            const std::string& reason);
