@@ -29,6 +29,7 @@ find_package(Threads REQUIRED)
 enable_testing()
 
 # Shared math libraries: plain C++, no DDS.
+ironflight_add_subdirectory_if_present(libs/testing)
 ironflight_add_subdirectory_if_present(libs/config)
 ironflight_add_subdirectory_if_present(libs/jet_model)
 ironflight_add_subdirectory_if_present(libs/robot_model)

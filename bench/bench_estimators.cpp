@@ -34,6 +34,7 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+#include "ironflight/testing/paths.hpp"
 
 using namespace ironflight::estimation;
 using namespace ironflight::estimation_scoring;
@@ -82,10 +83,7 @@ class Arguments {
   std::vector<std::string> used_;
 };
 
-std::string sourceDir() {
-  const char* d = std::getenv("IRONFLIGHT_SOURCE_DIR");
-  return d ? d : ".";
-}
+using ironflight::testing::sourceDir;
 
 bool print(const std::string& prefix, const std::string& source, double duration, const Figures& r) {
   const EstimatorGoals goal;

@@ -134,7 +134,7 @@ RecordingReplay replayRecording(const MpcParameters& parameters, const Recording
       }
       MpcInput in;
       builder.compute(ks, in);
-      for (int i = 0; i < kNumJets; ++i) {
+      for (int i = 0; i < kJetCount; ++i) {
         in.thrust[i] = thrust->thrust()[static_cast<size_t>(i)];
         in.thrust_rate[i] = thrust->thrust_rate()[static_cast<size_t>(i)];
         in.throttles[i] = applied ? applied->throttle()[static_cast<size_t>(i)] : 0.0;

@@ -18,7 +18,7 @@ if(TARGET ironflight_idl)
   # Helpers shared by every DDS test of the project (domain reservation, polling, spinning).
   add_library(ironflight_test_support INTERFACE)
   target_include_directories(ironflight_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/testing/include)
-  target_link_libraries(ironflight_test_support INTERFACE ironflight_framework)
+  target_link_libraries(ironflight_test_support INTERFACE ironflight_framework ironflight_testing_paths)
 endif()
 
 ironflight_add_test(test_lifecycle_state_machine

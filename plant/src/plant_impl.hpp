@@ -324,7 +324,8 @@ struct Plant::Impl {
   }
 };
 
-// Channel kinds for fault targets.
-enum ChannelKind { kImu = 0, kCamera, kJoints, kFt, kRpm, kJet, kTether, kWind };
+// Channel codes of fault targets (a fault's index is code * 1000 + jet index);
+// the sensors come first (code <= kRpm).
+constexpr int kImu = 0, kCamera = 1, kJoints = 2, kFt = 3, kRpm = 4, kJet = 5, kTether = 6, kWind = 7;
 
 }  // namespace ironflight::plant

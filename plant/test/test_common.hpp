@@ -6,13 +6,11 @@
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+#include "ironflight/testing/paths.hpp"
 
 namespace ironflight::plant::test {
 
-inline std::string sourceDir() {
-  const char* dir = std::getenv("IRONFLIGHT_SOURCE_DIR");
-  return dir ? dir : ".";
-}
+using ironflight::testing::sourceDir;
 
 inline std::string ownModelDir() { return sourceDir() + "/models/ironflight-mk3"; }
 

@@ -24,6 +24,7 @@
 #include "ironflight/safety_supervisor/safety_supervisor_node.hpp"
 #include "ironflight/testing/dds_test_support.hpp"
 #include "ironflight/thrust_estimator_node/thrust_estimator_node.hpp"
+#include "ironflight/testing/paths.hpp"
 
 namespace ironflight::closed_loop {
 namespace {
@@ -201,10 +202,6 @@ void registerFlightComponents() {
   flight_controller_node::registerComponents();
 }
 
-std::string sourceDir() {
-  const char* d = std::getenv("IRONFLIGHT_SOURCE_DIR");
-  return d ? d : ".";
-}
 
 void applyProfile(framework::LaunchConfig& config, const FlightProfile& p) {
   for (auto& cc : config.components) {

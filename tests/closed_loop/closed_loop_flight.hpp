@@ -14,6 +14,7 @@
 #include <string>
 
 #include "ironflight/framework/launch_config.hpp"
+#include "ironflight/testing/paths.hpp"
 
 namespace ironflight::closed_loop {
 
@@ -79,7 +80,7 @@ struct FlightFigures {
 };
 
 // The repository root (IRONFLIGHT_SOURCE_DIR, set by ctest; "." otherwise).
-std::string sourceDir();
+using ironflight::testing::sourceDir;
 
 // Registers the six component types a flight graph uses (plant, estimators,
 // jet control, supervisor, flight controller). Idempotent.

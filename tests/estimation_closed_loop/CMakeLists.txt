@@ -4,7 +4,7 @@
 if(TARGET ironflight_plant)
   add_library(ironflight_estimator_scoring STATIC estimator_scoring.cpp)
   target_include_directories(ironflight_estimator_scoring PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(ironflight_estimator_scoring PUBLIC ironflight_estimation PRIVATE ironflight_plant)
+  target_link_libraries(ironflight_estimator_scoring PUBLIC ironflight_estimation ironflight_testing_paths PRIVATE ironflight_plant)
   target_compile_options(ironflight_estimator_scoring PRIVATE ${IRONFLIGHT_WARNINGS})
   ironflight_add_test(test_estimators_on_plant_truth
     SOURCES test_estimators_on_plant_truth.cpp

@@ -28,6 +28,7 @@
 #include "ironflight/plant_node/plant_node.hpp"
 #include "ironflight/testing/dds_test_support.hpp"
 #include "ironflight/thrust_estimator_node/thrust_estimator_node.hpp"
+#include "ironflight/testing/paths.hpp"
 
 namespace ironflight::estimation_closed_loop {
 
@@ -38,10 +39,7 @@ using ironflight::testing::SpinThread;
 
 namespace {
 
-std::string sourceDir() {
-  const char* d = std::getenv("IRONFLIGHT_SOURCE_DIR");
-  return d ? d : ".";
-}
+using ironflight::testing::sourceDir;
 
 // plant.yaml with the turbines already running (the real 6 s start-up would
 // make every test long) and absolute paths, written once per process.
@@ -87,7 +85,7 @@ std::vector<double> xyz(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}
 struct Calibration {
   Eigen::Isometry3d imu_in_base, camera_in_base;
   std::vector<std::string> ft_frames;  // the estimator turns them with /joint_states
-  std::array<double, kJets> turbine_mass{};
+  std::array<double, kJetCount> turbine_mass{};
   double gravity = 9.81;
   plant::SensorParameters sensors;  // noise figures of plant.yaml
 };
@@ -100,7 +98,7 @@ Calibration calibration() {
   Calibration c;
   c.imu_in_base = base.inverse() * p.framePose(pp.sensors.imu.frame);
   c.camera_in_base = base.inverse() * p.framePose(pp.sensors.camera.frame);
-  for (int j = 0; j < kJets; ++j) {
+  for (int j = 0; j < kJetCount; ++j) {
     const auto& jet = pp.jets.jets[static_cast<std::size_t>(j)];
     const std::string ft = jet.ft_frame.empty() ? jet.frame : jet.ft_frame;
     c.ft_frames.push_back(ft);
@@ -200,7 +198,7 @@ class Driver {
     msg::JetCommand c;
     c.header().stamp(toTimeMsg(node_.clock().nowNs()));
     const auto th = options_.throttle ? options_.throttle(t) : defaultThrottle(t);
-    for (int i = 0; i < kJets; ++i) {
+    for (int i = 0; i < kJetCount; ++i) {
       c.throttle()[static_cast<std::size_t>(i)] = th[static_cast<std::size_t>(i)];
       c.turbine_command()[static_cast<std::size_t>(i)] =
           first_ ? msg::JetCommand_Constants::TURBINE_START : msg::JetCommand_Constants::TURBINE_NO_CHANGE;
@@ -250,7 +248,7 @@ std::unique_ptr<LifecycleNode> create(const std::string& type, Context& ctx, con
 
 }  // namespace
 
-std::array<double, kJets> defaultThrottle(double t) {
+std::array<double, kJetCount> defaultThrottle(double t) {
   const auto m = jetModel();
   auto u = [&](double thrust) { return jet_model::steadyStateThrottle(m, thrust); };
   if (t < 0.25) return {0.0, 0.0, 0.0, 0.0};

@@ -23,6 +23,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "ironflight/jet_model/jets.hpp"
+
 #include <array>
 #include <cstdint>
 #include <functional>
@@ -36,7 +38,7 @@
 
 namespace ironflight::estimation_closed_loop {
 
-constexpr int kJets = 4;
+using jet_model::kJetCount;  // the robot's jets (jet_model/jets.hpp)
 
 struct BaseSample {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
@@ -46,9 +48,9 @@ struct BaseSample {
 };
 
 struct ThrustSample {
-  std::array<double, kJets> thrust{};
-  std::array<double, kJets> variance{};
-  std::array<std::uint8_t, kJets> health{};
+  std::array<double, kJetCount> thrust{};
+  std::array<double, kJetCount> variance{};
+  std::array<std::uint8_t, kJetCount> health{};
 };
 
 struct HealthSample {
@@ -60,7 +62,7 @@ struct RunOptions {
   double duration = 4.0;            // [s] simulated
   std::vector<std::string> faults;  // plant `faults` parameter entries
   // Throttle [%] per jet at simulated time t; sampled by the driver every 0.1 s.
-  std::function<std::array<double, kJets>(double)> throttle;
+  std::function<std::array<double, kJetCount>(double)> throttle;
   long seed = 3;
 };
 
@@ -76,7 +78,7 @@ struct RunRecord {
 // Default open-loop profile: idle, then about 110 N per jet from 0.3 s, an
 // arm/chest split (90 / 130 N) from 1.5 s and 120 N each from 2.6 s; about
 // 70 % of the robot's weight is carried by the jets at most.
-std::array<double, kJets> defaultThrottle(double t);
+std::array<double, kJetCount> defaultThrottle(double t);
 
 // Runs plant + both estimators + driver for options.duration and returns what
 // the driver recorded. Fails the current test (gtest) on setup errors.

@@ -53,7 +53,7 @@ bool allFinite(const RunRecord& r) {
       if (!std::isfinite(c)) return false;
   }
   for (const auto& [stamp, e] : r.thrust_estimate)
-    for (int j = 0; j < kJets; ++j)
+    for (int j = 0; j < kJetCount; ++j)
       if (!std::isfinite(e.thrust[static_cast<std::size_t>(j)])) return false;
   return true;
 }
@@ -77,14 +77,14 @@ TEST(EstimationClosedLoop, NominalStandingWithJetsMeetsTheAccuracyGoals) {
   EXPECT_LT(vel.rms, kVelocityGoal);
   EXPECT_LT(pos.max, 2 * kPositionGoal);
   EXPECT_LT(ori.max, 2 * kOrientationGoal);
-  for (int j = 0; j < kJets; ++j) {
+  for (int j = 0; j < kJetCount; ++j) {
     const auto th = thrustError(r, j, kSettle, o.duration);
     print(("thrust_error_N jet " + std::to_string(j)).c_str(), th);
     EXPECT_LT(th.rms, kThrustGoal) << "jet " << j;
   }
   // The jets did lift part of the robot: the true thrust rose well above idle.
   const auto& last_truth = r.thrust_truth.rbegin()->second;
-  for (int j = 0; j < kJets; ++j) EXPECT_GT(last_truth.thrust[static_cast<std::size_t>(j)], 80.0) << "jet " << j;
+  for (int j = 0; j < kJetCount; ++j) EXPECT_GT(last_truth.thrust[static_cast<std::size_t>(j)], 80.0) << "jet " << j;
   // Health stays OK once initialised.
   int not_ok = 0;
   for (const auto& [stamp, h] : r.health)
@@ -166,14 +166,14 @@ TEST(EstimationClosedLoop, RpmDropoutOfOneJetKeepsItsThrustBounded) {
   print("thrust_error_N jet 0 without rpm", lost);
   EXPECT_LT(lost.rms, kThrustGoal);
   EXPECT_LT(lost.max, 3 * kThrustGoal);
-  for (int j = 1; j < kJets; ++j) EXPECT_LT(thrustError(r, j, kSettle, o.duration).rms, kThrustGoal) << "jet " << j;
+  for (int j = 1; j < kJetCount; ++j) EXPECT_LT(thrustError(r, j, kSettle, o.duration).rms, kThrustGoal) << "jet " << j;
   // Jet 0 reports DEGRADED once the RPM is missing, the others stay OK.
   int degraded = 0, samples = 0, others_not_ok = 0;
   for (const auto& [stamp, e] : r.thrust_estimate) {
     if (stamp * 1e-9 < 1.3) continue;
     ++samples;
     if (e.health[0] == msg::ThrustEstimate_Constants::HEALTH_DEGRADED) ++degraded;
-    for (int j = 1; j < kJets; ++j)
+    for (int j = 1; j < kJetCount; ++j)
       if (e.health[static_cast<std::size_t>(j)] != msg::ThrustEstimate_Constants::HEALTH_OK) ++others_not_ok;
   }
   EXPECT_EQ(degraded, samples);
@@ -219,7 +219,7 @@ TEST(EstimationClosedLoop, HangingOnTheCraneRopeWithJets) {
   // The turbine's inertial force on its FT sensor is not compensated (the
   // component has no turbine acceleration input): thrust errors grow with the
   // bouncing, and stay within the goal on average.
-  for (int j = 0; j < kJets; ++j) {
+  for (int j = 0; j < kJetCount; ++j) {
     const auto th = thrustError(r, j, kSettle, o.duration);
     print(("thrust_error_N jet " + std::to_string(j)).c_str(), th);
     EXPECT_LT(th.rms, kThrustGoal) << "jet " << j;

@@ -58,18 +58,18 @@ namespace Status = msg::SafetyStatus_Constants;
 
 const char* toString(Phase p) {
   switch (p) {
-    case Phase::takeoff: return "alpha ramp";
-    case Phase::hover: return "hover";
-    case Phase::square: return "square";
+    case Phase::Takeoff: return "alpha ramp";
+    case Phase::Hover: return "hover";
+    case Phase::Square: return "square";
   }
   return "?";
 }
 
 const char* toString(EndState e) {
   switch (e) {
-    case EndState::jets_off: return "jets off";
-    case EndState::safe: return "jets off or landing";
-    case EndState::flying: return "flying";
+    case EndState::JetsOff: return "jets off";
+    case EndState::Safe: return "jets off or landing";
+    case EndState::Flying: return "flying";
   }
   return "?";
 }
@@ -328,18 +328,18 @@ void setParameter(ComponentConfig& cc, const std::string& key, const YAML::Node&
 std::string describe(const FaultSpec& f) {
   std::ostringstream o;
   switch (f.type) {
-    case FaultType::plant:
+    case FaultType::Plant:
       o << f.target << ":" << f.kind;
       if (f.duration > 0) o << " for " << f.duration << " s";
       if (f.magnitude != 0) o << " (" << f.magnitude << ")";
       break;
-    case FaultType::stall: o << f.node << " stalled"; break;
-    case FaultType::crash: o << f.node << " destroyed"; break;
-    case FaultType::deactivate: o << f.node << " deactivated"; break;
-    case FaultType::component: o << f.node << ":" << f.kind; break;
-    case FaultType::operator_lost: o << "operator heartbeat lost"; break;
-    case FaultType::nominal: o << "no fault"; break;
-    case FaultType::none: o << "not expressible: " << f.why_not; break;
+    case FaultType::Stall: o << f.node << " stalled"; break;
+    case FaultType::Crash: o << f.node << " destroyed"; break;
+    case FaultType::Deactivate: o << f.node << " deactivated"; break;
+    case FaultType::Component: o << f.node << ":" << f.kind; break;
+    case FaultType::OperatorLost: o << "operator heartbeat lost"; break;
+    case FaultType::Nominal: o << "no fault"; break;
+    case FaultType::None: o << "not expressible: " << f.why_not; break;
   }
   return o.str();
 }
@@ -360,7 +360,7 @@ struct WallClock {
 // 0.5 m on a side with 4 s legs (the flight controller's own square test,
 // docs/flight_controller.md); the other cells fly the config as it is.
 void addSquareIfMissing(const Scenario& s, LaunchConfig& config) {
-  if (s.phase == Phase::square && fcParameter(config, "square_side", 0.5) <= 0.0)
+  if (s.phase == Phase::Square && fcParameter(config, "square_side", 0.5) <= 0.0)
     for (auto& cc : config.components)
       if (cc.type == "ironflight/FlightController") {
         setParameter(cc, "square_side", YAML::Node(0.5));
@@ -376,11 +376,11 @@ std::optional<double> phaseOffset(Phase phase, const LaunchConfig& config) {
   const double square_side = fcParameter(config, "square_side", 0.5);
   const double square = square_side > 0.0 ? 4.0 * fcParameter(config, "square_leg_duration", 8.0) : 0.0;
   switch (phase) {
-    case Phase::takeoff: return 0.0;
-    case Phase::square:
+    case Phase::Takeoff: return 0.0;
+    case Phase::Square:
       if (square <= 0.0) return std::nullopt;
       return takeoff + climb;
-    case Phase::hover: return takeoff + climb + square;
+    case Phase::Hover: return takeoff + climb + square;
   }
   return 0.0;
 }
@@ -412,7 +412,7 @@ bool adaptLaunchConfig(const Scenario& s, const RigOptions& options, LaunchConfi
     r.failures.push_back("launch config has no lifecycle.sequence (mission-runner configs are not supported)");
     return false;
   }
-  if (s.spec.type != FaultType::plant && s.spec.type != FaultType::nominal && s.spec.type != FaultType::operator_lost) {
+  if (s.spec.type != FaultType::Plant && s.spec.type != FaultType::Nominal && s.spec.type != FaultType::OperatorLost) {
     bool found = false;
     for (const auto& cc : config.components) found = found || cc.name == s.spec.node;
     if (!found) {
@@ -548,7 +548,7 @@ struct Stack {
 // False (the failure in r) if the plant did not accept it in time.
 bool injectFault(const Scenario& s, double fault_time, Stack& stack, std::ostringstream& log, Result& r) {
   const auto fault_ns = static_cast<std::int64_t>(std::llround(fault_time * 1e9));
-  if (s.spec.type == FaultType::plant) {
+  if (s.spec.type == FaultType::Plant) {
     ironflight_msgs::srv::InjectFault_Request req;
     req.fault().target(s.spec.target);
     req.fault().kind(s.spec.kind);
@@ -575,7 +575,7 @@ bool injectFault(const Scenario& s, double fault_time, Stack& stack, std::ostrin
       r.failures.push_back("fault scheduled too late (t=" + fixed(at, 3) + " >= start " + fixed(fault_time, 3) + ")");
       return false;
     }
-  } else if (s.spec.type == FaultType::component) {
+  } else if (s.spec.type == FaultType::Component) {
     // On the wire, as an operator or a mission would send it; the component
     // applies it from start_time on.
     ironflight_msgs::msg::FaultInjection f;
@@ -586,19 +586,19 @@ bool injectFault(const Scenario& s, double fault_time, Stack& stack, std::ostrin
     stack.observer.component_fault->publish(f);
     log << "published /faults/inject for /" << s.spec.node << " (" << s.spec.kind
         << ") at t=" << fixed(stack.simNow(), 3) << "; ";
-  } else if (s.spec.type == FaultType::operator_lost) {
+  } else if (s.spec.type == FaultType::OperatorLost) {
     stack.rig.operator_until_ns = fault_ns;  // the last beat is the one before the fault
     log << "operator heartbeat stops at t=" << fixed(fault_time, 3) << "; ";
-  } else if (s.spec.type != FaultType::nominal) {
+  } else if (s.spec.type != FaultType::Nominal) {
     Component* victim = stack.find(s.spec.node);
-    if (s.spec.type == FaultType::stall) {
+    if (s.spec.type == FaultType::Stall) {
       victim->node->stallDuring(fault_ns);
-    } else if (s.spec.type == FaultType::crash) {
+    } else if (s.spec.type == FaultType::Crash) {
       stack.rig.schedule(fault_ns, [victim] {
         victim->stop();
         victim->node.reset();
       });
-    } else if (s.spec.type == FaultType::deactivate) {
+    } else if (s.spec.type == FaultType::Deactivate) {
       stack.rig.schedule(fault_ns, [victim, &log] {
         const auto out = victim->node->deactivate();
         if (out.result != CallbackResult::Success) log << "deactivate failed: " << victim->node->lastError() << "; ";
@@ -615,7 +615,7 @@ std::string stopReason(const Scenario& s, const Observer& observer, double now, 
   if (response >= 0 && response < fault_time) return now > response + 0.2 ? "action before the fault" : "";
   if (now >= fault_time + s.observe) return "end of the observation window";
   if (response >= 0 && now >= response + 0.5) {
-    if (observer.allDown() || (s.end == EndState::safe && observer.landing()) || now >= response + 2.5)
+    if (observer.allDown() || (s.end == EndState::Safe && observer.landing()) || now >= response + 2.5)
       return "end state decided";
   }
   return "";
@@ -794,8 +794,8 @@ void score(const Scenario& s, Observer& observer, double fault_time, std::ostrin
   r.end_state = observedEndState(observer, response);
   checkResponse(s, observer, fault_time, response_rules, r);
   checkWarnings(s, observer, fault_time, r);
-  const bool end_ok = s.end == EndState::jets_off ? r.end_state == "jets off"
-                      : s.end == EndState::safe   ? (r.end_state == "jets off" || r.end_state == "landing")
+  const bool end_ok = s.end == EndState::JetsOff ? r.end_state == "jets off"
+                      : s.end == EndState::Safe   ? (r.end_state == "jets off" || r.end_state == "landing")
                                                   : r.end_state == "flying";
   if (!end_ok) r.failures.push_back(std::string("end state '") + r.end_state + "', expected " + toString(s.end));
   checkEnvelope(s, response, log, r);
@@ -807,7 +807,7 @@ void score(const Scenario& s, Observer& observer, double fault_time, std::ostrin
 Result runScenario(const Scenario& s, const RigOptions& options) {
   Result r;
   r.name = s.name;
-  if (s.spec.type == FaultType::none) {
+  if (s.spec.type == FaultType::None) {
     r.not_run = s.spec.why_not;
     return r;
   }
@@ -1025,7 +1025,7 @@ std::vector<Result> runScenariosIsolated(const std::vector<Scenario>& cells, con
   while (reported < cells.size()) {
     while (next < cells.size() && static_cast<int>(running.size()) < std::max(1, jobs)) {
       const Scenario& s = cells[next];
-      if (s.spec.type == FaultType::none) {  // nothing to run: no DDS in this process
+      if (s.spec.type == FaultType::None) {  // nothing to run: no DDS in this process
         results[next] = runScenario(s, o);
         ready[next] = true;
       } else {
@@ -1073,7 +1073,7 @@ std::string tableHeader() {
 std::string tableRow(const Result& r, const Scenario& s) {
   std::ostringstream o;
   std::string expected = s.expected_rules.empty() ? "none" : joined(s.expected_rules, " / ");
-  if (s.spec.type != FaultType::none && !s.expected_rules.empty())
+  if (s.spec.type != FaultType::None && !s.expected_rules.empty())
     expected += " <= " + fixed(s.max_latency, 2) + " s";
   if (!s.expected_warnings.empty()) expected += "; warns " + joined(s.expected_warnings, ", ");
   o << "| " << s.fault << " | " << toString(s.phase) << " | " << expected << " | ";

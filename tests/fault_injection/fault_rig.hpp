@@ -40,36 +40,36 @@
 namespace ironflight::fault_injection {
 
 // Flight phases of a cell: the alpha ramp (PHASE_TAKEOFF), hover, square.
-enum class Phase { takeoff, hover, square };
+enum class Phase { Takeoff, Hover, Square };
 const char* toString(Phase p);
 
 // How the fault is made.
 enum class FaultType {
-  plant,       // a plant fault request: target, kind, duration, magnitude (docs/plant_node.md)
-  stall,       // Node::stallDuring on `node` from the fault time on (alive, acking, doing nothing)
-  crash,       // `node` destroyed in-process at the fault tick (its executor stopped first)
-  deactivate,  // lifecycle transition "deactivate" of `node` at the fault tick
-  component,   // a fault request on /faults/inject for the component `node` (target "/<node>"): `kind`
-  operator_lost,  // the operator's heartbeat (the rig beats as the launcher's lifecycle manager) stops
-  nominal,     // no fault: the nominal flight, nothing may fire (false alarms)
-  none,        // not expressible by the plant or the stack: the cell is reported, not run
+  Plant,       // a plant fault request: target, kind, duration, magnitude (docs/plant_node.md)
+  Stall,       // Node::stallDuring on `node` from the fault time on (alive, acking, doing nothing)
+  Crash,       // `node` destroyed in-process at the fault tick (its executor stopped first)
+  Deactivate,  // lifecycle transition "deactivate" of `node` at the fault tick
+  Component,   // a fault request on /faults/inject for the component `node` (target "/<node>"): `kind`
+  OperatorLost,  // the operator's heartbeat (the rig beats as the launcher's lifecycle manager) stops
+  Nominal,     // no fault: the nominal flight, nothing may fire (false alarms)
+  None,        // not expressible by the plant or the stack: the cell is reported, not run
 };
 
 struct FaultSpec {
-  FaultType type = FaultType::none;
+  FaultType type = FaultType::None;
   std::string target, kind;  // plant faults (kind also for component faults)
   double duration = 0.0;     // [s], 0 = permanent
   double magnitude = 0.0;
   std::string node;          // component name in the launch config ("flight_controller")
-  std::string why_not;       // FaultType::none: why the cell cannot be expressed
+  std::string why_not;       // FaultType::None: why the cell cannot be expressed
 };
 std::string describe(const FaultSpec& f);
 
 // Expected end state at the end of the observation.
 enum class EndState {
-  jets_off,  // every turbine shut down (telemetry STOPPING, OFF or FAULT)
-  safe,      // jets off, or a controlled descent/landing (LAND latched, reference descending)
-  flying,    // no action, every turbine lit, the mission goes on
+  JetsOff,  // every turbine shut down (telemetry STOPPING, OFF or FAULT)
+  Safe,      // jets off, or a controlled descent/landing (LAND latched, reference descending)
+  Flying,    // no action, every turbine lit, the mission goes on
 };
 const char* toString(EndState e);
 
@@ -77,7 +77,7 @@ struct Scenario {
   std::string name;   // "imu_off@takeoff": fault @ phase
   std::string fault;  // fault column of the table ("imu off")
   FaultSpec spec;
-  Phase phase = Phase::takeoff;
+  Phase phase = Phase::Takeoff;
   double offset = 5.0;  // [s] simulated, after the phase started
   // The first response (the supervisor's first action, or jet control's own
   // shutdown of all four jets when the supervisor is gone: "dead_man") must
@@ -89,7 +89,7 @@ struct Scenario {
   // warning before the first response fails the cell, as does one before the fault.
   std::vector<std::string> expected_warnings;
   double max_latency = 0.0;  // [s] simulated, fault start -> first response
-  EndState end = EndState::jets_off;
+  EndState end = EndState::JetsOff;
   double observe = 3.0;  // [s] simulated after the fault start at most
   // A fault beyond control authority (a gust no thrust can counter, a jet
   // that cannot deliver its share): nothing can keep the robot inside the

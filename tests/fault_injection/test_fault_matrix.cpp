@@ -36,9 +36,9 @@ const Result& resultOf(const Scenario& s) {
   static const std::map<std::string, Result> results = [] {
     const char* j = std::getenv("IRONFLIGHT_FAULT_JOBS");
     // The longer square cells first: two children at a time end together.
-    auto cells = cellsOf(Phase::square);
-    for (const auto& c : cellsOf(Phase::hover)) cells.push_back(c);
-    for (const auto& c : cellsOf(Phase::takeoff)) cells.push_back(c);
+    auto cells = cellsOf(Phase::Square);
+    for (const auto& c : cellsOf(Phase::Hover)) cells.push_back(c);
+    for (const auto& c : cellsOf(Phase::Takeoff)) cells.push_back(c);
     const auto v = runScenariosIsolated(cells, RigOptions{}, j ? std::atoi(j) : 2);
     std::map<std::string, Result> m;
     for (std::size_t i = 0; i < cells.size(); ++i) m[cells[i].name] = v[i];
@@ -70,7 +70,7 @@ TEST_P(FaultMatrix, ExpectedRuleFiresInTimeAndEndsSafe) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(AlphaRamp, FaultMatrix, ::testing::ValuesIn(cellsOf(Phase::takeoff)), testName);
-INSTANTIATE_TEST_SUITE_P(Hover, FaultMatrix, ::testing::ValuesIn(cellsOf(Phase::hover)), testName);
-INSTANTIATE_TEST_SUITE_P(Square, FaultMatrix, ::testing::ValuesIn(cellsOf(Phase::square)), testName);
+INSTANTIATE_TEST_SUITE_P(AlphaRamp, FaultMatrix, ::testing::ValuesIn(cellsOf(Phase::Takeoff)), testName);
+INSTANTIATE_TEST_SUITE_P(Hover, FaultMatrix, ::testing::ValuesIn(cellsOf(Phase::Hover)), testName);
+INSTANTIATE_TEST_SUITE_P(Square, FaultMatrix, ::testing::ValuesIn(cellsOf(Phase::Square)), testName);
 GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(FaultMatrix);

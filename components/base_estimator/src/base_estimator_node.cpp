@@ -51,8 +51,8 @@ Eigen::Quaterniond quaternion(const std::string& name, const std::vector<double>
 std::uint8_t healthStatus(const est::BasePoseEstimate& e) {
   if (!e.initialized) return msg::EstimatorHealth_Constants::STATUS_INITIALIZING;
   switch (e.health) {
-    case est::EstimatorHealth::kOk: return msg::EstimatorHealth_Constants::STATUS_OK;
-    case est::EstimatorHealth::kDegraded: return msg::EstimatorHealth_Constants::STATUS_DEGRADED;
+    case est::EstimatorHealth::Ok: return msg::EstimatorHealth_Constants::STATUS_OK;
+    case est::EstimatorHealth::Degraded: return msg::EstimatorHealth_Constants::STATUS_DEGRADED;
     default: return msg::EstimatorHealth_Constants::STATUS_FAILED;
   }
 }

@@ -133,7 +133,7 @@ class FlightControllerNode : public LifecycleNode {
     model_file_ = ps.declare<std::string>("model", "models/ironflight-mk3/ironflight_mk3.urdf",
                                           "URDF of the robot (jet geometry, CoM, momenta)");
     jet_frames_ = ps.declare<std::vector<std::string>>(
-        "jet_frames", {"l_arm_jet_turbine", "r_arm_jet_turbine", "chest_l_jet_turbine", "chest_r_jet_turbine"},
+        "jet_frames", jet_model::jetFrameNames(),
         "URDF frames of the 4 jets (thrust along -z), in ThrustEstimate/JetCommand order");
     input_timeout_ = ps.declare<double>("input_timeout", 0.05, "[s] estimates older than this: no command",
                                         ParameterRange{0.001, 10.0});
@@ -159,16 +159,16 @@ class FlightControllerNode : public LifecycleNode {
   }
 
   void configureFromParameters() {
-    if (jet_frames_.size() != static_cast<size_t>(fc::kNumJets)) {
-      throw std::invalid_argument("parameter 'jet_frames': expected 4 frame names, got " +
+    if (jet_frames_.size() != static_cast<size_t>(fc::kJetCount)) {
+      throw std::invalid_argument("parameter 'jet_frames': expected " + std::to_string(fc::kJetCount) + " frame names, got " +
                                   std::to_string(jet_frames_.size()));
     }
     fc::validate(sequencer_parameters_.reference);
     mpc_parameters_ = fc::loadMpcParameters(resolveDataPath(mpc_file_));
     mpc_.initialize(mpc_parameters_);  // validates (names the field)
     sequencer_parameters_.mpc_period = mpc_parameters_.horizon.mpc_period;
-    std::array<std::string, fc::kNumJets> frames;
-    for (int i = 0; i < fc::kNumJets; ++i) frames[static_cast<size_t>(i)] = jet_frames_[static_cast<size_t>(i)];
+    std::array<std::string, fc::kJetCount> frames;
+    for (int i = 0; i < fc::kJetCount; ++i) frames[static_cast<size_t>(i)] = jet_frames_[static_cast<size_t>(i)];
     state_builder_.initialize(robot_model::loadRobotModel(resolveDataPath(model_file_)), frames);
     model_joint_names_ = state_builder_.kinematics().jointNames();
     if (!qp_dump_dir_.empty()) std::filesystem::create_directories(qp_dump_dir_);
@@ -328,7 +328,7 @@ class FlightControllerNode : public LifecycleNode {
         return std::string("arm joint '") + fc::kArmJointNames[static_cast<size_t>(a)] + "' missing from /joint_states";
     }
     state_builder_.compute(ks, in);
-    for (int i = 0; i < fc::kNumJets; ++i) {
+    for (int i = 0; i < fc::kJetCount; ++i) {
       in.thrust[i] = thrust_->thrust()[static_cast<size_t>(i)];
       in.thrust_rate[i] = thrust_->thrust_rate()[static_cast<size_t>(i)];
       // A jet that lost thrust (shaft at speed) gets a smaller share; an
@@ -450,7 +450,7 @@ class FlightControllerNode : public LifecycleNode {
     if (commands.throttle_setpoints) {
       msg::JetCommand sp;
       sp.header().stamp(stamp);
-      for (int i = 0; i < fc::kNumJets; ++i) sp.throttle()[static_cast<size_t>(i)] = out.throttle_setpoints[i];
+      for (int i = 0; i < fc::kJetCount; ++i) sp.throttle()[static_cast<size_t>(i)] = out.throttle_setpoints[i];
       command_pub_->publish(sp);
       const double imu_stamp = imuStampBehind(toSeconds(base_->header().stamp()));
       command_latency_ = std::isfinite(imu_stamp) ? cycleClockNow() - imu_stamp : kNoLatency;

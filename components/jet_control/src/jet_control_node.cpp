@@ -62,7 +62,7 @@ class JetControlNode : public LifecycleNode {
           requireFinite(m.throttle().begin(), m.throttle().end(), "throttle");  // the last good setpoint stays
           std::lock_guard<std::mutex> lock(mutex_);
           setpoint_stamps_.check(toSeconds(m.header().stamp()), clock().nowSeconds());
-          for (std::size_t i = 0; i < 4; ++i) input_.throttle_setpoint[i] = m.throttle()[i];
+          for (std::size_t i = 0; i < jc::kJetCount; ++i) input_.throttle_setpoint[i] = m.throttle()[i];
           input_.setpoint_stamp = toSeconds(m.header().stamp());
         });
     status_sub_ = createSubscription<msg::SafetyStatusPubSubType>(
@@ -86,7 +86,7 @@ class JetControlNode : public LifecycleNode {
           for (auto st : t.state()) requireEnumAtMost(st, msg::JetTelemetry_Constants::STATE_FAULT, "turbine state");
           std::lock_guard<std::mutex> lock(mutex_);
           const double now = clock().nowSeconds();
-          for (std::size_t i = 0; i < 4; ++i) {
+          for (std::size_t i = 0; i < jc::kJetCount; ++i) {
             input_.telemetry[i].krpm = t.rpm()[i] / 1000.0;
             input_.telemetry[i].thrust = t.thrust_measured()[i];
             input_.telemetry[i].status = jet_model::turbineStateFromTelemetry(t.state()[i]);
@@ -129,11 +129,11 @@ class JetControlNode : public LifecycleNode {
     step_refused_ = false;
     msg::JetCommand cmd;
     cmd.header().stamp(toTimeMsg(clock().nowNs()));
-    for (std::size_t i = 0; i < 4; ++i) {
+    for (std::size_t i = 0; i < jc::kJetCount; ++i) {
       cmd.throttle()[i] = out.jets[i].throttle;
-      cmd.turbine_command()[i] = out.jets[i].command == jc::TurbineCommand::start
+      cmd.turbine_command()[i] = out.jets[i].command == jc::TurbineCommand::Start
                                      ? msg::JetCommand_Constants::TURBINE_START
-                                 : out.jets[i].command == jc::TurbineCommand::stop
+                                 : out.jets[i].command == jc::TurbineCommand::Stop
                                      ? msg::JetCommand_Constants::TURBINE_STOP
                                      : msg::JetCommand_Constants::TURBINE_NO_CHANGE;
     }

@@ -38,6 +38,14 @@ using WrenchPST = geometry_msgs::msg::WrenchStampedPubSubType;
 
 namespace {
 
+// An array holding `value` for every jet.
+template <class T>
+std::array<T, est::kJetCount> everyJet(T value) {
+  std::array<T, est::kJetCount> a;
+  a.fill(value);
+  return a;
+}
+
 template <class T>
 T param(Parameters& p, const std::string& name, const T& def, const std::string& description,
         std::optional<ParameterRange> range = std::nullopt) {
@@ -47,8 +55,8 @@ T param(Parameters& p, const std::string& name, const T& def, const std::string&
 
 std::uint8_t healthOf(est::EstimatorHealth h) {
   switch (h) {
-    case est::EstimatorHealth::kOk: return msg::ThrustEstimate_Constants::HEALTH_OK;
-    case est::EstimatorHealth::kDegraded: return msg::ThrustEstimate_Constants::HEALTH_DEGRADED;
+    case est::EstimatorHealth::Ok: return msg::ThrustEstimate_Constants::HEALTH_OK;
+    case est::EstimatorHealth::Degraded: return msg::ThrustEstimate_Constants::HEALTH_DEGRADED;
     default: return msg::ThrustEstimate_Constants::HEALTH_FAILED;
   }
 }
@@ -72,7 +80,7 @@ NodeParameters readParameters(Parameters& ps) {
   NodeParameters n;
   n.rate_hz = param<double>(ps, "rate_hz", 100.0, "output rate [Hz], node clock", ParameterRange{1.0, 1000.0});
   n.jets = param<std::vector<std::string>>(
-      ps, "jets", {"l_arm_jet_turbine", "r_arm_jet_turbine", "chest_l_jet_turbine", "chest_r_jet_turbine"},
+      ps, "jets", jet_model::jetFrameNames(),
       "jet names (JET_* order); subscribes /ft/<jet>");
   est::validateJetNames(n.jets);
   n.jet_model = param<std::string>(ps, "jet_model", "models/ironflight-mk3/jets.yaml", "turbine model YAML (all jets)");
@@ -105,7 +113,7 @@ NodeParameters readParameters(Parameters& ps) {
       "URDF joints welded at 0, as the plant's joint_control.locked_joints (not in /joint_states); "
       "'*' suffix = prefix match");
   n.turbine_links = param<std::vector<std::string>>(
-      ps, "turbine_links", {"l_arm_jet_turbine", "r_arm_jet_turbine", "chest_l_jet_turbine", "chest_r_jet_turbine"},
+      ps, "turbine_links", jet_model::jetFrameNames(),
       "URDF links of the 4 turbines (JET_* order): their centre of mass moves with the arm joints");
   est::requireOnePerJet("turbine_links", n.turbine_links.size(), "link names");
   est::ThrustUkfParameters& p = n.filter;
@@ -268,8 +276,8 @@ class ThrustEstimatorNode : public LifecycleNode {
     telemetry_stamps_.check(toSeconds(t.header().stamp()), clock().nowSeconds());
     const double stamp = toSeconds(t.header().stamp());
     namespace T = msg::JetTelemetry_Constants;
-    std::array<bool, 4> lit{};
-    for (std::size_t j = 0; j < 4; ++j) {
+    std::array<bool, est::kJetCount> lit{};
+    for (std::size_t j = 0; j < est::kJetCount; ++j) {
       rpm_[j] = est::RpmSample{stamp, t.rpm()[j] / 1000.0};  // NaN (missing) is rejected by the UKF
       telemetry_throttle_[j] = t.throttle()[j];
       lit[j] = t.state()[j] == T::STATE_IDLE || t.state()[j] == T::STATE_RUNNING;
@@ -279,8 +287,8 @@ class ThrustEstimatorNode : public LifecycleNode {
   }
 
   void onCommand(const msg::JetCommand& c) {
-    std::array<double, 4> throttle{};
-    for (std::size_t j = 0; j < 4; ++j) throttle[j] = c.throttle()[j];
+    std::array<double, est::kJetCount> throttle{};
+    for (std::size_t j = 0; j < est::kJetCount; ++j) throttle[j] = c.throttle()[j];
     requireFinite(throttle.begin(), throttle.end(), "throttle");
     std::lock_guard<std::mutex> lock(mutex_);
     command_stamps_.check(toSeconds(c.header().stamp()), clock().nowSeconds());
@@ -387,7 +395,7 @@ class ThrustEstimatorNode : public LifecycleNode {
         std::cerr << "[" << fullyQualifiedName() << "] t=" << now << ": " << e.what() << std::endl;
       }
       const auto& e = ukf_.getOutput();
-      for (std::size_t j = 0; j < 4; ++j) {
+      for (std::size_t j = 0; j < est::kJetCount; ++j) {
         out.thrust()[j] = e.jets[j].thrust;
         out.thrust_rate()[j] = e.jets[j].thrust_rate;
         out.thrust_variance()[j] = e.jets[j].thrust_variance;
@@ -422,8 +430,8 @@ class ThrustEstimatorNode : public LifecycleNode {
     std::vector<double> velocities;
   };
   std::vector<std::string> turbine_links_;
-  std::array<Eigen::Vector3d, 4> turbine_com_{};  // in the turbine link
-  std::array<Eigen::Vector3d, 4> arm_velocity_{}, arm_acceleration_{};
+  std::array<Eigen::Vector3d, est::kJetCount> turbine_com_{};  // in the turbine link
+  std::array<Eigen::Vector3d, est::kJetCount> arm_velocity_{}, arm_acceleration_{};
   std::optional<double> arm_velocity_stamp_;
   robot_model::SensorFrameKinematics sensor_frames_;
   est::StampedHistory<JointPositions> joint_states_;
@@ -436,19 +444,19 @@ class ThrustEstimatorNode : public LifecycleNode {
   StampGate telemetry_stamps_, command_stamps_, joints_stamps_, imu_stamps_, base_stamps_;
   static constexpr std::size_t kMaxJointStateEntries = 256;
   est::ThrustUkf ukf_;
-  std::array<std::optional<est::ForceTorqueSample>, 4> ft_;
-  std::array<std::optional<est::RpmSample>, 4> rpm_;
-  std::array<double, 4> command_throttle_{};
-  std::array<double, 4> telemetry_throttle_{};
+  std::array<std::optional<est::ForceTorqueSample>, est::kJetCount> ft_;
+  std::array<std::optional<est::RpmSample>, est::kJetCount> rpm_;
+  std::array<double, est::kJetCount> command_throttle_{};
+  std::array<double, est::kJetCount> telemetry_throttle_{};
   // Telemetry says IDLE or RUNNING; until the first telemetry, assume lit
   // (a rig without turbine telemetry still gets estimates).
-  std::array<bool, 4> lit_{true, true, true, true}, was_lit_{true, true, true, true};
-  est::StampedHistory<std::array<bool, 4>> lit_history_;
+  std::array<bool, est::kJetCount> lit_ = everyJet(true), was_lit_ = everyJet(true);
+  est::StampedHistory<std::array<bool, est::kJetCount>> lit_history_;
   bool have_command_ = false;
   bool have_telemetry_throttle_ = false;
   Eigen::Quaterniond base_orientation_ = Eigen::Quaterniond::Identity();
   est::StampedHistory<Eigen::Quaterniond> base_orientations_;
-  est::StampedHistory<std::array<double, 4>> commands_;
+  est::StampedHistory<std::array<double, est::kJetCount>> commands_;
   std::shared_ptr<Publisher<msg::ThrustEstimatePubSubType>> thrust_pub_;
   std::vector<std::shared_ptr<Subscription<WrenchPST>>> ft_subs_;
   std::shared_ptr<Subscription<msg::JetTelemetryPubSubType>> telemetry_sub_;

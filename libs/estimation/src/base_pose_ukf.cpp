@@ -13,9 +13,9 @@ using Eigen::Vector3d;
 
 const char* toString(EstimatorHealth h) {
   switch (h) {
-    case EstimatorHealth::kOk: return "ok";
-    case EstimatorHealth::kDegraded: return "degraded";
-    case EstimatorHealth::kFailed: return "failed";
+    case EstimatorHealth::Ok: return "ok";
+    case EstimatorHealth::Degraded: return "degraded";
+    case EstimatorHealth::Failed: return "failed";
   }
   return "unknown";
 }
@@ -215,7 +215,7 @@ void BasePoseUkf::initialize(const BasePoseUkfParameters& parameters) {
   camera_repeats_ = {};
   imu_repeats_ = {};
   imu_stuck_ = false;
-  last_camera_refusal_ = CameraRefusal::none;
+  last_camera_refusal_ = CameraRefusal::None;
   last_camera_refusal_stamp_ = -1e300;
   fused_imu_samples_ = 0;
   filter_time_ = 0.0;
@@ -297,7 +297,7 @@ void BasePoseUkf::setCamera(const CameraSample& c) {
       c.angular_velocity_world.cwiseAbs().maxCoeff() > p.max_angular_rate ||
       std::abs(c.orientation_world.norm() - 1.0) > 0.01) {
     ++output_.counters.camera_rejected_implausible;
-    last_camera_refusal_ = CameraRefusal::implausible;
+    last_camera_refusal_ = CameraRefusal::Implausible;
     last_camera_refusal_stamp_ = c.stamp;
     return;
   }
@@ -307,7 +307,7 @@ void BasePoseUkf::setCamera(const CameraSample& c) {
   });
   if (p.camera_stuck_after > 0 && repeats >= p.camera_stuck_after) {
     ++output_.counters.camera_rejected_stuck;
-    last_camera_refusal_ = CameraRefusal::stuck;
+    last_camera_refusal_ = CameraRefusal::Stuck;
     last_camera_refusal_stamp_ = c.stamp;
     return;
   }
@@ -456,7 +456,7 @@ void BasePoseUkf::fuseCamera(const CameraSample& c) {
     return;
   }
   ++output_.counters.camera_gated;
-  last_camera_refusal_ = CameraRefusal::gated;
+  last_camera_refusal_ = CameraRefusal::Gated;
   last_camera_refusal_stamp_ = c.stamp;
   ++consecutive_camera_rejections_;
   if (p.reset_after_consecutive_rejections > 0 &&
@@ -513,7 +513,7 @@ void BasePoseUkf::advance(double now) {
         const CameraSample& c = camera_queue_.front();
         if (c.stamp < filter_time_ - 1e-9) {
           ++output_.counters.camera_too_late;
-          last_camera_refusal_ = CameraRefusal::too_late;
+          last_camera_refusal_ = CameraRefusal::TooLate;
           last_camera_refusal_stamp_ = c.stamp;
           camera_queue_.erase(camera_queue_.begin());
           continue;
@@ -548,7 +548,7 @@ void BasePoseUkf::publish(double now) {
   o.fusion_time = filter_time_;
   o.initialized = ukf_.initialized();
   if (!o.initialized) {
-    o.health = EstimatorHealth::kFailed;
+    o.health = EstimatorHealth::Failed;
     o.reason = have_imu_ ? "not initialised: waiting for a camera sample" : "not initialised: no IMU";
     return;
   }
@@ -601,31 +601,31 @@ void BasePoseUkf::publish(double now) {
   const double orientation_std = std::sqrt(P.block<3, 3>(3, 3).diagonal().maxCoeff());
   std::ostringstream why;
   if (!have_imu_ || now - last_imu_stamp_ > p.imu_timeout) {
-    o.health = EstimatorHealth::kFailed;
+    o.health = EstimatorHealth::Failed;
     if (imu_stuck_) why << "IMU stuck (" << imu_repeats_.length << " bit-identical samples in a row, rejected): ";
     why << "no IMU sample for " << (have_imu_ ? now - last_imu_stamp_ : INFINITY) << " s";
   } else if (!BasePoseSpace::isFinite(x) || !P.allFinite()) {
-    o.health = EstimatorHealth::kFailed;
+    o.health = EstimatorHealth::Failed;
     why << "diverged: non-finite state or covariance";
   } else if (position_std > p.max_position_std || orientation_std > p.max_orientation_std) {
-    o.health = EstimatorHealth::kFailed;
+    o.health = EstimatorHealth::Failed;
     why << "diverged: position std " << position_std << " m, orientation std " << orientation_std << " rad";
   } else if (imuCameraInconsistent()) {
-    o.health = EstimatorHealth::kFailed;
+    o.health = EstimatorHealth::Failed;
     why << "IMU and camera inconsistent: " << camera_reset_stamps_.size()
         << " re-initialisations from the camera within " << p.inconsistent_reset_window
         << " s (the camera gated " << p.reset_after_consecutive_rejections
         << " times in a row before each; a biased or wrong IMU, or a wrong camera)";
   } else if (cameraLostAt(filter_time_)) {
-    o.health = EstimatorHealth::kDegraded;
+    o.health = EstimatorHealth::Degraded;
     const double lost_for = filter_time_ - last_camera_accepted_;
     const bool refused = last_camera_refusal_stamp_ > last_camera_accepted_ + p.camera_timeout;
-    if (refused && last_camera_refusal_ == CameraRefusal::stuck)
+    if (refused && last_camera_refusal_ == CameraRefusal::Stuck)
       why << "camera stuck (bit-identical pose repeated, samples rejected) for " << lost_for << " s";
-    else if (refused && last_camera_refusal_ == CameraRefusal::implausible)
+    else if (refused && last_camera_refusal_ == CameraRefusal::Implausible)
       why << "camera samples implausible (beyond camera_workspace_bound " << p.camera_workspace_bound
           << " m or camera_max_speed) for " << lost_for << " s";
-    else if (refused && last_camera_refusal_ == CameraRefusal::too_late)
+    else if (refused && last_camera_refusal_ == CameraRefusal::TooLate)
       why << "camera samples too late (older than fusion_delay " << p.fusion_delay << " s on arrival) for "
           << lost_for << " s";
     else if (last_camera_processed_stamp_ > last_camera_accepted_ + p.camera_timeout)
@@ -633,7 +633,7 @@ void BasePoseUkf::publish(double now) {
     else
       why << "camera lost for " << filter_time_ - last_camera_accepted_ << " s: IMU-only prediction";
   } else {
-    o.health = EstimatorHealth::kOk;
+    o.health = EstimatorHealth::Ok;
   }
   o.reason = why.str();
 }

@@ -276,20 +276,20 @@ void ThrustUkf::publish(int j, double now) {
   const bool rpm_lost = now - jet.last_rpm_used > p.rpm_timeout;
   std::ostringstream why;
   if (!x.allFinite() || !P.allFinite() || !(std::sqrt(std::max(P(0, 0), 0.0)) <= p.max_thrust_std)) {
-    o.health = EstimatorHealth::kFailed;
+    o.health = EstimatorHealth::Failed;
     why << "diverged: thrust std " << std::sqrt(std::abs(P(0, 0))) << " N";
   } else if (ft_lost && rpm_lost) {
-    o.health = EstimatorHealth::kFailed;
+    o.health = EstimatorHealth::Failed;
     why << "no usable force-torque nor RPM: model-only prediction";
   } else if (ft_lost) {
-    o.health = EstimatorHealth::kDegraded;
+    o.health = EstimatorHealth::Degraded;
     why << (o.force_torque_saturated ? "force-torque saturated" : "force-torque lost") << " for "
         << now - jet.last_ft_used << " s: model + RPM";
   } else if (rpm_lost) {
-    o.health = EstimatorHealth::kDegraded;
+    o.health = EstimatorHealth::Degraded;
     why << "RPM lost for " << now - jet.last_rpm_used << " s: model + force-torque";
   } else {
-    o.health = EstimatorHealth::kOk;
+    o.health = EstimatorHealth::Ok;
   }
   o.reason = why.str();
 }

@@ -9,13 +9,11 @@
 #include <cstdlib>
 #include <functional>
 #include <string>
+#include "ironflight/testing/paths.hpp"
 
 namespace ironflight::estimation::testing {
 
-inline std::string sourceDir() {
-  const char* d = std::getenv("IRONFLIGHT_SOURCE_DIR");
-  return d ? d : ".";
-}
+using ironflight::testing::sourceDir;
 
 inline jet_model::JetModelParameters p250() {
   return jet_model::loadJetModelParameters(sourceDir() + "/models/ironflight-mk3/jets.yaml");

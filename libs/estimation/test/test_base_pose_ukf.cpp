@@ -22,7 +22,7 @@ TEST(BasePoseUkf, TracksSyntheticFlightWithinBounds) {
                              [&](const TruthFrame& f, const BasePoseEstimate& o) {
                                if (f.time < 1.0) return;
                                ++steps;
-                               ok_steps += o.health == EstimatorHealth::kOk;
+                               ok_steps += o.health == EstimatorHealth::Ok;
                                // Position error against its reported standard deviation.
                                for (int i = 0; i < 3; ++i) {
                                  const double e = o.position_world(i) - f.base.position(i);
@@ -94,13 +94,13 @@ TEST(BasePoseUkf, CameraDropoutDegradesThenRecovers) {
       max_error_dropout = std::max(max_error_dropout, e);
       std_end_of_dropout = std::max(std_end_of_dropout, sd);
     }
-    if (o.health == EstimatorHealth::kDegraded && f.time > 5.0 && f.time < 6.1) {
+    if (o.health == EstimatorHealth::Degraded && f.time > 5.0 && f.time < 6.1) {
       degraded_seen = true;
       reason = o.reason;
     }
     if (f.time > 6.5) {
       max_error_after = std::max(max_error_after, e);
-      ok_after = o.health == EstimatorHealth::kOk;
+      ok_after = o.health == EstimatorHealth::Ok;
     }
   });
   std::printf("dropout: max position error %.4f m, after %.4f m, position std %.4f -> %.4f m\n", max_error_dropout,
@@ -132,7 +132,7 @@ TEST(BasePoseUkf, ResetsFromCameraAfterPersistentRejections) {
   EXPECT_EQ(s.last.counters.resets_from_camera, 1);
   EXPECT_GE(s.last.counters.camera_gated, basePoseParametersFor(truth).reset_after_consecutive_rejections);
   EXPECT_LT(error_to_shifted_end, 0.01);
-  EXPECT_EQ(s.last.health, EstimatorHealth::kOk);
+  EXPECT_EQ(s.last.health, EstimatorHealth::Ok);
 }
 
 // Samples older than the fusion horizon cannot be fused at their stamp: they
@@ -145,7 +145,7 @@ TEST(BasePoseUkf, CameraLaterThanFusionDelayIsCountedAndDegrades) {
   const auto s = runBasePose(truth, p, 1.0);
   EXPECT_GT(s.last.counters.camera_too_late, 300);
   EXPECT_EQ(s.last.counters.camera_accepted, 0);
-  EXPECT_EQ(s.last.health, EstimatorHealth::kDegraded);
+  EXPECT_EQ(s.last.health, EstimatorHealth::Degraded);
   EXPECT_NE(s.last.reason.find("too late"), std::string::npos) << s.last.reason;
 }
 
@@ -175,7 +175,7 @@ TEST(BasePoseUkf, RejectsNonFiniteAndOutlierCameraSamples) {
   EXPECT_EQ(s.last.counters.resets_from_camera, 0);
   EXPECT_LT(s.max_position_error, 0.02);
   EXPECT_LT(s.position_rmse, 0.005);
-  EXPECT_EQ(s.last.health, EstimatorHealth::kOk);
+  EXPECT_EQ(s.last.health, EstimatorHealth::Ok);
 }
 
 // A frozen camera (the plant's `stuck` fault: the last pose repeated, bit for
@@ -194,14 +194,14 @@ TEST(BasePoseUkf, StuckCameraIsRejectedAndDegrades) {
       c.stamp = stamp;
     }
   };
-  EstimatorHealth health_at_3_3 = EstimatorHealth::kOk;
+  EstimatorHealth health_at_3_3 = EstimatorHealth::Ok;
   const auto s = runBasePose(truth, basePoseParametersFor(truth), 1.0, freeze,
                              [&](const TruthFrame& f, const BasePoseEstimate& o) {
                                if (std::abs(f.time - 3.3) < 1e-9) health_at_3_3 = o.health;
                              });
   EXPECT_GT(s.last.counters.camera_rejected_stuck, 250);
-  EXPECT_EQ(health_at_3_3, EstimatorHealth::kDegraded);
-  EXPECT_EQ(s.last.health, EstimatorHealth::kDegraded);
+  EXPECT_EQ(health_at_3_3, EstimatorHealth::Degraded);
+  EXPECT_EQ(s.last.health, EstimatorHealth::Degraded);
   EXPECT_NE(s.last.reason.find("camera stuck"), std::string::npos) << s.last.reason;
   // Disabled (noise-free synthetic cameras): the frozen pose is not refused as stuck.
   auto p = basePoseParametersFor(truth);
@@ -256,7 +256,7 @@ TEST(BasePoseUkf, ShortRunsOfIdenticalSamplesAreNotStuck) {
       EXPECT_EQ(s.last.counters.camera_rejected_stuck, events);  // the last copy of each run
       EXPECT_EQ(s.last.counters.imu_rejected_stuck, imu_events);
     }
-    EXPECT_EQ(s.last.health, EstimatorHealth::kOk) << s.last.reason;
+    EXPECT_EQ(s.last.health, EstimatorHealth::Ok) << s.last.reason;
     EXPECT_LT(s.max_position_error, 0.02);
   }
 }
@@ -269,7 +269,7 @@ TEST(BasePoseUkf, ImplausibleCameraSamplesAreRefusedAndNeverReinitialise) {
   const auto truth = defaultTruth(4.0);
   long n = 0;
   double max_error_after = 0.0;
-  EstimatorHealth health_at_3_5 = EstimatorHealth::kOk;
+  EstimatorHealth health_at_3_5 = EstimatorHealth::Ok;
   long gated_before = -1;
   const auto s = runBasePose(
       truth, basePoseParametersFor(truth), 1.0,
@@ -293,7 +293,7 @@ TEST(BasePoseUkf, ImplausibleCameraSamplesAreRefusedAndNeverReinitialise) {
   EXPECT_EQ(s.last.counters.resets_from_camera, 0);
   EXPECT_GE(s.last.counters.camera_rejected_implausible, n / 4);
   EXPECT_EQ(s.last.counters.camera_gated, gated_before) << "no garbage sample reaches the gate";
-  EXPECT_EQ(health_at_3_5, EstimatorHealth::kDegraded);
+  EXPECT_EQ(health_at_3_5, EstimatorHealth::Degraded);
   EXPECT_LT(max_error_after, 1.0) << "the estimate stays the IMU-only prediction, not the garbage";
   EXPECT_NE(s.last.reason.find("implausible"), std::string::npos) << s.last.reason;
   // A camera beyond the workspace bound is implausible even when the rest of the sample is fine.
@@ -323,10 +323,10 @@ TEST(BasePoseUkf, StuckImuIsRejectedAndFails) {
         f.imu->stamp = stamp;
       },
       [&](const TruthFrame& f, const BasePoseEstimate& o) {
-        if (failed_at < 0.0 && f.time > 3.0 && o.health == EstimatorHealth::kFailed) failed_at = f.time;
+        if (failed_at < 0.0 && f.time > 3.0 && o.health == EstimatorHealth::Failed) failed_at = f.time;
       });
   EXPECT_GT(s.last.counters.imu_rejected_stuck, 100);
-  EXPECT_EQ(s.last.health, EstimatorHealth::kFailed);
+  EXPECT_EQ(s.last.health, EstimatorHealth::Failed);
   EXPECT_NE(s.last.reason.find("IMU stuck"), std::string::npos) << s.last.reason;
   // imu_stuck_after samples at 400 Hz, then imu_timeout.
   const auto p = basePoseParametersFor(truth);
@@ -355,8 +355,8 @@ TEST(BasePoseUkf, LatencyCompensationBeatsFusingOnArrival) {
 TEST(BasePoseUkf, ReportsFailureWhenImuStops) {
   const auto truth = defaultTruth(4.0);
   std::string reason_at_end;
-  EstimatorHealth health_at_end = EstimatorHealth::kOk;
-  EstimatorHealth health_before = EstimatorHealth::kFailed;
+  EstimatorHealth health_at_end = EstimatorHealth::Ok;
+  EstimatorHealth health_before = EstimatorHealth::Failed;
   runBasePose(truth, basePoseParametersFor(truth), 1.0,
               [](TruthFrame& f) {
                 if (f.time > 3.0) f.imu.reset();
@@ -366,8 +366,8 @@ TEST(BasePoseUkf, ReportsFailureWhenImuStops) {
                 health_at_end = o.health;
                 reason_at_end = o.reason;
               });
-  EXPECT_EQ(health_before, EstimatorHealth::kOk);
-  EXPECT_EQ(health_at_end, EstimatorHealth::kFailed);
+  EXPECT_EQ(health_before, EstimatorHealth::Ok);
+  EXPECT_EQ(health_at_end, EstimatorHealth::Failed);
   EXPECT_NE(reason_at_end.find("no IMU"), std::string::npos) << reason_at_end;
 }
 
@@ -377,7 +377,7 @@ TEST(BasePoseUkf, WaitsForCameraBeforeInitialising) {
   ukf.initialize(basePoseParametersFor(truth));
   ukf.advance(0.0);
   EXPECT_FALSE(ukf.getOutput().initialized);
-  EXPECT_EQ(ukf.getOutput().health, EstimatorHealth::kFailed);
+  EXPECT_EQ(ukf.getOutput().health, EstimatorHealth::Failed);
   EXPECT_NE(ukf.getOutput().reason.find("not initialised"), std::string::npos);
   ImuSample imu;
   imu.angular_velocity.x() = std::nan("");
@@ -424,7 +424,7 @@ TEST(BasePoseUkf, RejectsOutOfRangeImuSamples) {
   EXPECT_EQ(s.last.counters.imu_rejected_non_finite, 0);
   EXPECT_LT(s.position_rmse, 0.005);
   EXPECT_LT(s.max_position_error, 0.02);
-  EXPECT_EQ(s.last.health, EstimatorHealth::kOk);
+  EXPECT_EQ(s.last.health, EstimatorHealth::Ok);
 }
 
 // A failed IMU (gyro and accelerometer biased by 0.3 on every axis from t = 3 s):
@@ -446,7 +446,7 @@ TEST(BasePoseUkf, BiasedImuIsReportedInconsistentWithTheCameraAndFails) {
         }
       },
       [&](const TruthFrame& f, const BasePoseEstimate& o) {
-        if (!o.initialized || o.health != EstimatorHealth::kFailed) return;
+        if (!o.initialized || o.health != EstimatorHealth::Failed) return;
         if (f.time < fault_at) failed_before = true;
         if (failed_at < 0.0) {
           failed_at = f.time;
@@ -459,5 +459,5 @@ TEST(BasePoseUkf, BiasedImuIsReportedInconsistentWithTheCameraAndFails) {
   ASSERT_GE(failed_at, fault_at) << "a biased IMU must be reported";
   EXPECT_LT(failed_at - fault_at, 0.6);
   EXPECT_NE(reason.find("IMU and camera inconsistent"), std::string::npos) << reason;
-  EXPECT_EQ(s.last.health, EstimatorHealth::kFailed) << "the failure lasts while the IMU stays biased";
+  EXPECT_EQ(s.last.health, EstimatorHealth::Failed) << "the failure lasts while the IMU stays biased";
 }

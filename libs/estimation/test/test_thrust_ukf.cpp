@@ -93,7 +93,7 @@ TEST(ThrustUkf, TakeOffProfileRmseBelowOnePercentOfPeak) {
   double max_normalized = 0.0;
   const auto s = runThrust(truth, thrustParametersFor(truth), {}, [&](const TruthFrame& f, const ThrustEstimate& o) {
     for (int j = 0; j < kJetCount; ++j) {
-      not_ok += o.jets[j].health != EstimatorHealth::kOk;
+      not_ok += o.jets[j].health != EstimatorHealth::Ok;
       if (f.time > 0.5)
         max_normalized = std::max(max_normalized, std::abs(o.jets[j].thrust - f.jets[j].thrust) /
                                                       std::sqrt(o.jets[j].thrust_variance));
@@ -136,7 +136,7 @@ TEST(ThrustUkf, SaturatedForceTorqueIsFlaggedAndNotUsed) {
   bool saturated_reported = false;
   std::string reason;
   const auto flagged = runThrust(truth, flagged_parameters, {}, [&](const TruthFrame&, const ThrustEstimate& o) {
-    if (o.jets[2].force_torque_saturated && o.jets[2].health == EstimatorHealth::kDegraded) {
+    if (o.jets[2].force_torque_saturated && o.jets[2].health == EstimatorHealth::Degraded) {
       saturated_reported = true;
       reason = o.jets[2].reason;
     }
@@ -156,20 +156,20 @@ TEST(ThrustUkf, RpmDropoutFallsBackOnModelAndForceTorque) {
   truth.sensors.rpm_dropouts = {{1, {8.0, 13.0}}};
   bool degraded_seen = false;
   std::string reason;
-  EstimatorHealth health_after = EstimatorHealth::kFailed;
+  EstimatorHealth health_after = EstimatorHealth::Failed;
   double max_error_dropout = 0.0;
   const auto s = runThrust(truth, thrustParametersFor(truth), {}, [&](const TruthFrame& f, const ThrustEstimate& o) {
     if (f.time > 8.2 && f.time < 13.0) {
-      degraded_seen |= o.jets[1].health == EstimatorHealth::kDegraded;
+      degraded_seen |= o.jets[1].health == EstimatorHealth::Degraded;
       reason = o.jets[1].reason;
       max_error_dropout = std::max(max_error_dropout, std::abs(o.jets[1].thrust - f.jets[1].thrust));
-      EXPECT_EQ(o.jets[0].health, EstimatorHealth::kOk);
+      EXPECT_EQ(o.jets[0].health, EstimatorHealth::Ok);
     }
     if (f.time > 13.5) health_after = o.jets[1].health;
   });
   EXPECT_TRUE(degraded_seen);
   EXPECT_NE(reason.find("RPM lost"), std::string::npos) << reason;
-  EXPECT_EQ(health_after, EstimatorHealth::kOk);
+  EXPECT_EQ(health_after, EstimatorHealth::Ok);
   EXPECT_LT(max_error_dropout, 0.04 * kPeakThrust);
   EXPECT_LT(s.rmse[1], 0.01 * kPeakThrust);
 }
@@ -177,7 +177,7 @@ TEST(ThrustUkf, RpmDropoutFallsBackOnModelAndForceTorque) {
 TEST(ThrustUkf, RejectsNonFiniteSamplesAndFailsWithoutMeasurements) {
   auto truth = defaultTruth(6.0);
   long injected = 0;
-  EstimatorHealth health3 = EstimatorHealth::kOk;
+  EstimatorHealth health3 = EstimatorHealth::Ok;
   std::string reason3;
   const auto s = runThrust(
       truth, thrustParametersFor(truth),
@@ -200,7 +200,7 @@ TEST(ThrustUkf, RejectsNonFiniteSamplesAndFailsWithoutMeasurements) {
   EXPECT_EQ(s.last.jets[0].counters.force_torque_rejected_non_finite, injected);
   EXPECT_EQ(s.last.jets[0].counters.rpm_rejected, injected);
   EXPECT_LT(s.rmse[0], 0.01 * kPeakThrust);
-  EXPECT_EQ(health3, EstimatorHealth::kFailed);
+  EXPECT_EQ(health3, EstimatorHealth::Failed);
   EXPECT_NE(reason3.find("model-only"), std::string::npos) << reason3;
   EXPECT_GT(s.last.jets[3].thrust_variance, s.last.jets[2].thrust_variance);
 }
@@ -318,7 +318,7 @@ TEST(ThrustUkf, ThrustLossWithTheShaftAtSpeedIsLearnedAsAnEfficiency) {
     EXPECT_NEAR(s.last.jets[j].efficiency, 1.0, 0.02) << "jet " << j;
     EXPECT_LT(s.rmse[j], 0.01 * kPeakThrust) << "jet " << j;
   }
-  EXPECT_EQ(s.last.jets[0].health, EstimatorHealth::kOk);
+  EXPECT_EQ(s.last.jets[0].health, EstimatorHealth::Ok);
 }
 
 TEST(ThrustUkf, GarbageForceTorqueDoesNotResetTheEfficiency) {

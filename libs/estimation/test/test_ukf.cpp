@@ -228,13 +228,13 @@ TEST(Ukf, RejectsNonFiniteMeasurementsAndGatesOutliers) {
   auto h = [](const Eigen::Vector2d& s) { return Eigen::Matrix<double, 1, 1>(s(0) + s(1)); };
   const Eigen::Matrix<double, 1, 1> R(0.1);
   auto r = ukf.update<EuclideanSpace<1>>(h, Eigen::Matrix<double, 1, 1>(std::nan("")), R);
-  EXPECT_EQ(r.outcome, UpdateOutcome::kNonFiniteMeasurement);
+  EXPECT_EQ(r.outcome, UpdateOutcome::NonFiniteMeasurement);
   r = ukf.update<EuclideanSpace<1>>(h, Eigen::Matrix<double, 1, 1>(INFINITY), R);
-  EXPECT_EQ(r.outcome, UpdateOutcome::kNonFiniteMeasurement);
+  EXPECT_EQ(r.outcome, UpdateOutcome::NonFiniteMeasurement);
   EXPECT_EQ(ukf.state(), x0);
   // S = 2 + 0.1; an innovation of 10 gives NIS = 100/2.1.
   r = ukf.update<EuclideanSpace<1>>(h, Eigen::Matrix<double, 1, 1>(13.0), R, 9.0);
-  EXPECT_EQ(r.outcome, UpdateOutcome::kGated);
+  EXPECT_EQ(r.outcome, UpdateOutcome::Gated);
   EXPECT_NEAR(r.nis, 100.0 / 2.1, 1e-9);
   EXPECT_NEAR(r.innovation_covariance(0, 0), 2.1, 1e-12);
   EXPECT_EQ(ukf.state(), x0);

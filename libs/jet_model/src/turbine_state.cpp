@@ -4,12 +4,12 @@ namespace ironflight::jet_model {
 
 const char* toString(TurbineState s) {
   switch (s) {
-    case TurbineState::off: return "off";
-    case TurbineState::starting: return "starting";
-    case TurbineState::idle: return "idle";
-    case TurbineState::running: return "running";
-    case TurbineState::shutting_down: return "shutting_down";
-    case TurbineState::fault: return "fault";
+    case TurbineState::Off: return "off";
+    case TurbineState::Starting: return "starting";
+    case TurbineState::Idle: return "idle";
+    case TurbineState::Running: return "running";
+    case TurbineState::ShuttingDown: return "shutting_down";
+    case TurbineState::Fault: return "fault";
   }
   return "?";
 }

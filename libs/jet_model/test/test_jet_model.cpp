@@ -5,14 +5,12 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include "ironflight/testing/paths.hpp"
 
 using namespace ironflight::jet_model;
 
 namespace {
-std::string sourceDir() {
-  const char* d = std::getenv("IRONFLIGHT_SOURCE_DIR");
-  return d ? d : ".";
-}
+using ironflight::testing::sourceDir;
 JetModelParameters p250() { return loadJetModelParameters(sourceDir() + "/models/ironflight-mk3/jets.yaml"); }
 }  // namespace
 

@@ -11,10 +11,11 @@ namespace {
 
 using detail::isFiniteBound;
 
-// Row kinds of the original constraints; the stacked pattern depends on them.
-enum RowKind : int { kFree = 0, kEquality = 1, kUpperOnly = 2, kLowerOnly = 3, kBoth = 4 };
+// Row kinds of the original constraints (Impl::row_kind holds these codes);
+// the stacked pattern depends on them.
+constexpr int kFree = 0, kEquality = 1, kUpperOnly = 2, kLowerOnly = 3, kBoth = 4;
 
-RowKind classifyRow(double l, double u) {
+int classifyRow(double l, double u) {
   const bool lf = isFiniteBound(l), uf = isFiniteBound(u);
   if (lf && uf && l == u) return kEquality;
   if (lf && uf) return kBoth;

@@ -1,5 +1,7 @@
 #include "ironflight/plant_node/plant_node.hpp"
 
+#include "ironflight/jet_model/jets.hpp"
+
 #include <geometry_msgs/msg/PoseStampedPubSubTypes.h>
 #include <geometry_msgs/msg/TwistStampedPubSubTypes.h>
 #include <geometry_msgs/msg/WrenchStampedPubSubTypes.h>
@@ -40,7 +42,10 @@ namespace fw = framework;
 
 namespace {
 
-constexpr std::size_t kMsgJets = 4;  // fixed-size jet arrays of the ironflight_msgs types
+// The size of the ironflight_msgs jet arrays (the IDL's), which is the robot's jet count.
+constexpr std::size_t kMsgJets =
+    std::tuple_size_v<std::decay_t<decltype(std::declval<ironflight_msgs::msg::JetTelemetry&>().rpm())>>;
+static_assert(kMsgJets == jet_model::kJetCount, "ironflight_msgs jet arrays and jet_model::kJetCount disagree");
 
 using ImuPST = sensor_msgs::msg::ImuPubSubType;
 using OdomPST = nav_msgs::msg::OdometryPubSubType;

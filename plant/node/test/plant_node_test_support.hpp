@@ -17,6 +17,7 @@
 #include "ironflight/framework/executor.hpp"
 #include "ironflight/plant_node/plant_node.hpp"
 #include "ironflight/testing/dds_test_support.hpp"
+#include "ironflight/testing/paths.hpp"
 
 namespace ironflight::plant_node::testing {
 
@@ -59,9 +60,6 @@ inline std::unique_ptr<LifecycleNode> makePlant(Context& ctx, const NodeOptions&
   return ComponentRegistry::instance().create("ironflight/Plant", ctx, "plant", o);
 }
 
-inline std::string sourceDir() {
-  const char* d = std::getenv("IRONFLIGHT_SOURCE_DIR");
-  return d ? d : ".";
-}
+using ironflight::testing::sourceDir;
 
 }  // namespace ironflight::plant_node::testing

@@ -9,17 +9,17 @@ namespace ironflight::safety {
 
 const char* toString(Action a) {
   switch (a) {
-    case Action::none: return "none";
-    case Action::warn: return "warn";
-    case Action::hold: return "hold";
-    case Action::land: return "land";
-    case Action::jets_shutdown: return "jets_shutdown";
+    case Action::None: return "none";
+    case Action::Warn: return "warn";
+    case Action::Hold: return "hold";
+    case Action::Land: return "land";
+    case Action::JetsShutdown: return "jets_shutdown";
   }
   return "?";
 }
 
 Action parseAction(const std::string& name) {
-  for (Action a : {Action::none, Action::warn, Action::hold, Action::land, Action::jets_shutdown})
+  for (Action a : {Action::None, Action::Warn, Action::Hold, Action::Land, Action::JetsShutdown})
     if (name == toString(a)) return a;
   throw std::invalid_argument("unknown safety action '" + name +
                               "' (expected none, warn, hold, land or jets_shutdown)");
@@ -35,9 +35,9 @@ const char* toString(EvaluationStatus s) {
 
 const char* toString(RecordKind k) {
   switch (k) {
-    case RecordKind::fired: return "fired";
-    case RecordKind::cleared: return "cleared";
-    case RecordKind::reset: return "reset";
+    case RecordKind::Fired: return "fired";
+    case RecordKind::Cleared: return "cleared";
+    case RecordKind::Reset: return "reset";
   }
   return "?";
 }
@@ -126,13 +126,13 @@ void validateRule(const ThresholdRuleParameters& r, const std::string& name) {
     fail("clear_threshold", "must be finite and <= threshold");
   if (!std::isfinite(r.debounce) || r.debounce < 0.0) fail("debounce", "must be finite and >= 0");
   if (std::isnan(r.hard_limit) || r.hard_limit < r.threshold) fail("hard_limit", "must be >= threshold (+inf: none)");
-  if (r.action > Action::jets_shutdown) fail("action", "is not a known action");
+  if (r.action > Action::JetsShutdown) fail("action", "is not a known action");
 }
 
 void validateRule(const EventRuleParameters& r, const std::string& name) {
   if (!std::isfinite(r.debounce) || r.debounce < 0.0)
     throw std::invalid_argument("safety parameters: field '" + name + ".debounce' must be finite and >= 0");
-  if (r.action > Action::jets_shutdown)
+  if (r.action > Action::JetsShutdown)
     throw std::invalid_argument("safety parameters: field '" + name + ".action' is not a known action");
 }
 
@@ -281,7 +281,7 @@ std::vector<SafetyRecord> SafetyMonitor::takeRecords() {
 }
 
 Action SafetyMonitor::currentAction() const {
-  Action a = Action::none;
+  Action a = Action::None;
   for (const auto& r : rules_)
     if (r.fired) a = maxAction(a, r.action);
   return a;
@@ -333,14 +333,14 @@ void SafetyMonitor::update(std::size_t index, const Measurement& m, double now) 
   if (r.condition && !r.fired && m.value > r.hard_limit) {
     // Beyond the hard limit: no debounce (a bouncing value may never hold above the threshold that long).
     r.fired = true;
-    record(now, RecordKind::fired, r, r.hard_limit,
+    record(now, RecordKind::Fired, r, r.hard_limit,
            m.detail.empty() ? std::string("above hard_limit: no debounce") : m.detail + "; above hard_limit");
   } else if (r.condition && !r.fired && now - condition_since_[index] >= r.debounce) {
     r.fired = true;
-    record(now, RecordKind::fired, r, r.threshold, m.detail);
+    record(now, RecordKind::Fired, r, r.threshold, m.detail);
   } else if (!r.condition && r.fired && !isLatched(r.action)) {
     r.fired = false;
-    record(now, RecordKind::cleared, r, r.clear_threshold, m.detail);
+    record(now, RecordKind::Cleared, r, r.clear_threshold, m.detail);
   }
 }
 
@@ -478,7 +478,7 @@ void SafetyMonitor::fireNonFiniteTime(std::size_t bad_count, double now) {
   r.measured = static_cast<double>(bad_count);
   if (!r.fired) {
     r.fired = true;
-    record(now, RecordKind::fired, r, r.threshold, "now");
+    record(now, RecordKind::Fired, r, r.threshold, "now");
   }
 }
 
@@ -580,12 +580,12 @@ SafetyMonitor::Measurement SafetyMonitor::jetFault(std::size_t i, const JetInput
   if (!stop) {
     stopped_by_jet_control_[i] = false;
     lit_without_stop_[i] = lit;
-  } else if (decision_.action >= Action::jets_shutdown) {
+  } else if (decision_.action >= Action::JetsShutdown) {
     lit_without_stop_[i] = false;
   } else if (lit_without_stop_[i] || lit) {
     stopped_by_jet_control_[i] = true;
   }
-  const bool ecu_fault = j.state == TurbineState::fault;
+  const bool ecu_fault = j.state == TurbineState::Fault;
   return value(j.telemetry_stamp != kNever || j.command_stamp != kNever,
                ecu_fault || stopped_by_jet_control_[i] ? 1.0 : 0.0,
                ecu_fault ? "turbine reports fault"
@@ -601,10 +601,10 @@ void SafetyMonitor::evaluateNodeRules(const SafetySnapshot& s, const InputCheck&
     // initialize() and is not any more is. The heartbeat rule covers a
     // node that never showed up.
     const auto it = s.nodes.find(n);
-    const NodeLifecycleState state = it == s.nodes.end() ? NodeLifecycleState::unknown : it->second.state;
-    if (state == NodeLifecycleState::active) seen_active_.insert(n);
+    const NodeLifecycleState state = it == s.nodes.end() ? NodeLifecycleState::Unknown : it->second.state;
+    if (state == NodeLifecycleState::Active) seen_active_.insert(n);
     update(index++,
-           flag(seen_active_.count(n) && state != NodeLifecycleState::active,
+           flag(seen_active_.count(n) && state != NodeLifecycleState::Active,
                 "left the active state: state " + std::to_string(static_cast<int>(state))),
            now);
   }
@@ -636,7 +636,7 @@ void SafetyMonitor::reset(double now) {
   RuleStatus reset_rule;
   reset_rule.name = "operator_reset";
   reset_rule.action = before;
-  record(now, RecordKind::reset, reset_rule, 0.0, std::string("was ") + toString(before));
+  record(now, RecordKind::Reset, reset_rule, 0.0, std::string("was ") + toString(before));
 }
 
 }  // namespace ironflight::safety

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <functional>
 #include <string>
+#include "ironflight/testing/paths.hpp"
 
 using namespace ironflight::safety;
 namespace jm = ironflight::jet_model;
@@ -18,10 +19,7 @@ using Eigen::Vector3d;
 
 namespace {
 
-std::string sourceDir() {
-  const char* d = std::getenv("IRONFLIGHT_SOURCE_DIR");
-  return d ? d : ".";
-}
+using ironflight::testing::sourceDir;
 
 SafetyParameters nominalParameters() {
   SafetyParameters p;
@@ -66,12 +64,12 @@ struct Scene {
     s.setReference(hover, level, now);
     const double thrust = jm::steadyStateThrust(p.jet_model, kThrottle);
     for (std::size_t i = 0; i < kJetCount; ++i) {
-      s.setJetTelemetry(i, kThrottle, 90.0, TurbineState::running, now);
+      s.setJetTelemetry(i, kThrottle, 90.0, TurbineState::Running, now);
       s.setThrustEstimate(i, thrust, 4.0, 1.0, now);
     }
     s.setRopeTension(80.0, now);
     for (const auto& n : p.critical_nodes) {
-      s.setNodeState(n, NodeLifecycleState::active);
+      s.setNodeState(n, NodeLifecycleState::Active);
       s.setNodeHeartbeat(n, now);
     }
     s.setEmergencyStop(false, now);
@@ -106,7 +104,7 @@ void checkThresholdRule(ThresholdRuleParameters SafetyParameters::*member, const
   SafetyParameters p = withOrientationErrorAlone();
   ThresholdRuleParameters& r = p.*member;
   r.debounce = 0.3;
-  r.action = Action::hold;
+  r.action = Action::Hold;
   const double eps = 0.05 * std::abs(r.threshold);
   const double below = r.threshold - eps, above = r.threshold + eps;
 
@@ -114,7 +112,7 @@ void checkThresholdRule(ThresholdRuleParameters SafetyParameters::*member, const
     SCOPED_TRACE(rule + ": just below the threshold");
     Scene sc(p);
     sc.tweak = [&](SafetySnapshot& s, double now) { set(s, now, below); };
-    EXPECT_EQ(sc.run(2.0), Action::none);
+    EXPECT_EQ(sc.run(2.0), Action::None);
     EXPECT_NEAR(sc.measured(rule), below, 1e-6 * std::max(1.0, std::abs(below)));
     EXPECT_TRUE(sc.monitor.log().empty());
   }
@@ -123,17 +121,17 @@ void checkThresholdRule(ThresholdRuleParameters SafetyParameters::*member, const
     Scene sc(p);
     sc.run(0.5);
     sc.tweak = [&](SafetySnapshot& s, double now) { set(s, now, above); };
-    EXPECT_EQ(sc.run(r.debounce - 0.05), Action::none) << "fired before the debounce time";
-    EXPECT_EQ(sc.run(0.1), Action::hold);
+    EXPECT_EQ(sc.run(r.debounce - 0.05), Action::None) << "fired before the debounce time";
+    EXPECT_EQ(sc.run(0.1), Action::Hold);
     EXPECT_EQ(sc.monitor.decision().rule, rule);
     ASSERT_EQ(sc.monitor.log().size(), 1u);
     const SafetyRecord& rec = sc.monitor.log().back();
-    EXPECT_EQ(rec.kind, RecordKind::fired);
+    EXPECT_EQ(rec.kind, RecordKind::Fired);
     EXPECT_EQ(rec.rule, rule);
     EXPECT_NEAR(rec.measured, above, 1e-6 * std::max(1.0, std::abs(above)));
     EXPECT_EQ(rec.threshold, r.threshold);
-    EXPECT_EQ(rec.action, Action::hold);
-    EXPECT_EQ(rec.decision, Action::hold);
+    EXPECT_EQ(rec.action, Action::Hold);
+    EXPECT_EQ(rec.decision, Action::Hold);
     EXPECT_NEAR(rec.time, 0.5 + r.debounce, 0.02);
   }
   {
@@ -144,7 +142,7 @@ void checkThresholdRule(ThresholdRuleParameters SafetyParameters::*member, const
     sc.run(r.debounce - 0.1);
     const double blip_end = sc.now;
     sc.tweak = nullptr;
-    EXPECT_EQ(sc.run(2.0), Action::none);
+    EXPECT_EQ(sc.run(2.0), Action::None);
     // The closest approach stays the blip's, over a reset too.
     sc.monitor.reset(sc.now);
     sc.run(0.1);
@@ -172,7 +170,7 @@ TEST(SafetyGeometry, GeodesicAngleOnSO3) {
 
 TEST(SafetyRules, NominalFlightFiresNothing) {
   Scene sc;
-  EXPECT_EQ(sc.run(3.0), Action::none);
+  EXPECT_EQ(sc.run(3.0), Action::None);
   EXPECT_TRUE(sc.monitor.log().empty());
   for (const auto& r : sc.monitor.rules()) {
     EXPECT_TRUE(r.available) << r.name;
@@ -244,19 +242,19 @@ TEST(SafetyRules, ThrustEfficiencyLoss) {
 TEST(SafetyRules, ThrustEfficiencyLossOnlyWarnsAndLooksOnlyAtAJetThatPushes) {
   Scene damaged;  // 30 % thrust loss on jet 0, flown around by the controller
   damaged.tweak = [](SafetySnapshot& s, double) { s.jets[0].thrust_efficiency = 0.7; };
-  EXPECT_EQ(damaged.run(damaged.p.thrust_efficiency_loss.debounce + 0.1), Action::warn);
+  EXPECT_EQ(damaged.run(damaged.p.thrust_efficiency_loss.debounce + 0.1), Action::Warn);
   EXPECT_EQ(damaged.monitor.decision().rule, "thrust_efficiency_loss[0]");
   damaged.tweak = nullptr;  // the estimate recovers (e.g. a sensor glitch): a warning clears by itself
-  EXPECT_EQ(damaged.run(0.1), Action::none);
+  EXPECT_EQ(damaged.run(0.1), Action::None);
 
   Scene idle;  // an idle jet's efficiency is barely observable: not judged
   const double idle_thrust = jm::steadyStateThrust(idle.p.jet_model, 0.0);
   ASSERT_LT(idle_thrust, idle.p.thrust_efficiency_min_thrust);
   idle.tweak = [&](SafetySnapshot& s, double now) {
-    s.setJetTelemetry(2, 0.0, 35.0, TurbineState::idle, now);
+    s.setJetTelemetry(2, 0.0, 35.0, TurbineState::Idle, now);
     s.setThrustEstimate(2, idle_thrust, 4.0, 0.5, now);
   };
-  EXPECT_EQ(idle.run(2.0), Action::none);
+  EXPECT_EQ(idle.run(2.0), Action::None);
   EXPECT_FALSE(idle.monitor.rule("thrust_efficiency_loss[2]")->available);
 
   Scene garbage;  // a non-finite efficiency is a bad input, not a loss
@@ -281,12 +279,12 @@ TEST(SafetyRules, ControllerLateOnAThirdOfItsCyclesLandsAfterASecond) {
   Scene late;
   late.run(0.5);
   late.tweak = [](SafetySnapshot& s, double now) { s.setControllerTiming(0.33, now); };
-  EXPECT_EQ(late.run(0.95), Action::none);
-  EXPECT_EQ(late.run(0.1), Action::land);
+  EXPECT_EQ(late.run(0.95), Action::None);
+  EXPECT_EQ(late.run(0.1), Action::Land);
   EXPECT_EQ(late.monitor.decision().rule, "controller_deadline");
   Scene sporadic;
   sporadic.tweak = [](SafetySnapshot& s, double now) { s.setControllerTiming(0.05, now); };
-  EXPECT_EQ(sporadic.run(5.0), Action::none);
+  EXPECT_EQ(sporadic.run(5.0), Action::None);
   Scene garbage;
   garbage.tweak = [](SafetySnapshot& s, double now) { s.setControllerTiming(std::nan(""), now); };
   EXPECT_EQ(garbage.run(0.1), garbage.p.non_finite_input.action);
@@ -303,14 +301,14 @@ TEST(SafetyRules, OperatorHeartbeat) {
 TEST(SafetyRules, TheOperatorLinkIsWatchedOnceItWasHeard) {
   Scene never;
   never.tweak = [](SafetySnapshot& s, double) { s.operator_heartbeat = kNever; };
-  EXPECT_EQ(never.run(10.0), Action::none);
+  EXPECT_EQ(never.run(10.0), Action::None);
   EXPECT_FALSE(never.monitor.rule("operator_heartbeat")->available);
   Scene lost;
   lost.run(1.0);
   const double last = lost.now;
   lost.tweak = [last](SafetySnapshot& s, double) { s.setOperatorHeartbeat(last); };
-  EXPECT_EQ(lost.run(1.95), Action::none);
-  EXPECT_EQ(lost.run(0.1), Action::land);
+  EXPECT_EQ(lost.run(1.95), Action::None);
+  EXPECT_EQ(lost.run(0.1), Action::Land);
   EXPECT_EQ(lost.monitor.decision().rule, "operator_heartbeat");
 }
 
@@ -319,7 +317,7 @@ TEST(SafetyRules, ImuYawDriftIsNotADisagreementInTiltMode) {
   tilt_only.tweak = [](SafetySnapshot& s, double) {
     s.imu.attitude = Quaterniond(AngleAxisd(0.8, Vector3d::UnitZ())) * s.estimate.attitude;
   };
-  EXPECT_EQ(tilt_only.run(2.0), Action::none);
+  EXPECT_EQ(tilt_only.run(2.0), Action::None);
 
   SafetyParameters p = nominalParameters();
   p.imu_disagreement_tilt_only = false;
@@ -335,7 +333,7 @@ TEST(SafetyRules, ImuMountingIsAppliedBeforeComparing) {
   Scene sc(p);
   // IMU frame rotated by -0.5 about x relative to the base: mapped back, it agrees.
   sc.tweak = [&](SafetySnapshot& s, double) { s.imu.attitude = s.estimate.attitude * p.imu_to_base.conjugate(); };
-  EXPECT_EQ(sc.run(2.0), Action::none);
+  EXPECT_EQ(sc.run(2.0), Action::None);
   EXPECT_NEAR(sc.measured("imu_estimate_disagreement"), 0.0, 1e-9);
 }
 
@@ -343,10 +341,10 @@ TEST(SafetyRules, ThrustMismatchDetectsFlameoutAtIdleAndRespectsVariance) {
   const auto model = nominalParameters().jet_model;
   Scene flameout;
   flameout.tweak = [](SafetySnapshot& s, double now) {
-    s.setJetTelemetry(2, 0.0, 20.0, TurbineState::idle, now);  // idle: still expected to push thrust_min
+    s.setJetTelemetry(2, 0.0, 20.0, TurbineState::Idle, now);  // idle: still expected to push thrust_min
     s.setThrustEstimate(2, 0.0, 0.25, 1.0, now);
   };
-  EXPECT_EQ(flameout.run(1.5), Action::jets_shutdown);
+  EXPECT_EQ(flameout.run(1.5), Action::JetsShutdown);
   EXPECT_EQ(flameout.monitor.decision().rule, "thrust_mismatch[2]");
 
   Scene uncertain;  // same low estimate, but the estimator is not sure at all
@@ -354,14 +352,14 @@ TEST(SafetyRules, ThrustMismatchDetectsFlameoutAtIdleAndRespectsVariance) {
     const double expected = jm::steadyStateThrust(model, kThrottle);
     s.setThrustEstimate(1, 0.2 * expected, std::pow(0.5 * expected, 2), 1.0, now);
   };
-  EXPECT_EQ(uncertain.run(3.0), Action::none);
+  EXPECT_EQ(uncertain.run(3.0), Action::None);
 
   Scene off;  // a jet that is not commanded to run is not checked
   off.tweak = [](SafetySnapshot& s, double now) {
-    s.setJetTelemetry(0, kThrottle, 0.0, TurbineState::shutting_down, now);
+    s.setJetTelemetry(0, kThrottle, 0.0, TurbineState::ShuttingDown, now);
     s.setThrustEstimate(0, 0.0, 0.0, 1.0, now);
   };
-  EXPECT_EQ(off.run(3.0), Action::none);
+  EXPECT_EQ(off.run(3.0), Action::None);
   EXPECT_FALSE(off.monitor.rule("thrust_mismatch[0]")->available);
 }
 
@@ -370,33 +368,33 @@ TEST(SafetyRules, ThrustMismatchExpectsOnlyASettledCommand) {
   Scene sc;
   double command = 10.0;
   sc.tweak = [&](SafetySnapshot& s, double now) {
-    s.setJetTelemetry(0, command, 60.0, TurbineState::running, now);
+    s.setJetTelemetry(0, command, 60.0, TurbineState::Running, now);
     s.setThrustEstimate(0, jm::steadyStateThrust(model, 10.0), 0.0, 1.0, now);  // never follows the step
   };
   sc.run(3.0);
   command = 90.0;
   const double settle = sc.p.thrust_settle_time, debounce = sc.p.thrust_mismatch.debounce;
-  EXPECT_EQ(sc.run(settle - 0.05), Action::none) << "the turbine is allowed its spool-up time";
+  EXPECT_EQ(sc.run(settle - 0.05), Action::None) << "the turbine is allowed its spool-up time";
   EXPECT_LT(sc.measured("thrust_mismatch[0]"), 0.01);
-  EXPECT_EQ(sc.run(debounce + 0.1), Action::jets_shutdown);
+  EXPECT_EQ(sc.run(debounce + 0.1), Action::JetsShutdown);
   EXPECT_EQ(sc.monitor.decision().rule, "thrust_mismatch[0]");
   // Going down never raises the expectation.
   Scene down;
   command = 90.0;
   down.tweak = [&](SafetySnapshot& s, double now) {
-    s.setJetTelemetry(0, command, 60.0, TurbineState::running, now);
+    s.setJetTelemetry(0, command, 60.0, TurbineState::Running, now);
     s.setThrustEstimate(0, jm::steadyStateThrust(model, 90.0), 0.0, 1.0, now);
   };
   down.run(3.0);
   command = 10.0;
-  EXPECT_EQ(down.run(5.0), Action::none);
+  EXPECT_EQ(down.run(5.0), Action::None);
 }
 
 TEST(SafetyRules, JetFaultReportedByJetControlFires) {
   Scene sc;
   sc.run(0.5);
-  sc.tweak = [](SafetySnapshot& s, double now) { s.setJetTelemetry(2, 0.0, 20.0, TurbineState::fault, now); };
-  EXPECT_EQ(sc.tick(), Action::jets_shutdown);
+  sc.tweak = [](SafetySnapshot& s, double now) { s.setJetTelemetry(2, 0.0, 20.0, TurbineState::Fault, now); };
+  EXPECT_EQ(sc.tick(), Action::JetsShutdown);
   EXPECT_EQ(sc.monitor.decision().rule, "jet_fault[2]");
   EXPECT_FALSE(sc.monitor.rule("jet_fault[1]")->fired);
 }
@@ -413,11 +411,11 @@ TEST(SafetyRules, JetControlStoppingALitTurbineIsAJetFault) {
     sc.tweak = [](SafetySnapshot& s, double now) {
       for (std::size_t i = 0; i < kJetCount; ++i) s.setJetCommand(i, false, now);
     };
-    EXPECT_EQ(sc.run(0.5), Action::none) << "commands without stop are nominal";
+    EXPECT_EQ(sc.run(0.5), Action::None) << "commands without stop are nominal";
     sc.tweak = [](SafetySnapshot& s, double now) {
       for (std::size_t i = 0; i < kJetCount; ++i) s.setJetCommand(i, i == 1, now);
     };
-    EXPECT_EQ(sc.tick(), Action::jets_shutdown) << "no debounce";
+    EXPECT_EQ(sc.tick(), Action::JetsShutdown) << "no debounce";
     EXPECT_EQ(sc.monitor.decision().rule, "jet_fault[1]");
     EXPECT_FALSE(sc.monitor.rule("jet_fault[0]")->fired);
     EXPECT_NE(sc.monitor.log().back().detail.find("jet control stopped"), std::string::npos);
@@ -428,9 +426,9 @@ TEST(SafetyRules, JetControlStoppingALitTurbineIsAJetFault) {
     sc.run(0.5);
     sc.tweak = [](SafetySnapshot& s, double now) {
       s.setJetCommand(2, true, now);
-      s.setJetTelemetry(2, 0.0, 80.0, TurbineState::shutting_down, now);
+      s.setJetTelemetry(2, 0.0, 80.0, TurbineState::ShuttingDown, now);
     };
-    EXPECT_EQ(sc.tick(), Action::jets_shutdown);
+    EXPECT_EQ(sc.tick(), Action::JetsShutdown);
     EXPECT_EQ(sc.monitor.decision().rule, "jet_fault[2]");
   }
   {
@@ -438,7 +436,7 @@ TEST(SafetyRules, JetControlStoppingALitTurbineIsAJetFault) {
     Scene sc;
     sc.run(0.5);
     sc.tweak = [](SafetySnapshot& s, double now) { s.setEmergencyStop(true, now); };
-    EXPECT_EQ(sc.tick(), Action::jets_shutdown);
+    EXPECT_EQ(sc.tick(), Action::JetsShutdown);
     // Jet control obeys: stop commands while the ECUs still report running, then stopping.
     sc.tweak = [](SafetySnapshot& s, double now) {
       s.setEmergencyStop(true, now);
@@ -448,14 +446,14 @@ TEST(SafetyRules, JetControlStoppingALitTurbineIsAJetFault) {
     sc.tweak = [](SafetySnapshot& s, double now) {
       for (std::size_t i = 0; i < kJetCount; ++i) {
         s.setJetCommand(i, true, now);
-        s.setJetTelemetry(i, 0.0, 60.0, TurbineState::shutting_down, now);
+        s.setJetTelemetry(i, 0.0, 60.0, TurbineState::ShuttingDown, now);
       }
     };
     sc.run(0.5);
     for (std::size_t i = 0; i < kJetCount; ++i)
       EXPECT_FALSE(sc.monitor.rule("jet_fault[" + std::to_string(i) + "]")->fired) << "the supervisor's own order";
     sc.monitor.reset(sc.now);
-    EXPECT_EQ(sc.run(1.0), Action::none) << "still stopping after the reset: not a new fault";
+    EXPECT_EQ(sc.run(1.0), Action::None) << "still stopping after the reset: not a new fault";
   }
   {
     SCOPED_TRACE("stop commanded to a turbine that is off (jet control's boot-time fault)");
@@ -463,10 +461,10 @@ TEST(SafetyRules, JetControlStoppingALitTurbineIsAJetFault) {
     sc.tweak = [](SafetySnapshot& s, double now) {
       for (std::size_t i = 0; i < kJetCount; ++i) {
         s.setJetCommand(i, true, now);
-        s.setJetTelemetry(i, 0.0, 0.0, TurbineState::off, now);
+        s.setJetTelemetry(i, 0.0, 0.0, TurbineState::Off, now);
       }
     };
-    EXPECT_EQ(sc.run(1.0), Action::none);
+    EXPECT_EQ(sc.run(1.0), Action::None);
   }
 }
 
@@ -474,7 +472,7 @@ TEST(SafetyRules, EstimatorUnhealthy) {
   Scene sc;
   sc.run(0.5);
   sc.tweak = [](SafetySnapshot& s, double) { s.estimate.healthy = false; };
-  EXPECT_EQ(sc.run(sc.p.estimator_unhealthy.debounce - 0.03), Action::none);
+  EXPECT_EQ(sc.run(sc.p.estimator_unhealthy.debounce - 0.03), Action::None);
   EXPECT_EQ(sc.run(0.06), sc.p.estimator_unhealthy.action);
   EXPECT_EQ(sc.monitor.decision().rule, "estimator_unhealthy");
 }
@@ -491,9 +489,9 @@ TEST(SafetyRules, EstimatorDegradedLongerThanTheTimeoutIsUnhealthy) {
     sc.run(0.5);
     for (int i = 0; i < 5; ++i) {
       sc.tweak = [](SafetySnapshot& s, double) { s.setEstimatorHealth(true, true); };
-      EXPECT_EQ(sc.run(p.estimator_degraded_timeout - 0.05), Action::none);
+      EXPECT_EQ(sc.run(p.estimator_degraded_timeout - 0.05), Action::None);
       sc.tweak = [](SafetySnapshot& s, double) { s.setEstimatorHealth(true, false); };
-      EXPECT_EQ(sc.run(0.05), Action::none);  // one OK health message resets the timer
+      EXPECT_EQ(sc.run(0.05), Action::None);  // one OK health message resets the timer
     }
     EXPECT_TRUE(sc.monitor.log().empty());
   }
@@ -502,7 +500,7 @@ TEST(SafetyRules, EstimatorDegradedLongerThanTheTimeoutIsUnhealthy) {
     Scene sc(p);
     sc.run(0.5);
     sc.tweak = [](SafetySnapshot& s, double) { s.setEstimatorHealth(true, true); };
-    EXPECT_EQ(sc.run(fire_after - 0.03), Action::none) << "fired before timeout + debounce";
+    EXPECT_EQ(sc.run(fire_after - 0.03), Action::None) << "fired before timeout + debounce";
     EXPECT_EQ(sc.run(0.06), p.estimator_unhealthy.action);
     EXPECT_EQ(sc.monitor.decision().rule, "estimator_unhealthy");
     ASSERT_EQ(sc.monitor.log().size(), 1u);
@@ -519,7 +517,7 @@ TEST(SafetyRules, EstimatorDegradedLongerThanTheTimeoutIsUnhealthy) {
     Scene sc(q);
     sc.run(0.5);
     sc.tweak = [](SafetySnapshot& s, double) { s.setEstimatorHealth(true, true); };
-    EXPECT_EQ(sc.run(2.9), Action::none);
+    EXPECT_EQ(sc.run(2.9), Action::None);
     EXPECT_EQ(sc.run(0.3), p.estimator_unhealthy.action);
   }
   {
@@ -552,7 +550,7 @@ TEST(SafetyRules, RopeTensionAboveTheHardLimitFiresWithoutDebounce) {
     Scene sc(p);
     sc.run(0.5);
     sc.tweak = bounce(700.0);
-    EXPECT_EQ(sc.run(3.0), Action::none);
+    EXPECT_EQ(sc.run(3.0), Action::None);
   }
   {
     SCOPED_TRACE("bouncing to 1900 N: fires at the first sample above 900 N");
@@ -560,8 +558,8 @@ TEST(SafetyRules, RopeTensionAboveTheHardLimitFiresWithoutDebounce) {
     sc.run(0.55);
     sc.tweak = bounce(1900.0);
     double first_above = -1.0;
-    Action a = Action::none;
-    for (int i = 0; i < 100 && a == Action::none; ++i) {
+    Action a = Action::None;
+    for (int i = 0; i < 100 && a == Action::None; ++i) {
       a = sc.tick();
       if (first_above < 0.0 && sc.s.rope_tension > 900.0) first_above = sc.now;
     }
@@ -590,16 +588,16 @@ TEST(SafetyRules, RopeTensionAboveTheHardLimitFiresWithoutDebounce) {
     Scene sc(q);
     sc.run(0.5);
     sc.tweak = bounce(1900.0);
-    EXPECT_EQ(sc.run(3.0), Action::none) << "without a hard limit, the bounces never fire (the old gap)";
+    EXPECT_EQ(sc.run(3.0), Action::None) << "without a hard limit, the bounces never fire (the old gap)";
   }
 }
 
 TEST(SafetyRules, NodeLeavingActiveFires) {
   Scene sc;
   sc.run(0.5);
-  sc.tweak = [](SafetySnapshot& s, double) { s.setNodeState("flight_controller", NodeLifecycleState::inactive); };
-  EXPECT_EQ(sc.run(sc.p.node_inactive.debounce - 0.05), Action::none);
-  EXPECT_EQ(sc.run(0.1), Action::jets_shutdown);
+  sc.tweak = [](SafetySnapshot& s, double) { s.setNodeState("flight_controller", NodeLifecycleState::Inactive); };
+  EXPECT_EQ(sc.run(sc.p.node_inactive.debounce - 0.05), Action::None);
+  EXPECT_EQ(sc.run(0.1), Action::JetsShutdown);
   EXPECT_EQ(sc.monitor.decision().rule, "node_inactive[flight_controller]");
   EXPECT_EQ(sc.monitor.log().back().rule, "node_inactive[flight_controller]");
 }
@@ -619,14 +617,14 @@ TEST(SafetyRules, NodeNotYetActiveIsNoFaultUntilItLeavesActive) {
   Scene sc;
   bool fc_active = false;
   sc.tweak = [&](SafetySnapshot& s, double) {
-    s.setNodeState("flight_controller", fc_active ? NodeLifecycleState::active : NodeLifecycleState::inactive);
+    s.setNodeState("flight_controller", fc_active ? NodeLifecycleState::Active : NodeLifecycleState::Inactive);
   };
-  EXPECT_EQ(sc.run(1.0), Action::none);
+  EXPECT_EQ(sc.run(1.0), Action::None);
   EXPECT_FALSE(sc.monitor.rule("node_inactive[flight_controller]")->fired);
   fc_active = true;
-  EXPECT_EQ(sc.run(0.5), Action::none);
+  EXPECT_EQ(sc.run(0.5), Action::None);
   fc_active = false;
-  EXPECT_EQ(sc.run(sc.p.node_inactive.debounce + 0.1), Action::jets_shutdown);
+  EXPECT_EQ(sc.run(sc.p.node_inactive.debounce + 0.1), Action::JetsShutdown);
   EXPECT_EQ(sc.monitor.decision().rule, "node_inactive[flight_controller]");
 }
 
@@ -634,7 +632,7 @@ TEST(SafetyRules, EmergencyStopFiresImmediately) {
   Scene sc;
   sc.run(0.2);
   sc.tweak = [](SafetySnapshot& s, double now) { s.setEmergencyStop(true, now); };
-  EXPECT_EQ(sc.tick(), Action::jets_shutdown);
+  EXPECT_EQ(sc.tick(), Action::JetsShutdown);
   EXPECT_EQ(sc.monitor.decision().rule, "emergency_stop");
 }
 
@@ -658,7 +656,7 @@ TEST(SafetyRules, NonFiniteInputsFireAndNameTheField) {
     Scene sc;
     sc.run(0.3);
     sc.tweak = c.corrupt;
-    EXPECT_EQ(sc.tick(), Action::jets_shutdown);
+    EXPECT_EQ(sc.tick(), Action::JetsShutdown);
     EXPECT_EQ(sc.monitor.decision().rule, "non_finite_input");
     ASSERT_FALSE(sc.monitor.log().empty());
     EXPECT_NE(sc.monitor.log().front().detail.find(c.field), std::string::npos) << sc.monitor.log().front().detail;
@@ -674,7 +672,7 @@ TEST(SafetyRules, InputsNeverReceivedAreNotNonFinite) {
   m.initialize(p);
   SafetySnapshot s;  // nothing received yet
   s.setEstimate(Vector3d(0.5, -0.2, 1.0), Quaterniond::Identity(), Vector3d::Zero(), true, 0.0);
-  EXPECT_EQ(m.evaluate(s, 0.0).action, Action::none);
+  EXPECT_EQ(m.evaluate(s, 0.0).action, Action::None);
   EXPECT_FALSE(m.rule("non_finite_input")->fired);
   EXPECT_FALSE(m.rule("orientation_error")->available) << "no reference yet";
   EXPECT_FALSE(m.rule("rope_tension")->available);
@@ -683,14 +681,14 @@ TEST(SafetyRules, InputsNeverReceivedAreNotNonFinite) {
 TEST(SafetyRules, NonFiniteTimeFiresAtOnce) {
   Scene sc;
   sc.run(0.3);
-  EXPECT_EQ(sc.monitor.evaluate(sc.s, NAN).action, Action::jets_shutdown);
+  EXPECT_EQ(sc.monitor.evaluate(sc.s, NAN).action, Action::JetsShutdown);
   EXPECT_EQ(sc.monitor.decision().rule, "non_finite_input");
   EXPECT_EQ(sc.monitor.log().back().detail, "now");
 }
 
 TEST(SafetyRules, WarnLevelClearsWithHysteresis) {
   SafetyParameters p = withOrientationErrorAlone();
-  p.orientation_error.action = Action::warn;
+  p.orientation_error.action = Action::Warn;
   p.orientation_error.debounce = 0.0;
   const double fire = p.orientation_error.threshold, clear = p.orientation_error.clear_threshold;
   Scene sc(p);
@@ -699,18 +697,18 @@ TEST(SafetyRules, WarnLevelClearsWithHysteresis) {
     s.reference.attitude = s.estimate.attitude * Quaterniond(AngleAxisd(angle, Vector3d::UnitX()));
   };
   angle = fire + 0.02;
-  EXPECT_EQ(sc.run(0.1), Action::warn);
+  EXPECT_EQ(sc.run(0.1), Action::Warn);
   angle = 0.5 * (fire + clear);  // between the thresholds: stays on
-  EXPECT_EQ(sc.run(1.0), Action::warn);
+  EXPECT_EQ(sc.run(1.0), Action::Warn);
   angle = clear + 0.01;
-  EXPECT_EQ(sc.run(1.0), Action::warn);
+  EXPECT_EQ(sc.run(1.0), Action::Warn);
   angle = clear - 0.01;
-  EXPECT_EQ(sc.tick(), Action::none);
-  EXPECT_EQ(sc.monitor.log().back().kind, RecordKind::cleared);
+  EXPECT_EQ(sc.tick(), Action::None);
+  EXPECT_EQ(sc.monitor.log().back().kind, RecordKind::Cleared);
   EXPECT_EQ(sc.monitor.log().back().threshold, clear);
   // Going back between the thresholds does not fire again: only above `threshold`.
   angle = 0.5 * (fire + clear);
-  EXPECT_EQ(sc.run(1.0), Action::none);
+  EXPECT_EQ(sc.run(1.0), Action::None);
 }
 
 TEST(SafetyRules, HysteresisKeepsTheDebounceRunning) {
@@ -723,7 +721,7 @@ TEST(SafetyRules, HysteresisKeepsTheDebounceRunning) {
   };
   sc.run(0.1);
   angle = 0.5 * (r.threshold + r.clear_threshold);  // dips below threshold, not below clear
-  EXPECT_EQ(sc.run(r.debounce - 0.15), Action::none);
+  EXPECT_EQ(sc.run(r.debounce - 0.15), Action::None);
   EXPECT_EQ(sc.run(0.1), r.action) << "the condition held throughout the debounce";
 }
 
@@ -731,70 +729,70 @@ TEST(SafetyRules, LatchedActionStaysAfterTheConditionClears) {
   Scene sc;
   sc.run(0.2);
   sc.tweak = [](SafetySnapshot& s, double) { s.estimate.position.z() = 3.0; };
-  EXPECT_EQ(sc.run(0.5), Action::land);
+  EXPECT_EQ(sc.run(0.5), Action::Land);
   sc.tweak = nullptr;
-  EXPECT_EQ(sc.run(2.0), Action::land);
+  EXPECT_EQ(sc.run(2.0), Action::Land);
   EXPECT_FALSE(sc.monitor.rule("altitude_ceiling")->condition);
   EXPECT_TRUE(sc.monitor.rule("altitude_ceiling")->fired);
 }
 
 TEST(SafetyRules, PrecedenceTakesTheHighestAction) {
   SafetyParameters p = nominalParameters();
-  p.rope_tension.action = Action::warn;
-  p.altitude_ceiling.action = Action::hold;
+  p.rope_tension.action = Action::Warn;
+  p.altitude_ceiling.action = Action::Hold;
   Scene sc(p);
   sc.tweak = [](SafetySnapshot& s, double now) { s.setRopeTension(500.0, now); };
-  EXPECT_EQ(sc.run(0.5), Action::warn);
+  EXPECT_EQ(sc.run(0.5), Action::Warn);
   sc.tweak = [](SafetySnapshot& s, double now) {
     s.setRopeTension(500.0, now);
     s.estimate.position.z() = 2.5;
   };
-  EXPECT_EQ(sc.run(0.5), Action::hold);
+  EXPECT_EQ(sc.run(0.5), Action::Hold);
   EXPECT_EQ(sc.monitor.decision().rule, "altitude_ceiling");
   sc.tweak = [](SafetySnapshot& s, double now) {
     s.setRopeTension(500.0, now);
     s.estimate.position.z() = 2.5;
     s.reference.attitude = s.estimate.attitude * Quaterniond(AngleAxisd(1.0, Vector3d::UnitX()));
   };
-  EXPECT_EQ(sc.run(0.5), Action::land);
+  EXPECT_EQ(sc.run(0.5), Action::Land);
   sc.tweak = [](SafetySnapshot& s, double now) { s.setEmergencyStop(true, now); };
-  EXPECT_EQ(sc.tick(), Action::jets_shutdown);
+  EXPECT_EQ(sc.tick(), Action::JetsShutdown);
   EXPECT_EQ(sc.monitor.decision().rule, "emergency_stop");
   // The warning cleared with its condition; hold and land stay latched.
   EXPECT_EQ(sc.monitor.decision().fired_rules,
             (std::vector<std::string>{"emergency_stop", "orientation_error", "altitude_ceiling"}));
   // A lower rule firing later does not lower the decision.
   sc.tweak = [](SafetySnapshot& s, double) { s.estimate.healthy = false; };
-  EXPECT_EQ(sc.run(0.5), Action::jets_shutdown);
+  EXPECT_EQ(sc.run(0.5), Action::JetsShutdown);
 }
 
 TEST(SafetyRules, ResetUnlatchesAndReFiresAfterDebounceIfStillTrue) {
   Scene sc(withOrientationErrorAlone());
   sc.run(0.2);
   sc.tweak = [](SafetySnapshot& s, double now) { s.setEmergencyStop(true, now); };
-  EXPECT_EQ(sc.tick(), Action::jets_shutdown);
+  EXPECT_EQ(sc.tick(), Action::JetsShutdown);
   sc.tweak = nullptr;  // released: still latched
-  EXPECT_EQ(sc.run(1.0), Action::jets_shutdown);
+  EXPECT_EQ(sc.run(1.0), Action::JetsShutdown);
   sc.monitor.reset(sc.now);
-  EXPECT_EQ(sc.monitor.decision().action, Action::none);
-  EXPECT_EQ(sc.monitor.log().back().kind, RecordKind::reset);
-  EXPECT_EQ(sc.monitor.log().back().action, Action::jets_shutdown);
-  EXPECT_EQ(sc.run(1.0), Action::none);
+  EXPECT_EQ(sc.monitor.decision().action, Action::None);
+  EXPECT_EQ(sc.monitor.log().back().kind, RecordKind::Reset);
+  EXPECT_EQ(sc.monitor.log().back().action, Action::JetsShutdown);
+  EXPECT_EQ(sc.run(1.0), Action::None);
 
   // Reset while the condition still holds: fires again once debounced.
   const double debounce = sc.p.orientation_error.debounce;
   sc.tweak = [](SafetySnapshot& s, double) {
     s.reference.attitude = s.estimate.attitude * Quaterniond(AngleAxisd(1.0, Vector3d::UnitY()));
   };
-  EXPECT_EQ(sc.run(debounce + 0.05), Action::land);
+  EXPECT_EQ(sc.run(debounce + 0.05), Action::Land);
   sc.monitor.reset(sc.now);
-  EXPECT_EQ(sc.run(debounce - 0.05), Action::none);
-  EXPECT_EQ(sc.run(0.1), Action::land);
+  EXPECT_EQ(sc.run(debounce - 0.05), Action::None);
+  EXPECT_EQ(sc.run(0.1), Action::Land);
 }
 
 TEST(SafetyRules, RecordsTrackEveryDecisionChange) {
   SafetyParameters p = nominalParameters();
-  p.rope_tension.action = Action::warn;
+  p.rope_tension.action = Action::Warn;
   p.rope_tension.debounce = 0.0;
   Scene sc(p);
   sc.tweak = [](SafetySnapshot& s, double now) { s.setRopeTension(470.0, now); };
@@ -807,15 +805,15 @@ TEST(SafetyRules, RecordsTrackEveryDecisionChange) {
   const auto records = sc.monitor.takeRecords();
   ASSERT_EQ(records.size(), 4u);
   EXPECT_EQ(records[0].rule, "rope_tension");
-  EXPECT_EQ(records[0].kind, RecordKind::fired);
+  EXPECT_EQ(records[0].kind, RecordKind::Fired);
   EXPECT_NEAR(records[0].measured, 470.0, 1e-9);
-  EXPECT_EQ(records[0].decision, Action::warn);
-  EXPECT_EQ(records[1].kind, RecordKind::cleared);
-  EXPECT_EQ(records[1].decision, Action::none);
+  EXPECT_EQ(records[0].decision, Action::Warn);
+  EXPECT_EQ(records[1].kind, RecordKind::Cleared);
+  EXPECT_EQ(records[1].decision, Action::None);
   EXPECT_EQ(records[2].rule, "emergency_stop");
-  EXPECT_EQ(records[2].decision, Action::jets_shutdown);
-  EXPECT_EQ(records[3].kind, RecordKind::reset);
-  EXPECT_EQ(records[3].decision, Action::none);
+  EXPECT_EQ(records[2].decision, Action::JetsShutdown);
+  EXPECT_EQ(records[3].kind, RecordKind::Reset);
+  EXPECT_EQ(records[3].decision, Action::None);
   for (std::size_t i = 1; i < records.size(); ++i) EXPECT_GE(records[i].time, records[i - 1].time);
   EXPECT_TRUE(sc.monitor.takeRecords().empty());
   EXPECT_EQ(sc.monitor.log().size(), 4u);
@@ -826,7 +824,7 @@ TEST(SafetyRules, DisabledRuleNeverFires) {
   p.emergency_stop.enabled = false;
   Scene sc(p);
   sc.tweak = [](SafetySnapshot& s, double now) { s.setEmergencyStop(true, now); };
-  EXPECT_EQ(sc.run(1.0), Action::none);
+  EXPECT_EQ(sc.run(1.0), Action::None);
 }
 
 TEST(SafetyParameters, ValidationNamesTheField) {
@@ -869,7 +867,7 @@ TEST(SafetyRules, EvaluateBeforeInitializeIsRefused) {
   const SafetyDecision& d = m.evaluate(s, 0.1);
   EXPECT_EQ(d.status, EvaluationStatus::NotInitialized);
   EXPECT_NE(d.status_message.find("before initialize"), std::string::npos) << d.status_message;
-  EXPECT_EQ(d.action, Action::none) << "nothing was evaluated";
+  EXPECT_EQ(d.action, Action::None) << "nothing was evaluated";
   EXPECT_TRUE(d.fired_rules.empty());
   EXPECT_TRUE(m.takeRecords().empty());
   EXPECT_TRUE(m.rules().empty());
@@ -877,7 +875,7 @@ TEST(SafetyRules, EvaluateBeforeInitializeIsRefused) {
   const SafetyDecision& after = m.evaluate(s, 0.2);
   EXPECT_EQ(after.status, EvaluationStatus::Ok);
   EXPECT_TRUE(after.status_message.empty());
-  EXPECT_EQ(after.action, Action::jets_shutdown);
+  EXPECT_EQ(after.action, Action::JetsShutdown);
   EXPECT_EQ(after.rule, "emergency_stop");
 }
 
@@ -898,8 +896,8 @@ rules:
   EXPECT_FALSE(p.imu_disagreement_tilt_only);
   EXPECT_EQ(p.critical_nodes.size(), 2u);
   EXPECT_EQ(p.orientation_error.threshold, 0.5);
-  EXPECT_EQ(p.orientation_error.action, Action::hold);
-  EXPECT_EQ(p.emergency_stop.action, Action::land);
+  EXPECT_EQ(p.orientation_error.action, Action::Hold);
+  EXPECT_EQ(p.emergency_stop.action, Action::Land);
   EXPECT_FALSE(p.rope_tension.enabled);
   EXPECT_EQ(p.altitude_ceiling.threshold, SafetyParameters{}.altitude_ceiling.threshold) << "defaults kept";
 
@@ -972,12 +970,12 @@ TEST(SafetyRules, OrientationErrorWarnsThenLandsThenShutsTheJetsDown) {
     s.reference.attitude = s.estimate.attitude * Quaterniond(AngleAxisd(rate * (now - start), Vector3d::UnitX()));
   };
   std::map<std::string, double> fired_at;
-  for (int k = 0; k < 400 && sc.monitor.decision().action != Action::jets_shutdown; ++k) {
+  for (int k = 0; k < 400 && sc.monitor.decision().action != Action::JetsShutdown; ++k) {
     sc.tick();
     for (const auto& r : sc.monitor.rules())
       if (r.fired && !fired_at.count(r.name)) fired_at[r.name] = sc.now - start;
   }
-  EXPECT_EQ(sc.monitor.decision().action, Action::jets_shutdown);
+  EXPECT_EQ(sc.monitor.decision().action, Action::JetsShutdown);
   EXPECT_EQ(sc.monitor.decision().rule, "orientation_error_growing");
   ASSERT_TRUE(fired_at.count("orientation_error_warn"));
   ASSERT_TRUE(fired_at.count("orientation_error"));
@@ -995,9 +993,9 @@ TEST(SafetyRules, OrientationErrorWarnsThenLandsThenShutsTheJetsDown) {
   held.tweak = [](SafetySnapshot& s, double) {
     s.reference.attitude = s.estimate.attitude * Quaterniond(AngleAxisd(0.7, Vector3d::UnitY()));  // 40 deg
   };
-  EXPECT_EQ(held.run(1.0), Action::land);
+  EXPECT_EQ(held.run(1.0), Action::Land);
   EXPECT_EQ(held.monitor.decision().rule, "orientation_error");
-  EXPECT_EQ(held.run(1.1), Action::jets_shutdown);
+  EXPECT_EQ(held.run(1.1), Action::JetsShutdown);
   EXPECT_EQ(held.monitor.decision().rule, "orientation_error_persistent");
 
   // Below the warning: nothing.
@@ -1005,5 +1003,5 @@ TEST(SafetyRules, OrientationErrorWarnsThenLandsThenShutsTheJetsDown) {
   small.tweak = [](SafetySnapshot& s, double) {
     s.reference.attitude = s.estimate.attitude * Quaterniond(AngleAxisd(0.3, Vector3d::UnitZ()));
   };
-  EXPECT_EQ(small.run(5.0), Action::none);
+  EXPECT_EQ(small.run(5.0), Action::None);
 }

@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <functional>
 #include <string>
+#include "ironflight/testing/paths.hpp"
 
 namespace jc = ironflight::jet_control;
 namespace jm = ironflight::jet_model;
@@ -20,61 +21,58 @@ namespace sf = ironflight::safety;
 
 namespace {
 
-std::string sourceDir() {
-  const char* d = std::getenv("IRONFLIGHT_SOURCE_DIR");
-  return d ? d : ".";
-}
+using ironflight::testing::sourceDir;
 
 // One turbine as its ECU runs it: start sequence (starter + ignition, RPM
 // ramps to idle over start_duration), then the identified thrust dynamics,
 // spool-down with the fuel cut, and a flameout that can be injected.
 struct SimTurbine {
   jm::JetModelParameters m;
-  enum class Phase { off, starting, lit, spooling_down } phase = Phase::off;
+  enum class Phase { Off, Starting, Lit, SpoolingDown } phase = Phase::Off;
   double start_duration = 6.0;  // [s]
   double krpm = 0.0;
   jm::JetState x{0.0, 0.0};
   bool flamed_out = false;
 
   void step(double dt, jc::TurbineCommand command, double throttle) {
-    if (command == jc::TurbineCommand::stop && (phase == Phase::starting || phase == Phase::lit))
-      phase = Phase::spooling_down;
-    if (flamed_out && phase == Phase::lit) phase = Phase::spooling_down;
+    if (command == jc::TurbineCommand::Stop && (phase == Phase::Starting || phase == Phase::Lit))
+      phase = Phase::SpoolingDown;
+    if (flamed_out && phase == Phase::Lit) phase = Phase::SpoolingDown;
     switch (phase) {
-      case Phase::off:
+      case Phase::Off:
         krpm = 0.0;
         x = {0.0, 0.0};
-        if (command == jc::TurbineCommand::start) phase = Phase::starting;
+        if (command == jc::TurbineCommand::Start) phase = Phase::Starting;
         break;
-      case Phase::starting:
+      case Phase::Starting:
         krpm += m.idle_krpm / start_duration * dt;
         // Near idle speed the fit gives the thrust of the spinning turbine.
         x = {krpm > 0.5 * m.idle_krpm ? std::max(0.0, jm::thrustFromKrpm(m, krpm)) : 0.0, 0.0};
         if (krpm >= m.idle_krpm) {
-          phase = Phase::lit;
+          phase = Phase::Lit;
           x = {m.thrust_min, 0.0};
         }
         break;
-      case Phase::lit:
+      case Phase::Lit:
         x = jm::integrate(m, x, throttle, dt);
         krpm = jm::krpmFromThrust(m, x.thrust);
         break;
-      case Phase::spooling_down:
+      case Phase::SpoolingDown:
         krpm *= std::exp(-dt / 2.0);
         x.thrust *= std::exp(-dt / 0.4);
         x.thrust_rate = 0.0;
-        if (krpm < 1.0) phase = Phase::off;
+        if (krpm < 1.0) phase = Phase::Off;
         break;
     }
   }
   jm::TurbineState status() const {
     switch (phase) {
-      case Phase::off: return jm::TurbineState::off;
-      case Phase::starting: return jm::TurbineState::starting;
-      case Phase::lit: return jm::TurbineState::running;
-      case Phase::spooling_down: return jm::TurbineState::shutting_down;
+      case Phase::Off: return jm::TurbineState::Off;
+      case Phase::Starting: return jm::TurbineState::Starting;
+      case Phase::Lit: return jm::TurbineState::Running;
+      case Phase::SpoolingDown: return jm::TurbineState::ShuttingDown;
     }
-    return jm::TurbineState::fault;
+    return jm::TurbineState::Fault;
   }
 };
 
@@ -142,14 +140,14 @@ struct Bench {
 TEST(SafetyWithJetControl, AggressiveThrottleProfileRaisesNoFalseAlarm) {
   Bench b;
   b.run(8.0, [](double) { return 0.0; });  // start-up to idle
-  for (const auto& j : b.control.getOutput().jets) ASSERT_EQ(j.state, jc::TurbineState::idle);
+  for (const auto& j : b.control.getOutput().jets) ASSERT_EQ(j.state, jc::TurbineState::Idle);
   // Square wave 10 <-> 90 % every 4 s, then full-range steps: the slew limits
   // of jet control shape the command, the turbines lag behind it.
   b.run(24.0, [](double t) { return std::fmod(t, 8.0) < 4.0 ? 90.0 : 10.0; });
   b.run(12.0, [](double t) { return std::fmod(t, 6.0) < 3.0 ? 100.0 : 0.0; });
   std::printf("largest relative thrust deficit seen in nominal flight: %.3f at t = %.2f s (threshold %.2f)\n",
               b.max_deficit, b.max_deficit_time, b.monitor.parameters().thrust_mismatch.threshold);
-  EXPECT_EQ(b.monitor.decision().action, sf::Action::none)
+  EXPECT_EQ(b.monitor.decision().action, sf::Action::None)
       << "fired: " << (b.monitor.log().empty() ? "" : b.monitor.log().front().rule);
   EXPECT_GT(b.max_deficit, 0.0) << "the transients were exercised";
   EXPECT_LT(b.max_deficit, b.monitor.parameters().thrust_mismatch.threshold);
@@ -159,22 +157,22 @@ TEST(SafetyWithJetControl, FlameoutIsCaughtByJetControlAndTheSupervisor) {
   Bench b;
   b.run(8.0, [](double) { return 0.0; });
   b.run(5.0, [](double) { return 60.0; });
-  ASSERT_EQ(b.monitor.decision().action, sf::Action::none);
+  ASSERT_EQ(b.monitor.decision().action, sf::Action::None);
   const double t_flameout = b.now;
   b.turbines[1].flamed_out = true;
   double t_fault = -1.0, t_decision = -1.0;
   for (int k = 0; k < 300 && (t_fault < 0 || t_decision < 0); ++k) {
     b.run(0.01, [](double) { return 60.0; });
-    if (t_fault < 0 && b.control.getOutput().jets[1].state == jc::TurbineState::fault) t_fault = b.now;
-    if (t_decision < 0 && b.monitor.decision().action == sf::Action::jets_shutdown) t_decision = b.now;
+    if (t_fault < 0 && b.control.getOutput().jets[1].state == jc::TurbineState::Fault) t_fault = b.now;
+    if (t_decision < 0 && b.monitor.decision().action == sf::Action::JetsShutdown) t_decision = b.now;
   }
   std::printf("flameout: jet control fault after %.2f s, supervisor jets_shutdown after %.2f s (%s)\n",
               t_fault - t_flameout, t_decision - t_flameout, b.monitor.decision().rule.c_str());
   ASSERT_GT(t_fault, 0.0);
   ASSERT_GT(t_decision, 0.0);
   EXPECT_LT(t_decision - t_flameout, 3.0);
-  EXPECT_EQ(b.control.getOutput().jets[1].command, jc::TurbineCommand::stop);
-  EXPECT_EQ(b.control.getOutput().jets[0].state, jc::TurbineState::running) << "others untouched by jet control";
+  EXPECT_EQ(b.control.getOutput().jets[1].command, jc::TurbineCommand::Stop);
+  EXPECT_EQ(b.control.getOutput().jets[0].state, jc::TurbineState::Running) << "others untouched by jet control";
 }
 
 TEST(SafetyWithJetControl, ThrustLossWithHealthyRpmIsCaughtByThrustMismatch) {
@@ -188,7 +186,7 @@ TEST(SafetyWithJetControl, ThrustLossWithHealthyRpmIsCaughtByThrustMismatch) {
   double t_decision = -1.0;
   for (int k = 0; k < 300 && t_decision < 0; ++k) {
     b.run(0.01, [](double) { return 60.0; });
-    if (b.monitor.decision().action == sf::Action::jets_shutdown) t_decision = b.now;
+    if (b.monitor.decision().action == sf::Action::JetsShutdown) t_decision = b.now;
   }
   ASSERT_GT(t_decision, 0.0);
   EXPECT_EQ(b.monitor.decision().rule, "thrust_mismatch[3]");

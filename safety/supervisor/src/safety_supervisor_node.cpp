@@ -37,11 +37,11 @@ namespace msg = ironflight_msgs::msg;
 namespace {
 
 // The rules library's Action is the wire value of SafetyStatus.action / SafetyEvent.action.
-static_assert(static_cast<std::uint8_t>(safety::Action::none) == msg::SafetyStatus_Constants::ACTION_NONE);
-static_assert(static_cast<std::uint8_t>(safety::Action::warn) == msg::SafetyStatus_Constants::ACTION_WARN);
-static_assert(static_cast<std::uint8_t>(safety::Action::hold) == msg::SafetyStatus_Constants::ACTION_HOLD);
-static_assert(static_cast<std::uint8_t>(safety::Action::land) == msg::SafetyStatus_Constants::ACTION_LAND);
-static_assert(static_cast<std::uint8_t>(safety::Action::jets_shutdown) ==
+static_assert(static_cast<std::uint8_t>(safety::Action::None) == msg::SafetyStatus_Constants::ACTION_NONE);
+static_assert(static_cast<std::uint8_t>(safety::Action::Warn) == msg::SafetyStatus_Constants::ACTION_WARN);
+static_assert(static_cast<std::uint8_t>(safety::Action::Hold) == msg::SafetyStatus_Constants::ACTION_HOLD);
+static_assert(static_cast<std::uint8_t>(safety::Action::Land) == msg::SafetyStatus_Constants::ACTION_LAND);
+static_assert(static_cast<std::uint8_t>(safety::Action::JetsShutdown) ==
               msg::SafetyStatus_Constants::ACTION_JETS_SHUTDOWN);
 
 // The telemetry's state byte is jet_model::TurbineState's value (turbineStateFromTelemetry).
@@ -288,7 +288,7 @@ class SafetySupervisorNode : public LifecycleNode {
         } else if (!evaluation_error_.empty()) {
           outcome = "ARM rejected: jets_shutdown latched by the supervisor's own fault (" + evaluation_error_ +
                     "); reset by deactivate + activate";
-        } else if (!reset_pending_ && monitor_.decision().action >= safety::Action::jets_shutdown) {
+        } else if (!reset_pending_ && monitor_.decision().action >= safety::Action::JetsShutdown) {
           outcome = "ARM rejected: jets_shutdown latched by " + monitor_.decision().rule +
                     "; reset by deactivate + activate";
         } else {
@@ -337,13 +337,13 @@ class SafetySupervisorNode : public LifecycleNode {
       // A supervisor that cannot evaluate its rules guards nothing: its own fault, which shuts the
       // jets down and stays latched until the operator reset, as a jets_shutdown rule would.
       const bool self_fault = !evaluation_error_.empty();
-      const safety::Action action = self_fault ? safety::Action::jets_shutdown : d.action;
-      if (action >= safety::Action::jets_shutdown && arm_requested_) {
+      const safety::Action action = self_fault ? safety::Action::JetsShutdown : d.action;
+      if (action >= safety::Action::JetsShutdown && arm_requested_) {
         arm_requested_ = false;  // after the reset the operator arms again
         disarmed_by = self_fault ? "the supervisor's own fault" : d.rule;
       }
       status.header().stamp(toTimeMsg(clock().nowNs()));
-      status.armed(arm_requested_ && action < safety::Action::jets_shutdown);
+      status.armed(arm_requested_ && action < safety::Action::JetsShutdown);
       status.action(static_cast<std::uint8_t>(action));
       status.latched(safety::isLatched(action));
       status.fired_rules(d.fired_rules);
@@ -351,7 +351,7 @@ class SafetySupervisorNode : public LifecycleNode {
       if (self_fault) {
         text << "jets_shutdown by the supervisor's own fault: " << evaluation_error_
              << " (latched: deactivate + activate to reset)";
-      } else if (d.action == safety::Action::none) {
+      } else if (d.action == safety::Action::None) {
         text << "nominal";
       } else {
         text << safety::toString(d.action) << " by " << d.rule << " since t=" << formatTime(d.since);

@@ -23,16 +23,14 @@
 #include "ironflight/framework/launch_config.hpp"
 #include "ironflight/mission/mission_config.hpp"
 #include "ironflight/testing/dds_test_support.hpp"
+#include "ironflight/testing/paths.hpp"
 
 namespace fs = std::filesystem;
 using namespace ironflight;
 
 namespace {
 
-std::string sourceDir() {
-  const char* s = std::getenv("IRONFLIGHT_SOURCE_DIR");
-  return s ? s : ".";
-}
+using ironflight::testing::sourceDir;
 
 std::string readFile(const fs::path& p) {
   std::ifstream in(p);

@@ -26,6 +26,7 @@
 #include "ironflight/framework/launch_config.hpp"
 #include "ironflight/framework/lifecycle_node.hpp"
 #include "ironflight/testing/dds_test_support.hpp"
+#include "ironflight/testing/paths.hpp"
 
 namespace fs = std::filesystem;
 using namespace ironflight;
@@ -34,10 +35,7 @@ using framework::LifecycleNode;
 
 namespace {
 
-std::string sourceDir() {
-  const char* s = std::getenv("IRONFLIGHT_SOURCE_DIR");
-  return s ? s : ".";
-}
+using ironflight::testing::sourceDir;
 
 // One endpoint: direction ("in"/"out"), topic, ROS type (pkg/msg/Name).
 using Port = std::tuple<std::string, std::string, std::string>;

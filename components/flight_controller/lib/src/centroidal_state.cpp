@@ -12,7 +12,7 @@ Eigen::Vector3d rpyFromRotation(const Eigen::Matrix3d& R) {
 }
 
 void CentroidalStateBuilder::initialize(const robot_model::RobotModel& model,
-                                        const std::array<std::string, kNumJets>& jet_frames) {
+                                        const std::array<std::string, kJetCount>& jet_frames) {
   kinematics_.initialize(model);
   for (const auto& f : jet_frames) {
     if (!model.links.count(f)) {
@@ -48,7 +48,7 @@ void CentroidalStateBuilder::compute(const robot_model::KinematicState& state, M
   g.centroidal_inertia = kinematics_.centroidalInertia();
   const Eigen::Matrix3Xd Jc = kinematics_.comJacobian(arm_list_);
   const Eigen::Vector3d thrust_axis_in_jet(0.0, 0.0, -1.0);  // the plant's and the real robot's convention
-  for (int i = 0; i < kNumJets; ++i) {
+  for (int i = 0; i < kJetCount; ++i) {
     const auto& frame = jets_[static_cast<size_t>(i)];
     const Eigen::Isometry3d X = kinematics_.framePose(frame);
     g.positions_rel_com.col(i) = X.translation() - com;

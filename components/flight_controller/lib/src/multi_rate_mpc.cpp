@@ -97,8 +97,8 @@ struct MultiRateMpc::Impl {
 
   int X(int k) const { return (k - 1) * kNumStates; }
   int Q(int k) const { return off_q + (std::min(k, K) - 1) * kNumJoints; }
-  int U(int s) const { return off_u + (s - 1) * kNumJets; }
-  int Sl(int k) const { return off_slack + (k - B) * kNumJets; }
+  int U(int s) const { return off_u + (s - 1) * kJetCount; }
+  int Sl(int k) const { return off_slack + (k - B) * kJetCount; }
 
   // The continuous-time LPV model, frozen at the current point.
   struct LinearModel {
@@ -170,9 +170,9 @@ void MultiRateMpc::Impl::setupStructure() {
   off_q = N * kNumStates;
   K = p.horizon.joint_control_nodes > 0 ? p.horizon.joint_control_nodes : N;
   off_u = off_q + K * kNumJoints;
-  off_slack = off_u + (S - 1) * kNumJets;
+  off_slack = off_u + (S - 1) * kJetCount;
   B = std::min(N, p.horizon.fine_steps);
-  n = off_slack + (N - B + 1) * kNumJets;
+  n = off_slack + (N - B + 1) * kJetCount;
 
   // Structural pattern of the continuous-time state matrix (plus identity).
   for (auto& row : a_mask) std::fill(std::begin(row), std::end(row), false);
@@ -182,12 +182,12 @@ void MultiRateMpc::Impl::setupStructure() {
     a_mask[SI::com_error_integral + a][SI::com_position + a] = true;
     a_mask[SI::rpy_error_integral + a][SI::rpy + a] = true;
     for (int b = 0; b < 3; ++b) a_mask[SI::rpy + a][SI::angular_momentum + b] = true;
-    for (int j = 0; j < kNumJets; ++j) {
+    for (int j = 0; j < kJetCount; ++j) {
       a_mask[SI::linear_momentum + a][SI::thrust + j] = true;
       a_mask[SI::angular_momentum + a][SI::thrust + j] = true;
     }
   }
-  for (int j = 0; j < kNumJets; ++j) {
+  for (int j = 0; j < kJetCount; ++j) {
     a_mask[SI::thrust + j][SI::thrust_rate + j] = true;
     a_mask[SI::thrust_rate + j][SI::thrust + j] = true;
   }
@@ -218,14 +218,14 @@ void MultiRateMpc::Impl::buildCost() {
   }
   // Throttle smoothness between segments (segment 0 is data).
   for (int s = 1; s < S; ++s) {
-    for (int j = 0; j < kNumJets; ++j) {
+    for (int j = 0; j < kJetCount; ++j) {
       double d = w.throttle_smoothness;
       if (s + 1 < S) d += w.throttle_smoothness;
       t.emplace_back(U(s) + j, U(s) + j, d);
       if (s + 1 < S) t.emplace_back(U(s) + j, U(s + 1) + j, -w.throttle_smoothness);
     }
   }
-  for (int i = 0; i < (N - B + 1) * kNumJets; ++i) t.emplace_back(off_slack + i, off_slack + i, w.thrust_slack_quadratic);
+  for (int i = 0; i < (N - B + 1) * kJetCount; ++i) t.emplace_back(off_slack + i, off_slack + i, w.thrust_slack_quadratic);
   problem.P.resize(n, n);
   problem.P.setFromTriplets(t.begin(), t.end());
 }
@@ -335,7 +335,7 @@ MultiRateMpc::Impl::LinearModel MultiRateMpc::Impl::linearize() const {
   }
   const Eigen::Matrix3d E = rpyRateToAngularVelocity(in.rpy);
   Ac.block<3, 3>(SI::rpy, SI::angular_momentum) = E.inverse() * g.centroidal_inertia.inverse();
-  for (int i = 0; i < kNumJets; ++i) {
+  for (int i = 0; i < kJetCount; ++i) {
     const Eigen::Vector3d r = g.positions_rel_com.col(i), a = g.axes.col(i);
     Ac.block<3, 1>(SI::linear_momentum, SI::thrust + i) = a;
     Ac.block<3, 1>(SI::angular_momentum, SI::thrust + i) = r.cross(a);
@@ -437,7 +437,7 @@ bool MultiRateMpc::Impl::addDynamicsRows(const std::vector<ReferencePoint>& ref,
       if (s == 0) {
         rhs.segment<4>(SI::thrust_rate) += h * f * Bu.cwiseProduct(in.throttles);
       } else {
-        for (int j = 0; j < kNumJets; ++j) t.emplace_back(row + SI::thrust_rate + j, U(s) + j, -h * f * Bu[j]);
+        for (int j = 0; j < kJetCount; ++j) t.emplace_back(row + SI::thrust_rate + j, U(s) + j, -h * f * Bu[j]);
       }
     }
     for (int i = 0; i < kNumStates; ++i) {
@@ -506,7 +506,7 @@ void MultiRateMpc::Impl::addJointPositionRows(ConstraintRows& c) const {
 void MultiRateMpc::Impl::addThrottleRows(ConstraintRows& c) {
   row_u = c.row;
   for (int s = 1; s < S; ++s)
-    for (int j = 0; j < kNumJets; ++j) {
+    for (int j = 0; j < kJetCount; ++j) {
       c.t.emplace_back(c.row++, U(s) + j, 1.0);
       c.lo.push_back(p.throttle_min);
       c.hi.push_back(p.throttle_max);
@@ -520,7 +520,7 @@ void MultiRateMpc::Impl::addThrustBoundRows(ConstraintRows& c) const {
   auto& t = c.t;
   int& row = c.row;
   for (int k = B; k <= N; ++k)
-    for (int j = 0; j < kNumJets; ++j) {
+    for (int j = 0; j < kJetCount; ++j) {
       t.emplace_back(row, X(k) + SI::thrust + j, 1.0);
       t.emplace_back(row++, Sl(k) + j, 1.0);
       c.lo.push_back(in.thrust_efficiency[j] * p.jets.thrust_min);
@@ -530,7 +530,7 @@ void MultiRateMpc::Impl::addThrustBoundRows(ConstraintRows& c) const {
       c.lo.push_back(-kInf);
       c.hi.push_back(in.thrust_efficiency[j] * p.jets.thrust_max);  // a jet that lost thrust delivers less
     }
-  for (int i = 0; i < (N - B + 1) * kNumJets; ++i) {
+  for (int i = 0; i < (N - B + 1) * kJetCount; ++i) {
     t.emplace_back(row++, off_slack + i, 1.0);
     c.lo.push_back(0.0);
     c.hi.push_back(kInf);
@@ -550,8 +550,8 @@ void MultiRateMpc::Impl::buildLinearCost(const std::vector<ReferencePoint>& ref)
     problem.q.segment<kNumJoints>(Q(k)) -= w.joint_posture.cwiseProduct(p.joints.posture);
   }
   problem.q.segment<kNumJoints>(Q(1)) -= w.joint_increment.cwiseProduct(in.joint_positions);
-  problem.q.segment<kNumJets>(U(1)) -= w.throttle_smoothness * in.throttles;
-  problem.q.segment(off_slack, (N - B + 1) * kNumJets).setConstant(w.thrust_slack_linear);
+  problem.q.segment<kJetCount>(U(1)) -= w.throttle_smoothness * in.throttles;
+  problem.q.segment(off_slack, (N - B + 1) * kJetCount).setConstant(w.thrust_slack_linear);
 }
 
 // Grounded nodes (alpha < grounded_below_alpha): the feet hold the CoM's
@@ -591,8 +591,8 @@ qp::QpResult MultiRateMpc::Impl::solveQp(const SegmentClock& clock) {
     // one. Shifting keeps the warm start (and its active set) aligned.
     if (clock.n_now == warm_segment + 1.0) {
       for (int s = 1; s + 1 < S; ++s) {
-        warm_x.segment<kNumJets>(U(s)) = warm_x.segment<kNumJets>(U(s + 1));
-        warm_y.segment<kNumJets>(row_u + (s - 1) * kNumJets) = warm_y.segment<kNumJets>(row_u + s * kNumJets);
+        warm_x.segment<kJetCount>(U(s)) = warm_x.segment<kJetCount>(U(s + 1));
+        warm_y.segment<kJetCount>(row_u + (s - 1) * kJetCount) = warm_y.segment<kJetCount>(row_u + s * kJetCount);
       }
     }
     solver.warmStart(warm_x, warm_y);
@@ -614,7 +614,7 @@ void MultiRateMpc::Impl::extractPlan(const qp::QpResult& r, const StateVector& x
   const double Tp = clock.Tp;
   std::vector<JetVector> seg_u(S);
   seg_u[0] = in.throttles;
-  for (int s = 1; s < S; ++s) seg_u[s] = r.x.segment<kNumJets>(U(s));
+  for (int s = 1; s < S; ++s) seg_u[s] = r.x.segment<kJetCount>(U(s));
   output.throttle_plan.resize(S);
   for (int s = 0; s < S; ++s) output.throttle_plan[s] = {clock.seg0_start + s * Tp, seg_u[s]};
   output.predicted.resize(N + 1);
@@ -717,7 +717,7 @@ void MultiRateMpc::setInput(const MpcInput& in) {
   requireFinite(in.angular_momentum, "angular_momentum");
   requireFinite(in.thrust, "thrust");
   requireFinite(in.thrust_rate, "thrust_rate");
-  for (int i = 0; i < kNumJets; ++i)
+  for (int i = 0; i < kJetCount; ++i)
     if (!(in.thrust_efficiency[i] >= jet_model::kThrustEfficiencyMin &&
           in.thrust_efficiency[i] <= jet_model::kThrustEfficiencyMax)) {
       std::ostringstream s;
@@ -730,7 +730,7 @@ void MultiRateMpc::setInput(const MpcInput& in) {
   const auto& g = in.geometry;
   requireFinite(g.positions_rel_com, "geometry.positions_rel_com");
   requireFinite(g.axes, "geometry.axes");
-  for (int i = 0; i < kNumJets; ++i) {
+  for (int i = 0; i < kJetCount; ++i) {
     requireFinite(g.d_position_d_joint[i], "geometry.d_position_d_joint[" + std::to_string(i) + "]");
     requireFinite(g.d_axis_d_joint[i], "geometry.d_axis_d_joint[" + std::to_string(i) + "]");
     if (std::abs(g.axes.col(i).norm() - 1.0) > 1e-3)

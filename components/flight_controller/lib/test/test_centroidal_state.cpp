@@ -11,7 +11,7 @@ using namespace ironflight::robot_model;
 
 namespace {
 
-const std::array<std::string, kNumJets> kJets = {"l_arm_jet_turbine", "r_arm_jet_turbine", "chest_l_jet_turbine",
+const std::array<std::string, kJetCount> kJets = {"l_arm_jet_turbine", "r_arm_jet_turbine", "chest_l_jet_turbine",
                                                  "chest_r_jet_turbine"};
 
 RobotModel ownModel() {
@@ -51,7 +51,7 @@ TEST(CentroidalState, UprightRobotPushesUpAndGeometryIsConsistent) {
   EXPECT_GT(in.angular_momentum.norm(), 1e-3);
   EXPECT_NEAR(in.joint_positions[3], 0.15, 1e-12);
   double vertical = 0.0;
-  for (int i = 0; i < kNumJets; ++i) {
+  for (int i = 0; i < kJetCount; ++i) {
     EXPECT_NEAR(in.geometry.axes.col(i).norm(), 1.0, 1e-12);
     EXPECT_GT(in.geometry.axes(2, i), 0.9) << "jet " << i << " must push the upright robot up";
     vertical += in.geometry.axes(2, i);
@@ -70,7 +70,7 @@ TEST(CentroidalState, UprightRobotPushesUpAndGeometryIsConsistent) {
     MpcInput ip, im;
     b.compute(p, ip);
     b.compute(m, im);
-    for (int i = 0; i < kNumJets; ++i) {
+    for (int i = 0; i < kJetCount; ++i) {
       const Eigen::Vector3d fd = (ip.geometry.positions_rel_com.col(i) - im.geometry.positions_rel_com.col(i)) / (2 * h);
       EXPECT_LT((in.geometry.d_position_d_joint[i].col(j) - fd).norm(), 1e-6) << "jet " << i << " joint " << j;
       const Eigen::Vector3d fa = (ip.geometry.axes.col(i) - im.geometry.axes.col(i)) / (2 * h);

@@ -10,9 +10,9 @@ namespace ironflight::jet_control {
 
 const char* toString(TurbineCommand c) {
   switch (c) {
-    case TurbineCommand::none: return "none";
-    case TurbineCommand::start: return "start";
-    case TurbineCommand::stop: return "stop";
+    case TurbineCommand::None: return "none";
+    case TurbineCommand::Start: return "start";
+    case TurbineCommand::Stop: return "stop";
   }
   return "?";
 }
@@ -49,7 +49,7 @@ double age(double now, double stamp) {
 }
 
 constexpr int kAll = -1;                          // the jet of controller-wide events
-constexpr TurbineState kOff = TurbineState::off;  // placeholder state of controller-wide events
+constexpr TurbineState kOff = TurbineState::Off;  // placeholder state of controller-wide events
 
 }  // namespace
 
@@ -280,15 +280,15 @@ bool JetController::stepJet(std::size_t i, const TurbineTelemetry& tel, const St
 // Faults that apply to every state.
 void JetController::checkTelemetry(std::size_t i, const TurbineTelemetry& tel, bool telemetry_ok,
                                    double telemetry_age, double now) {
-  if (jets_[i].state == TurbineState::fault) return;
+  if (jets_[i].state == TurbineState::Fault) return;
   if (!telemetry_ok) {
-    transition(i, TurbineState::fault, now,
+    transition(i, TurbineState::Fault, now,
                std::isfinite(tel.krpm)
                    ? "telemetry lost: " + ageText(telemetry_age) +
                          fmt(" > telemetry_timeout %.3f s", p_.telemetry_timeout)
                    : std::string("telemetry lost: non-finite RPM"));
-  } else if (tel.status == TurbineState::fault) {
-    transition(i, TurbineState::fault, now, fmt("ECU reports fault at %.1f kRPM", tel.krpm));
+  } else if (tel.status == TurbineState::Fault) {
+    transition(i, TurbineState::Fault, now, fmt("ECU reports fault at %.1f kRPM", tel.krpm));
   }
 }
 
@@ -327,7 +327,7 @@ void JetController::checkThrottleFeedback(std::size_t i, const TurbineTelemetry&
                   "throttle feedback: ECU applies %.1f %% while commanded %.1f-%.1f %% over the last %.2f s, "
                   "off by %.1f %% > throttle_feedback_tolerance %.1f %% for %.2f s (stuck throttle)",
                   tel.throttle, lo, hi, p_.throttle_feedback_delay, error, p_.throttle_feedback_tolerance, held);
-    transition(i, TurbineState::fault, now, reason);
+    transition(i, TurbineState::Fault, now, reason);
   }
 }
 
@@ -336,7 +336,7 @@ void JetController::checkFrozenEcho(std::size_t i, const TurbineTelemetry& tel, 
                                     double now) {
   Jet& jet = jets_[i];
   output_.frozen_command_span[i] = output_.frozen_echo_span[i] = 0.0;
-  if (!(lit && telemetry_ok && std::isfinite(tel.throttle) && jet.state != TurbineState::fault)) {
+  if (!(lit && telemetry_ok && std::isfinite(tel.throttle) && jet.state != TurbineState::Fault)) {
     jet.echoes.clear();
     return;
   }
@@ -367,7 +367,7 @@ void JetController::checkFrozenEcho(std::size_t i, const TurbineTelemetry& tel, 
                   "commands it must have sampled moved %.2f-%.2f %% (> throttle_frozen_command_span %.2f %%; "
                   "stuck throttle)",
                   elo, ehi, last - first, jet.echoes.size(), clo, chi, p_.throttle_frozen_command_span);
-    transition(i, TurbineState::fault, now, reason);
+    transition(i, TurbineState::Fault, now, reason);
   }
 }
 
@@ -378,53 +378,53 @@ void JetController::advanceState(std::size_t i, const TurbineTelemetry& tel, boo
   const double now = plan.now;
   const double krpm = tel.krpm;
   switch (jet.state) {
-    case TurbineState::off:
-      if (plan.start_wanted) transition(i, TurbineState::starting, now, "start: supervisor active and jets armed");
+    case TurbineState::Off:
+      if (plan.start_wanted) transition(i, TurbineState::Starting, now, "start: supervisor active and jets armed");
       break;
-    case TurbineState::starting: {
+    case TurbineState::Starting: {
       const double elapsed = now - jet.entered;
       if (plan.stop_all) {
-        transition(i, TurbineState::shutting_down, now, "start aborted: shutdown latched");
+        transition(i, TurbineState::ShuttingDown, now, "start aborted: shutdown latched");
       } else if (krpm >= p_.idle_reached_krpm) {
-        transition(i, TurbineState::idle, now,
+        transition(i, TurbineState::Idle, now,
                    fmt("idle reached: %.1f kRPM >= %.1f kRPM after %.1f s", krpm, p_.idle_reached_krpm, elapsed));
       } else if (elapsed >= p_.start_timeout) {
-        transition(i, TurbineState::fault, now,
+        transition(i, TurbineState::Fault, now,
                    fmt("start failed: idle not reached in start_timeout %.1f s (%.1f kRPM)", p_.start_timeout, krpm));
       } else if (elapsed >= p_.start_rpm_check_time && krpm < p_.start_rpm_min_krpm) {
-        transition(i, TurbineState::fault, now,
+        transition(i, TurbineState::Fault, now,
                    fmt("start failed: RPM did not rise (%.1f kRPM < %.1f kRPM after %.1f s)", krpm,
                        p_.start_rpm_min_krpm, elapsed));
       }
       break;
     }
-    case TurbineState::idle:
-    case TurbineState::running:
+    case TurbineState::Idle:
+    case TurbineState::Running:
       if (plan.stop_all) {
-        transition(i, TurbineState::shutting_down, now, "shutdown: fuel cut");
+        transition(i, TurbineState::ShuttingDown, now, "shutdown: fuel cut");
       } else if (krpm < p_.flameout_krpm) {
-        transition(i, TurbineState::fault, now,
+        transition(i, TurbineState::Fault, now,
                    fmt("flameout: %.1f kRPM < flameout_krpm %.1f while lit (thrust %.1f N)", krpm,
                        p_.flameout_krpm, tel.thrust));
-      } else if (jet.state == TurbineState::idle && target > p_.idle_throttle + p_.idle_band) {
-        transition(i, TurbineState::running, now, fmt("throttle up: setpoint %.1f %%", target));
-      } else if (jet.state == TurbineState::running && target <= p_.idle_throttle + p_.idle_band &&
+      } else if (jet.state == TurbineState::Idle && target > p_.idle_throttle + p_.idle_band) {
+        transition(i, TurbineState::Running, now, fmt("throttle up: setpoint %.1f %%", target));
+      } else if (jet.state == TurbineState::Running && target <= p_.idle_throttle + p_.idle_band &&
                  jet.throttle <= p_.idle_throttle + p_.idle_band) {
-        transition(i, TurbineState::idle, now, "throttle back at idle");
+        transition(i, TurbineState::Idle, now, "throttle back at idle");
       }
       break;
-    case TurbineState::shutting_down:
+    case TurbineState::ShuttingDown:
       if (krpm < p_.off_krpm) {
-        transition(i, TurbineState::off, now, fmt("spooled down: %.1f kRPM < off_krpm %.1f", krpm, p_.off_krpm));
+        transition(i, TurbineState::Off, now, fmt("spooled down: %.1f kRPM < off_krpm %.1f", krpm, p_.off_krpm));
       } else if (plan.start_wanted && !jet.start_refused_logged) {
         jet.start_refused_logged = true;
         log(now, static_cast<int>(i), jet.state, jet.state, "start_refused",
             fmt("start refused during spool-down: %.1f kRPM >= off_krpm %.1f", krpm, p_.off_krpm));
       }
       break;
-    case TurbineState::fault:
-      if (!plan.jets_armed && telemetry_ok && tel.status != TurbineState::fault && krpm < p_.off_krpm) {
-        transition(i, TurbineState::off, now, "fault cleared: jets disarmed, turbine stopped, telemetry fresh");
+    case TurbineState::Fault:
+      if (!plan.jets_armed && telemetry_ok && tel.status != TurbineState::Fault && krpm < p_.off_krpm) {
+        transition(i, TurbineState::Off, now, "fault cleared: jets disarmed, turbine stopped, telemetry fresh");
       }
       break;
   }
@@ -436,30 +436,30 @@ void JetController::commandJet(std::size_t i, double target, const StepPlan& pla
   JetOutput& out = output_.jets[i];
   out.state = jet.state;
   switch (jet.state) {
-    case TurbineState::off:
+    case TurbineState::Off:
       jet.throttle = 0.0;
-      out.command = TurbineCommand::none;
+      out.command = TurbineCommand::None;
       break;
-    case TurbineState::starting:
+    case TurbineState::Starting:
       jet.throttle = 0.0;  // the ECU runs its own start sequence
-      out.command = TurbineCommand::start;
+      out.command = TurbineCommand::Start;
       break;
-    case TurbineState::idle:
+    case TurbineState::Idle:
       jet.throttle = p_.idle_throttle;
-      out.command = TurbineCommand::none;
+      out.command = TurbineCommand::None;
       break;
-    case TurbineState::running: {
+    case TurbineState::Running: {
       const double down = plan.ramp ? std::min(p_.slew_rate_down, p_.stale_ramp_rate) : p_.slew_rate_down;
       double u = jet.throttle + std::clamp(target - jet.throttle, -down * plan.dt, p_.slew_rate_up * plan.dt);
       if (!plan.throttle_allowed) u = std::min(u, p_.idle_throttle);  // interlock acts at once, not slewed
       jet.throttle = std::clamp(u, p_.idle_throttle, p_.throttle_max);
-      out.command = TurbineCommand::none;
+      out.command = TurbineCommand::None;
       break;
     }
-    case TurbineState::shutting_down:
-    case TurbineState::fault:
+    case TurbineState::ShuttingDown:
+    case TurbineState::Fault:
       jet.throttle = 0.0;
-      out.command = TurbineCommand::stop;
+      out.command = TurbineCommand::Stop;
       break;
   }
   out.throttle = jet.throttle;

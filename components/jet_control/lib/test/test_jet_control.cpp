@@ -9,16 +9,14 @@
 #include <fstream>
 #include <limits>
 #include <string>
+#include "ironflight/testing/paths.hpp"
 
 using namespace ironflight::jet_control;
 namespace jm = ironflight::jet_model;
 
 namespace {
 
-std::string sourceDir() {
-  const char* d = std::getenv("IRONFLIGHT_SOURCE_DIR");
-  return d ? d : ".";
-}
+using ironflight::testing::sourceDir;
 
 JetControlParameters defaults() {
   JetControlParameters p;
@@ -73,18 +71,18 @@ struct Rig {
   void bringToIdle() {
     arm();
     setKrpm(0.0);
-    ASSERT_EQ(step().jets[0].state, TurbineState::starting);
+    ASSERT_EQ(step().jets[0].state, TurbineState::Starting);
     setKrpm(20.0);
     runFor(2.0);
     setKrpm(36.0);
-    ASSERT_EQ(step().jets[0].state, TurbineState::idle);
+    ASSERT_EQ(step().jets[0].state, TurbineState::Idle);
   }
   void bringToRunning(double throttle) {
     bringToIdle();
     setKrpm(80.0);
     setSetpoint(throttle);
     runFor(5.0);
-    ASSERT_EQ(jc.getOutput().jets[0].state, TurbineState::running);
+    ASSERT_EQ(jc.getOutput().jets[0].state, TurbineState::Running);
     ASSERT_NEAR(jc.getOutput().jets[0].throttle, throttle, 1e-9);
   }
 };
@@ -138,8 +136,8 @@ TEST(JetControlStepStatus, StepBeforeInitializeIsRefusedWithJetsOff) {
   EXPECT_EQ(out.status, StepStatus::NotInitialized);
   EXPECT_NE(out.status_message.find("before initialize"), std::string::npos) << out.status_message;
   for (const auto& j : out.jets) {
-    EXPECT_EQ(j.state, TurbineState::off);
-    EXPECT_EQ(j.command, TurbineCommand::none);
+    EXPECT_EQ(j.state, TurbineState::Off);
+    EXPECT_EQ(j.command, TurbineCommand::None);
     EXPECT_EQ(j.throttle, 0.0);
   }
   EXPECT_TRUE(jc.takeEvents().empty());
@@ -180,7 +178,7 @@ TEST(JetControlStepStatus, NonFiniteTimeIsRefusedAndChangesNothing) {
   const JetControlOutput& out = r.step();
   EXPECT_EQ(out.status, StepStatus::Ok);
   EXPECT_TRUE(out.status_message.empty());
-  EXPECT_EQ(out.jets[0].state, TurbineState::running);
+  EXPECT_EQ(out.jets[0].state, TurbineState::Running);
   EXPECT_NEAR(out.jets[0].throttle, 60.0, 1e-9);
 }
 
@@ -190,8 +188,8 @@ TEST(JetControlStateMachine, OffStaysOffUntilArmed) {
   r.setSetpoint(50.0);
   const auto& out = r.runFor(3.0);
   for (const auto& j : out.jets) {
-    EXPECT_EQ(j.state, TurbineState::off);
-    EXPECT_EQ(j.command, TurbineCommand::none);
+    EXPECT_EQ(j.state, TurbineState::Off);
+    EXPECT_EQ(j.command, TurbineCommand::None);
     EXPECT_EQ(j.throttle, 0.0);
     EXPECT_EQ(j.expected_thrust, 0.0);
   }
@@ -202,17 +200,17 @@ TEST(JetControlStateMachine, StartSpoolsUpToIdleWithNonZeroIdleThrust) {
   r.arm();
   const auto& starting = r.step();
   for (const auto& j : starting.jets) {
-    EXPECT_EQ(j.state, TurbineState::starting);
-    EXPECT_EQ(j.command, TurbineCommand::start);
+    EXPECT_EQ(j.state, TurbineState::Starting);
+    EXPECT_EQ(j.command, TurbineCommand::Start);
     EXPECT_EQ(j.throttle, 0.0);
   }
   r.setKrpm(25.0);  // spooling up, still below idle
-  EXPECT_EQ(r.runFor(5.0).jets[0].state, TurbineState::starting);
+  EXPECT_EQ(r.runFor(5.0).jets[0].state, TurbineState::Starting);
   r.setKrpm(r.p.idle_reached_krpm + 1.0);
   const auto& idle = r.step();
   for (const auto& j : idle.jets) {
-    EXPECT_EQ(j.state, TurbineState::idle);
-    EXPECT_EQ(j.command, TurbineCommand::none);
+    EXPECT_EQ(j.state, TurbineState::Idle);
+    EXPECT_EQ(j.command, TurbineCommand::None);
     EXPECT_EQ(j.throttle, r.p.idle_throttle);
     EXPECT_NEAR(j.expected_thrust, r.p.turbine.thrust_min, 1e-6);
     EXPECT_GT(j.expected_thrust, 0.0);
@@ -227,12 +225,12 @@ TEST(JetControlStateMachine, StartTimeoutFaults) {
   r.setKrpm(20.0);  // turning, but never reaches idle
   const double started = 0.0;
   while (r.in.now < started + r.p.start_timeout - 0.05) {
-    ASSERT_EQ(r.step().jets[0].state, TurbineState::starting) << "t=" << r.in.now;
+    ASSERT_EQ(r.step().jets[0].state, TurbineState::Starting) << "t=" << r.in.now;
   }
   r.runFor(0.2);
   const auto& out = r.jc.getOutput();
-  EXPECT_EQ(out.jets[0].state, TurbineState::fault);
-  EXPECT_EQ(out.jets[0].command, TurbineCommand::stop);
+  EXPECT_EQ(out.jets[0].state, TurbineState::Fault);
+  EXPECT_EQ(out.jets[0].command, TurbineCommand::Stop);
   EXPECT_TRUE(hasEvent(r.jc, "state", "start_timeout"));
 }
 
@@ -240,8 +238,8 @@ TEST(JetControlStateMachine, StartFaultsWhenRpmDoesNotRise) {
   Rig r;
   r.arm();
   r.setKrpm(r.p.start_rpm_min_krpm - 1.0);
-  EXPECT_EQ(r.runFor(r.p.start_rpm_check_time - 0.2).jets[2].state, TurbineState::starting);
-  EXPECT_EQ(r.runFor(0.4).jets[2].state, TurbineState::fault);
+  EXPECT_EQ(r.runFor(r.p.start_rpm_check_time - 0.2).jets[2].state, TurbineState::Starting);
+  EXPECT_EQ(r.runFor(0.4).jets[2].state, TurbineState::Fault);
   EXPECT_TRUE(hasEvent(r.jc, "state", "RPM did not rise"));
 }
 
@@ -250,14 +248,14 @@ TEST(JetControlStateMachine, IdleRunningIdle) {
   r.bringToIdle();
   r.setKrpm(60.0);
   r.setSetpoint(40.0);
-  EXPECT_EQ(r.step().jets[1].state, TurbineState::running);
+  EXPECT_EQ(r.step().jets[1].state, TurbineState::Running);
   const auto& up = r.runFor(3.0);
   EXPECT_NEAR(up.jets[1].throttle, 40.0, 1e-9);
   EXPECT_GT(up.jets[1].expected_thrust, r.p.turbine.thrust_min);
   EXPECT_NEAR(up.jets[1].expected_thrust, jm::steadyStateThrust(r.p.turbine, 40.0), 1e-9);
   r.setSetpoint(0.0);
   const auto& down = r.runFor(2.0);
-  EXPECT_EQ(down.jets[1].state, TurbineState::idle);
+  EXPECT_EQ(down.jets[1].state, TurbineState::Idle);
   EXPECT_EQ(down.jets[1].throttle, r.p.idle_throttle);
 }
 
@@ -266,46 +264,46 @@ TEST(JetControlStateMachine, FlameoutFromRunningAndIdleFaults) {
   r.bringToRunning(50.0);
   r.in.telemetry[3].krpm = r.p.flameout_krpm - 1.0;  // jet 3 flames out
   const auto& out = r.step();
-  EXPECT_EQ(out.jets[3].state, TurbineState::fault);
-  EXPECT_EQ(out.jets[3].command, TurbineCommand::stop);
+  EXPECT_EQ(out.jets[3].state, TurbineState::Fault);
+  EXPECT_EQ(out.jets[3].command, TurbineCommand::Stop);
   EXPECT_EQ(out.jets[3].throttle, 0.0);
-  EXPECT_EQ(out.jets[0].state, TurbineState::running);
+  EXPECT_EQ(out.jets[0].state, TurbineState::Running);
   EXPECT_TRUE(hasEvent(r.jc, "state", "flameout"));
 
   Rig idle;
   idle.bringToIdle();
   idle.in.telemetry[0].krpm = idle.p.flameout_krpm - 0.5;
-  EXPECT_EQ(idle.step().jets[0].state, TurbineState::fault);
+  EXPECT_EQ(idle.step().jets[0].state, TurbineState::Fault);
 }
 
 TEST(JetControlStateMachine, TelemetryLossFaultsFromAnyState) {
   Rig r;
   r.bringToRunning(30.0);
   r.telemetry_live = false;
-  EXPECT_EQ(r.runFor(r.p.telemetry_timeout - 0.15).jets[0].state, TurbineState::running);
-  EXPECT_EQ(r.runFor(0.3).jets[0].state, TurbineState::fault);
+  EXPECT_EQ(r.runFor(r.p.telemetry_timeout - 0.15).jets[0].state, TurbineState::Running);
+  EXPECT_EQ(r.runFor(0.3).jets[0].state, TurbineState::Fault);
   EXPECT_TRUE(hasEvent(r.jc, "state", "telemetry lost"));
 
   Rig off;  // even an off turbine whose telemetry is gone is not trusted
   off.step();
   off.telemetry_live = false;
-  EXPECT_EQ(off.runFor(1.0).jets[0].state, TurbineState::fault);
+  EXPECT_EQ(off.runFor(1.0).jets[0].state, TurbineState::Fault);
 }
 
 TEST(JetControlStateMachine, EcuFaultFaultsAndClearsOnlyWhenDisarmedAndStopped) {
   Rig r;
   r.bringToIdle();
-  r.in.telemetry[1].status = TurbineState::fault;
-  EXPECT_EQ(r.step().jets[1].state, TurbineState::fault);
-  r.in.telemetry[1].status = TurbineState::shutting_down;
+  r.in.telemetry[1].status = TurbineState::Fault;
+  EXPECT_EQ(r.step().jets[1].state, TurbineState::Fault);
+  r.in.telemetry[1].status = TurbineState::ShuttingDown;
   r.in.telemetry[1].krpm = 2.0;
-  EXPECT_EQ(r.runFor(1.0).jets[1].state, TurbineState::fault) << "still armed: fault is latched";
+  EXPECT_EQ(r.runFor(1.0).jets[1].state, TurbineState::Fault) << "still armed: fault is latched";
   r.arm(false);
   r.in.telemetry[1].krpm = 20.0;
-  EXPECT_EQ(r.runFor(0.5).jets[1].state, TurbineState::fault) << "still spinning";
+  EXPECT_EQ(r.runFor(0.5).jets[1].state, TurbineState::Fault) << "still spinning";
   r.in.telemetry[1].krpm = 2.0;
-  r.in.telemetry[1].status = TurbineState::off;
-  EXPECT_EQ(r.step().jets[1].state, TurbineState::off);
+  r.in.telemetry[1].status = TurbineState::Off;
+  EXPECT_EQ(r.step().jets[1].state, TurbineState::Off);
 }
 
 TEST(JetControlInterlock, ShutdownActsInTheVeryNextOutput) {
@@ -314,16 +312,16 @@ TEST(JetControlInterlock, ShutdownActsInTheVeryNextOutput) {
   r.in.supervisor.shutdown_requested = true;
   const auto& out = r.step();
   for (const auto& j : out.jets) {
-    EXPECT_EQ(j.state, TurbineState::shutting_down);
-    EXPECT_EQ(j.command, TurbineCommand::stop);
+    EXPECT_EQ(j.state, TurbineState::ShuttingDown);
+    EXPECT_EQ(j.command, TurbineCommand::Stop);
     EXPECT_EQ(j.throttle, 0.0);
   }
   EXPECT_TRUE(out.shutdown_latched);
   // Spool-down, then off.
   r.setKrpm(40.0);
-  EXPECT_EQ(r.runFor(1.0).jets[0].state, TurbineState::shutting_down);
+  EXPECT_EQ(r.runFor(1.0).jets[0].state, TurbineState::ShuttingDown);
   r.setKrpm(r.p.off_krpm - 1.0);
-  EXPECT_EQ(r.step().jets[0].state, TurbineState::off);
+  EXPECT_EQ(r.step().jets[0].state, TurbineState::Off);
 }
 
 TEST(JetControlInterlock, ShutdownDuringStartAborts) {
@@ -333,8 +331,8 @@ TEST(JetControlInterlock, ShutdownDuringStartAborts) {
   r.runFor(1.0);
   r.in.supervisor.shutdown_requested = true;
   const auto& out = r.step();
-  EXPECT_EQ(out.jets[0].state, TurbineState::shutting_down);
-  EXPECT_EQ(out.jets[0].command, TurbineCommand::stop);
+  EXPECT_EQ(out.jets[0].state, TurbineState::ShuttingDown);
+  EXPECT_EQ(out.jets[0].command, TurbineCommand::Stop);
 }
 
 TEST(JetControlInterlock, NoRestartDuringSpoolDown) {
@@ -350,31 +348,31 @@ TEST(JetControlInterlock, NoRestartDuringSpoolDown) {
   r.arm(true);
   const auto& refused = r.runFor(1.0);
   for (const auto& j : refused.jets) {
-    EXPECT_EQ(j.state, TurbineState::shutting_down);
-    EXPECT_EQ(j.command, TurbineCommand::stop);
+    EXPECT_EQ(j.state, TurbineState::ShuttingDown);
+    EXPECT_EQ(j.command, TurbineCommand::Stop);
   }
   EXPECT_TRUE(hasEvent(r.jc, "start_refused", "spool-down"));
   r.setKrpm(r.p.off_krpm + 0.5);
-  EXPECT_EQ(r.step().jets[0].state, TurbineState::shutting_down);
+  EXPECT_EQ(r.step().jets[0].state, TurbineState::ShuttingDown);
   r.setKrpm(r.p.off_krpm - 0.5);
-  EXPECT_EQ(r.step().jets[0].state, TurbineState::off);
-  EXPECT_EQ(r.step().jets[0].state, TurbineState::starting) << "restart allowed once off";
+  EXPECT_EQ(r.step().jets[0].state, TurbineState::Off);
+  EXPECT_EQ(r.step().jets[0].state, TurbineState::Starting) << "restart allowed once off";
 }
 
 TEST(JetControlInterlock, ShutdownStaysLatchedUntilDisarm) {
   Rig r;
   r.bringToIdle();
   r.in.supervisor.shutdown_requested = true;
-  EXPECT_EQ(r.step().jets[0].state, TurbineState::shutting_down) << "idle -> shutting_down";
+  EXPECT_EQ(r.step().jets[0].state, TurbineState::ShuttingDown) << "idle -> shutting_down";
   r.in.supervisor.shutdown_requested = false;  // still armed
   r.setKrpm(0.0);
   const auto& out = r.runFor(2.0);
   EXPECT_TRUE(out.shutdown_latched);
-  EXPECT_EQ(out.jets[0].state, TurbineState::off);
+  EXPECT_EQ(out.jets[0].state, TurbineState::Off);
   r.arm(false);
   r.step();
   r.arm(true);
-  EXPECT_EQ(r.step().jets[0].state, TurbineState::starting);
+  EXPECT_EQ(r.step().jets[0].state, TurbineState::Starting);
 }
 
 TEST(JetControlInterlock, NotArmedLimitsThrottleToIdle) {
@@ -385,7 +383,7 @@ TEST(JetControlInterlock, NotArmedLimitsThrottleToIdle) {
   r.setSetpoint(80.0);
   const auto& idle = r.runFor(2.0);
   for (const auto& j : idle.jets) {
-    EXPECT_EQ(j.state, TurbineState::idle);
+    EXPECT_EQ(j.state, TurbineState::Idle);
     EXPECT_EQ(j.throttle, r.p.idle_throttle);
   }
   EXPECT_TRUE(hasEvent(r.jc, "interlock", "not armed"));
@@ -413,14 +411,14 @@ TEST(JetControlInterlock, DeadManShutsDownAndStaysLatched) {
   const double last_heartbeat = r.in.supervisor_heartbeat;
   while (r.in.now - last_heartbeat <= r.p.heartbeat_timeout - 1e-9) {
     const auto& out = r.step();
-    ASSERT_EQ(out.jets[0].state, TurbineState::running) << "t=" << out.stamp;
+    ASSERT_EQ(out.jets[0].state, TurbineState::Running) << "t=" << out.stamp;
     ASSERT_FALSE(out.dead_man_tripped);
   }
   const auto& out = r.step();
   EXPECT_TRUE(out.dead_man_tripped);
   for (const auto& j : out.jets) {
-    EXPECT_EQ(j.state, TurbineState::shutting_down);
-    EXPECT_EQ(j.command, TurbineCommand::stop);
+    EXPECT_EQ(j.state, TurbineState::ShuttingDown);
+    EXPECT_EQ(j.command, TurbineCommand::Stop);
   }
   EXPECT_TRUE(hasEvent(r.jc, "dead_man", "heartbeat missing"));
   // Heartbeat returns, still armed: jets stay down.
@@ -428,7 +426,7 @@ TEST(JetControlInterlock, DeadManShutsDownAndStaysLatched) {
   r.setKrpm(0.0);
   const auto& later = r.runFor(1.0);
   EXPECT_TRUE(later.shutdown_latched);
-  EXPECT_EQ(later.jets[0].state, TurbineState::off);
+  EXPECT_EQ(later.jets[0].state, TurbineState::Off);
 }
 
 TEST(JetControlSetpoints, StaleSetpointIsHeldThenRampsToIdle) {
@@ -455,9 +453,9 @@ TEST(JetControlSetpoints, StaleSetpointIsHeldThenRampsToIdle) {
   }
   EXPECT_TRUE(hasEvent(r.jc, "setpoint", "ramping to idle"));
   const auto& idle = r.runFor(10.0);
-  EXPECT_EQ(idle.jets[0].state, TurbineState::idle);
+  EXPECT_EQ(idle.jets[0].state, TurbineState::Idle);
   EXPECT_EQ(idle.jets[0].throttle, r.p.idle_throttle);
-  EXPECT_EQ(idle.jets[0].command, TurbineCommand::none) << "stale setpoints idle the jets, not stop them";
+  EXPECT_EQ(idle.jets[0].command, TurbineCommand::None) << "stale setpoints idle the jets, not stop them";
 }
 
 TEST(JetControlSetpoints, NonFiniteSetpointIsRejected) {
@@ -521,7 +519,7 @@ TEST(JetControlEvents, TakeEventsDrainsButLogKeepsHistory) {
   EXPECT_EQ(r.jc.events().size(), taken.size());
   bool saw_start = false;
   for (const auto& e : taken)
-    if (e.what == "state" && e.from == TurbineState::off && e.to == TurbineState::starting) saw_start = true;
+    if (e.what == "state" && e.from == TurbineState::Off && e.to == TurbineState::Starting) saw_start = true;
   EXPECT_TRUE(saw_start);
 }
 
@@ -612,7 +610,7 @@ TEST(JetControlThrottleFeedback, EcuFollowingWithItsLagIsNoFault) {
       r.setSetpoint(k % 2 ? 0.0 : 100.0);
       r.ecuRunFor(2.0);
     }
-    for (const auto& j : r.jc.getOutput().jets) EXPECT_NE(j.state, TurbineState::fault);
+    for (const auto& j : r.jc.getOutput().jets) EXPECT_NE(j.state, TurbineState::Fault);
     EXPECT_FALSE(hasEvent(r.jc, "state", "throttle feedback"));
     EXPECT_LE(r.max_error, 1e-9) << "a lag of up to two cycles is inside the window";
   }
@@ -632,7 +630,7 @@ TEST(JetControlThrottleFeedback, StuckThrottleFaultsAfterTheDebounce) {
     const double moved = r.in.now;
     r.setSetpoint(60.0);
     r.ecuRunFor(r.p.throttle_feedback_delay + r.p.period);
-    EXPECT_EQ(r.jc.getOutput().jets[0].state, TurbineState::fault)
+    EXPECT_EQ(r.jc.getOutput().jets[0].state, TurbineState::Fault)
         << "with the frozen-report check: fault within " << r.in.now - moved << " s";
     EXPECT_TRUE(hasEvent(r.jc, "state", "throttle frozen"));
   }
@@ -649,13 +647,13 @@ TEST(JetControlThrottleFeedback, StuckThrottleFaultsAfterTheDebounce) {
     const double t = r.in.now;
     const JetControlOutput& out = r.ecuStep();
     if (first_over < 0.0 && out.throttle_feedback_error[0] > p.throttle_feedback_tolerance) first_over = t;
-    if (out.jets[0].state == TurbineState::fault) fault_at = t;
-    for (std::size_t i = 1; i < kJetCount; ++i) ASSERT_EQ(out.jets[i].state, TurbineState::running);
+    if (out.jets[0].state == TurbineState::Fault) fault_at = t;
+    for (std::size_t i = 1; i < kJetCount; ++i) ASSERT_EQ(out.jets[i].state, TurbineState::Running);
   }
   ASSERT_GT(first_over, 0.0);
   ASSERT_GT(fault_at, 0.0) << "stuck throttle never faulted";
   EXPECT_NEAR(fault_at - first_over, p.throttle_feedback_debounce, 1e-6);
-  EXPECT_EQ(r.jc.getOutput().jets[0].command, TurbineCommand::stop);
+  EXPECT_EQ(r.jc.getOutput().jets[0].command, TurbineCommand::Stop);
   EXPECT_TRUE(hasEvent(r.jc, "state", "stuck throttle"));
 }
 
@@ -669,10 +667,10 @@ TEST(JetControlThrottleFeedback, FrozenReportFaultsOnceTheCommandMoves) {
   r.syncEcu();
   r.stuck_from = r.in.now;
   r.ecuRunFor(2.0);  // the command does not move: nothing to see, nothing wrong
-  EXPECT_EQ(r.jc.getOutput().jets[0].state, TurbineState::running);
+  EXPECT_EQ(r.jc.getOutput().jets[0].state, TurbineState::Running);
   r.setSetpoint(70.0 + 0.7 * p.throttle_frozen_command_span);
   r.ecuRunFor(2.0);
-  EXPECT_EQ(r.jc.getOutput().jets[0].state, TurbineState::running) << "a move below the span is no evidence";
+  EXPECT_EQ(r.jc.getOutput().jets[0].state, TurbineState::Running) << "a move below the span is no evidence";
   EXPECT_NEAR(r.jc.getOutput().frozen_command_span[0], 0.0, 1e-9) << "the window has only the new command";
   r.setSetpoint(70.0 + 2.0 * p.throttle_frozen_command_span);
   const double moved = r.in.now;
@@ -680,14 +678,14 @@ TEST(JetControlThrottleFeedback, FrozenReportFaultsOnceTheCommandMoves) {
   for (int k = 0; k < 20 && fault_at < 0.0; ++k) {
     const double t = r.in.now;
     const JetControlOutput& out = r.ecuStep();
-    if (out.jets[0].state == TurbineState::fault) fault_at = t;
-    for (std::size_t i = 1; i < kJetCount; ++i) ASSERT_EQ(out.jets[i].state, TurbineState::running);
+    if (out.jets[0].state == TurbineState::Fault) fault_at = t;
+    for (std::size_t i = 1; i < kJetCount; ++i) ASSERT_EQ(out.jets[i].state, TurbineState::Running);
   }
   ASSERT_GT(fault_at, 0.0) << "frozen report never faulted";
   // Faults once the moved command is one the ECU must have sampled: after throttle_feedback_delay.
   EXPECT_GE(fault_at - moved, p.throttle_feedback_delay - 1e-9);
   EXPECT_LE(fault_at - moved, p.throttle_feedback_delay + p.period + 1e-9);
-  EXPECT_EQ(r.jc.getOutput().jets[0].command, TurbineCommand::stop);
+  EXPECT_EQ(r.jc.getOutput().jets[0].command, TurbineCommand::Stop);
   EXPECT_TRUE(hasEvent(r.jc, "state", "throttle frozen"));
   EXPECT_TRUE(hasEvent(r.jc, "state", "stuck throttle"));
 }
@@ -706,12 +704,12 @@ TEST(JetControlThrottleFeedback, WanderingCommandAndJitteryEcuIsNoFault) {
     r.lag = (k / 7) % 2 ? 1 : 2;
     r.setSetpoint(70.0 + 1.5 * std::sin(1.3 * t) + 0.4 * std::sin(7.1 * t));
     const JetControlOutput& out = r.ecuStep();
-    for (std::size_t i = 0; i < kJetCount; ++i) ASSERT_EQ(out.jets[i].state, TurbineState::running) << "t=" << t;
+    for (std::size_t i = 0; i < kJetCount; ++i) ASSERT_EQ(out.jets[i].state, TurbineState::Running) << "t=" << t;
   }
   EXPECT_GT(r.jc.getOutput().frozen_command_span[0], r.p.throttle_frozen_command_span) << "the check was exercised";
   r.setSetpoint(72.0);
   r.ecuRunFor(3.0);
-  for (const auto& j : r.jc.getOutput().jets) EXPECT_EQ(j.state, TurbineState::running);
+  for (const auto& j : r.jc.getOutput().jets) EXPECT_EQ(j.state, TurbineState::Running);
   EXPECT_FALSE(hasEvent(r.jc, "state", "stuck throttle"));
 }
 
@@ -726,7 +724,7 @@ TEST(JetControlThrottleFeedback, ShortOrSmallMismatchIsNoFault) {
     r.offset_to = r.offset_from + r.p.throttle_feedback_debounce - 0.1;
     r.ecuRunFor(3.0);
     EXPECT_NEAR(r.max_error, 20.0, 1e-9) << "the blip was seen";
-    EXPECT_EQ(r.jc.getOutput().jets[0].state, TurbineState::running);
+    EXPECT_EQ(r.jc.getOutput().jets[0].state, TurbineState::Running);
   }
   {
     EcuRig r;
@@ -735,14 +733,14 @@ TEST(JetControlThrottleFeedback, ShortOrSmallMismatchIsNoFault) {
     r.offset = r.p.throttle_feedback_tolerance - 0.5;
     r.offset_from = r.in.now;
     r.ecuRunFor(3.0);
-    EXPECT_EQ(r.jc.getOutput().jets[0].state, TurbineState::running);
+    EXPECT_EQ(r.jc.getOutput().jets[0].state, TurbineState::Running);
   }
   {
     // No reported throttle (NaN, an ECU without the field): no check.
     Rig r;
     r.bringToRunning(40.0);
     r.runFor(3.0);
-    EXPECT_EQ(r.jc.getOutput().jets[0].state, TurbineState::running);
+    EXPECT_EQ(r.jc.getOutput().jets[0].state, TurbineState::Running);
     EXPECT_EQ(r.jc.getOutput().throttle_feedback_error[0], 0.0);
   }
 }

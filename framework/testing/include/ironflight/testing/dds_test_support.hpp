@@ -26,6 +26,7 @@
 #include "ironflight/framework/context.hpp"
 #include "ironflight/framework/executor.hpp"
 #include "ironflight/framework/node.hpp"
+#include "ironflight/testing/paths.hpp"
 
 namespace ironflight::testing {
 

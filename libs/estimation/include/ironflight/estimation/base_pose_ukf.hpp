@@ -42,7 +42,7 @@
 
 namespace ironflight::estimation {
 
-enum class EstimatorHealth { kOk, kDegraded, kFailed };
+enum class EstimatorHealth { Ok, Degraded, Failed };
 // "ok", "degraded" or "failed".
 const char* toString(EstimatorHealth h);
 
@@ -212,7 +212,7 @@ struct BasePoseEstimate {
   Matrix6d twist_covariance = Matrix6d::Identity();  // [v base, omega base]
   Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero();
   Eigen::Vector3d accel_bias = Eigen::Vector3d::Zero();
-  EstimatorHealth health = EstimatorHealth::kFailed;
+  EstimatorHealth health = EstimatorHealth::Failed;
   std::string reason = "not initialised";
   double last_camera_nis = 0.0;
   BasePoseCounters counters;
@@ -301,8 +301,8 @@ class BasePoseUkf {
   RepeatRun<ImuSample> imu_repeats_;
   bool imu_stuck_ = false;
   // Why the last camera sample that was not fused was refused, and its stamp (health reason).
-  enum class CameraRefusal { none, gated, too_late, implausible, stuck };
-  CameraRefusal last_camera_refusal_ = CameraRefusal::none;
+  enum class CameraRefusal { None, Gated, TooLate, Implausible, Stuck };
+  CameraRefusal last_camera_refusal_ = CameraRefusal::None;
   double last_camera_refusal_stamp_ = -1e300;
   long fused_imu_samples_ = 0;
   BasePoseEstimate output_;

@@ -36,6 +36,7 @@
 #include "ironflight/estimation/base_pose_ukf.hpp"  // EstimatorHealth
 #include "ironflight/estimation/ukf.hpp"
 #include "ironflight/jet_model/jet_model.hpp"
+#include "ironflight/jet_model/jets.hpp"
 
 #include <Eigen/Dense>
 
@@ -47,7 +48,7 @@
 
 namespace ironflight::estimation {
 
-constexpr int kJetCount = 4;
+using jet_model::kJetCount;  // the robot's jets (jet_model/jets.hpp)
 
 struct ForceTorqueSample {
   double stamp = 0.0;
@@ -128,7 +129,7 @@ struct JetEstimate {
   double bias_variance = 0.0;
   double efficiency_variance = 0.0;
   bool force_torque_saturated = false;  // the newest sample was saturated
-  EstimatorHealth health = EstimatorHealth::kFailed;
+  EstimatorHealth health = EstimatorHealth::Failed;
   std::string reason = "not initialised";
   JetCounters counters;
 };

@@ -75,33 +75,33 @@ inline void validate(const UkfParameters& p, int n) {
 }
 
 enum class UpdateOutcome {
-  kAccepted,
-  kNonFiniteMeasurement,   // z or R contains NaN/inf: rejected before any computation
-  kGated,                  // NIS above the gate threshold
-  kSingularInnovation,     // innovation covariance not positive definite
-  kNotInitialized,
+  Accepted,
+  NonFiniteMeasurement,   // z or R contains NaN/inf: rejected before any computation
+  Gated,                  // NIS above the gate threshold
+  SingularInnovation,     // innovation covariance not positive definite
+  NotInitialized,
 };
 
 // Short English description of o, e.g. "gated (NIS above threshold)", for logs and health reasons.
 inline const char* toString(UpdateOutcome o) {
   switch (o) {
-    case UpdateOutcome::kAccepted: return "accepted";
-    case UpdateOutcome::kNonFiniteMeasurement: return "non-finite measurement";
-    case UpdateOutcome::kGated: return "gated (NIS above threshold)";
-    case UpdateOutcome::kSingularInnovation: return "singular innovation covariance";
-    case UpdateOutcome::kNotInitialized: return "filter not initialized";
+    case UpdateOutcome::Accepted: return "accepted";
+    case UpdateOutcome::NonFiniteMeasurement: return "non-finite measurement";
+    case UpdateOutcome::Gated: return "gated (NIS above threshold)";
+    case UpdateOutcome::SingularInnovation: return "singular innovation covariance";
+    case UpdateOutcome::NotInitialized: return "filter not initialized";
   }
   return "unknown";
 }
 
 template <int M>
 struct UpdateResult {
-  UpdateOutcome outcome = UpdateOutcome::kNotInitialized;
+  UpdateOutcome outcome = UpdateOutcome::NotInitialized;
   Eigen::Matrix<double, M, 1> innovation = Eigen::Matrix<double, M, 1>::Zero();  // z ⊟ z_pred
   Eigen::Matrix<double, M, M> innovation_covariance = Eigen::Matrix<double, M, M>::Zero();
   double nis = std::numeric_limits<double>::quiet_NaN();  // innovation' S^-1 innovation
   // True when the update was applied to the state.
-  bool accepted() const { return outcome == UpdateOutcome::kAccepted; }
+  bool accepted() const { return outcome == UpdateOutcome::Accepted; }
 };
 
 struct UkfDiagnostics {
@@ -180,7 +180,7 @@ class UnscentedKalmanFilter {
     UpdateResult<M> result;
     if (!initialized_) return result;
     if (!MSpace::isFinite(z) || !R.allFinite()) {
-      result.outcome = UpdateOutcome::kNonFiniteMeasurement;
+      result.outcome = UpdateOutcome::NonFiniteMeasurement;
       return result;
     }
     std::array<Point, kSigmaCount> sigma;
@@ -204,19 +204,19 @@ class UnscentedKalmanFilter {
     result.innovation_covariance = S;
     Eigen::LLT<Eigen::Matrix<double, M, M>> llt(S);
     if (llt.info() != Eigen::Success || !result.innovation.allFinite()) {
-      result.outcome = UpdateOutcome::kSingularInnovation;
+      result.outcome = UpdateOutcome::SingularInnovation;
       return result;
     }
     result.nis = result.innovation.dot(llt.solve(result.innovation));
     if (!(result.nis <= gate_threshold)) {
-      result.outcome = UpdateOutcome::kGated;
+      result.outcome = UpdateOutcome::Gated;
       return result;
     }
     // K = Pxz S^-1, computed as (S^-1 Pxz')'.
     const Eigen::Matrix<double, N, M> K = llt.solve(Pxz.transpose()).transpose();
     x_ = Space::plus(x_, K * result.innovation);
     P_ = symmetrized(Covariance(P_ - K * Pxz.transpose()));  // K S K' = K Pxz'
-    result.outcome = UpdateOutcome::kAccepted;
+    result.outcome = UpdateOutcome::Accepted;
     return result;
   }
 

@@ -8,10 +8,10 @@
 namespace ironflight::jet_model {
 
 // Values are the JetTelemetry STATE_* wire values (STATE_STOPPING is shutting_down).
-enum class TurbineState : std::uint8_t { off = 0, starting = 1, idle = 2, running = 3, shutting_down = 4, fault = 5 };
+enum class TurbineState : std::uint8_t { Off = 0, Starting = 1, Idle = 2, Running = 3, ShuttingDown = 4, Fault = 5 };
 
 // A lit turbine burns fuel and pushes (idle thrust is not 0): idle or running.
-constexpr bool isLit(TurbineState s) { return s == TurbineState::idle || s == TurbineState::running; }
+constexpr bool isLit(TurbineState s) { return s == TurbineState::Idle || s == TurbineState::Running; }
 
 // The enumerator's name: "off", "starting", "idle", "running", "shutting_down", "fault".
 const char* toString(TurbineState s);
@@ -19,8 +19,8 @@ const char* toString(TurbineState s);
 // The state a JetTelemetry `state` byte reports; a byte above STATE_FAULT reads as off (the
 // nodes refuse such a sample before converting it).
 constexpr TurbineState turbineStateFromTelemetry(std::uint8_t state) {
-  return state <= static_cast<std::uint8_t>(TurbineState::fault) ? static_cast<TurbineState>(state)
-                                                                  : TurbineState::off;
+  return state <= static_cast<std::uint8_t>(TurbineState::Fault) ? static_cast<TurbineState>(state)
+                                                                  : TurbineState::Off;
 }
 
 // True when the JetTelemetry STATE_* constants, passed in the enum's order (OFF, STARTING,
@@ -28,12 +28,12 @@ constexpr TurbineState turbineStateFromTelemetry(std::uint8_t state) {
 // static_asserts it against the generated message header.
 constexpr bool matchesTelemetryStates(std::uint8_t off, std::uint8_t starting, std::uint8_t idle,
                                       std::uint8_t running, std::uint8_t stopping, std::uint8_t fault) {
-  return off == static_cast<std::uint8_t>(TurbineState::off) &&
-         starting == static_cast<std::uint8_t>(TurbineState::starting) &&
-         idle == static_cast<std::uint8_t>(TurbineState::idle) &&
-         running == static_cast<std::uint8_t>(TurbineState::running) &&
-         stopping == static_cast<std::uint8_t>(TurbineState::shutting_down) &&
-         fault == static_cast<std::uint8_t>(TurbineState::fault);
+  return off == static_cast<std::uint8_t>(TurbineState::Off) &&
+         starting == static_cast<std::uint8_t>(TurbineState::Starting) &&
+         idle == static_cast<std::uint8_t>(TurbineState::Idle) &&
+         running == static_cast<std::uint8_t>(TurbineState::Running) &&
+         stopping == static_cast<std::uint8_t>(TurbineState::ShuttingDown) &&
+         fault == static_cast<std::uint8_t>(TurbineState::Fault);
 }
 
 }  // namespace ironflight::jet_model

@@ -31,6 +31,7 @@
 #pragma once
 
 #include "ironflight/jet_model/jet_model.hpp"
+#include "ironflight/jet_model/jets.hpp"
 #include "ironflight/jet_model/turbine_state.hpp"
 
 #include <Eigen/Geometry>
@@ -51,17 +52,17 @@ class Node;
 
 namespace ironflight::safety {
 
-constexpr std::size_t kJetCount = 4;
+using jet_model::kJetCount;  // the robot's jets (jet_model/jets.hpp)
 // Stamp of an input that was never received.
 constexpr double kNever = -std::numeric_limits<double>::infinity();
 
 // Failsafe actions in order of precedence (PX4 failsafe framework order).
-enum class Action : std::uint8_t { none = 0, warn = 1, hold = 2, land = 3, jets_shutdown = 4 };
+enum class Action : std::uint8_t { None = 0, Warn = 1, Hold = 2, Land = 3, JetsShutdown = 4 };
 const char* toString(Action a);
 Action parseAction(const std::string& name);  // throws std::invalid_argument
 inline Action maxAction(Action a, Action b) { return a < b ? b : a; }
 // Actions at or above hold are latched until reset().
-inline bool isLatched(Action a) { return a >= Action::hold; }
+inline bool isLatched(Action a) { return a >= Action::Hold; }
 
 // The turbine's state as its ECU reports it (libs/jet_model; jet control uses the same type).
 using jet_model::TurbineState;
@@ -69,9 +70,9 @@ using jet_model::TurbineState;
 // Same ids as lifecycle_msgs/msg/State and framework::LifecycleStateId, so a
 // static_cast converts.
 enum class NodeLifecycleState : std::uint8_t {
-  unknown = 0, unconfigured = 1, inactive = 2, active = 3, finalized = 4,
-  configuring = 10, cleaning_up = 11, shutting_down = 12, activating = 13,
-  deactivating = 14, error_processing = 15
+  Unknown = 0, Unconfigured = 1, Inactive = 2, Active = 3, Finalized = 4,
+  Configuring = 10, CleaningUp = 11, ShuttingDown = 12, Activating = 13,
+  Deactivating = 14, ErrorProcessing = 15
 };
 
 struct ImuInput {
@@ -102,7 +103,7 @@ struct JetInput {
   // From jet control telemetry.
   double commanded_throttle = 0.0;  // [%]
   double krpm = 0.0;                // [kRPM]
-  TurbineState state = TurbineState::off;
+  TurbineState state = TurbineState::Off;
   double telemetry_stamp = kNever;
   // From the thrust estimator.
   double thrust_estimate = 0.0;     // [N]
@@ -121,7 +122,7 @@ struct ControllerTimingInput {
 };
 
 struct NodeInput {
-  NodeLifecycleState state = NodeLifecycleState::unknown;
+  NodeLifecycleState state = NodeLifecycleState::Unknown;
   double last_heartbeat = kNever;
 };
 
@@ -163,7 +164,7 @@ struct ThresholdRuleParameters {
   double threshold = 0.0;        // fires when the measured value exceeds this...
   double clear_threshold = 0.0;  // ...and its condition clears only below this (<= threshold)
   double debounce = 0.0;         // [s] the condition must hold this long before firing
-  Action action = Action::land;
+  Action action = Action::Land;
   // Above this the rule fires at once, without debounce (a value no bounce can
   // excuse); +inf: none. Must be >= threshold.
   double hard_limit = std::numeric_limits<double>::infinity();
@@ -173,7 +174,7 @@ struct ThresholdRuleParameters {
 struct EventRuleParameters {
   bool enabled = true;
   double debounce = 0.0;  // [s]
-  Action action = Action::land;
+  Action action = Action::Land;
 };
 
 struct SafetyParameters {
@@ -188,27 +189,27 @@ struct SafetyParameters {
   //   shutdown  30 deg for 2 s (orientation_error_persistent): ArduCopter's
   //             crash check (30 deg from the target for 2 s disarms): a landing
   //             that does not recover the attitude is a crash in slow motion.
-  ThresholdRuleParameters orientation_error_warn{true, 0.35, 0.26, 0.2, Action::warn};
-  ThresholdRuleParameters orientation_error{true, 0.61, 0.44, 0.3, Action::land, 0.79};
-  ThresholdRuleParameters orientation_error_growing{true, 1.05, 0.87, 0.3, Action::jets_shutdown, 1.31};
-  ThresholdRuleParameters orientation_error_persistent{true, 0.52, 0.44, 2.0, Action::jets_shutdown};
+  ThresholdRuleParameters orientation_error_warn{true, 0.35, 0.26, 0.2, Action::Warn};
+  ThresholdRuleParameters orientation_error{true, 0.61, 0.44, 0.3, Action::Land, 0.79};
+  ThresholdRuleParameters orientation_error_growing{true, 1.05, 0.87, 0.3, Action::JetsShutdown, 1.31};
+  ThresholdRuleParameters orientation_error_persistent{true, 0.52, 0.44, 2.0, Action::JetsShutdown};
   // Tether: the crane hook hangs above crane_axis_xy (world x, y).
   Eigen::Vector2d crane_axis_xy = Eigen::Vector2d::Zero();  // [m]
-  ThresholdRuleParameters altitude_ceiling{true, 2.0, 1.9, 0.2, Action::land};  // base z [m]
-  ThresholdRuleParameters crane_distance{true, 1.0, 0.9, 0.2, Action::land};    // horizontal [m]
+  ThresholdRuleParameters altitude_ceiling{true, 2.0, 1.9, 0.2, Action::Land};  // base z [m]
+  ThresholdRuleParameters crane_distance{true, 1.0, 0.9, 0.2, Action::Land};    // horizontal [m]
   // Rope tension [N]. A snagged rope bounces the robot: the tension crosses
   // 450 N and falls below 400 N within 0.05-0.18 s, shorter than the debounce,
   // so above hard_limit the rule fires at once.
-  ThresholdRuleParameters rope_tension{true, 450.0, 400.0, 0.2, Action::land, 900.0};  // [N]
+  ThresholdRuleParameters rope_tension{true, 450.0, 400.0, 0.2, Action::Land, 900.0};  // [N]
   // Estimator: age of the last estimate [s], and its health flag.
-  ThresholdRuleParameters estimator_stale{true, 0.1, 0.05, 0.0, Action::jets_shutdown};
+  ThresholdRuleParameters estimator_stale{true, 0.1, 0.05, 0.0, Action::JetsShutdown};
   // Unhealthy = not OK/DEGRADED, or DEGRADED (no position aiding) for longer
   // than estimator_degraded_timeout [s] (PX4 fails safe ~1 s after losing
   // position aiding): an IMU-only estimate drifts quadratically.
-  EventRuleParameters estimator_unhealthy{true, 0.1, Action::jets_shutdown};
+  EventRuleParameters estimator_unhealthy{true, 0.1, Action::JetsShutdown};
   double estimator_degraded_timeout = 1.0;  // [s]
   // Angle between the raw IMU attitude (mapped to the base) and the estimate [rad].
-  ThresholdRuleParameters imu_estimate_disagreement{true, 0.17, 0.12, 0.2, Action::land};
+  ThresholdRuleParameters imu_estimate_disagreement{true, 0.17, 0.12, 0.2, Action::Land};
   Eigen::Quaterniond imu_to_base = Eigen::Quaterniond::Identity();  // base frame in the IMU frame
   // Compare only the tilt (gravity direction): the IMU's own yaw drifts.
   bool imu_disagreement_tilt_only = true;
@@ -218,7 +219,7 @@ struct SafetyParameters {
   // turbine takes ~2 s to follow a throttle step up, so only a command held
   // that long has a steady state to compare with (and commands going down
   // never raise the expectation).
-  ThresholdRuleParameters thrust_mismatch{true, 0.6, 0.4, 0.5, Action::jets_shutdown};
+  ThresholdRuleParameters thrust_mismatch{true, 0.6, 0.4, 0.5, Action::JetsShutdown};
   double thrust_mismatch_sigma = 2.0;     // k: the estimate's variance gives it the benefit of the doubt
   double thrust_settle_time = 2.5;        // [s]
   // Per jet, efficiency loss 1 - e (e = delivered / core thrust, from the
@@ -227,7 +228,7 @@ struct SafetyParameters {
   // around (it gives that jet a smaller share), so this only warns: the
   // operator learns the jet is damaged and the margin smaller. A jet that
   // cannot carry its share shows up in the tracking rules.
-  ThresholdRuleParameters thrust_efficiency_loss{true, 0.15, 0.10, 0.5, Action::warn};
+  ThresholdRuleParameters thrust_efficiency_loss{true, 0.15, 0.10, 0.5, Action::Warn};
   double thrust_efficiency_min_thrust = 40.0;  // [N] below, e says little (as the estimator's reset)
   jet_model::JetModelParameters jet_model;  // loaded from models/<robot>/jets.yaml by the node
   // Per jet: the ECU reports the turbine in fault, or jet control commands a
@@ -235,19 +236,19 @@ struct SafetyParameters {
   // Jet control cuts a jet's fuel itself on its own faults (flameout, failed
   // start, telemetry loss, ECU fault, a throttle the ECU does not follow), so
   // thrust_mismatch no longer sees it lit: this rule does.
-  EventRuleParameters jet_fault{true, 0.0, Action::jets_shutdown};
+  EventRuleParameters jet_fault{true, 0.0, Action::JetsShutdown};
   // Critical nodes: leaving the active state, or heartbeat older than the threshold [s].
   std::vector<std::string> critical_nodes{"base_estimator", "thrust_estimator", "flight_controller",
                                           "jet_control"};
-  EventRuleParameters node_inactive{true, 0.2, Action::jets_shutdown};
-  ThresholdRuleParameters node_heartbeat{true, 0.5, 0.25, 0.0, Action::jets_shutdown};
+  EventRuleParameters node_inactive{true, 0.2, Action::JetsShutdown};
+  ThresholdRuleParameters node_heartbeat{true, 0.5, 0.25, 0.0, Action::JetsShutdown};
   // The flight controller's deadline-miss ratio over its last second of
   // cycles [-]. Sporadic misses (a page fault, a log flush) cost one late
   // command; a controller late on a fifth of its cycles for a second flies
   // on stale estimates at a rate its gains were not tuned for: come down
   // while it still can (PX4 reports such overruns as "control loop
   // overrun" and its failure detector lands on the attitude that follows).
-  ThresholdRuleParameters controller_deadline{true, 0.2, 0.1, 1.0, Action::land};
+  ThresholdRuleParameters controller_deadline{true, 0.2, 0.1, 1.0, Action::Land};
   // The operator's link: age of the newest heartbeat from any of
   // operator_nodes (the launcher's lifecycle manager publishes one every
   // 100 ms) [s], watched once one was heard (as PX4's data-link loss: no link,
@@ -256,9 +257,9 @@ struct SafetyParameters {
   // operator loses the e-stop when it loses the link, so 2 s, then land: the
   // onboard supervisor decides alone.
   std::vector<std::string> operator_nodes{"/_lifecycle_manager"};
-  ThresholdRuleParameters operator_heartbeat{true, 2.0, 1.0, 0.0, Action::land};
-  EventRuleParameters non_finite_input{true, 0.0, Action::jets_shutdown};
-  EventRuleParameters emergency_stop{true, 0.0, Action::jets_shutdown};
+  ThresholdRuleParameters operator_heartbeat{true, 2.0, 1.0, 0.0, Action::Land};
+  EventRuleParameters non_finite_input{true, 0.0, Action::JetsShutdown};
+  EventRuleParameters emergency_stop{true, 0.0, Action::JetsShutdown};
   std::size_t log_capacity = 10000;
 };
 
@@ -292,7 +293,7 @@ void validate(const SafetyParameters& p, bool check_jet_model = true);
 SafetyParameters safetyParametersFromYaml(const YAML::Node& root, const std::string& source = "<yaml>");
 SafetyParameters loadSafetyParameters(const std::string& yaml_file);
 
-enum class RecordKind : std::uint8_t { fired, cleared, reset };
+enum class RecordKind : std::uint8_t { Fired, Cleared, Reset };
 const char* toString(RecordKind k);
 
 // Whether evaluate() ran; misuse of the monitor is reported here, not thrown.
@@ -301,17 +302,17 @@ const char* toString(EvaluationStatus s);
 
 struct SafetyRecord {
   double time = 0.0;
-  RecordKind kind = RecordKind::fired;
+  RecordKind kind = RecordKind::Fired;
   std::string rule;        // e.g. "orientation_error", "thrust_mismatch[2]", "node_heartbeat[jet_control]"
   double measured = 0.0;   // value when it fired / cleared
   double threshold = 0.0;  // fire threshold (clear threshold for a clearing)
-  Action action = Action::none;    // the rule's action
-  Action decision = Action::none;  // the supervisor's decision after this record
+  Action action = Action::None;    // the rule's action
+  Action decision = Action::None;  // the supervisor's decision after this record
   std::string detail;      // e.g. the non-finite field's name
 };
 
 struct SafetyDecision {
-  Action action = Action::none;
+  Action action = Action::None;
   std::string rule;  // the fired rule with the highest action (first in rule order on ties)
   double since = 0.0;  // time the action was last changed
   std::vector<std::string> fired_rules;
@@ -332,7 +333,7 @@ struct RuleStatus {
   double clear_threshold = 0.0;
   double debounce = 0.0;
   double hard_limit = std::numeric_limits<double>::infinity();
-  Action action = Action::none;
+  Action action = Action::None;
   // Closest approach to the threshold: the largest measured value since
   // initialize() (kept over reset()) and when it was seen; -inf / kNever
   // while the rule was never available.

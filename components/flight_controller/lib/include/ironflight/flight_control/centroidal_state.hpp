@@ -27,7 +27,7 @@ Eigen::Vector3d rpyFromRotation(const Eigen::Matrix3d& R);
 class CentroidalStateBuilder {
  public:
   // Throws std::invalid_argument naming a jet frame or arm joint the model lacks.
-  void initialize(const robot_model::RobotModel& model, const std::array<std::string, kNumJets>& jet_frames);
+  void initialize(const robot_model::RobotModel& model, const std::array<std::string, kJetCount>& jet_frames);
   // Throws std::invalid_argument for a malformed state.
   void compute(const robot_model::KinematicState& state, MpcInput& input);
 
@@ -38,7 +38,7 @@ class CentroidalStateBuilder {
 
  private:
   robot_model::CentroidalKinematics kinematics_;
-  std::array<std::string, kNumJets> jets_;
+  std::array<std::string, kJetCount> jets_;
   std::array<int, kNumJoints> arm_{};
   std::vector<int> arm_list_;
 };

@@ -7,6 +7,7 @@
 #pragma once
 
 #include "ironflight/jet_model/jet_model.hpp"
+#include "ironflight/jet_model/jets.hpp"
 #include "ironflight/qp/qp_solver.hpp"
 
 #include <Eigen/Dense>
@@ -16,12 +17,12 @@
 
 namespace ironflight::flight_control {
 
-constexpr int kNumJets = 4;
+using jet_model::kJetCount;  // the robot's jets (jet_model/jets.hpp)
 constexpr int kNumJoints = 8;
 constexpr int kNumStates = 26;
 
 using JointVector = Eigen::Matrix<double, kNumJoints, 1>;
-using JetVector = Eigen::Matrix<double, kNumJets, 1>;
+using JetVector = Eigen::Matrix<double, kJetCount, 1>;
 using StateVector = Eigen::Matrix<double, kNumStates, 1>;
 
 // The eight controlled arm joints, in the order used by every joint vector.

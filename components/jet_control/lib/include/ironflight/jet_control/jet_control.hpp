@@ -37,6 +37,7 @@
 #pragma once
 
 #include "ironflight/jet_model/jet_model.hpp"
+#include "ironflight/jet_model/jets.hpp"
 #include "ironflight/jet_model/turbine_state.hpp"
 
 #include <array>
@@ -49,12 +50,12 @@
 
 namespace ironflight::jet_control {
 
-constexpr std::size_t kJetCount = 4;
+using jet_model::kJetCount;  // the robot's jets (jet_model/jets.hpp)
 
 // Both the controller's view of a jet and what the jet's ECU reports it is doing.
 using jet_model::TurbineState;
 using jet_model::toString;
-enum class TurbineCommand { none, start, stop };
+enum class TurbineCommand { None, Start, Stop };
 // Whether step() ran; misuse of the controller is reported here, not thrown.
 enum class StepStatus { Ok, NotInitialized, NonFiniteTime };
 
@@ -125,7 +126,7 @@ struct SupervisorState {
 struct TurbineTelemetry {
   double krpm = 0.0;                // shaft speed [kRPM]
   double thrust = 0.0;              // measured or estimated thrust [N] (only quoted in events)
-  TurbineState status = TurbineState::off;  // what the ECU reports
+  TurbineState status = TurbineState::Off;  // what the ECU reports
   double stamp = -1e300;            // receive time [s]; default: never received
   // Throttle the ECU reports it applies [%]; NaN: not reported (no feedback check).
   // Last, so that {krpm, thrust, status, stamp} initialisers keep their meaning.
@@ -143,8 +144,8 @@ struct JetControlInput {
 
 struct JetOutput {
   double throttle = 0.0;            // [%] 0..100
-  TurbineCommand command = TurbineCommand::none;
-  TurbineState state = TurbineState::off;
+  TurbineCommand command = TurbineCommand::None;
+  TurbineState state = TurbineState::Off;
   double expected_thrust = 0.0;     // [N] steady-state thrust of the command; 0 unless lit
 };
 
@@ -172,8 +173,8 @@ struct JetControlOutput {
 struct JetControlEvent {
   double time = 0.0;
   int jet = -1;                     // 0..3, or -1 for all jets / the controller
-  TurbineState from = TurbineState::off;
-  TurbineState to = TurbineState::off;
+  TurbineState from = TurbineState::Off;
+  TurbineState to = TurbineState::Off;
   std::string what;                 // e.g. "state", "interlock", "dead_man", "start_refused"
   std::string reason;               // human-readable, with the figures
 };
@@ -195,7 +196,7 @@ class JetController {
 
  private:
   struct Jet {
-    TurbineState state = TurbineState::off;
+    TurbineState state = TurbineState::Off;
     double entered = 0.0;             // time the state was entered
     double throttle = 0.0;            // last throttle command
     bool start_refused_logged = false;
