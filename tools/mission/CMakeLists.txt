@@ -4,14 +4,14 @@
 ironflight_add_library(mission_core
   SOURCES src/mission_config.cpp src/mission_monitor.cpp src/mission_summary.cpp
   PUBLIC_LIBS ironflight_framework_core Eigen3::Eigen yaml-cpp
-  PRIVATE_LIBS ironflight_config)
+  PRIVATE_LIBS ironflight_config ironflight_jet_model)
 
 ironflight_add_test(test_mission_config
   SOURCES test/test_mission_config.cpp
   LIBS ironflight_mission_core)
 ironflight_add_test(test_mission_monitor
   SOURCES test/test_mission_monitor.cpp
-  LIBS ironflight_mission_core)
+  LIBS ironflight_mission_core ironflight_jet_model)
 
 if(TARGET ironflight_framework)
   ironflight_add_library(mission

@@ -1,4 +1,5 @@
 #include "ironflight/mission/mission_monitor.hpp"
+#include "ironflight/jet_model/turbine_state.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -203,11 +204,14 @@ bool MissionMonitor::holds(WaitCondition c) const {
   auto allJets = [&](auto pred) { return jets_ && std::all_of(jets_->begin(), jets_->end(), pred); };
   switch (c) {
     case WaitCondition::JetsLit:
-      return allJets([](std::uint8_t s) { return s == codes::kJetIdle || s == codes::kJetRunning; });
+      return allJets([](std::uint8_t s) { return jet_model::isLit(jet_model::turbineStateFromTelemetry(s)); });
     case WaitCondition::JetsOff:
-      return allJets([](std::uint8_t s) { return s == codes::kJetOff; });
+      return allJets([](std::uint8_t s) { return s == jet_model::toTelemetryByte(jet_model::TurbineState::Off); });
     case WaitCondition::JetsStopped:
-      return allJets([](std::uint8_t s) { return s == codes::kJetOff || s == codes::kJetFault; });
+      return allJets([](std::uint8_t s) {
+        return s == jet_model::toTelemetryByte(jet_model::TurbineState::Off) ||
+               s == jet_model::toTelemetryByte(jet_model::TurbineState::Fault);
+      });
     case WaitCondition::Landed:
       return phase_ && *phase_ == codes::kPhaseLanded;
     case WaitCondition::Armed:
@@ -277,7 +281,7 @@ std::optional<std::string> MissionMonitor::abortReason(const std::vector<AbortCo
       case AbortCondition::JetFault:
         if (jets_)
           for (std::size_t i = 0; i < 4; ++i)
-            if ((*jets_)[i] == codes::kJetFault) return "jet " + std::to_string(i) + " in FAULT";
+            if ((*jets_)[i] == jet_model::toTelemetryByte(jet_model::TurbineState::Fault)) return "jet " + std::to_string(i) + " in FAULT";
         break;
     }
   }

@@ -6,10 +6,15 @@
 
 #include "ironflight/mission/mission_monitor.hpp"
 #include "ironflight/mission/mission_summary.hpp"
+#include "ironflight/jet_model/turbine_state.hpp"
 
 using namespace ironflight::mission;
 
 namespace {
+
+using jet_model::TurbineState;
+// The telemetry byte of a turbine state.
+constexpr std::uint8_t jetByte(TurbineState s) { return jet_model::toTelemetryByte(s); }
 
 // Reference: linear in time (so interpolation between its 200 Hz samples is exact).
 Eigen::Vector3d refCom(double t) { return {0.05 * t, -0.02 * t, 0.60 + 0.08 * t}; }
@@ -98,10 +103,10 @@ TEST(MissionMonitor, ConditionsAndAbortReasons) {
   EXPECT_FALSE(m.holds(WaitCondition::JetsLit));
   EXPECT_FALSE(m.holds(WaitCondition::JetsOff));
   EXPECT_FALSE(m.holds(WaitCondition::JetsStopped));
-  m.setJetStates(2.5, {codes::kJetFault, codes::kJetOff, codes::kJetOff, codes::kJetOff});
+  m.setJetStates(2.5, {jetByte(TurbineState::Fault), jetByte(TurbineState::Off), jetByte(TurbineState::Off), jetByte(TurbineState::Off)});
   EXPECT_TRUE(m.holds(WaitCondition::JetsStopped));  // a failed turbine stays FAULT
   EXPECT_FALSE(m.holds(WaitCondition::JetsOff));
-  m.setJetStates(2.6, {codes::kJetFault, codes::kJetStopping, codes::kJetOff, codes::kJetOff});
+  m.setJetStates(2.6, {jetByte(TurbineState::Fault), jetByte(TurbineState::ShuttingDown), jetByte(TurbineState::Off), jetByte(TurbineState::Off)});
   EXPECT_FALSE(m.holds(WaitCondition::JetsStopped));
   m.setJetStates(3.0, {2, 3, 3, 2});
   EXPECT_TRUE(m.holds(WaitCondition::JetsLit));

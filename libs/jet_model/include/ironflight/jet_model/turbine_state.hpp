@@ -23,6 +23,9 @@ constexpr TurbineState turbineStateFromTelemetry(std::uint8_t state) {
                                                                   : TurbineState::Off;
 }
 
+// The JetTelemetry `state` byte that reports `s`.
+constexpr std::uint8_t toTelemetryByte(TurbineState s) { return static_cast<std::uint8_t>(s); }
+
 // True when the JetTelemetry STATE_* constants, passed in the enum's order (OFF, STARTING,
 // IDLE, RUNNING, STOPPING, FAULT), are the enum's values: a node reading the byte
 // static_asserts it against the generated message header.

@@ -38,12 +38,12 @@
 
 namespace ironflight::mission {
 
-// Values of ironflight_msgs (kept here so that this library needs no IDL).
+// Values of ironflight_msgs (kept here so that this library needs no IDL; the
+// turbine states are jet_model::TurbineState's telemetry bytes).
 namespace codes {
 constexpr std::uint8_t kPhaseTakeoff = 2, kPhaseDescent = 6, kPhaseLanding = 7, kPhaseLanded = 8;
 constexpr std::uint8_t kActionLand = 3;
 constexpr std::uint8_t kActionJetsShutdown = 4;
-constexpr std::uint8_t kJetOff = 0, kJetStarting = 1, kJetIdle = 2, kJetRunning = 3, kJetStopping = 4, kJetFault = 5;
 constexpr std::uint8_t kControllerFailed = 2;
 }  // namespace codes
 
