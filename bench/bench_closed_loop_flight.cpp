@@ -105,8 +105,8 @@ int main(int argc, char** argv) {
     const double goal_mae = 0.02, goal_attitude = 2.0, goal_drift = 0.05;
     if (seed >= 0) std::printf("seed: %ld\n", seed);
     std::printf("profile: %s\n", !custom.empty() ? "custom"
-                                  : quick         ? "quick (test_closed_loop_takeoff)"
-                                                  : "default mission (takeoff_square.yaml)");
+                                 : quick         ? "quick (test_closed_loop_takeoff)"
+                                                 : "default mission (takeoff_square.yaml)");
     const char* axes[] = {"x", "y", "z"};
     for (int i = 0; i < 3; ++i) {
       std::printf("com_mae_%s_m: %.4f\n", axes[i], f.com_mae[i]);

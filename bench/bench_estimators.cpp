@@ -74,8 +74,7 @@ class Arguments {
   }
   void rejectUnknown() const {
     for (const auto& [k, v] : values_)
-      if (std::find(used_.begin(), used_.end(), k) == used_.end())
-        throw std::invalid_argument("unknown option --" + k);
+      if (std::find(used_.begin(), used_.end(), k) == used_.end()) throw std::invalid_argument("unknown option --" + k);
   }
 
  private:
@@ -167,7 +166,8 @@ int main(int argc, char** argv) {
 
     bool met = true;
     if (source_name == "both" || source_name == "plant") {
-      Scenario plant = plantScenario(plant_config, plant_duration, plant_seed, truth.jet_model, throttle_input == "held");
+      Scenario plant =
+          plantScenario(plant_config, plant_duration, plant_seed, truth.jet_model, throttle_input == "held");
       const Figures f = score(plant);
       met = print("", "plant", plant_duration, f) && met;
       std::printf("thrust_throttle_input: %s\n", throttle_input.c_str());

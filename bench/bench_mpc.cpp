@@ -53,12 +53,12 @@ constexpr const char* kUsage =
 
 int main(int argc, char** argv) {
   std::string csv;  // per-cycle times, iterations and residuals
-  int repeat = 1;  // > 1: the scenario is run again and each cycle keeps its fastest time
+  int repeat = 1;   // > 1: the scenario is run again and each cycle keeps its fastest time
   int cycles = -1;  // the whole mission: 3 s take-off, 4 s climb of 1 m, 3 s hover = 2000 cycles
   std::string config = "components/flight_controller/lib/config/mpc.yaml";
   bench::RecordingReplayOptions replay;
   bool no_warm_active_set = false;  // --no-warm-active-set: QpSettings::warm_start_active_set off
-  std::string qp_dir;  // --write-qps
+  std::string qp_dir;               // --write-qps
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--cycles" && i + 1 < argc) {
@@ -145,8 +145,9 @@ int main(int argc, char** argv) {
     }
     std::fprintf(f, "time,cpu_ms,wall_ms,qp_ms,iterations,factorizations,kkt_solves,residual\n");
     for (size_t k = 0; k < log.time.size(); ++k)
-      std::fprintf(f, "%.4f,%.4f,%.4f,%.4f,%d,%d,%d,%.3g\n", log.time[k], 1e3 * log.cycle_cpu_s[k], 1e3 * log.cycle_wall_s[k],
-                   1e3 * log.qp_solve_s[k], log.iterations[k], log.factorizations[k], log.kkt_solves[k], log.qp_residual[k]);
+      std::fprintf(f, "%.4f,%.4f,%.4f,%.4f,%d,%d,%d,%.3g\n", log.time[k], 1e3 * log.cycle_cpu_s[k],
+                   1e3 * log.cycle_wall_s[k], 1e3 * log.qp_solve_s[k], log.iterations[k], log.factorizations[k],
+                   log.kkt_solves[k], log.qp_residual[k]);
     std::fclose(f);
   }
   std::vector<double> wall_ms, cpu_ms, qp_ms, iters;
@@ -201,7 +202,8 @@ int main(int argc, char** argv) {
   std::printf("qp_residual_median: %.3g\n", quantile(log.qp_residual, 0.5));
   std::printf("qp_residual_max: %.3g\n", quantile(log.qp_residual, 1.0));
   std::printf("qp_residual_above_1e-6_cycles: %ld\n",
-              static_cast<long>(std::count_if(log.qp_residual.begin(), log.qp_residual.end(), [](double r) { return r > 1e-6; })));
+              static_cast<long>(
+                  std::count_if(log.qp_residual.begin(), log.qp_residual.end(), [](double r) { return r > 1e-6; })));
   std::printf("qp_residual_ratio_to_1e-6_goal: %.3f\n", quantile(log.qp_residual, 1.0) / 1e-6);
   // Goal: median <= 1 ms (issue 5); the 5 ms period is the hard bound.
   std::printf("mpc_step_ratio_to_1ms_goal: %.3f\n", median / 1.0);

@@ -66,7 +66,7 @@ using Steady = std::chrono::steady_clock;
 namespace {
 
 constexpr std::size_t kBigDoubles = 8192;  // 64 KiB of payload
-std::int64_t kWindow = 2;  // --window: unacknowledged 64 KiB samples in flight
+std::int64_t kWindow = 2;                  // --window: unacknowledged 64 KiB samples in flight
 
 std::atomic<bool> g_stop{false};
 void onSignal(int) { g_stop = true; }
@@ -214,8 +214,8 @@ int runEcho(int domain, int raw_domain) {
       [&](const std_msgs::msg::Header& m) { pong_small_mw->publish(m); }, CallbackThread::Middleware);
   auto srv = node.createService<lifecycle_msgs::srv::ChangeState_RequestPubSubType,
                                 lifecycle_msgs::srv::ChangeState_ResponsePubSubType>(
-      "/bench/echo_service", [](const lifecycle_msgs::srv::ChangeState_Request& req,
-                                lifecycle_msgs::srv::ChangeState_Response& resp) {
+      "/bench/echo_service",
+      [](const lifecycle_msgs::srv::ChangeState_Request& req, lifecycle_msgs::srv::ChangeState_Response& resp) {
         resp.success(req.transition().id() % 2 == 1);
       });
 
@@ -291,8 +291,8 @@ RoundTrip frameworkPingPong(Node& node, Executor& exec, const std::string& ping,
   // Shared, not a local reference: the node keeps the subscription after
   // this phase.
   auto last = std::make_shared<std::atomic<std::int32_t>>(-1);
-  auto sub = node.createSubscription<PubSubT>(
-      pong, QosProfile::defaults(), [last, get_seq](const typename PubSubT::type& m) { *last = get_seq(m); });
+  auto sub = node.createSubscription<PubSubT>(pong, QosProfile::defaults(),
+                                              [last, get_seq](const typename PubSubT::type& m) { *last = get_seq(m); });
   auto pub = node.createPublisher<PubSubT>(ping);
   if (!exec.spinUntil([&] { return pub->matchedSubscriptions() > 0 && sub->matchedPublishers() > 0; }, 15s))
     throw std::runtime_error("framework endpoints on " + ping + " did not match");
@@ -409,7 +409,8 @@ double rawThroughput(Raw& raw, int count, const std::string& prefix = "rt/bench/
       msg.header().stamp().sec(static_cast<std::int32_t>(sent++));
       w->write(&msg);
     }
-    if (!r->wait_for_unread_message(eprosima::fastrtps::Duration_t(2, 0))) throw std::runtime_error("raw stream stalled");
+    if (!r->wait_for_unread_message(eprosima::fastrtps::Duration_t(2, 0)))
+      throw std::runtime_error("raw stream stalled");
     while (r->take_next_sample(&h, &info) == ReturnCode_t::RETCODE_OK) {
       if (info.valid_data) acked = std::max<std::int64_t>(acked, h.stamp().sec() + 1);
     }
@@ -536,26 +537,26 @@ int main(int argc, char** argv) {
 
     // Interleaved: framework, raw, framework ... so drift in machine load
     // touches both alike.
-    const auto small_stats = interleaved(
-        {frameworkPingPong<std_msgs::msg::HeaderPubSubType>(node, exec, "/bench/ping_small", "/bench/pong_small",
-                                                            small, header_seq, header_set),
-         rawPingPong<std_msgs::msg::HeaderPubSubType>(raw, "rt/bench/ping_small", "rt/bench/pong_small", small,
-                                                      header_seq, header_set),
-         rawPingPong<std_msgs::msg::HeaderPubSubType>(raw, "rt/bench_t/ping_small", "rt/bench_t/pong_small", small,
-                                                      header_seq, header_set),
-         frameworkPingPong<std_msgs::msg::HeaderPubSubType>(node, exec, "/bench_mw/ping_small",
-                                                            "/bench_mw/pong_small", small, header_seq, header_set)},
-        warmup, rounds);
+    const auto small_stats =
+        interleaved({frameworkPingPong<std_msgs::msg::HeaderPubSubType>(
+                         node, exec, "/bench/ping_small", "/bench/pong_small", small, header_seq, header_set),
+                     rawPingPong<std_msgs::msg::HeaderPubSubType>(raw, "rt/bench/ping_small", "rt/bench/pong_small",
+                                                                  small, header_seq, header_set),
+                     rawPingPong<std_msgs::msg::HeaderPubSubType>(raw, "rt/bench_t/ping_small", "rt/bench_t/pong_small",
+                                                                  small, header_seq, header_set),
+                     frameworkPingPong<std_msgs::msg::HeaderPubSubType>(
+                         node, exec, "/bench_mw/ping_small", "/bench_mw/pong_small", small, header_seq, header_set)},
+                    warmup, rounds);
     const Stats& fw_small = small_stats[0];
     const Stats& raw_small = small_stats[1];
     const Stats& raw_t_small = small_stats[2];
     const Stats& fw_mw_small = small_stats[3];
-    const auto big_stats = interleaved(
-        {frameworkPingPong<sensor_msgs::msg::JointStatePubSubType>(node, exec, "/bench/ping_big", "/bench/pong_big",
-                                                                   bigMessage(), joint_seq, joint_set),
-         rawPingPong<sensor_msgs::msg::JointStatePubSubType>(raw, "rt/bench/ping_big", "rt/bench/pong_big",
-                                                             bigMessage(), joint_seq, joint_set)},
-        warmup, big_rounds);
+    const auto big_stats =
+        interleaved({frameworkPingPong<sensor_msgs::msg::JointStatePubSubType>(
+                         node, exec, "/bench/ping_big", "/bench/pong_big", bigMessage(), joint_seq, joint_set),
+                     rawPingPong<sensor_msgs::msg::JointStatePubSubType>(raw, "rt/bench/ping_big", "rt/bench/pong_big",
+                                                                         bigMessage(), joint_seq, joint_set)},
+                    warmup, big_rounds);
     const Stats& fw_big = big_stats[0];
     const Stats& raw_big = big_stats[1];
     const double fw_tp = frameworkThroughput(node, exec, stream);

@@ -45,14 +45,16 @@ double seconds(const Stamp& s) {
 
 Eigen::Vector3d vec(const geometry_msgs::msg::Vector3& v) { return {v.x(), v.y(), v.z()}; }
 Eigen::Vector3d vec(const geometry_msgs::msg::Point& v) { return {v.x(), v.y(), v.z()}; }
-Eigen::Quaterniond quat(const geometry_msgs::msg::Quaternion& q) { return Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()); }
+Eigen::Quaterniond quat(const geometry_msgs::msg::Quaternion& q) {
+  return Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z());
+}
 
 }  // namespace
 
 RecordingReplay replayRecording(const MpcParameters& parameters, const RecordingReplayOptions& options) {
   bag::BagReader reader(options.recording);
-  const std::vector<std::string> topics = {"/estimation/base", "/estimation/thrust", "/joint_states",
-                                           "/jets/command",    "/joint_references",  "/flight/reference",
+  const std::vector<std::string> topics = {"/estimation/base",  "/estimation/thrust", "/joint_states",
+                                           "/jets/command",     "/joint_references",  "/flight/reference",
                                            "/controller/status"};
   for (const auto& t : topics) {
     bool found = false;

@@ -30,10 +30,10 @@
 namespace ironflight::flight_control::bench {
 
 struct RecordingReplayOptions {
-  std::string recording;  // bag directory
+  std::string recording;                                            // bag directory
   std::string model = "models/ironflight-mk3/ironflight_mk3.urdf";  // flight controller's default "model"
   std::array<std::string, kJetCount> jet_frames = {"l_arm_jet_turbine", "r_arm_jet_turbine", "chest_l_jet_turbine",
-                                                  "chest_r_jet_turbine"};
+                                                   "chest_r_jet_turbine"};
   int max_cycles = -1;  // < 0: every MPC cycle of the recording
   // Called after every replayed advance(), outside the timed part (bench_mpc --write-qps).
   std::function<void(const MultiRateMpc&)> after_cycle;

@@ -148,8 +148,7 @@ struct GraphCodec {
   }
 
   // Takes every available sample; calls fn(participant gid, nodes) for each.
-  static void take(dds::DataReader* r,
-                   const std::function<void(const Gid&, std::vector<NodeInfo>)>& fn) {
+  static void take(dds::DataReader* r, const std::function<void(const Gid&, std::vector<NodeInfo>)>& fn) {
     InfoT info;
     dds::SampleInfo si;
     while (r->take_next_sample(&info, &si) == ReturnCode_t::RETCODE_OK) {
@@ -163,8 +162,8 @@ struct GraphCodec {
   }
 };
 
-using HumbleCodec = GraphCodec<rmw_dds_common::msg::ParticipantEntitiesInfo,
-                               rmw_dds_common::msg::ParticipantEntitiesInfoPubSubType>;
+using HumbleCodec =
+    GraphCodec<rmw_dds_common::msg::ParticipantEntitiesInfo, rmw_dds_common::msg::ParticipantEntitiesInfoPubSubType>;
 using JazzyCodec = GraphCodec<rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_,
                               rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_PubSubType>;
 
@@ -274,8 +273,7 @@ Context::Context(ContextOptions options) : options_(std::move(options)), impl_(s
   std::vector<std::string> addresses = {"127.0.0.1"};
   if (!localhostOnlyForced()) {
     for (const auto& a : options_.interfaces) {
-      if (!rtps::IPLocator::isIPv4(a))
-        throw std::invalid_argument("interface '" + a + "' is not an IPv4 address");
+      if (!rtps::IPLocator::isIPv4(a)) throw std::invalid_argument("interface '" + a + "' is not an IPv4 address");
       addresses.push_back(a);
     }
   }
@@ -331,8 +329,8 @@ Context::Context(ContextOptions options) : options_(std::move(options)), impl_(s
   participant_mask >> dds::StatusMask::data_available();
   participant_ = dds::DomainParticipantFactory::get_instance()->create_participant(
       static_cast<dds::DomainId_t>(domain_id_), pqos, impl_.get(), participant_mask);
-  if (!participant_) throw std::runtime_error("could not create the DDS participant (domain " +
-                                              std::to_string(domain_id_) + ")");
+  if (!participant_)
+    throw std::runtime_error("could not create the DDS participant (domain " + std::to_string(domain_id_) + ")");
   publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
 
@@ -368,9 +366,7 @@ Context::~Context() {
   }
 }
 
-Gid Context::participantGid() const {
-  return gidOf(participant_->guid());
-}
+Gid Context::participantGid() const { return gidOf(participant_->guid()); }
 
 dds::Topic* Context::topic(const std::string& dds_name, std::unique_ptr<dds::TopicDataType> type) {
   std::lock_guard<std::mutex> lock(impl_->mutex);
@@ -398,7 +394,8 @@ void Context::addNode(const std::string& ns, const std::string& name) {
   {
     std::lock_guard<std::mutex> lock(impl_->mutex);
     if (impl_->find(ns, name))
-      throw std::invalid_argument("a node named '" + fullyQualifiedNodeName(ns, name) + "' already exists in this process");
+      throw std::invalid_argument("a node named '" + fullyQualifiedNodeName(ns, name) +
+                                  "' already exists in this process");
     impl_->local_nodes.push_back({ns, name, {}, {}});
   }
   publishGraph();
@@ -455,9 +452,8 @@ std::vector<NodeInfo> Context::nodes() const {
     if (gid == self) continue;
     out.insert(out.end(), nodes.begin(), nodes.end());
   }
-  std::sort(out.begin(), out.end(), [](const NodeInfo& a, const NodeInfo& b) {
-    return a.fullyQualified() < b.fullyQualified();
-  });
+  std::sort(out.begin(), out.end(),
+            [](const NodeInfo& a, const NodeInfo& b) { return a.fullyQualified() < b.fullyQualified(); });
   return out;
 }
 

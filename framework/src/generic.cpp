@@ -54,8 +54,7 @@ bool GenericSubscription::execute() {
   return any;
 }
 
-GenericPublisher::GenericPublisher(Node& node, const std::string& topic, const std::string& type,
-                                   const QosProfile& qos)
+GenericPublisher::GenericPublisher(Node& node, const std::string& topic, const std::string& type, const QosProfile& qos)
     : PublisherBase(node, topic, std::make_unique<SerializedPubSubType>(type), qos) {}
 
 bool GenericPublisher::publish(const SerializedMessage& m) {

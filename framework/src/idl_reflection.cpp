@@ -73,8 +73,14 @@ std::vector<std::string> tokenize(const std::string& text, std::vector<std::stri
   const std::size_t n = text.size();
   while (i < n) {
     const char c = text[i];
-    if (std::isspace(static_cast<unsigned char>(c))) { ++i; continue; }
-    if (c == '/' && i + 1 < n && text[i + 1] == '/') { while (i < n && text[i] != '\n') ++i; continue; }
+    if (std::isspace(static_cast<unsigned char>(c))) {
+      ++i;
+      continue;
+    }
+    if (c == '/' && i + 1 < n && text[i + 1] == '/') {
+      while (i < n && text[i] != '\n') ++i;
+      continue;
+    }
     if (c == '/' && i + 1 < n && text[i + 1] == '*') {
       const auto e = text.find("*/", i + 2);
       i = e == std::string::npos ? n : e + 2;
@@ -117,11 +123,11 @@ std::vector<std::string> tokenize(const std::string& text, std::vector<std::stri
 
 IdlType::Kind basicKind(const std::string& t, bool* ok) {
   static const std::map<std::string, IdlType::Kind> m = {
-      {"boolean", IdlType::Kind::Bool},  {"char", IdlType::Kind::Char},      {"octet", IdlType::Kind::Octet},
-      {"int8", IdlType::Kind::Int8},     {"uint8", IdlType::Kind::UInt8},    {"int16", IdlType::Kind::Int16},
-      {"uint16", IdlType::Kind::UInt16}, {"int32", IdlType::Kind::Int32},    {"uint32", IdlType::Kind::UInt32},
-      {"int64", IdlType::Kind::Int64},   {"uint64", IdlType::Kind::UInt64},  {"float", IdlType::Kind::Float},
-      {"double", IdlType::Kind::Double}, {"short", IdlType::Kind::Int16},    {"long", IdlType::Kind::Int32},
+      {"boolean", IdlType::Kind::Bool},  {"char", IdlType::Kind::Char},     {"octet", IdlType::Kind::Octet},
+      {"int8", IdlType::Kind::Int8},     {"uint8", IdlType::Kind::UInt8},   {"int16", IdlType::Kind::Int16},
+      {"uint16", IdlType::Kind::UInt16}, {"int32", IdlType::Kind::Int32},   {"uint32", IdlType::Kind::UInt32},
+      {"int64", IdlType::Kind::Int64},   {"uint64", IdlType::Kind::UInt64}, {"float", IdlType::Kind::Float},
+      {"double", IdlType::Kind::Double}, {"short", IdlType::Kind::Int16},   {"long", IdlType::Kind::Int32},
       {"string", IdlType::Kind::String}, {"wchar", IdlType::Kind::UInt16}};
   auto it = m.find(t);
   *ok = it != m.end();
@@ -163,7 +169,10 @@ IdlType parseType(Lexer& lx, const std::vector<std::string>& scope, const std::m
     const std::string u = lx.next();
     if (u == "short") t = "uint16";
     else if (u == "long") {
-      if (lx.peek() == "long") { lx.next(); t = "uint64"; } else t = "uint32";
+      if (lx.peek() == "long") {
+        lx.next();
+        t = "uint64";
+      } else t = "uint32";
     } else throw IdlError(lx.file + ": unsupported type 'unsigned " + u + "'");
   } else if (t == "long" && lx.peek() == "long") {
     lx.next();
@@ -193,8 +202,7 @@ IdlType parseType(Lexer& lx, const std::vector<std::string>& scope, const std::m
   if (t == "wstring") throw IdlError(lx.file + ": wstring is not supported");
   type.kind = IdlType::Kind::Struct;
   type.struct_name = resolve(t, scope, known);
-  if (!known.count(type.struct_name))
-    throw IdlError(lx.file + ": unknown type '" + t + "' (missing #include?)");
+  if (!known.count(type.struct_name)) throw IdlError(lx.file + ": unknown type '" + t + "' (missing #include?)");
   return type;
 }
 
@@ -240,7 +248,10 @@ void parseBody(Lexer& lx, std::vector<std::string>& scope, std::map<std::string,
             m.type = arr;
           }
           s.members.push_back(m);
-          if (lx.peek() == ",") { lx.next(); continue; }
+          if (lx.peek() == ",") {
+            lx.next();
+            continue;
+          }
           break;
         }
         lx.expect(";");
@@ -410,7 +421,8 @@ DecodedValue decodeType(IdlRegistry& reg, const IdlType& t, CdrReader& r, int de
       if (len == 0) throw DecodeError("string length 0 (CDR strings carry their NUL)");
       if (len > r.remaining()) throw DecodeError("string length " + std::to_string(len) + " exceeds the payload");
       if (t.bound && len - 1 > t.bound)
-        throw DecodeError("string of " + std::to_string(len - 1) + " chars exceeds its bound " + std::to_string(t.bound));
+        throw DecodeError("string of " + std::to_string(len - 1) + " chars exceeds its bound " +
+                          std::to_string(t.bound));
       const std::uint8_t* p = r.take(len, 1);
       if (p[len - 1] != 0) throw DecodeError("string is not NUL-terminated");
       DecodedValue v;

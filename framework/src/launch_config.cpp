@@ -117,7 +117,8 @@ LaunchConfig parseLaunchConfig(const std::string& text, const std::string& file)
       for (std::size_t pos = c.record.path.find("${"); pos != std::string::npos;
            pos = c.record.path.find("${", pos + 2)) {
         const auto end = c.record.path.find('}', pos);
-        const std::string var = end == std::string::npos ? c.record.path.substr(pos) : c.record.path.substr(pos, end - pos + 1);
+        const std::string var =
+            end == std::string::npos ? c.record.path.substr(pos) : c.record.path.substr(pos, end - pos + 1);
         if (var != "${name}" && var != "${stamp}")
           r.fail(rec["path"], "record path: unknown variable '" + var + "' (${name}, ${stamp})");
       }
@@ -199,7 +200,8 @@ LaunchConfig parseLaunchConfig(const std::string& text, const std::string& file)
       pc.components = r.list(p, "components");
       if (pc.components.empty()) r.fail(p, "process '" + pc.name + "' has no components");
       for (const auto& comp : pc.components) {
-        if (!names.count(comp)) r.fail(p["components"], "process '" + pc.name + "' names unknown component '" + comp + "'");
+        if (!names.count(comp))
+          r.fail(p["components"], "process '" + pc.name + "' names unknown component '" + comp + "'");
         if (!placed.insert(comp).second) r.fail(p["components"], "component '" + comp + "' is placed in two processes");
       }
       c.processes.push_back(pc);
@@ -232,8 +234,8 @@ LaunchConfig parseLaunchConfig(const std::string& text, const std::string& file)
         step.transition = r.str(s, "transition", "a lifecycle step", true);
         static const std::set<std::string> ok = {"configure", "activate", "deactivate", "cleanup", "shutdown"};
         if (!ok.count(step.transition))
-          r.fail(s["transition"], "unknown transition '" + step.transition +
-                                      "' (configure, activate, deactivate, cleanup, shutdown)");
+          r.fail(s["transition"],
+                 "unknown transition '" + step.transition + "' (configure, activate, deactivate, cleanup, shutdown)");
         step.components = r.list(s, "components");
         if (step.components.empty()) r.fail(s, "a lifecycle step needs 'components'");
         for (const auto& comp : step.components)

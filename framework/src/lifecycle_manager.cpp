@@ -16,8 +16,8 @@ namespace lm = lifecycle_msgs;
 struct LifecycleManager::Clients {
   std::shared_ptr<Client<lm::srv::ChangeState_RequestPubSubType, lm::srv::ChangeState_ResponsePubSubType>> change;
   std::shared_ptr<Client<lm::srv::GetState_RequestPubSubType, lm::srv::GetState_ResponsePubSubType>> get;
-  std::shared_ptr<Client<lm::srv::GetAvailableTransitions_RequestPubSubType,
-                         lm::srv::GetAvailableTransitions_ResponsePubSubType>>
+  std::shared_ptr<
+      Client<lm::srv::GetAvailableTransitions_RequestPubSubType, lm::srv::GetAvailableTransitions_ResponsePubSubType>>
       available;
 };
 
@@ -53,9 +53,9 @@ LifecycleManager::Clients& LifecycleManager::clientsFor(const std::string& fq) {
         fq + "/change_state");
     c->get = node_.createClient<lm::srv::GetState_RequestPubSubType, lm::srv::GetState_ResponsePubSubType>(
         fq + "/get_state");
-    c->available = node_.createClient<lm::srv::GetAvailableTransitions_RequestPubSubType,
-                                      lm::srv::GetAvailableTransitions_ResponsePubSubType>(
-        fq + "/get_available_transitions");
+    c->available =
+        node_.createClient<lm::srv::GetAvailableTransitions_RequestPubSubType,
+                           lm::srv::GetAvailableTransitions_ResponsePubSubType>(fq + "/get_available_transitions");
   }
   return *c;
 }
@@ -143,7 +143,7 @@ std::optional<double> LifecycleManager::heartbeatAge(const std::string& fq) cons
 }
 
 std::vector<std::string> LifecycleManager::silentNodes(const std::vector<std::string>& fq_nodes,
-                                                        double timeout_s) const {
+                                                       double timeout_s) const {
   std::vector<std::string> out;
   for (const auto& n : fq_nodes) {
     const auto age = heartbeatAge(n);

@@ -86,8 +86,8 @@ LifecycleNode::LifecycleNode(Context& context, const std::string& name, const No
   };
   // The event publisher is created before the observer can fire, and it is
   // not managed: transition events are published in every state.
-  impl_->events = std::make_shared<Publisher<lm::msg::TransitionEventPubSubType>>(
-      *this, "~/transition_event", QosProfile::defaults());
+  impl_->events = std::make_shared<Publisher<lm::msg::TransitionEventPubSubType>>(*this, "~/transition_event",
+                                                                                  QosProfile::defaults());
   keepPublisher(impl_->events);
   impl_->machine = std::make_unique<LifecycleStateMachine>(cb, [this](const LifecycleTransition& t) {
     lm::msg::TransitionEvent e;
@@ -109,16 +109,18 @@ LifecycleNode::LifecycleNode(Context& context, const std::string& name, const No
   impl_->heartbeat = std::make_shared<Publisher<ironflight_msgs::msg::HeartbeatPubSubType>>(
       *this, "/heartbeat", QosProfile::defaults().bestEffort());
   keepPublisher(impl_->heartbeat);
-  impl_->heartbeat_timer = createWallTimer(std::chrono::milliseconds(100), [this] { publishHeartbeat(currentState().id); });
+  impl_->heartbeat_timer =
+      createWallTimer(std::chrono::milliseconds(100), [this] { publishHeartbeat(currentState().id); });
 
-  impl_->services.push_back(createService<lm::srv::ChangeState_RequestPubSubType, lm::srv::ChangeState_ResponsePubSubType>(
-      "~/change_state", [this](const lm::srv::ChangeState_Request& req, lm::srv::ChangeState_Response& resp) {
-        // As rclcpp: a label is used when the id is 0 (create) and a label is given.
-        LifecycleStateMachine::Outcome o =
-            (req.transition().id() == 0 && !req.transition().label().empty()) ? trigger(req.transition().label())
-                                                                              : trigger(req.transition().id());
-        resp.success(o.accepted && o.result == CallbackResult::Success);
-      }));
+  impl_->services.push_back(
+      createService<lm::srv::ChangeState_RequestPubSubType, lm::srv::ChangeState_ResponsePubSubType>(
+          "~/change_state", [this](const lm::srv::ChangeState_Request& req, lm::srv::ChangeState_Response& resp) {
+            // As rclcpp: a label is used when the id is 0 (create) and a label is given.
+            LifecycleStateMachine::Outcome o = (req.transition().id() == 0 && !req.transition().label().empty())
+                                                   ? trigger(req.transition().label())
+                                                   : trigger(req.transition().id());
+            resp.success(o.accepted && o.result == CallbackResult::Success);
+          }));
   impl_->services.push_back(createService<lm::srv::GetState_RequestPubSubType, lm::srv::GetState_ResponsePubSubType>(
       "~/get_state", [this](const lm::srv::GetState_Request&, lm::srv::GetState_Response& resp) {
         resp.current_state(toMsg(currentState().id));

@@ -64,8 +64,8 @@ const std::vector<LifecycleTransition>& lifecycleTransitionGraph() {
 
 std::vector<LifecycleState> lifecycleStates() {
   std::vector<LifecycleState> out;
-  for (S id : {S::Unknown, S::Unconfigured, S::Inactive, S::Active, S::Finalized, S::Configuring,
-               S::CleaningUp, S::ShuttingDown, S::Activating, S::Deactivating, S::ErrorProcessing}) {
+  for (S id : {S::Unknown, S::Unconfigured, S::Inactive, S::Active, S::Finalized, S::Configuring, S::CleaningUp,
+               S::ShuttingDown, S::Activating, S::Deactivating, S::ErrorProcessing}) {
     out.push_back({id, stateLabel(id)});
   }
   return out;
@@ -91,8 +91,8 @@ LifecycleStateMachine::Outcome LifecycleStateMachine::trigger(std::uint8_t trans
   }
   Outcome o;
   o.final_state = state_;
-  o.message = "transition id " + std::to_string(transition_id) + " is not available in state '" +
-              stateLabel(state_) + "'";
+  o.message =
+      "transition id " + std::to_string(transition_id) + " is not available in state '" + stateLabel(state_) + "'";
   return o;
 }
 
@@ -106,8 +106,7 @@ LifecycleStateMachine::Outcome LifecycleStateMachine::trigger(const std::string&
   return o;
 }
 
-const LifecycleTransition& LifecycleStateMachine::resultTransition(LifecycleStateId from,
-                                                                   CallbackResult r) const {
+const LifecycleTransition& LifecycleStateMachine::resultTransition(LifecycleStateId from, CallbackResult r) const {
   const char* label = r == CallbackResult::Success   ? "transition_success"
                       : r == CallbackResult::Failure ? "transition_failure"
                                                      : "transition_error";
@@ -117,8 +116,8 @@ const LifecycleTransition& LifecycleStateMachine::resultTransition(LifecycleStat
   throw std::logic_error("lifecycle graph has no result transition");  // unreachable
 }
 
-CallbackResult LifecycleStateMachine::invoke(LifecycleStateId transition_state,
-                                             LifecycleStateId previous, std::string* error_text) {
+CallbackResult LifecycleStateMachine::invoke(LifecycleStateId transition_state, LifecycleStateId previous,
+                                             std::string* error_text) {
   const std::function<CallbackResult(LifecycleStateId)>* cb = nullptr;
   switch (transition_state) {
     case S::Configuring: cb = &callbacks_.on_configure; break;

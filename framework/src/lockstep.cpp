@@ -17,9 +17,7 @@ LockstepTimeoutPolicy parseLockstepTimeoutPolicy(const std::string& text) {
   throw std::invalid_argument("lockstep timeout policy '" + text + "' is not one of: stop, drop");
 }
 
-const char* toString(LockstepTimeoutPolicy policy) {
-  return policy == LockstepTimeoutPolicy::Stop ? "stop" : "drop";
-}
+const char* toString(LockstepTimeoutPolicy policy) { return policy == LockstepTimeoutPolicy::Stop ? "stop" : "drop"; }
 
 const char* toString(LockstepLoss::Reason reason) {
   return reason == LockstepLoss::Reason::LeftGraph ? "left the graph" : "ack timeout";
@@ -46,13 +44,14 @@ LockstepCoordinator::LockstepCoordinator(Node& node, std::vector<std::string> pa
     participants_[p] = Participant{};
     order_.push_back(std::move(p));
   }
-  clock_pub_ = node.createPublisher<rosgraph_msgs::msg::ClockPubSubType>("/clock", QosProfile{}.reliable().keepLast(100));
+  clock_pub_ =
+      node.createPublisher<rosgraph_msgs::msg::ClockPubSubType>("/clock", QosProfile{}.reliable().keepLast(100));
   // Acks are handled in the listener thread: step() blocks the coordinator's
   // own thread, which may be the one its executor would use.
   auto sub = std::make_shared<Subscription<ironflight_msgs::msg::HeartbeatPubSubType>>(
       node, kLockstepAckTopic, QosProfile{}.reliable().keepLast(100), [this](const ironflight_msgs::msg::Heartbeat& a) {
-        const std::int64_t t = static_cast<std::int64_t>(a.header().stamp().sec()) * 1000000000LL +
-                               a.header().stamp().nanosec();
+        const std::int64_t t =
+            static_cast<std::int64_t>(a.header().stamp().sec()) * 1000000000LL + a.header().stamp().nanosec();
         onAck(a.node_name(), t);
       });
   ack_sub_ = sub;

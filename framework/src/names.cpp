@@ -31,8 +31,7 @@ void validateTokens(const std::string& what, const std::string& name, std::size_
 void validateNodeName(const std::string& name) {
   if (name.empty()) throw NameError("node name must not be empty");
   if (name.size() > 255) throw NameError("node name '" + name + "' is longer than 255 characters");
-  if (!isTokenStart(name[0]))
-    throw NameError("node name '" + name + "' must start with a letter or '_'");
+  if (!isTokenStart(name[0])) throw NameError("node name '" + name + "' must start with a letter or '_'");
   for (char c : name) {
     if (!isTokenChar(c))
       throw NameError("node name '" + name + "' contains '" + std::string(1, c) +
@@ -58,8 +57,7 @@ std::string fullyQualifiedNodeName(const std::string& ns, const std::string& nod
   return ns == "/" ? "/" + node : ns + "/" + node;
 }
 
-std::string expandTopicName(const std::string& name, const std::string& node_name,
-                            const std::string& node_namespace) {
+std::string expandTopicName(const std::string& name, const std::string& node_name, const std::string& node_namespace) {
   if (name.empty()) throw NameError("topic name must not be empty");
   validateNodeName(node_name);
   validateNamespace(node_namespace);

@@ -41,9 +41,7 @@ using detail::gidOf;
 using detail::guidOf;
 
 namespace {
-std::int64_t toInt64(const rtps::SequenceNumber_t& s) {
-  return (static_cast<std::int64_t>(s.high) << 32) | s.low;
-}
+std::int64_t toInt64(const rtps::SequenceNumber_t& s) { return (static_cast<std::int64_t>(s.high) << 32) | s.low; }
 rtps::SequenceNumber_t fromInt64(std::int64_t v) {
   return rtps::SequenceNumber_t(static_cast<int32_t>(v >> 32), static_cast<uint32_t>(v & 0xffffffff));
 }
@@ -203,7 +201,7 @@ bool PublisherBase::writeRaw(void* sample) {
   const std::int64_t now = node_.lockstep() ? node_.clock().nowNs() : 0;
   if (now <= 0) return writer_->write(sample);
   const eprosima::fastrtps::Time_t stamp(static_cast<std::int32_t>(now / 1000000000),
-                               static_cast<std::uint32_t>(now % 1000000000));
+                                         static_cast<std::uint32_t>(now % 1000000000));
   return writer_->write_w_timestamp(sample, dds::HANDLE_NIL, stamp) == ReturnCode_t::RETCODE_OK;
 }
 
@@ -356,8 +354,7 @@ ServiceBase::ServiceBase(Node& node, const std::string& service, std::unique_ptr
 }
 
 void ServiceBase::start(const std::shared_ptr<Executable>& self) {
-  listener_ = std::make_unique<ReaderCore>(self, node_.queuePtr(),
-                                           false);
+  listener_ = std::make_unique<ReaderCore>(self, node_.queuePtr(), false);
   request_reader_->set_listener(listener_.get());
   node_.queue().push(self);
 }
@@ -429,8 +426,7 @@ ClientBase::ClientBase(Node& node, const std::string& service, std::unique_ptr<d
 }
 
 void ClientBase::start(const std::shared_ptr<Executable>& self) {
-  listener_ = std::make_unique<ReaderCore>(self, node_.queuePtr(),
-                                           true);
+  listener_ = std::make_unique<ReaderCore>(self, node_.queuePtr(), true);
   reply_reader_->set_listener(listener_.get());
 }
 
@@ -494,7 +490,7 @@ bool Timer::isDue() const {
   std::lock_guard<std::mutex> lock(mutex_);
   const std::int64_t now = clock_.nowNs();
   if (clock_.isSimulated() && now == 0) return false;  // no /clock yet
-  if (!started_) return true;                        // first call arms the timer
+  if (!started_) return true;                          // first call arms the timer
   return now >= next_ns_;
 }
 
@@ -507,8 +503,8 @@ bool Timer::execute() {
     if (clock_.isSimulated() && now == 0) return false;
     if (!started_) {
       started_ = true;
-      next_ns_ = phase_ == TimerPhase::AlignedToPeriod ? (now / period_.count() + 1) * period_.count()
-                                                       : now + period_.count();
+      next_ns_ =
+          phase_ == TimerPhase::AlignedToPeriod ? (now / period_.count() + 1) * period_.count() : now + period_.count();
       return true;  // armed: first run after one period (as rclcpp) or at the next multiple of it
     }
     if (now < next_ns_) return false;
@@ -632,8 +628,7 @@ std::shared_ptr<const Node::ExecutableList> Node::executables() {
   return snapshot_;
 }
 
-std::shared_ptr<Timer> Node::createTimer(std::chrono::nanoseconds period, std::function<void()> cb,
-                                         TimerPhase phase) {
+std::shared_ptr<Timer> Node::createTimer(std::chrono::nanoseconds period, std::function<void()> cb, TimerPhase phase) {
   auto t = std::make_shared<Timer>(clock_, period, std::move(cb), phase);
   t->stalled_ = stalled_;
   keep(t);
@@ -670,7 +665,7 @@ void Node::lockstepAfterWork() {
   if (!queue_->empty()) return;  // queued work for this tick
   const auto entities = executables();
   for (const auto& e : *entities)
-    if (e->isDue()) return;  // work left for this tick
+    if (e->isDue()) return;                // work left for this tick
   if (work_in_flight_.load() > 0) return;  // running on another thread
   std::int64_t expected = t;
   if (!tick_to_ack_.compare_exchange_strong(expected, -1)) return;  // a newer tick came in
@@ -692,7 +687,8 @@ void Node::setStalled(bool stalled) {
 
 void Node::stallDuring(std::int64_t from_ns, std::int64_t until_ns) {
   if (!clock_subscription_)
-    throw std::logic_error("stallDuring: node " + fullyQualifiedName() + " has no simulated time (use_sim_time/lockstep)");
+    throw std::logic_error("stallDuring: node " + fullyQualifiedName() +
+                           " has no simulated time (use_sim_time/lockstep)");
   if (from_ns < 0 || until_ns < from_ns)
     throw std::invalid_argument("stallDuring: window [" + std::to_string(from_ns) + ", " + std::to_string(until_ns) +
                                 ") ns is not an interval of non-negative times");

@@ -9,13 +9,34 @@ std::string ParameterSource::where() const {
   return file.empty() ? std::string("override") : file + ":" + std::to_string(line);
 }
 
-template <> const char* parameterTypeName<bool>() { return "bool"; }
-template <> const char* parameterTypeName<int>() { return "integer"; }
-template <> const char* parameterTypeName<long>() { return "integer"; }
-template <> const char* parameterTypeName<double>() { return "double"; }
-template <> const char* parameterTypeName<std::string>() { return "string"; }
-template <> const char* parameterTypeName<std::vector<double>>() { return "double_array"; }
-template <> const char* parameterTypeName<std::vector<std::string>>() { return "string_array"; }
+template <>
+const char* parameterTypeName<bool>() {
+  return "bool";
+}
+template <>
+const char* parameterTypeName<int>() {
+  return "integer";
+}
+template <>
+const char* parameterTypeName<long>() {
+  return "integer";
+}
+template <>
+const char* parameterTypeName<double>() {
+  return "double";
+}
+template <>
+const char* parameterTypeName<std::string>() {
+  return "string";
+}
+template <>
+const char* parameterTypeName<std::vector<double>>() {
+  return "double_array";
+}
+template <>
+const char* parameterTypeName<std::vector<std::string>>() {
+  return "string_array";
+}
 
 namespace {
 [[noreturn]] void typeError(const std::string& name, const ParameterSource& src, const char* expected) {
@@ -72,8 +93,7 @@ std::vector<double> convertParameter<std::vector<double>>(const std::string& n, 
   return out;
 }
 template <>
-std::vector<std::string> convertParameter<std::vector<std::string>>(const std::string& n,
-                                                                     const ParameterSource& s) {
+std::vector<std::string> convertParameter<std::vector<std::string>>(const std::string& n, const ParameterSource& s) {
   if (!s.value.IsSequence()) typeError(n, s, "a list of strings");
   std::vector<std::string> out;
   for (const auto& e : s.value) {

@@ -82,7 +82,7 @@ TEST(HostileSamples, ACallbackThatThrowsRejectsTheSampleAndTheNodeGoesOn) {
 TEST(InputChecks, StampGateRefusesOutOfOrderAndFarFutureStamps) {
   StampGate gate(1.0);
   EXPECT_NO_THROW(gate.check(10.0, 10.0));
-  EXPECT_NO_THROW(gate.check(10.5, 10.0));  // up to 1 s ahead: clocks of two hosts
+  EXPECT_NO_THROW(gate.check(10.5, 10.0));              // up to 1 s ahead: clocks of two hosts
   EXPECT_THROW(gate.check(10.2, 10.6), InputRejected);  // older than the last accepted
   EXPECT_THROW(gate.check(20.0, 10.6), InputRejected);  // far ahead
   EXPECT_THROW(gate.check(std::nan(""), 10.6), InputRejected);

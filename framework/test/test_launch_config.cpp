@@ -39,7 +39,8 @@ lifecycle:
   mode: manual
   sequence:
     - {transition: configure, components: [listener, talker]}
-)", "test.yaml");
+)",
+                                   "test.yaml");
   EXPECT_EQ(c.name, "demo");
   EXPECT_EQ(c.domain_id, 7);
   EXPECT_EQ(c.distro, "jazzy");
@@ -96,14 +97,15 @@ run:
     exclude: "^/lockstep"
 components:
   - {name: a, type: t}
-)", "t.yaml");
+)",
+                                   "t.yaml");
   EXPECT_TRUE(c.record.enabled);
   EXPECT_EQ(c.record.line, 6);
   EXPECT_EQ(c.record.topics, (std::vector<std::string>{"/ground_truth/com", "/flight/reference"}));
   EXPECT_EQ(c.record.exclude, "^/lockstep");
   EXPECT_FALSE(c.record.include_internal);
-  EXPECT_TRUE(parseLaunchConfig("name: x\nrun: {record: {include_internal: true}}\ncomponents:\n  - {name: a, type: t}\n",
-                                "t.yaml")
+  EXPECT_TRUE(parseLaunchConfig(
+                  "name: x\nrun: {record: {include_internal: true}}\ncomponents:\n  - {name: a, type: t}\n", "t.yaml")
                   .record.include_internal);
   // 2026-12-12 15:04:05 local time.
   std::tm tm{};
@@ -116,8 +118,8 @@ components:
   tm.tm_isdst = -1;
   EXPECT_EQ(expandRecordPath(c.record.path, c.name, std::mktime(&tm)), "out/hover-2026_12_12-15_04_05");
   // `record: {}` alone means enabled, with the default path.
-  EXPECT_TRUE(parseLaunchConfig("name: x\nrun: {record: {}}\ncomponents:\n  - {name: a, type: t}\n", "t.yaml")
-                  .record.enabled);
+  EXPECT_TRUE(
+      parseLaunchConfig("name: x\nrun: {record: {}}\ncomponents:\n  - {name: a, type: t}\n", "t.yaml").record.enabled);
 
   EXPECT_EQ(errorOf("name: x\nrun:\n  record: {enabled: true, dir: a}\ncomponents:\n  - {name: a, type: t}\n"),
             "test.yaml:3: unknown key 'dir' in run.record (allowed: enabled, exclude, include_internal, path, topics)");
@@ -196,11 +198,11 @@ TEST(LaunchConfig, ParameterFilesMergeBeforeTheInlineParametersKeepingTheirSourc
   }
   const LaunchConfig c = loadLaunchConfig(dir + "/flight.yaml");
   const auto& p = c.component("estimator").parameters;
-  EXPECT_TRUE(p.at("lockstep").value.as<bool>());                       // /**
-  EXPECT_EQ(p.at("rate_hz").value.as<double>(), 200.0);                 // its own entry, after /**
+  EXPECT_TRUE(p.at("lockstep").value.as<bool>());        // /**
+  EXPECT_EQ(p.at("rate_hz").value.as<double>(), 200.0);  // its own entry, after /**
   EXPECT_EQ(p.at("rate_hz").file, dir + "/params/common.yaml");
   EXPECT_EQ(p.at("rate_hz").line, 7);
-  EXPECT_EQ(p.at("ukf.alpha").value.as<double>(), 0.9);                 // inline wins
+  EXPECT_EQ(p.at("ukf.alpha").value.as<double>(), 0.9);  // inline wins
   EXPECT_EQ(p.at("ukf.alpha").file, dir + "/flight.yaml");
   // A file with no entry for the node is an error, not silence.
   {
@@ -245,7 +247,8 @@ components:
       other: "$(env IRONFLIGHT_TEST_UNSET ../shared)/models/m.urdf"
       frames: ["$(env IRONFLIGHT_TEST_UNSET a)_x", b]
       rate: 5
-)", "test.yaml");
+)",
+                                   "test.yaml");
   const auto& p = c.components[0].parameters;
   EXPECT_EQ(p.at("model").value.as<std::string>(), "/data/shared/models/m.urdf");
   EXPECT_EQ(p.at("model").line, 7);
@@ -254,10 +257,12 @@ components:
   EXPECT_EQ(p.at("frames").value[1].as<std::string>(), "b");
   EXPECT_EQ(p.at("rate").value.as<int>(), 5);
   const std::string e = errorOf(
-      "name: env\ncomponents:\n  - name: a\n    type: t\n    parameters:\n      model: \"$(env IRONFLIGHT_TEST_UNSET)/m\"\n");
+      "name: env\ncomponents:\n  - name: a\n    type: t\n    parameters:\n      model: \"$(env "
+      "IRONFLIGHT_TEST_UNSET)/m\"\n");
   EXPECT_NE(e.find("parameter 'model' (test.yaml:6): environment variable IRONFLIGHT_TEST_UNSET is not set"),
             std::string::npos)
       << e;
-  EXPECT_NE(errorOf("name: env\ncomponents:\n  - {name: a, type: t, parameters: {m: \"$(env X\"}}\n").find("unterminated"),
-            std::string::npos);
+  EXPECT_NE(
+      errorOf("name: env\ncomponents:\n  - {name: a, type: t, parameters: {m: \"$(env X\"}}\n").find("unterminated"),
+      std::string::npos);
 }

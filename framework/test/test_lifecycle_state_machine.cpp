@@ -172,7 +172,10 @@ TEST(LifecycleStateMachine, OnErrorReceivesTheStateTheTransitionStartedFrom) {
   S seen = S::Unknown;
   LifecycleStateMachine::Callbacks c;
   c.on_activate = [](S) { return CallbackResult::Error; };
-  c.on_error = [&](S previous) { seen = previous; return CallbackResult::Success; };
+  c.on_error = [&](S previous) {
+    seen = previous;
+    return CallbackResult::Success;
+  };
   LifecycleStateMachine m(c);
   m.trigger(1);
   m.trigger(3);

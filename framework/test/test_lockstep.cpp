@@ -30,17 +30,17 @@
 #include "test_support.hpp"
 
 using namespace ironflight::framework;
-using ironflight::framework::testing::isolatedOptions;
-using ironflight::framework::testing::SpinThread;
 using ironflight::framework::testing::eventually;
 using ironflight::framework::testing::inGraph;
+using ironflight::framework::testing::isolatedOptions;
 using ironflight::framework::testing::lockstepNodeOptions;
+using ironflight::framework::testing::SpinThread;
 using Pose = geometry_msgs::msg::PoseStamped;
 using PosePST = geometry_msgs::msg::PoseStampedPubSubType;
 
 namespace {
-constexpr std::int64_t kDt = 1000000;         // 1 ms plant step
-constexpr std::int64_t kPeriod = 5000000;     // 200 Hz controller
+constexpr std::int64_t kDt = 1000000;      // 1 ms plant step
+constexpr std::int64_t kPeriod = 5000000;  // 200 Hz controller
 constexpr int kTicks = 1500;
 
 double control(double x, double t) { return -2.0 * x + 0.3 * std::sin(7.0 * t); }
@@ -115,8 +115,8 @@ std::vector<double> flyOverDds(bool loaded, int controller_threads = 1,
   std::vector<double> trajectory;
   for (int k = 1; k <= kTicks; ++k) {
     const std::int64_t t = k * kDt;
-    coordinator.step(t);      // the controller has done its work for t
-    plant_exec.spinSome();    // its command is here (FIFO per participant)
+    coordinator.step(t);    // the controller has done its work for t
+    plant_exec.spinSome();  // its command is here (FIFO per participant)
     x += 1e-3 * u;
     state_pub->publish(stamped(x, t));
     trajectory.push_back(x);
@@ -156,7 +156,8 @@ TEST(Lockstep, ClosedLoopIsBitIdenticalIdleOrLoadedAndLosesNothing) {
   ASSERT_EQ(loaded.size(), reference.size());
   for (std::size_t i = 0; i < reference.size(); ++i) {
     ASSERT_EQ(std::memcmp(&idle[i], &loaded[i], sizeof(double)), 0) << "idle and loaded runs differ at tick " << i;
-    ASSERT_EQ(std::memcmp(&idle[i], &reference[i], sizeof(double)), 0) << "DDS run differs from reference at tick " << i;
+    ASSERT_EQ(std::memcmp(&idle[i], &reference[i], sizeof(double)), 0)
+        << "DDS run differs from reference at tick " << i;
   }
   EXPECT_NE(reference.front(), reference.back());  // the loop did something
 }
@@ -188,10 +189,10 @@ TEST(Lockstep, NodesOfOneProcessSeeEachOthersOutputsOfThePreviousTickOnly) {
     estimate->publish(stamped(static_cast<double>(t), t));
   });
   std::atomic<std::int64_t> seen_stamp{-1};
-  auto estimate_sub = consumer.createSubscription<PosePST>(
-      "/estimate", QosProfile{}.reliable().keepLast(10),
-      [&](const Pose& p) { seen_stamp = static_cast<std::int64_t>(p.header().stamp().sec()) * 1000000000LL +
-                                        p.header().stamp().nanosec(); });
+  auto estimate_sub =
+      consumer.createSubscription<PosePST>("/estimate", QosProfile{}.reliable().keepLast(10), [&](const Pose& p) {
+        seen_stamp = static_cast<std::int64_t>(p.header().stamp().sec()) * 1000000000LL + p.header().stamp().nanosec();
+      });
   std::mutex lags_mutex;
   std::vector<std::int64_t> lags;  // tick minus the stamp of the input used, per consumer tick
   auto consumer_timer = consumer.createTimer(std::chrono::nanoseconds(kDt), [&] {
@@ -416,7 +417,8 @@ TEST(LockstepFaults, KilledProcessIsDroppedWhenItsLeaseExpires) {
   const auto wall0 = std::chrono::steady_clock::now();
   ASSERT_NO_THROW(coordinator.step(++k * kDt));
   const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  std::cout << "[ figure   ] killed process dropped after " << waited << " s wall (participant lease 10 s)" << std::endl;
+  std::cout << "[ figure   ] killed process dropped after " << waited << " s wall (participant lease 10 s)"
+            << std::endl;
   EXPECT_LT(waited, 25.0) << "dropped by the 30 s timeout, not by the graph";
   for (int i = 0; i < 100; ++i) coordinator.step(++k * kDt);
   ASSERT_EQ(coordinator.losses().size(), 1u);
@@ -554,7 +556,8 @@ TEST(LockstepFaults, StalledNodeRunsNothingButKeepsAcknowledgingAndResumes) {
       "/out", QosProfile{}.reliable().keepLast(10),
       [&](const Pose& p) {
         std::lock_guard<std::mutex> lock(outs_mutex);
-        outs.push_back(static_cast<std::int64_t>(p.header().stamp().sec()) * 1000000000LL + p.header().stamp().nanosec());
+        outs.push_back(static_cast<std::int64_t>(p.header().stamp().sec()) * 1000000000LL +
+                       p.header().stamp().nanosec());
       },
       CallbackThread::Middleware);
   auto data_pub = plant.createPublisher<PosePST>("/data", QosProfile{}.reliable().keepLast(10));

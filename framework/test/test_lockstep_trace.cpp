@@ -30,8 +30,8 @@ using ironflight::framework::testing::isolatedOptions;
 namespace {
 
 const std::string kTraceDir = [] {
-  const std::string dir = (std::filesystem::temp_directory_path() /
-                           ("ironflight_trace_test_" + std::to_string(::getpid()))).string();
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / ("ironflight_trace_test_" + std::to_string(::getpid()))).string();
   std::filesystem::create_directories(dir);
   ::setenv("IRONFLIGHT_LOCKSTEP_TRACE", dir.c_str(), 1);
   return dir;

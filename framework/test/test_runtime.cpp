@@ -31,12 +31,12 @@ TEST(Runtime, PublishSubscribeBetweenTwoNodesOfOneProcess) {
   std::atomic<int> received{0};
   std::string frame;
   std::mutex m;
-  auto sub = listener.createSubscription<std_msgs::msg::HeaderPubSubType>(
-      "/chatter", QosProfile::defaults(), [&](const std_msgs::msg::Header& h) {
-        std::lock_guard<std::mutex> lock(m);
-        frame = h.frame_id();
-        ++received;
-      });
+  auto sub = listener.createSubscription<std_msgs::msg::HeaderPubSubType>("/chatter", QosProfile::defaults(),
+                                                                          [&](const std_msgs::msg::Header& h) {
+                                                                            std::lock_guard<std::mutex> lock(m);
+                                                                            frame = h.frame_id();
+                                                                            ++received;
+                                                                          });
   auto pub = talker.createPublisher<std_msgs::msg::HeaderPubSubType>("chatter");
   EXPECT_EQ(pub->topicName(), "/chatter");
   Executor exec;
@@ -185,9 +185,9 @@ TEST(Runtime, LifecycleServicesEventsAndManagedPublishers) {
       "/managed/change_state");
   auto get = tool.createClient<lm::srv::GetState_RequestPubSubType, lm::srv::GetState_ResponsePubSubType>(
       "/managed/get_state");
-  auto avail = tool.createClient<lm::srv::GetAvailableTransitions_RequestPubSubType,
-                                 lm::srv::GetAvailableTransitions_ResponsePubSubType>(
-      "/managed/get_available_transitions");
+  auto avail =
+      tool.createClient<lm::srv::GetAvailableTransitions_RequestPubSubType,
+                        lm::srv::GetAvailableTransitions_ResponsePubSubType>("/managed/get_available_transitions");
   ASSERT_TRUE(change->waitForService(10s));
   ASSERT_TRUE(get->waitForService(10s));
   ASSERT_TRUE(avail->waitForService(10s));
@@ -222,10 +222,12 @@ TEST(Runtime, LifecycleServicesEventsAndManagedPublishers) {
   EXPECT_EQ(state(), 3);
 
   // configure (2 events), failed activate (2), activate (2)
-  EXPECT_TRUE(tool_exec.spinUntil([&] {
-    std::lock_guard<std::mutex> lock(m);
-    return events.size() >= 6;
-  }, 5s));
+  EXPECT_TRUE(tool_exec.spinUntil(
+      [&] {
+        std::lock_guard<std::mutex> lock(m);
+        return events.size() >= 6;
+      },
+      5s));
   {
     std::lock_guard<std::mutex> lock(m);
     ASSERT_GE(events.size(), 6u);
@@ -252,7 +254,7 @@ TEST(Runtime, SimulatedTimeDrivesTimers) {
   exec.add(sim_node);
   ASSERT_TRUE(eventually([&] { return clock_pub->matchedSubscriptions() == 1; }));
   exec.spinSome();
-  EXPECT_TRUE(fired.empty());  // no /clock yet: simulated time is zero
+  EXPECT_TRUE(fired.empty());      // no /clock yet: simulated time is zero
   for (int k = 1; k <= 10; ++k) {  // 10 ticks of 5 ms
     rosgraph_msgs::msg::Clock c;
     c.clock().sec(0);

@@ -35,9 +35,7 @@ int tryDecode(const Bytes& bytes, Message& out) {
 Bytes mutate(const Bytes& valid, std::mt19937& rng) {
   std::uniform_int_distribution<int> kind_dist(0, 4);
   Bytes bytes = valid;
-  auto index = [&](std::size_t n) {
-    return std::uniform_int_distribution<std::size_t>(0, n - 1)(rng);
-  };
+  auto index = [&](std::size_t n) { return std::uniform_int_distribution<std::size_t>(0, n - 1)(rng); };
   switch (kind_dist(rng)) {
     case 0: {  // bit flips anywhere, header included
       const int flips = 1 + static_cast<int>(index(8));
@@ -45,8 +43,7 @@ Bytes mutate(const Bytes& valid, std::mt19937& rng) {
       break;
     }
     case 1: {  // a uint32 (length / count field candidate) replaced by a hostile value
-      static const std::uint32_t hostile[] = {0u, 1u, 2u, 0x7fffffffu, 0xffffffffu,
-                                              0x80000000u, 0x10000u, 0xfffffffeu};
+      static const std::uint32_t hostile[] = {0u, 1u, 2u, 0x7fffffffu, 0xffffffffu, 0x80000000u, 0x10000u, 0xfffffffeu};
       if (bytes.size() >= 8) {
         const std::size_t offset = 4 + 4 * index((bytes.size() - 4) / 4);
         std::uint32_t value = hostile[index(std::size(hostile))];

@@ -10,9 +10,9 @@ namespace {
 using Humble = DiscoveryTypes<RosDistro::Humble>;
 using Jazzy = DiscoveryTypes<RosDistro::Jazzy>;
 
-const std::array<std::uint8_t, 16> kGuid = {0x01, 0x0f, 0x20, 0x30, 0x40, 0x50, 0x60, 0x70,
-                                            0x80, 0x90, 0xa0, 0xb0,   // 12-byte prefix
-                                            0x00, 0x00, 0x01, 0xc1};  // entity id
+const std::array<std::uint8_t, 16> kGuid = {0x01, 0x0f, 0x20, 0x30, 0x40, 0x50,
+                                            0x60, 0x70, 0x80, 0x90, 0xa0, 0xb0,  // 12-byte prefix
+                                            0x00, 0x00, 0x01, 0xc1};             // entity id
 
 TEST(IdlRosDistro, ParseAndSizes) {
   EXPECT_EQ(parseRosDistro("humble"), RosDistro::Humble);
@@ -26,8 +26,7 @@ TEST(IdlRosDistro, ParseAndSizes) {
 
 TEST(IdlRosDistro, SameDdsTypeNames) {
   EXPECT_STREQ(Humble::GidPubSubType().getName(), Jazzy::GidPubSubType().getName());
-  EXPECT_STREQ(Humble::NodeEntitiesInfoPubSubType().getName(),
-               Jazzy::NodeEntitiesInfoPubSubType().getName());
+  EXPECT_STREQ(Humble::NodeEntitiesInfoPubSubType().getName(), Jazzy::NodeEntitiesInfoPubSubType().getName());
   EXPECT_STREQ(Humble::ParticipantEntitiesInfoPubSubType().getName(),
                Jazzy::ParticipantEntitiesInfoPubSubType().getName());
   EXPECT_STREQ(Humble::ParticipantEntitiesInfoPubSubType().getName(),
@@ -79,8 +78,7 @@ TEST(IdlRosDistro, OtherDistroPayloadIsNotMistakenForValid) {
   // on the wire tells the layouts apart, which is why the distro must be chosen to
   // match the peers (docs/messages.md).
   Jazzy::ParticipantEntitiesInfo as_jazzy;
-  ASSERT_TRUE(deserialize<Jazzy::ParticipantEntitiesInfoPubSubType>(
-      participantWithOneNode<Humble>(), as_jazzy));
+  ASSERT_TRUE(deserialize<Jazzy::ParticipantEntitiesInfoPubSubType>(participantWithOneNode<Humble>(), as_jazzy));
   EXPECT_TRUE(as_jazzy.node_entities_info_seq().empty());
 }
 

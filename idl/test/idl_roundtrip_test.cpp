@@ -63,8 +63,7 @@ TEST(IdlTypeNames, SpotCheckLiteralNames) {
                "rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_");
   EXPECT_STREQ(rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_PubSubType().getName(),
                "rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_");
-  EXPECT_STREQ(ironflight_msgs::msg::JetCommandPubSubType().getName(),
-               "ironflight_msgs::msg::dds_::JetCommand_");
+  EXPECT_STREQ(ironflight_msgs::msg::JetCommandPubSubType().getName(), "ironflight_msgs::msg::dds_::JetCommand_");
 }
 
 TEST(IdlConstants, LifecycleValuesMatchRos) {

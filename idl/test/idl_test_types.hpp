@@ -60,112 +60,93 @@
 #include <vector>
 
 // X(C++ class, PubSubType, ROS 2 interface name). Every type ironflight_idl builds.
-#define IRONFLIGHT_IDL_STANDARD_TYPES(X)                                                          \
-  X(builtin_interfaces::msg::Time, builtin_interfaces::msg::TimePubSubType,                       \
-    "builtin_interfaces/msg/Time")                                                                \
-  X(builtin_interfaces::msg::Duration, builtin_interfaces::msg::DurationPubSubType,               \
-    "builtin_interfaces/msg/Duration")                                                            \
-  X(std_msgs::msg::Header, std_msgs::msg::HeaderPubSubType, "std_msgs/msg/Header")                \
-  X(std_msgs::msg::dds_::String_, std_msgs::msg::dds_::String_PubSubType, "std_msgs/msg/String")  \
-  X(geometry_msgs::msg::Vector3, geometry_msgs::msg::Vector3PubSubType, "geometry_msgs/msg/Vector3") \
-  X(geometry_msgs::msg::Point, geometry_msgs::msg::PointPubSubType, "geometry_msgs/msg/Point")    \
-  X(geometry_msgs::msg::Quaternion, geometry_msgs::msg::QuaternionPubSubType,                     \
-    "geometry_msgs/msg/Quaternion")                                                               \
-  X(geometry_msgs::msg::Pose, geometry_msgs::msg::PosePubSubType, "geometry_msgs/msg/Pose")       \
-  X(geometry_msgs::msg::PoseStamped, geometry_msgs::msg::PoseStampedPubSubType,                   \
-    "geometry_msgs/msg/PoseStamped")                                                              \
-  X(geometry_msgs::msg::PoseWithCovariance, geometry_msgs::msg::PoseWithCovariancePubSubType,     \
-    "geometry_msgs/msg/PoseWithCovariance")                                                       \
-  X(geometry_msgs::msg::Twist, geometry_msgs::msg::TwistPubSubType, "geometry_msgs/msg/Twist")    \
-  X(geometry_msgs::msg::TwistStamped, geometry_msgs::msg::TwistStampedPubSubType,                 \
-    "geometry_msgs/msg/TwistStamped")                                                             \
-  X(geometry_msgs::msg::TwistWithCovariance, geometry_msgs::msg::TwistWithCovariancePubSubType,   \
-    "geometry_msgs/msg/TwistWithCovariance")                                                      \
-  X(geometry_msgs::msg::Wrench, geometry_msgs::msg::WrenchPubSubType, "geometry_msgs/msg/Wrench") \
-  X(geometry_msgs::msg::WrenchStamped, geometry_msgs::msg::WrenchStampedPubSubType,               \
-    "geometry_msgs/msg/WrenchStamped")                                                            \
-  X(geometry_msgs::msg::Transform, geometry_msgs::msg::TransformPubSubType,                       \
-    "geometry_msgs/msg/Transform")                                                                \
-  X(geometry_msgs::msg::TransformStamped, geometry_msgs::msg::TransformStampedPubSubType,         \
-    "geometry_msgs/msg/TransformStamped")                                                         \
-  X(geometry_msgs::msg::Accel, geometry_msgs::msg::AccelPubSubType, "geometry_msgs/msg/Accel")    \
-  X(sensor_msgs::msg::Imu, sensor_msgs::msg::ImuPubSubType, "sensor_msgs/msg/Imu")                \
-  X(sensor_msgs::msg::JointState, sensor_msgs::msg::JointStatePubSubType,                         \
-    "sensor_msgs/msg/JointState")                                                                 \
-  X(nav_msgs::msg::Odometry, nav_msgs::msg::OdometryPubSubType, "nav_msgs/msg/Odometry")          \
-  X(rosgraph_msgs::msg::Clock, rosgraph_msgs::msg::ClockPubSubType, "rosgraph_msgs/msg/Clock")    \
-  X(lifecycle_msgs::msg::State, lifecycle_msgs::msg::StatePubSubType, "lifecycle_msgs/msg/State") \
-  X(lifecycle_msgs::msg::Transition, lifecycle_msgs::msg::TransitionPubSubType,                   \
-    "lifecycle_msgs/msg/Transition")                                                              \
-  X(lifecycle_msgs::msg::TransitionDescription,                                                   \
-    lifecycle_msgs::msg::TransitionDescriptionPubSubType,                                         \
-    "lifecycle_msgs/msg/TransitionDescription")                                                   \
-  X(lifecycle_msgs::msg::TransitionEvent, lifecycle_msgs::msg::TransitionEventPubSubType,         \
-    "lifecycle_msgs/msg/TransitionEvent")                                                         \
-  X(lifecycle_msgs::srv::ChangeState_Request, lifecycle_msgs::srv::ChangeState_RequestPubSubType, \
-    "lifecycle_msgs/srv/ChangeState_Request")                                                     \
-  X(lifecycle_msgs::srv::ChangeState_Response,                                                    \
-    lifecycle_msgs::srv::ChangeState_ResponsePubSubType, "lifecycle_msgs/srv/ChangeState_Response") \
-  X(lifecycle_msgs::srv::GetState_Request, lifecycle_msgs::srv::GetState_RequestPubSubType,       \
-    "lifecycle_msgs/srv/GetState_Request")                                                        \
-  X(lifecycle_msgs::srv::GetState_Response, lifecycle_msgs::srv::GetState_ResponsePubSubType,     \
-    "lifecycle_msgs/srv/GetState_Response")                                                       \
-  X(lifecycle_msgs::srv::GetAvailableStates_Request,                                              \
-    lifecycle_msgs::srv::GetAvailableStates_RequestPubSubType,                                    \
-    "lifecycle_msgs/srv/GetAvailableStates_Request")                                              \
-  X(lifecycle_msgs::srv::GetAvailableStates_Response,                                             \
-    lifecycle_msgs::srv::GetAvailableStates_ResponsePubSubType,                                   \
-    "lifecycle_msgs/srv/GetAvailableStates_Response")                                             \
-  X(lifecycle_msgs::srv::GetAvailableTransitions_Request,                                         \
-    lifecycle_msgs::srv::GetAvailableTransitions_RequestPubSubType,                               \
-    "lifecycle_msgs/srv/GetAvailableTransitions_Request")                                         \
-  X(lifecycle_msgs::srv::GetAvailableTransitions_Response,                                        \
-    lifecycle_msgs::srv::GetAvailableTransitions_ResponsePubSubType,                              \
-    "lifecycle_msgs/srv/GetAvailableTransitions_Response")                                        \
-  X(rmw_dds_common::msg::Gid, rmw_dds_common::msg::GidPubSubType, "rmw_dds_common/msg/Gid")       \
-  X(rmw_dds_common::msg::NodeEntitiesInfo, rmw_dds_common::msg::NodeEntitiesInfoPubSubType,       \
-    "rmw_dds_common/msg/NodeEntitiesInfo")                                                        \
-  X(rmw_dds_common::msg::ParticipantEntitiesInfo,                                                 \
-    rmw_dds_common::msg::ParticipantEntitiesInfoPubSubType,                                       \
-    "rmw_dds_common/msg/ParticipantEntitiesInfo")                                                 \
-  X(rmw_dds_common::msg::dds_::Gid_, rmw_dds_common::msg::dds_::Gid_PubSubType,                   \
-    "rmw_dds_common/msg/Gid")                                                                     \
-  X(rmw_dds_common::msg::dds_::NodeEntitiesInfo_,                                                 \
-    rmw_dds_common::msg::dds_::NodeEntitiesInfo_PubSubType, "rmw_dds_common/msg/NodeEntitiesInfo") \
-  X(rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_,                                          \
-    rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_PubSubType,                                \
-    "rmw_dds_common/msg/ParticipantEntitiesInfo")
+#define IRONFLIGHT_IDL_STANDARD_TYPES(X)                                                                               \
+  X(builtin_interfaces::msg::Time, builtin_interfaces::msg::TimePubSubType, "builtin_interfaces/msg/Time")             \
+  X(builtin_interfaces::msg::Duration, builtin_interfaces::msg::DurationPubSubType, "builtin_interfaces/msg/Duration") \
+  X(std_msgs::msg::Header, std_msgs::msg::HeaderPubSubType, "std_msgs/msg/Header")                                     \
+  X(std_msgs::msg::dds_::String_, std_msgs::msg::dds_::String_PubSubType, "std_msgs/msg/String")                       \
+  X(geometry_msgs::msg::Vector3, geometry_msgs::msg::Vector3PubSubType, "geometry_msgs/msg/Vector3")                   \
+  X(geometry_msgs::msg::Point, geometry_msgs::msg::PointPubSubType, "geometry_msgs/msg/Point")                         \
+  X(geometry_msgs::msg::Quaternion, geometry_msgs::msg::QuaternionPubSubType, "geometry_msgs/msg/Quaternion")          \
+  X(geometry_msgs::msg::Pose, geometry_msgs::msg::PosePubSubType, "geometry_msgs/msg/Pose")                            \
+  X(geometry_msgs::msg::PoseStamped, geometry_msgs::msg::PoseStampedPubSubType, "geometry_msgs/msg/PoseStamped")       \
+  X(geometry_msgs::msg::PoseWithCovariance, geometry_msgs::msg::PoseWithCovariancePubSubType,                          \
+    "geometry_msgs/msg/PoseWithCovariance")                                                                            \
+  X(geometry_msgs::msg::Twist, geometry_msgs::msg::TwistPubSubType, "geometry_msgs/msg/Twist")                         \
+  X(geometry_msgs::msg::TwistStamped, geometry_msgs::msg::TwistStampedPubSubType, "geometry_msgs/msg/TwistStamped")    \
+  X(geometry_msgs::msg::TwistWithCovariance, geometry_msgs::msg::TwistWithCovariancePubSubType,                        \
+    "geometry_msgs/msg/TwistWithCovariance")                                                                           \
+  X(geometry_msgs::msg::Wrench, geometry_msgs::msg::WrenchPubSubType, "geometry_msgs/msg/Wrench")                      \
+  X(geometry_msgs::msg::WrenchStamped, geometry_msgs::msg::WrenchStampedPubSubType, "geometry_msgs/msg/WrenchStamped") \
+  X(geometry_msgs::msg::Transform, geometry_msgs::msg::TransformPubSubType, "geometry_msgs/msg/Transform")             \
+  X(geometry_msgs::msg::TransformStamped, geometry_msgs::msg::TransformStampedPubSubType,                              \
+    "geometry_msgs/msg/TransformStamped")                                                                              \
+  X(geometry_msgs::msg::Accel, geometry_msgs::msg::AccelPubSubType, "geometry_msgs/msg/Accel")                         \
+  X(sensor_msgs::msg::Imu, sensor_msgs::msg::ImuPubSubType, "sensor_msgs/msg/Imu")                                     \
+  X(sensor_msgs::msg::JointState, sensor_msgs::msg::JointStatePubSubType, "sensor_msgs/msg/JointState")                \
+  X(nav_msgs::msg::Odometry, nav_msgs::msg::OdometryPubSubType, "nav_msgs/msg/Odometry")                               \
+  X(rosgraph_msgs::msg::Clock, rosgraph_msgs::msg::ClockPubSubType, "rosgraph_msgs/msg/Clock")                         \
+  X(lifecycle_msgs::msg::State, lifecycle_msgs::msg::StatePubSubType, "lifecycle_msgs/msg/State")                      \
+  X(lifecycle_msgs::msg::Transition, lifecycle_msgs::msg::TransitionPubSubType, "lifecycle_msgs/msg/Transition")       \
+  X(lifecycle_msgs::msg::TransitionDescription, lifecycle_msgs::msg::TransitionDescriptionPubSubType,                  \
+    "lifecycle_msgs/msg/TransitionDescription")                                                                        \
+  X(lifecycle_msgs::msg::TransitionEvent, lifecycle_msgs::msg::TransitionEventPubSubType,                              \
+    "lifecycle_msgs/msg/TransitionEvent")                                                                              \
+  X(lifecycle_msgs::srv::ChangeState_Request, lifecycle_msgs::srv::ChangeState_RequestPubSubType,                      \
+    "lifecycle_msgs/srv/ChangeState_Request")                                                                          \
+  X(lifecycle_msgs::srv::ChangeState_Response, lifecycle_msgs::srv::ChangeState_ResponsePubSubType,                    \
+    "lifecycle_msgs/srv/ChangeState_Response")                                                                         \
+  X(lifecycle_msgs::srv::GetState_Request, lifecycle_msgs::srv::GetState_RequestPubSubType,                            \
+    "lifecycle_msgs/srv/GetState_Request")                                                                             \
+  X(lifecycle_msgs::srv::GetState_Response, lifecycle_msgs::srv::GetState_ResponsePubSubType,                          \
+    "lifecycle_msgs/srv/GetState_Response")                                                                            \
+  X(lifecycle_msgs::srv::GetAvailableStates_Request, lifecycle_msgs::srv::GetAvailableStates_RequestPubSubType,        \
+    "lifecycle_msgs/srv/GetAvailableStates_Request")                                                                   \
+  X(lifecycle_msgs::srv::GetAvailableStates_Response, lifecycle_msgs::srv::GetAvailableStates_ResponsePubSubType,      \
+    "lifecycle_msgs/srv/GetAvailableStates_Response")                                                                  \
+  X(lifecycle_msgs::srv::GetAvailableTransitions_Request,                                                              \
+    lifecycle_msgs::srv::GetAvailableTransitions_RequestPubSubType,                                                    \
+    "lifecycle_msgs/srv/GetAvailableTransitions_Request")                                                              \
+  X(lifecycle_msgs::srv::GetAvailableTransitions_Response,                                                             \
+    lifecycle_msgs::srv::GetAvailableTransitions_ResponsePubSubType,                                                   \
+    "lifecycle_msgs/srv/GetAvailableTransitions_Response")                                                             \
+  X(rmw_dds_common::msg::Gid, rmw_dds_common::msg::GidPubSubType, "rmw_dds_common/msg/Gid")                            \
+  X(rmw_dds_common::msg::NodeEntitiesInfo, rmw_dds_common::msg::NodeEntitiesInfoPubSubType,                            \
+    "rmw_dds_common/msg/NodeEntitiesInfo")                                                                             \
+  X(rmw_dds_common::msg::ParticipantEntitiesInfo, rmw_dds_common::msg::ParticipantEntitiesInfoPubSubType,              \
+    "rmw_dds_common/msg/ParticipantEntitiesInfo")                                                                      \
+  X(rmw_dds_common::msg::dds_::Gid_, rmw_dds_common::msg::dds_::Gid_PubSubType, "rmw_dds_common/msg/Gid")              \
+  X(rmw_dds_common::msg::dds_::NodeEntitiesInfo_, rmw_dds_common::msg::dds_::NodeEntitiesInfo_PubSubType,              \
+    "rmw_dds_common/msg/NodeEntitiesInfo")                                                                             \
+  X(rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_,                                                               \
+    rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_PubSubType, "rmw_dds_common/msg/ParticipantEntitiesInfo")
 
 // The project's own types (ironflight_msgs).
-#define IRONFLIGHT_IDL_PROJECT_TYPES(X)                                                           \
-  X(ironflight_msgs::msg::JetCommand, ironflight_msgs::msg::JetCommandPubSubType,                 \
-    "ironflight_msgs/msg/JetCommand")                                                             \
-  X(ironflight_msgs::msg::JetTelemetry, ironflight_msgs::msg::JetTelemetryPubSubType,             \
-    "ironflight_msgs/msg/JetTelemetry")                                                           \
-  X(ironflight_msgs::msg::ThrustEstimate, ironflight_msgs::msg::ThrustEstimatePubSubType,         \
-    "ironflight_msgs/msg/ThrustEstimate")                                                         \
-  X(ironflight_msgs::msg::FlightReference, ironflight_msgs::msg::FlightReferencePubSubType,       \
-    "ironflight_msgs/msg/FlightReference")                                                        \
-  X(ironflight_msgs::msg::ControllerStatus, ironflight_msgs::msg::ControllerStatusPubSubType,     \
-    "ironflight_msgs/msg/ControllerStatus")                                                       \
-  X(ironflight_msgs::msg::SafetyStatus, ironflight_msgs::msg::SafetyStatusPubSubType,             \
-    "ironflight_msgs/msg/SafetyStatus")                                                           \
-  X(ironflight_msgs::msg::SafetyCommand, ironflight_msgs::msg::SafetyCommandPubSubType,           \
-    "ironflight_msgs/msg/SafetyCommand")                                                          \
-  X(ironflight_msgs::msg::SafetyEvent, ironflight_msgs::msg::SafetyEventPubSubType,               \
-    "ironflight_msgs/msg/SafetyEvent")                                                            \
-  X(ironflight_msgs::msg::FaultInjection, ironflight_msgs::msg::FaultInjectionPubSubType,         \
-    "ironflight_msgs/msg/FaultInjection")                                                         \
-  X(ironflight_msgs::msg::Heartbeat, ironflight_msgs::msg::HeartbeatPubSubType,                   \
-    "ironflight_msgs/msg/Heartbeat")                                                              \
-  X(ironflight_msgs::msg::TetherState, ironflight_msgs::msg::TetherStatePubSubType,               \
-    "ironflight_msgs/msg/TetherState")                                                            \
-  X(ironflight_msgs::msg::EstimatorHealth, ironflight_msgs::msg::EstimatorHealthPubSubType,       \
-    "ironflight_msgs/msg/EstimatorHealth")                                                        \
-  X(ironflight_msgs::srv::InjectFault_Request, ironflight_msgs::srv::InjectFault_RequestPubSubType, \
-    "ironflight_msgs/srv/InjectFault_Request")                                                    \
-  X(ironflight_msgs::srv::InjectFault_Response,                                                   \
-    ironflight_msgs::srv::InjectFault_ResponsePubSubType, "ironflight_msgs/srv/InjectFault_Response")
+#define IRONFLIGHT_IDL_PROJECT_TYPES(X)                                                                                \
+  X(ironflight_msgs::msg::JetCommand, ironflight_msgs::msg::JetCommandPubSubType, "ironflight_msgs/msg/JetCommand")    \
+  X(ironflight_msgs::msg::JetTelemetry, ironflight_msgs::msg::JetTelemetryPubSubType,                                  \
+    "ironflight_msgs/msg/JetTelemetry")                                                                                \
+  X(ironflight_msgs::msg::ThrustEstimate, ironflight_msgs::msg::ThrustEstimatePubSubType,                              \
+    "ironflight_msgs/msg/ThrustEstimate")                                                                              \
+  X(ironflight_msgs::msg::FlightReference, ironflight_msgs::msg::FlightReferencePubSubType,                            \
+    "ironflight_msgs/msg/FlightReference")                                                                             \
+  X(ironflight_msgs::msg::ControllerStatus, ironflight_msgs::msg::ControllerStatusPubSubType,                          \
+    "ironflight_msgs/msg/ControllerStatus")                                                                            \
+  X(ironflight_msgs::msg::SafetyStatus, ironflight_msgs::msg::SafetyStatusPubSubType,                                  \
+    "ironflight_msgs/msg/SafetyStatus")                                                                                \
+  X(ironflight_msgs::msg::SafetyCommand, ironflight_msgs::msg::SafetyCommandPubSubType,                                \
+    "ironflight_msgs/msg/SafetyCommand")                                                                               \
+  X(ironflight_msgs::msg::SafetyEvent, ironflight_msgs::msg::SafetyEventPubSubType, "ironflight_msgs/msg/SafetyEvent") \
+  X(ironflight_msgs::msg::FaultInjection, ironflight_msgs::msg::FaultInjectionPubSubType,                              \
+    "ironflight_msgs/msg/FaultInjection")                                                                              \
+  X(ironflight_msgs::msg::Heartbeat, ironflight_msgs::msg::HeartbeatPubSubType, "ironflight_msgs/msg/Heartbeat")       \
+  X(ironflight_msgs::msg::TetherState, ironflight_msgs::msg::TetherStatePubSubType, "ironflight_msgs/msg/TetherState") \
+  X(ironflight_msgs::msg::EstimatorHealth, ironflight_msgs::msg::EstimatorHealthPubSubType,                            \
+    "ironflight_msgs/msg/EstimatorHealth")                                                                             \
+  X(ironflight_msgs::srv::InjectFault_Request, ironflight_msgs::srv::InjectFault_RequestPubSubType,                    \
+    "ironflight_msgs/srv/InjectFault_Request")                                                                         \
+  X(ironflight_msgs::srv::InjectFault_Response, ironflight_msgs::srv::InjectFault_ResponsePubSubType,                  \
+    "ironflight_msgs/srv/InjectFault_Response")
 
 #define IRONFLIGHT_IDL_ALL_TYPES(X) IRONFLIGHT_IDL_STANDARD_TYPES(X) IRONFLIGHT_IDL_PROJECT_TYPES(X)
 
@@ -334,18 +315,12 @@ inline void fill(lifecycle_msgs::msg::TransitionEvent& m, ValueGenerator& g) {
   fill(m.start_state(), g);
   fill(m.goal_state(), g);
 }
-inline void fill(lifecycle_msgs::srv::ChangeState_Request& m, ValueGenerator& g) {
-  fill(m.transition(), g);
-}
-inline void fill(lifecycle_msgs::srv::ChangeState_Response& m, ValueGenerator&) {
-  m.success(true);
-}
+inline void fill(lifecycle_msgs::srv::ChangeState_Request& m, ValueGenerator& g) { fill(m.transition(), g); }
+inline void fill(lifecycle_msgs::srv::ChangeState_Response& m, ValueGenerator&) { m.success(true); }
 inline void fill(lifecycle_msgs::srv::GetState_Request& m, ValueGenerator& g) {
   m.structure_needs_at_least_one_member(g.u8());
 }
-inline void fill(lifecycle_msgs::srv::GetState_Response& m, ValueGenerator& g) {
-  fill(m.current_state(), g);
-}
+inline void fill(lifecycle_msgs::srv::GetState_Response& m, ValueGenerator& g) { fill(m.current_state(), g); }
 inline void fill(lifecycle_msgs::srv::GetAvailableStates_Request& m, ValueGenerator& g) {
   m.structure_needs_at_least_one_member(g.u8());
 }
@@ -382,12 +357,8 @@ void fillParticipantEntitiesInfo(ParticipantEntitiesInfo& m, ValueGenerator& g) 
 }
 inline void fill(rmw_dds_common::msg::Gid& m, ValueGenerator& g) { fillGid(m, g); }
 inline void fill(rmw_dds_common::msg::dds_::Gid_& m, ValueGenerator& g) { fillGid(m, g); }
-inline void fill(rmw_dds_common::msg::NodeEntitiesInfo& m, ValueGenerator& g) {
-  fillNodeEntitiesInfo(m, g);
-}
-inline void fill(rmw_dds_common::msg::dds_::NodeEntitiesInfo_& m, ValueGenerator& g) {
-  fillNodeEntitiesInfo(m, g);
-}
+inline void fill(rmw_dds_common::msg::NodeEntitiesInfo& m, ValueGenerator& g) { fillNodeEntitiesInfo(m, g); }
+inline void fill(rmw_dds_common::msg::dds_::NodeEntitiesInfo_& m, ValueGenerator& g) { fillNodeEntitiesInfo(m, g); }
 inline void fill(rmw_dds_common::msg::ParticipantEntitiesInfo& m, ValueGenerator& g) {
   fillParticipantEntitiesInfo(m, g);
 }
@@ -497,9 +468,7 @@ inline void fill(ironflight_msgs::msg::EstimatorHealth& m, ValueGenerator& g) {
   m.status(ironflight_msgs::msg::EstimatorHealth_Constants::STATUS_DEGRADED);
   m.message(g.text("imu disagreement"));
 }
-inline void fill(ironflight_msgs::srv::InjectFault_Request& m, ValueGenerator& g) {
-  fill(m.fault(), g);
-}
+inline void fill(ironflight_msgs::srv::InjectFault_Request& m, ValueGenerator& g) { fill(m.fault(), g); }
 inline void fill(ironflight_msgs::srv::InjectFault_Response& m, ValueGenerator& g) {
   m.accepted(true);
   m.message(g.text("scheduled"));
@@ -512,9 +481,11 @@ struct TypeEntry {
   using PubSub = PubSubT;
   static const char* rosName();
 };
-#define IRONFLIGHT_IDL_ROS_NAME(M, P, N) \
-  template <>                            \
-  inline const char* TypeEntry<M, P>::rosName() { return N; }
+#define IRONFLIGHT_IDL_ROS_NAME(M, P, N)          \
+  template <>                                     \
+  inline const char* TypeEntry<M, P>::rosName() { \
+    return N;                                     \
+  }
 IRONFLIGHT_IDL_ALL_TYPES(IRONFLIGHT_IDL_ROS_NAME)
 #undef IRONFLIGHT_IDL_ROS_NAME
 

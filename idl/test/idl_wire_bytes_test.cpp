@@ -42,8 +42,14 @@ TEST(IdlWireBytes, BuiltinInterfacesTime) {
   time.nanosec(999999999);
   const Bytes expected = {
       ENCAPSULATION_CDR_LE,
-      0xFE, 0xFF, 0xFF, 0xFF,  // [0]  int32 sec = -2 (two's complement)
-      0xFF, 0xC9, 0x9A, 0x3B,  // [4]  uint32 nanosec = 999999999 = 0x3B9AC9FF
+      0xFE,
+      0xFF,
+      0xFF,
+      0xFF,  // [0]  int32 sec = -2 (two's complement)
+      0xFF,
+      0xC9,
+      0x9A,
+      0x3B,  // [4]  uint32 nanosec = 999999999 = 0x3B9AC9FF
   };
   expectWire<builtin_interfaces::msg::TimePubSubType>(time, expected);
 }
@@ -55,10 +61,28 @@ TEST(IdlWireBytes, StdMsgsHeaderWithFrameId) {
   header.frame_id("base_link");
   const Bytes expected = {
       ENCAPSULATION_CDR_LE,
-      0x00, 0xF1, 0x53, 0x65,  // [0]  stamp.sec = 1700000000 = 0x6553F100
-      0x00, 0x65, 0xCD, 0x1D,  // [4]  stamp.nanosec = 500000000 = 0x1DCD6500
-      0x0A, 0x00, 0x00, 0x00,  // [8]  frame_id length = 9 chars + NUL = 10
-      'b', 'a', 's', 'e', '_', 'l', 'i', 'n', 'k', 0x00,  // [12] "base_link\0"; no tail padding
+      0x00,
+      0xF1,
+      0x53,
+      0x65,  // [0]  stamp.sec = 1700000000 = 0x6553F100
+      0x00,
+      0x65,
+      0xCD,
+      0x1D,  // [4]  stamp.nanosec = 500000000 = 0x1DCD6500
+      0x0A,
+      0x00,
+      0x00,
+      0x00,  // [8]  frame_id length = 9 chars + NUL = 10
+      'b',
+      'a',
+      's',
+      'e',
+      '_',
+      'l',
+      'i',
+      'n',
+      'k',
+      0x00,  // [12] "base_link\0"; no tail padding
   };
   expectWire<std_msgs::msg::HeaderPubSubType>(header, expected);
 }
@@ -83,23 +107,67 @@ TEST(IdlWireBytes, SensorMsgsImu) {
   imu.linear_acceleration_covariance() = {1.0, 0, 0, 0, 1.0, 0, 0, 0, 1.0};
   const Bytes expected = {
       ENCAPSULATION_CDR_LE,
-      0x0A, 0x00, 0x00, 0x00,  // [0]  header.stamp.sec = 10
-      0x14, 0x00, 0x00, 0x00,  // [4]  header.stamp.nanosec = 20
-      0x09, 0x00, 0x00, 0x00,  // [8]  header.frame_id length = 8 + NUL
-      'i', 'm', 'u', '_', 'l', 'i', 'n', 'k', 0x00,  // [12] "imu_link\0", ends at 21
-      0x00, 0x00, 0x00,        // [21] padding: next double must start at a multiple of 8
-      D_0_5, D_M0_5, D_0_5, D_0_5,  // [24] orientation x, y, z, w
-      D_0_25, D_0_0, D_0_0,         // [56] orientation_covariance[9], row-major
-      D_0_0, D_0_25, D_0_0,
-      D_0_0, D_0_0, D_0_25,
-      D_1_0, D_M1_0, D_2_0,         // [128] angular_velocity x, y, z
-      D_M1_0, D_0_0, D_0_0,         // [152] angular_velocity_covariance[9]
-      D_0_0, D_0_0, D_0_0,
-      D_0_0, D_0_0, D_0_0,
-      D_0_0, D_0_5, D_8_0,          // [224] linear_acceleration x, y, z
-      D_1_0, D_0_0, D_0_0,          // [248] linear_acceleration_covariance[9]
-      D_0_0, D_1_0, D_0_0,
-      D_0_0, D_0_0, D_1_0,          // ends at 320: 324 bytes with the header
+      0x0A,
+      0x00,
+      0x00,
+      0x00,  // [0]  header.stamp.sec = 10
+      0x14,
+      0x00,
+      0x00,
+      0x00,  // [4]  header.stamp.nanosec = 20
+      0x09,
+      0x00,
+      0x00,
+      0x00,  // [8]  header.frame_id length = 8 + NUL
+      'i',
+      'm',
+      'u',
+      '_',
+      'l',
+      'i',
+      'n',
+      'k',
+      0x00,  // [12] "imu_link\0", ends at 21
+      0x00,
+      0x00,
+      0x00,  // [21] padding: next double must start at a multiple of 8
+      D_0_5,
+      D_M0_5,
+      D_0_5,
+      D_0_5,  // [24] orientation x, y, z, w
+      D_0_25,
+      D_0_0,
+      D_0_0,  // [56] orientation_covariance[9], row-major
+      D_0_0,
+      D_0_25,
+      D_0_0,
+      D_0_0,
+      D_0_0,
+      D_0_25,
+      D_1_0,
+      D_M1_0,
+      D_2_0,  // [128] angular_velocity x, y, z
+      D_M1_0,
+      D_0_0,
+      D_0_0,  // [152] angular_velocity_covariance[9]
+      D_0_0,
+      D_0_0,
+      D_0_0,
+      D_0_0,
+      D_0_0,
+      D_0_0,
+      D_0_0,
+      D_0_5,
+      D_8_0,  // [224] linear_acceleration x, y, z
+      D_1_0,
+      D_0_0,
+      D_0_0,  // [248] linear_acceleration_covariance[9]
+      D_0_0,
+      D_1_0,
+      D_0_0,
+      D_0_0,
+      D_0_0,
+      D_1_0,  // ends at 320: 324 bytes with the header
   };
   ASSERT_EQ(expected.size(), 324u);
   expectWire<sensor_msgs::msg::ImuPubSubType>(imu, expected);
@@ -111,10 +179,23 @@ TEST(IdlWireBytes, LifecycleChangeStateRequest) {
   request.transition().label("activate");
   const Bytes expected = {
       ENCAPSULATION_CDR_LE,
-      0x03,                    // [0]  transition.id = TRANSITION_ACTIVATE (uint8)
-      0x00, 0x00, 0x00,        // [1]  padding: the string length is a uint32, aligned to 4
-      0x09, 0x00, 0x00, 0x00,  // [4]  transition.label length = 8 + NUL
-      'a', 'c', 't', 'i', 'v', 'a', 't', 'e', 0x00,  // [8] "activate\0"
+      0x03,  // [0]  transition.id = TRANSITION_ACTIVATE (uint8)
+      0x00,
+      0x00,
+      0x00,  // [1]  padding: the string length is a uint32, aligned to 4
+      0x09,
+      0x00,
+      0x00,
+      0x00,  // [4]  transition.label length = 8 + NUL
+      'a',
+      'c',
+      't',
+      'i',
+      'v',
+      'a',
+      't',
+      'e',
+      0x00,  // [8] "activate\0"
   };
   expectWire<lifecycle_msgs::srv::ChangeState_RequestPubSubType>(request, expected);
 }
@@ -125,17 +206,33 @@ TEST(IdlWireBytes, IronflightJetCommandWithEmptyFrameId) {
   command.header().stamp().nanosec(2);
   command.throttle() = {50.0, 100.0, 0.0, 8.0};
   namespace c = ironflight_msgs::msg::JetCommand_Constants;
-  command.turbine_command() = {c::TURBINE_NO_CHANGE, c::TURBINE_START, c::TURBINE_STOP,
-                               c::TURBINE_NO_CHANGE};
+  command.turbine_command() = {c::TURBINE_NO_CHANGE, c::TURBINE_START, c::TURBINE_STOP, c::TURBINE_NO_CHANGE};
   const Bytes expected = {
       ENCAPSULATION_CDR_LE,
-      0x01, 0x00, 0x00, 0x00,  // [0]  header.stamp.sec = 1
-      0x02, 0x00, 0x00, 0x00,  // [4]  header.stamp.nanosec = 2
-      0x01, 0x00, 0x00, 0x00,  // [8]  header.frame_id length = 1: an empty string is just NUL
-      0x00,                    // [12] NUL
-      0x00, 0x00, 0x00,        // [13] padding to 16 for the doubles
-      D_50_0, D_100_0, D_0_0, D_8_0,  // [16] throttle[4] (fixed array: no count)
-      0x00, 0x01, 0x02, 0x00,  // [48] turbine_command[4]
+      0x01,
+      0x00,
+      0x00,
+      0x00,  // [0]  header.stamp.sec = 1
+      0x02,
+      0x00,
+      0x00,
+      0x00,  // [4]  header.stamp.nanosec = 2
+      0x01,
+      0x00,
+      0x00,
+      0x00,  // [8]  header.frame_id length = 1: an empty string is just NUL
+      0x00,  // [12] NUL
+      0x00,
+      0x00,
+      0x00,  // [13] padding to 16 for the doubles
+      D_50_0,
+      D_100_0,
+      D_0_0,
+      D_8_0,  // [16] throttle[4] (fixed array: no count)
+      0x00,
+      0x01,
+      0x02,
+      0x00,  // [48] turbine_command[4]
   };
   expectWire<ironflight_msgs::msg::JetCommandPubSubType>(command, expected);
 }
@@ -146,19 +243,55 @@ TEST(IdlWireBytes, SequenceOfStringsHasCountThenStrings) {
   joints.position() = {1.0};
   const Bytes expected = {
       ENCAPSULATION_CDR_LE,
-      0x00, 0x00, 0x00, 0x00,  // [0]  stamp.sec
-      0x00, 0x00, 0x00, 0x00,  // [4]  stamp.nanosec
-      0x01, 0x00, 0x00, 0x00,  // [8]  frame_id length 1 ("")
-      0x00, 0x00, 0x00, 0x00,  // [12] NUL + padding to 16
-      0x02, 0x00, 0x00, 0x00,  // [16] name: 2 elements
-      0x02, 0x00, 0x00, 0x00,  // [20] "a": length 2
-      'a', 0x00, 0x00, 0x00,   // [24] "a\0" + padding to 28
-      0x03, 0x00, 0x00, 0x00,  // [28] "bc": length 3
-      'b', 'c', 0x00, 0x00,    // [32] "bc\0" + padding to 36
-      0x01, 0x00, 0x00, 0x00,  // [36] position: 1 element
-      D_1_0,                   // [40] position[0] (40 is a multiple of 8: no padding)
-      0x00, 0x00, 0x00, 0x00,  // [48] velocity: 0 elements
-      0x00, 0x00, 0x00, 0x00,  // [52] effort: 0 elements
+      0x00,
+      0x00,
+      0x00,
+      0x00,  // [0]  stamp.sec
+      0x00,
+      0x00,
+      0x00,
+      0x00,  // [4]  stamp.nanosec
+      0x01,
+      0x00,
+      0x00,
+      0x00,  // [8]  frame_id length 1 ("")
+      0x00,
+      0x00,
+      0x00,
+      0x00,  // [12] NUL + padding to 16
+      0x02,
+      0x00,
+      0x00,
+      0x00,  // [16] name: 2 elements
+      0x02,
+      0x00,
+      0x00,
+      0x00,  // [20] "a": length 2
+      'a',
+      0x00,
+      0x00,
+      0x00,  // [24] "a\0" + padding to 28
+      0x03,
+      0x00,
+      0x00,
+      0x00,  // [28] "bc": length 3
+      'b',
+      'c',
+      0x00,
+      0x00,  // [32] "bc\0" + padding to 36
+      0x01,
+      0x00,
+      0x00,
+      0x00,   // [36] position: 1 element
+      D_1_0,  // [40] position[0] (40 is a multiple of 8: no padding)
+      0x00,
+      0x00,
+      0x00,
+      0x00,  // [48] velocity: 0 elements
+      0x00,
+      0x00,
+      0x00,
+      0x00,  // [52] effort: 0 elements
   };
   expectWire<sensor_msgs::msg::JointStatePubSubType>(joints, expected);
 }
@@ -170,8 +303,7 @@ TEST(IdlWireBytes, BadBooleanByteIsRejectedNotThrown) {
   const Bytes payload = {ENCAPSULATION_CDR_LE, 0x02};
   lifecycle_msgs::srv::ChangeState_Response response;
   bool ok = true;
-  EXPECT_NO_THROW(ok = deserialize<lifecycle_msgs::srv::ChangeState_ResponsePubSubType>(
-                      payload, response));
+  EXPECT_NO_THROW(ok = deserialize<lifecycle_msgs::srv::ChangeState_ResponsePubSubType>(payload, response));
   EXPECT_FALSE(ok);
   const Bytes good = {ENCAPSULATION_CDR_LE, 0x01};
   ASSERT_TRUE(deserialize<lifecycle_msgs::srv::ChangeState_ResponsePubSubType>(good, response));

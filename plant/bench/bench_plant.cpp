@@ -139,8 +139,8 @@ int main(int argc, char** argv) {
       real_result = better(real_result, real_run);
     }
     if (repeat > 1) {
-      std::printf("# run %d: own model %.2f (cpu %.2f), real URDF %.2f (cpu %.2f)\n", k + 1, own_run.rtf, own_run.rtf_cpu,
-                  real_run.rtf, real_run.rtf_cpu);
+      std::printf("# run %d: own model %.2f (cpu %.2f), real URDF %.2f (cpu %.2f)\n", k + 1, own_run.rtf,
+                  own_run.rtf_cpu, real_run.rtf, real_run.rtf_cpu);
       std::fflush(stdout);
     }
   }
@@ -157,9 +157,10 @@ int main(int argc, char** argv) {
   // on other processes; the CPU-time figure is what a dedicated core gives.
   std::printf("rtf_own_model_cpu_time: %.2f\n", own_result.rtf_cpu);
   if (!real.empty()) std::printf("rtf_real_urdf_cpu_time: %.2f\n", real_result.rtf_cpu);
-  std::printf("# %.0f simulated s per model at 1 kHz lockstep, integration step %.4f s, %s, %zu sensor samples drained%s\n",
-              seconds, own.integration_step, pinned ? "pinned to one core" : "not pinned", samples,
-              repeat > 1 ? (", best of " + std::to_string(repeat) + " runs").c_str() : "");
+  std::printf(
+      "# %.0f simulated s per model at 1 kHz lockstep, integration step %.4f s, %s, %zu sensor samples drained%s\n",
+      seconds, own.integration_step, pinned ? "pinned to one core" : "not pinned", samples,
+      repeat > 1 ? (", best of " + std::to_string(repeat) + " runs").c_str() : "");
   std::printf("# contact points active at the end: own %d%s\n", own_result.contact_points,
               real.empty() ? "" : (", real " + std::to_string(real_result.contact_points)).c_str());
   if (!real.empty()) std::printf("# real URDF: %s/model.urdf (legs locked, 14 controlled joints)\n", real.c_str());

@@ -27,10 +27,10 @@ const char* kArm[8] = {"l_shoulder_pitch", "l_shoulder_roll", "l_shoulder_yaw", 
 const char* kJets[4] = {"l_arm_jet_turbine", "r_arm_jet_turbine", "chest_l_jet_turbine", "chest_r_jet_turbine"};
 
 struct Balance {
-  Eigen::Vector4d thrust;          // [N] least-squares split
-  double force_residual = 0.0;     // [N]
-  double torque_residual = 0.0;    // [N m]
-  double arm_axis_z = 0.0;         // smallest world z of the arm jets' thrust axes
+  Eigen::Vector4d thrust;        // [N] least-squares split
+  double force_residual = 0.0;   // [N]
+  double torque_residual = 0.0;  // [N m]
+  double arm_axis_z = 0.0;       // smallest world z of the arm jets' thrust axes
   Eigen::Vector3d com = Eigen::Vector3d::Zero();
 };
 
@@ -66,7 +66,8 @@ int main(int argc, char** argv) {
   std::vector<double> q;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--search")) search = true;
-    else if (std::strtod(argv[i], nullptr) != 0.0 || argv[i][0] == '0' || argv[i][0] == '-') q.push_back(std::atof(argv[i]));
+    else if (std::strtod(argv[i], nullptr) != 0.0 || argv[i][0] == '0' || argv[i][0] == '-')
+      q.push_back(std::atof(argv[i]));
     else urdf = argv[i];
   }
   if (urdf.empty()) {
@@ -79,9 +80,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::set<std::string> locked;
-  for (const char* j : {"l_hip_pitch", "l_hip_roll", "l_hip_yaw", "l_knee", "l_ankle_pitch", "l_ankle_roll", "r_hip_pitch",
-                        "r_hip_roll", "r_hip_yaw", "r_knee", "r_ankle_pitch", "r_ankle_roll", "torso_roll", "torso_pitch",
-                        "torso_yaw", "neck_pitch", "neck_roll", "neck_yaw"})
+  for (const char* j : {"l_hip_pitch", "l_hip_roll", "l_hip_yaw", "l_knee", "l_ankle_pitch", "l_ankle_roll",
+                        "r_hip_pitch", "r_hip_roll", "r_hip_yaw", "r_knee", "r_ankle_pitch", "r_ankle_roll",
+                        "torso_roll", "torso_pitch", "torso_yaw", "neck_pitch", "neck_roll", "neck_yaw"})
     locked.insert(j);
   RobotModel model;
   try {

@@ -157,9 +157,9 @@ void Plant::Impl::placeInitialState() {
         std::count_if(heights.begin(), heights.end(), [&](double z) { return z < lowest + 1e-6; });
     double lift = 0.0;  // the thrust's upward part (idle jets of start_running)
     for (const auto& jet : jets)
-      lift += (mobod(jet.frame.body).getBodyRotation(state) *
-               (jet.frame.body_from_frame.R() * SimTK::Vec3(0, 0, -1)))[2] *
-              jet.applied_thrust;
+      lift +=
+          (mobod(jet.frame.body).getBodyRotation(state) * (jet.frame.body_from_frame.R() * SimTK::Vec3(0, 0, -1)))[2] *
+          jet.applied_thrust;
     const double load = std::max(0.0, model.total_mass * p.gravity - lift) / static_cast<double>(lowest_count);
     const double penetration = std::pow(load / p.contact.stiffness, 2.0 / 3.0);
     position.z() += p.contact.ground_height + p.contact.sphere_radius - lowest - penetration;

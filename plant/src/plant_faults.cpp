@@ -130,10 +130,16 @@ void Plant::injectFault(const FaultRequest& fault) {
   if (t == "imu") kind = kImu;
   else if (t == "camera") kind = kCamera;
   else if (t == "joints") kind = kJoints;
-  else if (startsWith("ft_")) { kind = kFt; index = jetIndex(t.substr(3)); }
-  else if (startsWith("rpm_")) { kind = kRpm; index = jetIndex(t.substr(4)); }
-  else if (startsWith("jet_")) { kind = kJet; index = jetIndex(t.substr(4)); }
-  else if (t == "tether" || startsWith("cable_")) {
+  else if (startsWith("ft_")) {
+    kind = kFt;
+    index = jetIndex(t.substr(3));
+  } else if (startsWith("rpm_")) {
+    kind = kRpm;
+    index = jetIndex(t.substr(4));
+  } else if (startsWith("jet_")) {
+    kind = kJet;
+    index = jetIndex(t.substr(4));
+  } else if (t == "tether" || startsWith("cable_")) {
     kind = kTether;
     index = t == "tether" ? 0 : std::atoi(t.substr(6).c_str());
     if (index < 0 || index >= static_cast<int>(impl.cables.size())) {
@@ -148,8 +154,9 @@ void Plant::injectFault(const FaultRequest& fault) {
                            k == FaultKind::Slow;
   bool ok = false;
   if (kind <= kRpm) ok = sensor_kind;
-  else if (kind == kJet) ok = k == FaultKind::Off || k == FaultKind::Flameout || k == FaultKind::StuckThrottle ||
-                              k == FaultKind::ThrustLoss || k == FaultKind::StartFailure || k == FaultKind::SlowSpool;
+  else if (kind == kJet)
+    ok = k == FaultKind::Off || k == FaultKind::Flameout || k == FaultKind::StuckThrottle ||
+         k == FaultKind::ThrustLoss || k == FaultKind::StartFailure || k == FaultKind::SlowSpool;
   else if (kind == kTether) ok = k == FaultKind::Off || k == FaultKind::Snag;
   else if (kind == kWind) ok = k == FaultKind::Gust;
   if (!ok) {

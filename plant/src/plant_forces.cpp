@@ -66,8 +66,8 @@ void Plant::Impl::buildJets() {
     jet.turbine_mass = tl.mass_properties.mass;
     const Eigen::Vector3d com = tl.body_from_link * tl.mass_properties.com;
     jet.turbine_com = toSimTK(com);
-    const Eigen::Matrix3d I = tl.body_from_link.linear() * tl.mass_properties.inertia_about_com *
-                              tl.body_from_link.linear().transpose();
+    const Eigen::Matrix3d I =
+        tl.body_from_link.linear() * tl.mass_properties.inertia_about_com * tl.body_from_link.linear().transpose();
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) jet.turbine_inertia(r, c) = I(r, c);
     if (!(jp.thrust_gain > 0.0)) throw std::invalid_argument("plant parameters: " + field + ".thrust_gain must be > 0");
@@ -264,9 +264,7 @@ void Plant::Impl::jetsStep() {
     if (ecu_tick && !jet.throttle_stuck)
       jet.throttle_held = to_idle ? 0.0 : std::clamp(jet.throttle_command, 0.0, jp.model.throttle_max);
     switch (jet.status) {
-      case TurbineStatus::Off:
-        jet.x = {};
-        break;
+      case TurbineStatus::Off: jet.x = {}; break;
       case TurbineStatus::Starting: {
         jet.phase_time += h;
         if (jet.start_will_fail && jet.phase_time >= jp.start_failure_time) {

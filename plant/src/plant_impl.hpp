@@ -62,9 +62,9 @@ struct Plant::Impl {
     double gain = 1.0;
 
     TurbineStatus status = TurbineStatus::Off;
-    jet_model::JetState x;        // model thrust (before gain/loss)
-    double phase_time = 0.0;      // time in Starting
-    double start_thrust = 0.0;    // thrust when the start began
+    jet_model::JetState x;      // model thrust (before gain/loss)
+    double phase_time = 0.0;    // time in Starting
+    double start_thrust = 0.0;  // thrust when the start began
     double throttle_command = 0.0;
     double last_command_time = -1.0;  // [s] the last setThrottleCommands (< 0: never: no failsafe yet)
     bool command_lost = false;        // the ECU's failsafe took over (idle, then off)
@@ -72,7 +72,7 @@ struct Plant::Impl {
     bool throttle_stuck = false;
     double spool_slowdown = 1.0;  // SlowSpool: the model runs this many times slower
     bool start_will_fail = false;
-    double loss_factor = 1.0;     // filtered (1 - loss)
+    double loss_factor = 1.0;  // filtered (1 - loss)
     double loss_target = 1.0;
     double applied_thrust = 0.0;  // [N] acting on the robot
   };
@@ -81,10 +81,10 @@ struct Plant::Impl {
     int foot = 0;
     int body = -1;
     SimTK::Vec3 station{0.0};
-    int which_surface = 0;        // index among the body's contact surfaces
+    int which_surface = 0;               // index among the body's contact surfaces
     SimTK::ContactSurfaceIndex surface;  // in the tracker (set after realizeTopology)
-    bool anchored = false;        // touching: tied to `anchor` by the stiction spring
-    SimTK::Vec3 anchor{0.0};      // ground point [m]
+    bool anchored = false;               // touching: tied to `anchor` by the stiction spring
+    SimTK::Vec3 anchor{0.0};             // ground point [m]
   };
 
   struct Cable {
@@ -116,8 +116,8 @@ struct Plant::Impl {
     std::string name;
     std::deque<std::pair<double, Sample>> pending;  // (deliver time, sample)
     std::vector<Sample> delivered;
-    std::optional<Sample> latest;        // newest delivered
-    std::optional<Sample> last_emitted;  // newest produced (for stuck)
+    std::optional<Sample> latest;               // newest delivered
+    std::optional<Sample> last_emitted;         // newest produced (for stuck)
     std::optional<double> last_produced_stamp;  // (for slow)
     long long garbage_count = 0;
     std::mt19937_64 rng;
@@ -133,8 +133,8 @@ struct Plant::Impl {
   class ForceElement : public SimTK::Force::Custom::Implementation {
    public:
     explicit ForceElement(const Impl* impl) : impl_(impl) {}
-    void calcForce(const SimTK::State& s, SimTK::Vector_<SimTK::SpatialVec>& body_forces,
-                   SimTK::Vector_<SimTK::Vec3>&, SimTK::Vector& mobility_forces) const override {
+    void calcForce(const SimTK::State& s, SimTK::Vector_<SimTK::SpatialVec>& body_forces, SimTK::Vector_<SimTK::Vec3>&,
+                   SimTK::Vector& mobility_forces) const override {
       impl_->applyForces(s, &body_forces, &mobility_forces, nullptr);
     }
     SimTK::Real calcPotentialEnergy(const SimTK::State&) const override { return 0.0; }
@@ -185,7 +185,7 @@ struct Plant::Impl {
   std::vector<double> kp, kd, effort_limit, velocity_limit, reference, setpoint, torque;
   // Joint damping torque -kd u of the last step (implicit, see integrateStep).
   std::vector<double> damping_torque;
-  bool undamped_pass = false;  // applyForces leaves the joint damping out
+  bool undamped_pass = false;      // applyForces leaves the joint damping out
   std::vector<int> joint_u_index;  // each joint's mobility in the state's u
   // LU of I + h A D of the implicit joint damping (applyJointDampingImplicitly).
   static constexpr long long kDampingRefreshSteps = 10;
@@ -197,7 +197,7 @@ struct Plant::Impl {
   std::vector<Jet> jets;
 
   std::vector<ContactSphere> spheres;
-  std::vector<int> sphere_of_surface;          // per tracker surface: sphere index, -1 for the ground
+  std::vector<int> sphere_of_surface;  // per tracker surface: sphere index, -1 for the ground
   SimTK::ContactSurfaceIndex ground_surface;
   // Ground surface frame: Simbody's half-space fills x > 0 of its frame, so
   // its x axis points down (-z world) and its origin is on the ground.
@@ -251,18 +251,18 @@ struct Plant::Impl {
   // build() runs the sections below in this order (plant.cpp unless noted).
   void build(const PlantParameters& params);
   void setParameters(const PlantParameters& params);  // p and the step; checks needed before the URDF
-  void loadModel();            // the URDF with its locked joints welded; joint_names
-  void buildSystem();          // Simbody system: matter, gravity, the robot, the force element
-  void buildJointControl();    // joint loop period and limits (plant_forces.cpp)
-  void buildJets();            // turbines (plant_forces.cpp)
-  void buildContact();         // ground half-space, foot spheres, contact subsystem (plant_contact.cpp)
-  void buildCables();          // tether cables (plant_forces.cpp)
-  void buildWind();            // wind frame and update period (plant_wind.cpp)
-  void buildSensors();         // sensor frames and periods (plant_sensors.cpp)
-  void seedRandomStreams();    // every random stream and the sensor biases, from the one seed
+  void loadModel();                                   // the URDF with its locked joints welded; joint_names
+  void buildSystem();                                 // Simbody system: matter, gravity, the robot, the force element
+  void buildJointControl();                           // joint loop period and limits (plant_forces.cpp)
+  void buildJets();                                   // turbines (plant_forces.cpp)
+  void buildContact();          // ground half-space, foot spheres, contact subsystem (plant_contact.cpp)
+  void buildCables();           // tether cables (plant_forces.cpp)
+  void buildWind();             // wind frame and update period (plant_wind.cpp)
+  void buildSensors();          // sensor frames and periods (plant_sensors.cpp)
+  void seedRandomStreams();     // every random stream and the sensor biases, from the one seed
   void indexContactSurfaces();  // tracker surface indices, after realizeTopology (plant_contact.cpp)
-  void placeInitialState();    // initial pose, cable rest lengths, joint references
-  void computeGains();         // joint PD gains from the mass matrix (plant_forces.cpp)
+  void placeInitialState();     // initial pose, cable rest lengths, joint references
+  void computeGains();          // joint PD gains from the mass matrix (plant_forces.cpp)
 
   // ------------------------------------------------------------------ step
   void updateFaults();                 // fault effects at now (plant_faults.cpp)

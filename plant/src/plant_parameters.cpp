@@ -123,7 +123,8 @@ PlantParameters loadPlantParameters(const std::string& yaml_file) {
       r.get(list[i], "thrust_gain", f, jet.thrust_gain);
       j.jets.push_back(jet);
     }
-    if (!j.jets.empty() && j.model_file.empty()) r.fail(n, "jets.model_file", "is missing (needed when jets are listed)");
+    if (!j.jets.empty() && j.model_file.empty())
+      r.fail(n, "jets.model_file", "is missing (needed when jets are listed)");
   }
   if (const auto n = root["contact"]; n.IsDefined()) {
     auto& c = p.contact;

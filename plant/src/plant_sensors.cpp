@@ -142,16 +142,17 @@ void Plant::Impl::sampleSensors() {
     s.orientation = perturb(s.orientation, imu.rng, sp.imu.orientation_std);
     s.angular_velocity += gyro_bias + gaussian3(imu.rng, g.white_std + g.vibration_std_per_newton * thrust);
     s.linear_acceleration += accel_bias + gaussian3(imu.rng, a.white_std + a.vibration_std_per_newton * thrust);
-    emit<ImuSample>(imu, s, 0.0, effectFor(kImu, 0),
-                    [](ImuSample& x, const SensorEffect& e) {
-                      x.angular_velocity = x.angular_velocity * e.scale + Eigen::Vector3d::Constant(e.bias);
-                      x.linear_acceleration = x.linear_acceleration * e.scale + Eigen::Vector3d::Constant(e.bias);
-                    },
-                    [](ImuSample& x, double v) {
-                      x.angular_velocity.setConstant(v);
-                      x.linear_acceleration.setConstant(v);
-                      x.orientation.coeffs().setConstant(v);
-                    });
+    emit<ImuSample>(
+        imu, s, 0.0, effectFor(kImu, 0),
+        [](ImuSample& x, const SensorEffect& e) {
+          x.angular_velocity = x.angular_velocity * e.scale + Eigen::Vector3d::Constant(e.bias);
+          x.linear_acceleration = x.linear_acceleration * e.scale + Eigen::Vector3d::Constant(e.bias);
+        },
+        [](ImuSample& x, double v) {
+          x.angular_velocity.setConstant(v);
+          x.linear_acceleration.setConstant(v);
+          x.orientation.coeffs().setConstant(v);
+        });
   }
   if (camera_due) {
     const auto& mb = mobod(camera_frame.body);
@@ -164,18 +165,19 @@ void Plant::Impl::sampleSensors() {
     s.linear_velocity = toEigen(mb.findStationVelocityInGround(state, camera_frame.body_from_frame.p())) +
                         gaussian3(camera.rng, cp.linear_velocity_std);
     s.angular_velocity = toEigen(mb.getBodyAngularVelocity(state)) + gaussian3(camera.rng, cp.angular_velocity_std);
-    emit<CameraSample>(camera, s, cp.latency, effectFor(kCamera, 0),
-                       [](CameraSample& x, const SensorEffect& e) {
-                         x.position = x.position * e.scale + Eigen::Vector3d::Constant(e.bias);
-                         x.linear_velocity = x.linear_velocity * e.scale + Eigen::Vector3d::Constant(e.bias);
-                         x.angular_velocity = x.angular_velocity * e.scale;
-                       },
-                       [](CameraSample& x, double v) {
-                         x.position.setConstant(v);
-                         x.linear_velocity.setConstant(v);
-                         x.angular_velocity.setConstant(v);
-                         x.orientation.coeffs().setConstant(v);
-                       });
+    emit<CameraSample>(
+        camera, s, cp.latency, effectFor(kCamera, 0),
+        [](CameraSample& x, const SensorEffect& e) {
+          x.position = x.position * e.scale + Eigen::Vector3d::Constant(e.bias);
+          x.linear_velocity = x.linear_velocity * e.scale + Eigen::Vector3d::Constant(e.bias);
+          x.angular_velocity = x.angular_velocity * e.scale;
+        },
+        [](CameraSample& x, double v) {
+          x.position.setConstant(v);
+          x.linear_velocity.setConstant(v);
+          x.angular_velocity.setConstant(v);
+          x.orientation.coeffs().setConstant(v);
+        });
   }
   if (ft_due) {
     const auto wrenches = computeFtWrenches(state);
@@ -187,11 +189,10 @@ void Plant::Impl::sampleSensors() {
       s.wrench = wrenches[i] + ft_bias[i];
       s.wrench.head<3>() += gaussian3(ft[i].rng, fp.force.white_std + fp.force.vibration_std_per_newton * thrust);
       s.wrench.tail<3>() += gaussian3(ft[i].rng, fp.torque.white_std + fp.torque.vibration_std_per_newton * thrust);
-      emit<FtSample>(ft[i], s, 0.0, effectFor(kFt, static_cast<int>(i)),
-                     [](FtSample& x, const SensorEffect& e) {
-                       x.wrench = x.wrench * e.scale + Vector6d::Constant(e.bias);
-                     },
-                     [](FtSample& x, double v) { x.wrench.setConstant(v); });
+      emit<FtSample>(
+          ft[i], s, 0.0, effectFor(kFt, static_cast<int>(i)),
+          [](FtSample& x, const SensorEffect& e) { x.wrench = x.wrench * e.scale + Vector6d::Constant(e.bias); },
+          [](FtSample& x, double v) { x.wrench.setConstant(v); });
     }
   }
   if (joints_due) {
@@ -204,14 +205,15 @@ void Plant::Impl::sampleSensors() {
       s.velocity.push_back(mb.getOneU(state, 0) + gaussian(joint_sensor.rng, jp.velocity_std));
       s.effort.push_back(torque[i] + damping_torque[i] + gaussian(joint_sensor.rng, jp.effort_std));
     }
-    emit<JointStateSample>(joint_sensor, s, 0.0, effectFor(kJoints, 0),
-                           [](JointStateSample& x, const SensorEffect& e) {
-                             for (auto& v : x.position) v = v * e.scale + e.bias;
-                           },
-                           [](JointStateSample& x, double v) {
-                             std::fill(x.position.begin(), x.position.end(), v);
-                             std::fill(x.velocity.begin(), x.velocity.end(), v);
-                           });
+    emit<JointStateSample>(
+        joint_sensor, s, 0.0, effectFor(kJoints, 0),
+        [](JointStateSample& x, const SensorEffect& e) {
+          for (auto& v : x.position) v = v * e.scale + e.bias;
+        },
+        [](JointStateSample& x, double v) {
+          std::fill(x.position.begin(), x.position.end(), v);
+          std::fill(x.velocity.begin(), x.velocity.end(), v);
+        });
   }
   if (rpm_due) {
     const auto& m = p.jets.model;
@@ -231,9 +233,10 @@ void Plant::Impl::sampleSensors() {
       s.stamp = t;
       s.jet = static_cast<int>(i);
       s.krpm = krpm + (krpm > 0.0 ? gaussian(rpm[i].rng, sp.rpm.std_krpm) : 0.0);
-      emit<RpmSample>(rpm[i], s, 0.0, effectFor(kRpm, static_cast<int>(i)),
-                      [](RpmSample& x, const SensorEffect& e) { x.krpm = x.krpm * e.scale + e.bias; },
-                      [](RpmSample& x, double v) { x.krpm = v; });
+      emit<RpmSample>(
+          rpm[i], s, 0.0, effectFor(kRpm, static_cast<int>(i)),
+          [](RpmSample& x, const SensorEffect& e) { x.krpm = x.krpm * e.scale + e.bias; },
+          [](RpmSample& x, double v) { x.krpm = v; });
     }
   }
 }

@@ -37,7 +37,8 @@ inline PlantParameters ownParameters(bool noise_free = true) {
     s.imu.gyro = {};
     s.imu.accelerometer = {};
     s.imu.orientation_std = 0.0;
-    s.camera.position_std = s.camera.orientation_std = s.camera.linear_velocity_std = s.camera.angular_velocity_std = 0.0;
+    s.camera.position_std = s.camera.orientation_std = s.camera.linear_velocity_std = s.camera.angular_velocity_std =
+        0.0;
     s.ft.force = {};
     s.ft.torque = {};
     s.joints.position_std = s.joints.velocity_std = s.joints.effort_std = 0.0;
@@ -66,7 +67,8 @@ inline PlantParameters realModelParameters(const std::string& dir, bool noise_fr
     FootParameters foot;
     foot.name = side[0] == 'l' ? "left" : "right";
     for (int k = 1; k <= 4; ++k) {
-      foot.points.push_back({std::string(side) + "_sole_" + std::to_string(k), Eigen::Vector3d(0.0, 0.0, p.contact.sphere_radius)});
+      foot.points.push_back(
+          {std::string(side) + "_sole_" + std::to_string(k), Eigen::Vector3d(0.0, 0.0, p.contact.sphere_radius)});
     }
     p.contact.feet.push_back(foot);
   }

@@ -52,8 +52,14 @@ std::vector<double> referenceStep(const ironflight::jet_model::JetModelParameter
     const double k4T = Td + h * k3D, k4D = jetFormula(m, T + h * k3T, Td + h * k3D, u);
     T += h / 6.0 * (k1T + 2 * k2T + 2 * k3T + k4T);
     Td += h / 6.0 * (k1D + 2 * k2D + 2 * k3D + k4D);
-    if (T <= m.thrust_min) { T = m.thrust_min; Td = std::max(Td, 0.0); }
-    if (T >= m.thrust_max) { T = m.thrust_max; Td = std::min(Td, 0.0); }
+    if (T <= m.thrust_min) {
+      T = m.thrust_min;
+      Td = std::max(Td, 0.0);
+    }
+    if (T >= m.thrust_max) {
+      T = m.thrust_max;
+      Td = std::min(Td, 0.0);
+    }
     if (k % per_sample == 0) out.push_back(T);
   }
   return out;
@@ -108,7 +114,9 @@ TEST(PlantConservation, UndampedRopePendulumConservesEnergy) {
   Plant plant;
   plant.initialize(p);
   EXPECT_TRUE(plant.jointNames().empty());
-  auto energy = [](const GroundTruth& g) { return g.kinetic_energy + g.gravity_potential_energy + g.cable_elastic_energy; };
+  auto energy = [](const GroundTruth& g) {
+    return g.kinetic_energy + g.gravity_potential_energy + g.cable_elastic_energy;
+  };
   const double e0 = energy(plant.groundTruth());
   double max_kinetic = 0.0, max_error = 0.0, first_second = 0.0, last_second = 0.0;
   const int n = 5000;  // 5 s at 1 kHz
@@ -120,8 +128,8 @@ TEST(PlantConservation, UndampedRopePendulumConservesEnergy) {
     if (k < 1000) first_second += energy(g) / 1000.0;
     if (k >= n - 1000) last_second += energy(g) / 1000.0;
   }
-  std::printf("energy: max kinetic %.3f J, max |E - E0| %.4f J (%.3f %%), drift first->last second %.5f J\n", max_kinetic,
-              max_error, 100.0 * max_error / max_kinetic, last_second - first_second);
+  std::printf("energy: max kinetic %.3f J, max |E - E0| %.4f J (%.3f %%), drift first->last second %.5f J\n",
+              max_kinetic, max_error, 100.0 * max_error / max_kinetic, last_second - first_second);
   EXPECT_GT(max_kinetic, 20.0);  // it really swings [J]
   EXPECT_LT(max_error, 0.02 * max_kinetic) << "max kinetic " << max_kinetic;
   EXPECT_LT(std::abs(last_second - first_second), 0.005 * max_kinetic);
@@ -161,8 +169,8 @@ TEST(PlantConservation, JetStepMatchesIndependentIntegration) {
   }
   std::printf("jet step: max |plant - RK4| %.3g N, slow spool %.3g N, step size %.1f N\n", max_error, max_slow_error,
               max_change);
-  EXPECT_GT(max_change, 50.0);      // a real step [N]
-  EXPECT_LT(max_error, 1e-6);       // [N]: RK4 at 0.5 ms vs 10 us
+  EXPECT_GT(max_change, 50.0);  // a real step [N]
+  EXPECT_LT(max_error, 1e-6);   // [N]: RK4 at 0.5 ms vs 10 us
   EXPECT_LT(max_slow_error, 1e-6);
   const GroundTruth g = plant.groundTruth();
   EXPECT_LT(g.thrust[1], g.thrust[0] - 5.0);  // still behind at the end

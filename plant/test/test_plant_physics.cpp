@@ -145,14 +145,17 @@ TEST(PlantPhysics, ThrustAboveWeightLiftsOffAndLandsAgain) {
     std::ofstream out(urdf);
     out << "<robot name=\"rig\"><link name=\"root_link\"><inertial><origin xyz=\"0 0 0.2\"/><mass value=\"50\"/>"
            "<inertia ixx=\"2\" ixy=\"0\" ixz=\"0\" iyy=\"2\" iyz=\"0\" izz=\"2\"/></inertial></link>"
-           "<link name=\"root_link_imu\"/><joint name=\"imu_j\" type=\"fixed\"><parent link=\"root_link\"/><child link=\"root_link_imu\"/></joint>"
-           "<link name=\"tether_eyelet\"/><joint name=\"eye_j\" type=\"fixed\"><origin xyz=\"0 0 0.5\"/><parent link=\"root_link\"/><child link=\"tether_eyelet\"/></joint>";
+           "<link name=\"root_link_imu\"/><joint name=\"imu_j\" type=\"fixed\"><parent link=\"root_link\"/><child "
+           "link=\"root_link_imu\"/></joint>"
+           "<link name=\"tether_eyelet\"/><joint name=\"eye_j\" type=\"fixed\"><origin xyz=\"0 0 0.5\"/><parent "
+           "link=\"root_link\"/><child link=\"tether_eyelet\"/></joint>";
     const double corners[4][2] = {{0.3, 0.3}, {0.3, -0.3}, {-0.3, 0.3}, {-0.3, -0.3}};
     for (int i = 0; i < 4; ++i) {
       out << "<link name=\"jet" << i << "\"><inertial><origin xyz=\"0 0 -0.15\"/><mass value=\"2.5\"/>"
           << "<inertia ixx=\"0.02\" ixy=\"0\" ixz=\"0\" iyy=\"0.02\" iyz=\"0\" izz=\"0.005\"/></inertial></link>"
           << "<joint name=\"jet" << i << "_j\" type=\"fixed\"><origin xyz=\"" << corners[i][0] << " " << corners[i][1]
-          << " 0.35\" rpy=\"3.14159265358979 0 0\"/><parent link=\"root_link\"/><child link=\"jet" << i << "\"/></joint>";
+          << " 0.35\" rpy=\"3.14159265358979 0 0\"/><parent link=\"root_link\"/><child link=\"jet" << i
+          << "\"/></joint>";
     }
     out << "</robot>";
   }
@@ -203,9 +206,9 @@ TEST(PlantPhysics, ThrustAboveWeightLiftsOffAndLandsAgain) {
   double thrust = 0.0;
   for (double t : g.thrust) thrust += t;
   EXPECT_GT(thrust, 1.15 * mg);
-  EXPECT_DOUBLE_EQ(min_feet, 0.0);            // feet unloaded
-  EXPECT_GT(g.base_position.z(), z0 + 0.1);   // lifted off ...
-  EXPECT_LT(max_z, z0 + 0.3);                 // ... and held by the safety cables
+  EXPECT_DOUBLE_EQ(min_feet, 0.0);           // feet unloaded
+  EXPECT_GT(g.base_position.z(), z0 + 0.1);  // lifted off ...
+  EXPECT_LT(max_z, z0 + 0.3);                // ... and held by the safety cables
   // At rest on the cables: their vertical pull balances thrust - weight.
   double pull = 0.0;
   const Eigen::Vector3d eyelet = plant.framePose("tether_eyelet").translation();

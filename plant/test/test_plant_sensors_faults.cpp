@@ -230,12 +230,12 @@ TEST(PlantFaults, JetTetherAndWindFaults) {
   const GroundTruth g = plant.groundTruth();
   EXPECT_EQ(g.turbine_status[0], TurbineStatus::Failed);
   EXPECT_LT(g.thrust[0], 0.2 * before.thrust[0]);
-  EXPECT_LT(max_jump0, 1.0);                                  // decays, no jump
+  EXPECT_LT(max_jump0, 1.0);                                        // decays, no jump
   EXPECT_NEAR(g.thrust[1], 0.5 * g.thrust[3], 0.02 * g.thrust[3]);  // half of its twin
-  EXPECT_NEAR(g.throttle[2], 40.0, 1e-9);                     // ignores the 80 % command
+  EXPECT_NEAR(g.throttle[2], 40.0, 1e-9);                           // ignores the 80 % command
   EXPECT_TRUE(gust_seen);
-  EXPECT_TRUE(g.wind_force.isZero());                         // gust over after 0.5 s
-  EXPECT_GT(g.cable_tension[0], 50.0);                        // snagged rope pulls
+  EXPECT_TRUE(g.wind_force.isZero());   // gust over after 0.5 s
+  EXPECT_GT(g.cable_tension[0], 50.0);  // snagged rope pulls
   // Start failure: the turbine never reaches running.
   PlantParameters q = test::ownParameters();
   Plant cold;
@@ -274,7 +274,9 @@ TEST(PlantDeterminism, SameSeedBitIdenticalTwice) {
       for (const auto& f : g.feet) out.push_back(f.force.z());
       // Every field of every sample of every sensor stream.
       auto put3 = [&out](const Eigen::Vector3d& v) { out.insert(out.end(), v.data(), v.data() + 3); };
-      auto put4 = [&out](const Eigen::Quaterniond& q) { out.insert(out.end(), q.coeffs().data(), q.coeffs().data() + 4); };
+      auto put4 = [&out](const Eigen::Quaterniond& q) {
+        out.insert(out.end(), q.coeffs().data(), q.coeffs().data() + 4);
+      };
       for (const auto& s : plant.takeImuSamples()) {
         out.push_back(s.stamp);
         put4(s.orientation);
@@ -414,7 +416,8 @@ TEST(PlantSensors, WhiteNoiseStdWithinFivePercent) {
   for (const auto& c : channels) {
     ASSERT_GT(c.configured, 0.0) << c.name;
     EXPECT_GE(c.errors.size(), 20000u) << c.name;
-    std::printf("%-24s n %6zu  measured/configured std %.4f\n", c.name, c.errors.size(), stdOf(c.errors) / c.configured);
+    std::printf("%-24s n %6zu  measured/configured std %.4f\n", c.name, c.errors.size(),
+                stdOf(c.errors) / c.configured);
     EXPECT_NEAR(stdOf(c.errors), c.configured, 0.05 * c.configured) << c.name << " over " << c.errors.size();
   }
 }

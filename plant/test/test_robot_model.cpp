@@ -99,22 +99,25 @@ TEST(RobotModel, LockedJointBecomesWeld) {
 }
 
 TEST(RobotModel, UnsupportedFeaturesNameTheElement) {
-  const std::string planar = robot(link("a", 1.0) + link("b", 1.0) +
-                                   joint("slide_plane", "planar", "a", "b", "<axis xyz=\"0 0 1\"/>"));
+  const std::string planar =
+      robot(link("a", 1.0) + link("b", 1.0) + joint("slide_plane", "planar", "a", "b", "<axis xyz=\"0 0 1\"/>"));
   EXPECT_NE(errorOf(planar).find("slide_plane"), std::string::npos) << errorOf(planar);
   const std::string floating = robot(link("a", 1.0) + link("b", 1.0) + joint("free_j", "floating", "a", "b"));
   EXPECT_NE(errorOf(floating).find("free_j"), std::string::npos);
-  const std::string loop = robot(link("a", 1.0) + link("b", 1.0) + link("c", 1.0) + joint("j1", "revolute", "a", "b", kLimit) +
-                                 joint("j2", "revolute", "a", "c", kLimit) + joint("j3", "revolute", "c", "b", kLimit));
+  const std::string loop =
+      robot(link("a", 1.0) + link("b", 1.0) + link("c", 1.0) + joint("j1", "revolute", "a", "b", kLimit) +
+            joint("j2", "revolute", "a", "c", kLimit) + joint("j3", "revolute", "c", "b", kLimit));
   const std::string loop_error = errorOf(loop);
   EXPECT_NE(loop_error.find("loop"), std::string::npos) << loop_error;
   EXPECT_NE(loop_error.find("'b'"), std::string::npos) << loop_error;
-  const std::string massless = robot(link("a", 1.0) + "<link name=\"ghost\"/>" + link("c", 1.0) +
-                                     joint("j1", "revolute", "a", "ghost", kLimit) + joint("j2", "revolute", "ghost", "c", kLimit));
+  const std::string massless =
+      robot(link("a", 1.0) + "<link name=\"ghost\"/>" + link("c", 1.0) + joint("j1", "revolute", "a", "ghost", kLimit) +
+            joint("j2", "revolute", "ghost", "c", kLimit));
   const std::string massless_error = errorOf(massless);
   EXPECT_NE(massless_error.find("ghost"), std::string::npos) << massless_error;
   EXPECT_NE(massless_error.find("j1"), std::string::npos) << massless_error;
-  const std::string no_limit = robot(link("a", 1.0) + link("b", 1.0) + joint("elbow_x", "revolute", "a", "b", "<axis xyz=\"0 1 0\"/>"));
+  const std::string no_limit =
+      robot(link("a", 1.0) + link("b", 1.0) + joint("elbow_x", "revolute", "a", "b", "<axis xyz=\"0 1 0\"/>"));
   EXPECT_NE(errorOf(no_limit).find("elbow_x"), std::string::npos);
   EXPECT_THROW(loadRobotModel("/nonexistent/robot.urdf"), std::runtime_error);
 }
@@ -153,8 +156,10 @@ TEST(PlantParametersYaml, LoadsTheProjectFileAndNamesBadFields) {
   };
   EXPECT_NE(errorOfYaml("urdf_file: x.urdf\nintegration_step: fast\n").find("integration_step"), std::string::npos);
   EXPECT_NE(errorOfYaml("integration_step: 0.001\n").find("urdf_file"), std::string::npos);
-  EXPECT_NE(errorOfYaml("urdf_file: x.urdf\ninitial:\n  base_rpy: [0, 1]\n").find("initial.base_rpy"), std::string::npos);
-  EXPECT_NE(errorOfYaml("urdf_file: x.urdf\njets:\n  jets:\n    - {frame: a}\n").find("jets.model_file"), std::string::npos);
+  EXPECT_NE(errorOfYaml("urdf_file: x.urdf\ninitial:\n  base_rpy: [0, 1]\n").find("initial.base_rpy"),
+            std::string::npos);
+  EXPECT_NE(errorOfYaml("urdf_file: x.urdf\njets:\n  jets:\n    - {frame: a}\n").find("jets.model_file"),
+            std::string::npos);
 }
 
 // Bad configurations reaching Plant::initialize name the field or file.

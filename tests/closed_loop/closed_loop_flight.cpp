@@ -107,12 +107,12 @@ struct Observer {
           }
           if (m.phase() == msg::FlightReference_Constants::PHASE_TAKEOFF && takeoff_start < 0) takeoff_start = t;
         });
-    safety_sub = node.createSubscription<msg::SafetyStatusPubSubType>(
-        "/safety/status", q, [this](const msg::SafetyStatus& m) {
+    safety_sub =
+        node.createSubscription<msg::SafetyStatusPubSubType>("/safety/status", q, [this](const msg::SafetyStatus& m) {
           std::lock_guard<std::mutex> lock(mutex);
           if (m.action() != msg::SafetyStatus_Constants::ACTION_NONE && first_action.empty())
-            first_action = m.message() + " (action " + std::to_string(m.action()) + ") at t=" +
-                           std::to_string(toSeconds(m.header().stamp()));
+            first_action = m.message() + " (action " + std::to_string(m.action()) +
+                           ") at t=" + std::to_string(toSeconds(m.header().stamp()));
         });
     status_sub = node.createSubscription<msg::ControllerStatusPubSubType>(
         "/controller/status", q, [this](const msg::ControllerStatus& m) {
@@ -124,9 +124,9 @@ struct Observer {
           std::lock_guard<std::mutex> lock(mutex);
           if (takeoff_start < 0) return;
           max_base_error = std::max(max_base_error, (toEigen(m.pose().pose().position()) - base_truth).norm());
-          max_base_orientation_error = std::max(
-              max_base_orientation_error,
-              toEigen(m.pose().pose().orientation()).normalized().angularDistance(orientation_truth));
+          max_base_orientation_error =
+              std::max(max_base_orientation_error,
+                       toEigen(m.pose().pose().orientation()).normalized().angularDistance(orientation_truth));
           // Both twists in the base frame (nav_msgs/Odometry: child frame).
           base_velocity_sq_sum += (toEigen(m.twist().twist().linear()) - velocity_truth).squaredNorm();
           ++base_velocity_samples;
@@ -180,8 +180,8 @@ struct Observer {
   std::map<std::string, std::pair<double, double>> limits;  // joint -> [lower, upper]
   double joint_limit_excess = -1e9;
   std::string joint_limit_joint;
-  std::shared_ptr<SubscriptionBase> joints_sub, com_sub, true_base_sub, ref_sub, safety_sub, status_sub, base_sub, true_thrust_sub,
-      thrust_sub;
+  std::shared_ptr<SubscriptionBase> joints_sub, com_sub, true_base_sub, ref_sub, safety_sub, status_sub, base_sub,
+      true_thrust_sub, thrust_sub;
 };
 
 // Ground-truth CoM at time t (the last sample at or before t).
@@ -202,7 +202,6 @@ void registerFlightComponents() {
   flight_controller_node::registerComponents();
 }
 
-
 void applyProfile(framework::LaunchConfig& config, const FlightProfile& p) {
   for (auto& cc : config.components) {
     if (cc.type != "ironflight/FlightController") continue;
@@ -220,8 +219,8 @@ void applyProfile(framework::LaunchConfig& config, const FlightProfile& p) {
   }
 }
 
-FlightFigures fly(const framework::LaunchConfig& config, const FlightProfile& profile, std::chrono::seconds wall_timeout,
-                  double progress_period) {
+FlightFigures fly(const framework::LaunchConfig& config, const FlightProfile& profile,
+                  std::chrono::seconds wall_timeout, double progress_period) {
   registerFlightComponents();
   FlightFigures f;
   const auto wall_start = std::chrono::steady_clock::now();
@@ -283,7 +282,8 @@ FlightFigures fly(const framework::LaunchConfig& config, const FlightProfile& pr
   f.max_base_position_error = observer.max_base_error;
   f.max_base_orientation_error_deg = observer.max_base_orientation_error * 180.0 / M_PI;
   if (observer.base_velocity_samples > 0)
-    f.base_velocity_rmse = std::sqrt(observer.base_velocity_sq_sum / static_cast<double>(observer.base_velocity_samples));
+    f.base_velocity_rmse =
+        std::sqrt(observer.base_velocity_sq_sum / static_cast<double>(observer.base_velocity_samples));
   f.max_thrust_error = observer.max_thrust_error;
   f.max_thrust_error_jet = observer.max_thrust_error_jet;
   f.max_true_thrust = observer.max_true_thrust;

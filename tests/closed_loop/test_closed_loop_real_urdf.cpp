@@ -60,7 +60,8 @@ std::vector<double> iniNumbers(const std::string& file, const std::string& key) 
   }
   std::vector<double> out;
   const std::regex number(R"([-+]?[0-9]*\.?[0-9]+(?:[eE][-+]?[0-9]+)?)");
-  for (std::sregex_iterator it(text.begin(), text.end(), number), end; it != end; ++it) out.push_back(std::stod(it->str()));
+  for (std::sregex_iterator it(text.begin(), text.end(), number), end; it != end; ++it)
+    out.push_back(std::stod(it->str()));
   return out;
 }
 
@@ -78,7 +79,8 @@ TEST(ClosedLoopRealUrdf, JetsIniIsOurP250Model) {
   const double expected[10] = {ours.K_T, ours.K_TT, ours.K_D, ours.K_DD, ours.K_TD,
                                ours.B_U, ours.B_T,  ours.B_D, ours.B_UU, ours.c};
   for (int jet = 0; jet < 4; ++jet)
-    for (int k = 0; k < 10; ++k) EXPECT_DOUBLE_EQ(coefficients[10 * jet + k], expected[k]) << "jet " << jet << " #" << k;
+    for (int k = 0; k < 10; ++k)
+      EXPECT_DOUBLE_EQ(coefficients[10 * jet + k], expected[k]) << "jet " << jet << " #" << k;
   EXPECT_EQ(iniNumbers(ini, "T_min"), std::vector<double>{ours.thrust_min});
   EXPECT_EQ(iniNumbers(ini, "T_max"), std::vector<double>{ours.thrust_max});
   const auto rpm = iniNumbers(ini, "rpm2T_coeff");
@@ -95,7 +97,8 @@ TEST(ClosedLoopRealUrdf, TakeoffAndStableHoverOfTheRealIronCubMk3) {
   // The launch config names the URDF as $(env IRONFLIGHT_SHARED_DIR ../shared)/...:
   // point it at the folder found here.
   setenv("IRONFLIGHT_SHARED_DIR", std::filesystem::absolute(shared).lexically_normal().c_str(), 1);
-  auto config = ironflight::framework::loadLaunchConfig(cl::sourceDir() + "/launch_configs/takeoff_hover_real_urdf.yaml");
+  auto config =
+      ironflight::framework::loadLaunchConfig(cl::sourceDir() + "/launch_configs/takeoff_hover_real_urdf.yaml");
   // Instead of the mission runner: configure all, activate with the supervisor
   // auto-armed and then the plant last, so that simulated time starts once all
   // are active (takeoff_hover_short.yaml's sequence).
@@ -129,11 +132,12 @@ TEST(ClosedLoopRealUrdf, TakeoffAndStableHoverOfTheRealIronCubMk3) {
   ASSERT_GT(f.takeoff_start, 0.0) << "the take-off never started (jets not lit?)";
   std::cout << "real URDF: CoM at take-off start " << f.com_start.transpose() << ", mid-hover "
             << f.com_mid_hover.transpose() << ", final " << f.com_final.transpose()
-            << "\nover climb + hover: largest CoM error " << f.com_max_error << " m, MAE x/y/z " << f.com_mae.transpose()
-            << " m; largest attitude error " << f.attitude_max_error_deg << " deg (t=" << f.attitude_max_error_time
-            << " s); horizontal drift over the alpha ramp " << f.takeoff_drift << " m, farthest "
-            << f.farthest_horizontal << " m\nlargest base position estimate error " << f.max_base_position_error
-            << " m, orientation " << f.max_base_orientation_error_deg << " deg, velocity RMSE " << f.base_velocity_rmse
+            << "\nover climb + hover: largest CoM error " << f.com_max_error << " m, MAE x/y/z "
+            << f.com_mae.transpose() << " m; largest attitude error " << f.attitude_max_error_deg
+            << " deg (t=" << f.attitude_max_error_time << " s); horizontal drift over the alpha ramp "
+            << f.takeoff_drift << " m, farthest " << f.farthest_horizontal
+            << " m\nlargest base position estimate error " << f.max_base_position_error << " m, orientation "
+            << f.max_base_orientation_error_deg << " deg, velocity RMSE " << f.base_velocity_rmse
             << " m/s, thrust estimate error " << f.max_thrust_error << " N (jet " << f.max_thrust_error_jet
             << " at t=" << f.max_thrust_error_time << " s); joints at most " << f.joint_limit_excess
             << " rad past a URDF limit (" << f.joint_limit_joint << "; < 0 = inside); largest thrust "

@@ -35,16 +35,16 @@ TEST(ClosedLoop, TakeoffClimbSquareHoverAndLandOnTheSimbodyPlant) {
   std::cout << "CoM at take-off start " << f.com_start.transpose() << ", mid-hover " << f.com_mid_hover.transpose()
             << "\nover climb + square + hover: largest CoM error " << f.com_max_error << " m, MAE x/y/z "
             << f.com_mae.transpose() << " m; largest attitude error " << f.attitude_max_error_deg
-            << " deg (t=" << f.attitude_max_error_time << " s); horizontal drift over the alpha ramp " << f.takeoff_drift
-            << " m\nlargest base position estimate error " << f.max_base_position_error << " m, orientation "
-            << f.max_base_orientation_error_deg << " deg, velocity RMSE " << f.base_velocity_rmse
-            << " m/s, thrust estimate error " << f.max_thrust_error << " N (jet " << f.max_thrust_error_jet << " at t="
-            << f.max_thrust_error_time << " s); " << f.simulated_seconds << " s simulated in "
+            << " deg (t=" << f.attitude_max_error_time << " s); horizontal drift over the alpha ramp "
+            << f.takeoff_drift << " m\nlargest base position estimate error " << f.max_base_position_error
+            << " m, orientation " << f.max_base_orientation_error_deg << " deg, velocity RMSE " << f.base_velocity_rmse
+            << " m/s, thrust estimate error " << f.max_thrust_error << " N (jet " << f.max_thrust_error_jet
+            << " at t=" << f.max_thrust_error_time << " s); " << f.simulated_seconds << " s simulated in "
             << f.wall_seconds << " s\njoints: at most " << f.joint_limit_excess << " rad past a URDF limit ("
             << f.joint_limit_joint << "; < 0 = inside)\nlanding (descent to " << profile.settle
-            << " s after LANDED): largest attitude error " << f.landing_attitude_max_error_deg << " deg (t="
-            << f.landing_attitude_max_error_time << " s, alpha " << f.landing_attitude_max_error_alpha << "), at the end "
-            << f.final_attitude_error_deg << " deg" << std::endl;
+            << " s after LANDED): largest attitude error " << f.landing_attitude_max_error_deg
+            << " deg (t=" << f.landing_attitude_max_error_time << " s, alpha " << f.landing_attitude_max_error_alpha
+            << "), at the end " << f.final_attitude_error_deg << " deg" << std::endl;
   EXPECT_GT(f.com_mid_hover.z() - f.com_start.z(), 0.4) << "did not climb";
   EXPECT_LT(f.com_mid_hover.z() - f.com_start.z(), 0.6);
   // It flew the square: the CoM went out to the far corner (0.3 m, 0.3 m).

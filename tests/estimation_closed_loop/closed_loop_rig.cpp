@@ -166,8 +166,7 @@ class Driver {
     subs_.push_back(node_.createSubscription<nav_msgs::msg::OdometryPubSubType>(
         "/ground_truth/base", q, [this](const nav_msgs::msg::Odometry& m) { keepBase(m, record_.truth); }));
     subs_.push_back(node_.createSubscription<msg::ThrustEstimatePubSubType>(
-        "/estimation/thrust", q,
-        [this](const msg::ThrustEstimate& m) { keepThrust(m, record_.thrust_estimate); }));
+        "/estimation/thrust", q, [this](const msg::ThrustEstimate& m) { keepThrust(m, record_.thrust_estimate); }));
     subs_.push_back(node_.createSubscription<msg::ThrustEstimatePubSubType>(
         "/ground_truth/thrust", q, [this](const msg::ThrustEstimate& m) { keepThrust(m, record_.thrust_truth); }));
     subs_.push_back(node_.createSubscription<msg::EstimatorHealthPubSubType>(
@@ -286,7 +285,8 @@ RunRecord runClosedLoop(const RunOptions& options) {
   SpinThread plant_spin(plant_exec);
 
   Context est_ctx(isolatedOptions("closed_loop_estimators"));
-  auto base = create("ironflight/BasePoseEstimator", est_ctx, "base_estimator", baseEstimatorOptions(cal, total_thrust));
+  auto base =
+      create("ironflight/BasePoseEstimator", est_ctx, "base_estimator", baseEstimatorOptions(cal, total_thrust));
   auto thrust =
       create("ironflight/ThrustEstimator", est_ctx, "thrust_estimator", thrustEstimatorOptions(cal, total_thrust));
   // Configure and activate before the executor walks the nodes (entities are created in configure).

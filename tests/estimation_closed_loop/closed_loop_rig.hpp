@@ -67,7 +67,7 @@ struct RunOptions {
 };
 
 struct RunRecord {
-  std::map<std::int64_t, BaseSample> estimate, truth;           // by stamp [ns]
+  std::map<std::int64_t, BaseSample> estimate, truth;  // by stamp [ns]
   std::map<std::int64_t, ThrustSample> thrust_estimate, thrust_truth;
   std::map<std::int64_t, HealthSample> health;
   double wall_seconds = 0.0;

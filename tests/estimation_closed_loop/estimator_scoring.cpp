@@ -45,8 +45,8 @@ class PlantTruthSource final : public TruthSource {
     for (int j = 0; j < kJetCount; ++j) {
       const auto& jet = p.jets.jets.at(static_cast<std::size_t>(j));
       ft_frames_[j] = jet.ft_frame.empty() ? jet.frame : jet.ft_frame;
-      turbine_mass_[j] = plant_.robotModel().link(jet.turbine_link.empty() ? jet.frame : jet.turbine_link)
-                             .mass_properties.mass;
+      turbine_mass_[j] =
+          plant_.robotModel().link(jet.turbine_link.empty() ? jet.frame : jet.turbine_link).mass_properties.mass;
     }
   }
   std::string name() const override { return "plant"; }

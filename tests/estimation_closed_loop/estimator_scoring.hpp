@@ -52,7 +52,7 @@ struct Figures {
   double thrust_max_error = 0.0, thrust_max_error_time = 0.0;  // [N], [s]: largest per-jet error
   int thrust_max_error_jet = 0;
   double base_step = 0.0, base_step_camera = 0.0, base_step_imu_only = 0.0, thrust_step = 0.0;  // [us] medians
-  std::string base_health;  // at the end of the run
+  std::string base_health;                                                                      // at the end of the run
 };
 
 // Figures leave out the first base_settle (1 s) and thrust_settle (0.5 s).

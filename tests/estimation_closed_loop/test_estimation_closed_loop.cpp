@@ -251,8 +251,9 @@ TEST(EstimationClosedLoop, EstimatesAreBitIdenticalOverTwoRuns) {
            std::memcmp(x.orientation.coeffs().data(), y.orientation.coeffs().data(), 4 * sizeof(double)) == 0 &&
            std::memcmp(x.linear_velocity_base.data(), y.linear_velocity_base.data(), 3 * sizeof(double)) == 0;
   });
-  compareUpTo(a.thrust_estimate, b.thrust_estimate, "thrust estimate", [](const ThrustSample& x, const ThrustSample& y) {
-    return std::memcmp(x.thrust.data(), y.thrust.data(), sizeof(x.thrust)) == 0 &&
-           std::memcmp(x.variance.data(), y.variance.data(), sizeof(x.variance)) == 0;
-  });
+  compareUpTo(a.thrust_estimate, b.thrust_estimate, "thrust estimate",
+              [](const ThrustSample& x, const ThrustSample& y) {
+                return std::memcmp(x.thrust.data(), y.thrust.data(), sizeof(x.thrust)) == 0 &&
+                       std::memcmp(x.variance.data(), y.variance.data(), sizeof(x.variance)) == 0;
+              });
 }

@@ -90,8 +90,7 @@ int main(int argc, char** argv) {
       if (!s.expected_rules.empty()) std::cout << " <= " << s.max_latency << " s";
       for (std::size_t i = 0; i < s.expected_warnings.size(); ++i)
         std::cout << (i ? ", " : "; warns ") << s.expected_warnings[i];
-      std::cout << " | end: " << toString(s.end) << (s.beyond_authority ? " | beyond authority" : "")
-                << "\n";
+      std::cout << " | end: " << toString(s.end) << (s.beyond_authority ? " | beyond authority" : "") << "\n";
     }
     return 0;
   }

@@ -128,23 +128,23 @@ struct Observer {
           if (m.phase() != phase) phases.push_back({t, m.phase()});
           phase = m.phase();
         });
-    status_sub = node.createSubscription<msg::SafetyStatusPubSubType>(
-        "/safety/status", q, [this](const msg::SafetyStatus& m) {
+    status_sub =
+        node.createSubscription<msg::SafetyStatusPubSubType>("/safety/status", q, [this](const msg::SafetyStatus& m) {
           std::lock_guard<std::mutex> lock(mutex);
           const double t = toSeconds(m.header().stamp());
           last_status = std::max(last_status, t);
           if (m.action() != action) changes.push_back({t, m.action(), m.fired_rules(), m.message()});
           action = m.action();
         });
-    event_sub = node.createSubscription<msg::SafetyEventPubSubType>(
-        "/safety/events", q, [this](const msg::SafetyEvent& e) {
+    event_sub =
+        node.createSubscription<msg::SafetyEventPubSubType>("/safety/events", q, [this](const msg::SafetyEvent& e) {
           std::lock_guard<std::mutex> lock(mutex);
           if (e.header().frame_id() != "fired") return;
           fired.push_back({toSeconds(e.header().stamp()), e.rule()});
           if (e.action() == Status::ACTION_WARN) warnings.push_back({toSeconds(e.header().stamp()), e.rule()});
         });
-    telemetry_sub = node.createSubscription<msg::JetTelemetryPubSubType>(
-        "/jets/telemetry", q, [this](const msg::JetTelemetry& m) {
+    telemetry_sub =
+        node.createSubscription<msg::JetTelemetryPubSubType>("/jets/telemetry", q, [this](const msg::JetTelemetry& m) {
           std::lock_guard<std::mutex> lock(mutex);
           for (std::size_t i = 0; i < 4; ++i) jet_state[i] = m.state()[i];
           telemetry_stamp = toSeconds(m.header().stamp());
@@ -154,8 +154,8 @@ struct Observer {
             trace << "\n";
           }
         });
-    command_sub = node.createSubscription<msg::JetCommandPubSubType>(
-        "/jets/command", q, [this](const msg::JetCommand& m) {
+    command_sub =
+        node.createSubscription<msg::JetCommandPubSubType>("/jets/command", q, [this](const msg::JetCommand& m) {
           bool all_stop = true;
           for (std::size_t i = 0; i < 4; ++i)
             all_stop = all_stop && m.turbine_command()[i] == msg::JetCommand_Constants::TURBINE_STOP;
@@ -175,15 +175,15 @@ struct Observer {
           max_horizontal = std::max(max_horizontal, horizontal);
           if (left_envelope < 0 && (horizontal > envelope_radius || p.z() > envelope_ceiling))
             left_envelope = toSeconds(m.header().stamp());
-          if (trace) trace << "base " << toSeconds(m.header().stamp()) << " " << p.x() << " " << p.y() << " " << p.z() << "\n";
+          if (trace)
+            trace << "base " << toSeconds(m.header().stamp()) << " " << p.x() << " " << p.y() << " " << p.z() << "\n";
           max_height = std::max(max_height, p.z());
         });
-    tether_sub = node.createSubscription<msg::TetherStatePubSubType>(
-        "/tether", q, [this](const msg::TetherState& m) {
-          std::lock_guard<std::mutex> lock(mutex);
-          max_tension = std::max(max_tension, m.tension());
-          if (trace) trace << "tether " << toSeconds(m.header().stamp()) << " " << m.tension() << "\n";
-        });
+    tether_sub = node.createSubscription<msg::TetherStatePubSubType>("/tether", q, [this](const msg::TetherState& m) {
+      std::lock_guard<std::mutex> lock(mutex);
+      max_tension = std::max(max_tension, m.tension());
+      if (trace) trace << "tether " << toSeconds(m.header().stamp()) << " " << m.tension() << "\n";
+    });
     inject = node.createClient<ironflight_msgs::srv::InjectFault_RequestPubSubType,
                                ironflight_msgs::srv::InjectFault_ResponsePubSubType>("/plant/inject_fault");
     component_fault = node.createPublisher<ironflight_msgs::msg::FaultInjectionPubSubType>(
@@ -240,8 +240,8 @@ struct Observer {
   double envelope_ceiling = safety::SafetyParameters{}.altitude_ceiling.threshold;
   double left_envelope = -1.0;
   std::shared_ptr<SubscriptionBase> ref_sub, status_sub, event_sub, telemetry_sub, command_sub, base_sub, tether_sub;
-  std::shared_ptr<Client<ironflight_msgs::srv::InjectFault_RequestPubSubType,
-                         ironflight_msgs::srv::InjectFault_ResponsePubSubType>>
+  std::shared_ptr<
+      Client<ironflight_msgs::srv::InjectFault_RequestPubSubType, ironflight_msgs::srv::InjectFault_ResponsePubSubType>>
       inject;
   std::shared_ptr<Publisher<ironflight_msgs::msg::FaultInjectionPubSubType>> component_fault;
 };
@@ -565,8 +565,8 @@ bool injectFault(const Scenario& s, double fault_time, Stack& stack, std::ostrin
       r.failures.push_back("no reply from /plant/inject_fault");
       return false;
     }
-    log << "inject at t=" << fixed(at, 3) << ": " << (reply->accepted() ? "accepted " : "REFUSED ")
-        << reply->message() << "; ";
+    log << "inject at t=" << fixed(at, 3) << ": " << (reply->accepted() ? "accepted " : "REFUSED ") << reply->message()
+        << "; ";
     if (!reply->accepted()) {
       r.failures.push_back("plant refused the fault: " + reply->message());
       return false;
@@ -625,8 +625,8 @@ std::string stopReason(const Scenario& s, const Observer& observer, double now, 
 // fault at its phase's start plus the offset, and stops when stopReason says
 // so, at the wall timeout or when the plant's loop stops. Returns the fault
 // time [s] (-1: never scheduled); failures go to r.
-double runPhases(const Scenario& s, double phase_offset, const RigOptions& options, const WallClock& wall,
-                 Stack& stack, std::ostringstream& log, Result& r) {
+double runPhases(const Scenario& s, double phase_offset, const RigOptions& options, const WallClock& wall, Stack& stack,
+                 std::ostringstream& log, Result& r) {
   Observer& observer = stack.observer;
   bool scheduled = false;
   double fault_time = -1.0;
@@ -723,7 +723,8 @@ void checkResponse(const Scenario& s, const Observer& observer, double fault_tim
     r.failures.push_back("false alarm before the fault: " + r.response + " at t=" + fixed(response, 3) +
                          (action ? " (" + action->message + ")" : ""));
   } else if (s.expected_rules.empty()) {
-    if (response >= 0) r.failures.push_back("benign fault, but " + r.response + " fired after " + fixed(r.latency, 3) + " s");
+    if (response >= 0)
+      r.failures.push_back("benign fault, but " + r.response + " fired after " + fixed(r.latency, 3) + " s");
   } else if (response < 0) {
     r.failures.push_back("nothing fired (expected " + joined(s.expected_rules, " or ") + ")");
   } else {
@@ -795,8 +796,8 @@ void score(const Scenario& s, Observer& observer, double fault_time, std::ostrin
   checkResponse(s, observer, fault_time, response_rules, r);
   checkWarnings(s, observer, fault_time, r);
   const bool end_ok = s.end == EndState::JetsOff ? r.end_state == "jets off"
-                      : s.end == EndState::Safe   ? (r.end_state == "jets off" || r.end_state == "landing")
-                                                  : r.end_state == "flying";
+                      : s.end == EndState::Safe  ? (r.end_state == "jets off" || r.end_state == "landing")
+                                                 : r.end_state == "flying";
   if (!end_ok) r.failures.push_back(std::string("end state '") + r.end_state + "', expected " + toString(s.end));
   checkEnvelope(s, response, log, r);
   r.pass = r.failures.empty();
@@ -814,9 +815,9 @@ Result runScenario(const Scenario& s, const RigOptions& options) {
   const WallClock wall;
   closed_loop::registerFlightComponents();
 
-  const std::string path =
-      options.launch_config.empty() || options.launch_config[0] == '/' ? options.launch_config
-                                                                       : sourceDir() + "/" + options.launch_config;
+  const std::string path = options.launch_config.empty() || options.launch_config[0] == '/'
+                               ? options.launch_config
+                               : sourceDir() + "/" + options.launch_config;
   LaunchConfig config = loadLaunchConfig(path);
   addSquareIfMissing(s, config);
   const std::optional<double> phase_offset = phaseOffset(s.phase, config);
@@ -879,8 +880,8 @@ std::string serialize(const Result& r) {
   o << "phase_start=" << r.phase_start << "\nfault_time=" << r.fault_time << "\nresponse=" << escape(r.response)
     << "\nresponse_action=" << escape(r.response_action) << "\nlatency=" << r.latency
     << "\nend_state=" << escape(r.end_state) << "\nmax_horizontal=" << r.max_horizontal
-    << "\nleft_envelope=" << r.left_envelope << "\nmax_height=" << r.max_height << "\nmax_tension=" << r.max_tension << "\nsim_end=" << r.sim_end
-    << "\nlog=" << escape(r.log) << "\nend=1\n";
+    << "\nleft_envelope=" << r.left_envelope << "\nmax_height=" << r.max_height << "\nmax_tension=" << r.max_tension
+    << "\nsim_end=" << r.sim_end << "\nlog=" << escape(r.log) << "\nend=1\n";
   return o.str();
 }
 
@@ -910,8 +911,7 @@ bool deserialize(const std::string& text, Result& r) {
       a.peak_time = std::stod(peak_time);
       a.threshold = std::stod(threshold);
       r.approaches.push_back(a);
-    }
-    else if (k == "phase_start") r.phase_start = std::stod(v);
+    } else if (k == "phase_start") r.phase_start = std::stod(v);
     else if (k == "fault_time") r.fault_time = std::stod(v);
     else if (k == "response") r.response = v;
     else if (k == "response_action") r.response_action = v;
@@ -1073,8 +1073,7 @@ std::string tableHeader() {
 std::string tableRow(const Result& r, const Scenario& s) {
   std::ostringstream o;
   std::string expected = s.expected_rules.empty() ? "none" : joined(s.expected_rules, " / ");
-  if (s.spec.type != FaultType::None && !s.expected_rules.empty())
-    expected += " <= " + fixed(s.max_latency, 2) + " s";
+  if (s.spec.type != FaultType::None && !s.expected_rules.empty()) expected += " <= " + fixed(s.max_latency, 2) + " s";
   if (!s.expected_warnings.empty()) expected += "; warns " + joined(s.expected_warnings, ", ");
   o << "| " << s.fault << " | " << toString(s.phase) << " | " << expected << " | ";
   if (!r.ran) {

@@ -45,14 +45,14 @@ const char* toString(Phase p);
 
 // How the fault is made.
 enum class FaultType {
-  Plant,       // a plant fault request: target, kind, duration, magnitude (docs/plant_node.md)
-  Stall,       // Node::stallDuring on `node` from the fault time on (alive, acking, doing nothing)
-  Crash,       // `node` destroyed in-process at the fault tick (its executor stopped first)
-  Deactivate,  // lifecycle transition "deactivate" of `node` at the fault tick
-  Component,   // a fault request on /faults/inject for the component `node` (target "/<node>"): `kind`
+  Plant,         // a plant fault request: target, kind, duration, magnitude (docs/plant_node.md)
+  Stall,         // Node::stallDuring on `node` from the fault time on (alive, acking, doing nothing)
+  Crash,         // `node` destroyed in-process at the fault tick (its executor stopped first)
+  Deactivate,    // lifecycle transition "deactivate" of `node` at the fault tick
+  Component,     // a fault request on /faults/inject for the component `node` (target "/<node>"): `kind`
   OperatorLost,  // the operator's heartbeat (the rig beats as the launcher's lifecycle manager) stops
-  Nominal,     // no fault: the nominal flight, nothing may fire (false alarms)
-  None,        // not expressible by the plant or the stack: the cell is reported, not run
+  Nominal,       // no fault: the nominal flight, nothing may fire (false alarms)
+  None,          // not expressible by the plant or the stack: the cell is reported, not run
 };
 
 struct FaultSpec {
@@ -60,16 +60,16 @@ struct FaultSpec {
   std::string target, kind;  // plant faults (kind also for component faults)
   double duration = 0.0;     // [s], 0 = permanent
   double magnitude = 0.0;
-  std::string node;          // component name in the launch config ("flight_controller")
-  std::string why_not;       // FaultType::None: why the cell cannot be expressed
+  std::string node;     // component name in the launch config ("flight_controller")
+  std::string why_not;  // FaultType::None: why the cell cannot be expressed
 };
 std::string describe(const FaultSpec& f);
 
 // Expected end state at the end of the observation.
 enum class EndState {
   JetsOff,  // every turbine shut down (telemetry STOPPING, OFF or FAULT)
-  Safe,      // jets off, or a controlled descent/landing (LAND latched, reference descending)
-  Flying,    // no action, every turbine lit, the mission goes on
+  Safe,     // jets off, or a controlled descent/landing (LAND latched, reference descending)
+  Flying,   // no action, every turbine lit, the mission goes on
 };
 const char* toString(EndState e);
 
@@ -109,21 +109,21 @@ std::vector<Scenario> matrix();
 struct Result {
   std::string name;
   bool ran = false;
-  std::string not_run;       // why the cell was not run (not expressible, phase not in the mission)
+  std::string not_run;  // why the cell was not run (not expressible, phase not in the mission)
   bool pass = false;
   std::vector<std::string> failures;  // why it failed
-  double phase_start = -1.0;  // [s] simulated
-  double fault_time = -1.0;   // [s] simulated
-  std::string response;       // rules of the first response ("estimator_stale", "dead_man", "" = none)
-  std::string response_action;  // "jets_shutdown", "land", ..., "" = none
-  double latency = -1.0;      // [s] simulated
-  std::vector<std::string> fired;  // every rule that fired (from /safety/events), in order
+  double phase_start = -1.0;          // [s] simulated
+  double fault_time = -1.0;           // [s] simulated
+  std::string response;               // rules of the first response ("estimator_stale", "dead_man", "" = none)
+  std::string response_action;        // "jets_shutdown", "land", ..., "" = none
+  double latency = -1.0;              // [s] simulated
+  std::vector<std::string> fired;     // every rule that fired (from /safety/events), in order
   std::vector<std::string> warnings;  // the warn-level ones among them ("rule@time")
-  std::string end_state;      // observed: "jets off", "landing", "flying", or what was seen
+  std::string end_state;              // observed: "jets off", "landing", "flying", or what was seen
   double max_horizontal = 0.0, max_height = 0.0;  // ground-truth base, from the phase start [m]
   double left_envelope = -1.0;  // [s] simulated, the base first outside the tether envelope (-1: never)
-  double max_tension = 0.0;   // [N]
-  double sim_end = 0.0;       // [s] simulated time when the scenario stopped
+  double max_tension = 0.0;     // [N]
+  double sim_end = 0.0;         // [s] simulated time when the scenario stopped
   // Every supervisor rule's closest approach to its threshold over the run
   // (safety_supervisor::closestApproaches; empty if the supervisor is gone).
   struct Approach {
@@ -132,14 +132,14 @@ struct Result {
   };
   std::vector<Approach> approaches;
   double wall_seconds = 0.0;
-  std::string log;            // notes of the run (injection reply, losses)
+  std::string log;  // notes of the run (injection reply, losses)
 };
 
 struct RigOptions {
   std::string launch_config = "launch_configs/takeoff_hover_short.yaml";  // relative: $IRONFLIGHT_SOURCE_DIR
-  long seed = -1;                 // plant noise seed; -1: the launch config's
-  double wall_timeout = 240.0;    // [s] wall, the whole scenario
-  bool verbose = false;           // keep the components' stdout (else: to /dev/null)
+  long seed = -1;                                                         // plant noise seed; -1: the launch config's
+  double wall_timeout = 240.0;                                            // [s] wall, the whole scenario
+  bool verbose = false;  // keep the components' stdout (else: to /dev/null)
 };
 
 // Runs one scenario in this process and judges it.

@@ -42,10 +42,10 @@ TEST_P(NoFalseAlarm, NominalFlightFiresNothing) {
   RigOptions o;
   o.seed = seed;
   const Result r = runScenarioIsolated(s, o);
-  std::cout << "seed " << seed << ": " << tableRow(r, s) << "\n" << r.log << "\nwall " << r.wall_seconds
-            << " s, simulated " << r.sim_end << " s; ground truth: base max " << std::setprecision(3)
-            << r.max_horizontal << " m from the crane axis, max height " << r.max_height << " m, max rope tension "
-            << r.max_tension << " N" << std::endl;
+  std::cout << "seed " << seed << ": " << tableRow(r, s) << "\n"
+            << r.log << "\nwall " << r.wall_seconds << " s, simulated " << r.sim_end << " s; ground truth: base max "
+            << std::setprecision(3) << r.max_horizontal << " m from the crane axis, max height " << r.max_height
+            << " m, max rope tension " << r.max_tension << " N" << std::endl;
   // Closest approach of each rule to its threshold, nearest first.
   auto approaches = r.approaches;
   const auto ratio = [](const Result::Approach& a) {
@@ -75,7 +75,8 @@ TEST_P(NoFalseAlarm, NominalFlightFiresNothing) {
   // The margins above come from the supervisor of this run.
   ASSERT_FALSE(r.approaches.empty()) << "no rule states from the supervisor";
   bool orientation = false;
-  for (const auto& a : r.approaches) orientation = orientation || (a.rule == "orientation_error" && std::isfinite(a.peak));
+  for (const auto& a : r.approaches)
+    orientation = orientation || (a.rule == "orientation_error" && std::isfinite(a.peak));
   EXPECT_TRUE(orientation) << "orientation_error was never evaluated";
 }
 

@@ -58,7 +58,7 @@ using namespace std::chrono_literals;
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-const std::vector<std::string> kComponents = {"/plant", "/base_estimator", "/thrust_estimator",
+const std::vector<std::string> kComponents = {"/plant",       "/base_estimator",    "/thrust_estimator",
                                               "/jet_control", "/safety_supervisor", "/flight_controller"};
 
 // The launcher as a child process, its output collected by a thread.
@@ -160,11 +160,11 @@ TEST(HostileInput, EveryComponentStaysUpCountsWhatItRefusedAndTheSupervisorActsO
   Context ctx(ironflight::testing::isolatedOptions("hostile"));
   Node node(ctx, "hostile");
   Observer seen;
-  auto hb_sub = node.createSubscription<msg::HeartbeatPubSubType>(
-      "/heartbeat", QosProfile::defaults().bestEffort(), [&](const msg::Heartbeat& h) {
-        std::lock_guard<std::mutex> lock(seen.mutex);
-        seen.heartbeats[h.node_name()] = h;
-      });
+  auto hb_sub = node.createSubscription<msg::HeartbeatPubSubType>("/heartbeat", QosProfile::defaults().bestEffort(),
+                                                                  [&](const msg::Heartbeat& h) {
+                                                                    std::lock_guard<std::mutex> lock(seen.mutex);
+                                                                    seen.heartbeats[h.node_name()] = h;
+                                                                  });
   auto ev_sub = node.createSubscription<msg::SafetyEventPubSubType>(
       "/safety/events", QosProfile{}.reliable().keepLast(100), [&](const msg::SafetyEvent& e) {
         std::lock_guard<std::mutex> lock(seen.mutex);
@@ -180,7 +180,8 @@ TEST(HostileInput, EveryComponentStaysUpCountsWhatItRefusedAndTheSupervisorActsO
   ironflight::testing::SpinThread spin(exec);
 
   ASSERT_TRUE(ironflight::testing::eventually([&] { return seen.heard_fc_active(); }, 120s))
-      << "the flight controller never became active\n" << launcher.output();
+      << "the flight controller never became active\n"
+      << launcher.output();
   std::this_thread::sleep_for(1s);  // the controller past its first cycles
 
   const auto qos = QosProfile{}.reliable().keepLast(100);
@@ -200,10 +201,14 @@ TEST(HostileInput, EveryComponentStaysUpCountsWhatItRefusedAndTheSupervisorActsO
   auto thrust = node.createPublisher<msg::ThrustEstimatePubSubType>("/estimation/thrust", qos);
   auto imu = node.createPublisher<sensor_msgs::msg::ImuPubSubType>("/imu", qos);
   auto ft = node.createPublisher<geometry_msgs::msg::WrenchStampedPubSubType>("/ft/l_arm_jet_turbine", qos);
-  ASSERT_TRUE(ironflight::testing::eventually([&] {
-    return jp(setpoint) && jp(command) && jp(telemetry) && jp(status) && jp(safety_command) && jp(health) &&
-           jp(heartbeat) && jp(joints) && jp(joint_refs) && jp(base) && jp(camera) && jp(thrust) && jp(imu) && jp(ft);
-  }, 10s)) << "a hostile publisher found no reader";
+  ASSERT_TRUE(ironflight::testing::eventually(
+      [&] {
+        return jp(setpoint) && jp(command) && jp(telemetry) && jp(status) && jp(safety_command) && jp(health) &&
+               jp(heartbeat) && jp(joints) && jp(joint_refs) && jp(base) && jp(camera) && jp(thrust) && jp(imu) &&
+               jp(ft);
+      },
+      10s))
+      << "a hostile publisher found no reader";
 
   // ---- 1. malformed CDR on every subscribed topic (a participant of its own: one type per name).
   {
@@ -229,11 +234,13 @@ TEST(HostileInput, EveryComponentStaysUpCountsWhatItRefusedAndTheSupervisorActsO
     };
     std::vector<std::unique_ptr<GenericPublisher>> pubs;
     for (const auto& [topic, type] : topics) pubs.push_back(std::make_unique<GenericPublisher>(raw, topic, type, qos));
-    ASSERT_TRUE(ironflight::testing::eventually([&] {
-      for (const auto& p : pubs)
-        if (p->matchedSubscriptions() == 0) return false;
-      return true;
-    }, 10s));
+    ASSERT_TRUE(ironflight::testing::eventually(
+        [&] {
+          for (const auto& p : pubs)
+            if (p->matchedSubscriptions() == 0) return false;
+          return true;
+        },
+        10s));
     std::mt19937 rng(7);
     for (int k = 0; k < 5; ++k) {
       for (auto& p : pubs) {
@@ -353,7 +360,8 @@ TEST(HostileInput, EveryComponentStaysUpCountsWhatItRefusedAndTheSupervisorActsO
   std::this_thread::sleep_for(500ms);
   {
     std::lock_guard<std::mutex> lock(seen.mutex);
-    EXPECT_GT(seen.heartbeats["/flight_controller"].sequence_number(), before) << "the flight controller stopped beating";
+    EXPECT_GT(seen.heartbeats["/flight_controller"].sequence_number(), before)
+        << "the flight controller stopped beating";
   }
 
   // ---- 7. NaN on /imu and in the estimates: the supervisor's inputs; the flight is affected
@@ -378,24 +386,26 @@ TEST(HostileInput, EveryComponentStaysUpCountsWhatItRefusedAndTheSupervisorActsO
   }
   const int rc = launcher.wait(180s);
   const std::string out = launcher.output();
-  std::cout << out.substr(out.find("[mission] ===== summary") == std::string::npos ? 0 : out.find("[mission] ===== summary"))
+  std::cout << out.substr(
+                   out.find("[mission] ===== summary") == std::string::npos ? 0 : out.find("[mission] ===== summary"))
             << std::flush;
   EXPECT_EQ(rc, 0) << "the mission did not end as expected:\n" << out;
   EXPECT_NE(out.find("expected action seen: non_finite_input JETS_SHUTDOWN"), std::string::npos);
   // Each kind of hostile input was refused by name somewhere (the nodes log the
   // first refusal of each topic and then each power of ten).
-  for (const char* why : {"malformed CDR", "non-finite throttle", "turbine state 77 is not a defined value",
-                          "action 99 is not a defined value", "unknown safety command",
-                          "estimator status 50 is not a defined value", "lifecycle_state_id 200",
-                          "turbine_command 9 is not a defined value", "joint names has 20000 elements",
-                          "ahead of the node clock", "older than the last accepted", "non-finite base estimate",
-                          "non-finite joint position", "non-finite joint reference", "non-finite thrust"})
+  for (const char* why :
+       {"malformed CDR", "non-finite throttle", "turbine state 77 is not a defined value",
+        "action 99 is not a defined value", "unknown safety command", "estimator status 50 is not a defined value",
+        "lifecycle_state_id 200", "turbine_command 9 is not a defined value", "joint names has 20000 elements",
+        "ahead of the node clock", "older than the last accepted", "non-finite base estimate",
+        "non-finite joint position", "non-finite joint reference", "non-finite thrust"})
     EXPECT_NE(out.find(why), std::string::npos) << "no node logged a refusal for: " << why;
   bool shutdown = false;
   {
     std::lock_guard<std::mutex> lock(seen.mutex);
     for (const auto& e : seen.events)
-      shutdown = shutdown || (e.rule() == "non_finite_input" && e.action() == msg::SafetyStatus_Constants::ACTION_JETS_SHUTDOWN);
+      shutdown = shutdown ||
+                 (e.rule() == "non_finite_input" && e.action() == msg::SafetyStatus_Constants::ACTION_JETS_SHUTDOWN);
   }
   EXPECT_TRUE(shutdown) << "no non_finite_input JETS_SHUTDOWN on /safety/events";
 }

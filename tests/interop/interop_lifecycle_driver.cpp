@@ -58,18 +58,18 @@ int main(int argc, char** argv) {
     bool chatter = false, pong = false;
     std::string chatter_frame, pong_frame;
     std::int32_t pong_sec = 0;
-    auto sub = node.createSubscription<std_msgs::msg::HeaderPubSubType>(
-        target + "/chatter", QosProfile::defaults(), [&](const std_msgs::msg::Header& h) {
-          std::lock_guard<std::mutex> lock(m);
-          if (h.frame_id().rfind("pong:", 0) == 0) {
-            pong = true;
-            pong_frame = h.frame_id();
-            pong_sec = h.stamp().sec();
-          } else {
-            chatter = true;
-            chatter_frame = h.frame_id();
-          }
-        });
+    auto sub = node.createSubscription<std_msgs::msg::HeaderPubSubType>(target + "/chatter", QosProfile::defaults(),
+                                                                        [&](const std_msgs::msg::Header& h) {
+                                                                          std::lock_guard<std::mutex> lock(m);
+                                                                          if (h.frame_id().rfind("pong:", 0) == 0) {
+                                                                            pong = true;
+                                                                            pong_frame = h.frame_id();
+                                                                            pong_sec = h.stamp().sec();
+                                                                          } else {
+                                                                            chatter = true;
+                                                                            chatter_frame = h.frame_id();
+                                                                          }
+                                                                        });
     auto ping = node.createPublisher<std_msgs::msg::HeaderPubSubType>("/interop/ping");
     LifecycleRemote remote(node, target);
     Executor exec;

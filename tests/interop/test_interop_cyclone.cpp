@@ -21,9 +21,9 @@
 
 using namespace ironflight::framework;
 using namespace std::chrono_literals;
+using ironflight::interop::ChildProcess;
 using ironflight::testing::isolatedDomainId;
 using ironflight::testing::isolatedOptions;
-using ironflight::interop::ChildProcess;
 
 namespace {
 
@@ -67,12 +67,14 @@ TEST(CycloneInterop, HeaderBothWaysWithCycloneDds) {
   Node node(ctx, "interop_cyclone");
   std::mutex m;
   std::optional<std_msgs::msg::Header> hello, echo;
-  auto sub = node.createSubscription<std_msgs::msg::HeaderPubSubType>(
-      "/interop/from_cyclone", QosProfile::defaults(), [&](const std_msgs::msg::Header& h) {
-        std::lock_guard<std::mutex> lock(m);
-        if (h.frame_id() == "hello_from_cyclone") hello = h;
-        if (h.frame_id().rfind("echo:", 0) == 0) echo = h;
-      });
+  auto sub = node.createSubscription<std_msgs::msg::HeaderPubSubType>("/interop/from_cyclone", QosProfile::defaults(),
+                                                                      [&](const std_msgs::msg::Header& h) {
+                                                                        std::lock_guard<std::mutex> lock(m);
+                                                                        if (h.frame_id() == "hello_from_cyclone")
+                                                                          hello = h;
+                                                                        if (h.frame_id().rfind("echo:", 0) == 0)
+                                                                          echo = h;
+                                                                      });
   auto pub = node.createPublisher<std_msgs::msg::HeaderPubSubType>("/interop/to_cyclone");
   EXPECT_EQ(pub->topicName(), "/interop/to_cyclone");
 
@@ -101,8 +103,7 @@ TEST(CycloneInterop, HeaderBothWaysWithCycloneDds) {
   auto drain_wire = [&] {
     std_msgs::msg::Header ignored;
     eprosima::fastdds::dds::SampleInfo info;
-    while (wire_reader->take_next_sample(&ignored, &info) == ReturnCode_t::RETCODE_OK) {
-    }
+    while (wire_reader->take_next_sample(&ignored, &info) == ReturnCode_t::RETCODE_OK) {}
   };
   while ((!both() || cyclone_encapsulation.load() < 0) && std::chrono::steady_clock::now() < deadline) {
     pub->publish(out);

@@ -45,14 +45,14 @@ TEST(LifecycleAcrossProcesses, ConfigureActivateDeactivateCleanupShutdown) {
   std::mutex m;
   int chatter = 0;
   std::int32_t last_sec = -1;
-  auto sub = node.createSubscription<std_msgs::msg::HeaderPubSubType>(
-      "/peer/chatter", QosProfile::defaults(), [&](const std_msgs::msg::Header& h) {
-        std::lock_guard<std::mutex> lock(m);
-        if (h.frame_id() == "peer_chatter") {
-          ++chatter;
-          last_sec = h.stamp().sec();
-        }
-      });
+  auto sub = node.createSubscription<std_msgs::msg::HeaderPubSubType>("/peer/chatter", QosProfile::defaults(),
+                                                                      [&](const std_msgs::msg::Header& h) {
+                                                                        std::lock_guard<std::mutex> lock(m);
+                                                                        if (h.frame_id() == "peer_chatter") {
+                                                                          ++chatter;
+                                                                          last_sec = h.stamp().sec();
+                                                                        }
+                                                                      });
   auto count = [&] {
     std::lock_guard<std::mutex> lock(m);
     return chatter;

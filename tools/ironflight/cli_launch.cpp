@@ -74,8 +74,7 @@ ContextOptions contextOptions(const LaunchConfig& c, const ProcessConfig* p) {
 
 std::string fqName(const ComponentConfig& cc) { return fullyQualifiedNodeName(cc.name_space, cc.node_name); }
 
-std::vector<std::unique_ptr<LifecycleNode>> instantiate(Context& ctx, const LaunchConfig& c,
-                                                        const ProcessConfig& p) {
+std::vector<std::unique_ptr<LifecycleNode>> instantiate(Context& ctx, const LaunchConfig& c, const ProcessConfig& p) {
   std::vector<std::unique_ptr<LifecycleNode>> nodes;
   for (const auto& name : p.components) {
     const ComponentConfig& cc = c.component(name);
@@ -158,7 +157,8 @@ class ChildWatch {
       if (pid <= 0 || waitpid(pid, &status, WNOHANG) != pid) continue;
       std::ostringstream what;
       what << "process '" << name << "' (pid " << pid << ") ";
-      if (WIFSIGNALED(status)) what << "killed by signal " << WTERMSIG(status) << " (" << strsignal(WTERMSIG(status)) << ")";
+      if (WIFSIGNALED(status))
+        what << "killed by signal " << WTERMSIG(status) << " (" << strsignal(WTERMSIG(status)) << ")";
       else what << "exited with code " << WEXITSTATUS(status);
       std::cerr << "[launch] " << what.str() << ": it is gone, the others go on" << std::endl;
       lost_.push_back(what.str());
@@ -386,8 +386,8 @@ int launchCommand(const std::vector<std::string>& argv_in) {
   if (g_signal.load() && !manual) {
     // Interrupted mid-run: nothing may be left burning (docs/mission.md, "Interrupted missions").
     std::cout << "[launch] interrupted: shutting the jets down before bringing the graph down" << std::endl;
-    const auto r = mission::shutDownJets(manager_node, std::chrono::seconds(30),
-                                         [] { return g_signal_count.load() > 1; });
+    const auto r =
+        mission::shutDownJets(manager_node, std::chrono::seconds(30), [] { return g_signal_count.load() > 1; });
     std::cout << "[launch] " << r.message << std::endl;
   }
   stopAll();

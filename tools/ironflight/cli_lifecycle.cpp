@@ -18,8 +18,8 @@ namespace lm = lifecycle_msgs;
 namespace {
 using ChangeStateClient = Client<lm::srv::ChangeState_RequestPubSubType, lm::srv::ChangeState_ResponsePubSubType>;
 using GetStateClient = Client<lm::srv::GetState_RequestPubSubType, lm::srv::GetState_ResponsePubSubType>;
-using TransitionsClient = Client<lm::srv::GetAvailableTransitions_RequestPubSubType,
-                                 lm::srv::GetAvailableTransitions_ResponsePubSubType>;
+using TransitionsClient =
+    Client<lm::srv::GetAvailableTransitions_RequestPubSubType, lm::srv::GetAvailableTransitions_ResponsePubSubType>;
 
 std::vector<std::string> lifecycleNodes(Context& ctx) {
   std::vector<std::string> out;
@@ -46,9 +46,7 @@ std::shared_ptr<ClientT> connect(Node& node, const std::string& service, double 
   return c;
 }
 
-std::string fqNode(const std::string& name) {
-  return name.empty() || name[0] != '/' ? "/" + name : name;
-}
+std::string fqNode(const std::string& name) { return name.empty() || name[0] != '/' ? "/" + name : name; }
 }  // namespace
 
 int lifecycleCommand(const std::vector<std::string>& argv) {
@@ -89,8 +87,8 @@ int lifecycleCommand(const std::vector<std::string>& argv) {
     return 0;
   }
   if (verb == "list") {
-    const std::string service = node_name + (a.flag("-a") || a.flag("--all") ? "/get_transition_graph"
-                                                                              : "/get_available_transitions");
+    const std::string service =
+        node_name + (a.flag("-a") || a.flag("--all") ? "/get_transition_graph" : "/get_available_transitions");
     auto c = connect<TransitionsClient>(node, service, timeout);
     auto r = c->call(lm::srv::GetAvailableTransitions_Request{}, std::chrono::seconds(5));
     if (!r) throw std::runtime_error("no reply from " + service);

@@ -41,8 +41,7 @@ std::string scalarText(const YAML::Node& v) {
       s << std::setprecision(15) << d;
       return s.str();
     }
-  } catch (const std::exception&) {
-  }
+  } catch (const std::exception&) {}
   return raw.empty() ? "\"\"" : raw;
 }
 
@@ -125,11 +124,12 @@ int paramsCommand(const std::vector<std::string>& argv) {
     }
     const auto& list = declared.parameters;
     if (a.flag("--markdown")) {
-      std::cout << "### `" << type << "`\n\n| name | type | default | unit | range | meaning |\n|---|---|---|---|---|---|\n";
+      std::cout << "### `" << type
+                << "`\n\n| name | type | default | unit | range | meaning |\n|---|---|---|---|---|---|\n";
       for (const auto& d : list) {
         const auto [unit, meaning] = splitUnit(d.description);
-        std::cout << "| `" << d.name << "` | " << d.type << " | `" << cell(valueText(d.value)) << "` | "
-                  << cell(unit) << " | " << rangeText(d.range) << " | " << (meaning.empty() ? "-" : cell(meaning)) << " |\n";
+        std::cout << "| `" << d.name << "` | " << d.type << " | `" << cell(valueText(d.value)) << "` | " << cell(unit)
+                  << " | " << rangeText(d.range) << " | " << (meaning.empty() ? "-" : cell(meaning)) << " |\n";
       }
       std::cout << "\n";
     } else if (a.flag("--names")) {

@@ -129,7 +129,8 @@ inline int bagCommand(const std::vector<std::string>& argv) {
     return 0;
   }
   const auto& p = a.positional();
-  if (p.empty() || (p[0] != "info" && p[0] != "reindex")) throw UsageError("expected 'bag info DIR' or 'bag reindex DIR'");
+  if (p.empty() || (p[0] != "info" && p[0] != "reindex"))
+    throw UsageError("expected 'bag info DIR' or 'bag reindex DIR'");
   if (p.size() != 2) throw UsageError("expected one bag directory");
   if (p[0] == "reindex") {
     const bag::BagMetadata m = bag::reindexBag(p[1]);
@@ -141,7 +142,8 @@ inline int bagCommand(const std::vector<std::string>& argv) {
   const bag::BagReader reader(p[1]);
   if (reader.recovered())
     std::cerr << "[bag] note: this recording was not closed (killed or crashed); figures read from its database. "
-                 "'ironflight bag reindex " << p[1] << "' rewrites its metadata.yaml\n";
+                 "'ironflight bag reindex "
+              << p[1] << "' rewrites its metadata.yaml\n";
   std::cout << bag::formatBagInfo(reader.metadata());
   return 0;
 }
@@ -208,12 +210,11 @@ inline std::optional<std::string> takeRecordFlag(std::vector<std::string>& argv)
 // asks for it (nullptr otherwise). Same domain and network as the launch.
 inline std::unique_ptr<bag::Recorder> startLaunchRecording(const framework::LaunchConfig& c,
                                                            const std::optional<std::string>& flag,
-                                                           bool include_internal,
-                                                           framework::ContextOptions options) {
+                                                           bool include_internal, framework::ContextOptions options) {
   if (!c.record.enabled && !flag) return nullptr;
   bag::RecorderOptions ro;
-  ro.output_dir = framework::expandRecordPath(flag && !flag->empty() ? *flag : c.record.path, c.name,
-                                              std::time(nullptr));
+  ro.output_dir =
+      framework::expandRecordPath(flag && !flag->empty() ? *flag : c.record.path, c.name, std::time(nullptr));
   ro.topics = c.record.topics;
   ro.exclude_regex = c.record.exclude;
   ro.include_internal_topics = include_internal || c.record.include_internal;

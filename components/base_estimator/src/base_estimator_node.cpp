@@ -43,8 +43,8 @@ Eigen::Quaterniond quaternion(const std::string& name, const std::vector<double>
   if (v.size() != 4) throw std::invalid_argument("parameter '" + name + "': expected 4 values [x, y, z, w]");
   const Eigen::Quaterniond q(v[3], v[0], v[1], v[2]);
   if (!std::isfinite(q.norm()) || std::abs(q.norm() - 1.0) > 1e-3)
-    throw std::invalid_argument("parameter '" + name + "': quaternion is not unit (norm " +
-                                std::to_string(q.norm()) + ")");
+    throw std::invalid_argument("parameter '" + name + "': quaternion is not unit (norm " + std::to_string(q.norm()) +
+                                ")");
   return q.normalized();
 }
 
@@ -67,18 +67,22 @@ class BasePoseEstimatorNode : public LifecycleNode {
       auto& ps = parameters();
       const est::BasePoseUkfParameters d;  // the library's defaults
       est::BasePoseUkfParameters p = d;
-      const double rate = param<double>(ps, "rate_hz", 200.0, "output rate [Hz], node clock", ParameterRange{1.0, 1000.0});
+      const double rate =
+          param<double>(ps, "rate_hz", 200.0, "output rate [Hz], node clock", ParameterRange{1.0, 1000.0});
       world_frame_ = param<std::string>(ps, "world_frame", "world", "frame_id of the output");
       base_frame_ = param<std::string>(ps, "base_frame", "root_link", "child_frame_id of the output");
-      p.imu_in_base.position = vector3("imu_in_base.position",
-          param(ps, "imu_in_base.position", toVector(d.imu_in_base.position), "IMU origin in base [m]"));
-      p.imu_in_base.orientation = quaternion("imu_in_base.orientation",
+      p.imu_in_base.position =
+          vector3("imu_in_base.position",
+                  param(ps, "imu_in_base.position", toVector(d.imu_in_base.position), "IMU origin in base [m]"));
+      p.imu_in_base.orientation = quaternion(
+          "imu_in_base.orientation",
           param(ps, "imu_in_base.orientation", toVector(d.imu_in_base.orientation), "IMU->base quaternion [x,y,z,w]"));
-      p.camera_in_base.position = vector3("camera_in_base.position",
+      p.camera_in_base.position = vector3(
+          "camera_in_base.position",
           param(ps, "camera_in_base.position", toVector(d.camera_in_base.position), "camera origin in base [m]"));
-      p.camera_in_base.orientation = quaternion("camera_in_base.orientation",
-          param(ps, "camera_in_base.orientation", toVector(d.camera_in_base.orientation),
-                "camera->base quaternion [x,y,z,w]"));
+      p.camera_in_base.orientation = quaternion(
+          "camera_in_base.orientation", param(ps, "camera_in_base.orientation", toVector(d.camera_in_base.orientation),
+                                              "camera->base quaternion [x,y,z,w]"));
       p.gravity_world = vector3("gravity_world", param(ps, "gravity_world", toVector(d.gravity_world), "[m/s^2]"));
       auto num = [&](const char* name, double& field, const char* what) {
         field = param<double>(ps, name, field, what);
@@ -233,13 +237,15 @@ class BasePoseEstimatorNode : public LifecycleNode {
       const auto& e = ukf_.getOutput();
       h.status(healthStatus(e));
       const auto& c = e.counters;
-      h.message((e.reason.empty() ? std::string(est::toString(e.health)) : e.reason) + " (imu " + std::to_string(c.imu_samples) + ", imu rejected " +
+      h.message((e.reason.empty() ? std::string(est::toString(e.health)) : e.reason) + " (imu " +
+                std::to_string(c.imu_samples) + ", imu rejected " +
                 std::to_string(c.imu_rejected_non_finite + c.imu_rejected_out_of_order + c.imu_rejected_out_of_range +
-                               c.imu_rejected_stuck) + ", camera accepted " +
-                std::to_string(c.camera_accepted) + ", gated " + std::to_string(c.camera_gated) + ", too late " +
-                std::to_string(c.camera_too_late) + ", non-finite " + std::to_string(c.camera_rejected_non_finite) +
-                ", implausible " + std::to_string(c.camera_rejected_implausible) + ", stuck " +
-                std::to_string(c.camera_rejected_stuck) + ")");
+                               c.imu_rejected_stuck) +
+                ", camera accepted " + std::to_string(c.camera_accepted) + ", gated " + std::to_string(c.camera_gated) +
+                ", too late " + std::to_string(c.camera_too_late) + ", non-finite " +
+                std::to_string(c.camera_rejected_non_finite) + ", implausible " +
+                std::to_string(c.camera_rejected_implausible) + ", stuck " + std::to_string(c.camera_rejected_stuck) +
+                ")");
     }
     health_pub_->publish(h);
   }

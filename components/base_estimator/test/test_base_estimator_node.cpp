@@ -55,8 +55,8 @@ struct Rig {
     node = ComponentRegistry::instance().create("ironflight/BasePoseEstimator", ctx, "base_estimator", o);
     clock = test.createPublisher<rosgraph_msgs::msg::ClockPubSubType>("/clock", QosProfile{}.reliable());
     imu = test.createPublisher<sensor_msgs::msg::ImuPubSubType>("/imu", QosProfile{}.reliable().keepLast(100));
-    camera = test.createPublisher<nav_msgs::msg::OdometryPubSubType>("/camera/odom",
-                                                                     QosProfile{}.reliable().keepLast(100));
+    camera =
+        test.createPublisher<nav_msgs::msg::OdometryPubSubType>("/camera/odom", QosProfile{}.reliable().keepLast(100));
     odom_sub = test.createSubscription<nav_msgs::msg::OdometryPubSubType>(
         "/estimation/base", QosProfile{}.reliable().keepLast(100), [this](const nav_msgs::msg::Odometry& x) {
           std::lock_guard<std::mutex> l(m);
@@ -73,11 +73,13 @@ struct Rig {
     ASSERT_TRUE(node->activate().accepted);
     exec.add(*node);
     exec.add(test);
-    exec.spinUntil([&] {
-      return odom_sub->matchedPublishers() == 1 && health_sub->matchedPublishers() == 1 &&
-             clock->matchedSubscriptions() >= 1 && imu->matchedSubscriptions() == 1 &&
-             camera->matchedSubscriptions() == 1;
-    }, std::chrono::seconds(10));
+    exec.spinUntil(
+        [&] {
+          return odom_sub->matchedPublishers() == 1 && health_sub->matchedPublishers() == 1 &&
+                 clock->matchedSubscriptions() >= 1 && imu->matchedSubscriptions() == 1 &&
+                 camera->matchedSubscriptions() == 1;
+        },
+        std::chrono::seconds(10));
   }
   void publishImu(double stamp, double gyro_x = 0.0) {
     sensor_msgs::msg::Imu s;
@@ -104,12 +106,19 @@ struct Rig {
     publishImu(t, nan_imu ? std::numeric_limits<double>::quiet_NaN() : 0.0);
     if (t >= 0.02) publishCamera(t - 0.02);
     exec.spinUntil([] { return false; }, std::chrono::milliseconds(15));  // inputs first
-    const std::size_t before = [&] { std::lock_guard<std::mutex> l(m); return odoms.size(); }();
+    const std::size_t before = [&] {
+      std::lock_guard<std::mutex> l(m);
+      return odoms.size();
+    }();
     rosgraph_msgs::msg::Clock c;
     c.clock(toTimeMsg(t));
     clock->publish(c);
-    exec.spinUntil([&] { std::lock_guard<std::mutex> l(m); return odoms.size() > before; },
-                   std::chrono::milliseconds(300));
+    exec.spinUntil(
+        [&] {
+          std::lock_guard<std::mutex> l(m);
+          return odoms.size() > before;
+        },
+        std::chrono::milliseconds(300));
   }
 };
 
@@ -144,8 +153,8 @@ TEST(BasePoseEstimatorNode, StationaryRobotConvergesToTheCameraPoseWithFiniteCov
     EXPECT_GT(last.twist().covariance()[static_cast<std::size_t>(7 * i)], 0.0) << i;
   }
   EXPECT_LT(last.pose().covariance()[0], 1e-3);  // position std well below 3 cm
-  std::cout << "outputs: " << rig.odoms.size() << " position_error_m: "
-            << (toEigen(last.pose().pose().position()) - kCameraPosition).norm()
+  std::cout << "outputs: " << rig.odoms.size()
+            << " position_error_m: " << (toEigen(last.pose().pose().position()) - kCameraPosition).norm()
             << " orientation_error_rad: " << q.angularDistance(kCameraOrientation)
             << " position_std_x_m: " << std::sqrt(last.pose().covariance()[0])
             << " health: " << rig.healths.back().message() << std::endl;

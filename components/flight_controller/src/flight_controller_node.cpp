@@ -160,8 +160,8 @@ class FlightControllerNode : public LifecycleNode {
 
   void configureFromParameters() {
     if (jet_frames_.size() != static_cast<size_t>(fc::kJetCount)) {
-      throw std::invalid_argument("parameter 'jet_frames': expected " + std::to_string(fc::kJetCount) + " frame names, got " +
-                                  std::to_string(jet_frames_.size()));
+      throw std::invalid_argument("parameter 'jet_frames': expected " + std::to_string(fc::kJetCount) +
+                                  " frame names, got " + std::to_string(jet_frames_.size()));
     }
     fc::validate(sequencer_parameters_.reference);
     mpc_parameters_ = fc::loadMpcParameters(resolveDataPath(mpc_file_));
@@ -220,8 +220,8 @@ class FlightControllerNode : public LifecycleNode {
           joints_stamps_.check(toSeconds(m.header().stamp()), clock().nowSeconds());
           joints_ = m;
         });
-    applied_sub_ = createSubscription<msg::JetCommandPubSubType>(
-        "/jets/command", reliable, [this](const msg::JetCommand& m) {
+    applied_sub_ =
+        createSubscription<msg::JetCommandPubSubType>("/jets/command", reliable, [this](const msg::JetCommand& m) {
           requireFinite(m.throttle().begin(), m.throttle().end(), "throttle");
           std::lock_guard<std::mutex> lock(mutex_);
           applied_ = m;
@@ -232,8 +232,8 @@ class FlightControllerNode : public LifecycleNode {
           std::lock_guard<std::mutex> lock(mutex_);
           telemetry_ = m;
         });
-    safety_sub_ = createSubscription<msg::SafetyStatusPubSubType>(
-        "/safety/status", reliable, [this](const msg::SafetyStatus& m) {
+    safety_sub_ =
+        createSubscription<msg::SafetyStatusPubSubType>("/safety/status", reliable, [this](const msg::SafetyStatus& m) {
           requireEnumAtMost(m.action(), msg::SafetyStatus_Constants::ACTION_JETS_SHUTDOWN, "action");
           std::lock_guard<std::mutex> lock(mutex_);
           sequencer_.requestAction(supervisorAction(m.action()));  // latched until reactivation
@@ -250,8 +250,8 @@ class FlightControllerNode : public LifecycleNode {
           std::lock_guard<std::mutex> lock(mutex_);
           if (m.kind() == "mirrored_roll") {
             mirrored_roll_from_ = toSeconds(m.start_time());
-            std::cerr << "[" << fullyQualifiedName() << "] /faults/inject: mirrored_roll from t = " << *mirrored_roll_from_
-                      << " s" << std::endl;
+            std::cerr << "[" << fullyQualifiedName()
+                      << "] /faults/inject: mirrored_roll from t = " << *mirrored_roll_from_ << " s" << std::endl;
           } else if (m.kind() == "slow_cycle" && std::isfinite(m.magnitude()) && m.magnitude() > 0.0 &&
                      m.magnitude() <= 1.0) {
             slow_cycle_from_ = toSeconds(m.start_time());
@@ -264,8 +264,10 @@ class FlightControllerNode : public LifecycleNode {
                       << " (known: mirrored_roll; slow_cycle with magnitude in (0, 1] s)" << std::endl;
           }
         });
-    const auto period = std::chrono::nanoseconds(static_cast<std::int64_t>(std::llround(mpc_parameters_.horizon.mpc_period * 1e9)));
-    timer_ = createTimer(period, [this] { cycle(); }, TimerPhase::AlignedToPeriod);
+    const auto period =
+        std::chrono::nanoseconds(static_cast<std::int64_t>(std::llround(mpc_parameters_.horizon.mpc_period * 1e9)));
+    timer_ = createTimer(
+        period, [this] { cycle(); }, TimerPhase::AlignedToPeriod);
   }
 
   bool jetsLit() const {
@@ -334,8 +336,9 @@ class FlightControllerNode : public LifecycleNode {
       // A jet that lost thrust (shaft at speed) gets a smaller share; an
       // estimate outside the plausible range is not trusted.
       const double e = thrust_->efficiency()[static_cast<size_t>(i)];
-      in.thrust_efficiency[i] = std::isfinite(e) && e > 0.0 ? std::clamp(e, jet_model::kThrustEfficiencyMin, jet_model::kThrustEfficiencyMax)
-                                                                 : 1.0;
+      in.thrust_efficiency[i] = std::isfinite(e) && e > 0.0
+                                    ? std::clamp(e, jet_model::kThrustEfficiencyMin, jet_model::kThrustEfficiencyMax)
+                                    : 1.0;
       in.throttles[i] = applied_ ? applied_->throttle()[static_cast<size_t>(i)] : 0.0;
     }
     return "";
@@ -385,7 +388,8 @@ class FlightControllerNode : public LifecycleNode {
       status.status(msg::ControllerStatus_Constants::STATUS_WAITING);
       status.qp_status(msg::ControllerStatus_Constants::QP_NOT_RUN);
       status.message(waiting);
-      status.phase(reference.started() ? phaseMsg(reference.phase(now)) : msg::FlightReference_Constants::PHASE_GROUNDED);
+      status.phase(reference.started() ? phaseMsg(reference.phase(now))
+                                       : msg::FlightReference_Constants::PHASE_GROUNDED);
       publishStatus(status, due);
       return;
     }
@@ -472,7 +476,7 @@ class FlightControllerNode : public LifecycleNode {
     status.com_velocity_error(toVector3Msg(r.com_velocity - in.linear_momentum / in.geometry.mass));
     const Eigen::Quaterniond q_meas = quaternionFromRpy(in.rpy), q_ref = quaternionFromRpy(r.rpy);
     status.orientation_error(q_meas.angularDistance(q_ref));
-    status.status(out.status == fc::MpcStatus::Ok ? C::STATUS_OK
+    status.status(out.status == fc::MpcStatus::Ok         ? C::STATUS_OK
                   : out.status == fc::MpcStatus::Fallback ? C::STATUS_FALLBACK
                                                           : C::STATUS_FAILED);
     status.message(out.status == fc::MpcStatus::Ok ? "" : out.message);
@@ -480,10 +484,10 @@ class FlightControllerNode : public LifecycleNode {
     if (log_period_ > 0.0 && now >= next_log_) {
       next_log_ = now + log_period_;
       std::ostringstream l;
-      l << std::fixed << std::setprecision(3) << "[" << fullyQualifiedName() << "] t=" << now << " " << fc::toString(phase)
-        << " alpha=" << r.alpha << " com=(" << in.com_position.transpose() << ") ref=(" << r.com_position.transpose()
-        << ") rpy=(" << in.rpy.transpose() << ") L=(" << in.angular_momentum.transpose() << ") T=("
-        << in.thrust.transpose() << ") u=(" << out.throttle_setpoints.transpose() << ") q=("
+      l << std::fixed << std::setprecision(3) << "[" << fullyQualifiedName() << "] t=" << now << " "
+        << fc::toString(phase) << " alpha=" << r.alpha << " com=(" << in.com_position.transpose() << ") ref=("
+        << r.com_position.transpose() << ") rpy=(" << in.rpy.transpose() << ") L=(" << in.angular_momentum.transpose()
+        << ") T=(" << in.thrust.transpose() << ") u=(" << out.throttle_setpoints.transpose() << ") q=("
         << out.joint_position_references.transpose() << ") qp=" << qp::toString(out.qp_status) << "/"
         << out.qp_iterations;
       std::cout << l.str() << std::endl;
@@ -571,10 +575,10 @@ class FlightControllerNode : public LifecycleNode {
   static constexpr std::size_t kImuStampHistory = 64;  // 160 ms at 400 Hz: longer than input_timeout allows
   std::deque<double> imu_stamps_;
   StampGate base_stamps_, thrust_stamps_, joints_stamps_, imu_stamps_gate_;  // out-of-order and far-future stamps
-  static constexpr std::size_t kMaxJointStateEntries = 256;  // a humanoid's joints, with room
-  double command_latency_ = kNoLatency;  // [s] of this cycle's jet command
-  std::chrono::steady_clock::time_point cycle_start_wall_{};  // this cycle's start, wall time
-  double cycle_start_ = 0.0;                                  // [s] node clock
+  static constexpr std::size_t kMaxJointStateEntries = 256;                  // a humanoid's joints, with room
+  double command_latency_ = kNoLatency;                                      // [s] of this cycle's jet command
+  std::chrono::steady_clock::time_point cycle_start_wall_{};                 // this cycle's start, wall time
+  double cycle_start_ = 0.0;                                                 // [s] node clock
   std::vector<std::string> model_joint_names_;
 
   std::mutex mutex_;

@@ -71,12 +71,12 @@ TEST(FlightControllerNode, WaitsForEstimatesAndLitJetsThenHoldsLandsAndStopsOnTh
   auto safety = test.createPublisher<msg::SafetyStatusPubSubType>("/safety/status", q);
   std::vector<std::uint8_t> phases;
   std::vector<double> alphas;
-  auto ref_sub = test.createSubscription<msg::FlightReferencePubSubType>(
-      "/flight/reference", q, [&](const msg::FlightReference& r) {
-        std::lock_guard<std::mutex> lock(m);
-        phases.push_back(r.phase());
-        alphas.push_back(r.alpha());
-      });
+  auto ref_sub = test.createSubscription<msg::FlightReferencePubSubType>("/flight/reference", q,
+                                                                         [&](const msg::FlightReference& r) {
+                                                                           std::lock_guard<std::mutex> lock(m);
+                                                                           phases.push_back(r.phase());
+                                                                           alphas.push_back(r.alpha());
+                                                                         });
   int joint_references = 0;
   auto jref_sub = test.createSubscription<sensor_msgs::msg::JointStatePubSubType>(
       "/joint_references", q, [&](const sensor_msgs::msg::JointState&) {
@@ -84,11 +84,11 @@ TEST(FlightControllerNode, WaitsForEstimatesAndLitJetsThenHoldsLandsAndStopsOnTh
         ++joint_references;
       });
   int setpoints = 0;
-  auto status_sub = test.createSubscription<msg::ControllerStatusPubSubType>(
-      "/controller/status", q, [&](const msg::ControllerStatus& s) {
-        std::lock_guard<std::mutex> lock(m);
-        statuses.push_back(s);
-      });
+  auto status_sub = test.createSubscription<msg::ControllerStatusPubSubType>("/controller/status", q,
+                                                                             [&](const msg::ControllerStatus& s) {
+                                                                               std::lock_guard<std::mutex> lock(m);
+                                                                               statuses.push_back(s);
+                                                                             });
   auto sp_sub = test.createSubscription<msg::JetCommandPubSubType>("/jets/setpoint", q, [&](const msg::JetCommand&) {
     std::lock_guard<std::mutex> lock(m);
     ++setpoints;
@@ -98,8 +98,10 @@ TEST(FlightControllerNode, WaitsForEstimatesAndLitJetsThenHoldsLandsAndStopsOnTh
   Executor exec;
   exec.add(*fc);
   exec.add(test);
-  ASSERT_TRUE(eventually([&] { return clock->matchedSubscriptions() > 0 && status_sub->matchedPublishers() > 0 &&
-                                      base->matchedSubscriptions() > 0 && joints->matchedSubscriptions() > 0; }));
+  ASSERT_TRUE(eventually([&] {
+    return clock->matchedSubscriptions() > 0 && status_sub->matchedPublishers() > 0 &&
+           base->matchedSubscriptions() > 0 && joints->matchedSubscriptions() > 0;
+  }));
   auto step = [&](std::int64_t ns, bool with_estimates) {
     if (with_estimates) {
       nav_msgs::msg::Odometry o;
@@ -154,8 +156,10 @@ TEST(FlightControllerNode, WaitsForEstimatesAndLitJetsThenHoldsLandsAndStopsOnTh
     EXPECT_EQ(setpoints, 0);
   }
   // Turbines lit: the take-off reference starts.
-  ASSERT_TRUE(eventually([&] { return telemetry->matchedSubscriptions() > 0 && safety->matchedSubscriptions() > 0 &&
-                                      ref_sub->matchedPublishers() > 0; }));
+  ASSERT_TRUE(eventually([&] {
+    return telemetry->matchedSubscriptions() > 0 && safety->matchedSubscriptions() > 0 &&
+           ref_sub->matchedPublishers() > 0;
+  }));
   msg::JetTelemetry lit;
   for (auto& st : lit.state()) st = msg::JetTelemetry_Constants::STATE_IDLE;
   telemetry->publish(lit);

@@ -38,8 +38,8 @@ class JetControlNode : public LifecycleNode {
     const double rate = parameters().declare<double>("rate_hz", 10.0, "control rate", ParameterRange{1.0, 100.0});
     supervisor_ = parameters().declare<std::string>("supervisor_node", "/safety_supervisor",
                                                     "fully qualified name of the safety supervisor");
-    const auto jet_file = parameters().declare<std::string>("jet_model", "models/ironflight-mk3/jets.yaml",
-                                                            "turbine model YAML");
+    const auto jet_file =
+        parameters().declare<std::string>("jet_model", "models/ironflight-mk3/jets.yaml", "turbine model YAML");
     const auto params_file = parameters().declare<std::string>("jet_control", "", "JetControlParameters YAML");
     try {
       const auto turbine = jet_model::loadJetModelParameters(resolveDataPath(jet_file));
@@ -77,7 +77,8 @@ class JetControlNode : public LifecycleNode {
     heartbeat_sub_ = createSubscription<msg::HeartbeatPubSubType>(
         "/heartbeat", QosProfile::defaults().bestEffort(), [this](const msg::Heartbeat& h) {
           if (h.node_name() != supervisor_) return;
-          requireEnumAtMost(h.lifecycle_state_id(), static_cast<unsigned>(LifecycleStateId::ErrorProcessing), "lifecycle_state_id");
+          requireEnumAtMost(h.lifecycle_state_id(), static_cast<unsigned>(LifecycleStateId::ErrorProcessing),
+                            "lifecycle_state_id");
           std::lock_guard<std::mutex> lock(mutex_);
           input_.supervisor.active = h.lifecycle_state_id() == static_cast<std::uint8_t>(LifecycleStateId::Active);
         });
@@ -96,8 +97,9 @@ class JetControlNode : public LifecycleNode {
         });
     // Aligned to the multiples of the period: the flight controller plans its
     // throttle segments on that absolute 10 Hz grid (docs/flight_controller.md).
-    timer_ = createTimer(std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / rate)), [this] { step(); },
-                         TimerPhase::AlignedToPeriod);
+    timer_ = createTimer(
+        std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / rate)), [this] { step(); },
+        TimerPhase::AlignedToPeriod);
     return CallbackResult::Success;
   }
   CallbackResult on_cleanup(LifecycleStateId) override {
@@ -119,9 +121,8 @@ class JetControlNode : public LifecycleNode {
       // Misuse of the controller, not a turbine fault: command nothing new. The ECUs keep the
       // last command and fall back to their own command-loss failsafe, as when jet control is lost.
       if (!step_refused_)
-        std::cerr << "[" << fullyQualifiedName() << "] t=" << now << " step refused ("
-                  << jc::toString(out.status) << "): " << out.status_message << "; no jet command until it runs"
-                  << std::endl;
+        std::cerr << "[" << fullyQualifiedName() << "] t=" << now << " step refused (" << jc::toString(out.status)
+                  << "): " << out.status_message << "; no jet command until it runs" << std::endl;
       step_refused_ = true;
       return;
     }
@@ -131,11 +132,10 @@ class JetControlNode : public LifecycleNode {
     cmd.header().stamp(toTimeMsg(clock().nowNs()));
     for (std::size_t i = 0; i < jc::kJetCount; ++i) {
       cmd.throttle()[i] = out.jets[i].throttle;
-      cmd.turbine_command()[i] = out.jets[i].command == jc::TurbineCommand::Start
-                                     ? msg::JetCommand_Constants::TURBINE_START
-                                 : out.jets[i].command == jc::TurbineCommand::Stop
-                                     ? msg::JetCommand_Constants::TURBINE_STOP
-                                     : msg::JetCommand_Constants::TURBINE_NO_CHANGE;
+      cmd.turbine_command()[i] =
+          out.jets[i].command == jc::TurbineCommand::Start  ? msg::JetCommand_Constants::TURBINE_START
+          : out.jets[i].command == jc::TurbineCommand::Stop ? msg::JetCommand_Constants::TURBINE_STOP
+                                                            : msg::JetCommand_Constants::TURBINE_NO_CHANGE;
     }
     command_pub_->publish(cmd);
     for (const auto& e : controller_.takeEvents())
@@ -161,8 +161,7 @@ class JetControlNode : public LifecycleNode {
 
 void registerComponents() {
   ComponentRegistry::instance().add<JetControlNode>(
-      "ironflight/JetControl",
-      "10 Hz turbine throttle and start/stop with the supervisor's interlocks");
+      "ironflight/JetControl", "10 Hz turbine throttle and start/stop with the supervisor's interlocks");
 }
 
 }  // namespace ironflight::jet_control_node

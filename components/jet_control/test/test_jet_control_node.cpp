@@ -75,9 +75,16 @@ TEST(JetControlNode, ArmsStartsFollowsSetpointAndShutsDownWithinOneCycle) {
     rosgraph_msgs::msg::Clock c;
     c.clock(toTimeMsg(t));
     clock->publish(c);
-    const std::size_t before = [&] { std::lock_guard<std::mutex> l(m); return commands.size(); }();
-    exec.spinUntil([&] { std::lock_guard<std::mutex> l(m); return commands.size() > before; },
-                   std::chrono::milliseconds(500));
+    const std::size_t before = [&] {
+      std::lock_guard<std::mutex> l(m);
+      return commands.size();
+    }();
+    exec.spinUntil(
+        [&] {
+          std::lock_guard<std::mutex> l(m);
+          return commands.size() > before;
+        },
+        std::chrono::milliseconds(500));
   };
   for (int k = 1; k <= 30; ++k) tick(0.1 * k, false);
   std::vector<msg::JetCommand> nominal;

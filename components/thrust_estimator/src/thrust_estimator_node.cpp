@@ -64,24 +64,23 @@ std::uint8_t healthOf(est::EstimatorHealth h) {
 // The node's parameters (docs/estimator_components.md), as on_configure reads them.
 struct NodeParameters {
   double rate_hz = 100.0;
-  std::vector<std::string> jets;        // JET_* order: subscribes /ft/<jet>
-  std::string jet_model;                // turbine model YAML (all jets)
-  est::JetSensorParameters sensor;      // shared by the four jets
-  std::vector<double> turbine_masses;   // [kg] per jet, overrides sensor.turbine_mass; empty: none
-  std::string model;                    // URDF: FT sensor frames and turbine centres of mass
-  std::vector<std::string> ft_frames;   // URDF links of the FT sensors, JET_* order
+  std::vector<std::string> jets;           // JET_* order: subscribes /ft/<jet>
+  std::string jet_model;                   // turbine model YAML (all jets)
+  est::JetSensorParameters sensor;         // shared by the four jets
+  std::vector<double> turbine_masses;      // [kg] per jet, overrides sensor.turbine_mass; empty: none
+  std::string model;                       // URDF: FT sensor frames and turbine centres of mass
+  std::vector<std::string> ft_frames;      // URDF links of the FT sensors, JET_* order
   std::vector<std::string> locked_joints;  // patterns of the joints the plant welds
   std::vector<std::string> turbine_links;  // URDF links of the turbines, JET_* order
-  est::ThrustUkfParameters filter;      // noise, timeouts, options; the jets' models and sensors are not set yet
+  est::ThrustUkfParameters filter;         // noise, timeouts, options; the jets' models and sensors are not set yet
 };
 
 // Declares (once) and reads the node's parameters, checking each list's shape as it is read.
 NodeParameters readParameters(Parameters& ps) {
   NodeParameters n;
   n.rate_hz = param<double>(ps, "rate_hz", 100.0, "output rate [Hz], node clock", ParameterRange{1.0, 1000.0});
-  n.jets = param<std::vector<std::string>>(
-      ps, "jets", jet_model::jetFrameNames(),
-      "jet names (JET_* order); subscribes /ft/<jet>");
+  n.jets = param<std::vector<std::string>>(ps, "jets", jet_model::jetFrameNames(),
+                                           "jet names (JET_* order); subscribes /ft/<jet>");
   est::validateJetNames(n.jets);
   n.jet_model = param<std::string>(ps, "jet_model", "models/ironflight-mk3/jets.yaml", "turbine model YAML (all jets)");
   const est::JetSensorParameters ds;
@@ -103,9 +102,9 @@ NodeParameters readParameters(Parameters& ps) {
   // robot's kinematics, composed with the estimated base orientation.
   n.model = param<std::string>(ps, "model", "models/ironflight-mk3/ironflight_mk3.urdf",
                                "URDF of the robot: FT sensor frames from /joint_states");
-  n.ft_frames = param<std::vector<std::string>>(
-      ps, "ft_frames", {"l_arm_jet_ft", "r_arm_jet_ft", "chest_l_jet_ft", "chest_r_jet_ft"},
-      "URDF links of the 4 jet-mount FT sensors (JET_* order)");
+  n.ft_frames = param<std::vector<std::string>>(ps, "ft_frames",
+                                                {"l_arm_jet_ft", "r_arm_jet_ft", "chest_l_jet_ft", "chest_r_jet_ft"},
+                                                "URDF links of the 4 jet-mount FT sensors (JET_* order)");
   est::requireOnePerJet("ft_frames", n.ft_frames.size(), "link names");
   // Joints the plant welds (absent from /joint_states): welded at 0 here too.
   n.locked_joints = param<std::vector<std::string>>(
@@ -117,12 +116,12 @@ NodeParameters readParameters(Parameters& ps) {
       "URDF links of the 4 turbines (JET_* order): their centre of mass moves with the arm joints");
   est::requireOnePerJet("turbine_links", n.turbine_links.size(), "link names");
   est::ThrustUkfParameters& p = n.filter;
-  p.compensate_inertial_force = param<bool>(
-      ps, "compensate_inertial_force", true,
-      "remove the turbine's inertial force m*a from the FT reading: a = the IMU's acceleration in world "
-      "plus the turbine's own from the arm joint velocities (the base's rotation terms are left out)");
-  p.thrust_acceleration_noise_density = param<double>(ps, "thrust_acceleration_noise_density",
-                                                      p.thrust_acceleration_noise_density, "[N/s^2/sqrt(Hz)]");
+  p.compensate_inertial_force =
+      param<bool>(ps, "compensate_inertial_force", true,
+                  "remove the turbine's inertial force m*a from the FT reading: a = the IMU's acceleration in world "
+                  "plus the turbine's own from the arm joint velocities (the base's rotation terms are left out)");
+  p.thrust_acceleration_noise_density =
+      param<double>(ps, "thrust_acceleration_noise_density", p.thrust_acceleration_noise_density, "[N/s^2/sqrt(Hz)]");
   p.bias_random_walk = param<double>(ps, "bias_random_walk", p.bias_random_walk, "[N/sqrt(s)]");
   p.initial_thrust_std = param<double>(ps, "initial_thrust_std", p.initial_thrust_std, "[N]");
   p.initial_bias_std = param<double>(ps, "initial_bias_std", p.initial_bias_std, "[N]");
@@ -183,7 +182,8 @@ class ThrustEstimatorNode : public LifecycleNode {
     std::lock_guard<std::mutex> lock(mutex_);
     const auto& e = ukf_.getOutput();
     std::ostringstream s;
-    s << "[" << fullyQualifiedName() << "] deactivated; per jet FT accepted/gated/saturated/non-finite, RPM accepted/gated:";
+    s << "[" << fullyQualifiedName()
+      << "] deactivated; per jet FT accepted/gated/saturated/non-finite, RPM accepted/gated:";
     for (const auto& j : e.jets)
       s << "  " << j.counters.force_torque_accepted << "/" << j.counters.force_torque_gated << "/"
         << j.counters.force_torque_saturated << "/" << j.counters.force_torque_rejected_non_finite << ", "
@@ -243,8 +243,8 @@ class ThrustEstimatorNode : public LifecycleNode {
     }
     telemetry_sub_ = createSubscription<msg::JetTelemetryPubSubType>(
         "/jets/telemetry", reliable, [this](const msg::JetTelemetry& t) { onTelemetry(t); });
-    command_sub_ = createSubscription<msg::JetCommandPubSubType>(
-        "/jets/command", reliable, [this](const msg::JetCommand& c) { onCommand(c); });
+    command_sub_ = createSubscription<msg::JetCommandPubSubType>("/jets/command", reliable,
+                                                                 [this](const msg::JetCommand& c) { onCommand(c); });
     joints_sub_ = createSubscription<sensor_msgs::msg::JointStatePubSubType>(
         "/joint_states", QosProfile{}.reliable().keepLast(100),
         [this](const sensor_msgs::msg::JointState& m) { onJointState(m); });
@@ -415,7 +415,8 @@ class ThrustEstimatorNode : public LifecycleNode {
   // in world axes: the difference of its velocity between two joint states.
   void updateArmAccelerations(double stamp) {
     for (std::size_t j = 0; j < turbine_links_.size(); ++j) {
-      const Eigen::Vector3d v = base_orientation_ * sensor_frames_.linkPointVelocityInBase(turbine_links_[j], turbine_com_[j]);
+      const Eigen::Vector3d v =
+          base_orientation_ * sensor_frames_.linkPointVelocityInBase(turbine_links_[j], turbine_com_[j]);
       if (arm_velocity_stamp_ && stamp > *arm_velocity_stamp_)
         arm_acceleration_[j] = (v - arm_velocity_[j]) / (stamp - *arm_velocity_stamp_);
       arm_velocity_[j] = v;

@@ -51,8 +51,8 @@ TEST(ThrustEstimatorNode, ConstantInputsFor100NewtonsSettleAt100NewtonsAndDeacti
   const double kThrust = 100.0;
   const double throttle = ironflight::jet_model::steadyStateThrottle(model, kThrust);
   ironflight::jet_model::JetState truth{model.thrust_min, 0.0};  // idle once lit
-  std::map<int, double> truth_at;  // tick -> true thrust [N]
-  const double kMass = 2.8;  // the component's default turbine_mass
+  std::map<int, double> truth_at;                                // tick -> true thrust [N]
+  const double kMass = 2.8;                                      // the component's default turbine_mass
 
   ironflight::thrust_estimator_node::registerComponents();
   Context ctx(ironflight::testing::isolatedOptions());
@@ -83,15 +83,20 @@ TEST(ThrustEstimatorNode, ConstantInputsFor100NewtonsSettleAt100NewtonsAndDeacti
   Executor exec;
   exec.add(*node);
   exec.add(test);
-  exec.spinUntil([&] {
-    bool ok = sub->matchedPublishers() == 1 && clock->matchedSubscriptions() >= 1 &&
-              telemetry->matchedSubscriptions() == 1 && command->matchedSubscriptions() == 1 &&
-              joints->matchedSubscriptions() == 1 && imu->matchedSubscriptions() == 1;
-    for (auto& p : ft) ok = ok && p->matchedSubscriptions() == 1;
-    return ok;
-  }, std::chrono::seconds(10));
+  exec.spinUntil(
+      [&] {
+        bool ok = sub->matchedPublishers() == 1 && clock->matchedSubscriptions() >= 1 &&
+                  telemetry->matchedSubscriptions() == 1 && command->matchedSubscriptions() == 1 &&
+                  joints->matchedSubscriptions() == 1 && imu->matchedSubscriptions() == 1;
+        for (auto& p : ft) ok = ok && p->matchedSubscriptions() == 1;
+        return ok;
+      },
+      std::chrono::seconds(10));
 
-  auto count = [&] { std::lock_guard<std::mutex> l(m); return out.size(); };
+  auto count = [&] {
+    std::lock_guard<std::mutex> l(m);
+    return out.size();
+  };
   auto tick = [&](int k, bool expect_output) {
     const double t = 0.01 * k;
     msg::JetCommand c;
@@ -155,9 +160,8 @@ TEST(ThrustEstimatorNode, ConstantInputsFor100NewtonsSettleAt100NewtonsAndDeacti
     EXPECT_NEAR(toSeconds(last.header().stamp()), 3.0, 1e-9);
     std::cout << "true thrust at the end: " << truth.thrust << " N\n";
     std::cout << "outputs: " << out.size() << " first_thrust_N: " << out.front().thrust()[0]
-              << " final_thrust_N: " << last.thrust()[0] << " " << last.thrust()[1] << " " << last.thrust()[2]
-              << " " << last.thrust()[3] << " final_thrust_std_N: " << std::sqrt(last.thrust_variance()[0])
-              << std::endl;
+              << " final_thrust_N: " << last.thrust()[0] << " " << last.thrust()[1] << " " << last.thrust()[2] << " "
+              << last.thrust()[3] << " final_thrust_std_N: " << std::sqrt(last.thrust_variance()[0]) << std::endl;
     // The estimate follows the truth all along once lit (0.6 s on). An FT
     // offset the filter cannot explain (weight seen from a wrong angle, the
     // inertial force, a bias learned during start-up) gets the FT samples

@@ -45,7 +45,9 @@ TEST(YamlReader, ErrorsNameTheLineOfTheNode) {
   const YamlReader<ConfigError> r{f};
   const YAML::Node root = r.load();
   EXPECT_EQ(errorOf([&] { r.num(root, "period", 0.1); }), f + ":2: 'period' must be a number");
-  EXPECT_EQ(errorOf([&] { r.allowOnly(root["limits"], "limits", {"bottom", "top"}); }),
+  EXPECT_EQ(errorOf([&] {
+              r.allowOnly(root["limits"], "limits", {"bottom", "top"});
+            }),
             f + ":5: unknown key 'botom' in limits (allowed: bottom, top)");
   EXPECT_EQ(errorOf([&] { r.need(root, "gain", "the file"); }), f + ":2: the file needs 'gain'");
   double top = 0.0;

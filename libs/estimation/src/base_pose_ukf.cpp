@@ -110,8 +110,7 @@ void validate(const BasePoseUkfParameters& p) {
     if (!(std::isfinite(v) && v >= 0.0)) fail(field, "must be finite and >= 0");
   };
   auto pose = [&](const Pose& x, const char* field) {
-    if (!x.position.allFinite() || !x.orientation.coeffs().allFinite() ||
-        std::abs(x.orientation.norm() - 1.0) > 1e-6)
+    if (!x.position.allFinite() || !x.orientation.coeffs().allFinite() || std::abs(x.orientation.norm() - 1.0) > 1e-6)
       fail(field, "must be finite with a unit quaternion");
   };
   pose(p.imu_in_base, "imu_in_base");
@@ -149,8 +148,7 @@ void validate(const BasePoseUkfParameters& p) {
   nonNegative(p.fusion_delay, "fusion_delay");
   if (p.fusion_delay > 1.0) fail("fusion_delay", "must be <= 1 s");
   if (p.imu_buffer_capacity < 4) fail("imu_buffer_capacity", "must be >= 4");
-  if (p.compensate_latency &&
-      static_cast<double>(p.imu_buffer_capacity) < 2.0 * p.fusion_delay * p.nominal_imu_rate_hz)
+  if (p.compensate_latency && static_cast<double>(p.imu_buffer_capacity) < 2.0 * p.fusion_delay * p.nominal_imu_rate_hz)
     fail("imu_buffer_capacity", "must hold at least twice fusion_delay * nominal_imu_rate_hz samples");
   if (p.camera_queue_capacity < 1) fail("camera_queue_capacity", "must be >= 1");
   positive(p.max_prediction_step, "max_prediction_step");
@@ -163,8 +161,8 @@ void validate(const BasePoseUkfParameters& p) {
 
 // ------------------------------------------------------------------ kinematics
 
-BasePoseState BasePoseUkf::propagate(const BasePoseUkfParameters& p, const BasePoseState& x,
-                                     const ImuInput& u, double dt) {
+BasePoseState BasePoseUkf::propagate(const BasePoseUkfParameters& p, const BasePoseState& x, const ImuInput& u,
+                                     double dt) {
   const Matrix3d R_bi = p.imu_in_base.orientation.toRotationMatrix();
   const Vector3d omega = R_bi * (u.angular_velocity - x.gyro_bias);
   Vector3d specific_force = R_bi * (u.linear_acceleration - x.accel_bias);
@@ -338,8 +336,8 @@ BasePoseUkf::ImuInput BasePoseUkf::imuAt(double t) const {
     fill(imu_.back());
     return u;
   }
-  auto it = std::lower_bound(imu_.begin(), imu_.end(), t,
-                             [](const BufferedImu& b, double x) { return b.sample.stamp < x; });
+  auto it =
+      std::lower_bound(imu_.begin(), imu_.end(), t, [](const BufferedImu& b, double x) { return b.sample.stamp < x; });
   const BufferedImu& b1 = *it;
   const BufferedImu& b0 = *(it - 1);
   const double span = b1.sample.stamp - b0.sample.stamp;
@@ -579,8 +577,8 @@ void BasePoseUkf::publish(double now) {
   o.orientation_world = x.orientation;
   o.linear_velocity_world = x.velocity;
   o.linear_velocity_base = R.transpose() * x.velocity;
-  o.angular_velocity_base = have_imu_ ? Vector3d(R_bi * (imu_.back().sample.angular_velocity - x.gyro_bias))
-                                      : Vector3d::Zero();
+  o.angular_velocity_base =
+      have_imu_ ? Vector3d(R_bi * (imu_.back().sample.angular_velocity - x.gyro_bias)) : Vector3d::Zero();
   o.gyro_bias = x.gyro_bias;
   o.accel_bias = x.accel_bias;
   // First-order maps from the tangent [dp, dtheta_body, dv, dbg, dba].
@@ -613,8 +611,8 @@ void BasePoseUkf::publish(double now) {
   } else if (imuCameraInconsistent()) {
     o.health = EstimatorHealth::Failed;
     why << "IMU and camera inconsistent: " << camera_reset_stamps_.size()
-        << " re-initialisations from the camera within " << p.inconsistent_reset_window
-        << " s (the camera gated " << p.reset_after_consecutive_rejections
+        << " re-initialisations from the camera within " << p.inconsistent_reset_window << " s (the camera gated "
+        << p.reset_after_consecutive_rejections
         << " times in a row before each; a biased or wrong IMU, or a wrong camera)";
   } else if (cameraLostAt(filter_time_)) {
     o.health = EstimatorHealth::Degraded;
@@ -626,12 +624,11 @@ void BasePoseUkf::publish(double now) {
       why << "camera samples implausible (beyond camera_workspace_bound " << p.camera_workspace_bound
           << " m or camera_max_speed) for " << lost_for << " s";
     else if (refused && last_camera_refusal_ == CameraRefusal::TooLate)
-      why << "camera samples too late (older than fusion_delay " << p.fusion_delay << " s on arrival) for "
-          << lost_for << " s";
+      why << "camera samples too late (older than fusion_delay " << p.fusion_delay << " s on arrival) for " << lost_for
+          << " s";
     else if (last_camera_processed_stamp_ > last_camera_accepted_ + p.camera_timeout)
       why << "camera samples rejected for " << lost_for << " s";
-    else
-      why << "camera lost for " << filter_time_ - last_camera_accepted_ << " s: IMU-only prediction";
+    else why << "camera lost for " << filter_time_ - last_camera_accepted_ << " s: IMU-only prediction";
   } else {
     o.health = EstimatorHealth::Ok;
   }

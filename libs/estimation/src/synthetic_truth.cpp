@@ -71,8 +71,7 @@ BaseTruth flightTruthAt(const FlightTrajectoryParameters& p, double t) {
   return b;
 }
 
-double throttleAt(const jet_model::JetModelParameters& model, const ThrottleProfileParameters& p, int jet,
-                  double t) {
+double throttleAt(const jet_model::JetModelParameters& model, const ThrottleProfileParameters& p, int jet, double t) {
   if (jet < 0 || jet >= kJetCount) throw std::out_of_range("throttleAt: jet index out of range");
   if (t < p.idle_until) return 0.0;
   const Smoothstep ramp = quintic(t, p.idle_until, p.spool_duration);
@@ -170,8 +169,8 @@ bool SyntheticTruthSource::next(TruthFrame& frame) {
   frame.base = flightTruthAt(parameters_.trajectory, t);
   frame.imu = makeImu(frame.base);
   if (index_ % camera_every_ == 0) {
-    const bool dropped =
-        std::any_of(s.camera_dropouts.begin(), s.camera_dropouts.end(), [t](const TimeWindow& w) { return w.contains(t); });
+    const bool dropped = std::any_of(s.camera_dropouts.begin(), s.camera_dropouts.end(),
+                                     [t](const TimeWindow& w) { return w.contains(t); });
     if (!dropped) in_flight_.push_back(makeCamera(frame.base));
   }
   // Deliver what has been in flight for at least the latency.
@@ -185,10 +184,9 @@ bool SyntheticTruthSource::next(TruthFrame& frame) {
     frame.jets[j] = jets_[j];
     frame.throttle[j] = throttleAt(parameters_.jet_model, parameters_.throttle, j, t);
     frame.force_torque[j] = makeForceTorque(j, frame.base, jets_[j].thrust);
-    const bool rpm_dropped = std::any_of(s.rpm_dropouts.begin(), s.rpm_dropouts.end(),
-                                         [&](const SyntheticSensorParameters::JetWindow& w) {
-                                           return w.jet == j && w.window.contains(t);
-                                         });
+    const bool rpm_dropped =
+        std::any_of(s.rpm_dropouts.begin(), s.rpm_dropouts.end(),
+                    [&](const SyntheticSensorParameters::JetWindow& w) { return w.jet == j && w.window.contains(t); });
     if (!rpm_dropped) frame.rpm[j] = makeRpm(j, t, jets_[j].thrust);
     // Truth moves on with the throttle held over the step.
     jets_[j] = jet_model::integrate(truth_jet_model_, jets_[j], frame.throttle[j], step_);
@@ -212,8 +210,8 @@ BasePoseUkfParameters basePoseParametersFor(const SyntheticTruthParameters& trut
   p.camera_angular_velocity_std = s.camera_angular_velocity_std;
   p.ahrs_tilt_std = std::max(2.0 * s.ahrs_orientation_std, 1e-3);
   p.fusion_delay = s.camera_latency + 0.01;  // margin over the simulated latency
-  p.imu_buffer_capacity = std::max<std::size_t>(
-      64, static_cast<std::size_t>(std::ceil(4.0 * p.fusion_delay * s.imu_rate_hz)));
+  p.imu_buffer_capacity =
+      std::max<std::size_t>(64, static_cast<std::size_t>(std::ceil(4.0 * p.fusion_delay * s.imu_rate_hz)));
   return p;
 }
 

@@ -111,7 +111,8 @@ void ThrustUkf::checkJet(int jet) const {
 
 void ThrustUkf::setThrottle(int jet, double throttle) {
   checkJet(jet);
-  if (!std::isfinite(throttle)) throw std::invalid_argument("thrust UKF: throttle of jet " + std::to_string(jet) + " is not finite");
+  if (!std::isfinite(throttle))
+    throw std::invalid_argument("thrust UKF: throttle of jet " + std::to_string(jet) + " is not finite");
   jets_[jet].throttle = std::clamp(throttle, 0.0, parameters_.jet_models[jet].throttle_max);
 }
 
@@ -169,8 +170,7 @@ void ThrustUkf::fuse(int j) {
     const ForceTorqueSample f = *jet.pending_ft;
     jet.pending_ft.reset();
     const bool finite = std::isfinite(f.stamp) && f.force.allFinite() && f.torque.allFinite() &&
-                        f.sensor_orientation_world.coeffs().allFinite() &&
-                        f.sensor_orientation_world.norm() > 0.5 &&
+                        f.sensor_orientation_world.coeffs().allFinite() && f.sensor_orientation_world.norm() > 0.5 &&
                         (!f.turbine_acceleration_world || f.turbine_acceleration_world->allFinite());
     if (!finite) {
       ++o.counters.force_torque_rejected_non_finite;
@@ -183,8 +183,8 @@ void ThrustUkf::fuse(int j) {
       normalized.sensor_orientation_world.normalize();
       const double z = thrustFromWrench(s, p.gravity_world, normalized, p.compensate_inertial_force);
       const double sigma = s.force_std + s.vibration_std_per_newton * std::max(0.0, jet.ukf.state()(0));
-      const auto r = jet.ukf.update<EuclideanSpace<1>>([](const Vec4& x) { return Mat1(x(3) * x(0) + x(2)); },
-                                                       Mat1(z), Mat1(sigma * sigma), p.force_gate_nis);
+      const auto r = jet.ukf.update<EuclideanSpace<1>>([](const Vec4& x) { return Mat1(x(3) * x(0) + x(2)); }, Mat1(z),
+                                                       Mat1(sigma * sigma), p.force_gate_nis);
       if (r.accepted()) {
         ++o.counters.force_torque_accepted;
         jet.last_ft_used = f.stamp;

@@ -34,10 +34,9 @@ struct BaseRunStats {
 };
 
 // tamper: edit a frame before it reaches the filter. observe: per-step hook.
-inline BaseRunStats runBasePose(
-    const SyntheticTruthParameters& truth, const BasePoseUkfParameters& parameters, double settle_time = 1.0,
-    const std::function<void(TruthFrame&)>& tamper = {},
-    const std::function<void(const TruthFrame&, const BasePoseEstimate&)>& observe = {}) {
+inline BaseRunStats runBasePose(const SyntheticTruthParameters& truth, const BasePoseUkfParameters& parameters,
+                                double settle_time = 1.0, const std::function<void(TruthFrame&)>& tamper = {},
+                                const std::function<void(const TruthFrame&, const BasePoseEstimate&)>& observe = {}) {
   SyntheticTruthSource source(truth);
   BasePoseUkf ukf;
   ukf.initialize(parameters);

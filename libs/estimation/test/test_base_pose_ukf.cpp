@@ -18,17 +18,17 @@ TEST(BasePoseUkf, TracksSyntheticFlightWithinBounds) {
   const auto truth = defaultTruth(10.0);
   int ok_steps = 0, steps = 0;
   double worst_normalized = 0.0;
-  const auto s = runBasePose(truth, basePoseParametersFor(truth), 1.0, {},
-                             [&](const TruthFrame& f, const BasePoseEstimate& o) {
-                               if (f.time < 1.0) return;
-                               ++steps;
-                               ok_steps += o.health == EstimatorHealth::Ok;
-                               // Position error against its reported standard deviation.
-                               for (int i = 0; i < 3; ++i) {
-                                 const double e = o.position_world(i) - f.base.position(i);
-                                 worst_normalized = std::max(worst_normalized, std::abs(e) / std::sqrt(o.pose_covariance(i, i)));
-                               }
-                             });
+  const auto s =
+      runBasePose(truth, basePoseParametersFor(truth), 1.0, {}, [&](const TruthFrame& f, const BasePoseEstimate& o) {
+        if (f.time < 1.0) return;
+        ++steps;
+        ok_steps += o.health == EstimatorHealth::Ok;
+        // Position error against its reported standard deviation.
+        for (int i = 0; i < 3; ++i) {
+          const double e = o.position_world(i) - f.base.position(i);
+          worst_normalized = std::max(worst_normalized, std::abs(e) / std::sqrt(o.pose_covariance(i, i)));
+        }
+      });
   std::printf("rmse: position %.4f m, orientation %.4f deg, velocity %.4f m/s\n", s.position_rmse,
               s.orientation_rmse / kDeg, s.velocity_rmse);
   EXPECT_LT(s.position_rmse, 0.005);
@@ -59,20 +59,20 @@ TEST(BasePoseUkf, OrientationUnitAndContinuousThroughYawWrap) {
   bool have_previous = false;
   double max_jump = 0.0, max_norm_error = 0.0, previous_yaw = 0.0;
   int crossings = 0;
-  const auto s = runBasePose(truth, basePoseParametersFor(truth), 0.5, {},
-                             [&](const TruthFrame&, const BasePoseEstimate& o) {
-                               if (!o.initialized) return;
-                               max_norm_error = std::max(max_norm_error, std::abs(o.orientation_world.norm() - 1.0));
-                               const Eigen::Matrix3d R = o.orientation_world.toRotationMatrix();
-                               const double yaw = std::atan2(R(1, 0), R(0, 0));
-                               if (have_previous) {
-                                 max_jump = std::max(max_jump, so3::angleBetween(previous, o.orientation_world));
-                                 if (std::abs(yaw - previous_yaw) > M_PI) ++crossings;
-                               }
-                               previous = o.orientation_world;
-                               previous_yaw = yaw;
-                               have_previous = true;
-                             });
+  const auto s =
+      runBasePose(truth, basePoseParametersFor(truth), 0.5, {}, [&](const TruthFrame&, const BasePoseEstimate& o) {
+        if (!o.initialized) return;
+        max_norm_error = std::max(max_norm_error, std::abs(o.orientation_world.norm() - 1.0));
+        const Eigen::Matrix3d R = o.orientation_world.toRotationMatrix();
+        const double yaw = std::atan2(R(1, 0), R(0, 0));
+        if (have_previous) {
+          max_jump = std::max(max_jump, so3::angleBetween(previous, o.orientation_world));
+          if (std::abs(yaw - previous_yaw) > M_PI) ++crossings;
+        }
+        previous = o.orientation_world;
+        previous_yaw = yaw;
+        have_previous = true;
+      });
   EXPECT_GE(crossings, 3);
   EXPECT_LT(max_norm_error, 1e-9);
   EXPECT_LT(max_jump, 4.0 / 400.0 + 0.01);  // |omega| dt plus a margin: no flips
@@ -86,23 +86,24 @@ TEST(BasePoseUkf, CameraDropoutDegradesThenRecovers) {
   double std_before = 0.0, std_end_of_dropout = 0.0, max_error_dropout = 0.0, max_error_after = 0.0;
   bool degraded_seen = false, ok_after = false;
   std::string reason;
-  const auto s = runBasePose(truth, basePoseParametersFor(truth), 1.0, {}, [&](const TruthFrame& f, const BasePoseEstimate& o) {
-    const double e = (o.position_world - f.base.position).norm();
-    const double sd = std::sqrt(o.pose_covariance.block<3, 3>(0, 0).trace());
-    if (f.time > 4.9 && f.time < 5.0) std_before = sd;
-    if (f.time > 5.0 && f.time < 6.0 + 0.03) {
-      max_error_dropout = std::max(max_error_dropout, e);
-      std_end_of_dropout = std::max(std_end_of_dropout, sd);
-    }
-    if (o.health == EstimatorHealth::Degraded && f.time > 5.0 && f.time < 6.1) {
-      degraded_seen = true;
-      reason = o.reason;
-    }
-    if (f.time > 6.5) {
-      max_error_after = std::max(max_error_after, e);
-      ok_after = o.health == EstimatorHealth::Ok;
-    }
-  });
+  const auto s =
+      runBasePose(truth, basePoseParametersFor(truth), 1.0, {}, [&](const TruthFrame& f, const BasePoseEstimate& o) {
+        const double e = (o.position_world - f.base.position).norm();
+        const double sd = std::sqrt(o.pose_covariance.block<3, 3>(0, 0).trace());
+        if (f.time > 4.9 && f.time < 5.0) std_before = sd;
+        if (f.time > 5.0 && f.time < 6.0 + 0.03) {
+          max_error_dropout = std::max(max_error_dropout, e);
+          std_end_of_dropout = std::max(std_end_of_dropout, sd);
+        }
+        if (o.health == EstimatorHealth::Degraded && f.time > 5.0 && f.time < 6.1) {
+          degraded_seen = true;
+          reason = o.reason;
+        }
+        if (f.time > 6.5) {
+          max_error_after = std::max(max_error_after, e);
+          ok_after = o.health == EstimatorHealth::Ok;
+        }
+      });
   std::printf("dropout: max position error %.4f m, after %.4f m, position std %.4f -> %.4f m\n", max_error_dropout,
               max_error_after, std_before, std_end_of_dropout);
   EXPECT_TRUE(degraded_seen);
@@ -357,15 +358,16 @@ TEST(BasePoseUkf, ReportsFailureWhenImuStops) {
   std::string reason_at_end;
   EstimatorHealth health_at_end = EstimatorHealth::Ok;
   EstimatorHealth health_before = EstimatorHealth::Failed;
-  runBasePose(truth, basePoseParametersFor(truth), 1.0,
-              [](TruthFrame& f) {
-                if (f.time > 3.0) f.imu.reset();
-              },
-              [&](const TruthFrame& f, const BasePoseEstimate& o) {
-                if (f.time > 2.9 && f.time < 3.0) health_before = o.health;
-                health_at_end = o.health;
-                reason_at_end = o.reason;
-              });
+  runBasePose(
+      truth, basePoseParametersFor(truth), 1.0,
+      [](TruthFrame& f) {
+        if (f.time > 3.0) f.imu.reset();
+      },
+      [&](const TruthFrame& f, const BasePoseEstimate& o) {
+        if (f.time > 2.9 && f.time < 3.0) health_before = o.health;
+        health_at_end = o.health;
+        reason_at_end = o.reason;
+      });
   EXPECT_EQ(health_before, EstimatorHealth::Ok);
   EXPECT_EQ(health_at_end, EstimatorHealth::Failed);
   EXPECT_NE(reason_at_end.find("no IMU"), std::string::npos) << reason_at_end;

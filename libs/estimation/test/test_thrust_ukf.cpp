@@ -95,8 +95,8 @@ TEST(ThrustUkf, TakeOffProfileRmseBelowOnePercentOfPeak) {
     for (int j = 0; j < kJetCount; ++j) {
       not_ok += o.jets[j].health != EstimatorHealth::Ok;
       if (f.time > 0.5)
-        max_normalized = std::max(max_normalized, std::abs(o.jets[j].thrust - f.jets[j].thrust) /
-                                                      std::sqrt(o.jets[j].thrust_variance));
+        max_normalized = std::max(max_normalized,
+                                  std::abs(o.jets[j].thrust - f.jets[j].thrust) / std::sqrt(o.jets[j].thrust_variance));
     }
   });
   std::printf("thrust rmse per jet [N]: %.3f %.3f %.3f %.3f, max error %.3f N, rate rmse %.3f N/s\n", s.rmse[0],
@@ -292,22 +292,22 @@ TEST(ThrustUkf, ThrustLossWithTheShaftAtSpeedIsLearnedAsAnEfficiency) {
   ThrustLossTamper loss;
   loss.axis_sensor = truth.sensors.jet_axis_sensor.normalized();
   double t_converged = -1.0;
-  const auto s = runThrust(truth, thrustParametersFor(truth), std::ref(loss),
-                           [&](const TruthFrame& f, const ThrustEstimate& o) {
-                             if (f.time < loss.t_loss) {
-                               for (int j = 0; j < kJetCount; ++j)
-                                 EXPECT_NEAR(o.jets[j].efficiency, 1.0, 0.02) << "jet " << j << " t=" << f.time;
-                               return;
-                             }
-                             const bool close = std::abs(o.jets[0].thrust - f.jets[0].thrust) < 0.03 * f.jets[0].thrust;
-                             if (close && t_converged < 0.0) t_converged = f.time;
-                             if (!close) t_converged = -1.0;
-                           });
-  std::printf("30%% thrust loss on jet 0: efficiency %.4f (std %.4f), %ld reset(s), within 3%% of the delivered "
-              "thrust from %.3f s after the loss on; rmse per jet [N]: %.3f %.3f %.3f %.3f\n",
-              s.last.jets[0].efficiency, std::sqrt(s.last.jets[0].efficiency_variance),
-              s.last.jets[0].counters.efficiency_resets, t_converged - loss.t_loss, s.rmse[0], s.rmse[1], s.rmse[2],
-              s.rmse[3]);
+  const auto s =
+      runThrust(truth, thrustParametersFor(truth), std::ref(loss), [&](const TruthFrame& f, const ThrustEstimate& o) {
+        if (f.time < loss.t_loss) {
+          for (int j = 0; j < kJetCount; ++j)
+            EXPECT_NEAR(o.jets[j].efficiency, 1.0, 0.02) << "jet " << j << " t=" << f.time;
+          return;
+        }
+        const bool close = std::abs(o.jets[0].thrust - f.jets[0].thrust) < 0.03 * f.jets[0].thrust;
+        if (close && t_converged < 0.0) t_converged = f.time;
+        if (!close) t_converged = -1.0;
+      });
+  std::printf(
+      "30%% thrust loss on jet 0: efficiency %.4f (std %.4f), %ld reset(s), within 3%% of the delivered "
+      "thrust from %.3f s after the loss on; rmse per jet [N]: %.3f %.3f %.3f %.3f\n",
+      s.last.jets[0].efficiency, std::sqrt(s.last.jets[0].efficiency_variance),
+      s.last.jets[0].counters.efficiency_resets, t_converged - loss.t_loss, s.rmse[0], s.rmse[1], s.rmse[2], s.rmse[3]);
   EXPECT_NEAR(s.last.jets[0].efficiency, loss.efficiency, 0.02);
   EXPECT_GE(s.last.jets[0].counters.efficiency_resets, 1);
   ASSERT_GT(t_converged, 0.0) << "the estimate never settled on the delivered thrust";
@@ -328,7 +328,8 @@ TEST(ThrustUkf, GarbageForceTorqueDoesNotResetTheEfficiency) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> garbage(-400.0, 400.0);
   const auto s = runThrust(truth, thrustParametersFor(truth), [&](TruthFrame& f) {
-    if (f.time >= 8.0 && f.force_torque[0]) f.force_torque[0]->force = Eigen::Vector3d(garbage(rng), garbage(rng), garbage(rng));
+    if (f.time >= 8.0 && f.force_torque[0])
+      f.force_torque[0]->force = Eigen::Vector3d(garbage(rng), garbage(rng), garbage(rng));
   });
   EXPECT_EQ(s.last.jets[0].counters.efficiency_resets, 0);
   EXPECT_NEAR(s.last.jets[0].efficiency, 1.0, 0.05);

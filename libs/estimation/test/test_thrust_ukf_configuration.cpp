@@ -40,16 +40,22 @@ TEST(ThrustUkfConfiguration, JetNamesAreFourNonEmptyNames) {
 
 TEST(ThrustUkfConfiguration, JetAxisIsThreeValues) {
   EXPECT_EQ(est::jetAxisFromList({0.0, 0.6, 0.8}), Eigen::Vector3d(0.0, 0.6, 0.8));
-  EXPECT_EQ(errorOf([] { est::jetAxisFromList({0.0, 1.0}); }),
+  EXPECT_EQ(errorOf([] {
+              est::jetAxisFromList({0.0, 1.0});
+            }),
             "parameter 'jet_axis_sensor': expected 3 values [x, y, z]");
-  EXPECT_EQ(errorOf([] { est::jetAxisFromList({0.0, 0.0, 1.0, 0.0}); }),
+  EXPECT_EQ(errorOf([] {
+              est::jetAxisFromList({0.0, 0.0, 1.0, 0.0});
+            }),
             "parameter 'jet_axis_sensor': expected 3 values [x, y, z]");
 }
 
 TEST(ThrustUkfConfiguration, TurbineMassesAreNoneOrOnePerJet) {
   EXPECT_EQ(errorOf([] { est::validateTurbineMasses({}); }), "");
   EXPECT_EQ(errorOf([] { est::validateTurbineMasses({1.0, 2.0, 3.0, 4.0}); }), "");
-  EXPECT_EQ(errorOf([] { est::validateTurbineMasses({1.0, 2.0, 3.0}); }),
+  EXPECT_EQ(errorOf([] {
+              est::validateTurbineMasses({1.0, 2.0, 3.0});
+            }),
             "parameter 'turbine_masses': expected 4 values or none, got 3");
 }
 
@@ -86,10 +92,13 @@ TEST(ThrustUkfConfiguration, TurbineMassesOverrideTheSharedMassPerJet) {
 
 TEST(ThrustUkfConfiguration, InvalidResultIsRefusedNamingTheField) {
   const auto model = est::testing::p250();
-  EXPECT_EQ(errorOf([&] { est::buildThrustUkfParameters({}, model, {}, {1.0, 2.0}); }),
+  EXPECT_EQ(errorOf([&] {
+              est::buildThrustUkfParameters({}, model, {}, {1.0, 2.0});
+            }),
             "parameter 'turbine_masses': expected 4 values or none, got 2");
-  EXPECT_NE(errorOf([&] { est::buildThrustUkfParameters({}, model, {}, {2.0, 2.0, -1.0, 2.0}); })
-                .find("jet 2: sensors.turbine_mass"),
+  EXPECT_NE(errorOf([&] {
+              est::buildThrustUkfParameters({}, model, {}, {2.0, 2.0, -1.0, 2.0});
+            }).find("jet 2: sensors.turbine_mass"),
             std::string::npos);
   est::JetSensorParameters tilted;
   tilted.jet_axis_sensor = Eigen::Vector3d(0.0, 1.0, 1.0);  // not unit

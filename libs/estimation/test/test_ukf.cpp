@@ -188,7 +188,8 @@ TEST(Ukf, So3StateStaysUnitAndContinuousThroughPlusMinusPi) {
   double max_error = 0.0;
   for (int k = 0; k < 4000; ++k) {
     truth = (truth * so3::exp(w * dt)).normalized();
-    ukf.predict([&](const Eigen::Quaterniond& q) { return Eigen::Quaterniond((q * so3::exp(w * dt)).normalized()); }, Q);
+    ukf.predict([&](const Eigen::Quaterniond& q) { return Eigen::Quaterniond((q * so3::exp(w * dt)).normalized()); },
+                Q);
     const Eigen::Quaterniond z = truth * so3::exp(sigma * Eigen::Vector3d(n01(rng), n01(rng), n01(rng)));
     const auto r = ukf.update<RotationSpace>([](const Eigen::Quaterniond& q) { return q; }, z, R, 16.3);
     // 16.27 is the 99.9% chi-square(3) quantile: a few gated samples are expected.

@@ -11,8 +11,8 @@ namespace ironflight::jet_model {
 
 void validate(const JetModelParameters& p) {
   auto fail = [](const std::string& what) { throw std::invalid_argument("jet model: " + what); };
-  const double all[] = {p.K_T, p.K_TT, p.K_D, p.K_DD, p.K_TD, p.B_U, p.B_T, p.B_D, p.B_UU, p.c,
-                        p.thrust_min, p.thrust_max, p.throttle_max};
+  const double all[] = {p.K_T, p.K_TT, p.K_D, p.K_DD,       p.K_TD,       p.B_U,         p.B_T,
+                        p.B_D, p.B_UU, p.c,   p.thrust_min, p.thrust_max, p.throttle_max};
   for (double v : all) {
     if (!std::isfinite(v)) fail("a coefficient is not finite");
   }
@@ -98,8 +98,7 @@ JetState applyLimits(const JetModelParameters& p, JetState x) {
 }
 }  // namespace
 
-JetState integrate(const JetModelParameters& p, const JetState& x0, double u, double dt,
-                   double max_substep) {
+JetState integrate(const JetModelParameters& p, const JetState& x0, double u, double dt, double max_substep) {
   if (dt <= 0.0) return x0;
   const int n = std::max(1, static_cast<int>(std::ceil(dt / max_substep)));
   const double h = dt / n;
@@ -119,7 +118,9 @@ JetState integrate(const JetModelParameters& p, const JetState& x0, double u, do
 JetModelParameters loadJetModelParameters(const std::string& file) {
   const config::YamlReader<> r{file};
   const YAML::Node root = r.load();
-  auto num = [&](const YAML::Node& parent, const char* key) { return r.number(r.need(parent, key, "the jet model"), key); };
+  auto num = [&](const YAML::Node& parent, const char* key) {
+    return r.number(r.need(parent, key, "the jet model"), key);
+  };
   JetModelParameters p;
   const YAML::Node c = r.need(root, "coefficients", "the jet model");
   p.K_T = num(c, "K_T");

@@ -58,10 +58,16 @@ TEST(JetModel, JacobianMatchesFiniteDifferences) {
   const JetState x{120.0, 15.0};
   const double u = 50.0, h = 1e-6;
   const auto j = linearize(p, x, u);
-  EXPECT_NEAR(j.d_thrust, (thrustAcceleration(p, {x.thrust + h, x.thrust_rate}, u) -
-                           thrustAcceleration(p, {x.thrust - h, x.thrust_rate}, u)) / (2 * h), 1e-5);
-  EXPECT_NEAR(j.d_thrust_rate, (thrustAcceleration(p, {x.thrust, x.thrust_rate + h}, u) -
-                                thrustAcceleration(p, {x.thrust, x.thrust_rate - h}, u)) / (2 * h), 1e-5);
+  EXPECT_NEAR(j.d_thrust,
+              (thrustAcceleration(p, {x.thrust + h, x.thrust_rate}, u) -
+               thrustAcceleration(p, {x.thrust - h, x.thrust_rate}, u)) /
+                  (2 * h),
+              1e-5);
+  EXPECT_NEAR(j.d_thrust_rate,
+              (thrustAcceleration(p, {x.thrust, x.thrust_rate + h}, u) -
+               thrustAcceleration(p, {x.thrust, x.thrust_rate - h}, u)) /
+                  (2 * h),
+              1e-5);
   EXPECT_NEAR(j.d_throttle, (thrustAcceleration(p, x, u + h) - thrustAcceleration(p, x, u - h)) / (2 * h), 1e-5);
 }
 

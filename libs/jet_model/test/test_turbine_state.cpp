@@ -7,7 +7,7 @@
 using namespace ironflight::jet_model;
 
 TEST(TurbineState, TelemetryByteConvertsToTheStateOfTheSameValue) {
-  const TurbineState all[] = {TurbineState::Off,     TurbineState::Starting,      TurbineState::Idle,
+  const TurbineState all[] = {TurbineState::Off,     TurbineState::Starting,     TurbineState::Idle,
                               TurbineState::Running, TurbineState::ShuttingDown, TurbineState::Fault};
   for (std::uint8_t byte = 0; byte < 6; ++byte) {
     EXPECT_EQ(turbineStateFromTelemetry(byte), all[byte]) << int(byte);

@@ -36,8 +36,8 @@ struct Mpc {
   Eigen::MatrixXd Ad, Bd;
   VectorXd Qdiag, Rdiag;
   int n = 0;
-  int xIndex(int k) const { return k * (kNx + kNu); }         // x_{k+1}
-  int uIndex(int k) const { return k * (kNx + kNu) + kNx; }   // u_k
+  int xIndex(int k) const { return k * (kNx + kNu); }        // x_{k+1}
+  int uIndex(int k) const { return k * (kNx + kNu) + kNx; }  // u_k
 };
 
 Mpc buildMpc() {
@@ -100,7 +100,7 @@ Mpc buildMpc() {
   m.qp.l.segment(rate_rows, state_rows - rate_rows).setConstant(-0.3);
   m.qp.u.segment(rate_rows, state_rows - rate_rows).setConstant(0.3);
   for (int k = 0; k < kHorizon; ++k) {
-    m.qp.l.segment(state_rows + k * kNx, 3).setConstant(-2.0);   // positions
+    m.qp.l.segment(state_rows + k * kNx, 3).setConstant(-2.0);  // positions
     m.qp.u.segment(state_rows + k * kNx, 3).setConstant(2.0);
     m.qp.l.segment(state_rows + k * kNx + 3, 3).setConstant(-0.8);  // velocities
     m.qp.u.segment(state_rows + k * kNx + 3, 3).setConstant(0.8);

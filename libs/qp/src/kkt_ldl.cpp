@@ -121,8 +121,7 @@ void KktLdl::analyse(int n, const std::vector<int>& Kp, const std::vector<int>& 
   Y_.assign(n, 0.0);
   work_.assign(n, 0.0);
   if (n > 0) {
-    ldl_symbolic(n, Cp_.data(), Ci_.data(), Lp_.data(), parent_.data(), lnz_.data(), flag_.data(),
-                 nullptr, nullptr);
+    ldl_symbolic(n, Cp_.data(), Ci_.data(), Lp_.data(), parent_.data(), lnz_.data(), flag_.data(), nullptr, nullptr);
   }
   Li_.assign(std::max(Lp_[n], 1), 0);
   Lx_.assign(std::max(Lp_[n], 1), 0.0);
@@ -134,9 +133,9 @@ bool KktLdl::factor(const std::vector<double>& Kx) {
   std::fill(Cx_.begin(), Cx_.end(), 0.0);
   for (size_t p = 0; p < k_to_c_.size(); ++p) Cx_[k_to_c_[p]] += Kx[p];
   if (n_ == 0) return true;
-  const int done = ldl_numeric(n_, Cp_.data(), Ci_.data(), Cx_.data(), Lp_.data(), parent_.data(),
-                               lnz_.data(), Li_.data(), Lx_.data(), D_.data(), Y_.data(),
-                               pattern_.data(), flag_.data(), nullptr, nullptr);
+  const int done =
+      ldl_numeric(n_, Cp_.data(), Ci_.data(), Cx_.data(), Lp_.data(), parent_.data(), lnz_.data(), Li_.data(),
+                  Lx_.data(), D_.data(), Y_.data(), pattern_.data(), flag_.data(), nullptr, nullptr);
   if (done != n_) return false;
   min_abs_pivot_ = INFINITY;
   for (int k = 0; k < n_; ++k) {

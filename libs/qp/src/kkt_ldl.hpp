@@ -18,8 +18,7 @@ class KktLdl {
   // Kp (size n+1), Ki: upper-triangular CSC pattern of K, diagonal present in
   // every column. expected_sign[i] = +1 or -1: sign the pivot of K(i,i) must
   // have for the matrix to be quasi-definite with the intended inertia.
-  void analyse(int n, const std::vector<int>& Kp, const std::vector<int>& Ki,
-               const std::vector<int>& expected_sign);
+  void analyse(int n, const std::vector<int>& Kp, const std::vector<int>& Ki, const std::vector<int>& expected_sign);
   // Kx in the order of Ki. Returns false on a zero pivot or a pivot of the
   // wrong sign (the caller then increases the regularisation).
   bool factor(const std::vector<double>& Kx);

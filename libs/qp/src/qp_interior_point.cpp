@@ -160,8 +160,8 @@ QpResult QpSolver::Impl::interiorPoint(Iterate& pt, Clock::time_point t0) {
     // ---- termination, always checked on the original problem
     last = evaluate(pt.x, pt.z, pt.tau);
     if (set.verbose) {
-      std::printf("iter %3d  obj % .6e  pres %.2e  dres %.2e  gap %.2e  mu %.2e  tau %.2e  kappa %.2e\n",
-                  iter, last.objective, last.pres, last.dres, last.gap, r.mu, pt.tau, pt.kappa);
+      std::printf("iter %3d  obj % .6e  pres %.2e  dres %.2e  gap %.2e  mu %.2e  tau %.2e  kappa %.2e\n", iter,
+                  last.objective, last.pres, last.dres, last.gap, r.mu, pt.tau, pt.kappa);
     }
     if (std::optional<QpResult> done = checkTermination(pt, last, iter, t0)) return std::move(*done);
 

@@ -91,7 +91,8 @@ SparseMatrix readTriplets(LineReader& r, const std::string& name, long rows, lon
       r.fail(name + " entry (" + e[0] + "," + e[1] + ") out of range for " + std::to_string(rows) + "x" +
              std::to_string(cols));
     }
-    if (upper && i > j) r.fail(name + " entry (" + e[0] + "," + e[1] + ") below the diagonal; store the upper triangle");
+    if (upper && i > j)
+      r.fail(name + " entry (" + e[0] + "," + e[1] + ") below the diagonal; store the upper triangle");
     if (!seen.insert({i, j}).second) r.fail(name + " entry (" + e[0] + "," + e[1] + ") given twice");
     t.emplace_back(static_cast<int>(i), static_cast<int>(j), r.parseValue(e[2], name + " value", false));
   }

@@ -17,7 +17,7 @@ using detail::infNorm;
 // Removes the √eps inaccuracy of interior points on degenerate problems.
 // activity_ratio: a row is guessed active if s < activity_ratio · z (z > 0).
 bool QpSolver::Impl::polish(const VectorXd& s, const VectorXd& z, Evaluation& best, int max_rounds,
-                             double activity_ratio) {
+                            double activity_ratio) {
   std::vector<char> active(mc);
   for (int k = 0; k < mc; ++k) active[k] = stacked_eq[k] || s[k] < (z[k] > 0 ? activity_ratio * z[k] : z[k]);
   VectorXd v;

@@ -77,8 +77,8 @@ void QpSolver::updateMatrices(const SparseMatrix& P, const SparseMatrix& A) {
   SparseMatrix Pc = P, Ac = A;
   Pc.makeCompressed();
   Ac.makeCompressed();
-  const bool same = s.valid && samePattern(Pc, s.prob.P) &&
-                    (samePattern(Ac, s.prob.A) || (Ac.rows() == 0 && s.prob.A.rows() == 0));
+  const bool same =
+      s.valid && samePattern(Pc, s.prob.P) && (samePattern(Ac, s.prob.A) || (Ac.rows() == 0 && s.prob.A.rows() == 0));
   s.prob.P = std::move(Pc);
   s.prob.A = std::move(Ac);
   if (!same) {

@@ -64,10 +64,10 @@ struct QpSolver::Impl {
   int symbolic_count = 0;
 
   // Stacked rows.
-  std::vector<int> row_kind;             // per original row
+  std::vector<int> row_kind;                   // per original row
   std::vector<int> stacked_row, stacked_sign;  // per stacked row: original row, ±1
   std::vector<char> stacked_eq;
-  VectorXd b;                            // stacked right-hand side (original units)
+  VectorXd b;  // stacked right-hand side (original units)
 
   // Original upper triangle of P with explicit diagonal; sources into prob.P.
   SparseMatrix Pu;
@@ -94,17 +94,17 @@ struct QpSolver::Impl {
 
   // Bordered solves (active-set corrections of polish(), qp_kkt.cpp).
   static constexpr int kMaxBorderRows = 32;  // beyond this a new factorisation is cheaper
-  std::vector<int> border_rows;               // stacked rows whose status differs from K0's
-  std::vector<char> border_added;             // per border row: 1 added, 0 released
-  std::vector<int> border_slot;               // per stacked row: its column of border_f, −1 none
-  Eigen::MatrixXd border_f;                   // cached columns of F (factor ordering)
+  std::vector<int> border_rows;              // stacked rows whose status differs from K0's
+  std::vector<char> border_added;            // per border row: 1 added, 0 released
+  std::vector<int> border_slot;              // per stacked row: its column of border_f, −1 none
+  Eigen::MatrixXd border_f;                  // cached columns of F (factor ordering)
   int border_f_cols = 0;
-  Eigen::MatrixXd border_f_packed;            // F of the current border (its columns in border order)
-  Eigen::MatrixXd border_fd;                  // D⁻¹ F of the current border
+  Eigen::MatrixXd border_f_packed;  // F of the current border (its columns in border order)
+  Eigen::MatrixXd border_fd;        // D⁻¹ F of the current border
   Eigen::PartialPivLU<Eigen::MatrixXd> border_lu;
-  VectorXd border_u;                          // workspace of applyInverse
+  VectorXd border_u;  // workspace of applyInverse
 
-  VectorXd ws_r, ws_kv, ws_vnew;  // refinement workspaces
+  VectorXd ws_r, ws_kv, ws_vnew;          // refinement workspaces
   int factor_count = 0, solve_count = 0;  // of the current run()
 
   bool has_warm = false;
@@ -189,7 +189,7 @@ struct QpSolver::Impl {
   };
   // Residuals of the embedding at an iterate (scaled) and the terms the Newton system reuses.
   struct EmbeddingResiduals {
-    VectorXd Px, rx, rz;  // P x, dual and primal residuals
+    VectorXd Px, rx, rz;               // P x, dual and primal residuals
     double xPx = 0, rtau = 0, mu = 0;  // xᵀPx, residual of the τ row, complementarity measure
   };
   // Second KKT solve of the Newton system, K v2 = [−q; b], and the denominator of the τ elimination.
@@ -223,12 +223,12 @@ struct QpSolver::Impl {
   void direction(const Iterate& pt, const EmbeddingResiduals& r, const TauElimination& te, const VectorXd& W,
                  double eta, const VectorXd& rs, double rkappa, Direction& d);
   // Mehrotra predictor-corrector: the corrected direction in d; returns its step length.
-  double predictorCorrector(const Iterate& pt, const EmbeddingResiduals& r, const TauElimination& te,
-                            const VectorXd& W, Direction& d);
+  double predictorCorrector(const Iterate& pt, const EmbeddingResiduals& r, const TauElimination& te, const VectorXd& W,
+                            Direction& d);
   // Largest step along (ds, dz, dtau, dkappa) keeping s, z, τ, κ nonnegative. Defined here so that it is
   // inlined into predictorCorrector() (two calls per iteration).
-  double maxStep(const VectorXd& s, const VectorXd& ds, const VectorXd& z, const VectorXd& dz, double tau,
-                 double dtau, double kappa, double dkappa) const {
+  double maxStep(const VectorXd& s, const VectorXd& ds, const VectorXd& z, const VectorXd& dz, double tau, double dtau,
+                 double kappa, double dkappa) const {
     const double *sp = s.data(), *dsp = ds.data(), *zp = z.data(), *dzp = dz.data();  // see predictorCorrector()
     double a = detail::kInf;
     for (int k = 0; k < mc; ++k) {
@@ -242,9 +242,9 @@ struct QpSolver::Impl {
   }
 
   // ---- polishing (qp_polish.cpp) ---------------------------------------------
-  static constexpr int kIterateRounds = 3;            // correction rounds polishing an iterate
-  static constexpr int kWarmActiveSetRounds = 10;     // correction rounds on the warm start's active set
-  static constexpr double kWarmActivityRatio = 1e3;   // activity_ratio of the warm start's active set
+  static constexpr int kIterateRounds = 3;           // correction rounds polishing an iterate
+  static constexpr int kWarmActiveSetRounds = 10;    // correction rounds on the warm start's active set
+  static constexpr double kWarmActivityRatio = 1e3;  // activity_ratio of the warm start's active set
   // Solves on the active set guessed from (s, z); replaces best and returns true if that passes the tests better.
   bool polish(const VectorXd& s, const VectorXd& z, Evaluation& best, int max_rounds = kIterateRounds,
               double activity_ratio = 1.0);

@@ -30,23 +30,23 @@ std::string writeText(const std::string& name, const std::string& text) {
 
 // A small valid file; tests corrupt single lines of it.
 const char* kValid =
-    "ironflight-qp 1\n"           // 1
-    "# a comment\n"               // 2
-    "dimensions 2 1\n"            // 3
-    "P 2\n"                       // 4
-    "0 0 2\n"                     // 5
-    "1 1 2\n"                     // 6
-    "A 2\n"                       // 7
-    "0 0 1\n"                     // 8
-    "0 1 1\n"                     // 9
-    "q\n"                         // 10
-    "0\n"                         // 11
-    "0\n"                         // 12
-    "l\n"                         // 13
-    "1\n"                         // 14
-    "u\n"                         // 15
-    "inf\n"                       // 16
-    "end\n";                      // 17
+    "ironflight-qp 1\n"  // 1
+    "# a comment\n"      // 2
+    "dimensions 2 1\n"   // 3
+    "P 2\n"              // 4
+    "0 0 2\n"            // 5
+    "1 1 2\n"            // 6
+    "A 2\n"              // 7
+    "0 0 1\n"            // 8
+    "0 1 1\n"            // 9
+    "q\n"                // 10
+    "0\n"                // 11
+    "0\n"                // 12
+    "l\n"                // 13
+    "1\n"                // 14
+    "u\n"                // 15
+    "inf\n"              // 16
+    "end\n";             // 17
 
 std::string replaceLine(const std::string& text, int line, const std::string& with) {
   std::istringstream in(text);
@@ -149,9 +149,7 @@ TEST(QpFile, MalformedFilesReportTheLine) {
   expectFileError("ironflight-qp 1\ndimensions 2 1\nP 3\n0 0 1\n", 4, "end of file");
 }
 
-TEST(QpFile, MissingFileIsAnError) {
-  EXPECT_THROW(readQp(tempPath("does_not_exist.qp")), QpFileError);
-}
+TEST(QpFile, MissingFileIsAnError) { EXPECT_THROW(readQp(tempPath("does_not_exist.qp")), QpFileError); }
 
 TEST(QpSolveTool, ExitCodesAndOutput) {
   if (!toolAvailable()) GTEST_SKIP() << "qp_solve not built";
@@ -165,8 +163,9 @@ TEST(QpSolveTool, ExitCodesAndOutput) {
   EXPECT_EQ(runTool(good + " --max-iter 1", &out), 1) << out;
   EXPECT_NE(out.find("status: IterationLimit"), std::string::npos) << out;
   // Infeasible: x1 + x2 >= 1 and x1 + x2 <= 0.
-  const std::string inf_text = "ironflight-qp 1\ndimensions 2 2\nP 0\nA 4\n0 0 1\n0 1 1\n1 0 1\n1 1 1\n"
-                               "q\n0\n0\nl\n1\n-inf\nu\ninf\n0\nend\n";
+  const std::string inf_text =
+      "ironflight-qp 1\ndimensions 2 2\nP 0\nA 4\n0 0 1\n0 1 1\n1 0 1\n1 1 1\n"
+      "q\n0\n0\nl\n1\n-inf\nu\ninf\n0\nend\n";
   const std::string inf_path = writeText("tool_inf.qp", inf_text);
   EXPECT_EQ(runTool(inf_path, &out), 1) << out;
   EXPECT_NE(out.find("status: PrimalInfeasible"), std::string::npos) << out;

@@ -144,11 +144,11 @@ TEST(QpDegenerate, RedundantConstraints) {
   p.q = VectorXd(3);
   p.q << -2.0, -2.0, 0.0;
   Eigen::MatrixXd A(5, 3);
-  A << 1, 1, 0,   //
-      2, 2, 0,    //
-      1, 1, 0,    //
-      0, 0, 1,    // x3 = 0.5
-      0, 0, 2;    // 2 x3 = 1 (same equality)
+  A << 1, 1, 0,  //
+      2, 2, 0,   //
+      1, 1, 0,   //
+      0, 0, 1,   // x3 = 0.5
+      0, 0, 2;   // 2 x3 = 1 (same equality)
   p.A = dense(A);
   p.l = VectorXd(5);
   p.l << -kInf, -kInf, -kInf, 0.5, 1.0;

@@ -75,13 +75,15 @@ void CentroidalKinematics::setState(const KinematicState& s) {
   };
   check(s.joint_positions, "joint_positions");
   check(s.joint_velocities, "joint_velocities");
-  if (!s.base_pose.matrix().allFinite() || !s.base_linear_velocity.allFinite() || !s.base_angular_velocity.allFinite()) {
+  if (!s.base_pose.matrix().allFinite() || !s.base_linear_velocity.allFinite() ||
+      !s.base_angular_velocity.allFinite()) {
     throw std::invalid_argument("KinematicState: base pose or twist is not finite");
   }
   auto& st = impl_->state;
   Eigen::Matrix3d R = s.base_pose.linear();
   R = Eigen::Quaterniond(R).normalized().toRotationMatrix();  // tolerate a slightly non-orthonormal input
-  impl_->mobods[0].setQToFitTransform(st, SimTK::Transform(toSimTK(R), toSimTK(Eigen::Vector3d(s.base_pose.translation()))));
+  impl_->mobods[0].setQToFitTransform(
+      st, SimTK::Transform(toSimTK(R), toSimTK(Eigen::Vector3d(s.base_pose.translation()))));
   for (Eigen::Index j = 0; j < nj; ++j) {
     const auto& joint = impl_->model.joints[static_cast<size_t>(j)];
     const auto& mb = impl_->mobods[static_cast<size_t>(joint.child_body)];
@@ -92,8 +94,8 @@ void CentroidalKinematics::setState(const KinematicState& s) {
       st, SimTK::SpatialVec(toSimTK(s.base_angular_velocity), toSimTK(s.base_linear_velocity)));
   for (Eigen::Index j = 0; j < nj; ++j) {
     const auto& joint = impl_->model.joints[static_cast<size_t>(j)];
-    impl_->mobods[static_cast<size_t>(joint.child_body)].setOneU(st, 0,
-                                                                 s.joint_velocities.size() ? s.joint_velocities[j] : 0.0);
+    impl_->mobods[static_cast<size_t>(joint.child_body)].setOneU(
+        st, 0, s.joint_velocities.size() ? s.joint_velocities[j] : 0.0);
   }
   impl_->system->realize(st, SimTK::Stage::Velocity);
   impl_->has_state = true;
@@ -147,14 +149,17 @@ Eigen::Isometry3d CentroidalKinematics::framePose(const std::string& link) const
   return toEigen(impl_->mobods[static_cast<size_t>(l.body)].getBodyTransform(impl_->state)) * l.body_from_link;
 }
 
-Eigen::Vector3d CentroidalKinematics::linkPointVelocity(const std::string& link, const Eigen::Vector3d& point_in_link) const {
+Eigen::Vector3d CentroidalKinematics::linkPointVelocity(const std::string& link,
+                                                        const Eigen::Vector3d& point_in_link) const {
   impl_->requireState();
   const RobotLink& l = impl_->model.link(link);
   const Eigen::Vector3d on_body = l.body_from_link * point_in_link;
-  return toEigen(impl_->mobods[static_cast<size_t>(l.body)].findStationVelocityInGround(impl_->state, toSimTK(on_body)));
+  return toEigen(
+      impl_->mobods[static_cast<size_t>(l.body)].findStationVelocityInGround(impl_->state, toSimTK(on_body)));
 }
 
-Eigen::Matrix3Xd CentroidalKinematics::framePositionJacobian(const std::string& link, const std::vector<int>& joints) const {
+Eigen::Matrix3Xd CentroidalKinematics::framePositionJacobian(const std::string& link,
+                                                             const std::vector<int>& joints) const {
   const RobotLink& l = impl_->model.link(link);
   const Eigen::Vector3d r = framePose(link).translation();
   Eigen::Matrix3Xd J = Eigen::Matrix3Xd::Zero(3, static_cast<Eigen::Index>(joints.size()));
@@ -171,7 +176,7 @@ Eigen::Matrix3Xd CentroidalKinematics::framePositionJacobian(const std::string& 
 }
 
 Eigen::Matrix3Xd CentroidalKinematics::frameAxisJacobian(const std::string& link, const Eigen::Vector3d& axis_in_link,
-                                                        const std::vector<int>& joints) const {
+                                                         const std::vector<int>& joints) const {
   const RobotLink& l = impl_->model.link(link);
   const Eigen::Vector3d a = framePose(link).linear() * axis_in_link;
   Eigen::Matrix3Xd J = Eigen::Matrix3Xd::Zero(3, static_cast<Eigen::Index>(joints.size()));
@@ -211,7 +216,8 @@ Eigen::Matrix3Xd CentroidalKinematics::comJacobian(const std::vector<int>& joint
     }
     if (m_sub <= 0.0) continue;
     const Eigen::Vector3d c_sub = first_moment / m_sub;
-    J.col(static_cast<Eigen::Index>(k)) = (m_sub / M) * (prismatic ? axis : Eigen::Vector3d(axis.cross(c_sub - origin)));
+    J.col(static_cast<Eigen::Index>(k)) =
+        (m_sub / M) * (prismatic ? axis : Eigen::Vector3d(axis.cross(c_sub - origin)));
   }
   return J;
 }

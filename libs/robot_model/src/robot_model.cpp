@@ -143,11 +143,13 @@ RobotModel parseRobotModel(const std::string& xml, const std::string& source,
       I << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
       info.mass_properties.mass = in.mass;
       info.mass_properties.com = link_from_inertial.translation();
-      info.mass_properties.inertia_about_com = link_from_inertial.linear() * I * link_from_inertial.linear().transpose();
+      info.mass_properties.inertia_about_com =
+          link_from_inertial.linear() * I * link_from_inertial.linear().transpose();
       if (in.mass > 0.0) {
         const Eigen::Vector3d eig = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(I).eigenvalues();
         if (eig.minCoeff() < -1e-12 || eig(0) + eig(1) < eig(2) * (1.0 - 1e-6) - 1e-12) {
-          fail(source, "link '" + link->name + "' has a non-physical inertia (not positive or violates the triangle inequality)");
+          fail(source, "link '" + link->name +
+                           "' has a non-physical inertia (not positive or violates the triangle inequality)");
         }
       }
       accumulate(model.bodies[body].mass_properties, info.mass_properties, body_from_link);
@@ -198,12 +200,12 @@ RobotModel parseRobotModel(const std::string& xml, const std::string& source,
       }
       RobotJoint rj;
       rj.name = joint->name;
-      rj.type = joint->type == urdf::Joint::PRISMATIC ? JointType::Prismatic
+      rj.type = joint->type == urdf::Joint::PRISMATIC    ? JointType::Prismatic
                 : joint->type == urdf::Joint::CONTINUOUS ? JointType::Continuous
-                                                          : JointType::Revolute;
+                                                         : JointType::Revolute;
       rj.parent_body = body;
-      const Eigen::Matrix3d align = rotationAligning(
-          rj.type == JointType::Prismatic ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitZ(), axis);
+      const Eigen::Matrix3d align =
+          rotationAligning(rj.type == JointType::Prismatic ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitZ(), axis);
       rj.parent_from_joint = body_from_link * parent_from_child;
       rj.parent_from_joint.linear() = rj.parent_from_joint.linear() * align;
       rj.child_from_joint = Eigen::Isometry3d::Identity();

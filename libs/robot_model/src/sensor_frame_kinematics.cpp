@@ -52,8 +52,7 @@ void SensorFrameKinematics::setJointState(const std::vector<std::string>& names,
   for (std::size_t i = 0; i < frames_.size(); ++i)
     for (const auto& joint : joints_moving_[i])
       if (!given[static_cast<std::size_t>(kinematics_.jointIndex(joint))])
-        throw std::invalid_argument("joint states: joint '" + joint + "' (moves frame '" + frames_[i] +
-                                    "') missing");
+        throw std::invalid_argument("joint states: joint '" + joint + "' (moves frame '" + frames_[i] + "') missing");
   KinematicState s;
   s.joint_positions = joint_positions_;
   s.joint_velocities = joint_velocities_;

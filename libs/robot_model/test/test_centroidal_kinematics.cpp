@@ -29,8 +29,9 @@ struct Fixture {
     s.joint_positions = Eigen::VectorXd::Zero(nj);
     s.joint_velocities = Eigen::VectorXd::Zero(nj);
     for (Eigen::Index i = 0; i < nj; ++i) s.joint_positions[i] = 0.1 + 0.05 * static_cast<double>(i);
-    s.base_pose.linear() = (Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitX()))
-                               .toRotationMatrix();
+    s.base_pose.linear() =
+        (Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitX()))
+            .toRotationMatrix();
     s.base_pose.translation() = Eigen::Vector3d(0.2, -0.1, 0.9);
     k.setState(s);
   }

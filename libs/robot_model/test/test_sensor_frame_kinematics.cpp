@@ -28,8 +28,10 @@ TEST(SensorFrameKinematics, ArmFramesDependOnTheArmJointsJetpackFramesOnNone) {
   SensorFrameKinematics k;
   k.initialize(loadRobotModel(ownModelUrdf()), kFrames);
   ASSERT_EQ(k.frameCount(), 4u);
-  EXPECT_EQ(k.jointsMoving(0), (std::vector<std::string>{"l_shoulder_pitch", "l_shoulder_roll", "l_shoulder_yaw", "l_elbow"}));
-  EXPECT_EQ(k.jointsMoving(1), (std::vector<std::string>{"r_shoulder_pitch", "r_shoulder_roll", "r_shoulder_yaw", "r_elbow"}));
+  EXPECT_EQ(k.jointsMoving(0),
+            (std::vector<std::string>{"l_shoulder_pitch", "l_shoulder_roll", "l_shoulder_yaw", "l_elbow"}));
+  EXPECT_EQ(k.jointsMoving(1),
+            (std::vector<std::string>{"r_shoulder_pitch", "r_shoulder_roll", "r_shoulder_yaw", "r_elbow"}));
   EXPECT_TRUE(k.jointsMoving(2).empty());
   EXPECT_TRUE(k.jointsMoving(3).empty());
 }
@@ -74,7 +76,8 @@ TEST(SensorFrameKinematics, MissingOrNonFiniteJointIsRefusedNamingIt) {
     k.setJointState(names, q);
     FAIL() << "expected an error";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("'r_elbow' (moves frame 'r_arm_jet_ft') missing"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("'r_elbow' (moves frame 'r_arm_jet_ft') missing"), std::string::npos)
+        << e.what();
   }
   q.assign(8, 0.1);
   q[1] = std::nan("");

@@ -57,7 +57,7 @@ plant::FaultRequest makeFaultRequest(const std::string& target, const std::strin
     f.magnitude = 0.0;
   } else if (kind == "gust_x" || kind == "gust_y" || kind == "gust_z") {
     f.kind = plant::FaultKind::Gust;
-    f.direction = kind == "gust_x" ? Eigen::Vector3d::UnitX()
+    f.direction = kind == "gust_x"   ? Eigen::Vector3d::UnitX()
                   : kind == "gust_y" ? Eigen::Vector3d::UnitY()
                                      : Eigen::Vector3d::UnitZ();
   } else {
@@ -107,10 +107,9 @@ plant::FaultRequest faultFromYaml(const YAML::Node& node) {
   }
   for (const char* required : {"target", "kind", "start"})
     if (!node[required]) throw std::invalid_argument(std::string("fault: missing field '") + required + "'");
-  plant::FaultRequest f = makeFaultRequest(
-      scalar("target"), scalar("kind"), number("start", scalar("start")),
-      node["duration"] ? number("duration", scalar("duration")) : 0.0,
-      node["magnitude"] ? number("magnitude", scalar("magnitude")) : 0.0);
+  plant::FaultRequest f = makeFaultRequest(scalar("target"), scalar("kind"), number("start", scalar("start")),
+                                           node["duration"] ? number("duration", scalar("duration")) : 0.0,
+                                           node["magnitude"] ? number("magnitude", scalar("magnitude")) : 0.0);
   if (node["scale"]) f.scale = number("scale", scalar("scale"));
   if (node["direction"]) {
     const YAML::Node d = node["direction"];

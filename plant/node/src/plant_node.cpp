@@ -143,7 +143,7 @@ struct PlantNode::Impl {
   explicit Impl(PlantNode& n, std::optional<ParameterSource> ls) : node(n), lockstep_source(std::move(ls)) {}
   PlantNode& node;
   std::optional<ParameterSource> lockstep_source;
-  std::optional<Settings> settings;  // declared once (parameters cannot be declared twice)
+  std::optional<Settings> settings;           // declared once (parameters cannot be declared twice)
   std::optional<std::string> settings_error;  // a failed declaration fails every later configure the same way
 
   // The plant; loop thread advances it, service/topic callbacks inject faults.
@@ -222,15 +222,17 @@ Settings PlantNode::Impl::declareParameters() {
   s.tick = p.declare<double>("tick", 0.001, "lockstep tick [s]: /clock period, command and publication grid",
                              ParameterRange{1e-5, 0.1});
   const bool lockstep_default = lockstep_source ? convertParameter<bool>("lockstep", *lockstep_source) : true;
-  s.lockstep = p.declare<bool>("lockstep", lockstep_default,
-                               "wait each tick for every lockstep_participants acknowledgement");
+  s.lockstep =
+      p.declare<bool>("lockstep", lockstep_default, "wait each tick for every lockstep_participants acknowledgement");
   s.participants = p.declare<std::vector<std::string>>(
       "lockstep_participants", {}, "fully qualified names of the nodes that must acknowledge each tick");
-  s.lockstep_timeout = p.declare<double>(
-      "lockstep_timeout", 10.0, "[s] a participant silent this long stops the loop (or is dropped, see lockstep_on_timeout)",
-      ParameterRange{0.1, 3600.0});
-  const std::string on_timeout = p.declare<std::string>(
-      "lockstep_on_timeout", "stop", "stop: a silent participant stops the loop; drop: it is dropped and the loop goes on");
+  s.lockstep_timeout =
+      p.declare<double>("lockstep_timeout", 10.0,
+                        "[s] a participant silent this long stops the loop (or is dropped, see lockstep_on_timeout)",
+                        ParameterRange{0.1, 3600.0});
+  const std::string on_timeout =
+      p.declare<std::string>("lockstep_on_timeout", "stop",
+                             "stop: a silent participant stops the loop; drop: it is dropped and the loop goes on");
   try {
     s.lockstep_on_timeout = parseLockstepTimeoutPolicy(on_timeout);
   } catch (const std::exception& e) {
@@ -240,8 +242,8 @@ Settings PlantNode::Impl::declareParameters() {
   s.real_time_factor = p.declare<double>("real_time_factor", 1.0,
                                          "pace against the wall clock (simulated / wall); 0 = as fast as possible",
                                          ParameterRange{0.0, 1000.0});
-  s.ground_truth_rate = p.declare<double>("ground_truth_rate", 1000.0, "[Hz] /ground_truth/* (at most 1/tick)",
-                                          ParameterRange{0.1, 1e6});
+  s.ground_truth_rate =
+      p.declare<double>("ground_truth_rate", 1000.0, "[Hz] /ground_truth/* (at most 1/tick)", ParameterRange{0.1, 1e6});
   s.tether_rate = p.declare<double>("tether_rate", 100.0, "[Hz] /tether", ParameterRange{0.1, 1e6});
   s.world_frame = p.declare<std::string>("world_frame", "world", "frame_id of world-frame data");
   for (const auto& name : s.participants) validateNodeName(name.substr(name.rfind('/') + 1));
@@ -283,11 +285,13 @@ void PlantNode::Impl::configure() {
   };
   const std::string config = resolveDataPath(s.plant_config);
   if (!std::ifstream(config).good())
-    throw std::runtime_error("parameter 'plant_config'" + where("plant_config") + ": cannot read '" + s.plant_config + "'");
+    throw std::runtime_error("parameter 'plant_config'" + where("plant_config") + ": cannot read '" + s.plant_config +
+                             "'");
   plant::PlantParameters pp = plant::loadPlantParameters(config);
   if (!s.model.empty()) {
     const std::string urdf = resolveDataPath(s.model);
-    if (!std::ifstream(urdf).good()) throw std::runtime_error("parameter 'model'" + where("model") + ": cannot read URDF '" + s.model + "'");
+    if (!std::ifstream(urdf).good())
+      throw std::runtime_error("parameter 'model'" + where("model") + ": cannot read URDF '" + s.model + "'");
     pp.urdf_file = urdf;
   }
   if (s.seed >= 0) pp.seed = static_cast<unsigned long long>(s.seed);
@@ -307,7 +311,8 @@ void PlantNode::Impl::configure() {
     }
   }
   tick_ns = secondsToNs(s.tick);
-  gt_period = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(1.0 / (s.ground_truth_rate * s.tick))));
+  gt_period =
+      std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(1.0 / (s.ground_truth_rate * s.tick))));
   tether_period = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(1.0 / (s.tether_rate * s.tick))));
   jet_names = p->jetNames();
   joint_names = p->jointNames();
@@ -386,8 +391,8 @@ void PlantNode::Impl::createEntities(const NodeOptions& options) {
   LockstepOptions lockstep_options;
   lockstep_options.ack_timeout = std::chrono::milliseconds(static_cast<std::int64_t>(timeout_s * 1000.0));
   lockstep_options.on_timeout = on_timeout;
-  coordinator = std::make_unique<LockstepCoordinator>(
-      node, lockstep ? participants : std::vector<std::string>{}, lockstep_options);
+  coordinator = std::make_unique<LockstepCoordinator>(node, lockstep ? participants : std::vector<std::string>{},
+                                                      lockstep_options);
   jet_command_sub = node.createSubscription<JetCommandPST>(
       "/jets/command", commandQos(), [this](const ironflight_msgs::msg::JetCommand& m) {
         // As an ECU would: a command it cannot read changes nothing (its command-loss failsafe times it).
@@ -446,7 +451,8 @@ std::string PlantNode::Impl::injectFault(const plant::FaultRequest& f, bool* acc
   plant->injectFault(f);  // validates target/kind; throws std::invalid_argument
   *accepted = true;
   std::string note;
-  if (f.start_time < plant->time()) note = " (start is in the past: applies from now, t = " + std::to_string(plant->time()) + " s)";
+  if (f.start_time < plant->time())
+    note = " (start is in the past: applies from now, t = " + std::to_string(plant->time()) + " s)";
   return "scheduled " + describe(f) + note;
 }
 
@@ -489,8 +495,8 @@ void PlantNode::Impl::stopLoop() {
 void PlantNode::Impl::drainInputs() {
   // In lockstep every input of tick t is in the readers when step(t) returns
   // (docs/architecture.md); take it here rather than wait for the executor.
-  for (Executable* e : {static_cast<Executable*>(jet_command_sub.get()),
-                        static_cast<Executable*>(joint_reference_sub.get())}) {
+  for (Executable* e :
+       {static_cast<Executable*>(jet_command_sub.get()), static_cast<Executable*>(joint_reference_sub.get())}) {
     std::lock_guard<std::mutex> lock(e->execution_mutex);
     e->execute();
   }
@@ -543,8 +549,7 @@ void PlantNode::Impl::applyInputs() {
       if (names.empty()) {
         plant->setJointReferences(positions);
       } else {
-        if (names.size() != positions.size())
-          throw std::invalid_argument("names and positions differ in size");
+        if (names.size() != positions.size()) throw std::invalid_argument("names and positions differ in size");
         std::vector<std::string> known;
         std::vector<double> values;
         for (std::size_t k = 0; k < names.size(); ++k) {
@@ -554,8 +559,8 @@ void PlantNode::Impl::applyInputs() {
           } else if (std::find(known_joints_warned.begin(), known_joints_warned.end(), names[k]) ==
                      known_joints_warned.end()) {
             known_joints_warned.push_back(names[k]);
-            std::cerr << "[" << node.fullyQualifiedName() << "] /joint_references: no controlled joint '"
-                      << names[k] << "' (ignored)" << std::endl;
+            std::cerr << "[" << node.fullyQualifiedName() << "] /joint_references: no controlled joint '" << names[k]
+                      << "' (ignored)" << std::endl;
           }
         }
         plant->setJointReferences(known, values);
@@ -754,8 +759,8 @@ void PlantNode::Impl::run() {
       return;
     }
     if (rtf > 0.0) {
-      const auto due = wall0 + std::chrono::nanoseconds(static_cast<std::int64_t>(
-                                   static_cast<double>(t_ns.load() - sim0) / rtf));
+      const auto due =
+          wall0 + std::chrono::nanoseconds(static_cast<std::int64_t>(static_cast<double>(t_ns.load() - sim0) / rtf));
       std::this_thread::sleep_until(due);
     }
   }

@@ -23,8 +23,8 @@ namespace ironflight::plant_node::testing {
 
 using namespace ironflight::framework;
 
-using ironflight::testing::isolatedDomainId;
 using ironflight::testing::inGraph;
+using ironflight::testing::isolatedDomainId;
 using ironflight::testing::isolatedOptions;
 using ironflight::testing::lockstepNodeOptions;
 using ironflight::testing::SpinThread;
@@ -34,8 +34,8 @@ inline bool eventually(const std::function<bool()>& pred,
   return ironflight::testing::eventually(pred, timeout);
 }
 
-inline void setParameter(NodeOptions& o, const std::string& name, const YAML::Node& value,
-                         const std::string& file = "", int line = 0) {
+inline void setParameter(NodeOptions& o, const std::string& name, const YAML::Node& value, const std::string& file = "",
+                         int line = 0) {
   o.parameter_overrides[name] = ParameterSource{value, file, line};
 }
 

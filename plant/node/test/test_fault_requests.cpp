@@ -35,7 +35,8 @@ TEST(FaultRequests, Aliases) {
 }
 
 TEST(FaultRequests, YamlMapAndErrors) {
-  auto f = faultFromYaml(YAML::Load("{target: wind, kind: gust, start: 2, duration: 1, magnitude: 40, direction: [0, 1, 0]}"));
+  auto f = faultFromYaml(
+      YAML::Load("{target: wind, kind: gust, start: 2, duration: 1, magnitude: 40, direction: [0, 1, 0]}"));
   EXPECT_EQ(f.kind, FaultKind::Gust);
   EXPECT_EQ(f.direction, Eigen::Vector3d::UnitY());
   EXPECT_THROW(faultFromYaml(YAML::Load("{target: imu, kind: off}")), std::invalid_argument);

@@ -55,12 +55,12 @@ class Observer {
           std::lock_guard<std::mutex> l(mutex_);
           thrust_.push_back({toSeconds(m.header().stamp()), m.thrust()});
         }));
-    subs_.push_back(node_.createSubscription<msgs::JetTelemetryPubSubType>(
-        "/jets/telemetry", reliable(), [this](const msgs::JetTelemetry& m) {
-          std::lock_guard<std::mutex> l(mutex_);
-          telemetry_states_.push_back(m.state()[0]);
-          last_rpm_ = m.rpm()[0];
-        }));
+    subs_.push_back(node_.createSubscription<msgs::JetTelemetryPubSubType>("/jets/telemetry", reliable(),
+                                                                           [this](const msgs::JetTelemetry& m) {
+                                                                             std::lock_guard<std::mutex> l(mutex_);
+                                                                             telemetry_states_.push_back(m.state()[0]);
+                                                                             last_rpm_ = m.rpm()[0];
+                                                                           }));
     subs_.push_back(node_.createSubscription<geometry_msgs::msg::WrenchStampedPubSubType>(
         "/ft/l_arm_jet_turbine", reliable(), [this](const geometry_msgs::msg::WrenchStamped&) { ++ft_; }));
     subs_.push_back(node_.createSubscription<sensor_msgs::msg::JointStatePubSubType>(
@@ -111,8 +111,8 @@ class Observer {
   std::mutex mutex_;
 
  public:
-  std::shared_ptr<Client<ironflight_msgs::srv::InjectFault_RequestPubSubType,
-                         ironflight_msgs::srv::InjectFault_ResponsePubSubType>>
+  std::shared_ptr<
+      Client<ironflight_msgs::srv::InjectFault_RequestPubSubType, ironflight_msgs::srv::InjectFault_ResponsePubSubType>>
       inject_;
 
  private:
@@ -143,8 +143,8 @@ void runUntil(PlantUnderTest& p, Observer& obs, double until) {
   ASSERT_TRUE(eventually([&] { return obs.matched(); })) << "observer did not match the plant's publishers";
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   ASSERT_EQ(p.node->activate().final_state, LifecycleStateId::Active);
-  ASSERT_TRUE(eventually([&] { return obs.now() >= until; })) << "simulated time stuck at " << obs.now()
-                                                               << " s; loop error: " << p.plant().loopError();
+  ASSERT_TRUE(eventually([&] { return obs.now() >= until; }))
+      << "simulated time stuck at " << obs.now() << " s; loop error: " << p.plant().loopError();
   ASSERT_EQ(p.node->deactivate().final_state, LifecycleStateId::Inactive);
 }
 
@@ -246,8 +246,8 @@ TEST(PlantNode, JetStartAndThrottleRaiseGroundTruthThrustAfterSpoolUp) {
   Observer obs(obs_ctx, [](std::int64_t t, msgs::JetCommand& c) {
     for (int i = 0; i < 4; ++i) {
       c.throttle()[i] = 30.0;
-      c.turbine_command()[i] = t < 50000000 ? msgs::JetCommand_Constants::TURBINE_START
-                                            : msgs::JetCommand_Constants::TURBINE_NO_CHANGE;
+      c.turbine_command()[i] =
+          t < 50000000 ? msgs::JetCommand_Constants::TURBINE_START : msgs::JetCommand_Constants::TURBINE_NO_CHANGE;
     }
   });
   PlantUnderTest p(o);
@@ -365,7 +365,8 @@ TEST(PlantNode, BadFaultParameterNamesFileAndLine) {
                            "  real_time_factor: 0.0\n"  // 2
                            "  faults:\n"                // 3
                            "    - \"imu:off:0.5\"\n"    // 4
-                           "    - " << third_entry << "\n";  // 5
+                           "    - "
+                        << third_entry << "\n";  // 5
     NodeOptions o;
     o.parameter_overrides = parameterOverridesFromYaml(YAML::LoadFile(path)["parameters"], path);
     return std::make_pair(o, path);

@@ -50,8 +50,8 @@ class Controller {
           std::lock_guard<std::mutex> l(mutex_);
           const auto& p = m.pose().pose();
           base_[toNanoseconds(m.header().stamp())] = {p.position().x(),    p.position().y(),    p.position().z(),
-                                                       p.orientation().w(), p.orientation().x(), p.orientation().y(),
-                                                       p.orientation().z()};
+                                                      p.orientation().w(), p.orientation().x(), p.orientation().y(),
+                                                      p.orientation().z()};
         }));
     subs_.push_back(node_.createSubscription<sensor_msgs::msg::JointStatePubSubType>(
         "/ground_truth/joint_states", q, [this](const sensor_msgs::msg::JointState& m) {
@@ -230,8 +230,8 @@ void flyLosingAParticipant(Loss loss) {
   const auto losses = plant_node.lockstepLosses();
   ASSERT_EQ(losses.size(), 1u);
   EXPECT_EQ(losses[0].node, "/victim");
-  EXPECT_EQ(losses[0].reason, loss == Loss::ParticipantDestroyed ? LockstepLoss::Reason::LeftGraph
-                                                                 : LockstepLoss::Reason::Timeout);
+  EXPECT_EQ(losses[0].reason,
+            loss == Loss::ParticipantDestroyed ? LockstepLoss::Reason::LeftGraph : LockstepLoss::Reason::Timeout);
   EXPECT_GE(losses[0].t_ns, 300000000LL);
   // The surviving participant got a ground-truth sample for every 1 ms tick.
   const Trajectory t = controller.trajectory();

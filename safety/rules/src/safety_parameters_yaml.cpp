@@ -51,10 +51,10 @@ SafetyParameters safetyParametersFromYaml(const YAML::Node& root, const std::str
   const Reader r{{source}};
   SafetyParameters p;
   if (!root || root.IsNull()) return p;
-  r.allowOnly(root, "the safety parameters", {"crane_axis_xy", "imu_to_base", "imu_disagreement_tilt_only", "thrust_mismatch_sigma",
-                        "thrust_settle_time", "thrust_efficiency_min_thrust", "estimator_degraded_timeout",
-                        "critical_nodes", "operator_nodes", "log_capacity",
-                        "rules"});
+  r.allowOnly(root, "the safety parameters",
+              {"crane_axis_xy", "imu_to_base", "imu_disagreement_tilt_only", "thrust_mismatch_sigma",
+               "thrust_settle_time", "thrust_efficiency_min_thrust", "estimator_degraded_timeout", "critical_nodes",
+               "operator_nodes", "log_capacity", "rules"});
   if (root["crane_axis_xy"]) {
     const auto v = r.numbers(root["crane_axis_xy"], "crane_axis_xy", 2);
     p.crane_axis_xy = {v[0], v[1]};
@@ -75,12 +75,12 @@ SafetyParameters safetyParametersFromYaml(const YAML::Node& root, const std::str
   r.read(root, "operator_nodes", "operator_nodes", p.operator_nodes, "a list of node names");
   r.read(root, "log_capacity", "log_capacity", p.log_capacity, "a positive integer");
   if (const YAML::Node rules = root["rules"]) {
-    r.allowOnly(rules, "rules",
-               {"orientation_error_warn", "orientation_error", "orientation_error_growing", "orientation_error_persistent",
-                "altitude_ceiling", "crane_distance", "rope_tension", "estimator_stale",
-                "estimator_unhealthy", "imu_estimate_disagreement", "thrust_mismatch", "thrust_efficiency_loss", "jet_fault",
-                "node_inactive",
-                "node_heartbeat", "controller_deadline", "operator_heartbeat", "non_finite_input", "emergency_stop"});
+    r.allowOnly(
+        rules, "rules",
+        {"orientation_error_warn", "orientation_error", "orientation_error_growing", "orientation_error_persistent",
+         "altitude_ceiling", "crane_distance", "rope_tension", "estimator_stale", "estimator_unhealthy",
+         "imu_estimate_disagreement", "thrust_mismatch", "thrust_efficiency_loss", "jet_fault", "node_inactive",
+         "node_heartbeat", "controller_deadline", "operator_heartbeat", "non_finite_input", "emergency_stop"});
     r.readRule(rules, "orientation_error_warn", p.orientation_error_warn);
     r.readRule(rules, "orientation_error", p.orientation_error);
     r.readRule(rules, "orientation_error_growing", p.orientation_error_growing);

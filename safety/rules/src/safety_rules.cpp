@@ -44,8 +44,7 @@ const char* toString(RecordKind k) {
 
 // --- Snapshot setters --------------------------------------------------------
 
-void SafetySnapshot::setImu(const Eigen::Quaterniond& attitude, const Eigen::Vector3d& angular_rate,
-                            double stamp) {
+void SafetySnapshot::setImu(const Eigen::Quaterniond& attitude, const Eigen::Vector3d& angular_rate, double stamp) {
   imu = {attitude, angular_rate, stamp};
 }
 void SafetySnapshot::setEstimate(const Eigen::Vector3d& position, const Eigen::Quaterniond& attitude,
@@ -57,12 +56,11 @@ void SafetySnapshot::setEstimatorHealth(bool healthy, bool degraded) {
   estimate.healthy = healthy;
   estimate.degraded = healthy && degraded;
 }
-void SafetySnapshot::setReference(const Eigen::Vector3d& position, const Eigen::Quaterniond& attitude,
-                                  double stamp) {
+void SafetySnapshot::setReference(const Eigen::Vector3d& position, const Eigen::Quaterniond& attitude, double stamp) {
   reference = {position, attitude, stamp};
 }
-void SafetySnapshot::setJetTelemetry(std::size_t jet, double commanded_throttle, double krpm,
-                                     TurbineState state, double stamp) {
+void SafetySnapshot::setJetTelemetry(std::size_t jet, double commanded_throttle, double krpm, TurbineState state,
+                                     double stamp) {
   JetInput& j = jets.at(jet);
   j.commanded_throttle = commanded_throttle;
   j.krpm = krpm;
@@ -154,7 +152,8 @@ void validate(const SafetyParameters& p, bool check_jet_model) {
   };
   for (const auto& [rule, name] : orientationStages(p)) {
     validateRule(*rule, name);
-    if (rule->threshold <= 0.0 || rule->threshold > M_PI) fail(std::string(name) + ".threshold", "must be in (0, pi] rad");
+    if (rule->threshold <= 0.0 || rule->threshold > M_PI)
+      fail(std::string(name) + ".threshold", "must be in (0, pi] rad");
   }
   if (!p.crane_axis_xy.allFinite()) fail("crane_axis_xy", "must be finite");
   validateRule(p.altitude_ceiling, "altitude_ceiling");
@@ -246,8 +245,7 @@ void SafetyMonitor::initialize(const SafetyParameters& parameters) {
   addRule("estimator_stale", p_.estimator_stale);
   addRule("estimator_unhealthy", p_.estimator_unhealthy);
   addRule("imu_estimate_disagreement", p_.imu_estimate_disagreement);
-  for (std::size_t i = 0; i < kJetCount; ++i)
-    addRule("thrust_mismatch[" + std::to_string(i) + "]", p_.thrust_mismatch);
+  for (std::size_t i = 0; i < kJetCount; ++i) addRule("thrust_mismatch[" + std::to_string(i) + "]", p_.thrust_mismatch);
   for (std::size_t i = 0; i < kJetCount; ++i)
     addRule("thrust_efficiency_loss[" + std::to_string(i) + "]", p_.thrust_efficiency_loss);
   for (std::size_t i = 0; i < kJetCount; ++i) addRule("jet_fault[" + std::to_string(i) + "]", p_.jet_fault);
@@ -416,9 +414,7 @@ SafetyMonitor::InputCheck SafetyMonitor::checkInputs(const SafetySnapshot& s, bo
   FiniteChecker fc;
   InputCheck c;
   if (!now_finite) fc.bad.push_back("now");
-  auto usable = [&](std::size_t bad_before, double stamp) {
-    return stamp != kNever && fc.bad.size() == bad_before;
-  };
+  auto usable = [&](std::size_t bad_before, double stamp) { return stamp != kNever && fc.bad.size() == bad_before; };
   std::size_t mark = fc.bad.size();
   if (fc.received(s.imu.stamp, "imu.stamp")) {
     fc.check(s.imu.attitude, "imu.attitude");
@@ -483,8 +479,8 @@ void SafetyMonitor::fireNonFiniteTime(std::size_t bad_count, double now) {
 }
 
 // emergency_stop, non_finite_input.
-void SafetyMonitor::evaluateOperatorAndInputRules(const SafetySnapshot& s, const InputCheck& inputs,
-                                                  std::size_t& index, double now) {
+void SafetyMonitor::evaluateOperatorAndInputRules(const SafetySnapshot& s, const InputCheck& inputs, std::size_t& index,
+                                                  double now) {
   update(index++, flag(s.emergency_stop, "operator emergency stop"), now);
   std::string detail;
   for (const auto& b : inputs.bad) detail += (detail.empty() ? "" : ", ") + b;
@@ -564,8 +560,8 @@ SafetyMonitor::Measurement SafetyMonitor::thrustDeficit(std::size_t i, const Jet
   const double optimistic = j.thrust_estimate + p_.thrust_mismatch_sigma * std::sqrt(std::max(0.0, j.thrust_variance));
   const double deficit = std::max(0.0, (expected - optimistic) / expected);
   return value(true, deficit,
-               "expected " + std::to_string(expected) + " N for " + std::to_string(settled_command) +
-                   " %, estimated " + std::to_string(j.thrust_estimate) + " N");
+               "expected " + std::to_string(expected) + " N for " + std::to_string(settled_command) + " %, estimated " +
+                   std::to_string(j.thrust_estimate) + " N");
 }
 
 SafetyMonitor::Measurement SafetyMonitor::jetFault(std::size_t i, const JetInput& j) {

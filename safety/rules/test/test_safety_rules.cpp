@@ -99,8 +99,7 @@ using Setter = std::function<void(SafetySnapshot&, double now, double value)>;
 
 // The same checks for every threshold rule: just below never fires, just above
 // fires only after the debounce time, a blip shorter than the debounce does not.
-void checkThresholdRule(ThresholdRuleParameters SafetyParameters::*member, const std::string& rule,
-                        const Setter& set) {
+void checkThresholdRule(ThresholdRuleParameters SafetyParameters::*member, const std::string& rule, const Setter& set) {
   SafetyParameters p = withOrientationErrorAlone();
   ThresholdRuleParameters& r = p.*member;
   r.debounce = 0.3;
@@ -185,10 +184,10 @@ TEST(SafetyRules, NominalFlightFiresNothing) {
 }
 
 TEST(SafetyRules, OrientationError) {
-  checkThresholdRule(&SafetyParameters::orientation_error, "orientation_error",
-                     [](SafetySnapshot& s, double, double v) {
-                       s.reference.attitude = s.estimate.attitude * Quaterniond(AngleAxisd(v, Vector3d(1, 1, 0).normalized()));
-                     });
+  checkThresholdRule(
+      &SafetyParameters::orientation_error, "orientation_error", [](SafetySnapshot& s, double, double v) {
+        s.reference.attitude = s.estimate.attitude * Quaterniond(AngleAxisd(v, Vector3d(1, 1, 0).normalized()));
+      });
 }
 
 TEST(SafetyRules, AltitudeCeiling) {
@@ -233,8 +232,7 @@ TEST(SafetyRules, ThrustMismatch) {
 
 TEST(SafetyRules, ThrustEfficiencyLoss) {
   for (std::size_t jet = 1; jet < kJetCount; jet += 2) {
-    checkThresholdRule(&SafetyParameters::thrust_efficiency_loss,
-                       "thrust_efficiency_loss[" + std::to_string(jet) + "]",
+    checkThresholdRule(&SafetyParameters::thrust_efficiency_loss, "thrust_efficiency_loss[" + std::to_string(jet) + "]",
                        [jet](SafetySnapshot& s, double, double loss) { s.jets[jet].thrust_efficiency = 1.0 - loss; });
   }
 }
@@ -511,8 +509,7 @@ TEST(SafetyRules, EstimatorDegradedLongerThanTheTimeoutIsUnhealthy) {
   {
     SCOPED_TRACE("a longer timeout from YAML");
     SafetyParameters q = p;
-    const SafetyParameters y =
-        safetyParametersFromYaml(YAML::Load("estimator_degraded_timeout: 3.0\n"), "t.yaml");
+    const SafetyParameters y = safetyParametersFromYaml(YAML::Load("estimator_degraded_timeout: 3.0\n"), "t.yaml");
     q.estimator_degraded_timeout = y.estimator_degraded_timeout;
     Scene sc(q);
     sc.run(0.5);
@@ -915,7 +912,8 @@ rules:
   expectError("rules:\n  rope_tension: {action: explode}\n", "'rules.rope_tension.action'");
   expectError("rules:\n  rope_tension: {threshold: 100, clear_threshold: 200}\n", "rope_tension.clear_threshold");
   expectError("crane_axis_xy: [1.0]\n", "'crane_axis_xy' must be a list of 2 numbers");
-  expectError("rules:\n  estimator_unhealthy: {threshold: 1}\n", "unknown key 'threshold' in rules.estimator_unhealthy");
+  expectError("rules:\n  estimator_unhealthy: {threshold: 1}\n",
+              "unknown key 'threshold' in rules.estimator_unhealthy");
 }
 
 TEST(SafetyParameters, DefaultsFileMatchesTheCompiledDefaults) {
@@ -982,9 +980,12 @@ TEST(SafetyRules, OrientationErrorWarnsThenLandsThenShutsTheJetsDown) {
   ASSERT_TRUE(fired_at.count("orientation_error_growing"));
   const SafetyParameters& p = sc.p;
   // Each stage fires its debounce after the error crossed its threshold (to a tick).
-  EXPECT_NEAR(fired_at["orientation_error_warn"], p.orientation_error_warn.threshold / rate + p.orientation_error_warn.debounce, 2 * kDt);
-  EXPECT_NEAR(fired_at["orientation_error"], p.orientation_error.threshold / rate + p.orientation_error.debounce, 2 * kDt);
-  EXPECT_NEAR(fired_at["orientation_error_growing"], p.orientation_error_growing.threshold / rate + p.orientation_error_growing.debounce, 2 * kDt);
+  EXPECT_NEAR(fired_at["orientation_error_warn"],
+              p.orientation_error_warn.threshold / rate + p.orientation_error_warn.debounce, 2 * kDt);
+  EXPECT_NEAR(fired_at["orientation_error"], p.orientation_error.threshold / rate + p.orientation_error.debounce,
+              2 * kDt);
+  EXPECT_NEAR(fired_at["orientation_error_growing"],
+              p.orientation_error_growing.threshold / rate + p.orientation_error_growing.debounce, 2 * kDt);
   EXPECT_LT(fired_at["orientation_error_warn"], fired_at["orientation_error"]);
   EXPECT_LT(fired_at["orientation_error"], fired_at["orientation_error_growing"]);
 

@@ -85,10 +85,9 @@ class SafetySupervisorNode : public LifecycleNode {
     const auto rules_file = declareOnce<std::string>(P, "rules", "safety/rules/config/safety_defaults.yaml",
                                                      "safety parameters YAML (docs/safety.md)");
     auto critical = declareOnce<std::vector<std::string>>(
-        P, "critical_nodes", {},
-        "fully qualified names of the critical nodes; empty: the rules file's critical_nodes");
-    const double rate = declareOnce<double>(P, "rate_hz", 200.0, "evaluation rate on the node clock",
-                                            ParameterRange{1.0, 1000.0});
+        P, "critical_nodes", {}, "fully qualified names of the critical nodes; empty: the rules file's critical_nodes");
+    const double rate =
+        declareOnce<double>(P, "rate_hz", 200.0, "evaluation rate on the node clock", ParameterRange{1.0, 1000.0});
     auto_arm_ = declareOnce<bool>(P, "auto_arm", false, "arm on activation without an ARM command");
     const auto jet_file = declareOnce<std::string>(P, "jet_model", "models/ironflight-mk3/jets.yaml",
                                                    "turbine model YAML (thrust mismatch rule)");
@@ -107,8 +106,7 @@ class SafetySupervisorNode : public LifecycleNode {
       try {
         p.jet_model = jet_model::loadJetModelParameters(resolveDataPath(jet_file));
       } catch (const std::exception& e) {
-        throw std::runtime_error("cannot load the jet model (parameter 'jet_model' = '" + jet_file +
-                                 "'): " + e.what());
+        throw std::runtime_error("cannot load the jet model (parameter 'jet_model' = '" + jet_file + "'): " + e.what());
       }
       std::lock_guard<std::mutex> lock(mutex_);
       monitor_.initialize(p);
@@ -174,8 +172,8 @@ class SafetySupervisorNode : public LifecycleNode {
     const auto reliable = QosProfile{}.reliable().keepLast(10);
     status_pub_ = createPublisher<msg::SafetyStatusPubSubType>("/safety/status", reliable);
     event_pub_ = createPublisher<msg::SafetyEventPubSubType>("/safety/events", QosProfile{}.reliable().keepLast(100));
-    imu_sub_ = createSubscription<sensor_msgs::msg::ImuPubSubType>(
-        "/imu", reliable, [this](const sensor_msgs::msg::Imu& m) {
+    imu_sub_ =
+        createSubscription<sensor_msgs::msg::ImuPubSubType>("/imu", reliable, [this](const sensor_msgs::msg::Imu& m) {
           std::lock_guard<std::mutex> lock(mutex_);
           checkStamp(imu_stamps_, m.header().stamp());
           snapshot_.setImu(toEigen(m.orientation()), toEigen(m.angular_velocity()), toSeconds(m.header().stamp()));
@@ -209,8 +207,8 @@ class SafetySupervisorNode : public LifecycleNode {
                                       jet_model::turbineStateFromTelemetry(m.state()[i]), t);
         });
     // Jet control's own command: a lit turbine it stops without our shutdown is its fault verdict.
-    jet_command_sub_ = createSubscription<msg::JetCommandPubSubType>(
-        "/jets/command", reliable, [this](const msg::JetCommand& m) {
+    jet_command_sub_ =
+        createSubscription<msg::JetCommandPubSubType>("/jets/command", reliable, [this](const msg::JetCommand& m) {
           for (auto c : m.turbine_command())
             requireEnumAtMost(c, msg::JetCommand_Constants::TURBINE_STOP, "turbine_command");
           std::lock_guard<std::mutex> lock(mutex_);
@@ -240,8 +238,8 @@ class SafetySupervisorNode : public LifecycleNode {
           checkStamp(controller_stamps_, m.header().stamp());
           snapshot_.setControllerTiming(m.deadline_miss_ratio(), toSeconds(m.header().stamp()));
         });
-    tether_sub_ = createSubscription<msg::TetherStatePubSubType>(
-        "/tether", reliable, [this](const msg::TetherState& m) {
+    tether_sub_ =
+        createSubscription<msg::TetherStatePubSubType>("/tether", reliable, [this](const msg::TetherState& m) {
           std::lock_guard<std::mutex> lock(mutex_);
           checkStamp(tether_stamps_, m.header().stamp());
           snapshot_.setRopeTension(m.tension(), toSeconds(m.header().stamp()));
@@ -264,8 +262,9 @@ class SafetySupervisorNode : public LifecycleNode {
     command_sub_ = createSubscription<msg::SafetyCommandPubSubType>(
         "/safety/command", reliable, [this](const msg::SafetyCommand& c) {
           onCommand(c);  // an unknown command is answered there ("rejected: unknown") and counted here
-          requireInput(c.command() >= msg::SafetyCommand_Constants::ARM && c.command() <= msg::SafetyCommand_Constants::RESET,
-                       "unknown safety command");
+          requireInput(
+              c.command() >= msg::SafetyCommand_Constants::ARM && c.command() <= msg::SafetyCommand_Constants::RESET,
+              "unknown safety command");
         });
   }
 
@@ -289,8 +288,8 @@ class SafetySupervisorNode : public LifecycleNode {
           outcome = "ARM rejected: jets_shutdown latched by the supervisor's own fault (" + evaluation_error_ +
                     "); reset by deactivate + activate";
         } else if (!reset_pending_ && monitor_.decision().action >= safety::Action::JetsShutdown) {
-          outcome = "ARM rejected: jets_shutdown latched by " + monitor_.decision().rule +
-                    "; reset by deactivate + activate";
+          outcome =
+              "ARM rejected: jets_shutdown latched by " + monitor_.decision().rule + "; reset by deactivate + activate";
         } else {
           arm_requested_ = true;
           outcome = "ARM accepted";
@@ -306,11 +305,11 @@ class SafetySupervisorNode : public LifecycleNode {
         outcome = "EMERGENCY_STOP accepted";
         break;
       case msg::SafetyCommand_Constants::RESET:
-        outcome = "RESET rejected: latched actions are reset only by the lifecycle transition deactivate -> "
-                  "activate";
+        outcome =
+            "RESET rejected: latched actions are reset only by the lifecycle transition deactivate -> "
+            "activate";
         break;
-      default:
-        outcome = "command " + std::to_string(static_cast<int>(c.command())) + " rejected: unknown";
+      default: outcome = "command " + std::to_string(static_cast<int>(c.command())) + " rejected: unknown";
     }
     note_ = outcome + why;
     log("t=" + formatTime(now) + " " + note_);
@@ -396,8 +395,8 @@ class SafetySupervisorNode : public LifecycleNode {
   safety::SafetySnapshot snapshot_;
   std::set<std::string> critical_;
   std::set<std::string> operators_;  // operator_nodes, fully qualified
-  bool monitor_ran_ = false;    // evaluated since configure: an activation then is a reset
-  bool reset_pending_ = false;  // reset at activation, not evaluated since
+  bool monitor_ran_ = false;         // evaluated since configure: an activation then is a reset
+  bool reset_pending_ = false;       // reset at activation, not evaluated since
   // Why an evaluation failed (empty: none since the reset): the supervisor's own fault,
   // jets_shutdown latched until the operator reset.
   std::string evaluation_error_;

@@ -41,12 +41,11 @@ namespace {
 
 constexpr double kTick = 0.005;  // the supervisor's default 200 Hz
 
-
 // What the synthetic robot shows the supervisor in one tick: hovering on the
 // tether, estimate and IMU agreeing with the reference, jets at 50 % giving the
 // thrust the jet model implies, critical nodes active and beating.
 struct Scene {
-  Eigen::Quaterniond attitude = Eigen::Quaterniond::Identity();   // IMU and estimate
+  Eigen::Quaterniond attitude = Eigen::Quaterniond::Identity();  // IMU and estimate
   Eigen::Quaterniond reference = Eigen::Quaterniond::Identity();
   Eigen::Vector3d position{0.1, -0.1, 1.0};
   std::uint8_t health = msg::EstimatorHealth_Constants::STATUS_OK;

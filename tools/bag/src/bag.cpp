@@ -338,8 +338,9 @@ BagMetadata metadataFromDatabases(const std::vector<std::pair<sqlite3*, std::str
       topic_of_id[sqlite3_column_int64(st, 0)] = static_cast<std::size_t>(it - m.topics_with_message_count.begin());
     }
     sqlite3_finalize(st);
-    check(sqlite3_prepare_v2(db, "SELECT topic_id, COUNT(*), MIN(timestamp), MAX(timestamp) FROM messages GROUP BY topic_id;",
-                             -1, &st, nullptr),
+    check(sqlite3_prepare_v2(
+              db, "SELECT topic_id, COUNT(*), MIN(timestamp), MAX(timestamp) FROM messages GROUP BY topic_id;", -1, &st,
+              nullptr),
           db, "count messages in '" + rel + "'");
     FileInformation file{rel, 0, 0, 0};
     bool file_any = false;
@@ -427,8 +428,7 @@ void BagWriter::writeMetadataFileLocked() {
 BagWriter::~BagWriter() {
   try {
     close();
-  } catch (...) {
-  }
+  } catch (...) {}
 }
 
 void BagWriter::createTopic(const TopicMetadata& topic) {

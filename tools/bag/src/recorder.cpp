@@ -135,7 +135,8 @@ struct Recorder::Impl {
     inc = sub->incompatible();
     if (std::getenv("IRONFLIGHT_RECORDER_DEBUG"))
       std::fprintf(stderr, "[recorder] probe %s: publishers %d matched %d incompatible %u (rel %u dur %u)\n",
-                   t.name.c_str(), t.publishers, sub->matchedPublishers(), inc.writers, inc.reliability, inc.durability);
+                   t.name.c_str(), t.publishers, sub->matchedPublishers(), inc.writers, inc.reliability,
+                   inc.durability);
     if (inc.reliability > 0 || inc.durability > 0) {
       if (inc.reliability > 0) qos.bestEffort();
       if (inc.durability > 0) qos.durabilityVolatile();
@@ -318,7 +319,8 @@ Recorder::Recorder(framework::ContextOptions context, RecorderOptions options) :
     impl_->clock_context = std::make_unique<framework::Context>(cc);
     framework::NodeOptions no;
     no.use_sim_time = true;
-    impl_->clock_node = std::make_unique<framework::Node>(*impl_->clock_context, impl_->options.node_name + "_clock", no);
+    impl_->clock_node =
+        std::make_unique<framework::Node>(*impl_->clock_context, impl_->options.node_name + "_clock", no);
     impl_->executor->add(*impl_->clock_node);
   }
 }
@@ -326,8 +328,7 @@ Recorder::Recorder(framework::ContextOptions context, RecorderOptions options) :
 Recorder::~Recorder() {
   try {
     stop();
-  } catch (...) {
-  }
+  } catch (...) {}
 }
 
 void Recorder::start() {
@@ -338,8 +339,8 @@ void Recorder::start() {
     s.executor->spin();
     s.spin_finished = true;
   });
-  s.discovery_thread = std::thread(
-      [&s] { s.loop(s.options.discovery_period, [&s] { s.guarded([&s] { s.discoverOnce(); }); }); });
+  s.discovery_thread =
+      std::thread([&s] { s.loop(s.options.discovery_period, [&s] { s.guarded([&s] { s.discoverOnce(); }); }); });
   s.writer_thread =
       std::thread([&s] { s.loop(s.options.flush_period, [&s] { s.guarded([&s] { s.writePending(); }); }); });
 }

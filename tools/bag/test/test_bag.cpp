@@ -166,9 +166,9 @@ TEST(BagWriterReader, Db3SchemaIsRosbag2HumbleSqlite3) {
   // Columns as rosbag2_storage_sqlite3's SqliteStorage::initialize() creates them.
   EXPECT_EQ(columns(db, "schema"),
             (std::vector<Column>{{"schema_version", "INTEGER", 0, 1}, {"ros_distro", "TEXT", 1, 0}}));
-  EXPECT_EQ(columns(db, "metadata"), (std::vector<Column>{{"id", "INTEGER", 0, 1},
-                                                          {"metadata_version", "INTEGER", 1, 0},
-                                                          {"metadata", "TEXT", 1, 0}}));
+  EXPECT_EQ(columns(db, "metadata"),
+            (std::vector<Column>{
+                {"id", "INTEGER", 0, 1}, {"metadata_version", "INTEGER", 1, 0}, {"metadata", "TEXT", 1, 0}}));
   EXPECT_EQ(columns(db, "topics"), (std::vector<Column>{{"id", "INTEGER", 0, 1},
                                                         {"name", "TEXT", 1, 0},
                                                         {"type", "TEXT", 1, 0},

@@ -29,7 +29,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-
 using ironflight::testing::CliRun;
 CliRun run(const std::string& args) { return ironflight::testing::runIronflight(args); }
 
@@ -72,8 +71,7 @@ TEST_F(RecordCli, LaunchRecordFlagBagInfoAndReport) {
   ASSERT_EQ(info.rc, 0) << info.out;
   EXPECT_NE(info.out.find("Storage id:        sqlite3"), std::string::npos) << info.out;
   EXPECT_NE(info.out.find("Topic: /demo/chatter | Type: std_msgs/msg/Header | Count: " +
-                          std::to_string(countOf(reader.metadata(), "/demo/chatter")) +
-                          " | Serialization Format: cdr"),
+                          std::to_string(countOf(reader.metadata(), "/demo/chatter")) + " | Serialization Format: cdr"),
             std::string::npos)
       << info.out;
 
@@ -91,8 +89,8 @@ TEST_F(RecordCli, LaunchConfigRecordKeyAndStandaloneRecorder) {
   std::stringstream text;
   text << in.rdbuf();
   std::string yaml = text.str();
-  const std::string record = "run:\n  record:\n    path: \"" + (dir_ / "${name}_${stamp}").string() +
-                             "\"\n    topics: [/demo/chatter]\n";
+  const std::string record =
+      "run:\n  record:\n    path: \"" + (dir_ / "${name}_${stamp}").string() + "\"\n    topics: [/demo/chatter]\n";
   yaml = std::regex_replace(yaml, std::regex("run:\n"), record);
   const fs::path config = dir_ / "demo_record.yaml";
   std::ofstream(config) << yaml;
@@ -219,8 +217,8 @@ TEST_F(RecordCli, AKilledRecordingKeepsEverythingUpToOneSecondBeforeTheKill) {
   }
   std::size_t missing = 0;
   for (std::int64_t t : before) missing += in_bag.count(t) ? 0 : 1;
-  EXPECT_EQ(missing, 0u) << "of " << before.size() << " ticks heard up to 1 s before the kill, up to t = "
-                         << before.back() * 1e-9 << " s";
+  EXPECT_EQ(missing, 0u) << "of " << before.size()
+                         << " ticks heard up to 1 s before the kill, up to t = " << before.back() * 1e-9 << " s";
   // What a rosbag2 reader trusts: metadata.yaml, kept current while recording.
   const auto on_disk = bag::metadataFromYaml(
       [&] {

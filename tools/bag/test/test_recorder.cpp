@@ -54,8 +54,8 @@ TEST(Recorder, RecordsEarlyAndLateTopicsCompletelyWithAdaptedQos) {
       "/test/heartbeat", QosProfile{}.reliable().keepLast(N));
   auto best_effort = talker.createPublisher<ironflight_msgs::msg::HeartbeatPubSubType>(
       "/test/best_effort", QosProfile{}.bestEffort().keepLast(5));
-  auto excluded = talker.createPublisher<ironflight_msgs::msg::HeartbeatPubSubType>(
-      "/test/excluded", QosProfile{}.reliable());
+  auto excluded =
+      talker.createPublisher<ironflight_msgs::msg::HeartbeatPubSubType>("/test/excluded", QosProfile{}.reliable());
 
   bag::RecorderOptions ro;
   ro.output_dir = out;
@@ -85,8 +85,8 @@ TEST(Recorder, RecordsEarlyAndLateTopicsCompletelyWithAdaptedQos) {
   ASSERT_TRUE(eventually([&] {
     return recorder.messageCount("/test/heartbeat") >= static_cast<std::uint64_t>(N) &&
            recorder.messageCount("/test/late_pose") >= static_cast<std::uint64_t>(N);
-  })) << "heartbeat " << recorder.messageCount("/test/heartbeat") << ", late_pose "
-      << recorder.messageCount("/test/late_pose");
+  })) << "heartbeat "
+      << recorder.messageCount("/test/heartbeat") << ", late_pose " << recorder.messageCount("/test/late_pose");
   ASSERT_TRUE(eventually([&] { return find(recorder.recordedTopics(), "/test/best_effort") != nullptr; }));
   const auto topics = recorder.recordedTopics();
   ASSERT_NE(find(topics, "/test/heartbeat"), nullptr);
@@ -161,8 +161,8 @@ TEST(Recorder, StampsWithSimulatedTimeUnderUseSimTime) {
   framework::Context pub_ctx(isolatedOptions("sim_publishers"));
   framework::Node sim(pub_ctx, "simulator");
   auto clock = sim.createPublisher<rosgraph_msgs::msg::ClockPubSubType>("/clock", QosProfile{}.reliable().keepLast(1));
-  auto data = sim.createPublisher<ironflight_msgs::msg::HeartbeatPubSubType>("/sim/data",
-                                                                            QosProfile{}.reliable().keepLast(10));
+  auto data =
+      sim.createPublisher<ironflight_msgs::msg::HeartbeatPubSubType>("/sim/data", QosProfile{}.reliable().keepLast(10));
   bag::RecorderOptions ro;
   ro.output_dir = out;
   // /clock too: the recorder's own sim-time clock reads /clock with the

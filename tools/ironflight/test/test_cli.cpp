@@ -34,8 +34,7 @@ class CliAgainstManualLaunch : public ::testing::Test {
     // Wait until both lifecycle nodes are visible.
     for (int i = 0; i < 50; ++i) {
       const CliRun r = run("lifecycle nodes --wait 1");
-      if (r.out.find("/demo/listener") != std::string::npos && r.out.find("/demo/talker") != std::string::npos)
-        return;
+      if (r.out.find("/demo/listener") != std::string::npos && r.out.find("/demo/talker") != std::string::npos) return;
     }
     FAIL() << "the launched nodes never appeared";
   }
@@ -79,8 +78,7 @@ TEST_F(CliAgainstManualLaunch, LifecycleVerbsDriveNodesInAnotherProcess) {
   EXPECT_EQ(nodes.out.find("_lifecycle_manager"), std::string::npos) << "hidden nodes are hidden";
   const CliRun topics = run("topic list -t");
   EXPECT_NE(topics.out.find("/demo/chatter [std_msgs/msg/Header]"), std::string::npos) << topics.out;
-  EXPECT_NE(topics.out.find("/demo/talker/transition_event [lifecycle_msgs/msg/TransitionEvent]"),
-            std::string::npos)
+  EXPECT_NE(topics.out.find("/demo/talker/transition_event [lifecycle_msgs/msg/TransitionEvent]"), std::string::npos)
       << topics.out;
   const CliRun echo = run("topic echo /demo/chatter --once");
   EXPECT_EQ(echo.rc, 0);

@@ -142,7 +142,8 @@ TEST(ParametersDoc, NamesEveryKeyAndRuleOfTheSafetyDefaults) {
   for (const auto& kv : defaults) {
     const std::string key = kv.first.as<std::string>();
     ++keys;
-    EXPECT_NE(doc.find("`" + key + "`"), std::string::npos) << "rules-file key '" << key << "' not in docs/parameters.md";
+    EXPECT_NE(doc.find("`" + key + "`"), std::string::npos)
+        << "rules-file key '" << key << "' not in docs/parameters.md";
     EXPECT_NE(doc.find("\n" + key + ":"), std::string::npos)
         << "key '" << key << "' not in the copied defaults (bash scripts/render_docs.sh)";
   }

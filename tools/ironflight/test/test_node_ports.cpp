@@ -59,7 +59,8 @@ std::map<std::string, DocumentedComponent> documentedComponents() {
   static const std::regex port(R"(^//\s+(in|out)\s+(/\S+)\s+([A-Za-z_]+/[A-Za-z_/]+)(\s|$))");
   for (const char* dir : {"components", "plant", "safety"}) {
     for (const auto& e : fs::recursive_directory_iterator(sourceDir() + "/" + dir)) {
-      if (!e.is_regular_file() || e.path().extension() != ".hpp" || e.path().string().find("/include/") == std::string::npos)
+      if (!e.is_regular_file() || e.path().extension() != ".hpp" ||
+          e.path().string().find("/include/") == std::string::npos)
         continue;
       std::ifstream in(e.path());
       std::string line;

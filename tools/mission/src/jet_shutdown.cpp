@@ -50,7 +50,7 @@ JetShutdownResult shutDownJets(Node& node, std::chrono::milliseconds timeout, co
     return r;
   }
   auto command = std::make_shared<Publisher<msg::SafetyCommandPubSubType>>(node, "/safety/command",
-                                                                            QosProfile{}.reliable().keepLast(10));
+                                                                           QosProfile{}.reliable().keepLast(10));
   // A reliable volatile sample sent before the supervisor's reader matched would be lost.
   if (!waitFor([&] { return command->matchedSubscriptions() > 0; }, std::chrono::milliseconds(3000))) {
     r.message = "no safety supervisor on /safety/command to shut the jets down";

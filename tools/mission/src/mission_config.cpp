@@ -24,10 +24,13 @@ E pick(const Reader& r, const YAML::Node& n, const std::string& key, const std::
   return it->second;
 }
 
-const std::map<std::string, WaitCondition> kWaits = {
-    {"jets_lit", WaitCondition::JetsLit}, {"jets_off", WaitCondition::JetsOff},
-    {"jets_stopped", WaitCondition::JetsStopped},   {"landed", WaitCondition::Landed},
-    {"armed", WaitCondition::Armed},      {"disarmed", WaitCondition::Disarmed}, {"time", WaitCondition::Time}};
+const std::map<std::string, WaitCondition> kWaits = {{"jets_lit", WaitCondition::JetsLit},
+                                                     {"jets_off", WaitCondition::JetsOff},
+                                                     {"jets_stopped", WaitCondition::JetsStopped},
+                                                     {"landed", WaitCondition::Landed},
+                                                     {"armed", WaitCondition::Armed},
+                                                     {"disarmed", WaitCondition::Disarmed},
+                                                     {"time", WaitCondition::Time}};
 const std::map<std::string, SafetyCommandKind> kCommands = {{"arm", SafetyCommandKind::Arm},
                                                             {"disarm", SafetyCommandKind::Disarm},
                                                             {"emergency_stop", SafetyCommandKind::EmergencyStop},
@@ -63,9 +66,7 @@ std::string MissionStep::describe() const {
       for (const auto& c : components) s << " " << c;
       break;
     }
-    case StepKind::SafetyCommand:
-      s << "safety_command " << toString(command);
-      break;
+    case StepKind::SafetyCommand: s << "safety_command " << toString(command); break;
     case StepKind::Wait:
       s << "wait " << toString(condition) << " (" << (condition == WaitCondition::Time ? "" : "timeout ") << timeout_s
         << " s)";
@@ -100,7 +101,8 @@ MissionConfig parseMissionConfig(const YAML::Node& mission, const std::string& f
   m.progress_period_s = r.num(mission, "progress_period", 1.0);
   if (m.progress_period_s < 0) r.fail(mission["progress_period"], "progress_period must be >= 0");
   m.tip_over_deg = r.num(mission, "tip_over_deg", 10.0);
-  if (!(m.tip_over_deg > 0 && m.tip_over_deg < 180)) r.fail(mission["tip_over_deg"], "tip_over_deg must be in (0, 180)");
+  if (!(m.tip_over_deg > 0 && m.tip_over_deg < 180))
+    r.fail(mission["tip_over_deg"], "tip_over_deg must be in (0, 180)");
   m.clock_stall_timeout_s = r.num(mission, "clock_stall_timeout", 30.0);
   if (m.clock_stall_timeout_s <= 0) r.fail(mission["clock_stall_timeout"], "clock_stall_timeout must be > 0");
 
@@ -127,8 +129,8 @@ MissionConfig parseMissionConfig(const YAML::Node& mission, const std::string& f
       step.transition = r.scalar(s["transition"], "transition");
       static const std::set<std::string> ok = {"configure", "activate", "deactivate", "cleanup", "shutdown"};
       if (!ok.count(step.transition))
-        r.fail(s["transition"], "unknown transition '" + step.transition +
-                                    "' (configure, activate, deactivate, cleanup, shutdown)");
+        r.fail(s["transition"],
+               "unknown transition '" + step.transition + "' (configure, activate, deactivate, cleanup, shutdown)");
       const YAML::Node comps = s["components"];
       if (!comps) r.fail(s, "a transition step needs 'components'");
       if (!comps.IsSequence() || comps.size() == 0) r.fail(comps, "'components' must be a non-empty list");
@@ -152,7 +154,8 @@ MissionConfig parseMissionConfig(const YAML::Node& mission, const std::string& f
       r.allowOnly(s, "a fault step", {"fault", "kind", "duration", "magnitude", "delay", "service"});
       step.kind = StepKind::Fault;
       step.fault_target = r.scalar(s["fault"], "fault");
-      if (step.fault_target.empty()) r.fail(s["fault"], "'fault' names the plant's fault target (imu, jet_0, tether, ...)");
+      if (step.fault_target.empty())
+        r.fail(s["fault"], "'fault' names the plant's fault target (imu, jet_0, tether, ...)");
       if (!s["kind"]) r.fail(s, "a fault step needs 'kind' (off, flameout, snag, ...: docs/plant_node.md)");
       step.fault_kind = r.scalar(s["kind"], "kind");
       step.fault_duration_s = r.num(s, "duration", 0.0);

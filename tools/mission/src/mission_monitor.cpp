@@ -9,8 +9,8 @@
 namespace ironflight::mission {
 
 namespace {
-constexpr std::size_t kMaxPending = 20000;      // ~10 s of both ground-truth topics at 1 kHz
-constexpr double kReferenceWindow_s = 10.0;     // references kept for interpolation
+constexpr std::size_t kMaxPending = 20000;   // ~10 s of both ground-truth topics at 1 kHz
+constexpr double kReferenceWindow_s = 10.0;  // references kept for interpolation
 constexpr double kHoldAfterLastReference_s = 0.02;
 
 double angleDeg(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
@@ -71,7 +71,8 @@ void MissionMonitor::addGroundTruthCom(double t, const Eigen::Vector3d& com) {
   }
   stats_.max_com_z = std::max(stats_.max_com_z, com.z());
   const bool airborne = com.z() > stats_.initial_com_z + airborne_margin_;
-  if (last_gt_com_t_ && t > *last_gt_com_t_ && last_airborne_ && airborne) stats_.time_airborne_s += t - *last_gt_com_t_;
+  if (last_gt_com_t_ && t > *last_gt_com_t_ && last_airborne_ && airborne)
+    stats_.time_airborne_s += t - *last_gt_com_t_;
   last_gt_com_t_ = t;
   last_airborne_ = airborne;
   gt_com_ = com;
@@ -212,14 +213,10 @@ bool MissionMonitor::holds(WaitCondition c) const {
         return s == jet_model::toTelemetryByte(jet_model::TurbineState::Off) ||
                s == jet_model::toTelemetryByte(jet_model::TurbineState::Fault);
       });
-    case WaitCondition::Landed:
-      return phase_ && *phase_ == codes::kPhaseLanded;
-    case WaitCondition::Armed:
-      return have_safety_ && armed_;
-    case WaitCondition::Disarmed:
-      return have_safety_ && !armed_;
-    case WaitCondition::Time:
-      return false;
+    case WaitCondition::Landed: return phase_ && *phase_ == codes::kPhaseLanded;
+    case WaitCondition::Armed: return have_safety_ && armed_;
+    case WaitCondition::Disarmed: return have_safety_ && !armed_;
+    case WaitCondition::Time: return false;
   }
   return false;
 }
@@ -281,7 +278,8 @@ std::optional<std::string> MissionMonitor::abortReason(const std::vector<AbortCo
       case AbortCondition::JetFault:
         if (jets_)
           for (std::size_t i = 0; i < 4; ++i)
-            if ((*jets_)[i] == jet_model::toTelemetryByte(jet_model::TurbineState::Fault)) return "jet " + std::to_string(i) + " in FAULT";
+            if ((*jets_)[i] == jet_model::toTelemetryByte(jet_model::TurbineState::Fault))
+              return "jet " + std::to_string(i) + " in FAULT";
         break;
     }
   }
@@ -292,13 +290,17 @@ std::string MissionMonitor::progressLine() const {
   std::lock_guard<std::mutex> l(mutex_);
   std::ostringstream s;
   s << std::fixed << std::setprecision(1) << "[mission] t=";
-  if (clock_) s << *clock_; else s << "-";
+  if (clock_) s << *clock_;
+  else s << "-";
   s << " s  phase " << (phase_ ? phaseName(*phase_) : "-") << std::setprecision(2) << "  alpha " << alpha_ << "  z ";
-  if (gt_com_) s << gt_com_->z(); else s << "-";
+  if (gt_com_) s << gt_com_->z();
+  else s << "-";
   s << " m (ref ";
-  if (ref_com_) s << ref_com_->z(); else s << "-";
+  if (ref_com_) s << ref_com_->z();
+  else s << "-";
   s << ")  att.err ";
-  if (have_attitude_error_) s << std::setprecision(1) << last_attitude_error_deg_ << " deg"; else s << "-";
+  if (have_attitude_error_) s << std::setprecision(1) << last_attitude_error_deg_ << " deg";
+  else s << "-";
   s << "  jets ";
   if (!jets_) {
     s << "-";
@@ -308,14 +310,15 @@ std::string MissionMonitor::progressLine() const {
     for (std::size_t i = 0; i < 4; ++i) s << (i ? "/" : "") << jetStateName((*jets_)[i]);
   }
   s << "  safety ";
-  if (have_safety_) s << actionName(action_) << (armed_ ? " armed" : " disarmed"); else s << "-";
+  if (have_safety_) s << actionName(action_) << (armed_ ? " armed" : " disarmed");
+  else s << "-";
   return s.str();
 }
 
 std::optional<MissionMonitor::Reference> MissionMonitor::referenceAtLocked(double t) const {
   if (references_.empty() || t < references_.front().t || t > references_.back().t) return std::nullopt;
-  auto it = std::lower_bound(references_.begin(), references_.end(), t,
-                             [](const Reference& r, double v) { return r.t < v; });
+  auto it =
+      std::lower_bound(references_.begin(), references_.end(), t, [](const Reference& r, double v) { return r.t < v; });
   if (it->t == t || it == references_.begin()) return *it;
   const Reference& b = *it;
   const Reference& a = *(it - 1);
@@ -369,7 +372,8 @@ FlightStatistics MissionMonitor::statistics() {
   FlightStatistics s = stats_;
   if (first_clock_) s.sim_start_s = *first_clock_;
   if (clock_) s.sim_end_s = *clock_;
-  if (s.estimate_samples > 0) s.estimate_position_rmse = std::sqrt(estimate_sq_sum_ / static_cast<double>(s.estimate_samples));
+  if (s.estimate_samples > 0)
+    s.estimate_position_rmse = std::sqrt(estimate_sq_sum_ / static_cast<double>(s.estimate_samples));
   if (s.tracked_samples > 0) s.com_rmse = (sq_sum_ / static_cast<double>(s.tracked_samples)).cwiseSqrt();
   return s;
 }

@@ -34,9 +34,7 @@ namespace msg = ironflight_msgs::msg;
 using SteadyClock = std::chrono::steady_clock;
 
 namespace {
-double secondsSince(SteadyClock::time_point t) {
-  return std::chrono::duration<double>(SteadyClock::now() - t).count();
-}
+double secondsSince(SteadyClock::time_point t) { return std::chrono::duration<double>(SteadyClock::now() - t).count(); }
 Eigen::Quaterniond quat(const geometry_msgs::msg::Quaternion& q) { return {q.w(), q.x(), q.y(), q.z()}; }
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 std::string num(double v) {  // 30 -> "30", 2.5 -> "2.5" (std::to_string prints 30.000000)
@@ -83,8 +81,7 @@ void joinMissionRunnerToLockstep(LaunchConfig& launch) {
 
 struct MissionRunner::Impl {
   Impl(Context& ctx, const LaunchConfig& l, MissionConfig m, LifecycleManager& mgr)
-      : launch(l), mission(std::move(m)), manager(mgr), loop(runnerLoop(l)),
-        node(ctx, kMissionRunnerNode.substr(1)) {
+      : launch(l), mission(std::move(m)), manager(mgr), loop(runnerLoop(l)), node(ctx, kMissionRunnerNode.substr(1)) {
     monitor.setTipOverThreshold(mission.tip_over_deg);
     const auto fast = QosProfile{}.bestEffort().keepLast(100);
     const auto reliable = QosProfile{}.reliable().keepLast(100);
@@ -93,8 +90,7 @@ struct MissionRunner::Impl {
       lockstep = std::make_unique<RunnerLockstep>(node, loop->others, kMissionDecisionPeriodNs);
     } else {
       subs.push_back(node.createSubscription<rosgraph_msgs::msg::ClockPubSubType>(
-          "/clock", fast, [this](const rosgraph_msgs::msg::Clock& c) { monitor.setClock(toSeconds(c.clock())); },
-          mw));
+          "/clock", fast, [this](const rosgraph_msgs::msg::Clock& c) { monitor.setClock(toSeconds(c.clock())); }, mw));
     }
     subs.push_back(node.createSubscription<msg::FlightReferencePubSubType>(
         "/flight/reference", reliable,
@@ -108,7 +104,8 @@ struct MissionRunner::Impl {
         "/controller/status", reliable,
         [this](const msg::ControllerStatus& s) {
           monitor.setControllerStatus(toSeconds(s.header().stamp()), s.status(), s.orientation_error());
-          monitor.addControllerTiming(toSeconds(s.header().stamp()), {s.deadline_misses(), s.cycle_lateness(), s.command_latency(),
+          monitor.addControllerTiming(toSeconds(s.header().stamp()),
+                                      {s.deadline_misses(), s.cycle_lateness(), s.command_latency(),
                                        s.command_latency_median(), s.command_latency_p99()});
         },
         mw));
@@ -162,8 +159,8 @@ struct MissionRunner::Impl {
                                    quat(o.pose().pose().orientation()));
         },
         mw));
-    command_pub = node.createPublisher<msg::SafetyCommandPubSubType>("/safety/command",
-                                                                       QosProfile{}.reliable().keepLast(10));
+    command_pub =
+        node.createPublisher<msg::SafetyCommandPubSubType>("/safety/command", QosProfile{}.reliable().keepLast(10));
   }
 
   // Polls until `done` holds; fails on stop, abort, simulated timeout (when
@@ -193,8 +190,7 @@ struct MissionRunner::Impl {
         }
       }
       if (secondsSince(last_sim_change) > mission.clock_stall_timeout_s)
-        return "simulated time did not advance for " + num(mission.clock_stall_timeout_s) +
-               " s wall during " + what;
+        return "simulated time did not advance for " + num(mission.clock_stall_timeout_s) + " s wall during " + what;
       maybeProgress();
       fresh = nextTick();
     }
@@ -297,8 +293,8 @@ struct MissionRunner::Impl {
   }
 
   std::string runSafetyCommand(const MissionStep& step) {
-    if (const auto why = sendSafetyCommand(step.command, "mission " + launch.name + " (" + launch.file + ":" +
-                                                             std::to_string(step.line) + ")");
+    if (const auto why = sendSafetyCommand(
+            step.command, "mission " + launch.name + " (" + launch.file + ":" + std::to_string(step.line) + ")");
         !why.empty())
       return why;
     *options->out << "[mission] safety_command " << toString(step.command) << " sent" << std::endl;
@@ -314,8 +310,8 @@ struct MissionRunner::Impl {
   // once the node is in the graph and every reader of the topic is matched.
   std::string runComponentFault(const MissionStep& step) {
     if (!component_fault_pub)
-      component_fault_pub = node.createPublisher<msg::FaultInjectionPubSubType>("/faults/inject",
-                                                                               QosProfile{}.reliable().keepLast(10));
+      component_fault_pub =
+          node.createPublisher<msg::FaultInjectionPubSubType>("/faults/inject", QosProfile{}.reliable().keepLast(10));
     const auto t0 = SteadyClock::now();
     const std::string dds_topic = ddsTopicName("/faults/inject");
     for (;;) {
@@ -393,8 +389,7 @@ struct MissionRunner::Impl {
     abort_active = false;
     const std::uint8_t min_action =
         step.expect_action == ExpectedAction::Land ? codes::kActionLand : codes::kActionJetsShutdown;
-    const double since = previous_was_fault && last_fault_start ? *last_fault_start
-                                                                : previous_step_start.value_or(0.0);
+    const double since = previous_was_fault && last_fault_start ? *last_fault_start : previous_step_start.value_or(0.0);
     const std::optional<double> fault_start = previous_was_fault ? last_fault_start : std::nullopt;
     std::optional<SafetyEventRecord> hit;
     const std::string why = waitUntil(
@@ -432,8 +427,8 @@ struct MissionRunner::Impl {
       rec.step = step.describe();
       rec.line = step.line;
       rec.sim_start_s = monitor.now().value_or(kNaN);
-      *options->out << "[mission] step " << (records.size() + 1) << "/" << mission.steps.size() << ": "
-                    << rec.step << "  (" << launch.file << ":" << step.line << ")" << std::endl;
+      *options->out << "[mission] step " << (records.size() + 1) << "/" << mission.steps.size() << ": " << rec.step
+                    << "  (" << launch.file << ":" << step.line << ")" << std::endl;
       std::string why, note;
       const std::optional<double> step_start = monitor.now();
       switch (step.kind) {
@@ -442,8 +437,7 @@ struct MissionRunner::Impl {
         case StepKind::Transition: why = runTransition(step); break;
         case StepKind::SafetyCommand: why = runSafetyCommand(step); break;
         case StepKind::Wait:
-          if (step.condition == WaitCondition::Time)
-            why = waitUntil(nullptr, step.timeout_s, true, rec.step);
+          if (step.condition == WaitCondition::Time) why = waitUntil(nullptr, step.timeout_s, true, rec.step);
           else
             why = waitUntil([&] { return monitor.holds(step.condition); }, step.timeout_s, false,
                             "wait " + toString(step.condition));
@@ -473,7 +467,8 @@ struct MissionRunner::Impl {
     if (lockstep) lockstep->open();  // bringing the graph down is not part of the mission
     if (end) {
       const auto t0 = SteadyClock::now();
-      while (!monitor.heardPast(*end) && secondsSince(t0) < 2.0) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      while (!monitor.heardPast(*end) && secondsSince(t0) < 2.0)
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
     *options->out << monitor.progressLine() << std::endl;
     MissionSummary summary = makeSummary(launch.name, launch.file, failure.empty(), failure, secondsSince(wall_start),
@@ -522,7 +517,7 @@ struct MissionRunner::Impl {
   bool abort_active = true;
   std::map<std::string, std::shared_ptr<ClientBase>> fault_clients;  // by service name
   std::shared_ptr<Publisher<msg::FaultInjectionPubSubType>> component_fault_pub;
-  std::optional<double> last_fault_start;  // simulated start of the last requested fault
+  std::optional<double> last_fault_start;     // simulated start of the last requested fault
   std::optional<double> previous_step_start;  // simulated time the previous step began
   bool previous_was_fault = false;
   std::optional<double> wait_started;  // simulated time the last wait started counting from
@@ -570,8 +565,7 @@ std::string takeSummaryFlag(std::vector<std::string>& argv) {
       argv.erase(argv.begin() + static_cast<long>(i));
       --i;
     } else if (argv[i] == "--summary") {
-      if (i + 1 >= argv.size() || argv[i + 1].rfind("-", 0) == 0)
-        throw std::invalid_argument("--summary needs a FILE");
+      if (i + 1 >= argv.size() || argv[i + 1].rfind("-", 0) == 0) throw std::invalid_argument("--summary needs a FILE");
       out = argv[i + 1];
       argv.erase(argv.begin() + static_cast<long>(i), argv.begin() + static_cast<long>(i) + 2);
       --i;

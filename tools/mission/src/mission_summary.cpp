@@ -38,15 +38,14 @@ std::string formatSummary(const MissionSummary& s) {
     << " s, real-time factor " << std::setprecision(3) << s.real_time_factor << "\n";
   if (f.tracked_samples > 0) {
     o << std::setprecision(4) << "[mission] CoM tracking (ground truth vs /flight/reference, " << f.tracked_samples
-      << " samples): RMSE x " << f.com_rmse.x() << " y " << f.com_rmse.y() << " z " << f.com_rmse.z()
-      << " m, max x " << f.com_max_error.x() << " y " << f.com_max_error.y() << " z " << f.com_max_error.z()
-      << " m\n";
+      << " samples): RMSE x " << f.com_rmse.x() << " y " << f.com_rmse.y() << " z " << f.com_rmse.z() << " m, max x "
+      << f.com_max_error.x() << " y " << f.com_max_error.y() << " z " << f.com_max_error.z() << " m\n";
   } else {
     o << "[mission] CoM tracking: no reference or ground truth to score\n";
   }
   if (f.attitude_samples > 0)
-    o << std::setprecision(2) << "[mission] largest attitude error " << f.max_attitude_error_deg << " deg at t="
-      << f.max_attitude_error_at_s << " s\n";
+    o << std::setprecision(2) << "[mission] largest attitude error " << f.max_attitude_error_deg
+      << " deg at t=" << f.max_attitude_error_at_s << " s\n";
   if (f.estimate_samples > 0)
     o << std::setprecision(4) << "[mission] base estimate vs ground truth (" << f.estimate_samples
       << " samples): position RMSE " << f.estimate_position_rmse << " m, max " << f.estimate_position_max_error
@@ -54,17 +53,15 @@ std::string formatSummary(const MissionSummary& s) {
   if (f.has_ground_truth)
     o << std::setprecision(3) << "[mission] airborne " << f.time_airborne_s << " s, max CoM z " << f.max_com_z
       << " m (initial " << f.initial_com_z << " m, +" << (f.max_com_z - f.initial_com_z) << " m)\n";
-  else
-    o << "[mission] no ground truth received\n";
+  else o << "[mission] no ground truth received\n";
   if (f.controller_cycles > 0) {
     o << "[mission] flight controller: " << f.controller_cycles << " cycles, " << f.deadline_misses
       << " deadline misses (latest end " << std::setprecision(1) << 1e3 * f.max_cycle_lateness_s
       << " ms after due); IMU-to-jet-command latency";
     if (f.command_latency_samples > 0)
-      o << " median " << 1e3 * f.command_latency_median_s << " ms, p99 " << 1e3 * f.command_latency_p99_s
-        << " ms, max " << 1e3 * f.command_latency_max_s << " ms (" << f.command_latency_samples << " commands)\n";
-    else
-      o << ": no command sent\n";
+      o << " median " << 1e3 * f.command_latency_median_s << " ms, p99 " << 1e3 * f.command_latency_p99_s << " ms, max "
+        << 1e3 * f.command_latency_max_s << " ms (" << f.command_latency_samples << " commands)\n";
+    else o << ": no command sent\n";
   }
   o << "[mission] safety events: " << f.safety_events.size() << "\n";
   for (const auto& e : f.safety_events)

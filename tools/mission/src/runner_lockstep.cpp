@@ -25,10 +25,9 @@ RunnerLockstep::RunnerLockstep(Node& node, std::vector<std::string> others, std:
   auto clock = std::make_shared<Subscription<ClockMsg>>(
       node, "/clock", qos, [this](const rosgraph_msgs::msg::Clock& c) { onClock(toNanoseconds(c.clock())); });
   clock->start(clock, CallbackThread::Middleware);
-  auto acks = std::make_shared<Subscription<Heartbeat>>(node, kLockstepAckTopic, qos,
-                                                        [this](const ironflight_msgs::msg::Heartbeat& a) {
-                                                          onAck(a.node_name(), toNanoseconds(a.header().stamp()));
-                                                        });
+  auto acks = std::make_shared<Subscription<Heartbeat>>(
+      node, kLockstepAckTopic, qos,
+      [this](const ironflight_msgs::msg::Heartbeat& a) { onAck(a.node_name(), toNanoseconds(a.header().stamp())); });
   acks->start(acks, CallbackThread::Middleware);
   subs_ = {clock, acks};
 }
@@ -112,7 +111,8 @@ std::optional<std::int64_t> RunnerLockstep::advance(std::chrono::milliseconds wa
         break;
       }
     }
-    if (cv_.wait_until(lock, deadline) == std::cv_status::timeout && !(decision_ > taken_ && othersAckedLocked(decision_)))
+    if (cv_.wait_until(lock, deadline) == std::cv_status::timeout &&
+        !(decision_ > taken_ && othersAckedLocked(decision_)))
       return std::nullopt;
   }
   taken_ = decision_;

@@ -74,10 +74,10 @@ class RunnerLockstep {
   std::int64_t next_decision_ns_ = 0;  // the first tick at or after this is a decision tick
   std::int64_t decision_ = -1;         // newest decision tick (not acknowledged before the mission took it)
   std::chrono::steady_clock::time_point decision_since_{};  // when it came
-  std::int64_t taken_ = -1;            // newest decision tick handed to the mission thread
-  bool holding_ = false;               // the mission thread holds taken_
-  std::int64_t acked_ = -1;            // newest tick acknowledged
-  std::uint64_t sequence_ = 0;         // of the acknowledgements
+  std::int64_t taken_ = -1;                                 // newest decision tick handed to the mission thread
+  bool holding_ = false;                                    // the mission thread holds taken_
+  std::int64_t acked_ = -1;                                 // newest tick acknowledged
+  std::uint64_t sequence_ = 0;                              // of the acknowledgements
   bool open_ = false;
 };
 

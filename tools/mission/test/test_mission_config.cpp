@@ -12,10 +12,10 @@ using namespace ironflight::mission;
 namespace {
 
 const std::string kHead =
-    "name: m\n"                                                  // 1
-    "components:\n"                                              // 2
-    "  - {name: plant, type: ironflight/Plant}\n"                // 3
-    "  - {name: jet_control, type: ironflight/JetControl}\n"     // 4
+    "name: m\n"                                                            // 1
+    "components:\n"                                                        // 2
+    "  - {name: plant, type: ironflight/Plant}\n"                          // 3
+    "  - {name: jet_control, type: ironflight/JetControl}\n"               // 4
     "  - {name: safety_supervisor, type: ironflight/SafetySupervisor}\n";  // 5
 
 MissionConfig parse(const std::string& mission_text) {
@@ -35,20 +35,18 @@ std::string errorOf(const std::string& mission_text) {
 
 }  // namespace
 
-TEST(MissionConfig, NoMissionSectionIsNotPresent) {
-  EXPECT_FALSE(parse("").present);
-}
+TEST(MissionConfig, NoMissionSectionIsNotPresent) { EXPECT_FALSE(parse("").present); }
 
 TEST(MissionConfig, ParsesEveryStepKindAndExpandsAll) {
   const MissionConfig m = parse(
-      "mission:\n"                                                         // 6
-      "  steps:\n"                                                         // 7
-      "    - {transition: configure, components: [all]}\n"                 // 8
-      "    - {transition: activate, components: [plant, jet_control]}\n"   // 9
-      "    - {safety_command: arm}\n"                                      // 10
-      "    - {wait: jets_lit, timeout: 20}\n"                              // 11
-      "    - {safety_command: disarm, timeout: 2.5}\n"                     // 12
-      "    - {wait: time, timeout: 1}\n"                                   // 13
+      "mission:\n"                                                        // 6
+      "  steps:\n"                                                        // 7
+      "    - {transition: configure, components: [all]}\n"                // 8
+      "    - {transition: activate, components: [plant, jet_control]}\n"  // 9
+      "    - {safety_command: arm}\n"                                     // 10
+      "    - {wait: jets_lit, timeout: 20}\n"                             // 11
+      "    - {safety_command: disarm, timeout: 2.5}\n"                    // 12
+      "    - {wait: time, timeout: 1}\n"                                  // 13
       "  abort_on: [jets_shutdown, controller_failed]\n"
       "  progress_period: 0.5\n");
   ASSERT_TRUE(m.present);
@@ -74,8 +72,8 @@ TEST(MissionConfig, ParsesEveryStepKindAndExpandsAll) {
 
 TEST(MissionConfig, ErrorsNameFileAndLine) {
   // line 8: unknown component
-  EXPECT_EQ(errorOf("mission:\n  steps:\n    - {transition: activate, components: [plant, rocket]}\n").rfind(
-                "test.yaml:8: mission step names unknown component 'rocket'", 0),
+  EXPECT_EQ(errorOf("mission:\n  steps:\n    - {transition: activate, components: [plant, rocket]}\n")
+                .rfind("test.yaml:8: mission step names unknown component 'rocket'", 0),
             0u)
       << errorOf("mission:\n  steps:\n    - {transition: activate, components: [plant, rocket]}\n");
   // wait without a timeout
@@ -93,11 +91,11 @@ TEST(MissionConfig, ErrorsNameFileAndLine) {
   EXPECT_EQ(errorOf("mission:\n  steps:\n    - wait: jets_off\n      timeout: -1\n"),
             "test.yaml:9: timeout must be > 0 (simulated seconds)");
   // unknown transition, safety command, abort condition, key
-  EXPECT_EQ(errorOf("mission:\n  steps:\n    - {transition: launch, components: [all]}\n").rfind(
-                "test.yaml:8: unknown transition 'launch'", 0),
+  EXPECT_EQ(errorOf("mission:\n  steps:\n    - {transition: launch, components: [all]}\n")
+                .rfind("test.yaml:8: unknown transition 'launch'", 0),
             0u);
-  EXPECT_EQ(errorOf("mission:\n  steps:\n    - {safety_command: fire}\n").rfind(
-                "test.yaml:8: unknown safety_command 'fire'", 0),
+  EXPECT_EQ(errorOf("mission:\n  steps:\n    - {safety_command: fire}\n")
+                .rfind("test.yaml:8: unknown safety_command 'fire'", 0),
             0u);
   EXPECT_EQ(errorOf("mission:\n  steps:\n    - {wait: armed, timeout: 1}\n  abort_on: [tipping]\n")
                 .rfind("test.yaml:9: unknown abort condition 'tipping'", 0),
@@ -138,12 +136,12 @@ TEST(MissionConfig, TheShippedTakeoffSquareConfigParses) {
 
 TEST(MissionConfig, ParsesFaultAndExpectSteps) {
   const auto m = parse(
-      "mission:\n"                                                                          // 6
-      "  steps:\n"                                                                          // 7
-      "    - {fault: imu, kind: 'off'}\n"                                                   // 8
-      "    - {fault: jet_0, kind: thrust_loss, magnitude: 0.3, duration: 2, delay: 0.5}\n"  // 9
+      "mission:\n"                                                                                 // 6
+      "  steps:\n"                                                                                 // 7
+      "    - {fault: imu, kind: 'off'}\n"                                                          // 8
+      "    - {fault: jet_0, kind: thrust_loss, magnitude: 0.3, duration: 2, delay: 0.5}\n"         // 9
       "    - {expect: jets_shutdown, rules: [estimator_unhealthy, 'jet_fault[0]'], timeout: 1}\n"  // 10
-      "    - {expect: land, timeout: 2.5}\n");                                              // 11
+      "    - {expect: land, timeout: 2.5}\n");                                                     // 11
   ASSERT_EQ(m.steps.size(), 4u);
   EXPECT_EQ(m.steps[0].kind, StepKind::Fault);
   EXPECT_EQ(m.steps[0].fault_target, "imu");

@@ -36,7 +36,8 @@ LaunchRun launch(const std::string& config, const std::string& summary) {
 }
 
 std::string tempSummary(const std::string& name) {
-  const auto p = std::filesystem::temp_directory_path() / ("ironflight_mission_" + std::to_string(getpid()) + "_" + name);
+  const auto p =
+      std::filesystem::temp_directory_path() / ("ironflight_mission_" + std::to_string(getpid()) + "_" + name);
   std::filesystem::remove(p);
   return p.string();
 }
@@ -96,8 +97,9 @@ TEST(MissionLaunch, JetsShutdownAbortsTheMission) {
   const LaunchRun r = launch("tools/mission/test/config/jets_abort.yaml", summary);
   std::cout << r.out;
   EXPECT_NE(r.rc, 0) << r.out;
-  EXPECT_NE(r.out.find("[mission] result: FAILED: abort: safety action JETS_SHUTDOWN (rules: node_inactive[/jet_control])"),
-            std::string::npos)
+  EXPECT_NE(
+      r.out.find("[mission] result: FAILED: abort: safety action JETS_SHUTDOWN (rules: node_inactive[/jet_control])"),
+      std::string::npos)
       << r.out;
   ASSERT_TRUE(std::filesystem::exists(summary));
   const YAML::Node y = YAML::LoadFile(summary);
@@ -108,7 +110,8 @@ TEST(MissionLaunch, JetsShutdownAbortsTheMission) {
   EXPECT_LT(y["steps"][6]["sim_end_s"].as<double>() - y["steps"][6]["sim_start_s"].as<double>(), 4.0);
   bool shutdown_event = false;
   for (const auto& e : y["safety_events"]["events"])
-    shutdown_event |= e["rule"].as<std::string>() == "node_inactive[/jet_control]" && e["action"].as<std::string>() == "JETS_SHUTDOWN";
+    shutdown_event |= e["rule"].as<std::string>() == "node_inactive[/jet_control]" &&
+                      e["action"].as<std::string>() == "JETS_SHUTDOWN";
   EXPECT_TRUE(shutdown_event);
   std::filesystem::remove(summary);
 }
@@ -233,7 +236,9 @@ TEST_P(MissionInterrupted, ShutsTheJetsDownClosesTheRecordingAndSaysAborted) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Signals, MissionInterrupted, ::testing::Values(SIGINT, SIGTERM),
-                         [](const ::testing::TestParamInfo<int>& i) { return i.param == SIGINT ? "Sigint" : "Sigterm"; });
+                         [](const ::testing::TestParamInfo<int>& i) {
+                           return i.param == SIGINT ? "Sigint" : "Sigterm";
+                         });
 
 // Without a mission (a lifecycle sequence brings the graph up): SIGINT to the
 // launcher with the turbines lit sends the emergency stop and waits for every
@@ -256,7 +261,8 @@ TEST(LaunchInterrupted, WithoutAMissionTheJetsAreShutDownBeforeExit) {
         std::lock_guard<std::mutex> l(mutex);
         last.assign(t.state().begin(), t.state().end());
         namespace T = ironflight_msgs::msg::JetTelemetry_Constants;
-        lit = lit || std::all_of(last.begin(), last.end(), [](std::uint8_t s) { return s == T::STATE_IDLE || s == T::STATE_RUNNING; });
+        lit = lit || std::all_of(last.begin(), last.end(),
+                                 [](std::uint8_t s) { return s == T::STATE_IDLE || s == T::STATE_RUNNING; });
       },
       framework::CallbackThread::Middleware);
   const char* bin_dir = std::getenv("IRONFLIGHT_BIN_DIR");

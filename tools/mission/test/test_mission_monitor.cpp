@@ -23,10 +23,12 @@ Eigen::Quaterniond refQ(double t) { return Eigen::Quaterniond(Eigen::AngleAxisd(
 Eigen::Vector3d comError(double t) { return {0.01, 0.004 * std::sin(3.0 * t), 0.03 * std::sin(1.3 * t)}; }
 double tiltRad(double t) { return (4.0 * M_PI / 180.0) * std::sin(0.7 * t) * std::sin(0.7 * t); }
 Eigen::Vector3d gtCom(double t) { return refCom(t) + comError(t); }
-Eigen::Quaterniond gtQ(double t) { return refQ(t) * Eigen::Quaterniond(Eigen::AngleAxisd(tiltRad(t), Eigen::Vector3d::UnitX())); }
+Eigen::Quaterniond gtQ(double t) {
+  return refQ(t) * Eigen::Quaterniond(Eigen::AngleAxisd(tiltRad(t), Eigen::Vector3d::UnitX()));
+}
 
-constexpr int kEndMs = 10000;   // 10 s
-constexpr int kRefLagMs = 12;   // the reference arrives 12 ms after the ground truth of the same time
+constexpr int kEndMs = 10000;  // 10 s
+constexpr int kRefLagMs = 12;  // the reference arrives 12 ms after the ground truth of the same time
 
 void feed(MissionMonitor& m) {
   m.addReference(0.0, refCom(0.0), refQ(0.0), 0.0, 2);
@@ -103,10 +105,12 @@ TEST(MissionMonitor, ConditionsAndAbortReasons) {
   EXPECT_FALSE(m.holds(WaitCondition::JetsLit));
   EXPECT_FALSE(m.holds(WaitCondition::JetsOff));
   EXPECT_FALSE(m.holds(WaitCondition::JetsStopped));
-  m.setJetStates(2.5, {jetByte(TurbineState::Fault), jetByte(TurbineState::Off), jetByte(TurbineState::Off), jetByte(TurbineState::Off)});
+  m.setJetStates(2.5, {jetByte(TurbineState::Fault), jetByte(TurbineState::Off), jetByte(TurbineState::Off),
+                       jetByte(TurbineState::Off)});
   EXPECT_TRUE(m.holds(WaitCondition::JetsStopped));  // a failed turbine stays FAULT
   EXPECT_FALSE(m.holds(WaitCondition::JetsOff));
-  m.setJetStates(2.6, {jetByte(TurbineState::Fault), jetByte(TurbineState::ShuttingDown), jetByte(TurbineState::Off), jetByte(TurbineState::Off)});
+  m.setJetStates(2.6, {jetByte(TurbineState::Fault), jetByte(TurbineState::ShuttingDown), jetByte(TurbineState::Off),
+                       jetByte(TurbineState::Off)});
   EXPECT_FALSE(m.holds(WaitCondition::JetsStopped));
   m.setJetStates(3.0, {2, 3, 3, 2});
   EXPECT_TRUE(m.holds(WaitCondition::JetsLit));
@@ -137,7 +141,9 @@ TEST(MissionMonitor, TippedOverOnlyWithTheFeetOnTheGround) {
   MissionMonitor m;
   m.setTipOverThreshold(10.0);
   const Eigen::Quaterniond upright = Eigen::Quaterniond::Identity();
-  auto tilted = [](double deg) { return Eigen::Quaterniond(Eigen::AngleAxisd(deg * M_PI / 180.0, Eigen::Vector3d::UnitY())); };
+  auto tilted = [](double deg) {
+    return Eigen::Quaterniond(Eigen::AngleAxisd(deg * M_PI / 180.0, Eigen::Vector3d::UnitY()));
+  };
   // In flight (hover) a 15 deg error is the supervisor's business, not a tip-over.
   m.addReference(10.0, {0, 0, 1.6}, upright, 1.0, 5);
   m.addGroundTruthBase(10.0, tilted(15.0));
@@ -173,9 +179,9 @@ TEST(MissionMonitor, JetsShutdownEventAbortsEvenIfTheStatusWasMissed) {
 
 TEST(MissionMonitor, FiredSinceMatchesActionRuleAndTime) {
   MissionMonitor m;
-  m.addSafetyEvent({1.0, "estimator_unhealthy", codes::kActionJetsShutdown, "fired", 1, 0});    // before the fault
-  m.addSafetyEvent({2.1, "crane_distance", codes::kActionLand, "fired", 1.1, 1.0});            // too mild
-  m.addSafetyEvent({2.2, "jet_fault[1]", codes::kActionJetsShutdown, "cleared", 0, 0});        // not fired
+  m.addSafetyEvent({1.0, "estimator_unhealthy", codes::kActionJetsShutdown, "fired", 1, 0});  // before the fault
+  m.addSafetyEvent({2.1, "crane_distance", codes::kActionLand, "fired", 1.1, 1.0});           // too mild
+  m.addSafetyEvent({2.2, "jet_fault[1]", codes::kActionJetsShutdown, "cleared", 0, 0});       // not fired
   m.addSafetyEvent({2.3, "jet_fault[0]", codes::kActionJetsShutdown, "fired", 1, 0});
   std::vector<SafetyEventRecord> others;
   auto e = m.firedSince(2.0, codes::kActionJetsShutdown, {"jet_fault"}, &others);
@@ -184,7 +190,7 @@ TEST(MissionMonitor, FiredSinceMatchesActionRuleAndTime) {
   EXPECT_DOUBLE_EQ(e->t, 2.3);
   ASSERT_EQ(others.size(), 1u);  // what fired before it since the fault, for the failure message
   EXPECT_EQ(others[0].rule, "crane_distance");
-  EXPECT_FALSE(m.firedSince(2.0, codes::kActionJetsShutdown, {"jet_fault[1]"}));   // exact instance
+  EXPECT_FALSE(m.firedSince(2.0, codes::kActionJetsShutdown, {"jet_fault[1]"}));         // exact instance
   EXPECT_FALSE(m.firedSince(2.0, codes::kActionJetsShutdown, {"estimator_unhealthy"}));  // only before 2.0
   EXPECT_TRUE(m.firedSince(0.5, codes::kActionJetsShutdown, {"estimator_unhealthy"}));
   auto land = m.firedSince(2.0, codes::kActionLand, {});  // any rule, LAND or worse
@@ -222,7 +228,8 @@ TEST(MissionMonitor, BaseEstimateAgainstInterpolatedGroundTruth) {
     if (k % 5 == 2) {  // an estimate stamped 0.5 ms after this tick, published before the next ground truth
       const double te = t + 0.0005;
       const Eigen::Vector3d e = estErr(te);
-      m.addEstimatedBase(te, gtP(te) + e, refQ(te) * Eigen::Quaterniond(Eigen::AngleAxisd(tilt, Eigen::Vector3d::UnitY())));
+      m.addEstimatedBase(te, gtP(te) + e,
+                         refQ(te) * Eigen::Quaterniond(Eigen::AngleAxisd(tilt, Eigen::Vector3d::UnitY())));
       sq += e.squaredNorm();
       mx = std::max(mx, e.norm());
       ++n;

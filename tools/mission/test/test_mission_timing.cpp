@@ -30,7 +30,8 @@ namespace {
 using ironflight::testing::CliRun;
 
 std::string tempPath(const std::string& name) {
-  const auto p = std::filesystem::temp_directory_path() / ("ironflight_timing_" + std::to_string(getpid()) + "_" + name);
+  const auto p =
+      std::filesystem::temp_directory_path() / ("ironflight_timing_" + std::to_string(getpid()) + "_" + name);
   std::filesystem::remove(p);
   return p.string();
 }
@@ -157,7 +158,8 @@ TEST(MissionTiming, AControllerMissingItsDeadlinesPersistentlyIsLanded) {
   EXPECT_NE(l.run.out.find("expected action seen: controller_deadline LAND"), std::string::npos) << l.run.out;
   bool landed = false;
   for (const auto& e : l.summary["safety_events"]["events"])
-    landed = landed || (e["rule"].as<std::string>() == "controller_deadline" && e["action"].as<std::string>() == "LAND");
+    landed =
+        landed || (e["rule"].as<std::string>() == "controller_deadline" && e["action"].as<std::string>() == "LAND");
   EXPECT_TRUE(landed);
   EXPECT_GT(l.summary["controller"]["deadline_misses"].as<double>(), 100.0);
 }

@@ -46,7 +46,7 @@ std::string tempPath(const std::string& name) {
 // with the whole output so far after every line; on_line returns true once it
 // has done its part (it is not called again).
 LaunchRun runWatching(std::vector<std::string> argv, const std::string& summary,
-                const std::function<bool(const std::string&, pid_t)>& on_line) {
+                      const std::function<bool(const std::string&, pid_t)>& on_line) {
   int fds[2];
   if (pipe(fds) != 0) return {};
   const pid_t pid = fork();
@@ -109,13 +109,14 @@ TEST_P(ComponentProcessKilled, TheRestOfTheStackEndsWithTheTurbinesOff) {
   setenv("ROS_DOMAIN_ID", std::to_string(ironflight::testing::isolatedDomainId()).c_str(), 1);
   const std::string summary = tempPath(victim + ".yaml");
   bool killed = false;
-  const LaunchRun r = runWatching({program(), "launch", "tools/mission/test/config/stack_per_process.yaml", "--summary", summary},
-                            summary, [&](const std::string& out, pid_t) {
-                              if (out.find(kCrashWindow) == std::string::npos) return false;
-                              const pid_t pid = childPid(out, victim);
-                              if (pid > 0) killed = kill(pid, SIGKILL) == 0;
-                              return true;
-                            });
+  const LaunchRun r =
+      runWatching({program(), "launch", "tools/mission/test/config/stack_per_process.yaml", "--summary", summary},
+                  summary, [&](const std::string& out, pid_t) {
+                    if (out.find(kCrashWindow) == std::string::npos) return false;
+                    const pid_t pid = childPid(out, victim);
+                    if (pid > 0) killed = kill(pid, SIGKILL) == 0;
+                    return true;
+                  });
   ASSERT_TRUE(killed) << "the crash window never came or no pid for " << victim << ":\n" << r.out;
   EXPECT_EQ(r.rc, 0) << r.out;  // wait jets_off held: every turbine off
   EXPECT_NE(r.out.find("[launch] process '" + victim + "'"), std::string::npos) << "the launcher did not say";
@@ -192,5 +193,6 @@ TEST_F(TwoHosts, TheLinkCutInTheHoverMakesTheOnboardSupervisorLandAlone) {
   EXPECT_TRUE(landed) << "the onboard supervisor did not land on the lost operator link:\n" << r.out;
   EXPECT_TRUE(restored);
   EXPECT_NE(r.out.find("lockstep: participant /_mission_runner"), std::string::npos)
-      << "the plant did not go on without the control room:\n" << r.out;
+      << "the plant did not go on without the control room:\n"
+      << r.out;
 }

@@ -189,8 +189,8 @@ struct Plotter {
     if (terminal.empty()) terminal = pickTerminal();
     const fs::path script = dir / (name + ".gp");
     std::ofstream f(script);
-    f << "set terminal " << terminal << " size " << width << "," << height << (terminal == "pngcairo" ? " font \"sans,10\"" : "")
-      << "\n";
+    f << "set terminal " << terminal << " size " << width << "," << height
+      << (terminal == "pngcairo" ? " font \"sans,10\"" : "") << "\n";
     f << "set output " << quoted((dir / (name + ".png")).string()) << "\n";
     // noenhanced: topic names have underscores, not subscripts.
     f << "set termoption noenhanced\nset grid\nset key outside right top\n";
@@ -299,8 +299,8 @@ FlightData extractFlightData(bag::BagReader& reader, framework::IdlRegistry& idl
   d.alpha = {kReference, {"alpha"}, {}, {}};
   d.safety_action = {kStatus, {"action"}, {}, {}};
 
-  const std::vector<std::string> wanted = {kComMeasured,   kComEstimated,     kReference,       kBaseMeasured, kBaseEstimated,
-                                           kThrustMeasured, kThrustEstimated, kEvents,          kStatus};
+  const std::vector<std::string> wanted = {kComMeasured,    kComEstimated,    kReference, kBaseMeasured, kBaseEstimated,
+                                           kThrustMeasured, kThrustEstimated, kEvents,    kStatus};
   std::vector<std::string> present;
   for (const auto& w : wanted) {
     if (types.count(w)) present.push_back(w);
@@ -356,8 +356,8 @@ FlightData extractFlightData(bag::BagReader& reader, framework::IdlRegistry& idl
     }
   }
   for (const auto& [topic, n] : failures)
-    d.notes.push_back(std::to_string(n) + " message(s) on " + topic + " could not be decoded (" +
-                      first_failure[topic] + ")");
+    d.notes.push_back(std::to_string(n) + " message(s) on " + topic + " could not be decoded (" + first_failure[topic] +
+                      ")");
   return d;
 }
 
@@ -566,11 +566,10 @@ ReportResult writeFlightReport(const ReportOptions& o) {
     row("time airborne", "n/a (no /ground_truth/com)");
   }
   if (s.has_attitude_error)
-    row("max attitude error vs reference",
-        fmt(s.max_attitude_error_rad, 4) + " rad (" + fmt(s.max_attitude_error_rad * 57.29577951308232, 2) + " deg) at t = " +
-            fmt(s.max_attitude_error_time_s) + " s");
-  else
-    row("max attitude error vs reference", "n/a (needs /ground_truth/base and /flight/reference)");
+    row("max attitude error vs reference", fmt(s.max_attitude_error_rad, 4) + " rad (" +
+                                               fmt(s.max_attitude_error_rad * 57.29577951308232, 2) +
+                                               " deg) at t = " + fmt(s.max_attitude_error_time_s) + " s");
+  else row("max attitude error vs reference", "n/a (needs /ground_truth/base and /flight/reference)");
   row("safety events", std::to_string(s.safety_events));
   row("most severe safety action", actionName(s.worst_action));
   h << "</table>\n";
@@ -585,8 +584,8 @@ ReportResult writeFlightReport(const ReportOptions& o) {
   } else {
     h << "<table id=\"events\"><tr><th>t [s]</th><th>rule</th><th>value</th><th>threshold</th><th>action</th></tr>\n";
     for (const auto& e : d.events)
-      h << "<tr><td>" << fmt(e.t) << "</td><td>" << html(e.rule) << "</td><td>" << e.value << "</td><td>"
-        << e.threshold << "</td><td>" << actionName(e.action) << "</td></tr>\n";
+      h << "<tr><td>" << fmt(e.t) << "</td><td>" << html(e.rule) << "</td><td>" << e.value << "</td><td>" << e.threshold
+        << "</td><td>" << actionName(e.action) << "</td></tr>\n";
     h << "</table>\n";
   }
   const std::pair<const char*, const char*> figures[] = {{"com", "CoM position vs reference"},

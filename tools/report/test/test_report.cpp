@@ -58,8 +58,8 @@ struct TempDir {
     static int n = 0;
     return n++;
   }
-  fs::path path = fs::temp_directory_path() /
-                  ("ironflight_test_report_" + std::to_string(getpid()) + "_" + std::to_string(next()));
+  fs::path path =
+      fs::temp_directory_path() / ("ironflight_test_report_" + std::to_string(getpid()) + "_" + std::to_string(next()));
   TempDir() { fs::remove_all(path); }
   // IRONFLIGHT_KEEP_TEST_OUTPUT=1 keeps the bags and reports for a look.
   ~TempDir() {

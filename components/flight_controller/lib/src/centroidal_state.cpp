@@ -16,7 +16,8 @@ void CentroidalStateBuilder::initialize(const robot_model::RobotModel& model,
   kinematics_.initialize(model);
   for (const auto& f : jet_frames) {
     if (!model.links.count(f)) {
-      throw std::invalid_argument("flight controller: jet frame '" + f + "' is not a link of model '" + model.name + "'");
+      throw std::invalid_argument("flight controller: jet frame '" + f + "' is not a link of model '" + model.name +
+                                  "'");
     }
   }
   jets_ = jet_frames;
@@ -25,8 +26,9 @@ void CentroidalStateBuilder::initialize(const robot_model::RobotModel& model,
     try {
       arm_[static_cast<size_t>(j)] = kinematics_.jointIndex(kArmJointNames[static_cast<size_t>(j)]);
     } catch (const std::out_of_range&) {
-      throw std::invalid_argument(std::string("flight controller: arm joint '") + kArmJointNames[static_cast<size_t>(j)] +
-                                  "' is not a movable joint of model '" + model.name + "'");
+      throw std::invalid_argument(std::string("flight controller: arm joint '") +
+                                  kArmJointNames[static_cast<size_t>(j)] + "' is not a movable joint of model '" +
+                                  model.name + "'");
     }
     arm_list_.push_back(arm_[static_cast<size_t>(j)]);
   }

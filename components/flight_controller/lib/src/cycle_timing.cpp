@@ -34,7 +34,9 @@ void CycleTiming::recordCycle(double scheduled, double ended) {
   output_.max_lateness = std::max(output_.max_lateness, lateness);
   cycles_.emplace_back(scheduled, missed);
   if (missed) ++window_misses_;
-  while (!cycles_.empty() && cycles_.front().first <= scheduled - parameters_.miss_window + 1e-9) {  // 1 ns: due times are multiples of a period in floating point
+  while (!cycles_.empty() &&
+         cycles_.front().first <= scheduled - parameters_.miss_window +
+                                      1e-9) {  // 1 ns: due times are multiples of a period in floating point
     if (cycles_.front().second) --window_misses_;
     cycles_.pop_front();
   }

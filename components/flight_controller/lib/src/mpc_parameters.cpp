@@ -15,9 +15,9 @@
 
 namespace ironflight::flight_control {
 
-const std::array<const char*, kNumJoints> kArmJointNames = {
-    "l_shoulder_pitch", "l_shoulder_roll", "l_shoulder_yaw", "l_elbow",
-    "r_shoulder_pitch", "r_shoulder_roll", "r_shoulder_yaw", "r_elbow"};
+const std::array<const char*, kNumJoints> kArmJointNames = {"l_shoulder_pitch", "l_shoulder_roll",  "l_shoulder_yaw",
+                                                            "l_elbow",          "r_shoulder_pitch", "r_shoulder_roll",
+                                                            "r_shoulder_yaw",   "r_elbow"};
 
 namespace {
 
@@ -87,7 +87,8 @@ void validate(const MpcParameters& p) {
   positive("horizon.throttle_period", p.horizon.throttle_period);
   const int nodes = p.horizon.fine_steps + p.horizon.coarse_steps;
   if (p.horizon.joint_control_nodes < 0 || p.horizon.joint_control_nodes > nodes)
-    bad("horizon.joint_control_nodes", "must be in [0, fine_steps + coarse_steps] (0 = all)", p.horizon.joint_control_nodes);
+    bad("horizon.joint_control_nodes", "must be in [0, fine_steps + coarse_steps] (0 = all)",
+        p.horizon.joint_control_nodes);
   positive("horizon.mpc_period", p.horizon.mpc_period);
   if (p.horizon.mpc_period > p.horizon.first_step * (1.0 + 1e-9))
     bad("horizon.mpc_period", "must be <= horizon.first_step", p.horizon.mpc_period);
@@ -209,8 +210,8 @@ void applyMpcYaml(const std::string& yaml_file, MpcParameters& p, std::string& j
     };
     L.map(root, "",
           {{"base", [](const YAML::Node&, const std::string&) {}},  // applied above
-           {"jets_file",
-            [&](const YAML::Node& n, const std::string&) { jets_file = resolveBeside(yaml_file, n.as<std::string>()); }},
+           {"jets_file", [&](const YAML::Node& n,
+                             const std::string&) { jets_file = resolveBeside(yaml_file, n.as<std::string>()); }},
            {"horizon",
             [&](const YAML::Node& n, const std::string& f) {
               auto& h = p.horizon;

@@ -71,8 +71,8 @@ struct MultiRateMpc::Impl {
 
   std::vector<double> dt, tau;  // step durations, node offsets
   int N = 0, S = 0, n = 0;
-  int K = 0;  // nodes with free joints; q_k = q_K for k > K
-  int B = 1;  // first node with (soft) thrust bounds: the end of the fine part
+  int K = 0;                          // nodes with free joints; q_k = q_K for k > K
+  int B = 1;                          // first node with (soft) thrust bounds: the end of the fine part
   std::vector<int> seg_min, seg_max;  // structural throttle segments of each step
   int off_q = 0, off_u = 0, off_slack = 0;
   bool a_mask[kNumStates][kNumStates] = {};
@@ -211,7 +211,7 @@ void MultiRateMpc::Impl::buildCost() {
     for (int j = 0; j < kNumJoints; ++j) {
       // Posture counted once per node (q_K stands for nodes K..N).
       double d = (k == K ? N - K + 1 : 1) * w.joint_posture[j] + w.joint_increment[j];  // increment k−1 → k
-      if (k < K) d += w.joint_increment[j];                   // increment k → k+1
+      if (k < K) d += w.joint_increment[j];                                             // increment k → k+1
       t.emplace_back(Q(k) + j, Q(k) + j, d);
       if (k < K) t.emplace_back(Q(k) + j, Q(k + 1) + j, -w.joint_increment[j]);
     }
@@ -225,7 +225,8 @@ void MultiRateMpc::Impl::buildCost() {
       if (s + 1 < S) t.emplace_back(U(s) + j, U(s + 1) + j, -w.throttle_smoothness);
     }
   }
-  for (int i = 0; i < (N - B + 1) * kJetCount; ++i) t.emplace_back(off_slack + i, off_slack + i, w.thrust_slack_quadratic);
+  for (int i = 0; i < (N - B + 1) * kJetCount; ++i)
+    t.emplace_back(off_slack + i, off_slack + i, w.thrust_slack_quadratic);
   problem.P.resize(n, n);
   problem.P.setFromTriplets(t.begin(), t.end());
 }
@@ -285,8 +286,8 @@ void MultiRateMpc::Impl::updateIntegrals(const ReferencePoint& ref_now) {
     // the ground's to hold: integrating it fully winds up a push against the
     // feet (seen on the Simbody plant: the robot tipped over backwards at
     // alpha ~0.8). The integrators run at rate alpha.
-    const double h = std::clamp(in.time - last_time, 0.0, 4.0 * p.horizon.mpc_period) *
-                     std::clamp(ref_now.alpha, 0.0, 1.0);
+    const double h =
+        std::clamp(in.time - last_time, 0.0, 4.0 * p.horizon.mpc_period) * std::clamp(ref_now.alpha, 0.0, 1.0);
     int_com += h * (in.com_position - ref_now.com_position);
     int_rpy += h * (in.rpy - ref_now.rpy);
     int_com = int_com.cwiseMax(-p.com_integral_limit).cwiseMin(p.com_integral_limit);
@@ -626,8 +627,7 @@ void MultiRateMpc::Impl::extractPlan(const qp::QpResult& r, const StateVector& x
     node.throttle.setZero();
     if (k < N) {
       for (int s = seg_min[k]; s <= seg_max[k]; ++s) {
-        const double f =
-            std::max(0.0, std::min(tau[k + 1], clock.end(s)) - std::max(tau[k], clock.start(s))) / dt[k];
+        const double f = std::max(0.0, std::min(tau[k + 1], clock.end(s)) - std::max(tau[k], clock.start(s))) / dt[k];
         node.throttle += f * seg_u[s];
       }
     } else {

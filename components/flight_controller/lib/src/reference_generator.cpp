@@ -99,7 +99,7 @@ bool ReferenceGenerator::land(double time) {
 double ReferenceGenerator::phaseStart(FlightPhase phase) const {
   const double square = p_.square_side > 0.0 ? 4.0 * p_.square_leg_duration : 0.0;
   double t = t0_;
-  const double durations[] = {p_.takeoff_duration, p_.climb_duration, square,
+  const double durations[] = {p_.takeoff_duration, p_.climb_duration,   square,
                               p_.hover_duration,   p_.descent_duration, p_.landing_duration};
   for (int i = 0; i < static_cast<int>(phase); ++i) t += durations[i];
   return t;
@@ -148,9 +148,7 @@ ReferencePoint ReferenceGenerator::evaluate(double time) const {
   const FlightPhase ph = phase(time);
   const double local = time - phaseStart(ph);
   switch (ph) {
-    case FlightPhase::Takeoff:
-      r.alpha = smooth(std::max(0.0, local) / p_.takeoff_duration);
-      break;
+    case FlightPhase::Takeoff: r.alpha = smooth(std::max(0.0, local) / p_.takeoff_duration); break;
     case FlightPhase::Climb: {
       const double s = local / p_.climb_duration;
       r.alpha = 1.0;
@@ -180,12 +178,8 @@ ReferencePoint ReferenceGenerator::evaluate(double time) const {
       r.com_velocity = -smoothRate(s) / p_.descent_duration * up;
       break;
     }
-    case FlightPhase::Landing:
-      r.alpha = 1.0 - smooth(local / p_.landing_duration);
-      break;
-    case FlightPhase::Finished:
-      r.alpha = 0.0;
-      break;
+    case FlightPhase::Landing: r.alpha = 1.0 - smooth(local / p_.landing_duration); break;
+    case FlightPhase::Finished: r.alpha = 0.0; break;
   }
   return r;
 }

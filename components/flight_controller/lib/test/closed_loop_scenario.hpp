@@ -65,8 +65,7 @@ inline ReferenceParameters shortMission() {
 // after_cycle (optional) sees the MPC after every advance() (bench_mpc
 // --write-qps writes its QP there), outside the timed part.
 inline ClosedLoopLog runClosedLoop(const MpcParameters& mpc_parameters, const ReferenceParameters& mission,
-                                   int cycles = -1,
-                                   const std::function<void(const MultiRateMpc&)>& after_cycle = {}) {
+                                   int cycles = -1, const std::function<void(const MultiRateMpc&)>& after_cycle = {}) {
   PointMassSim sim(mpc_parameters.jets);
   MultiRateMpc mpc;
   mpc.initialize(mpc_parameters);

@@ -78,8 +78,8 @@ class PointMassSim {
   double mass = 66.0;
   Eigen::Matrix3d body_inertia = Eigen::Vector3d(7.0, 6.5, 2.2).asDiagonal();
   double gravity = 9.81;
-  double ground_height = 0.6;     // CoM height standing on the ground [m]
-  double throttle_period = 0.1;   // jet control clock [s]
+  double ground_height = 0.6;    // CoM height standing on the ground [m]
+  double throttle_period = 0.1;  // jet control clock [s]
   double joint_time_constant = 0.02;
 
   double time = 0.0;

@@ -12,7 +12,7 @@ using namespace ironflight::robot_model;
 namespace {
 
 const std::array<std::string, kJetCount> kJets = {"l_arm_jet_turbine", "r_arm_jet_turbine", "chest_l_jet_turbine",
-                                                 "chest_r_jet_turbine"};
+                                                  "chest_r_jet_turbine"};
 
 RobotModel ownModel() {
   const char* d = std::getenv("IRONFLIGHT_SOURCE_DIR");
@@ -22,12 +22,12 @@ RobotModel ownModel() {
 }  // namespace
 
 TEST(CentroidalState, RpyRoundTrip) {
-  for (const Eigen::Vector3d& rpy : {Eigen::Vector3d(0.1, -0.2, 0.3), Eigen::Vector3d(-0.5, 0.4, -3.0),
-                                    Eigen::Vector3d(0.0, 0.0, 3.1)}) {
-    const Eigen::Matrix3d R = (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
-                               Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
-                               Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
-                                  .toRotationMatrix();
+  for (const Eigen::Vector3d& rpy :
+       {Eigen::Vector3d(0.1, -0.2, 0.3), Eigen::Vector3d(-0.5, 0.4, -3.0), Eigen::Vector3d(0.0, 0.0, 3.1)}) {
+    const Eigen::Matrix3d R =
+        (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
+         Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
+            .toRotationMatrix();
     EXPECT_LT((rpyFromRotation(R) - rpy).norm(), 1e-12);
   }
 }
@@ -71,7 +71,8 @@ TEST(CentroidalState, UprightRobotPushesUpAndGeometryIsConsistent) {
     b.compute(p, ip);
     b.compute(m, im);
     for (int i = 0; i < kJetCount; ++i) {
-      const Eigen::Vector3d fd = (ip.geometry.positions_rel_com.col(i) - im.geometry.positions_rel_com.col(i)) / (2 * h);
+      const Eigen::Vector3d fd =
+          (ip.geometry.positions_rel_com.col(i) - im.geometry.positions_rel_com.col(i)) / (2 * h);
       EXPECT_LT((in.geometry.d_position_d_joint[i].col(j) - fd).norm(), 1e-6) << "jet " << i << " joint " << j;
       const Eigen::Vector3d fa = (ip.geometry.axes.col(i) - im.geometry.axes.col(i)) / (2 * h);
       EXPECT_LT((in.geometry.d_axis_d_joint[i].col(j) - fa).norm(), 1e-6) << "jet " << i << " joint " << j;

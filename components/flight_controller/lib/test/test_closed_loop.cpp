@@ -18,7 +18,8 @@ TEST(ClosedLoop, TakesOffClimbsOneMetreAndHovers) {
   const ClosedLoopLog log = runClosedLoop(p, mission);
   ASSERT_FALSE(log.time.empty());
   EXPECT_EQ(log.not_ok, 0);
-  for (size_t i = 0; i < std::min<size_t>(5, log.not_ok_messages.size()); ++i) std::printf("%s\n", log.not_ok_messages[i].c_str());
+  for (size_t i = 0; i < std::min<size_t>(5, log.not_ok_messages.size()); ++i)
+    std::printf("%s\n", log.not_ok_messages[i].c_str());
   const double z0 = log.com.front().z();
   bool lifted_off = false;
   double hover_max_error = 0.0, climb_max_error = 0.0, takeoff_max_rise = 0.0;
@@ -41,7 +42,6 @@ TEST(ClosedLoop, TakesOffClimbsOneMetreAndHovers) {
   EXPECT_LT(final_error.norm(), 0.05);
   EXPECT_NEAR(log.com.back().z(), z0 + mission.climb_height, 0.05);
 }
-
 
 // The horizontal square (0.5 m sides, 4 s legs) flown from hover: the MPC
 // moves the CoM sideways by tilting the arm jets through the joints.
@@ -76,8 +76,8 @@ TEST(ClosedLoop, FliesTheHorizontalSquare) {
     max_x = std::max(max_x, sim.com.x());
     max_y = std::max(max_y, sim.com.y());
   }
-  std::printf("square_max_error_m: %.4f max_joint_rad: %.3f max_x_m: %.3f max_y_m: %.3f\n", max_error, max_joint,
-              max_x, max_y);
+  std::printf("square_max_error_m: %.4f max_joint_rad: %.3f max_x_m: %.3f max_y_m: %.3f\n", max_error, max_joint, max_x,
+              max_y);
   EXPECT_LT(max_error, 0.05);
   EXPECT_GT(max_x, 0.45);
   EXPECT_GT(max_y, 0.45);

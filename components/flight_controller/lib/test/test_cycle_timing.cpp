@@ -21,7 +21,7 @@ TEST(CycleTiming, ACycleEndingAfterTheNextDueTimeMissesItsDeadline) {
 
 TEST(CycleTiming, TheMissRatioForgetsCyclesOlderThanItsWindow) {
   CycleTiming t;
-  t.initialize({0.005, 0.1, 100});  // 20 cycles
+  t.initialize({0.005, 0.1, 100});                                          // 20 cycles
   for (int k = 0; k < 20; ++k) t.recordCycle(0.005 * k, 0.005 * k + 0.02);  // all late
   EXPECT_DOUBLE_EQ(t.getOutput().miss_ratio, 1.0);
   for (int k = 20; k < 30; ++k) t.recordCycle(0.005 * k, 0.005 * k);  // 10 on time

@@ -98,8 +98,9 @@ TEST(MpcParameters, LoadsTheShippedConfig) {
 }
 
 TEST(MpcParameters, YamlErrorsNameFileLineAndField) {
-  const std::string jets = std::string(std::getenv("IRONFLIGHT_SOURCE_DIR") ? std::getenv("IRONFLIGHT_SOURCE_DIR") : ".") +
-                           "/models/ironflight-mk3/jets.yaml";
+  const std::string jets =
+      std::string(std::getenv("IRONFLIGHT_SOURCE_DIR") ? std::getenv("IRONFLIGHT_SOURCE_DIR") : ".") +
+      "/models/ironflight-mk3/jets.yaml";
   std::string m = message(writeTemp("mpc_unknown.yaml", "jets_file: " + jets + "\nweights:\n  com_positon: 1\n"));
   EXPECT_NE(m.find("unknown key 'com_positon' in weights"), std::string::npos) << m;
   EXPECT_NE(m.find(":3:"), std::string::npos) << m;
@@ -119,8 +120,8 @@ TEST(MpcParameters, BaseFileIsLoadedFirstAndOverridden) {
   const std::string src = std::getenv("IRONFLIGHT_SOURCE_DIR") ? std::getenv("IRONFLIGHT_SOURCE_DIR") : ".";
   const std::string base = src + "/components/flight_controller/lib/config/mpc.yaml";
   const MpcParameters d = loadMpcParameters(base);
-  const MpcParameters p = loadMpcParameters(writeTemp(
-      "mpc_layered.yaml", "base: " + base + "\nweights:\n  joint_increment: 123\njoints:\n  posture: 0.2\n"));
+  const MpcParameters p = loadMpcParameters(
+      writeTemp("mpc_layered.yaml", "base: " + base + "\nweights:\n  joint_increment: 123\njoints:\n  posture: 0.2\n"));
   EXPECT_DOUBLE_EQ(p.weights.joint_increment[5], 123.0);
   EXPECT_DOUBLE_EQ(p.joints.posture[0], 0.2);
   EXPECT_NE(d.weights.joint_increment[5], 123.0);

@@ -38,9 +38,7 @@ std::string fmt(const char* format, double a, double b = 0.0, double c = 0.0) {
 constexpr double kNeverAge = 1e200;
 
 // "0.512 s" or "never received" for messages.
-std::string ageText(double age) {
-  return age > kNeverAge ? std::string("never received") : fmt("%.3f s old", age);
-}
+std::string ageText(double age) { return age > kNeverAge ? std::string("never received") : fmt("%.3f s old", age); }
 
 // Age of a stamp; NaN stamps count as infinitely old.
 double age(double now, double stamp) {
@@ -79,8 +77,7 @@ void validate(const JetControlParameters& p) {
   positive(p.off_krpm, "off_krpm");
   if (p.flameout_krpm >= p.idle_reached_krpm) fail("flameout_krpm", "must be < idle_reached_krpm");
   if (p.off_krpm >= p.flameout_krpm) fail("off_krpm", "must be < flameout_krpm");
-  if (p.start_rpm_min_krpm >= p.idle_reached_krpm)
-    fail("start_rpm_min_krpm", "must be < idle_reached_krpm");
+  if (p.start_rpm_min_krpm >= p.idle_reached_krpm) fail("start_rpm_min_krpm", "must be < idle_reached_krpm");
   positive(p.telemetry_timeout, "telemetry_timeout");
   positive(p.heartbeat_timeout, "heartbeat_timeout");
   positive(p.setpoint_hold_after, "setpoint_hold_after");
@@ -129,8 +126,8 @@ std::vector<JetControlEvent> JetController::takeEvents() {
   return out;
 }
 
-void JetController::log(double now, int jet, TurbineState from, TurbineState to,
-                        const std::string& what, const std::string& reason) {
+void JetController::log(double now, int jet, TurbineState from, TurbineState to, const std::string& what,
+                        const std::string& reason) {
   JetControlEvent e{now, jet, from, to, what, reason};
   events_.push_back(e);
   while (events_.size() > p_.event_log_capacity) events_.pop_front();
@@ -188,9 +185,9 @@ const JetControlOutput& JetController::step(const JetControlInput& in) {
 
   if (interlock_acting && !interlock_logged_) {
     log(now, kAll, kOff, kOff, "interlock",
-        plan.stop_all ? "throttle held at idle: shutdown latched"
-                      : (sup.active ? "throttle held at idle: jets not armed"
-                                    : "throttle held at idle: supervisor not active"));
+        plan.stop_all
+            ? "throttle held at idle: shutdown latched"
+            : (sup.active ? "throttle held at idle: jets not armed" : "throttle held at idle: supervisor not active"));
   }
   interlock_logged_ = interlock_acting;
 
@@ -278,15 +275,14 @@ bool JetController::stepJet(std::size_t i, const TurbineTelemetry& tel, const St
 }
 
 // Faults that apply to every state.
-void JetController::checkTelemetry(std::size_t i, const TurbineTelemetry& tel, bool telemetry_ok,
-                                   double telemetry_age, double now) {
+void JetController::checkTelemetry(std::size_t i, const TurbineTelemetry& tel, bool telemetry_ok, double telemetry_age,
+                                   double now) {
   if (jets_[i].state == TurbineState::Fault) return;
   if (!telemetry_ok) {
     transition(i, TurbineState::Fault, now,
-               std::isfinite(tel.krpm)
-                   ? "telemetry lost: " + ageText(telemetry_age) +
-                         fmt(" > telemetry_timeout %.3f s", p_.telemetry_timeout)
-                   : std::string("telemetry lost: non-finite RPM"));
+               std::isfinite(tel.krpm) ? "telemetry lost: " + ageText(telemetry_age) +
+                                             fmt(" > telemetry_timeout %.3f s", p_.telemetry_timeout)
+                                       : std::string("telemetry lost: non-finite RPM"));
   } else if (tel.status == TurbineState::Fault) {
     transition(i, TurbineState::Fault, now, fmt("ECU reports fault at %.1f kRPM", tel.krpm));
   }
@@ -404,8 +400,8 @@ void JetController::advanceState(std::size_t i, const TurbineTelemetry& tel, boo
         transition(i, TurbineState::ShuttingDown, now, "shutdown: fuel cut");
       } else if (krpm < p_.flameout_krpm) {
         transition(i, TurbineState::Fault, now,
-                   fmt("flameout: %.1f kRPM < flameout_krpm %.1f while lit (thrust %.1f N)", krpm,
-                       p_.flameout_krpm, tel.thrust));
+                   fmt("flameout: %.1f kRPM < flameout_krpm %.1f while lit (thrust %.1f N)", krpm, p_.flameout_krpm,
+                       tel.thrust));
       } else if (jet.state == TurbineState::Idle && target > p_.idle_throttle + p_.idle_band) {
         transition(i, TurbineState::Running, now, fmt("throttle up: setpoint %.1f %%", target));
       } else if (jet.state == TurbineState::Running && target <= p_.idle_throttle + p_.idle_band &&

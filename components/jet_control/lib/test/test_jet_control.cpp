@@ -530,7 +530,8 @@ TEST(JetControlParameters, YamlLoadsAndNamesBadFields) {
     std::ofstream(path) << text;
     return path;
   };
-  const auto p = loadJetControlParameters(write("jc_good.yaml", "slew_rate_up: 40.0\nheartbeat_timeout: 0.3\n"), turbine);
+  const auto p =
+      loadJetControlParameters(write("jc_good.yaml", "slew_rate_up: 40.0\nheartbeat_timeout: 0.3\n"), turbine);
   EXPECT_EQ(p.slew_rate_up, 40.0);
   EXPECT_EQ(p.heartbeat_timeout, 0.3);
   EXPECT_EQ(p.slew_rate_down, JetControlParameters{}.slew_rate_down) << "defaults kept";

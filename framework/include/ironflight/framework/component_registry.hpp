@@ -27,8 +27,10 @@ class ComponentRegistry {
   // Registers a LifecycleNode subclass constructible as T(Context&, name, NodeOptions).
   template <class T>
   void add(const std::string& type, const std::string& description) {
-    add(type, description, [](Context& ctx, const std::string& name, const NodeOptions& o)
-                               -> std::unique_ptr<LifecycleNode> { return std::make_unique<T>(ctx, name, o); });
+    add(type, description,
+        [](Context& ctx, const std::string& name, const NodeOptions& o) -> std::unique_ptr<LifecycleNode> {
+          return std::make_unique<T>(ctx, name, o);
+        });
   }
   // Whether `type` is registered; types() lists (type, description) pairs sorted by type.
   bool has(const std::string& type) const;

@@ -36,8 +36,8 @@ class TopicDataType;
 namespace ironflight::framework {
 
 // The distro is the IDL layer's (one definition, beside the discovery types).
-using idl::RosDistro;
 using idl::parseRosDistro;
+using idl::RosDistro;
 using idl::toString;
 
 // 12-byte GUID prefix + 4-byte entity id of a DDS entity.
@@ -46,14 +46,14 @@ using Gid = std::array<std::uint8_t, 16>;
 std::string toString(const Gid& gid);
 
 struct ContextOptions {
-  int domain_id = -1;               // -1: domain 0 (fromEnvironment() sets ROS_DOMAIN_ID's)
+  int domain_id = -1;  // -1: domain 0 (fromEnvironment() sets ROS_DOMAIN_ID's)
   RosDistro distro = RosDistro::Humble;
   std::string enclave = "/";
   std::string participant_name = "ironflight";
   std::vector<std::string> interfaces;  // extra IPv4 addresses to open (empty: loopback only)
   std::vector<std::string> peers;       // extra unicast discovery peers (IPv4 addresses)
   bool shared_memory = true;
-  int max_participants_per_host = 32;   // discovery peers probed per address
+  int max_participants_per_host = 32;  // discovery peers probed per address
 
   // Defaults from the environment: ROS_DOMAIN_ID, ROS_LOCALHOST_ONLY,
   // IRONFLIGHT_ROS_DISTRO.
@@ -68,8 +68,8 @@ struct NodeInfo {
 };
 
 struct TopicInfo {
-  std::string name;   // ROS name (/foo), services as their base name
-  std::string type;   // ROS type (pkg/msg/Name)
+  std::string name;  // ROS name (/foo), services as their base name
+  std::string type;  // ROS type (pkg/msg/Name)
   bool is_service = false;
   int publishers = 0;
   int subscribers = 0;

@@ -37,8 +37,8 @@ class GenericSubscription : public SubscriptionBase {
  public:
   using Callback = std::function<void(const SerializedMessage&)>;
   // Use createGenericSubscription, which keeps and starts it. Throws as SubscriptionBase's constructor.
-  GenericSubscription(Node& node, const std::string& topic, const std::string& dds_type_name,
-                      const QosProfile& qos, Callback cb);
+  GenericSubscription(Node& node, const std::string& topic, const std::string& dds_type_name, const QosProfile& qos,
+                      Callback cb);
   ~GenericSubscription() override { detachListener(); }
   // Hands every sample, with its source timestamp, to the callback; unlike a typed subscription's it holds nothing in
   // lockstep and lets a callback's exception reach the executor.
@@ -58,8 +58,7 @@ class GenericPublisher : public PublisherBase {
 
 // A GenericSubscription adopted by the node and started: its callback runs on the node's executor.
 std::shared_ptr<GenericSubscription> createGenericSubscription(Node& node, const std::string& topic,
-                                                               const std::string& dds_type_name,
-                                                               const QosProfile& qos,
+                                                               const std::string& dds_type_name, const QosProfile& qos,
                                                                GenericSubscription::Callback cb);
 
 }  // namespace ironflight::framework

@@ -22,8 +22,25 @@ struct DecodeError : std::runtime_error {
 };
 
 struct IdlType {
-  enum class Kind { Bool, Char, Octet, Int8, UInt8, Int16, UInt16, Int32, UInt32, Int64, UInt64, Float, Double,
-                    String, Struct, Sequence, Array };
+  enum class Kind {
+    Bool,
+    Char,
+    Octet,
+    Int8,
+    UInt8,
+    Int16,
+    UInt16,
+    Int32,
+    UInt32,
+    Int64,
+    UInt64,
+    Float,
+    Double,
+    String,
+    Struct,
+    Sequence,
+    Array
+  };
   Kind kind = Kind::Int32;
   std::string struct_name;           // Struct: fully scoped name
   std::shared_ptr<IdlType> element;  // Sequence / Array

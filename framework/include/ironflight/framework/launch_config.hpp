@@ -17,8 +17,8 @@ struct LaunchError : std::runtime_error {
 };
 
 struct ComponentConfig {
-  std::string name;       // key used in processes/sequence; also the default node name
-  std::string type;       // registered component type, e.g. "demo/Talker"
+  std::string name;  // key used in processes/sequence; also the default node name
+  std::string type;  // registered component type, e.g. "demo/Talker"
   std::string node_name;
   std::string name_space = "/";
   ParameterOverrides parameters;

@@ -45,12 +45,24 @@ enum class LifecycleTransitionId : std::uint8_t {
   InactiveShutdown = 6,
   ActiveShutdown = 7,
   Destroy = 8,
-  OnConfigureSuccess = 10, OnConfigureFailure = 11, OnConfigureError = 12,
-  OnCleanupSuccess = 20, OnCleanupFailure = 21, OnCleanupError = 22,
-  OnActivateSuccess = 30, OnActivateFailure = 31, OnActivateError = 32,
-  OnDeactivateSuccess = 40, OnDeactivateFailure = 41, OnDeactivateError = 42,
-  OnShutdownSuccess = 50, OnShutdownFailure = 51, OnShutdownError = 52,
-  OnErrorSuccess = 60, OnErrorFailure = 61, OnErrorError = 62,
+  OnConfigureSuccess = 10,
+  OnConfigureFailure = 11,
+  OnConfigureError = 12,
+  OnCleanupSuccess = 20,
+  OnCleanupFailure = 21,
+  OnCleanupError = 22,
+  OnActivateSuccess = 30,
+  OnActivateFailure = 31,
+  OnActivateError = 32,
+  OnDeactivateSuccess = 40,
+  OnDeactivateFailure = 41,
+  OnDeactivateError = 42,
+  OnShutdownSuccess = 50,
+  OnShutdownFailure = 51,
+  OnShutdownError = 52,
+  OnErrorSuccess = 60,
+  OnErrorFailure = 61,
+  OnErrorError = 62,
 };
 
 // Result of a user callback, as rclcpp_lifecycle's CallbackReturn (97/98/99).
@@ -85,18 +97,18 @@ class LifecycleStateMachine {
   // Callbacks per transition state; unset ones succeed. on_error receives the
   // state the failing transition started from.
   struct Callbacks {
-    std::function<CallbackResult(LifecycleStateId previous)> on_configure, on_cleanup, on_activate,
-        on_deactivate, on_shutdown, on_error;
+    std::function<CallbackResult(LifecycleStateId previous)> on_configure, on_cleanup, on_activate, on_deactivate,
+        on_shutdown, on_error;
   };
   // Called on every state change (twice per requested transition), with the
   // transition taken, for the transition_event topic.
   using ObserverFn = std::function<void(const LifecycleTransition&)>;
 
   struct Outcome {
-    bool accepted = false;   // false: not a valid transition from the current state
+    bool accepted = false;  // false: not a valid transition from the current state
     LifecycleStateId final_state = LifecycleStateId::Unknown;
     CallbackResult result = CallbackResult::Failure;
-    std::string message;     // why it was refused, or the exception's text
+    std::string message;  // why it was refused, or the exception's text
   };
 
   // Starts unconfigured; the observer is not called for that initial state.
@@ -114,8 +126,7 @@ class LifecycleStateMachine {
 
  private:
   Outcome run(const LifecycleTransition& requested);
-  CallbackResult invoke(LifecycleStateId transition_state, LifecycleStateId previous,
-                        std::string* error_text);
+  CallbackResult invoke(LifecycleStateId transition_state, LifecycleStateId previous, std::string* error_text);
   const LifecycleTransition& resultTransition(LifecycleStateId from, CallbackResult r) const;
 
   Callbacks callbacks_;

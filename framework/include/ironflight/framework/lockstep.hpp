@@ -100,8 +100,8 @@ class LockstepCoordinator {
 
  private:
   struct Participant {
-    std::int64_t acked = -1;     // latest acknowledged time
-    bool waited_for = true;      // in the set step() waits for
+    std::int64_t acked = -1;  // latest acknowledged time
+    bool waited_for = true;   // in the set step() waits for
     // Since it was (re)admitted. Only a participant known to exist can
     // "leave": one seen in the graph is dropped as soon as it is absent; one
     // that acknowledged but was never seen (its graph entry may trail its

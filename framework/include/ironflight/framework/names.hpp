@@ -27,8 +27,7 @@ void validateFullyQualifiedName(const std::string& name);
 
 // Expands a topic or service name for a node, as rcl_expand_topic_name does,
 // then validates the result.
-std::string expandTopicName(const std::string& name, const std::string& node_name,
-                            const std::string& node_namespace);
+std::string expandTopicName(const std::string& name, const std::string& node_name, const std::string& node_namespace);
 
 // "/ns" + "node" -> "/ns/node"; "/" + "node" -> "/node".
 std::string fullyQualifiedNodeName(const std::string& node_namespace, const std::string& node_name);
@@ -61,7 +60,7 @@ class Remapper {
 };
 
 // DDS topic names as rmw_fastrtps mangles them.
-std::string ddsTopicName(const std::string& fq_topic);          // rt/...
+std::string ddsTopicName(const std::string& fq_topic);           // rt/...
 std::string ddsRequestTopicName(const std::string& fq_service);  // rq/...Request
 std::string ddsReplyTopicName(const std::string& fq_service);    // rr/...Reply
 // Inverse of the above: returns false when the DDS name is not a ROS topic.

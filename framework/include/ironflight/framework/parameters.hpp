@@ -21,8 +21,8 @@ struct ParameterError : std::runtime_error {
 
 struct ParameterSource {
   YAML::Node value;
-  std::string file;  // empty when set from code or the command line
-  int line = 0;      // 1-based
+  std::string file;           // empty when set from code or the command line
+  int line = 0;               // 1-based
   std::string where() const;  // "file:line" or "override"
 };
 using ParameterOverrides = std::map<std::string, ParameterSource>;
@@ -91,8 +91,8 @@ T Parameters::declare(const std::string& name, const T& default_value, const std
   if constexpr (std::is_arithmetic_v<T> && !std::is_same_v<T, bool>) {
     if (range && (static_cast<double>(value) < range->min || static_cast<double>(value) > range->max)) {
       throw ParameterError("parameter '" + name + "' (" + where + "): value " + std::to_string(value) +
-                           " is outside its range [" + std::to_string(range->min) + ", " +
-                           std::to_string(range->max) + "]");
+                           " is outside its range [" + std::to_string(range->min) + ", " + std::to_string(range->max) +
+                           "]");
     }
   }
   std::lock_guard<std::mutex> lock(mutex_);

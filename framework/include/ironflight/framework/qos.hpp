@@ -24,18 +24,40 @@ struct QosProfile {
   std::chrono::nanoseconds liveliness_lease{0};
 
   // Fluent setters, chained as rclcpp::QoS's: QosProfile{}.bestEffort().keepLast(5). keepAll() leaves depth unused.
-  QosProfile& keepLast(std::size_t d) { history = History::KeepLast; depth = d; return *this; }
-  QosProfile& keepAll() { history = History::KeepAll; return *this; }
-  QosProfile& reliable() { reliability = Reliability::Reliable; return *this; }
-  QosProfile& bestEffort() { reliability = Reliability::BestEffort; return *this; }
-  QosProfile& transientLocal() { durability = Durability::TransientLocal; return *this; }
-  QosProfile& durabilityVolatile() { durability = Durability::Volatile; return *this; }
-  QosProfile& withDeadline(std::chrono::nanoseconds d) { deadline = d; return *this; }
+  QosProfile& keepLast(std::size_t d) {
+    history = History::KeepLast;
+    depth = d;
+    return *this;
+  }
+  QosProfile& keepAll() {
+    history = History::KeepAll;
+    return *this;
+  }
+  QosProfile& reliable() {
+    reliability = Reliability::Reliable;
+    return *this;
+  }
+  QosProfile& bestEffort() {
+    reliability = Reliability::BestEffort;
+    return *this;
+  }
+  QosProfile& transientLocal() {
+    durability = Durability::TransientLocal;
+    return *this;
+  }
+  QosProfile& durabilityVolatile() {
+    durability = Durability::Volatile;
+    return *this;
+  }
+  QosProfile& withDeadline(std::chrono::nanoseconds d) {
+    deadline = d;
+    return *this;
+  }
 
   // rclcpp's predefined profiles.
-  static QosProfile defaults() { return QosProfile{}; }              // reliable, volatile, keep last 10
+  static QosProfile defaults() { return QosProfile{}; }  // reliable, volatile, keep last 10
   static QosProfile sensorData() { return QosProfile{}.bestEffort().keepLast(5); }
-  static QosProfile services() { return QosProfile{}; }              // reliable, volatile, keep last 10
+  static QosProfile services() { return QosProfile{}; }  // reliable, volatile, keep last 10
   static QosProfile parameters() { return QosProfile{}.keepLast(1000); }
   static QosProfile clock() { return QosProfile{}.bestEffort().keepLast(1); }
   static QosProfile latched() { return QosProfile{}.transientLocal().keepLast(1); }

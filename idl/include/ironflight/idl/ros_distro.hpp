@@ -61,18 +61,19 @@ struct DiscoveryTypes<RosDistro::Jazzy> {
   using NodeEntitiesInfo = rmw_dds_common::msg::dds_::NodeEntitiesInfo_;
   using NodeEntitiesInfoPubSubType = rmw_dds_common::msg::dds_::NodeEntitiesInfo_PubSubType;
   using ParticipantEntitiesInfo = rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_;
-  using ParticipantEntitiesInfoPubSubType =
-      rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_PubSubType;
+  using ParticipantEntitiesInfoPubSubType = rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_PubSubType;
   static constexpr std::size_t kGidSize = 16;
 };
 
 // The generated arrays must have the sizes the distros use on the wire.
-static_assert(std::tuple_size<std::remove_reference_t<decltype(
-                  std::declval<DiscoveryTypes<RosDistro::Humble>::Gid&>().data())>>::value ==
-              DiscoveryTypes<RosDistro::Humble>::kGidSize);
-static_assert(std::tuple_size<std::remove_reference_t<decltype(
-                  std::declval<DiscoveryTypes<RosDistro::Jazzy>::Gid&>().data())>>::value ==
-              DiscoveryTypes<RosDistro::Jazzy>::kGidSize);
+static_assert(
+    std::tuple_size<
+        std::remove_reference_t<decltype(std::declval<DiscoveryTypes<RosDistro::Humble>::Gid&>().data())>>::value ==
+    DiscoveryTypes<RosDistro::Humble>::kGidSize);
+static_assert(
+    std::tuple_size<
+        std::remove_reference_t<decltype(std::declval<DiscoveryTypes<RosDistro::Jazzy>::Gid&>().data())>>::value ==
+    DiscoveryTypes<RosDistro::Jazzy>::kGidSize);
 
 // Bytes of a Gid on the wire: 24 (humble) or 16 (jazzy).
 constexpr std::size_t gidSize(RosDistro distro) {

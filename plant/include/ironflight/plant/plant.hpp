@@ -49,14 +49,14 @@ using robot_model::RobotModel;
 using Vector6d = Eigen::Matrix<double, 6, 1>;
 
 struct ImuSample {
-  double stamp = 0.0;                                       // capture time [s]
+  double stamp = 0.0;                                               // capture time [s]
   Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  // IMU frame -> world
   Eigen::Vector3d angular_velocity = Eigen::Vector3d::Zero();       // IMU frame [rad/s]
   Eigen::Vector3d linear_acceleration = Eigen::Vector3d::Zero();    // specific force, IMU frame [m/s^2]
 };
 
 struct CameraSample {
-  double stamp = 0.0;          // capture time [s] (delivered `latency` later)
+  double stamp = 0.0;                                               // capture time [s] (delivered `latency` later)
   Eigen::Vector3d position = Eigen::Vector3d::Zero();               // camera frame origin in world
   Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  // camera frame -> world
   Eigen::Vector3d linear_velocity = Eigen::Vector3d::Zero();        // world [m/s]
@@ -79,7 +79,7 @@ struct JointStateSample {
 struct RpmSample {
   double stamp = 0.0;
   int jet = 0;
-  double krpm = 0.0;   // thousands of RPM
+  double krpm = 0.0;  // thousands of RPM
 };
 
 enum class TurbineStatus { Off, Starting, Running, ShuttingDown, Failed };
@@ -101,12 +101,12 @@ struct GroundTruth {
   Eigen::Vector3d base_angular_velocity = Eigen::Vector3d::Zero();  // world
   Eigen::Vector3d com_position = Eigen::Vector3d::Zero();
   Eigen::Vector3d com_velocity = Eigen::Vector3d::Zero();
-  std::vector<double> thrust;              // true thrust per jet [N]
-  std::vector<double> throttle;            // throttle held by each ECU [%]
+  std::vector<double> thrust;    // true thrust per jet [N]
+  std::vector<double> throttle;  // throttle held by each ECU [%]
   std::vector<TurbineStatus> turbine_status;
   std::vector<FootContact> feet;
-  std::vector<double> cable_tension;       // [N] per cable (0 when slack)
-  std::vector<double> cable_stretch;       // [m] length - rest length (negative: slack)
+  std::vector<double> cable_tension;  // [N] per cable (0 when slack)
+  std::vector<double> cable_stretch;  // [m] length - rest length (negative: slack)
   Eigen::Vector3d wind_force = Eigen::Vector3d::Zero();
   std::vector<double> joint_position, joint_velocity, joint_torque;
   // Mechanical energy [J] (for conservation checks): kinetic energy of all
@@ -143,10 +143,10 @@ struct FaultRequest {
   // (or "cable_<i>"), "wind"; <jet> is the index 0..N-1 or the jet frame name.
   std::string target;
   FaultKind kind = FaultKind::Off;
-  double start_time = 0.0;   // simulated time [s]
-  double duration = 0.0;     // [s], 0 = permanent
-  double magnitude = 0.0;    // kind-specific (see FaultKind)
-  double scale = 1.0;        // Wrong: multiplicative error
+  double start_time = 0.0;                   // simulated time [s]
+  double duration = 0.0;                     // [s], 0 = permanent
+  double magnitude = 0.0;                    // kind-specific (see FaultKind)
+  double scale = 1.0;                        // Wrong: multiplicative error
   Eigen::Vector3d direction{1.0, 0.0, 0.0};  // Gust direction (world, normalised)
 };
 

@@ -75,7 +75,8 @@ struct YamlReader {
   }
   // A list of exactly `size` numbers (`field` names it in the error).
   std::vector<double> numbers(const YAML::Node& n, const std::string& field, std::size_t size) const {
-    if (!n.IsSequence() || n.size() != size) fail(n, "'" + field + "' must be a list of " + std::to_string(size) + " numbers");
+    if (!n.IsSequence() || n.size() != size)
+      fail(n, "'" + field + "' must be a list of " + std::to_string(size) + " numbers");
     std::vector<double> out;
     for (std::size_t i = 0; i < size; ++i) out.push_back(number(n[i], field + "[" + std::to_string(i) + "]"));
     return out;

@@ -53,18 +53,18 @@ struct Pose {
 };
 
 struct ImuSample {
-  double stamp = 0.0;                                                  // [s]
+  double stamp = 0.0;                                                    // [s]
   Eigen::Quaterniond orientation_ahrs = Eigen::Quaterniond::Identity();  // IMU in the AHRS's gravity-aligned frame
-  Eigen::Vector3d angular_velocity = Eigen::Vector3d::Zero();           // [rad/s] IMU frame
-  Eigen::Vector3d linear_acceleration = Eigen::Vector3d::Zero();        // [m/s^2] specific force, IMU frame
+  Eigen::Vector3d angular_velocity = Eigen::Vector3d::Zero();            // [rad/s] IMU frame
+  Eigen::Vector3d linear_acceleration = Eigen::Vector3d::Zero();         // [m/s^2] specific force, IMU frame
 };
 
 struct CameraSample {
-  double stamp = 0.0;  // [s] exposure time (in the past when it arrives)
-  Eigen::Vector3d position_world = Eigen::Vector3d::Zero();                // camera frame origin
-  Eigen::Quaterniond orientation_world = Eigen::Quaterniond::Identity();   // camera -> world
-  Eigen::Vector3d linear_velocity_world = Eigen::Vector3d::Zero();         // [m/s] of the camera origin
-  Eigen::Vector3d angular_velocity_world = Eigen::Vector3d::Zero();        // [rad/s] world axes
+  double stamp = 0.0;                                        // [s] exposure time (in the past when it arrives)
+  Eigen::Vector3d position_world = Eigen::Vector3d::Zero();  // camera frame origin
+  Eigen::Quaterniond orientation_world = Eigen::Quaterniond::Identity();  // camera -> world
+  Eigen::Vector3d linear_velocity_world = Eigen::Vector3d::Zero();        // [m/s] of the camera origin
+  Eigen::Vector3d angular_velocity_world = Eigen::Vector3d::Zero();       // [rad/s] world axes
 };
 
 struct BasePoseState {
@@ -93,11 +93,11 @@ struct BasePoseUkfParameters {
   Eigen::Vector3d gravity_world{0.0, 0.0, -9.80665};
 
   // IMU noise (continuous-time densities; per-sample std = density * sqrt(rate)).
-  double gyro_noise_density = 2.5e-4;       // [rad/s/sqrt(Hz)]
-  double accel_noise_density = 2.5e-3;      // [m/s^2/sqrt(Hz)]
-  double gyro_bias_random_walk = 1e-5;      // [rad/s^2/sqrt(Hz)]
-  double accel_bias_random_walk = 2e-4;     // [m/s^3/sqrt(Hz)]
-  double nominal_imu_rate_hz = 400.0;       // to turn densities into per-sample noise
+  double gyro_noise_density = 2.5e-4;    // [rad/s/sqrt(Hz)]
+  double accel_noise_density = 2.5e-3;   // [m/s^2/sqrt(Hz)]
+  double gyro_bias_random_walk = 1e-5;   // [rad/s^2/sqrt(Hz)]
+  double accel_bias_random_walk = 2e-4;  // [m/s^3/sqrt(Hz)]
+  double nominal_imu_rate_hz = 400.0;    // to turn densities into per-sample noise
   // Plausibility range of an IMU sample (about a 2000 deg/s, 16 g MEMS unit):
   // a finite sample outside it (a corrupted frame, e.g. 1e9) is rejected and counted.
   double max_angular_rate = 35.0;     // [rad/s] per axis
@@ -112,10 +112,10 @@ struct BasePoseUkfParameters {
   double angular_acceleration_time_constant = 0.02;  // [s]
 
   // Camera measurement noise (standard deviations).
-  double camera_position_std = 0.002;          // [m]
-  double camera_orientation_std = 0.00175;     // [rad] (~0.1 deg)
-  double camera_linear_velocity_std = 0.01;    // [m/s]
-  double camera_angular_velocity_std = 0.01;   // [rad/s]
+  double camera_position_std = 0.002;         // [m]
+  double camera_orientation_std = 0.00175;    // [rad] (~0.1 deg)
+  double camera_linear_velocity_std = 0.01;   // [m/s]
+  double camera_angular_velocity_std = 0.01;  // [rad/s]
   bool use_camera_twist = true;
   // Chi-square gates on the camera NIS (99.9% quantiles for 12 and 6 dof).
   double camera_pose_twist_gate_nis = 32.91;
@@ -145,27 +145,27 @@ struct BasePoseUkfParameters {
 
   // AHRS tilt aiding (gravity direction from the IMU's own orientation), used
   // only while the camera is lost when ahrs_tilt_only_without_camera.
-  double ahrs_tilt_std = 0.02;        // [rad]; 0 disables the aiding
+  double ahrs_tilt_std = 0.02;  // [rad]; 0 disables the aiding
   int ahrs_tilt_every_n_samples = 4;
   bool ahrs_tilt_only_without_camera = true;
   double ahrs_tilt_gate_nis = 16.27;
 
   // Initial standard deviations (initialisation from the first camera sample).
-  double initial_position_std = 0.01;         // [m]
-  double initial_orientation_std = 0.01;      // [rad]
-  double initial_velocity_std = 0.05;         // [m/s]
-  double initial_gyro_bias_std = 0.01;        // [rad/s]
-  double initial_accel_bias_std = 0.2;        // [m/s^2]
+  double initial_position_std = 0.01;     // [m]
+  double initial_orientation_std = 0.01;  // [rad]
+  double initial_velocity_std = 0.05;     // [m/s]
+  double initial_gyro_bias_std = 0.01;    // [rad/s]
+  double initial_accel_bias_std = 0.2;    // [m/s^2]
 
   // Latency handling.
   bool compensate_latency = true;  // false: fuse each camera sample as if taken on arrival
   // A camera sample older than the fusion horizon when it arrives is too late
   // to fuse (counted camera_too_late): a camera delayed beyond fusion_delay
   // counts as lost (health degraded, reason "too late").
-  double fusion_delay = 0.04;      // [s] >= the largest expected camera latency
-  std::size_t imu_buffer_capacity = 256;    // samples kept for fusion and output prediction
+  double fusion_delay = 0.04;             // [s] >= the largest expected camera latency
+  std::size_t imu_buffer_capacity = 256;  // samples kept for fusion and output prediction
   std::size_t camera_queue_capacity = 32;
-  double max_prediction_step = 0.01;        // [s] sub-step when IMU samples are sparse
+  double max_prediction_step = 0.01;  // [s] sub-step when IMU samples are sparse
 
   // Health.
   double imu_timeout = 0.025;        // [s] no IMU for longer -> failed
@@ -200,8 +200,8 @@ struct BasePoseCounters {
 using Matrix6d = Eigen::Matrix<double, 6, 6>;
 
 struct BasePoseEstimate {
-  double time = 0.0;          // [s] time of the estimate (the last advance)
-  double fusion_time = 0.0;   // [s] time up to which measurements are fused
+  double time = 0.0;         // [s] time of the estimate (the last advance)
+  double fusion_time = 0.0;  // [s] time up to which measurements are fused
   bool initialized = false;
   Eigen::Vector3d position_world = Eigen::Vector3d::Zero();
   Eigen::Quaterniond orientation_world = Eigen::Quaterniond::Identity();
@@ -252,8 +252,7 @@ class BasePoseUkf {
   };
   // x after dt [s] of IMU input u: biases of x removed, lever arm compensated if enabled, midpoint
   // orientation for the world acceleration; the biases are held.
-  static BasePoseState propagate(const BasePoseUkfParameters& p, const BasePoseState& x,
-                                 const ImuInput& u, double dt);
+  static BasePoseState propagate(const BasePoseUkfParameters& p, const BasePoseState& x, const ImuInput& u, double dt);
 
  private:
   struct BufferedImu {

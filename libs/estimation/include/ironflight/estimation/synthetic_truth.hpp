@@ -37,9 +37,9 @@ namespace ironflight::estimation {
 
 struct BaseTruth {
   double time = 0.0;
-  Eigen::Vector3d position = Eigen::Vector3d::Zero();      // world
-  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();      // world
-  Eigen::Vector3d acceleration = Eigen::Vector3d::Zero();  // world
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();               // world
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();               // world
+  Eigen::Vector3d acceleration = Eigen::Vector3d::Zero();           // world
   Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  // base -> world
   Eigen::Vector3d angular_velocity = Eigen::Vector3d::Zero();       // base frame
   Eigen::Vector3d angular_acceleration = Eigen::Vector3d::Zero();   // base frame
@@ -47,12 +47,12 @@ struct BaseTruth {
 
 struct FlightTrajectoryParameters {
   Eigen::Vector3d start_position{0.0, 0.0, 0.6};
-  double takeoff_start = 2.0;     // [s]
-  double takeoff_duration = 3.0;  // [s] quintic rise
-  double takeoff_height = 1.0;    // [m]
-  Eigen::Vector3d sway_amplitude{0.3, 0.2, 0.05};         // [m] x, y, z sinusoids
+  double takeoff_start = 2.0;                      // [s]
+  double takeoff_duration = 3.0;                   // [s] quintic rise
+  double takeoff_height = 1.0;                     // [m]
+  Eigen::Vector3d sway_amplitude{0.3, 0.2, 0.05};  // [m] x, y, z sinusoids
   Eigen::Vector3d sway_frequency_hz{0.15, 0.22, 0.3};
-  Eigen::Vector3d attitude_amplitude{0.08, 0.1, 0.4};     // [rad] roll, pitch, yaw (ZYX)
+  Eigen::Vector3d attitude_amplitude{0.08, 0.1, 0.4};  // [rad] roll, pitch, yaw (ZYX)
   Eigen::Vector3d attitude_frequency_hz{0.3, 0.25, 0.1};
   double initial_yaw = 0.0;  // [rad]
   double yaw_rate = 0.0;     // [rad/s] constant yaw rate on top of the oscillation
@@ -62,18 +62,17 @@ struct FlightTrajectoryParameters {
 BaseTruth flightTruthAt(const FlightTrajectoryParameters& p, double t);
 
 struct ThrottleProfileParameters {
-  double idle_until = 1.0;       // [s] jets at idle
-  double spool_duration = 3.0;   // [s] smooth ramp of the target thrust
+  double idle_until = 1.0;                                                 // [s] jets at idle
+  double spool_duration = 3.0;                                             // [s] smooth ramp of the target thrust
   std::array<double, kJetCount> hover_thrust{140.0, 140.0, 175.0, 175.0};  // [N]
-  double modulation_amplitude = 25.0;    // [N] control-like modulation around hover
+  double modulation_amplitude = 25.0;                                      // [N] control-like modulation around hover
   double modulation_frequency_hz = 0.4;
-  double step_time = 12.0;   // [s] a thrust step (manoeuvre)
-  double step_size = 30.0;   // [N]
+  double step_time = 12.0;  // [s] a thrust step (manoeuvre)
+  double step_size = 30.0;  // [N]
 };
 
 // Commanded throttle of jet j at time t: steady-state throttle of the target thrust.
-double throttleAt(const jet_model::JetModelParameters& model, const ThrottleProfileParameters& p, int jet,
-                  double t);
+double throttleAt(const jet_model::JetModelParameters& model, const ThrottleProfileParameters& p, int jet, double t);
 
 struct TimeWindow {
   double start = 0.0, end = 0.0;
@@ -83,22 +82,24 @@ struct TimeWindow {
 
 struct SyntheticSensorParameters {
   double imu_rate_hz = 400.0;
-  Pose imu_in_base{Eigen::Vector3d(0.05, 0.0, 0.1), Eigen::Quaterniond(Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitZ()))};
-  double gyro_noise_std = 0.005;     // [rad/s] per sample
-  double accel_noise_std = 0.05;     // [m/s^2] per sample
-  Eigen::Vector3d gyro_bias{0.003, -0.002, 0.004};   // [rad/s] IMU frame
-  Eigen::Vector3d accel_bias{0.05, -0.04, 0.08};     // [m/s^2] IMU frame
-  double ahrs_orientation_std = 0.01;  // [rad]
-  double ahrs_yaw_offset = 0.7;        // [rad] the AHRS's own yaw reference
+  Pose imu_in_base{Eigen::Vector3d(0.05, 0.0, 0.1),
+                   Eigen::Quaterniond(Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitZ()))};
+  double gyro_noise_std = 0.005;                    // [rad/s] per sample
+  double accel_noise_std = 0.05;                    // [m/s^2] per sample
+  Eigen::Vector3d gyro_bias{0.003, -0.002, 0.004};  // [rad/s] IMU frame
+  Eigen::Vector3d accel_bias{0.05, -0.04, 0.08};    // [m/s^2] IMU frame
+  double ahrs_orientation_std = 0.01;               // [rad]
+  double ahrs_yaw_offset = 0.7;                     // [rad] the AHRS's own yaw reference
 
   double camera_rate_hz = 200.0;
-  double camera_latency = 0.02;       // [s] delivery delay after exposure
-  Pose camera_in_base{Eigen::Vector3d(0.1, 0.0, 0.25), Eigen::Quaterniond(Eigen::AngleAxisd(-0.3, Eigen::Vector3d::UnitY()))};
-  double camera_position_std = 0.002;          // [m]
-  double camera_orientation_std = 0.00175;     // [rad] ~0.1 deg
-  double camera_linear_velocity_std = 0.01;    // [m/s]
-  double camera_angular_velocity_std = 0.01;   // [rad/s]
-  std::vector<TimeWindow> camera_dropouts;     // exposure times without a sample
+  double camera_latency = 0.02;  // [s] delivery delay after exposure
+  Pose camera_in_base{Eigen::Vector3d(0.1, 0.0, 0.25),
+                      Eigen::Quaterniond(Eigen::AngleAxisd(-0.3, Eigen::Vector3d::UnitY()))};
+  double camera_position_std = 0.002;         // [m]
+  double camera_orientation_std = 0.00175;    // [rad] ~0.1 deg
+  double camera_linear_velocity_std = 0.01;   // [m/s]
+  double camera_angular_velocity_std = 0.01;  // [rad/s]
+  std::vector<TimeWindow> camera_dropouts;    // exposure times without a sample
 
   // Jets (sampled at every step).
   std::array<Eigen::Quaterniond, kJetCount> force_torque_in_base{
@@ -107,12 +108,12 @@ struct SyntheticSensorParameters {
       Eigen::Quaterniond(Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitY())),
       Eigen::Quaterniond(Eigen::AngleAxisd(-0.1, Eigen::Vector3d::UnitY()))};
   Eigen::Vector3d jet_axis_sensor = Eigen::Vector3d::UnitZ();
-  double turbine_mass = 2.8;                 // [kg]
-  double force_std = 1.0;                    // [N] per axis
-  double vibration_std_per_newton = 0.01;    // [N/N] per axis, times thrust
+  double turbine_mass = 2.8;                                                 // [kg]
+  double force_std = 1.0;                                                    // [N] per axis
+  double vibration_std_per_newton = 0.01;                                    // [N/N] per axis, times thrust
   std::array<double, kJetCount> force_bias_along_axis{1.5, -1.0, 0.5, 2.0};  // [N]
-  double force_range = 1e9;                  // [N] per axis: readings clip here
-  double rpm_std = 0.2;                      // [kRPM]
+  double force_range = 1e9;                                                  // [N] per axis: readings clip here
+  double rpm_std = 0.2;                                                      // [kRPM]
   struct JetWindow {
     int jet = 0;
     TimeWindow window;
@@ -135,10 +136,10 @@ struct SyntheticTruthParameters {
 struct TruthFrame {
   double time = 0.0;
   BaseTruth base;
-  std::array<double, kJetCount> throttle{};            // command applied from `time` on
-  std::array<jet_model::JetState, kJetCount> jets{};   // truth at `time`
+  std::array<double, kJetCount> throttle{};           // command applied from `time` on
+  std::array<jet_model::JetState, kJetCount> jets{};  // truth at `time`
   std::optional<ImuSample> imu;
-  std::vector<CameraSample> camera;                    // samples delivered at `time`
+  std::vector<CameraSample> camera;  // samples delivered at `time`
   std::array<std::optional<ForceTorqueSample>, kJetCount> force_torque;
   std::array<std::optional<RpmSample>, kJetCount> rpm;
 };

@@ -55,7 +55,7 @@ struct ForceTorqueSample {
   Eigen::Vector3d force = Eigen::Vector3d::Zero();   // [N] applied by the turbine on the sensor, sensor frame
   Eigen::Vector3d torque = Eigen::Vector3d::Zero();  // [Nm] sensor frame (checked, not used)
   Eigen::Quaterniond sensor_orientation_world = Eigen::Quaterniond::Identity();  // sensor -> world
-  std::optional<Eigen::Vector3d> turbine_acceleration_world;  // [m/s^2], for inertial compensation
+  std::optional<Eigen::Vector3d> turbine_acceleration_world;                     // [m/s^2], for inertial compensation
 };
 
 struct RpmSample {
@@ -65,19 +65,19 @@ struct RpmSample {
 
 struct JetSensorParameters {
   Eigen::Vector3d jet_axis_sensor = Eigen::Vector3d::UnitZ();  // thrust direction in the sensor frame (unit)
-  double turbine_mass = 2.8;              // [kg] mass carried by the sensor
-  double force_std = 1.0;                 // [N] force noise along the axis
-  double vibration_std_per_newton = 0.01; // [N/N] extra noise proportional to thrust
-  double force_saturation = 500.0;        // [N] per-axis sensor range
-  double rpm_std = 0.2;                   // [kRPM]
-  double rpm_fit_std = 0.5;               // [N] error of the RPM-to-thrust fit
+  double turbine_mass = 2.8;                                   // [kg] mass carried by the sensor
+  double force_std = 1.0;                                      // [N] force noise along the axis
+  double vibration_std_per_newton = 0.01;                      // [N/N] extra noise proportional to thrust
+  double force_saturation = 500.0;                             // [N] per-axis sensor range
+  double rpm_std = 0.2;                                        // [kRPM]
+  double rpm_fit_std = 0.5;                                    // [N] error of the RPM-to-thrust fit
 };
 
 struct ThrustUkfParameters {
   std::array<jet_model::JetModelParameters, kJetCount> jet_models{};
   std::array<JetSensorParameters, kJetCount> sensors{};
   Eigen::Vector3d gravity_world{0.0, 0.0, -9.80665};
-  bool compensate_inertial_force = true;   // use turbine_acceleration_world when given
+  bool compensate_inertial_force = true;  // use turbine_acceleration_world when given
 
   double thrust_acceleration_noise_density = 20.0;  // [N/s^2/sqrt(Hz)] model error on T''
   double bias_random_walk = 0.02;                   // [N/sqrt(s)]
@@ -87,10 +87,10 @@ struct ThrustUkfParameters {
   double initial_bias_std = 3.0;                    // [N]
   double initial_efficiency_std = 0.01;             // [-] a lit turbine starts healthy
   // Efficiency reset (a thrust lost at once, shaft at speed).
-  double efficiency_reset_window = 0.1;      // [s] force-torque gated this long, RPM in use
-  double efficiency_reset_spread = 0.05;     // [-] largest sample std of the implied efficiencies
-  double efficiency_reset_std = 0.03;        // [-] efficiency std after a reset
-  double efficiency_min_thrust = 40.0;       // [N] core thrust below this says little about e
+  double efficiency_reset_window = 0.1;   // [s] force-torque gated this long, RPM in use
+  double efficiency_reset_spread = 0.05;  // [-] largest sample std of the implied efficiencies
+  double efficiency_reset_std = 0.03;     // [-] efficiency std after a reset
+  double efficiency_min_thrust = 40.0;    // [N] core thrust below this says little about e
   // [-] implied efficiencies outside [min, max] are not a thrust loss (a
   // broken sensor): no reset. Within jet_model's plausible range.
   double efficiency_min = jet_model::kThrustEfficiencyMin;

@@ -53,12 +53,12 @@ struct EuclideanSpace {
 };
 
 struct UkfParameters {
-  double alpha = 0.5;   // spread of the sigma points (0 < alpha <= 1)
-  double beta = 2.0;    // prior knowledge of the distribution (2 is optimal for Gaussians)
-  double kappa = 0.0;   // secondary scaling; n + kappa > 0 required
-  int mean_max_iterations = 10;     // intrinsic averaging on manifolds
-  double mean_tolerance = 1e-9;     // [tangent units] stop when the averaging step is below
-  double initial_jitter = 1e-12;    // relative to the mean diagonal, grown x100 per retry
+  double alpha = 0.5;             // spread of the sigma points (0 < alpha <= 1)
+  double beta = 2.0;              // prior knowledge of the distribution (2 is optimal for Gaussians)
+  double kappa = 0.0;             // secondary scaling; n + kappa > 0 required
+  int mean_max_iterations = 10;   // intrinsic averaging on manifolds
+  double mean_tolerance = 1e-9;   // [tangent units] stop when the averaging step is below
+  double initial_jitter = 1e-12;  // relative to the mean diagonal, grown x100 per retry
   int max_jitter_attempts = 6;
 };
 
@@ -76,9 +76,9 @@ inline void validate(const UkfParameters& p, int n) {
 
 enum class UpdateOutcome {
   Accepted,
-  NonFiniteMeasurement,   // z or R contains NaN/inf: rejected before any computation
-  Gated,                  // NIS above the gate threshold
-  SingularInnovation,     // innovation covariance not positive definite
+  NonFiniteMeasurement,  // z or R contains NaN/inf: rejected before any computation
+  Gated,                 // NIS above the gate threshold
+  SingularInnovation,    // innovation covariance not positive definite
   NotInitialized,
 };
 
@@ -105,9 +105,9 @@ struct UpdateResult {
 };
 
 struct UkfDiagnostics {
-  long cholesky_failures = 0;     // factorisations that needed jitter
+  long cholesky_failures = 0;         // factorisations that needed jitter
   long unrecoverable_covariance = 0;  // jitter did not help: covariance reset to its diagonal
-  long mean_not_converged = 0;    // intrinsic averaging hit mean_max_iterations
+  long mean_not_converged = 0;        // intrinsic averaging hit mean_max_iterations
   double last_jitter = 0.0;
 };
 

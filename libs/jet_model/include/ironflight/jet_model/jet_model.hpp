@@ -27,12 +27,12 @@ inline constexpr double kThrustEfficiencyMax = 1.2;
 struct JetModelParameters {
   double K_T = 0.0, K_TT = 0.0, K_D = 0.0, K_DD = 0.0, K_TD = 0.0;
   double B_U = 0.0, B_T = 0.0, B_D = 0.0, B_UU = 0.0, c = 0.0;
-  double thrust_min = 0.0;   // [N] idle thrust: the model holds thrust here at u = 0
-  double thrust_max = 0.0;   // [N] saturation
+  double thrust_min = 0.0;      // [N] idle thrust: the model holds thrust here at u = 0
+  double thrust_max = 0.0;      // [N] saturation
   double throttle_max = 100.0;  // [%]
   // T = a r^3 + b r^2 + c r + d with r in thousands of RPM (the RPM-thrust fit).
   std::array<double, 4> rpm_to_thrust{};
-  double idle_krpm = 35.0;   // turbine speed at idle [kRPM]
+  double idle_krpm = 35.0;  // turbine speed at idle [kRPM]
 };
 
 struct JetState {

@@ -15,7 +15,7 @@ inline constexpr int kJetCount = 4;
 // The jets' frames in the order of every per-jet array (messages, parameters,
 // the MPC's inputs): left arm, right arm, jetpack left, jetpack right.
 inline constexpr std::array<const char*, kJetCount> kJetFrames = {"l_arm_jet_turbine", "r_arm_jet_turbine",
-                                                                 "chest_l_jet_turbine", "chest_r_jet_turbine"};
+                                                                  "chest_l_jet_turbine", "chest_r_jet_turbine"};
 
 // kJetFrames as strings: the default of the nodes' per-jet frame parameters.
 inline std::vector<std::string> jetFrameNames() { return {kJetFrames.begin(), kJetFrames.end()}; }

@@ -19,8 +19,7 @@ const char* toString(TurbineState s);
 // The state a JetTelemetry `state` byte reports; a byte above STATE_FAULT reads as off (the
 // nodes refuse such a sample before converting it).
 constexpr TurbineState turbineStateFromTelemetry(std::uint8_t state) {
-  return state <= static_cast<std::uint8_t>(TurbineState::Fault) ? static_cast<TurbineState>(state)
-                                                                  : TurbineState::Off;
+  return state <= static_cast<std::uint8_t>(TurbineState::Fault) ? static_cast<TurbineState>(state) : TurbineState::Off;
 }
 
 // The JetTelemetry `state` byte that reports `s`.
@@ -29,8 +28,8 @@ constexpr std::uint8_t toTelemetryByte(TurbineState s) { return static_cast<std:
 // True when the JetTelemetry STATE_* constants, passed in the enum's order (OFF, STARTING,
 // IDLE, RUNNING, STOPPING, FAULT), are the enum's values: a node reading the byte
 // static_asserts it against the generated message header.
-constexpr bool matchesTelemetryStates(std::uint8_t off, std::uint8_t starting, std::uint8_t idle,
-                                      std::uint8_t running, std::uint8_t stopping, std::uint8_t fault) {
+constexpr bool matchesTelemetryStates(std::uint8_t off, std::uint8_t starting, std::uint8_t idle, std::uint8_t running,
+                                      std::uint8_t stopping, std::uint8_t fault) {
   return off == static_cast<std::uint8_t>(TurbineState::Off) &&
          starting == static_cast<std::uint8_t>(TurbineState::Starting) &&
          idle == static_cast<std::uint8_t>(TurbineState::Idle) &&

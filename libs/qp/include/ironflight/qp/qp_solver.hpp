@@ -55,22 +55,22 @@ struct QpProblem {
 
 struct QpSettings {
   int max_iterations = 100;
-  double time_limit_s = 0.0;      // > 0: stop with IterationLimit once solve() has run this long
-  double eps_abs = 1e-8;          // absolute tolerance on residuals and gap
-  double eps_rel = 1e-8;          // relative tolerance (scaled by the data/iterate norms)
-  double eps_infeasible = 1e-7;   // tolerance of infeasibility certificates (see docs/qp.md)
-  int scaling_iterations = 15;    // Ruiz equilibration passes (0 disables)
+  double time_limit_s = 0.0;            // > 0: stop with IterationLimit once solve() has run this long
+  double eps_abs = 1e-8;                // absolute tolerance on residuals and gap
+  double eps_rel = 1e-8;                // relative tolerance (scaled by the data/iterate norms)
+  double eps_infeasible = 1e-7;         // tolerance of infeasibility certificates (see docs/qp.md)
+  int scaling_iterations = 15;          // Ruiz equilibration passes (0 disables)
   double static_regularization = 1e-8;  // δ added to the KKT diagonal blocks (scaled problem)
-  int max_refinement_steps = 10;  // iterative refinement of every KKT solve
-  double warm_start_margin = 0.1;   // minimum slack/multiplier of a warm-start point (scaled)
-  bool polish = true;             // active-set polishing of the final iterate (kept only if better)
+  int max_refinement_steps = 10;        // iterative refinement of every KKT solve
+  double warm_start_margin = 0.1;       // minimum slack/multiplier of a warm-start point (scaled)
+  bool polish = true;                   // active-set polishing of the final iterate (kept only if better)
   // With a warm start (and polish): first solve on the active set of the
   // warm-start point; that solution is returned (0 iterations) if it passes
   // the termination tests, else the interior-point method runs. Off by
   // default (a warm point from an unrelated problem only costs
   // factorisations); on for the MPC's consecutive problems (config/mpc.yaml).
   bool warm_start_active_set = false;
-  bool verbose = false;           // one line per iteration on stdout
+  bool verbose = false;  // one line per iteration on stdout
 };
 
 enum class QpStatus {
@@ -124,8 +124,8 @@ class QpSolver {
   // Shorthands: updateValues(q, l, u) = updateVectors; the five-argument form
   // also calls updateMatrices(P, A).
   void updateValues(const Eigen::VectorXd& q, const Eigen::VectorXd& l, const Eigen::VectorXd& u);
-  void updateValues(const Eigen::VectorXd& q, const Eigen::VectorXd& l, const Eigen::VectorXd& u,
-                    const SparseMatrix& P, const SparseMatrix& A);
+  void updateValues(const Eigen::VectorXd& q, const Eigen::VectorXd& l, const Eigen::VectorXd& u, const SparseMatrix& P,
+                    const SparseMatrix& A);
   // Settings for the following solves; a changed scaling_iterations redoes the scaling (not the symbolic analysis).
   void updateSettings(const QpSettings& settings);
   // Initial primal/dual guess for the next solve() only (original units,

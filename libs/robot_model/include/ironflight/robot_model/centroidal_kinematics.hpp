@@ -30,11 +30,11 @@
 namespace ironflight::robot_model {
 
 struct KinematicState {
-  Eigen::Isometry3d base_pose = Eigen::Isometry3d::Identity();    // root link -> world
+  Eigen::Isometry3d base_pose = Eigen::Isometry3d::Identity();      // root link -> world
   Eigen::Vector3d base_linear_velocity = Eigen::Vector3d::Zero();   // world [m/s]
   Eigen::Vector3d base_angular_velocity = Eigen::Vector3d::Zero();  // world [rad/s]
-  Eigen::VectorXd joint_positions;   // jointNames() order; empty = all zero
-  Eigen::VectorXd joint_velocities;  // jointNames() order; empty = all zero
+  Eigen::VectorXd joint_positions;                                  // jointNames() order; empty = all zero
+  Eigen::VectorXd joint_velocities;                                 // jointNames() order; empty = all zero
 };
 
 class CentroidalKinematics {

@@ -49,8 +49,8 @@ inline std::vector<SimTK::MobilizedBody> addRobotToSimbody(const RobotModel& mod
   for (const auto& body : model.bodies) {
     const auto& mp = body.mass_properties;
     // Simbody wants the inertia about the body origin.
-    const Eigen::Matrix3d I_o =
-        mp.inertia_about_com + mp.mass * (mp.com.squaredNorm() * Eigen::Matrix3d::Identity() - mp.com * mp.com.transpose());
+    const Eigen::Matrix3d I_o = mp.inertia_about_com + mp.mass * (mp.com.squaredNorm() * Eigen::Matrix3d::Identity() -
+                                                                  mp.com * mp.com.transpose());
     SimTK::Inertia inertia(SimTK::Vec3(I_o(0, 0), I_o(1, 1), I_o(2, 2)), SimTK::Vec3(I_o(0, 1), I_o(0, 2), I_o(1, 2)));
     SimTK::Body::Rigid rigid(SimTK::MassProperties(mp.mass, toSimTK(mp.com), inertia));
     if (body.parent < 0) {

@@ -70,9 +70,17 @@ using jet_model::TurbineState;
 // Same ids as lifecycle_msgs/msg/State and framework::LifecycleStateId, so a
 // static_cast converts.
 enum class NodeLifecycleState : std::uint8_t {
-  Unknown = 0, Unconfigured = 1, Inactive = 2, Active = 3, Finalized = 4,
-  Configuring = 10, CleaningUp = 11, ShuttingDown = 12, Activating = 13,
-  Deactivating = 14, ErrorProcessing = 15
+  Unknown = 0,
+  Unconfigured = 1,
+  Inactive = 2,
+  Active = 3,
+  Finalized = 4,
+  Configuring = 10,
+  CleaningUp = 11,
+  ShuttingDown = 12,
+  Activating = 13,
+  Deactivating = 14,
+  ErrorProcessing = 15
 };
 
 struct ImuInput {
@@ -85,7 +93,7 @@ struct BaseEstimateInput {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();            // [m], world
   Eigen::Quaterniond attitude = Eigen::Quaterniond::Identity();  // base frame in world
   Eigen::Vector3d linear_velocity = Eigen::Vector3d::Zero();     // [m/s], world
-  bool healthy = false;   // estimator's own health flag
+  bool healthy = false;                                          // estimator's own health flag
   // The estimator runs without position aiding (DEGRADED: e.g. the camera is
   // lost and it integrates the IMU alone). Healthy for a while only: see
   // SafetyParameters::estimator_degraded_timeout.
@@ -106,9 +114,9 @@ struct JetInput {
   TurbineState state = TurbineState::Off;
   double telemetry_stamp = kNever;
   // From the thrust estimator.
-  double thrust_estimate = 0.0;     // [N]
-  double thrust_variance = 0.0;     // [N^2]
-  double thrust_efficiency = 1.0;   // [-] delivered / core thrust (the estimator's; 1 healthy)
+  double thrust_estimate = 0.0;    // [N]
+  double thrust_variance = 0.0;    // [N^2]
+  double thrust_efficiency = 1.0;  // [-] delivered / core thrust (the estimator's; 1 healthy)
   double estimate_stamp = kNever;
   // From jet control's command (/jets/command): it commands this turbine to stop.
   bool stop_commanded = false;
@@ -145,8 +153,7 @@ struct SafetySnapshot {
   void setEstimate(const Eigen::Vector3d& position, const Eigen::Quaterniond& attitude,
                    const Eigen::Vector3d& linear_velocity, bool healthy, double stamp);
   void setReference(const Eigen::Vector3d& position, const Eigen::Quaterniond& attitude, double stamp);
-  void setJetTelemetry(std::size_t jet, double commanded_throttle, double krpm, TurbineState state,
-                       double stamp);
+  void setJetTelemetry(std::size_t jet, double commanded_throttle, double krpm, TurbineState state, double stamp);
   void setThrustEstimate(std::size_t jet, double thrust, double variance, double efficiency, double stamp);
   void setJetCommand(std::size_t jet, bool stop_commanded, double stamp);
   // Estimator health from its health topic: healthy (OK or DEGRADED) and degraded (DEGRADED).
@@ -194,7 +201,7 @@ struct SafetyParameters {
   ThresholdRuleParameters orientation_error_growing{true, 1.05, 0.87, 0.3, Action::JetsShutdown, 1.31};
   ThresholdRuleParameters orientation_error_persistent{true, 0.52, 0.44, 2.0, Action::JetsShutdown};
   // Tether: the crane hook hangs above crane_axis_xy (world x, y).
-  Eigen::Vector2d crane_axis_xy = Eigen::Vector2d::Zero();  // [m]
+  Eigen::Vector2d crane_axis_xy = Eigen::Vector2d::Zero();                      // [m]
   ThresholdRuleParameters altitude_ceiling{true, 2.0, 1.9, 0.2, Action::Land};  // base z [m]
   ThresholdRuleParameters crane_distance{true, 1.0, 0.9, 0.2, Action::Land};    // horizontal [m]
   // Rope tension [N]. A snagged rope bounces the robot: the tension crosses
@@ -220,8 +227,8 @@ struct SafetyParameters {
   // that long has a steady state to compare with (and commands going down
   // never raise the expectation).
   ThresholdRuleParameters thrust_mismatch{true, 0.6, 0.4, 0.5, Action::JetsShutdown};
-  double thrust_mismatch_sigma = 2.0;     // k: the estimate's variance gives it the benefit of the doubt
-  double thrust_settle_time = 2.5;        // [s]
+  double thrust_mismatch_sigma = 2.0;  // k: the estimate's variance gives it the benefit of the doubt
+  double thrust_settle_time = 2.5;     // [s]
   // Per jet, efficiency loss 1 - e (e = delivered / core thrust, from the
   // thrust estimator) while the jet is lit and delivers at least
   // thrust_efficiency_min_thrust. The flight controller flies a partial loss
@@ -230,7 +237,7 @@ struct SafetyParameters {
   // cannot carry its share shows up in the tracking rules.
   ThresholdRuleParameters thrust_efficiency_loss{true, 0.15, 0.10, 0.5, Action::Warn};
   double thrust_efficiency_min_thrust = 40.0;  // [N] below, e says little (as the estimator's reset)
-  jet_model::JetModelParameters jet_model;  // loaded from models/<robot>/jets.yaml by the node
+  jet_model::JetModelParameters jet_model;     // loaded from models/<robot>/jets.yaml by the node
   // Per jet: the ECU reports the turbine in fault, or jet control commands a
   // lit turbine to stop while the supervisor has not decided jets_shutdown.
   // Jet control cuts a jet's fuel itself on its own faults (flameout, failed
@@ -238,8 +245,7 @@ struct SafetyParameters {
   // thrust_mismatch no longer sees it lit: this rule does.
   EventRuleParameters jet_fault{true, 0.0, Action::JetsShutdown};
   // Critical nodes: leaving the active state, or heartbeat older than the threshold [s].
-  std::vector<std::string> critical_nodes{"base_estimator", "thrust_estimator", "flight_controller",
-                                          "jet_control"};
+  std::vector<std::string> critical_nodes{"base_estimator", "thrust_estimator", "flight_controller", "jet_control"};
   EventRuleParameters node_inactive{true, 0.2, Action::JetsShutdown};
   ThresholdRuleParameters node_heartbeat{true, 0.5, 0.25, 0.0, Action::JetsShutdown};
   // The flight controller's deadline-miss ratio over its last second of
@@ -303,17 +309,17 @@ const char* toString(EvaluationStatus s);
 struct SafetyRecord {
   double time = 0.0;
   RecordKind kind = RecordKind::Fired;
-  std::string rule;        // e.g. "orientation_error", "thrust_mismatch[2]", "node_heartbeat[jet_control]"
-  double measured = 0.0;   // value when it fired / cleared
-  double threshold = 0.0;  // fire threshold (clear threshold for a clearing)
+  std::string rule;                // e.g. "orientation_error", "thrust_mismatch[2]", "node_heartbeat[jet_control]"
+  double measured = 0.0;           // value when it fired / cleared
+  double threshold = 0.0;          // fire threshold (clear threshold for a clearing)
   Action action = Action::None;    // the rule's action
   Action decision = Action::None;  // the supervisor's decision after this record
-  std::string detail;      // e.g. the non-finite field's name
+  std::string detail;              // e.g. the non-finite field's name
 };
 
 struct SafetyDecision {
   Action action = Action::None;
-  std::string rule;  // the fired rule with the highest action (first in rule order on ties)
+  std::string rule;    // the fired rule with the highest action (first in rule order on ties)
   double since = 0.0;  // time the action was last changed
   std::vector<std::string> fired_rules;
   // Ok: evaluate() judged the rules. Otherwise it did not run (misuse of the
@@ -325,8 +331,8 @@ struct SafetyDecision {
 // State of one rule instance, for diagnostics.
 struct RuleStatus {
   std::string name;
-  bool available = false;   // its inputs were there at the last evaluation
-  bool condition = false;   // hysteretic condition (before debounce)
+  bool available = false;  // its inputs were there at the last evaluation
+  bool condition = false;  // hysteretic condition (before debounce)
   bool fired = false;
   double measured = 0.0;
   double threshold = 0.0;
@@ -382,8 +388,7 @@ class SafetyMonitor {
   InputCheck checkInputs(const SafetySnapshot& s, bool now_finite) const;
   void fireNonFiniteTime(std::size_t bad_count, double now);
   // The rules, in initialize()'s order; index is the next rule's and advances past them.
-  void evaluateOperatorAndInputRules(const SafetySnapshot& s, const InputCheck& inputs, std::size_t& index,
-                                     double now);
+  void evaluateOperatorAndInputRules(const SafetySnapshot& s, const InputCheck& inputs, std::size_t& index, double now);
   void evaluateFlightRules(const SafetySnapshot& s, const InputCheck& inputs, std::size_t& index, double now);
   void evaluateJetRules(const SafetySnapshot& s, const InputCheck& inputs, std::size_t& index, double now);
   void evaluateNodeRules(const SafetySnapshot& s, const InputCheck& inputs, std::size_t& index, double now);

@@ -39,11 +39,11 @@ void registerComponents();
 // How close one rule instance came to firing since the supervisor was
 // configured (safety::RuleStatus::peak): for the tests' false-alarm margins.
 struct RuleApproach {
-  std::string name;            // "orientation_error", "thrust_mismatch[2]", ...
-  double peak = 0.0;           // largest measured value (-inf: never available)
-  double peak_time = 0.0;      // [s] node clock when it was seen
+  std::string name;        // "orientation_error", "thrust_mismatch[2]", ...
+  double peak = 0.0;       // largest measured value (-inf: never available)
+  double peak_time = 0.0;  // [s] node clock when it was seen
   double threshold = 0.0;
-  double hard_limit = 0.0;     // +inf: none
+  double hard_limit = 0.0;  // +inf: none
   bool fired = false;
 };
 // The rule instances of `node` if it is an ironflight/SafetySupervisor

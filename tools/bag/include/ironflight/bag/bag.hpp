@@ -46,13 +46,13 @@ struct BagError : std::runtime_error {
 // One offered QoS profile, in rmw_qos_profile_t's enum values (what rosbag2
 // stores in offered_qos_profiles). Durations: 0 = infinite.
 struct OfferedQos {
-  int history = 3;      // 0 system default, 1 keep last, 2 keep all, 3 unknown (rmw reports offers so)
+  int history = 3;  // 0 system default, 1 keep last, 2 keep all, 3 unknown (rmw reports offers so)
   std::uint64_t depth = 0;
   int reliability = 1;  // 0 system default, 1 reliable, 2 best effort
   int durability = 2;   // 0 system default, 1 transient local, 2 volatile
   std::int64_t deadline_ns = 0;
   std::int64_t lifespan_ns = 0;
-  int liveliness = 1;   // 1 automatic, 3 manual by topic
+  int liveliness = 1;  // 1 automatic, 3 manual by topic
   std::int64_t liveliness_lease_ns = 0;
   bool avoid_ros_namespace_conventions = false;
 };
@@ -62,10 +62,10 @@ std::string offeredQosToYaml(const std::vector<OfferedQos>& profiles);
 std::vector<OfferedQos> offeredQosFromYaml(const std::string& yaml);
 
 struct TopicMetadata {
-  std::string name;                          // /ground_truth/com
-  std::string type;                          // geometry_msgs/msg/PoseStamped
+  std::string name;  // /ground_truth/com
+  std::string type;  // geometry_msgs/msg/PoseStamped
   std::string serialization_format = "cdr";
-  std::string offered_qos_profiles;          // offeredQosToYaml(...)
+  std::string offered_qos_profiles;  // offeredQosToYaml(...)
 };
 
 struct TopicInformation {

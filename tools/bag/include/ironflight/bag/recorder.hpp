@@ -42,14 +42,14 @@
 namespace ironflight::bag {
 
 struct RecorderOptions {
-  std::string output_dir;                  // the bag directory (must not exist, or be empty)
-  std::vector<std::string> topics;         // record only these (absolute names); empty = every topic
-  std::string exclude_regex;               // ECMAScript regex on topic names; empty = none
+  std::string output_dir;           // the bag directory (must not exist, or be empty)
+  std::vector<std::string> topics;  // record only these (absolute names); empty = every topic
+  std::string exclude_regex;        // ECMAScript regex on topic names; empty = none
   std::chrono::milliseconds discovery_period{20};
   std::chrono::milliseconds flush_period{100};
   std::chrono::milliseconds qos_probe_timeout{500};  // longest wait for every writer to answer the QoS probe
-  bool use_sim_time = false;               // stamp with /clock time
-  bool include_hidden_topics = false;      // topics with a token starting with '_' (as rosbag2's flag)
+  bool use_sim_time = false;                         // stamp with /clock time
+  bool include_hidden_topics = false;                // topics with a token starting with '_' (as rosbag2's flag)
   // The framework's own traffic (framework::isInternalTopic: /lockstep/ack) is
   // left out of an all-topics recording unless this is set; a topic named in
   // `topics` is always recorded.
@@ -86,7 +86,7 @@ class Recorder {
   // Topics subscribed so far, with the QoS chosen for each.
   struct RecordedTopic {
     std::string name;
-    std::string type;       // ROS type
+    std::string type;  // ROS type
     bool reliable = true;
     bool transient_local = false;
     int publishers = 0;

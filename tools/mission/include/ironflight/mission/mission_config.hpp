@@ -33,13 +33,13 @@ enum class ExpectedAction { Land, JetsShutdown };
 
 // What a wait step waits for (all observed on the graph, see MissionMonitor).
 enum class WaitCondition {
-  JetsLit,   // /jets/telemetry: every turbine IDLE or RUNNING
-  JetsOff,   // /jets/telemetry: every turbine OFF
+  JetsLit,      // /jets/telemetry: every turbine IDLE or RUNNING
+  JetsOff,      // /jets/telemetry: every turbine OFF
   JetsStopped,  // /jets/telemetry: every turbine OFF or FAULT (a failed turbine stays FAULT)
-  Landed,    // /flight/reference phase PHASE_LANDED
-  Armed,     // /safety/status armed
-  Disarmed,  // /safety/status not armed
-  Time,      // `timeout` simulated seconds pass (a pause; never fails)
+  Landed,       // /flight/reference phase PHASE_LANDED
+  Armed,        // /safety/status armed
+  Disarmed,     // /safety/status not armed
+  Time,         // `timeout` simulated seconds pass (a pause; never fails)
 };
 
 enum class SafetyCommandKind { Arm, Disarm, EmergencyStop, Reset };
@@ -61,9 +61,9 @@ struct MissionStep {
   WaitCondition condition = WaitCondition::JetsLit;    // Wait
   // Fault: a plant fault requested over the plant's inject_fault service,
   // starting `fault_delay_s` simulated seconds after the step runs.
-  std::string fault_target, fault_kind;            // plant names: imu, jet_0, tether, ...; off, flameout, snag, ...
-  double fault_duration_s = 0.0;                   // 0 = permanent
-  double fault_magnitude = 0.0;                    // kind specific (docs/plant_node.md)
+  std::string fault_target, fault_kind;  // plant names: imu, jet_0, tether, ...; off, flameout, snag, ...
+  double fault_duration_s = 0.0;         // 0 = permanent
+  double fault_magnitude = 0.0;          // kind specific (docs/plant_node.md)
   double fault_delay_s = 0.0;
   std::string fault_service = "/plant/inject_fault";
   // Expect: a /safety/events record `fired` with at least `expect_action`,

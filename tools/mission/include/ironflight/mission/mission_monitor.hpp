@@ -47,8 +47,8 @@ constexpr std::uint8_t kActionJetsShutdown = 4;
 constexpr std::uint8_t kControllerFailed = 2;
 }  // namespace codes
 
-std::string phaseName(std::uint8_t phase);    // "takeoff", ...
-std::string actionName(std::uint8_t action);  // "NONE", "JETS_SHUTDOWN", ...
+std::string phaseName(std::uint8_t phase);     // "takeoff", ...
+std::string actionName(std::uint8_t action);   // "NONE", "JETS_SHUTDOWN", ...
 std::string jetStateName(std::uint8_t state);  // "RUNNING", ...
 
 struct SafetyEventRecord {
@@ -61,16 +61,16 @@ struct SafetyEventRecord {
 };
 
 struct FlightStatistics {
-  double sim_start_s = 0.0, sim_end_s = 0.0;  // first and last /clock seen
-  std::size_t tracked_samples = 0;            // ground-truth CoM samples scored against the reference
+  double sim_start_s = 0.0, sim_end_s = 0.0;                // first and last /clock seen
+  std::size_t tracked_samples = 0;                          // ground-truth CoM samples scored against the reference
   Eigen::Vector3d com_rmse = Eigen::Vector3d::Zero();       // [m] per axis
   Eigen::Vector3d com_max_error = Eigen::Vector3d::Zero();  // [m] per axis, absolute
   double max_attitude_error_deg = 0.0;                      // ground truth vs reference base orientation
   double max_attitude_error_at_s = 0.0;
   std::size_t attitude_samples = 0;
-  double time_airborne_s = 0.0;       // ground-truth CoM z > initial + airborne_margin
+  double time_airborne_s = 0.0;  // ground-truth CoM z > initial + airborne_margin
   double initial_com_z = 0.0;
-  double max_com_z = 0.0;             // [m] world
+  double max_com_z = 0.0;  // [m] world
   bool has_ground_truth = false;
   // Base estimator vs ground truth (the root link pose, ground truth
   // interpolated at each estimate's stamp).
@@ -82,7 +82,7 @@ struct FlightStatistics {
   // The flight controller's loop timing (its /controller/status): counts and
   // maxima over every status heard, median and p99 as it last reported them
   // (over its last 600 commands). Lockstep runs on simulated time: no misses.
-  std::size_t controller_cycles = 0;      // statuses heard
+  std::size_t controller_cycles = 0;  // statuses heard
   std::uint32_t deadline_misses = 0;
   double max_cycle_lateness_s = 0.0;
   std::size_t command_latency_samples = 0;  // statuses with a command
@@ -94,8 +94,8 @@ struct FlightStatistics {
 // The timing fields of one /controller/status (ControllerStatus.idl).
 struct ControllerTiming {
   std::uint32_t deadline_misses = 0;
-  double cycle_lateness = 0.0;   // [s]
-  double command_latency = 0.0;  // [s], NaN: no command this cycle
+  double cycle_lateness = 0.0;                                     // [s]
+  double command_latency = 0.0;                                    // [s], NaN: no command this cycle
   double command_latency_median = 0.0, command_latency_p99 = 0.0;  // [s], NaN before the first command
 };
 

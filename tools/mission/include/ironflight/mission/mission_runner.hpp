@@ -41,8 +41,8 @@ struct MissionRunOptions {
   // A second request (another Ctrl-C): stop waiting for the turbines.
   std::function<bool()> force_stop_requested;
   double shutdown_timeout_s = 30.0;
-  double wall_limit_s = 0.0;             // > 0: the mission fails when it runs longer (wall seconds)
-  std::string summary_path;              // --summary FILE; empty: next to the bag, or none
+  double wall_limit_s = 0.0;  // > 0: the mission fails when it runs longer (wall seconds)
+  std::string summary_path;   // --summary FILE; empty: next to the bag, or none
   std::ostream* out = &std::cout;
 };
 

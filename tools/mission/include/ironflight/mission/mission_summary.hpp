@@ -11,8 +11,8 @@
 namespace ironflight::mission {
 
 struct StepRecord {
-  std::string step;   // MissionStep::describe()
-  int line = 0;       // launch config line
+  std::string step;                           // MissionStep::describe()
+  int line = 0;                               // launch config line
   double sim_start_s = 0.0, sim_end_s = 0.0;  // NaN when /clock was not yet running
   bool ok = false;
   std::string message;
@@ -23,7 +23,7 @@ struct MissionSummary {
   std::string launch_file;
   bool ok = false;
   bool aborted = false;  // stopped from outside (signal) before the end: result ABORTED
-  std::string reason;  // why it failed or was aborted (empty when ok)
+  std::string reason;    // why it failed or was aborted (empty when ok)
   double sim_duration_s = 0.0;
   double wall_duration_s = 0.0;
   double real_time_factor = 0.0;  // sim / wall

@@ -40,9 +40,9 @@ struct ReportError : std::runtime_error {
 
 // Samples of a few named columns over time.
 struct Series {
-  std::string topic;             // where they came from
+  std::string topic;  // where they came from
   std::vector<std::string> names;
-  std::vector<double> t;         // [s] since the bag start
+  std::vector<double> t;                  // [s] since the bag start
   std::vector<std::vector<double>> rows;  // rows[i][column]
   // No sample: the topic was not recorded, or none of its messages decoded.
   bool empty() const { return t.empty(); }
@@ -58,12 +58,12 @@ struct SafetyEventRecord {
 struct FlightData {
   double duration_s = 0.0;
   std::int64_t start_ns = 0;
-  Series com_measured, com_estimated, com_reference;        // x, y, z [m]
-  Series rpy_measured, rpy_estimated, rpy_reference;        // roll, pitch, yaw [rad]
-  Series quat_measured, quat_reference;                     // x, y, z, w
-  Series thrust_measured, thrust_estimated;                 // 4 jets [N]
-  Series alpha;                                             // [-]
-  Series safety_action;                                     // SafetyStatus.action
+  Series com_measured, com_estimated, com_reference;  // x, y, z [m]
+  Series rpy_measured, rpy_estimated, rpy_reference;  // roll, pitch, yaw [rad]
+  Series quat_measured, quat_reference;               // x, y, z, w
+  Series thrust_measured, thrust_estimated;           // 4 jets [N]
+  Series alpha;                                       // [-]
+  Series safety_action;                               // SafetyStatus.action
   std::vector<SafetyEventRecord> events;
   std::vector<std::string> notes;  // missing topics, undecodable messages
 };
@@ -75,9 +75,9 @@ struct FlightSummary {
   double duration_s = 0.0;
   bool has_com = false;
   double initial_com_z_m = 0.0;
-  double max_com_z_m = 0.0;          // max altitude: highest ground-truth CoM z
-  double max_height_gain_m = 0.0;    // max CoM z - initial CoM z
-  double time_airborne_s = 0.0;      // time with CoM z > initial + airborne_margin
+  double max_com_z_m = 0.0;        // max altitude: highest ground-truth CoM z
+  double max_height_gain_m = 0.0;  // max CoM z - initial CoM z
+  double time_airborne_s = 0.0;    // time with CoM z > initial + airborne_margin
   bool has_attitude_error = false;
   double max_attitude_error_rad = 0.0;  // angle between measured and reference base orientation
   double max_attitude_error_time_s = 0.0;
@@ -97,8 +97,8 @@ std::array<double, 3> rollPitchYaw(double x, double y, double z, double w);
 
 struct ReportOptions {
   std::string bag_dir;
-  std::string output_dir;   // empty: <bag_dir>_report
-  std::string idl_root;     // empty: IdlRegistry::defaultRoot()
+  std::string output_dir;  // empty: <bag_dir>_report
+  std::string idl_root;    // empty: IdlRegistry::defaultRoot()
   std::string gnuplot = "gnuplot";
   double airborne_margin_m = 0.05;
   int width_px = 1200, height_px = 800;

@@ -34,9 +34,9 @@ void validate(const CycleTimingParameters& p);
 struct CycleTimingOutput {
   std::uint64_t cycles = 0;
   std::uint64_t deadline_misses = 0;
-  double last_lateness = 0.0;   // [s] ended - scheduled of the last cycle
-  double max_lateness = 0.0;    // [s] since initialize()
-  double miss_ratio = 0.0;      // [-] missed / cycles over the last miss_window
+  double last_lateness = 0.0;  // [s] ended - scheduled of the last cycle
+  double max_lateness = 0.0;   // [s] since initialize()
+  double miss_ratio = 0.0;     // [-] missed / cycles over the last miss_window
   std::uint64_t latency_samples = 0;
   double last_latency = 0.0;    // [s]
   double latency_median = 0.0;  // [s] over the window (0 before the first sample)

@@ -72,17 +72,17 @@ const char* toString(CycleMode mode);
 
 struct MissionSequencerOutput {
   CycleMode mode = CycleMode::WaitingForEstimates;
-  MpcInput mpc_input;         // the input's, completed when mode is RunMpc
-  double stop_time = -1.0;    // [s] when JetsShutdown stopped the mission (< 0: not stopped)
-  bool stopped_now = false;   // this cycle stopped the mission
-  bool started_now = false;   // this cycle started the mission reference
-  bool held_now = false;      // this cycle's HOLD stopped the mission reference
-  bool landing_now = false;   // this cycle's LAND started the descent
+  MpcInput mpc_input;        // the input's, completed when mode is RunMpc
+  double stop_time = -1.0;   // [s] when JetsShutdown stopped the mission (< 0: not stopped)
+  bool stopped_now = false;  // this cycle stopped the mission
+  bool started_now = false;  // this cycle started the mission reference
+  bool held_now = false;     // this cycle's HOLD stopped the mission reference
+  bool landing_now = false;  // this cycle's LAND started the descent
 };
 
 // Which of an MPC cycle's commands go out.
 struct MissionCommands {
-  bool joint_references = false;  // MpcOutput::joint_position_references
+  bool joint_references = false;    // MpcOutput::joint_position_references
   bool throttle_setpoints = false;  // MpcOutput::throttle_setpoints
 };
 

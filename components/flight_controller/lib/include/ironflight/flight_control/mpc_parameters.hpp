@@ -30,12 +30,12 @@ extern const std::array<const char*, kNumJoints> kArmJointNames;
 
 // Layout of the 26-dimensional MPC state (same order as the iRonCub MPC).
 struct StateIndex {
-  static constexpr int com_position = 0;      // c [m], world
-  static constexpr int linear_momentum = 3;   // p = m ċ [kg m/s], world
-  static constexpr int rpy = 6;               // base roll, pitch, yaw [rad] (R = Rz Ry Rx)
-  static constexpr int angular_momentum = 9;  // L about the CoM [kg m²/s], world axes
-  static constexpr int thrust = 12;           // T_i [N]
-  static constexpr int thrust_rate = 16;      // Ṫ_i [N/s]
+  static constexpr int com_position = 0;         // c [m], world
+  static constexpr int linear_momentum = 3;      // p = m ċ [kg m/s], world
+  static constexpr int rpy = 6;                  // base roll, pitch, yaw [rad] (R = Rz Ry Rx)
+  static constexpr int angular_momentum = 9;     // L about the CoM [kg m²/s], world axes
+  static constexpr int thrust = 12;              // T_i [N]
+  static constexpr int thrust_rate = 16;         // Ṫ_i [N/s]
   static constexpr int com_error_integral = 20;  // ∫(c − c_ref) dt [m s]
   static constexpr int rpy_error_integral = 23;  // ∫(rpy − rpy_ref) dt [rad s]
 };
@@ -44,8 +44,8 @@ struct HorizonParameters {
   // Fine (warped) part: fine_steps steps growing geometrically from
   // first_step, summing to fine_duration. Then coarse_steps of coarse_step.
   int fine_steps = 7;
-  double first_step = 0.005;     // [s]
-  double fine_duration = 0.1;    // [s]
+  double first_step = 0.005;   // [s]
+  double fine_duration = 0.1;  // [s]
   int coarse_steps = 10;
   double coarse_step = 0.1;      // [s]
   double throttle_period = 0.1;  // [s] jet control applies throttles at multiples of this
@@ -63,7 +63,7 @@ struct JointLimits {
   double max_increment = 0.0;
   // Measured joints outside [min, max] by at most this much widen the bound
   // to the measurement (encoder noise); further out the QP is infeasible.
-  double limit_tolerance = 0.02;  // [rad]
+  double limit_tolerance = 0.02;              // [rad]
   JointVector posture = JointVector::Zero();  // nominal posture the joints are pulled to [rad]
 };
 
@@ -74,12 +74,12 @@ struct MpcWeights {
   Eigen::Vector3d angular_momentum{1.0, 1.0, 1.0};
   Eigen::Vector3d com_error_integral{3000.0, 3000.0, 3000.0};
   Eigen::Vector3d rpy_error_integral{10.0, 10.0, 10.0};
-  double thrust_rate = 0.0;               // per jet, on Ṫ (damping of the jet plan)
+  double thrust_rate = 0.0;                                    // per jet, on Ṫ (damping of the jet plan)
   JointVector joint_increment = JointVector::Constant(200.0);  // on Δq per step
   JointVector joint_posture = JointVector::Constant(1.0);      // on q − posture
-  double throttle_smoothness = 0.05;      // on (u_s − u_{s−1})² between 10 Hz segments
-  double thrust_slack_linear = 1e3;       // soft thrust bounds: linear penalty [1/N]
-  double thrust_slack_quadratic = 1e3;    // and quadratic [1/N²]
+  double throttle_smoothness = 0.05;                           // on (u_s − u_{s−1})² between 10 Hz segments
+  double thrust_slack_linear = 1e3;                            // soft thrust bounds: linear penalty [1/N]
+  double thrust_slack_quadratic = 1e3;                         // and quadratic [1/N²]
 };
 
 struct MpcParameters {
@@ -89,11 +89,11 @@ struct MpcParameters {
   double throttle_min = 0.0;    // [%]
   double throttle_max = 100.0;  // [%]
   MpcWeights weights;
-  double gravity = 9.81;                     // [m/s²], along −z
+  double gravity = 9.81;                              // [m/s²], along −z
   Eigen::Vector3d com_integral_limit{2.0, 2.0, 2.0};  // anti-windup clamp [m s]
   Eigen::Vector3d rpy_integral_limit{0.3, 0.3, 0.3};  // [rad s]
-  double fallback_max_duration = 0.1;  // [s] hold the last good plan at most this long
-  double max_abs_pitch = 1.2;          // [rad] refuse to run near the RPY singularity (±π/2)
+  double fallback_max_duration = 0.1;                 // [s] hold the last good plan at most this long
+  double max_abs_pitch = 1.2;                         // [rad] refuse to run near the RPY singularity (±π/2)
   // Horizon nodes with alpha below this are "grounded" (the feet carry part of
   // the weight; 0 = never): there the arms do not move freely and the CoM's
   // horizontal position, momentum and integral carry no cost (the feet hold

@@ -51,11 +51,11 @@ namespace ironflight::flight_control {
 // robot model at the current configuration (world-aligned axes).
 struct JetGeometry {
   Eigen::Matrix<double, 3, 4> positions_rel_com = Eigen::Matrix<double, 3, 4>::Zero();  // r_i − c [m]
-  Eigen::Matrix<double, 3, 4> axes = Eigen::Matrix<double, 3, 4>::Zero();  // a_i, thrust T_i a_i
-  Eigen::Matrix<double, 3, 8> d_position_d_joint[4];  // ∂(r_i − c)/∂q [m/rad]
-  Eigen::Matrix<double, 3, 8> d_axis_d_joint[4];      // ∂a_i/∂q [1/rad]
-  Eigen::Matrix3d centroidal_inertia = Eigen::Matrix3d::Identity();  // [kg m²]
-  double mass = 0.0;  // [kg]
+  Eigen::Matrix<double, 3, 4> axes = Eigen::Matrix<double, 3, 4>::Zero();               // a_i, thrust T_i a_i
+  Eigen::Matrix<double, 3, 8> d_position_d_joint[4];                                    // ∂(r_i − c)/∂q [m/rad]
+  Eigen::Matrix<double, 3, 8> d_axis_d_joint[4];                                        // ∂a_i/∂q [1/rad]
+  Eigen::Matrix3d centroidal_inertia = Eigen::Matrix3d::Identity();                     // [kg m²]
+  double mass = 0.0;                                                                    // [kg]
   // Zeroes the Jacobians (fixed-size Eigen matrices are otherwise left uninitialised).
   JetGeometry() {
     for (int i = 0; i < 4; ++i) {
@@ -85,10 +85,10 @@ enum class MpcStatus { Ok, Fallback, Failed };
 const char* toString(MpcStatus status);
 
 struct PredictedNode {
-  double time = 0.0;          // absolute [s]
+  double time = 0.0;                        // absolute [s]
   StateVector state = StateVector::Zero();  // layout StateIndex
   JointVector joint_positions = JointVector::Zero();
-  JetVector throttle = JetVector::Zero();   // mean throttle over the step that starts here
+  JetVector throttle = JetVector::Zero();  // mean throttle over the step that starts here
 };
 
 struct ThrottleSegment {
@@ -102,7 +102,7 @@ struct MpcOutput {
   bool fallback_active = false;
   JointVector joint_position_references = JointVector::Zero();
   JetVector throttle_setpoints = JetVector::Zero();
-  double throttle_setpoint_time = 0.0;  // when jet control should apply throttle_setpoints
+  double throttle_setpoint_time = 0.0;         // when jet control should apply throttle_setpoints
   std::vector<PredictedNode> predicted;        // nodes 0..N of the plan in use
   std::vector<ThrottleSegment> throttle_plan;  // segment 0 = the throttles applied now
   qp::QpStatus qp_status = qp::QpStatus::InvalidProblem;

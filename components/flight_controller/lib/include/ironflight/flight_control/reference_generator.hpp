@@ -27,7 +27,7 @@ struct ReferencePoint {
   Eigen::Vector3d com_position = Eigen::Vector3d::Zero();  // [m] world
   Eigen::Vector3d com_velocity = Eigen::Vector3d::Zero();  // [m/s] world
   Eigen::Vector3d rpy = Eigen::Vector3d::Zero();           // [rad]
-  double alpha = 1.0;  // weight scaling of the prediction model, 0..1
+  double alpha = 1.0;                                      // weight scaling of the prediction model, 0..1
 };
 
 enum class FlightPhase { Takeoff, Climb, Square, Hover, Descent, Landing, Finished };
@@ -35,14 +35,14 @@ enum class FlightPhase { Takeoff, Climb, Square, Hover, Descent, Landing, Finish
 const char* toString(FlightPhase phase);
 
 struct ReferenceParameters {
-  double takeoff_duration = 25.0;   // [s] alpha ramp 0 → 1
-  double climb_height = 1.0;        // [m]
-  double climb_duration = 10.0;     // [s]
-  double square_side = 0.5;         // [m]; 0 skips the square
-  double square_leg_duration = 8.0; // [s] per side
-  double hover_duration = 10.0;     // [s]
-  double descent_duration = 10.0;   // [s]
-  double landing_duration = 25.0;   // [s] alpha ramp 1 → 0
+  double takeoff_duration = 25.0;    // [s] alpha ramp 0 → 1
+  double climb_height = 1.0;         // [m]
+  double climb_duration = 10.0;      // [s]
+  double square_side = 0.5;          // [m]; 0 skips the square
+  double square_leg_duration = 8.0;  // [s] per side
+  double hover_duration = 10.0;      // [s]
+  double descent_duration = 10.0;    // [s]
+  double landing_duration = 25.0;    // [s] alpha ramp 1 → 0
 };
 
 // Throws std::invalid_argument naming the bad field.

@@ -53,8 +53,8 @@ namespace ironflight::jet_control {
 using jet_model::kJetCount;  // the robot's jets (jet_model/jets.hpp)
 
 // Both the controller's view of a jet and what the jet's ECU reports it is doing.
-using jet_model::TurbineState;
 using jet_model::toString;
+using jet_model::TurbineState;
 enum class TurbineCommand { None, Start, Stop };
 // Whether step() ran; misuse of the controller is reported here, not thrown.
 enum class StepStatus { Ok, NotInitialized, NonFiniteTime };
@@ -63,26 +63,26 @@ const char* toString(TurbineCommand c);
 const char* toString(StepStatus s);
 
 struct JetControlParameters {
-  double period = 0.1;              // [s] nominal step (10 Hz); dt of the first step
+  double period = 0.1;  // [s] nominal step (10 Hz); dt of the first step
   // Throttle limits [%]: commands stay in [idle_throttle, throttle_max] while lit.
-  double idle_throttle = 0.0;       // what the ECU is sent at idle (idle thrust is not 0)
+  double idle_throttle = 0.0;  // what the ECU is sent at idle (idle thrust is not 0)
   double throttle_max = 100.0;
-  double slew_rate_up = 50.0;       // [%/s]
-  double slew_rate_down = 100.0;    // [%/s]
+  double slew_rate_up = 50.0;     // [%/s]
+  double slew_rate_down = 100.0;  // [%/s]
   // running -> idle once both setpoint and command are within this of idle [%].
   double idle_band = 0.5;
   // Start-up (ignition, preheat, spool-up to idle takes seconds).
-  double start_timeout = 30.0;      // [s] starting -> fault if idle not reached by then
+  double start_timeout = 30.0;        // [s] starting -> fault if idle not reached by then
   double start_rpm_check_time = 8.0;  // [s] by then the shaft must turn at least...
-  double start_rpm_min_krpm = 5.0;  // [kRPM] ...this fast, or -> fault
-  double idle_reached_krpm = 33.0;  // [kRPM] starting -> idle above this
-  double flameout_krpm = 28.0;      // [kRPM] idle/running and below this -> fault (flameout)
-  double off_krpm = 5.0;            // [kRPM] shutting_down -> off below this; restarts allowed
-  double telemetry_timeout = 0.5;   // [s] no telemetry for longer -> fault
-  double heartbeat_timeout = 0.5;   // [s] dead-man on the supervisor heartbeat
-  double setpoint_hold_after = 0.3;  // [s] older setpoints: hold the last fresh one
-  double setpoint_ramp_after = 1.0;  // [s] older still: ramp to idle...
-  double stale_ramp_rate = 10.0;    // [%/s] ...at this rate
+  double start_rpm_min_krpm = 5.0;    // [kRPM] ...this fast, or -> fault
+  double idle_reached_krpm = 33.0;    // [kRPM] starting -> idle above this
+  double flameout_krpm = 28.0;        // [kRPM] idle/running and below this -> fault (flameout)
+  double off_krpm = 5.0;              // [kRPM] shutting_down -> off below this; restarts allowed
+  double telemetry_timeout = 0.5;     // [s] no telemetry for longer -> fault
+  double heartbeat_timeout = 0.5;     // [s] dead-man on the supervisor heartbeat
+  double setpoint_hold_after = 0.3;   // [s] older setpoints: hold the last fresh one
+  double setpoint_ramp_after = 1.0;   // [s] older still: ramp to idle...
+  double stale_ramp_rate = 10.0;      // [%/s] ...at this rate
   // Throttle feedback (stuck throttle): while lit, the throttle the ECU
   // reports it applies must lie within throttle_feedback_tolerance of the
   // commands sent over the last throttle_feedback_delay (the ECU samples the
@@ -124,29 +124,29 @@ struct SupervisorState {
 };
 
 struct TurbineTelemetry {
-  double krpm = 0.0;                // shaft speed [kRPM]
-  double thrust = 0.0;              // measured or estimated thrust [N] (only quoted in events)
+  double krpm = 0.0;                        // shaft speed [kRPM]
+  double thrust = 0.0;                      // measured or estimated thrust [N] (only quoted in events)
   TurbineState status = TurbineState::Off;  // what the ECU reports
-  double stamp = -1e300;            // receive time [s]; default: never received
+  double stamp = -1e300;                    // receive time [s]; default: never received
   // Throttle the ECU reports it applies [%]; NaN: not reported (no feedback check).
   // Last, so that {krpm, thrust, status, stamp} initialisers keep their meaning.
   double throttle = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct JetControlInput {
-  double now = 0.0;                                 // [s]
+  double now = 0.0;                                   // [s]
   std::array<double, kJetCount> throttle_setpoint{};  // [%]
-  double setpoint_stamp = -1e300;                   // [s] default: never received
+  double setpoint_stamp = -1e300;                     // [s] default: never received
   SupervisorState supervisor;
-  double supervisor_heartbeat = -1e300;             // [s] last heartbeat; default: never
+  double supervisor_heartbeat = -1e300;  // [s] last heartbeat; default: never
   std::array<TurbineTelemetry, kJetCount> telemetry{};
 };
 
 struct JetOutput {
-  double throttle = 0.0;            // [%] 0..100
+  double throttle = 0.0;  // [%] 0..100
   TurbineCommand command = TurbineCommand::None;
   TurbineState state = TurbineState::Off;
-  double expected_thrust = 0.0;     // [N] steady-state thrust of the command; 0 unless lit
+  double expected_thrust = 0.0;  // [N] steady-state thrust of the command; 0 unless lit
 };
 
 struct JetControlOutput {
@@ -160,8 +160,8 @@ struct JetControlOutput {
   // (0 / 0 until enough reports).
   std::array<double, kJetCount> frozen_command_span{};
   std::array<double, kJetCount> frozen_echo_span{};
-  bool shutdown_latched = false;    // a shutdown/dead-man is holding the jets off
-  bool dead_man_tripped = false;    // the supervisor heartbeat is missing right now
+  bool shutdown_latched = false;  // a shutdown/dead-man is holding the jets off
+  bool dead_man_tripped = false;  // the supervisor heartbeat is missing right now
   bool setpoint_stale = false;
   // Ok: this is the step's output. Otherwise the step did not run (misuse of the
   // controller): nothing above changed since the last step that did (all jets off
@@ -172,11 +172,11 @@ struct JetControlOutput {
 
 struct JetControlEvent {
   double time = 0.0;
-  int jet = -1;                     // 0..3, or -1 for all jets / the controller
+  int jet = -1;  // 0..3, or -1 for all jets / the controller
   TurbineState from = TurbineState::Off;
   TurbineState to = TurbineState::Off;
-  std::string what;                 // e.g. "state", "interlock", "dead_man", "start_refused"
-  std::string reason;               // human-readable, with the figures
+  std::string what;    // e.g. "state", "interlock", "dead_man", "start_refused"
+  std::string reason;  // human-readable, with the figures
 };
 
 class JetController {
@@ -197,23 +197,23 @@ class JetController {
  private:
   struct Jet {
     TurbineState state = TurbineState::Off;
-    double entered = 0.0;             // time the state was entered
-    double throttle = 0.0;            // last throttle command
+    double entered = 0.0;   // time the state was entered
+    double throttle = 0.0;  // last throttle command
     bool start_refused_logged = false;
     // (time, throttle) sent while lit, over the last max(throttle_feedback_delay, throttle_frozen_window)
     std::deque<std::pair<double, double>> sent;
-    double feedback_mismatch_since = -1.0;       // < 0: reported throttle within tolerance
+    double feedback_mismatch_since = -1.0;         // < 0: reported throttle within tolerance
     std::deque<std::pair<double, double>> echoes;  // (stamp, reported throttle) while lit, last throttle_frozen_window
   };
   // What the supervisor and the setpoints allow this step, the same for every jet.
   struct StepPlan {
     double now = 0.0;
-    double dt = 0.0;                 // [s] for the slew limits
-    bool stop_all = false;           // shutdown latched
+    double dt = 0.0;        // [s] for the slew limits
+    bool stop_all = false;  // shutdown latched
     bool start_wanted = false;
-    bool throttle_allowed = false;   // above idle
+    bool throttle_allowed = false;  // above idle
     bool jets_armed = false;
-    bool ramp = false;               // setpoints very stale or rejected: ramp to idle
+    bool ramp = false;  // setpoints very stale or rejected: ramp to idle
   };
   // The output unchanged but for its status (a step that cannot run).
   const JetControlOutput& refuse(StepStatus status, const std::string& message);
@@ -225,20 +225,17 @@ class JetController {
   // One jet's faults, state machine and command; returns whether the interlock holds it at idle.
   bool stepJet(std::size_t i, const TurbineTelemetry& tel, const StepPlan& plan);
   // Faults that apply to every state: telemetry lost, ECU fault.
-  void checkTelemetry(std::size_t i, const TurbineTelemetry& tel, bool telemetry_ok, double telemetry_age,
-                      double now);
+  void checkTelemetry(std::size_t i, const TurbineTelemetry& tel, bool telemetry_ok, double telemetry_age, double now);
   // Stuck throttle: the ECU's reported throttle outside the recent commands for too long.
   void checkThrottleFeedback(std::size_t i, const TurbineTelemetry& tel, bool lit, bool telemetry_ok, double now);
   // Stuck throttle: the commands moved, the ECU's report did not.
   void checkFrozenEcho(std::size_t i, const TurbineTelemetry& tel, bool lit, bool telemetry_ok, double now);
   // The state machine's transitions of this step.
-  void advanceState(std::size_t i, const TurbineTelemetry& tel, bool telemetry_ok, double target,
-                    const StepPlan& plan);
+  void advanceState(std::size_t i, const TurbineTelemetry& tel, bool telemetry_ok, double target, const StepPlan& plan);
   // The command for the state reached in this very step, into output_.jets[i].
   void commandJet(std::size_t i, double target, const StepPlan& plan);
   void transition(std::size_t i, TurbineState to, double now, const std::string& reason);
-  void log(double now, int jet, TurbineState from, TurbineState to, const std::string& what,
-           const std::string& reason);
+  void log(double now, int jet, TurbineState from, TurbineState to, const std::string& what, const std::string& reason);
 
   JetControlParameters p_;
   bool initialized_ = false;
