@@ -6,5 +6,7 @@ cd "$(dirname "$0")/.."
 bash scripts/bootstrap.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=RelWithDebInfo
 cmake --build build -j2
+# One style (docs/style.md): formatting of every file, naming of what the last commit changed.
+bash scripts/style.sh
 cd build
 ctest --output-on-failure -j2 "$@"
