@@ -13,5 +13,6 @@
 #pragma once
 
 namespace ironflight::jet_control_node {
+// Adds "ironflight/JetControl" to the framework's ComponentRegistry.
 void registerComponents();
 }  // namespace ironflight::jet_control_node

@@ -58,8 +58,10 @@ constexpr double kNever = -std::numeric_limits<double>::infinity();
 
 // Failsafe actions in order of precedence (PX4 failsafe framework order).
 enum class Action : std::uint8_t { None = 0, Warn = 1, Hold = 2, Land = 3, JetsShutdown = 4 };
+// The action's YAML name: "none", "warn", "hold", "land", "jets_shutdown".
 const char* toString(Action a);
 Action parseAction(const std::string& name);  // throws std::invalid_argument
+// The action of higher precedence of the two.
 inline Action maxAction(Action a, Action b) { return a < b ? b : a; }
 // Actions at or above hold are latched until reset().
 inline bool isLatched(Action a) { return a >= Action::Hold; }
@@ -149,20 +151,33 @@ struct SafetySnapshot {
   bool emergency_stop = false;
   double emergency_stop_stamp = kNever;
 
+  // Each setter replaces one input; stamp [s] is its time on the clock evaluate() is given.
+  // Raw IMU: attitude (IMU frame in world) and angular rate [rad/s] in the IMU frame.
   void setImu(const Eigen::Quaterniond& attitude, const Eigen::Vector3d& angular_rate, double stamp);
+  // Base estimate; keeps `degraded`, which only setEstimatorHealth sets.
   void setEstimate(const Eigen::Vector3d& position, const Eigen::Quaterniond& attitude,
                    const Eigen::Vector3d& linear_velocity, bool healthy, double stamp);
+  // The flight controller's reference pose.
   void setReference(const Eigen::Vector3d& position, const Eigen::Quaterniond& attitude, double stamp);
+  // Jet control telemetry: throttle [%], speed [kRPM], turbine state. The jet setters throw
+  // std::out_of_range for jet >= kJetCount.
   void setJetTelemetry(std::size_t jet, double commanded_throttle, double krpm, TurbineState state, double stamp);
+  // Thrust estimate [N], its variance [N^2] and efficiency [-] (delivered / core thrust).
   void setThrustEstimate(std::size_t jet, double thrust, double variance, double efficiency, double stamp);
+  // Whether jet control's command (/jets/command) stops this turbine.
   void setJetCommand(std::size_t jet, bool stop_commanded, double stamp);
   // Estimator health from its health topic: healthy (OK or DEGRADED) and degraded (DEGRADED).
   void setEstimatorHealth(bool healthy, bool degraded);
+  // Rope tension [N].
   void setRopeTension(double tension, double stamp);
+  // A node's lifecycle state and its last heartbeat [s]; a node not seen before is added.
   void setNodeState(const std::string& name, NodeLifecycleState state);
   void setNodeHeartbeat(const std::string& name, double stamp);
+  // The flight controller's deadline-miss ratio [-] over its last second of cycles.
   void setControllerTiming(double deadline_miss_ratio, double stamp);
+  // Time [s] of the newest heartbeat from any operator node.
   void setOperatorHeartbeat(double stamp);
+  // Operator emergency stop: pressed (true) or released.
   void setEmergencyStop(bool pressed, double stamp);
 };
 
@@ -297,13 +312,16 @@ void validate(const SafetyParameters& p, bool check_jet_model = true);
 // Errors name the source, line and field; the result is validated except for
 // jet_model.
 SafetyParameters safetyParametersFromYaml(const YAML::Node& root, const std::string& source = "<yaml>");
+// safetyParametersFromYaml on the file's contents; throws std::runtime_error naming the file.
 SafetyParameters loadSafetyParameters(const std::string& yaml_file);
 
 enum class RecordKind : std::uint8_t { Fired, Cleared, Reset };
+// "fired", "cleared" or "reset".
 const char* toString(RecordKind k);
 
 // Whether evaluate() ran; misuse of the monitor is reported here, not thrown.
 enum class EvaluationStatus : std::uint8_t { Ok, NotInitialized };
+// "ok" or "not initialized".
 const char* toString(EvaluationStatus s);
 
 struct SafetyRecord {
@@ -355,15 +373,20 @@ class SafetyMonitor {
   // evaluates nothing and returns the decision with that status.
   const SafetyDecision& evaluate(const SafetySnapshot& snapshot, double now);
   // Operator reset: un-latches everything. Conditions still present fire again after debounce.
+  // Throws std::logic_error before initialize(); logs a Reset record (rule "operator_reset").
   void reset(double now);
 
+  // The current decision (that of the last evaluate() or reset(); none before).
   const SafetyDecision& decision() const { return decision_; }
+  // Every rule instance in evaluation order, per-jet and per-node ones included ("thrust_mismatch[2]").
   const std::vector<RuleStatus>& rules() const { return rules_; }
+  // The rule instance of that name, or nullptr; valid until the next initialize().
   const RuleStatus* rule(const std::string& name) const;
   // The last log_capacity records, oldest first.
   const std::deque<SafetyRecord>& log() const { return log_; }
   // Returns and clears the records not yet taken (for the node to publish).
   std::vector<SafetyRecord> takeRecords();
+  // The parameters of the last initialize() (defaults before).
   const SafetyParameters& parameters() const { return p_; }
 
  private:

@@ -34,6 +34,7 @@ class LifecycleNode;
 }
 
 namespace ironflight::safety_supervisor {
+// Adds "ironflight/SafetySupervisor" to the framework's ComponentRegistry.
 void registerComponents();
 
 // How close one rule instance came to firing since the supervisor was

@@ -59,6 +59,7 @@ enum class TurbineCommand { None, Start, Stop };
 // Whether step() ran; misuse of the controller is reported here, not thrown.
 enum class StepStatus { Ok, NotInitialized, NonFiniteTime };
 
+// Lower-case names for logs: "none", "start", "stop"; "ok", "not initialized", "non-finite time".
 const char* toString(TurbineCommand c);
 const char* toString(StepStatus s);
 
@@ -186,7 +187,9 @@ class JetController {
   // One control cycle. Never throws: before initialize() or with a non-finite
   // input.now it changes nothing and returns the output with that status.
   const JetControlOutput& step(const JetControlInput& input);
+  // The last step()'s output, status included (all jets off before the first step).
   const JetControlOutput& getOutput() const { return output_; }
+  // The parameters of the last initialize() (defaults before).
   const JetControlParameters& parameters() const { return p_; }
 
   // Event log: the last event_log_capacity events, oldest first.
