@@ -32,7 +32,7 @@ ironflight_add_test(test_plant_conservation
 
 ironflight_add_program(bench_plant
   SOURCES bench/bench_plant.cpp
-  LIBS ironflight_plant)
+  LIBS ironflight_plant ironflight_testing_paths)
 # The real iRonCub-Mk3 URDF's hover arm posture (static thrust balance; models/ironcub-mk3/).
 ironflight_add_program(real_model_hover_posture
   SOURCES bench/real_model_hover_posture.cpp

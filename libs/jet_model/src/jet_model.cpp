@@ -5,16 +5,28 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 namespace ironflight::jet_model {
 
 void validate(const JetModelParameters& p) {
   auto fail = [](const std::string& what) { throw std::invalid_argument("jet model: " + what); };
-  const double all[] = {p.K_T, p.K_TT, p.K_D, p.K_DD,       p.K_TD,       p.B_U,         p.B_T,
-                        p.B_D, p.B_UU, p.c,   p.thrust_min, p.thrust_max, p.throttle_max};
-  for (double v : all) {
-    if (!std::isfinite(v)) fail("a coefficient is not finite");
+  const std::pair<const char*, double> all[] = {{"K_T", p.K_T},
+                                                {"K_TT", p.K_TT},
+                                                {"K_D", p.K_D},
+                                                {"K_DD", p.K_DD},
+                                                {"K_TD", p.K_TD},
+                                                {"B_U", p.B_U},
+                                                {"B_T", p.B_T},
+                                                {"B_D", p.B_D},
+                                                {"B_UU", p.B_UU},
+                                                {"c", p.c},
+                                                {"thrust_min", p.thrust_min},
+                                                {"thrust_max", p.thrust_max},
+                                                {"throttle_max", p.throttle_max}};
+  for (const auto& [name, v] : all) {
+    if (!std::isfinite(v)) fail(std::string(name) + " is not finite");
   }
   if (p.thrust_min < 0.0) fail("thrust_min must be >= 0");
   if (p.thrust_max <= p.thrust_min) fail("thrust_max must exceed thrust_min");

@@ -74,7 +74,7 @@ JetState integrate(const JetModelParameters& p, const JetState& x, double thrott
 
 // Reads a jets YAML group (see models/ironflight-mk3/jets.yaml):
 //   coefficients: {K_T: .., K_TT: .., ...}, thrust_min, thrust_max, rpm_to_thrust: [a,b,c,d]
-// Errors name the file, line and field.
+// YAML errors name the file, line and field, validation errors the file and field.
 JetModelParameters loadJetModelParameters(const std::string& yaml_file);
 
 }  // namespace ironflight::jet_model

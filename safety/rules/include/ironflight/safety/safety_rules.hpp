@@ -3,7 +3,8 @@
 // Plain C++, no DDS: the supervisor node fills the snapshot from its
 // subscriptions and calls evaluate() every cycle.
 //
-// Inputs (SafetySnapshot, each input carries the time it was received; an
+// Inputs (SafetySnapshot, each input carries its stamp on the rules' clock: a
+// message's header stamp, a heartbeat's arrival time; an
 // input never received has stamp kNever and its rules stay quiet, except the
 // staleness/heartbeat rules which count from the start of monitoring):
 //   - raw IMU attitude and angular rate;
@@ -309,7 +310,8 @@ void validate(const SafetyParameters& p, bool check_jet_model = true);
 //     controller_deadline: {threshold: 0.2, clear_threshold: 0.1, debounce: 1.0, action: land}
 //     ...
 // The jet model is not in this file (the node loads jets.yaml into jet_model).
-// Errors name the source, line and field; the result is validated except for
+// YAML errors name the source, line and field, validation errors the source and
+// field; the result is validated except for
 // jet_model.
 SafetyParameters safetyParametersFromYaml(const YAML::Node& root, const std::string& source = "<yaml>");
 // safetyParametersFromYaml on the file's contents; throws std::runtime_error naming the file.
@@ -372,7 +374,8 @@ class SafetyMonitor {
   // Evaluates every rule at time now. Never throws: before initialize() it
   // evaluates nothing and returns the decision with that status.
   const SafetyDecision& evaluate(const SafetySnapshot& snapshot, double now);
-  // Operator reset: un-latches everything. Conditions still present fire again after debounce.
+  // Operator reset: un-latches everything. Conditions still present fire again after debounce (at once
+  // above a rule's hard_limit).
   // Throws std::logic_error before initialize(); logs a Reset record (rule "operator_reset").
   void reset(double now);
 

@@ -114,7 +114,8 @@ void validate(const JetControlParameters& p);
 // Reads the fields above from a YAML map (all keys optional, unknown keys are
 // errors), e.g. {slew_rate_up: 40.0, heartbeat_timeout: 0.3}; `turbine` is
 // not in it: pass the jet model (loadJetModelParameters("models/.../jets.yaml")).
-// Errors name the file, line and field; the result is validated.
+// YAML errors name the file, line and field, validation errors the file and field; the result is
+// validated.
 JetControlParameters loadJetControlParameters(const std::string& yaml_file,
                                               const jet_model::JetModelParameters& turbine);
 
