@@ -12,9 +12,9 @@ using namespace ironflight::mission;
 
 namespace {
 
-using jet_model::TurbineState;
+using ironflight::jet_model::TurbineState;
 // The telemetry byte of a turbine state.
-constexpr std::uint8_t jetByte(TurbineState s) { return jet_model::toTelemetryByte(s); }
+constexpr std::uint8_t jetByte(TurbineState s) { return ironflight::jet_model::toTelemetryByte(s); }
 
 // Reference: linear in time (so interpolation between its 200 Hz samples is exact).
 Eigen::Vector3d refCom(double t) { return {0.05 * t, -0.02 * t, 0.60 + 0.08 * t}; }
