@@ -48,7 +48,7 @@ bool GenericSubscription::execute() {
   while (takeRaw(&m, &info)) {
     if (!info.valid_data) continue;
     m.source_timestamp_ns = info.source_timestamp.to_ns();
-    callback_(m);
+    deliver([&] { callback_(m); });
     any = true;
   }
   return any;

@@ -79,6 +79,31 @@ TEST(HostileSamples, ACallbackThatThrowsRejectsTheSampleAndTheNodeGoesOn) {
   EXPECT_EQ(sub->malformedSamples(), 0u);
 }
 
+// A generic (serialized) subscription, as the recorder and `topic echo` use:
+// a callback that throws rejects that sample, the next ones still arrive.
+TEST(HostileSamples, AGenericSubscriptionsThrowingCallbackRejectsTheSample) {
+  // Two participants: one registers the type as serialized bytes, the other as Imu.
+  Context listener_ctx(isolatedOptions("listener"));
+  Context talker_ctx(isolatedOptions("talker"));
+  Node listener(listener_ctx, "listener");
+  Node talker(talker_ctx, "talker");
+  std::atomic<int> calls{0}, accepted{0};
+  auto sub = createGenericSubscription(listener, "/imu", "sensor_msgs::msg::dds_::Imu_",
+                                       QosProfile{}.reliable().keepLast(100), [&](const SerializedMessage&) {
+                                         if (++calls <= 2) throw std::runtime_error("cannot decode");
+                                         ++accepted;
+                                       });
+  auto pub = talker.createPublisher<sensor_msgs::msg::ImuPubSubType>("/imu", QosProfile{}.reliable().keepLast(100));
+  Executor exec;
+  exec.add(listener);
+  ASSERT_TRUE(eventually([&] { return pub->matchedSubscriptions() == 1; }));
+  sensor_msgs::msg::Imu m;
+  for (int i = 0; i < 3; ++i) pub->publish(m);
+  EXPECT_TRUE(exec.spinUntil([&] { return accepted == 1; }, 5s));
+  EXPECT_EQ(sub->rejectedSamples(), 2u);
+  EXPECT_EQ(listener.rejectedInputs(), 2u);
+}
+
 TEST(InputChecks, StampGateRefusesOutOfOrderAndFarFutureStamps) {
   StampGate gate(1.0);
   EXPECT_NO_THROW(gate.check(10.0, 10.0));

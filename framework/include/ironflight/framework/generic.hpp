@@ -41,7 +41,7 @@ class GenericSubscription : public SubscriptionBase {
                       Callback cb);
   ~GenericSubscription() override { detachListener(); }
   // Hands every sample, with its source timestamp, to the callback; unlike a typed subscription's it holds nothing in
-  // lockstep and lets a callback's exception reach the executor.
+  // lockstep. A callback that throws rejects that one sample (counted, logged), as for typed subscriptions.
   bool execute() override;
 
  private:
