@@ -32,6 +32,7 @@
 #include "ironflight/framework/component_registry.hpp"
 #include "ironflight/framework/input_checks.hpp"
 #include "ironflight/framework/msg_conversions.hpp"
+#include "ironflight/jet_model/turbine_state.hpp"
 #include "ironflight/jet_model/jet_model.hpp"
 #include "ironflight/qp/qp_io.hpp"
 
@@ -272,9 +273,8 @@ class FlightControllerNode : public LifecycleNode {
 
   bool jetsLit() const {
     if (!telemetry_) return false;
-    namespace T = msg::JetTelemetry_Constants;
     for (auto st : telemetry_->state()) {
-      if (st != T::STATE_IDLE && st != T::STATE_RUNNING) return false;
+      if (!jet_model::isLit(jet_model::turbineStateFromTelemetry(st))) return false;
     }
     return true;
   }

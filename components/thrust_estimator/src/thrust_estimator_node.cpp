@@ -25,6 +25,7 @@
 #include "ironflight/framework/component_registry.hpp"
 #include "ironflight/framework/input_checks.hpp"
 #include "ironflight/framework/msg_conversions.hpp"
+#include "ironflight/jet_model/turbine_state.hpp"
 #include "ironflight/jet_model/jet_model.hpp"
 #include "ironflight/robot_model/joint_patterns.hpp"
 #include "ironflight/robot_model/sensor_frame_kinematics.hpp"
@@ -275,12 +276,11 @@ class ThrustEstimatorNode : public LifecycleNode {
     std::lock_guard<std::mutex> lock(mutex_);
     telemetry_stamps_.check(toSeconds(t.header().stamp()), clock().nowSeconds());
     const double stamp = toSeconds(t.header().stamp());
-    namespace T = msg::JetTelemetry_Constants;
     std::array<bool, est::kJetCount> lit{};
     for (std::size_t j = 0; j < est::kJetCount; ++j) {
       rpm_[j] = est::RpmSample{stamp, t.rpm()[j] / 1000.0};  // NaN (missing) is rejected by the UKF
       telemetry_throttle_[j] = t.throttle()[j];
-      lit[j] = t.state()[j] == T::STATE_IDLE || t.state()[j] == T::STATE_RUNNING;
+      lit[j] = jet_model::isLit(jet_model::turbineStateFromTelemetry(t.state()[j]));
     }
     lit_history_.add(toNanoseconds(t.header().stamp()), lit);
     have_telemetry_throttle_ = true;

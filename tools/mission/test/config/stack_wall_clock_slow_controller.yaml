@@ -1,7 +1,9 @@
 # launch_configs/takeoff_wall_clock.yaml (wall-clock mode) with a flight
-# controller that turns slow 2 s into the alpha ramp: every cycle takes 8 ms
-# of wall time more than its 5 ms period. The supervisor's controller_deadline
-# must land it (test_mission_timing).
+# controller that turns slow as it starts: every cycle takes 8 ms of wall time
+# more than its 5 ms period. The supervisor's controller_deadline must land it
+# (test_mission_timing). The fault follows the activation at once: on a loaded
+# machine a wall-clock controller can miss deadlines of its own, and a LAND
+# before the fault would leave the expect step nothing to see.
 name: stack_wall_clock_slow_controller
 run:
   duration: 0.0
@@ -42,7 +44,6 @@ mission:
     - {safety_command: arm}
     - {wait: jets_lit, timeout: 20}
     - {transition: activate, components: [flight_controller]}
-    - {wait: time, timeout: 2}
     - {fault: /flight_controller, kind: slow_cycle, magnitude: 0.008}   # every 5 ms cycle takes 8 ms more
     - {expect: land, timeout: 5, rules: [controller_deadline]}
     - {safety_command: disarm}

@@ -10,6 +10,10 @@
 //   in   /estimation/base    nav_msgs/Odometry               base orientation: sensor orientation in world =
 //                                                            q_base * ft_orientation_in_base[j] (identity until
 //                                                            the first estimate), used to remove the turbine weight
+//   in   /joint_states       sensor_msgs/JointState          arm joints: the turbines' centre of mass moves with the
+//                                                            arm, its acceleration is removed from the FT force
+//   in   /imu                sensor_msgs/Imu                 base acceleration (specific force + gravity), removed
+//                                                            with the arm's; only with compensate_inertial_force
 //   out  /estimation/thrust  ironflight_msgs/ThrustEstimate  thrust, thrust rate, variances, health per jet, at
 //                                                            `rate_hz` (100) on the node clock
 // Inputs are cached in the callbacks and fused in the timer (lockstep determinism).

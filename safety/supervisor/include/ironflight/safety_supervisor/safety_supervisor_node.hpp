@@ -10,6 +10,7 @@
 //   in   /estimation/base         nav_msgs/Odometry               base estimate (pose, twist)
 //   in   /estimation/base/health  ironflight_msgs/EstimatorHealth estimator health (OK/DEGRADED = healthy)
 //   in   /jets/telemetry          ironflight_msgs/JetTelemetry    throttle, rpm, turbine state
+//   in   /jets/command            ironflight_msgs/JetCommand      which turbines jet control commands to STOP
 //   in   /estimation/thrust       ironflight_msgs/ThrustEstimate  thrust and variance per jet
 //   in   /flight/reference        ironflight_msgs/FlightReference reference attitude and position
 //   in   /tether                  ironflight_msgs/TetherState     rope tension
