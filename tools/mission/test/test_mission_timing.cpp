@@ -161,5 +161,6 @@ TEST(MissionTiming, AControllerMissingItsDeadlinesPersistentlyIsLanded) {
     landed =
         landed || (e["rule"].as<std::string>() == "controller_deadline" && e["action"].as<std::string>() == "LAND");
   EXPECT_TRUE(landed);
-  EXPECT_GT(l.summary["controller"]["deadline_misses"].as<double>(), 100.0);
+  // controller_deadline fires at 20 % of one second's 200 cycles late: at least 40 misses.
+  EXPECT_GE(l.summary["controller"]["deadline_misses"].as<double>(), 40.0);
 }
