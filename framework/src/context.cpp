@@ -24,6 +24,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <cstring>
+#include <iostream>
 #include <sstream>
 #include <stdexcept>
 
@@ -59,6 +60,7 @@ ContextOptions ContextOptions::fromEnvironment() {
   if (const char* distro = std::getenv("IRONFLIGHT_ROS_DISTRO"); distro && *distro) {
     o.distro = parseRosDistro(distro);
   }
+  o.security = SecurityOptions::fromEnvironment();
   return o;
 }
 
@@ -264,8 +266,15 @@ Context::Context(ContextOptions options) : options_(std::move(options)), impl_(s
   domain_id_ = options_.domain_id >= 0 ? options_.domain_id : 0;
   if (domain_id_ > 232) throw std::invalid_argument("domain id " + std::to_string(domain_id_) + " is out of range");
 
+  security_ = resolveParticipantSecurity(options_.security, options_.enclave);
+  if (!security_.warning.empty()) std::cerr << "[" << options_.participant_name << "] " << security_.warning << "\n";
+
   dds::DomainParticipantQos pqos;
   pqos.name(options_.participant_name);
+  if (security_.secured)
+    for (const auto& [name, value] : securityProperties(security_.files))
+      pqos.properties().properties().emplace_back(name, value);
+  // The enclave asked for, as rcl writes it (an override only picks the files).
   const std::string user_data = "enclave=" + options_.enclave + ";";
   pqos.user_data().data_vec(std::vector<rtps::octet>(user_data.begin(), user_data.end()));
 
@@ -329,6 +338,9 @@ Context::Context(ContextOptions options) : options_(std::move(options)), impl_(s
   participant_mask >> dds::StatusMask::data_available();
   participant_ = dds::DomainParticipantFactory::get_instance()->create_participant(
       static_cast<dds::DomainId_t>(domain_id_), pqos, impl_.get(), participant_mask);
+  if (!participant_ && security_.secured)
+    throw SecurityError("Fast DDS refused the secured participant of enclave '" + security_.enclave + "' (files in " +
+                        security_.files.dir + "; its log above says why)");
   if (!participant_)
     throw std::runtime_error("could not create the DDS participant (domain " + std::to_string(domain_id_) + ")");
   publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);

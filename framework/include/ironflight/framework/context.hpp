@@ -15,6 +15,8 @@
 
 #include <ironflight/idl/ros_distro_id.hpp>
 
+#include "ironflight/framework/participant_security.hpp"
+
 #include <array>
 #include <cstdint>
 #include <functional>
@@ -48,7 +50,8 @@ std::string toString(const Gid& gid);
 struct ContextOptions {
   int domain_id = -1;  // -1: domain 0 (fromEnvironment() sets ROS_DOMAIN_ID's)
   RosDistro distro = RosDistro::Humble;
-  std::string enclave = "/";
+  std::string enclave = "/";  // the enclave asked for (SecurityOptions::enclave_override wins)
+  SecurityOptions security;   // DDS-Security (off unless enabled; participant_security.hpp)
   std::string participant_name = "ironflight";
   std::vector<std::string> interfaces;  // extra IPv4 addresses to open (empty: loopback only)
   std::vector<std::string> peers;       // extra unicast discovery peers (IPv4 addresses)
@@ -56,7 +59,7 @@ struct ContextOptions {
   int max_participants_per_host = 32;  // discovery peers probed per address
 
   // Defaults from the environment: ROS_DOMAIN_ID, ROS_LOCALHOST_ONLY,
-  // IRONFLIGHT_ROS_DISTRO.
+  // IRONFLIGHT_ROS_DISTRO, ROS_SECURITY_*.
   static ContextOptions fromEnvironment();
 };
 
@@ -92,7 +95,8 @@ struct ParticipantInfo {
 class Context {
  public:
   // Creates the participant and the ros_discovery_info endpoints. Throws std::invalid_argument (domain id above 232,
-  // bad ROS_DOMAIN_ID, an interface or peer that is not IPv4) or std::runtime_error (Fast DDS refused).
+  // bad ROS_DOMAIN_ID, an interface or peer that is not IPv4), SecurityError (security asked for and not possible
+  // under Enforce, or a security file that does not verify) or std::runtime_error (Fast DDS refused).
   explicit Context(ContextOptions options = ContextOptions::fromEnvironment());
   ~Context();
   Context(const Context&) = delete;
@@ -101,6 +105,8 @@ class Context {
   // domainId(): the domain in use (options' -1 resolved to 0).
   const ContextOptions& options() const { return options_; }
   int domainId() const { return domain_id_; }
+  // How the participant runs: secured (with which enclave's files) or not.
+  const ParticipantSecurity& security() const { return security_; }
   // The Fast DDS participant and its one publisher and subscriber, owned here and shared by every node's endpoints.
   eprosima::fastdds::dds::DomainParticipant* participant() const { return participant_; }
   eprosima::fastdds::dds::Publisher* publisher() const { return publisher_; }
@@ -136,6 +142,7 @@ class Context {
   void publishGraph();
 
   ContextOptions options_;
+  ParticipantSecurity security_;
   int domain_id_ = 0;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
