@@ -1,8 +1,9 @@
 # framework_core: the parts of the node runtime that need no middleware
-# (managed-node state machine, ROS naming rules, parameters).
+# (managed-node state machine, ROS naming rules, parameters, launch configs,
+# how a participant is secured).
 ironflight_add_library(framework_core
   SOURCES src/lifecycle_state_machine.cpp src/names.cpp src/parameters.cpp src/idl_reflection.cpp src/launch_config.cpp
-    src/data_path.cpp
+    src/data_path.cpp src/participant_security.cpp
   PUBLIC_LIBS yaml-cpp
   PRIVATE_LIBS ironflight_config)
 target_compile_definitions(ironflight_framework_core PRIVATE
@@ -13,7 +14,7 @@ target_compile_definitions(ironflight_framework_core PRIVATE
 if(TARGET ironflight_idl)
   ironflight_add_library(framework
     SOURCES src/qos.cpp src/context.cpp src/executor.cpp src/node.cpp src/checked_type.cpp src/lifecycle_node.cpp src/generic.cpp
-      src/component_registry.cpp src/lifecycle_manager.cpp src/lockstep.cpp src/participant_security.cpp
+      src/component_registry.cpp src/lifecycle_manager.cpp src/lockstep.cpp
     PUBLIC_LIBS ironflight_framework_core ironflight_idl fastrtps Threads::Threads Eigen3::Eigen)
   # Helpers shared by every DDS test of the project (domain reservation, polling, spinning).
   add_library(ironflight_test_support INTERFACE)

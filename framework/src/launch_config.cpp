@@ -57,6 +57,65 @@ ParameterOverrides loadParameterFile(const std::string& path, const std::string&
   return out;
 }
 
+void checkEnclaveName(const Reader& r, const YAML::Node& at, const std::string& enclave) {
+  if (enclave == "/") return;
+  try {
+    validateFullyQualifiedName(enclave);
+  } catch (const NameError& e) {
+    r.fail(at, "enclave '" + enclave + "': " + e.what());
+  }
+}
+
+SecurityConfig readSecurity(const Reader& r, const YAML::Node& sec) {
+  r.allowOnly(sec, "security", {"keystore", "strategy", "enclave", "enclaves"});
+  SecurityConfig s;
+  s.present = true;
+  s.line = static_cast<int>(sec.Mark().line + 1);
+  try {
+    s.keystore = substituteEnvironment(r.str(sec, "keystore", "security", true), r.file + ":" + std::to_string(s.line));
+  } catch (const ParameterError& e) {
+    throw LaunchError(e.what());
+  }
+  if (s.keystore.empty()) r.fail(sec["keystore"], "security keystore must not be empty");
+  try {
+    s.strategy = parseSecurityStrategy(r.str(sec, "strategy", "", false, "Enforce"));
+  } catch (const std::invalid_argument& e) {
+    r.fail(sec["strategy"], e.what());
+  }
+  s.enclave = r.str(sec, "enclave", "", false, "/");
+  checkEnclaveName(r, sec["enclave"], s.enclave);
+  if (const YAML::Node e = sec["enclaves"]) {
+    if (!e.IsMap()) r.fail(e, "security enclaves maps component names to enclaves");
+    for (const auto& kv : e) {
+      const std::string enclave = kv.second.as<std::string>();
+      checkEnclaveName(r, kv.second, enclave);
+      s.enclaves[kv.first.as<std::string>()] = enclave;
+    }
+  }
+  return s;
+}
+
+// Each process's enclave: the one its components name (they share one participant, so one enclave), else
+// security.enclave.
+void assignEnclaves(const Reader& r, const YAML::Node& root, LaunchConfig& c) {
+  for (const auto& [comp, enclave] : c.security.enclaves)
+    if (!c.processOf(comp))
+      r.fail(root["security"]["enclaves"], "security enclaves names unknown component '" + comp + "'");
+  for (auto& p : c.processes) {
+    p.enclave.clear();
+    for (const auto& comp : p.components) {
+      const auto it = c.security.enclaves.find(comp);
+      if (it == c.security.enclaves.end()) continue;
+      if (!p.enclave.empty() && p.enclave != it->second)
+        r.fail(root["security"]["enclaves"], "components of process '" + p.name + "' name enclaves '" + p.enclave +
+                                                 "' and '" + it->second +
+                                                 "': a process has one participant, so one enclave");
+      p.enclave = it->second;
+    }
+    if (p.enclave.empty()) p.enclave = c.security.enclave;
+  }
+}
+
 }  // namespace
 
 const ComponentConfig& LaunchConfig::component(const std::string& n) const {
@@ -80,8 +139,9 @@ LaunchConfig parseLaunchConfig(const std::string& text, const std::string& file)
     throw LaunchError(file + ":" + std::to_string(e.mark.line + 1) + ": invalid YAML: " + e.msg);
   }
   if (!root || !root.IsMap()) throw LaunchError(file + ":1: a launch config is a YAML mapping");
-  r.allowOnly(root, "the launch config",
-              {"name", "description", "ros", "network", "run", "components", "processes", "lifecycle", "mission"});
+  r.allowOnly(
+      root, "the launch config",
+      {"name", "description", "ros", "network", "security", "run", "components", "processes", "lifecycle", "mission"});
   LaunchConfig c;
   c.file = file;
   c.name = r.str(root, "name", "the launch config", true);
@@ -101,6 +161,7 @@ LaunchConfig parseLaunchConfig(const std::string& text, const std::string& file)
     c.peers = r.list(net, "peers");
     c.shared_memory = r.boolean(net, "shared_memory", true);
   }
+  if (root["security"]) c.security = readSecurity(r, root["security"]);
   if (root["run"]) {
     const YAML::Node run = root["run"];
     r.allowOnly(run, "run", {"duration", "use_sim_time", "record"});
@@ -244,6 +305,7 @@ LaunchConfig parseLaunchConfig(const std::string& text, const std::string& file)
       }
     }
   }
+  assignEnclaves(r, root, c);
   if (c.sequence.empty()) {  // default: configure all, then activate all, in listed order
     LifecycleStep conf{"configure", {}, 0}, act{"activate", {}, 0};
     for (const auto& cc : c.components) {

@@ -60,10 +60,12 @@ ParticipantSecurity resolveParticipantSecurity(const SecurityOptions& options, c
                        dir.string() + ")");
   EnclaveFiles& f = out.files;
   f.dir = dir.string();
-  const std::pair<std::string*, const char*> required[] = {
-      {&f.identity_ca, "identity_ca.cert.pem"},       {&f.cert, "cert.pem"},
-      {&f.key, "key.pem"},                            {&f.permissions_ca, "permissions_ca.cert.pem"},
-      {&f.governance, "governance.p7s"},              {&f.permissions, "permissions.p7s"}};
+  const std::pair<std::string*, const char*> required[] = {{&f.identity_ca, "identity_ca.cert.pem"},
+                                                           {&f.cert, "cert.pem"},
+                                                           {&f.key, "key.pem"},
+                                                           {&f.permissions_ca, "permissions_ca.cert.pem"},
+                                                           {&f.governance, "governance.p7s"},
+                                                           {&f.permissions, "permissions.p7s"}};
   for (const auto& [field, name] : required) {
     *field = (dir / name).string();
     if (!fs::is_regular_file(*field)) return unavailable(*field + ": missing (enclave '" + out.enclave + "')");

@@ -69,6 +69,12 @@ ContextOptions contextOptions(const LaunchConfig& c, const ProcessConfig* p) {
   o.peers = p && !p->peers.empty() ? p->peers : c.peers;
   o.shared_memory = c.shared_memory;
   o.participant_name = c.name + (p ? "/" + p->name : "");
+  if (c.security.present) {  // the config's security section; ROS_SECURITY_ENCLAVE_OVERRIDE still wins, as in rcl
+    o.security.enabled = true;
+    o.security.keystore = c.security.keystore;
+    o.security.strategy = c.security.strategy;
+  }
+  o.enclave = p ? p->enclave : c.security.enclave;
   return o;
 }
 

@@ -4,11 +4,13 @@
 #pragma once
 
 #include <ctime>
+#include <map>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "ironflight/framework/parameters.hpp"
+#include "ironflight/framework/participant_security.hpp"
 
 namespace ironflight::framework {
 
@@ -28,6 +30,7 @@ struct ComponentConfig {
 
 struct ProcessConfig {
   std::string name;
+  std::string enclave;  // its participant's enclave (security.enclaves of its components, else security.enclave)
   std::string network_namespace;  // run inside `ip netns exec` (empty: this host)
   std::vector<std::string> components;
   std::vector<std::string> interfaces;  // per-process override of network.interfaces
@@ -52,6 +55,16 @@ struct RecordConfig {
   int line = 0;
 };
 
+// security: DDS-Security for every participant of the launch (docs/security.md).
+struct SecurityConfig {
+  bool present = false;  // no section: the ROS_SECURITY_* environment decides, as for every CLI verb
+  std::string keystore;  // `$(env NAME [DEFAULT])` substituted; relative to the working directory
+  SecurityStrategy strategy = SecurityStrategy::Enforce;
+  std::string enclave = "/";                    // the launcher's participant (manager, mission runner, recorder)
+  std::map<std::string, std::string> enclaves;  // component -> enclave (one per process: one participant each)
+  int line = 0;
+};
+
 // The record path with ${name} and ${stamp} (local time `now`) substituted.
 std::string expandRecordPath(const std::string& pattern, const std::string& launch_name, std::time_t now);
 
@@ -67,6 +80,7 @@ struct LaunchConfig {
   double duration_s = 0.0;  // 0: until interrupted (or the mission ends)
   bool use_sim_time = false;
   RecordConfig record;
+  SecurityConfig security;
   std::vector<ComponentConfig> components;
   std::vector<ProcessConfig> processes;
   std::string lifecycle_mode = "autostart";  // autostart | manual
