@@ -487,6 +487,19 @@ std::vector<TopicInfo> Context::topics() const {
   return out;
 }
 
+std::vector<EndpointInfo> Context::localEndpoints(const std::string& ns, const std::string& name) const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  const LocalNode* node = impl_->find(ns, name);
+  std::vector<EndpointInfo> out;
+  if (!node) return out;
+  for (const auto& [guid, e] : impl_->endpoints) {
+    const Gid gid = gidOf(guid);
+    const auto& mine = e.is_reader ? node->readers : node->writers;
+    if (std::find(mine.begin(), mine.end(), gid) != mine.end()) out.push_back({e.topic, e.type, e.is_reader});
+  }
+  return out;
+}
+
 int Context::endpointCount(const std::string& dds_topic, bool readers) const {
   std::lock_guard<std::mutex> lock(impl_->mutex);
   int n = 0;

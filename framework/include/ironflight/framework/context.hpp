@@ -78,6 +78,13 @@ struct TopicInfo {
   int subscribers = 0;
 };
 
+// One DDS endpoint of a node of this context, as discovery reported it.
+struct EndpointInfo {
+  std::string dds_topic;  // e.g. "rt/imu", "rq/plant/get_stateRequest"
+  std::string dds_type;
+  bool is_reader = false;
+};
+
 struct AnnouncedLocator {
   std::string text;  // e.g. "UDPv4:[127.0.0.1]:7411"
   bool multicast = false;
@@ -130,6 +137,8 @@ class Context {
   std::vector<NodeInfo> nodes() const;
   // Every ROS topic and service known from DDS discovery (and local endpoints).
   std::vector<TopicInfo> topics() const;
+  // The endpoints of local node `ns`/`name` that discovery has reported so far (empty for an unknown node).
+  std::vector<EndpointInfo> localEndpoints(const std::string& ns, const std::string& name) const;
   // How many remote (or local) readers, or writers, on this DDS topic discovery knows of.
   int endpointCount(const std::string& dds_topic, bool readers) const;
 
