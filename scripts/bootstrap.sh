@@ -13,6 +13,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev                   # tests
   libyaml-cpp-dev                             # launch configs (line-accurate errors)
   libsqlite3-dev                              # rosbag2 sqlite3 recordings
+  libssl-dev openssl libtinyxml2-dev          # DDS-Security keystores (libs/security; tests run openssl)
   cyclonedds-dev cyclonedds-tools             # foreign DDS vendor for interop tests
   iproute2                                    # network namespaces for distribution tests
   gnuplot-nox                                 # flight report plots
