@@ -4,7 +4,7 @@
 ironflight_add_library(framework_core
   SOURCES src/lifecycle_state_machine.cpp src/names.cpp src/parameters.cpp src/idl_reflection.cpp src/launch_config.cpp
     src/data_path.cpp src/participant_security.cpp
-  PUBLIC_LIBS yaml-cpp
+  PUBLIC_LIBS yaml-cpp ironflight_security
   PRIVATE_LIBS ironflight_config)
 target_compile_definitions(ironflight_framework_core PRIVATE
   IRONFLIGHT_SOURCE_IDL_DIR="${CMAKE_SOURCE_DIR}/idl")

@@ -271,9 +271,8 @@ Context::Context(ContextOptions options) : options_(std::move(options)), impl_(s
 
   dds::DomainParticipantQos pqos;
   pqos.name(options_.participant_name);
-  if (security_.secured)
-    for (const auto& [name, value] : securityProperties(security_.files))
-      pqos.properties().properties().emplace_back(name, value);
+  for (const auto& [name, value] : securityProperties(security_))
+    pqos.properties().properties().emplace_back(name, value);
   // The enclave asked for, as rcl writes it (an override only picks the files).
   const std::string user_data = "enclave=" + options_.enclave + ";";
   pqos.user_data().data_vec(std::vector<rtps::octet>(user_data.begin(), user_data.end()));
@@ -340,7 +339,7 @@ Context::Context(ContextOptions options) : options_(std::move(options)), impl_(s
       static_cast<dds::DomainId_t>(domain_id_), pqos, impl_.get(), participant_mask);
   if (!participant_ && security_.secured)
     throw SecurityError("Fast DDS refused the secured participant of enclave '" + security_.enclave + "' (files in " +
-                        security_.files.dir + "; its log above says why)");
+                        security_.dir.string() + "; its log above says why)");
   if (!participant_)
     throw std::runtime_error("could not create the DDS participant (domain " + std::to_string(domain_id_) + ")");
   publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);

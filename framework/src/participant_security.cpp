@@ -9,9 +9,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// TEMP until libs/security lands: replaced by security::validateEnclave.
-void validateEnclaveFiles(const EnclaveFiles&) {}
-
 std::string env(const char* name) {
   const char* v = std::getenv(name);
   return v ? v : "";
@@ -50,46 +47,43 @@ ParticipantSecurity resolveParticipantSecurity(const SecurityOptions& options, c
     return out;
   };
   if (options.keystore.empty()) return unavailable("ROS_SECURITY_KEYSTORE is not set (no keystore)");
-  if (out.enclave.empty() || out.enclave[0] != '/')
-    throw SecurityError("security: enclave '" + out.enclave + "' is not an absolute name (/ or /a/b)");
   const fs::path keystore = fs::absolute(options.keystore).lexically_normal();
   if (!fs::is_directory(keystore)) return unavailable("keystore " + keystore.string() + " is not a directory");
-  const fs::path dir = (keystore / "enclaves" / out.enclave.substr(1)).lexically_normal();
-  if (!fs::is_directory(dir))
-    return unavailable("no enclave '" + out.enclave + "' in keystore " + keystore.string() + " (no folder " +
-                       dir.string() + ")");
-  EnclaveFiles& f = out.files;
-  f.dir = dir.string();
-  const std::pair<std::string*, const char*> required[] = {{&f.identity_ca, "identity_ca.cert.pem"},
-                                                           {&f.cert, "cert.pem"},
-                                                           {&f.key, "key.pem"},
-                                                           {&f.permissions_ca, "permissions_ca.cert.pem"},
-                                                           {&f.governance, "governance.p7s"},
-                                                           {&f.permissions, "permissions.p7s"}};
-  for (const auto& [field, name] : required) {
-    *field = (dir / name).string();
-    if (!fs::is_regular_file(*field)) return unavailable(*field + ": missing (enclave '" + out.enclave + "')");
+  try {
+    security::validateEnclaveName(out.enclave);
+  } catch (const SecurityError& e) {
+    throw SecurityError(std::string("security: ") + e.what());
   }
-  if (fs::is_regular_file(dir / "crl.pem")) f.crl = (dir / "crl.pem").string();
-  validateEnclaveFiles(f);
+  out.dir = security::enclaveDir(keystore, out.enclave);
+  if (!fs::is_directory(out.dir))
+    return unavailable("no enclave '" + out.enclave + "' in keystore " + keystore.string() + " (no folder " +
+                       out.dir.string() + ")");
+  // Every file present, else Permissive runs unsecured (as rmw_fastrtps); present files must all verify.
+  const security::EnclaveFiles f = security::enclaveFiles(out.dir);
+  for (const fs::path& file : {f.identity_ca_cert, f.cert, f.key, f.permissions_ca_cert, f.governance, f.permissions})
+    if (!fs::exists(file)) return unavailable(file.string() + ": missing (enclave '" + out.enclave + "')");
+  out.files = security::validateEnclave(out.dir);
+  if (fs::is_regular_file(out.dir / "crl.pem")) out.crl = out.dir / "crl.pem";
   out.secured = true;
   return out;
 }
 
-std::vector<std::pair<std::string, std::string>> securityProperties(const EnclaveFiles& f) {
-  auto uri = [](const std::string& path) { return "file://" + path; };
+std::vector<std::pair<std::string, std::string>> securityProperties(const ParticipantSecurity& secured) {
+  if (!secured.secured) return {};
+  const security::EnclaveFiles& f = secured.files;
+  auto uri = [](const fs::path& path) { return "file://" + path.string(); };
   std::vector<std::pair<std::string, std::string>> p = {
       {"dds.sec.auth.plugin", "builtin.PKI-DH"},
-      {"dds.sec.auth.builtin.PKI-DH.identity_ca", uri(f.identity_ca)},
+      {"dds.sec.auth.builtin.PKI-DH.identity_ca", uri(f.identity_ca_cert)},
       {"dds.sec.auth.builtin.PKI-DH.identity_certificate", uri(f.cert)},
       {"dds.sec.auth.builtin.PKI-DH.private_key", uri(f.key)},
       {"dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC"},
       {"dds.sec.access.plugin", "builtin.Access-Permissions"},
-      {"dds.sec.access.builtin.Access-Permissions.permissions_ca", uri(f.permissions_ca)},
+      {"dds.sec.access.builtin.Access-Permissions.permissions_ca", uri(f.permissions_ca_cert)},
       {"dds.sec.access.builtin.Access-Permissions.governance", uri(f.governance)},
       {"dds.sec.access.builtin.Access-Permissions.permissions", uri(f.permissions)},
   };
-  if (!f.crl.empty()) p.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_crl", uri(f.crl));
+  if (!secured.crl.empty()) p.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_crl", uri(secured.crl));
   return p;
 }
 

@@ -6,10 +6,12 @@
 // graph. The keystore itself (SROS2 layout) is made by libs/security.
 #pragma once
 
-#include <stdexcept>
+#include <filesystem>
 #include <string>
 #include <utility>
 #include <vector>
+
+#include "ironflight/security/keystore.hpp"
 
 namespace ironflight::framework {
 
@@ -31,28 +33,17 @@ struct SecurityOptions {
   static SecurityOptions fromEnvironment();
 };
 
-// A participant that cannot be secured as asked (Enforce without files, a file that does not verify).
-struct SecurityError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
-
-// The files of one enclave, as rmw_dds_common names them (crl.pem is optional).
-struct EnclaveFiles {
-  std::string dir;
-  std::string identity_ca;     // identity_ca.cert.pem
-  std::string cert;            // cert.pem
-  std::string key;             // key.pem
-  std::string permissions_ca;  // permissions_ca.cert.pem
-  std::string governance;      // governance.p7s
-  std::string permissions;     // permissions.p7s
-  std::string crl;             // crl.pem, empty when absent
-};
+// A participant that cannot be secured as asked (Enforce without files, a file that does not verify): the
+// keystore library's error, which names the file and the reason.
+using security::SecurityError;
 
 // What a participant runs with: secured with those files, or not, and why.
 struct ParticipantSecurity {
   bool secured = false;
   std::string enclave;  // the enclave whose files are used (the override if one is set)
-  EnclaveFiles files;
+  std::filesystem::path dir;     // the enclave's folder
+  security::EnclaveFiles files;  // checked by security::validateEnclave
+  std::filesystem::path crl;     // crl.pem, empty when absent (optional, as in rmw_dds_common)
   std::string warning;  // Permissive without files: why it runs unsecured (printed once)
 };
 
@@ -64,6 +55,6 @@ ParticipantSecurity resolveParticipantSecurity(const SecurityOptions& options, c
 
 // The Fast DDS participant properties for those files (builtin PKI-DH, Access-Permissions,
 // AES-GCM-GMAC; file:// URIs), name and value.
-std::vector<std::pair<std::string, std::string>> securityProperties(const EnclaveFiles& files);
+std::vector<std::pair<std::string, std::string>> securityProperties(const ParticipantSecurity& security);
 
 }  // namespace ironflight::framework
