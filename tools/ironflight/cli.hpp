@@ -40,5 +40,7 @@ int topicCommand(const std::vector<std::string>& args);
 int lifecycleCommand(const std::vector<std::string>& args);
 int launchCommand(const std::vector<std::string>& args);
 int paramsCommand(const std::vector<std::string>& args);
+// ironflight security create_keystore|create_enclave|list_enclaves (cli_security.cpp).
+int securityCommand(const std::vector<std::string>& args);
 
 }  // namespace ironflight::cli

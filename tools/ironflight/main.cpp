@@ -23,6 +23,8 @@ commands:
   report BAG_DIR [-o DIR]  flight report (PNG plots + report.html) from a recording
   params [TYPE ...] [--markdown|--names]
                            the parameters each component type declares (docs/parameters.md)
+  security create_keystore|create_enclave|list_enclaves
+                           SROS2 keystores for DDS-Security (docs/security.md)
 
 Run 'ironflight <command> --help' for a command's options.
 Environment: ROS_DOMAIN_ID (domain), ROS_LOCALHOST_ONLY, IRONFLIGHT_ROS_DISTRO (humble|jazzy).
@@ -46,6 +48,7 @@ int main(int argc, char** argv) {
     if (cmd == "bag") return ironflight::cli::bagCommand(rest);
     if (cmd == "report") return ironflight::cli::reportCommand(rest);
     if (cmd == "params") return ironflight::cli::paramsCommand(rest);
+    if (cmd == "security") return ironflight::cli::securityCommand(rest);
     std::cerr << "ironflight: unknown command '" << cmd << "'\n\n" << kUsage;
     return 2;
   } catch (const ironflight::cli::UsageError& e) {

@@ -239,21 +239,18 @@ TEST(Refusals, EachNamesTheFileAndTheReason) {
   EXPECT_EQ(errorOf([&] { validateEnclave(k); }),
             (k / "key.pem").string() + ": does not match the public key of " + (k / "cert.pem").string());
 
-  // A certificate whose subject the (validly signed) permissions do not grant:
-  // the permissions of /keyless, signed for CN=/keyless, next to /old's fresh twin.
+  // A certificate whose subject the (validly signed) permissions do not
+  // grant: /donor's permissions next to /mismatch's certificate.
   createEnclave(ks, "/mismatch");
-  const fs::path m = ks / "enclaves/mismatch";
-  fs::copy_file(ks / "enclaves/tampered/permissions.p7s", m / "permissions.p7s", fs::copy_options::overwrite_existing);
-  fs::copy_file(ks / "enclaves/tampered/permissions.p7s", m / "permissions.p7s", fs::copy_options::overwrite_existing);
-  // permissions.xml as signed there, so only the subject differs.
   createEnclave(ks, "/donor");
-  fs::copy_file(ks / "enclaves/donor/permissions.p7s", m / "permissions.p7s", fs::copy_options::overwrite_existing);
-  fs::copy_file(ks / "enclaves/donor/permissions.xml", m / "permissions.xml", fs::copy_options::overwrite_existing);
+  const fs::path m = ks / "enclaves/mismatch";
+  for (const char* f : {"permissions.p7s", "permissions.xml"})
+    fs::copy_file(ks / "enclaves/donor" / f, m / f, fs::copy_options::overwrite_existing);
   EXPECT_EQ(errorOf([&] { validateEnclave(m); }),
             (m / "permissions.p7s").string() +
                 ": no grant for the certificate's subject 'CN=/mismatch' (grants: 'CN=/donor')");
 
-  // A missing CA symlink target.
+  // An enclave that does not exist: its first file is missing.
   EXPECT_EQ(errorOf([&] { validateEnclave(ks, "/nonexistent"); }),
             (ks / "enclaves/nonexistent/identity_ca.cert.pem").string() + ": missing");
 }

@@ -36,6 +36,7 @@ struct Rules {
 
   // True when no list holds a name.
   bool empty() const;
+  // Same names in the same order, list by list.
   bool operator==(const Rules& o) const;
 };
 
@@ -46,6 +47,7 @@ struct Profile {
   Rules allow;
   Rules deny;
 
+  // Same ns, node and rules.
   bool operator==(const Profile& o) const;
 };
 
@@ -56,6 +58,7 @@ struct Enclave {
 
   // The profile of node `node` in namespace `ns`, added (empty) if absent.
   Profile& profile(const std::string& ns, const std::string& node);
+  // Same path and profiles, in order.
   bool operator==(const Enclave& o) const;
 };
 
@@ -66,6 +69,7 @@ struct Policy {
   Enclave& enclave(const std::string& path);
   // The enclave at `path`, or nullptr.
   const Enclave* find(const std::string& path) const;
+  // Same enclaves, in order (what a write/read round trip keeps).
   bool operator==(const Policy& o) const;
 };
 
