@@ -102,9 +102,48 @@ TEST(Cli, BadInputGivesClearErrorsAndExitCodes) {
   const CliRun missing_file = run("launch /no/such/file.yaml");
   EXPECT_EQ(missing_file.rc, 1);
   EXPECT_NE(missing_file.out.find("/no/such/file.yaml: cannot open launch config"), std::string::npos);
-  for (const char* verb : {"node", "topic", "lifecycle", "launch"}) {
+  for (const char* verb : {"node", "topic", "lifecycle", "launch", "security"}) {
     const CliRun h = run(std::string(verb) + " --help");
     EXPECT_EQ(h.rc, 0) << verb;
     EXPECT_NE(h.out.find("usage: ironflight"), std::string::npos) << verb;
   }
+}
+
+// ironflight security: a keystore, an enclave with and without a policy, the
+// list, and usage errors (the files themselves: libs/security's test_security).
+TEST(Cli, SecurityVerbsMakeAndListAKeystore) {
+  std::string tmpl = "/tmp/ironflight_cli_security_XXXXXX";
+  const std::string dir = mkdtemp(tmpl.data());
+  const std::string ks = dir + "/keys", policy = dir + "/policy.xml";
+  FILE* f = std::fopen(policy.c_str(), "w");
+  ASSERT_NE(f, nullptr);
+  std::fputs(
+      "<policy version=\"0.2.0\"><enclaves><enclave path=\"/ops/operator\"><profiles>\n"
+      "<profile ns=\"/ops\" node=\"operator\"><topics publish=\"ALLOW\"><topic>/jets/setpoint</topic></topics>"
+      "</profile></profiles></enclave></enclaves></policy>\n",
+      f);
+  std::fclose(f);
+  EXPECT_EQ(run("security create_keystore " + ks).rc, 0);
+  const CliRun again = run("security create_keystore " + ks);
+  EXPECT_EQ(again.rc, 1);
+  EXPECT_NE(again.out.find(ks + ": already holds a keystore"), std::string::npos) << again.out;
+  EXPECT_EQ(run("security create_enclave " + ks + " /flight_controller").rc, 0);
+  const CliRun with_policy = run("security create_enclave " + ks + " /ops/operator --policy " + policy);
+  EXPECT_EQ(with_policy.rc, 0) << with_policy.out;
+  const CliRun not_in_policy = run("security create_enclave " + ks + " /other --policy " + policy);
+  EXPECT_EQ(not_in_policy.rc, 1);
+  EXPECT_NE(not_in_policy.out.find(policy + ": no <enclave path=\"/other\"> (it has: /ops/operator)"),
+            std::string::npos)
+      << not_in_policy.out;
+  const CliRun bad_name = run("security create_enclave " + ks + " flight");
+  EXPECT_EQ(bad_name.rc, 1);
+  EXPECT_NE(bad_name.out.find("invalid enclave name 'flight': it must start with '/'"), std::string::npos);
+  EXPECT_EQ(run("security list_enclaves " + ks).out, "/flight_controller\n/ops/operator\n");
+  EXPECT_EQ(run("security").rc, 2);
+  EXPECT_EQ(run("security create_enclave " + ks).rc, 2);
+  EXPECT_EQ(run("security list_enclaves " + ks + " --policy " + policy).rc, 2);
+  const CliRun help = run("security --help");
+  EXPECT_EQ(help.rc, 0);
+  EXPECT_NE(help.out.find("usage: ironflight security create_keystore DIR"), std::string::npos);
+  std::system(("rm -rf " + dir).c_str());
 }
