@@ -314,6 +314,7 @@ Context::Context(ContextOptions options) : options_(std::move(options)), impl_(s
   }
   std::vector<std::string> peers = {"127.0.0.1"};
   if (!localhostOnlyForced()) peers.insert(peers.end(), options_.peers.begin(), options_.peers.end());
+  if (options_.hidden) peers.clear();
   for (const auto& a : peers) {
     if (!rtps::IPLocator::isIPv4(a)) throw std::invalid_argument("peer '" + a + "' is not an IPv4 address");
     rtps::Locator_t loc;
@@ -324,7 +325,8 @@ Context::Context(ContextOptions options) : options_(std::move(options)), impl_(s
   builtin.avoid_builtin_multicast = true;
   builtin.discovery_config.leaseDuration = eprosima::fastrtps::Duration_t(10, 0);
   builtin.discovery_config.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(1, 0);
-  pqos.wire_protocol().participant_id = -1;
+  // Hidden: index 60, beyond the 32 every peer probes, and still a valid port on domain 232.
+  pqos.wire_protocol().participant_id = options_.hidden ? 60 : -1;
   pqos.wire_protocol().builtin.discovery_config.initial_announcements.count = 5;
   pqos.wire_protocol().builtin.discovery_config.initial_announcements.period =
       eprosima::fastrtps::Duration_t(0, 100000000);

@@ -57,6 +57,9 @@ struct ContextOptions {
   std::vector<std::string> peers;       // extra unicast discovery peers (IPv4 addresses)
   bool shared_memory = true;
   int max_participants_per_host = 32;  // discovery peers probed per address
+  // A participant nobody discovers and that discovers nobody (no peers, a participant index beyond every probe):
+  // a scratch graph whose nodes must not appear in the real one (policies generated from a launch config).
+  bool hidden = false;
 
   // Defaults from the environment: ROS_DOMAIN_ID, ROS_LOCALHOST_ONLY,
   // IRONFLIGHT_ROS_DISTRO, ROS_SECURITY_*.
