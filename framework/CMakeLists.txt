@@ -52,6 +52,11 @@ if(TARGET ironflight_framework)
     SOURCES test/test_lockstep_trace.cpp
     LIBS ironflight_framework ironflight_test_support
     LABEL integration TIMEOUT 60)
+  # DDS-Security end to end: least-privilege enclaves of a temporary keystore, a participant without keys.
+  ironflight_add_test(test_secure_graph
+    SOURCES test/test_secure_graph.cpp
+    LIBS ironflight_framework ironflight_test_support
+    LABEL integration TIMEOUT 240)
   ironflight_add_test(test_msg_conversions
     SOURCES test/test_msg_conversions.cpp
     LIBS ironflight_framework)
