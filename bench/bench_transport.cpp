@@ -1,7 +1,7 @@
 // bench_transport: two-process transport figures for the ironflight node
 // runtime, next to raw Fast DDS with the same type, QoS and transports.
 //
-//   bench_transport [--rounds N] [--big-rounds N] [--stream N] [--window W]
+//   bench_transport [--rounds N] [--big-rounds N] [--stream N] [--window W] [--security]
 //
 // The program re-runs itself as a child echo process (--echo). In one run:
 // - latency: ping-pong round trips (parent publishes, child echoes, parent
@@ -22,6 +22,12 @@
 // wait_for_unread_message(); the raw echo answers
 //   _raw         from the DataReader listener (the fastest raw echo), and
 //   _raw_thread  from a thread waiting on the reader, as an executor does.
+// --security: then the framework figures again, unsecured and secured side by
+// side (DDS-Security as sros2's default governance sets it: authenticated,
+// discovery, liveliness and data encrypted, RTPS signed; a temporary keystore
+// with an enclave for the parent and one for a second, secured echo child on
+// domain D + 2), printed as *_secure and *_framework_paired keys and
+// secure_*_ratio = secured / unsecured.
 // Output: one "name: value" line per figure.
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -48,6 +54,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <iostream>
 #include <mutex>
 #include <string>
@@ -56,6 +63,7 @@
 
 #include "child_process.hpp"
 #include "ironflight/framework/node.hpp"
+#include "ironflight/security/keystore.hpp"
 
 namespace fdds = eprosima::fastdds::dds;
 namespace rtps = eprosima::fastrtps::rtps;
@@ -188,12 +196,22 @@ struct RawThreadEcho {
 
 // ---- child: the echo process ----------------------------------------------------
 
-int runEcho(int domain, int raw_domain) {
+// Secured (Enforce) options of enclave `enclave` in `keystore`.
+void secure(ContextOptions& o, const std::string& keystore, const std::string& enclave) {
+  o.enclave = enclave;
+  o.security.enabled = true;
+  o.security.strategy = SecurityStrategy::Enforce;
+  o.security.keystore = keystore;
+}
+
+// keystore: empty for an unsecured echo, else the echo's participant uses enclave /bench_echo of it.
+int runEcho(int domain, int raw_domain, const std::string& keystore) {
   std::signal(SIGTERM, onSignal);
   std::signal(SIGINT, onSignal);
   ContextOptions o;
   o.domain_id = domain;
   o.participant_name = "bench_echo";
+  if (!keystore.empty()) secure(o, keystore, "/bench_echo");
   Context ctx(o);
   Node node(ctx, "bench_echo");
   auto pong_small = node.createPublisher<std_msgs::msg::HeaderPubSubType>("/bench/pong_small");
@@ -461,23 +479,59 @@ int intFlag(const std::vector<std::string>& args, const std::string& name, int f
   return fallback;
 }
 
+std::string stringFlag(const std::vector<std::string>& args, const std::string& name) {
+  for (std::size_t i = 0; i + 1 < args.size(); ++i)
+    if (args[i] == name) return args[i + 1];
+  return "";
+}
+
+double ratio(double a, double b) { return b > 0 ? a / b : 0.0; }
+
+// A temporary keystore (sros2's default governance: sign and encrypt) with
+// enclaves /bench_parent and /bench_echo allowing everything; removed at the end.
+struct TempKeystore {
+  std::filesystem::path dir;
+  std::filesystem::path keystore;
+  TempKeystore() {
+    std::string tmpl = (std::filesystem::temp_directory_path() / "bench_transport_keystore_XXXXXX").string();
+    if (!::mkdtemp(tmpl.data())) throw std::runtime_error("cannot make a temporary directory");
+    dir = tmpl;
+    keystore = dir / "keystore";
+    ironflight::security::createKeystore(keystore);
+    ironflight::security::createEnclave(keystore, "/bench_parent");
+    ironflight::security::createEnclave(keystore, "/bench_echo");
+  }
+  ~TempKeystore() {
+    std::error_code ec;
+    std::filesystem::remove_all(dir, ec);
+  }
+  TempKeystore(const TempKeystore&) = delete;
+  TempKeystore& operator=(const TempKeystore&) = delete;
+};
+
 }  // namespace
 
 constexpr const char* kUsage =
-    "usage: bench_transport [--rounds N] [--big-rounds N] [--stream N] [--window W] [--domain D]\n"
+    "usage: bench_transport [--rounds N] [--big-rounds N] [--stream N] [--window W] [--domain D] [--security]\n"
     "  Two-process transport figures of the ironflight node runtime next to raw Fast DDS (loopback):\n"
     "  ping-pong latency (small and 64 KiB), 64 KiB stream throughput, service round trip.\n"
     "  --rounds N      small-message round trips (default 2000)\n"
     "  --big-rounds N  64 KiB round trips (default 2000)\n"
     "  --stream N      64 KiB samples streamed (default 2000)\n"
     "  --window W      unacknowledged samples allowed in the stream (default 2)\n"
-    "  --domain D      DDS domain (default 100 + pid % 120; D + 1 for the raw pair)\n";
+    "  --domain D      DDS domain (default 100 + pid % 120; D + 1 for the raw pair)\n"
+    "  --security      also the framework figures unsecured and secured (DDS-Security, sign and encrypt,\n"
+    "                  temporary keystore; the secured pair on domain D + 2), as *_secure keys and ratios\n";
 
-// Every argument is "--flag value" with a known flag (or --echo, the child).
+// Every argument is "--flag value" with a known flag, or --security (or --echo [--keystore K], the child).
 bool validArguments(const std::vector<std::string>& args) {
   static const std::vector<std::string> flags = {"--rounds", "--big-rounds", "--stream", "--window", "--domain"};
   for (std::size_t i = 0; i < args.size(); ++i) {
-    if (args[i] == "--echo") continue;
+    if (args[i] == "--echo" || args[i] == "--security") continue;
+    if (args[i] == "--keystore" && i + 1 < args.size()) {
+      ++i;
+      continue;
+    }
     if (std::find(flags.begin(), flags.end(), args[i]) == flags.end() || i + 1 >= args.size()) return false;
     const std::string& v = args[++i];
     if (v.empty() || v.find_first_not_of("0123456789") != std::string::npos) return false;
@@ -499,7 +553,9 @@ int main(int argc, char** argv) {
     }
     const int domain = intFlag(args, "--domain", 100 + static_cast<int>(getpid() % 120));
     const int raw_domain = domain + 1;
-    if (std::find(args.begin(), args.end(), "--echo") != args.end()) return runEcho(domain, raw_domain);
+    if (std::find(args.begin(), args.end(), "--echo") != args.end())
+      return runEcho(domain, raw_domain, stringFlag(args, "--keystore"));
+    const bool with_security = std::find(args.begin(), args.end(), "--security") != args.end();
 
     const int rounds = intFlag(args, "--rounds", 2000);
     const int big_rounds = intFlag(args, "--big-rounds", 2000);
@@ -587,6 +643,56 @@ int main(int argc, char** argv) {
                 raw_small.median_us > 0 ? fw_small.median_us / raw_small.median_us : 0.0);
     std::printf("latency_64k_ratio_vs_raw: %.3f\n", raw_big.median_us > 0 ? fw_big.median_us / raw_big.median_us : 0.0);
     std::printf("throughput_64k_ratio_vs_raw: %.3f\n", raw_tp > 0 ? fw_tp / raw_tp : 0.0);
+    if (with_security) {
+      // Unsecured (the echo above) and secured (a second echo, enclaves of a
+      // temporary keystore) framework pairs, interleaved round by round.
+      const auto t_secure = Steady::now();
+      TempKeystore keys;
+      const int secure_domain = domain + 2;
+      ironflight::interop::ChildProcess secure_echo(
+          {self, "--echo", "--domain", std::to_string(secure_domain), "--keystore", keys.keystore.string()});
+      if (!secure_echo.waitForLine("ready", 30s)) throw std::runtime_error("secured echo process did not start");
+      ContextOptions so;
+      so.domain_id = secure_domain;
+      so.participant_name = "bench_parent_secure";
+      secure(so, keys.keystore.string(), "/bench_parent");
+      Context sctx(so);
+      if (!sctx.security().secured) throw std::runtime_error("the secured parent is not secured");
+      Node snode(sctx, "bench_parent_secure");
+      Executor sexec;
+      sexec.add(snode);
+      const auto s_small =
+          interleaved({frameworkPingPong<std_msgs::msg::HeaderPubSubType>(
+                           node, exec, "/bench/ping_small", "/bench/pong_small", small, header_seq, header_set),
+                       frameworkPingPong<std_msgs::msg::HeaderPubSubType>(
+                           snode, sexec, "/bench/ping_small", "/bench/pong_small", small, header_seq, header_set)},
+                      warmup, rounds);
+      const auto s_big =
+          interleaved({frameworkPingPong<sensor_msgs::msg::JointStatePubSubType>(
+                           node, exec, "/bench/ping_big", "/bench/pong_big", bigMessage(), joint_seq, joint_set),
+                       frameworkPingPong<sensor_msgs::msg::JointStatePubSubType>(
+                           snode, sexec, "/bench/ping_big", "/bench/pong_big", bigMessage(), joint_seq, joint_set)},
+                      warmup, big_rounds);
+      const double p_tp = frameworkThroughput(node, exec, stream);
+      const double s_tp = frameworkThroughput(snode, sexec, stream);
+      const Stats p_srv = serviceRoundTrips(node, exec, warmup, rounds);
+      const Stats s_srv = serviceRoundTrips(snode, sexec, warmup, rounds);
+      printStats("latency_small", "framework_paired", s_small[0]);
+      printStats("latency_small", "secure", s_small[1]);
+      printStats("latency_64k", "framework_paired", s_big[0]);
+      printStats("latency_64k", "secure", s_big[1]);
+      print("throughput_64k_msgs_per_s_framework_paired", p_tp);
+      print("throughput_64k_msgs_per_s_secure", s_tp);
+      printStats("service_rtt", "framework_paired", p_srv);
+      printStats("service_rtt", "secure", s_srv);
+      std::printf("secure_latency_ratio: %.3f\n", ratio(s_small[1].median_us, s_small[0].median_us));
+      std::printf("secure_latency_p99_ratio: %.3f\n", ratio(s_small[1].p99_us, s_small[0].p99_us));
+      std::printf("secure_latency_64k_ratio: %.3f\n", ratio(s_big[1].median_us, s_big[0].median_us));
+      std::printf("secure_throughput_64k_ratio: %.3f\n", ratio(s_tp, p_tp));
+      std::printf("secure_service_rtt_ratio: %.3f\n", ratio(s_srv.median_us, p_srv.median_us));
+      print("secure_run_s", usSince(t_secure) * 1e-6);
+      secure_echo.stop();
+    }
     print("total_run_s", usSince(t_start) * 1e-6);
     echo.stop();
     return 0;
