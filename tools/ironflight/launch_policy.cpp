@@ -114,9 +114,11 @@ security::Policy launchPolicy(const LaunchConfig& c) {
   const bool in_process = c.processes.size() == 1 && c.processes[0].network_namespace.empty();
   security::Enclave& launcher = policy.enclave(in_process ? c.processes[0].enclave : c.security.enclave);
   security::Profile& manager = launcher.profile("/", "_lifecycle_manager");
-  manager.allow.publish = {"/heartbeat"};
+  // Its heartbeat, the lifecycle nodes' beats and events; and the emergency stop that ends a launch without a
+  // mission (mission::shutDownJets: /safety/command, then /jets/telemetry until the turbines are off).
+  manager.allow.publish = {"/heartbeat", "/safety/command"};
   manager.allow.subscribe = transition_events;
-  manager.allow.subscribe.push_back("/heartbeat");
+  for (const char* t : {"/heartbeat", "/jets/telemetry"}) manager.allow.subscribe.push_back(t);
   manager.allow.request = lifecycle_services;
   security::Profile& runner = launcher.profile("/", mission::kMissionRunnerNode.substr(1));
   runner.allow.subscribe = published;

@@ -8,7 +8,8 @@
 //   (brought up in a hidden scratch context, as the launch configures them).
 // - The launcher's enclave (security.enclave; the process's own for a
 //   one-process launch) adds its nodes: /_lifecycle_manager (the lifecycle
-//   services of every component, /heartbeat, the transition events) and the
+//   services of every component, /heartbeat, the transition events, and the
+//   emergency stop ending a launch: /safety/command, /jets/telemetry) and the
 //   mission runner (every topic the components publish; /safety/command,
 //   /faults/inject, /lockstep/ack; every component service); security.enclave
 //   the recorder (a participant of its own: every topic the components publish).

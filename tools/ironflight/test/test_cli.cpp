@@ -147,3 +147,95 @@ TEST(Cli, SecurityVerbsMakeAndListAKeystore) {
   EXPECT_NE(help.out.find("usage: ironflight security create_keystore DIR"), std::string::npos);
   std::system(("rm -rf " + dir).c_str());
 }
+
+namespace {
+
+std::string readFile(const std::string& path) {
+  std::string out;
+  if (FILE* f = std::fopen(path.c_str(), "r")) {
+    std::array<char, 4096> buf{};
+    for (std::size_t n; (n = std::fread(buf.data(), 1, buf.size(), f)) > 0;) out.append(buf.data(), n);
+    std::fclose(f);
+  }
+  return out;
+}
+
+// Runs `args` with the ROS_SECURITY_* environment of a ROS 2 shell given that enclave (empty: unsecured).
+CliRun runAs(const std::string& keystore, const std::string& enclave, const std::string& args) {
+  if (!enclave.empty()) {
+    setenv("ROS_SECURITY_ENABLE", "true", 1);
+    setenv("ROS_SECURITY_STRATEGY", "Enforce", 1);
+    setenv("ROS_SECURITY_KEYSTORE", keystore.c_str(), 1);
+    setenv("ROS_SECURITY_ENCLAVE_OVERRIDE", enclave.c_str(), 1);
+  }
+  const CliRun r = run(args);
+  for (const char* v :
+       {"ROS_SECURITY_ENABLE", "ROS_SECURITY_STRATEGY", "ROS_SECURITY_KEYSTORE", "ROS_SECURITY_ENCLAVE_OVERRIDE"})
+    unsetenv(v);
+  return r;
+}
+
+}  // namespace
+
+// generate_policy makes the enclaves of a launch config; the launch then runs secured from its security: section;
+// the /observer enclave reads its data, the /operator enclave its lifecycle states, a shell without keys nothing.
+TEST(Cli, SecuredLaunchFromAGeneratedPolicy) {
+  setenv("ROS_DOMAIN_ID", std::to_string(ironflight::testing::isolatedDomainId()).c_str(), 1);
+  std::string tmpl = "/tmp/ironflight_cli_secured_XXXXXX";
+  const std::string dir = mkdtemp(tmpl.data());
+  const std::string ks = dir + "/keys", config = dir + "/demo_secure.yaml", policy = dir + "/policy.xml";
+  FILE* f = std::fopen(config.c_str(), "w");
+  ASSERT_NE(f, nullptr);
+  std::fputs(("name: demo_secure\n"
+              "security: {keystore: " +
+              ks +
+              ", strategy: Enforce, enclave: /demo_stack}\n"
+              "components:\n"
+              "  - {name: talker, type: demo/Talker, namespace: /demo, parameters: {rate_hz: 20.0}}\n"
+              "  - {name: listener, type: demo/Listener, namespace: /demo}\n")
+                 .c_str(),
+             f);
+  std::fclose(f);
+
+  // Without the keystore, Enforce refuses to start and says why.
+  const CliRun refused = run("launch " + config + " --duration 1");
+  EXPECT_EQ(refused.rc, 1);
+  EXPECT_NE(refused.out.find("security (Enforce): keystore " + ks + " is not a directory"), std::string::npos)
+      << refused.out;
+
+  const CliRun generated = run("security generate_policy " + config + " --output " + policy + " --keystore " + ks);
+  ASSERT_EQ(generated.rc, 0) << generated.out;
+  const std::string xml = readFile(policy);
+  const auto talker = xml.find("<profile ns=\"/demo\" node=\"talker\">");
+  ASSERT_NE(talker, std::string::npos) << xml;
+  const auto talker_end = xml.find("</profile>", talker);
+  const std::string talker_xml = xml.substr(talker, talker_end - talker);
+  EXPECT_NE(talker_xml.find("<topics publish=\"ALLOW\">"), std::string::npos) << talker_xml;
+  EXPECT_NE(talker_xml.find("<topic>/demo/chatter</topic>"), std::string::npos) << talker_xml;
+  EXPECT_NE(talker_xml.find("<service>/demo/talker/change_state</service>"), std::string::npos) << talker_xml;
+  EXPECT_EQ(talker_xml.find("/demo/listener/"), std::string::npos) << "the talker gets only its own names";
+  EXPECT_EQ(run("security list_enclaves " + ks).out, "/demo_stack\n/observer\n/operator\n");
+
+  const pid_t launcher = fork();
+  if (launcher == 0) {
+    const std::string b = bin();
+    execl(b.c_str(), b.c_str(), "launch", config.c_str(), "--duration", "60", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  const CliRun observed = runAs(ks, "/observer", "topic echo /demo/chatter --count 1 --timeout 20");
+  EXPECT_EQ(observed.rc, 0) << observed.out;
+  EXPECT_NE(observed.out.find("frame_id: hello"), std::string::npos) << observed.out;
+  const CliRun state = runAs(ks, "/operator", "lifecycle get /demo/talker --timeout 10");
+  EXPECT_EQ(state.out, "active [3]\n");
+  const CliRun observer_state = runAs(ks, "/observer", "lifecycle get /demo/talker --timeout 3");
+  EXPECT_NE(observer_state.rc, 0) << "the observer may not call lifecycle services: " << observer_state.out;
+  const CliRun outsider = runAs(ks, "", "topic echo /demo/chatter --count 1 --timeout 3");
+  EXPECT_EQ(outsider.rc, 1);
+  EXPECT_NE(outsider.out.find("no publisher on '/demo/chatter'"), std::string::npos) << outsider.out;
+
+  kill(launcher, SIGINT);
+  int status = 0;
+  waitpid(launcher, &status, 0);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "launcher status " << status;
+  std::system(("rm -rf " + dir).c_str());
+}
