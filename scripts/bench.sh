@@ -17,7 +17,7 @@ ROOT=$PWD
 
 usage() {
   sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//'
-  echo "steps: transport qp estimators plant mission mpc closed_loop fault_matrix"
+  echo "steps: transport qp estimators plant mission mission_secure mpc closed_loop fault_matrix"
 }
 
 WRITE_DOCS=0
@@ -45,13 +45,13 @@ mkdir -p "$OUT"
 export IRONFLIGHT_SOURCE_DIR="$ROOT"
 export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-77}"
 
-STEPS=(transport qp estimators plant mission mpc closed_loop fault_matrix)
+STEPS=(transport qp estimators plant mission mission_secure mpc closed_loop fault_matrix)
 if [ -n "$ONLY" ]; then
   IFS=',' read -r -a STEPS <<< "$ONLY"
   for s in "${STEPS[@]}"; do
-    case " transport qp estimators plant mission mpc closed_loop fault_matrix " in
+    case " transport qp estimators plant mission mission_secure mpc closed_loop fault_matrix " in
       *" $s "*) ;;
-      *) echo "bench.sh: unknown step '$s' (steps: transport qp estimators plant mission mpc closed_loop fault_matrix)" >&2; exit 2 ;;
+      *) echo "bench.sh: unknown step '$s' (steps: transport qp estimators plant mission mission_secure mpc closed_loop fault_matrix)" >&2; exit 2 ;;
     esac
   done
 fi
@@ -59,11 +59,12 @@ fi
 # The command of each step; its `key: value` lines go to build/bench/<step>.txt.
 command_of() {
   case "$1" in
-    transport) echo "$BIN/bench_transport" ;;
+    transport) echo "$BIN/bench_transport --security" ;;
     qp) echo "$BIN/bench_qp" ;;
     estimators) echo "$BIN/bench_estimators" ;;
     plant) echo "$BIN/bench_plant 20 --repeat 3" ;;
     mission) echo "$BIN/ironflight launch launch_configs/takeoff_square.yaml --record $OUT/mission_bag --summary $OUT/mission_summary.yaml" ;;
+    mission_secure) echo "bash $ROOT/scripts/secure_mission.sh $OUT" ;;
     mpc) echo "$BIN/bench_mpc --recording $OUT/mission_bag --repeat 3" ;;
     closed_loop) echo "$BIN/bench_closed_loop_flight" ;;
     fault_matrix) echo "$BIN/fault_matrix -j 2" ;;
@@ -88,6 +89,21 @@ derive() {
         t && /^  max_attitude_error_deg:/ { printf "mission_attitude_max_error_deg: %.3f\n", $2 }
         END { printf "mission_com_rmse_max_axis_m: %.4f\n", m }
       ' "$y" >> "$file" ;;
+    mission_secure)
+      # Its figures against the unsecured mission's (the mission step's summary): lockstep makes them equal.
+      local s="$OUT/mission_secure_summary.yaml" y="$OUT/mission_summary.yaml"
+      [ -f "$s" ] || return 0
+      awk '/^result:/ { print "mission_secure_ok: " ($2 == "OK" ? 1 : 0) }
+           /^real_time_factor:/ { printf "mission_secure_rtf: %.2f\n", $2 }' "$s" >> "$file"
+      [ -f "$y" ] || return 0
+      local figures='^(real_time_factor|wall_duration_s|launch|launch_file):|^ *line:'
+      if diff <(grep -Ev "$figures" "$y") <(grep -Ev "$figures" "$s") > /dev/null; then
+        echo "mission_secure_same_figures: 1" >> "$file"
+      else
+        echo "mission_secure_same_figures: 0" >> "$file"
+      fi
+      awk -v a="$(awk '/^wall_duration_s:/ { print $2 }' "$y")" -v b="$(awk '/^wall_duration_s:/ { print $2 }' "$s")" \
+        'BEGIN { if (a > 0) printf "mission_secure_wall_ratio: %.3f\n", b / a }' >> "$file" ;;
     fault_matrix)
       awk '
         /^[0-9]+ passed, [0-9]+ failed$/ { print "fault_cells_passed: " $1; print "fault_cells_failed: " $3 }

@@ -60,7 +60,8 @@ ParticipantSecurity resolveParticipantSecurity(const SecurityOptions& options, c
                        out.dir.string() + ")");
   // Every file present, else Permissive runs unsecured (as rmw_fastrtps); present files must all verify.
   const security::EnclaveFiles f = security::enclaveFiles(out.dir);
-  for (const fs::path& file : {f.identity_ca_cert, f.cert, f.key, f.permissions_ca_cert, f.governance, f.permissions})
+  for (const fs::path& file :
+       {f.identity_ca_cert, f.cert, f.key, f.permissions_ca_cert, f.governance, f.permissions, f.permissions_xml})
     if (!fs::exists(file)) return unavailable(file.string() + ": missing (enclave '" + out.enclave + "')");
   out.files = security::validateEnclave(out.dir);
   if (fs::is_regular_file(out.dir / "crl.pem")) out.crl = out.dir / "crl.pem";

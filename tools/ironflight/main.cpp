@@ -23,11 +23,12 @@ commands:
   report BAG_DIR [-o DIR]  flight report (PNG plots + report.html) from a recording
   params [TYPE ...] [--markdown|--names]
                            the parameters each component type declares (docs/parameters.md)
-  security create_keystore|create_enclave|list_enclaves
-                           SROS2 keystores for DDS-Security (docs/security.md)
+  security create_keystore|create_enclave|list_enclaves|generate_policy
+                           SROS2 keystores and policies for DDS-Security (docs/security.md)
 
 Run 'ironflight <command> --help' for a command's options.
-Environment: ROS_DOMAIN_ID (domain), ROS_LOCALHOST_ONLY, IRONFLIGHT_ROS_DISTRO (humble|jazzy).
+Environment: ROS_DOMAIN_ID (domain), ROS_LOCALHOST_ONLY, IRONFLIGHT_ROS_DISTRO (humble|jazzy),
+ROS_SECURITY_ENABLE, ROS_SECURITY_STRATEGY, ROS_SECURITY_KEYSTORE, ROS_SECURITY_ENCLAVE_OVERRIDE (as rcl).
 )";
 }  // namespace
 
