@@ -66,7 +66,7 @@ TEST(LaunchConfig, DefaultsToOneProcessAndConfigureThenActivate) {
 TEST(LaunchConfig, ErrorsNameFileLineAndProblem) {
   EXPECT_EQ(errorOf("name: x\ncomponents:\n  - {name: a, type: t}\nbogus: 1\n"),
             "test.yaml:4: unknown key 'bogus' in the launch config (allowed: components, description, lifecycle, "
-            "mission, name, network, processes, ros, run)");
+            "mission, name, network, processes, ros, run, security)");
   EXPECT_EQ(errorOf("name: x\ncomponents:\n  - {name: a}\n"), "test.yaml:3: component 'a' needs 'type'");
   EXPECT_EQ(errorOf("name: x\ncomponents:\n  - {name: a, type: t}\n  - {name: a, type: t}\n"),
             "test.yaml:4: component 'a' is defined twice");
@@ -80,6 +80,40 @@ TEST(LaunchConfig, ErrorsNameFileLineAndProblem) {
   EXPECT_NE(errorOf("name: [unclosed\n").find("test.yaml:"), std::string::npos);
   EXPECT_EQ(errorOf("name: x\nrun: {duration: soon}\ncomponents:\n  - {name: a, type: t}\n"),
             "test.yaml:2: 'duration' must be a number");
+}
+
+TEST(LaunchConfig, SecuritySectionGivesEachProcessOneEnclave) {
+  const std::string comps = "components:\n  - {name: a, type: t}\n  - {name: b, type: t}\n  - {name: c, type: t}\n";
+  const LaunchConfig none = parseLaunchConfig("name: x\n" + comps, "test.yaml");
+  EXPECT_FALSE(none.security.present);
+  EXPECT_EQ(none.processes[0].enclave, "/");
+
+  setenv("IRONFLIGHT_TEST_KEYSTORE", "/keys", 1);
+  const LaunchConfig c = parseLaunchConfig(
+      "name: x\nsecurity:\n  keystore: \"$(env IRONFLIGHT_TEST_KEYSTORE k)\"\n  enclave: /stack\n"
+      "  enclaves: {a: /stack/a, b: /stack/a}\n" +
+          comps + "processes:\n  - {name: p1, components: [a, b]}\n  - {name: p2, components: [c]}\n",
+      "test.yaml");
+  unsetenv("IRONFLIGHT_TEST_KEYSTORE");
+  EXPECT_TRUE(c.security.present);
+  EXPECT_EQ(c.security.keystore, "/keys");
+  EXPECT_EQ(c.security.strategy, SecurityStrategy::Enforce);  // the default once the section is there
+  EXPECT_EQ(c.security.enclave, "/stack");
+  EXPECT_EQ(c.processes[0].enclave, "/stack/a");
+  EXPECT_EQ(c.processes[1].enclave, "/stack");  // no entry: the launch's enclave
+
+  EXPECT_EQ(errorOf("name: x\nsecurity: {keystore: k, strategy: Lenient}\n" + comps),
+            "test.yaml:2: security strategy 'Lenient' is not Enforce or Permissive");
+  EXPECT_EQ(errorOf("name: x\nsecurity: {strategy: Enforce}\n" + comps), "test.yaml:2: security needs 'keystore'");
+  EXPECT_NE(errorOf("name: x\nsecurity: {keystore: k, enclave: stack}\n" + comps).find("test.yaml:2: enclave 'stack'"),
+            std::string::npos);
+  EXPECT_EQ(errorOf("name: x\nsecurity: {keystore: k, enclaves: {z: /z}}\n" + comps),
+            "test.yaml:2: security enclaves names unknown component 'z'");
+  EXPECT_EQ(errorOf("name: x\nsecurity: {keystore: k, enclaves: {a: /a, b: /b}}\n" + comps),
+            "test.yaml:2: components of process 'main' name enclaves '/a' and '/b': a process has one participant, "
+            "so one enclave");
+  EXPECT_EQ(errorOf("name: x\nsecurity: {keystore: k, key: v}\n" + comps),
+            "test.yaml:2: unknown key 'key' in security (allowed: enclave, enclaves, keystore, strategy)");
 }
 
 TEST(LaunchConfig, RecordSectionIsParsedAndValidatedWithFileAndLine) {
