@@ -113,18 +113,48 @@ void KktLdl::analyse(int n, const std::vector<int>& Kp, const std::vector<int>& 
   Cx_.assign(nnz, 0.0);
 
   Lp_.assign(n + 1, 0);
-  parent_.assign(n, 0);
-  lnz_.assign(n, 0);
-  flag_.assign(n, 0);
-  pattern_.assign(n, 0);
+  std::vector<int> parent(n, 0), lnz(n, 0), flag(n, -1), pattern(n, 0);
   D_.assign(n, 0.0);
   Y_.assign(n, 0.0);
   work_.assign(n, 0.0);
   if (n > 0) {
-    ldl_symbolic(n, Cp_.data(), Ci_.data(), Lp_.data(), parent_.data(), lnz_.data(), flag_.data(), nullptr, nullptr);
+    ldl_symbolic(n, Cp_.data(), Ci_.data(), Lp_.data(), parent.data(), lnz.data(), flag.data(), nullptr, nullptr);
   }
-  Li_.assign(std::max(Lp_[n], 1), 0);
-  Lx_.assign(std::max(Lp_[n], 1), 0.0);
+  // Row patterns of L in the order ldl_numeric visits them (its elimination
+  // tree walk, replayed once here): row k of L is rows_[row_p_[k] .. row_p_[k+1])
+  // with slots row_slot_ in Li/Lx; Li is fixed by the pattern, so factor()
+  // only does ldl_numeric's arithmetic, in the same order.
+  const int lnz_total = Lp_[n];
+  Li_.assign(std::max(lnz_total, 1), 0);
+  Lx_.assign(std::max(lnz_total, 1), 0.0);
+  row_p_.assign(n + 1, 0);
+  rows_.assign(std::max(lnz_total, 1), 0);
+  row_slot_.assign(std::max(lnz_total, 1), 0);
+  std::fill(flag.begin(), flag.end(), -1);
+  std::vector<int> filled(n, 0);
+  int t = 0;
+  for (int k = 0; k < n; ++k) {
+    int top = n;
+    flag[k] = k;
+    for (int p = Cp_[k]; p < Cp_[k + 1]; ++p) {
+      int i = Ci_[p];
+      if (i > k) continue;
+      int len = 0;
+      for (; flag[i] != k; i = parent[i]) {
+        pattern[len++] = i;
+        flag[i] = k;
+      }
+      while (len > 0) pattern[--top] = pattern[--len];
+    }
+    for (; top < n; ++top) {
+      const int i = pattern[top];
+      const int slot = Lp_[i] + filled[i]++;
+      Li_[slot] = k;
+      rows_[t] = i;
+      row_slot_[t++] = slot;
+    }
+    row_p_[k + 1] = t;
+  }
   expected_sign_c_.assign(n, 1);
   for (int k = 0; k < n; ++k) expected_sign_c_[k] = expected_sign[perm_[k]];
 }
@@ -133,10 +163,31 @@ bool KktLdl::factor(const std::vector<double>& Kx) {
   std::fill(Cx_.begin(), Cx_.end(), 0.0);
   for (size_t p = 0; p < k_to_c_.size(); ++p) Cx_[k_to_c_[p]] += Kx[p];
   if (n_ == 0) return true;
-  const int done =
-      ldl_numeric(n_, Cp_.data(), Ci_.data(), Cx_.data(), Lp_.data(), parent_.data(), lnz_.data(), Li_.data(),
-                  Lx_.data(), D_.data(), Y_.data(), pattern_.data(), flag_.data(), nullptr, nullptr);
-  if (done != n_) return false;
+  // ldl_numeric's up-looking factorisation on the row patterns of analyse():
+  // the same operations in the same order (bit-identical factors), without
+  // the elimination tree walk and the writes of Li.
+  const int *cp = Cp_.data(), *ci = Ci_.data(), *lp = Lp_.data(), *li = Li_.data();
+  const int *rp = row_p_.data(), *rows = rows_.data(), *rslot = row_slot_.data();
+  const double* cx = Cx_.data();
+  double *lx = Lx_.data(), *d = D_.data(), *y = Y_.data();
+  for (int k = 0; k < n_; ++k) {
+    y[k] = 0.0;
+    for (int p = cp[k]; p < cp[k + 1]; ++p)
+      if (ci[p] <= k) y[ci[p]] += cx[p];
+    double dk = y[k];
+    y[k] = 0.0;
+    for (int t = rp[k]; t < rp[k + 1]; ++t) {
+      const int i = rows[t], end = rslot[t];
+      const double yi = y[i];
+      y[i] = 0.0;
+      for (int p = lp[i]; p < end; ++p) y[li[p]] -= lx[p] * yi;
+      const double l_ki = yi / d[i];
+      dk -= l_ki * yi;
+      lx[end] = l_ki;
+    }
+    d[k] = dk;
+    if (dk == 0.0) return false;
+  }
   min_abs_pivot_ = INFINITY;
   for (int k = 0; k < n_; ++k) {
     if (!std::isfinite(D_[k]) || D_[k] * expected_sign_c_[k] <= 0.0) return false;
@@ -152,20 +203,29 @@ void KktLdl::solve(double* b) {
 }
 
 void KktLdl::forward(const double* b, double* w) const {
-  for (int k = 0; k < n_; ++k) w[k] = b[perm_[k]];
+  const int *perm = perm_.data(), *lp = Lp_.data(), *li = Li_.data();
+  const double* lx = Lx_.data();
+  for (int k = 0; k < n_; ++k) w[k] = b[perm[k]];
   // ldl_lsolve with a skip of zero entries.
   for (int j = 0; j < n_; ++j) {
     const double wj = w[j];
     if (wj == 0.0) continue;
-    for (int p = Lp_[j]; p < Lp_[j + 1]; ++p) w[Li_[p]] -= Lx_[p] * wj;
+    for (int p = lp[j], end = lp[j + 1]; p < end; ++p) w[li[p]] -= lx[p] * wj;
   }
 }
 
 void KktLdl::backward(double* w, double* b) const {
   if (n_ == 0) return;
-  ldl_dsolve(n_, w, const_cast<double*>(D_.data()));
-  ldl_ltsolve(n_, w, const_cast<int*>(Lp_.data()), const_cast<int*>(Li_.data()), const_cast<double*>(Lx_.data()));
-  for (int k = 0; k < n_; ++k) b[perm_[k]] = w[k];
+  // ldl_dsolve and ldl_ltsolve in one pass: w[j] is divided by D[j] before its
+  // own updates, as when the division runs first over all of w (same result).
+  const int *perm = perm_.data(), *lp = Lp_.data(), *li = Li_.data();
+  const double *lx = Lx_.data(), *d = D_.data();
+  for (int j = n_ - 1; j >= 0; --j) {
+    double wj = w[j] / d[j];
+    for (int p = lp[j], end = lp[j + 1]; p < end; ++p) wj -= lx[p] * w[li[p]];
+    w[j] = wj;
+    b[perm[j]] = wj;
+  }
 }
 
 }  // namespace ironflight::qp::detail

@@ -45,7 +45,8 @@ class KktLdl {
   std::vector<int> perm_, pinv_;       // C = Π K Πᵀ: C(i,j) = K(perm[i], perm[j])
   std::vector<int> Cp_, Ci_, k_to_c_;  // pattern of C and slot of each K entry
   std::vector<double> Cx_;
-  std::vector<int> Lp_, Li_, parent_, lnz_, flag_, pattern_;
+  std::vector<int> Lp_, Li_;                  // L (strict lower part, CSC), Li fixed by analyse()
+  std::vector<int> row_p_, rows_, row_slot_;  // row patterns of L in ldl_numeric's order, slots in Li/Lx
   std::vector<double> Lx_, D_, Y_, work_;
   std::vector<int> expected_sign_c_;  // in C ordering
   double min_abs_pivot_ = 0.0;
