@@ -15,6 +15,33 @@ namespace ironflight::qp::detail {
 
 namespace {
 
+// y[li[p]] −= lx[p]·a for p in [begin, end), in that order; unrolled by four
+// (the rows li[begin..end) of a column of L are distinct; the loop overhead
+// was a third of the instructions of the factorisation and the forward solve).
+inline void scatterSub(double* y, const int* li, const double* lx, int begin, int end, double a) {
+  int p = begin;
+  for (; p + 4 <= end; p += 4) {
+    y[li[p]] -= lx[p] * a;
+    y[li[p + 1]] -= lx[p + 1] * a;
+    y[li[p + 2]] -= lx[p + 2] * a;
+    y[li[p + 3]] -= lx[p + 3] * a;
+  }
+  for (; p < end; ++p) y[li[p]] -= lx[p] * a;
+}
+
+// acc − Σ lx[p]·w[li[p]] for p in [begin, end), subtracted in that order; unrolled by four.
+inline double gatherSub(double acc, const double* w, const int* li, const double* lx, int begin, int end) {
+  int p = begin;
+  for (; p + 4 <= end; p += 4) {
+    acc -= lx[p] * w[li[p]];
+    acc -= lx[p + 1] * w[li[p + 1]];
+    acc -= lx[p + 2] * w[li[p + 2]];
+    acc -= lx[p + 3] * w[li[p + 3]];
+  }
+  for (; p < end; ++p) acc -= lx[p] * w[li[p]];
+  return acc;
+}
+
 // Multiply-adds of the LDLᵀ with ordering perm (Σ_k lnz_k², from the
 // elimination tree and column counts of ldl_symbolic, no numeric work).
 double factorFlops(int n, const std::vector<int>& Kp, const std::vector<int>& Ki, const std::vector<int>& perm) {
@@ -180,7 +207,7 @@ bool KktLdl::factor(const std::vector<double>& Kx) {
       const int i = rows[t], end = rslot[t];
       const double yi = y[i];
       y[i] = 0.0;
-      for (int p = lp[i]; p < end; ++p) y[li[p]] -= lx[p] * yi;
+      scatterSub(y, li, lx, lp[i], end, yi);
       const double l_ki = yi / d[i];
       dk -= l_ki * yi;
       lx[end] = l_ki;
@@ -210,7 +237,7 @@ void KktLdl::forward(const double* b, double* w) const {
   for (int j = 0; j < n_; ++j) {
     const double wj = w[j];
     if (wj == 0.0) continue;
-    for (int p = lp[j], end = lp[j + 1]; p < end; ++p) w[li[p]] -= lx[p] * wj;
+    scatterSub(w, li, lx, lp[j], lp[j + 1], wj);
   }
 }
 
@@ -221,8 +248,7 @@ void KktLdl::backward(double* w, double* b) const {
   const int *perm = perm_.data(), *lp = Lp_.data(), *li = Li_.data();
   const double *lx = Lx_.data(), *d = D_.data();
   for (int j = n_ - 1; j >= 0; --j) {
-    double wj = w[j] / d[j];
-    for (int p = lp[j], end = lp[j + 1]; p < end; ++p) wj -= lx[p] * w[li[p]];
+    const double wj = gatherSub(w[j] / d[j], w, li, lx, lp[j], lp[j + 1]);
     w[j] = wj;
     b[perm[j]] = wj;
   }
