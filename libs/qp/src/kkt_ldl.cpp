@@ -182,6 +182,22 @@ void KktLdl::analyse(int n, const std::vector<int>& Kp, const std::vector<int>& 
     }
     row_p_[k + 1] = t;
   }
+  // Row-major copy of L for solve()'s forward substitution: row k's columns
+  // ascending (the order in which the column-oriented forward pass updates w[k]).
+  row_col_.assign(std::max(lnz_total, 1), 0);
+  row_pos_.assign(std::max(lnz_total, 1), 0);
+  Lxr_.assign(std::max(lnz_total, 1), 0.0);
+  std::vector<int> order;
+  for (int k = 0; k < n; ++k) {
+    const int b = row_p_[k], e = row_p_[k + 1];
+    order.resize(e - b);
+    for (int q = b; q < e; ++q) order[q - b] = q;
+    std::sort(order.begin(), order.end(), [&](int a, int c) { return rows_[a] < rows_[c]; });
+    for (int r = 0; r < e - b; ++r) {
+      row_col_[b + r] = rows_[order[r]];
+      row_pos_[order[r]] = b + r;
+    }
+  }
   expected_sign_c_.assign(n, 1);
   for (int k = 0; k < n; ++k) expected_sign_c_[k] = expected_sign[perm_[k]];
 }
@@ -194,9 +210,9 @@ bool KktLdl::factor(const std::vector<double>& Kx) {
   // the same operations in the same order (bit-identical factors), without
   // the elimination tree walk and the writes of Li.
   const int *cp = Cp_.data(), *ci = Ci_.data(), *lp = Lp_.data(), *li = Li_.data();
-  const int *rp = row_p_.data(), *rows = rows_.data(), *rslot = row_slot_.data();
+  const int *rp = row_p_.data(), *rows = rows_.data(), *rslot = row_slot_.data(), *rpos = row_pos_.data();
   const double* cx = Cx_.data();
-  double *lx = Lx_.data(), *d = D_.data(), *y = Y_.data();
+  double *lx = Lx_.data(), *lxr = Lxr_.data(), *d = D_.data(), *y = Y_.data();
   for (int k = 0; k < n_; ++k) {
     y[k] = 0.0;
     for (int p = cp[k]; p < cp[k + 1]; ++p)
@@ -211,6 +227,7 @@ bool KktLdl::factor(const std::vector<double>& Kx) {
       const double l_ki = yi / d[i];
       dk -= l_ki * yi;
       lx[end] = l_ki;
+      lxr[rpos[t]] = l_ki;
     }
     d[k] = dk;
     if (dk == 0.0) return false;
@@ -225,8 +242,15 @@ bool KktLdl::factor(const std::vector<double>& Kx) {
 
 void KktLdl::solve(double* b) {
   if (n_ == 0) return;
-  forward(b, work_.data());
-  backward(work_.data(), b);
+  // Forward substitution by rows (a gather: fewer instructions than forward()'s
+  // scatter). w[k] gets the same subtractions in the same order as in forward(),
+  // plus those of zero w[j] that forward() skips: they change at most the sign
+  // of an entry that is exactly zero.
+  const int *perm = perm_.data(), *rp = row_p_.data(), *rc = row_col_.data();
+  const double* lxr = Lxr_.data();
+  double* w = work_.data();
+  for (int k = 0; k < n_; ++k) w[k] = gatherSub(b[perm[k]], w, rc, lxr, rp[k], rp[k + 1]);
+  backward(w, b);
 }
 
 void KktLdl::forward(const double* b, double* w) const {

@@ -45,10 +45,11 @@ class KktLdl {
   std::vector<int> perm_, pinv_;       // C = Π K Πᵀ: C(i,j) = K(perm[i], perm[j])
   std::vector<int> Cp_, Ci_, k_to_c_;  // pattern of C and slot of each K entry
   std::vector<double> Cx_;
-  std::vector<int> Lp_, Li_;                  // L (strict lower part, CSC), Li fixed by analyse()
-  std::vector<int> row_p_, rows_, row_slot_;  // row patterns of L in ldl_numeric's order, slots in Li/Lx
-  std::vector<double> Lx_, D_, Y_, work_;
-  std::vector<int> expected_sign_c_;  // in C ordering
+  std::vector<int> Lp_, Li_;                     // L (strict lower part, CSC), Li fixed by analyse()
+  std::vector<int> row_p_, rows_, row_slot_;     // row patterns of L in ldl_numeric's order, slots in Li/Lx
+  std::vector<int> row_col_, row_pos_;           // row-major L (columns ascending); row_pos_: slot of each rows_ entry
+  std::vector<double> Lx_, Lxr_, D_, Y_, work_;  // Lxr_: values of the row-major L
+  std::vector<int> expected_sign_c_;             // in C ordering
   double min_abs_pivot_ = 0.0;
   std::string ordering_ = "amd";
 };
