@@ -187,16 +187,16 @@ void KktLdl::analyse(int n, const std::vector<int>& Kp, const std::vector<int>& 
   row_col_.assign(std::max(lnz_total, 1), 0);
   row_pos_.assign(std::max(lnz_total, 1), 0);
   Lxr_.assign(std::max(lnz_total, 1), 0.0);
-  std::vector<int> order;
-  for (int k = 0; k < n; ++k) {
-    const int b = row_p_[k], e = row_p_[k + 1];
-    order.resize(e - b);
-    for (int q = b; q < e; ++q) order[q - b] = q;
-    std::sort(order.begin(), order.end(), [&](int a, int c) { return rows_[a] < rows_[c]; });
-    for (int r = 0; r < e - b; ++r) {
-      row_col_[b + r] = rows_[order[r]];
-      row_pos_[order[r]] = b + r;
+  {
+    std::vector<int> next(row_p_.begin(), row_p_.end() - 1), pos_of_slot(std::max(lnz_total, 1), 0);
+    for (int j = 0; j < n; ++j) {
+      for (int p = Lp_[j]; p < Lp_[j + 1]; ++p) {
+        const int q = next[Li_[p]]++;
+        row_col_[q] = j;
+        pos_of_slot[p] = q;
+      }
     }
+    for (int q = 0; q < lnz_total; ++q) row_pos_[q] = pos_of_slot[row_slot_[q]];
   }
   expected_sign_c_.assign(n, 1);
   for (int k = 0; k < n; ++k) expected_sign_c_[k] = expected_sign[perm_[k]];
