@@ -88,9 +88,10 @@ void QpSolver::Impl::multiplyK(const VectorXd& W, const VectorXd& v, VectorXd& o
   const int* pi = Ps.innerIndexPtr();
   const double* pv = Ps.valuePtr();
   for (int j = 0; j < n; ++j) {
-    for (int p = pp[j]; p < pp[j + 1]; ++p) {
+    const double vxj = vx[j];
+    for (int p = pp[j], end = pp[j + 1]; p < end; ++p) {
       const int i = pi[p];
-      ox[i] += pv[p] * vx[j];
+      ox[i] += pv[p] * vxj;
       if (i != j) ox[j] += pv[p] * vx[i];
     }
   }
@@ -98,14 +99,15 @@ void QpSolver::Impl::multiplyK(const VectorXd& W, const VectorXd& v, VectorXd& o
   const int* ai = AcTs.innerIndexPtr();
   const double* av = AcTs.valuePtr();
   for (int k = 0; k < mc; ++k) {
-    double acc = -W[k] * vz[k];
+    const double vzk = vz[k];  // a local: the stores to ox would make the compiler reload vz[k]
+    double acc = -W[k] * vzk;
     if (!row_mask.empty() && !row_mask[k]) {
       oz[k] = acc;
       continue;
     }
-    for (int p = ap[k]; p < ap[k + 1]; ++p) {
+    for (int p = ap[k], end = ap[k + 1]; p < end; ++p) {
       const int j = ai[p];
-      ox[j] += av[p] * vz[k];
+      ox[j] += av[p] * vzk;
       acc += av[p] * vx[j];
     }
     oz[k] = acc;
