@@ -72,28 +72,29 @@ void QpSolver::updateVectors(const VectorXd& q, const VectorXd& l, const VectorX
   s.applyScaling();
 }
 
-void QpSolver::updateMatrices(const SparseMatrix& P, const SparseMatrix& A) {
-  Impl& s = *impl_;
-  SparseMatrix Pc = P, Ac = A;
+void QpSolver::updateMatrices(const SparseMatrix& P, const SparseMatrix& A) { impl_->updateMatrices(P, A, true); }
+
+void QpSolver::Impl::updateMatrices(const SparseMatrix& P, const SparseMatrix& A, bool apply_scaling) {
+  SparseMatrix Pc = P, Acn = A;
   Pc.makeCompressed();
-  Ac.makeCompressed();
+  Acn.makeCompressed();
   const bool same =
-      s.valid && samePattern(Pc, s.prob.P) && (samePattern(Ac, s.prob.A) || (Ac.rows() == 0 && s.prob.A.rows() == 0));
-  s.prob.P = std::move(Pc);
-  s.prob.A = std::move(Ac);
+      valid && samePattern(Pc, prob.P) && (samePattern(Acn, prob.A) || (Acn.rows() == 0 && prob.A.rows() == 0));
+  prob.P = std::move(Pc);
+  prob.A = std::move(Acn);
   if (!same) {
-    s.fullSetup();
+    fullSetup();
     return;
   }
-  s.invalid_message = validateProblem(s.prob);
-  if (!s.invalid_message.empty()) {
-    s.valid = false;
+  invalid_message = validateProblem(prob);
+  if (!invalid_message.empty()) {
+    valid = false;
     return;
   }
-  s.fillPuValues();
-  s.fillStackedValues();
-  s.computeScaling(/*from_current=*/true);
-  s.applyScaling();
+  fillPuValues();
+  fillStackedValues();
+  computeScaling(/*from_current=*/true);
+  if (apply_scaling) applyScaling();
 }
 
 void QpSolver::updateValues(const VectorXd& q, const VectorXd& l, const VectorXd& u) { updateVectors(q, l, u); }
@@ -101,8 +102,10 @@ void QpSolver::updateValues(const VectorXd& q, const VectorXd& l, const VectorXd
 void QpSolver::updateValues(const VectorXd& q, const VectorXd& l, const VectorXd& u, const SparseMatrix& P,
                             const SparseMatrix& A) {
   // Matrices first: a pattern change re-runs setup() with the stored vectors,
-  // which the vector update then overwrites.
-  updateMatrices(P, A);
+  // which the vector update then overwrites. The vector update ends with
+  // applyScaling() on every path that keeps the solver valid (or rebuilds
+  // everything), so the matrix update leaves it out.
+  impl_->updateMatrices(P, A, false);
   updateVectors(q, l, u);
 }
 

@@ -125,6 +125,9 @@ struct QpSolver::Impl {
   void fillB();
   // Validates prob and rebuilds everything (stacking, scaling, KKT analysis).
   void fullSetup();
+  // New values of P and A (QpSolver::updateMatrices); a new pattern rebuilds everything. apply_scaling false:
+  // the scaled data is left for the caller's applyScaling() (updateValues: the vector update follows).
+  void updateMatrices(const SparseMatrix& P, const SparseMatrix& A, bool apply_scaling);
 
   // ---- scaling (qp_scaling.cpp) ----------------------------------------------
   // Passes of computeScaling(true): an MPC's matrices change little from cycle to cycle.
