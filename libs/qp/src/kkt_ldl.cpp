@@ -21,30 +21,23 @@ namespace {
 
 // y[li[p]] −= lx[p]·a for p in [begin, end). The rows li[begin..end) of a
 // column of L are distinct, so with SSE2 two entries go through one multiply
-// and one subtraction (each lane the scalar operations, bit-identical), four
-// per loop trip: the loop overhead and the scalar arithmetic were ~40 % of
-// the instructions of the factorisation.
+// and one subtraction (each lane the scalar operations, bit-identical): the
+// loop overhead and the scalar arithmetic were ~40 % of the instructions of
+// the factorisation.
 [[gnu::always_inline]] inline void scatterSub(double* y, const int* li, const double* lx, int begin, int end,
                                               double a) {
   int p = begin;
 #if defined(__SSE2__)
+  // One pair per trip and a scalar tail: the setup of a longer unrolled loop
+  // cost more than it saved on the MPC's short columns.
   const __m128d va = _mm_set1_pd(a);
-  for (; p + 4 <= end; p += 4) {
-    double *y0 = y + li[p], *y1 = y + li[p + 1], *y2 = y + li[p + 2], *y3 = y + li[p + 3];
-    const __m128d v01 = _mm_sub_pd(_mm_loadh_pd(_mm_load_sd(y0), y1), _mm_mul_pd(_mm_loadu_pd(lx + p), va));
-    _mm_storel_pd(y0, v01);
-    _mm_storeh_pd(y1, v01);
-    const __m128d v23 = _mm_sub_pd(_mm_loadh_pd(_mm_load_sd(y2), y3), _mm_mul_pd(_mm_loadu_pd(lx + p + 2), va));
-    _mm_storel_pd(y2, v23);
-    _mm_storeh_pd(y3, v23);
-  }
-  if (p + 2 <= end) {
+  for (; p + 1 < end; p += 2) {
     double *y0 = y + li[p], *y1 = y + li[p + 1];
     const __m128d v01 = _mm_sub_pd(_mm_loadh_pd(_mm_load_sd(y0), y1), _mm_mul_pd(_mm_loadu_pd(lx + p), va));
     _mm_storel_pd(y0, v01);
     _mm_storeh_pd(y1, v01);
-    p += 2;
   }
+  if (p < end) y[li[p]] -= lx[p] * a;
 #else
   for (; p + 4 <= end; p += 4) {
     y[li[p]] -= lx[p] * a;
@@ -52,8 +45,8 @@ namespace {
     y[li[p + 2]] -= lx[p + 2] * a;
     y[li[p + 3]] -= lx[p + 3] * a;
   }
-#endif
   for (; p < end; ++p) y[li[p]] -= lx[p] * a;
+#endif
 }
 
 // acc − Σ lx[p]·w[li[p]] for p in [begin, end), subtracted in that order; unrolled by four.
