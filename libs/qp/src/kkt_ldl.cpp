@@ -223,8 +223,8 @@ void KktLdl::analyse(int n, const std::vector<int>& Kp, const std::vector<int>& 
 }
 
 bool KktLdl::factor(const std::vector<double>& Kx) {
-  std::fill(Cx_.begin(), Cx_.end(), 0.0);
-  for (size_t p = 0; p < k_to_c_.size(); ++p) Cx_[k_to_c_[p]] += Kx[p];
+  // k_to_c_ is a bijection onto the slots of C: plain stores, no clearing first.
+  for (size_t p = 0; p < k_to_c_.size(); ++p) Cx_[k_to_c_[p]] = Kx[p];
   if (n_ == 0) return true;
   // ldl_numeric's up-looking factorisation on the row patterns of analyse():
   // the same operations in the same order (bit-identical factors), without
