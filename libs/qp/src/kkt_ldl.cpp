@@ -5,6 +5,10 @@
 #include <stdexcept>
 #include <string>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 extern "C" {
 #include <amd.h>
 #include <cholmod.h>
@@ -14,6 +18,49 @@ extern "C" {
 namespace ironflight::qp::detail {
 
 namespace {
+
+// y[li[p]] −= lx[p]·a for p in [begin, end). The rows li[begin..end) of a
+// column of L are distinct, so with SSE2 two entries go through one multiply
+// and one subtraction (each lane the scalar operations, bit-identical): the
+// loop overhead and the scalar arithmetic were ~40 % of the instructions of
+// the factorisation.
+[[gnu::always_inline]] inline void scatterSub(double* y, const int* li, const double* lx, int begin, int end,
+                                              double a) {
+  int p = begin;
+#if defined(__SSE2__)
+  // One pair per trip and a scalar tail: the setup of a longer unrolled loop
+  // cost more than it saved on the MPC's short columns.
+  const __m128d va = _mm_set1_pd(a);
+  for (; p + 1 < end; p += 2) {
+    double *y0 = y + li[p], *y1 = y + li[p + 1];
+    const __m128d v01 = _mm_sub_pd(_mm_loadh_pd(_mm_load_sd(y0), y1), _mm_mul_pd(_mm_loadu_pd(lx + p), va));
+    _mm_storel_pd(y0, v01);
+    _mm_storeh_pd(y1, v01);
+  }
+  if (p < end) y[li[p]] -= lx[p] * a;
+#else
+  for (; p + 4 <= end; p += 4) {
+    y[li[p]] -= lx[p] * a;
+    y[li[p + 1]] -= lx[p + 1] * a;
+    y[li[p + 2]] -= lx[p + 2] * a;
+    y[li[p + 3]] -= lx[p + 3] * a;
+  }
+  for (; p < end; ++p) y[li[p]] -= lx[p] * a;
+#endif
+}
+
+// acc − Σ lx[p]·w[li[p]] for p in [begin, end), subtracted in that order; unrolled by four.
+inline double gatherSub(double acc, const double* w, const int* li, const double* lx, int begin, int end) {
+  int p = begin;
+  for (; p + 4 <= end; p += 4) {
+    acc -= lx[p] * w[li[p]];
+    acc -= lx[p + 1] * w[li[p + 1]];
+    acc -= lx[p + 2] * w[li[p + 2]];
+    acc -= lx[p + 3] * w[li[p + 3]];
+  }
+  for (; p < end; ++p) acc -= lx[p] * w[li[p]];
+  return acc;
+}
 
 // Multiply-adds of the LDLᵀ with ordering perm (Σ_k lnz_k², from the
 // elimination tree and column counts of ldl_symbolic, no numeric work).
@@ -113,30 +160,98 @@ void KktLdl::analyse(int n, const std::vector<int>& Kp, const std::vector<int>& 
   Cx_.assign(nnz, 0.0);
 
   Lp_.assign(n + 1, 0);
-  parent_.assign(n, 0);
-  lnz_.assign(n, 0);
-  flag_.assign(n, 0);
-  pattern_.assign(n, 0);
+  std::vector<int> parent(n, 0), lnz(n, 0), flag(n, -1), pattern(n, 0);
   D_.assign(n, 0.0);
   Y_.assign(n, 0.0);
   work_.assign(n, 0.0);
   if (n > 0) {
-    ldl_symbolic(n, Cp_.data(), Ci_.data(), Lp_.data(), parent_.data(), lnz_.data(), flag_.data(), nullptr, nullptr);
+    ldl_symbolic(n, Cp_.data(), Ci_.data(), Lp_.data(), parent.data(), lnz.data(), flag.data(), nullptr, nullptr);
   }
-  Li_.assign(std::max(Lp_[n], 1), 0);
-  Lx_.assign(std::max(Lp_[n], 1), 0.0);
+  // Row patterns of L in the order ldl_numeric visits them (its elimination
+  // tree walk, replayed once here): row k of L is rows_[row_p_[k] .. row_p_[k+1])
+  // with slots row_slot_ in Li/Lx; Li is fixed by the pattern, so factor()
+  // only does ldl_numeric's arithmetic, in the same order.
+  const int lnz_total = Lp_[n];
+  Li_.assign(std::max(lnz_total, 1), 0);
+  Lx_.assign(std::max(lnz_total, 1), 0.0);
+  row_p_.assign(n + 1, 0);
+  rows_.assign(std::max(lnz_total, 1), 0);
+  row_slot_.assign(std::max(lnz_total, 1), 0);
+  std::fill(flag.begin(), flag.end(), -1);
+  std::vector<int> filled(n, 0);
+  int t = 0;
+  for (int k = 0; k < n; ++k) {
+    int top = n;
+    flag[k] = k;
+    for (int p = Cp_[k]; p < Cp_[k + 1]; ++p) {
+      int i = Ci_[p];
+      if (i > k) continue;
+      int len = 0;
+      for (; flag[i] != k; i = parent[i]) {
+        pattern[len++] = i;
+        flag[i] = k;
+      }
+      while (len > 0) pattern[--top] = pattern[--len];
+    }
+    for (; top < n; ++top) {
+      const int i = pattern[top];
+      const int slot = Lp_[i] + filled[i]++;
+      Li_[slot] = k;
+      rows_[t] = i;
+      row_slot_[t++] = slot;
+    }
+    row_p_[k + 1] = t;
+  }
+  // Row-major copy of L for solve()'s forward substitution: row k's columns
+  // ascending (the order in which the column-oriented forward pass updates w[k]).
+  row_col_.assign(std::max(lnz_total, 1), 0);
+  row_pos_.assign(std::max(lnz_total, 1), 0);
+  Lxr_.assign(std::max(lnz_total, 1), 0.0);
+  {
+    std::vector<int> next(row_p_.begin(), row_p_.end() - 1), pos_of_slot(std::max(lnz_total, 1), 0);
+    for (int j = 0; j < n; ++j) {
+      for (int p = Lp_[j]; p < Lp_[j + 1]; ++p) {
+        const int q = next[Li_[p]]++;
+        row_col_[q] = j;
+        pos_of_slot[p] = q;
+      }
+    }
+    for (int q = 0; q < lnz_total; ++q) row_pos_[q] = pos_of_slot[row_slot_[q]];
+  }
   expected_sign_c_.assign(n, 1);
   for (int k = 0; k < n; ++k) expected_sign_c_[k] = expected_sign[perm_[k]];
 }
 
 bool KktLdl::factor(const std::vector<double>& Kx) {
-  std::fill(Cx_.begin(), Cx_.end(), 0.0);
-  for (size_t p = 0; p < k_to_c_.size(); ++p) Cx_[k_to_c_[p]] += Kx[p];
+  // k_to_c_ is a bijection onto the slots of C: plain stores, no clearing first.
+  for (size_t p = 0; p < k_to_c_.size(); ++p) Cx_[k_to_c_[p]] = Kx[p];
   if (n_ == 0) return true;
-  const int done =
-      ldl_numeric(n_, Cp_.data(), Ci_.data(), Cx_.data(), Lp_.data(), parent_.data(), lnz_.data(), Li_.data(),
-                  Lx_.data(), D_.data(), Y_.data(), pattern_.data(), flag_.data(), nullptr, nullptr);
-  if (done != n_) return false;
+  // ldl_numeric's up-looking factorisation on the row patterns of analyse():
+  // the same operations in the same order (bit-identical factors), without
+  // the elimination tree walk and the writes of Li.
+  const int *cp = Cp_.data(), *ci = Ci_.data(), *lp = Lp_.data(), *li = Li_.data();
+  const int *rp = row_p_.data(), *rows = rows_.data(), *rslot = row_slot_.data(), *rpos = row_pos_.data();
+  const double* cx = Cx_.data();
+  double *lx = Lx_.data(), *lxr = Lxr_.data(), *d = D_.data(), *y = Y_.data();
+  for (int k = 0; k < n_; ++k) {
+    y[k] = 0.0;
+    for (int p = cp[k]; p < cp[k + 1]; ++p)
+      if (ci[p] <= k) y[ci[p]] += cx[p];
+    double dk = y[k];
+    y[k] = 0.0;
+    for (int t = rp[k]; t < rp[k + 1]; ++t) {
+      const int i = rows[t], end = rslot[t];
+      const double yi = y[i];
+      y[i] = 0.0;
+      scatterSub(y, li, lx, lp[i], end, yi);
+      const double l_ki = yi / d[i];
+      dk -= l_ki * yi;
+      lx[end] = l_ki;
+      lxr[rpos[t]] = l_ki;
+    }
+    d[k] = dk;
+    if (dk == 0.0) return false;
+  }
   min_abs_pivot_ = INFINITY;
   for (int k = 0; k < n_; ++k) {
     if (!std::isfinite(D_[k]) || D_[k] * expected_sign_c_[k] <= 0.0) return false;
@@ -147,25 +262,40 @@ bool KktLdl::factor(const std::vector<double>& Kx) {
 
 void KktLdl::solve(double* b) {
   if (n_ == 0) return;
-  forward(b, work_.data());
-  backward(work_.data(), b);
+  // Forward substitution by rows (a gather: fewer instructions than forward()'s
+  // scatter). w[k] gets the same subtractions in the same order as in forward(),
+  // plus those of zero w[j] that forward() skips: they change at most the sign
+  // of an entry that is exactly zero.
+  const int *perm = perm_.data(), *rp = row_p_.data(), *rc = row_col_.data();
+  const double* lxr = Lxr_.data();
+  double* w = work_.data();
+  for (int k = 0; k < n_; ++k) w[k] = gatherSub(b[perm[k]], w, rc, lxr, rp[k], rp[k + 1]);
+  backward(w, b);
 }
 
 void KktLdl::forward(const double* b, double* w) const {
-  for (int k = 0; k < n_; ++k) w[k] = b[perm_[k]];
+  const int *perm = perm_.data(), *lp = Lp_.data(), *li = Li_.data();
+  const double* lx = Lx_.data();
+  for (int k = 0; k < n_; ++k) w[k] = b[perm[k]];
   // ldl_lsolve with a skip of zero entries.
   for (int j = 0; j < n_; ++j) {
     const double wj = w[j];
     if (wj == 0.0) continue;
-    for (int p = Lp_[j]; p < Lp_[j + 1]; ++p) w[Li_[p]] -= Lx_[p] * wj;
+    scatterSub(w, li, lx, lp[j], lp[j + 1], wj);
   }
 }
 
 void KktLdl::backward(double* w, double* b) const {
   if (n_ == 0) return;
-  ldl_dsolve(n_, w, const_cast<double*>(D_.data()));
-  ldl_ltsolve(n_, w, const_cast<int*>(Lp_.data()), const_cast<int*>(Li_.data()), const_cast<double*>(Lx_.data()));
-  for (int k = 0; k < n_; ++k) b[perm_[k]] = w[k];
+  // ldl_dsolve and ldl_ltsolve in one pass: w[j] is divided by D[j] before its
+  // own updates, as when the division runs first over all of w (same result).
+  const int *perm = perm_.data(), *lp = Lp_.data(), *li = Li_.data();
+  const double *lx = Lx_.data(), *d = D_.data();
+  for (int j = n_ - 1; j >= 0; --j) {
+    const double wj = gatherSub(w[j] / d[j], w, li, lx, lp[j], lp[j + 1]);
+    w[j] = wj;
+    b[perm[j]] = wj;
+  }
 }
 
 }  // namespace ironflight::qp::detail
