@@ -96,7 +96,7 @@ derive() {
       awk '/^result:/ { print "mission_secure_ok: " ($2 == "OK" ? 1 : 0) }
            /^real_time_factor:/ { printf "mission_secure_rtf: %.2f\n", $2 }' "$s" >> "$file"
       [ -f "$y" ] || return 0
-      local figures='^(real_time_factor|wall_duration_s|launch|launch_file):|^ *line:'
+      local figures='^(real_time_factor|wall_duration_s|launch|launch_file|bag):|^ *line:'
       if diff <(grep -Ev "$figures" "$y") <(grep -Ev "$figures" "$s") > /dev/null; then
         echo "mission_secure_same_figures: 1" >> "$file"
       else
