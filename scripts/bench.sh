@@ -108,6 +108,7 @@ derive() {
       awk '
         /^[0-9]+ passed, [0-9]+ failed$/ { print "fault_cells_passed: " $1; print "fault_cells_failed: " $3 }
         /^wall time [0-9]+ s/ { print "fault_matrix_wall_s: " $3 }
+        /cells per minute$/ { print "fault_matrix_cells_per_minute: " $(NF-3) }
       ' "$file" > "$file.derived"
       cat "$file.derived" >> "$file"; rm -f "$file.derived" ;;
   esac

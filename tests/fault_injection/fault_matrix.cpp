@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
+#include <iomanip>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -116,7 +117,10 @@ int main(int argc, char** argv) {
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   if (not_run > 0) std::cout << not_run << " cells not run (n/a)" << std::endl;
-  std::cout << "wall time " << static_cast<int>(wall + 0.5) << " s (-j " << jobs << ")" << std::endl;
+  const std::size_t run = cells.size() - static_cast<std::size_t>(not_run);
+  std::cout << "wall time " << static_cast<int>(wall + 0.5) << " s (-j " << jobs << "), " << std::fixed
+            << std::setprecision(1) << (wall > 0 ? 60.0 * static_cast<double>(run) / wall : 0.0) << " cells per minute"
+            << std::endl;
   std::cout << passed << " passed, " << failed << " failed" << std::endl;
   return failed > 0 ? 1 : 0;
 }
