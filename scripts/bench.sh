@@ -17,7 +17,7 @@ ROOT=$PWD
 
 usage() {
   sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//'
-  echo "steps: transport qp estimators plant mission mission_secure mpc closed_loop fault_matrix"
+  echo "steps: transport qp estimators plant mission mission_unrecorded mission_multiprocess mission_secure mpc closed_loop fault_matrix"
 }
 
 WRITE_DOCS=0
@@ -45,13 +45,13 @@ mkdir -p "$OUT"
 export IRONFLIGHT_SOURCE_DIR="$ROOT"
 export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-77}"
 
-STEPS=(transport qp estimators plant mission mission_secure mpc closed_loop fault_matrix)
+STEPS=(transport qp estimators plant mission mission_unrecorded mission_multiprocess mission_secure mpc closed_loop fault_matrix)
 if [ -n "$ONLY" ]; then
   IFS=',' read -r -a STEPS <<< "$ONLY"
   for s in "${STEPS[@]}"; do
-    case " transport qp estimators plant mission mission_secure mpc closed_loop fault_matrix " in
+    case " transport qp estimators plant mission mission_unrecorded mission_multiprocess mission_secure mpc closed_loop fault_matrix " in
       *" $s "*) ;;
-      *) echo "bench.sh: unknown step '$s' (steps: transport qp estimators plant mission mission_secure mpc closed_loop fault_matrix)" >&2; exit 2 ;;
+      *) echo "bench.sh: unknown step '$s' (steps: transport qp estimators plant mission mission_unrecorded mission_multiprocess mission_secure mpc closed_loop fault_matrix)" >&2; exit 2 ;;
     esac
   done
 fi
@@ -64,6 +64,8 @@ command_of() {
     estimators) echo "$BIN/bench_estimators" ;;
     plant) echo "$BIN/bench_plant 20 --repeat 3" ;;
     mission) echo "$BIN/ironflight launch launch_configs/takeoff_square.yaml --record $OUT/mission_bag --summary $OUT/mission_summary.yaml" ;;
+    mission_unrecorded) echo "$BIN/ironflight launch launch_configs/takeoff_square.yaml --summary $OUT/mission_unrecorded_summary.yaml" ;;
+    mission_multiprocess) echo "$BIN/ironflight launch launch_configs/takeoff_square_multiprocess.yaml --summary $OUT/mission_multiprocess_summary.yaml" ;;
     mission_secure) echo "bash $ROOT/scripts/secure_mission.sh $OUT" ;;
     mpc) echo "$BIN/bench_mpc --recording $OUT/mission_bag --repeat 3" ;;
     closed_loop) echo "$BIN/bench_closed_loop_flight" ;;
@@ -89,6 +91,12 @@ derive() {
         t && /^  max_attitude_error_deg:/ { printf "mission_attitude_max_error_deg: %.3f\n", $2 }
         END { printf "mission_com_rmse_max_axis_m: %.4f\n", m }
       ' "$y" >> "$file" ;;
+    mission_unrecorded | mission_multiprocess)
+      # The same mission without recording, and with one process per component: its result and real-time factor.
+      local y="$OUT/${step}_summary.yaml"
+      [ -f "$y" ] || return 0
+      awk -v k="$step" '/^result:/ { print k "_ok: " ($2 == "OK" ? 1 : 0) }
+           /^real_time_factor:/ { printf "%s_rtf: %.2f\n", k, $2 }' "$y" >> "$file" ;;
     mission_secure)
       # Its figures against the unsecured mission's (the mission step's summary): lockstep makes them equal.
       local s="$OUT/mission_secure_summary.yaml" y="$OUT/mission_summary.yaml"
@@ -121,6 +129,7 @@ for step in "${STEPS[@]}"; do
   cmd=$(command_of "$step")
   file="$OUT/$step.txt"
   [ "$step" = mission ] && rm -rf "$OUT/mission_bag" "$OUT/mission_summary.yaml"
+  rm -f "$OUT/${step}_summary.yaml"
   if [ "$step" = mpc ] && [ ! -d "$OUT/mission_bag" ]; then
     echo "[bench] mpc: no recorded mission in $OUT/mission_bag (run the mission step first)" >&2
     : > "$file"
