@@ -40,11 +40,11 @@ using security::SecurityError;
 // What a participant runs with: secured with those files, or not, and why.
 struct ParticipantSecurity {
   bool secured = false;
-  std::string enclave;  // the enclave whose files are used (the override if one is set)
+  std::string enclave;           // the enclave whose files are used (the override if one is set)
   std::filesystem::path dir;     // the enclave's folder
   security::EnclaveFiles files;  // checked by security::validateEnclave
   std::filesystem::path crl;     // crl.pem, empty when absent (optional, as in rmw_dds_common)
-  std::string warning;  // Permissive without files: why it runs unsecured (printed once)
+  std::string warning;           // Permissive without files: why it runs unsecured (printed once)
 };
 
 // Decides how a participant of `enclave` starts under `options`: off; Enforce or Permissive with every
