@@ -31,6 +31,9 @@ ironflight_add_test(test_names
 ironflight_add_test(test_launch_config
   SOURCES test/test_launch_config.cpp
   LIBS ironflight_framework_core)
+ironflight_add_test(test_parameters
+  SOURCES test/test_parameters.cpp
+  LIBS ironflight_framework_core)
 ironflight_add_test(test_data_path
   SOURCES test/test_data_path.cpp
   LIBS ironflight_framework_core)

@@ -115,6 +115,63 @@ std::vector<ParameterDescriptor> Parameters::list() const {
   return out;
 }
 
+namespace {
+std::string rangeReason(const std::string& name, const std::string& type) {
+  return "Parameter {" + name + "} doesn't comply with " + (type == "integer" ? "integer" : "floating point") +
+         " range.";
+}
+bool inRange(const ParameterRange& r, double v) { return v >= r.min && v <= r.max; }
+}  // namespace
+
+ParameterSetResult Parameters::check(const std::string& name, const std::string& type, const YAML::Node& value) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto it = declared_.find(name);
+  if (it == declared_.end()) return {false, "parameter '" + name + "' cannot be set because it was not declared"};
+  const ParameterDescriptor& d = it->second;
+  if (d.type != type) {
+    return {false, "Wrong parameter type, parameter {" + name + "} is of type {" + d.type + "}, setting it to {" +
+                       type + "} is not allowed."};
+  }
+  if (d.read_only) return {false, "parameter '" + name + "' cannot be set because it is read-only"};
+  ParameterSource src{value, "", 0};
+  try {
+    if (type == "bool") {
+      convertParameter<bool>(name, src);
+    } else if (type == "integer") {
+      const long v = convertParameter<long>(name, src);
+      if (d.range && !inRange(*d.range, static_cast<double>(v))) return {false, rangeReason(name, type)};
+    } else if (type == "double") {
+      const double v = convertParameter<double>(name, src);
+      if (d.range && !inRange(*d.range, v)) return {false, rangeReason(name, type)};
+    } else if (type == "string") {
+      convertParameter<std::string>(name, src);
+    } else if (type == "double_array") {
+      for (double v : convertParameter<std::vector<double>>(name, src))
+        if (d.range && !inRange(*d.range, v)) return {false, rangeReason(name, type)};
+    } else if (type == "string_array") {
+      convertParameter<std::vector<std::string>>(name, src);
+    }
+  } catch (const ParameterError& e) {
+    return {false, e.what()};
+  }
+  return {};
+}
+
+ParameterSetResult Parameters::set(const std::string& name, const std::string& type, const YAML::Node& value) {
+  ParameterSetResult result = check(name, type, value);
+  if (!result.successful) return result;
+  std::lock_guard<std::mutex> lock(mutex_);
+  declared_[name].value = YAML::Clone(value);
+  return result;
+}
+
+std::optional<ParameterDescriptor> Parameters::describe(const std::string& name) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto it = declared_.find(name);
+  if (it == declared_.end()) return std::nullopt;
+  return it->second;
+}
+
 std::vector<std::string> Parameters::undeclaredOverrides() const {
   std::lock_guard<std::mutex> lock(mutex_);
   std::vector<std::string> out;

@@ -38,7 +38,18 @@ struct ParameterDescriptor {
   std::string description;
   std::optional<ParameterRange> range;
   YAML::Node value;
+  bool read_only = false;  // set() refuses it; only a launch override or the default gives its value
 };
+
+// The outcome of Parameters::set (rcl_interfaces/msg/SetParametersResult): refused with a reason, or successful.
+struct ParameterSetResult {
+  bool successful = true;
+  std::string reason;  // why it was refused; empty when successful
+};
+
+// "bool", "integer" (int, long), "double", "string", "double_array", "string_array": ParameterDescriptor::type.
+template <class T>
+const char* parameterTypeName();
 
 class Parameters {
  public:
@@ -47,10 +58,26 @@ class Parameters {
   explicit Parameters(ParameterOverrides overrides) : overrides_(std::move(overrides)) {}
 
   // Declares a parameter and returns its value: the override when one was
-  // given (checked for type and range), else the default.
+  // given (checked for type and range), else the default. Declaring it again
+  // (a second configure) returns its current value: the one last set(), else
+  // the override, else the default; description, range and read_only stay
+  // those of the first declaration. Throws ParameterError naming the
+  // parameter when it was declared with another type.
   template <class T>
   T declare(const std::string& name, const T& default_value, const std::string& description = "",
-            std::optional<ParameterRange> range = std::nullopt);
+            std::optional<ParameterRange> range = std::nullopt, bool read_only = false);
+
+  // Whether `value` (of `type`, a ParameterDescriptor::type name) may be set on `name`: declared, of the declared
+  // type, inside its range (every element of a double_array), not read-only. The reasons are rclcpp's.
+  ParameterSetResult check(const std::string& name, const std::string& type, const YAML::Node& value) const;
+  // check(), then stores the value (a copy): what get() and the next declare() return. Thread-safe.
+  ParameterSetResult set(const std::string& name, const std::string& type, const YAML::Node& value);
+  template <class T>
+  ParameterSetResult set(const std::string& name, const T& value) {
+    return set(name, parameterTypeName<T>(), YAML::Node(value));
+  }
+  // A declared parameter's descriptor and current value; std::nullopt when `name` was never declared.
+  std::optional<ParameterDescriptor> describe(const std::string& name) const;
 
   // A declared parameter's value; throws ParameterError if `name` was never declared (an override alone is not enough).
   template <class T>
@@ -70,17 +97,23 @@ class Parameters {
   std::map<std::string, ParameterDescriptor> declared_;
 };
 
-// "bool", "integer" (int, long), "double", "string", "double_array", "string_array": ParameterDescriptor::type.
-template <class T>
-const char* parameterTypeName();
-
 // Converts one YAML value, throwing ParameterError that names the parameter and its source.
 template <class T>
 T convertParameter(const std::string& name, const ParameterSource& src);
 
 template <class T>
 T Parameters::declare(const std::string& name, const T& default_value, const std::string& description,
-                      std::optional<ParameterRange> range) {
+                      std::optional<ParameterRange> range, bool read_only) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto known = declared_.find(name);
+    if (known != declared_.end()) {
+      if (known->second.type != parameterTypeName<T>())
+        throw ParameterError("parameter '" + name + "' is declared as " + known->second.type + " and again as " +
+                             parameterTypeName<T>());
+      return known->second.value.as<T>();
+    }
+  }
   T value = default_value;
   std::string where = "default";
   auto it = overrides_.find(name);
@@ -96,9 +129,9 @@ T Parameters::declare(const std::string& name, const T& default_value, const std
     }
   }
   std::lock_guard<std::mutex> lock(mutex_);
-  if (declared_.count(name)) throw ParameterError("parameter '" + name + "' is declared twice");
-  ParameterDescriptor d{name, parameterTypeName<T>(), description, range, YAML::Node(value)};
-  declared_[name] = d;
+  // Two threads declaring the same name at once: the first one's value stands.
+  if (declared_.count(name)) return declared_[name].value.template as<T>();
+  declared_[name] = ParameterDescriptor{name, parameterTypeName<T>(), description, range, YAML::Node(value), read_only};
   return value;
 }
 
