@@ -53,6 +53,21 @@ set(IRONFLIGHT_IDL_FILES
   lifecycle_msgs/srv/GetState.idl
   lifecycle_msgs/srv/GetAvailableStates.idl
   lifecycle_msgs/srv/GetAvailableTransitions.idl
+  rcl_interfaces/msg/ParameterType.idl
+  rcl_interfaces/msg/ParameterValue.idl
+  rcl_interfaces/msg/Parameter.idl
+  rcl_interfaces/msg/IntegerRange.idl
+  rcl_interfaces/msg/FloatingPointRange.idl
+  rcl_interfaces/msg/ParameterDescriptor.idl
+  rcl_interfaces/msg/SetParametersResult.idl
+  rcl_interfaces/msg/ParameterEvent.idl
+  rcl_interfaces/msg/ListParametersResult.idl
+  rcl_interfaces/srv/ListParameters.idl
+  rcl_interfaces/srv/GetParameters.idl
+  rcl_interfaces/srv/SetParameters.idl
+  rcl_interfaces/srv/SetParametersAtomically.idl
+  rcl_interfaces/srv/DescribeParameters.idl
+  rcl_interfaces/srv/GetParameterTypes.idl
   rmw_dds_common/msg/Gid.idl
   rmw_dds_common/msg/NodeEntitiesInfo.idl
   rmw_dds_common/msg/ParticipantEntitiesInfo.idl
