@@ -13,7 +13,7 @@ target_compile_definitions(ironflight_framework_core PRIVATE
 # executors, clocks, lifecycle nodes, graph).
 if(TARGET ironflight_idl)
   ironflight_add_library(framework
-    SOURCES src/qos.cpp src/context.cpp src/executor.cpp src/node.cpp src/checked_type.cpp src/lifecycle_node.cpp src/generic.cpp
+    SOURCES src/qos.cpp src/context.cpp src/executor.cpp src/node.cpp src/node_parameters.cpp src/checked_type.cpp src/lifecycle_node.cpp src/generic.cpp
       src/component_registry.cpp src/lifecycle_manager.cpp src/lockstep.cpp
     PUBLIC_LIBS ironflight_framework_core ironflight_idl fastrtps Threads::Threads Eigen3::Eigen)
   # Helpers shared by every DDS test of the project (domain reservation, polling, spinning).
@@ -43,6 +43,11 @@ if(TARGET ironflight_framework)
     SOURCES test/test_runtime.cpp
     LIBS ironflight_framework ironflight_test_support
     LABEL integration TIMEOUT 120)
+  # The parameter services and /parameter_events, from another participant speaking only rcl_interfaces.
+  ironflight_add_test(test_parameter_services
+    SOURCES test/test_parameter_services.cpp
+    LIBS ironflight_framework ironflight_test_support
+    LABEL integration TIMEOUT 60)
   ironflight_add_test(test_lockstep
     SOURCES test/test_lockstep.cpp
     LIBS ironflight_framework ironflight_test_support

@@ -169,6 +169,12 @@ LifecycleStateMachine::Outcome LifecycleNode::trigger(const std::string& label) 
 
 LifecycleStateMachine::Outcome LifecycleNode::shutdown() { return trigger("shutdown"); }
 
+ParameterSetResult LifecycleNode::onSetParameter(const std::string&, const YAML::Node&) {
+  if (currentState().id == LifecycleStateId::Active)
+    return {false, "read on configure: deactivate and clean up, or set it before configure"};
+  return {};
+}
+
 std::string LifecycleNode::lastError() const {
   std::lock_guard<std::recursive_mutex> lock(impl_->mutex);
   return impl_->last_error;

@@ -595,6 +595,7 @@ Node::Node(Context& context, const std::string& name, const NodeOptions& options
   } else {
     clock_ = Clock(Clock::Kind::Ros, nullptr);
   }
+  createParameterServices();
 }
 
 Node::~Node() {
@@ -603,6 +604,7 @@ Node::~Node() {
     executables_.clear();
     snapshot_.reset();
   }
+  parameter_services_.reset();
   clock_subscription_.reset();
   context_.removeNode(namespace_, name_);
 }

@@ -6,6 +6,7 @@
 //   ~/get_available_transitions  lifecycle_msgs/srv/GetAvailableTransitions
 //   ~/get_transition_graph       lifecycle_msgs/srv/GetAvailableTransitions
 //   ~/transition_event           lifecycle_msgs/msg/TransitionEvent
+// and, as every Node, the parameter services and /parameter_events.
 // Components override on_configure ... on_error; publishers created through
 // the node are managed: they drop data unless the node is active.
 #pragma once
@@ -51,6 +52,11 @@ class LifecycleNode : public Node {
   virtual CallbackResult on_error(LifecycleStateId) { return CallbackResult::Success; }
   // A component reports why a callback failed (shown by the manager and the CLI).
   void setError(const std::string& message);
+
+  // Parameters are read on configure: refuses a set while active with the reason "read on configure: deactivate and
+  // clean up, or set it before configure", accepts it in any other state (the next configure reads it). A component
+  // that reads a parameter while active, or refuses more, overrides this and documents its choice in its header.
+  ParameterSetResult onSetParameter(const std::string& name, const YAML::Node& value) override;
 
   // Manages the publisher: enabled at once only if active, then on at activation, off at deactivation, shutdown, error.
   void registerPublisher(const std::shared_ptr<PublisherBase>& p) override;

@@ -418,8 +418,15 @@ class Node {
   const std::shared_ptr<CallbackQueue>& queuePtr() const { return queue_; }
   // ROS time: simulated (from /clock) with use_sim_time or lockstep, else system time; 0 before the first /clock.
   const Clock& clock() const { return clock_; }
-  // The node's parameters, seeded from NodeOptions::parameter_overrides (not served over ROS services).
+  // The node's parameters, seeded from NodeOptions::parameter_overrides, served as rclcpp serves them:
+  // ~/list_parameters, ~/get_parameters, ~/set_parameters, ~/set_parameters_atomically, ~/describe_parameters,
+  // ~/get_parameter_types (rcl_interfaces/srv/*), each change announced on /parameter_events.
   Parameters& parameters() { return parameters_; }
+  // As ~/set_parameters: each assignment on its own, checked (Parameters::check), offered to onSetParameter, then
+  // stored; one result per assignment. Every value stored is announced on /parameter_events. Thread-safe.
+  std::vector<ParameterSetResult> setParameters(const std::vector<ParameterAssignment>& assignments);
+  // As ~/set_parameters_atomically: all or none; the first refusal is the result and nothing is stored.
+  ParameterSetResult setParametersAtomically(const std::vector<ParameterAssignment>& assignments);
 
   // Expands (~, relative, substitutions) and remaps a topic or service name.
   std::string resolveName(const std::string& name) const;
@@ -535,6 +542,9 @@ class Node {
   virtual void registerPublisher(const std::shared_ptr<PublisherBase>& p) { keepPublisher(p); }
   // Records the publisher weakly: its owner (the caller of createPublisher) keeps it alive.
   void keepPublisher(const std::shared_ptr<PublisherBase>& p);
+  // Offered each checked value of a set before it is stored; a refusal (successful = false) carries the reason the
+  // client sees. Node accepts everything; LifecycleNode refuses while active. Runs on the thread serving the request.
+  virtual ParameterSetResult onSetParameter(const std::string& name, const YAML::Node& value);
 
  private:
   void keep(const std::shared_ptr<Executable>& e);
@@ -542,6 +552,11 @@ class Node {
   // takes what is in its reader and hands on what was published before the
   // delivery horizon (t).
   void deliverInputs();
+  // The six rcl_interfaces services and the /parameter_events publisher (node.cpp).
+  struct ParameterServices;
+  void createParameterServices();
+  // Stores checked and accepted assignments and announces them on /parameter_events.
+  void storeParameters(const std::vector<ParameterAssignment>& assignments);
 
   Context& context_;
   std::string name_;
@@ -550,6 +565,7 @@ class Node {
   std::shared_ptr<CallbackQueue> queue_;
   Clock clock_;
   Parameters parameters_;
+  std::shared_ptr<ParameterServices> parameter_services_;  // shared_ptr: complete only in node_parameters.cpp
   std::mutex mutex_;
   std::vector<std::shared_ptr<Executable>> executables_;
   std::shared_ptr<const ExecutableList> snapshot_;

@@ -47,6 +47,13 @@ struct ParameterSetResult {
   std::string reason;  // why it was refused; empty when successful
 };
 
+// One value to set, as the set services receive it: name, ParameterDescriptor::type name, value.
+struct ParameterAssignment {
+  std::string name;
+  std::string type;
+  YAML::Node value;
+};
+
 // "bool", "integer" (int, long), "double", "string", "double_array", "string_array": ParameterDescriptor::type.
 template <class T>
 const char* parameterTypeName();
