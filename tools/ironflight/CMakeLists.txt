@@ -19,6 +19,14 @@ ironflight_add_test(test_docs_and_configs
     ironflight_flight_controller_node ironflight_mission_core
   LABEL fast TIMEOUT 120)
 
+# Every component type through configure, cleanup, configure ... shutdown (parameters declared once, re-read).
+ironflight_add_test(test_component_lifecycle
+  SOURCES test/test_component_lifecycle.cpp components.cpp
+  LIBS ironflight_test_support ironflight_demo_components ironflight_plant_node ironflight_jet_control_node
+    ironflight_safety_supervisor ironflight_base_estimator_node ironflight_thrust_estimator_node
+    ironflight_flight_controller_node
+  LABEL fast TIMEOUT 60)
+
 # Each component header's Ports block lists exactly the endpoints its node creates.
 ironflight_add_test(test_node_ports
   SOURCES test/test_node_ports.cpp components.cpp

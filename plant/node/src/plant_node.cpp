@@ -143,8 +143,7 @@ struct PlantNode::Impl {
   explicit Impl(PlantNode& n, std::optional<ParameterSource> ls) : node(n), lockstep_source(std::move(ls)) {}
   PlantNode& node;
   std::optional<ParameterSource> lockstep_source;
-  std::optional<Settings> settings;           // declared once (parameters cannot be declared twice)
-  std::optional<std::string> settings_error;  // a failed declaration fails every later configure the same way
+  std::optional<Settings> settings;  // read on configure
 
   // The plant; loop thread advances it, service/topic callbacks inject faults.
   mutable std::mutex plant_mutex;
@@ -788,15 +787,8 @@ std::vector<LockstepLoss> PlantNode::lockstepLosses() const { return impl_->coor
 CallbackResult PlantNode::on_configure(LifecycleStateId) {
   try {
     if (impl_->construction_error) throw std::runtime_error(*impl_->construction_error);
-    if (impl_->settings_error) throw std::runtime_error(*impl_->settings_error);
-    if (!impl_->settings) {
-      try {
-        impl_->settings = impl_->declareParameters();
-      } catch (const std::exception& e) {
-        impl_->settings_error = e.what();
-        throw;
-      }
-    }
+    // Declared on the first configure, re-read on every later one: a value set since (ros2 param set) applies now.
+    impl_->settings = impl_->declareParameters();
     impl_->configure();
   } catch (const std::exception& e) {
     impl_->releasePlant();
