@@ -58,15 +58,6 @@ bool isHealthy(std::uint8_t status) {
          status == msg::EstimatorHealth_Constants::STATUS_DEGRADED;
 }
 
-// Declares on the first configure, reads the declared value on a later one
-// (after cleanup), since a parameter cannot be declared twice.
-template <class T>
-T declareOnce(Parameters& p, const std::string& name, const T& def, const std::string& description,
-              std::optional<ParameterRange> range = std::nullopt) {
-  if (p.has(name)) return p.get<T>(name);
-  return p.declare<T>(name, def, description, range);
-}
-
 class SafetySupervisorNode : public LifecycleNode {
  public:
   using LifecycleNode::LifecycleNode;
@@ -82,15 +73,15 @@ class SafetySupervisorNode : public LifecycleNode {
  protected:
   CallbackResult on_configure(LifecycleStateId) override {
     auto& P = parameters();
-    const auto rules_file = declareOnce<std::string>(P, "rules", "safety/rules/config/safety_defaults.yaml",
-                                                     "safety parameters YAML (docs/safety.md)");
-    auto critical = declareOnce<std::vector<std::string>>(
-        P, "critical_nodes", {}, "fully qualified names of the critical nodes; empty: the rules file's critical_nodes");
+    const auto rules_file = P.declare<std::string>("rules", "safety/rules/config/safety_defaults.yaml",
+                                                   "safety parameters YAML (docs/safety.md)");
+    auto critical = P.declare<std::vector<std::string>>(
+        "critical_nodes", {}, "fully qualified names of the critical nodes; empty: the rules file's critical_nodes");
     const double rate =
-        declareOnce<double>(P, "rate_hz", 200.0, "evaluation rate on the node clock", ParameterRange{1.0, 1000.0});
-    auto_arm_ = declareOnce<bool>(P, "auto_arm", false, "arm on activation without an ARM command");
-    const auto jet_file = declareOnce<std::string>(P, "jet_model", "models/ironflight-mk3/jets.yaml",
-                                                   "turbine model YAML (thrust mismatch rule)");
+        P.declare<double>("rate_hz", 200.0, "evaluation rate on the node clock", ParameterRange{1.0, 1000.0});
+    auto_arm_ = P.declare<bool>("auto_arm", false, "arm on activation without an ARM command");
+    const auto jet_file = P.declare<std::string>("jet_model", "models/ironflight-mk3/jets.yaml",
+                                                 "turbine model YAML (thrust mismatch rule)");
     safety::SafetyParameters p;
     try {
       try {
@@ -160,6 +151,18 @@ class SafetySupervisorNode : public LifecycleNode {
     arm_requested_ = false;
     log("deactivated: disarmed; activate again to reset latched actions");
     return CallbackResult::Success;
+  }
+
+  // Every parameter sets a threshold or what is watched (the rules and jet model files, the critical nodes, the
+  // rate): none changes while armed; while active and disarmed, LifecycleNode's rule (read on configure) applies.
+  ParameterSetResult onSetParameter(const std::string& name, const YAML::Node& value) override {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (arm_requested_)
+        return {false, "armed: the supervisor's thresholds do not change while armed; disarm, deactivate and clean "
+                       "up, then set it"};
+    }
+    return LifecycleNode::onSetParameter(name, value);
   }
 
   CallbackResult on_cleanup(LifecycleStateId) override {

@@ -454,6 +454,33 @@ TEST(SafetySupervisorNode, AutoArmArmsAtActivationAndAgainAfterTheReset) {
   EXPECT_EQ(s.action(), SS::ACTION_NONE) << s.message();
 }
 
+// Parameter sets (ros2 param set): refused while armed with the supervisor's
+// reason, while active and disarmed with LifecycleNode's, accepted once
+// cleaned up; the next configure reads the value.
+TEST(SafetySupervisorNode, RefusesParameterChangesWhileArmedOrActiveAndTheNextConfigureReadsThem) {
+  Harness h("", true);
+  h.start();
+  Scene scene;
+  auto s = h.run(scene, 0.1);
+  ASSERT_TRUE(s.armed()) << s.message();
+  const ParameterAssignment rate{"rate_hz", "double", YAML::Node(100.0)};
+  auto r = h.node->setParametersAtomically({rate});
+  EXPECT_FALSE(r.successful);
+  EXPECT_EQ(r.reason.rfind("armed: the supervisor's thresholds do not change while armed", 0), 0u) << r.reason;
+  h.send(SC::DISARM);
+  s = h.tick(scene);
+  ASSERT_FALSE(s.armed());
+  r = h.node->setParametersAtomically({rate});
+  EXPECT_FALSE(r.successful);
+  EXPECT_EQ(r.reason, "read on configure: deactivate and clean up, or set it before configure");
+  ASSERT_EQ(h.node->deactivate().final_state, LifecycleStateId::Inactive);
+  ASSERT_EQ(h.node->cleanup().final_state, LifecycleStateId::Unconfigured);
+  r = h.node->setParametersAtomically({rate});
+  EXPECT_TRUE(r.successful) << r.reason;
+  ASSERT_EQ(h.node->configure().final_state, LifecycleStateId::Inactive) << h.node->lastError();
+  EXPECT_EQ(h.node->parameters().get<double>("rate_hz"), 100.0);
+}
+
 // (6) A rules file that cannot be read, or holds an invalid field: configure
 // fails and lastError() says which parameter, file and field.
 TEST(SafetySupervisorNode, BadRulesFileFailsConfigureWithClearError) {

@@ -13,6 +13,8 @@
 // Inputs are buffered in the callbacks and fused in the timer (lockstep determinism).
 // Parameters: rate_hz, world_frame, base_frame and the BasePoseUkfParameters fields
 // (see docs/estimator_components.md); defaults are the library's.
+// Parameters are read on configure; a set (ros2 param set) is refused while active
+//   (LifecycleNode's rule) and accepted otherwise: the next configure reads it.
 #pragma once
 
 namespace ironflight::base_estimator_node {

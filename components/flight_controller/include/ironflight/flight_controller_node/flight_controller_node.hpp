@@ -19,6 +19,8 @@
 //                                                       deadline misses, IMU-to-command latency
 // Timing: one MPC cycle per `mpc_period` of the node clock (simulated time in
 // lockstep), on the multiples of the period.
+// Parameters are read on configure; a set (ros2 param set) is refused while active
+//   (LifecycleNode's rule) and accepted otherwise: the next configure reads it.
 #pragma once
 
 namespace ironflight::flight_controller_node {

@@ -10,6 +10,8 @@
 //   out  /jets/command    ironflight_msgs/JetCommand    throttle + start/stop, at `rate_hz` (10)
 // Parameters: rate_hz, supervisor_node (fully qualified name), jet_model (YAML),
 //   jet_control (YAML of JetControlParameters, optional).
+// Parameters are read on configure; a set (ros2 param set) is refused while active
+//   (LifecycleNode's rule) and accepted otherwise: the next configure reads it.
 #pragma once
 
 namespace ironflight::jet_control_node {

@@ -20,6 +20,8 @@
 // Parameters: rate_hz, jets, jet_model (YAML), the JetSensorParameters (shared by the
 // four jets), ft_orientation_in_base, and the ThrustUkfParameters noise/timeouts
 // (see docs/estimator_components.md).
+// Parameters are read on configure; a set (ros2 param set) is refused while active
+//   (LifecycleNode's rule) and accepted otherwise: the next configure reads it.
 #pragma once
 
 namespace ironflight::thrust_estimator_node {

@@ -2,7 +2,8 @@
 // component, and the lockstep coordinator that owns simulated time.
 // Topics, parameters, fault format and the lockstep role: docs/plant_node.md.
 //
-//   on_configure  reads the parameters, loads URDF + plant.yaml into a Plant,
+//   on_configure  reads the parameters (a set is refused while active, accepted
+//                 otherwise: the next configure reads it), loads URDF + plant.yaml into a Plant,
 //                 schedules the `faults` parameter, creates the endpoints
 //   on_activate   starts the simulation thread; per tick of `tick` seconds:
 //                 /clock = t (LockstepCoordinator::step, waits for every

@@ -22,6 +22,10 @@
 // Parameters: rules (safety YAML), critical_nodes (fully qualified names;
 //   empty = the rules file's list), rate_hz (200), auto_arm (false),
 //   jet_model (turbine YAML, for the thrust mismatch rule).
+//   All are read on configure. A set (ros2 param set) is refused while armed
+//   ("armed: the supervisor's thresholds do not change while armed ..."),
+//   refused while active (LifecycleNode's rule), accepted otherwise; the next
+//   configure reads it.
 // Reset policy: latched actions are cleared only by the lifecycle transition
 //   deactivate -> activate (on_activate calls SafetyMonitor::reset). A RESET
 //   command is rejected (logged) in every state.
