@@ -40,6 +40,8 @@ int topicCommand(const std::vector<std::string>& args);
 int lifecycleCommand(const std::vector<std::string>& args);
 int launchCommand(const std::vector<std::string>& args);
 int paramsCommand(const std::vector<std::string>& args);
+// ironflight param list|get|set|dump NODE ... over the rcl_interfaces services, output as ros2 param (cli_param.cpp).
+int paramCommand(const std::vector<std::string>& args);
 // ironflight security create_keystore|create_enclave|list_enclaves (cli_security.cpp).
 int securityCommand(const std::vector<std::string>& args);
 

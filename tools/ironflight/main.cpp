@@ -21,6 +21,8 @@ commands:
   bag info DIR             what 'ros2 bag info' prints
   bag reindex DIR          rebuild a killed recording's metadata.yaml ('ros2 bag reindex')
   report BAG_DIR [-o DIR]  flight report (PNG plots + report.html) from a recording
+  param list|get|set|dump NODE [NAME [VALUE]]
+                           a running node's parameters, as 'ros2 param'
   params [TYPE ...] [--markdown|--names]
                            the parameters each component type declares (docs/parameters.md)
   security create_keystore|create_enclave|list_enclaves|generate_policy
@@ -49,6 +51,7 @@ int main(int argc, char** argv) {
     if (cmd == "bag") return ironflight::cli::bagCommand(rest);
     if (cmd == "report") return ironflight::cli::reportCommand(rest);
     if (cmd == "params") return ironflight::cli::paramsCommand(rest);
+    if (cmd == "param") return ironflight::cli::paramCommand(rest);
     if (cmd == "security") return ironflight::cli::securityCommand(rest);
     std::cerr << "ironflight: unknown command '" << cmd << "'\n\n" << kUsage;
     return 2;

@@ -93,6 +93,36 @@ TEST_F(CliAgainstManualLaunch, LifecycleVerbsDriveNodesInAnotherProcess) {
   EXPECT_LT(rate, 30.0);
 }
 
+// ironflight param, as ros2 param, against a node of another process: its
+// parameters appear once configured; a set is checked, refused while active.
+TEST_F(CliAgainstManualLaunch, ParamVerbsListGetSetAndDumpANodeOfAnotherProcess) {
+  EXPECT_EQ(run("param list /demo/talker").out, "/demo/talker:\n");  // declared on configure
+  ASSERT_EQ(run("lifecycle set /demo/talker configure").rc, 0);
+  EXPECT_EQ(run("param list /demo/talker").out, "/demo/talker:\n  rate_hz\n");
+  EXPECT_EQ(run("param get /demo/talker rate_hz").out, "Double value is: 20.0\n");  // demo.yaml's value
+  const CliRun set = run("param set /demo/talker rate_hz 12.5");
+  EXPECT_EQ(set.rc, 0);
+  EXPECT_EQ(set.out, "Set parameter successful\n");
+  EXPECT_EQ(run("param get demo/talker rate_hz").out, "Double value is: 12.5\n");
+  const CliRun integer = run("param set /demo/talker rate_hz 30");
+  EXPECT_EQ(integer.rc, 1);
+  EXPECT_EQ(integer.out,
+            "Setting parameter failed: Wrong parameter type, parameter {rate_hz} is of type {double}, setting it to "
+            "{integer} is not allowed.\n");
+  EXPECT_EQ(run("param set /demo/talker rate_hz 5000.0").out,
+            "Setting parameter failed: Parameter {rate_hz} doesn't comply with floating point range.\n");
+  const CliRun unknown = run("param get /demo/talker nope");
+  EXPECT_EQ(unknown.rc, 1);
+  EXPECT_EQ(unknown.out, "Parameter not set.\n");
+  EXPECT_EQ(run("param dump /demo/talker").out, "/demo/talker:\n  ros__parameters:\n    rate_hz: 12.5\n");
+  ASSERT_EQ(run("lifecycle set /demo/talker activate").rc, 0);
+  EXPECT_EQ(run("param set /demo/talker rate_hz 15.0").out,
+            "Setting parameter failed: read on configure: deactivate and clean up, or set it before configure\n");
+  const CliRun missing = run("param list /nobody --timeout 1");
+  EXPECT_EQ(missing.rc, 1);
+  EXPECT_NE(missing.out.find("'/nobody/list_parameters' is not available"), std::string::npos) << missing.out;
+}
+
 TEST(Cli, BadInputGivesClearErrorsAndExitCodes) {
   EXPECT_EQ(run("").rc, 2);
   EXPECT_EQ(run("--help").rc, 0);
