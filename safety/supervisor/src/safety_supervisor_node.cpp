@@ -159,8 +159,9 @@ class SafetySupervisorNode : public LifecycleNode {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       if (arm_requested_)
-        return {false, "armed: the supervisor's thresholds do not change while armed; disarm, deactivate and clean "
-                       "up, then set it"};
+        return {false,
+                "armed: the supervisor's thresholds do not change while armed; disarm, deactivate and clean "
+                "up, then set it"};
     }
     return LifecycleNode::onSetParameter(name, value);
   }
