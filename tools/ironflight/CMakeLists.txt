@@ -1,5 +1,5 @@
 ironflight_add_program(ironflight
-  SOURCES main.cpp cli_common.cpp cli_graph.cpp cli_lifecycle.cpp cli_launch.cpp cli_params.cpp cli_security.cpp components.cpp
+  SOURCES main.cpp cli_common.cpp cli_graph.cpp cli_lifecycle.cpp cli_launch.cpp cli_param.cpp cli_params.cpp cli_security.cpp components.cpp
     launch_policy.cpp
   LIBS ironflight_framework ironflight_demo_components ironflight_plant_node ironflight_jet_control_node ironflight_safety_supervisor
     ironflight_base_estimator_node ironflight_thrust_estimator_node ironflight_flight_controller_node
@@ -18,6 +18,14 @@ ironflight_add_test(test_docs_and_configs
     ironflight_safety_supervisor ironflight_base_estimator_node ironflight_thrust_estimator_node
     ironflight_flight_controller_node ironflight_mission_core
   LABEL fast TIMEOUT 120)
+
+# Every component type through configure, cleanup, configure ... shutdown (parameters declared once, re-read).
+ironflight_add_test(test_component_lifecycle
+  SOURCES test/test_component_lifecycle.cpp components.cpp
+  LIBS ironflight_test_support ironflight_demo_components ironflight_plant_node ironflight_jet_control_node
+    ironflight_safety_supervisor ironflight_base_estimator_node ironflight_thrust_estimator_node
+    ironflight_flight_controller_node
+  LABEL fast TIMEOUT 60)
 
 # Each component header's Ports block lists exactly the endpoints its node creates.
 ironflight_add_test(test_node_ports
