@@ -595,7 +595,7 @@ Node::Node(Context& context, const std::string& name, const NodeOptions& options
   } else {
     clock_ = Clock(Clock::Kind::Ros, nullptr);
   }
-  createParameterServices();
+  createParameterServices(options.start_parameter_services);
 }
 
 Node::~Node() {

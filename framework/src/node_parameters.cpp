@@ -180,11 +180,12 @@ void Node::storeParameters(const std::vector<ParameterAssignment>& assignments) 
     p.value(toMsg(*parameters_.describe(a.name)));
     event.changed_parameters().push_back(p);
   }
-  parameter_services_->events->publish(event);
+  if (parameter_services_->events) parameter_services_->events->publish(event);
 }
 
-void Node::createParameterServices() {
+void Node::createParameterServices(bool serve) {
   parameter_services_ = std::make_shared<ParameterServices>();
+  if (!serve) return;
   ParameterServices& ps = *parameter_services_;
   const QosProfile qos = QosProfile::parameters();  // rmw_qos_profile_parameters and _parameter_events
   ps.events = std::make_shared<Publisher<ri::msg::ParameterEventPubSubType>>(*this, "/parameter_events", qos);

@@ -52,6 +52,14 @@ using GetStateClient = Client<lm::srv::GetState_RequestPubSubType, lm::srv::GetS
 // show one arrives, typically within a second of discovery).
 constexpr auto kRefusalWindow = 3s;
 
+// What every node serves besides its own endpoints: the six parameter services and /parameter_events.
+void allowParameterServices(sec::Profile& profile) {
+  for (const char* s : {"~/describe_parameters", "~/get_parameter_types", "~/get_parameters", "~/list_parameters",
+                        "~/set_parameters", "~/set_parameters_atomically"})
+    profile.allow.reply.push_back(s);
+  profile.allow.publish.push_back("/parameter_events");
+}
+
 // The least-privilege policy of the graph: each enclave allows exactly its node's endpoints.
 sec::Policy graphPolicy() {
   sec::Policy p;
@@ -76,6 +84,8 @@ sec::Policy graphPolicy() {
     sec::Profile& s = p.enclave("/observer").profile("/", "observer");
     s.allow.subscribe = {"/safety/status", "/heartbeat"};
   }
+  for (auto& e : p.enclaves)
+    for (auto& profile : e.profiles) allowParameterServices(profile);
   return p;
 }
 

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "ironflight/framework/context.hpp"
+#include "ironflight/framework/node.hpp"
 
 namespace ironflight::cli {
 
@@ -31,6 +32,9 @@ class Args {
   std::map<std::string, std::string> values_;
   std::map<std::string, bool> flags_;
 };
+
+// Options of the tool's own hidden nodes (no parameter services: they declare nothing).
+framework::NodeOptions hiddenNodeOptions();
 
 // Waits for discovery to settle (the graph stops changing), at most `limit`.
 void waitForGraph(framework::Context& ctx, std::chrono::milliseconds limit);

@@ -128,13 +128,17 @@ security::Policy launchPolicy(const LaunchConfig& c) {
   security::Profile& recorder = policy.enclave(c.security.enclave).profile("/", "_ironflight_recorder");
   recorder.allow.subscribe = published;
 
+  // A stock ROS 2 tool's node also publishes /parameter_events and /rosout (rclpy creates both), nothing else.
+  const std::vector<std::string> tool_node = {"/parameter_events", "/rosout"};
   security::Profile& op = policy.enclave(kOperatorEnclave).profile("/", "operator");
-  op.allow.publish = {"/safety/command"};
+  op.allow.publish = tool_node;
+  op.allow.publish.push_back("/safety/command");
   op.allow.request = lifecycle_services;
   op.allow.subscribe = transition_events;
   for (const char* t : {"/heartbeat", "/safety/events", "/safety/status"}) op.allow.subscribe.push_back(t);
   security::Profile& observer = policy.enclave(kObserverEnclave).profile("/", "observer");
   observer.allow.subscribe = published;
+  observer.allow.publish = tool_node;
   for (auto& e : policy.enclaves)
     for (auto& pr : e.profiles)
       for (auto* list : {&pr.allow.publish, &pr.allow.subscribe, &pr.allow.reply, &pr.allow.request})

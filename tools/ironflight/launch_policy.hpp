@@ -17,6 +17,10 @@
 //   /safety/command, reads the supervisor's status and events, the
 //   heartbeats and the transition events (`ros2 lifecycle set` from a secured shell).
 // - /observer: reads every topic the components publish, nothing else.
+// Both may also publish what a stock ROS 2 tool's node publishes by itself
+// (/parameter_events, /rosout). The components' parameter services and
+// /parameter_events come with their endpoints; the tools' and the launcher's
+// own nodes serve none (NodeOptions::start_parameter_services).
 #pragma once
 
 #include <string>

@@ -396,6 +396,10 @@ struct NodeOptions {
   // and an acknowledgement on /lockstep/ack once the node's work for each
   // tick is done. Implies use_sim_time. Also set by the parameter "lockstep".
   bool lockstep = false;
+  // The six rcl_interfaces parameter services and the /parameter_events publisher (rclcpp's
+  // start_parameter_services and start_parameter_event_publisher). Off for the tools' and the launcher's own hidden
+  // nodes: they declare nothing, and a secured tool's enclave then needs no grant for them.
+  bool start_parameter_services = true;
 };
 
 class Node {
@@ -554,7 +558,8 @@ class Node {
   void deliverInputs();
   // The six rcl_interfaces services and the /parameter_events publisher (node.cpp).
   struct ParameterServices;
-  void createParameterServices();
+  // The set lock always; the services and /parameter_events only when `serve`.
+  void createParameterServices(bool serve);
   // Stores checked and accepted assignments and announces them on /parameter_events.
   void storeParameters(const std::vector<ParameterAssignment>& assignments);
 
