@@ -4,8 +4,13 @@
 // analyse() runs once per sparsity pattern: a fill-reducing ordering (AMD, or
 // CHOLMOD's nested dissection when its factorisation needs fewer operations), the
 // permuted upper triangle C = upper(Π K Πᵀ) with a map from every entry of K to
-// its slot in C, and the elimination tree / column counts of L (ldl_symbolic).
-// factor() only scatters new values and runs ldl_numeric.
+// its slot in C, the elimination tree / column counts of L (ldl_symbolic), and
+// the row patterns of L in the order ldl_numeric would find them. factor()
+// stores the new values into C and runs ldl_numeric's up-looking arithmetic
+// on those patterns (same operations in the same order: the factors are
+// bit-identical to ldl_numeric's, without its elimination-tree walk).
+// solve() substitutes forward by rows of a row-major copy of L and backward by
+// its columns (ldl_dsolve and ldl_ltsolve in one pass).
 #pragma once
 
 #include <string>
