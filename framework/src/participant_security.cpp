@@ -22,10 +22,6 @@ SecurityStrategy parseSecurityStrategy(const std::string& text) {
   throw std::invalid_argument("security strategy '" + text + "' is not Enforce or Permissive");
 }
 
-const char* toString(SecurityStrategy strategy) {
-  return strategy == SecurityStrategy::Enforce ? "Enforce" : "Permissive";
-}
-
 SecurityOptions SecurityOptions::fromEnvironment() {
   SecurityOptions o;
   o.enabled = env("ROS_SECURITY_ENABLE") == "true";

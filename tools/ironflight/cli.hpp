@@ -33,9 +33,6 @@ class Args {
   std::map<std::string, bool> flags_;
 };
 
-// Options of the tool's own hidden nodes (no parameter services: they declare nothing).
-framework::NodeOptions hiddenNodeOptions();
-
 // Waits for discovery to settle (the graph stops changing), at most `limit`.
 void waitForGraph(framework::Context& ctx, std::chrono::milliseconds limit);
 

@@ -53,12 +53,6 @@ double Args::number(const std::string& name, double fallback) const {
   }
 }
 
-framework::NodeOptions hiddenNodeOptions() {
-  framework::NodeOptions o;
-  o.start_parameter_services = false;
-  return o;
-}
-
 void waitForGraph(framework::Context& ctx, std::chrono::milliseconds limit) {
   // Discovery by unicast probes answers within a few hundred ms on loopback;
   // stop once nodes and topics have not changed for 500 ms, after at least

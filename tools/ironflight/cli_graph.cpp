@@ -109,7 +109,7 @@ int topicCommand(const std::vector<std::string>& argv) {
   const double duration = a.number("--duration", 0.0);
   const std::string type =
       a.value("--type", "").empty() ? waitForTopicType(ctx, topic, timeout) : ddsTypeName(a.value("--type", ""));
-  Node node(ctx, cliNodeName(), hiddenNodeOptions());
+  Node node(ctx, cliNodeName(), framework::toolNodeOptions());
   QosProfile qos = QosProfile::defaults();
   if (a.flag("--best-effort")) qos.bestEffort();
 

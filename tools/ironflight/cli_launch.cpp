@@ -300,7 +300,7 @@ int launchCommand(const std::vector<std::string>& argv_in) {
     }
   }
   auto recorder = startLaunchRecording(c, record_flag, a.flag("--include-internal"), contextOptions(c, nullptr));
-  Node manager_node(ctx, "_lifecycle_manager", hiddenNodeOptions());
+  Node manager_node(ctx, "_lifecycle_manager", framework::toolNodeOptions());
   NodeSpinners spinners(!local.empty() && !inLockstep(local));
   for (auto& n : local) spinners.add(*n);
   spinners.add(manager_node);

@@ -77,7 +77,7 @@ int lifecycleCommand(const std::vector<std::string>& argv) {
   if (a.positional().size() < 2) throw UsageError("expected a node name");
   const std::string node_name = fqNode(a.positional()[1]);
   validateFullyQualifiedName(node_name);
-  Node node(ctx, "_ironflight_cli_" + std::to_string(::getpid()), hiddenNodeOptions());
+  Node node(ctx, "_ironflight_cli_" + std::to_string(::getpid()), framework::toolNodeOptions());
 
   if (verb == "get") {
     auto c = connect<GetStateClient>(node, node_name + "/get_state", timeout);

@@ -296,7 +296,7 @@ int paramCommand(const std::vector<std::string>& argv) {
   ContextOptions o = ContextOptions::fromEnvironment();
   o.participant_name = "ironflight_cli";
   Context ctx(o);
-  Node node(ctx, "_ironflight_cli_" + std::to_string(::getpid()), hiddenNodeOptions());
+  Node node(ctx, "_ironflight_cli_" + std::to_string(::getpid()), framework::toolNodeOptions());
 
   if (verb == "list") {
     if (pos.size() != 2) throw UsageError("expected 'list NODE'");

@@ -39,7 +39,6 @@ security::Rules rulesOf(const std::vector<framework::EndpointInfo>& endpoints) {
     if (!is_service) addUnique(e.is_reader ? r.subscribe : r.publish, ros);
     else if (e.dds_topic.rfind("rq/", 0) == 0) addUnique(e.is_reader ? r.reply : r.request, ros);
   }
-  for (auto* list : {&r.publish, &r.subscribe, &r.reply, &r.request}) std::sort(list->begin(), list->end());
   return r;
 }
 
@@ -108,8 +107,6 @@ security::Policy launchPolicy(const LaunchConfig& c) {
       addUnique(transition_events, fq + "/transition_event");
     }
   }
-  std::sort(published.begin(), published.end());
-  std::sort(services.begin(), services.end());
 
   const bool in_process = c.processes.size() == 1 && c.processes[0].network_namespace.empty();
   security::Enclave& launcher = policy.enclave(in_process ? c.processes[0].enclave : c.security.enclave);
@@ -139,6 +136,7 @@ security::Policy launchPolicy(const LaunchConfig& c) {
   security::Profile& observer = policy.enclave(kObserverEnclave).profile("/", "observer");
   observer.allow.subscribe = published;
   observer.allow.publish = tool_node;
+  // Every list sorted once, here.
   for (auto& e : policy.enclaves)
     for (auto& pr : e.profiles)
       for (auto* list : {&pr.allow.publish, &pr.allow.subscribe, &pr.allow.reply, &pr.allow.request})

@@ -310,16 +310,15 @@ Recorder::Recorder(framework::ContextOptions context, RecorderOptions options) :
   if (context.participant_name == "ironflight") context.participant_name = "ironflight_recorder";
   impl_->writer = std::make_unique<BagWriter>(impl_->options.output_dir);
   impl_->context = std::make_unique<framework::Context>(context);
-  framework::NodeOptions hidden;  // the recorder declares nothing: no parameter services
-  hidden.start_parameter_services = false;
-  impl_->node = std::make_unique<framework::Node>(*impl_->context, impl_->options.node_name, hidden);
+  impl_->node =
+      std::make_unique<framework::Node>(*impl_->context, impl_->options.node_name, framework::toolNodeOptions());
   impl_->executor = std::make_unique<framework::Executor>();
   impl_->executor->add(*impl_->node);
   if (impl_->options.use_sim_time) {
     framework::ContextOptions cc = context;
     cc.participant_name = context.participant_name + "_clock";
     impl_->clock_context = std::make_unique<framework::Context>(cc);
-    framework::NodeOptions no = hidden;
+    framework::NodeOptions no = framework::toolNodeOptions();
     no.use_sim_time = true;
     impl_->clock_node =
         std::make_unique<framework::Node>(*impl_->clock_context, impl_->options.node_name + "_clock", no);

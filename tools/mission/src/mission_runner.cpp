@@ -79,20 +79,13 @@ void joinMissionRunnerToLockstep(LaunchConfig& launch) {
   }
 }
 
-// The runner's node declares nothing: no parameter services.
-NodeOptions runnerNodeOptions() {
-  NodeOptions o;
-  o.start_parameter_services = false;
-  return o;
-}
-
 struct MissionRunner::Impl {
   Impl(Context& ctx, const LaunchConfig& l, MissionConfig m, LifecycleManager& mgr)
       : launch(l),
         mission(std::move(m)),
         manager(mgr),
         loop(runnerLoop(l)),
-        node(ctx, kMissionRunnerNode.substr(1), runnerNodeOptions()) {
+        node(ctx, kMissionRunnerNode.substr(1), toolNodeOptions()) {
     monitor.setTipOverThreshold(mission.tip_over_deg);
     const auto fast = QosProfile{}.bestEffort().keepLast(100);
     const auto reliable = QosProfile{}.reliable().keepLast(100);

@@ -402,6 +402,14 @@ struct NodeOptions {
   bool start_parameter_services = true;
 };
 
+// Options of a tool's or the launcher's own hidden node (CLI verbs, lifecycle manager, mission runner, recorder):
+// it declares nothing, so it serves no parameter services.
+inline NodeOptions toolNodeOptions() {
+  NodeOptions o;
+  o.start_parameter_services = false;
+  return o;
+}
+
 class Node {
  public:
   // Registers the node in the context (throws std::invalid_argument if the name is taken in this process, NameError if

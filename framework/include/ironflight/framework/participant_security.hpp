@@ -21,7 +21,6 @@ enum class SecurityStrategy { Permissive, Enforce };
 
 // "Enforce" or "Permissive"; throws std::invalid_argument naming the value otherwise.
 SecurityStrategy parseSecurityStrategy(const std::string& text);
-const char* toString(SecurityStrategy strategy);
 
 struct SecurityOptions {
   bool enabled = false;                                      // ROS_SECURITY_ENABLE=true
