@@ -32,15 +32,19 @@ function(ironflight_add_library name)
   endif()
 endfunction()
 
-# ironflight_add_test(NAME SOURCES ... LIBS ... [LABEL fast|integration] [TIMEOUT s] [SHARDS n])
+# ironflight_add_test(NAME SOURCES ... LIBS ... [LABEL fast|integration] [TIMEOUT s] [SHARDS n] [COST c])
 # One GoogleTest binary registered with ctest under a label:
 #   fast        - unit tests, seconds in total
 #   integration - multi-process, DDS, closed-loop lockstep runs
 # SHARDS n registers it n times (NAME_shard0 .. NAME_shard<n-1>), each running
 # every n-th test (GoogleTest's GTEST_TOTAL_SHARDS / GTEST_SHARD_INDEX), so that
 # ctest -j2 runs long parameterised suites side by side.
+# COST c (each shard's expected seconds) is ctest's COST property: on a fresh
+# build, without ctest's own timing data, the longest tests start first, so
+# that the short ones fill the other slot instead of one long test running alone
+# at the end.
 function(ironflight_add_test name)
-  cmake_parse_arguments(A "" "LABEL;TIMEOUT;SHARDS" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(A "" "LABEL;TIMEOUT;SHARDS;COST" "SOURCES;LIBS" ${ARGN})
   if(NOT A_LABEL)
     set(A_LABEL fast)
   endif()
@@ -54,6 +58,9 @@ function(ironflight_add_test name)
   if(NOT A_SHARDS)
     add_test(NAME ${name} COMMAND ${name} WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
     set_tests_properties(${name} PROPERTIES LABELS ${A_LABEL} TIMEOUT ${A_TIMEOUT} ENVIRONMENT "${env}")
+    if(A_COST)
+      set_tests_properties(${name} PROPERTIES COST ${A_COST})
+    endif()
     return()
   endif()
   math(EXPR last "${A_SHARDS} - 1")
@@ -61,6 +68,9 @@ function(ironflight_add_test name)
     add_test(NAME ${name}_shard${i} COMMAND ${name} WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
     set_tests_properties(${name}_shard${i} PROPERTIES LABELS ${A_LABEL} TIMEOUT ${A_TIMEOUT}
       ENVIRONMENT "${env};GTEST_TOTAL_SHARDS=${A_SHARDS};GTEST_SHARD_INDEX=${i}")
+    if(A_COST)
+      set_tests_properties(${name}_shard${i} PROPERTIES COST ${A_COST})
+    endif()
   endforeach()
 endfunction()
 

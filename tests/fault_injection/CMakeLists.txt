@@ -21,10 +21,10 @@ ironflight_add_program(fault_matrix SOURCES fault_matrix.cpp LIBS ironflight_fau
 # Every cell of the matrix, two children at a time: 418-540 s in CI beside the
 # other tests; the timeout is a hang guard.
 ironflight_add_test(test_fault_matrix SOURCES test_fault_matrix.cpp LIBS ironflight_fault_rig
-  LABEL integration TIMEOUT 1800)
+  LABEL integration TIMEOUT 1800 COST 1000)
 
 # No false alarms: the nominal short flight (alpha ramp, climb, 1.5 s of hover)
 # with 20 other plant noise seeds (about 30 s each), in four ctest shards of
 # five flights that ctest -j2 runs beside the other tests.
 ironflight_add_test(test_no_false_alarms SOURCES test_no_false_alarms.cpp LIBS ironflight_fault_rig
-  LABEL integration TIMEOUT 900 SHARDS 4)
+  LABEL integration TIMEOUT 900 SHARDS 4 COST 180)

@@ -20,17 +20,17 @@ if(TARGET ironflight_framework)
   ironflight_add_test(test_mission_launch
     SOURCES test/test_mission_launch.cpp
     LIBS ironflight_test_support ironflight_bag
-    LABEL integration TIMEOUT 240)
+    LABEL integration TIMEOUT 240 COST 75)
   add_dependencies(test_mission_launch ironflight)
   ironflight_add_test(test_mission_timing
     SOURCES test/test_mission_timing.cpp
     LIBS ironflight_test_support
-    LABEL integration TIMEOUT 300)
+    LABEL integration TIMEOUT 300 COST 85)
   add_dependencies(test_mission_timing ironflight)
   ironflight_add_test(test_process_crash
     SOURCES test/test_process_crash.cpp
     LIBS ironflight_test_support
-    LABEL integration TIMEOUT 600)
+    LABEL integration TIMEOUT 600 COST 180)
   add_dependencies(test_process_crash ironflight)
   ironflight_add_test(test_runner_lockstep
     SOURCES test/test_runner_lockstep.cpp
