@@ -167,12 +167,18 @@ ParameterSetResult Node::setParametersAtomically(const std::vector<ParameterAssi
   return {};
 }
 
-void Node::storeParameters(const std::vector<ParameterAssignment>& assignments) {
+namespace {
+ri::msg::ParameterEvent parameterEvent(std::int64_t now_ns, const std::string& node) {
   ri::msg::ParameterEvent event;
-  const std::int64_t now = clock_.nowNs();
-  event.stamp().sec(static_cast<std::int32_t>(now / 1000000000));
-  event.stamp().nanosec(static_cast<std::uint32_t>(now % 1000000000));
-  event.node(fullyQualifiedName());
+  event.stamp().sec(static_cast<std::int32_t>(now_ns / 1000000000));
+  event.stamp().nanosec(static_cast<std::uint32_t>(now_ns % 1000000000));
+  event.node(node);
+  return event;
+}
+}  // namespace
+
+void Node::storeParameters(const std::vector<ParameterAssignment>& assignments) {
+  ri::msg::ParameterEvent event = parameterEvent(clock_.nowNs(), fullyQualifiedName());
   for (const auto& a : assignments) {
     parameters_.set(a.name, a.type, a.value);
     ri::msg::Parameter p;
@@ -190,6 +196,15 @@ void Node::createParameterServices(bool serve) {
   const QosProfile qos = QosProfile::parameters();  // rmw_qos_profile_parameters and _parameter_events
   ps.events = std::make_shared<Publisher<ri::msg::ParameterEventPubSubType>>(*this, "/parameter_events", qos);
   keepPublisher(ps.events);
+  // A declaration is a new_parameters event, as rclcpp's declare_parameter publishes it.
+  parameters_.onDeclared([this, events = ps.events](const ParameterDescriptor& d) {
+    ri::msg::ParameterEvent event = parameterEvent(clock_.nowNs(), fullyQualifiedName());
+    ri::msg::Parameter p;
+    p.name(d.name);
+    p.value(toMsg(d));
+    event.new_parameters().push_back(p);
+    events->publish(event);
+  });
 
   using ListReq = ri::srv::ListParameters_RequestPubSubType;
   using ListResp = ri::srv::ListParameters_ResponsePubSubType;

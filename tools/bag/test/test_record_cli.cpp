@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "ironflight/bag/bag.hpp"
+#include "ironflight/framework/idl_reflection.hpp"
 #include "ironflight/testing/dds_test_support.hpp"
 
 namespace fs = std::filesystem;
@@ -236,4 +237,55 @@ TEST_F(RecordCli, AKilledRecordingKeepsEverythingUpToOneSecondBeforeTheKill) {
   const bag::BagReader closed(bag);
   EXPECT_FALSE(closed.recovered());
   EXPECT_EQ(countOf(closed.metadata(), "/clock"), in_bag.size());
+}
+
+// Parameter changes reach the recording through /parameter_events (docs/parameters.md):
+// a set on a node of a recording launch is in its bag as rcl_interfaces/msg/ParameterEvent.
+TEST_F(RecordCli, AParameterSetIsRecordedAsAParameterEvent) {
+  const std::string bag = (dir_ / "params").string();
+  const char* bin_dir = std::getenv("IRONFLIGHT_BIN_DIR");
+  const std::string program = std::string(bin_dir ? bin_dir : "build/bin") + "/ironflight";
+  const pid_t launcher = fork();
+  ASSERT_GE(launcher, 0);
+  if (launcher == 0) {
+    const int null = ::open("/dev/null", O_WRONLY);
+    dup2(null, 1);
+    execl(program.c_str(), program.c_str(), "launch", "launch_configs/demo.yaml", "--manual", "--duration", "120",
+          "--record", bag.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  bool up = false;
+  for (int i = 0; i < 50 && !up; ++i)
+    up = run("lifecycle nodes --wait 1").out.find("/demo/talker") != std::string::npos;
+  EXPECT_TRUE(up) << "the launched nodes never appeared";
+  const CliRun configure = run("lifecycle set /demo/talker configure");  // declares rate_hz
+  EXPECT_EQ(configure.rc, 0) << configure.out;
+  const CliRun set = run("param set /demo/talker rate_hz 12.5");
+  EXPECT_EQ(set.rc, 0) << set.out;
+  kill(launcher, SIGINT);
+  int status = 0;
+  waitpid(launcher, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "launcher status " << status;
+
+  ironflight::bag::BagReader reader(bag);
+  ASSERT_GE(countOf(reader.metadata(), "/parameter_events"), 1u);
+  reader.setFilter({"/parameter_events"});
+  ironflight::framework::IdlRegistry registry(ironflight::framework::IdlRegistry::defaultRoot());
+  int declared = 0, changed = 0;
+  ironflight::bag::BagMessage m;
+  while (reader.readNext(&m)) {
+    const std::string event =
+        ironflight::framework::toYaml(registry.decode("rcl_interfaces/msg/ParameterEvent", m.data));
+    if (event.find("node: /demo/talker") == std::string::npos) continue;
+    // ParameterEvent: new_parameters on the declaration, changed_parameters on the set.
+    const auto changed_at = event.find("changed_parameters:");
+    const auto name_at = event.find("name: rate_hz");
+    if (name_at == std::string::npos) continue;
+    if (changed_at != std::string::npos && name_at > changed_at &&
+        event.find("double_value: 12.5") != std::string::npos)
+      ++changed;
+    else if (changed_at == std::string::npos || name_at < changed_at) ++declared;
+  }
+  EXPECT_EQ(changed, 1) << "the set of rate_hz to 12.5 is not in the bag";
+  EXPECT_GE(declared, 1) << "the declaration of rate_hz is not in the bag";
 }

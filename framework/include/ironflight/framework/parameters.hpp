@@ -6,6 +6,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <functional>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -97,9 +98,13 @@ class Parameters {
   std::vector<std::string> undeclaredOverrides() const;
   // Every override given, consumed or not.
   const ParameterOverrides& overrides() const { return overrides_; }
+  // Called after each first declaration, outside the lock (the Node publishes it on /parameter_events, as rclcpp's
+  // declare_parameter does). Set before the first declare().
+  void onDeclared(std::function<void(const ParameterDescriptor&)> callback) { on_declared_ = std::move(callback); }
 
  private:
   ParameterOverrides overrides_;
+  std::function<void(const ParameterDescriptor&)> on_declared_;
   mutable std::mutex mutex_;
   std::map<std::string, ParameterDescriptor> declared_;
 };
@@ -135,10 +140,16 @@ T Parameters::declare(const std::string& name, const T& default_value, const std
                            "]");
     }
   }
-  std::lock_guard<std::mutex> lock(mutex_);
-  // Two threads declaring the same name at once: the first one's value stands.
-  if (declared_.count(name)) return declared_[name].value.template as<T>();
-  declared_[name] = ParameterDescriptor{name, parameterTypeName<T>(), description, range, YAML::Node(value), read_only};
+  ParameterDescriptor declared;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    // Two threads declaring the same name at once: the first one's value stands.
+    if (declared_.count(name)) return declared_[name].value.template as<T>();
+    declared_[name] =
+        ParameterDescriptor{name, parameterTypeName<T>(), description, range, YAML::Node(value), read_only};
+    declared = declared_[name];
+  }
+  if (on_declared_) on_declared_(declared);
   return value;
 }
 
