@@ -19,6 +19,7 @@ PACKAGES=(
   gnuplot-nox                                 # flight report plots
   graphviz                                    # docs/architecture.svg (scripts/render_docs.sh)
   stress-ng                                   # CPU load for the under-load mission test
+  slurm-wlm munge                             # campaigns on Slurm (scripts/slurm_local.sh, test_campaign_slurm)
   clang-format clang-tidy                     # the one C++ style (scripts/style.sh)
 )
 
