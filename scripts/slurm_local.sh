@@ -13,6 +13,7 @@
 # port in 20000-29999), IRONFLIGHT_SLURM_CPUS (CPUs of the node, default 2).
 # Runs as root (SlurmUser=root). Requires Debian's slurm-wlm and munge (scripts/bootstrap.sh).
 set -euo pipefail
+PATH=$PATH:/usr/sbin:/sbin  # munged, slurmctld and slurmd
 
 usage() {
   sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'

@@ -34,3 +34,10 @@ ironflight_add_test(test_node_ports
     ironflight_safety_supervisor ironflight_base_estimator_node ironflight_thrust_estimator_node
     ironflight_flight_controller_node
   LABEL integration TIMEOUT 120)
+
+# A campaign on a one-node Slurm on localhost (scripts/slurm_local.sh): submit, cancel a task, resubmit, collect.
+ironflight_add_test(test_campaign_slurm
+  SOURCES test/test_campaign_slurm.cpp
+  LIBS ironflight_test_support ironflight_campaign
+  LABEL integration TIMEOUT 420)
+add_dependencies(test_campaign_slurm ironflight)

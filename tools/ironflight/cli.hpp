@@ -45,5 +45,11 @@ int paramsCommand(const std::vector<std::string>& args);
 int paramCommand(const std::vector<std::string>& args);
 // ironflight security create_keystore|create_enclave|list_enclaves (cli_security.cpp).
 int securityCommand(const std::vector<std::string>& args);
+// ironflight campaign submit FILE: the campaign as a Slurm job array, one task per chunk (cli_campaign_slurm.cpp).
+int campaignSubmitCommand(const std::vector<std::string>& args);
+// ironflight campaign status DIR: samples done by verdict, array tasks queued, chunks incomplete (cli_campaign_slurm.cpp).
+int campaignStatusCommand(const std::vector<std::string>& args);
+// ironflight campaign collect DIR: every result.yaml into one table; exit 1 when any is missing (cli_campaign_slurm.cpp).
+int campaignCollectCommand(const std::vector<std::string>& args);
 
 }  // namespace ironflight::cli
