@@ -20,6 +20,7 @@ PACKAGES=(
   graphviz                                    # docs/architecture.svg (scripts/render_docs.sh)
   stress-ng                                   # CPU load for the under-load mission test
   clang-format clang-tidy                     # the one C++ style (scripts/style.sh)
+  libcli11-dev                                # option parsing of `ironflight campaign` (header-only)
 )
 
 missing=()

@@ -45,5 +45,13 @@ int paramsCommand(const std::vector<std::string>& args);
 int paramCommand(const std::vector<std::string>& args);
 // ironflight security create_keystore|create_enclave|list_enclaves (cli_security.cpp).
 int securityCommand(const std::vector<std::string>& args);
+// ironflight campaign run|submit|status|collect|report (cli_campaign.cpp; docs/campaigns.md).
+int campaignCommand(const std::vector<std::string>& args);
+// ironflight campaign submit|status|collect FILE|DIR ...: the campaign as a Slurm job array (cli_campaign_slurm.cpp).
+int campaignSubmitCommand(const std::vector<std::string>& args);
+int campaignStatusCommand(const std::vector<std::string>& args);
+int campaignCollectCommand(const std::vector<std::string>& args);
+// ironflight campaign report DIR: the campaign's HTML report (cli_campaign_report.cpp).
+int campaignReportCommand(const std::vector<std::string>& args);
 
 }  // namespace ironflight::cli

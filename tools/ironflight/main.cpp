@@ -12,6 +12,7 @@ const char* kUsage = R"(usage: ironflight <command> [options]
 
 commands:
   launch FILE              run a launch config (components, processes, lifecycle sequence)
+  campaign run FILE [-j N] Monte Carlo campaign: many launches, resumable (docs/campaigns.md)
   node list                list the nodes of the ROS graph
   topic list|echo|hz       inspect topics
   lifecycle nodes|get|set|list
@@ -47,6 +48,7 @@ int main(int argc, char** argv) {
     if (cmd == "topic") return ironflight::cli::topicCommand(rest);
     if (cmd == "lifecycle") return ironflight::cli::lifecycleCommand(rest);
     if (cmd == "launch") return ironflight::cli::launchCommand(rest);
+    if (cmd == "campaign") return ironflight::cli::campaignCommand(rest);
     if (cmd == "record") return ironflight::cli::recordCommand(rest);
     if (cmd == "bag") return ironflight::cli::bagCommand(rest);
     if (cmd == "report") return ironflight::cli::reportCommand(rest);

@@ -65,6 +65,8 @@ TEST(ShippedLaunchConfigs, EveryFileLoadsWithTheLaunchersLoader) {
     if (!e.is_regular_file() || e.path().extension() != ".yaml") continue;
     // launch_configs/params/ holds ROS 2 parameter files the configs include.
     if (e.path().parent_path().filename() == "params") continue;
+    // launch_configs/campaigns/ holds campaign files (libs/campaign, test_campaign loads them).
+    if (e.path().parent_path().filename() == "campaigns") continue;
     ++files;
     SCOPED_TRACE(e.path().string());
     try {
