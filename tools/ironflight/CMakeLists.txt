@@ -11,6 +11,13 @@ ironflight_add_test(test_cli
   LABEL integration TIMEOUT 180)
 add_dependencies(test_cli ironflight)
 
+# ironflight campaign run on the quick campaign (-j 2, a pre-existing result, resume, replay bit for bit).
+ironflight_add_test(test_campaign_run
+  SOURCES test/test_campaign_run.cpp
+  LIBS ironflight_test_support ironflight_campaign
+  LABEL integration TIMEOUT 600)
+add_dependencies(test_campaign_run ironflight)
+
 # Shipped launch configs load; docs/parameters.md and docs/architecture.{dot,svg} agree with the code.
 ironflight_add_test(test_docs_and_configs
   SOURCES test/test_docs_and_configs.cpp components.cpp

@@ -113,8 +113,8 @@ pid_t startLaunch(const std::vector<std::string>& argv, int domain, const std::s
 std::string exitDescription(int status) {
   if (WIFEXITED(status))
     return WEXITSTATUS(status) == 0 ? "" : "launch exited with code " + std::to_string(WEXITSTATUS(status));
-  if (WIFSIGNALED(status)) return "launch killed by signal " + std::to_string(WTERMSIG(status)) + " (" +
-                                  strsignal(WTERMSIG(status)) + ")";
+  if (WIFSIGNALED(status))
+    return "launch killed by signal " + std::to_string(WTERMSIG(status)) + " (" + strsignal(WTERMSIG(status)) + ")";
   return "launch ended abnormally";
 }
 
@@ -169,7 +169,8 @@ class Runner {
     total_ = last - first;
     done_before_ = total_ - static_cast<int>(pending.size());
     std::cerr << "[campaign] " << c_.name << ": " << all.size() << " samples";
-    if (o_.chunks > 1) std::cerr << ", chunk " << o_.chunk << " of " << o_.chunks << " [" << first << ", " << last << ")";
+    if (o_.chunks > 1)
+      std::cerr << ", chunk " << o_.chunk << " of " << o_.chunks << " [" << first << ", " << last << ")";
     std::cerr << ", " << done_before_ << " done, " << pending.size() << " to run, -j " << o_.jobs << " -> " << dir_
               << std::endl;
     std::signal(SIGINT, onSignal);
@@ -308,8 +309,7 @@ class Runner {
     line << " " << wall << " s";
     if (!r.reason.empty()) line << " (" << r.reason << ")";
     line.precision(2);
-    line << "  " << rate << " samples/min, ETA "
-         << formatDuration(rate > 0 ? 60.0 * remaining / rate : std::nan(""));
+    line << "  " << rate << " samples/min, ETA " << formatDuration(rate > 0 ? 60.0 * remaining / rate : std::nan(""));
     if (tty_) std::cerr << "\r\033[K";
     std::cerr << line.str() << std::endl;
   }
@@ -384,8 +384,7 @@ int replaySample(const CampaignFile& c, const RunOptions& o, const std::string& 
   const auto started = Clock::now();
   const pid_t pid = startLaunch(launchArgs(launch, d + "/summary.yaml", ""), domain.id(), d + "/launch.log");
   int status = 0;
-  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {}
   const double wall = std::chrono::duration<double>(Clock::now() - started).count();
   const Judgement j = judgeSummary(d + "/summary.yaml", c, *it);
   std::cout << it->name << ": " << j.verdict << (j.reason.empty() ? "" : " (" + j.reason + ")") << ", wall " << wall
@@ -406,7 +405,11 @@ int replaySample(const CampaignFile& c, const RunOptions& o, const std::string& 
     const auto f = j.figures.find(k);
     const bool same = f != j.figures.end() && f->second == v;  // bit for bit (both read from 17 digits)
     if (!same) ++differ;
-    std::cout << "  " << k << ": " << v << (same ? "  identical" : "  DIFFERS: replay ") << (same ? "" : f == j.figures.end() ? std::string("missing") : std::to_string(f->second)) << "\n";
+    std::cout << "  " << k << ": " << v << (same ? "  identical" : "  DIFFERS: replay ")
+              << (same                   ? ""
+                  : f == j.figures.end() ? std::string("missing")
+                                         : std::to_string(f->second))
+              << "\n";
   }
   const bool verdict_same = r.verdict == j.verdict;
   std::cout << (differ == 0 && verdict_same ? "replay identical: " : "replay DIFFERS: ") << compared
@@ -415,15 +418,17 @@ int replaySample(const CampaignFile& c, const RunOptions& o, const std::string& 
 }
 
 int campaignRunCommand(const std::vector<std::string>& args) {
-  CLI::App app{"Runs a campaign's samples on this machine, N at a time, each a child 'ironflight launch' on a DDS "
-               "domain of its own (loopback only). Resumable: samples with a result.yaml are skipped; Ctrl-C stops "
-               "the children cleanly and the same command continues (docs/campaigns.md).",
-               "ironflight campaign run"};
+  CLI::App app{
+      "Runs a campaign's samples on this machine, N at a time, each a child 'ironflight launch' on a DDS "
+      "domain of its own (loopback only). Resumable: samples with a result.yaml are skipped; Ctrl-C stops "
+      "the children cleanly and the same command continues (docs/campaigns.md).",
+      "ironflight campaign run"};
   RunOptions o;
   app.add_option("file", o.file, "campaign file (YAML)")->required();
   app.add_option("--out", o.out, "campaign directory (default campaigns/<name>)");
   app.add_option("-j,--jobs", o.jobs, "samples at a time")->check(CLI::Range(1, 64));
-  app.add_option("--chunk", o.chunk, "run only chunk K (0-based) of --chunks M: indices [floor(K n/M), floor((K+1) n/M))");
+  app.add_option("--chunk", o.chunk,
+                 "run only chunk K (0-based) of --chunks M: indices [floor(K n/M), floor((K+1) n/M))");
   app.add_option("--chunks", o.chunks, "number of chunks")->check(CLI::Range(1, 1000000));
   app.add_option("--replay", o.replay, "rerun sample NAME (into DIR/samples/NAME/replay) and compare its figures");
   app.add_option("--domains", o.domains,

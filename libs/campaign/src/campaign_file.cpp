@@ -149,16 +149,18 @@ CampaignFile loadCampaignFile(const std::string& path) {
   const Reader r{path};
   const YAML::Node root = r.load();
   if (!root.IsMap()) r.fail(root, "a campaign file is a mapping (name, base, samples, parameters, figures)");
-  r.allowOnly(root, "the campaign", {"name", "description", "base", "samples", "parameters", "figures", "faults", "timeout"});
+  r.allowOnly(root, "the campaign",
+              {"name", "description", "base", "samples", "parameters", "figures", "faults", "timeout"});
   CampaignFile c;
   c.file = path;
   c.name = r.str(root, "name", "the campaign", true);
-  if (c.name.empty() || c.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") !=
-                            std::string::npos)
+  if (c.name.empty() ||
+      c.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") != std::string::npos)
     r.fail(root["name"], "'name' must be letters, digits, '_' or '-' (it names the campaign's folder)");
   const std::string base = r.str(root, "base", "the campaign", true);
   fs::path base_path = fs::path(base).is_absolute() ? fs::path(base) : fs::path(path).parent_path() / base;
-  if (!fs::is_regular_file(base_path)) r.fail(root["base"], "base launch config '" + base_path.string() + "' not found");
+  if (!fs::is_regular_file(base_path))
+    r.fail(root["base"], "base launch config '" + base_path.string() + "' not found");
   c.base = fs::absolute(base_path).lexically_normal().string();
   c.timeout_s = r.num(root, "timeout", 600.0);
   if (!(c.timeout_s > 0.0)) r.fail(root["timeout"], "'timeout' must be positive (wall seconds per sample)");
@@ -331,8 +333,8 @@ std::vector<Sample> loadSamplesYaml(const std::string& path) {
     s.index = r.as<int>(r.need(e, "index", "a sample"), "index", "a whole number");
     s.name = r.str(e, "name", "a sample", true);
     s.parameters = readParameterMap(path, r.need(e, "parameters", "a sample"));
-    if (s.index != static_cast<int>(out.size())) r.fail(e, "samples out of order: expected index " +
-                                                               std::to_string(out.size()));
+    if (s.index != static_cast<int>(out.size()))
+      r.fail(e, "samples out of order: expected index " + std::to_string(out.size()));
     out.push_back(std::move(s));
   }
   return out;

@@ -122,8 +122,7 @@ Judgement judgeSummary(const std::string& summary_path, const CampaignFile& camp
     if (!n.IsDefined() || !n.IsScalar()) continue;
     try {
       j.figures[name] = n.as<double>();
-    } catch (const YAML::Exception&) {
-    }
+    } catch (const YAML::Exception&) {}
   }
 
   if (result == "OK" && (!fault_sample || expect_ok)) {

@@ -60,8 +60,8 @@ std::string emit(const YAML::Node& n) {
 
 // The node names a component's parameter-file entries may use.
 std::vector<std::string> entryNames(const YAML::Node& component) {
-  const std::string name = component["node_name"] ? component["node_name"].as<std::string>()
-                                                  : component["name"].as<std::string>();
+  const std::string name =
+      component["node_name"] ? component["node_name"].as<std::string>() : component["name"].as<std::string>();
   std::string ns = component["namespace"] ? component["namespace"].as<std::string>() : "";
   if (!ns.empty() && ns.back() == '/') ns.pop_back();
   const std::string fq = ns + "/" + name;
@@ -97,15 +97,13 @@ void scaleNoise(YAML::Node n, double scale) {
   for (auto kv : n) {
     const std::string k = kv.first.as<std::string>();
     if (kv.second.IsMap()) scaleNoise(kv.second, scale);
-    else if (kv.second.IsScalar() && k.find("std") != std::string::npos)
-      kv.second = kv.second.as<double>() * scale;
+    else if (kv.second.IsScalar() && k.find("std") != std::string::npos) kv.second = kv.second.as<double>() * scale;
   }
 }
 
 bool needsPlantOverlay(const ParameterMap& p) {
   for (const auto& [k, v] : p)
-    if (k.rfind("wind.", 0) == 0 || k.rfind("sensors.", 0) == 0 ||
-        (k.find("thrust_gain") != std::string::npos))
+    if (k.rfind("wind.", 0) == 0 || k.rfind("sensors.", 0) == 0 || (k.find("thrust_gain") != std::string::npos))
       return true;
   return false;
 }

@@ -30,9 +30,8 @@ namespace {
 struct TempDir {
   fs::path path;
   TempDir() {
-    path = fs::temp_directory_path() /
-           ("campaign_test_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    path = fs::temp_directory_path() / ("campaign_test_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(path);
     fs::create_directories(path);
   }
@@ -103,7 +102,9 @@ TEST(CampaignFile, ErrorsNameTheFileAndLine) {
   TempDir t;
   const std::string head = "name: demo\nbase: " + base() + "\nsamples: {count: 4, method: random}\n";
   const std::string f = (t.path / "c.yaml").string();
-  EXPECT_EQ(loadError(t, head + "parameters:\n  wind.speed: {min: 0, max: 1}\nfigures: []\n").rfind(f + ":5: unknown parameter 'wind.speed'", 0), 0u)
+  EXPECT_EQ(loadError(t, head + "parameters:\n  wind.speed: {min: 0, max: 1}\nfigures: []\n")
+                .rfind(f + ":5: unknown parameter 'wind.speed'", 0),
+            0u)
       << loadError(t, head + "parameters:\n  wind.speed: {min: 0, max: 1}\nfigures: []\n");
   EXPECT_NE(loadError(t, head + "parameters:\n  wind.gust_std: {min: 2, max: 1}\nfigures: []\n")
                 .find(f + ":5: parameter 'wind.gust_std': min must not exceed max"),
@@ -118,10 +119,13 @@ TEST(CampaignFile, ErrorsNameTheFileAndLine) {
                              "\nsamples: {method: grid}\nparameters:\n  wind.gust_std: {min: 0, max: 1}\nfigures: []\n")
                 .find(f + ":5: parameter 'wind.gust_std': a grid needs 'steps'"),
             std::string::npos);
-  EXPECT_NE(loadError(t, "name: demo\nbase: " + base() + "\nsamples: {count: 4, method: sobol}\nparameters:\n  seed: {values: [1]}\nfigures: []\n")
+  EXPECT_NE(loadError(t, "name: demo\nbase: " + base() +
+                             "\nsamples: {count: 4, method: sobol}\nparameters:\n  seed: {values: [1]}\nfigures: []\n")
                 .find(f + ":3: unknown sampling method 'sobol'"),
             std::string::npos);
-  EXPECT_NE(loadError(t, "name: demo\nbase: nowhere.yaml\nsamples: {count: 1, method: random}\nparameters: {seed: {values: [1]}}\nfigures: []\n")
+  EXPECT_NE(loadError(t,
+                      "name: demo\nbase: nowhere.yaml\nsamples: {count: 1, method: random}\nparameters: {seed: "
+                      "{values: [1]}}\nfigures: []\n")
                 .find(f + ":2: base launch config"),
             std::string::npos);
   EXPECT_NE(loadError(t, head + "parameters:\n  seed: {min: 1, max: 9}\nfigures: []\nextra: 1\n")
@@ -210,13 +214,14 @@ TEST(CampaignSamples, RandomIsDeterministicWithinRangeAndSeeded) {
 TEST(CampaignSamples, LatinHypercubeHitsEveryStratumOnce) {
   TempDir t;
   const int n = 50;
-  const auto s = expandSamples(loadCampaignFile(t.write("l.yaml", "name: l\nbase: " + base() +
-                                                                       "\nsamples: {count: 50, method: latin_hypercube, seed: 2}\n"
-                                                                       "parameters:\n"
-                                                                       "  wind.gust_std: {min: 0, max: 10}\n"
-                                                                       "  robot.mass_offset: {min: -1, max: 4}\n"
-                                                                       "  sensors.noise_scale: {values: [1, 2]}\n"
-                                                                       "figures: []\n")));
+  const auto s =
+      expandSamples(loadCampaignFile(t.write("l.yaml", "name: l\nbase: " + base() +
+                                                           "\nsamples: {count: 50, method: latin_hypercube, seed: 2}\n"
+                                                           "parameters:\n"
+                                                           "  wind.gust_std: {min: 0, max: 10}\n"
+                                                           "  robot.mass_offset: {min: -1, max: 4}\n"
+                                                           "  sensors.noise_scale: {values: [1, 2]}\n"
+                                                           "figures: []\n")));
   ASSERT_EQ(static_cast<int>(s.size()), n);
   std::set<int> gust, mass;
   int twos = 0;
@@ -232,12 +237,13 @@ TEST(CampaignSamples, LatinHypercubeHitsEveryStratumOnce) {
 
 TEST(CampaignSamples, SamplesYamlReadsBackBitForBit) {
   TempDir t;
-  const auto s = expandSamples(loadCampaignFile(t.write("r.yaml", "name: r\nbase: " + base() +
-                                                                       "\nsamples: {count: 20, method: random, seed: 5}\n"
-                                                                       "parameters:\n"
-                                                                       "  seed: {min: 1, max: 99999}\n"
-                                                                       "  wind.gust_std: {min: 0, max: 3.3}\n"
-                                                                       "figures: []\n")));
+  const auto s =
+      expandSamples(loadCampaignFile(t.write("r.yaml", "name: r\nbase: " + base() +
+                                                           "\nsamples: {count: 20, method: random, seed: 5}\n"
+                                                           "parameters:\n"
+                                                           "  seed: {min: 1, max: 99999}\n"
+                                                           "  wind.gust_std: {min: 0, max: 3.3}\n"
+                                                           "figures: []\n")));
   const std::string path = t.write("samples.yaml", samplesToYaml("r", s));
   const auto back = loadSamplesYaml(path);
   ASSERT_EQ(back.size(), s.size());
@@ -361,21 +367,24 @@ TEST(SampleSetup, PlantOverlayRobotModelAndSeed) {
                   0.09653 * 1.1, 1e-12);
     }
   for (const auto& comp : l["components"]) {
-    if (comp["name"].as<std::string>() != "plant") EXPECT_FALSE(comp["parameters"] && comp["parameters"]["model"]);
+    if (comp["name"].as<std::string>() != "plant") {
+      EXPECT_FALSE(comp["parameters"] && comp["parameters"]["model"]);
+    }
   }
 }
 
 TEST(SampleSetup, FaultStepPhaseAndOnset) {
   TempDir t;
-  const CampaignFile c = loadCampaignFile(
-      t.write("f.yaml", "name: f\nbase: " + faultBase() +
-                            "\nsamples: {method: grid}\n"
-                            "parameters:\n"
-                            "  fault: {values: [imu_off]}\n"
-                            "  fault.phase: {values: [hover]}\n"
-                            "faults:\n"
-                            "  imu_off: {target: imu, kind: \"off\", expect: jets_shutdown, rules: [estimator_stale], timeout: 0.5}\n"
-                            "figures: [detection_latency_s]\n"));
+  const CampaignFile c = loadCampaignFile(t.write(
+      "f.yaml",
+      "name: f\nbase: " + faultBase() +
+          "\nsamples: {method: grid}\n"
+          "parameters:\n"
+          "  fault: {values: [imu_off]}\n"
+          "  fault.phase: {values: [hover]}\n"
+          "faults:\n"
+          "  imu_off: {target: imu, kind: \"off\", expect: jets_shutdown, rules: [estimator_stale], timeout: 0.5}\n"
+          "figures: [detection_latency_s]\n"));
   const auto samples = expandSamples(c);
   ASSERT_EQ(samples.size(), 1u);
   const YAML::Node l = YAML::LoadFile(writeSampleRun(c, samples[0], (t.path / "s").string()));
@@ -405,11 +414,13 @@ TEST(Figures, JudgesSummaries) {
                             "figures: [tracking.com_rmse_m.x, detection_latency_s, safety_events.count]\n"));
   Sample s;
   s.parameters = {{"fault", Value::of(std::string("jet"))}};
-  const std::string ok = t.write("ok.yaml",
-                                 "result: OK\nreason: \"\"\ntracking: {com_rmse_m: {x: 0.0125, y: 0, z: 0}}\n"
-                                 "safety_events: {count: 1, events: [{t: 21.1, kind: fired, rule: \"jet_fault[0]\", action: JETS_SHUTDOWN}]}\n"
-                                 "steps:\n  - {step: fault jet_0 flameout, ok: true}\n"
-                                 "  - {step: expect jets_shutdown, ok: true, message: \"jet_fault[0] JETS_SHUTDOWN at t=21.1 s, 0.105 s after the fault\"}\n");
+  const std::string ok = t.write(
+      "ok.yaml",
+      "result: OK\nreason: \"\"\ntracking: {com_rmse_m: {x: 0.0125, y: 0, z: 0}}\n"
+      "safety_events: {count: 1, events: [{t: 21.1, kind: fired, rule: \"jet_fault[0]\", action: JETS_SHUTDOWN}]}\n"
+      "steps:\n  - {step: fault jet_0 flameout, ok: true}\n"
+      "  - {step: expect jets_shutdown, ok: true, message: \"jet_fault[0] JETS_SHUTDOWN at t=21.1 s, 0.105 s after the "
+      "fault\"}\n");
   Judgement j = judgeSummary(ok, c, s);
   EXPECT_EQ(j.verdict, "PASS");
   EXPECT_EQ(j.figures.at("tracking.com_rmse_m.x"), 0.0125);
