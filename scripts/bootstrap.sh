@@ -21,6 +21,7 @@ PACKAGES=(
   stress-ng                                   # CPU load for the under-load mission test
   slurm-wlm munge                             # campaigns on Slurm (scripts/slurm_local.sh, test_campaign_slurm)
   clang-format clang-tidy                     # the one C++ style (scripts/style.sh)
+  libcli11-dev                                # option parsing of `ironflight campaign` (header-only)
 )
 
 missing=()

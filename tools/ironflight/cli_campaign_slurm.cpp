@@ -216,7 +216,7 @@ int campaignSubmitCommand(const std::vector<std::string>& args) {
 
   int queued_samples = 0;
   for (int k : tasks) {
-    const auto [first, last] = cp::chunkRange(k, n, jobs.chunks);
+    const auto [first, last] = cp::chunkRange(n, k, jobs.chunks);
     queued_samples += last - first;
   }
   std::cout << "campaign " << campaign.name << ": submitted job " << job_id << ", array " << cp::arraySpec(tasks)

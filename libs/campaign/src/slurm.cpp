@@ -7,6 +7,8 @@
 #include <set>
 #include <sstream>
 
+#include "ironflight/campaign/campaign_dir.hpp"
+#include "ironflight/campaign/campaign_file.hpp"
 #include "ironflight/config/yaml_reader.hpp"
 
 namespace ironflight::campaign {
@@ -43,15 +45,6 @@ void writeAtomically(const fs::path& path, const std::string& text) {
     if (!f.flush()) throw SlurmError(tmp.string() + ": cannot be written");
   }
   fs::rename(tmp, path);
-}
-
-int countLines(const fs::path& path) {
-  std::ifstream f(path);
-  int n = 0;
-  std::string line;
-  while (std::getline(f, line))
-    if (!trim(line).empty()) ++n;
-  return n;
 }
 
 std::string csvField(const std::string& s) {
@@ -176,14 +169,9 @@ bool isActiveState(const std::string& state) {
   return !kFinal.count(state);
 }
 
-std::pair<int, int> chunkRange(int k, int n, int m) {
-  const auto at = [&](int j) { return static_cast<int>(static_cast<long long>(j) * n / m); };
-  return {at(k), at(k + 1)};
-}
-
 int chunkOfIndex(int index, int n, int m) {
   for (int k = 0; k < m; ++k) {
-    const auto [first, last] = chunkRange(k, n, m);
+    const auto [first, last] = chunkRange(n, k, m);
     if (index >= first && index < last) return k;
   }
   throw SlurmError("sample index " + std::to_string(index) + " is outside 0.." + std::to_string(n - 1));
@@ -233,35 +221,24 @@ std::string campaignName(const std::string& dir) {
 std::vector<SampleState> scanCampaign(const std::string& dir) {
   const fs::path table = fs::path(dir) / "samples.yaml";
   if (!fs::exists(table)) throw SlurmError(table.string() + ": not there (is " + dir + " a campaign directory?)");
-  const Reader r{table.string()};
-  const YAML::Node root = r.load();
-  const YAML::Node list = r.need(root, "samples", "samples.yaml");
-  if (!list.IsSequence()) r.fail(list, "'samples' must be a list");
   std::vector<SampleState> samples;
-  std::set<int> indices;
-  for (const auto& s : list) {
+  for (const Sample& s : loadSamplesYaml(table.string())) {
     SampleState st;
-    st.index = r.as<int>(r.need(s, "index", "a sample"), "index", "an integer");
-    st.name = r.str(s, "name", "a sample", true);
-    st.parameters = s["parameters"];
-    if (!indices.insert(st.index).second) r.fail(s, "sample index " + std::to_string(st.index) + " appears twice");
-    const fs::path sample_dir = fs::path(dir) / "samples" / st.name;
-    st.attempts = countLines(sample_dir / "attempts.log");
-    const fs::path result = sample_dir / "result.yaml";
+    st.index = s.index;
+    st.name = s.name;
+    st.attempts = attemptCount(dir, s.name);
+    const std::string result = resultPath(dir, s.name);
     if (fs::exists(result)) {
-      const Reader rr{result.string()};
-      st.result = rr.load();
-      const int index = rr.as<int>(rr.need(st.result, "index", "result.yaml"), "index", "an integer");
-      const std::string name = rr.str(st.result, "name", "result.yaml", true);
-      if (index != st.index || name != st.name)
-        rr.fail(st.result, "result of sample " + std::to_string(index) + " '" + name + "' found in " + st.name +
-                               "'s directory (index " + std::to_string(st.index) + ")");
-      st.verdict = rr.str(st.result, "verdict", "result.yaml", true);
+      const SampleResult r = readResult(result);
+      if (r.index != st.index || r.name != st.name)
+        throw SlurmError(result + ": the result of sample " + std::to_string(r.index) + " '" + r.name + "', not of " +
+                         st.name + " (index " + std::to_string(st.index) + ")");
+      st.verdict = r.verdict;
+      st.result = YAML::LoadFile(result);
       st.done = true;
     }
     samples.push_back(std::move(st));
   }
-  std::sort(samples.begin(), samples.end(), [](const auto& a, const auto& b) { return a.index < b.index; });
   return samples;
 }
 

@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include "ironflight/campaign/campaign_file.hpp"
+
 namespace fs = std::filesystem;
 using namespace ironflight::campaign;
 
@@ -109,7 +111,7 @@ TEST(SlurmChunks, BlocksCoverEverySampleOnce) {
     for (int m : {1, 2, 3, 7}) {
       std::vector<int> seen(n, 0);
       for (int k = 0; k < m; ++k) {
-        const auto [first, last] = chunkRange(k, n, m);
+        const auto [first, last] = chunkRange(n, k, m);
         for (int i = first; i < last; ++i) {
           ++seen[i];
           EXPECT_EQ(chunkOfIndex(i, n, m), k);
@@ -117,7 +119,7 @@ TEST(SlurmChunks, BlocksCoverEverySampleOnce) {
       }
       for (int c : seen) EXPECT_EQ(c, 1) << "n=" << n << " m=" << m;
     }
-  EXPECT_EQ(chunkRange(1, 5, 2), std::make_pair(2, 5));
+  EXPECT_EQ(chunkRange(5, 1, 2), std::make_pair(2, 5));
 }
 
 TEST(SlurmJobsFile, RoundTripsAndNamesTheLineOfAnError) {

@@ -1,6 +1,6 @@
 // A campaign on a real Slurm: a one-node cluster on localhost (scripts/slurm_local.sh: munged, slurmctld and
-// slurmd from a temporary folder, loopback only), `ironflight campaign submit` of four short closed-loop
-// flights as a two-task array, one task cancelled while it flies, `--resubmit`, and `campaign collect`
+// slurmd from a temporary folder, loopback only), `ironflight campaign submit` of the four short fault
+// flights of quick.yaml as a two-task array, one task cancelled while it flies, `--resubmit`, and `campaign collect`
 // proving that every sample's result is there exactly once. Skipped only where Slurm is not installed.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -93,15 +93,10 @@ class CampaignSlurm : public ::testing::Test {
 };
 
 TEST_F(CampaignSlurm, EverySampleCollectedOnceAfterACancelledTaskIsResubmitted) {
-  // Four short closed-loop flights (take-off, 0.5 m climb, hover, landing) over four seeds.
-  const fs::path file = root_ / "slurm_quick.yaml";
-  std::ofstream(file) << "name: slurm_quick\n"
-                      << "base: " << sourceDir() << "/launch_configs/campaign_hover_short.yaml\n"
-                      << "samples: {method: random, count: 4, seed: 5}\n"
-                      << "parameters:\n  seed: {min: 1, max: 1000}\n"
-                      << "timeout: 240\n";
+  // The CI campaign: four short fault flights (launch_configs/campaigns/quick.yaml), as two tasks of two.
+  const std::string file = sourceDir() + "/launch_configs/campaigns/quick.yaml";
   const fs::path out = root_ / "campaign";
-  auto r = runIronflight("campaign submit " + file.string() + " --out " + out.string() + " --chunks 2 --time 00:10:00");
+  auto r = runIronflight("campaign submit " + file + " --out " + out.string() + " --chunks 2 --time 00:10:00");
   ASSERT_EQ(r.rc, 0) << r.out;
   const cp::SlurmJobs jobs = cp::readSlurmJobs((out / "slurm" / "jobs.yaml").string());
   ASSERT_EQ(jobs.submissions.size(), 1u);
@@ -130,14 +125,14 @@ TEST_F(CampaignSlurm, EverySampleCollectedOnceAfterACancelledTaskIsResubmitted) 
   EXPECT_NE(r.out.find(samples[3].name), std::string::npos) << r.out;
 
   // Resubmitting runs chunk 1 only; what it finished before the cancel is not flown again.
-  r = runIronflight("campaign submit " + file.string() + " --out " + out.string() + " --resubmit");
+  r = runIronflight("campaign submit " + file + " --out " + out.string() + " --resubmit");
   ASSERT_EQ(r.rc, 0) << r.out;
   const cp::SlurmJobs again = cp::readSlurmJobs((out / "slurm" / "jobs.yaml").string());
   ASSERT_EQ(again.submissions.size(), 2u);
   EXPECT_EQ(again.submissions[1].tasks, (std::vector<int>{1}));
   const std::string job2 = again.submissions[1].job_id;
   ASSERT_TRUE(eventually([&] { return !queued(job2); }, std::chrono::seconds(180))) << "resubmitted task did not end";
-  r = runIronflight("campaign submit " + file.string() + " --out " + out.string() + " --resubmit");
+  r = runIronflight("campaign submit " + file + " --out " + out.string() + " --resubmit");
   EXPECT_EQ(r.rc, 0) << r.out;
   EXPECT_NE(r.out.find("nothing to resubmit"), std::string::npos) << r.out;
 

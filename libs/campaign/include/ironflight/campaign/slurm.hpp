@@ -64,10 +64,7 @@ std::vector<ArrayTaskState> parseSqueue(const std::string& out);
 // Whether a task in this squeue state may still run or write results (anything squeue lists but a final state).
 bool isActiveState(const std::string& state);
 
-// Indices [first, last) of chunk k of m over n samples: [floor(k*n/m), floor((k+1)*n/m)).
-std::pair<int, int> chunkRange(int k, int n, int m);
-
-// The chunk of m holding sample `index` of n.
+// The chunk of m holding sample `index` of n (chunkRange's blocks, campaign_file.hpp).
 int chunkOfIndex(int index, int n, int m);
 
 // One array submitted by `campaign submit` (the first one, or a --resubmit).
@@ -90,7 +87,7 @@ SlurmJobs readSlurmJobs(const std::string& path);
 // Writes jobs.yaml atomically (tmp file + rename).
 void writeSlurmJobs(const std::string& path, const SlurmJobs& jobs);
 
-// One sample of DIR/samples.yaml as this code needs it, and what its directory holds.
+// One sample of DIR/samples.yaml and what its directory holds.
 struct SampleState {
   int index = 0;
   std::string name;
