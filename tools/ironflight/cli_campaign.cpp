@@ -10,6 +10,7 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <csignal>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -139,7 +140,6 @@ struct Slot {
   bool recording_rerun = false;  // the second run that records a failed sample
   Judgement first;               // the first run's judgement (a recording rerun keeps it)
   double first_wall_s = 0.0;
-  std::string first_exit;
   Clock::time_point started;
   bool interrupted = false, timed_out = false;
   Clock::time_point signalled;
@@ -222,7 +222,9 @@ class Runner {
     for (const char* f : {"summary.yaml", "bag", "bag.summary.yaml", "launch.log", "record.log"})
       fs::remove_all(d + "/" + f);
     appendAttempt(dir_, s.name);
-    slot = Slot{std::move(slot.domain)};
+    auto domain = std::move(slot.domain);
+    slot = Slot();
+    slot.domain = std::move(domain);
     slot.sample = s;
     slot.started = Clock::now();
     try {
