@@ -4,7 +4,9 @@
 # ports of their own, bound to 127.0.0.1 only. Meant for trying campaigns on
 # Slurm and for the integration test; it touches no system-wide Slurm state.
 #
-#   scripts/slurm_local.sh start DIR   start the daemons, wait until the node is idle
+#   scripts/slurm_local.sh start DIR [--stop-with PID]
+#                                      start the daemons, wait until the node is idle; with
+#                                      --stop-with, stop them too once process PID has exited
 #   scripts/slurm_local.sh stop DIR    cancel every job, stop the daemons (idempotent)
 #   scripts/slurm_local.sh env DIR     print the 'export SLURM_CONF=...' line to use the cluster
 #
@@ -16,13 +18,21 @@ set -euo pipefail
 PATH=$PATH:/usr/sbin:/sbin  # munged, slurmctld and slurmd
 
 usage() {
-  sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'
+  sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//'
   exit 2
 }
 
-[ $# -eq 2 ] || usage
+[ $# -ge 2 ] || usage
 cmd=$1
 dir=$2
+owner=""
+if [ "$cmd" = start ] && [ $# -eq 4 ] && [ "$3" = --stop-with ]; then
+  owner=$4
+elif [ "$cmd" = _watch ] && [ $# -eq 3 ]; then
+  owner=$3
+elif [ $# -ne 2 ]; then
+  usage
+fi
 
 need() {
   for b in "$@"; do
@@ -151,6 +161,10 @@ start() {
     tail -n 30 "$dir/log/slurmd.log" >&2
     exit 1
   }
+  if [ -n "$owner" ]; then
+    # A watcher of its own session, all descriptors closed (a caller reading our output must see EOF).
+    setsid bash "$0" _watch "$dir" "$owner" </dev/null >/dev/null 2>&1 &
+  fi
   echo "slurm_local: running in $dir (slurmctld port $(sed -n 's/^SlurmctldPort=//p' "$SLURM_CONF"));" \
     "use: export SLURM_CONF=$SLURM_CONF"
 }
@@ -199,8 +213,19 @@ stop() {
   echo "slurm_local: stopped ($dir)"
 }
 
+# Stops the cluster once $owner has exited (a test killed on a timeout has no TearDown); ends by itself
+# when the cluster was stopped the ordinary way first.
+watch() {
+  while kill -0 "$owner" 2>/dev/null && pid_alive "$dir/run/slurmctld.pid"; do
+    sleep 1
+  done
+  pid_alive "$dir/run/slurmctld.pid" && stop
+  return 0
+}
+
 case "$cmd" in
   start) start ;;
+  _watch) watch ;;
   stop) stop ;;
   env) echo "export SLURM_CONF=$(cd "$dir" && pwd)/slurm.conf" ;;
   *) usage ;;

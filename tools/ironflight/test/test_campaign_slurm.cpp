@@ -56,7 +56,8 @@ class CampaignSlurm : public ::testing::Test {
     root_ = tmpl;
     cluster_ = root_ / "cluster";
     started_ = true;  // stop even a half-started cluster
-    const auto r = shell(script_ + " start " + cluster_.string());
+    // --stop-with: the daemons go even when this process is killed (a ctest timeout skips TearDown).
+    const auto r = shell(script_ + " start " + cluster_.string() + " --stop-with " + std::to_string(getpid()));
     ASSERT_EQ(r.rc, 0) << r.out;
     setenv("SLURM_CONF", (cluster_ / "slurm.conf").c_str(), 1);
   }
