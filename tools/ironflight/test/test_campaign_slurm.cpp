@@ -114,25 +114,27 @@ TEST_F(CampaignSlurm, EverySampleCollectedOnceAfterACancelledTaskIsResubmitted) 
   r = shell("scancel " + job + "_1");
   ASSERT_EQ(r.rc, 0) << r.out;
   ASSERT_TRUE(eventually([&] { return !queued(job, 1); }, std::chrono::seconds(60))) << "task 1 not cancelled";
-  ASSERT_TRUE(eventually([&] { return !queued(job); }, std::chrono::seconds(180))) << "task 0 did not end";
   EXPECT_FALSE(finished(3)) << "the cancelled task went on";
 
+  // Task 0 still flies: status names chunk 1 as the one without a task, collect its missing samples.
   r = runIronflight("campaign status " + out.string());
   EXPECT_EQ(r.rc, 0) << r.out;
-  EXPECT_NE(r.out.find("chunks incomplete: 1 of 2 [1]"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("1 with no task queued or running [1]"), std::string::npos) << r.out;
   r = runIronflight("campaign collect " + out.string());
   EXPECT_EQ(r.rc, 1) << r.out;
   EXPECT_NE(r.out.find("missing"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find(samples[3].name), std::string::npos) << r.out;
 
-  // Resubmitting runs chunk 1 only; what it finished before the cancel is not flown again.
+  // Resubmitting runs chunk 1 only (chunk 0's task is still queued or done); what it finished before the
+  // cancel is not flown again.
   r = runIronflight("campaign submit " + file + " --out " + out.string() + " --resubmit");
   ASSERT_EQ(r.rc, 0) << r.out;
   const cp::SlurmJobs again = cp::readSlurmJobs((out / "slurm" / "jobs.yaml").string());
   ASSERT_EQ(again.submissions.size(), 2u);
   EXPECT_EQ(again.submissions[1].tasks, (std::vector<int>{1}));
   const std::string job2 = again.submissions[1].job_id;
-  ASSERT_TRUE(eventually([&] { return !queued(job2); }, std::chrono::seconds(180))) << "resubmitted task did not end";
+  ASSERT_TRUE(eventually([&] { return !queued(job) && !queued(job2); }, std::chrono::seconds(240)))
+      << "the tasks did not end";
   r = runIronflight("campaign submit " + file + " --out " + out.string() + " --resubmit");
   EXPECT_EQ(r.rc, 0) << r.out;
   EXPECT_NE(r.out.find("nothing to resubmit"), std::string::npos) << r.out;
