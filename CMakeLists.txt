@@ -36,6 +36,7 @@ ironflight_add_subdirectory_if_present(libs/security)
 ironflight_add_subdirectory_if_present(libs/robot_model)
 ironflight_add_subdirectory_if_present(libs/qp)
 ironflight_add_subdirectory_if_present(libs/estimation)
+ironflight_add_subdirectory_if_present(libs/campaign)
 # Messages and the node runtime.
 ironflight_add_subdirectory_if_present(idl)
 ironflight_add_subdirectory_if_present(framework)

@@ -6,7 +6,7 @@ find_package(tinyxml2 REQUIRED)
 
 ironflight_add_library(security
   SOURCES src/keystore.cpp src/policy.cpp
-  PRIVATE_LIBS OpenSSL::Crypto tinyxml2::tinyxml2)
+  PRIVATE_LIBS OpenSSL::Crypto tinyxml2::tinyxml2 ironflight_config)
 
 ironflight_add_test(test_security
   SOURCES test/test_keystore.cpp test/test_policy.cpp

@@ -13,25 +13,14 @@
 #include <set>
 #include <sstream>
 
+#include "ironflight/config/markup.hpp"
+
 namespace ironflight::security {
 
 namespace {
 
 using tinyxml2::XMLElement;
-
-std::string escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '&': out += "&amp;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
+using config::escapeMarkup;
 
 std::string trim(const char* text) {
   std::string s = text ? text : "";
@@ -211,7 +200,7 @@ void writeRule(std::ostringstream& out, const char* tag, const std::set<std::str
   for (const auto& [what, topics] : {std::pair{"publish", &pub}, std::pair{"subscribe", &sub}}) {
     if (topics->empty()) continue;
     out << "        <" << what << ">\n          <topics>\n";
-    for (const auto& t : *topics) out << "            <topic>" << escape(t) << "</topic>\n";
+    for (const auto& t : *topics) out << "            <topic>" << escapeMarkup(t) << "</topic>\n";
     out << "          </topics>\n        </" << what << ">\n";
   }
   out << "      </" << tag << ">\n";
@@ -290,17 +279,17 @@ std::string policyXml(const Policy& policy) {
       << "<policy version=\"" << kPolicyVersion << "\">\n"
       << "  <enclaves>\n";
   for (const auto& enclave : policy.enclaves) {
-    out << "    <enclave path=\"" << escape(enclave.path) << "\">\n"
+    out << "    <enclave path=\"" << escapeMarkup(enclave.path) << "\">\n"
         << "      <profiles>\n";
     for (const auto& p : enclave.profiles) {
-      out << "        <profile ns=\"" << escape(p.ns) << "\" node=\"" << escape(p.node) << "\">\n";
+      out << "        <profile ns=\"" << escapeMarkup(p.ns) << "\" node=\"" << escapeMarkup(p.node) << "\">\n";
       for (const auto& [qualifier, rules] : {std::pair{"ALLOW", &p.allow}, std::pair{"DENY", &p.deny}}) {
         for (const Kind& k : kKinds) {
           for (const auto& [attr, member] : {std::pair{k.first, k.first_names}, std::pair{k.second, k.second_names}}) {
             const auto& names = (*rules).*member;
             if (names.empty()) continue;
             out << "          <" << k.list << " " << attr << "=\"" << qualifier << "\">\n";
-            for (const auto& n : names) out << "            <" << k.item << ">" << escape(n) << "</" << k.item << ">\n";
+            for (const auto& n : names) out << "            <" << k.item << ">" << escapeMarkup(n) << "</" << k.item << ">\n";
             out << "          </" << k.list << ">\n";
           }
         }
@@ -340,8 +329,8 @@ std::string permissionsXml(const Enclave& enclave, const std::string& subject_na
          "xsi:noNamespaceSchemaLocation=\"http://www.omg.org/spec/DDS-SECURITY/20170901/"
          "omg_shared_ca_permissions.xsd\">\n"
       << "  <permissions>\n"
-      << "    <grant name=\"" << escape(enclave.path) << "\">\n"
-      << "      <subject_name>" << escape(subject_name) << "</subject_name>\n"
+      << "    <grant name=\"" << escapeMarkup(enclave.path) << "\">\n"
+      << "      <subject_name>" << escapeMarkup(subject_name) << "</subject_name>\n"
       << "      <validity>\n"
       << "        <not_before>" << validity.not_before << "</not_before>\n"
       << "        <not_after>" << validity.not_after << "</not_after>\n"

@@ -1,8 +1,5 @@
 #include "ironflight/report/flight_report.hpp"
 
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -15,11 +12,13 @@
 #include <sstream>
 
 #include "ironflight/bag/bag.hpp"
+#include "ironflight/config/markup.hpp"
 #include "ironflight/framework/idl_reflection.hpp"
 
 namespace ironflight::report {
 
 namespace fs = std::filesystem;
+using config::escapeMarkup;
 using framework::DecodedValue;
 
 namespace {
@@ -117,15 +116,6 @@ double angleBetween(const std::vector<double>& a, const std::vector<double>& b) 
 
 // ---- gnuplot ------------------------------------------------------------------
 
-std::string quoted(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out + "\"";
-}
-
 void writeData(const fs::path& file, const Series& s) {
   std::ofstream f(file);
   f << std::setprecision(10);
@@ -137,76 +127,6 @@ void writeData(const fs::path& file, const Series& s) {
     for (double v : s.rows[i]) f << " " << v;
     f << "\n";
   }
-}
-
-int runProcess(const std::vector<std::string>& argv, const fs::path& log) {
-  const pid_t pid = fork();
-  if (pid < 0) throw ReportError("cannot fork to run " + argv[0]);
-  if (pid == 0) {
-    FILE* out = std::fopen(log.c_str(), "w");
-    if (out) {
-      dup2(fileno(out), STDOUT_FILENO);
-      dup2(fileno(out), STDERR_FILENO);
-    }
-    std::vector<char*> args;
-    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    execvp(args[0], args.data());
-    _exit(127);
-  }
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-std::string readFile(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
-struct Plotter {
-  fs::path dir;
-  std::string gnuplot;
-  std::string terminal;  // "pngcairo" or "png"
-  int width, height;
-
-  std::string pickTerminal() {
-    for (const char* term : {"pngcairo", "png"}) {
-      const int rc = runProcess({gnuplot, "-e", std::string("set terminal ") + term}, dir / "gnuplot_probe.log");
-      if (rc == 127) throw ReportError("cannot run '" + gnuplot + "' (install gnuplot-nox)");
-      if (rc == 0) {
-        fs::remove(dir / "gnuplot_probe.log");
-        return term;
-      }
-    }
-    throw ReportError("gnuplot has neither the pngcairo nor the png terminal");
-  }
-
-  // Runs one script that draws `png`; the script body follows the terminal setup.
-  void draw(const std::string& name, const std::string& body) {
-    if (terminal.empty()) terminal = pickTerminal();
-    const fs::path script = dir / (name + ".gp");
-    std::ofstream f(script);
-    f << "set terminal " << terminal << " size " << width << "," << height
-      << (terminal == "pngcairo" ? " font \"sans,10\"" : "") << "\n";
-    f << "set output " << quoted((dir / (name + ".png")).string()) << "\n";
-    // noenhanced: topic names have underscores, not subscripts.
-    f << "set termoption noenhanced\nset grid\nset key outside right top\n";
-    f << body;
-    f << "unset output\n";
-    f.close();
-    const fs::path log = dir / (name + ".log");
-    const int rc = runProcess({gnuplot, script.string()}, log);
-    if (rc != 0) throw ReportError("gnuplot failed on " + script.string() + ": " + readFile(log));
-    fs::remove(log);
-  }
-};
-
-std::string noData(const std::string& what) {
-  return "set label 1 " + quoted(what) + " at graph 0.5,0.5 center font \",14\"\n" +
-         "unset key\nplot [0:1][0:1] NaN notitle\nunset label 1\nset key outside right top\n";
 }
 
 std::string fmt(double v, int precision = 3) {
@@ -224,52 +144,11 @@ double niceStep(double raw) {
   return 10.0 * p;
 }
 
-std::string html(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '&': out += "&amp;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
-
 }  // namespace
 
 std::string actionName(int a) {
   static const char* names[] = {"NONE", "WARN", "HOLD", "LAND", "JETS_SHUTDOWN"};
   return a >= 0 && a <= 4 ? names[a] : std::to_string(a);
-}
-
-std::string base64(const std::vector<std::uint8_t>& b) {
-  static const char* abc = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  out.reserve((b.size() + 2) / 3 * 4);
-  std::size_t i = 0;
-  for (; i + 2 < b.size(); i += 3) {
-    const std::uint32_t v = (b[i] << 16) | (b[i + 1] << 8) | b[i + 2];
-    out += abc[(v >> 18) & 63];
-    out += abc[(v >> 12) & 63];
-    out += abc[(v >> 6) & 63];
-    out += abc[v & 63];
-  }
-  if (i + 1 == b.size()) {
-    const std::uint32_t v = b[i] << 16;
-    out += abc[(v >> 18) & 63];
-    out += abc[(v >> 12) & 63];
-    out += "==";
-  } else if (i + 2 == b.size()) {
-    const std::uint32_t v = (b[i] << 16) | (b[i + 1] << 8);
-    out += abc[(v >> 18) & 63];
-    out += abc[(v >> 12) & 63];
-    out += abc[(v >> 6) & 63];
-    out += '=';
-  }
-  return out;
 }
 
 std::array<double, 3> rollPitchYaw(double x, double y, double z, double w) {
@@ -424,7 +303,7 @@ ReportResult writeFlightReport(const ReportOptions& o) {
   auto data = [&](const std::string& name, const Series& s) {
     const fs::path p = out / (name + ".dat");
     writeData(p, s);
-    return quoted(p.string());
+    return gnuplotQuoted(p.string());
   };
   const std::string xrange = "set xrange [0:" + fmt(std::max(d.duration_s, 1e-3), 6) + "]\n";
 
@@ -446,7 +325,7 @@ ReportResult writeFlightReport(const ReportOptions& o) {
       if (!r.empty())
         parts.push_back(r + " using 1:" + std::to_string(k + 2) + " with lines dt 2 lw 2 title \"reference\"");
       if (parts.empty()) {
-        g << noData("no data: /ground_truth/com and /flight/reference are not in the bag");
+        g << gnuplotNoData("no data: /ground_truth/com and /flight/reference are not in the bag");
       } else {
         g << "plot ";
         for (std::size_t i = 0; i < parts.size(); ++i) g << (i ? ", " : "") << parts[i];
@@ -474,7 +353,7 @@ ReportResult writeFlightReport(const ReportOptions& o) {
       if (!e.empty()) parts.push_back(e + " using 1:" + col + " with lines title \"estimated\"");
       if (!r.empty()) parts.push_back(r + " using 1:" + col + " with lines dt 2 lw 2 title \"reference\"");
       if (parts.empty()) {
-        g << noData("no data: /ground_truth/base, /estimation/base and /flight/reference are not in the bag");
+        g << gnuplotNoData("no data: /ground_truth/base, /estimation/base and /flight/reference are not in the bag");
       } else {
         g << "plot ";
         for (std::size_t i = 0; i < parts.size(); ++i) g << (i ? ", " : "") << parts[i];
@@ -503,7 +382,7 @@ ReportResult writeFlightReport(const ReportOptions& o) {
       if (!e.empty()) parts.push_back(e + " using 1:" + std::to_string(k + 2) + " with lines title \"estimated\"");
       if (!a.empty()) parts.push_back(a + " using 1:2 axes x1y2 with lines dt 2 title \"alpha\"");
       if (parts.empty()) {
-        g << noData("no data: no thrust topic and no /flight/reference in the bag");
+        g << gnuplotNoData("no data: no thrust topic and no /flight/reference in the bag");
       } else {
         g << "plot ";
         for (std::size_t i = 0; i < parts.size(); ++i) g << (i ? ", " : "") << parts[i];
@@ -529,12 +408,12 @@ ReportResult writeFlightReport(const ReportOptions& o) {
       int n = 0;
       for (const auto& e : d.events) {
         if (++n > 20) break;  // the list in report.html has them all
-        g << "set label " << n + 1 << " " << quoted(e.rule) << " at " << e.t << "," << e.action + 0.25
+        g << "set label " << n + 1 << " " << gnuplotQuoted(e.rule) << " at " << e.t << "," << e.action + 0.25
           << " rotate by 30 font \",8\"\n";
       }
     }
     if (parts.empty()) {
-      g << noData("no data: /safety/status and /safety/events are not in the bag");
+      g << gnuplotNoData("no data: /safety/status and /safety/events are not in the bag");
     } else {
       g << "plot ";
       for (std::size_t i = 0; i < parts.size(); ++i) g << (i ? ", " : "") << parts[i];
@@ -546,14 +425,14 @@ ReportResult writeFlightReport(const ReportOptions& o) {
   // report.html
   const FlightSummary& s = result.summary;
   std::ostringstream h;
-  h << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>Flight report: " << html(bag_dir)
+  h << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>Flight report: " << escapeMarkup(bag_dir)
     << "</title>\n<style>body{font-family:sans-serif;margin:2em}table{border-collapse:collapse}"
        "td,th{border:1px solid #999;padding:4px 8px;text-align:left}img{max-width:100%}</style></head><body>\n";
-  h << "<h1>Flight report</h1>\n<p>Bag: <code>" << html(bag_dir) << "</code>, " << reader->metadata().message_count
+  h << "<h1>Flight report</h1>\n<p>Bag: <code>" << escapeMarkup(bag_dir) << "</code>, " << reader->metadata().message_count
     << " messages on " << reader->topics().size() << " topics.</p>\n";
   h << "<h2>Summary</h2>\n<table id=\"summary\">\n";
   auto row = [&](const std::string& k, const std::string& v) {
-    h << "<tr><th>" << html(k) << "</th><td>" << html(v) << "</td></tr>\n";
+    h << "<tr><th>" << escapeMarkup(k) << "</th><td>" << escapeMarkup(v) << "</td></tr>\n";
   };
   row("duration", fmt(s.duration_s) + " s");
   if (s.has_com) {
@@ -575,7 +454,7 @@ ReportResult writeFlightReport(const ReportOptions& o) {
   h << "</table>\n";
   if (!d.notes.empty()) {
     h << "<h2>Notes</h2>\n<ul>\n";
-    for (const auto& n : d.notes) h << "<li>" << html(n) << "</li>\n";
+    for (const auto& n : d.notes) h << "<li>" << escapeMarkup(n) << "</li>\n";
     h << "</ul>\n";
   }
   h << "<h2>Safety events</h2>\n";
@@ -584,7 +463,7 @@ ReportResult writeFlightReport(const ReportOptions& o) {
   } else {
     h << "<table id=\"events\"><tr><th>t [s]</th><th>rule</th><th>value</th><th>threshold</th><th>action</th></tr>\n";
     for (const auto& e : d.events)
-      h << "<tr><td>" << fmt(e.t) << "</td><td>" << html(e.rule) << "</td><td>" << e.value << "</td><td>" << e.threshold
+      h << "<tr><td>" << fmt(e.t) << "</td><td>" << escapeMarkup(e.rule) << "</td><td>" << e.value << "</td><td>" << e.threshold
         << "</td><td>" << actionName(e.action) << "</td></tr>\n";
     h << "</table>\n";
   }
@@ -594,11 +473,9 @@ ReportResult writeFlightReport(const ReportOptions& o) {
                                                          {"safety", "Safety"}};
   for (const auto& [name, title] : figures) {
     const fs::path png = out / (std::string(name) + ".png");
-    const std::string bytes = readFile(png);
-    if (bytes.empty()) throw ReportError("gnuplot wrote no " + png.string());
+    const std::string uri = pngDataUri(png);
     result.png_files.push_back(png.string());
-    h << "<h2>" << title << "</h2>\n<img alt=\"" << name << "\" src=\"data:image/png;base64,"
-      << base64(std::vector<std::uint8_t>(bytes.begin(), bytes.end())) << "\">\n";
+    h << "<h2>" << title << "</h2>\n<img alt=\"" << name << "\" src=\"" << uri << "\">\n";
   }
   h << "</body></html>\n";
   result.html_file = (out / "report.html").string();

@@ -25,6 +25,8 @@
 #include <string>
 #include <vector>
 
+#include "ironflight/report/gnuplot.hpp"
+
 namespace ironflight::bag {
 class BagReader;
 }
@@ -33,10 +35,6 @@ class IdlRegistry;
 }
 
 namespace ironflight::report {
-
-struct ReportError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
 
 // Samples of a few named columns over time.
 struct Series {
@@ -90,8 +88,6 @@ FlightSummary summarize(const FlightData& data, double airborne_margin_m = 0.05)
 
 // "NONE", "WARN", "HOLD", "LAND", "JETS_SHUTDOWN" (else the number).
 std::string actionName(int action);
-// Standard base64 (RFC 4648, with padding).
-std::string base64(const std::vector<std::uint8_t>& bytes);
 // Roll, pitch, yaw (ZYX) [rad] of a unit quaternion (x, y, z, w).
 std::array<double, 3> rollPitchYaw(double x, double y, double z, double w);
 
