@@ -16,7 +16,8 @@ PACKAGES=(
   libssl-dev openssl libtinyxml2-dev          # DDS-Security keystores (libs/security; tests run openssl)
   cyclonedds-dev cyclonedds-tools             # foreign DDS vendor for interop tests
   iproute2                                    # network namespaces for distribution tests
-  gnuplot-nox                                 # flight report plots
+  gnuplot-nox                                 # flight and campaign report plots
+  libcli11-dev                                # CLI11 option parsing (ironflight campaign verbs)
   graphviz                                    # docs/architecture.svg (scripts/render_docs.sh)
   stress-ng                                   # CPU load for the under-load mission test
   clang-format clang-tidy                     # the one C++ style (scripts/style.sh)

@@ -45,5 +45,7 @@ int paramsCommand(const std::vector<std::string>& args);
 int paramCommand(const std::vector<std::string>& args);
 // ironflight security create_keystore|create_enclave|list_enclaves (cli_security.cpp).
 int securityCommand(const std::vector<std::string>& args);
+// ironflight campaign report DIR [-o OUT]: a campaign directory's HTML report (cli_campaign_report.cpp).
+int campaignReportCommand(const std::vector<std::string>& args);
 
 }  // namespace ironflight::cli

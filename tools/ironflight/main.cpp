@@ -53,6 +53,9 @@ int main(int argc, char** argv) {
     if (cmd == "params") return ironflight::cli::paramsCommand(rest);
     if (cmd == "param") return ironflight::cli::paramCommand(rest);
     if (cmd == "security") return ironflight::cli::securityCommand(rest);
+    // Temporary (until the campaign branch's cli_campaign.cpp dispatches run|submit|status|collect|report).
+    if (cmd == "campaign" && !rest.empty() && rest[0] == "report")
+      return ironflight::cli::campaignReportCommand(std::vector<std::string>(rest.begin() + 1, rest.end()));
     std::cerr << "ironflight: unknown command '" << cmd << "'\n\n" << kUsage;
     return 2;
   } catch (const ironflight::cli::UsageError& e) {

@@ -244,12 +244,16 @@ CampaignReportResult writeCampaignReport(const CampaignReportOptions& o) {
   std::map<std::string, std::vector<double>> values;  // figure -> value per result (NaN where missing)
   for (const auto& s : c.results)
     for (const auto& [k, v] : s.figures) values.emplace(k, std::vector<double>());
+  std::map<std::string, std::size_t> without;  // figure -> results that do not have it
   for (auto& [k, vs] : values) {
+    std::vector<double> present;
     for (const auto& s : c.results) {
       const auto it = s.figures.find(k);
       vs.push_back(it == s.figures.end() ? std::numeric_limits<double>::quiet_NaN() : it->second);
+      if (it != s.figures.end()) present.push_back(it->second);
     }
-    result.figures[k] = campaign::summarizeFigure(vs);
+    without[k] = c.results.size() - present.size();
+    result.figures[k] = campaign::summarizeFigure(present);
   }
   result.fault_parameter = o.fault_parameter.empty() ? pickFaultParameter(c) : o.fault_parameter;
   if (!result.fault_parameter.empty()) {
@@ -384,13 +388,14 @@ CampaignReportResult writeCampaignReport(const CampaignReportOptions& o) {
          "<th>p90</th><th>p99</th><th>max</th></tr>\n";
     for (const auto& [figure, s] : result.figures) {
       h << "<tr><td>" << escapeMarkup(figure) << "</td><td class=\"n\">" << s.count;
-      if (s.non_finite) h << " (+" << s.non_finite << " non-finite)";
+      if (without[figure]) h << " of " << c.results.size();
+      if (s.non_finite) h << " (" << s.non_finite << " non-finite left out)";
       h << "</td>";
       for (double v : {s.mean, s.std, s.min, s.p50, s.p90, s.p99, s.max})
         h << "<td class=\"n\">" << (s.count ? num(v) : "–") << "</td>";
       h << "</tr>\n";
     }
-    h << "</table>\n<p>count: samples with a finite value of the figure; std: sample standard deviation (n − 1); "
+    h << "</table>\n<p>count: results with a finite value of the figure (k of n: only k of the n results have it); std: sample standard deviation (n − 1); "
          "percentiles: linear interpolation between closest ranks (rank (n − 1)·p/100, numpy's default).</p>\n";
   }
 
