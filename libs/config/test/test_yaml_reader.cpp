@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "ironflight/config/markup.hpp"
+
 namespace {
 
 using ironflight::config::YamlReader;
@@ -69,6 +71,11 @@ TEST(YamlReader, TypedReadsAndLists) {
   EXPECT_EQ(errorOf([&] { r.str(root, "name", "the file", true); }), f + ":4: 'name' must be a string");
   EXPECT_EQ(errorOf([&] { r.str(root, "title", "the file", true); }), f + ":1: the file needs 'title'");
   EXPECT_EQ(r.str(root, "title", "the file", false, "none"), "none");
+}
+
+TEST(Markup, EscapesTheFourSpecialCharacters) {
+  EXPECT_EQ(ironflight::config::escapeMarkup("a<b> & \"c\" 'd'"), "a&lt;b&gt; &amp; &quot;c&quot; 'd'");
+  EXPECT_EQ(ironflight::config::escapeMarkup(""), "");
 }
 
 }  // namespace

@@ -156,6 +156,9 @@ TEST(CampaignReport, WritesPage) {
   EXPECT_NE(html.find("Wilson score"), std::string::npos);
   EXPECT_NE(html.find("56.5 % – 98.0 %"), std::string::npos);
   EXPECT_NE(html.find("1 pending"), std::string::npos);
+  // detection_latency_s is in the 5 results whose fault was detected.
+  EXPECT_NE(html.find("<td>detection_latency_s</td><td class=\"n\">5 of 9</td>"), std::string::npos);
+  EXPECT_EQ(r.figures.at("detection_latency_s").count, 5u);
   // The worst attitude error is s00007's, first in its table, with its replay command.
   const std::size_t table = html.find("data-figure=\"attitude_error_max_deg\"");
   ASSERT_NE(table, std::string::npos);
