@@ -24,12 +24,15 @@ int campaignReportCommand(const std::vector<std::string>& args) {
   app.add_option("DIR", dir, "campaign directory (what 'ironflight campaign run' writes)")->required();
   app.add_option("-o,--output", output, "output directory (default DIR/report)");
   app.add_flag("--no-plots", no_plots, "tables only, without gnuplot");
-  app.add_option("--fault-parameter", fault_parameter,
-                 "parameter naming a sample's fault kind (default: fault, fault_kind or fault...kind, e.g. fault.kind)");
-  app.add_option("--latency-figure", latency_figure, "figure holding the detection latency")
-      ->capture_default_str();
-  app.add_option("--lower-is-worse", lower_is_worse, "figure whose lowest values are the worst (repeatable)");
-  app.add_option("--worst", worst, "worst samples listed per figure")->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option(
+      "--fault-parameter", fault_parameter,
+      "parameter naming a sample's fault kind (default: fault, fault_kind or fault...kind, e.g. fault.kind)");
+  app.add_option("--latency-figure", latency_figure, "figure holding the detection latency")->capture_default_str();
+  app.add_option("--lower-is-worse", lower_is_worse, "figure whose lowest values are the worst (repeatable)")
+      ->allow_extra_args(false);
+  app.add_option("--worst", worst, "worst samples listed per figure")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
   try {
     std::vector<std::string> reversed(args.rbegin(), args.rend());  // CLI11 takes them last first
     app.parse(reversed);

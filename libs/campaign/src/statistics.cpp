@@ -15,7 +15,8 @@ Interval wilsonInterval(std::size_t successes, std::size_t trials, double z) {
   const double centre = (p + z2 / (2.0 * n)) / (1.0 + z2 / n);
   const double half = z / (1.0 + z2 / n) * std::sqrt(p * (1.0 - p) / n + z2 / (4.0 * n * n));
   // 0 and n successes: the bound is exactly 0 or 1 (rounding would leave it a few ulps off).
-  return {successes == 0 ? 0.0 : std::max(0.0, centre - half), successes == trials ? 1.0 : std::min(1.0, centre + half)};
+  return {successes == 0 ? 0.0 : std::max(0.0, centre - half),
+          successes == trials ? 1.0 : std::min(1.0, centre + half)};
 }
 
 double percentileOfSorted(const std::vector<double>& sorted, double p) {

@@ -46,8 +46,8 @@ TEST(Percentile, LinearBetweenClosestRanks) {
   // numpy.percentile([3, 1, 4, 1, 5, 9, 2, 6], q): sorted 1 1 2 3 4 5 6 9, rank h = 7 q / 100.
   const std::vector<double> v = {3, 1, 4, 1, 5, 9, 2, 6};
   EXPECT_DOUBLE_EQ(percentile(v, 0), 1.0);
-  EXPECT_DOUBLE_EQ(percentile(v, 25), 1.75);  // h = 1.75: 1 + 0.75 (2 - 1)
-  EXPECT_DOUBLE_EQ(percentile(v, 50), 3.5);   // h = 3.5
+  EXPECT_DOUBLE_EQ(percentile(v, 25), 1.75);    // h = 1.75: 1 + 0.75 (2 - 1)
+  EXPECT_DOUBLE_EQ(percentile(v, 50), 3.5);     // h = 3.5
   EXPECT_NEAR(percentile(v, 90), 6.9, 1e-12);   // h = 6.3: 6 + 0.3 (9 - 6)
   EXPECT_NEAR(percentile(v, 99), 8.79, 1e-12);  // h = 6.93
   EXPECT_DOUBLE_EQ(percentile(v, 100), 9.0);
@@ -69,9 +69,9 @@ TEST(FigureSummary, KnownList) {
   EXPECT_NEAR(s.std, std::sqrt(32.0 / 7.0), 1e-12);
   EXPECT_DOUBLE_EQ(s.min, 2.0);
   EXPECT_DOUBLE_EQ(s.max, 9.0);
-  EXPECT_DOUBLE_EQ(s.p50, 4.5);               // h = 3.5 between 4 and 5
-  EXPECT_NEAR(s.p90, 7.6, 1e-12);             // h = 6.3: 7 + 0.3 (9 - 7)
-  EXPECT_NEAR(s.p99, 8.86, 1e-12);            // h = 6.93
+  EXPECT_DOUBLE_EQ(s.p50, 4.5);     // h = 3.5 between 4 and 5
+  EXPECT_NEAR(s.p90, 7.6, 1e-12);   // h = 6.3: 7 + 0.3 (9 - 7)
+  EXPECT_NEAR(s.p99, 8.86, 1e-12);  // h = 6.93
 }
 
 TEST(FigureSummary, OneValueAndNone) {

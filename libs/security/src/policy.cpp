@@ -19,8 +19,8 @@ namespace ironflight::security {
 
 namespace {
 
-using tinyxml2::XMLElement;
 using config::escapeMarkup;
+using tinyxml2::XMLElement;
 
 std::string trim(const char* text) {
   std::string s = text ? text : "";
@@ -289,7 +289,8 @@ std::string policyXml(const Policy& policy) {
             const auto& names = (*rules).*member;
             if (names.empty()) continue;
             out << "          <" << k.list << " " << attr << "=\"" << qualifier << "\">\n";
-            for (const auto& n : names) out << "            <" << k.item << ">" << escapeMarkup(n) << "</" << k.item << ">\n";
+            for (const auto& n : names)
+              out << "            <" << k.item << ">" << escapeMarkup(n) << "</" << k.item << ">\n";
             out << "          </" << k.list << ">\n";
           }
         }

@@ -29,8 +29,7 @@ ParameterValue parameterValue(const Reader& r, const YAML::Node& n, const std::s
     try {
       v.number = n.as<double>();
       v.is_number = std::isfinite(v.number);
-    } catch (const YAML::Exception&) {
-    }
+    } catch (const YAML::Exception&) {}
   }
   return v;
 }
@@ -114,7 +113,8 @@ std::string pickFaultParameter(const CampaignResults& c) {
     if (names.count(exact)) return exact;
   for (const auto& n : names) {
     const std::string tail = "kind";
-    if (n.rfind("fault", 0) == 0 && n.size() >= tail.size() && n.compare(n.size() - tail.size(), tail.size(), tail) == 0)
+    if (n.rfind("fault", 0) == 0 && n.size() >= tail.size() &&
+        n.compare(n.size() - tail.size(), tail.size(), tail) == 0)
       return n;
   }
   return "";
@@ -123,7 +123,7 @@ std::string pickFaultParameter(const CampaignResults& c) {
 // A parameter that takes more than one value over the results.
 struct VariedParameter {
   std::string name;
-  bool numeric = true;                 // every value a number: plotted as is
+  bool numeric = true;                  // every value a number: plotted as is
   std::vector<std::string> categories;  // else: the distinct texts, plotted at 0, 1, 2 ...
   double x(const ParameterValue& v) const {
     if (numeric) return v.number;
@@ -371,8 +371,9 @@ CampaignReportResult writeCampaignReport(const CampaignReportOptions& o) {
   h << ".</p>\n";
 
   h << "<h2>Pass rate</h2>\n<table id=\"pass_rate\">\n";
-  h << "<tr><th>pass rate</th><td id=\"pass_rate_value\">" << percent(static_cast<double>(result.passed) / result.results)
-    << " (" << result.passed << " of " << result.results << ")</td></tr>\n";
+  h << "<tr><th>pass rate</th><td id=\"pass_rate_value\">"
+    << percent(static_cast<double>(result.passed) / result.results) << " (" << result.passed << " of " << result.results
+    << ")</td></tr>\n";
   h << "<tr><th>95 % confidence interval (Wilson score)</th><td>" << percent(result.pass_interval.low) << " – "
     << percent(result.pass_interval.high) << "</td></tr>\n";
   h << "<tr><th>FAIL</th><td>" << result.failed << "</td></tr>\n<tr><th>ERROR</th><td>" << result.errors
@@ -395,7 +396,8 @@ CampaignReportResult writeCampaignReport(const CampaignReportOptions& o) {
         h << "<td class=\"n\">" << (s.count ? num(v) : "–") << "</td>";
       h << "</tr>\n";
     }
-    h << "</table>\n<p>count: results with a finite value of the figure (k of n: only k of the n results have it); std: sample standard deviation (n − 1); "
+    h << "</table>\n<p>count: results with a finite value of the figure (k of n: only k of the n results have it); "
+         "std: sample standard deviation (n − 1); "
          "percentiles: linear interpolation between closest ranks (rank (n − 1)·p/100, numpy's default).</p>\n";
   }
 
@@ -460,7 +462,8 @@ CampaignReportResult writeCampaignReport(const CampaignReportOptions& o) {
     if (varied.empty()) h << "<p>No parameter varies over the samples: no scatter plot.</p>\n";
     else {
       h << "<p>Varied parameters:";
-      for (const auto& p : varied) h << " <code>" << escapeMarkup(p.name) << "</code>" << (p.numeric ? "" : " (categories)");
+      for (const auto& p : varied)
+        h << " <code>" << escapeMarkup(p.name) << "</code>" << (p.numeric ? "" : " (categories)");
       h << ".</p>\n";
     }
     for (const auto& [figure, vs] : values) {
@@ -469,8 +472,8 @@ CampaignReportResult writeCampaignReport(const CampaignReportOptions& o) {
         const auto it = pngs->find(figure);
         if (it == pngs->end()) continue;
         result.png_files.push_back(it->second);
-        h << "<img alt=\"" << escapeMarkup(fs::path(it->second).stem().string()) << "\" src=\"" << pngDataUri(it->second)
-          << "\">\n";
+        h << "<img alt=\"" << escapeMarkup(fs::path(it->second).stem().string()) << "\" src=\""
+          << pngDataUri(it->second) << "\">\n";
       }
     }
   }

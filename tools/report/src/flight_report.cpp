@@ -428,8 +428,8 @@ ReportResult writeFlightReport(const ReportOptions& o) {
   h << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>Flight report: " << escapeMarkup(bag_dir)
     << "</title>\n<style>body{font-family:sans-serif;margin:2em}table{border-collapse:collapse}"
        "td,th{border:1px solid #999;padding:4px 8px;text-align:left}img{max-width:100%}</style></head><body>\n";
-  h << "<h1>Flight report</h1>\n<p>Bag: <code>" << escapeMarkup(bag_dir) << "</code>, " << reader->metadata().message_count
-    << " messages on " << reader->topics().size() << " topics.</p>\n";
+  h << "<h1>Flight report</h1>\n<p>Bag: <code>" << escapeMarkup(bag_dir) << "</code>, "
+    << reader->metadata().message_count << " messages on " << reader->topics().size() << " topics.</p>\n";
   h << "<h2>Summary</h2>\n<table id=\"summary\">\n";
   auto row = [&](const std::string& k, const std::string& v) {
     h << "<tr><th>" << escapeMarkup(k) << "</th><td>" << escapeMarkup(v) << "</td></tr>\n";
@@ -463,8 +463,8 @@ ReportResult writeFlightReport(const ReportOptions& o) {
   } else {
     h << "<table id=\"events\"><tr><th>t [s]</th><th>rule</th><th>value</th><th>threshold</th><th>action</th></tr>\n";
     for (const auto& e : d.events)
-      h << "<tr><td>" << fmt(e.t) << "</td><td>" << escapeMarkup(e.rule) << "</td><td>" << e.value << "</td><td>" << e.threshold
-        << "</td><td>" << actionName(e.action) << "</td></tr>\n";
+      h << "<tr><td>" << fmt(e.t) << "</td><td>" << escapeMarkup(e.rule) << "</td><td>" << e.value << "</td><td>"
+        << e.threshold << "</td><td>" << actionName(e.action) << "</td></tr>\n";
     h << "</table>\n";
   }
   const std::pair<const char*, const char*> figures[] = {{"com", "CoM position vs reference"},

@@ -23,8 +23,8 @@ struct TempDir {
   fs::path path;
   TempDir() {
     static int n = 0;
-    path = fs::temp_directory_path() / ("ironflight_campaign_report_" + std::to_string(::getpid()) + "_" +
-                                        std::to_string(n++));
+    path = fs::temp_directory_path() /
+           ("ironflight_campaign_report_" + std::to_string(::getpid()) + "_" + std::to_string(n++));
     fs::remove_all(path);
     fs::create_directories(path);
   }
@@ -71,15 +71,15 @@ void writeCampaign(const fs::path& dir, int results = 9) {
     const bool fault = i % 3 != 0;
     const bool detected = fault && i != 4;  // s00004 (imu_off) goes undetected
     std::ostringstream r;
-    r << "index: " << i << "\nname: " << name(i) << "\nverdict: " << (fail ? "FAIL" : "PASS")
-      << "\nreason: \"" << (fail ? "attitude error 9.5 deg > 8 deg" : "") << "\"\n"
+    r << "index: " << i << "\nname: " << name(i) << "\nverdict: " << (fail ? "FAIL" : "PASS") << "\nreason: \""
+      << (fail ? "attitude error 9.5 deg > 8 deg" : "") << "\"\n"
       << "parameters: {wind.steady_force_x: " << i << ", fault.kind: " << faults[i % 3] << ", seed: " << 100 + i
       << "}\n"
       << "figures: {attitude_error_max_deg: " << (fail ? 9.5 : 0.5 + 0.1 * i) << ", com_rmse_x: " << 0.001 * (i + 1);
     if (detected) r << ", detection_latency_s: " << 0.01 * i;
     r << "}\nfired_rules: [" << (detected ? "jet_health" : "") << "]\nwall_time_s: 4" << i << ".0\n"
-      << "replay: \"ironflight campaign run " << dir.string() << "/campaign.yaml --out " << dir.string()
-      << " --replay " << name(i) << "\"\n"
+      << "replay: \"ironflight campaign run " << dir.string() << "/campaign.yaml --out " << dir.string() << " --replay "
+      << name(i) << "\"\n"
       << "recording: \"" << (fail ? dir.string() + "/samples/" + name(i) + "/bag" : "") << "\"\n"
       << "summary: \"" << dir.string() << "/samples/" << name(i) << "/summary.yaml\"\n";
     write(dir / "samples" / name(i) / "result.yaml", r.str());
@@ -165,8 +165,8 @@ TEST(CampaignReport, WritesPage) {
   const std::size_t worst = html.find("<td>s00007</td>", table);
   ASSERT_NE(worst, std::string::npos);
   EXPECT_LT(worst, html.find("<td>s00006</td>", table));
-  const std::string replay = "ironflight campaign run " + t.path.string() + "/campaign.yaml --out " +
-                             t.path.string() + " --replay s00007";
+  const std::string replay =
+      "ironflight campaign run " + t.path.string() + "/campaign.yaml --out " + t.path.string() + " --replay s00007";
   EXPECT_NE(html.find(replay, worst), std::string::npos);
   EXPECT_NE(html.find("wind.steady_force_x: 7", worst), std::string::npos);
   EXPECT_NE(html.find("attitude error 9.5 deg &gt; 8 deg"), std::string::npos);  // escaped

@@ -29,7 +29,7 @@ double percentileOfSorted(const std::vector<double>& sorted, double p);
 double percentile(std::vector<double> values, double p);
 
 struct FigureSummary {
-  std::size_t count = 0;  // finite values summarised
+  std::size_t count = 0;       // finite values summarised
   std::size_t non_finite = 0;  // NaN or infinite values left out
   double mean = 0.0;
   double std = 0.0;  // sample standard deviation (n - 1 in the denominator; 0 for one value)

@@ -43,8 +43,8 @@ struct SampleResult {
 
 struct CampaignResults {
   std::string dir;
-  std::string name;                  // samples.yaml's campaign
-  std::size_t sample_count = 0;      // samples in samples.yaml
+  std::string name;                   // samples.yaml's campaign
+  std::size_t sample_count = 0;       // samples in samples.yaml
   std::vector<SampleResult> results;  // samples with a result.yaml, by index
   std::vector<std::string> pending;   // names of samples without one yet
 };
