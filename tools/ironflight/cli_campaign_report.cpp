@@ -2,6 +2,7 @@
 // directory (tools/report/campaign_report.hpp, docs/campaigns.md).
 #include <CLI/CLI.hpp>
 
+#include <iomanip>
 #include <iostream>
 
 #include "cli.hpp"
@@ -52,9 +53,9 @@ int campaignReportCommand(const std::vector<std::string>& args) {
   o.worst_count = worst;
   o.progress = [](const std::string& m) { std::cout << "[campaign report] " << m << std::endl; };
   const auto r = report::writeCampaignReport(o);
-  std::cout << "[campaign report] " << r.passed << " of " << r.results << " passed (95 % Wilson interval "
-            << 100.0 * r.pass_interval.low << " % - " << 100.0 * r.pass_interval.high << " %), " << r.failed
-            << " FAIL, " << r.errors << " ERROR";
+  std::cout << std::fixed << std::setprecision(1) << "[campaign report] " << r.passed << " of " << r.results
+            << " passed (95 % Wilson interval " << 100.0 * r.pass_interval.low << " % - "
+            << 100.0 * r.pass_interval.high << " %), " << r.failed << " FAIL, " << r.errors << " ERROR";
   if (r.pending) std::cout << ", " << r.pending << " sample(s) without a result yet";
   std::cout << "\n[campaign report] wrote " << r.html_file << std::endl;
   return 0;
