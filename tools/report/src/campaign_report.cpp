@@ -425,8 +425,9 @@ CampaignReportResult writeCampaignReport(const CampaignReportOptions& o) {
     for (std::size_t i = 0; i < vs.size(); ++i)
       if (std::isfinite(vs[i])) order.push_back(i);
     const bool lower = o.lower_is_worse.count(figure) > 0;
+    const std::vector<double>& v = vs;  // a structured binding cannot be captured in C++17
     std::stable_sort(order.begin(), order.end(),
-                     [&](std::size_t a, std::size_t b) { return lower ? vs[a] < vs[b] : vs[a] > vs[b]; });
+                     [&](std::size_t a, std::size_t b) { return lower ? v[a] < v[b] : v[a] > v[b]; });
     if (order.size() > o.worst_count) order.resize(o.worst_count);
     if (order.empty()) continue;
     h << "<h3>" << escapeMarkup(figure) << " (" << (lower ? "lowest" : "highest") << ")</h3>\n<table class=\"worst\" "
