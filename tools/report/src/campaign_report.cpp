@@ -348,7 +348,8 @@ CampaignReportResult writeCampaignReport(const CampaignReportOptions& o) {
           g << "plot " << file << " using " << x << ":($1==0?$2:NaN) with points pt 7 ps 0.8 lc rgb \"#2e8b57\" "
             << "title \"PASS\", " << file << " using " << x << ":($1==1?$2:NaN) with points pt 5 ps 0.9 "
             << "lc rgb \"#d62728\" title \"FAIL\", " << file << " using " << x
-            << ":($1==2?$2:NaN) with points pt 9 ps 0.9 lc rgb \"black\" title \"ERROR\"\n";
+            << ":($1==2?$2:NaN) with points pt 9 ps 0.9 lc rgb \"black\" title \"ERROR\"\n"
+            << "unset key\n";  // the first panel's key names the colours of all
         }
         g << "unset multiplot\n";
         Plotter wide = plot;  // one panel per parameter: a taller page for many
