@@ -7,7 +7,7 @@ find_package(tinyxml2 REQUIRED)
 
 ironflight_add_library(campaign
   SOURCES src/campaign_file.cpp src/figures.cpp src/sample_setup.cpp src/campaign_dir.cpp src/domain_lock.cpp
-    src/slurm.cpp
+    src/slurm.cpp src/statistics.cpp
   PUBLIC_LIBS yaml-cpp
   PRIVATE_LIBS ironflight_config tinyxml2::tinyxml2)
 
@@ -21,3 +21,8 @@ ironflight_add_test(test_campaign_slurm_unit
   SOURCES test/test_slurm.cpp
   LIBS ironflight_campaign ironflight_config
   LABEL fast TIMEOUT 60)
+
+ironflight_add_test(test_campaign_statistics
+  SOURCES test/test_statistics.cpp
+  LIBS ironflight_campaign
+  LABEL fast)

@@ -469,6 +469,7 @@ int campaignCommand(const std::vector<std::string>& args) {
   if (args[0] == "submit") return campaignSubmitCommand(rest);
   if (args[0] == "status") return campaignStatusCommand(rest);
   if (args[0] == "collect") return campaignCollectCommand(rest);
+  if (args[0] == "report") return campaignReportCommand(rest);
   std::cerr << "ironflight campaign: unknown verb '" << args[0] << "'\n" << kCampaignUsage;
   return 2;
 }
