@@ -21,6 +21,9 @@ namespace {
 const std::set<std::string> kTextParameters = {"fault", "fault.phase", "robot.payload_link"};
 const std::set<std::string> kPhases = {"takeoff", "climb", "hover"};
 
+// A time-constant scale: the plant's slow_spool fault, which only slows a turbine down (>= 1).
+bool slowsOnly(const std::string& name) { return name.find("time_constant_scale") != std::string::npos; }
+
 // A uniform double in [0, 1) from the top 53 bits: the same on every standard library (unlike std::*_distribution).
 double unit(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 
@@ -74,7 +77,11 @@ ParameterSpec readParameter(const Reader& r, const std::string& name, const YAML
     if (n["min"] || n["max"] || n["steps"]) r.fail(n, "parameter '" + name + "': either min/max or values, not both");
     const YAML::Node list = n["values"];
     if (!list.IsSequence() || list.size() == 0) r.fail(list, "'" + name + ".values' must be a non-empty list");
-    for (const auto& e : list) p.values.push_back(readValue(r, e, p));
+    for (const auto& e : list) {
+      p.values.push_back(readValue(r, e, p));
+      if (slowsOnly(name) && p.values.back().number < 1.0)
+        r.fail(e, "'" + name + "' must be at least 1 (the plant's slow_spool only slows a turbine)");
+    }
     return p;
   }
   if (kTextParameters.count(name)) r.fail(n, "parameter '" + name + "' takes a 'values:' list of names");
@@ -82,6 +89,8 @@ ParameterSpec readParameter(const Reader& r, const std::string& name, const YAML
   p.min = r.number(r.need(n, "min", "parameter '" + name + "'"), name + ".min");
   p.max = r.number(r.need(n, "max", "parameter '" + name + "'"), name + ".max");
   if (!(p.min <= p.max)) r.fail(n, "parameter '" + name + "': min must not exceed max");
+  if (slowsOnly(name) && p.min < 1.0)
+    r.fail(n["min"], "'" + name + "' must be at least 1 (the plant's slow_spool only slows a turbine)");
   if (p.integer && (p.min != std::floor(p.min) || p.max != std::floor(p.max)))
     r.fail(n, "parameter '" + name + "' takes whole numbers");
   if (n["steps"]) {

@@ -131,6 +131,9 @@ TEST(CampaignFile, ErrorsNameTheFileAndLine) {
   EXPECT_NE(loadError(t, head + "parameters:\n  seed: {min: 1, max: 9}\nfigures: []\nextra: 1\n")
                 .find(f + ":7: unknown key 'extra' in the campaign"),
             std::string::npos);
+  EXPECT_NE(loadError(t, head + "parameters:\n  jet_1.time_constant_scale: {min: 0.9, max: 1.2}\nfigures: []\n")
+                .find(f + ":5: 'jet_1.time_constant_scale' must be at least 1"),
+            std::string::npos);
   EXPECT_NE(loadError(t, head + "parameters:\n  seed: {min: 1.5, max: 9}\nfigures: []\n")
                 .find(f + ":5: parameter 'seed' takes whole numbers"),
             std::string::npos);
