@@ -13,7 +13,7 @@ target_compile_definitions(ironflight_framework_core PRIVATE
 # executors, clocks, lifecycle nodes, graph).
 if(TARGET ironflight_idl)
   ironflight_add_library(framework
-    SOURCES src/qos.cpp src/context.cpp src/executor.cpp src/node.cpp src/node_parameters.cpp src/checked_type.cpp src/lifecycle_node.cpp src/generic.cpp
+    SOURCES src/qos.cpp src/context.cpp src/executor.cpp src/node.cpp src/node_parameters.cpp src/checked_type.cpp src/lifecycle_node.cpp src/generic.cpp src/logging.cpp
       src/component_registry.cpp src/lifecycle_manager.cpp src/lockstep.cpp
     PUBLIC_LIBS ironflight_framework_core ironflight_idl fastrtps Threads::Threads Eigen3::Eigen)
   # Helpers shared by every DDS test of the project (domain reservation, polling, spinning).

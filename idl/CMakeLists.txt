@@ -62,6 +62,7 @@ set(IRONFLIGHT_IDL_FILES
   rcl_interfaces/msg/SetParametersResult.idl
   rcl_interfaces/msg/ParameterEvent.idl
   rcl_interfaces/msg/ListParametersResult.idl
+  rcl_interfaces/msg/Log.idl
   rcl_interfaces/srv/ListParameters.idl
   rcl_interfaces/srv/GetParameters.idl
   rcl_interfaces/srv/SetParameters.idl

@@ -1,6 +1,8 @@
 #include "ironflight/framework/executor.hpp"
 
 #include <algorithm>
+#include <sstream>
+#include <string>
 
 #include "ironflight/framework/node.hpp"
 
@@ -93,13 +95,43 @@ void Executor::remove(Node& node) {
 }
 
 namespace {
+// What threw, for the node's report: the kind of entity and its name.
+void reportException(Node& node, Executable& e, const std::string& what) {
+  if (auto* s = dynamic_cast<ServiceBase*>(&e)) {
+    node.onCallbackException(CallbackKind::Service, "service " + s->serviceName(), what);
+  } else if (auto* t = dynamic_cast<Timer*>(&e)) {
+    const double period_s = std::chrono::duration<double>(t->period()).count();
+    std::ostringstream where;
+    where << "timer (period " << period_s << " s)";
+    node.onCallbackException(CallbackKind::Timer, where.str(), what);
+  } else if (auto* sub = dynamic_cast<SubscriptionBase*>(&e)) {
+    node.onCallbackException(CallbackKind::Subscription, "subscription on " + sub->topicName(), what);
+  } else {
+    node.onCallbackException(CallbackKind::Timer, "callback", what);
+  }
+}
+
 // Runs e unless another thread is running it; returns whether it ran anything.
-// *busy tells the caller that e is running elsewhere.
-bool runExclusive(Executable& e, bool* busy = nullptr) {
-  std::unique_lock<std::mutex> lock(e.execution_mutex, std::try_to_lock);
+// *busy tells the caller that e is running elsewhere. A callback that throws
+// does not end the process: the node hears of it (Node::onCallbackException)
+// and e is queued again, so that work it left (a service's next requests) is
+// done on the next pass.
+bool runExclusive(Node& node, const std::shared_ptr<Executable>& e, bool* busy = nullptr) {
+  std::unique_lock<std::mutex> lock(e->execution_mutex, std::try_to_lock);
   if (busy) *busy = !lock.owns_lock();
   if (!lock.owns_lock()) return false;
-  return e.execute();
+  std::string what;
+  try {
+    return e->execute();
+  } catch (const std::exception& ex) {
+    what = ex.what();
+  } catch (...) {
+    what = "unknown exception";
+  }
+  lock.unlock();
+  reportException(node, *e, what);
+  if (!dynamic_cast<Timer*>(e.get())) node.queue().push(e);
+  return true;
 }
 }  // namespace
 
@@ -137,7 +169,7 @@ bool Executor::runOne() {
       auto e = n->queue().pop();
       if (!e) break;
       bool busy = false;
-      any |= runExclusive(*e, &busy);
+      any |= runExclusive(*n, e, &busy);
       if (busy) {  // another thread runs it: leave the new work for later
         n->queue().push(e);
         break;
@@ -151,7 +183,7 @@ bool Executor::runOne() {
     for (const auto& e : *entities) {
       const Node::WorkInFlight counted(*n);
       if (!e->isDue()) continue;
-      any |= runExclusive(*e);
+      any |= runExclusive(*n, e);
     }
   }
   // Lockstep: a node acknowledges a tick only after its work for it is done.

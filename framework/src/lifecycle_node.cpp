@@ -29,6 +29,18 @@ lm::msg::TransitionDescription toMsg(const LifecycleTransition& t) {
   d.goal_state(toMsg(t.goal));
   return d;
 }
+// Work queued on the node's executor (error processing after a callback threw).
+class QueuedTask : public Executable {
+ public:
+  explicit QueuedTask(std::function<void()> run) : run_(std::move(run)) {}
+  bool execute() override {
+    run_();
+    return true;
+  }
+
+ private:
+  std::function<void()> run_;
+};
 }  // namespace
 
 struct LifecycleNode::Impl {
@@ -41,6 +53,9 @@ struct LifecycleNode::Impl {
   std::shared_ptr<Publisher<ironflight_msgs::msg::HeartbeatPubSubType>> heartbeat;
   std::shared_ptr<Timer> heartbeat_timer;
   std::atomic<std::uint64_t> heartbeat_sequence{0};  // the wall timer and transitions publish
+  std::shared_ptr<Executable> error_task;            // runs raiseError from the executor
+  std::atomic<bool> error_pending{false};
+  std::string pending_error;  // under mutex
 
   void setManaged(bool on) {
     for (auto& w : managed)
@@ -89,6 +104,22 @@ LifecycleNode::LifecycleNode(Context& context, const std::string& name, const No
   impl_->events = std::make_shared<Publisher<lm::msg::TransitionEventPubSubType>>(*this, "~/transition_event",
                                                                                   QosProfile::defaults());
   keepPublisher(impl_->events);
+  impl_->error_task = std::make_shared<QueuedTask>([this] {
+    LifecycleStateMachine::Outcome o;
+    {
+      std::lock_guard<std::recursive_mutex> lock(impl_->mutex);
+      o = impl_->machine->raiseError(impl_->pending_error);
+      if (o.accepted) impl_->last_error = o.message;
+    }
+    impl_->error_pending = false;
+    if (!o.accepted) {
+      logger().error() << "error processing not run: " << o.message;
+    } else if (o.final_state == LifecycleStateId::Unconfigured) {
+      logger().error() << "error processing done (on_error succeeded): unconfigured";
+    } else {
+      logger().error() << "error processing done (on_error failed): " << stateLabel(o.final_state);
+    }
+  });
   impl_->machine = std::make_unique<LifecycleStateMachine>(cb, [this](const LifecycleTransition& t) {
     lm::msg::TransitionEvent e;
     e.timestamp(static_cast<std::uint64_t>(clock().nowNs()));
@@ -173,6 +204,24 @@ ParameterSetResult LifecycleNode::onSetParameter(const std::string&, const YAML:
   if (currentState().id == LifecycleStateId::Active)
     return {false, "read on configure: deactivate and clean up, or set it before configure"};
   return {};
+}
+
+void LifecycleNode::onCallbackException(CallbackKind, const std::string& where, const std::string& what) {
+  const std::string text = where + " threw: " + what;
+  if (currentState().id == LifecycleStateId::Finalized) {
+    logger().error() << text << " (finalized: no error processing)";
+    return;
+  }
+  if (impl_->error_pending.exchange(true)) {
+    logger().error() << text << " (error processing already pending)";
+    return;
+  }
+  logger().error() << text << "; error processing follows";
+  {
+    std::lock_guard<std::recursive_mutex> lock(impl_->mutex);
+    impl_->pending_error = text;
+  }
+  queue().push(impl_->error_task);
 }
 
 std::string LifecycleNode::lastError() const {

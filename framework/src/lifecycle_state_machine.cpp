@@ -158,14 +158,42 @@ LifecycleStateMachine::Outcome LifecycleStateMachine::run(const LifecycleTransit
   state_ = next->goal;
   if (observer_) observer_(*next);
 
-  if (state_ == S::ErrorProcessing) {
-    std::string error_text;
-    const CallbackResult er = invoke(S::ErrorProcessing, previous, &error_text);
-    if (!error_text.empty()) o.message += (o.message.empty() ? "" : "; on_error: ") + error_text;
-    next = &resultTransition(S::ErrorProcessing, er);
-    state_ = next->goal;
-    if (observer_) observer_(*next);
+  if (state_ == S::ErrorProcessing) processError(previous, &o);
+  o.final_state = state_;
+  in_transition_ = false;
+  return o;
+}
+
+void LifecycleStateMachine::processError(LifecycleStateId previous, Outcome* o) {
+  std::string error_text;
+  const CallbackResult er = invoke(S::ErrorProcessing, previous, &error_text);
+  if (!error_text.empty()) o->message += (o->message.empty() ? "" : "; on_error: ") + error_text;
+  const LifecycleTransition& next = resultTransition(S::ErrorProcessing, er);
+  state_ = next.goal;
+  if (observer_) observer_(next);
+}
+
+LifecycleStateMachine::Outcome LifecycleStateMachine::raiseError(const std::string& what) {
+  Outcome o;
+  o.final_state = state_;
+  if (in_transition_ || !isPrimaryState(state_) || state_ == S::Finalized) {
+    o.message = std::string("no error processing in state '") + stateLabel(state_) + "'";
+    return o;
   }
+  in_transition_ = true;
+  o.accepted = true;
+  o.result = CallbackResult::Error;
+  o.message = what;
+  const LifecycleStateId previous = state_;
+  // rcl_lifecycle has no transition from a primary state into errorprocessing: the event names the error transition
+  // of the transition state the node entered its state through.
+  const T id = previous == S::Active     ? T::OnActivateError
+               : previous == S::Inactive ? T::OnConfigureError
+                                         : T::OnCleanupError;
+  const LifecycleTransition into{id, "transition_error", previous, S::ErrorProcessing};
+  state_ = S::ErrorProcessing;
+  if (observer_) observer_(into);
+  processError(previous, &o);
   o.final_state = state_;
   in_transition_ = false;
   return o;

@@ -126,7 +126,7 @@ void LockstepCoordinator::checkGraph(std::int64_t t_ns, std::chrono::steady_cloc
 }
 
 void LockstepCoordinator::warn(const std::vector<std::string>& messages) const {
-  for (const auto& m : messages) std::cerr << "[" << node_.fullyQualifiedName() << "] " << m << std::endl;
+  for (const auto& m : messages) node_.logger().warn() << m;
 }
 
 void LockstepCoordinator::step(std::int64_t t_ns) {

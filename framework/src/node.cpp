@@ -15,6 +15,7 @@
 #include <fastrtps/rtps/common/WriteParams.h>
 
 #include <ironflight_msgs/msg/HeartbeatPubSubTypes.h>
+#include <rcl_interfaces/msg/LogPubSubTypes.h>
 #include <rosgraph_msgs/msg/ClockPubSubTypes.h>
 
 #include "checked_type.hpp"
@@ -270,6 +271,10 @@ bool SubscriptionBase::takeRaw(void* sample, dds::SampleInfo* info) {
   if (const std::uint64_t skipped = malformed_.load() - malformed_before)
     node_.noteRejectedInput(topic_, "malformed CDR (does not deserialize as the topic's type)", skipped);
   return ok;
+}
+
+void SubscriptionBase::callbackFailed(const std::string& what) {
+  node_.onCallbackException(CallbackKind::Subscription, "subscription on " + topic_, what);
 }
 
 void SubscriptionBase::reject(const std::string& reason) {
@@ -595,10 +600,35 @@ Node::Node(Context& context, const std::string& name, const NodeOptions& options
   } else {
     clock_ = Clock(Clock::Kind::Ros, nullptr);
   }
+  logger_ = std::make_unique<Logger>(nodeLoggerName(namespace_, name_), clock_, options.log_level);
+  if (options.enable_rosout) {
+    // As rcl's logging_rosout: one /rosout writer per node, every line the logger emits, the publisher's name field
+    // the logger's. Not managed (a lifecycle node logs in every state).
+    auto rosout =
+        std::make_shared<Publisher<rcl_interfaces::msg::LogPubSubType>>(*this, "/rosout", QosProfile::rosout());
+    keepPublisher(rosout);
+    rosout_ = rosout;
+    std::weak_ptr<Publisher<rcl_interfaces::msg::LogPubSubType>> weak = rosout;
+    logger_->setSink([weak](const LogRecord& r) {
+      auto p = weak.lock();
+      if (!p) return;
+      rcl_interfaces::msg::Log m;
+      m.stamp().sec(static_cast<std::int32_t>(r.stamp_ns / 1000000000LL));
+      m.stamp().nanosec(static_cast<std::uint32_t>(r.stamp_ns % 1000000000LL));
+      m.level(static_cast<std::uint8_t>(r.level));
+      m.name(r.name);
+      m.msg(r.msg);
+      m.file(r.file);
+      m.function(r.function);
+      m.line(r.line);
+      p->publish(m);
+    });
+  }
   createParameterServices(options.start_parameter_services);
 }
 
 Node::~Node() {
+  logger_->setSink({});  // lines logged while the node goes reach the console only
   {
     std::lock_guard<std::mutex> lock(mutex_);
     executables_.clear();
@@ -717,8 +747,13 @@ void Node::noteRejectedInput(const std::string& topic, const std::string& reason
   std::uint64_t mark = 1;
   while (mark <= before) mark *= 10;
   if (after < mark && !new_kind) return;
-  std::cerr << "[" << fullyQualifiedName() << "] rejected input on " << topic << " (" << after
-            << (after == 1 ? " sample" : " samples") << " so far): " << reason << std::endl;
+  logger_->warn() << "rejected input on " << topic << " (" << after << (after == 1 ? " sample" : " samples")
+                  << " so far): " << reason;
+}
+
+void Node::onCallbackException(CallbackKind kind, const std::string& where, const std::string& what) {
+  if (kind == CallbackKind::Subscription) return;  // logged as a rejected sample (noteRejectedInput)
+  logger_->error() << where << " threw: " << what << "; that run is skipped";
 }
 
 void Node::announceEndpoint(const Gid& gid, bool is_reader) { context_.addEndpoint(namespace_, name_, gid, is_reader); }

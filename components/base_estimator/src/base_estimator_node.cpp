@@ -128,7 +128,7 @@ class BasePoseEstimatorNode : public LifecycleNode {
       period_ = std::chrono::nanoseconds(static_cast<std::int64_t>(std::llround(1e9 / rate)));
     } catch (const std::exception& e) {
       setError(e.what());
-      std::cerr << "[" << fullyQualifiedName() << "] configure failed: " << e.what() << std::endl;
+      IRONFLIGHT_ERROR(*this) << "configure failed: " << e.what();
       return CallbackResult::Failure;
     }
     const auto reliable = QosProfile{}.reliable().keepLast(10);
@@ -205,7 +205,7 @@ class BasePoseEstimatorNode : public LifecycleNode {
         for (const auto& s : camera_pending_) ukf_.setCamera(s);
         ukf_.advance(now);
       } catch (const std::exception& e) {
-        std::cerr << "[" << fullyQualifiedName() << "] t=" << now << ": " << e.what() << std::endl;
+        IRONFLIGHT_WARN(*this) << "t=" << now << ": " << e.what();
       }
       imu_pending_.clear();
       camera_pending_.clear();

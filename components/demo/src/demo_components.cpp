@@ -48,7 +48,7 @@ class Listener : public LifecycleNode {
  public:
   using LifecycleNode::LifecycleNode;
   ~Listener() override {
-    if (heard_ > 0) std::cout << "[" << fullyQualifiedName() << "] heard " << heard_ << " messages" << std::endl;
+    if (heard_ > 0) IRONFLIGHT_INFO(*this) << "heard " << heard_ << " messages";
   }
 
  protected:
@@ -58,7 +58,7 @@ class Listener : public LifecycleNode {
         "chatter", QosProfile::defaults(), [this](const std_msgs::msg::Header& h) {
           if (currentState().id != LifecycleStateId::Active) return;
           if (++heard_ % static_cast<std::uint64_t>(log_every_) == 1 || log_every_ == 1)
-            std::cout << "[" << fullyQualifiedName() << "] I heard: '" << h.frame_id() << "'" << std::endl;
+            IRONFLIGHT_INFO(*this) << "I heard: '" << h.frame_id() << "'";
         });
     return CallbackResult::Success;
   }

@@ -97,7 +97,7 @@ class FlightControllerNode : public LifecycleNode {
       configureFromParameters();
     } catch (const std::exception& e) {
       setError(std::string("flight controller: ") + e.what());
-      std::cerr << "[" << fullyQualifiedName() << "] configure failed: " << e.what() << std::endl;
+      IRONFLIGHT_ERROR(*this) << "configure failed: " << e.what();
       return CallbackResult::Failure;
     }
     if (!command_pub_) createEndpoints();
@@ -251,18 +251,16 @@ class FlightControllerNode : public LifecycleNode {
           std::lock_guard<std::mutex> lock(mutex_);
           if (m.kind() == "mirrored_roll") {
             mirrored_roll_from_ = toSeconds(m.start_time());
-            std::cerr << "[" << fullyQualifiedName()
-                      << "] /faults/inject: mirrored_roll from t = " << *mirrored_roll_from_ << " s" << std::endl;
+            IRONFLIGHT_WARN(*this) << "/faults/inject: mirrored_roll from t = " << *mirrored_roll_from_ << " s";
           } else if (m.kind() == "slow_cycle" && std::isfinite(m.magnitude()) && m.magnitude() > 0.0 &&
                      m.magnitude() <= 1.0) {
             slow_cycle_from_ = toSeconds(m.start_time());
             slow_cycle_seconds_ = m.magnitude();
-            std::cerr << "[" << fullyQualifiedName() << "] /faults/inject: slow_cycle (+" << slow_cycle_seconds_
-                      << " s of wall time per cycle) from t = " << *slow_cycle_from_ << " s" << std::endl;
+            IRONFLIGHT_WARN(*this) << "/faults/inject: slow_cycle (+" << slow_cycle_seconds_
+                                   << " s of wall time per cycle) from t = " << *slow_cycle_from_ << " s";
           } else {
-            std::cerr << "[" << fullyQualifiedName() << "] /faults/inject: refused: kind '" << m.kind()
-                      << "' magnitude " << m.magnitude()
-                      << " (known: mirrored_roll; slow_cycle with magnitude in (0, 1] s)" << std::endl;
+            IRONFLIGHT_WARN(*this) << "/faults/inject: refused: kind '" << m.kind() << "' magnitude " << m.magnitude()
+                                   << " (known: mirrored_roll; slow_cycle with magnitude in (0, 1] s)" << std::endl;
           }
         });
     const auto period =
@@ -370,8 +368,7 @@ class FlightControllerNode : public LifecycleNode {
     status.header().stamp(stamp);
     if (decision.mode == fc::CycleMode::Stopped) {
       if (decision.stopped_now) {
-        std::cout << "[" << fullyQualifiedName() << "] t=" << now
-                  << " safety supervisor JETS_SHUTDOWN: mission stopped, no commands sent" << std::endl;
+        IRONFLIGHT_INFO(*this) << "t=" << now << " safety supervisor JETS_SHUTDOWN: mission stopped, no commands sent";
       }
       status.status(msg::ControllerStatus_Constants::STATUS_WAITING);
       status.qp_status(msg::ControllerStatus_Constants::QP_NOT_RUN);
@@ -403,19 +400,17 @@ class FlightControllerNode : public LifecycleNode {
     }
     const fc::MpcInput& in = decision.mpc_input;
     if (decision.started_now) {
-      std::cout << "[" << fullyQualifiedName() << "] t=" << now << " mission reference started at CoM ("
-                << in.com_position.transpose() << "), alpha ramp of "
-                << sequencer_parameters_.reference.takeoff_duration << " s" << std::endl;
+      IRONFLIGHT_INFO(*this) << "t=" << now << " mission reference started at CoM (" << in.com_position.transpose()
+                             << "), alpha ramp of " << sequencer_parameters_.reference.takeoff_duration << " s";
     }
     if (decision.held_now) {
-      std::cout << "[" << fullyQualifiedName() << "] t=" << now
-                << " safety supervisor HOLD: the mission reference stops here (a LAND still descends from it)"
-                << std::endl;
+      IRONFLIGHT_INFO(*this)
+          << "t=" << now << " safety supervisor HOLD: the mission reference stops here (a LAND still descends from it)";
     }
     if (decision.landing_now) {
-      std::cout << "[" << fullyQualifiedName() << "] t=" << now
-                << " safety supervisor LAND: controlled descent from the current reference, then the landing ramp"
-                << std::endl;
+      IRONFLIGHT_INFO(*this)
+          << "t=" << now
+          << " safety supervisor LAND: controlled descent from the current reference, then the landing ramp";
     }
     bool ok = false;
     try {
@@ -437,7 +432,7 @@ class FlightControllerNode : public LifecycleNode {
       try {
         qp::writeQp(f.str(), mpc_.qpProblem());
       } catch (const std::exception& e) {
-        std::cerr << "[" << fullyQualifiedName() << "] cannot write " << f.str() << ": " << e.what() << std::endl;
+        IRONFLIGHT_ERROR(*this) << "cannot write " << f.str() << ": " << e.what();
       }
     }
 
@@ -484,16 +479,15 @@ class FlightControllerNode : public LifecycleNode {
     if (log_period_ > 0.0 && now >= next_log_) {
       next_log_ = now + log_period_;
       std::ostringstream l;
-      l << std::fixed << std::setprecision(3) << "[" << fullyQualifiedName() << "] t=" << now << " "
-        << fc::toString(phase) << " alpha=" << r.alpha << " com=(" << in.com_position.transpose() << ") ref=("
-        << r.com_position.transpose() << ") rpy=(" << in.rpy.transpose() << ") L=(" << in.angular_momentum.transpose()
-        << ") T=(" << in.thrust.transpose() << ") u=(" << out.throttle_setpoints.transpose() << ") q=("
-        << out.joint_position_references.transpose() << ") qp=" << qp::toString(out.qp_status) << "/"
-        << out.qp_iterations;
-      std::cout << l.str() << std::endl;
+      l << std::fixed << std::setprecision(3) << "t=" << now << " " << fc::toString(phase) << " alpha=" << r.alpha
+        << " com=(" << in.com_position.transpose() << ") ref=(" << r.com_position.transpose() << ") rpy=("
+        << in.rpy.transpose() << ") L=(" << in.angular_momentum.transpose() << ") T=(" << in.thrust.transpose()
+        << ") u=(" << out.throttle_setpoints.transpose() << ") q=(" << out.joint_position_references.transpose()
+        << ") qp=" << qp::toString(out.qp_status) << "/" << out.qp_iterations;
+      IRONFLIGHT_INFO(*this) << l.str();
     }
     if (phase != last_phase_) {
-      std::cout << "[" << fullyQualifiedName() << "] t=" << now << " phase " << fc::toString(phase) << std::endl;
+      IRONFLIGHT_INFO(*this) << "t=" << now << " phase " << fc::toString(phase);
       last_phase_ = phase;
     }
   }
@@ -552,9 +546,8 @@ class FlightControllerNode : public LifecycleNode {
     if (s.status() == last_status_) return;
     last_status_ = s.status();
     static const char* names[] = {"OK", "FALLBACK", "FAILED", "WAITING"};
-    std::cout << "[" << fullyQualifiedName() << "] t=" << clock().nowSeconds() << " status "
-              << (s.status() < 4 ? names[s.status()] : "?") << (s.message().empty() ? "" : ": ") << s.message()
-              << std::endl;
+    IRONFLIGHT_INFO(*this) << "t=" << clock().nowSeconds() << " status " << (s.status() < 4 ? names[s.status()] : "?")
+                           << (s.message().empty() ? "" : ": ") << s.message();
   }
 
   bool declared_ = false;

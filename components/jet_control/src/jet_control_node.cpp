@@ -53,7 +53,7 @@ class JetControlNode : public LifecycleNode {
       controller_.initialize(p);
     } catch (const std::exception& e) {
       setError(e.what());
-      std::cerr << "[" << fullyQualifiedName() << "] configure failed: " << e.what() << std::endl;
+      IRONFLIGHT_ERROR(*this) << "configure failed: " << e.what();
       return CallbackResult::Failure;
     }
     command_pub_ = createPublisher<msg::JetCommandPubSubType>("/jets/command", QosProfile{}.reliable().keepLast(10));
@@ -121,12 +121,12 @@ class JetControlNode : public LifecycleNode {
       // Misuse of the controller, not a turbine fault: command nothing new. The ECUs keep the
       // last command and fall back to their own command-loss failsafe, as when jet control is lost.
       if (!step_refused_)
-        std::cerr << "[" << fullyQualifiedName() << "] t=" << now << " step refused (" << jc::toString(out.status)
-                  << "): " << out.status_message << "; no jet command until it runs" << std::endl;
+        IRONFLIGHT_WARN(*this) << "t=" << now << " step refused (" << jc::toString(out.status)
+                               << "): " << out.status_message << "; no jet command until it runs" << std::endl;
       step_refused_ = true;
       return;
     }
-    if (step_refused_) std::cerr << "[" << fullyQualifiedName() << "] t=" << now << " steps again" << std::endl;
+    if (step_refused_) IRONFLIGHT_WARN(*this) << "t=" << now << " steps again";
     step_refused_ = false;
     msg::JetCommand cmd;
     cmd.header().stamp(toTimeMsg(clock().nowNs()));
@@ -139,8 +139,7 @@ class JetControlNode : public LifecycleNode {
     }
     command_pub_->publish(cmd);
     for (const auto& e : controller_.takeEvents())
-      std::cout << "[" << fullyQualifiedName() << "] t=" << e.time << " jet " << e.jet << " " << e.what << ": "
-                << e.reason << std::endl;
+      IRONFLIGHT_INFO(*this) << "t=" << e.time << " jet " << e.jet << " " << e.what << ": " << e.reason;
   }
 
   std::string supervisor_;

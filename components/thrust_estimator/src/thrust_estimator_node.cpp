@@ -157,7 +157,7 @@ class ThrustEstimatorNode : public LifecycleNode {
       period_ = std::chrono::nanoseconds(static_cast<std::int64_t>(std::llround(1e9 / p.rate_hz)));
     } catch (const std::exception& e) {
       setError(e.what());
-      std::cerr << "[" << fullyQualifiedName() << "] configure failed: " << e.what() << std::endl;
+      IRONFLIGHT_ERROR(*this) << "configure failed: " << e.what();
       return CallbackResult::Failure;
     }
     createEndpoints();
@@ -183,13 +183,12 @@ class ThrustEstimatorNode : public LifecycleNode {
     std::lock_guard<std::mutex> lock(mutex_);
     const auto& e = ukf_.getOutput();
     std::ostringstream s;
-    s << "[" << fullyQualifiedName()
-      << "] deactivated; per jet FT accepted/gated/saturated/non-finite, RPM accepted/gated:";
+    s << "deactivated; per jet FT accepted/gated/saturated/non-finite, RPM accepted/gated:";
     for (const auto& j : e.jets)
       s << "  " << j.counters.force_torque_accepted << "/" << j.counters.force_torque_gated << "/"
         << j.counters.force_torque_saturated << "/" << j.counters.force_torque_rejected_non_finite << ", "
         << j.counters.rpm_accepted << "/" << j.counters.rpm_gated;
-    std::cout << s.str() << std::endl;
+    IRONFLIGHT_INFO(*this) << s.str();
     return CallbackResult::Success;
   }
   CallbackResult on_cleanup(LifecycleStateId) override {
@@ -342,7 +341,7 @@ class ThrustEstimatorNode : public LifecycleNode {
           if (ukf_params_.compensate_inertial_force) updateArmAccelerations(js->stamp);
         } catch (const std::exception& e) {
           // Keeps the last good pose; the error names the joint.
-          std::cerr << "[" << fullyQualifiedName() << "] t=" << now << ": " << e.what() << std::endl;
+          IRONFLIGHT_WARN(*this) << "t=" << now << ": " << e.what();
         }
       }
       if (const auto c = commands_.latestBefore(now_ns)) {
@@ -392,7 +391,7 @@ class ThrustEstimatorNode : public LifecycleNode {
           else if (have_telemetry_throttle_) ukf_.setThrottle(j, telemetry_throttle_[u]);
         }
       } catch (const std::exception& e) {
-        std::cerr << "[" << fullyQualifiedName() << "] t=" << now << ": " << e.what() << std::endl;
+        IRONFLIGHT_WARN(*this) << "t=" << now << ": " << e.what();
       }
       const auto& e = ukf_.getOutput();
       for (std::size_t j = 0; j < est::kJetCount; ++j) {

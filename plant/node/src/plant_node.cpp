@@ -425,8 +425,7 @@ void PlantNode::Impl::createEntities(const NodeOptions& options) {
         } catch (const std::exception& e) {
           message = e.what();
         }
-        std::cerr << "[" << node.fullyQualifiedName() << "] /faults/inject: " << (accepted ? "" : "refused: ")
-                  << message << std::endl;
+        IRONFLIGHT_WARN(node) << "/faults/inject: " << (accepted ? "" : "refused: ") << message;
       });
   inject_service = node.createService<InjectReqPST, InjectRespPST>(
       "~/inject_fault",
@@ -521,7 +520,7 @@ void PlantNode::Impl::applyInputs() {
     try {
       plant->setThrottleCommands(th);
     } catch (const std::exception& e) {
-      std::cerr << "[" << node.fullyQualifiedName() << "] /jets/command ignored: " << e.what() << std::endl;
+      IRONFLIGHT_WARN(node) << "/jets/command ignored: " << e.what();
     }
   }
   bool any_power = false;
@@ -558,14 +557,13 @@ void PlantNode::Impl::applyInputs() {
           } else if (std::find(known_joints_warned.begin(), known_joints_warned.end(), names[k]) ==
                      known_joints_warned.end()) {
             known_joints_warned.push_back(names[k]);
-            std::cerr << "[" << node.fullyQualifiedName() << "] /joint_references: no controlled joint '" << names[k]
-                      << "' (ignored)" << std::endl;
+            IRONFLIGHT_WARN(node) << "/joint_references: no controlled joint '" << names[k] << "' (ignored)";
           }
         }
         plant->setJointReferences(known, values);
       }
     } catch (const std::exception& e) {
-      std::cerr << "[" << node.fullyQualifiedName() << "] /joint_references ignored: " << e.what() << std::endl;
+      IRONFLIGHT_WARN(node) << "/joint_references ignored: " << e.what();
     }
   }
 }
@@ -739,7 +737,7 @@ void PlantNode::Impl::run() {
     } catch (const std::exception& e) {
       std::lock_guard<std::mutex> lock(error_mutex);
       loop_error = e.what();
-      std::cerr << "[" << node.fullyQualifiedName() << "] simulation stopped: " << e.what() << std::endl;
+      IRONFLIGHT_ERROR(node) << "simulation stopped: " << e.what();
       return;
     }
     drainInputs();
@@ -754,7 +752,7 @@ void PlantNode::Impl::run() {
     } catch (const std::exception& e) {
       std::lock_guard<std::mutex> lock(error_mutex);
       loop_error = e.what();
-      std::cerr << "[" << node.fullyQualifiedName() << "] simulation stopped: " << e.what() << std::endl;
+      IRONFLIGHT_ERROR(node) << "simulation stopped: " << e.what();
       return;
     }
     if (rtf > 0.0) {
@@ -793,7 +791,7 @@ CallbackResult PlantNode::on_configure(LifecycleStateId) {
   } catch (const std::exception& e) {
     impl_->releasePlant();
     setError(std::string("plant: ") + e.what());
-    std::cerr << "[" << fullyQualifiedName() << "] configure failed: " << e.what() << std::endl;
+    IRONFLIGHT_ERROR(*this) << "configure failed: " << e.what();
     return CallbackResult::Failure;
   }
   return CallbackResult::Success;

@@ -114,7 +114,7 @@ class SafetySupervisorNode : public LifecycleNode {
       note_.clear();
     } catch (const std::exception& e) {
       setError(e.what());
-      std::cerr << "[" << fullyQualifiedName() << "] configure failed: " << e.what() << std::endl;
+      IRONFLIGHT_ERROR(*this) << "configure failed: " << e.what();
       return CallbackResult::Failure;
     }
     if (!status_pub_) createEndpoints();
@@ -390,7 +390,7 @@ class SafetySupervisorNode : public LifecycleNode {
     s << std::fixed << std::setprecision(3) << t;
     return s.str();
   }
-  void log(const std::string& text) const { std::cout << "[" << fullyQualifiedName() << "] " << text << std::endl; }
+  void log(const std::string& text) const { IRONFLIGHT_INFO(*this) << text; }
 
   std::mutex mutex_;
   StampGate imu_stamps_, estimate_stamps_, telemetry_stamps_, jet_command_stamps_, thrust_stamps_, reference_stamps_,

@@ -41,6 +41,11 @@ class LifecycleNode : public Node {
   // Text of the last failed transition (for the lifecycle manager's report).
   std::string lastError() const;
 
+  // Logs the exception at ERROR and, unless finalized, takes the node through error processing (raiseError: on_error,
+  // then unconfigured or finalized), run from the node's executor queue: not inside the failing callback, nor in Fast
+  // DDS's thread for a CallbackThread::Middleware subscription. Further exceptions before it runs are only logged.
+  void onCallbackException(CallbackKind kind, const std::string& where, const std::string& what) override;
+
  protected:
   // Transition hooks, run on the triggering thread (the executor for change_state), given the start state. Failure
   // returns there (failed shutdown: finalized); Error or a throw runs on_error (Success: unconfigured, else finalized).

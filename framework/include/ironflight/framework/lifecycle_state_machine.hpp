@@ -123,9 +123,17 @@ class LifecycleStateMachine {
   Outcome trigger(std::uint8_t transition_id);
   // Requests a transition by label ("configure", "activate", "shutdown", ...).
   Outcome trigger(const std::string& label);
+  // An error outside any transition (a callback of the node threw): from unconfigured, inactive or active, moves to
+  // errorprocessing and runs on_error (given the state it came from): success leads to unconfigured, else finalized.
+  // The transition_event of the first step carries the transition_error id of the transition state the node entered
+  // its state through (activating for active, configuring for inactive, cleaningup for unconfigured). Not accepted
+  // when finalized or during a transition; `what` becomes the outcome's message.
+  Outcome raiseError(const std::string& what);
 
  private:
   Outcome run(const LifecycleTransition& requested);
+  // Runs on_error from errorprocessing and moves on by its result (the last step of run() and raiseError()).
+  void processError(LifecycleStateId previous, Outcome* o);
   CallbackResult invoke(LifecycleStateId transition_state, LifecycleStateId previous, std::string* error_text);
   const LifecycleTransition& resultTransition(LifecycleStateId from, CallbackResult r) const;
 

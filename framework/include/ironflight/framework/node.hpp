@@ -27,6 +27,8 @@
 #include "ironflight/framework/clock.hpp"
 #include "ironflight/framework/context.hpp"
 #include "ironflight/framework/executor.hpp"
+#include "ironflight/framework/input_checks.hpp"
+#include "ironflight/framework/logging.hpp"
 #include "ironflight/framework/names.hpp"
 #include "ironflight/framework/parameters.hpp"
 #include "ironflight/framework/qos.hpp"
@@ -47,6 +49,9 @@ class Node;
 // lowest latency, but the callback runs concurrently with the node's timers
 // (guard shared state) and outside lockstep's per-tick bookkeeping.
 enum class CallbackThread { Executor, Middleware };
+
+// Which kind of callback threw (Node::onCallbackException).
+enum class CallbackKind { Timer, Subscription, Service };
 
 // ---- untyped cores (node.cpp) ---------------------------------------------
 
@@ -127,17 +132,26 @@ class SubscriptionBase : public Executable {
   // A held lockstep sample dropped because kMaxHeldSamples were held; counted in lostSamples().
   void countHeldDropped() { ++held_dropped_; }
   // Runs the callback on one sample; an exception rejects the sample (counted
-  // and logged via the node) instead of reaching the executor.
+  // and logged via the node) instead of reaching the executor. Anything but
+  // InputRejected (the way a component refuses a sample) is also a fault of the
+  // callback: the node hears of it (Node::onCallbackException; a lifecycle node
+  // goes through error processing).
   template <class F>
   void deliver(F&& callback) {
     try {
       callback();
+    } catch (const InputRejected& e) {
+      reject(e.what());
     } catch (const std::exception& e) {
       reject(e.what());
+      callbackFailed(e.what());
     } catch (...) {
       reject("unknown exception");
+      callbackFailed("unknown exception");
     }
   }
+  // Reports a callback's exception to the node (Node::onCallbackException, CallbackKind::Subscription).
+  void callbackFailed(const std::string& what);
   // Counts one rejected sample and reports it to the node (Node::noteRejectedInput logs it).
   void reject(const std::string& reason);
   static constexpr std::size_t kMaxHeldSamples = 10000;
@@ -237,7 +251,8 @@ class Service : public ServiceBase {
         callback_(std::move(cb)) {}
   ~Service() override { detachListener(); }
   // Answers every waiting request: the callback fills the response, which is sent back to the requester. An exception
-  // from the callback propagates to the executor (unlike a subscription's).
+  // from the callback propagates to the executor, which reports it (Node::onCallbackException): that request gets no
+  // reply, the next ones are answered.
   bool execute() override {
     bool any = false;
     Request req;
@@ -400,13 +415,19 @@ struct NodeOptions {
   // start_parameter_services and start_parameter_event_publisher). Off for the tools' and the launcher's own hidden
   // nodes: they declare nothing, and a secured tool's enclave then needs no grant for them.
   bool start_parameter_services = true;
+  // Every log line at or above the threshold also published as rcl_interfaces/msg/Log on /rosout (rclcpp's
+  // enable_rosout). Off for the tools' and the launcher's own hidden nodes.
+  bool enable_rosout = true;
+  // The logger's threshold; unset: configuredLogLevel() of the node's logger name (setLogLevels, IRONFLIGHT_LOG_LEVEL).
+  std::optional<LogLevel> log_level;
 };
 
 // Options of a tool's or the launcher's own hidden node (CLI verbs, lifecycle manager, mission runner, recorder):
-// it declares nothing, so it serves no parameter services.
+// it declares nothing, so it serves no parameter services, and its lines reach the console only (no /rosout).
 inline NodeOptions toolNodeOptions() {
   NodeOptions o;
   o.start_parameter_services = false;
+  o.enable_rosout = false;
   return o;
 }
 
@@ -430,6 +451,13 @@ class Node {
   const std::shared_ptr<CallbackQueue>& queuePtr() const { return queue_; }
   // ROS time: simulated (from /clock) with use_sim_time or lockstep, else system time; 0 before the first /clock.
   const Clock& clock() const { return clock_; }
+  // The node's logger, named as rclcpp names it (nodeLoggerName: "robot.fc"), stamped with clock(); its lines are
+  // published on /rosout unless NodeOptions::enable_rosout is off.
+  Logger& logger() const { return *logger_; }
+  // A timer, subscription or service callback of this node threw (an InputRejected excepted): Node logs it at ERROR
+  // (a subscription's is already logged as a rejected sample) and the callback's run is skipped; LifecycleNode also
+  // takes the node through error processing. Called on the thread that ran the callback.
+  virtual void onCallbackException(CallbackKind kind, const std::string& where, const std::string& what);
   // The node's parameters, seeded from NodeOptions::parameter_overrides, served as rclcpp serves them:
   // ~/list_parameters, ~/get_parameters, ~/set_parameters, ~/set_parameters_atomically, ~/describe_parameters,
   // ~/get_parameter_types (rcl_interfaces/srv/*), each change announced on /parameter_events.
@@ -577,6 +605,8 @@ class Node {
   Remapper remapper_;
   std::shared_ptr<CallbackQueue> queue_;
   Clock clock_;
+  std::unique_ptr<Logger> logger_;
+  std::shared_ptr<PublisherBase> rosout_;  // rcl_interfaces/msg/Log on /rosout, or null
   Parameters parameters_;
   std::shared_ptr<ParameterServices> parameter_services_;  // shared_ptr: complete only in node_parameters.cpp
   std::mutex mutex_;

@@ -61,6 +61,12 @@ struct QosProfile {
   static QosProfile parameters() { return QosProfile{}.keepLast(1000); }
   static QosProfile clock() { return QosProfile{}.bestEffort().keepLast(1); }
   static QosProfile latched() { return QosProfile{}.transientLocal().keepLast(1); }
+  // rcl's rcl_qos_profile_rosout_default (Humble): reliable, transient local, keep last 1000, lifespan 10 s.
+  static QosProfile rosout() {
+    QosProfile p = QosProfile{}.transientLocal().keepLast(1000);
+    p.lifespan = std::chrono::seconds(10);
+    return p;
+  }
 };
 
 // Fill Fast DDS QoS from p: zero durations infinite, realloc-able preallocated history, data sharing off;
