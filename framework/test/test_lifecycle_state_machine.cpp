@@ -182,3 +182,57 @@ TEST(LifecycleStateMachine, OnErrorReceivesTheStateTheTransitionStartedFrom) {
   EXPECT_EQ(seen, S::Inactive);
   EXPECT_EQ(m.current().id, S::Unconfigured);
 }
+
+// An error outside any transition (a callback of the node threw): from each of
+// unconfigured, inactive and active, errorprocessing, then on_error decides.
+TEST(LifecycleStateMachine, RaiseErrorFromEveryLivePrimaryStateRunsOnErrorAndMovesOnByItsResult) {
+  for (S from : {S::Unconfigured, S::Inactive, S::Active}) {
+    for (Behaviour on_error : {Behaviour::Success, Behaviour::Failure, Behaviour::Error, Behaviour::Throw}) {
+      SCOPED_TRACE(std::string(stateLabel(from)) + " on_error " + std::to_string(static_cast<int>(on_error)));
+      Harness h;
+      h.reach(from);
+      h.on_error = on_error;
+      const auto o = h.machine.raiseError("timer threw: boom");
+      EXPECT_TRUE(o.accepted);
+      EXPECT_EQ(o.result, CallbackResult::Error);
+      const S expected = on_error == Behaviour::Success ? S::Unconfigured : S::Finalized;
+      EXPECT_EQ(o.final_state, expected);
+      EXPECT_EQ(h.machine.current().id, expected);
+      EXPECT_EQ(o.message.rfind("timer threw: boom", 0), 0u) << o.message;
+      ASSERT_EQ(h.events.size(), 2u);
+      EXPECT_EQ(h.events[0].start, from);
+      EXPECT_EQ(h.events[0].goal, S::ErrorProcessing);
+      EXPECT_EQ(h.events[0].label, "transition_error");
+      const LifecycleTransitionId id = from == S::Active     ? LifecycleTransitionId::OnActivateError
+                                       : from == S::Inactive ? LifecycleTransitionId::OnConfigureError
+                                                             : LifecycleTransitionId::OnCleanupError;
+      EXPECT_EQ(h.events[0].id, id);
+      EXPECT_EQ(h.events[1].start, S::ErrorProcessing);
+      EXPECT_EQ(h.events[1].goal, expected);
+    }
+  }
+}
+
+TEST(LifecycleStateMachine, RaiseErrorIsRefusedWhenFinalizedAndOnErrorGetsThePreviousState) {
+  Harness finalized;
+  finalized.reach(S::Finalized);
+  const auto refused = finalized.machine.raiseError("late");
+  EXPECT_FALSE(refused.accepted);
+  EXPECT_EQ(refused.final_state, S::Finalized);
+  EXPECT_TRUE(finalized.events.empty());
+
+  S seen = S::Unknown;
+  LifecycleStateMachine::Callbacks c;
+  c.on_error = [&](S previous) {
+    seen = previous;
+    return CallbackResult::Success;
+  };
+  LifecycleStateMachine m(c);
+  m.trigger(1);
+  m.trigger(3);
+  m.raiseError("subscription threw");
+  EXPECT_EQ(seen, S::Active);
+  EXPECT_EQ(m.current().id, S::Unconfigured);
+  // A node back in unconfigured is configured again as any other.
+  EXPECT_EQ(m.trigger(1).final_state, S::Inactive);
+}
