@@ -56,6 +56,11 @@ if(TARGET ironflight_framework)
     SOURCES test/test_hostile_samples.cpp
     LIBS ironflight_framework ironflight_test_support
     LABEL integration TIMEOUT 60)
+  # Node logging (levels, console format, /rosout read by a plain Fast DDS reader) and callbacks that throw.
+  ironflight_add_test(test_logging
+    SOURCES test/test_logging.cpp
+    LIBS ironflight_framework ironflight_test_support
+    LABEL integration TIMEOUT 60)
   ironflight_add_test(test_lockstep_trace
     SOURCES test/test_lockstep_trace.cpp
     LIBS ironflight_framework ironflight_test_support
