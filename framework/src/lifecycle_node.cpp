@@ -55,7 +55,8 @@ struct LifecycleNode::Impl {
   std::atomic<std::uint64_t> heartbeat_sequence{0};  // the wall timer and transitions publish
   std::shared_ptr<Executable> error_task;            // runs raiseError from the executor
   std::atomic<bool> error_pending{false};
-  std::string pending_error;  // under mutex
+  std::mutex pending_mutex;  // not `mutex`: a Middleware-thread callback must not wait for a transition
+  std::string pending_error;
 
   void setManaged(bool on) {
     for (auto& w : managed)
@@ -107,8 +108,13 @@ LifecycleNode::LifecycleNode(Context& context, const std::string& name, const No
   impl_->error_task = std::make_shared<QueuedTask>([this] {
     LifecycleStateMachine::Outcome o;
     {
+      std::string what;
+      {
+        std::lock_guard<std::mutex> pending(impl_->pending_mutex);
+        what = impl_->pending_error;
+      }
       std::lock_guard<std::recursive_mutex> lock(impl_->mutex);
-      o = impl_->machine->raiseError(impl_->pending_error);
+      o = impl_->machine->raiseError(what);
       if (o.accepted) impl_->last_error = o.message;
     }
     impl_->error_pending = false;
@@ -207,18 +213,16 @@ ParameterSetResult LifecycleNode::onSetParameter(const std::string&, const YAML:
 }
 
 void LifecycleNode::onCallbackException(CallbackKind, const std::string& where, const std::string& what) {
+  // No state lookup here: it waits for a transition in progress, which may be waiting for this very callback (a
+  // Middleware-thread subscription whose reader the transition deletes). The queued task checks the state.
   const std::string text = where + " threw: " + what;
-  if (currentState().id == LifecycleStateId::Finalized) {
-    logger().error() << text << " (finalized: no error processing)";
-    return;
-  }
   if (impl_->error_pending.exchange(true)) {
     logger().error() << text << " (error processing already pending)";
     return;
   }
   logger().error() << text << "; error processing follows";
   {
-    std::lock_guard<std::recursive_mutex> lock(impl_->mutex);
+    std::lock_guard<std::mutex> lock(impl_->pending_mutex);
     impl_->pending_error = text;
   }
   queue().push(impl_->error_task);

@@ -199,7 +199,7 @@ bool PublisherBase::writeRaw(void* sample) {
     trace->record(node_.fullyQualifiedName(), 'P', topic_, node_.clock().nowNs(), 0, writer_->get_type(), sample);
   // Lockstep: the source timestamp carries the simulated tick of publication
   // (SubscriptionBase::lockstepTag); before the first /clock there is none.
-  const std::int64_t now = node_.lockstep() ? node_.clock().nowNs() : 0;
+  const std::int64_t now = node_.lockstep() && lockstep_stamped_ ? node_.clock().nowNs() : 0;
   if (now <= 0) return writer_->write(sample);
   const eprosima::fastrtps::Time_t stamp(static_cast<std::int32_t>(now / 1000000000),
                                          static_cast<std::uint32_t>(now % 1000000000));
@@ -606,6 +606,7 @@ Node::Node(Context& context, const std::string& name, const NodeOptions& options
     // the logger's. Not managed (a lifecycle node logs in every state).
     auto rosout =
         std::make_shared<Publisher<rcl_interfaces::msg::LogPubSubType>>(*this, "/rosout", QosProfile::rosout());
+    rosout->lockstep_stamped_ = false;
     keepPublisher(rosout);
     rosout_ = rosout;
     std::weak_ptr<Publisher<rcl_interfaces::msg::LogPubSubType>> weak = rosout;

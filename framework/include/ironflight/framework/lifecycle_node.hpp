@@ -41,9 +41,9 @@ class LifecycleNode : public Node {
   // Text of the last failed transition (for the lifecycle manager's report).
   std::string lastError() const;
 
-  // Logs the exception at ERROR and, unless finalized, takes the node through error processing (raiseError: on_error,
-  // then unconfigured or finalized), run from the node's executor queue: not inside the failing callback, nor in Fast
-  // DDS's thread for a CallbackThread::Middleware subscription. Further exceptions before it runs are only logged.
+  // Logs the exception at ERROR and takes the node through error processing (raiseError: on_error, then unconfigured
+  // or finalized; a finalized node only logs), run from the node's executor queue: not inside the failing callback,
+  // nor in Fast DDS's thread for a CallbackThread::Middleware subscription. Exceptions before it runs are only logged.
   void onCallbackException(CallbackKind kind, const std::string& where, const std::string& what) override;
 
  protected:

@@ -83,6 +83,9 @@ class PublisherBase {
   Gid gid_{};
   std::atomic<bool> enabled_{true};
   bool runs_while_stalled_ = false;  // the lockstep ack (Node::setStalled)
+  // Lockstep: samples carry the simulated tick as source timestamp; not /rosout's, whose lifespan (10 s) would then
+  // expire every sample at once.
+  bool lockstep_stamped_ = true;
 };
 
 class ReaderCore;    // listener that marks an Executable ready
