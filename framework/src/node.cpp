@@ -650,6 +650,13 @@ void Node::keep(const std::shared_ptr<Executable>& e) {
   snapshot_.reset();
 }
 
+void Node::release(const std::shared_ptr<Executable>& e) {
+  if (!e) return;
+  std::lock_guard<std::mutex> lock(mutex_);
+  executables_.erase(std::remove(executables_.begin(), executables_.end(), e), executables_.end());
+  snapshot_.reset();
+}
+
 void Node::keepPublisher(const std::shared_ptr<PublisherBase>& p) {
   std::lock_guard<std::mutex> lock(mutex_);
   publishers_.push_back(p);

@@ -151,9 +151,24 @@ class BasePoseEstimatorNode : public LifecycleNode {
     return CallbackResult::Success;
   }
   CallbackResult on_cleanup(LifecycleStateId) override {
+    releaseEndpoints();
+    return CallbackResult::Success;
+  }
+  CallbackResult on_error(LifecycleStateId) override {
+    releaseEndpoints();
+    return CallbackResult::Success;
+  }
+  // What on_configure created goes with cleanup (and error processing): the next configure's are the only ones.
+  void releaseEndpoints() {
     if (timer_) timer_->cancel();
     if (health_timer_) health_timer_->cancel();
-    return CallbackResult::Success;
+    for (const std::shared_ptr<Executable>& e :
+         std::vector<std::shared_ptr<Executable>>{imu_sub_, camera_sub_, timer_, health_timer_})
+      release(e);
+    imu_sub_.reset();
+    camera_sub_.reset();
+    timer_.reset();
+    health_timer_.reset();
   }
 
  private:

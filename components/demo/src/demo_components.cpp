@@ -34,6 +34,8 @@ class Talker : public LifecycleNode {
   }
   CallbackResult on_cleanup(LifecycleStateId) override {
     if (timer_) timer_->cancel();
+    release(timer_);
+    timer_.reset();
     return CallbackResult::Success;
   }
 
@@ -60,6 +62,11 @@ class Listener : public LifecycleNode {
           if (++heard_ % static_cast<std::uint64_t>(log_every_) == 1 || log_every_ == 1)
             IRONFLIGHT_INFO(*this) << "I heard: '" << h.frame_id() << "'";
         });
+    return CallbackResult::Success;
+  }
+  CallbackResult on_cleanup(LifecycleStateId) override {
+    release(sub_);
+    sub_.reset();
     return CallbackResult::Success;
   }
 

@@ -103,11 +103,27 @@ class JetControlNode : public LifecycleNode {
     return CallbackResult::Success;
   }
   CallbackResult on_cleanup(LifecycleStateId) override {
-    if (timer_) timer_->cancel();
+    releaseEndpoints();
+    return CallbackResult::Success;
+  }
+  CallbackResult on_error(LifecycleStateId) override {
+    releaseEndpoints();
     return CallbackResult::Success;
   }
 
  private:
+  // What on_configure created goes with cleanup (and error processing): the next configure's are the only ones.
+  void releaseEndpoints() {
+    if (timer_) timer_->cancel();
+    for (const std::shared_ptr<Executable>& e :
+         std::vector<std::shared_ptr<Executable>>{setpoint_sub_, status_sub_, heartbeat_sub_, telemetry_sub_, timer_})
+      release(e);
+    setpoint_sub_.reset();
+    status_sub_.reset();
+    heartbeat_sub_.reset();
+    telemetry_sub_.reset();
+    timer_.reset();
+  }
   void step() {
     if (currentState().id != LifecycleStateId::Active) return;
     jc::JetControlOutput out;

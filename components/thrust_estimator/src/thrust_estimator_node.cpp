@@ -192,8 +192,28 @@ class ThrustEstimatorNode : public LifecycleNode {
     return CallbackResult::Success;
   }
   CallbackResult on_cleanup(LifecycleStateId) override {
-    if (timer_) timer_->cancel();
+    releaseEndpoints();
     return CallbackResult::Success;
+  }
+  CallbackResult on_error(LifecycleStateId) override {
+    releaseEndpoints();
+    return CallbackResult::Success;
+  }
+  // What on_configure created goes with cleanup (and error processing): the next configure's are the only ones.
+  void releaseEndpoints() {
+    if (timer_) timer_->cancel();
+    std::vector<std::shared_ptr<Executable>> all(ft_subs_.begin(), ft_subs_.end());
+    for (const std::shared_ptr<Executable>& e : std::vector<std::shared_ptr<Executable>>{
+             telemetry_sub_, command_sub_, base_sub_, joints_sub_, imu_sub_, timer_})
+      all.push_back(e);
+    for (const auto& e : all) release(e);
+    ft_subs_.clear();
+    telemetry_sub_.reset();
+    command_sub_.reset();
+    base_sub_.reset();
+    joints_sub_.reset();
+    imu_sub_.reset();
+    timer_.reset();
   }
 
  private:

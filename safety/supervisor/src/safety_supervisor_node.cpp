@@ -119,6 +119,7 @@ class SafetySupervisorNode : public LifecycleNode {
     }
     if (!status_pub_) createEndpoints();
     if (timer_) timer_->cancel();
+    release(timer_);  // the previous configure's
     timer_ = createTimer(std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / rate)), [this] { step(); });
     std::ostringstream nodes;
     for (const auto& n : p.critical_nodes) nodes << " " << n;

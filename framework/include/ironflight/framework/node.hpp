@@ -519,6 +519,11 @@ class Node {
 
   // Keeps an entity created outside the create* helpers (generic endpoints).
   void adopt(const std::shared_ptr<Executable>& e) { keep(e); }
+  // Lets go of an entity the node keeps (created by a create* helper or adopted): a timer is no longer polled, and the
+  // entity is destroyed with the caller's last reference (reset it too: a subscription still held keeps taking
+  // samples). What a component's on_cleanup does with what on_configure created, so that the next configure's
+  // endpoints are the only ones.
+  void release(const std::shared_ptr<Executable>& e);
 
   // Every timer and entity of the node, for executors.
   // A snapshot, rebuilt only when the set changes (executors read it on
