@@ -52,12 +52,13 @@ using GetStateClient = Client<lm::srv::GetState_RequestPubSubType, lm::srv::GetS
 // show one arrives, typically within a second of discovery).
 constexpr auto kRefusalWindow = 3s;
 
-// What every node serves besides its own endpoints: the six parameter services and /parameter_events.
+// What every node serves besides its own endpoints: the six parameter services, /parameter_events and /rosout.
 void allowParameterServices(sec::Profile& profile) {
   for (const char* s : {"~/describe_parameters", "~/get_parameter_types", "~/get_parameters", "~/list_parameters",
                         "~/set_parameters", "~/set_parameters_atomically"})
     profile.allow.reply.push_back(s);
   profile.allow.publish.push_back("/parameter_events");
+  profile.allow.publish.push_back("/rosout");
 }
 
 // The least-privilege policy of the graph: each enclave allows exactly its node's endpoints.
