@@ -8,6 +8,7 @@
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
 #include <rcl_interfaces/msg/LogPubSubTypes.h>
 #include <std_msgs/msg/HeaderPubSubTypes.h>
 #include <lifecycle_msgs/srv/GetStatePubSubTypes.h>
@@ -24,7 +25,7 @@ using namespace ironflight::framework;
 using namespace std::chrono_literals;
 using ironflight::testing::eventually;
 using ironflight::testing::isolatedOptions;
-namespace dds = eprosima::fastdds::dds;
+namespace fdds = eprosima::fastdds::dds;
 
 TEST(Logging, LevelsParseAsRosLevelsAndNodeLoggerNamesAsRclcppForms) {
   EXPECT_EQ(static_cast<int>(LogLevel::Debug), 10);
@@ -90,14 +91,14 @@ TEST(Logging, EveryLineAtOrAboveTheThresholdIsPublishedOnRosoutAsRclInterfacesLo
 
   Context reader_ctx(isolatedOptions("log_rosout_reader"));
   auto* topic = reader_ctx.topic("rt/rosout", std::make_unique<rcl_interfaces::msg::LogPubSubType>());
-  dds::DataReaderQos rq = reader_ctx.subscriber()->get_default_datareader_qos();
+  fdds::DataReaderQos rq = reader_ctx.subscriber()->get_default_datareader_qos();
   toFastDds(QosProfile::rosout(), &rq);  // transient local: the lines written before it matched arrive too
   auto* reader = reader_ctx.subscriber()->create_datareader(topic, rq);
   ASSERT_NE(reader, nullptr);
   std::vector<rcl_interfaces::msg::Log> got;
   ASSERT_TRUE(eventually([&] {
     rcl_interfaces::msg::Log m;
-    dds::SampleInfo info;
+    fdds::SampleInfo info;
     while (reader->take_next_sample(&m, &info) == ReturnCode_t::RETCODE_OK)
       if (info.valid_data && m.name() == "robot.talker") got.push_back(m);
     return got.size() >= 2;
@@ -121,13 +122,13 @@ TEST(Logging, ToolNodesLogToTheConsoleOnly) {
   tool.logger().info() << "console only";
   Context reader_ctx(isolatedOptions("log_tool_reader"));
   auto* topic = reader_ctx.topic("rt/rosout", std::make_unique<rcl_interfaces::msg::LogPubSubType>());
-  dds::DataReaderQos rq = reader_ctx.subscriber()->get_default_datareader_qos();
+  fdds::DataReaderQos rq = reader_ctx.subscriber()->get_default_datareader_qos();
   toFastDds(QosProfile::rosout(), &rq);
   auto* reader = reader_ctx.subscriber()->create_datareader(topic, rq);
   ASSERT_NE(reader, nullptr);
   std::this_thread::sleep_for(500ms);
   rcl_interfaces::msg::Log m;
-  dds::SampleInfo info;
+  fdds::SampleInfo info;
   int from_tool = 0;
   while (reader->take_next_sample(&m, &info) == ReturnCode_t::RETCODE_OK)
     if (info.valid_data && m.name() == "_tool") ++from_tool;
