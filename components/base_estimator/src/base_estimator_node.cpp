@@ -128,7 +128,7 @@ class BasePoseEstimatorNode : public LifecycleNode {
       period_ = std::chrono::nanoseconds(static_cast<std::int64_t>(std::llround(1e9 / rate)));
     } catch (const std::exception& e) {
       setError(e.what());
-      std::cerr << "[" << fullyQualifiedName() << "] configure failed: " << e.what() << std::endl;
+      IRONFLIGHT_ERROR(*this) << "configure failed: " << e.what();
       return CallbackResult::Failure;
     }
     const auto reliable = QosProfile{}.reliable().keepLast(10);
@@ -151,9 +151,24 @@ class BasePoseEstimatorNode : public LifecycleNode {
     return CallbackResult::Success;
   }
   CallbackResult on_cleanup(LifecycleStateId) override {
+    releaseEndpoints();
+    return CallbackResult::Success;
+  }
+  CallbackResult on_error(LifecycleStateId) override {
+    releaseEndpoints();
+    return CallbackResult::Success;
+  }
+  // What on_configure created goes with cleanup (and error processing): the next configure's are the only ones.
+  void releaseEndpoints() {
     if (timer_) timer_->cancel();
     if (health_timer_) health_timer_->cancel();
-    return CallbackResult::Success;
+    for (const std::shared_ptr<Executable>& e :
+         std::vector<std::shared_ptr<Executable>>{imu_sub_, camera_sub_, timer_, health_timer_})
+      release(e);
+    imu_sub_.reset();
+    camera_sub_.reset();
+    timer_.reset();
+    health_timer_.reset();
   }
 
  private:
@@ -205,7 +220,7 @@ class BasePoseEstimatorNode : public LifecycleNode {
         for (const auto& s : camera_pending_) ukf_.setCamera(s);
         ukf_.advance(now);
       } catch (const std::exception& e) {
-        std::cerr << "[" << fullyQualifiedName() << "] t=" << now << ": " << e.what() << std::endl;
+        IRONFLIGHT_WARN(*this) << "t=" << now << ": " << e.what();
       }
       imu_pending_.clear();
       camera_pending_.clear();

@@ -34,6 +34,8 @@ class Talker : public LifecycleNode {
   }
   CallbackResult on_cleanup(LifecycleStateId) override {
     if (timer_) timer_->cancel();
+    release(timer_);
+    timer_.reset();
     return CallbackResult::Success;
   }
 
@@ -48,7 +50,7 @@ class Listener : public LifecycleNode {
  public:
   using LifecycleNode::LifecycleNode;
   ~Listener() override {
-    if (heard_ > 0) std::cout << "[" << fullyQualifiedName() << "] heard " << heard_ << " messages" << std::endl;
+    if (heard_ > 0) IRONFLIGHT_INFO(*this) << "heard " << heard_ << " messages";
   }
 
  protected:
@@ -58,8 +60,13 @@ class Listener : public LifecycleNode {
         "chatter", QosProfile::defaults(), [this](const std_msgs::msg::Header& h) {
           if (currentState().id != LifecycleStateId::Active) return;
           if (++heard_ % static_cast<std::uint64_t>(log_every_) == 1 || log_every_ == 1)
-            std::cout << "[" << fullyQualifiedName() << "] I heard: '" << h.frame_id() << "'" << std::endl;
+            IRONFLIGHT_INFO(*this) << "I heard: '" << h.frame_id() << "'";
         });
+    return CallbackResult::Success;
+  }
+  CallbackResult on_cleanup(LifecycleStateId) override {
+    release(sub_);
+    sub_.reset();
     return CallbackResult::Success;
   }
 

@@ -53,7 +53,7 @@ class JetControlNode : public LifecycleNode {
       controller_.initialize(p);
     } catch (const std::exception& e) {
       setError(e.what());
-      std::cerr << "[" << fullyQualifiedName() << "] configure failed: " << e.what() << std::endl;
+      IRONFLIGHT_ERROR(*this) << "configure failed: " << e.what();
       return CallbackResult::Failure;
     }
     command_pub_ = createPublisher<msg::JetCommandPubSubType>("/jets/command", QosProfile{}.reliable().keepLast(10));
@@ -103,11 +103,27 @@ class JetControlNode : public LifecycleNode {
     return CallbackResult::Success;
   }
   CallbackResult on_cleanup(LifecycleStateId) override {
-    if (timer_) timer_->cancel();
+    releaseEndpoints();
+    return CallbackResult::Success;
+  }
+  CallbackResult on_error(LifecycleStateId) override {
+    releaseEndpoints();
     return CallbackResult::Success;
   }
 
  private:
+  // What on_configure created goes with cleanup (and error processing): the next configure's are the only ones.
+  void releaseEndpoints() {
+    if (timer_) timer_->cancel();
+    for (const std::shared_ptr<Executable>& e :
+         std::vector<std::shared_ptr<Executable>>{setpoint_sub_, status_sub_, heartbeat_sub_, telemetry_sub_, timer_})
+      release(e);
+    setpoint_sub_.reset();
+    status_sub_.reset();
+    heartbeat_sub_.reset();
+    telemetry_sub_.reset();
+    timer_.reset();
+  }
   void step() {
     if (currentState().id != LifecycleStateId::Active) return;
     jc::JetControlOutput out;
@@ -121,12 +137,12 @@ class JetControlNode : public LifecycleNode {
       // Misuse of the controller, not a turbine fault: command nothing new. The ECUs keep the
       // last command and fall back to their own command-loss failsafe, as when jet control is lost.
       if (!step_refused_)
-        std::cerr << "[" << fullyQualifiedName() << "] t=" << now << " step refused (" << jc::toString(out.status)
-                  << "): " << out.status_message << "; no jet command until it runs" << std::endl;
+        IRONFLIGHT_WARN(*this) << "t=" << now << " step refused (" << jc::toString(out.status)
+                               << "): " << out.status_message << "; no jet command until it runs" << std::endl;
       step_refused_ = true;
       return;
     }
-    if (step_refused_) std::cerr << "[" << fullyQualifiedName() << "] t=" << now << " steps again" << std::endl;
+    if (step_refused_) IRONFLIGHT_WARN(*this) << "t=" << now << " steps again";
     step_refused_ = false;
     msg::JetCommand cmd;
     cmd.header().stamp(toTimeMsg(clock().nowNs()));
@@ -139,8 +155,7 @@ class JetControlNode : public LifecycleNode {
     }
     command_pub_->publish(cmd);
     for (const auto& e : controller_.takeEvents())
-      std::cout << "[" << fullyQualifiedName() << "] t=" << e.time << " jet " << e.jet << " " << e.what << ": "
-                << e.reason << std::endl;
+      IRONFLIGHT_INFO(*this) << "t=" << e.time << " jet " << e.jet << " " << e.what << ": " << e.reason;
   }
 
   std::string supervisor_;

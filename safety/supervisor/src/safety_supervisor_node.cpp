@@ -114,11 +114,12 @@ class SafetySupervisorNode : public LifecycleNode {
       note_.clear();
     } catch (const std::exception& e) {
       setError(e.what());
-      std::cerr << "[" << fullyQualifiedName() << "] configure failed: " << e.what() << std::endl;
+      IRONFLIGHT_ERROR(*this) << "configure failed: " << e.what();
       return CallbackResult::Failure;
     }
     if (!status_pub_) createEndpoints();
     if (timer_) timer_->cancel();
+    release(timer_);  // the previous configure's
     timer_ = createTimer(std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / rate)), [this] { step(); });
     std::ostringstream nodes;
     for (const auto& n : p.critical_nodes) nodes << " " << n;
@@ -390,7 +391,7 @@ class SafetySupervisorNode : public LifecycleNode {
     s << std::fixed << std::setprecision(3) << t;
     return s.str();
   }
-  void log(const std::string& text) const { std::cout << "[" << fullyQualifiedName() << "] " << text << std::endl; }
+  void log(const std::string& text) const { IRONFLIGHT_INFO(*this) << text; }
 
   std::mutex mutex_;
   StampGate imu_stamps_, estimate_stamps_, telemetry_stamps_, jet_command_stamps_, thrust_stamps_, reference_stamps_,
