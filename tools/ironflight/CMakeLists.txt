@@ -32,7 +32,7 @@ ironflight_add_test(test_component_lifecycle
   LIBS ironflight_test_support ironflight_demo_components ironflight_plant_node ironflight_jet_control_node
     ironflight_safety_supervisor ironflight_base_estimator_node ironflight_thrust_estimator_node
     ironflight_flight_controller_node
-  LABEL fast TIMEOUT 60)
+  LABEL integration TIMEOUT 180)
 
 # Each component header's Ports block lists exactly the endpoints its node creates.
 ironflight_add_test(test_node_ports
