@@ -6,8 +6,10 @@ ironflight_add_library(framework_core
     src/data_path.cpp src/participant_security.cpp
   PUBLIC_LIBS yaml-cpp ironflight_security
   PRIVATE_LIBS ironflight_config)
+# The reflection's default IDL roots: the hand-written .idl and those the build
+# converts from .msg/.srv (idl/CMakeLists.txt), searched in that order.
 target_compile_definitions(ironflight_framework_core PRIVATE
-  IRONFLIGHT_SOURCE_IDL_DIR="${CMAKE_SOURCE_DIR}/idl")
+  IRONFLIGHT_SOURCE_IDL_DIR="${CMAKE_SOURCE_DIR}/idl:${IRONFLIGHT_MSG_IDL_DIR}")
 
 # framework: the node runtime on Fast DDS (context, nodes, endpoints,
 # executors, clocks, lifecycle nodes, graph).

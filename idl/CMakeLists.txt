@@ -1,5 +1,8 @@
 # Message types: .idl files (ROS 2 layout idl/<pkg>/<msg|srv>/<Name>.idl) turned into
 # C++ by fastddsgen at build time, compiled into the static library ironflight_idl.
+# The project's own package, ironflight_msgs, is written as .msg/.srv (what ROS users
+# read and `ros2 interface show` parses): each is converted to .idl first, as
+# rosidl_adapter does, by cmake/msg_to_idl.py into ${IRONFLIGHT_MSG_IDL_DIR}.
 #
 #   #include <lifecycle_msgs/msg/State.h>              // lifecycle_msgs::msg::State
 #   #include <lifecycle_msgs/msg/StatePubSubTypes.h>   // lifecycle_msgs::msg::StatePubSubType
@@ -9,6 +12,7 @@
 # idl/ironflight_msgs/CMakeLists.txt is the ROS 2 (colcon) package and is NOT added here.
 
 find_program(FASTDDSGEN_EXECUTABLE fastddsgen REQUIRED)
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
 
 set(IRONFLIGHT_ROS_DISTRO "humble" CACHE STRING
   "ROS 2 distro whose ros_discovery_info Gid layout is the default (humble: 24 bytes, jazzy: 16)")
@@ -20,6 +24,10 @@ endif()
 set(IRONFLIGHT_IDL_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
 set(IRONFLIGHT_IDL_GENERATED_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated)
 set(IRONFLIGHT_IDL_GENERATED_DIR ${IRONFLIGHT_IDL_GENERATED_DIR} PARENT_SCOPE)
+# The .idl generated from .msg/.srv (second include root of fastddsgen and of the
+# run-time reflection, framework/src/idl_reflection.cpp).
+set(IRONFLIGHT_MSG_IDL_DIR ${CMAKE_CURRENT_BINARY_DIR}/msg_idl)
+set(IRONFLIGHT_MSG_IDL_DIR ${IRONFLIGHT_MSG_IDL_DIR} PARENT_SCOPE)
 
 # Every .idl compiled into ironflight_idl, relative to idl/.
 set(IRONFLIGHT_IDL_FILES
@@ -74,19 +82,23 @@ set(IRONFLIGHT_IDL_FILES
   rmw_dds_common_jazzy/msg/Gid.idl
   rmw_dds_common_jazzy/msg/NodeEntitiesInfo.idl
   rmw_dds_common_jazzy/msg/ParticipantEntitiesInfo.idl
-  ironflight_msgs/msg/JetCommand.idl
-  ironflight_msgs/msg/JetTelemetry.idl
-  ironflight_msgs/msg/ThrustEstimate.idl
-  ironflight_msgs/msg/FlightReference.idl
-  ironflight_msgs/msg/ControllerStatus.idl
-  ironflight_msgs/msg/SafetyStatus.idl
-  ironflight_msgs/msg/SafetyCommand.idl
-  ironflight_msgs/msg/SafetyEvent.idl
-  ironflight_msgs/msg/FaultInjection.idl
-  ironflight_msgs/msg/Heartbeat.idl
-  ironflight_msgs/msg/TetherState.idl
-  ironflight_msgs/msg/EstimatorHealth.idl
-  ironflight_msgs/srv/InjectFault.idl
+)
+
+# .msg/.srv sources, relative to idl/: converted to ${IRONFLIGHT_MSG_IDL_DIR}/<same path>.idl.
+set(IRONFLIGHT_MSG_FILES
+  ironflight_msgs/msg/JetCommand.msg
+  ironflight_msgs/msg/JetTelemetry.msg
+  ironflight_msgs/msg/ThrustEstimate.msg
+  ironflight_msgs/msg/FlightReference.msg
+  ironflight_msgs/msg/ControllerStatus.msg
+  ironflight_msgs/msg/SafetyStatus.msg
+  ironflight_msgs/msg/SafetyCommand.msg
+  ironflight_msgs/msg/SafetyEvent.msg
+  ironflight_msgs/msg/FaultInjection.msg
+  ironflight_msgs/msg/Heartbeat.msg
+  ironflight_msgs/msg/TetherState.msg
+  ironflight_msgs/msg/EstimatorHealth.msg
+  ironflight_msgs/srv/InjectFault.srv
 )
 
 # Direct #include "x/y/Z.idl" lines of an .idl, as absolute paths (rebuild dependencies).
@@ -100,10 +112,63 @@ function(_ironflight_idl_includes idl out_var)
   set(${out_var} ${deps} PARENT_SCOPE)
 endfunction()
 
+# The .idl a .msg/.srv's converted .idl will #include: one per "pkg/Type" field type
+# (or "Type" of the same package), hand-written or generated (rebuild dependencies).
+function(_ironflight_msg_includes msg pkg out_var)
+  file(STRINGS ${msg} lines REGEX "^[ \t]*[A-Za-z][A-Za-z0-9_/]*(\\[[^]]*\\])?[ \t]+[a-z]")
+  set(deps "")
+  foreach(line ${lines})
+    string(REGEX REPLACE "^[ \t]*([A-Za-z0-9_/]+).*" "\\1" type "${line}")
+    if(NOT type MATCHES "^[A-Z]|/")
+      continue()  # primitive
+    endif()
+    if(NOT type MATCHES "/")
+      set(type ${pkg}/${type})
+    endif()
+    string(REPLACE "/" "/msg/" inc "${type}")
+    if(EXISTS ${IRONFLIGHT_IDL_ROOT}/${inc}.idl)
+      list(APPEND deps ${IRONFLIGHT_IDL_ROOT}/${inc}.idl)
+    else()
+      list(APPEND deps ${IRONFLIGHT_MSG_IDL_DIR}/${inc}.idl)
+    endif()
+  endforeach()
+  list(REMOVE_DUPLICATES deps)
+  set(${out_var} ${deps} PARENT_SCOPE)
+endfunction()
+
+# .msg/.srv -> .idl (rosidl_adapter's structure; comments as // lines, as fastddsgen
+# 2.3.0 cannot lex the escapes in rosidl's multi-line @verbatim texts).
+# One fastddsgen job per .idl: "rel|idl|dep|dep..." (rel: path under the generated dir).
+set(idl_jobs "")
+foreach(rel ${IRONFLIGHT_MSG_FILES})
+  get_filename_component(name ${rel} NAME_WE)
+  get_filename_component(subdir ${rel} DIRECTORY)
+  get_filename_component(pkg ${subdir} DIRECTORY)
+  set(msg ${IRONFLIGHT_IDL_ROOT}/${rel})
+  set(idl ${IRONFLIGHT_MSG_IDL_DIR}/${subdir}/${name}.idl)
+  add_custom_command(
+    OUTPUT ${idl}
+    COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/cmake/msg_to_idl.py --comments=line ${pkg} ${msg} ${idl}
+    DEPENDS ${msg} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/msg_to_idl.py
+    COMMENT "msg_to_idl ${rel}"
+    VERBATIM)
+  _ironflight_msg_includes(${msg} ${pkg} deps)
+  string(REPLACE ";" "|" deps "${deps}")
+  list(APPEND idl_jobs "${subdir}/${name}.idl|${idl}|${deps}")
+endforeach()
+
 set(generated_sources "")
 set(generated_headers "")
 foreach(rel ${IRONFLIGHT_IDL_FILES})
   set(idl ${IRONFLIGHT_IDL_ROOT}/${rel})
+  _ironflight_idl_includes(${idl} deps)
+  string(REPLACE ";" "|" deps "${deps}")
+  list(APPEND idl_jobs "${rel}|${idl}|${deps}")
+endforeach()
+foreach(job ${idl_jobs})
+  string(REPLACE "|" ";" job "${job}")
+  list(POP_FRONT job rel idl)
+  set(deps ${job})
   get_filename_component(name ${rel} NAME_WE)
   get_filename_component(subdir ${rel} DIRECTORY)
   set(out_dir ${IRONFLIGHT_IDL_GENERATED_DIR}/${subdir})
@@ -111,19 +176,19 @@ foreach(rel ${IRONFLIGHT_IDL_FILES})
   set(work_dir ${CMAKE_CURRENT_BINARY_DIR}/fastddsgen_work/${work_name})
   # Files that spell the ROS 2 DDS name themselves (module dds_ { struct Name_ })
   # are generated without -typeros2, which would otherwise add a second dds_.
-  file(STRINGS ${idl} explicit_dds REGEX "module[ \t]+dds_")
-  if(explicit_dds)
-    set(typeros2 OFF)
-  else()
-    set(typeros2 ON)
+  set(typeros2 ON)
+  if(EXISTS ${idl})
+    file(STRINGS ${idl} explicit_dds REGEX "module[ \t]+dds_")
+    if(explicit_dds)
+      set(typeros2 OFF)
+    endif()
   endif()
-  _ironflight_idl_includes(${idl} deps)
   set(outputs ${out_dir}/${name}.h ${out_dir}/${name}.cxx
     ${out_dir}/${name}PubSubTypes.h ${out_dir}/${name}PubSubTypes.cxx)
   add_custom_command(
     OUTPUT ${outputs}
     COMMAND ${CMAKE_COMMAND}
-      -DFASTDDSGEN=${FASTDDSGEN_EXECUTABLE} -DIDL_ROOT=${IRONFLIGHT_IDL_ROOT}
+      -DFASTDDSGEN=${FASTDDSGEN_EXECUTABLE} -DIDL_ROOT=${IRONFLIGHT_IDL_ROOT} -DIDL_ROOT2=${IRONFLIGHT_MSG_IDL_DIR}
       -DIDL_FILE=${idl} -DNAME=${name} -DOUT_DIR=${out_dir} -DWORK_DIR=${work_dir}
       -DTYPEROS2=${typeros2}
       -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/FastddsgenOne.cmake
@@ -144,6 +209,10 @@ ironflight_add_library(idl
 target_include_directories(ironflight_idl PUBLIC ${IRONFLIGHT_IDL_GENERATED_DIR})
 # Generated code is not ours to clean up: keep the build log readable.
 set_source_files_properties(${generated_sources} PROPERTIES COMPILE_OPTIONS -w)
+
+# The converter's own tests (Python standard library only).
+add_test(NAME test_msg_to_idl COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/test/msg_to_idl/test_msg_to_idl.py)
+set_tests_properties(test_msg_to_idl PROPERTIES LABELS fast TIMEOUT 60)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test/CMakeLists.txt)
   add_subdirectory(test)

@@ -149,10 +149,10 @@ void skipAnnotation(Lexer& lx) {
   }
 }
 
-std::string resolve(const std::string& name, const std::vector<std::string>& scope,
-                    const std::map<std::string, IdlStruct>& known) {
+// Scoped name of a struct or typedef, looked up innermost scope first as IDL does.
+template <class Known>
+std::string resolve(const std::string& name, const std::vector<std::string>& scope, const Known& known) {
   if (name.rfind("::", 0) == 0) return name.substr(2);
-  // Innermost scope first, as IDL name lookup does.
   for (std::size_t k = scope.size() + 1; k-- > 0;) {
     std::string candidate;
     for (std::size_t i = 0; i < k; ++i) candidate += scope[i] + "::";
@@ -162,7 +162,32 @@ std::string resolve(const std::string& name, const std::vector<std::string>& sco
   return name;
 }
 
-IdlType parseType(Lexer& lx, const std::vector<std::string>& scope, const std::map<std::string, IdlStruct>& known) {
+// What a file's declarations add to: structs and typedefs by scoped name.
+struct Declarations {
+  std::map<std::string, IdlStruct>* structs;
+  std::map<std::string, IdlType>* typedefs;
+};
+
+std::vector<std::size_t> parseDims(Lexer& lx) {
+  std::vector<std::size_t> dims;
+  while (lx.peek() == "[") {
+    lx.next();
+    dims.push_back(std::stoul(lx.next()));
+    lx.expect("]");
+  }
+  return dims;
+}
+
+IdlType arrayOf(const IdlType& element, const std::vector<std::size_t>& dims) {
+  if (dims.empty()) return element;
+  IdlType arr;
+  arr.kind = IdlType::Kind::Array;
+  arr.element = std::make_shared<IdlType>(element);
+  arr.dims = dims;
+  return arr;
+}
+
+IdlType parseType(Lexer& lx, const std::vector<std::string>& scope, const Declarations& known) {
   std::string t = lx.next();
   IdlType type;
   if (t == "unsigned") {
@@ -200,20 +225,23 @@ IdlType parseType(Lexer& lx, const std::vector<std::string>& scope, const std::m
     return type;
   }
   if (t == "wstring") throw IdlError(lx.file + ": wstring is not supported");
+  const std::string alias = resolve(t, scope, *known.typedefs);
+  if (const auto it = known.typedefs->find(alias); it != known.typedefs->end()) return it->second;
   type.kind = IdlType::Kind::Struct;
-  type.struct_name = resolve(t, scope, known);
-  if (!known.count(type.struct_name)) throw IdlError(lx.file + ": unknown type '" + t + "' (missing #include?)");
+  type.struct_name = resolve(t, scope, *known.structs);
+  if (!known.structs->count(type.struct_name))
+    throw IdlError(lx.file + ": unknown type '" + t + "' (missing #include?)");
   return type;
 }
 
-void parseBody(Lexer& lx, std::vector<std::string>& scope, std::map<std::string, IdlStruct>* structs) {
+void parseBody(Lexer& lx, std::vector<std::string>& scope, const Declarations& decl) {
   while (lx.pos < lx.tokens.size() && lx.peek() != "}") {
     skipAnnotation(lx);
     const std::string kw = lx.next();
     if (kw == "module") {
       scope.push_back(lx.next());
       lx.expect("{");
-      parseBody(lx, scope, structs);
+      parseBody(lx, scope, decl);
       lx.expect("}");
       lx.expect(";");
       scope.pop_back();
@@ -229,24 +257,11 @@ void parseBody(Lexer& lx, std::vector<std::string>& scope, std::map<std::string,
       lx.expect("{");
       while (lx.peek() != "}") {
         skipAnnotation(lx);
-        IdlType type = parseType(lx, scope, *structs);
+        IdlType type = parseType(lx, scope, decl);
         for (;;) {
           IdlMember m;
           m.name = lx.next();
-          m.type = type;
-          std::vector<std::size_t> dims;
-          while (lx.peek() == "[") {
-            lx.next();
-            dims.push_back(std::stoul(lx.next()));
-            lx.expect("]");
-          }
-          if (!dims.empty()) {
-            IdlType arr;
-            arr.kind = IdlType::Kind::Array;
-            arr.element = std::make_shared<IdlType>(type);
-            arr.dims = dims;
-            m.type = arr;
-          }
+          m.type = arrayOf(type, parseDims(lx));
           s.members.push_back(m);
           if (lx.peek() == ",") {
             lx.next();
@@ -258,10 +273,17 @@ void parseBody(Lexer& lx, std::vector<std::string>& scope, std::map<std::string,
       }
       lx.expect("}");
       lx.expect(";");
-      (*structs)[s.name] = s;
+      (*decl.structs)[s.name] = s;
     } else if (kw == "const") {
       while (lx.next() != ";") {}
-    } else if (kw == "typedef" || kw == "enum" || kw == "union") {
+    } else if (kw == "typedef") {  // rosidl_adapter's "typedef double double__4[4];"
+      const IdlType type = parseType(lx, scope, decl);
+      std::string name;
+      for (const auto& m : scope) name += m + "::";
+      name += lx.next();
+      (*decl.typedefs)[name] = arrayOf(type, parseDims(lx));
+      lx.expect(";");
+    } else if (kw == "enum" || kw == "union") {
       throw IdlError(lx.file + ": '" + kw + "' is not supported by the reflection parser");
     } else {
       throw IdlError(lx.file + ": unexpected '" + kw + "'");
@@ -279,7 +301,25 @@ std::string readFile(const std::string& path) {
 
 }  // namespace
 
-IdlRegistry::IdlRegistry(std::string root) : root_(std::move(root)) {}
+IdlRegistry::IdlRegistry(std::string root) : root_(std::move(root)) {
+  std::size_t start = 0;
+  for (;;) {
+    const auto colon = root_.find(':', start);
+    const std::string dir = root_.substr(start, colon == std::string::npos ? std::string::npos : colon - start);
+    if (!dir.empty()) roots_.push_back(dir);
+    if (colon == std::string::npos) break;
+    start = colon + 1;
+  }
+  if (roots_.empty()) roots_.push_back(".");
+}
+
+std::string IdlRegistry::locate(const std::string& rel) const {
+  for (const auto& dir : roots_) {
+    const std::string path = dir + "/" + rel;
+    if (std::ifstream(path)) return path;
+  }
+  return roots_.front() + "/" + rel;
+}
 
 std::string IdlRegistry::defaultRoot() {
   if (const char* e = std::getenv("IRONFLIGHT_IDL_DIR"); e && *e) return e;
@@ -293,9 +333,9 @@ void IdlRegistry::loadFile(const std::string& path) {
   Lexer lx;
   lx.file = path;
   lx.tokens = tokenize(readFile(path), &includes);
-  for (const auto& inc : includes) loadFile(root_ + "/" + inc);
+  for (const auto& inc : includes) loadFile(locate(inc));
   std::vector<std::string> scope;
-  parseBody(lx, scope, &structs_);
+  parseBody(lx, scope, Declarations{&structs_, &typedefs_});
   if (lx.pos != lx.tokens.size()) throw IdlError(path + ": unexpected '" + lx.peek() + "'");
 }
 
@@ -320,10 +360,10 @@ const IdlStruct& IdlRegistry::structForType(const std::string& type_name) {
     if (file.size() > s.size() && file.compare(file.size() - s.size(), s.size(), s) == 0)
       file.resize(file.size() - s.size());
   }
-  loadFile(root_ + "/" + file + ".idl");
+  loadFile(locate(file + ".idl"));
   if (const IdlStruct* s = find(plain)) return *s;
   if (const IdlStruct* s = find(scoped)) return *s;
-  throw IdlError("type '" + type_name + "' is not defined in " + root_ + "/" + file + ".idl");
+  throw IdlError("type '" + type_name + "' is not defined in " + locate(file + ".idl"));
 }
 
 // ---- CDR decoding --------------------------------------------------------------

@@ -1,6 +1,7 @@
 # Runs fastddsgen on ONE .idl file (invoked with cmake -P from idl/CMakeLists.txt).
 #
-# Inputs (-D): FASTDDSGEN, IDL_ROOT (include path), IDL_FILE (absolute), NAME (file stem),
+# Inputs (-D): FASTDDSGEN, IDL_ROOT (include path), IDL_ROOT2 (optional second include
+#              path: the .idl generated from .msg/.srv), IDL_FILE (absolute), NAME (file stem),
 #              OUT_DIR (final <gen>/<pkg>/<msg|srv>), WORK_DIR (private scratch dir),
 #              TYPEROS2 (ON/OFF).
 #
@@ -23,6 +24,9 @@ endforeach()
 file(REMOVE_RECURSE ${WORK_DIR})
 file(MAKE_DIRECTORY ${WORK_DIR}/tmp ${OUT_DIR})
 set(flags -replace -cs -I ${IDL_ROOT} -t ${WORK_DIR}/tmp -d ${WORK_DIR})
+if(IDL_ROOT2)
+  list(APPEND flags -I ${IDL_ROOT2})
+endif()
 if(TYPEROS2)
   list(PREPEND flags -typeros2)
 endif()

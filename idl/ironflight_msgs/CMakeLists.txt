@@ -1,7 +1,9 @@
-# ROS 2 (colcon) build of ironflight_msgs. NOT part of the ironflight CMake build:
-# idl/CMakeLists.txt generates the same .idl files with fastddsgen and never
-# add_subdirectory()s this directory. Here the includes ("std_msgs/msg/Header.idl",
-# ...) resolve to the real ROS 2 packages, not to the project's copies in idl/.
+# ROS 2 (colcon) build of ironflight_msgs from its .msg/.srv files, with ROS 2's own
+# generators (rosidl_adapter turns each into .idl, then the C/C++/Python generators and
+# type supports run as for any interface package). NOT part of the ironflight CMake
+# build: idl/CMakeLists.txt converts the same .msg/.srv with idl/cmake/msg_to_idl.py
+# and feeds the .idl to fastddsgen; it never add_subdirectory()s this directory. Here
+# std_msgs, geometry_msgs and builtin_interfaces are the real ROS 2 packages.
 cmake_minimum_required(VERSION 3.8)
 project(ironflight_msgs)
 
@@ -12,19 +14,19 @@ find_package(std_msgs REQUIRED)
 find_package(geometry_msgs REQUIRED)
 
 rosidl_generate_interfaces(${PROJECT_NAME}
-  "msg/JetCommand.idl"
-  "msg/JetTelemetry.idl"
-  "msg/ThrustEstimate.idl"
-  "msg/FlightReference.idl"
-  "msg/ControllerStatus.idl"
-  "msg/SafetyStatus.idl"
-  "msg/SafetyCommand.idl"
-  "msg/SafetyEvent.idl"
-  "msg/FaultInjection.idl"
-  "msg/Heartbeat.idl"
-  "msg/TetherState.idl"
-  "msg/EstimatorHealth.idl"
-  "srv/InjectFault.idl"
+  "msg/JetCommand.msg"
+  "msg/JetTelemetry.msg"
+  "msg/ThrustEstimate.msg"
+  "msg/FlightReference.msg"
+  "msg/ControllerStatus.msg"
+  "msg/SafetyStatus.msg"
+  "msg/SafetyCommand.msg"
+  "msg/SafetyEvent.msg"
+  "msg/FaultInjection.msg"
+  "msg/Heartbeat.msg"
+  "msg/TetherState.msg"
+  "msg/EstimatorHealth.msg"
+  "srv/InjectFault.srv"
   DEPENDENCIES builtin_interfaces std_msgs geometry_msgs
 )
 

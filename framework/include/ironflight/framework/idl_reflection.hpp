@@ -1,5 +1,6 @@
 // Run-time reflection of the project's IDL: parses the .idl files (the same
-// ones fastddsgen compiles) and decodes any XCDR1 payload of those types into
+// ones fastddsgen compiles: hand-written ones and those the build generates from
+// .msg/.srv, typedef'd arrays included) and decodes any XCDR1 payload of those types into
 // a tree, printed as `ros2 topic echo` prints it. The CLI's `topic echo`, the
 // recorder's checks and the decoder fuzz tests use it: one decoder for every
 // type, instead of a printer per generated class.
@@ -67,9 +68,11 @@ struct DecodedValue {
 
 class IdlRegistry {
  public:
-  // idl_root: the folder holding <pkg>/msg/<Name>.idl.
+  // idl_root: the folder holding <pkg>/msg/<Name>.idl, or several separated by ':'
+  // (searched in order, for each file and each #include).
   explicit IdlRegistry(std::string idl_root);
-  // The default root: $IRONFLIGHT_IDL_DIR, else the source tree's idl/.
+  // The default root: $IRONFLIGHT_IDL_DIR, else the source tree's idl/ and the build
+  // tree's .idl generated from .msg/.srv.
   static std::string defaultRoot();
 
   // Finds (loading on demand) the struct for a DDS type name
@@ -83,8 +86,12 @@ class IdlRegistry {
 
  private:
   const IdlStruct* find(const std::string& scoped) const;
+  // The first root holding relative path rel (the first root when none does).
+  std::string locate(const std::string& rel) const;
   std::string root_;
+  std::vector<std::string> roots_;
   std::map<std::string, IdlStruct> structs_;
+  std::map<std::string, IdlType> typedefs_;
   std::vector<std::string> loaded_;
 };
 
