@@ -25,9 +25,11 @@ set(IRONFLIGHT_IDL_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
 set(IRONFLIGHT_IDL_GENERATED_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated)
 set(IRONFLIGHT_IDL_GENERATED_DIR ${IRONFLIGHT_IDL_GENERATED_DIR} PARENT_SCOPE)
 # The .idl generated from .msg/.srv (second include root of fastddsgen and of the
-# run-time reflection, framework/src/idl_reflection.cpp).
-set(IRONFLIGHT_MSG_IDL_DIR ${CMAKE_CURRENT_BINARY_DIR}/msg_idl)
-set(IRONFLIGHT_MSG_IDL_DIR ${IRONFLIGHT_MSG_IDL_DIR} PARENT_SCOPE)
+# run-time reflection, framework/CMakeLists.txt). A cache entry: this directory is
+# added from a function (ironflight_add_subdirectory_if_present), so PARENT_SCOPE
+# would not reach the other blocks.
+set(IRONFLIGHT_MSG_IDL_DIR ${CMAKE_CURRENT_BINARY_DIR}/msg_idl CACHE INTERNAL
+  "ironflight_msgs .idl generated from .msg/.srv")
 
 # Every .idl compiled into ironflight_idl, relative to idl/.
 set(IRONFLIGHT_IDL_FILES

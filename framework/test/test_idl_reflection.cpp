@@ -2,7 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include "ironflight/testing/paths.hpp"
+
 #include <fastdds/rtps/common/SerializedPayload.h>
+#include <ironflight_msgs/msg/JetCommandPubSubTypes.h>
+#include <ironflight_msgs/srv/InjectFaultPubSubTypes.h>
 #include <lifecycle_msgs/srv/ChangeStatePubSubTypes.h>
 #include <sensor_msgs/msg/ImuPubSubTypes.h>
 #include <std_msgs/msg/HeaderPubSubTypes.h>
@@ -48,6 +52,37 @@ TEST(IdlReflection, DecodesImuWithArraysAndServiceRequests) {
   EXPECT_EQ(toYaml(reg.decode("lifecycle_msgs::srv::dds_::ChangeState_Request_",
                               serialize<lifecycle_msgs::srv::ChangeState_RequestPubSubType>(req))),
             "transition:\n  id: 3\n  label: activate\n");
+}
+
+// ironflight_msgs' .idl are generated from .msg/.srv into the build tree (second root),
+// with rosidl_adapter's typedefs for fixed-size arrays (typedef double double__4[4]).
+TEST(IdlReflection, DecodesTypesGeneratedFromMsgFiles) {
+  IdlRegistry reg(IdlRegistry::defaultRoot());
+  ironflight_msgs::msg::JetCommand cmd;
+  cmd.header().frame_id("base");
+  cmd.throttle() = {10.0, 20.0, 30.0, 40.5};
+  cmd.turbine_command()[2] = 1;
+  EXPECT_EQ(toYaml(reg.decode("ironflight_msgs::msg::dds_::JetCommand_",
+                              serialize<ironflight_msgs::msg::JetCommandPubSubType>(cmd))),
+            "header:\n  stamp:\n    sec: 0\n    nanosec: 0\n  frame_id: base\n"
+            "throttle:\n- 10.0\n- 20.0\n- 30.0\n- 40.5\nturbine_command:\n- 0\n- 0\n- 1\n- 0\n");
+
+  ironflight_msgs::srv::InjectFault_Request req;
+  req.fault().target("jet/2");
+  req.fault().magnitude(0.5);
+  const std::string y = toYaml(reg.decode("ironflight_msgs/srv/InjectFault_Request",
+                                          serialize<ironflight_msgs::srv::InjectFault_RequestPubSubType>(req)));
+  EXPECT_NE(y.find("fault:\n  header:\n"), std::string::npos) << y;
+  EXPECT_NE(y.find("  target: jet/2\n"), std::string::npos) << y;
+  EXPECT_NE(y.find("  magnitude: 0.5\n"), std::string::npos) << y;
+}
+
+TEST(IdlReflection, SearchesEveryRootInOrder) {
+  const std::string src = ironflight::testing::sourceDir() + "/idl";
+  IdlRegistry only_source(src);
+  EXPECT_THROW(only_source.structForType("ironflight_msgs/msg/Heartbeat"), IdlError);
+  IdlRegistry both("/nonexistent:" + src + ":" + IdlRegistry::defaultRoot());
+  EXPECT_EQ(both.structForType("ironflight_msgs/msg/Heartbeat").members.size(), 5u);
 }
 
 TEST(IdlReflection, RejectsTruncatedAndMalformedPayloads) {
