@@ -138,8 +138,8 @@ function(_ironflight_msg_includes msg pkg out_var)
   set(${out_var} ${deps} PARENT_SCOPE)
 endfunction()
 
-# .msg/.srv -> .idl (rosidl_adapter's structure; comments as // lines, as fastddsgen
-# 2.3.0 cannot lex the escapes in rosidl's multi-line @verbatim texts).
+# .msg/.srv -> .idl (rosidl_adapter's structure; --fastddsgen: comments as // lines, as
+# fastddsgen 2.3.0 cannot lex the escapes in rosidl's multi-line @verbatim texts).
 # One fastddsgen job per .idl: "rel|idl|dep|dep..." (rel: path under the generated dir).
 set(idl_jobs "")
 foreach(rel ${IRONFLIGHT_MSG_FILES})
@@ -150,7 +150,7 @@ foreach(rel ${IRONFLIGHT_MSG_FILES})
   set(idl ${IRONFLIGHT_MSG_IDL_DIR}/${subdir}/${name}.idl)
   add_custom_command(
     OUTPUT ${idl}
-    COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/cmake/msg_to_idl.py --comments=line ${pkg} ${msg} ${idl}
+    COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/cmake/msg_to_idl.py --fastddsgen ${pkg} ${msg} ${idl}
     DEPENDS ${msg} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/msg_to_idl.py
     COMMENT "msg_to_idl ${rel}"
     VERBATIM)

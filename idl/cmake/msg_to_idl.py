@@ -9,13 +9,15 @@ sequence<T, N> for bounds, comments as @verbatim annotations and [unit] in a com
 as @unit. Parsing follows rosidl_adapter/parser.py (parse_message_string,
 process_comments), with errors that name the file and line.
 
---comments=line writes the @verbatim / @unit annotations as // comments instead:
-fastddsgen 2.3.0 cannot lex escape sequences inside string literals, and rosidl's
-multi-line comments join their lines with "\\n". Types, names and order are the same.
+--fastddsgen writes what fastddsgen 2.3.0 (the project build) can compile: the @verbatim
+and @unit annotations become // lines (its lexer rejects the escape sequences of rosidl's
+multi-line comments, "\\n", and it does not know @unit), and a default value for an
+array or sequence is an error (fastddsgen would initialise the member with memset from
+the string literal). Types, names, order and scalar @default values are the same.
 
 Only the Python standard library is used (the build runs this before fastddsgen).
 
-  msg_to_idl.py [--comments=verbatim|line] PACKAGE INPUT.msg|INPUT.srv OUTPUT.idl
+  msg_to_idl.py [--fastddsgen] PACKAGE INPUT.msg|INPUT.srv OUTPUT.idl
 """
 
 import argparse
@@ -192,7 +194,8 @@ def parse_default(type_, text, where):
 class Member:
     """A field (default may be None) or a constant (is_constant)."""
 
-    def __init__(self, type_, name, value, is_constant):
+    def __init__(self, type_, name, value, is_constant, where):
+        self.where = where
         self.type = type_
         self.name = name
         self.value = value
@@ -275,7 +278,7 @@ def parse_message(pkg, name, lines, path, first_line):
             if any(f.name == field_name for f in msg.fields):
                 raise SpecError(f"{where}: field '{field_name}' is defined twice")
             default = parse_default(type_, default_text, where) if default_text else None
-            last = Member(type_, field_name, default, False)
+            last = Member(type_, field_name, default, False, where)
             msg.fields.append(last)
         else:
             const_name, _, value_text = rest.partition('=')
@@ -289,7 +292,7 @@ def parse_message(pkg, name, lines, path, first_line):
             if any(c.name == const_name for c in msg.constants):
                 raise SpecError(f"{where}: constant '{const_name}' is defined twice")
             type_ = Type(type_text, pkg, where)
-            last = Member(type_, const_name, parse_primitive_value(type_text, None, value_text, where), True)
+            last = Member(type_, const_name, parse_primitive_value(type_text, None, value_text, where), True, where)
             msg.constants.append(last)
         last.comment += current_comments
         current_comments = []
@@ -346,7 +349,7 @@ def emit(lines, out, as_line_comments):
             out.append(line)
 
 
-def struct_lines(msg, as_line_comments):
+def struct_lines(msg, as_line_comments, for_fastddsgen):
     """struct.idl.em: typedefs, the _Constants module, the struct."""
     out = []
     typedefs = {}
@@ -377,6 +380,9 @@ def struct_lines(msg, as_line_comments):
             out.append('')
         verbatim(field.comment, '      ', out, as_line_comments)
         idl_type = field.type.idl()
+        if field.value is not None and field.type.is_array and for_fastddsgen:
+            raise SpecError(f"{field.where}: default value of array field '{field.name}': fastddsgen 2.3.0 "
+                            "cannot initialise arrays or sequences from @default (the project build)")
         if field.value is not None:
             out.append(f'      @default (value={literal(idl_type, field.value)})')
         if field.unit is not None:
@@ -388,8 +394,8 @@ def struct_lines(msg, as_line_comments):
     return out
 
 
-def convert(pkg, path, as_line_comments=False):
-    """The .idl text for one .msg or .srv file."""
+def convert(pkg, path, for_fastddsgen=False):
+    """The .idl text for one .msg or .srv file (rosidl_adapter's, or the fastddsgen variant)."""
     if not PACKAGE_NAME.match(pkg):
         raise SpecError(f"{path}: '{pkg}' is not a valid package name")
     stem, ext = os.path.splitext(os.path.basename(path))
@@ -418,21 +424,21 @@ def convert(pkg, path, as_line_comments=False):
     out += [f'#include "{inc}"' for inc in includes]
     out += ['', f'module {pkg} {{', f'  module {kind} {{']
     for m in messages:
-        out += struct_lines(m, as_line_comments)
+        out += struct_lines(m, for_fastddsgen, for_fastddsgen)
     out += ['  };', '};']
     return '\n'.join(out) + '\n'
 
 
 def main(argv):
     ap = argparse.ArgumentParser(description='Convert a ROS 2 .msg/.srv file to .idl as rosidl_adapter does.')
-    ap.add_argument('--comments', choices=('verbatim', 'line'), default='verbatim',
-                    help='comments as @verbatim annotations (rosidl_adapter) or as // lines (fastddsgen 2.3)')
+    ap.add_argument('--fastddsgen', action='store_true',
+                    help='@verbatim/@unit as // lines, no array defaults: what fastddsgen 2.3.0 compiles')
     ap.add_argument('package', help='ROS 2 package name, e.g. ironflight_msgs')
     ap.add_argument('input', help='the .msg or .srv file')
     ap.add_argument('output', help='the .idl file to write (parent directories are created)')
     args = ap.parse_args(argv)
     try:
-        text = convert(args.package, args.input, args.comments == 'line')
+        text = convert(args.package, args.input, args.fastddsgen)
     except SpecError as e:
         print(f'error: {e}', file=sys.stderr)
         return 1

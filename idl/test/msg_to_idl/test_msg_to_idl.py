@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Tests of idl/cmake/msg_to_idl.py (run by ctest as test_msg_to_idl, label fast).
 
-- Every idl/ironflight_msgs .msg/.srv converts, in both comment modes, to an .idl whose
+- Every idl/ironflight_msgs .msg/.srv converts, with and without --fastddsgen, to an .idl whose
   layout (structs, fields in order, types, array sizes, bounds, constants and values)
   equals ironflight_msgs.layout: the layout of the hand-written .idl files the
   .msg/.srv replaced, so the fastddsgen types and the wire are those of before.
@@ -51,13 +51,13 @@ class IronflightMsgs(unittest.TestCase):
         for path in sources():
             rel = os.path.relpath(os.path.splitext(path)[0] + '.idl', PACKAGE)
             seen.add(rel)
-            for line_comments in (False, True):
-                with self.subTest(file=rel, line_comments=line_comments):
-                    text = msg_to_idl.convert('ironflight_msgs', path, line_comments)
+            for for_fastddsgen in (False, True):
+                with self.subTest(file=rel, for_fastddsgen=for_fastddsgen):
+                    text = msg_to_idl.convert('ironflight_msgs', path, for_fastddsgen)
                     self.assertEqual(idl_layout.layout(text, rel), expected.get(rel))
         self.assertEqual(seen, set(expected), 'a .msg/.srv is missing or a former .idl has no source')
 
-    def test_line_comment_mode_differs_only_in_comments(self):
+    def test_fastddsgen_variant_differs_only_in_comments(self):
         for path in sources():
             verbatim = msg_to_idl.convert('ironflight_msgs', path, False).splitlines()
             line = msg_to_idl.convert('ironflight_msgs', path, True).splitlines()
@@ -157,15 +157,23 @@ module demo_msgs {
 
 
 class RosidlStructure(unittest.TestCase):
-    def convert_text(self, name, text, line_comments=False):
+    def convert_text(self, name, text, for_fastddsgen=False):
         with tempfile.TemporaryDirectory() as d:
             path = os.path.join(d, name)
             with open(path, 'w') as f:
                 f.write(text)
-            return msg_to_idl.convert('demo_msgs', path, line_comments)
+            return msg_to_idl.convert('demo_msgs', path, for_fastddsgen)
 
     def test_fixture_text(self):
         self.assertEqual(self.convert_text('Fixture.msg', FIXTURE_MSG), FIXTURE_IDL)
+
+    def test_fastddsgen_variant_refuses_array_defaults(self):
+        # fastddsgen 2.3.0 turns an array @default into memset(&m, "(1.0, ...)", ...).
+        with self.assertRaisesRegex(msg_to_idl.SpecError, r'X\.msg:2: default value of array field'):
+            self.convert_text('X.msg', 'float64 a 1.5\nfloat32[3] gains [1.0, 2.0, 3.0]\n', True)
+        text = self.convert_text('X.msg', 'float64 a 1.5\nbool b true\nstring c "x"\n', True)
+        self.assertIn('      @default (value=1.5)\n      double a;', text)
+        self.assertIn('      @default (value=TRUE)\n      boolean b;', text)
 
     def test_empty_message_and_service(self):
         text = self.convert_text('Trigger.srv', '---\nbool success\nstring message\n')
@@ -189,6 +197,21 @@ class Errors(unittest.TestCase):
             r = subprocess.run([sys.executable, CONVERTER, 'demo_msgs', path, os.path.join(d, 'out.idl')],
                                capture_output=True, text=True)
             return r.returncode, r.stderr.replace(path, 'FILE'), os.path.exists(os.path.join(d, 'out.idl'))
+
+    def test_fastddsgen_flag(self):
+        with tempfile.TemporaryDirectory() as d:
+            path = os.path.join(d, 'A.msg')
+            with open(path, 'w') as f:
+                f.write('# doc\nuint8[2] pair [1, 2]\n')
+            out = os.path.join(d, 'sub', 'A.idl')
+            r = subprocess.run([sys.executable, CONVERTER, 'demo_msgs', path, out], capture_output=True, text=True)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            with open(out) as f:
+                self.assertIn('@default (value="(1, 2)")', f.read())
+            r = subprocess.run([sys.executable, CONVERTER, '--fastddsgen', 'demo_msgs', path, out],
+                               capture_output=True, text=True)
+            self.assertEqual(r.returncode, 1)
+            self.assertIn(f'error: {path}:2: default value of array field', r.stderr)
 
     def assertFails(self, name, text, expected):
         rc, err, wrote = self.run_converter(name, text)
