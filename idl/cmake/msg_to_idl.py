@@ -409,7 +409,7 @@ def convert(pkg, path, for_fastddsgen=False):
     if kind == 'msg':
         parts = [(stem, lines, 1)]
     else:
-        seps = [i for i, line in enumerate(lines) if line.strip() == '---']
+        seps = [i for i, line in enumerate(lines) if line == '---']  # exact, as rosidl's parse_service_string
         if len(seps) != 1:
             where = f'{path}:{seps[1] + 1}' if seps else path
             raise SpecError(f"{where}: a .srv needs exactly one '---' line between request and response, "

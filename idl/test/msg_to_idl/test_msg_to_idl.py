@@ -33,8 +33,10 @@ def expected_layouts():
     out, current = {}, None
     with open(os.path.join(HERE, 'ironflight_msgs.layout')) as f:
         for line in f.read().splitlines():
-            if line.startswith('# '):
+            if line.startswith('# ') and line.endswith('.idl'):
                 current = out.setdefault(line[2:], [])
+            elif line.startswith('#'):
+                continue
             elif line:
                 current.append(line)
     return out
