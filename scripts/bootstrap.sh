@@ -20,6 +20,7 @@ PACKAGES=(
   graphviz                                    # docs/architecture.svg (scripts/render_docs.sh)
   stress-ng                                   # CPU load for the under-load mission test
   clang-format clang-tidy                     # the one C++ style (scripts/style.sh)
+  python3                                     # idl/cmake/msg_to_idl.py: ironflight_msgs .msg/.srv -> .idl (stdlib only)
 )
 
 missing=()
