@@ -194,6 +194,10 @@ foreach(job ${idl_jobs})
       -DIDL_FILE=${idl} -DNAME=${name} -DOUT_DIR=${out_dir} -DWORK_DIR=${work_dir}
       -DTYPEROS2=${typeros2}
       -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/FastddsgenOne.cmake
+    # FastddsgenOne copies only files whose content changed; make has no restat, so an
+    # unchanged primary output would stay older than the .idl and rerun fastddsgen on
+    # every build. Touching it ends that (its dependents rebuild once, from ccache).
+    COMMAND ${CMAKE_COMMAND} -E touch_nocreate ${out_dir}/${name}.h
     DEPENDS ${idl} ${deps} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/FastddsgenOne.cmake
     COMMENT "fastddsgen ${rel}"
     VERBATIM)

@@ -9,11 +9,13 @@ sequence<T, N> for bounds, comments as @verbatim annotations and [unit] in a com
 as @unit. Parsing follows rosidl_adapter/parser.py (parse_message_string,
 process_comments), with errors that name the file and line.
 
---fastddsgen writes what fastddsgen 2.3.0 (the project build) can compile: the @verbatim
-and @unit annotations become // lines (its lexer rejects the escape sequences of rosidl's
-multi-line comments, "\\n", and it does not know @unit), and a default value for an
-array or sequence is an error (fastddsgen would initialise the member with memset from
-the string literal). Types, names, order and scalar @default values are the same.
+--fastddsgen writes what fastddsgen 2.3.0 (the project build) can compile: no @verbatim
+or @unit annotations (its lexer rejects the escape sequences of rosidl's multi-line
+comments, "\\n", it does not know @unit, and it copies no comments into C++), and a
+default value for an array or sequence is an error (fastddsgen would initialise the
+member with memset from the string literal). Types, names, order and scalar @default
+values are the same. The output file is rewritten only when its text changes, so a
+comment-only edit of a .msg reruns neither fastddsgen nor the compiler.
 
 Only the Python standard library is used (the build runs this before fastddsgen).
 
@@ -324,7 +326,7 @@ def type_identifier(idl_type):
     return idl_type.replace('::', '__').replace('<', '__').replace('>', '').replace('[', '__').replace(']', '')
 
 
-def verbatim(comment, indent, out, as_line_comments, constant=False):
+def verbatim(comment, indent, out, drop, constant=False):
     """@verbatim (language="comment", text=...) laid out as struct.idl.em writes it: one
     string literal per line for a struct or field; for a constant the template's line
     continuations put all literals on one line."""
@@ -337,19 +339,15 @@ def verbatim(comment, indent, out, as_line_comments, constant=False):
     else:
         text += [f'{indent}  {lit}' for lit in literals]
         text[-1] += ')'
-    emit(text, out, as_line_comments)
+    emit(text, out, drop)
 
 
-def emit(lines, out, as_line_comments):
-    for line in lines:
-        if as_line_comments:
-            stripped = line.lstrip(' ')
-            out.append(line[:len(line) - len(stripped)] + '// ' + stripped)
-        else:
-            out.append(line)
+def emit(lines, out, drop):
+    if not drop:
+        out += lines
 
 
-def struct_lines(msg, as_line_comments, for_fastddsgen):
+def struct_lines(msg, for_fastddsgen):
     """struct.idl.em: typedefs, the _Constants module, the struct."""
     out = []
     typedefs = {}
@@ -367,18 +365,18 @@ def struct_lines(msg, as_line_comments, for_fastddsgen):
     if msg.constants:
         out.append(f'    module {msg.name}_Constants {{')
         for c in msg.constants:
-            verbatim(c.comment, '      ', out, as_line_comments, constant=True)
+            verbatim(c.comment, '      ', out, for_fastddsgen, constant=True)
             idl_type = c.type.idl()
             out.append(f'      const {idl_type} {c.name} = {literal(idl_type, c.value)};')
         out.append('    };')
-    verbatim(msg.comment, '    ', out, as_line_comments)
+    verbatim(msg.comment, '    ', out, for_fastddsgen)
     out.append(f'    struct {msg.name} {{')
     if not msg.fields:
         out.append('      uint8 structure_needs_at_least_one_member;')
     for i, field in enumerate(msg.fields):
         if i > 0:
             out.append('')
-        verbatim(field.comment, '      ', out, as_line_comments)
+        verbatim(field.comment, '      ', out, for_fastddsgen)
         idl_type = field.type.idl()
         if field.value is not None and field.type.is_array and for_fastddsgen:
             raise SpecError(f"{field.where}: default value of array field '{field.name}': fastddsgen 2.3.0 "
@@ -386,7 +384,7 @@ def struct_lines(msg, as_line_comments, for_fastddsgen):
         if field.value is not None:
             out.append(f'      @default (value={literal(idl_type, field.value)})')
         if field.unit is not None:
-            emit([f'      @unit (value={string_literal(field.unit)})'], out, as_line_comments)
+            emit([f'      @unit (value={string_literal(field.unit)})'], out, for_fastddsgen)
         if field.type.is_fixed_size_array():
             idl_type = type_identifier(idl_type)
         out.append(f'      {idl_type} {field.name};')
@@ -424,7 +422,7 @@ def convert(pkg, path, for_fastddsgen=False):
     out += [f'#include "{inc}"' for inc in includes]
     out += ['', f'module {pkg} {{', f'  module {kind} {{']
     for m in messages:
-        out += struct_lines(m, for_fastddsgen, for_fastddsgen)
+        out += struct_lines(m, for_fastddsgen)
     out += ['  };', '};']
     return '\n'.join(out) + '\n'
 
@@ -432,7 +430,7 @@ def convert(pkg, path, for_fastddsgen=False):
 def main(argv):
     ap = argparse.ArgumentParser(description='Convert a ROS 2 .msg/.srv file to .idl as rosidl_adapter does.')
     ap.add_argument('--fastddsgen', action='store_true',
-                    help='@verbatim/@unit as // lines, no array defaults: what fastddsgen 2.3.0 compiles')
+                    help='no @verbatim/@unit, no array defaults: what fastddsgen 2.3.0 compiles')
     ap.add_argument('package', help='ROS 2 package name, e.g. ironflight_msgs')
     ap.add_argument('input', help='the .msg or .srv file')
     ap.add_argument('output', help='the .idl file to write (parent directories are created)')
@@ -446,6 +444,12 @@ def main(argv):
         print(f'error: {args.input}: {e.strerror}', file=sys.stderr)
         return 1
     os.makedirs(os.path.dirname(os.path.abspath(args.output)), exist_ok=True)
+    try:
+        with open(args.output, encoding='utf-8') as f:
+            if f.read() == text:
+                return 0
+    except OSError:
+        pass
     with open(args.output, 'w', encoding='utf-8') as f:
         f.write(text)
     return 0

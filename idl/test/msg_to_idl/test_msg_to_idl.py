@@ -59,14 +59,15 @@ class IronflightMsgs(unittest.TestCase):
                     self.assertEqual(idl_layout.layout(text, rel), expected.get(rel))
         self.assertEqual(seen, set(expected), 'a .msg/.srv is missing or a former .idl has no source')
 
-    def test_fastddsgen_variant_differs_only_in_comments(self):
+    def test_fastddsgen_variant_is_rosidl_output_without_comment_annotations(self):
         for path in sources():
-            verbatim = msg_to_idl.convert('ironflight_msgs', path, False).splitlines()
-            line = msg_to_idl.convert('ironflight_msgs', path, True).splitlines()
-            self.assertEqual(len(verbatim), len(line))
-            for a, b in zip(verbatim, line):
-                if a != b:
-                    self.assertEqual(b.strip(), '// ' + a.strip(), path)
+            kept, in_verbatim = [], False
+            for line in msg_to_idl.convert('ironflight_msgs', path, False).splitlines():
+                in_verbatim = in_verbatim or line.lstrip().startswith('@verbatim (')
+                if not in_verbatim and not line.lstrip().startswith('@unit ('):
+                    kept.append(line)
+                in_verbatim = in_verbatim and not line.endswith(')')
+            self.assertEqual(msg_to_idl.convert('ironflight_msgs', path, True).splitlines(), kept, path)
 
     def test_no_hand_written_idl_left_in_the_package(self):
         self.assertEqual(glob.glob(os.path.join(PACKAGE, '*', '*.idl')), [])
@@ -199,6 +200,24 @@ class Errors(unittest.TestCase):
             r = subprocess.run([sys.executable, CONVERTER, 'demo_msgs', path, os.path.join(d, 'out.idl')],
                                capture_output=True, text=True)
             return r.returncode, r.stderr.replace(path, 'FILE'), os.path.exists(os.path.join(d, 'out.idl'))
+
+    def test_output_rewritten_only_when_its_text_changes(self):
+        with tempfile.TemporaryDirectory() as d:
+            path = os.path.join(d, 'A.msg')
+            out = os.path.join(d, 'A.idl')
+            with open(path, 'w') as f:
+                f.write('# one\nuint8 a\n')
+            cmd = [sys.executable, CONVERTER, '--fastddsgen', 'demo_msgs', path, out]
+            subprocess.run(cmd, check=True)
+            os.utime(out, (1, 1))
+            with open(path, 'w') as f:
+                f.write('# another comment\nuint8 a\n')
+            subprocess.run(cmd, check=True)
+            self.assertEqual(os.stat(out).st_mtime, 1)  # comment-only edit: same text
+            with open(path, 'w') as f:
+                f.write('uint16 a\n')
+            subprocess.run(cmd, check=True)
+            self.assertNotEqual(os.stat(out).st_mtime, 1)
 
     def test_fastddsgen_flag(self):
         with tempfile.TemporaryDirectory() as d:
