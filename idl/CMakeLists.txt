@@ -138,8 +138,8 @@ function(_ironflight_msg_includes msg pkg out_var)
   set(${out_var} ${deps} PARENT_SCOPE)
 endfunction()
 
-# .msg/.srv -> .idl (rosidl_adapter's structure; --fastddsgen: comments as // lines, as
-# fastddsgen 2.3.0 cannot lex the escapes in rosidl's multi-line @verbatim texts).
+# .msg/.srv -> .idl (rosidl_adapter's structure; --fastddsgen: without the @verbatim
+# comments, whose escapes fastddsgen 2.3.0 cannot lex, and @unit).
 # One fastddsgen job per .idl: "rel|idl|dep|dep..." (rel: path under the generated dir).
 set(idl_jobs "")
 foreach(rel ${IRONFLIGHT_MSG_FILES})
