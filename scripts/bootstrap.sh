@@ -17,12 +17,12 @@ PACKAGES=(
   cyclonedds-dev cyclonedds-tools             # foreign DDS vendor for interop tests
   iproute2                                    # network namespaces for distribution tests
   gnuplot-nox                                 # flight and campaign report plots
-  libcli11-dev                                # CLI11 option parsing (ironflight campaign verbs)
+  libcli11-dev                                # CLI11 option parsing of the ironflight CLI (header-only)
   graphviz                                    # docs/architecture.svg (scripts/render_docs.sh)
   stress-ng                                   # CPU load for the under-load mission test
   slurm-wlm munge                             # campaigns on Slurm (scripts/slurm_local.sh, test_campaign_slurm)
   clang-format clang-tidy                     # the one C++ style (scripts/style.sh)
-  libcli11-dev                                # option parsing of `ironflight campaign` (header-only)
+  python3                                     # idl/cmake/msg_to_idl.py: ironflight_msgs .msg/.srv -> .idl (stdlib only)
 )
 
 missing=()
