@@ -12,6 +12,7 @@ PACKAGES=(
   libsuitesparse-dev                          # sparse LDL^T for the QP solver
   libgtest-dev libgmock-dev                   # tests
   libyaml-cpp-dev                             # launch configs (line-accurate errors)
+  libcli11-dev                                # the ironflight CLI's arguments, help and usage errors (CLI11)
   libsqlite3-dev                              # rosbag2 sqlite3 recordings
   libssl-dev openssl libtinyxml2-dev          # DDS-Security keystores (libs/security; tests run openssl)
   cyclonedds-dev cyclonedds-tools             # foreign DDS vendor for interop tests

@@ -108,7 +108,33 @@ struct RemoteEndpoint {
   std::string topic, type;
   bool is_reader;
   rtps::GuidPrefix_t participant;
+  EndpointQos qos;
 };
+
+// A node as a participant's ros_discovery_info announces it, with the gids of its endpoints.
+struct AnnouncedNode {
+  NodeInfo node;
+  std::vector<Gid> readers, writers;
+};
+
+std::int64_t durationNs(const eprosima::fastrtps::Duration_t& d) {
+  return d == eprosima::fastrtps::c_TimeInfinite ? -1 : d.to_ns();
+}
+
+template <class QosT>
+EndpointQos endpointQos(const QosT& q) {
+  EndpointQos e;
+  e.reliable = q.m_reliability.kind == dds::RELIABLE_RELIABILITY_QOS;
+  e.transient_local = q.m_durability.kind != dds::VOLATILE_DURABILITY_QOS;
+  e.lifespan_ns = durationNs(q.m_lifespan.duration);
+  e.deadline_ns = durationNs(q.m_deadline.period);
+  e.liveliness = q.m_liveliness.kind == dds::AUTOMATIC_LIVELINESS_QOS ? EndpointQos::Liveliness::Automatic
+                 : q.m_liveliness.kind == dds::MANUAL_BY_TOPIC_LIVELINESS_QOS
+                     ? EndpointQos::Liveliness::ManualByTopic
+                     : EndpointQos::Liveliness::ManualByParticipant;
+  e.liveliness_lease_ns = durationNs(q.m_liveliness.lease_duration);
+  return e;
+}
 
 // Encodes/decodes ParticipantEntitiesInfo for one distro's generated type.
 template <class InfoT, class PubSubT>
@@ -150,14 +176,17 @@ struct GraphCodec {
   }
 
   // Takes every available sample; calls fn(participant gid, nodes) for each.
-  static void take(dds::DataReader* r, const std::function<void(const Gid&, std::vector<NodeInfo>)>& fn) {
+  static void take(dds::DataReader* r, const std::function<void(const Gid&, std::vector<AnnouncedNode>)>& fn) {
     InfoT info;
     dds::SampleInfo si;
     while (r->take_next_sample(&info, &si) == ReturnCode_t::RETCODE_OK) {
       if (!si.valid_data) continue;
-      std::vector<NodeInfo> nodes;
+      std::vector<AnnouncedNode> nodes;
       for (const auto& e : info.node_entities_info_seq()) {
-        nodes.push_back(NodeInfo{std::string(e.node_namespace().c_str()), std::string(e.node_name().c_str())});
+        AnnouncedNode n{NodeInfo{std::string(e.node_namespace().c_str()), std::string(e.node_name().c_str())}, {}, {}};
+        for (const auto& g : e.reader_gid_seq()) n.readers.push_back(get(g));
+        for (const auto& g : e.writer_gid_seq()) n.writers.push_back(get(g));
+        nodes.push_back(std::move(n));
       }
       fn(get(info.gid()), std::move(nodes));
     }
@@ -184,7 +213,7 @@ struct Context::Impl : dds::DomainParticipantListener {
   std::map<std::string, dds::Topic*> topics;
   std::vector<LocalNode> local_nodes;
   // Remote participants' announced nodes, by participant GUID prefix (as Gid).
-  std::map<Gid, std::vector<NodeInfo>> remote_nodes;
+  std::map<Gid, std::vector<AnnouncedNode>> remote_nodes;
   std::map<rtps::GUID_t, RemoteEndpoint> endpoints;
   std::map<Gid, ParticipantInfo> participants;
   dds::DataWriter* graph_writer = nullptr;
@@ -234,7 +263,8 @@ struct Context::Impl : dds::DomainParticipantListener {
     std::lock_guard<std::mutex> lock(mutex);
     const rtps::GUID_t guid = info.guid();
     if (discovered) {
-      endpoints[guid] = {info.topicName().to_string(), info.typeName().to_string(), is_reader, guid.guidPrefix};
+      endpoints[guid] = {info.topicName().to_string(), info.typeName().to_string(), is_reader, guid.guidPrefix,
+                         endpointQos(info.m_qos)};
     } else {
       endpoints.erase(guid);
     }
@@ -252,7 +282,7 @@ struct Context::Impl : dds::DomainParticipantListener {
   GraphReaderListener graph_listener;
 
   void takeGraph(dds::DataReader* reader) {
-    auto store = [this](const Gid& participant, std::vector<NodeInfo> nodes) {
+    auto store = [this](const Gid& participant, std::vector<AnnouncedNode> nodes) {
       std::lock_guard<std::mutex> lock(mutex);
       remote_nodes[participant] = std::move(nodes);
     };
@@ -463,7 +493,7 @@ std::vector<NodeInfo> Context::nodes() const {
   const Gid self = gidOf(participant_->guid());
   for (const auto& [gid, nodes] : impl_->remote_nodes) {
     if (gid == self) continue;
-    out.insert(out.end(), nodes.begin(), nodes.end());
+    for (const auto& n : nodes) out.push_back(n.node);
   }
   std::sort(out.begin(), out.end(),
             [](const NodeInfo& a, const NodeInfo& b) { return a.fullyQualified() < b.fullyQualified(); });
@@ -498,6 +528,39 @@ std::vector<EndpointInfo> Context::localEndpoints(const std::string& ns, const s
     const auto& mine = e.is_reader ? node->readers : node->writers;
     if (std::find(mine.begin(), mine.end(), gid) != mine.end()) out.push_back({e.topic, e.type, e.is_reader});
   }
+  return out;
+}
+
+std::vector<TopicEndpoint> Context::topicEndpoints(const std::string& topic) const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  std::vector<TopicEndpoint> out;
+  for (const auto& [guid, e] : impl_->endpoints) {
+    std::string ros;
+    bool is_service = false;
+    if (!rosTopicFromDds(e.topic, &ros, &is_service) || is_service || ros != topic) continue;
+    TopicEndpoint t;
+    t.type = rosTypeFromDds(e.type);
+    t.is_reader = e.is_reader;
+    t.gid = gidOf(guid);
+    t.qos = e.qos;
+    // As rmw_dds_common's graph cache: the node whose announcement lists the gid, else "unknown".
+    t.node = {"_NODE_NAMESPACE_UNKNOWN_", "_NODE_NAME_UNKNOWN_"};
+    auto owns = [&](const std::vector<Gid>& readers, const std::vector<Gid>& writers) {
+      const auto& v = e.is_reader ? readers : writers;
+      return std::find(v.begin(), v.end(), t.gid) != v.end();
+    };
+    for (const auto& n : impl_->local_nodes)
+      if (owns(n.readers, n.writers)) t.node = {n.ns, n.name};
+    for (const auto& [participant, nodes] : impl_->remote_nodes)
+      for (const auto& n : nodes)
+        if (owns(n.readers, n.writers)) t.node = n.node;
+    out.push_back(std::move(t));
+  }
+  // Publishers first, then subscriptions, each by node as ros2 lists them.
+  std::sort(out.begin(), out.end(), [](const TopicEndpoint& a, const TopicEndpoint& b) {
+    if (a.is_reader != b.is_reader) return !a.is_reader;
+    return a.node.fullyQualified() < b.node.fullyQualified();
+  });
   return out;
 }
 

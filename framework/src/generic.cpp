@@ -61,6 +61,49 @@ bool GenericPublisher::publish(const SerializedMessage& m) {
   return enabled() && writeRaw(const_cast<SerializedMessage*>(&m));
 }
 
+GenericClient::GenericClient(Node& node, const std::string& service, const std::string& request_type,
+                             const std::string& response_type, const QosProfile& qos)
+    : ClientBase(node, service, std::make_unique<SerializedPubSubType>(request_type),
+                 std::make_unique<SerializedPubSubType>(response_type), qos) {}
+
+std::optional<SerializedMessage> GenericClient::call(const SerializedMessage& request,
+                                                     std::chrono::nanoseconds timeout) {
+  std::shared_future<SerializedMessage> reply;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const std::int64_t seq = sendRequest(const_cast<SerializedMessage*>(&request));
+    if (seq < 0) return std::nullopt;
+    reply = pending_[seq].get_future().share();
+  }
+  if (reply.wait_for(timeout) != std::future_status::ready) return std::nullopt;
+  return reply.get();
+}
+
+bool GenericClient::execute() {
+  bool any = false;
+  SerializedMessage m;
+  std::int64_t seq;
+  while ((seq = takeReply(&m)) >= 0) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = pending_.find(seq);
+    if (it != pending_.end()) {
+      it->second.set_value(m);
+      pending_.erase(it);
+    }
+    any = true;
+  }
+  return any;
+}
+
+std::shared_ptr<GenericClient> createGenericClient(Node& node, const std::string& service,
+                                                   const std::string& request_type, const std::string& response_type,
+                                                   const QosProfile& qos) {
+  auto c = std::make_shared<GenericClient>(node, service, request_type, response_type, qos);
+  node.adopt(c);
+  c->start(c);
+  return c;
+}
+
 std::shared_ptr<GenericSubscription> createGenericSubscription(Node& node, const std::string& topic,
                                                                const std::string& type, const QosProfile& qos,
                                                                GenericSubscription::Callback cb) {

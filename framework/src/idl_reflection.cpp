@@ -7,7 +7,9 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <sstream>
+#include <type_traits>
 
 #ifndef IRONFLIGHT_SOURCE_IDL_DIR
 #define IRONFLIGHT_SOURCE_IDL_DIR "idl"
@@ -490,7 +492,179 @@ void yaml(const DecodedValue& v, int indent, std::ostringstream& out) {
   for (const auto& [k, f] : v.fields) yamlItem(k, f, indent, out);
 }
 
+
+// ---- encoding (YAML values -> CDR), the inverse of the decoder above -------------------------------------------
+
+class CdrWriter {
+ public:
+  CdrWriter() : buf_{0, 1, 0, 0} {}  // CDR_LE encapsulation
+  void align(std::size_t a) {
+    while ((buf_.size() - 4) % a) buf_.push_back(0);
+  }
+  template <class T>
+  void write(T v) {
+    static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "the writer emits the host's (little-endian) layout");
+    align(sizeof(T));
+    std::uint8_t tmp[sizeof(T)];
+    std::memcpy(tmp, &v, sizeof(T));
+    buf_.insert(buf_.end(), tmp, tmp + sizeof(T));
+  }
+  void bytes(const std::string& s) { buf_.insert(buf_.end(), s.begin(), s.end()); }
+  std::vector<std::uint8_t> take() { return std::move(buf_); }
+
+ private:
+  std::vector<std::uint8_t> buf_;
+};
+
+std::string fieldPath(const std::string& path) { return path.empty() ? "the message" : "field '" + path + "'"; }
+
+std::string scalarOf(const YAML::Node& v, const std::string& path, const char* what) {
+  if (!v.IsScalar()) throw IdlError(fieldPath(path) + ": expected " + what + ", got a " + (v.IsMap() ? "map" : "list"));
+  return v.Scalar();
+}
+
+template <class T>
+T integerOf(const YAML::Node* v, const std::string& path) {
+  if (!v) return T{};
+  const std::string s = scalarOf(*v, path, "an integer");
+  try {
+    std::size_t used = 0;
+    if constexpr (std::is_signed_v<T>) {
+      const long long x = std::stoll(s, &used, 0);
+      if (used == s.size() && x >= std::numeric_limits<T>::min() && x <= std::numeric_limits<T>::max())
+        return static_cast<T>(x);
+    } else if (!s.empty() && s[0] != '-') {  // stoull would wrap a negative value
+      const unsigned long long x = std::stoull(s, &used, 0);
+      if (used == s.size() && x <= std::numeric_limits<T>::max()) return static_cast<T>(x);
+    }
+  } catch (const std::exception&) {}
+  throw IdlError(fieldPath(path) + ": '" + s + "' is not an integer in [" +
+                 std::to_string(static_cast<long long>(std::numeric_limits<T>::min())) + ", " +
+                 std::to_string(static_cast<unsigned long long>(std::numeric_limits<T>::max())) + "]");
+}
+
+double floatOf(const YAML::Node* v, const std::string& path) {
+  if (!v) return 0.0;
+  const std::string s = scalarOf(*v, path, "a number");
+  try {
+    return v->as<double>();
+  } catch (const YAML::Exception&) {
+    throw IdlError(fieldPath(path) + ": '" + s + "' is not a number");
+  }
+}
+
+void encodeType(IdlRegistry& reg, const IdlType& t, const YAML::Node* v, const std::string& path, CdrWriter& w,
+                int depth);
+
+void encodeStruct(IdlRegistry& reg, const IdlStruct& s, const YAML::Node* v, const std::string& path, CdrWriter& w,
+                  int depth) {
+  if (depth > 32) throw IdlError("type nesting too deep");
+  if (v && !v->IsNull() && !v->IsMap())
+    throw IdlError(fieldPath(path) + ": expected a map of the fields of " + s.name + ", got '" +
+                   (v->IsScalar() ? v->Scalar() : std::string("a list")) + "'");
+  if (v && v->IsMap()) {
+    for (const auto& kv : *v) {
+      const std::string key = kv.first.Scalar();
+      bool known = false;
+      for (const auto& m : s.members) known = known || m.name == key;
+      if (!known) {
+        std::string names;
+        for (const auto& m : s.members) names += (names.empty() ? "" : ", ") + m.name;
+        throw IdlError(fieldPath(path) + ": " + s.name + " has no field '" + key + "' (it has: " + names + ")");
+      }
+    }
+  }
+  for (const auto& m : s.members) {
+    const std::string p = path.empty() ? m.name : path + "." + m.name;
+    if (v && v->IsMap() && (*v)[m.name]) {
+      const YAML::Node field = (*v)[m.name];
+      encodeType(reg, m.type, &field, p, w, depth + 1);
+    } else {
+      encodeType(reg, m.type, nullptr, p, w, depth + 1);
+    }
+  }
+}
+
+void encodeType(IdlRegistry& reg, const IdlType& t, const YAML::Node* v, const std::string& path, CdrWriter& w,
+                int depth) {
+  using K = IdlType::Kind;
+  if (v && v->IsNull() && t.kind != K::Struct) v = nullptr;  // "field:" or "field: null" keeps the default
+  switch (t.kind) {
+    case K::Bool: {
+      bool b = false;
+      if (v) {
+        const std::string s = scalarOf(*v, path, "true or false");
+        try {
+          b = v->as<bool>();
+        } catch (const YAML::Exception&) {
+          throw IdlError(fieldPath(path) + ": '" + s + "' is not a boolean (true or false)");
+        }
+      }
+      w.write<std::uint8_t>(b ? 1 : 0);
+      return;
+    }
+    case K::Char:
+    case K::Int8: w.write(integerOf<std::int8_t>(v, path)); return;
+    case K::Octet:
+    case K::UInt8: w.write(integerOf<std::uint8_t>(v, path)); return;
+    case K::Int16: w.write(integerOf<std::int16_t>(v, path)); return;
+    case K::UInt16: w.write(integerOf<std::uint16_t>(v, path)); return;
+    case K::Int32: w.write(integerOf<std::int32_t>(v, path)); return;
+    case K::UInt32: w.write(integerOf<std::uint32_t>(v, path)); return;
+    case K::Int64: w.write(integerOf<std::int64_t>(v, path)); return;
+    case K::UInt64: w.write(integerOf<std::uint64_t>(v, path)); return;
+    case K::Float: w.write(static_cast<float>(floatOf(v, path))); return;
+    case K::Double: w.write(floatOf(v, path)); return;
+    case K::String: {
+      const std::string s = v ? scalarOf(*v, path, "a string") : "";
+      if (t.bound && s.size() > t.bound)
+        throw IdlError(fieldPath(path) + ": string of " + std::to_string(s.size()) + " chars exceeds its bound " +
+                       std::to_string(t.bound));
+      w.write(static_cast<std::uint32_t>(s.size() + 1));
+      w.bytes(s);
+      w.write<std::uint8_t>(0);
+      return;
+    }
+    case K::Struct: encodeStruct(reg, reg.structForType(t.struct_name), v, path, w, depth); return;
+    case K::Sequence:
+    case K::Array: {
+      std::size_t n = v ? v->size() : 0;
+      if (v && !v->IsSequence()) throw IdlError(fieldPath(path) + ": expected a list, got '" + scalarOf(*v, path, "a list") + "'");
+      if (t.kind == K::Sequence) {
+        if (t.bound && n > t.bound)
+          throw IdlError(fieldPath(path) + ": " + std::to_string(n) + " items exceed its bound " +
+                         std::to_string(t.bound));
+        w.write(static_cast<std::uint32_t>(n));
+      } else {
+        std::size_t size = 1;
+        for (auto d : t.dims) size *= d;
+        if (v && n != size)
+          throw IdlError(fieldPath(path) + ": an array of " + std::to_string(size) + " items, got " + std::to_string(n));
+        n = size;
+      }
+      for (std::size_t i = 0; i < n; ++i) {
+        const std::string p = path + "[" + std::to_string(i) + "]";
+        if (v) {
+          const YAML::Node item = (*v)[i];
+          encodeType(reg, *t.element, &item, p, w, depth + 1);
+        } else {
+          encodeType(reg, *t.element, nullptr, p, w, depth + 1);
+        }
+      }
+      return;
+    }
+  }
+  throw IdlError("unknown type kind");
+}
+
 }  // namespace
+
+std::vector<std::uint8_t> IdlRegistry::encode(const std::string& type_name, const YAML::Node& values) {
+  const IdlStruct& s = structForType(type_name);
+  CdrWriter w;
+  encodeStruct(*this, s, &values, "", w, 0);
+  return w.take();
+}
 
 DecodedValue IdlRegistry::decode(const std::string& type_name, const std::vector<std::uint8_t>& payload) {
   const IdlStruct& s = structForType(type_name);

@@ -1,6 +1,6 @@
 ironflight_add_program(ironflight
-  SOURCES main.cpp cli_common.cpp cli_graph.cpp cli_lifecycle.cpp cli_launch.cpp cli_param.cpp cli_params.cpp cli_security.cpp components.cpp
-    launch_policy.cpp
+  SOURCES main.cpp cli_common.cpp cli_graph.cpp cli_lifecycle.cpp cli_launch.cpp cli_message.cpp cli_param.cpp cli_params.cpp
+    cli_security.cpp cli_service.cpp components.cpp launch_policy.cpp
   LIBS ironflight_framework ironflight_demo_components ironflight_plant_node ironflight_jet_control_node ironflight_safety_supervisor
     ironflight_base_estimator_node ironflight_thrust_estimator_node ironflight_flight_controller_node
     ironflight_mission ironflight_recorder ironflight_report ironflight_security)

@@ -1,8 +1,10 @@
 // Shared pieces of the `ironflight` command-line tool.
 #pragma once
 
+#include <CLI/CLI.hpp>
+
 #include <chrono>
-#include <map>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -12,26 +14,29 @@
 
 namespace ironflight::cli {
 
-// A usage error: printed with the command's help, exit code 2.
+// A usage error: exit code 2, printed by main() as
+// "ironflight <command>: <error> (see 'ironflight <command> --help')".
 struct UsageError : std::runtime_error {
-  using std::runtime_error::runtime_error;
+  explicit UsageError(const std::string& what, std::string command_path = "")
+      : std::runtime_error(what), command(std::move(command_path)) {}
+  std::string command;  // e.g. "topic pub"; empty: the verb main() dispatched
 };
 
-// Minimal argument parser: positional arguments and --flag / --key value.
-class Args {
- public:
-  Args(std::vector<std::string> argv, const std::vector<std::string>& value_flags,
-       const std::vector<std::string>& bool_flags);
-  const std::vector<std::string>& positional() const { return positional_; }
-  bool flag(const std::string& name) const { return flags_.count(name) > 0; }
-  std::string value(const std::string& name, const std::string& fallback) const;
-  double number(const std::string& name, double fallback) const;
+// A verb's parser (CLI11), named "ironflight <verb>": -h/--help, the project's help layout (usage lines first, one per
+// subcommand), options that shells can complete. Subcommands added to it inherit both.
+std::unique_ptr<CLI::App> makeApp(const std::string& verb, const std::string& description);
 
- private:
-  std::vector<std::string> positional_;
-  std::map<std::string, std::string> values_;
-  std::map<std::string, bool> flags_;
-};
+// Parses a verb's arguments into `app`. Returns false once the help asked for is printed (the verb then returns 0);
+// every parse error (unknown option, missing or malformed argument) throws UsageError naming the (sub)command.
+bool parse(CLI::App& app, const std::vector<std::string>& args);
+
+// The (sub)command path of a parsed app for messages: "topic pub" for `ironflight topic pub ...`.
+std::string commandPath(const CLI::App& app);
+
+// The CLI's context options: the environment's (ROS_DOMAIN_ID, ...), participant "ironflight_cli".
+framework::ContextOptions cliContextOptions();
+// The name of the CLI's own node: hidden (_ironflight_cli_<pid>), so 'node list' does not show it.
+std::string cliNodeName();
 
 // Waits for discovery to settle (the graph stops changing), at most `limit`.
 void waitForGraph(framework::Context& ctx, std::chrono::milliseconds limit);
@@ -45,5 +50,7 @@ int paramsCommand(const std::vector<std::string>& args);
 int paramCommand(const std::vector<std::string>& args);
 // ironflight security create_keystore|create_enclave|list_enclaves (cli_security.cpp).
 int securityCommand(const std::vector<std::string>& args);
+// ironflight service list|call, as 'ros2 service' (cli_service.cpp).
+int serviceCommand(const std::vector<std::string>& args);
 
 }  // namespace ironflight::cli

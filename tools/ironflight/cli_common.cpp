@@ -1,57 +1,109 @@
-#include <algorithm>
+#include <unistd.h>
+
+#include <iostream>
+#include <sstream>
 #include <thread>
 
 #include "cli.hpp"
 
 namespace ironflight::cli {
 
-Args::Args(std::vector<std::string> argv, const std::vector<std::string>& value_flags,
-           const std::vector<std::string>& bool_flags) {
-  for (std::size_t i = 0; i < argv.size(); ++i) {
-    const std::string& a = argv[i];
-    if (a.size() > 1 && a[0] == '-' && a != "-") {
-      std::string key = a;
-      std::string inline_value;
-      const auto eq = a.find('=');
-      if (eq != std::string::npos) {
-        key = a.substr(0, eq);
-        inline_value = a.substr(eq + 1);
-      }
-      if (std::find(value_flags.begin(), value_flags.end(), key) != value_flags.end()) {
-        if (eq != std::string::npos) {
-          values_[key] = inline_value;
-        } else {
-          if (i + 1 >= argv.size()) throw UsageError("option " + key + " needs a value");
-          values_[key] = argv[++i];
-        }
-      } else if (std::find(bool_flags.begin(), bool_flags.end(), key) != bool_flags.end()) {
-        flags_[key] = true;
-      } else {
-        throw UsageError("unknown option " + key);
-      }
-    } else {
-      positional_.push_back(a);
-    }
+namespace {
+
+// ros2cli's help layout, which the hand-written help had: "usage:" lines first (one per subcommand), the
+// description indented below, then the arguments and options.
+class HelpFormatter : public CLI::Formatter {
+ public:
+  HelpFormatter() {
+    label("Usage", "usage");
+    label("OPTIONS", "OPTIONS");
+    column_width(28);
+  }
+
+  std::string make_usage(const CLI::App* app, std::string name) const override {
+    const auto subs = app->get_subcommands([](const CLI::App* s) { return !s->get_disabled() && !s->get_name().empty(); });
+    if (subs.empty()) return "usage: " + usageLine(app, name) + "\n";
+    std::string out;
+    for (const CLI::App* s : subs) out += (out.empty() ? "usage: " : "       ") + usageLine(s, name + " " + s->get_name()) + "\n";
+    return out;
+  }
+
+  std::string make_description(const CLI::App* app) const override {
+    std::istringstream in(app->get_description());
+    std::string out, line;
+    while (std::getline(in, line)) out += (line.empty() ? "" : "  " + line) + "\n";
+    return out;
+  }
+
+  std::string make_help(const CLI::App* app, std::string name, CLI::AppFormatMode mode) const override {
+    if (mode == CLI::AppFormatMode::Sub) return make_expanded(app);
+    std::string footer = make_footer(app);
+    return make_usage(app, name) + make_description(app) + make_positionals(app) + make_groups(app, mode) +
+           make_subcommands(app, mode) + (footer.empty() ? "" : "\n" + footer);
+  }
+
+ private:
+  std::string usageLine(const CLI::App* app, const std::string& name) const {
+    std::string out = name;
+    const auto options = app->get_options([app](const CLI::Option* o) {
+      return o->nonpositional() && o != app->get_help_ptr() && o != app->get_help_all_ptr() && !o->get_group().empty();
+    });
+    if (!options.empty()) out += " [OPTIONS]";
+    for (const CLI::Option* p : app->get_options([](const CLI::Option* o) { return o->get_positional(); }))
+      out += " " + make_option_usage(p);
+    if (!app->get_subcommands([](const CLI::App*) { return true; }).empty()) out += " SUBCOMMAND";
+    return out;
+  }
+};
+
+std::string stripProgram(const std::string& name) {
+  const std::string program = "ironflight ";
+  return name.rfind(program, 0) == 0 ? name.substr(program.size()) : name;
+}
+
+}  // namespace
+
+std::unique_ptr<CLI::App> makeApp(const std::string& verb, const std::string& description) {
+  auto app = std::make_unique<CLI::App>(description, "ironflight " + verb);
+  app->formatter(std::make_shared<HelpFormatter>());
+  app->option_defaults()->always_capture_default();
+  return app;
+}
+
+std::string commandPath(const CLI::App& app) {
+  const CLI::App* a = &app;
+  std::string path = stripProgram(a->get_name());
+  for (;;) {
+    const auto chosen = a->get_subcommands();
+    if (chosen.empty()) return path;
+    a = chosen.front();
+    path += " " + a->get_name();
   }
 }
 
-std::string Args::value(const std::string& name, const std::string& fallback) const {
-  auto it = values_.find(name);
-  return it == values_.end() ? fallback : it->second;
-}
-
-double Args::number(const std::string& name, double fallback) const {
-  auto it = values_.find(name);
-  if (it == values_.end()) return fallback;
+bool parse(CLI::App& app, const std::vector<std::string>& args) {
+  std::vector<std::string> reversed(args.rbegin(), args.rend());  // CLI11 takes its vector last-first
   try {
-    std::size_t used = 0;
-    const double v = std::stod(it->second, &used);
-    if (used != it->second.size()) throw std::invalid_argument("");
-    return v;
-  } catch (const std::exception&) {
-    throw UsageError("option " + name + " expects a number, got '" + it->second + "'");
+    app.parse(reversed);
+    return true;
+  } catch (const CLI::CallForHelp&) {
+    std::cout << app.help();  // the help of the subcommand asked about
+    return false;
+  } catch (const CLI::CallForAllHelp&) {
+    std::cout << app.help("", CLI::AppFormatMode::All);
+    return false;
+  } catch (const CLI::ParseError& e) {
+    throw UsageError(e.what(), commandPath(app));
   }
 }
+
+framework::ContextOptions cliContextOptions() {
+  framework::ContextOptions o = framework::ContextOptions::fromEnvironment();
+  o.participant_name = "ironflight_cli";
+  return o;
+}
+
+std::string cliNodeName() { return "_ironflight_cli_" + std::to_string(::getpid()); }
 
 void waitForGraph(framework::Context& ctx, std::chrono::milliseconds limit) {
   // Discovery by unicast probes answers within a few hundred ms on loopback;

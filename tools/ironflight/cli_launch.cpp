@@ -39,19 +39,10 @@ void onSignal(int s) {
   g_stop = true;
 }
 
-const char* kHelp =
-    "usage: ironflight launch FILE [--manual] [--duration S] [--list-components]\n"
-    "  Runs the components of a launch config (schema: docs/launch.md) and its lifecycle\n"
-    "  sequence. Processes named in the config run as child processes.\n"
-    "  --manual           bring the graph up but leave every transition to the operator\n"
-    "                     ('ironflight lifecycle set NODE configure', or ros2 lifecycle set)\n"
-    "  --duration S       stop after S seconds (overrides run.duration; 0 = until Ctrl-C)\n"
-    "  --list-components  print the registered component types and exit\n"
-    "  --record [DIR]     record the whole run into a rosbag2 bag (default: run.record.path,\n"
-    "                     else recordings/<name>_<stamp>; docs/recording.md)\n"
-    "  --include-internal with recording: also record the lockstep's /lockstep/ack traffic\n"
-    "  --summary FILE     with a mission: section, write the mission summary YAML there\n"
-    "                     (default: next to the bag when recording; docs/mission.md)\n"
+const char* kDescription =
+    "Runs the components of a launch config (schema: docs/launch.md) and its lifecycle\n"
+    "sequence. Processes named in the config run as child processes.";
+const char* kFooter =
     "A mission: section runs unless --manual; a lockstep plant then also waits for the mission\n"
     "runner's decisions (/_mission_runner, every 10 ms simulated): a mission repeats tick for tick.\n"
     "Ctrl-C or SIGTERM during a mission aborts it in order: the supervisor shuts the jets down,\n"
@@ -59,7 +50,7 @@ const char* kHelp =
     "recording is closed and the summary says ABORTED. Without a mission the launcher sends the\n"
     "same emergency stop and waits (at most 30 s) for the turbines off before bringing the graph down.\n"
     "Exit code: 0 when every transition succeeded and the run ended normally; 128 + the signal\n"
-    "for an aborted mission.\n";
+    "for an aborted mission.";
 
 ContextOptions contextOptions(const LaunchConfig& c, const ProcessConfig* p) {
   ContextOptions o = ContextOptions::fromEnvironment();
@@ -255,20 +246,42 @@ pid_t spawn(const std::string& file, const ProcessConfig& p, bool manual) {
 
 int launchCommand(const std::vector<std::string>& argv_in) {
   std::vector<std::string> argv = argv_in;
+  // --record's DIR is optional and may be followed by the launch config: takeRecordFlag tells them apart (CLI11
+  // would take the config for DIR); the option stays declared below for --help and completion.
   const auto record_flag = takeRecordFlag(argv);
-  const std::string summary_flag = mission::takeSummaryFlag(argv);
-  Args a(argv, {"--duration", "--process"}, {"--manual", "--help", "-h", "--list-components", "--include-internal"});
+  auto app = makeApp("launch", kDescription);
+  app->footer(kFooter);
+  std::string file, summary_flag, process;
+  bool manual_flag = false, list_components = false, include_internal = false;
+  auto* list_flag = app->add_flag("--list-components", list_components, "print the registered component types and exit");
+  app->add_option("FILE", file, "launch config (YAML)")->excludes(list_flag);
+  app->add_flag("--manual", manual_flag,
+                "bring the graph up but leave every transition to the operator ('ironflight lifecycle set NODE "
+                "configure', or ros2 lifecycle set)");
+  auto* duration_option =
+      app->add_option("--duration", "stop after S seconds (overrides run.duration; 0 = until Ctrl-C)")
+          ->type_name("S")
+          ->check(CLI::NonNegativeNumber);
+  app->add_option("--record", "record the whole run into a rosbag2 bag (default: run.record.path, else "
+                              "recordings/<name>_<stamp>; docs/recording.md)")
+      ->expected(0, 1)
+      ->type_name("[DIR]");
+  app->add_flag("--include-internal", include_internal,
+                "with recording: also record the lockstep's /lockstep/ack traffic");
+  app->add_option("--summary", summary_flag,
+                  "with a mission: section, write the mission summary YAML there (default: next to the bag when "
+                  "recording; docs/mission.md)")
+      ->type_name("FILE");
+  app->add_option("--process", process, "run one process of the config (how the launcher starts its children)")
+      ->group("");
+  if (!parse(*app, argv)) return 0;
   registerAllComponents();
-  if (a.flag("--help") || a.flag("-h")) {
-    std::cout << kHelp;
-    return 0;
-  }
-  if (a.flag("--list-components")) {
+  if (list_components) {
     for (const auto& [type, desc] : ComponentRegistry::instance().types()) std::cout << type << "\t" << desc << "\n";
     return 0;
   }
-  if (a.positional().size() != 1) throw UsageError("expected one launch config file");
-  LaunchConfig c = loadLaunchConfig(a.positional()[0]);
+  if (file.empty()) throw UsageError("FILE is required");
+  LaunchConfig c = loadLaunchConfig(file);
   for (const auto& cc : c.components)
     if (!ComponentRegistry::instance().has(cc.type))
       throw LaunchError(c.file + ":" + std::to_string(cc.line) + ": unknown component type '" + cc.type +
@@ -276,12 +289,12 @@ int launchCommand(const std::vector<std::string>& argv_in) {
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
   const mission::MissionConfig mission_config = mission::missionFromLaunchConfig(c);
-  const bool manual = a.flag("--manual") || c.lifecycle_mode == "manual";
+  const bool manual = manual_flag || c.lifecycle_mode == "manual";
   // Every process alike: a plant in lockstep waits for the runner's decisions.
   if (mission_config.present && !manual) mission::joinMissionRunnerToLockstep(c);
-  if (!a.value("--process", "").empty()) return runContainer(c, a.value("--process", ""));
+  if (!process.empty()) return runContainer(c, process);
 
-  const double duration = a.number("--duration", c.duration_s);
+  const double duration = duration_option->count() ? duration_option->as<double>() : c.duration_s;
   const bool in_process = c.processes.size() == 1 && c.processes[0].network_namespace.empty();
 
   // The launcher's own context hosts the lifecycle manager (and, for a
@@ -299,7 +312,7 @@ int launchCommand(const std::vector<std::string>& argv_in) {
                 << (p.network_namespace.empty() ? "" : " in network namespace " + p.network_namespace) << std::endl;
     }
   }
-  auto recorder = startLaunchRecording(c, record_flag, a.flag("--include-internal"), contextOptions(c, nullptr));
+  auto recorder = startLaunchRecording(c, record_flag, include_internal, contextOptions(c, nullptr));
   Node manager_node(ctx, "_lifecycle_manager", framework::toolNodeOptions());
   NodeSpinners spinners(!local.empty() && !inLockstep(local));
   for (auto& n : local) spinners.add(*n);

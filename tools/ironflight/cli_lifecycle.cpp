@@ -5,8 +5,6 @@
 
 #include <iostream>
 
-#include <unistd.h>
-
 #include "cli.hpp"
 #include "ironflight/framework/node.hpp"
 
@@ -50,45 +48,46 @@ std::string fqNode(const std::string& name) { return name.empty() || name[0] != 
 }  // namespace
 
 int lifecycleCommand(const std::vector<std::string>& argv) {
-  const char* help =
-      "usage: ironflight lifecycle nodes [--wait S]\n"
-      "       ironflight lifecycle get NODE\n"
-      "       ironflight lifecycle set NODE TRANSITION      (label, e.g. configure, or id)\n"
-      "       ironflight lifecycle list NODE [-a]           (-a: the full transition graph)\n"
-      "  Works with any ROS 2 managed node: lifecycle_msgs services under the node's name.\n"
-      "  --timeout S   how long to wait for the node's services (default 5)\n";
-  Args a(argv, {"--wait", "--timeout"}, {"-a", "--all", "--help", "-h"});
-  if (a.flag("--help") || a.flag("-h")) {
-    std::cout << help;
-    return 0;
+  auto app = makeApp("lifecycle",
+                     "Inspects and drives managed (lifecycle) nodes, as 'ros2 lifecycle'; works with any ROS 2\n"
+                     "managed node: the lifecycle_msgs services under the node's name.");
+  app->require_subcommand(1);
+  double wait = 3.0, timeout = 5.0;
+  std::string node_arg, wanted;
+  bool all = false;
+  auto* nodes = app->add_subcommand("nodes", "list the managed nodes");
+  nodes->add_option("--wait", wait, "longest time to wait for discovery [s]");
+  auto* get = app->add_subcommand("get", "a node's current state");
+  auto* set = app->add_subcommand("set", "trigger a transition");
+  auto* list = app->add_subcommand("list", "the transitions available from the current state");
+  for (CLI::App* sub : {get, set, list}) {
+    sub->add_option("NODE", node_arg, "node name (e.g. /demo/talker)")->required();
+    sub->add_option("--timeout", timeout, "how long to wait for the node's services [s]");
   }
-  if (a.positional().empty()) throw UsageError("expected nodes, get, set or list");
-  const std::string verb = a.positional()[0];
-  const double timeout = a.number("--timeout", 5.0);
-  ContextOptions o = ContextOptions::fromEnvironment();
-  o.participant_name = "ironflight_cli";
-  Context ctx(o);
+  set->add_option("TRANSITION", wanted, "transition label (e.g. configure) or id")->required();
+  list->add_flag("-a,--all", all, "the full transition graph");
+  if (!parse(*app, argv)) return 0;
+  Context ctx(cliContextOptions());
 
-  if (verb == "nodes") {
-    waitForGraph(ctx, std::chrono::milliseconds(static_cast<int>(a.number("--wait", 3.0) * 1000)));
+  if (nodes->parsed()) {
+    waitForGraph(ctx, std::chrono::milliseconds(static_cast<int>(wait * 1000)));
     for (const auto& n : lifecycleNodes(ctx)) std::cout << n << "\n";
     return 0;
   }
-  if (a.positional().size() < 2) throw UsageError("expected a node name");
-  const std::string node_name = fqNode(a.positional()[1]);
+  const std::string node_name = fqNode(node_arg);
   validateFullyQualifiedName(node_name);
-  Node node(ctx, "_ironflight_cli_" + std::to_string(::getpid()), framework::toolNodeOptions());
+  Node node(ctx, cliNodeName(), framework::toolNodeOptions());
 
-  if (verb == "get") {
+  if (get->parsed()) {
     auto c = connect<GetStateClient>(node, node_name + "/get_state", timeout);
     auto r = c->call(lm::srv::GetState_Request{}, std::chrono::seconds(5));
     if (!r) throw std::runtime_error("no reply from " + node_name + "/get_state");
     std::cout << r->current_state().label() << " [" << static_cast<int>(r->current_state().id()) << "]\n";
     return 0;
   }
-  if (verb == "list") {
+  if (list->parsed()) {
     const std::string service =
-        node_name + (a.flag("-a") || a.flag("--all") ? "/get_transition_graph" : "/get_available_transitions");
+        node_name + (all ? "/get_transition_graph" : "/get_available_transitions");
     auto c = connect<TransitionsClient>(node, service, timeout);
     auto r = c->call(lm::srv::GetAvailableTransitions_Request{}, std::chrono::seconds(5));
     if (!r) throw std::runtime_error("no reply from " + service);
@@ -98,9 +97,7 @@ int lifecycleCommand(const std::vector<std::string>& argv) {
     }
     return 0;
   }
-  if (verb == "set") {
-    if (a.positional().size() != 3) throw UsageError("expected 'set NODE TRANSITION'");
-    const std::string wanted = a.positional()[2];
+  {  // set
     auto avail = connect<TransitionsClient>(node, node_name + "/get_available_transitions", timeout);
     auto change = connect<ChangeStateClient>(node, node_name + "/change_state", timeout);
     auto r = avail->call(lm::srv::GetAvailableTransitions_Request{}, std::chrono::seconds(5));
@@ -130,7 +127,6 @@ int lifecycleCommand(const std::vector<std::string>& argv) {
     std::cout << "Transitioning failed\n";
     return 1;
   }
-  throw UsageError("unknown verb '" + verb + "'");
 }
 
 }  // namespace ironflight::cli

@@ -13,8 +13,6 @@
 #include <regex>
 #include <sstream>
 
-#include <unistd.h>
-
 #include "cli.hpp"
 #include "ironflight/framework/node.hpp"
 
@@ -274,39 +272,35 @@ std::vector<ri::msg::ParameterValue> getValues(Node& node, const std::string& ta
 }  // namespace
 
 int paramCommand(const std::vector<std::string>& argv) {
-  const char* help =
-      "usage: ironflight param list NODE\n"
-      "       ironflight param get NODE NAME\n"
-      "       ironflight param set NODE NAME VALUE     (VALUE read as YAML: 20 integer, 20.0 double, true, [1.0, "
-      "2.0])\n"
-      "       ironflight param dump NODE               (YAML a launch config's parameters or ros2 param load reads)\n"
-      "  Works with any ROS 2 node: rcl_interfaces services under the node's name, output as 'ros2 param'.\n"
-      "  --timeout S   how long to wait for the node's services (default 5)\n";
-  Args a(argv, {"--timeout"}, {"--help", "-h"});
-  if (a.flag("--help") || a.flag("-h")) {
-    std::cout << help;
-    return 0;
+  auto app = makeApp("param",
+                     "A running node's parameters, as 'ros2 param'; works with any ROS 2 node: the rcl_interfaces\n"
+                     "services under the node's name.");
+  app->require_subcommand(1);
+  std::string node_arg, name, value;
+  double timeout = 5.0;
+  auto* list = app->add_subcommand("list", "the node's parameter names");
+  auto* get = app->add_subcommand("get", "one parameter's value");
+  auto* set = app->add_subcommand("set", "set one parameter (VALUE read as YAML: 20 integer, 20.0 double, true, [1.0, 2.0])");
+  auto* dump = app->add_subcommand("dump", "every parameter as YAML (what a launch config's parameters or ros2 param load read)");
+  for (CLI::App* sub : {list, get, set, dump}) {
+    sub->add_option("NODE", node_arg, "node name (e.g. /demo/talker)")->required();
+    sub->add_option("--timeout", timeout, "how long to wait for the node's services [s]");
   }
-  const auto& pos = a.positional();
-  if (pos.size() < 2) throw UsageError("expected list, get, set or dump and a node name");
-  const std::string verb = pos[0];
-  const double timeout = a.number("--timeout", 5.0);
-  const std::string target = fqNode(pos[1]);
+  for (CLI::App* sub : {get, set}) sub->add_option("NAME", name, "parameter name")->required();
+  set->add_option("VALUE", value, "the new value, as YAML")->required();
+  if (!parse(*app, argv)) return 0;
+  const std::string target = fqNode(node_arg);
   validateFullyQualifiedName(target);
-  ContextOptions o = ContextOptions::fromEnvironment();
-  o.participant_name = "ironflight_cli";
-  Context ctx(o);
-  Node node(ctx, "_ironflight_cli_" + std::to_string(::getpid()), framework::toolNodeOptions());
+  Context ctx(cliContextOptions());
+  Node node(ctx, cliNodeName(), framework::toolNodeOptions());
 
-  if (verb == "list") {
-    if (pos.size() != 2) throw UsageError("expected 'list NODE'");
+  if (list->parsed()) {
     std::cout << target << ":\n";
     for (const auto& n : listNames(node, target, timeout)) std::cout << "  " << n << "\n";
     return 0;
   }
-  if (verb == "get") {
-    if (pos.size() != 3) throw UsageError("expected 'get NODE NAME'");
-    const auto values = getValues(node, target, {pos[2]}, timeout);
+  if (get->parsed()) {
+    const auto values = getValues(node, target, {name}, timeout);
     if (values.empty()) {
       std::cout << "Parameter not set.\n";
       return 1;
@@ -314,12 +308,11 @@ int paramCommand(const std::vector<std::string>& argv) {
     std::cout << getLine(values[0]) << "\n";
     return 0;
   }
-  if (verb == "set") {
-    if (pos.size() != 4) throw UsageError("expected 'set NODE NAME VALUE'");
+  if (set->parsed()) {
     auto set = connect<SetClient>(node, target + "/set_parameters", timeout);
     ri::msg::Parameter p;
-    p.name(pos[2]);
-    p.value(valueFromText(pos[3]));
+    p.name(name);
+    p.value(valueFromText(value));
     ri::srv::SetParameters_Request req;
     req.parameters({p});
     auto r = set->call(req, std::chrono::seconds(5));
@@ -332,8 +325,7 @@ int paramCommand(const std::vector<std::string>& argv) {
     std::cerr << "Setting parameter failed" << (result.reason().empty() ? "" : ": " + result.reason()) << "\n";
     return 1;
   }
-  if (verb == "dump") {
-    if (pos.size() != 2) throw UsageError("expected 'dump NODE'");
+  {  // dump
     const auto names = listNames(node, target, timeout);
     const auto values =
         names.empty() ? std::vector<ri::msg::ParameterValue>{} : getValues(node, target, names, timeout);
@@ -344,7 +336,6 @@ int paramCommand(const std::vector<std::string>& argv) {
     tree.print(std::cout, 4);
     return 0;
   }
-  throw UsageError("unknown verb '" + verb + "'");
 }
 
 }  // namespace ironflight::cli

@@ -19,14 +19,10 @@ using namespace framework;
 
 namespace {
 
-const char* kHelp =
-    "usage: ironflight params [TYPE ...] [--markdown | --names]\n"
-    "  Configures each component type (default: every registered type) with no parameter\n"
-    "  overrides and prints the parameters it declared: name, type, default, range, description.\n"
-    "  Run it from the repository root (components load their default model files).\n"
-    "  --markdown  one table per type (the generated part of docs/parameters.md)\n"
-    "  --names     one 'TYPE NAME' line per parameter\n"
-    "Exit code: 1 when a type failed to configure (what it declared before is still listed).\n";
+const char* kDescription =
+    "Configures each component type (default: every registered type) with no parameter\n"
+    "overrides and prints the parameters it declared: name, type, default, range, description.\n"
+    "Run it from the repository root (components load their default model files).";
 
 // A scalar as written in a launch file: numbers in their shortest form
 // (0.0002, not 0.00020000000000000001), sequences in flow style.
@@ -89,13 +85,15 @@ std::string cell(std::string s) {
 }  // namespace
 
 int paramsCommand(const std::vector<std::string>& argv) {
-  Args a(argv, {}, {"--help", "-h", "--markdown", "--names"});
+  auto app = makeApp("params", kDescription);
+  std::vector<std::string> types;
+  bool markdown = false, names = false;
+  app->add_option("TYPE", types, "component types (e.g. demo/Talker)");
+  auto* markdown_flag = app->add_flag("--markdown", markdown, "one table per type (the generated part of docs/parameters.md)");
+  app->add_flag("--names", names, "one 'TYPE NAME' line per parameter")->excludes(markdown_flag);
+  app->footer("Exit code: 1 when a type failed to configure (what it declared before is still listed).");
+  if (!parse(*app, argv)) return 0;
   registerAllComponents();
-  if (a.flag("--help") || a.flag("-h")) {
-    std::cout << kHelp;
-    return 0;
-  }
-  std::vector<std::string> types = a.positional();
   if (types.empty())
     for (const auto& [t, d] : ComponentRegistry::instance().types()) types.push_back(t);
   for (const auto& t : types)
@@ -123,7 +121,7 @@ int paramsCommand(const std::vector<std::string>& argv) {
       rc = 1;
     }
     const auto& list = declared.parameters;
-    if (a.flag("--markdown")) {
+    if (markdown) {
       std::cout << "### `" << type
                 << "`\n\n| name | type | default | unit | range | meaning |\n|---|---|---|---|---|---|\n";
       for (const auto& d : list) {
@@ -132,7 +130,7 @@ int paramsCommand(const std::vector<std::string>& argv) {
                   << " | " << rangeText(d.range) << " | " << (meaning.empty() ? "-" : cell(meaning)) << " |\n";
       }
       std::cout << "\n";
-    } else if (a.flag("--names")) {
+    } else if (names) {
       for (const auto& d : list) std::cout << type << " " << d.name << "\n";
     } else {
       for (const auto& d : list)

@@ -41,49 +41,32 @@ inline void printSummary(const bag::BagMetadata& m, const std::string& dir) {
 }
 }  // namespace record_detail
 
-inline int recordCommand(const std::vector<std::string>& argv_in) {
-  const char* help =
-      "usage: ironflight record [-o DIR] [--topics T1 T2 ...] [--exclude REGEX] [--duration S]\n"
-      "                         [--use-sim-time] [--include-hidden-topics] [--include-internal]\n"
-      "  Records topics of the ROS graph into a rosbag2 bag (sqlite3, as ROS 2 Humble writes it),\n"
-      "  as 'ros2 bag record -a' (or with the listed topics). Topics appearing later are recorded too.\n"
-      "  -o, --output DIR         bag directory (default rosbag2_YYYY_MM_DD-HH_MM_SS); must not exist\n"
-      "  --topics T1 T2 ...       record only these topics (default: every topic)\n"
-      "  --exclude REGEX          do not record topics matching REGEX (ECMAScript)\n"
-      "  --duration S             stop after S seconds (default: until Ctrl-C)\n"
-      "  --use-sim-time           stamp messages with /clock time\n"
-      "  --include-hidden-topics  also record topics with a token starting with '_'\n"
-      "  --include-internal       also record the framework's lockstep traffic (/lockstep/ack)\n"
-      "Then: 'ironflight bag info DIR', 'ironflight report DIR'.\n";
-  // --topics takes every following argument up to the next option.
-  std::vector<std::string> argv, topics;
-  for (std::size_t i = 0; i < argv_in.size(); ++i) {
-    if (argv_in[i] == "--topics") {
-      while (i + 1 < argv_in.size() && argv_in[i + 1].rfind("-", 0) != 0) topics.push_back(argv_in[++i]);
-      if (topics.empty()) throw UsageError("--topics needs at least one topic name");
-    } else {
-      argv.push_back(argv_in[i]);
-    }
-  }
-  Args a(argv, {"-o", "--output", "--exclude", "--duration"},
-         {"--help", "-h", "--use-sim-time", "--include-hidden-topics", "--include-internal", "-a", "--all"});
-  if (a.flag("--help") || a.flag("-h")) {
-    std::cout << help;
-    return 0;
-  }
-  if (!a.positional().empty()) {
-    // As ros2 bag record: positional arguments are topics.
-    topics.insert(topics.end(), a.positional().begin(), a.positional().end());
-  }
-  const double duration = a.number("--duration", 0.0);
-  if (duration < 0) throw UsageError("--duration must be >= 0");
+inline int recordCommand(const std::vector<std::string>& argv) {
+  auto app = makeApp("record",
+                     "Records topics of the ROS graph into a rosbag2 bag (sqlite3, as ROS 2 Humble writes it),\n"
+                     "as 'ros2 bag record -a' (or with the listed topics). Topics appearing later are recorded too.");
+  app->footer("Then: 'ironflight bag info DIR', 'ironflight report DIR'.");
+  std::vector<std::string> topics, listed;
+  double duration = 0.0;
+  bool all = false;
   bag::RecorderOptions ro;
-  ro.output_dir = a.value("-o", a.value("--output", record_detail::defaultBagName()));
+  ro.output_dir = record_detail::defaultBagName();
+  app->add_option("TOPICS", topics, "topics to record, as ros2 bag record takes them (default: every topic)");
+  app->add_option("-o,--output", ro.output_dir, "bag directory (default rosbag2_YYYY_MM_DD-HH_MM_SS); must not exist")
+      ->default_str("");
+  app->add_option("--topics", listed, "record only these topics (default: every topic)");
+  app->add_flag("-a,--all", all, "record every topic (the default)");
+  app->add_option("--exclude", ro.exclude_regex, "do not record topics matching REGEX (ECMAScript)")
+      ->type_name("REGEX");
+  app->add_option("--duration", duration, "stop after S seconds (0: until Ctrl-C)")->check(CLI::NonNegativeNumber);
+  app->add_flag("--use-sim-time", ro.use_sim_time, "stamp messages with /clock time");
+  app->add_flag("--include-hidden-topics", ro.include_hidden_topics,
+                "also record topics with a token starting with '_'");
+  app->add_flag("--include-internal", ro.include_internal_topics,
+                "also record the framework's lockstep traffic (/lockstep/ack)");
+  if (!parse(*app, argv)) return 0;
+  topics.insert(topics.end(), listed.begin(), listed.end());
   for (auto& t : topics) ro.topics.push_back(framework::expandTopicName(t, "ironflight_cli", "/"));
-  ro.exclude_regex = a.value("--exclude", "");
-  ro.use_sim_time = a.flag("--use-sim-time");
-  ro.include_hidden_topics = a.flag("--include-hidden-topics");
-  ro.include_internal_topics = a.flag("--include-internal");
   ro.node_name = "_ironflight_record_" + std::to_string(::getpid());
   framework::ContextOptions co = framework::ContextOptions::fromEnvironment();
   co.participant_name = "ironflight_record";
@@ -115,57 +98,48 @@ inline int recordCommand(const std::vector<std::string>& argv_in) {
 }
 
 inline int bagCommand(const std::vector<std::string>& argv) {
-  const char* help =
-      "usage: ironflight bag info DIR\n"
-      "       ironflight bag reindex DIR\n"
-      "  info     prints a bag's files, size, storage, duration, start and end, message count and\n"
-      "           topics (type, count, serialization format), as 'ros2 bag info DIR'. A recording\n"
-      "           that was killed before it closed is read from its database (every committed message).\n"
-      "  reindex  rebuilds DIR/metadata.yaml from the bag's .db3 files, as 'ros2 bag reindex DIR':\n"
-      "           for a recording that died before closing.\n";
-  Args a(argv, {}, {"--help", "-h"});
-  if (a.flag("--help") || a.flag("-h")) {
-    std::cout << help;
-    return 0;
-  }
-  const auto& p = a.positional();
-  if (p.empty() || (p[0] != "info" && p[0] != "reindex"))
-    throw UsageError("expected 'bag info DIR' or 'bag reindex DIR'");
-  if (p.size() != 2) throw UsageError("expected one bag directory");
-  if (p[0] == "reindex") {
-    const bag::BagMetadata m = bag::reindexBag(p[1]);
-    std::cout << "[bag] reindexed " << p[1] << ": " << m.message_count << " messages on "
+  auto app = makeApp("bag", "Reads and repairs rosbag2 bags, as 'ros2 bag'.");
+  app->require_subcommand(1);
+  std::string dir;
+  auto* info = app->add_subcommand(
+      "info",
+      "print a bag's files, size, storage, duration, start and end, message count and topics (type, count, "
+      "serialization format), as 'ros2 bag info DIR'. A recording that was killed before it closed is read from its "
+      "database (every committed message).");
+  auto* reindex = app->add_subcommand(
+      "reindex",
+      "rebuild DIR/metadata.yaml from the bag's .db3 files, as 'ros2 bag reindex DIR': for a recording that died "
+      "before closing");
+  for (CLI::App* sub : {info, reindex}) sub->add_option("DIR", dir, "bag directory")->required();
+  if (!parse(*app, argv)) return 0;
+  if (reindex->parsed()) {
+    const bag::BagMetadata m = bag::reindexBag(dir);
+    std::cout << "[bag] reindexed " << dir << ": " << m.message_count << " messages on "
               << m.topics_with_message_count.size() << " topics in " << m.relative_file_paths.size()
-              << " file(s); wrote " << p[1] << "/metadata.yaml" << std::endl;
+              << " file(s); wrote " << dir << "/metadata.yaml" << std::endl;
     return 0;
   }
-  const bag::BagReader reader(p[1]);
+  const bag::BagReader reader(dir);
   if (reader.recovered())
     std::cerr << "[bag] note: this recording was not closed (killed or crashed); figures read from its database. "
                  "'ironflight bag reindex "
-              << p[1] << "' rewrites its metadata.yaml\n";
+              << dir << "' rewrites its metadata.yaml\n";
   std::cout << bag::formatBagInfo(reader.metadata());
   return 0;
 }
 
 inline int reportCommand(const std::vector<std::string>& argv) {
-  const char* help =
-      "usage: ironflight report BAG_DIR [-o OUT_DIR] [--airborne-margin M]\n"
-      "  Flight report from a recording: CoM position, base orientation, jet thrust with alpha and\n"
-      "  safety events vs time (PNG, via gnuplot) and one self-contained OUT_DIR/report.html with a\n"
-      "  summary table. Messages are decoded with the run-time IDL reflection (IRONFLIGHT_IDL_DIR).\n"
-      "  -o DIR               output directory (default BAG_DIR_report)\n"
-      "  --airborne-margin M  CoM height above its initial value that counts as airborne (default 0.05 m)\n";
-  Args a(argv, {"-o", "--output", "--airborne-margin"}, {"--help", "-h"});
-  if (a.flag("--help") || a.flag("-h")) {
-    std::cout << help;
-    return 0;
-  }
-  if (a.positional().size() != 1) throw UsageError("expected one bag directory");
+  auto app = makeApp("report",
+                     "Flight report from a recording: CoM position, base orientation, jet thrust with alpha and\n"
+                     "safety events vs time (PNG, via gnuplot) and one self-contained OUT_DIR/report.html with a\n"
+                     "summary table. Messages are decoded with the run-time IDL reflection (IRONFLIGHT_IDL_DIR).");
   report::ReportOptions o;
-  o.bag_dir = a.positional()[0];
-  o.output_dir = a.value("-o", a.value("--output", ""));
-  o.airborne_margin_m = a.number("--airborne-margin", 0.05);
+  o.airborne_margin_m = 0.05;
+  app->add_option("BAG_DIR", o.bag_dir, "the recording")->required();
+  app->add_option("-o,--output", o.output_dir, "output directory (default BAG_DIR_report)")->type_name("DIR");
+  app->add_option("--airborne-margin", o.airborne_margin_m,
+                  "CoM height above its initial value that counts as airborne [m]");
+  if (!parse(*app, argv)) return 0;
   const auto r = report::writeFlightReport(o);
   for (const auto& n : r.notes) std::cout << "[report] note: " << n << "\n";
   const auto& s = r.summary;

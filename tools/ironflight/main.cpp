@@ -13,7 +13,9 @@ const char* kUsage = R"(usage: ironflight <command> [options]
 commands:
   launch FILE              run a launch config (components, processes, lifecycle sequence)
   node list                list the nodes of the ROS graph
-  topic list|echo|hz       inspect topics
+  topic list|echo|hz|pub|info
+                           inspect topics, publish on one (as 'ros2 topic')
+  service list|call        list services, call one (as 'ros2 service')
   lifecycle nodes|get|set|list
                            inspect and drive managed (lifecycle) nodes
   record [-o DIR] [--topics T ...] [--exclude REGEX] [--duration S]
@@ -53,10 +55,12 @@ int main(int argc, char** argv) {
     if (cmd == "params") return ironflight::cli::paramsCommand(rest);
     if (cmd == "param") return ironflight::cli::paramCommand(rest);
     if (cmd == "security") return ironflight::cli::securityCommand(rest);
+    if (cmd == "service") return ironflight::cli::serviceCommand(rest);
     std::cerr << "ironflight: unknown command '" << cmd << "'\n\n" << kUsage;
     return 2;
   } catch (const ironflight::cli::UsageError& e) {
-    std::cerr << "ironflight " << cmd << ": " << e.what() << " (see 'ironflight " << cmd << " --help')\n";
+    const std::string command = e.command.empty() ? cmd : e.command;
+    std::cerr << "ironflight " << command << ": " << e.what() << " (see 'ironflight " << command << " --help')\n";
     return 2;
   } catch (const std::exception& e) {
     std::cerr << "ironflight " << cmd << ": error: " << e.what() << "\n";

@@ -10,6 +10,8 @@
 #include <cstdlib>
 #include <string>
 #include <thread>
+#include <utility>
+#include <vector>
 
 #include "ironflight/testing/dds_test_support.hpp"
 
@@ -121,6 +123,146 @@ TEST_F(CliAgainstManualLaunch, ParamVerbsListGetSetAndDumpANodeOfAnotherProcess)
   const CliRun missing = run("param list /nobody --timeout 1");
   EXPECT_EQ(missing.rc, 1);
   EXPECT_NE(missing.out.find("'/nobody/list_parameters' is not available"), std::string::npos) << missing.out;
+}
+
+// ironflight topic pub / topic info -v / service list / service call, as their ros2 counterparts, against the
+// launched nodes and each other.
+TEST_F(CliAgainstManualLaunch, TopicPubInfoAndServiceVerbs) {
+  ASSERT_EQ(run("lifecycle set /demo/talker configure").rc, 0);
+  ASSERT_EQ(run("lifecycle set /demo/listener configure").rc, 0);
+
+  // What pub publishes, echo prints; pub prints what ros2 topic pub prints.
+  CliRun echoed{};
+  std::thread echo([&] { echoed = run("topic echo /cli_test/chatter --count 1 --timeout 20"); });
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  const CliRun pub = run("topic pub -r 5 -t 10 /cli_test/chatter std_msgs/msg/String \"{data: hello from pub}\"");
+  echo.join();
+  EXPECT_EQ(pub.rc, 0) << pub.out;
+  EXPECT_EQ(pub.out.rfind("publisher: beginning loop\npublishing #1: std_msgs.msg.String(data='hello from pub')\n\n", 0),
+            0u)
+      << pub.out;
+  EXPECT_NE(pub.out.find("publishing #10: "), std::string::npos) << pub.out;
+  EXPECT_EQ(echoed.rc, 0) << echoed.out;
+  EXPECT_EQ(echoed.out, "data: hello from pub\n---\n");
+
+  // info -v: the talker's reliable, volatile writer and the listener's reader; a transient-local, best-effort pub.
+  const CliRun info = run("topic info -v /demo/chatter");
+  EXPECT_EQ(info.rc, 0) << info.out;
+  EXPECT_EQ(info.out.rfind("Type: std_msgs/msg/Header\n\nPublisher count: 1\n\nNode name: talker\nNode namespace: /demo\n"
+                           "Topic type: std_msgs/msg/Header\nEndpoint type: PUBLISHER\nGID: ",
+                           0),
+            0u)
+      << info.out;
+  EXPECT_NE(info.out.find("QoS profile:\n  Reliability: RELIABLE\n  History (Depth): UNKNOWN\n  Durability: VOLATILE\n"
+                          "  Lifespan: Infinite\n  Deadline: Infinite\n  Liveliness: AUTOMATIC\n"
+                          "  Liveliness lease duration: Infinite\n\nSubscription count: 1\n\nNode name: listener\n"),
+            std::string::npos)
+      << info.out;
+  EXPECT_NE(info.out.find("Endpoint type: SUBSCRIPTION\n"), std::string::npos) << info.out;
+  EXPECT_EQ(run("topic info /demo/chatter").out, "Type: std_msgs/msg/Header\nPublisher count: 1\nSubscription count: 1\n");
+  CliRun latched{};
+  std::thread latch([&] {
+    latched = run("topic pub -n cli_latch --qos-reliability best_effort --qos-durability transient_local -r 2 -t 8 "
+                  "/cli_test/latched std_msgs/msg/String \"{data: kept}\"");
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  const CliRun latched_info = run("topic info -v /cli_test/latched");
+  latch.join();
+  EXPECT_EQ(latched.rc, 0) << latched.out;
+  EXPECT_NE(latched_info.out.find("Node name: cli_latch\nNode namespace: /\n"), std::string::npos) << latched_info.out;
+  EXPECT_NE(latched_info.out.find("  Reliability: BEST_EFFORT\n  History (Depth): UNKNOWN\n  Durability: TRANSIENT_LOCAL\n"),
+            std::string::npos)
+      << latched_info.out;
+  const CliRun unknown_topic = run("topic info /no/such/topic --wait 1.5");
+  EXPECT_EQ(unknown_topic.rc, 1);
+  EXPECT_NE(unknown_topic.out.find("Unknown topic '/no/such/topic'"), std::string::npos) << unknown_topic.out;
+
+  // service list: each node's lifecycle and parameter services.
+  const CliRun services = run("service list -t");
+  EXPECT_EQ(services.rc, 0) << services.out;
+  for (const char* line : {"/demo/talker/get_state [lifecycle_msgs/srv/GetState]\n",
+                           "/demo/talker/change_state [lifecycle_msgs/srv/ChangeState]\n",
+                           "/demo/talker/list_parameters [rcl_interfaces/srv/ListParameters]\n",
+                           "/demo/listener/set_parameters [rcl_interfaces/srv/SetParameters]\n"})
+    EXPECT_NE(services.out.find(line), std::string::npos) << line << services.out;
+  EXPECT_NE(run("service list").out.find("\n/demo/talker/get_state\n"), std::string::npos);
+
+  // service call: the state, then a transition with request values.
+  const CliRun state = run("service call /demo/talker/get_state lifecycle_msgs/srv/GetState");
+  EXPECT_EQ(state.rc, 0) << state.out;
+  EXPECT_NE(state.out.find("requester: making request: lifecycle_msgs.srv.GetState_Request()\n\nresponse:\n"
+                           "lifecycle_msgs.srv.GetState_Response(current_state=lifecycle_msgs.msg.State(id=2, "
+                           "label='inactive'))\n\n"),
+            std::string::npos)
+      << state.out;
+  const CliRun activate =
+      run("service call /demo/talker/change_state lifecycle_msgs/srv/ChangeState \"{transition: {id: 3}}\"");
+  EXPECT_EQ(activate.rc, 0) << activate.out;
+  EXPECT_NE(activate.out.find("requester: making request: lifecycle_msgs.srv.ChangeState_Request(transition="
+                              "lifecycle_msgs.msg.Transition(id=3, label=''))\n"),
+            std::string::npos)
+      << activate.out;
+  EXPECT_NE(activate.out.find("lifecycle_msgs.srv.ChangeState_Response(success=True)"), std::string::npos)
+      << activate.out;
+  EXPECT_EQ(run("lifecycle get /demo/talker").out, "active [3]\n");
+  const CliRun bad_field = run("service call /demo/talker/get_state lifecycle_msgs/srv/GetState \"{id: 1}\"");
+  EXPECT_EQ(bad_field.rc, 1);
+  EXPECT_NE(bad_field.out.find("Failed to populate field: "), std::string::npos) << bad_field.out;
+  const CliRun absent = run("service call /nobody/get_state lifecycle_msgs/srv/GetState --timeout 1");
+  EXPECT_EQ(absent.rc, 1);
+  EXPECT_NE(absent.out.find("service '/nobody/get_state' is not available"), std::string::npos) << absent.out;
+}
+
+// Every verb's usage errors in one format, exit code 2; values that are not what the type holds, exit code 1.
+TEST(Cli, UsageErrorsAreUniform) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"topic pub --frob /x std_msgs/msg/String", "topic pub"},
+      {"topic pub /x", "topic pub"},
+      {"topic pub -1 -t 3 /x std_msgs/msg/String", "topic pub"},
+      {"topic pub -r 0 /x std_msgs/msg/String", "topic pub"},
+      {"topic info", "topic info"},
+      {"topic", "topic"},
+      {"service", "service"},
+      {"service call /x", "service call"},
+      {"service list --frob", "service list"},
+      {"lifecycle get", "lifecycle get"},
+      {"param set /x name", "param set"},
+      {"node list --wait soon", "node list"},
+      {"record --duration -1", "record"},
+      {"bag info", "bag info"},
+      {"launch --frob", "launch"},
+      {"security create_enclave /tmp", "security create_enclave"},
+  };
+  for (const auto& [args, command] : cases) {
+    const CliRun r = run(args);
+    EXPECT_EQ(r.rc, 2) << args << ": " << r.out;
+    const std::string prefix = "ironflight " + command + ": ";
+    EXPECT_EQ(r.out.rfind(prefix, 0), 0u) << args << ": " << r.out;
+    EXPECT_NE(r.out.find(" (see 'ironflight " + command + " --help')\n"), std::string::npos) << args << ": " << r.out;
+  }
+  EXPECT_NE(run("topic pub --frob /x std_msgs/msg/String").out.find("--frob"), std::string::npos);
+  EXPECT_NE(run("topic pub /x").out.find("message_type is required"), std::string::npos);
+  const CliRun not_a_map = run("topic pub /x std_msgs/msg/String \"[1, 2]\"");
+  EXPECT_EQ(not_a_map.rc, 1);
+  EXPECT_NE(not_a_map.out.find("The passed value needs to be a dictionary in YAML format"), std::string::npos)
+      << not_a_map.out;
+  const CliRun no_field = run("topic pub -1 /x std_msgs/msg/String \"{text: hi}\"");
+  EXPECT_EQ(no_field.rc, 1);
+  EXPECT_NE(no_field.out.find("Failed to populate field: the message: std_msgs::msg::String has no field 'text' (it "
+                              "has: data)"),
+            std::string::npos)
+      << no_field.out;
+  const CliRun wrong_kind = run("topic pub -1 /x std_msgs/msg/Header \"{stamp: {sec: soon}}\"");
+  EXPECT_EQ(wrong_kind.rc, 1);
+  EXPECT_NE(wrong_kind.out.find("field 'stamp.sec': 'soon' is not an integer"), std::string::npos) << wrong_kind.out;
+  const CliRun unknown_type = run("topic pub -1 /x std_msgs/msg/Nope");
+  EXPECT_EQ(unknown_type.rc, 1) << unknown_type.out;
+  for (const char* verb : {"topic pub", "topic info", "service", "service call", "record", "bag", "report", "param",
+                           "params", "lifecycle set"}) {
+    const CliRun h = run(std::string(verb) + " --help");
+    EXPECT_EQ(h.rc, 0) << verb;
+    EXPECT_EQ(h.out.rfind("usage: ironflight " + std::string(verb), 0), 0u) << verb << ": " << h.out;
+  }
 }
 
 TEST(Cli, BadInputGivesClearErrorsAndExitCodes) {

@@ -88,6 +88,25 @@ struct EndpointInfo {
   bool is_reader = false;
 };
 
+// The QoS an endpoint announces in discovery (what `ros2 topic info -v` prints). Durations in ns, -1 for infinite.
+struct EndpointQos {
+  bool reliable = true;
+  bool transient_local = false;
+  std::int64_t lifespan_ns = -1;
+  std::int64_t deadline_ns = -1;
+  enum class Liveliness { Automatic, ManualByParticipant, ManualByTopic } liveliness = Liveliness::Automatic;
+  std::int64_t liveliness_lease_ns = -1;
+};
+
+// One reader or writer of a ROS topic, any participant's, with the node that announced it.
+struct TopicEndpoint {
+  NodeInfo node;     // {"_NODE_NAMESPACE_UNKNOWN_", "_NODE_NAME_UNKNOWN_"} when no node announced it (as rmw)
+  std::string type;  // ROS type
+  bool is_reader = false;
+  Gid gid{};
+  EndpointQos qos;
+};
+
 struct AnnouncedLocator {
   std::string text;  // e.g. "UDPv4:[127.0.0.1]:7411"
   bool multicast = false;
@@ -142,6 +161,8 @@ class Context {
   std::vector<TopicInfo> topics() const;
   // The endpoints of local node `ns`/`name` that discovery has reported so far (empty for an unknown node).
   std::vector<EndpointInfo> localEndpoints(const std::string& ns, const std::string& name) const;
+  // Every reader and writer of ROS topic `topic` ("/demo/chatter") discovery knows of: writers first, by node.
+  std::vector<TopicEndpoint> topicEndpoints(const std::string& topic) const;
   // How many remote (or local) readers, or writers, on this DDS topic discovery knows of.
   int endpointCount(const std::string& dds_topic, bool readers) const;
 

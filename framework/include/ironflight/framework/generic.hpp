@@ -1,13 +1,18 @@
 // Type-erased endpoints: subscribe to (or publish) any type by its DDS type
 // name and move serialized CDR payloads (with the encapsulation header), as
-// rclcpp's GenericSubscription does. Used by the CLI (topic echo/hz) and the
-// recorder; decode payloads with IdlRegistry.
+// rclcpp's GenericSubscription does. Used by the CLI (topic echo/hz/pub, service
+// call) and the recorder; decode payloads with IdlRegistry.
 #pragma once
 
 #include <fastdds/dds/topic/TopicDataType.hpp>
 
 #include <cstdint>
+#include <chrono>
 #include <functional>
+#include <future>
+#include <map>
+#include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -55,6 +60,28 @@ class GenericPublisher : public PublisherBase {
   // Writes the bytes unchanged (encapsulation header first); false if disabled, stalled, under 4 bytes or not written.
   bool publish(const SerializedMessage& m);
 };
+
+class GenericClient : public ClientBase {
+ public:
+  // A client of any service by its request and response DDS type names ("lifecycle_msgs::srv::dds_::GetState_Request_");
+  // use createGenericClient, which keeps and starts it. Throws as ClientBase's constructor.
+  GenericClient(Node& node, const std::string& service, const std::string& request_type,
+                const std::string& response_type, const QosProfile& qos = QosProfile::services());
+  ~GenericClient() override { detachListener(); }
+  // Sends a serialized request and waits for its serialized reply; nullopt when none came within `timeout`.
+  std::optional<SerializedMessage> call(const SerializedMessage& request, std::chrono::nanoseconds timeout);
+  // Hands each reply taken (in Fast DDS's thread) to the request waiting for it; others are dropped.
+  bool execute() override;
+
+ private:
+  std::mutex mutex_;
+  std::map<std::int64_t, std::promise<SerializedMessage>> pending_;
+};
+
+// A GenericClient adopted by the node and started (replies are matched without an executor, as Client's).
+std::shared_ptr<GenericClient> createGenericClient(Node& node, const std::string& service,
+                                                   const std::string& request_type, const std::string& response_type,
+                                                   const QosProfile& qos = QosProfile::services());
 
 // A GenericSubscription adopted by the node and started: its callback runs on the node's executor.
 std::shared_ptr<GenericSubscription> createGenericSubscription(Node& node, const std::string& topic,

@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include <yaml-cpp/yaml.h>
+
 namespace ironflight::framework {
 
 struct IdlError : std::runtime_error {
@@ -80,6 +82,11 @@ class IdlRegistry {
 
   // Decodes a serialized payload (with its 4-byte encapsulation header).
   DecodedValue decode(const std::string& type_name, const std::vector<std::uint8_t>& payload);
+  // Serializes a sample (little-endian CDR, with its encapsulation header) from YAML values as `ros2 topic pub` fills
+  // one: a map of field names, nested maps for structs, lists for sequences and arrays; absent fields keep their
+  // defaults (0, false, "", empty sequences, zeroed arrays). Throws IdlError naming the field (unknown field, value
+  // of the wrong kind or out of range, list longer than its bound or of another length than its array).
+  std::vector<std::uint8_t> encode(const std::string& type_name, const YAML::Node& values);
 
  private:
   const IdlStruct* find(const std::string& scoped) const;
