@@ -492,7 +492,6 @@ void yaml(const DecodedValue& v, int indent, std::ostringstream& out) {
   for (const auto& [k, f] : v.fields) yamlItem(k, f, indent, out);
 }
 
-
 // ---- encoding (YAML values -> CDR), the inverse of the decoder above -------------------------------------------
 
 class CdrWriter {
@@ -629,7 +628,8 @@ void encodeType(IdlRegistry& reg, const IdlType& t, const YAML::Node* v, const s
     case K::Sequence:
     case K::Array: {
       std::size_t n = v ? v->size() : 0;
-      if (v && !v->IsSequence()) throw IdlError(fieldPath(path) + ": expected a list, got '" + scalarOf(*v, path, "a list") + "'");
+      if (v && !v->IsSequence())
+        throw IdlError(fieldPath(path) + ": expected a list, got '" + scalarOf(*v, path, "a list") + "'");
       if (t.kind == K::Sequence) {
         if (t.bound && n > t.bound)
           throw IdlError(fieldPath(path) + ": " + std::to_string(n) + " items exceed its bound " +
@@ -639,7 +639,8 @@ void encodeType(IdlRegistry& reg, const IdlType& t, const YAML::Node* v, const s
         std::size_t size = 1;
         for (auto d : t.dims) size *= d;
         if (v && n != size)
-          throw IdlError(fieldPath(path) + ": an array of " + std::to_string(size) + " items, got " + std::to_string(n));
+          throw IdlError(fieldPath(path) + ": an array of " + std::to_string(size) + " items, got " +
+                         std::to_string(n));
         n = size;
       }
       for (std::size_t i = 0; i < n; ++i) {

@@ -70,3 +70,53 @@ TEST(IdlReflection, TypeNameMapping) {
   EXPECT_EQ(ddsTypeName("nav_msgs/msg/Odometry"), "nav_msgs::msg::dds_::Odometry_");
   EXPECT_EQ(rosTypeName("lifecycle_msgs::srv::dds_::ChangeState_Request_"), "lifecycle_msgs/srv/ChangeState_Request");
 }
+
+// encode() builds from YAML the bytes fastddsgen's generated code serializes, field for field.
+TEST(IdlReflection, EncodesYamlValuesAsTheGeneratedTypesSerialize) {
+  IdlRegistry reg(IdlRegistry::defaultRoot());
+  std_msgs::msg::Header h;
+  h.stamp().sec(-12);
+  h.stamp().nanosec(500);
+  h.frame_id("base_link");
+  EXPECT_EQ(reg.encode("std_msgs/msg/Header", YAML::Load("{stamp: {sec: -12, nanosec: 500}, frame_id: base_link}")),
+            serialize<std_msgs::msg::HeaderPubSubType>(h));
+
+  sensor_msgs::msg::Imu imu;
+  imu.orientation().w(1.0);
+  imu.linear_acceleration().z(9.81);
+  imu.orientation_covariance()[0] = -1.0;
+  imu.orientation_covariance()[8] = 0.5;
+  EXPECT_EQ(reg.encode("sensor_msgs/msg/Imu", YAML::Load("{orientation: {w: 1}, linear_acceleration: {z: 9.81},"
+                                                         " orientation_covariance: [-1.0, 0, 0, 0, 0, 0, 0, 0, 0.5]}")),
+            serialize<sensor_msgs::msg::ImuPubSubType>(imu));
+
+  lifecycle_msgs::srv::ChangeState_Request req;
+  req.transition().id(3);
+  EXPECT_EQ(reg.encode("lifecycle_msgs::srv::dds_::ChangeState_Request_", YAML::Load("{transition: {id: 3}}")),
+            serialize<lifecycle_msgs::srv::ChangeState_RequestPubSubType>(req));
+  std_msgs::msg::Header defaults;  // absent fields keep their defaults
+  EXPECT_EQ(reg.encode("std_msgs/msg/Header", YAML::Load("{}")), serialize<std_msgs::msg::HeaderPubSubType>(defaults));
+}
+
+TEST(IdlReflection, EncodingNamesTheFieldAValueDoesNotFit) {
+  IdlRegistry reg(IdlRegistry::defaultRoot());
+  auto error = [&](const std::string& type, const std::string& yaml) {
+    try {
+      reg.encode(type, YAML::Load(yaml));
+    } catch (const IdlError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(error("std_msgs/msg/Header", "{frame: x}"),
+            "the message: std_msgs::msg::Header has no field 'frame' (it has: stamp, frame_id)");
+  EXPECT_EQ(error("std_msgs/msg/Header", "{stamp: {sec: soon}}"),
+            "field 'stamp.sec': 'soon' is not an integer in [-2147483648, 2147483647]");
+  EXPECT_EQ(error("std_msgs/msg/Header", "{stamp: {nanosec: -1}}"),
+            "field 'stamp.nanosec': '-1' is not an integer in [0, 4294967295]");
+  EXPECT_EQ(error("std_msgs/msg/Header", "{stamp: 3}"),
+            "field 'stamp': expected a map of the fields of builtin_interfaces::msg::Time, got '3'");
+  EXPECT_EQ(error("sensor_msgs/msg/Imu", "{orientation_covariance: [1, 2]}"),
+            "field 'orientation_covariance': an array of 9 items, got 2");
+  EXPECT_EQ(error("sensor_msgs/msg/Imu", "{orientation: {x: fast}}"), "field 'orientation.x': 'fast' is not a number");
+}

@@ -21,10 +21,12 @@ class HelpFormatter : public CLI::Formatter {
   }
 
   std::string make_usage(const CLI::App* app, std::string name) const override {
-    const auto subs = app->get_subcommands([](const CLI::App* s) { return !s->get_disabled() && !s->get_name().empty(); });
+    const auto subs =
+        app->get_subcommands([](const CLI::App* s) { return !s->get_disabled() && !s->get_name().empty(); });
     if (subs.empty()) return "usage: " + usageLine(app, name) + "\n";
     std::string out;
-    for (const CLI::App* s : subs) out += (out.empty() ? "usage: " : "       ") + usageLine(s, name + " " + s->get_name()) + "\n";
+    for (const CLI::App* s : subs)
+      out += (out.empty() ? "usage: " : "       ") + usageLine(s, name + " " + s->get_name()) + "\n";
     return out;
   }
 

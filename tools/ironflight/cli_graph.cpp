@@ -76,9 +76,7 @@ struct QosOptions {
 };
 
 // A ROS duration as rclpy's str() prints it.
-std::string durationText(std::int64_t ns) {
-  return ns < 0 ? "Infinite" : std::to_string(ns) + " nanoseconds";
-}
+std::string durationText(std::int64_t ns) { return ns < 0 ? "Infinite" : std::to_string(ns) + " nanoseconds"; }
 
 // What rclpy's TopicEndpointInfo prints (Humble: 24-byte GIDs, history not carried by discovery).
 void printEndpoint(const TopicEndpoint& e, RosDistro distro) {
@@ -91,7 +89,7 @@ void printEndpoint(const TopicEndpoint& e, RosDistro distro) {
   }
   const char* liveliness = e.qos.liveliness == EndpointQos::Liveliness::Automatic       ? "AUTOMATIC"
                            : e.qos.liveliness == EndpointQos::Liveliness::ManualByTopic ? "MANUAL_BY_TOPIC"
-                                                                                         : "MANUAL_BY_NODE";
+                                                                                        : "MANUAL_BY_NODE";
   std::cout << "Node name: " << e.node.name << "\n"
             << "Node namespace: " << e.node.name_space << "\n"
             << "Topic type: " << e.type << "\n"
@@ -199,16 +197,18 @@ int topicPub(const PubOptions& o) {
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   std::cout << "publisher: beginning loop" << std::endl;
-  const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(1.0 / o.rate));
+  const auto period =
+      std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(1.0 / o.rate));
   auto next = std::chrono::steady_clock::now();
   for (int count = 1; !g_interrupted && (times == 0 || count <= times); ++count) {
     // As ros2 topic pub: the first message after one period.
     next += period;
     while (!g_interrupted && std::chrono::steady_clock::now() < next)
       std::this_thread::sleep_for(std::min<std::chrono::steady_clock::duration>(next - std::chrono::steady_clock::now(),
-                                                                              std::chrono::milliseconds(50)));
+                                                                                std::chrono::milliseconds(50)));
     if (g_interrupted) break;
-    if (o.print_nth > 0 && count % o.print_nth == 0) std::cout << "publishing #" << count << ": " << repr << "\n" << std::endl;
+    if (o.print_nth > 0 && count % o.print_nth == 0)
+      std::cout << "publishing #" << count << ": " << repr << "\n" << std::endl;
     if (!pub.publish(sample)) throw std::runtime_error("publishing on '" + pub.topicName() + "' failed");
   }
   // Reliable samples still in flight reach their readers before the writer goes.

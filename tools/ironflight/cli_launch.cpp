@@ -253,7 +253,8 @@ int launchCommand(const std::vector<std::string>& argv_in) {
   app->footer(kFooter);
   std::string file, summary_flag, process;
   bool manual_flag = false, list_components = false, include_internal = false;
-  auto* list_flag = app->add_flag("--list-components", list_components, "print the registered component types and exit");
+  auto* list_flag =
+      app->add_flag("--list-components", list_components, "print the registered component types and exit");
   app->add_option("FILE", file, "launch config (YAML)")->excludes(list_flag);
   app->add_flag("--manual", manual_flag,
                 "bring the graph up but leave every transition to the operator ('ironflight lifecycle set NODE "
@@ -262,8 +263,9 @@ int launchCommand(const std::vector<std::string>& argv_in) {
       app->add_option("--duration", "stop after S seconds (overrides run.duration; 0 = until Ctrl-C)")
           ->type_name("S")
           ->check(CLI::NonNegativeNumber);
-  app->add_option("--record", "record the whole run into a rosbag2 bag (default: run.record.path, else "
-                              "recordings/<name>_<stamp>; docs/recording.md)")
+  app->add_option("--record",
+                  "record the whole run into a rosbag2 bag (default: run.record.path, else "
+                  "recordings/<name>_<stamp>; docs/recording.md)")
       ->expected(0, 1)
       ->type_name("[DIR]");
   app->add_flag("--include-internal", include_internal,

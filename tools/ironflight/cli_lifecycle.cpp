@@ -86,8 +86,7 @@ int lifecycleCommand(const std::vector<std::string>& argv) {
     return 0;
   }
   if (list->parsed()) {
-    const std::string service =
-        node_name + (all ? "/get_transition_graph" : "/get_available_transitions");
+    const std::string service = node_name + (all ? "/get_transition_graph" : "/get_available_transitions");
     auto c = connect<TransitionsClient>(node, service, timeout);
     auto r = c->call(lm::srv::GetAvailableTransitions_Request{}, std::chrono::seconds(5));
     if (!r) throw std::runtime_error("no reply from " + service);

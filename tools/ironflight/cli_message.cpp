@@ -118,8 +118,8 @@ std::string repr(IdlRegistry& reg, const IdlType& t, const DecodedValue& v) {
       const K e = t.element->kind;
       std::string items;
       for (std::size_t i = 0; i < v.items.size(); ++i) {
-        const std::string item = t.kind == K::Array && isFloat(e) ? numpyFloat(v.items[i].text)
-                                                                  : repr(reg, *t.element, v.items[i]);
+        const std::string item =
+            t.kind == K::Array && isFloat(e) ? numpyFloat(v.items[i].text) : repr(reg, *t.element, v.items[i]);
         items += (i ? ", " : "") + item;
       }
       if (!isNumeric(e)) return "[" + items + "]";

@@ -280,8 +280,10 @@ int paramCommand(const std::vector<std::string>& argv) {
   double timeout = 5.0;
   auto* list = app->add_subcommand("list", "the node's parameter names");
   auto* get = app->add_subcommand("get", "one parameter's value");
-  auto* set = app->add_subcommand("set", "set one parameter (VALUE read as YAML: 20 integer, 20.0 double, true, [1.0, 2.0])");
-  auto* dump = app->add_subcommand("dump", "every parameter as YAML (what a launch config's parameters or ros2 param load read)");
+  auto* set =
+      app->add_subcommand("set", "set one parameter (VALUE read as YAML: 20 integer, 20.0 double, true, [1.0, 2.0])");
+  auto* dump = app->add_subcommand(
+      "dump", "every parameter as YAML (what a launch config's parameters or ros2 param load read)");
   for (CLI::App* sub : {list, get, set, dump}) {
     sub->add_option("NODE", node_arg, "node name (e.g. /demo/talker)")->required();
     sub->add_option("--timeout", timeout, "how long to wait for the node's services [s]");

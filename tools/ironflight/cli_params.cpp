@@ -89,7 +89,8 @@ int paramsCommand(const std::vector<std::string>& argv) {
   std::vector<std::string> types;
   bool markdown = false, names = false;
   app->add_option("TYPE", types, "component types (e.g. demo/Talker)");
-  auto* markdown_flag = app->add_flag("--markdown", markdown, "one table per type (the generated part of docs/parameters.md)");
+  auto* markdown_flag =
+      app->add_flag("--markdown", markdown, "one table per type (the generated part of docs/parameters.md)");
   app->add_flag("--names", names, "one 'TYPE NAME' line per parameter")->excludes(markdown_flag);
   app->footer("Exit code: 1 when a type failed to configure (what it declared before is still listed).");
   if (!parse(*app, argv)) return 0;

@@ -36,8 +36,7 @@ int securityCommand(const std::vector<std::string>& argv) {
     sub->add_option("DIR", dir, "keystore directory")->required();
   create_enclave->add_option("NAME", name, "enclave name, e.g. /flight_controller")->required();
   create_enclave->add_option("--policy", policy_file, "SROS2 policy XML the permissions follow");
-  generate_policy->add_option("LAUNCH_CONFIG", config, "launch config file")->required()
-      ;
+  generate_policy->add_option("LAUNCH_CONFIG", config, "launch config file")->required();
   generate_policy->add_option("--output", output, "write the policy there instead of stdout");
   generate_policy->add_option("--keystore", keystore,
                               "also make every enclave of the policy in DIR (and the keystore, if DIR holds none)");

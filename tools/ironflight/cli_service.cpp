@@ -20,16 +20,6 @@ namespace {
 std::atomic<bool> g_interrupted{false};
 void onSignal(int) { g_interrupted = true; }
 
-// "lifecycle_msgs/srv/GetState_Request" -> "lifecycle_msgs/srv/GetState".
-std::string serviceType(const std::string& endpoint_type) {
-  for (const char* suffix : {"_Request", "_Response"}) {
-    const std::string s = suffix;
-    if (endpoint_type.size() > s.size() && endpoint_type.compare(endpoint_type.size() - s.size(), s.size(), s) == 0)
-      return endpoint_type.substr(0, endpoint_type.size() - s.size());
-  }
-  return endpoint_type;
-}
-
 // As ros2cli's topic_or_service_is_hidden: a token of the name starts with '_'.
 bool isHidden(const std::string& name) { return name.find("/_") != std::string::npos; }
 
@@ -38,7 +28,8 @@ int serviceList(bool show_types, bool count_only, bool include_hidden, double wa
   waitForGraph(ctx, std::chrono::milliseconds(static_cast<long>(wait * 1000)));
   std::map<std::string, std::set<std::string>> services;
   for (const auto& t : ctx.topics())
-    if (t.is_service && (include_hidden || !isHidden(t.name))) services[t.name].insert(serviceType(t.type));
+    if (t.is_service && (include_hidden || !isHidden(t.name)))
+      services[t.name].insert(t.type);  // topics() names services by their base type
   if (count_only) {
     std::cout << services.size() << "\n";
     return 0;
@@ -99,7 +90,8 @@ int serviceCall(const CallOptions& o) {
     std::optional<SerializedMessage> reply;
     while (!reply && !g_interrupted) reply = client->call(request, std::chrono::milliseconds(200));
     if (!reply) break;
-    std::cout << "response:\n" << pythonRepr(reg, response_type, reg.decode(response_type, reply->data)) << "\n"
+    std::cout << "response:\n"
+              << pythonRepr(reg, response_type, reg.decode(response_type, reply->data)) << "\n"
               << std::endl;
     if (o.rate <= 0) break;
     while (!g_interrupted && std::chrono::steady_clock::now() - last_call < period)

@@ -138,8 +138,8 @@ TEST_F(CliAgainstManualLaunch, TopicPubInfoAndServiceVerbs) {
   const CliRun pub = run("topic pub -r 5 -t 10 /cli_test/chatter std_msgs/msg/String \"{data: hello from pub}\"");
   echo.join();
   EXPECT_EQ(pub.rc, 0) << pub.out;
-  EXPECT_EQ(pub.out.rfind("publisher: beginning loop\npublishing #1: std_msgs.msg.String(data='hello from pub')\n\n", 0),
-            0u)
+  EXPECT_EQ(
+      pub.out.rfind("publisher: beginning loop\npublishing #1: std_msgs.msg.String(data='hello from pub')\n\n", 0), 0u)
       << pub.out;
   EXPECT_NE(pub.out.find("publishing #10: "), std::string::npos) << pub.out;
   EXPECT_EQ(echoed.rc, 0) << echoed.out;
@@ -148,10 +148,11 @@ TEST_F(CliAgainstManualLaunch, TopicPubInfoAndServiceVerbs) {
   // info -v: the talker's reliable, volatile writer and the listener's reader; a transient-local, best-effort pub.
   const CliRun info = run("topic info -v /demo/chatter");
   EXPECT_EQ(info.rc, 0) << info.out;
-  EXPECT_EQ(info.out.rfind("Type: std_msgs/msg/Header\n\nPublisher count: 1\n\nNode name: talker\nNode namespace: /demo\n"
-                           "Topic type: std_msgs/msg/Header\nEndpoint type: PUBLISHER\nGID: ",
-                           0),
-            0u)
+  EXPECT_EQ(
+      info.out.rfind("Type: std_msgs/msg/Header\n\nPublisher count: 1\n\nNode name: talker\nNode namespace: /demo\n"
+                     "Topic type: std_msgs/msg/Header\nEndpoint type: PUBLISHER\nGID: ",
+                     0),
+      0u)
       << info.out;
   EXPECT_NE(info.out.find("QoS profile:\n  Reliability: RELIABLE\n  History (Depth): UNKNOWN\n  Durability: VOLATILE\n"
                           "  Lifespan: Infinite\n  Deadline: Infinite\n  Liveliness: AUTOMATIC\n"
@@ -159,19 +160,22 @@ TEST_F(CliAgainstManualLaunch, TopicPubInfoAndServiceVerbs) {
             std::string::npos)
       << info.out;
   EXPECT_NE(info.out.find("Endpoint type: SUBSCRIPTION\n"), std::string::npos) << info.out;
-  EXPECT_EQ(run("topic info /demo/chatter").out, "Type: std_msgs/msg/Header\nPublisher count: 1\nSubscription count: 1\n");
+  EXPECT_EQ(run("topic info /demo/chatter").out,
+            "Type: std_msgs/msg/Header\nPublisher count: 1\nSubscription count: 1\n");
   CliRun latched{};
   std::thread latch([&] {
-    latched = run("topic pub -n cli_latch --qos-reliability best_effort --qos-durability transient_local -r 2 -t 8 "
-                  "/cli_test/latched std_msgs/msg/String \"{data: kept}\"");
+    latched =
+        run("topic pub -n cli_latch --qos-reliability best_effort --qos-durability transient_local -r 2 -t 8 "
+            "/cli_test/latched std_msgs/msg/String \"{data: kept}\"");
   });
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   const CliRun latched_info = run("topic info -v /cli_test/latched");
   latch.join();
   EXPECT_EQ(latched.rc, 0) << latched.out;
   EXPECT_NE(latched_info.out.find("Node name: cli_latch\nNode namespace: /\n"), std::string::npos) << latched_info.out;
-  EXPECT_NE(latched_info.out.find("  Reliability: BEST_EFFORT\n  History (Depth): UNKNOWN\n  Durability: TRANSIENT_LOCAL\n"),
-            std::string::npos)
+  EXPECT_NE(
+      latched_info.out.find("  Reliability: BEST_EFFORT\n  History (Depth): UNKNOWN\n  Durability: TRANSIENT_LOCAL\n"),
+      std::string::npos)
       << latched_info.out;
   const CliRun unknown_topic = run("topic info /no/such/topic --wait 1.5");
   EXPECT_EQ(unknown_topic.rc, 1);
