@@ -559,7 +559,7 @@ void encodeStruct(IdlRegistry& reg, const IdlStruct& s, const YAML::Node* v, con
                   int depth) {
   if (depth > 32) throw IdlError("type nesting too deep");
   if (v && !v->IsNull() && !v->IsMap())
-    throw IdlError(fieldPath(path) + ": expected a map of the fields of " + s.name + ", got '" +
+    throw IdlError(fieldPath(path) + ": expected a map of the fields of " + rosTypeName(s.name) + ", got '" +
                    (v->IsScalar() ? v->Scalar() : std::string("a list")) + "'");
   if (v && v->IsMap()) {
     for (const auto& kv : *v) {
@@ -569,7 +569,8 @@ void encodeStruct(IdlRegistry& reg, const IdlStruct& s, const YAML::Node* v, con
       if (!known) {
         std::string names;
         for (const auto& m : s.members) names += (names.empty() ? "" : ", ") + m.name;
-        throw IdlError(fieldPath(path) + ": " + s.name + " has no field '" + key + "' (it has: " + names + ")");
+        throw IdlError(fieldPath(path) + ": " + rosTypeName(s.name) + " has no field '" + key + "' (it has: " + names +
+                       ")");
       }
     }
   }

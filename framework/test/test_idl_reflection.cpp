@@ -109,13 +109,13 @@ TEST(IdlReflection, EncodingNamesTheFieldAValueDoesNotFit) {
     return std::string("no error");
   };
   EXPECT_EQ(error("std_msgs/msg/Header", "{frame: x}"),
-            "the message: std_msgs::msg::Header has no field 'frame' (it has: stamp, frame_id)");
+            "the message: std_msgs/msg/Header has no field 'frame' (it has: stamp, frame_id)");
   EXPECT_EQ(error("std_msgs/msg/Header", "{stamp: {sec: soon}}"),
             "field 'stamp.sec': 'soon' is not an integer in [-2147483648, 2147483647]");
   EXPECT_EQ(error("std_msgs/msg/Header", "{stamp: {nanosec: -1}}"),
             "field 'stamp.nanosec': '-1' is not an integer in [0, 4294967295]");
   EXPECT_EQ(error("std_msgs/msg/Header", "{stamp: 3}"),
-            "field 'stamp': expected a map of the fields of builtin_interfaces::msg::Time, got '3'");
+            "field 'stamp': expected a map of the fields of builtin_interfaces/msg/Time, got '3'");
   EXPECT_EQ(error("sensor_msgs/msg/Imu", "{orientation_covariance: [1, 2]}"),
             "field 'orientation_covariance': an array of 9 items, got 2");
   EXPECT_EQ(error("sensor_msgs/msg/Imu", "{orientation: {x: fast}}"), "field 'orientation.x': 'fast' is not a number");

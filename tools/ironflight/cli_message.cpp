@@ -1,5 +1,6 @@
 #include "cli_message.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace ironflight::cli {
@@ -88,8 +89,8 @@ std::string numpyDtype(IdlType::Kind k) {
 std::string repr(IdlRegistry& reg, const IdlType& t, const DecodedValue& v);
 
 std::string structRepr(IdlRegistry& reg, const IdlStruct& s, const DecodedValue& v) {
-  std::string name = s.name;
-  for (std::size_t p; (p = name.find("::")) != std::string::npos;) name.replace(p, 2, ".");
+  std::string name = framework::rosTypeName(s.name);  // pkg/msg/Name, whichever module the IDL declares it in
+  std::replace(name.begin(), name.end(), '/', '.');
   std::string out = name + "(";
   bool first = true;
   for (std::size_t i = 0; i < s.members.size() && i < v.fields.size(); ++i) {

@@ -252,7 +252,7 @@ TEST(Cli, UsageErrorsAreUniform) {
       << not_a_map.out;
   const CliRun no_field = run("topic pub -1 /x std_msgs/msg/String \"{text: hi}\"");
   EXPECT_EQ(no_field.rc, 1);
-  EXPECT_NE(no_field.out.find("Failed to populate field: the message: std_msgs::msg::String has no field 'text' (it "
+  EXPECT_NE(no_field.out.find("Failed to populate field: the message: std_msgs/msg/String has no field 'text' (it "
                               "has: data)"),
             std::string::npos)
       << no_field.out;
