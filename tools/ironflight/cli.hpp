@@ -30,6 +30,10 @@ std::unique_ptr<CLI::App> makeApp(const std::string& verb, const std::string& de
 // every parse error (unknown option, missing or malformed argument) throws UsageError naming the (sub)command.
 bool parse(CLI::App& app, const std::vector<std::string>& args);
 
+// Number checks for options, with errors in plain words (CLI11's own print the whole range of a double).
+CLI::Validator nonNegative();
+CLI::Validator positive();
+
 // The (sub)command path of a parsed app for messages: "topic pub" for `ironflight topic pub ...`.
 std::string commandPath(const CLI::App& app);
 

@@ -10,7 +10,7 @@ namespace ironflight::cli {
 
 namespace {
 
-// ros2cli's help layout, which the hand-written help had: "usage:" lines first (one per subcommand), the
+// The help layout of every verb: "usage:" lines first (one per subcommand), the
 // description indented below, then the arguments and options.
 class HelpFormatter : public CLI::Formatter {
  public:
@@ -39,9 +39,11 @@ class HelpFormatter : public CLI::Formatter {
 
   std::string make_help(const CLI::App* app, std::string name, CLI::AppFormatMode mode) const override {
     if (mode == CLI::AppFormatMode::Sub) return make_expanded(app);
-    std::string footer = make_footer(app);
-    return make_usage(app, name) + make_description(app) + make_positionals(app) + make_groups(app, mode) +
-           make_subcommands(app, mode) + (footer.empty() ? "" : "\n" + footer);
+    std::string body = make_usage(app, name) + make_description(app) + make_positionals(app) + make_groups(app, mode) +
+                       make_subcommands(app, mode);
+    while (body.size() > 1 && body[body.size() - 1] == '\n' && body[body.size() - 2] == '\n') body.pop_back();
+    const std::string footer = make_footer(app);
+    return body + (footer.empty() ? "" : "\n" + footer);
   }
 
  private:
@@ -58,6 +60,23 @@ class HelpFormatter : public CLI::Formatter {
   }
 };
 
+CLI::Validator numberAtLeastZero(bool strictly) {
+  return CLI::Validator(
+      [strictly](std::string& text) -> std::string {
+        double v = 0;
+        try {
+          std::size_t used = 0;
+          v = std::stod(text, &used);
+          if (used != text.size()) return "'" + text + "' is not a number";
+        } catch (const std::exception&) {
+          return "'" + text + "' is not a number";
+        }
+        if (strictly ? !(v > 0) : !(v >= 0)) return "'" + text + "' must be " + (strictly ? "> 0" : ">= 0");
+        return "";
+      },
+      strictly ? "POSITIVE" : "NONNEGATIVE");
+}
+
 std::string stripProgram(const std::string& name) {
   const std::string program = "ironflight ";
   return name.rfind(program, 0) == 0 ? name.substr(program.size()) : name;
@@ -71,6 +90,9 @@ std::unique_ptr<CLI::App> makeApp(const std::string& verb, const std::string& de
   app->option_defaults()->always_capture_default();
   return app;
 }
+
+CLI::Validator nonNegative() { return numberAtLeastZero(false); }
+CLI::Validator positive() { return numberAtLeastZero(true); }
 
 std::string commandPath(const CLI::App& app) {
   const CLI::App* a = &app;

@@ -51,7 +51,7 @@ struct QosOptions {
     app.add_option("--qos-profile", profile, "QoS preset to start from")
         ->check(CLI::IsMember({"system_default", "sensor_data", "services_default", "parameters", "parameter_events"}));
     app.add_option("--qos-depth", depth, "queue size of the publisher (history keep_last)")
-        ->check(CLI::NonNegativeNumber)
+        ->check(nonNegative())
         ->default_str("");
     app.add_option("--qos-history", history, "history policy")
         ->check(CLI::IsMember({"system_default", "keep_last", "keep_all"}));
@@ -244,9 +244,9 @@ int topicCommand(const std::vector<std::string>& argv) {
     sub->add_flag("--best-effort", best_effort, "subscribe best effort (for best-effort publishers)");
   }
   echo->add_flag("--once", once, "print one message and exit");
-  echo->add_option("--count", count, "print N messages and exit (0: until Ctrl-C)")->check(CLI::NonNegativeNumber);
+  echo->add_option("--count", count, "print N messages and exit (0: until Ctrl-C)")->check(nonNegative());
   hz->add_option("--window", window, "number of messages the statistics use");
-  hz->add_option("--duration", duration, "stop after S seconds (0: until Ctrl-C)")->check(CLI::NonNegativeNumber);
+  hz->add_option("--duration", duration, "stop after S seconds (0: until Ctrl-C)")->check(nonNegative());
 
   PubOptions pub_options;
   auto* pub = app->add_subcommand("pub", "publish a message on a topic (as 'ros2 topic pub')");
@@ -255,11 +255,11 @@ int topicCommand(const std::vector<std::string>& argv) {
   pub->add_option("values", pub_options.values,
                   "values of the message's fields in YAML (e.g. \"{data: hello}\"); absent fields keep their "
                   "defaults");
-  pub->add_option("-r,--rate", pub_options.rate, "publishing rate [Hz]")->check(CLI::PositiveNumber);
+  pub->add_option("-r,--rate", pub_options.rate, "publishing rate [Hz]")->check(positive());
   pub->add_option("-p,--print", pub_options.print_nth, "print only every N-th published message (0: none)");
   auto* once_flag = pub->add_flag("-1,--once", pub_options.once, "publish one message and exit");
   pub->add_option("-t,--times", pub_options.times, "publish this many times and exit (0: until Ctrl-C)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(nonNegative())
       ->excludes(once_flag);
   pub->add_option("-w,--wait-matching-subscriptions", pub_options.wait_matching,
                   "wait up to S seconds for a subscription before publishing (default: 1 s with -1 or -t)")

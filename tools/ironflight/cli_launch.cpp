@@ -262,7 +262,7 @@ int launchCommand(const std::vector<std::string>& argv_in) {
   auto* duration_option =
       app->add_option("--duration", "stop after S seconds (overrides run.duration; 0 = until Ctrl-C)")
           ->type_name("S")
-          ->check(CLI::NonNegativeNumber);
+          ->check(nonNegative());
   app->add_option("--record",
                   "record the whole run into a rosbag2 bag (default: run.record.path, else "
                   "recordings/<name>_<stamp>; docs/recording.md)")

@@ -58,7 +58,7 @@ inline int recordCommand(const std::vector<std::string>& argv) {
   app->add_flag("-a,--all", all, "record every topic (the default)");
   app->add_option("--exclude", ro.exclude_regex, "do not record topics matching REGEX (ECMAScript)")
       ->type_name("REGEX");
-  app->add_option("--duration", duration, "stop after S seconds (0: until Ctrl-C)")->check(CLI::NonNegativeNumber);
+  app->add_option("--duration", duration, "stop after S seconds (0: until Ctrl-C)")->check(nonNegative());
   app->add_flag("--use-sim-time", ro.use_sim_time, "stamp messages with /clock time");
   app->add_flag("--include-hidden-topics", ro.include_hidden_topics,
                 "also record topics with a token starting with '_'");

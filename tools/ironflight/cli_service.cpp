@@ -120,11 +120,11 @@ int serviceCommand(const std::vector<std::string>& argv) {
                    "values of the request's fields in YAML (e.g. \"{transition: {id: 1}}\"); absent fields keep "
                    "their defaults");
   call->add_option("-r,--rate", call_options.rate, "repeat the call at this rate [Hz] (default: call once)")
-      ->check(CLI::PositiveNumber)
+      ->check(positive())
       ->default_str("");
   call->add_option("--timeout", call_options.timeout,
                    "give up when no server appears within S seconds (default: wait, as ros2 service call)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(nonNegative())
       ->default_str("");
   if (!parse(*app, argv)) return 0;
   if (list->parsed()) return serviceList(show_types, count_only, include_hidden, wait);
