@@ -534,14 +534,15 @@ std::vector<EndpointInfo> Context::localEndpoints(const std::string& ns, const s
 std::vector<TopicEndpoint> Context::topicEndpoints(const std::string& topic) const {
   std::lock_guard<std::mutex> lock(impl_->mutex);
   std::vector<TopicEndpoint> out;
-  for (const auto& [guid, e] : impl_->endpoints) {
+  for (const auto& entry : impl_->endpoints) {
+    const RemoteEndpoint& e = entry.second;  // a named reference: the lambda below captures it (C++17)
     std::string ros;
     bool is_service = false;
     if (!rosTopicFromDds(e.topic, &ros, &is_service) || is_service || ros != topic) continue;
     TopicEndpoint t;
     t.type = rosTypeFromDds(e.type);
     t.is_reader = e.is_reader;
-    t.gid = gidOf(guid);
+    t.gid = gidOf(entry.first);
     t.qos = e.qos;
     // As rmw_dds_common's graph cache: the node whose announcement lists the gid, else "unknown".
     t.node = {"_NODE_NAMESPACE_UNKNOWN_", "_NODE_NAME_UNKNOWN_"};
