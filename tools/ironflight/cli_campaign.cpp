@@ -53,12 +53,6 @@ Run 'ironflight campaign <verb> --help' for a verb's options.
 std::atomic<int> g_signals{0};
 void onSignal(int) { g_signals.fetch_add(1); }
 
-// CLI11 parses a reversed argument vector.
-std::vector<std::string> reversed(std::vector<std::string> v) {
-  std::reverse(v.begin(), v.end());
-  return v;
-}
-
 std::string selfPath() {
   std::error_code ec;
   const fs::path p = fs::read_symlink("/proc/self/exe", ec);
@@ -420,11 +414,12 @@ int replaySample(const CampaignFile& c, const RunOptions& o, const std::string& 
 }
 
 int campaignRunCommand(const std::vector<std::string>& args) {
-  CLI::App app{
-      "Runs a campaign's samples on this machine, N at a time, each a child 'ironflight launch' on a DDS "
-      "domain of its own (loopback only). Resumable: samples with a result.yaml are skipped; Ctrl-C stops "
-      "the children cleanly and the same command continues (docs/campaigns.md).",
-      "ironflight campaign run"};
+  const auto app_ptr = makeApp("campaign run",
+                               "Runs a campaign's samples on this machine, N at a time, each a child 'ironflight "
+                               "launch' on a DDS domain of its own (loopback only). Resumable: samples with a "
+                               "result.yaml are skipped; Ctrl-C stops the children cleanly and the same command "
+                               "continues (docs/campaigns.md).");
+  CLI::App& app = *app_ptr;
   RunOptions o;
   app.add_option("file", o.file, "campaign file (YAML)")->required();
   app.add_option("--out", o.out, "campaign directory (default campaigns/<name>)");
@@ -435,13 +430,7 @@ int campaignRunCommand(const std::vector<std::string>& args) {
   app.add_option("--replay", o.replay, "rerun sample NAME (into DIR/samples/NAME/replay) and compare its figures");
   app.add_option("--domains", o.domains,
                  "DDS domains for the children, FIRST-LAST (default 100-219, reserved with the tests' lock files)");
-  try {
-    auto argv = reversed(args);
-    app.parse(argv);
-  } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? 0 : 2;
-  }
+  if (!parse(app, args)) return 0;
   if (o.chunk < 0 || o.chunk >= o.chunks)
     throw UsageError("--chunk " + std::to_string(o.chunk) + " is not within 0.." + std::to_string(o.chunks - 1));
   try {

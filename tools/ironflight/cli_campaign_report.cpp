@@ -11,13 +11,14 @@
 namespace ironflight::cli {
 
 int campaignReportCommand(const std::vector<std::string>& args) {
-  CLI::App app{
-      "Campaign report: one self-contained OUT/report.html from a campaign directory (its samples.yaml and\n"
-      "samples/<name>/result.yaml): pass rate with its 95 % Wilson score interval; count, mean, std, min,\n"
-      "p50, p90, p99, max of each figure; detection rate and latency per fault kind; the worst samples of\n"
-      "each figure with their parameters and replay commands; a histogram of each figure and scatter\n"
-      "plots of each figure against each varied parameter (gnuplot PNGs, also kept in OUT).",
-      "ironflight campaign report"};
+  const auto app_ptr =
+      makeApp("campaign report",
+              "Campaign report: one self-contained OUT/report.html from a campaign directory (its samples.yaml and\n"
+              "samples/<name>/result.yaml): pass rate with its 95 % Wilson score interval; count, mean, std, min,\n"
+              "p50, p90, p99, max of each figure; detection rate and latency per fault kind; the worst samples of\n"
+              "each figure with their parameters and replay commands; a histogram of each figure and scatter\n"
+              "plots of each figure against each varied parameter (gnuplot PNGs, also kept in OUT).");
+  CLI::App& app = *app_ptr;
   std::string dir, output, fault_parameter, latency_figure = "detection_latency_s";
   std::vector<std::string> lower_is_worse;
   std::size_t worst = 5;
@@ -34,15 +35,7 @@ int campaignReportCommand(const std::vector<std::string>& args) {
   app.add_option("--worst", worst, "worst samples listed per figure")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000));
-  try {
-    std::vector<std::string> reversed(args.rbegin(), args.rend());  // CLI11 takes them last first
-    app.parse(reversed);
-  } catch (const CLI::CallForHelp&) {
-    std::cout << app.help();
-    return 0;
-  } catch (const CLI::ParseError& e) {
-    throw UsageError(e.what());
-  }
+  if (!parse(app, args)) return 0;
   report::CampaignReportOptions o;
   o.campaign_dir = dir;
   o.output_dir = output;

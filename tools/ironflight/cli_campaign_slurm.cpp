@@ -29,20 +29,6 @@ namespace cp = ironflight::campaign;
 
 namespace {
 
-// Parses `args` (the words after the sub-verb); false when --help was printed.
-bool parseOrHelp(CLI::App& app, const std::vector<std::string>& args) {
-  try {
-    std::vector<std::string> reversed(args.rbegin(), args.rend());  // CLI11 takes them last first
-    app.parse(reversed);
-  } catch (const CLI::CallForHelp&) {
-    std::cout << app.help();
-    return false;
-  } catch (const CLI::ParseError& e) {
-    throw UsageError(e.what());
-  }
-  return true;
-}
-
 struct Captured {
   int rc = -1;
   std::string out;  // stdout and stderr
@@ -127,12 +113,13 @@ std::string sbatchHint(const Captured& c) {
 }  // namespace
 
 int campaignSubmitCommand(const std::vector<std::string>& args) {
-  CLI::App app{
-      "Submits a campaign to Slurm as a job array: array task K runs chunk K of M of the samples with\n"
-      "'ironflight campaign run FILE --out DIR --chunk K --chunks M' (samples already done are skipped).\n"
-      "Writes DIR/slurm/job.sh and records the array in DIR/slurm/jobs.yaml. Slurm's commands find\n"
-      "the cluster as usual (SLURM_CONF); the environment is passed on to the tasks.",
-      "ironflight campaign submit"};
+  const auto app_ptr =
+      makeApp("campaign submit",
+              "Submits a campaign to Slurm as a job array: array task K runs chunk K of M of the samples with\n"
+              "'ironflight campaign run FILE --out DIR --chunk K --chunks M' (samples already done are skipped).\n"
+              "Writes DIR/slurm/job.sh and records the array in DIR/slurm/jobs.yaml. Slurm's commands find\n"
+              "the cluster as usual (SLURM_CONF); the environment is passed on to the tasks.");
+  CLI::App& app = *app_ptr;
   std::string file, out, partition, time_limit;
   int chunks = 0;
   bool resubmit = false;
@@ -146,7 +133,7 @@ int campaignSubmitCommand(const std::vector<std::string>& args) {
       ->allow_extra_args(false);
   app.add_flag("--resubmit", resubmit,
                "submit again only the chunks that have samples without a result and no task queued or running");
-  if (!parseOrHelp(app, args)) return 0;
+  if (!parse(app, args)) return 0;
 
   const cp::CampaignFile campaign = cp::loadCampaignFile(file);
   if (out.empty()) out = (fs::path("campaigns") / campaign.name).string();
@@ -228,13 +215,14 @@ int campaignSubmitCommand(const std::vector<std::string>& args) {
 }
 
 int campaignStatusCommand(const std::vector<std::string>& args) {
-  CLI::App app{
-      "A campaign's progress: samples done out of all, by verdict; its Slurm array tasks still pending or\n"
-      "running (squeue); the chunks that still have samples without a result.",
-      "ironflight campaign status"};
+  const auto app_ptr =
+      makeApp("campaign status",
+              "A campaign's progress: samples done out of all, by verdict; its Slurm array tasks still pending or\n"
+              "running (squeue); the chunks that still have samples without a result.");
+  CLI::App& app = *app_ptr;
   std::string dir;
   app.add_option("DIR", dir, "campaign directory")->required()->check(CLI::ExistingDirectory);
-  if (!parseOrHelp(app, args)) return 0;
+  if (!parse(app, args)) return 0;
 
   const auto samples = cp::scanCampaign(dir);
   const int n = static_cast<int>(samples.size());
@@ -287,15 +275,16 @@ int campaignStatusCommand(const std::vector<std::string>& args) {
 }
 
 int campaignCollectCommand(const std::vector<std::string>& args) {
-  CLI::App app{
-      "Gathers every sample's result.yaml of a campaign directory into one table (YAML, or CSV when the\n"
-      "output ends in .csv), checks that each sample has exactly one result, and names the samples that\n"
-      "are missing or were started more than once (attempts.log). Exit code 1 when results are missing.",
-      "ironflight campaign collect"};
+  const auto app_ptr =
+      makeApp("campaign collect",
+              "Gathers every sample's result.yaml of a campaign directory into one table (YAML, or CSV when the\n"
+              "output ends in .csv), checks that each sample has exactly one result, and names the samples that\n"
+              "are missing or were started more than once (attempts.log). Exit code 1 when results are missing.");
+  CLI::App& app = *app_ptr;
   std::string dir, output;
   app.add_option("DIR", dir, "campaign directory")->required()->check(CLI::ExistingDirectory);
   app.add_option("--output", output, "the table (default DIR/results.yaml; .csv for CSV)");
-  if (!parseOrHelp(app, args)) return 0;
+  if (!parse(app, args)) return 0;
 
   const auto samples = cp::scanCampaign(dir);
   const std::string name = cp::campaignName(dir);
