@@ -9,6 +9,10 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 # Programs (tools, components, tests, benchmarks) all land in build/bin.
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+# The shared runtime (framework, messages) and component plugins land in build/lib.
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+# Installed programs and libraries find each other relative to themselves: an install can be moved.
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../lib")
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(IRONFLIGHT_TSAN "Build with ThreadSanitizer" OFF)
@@ -46,3 +50,5 @@ ironflight_add_subdirectory_if_present(safety)
 ironflight_add_subdirectory_if_present(tools)
 ironflight_add_subdirectory_if_present(tests)
 ironflight_add_subdirectory_if_present(bench)
+# cmake --install: libraries, headers, IDL, the CLI and its data, the CMake package (docs/writing_a_component.md).
+include(cmake/IronflightInstall.cmake)

@@ -14,20 +14,30 @@ function(ironflight_add_subdirectory_if_present dir)
   endif()
 endfunction()
 
-# ironflight_add_library(NAME SOURCES ... [PUBLIC_LIBS ...] [PRIVATE_LIBS ...])
+# ironflight_add_library(NAME [SHARED] SOURCES ... [PUBLIC_LIBS ...] [PRIVATE_LIBS ...])
 # Creates target ironflight_<NAME> with include/ as its public include dir.
+# SHARED: the runtime a component plugin and the program loading it must share
+# (one ComponentRegistry, one copy of the framework); everything else is static.
 function(ironflight_add_library name)
-  cmake_parse_arguments(A "" "" "SOURCES;PUBLIC_LIBS;PRIVATE_LIBS" ${ARGN})
+  cmake_parse_arguments(A "SHARED" "" "SOURCES;PUBLIC_LIBS;PRIVATE_LIBS" ${ARGN})
   set(target ironflight_${name})
   if(A_SOURCES)
-    add_library(${target} STATIC ${A_SOURCES})
-    target_include_directories(${target} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+    if(A_SHARED)
+      add_library(${target} SHARED ${A_SOURCES})
+      # No <target>_EXPORTS define: the objects compile exactly as the static ones did (ccache hits).
+      set_target_properties(${target} PROPERTIES DEFINE_SYMBOL "")
+    else()
+      add_library(${target} STATIC ${A_SOURCES})
+    endif()
+    target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+      $<INSTALL_INTERFACE:include>)
     target_link_libraries(${target} PUBLIC ${A_PUBLIC_LIBS} PRIVATE ${A_PRIVATE_LIBS})
     target_compile_options(${target} PRIVATE ${IRONFLIGHT_WARNINGS})
     set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON)
   else()
     add_library(${target} INTERFACE)
-    target_include_directories(${target} INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+    target_include_directories(${target} INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+      $<INSTALL_INTERFACE:include>)
     target_link_libraries(${target} INTERFACE ${A_PUBLIC_LIBS})
   endif()
 endfunction()

@@ -1,21 +1,24 @@
 # framework_core: the parts of the node runtime that need no middleware
 # (managed-node state machine, ROS naming rules, parameters, launch configs,
 # how a participant is secured).
-ironflight_add_library(framework_core
+# framework_core and framework are shared libraries: a component plugin and the program that loads it share
+# one copy (one ComponentRegistry); see component_plugin.hpp.
+ironflight_add_library(framework_core SHARED
   SOURCES src/lifecycle_state_machine.cpp src/names.cpp src/parameters.cpp src/idl_reflection.cpp src/launch_config.cpp
     src/data_path.cpp src/participant_security.cpp
   PUBLIC_LIBS yaml-cpp ironflight_security
-  PRIVATE_LIBS ironflight_config)
+  PRIVATE_LIBS ironflight_config ${CMAKE_DL_LIBS})
 target_compile_definitions(ironflight_framework_core PRIVATE
   IRONFLIGHT_SOURCE_IDL_DIR="${CMAKE_SOURCE_DIR}/idl")
 
 # framework: the node runtime on Fast DDS (context, nodes, endpoints,
 # executors, clocks, lifecycle nodes, graph).
 if(TARGET ironflight_idl)
-  ironflight_add_library(framework
+  ironflight_add_library(framework SHARED
     SOURCES src/qos.cpp src/context.cpp src/executor.cpp src/node.cpp src/node_parameters.cpp src/checked_type.cpp src/lifecycle_node.cpp src/generic.cpp
-      src/component_registry.cpp src/lifecycle_manager.cpp src/lockstep.cpp
-    PUBLIC_LIBS ironflight_framework_core ironflight_idl fastrtps Threads::Threads Eigen3::Eigen)
+      src/component_registry.cpp src/component_plugin.cpp src/lifecycle_manager.cpp src/lockstep.cpp
+    PUBLIC_LIBS ironflight_framework_core ironflight_idl fastrtps Threads::Threads Eigen3::Eigen
+    PRIVATE_LIBS ${CMAKE_DL_LIBS})
   # Helpers shared by every DDS test of the project (domain reservation, polling, spinning).
   add_library(ironflight_test_support INTERFACE)
   target_include_directories(ironflight_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/testing/include)

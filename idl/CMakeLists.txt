@@ -1,11 +1,12 @@
 # Message types: .idl files (ROS 2 layout idl/<pkg>/<msg|srv>/<Name>.idl) turned into
-# C++ by fastddsgen at build time, compiled into the static library ironflight_idl.
+# C++ by fastddsgen at build time (cmake/IronflightIdl.cmake), compiled into the shared library
+# ironflight_idl (ironflight::msgs when installed).
 #
 #   #include <lifecycle_msgs/msg/State.h>              // lifecycle_msgs::msg::State
 #   #include <lifecycle_msgs/msg/StatePubSubTypes.h>   // lifecycle_msgs::msg::StatePubSubType
 #   #include <ironflight/idl/ros_distro.hpp>           // Humble/Jazzy discovery types
 #
-# Generated code lives only in the build tree (${IRONFLIGHT_IDL_GENERATED_DIR}).
+# Generated code lives in the build tree (${IRONFLIGHT_IDL_GENERATED_DIR}); cmake --install copies it to include/.
 # idl/ironflight_msgs/CMakeLists.txt is the ROS 2 (colcon) package and is NOT added here.
 
 find_program(FASTDDSGEN_EXECUTABLE fastddsgen REQUIRED)
@@ -89,61 +90,19 @@ set(IRONFLIGHT_IDL_FILES
   ironflight_msgs/srv/InjectFault.idl
 )
 
-# Direct #include "x/y/Z.idl" lines of an .idl, as absolute paths (rebuild dependencies).
-function(_ironflight_idl_includes idl out_var)
-  file(STRINGS ${idl} lines REGEX "^[ \t]*#include[ \t]+\"[^\"]+\"")
-  set(deps "")
-  foreach(line ${lines})
-    string(REGEX REPLACE "^[ \t]*#include[ \t]+\"([^\"]+)\".*" "\\1" inc "${line}")
-    list(APPEND deps ${IRONFLIGHT_IDL_ROOT}/${inc})
-  endforeach()
-  set(${out_var} ${deps} PARENT_SCOPE)
-endfunction()
-
-set(generated_sources "")
-set(generated_headers "")
-foreach(rel ${IRONFLIGHT_IDL_FILES})
-  set(idl ${IRONFLIGHT_IDL_ROOT}/${rel})
-  get_filename_component(name ${rel} NAME_WE)
-  get_filename_component(subdir ${rel} DIRECTORY)
-  set(out_dir ${IRONFLIGHT_IDL_GENERATED_DIR}/${subdir})
-  string(REPLACE "/" "_" work_name "${subdir}_${name}")
-  set(work_dir ${CMAKE_CURRENT_BINARY_DIR}/fastddsgen_work/${work_name})
-  # Files that spell the ROS 2 DDS name themselves (module dds_ { struct Name_ })
-  # are generated without -typeros2, which would otherwise add a second dds_.
-  file(STRINGS ${idl} explicit_dds REGEX "module[ \t]+dds_")
-  if(explicit_dds)
-    set(typeros2 OFF)
-  else()
-    set(typeros2 ON)
-  endif()
-  _ironflight_idl_includes(${idl} deps)
-  set(outputs ${out_dir}/${name}.h ${out_dir}/${name}.cxx
-    ${out_dir}/${name}PubSubTypes.h ${out_dir}/${name}PubSubTypes.cxx)
-  add_custom_command(
-    OUTPUT ${outputs}
-    COMMAND ${CMAKE_COMMAND}
-      -DFASTDDSGEN=${FASTDDSGEN_EXECUTABLE} -DIDL_ROOT=${IRONFLIGHT_IDL_ROOT}
-      -DIDL_FILE=${idl} -DNAME=${name} -DOUT_DIR=${out_dir} -DWORK_DIR=${work_dir}
-      -DTYPEROS2=${typeros2}
-      -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/FastddsgenOne.cmake
-    DEPENDS ${idl} ${deps} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/FastddsgenOne.cmake
-    COMMENT "fastddsgen ${rel}"
-    VERBATIM)
-  list(APPEND generated_sources ${out_dir}/${name}.cxx ${out_dir}/${name}PubSubTypes.cxx)
-  list(APPEND generated_headers ${out_dir}/${name}.h ${out_dir}/${name}PubSubTypes.h)
-endforeach()
+include(cmake/IronflightIdl.cmake)
+ironflight_generate_idl(ROOT ${IRONFLIGHT_IDL_ROOT} GENERATED_DIR ${IRONFLIGHT_IDL_GENERATED_DIR}
+  FILES ${IRONFLIGHT_IDL_FILES} SOURCES_VAR generated_sources HEADERS_VAR generated_headers)
 
 # The default distro, for code that does not choose one at run time.
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/cmake/ros_distro_config.hpp.in
   ${IRONFLIGHT_IDL_GENERATED_DIR}/ironflight/idl/ros_distro_config.hpp @ONLY)
 
-ironflight_add_library(idl
+# Shared: the CLI and component plugins must share one copy of the types (and their type support).
+ironflight_add_library(idl SHARED
   SOURCES ${generated_sources} ${generated_headers}
   PUBLIC_LIBS fastrtps fastcdr)
-target_include_directories(ironflight_idl PUBLIC ${IRONFLIGHT_IDL_GENERATED_DIR})
-# Generated code is not ours to clean up: keep the build log readable.
-set_source_files_properties(${generated_sources} PROPERTIES COMPILE_OPTIONS -w)
+target_include_directories(ironflight_idl PUBLIC $<BUILD_INTERFACE:${IRONFLIGHT_IDL_GENERATED_DIR}>)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test/CMakeLists.txt)
   add_subdirectory(test)

@@ -1,4 +1,6 @@
 ironflight_add_subdirectory_if_present(interop)
+ironflight_add_subdirectory_if_present(plugins)
+ironflight_add_subdirectory_if_present(install)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/estimation_closed_loop/CMakeLists.txt)
   add_subdirectory(estimation_closed_loop)
 endif()

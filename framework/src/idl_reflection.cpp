@@ -9,6 +9,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "ironflight/framework/data_path.hpp"
+
 #ifndef IRONFLIGHT_SOURCE_IDL_DIR
 #define IRONFLIGHT_SOURCE_IDL_DIR "idl"
 #endif
@@ -283,6 +285,8 @@ IdlRegistry::IdlRegistry(std::string root) : root_(std::move(root)) {}
 
 std::string IdlRegistry::defaultRoot() {
   if (const char* e = std::getenv("IRONFLIGHT_IDL_DIR"); e && *e) return e;
+  // An installed (possibly moved) tree ships the .idl files under share/ironflight/idl.
+  if (const std::string share = installedDataDir(); !share.empty()) return share + "/idl";
   return IRONFLIGHT_SOURCE_IDL_DIR;
 }
 

@@ -139,9 +139,9 @@ LaunchConfig parseLaunchConfig(const std::string& text, const std::string& file)
     throw LaunchError(file + ":" + std::to_string(e.mark.line + 1) + ": invalid YAML: " + e.msg);
   }
   if (!root || !root.IsMap()) throw LaunchError(file + ":1: a launch config is a YAML mapping");
-  r.allowOnly(
-      root, "the launch config",
-      {"name", "description", "ros", "network", "security", "run", "components", "processes", "lifecycle", "mission"});
+  r.allowOnly(root, "the launch config",
+              {"name", "description", "ros", "network", "security", "run", "plugins", "components", "processes",
+               "lifecycle", "mission"});
   LaunchConfig c;
   c.file = file;
   c.name = r.str(root, "name", "the launch config", true);
@@ -198,6 +198,15 @@ LaunchConfig parseLaunchConfig(const std::string& text, const std::string& file)
       } catch (const std::regex_error& e) {
         r.fail(rec["exclude"], "record exclude '" + c.record.exclude + "' is not a valid regex: " + e.what());
       }
+    }
+  }
+
+  if (const YAML::Node plugins = root["plugins"]) {
+    if (!plugins.IsSequence()) r.fail(plugins, "'plugins' must be a list of plugin libraries (paths or names)");
+    for (const auto& p : plugins) {
+      if (!p.IsScalar() || p.as<std::string>().empty())
+        r.fail(p, "a plugin is a library path or a bare name (lib<name>.so on $IRONFLIGHT_PLUGIN_PATH)");
+      c.plugins.push_back({p.as<std::string>(), static_cast<int>(p.Mark().line + 1)});
     }
   }
 

@@ -1,6 +1,6 @@
 # Runs fastddsgen on ONE .idl file (invoked with cmake -P from idl/CMakeLists.txt).
 #
-# Inputs (-D): FASTDDSGEN, IDL_ROOT (include path), IDL_FILE (absolute), NAME (file stem),
+# Inputs (-D): FASTDDSGEN, IDL_ROOT (include paths, ','-separated), IDL_FILE (absolute), NAME (file stem),
 #              OUT_DIR (final <gen>/<pkg>/<msg|srv>), WORK_DIR (private scratch dir),
 #              TYPEROS2 (ON/OFF).
 #
@@ -22,7 +22,12 @@ endforeach()
 
 file(REMOVE_RECURSE ${WORK_DIR})
 file(MAKE_DIRECTORY ${WORK_DIR}/tmp ${OUT_DIR})
-set(flags -replace -cs -I ${IDL_ROOT} -t ${WORK_DIR}/tmp -d ${WORK_DIR})
+set(flags -replace -cs)
+string(REPLACE "," ";" roots "${IDL_ROOT}")
+foreach(r ${roots})
+  list(APPEND flags -I ${r})
+endforeach()
+list(APPEND flags -t ${WORK_DIR}/tmp -d ${WORK_DIR})
 if(TYPEROS2)
   list(PREPEND flags -typeros2)
 endif()

@@ -4,7 +4,7 @@
 find_package(OpenSSL REQUIRED)
 find_package(tinyxml2 REQUIRED)
 
-ironflight_add_library(security
+ironflight_add_library(security SHARED
   SOURCES src/keystore.cpp src/policy.cpp
   PRIVATE_LIBS OpenSSL::Crypto tinyxml2::tinyxml2)
 

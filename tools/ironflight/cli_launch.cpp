@@ -20,7 +20,9 @@
 #include "cli.hpp"
 #include "cli_record.hpp"
 #include "components.hpp"
+#include "ironflight/framework/component_plugin.hpp"
 #include "ironflight/framework/component_registry.hpp"
+#include "ironflight/framework/data_path.hpp"
 #include "ironflight/framework/launch_config.hpp"
 #include "ironflight/framework/lifecycle_manager.hpp"
 #include "ironflight/mission/jet_shutdown.hpp"
@@ -42,11 +44,14 @@ void onSignal(int s) {
 const char* kHelp =
     "usage: ironflight launch FILE [--manual] [--duration S] [--list-components]\n"
     "  Runs the components of a launch config (schema: docs/launch.md) and its lifecycle\n"
-    "  sequence. Processes named in the config run as child processes.\n"
+    "  sequence. Processes named in the config run as child processes. A relative FILE not\n"
+    "  found from here is looked up in an installed tree's share/ironflight (launch_configs/...).\n"
+    "  The config's plugins: (out-of-tree component types, docs/writing_a_component.md) are\n"
+    "  loaded first, in every process.\n"
     "  --manual           bring the graph up but leave every transition to the operator\n"
     "                     ('ironflight lifecycle set NODE configure', or ros2 lifecycle set)\n"
     "  --duration S       stop after S seconds (overrides run.duration; 0 = until Ctrl-C)\n"
-    "  --list-components  print the registered component types and exit\n"
+    "  --list-components  print the registered component types (with FILE: and its plugins') and exit\n"
     "  --record [DIR]     record the whole run into a rosbag2 bag (default: run.record.path,\n"
     "                     else recordings/<name>_<stamp>; docs/recording.md)\n"
     "  --include-internal with recording: also record the lockstep's /lockstep/ack traffic\n"
@@ -264,11 +269,13 @@ int launchCommand(const std::vector<std::string>& argv_in) {
     return 0;
   }
   if (a.flag("--list-components")) {
+    if (a.positional().size() == 1) loadLaunchPlugins(loadLaunchConfig(resolveDataPath(a.positional()[0])));
     for (const auto& [type, desc] : ComponentRegistry::instance().types()) std::cout << type << "\t" << desc << "\n";
     return 0;
   }
   if (a.positional().size() != 1) throw UsageError("expected one launch config file");
-  LaunchConfig c = loadLaunchConfig(a.positional()[0]);
+  LaunchConfig c = loadLaunchConfig(resolveDataPath(a.positional()[0]));
+  loadLaunchPlugins(c);  // child processes re-read the config, so they load the same plugins
   for (const auto& cc : c.components)
     if (!ComponentRegistry::instance().has(cc.type))
       throw LaunchError(c.file + ":" + std::to_string(cc.line) + ": unknown component type '" + cc.type +

@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "components.hpp"
+#include "ironflight/framework/component_plugin.hpp"
 #include "ironflight/framework/component_registry.hpp"
 #include "ironflight/framework/lifecycle_node.hpp"
 #include "ironflight/framework/names.hpp"
@@ -85,6 +86,7 @@ security::Rules componentRules(Context& ctx, const LaunchConfig& c, const Compon
 
 security::Policy launchPolicy(const LaunchConfig& c) {
   registerAllComponents();
+  framework::loadLaunchPlugins(c);
   ContextOptions scratch = ContextOptions::fromEnvironment();
   scratch.security = {};  // the keystore may not exist yet: the scratch graph is never secured, and hidden
   scratch.hidden = true;

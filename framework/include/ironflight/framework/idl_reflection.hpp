@@ -69,7 +69,7 @@ class IdlRegistry {
  public:
   // idl_root: the folder holding <pkg>/msg/<Name>.idl.
   explicit IdlRegistry(std::string idl_root);
-  // The default root: $IRONFLIGHT_IDL_DIR, else the source tree's idl/.
+  // The default root: $IRONFLIGHT_IDL_DIR, else an install's share/ironflight/idl, else the source tree's idl/.
   static std::string defaultRoot();
 
   // Finds (loading on demand) the struct for a DDS type name

@@ -38,6 +38,13 @@ struct ProcessConfig {
   int line = 0;
 };
 
+// plugins: a shared library of out-of-tree component types (component_plugin.hpp), loaded before any component
+// is created: a path (relative to the launch config's folder) or a bare name (lib<name>.so on the plugin path).
+struct PluginConfig {
+  std::string name;
+  int line = 0;
+};
+
 struct LifecycleStep {
   std::string transition;  // configure | activate | deactivate | cleanup | shutdown
   std::vector<std::string> components;
@@ -81,6 +88,7 @@ struct LaunchConfig {
   bool use_sim_time = false;
   RecordConfig record;
   SecurityConfig security;
+  std::vector<PluginConfig> plugins;
   std::vector<ComponentConfig> components;
   std::vector<ProcessConfig> processes;
   std::string lifecycle_mode = "autostart";  // autostart | manual
