@@ -28,7 +28,12 @@ install(TARGETS ironflight RUNTIME DESTINATION bin)
 
 install(DIRECTORY framework/include/ libs/config/include/ libs/security/include/ idl/include/
   DESTINATION include)
-install(DIRECTORY ${IRONFLIGHT_IDL_GENERATED_DIR}/ DESTINATION include
+# The generated message headers (idl/CMakeLists.txt generates into <its binary dir>/generated).
+get_target_property(_ironflight_idl_binary_dir ironflight_idl BINARY_DIR)
+if(NOT _ironflight_idl_binary_dir)
+  message(FATAL_ERROR "IronflightInstall.cmake: no binary dir for ironflight_idl")
+endif()
+install(DIRECTORY ${_ironflight_idl_binary_dir}/generated/ DESTINATION include
   FILES_MATCHING PATTERN "*.h" PATTERN "*.hpp")
 install(DIRECTORY idl/ DESTINATION ${IRONFLIGHT_INSTALL_DATA_DIR}/idl
   FILES_MATCHING PATTERN "*.idl" PATTERN "*.msg" PATTERN "*.srv"

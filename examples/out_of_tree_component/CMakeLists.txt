@@ -25,5 +25,8 @@ set_target_properties(altitude_filter_core PROPERTIES POSITION_INDEPENDENT_CODE 
 add_library(altitude_filter MODULE src/altitude_filter_node.cpp)
 target_link_libraries(altitude_filter PRIVATE altitude_filter_core altitude_msgs ironflight::framework)
 
+# Installed into the ironflight prefix: the plugin is found by its bare name, and the CLI's
+# `topic echo` finds the message's .idl beside ironflight's own.
 install(TARGETS altitude_filter LIBRARY DESTINATION lib)
+install(DIRECTORY idl/ DESTINATION share/ironflight/idl)
 install(DIRECTORY launch/ DESTINATION share/altitude_filter/launch)

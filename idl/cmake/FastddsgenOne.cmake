@@ -50,6 +50,9 @@ if(patched STREQUAL pubsub)
 endif()
 file(WRITE ${WORK_DIR}/${NAME}PubSubTypes.cxx "${patched}")
 
+# A file whose content did not change keeps its content but gets a new time: the rule that ran is then
+# satisfied (an output older than its inputs would make every build run fastddsgen again).
 foreach(f ${NAME}.h ${NAME}.cxx ${NAME}PubSubTypes.h ${NAME}PubSubTypes.cxx)
   file(COPY_FILE ${WORK_DIR}/${f} ${OUT_DIR}/${f} ONLY_IF_DIFFERENT)
+  file(TOUCH_NOCREATE ${OUT_DIR}/${f})
 endforeach()
