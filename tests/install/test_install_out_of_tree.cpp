@@ -17,12 +17,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Run {
+struct ShellRun {
   int rc;
   std::string out;
 };
 
-Run sh(const std::string& cmd) {
+ShellRun sh(const std::string& cmd) {
   FILE* p = popen((cmd + " 2>&1").c_str(), "r");
   if (!p) return {-1, "popen failed: " + cmd};
   std::string out;
@@ -51,7 +51,7 @@ TEST(InstallOutOfTree, TheExampleBuildsAgainstTheMovedInstallAndRunsBesideTheBui
 
   // 1. Install, then move the tree: nothing in it may point back to where it was installed (or to the build).
   const fs::path installed = work / "installed", moved = work / "prefix";
-  Run r = sh(q(cmake) + " --install " + q(build) + " --prefix " + q(installed));
+  ShellRun r = sh(q(cmake) + " --install " + q(build) + " --prefix " + q(installed));
   ASSERT_EQ(r.rc, 0) << r.out;
   fs::rename(installed, moved);
   for (const char* f : {"bin/ironflight", "lib/libironflight_framework.so", "lib/libironflight_idl.so",
