@@ -66,7 +66,9 @@ TEST(LaunchConfig, DefaultsToOneProcessAndConfigureThenActivate) {
 TEST(LaunchConfig, ErrorsNameFileLineAndProblem) {
   EXPECT_EQ(errorOf("name: x\ncomponents:\n  - {name: a, type: t}\nbogus: 1\n"),
             "test.yaml:4: unknown key 'bogus' in the launch config (allowed: components, description, lifecycle, "
-            "mission, name, network, processes, ros, run, security)");
+            "mission, name, network, plugins, processes, ros, run, security)");
+  EXPECT_EQ(errorOf("name: x\nplugins: [[a]]\ncomponents:\n  - {name: a, type: t}\n"),
+            "test.yaml:2: a plugin is a library path or a bare name (lib<name>.so on $IRONFLIGHT_PLUGIN_PATH)");
   EXPECT_EQ(errorOf("name: x\ncomponents:\n  - {name: a}\n"), "test.yaml:3: component 'a' needs 'type'");
   EXPECT_EQ(errorOf("name: x\ncomponents:\n  - {name: a, type: t}\n  - {name: a, type: t}\n"),
             "test.yaml:4: component 'a' is defined twice");
