@@ -173,8 +173,14 @@ struct Loader : config::YamlReader<> {
 std::string resolveBeside(const std::string& file, const std::string& path) {
   namespace fs = std::filesystem;
   fs::path r(path);
-  if (r.is_relative() && !fs::exists(r)) r = fs::path(file).parent_path() / path;
-  return r.string();
+  if (!r.is_relative() || fs::exists(r)) return r.string();
+  // Beside the file, else beside a folder above it: a path relative to the tree the file sits in (the repository,
+  // an install's share/ironflight) is found wherever the program runs.
+  for (fs::path dir = fs::path(file).parent_path(); !dir.empty(); dir = dir.parent_path()) {
+    if (fs::exists(dir / path)) return (dir / path).string();
+    if (dir == dir.parent_path()) break;
+  }
+  return (fs::path(file).parent_path() / path).string();
 }
 
 // Applies the keys of yaml_file over p: first those of its `base` file (if

@@ -116,7 +116,8 @@ std::vector<double> horizonStepDurations(const HorizonParameters& h);
 // Reads a YAML file (see components/flight_controller/lib/config/mpc.yaml).
 // Every key is optional (default kept), unknown keys are refused. The jets
 // model is read from `jets_file` (relative paths: first the working
-// directory, then the YAML file's directory). `base: other.yaml` (same path
+// directory, then the YAML file's directory, then each folder above it,
+// so that an installed tree's files find each other). `base: other.yaml` (same path
 // rule) loads that file first and applies this one's keys over it, so a
 // robot's file names only what differs from the default. Errors name file,
 // line, field.
