@@ -1,5 +1,6 @@
 # Message types: .idl files (ROS 2 layout idl/<pkg>/<msg|srv>/<Name>.idl) turned into
-# C++ by fastddsgen at build time, compiled into the static library ironflight_idl.
+# C++ by fastddsgen at build time (cmake/IronflightIdl.cmake), compiled into the shared library
+# ironflight_idl (ironflight::msgs when installed).
 # The project's own package, ironflight_msgs, is written as .msg/.srv (what ROS users
 # read and `ros2 interface show` parses): each is converted to .idl first, as
 # rosidl_adapter does, by cmake/msg_to_idl.py into ${IRONFLIGHT_MSG_IDL_DIR}.
@@ -8,7 +9,7 @@
 #   #include <lifecycle_msgs/msg/StatePubSubTypes.h>   // lifecycle_msgs::msg::StatePubSubType
 #   #include <ironflight/idl/ros_distro.hpp>           // Humble/Jazzy discovery types
 #
-# Generated code lives only in the build tree (${IRONFLIGHT_IDL_GENERATED_DIR}).
+# Generated code lives in the build tree (${IRONFLIGHT_IDL_GENERATED_DIR}); cmake --install copies it to include/.
 # idl/ironflight_msgs/CMakeLists.txt is the ROS 2 (colcon) package and is NOT added here.
 
 find_program(FASTDDSGEN_EXECUTABLE fastddsgen REQUIRED)
@@ -104,118 +105,47 @@ set(IRONFLIGHT_MSG_FILES
   ironflight_msgs/srv/InjectFault.srv
 )
 
-# Direct #include "x/y/Z.idl" lines of an .idl, as absolute paths (rebuild dependencies).
-function(_ironflight_idl_includes idl out_var)
-  file(STRINGS ${idl} lines REGEX "^[ \t]*#include[ \t]+\"[^\"]+\"")
-  set(deps "")
-  foreach(line ${lines})
-    string(REGEX REPLACE "^[ \t]*#include[ \t]+\"([^\"]+)\".*" "\\1" inc "${line}")
-    list(APPEND deps ${IRONFLIGHT_IDL_ROOT}/${inc})
-  endforeach()
-  set(${out_var} ${deps} PARENT_SCOPE)
-endfunction()
-
-# The .idl a .msg/.srv's converted .idl will #include: one per "pkg/Type" field type
-# (or "Type" of the same package), hand-written or generated (rebuild dependencies).
-function(_ironflight_msg_includes msg pkg out_var)
-  file(STRINGS ${msg} lines REGEX "^[ \t]*[A-Za-z][A-Za-z0-9_/]*(\\[[^]]*\\])?[ \t]+[a-z]")
-  set(deps "")
-  foreach(line ${lines})
-    string(REGEX REPLACE "^[ \t]*([A-Za-z0-9_/]+).*" "\\1" type "${line}")
-    if(NOT type MATCHES "^[A-Z]|/")
-      continue()  # primitive
-    endif()
-    if(NOT type MATCHES "/")
-      set(type ${pkg}/${type})
-    endif()
-    string(REPLACE "/" "/msg/" inc "${type}")
-    if(EXISTS ${IRONFLIGHT_IDL_ROOT}/${inc}.idl)
-      list(APPEND deps ${IRONFLIGHT_IDL_ROOT}/${inc}.idl)
-    else()
-      list(APPEND deps ${IRONFLIGHT_MSG_IDL_DIR}/${inc}.idl)
-    endif()
-  endforeach()
-  list(REMOVE_DUPLICATES deps)
-  set(${out_var} ${deps} PARENT_SCOPE)
-endfunction()
-
 # .msg/.srv -> .idl (rosidl_adapter's structure; --fastddsgen: without the @verbatim
-# comments, whose escapes fastddsgen 2.3.0 cannot lex, and @unit).
-# One fastddsgen job per .idl: "rel|idl|dep|dep..." (rel: path under the generated dir).
-set(idl_jobs "")
+# comments, whose escapes fastddsgen 2.3.0 cannot lex, and @unit). At configure time, so
+# that the fastddsgen rules can read each generated .idl's includes; an edited .msg
+# reconfigures (CMAKE_CONFIGURE_DEPENDS), and the converter rewrites only changed text.
+set(IRONFLIGHT_MSG_IDL_FILES "")
 foreach(rel ${IRONFLIGHT_MSG_FILES})
   get_filename_component(name ${rel} NAME_WE)
   get_filename_component(subdir ${rel} DIRECTORY)
   get_filename_component(pkg ${subdir} DIRECTORY)
   set(msg ${IRONFLIGHT_IDL_ROOT}/${rel})
-  set(idl ${IRONFLIGHT_MSG_IDL_DIR}/${subdir}/${name}.idl)
-  add_custom_command(
-    OUTPUT ${idl}
-    COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/cmake/msg_to_idl.py --fastddsgen ${pkg} ${msg} ${idl}
-    DEPENDS ${msg} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/msg_to_idl.py
-    COMMENT "msg_to_idl ${rel}"
-    VERBATIM)
-  _ironflight_msg_includes(${msg} ${pkg} deps)
-  string(REPLACE ";" "|" deps "${deps}")
-  list(APPEND idl_jobs "${subdir}/${name}.idl|${idl}|${deps}")
-endforeach()
-
-set(generated_sources "")
-set(generated_headers "")
-foreach(rel ${IRONFLIGHT_IDL_FILES})
-  set(idl ${IRONFLIGHT_IDL_ROOT}/${rel})
-  _ironflight_idl_includes(${idl} deps)
-  string(REPLACE ";" "|" deps "${deps}")
-  list(APPEND idl_jobs "${rel}|${idl}|${deps}")
-endforeach()
-foreach(job ${idl_jobs})
-  string(REPLACE "|" ";" job "${job}")
-  list(POP_FRONT job rel idl)
-  set(deps ${job})
-  get_filename_component(name ${rel} NAME_WE)
-  get_filename_component(subdir ${rel} DIRECTORY)
-  set(out_dir ${IRONFLIGHT_IDL_GENERATED_DIR}/${subdir})
-  string(REPLACE "/" "_" work_name "${subdir}_${name}")
-  set(work_dir ${CMAKE_CURRENT_BINARY_DIR}/fastddsgen_work/${work_name})
-  # Files that spell the ROS 2 DDS name themselves (module dds_ { struct Name_ })
-  # are generated without -typeros2, which would otherwise add a second dds_.
-  set(typeros2 ON)
-  if(EXISTS ${idl})
-    file(STRINGS ${idl} explicit_dds REGEX "module[ \t]+dds_")
-    if(explicit_dds)
-      set(typeros2 OFF)
-    endif()
+  execute_process(
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/msg_to_idl.py --fastddsgen ${pkg} ${msg}
+      ${IRONFLIGHT_MSG_IDL_DIR}/${subdir}/${name}.idl
+    RESULT_VARIABLE rc ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "msg_to_idl ${rel}:\n${err}")
   endif()
-  set(outputs ${out_dir}/${name}.h ${out_dir}/${name}.cxx
-    ${out_dir}/${name}PubSubTypes.h ${out_dir}/${name}PubSubTypes.cxx)
-  add_custom_command(
-    OUTPUT ${outputs}
-    COMMAND ${CMAKE_COMMAND}
-      -DFASTDDSGEN=${FASTDDSGEN_EXECUTABLE} -DIDL_ROOT=${IRONFLIGHT_IDL_ROOT} -DIDL_ROOT2=${IRONFLIGHT_MSG_IDL_DIR}
-      -DIDL_FILE=${idl} -DNAME=${name} -DOUT_DIR=${out_dir} -DWORK_DIR=${work_dir}
-      -DTYPEROS2=${typeros2}
-      -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/FastddsgenOne.cmake
-    # FastddsgenOne copies only files whose content changed; make has no restat, so an
-    # unchanged primary output would stay older than the .idl and rerun fastddsgen on
-    # every build. Touching it ends that (its dependents rebuild once, from ccache).
-    COMMAND ${CMAKE_COMMAND} -E touch_nocreate ${out_dir}/${name}.h
-    DEPENDS ${idl} ${deps} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/FastddsgenOne.cmake
-    COMMENT "fastddsgen ${rel}"
-    VERBATIM)
-  list(APPEND generated_sources ${out_dir}/${name}.cxx ${out_dir}/${name}PubSubTypes.cxx)
-  list(APPEND generated_headers ${out_dir}/${name}.h ${out_dir}/${name}PubSubTypes.h)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${msg})
+  list(APPEND IRONFLIGHT_MSG_IDL_FILES ${subdir}/${name}.idl)
 endforeach()
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmake/msg_to_idl.py)
+
+include(cmake/IronflightIdl.cmake)
+ironflight_generate_idl(ROOT ${IRONFLIGHT_IDL_ROOT} GENERATED_DIR ${IRONFLIGHT_IDL_GENERATED_DIR}
+  FILES ${IRONFLIGHT_IDL_FILES} INCLUDE_ROOTS ${IRONFLIGHT_MSG_IDL_DIR}
+  SOURCES_VAR generated_sources HEADERS_VAR generated_headers)
+ironflight_generate_idl(ROOT ${IRONFLIGHT_MSG_IDL_DIR} GENERATED_DIR ${IRONFLIGHT_IDL_GENERATED_DIR}
+  FILES ${IRONFLIGHT_MSG_IDL_FILES} INCLUDE_ROOTS ${IRONFLIGHT_IDL_ROOT}
+  SOURCES_VAR msg_sources HEADERS_VAR msg_headers)
+list(APPEND generated_sources ${msg_sources})
+list(APPEND generated_headers ${msg_headers})
 
 # The default distro, for code that does not choose one at run time.
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/cmake/ros_distro_config.hpp.in
   ${IRONFLIGHT_IDL_GENERATED_DIR}/ironflight/idl/ros_distro_config.hpp @ONLY)
 
-ironflight_add_library(idl
+# Shared: the CLI and component plugins must share one copy of the types (and their type support).
+ironflight_add_library(idl SHARED
   SOURCES ${generated_sources} ${generated_headers}
   PUBLIC_LIBS fastrtps fastcdr)
-target_include_directories(ironflight_idl PUBLIC ${IRONFLIGHT_IDL_GENERATED_DIR})
-# Generated code is not ours to clean up: keep the build log readable.
-set_source_files_properties(${generated_sources} PROPERTIES COMPILE_OPTIONS -w)
+target_include_directories(ironflight_idl PUBLIC $<BUILD_INTERFACE:${IRONFLIGHT_IDL_GENERATED_DIR}>)
 
 # The converter's own tests (Python standard library only).
 add_test(NAME test_msg_to_idl COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/test/msg_to_idl/test_msg_to_idl.py)

@@ -11,6 +11,8 @@
 #include <sstream>
 #include <type_traits>
 
+#include "ironflight/framework/data_path.hpp"
+
 #ifndef IRONFLIGHT_SOURCE_IDL_DIR
 #define IRONFLIGHT_SOURCE_IDL_DIR "idl"
 #endif
@@ -325,6 +327,8 @@ std::string IdlRegistry::locate(const std::string& rel) const {
 
 std::string IdlRegistry::defaultRoot() {
   if (const char* e = std::getenv("IRONFLIGHT_IDL_DIR"); e && *e) return e;
+  // An installed (possibly moved) tree ships the .idl files under share/ironflight/idl.
+  if (const std::string share = installedDataDir(); !share.empty()) return share + "/idl";
   return IRONFLIGHT_SOURCE_IDL_DIR;
 }
 

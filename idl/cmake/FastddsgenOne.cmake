@@ -1,7 +1,7 @@
 # Runs fastddsgen on ONE .idl file (invoked with cmake -P from idl/CMakeLists.txt).
 #
-# Inputs (-D): FASTDDSGEN, IDL_ROOT (include path), IDL_ROOT2 (optional second include
-#              path: the .idl generated from .msg/.srv), IDL_FILE (absolute), NAME (file stem),
+# Inputs (-D): FASTDDSGEN, IDL_ROOT (include paths, ','-separated: the .idl tree, the .idl converted from
+#              .msg/.srv, ...), IDL_FILE (absolute), NAME (file stem),
 #              OUT_DIR (final <gen>/<pkg>/<msg|srv>), WORK_DIR (private scratch dir),
 #              TYPEROS2 (ON/OFF).
 #
@@ -23,10 +23,12 @@ endforeach()
 
 file(REMOVE_RECURSE ${WORK_DIR})
 file(MAKE_DIRECTORY ${WORK_DIR}/tmp ${OUT_DIR})
-set(flags -replace -cs -I ${IDL_ROOT} -t ${WORK_DIR}/tmp -d ${WORK_DIR})
-if(IDL_ROOT2)
-  list(APPEND flags -I ${IDL_ROOT2})
-endif()
+set(flags -replace -cs)
+string(REPLACE "," ";" roots "${IDL_ROOT}")
+foreach(r ${roots})
+  list(APPEND flags -I ${r})
+endforeach()
+list(APPEND flags -t ${WORK_DIR}/tmp -d ${WORK_DIR})
 if(TYPEROS2)
   list(PREPEND flags -typeros2)
 endif()
@@ -49,6 +51,9 @@ if(patched STREQUAL pubsub)
 endif()
 file(WRITE ${WORK_DIR}/${NAME}PubSubTypes.cxx "${patched}")
 
+# A file whose content did not change keeps its content but gets a new time: the rule that ran is then
+# satisfied (an output older than its inputs would make every build run fastddsgen again).
 foreach(f ${NAME}.h ${NAME}.cxx ${NAME}PubSubTypes.h ${NAME}PubSubTypes.cxx)
   file(COPY_FILE ${WORK_DIR}/${f} ${OUT_DIR}/${f} ONLY_IF_DIFFERENT)
+  file(TOUCH_NOCREATE ${OUT_DIR}/${f})
 endforeach()

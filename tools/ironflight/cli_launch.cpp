@@ -20,7 +20,9 @@
 #include "cli.hpp"
 #include "cli_record.hpp"
 #include "components.hpp"
+#include "ironflight/framework/component_plugin.hpp"
 #include "ironflight/framework/component_registry.hpp"
+#include "ironflight/framework/data_path.hpp"
 #include "ironflight/framework/launch_config.hpp"
 #include "ironflight/framework/lifecycle_manager.hpp"
 #include "ironflight/mission/jet_shutdown.hpp"
@@ -41,7 +43,10 @@ void onSignal(int s) {
 
 const char* kDescription =
     "Runs the components of a launch config (schema: docs/launch.md) and its lifecycle\n"
-    "sequence. Processes named in the config run as child processes.";
+    "sequence. Processes named in the config run as child processes. A relative FILE not\n"
+    "found from here is looked up in an installed tree's share/ironflight (launch_configs/...).\n"
+    "The config's plugins: (out-of-tree component types, docs/writing_a_component.md) are\n"
+    "loaded first, in every process.";
 const char* kFooter =
     "A mission: section runs unless --manual; a lockstep plant then also waits for the mission\n"
     "runner's decisions (/_mission_runner, every 10 ms simulated): a mission repeats tick for tick.\n"
@@ -253,9 +258,9 @@ int launchCommand(const std::vector<std::string>& argv_in) {
   app->footer(kFooter);
   std::string file, summary_flag, process;
   bool manual_flag = false, list_components = false, include_internal = false;
-  auto* list_flag =
-      app->add_flag("--list-components", list_components, "print the registered component types and exit");
-  app->add_option("FILE", file, "launch config (YAML)")->excludes(list_flag);
+  app->add_flag("--list-components", list_components,
+                "print the registered component types (with FILE: and its plugins') and exit");
+  app->add_option("FILE", file, "launch config (YAML)");
   app->add_flag("--manual", manual_flag,
                 "bring the graph up but leave every transition to the operator ('ironflight lifecycle set NODE "
                 "configure', or ros2 lifecycle set)");
@@ -279,11 +284,13 @@ int launchCommand(const std::vector<std::string>& argv_in) {
   if (!parse(*app, argv)) return 0;
   registerAllComponents();
   if (list_components) {
+    if (!file.empty()) loadLaunchPlugins(loadLaunchConfig(resolveDataPath(file)));
     for (const auto& [type, desc] : ComponentRegistry::instance().types()) std::cout << type << "\t" << desc << "\n";
     return 0;
   }
   if (file.empty()) throw UsageError("FILE is required");
-  LaunchConfig c = loadLaunchConfig(file);
+  LaunchConfig c = loadLaunchConfig(resolveDataPath(file));
+  loadLaunchPlugins(c);  // child processes re-read the config, so they load the same plugins
   for (const auto& cc : c.components)
     if (!ComponentRegistry::instance().has(cc.type))
       throw LaunchError(c.file + ":" + std::to_string(cc.line) + ": unknown component type '" + cc.type +

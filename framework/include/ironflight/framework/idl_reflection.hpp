@@ -73,8 +73,8 @@ class IdlRegistry {
   // idl_root: the folder holding <pkg>/msg/<Name>.idl, or several separated by ':'
   // (searched in order, for each file and each #include).
   explicit IdlRegistry(std::string idl_root);
-  // The default root: $IRONFLIGHT_IDL_DIR, else the source tree's idl/ and the build
-  // tree's .idl generated from .msg/.srv.
+  // The default root: $IRONFLIGHT_IDL_DIR, else an install's share/ironflight/idl, else the source tree's idl/
+  // and the build tree's .idl generated from .msg/.srv.
   static std::string defaultRoot();
 
   // Finds (loading on demand) the struct for a DDS type name
