@@ -13,24 +13,14 @@
 
 #include "ironflight/testing/dds_test_support.hpp"
 
+#include "ironflight/testing/shell.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-struct ShellRun {
-  int rc;
-  std::string out;
-};
-
-ShellRun sh(const std::string& cmd) {
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  if (!p) return {-1, "popen failed: " + cmd};
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int status = pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+using ironflight::testing::ShellRun;
+ShellRun sh(const std::string& cmd) { return ironflight::testing::runShell(cmd); }
 
 std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
 

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "ironflight/security/keystore.hpp"
+#include "ironflight/testing/shell.hpp"
 
 namespace fs = std::filesystem;
 using namespace ironflight::security;
@@ -33,13 +34,8 @@ struct TempDir {
 
 // Runs a shell command; returns its exit status and combined output.
 std::pair<int, std::string> run(const std::string& cmd) {
-  std::string out;
-  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
-  if (!p) return {-1, ""};
-  std::array<char, 512> buf{};
-  while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int status = ::pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+  auto r = ironflight::testing::runShell(cmd);
+  return {r.rc, r.out};
 }
 
 std::string slurp(const fs::path& f) {

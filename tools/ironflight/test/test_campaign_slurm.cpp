@@ -16,6 +16,7 @@
 
 #include "ironflight/campaign/slurm.hpp"
 #include "ironflight/testing/dds_test_support.hpp"
+#include "ironflight/testing/shell.hpp"
 
 namespace fs = std::filesystem;
 namespace cp = ironflight::campaign;
@@ -26,15 +27,7 @@ using ironflight::testing::sourceDir;
 namespace {
 
 // `cmd` through the shell, stdout+stderr and exit code.
-ironflight::testing::CliRun shell(const std::string& cmd) {
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  if (!p) return {-1, "popen failed: " + cmd};
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int status = pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+ironflight::testing::ShellRun shell(const std::string& cmd) { return ironflight::testing::runShell(cmd); }
 
 bool onPath(const std::string& program) { return shell("command -v " + program + " >/dev/null").rc == 0; }
 
@@ -111,8 +104,8 @@ TEST_F(CampaignSlurm, EverySampleCollectedOnceAfterACancelledTaskIsResubmitted) 
   const auto finished = [&](int i) { return fs::exists(out / "samples" / samples[i].name / "result.yaml"); };
   ASSERT_TRUE(eventually([&] { return attempted(2); }, std::chrono::seconds(120))) << "task 1 never started";
   ASSERT_FALSE(finished(3));
-  r = shell("scancel " + job + "_1");
-  ASSERT_EQ(r.rc, 0) << r.out;
+  const auto cancel = shell("scancel " + job + "_1");
+  ASSERT_EQ(cancel.rc, 0) << cancel.out;
   ASSERT_TRUE(eventually([&] { return !queued(job, 1); }, std::chrono::seconds(60))) << "task 1 not cancelled";
   EXPECT_FALSE(finished(3)) << "the cancelled task went on";
 
