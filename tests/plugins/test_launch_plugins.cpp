@@ -46,7 +46,7 @@ TEST_F(LaunchPlugins, EveryProcessLoadsThePluginsAndTheirTypesTalkToBuiltInOnes)
   const auto r = runIronflight("launch " + config);
   EXPECT_EQ(r.rc, 0) << r.out;
   EXPECT_NE(r.out.find("activate /pt/ticker: ok"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("[/pt/listener] I heard: 'tick "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("[pt.listener]: I heard: 'tick "), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("[/pt/ticker] ticked "), std::string::npos) << r.out;
 }
 
