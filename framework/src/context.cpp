@@ -212,6 +212,8 @@ struct Context::Impl : dds::DomainParticipantListener {
   mutable std::mutex mutex;
   std::map<std::string, dds::Topic*> topics;
   std::vector<LocalNode> local_nodes;
+  std::recursive_mutex lockstep_mutex;  // held while a coordinator runs a node (withLockstepNode)
+  std::map<std::string, Node*> lockstep_nodes;
   // Remote participants' announced nodes, by participant GUID prefix (as Gid).
   std::map<Gid, std::vector<AnnouncedNode>> remote_nodes;
   std::map<rtps::GUID_t, RemoteEndpoint> endpoints;
@@ -431,6 +433,24 @@ dds::Topic* Context::topic(const std::string& dds_name, std::unique_ptr<dds::Top
   if (!t) throw std::runtime_error("could not create topic " + dds_name);
   impl_->topics[dds_name] = t;
   return t;
+}
+
+void Context::addLockstepNode(const std::string& fully_qualified_name, Node* node) {
+  std::lock_guard<std::recursive_mutex> lock(impl_->lockstep_mutex);
+  impl_->lockstep_nodes[fully_qualified_name] = node;
+}
+
+void Context::removeLockstepNode(const std::string& fully_qualified_name) {
+  std::lock_guard<std::recursive_mutex> lock(impl_->lockstep_mutex);
+  impl_->lockstep_nodes.erase(fully_qualified_name);
+}
+
+bool Context::withLockstepNode(const std::string& fully_qualified_name, const std::function<void(Node&)>& f) {
+  std::lock_guard<std::recursive_mutex> lock(impl_->lockstep_mutex);
+  auto it = impl_->lockstep_nodes.find(fully_qualified_name);
+  if (it == impl_->lockstep_nodes.end()) return false;
+  f(*it->second);
+  return true;
 }
 
 void Context::addNode(const std::string& ns, const std::string& name) {

@@ -84,14 +84,14 @@ void Executor::add(Node& node) {
   if (std::find(nodes_.begin(), nodes_.end(), &node) != nodes_.end()) return;
   nodes_.push_back(&node);
   nodes_snapshot_.reset();
-  node.queue().setNotifier(notifier_);
+  node.attachExecutorNotifier(notifier_);
 }
 
 void Executor::remove(Node& node) {
   std::lock_guard<std::mutex> lock(nodes_mutex_);
   nodes_.erase(std::remove(nodes_.begin(), nodes_.end(), &node), nodes_.end());
   nodes_snapshot_.reset();
-  node.queue().setNotifier(nullptr);
+  node.attachExecutorNotifier(nullptr);
 }
 
 namespace {
@@ -141,6 +141,52 @@ std::shared_ptr<const std::vector<Node*>> Executor::nodeList() {
   return nodes_snapshot_;
 }
 
+namespace {
+// A lockstep node runs one callback at a time, in this fixed order (as
+// rclcpp's default mutually exclusive callback group): two of its timers
+// due on the same tick on two threads would finish in a different order
+// each run, and the run would not repeat.
+std::unique_lock<std::mutex> exclusive(Node& n) {
+  std::unique_lock<std::mutex> lock(n.lockstepCallbackMutex(), std::defer_lock);
+  if (n.lockstep()) lock.try_lock();
+  return lock;
+}
+}  // namespace
+
+// The work is counted before it is taken (popped, or found due), not once
+// it runs: another thread's lockstepAfterWork that saw the queue empty or
+// the timer no longer due must then see it in flight.
+bool runReadyEntities(Node& n) {
+  const auto node_lock = exclusive(n);
+  if (n.lockstep() && !node_lock.owns_lock()) return false;  // its other callback runs on another thread
+  bool any = false;
+  while (true) {
+    const Node::WorkInFlight counted(n);
+    auto e = n.queue().pop();
+    if (!e) break;
+    bool busy = false;
+    any |= runExclusive(n, e, &busy);
+    if (busy) {  // another thread runs it: leave the new work for later
+      n.queue().push(e);
+      break;
+    }
+  }
+  return any;
+}
+
+bool runDueTimers(Node& n) {
+  const auto node_lock = exclusive(n);
+  if (n.lockstep() && !node_lock.owns_lock()) return false;
+  bool any = false;
+  const auto entities = n.executables();  // keeps the snapshot alive while iterating
+  for (const auto& e : *entities) {
+    const Node::WorkInFlight counted(n);
+    if (!e->isDue()) continue;
+    any |= runExclusive(n, e);
+  }
+  return any;
+}
+
 bool Executor::runOne() {
   const auto list = nodeList();
   const auto& nodes = *list;
@@ -148,46 +194,15 @@ bool Executor::runOne() {
   // Ready entities first (data before timers, so timers see fresh inputs),
   // in node order, then due timers: a fixed order for reproducible runs.
   // Each run is counted on its node while it runs: another thread must not
-  // acknowledge the node's tick meanwhile (lockstepAfterWork).
-  // A lockstep node runs one callback at a time, in this fixed order (as
-  // rclcpp's default mutually exclusive callback group): two of its timers
-  // due on the same tick on two threads would finish in a different order
-  // each run, and the run would not repeat.
-  auto exclusive = [](Node& n) {
-    std::unique_lock<std::mutex> lock(n.lockstepCallbackMutex(), std::defer_lock);
-    if (n.lockstep()) lock.try_lock();
-    return lock;
-  };
-  // The work is counted before it is taken (popped, or found due), not once
-  // it runs: another thread's lockstepAfterWork that saw the queue empty or
-  // the timer no longer due must then see it in flight.
-  for (Node* n : nodes) {
-    const auto node_lock = exclusive(*n);
-    if (n->lockstep() && !node_lock.owns_lock()) continue;  // its other callback runs on another thread
-    while (true) {
-      const Node::WorkInFlight counted(*n);
-      auto e = n->queue().pop();
-      if (!e) break;
-      bool busy = false;
-      any |= runExclusive(*n, e, &busy);
-      if (busy) {  // another thread runs it: leave the new work for later
-        n->queue().push(e);
-        break;
-      }
-    }
-  }
-  for (Node* n : nodes) {
-    const auto node_lock = exclusive(*n);
-    if (n->lockstep() && !node_lock.owns_lock()) continue;
-    const auto entities = n->executables();  // keeps the snapshot alive while iterating
-    for (const auto& e : *entities) {
-      const Node::WorkInFlight counted(*n);
-      if (!e->isDue()) continue;
-      any |= runExclusive(*n, e);
-    }
-  }
+  // acknowledge the node's tick meanwhile (lockstepAfterWork). A node that a
+  // lockstep coordinator of this process drives is left to it.
+  for (Node* n : nodes)
+    if (!n->driven()) any |= runReadyEntities(*n);
+  for (Node* n : nodes)
+    if (!n->driven()) any |= runDueTimers(*n);
   // Lockstep: a node acknowledges a tick only after its work for it is done.
-  for (Node* n : nodes) n->lockstepAfterWork();
+  for (Node* n : nodes)
+    if (!n->driven()) n->lockstepAfterWork();
   return any;
 }
 
@@ -204,6 +219,7 @@ std::chrono::steady_clock::time_point Executor::nextWake(std::chrono::steady_clo
   const auto& nodes = *list;
   auto wake = limit;
   for (Node* n : nodes) {
+    if (n->driven()) continue;
     const auto entities = n->executables();
     for (const auto& e : *entities) {
       std::chrono::steady_clock::time_point t;

@@ -56,7 +56,9 @@ LockstepCoordinator::LockstepCoordinator(Node& node, std::vector<std::string> pa
       });
   ack_sub_ = sub;
   node.adopt(sub);
-  sub->start(sub);
+  // In the middleware's thread: an ack wakes step() directly, and a local
+  // participant's ack (delivered on step()'s own thread) wakes no executor.
+  sub->start(sub, CallbackThread::Middleware);
 }
 
 void LockstepCoordinator::onAck(const std::string& name, std::int64_t t) {
@@ -77,7 +79,7 @@ void LockstepCoordinator::onAck(const std::string& name, std::int64_t t) {
       rejoined = "lockstep: participant " + name + " is back (acknowledged t=" + seconds(t) + "); waiting for it again";
     }
   }
-  cv_.notify_all();
+  wake_->notify();
   if (!rejoined.empty()) warn({rejoined});
 }
 
@@ -129,6 +131,26 @@ void LockstepCoordinator::warn(const std::vector<std::string>& messages) const {
   for (const auto& m : messages) node_.logger().warn() << m;
 }
 
+LockstepCoordinator::~LockstepCoordinator() { stopDriving(); }
+
+void LockstepCoordinator::stopDriving() {
+  for (const auto& name : driven_) node_.context().withLockstepNode(name, [](Node& n) { n.setDriven(nullptr); });
+  driven_.clear();
+}
+
+void LockstepCoordinator::driveLocalParticipants() {
+  Context& context = node_.context();
+  for (const auto& name : order_) {
+    context.withLockstepNode(name, [&](Node& n) {
+      if (!n.driven()) {
+        n.setDriven(wake_);
+        driven_.insert(name);
+      }
+      n.runDrivenWork();
+    });
+  }
+}
+
 void LockstepCoordinator::step(std::int64_t t_ns) {
   rosgraph_msgs::msg::Clock c;
   c.clock().sec(static_cast<std::int32_t>(t_ns / 1000000000));
@@ -139,25 +161,26 @@ void LockstepCoordinator::step(std::int64_t t_ns) {
     now_ns_ = t_ns;
     ++ticks_;
   };
-  // The acks arrive on a listener thread; this thread drives the subscription.
-  auto* sub = static_cast<Executable*>(ack_sub_.get());
   for (;;) {
     pub->publish(c);
     const auto retry = std::min(deadline, std::chrono::steady_clock::now() + std::chrono::milliseconds(200));
     for (;;) {
-      {
-        std::lock_guard<std::mutex> exec_lock(sub->execution_mutex);
-        sub->execute();
-      }
+      const std::uint64_t seen = wake_->generation();
+      // The participants of this process: their /clock(t) is in their readers
+      // already (intra-process delivery is synchronous), and so are their acks
+      // in ack_sub_'s once they are done (its listener runs the callback).
+      driveLocalParticipants();
       const auto now = std::chrono::steady_clock::now();
       checkGraph(t_ns, now);
-      std::unique_lock<std::mutex> lock(mutex_);
-      if (allAckedLocked(t_ns)) {
-        complete();
-        return;
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (allAckedLocked(t_ns)) {
+          complete();
+          return;
+        }
       }
       if (now >= retry) break;
-      cv_.wait_for(lock, std::chrono::microseconds(200));
+      wake_->waitUntil(seen, std::min(retry, now + std::chrono::microseconds(200)));
     }
     if (std::chrono::steady_clock::now() >= deadline) {
       std::vector<std::string> missing, warnings;

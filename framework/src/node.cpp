@@ -626,9 +626,11 @@ Node::Node(Context& context, const std::string& name, const NodeOptions& options
     });
   }
   createParameterServices(options.start_parameter_services);
+  if (lockstep_ack_) context_.addLockstepNode(fullyQualifiedName(), this);
 }
 
 Node::~Node() {
+  if (lockstep_ack_) context_.removeLockstepNode(fullyQualifiedName());  // waits for a coordinator running it
   logger_->setSink({});  // lines logged while the node goes reach the console only
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -692,6 +694,34 @@ void Node::deliverInputs() {
     e->execute();
   }
   t_draining_node = nullptr;
+}
+
+void Node::setDriven(std::shared_ptr<Notifier> wake) {
+  std::lock_guard<std::mutex> lock(notifier_mutex_);
+  const bool drive = wake != nullptr;
+  if (drive && !driven_) executor_notifier_ = queue_->notifier();
+  driven_ = drive;
+  queue_->setNotifier(drive ? std::move(wake) : executor_notifier_);
+}
+
+void Node::attachExecutorNotifier(std::shared_ptr<Notifier> n) {
+  std::lock_guard<std::mutex> lock(notifier_mutex_);
+  if (driven_) {
+    executor_notifier_ = std::move(n);
+  } else {
+    queue_->setNotifier(std::move(n));
+  }
+}
+
+void Node::runDrivenWork() {
+  // As Executor::runOne for this node alone, repeated while it finds work (a
+  // timer's callback may queue more; a service's transition may create timers).
+  for (int pass = 0; pass < 10000; ++pass) {
+    const bool ready = runReadyEntities(*this);
+    const bool timers = runDueTimers(*this);
+    if (!ready && !timers) break;
+  }
+  lockstepAfterWork();
 }
 
 void Node::lockstepAfterWork() {

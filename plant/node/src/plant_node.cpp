@@ -488,6 +488,7 @@ void PlantNode::Impl::startLoop() {
 void PlantNode::Impl::stopLoop() {
   stop = true;
   if (loop.joinable()) loop.join();
+  if (coordinator) coordinator->stopDriving();  // the components' executors run them without ticks
 }
 
 void PlantNode::Impl::drainInputs() {

@@ -37,6 +37,8 @@ class TopicDataType;
 
 namespace ironflight::framework {
 
+class Node;
+
 // The distro is the IDL layer's (one definition, beside the discovery types).
 using idl::parseRosDistro;
 using idl::RosDistro;
@@ -153,6 +155,14 @@ class Context {
   void removeNode(const std::string& ns, const std::string& name);
   void addEndpoint(const std::string& ns, const std::string& name, const Gid& gid, bool is_reader);
   void removeEndpoint(const std::string& ns, const std::string& name, const Gid& gid, bool is_reader);
+
+  // Lockstep in one process (docs/architecture.md): the lockstep nodes of this participant by fully qualified name,
+  // so that a coordinator here can run their ticks on its own thread. Node registers and removes itself.
+  void addLockstepNode(const std::string& fully_qualified_name, Node* node);
+  void removeLockstepNode(const std::string& fully_qualified_name);
+  // Runs f on the lockstep node of that name if this process has one (false if not), under the registry's lock: a node
+  // being destroyed on another thread waits for f. f may create or destroy lockstep nodes (the lock is recursive).
+  bool withLockstepNode(const std::string& fully_qualified_name, const std::function<void(Node&)>& f);
 
   // The ROS graph as seen from here: every node of every participant that
   // announced itself (this one included).

@@ -74,6 +74,13 @@ class CallbackQueue {
   std::shared_ptr<Notifier> notifier_;
 };
 
+// One executor pass over one node, in the order Executor::runOne keeps: its queued entities (data first), then its
+// due timers. Each callback is counted as the node's work in flight and, for a lockstep node, runs under its
+// lockstep callback lock (none runs if another thread holds it). Return whether anything ran. Used by executors and
+// by a lockstep coordinator that runs a node of its own process (Node::runDrivenWork).
+bool runReadyEntities(Node& node);
+bool runDueTimers(Node& node);
+
 class Executor {
  public:
   // threads = 1: single-threaded executor; > 1: multi-threaded.

@@ -18,6 +18,15 @@
 // participant that acknowledges a tick at or after the one it was dropped at
 // is waited for again from then on.
 //
+// In one process (the fast path, docs/architecture.md "Lockstep in one
+// process"): a participant that is a lockstep Node of the coordinator's own
+// Context is driven by step() itself, on its thread: its /clock arrives
+// through Fast DDS's synchronous intra-process delivery, step() runs its
+// queued callbacks and due timers as an executor would, and it acknowledges
+// as before. No thread hop per tick; its executor leaves it alone until
+// stopDriving() (the loop stops) or the coordinator goes. Participants in
+// other processes are waited for on the wire, as the mission runner is.
+//
 // Inputs: the participant list (fully qualified node names), acks on
 // /lockstep/ack, the graph of the coordinator node's Context.
 // Outputs: /clock; now(), ticks(), losses(), lostParticipants().
@@ -30,10 +39,12 @@
 #include <map>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "ironflight/framework/executor.hpp"
 #include "ironflight/framework/node.hpp"
 
 namespace ironflight::framework {
@@ -79,6 +90,12 @@ class LockstepCoordinator {
   // step() drives the /lockstep/ack subscription itself: the node need not be spun while it waits.
   LockstepCoordinator(Node& node, std::vector<std::string> participants, const LockstepOptions& options);
 
+  // Hands the participants of this process back to their executors (stopDriving() then destroys nothing).
+  ~LockstepCoordinator();
+  // The loop stops: the local participants go back to their executors (their services and timers run without
+  // ticks); the next step() drives them again.
+  void stopDriving();
+
   // Publishes t and waits for every participant still in the loop to
   // acknowledge t. Re-publishes t every 200 ms while waiting (a node that
   // joined late still gets it). Throws LockstepError naming the silent nodes
@@ -119,6 +136,8 @@ class LockstepCoordinator {
   std::string dropLocked(const std::string& name, Participant& p, std::int64_t t_ns, LockstepLoss::Reason reason);
   bool allAckedLocked(std::int64_t t_ns) const;
   void warn(const std::vector<std::string>& messages) const;
+  // Runs the work of every listed participant of this process (the fast path).
+  void driveLocalParticipants();
 
   Node& node_;
   LockstepOptions options_;
@@ -126,7 +145,9 @@ class LockstepCoordinator {
   std::shared_ptr<SubscriptionBase> ack_sub_;
   std::vector<std::string> order_;  // participants in list order
   mutable std::mutex mutex_;
-  std::condition_variable cv_;
+  // Woken by acks and by work queued for a driven participant.
+  std::shared_ptr<Notifier> wake_ = std::make_shared<Notifier>();
+  std::set<std::string> driven_;  // the local participants set to driven (step()'s thread only)
   std::map<std::string, Participant> participants_;
   std::vector<LockstepLoss> losses_;
   std::chrono::steady_clock::time_point last_graph_check_{};

@@ -551,6 +551,17 @@ class Node {
   bool lockstep() const { return lockstep_ack_ != nullptr; }
   // Held by the executor while it runs a callback of a lockstep node.
   std::mutex& lockstepCallbackMutex() { return lockstep_callback_mutex_; }
+  // In-process fast path (docs/architecture.md, "Lockstep in one process"): a lockstep coordinator of this process
+  // runs the node's ticks on its own thread. While driven, executors leave the node alone and a sample, request or
+  // resumption queued for it wakes `wake` (the coordinator) instead of the executor; null hands it back to its
+  // executor. Called by LockstepCoordinator.
+  void setDriven(std::shared_ptr<Notifier> wake);
+  bool driven() const { return driven_.load(); }
+  // Runs every queued entity and due timer of the node on the calling thread, pass after pass as an executor does,
+  // until nothing is left, then acknowledges the tick if it is done (lockstepAfterWork).
+  void runDrivenWork();
+  // Executor::add/remove: the executor's notifier (null: none); a driven node keeps it for setDriven(nullptr).
+  void attachExecutorNotifier(std::shared_ptr<Notifier> n);
   // Lockstep: samples of other lockstep nodes tagged (published) before this
   // simulated time reach the callbacks; later ones are held (docs/architecture.md).
   std::int64_t deliveryHorizon() const { return delivery_horizon_.load(); }
@@ -627,6 +638,9 @@ class Node {
   std::atomic<std::int64_t> delivery_horizon_{0};
   std::atomic<int> work_in_flight_{0};
   std::mutex lockstep_callback_mutex_;
+  std::atomic<bool> driven_{false};
+  std::mutex notifier_mutex_;                    // setDriven against attachExecutorNotifier
+  std::shared_ptr<Notifier> executor_notifier_;  // the executor's, kept while driven
   std::shared_ptr<std::atomic<bool>> stalled_ = std::make_shared<std::atomic<bool>>(false);
   std::atomic<std::uint64_t> rejected_inputs_{0};
   std::mutex rejected_mutex_;
