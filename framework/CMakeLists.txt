@@ -53,6 +53,11 @@ if(TARGET ironflight_framework)
     SOURCES test/test_parameter_services.cpp
     LIBS ironflight_framework ironflight_test_support
     LABEL integration TIMEOUT 60)
+  # LifecycleNode releases what on_configure created: after cleanup, a failed configure, error processing, shutdown.
+  ironflight_add_test(test_lifecycle_node_release
+    SOURCES test/test_lifecycle_node_release.cpp
+    LIBS ironflight_framework ironflight_test_support
+    LABEL integration TIMEOUT 60)
   ironflight_add_test(test_lockstep
     SOURCES test/test_lockstep.cpp
     LIBS ironflight_framework ironflight_test_support

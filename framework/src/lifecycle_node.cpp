@@ -9,6 +9,7 @@
 #include <lifecycle_msgs/srv/GetStatePubSubTypes.h>
 
 #include <mutex>
+#include <unordered_set>
 
 namespace ironflight::framework {
 
@@ -58,10 +59,39 @@ struct LifecycleNode::Impl {
   std::mutex pending_mutex;  // not `mutex`: a Middleware-thread callback must not wait for a transition
   std::string pending_error;
 
+  // Timers, subscriptions, services and clients created while on_configure ran (weakly: a component may release one
+  // itself), released with the configuration.
+  std::vector<std::weak_ptr<Executable>> configured;
+
   void setManaged(bool on) {
     for (auto& w : managed)
       if (auto p = w.lock()) p->setEnabled(on);
   }
+  // Records what the node holds now and did not hold `before` (the snapshot taken as on_configure started).
+  void rememberConfigured(Node& node, const Node::ExecutableList& before) {
+    std::unordered_set<const Executable*> old;
+    for (const auto& e : before) old.insert(e.get());
+    for (const auto& e : *node.executables())
+      if (!old.count(e.get())) configured.push_back(e);
+  }
+  // Lets go of what on_configure created (Node::release): the next configure's are the only ones. A timer is also
+  // cancelled, so that an executor pass still holding the previous snapshot does not run it.
+  void releaseConfigured(Node& node) {
+    for (const auto& w : configured) {
+      const auto e = w.lock();
+      if (!e) continue;
+      if (auto* t = dynamic_cast<Timer*>(e.get())) t->cancel();
+      node.release(e);
+    }
+    configured.clear();
+  }
+  // Releases the configuration when the hook returns or throws (error processing and shutdown end unconfigured or
+  // finalized whatever the hook's result).
+  struct ReleaseOnExit {
+    Impl& impl;
+    Node& node;
+    ~ReleaseOnExit() { impl.releaseConfigured(node); }
+  };
 };
 
 void LifecycleNode::publishHeartbeat(LifecycleStateId state) {
@@ -80,8 +110,24 @@ void LifecycleNode::publishHeartbeat(LifecycleStateId state) {
 LifecycleNode::LifecycleNode(Context& context, const std::string& name, const NodeOptions& options)
     : Node(context, name, options), impl_(std::make_unique<Impl>()) {
   LifecycleStateMachine::Callbacks cb;
-  cb.on_configure = [this](LifecycleStateId s) { return on_configure(s); };
-  cb.on_cleanup = [this](LifecycleStateId s) { return on_cleanup(s); };
+  cb.on_configure = [this](LifecycleStateId s) {
+    const auto before = executables();
+    CallbackResult r = CallbackResult::Error;
+    try {
+      r = on_configure(s);
+    } catch (...) {
+      impl_->rememberConfigured(*this, *before);  // released by on_error's wrapper
+      throw;
+    }
+    impl_->rememberConfigured(*this, *before);
+    if (r == CallbackResult::Failure) impl_->releaseConfigured(*this);  // back to unconfigured
+    return r;
+  };
+  cb.on_cleanup = [this](LifecycleStateId s) {
+    const auto r = on_cleanup(s);
+    if (r == CallbackResult::Success) impl_->releaseConfigured(*this);
+    return r;
+  };
   cb.on_activate = [this](LifecycleStateId s) {
     const auto r = on_activate(s);
     if (r == CallbackResult::Success) impl_->setManaged(true);
@@ -94,10 +140,12 @@ LifecycleNode::LifecycleNode(Context& context, const std::string& name, const No
   };
   cb.on_shutdown = [this](LifecycleStateId s) {
     impl_->setManaged(false);
+    const Impl::ReleaseOnExit release{*impl_, *this};
     return on_shutdown(s);
   };
   cb.on_error = [this](LifecycleStateId s) {
     impl_->setManaged(false);
+    const Impl::ReleaseOnExit release{*impl_, *this};
     return on_error(s);
   };
   // The event publisher is created before the observer can fire, and it is

@@ -134,13 +134,13 @@ class BasePoseEstimatorNode : public LifecycleNode {
     const auto reliable = QosProfile{}.reliable().keepLast(10);
     odom_pub_ = createPublisher<nav_msgs::msg::OdometryPubSubType>("/estimation/base", reliable);
     health_pub_ = createPublisher<msg::EstimatorHealthPubSubType>("/estimation/base/health", reliable);
-    imu_sub_ = createSubscription<sensor_msgs::msg::ImuPubSubType>(
-        "/imu", QosProfile{}.reliable().keepLast(100), [this](const sensor_msgs::msg::Imu& m) { onImu(m); });
-    camera_sub_ = createSubscription<nav_msgs::msg::OdometryPubSubType>(
-        "/camera/odom", QosProfile{}.reliable().keepLast(100),
-        [this](const nav_msgs::msg::Odometry& m) { onCamera(m); });
-    timer_ = createTimer(period_, [this] { step(); });
-    health_timer_ = createTimer(std::chrono::milliseconds(100), [this] { publishHealth(); });
+    // The subscriptions and timers are kept by the node, which releases them with the configuration.
+    createSubscription<sensor_msgs::msg::ImuPubSubType>("/imu", QosProfile{}.reliable().keepLast(100),
+                                                        [this](const sensor_msgs::msg::Imu& m) { onImu(m); });
+    createSubscription<nav_msgs::msg::OdometryPubSubType>("/camera/odom", QosProfile{}.reliable().keepLast(100),
+                                                          [this](const nav_msgs::msg::Odometry& m) { onCamera(m); });
+    createTimer(period_, [this] { step(); });
+    createTimer(std::chrono::milliseconds(100), [this] { publishHealth(); });
     return CallbackResult::Success;
   }
   CallbackResult on_activate(LifecycleStateId) override {
@@ -149,26 +149,6 @@ class BasePoseEstimatorNode : public LifecycleNode {
     imu_pending_.clear();
     camera_pending_.clear();
     return CallbackResult::Success;
-  }
-  CallbackResult on_cleanup(LifecycleStateId) override {
-    releaseEndpoints();
-    return CallbackResult::Success;
-  }
-  CallbackResult on_error(LifecycleStateId) override {
-    releaseEndpoints();
-    return CallbackResult::Success;
-  }
-  // What on_configure created goes with cleanup (and error processing): the next configure's are the only ones.
-  void releaseEndpoints() {
-    if (timer_) timer_->cancel();
-    if (health_timer_) health_timer_->cancel();
-    for (const std::shared_ptr<Executable>& e :
-         std::vector<std::shared_ptr<Executable>>{imu_sub_, camera_sub_, timer_, health_timer_})
-      release(e);
-    imu_sub_.reset();
-    camera_sub_.reset();
-    timer_.reset();
-    health_timer_.reset();
   }
 
  private:
@@ -275,9 +255,6 @@ class BasePoseEstimatorNode : public LifecycleNode {
   std::vector<est::CameraSample> camera_pending_;
   std::shared_ptr<Publisher<nav_msgs::msg::OdometryPubSubType>> odom_pub_;
   std::shared_ptr<Publisher<msg::EstimatorHealthPubSubType>> health_pub_;
-  std::shared_ptr<Subscription<sensor_msgs::msg::ImuPubSubType>> imu_sub_;
-  std::shared_ptr<Subscription<nav_msgs::msg::OdometryPubSubType>> camera_sub_;
-  std::shared_ptr<Timer> timer_, health_timer_;
 };
 
 }  // namespace

@@ -21,7 +21,8 @@ class Talker : public LifecycleNode {
   CallbackResult on_configure(LifecycleStateId) override {
     rate_hz_ = parameters().declare<double>("rate_hz", 10.0, "publication rate", ParameterRange{0.1, 1000.0});
     pub_ = createPublisher<std_msgs::msg::HeaderPubSubType>("chatter");
-    timer_ = createTimer(std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / rate_hz_)), [this] {
+    // Kept by the node, which releases it with the configuration (cleanup, error processing, shutdown).
+    createTimer(std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / rate_hz_)), [this] {
       if (currentState().id != LifecycleStateId::Active) return;
       std_msgs::msg::Header h;
       const std::int64_t now = clock().nowNs();
@@ -32,18 +33,11 @@ class Talker : public LifecycleNode {
     });
     return CallbackResult::Success;
   }
-  CallbackResult on_cleanup(LifecycleStateId) override {
-    if (timer_) timer_->cancel();
-    release(timer_);
-    timer_.reset();
-    return CallbackResult::Success;
-  }
 
  private:
   double rate_hz_ = 10.0;
   std::uint64_t count_ = 0;
   std::shared_ptr<Publisher<std_msgs::msg::HeaderPubSubType>> pub_;
-  std::shared_ptr<Timer> timer_;
 };
 
 class Listener : public LifecycleNode {
@@ -56,7 +50,8 @@ class Listener : public LifecycleNode {
  protected:
   CallbackResult on_configure(LifecycleStateId) override {
     log_every_ = parameters().declare<int>("log_every", 10, "log one message in N", ParameterRange{1, 1e6});
-    sub_ = createSubscription<std_msgs::msg::HeaderPubSubType>(
+    // Kept by the node, which releases it with the configuration.
+    createSubscription<std_msgs::msg::HeaderPubSubType>(
         "chatter", QosProfile::defaults(), [this](const std_msgs::msg::Header& h) {
           if (currentState().id != LifecycleStateId::Active) return;
           if (++heard_ % static_cast<std::uint64_t>(log_every_) == 1 || log_every_ == 1)
@@ -64,16 +59,10 @@ class Listener : public LifecycleNode {
         });
     return CallbackResult::Success;
   }
-  CallbackResult on_cleanup(LifecycleStateId) override {
-    release(sub_);
-    sub_.reset();
-    return CallbackResult::Success;
-  }
 
  private:
   int log_every_ = 10;
   std::atomic<std::uint64_t> heard_{0};
-  std::shared_ptr<Subscription<std_msgs::msg::HeaderPubSubType>> sub_;
 };
 
 }  // namespace

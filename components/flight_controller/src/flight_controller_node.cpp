@@ -100,7 +100,8 @@ class FlightControllerNode : public LifecycleNode {
       IRONFLIGHT_ERROR(*this) << "configure failed: " << e.what();
       return CallbackResult::Failure;
     }
-    if (!command_pub_) createEndpoints();
+    if (!command_pub_) createPublishers();
+    createInputs();
     return CallbackResult::Success;
   }
 
@@ -175,13 +176,19 @@ class FlightControllerNode : public LifecycleNode {
     if (!qp_dump_dir_.empty()) std::filesystem::create_directories(qp_dump_dir_);
   }
 
-  void createEndpoints() {
+  // The publishers, once (kept across cleanup).
+  void createPublishers() {
     const auto reliable = QosProfile{}.reliable().keepLast(10);
     joint_reference_pub_ = createPublisher<sensor_msgs::msg::JointStatePubSubType>("/joint_references", reliable);
     command_pub_ = createPublisher<msg::JetCommandPubSubType>("/jets/setpoint", reliable);
     reference_pub_ = createPublisher<msg::FlightReferencePubSubType>("/flight/reference", reliable);
     status_pub_ = createPublisher<msg::ControllerStatusPubSubType>("/controller/status", reliable);
-    base_sub_ = createSubscription<nav_msgs::msg::OdometryPubSubType>(
+  }
+  // The subscriptions and the cycle's timer, on every configure: kept by the node, which releases them with the
+  // configuration (timer_ is held for the cycle's due time only).
+  void createInputs() {
+    const auto reliable = QosProfile{}.reliable().keepLast(10);
+    createSubscription<nav_msgs::msg::OdometryPubSubType>(
         "/estimation/base", reliable, [this](const nav_msgs::msg::Odometry& m) {
           const auto& p = m.pose().pose();
           const auto& v = m.twist().twist();
@@ -195,14 +202,14 @@ class FlightControllerNode : public LifecycleNode {
         });
     // Only the stamps: the end-to-end latency runs from the IMU sample behind
     // the base estimate to the jet command (cycle_timing.hpp).
-    imu_sub_ = createSubscription<sensor_msgs::msg::ImuPubSubType>(
+    createSubscription<sensor_msgs::msg::ImuPubSubType>(
         "/imu", QosProfile{}.reliable().keepLast(100), [this](const sensor_msgs::msg::Imu& m) {
           std::lock_guard<std::mutex> lock(mutex_);
           imu_stamps_gate_.check(toSeconds(m.header().stamp()), clock().nowSeconds());
           imu_stamps_.push_back(toSeconds(m.header().stamp()));
           while (imu_stamps_.size() > kImuStampHistory) imu_stamps_.pop_front();
         });
-    thrust_sub_ = createSubscription<msg::ThrustEstimatePubSubType>(
+    createSubscription<msg::ThrustEstimatePubSubType>(
         "/estimation/thrust", reliable, [this](const msg::ThrustEstimate& m) {
           requireFinite(m.thrust().begin(), m.thrust().end(), "thrust");
           requireFinite(m.thrust_rate().begin(), m.thrust_rate().end(), "thrust_rate");
@@ -210,7 +217,7 @@ class FlightControllerNode : public LifecycleNode {
           thrust_stamps_.check(toSeconds(m.header().stamp()), clock().nowSeconds());
           thrust_ = m;
         });
-    joints_sub_ = createSubscription<sensor_msgs::msg::JointStatePubSubType>(
+    createSubscription<sensor_msgs::msg::JointStatePubSubType>(
         "/joint_states", QosProfile{}.reliable().keepLast(100), [this](const sensor_msgs::msg::JointState& m) {
           requireSizeAtMost(m.name().size(), kMaxJointStateEntries, "joint names");
           requireInput(m.position().size() <= m.name().size() && m.velocity().size() <= m.name().size(),
@@ -221,48 +228,44 @@ class FlightControllerNode : public LifecycleNode {
           joints_stamps_.check(toSeconds(m.header().stamp()), clock().nowSeconds());
           joints_ = m;
         });
-    applied_sub_ =
-        createSubscription<msg::JetCommandPubSubType>("/jets/command", reliable, [this](const msg::JetCommand& m) {
-          requireFinite(m.throttle().begin(), m.throttle().end(), "throttle");
-          std::lock_guard<std::mutex> lock(mutex_);
-          applied_ = m;
-        });
-    telemetry_sub_ = createSubscription<msg::JetTelemetryPubSubType>(
-        "/jets/telemetry", reliable, [this](const msg::JetTelemetry& m) {
-          for (auto st : m.state()) requireEnumAtMost(st, msg::JetTelemetry_Constants::STATE_FAULT, "turbine state");
-          std::lock_guard<std::mutex> lock(mutex_);
-          telemetry_ = m;
-        });
-    safety_sub_ =
-        createSubscription<msg::SafetyStatusPubSubType>("/safety/status", reliable, [this](const msg::SafetyStatus& m) {
-          requireEnumAtMost(m.action(), msg::SafetyStatus_Constants::ACTION_JETS_SHUTDOWN, "action");
-          std::lock_guard<std::mutex> lock(mutex_);
-          sequencer_.requestAction(supervisorAction(m.action()));  // latched until reactivation
-        });
+    createSubscription<msg::JetCommandPubSubType>("/jets/command", reliable, [this](const msg::JetCommand& m) {
+      requireFinite(m.throttle().begin(), m.throttle().end(), "throttle");
+      std::lock_guard<std::mutex> lock(mutex_);
+      applied_ = m;
+    });
+    createSubscription<msg::JetTelemetryPubSubType>("/jets/telemetry", reliable, [this](const msg::JetTelemetry& m) {
+      for (auto st : m.state()) requireEnumAtMost(st, msg::JetTelemetry_Constants::STATE_FAULT, "turbine state");
+      std::lock_guard<std::mutex> lock(mutex_);
+      telemetry_ = m;
+    });
+    createSubscription<msg::SafetyStatusPubSubType>("/safety/status", reliable, [this](const msg::SafetyStatus& m) {
+      requireEnumAtMost(m.action(), msg::SafetyStatus_Constants::ACTION_JETS_SHUTDOWN, "action");
+      std::lock_guard<std::mutex> lock(mutex_);
+      sequencer_.requestAction(supervisorAction(m.action()));  // latched until reactivation
+    });
     // Fault injection for safety tests (docs/flight_controller_node.md): a
     // request whose target is this node. "mirrored_roll": from start_time on
     // the controller reads the base roll with the wrong sign, as a frame bug
     // would, and so drives the roll away instead of back. "slow_cycle": from
     // start_time on every cycle takes `magnitude` seconds of wall time more,
     // as an overloaded computer would (deadline misses in wall-clock mode).
-    fault_sub_ = createSubscription<msg::FaultInjectionPubSubType>(
-        "/faults/inject", reliable, [this](const msg::FaultInjection& m) {
-          if (m.target() != fullyQualifiedName()) return;
-          std::lock_guard<std::mutex> lock(mutex_);
-          if (m.kind() == "mirrored_roll") {
-            mirrored_roll_from_ = toSeconds(m.start_time());
-            IRONFLIGHT_WARN(*this) << "/faults/inject: mirrored_roll from t = " << *mirrored_roll_from_ << " s";
-          } else if (m.kind() == "slow_cycle" && std::isfinite(m.magnitude()) && m.magnitude() > 0.0 &&
-                     m.magnitude() <= 1.0) {
-            slow_cycle_from_ = toSeconds(m.start_time());
-            slow_cycle_seconds_ = m.magnitude();
-            IRONFLIGHT_WARN(*this) << "/faults/inject: slow_cycle (+" << slow_cycle_seconds_
-                                   << " s of wall time per cycle) from t = " << *slow_cycle_from_ << " s";
-          } else {
-            IRONFLIGHT_WARN(*this) << "/faults/inject: refused: kind '" << m.kind() << "' magnitude " << m.magnitude()
-                                   << " (known: mirrored_roll; slow_cycle with magnitude in (0, 1] s)" << std::endl;
-          }
-        });
+    createSubscription<msg::FaultInjectionPubSubType>("/faults/inject", reliable, [this](const msg::FaultInjection& m) {
+      if (m.target() != fullyQualifiedName()) return;
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (m.kind() == "mirrored_roll") {
+        mirrored_roll_from_ = toSeconds(m.start_time());
+        IRONFLIGHT_WARN(*this) << "/faults/inject: mirrored_roll from t = " << *mirrored_roll_from_ << " s";
+      } else if (m.kind() == "slow_cycle" && std::isfinite(m.magnitude()) && m.magnitude() > 0.0 &&
+                 m.magnitude() <= 1.0) {
+        slow_cycle_from_ = toSeconds(m.start_time());
+        slow_cycle_seconds_ = m.magnitude();
+        IRONFLIGHT_WARN(*this) << "/faults/inject: slow_cycle (+" << slow_cycle_seconds_
+                               << " s of wall time per cycle) from t = " << *slow_cycle_from_ << " s";
+      } else {
+        IRONFLIGHT_WARN(*this) << "/faults/inject: refused: kind '" << m.kind() << "' magnitude " << m.magnitude()
+                               << " (known: mirrored_roll; slow_cycle with magnitude in (0, 1] s)" << std::endl;
+      }
+    });
     const auto period =
         std::chrono::nanoseconds(static_cast<std::int64_t>(std::llround(mpc_parameters_.horizon.mpc_period * 1e9)));
     timer_ = createTimer(
@@ -554,7 +557,7 @@ class FlightControllerNode : public LifecycleNode {
   std::string mpc_file_, model_file_, qp_dump_dir_;
   std::vector<std::string> jet_frames_;
   double input_timeout_ = 0.05;
-  std::optional<double> mirrored_roll_from_;  // injected fault (fault_sub_): [s] simulated start
+  std::optional<double> mirrored_roll_from_;  // injected fault (/faults/inject): [s] simulated start
   std::optional<double> slow_cycle_from_;     // injected fault: [s] simulated start
   double slow_cycle_seconds_ = 0.0;           // [s] of wall time added to each cycle
   double log_period_ = 0.0, next_log_ = 0.0;
@@ -588,14 +591,6 @@ class FlightControllerNode : public LifecycleNode {
   std::shared_ptr<Publisher<msg::JetCommandPubSubType>> command_pub_;
   std::shared_ptr<Publisher<msg::FlightReferencePubSubType>> reference_pub_;
   std::shared_ptr<Publisher<msg::ControllerStatusPubSubType>> status_pub_;
-  std::shared_ptr<Subscription<nav_msgs::msg::OdometryPubSubType>> base_sub_;
-  std::shared_ptr<Subscription<msg::ThrustEstimatePubSubType>> thrust_sub_;
-  std::shared_ptr<Subscription<sensor_msgs::msg::ImuPubSubType>> imu_sub_;
-  std::shared_ptr<Subscription<sensor_msgs::msg::JointStatePubSubType>> joints_sub_;
-  std::shared_ptr<Subscription<msg::JetCommandPubSubType>> applied_sub_;
-  std::shared_ptr<Subscription<msg::JetTelemetryPubSubType>> telemetry_sub_;
-  std::shared_ptr<Subscription<msg::SafetyStatusPubSubType>> safety_sub_;
-  std::shared_ptr<Subscription<msg::FaultInjectionPubSubType>> fault_sub_;
   std::shared_ptr<Timer> timer_;
 };
 

@@ -57,7 +57,8 @@ class JetControlNode : public LifecycleNode {
       return CallbackResult::Failure;
     }
     command_pub_ = createPublisher<msg::JetCommandPubSubType>("/jets/command", QosProfile{}.reliable().keepLast(10));
-    setpoint_sub_ = createSubscription<msg::JetCommandPubSubType>(
+    // The subscriptions and the timer are kept by the node, which releases them with the configuration.
+    createSubscription<msg::JetCommandPubSubType>(
         "/jets/setpoint", QosProfile{}.reliable().keepLast(10), [this](const msg::JetCommand& m) {
           requireFinite(m.throttle().begin(), m.throttle().end(), "throttle");  // the last good setpoint stays
           std::lock_guard<std::mutex> lock(mutex_);
@@ -65,7 +66,7 @@ class JetControlNode : public LifecycleNode {
           for (std::size_t i = 0; i < jc::kJetCount; ++i) input_.throttle_setpoint[i] = m.throttle()[i];
           input_.setpoint_stamp = toSeconds(m.header().stamp());
         });
-    status_sub_ = createSubscription<msg::SafetyStatusPubSubType>(
+    createSubscription<msg::SafetyStatusPubSubType>(
         "/safety/status", QosProfile{}.reliable().keepLast(10), [this](const msg::SafetyStatus& s) {
           requireEnumAtMost(s.action(), msg::SafetyStatus_Constants::ACTION_JETS_SHUTDOWN, "action");
           std::lock_guard<std::mutex> lock(mutex_);
@@ -74,7 +75,7 @@ class JetControlNode : public LifecycleNode {
           input_.supervisor.shutdown_requested = s.action() >= msg::SafetyStatus_Constants::ACTION_JETS_SHUTDOWN;
           input_.supervisor_heartbeat = toSeconds(s.header().stamp());
         });
-    heartbeat_sub_ = createSubscription<msg::HeartbeatPubSubType>(
+    createSubscription<msg::HeartbeatPubSubType>(
         "/heartbeat", QosProfile::defaults().bestEffort(), [this](const msg::Heartbeat& h) {
           if (h.node_name() != supervisor_) return;
           requireEnumAtMost(h.lifecycle_state_id(), static_cast<unsigned>(LifecycleStateId::ErrorProcessing),
@@ -82,7 +83,7 @@ class JetControlNode : public LifecycleNode {
           std::lock_guard<std::mutex> lock(mutex_);
           input_.supervisor.active = h.lifecycle_state_id() == static_cast<std::uint8_t>(LifecycleStateId::Active);
         });
-    telemetry_sub_ = createSubscription<msg::JetTelemetryPubSubType>(
+    createSubscription<msg::JetTelemetryPubSubType>(
         "/jets/telemetry", QosProfile{}.reliable().keepLast(10), [this](const msg::JetTelemetry& t) {
           for (auto st : t.state()) requireEnumAtMost(st, msg::JetTelemetry_Constants::STATE_FAULT, "turbine state");
           std::lock_guard<std::mutex> lock(mutex_);
@@ -97,33 +98,13 @@ class JetControlNode : public LifecycleNode {
         });
     // Aligned to the multiples of the period: the flight controller plans its
     // throttle segments on that absolute 10 Hz grid (docs/flight_controller.md).
-    timer_ = createTimer(
+    createTimer(
         std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / rate)), [this] { step(); },
         TimerPhase::AlignedToPeriod);
     return CallbackResult::Success;
   }
-  CallbackResult on_cleanup(LifecycleStateId) override {
-    releaseEndpoints();
-    return CallbackResult::Success;
-  }
-  CallbackResult on_error(LifecycleStateId) override {
-    releaseEndpoints();
-    return CallbackResult::Success;
-  }
 
  private:
-  // What on_configure created goes with cleanup (and error processing): the next configure's are the only ones.
-  void releaseEndpoints() {
-    if (timer_) timer_->cancel();
-    for (const std::shared_ptr<Executable>& e :
-         std::vector<std::shared_ptr<Executable>>{setpoint_sub_, status_sub_, heartbeat_sub_, telemetry_sub_, timer_})
-      release(e);
-    setpoint_sub_.reset();
-    status_sub_.reset();
-    heartbeat_sub_.reset();
-    telemetry_sub_.reset();
-    timer_.reset();
-  }
   void step() {
     if (currentState().id != LifecycleStateId::Active) return;
     jc::JetControlOutput out;
@@ -165,11 +146,6 @@ class JetControlNode : public LifecycleNode {
   StampGate setpoint_stamps_, status_stamps_;  // rejects out-of-order and far-future stamps
   jc::JetControlInput input_;
   std::shared_ptr<Publisher<msg::JetCommandPubSubType>> command_pub_;
-  std::shared_ptr<Subscription<msg::JetCommandPubSubType>> setpoint_sub_;
-  std::shared_ptr<Subscription<msg::SafetyStatusPubSubType>> status_sub_;
-  std::shared_ptr<Subscription<msg::HeartbeatPubSubType>> heartbeat_sub_;
-  std::shared_ptr<Subscription<msg::JetTelemetryPubSubType>> telemetry_sub_;
-  std::shared_ptr<Timer> timer_;
 };
 
 }  // namespace

@@ -161,7 +161,7 @@ class ThrustEstimatorNode : public LifecycleNode {
       return CallbackResult::Failure;
     }
     createEndpoints();
-    timer_ = createTimer(period_, [this] { step(); });
+    createTimer(period_, [this] { step(); });
     return CallbackResult::Success;
   }
   CallbackResult on_activate(LifecycleStateId) override {
@@ -190,30 +190,6 @@ class ThrustEstimatorNode : public LifecycleNode {
         << j.counters.rpm_accepted << "/" << j.counters.rpm_gated;
     IRONFLIGHT_INFO(*this) << s.str();
     return CallbackResult::Success;
-  }
-  CallbackResult on_cleanup(LifecycleStateId) override {
-    releaseEndpoints();
-    return CallbackResult::Success;
-  }
-  CallbackResult on_error(LifecycleStateId) override {
-    releaseEndpoints();
-    return CallbackResult::Success;
-  }
-  // What on_configure created goes with cleanup (and error processing): the next configure's are the only ones.
-  void releaseEndpoints() {
-    if (timer_) timer_->cancel();
-    std::vector<std::shared_ptr<Executable>> all(ft_subs_.begin(), ft_subs_.end());
-    for (const std::shared_ptr<Executable>& e : std::vector<std::shared_ptr<Executable>>{
-             telemetry_sub_, command_sub_, base_sub_, joints_sub_, imu_sub_, timer_})
-      all.push_back(e);
-    for (const auto& e : all) release(e);
-    ft_subs_.clear();
-    telemetry_sub_.reset();
-    command_sub_.reset();
-    base_sub_.reset();
-    joints_sub_.reset();
-    imu_sub_.reset();
-    timer_.reset();
   }
 
  private:
@@ -252,28 +228,27 @@ class ThrustEstimatorNode : public LifecycleNode {
     }
   }
 
-  // The output and the subscriptions (/imu only with inertial compensation); the callbacks cache, step() fuses.
+  // The output and the subscriptions (/imu only with inertial compensation); the callbacks cache, step() fuses. The
+  // subscriptions (and step()'s timer) are kept by the node, which releases them with the configuration.
   void createEndpoints() {
     const auto reliable = QosProfile{}.reliable().keepLast(10);
     thrust_pub_ = createPublisher<msg::ThrustEstimatePubSubType>("/estimation/thrust", reliable);
-    ft_subs_.clear();
     for (std::size_t j = 0; j < jets_.size(); ++j) {
-      ft_subs_.push_back(createSubscription<WrenchPST>(
-          "/ft/" + jets_[j], reliable, [this, j](const geometry_msgs::msg::WrenchStamped& m) { onForceTorque(j, m); }));
+      createSubscription<WrenchPST>("/ft/" + jets_[j], reliable,
+                                    [this, j](const geometry_msgs::msg::WrenchStamped& m) { onForceTorque(j, m); });
     }
-    telemetry_sub_ = createSubscription<msg::JetTelemetryPubSubType>(
-        "/jets/telemetry", reliable, [this](const msg::JetTelemetry& t) { onTelemetry(t); });
-    command_sub_ = createSubscription<msg::JetCommandPubSubType>("/jets/command", reliable,
-                                                                 [this](const msg::JetCommand& c) { onCommand(c); });
-    joints_sub_ = createSubscription<sensor_msgs::msg::JointStatePubSubType>(
+    createSubscription<msg::JetTelemetryPubSubType>("/jets/telemetry", reliable,
+                                                    [this](const msg::JetTelemetry& t) { onTelemetry(t); });
+    createSubscription<msg::JetCommandPubSubType>("/jets/command", reliable,
+                                                  [this](const msg::JetCommand& c) { onCommand(c); });
+    createSubscription<sensor_msgs::msg::JointStatePubSubType>(
         "/joint_states", QosProfile{}.reliable().keepLast(100),
         [this](const sensor_msgs::msg::JointState& m) { onJointState(m); });
-    imu_sub_.reset();
     if (ukf_params_.compensate_inertial_force) {
-      imu_sub_ = createSubscription<sensor_msgs::msg::ImuPubSubType>(
-          "/imu", QosProfile{}.reliable().keepLast(100), [this](const sensor_msgs::msg::Imu& m) { onImu(m); });
+      createSubscription<sensor_msgs::msg::ImuPubSubType>("/imu", QosProfile{}.reliable().keepLast(100),
+                                                          [this](const sensor_msgs::msg::Imu& m) { onImu(m); });
     }
-    base_sub_ = createSubscription<nav_msgs::msg::OdometryPubSubType>(
+    createSubscription<nav_msgs::msg::OdometryPubSubType>(
         "/estimation/base", reliable, [this](const nav_msgs::msg::Odometry& o) { onBaseEstimate(o); });
   }
 
@@ -478,13 +453,6 @@ class ThrustEstimatorNode : public LifecycleNode {
   est::StampedHistory<Eigen::Quaterniond> base_orientations_;
   est::StampedHistory<std::array<double, est::kJetCount>> commands_;
   std::shared_ptr<Publisher<msg::ThrustEstimatePubSubType>> thrust_pub_;
-  std::vector<std::shared_ptr<Subscription<WrenchPST>>> ft_subs_;
-  std::shared_ptr<Subscription<msg::JetTelemetryPubSubType>> telemetry_sub_;
-  std::shared_ptr<Subscription<msg::JetCommandPubSubType>> command_sub_;
-  std::shared_ptr<Subscription<nav_msgs::msg::OdometryPubSubType>> base_sub_;
-  std::shared_ptr<Subscription<sensor_msgs::msg::JointStatePubSubType>> joints_sub_;
-  std::shared_ptr<Subscription<sensor_msgs::msg::ImuPubSubType>> imu_sub_;
-  std::shared_ptr<Timer> timer_;
 };
 
 }  // namespace

@@ -45,11 +45,10 @@ class AltitudeFilterNode : public LifecycleNode {
       filter_.emplace(ps.get<double>("time_constant"));
       frame_id_ = ps.get<std::string>("frame_id");
     }
-    if (!sub_) {  // endpoints once: they live as long as the node
-      pub_ = createPublisher<altitude_msgs::msg::AltitudeEstimatePubSubType>("altitude");
-      sub_ = createSubscription<nav_msgs::msg::OdometryPubSubType>(
-          "/ground_truth/base", QosProfile::sensorData(), [this](const nav_msgs::msg::Odometry& m) { onPose(m); });
-    }
+    if (!pub_) pub_ = createPublisher<altitude_msgs::msg::AltitudeEstimatePubSubType>("altitude");  // once
+    // Kept by the node, which releases it with the configuration (cleanup, error processing, shutdown).
+    createSubscription<nav_msgs::msg::OdometryPubSubType>("/ground_truth/base", QosProfile::sensorData(),
+                                                          [this](const nav_msgs::msg::Odometry& m) { onPose(m); });
     return CallbackResult::Success;
   }
   CallbackResult on_cleanup(LifecycleStateId) override {
@@ -82,7 +81,6 @@ class AltitudeFilterNode : public LifecycleNode {
   std::string frame_id_;
   std::atomic<std::uint64_t> published_{0};
   std::shared_ptr<Publisher<altitude_msgs::msg::AltitudeEstimatePubSubType>> pub_;
-  std::shared_ptr<Subscription<nav_msgs::msg::OdometryPubSubType>> sub_;
 };
 
 }  // namespace altitude_filter

@@ -117,10 +117,10 @@ class SafetySupervisorNode : public LifecycleNode {
       IRONFLIGHT_ERROR(*this) << "configure failed: " << e.what();
       return CallbackResult::Failure;
     }
-    if (!status_pub_) createEndpoints();
-    if (timer_) timer_->cancel();
-    release(timer_);  // the previous configure's
-    timer_ = createTimer(std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / rate)), [this] { step(); });
+    if (!status_pub_) createPublishers();
+    createSubscriptions();
+    // Kept by the node, which releases it with the configuration (as the subscriptions).
+    createTimer(std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / rate)), [this] { step(); });
     std::ostringstream nodes;
     for (const auto& n : p.critical_nodes) nodes << " " << n;
     std::ostringstream hz;
@@ -167,23 +167,22 @@ class SafetySupervisorNode : public LifecycleNode {
     return LifecycleNode::onSetParameter(name, value);
   }
 
-  CallbackResult on_cleanup(LifecycleStateId) override {
-    if (timer_) timer_->cancel();
-    return CallbackResult::Success;
-  }
-
  private:
-  void createEndpoints() {
+  // The publishers, once (kept across cleanup).
+  void createPublishers() {
     const auto reliable = QosProfile{}.reliable().keepLast(10);
     status_pub_ = createPublisher<msg::SafetyStatusPubSubType>("/safety/status", reliable);
     event_pub_ = createPublisher<msg::SafetyEventPubSubType>("/safety/events", QosProfile{}.reliable().keepLast(100));
-    imu_sub_ =
-        createSubscription<sensor_msgs::msg::ImuPubSubType>("/imu", reliable, [this](const sensor_msgs::msg::Imu& m) {
-          std::lock_guard<std::mutex> lock(mutex_);
-          checkStamp(imu_stamps_, m.header().stamp());
-          snapshot_.setImu(toEigen(m.orientation()), toEigen(m.angular_velocity()), toSeconds(m.header().stamp()));
-        });
-    estimate_sub_ = createSubscription<nav_msgs::msg::OdometryPubSubType>(
+  }
+  // The subscriptions, on every configure: kept by the node, which releases them with the configuration.
+  void createSubscriptions() {
+    const auto reliable = QosProfile{}.reliable().keepLast(10);
+    createSubscription<sensor_msgs::msg::ImuPubSubType>("/imu", reliable, [this](const sensor_msgs::msg::Imu& m) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      checkStamp(imu_stamps_, m.header().stamp());
+      snapshot_.setImu(toEigen(m.orientation()), toEigen(m.angular_velocity()), toSeconds(m.header().stamp()));
+    });
+    createSubscription<nav_msgs::msg::OdometryPubSubType>(
         "/estimation/base", reliable, [this](const nav_msgs::msg::Odometry& m) {
           const Eigen::Quaterniond q = toEigen(m.pose().pose().orientation());
           // ROS convention: the twist is in child_frame_id (the base); the rules want world.
@@ -193,7 +192,7 @@ class SafetySupervisorNode : public LifecycleNode {
           snapshot_.setEstimate(toEigen(m.pose().pose().position()), q, v_world, snapshot_.estimate.healthy,
                                 toSeconds(m.header().stamp()));
         });
-    health_sub_ = createSubscription<msg::EstimatorHealthPubSubType>(
+    createSubscription<msg::EstimatorHealthPubSubType>(
         "/estimation/base/health", reliable, [this](const msg::EstimatorHealth& m) {
           requireEnumAtMost(m.status(), msg::EstimatorHealth_Constants::STATUS_FAILED, "estimator status");
           std::lock_guard<std::mutex> lock(mutex_);
@@ -201,28 +200,26 @@ class SafetySupervisorNode : public LifecycleNode {
           snapshot_.setEstimatorHealth(isHealthy(m.status()),
                                        m.status() == msg::EstimatorHealth_Constants::STATUS_DEGRADED);
         });
-    telemetry_sub_ = createSubscription<msg::JetTelemetryPubSubType>(
-        "/jets/telemetry", reliable, [this](const msg::JetTelemetry& m) {
-          for (auto st : m.state()) requireEnumAtMost(st, msg::JetTelemetry_Constants::STATE_FAULT, "turbine state");
-          std::lock_guard<std::mutex> lock(mutex_);
-          checkStamp(telemetry_stamps_, m.header().stamp());
-          const double t = toSeconds(m.header().stamp());
-          for (std::size_t i = 0; i < safety::kJetCount; ++i)
-            snapshot_.setJetTelemetry(i, m.throttle()[i], m.rpm()[i] / 1000.0,
-                                      jet_model::turbineStateFromTelemetry(m.state()[i]), t);
-        });
+    createSubscription<msg::JetTelemetryPubSubType>("/jets/telemetry", reliable, [this](const msg::JetTelemetry& m) {
+      for (auto st : m.state()) requireEnumAtMost(st, msg::JetTelemetry_Constants::STATE_FAULT, "turbine state");
+      std::lock_guard<std::mutex> lock(mutex_);
+      checkStamp(telemetry_stamps_, m.header().stamp());
+      const double t = toSeconds(m.header().stamp());
+      for (std::size_t i = 0; i < safety::kJetCount; ++i)
+        snapshot_.setJetTelemetry(i, m.throttle()[i], m.rpm()[i] / 1000.0,
+                                  jet_model::turbineStateFromTelemetry(m.state()[i]), t);
+    });
     // Jet control's own command: a lit turbine it stops without our shutdown is its fault verdict.
-    jet_command_sub_ =
-        createSubscription<msg::JetCommandPubSubType>("/jets/command", reliable, [this](const msg::JetCommand& m) {
-          for (auto c : m.turbine_command())
-            requireEnumAtMost(c, msg::JetCommand_Constants::TURBINE_STOP, "turbine_command");
-          std::lock_guard<std::mutex> lock(mutex_);
-          checkStamp(jet_command_stamps_, m.header().stamp());
-          const double t = toSeconds(m.header().stamp());
-          for (std::size_t i = 0; i < safety::kJetCount; ++i)
-            snapshot_.setJetCommand(i, m.turbine_command()[i] == msg::JetCommand_Constants::TURBINE_STOP, t);
-        });
-    thrust_sub_ = createSubscription<msg::ThrustEstimatePubSubType>(
+    createSubscription<msg::JetCommandPubSubType>("/jets/command", reliable, [this](const msg::JetCommand& m) {
+      for (auto c : m.turbine_command())
+        requireEnumAtMost(c, msg::JetCommand_Constants::TURBINE_STOP, "turbine_command");
+      std::lock_guard<std::mutex> lock(mutex_);
+      checkStamp(jet_command_stamps_, m.header().stamp());
+      const double t = toSeconds(m.header().stamp());
+      for (std::size_t i = 0; i < safety::kJetCount; ++i)
+        snapshot_.setJetCommand(i, m.turbine_command()[i] == msg::JetCommand_Constants::TURBINE_STOP, t);
+    });
+    createSubscription<msg::ThrustEstimatePubSubType>(
         "/estimation/thrust", reliable, [this](const msg::ThrustEstimate& m) {
           std::lock_guard<std::mutex> lock(mutex_);
           checkStamp(thrust_stamps_, m.header().stamp());
@@ -230,28 +227,27 @@ class SafetySupervisorNode : public LifecycleNode {
           for (std::size_t i = 0; i < safety::kJetCount; ++i)
             snapshot_.setThrustEstimate(i, m.thrust()[i], m.thrust_variance()[i], m.efficiency()[i], t);
         });
-    reference_sub_ = createSubscription<msg::FlightReferencePubSubType>(
+    createSubscription<msg::FlightReferencePubSubType>(
         "/flight/reference", reliable, [this](const msg::FlightReference& m) {
           std::lock_guard<std::mutex> lock(mutex_);
           checkStamp(reference_stamps_, m.header().stamp());
           snapshot_.setReference(toEigen(m.com_position()), toEigen(m.base_orientation()),
                                  toSeconds(m.header().stamp()));
         });
-    controller_sub_ = createSubscription<msg::ControllerStatusPubSubType>(
+    createSubscription<msg::ControllerStatusPubSubType>(
         "/controller/status", reliable, [this](const msg::ControllerStatus& m) {
           std::lock_guard<std::mutex> lock(mutex_);
           checkStamp(controller_stamps_, m.header().stamp());
           snapshot_.setControllerTiming(m.deadline_miss_ratio(), toSeconds(m.header().stamp()));
         });
-    tether_sub_ =
-        createSubscription<msg::TetherStatePubSubType>("/tether", reliable, [this](const msg::TetherState& m) {
-          std::lock_guard<std::mutex> lock(mutex_);
-          checkStamp(tether_stamps_, m.header().stamp());
-          snapshot_.setRopeTension(m.tension(), toSeconds(m.header().stamp()));
-        });
+    createSubscription<msg::TetherStatePubSubType>("/tether", reliable, [this](const msg::TetherState& m) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      checkStamp(tether_stamps_, m.header().stamp());
+      snapshot_.setRopeTension(m.tension(), toSeconds(m.header().stamp()));
+    });
     // Heartbeats are wall-clock messages: their age is measured on arrival, on
     // the node clock the rules run on.
-    heartbeat_sub_ = createSubscription<msg::HeartbeatPubSubType>(
+    createSubscription<msg::HeartbeatPubSubType>(
         "/heartbeat", QosProfile::defaults().bestEffort(), [this](const msg::Heartbeat& h) {
           std::lock_guard<std::mutex> lock(mutex_);
           if (operators_.count(h.node_name())) {
@@ -264,13 +260,12 @@ class SafetySupervisorNode : public LifecycleNode {
           snapshot_.setNodeState(h.node_name(), static_cast<safety::NodeLifecycleState>(h.lifecycle_state_id()));
           snapshot_.setNodeHeartbeat(h.node_name(), clock().nowSeconds());
         });
-    command_sub_ = createSubscription<msg::SafetyCommandPubSubType>(
-        "/safety/command", reliable, [this](const msg::SafetyCommand& c) {
-          onCommand(c);  // an unknown command is answered there ("rejected: unknown") and counted here
-          requireInput(
-              c.command() >= msg::SafetyCommand_Constants::ARM && c.command() <= msg::SafetyCommand_Constants::RESET,
-              "unknown safety command");
-        });
+    createSubscription<msg::SafetyCommandPubSubType>("/safety/command", reliable, [this](const msg::SafetyCommand& c) {
+      onCommand(c);  // an unknown command is answered there ("rejected: unknown") and counted here
+      requireInput(
+          c.command() >= msg::SafetyCommand_Constants::ARM && c.command() <= msg::SafetyCommand_Constants::RESET,
+          "unknown safety command");
+    });
   }
 
   // Out-of-order or far-future stamps are refused: a future stamp would keep
@@ -411,18 +406,6 @@ class SafetySupervisorNode : public LifecycleNode {
 
   std::shared_ptr<Publisher<msg::SafetyStatusPubSubType>> status_pub_;
   std::shared_ptr<Publisher<msg::SafetyEventPubSubType>> event_pub_;
-  std::shared_ptr<Subscription<sensor_msgs::msg::ImuPubSubType>> imu_sub_;
-  std::shared_ptr<Subscription<nav_msgs::msg::OdometryPubSubType>> estimate_sub_;
-  std::shared_ptr<Subscription<msg::EstimatorHealthPubSubType>> health_sub_;
-  std::shared_ptr<Subscription<msg::JetTelemetryPubSubType>> telemetry_sub_;
-  std::shared_ptr<Subscription<msg::ThrustEstimatePubSubType>> thrust_sub_;
-  std::shared_ptr<Subscription<msg::FlightReferencePubSubType>> reference_sub_;
-  std::shared_ptr<Subscription<msg::TetherStatePubSubType>> tether_sub_;
-  std::shared_ptr<Subscription<msg::JetCommandPubSubType>> jet_command_sub_;
-  std::shared_ptr<Subscription<msg::HeartbeatPubSubType>> heartbeat_sub_;
-  std::shared_ptr<Subscription<msg::ControllerStatusPubSubType>> controller_sub_;
-  std::shared_ptr<Subscription<msg::SafetyCommandPubSubType>> command_sub_;
-  std::shared_ptr<Timer> timer_;
 };
 
 }  // namespace

@@ -17,22 +17,20 @@ class Ticker : public LifecycleNode {
 
  protected:
   CallbackResult on_configure(LifecycleStateId) override {
-    if (!pub_) {
-      pub_ = createPublisher<std_msgs::msg::HeaderPubSubType>("ticks");
-      timer_ = createTimer(std::chrono::milliseconds(50), [this] {
-        if (currentState().id != LifecycleStateId::Active) return;
-        std_msgs::msg::Header h;
-        h.frame_id("tick " + std::to_string(++count_));
-        pub_->publish(h);
-      });
-    }
+    if (!pub_) pub_ = createPublisher<std_msgs::msg::HeaderPubSubType>("ticks");
+    // Kept by the node, which releases it with the configuration.
+    createTimer(std::chrono::milliseconds(50), [this] {
+      if (currentState().id != LifecycleStateId::Active) return;
+      std_msgs::msg::Header h;
+      h.frame_id("tick " + std::to_string(++count_));
+      pub_->publish(h);
+    });
     return CallbackResult::Success;
   }
 
  private:
   std::atomic<std::uint64_t> count_{0};
   std::shared_ptr<Publisher<std_msgs::msg::HeaderPubSubType>> pub_;
-  std::shared_ptr<Timer> timer_;
 };
 
 }  // namespace

@@ -8,7 +8,11 @@
 //   ~/transition_event           lifecycle_msgs/msg/TransitionEvent
 // and, as every Node, the parameter services and /parameter_events.
 // Components override on_configure ... on_error; publishers created through
-// the node are managed: they drop data unless the node is active.
+// the node are managed: they drop data unless the node is active. Timers,
+// subscriptions, services and clients created while on_configure runs belong
+// to the configuration: the node releases them (Node::release) when it leaves
+// it — after a successful on_cleanup, a failed on_configure, on_error and
+// on_shutdown — so the next on_configure's are the only ones.
 #pragma once
 
 #include <memory>
@@ -49,6 +53,8 @@ class LifecycleNode : public Node {
  protected:
   // Transition hooks, run on the triggering thread (the executor for change_state), given the start state. Failure
   // returns there (failed shutdown: finalized); Error or a throw runs on_error (Success: unconfigured, else finalized).
+  // What on_configure created is released after them as the header says; a hook resets the shared_ptrs it holds to
+  // those entities itself (a subscription still held keeps taking samples).
   virtual CallbackResult on_configure(LifecycleStateId) { return CallbackResult::Success; }
   virtual CallbackResult on_cleanup(LifecycleStateId) { return CallbackResult::Success; }
   virtual CallbackResult on_activate(LifecycleStateId) { return CallbackResult::Success; }
