@@ -30,8 +30,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-using ironflight::testing::CliRun;
-CliRun run(const std::string& args) { return ironflight::testing::runIronflight(args); }
+using ironflight::testing::ShellRun;
+ShellRun run(const std::string& args) { return ironflight::testing::runIronflight(args); }
 
 std::uint64_t countOf(const ironflight::bag::BagMetadata& m, const std::string& topic) {
   for (const auto& t : m.topics_with_message_count)
@@ -55,7 +55,7 @@ class RecordCli : public ::testing::Test {
 
 TEST_F(RecordCli, LaunchRecordFlagBagInfoAndReport) {
   const std::string bag = (dir_ / "demo_bag").string();
-  const CliRun launch = run("launch launch_configs/demo.yaml --duration 2 --record " + bag);
+  const ShellRun launch = run("launch launch_configs/demo.yaml --duration 2 --record " + bag);
   ASSERT_EQ(launch.rc, 0) << launch.out;
   EXPECT_NE(launch.out.find("[launch] recording to " + bag), std::string::npos) << launch.out;
   EXPECT_NE(launch.out.find("[launch] recorded "), std::string::npos) << launch.out;
@@ -68,7 +68,7 @@ TEST_F(RecordCli, LaunchRecordFlagBagInfoAndReport) {
   EXPECT_GE(countOf(reader.metadata(), "/demo/chatter"), std::stoull(heard[1].str()));
   EXPECT_GE(countOf(reader.metadata(), "/demo/talker/transition_event"), 4u);  // configure + activate
 
-  const CliRun info = run("bag info " + bag);
+  const ShellRun info = run("bag info " + bag);
   ASSERT_EQ(info.rc, 0) << info.out;
   EXPECT_NE(info.out.find("Storage id:        sqlite3"), std::string::npos) << info.out;
   EXPECT_NE(info.out.find("Topic: /demo/chatter | Type: std_msgs/msg/Header | Count: " +
@@ -77,7 +77,7 @@ TEST_F(RecordCli, LaunchRecordFlagBagInfoAndReport) {
       << info.out;
 
   const std::string out = (dir_ / "report").string();
-  const CliRun report = run("report " + bag + " -o " + out);
+  const ShellRun report = run("report " + bag + " -o " + out);
   ASSERT_EQ(report.rc, 0) << report.out;
   EXPECT_NE(report.out.find("note: topic /ground_truth/com is not in the bag"), std::string::npos) << report.out;
   EXPECT_TRUE(fs::exists(out + "/report.html"));
@@ -98,10 +98,10 @@ TEST_F(RecordCli, LaunchConfigRecordKeyAndStandaloneRecorder) {
 
   // A second recorder in its own process, with the CLI, at the same time.
   const std::string side = (dir_ / "side").string();
-  CliRun side_run{};
+  ShellRun side_run{};
   std::thread recorder([&] { side_run = run("record -o " + side + " /demo/chatter --duration 4"); });
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
-  const CliRun launch = run("launch " + config.string() + " --duration 2");
+  const ShellRun launch = run("launch " + config.string() + " --duration 2");
   recorder.join();
   ASSERT_EQ(launch.rc, 0) << launch.out;
   ASSERT_EQ(side_run.rc, 0) << side_run.out;
@@ -123,7 +123,7 @@ TEST_F(RecordCli, LaunchConfigRecordKeyAndStandaloneRecorder) {
 }
 
 TEST_F(RecordCli, ClearErrors) {
-  CliRun r = run("bag info " + (dir_ / "missing").string());
+  ShellRun r = run("bag info " + (dir_ / "missing").string());
   EXPECT_EQ(r.rc, 1);
   EXPECT_NE(r.out.find("no such bag directory"), std::string::npos) << r.out;
   r = run("bag info " + dir_.string());
@@ -198,7 +198,7 @@ TEST_F(RecordCli, AKilledRecordingKeepsEverythingUpToOneSecondBeforeTheKill) {
   }
   ASSERT_GT(before.size(), 100u);
 
-  const CliRun info = run("bag info " + bag);
+  const ShellRun info = run("bag info " + bag);
   ASSERT_EQ(info.rc, 0) << info.out;
   EXPECT_NE(info.out.find("was not closed"), std::string::npos) << info.out;
   std::set<std::int64_t> in_bag;
@@ -232,7 +232,7 @@ TEST_F(RecordCli, AKilledRecordingKeepsEverythingUpToOneSecondBeforeTheKill) {
   EXPECT_GE(on_disk.starting_time_ns + on_disk.duration_ns, before.back());
   EXPECT_GT(countOf(on_disk, "/clock"), 0u);
 
-  const CliRun reindex = run("bag reindex " + bag);
+  const ShellRun reindex = run("bag reindex " + bag);
   ASSERT_EQ(reindex.rc, 0) << reindex.out;
   const bag::BagReader closed(bag);
   EXPECT_FALSE(closed.recovered());
@@ -258,9 +258,9 @@ TEST_F(RecordCli, AParameterSetIsRecordedAsAParameterEvent) {
   for (int i = 0; i < 50 && !up; ++i)
     up = run("lifecycle nodes --wait 1").out.find("/demo/talker") != std::string::npos;
   EXPECT_TRUE(up) << "the launched nodes never appeared";
-  const CliRun configure = run("lifecycle set /demo/talker configure");  // declares rate_hz
+  const ShellRun configure = run("lifecycle set /demo/talker configure");  // declares rate_hz
   EXPECT_EQ(configure.rc, 0) << configure.out;
-  const CliRun set = run("param set /demo/talker rate_hz 12.5");
+  const ShellRun set = run("param set /demo/talker rate_hz 12.5");
   EXPECT_EQ(set.rc, 0) << set.out;
   kill(launcher, SIGINT);
   int status = 0;

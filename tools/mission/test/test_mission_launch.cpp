@@ -28,7 +28,7 @@
 
 namespace {
 
-using LaunchRun = ironflight::testing::CliRun;
+using LaunchRun = ironflight::testing::ShellRun;
 
 LaunchRun launch(const std::string& config, const std::string& summary) {
   setenv("ROS_DOMAIN_ID", std::to_string(ironflight::testing::isolatedDomainId()).c_str(), 1);

@@ -27,7 +27,7 @@
 
 namespace {
 
-using ironflight::testing::CliRun;
+using ironflight::testing::ShellRun;
 
 std::string tempPath(const std::string& name) {
   const auto p =
@@ -37,7 +37,7 @@ std::string tempPath(const std::string& name) {
 }
 
 struct Launched {
-  CliRun run;
+  ShellRun run;
   YAML::Node summary;
   double wall_s = 0.0;
 };

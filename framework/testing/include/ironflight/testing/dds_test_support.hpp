@@ -5,17 +5,14 @@
 //   inGraph(ctx, name)   whether a node (fully qualified name) is in ctx's ROS graph
 //   eventually(pred, t)  polls pred until it holds or t passes
 //   SpinThread           spins an executor on a thread for a scope's lifetime
-//   runIronflight(args)  runs build/bin/ironflight with args, stdout+stderr and exit code
+//   runIronflight(args)  runShell (shell.hpp) of build/bin/ironflight with args: exit code, stdout+stderr
 #pragma once
 
 #include <fcntl.h>
-#include <sys/wait.h>
 #include <sys/file.h>
 #include <unistd.h>
 
-#include <array>
 #include <atomic>
-#include <cstdio>
 #include <cstdlib>
 #include <chrono>
 #include <functional>
@@ -27,6 +24,7 @@
 #include "ironflight/framework/executor.hpp"
 #include "ironflight/framework/node.hpp"
 #include "ironflight/testing/paths.hpp"
+#include "ironflight/testing/shell.hpp"
 
 namespace ironflight::testing {
 
@@ -112,22 +110,11 @@ class SpinThread {
   std::thread thread_;
 };
 
-// The `ironflight` program of this build ($IRONFLIGHT_BIN_DIR, set by ctest)
-// run through the shell; its output (stdout and stderr) and exit code.
-struct CliRun {
-  int rc;
-  std::string out;
-};
-inline CliRun runIronflight(const std::string& args) {
+// The `ironflight` program of this build ($IRONFLIGHT_BIN_DIR, set by ctest) run through runShell (shell.hpp): its
+// output (stdout and stderr) and exit code.
+inline ShellRun runIronflight(const std::string& args) {
   const char* dir = std::getenv("IRONFLIGHT_BIN_DIR");
-  const std::string cmd = std::string(dir ? dir : "build/bin") + "/ironflight " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return {-1, "popen failed: " + cmd};
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int status = pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+  return runShell(std::string(dir ? dir : "build/bin") + "/ironflight " + args);
 }
 
 }  // namespace ironflight::testing

@@ -1,6 +1,6 @@
 // Runs a shell command from a test: its exit code and its combined stdout and
-// stderr. Header-only, no dependencies (dds_test_support.hpp's runIronflight is
-// the same for the ironflight binary).
+// stderr. Header-only, no dependencies (dds_test_support.hpp's runIronflight runs
+// the ironflight binary through it).
 #pragma once
 
 #include <sys/wait.h>
