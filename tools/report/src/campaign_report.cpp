@@ -479,11 +479,7 @@ CampaignReportResult writeCampaignReport(const CampaignReportOptions& o) {
       }
     }
   }
-  h << "</body></html>\n";
-  result.html_file = (out / "report.html").string();
-  std::ofstream f(result.html_file);
-  f << h.str();
-  if (!f) throw ReportError("cannot write " + result.html_file);
+  result.html_file = writeReportHtml(out, h.str());
   return result;
 }
 

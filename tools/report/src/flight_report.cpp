@@ -477,11 +477,7 @@ ReportResult writeFlightReport(const ReportOptions& o) {
     result.png_files.push_back(png.string());
     h << "<h2>" << title << "</h2>\n<img alt=\"" << name << "\" src=\"" << uri << "\">\n";
   }
-  h << "</body></html>\n";
-  result.html_file = (out / "report.html").string();
-  std::ofstream f(result.html_file);
-  f << h.str();
-  if (!f) throw ReportError("cannot write " + result.html_file);
+  result.html_file = writeReportHtml(out, h.str());
   return result;
 }
 

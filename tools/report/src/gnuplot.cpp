@@ -117,4 +117,12 @@ std::string gnuplotNoData(const std::string& what) {
          "unset key\nplot [0:1][0:1] NaN notitle\nunset label 1\nset key outside right top\n";
 }
 
+std::string writeReportHtml(const fs::path& dir, const std::string& page) {
+  const std::string file = (dir / "report.html").string();
+  std::ofstream f(file);
+  f << page << "</body></html>\n";
+  if (!f) throw ReportError("cannot write " + file);
+  return file;
+}
+
 }  // namespace ironflight::report

@@ -1,8 +1,9 @@
 // The reports' shared plotting and page helpers: gnuplot (gnuplot-nox) run as
-// a child process on a generated script, one PNG per plot, and base64 for the
-// images embedded in a self-contained HTML page. Used by the flight report
-// (flight_report.hpp) and the campaign report (campaign_report.hpp); HTML text
-// is escaped with config::escapeMarkup (ironflight/config/markup.hpp).
+// a child process on a generated script, one PNG per plot, base64 for the
+// images embedded in a self-contained HTML page, and the page written as
+// report.html. Used by the flight report (flight_report.hpp) and the campaign
+// report (campaign_report.hpp); HTML text is escaped with config::escapeMarkup
+// (ironflight/config/markup.hpp).
 #pragma once
 
 #include <cstdint>
@@ -51,5 +52,9 @@ struct Plotter {
 
 // A gnuplot script body that draws an empty panel saying `what` (a plot without data).
 std::string gnuplotNoData(const std::string& what);
+
+// Ends `page` (the HTML up to the body's last element) with </body></html> and writes it as dir/report.html; returns
+// that file's path. Throws ReportError when it cannot be written.
+std::string writeReportHtml(const std::filesystem::path& dir, const std::string& page);
 
 }  // namespace ironflight::report
