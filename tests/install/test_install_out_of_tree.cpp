@@ -86,7 +86,7 @@ TEST(InstallOutOfTree, TheExampleBuildsAgainstTheMovedInstallAndRunsBesideTheBui
   EXPECT_NE(r.out.find("activate /altitude_filter: ok"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("activate /plant: ok"), std::string::npos) << r.out;
   std::smatch m;
-  ASSERT_TRUE(std::regex_search(r.out, m, std::regex(R"(\[/altitude_filter\] published (\d+) altitude estimates)")))
+  ASSERT_TRUE(std::regex_search(r.out, m, std::regex(R"(\[altitude_filter\]: published (\d+) altitude estimates)")))
       << r.out;
   EXPECT_GT(std::stoi(m[1].str()), 10) << r.out;
 }

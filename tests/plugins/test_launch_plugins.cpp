@@ -47,7 +47,7 @@ TEST_F(LaunchPlugins, EveryProcessLoadsThePluginsAndTheirTypesTalkToBuiltInOnes)
   EXPECT_EQ(r.rc, 0) << r.out;
   EXPECT_NE(r.out.find("activate /pt/ticker: ok"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("[pt.listener]: I heard: 'tick "), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("[/pt/ticker] ticked "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("[pt.ticker]: ticked "), std::string::npos) << r.out;
 }
 
 TEST_F(LaunchPlugins, ListComponentsWithAConfigShowsItsPluginsTypes) {

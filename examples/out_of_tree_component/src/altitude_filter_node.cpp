@@ -12,7 +12,6 @@
 #include <nav_msgs/msg/OdometryPubSubTypes.h>
 
 #include <atomic>
-#include <iostream>
 #include <mutex>
 #include <optional>
 
@@ -28,9 +27,7 @@ using namespace ironflight::framework;
 class AltitudeFilterNode : public LifecycleNode {
  public:
   using LifecycleNode::LifecycleNode;
-  ~AltitudeFilterNode() override {
-    std::cout << "[" << fullyQualifiedName() << "] published " << published_ << " altitude estimates" << std::endl;
-  }
+  ~AltitudeFilterNode() override { IRONFLIGHT_INFO(*this) << "published " << published_ << " altitude estimates"; }
 
  protected:
   CallbackResult on_configure(LifecycleStateId) override {

@@ -2,7 +2,6 @@
 #include <std_msgs/msg/HeaderPubSubTypes.h>
 
 #include <atomic>
-#include <iostream>
 
 #include "ironflight/framework/component_plugin.hpp"
 
@@ -13,7 +12,7 @@ using namespace ironflight::framework;
 class Ticker : public LifecycleNode {
  public:
   using LifecycleNode::LifecycleNode;
-  ~Ticker() override { std::cout << "[" << fullyQualifiedName() << "] ticked " << count_ << " times" << std::endl; }
+  ~Ticker() override { IRONFLIGHT_INFO(*this) << "ticked " << count_ << " times"; }
 
  protected:
   CallbackResult on_configure(LifecycleStateId) override {
