@@ -1,7 +1,7 @@
-// Lockstep: a plant (coordinator) and a controller in separate DDS
-// participants run a closed loop on simulated time. The trajectory must be
-// bit-identical run to run, idle or loaded, and equal to the same loop
-// computed without middleware (no sample lost or late).
+// Lockstep: a plant (coordinator) and a controller run a closed loop on
+// simulated time, in separate DDS participants or in one process (the fast
+// path). The trajectory must be bit-identical run to run, idle or loaded, and
+// equal to the same loop computed without middleware (no sample lost or late).
 // Faults: a participant that is destroyed (node or whole DDS participant)
 // or that stops acknowledging (drop policy) is dropped and the others still
 // get every tick; a stalled node runs nothing but keeps simulated time going.
@@ -21,7 +21,9 @@
 #include <cmath>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <mutex>
+#include <set>
 #include <thread>
 
 #include "ironflight/framework/lifecycle_node.hpp"
@@ -65,13 +67,24 @@ class Controller {
                                                [this](const Pose& p) { x_ = p.pose().position().x(); });
     timer_ = node_.createTimer(std::chrono::nanoseconds(kPeriod), [this] {
       const std::int64_t t = node_.clock().nowNs();
+      {
+        std::lock_guard<std::mutex> lock(threads_mutex_);
+        threads_.insert(std::this_thread::get_id());
+      }
       if (work_.count() > 0) std::this_thread::sleep_for(work_);
       cmd_->publish(stamped(control(x_, static_cast<double>(t) * 1e-9), t));
     });
   }
   Node& node() { return node_; }
+  // The threads its timer ran on.
+  std::set<std::thread::id> timerThreads() {
+    std::lock_guard<std::mutex> lock(threads_mutex_);
+    return threads_;
+  }
 
  private:
+  std::mutex threads_mutex_;
+  std::set<std::thread::id> threads_;
   Node node_;
   std::chrono::microseconds work_;
   double x_ = 0.0;
@@ -82,8 +95,30 @@ class Controller {
 
 // `controller_threads` executor threads for the controller, whose timer
 // callback takes `work` of wall time.
+// In one process (`one_process`): plant and controller share a Context, and
+// the coordinator runs the controller's ticks on its own thread (the fast
+// path); *timer_threads gets the threads the controller's timer ran on.
+struct FlyOptions {
+  bool loaded = false;
+  int controller_threads = 1;
+  std::chrono::microseconds work{0};
+  bool one_process = false;
+  std::set<std::thread::id>* timer_threads = nullptr;
+};
+
+std::vector<double> fly(const FlyOptions& o);
+
 std::vector<double> flyOverDds(bool loaded, int controller_threads = 1,
                                std::chrono::microseconds work = std::chrono::microseconds(0)) {
+  FlyOptions o;
+  o.loaded = loaded;
+  o.controller_threads = controller_threads;
+  o.work = work;
+  return fly(o);
+}
+
+std::vector<double> fly(const FlyOptions& o) {
+  const bool loaded = o.loaded;
   std::atomic<bool> stop_load{false};
   std::vector<std::thread> load;
   if (loaded)
@@ -94,9 +129,10 @@ std::vector<double> flyOverDds(bool loaded, int controller_threads = 1,
       });
 
   Context plant_ctx(isolatedOptions("plant"));
-  Context ctrl_ctx(isolatedOptions("controller"));
-  Controller controller(ctrl_ctx, work);
-  Executor ctrl_exec(controller_threads);
+  std::optional<Context> ctrl_ctx;
+  if (!o.one_process) ctrl_ctx.emplace(isolatedOptions("controller"));
+  Controller controller(o.one_process ? plant_ctx : *ctrl_ctx, o.work);
+  Executor ctrl_exec(o.controller_threads);
   ctrl_exec.add(controller.node());
   SpinThread spin(ctrl_exec);
 
@@ -121,6 +157,10 @@ std::vector<double> flyOverDds(bool loaded, int controller_threads = 1,
     state_pub->publish(stamped(x, t));
     trajectory.push_back(x);
   }
+  EXPECT_EQ(controller.node().driven(), o.one_process);
+  coordinator.stopDriving();
+  EXPECT_FALSE(controller.node().driven());
+  if (o.timer_threads) *o.timer_threads = controller.timerThreads();
   stop_load = true;
   for (auto& th : load) th.join();
   return trajectory;
@@ -160,6 +200,29 @@ TEST(Lockstep, ClosedLoopIsBitIdenticalIdleOrLoadedAndLosesNothing) {
         << "DDS run differs from reference at tick " << i;
   }
   EXPECT_NE(reference.front(), reference.back());  // the loop did something
+}
+
+// The fast path: the controller in the plant's own process, on a two-thread
+// executor that is spinning. The coordinator runs its ticks on the stepping
+// thread (no executor thread runs its timer), and the trajectory is the
+// reference's bit for bit, idle and loaded.
+TEST(Lockstep, ParticipantsOfTheCoordinatorsProcessRunOnItsThreadBitIdentically) {
+  const auto reference = flyWithoutMiddleware();
+  for (const bool loaded : {false, true}) {
+    FlyOptions o;
+    o.loaded = loaded;
+    o.controller_threads = 2;
+    o.one_process = true;
+    std::set<std::thread::id> threads;
+    o.timer_threads = &threads;
+    const auto run = fly(o);
+    ASSERT_EQ(run.size(), reference.size());
+    for (std::size_t i = 0; i < reference.size(); ++i)
+      ASSERT_EQ(std::memcmp(&run[i], &reference[i], sizeof(double)), 0)
+          << (loaded ? "loaded" : "idle") << " in-process run differs from the reference at tick " << i;
+    ASSERT_EQ(threads.size(), 1u) << "the controller's timer ran on more than one thread";
+    EXPECT_EQ(*threads.begin(), std::this_thread::get_id()) << "the timer ran on an executor thread";
+  }
 }
 
 // A multi-threaded executor (the launcher's has two threads) must not
