@@ -129,6 +129,7 @@ PublisherBase::PublisherBase(Node& node, const std::string& topic, std::unique_p
   dds::Topic* t = ctx.topic(ddsTopicName(topic_), std::move(type));
   dds::DataWriterQos wq = ctx.publisher()->get_default_datawriter_qos();
   toFastDds(qos, &wq);
+  durability_volatile_ = qos.durability == QosProfile::Durability::Volatile;
   writer_ = ctx.publisher()->create_datawriter(t, wq);
   if (!writer_) throw std::runtime_error("could not create a publisher on " + topic_);
   gid_ = gidOf(writer_->guid());
@@ -197,6 +198,7 @@ bool PublisherBase::writeRaw(void* sample) {
   if (!runs_while_stalled_ && node_.stalled()) return false;
   if (auto* trace = SampleTrace::instance())
     trace->record(node_.fullyQualifiedName(), 'P', topic_, node_.clock().nowNs(), 0, writer_->get_type(), sample);
+  if (durability_volatile_ && matchedSubscriptions() == 0) return true;  // would reach nobody, now or later
   // Lockstep: the source timestamp carries the simulated tick of publication
   // (SubscriptionBase::lockstepTag); before the first /clock there is none.
   const std::int64_t now = node_.lockstep() && lockstep_stamped_ ? node_.clock().nowNs() : 0;
@@ -636,6 +638,7 @@ Node::~Node() {
     std::lock_guard<std::mutex> lock(mutex_);
     executables_.clear();
     snapshot_.reset();
+    input_snapshot_.reset();
   }
   parameter_services_.reset();
   clock_subscription_.reset();
@@ -650,6 +653,7 @@ void Node::keep(const std::shared_ptr<Executable>& e) {
   std::lock_guard<std::mutex> lock(mutex_);
   executables_.push_back(e);
   snapshot_.reset();
+  input_snapshot_.reset();
 }
 
 void Node::release(const std::shared_ptr<Executable>& e) {
@@ -657,6 +661,7 @@ void Node::release(const std::shared_ptr<Executable>& e) {
   std::lock_guard<std::mutex> lock(mutex_);
   executables_.erase(std::remove(executables_.begin(), executables_.end(), e), executables_.end());
   snapshot_.reset();
+  input_snapshot_.reset();
 }
 
 void Node::keepPublisher(const std::shared_ptr<PublisherBase>& p) {
@@ -687,9 +692,19 @@ std::shared_ptr<Timer> Node::createWallTimer(std::chrono::nanoseconds period, st
 }
 
 void Node::deliverInputs() {
+  std::shared_ptr<const ExecutableList> inputs;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!input_snapshot_) {
+      auto list = std::make_shared<ExecutableList>();
+      for (const auto& e : executables_)
+        if (e.get() != clock_subscription_.get() && dynamic_cast<SubscriptionBase*>(e.get())) list->push_back(e);
+      input_snapshot_ = std::move(list);
+    }
+    inputs = input_snapshot_;
+  }
   t_draining_node = this;
-  for (const auto& e : *executables()) {
-    if (e.get() == clock_subscription_.get() || !dynamic_cast<SubscriptionBase*>(e.get())) continue;
+  for (const auto& e : *inputs) {
     std::lock_guard<std::mutex> lock(e->execution_mutex);
     e->execute();
   }

@@ -86,6 +86,9 @@ class PublisherBase {
   // Lockstep: samples carry the simulated tick as source timestamp; not /rosout's, whose lifespan (10 s) would then
   // expire every sample at once.
   bool lockstep_stamped_ = true;
+  // Volatile durability: a sample nobody is matched to reach now is never delivered, so it is not written at all
+  // (saves its serialisation; the plant's 1 kHz ground truth often has no reader).
+  bool durability_volatile_ = true;
 };
 
 class ReaderCore;    // listener that marks an Executable ready
@@ -631,6 +634,7 @@ class Node {
   std::mutex mutex_;
   std::vector<std::shared_ptr<Executable>> executables_;
   std::shared_ptr<const ExecutableList> snapshot_;
+  std::shared_ptr<const ExecutableList> input_snapshot_;  // the subscriptions deliverInputs drains, rebuilt with it
   std::vector<std::weak_ptr<PublisherBase>> publishers_;
   std::shared_ptr<SubscriptionBase> clock_subscription_;
   std::shared_ptr<PublisherBase> lockstep_ack_;
