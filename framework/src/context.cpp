@@ -22,6 +22,7 @@
 #include <rmw_dds_common_jazzy/msg/ParticipantEntitiesInfoPubSubTypes.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
@@ -214,6 +215,10 @@ struct Context::Impl : dds::DomainParticipantListener {
   std::vector<LocalNode> local_nodes;
   std::recursive_mutex lockstep_mutex;  // held while a coordinator runs a node (withLockstepNode)
   std::map<std::string, Node*> lockstep_nodes;
+  mutable std::mutex ack_listeners_mutex;
+  std::map<int, LockstepAckListener> ack_listeners;
+  std::atomic<std::size_t> ack_listener_count{0};
+  int next_ack_listener = 0;
   // Remote participants' announced nodes, by participant GUID prefix (as Gid).
   std::map<Gid, std::vector<AnnouncedNode>> remote_nodes;
   std::map<rtps::GUID_t, RemoteEndpoint> endpoints;
@@ -451,6 +456,27 @@ bool Context::withLockstepNode(const std::string& fully_qualified_name, const st
   if (it == impl_->lockstep_nodes.end()) return false;
   f(*it->second);
   return true;
+}
+
+int Context::addLockstepAckListener(LockstepAckListener listener) {
+  std::lock_guard<std::mutex> lock(impl_->ack_listeners_mutex);
+  const int id = impl_->next_ack_listener++;
+  impl_->ack_listeners[id] = std::move(listener);
+  impl_->ack_listener_count = impl_->ack_listeners.size();
+  return id;
+}
+
+void Context::removeLockstepAckListener(int id) {
+  std::lock_guard<std::mutex> lock(impl_->ack_listeners_mutex);
+  impl_->ack_listeners.erase(id);
+  impl_->ack_listener_count = impl_->ack_listeners.size();
+}
+
+std::size_t Context::lockstepAckListenerCount() const { return impl_->ack_listener_count.load(); }
+
+void Context::deliverLockstepAck(const std::string& node, std::int64_t t_ns) {
+  std::lock_guard<std::mutex> lock(impl_->ack_listeners_mutex);
+  for (const auto& [id, listener] : impl_->ack_listeners) listener(node, t_ns);
 }
 
 void Context::addNode(const std::string& ns, const std::string& name) {

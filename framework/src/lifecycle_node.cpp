@@ -53,6 +53,7 @@ struct LifecycleNode::Impl {
   std::vector<std::shared_ptr<Executable>> services;
   std::shared_ptr<Publisher<ironflight_msgs::msg::HeartbeatPubSubType>> heartbeat;
   std::shared_ptr<Timer> heartbeat_timer;
+  std::shared_ptr<Timer> sim_heartbeat_timer;        // null unless the node is on simulated time
   std::atomic<std::uint64_t> heartbeat_sequence{0};  // the wall timer and transitions publish
   std::shared_ptr<Executable> error_task;            // runs raiseError from the executor
   std::atomic<bool> error_pending{false};
@@ -196,6 +197,13 @@ LifecycleNode::LifecycleNode(Context& context, const std::string& name, const No
   keepPublisher(impl_->heartbeat);
   impl_->heartbeat_timer =
       createWallTimer(std::chrono::milliseconds(100), [this] { publishHeartbeat(currentState().id); });
+  // On simulated time also every 100 ms of it: watchdogs on simulated time (the
+  // supervisor's node_heartbeat rule) then see a beat every 0.1 s at any
+  // real-time factor (the wall beats alone come 0.5 s of simulated time apart at
+  // five times real time), at the same ticks in every lockstep run.
+  if (clock().isSimulated())
+    impl_->sim_heartbeat_timer =
+        createTimer(std::chrono::milliseconds(100), [this] { publishHeartbeat(currentState().id); });
 
   impl_->services.push_back(
       createService<lm::srv::ChangeState_RequestPubSubType, lm::srv::ChangeState_ResponsePubSubType>(

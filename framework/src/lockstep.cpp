@@ -59,6 +59,8 @@ LockstepCoordinator::LockstepCoordinator(Node& node, std::vector<std::string> pa
   // In the middleware's thread: an ack wakes step() directly, and a local
   // participant's ack (delivered on step()'s own thread) wakes no executor.
   sub->start(sub, CallbackThread::Middleware);
+  ack_listener_ =
+      node.context().addLockstepAckListener([this](const std::string& name, std::int64_t t) { onAck(name, t); });
 }
 
 void LockstepCoordinator::onAck(const std::string& name, std::int64_t t) {
@@ -131,7 +133,10 @@ void LockstepCoordinator::warn(const std::vector<std::string>& messages) const {
   for (const auto& m : messages) node_.logger().warn() << m;
 }
 
-LockstepCoordinator::~LockstepCoordinator() { stopDriving(); }
+LockstepCoordinator::~LockstepCoordinator() {
+  stopDriving();
+  node_.context().removeLockstepAckListener(ack_listener_);
+}
 
 void LockstepCoordinator::stopDriving() {
   for (const auto& name : driven_) node_.context().withLockstepNode(name, [](Node& n) { n.setDriven(nullptr); });

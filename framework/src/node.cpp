@@ -754,6 +754,13 @@ void Node::lockstepAfterWork() {
   if (work_in_flight_.load() > 0) return;  // running on another thread
   std::int64_t expected = t;
   if (!tick_to_ack_.compare_exchange_strong(expected, -1)) return;  // a newer tick came in
+  // Driven, and every reader of the acks listens in this process too: no write.
+  const std::size_t listeners = context_.lockstepAckListenerCount();
+  if (driven_ && listeners > 0 && static_cast<std::size_t>(lockstep_ack_->matchedSubscriptions()) == listeners) {
+    ++tick_index_;
+    context_.deliverLockstepAck(fullyQualifiedName(), t);
+    return;
+  }
   ironflight_msgs::msg::Heartbeat ack;
   ack.header().stamp().sec(static_cast<std::int32_t>(t / 1000000000));
   ack.header().stamp().nanosec(static_cast<std::uint32_t>(t % 1000000000));

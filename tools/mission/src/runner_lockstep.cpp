@@ -30,9 +30,13 @@ RunnerLockstep::RunnerLockstep(Node& node, std::vector<std::string> others, std:
       [this](const ironflight_msgs::msg::Heartbeat& a) { onAck(a.node_name(), toNanoseconds(a.header().stamp())); });
   acks->start(acks, CallbackThread::Middleware);
   subs_ = {clock, acks};
+  // The acks of nodes the plant drives in this process (Context::addLockstepAckListener).
+  ack_listener_ =
+      node.context().addLockstepAckListener([this](const std::string& name, std::int64_t t) { onAck(name, t); });
 }
 
 RunnerLockstep::~RunnerLockstep() {
+  node_.context().removeLockstepAckListener(ack_listener_);
   open();
   subs_.clear();
 }

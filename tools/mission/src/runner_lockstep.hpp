@@ -16,7 +16,8 @@
 // process receives both through one channel in order (docs/architecture.md,
 // "Lockstep"); nothing of t + dt exists before the runner's acknowledgement.
 //
-// Inputs: /clock (reliable), /lockstep/ack of the other participants.
+// Inputs: /clock (reliable), /lockstep/ack of the other participants (on the wire, or handed over in the
+// process by the nodes the plant drives: framework::Context::addLockstepAckListener).
 // Outputs: /lockstep/ack for this node.
 // Threads: the middleware's (the two subscriptions: they record, notify and
 // acknowledge the other ticks, never wait) and the mission thread (advance, open).
@@ -66,6 +67,7 @@ class RunnerLockstep {
   const std::int64_t period_ns_;
   std::shared_ptr<framework::PublisherBase> ack_pub_;
   std::vector<std::shared_ptr<framework::SubscriptionBase>> subs_;
+  int ack_listener_ = -1;  // framework::Context::addLockstepAckListener
   mutable std::mutex mutex_;
   std::condition_variable cv_;
   std::map<std::string, std::int64_t> others_acked_;  // latest acknowledged tick per participant

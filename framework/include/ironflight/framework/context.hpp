@@ -164,6 +164,17 @@ class Context {
   // being destroyed on another thread waits for f. f may create or destroy lockstep nodes (the lock is recursive).
   bool withLockstepNode(const std::string& fully_qualified_name, const std::function<void(Node&)>& f);
 
+  // Acknowledgements of driven nodes without the wire: the coordinator and the mission runner of this process read
+  // /lockstep/ack with a DDS reader and also listen here; a driven node whose ack writer has no other reader than
+  // theirs hands its ack to these listeners instead of writing it (Node::lockstepAfterWork). A listener must not call
+  // into this Context. Returns the id removeLockstepAckListener takes.
+  using LockstepAckListener = std::function<void(const std::string& node, std::int64_t t_ns)>;
+  int addLockstepAckListener(LockstepAckListener listener);
+  void removeLockstepAckListener(int id);
+  std::size_t lockstepAckListenerCount() const;
+  // Calls every listener (under the listeners' lock: removal waits for it).
+  void deliverLockstepAck(const std::string& node, std::int64_t t_ns);
+
   // The ROS graph as seen from here: every node of every participant that
   // announced itself (this one included).
   std::vector<NodeInfo> nodes() const;

@@ -143,6 +143,7 @@ class LockstepCoordinator {
   LockstepOptions options_;
   std::shared_ptr<PublisherBase> clock_pub_;
   std::shared_ptr<SubscriptionBase> ack_sub_;
+  int ack_listener_ = -1;           // Context::addLockstepAckListener: the acks of driven nodes
   std::vector<std::string> order_;  // participants in list order
   mutable std::mutex mutex_;
   // Woken by acks and by work queued for a driven participant.
