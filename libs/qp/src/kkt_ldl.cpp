@@ -109,10 +109,11 @@ bool nestedDissection(int n, const std::vector<int>& Kp, const std::vector<int>&
 void KktLdl::analyse(int n, const std::vector<int>& Kp, const std::vector<int>& Ki,
                      const std::vector<int>& expected_sign) {
   n_ = n;
-  const int nnz = Kp[n];
+  expected_sign_ = expected_sign;
+  nested_dissection_tried_ = false;
   perm_.assign(n, 0);
-  pinv_.assign(n, 0);
   ordering_ = "amd";
+  flops_ = 0.0;
   if (n > 0) {
     double control[AMD_CONTROL];
     double info[AMD_INFO];
@@ -121,18 +122,49 @@ void KktLdl::analyse(int n, const std::vector<int>& Kp, const std::vector<int>& 
     if (status != AMD_OK && status != AMD_OK_BUT_JUMBLED) {
       throw std::runtime_error("KKT ordering: amd_order failed with status " + std::to_string(status));
     }
-    // AMD is greedy; on the long chains of an MPC horizon nested dissection
-    // can need fewer operations (ironflight MPC: ~23 % fewer). The analysis is
-    // done once per pattern, so try it too and keep the cheaper ordering.
-    std::vector<int> nd;
-    if (n >= kNestedDissectionMinSize && nestedDissection(n, Kp, Ki, nd)) {
-      const double f_amd = factorFlops(n, Kp, Ki, perm_), f_nd = factorFlops(n, Kp, Ki, nd);
-      if (f_nd < f_amd) {
-        perm_ = std::move(nd);
-        ordering_ = "nested dissection";
+    flops_ = factorFlops(n, Kp, Ki, perm_);
+    // AMD again with rows of more than max(16, √n) entries taken out and ordered last
+    // (AMD_DENSE = 1 instead of 10): the MPC's few variables that appear at every stage of
+    // the horizon then join the last pivots instead of drawing the greedy ordering into
+    // a dense trailing block (~10 % fewer operations on the MPC's KKT). As cheap as AMD.
+    control[AMD_DENSE] = kHubDenseFactor;
+    std::vector<int> hub_last(n, 0);
+    const int hub_status = amd_order(n, Kp.data(), Ki.data(), hub_last.data(), control, info);
+    if ((hub_status == AMD_OK || hub_status == AMD_OK_BUT_JUMBLED) && info[AMD_NDENSE] > 0) {
+      const double f = factorFlops(n, Kp, Ki, hub_last);
+      if (f < flops_) {
+        perm_ = std::move(hub_last);
+        flops_ = f;
+        ordering_ = "amd, dense rows last";
       }
     }
   }
+  buildSymbolic(Kp, Ki);
+}
+
+bool KktLdl::tryNestedDissection(const std::vector<int>& Kp, const std::vector<int>& Ki) {
+  if (nested_dissection_tried_) return false;
+  nested_dissection_tried_ = true;
+  if (n_ < kNestedDissectionMinSize) return false;
+  // AMD is greedy; on the long chains of an MPC horizon nested dissection can
+  // need fewer operations (ironflight MPC: ~14 % fewer than the AMD orderings
+  // of analyse()). METIS costs several times AMD, so it is only tried once the
+  // pattern is being reused (the caller's choice) and kept if it is cheaper.
+  std::vector<int> nd;
+  if (!nestedDissection(n_, Kp, Ki, nd)) return false;
+  const double f = factorFlops(n_, Kp, Ki, nd);
+  if (!(f < flops_)) return false;
+  perm_ = std::move(nd);
+  flops_ = f;
+  ordering_ = "nested dissection";
+  buildSymbolic(Kp, Ki);
+  return true;
+}
+
+void KktLdl::buildSymbolic(const std::vector<int>& Kp, const std::vector<int>& Ki) {
+  const int n = n_;
+  const int nnz = Kp[n];
+  pinv_.assign(n, 0);
   for (int k = 0; k < n; ++k) pinv_[perm_[k]] = k;
 
   // Permuted upper triangle: K entry (i, j) goes to C(min(pi, pj), max(pi, pj)).
@@ -219,7 +251,7 @@ void KktLdl::analyse(int n, const std::vector<int>& Kp, const std::vector<int>& 
     for (int q = 0; q < lnz_total; ++q) row_pos_[q] = pos_of_slot[row_slot_[q]];
   }
   expected_sign_c_.assign(n, 1);
-  for (int k = 0; k < n; ++k) expected_sign_c_[k] = expected_sign[perm_[k]];
+  for (int k = 0; k < n; ++k) expected_sign_c_[k] = expected_sign_[perm_[k]];
 }
 
 bool KktLdl::factor(const std::vector<double>& Kx) {

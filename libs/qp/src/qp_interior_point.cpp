@@ -26,6 +26,10 @@ QpResult QpSolver::Impl::run() {
     res.message = invalid_message;
     return res;
   }
+  // A second solve on the same pattern shows that it is being reused (an MPC):
+  // then the costlier nested-dissection ordering, which pays for itself after
+  // a few solves, is tried once. A one-off solve keeps the AMD ordering of setup().
+  if (++solves_on_pattern == 2) kkt.tryNestedDissection(Kp, Ki);
 
   Iterate pt;
   pt.x.resize(n);

@@ -46,6 +46,7 @@ void QpSolver::Impl::buildKktPattern() {
   for (int k = 0; k < mc; ++k) sign[n + k] = -1;
   kkt.analyse(N, Kp, Ki, sign);
   ++symbolic_count;
+  solves_on_pattern = 0;
 }
 
 void QpSolver::Impl::assembleK(const VectorXd& W, double delta) {

@@ -87,6 +87,8 @@ struct QpSolver::Impl {
   std::vector<double> Kx;
   std::vector<int> k_of_P, k_of_AcT, k_of_zdiag, pdiag_pos;  // pdiag_pos[j]: index in Ps values
   detail::KktLdl kkt;
+  // solve() calls since the pattern's analysis: the second one tries nested dissection (run()).
+  int solves_on_pattern = 0;
   double reg = 1e-8;
   // Non-empty only while polishing: row_mask[k] = 0 removes stacked row k
   // from the KKT matrix (its entries are zeroed, the pattern is kept).
