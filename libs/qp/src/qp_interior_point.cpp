@@ -20,6 +20,8 @@ using detail::kInf;
 QpResult QpSolver::Impl::run() {
   const Clock::time_point t0 = Clock::now();
   factor_count = solve_count = 0;
+  refinement_stalled = false;
+  small_primal_reg = true;
   if (!valid) {
     QpResult res;
     res.status = QpStatus::InvalidProblem;
@@ -276,7 +278,7 @@ QpSolver::Impl::TauElimination QpSolver::Impl::eliminateTau(const Iterate& pt, c
   te.denom = pt.kappa / tau + r.xPx / (tau * tau) - te.qPx.dot(te.v2x) - bs.dot(te.v2z);
   if (!(te.denom > 0.0) || !std::isfinite(te.denom)) {
     const VectorXd w = te.v2x - x / tau;
-    te.denom = pt.kappa / tau + w.dot(Psym(w)) + nominalReg() * te.v2x.squaredNorm() +
+    te.denom = pt.kappa / tau + w.dot(Psym(w)) + reg_primal * te.v2x.squaredNorm() +
                te.v2z.dot(((W.array() + nominalReg()) * te.v2z.array()).matrix());
   }
   return te;

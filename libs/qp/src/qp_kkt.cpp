@@ -10,7 +10,7 @@ namespace ironflight::qp {
 using detail::infNorm;
 
 // The Newton matrix is K = [P, A_cᵀ; A_c, −W]. It is factorised as
-// K_δ = K + diag(δI, −δI) (quasi-definite for any δ > 0, so the LDLᵀ exists
+// K_δ = K + diag(δ_p I, −δI) (quasi-definite for any δ_p, δ > 0, so the LDLᵀ exists
 // for any symmetric ordering) and iterative refinement against K itself
 // removes the effect of δ and the rounding error of the factorisation.
 // K is singular for LPs whose A_c lacks full column rank and for
@@ -49,9 +49,9 @@ void QpSolver::Impl::buildKktPattern() {
   solves_on_pattern = 0;
 }
 
-void QpSolver::Impl::assembleK(const VectorXd& W, double delta) {
+void QpSolver::Impl::assembleK(const VectorXd& W, double delta_primal, double delta) {
   for (int p = 0; p < Ps.nonZeros(); ++p) Kx[k_of_P[p]] = Ps.valuePtr()[p];
-  for (int j = 0; j < n; ++j) Kx[k_of_P[pdiag_pos[j]]] += delta;
+  for (int j = 0; j < n; ++j) Kx[k_of_P[pdiag_pos[j]]] += delta_primal;
   for (int p = 0; p < AcTs.nonZeros(); ++p) Kx[k_of_AcT[p]] = AcTs.valuePtr()[p];
   for (int k = 0; k < mc; ++k) Kx[k_of_zdiag[k]] = -W[k] - delta;
   if (!row_mask.empty()) {  // rows switched off (polishing): decoupled, same pattern
@@ -62,16 +62,29 @@ void QpSolver::Impl::assembleK(const VectorXd& W, double delta) {
 }
 
 // Factors K(W) with static regularisation, raising it if a pivot fails.
+// The first attempt regularises the primal block with only
+// kPrimalRegularizationRatio·δ: the MPC's variables without a diagonal term
+// in P get their curvature only from the constraints (a few 1e-8 on the
+// scaled problem late in a solve), and δ = 1e-8 there made iterative
+// refinement contract by only 0.1-0.3 per step (up to ten steps per solve).
+// The dual block keeps δ. If a pivot fails, or a refined solve on such a
+// factor ends above its tolerance (K singular: inconsistent or redundant
+// equalities of an LP need δ_p = δ), the rest of the run() uses δ on both
+// blocks, raised × 100 per failed attempt.
 bool QpSolver::Impl::factorKkt(const VectorXd& W) {
+  if (refinement_stalled) small_primal_reg = false;
   double delta = set.static_regularization;
-  for (int attempt = 0; attempt < 8; ++attempt) {
-    assembleK(W, delta);
+  for (int attempt = small_primal_reg ? 0 : 1; attempt < 9; ++attempt) {
+    const double delta_primal = attempt == 0 ? kPrimalRegularizationRatio * delta : delta;
+    assembleK(W, delta_primal, delta);
     ++factor_count;
     if (kkt.factor(Kx)) {
       reg = delta;
+      reg_primal = delta_primal;
       return true;
     }
-    delta = std::max(delta * 100.0, 1e-12);
+    if (attempt == 0) small_primal_reg = false;  // not again in this run()
+    if (attempt > 0) delta = std::max(delta * 100.0, 1e-12);
   }
   return false;
 }
@@ -233,6 +246,7 @@ VectorXd QpSolver::Impl::solveKkt(const VectorXd& W, const VectorXd& rhs) {
     v.swap(ws_vnew);
     rnorm = rn;
   }
+  if (rnorm > tol && reg_primal < reg) refinement_stalled = true;
   return v;
 }
 

@@ -89,7 +89,12 @@ struct QpSolver::Impl {
   detail::KktLdl kkt;
   // solve() calls since the pattern's analysis: the second one tries nested dissection (run()).
   int solves_on_pattern = 0;
-  double reg = 1e-8;
+  double reg = 1e-8, reg_primal = 1e-10;  // δ of the dual and the primal block of the current factor
+  // δ_p / δ of the first factorisation attempt (factorKkt()).
+  static constexpr double kPrimalRegularizationRatio = 1e-2;
+  // Per run(): a refined solve on a factor with the small δ_p ended above its tolerance (K singular or too
+  // ill-conditioned for it), so the following factorisations of this run() use δ_p = δ.
+  bool refinement_stalled = false, small_primal_reg = true;
   // Non-empty only while polishing: row_mask[k] = 0 removes stacked row k
   // from the KKT matrix (its entries are zeroed, the pattern is kept).
   std::vector<char> row_mask;
@@ -148,8 +153,8 @@ struct QpSolver::Impl {
   double nominalReg() const { return set.static_regularization; }
   // Ps x with Ps the scaled P (upper triangle stored).
   VectorXd Psym(const VectorXd& x) const { return Ps.selfadjointView<Eigen::Upper>() * x; }
-  // Kx = values of K(W) + diag(δI, −δI) (rows masked off by row_mask decoupled).
-  void assembleK(const VectorXd& W, double delta);
+  // Kx = values of K(W) + diag(δ_p I, −δI) (rows masked off by row_mask decoupled).
+  void assembleK(const VectorXd& W, double delta_primal, double delta);
   // Factors K(W) with static regularisation, raising it if a pivot fails.
   bool factorKkt(const VectorXd& W);
   // out = K(W) · v (no regularisation).
