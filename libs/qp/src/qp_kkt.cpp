@@ -47,6 +47,7 @@ void QpSolver::Impl::buildKktPattern() {
   kkt.analyse(N, Kp, Ki, sign);
   ++symbolic_count;
   solves_on_pattern = 0;
+  small_reg_holdoff = 0;
 }
 
 void QpSolver::Impl::assembleK(const VectorXd& W, double delta_primal, double delta) {
@@ -67,14 +68,18 @@ void QpSolver::Impl::assembleK(const VectorXd& W, double delta_primal, double de
 // in P get their curvature only from the constraints (a few 1e-8 on the
 // scaled problem late in a solve), and δ = 1e-8 there made iterative
 // refinement contract by only 0.1-0.3 per step (up to ten steps per solve).
-// The dual block keeps δ. If a pivot fails, or a refined solve on such a
-// factor ends above its tolerance (K singular: inconsistent or redundant
-// equalities of an LP need δ_p = δ), the rest of the run() uses δ on both
-// blocks, raised × 100 per failed attempt.
+// The dual block keeps δ. If that attempt fails (a pivot lost to rounding, as
+// in the MPC's polishing on dependent active rows, which recurs over
+// consecutive cycles), the next kSmallRegHoldoff factorisations use δ on
+// both blocks. If a refined solve on a small-δ_p factor ends above its
+// tolerance (K singular: inconsistent or redundant equalities of an LP need
+// δ_p = δ), the rest of the run() does. Failed pivots then raise δ × 100.
 bool QpSolver::Impl::factorKkt(const VectorXd& W) {
   if (refinement_stalled) small_primal_reg = false;
   double delta = set.static_regularization;
-  for (int attempt = small_primal_reg ? 0 : 1; attempt < 9; ++attempt) {
+  const bool try_small = small_primal_reg && small_reg_holdoff == 0;
+  if (small_reg_holdoff > 0) --small_reg_holdoff;
+  for (int attempt = try_small ? 0 : 1; attempt < 9; ++attempt) {
     const double delta_primal = attempt == 0 ? kPrimalRegularizationRatio * delta : delta;
     assembleK(W, delta_primal, delta);
     ++factor_count;
@@ -83,7 +88,7 @@ bool QpSolver::Impl::factorKkt(const VectorXd& W) {
       reg_primal = delta_primal;
       return true;
     }
-    if (attempt == 0) small_primal_reg = false;  // not again in this run()
+    if (attempt == 0) small_reg_holdoff = kSmallRegHoldoff;
     if (attempt > 0) delta = std::max(delta * 100.0, 1e-12);
   }
   return false;

@@ -95,6 +95,9 @@ struct QpSolver::Impl {
   // Per run(): a refined solve on a factor with the small δ_p ended above its tolerance (K singular or too
   // ill-conditioned for it), so the following factorisations of this run() use δ_p = δ.
   bool refinement_stalled = false, small_primal_reg = true;
+  // Factorisations (of any run()) that skip the small δ_p after a failed pivot with it.
+  static constexpr int kSmallRegHoldoff = 50;
+  int small_reg_holdoff = 0;
   // Non-empty only while polishing: row_mask[k] = 0 removes stacked row k
   // from the KKT matrix (its entries are zeroed, the pattern is kept).
   std::vector<char> row_mask;
