@@ -127,9 +127,19 @@ void KktLdl::analyse(int n, const std::vector<int>& Kp, const std::vector<int>& 
     // (AMD_DENSE = 1 instead of 10): the MPC's few variables that appear at every stage of
     // the horizon then join the last pivots instead of drawing the greedy ordering into
     // a dense trailing block (~10 % fewer operations on the MPC's KKT). As cheap as AMD.
+    // Skipped if no row is that dense (AMD's test: degree in K + Kᵀ above the threshold).
+    std::vector<int> degree(n, 0);
+    for (int j = 0; j < n; ++j)
+      for (int p = Kp[j]; p < Kp[j + 1]; ++p)
+        if (Ki[p] != j) {
+          ++degree[j];
+          ++degree[Ki[p]];
+        }
+    const double dense_threshold = std::max(16.0, kHubDenseFactor * std::sqrt(static_cast<double>(n)));
+    const bool has_dense_rows = *std::max_element(degree.begin(), degree.end()) > dense_threshold;
     control[AMD_DENSE] = kHubDenseFactor;
     std::vector<int> hub_last(n, 0);
-    const int hub_status = amd_order(n, Kp.data(), Ki.data(), hub_last.data(), control, info);
+    const int hub_status = has_dense_rows ? amd_order(n, Kp.data(), Ki.data(), hub_last.data(), control, info) : -1;
     if ((hub_status == AMD_OK || hub_status == AMD_OK_BUT_JUMBLED) && info[AMD_NDENSE] > 0) {
       const double f = factorFlops(n, Kp, Ki, hub_last);
       if (f < flops_) {

@@ -98,7 +98,8 @@ bool QpSolver::Impl::factorKkt(const VectorXd& W) {
 void QpSolver::Impl::multiplyK(const VectorXd& W, const VectorXd& v, VectorXd& out) const {
   // One pass over the upper triangle of P and over A_cᵀ (whose column k is
   // row k of A_c), no temporaries: this runs after every KKT solve.
-  out.setZero(n + mc);
+  out.resize(n + mc);
+  out.head(n).setZero();  // the z part is assigned row by row below
   const double* vx = v.data();
   const double* vz = v.data() + n;
   double* ox = out.data();
