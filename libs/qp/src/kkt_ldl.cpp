@@ -277,8 +277,7 @@ bool KktLdl::factor(const std::vector<double>& Kx) {
   double *lx = Lx_.data(), *lxr = Lxr_.data(), *d = D_.data(), *y = Y_.data();
   for (int k = 0; k < n_; ++k) {
     y[k] = 0.0;
-    for (int p = cp[k]; p < cp[k + 1]; ++p)
-      if (ci[p] <= k) y[ci[p]] += cx[p];
+    for (int p = cp[k]; p < cp[k + 1]; ++p) y[ci[p]] += cx[p];  // C is upper triangular: every ci[p] <= k
     double dk = y[k];
     y[k] = 0.0;
     for (int t = rp[k]; t < rp[k + 1]; ++t) {
