@@ -23,8 +23,8 @@
 //
 // Method: homogeneous self-dual embedding, Mehrotra predictor-corrector,
 // Ruiz equilibration, quasi-definite KKT solved by SuiteSparse LDLᵀ with an AMD
-// ordering, or nested dissection where that is cheaper (symbolic analysis once per sparsity pattern), static
-// regularisation and iterative refinement, then an active-set polishing step
+// ordering, or nested dissection where that is cheaper once a pattern is solved a second time (symbolic analysis
+// once per sparsity pattern), static regularisation and iterative refinement, then an active-set polishing step
 // (kept only if it passes the tests better). See docs/qp.md.
 //
 // Typical MPC use:
