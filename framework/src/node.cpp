@@ -579,7 +579,8 @@ Node::Node(Context& context, const std::string& name, const NodeOptions& options
       lockstep_ack_->runs_while_stalled_ = true;
     }
     clock_subscription_ = createSubscription<rosgraph_msgs::msg::ClockPubSubType>(
-        "/clock", clock_qos, [this, sim](const rosgraph_msgs::msg::Clock& c) {
+        "/clock", clock_qos,
+        [this, sim](const rosgraph_msgs::msg::Clock& c) {
           const std::int64_t t = static_cast<std::int64_t>(c.clock().sec()) * 1000000000LL + c.clock().nanosec();
           // The stall window, decided before this tick's work (the executor runs
           // timers after ready entities): a node resuming at t takes the inputs
@@ -596,8 +597,17 @@ Node::Node(Context& context, const std::string& name, const NodeOptions& options
           }
           if (stall) setStalled(true);
           if (t >= sim->nowNs()) sim->set(t);
-          if (lockstep_ack_) tick_to_ack_ = t;
-        });
+          if (lockstep_ack_) {
+            tick_to_ack_ = t;
+          } else {
+            wakeIfTimerDue();
+          }
+        },
+        // Off the lockstep, /clock is taken in the middleware's thread and the
+        // executor woken only when the new time makes a timer due: at 1 kHz a
+        // wake-up per tick for each such node (the plant's, the launcher's) cost
+        // more than their work.
+        lockstep ? CallbackThread::Executor : CallbackThread::Middleware);
     clock_subscription_->runs_while_stalled_ = true;
   } else {
     clock_ = Clock(Clock::Kind::Ros, nullptr);
@@ -709,6 +719,14 @@ void Node::deliverInputs() {
     e->execute();
   }
   t_draining_node = nullptr;
+}
+
+void Node::wakeIfTimerDue() {
+  for (const auto& e : *executables())
+    if (e->isDue()) {
+      if (auto n = queue_->notifier()) n->notify();
+      return;
+    }
 }
 
 void Node::setDriven(std::shared_ptr<Notifier> wake) {

@@ -200,7 +200,6 @@ struct PlantNode::Impl {
   void startLoop();
   void stopLoop();
   void run();
-  void drainInputs();
   void applyInputs();
   void publishSamples();
   void publishGroundTruth();
@@ -392,8 +391,13 @@ void PlantNode::Impl::createEntities(const NodeOptions& options) {
   lockstep_options.on_timeout = on_timeout;
   coordinator = std::make_unique<LockstepCoordinator>(node, lockstep ? participants : std::vector<std::string>{},
                                                       lockstep_options);
+  // Commands are taken in the middleware's thread, as they arrive: in lockstep
+  // every command of tick t is in when step(t) returns (a participant publishes
+  // before it acknowledges, on the same channel; docs/architecture.md), and no
+  // executor thread is woken per sample.
   jet_command_sub = node.createSubscription<JetCommandPST>(
-      "/jets/command", commandQos(), [this](const ironflight_msgs::msg::JetCommand& m) {
+      "/jets/command", commandQos(),
+      [this](const ironflight_msgs::msg::JetCommand& m) {
         // As an ECU would: a command it cannot read changes nothing (its command-loss failsafe times it).
         requireFinite(m.throttle().begin(), m.throttle().end(), "throttle");
         for (auto c : m.turbine_command())
@@ -405,15 +409,18 @@ void PlantNode::Impl::createEntities(const NodeOptions& options) {
         for (std::size_t i = 0; i < kMsgJets; ++i)
           if (m.turbine_command()[i] != ironflight_msgs::msg::JetCommand_Constants::TURBINE_NO_CHANGE)
             inputs.turbine_command[i] = m.turbine_command()[i];
-      });
+      },
+      CallbackThread::Middleware);
   joint_reference_sub = node.createSubscription<JointStatePST>(
-      "/joint_references", commandQos(), [this](const sensor_msgs::msg::JointState& m) {
+      "/joint_references", commandQos(),
+      [this](const sensor_msgs::msg::JointState& m) {
         requireSizeAtMost(m.name().size(), 256, "joint names");
         requireInput(m.position().size() == m.name().size(), "joint references: positions and names differ in number");
         requireFinite(m.position().begin(), m.position().end(), "joint reference");
         std::lock_guard<std::mutex> lock(inputs_mutex);
         inputs.joint_references = std::make_pair(m.name(), m.position());
-      });
+      },
+      CallbackThread::Middleware);
   fault_sub = node.createSubscription<FaultPST>(
       "/faults/inject", commandQos(), [this](const ironflight_msgs::msg::FaultInjection& m) {
         // A target naming a node ("/flight_controller") is a component's fault, not the plant's.
@@ -489,16 +496,6 @@ void PlantNode::Impl::stopLoop() {
   stop = true;
   if (loop.joinable()) loop.join();
   if (coordinator) coordinator->stopDriving();  // the components' executors run them without ticks
-}
-
-void PlantNode::Impl::drainInputs() {
-  // In lockstep every input of tick t is in the readers when step(t) returns
-  // (docs/architecture.md); take it here rather than wait for the executor.
-  for (Executable* e :
-       {static_cast<Executable*>(jet_command_sub.get()), static_cast<Executable*>(joint_reference_sub.get())}) {
-    std::lock_guard<std::mutex> lock(e->execution_mutex);
-    e->execute();
-  }
 }
 
 void PlantNode::Impl::applyInputs() {
@@ -741,7 +738,6 @@ void PlantNode::Impl::run() {
       IRONFLIGHT_ERROR(node) << "simulation stopped: " << e.what();
       return;
     }
-    drainInputs();
     try {
       std::lock_guard<std::mutex> lock(plant_mutex);
       applyInputs();

@@ -614,6 +614,8 @@ class Node {
   // takes what is in its reader and hands on what was published before the
   // delivery horizon (t).
   void deliverInputs();
+  // Notifies the executor if a timer of the node is due (simulated time moved on).
+  void wakeIfTimerDue();
   // The six rcl_interfaces services and the /parameter_events publisher (node.cpp).
   struct ParameterServices;
   // The set lock always; the services and /parameter_events only when `serve`.
