@@ -274,6 +274,11 @@ TEST(ParameterServices, ARos2OnlyClientListsGetsDescribesAndSetsAndSeesTheEvents
   ASSERT_EQ(node.cleanup().final_state, LifecycleStateId::Unconfigured);
   ASSERT_EQ(node.configure().final_state, LifecycleStateId::Inactive) << node.lastError();
   EXPECT_EQ(node.configured_rate_hz, 40.0);
+  // The event of the last set travels to the tool's reader on its own: wait for it, as for the others.
+  EXPECT_TRUE(ironflight::testing::eventually([&] {
+    std::lock_guard<std::mutex> lock(m);
+    return events.size() >= 3;
+  }));
   std::lock_guard<std::mutex> lock(m);
   EXPECT_EQ(events.size(), 3u);  // the two sets, and live_gain
 }
