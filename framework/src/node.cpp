@@ -647,8 +647,7 @@ Node::~Node() {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     executables_.clear();
-    snapshot_.reset();
-    input_snapshot_.reset();
+    entitiesChanged();
   }
   parameter_services_.reset();
   clock_subscription_.reset();
@@ -659,19 +658,22 @@ std::string Node::resolveName(const std::string& name) const {
   return remapper_.remapTopic(expandTopicName(name, name_, namespace_), name_, namespace_);
 }
 
+void Node::entitiesChanged() {
+  snapshot_.reset();
+  input_snapshot_.reset();
+}
+
 void Node::keep(const std::shared_ptr<Executable>& e) {
   std::lock_guard<std::mutex> lock(mutex_);
   executables_.push_back(e);
-  snapshot_.reset();
-  input_snapshot_.reset();
+  entitiesChanged();
 }
 
 void Node::release(const std::shared_ptr<Executable>& e) {
   if (!e) return;
   std::lock_guard<std::mutex> lock(mutex_);
   executables_.erase(std::remove(executables_.begin(), executables_.end(), e), executables_.end());
-  snapshot_.reset();
-  input_snapshot_.reset();
+  entitiesChanged();
 }
 
 void Node::keepPublisher(const std::shared_ptr<PublisherBase>& p) {

@@ -610,6 +610,8 @@ class Node {
 
  private:
   void keep(const std::shared_ptr<Executable>& e);
+  // The entity set changed: both snapshots are rebuilt on their next use. Caller holds mutex_.
+  void entitiesChanged();
   // Lockstep, at /clock(t) before the node's time moves: every subscription
   // takes what is in its reader and hands on what was published before the
   // delivery horizon (t).
