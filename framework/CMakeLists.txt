@@ -58,6 +58,11 @@ if(TARGET ironflight_framework)
     SOURCES test/test_lifecycle_node_release.cpp
     LIBS ironflight_framework ironflight_test_support
     LABEL integration TIMEOUT 60)
+  # Typed delivery in one process: objects to the participant's typed readers, DDS when any other reader matches.
+  ironflight_add_test(test_intra_process
+    SOURCES test/test_intra_process.cpp
+    LIBS ironflight_framework ironflight_test_support
+    LABEL integration TIMEOUT 60)
   ironflight_add_test(test_lockstep
     SOURCES test/test_lockstep.cpp
     LIBS ironflight_framework ironflight_test_support

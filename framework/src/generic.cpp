@@ -43,6 +43,17 @@ GenericSubscription::GenericSubscription(Node& node, const std::string& topic, c
 
 bool GenericSubscription::execute() {
   bool any = false;
+  if (paused()) return false;
+  {
+    std::lock_guard<std::mutex> lock(intra_mutex_);
+    intra_.swap(taking_);
+  }
+  // Handed over before what is in the reader (Subscription::execute says why).
+  for (auto& m : taking_) {
+    deliver([&] { callback_(m); });
+    any = true;
+  }
+  taking_.clear();
   SerializedMessage m;
   eprosima::fastdds::dds::SampleInfo info;
   while (takeRaw(&m, &info)) {
@@ -52,6 +63,24 @@ bool GenericSubscription::execute() {
     any = true;
   }
   return any;
+}
+
+void GenericSubscription::takeIntraProcess(std::int64_t, const void* message, bool reader_first) {
+  {
+    std::lock_guard<std::mutex> lock(intra_mutex_);
+    if (reader_first) {
+      SerializedMessage m;
+      eprosima::fastdds::dds::SampleInfo info;
+      while (takeRaw(&m, &info)) {
+        if (!info.valid_data) continue;
+        m.source_timestamp_ns = info.source_timestamp.to_ns();
+        intra_.push_back(std::move(m));
+      }
+    }
+    while (intra_.size() >= intraProcessDepth()) intra_.pop_front();  // keep last, as the reader's history would
+    intra_.push_back(*static_cast<const SerializedMessage*>(message));
+  }
+  signalArrival();
 }
 
 GenericPublisher::GenericPublisher(Node& node, const std::string& topic, const std::string& type, const QosProfile& qos)

@@ -20,6 +20,7 @@
 
 #include "checked_type.hpp"
 #include "dds_guid.hpp"
+#include "ironflight/framework/generic.hpp"
 #include "ironflight/framework/internal_topics.hpp"
 
 #include <algorithm>
@@ -120,17 +121,88 @@ class ReaderCore : public dds::DataReaderListener {
   std::atomic<std::uint64_t> lost_{0};
 };
 
+// The readers a DataWriter is matched with (Fast DDS 2.9 has no working
+// get_matched_subscriptions): a service's reply waits for its client, and a
+// publisher finds out whether all its readers are typed subscriptions of this
+// process (typed delivery). generation() changes with every match or unmatch.
+class WriterMatches : public dds::DataWriterListener {
+ public:
+  void on_publication_matched(dds::DataWriter*, const dds::PublicationMatchedStatus& s) override {
+    rtps::GUID_t g;
+    rtps::iHandle2GUID(g, s.last_subscription_handle);
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (s.current_count_change > 0) matched_.insert(g);
+      else if (s.current_count_change < 0) matched_.erase(g);
+      ++generation_;
+    }
+    cv_.notify_all();
+  }
+  void waitFor(const rtps::GUID_t& reader, std::chrono::milliseconds timeout) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    cv_.wait_for(lock, timeout, [&] { return matched_.count(reader) > 0; });
+  }
+  std::uint64_t generation() const { return generation_.load(); }
+  // The matched readers and the generation they belong to.
+  std::vector<rtps::GUID_t> matched(std::uint64_t* generation) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    *generation = generation_.load();
+    return {matched_.begin(), matched_.end()};
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::condition_variable cv_;
+  std::set<rtps::GUID_t> matched_;
+  std::atomic<std::uint64_t> generation_{0};
+};
+
+// ---- typed delivery in one process ---------------------------------------------
+
+namespace {
+// The started subscriptions of every participant of this process that can take samples as objects, by their
+// reader's GID (docs/architecture.md, "Typed delivery in one process"). The generation changes with each change.
+struct IntraProcessRegistry {
+  std::mutex mutex;
+  std::map<Gid, std::weak_ptr<SubscriptionBase>> subscriptions;
+  std::atomic<std::uint64_t> generation{0};
+  static IntraProcessRegistry& instance() {
+    static IntraProcessRegistry* registry = new IntraProcessRegistry;  // never destroyed: endpoints outlive statics
+    return *registry;
+  }
+  void add(const Gid& reader, std::weak_ptr<SubscriptionBase> s) {
+    std::lock_guard<std::mutex> lock(mutex);
+    subscriptions[reader] = std::move(s);
+    ++generation;
+  }
+  void remove(const Gid& reader) {
+    std::lock_guard<std::mutex> lock(mutex);
+    subscriptions.erase(reader);
+    ++generation;
+  }
+  std::shared_ptr<SubscriptionBase> find(const Gid& reader) {
+    std::lock_guard<std::mutex> lock(mutex);
+    auto it = subscriptions.find(reader);
+    return it == subscriptions.end() ? nullptr : it->second.lock();
+  }
+};
+}  // namespace
+
 // ---- publisher -----------------------------------------------------------------
 
 PublisherBase::PublisherBase(Node& node, const std::string& topic, std::unique_ptr<dds::TopicDataType> type,
-                             const QosProfile& qos)
-    : node_(node), topic_(node.resolveName(topic)) {
+                             const QosProfile& qos, const std::type_info* message_type)
+    : node_(node), topic_(node.resolveName(topic)), message_type_(message_type) {
   Context& ctx = node.context();
   dds::Topic* t = ctx.topic(ddsTopicName(topic_), std::move(type));
   dds::DataWriterQos wq = ctx.publisher()->get_default_datawriter_qos();
   toFastDds(qos, &wq);
   durability_volatile_ = qos.durability == QosProfile::Durability::Volatile;
-  writer_ = ctx.publisher()->create_datawriter(t, wq);
+  intra_process_qos_ = durability_volatile_ && qos.liveliness == QosProfile::Liveliness::Automatic &&
+                       qos.deadline.count() == 0 && qos.lifespan.count() == 0;
+  // The listener from the start: readers of this participant match at creation.
+  matches_ = std::make_unique<WriterMatches>();
+  writer_ = ctx.publisher()->create_datawriter(t, wq, matches_.get(), dds::StatusMask::publication_matched());
   if (!writer_) throw std::runtime_error("could not create a publisher on " + topic_);
   gid_ = gidOf(writer_->guid());
   node_.announceEndpoint(gid_, false);
@@ -138,6 +210,7 @@ PublisherBase::PublisherBase(Node& node, const std::string& topic, std::unique_p
 
 PublisherBase::~PublisherBase() {
   node_.withdrawEndpoint(gid_, false);
+  writer_->set_listener(nullptr);
   node_.context().publisher()->delete_datawriter(writer_);
 }
 
@@ -198,14 +271,75 @@ bool PublisherBase::writeRaw(void* sample) {
   if (!runs_while_stalled_ && node_.stalled()) return false;
   if (auto* trace = SampleTrace::instance())
     trace->record(node_.fullyQualifiedName(), 'P', topic_, node_.clock().nowNs(), 0, writer_->get_type(), sample);
-  if (durability_volatile_ && matchedSubscriptions() == 0) return true;  // would reach nobody, now or later
   // Lockstep: the source timestamp carries the simulated tick of publication
   // (SubscriptionBase::lockstepTag); before the first /clock there is none.
   const std::int64_t now = node_.lockstep() && lockstep_stamped_ ? node_.clock().nowNs() : 0;
+  auto targets = intraProcessTargets();
+  // The listener's set must be the writer's: a reader matched (or gone) an instant ago is in Fast DDS's count before
+  // the listener hears of it, and nothing may be skipped for it. Empty (no reader): the check below, as ever.
+  if (targets && (targets->objects.size() + targets->serialized.size() !=
+                      static_cast<std::size_t>(std::max(0, matchedSubscriptions())) ||
+                  (targets->objects.empty() && targets->serialized.empty())))
+    targets.reset();
+  if (targets) {
+    // Every matched reader is a subscription of this process: hand each one the object, synchronously, as Fast DDS
+    // delivers within a process.
+    const bool after_dds = wrote_through_dds_.load(std::memory_order_relaxed) && wrote_through_dds_.exchange(false);
+    for (const auto& weak : targets->objects)
+      if (auto target = weak.lock()) target->takeIntraProcess(now, sample, after_dds);
+    if (!targets->serialized.empty()) {
+      // Readers of CDR (the recorder, `ironflight topic echo`): serialised once for all of them, stamped as Fast DDS
+      // stamps a sample (the simulated tick, else the wall clock).
+      SerializedMessage cdr;
+      dds::TypeSupport type = writer_->get_type();
+      rtps::SerializedPayload_t payload(type->getSerializedSizeProvider(sample)());
+      if (!type.serialize(sample, &payload)) return false;
+      cdr.data.assign(payload.data, payload.data + payload.length);
+      cdr.source_timestamp_ns = now > 0 ? now
+                                        : std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                              std::chrono::system_clock::now().time_since_epoch())
+                                              .count();
+      for (const auto& weak : targets->serialized)
+        if (auto target = weak.lock()) target->takeIntraProcess(now, &cdr, after_dds);
+    }
+    if (!targets->objects.empty() || !targets->serialized.empty())
+      intra_process_samples_.fetch_add(1, std::memory_order_relaxed);
+    return true;
+  }
+  if (durability_volatile_ && matchedSubscriptions() == 0) return true;  // would reach nobody, now or later
+  if (message_type_) wrote_through_dds_.store(true, std::memory_order_relaxed);
   if (now <= 0) return writer_->write(sample);
   const eprosima::fastrtps::Time_t stamp(static_cast<std::int32_t>(now / 1000000000),
                                          static_cast<std::uint32_t>(now % 1000000000));
   return writer_->write_w_timestamp(sample, dds::HANDLE_NIL, stamp) == ReturnCode_t::RETCODE_OK;
+}
+
+std::shared_ptr<const PublisherBase::IntraProcessTargets> PublisherBase::intraProcessTargets() {
+  if (!message_type_ || !intra_process_qos_) return nullptr;
+  auto& registry = IntraProcessRegistry::instance();
+  std::lock_guard<std::mutex> lock(targets_mutex_);
+  const std::uint64_t registry_generation = registry.generation.load();
+  if (matches_->generation() == targets_matches_generation_ && registry_generation == targets_registry_generation_)
+    return targets_;
+  std::uint64_t generation = 0;
+  const auto readers = matches_->matched(&generation);
+  auto targets = std::make_shared<IntraProcessTargets>();
+  for (const auto& reader : readers) {
+    auto sub = registry.find(gidOf(reader));
+    const std::type_info* type = sub ? sub->intraProcessType() : nullptr;
+    if (type && *type == *message_type_) {
+      targets->objects.push_back(sub);
+    } else if (type && *type == typeid(SerializedMessage)) {
+      targets->serialized.push_back(sub);
+    } else {
+      targets.reset();
+      break;
+    }
+  }
+  targets_ = std::move(targets);
+  targets_matches_generation_ = generation;
+  targets_registry_generation_ = registry_generation;
+  return targets_;
 }
 
 // ---- subscription ----------------------------------------------------------------
@@ -219,6 +353,8 @@ SubscriptionBase::SubscriptionBase(Node& node, const std::string& topic, std::un
   toFastDds(qos, &rq);
   reader_ = ctx.subscriber()->create_datareader(t, rq);
   if (!reader_) throw std::runtime_error("could not create a subscription on " + topic_);
+  if (qos.history == QosProfile::History::KeepLast)
+    intra_process_depth_ = std::max<std::size_t>(1, std::min(qos.depth, kMaxHeldSamples));
   gid_ = gidOf(reader_->guid());
   node_.announceEndpoint(gid_, true);
 }
@@ -239,6 +375,23 @@ void SubscriptionBase::start(const std::shared_ptr<Executable>& self, CallbackTh
     reader_->set_listener(listener_.get());
     node_.queue().push(self);
   }
+  // Typed delivery from now on, once the listener can signal the objects.
+  if (intraProcessType()) {
+    IntraProcessRegistry::instance().add(gid_, std::dynamic_pointer_cast<SubscriptionBase>(self));
+    intra_process_registered_ = true;
+  }
+}
+
+void SubscriptionBase::takeIntraProcess(std::int64_t, const void*, bool) {
+  throw std::logic_error("subscription on " + topic_ + " takes no objects");
+}
+
+std::int64_t SubscriptionBase::intraProcessTag(std::int64_t stamp_ns) const {
+  return node_.lockstep() && stamp_ns > 0 ? stamp_ns : -1;
+}
+
+void SubscriptionBase::signalArrival() {
+  if (listener_) listener_->on_data_available(reader_);
 }
 
 void SubscriptionBase::detachListener() {
@@ -246,6 +399,7 @@ void SubscriptionBase::detachListener() {
 }
 
 SubscriptionBase::~SubscriptionBase() {
+  if (intra_process_registered_) IntraProcessRegistry::instance().remove(gid_);
   detachListener();
   reader_->set_listener(nullptr);
   node_.withdrawEndpoint(gid_, true);
@@ -314,31 +468,6 @@ bool SubscriptionBase::deliverable(std::int64_t tag) const {
 
 // ---- service --------------------------------------------------------------------
 
-// The readers a service's reply writer is matched with (Fast DDS 2.9 has no
-// working get_matched_subscriptions), so a reply waits for its client.
-class ReplyMatches : public dds::DataWriterListener {
- public:
-  void on_publication_matched(dds::DataWriter*, const dds::PublicationMatchedStatus& s) override {
-    rtps::GUID_t g;
-    rtps::iHandle2GUID(g, s.last_subscription_handle);
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (s.current_count_change > 0) matched_.insert(g);
-      else if (s.current_count_change < 0) matched_.erase(g);
-    }
-    cv_.notify_all();
-  }
-  void waitFor(const rtps::GUID_t& reader, std::chrono::milliseconds timeout) {
-    std::unique_lock<std::mutex> lock(mutex_);
-    cv_.wait_for(lock, timeout, [&] { return matched_.count(reader) > 0; });
-  }
-
- private:
-  std::mutex mutex_;
-  std::condition_variable cv_;
-  std::set<rtps::GUID_t> matched_;
-};
-
 ServiceBase::ServiceBase(Node& node, const std::string& service, std::unique_ptr<dds::TopicDataType> req,
                          std::unique_ptr<dds::TopicDataType> resp, const QosProfile& qos)
     : node_(node), service_(node.resolveName(service)) {
@@ -350,7 +479,7 @@ ServiceBase::ServiceBase(Node& node, const std::string& service, std::unique_ptr
   dds::DataWriterQos wq = ctx.publisher()->get_default_datawriter_qos();
   toFastDds(qos, &wq);
   request_reader_ = ctx.subscriber()->create_datareader(rq_topic, rq);
-  reply_matches_ = std::make_unique<ReplyMatches>();
+  reply_matches_ = std::make_unique<WriterMatches>();
   auto writer_mask = dds::StatusMask::publication_matched();
   reply_writer_ = ctx.publisher()->create_datawriter(rr_topic, wq, reply_matches_.get(), writer_mask);
   if (!request_reader_ || !reply_writer_) throw std::runtime_error("could not create service " + service_);

@@ -40,10 +40,31 @@ struct Sample {
 struct ReferenceSample {
   double t;
   Eigen::Vector3d com;
-  double attitude_error;  // [rad] true base orientation vs the reference's, same tick
+  Eigen::Quaterniond orientation;  // the reference's base orientation
   double alpha;
   std::uint8_t phase;
 };
+
+// A base pose and twist (ground truth or estimate) and a set of four thrusts, stamped.
+struct BaseSample {
+  double t;
+  Eigen::Vector3d position;
+  Eigen::Quaterniond orientation;
+  Eigen::Vector3d velocity;
+};
+struct ThrustSample {
+  double t;
+  std::array<double, 4> thrust;
+};
+
+// The sample of tick t in a stream stamped by tick (the last at or before t), or null. The observer pairs each
+// estimate and reference with the truth of its own tick by stamp, after the flight: callbacks of different topics run
+// in whatever order the executor takes them, so "the latest truth" when an estimate arrives depends on timing.
+template <class S>
+const S* atTick(const std::vector<S>& stream, double t) {
+  auto it = std::upper_bound(stream.begin(), stream.end(), t + 1e-9, [](double x, const S& a) { return x < a.t; });
+  return it == stream.begin() ? nullptr : &*std::prev(it);
+}
 
 // Observes the flight (not a lockstep participant: it only listens): ground
 // truth, the estimates against it, the reference, safety decisions.
@@ -78,22 +99,18 @@ struct Observer {
                       << std::endl;
           }
         });
-    // The plant publishes the truth every tick before the components run on
-    // it, so the latest truth is the one of the tick an estimate is for.
+    // The plant stamps the truth with the tick it describes, as the estimators stamp their estimates.
     true_base_sub = node.createSubscription<nav_msgs::msg::OdometryPubSubType>(
         "/ground_truth/base", q, [this](const nav_msgs::msg::Odometry& m) {
           std::lock_guard<std::mutex> lock(mutex);
-          base_truth = toEigen(m.pose().pose().position());
-          orientation_truth = toEigen(m.pose().pose().orientation()).normalized();
-          velocity_truth = toEigen(m.twist().twist().linear());
+          base_truth.push_back(baseSample(m));
         });
     ref_sub = node.createSubscription<msg::FlightReferencePubSubType>(
         "/flight/reference", q, [this](const msg::FlightReference& m) {
           std::lock_guard<std::mutex> lock(mutex);
           const double t = toSeconds(m.header().stamp());
           const Eigen::Quaterniond q_ref = toEigen(m.base_orientation()).normalized();
-          reference.push_back(
-              {t, toEigen(m.com_position()), orientation_truth.angularDistance(q_ref), m.alpha(), m.phase()});
+          reference.push_back({t, toEigen(m.com_position()), q_ref, m.alpha(), m.phase()});
           phase = m.phase();
           if (m.phase() == msg::FlightReference_Constants::PHASE_LANDED && landed_time < 0) landed_time = t;
           // The landing, traced (descent on): where a tip-over starts.
@@ -101,9 +118,11 @@ struct Observer {
               t >= next_landing_print) {
             next_landing_print = t + 0.5;
             const Eigen::Vector3d c = com.empty() ? Eigen::Vector3d::Zero() : com.back().v;
+            const double attitude_error =
+                base_truth.empty() ? 0.0 : base_truth.back().orientation.angularDistance(q_ref);  // progress only
             std::cout << "[landing] t=" << t << " phase " << int(m.phase()) << " alpha " << m.alpha()
-                      << " attitude error " << reference.back().attitude_error * 180.0 / M_PI << " deg, CoM "
-                      << c.transpose() << " (ref " << reference.back().com.transpose() << ")" << std::endl;
+                      << " attitude error " << attitude_error * 180.0 / M_PI << " deg, CoM " << c.transpose()
+                      << " (ref " << reference.back().com.transpose() << ")" << std::endl;
           }
           if (m.phase() == msg::FlightReference_Constants::PHASE_TAKEOFF && takeoff_start < 0) takeoff_start = t;
         });
@@ -119,41 +138,31 @@ struct Observer {
           std::lock_guard<std::mutex> lock(mutex);
           if (m.status() == msg::ControllerStatus_Constants::STATUS_FAILED) ++failed_cycles;
         });
-    base_sub = node.createSubscription<nav_msgs::msg::OdometryPubSubType>(
-        "/estimation/base", q, [this](const nav_msgs::msg::Odometry& m) {
-          std::lock_guard<std::mutex> lock(mutex);
-          if (takeoff_start < 0) return;
-          max_base_error = std::max(max_base_error, (toEigen(m.pose().pose().position()) - base_truth).norm());
-          max_base_orientation_error =
-              std::max(max_base_orientation_error,
-                       toEigen(m.pose().pose().orientation()).normalized().angularDistance(orientation_truth));
-          // Both twists in the base frame (nav_msgs/Odometry: child frame).
-          base_velocity_sq_sum += (toEigen(m.twist().twist().linear()) - velocity_truth).squaredNorm();
-          ++base_velocity_samples;
-        });
-    true_thrust_sub = node.createSubscription<msg::ThrustEstimatePubSubType>(
-        "/ground_truth/thrust", q, [this](const msg::ThrustEstimate& m) {
-          std::lock_guard<std::mutex> lock(mutex);
-          for (int i = 0; i < 4; ++i) thrust_truth[i] = m.thrust()[static_cast<size_t>(i)];
-          if (takeoff_start < 0) return;
-          for (int i = 0; i < 4; ++i) {
-            if (thrust_truth[i] <= max_true_thrust) continue;
-            max_true_thrust = thrust_truth[i];
-            max_true_thrust_jet = i;
-          }
-        });
-    thrust_sub = node.createSubscription<msg::ThrustEstimatePubSubType>(
-        "/estimation/thrust", q, [this](const msg::ThrustEstimate& m) {
-          std::lock_guard<std::mutex> lock(mutex);
-          if (takeoff_start < 0) return;
-          for (int i = 0; i < 4; ++i) {
-            const double e = std::abs(m.thrust()[static_cast<size_t>(i)] - thrust_truth[i]);
-            if (e <= max_thrust_error) continue;
-            max_thrust_error = e;
-            max_thrust_error_jet = i;
-            max_thrust_error_time = toSeconds(m.header().stamp());
-          }
-        });
+    base_sub = node.createSubscription<nav_msgs::msg::OdometryPubSubType>("/estimation/base", q,
+                                                                          [this](const nav_msgs::msg::Odometry& m) {
+                                                                            std::lock_guard<std::mutex> lock(mutex);
+                                                                            base_estimate.push_back(baseSample(m));
+                                                                          });
+    true_thrust_sub = node.createSubscription<msg::ThrustEstimatePubSubType>("/ground_truth/thrust", q,
+                                                                             [this](const msg::ThrustEstimate& m) {
+                                                                               std::lock_guard<std::mutex> lock(mutex);
+                                                                               thrust_truth.push_back(thrustSample(m));
+                                                                             });
+    thrust_sub = node.createSubscription<msg::ThrustEstimatePubSubType>("/estimation/thrust", q,
+                                                                        [this](const msg::ThrustEstimate& m) {
+                                                                          std::lock_guard<std::mutex> lock(mutex);
+                                                                          thrust_estimate.push_back(thrustSample(m));
+                                                                        });
+  }
+  static BaseSample baseSample(const nav_msgs::msg::Odometry& m) {
+    // Both twists in the base frame (nav_msgs/Odometry: child frame).
+    return {toSeconds(m.header().stamp()), toEigen(m.pose().pose().position()),
+            toEigen(m.pose().pose().orientation()).normalized(), toEigen(m.twist().twist().linear())};
+  }
+  static ThrustSample thrustSample(const msg::ThrustEstimate& m) {
+    ThrustSample s{toSeconds(m.header().stamp()), {}};
+    for (std::size_t i = 0; i < 4; ++i) s.thrust[i] = m.thrust()[i];
+    return s;
   }
   Node node;
   double progress_period;
@@ -167,16 +176,8 @@ struct Observer {
   std::string first_action;
   int failed_cycles = 0;
   double next_print = 0.0;
-  Eigen::Vector3d base_truth = Eigen::Vector3d::Zero();
-  Eigen::Quaterniond orientation_truth = Eigen::Quaterniond::Identity();
-  Eigen::Vector3d velocity_truth = Eigen::Vector3d::Zero();
-  double base_velocity_sq_sum = 0.0;
-  long base_velocity_samples = 0;
-  double thrust_truth[4] = {0, 0, 0, 0};
-  double max_base_error = 0.0, max_base_orientation_error = 0.0, max_thrust_error = 0.0, max_thrust_error_time = 0.0;
-  int max_thrust_error_jet = -1;
-  double max_true_thrust = 0.0;
-  int max_true_thrust_jet = -1;
+  std::vector<BaseSample> base_truth, base_estimate;
+  std::vector<ThrustSample> thrust_truth, thrust_estimate;
   std::map<std::string, std::pair<double, double>> limits;  // joint -> [lower, upper]
   double joint_limit_excess = -1e9;
   std::string joint_limit_joint;
@@ -279,16 +280,41 @@ FlightFigures fly(const framework::LaunchConfig& config, const FlightProfile& pr
   f.first_action = observer.first_action;
   f.failed_cycles = observer.failed_cycles;
   f.takeoff_start = observer.takeoff_start;
-  f.max_base_position_error = observer.max_base_error;
-  f.max_base_orientation_error_deg = observer.max_base_orientation_error * 180.0 / M_PI;
-  if (observer.base_velocity_samples > 0)
-    f.base_velocity_rmse =
-        std::sqrt(observer.base_velocity_sq_sum / static_cast<double>(observer.base_velocity_samples));
-  f.max_thrust_error = observer.max_thrust_error;
-  f.max_thrust_error_jet = observer.max_thrust_error_jet;
-  f.max_true_thrust = observer.max_true_thrust;
-  f.max_true_thrust_jet = observer.max_true_thrust_jet;
-  f.max_thrust_error_time = observer.max_thrust_error_time;
+  const double takeoff = observer.takeoff_start;
+  // Estimates against the truth of their own tick, from the take-off on.
+  double max_base_orientation_error = 0.0, base_velocity_sq_sum = 0.0;
+  long base_velocity_samples = 0;
+  for (const auto& e : observer.base_estimate) {
+    const BaseSample* truth = atTick(observer.base_truth, e.t);
+    if (takeoff < 0.0 || e.t < takeoff || !truth) continue;
+    f.max_base_position_error = std::max(f.max_base_position_error, (e.position - truth->position).norm());
+    max_base_orientation_error =
+        std::max(max_base_orientation_error, e.orientation.angularDistance(truth->orientation));
+    base_velocity_sq_sum += (e.velocity - truth->velocity).squaredNorm();
+    ++base_velocity_samples;
+  }
+  f.max_base_orientation_error_deg = max_base_orientation_error * 180.0 / M_PI;
+  if (base_velocity_samples > 0)
+    f.base_velocity_rmse = std::sqrt(base_velocity_sq_sum / static_cast<double>(base_velocity_samples));
+  for (const auto& truth : observer.thrust_truth) {
+    if (takeoff < 0.0 || truth.t < takeoff) continue;
+    for (int i = 0; i < 4; ++i) {
+      if (truth.thrust[i] <= f.max_true_thrust) continue;
+      f.max_true_thrust = truth.thrust[i];
+      f.max_true_thrust_jet = i;
+    }
+  }
+  for (const auto& e : observer.thrust_estimate) {
+    const ThrustSample* truth = atTick(observer.thrust_truth, e.t);
+    if (takeoff < 0.0 || e.t < takeoff || !truth) continue;
+    for (int i = 0; i < 4; ++i) {
+      const double err = std::abs(e.thrust[i] - truth->thrust[i]);
+      if (err <= f.max_thrust_error) continue;
+      f.max_thrust_error = err;
+      f.max_thrust_error_jet = i;
+      f.max_thrust_error_time = e.t;
+    }
+  }
   f.joint_limit_excess = observer.joint_limit_excess;
   f.joint_limit_joint = observer.joint_limit_joint;
   if (observer.com.empty() || observer.takeoff_start < 0.0) return f;
@@ -301,8 +327,17 @@ FlightFigures fly(const framework::LaunchConfig& config, const FlightProfile& pr
   for (const auto& c : observer.com)
     if (c.t >= t0) f.farthest_horizontal = std::max(f.farthest_horizontal, (c.v - f.com_start).head<2>().norm());
   int n = 0;
-  for (const auto& r : observer.reference) {
-    if (r.t < t0) continue;
+  // True base orientation against the reference's, same tick.
+  auto attitudeError = [&](const ReferenceSample& r) {
+    const BaseSample* truth = atTick(observer.base_truth, r.t);
+    return truth ? truth->orientation.angularDistance(r.orientation) : 0.0;
+  };
+  for (const auto& ref : observer.reference) {
+    if (ref.t < t0) continue;
+    struct {
+      double t, attitude_error, alpha;
+      Eigen::Vector3d com;
+    } r{ref.t, attitudeError(ref), ref.alpha, ref.com};
     if (r.t <= t0 + profile.trackingEnd() && r.attitude_error > f.attitude_max_error_deg) {
       f.attitude_max_error_deg = r.attitude_error;
       f.attitude_max_error_time = r.t;
@@ -321,7 +356,7 @@ FlightFigures fly(const framework::LaunchConfig& config, const FlightProfile& pr
   if (n > 0) f.com_mae /= n;
   f.attitude_max_error_deg *= 180.0 / M_PI;
   f.landing_attitude_max_error_deg *= 180.0 / M_PI;
-  if (!observer.reference.empty()) f.final_attitude_error_deg = observer.reference.back().attitude_error * 180.0 / M_PI;
+  if (!observer.reference.empty()) f.final_attitude_error_deg = attitudeError(observer.reference.back()) * 180.0 / M_PI;
   return f;
 }
 

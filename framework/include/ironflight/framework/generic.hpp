@@ -48,9 +48,14 @@ class GenericSubscription : public SubscriptionBase {
   // Hands every sample, with its source timestamp, to the callback; unlike a typed subscription's it holds nothing in
   // lockstep. A callback that throws rejects that one sample (counted, logged), as for typed subscriptions.
   bool execute() override;
+  // Typed delivery in one process: publishers of this process hand it their samples serialised (docs/architecture.md).
+  const std::type_info* intraProcessType() const override { return &typeid(SerializedMessage); }
+  void takeIntraProcess(std::int64_t stamp_ns, const void* message, bool reader_first) override;
 
  private:
   Callback callback_;
+  std::mutex intra_mutex_;
+  std::deque<SerializedMessage> intra_, taking_;  // handed over, not taken yet (as Subscription's)
 };
 
 class GenericPublisher : public PublisherBase {

@@ -19,9 +19,10 @@
 #include <map>
 #include <memory>
 #include <mutex>
-#include <set>
 #include <optional>
+#include <set>
 #include <string>
+#include <typeinfo>
 #include <vector>
 
 #include "ironflight/framework/clock.hpp"
@@ -55,32 +56,60 @@ enum class CallbackKind { Timer, Subscription, Service };
 
 // ---- untyped cores (node.cpp) ---------------------------------------------
 
+class SubscriptionBase;
+class WriterMatches;  // the readers a DataWriter is matched with
+
 class PublisherBase {
  public:
   // Creates the DataWriter on the node's resolved (expanded, remapped) topic and announces it in the ROS graph. Throws
   // NameError (bad name), std::invalid_argument (topic has another type), std::runtime_error (Fast DDS refused).
+  // message_type: the C++ type writeRaw's samples have, for typed delivery in one process; null for CDR (generic).
   PublisherBase(Node& node, const std::string& topic, std::unique_ptr<eprosima::fastdds::dds::TopicDataType> type,
-                const QosProfile& qos);
+                const QosProfile& qos, const std::type_info* message_type = nullptr);
   virtual ~PublisherBase();
   // The resolved topic name (absolute, after remapping) and the DataWriter's GID as announced in ros_discovery_info.
   const std::string& topicName() const { return topic_; }
   Gid gid() const { return gid_; }
   // Readers (local and remote) currently matched with the writer.
   int matchedSubscriptions() const;
+  // Samples handed over as objects to typed subscriptions of this process, without DDS (docs/architecture.md, "Typed
+  // delivery in one process"); each one counts once, whatever the number of readers.
+  std::uint64_t intraProcessSamples() const { return intra_process_samples_.load(); }
   // Managed publishers (lifecycle nodes) drop data while the node is inactive.
   void setEnabled(bool on) { enabled_ = on; }
   bool enabled() const { return enabled_; }
 
  protected:
   // Writes one sample, stamped with the simulated tick in lockstep; false when the node is stalled or the write fails.
+  // When every reader matched with the writer is a typed subscription of this process, the sample is handed to them
+  // as an object instead (docs/architecture.md, "Typed delivery in one process").
   bool writeRaw(void* sample);
 
  private:
   friend class Node;
+  struct IntraProcessTargets {
+    std::vector<std::weak_ptr<SubscriptionBase>> objects;     // typed subscriptions of the same C++ type
+    std::vector<std::weak_ptr<SubscriptionBase>> serialized;  // generic ones (CDR)
+  };
+  // The subscriptions of this process that are every reader matched with the writer, or null when a reader is of
+  // another process or cannot take the sample (another C++ type, not started yet). Rebuilt when the matches or the
+  // process's subscriptions change.
+  std::shared_ptr<const IntraProcessTargets> intraProcessTargets();
+
   Node& node_;
   std::string topic_;
   eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
+  std::unique_ptr<WriterMatches> matches_;
   Gid gid_{};
+  // Typed delivery: the samples' type (null: CDR), and whether the QoS allows it (volatile, automatic liveliness,
+  // no deadline or lifespan: nothing a reader could observe of the writer's DDS traffic is lost).
+  const std::type_info* message_type_ = nullptr;
+  bool intra_process_qos_ = false;
+  std::atomic<std::uint64_t> intra_process_samples_{0};
+  std::atomic<bool> wrote_through_dds_{false};  // since the last objects handed over
+  std::mutex targets_mutex_;
+  std::shared_ptr<const IntraProcessTargets> targets_;
+  std::uint64_t targets_matches_generation_ = ~0ULL, targets_registry_generation_ = ~0ULL;
   std::atomic<bool> enabled_{true};
   bool runs_while_stalled_ = false;  // the lockstep ack (Node::setStalled)
   // Lockstep: samples carry the simulated tick as source timestamp; not /rosout's, whose lifespan (10 s) would then
@@ -91,8 +120,7 @@ class PublisherBase {
   bool durability_volatile_ = true;
 };
 
-class ReaderCore;    // listener that marks an Executable ready
-class ReplyMatches;  // readers a service's reply writer is matched with
+class ReaderCore;  // listener that marks an Executable ready
 
 class SubscriptionBase : public Executable {
  public:
@@ -111,8 +139,16 @@ class SubscriptionBase : public Executable {
   // callback (it threw, e.g. InputRejected from input_checks.hpp).
   std::uint64_t malformedSamples() const { return malformed_.load(); }
   std::uint64_t rejectedSamples() const { return rejected_.load(); }
-  // Attaches the listener once the object is owned by a shared_ptr.
+  // Attaches the listener once the object is owned by a shared_ptr (and, for a typed subscription, registers it for
+  // typed delivery in one process).
   void start(const std::shared_ptr<Executable>& self, CallbackThread where = CallbackThread::Executor);
+  // Typed delivery in one process (docs/architecture.md): the C++ type of message the subscription takes as an object
+  // (SerializedMessage: CDR, for a generic one), or null.
+  virtual const std::type_info* intraProcessType() const { return nullptr; }
+  // Queues a copy of *message (of intraProcessType()), published at simulated time stamp_ns (0: unstamped), and
+  // signals it as the reader's listener signals a DDS sample. Called on the publisher's thread. reader_first: the
+  // publisher wrote through DDS before, so samples still in the reader are queued ahead (they are older).
+  virtual void takeIntraProcess(std::int64_t stamp_ns, const void* message, bool reader_first);
 
  protected:
   // Derived classes call this first in their destructor: no callback may
@@ -163,12 +199,19 @@ class SubscriptionBase : public Executable {
   static constexpr std::size_t kMaxHeldSamples = 10000;
   // Records a sample handed to the callback when IRONFLIGHT_LOCKSTEP_TRACE is set.
   void traceDelivery(void* sample, std::int64_t tag) const;
+  // Typed delivery: the lockstep tag of an object published at stamp_ns (as lockstepTag for its DDS sample), the most
+  // objects kept waiting (the reader's history depth), and the signal of an arrival (the reader listener's).
+  std::int64_t intraProcessTag(std::int64_t stamp_ns) const;
+  std::size_t intraProcessDepth() const { return intra_process_depth_; }
+  void signalArrival();
 
  private:
   friend class Node;
   Node& node_;
   std::string topic_;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
+  std::size_t intra_process_depth_ = kMaxHeldSamples;
+  bool intra_process_registered_ = false;
   std::unique_ptr<ReaderCore> listener_;
   Gid gid_{};
   bool runs_while_stalled_ = false;  // the lockstep /clock (Node::setStalled)
@@ -185,7 +228,7 @@ class Publisher : public PublisherBase {
   using Message = typename PubSubT::type;
   // Use Node::createPublisher instead: it registers the publisher with the node (a lifecycle node manages it).
   Publisher(Node& node, const std::string& topic, const QosProfile& qos)
-      : PublisherBase(node, topic, std::make_unique<PubSubT>(), qos) {}
+      : PublisherBase(node, topic, std::make_unique<PubSubT>(), qos, &typeid(Message)) {}
   // Returns false when dropped (inactive managed publisher) or not written.
   bool publish(const Message& m) { return enabled() && writeRaw(const_cast<Message*>(&m)); }
 };
@@ -202,11 +245,19 @@ class Subscription : public SubscriptionBase {
   // Hands every sample available (lockstep: every deliverable one, holding the rest) to the callback, on the caller's
   // thread; returns whether the callback ran (subscription_impl.hpp).
   bool execute() override;
+  const std::type_info* intraProcessType() const override { return &typeid(Message); }
+  void takeIntraProcess(std::int64_t stamp_ns, const void* message, bool reader_first) override;
 
  private:
+  // A sample's way to the callback (in arrival order, once taken): now, or held behind the earlier ones.
+  bool accept(std::int64_t tag, Message& m);
+
   Callback callback_;
   // Samples published in the current tick of a lockstep loop, held for the next one.
   std::deque<std::pair<std::int64_t, Message>> held_;
+  // Objects handed over in this process (takeIntraProcess), not taken yet; execute() swaps them into taking_.
+  std::mutex intra_mutex_;
+  std::deque<std::pair<std::int64_t, Message>> intra_, taking_;
 };
 
 // A request's identity as rmw_fastrtps builds it (writer GUID + sequence number).
@@ -241,7 +292,7 @@ class ServiceBase : public Executable {
   eprosima::fastdds::dds::DataReader* request_reader_ = nullptr;
   eprosima::fastdds::dds::DataWriter* reply_writer_ = nullptr;
   std::unique_ptr<ReaderCore> listener_;
-  std::unique_ptr<ReplyMatches> reply_matches_;
+  std::unique_ptr<WriterMatches> reply_matches_;
   Gid reader_gid_{}, writer_gid_{};
 };
 
