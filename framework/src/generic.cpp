@@ -42,18 +42,9 @@ GenericSubscription::GenericSubscription(Node& node, const std::string& topic, c
     : SubscriptionBase(node, topic, std::make_unique<SerializedPubSubType>(type), qos), callback_(std::move(cb)) {}
 
 bool GenericSubscription::execute() {
-  bool any = false;
   if (paused()) return false;
-  {
-    std::lock_guard<std::mutex> lock(intra_mutex_);
-    intra_.swap(taking_);
-  }
   // Handed over before what is in the reader (Subscription::execute says why).
-  for (auto& m : taking_) {
-    deliver([&] { callback_(m); });
-    any = true;
-  }
-  taking_.clear();
+  bool any = executeIntraProcess();
   SerializedMessage m;
   eprosima::fastdds::dds::SampleInfo info;
   while (takeRaw(&m, &info)) {
@@ -65,18 +56,36 @@ bool GenericSubscription::execute() {
   return any;
 }
 
-void GenericSubscription::takeIntraProcess(std::int64_t, const void* message, bool reader_first) {
+bool GenericSubscription::executeIntraProcess() {
+  if (paused()) return false;
   {
     std::lock_guard<std::mutex> lock(intra_mutex_);
-    if (reader_first) {
-      SerializedMessage m;
-      eprosima::fastdds::dds::SampleInfo info;
-      while (takeRaw(&m, &info)) {
-        if (!info.valid_data) continue;
-        m.source_timestamp_ns = info.source_timestamp.to_ns();
-        intra_.push_back(std::move(m));
-      }
+    intra_.swap(taking_);
+  }
+  bool any = false;
+  for (auto& m : taking_) {
+    deliver([&] { callback_(m); });
+    any = true;
+  }
+  taking_.clear();
+  return any;
+}
+
+void GenericSubscription::takeIntraProcess(std::int64_t, const void* message, bool reader_first) {
+  // Taken before the queue's lock (Subscription::takeIntraProcess says why).
+  std::deque<SerializedMessage> from_reader;
+  if (reader_first) {
+    SerializedMessage m;
+    eprosima::fastdds::dds::SampleInfo info;
+    while (takeRaw(&m, &info)) {
+      if (!info.valid_data) continue;
+      m.source_timestamp_ns = info.source_timestamp.to_ns();
+      from_reader.push_back(std::move(m));
     }
+  }
+  {
+    std::lock_guard<std::mutex> lock(intra_mutex_);
+    for (auto& m : from_reader) intra_.push_back(std::move(m));
     while (intra_.size() >= intraProcessDepth()) intra_.pop_front();  // keep last, as the reader's history would
     intra_.push_back(*static_cast<const SerializedMessage*>(message));
   }

@@ -105,6 +105,18 @@ class ReaderCore : public dds::DataReaderListener {
       queue_->push(weak_, raw_);
     }
   }
+  // Objects handed over in this process (SubscriptionBase::signalArrival): as a sample's arrival, but a Middleware
+  // callback runs only `intra` (the objects), never touching the reader.
+  void onIntraProcess(const std::function<bool()>& intra) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!raw_) return;
+    if (direct_) {
+      std::lock_guard<std::mutex> exec_lock(raw_->execution_mutex);
+      intra();
+    } else {
+      queue_->push(weak_, raw_);
+    }
+  }
   void on_sample_lost(dds::DataReader*, const dds::SampleLostStatus& s) override { lost_ = s.total_count; }
   std::uint64_t lost() const { return lost_; }
   void detach() {
@@ -391,7 +403,7 @@ std::int64_t SubscriptionBase::intraProcessTag(std::int64_t stamp_ns) const {
 }
 
 void SubscriptionBase::signalArrival() {
-  if (listener_) listener_->on_data_available(reader_);
+  if (listener_) listener_->onIntraProcess([this] { return executeIntraProcess(); });
 }
 
 void SubscriptionBase::detachListener() {

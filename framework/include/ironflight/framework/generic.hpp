@@ -52,6 +52,9 @@ class GenericSubscription : public SubscriptionBase {
   const std::type_info* intraProcessType() const override { return &typeid(SerializedMessage); }
   void takeIntraProcess(std::int64_t stamp_ns, const void* message, bool reader_first) override;
 
+ protected:
+  bool executeIntraProcess() override;
+
  private:
   Callback callback_;
   std::mutex intra_mutex_;

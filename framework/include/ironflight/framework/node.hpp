@@ -203,7 +203,12 @@ class SubscriptionBase : public Executable {
   // objects kept waiting (the reader's history depth), and the signal of an arrival (the reader listener's).
   std::int64_t intraProcessTag(std::int64_t stamp_ns) const;
   std::size_t intraProcessDepth() const { return intra_process_depth_; }
+  // Wakes the subscription for objects queued by takeIntraProcess: queued on the executor, or, for a Middleware
+  // callback, executeIntraProcess() at once (never the reader: Fast DDS takes its lock before the listener's, the
+  // publisher's thread would take them the other way round).
   void signalArrival();
+  // Hands the queued objects (and held samples that became deliverable) to the callback, without the reader.
+  virtual bool executeIntraProcess() { return false; }
 
  private:
   friend class Node;
@@ -249,8 +254,11 @@ class Subscription : public SubscriptionBase {
   void takeIntraProcess(std::int64_t stamp_ns, const void* message, bool reader_first) override;
 
  private:
+  bool executeIntraProcess() override;
   // A sample's way to the callback (in arrival order, once taken): now, or held behind the earlier ones.
   bool accept(std::int64_t tag, Message& m);
+  // The held samples that became deliverable, then the objects handed over (execute's first part).
+  bool deliverHeldAndHandedOver();
 
   Callback callback_;
   // Samples published in the current tick of a lockstep loop, held for the next one.

@@ -29,6 +29,24 @@ bool Subscription<PubSubT>::accept(std::int64_t tag, Message& m) {
 template <class PubSubT>
 bool Subscription<PubSubT>::execute() {
   if (paused() || !mayTakeNow()) return false;
+  bool any = deliverHeldAndHandedOver();
+  Message m;
+  eprosima::fastdds::dds::SampleInfo info;
+  while (takeRaw(&m, &info)) {
+    if (!info.valid_data) continue;
+    any = accept(lockstepTag(info), m) || any;
+  }
+  return any;
+}
+
+template <class PubSubT>
+bool Subscription<PubSubT>::executeIntraProcess() {
+  if (paused() || !mayTakeNow()) return false;
+  return deliverHeldAndHandedOver();
+}
+
+template <class PubSubT>
+bool Subscription<PubSubT>::deliverHeldAndHandedOver() {
   bool any = false;
   while (!held_.empty() && deliverable(held_.front().first)) {
     Message m = std::move(held_.front().second);
@@ -44,25 +62,22 @@ bool Subscription<PubSubT>::execute() {
   }
   for (auto& [tag, m] : taking_) any = accept(tag, m) || any;
   taking_.clear();
-  Message m;
-  eprosima::fastdds::dds::SampleInfo info;
-  while (takeRaw(&m, &info)) {
-    if (!info.valid_data) continue;
-    any = accept(lockstepTag(info), m) || any;
-  }
   return any;
 }
 
 template <class PubSubT>
 void Subscription<PubSubT>::takeIntraProcess(std::int64_t stamp_ns, const void* message, bool reader_first) {
+  // Taken before the queue's lock: Fast DDS calls the listener (which drains the queue) holding the reader's lock.
+  std::deque<std::pair<std::int64_t, Message>> from_reader;
+  if (reader_first) {
+    Message m;
+    eprosima::fastdds::dds::SampleInfo info;
+    while (takeRaw(&m, &info))
+      if (info.valid_data) from_reader.emplace_back(lockstepTag(info), std::move(m));
+  }
   {
     std::lock_guard<std::mutex> lock(intra_mutex_);
-    if (reader_first) {
-      Message m;
-      eprosima::fastdds::dds::SampleInfo info;
-      while (takeRaw(&m, &info))
-        if (info.valid_data) intra_.emplace_back(lockstepTag(info), std::move(m));
-    }
+    for (auto& sample : from_reader) intra_.push_back(std::move(sample));
     while (intra_.size() >= intraProcessDepth()) intra_.pop_front();  // keep last, as the reader's history would
     intra_.emplace_back(intraProcessTag(stamp_ns), *static_cast<const Message*>(message));
   }
