@@ -49,6 +49,17 @@ namespace {
 #endif
 }
 
+// y[r] −= x[r]·a for r in [0, len): a column's run of consecutive rows, without the row indices.
+[[gnu::always_inline]] inline void axpySub(double* y, const double* x, int len, double a) {
+  int r = 0;
+#if defined(__SSE2__)
+  const __m128d va = _mm_set1_pd(a);
+  for (; r + 1 < len; r += 2)
+    _mm_storeu_pd(y + r, _mm_sub_pd(_mm_loadu_pd(y + r), _mm_mul_pd(_mm_loadu_pd(x + r), va)));
+#endif
+  for (; r < len; ++r) y[r] -= x[r] * a;
+}
+
 // acc − Σ lx[p]·w[li[p]] for p in [begin, end), subtracted in that order; unrolled by four.
 inline double gatherSub(double acc, const double* w, const int* li, const double* lx, int begin, int end) {
   int p = begin;
@@ -260,6 +271,17 @@ void KktLdl::buildSymbolic(const std::vector<int>& Kp, const std::vector<int>& K
     }
     for (int q = 0; q < lnz_total; ++q) row_pos_[q] = pos_of_slot[row_slot_[q]];
   }
+  // Start of the trailing run of consecutive rows of each (row k, column i) update of factor(): slots
+  // [row_run_[t], row_slot_[t]) of column i hold consecutive rows (empty runs of fewer than kMinRun rows).
+  row_run_.assign(std::max(lnz_total, 1), 0);
+  for (int k = 0; k < n; ++k) {
+    for (int q = row_p_[k]; q < row_p_[k + 1]; ++q) {
+      const int i = rows_[q], end = row_slot_[q];
+      int run = std::max(end - 1, Lp_[i]);
+      while (run > Lp_[i] && Li_[run - 1] == Li_[run] - 1) --run;
+      row_run_[q] = end - run >= kMinRun ? run : end;
+    }
+  }
   expected_sign_c_.assign(n, 1);
   for (int k = 0; k < n; ++k) expected_sign_c_[k] = expected_sign_[perm_[k]];
 }
@@ -273,6 +295,7 @@ bool KktLdl::factor(const std::vector<double>& Kx) {
   // the elimination tree walk and the writes of Li.
   const int *cp = Cp_.data(), *ci = Ci_.data(), *lp = Lp_.data(), *li = Li_.data();
   const int *rp = row_p_.data(), *rows = rows_.data(), *rslot = row_slot_.data(), *rpos = row_pos_.data();
+  const int* rrun = row_run_.data();
   const double* cx = Cx_.data();
   double *lx = Lx_.data(), *lxr = Lxr_.data(), *d = D_.data(), *y = Y_.data();
   for (int k = 0; k < n_; ++k) {
@@ -284,7 +307,12 @@ bool KktLdl::factor(const std::vector<double>& Kx) {
       const int i = rows[t], end = rslot[t];
       const double yi = y[i];
       y[i] = 0.0;
-      scatterSub(y, li, lx, lp[i], end, yi);
+      // The part of column i above row k ends in a run of consecutive rows (a dense block of L): indexed
+      // scatter up to the run, then a contiguous update. Each entry gets the same operation as in the
+      // scatter, so the factor does not change.
+      const int run = rrun[t];
+      scatterSub(y, li, lx, lp[i], run, yi);
+      if (run < end) axpySub(y + li[run], lx + run, end - run, yi);
       const double l_ki = yi / d[i];
       dk -= l_ki * yi;
       lx[end] = l_ki;

@@ -51,6 +51,8 @@ class KktLdl {
   static constexpr int kNestedDissectionMinSize = 200;
   // AMD_DENSE of the second AMD ordering: rows with more than max(16, kHubDenseFactor·√n) entries go last.
   static constexpr double kHubDenseFactor = 1.0;
+  // Shortest run of consecutive rows that factor() updates without row indices.
+  static constexpr int kMinRun = 4;
   // Multiply-adds of the LDLᵀ with the ordering in use (Σ column count²).
   double factorOperations() const { return flops_; }
 
@@ -67,6 +69,7 @@ class KktLdl {
   std::vector<int> row_col_, row_pos_;           // row-major L (columns ascending); row_pos_: slot of each rows_ entry
   std::vector<double> Lx_, Lxr_, D_, Y_, work_;  // Lxr_: values of the row-major L
   std::vector<int> expected_sign_, expected_sign_c_;  // in K and in C ordering
+  std::vector<int> row_run_;                          // per rows_ entry: start of its run of consecutive rows
   double flops_ = 0.0;
   bool nested_dissection_tried_ = false;
   double min_abs_pivot_ = 0.0;
