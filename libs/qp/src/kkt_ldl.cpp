@@ -274,11 +274,14 @@ void KktLdl::buildSymbolic(const std::vector<int>& Kp, const std::vector<int>& K
   // Start of the trailing run of consecutive rows of each (row k, column i) update of factor(): slots
   // [row_run_[t], row_slot_[t]) of column i hold consecutive rows (empty runs of fewer than kMinRun rows).
   row_run_.assign(std::max(lnz_total, 1), 0);
-  for (int k = 0; k < n; ++k) {
-    for (int q = row_p_[k]; q < row_p_[k + 1]; ++q) {
+  {
+    std::vector<int> run_start(std::max(lnz_total, 1), 0);  // first slot of the run of consecutive rows
+    for (int j = 0; j < n; ++j)
+      for (int p = Lp_[j]; p < Lp_[j + 1]; ++p)
+        run_start[p] = p > Lp_[j] && Li_[p - 1] == Li_[p] - 1 ? run_start[p - 1] : p;
+    for (int q = 0; q < lnz_total; ++q) {
       const int i = rows_[q], end = row_slot_[q];
-      int run = std::max(end - 1, Lp_[i]);
-      while (run > Lp_[i] && Li_[run - 1] == Li_[run] - 1) --run;
+      const int run = end > Lp_[i] ? run_start[end - 1] : end;
       row_run_[q] = end - run >= kMinRun ? run : end;
     }
   }

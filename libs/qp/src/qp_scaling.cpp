@@ -87,18 +87,22 @@ void QpSolver::Impl::computeCostScaling() {
 }
 
 void QpSolver::Impl::applyScaling() {
-  Ps = Pu;
+  // Between pattern changes Ps, Acs, AcTs keep the patterns of Pu, Ac, AcT: only their values are written.
+  if (!scaled_patterns_current) {
+    Ps = Pu;
+    Acs = Ac;
+    AcTs = AcT;
+    scaled_patterns_current = true;
+  }
   for (int j = 0; j < n; ++j)
-    for (int p = Ps.outerIndexPtr()[j]; p < Ps.outerIndexPtr()[j + 1]; ++p)
-      Ps.valuePtr()[p] *= c * D[Ps.innerIndexPtr()[p]] * D[j];
-  Acs = Ac;
+    for (int p = Pu.outerIndexPtr()[j]; p < Pu.outerIndexPtr()[j + 1]; ++p)
+      Ps.valuePtr()[p] = Pu.valuePtr()[p] * (c * D[Pu.innerIndexPtr()[p]] * D[j]);
   for (int j = 0; j < n; ++j)
-    for (int p = Acs.outerIndexPtr()[j]; p < Acs.outerIndexPtr()[j + 1]; ++p)
-      Acs.valuePtr()[p] *= E[Acs.innerIndexPtr()[p]] * D[j];
-  AcTs = AcT;
+    for (int p = Ac.outerIndexPtr()[j]; p < Ac.outerIndexPtr()[j + 1]; ++p)
+      Acs.valuePtr()[p] = Ac.valuePtr()[p] * (E[Ac.innerIndexPtr()[p]] * D[j]);
   for (int k = 0; k < mc; ++k)
-    for (int p = AcTs.outerIndexPtr()[k]; p < AcTs.outerIndexPtr()[k + 1]; ++p)
-      AcTs.valuePtr()[p] *= E[k] * D[AcTs.innerIndexPtr()[p]];
+    for (int p = AcT.outerIndexPtr()[k]; p < AcT.outerIndexPtr()[k + 1]; ++p)
+      AcTs.valuePtr()[p] = AcT.valuePtr()[p] * (E[k] * D[AcT.innerIndexPtr()[p]]);
   qs = c * (D.array() * prob.q.array()).matrix();
   bs = (E.array() * b.array()).matrix();
 }

@@ -49,6 +49,7 @@ void QpSolver::Impl::buildPu() {
     t.emplace_back(j, j, 0.0);  // ensure a diagonal slot (regularisation goes there)
   }
   Pu = patternFromIndexTriplets(n, n, t, pu_src);
+  scaled_patterns_current = false;
   pdiag_pos.assign(n, -1);
   for (int j = 0; j < n; ++j)
     for (int p = Pu.outerIndexPtr()[j]; p < Pu.outerIndexPtr()[j + 1]; ++p)
@@ -100,6 +101,7 @@ void QpSolver::Impl::buildStacked() {
   }
   Ac = patternFromIndexTriplets(mc, n, t, ac_src);
   AcT = patternFromIndexTriplets(n, mc, tt, act_src);
+  scaled_patterns_current = false;
 }
 
 void QpSolver::Impl::fillStackedValues() {

@@ -72,29 +72,47 @@ void QpSolver::updateVectors(const VectorXd& q, const VectorXd& l, const VectorX
   s.applyScaling();
 }
 
-void QpSolver::updateMatrices(const SparseMatrix& P, const SparseMatrix& A) { impl_->updateMatrices(P, A, true); }
+void QpSolver::updateMatrices(const SparseMatrix& P, const SparseMatrix& A) { impl_->updateMatrices(P, A, false); }
 
-void QpSolver::Impl::updateMatrices(const SparseMatrix& P, const SparseMatrix& A, bool apply_scaling) {
-  SparseMatrix Pc = P, Acn = A;
-  Pc.makeCompressed();
-  Acn.makeCompressed();
-  const bool same =
-      valid && samePattern(Pc, prob.P) && (samePattern(Acn, prob.A) || (Acn.rows() == 0 && prob.A.rows() == 0));
-  prob.P = std::move(Pc);
-  prob.A = std::move(Acn);
+void QpSolver::Impl::updateMatrices(const SparseMatrix& P, const SparseMatrix& A, bool vector_update_follows) {
+  // Compressed copies only of inputs that are not compressed already.
+  SparseMatrix p_compressed, a_compressed;
+  const SparseMatrix* pc = &P;
+  const SparseMatrix* ac = &A;
+  if (!P.isCompressed()) {
+    p_compressed = P;
+    p_compressed.makeCompressed();
+    pc = &p_compressed;
+  }
+  if (!A.isCompressed()) {
+    a_compressed = A;
+    a_compressed.makeCompressed();
+    ac = &a_compressed;
+  }
+  const bool same_p = samePattern(*pc, prob.P), same_a = samePattern(*ac, prob.A);
+  const bool same = valid && same_p && (same_a || (ac->rows() == 0 && prob.A.rows() == 0));
+  // A kept pattern only takes the new values (no copy of the index arrays).
+  if (same_p) std::copy(pc->valuePtr(), pc->valuePtr() + pc->nonZeros(), prob.P.valuePtr());
+  else prob.P = *pc;
+  if (same_a) std::copy(ac->valuePtr(), ac->valuePtr() + ac->nonZeros(), prob.A.valuePtr());
+  else prob.A = *ac;
   if (!same) {
     fullSetup();
     return;
   }
-  invalid_message = validateProblem(prob);
-  if (!invalid_message.empty()) {
-    valid = false;
-    return;
+  // The vector update that follows validates the whole problem (and leaves the solver invalid, not using
+  // anything computed here, if these values are bad): one validation per updateValues().
+  if (!vector_update_follows) {
+    invalid_message = validateProblem(prob);
+    if (!invalid_message.empty()) {
+      valid = false;
+      return;
+    }
   }
   fillPuValues();
   fillStackedValues();
   computeScaling(/*from_current=*/true);
-  if (apply_scaling) applyScaling();
+  if (!vector_update_follows) applyScaling();
 }
 
 void QpSolver::updateValues(const VectorXd& q, const VectorXd& l, const VectorXd& u) { updateVectors(q, l, u); }
@@ -105,7 +123,7 @@ void QpSolver::updateValues(const VectorXd& q, const VectorXd& l, const VectorXd
   // which the vector update then overwrites. The vector update ends with
   // applyScaling() on every path that keeps the solver valid (or rebuilds
   // everything), so the matrix update leaves it out.
-  impl_->updateMatrices(P, A, false);
+  impl_->updateMatrices(P, A, true);
   updateVectors(q, l, u);
 }
 

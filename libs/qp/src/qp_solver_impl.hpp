@@ -80,6 +80,8 @@ struct QpSolver::Impl {
   VectorXd D, E;
   double c = 1.0;
   SparseMatrix Ps, Acs, AcTs;  // scaled (Ps: upper with diagonal)
+  // Ps, Acs, AcTs have the patterns of Pu, Ac, AcT (false after buildPu() / buildStacked()).
+  bool scaled_patterns_current = false;
   VectorXd qs, bs;
 
   // KKT pattern and slots.
@@ -135,9 +137,9 @@ struct QpSolver::Impl {
   void fillB();
   // Validates prob and rebuilds everything (stacking, scaling, KKT analysis).
   void fullSetup();
-  // New values of P and A (QpSolver::updateMatrices); a new pattern rebuilds everything. apply_scaling false:
-  // the scaled data is left for the caller's applyScaling() (updateValues: the vector update follows).
-  void updateMatrices(const SparseMatrix& P, const SparseMatrix& A, bool apply_scaling);
+  // New values of P and A (QpSolver::updateMatrices); a new pattern rebuilds everything. vector_update_follows
+  // (updateValues): validation and the scaled data are left to the vector update that follows.
+  void updateMatrices(const SparseMatrix& P, const SparseMatrix& A, bool vector_update_follows);
 
   // ---- scaling (qp_scaling.cpp) ----------------------------------------------
   // Passes of computeScaling(true): an MPC's matrices change little from cycle to cycle.
