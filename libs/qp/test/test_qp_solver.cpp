@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 using namespace ironflight::qp;
 using namespace ironflight::qp::test;
 using Eigen::VectorXd;
@@ -449,6 +451,33 @@ TEST(QpWarmStart, UpdateValuesWithANewPatternRedoesTheSetup) {
   const QpResult r = solver.solve();
   expectKkt(p2, r, 1e-6);
   EXPECT_EQ(solver.symbolicAnalysisCount(), 2);
+}
+
+TEST(QpWarmStart, UpdateValuesWithBadMatrixValuesIsInvalidUntilGoodValuesCome) {
+  const QpProblem p = randomFeasibleProblem(25, 30, 97);
+  QpSolver solver;
+  solver.setup(p);
+  ASSERT_EQ(solver.solve().status, QpStatus::Solved);
+  // Same pattern, a NaN in P: validated once, by the vector half of updateValues().
+  QpProblem bad = p;
+  bad.P.valuePtr()[0] = std::numeric_limits<double>::quiet_NaN();
+  solver.updateValues(bad.q, bad.l, bad.u, bad.P, bad.A);
+  const QpResult r_bad = solver.solve();
+  EXPECT_EQ(r_bad.status, QpStatus::InvalidProblem);
+  EXPECT_NE(r_bad.message.find("not finite"), std::string::npos) << r_bad.message;
+  // Good values with the same pattern again: a correct solve (nothing of the bad update is reused).
+  QpProblem good = p;
+  good.q *= 0.5;
+  solver.updateValues(good.q, good.l, good.u, good.P, good.A);
+  expectKkt(good, solver.solve(), 1e-6);
+  // And with an uncompressed copy of the same matrices: the same pattern, no new analysis.
+  const int analyses = solver.symbolicAnalysisCount();
+  SparseMatrix P_uncompressed = good.P, A_uncompressed = good.A;
+  P_uncompressed.uncompress();
+  A_uncompressed.uncompress();
+  solver.updateValues(good.q, good.l, good.u, P_uncompressed, A_uncompressed);
+  expectKkt(good, solver.solve(), 1e-6);
+  EXPECT_EQ(solver.symbolicAnalysisCount(), analyses);
 }
 
 namespace {
