@@ -334,15 +334,18 @@ bool KktLdl::factor(const std::vector<double>& Kx) {
 
 void KktLdl::solve(double* b) {
   if (n_ == 0) return;
+  forwardDense(b, work_.data());
+  backward(work_.data(), b);
+}
+
+void KktLdl::forwardDense(const double* b, double* w) const {
   // Forward substitution by rows (a gather: fewer instructions than forward()'s
   // scatter). w[k] gets the same subtractions in the same order as in forward(),
   // plus those of zero w[j] that forward() skips: they change at most the sign
   // of an entry that is exactly zero.
   const int *perm = perm_.data(), *rp = row_p_.data(), *rc = row_col_.data();
   const double* lxr = Lxr_.data();
-  double* w = work_.data();
   for (int k = 0; k < n_; ++k) w[k] = gatherSub(b[perm[k]], w, rc, lxr, rp[k], rp[k + 1]);
-  backward(w, b);
 }
 
 void KktLdl::forward(const double* b, double* w) const {

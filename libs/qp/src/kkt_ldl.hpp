@@ -38,6 +38,9 @@ class KktLdl {
   // solves): w = L⁻¹ Π b, in the factor's ordering (zero entries of Π b are
   // skipped, so a sparse b only costs its reach), and b = Πᵀ L⁻ᵀ D⁻¹ w.
   void forward(const double* b, double* w) const;
+  // forward() for a dense b: by rows of L, cheaper unless b is sparse (the result differs at most in the
+  // sign of exact zeros).
+  void forwardDense(const double* b, double* w) const;
   void backward(double* w, double* b) const;
   // D of the factor, in the factor's ordering.
   const std::vector<double>& pivots() const { return D_; }

@@ -221,7 +221,7 @@ void QpSolver::Impl::applyInverse(VectorXd& b) {
     b[n + border_rows[i]] = 0.0;
   }
   border_u.resize(n + mc);
-  kkt.forward(b.data(), border_u.data());
+  kkt.forwardDense(b.data(), border_u.data());
   VectorXd rt = -(border_fd.transpose() * border_u);
   for (int i = 0; i < nb; ++i)
     if (border_added[i]) rt[i] += saved[i];
