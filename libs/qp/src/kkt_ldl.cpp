@@ -276,13 +276,14 @@ void KktLdl::buildSymbolic(const std::vector<int>& Kp, const std::vector<int>& K
   row_run_.assign(std::max(lnz_total, 1), 0);
   {
     std::vector<int> run_start(std::max(lnz_total, 1), 0);  // first slot of the run of consecutive rows
+    const int *lp = Lp_.data(), *li = Li_.data(), *rows = rows_.data(), *rslot = row_slot_.data();
+    int* rs = run_start.data();
     for (int j = 0; j < n; ++j)
-      for (int p = Lp_[j]; p < Lp_[j + 1]; ++p)
-        run_start[p] = p > Lp_[j] && Li_[p - 1] == Li_[p] - 1 ? run_start[p - 1] : p;
+      for (int p = lp[j]; p < lp[j + 1]; ++p) rs[p] = p > lp[j] && li[p - 1] == li[p] - 1 ? rs[p - 1] : p;
+    int* rr = row_run_.data();
     for (int q = 0; q < lnz_total; ++q) {
-      const int i = rows_[q], end = row_slot_[q];
-      const int run = end > Lp_[i] ? run_start[end - 1] : end;
-      row_run_[q] = end - run >= kMinRun ? run : end;
+      const int end = rslot[q], run = end > lp[rows[q]] ? rs[end - 1] : end;
+      rr[q] = end - run >= kMinRun ? run : end;
     }
   }
   expected_sign_c_.assign(n, 1);
