@@ -28,19 +28,26 @@ LifecycleManager::LifecycleManager(Node& node, std::chrono::milliseconds timeout
         last_heartbeat_[h.node_name()] = std::chrono::steady_clock::now();
       });
   // The operator's heartbeat, as lifecycle nodes beat: on the wall clock every
-  // 100 ms, so the robot's supervisor knows the control room is there.
+  // 100 ms, so the robot's supervisor knows the control room is there, and on
+  // simulated time also every 100 ms of it (the supervisor's operator_heartbeat
+  // rule counts simulated seconds: the wall beats alone would come 2 s of it
+  // apart at 20 times real time).
   operator_heartbeat_pub_ = node_.createPublisher<ironflight_msgs::msg::HeartbeatPubSubType>(
       "/heartbeat", QosProfile::defaults().bestEffort());
-  operator_heartbeat_timer_ = node_.createWallTimer(std::chrono::milliseconds(100), [this] {
+  auto beat = [this] {
     ironflight_msgs::msg::Heartbeat h;
     const std::int64_t now = node_.clock().nowNs();
     h.header().stamp().sec(static_cast<std::int32_t>(now / 1000000000));
     h.header().stamp().nanosec(static_cast<std::uint32_t>(now % 1000000000));
     h.node_name(node_.fullyQualifiedName());
     h.lifecycle_state_id(0);  // not a lifecycle node: PRIMARY_STATE_UNKNOWN
+    std::lock_guard<std::mutex> lock(operator_heartbeat_mutex_);
     h.sequence_number(++operator_heartbeat_sequence_);
     operator_heartbeat_pub_->publish(h);
-  });
+  };
+  operator_heartbeat_timer_ = node_.createWallTimer(std::chrono::milliseconds(100), beat);
+  if (node_.clock().isSimulated())
+    operator_sim_heartbeat_timer_ = node_.createTimer(std::chrono::milliseconds(100), beat);
 }
 
 LifecycleManager::~LifecycleManager() = default;

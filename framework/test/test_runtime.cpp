@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <builtin_interfaces/msg/TimePubSubTypes.h>
+#include <ironflight_msgs/msg/HeartbeatPubSubTypes.h>
 #include <lifecycle_msgs/msg/TransitionEventPubSubTypes.h>
 #include <lifecycle_msgs/srv/ChangeStatePubSubTypes.h>
 #include <lifecycle_msgs/srv/GetAvailableTransitionsPubSubTypes.h>
@@ -12,6 +13,7 @@
 #include <atomic>
 #include <mutex>
 
+#include "ironflight/framework/lifecycle_manager.hpp"
 #include "ironflight/framework/lifecycle_node.hpp"
 #include "ironflight/framework/node.hpp"
 #include "test_support.hpp"
@@ -272,6 +274,50 @@ TEST(Runtime, SimulatedTimeDrivesTimers) {
   ASSERT_EQ(aligned.size(), 5u);
   EXPECT_EQ(aligned.front(), 10000000);
   EXPECT_EQ(aligned.back(), 50000000);
+}
+
+// The supervisor's operator_heartbeat rule counts simulated seconds: faster than real time, the manager's wall-clock
+// beats alone would come too far apart in simulated time, so it also beats every 100 ms of simulated time.
+TEST(Runtime, LifecycleManagerBeatsForTheOperatorOnSimulatedTimeToo) {
+  Context ctx(isolatedOptions());
+  NodeOptions o;
+  o.use_sim_time = true;
+  Node manager_node(ctx, "manager", o);
+  LifecycleManager manager(manager_node, std::chrono::milliseconds(1000));
+  Node clock_node(ctx, "clock_source");
+  auto clock_pub = clock_node.createPublisher<rosgraph_msgs::msg::ClockPubSubType>("/clock", QosProfile::clock());
+  Node watcher(ctx, "watcher");
+  std::mutex m;
+  std::vector<std::int64_t> stamps;
+  auto sub = watcher.createSubscription<ironflight_msgs::msg::HeartbeatPubSubType>(
+      "/heartbeat", QosProfile::defaults().bestEffort(), [&](const ironflight_msgs::msg::Heartbeat& h) {
+        if (h.node_name() != "/manager") return;
+        std::lock_guard<std::mutex> lock(m);
+        stamps.push_back(std::int64_t{h.header().stamp().sec()} * 1000000000 + h.header().stamp().nanosec());
+      });
+  Executor exec;
+  exec.add(manager_node);
+  exec.add(watcher);
+  ASSERT_TRUE(eventually([&] { return clock_pub->matchedSubscriptions() == 1; }));
+  // One simulated second in 10 ms steps, as fast as the node follows (a few wall beats at most).
+  for (int k = 1; k <= 100; ++k) {
+    rosgraph_msgs::msg::Clock c;
+    c.clock().sec(k / 100);
+    c.clock().nanosec(static_cast<std::uint32_t>((k % 100) * 10000000));
+    clock_pub->publish(c);
+    const std::int64_t expected = k * 10000000LL;
+    ASSERT_TRUE(exec.spinUntil([&] { return manager_node.clock().nowNs() == expected; }, 5s));
+    exec.spinSome();
+  }
+  exec.spinSome();
+  std::lock_guard<std::mutex> lock(m);
+  for (int bucket = 1; bucket < 10; ++bucket) {
+    const auto in_bucket = std::count_if(stamps.begin(), stamps.end(), [&](std::int64_t t) {
+      return t >= bucket * 100000000LL && t < (bucket + 1) * 100000000LL;
+    });
+    EXPECT_GE(in_bucket, 1) << "no operator heartbeat in simulated [" << bucket * 100 << ", " << (bucket + 1) * 100
+                            << ") ms";
+  }
 }
 
 TEST(Runtime, MultiThreadedExecutorRunsEntitiesInParallelButEachOneSerially) {

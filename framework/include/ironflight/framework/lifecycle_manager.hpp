@@ -4,8 +4,9 @@
 // with a timeout per transition, and reports which node failed and why.
 // It also watches the /heartbeat topic that every LifecycleNode publishes,
 // to notice a node that died (a bond), and beats there itself for the
-// operator (every 100 ms of wall time, as its node's name): the safety
-// supervisor's operator_heartbeat rule watches the link to the control room.
+// operator (every 100 ms of wall time and, on simulated time, of simulated
+// time, as its node's name): the safety supervisor's operator_heartbeat rule
+// watches the link to the control room.
 #pragma once
 
 #include <ironflight_msgs/msg/HeartbeatPubSubTypes.h>
@@ -61,7 +62,8 @@ class LifecycleManager {
   std::map<std::string, std::chrono::steady_clock::time_point> last_heartbeat_;
   std::shared_ptr<SubscriptionBase> heartbeat_sub_;
   std::shared_ptr<Publisher<ironflight_msgs::msg::HeartbeatPubSubType>> operator_heartbeat_pub_;
-  std::shared_ptr<Timer> operator_heartbeat_timer_;
+  std::shared_ptr<Timer> operator_heartbeat_timer_, operator_sim_heartbeat_timer_;
+  std::mutex operator_heartbeat_mutex_;  // the two timers may run on two executor threads
   std::uint64_t operator_heartbeat_sequence_ = 0;
 };
 
