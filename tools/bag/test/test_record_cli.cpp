@@ -175,12 +175,15 @@ TEST_F(RecordCli, AKilledRecordingKeepsEverythingUpToOneSecondBeforeTheKill) {
           bag.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
-  // Kill once simulated time has run 4 s (the graph is up, the recorder busy).
+  // Kill once simulated time has run 4 s (the graph is up, the recorder busy) and the first tick came 2 s of wall
+  // time ago (faster than real time, 4 s of simulated time can pass within the one second the check leaves out).
   const auto deadline = Clock::now() + std::chrono::seconds(90);
   for (;;) {
     {
       std::lock_guard<std::mutex> l(mutex);
-      if (!heard.empty() && heard.back().second >= 4000000000LL) break;
+      if (!heard.empty() && heard.back().second >= 4000000000LL &&
+          Clock::now() - heard.front().first >= std::chrono::seconds(2))
+        break;
     }
     ASSERT_LT(Clock::now(), deadline) << "simulated time did not reach 4 s";
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
