@@ -148,6 +148,7 @@ struct Observer {
           std::lock_guard<std::mutex> lock(mutex);
           for (std::size_t i = 0; i < 4; ++i) jet_state[i] = m.state()[i];
           telemetry_stamp = toSeconds(m.header().stamp());
+          telemetry.push_back({telemetry_stamp, jet_state});
           if (trace) {
             trace << "telemetry " << telemetry_stamp;
             for (std::size_t i = 0; i < 4; ++i) trace << " " << m.throttle()[i];
@@ -172,6 +173,7 @@ struct Observer {
           const auto& p = m.pose().pose().position();
           std::lock_guard<std::mutex> lock(mutex);
           const double horizontal = std::hypot(p.x() - crane_x, p.y() - crane_y);
+          base.push_back({toSeconds(m.header().stamp()), horizontal, p.z()});
           max_horizontal = std::max(max_horizontal, horizontal);
           if (left_envelope < 0 && (horizontal > envelope_radius || p.z() > envelope_ceiling))
             left_envelope = toSeconds(m.header().stamp());
@@ -182,6 +184,7 @@ struct Observer {
     tether_sub = node.createSubscription<msg::TetherStatePubSubType>("/tether", q, [this](const msg::TetherState& m) {
       std::lock_guard<std::mutex> lock(mutex);
       max_tension = std::max(max_tension, m.tension());
+      tension.push_back({toSeconds(m.header().stamp()), m.tension()});
       if (trace) trace << "tether " << toSeconds(m.header().stamp()) << " " << m.tension() << "\n";
     });
     inject = node.createClient<ironflight_msgs::srv::InjectFault_RequestPubSubType,
@@ -189,10 +192,27 @@ struct Observer {
     component_fault = node.createPublisher<ironflight_msgs::msg::FaultInjectionPubSubType>(
         "/faults/inject", QosProfile{}.reliable().keepLast(10));
   }
-  bool allDown() const {
-    for (auto s : jet_state)
+  bool allDown() const { return allDown(jet_state); }
+  static bool allDown(const std::array<std::uint8_t, 4>& states) {
+    for (auto s : states)
       if (s != Tel::STATE_OFF && s != Tel::STATE_STOPPING && s != Tel::STATE_FAULT) return false;
     return true;
+  }
+  // The same, from the stamped history, at simulated time t.
+  bool allDownAt(double t) const {
+    const std::array<std::uint8_t, 4>* at = nullptr;
+    for (const auto& [stamp, states] : telemetry)
+      if (stamp <= t + 1e-9) at = &states;
+    return at && allDown(*at);
+  }
+  bool landingAt(double t) const {
+    std::uint8_t a = Status::ACTION_NONE, ph = 255;
+    for (const auto& c : changes)
+      if (c.t <= t + 1e-9) a = c.action;
+    for (const auto& [stamp, p] : phases)
+      if (stamp <= t + 1e-9) ph = p;
+    return a == Status::ACTION_LAND &&
+           (ph == Ref::PHASE_DESCENT || ph == Ref::PHASE_LANDING || ph == Ref::PHASE_LANDED);
   }
   bool allLit() const {
     for (auto s : jet_state)
@@ -234,6 +254,11 @@ struct Observer {
   double telemetry_stamp = -1.0;
   double first_all_stop = -1.0;
   double max_horizontal = 0.0, max_height = -1e9, max_tension = 0.0;
+  // Stamped samples, to judge the run up to the simulated time its end was decided (decidedStopTime): the rig polls
+  // on the wall clock, so how far past that time the run went before it stopped depends on the machine.
+  std::vector<std::array<double, 3>> base;  // t, horizontal distance from the crane axis, height
+  std::vector<std::pair<double, double>> tension;
+  std::vector<std::pair<double, std::array<std::uint8_t, 4>>> telemetry;
   // The tether envelope (the supervisor's crane_distance and altitude_ceiling
   // thresholds) and when the ground-truth base first left it (-1: never).
   double envelope_radius = safety::SafetyParameters{}.crane_distance.threshold;
@@ -668,12 +693,43 @@ double runPhases(const Scenario& s, double phase_offset, const RigOptions& optio
 // Scoring: the observations of the stopped run against the cell's
 // expectations. The observer is locked.
 
-// What the observer saw of the flight: envelope, height, tension, the rules that fired.
-void recordObservations(const Observer& observer, Result& r) {
-  r.left_envelope = observer.left_envelope;
-  r.max_horizontal = observer.max_horizontal;
-  r.max_height = observer.max_height;
-  r.max_tension = observer.max_tension;
+// The simulated time at which stopReason's condition first held, from the stamped history (the poll saw it later, by
+// a machine-dependent margin); infinity when it never did (the run stopped otherwise).
+double decidedStopTime(const Scenario& s, const Observer& observer, double fault_time) {
+  const double never = std::numeric_limits<double>::infinity();
+  if (fault_time < 0) return never;
+  const double response = observer.firstResponse();
+  if (response >= 0 && response < fault_time) return response + 0.2;
+  const double window_end = fault_time + s.observe;
+  if (response < 0) return window_end;
+  std::vector<double> candidates = {response + 0.5};
+  for (const auto& [t, states] : observer.telemetry) candidates.push_back(t);
+  for (const auto& c : observer.changes) candidates.push_back(c.t);
+  for (const auto& [t, p] : observer.phases) candidates.push_back(t);
+  std::sort(candidates.begin(), candidates.end());
+  for (double t : candidates) {
+    if (t < response + 0.5 - 1e-9) continue;
+    if (t >= response + 2.5 || t >= window_end) break;
+    if (observer.allDownAt(t) || (s.end == EndState::Safe && observer.landingAt(t))) return t;
+  }
+  return std::min(response + 2.5, window_end);
+}
+
+// What the observer saw of the flight up to stop_t: envelope, height, tension, the rules that fired.
+void recordObservations(const Observer& observer, double stop_t, Result& r) {
+  r.left_envelope = -1.0;
+  r.max_horizontal = 0.0;
+  r.max_height = -1e9;
+  r.max_tension = 0.0;
+  for (const auto& [t, horizontal, z] : observer.base) {
+    if (t > stop_t + 1e-9) break;
+    r.max_horizontal = std::max(r.max_horizontal, horizontal);
+    r.max_height = std::max(r.max_height, z);
+    if (r.left_envelope < 0 && (horizontal > observer.envelope_radius || z > observer.envelope_ceiling))
+      r.left_envelope = t;
+  }
+  for (const auto& [t, f] : observer.tension)
+    if (t <= stop_t + 1e-9) r.max_tension = std::max(r.max_tension, f);
   for (const auto& f : observer.fired) r.fired.push_back(f.second + "@" + fixed(f.first, 3));
   for (const auto& w : observer.warnings) r.warnings.push_back(w.second + "@" + fixed(w.first, 3));
 }
@@ -785,7 +841,7 @@ void checkEnvelope(const Scenario& s, double response, std::ostringstream& log, 
 // Judges the stopped run (the observer is quiet now: every node is stopped): the verdict into r.
 void score(const Scenario& s, Observer& observer, double fault_time, std::ostringstream& log, Result& r) {
   std::lock_guard<std::mutex> lock(observer.mutex);
-  recordObservations(observer, r);
+  recordObservations(observer, decidedStopTime(s, observer, fault_time), r);
   if (fault_time < 0) {
     if (r.failures.empty()) r.failures.push_back("fault never scheduled");
     return;
