@@ -287,10 +287,11 @@ bool PublisherBase::writeRaw(void* sample) {
   // (SubscriptionBase::lockstepTag); before the first /clock there is none.
   const std::int64_t now = node_.lockstep() && lockstep_stamped_ ? node_.clock().nowNs() : 0;
   auto targets = intraProcessTargets();
+  // Fast DDS's count of matched readers, asked once for both uses below.
+  const int matched = targets || durability_volatile_ ? std::max(0, matchedSubscriptions()) : 0;
   // The listener's set must be the writer's: a reader matched (or gone) an instant ago is in Fast DDS's count before
   // the listener hears of it, and nothing may be skipped for it. Empty (no reader): the check below, as ever.
-  if (targets && (targets->objects.size() + targets->serialized.size() !=
-                      static_cast<std::size_t>(std::max(0, matchedSubscriptions())) ||
+  if (targets && (targets->objects.size() + targets->serialized.size() != static_cast<std::size_t>(matched) ||
                   (targets->objects.empty() && targets->serialized.empty())))
     targets.reset();
   if (targets) {
@@ -318,7 +319,7 @@ bool PublisherBase::writeRaw(void* sample) {
       intra_process_samples_.fetch_add(1, std::memory_order_relaxed);
     return true;
   }
-  if (durability_volatile_ && matchedSubscriptions() == 0) return true;  // would reach nobody, now or later
+  if (durability_volatile_ && matched == 0) return true;  // would reach nobody, now or later
   if (message_type_) wrote_through_dds_.store(true, std::memory_order_relaxed);
   if (now <= 0) return writer_->write(sample);
   const eprosima::fastrtps::Time_t stamp(static_cast<std::int32_t>(now / 1000000000),
