@@ -23,6 +23,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <condition_variable>
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
@@ -213,8 +214,14 @@ struct Context::Impl : dds::DomainParticipantListener {
   mutable std::mutex mutex;
   std::map<std::string, dds::Topic*> topics;
   std::vector<LocalNode> local_nodes;
-  std::recursive_mutex lockstep_mutex;  // held while a coordinator runs a node (withLockstepNode)
-  std::map<std::string, Node*> lockstep_nodes;
+  // A node a coordinator runs is pinned (withLockstepNode): its removal waits for every pin but its own thread's.
+  struct LockstepEntry {
+    Node* node = nullptr;
+    int pins = 0;
+  };
+  std::mutex lockstep_mutex;
+  std::condition_variable lockstep_unpinned;
+  std::map<std::string, LockstepEntry> lockstep_nodes;
   mutable std::mutex ack_listeners_mutex;
   std::map<int, LockstepAckListener> ack_listeners;
   std::atomic<std::size_t> ack_listener_count{0};
@@ -440,21 +447,53 @@ dds::Topic* Context::topic(const std::string& dds_name, std::unique_ptr<dds::Top
   return t;
 }
 
+namespace {
+// The lockstep nodes this thread runs through withLockstepNode (nested calls run more than one).
+thread_local std::vector<const Node*> t_pinned_nodes;
+}  // namespace
+
 void Context::addLockstepNode(const std::string& fully_qualified_name, Node* node) {
-  std::lock_guard<std::recursive_mutex> lock(impl_->lockstep_mutex);
-  impl_->lockstep_nodes[fully_qualified_name] = node;
+  std::lock_guard<std::mutex> lock(impl_->lockstep_mutex);
+  impl_->lockstep_nodes[fully_qualified_name] = Impl::LockstepEntry{node, 0};
 }
 
 void Context::removeLockstepNode(const std::string& fully_qualified_name) {
-  std::lock_guard<std::recursive_mutex> lock(impl_->lockstep_mutex);
-  impl_->lockstep_nodes.erase(fully_qualified_name);
+  std::unique_lock<std::mutex> lock(impl_->lockstep_mutex);
+  auto it = impl_->lockstep_nodes.find(fully_qualified_name);
+  if (it == impl_->lockstep_nodes.end()) return;
+  const Node* node = it->second.node;
+  const auto own = static_cast<int>(std::count(t_pinned_nodes.begin(), t_pinned_nodes.end(), node));
+  impl_->lockstep_unpinned.wait(lock, [&] {
+    auto at = impl_->lockstep_nodes.find(fully_qualified_name);
+    return at == impl_->lockstep_nodes.end() || at->second.node != node || at->second.pins <= own;
+  });
+  it = impl_->lockstep_nodes.find(fully_qualified_name);
+  if (it != impl_->lockstep_nodes.end() && it->second.node == node) impl_->lockstep_nodes.erase(it);
 }
 
 bool Context::withLockstepNode(const std::string& fully_qualified_name, const std::function<void(Node&)>& f) {
-  std::lock_guard<std::recursive_mutex> lock(impl_->lockstep_mutex);
-  auto it = impl_->lockstep_nodes.find(fully_qualified_name);
-  if (it == impl_->lockstep_nodes.end()) return false;
-  f(*it->second);
+  Node* node = nullptr;
+  {
+    std::lock_guard<std::mutex> lock(impl_->lockstep_mutex);
+    auto it = impl_->lockstep_nodes.find(fully_qualified_name);
+    if (it == impl_->lockstep_nodes.end()) return false;
+    node = it->second.node;
+    ++it->second.pins;
+  }
+  t_pinned_nodes.push_back(node);
+  struct Unpin {
+    Impl& impl;
+    const std::string& name;
+    const Node* node;
+    ~Unpin() {
+      t_pinned_nodes.pop_back();
+      std::lock_guard<std::mutex> lock(impl.lockstep_mutex);
+      auto it = impl.lockstep_nodes.find(name);
+      if (it != impl.lockstep_nodes.end() && it->second.node == node) --it->second.pins;
+      impl.lockstep_unpinned.notify_all();
+    }
+  } unpin{*impl_, fully_qualified_name, node};
+  f(*node);
   return true;
 }
 

@@ -803,6 +803,7 @@ std::string Node::resolveName(const std::string& name) const {
 void Node::entitiesChanged() {
   snapshot_.reset();
   input_snapshot_.reset();
+  ++entity_generation_;
 }
 
 void Node::keep(const std::shared_ptr<Executable>& e) {
@@ -821,6 +822,20 @@ void Node::release(const std::shared_ptr<Executable>& e) {
 void Node::keepPublisher(const std::shared_ptr<PublisherBase>& p) {
   std::lock_guard<std::mutex> lock(mutex_);
   publishers_.push_back(p);
+  ++entity_generation_;
+}
+
+std::vector<std::string> Node::publishedTopics() {
+  std::vector<std::weak_ptr<PublisherBase>> publishers;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    publishers = publishers_;
+  }
+  // Outside the lock: the last reference to a publisher may go here, and its destructor calls into the node.
+  std::vector<std::string> topics;
+  for (const auto& weak : publishers)
+    if (auto p = weak.lock()) topics.push_back(p->topicName());
+  return topics;
 }
 
 std::shared_ptr<const Node::ExecutableList> Node::executables() {

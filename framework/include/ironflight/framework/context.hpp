@@ -160,8 +160,9 @@ class Context {
   // so that a coordinator here can run their ticks on its own thread. Node registers and removes itself.
   void addLockstepNode(const std::string& fully_qualified_name, Node* node);
   void removeLockstepNode(const std::string& fully_qualified_name);
-  // Runs f on the lockstep node of that name if this process has one (false if not), under the registry's lock: a node
-  // being destroyed on another thread waits for f. f may create or destroy lockstep nodes (the lock is recursive).
+  // Runs f on the lockstep node of that name if this process has one (false if not), with the node pinned: a node
+  // being destroyed on another thread waits until no other thread runs f on it. f may create or destroy lockstep
+  // nodes; two threads may run f on different nodes at once (the coordinator's helper thread, docs/architecture.md).
   bool withLockstepNode(const std::string& fully_qualified_name, const std::function<void(Node&)>& f);
 
   // Acknowledgements of driven nodes without the wire: the coordinator and the mission runner of this process read

@@ -627,6 +627,10 @@ class Node {
   // Lockstep: samples of other lockstep nodes tagged (published) before this
   // simulated time reach the callbacks; later ones are held (docs/architecture.md).
   std::int64_t deliveryHorizon() const { return delivery_horizon_.load(); }
+  // The resolved topics of the node's live publishers, and a count that changes whenever the node gains or lets go of
+  // an entity or publisher (LockstepCoordinator: which participants publish to the coordinator's own node).
+  std::vector<std::string> publishedTopics();
+  std::uint64_t entityGeneration() const { return entity_generation_.load(); }
 
   // Fault injection: a hung component in a live process. While stalled, the
   // node's timers do not fire, its subscriptions and services take nothing
@@ -699,6 +703,7 @@ class Node {
   std::shared_ptr<const ExecutableList> snapshot_;
   std::shared_ptr<const ExecutableList> input_snapshot_;  // the subscriptions deliverInputs drains, rebuilt with it
   std::vector<std::weak_ptr<PublisherBase>> publishers_;
+  std::atomic<std::uint64_t> entity_generation_{0};
   std::shared_ptr<SubscriptionBase> clock_subscription_;
   std::shared_ptr<PublisherBase> lockstep_ack_;
   std::atomic<std::int64_t> tick_to_ack_{-1};
