@@ -5,9 +5,11 @@
 #include <rosgraph_msgs/msg/ClockPubSubTypes.h>
 
 #include <algorithm>
+#include <condition_variable>
 #include <cstdio>
 #include <iostream>
 #include <set>
+#include <thread>
 
 namespace ironflight::framework {
 
@@ -31,13 +33,95 @@ std::string seconds(std::int64_t t_ns) {
 }
 }  // namespace
 
+// The second thread of the overlap: runs the rest of a tick of the participants handed to it, one after the other.
+// Both sides poll for a while before they block: a tick's hand-over comes every few hundred microseconds, and waking
+// a sleeping thread on another vCPU cost more than the work handed over (the overlapped mission ran slower than the
+// serial one with a condition variable alone).
+class LockstepCoordinator::Helper {
+ public:
+  Helper(Context& context, std::shared_ptr<Notifier> wake)
+      : context_(context), wake_(std::move(wake)), thread_([this] { run(); }) {}
+  ~Helper() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      quit_ = true;
+    }
+    quit_flag_ = true;
+    work_ready_.notify_one();
+    thread_.join();
+  }
+  void post(std::vector<std::string> names) {
+    bool sleeping = false;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      work_ = std::move(names);
+      sleeping = sleeping_;
+      posted_.fetch_add(1);
+    }
+    if (sleeping) work_ready_.notify_one();
+  }
+  bool busy() const { return done_.load() != posted_.load(); }
+  void waitIdle() {
+    if (!busy()) return;
+    const auto spin_until = std::chrono::steady_clock::now() + kSpin;
+    while (busy() && std::chrono::steady_clock::now() < spin_until) pause();
+    std::unique_lock<std::mutex> lock(mutex_);
+    idle_.wait(lock, [&] { return !busy(); });
+  }
+
+ private:
+  // How long either side polls before it blocks (wall time).
+  static constexpr std::chrono::microseconds kSpin{2000};
+  // Yields rather than spins: on a busy machine (two cells of the fault matrix, a parallel test run) a spinning
+  // thread took the core from the thread it waited for, and cells ran ten times slower.
+  static void pause() { std::this_thread::yield(); }
+  void run() {
+    for (;;) {
+      const auto spin_until = std::chrono::steady_clock::now() + kSpin;
+      while (!busy() && !quit_flag_.load() && std::chrono::steady_clock::now() < spin_until) pause();
+      std::vector<std::string> names;
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        sleeping_ = true;
+        work_ready_.wait(lock, [&] { return quit_ || busy(); });
+        sleeping_ = false;
+        if (quit_) return;
+        names.swap(work_);
+      }
+      for (const auto& name : names) {
+        try {
+          context_.withLockstepNode(name, [](Node& n) { n.runDrivenWork(); });
+        } catch (const std::exception& e) {  // a callback's own exceptions are the node's (runExclusive)
+          std::cerr << "lockstep: " << name << ": " << e.what() << '\n';
+        }
+      }
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        done_.store(posted_.load());
+      }
+      idle_.notify_all();
+      wake_->notify();  // step() may be waiting for these acks, or to drive these nodes itself
+    }
+  }
+
+  Context& context_;
+  std::shared_ptr<Notifier> wake_;
+  std::mutex mutex_;
+  std::condition_variable work_ready_, idle_;
+  std::vector<std::string> work_;
+  std::atomic<std::uint64_t> posted_{0}, done_{0};
+  bool sleeping_ = false, quit_ = false;
+  std::atomic<bool> quit_flag_{false};
+  std::thread thread_;
+};
+
 LockstepCoordinator::LockstepCoordinator(Node& node, std::vector<std::string> participants,
                                          std::chrono::milliseconds ack_timeout)
     : LockstepCoordinator(node, std::move(participants), LockstepOptions{ack_timeout}) {}
 
 LockstepCoordinator::LockstepCoordinator(Node& node, std::vector<std::string> participants,
                                          const LockstepOptions& options)
-    : node_(node), options_(options) {
+    : node_(node), options_(options), overlap_(options.overlap) {
   if (options_.ack_timeout.count() <= 0) throw std::invalid_argument("lockstep: ack_timeout must be positive");
   for (auto& p : participants) {
     if (participants_.count(p)) continue;  // listed twice: waited for once
@@ -85,9 +169,9 @@ void LockstepCoordinator::onAck(const std::string& name, std::int64_t t) {
   if (!rejoined.empty()) warn({rejoined});
 }
 
-bool LockstepCoordinator::allAckedLocked(std::int64_t t_ns) const {
+bool LockstepCoordinator::allAckedLocked(std::int64_t t_ns, const std::vector<std::string>& except) const {
   for (const auto& [name, p] : participants_)
-    if (p.waited_for && p.acked < t_ns) return false;
+    if (p.waited_for && p.acked < t_ns && std::find(except.begin(), except.end(), name) == except.end()) return false;
   return true;
 }
 
@@ -135,17 +219,22 @@ void LockstepCoordinator::warn(const std::vector<std::string>& messages) const {
 
 LockstepCoordinator::~LockstepCoordinator() {
   stopDriving();
+  helper_.reset();
   node_.context().removeLockstepAckListener(ack_listener_);
 }
 
+void LockstepCoordinator::setOverlap(bool on) { overlap_ = on; }
+
 void LockstepCoordinator::stopDriving() {
+  if (helper_) helper_->waitIdle();  // its nodes first: the next step() completes the tick it ran
   for (const auto& name : driven_) node_.context().withLockstepNode(name, [](Node& n) { n.setDriven(nullptr); });
   driven_.clear();
 }
 
-void LockstepCoordinator::driveLocalParticipants() {
+void LockstepCoordinator::driveLocalParticipants(const std::vector<std::string>& except) {
   Context& context = node_.context();
   for (const auto& name : order_) {
+    if (std::find(except.begin(), except.end(), name) != except.end()) continue;
     context.withLockstepNode(name, [&](Node& n) {
       if (!n.driven()) {
         n.setDriven(wake_);
@@ -156,44 +245,105 @@ void LockstepCoordinator::driveLocalParticipants() {
   }
 }
 
-void LockstepCoordinator::step(std::int64_t t_ns) {
+bool LockstepCoordinator::feedsCoordinator(const std::string& name, Node& n) {
+  const std::uint64_t own = node_.entityGeneration();
+  if (own != coordinator_topics_generation_) {
+    coordinator_topics_.clear();
+    for (const auto& e : *node_.executables())
+      if (const auto* sub = dynamic_cast<const SubscriptionBase*>(e.get()))
+        coordinator_topics_.insert(sub->topicName());
+    coordinator_topics_generation_ = own;
+  }
+  Feeds& f = feeds_[name];
+  const std::uint64_t generation = n.entityGeneration();
+  if (f.generation != generation || f.coordinator_generation != own) {
+    f.feeds = false;
+    for (const auto& topic : n.publishedTopics())
+      if (topic != kLockstepAckTopic && coordinator_topics_.count(topic)) f.feeds = true;
+    f.generation = generation;
+    f.coordinator_generation = own;
+  }
+  return f.feeds;
+}
+
+std::vector<std::string> LockstepCoordinator::handOverIndependent(std::int64_t t_ns) {
+  std::vector<std::string> handed;
+  // At t = 0 a node's delivery horizon is still 0, and it takes samples as they arrive: the owner's of t + dt too.
+  if (!overlap_.load() || t_ns <= 0) return handed;
+  Context& context = node_.context();
+  for (const auto& name : order_) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (!participants_[name].waited_for) continue;
+    }
+    context.withLockstepNode(name, [&](Node& n) {
+      if (feedsCoordinator(name, n)) return;
+      if (!n.driven()) {
+        n.setDriven(wake_);
+        driven_.insert(name);
+      }
+      // Its /clock(t), queued by the publish: the inputs of t are taken here, before the owner publishes those of
+      // t + dt. A node whose lock another thread holds, or which took no /clock(t), stays on this thread.
+      runReadyEntities(n);
+      if (n.deliveryHorizon() >= t_ns) handed.push_back(name);
+    });
+  }
+  if (handed.empty()) return handed;
+  if (!helper_) helper_ = std::make_unique<Helper>(context, wake_);
+  helper_->post(handed);
+  return handed;
+}
+
+void LockstepCoordinator::finishPendingTick() {
+  if (pending_tick_ < 0) return;
+  const std::int64_t t = pending_tick_;
+  pending_tick_ = -1;
+  helper_->waitIdle();
+  awaitAcks(t, {});
+}
+
+void LockstepCoordinator::publishClock(std::int64_t t_ns) {
   rosgraph_msgs::msg::Clock c;
   c.clock().sec(static_cast<std::int32_t>(t_ns / 1000000000));
   c.clock().nanosec(static_cast<std::uint32_t>(t_ns % 1000000000));
-  auto* pub = static_cast<Publisher<rosgraph_msgs::msg::ClockPubSubType>*>(clock_pub_.get());
+  static_cast<Publisher<rosgraph_msgs::msg::ClockPubSubType>*>(clock_pub_.get())->publish(c);
+}
+
+void LockstepCoordinator::step(std::int64_t t_ns) {
+  finishPendingTick();
+  publishClock(t_ns);
+  const std::vector<std::string> handed = handOverIndependent(t_ns);
+  awaitAcks(t_ns, handed);
+  if (!handed.empty()) pending_tick_ = t_ns;
+  now_ns_ = t_ns;
+  ++ticks_;
+}
+
+void LockstepCoordinator::awaitAcks(std::int64_t t_ns, const std::vector<std::string>& except) {
   const auto deadline = std::chrono::steady_clock::now() + options_.ack_timeout;
-  auto complete = [&] {
-    now_ns_ = t_ns;
-    ++ticks_;
-  };
+  auto retry = std::min(deadline, std::chrono::steady_clock::now() + std::chrono::milliseconds(200));
   for (;;) {
-    pub->publish(c);
-    const auto retry = std::min(deadline, std::chrono::steady_clock::now() + std::chrono::milliseconds(200));
-    for (;;) {
-      const std::uint64_t seen = wake_->generation();
-      // The participants of this process: their /clock(t) is in their readers
-      // already (intra-process delivery is synchronous), and so are their acks
-      // in ack_sub_'s once they are done (its listener runs the callback).
-      driveLocalParticipants();
-      const auto now = std::chrono::steady_clock::now();
-      checkGraph(t_ns, now);
-      {
-        std::lock_guard<std::mutex> lock(mutex_);
-        if (allAckedLocked(t_ns)) {
-          complete();
-          return;
-        }
-      }
-      if (now >= retry) break;
-      wake_->waitUntil(seen, std::min(retry, now + std::chrono::microseconds(200)));
+    const std::uint64_t seen = wake_->generation();
+    // The participants of this process: their /clock(t) is in their readers
+    // already (intra-process delivery is synchronous), and so are their acks
+    // in ack_sub_'s once they are done (its listener runs the callback). Those
+    // on the helper thread are left to it while it runs.
+    static const std::vector<std::string> kNone;
+    driveLocalParticipants(helper_ && helper_->busy() ? except : kNone);
+    const auto now = std::chrono::steady_clock::now();
+    checkGraph(t_ns, now);
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (allAckedLocked(t_ns, except)) return;
     }
-    if (std::chrono::steady_clock::now() >= deadline) {
+    if (now >= deadline) {
       std::vector<std::string> missing, warnings;
       {
         std::lock_guard<std::mutex> lock(mutex_);
         for (const auto& name : order_) {
           Participant& p = participants_[name];
-          if (!p.waited_for || p.acked >= t_ns) continue;
+          if (!p.waited_for || p.acked >= t_ns || std::find(except.begin(), except.end(), name) != except.end())
+            continue;
           missing.push_back(name);
           if (options_.on_timeout == LockstepTimeoutPolicy::Drop)
             warnings.push_back(dropLocked(name, p, t_ns, LockstepLoss::Reason::Timeout));
@@ -201,7 +351,6 @@ void LockstepCoordinator::step(std::int64_t t_ns) {
       }
       if (missing.empty() || options_.on_timeout == LockstepTimeoutPolicy::Drop) {  // empty: acked just now
         warn(warnings);
-        complete();
         return;
       }
       std::string names;
@@ -209,6 +358,12 @@ void LockstepCoordinator::step(std::int64_t t_ns) {
       throw LockstepError("lockstep: no acknowledgement of t=" + std::to_string(t_ns) + " ns within " +
                           std::to_string(options_.ack_timeout.count()) + " ms from " + names);
     }
+    if (now >= retry) {  // for nodes that joined late
+      publishClock(t_ns);
+      retry = std::min(deadline, now + std::chrono::milliseconds(200));
+      continue;
+    }
+    wake_->waitUntil(seen, std::min(retry, now + std::chrono::microseconds(200)));
   }
 }
 

@@ -225,6 +225,103 @@ TEST(Lockstep, ParticipantsOfTheCoordinatorsProcessRunOnItsThreadBitIdentically)
   }
 }
 
+// Both cores: a plant, an estimator (reads the plant's /state, publishes /estimate; sends the plant nothing) and a
+// controller (reads /estimate, commands the plant). The estimator's 300 us of work per tick gives the plant time to
+// publish the state of t + dt while it still works on t.
+enum class EstimatorLayout { OtherParticipant, OneProcessSerial, OneProcessOverlap };
+struct EstimatorRun {
+  std::vector<double> trajectory;
+  std::set<std::thread::id> estimator_threads, controller_threads;
+};
+
+EstimatorRun flyWithEstimator(EstimatorLayout layout) {
+  Context plant_ctx(isolatedOptions("plant"));
+  std::optional<Context> estimator_ctx;
+  if (layout == EstimatorLayout::OtherParticipant) estimator_ctx.emplace(isolatedOptions("estimator"));
+  EstimatorRun run;
+  std::mutex threads_mutex;
+  Node estimator(estimator_ctx ? *estimator_ctx : plant_ctx, "estimator", lockstepNodeOptions());
+  double x_seen = 1.0, x_estimate = 1.0;
+  auto estimate_pub = estimator.createPublisher<PosePST>("/estimate", QosProfile{}.reliable().keepLast(10));
+  auto state_sub = estimator.createSubscription<PosePST>("/state", QosProfile{}.reliable().keepLast(10),
+                                                         [&](const Pose& p) { x_seen = p.pose().position().x(); });
+  auto estimator_timer = estimator.createTimer(std::chrono::nanoseconds(kDt), [&] {
+    const std::int64_t t = estimator.clock().nowNs();
+    {
+      std::lock_guard<std::mutex> lock(threads_mutex);
+      run.estimator_threads.insert(std::this_thread::get_id());
+    }
+    std::this_thread::sleep_for(std::chrono::microseconds(300));
+    x_estimate = 0.6 * x_estimate + 0.4 * x_seen;
+    estimate_pub->publish(stamped(x_estimate, t));
+  });
+  Node controller(plant_ctx, "controller", lockstepNodeOptions());
+  double x_estimated = 1.0;
+  auto command_pub = controller.createPublisher<PosePST>("/command", QosProfile{}.reliable().keepLast(10));
+  auto estimate_sub = controller.createSubscription<PosePST>(
+      "/estimate", QosProfile{}.reliable().keepLast(10), [&](const Pose& p) { x_estimated = p.pose().position().x(); });
+  auto controller_timer = controller.createTimer(std::chrono::nanoseconds(kPeriod), [&] {
+    const std::int64_t t = controller.clock().nowNs();
+    {
+      std::lock_guard<std::mutex> lock(threads_mutex);
+      run.controller_threads.insert(std::this_thread::get_id());
+    }
+    command_pub->publish(stamped(control(x_estimated, static_cast<double>(t) * 1e-9), t));
+  });
+  Executor estimator_exec, controller_exec;
+  estimator_exec.add(estimator);
+  controller_exec.add(controller);
+  SpinThread spin_estimator(estimator_exec), spin_controller(controller_exec);
+
+  Node plant(plant_ctx, "plant");
+  double u = 0.0;
+  auto state_pub = plant.createPublisher<PosePST>("/state", QosProfile{}.reliable().keepLast(10));
+  auto cmd_sub = plant.createSubscription<PosePST>(
+      "/command", QosProfile{}.reliable().keepLast(10), [&](const Pose& p) { u = p.pose().position().x(); },
+      CallbackThread::Middleware);
+  LockstepOptions options;
+  options.overlap = layout == EstimatorLayout::OneProcessOverlap;
+  LockstepCoordinator coordinator(plant, {"/estimator", "/controller"}, options);
+  EXPECT_TRUE(eventually([&] {
+    return state_pub->matchedSubscriptions() == 1 && estimate_pub->matchedSubscriptions() == 1 &&
+           command_pub->matchedSubscriptions() == 1;
+  }));
+  double x = 1.0;
+  state_pub->publish(stamped(x, 0));
+  for (int k = 1; k <= 600; ++k) {
+    const std::int64_t t = k * kDt;
+    coordinator.step(t);  // the controller's command of t is in; the estimator may still work on t
+    x += 1e-3 * u;
+    state_pub->publish(stamped(x, t));
+    run.trajectory.push_back(x);
+  }
+  coordinator.stopDriving();
+  return run;
+}
+
+// The estimator runs beside the plant's integration on the helper thread, the controller (which commands the plant)
+// on the stepping thread, and the trajectory is that of the serial run and of the estimator in another participant,
+// bit for bit. It fails when the estimator takes its inputs on the helper thread: the state of t + dt is then often
+// in its reader already.
+TEST(Lockstep, ParticipantsThatSendTheCoordinatorNothingRunBesideItBitIdentically) {
+  const EstimatorRun remote = flyWithEstimator(EstimatorLayout::OtherParticipant);
+  const EstimatorRun serial = flyWithEstimator(EstimatorLayout::OneProcessSerial);
+  const EstimatorRun overlap = flyWithEstimator(EstimatorLayout::OneProcessOverlap);
+  ASSERT_EQ(remote.trajectory.size(), 600u);
+  for (const auto* run : {&serial, &overlap}) {
+    ASSERT_EQ(run->trajectory.size(), remote.trajectory.size());
+    for (std::size_t i = 0; i < remote.trajectory.size(); ++i)
+      ASSERT_EQ(std::memcmp(&run->trajectory[i], &remote.trajectory[i], sizeof(double)), 0)
+          << (run == &serial ? "serial" : "overlapped") << " run differs from the two-participant run at tick " << i;
+  }
+  EXPECT_NE(remote.trajectory.front(), remote.trajectory.back());
+  const auto me = std::this_thread::get_id();
+  EXPECT_EQ(serial.estimator_threads, std::set<std::thread::id>{me});
+  EXPECT_EQ(overlap.controller_threads, std::set<std::thread::id>{me}) << "the controller feeds the plant";
+  EXPECT_GE(overlap.estimator_threads.size() - overlap.estimator_threads.count(me), 1u)
+      << "the estimator never ran on the helper thread";
+}
+
 // A multi-threaded executor (the launcher's has two threads) must not
 // acknowledge a tick while another of its threads still runs the node's
 // callback for it: the coordinator would step on before the command is out.

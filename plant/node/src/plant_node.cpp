@@ -119,6 +119,7 @@ struct Settings {
   std::vector<std::string> participants;
   double lockstep_timeout = 10.0;
   LockstepTimeoutPolicy lockstep_on_timeout = LockstepTimeoutPolicy::Stop;
+  bool lockstep_overlap = true;
   double real_time_factor = 1.0;
   double ground_truth_rate = 1000.0;
   double tether_rate = 100.0;
@@ -237,6 +238,10 @@ Settings PlantNode::Impl::declareParameters() {
     auto src = p.overrides().find("lockstep_on_timeout");
     throw ParameterError("parameter 'lockstep_on_timeout' (" + src->second.where() + "): " + e.what());
   }
+  s.lockstep_overlap =
+      p.declare<bool>("lockstep_overlap", true,
+                      "run the participants that send the plant nothing on a second thread while the plant integrates "
+                      "(same result; docs/architecture.md)");
   s.real_time_factor = p.declare<double>("real_time_factor", 1.0,
                                          "pace against the wall clock (simulated / wall); 0 = as fast as possible",
                                          ParameterRange{0.0, 1000.0});
@@ -294,6 +299,7 @@ void PlantNode::Impl::configure() {
   }
   if (s.seed >= 0) pp.seed = static_cast<unsigned long long>(s.seed);
   if (s.step > 0.0) pp.integration_step = s.step;
+  coordinator->setOverlap(s.lockstep_overlap);
 
   auto p = std::make_unique<plant::Plant>();
   try {

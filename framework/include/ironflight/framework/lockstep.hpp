@@ -27,16 +27,26 @@
 // stopDriving() (the loop stops) or the coordinator goes. Participants in
 // other processes are waited for on the wire, as the mission runner is.
 //
+// On two cores (LockstepOptions::overlap, docs/architecture.md "Both cores"):
+// a local participant none of whose publishers' topics the coordinator's node
+// subscribes to takes its inputs of t on step()'s thread, and the rest of its
+// tick runs on a helper thread; step(t) returns once the others have
+// acknowledged, so that the owner integrates to t + dt meanwhile, and the next
+// step() waits for it first. Its outputs of t reach nobody before t + dt (the
+// one-tick delay), so the result is the same bit for bit.
+//
 // Inputs: the participant list (fully qualified node names), acks on
 // /lockstep/ack, the graph of the coordinator node's Context.
 // Outputs: /clock; now(), ticks(), losses(), lostParticipants().
 // Thread safety: step() from one thread; the accessors from any thread.
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <set>
@@ -69,6 +79,9 @@ struct LockstepOptions {
   // How often step() looks at the ROS graph for participants that left
   // (wall time; the graph is only read, never waited for).
   std::chrono::milliseconds graph_check_period{10};
+  // Runs the local participants that do not publish to the coordinator's node on a helper thread, beside the
+  // owner's integration (above); off: every tick is complete when step() returns.
+  bool overlap = true;
 };
 
 // One participant dropped from the set step() waits for.
@@ -96,11 +109,13 @@ class LockstepCoordinator {
   // ticks); the next step() drives them again.
   void stopDriving();
 
-  // Publishes t and waits for every participant still in the loop to
-  // acknowledge t. Re-publishes t every 200 ms while waiting (a node that
-  // joined late still gets it). Throws LockstepError naming the silent nodes
-  // after the timeout under the Stop policy.
+  // Waits for the previous tick to be complete, publishes t and waits for every participant still in the loop to
+  // acknowledge t, but those whose rest of t runs on the helper thread (overlap). Re-publishes t every 200 ms while
+  // waiting (a node that joined late still gets it). Throws LockstepError naming the silent nodes after the timeout
+  // under the Stop policy.
   void step(std::int64_t t_ns);
+  // LockstepOptions::overlap, from the next step() on (the plant's lockstep_overlap parameter).
+  void setOverlap(bool on);
   // The last completed tick [ns] (0 before the first step()) and how many step() calls completed.
   std::int64_t now() const { return now_ns_; }
   std::uint64_t ticks() const { return ticks_; }
@@ -134,10 +149,21 @@ class LockstepCoordinator {
   void checkGraph(std::int64_t t_ns, std::chrono::steady_clock::time_point now);
   // Caller holds mutex_; returns the warning to print.
   std::string dropLocked(const std::string& name, Participant& p, std::int64_t t_ns, LockstepLoss::Reason reason);
-  bool allAckedLocked(std::int64_t t_ns) const;
+  // Every waited-for participant acknowledged t, those in `except` aside.
+  bool allAckedLocked(std::int64_t t_ns, const std::vector<std::string>& except = {}) const;
   void warn(const std::vector<std::string>& messages) const;
-  // Runs the work of every listed participant of this process (the fast path).
-  void driveLocalParticipants();
+  // Runs the work of every listed participant of this process but those in `except` (the fast path).
+  void driveLocalParticipants(const std::vector<std::string>& except = {});
+  void publishClock(std::int64_t t_ns);
+  // Waits for the acknowledgements of t (those in `except` aside), driving the local participants meanwhile;
+  // re-publishes t, applies the timeout policy.
+  void awaitAcks(std::int64_t t_ns, const std::vector<std::string>& except);
+  // Overlap: the local participants that take their inputs of t here and run the rest of t on the helper thread.
+  std::vector<std::string> handOverIndependent(std::int64_t t_ns);
+  // Whether one of the node's publishers' topics is one the coordinator's node subscribes to (cached by generation).
+  bool feedsCoordinator(const std::string& name, Node& n);
+  // The tick the helper thread may still be running: waits for it and for every acknowledgement of it.
+  void finishPendingTick();
 
   Node& node_;
   LockstepOptions options_;
@@ -154,6 +180,18 @@ class LockstepCoordinator {
   std::chrono::steady_clock::time_point last_graph_check_{};
   std::int64_t now_ns_ = 0;
   std::uint64_t ticks_ = 0;
+  // Overlap (step()'s thread only, but overlap_).
+  class Helper;
+  std::unique_ptr<Helper> helper_;
+  std::atomic<bool> overlap_{true};
+  std::int64_t pending_tick_ = -1;  // handed to the helper, not yet known complete
+  struct Feeds {
+    std::uint64_t generation = ~0ULL, coordinator_generation = ~0ULL;
+    bool feeds = true;
+  };
+  std::map<std::string, Feeds> feeds_;
+  std::set<std::string> coordinator_topics_;
+  std::uint64_t coordinator_topics_generation_ = ~0ULL;
 };
 
 }  // namespace ironflight::framework
