@@ -421,6 +421,7 @@ bool adaptLaunchConfig(const Scenario& s, const RigOptions& options, LaunchConfi
     have_plant = true;
     setParameter(cc, "lockstep_on_timeout", YAML::Node("drop"));
     setParameter(cc, "ground_truth_rate", YAML::Node(100.0));
+    if (!options.lockstep_overlap) setParameter(cc, "lockstep_overlap", YAML::Node(false));
     if (options.seed >= 0) setParameter(cc, "seed", YAML::Node(options.seed));
     auto it = cc.parameters.find("lockstep_participants");
     YAML::Node list(YAML::NodeType::Sequence);
@@ -1065,8 +1066,10 @@ Result reap(Child& c, const Scenario& s, bool killed, double limit) {
 
 }  // namespace
 
-std::vector<Result> runScenariosIsolated(const std::vector<Scenario>& cells, const RigOptions& o, int jobs,
+std::vector<Result> runScenariosIsolated(const std::vector<Scenario>& cells, const RigOptions& options, int jobs,
                                          const std::function<void(const Scenario&, const Result&)>& done) {
+  RigOptions o = options;
+  if (jobs > 1) o.lockstep_overlap = false;
   std::vector<Result> results(cells.size());
   std::vector<bool> ready(cells.size(), false);
   std::size_t next = 0, reported = 0;

@@ -140,6 +140,9 @@ struct RigOptions {
   long seed = -1;                                                         // plant noise seed; -1: the launch config's
   double wall_timeout = 240.0;                                            // [s] wall, the whole scenario
   bool verbose = false;  // keep the components' stdout (else: to /dev/null)
+  // The plant's lockstep_overlap (docs/architecture.md, "Both cores"); runScenariosIsolated turns it off when cells
+  // run side by side: their processes already share the cores, and the second thread only slowed them.
+  bool lockstep_overlap = true;
 };
 
 // Runs one scenario in this process and judges it.
