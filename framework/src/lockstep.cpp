@@ -132,11 +132,14 @@ LockstepCoordinator::LockstepCoordinator(Node& node, std::vector<std::string> pa
       node.createPublisher<rosgraph_msgs::msg::ClockPubSubType>("/clock", QosProfile{}.reliable().keepLast(100));
   // Acks are handled in the listener thread: step() blocks the coordinator's
   // own thread, which may be the one its executor would use.
+  ack_gate_->coordinator = this;
   auto sub = std::make_shared<Subscription<ironflight_msgs::msg::HeartbeatPubSubType>>(
-      node, kLockstepAckTopic, QosProfile{}.reliable().keepLast(100), [this](const ironflight_msgs::msg::Heartbeat& a) {
+      node, kLockstepAckTopic, QosProfile{}.reliable().keepLast(100),
+      [gate = ack_gate_](const ironflight_msgs::msg::Heartbeat& a) {
         const std::int64_t t =
             static_cast<std::int64_t>(a.header().stamp().sec()) * 1000000000LL + a.header().stamp().nanosec();
-        onAck(a.node_name(), t);
+        std::lock_guard<std::mutex> lock(gate->mutex);
+        if (gate->coordinator) gate->coordinator->onAck(a.node_name(), t);
       });
   ack_sub_ = sub;
   node.adopt(sub);
@@ -218,9 +221,13 @@ void LockstepCoordinator::warn(const std::vector<std::string>& messages) const {
 }
 
 LockstepCoordinator::~LockstepCoordinator() {
+  {
+    std::lock_guard<std::mutex> lock(ack_gate_->mutex);  // waits for an ack being handled on another thread
+    ack_gate_->coordinator = nullptr;
+  }
+  node_.context().removeLockstepAckListener(ack_listener_);
   stopDriving();
   helper_.reset();
-  node_.context().removeLockstepAckListener(ack_listener_);
 }
 
 void LockstepCoordinator::setOverlap(bool on) { overlap_ = on; }

@@ -169,6 +169,13 @@ class LockstepCoordinator {
   LockstepOptions options_;
   std::shared_ptr<PublisherBase> clock_pub_;
   std::shared_ptr<SubscriptionBase> ack_sub_;
+  // ack_sub_'s callback reaches the coordinator through this: the node keeps the subscription, and a participant
+  // on another thread may still publish an ack while the coordinator goes (the destructor clears it, under its lock).
+  struct AckGate {
+    std::mutex mutex;
+    LockstepCoordinator* coordinator = nullptr;
+  };
+  std::shared_ptr<AckGate> ack_gate_ = std::make_shared<AckGate>();
   int ack_listener_ = -1;           // Context::addLockstepAckListener: the acks of driven nodes
   std::vector<std::string> order_;  // participants in list order
   mutable std::mutex mutex_;
