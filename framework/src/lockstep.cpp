@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <iostream>
 #include <set>
+#include <stdexcept>
 #include <thread>
 
 namespace ironflight::framework {
@@ -121,7 +122,10 @@ LockstepCoordinator::LockstepCoordinator(Node& node, std::vector<std::string> pa
 
 LockstepCoordinator::LockstepCoordinator(Node& node, std::vector<std::string> participants,
                                          const LockstepOptions& options)
-    : node_(node), options_(options), overlap_(options.overlap) {
+    : node_(node),
+      options_(options),
+      overlap_(options.overlap),
+      chooser_(options.overlap_probe_ticks, options.overlap_exploit_ticks) {
   if (options_.ack_timeout.count() <= 0) throw std::invalid_argument("lockstep: ack_timeout must be positive");
   for (auto& p : participants) {
     if (participants_.count(p)) continue;  // listed twice: waited for once
@@ -232,6 +236,39 @@ LockstepCoordinator::~LockstepCoordinator() {
 
 void LockstepCoordinator::setOverlap(bool on) { overlap_ = on; }
 
+LockstepOverlapChooser::LockstepOverlapChooser(int probe_ticks, int exploit_ticks)
+    : probe_ticks_(probe_ticks), exploit_ticks_(exploit_ticks) {
+  if (probe_ticks < 1 || exploit_ticks < 1) throw std::invalid_argument("lockstep: overlap stages must be >= 1 tick");
+}
+
+bool LockstepOverlapChooser::next(std::chrono::steady_clock::time_point now) {
+  const auto stageTicks = [&] { return stage_ == Stage::Exploit ? exploit_ticks_ : probe_ticks_; };
+  if (ticks_in_stage_ < 0) {
+    stage_start_ = now;
+    ticks_in_stage_ = 0;
+  } else if (++ticks_in_stage_ >= stageTicks()) {
+    const double took = std::chrono::duration<double>(now - stage_start_).count();
+    if (stage_ == Stage::ProbeOverlapped) {
+      probe_s_[0] = took;
+      stage_ = Stage::ProbeSerial;
+    } else if (stage_ == Stage::ProbeSerial) {
+      probe_s_[1] = took;
+      best_overlapped_ = probe_s_[0] <= probe_s_[1];
+      stage_ = Stage::Exploit;
+    } else {
+      stage_ = Stage::ProbeOverlapped;
+    }
+    stage_start_ = now;
+    ticks_in_stage_ = 0;
+  }
+  switch (stage_) {
+    case Stage::ProbeOverlapped: return true;
+    case Stage::ProbeSerial: return false;
+    case Stage::Exploit: return best_overlapped_;
+  }
+  return true;
+}
+
 void LockstepCoordinator::stopDriving() {
   if (helper_) helper_->waitIdle();  // its nodes first: the next step() completes the tick it ran
   for (const auto& name : driven_) node_.context().withLockstepNode(name, [](Node& n) { n.setDriven(nullptr); });
@@ -276,7 +313,7 @@ bool LockstepCoordinator::feedsCoordinator(const std::string& name, Node& n) {
 std::vector<std::string> LockstepCoordinator::handOverIndependent(std::int64_t t_ns) {
   std::vector<std::string> handed;
   // At t = 0 a node's delivery horizon is still 0, and it takes samples as they arrive: the owner's of t + dt too.
-  if (!overlap_.load() || t_ns <= 0) return handed;
+  if (!overlap_tick_ || t_ns <= 0) return handed;
   Context& context = node_.context();
   for (const auto& name : order_) {
     {
@@ -317,6 +354,7 @@ void LockstepCoordinator::publishClock(std::int64_t t_ns) {
 }
 
 void LockstepCoordinator::step(std::int64_t t_ns) {
+  overlap_tick_ = overlap_.load() && chooser_.next(std::chrono::steady_clock::now());
   finishPendingTick();
   publishClock(t_ns);
   const std::vector<std::string> handed = handOverIndependent(t_ns);

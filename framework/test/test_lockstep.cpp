@@ -228,7 +228,7 @@ TEST(Lockstep, ParticipantsOfTheCoordinatorsProcessRunOnItsThreadBitIdentically)
 // Both cores: a plant, an estimator (reads the plant's /state, publishes /estimate; sends the plant nothing) and a
 // controller (reads /estimate, commands the plant). The estimator's 300 us of work per tick gives the plant time to
 // publish the state of t + dt while it still works on t.
-enum class EstimatorLayout { OtherParticipant, OneProcessSerial, OneProcessOverlap };
+enum class EstimatorLayout { OtherParticipant, OneProcessSerial, OneProcessOverlap, OneProcessSwitching };
 struct EstimatorRun {
   std::vector<double> trajectory;
   std::set<std::thread::id> estimator_threads, controller_threads;
@@ -280,7 +280,12 @@ EstimatorRun flyWithEstimator(EstimatorLayout layout) {
       "/command", QosProfile{}.reliable().keepLast(10), [&](const Pose& p) { u = p.pose().position().x(); },
       CallbackThread::Middleware);
   LockstepOptions options;
-  options.overlap = layout == EstimatorLayout::OneProcessOverlap;
+  options.overlap = layout == EstimatorLayout::OneProcessOverlap || layout == EstimatorLayout::OneProcessSwitching;
+  if (layout ==
+      EstimatorLayout::OneProcessSwitching) {  // probes of 40 ticks, 80 more each way: switches within the run
+    options.overlap_probe_ticks = 40;
+    options.overlap_exploit_ticks = 80;
+  }
   LockstepCoordinator coordinator(plant, {"/estimator", "/controller"}, options);
   EXPECT_TRUE(eventually([&] {
     return state_pub->matchedSubscriptions() == 1 && estimate_pub->matchedSubscriptions() == 1 &&
@@ -307,12 +312,14 @@ TEST(Lockstep, ParticipantsThatSendTheCoordinatorNothingRunBesideItBitIdenticall
   const EstimatorRun remote = flyWithEstimator(EstimatorLayout::OtherParticipant);
   const EstimatorRun serial = flyWithEstimator(EstimatorLayout::OneProcessSerial);
   const EstimatorRun overlap = flyWithEstimator(EstimatorLayout::OneProcessOverlap);
+  const EstimatorRun switching = flyWithEstimator(EstimatorLayout::OneProcessSwitching);
   ASSERT_EQ(remote.trajectory.size(), 600u);
-  for (const auto* run : {&serial, &overlap}) {
+  for (const auto* run : {&serial, &overlap, &switching}) {
+    const char* what = run == &serial ? "serial" : run == &overlap ? "overlapped" : "switching";
     ASSERT_EQ(run->trajectory.size(), remote.trajectory.size());
     for (std::size_t i = 0; i < remote.trajectory.size(); ++i)
       ASSERT_EQ(std::memcmp(&run->trajectory[i], &remote.trajectory[i], sizeof(double)), 0)
-          << (run == &serial ? "serial" : "overlapped") << " run differs from the two-participant run at tick " << i;
+          << what << " run differs from the two-participant run at tick " << i;
   }
   EXPECT_NE(remote.trajectory.front(), remote.trajectory.back());
   const auto me = std::this_thread::get_id();
@@ -320,6 +327,30 @@ TEST(Lockstep, ParticipantsThatSendTheCoordinatorNothingRunBesideItBitIdenticall
   EXPECT_EQ(overlap.controller_threads, std::set<std::thread::id>{me}) << "the controller feeds the plant";
   EXPECT_GE(overlap.estimator_threads.size() - overlap.estimator_threads.count(me), 1u)
       << "the estimator never ran on the helper thread";
+  EXPECT_EQ(switching.estimator_threads.count(me), 1u) << "the serial probes run the estimator on the stepping thread";
+  EXPECT_GE(switching.estimator_threads.size(), 2u) << "the overlapped probes run it on the helper";
+}
+
+// The chooser probes both ways and keeps the one whose probe took less wall time, then probes again.
+TEST(Lockstep, OverlapChooserKeepsTheFasterWayAndProbesAgain) {
+  using namespace std::chrono;
+  for (const bool overlap_faster : {true, false}) {
+    LockstepOverlapChooser chooser(10, 30);
+    auto now = steady_clock::time_point{};
+    std::vector<bool> ways;
+    for (int k = 0; k < 100; ++k) {
+      const bool overlapped = chooser.next(now);
+      ways.push_back(overlapped);
+      now += microseconds(overlapped == overlap_faster ? 100 : 150);  // the tick's wall time
+    }
+    for (int k = 0; k < 10; ++k) EXPECT_TRUE(ways[k]) << "tick " << k << ": the first probe overlaps";
+    for (int k = 10; k < 20; ++k) EXPECT_FALSE(ways[k]) << "tick " << k << ": the second probe is serial";
+    for (int k = 20; k < 50; ++k) EXPECT_EQ(ways[k], overlap_faster) << "tick " << k << ": the faster way";
+    for (int k = 50; k < 60; ++k) EXPECT_TRUE(ways[k]) << "tick " << k << ": probing again";
+    EXPECT_NEAR(chooser.overlappedProbeSeconds(), overlap_faster ? 1e-3 : 1.5e-3, 1e-9);
+    EXPECT_NEAR(chooser.serialProbeSeconds(), overlap_faster ? 1.5e-3 : 1e-3, 1e-9);
+  }
+  EXPECT_THROW(LockstepOverlapChooser(0, 10), std::invalid_argument);
 }
 
 // A multi-threaded executor (the launcher's has two threads) must not

@@ -240,8 +240,8 @@ Settings PlantNode::Impl::declareParameters() {
   }
   s.lockstep_overlap =
       p.declare<bool>("lockstep_overlap", true,
-                      "run the participants that send the plant nothing on a second thread while the plant integrates "
-                      "(same result; docs/architecture.md)");
+                      "run the participants that send the plant nothing on a second thread while the plant integrates, "
+                      "where measured faster (same result; docs/architecture.md)");
   s.real_time_factor = p.declare<double>("real_time_factor", 1.0,
                                          "pace against the wall clock (simulated / wall); 0 = as fast as possible",
                                          ParameterRange{0.0, 1000.0});

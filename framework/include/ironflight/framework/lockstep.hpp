@@ -80,8 +80,36 @@ struct LockstepOptions {
   // (wall time; the graph is only read, never waited for).
   std::chrono::milliseconds graph_check_period{10};
   // Runs the local participants that do not publish to the coordinator's node on a helper thread, beside the
-  // owner's integration (above); off: every tick is complete when step() returns.
+  // owner's integration (above), at the ticks where LockstepOverlapChooser finds that faster; off: every tick is
+  // complete when step() returns.
   bool overlap = true;
+  // LockstepOverlapChooser's stages [ticks].
+  int overlap_probe_ticks = 1000;
+  int overlap_exploit_ticks = 8000;
+};
+
+// Whether step() overlaps (LockstepOptions::overlap on): both ways give the same result bit for bit, so
+// the choice is only about wall time, measured. Ticks alternate in stages: probe_ticks overlapped,
+// probe_ticks serial, then exploit_ticks the way whose probe took less wall time, and again (the
+// load and the work per tick change along a run). A busy second core (the recorder's thread) made the
+// overlapped default mission slower than the serial one, recorded: 2.92/2.88 against 3.14/3.08.
+class LockstepOverlapChooser {
+ public:
+  explicit LockstepOverlapChooser(int probe_ticks = 1000, int exploit_ticks = 8000);
+  // Whether the tick starting at `now` runs overlapped.
+  bool next(std::chrono::steady_clock::time_point now);
+  // Wall time of the last probes [s] (0 before the first).
+  double overlappedProbeSeconds() const { return probe_s_[0]; }
+  double serialProbeSeconds() const { return probe_s_[1]; }
+
+ private:
+  enum class Stage { ProbeOverlapped, ProbeSerial, Exploit };
+  int probe_ticks_, exploit_ticks_;
+  Stage stage_ = Stage::ProbeOverlapped;
+  int ticks_in_stage_ = -1;  // -1: no tick yet
+  std::chrono::steady_clock::time_point stage_start_{};
+  double probe_s_[2] = {0.0, 0.0};
+  bool best_overlapped_ = true;
 };
 
 // One participant dropped from the set step() waits for.
@@ -191,6 +219,8 @@ class LockstepCoordinator {
   class Helper;
   std::unique_ptr<Helper> helper_;
   std::atomic<bool> overlap_{true};
+  LockstepOverlapChooser chooser_;
+  bool overlap_tick_ = false;       // this tick overlapped (overlap_ and chooser_)
   std::int64_t pending_tick_ = -1;  // handed to the helper, not yet known complete
   struct Feeds {
     std::uint64_t generation = ~0ULL, coordinator_generation = ~0ULL;
