@@ -32,6 +32,10 @@ std::string seconds(std::int64_t t_ns) {
   std::snprintf(buf, sizeof buf, "%.6f s", static_cast<double>(t_ns) * 1e-9);
   return buf;
 }
+// Whether `name` is one of `names` (the participants a wait leaves out).
+bool listed(const std::vector<std::string>& names, const std::string& name) {
+  return std::find(names.begin(), names.end(), name) != names.end();
+}
 }  // namespace
 
 // The second thread of the overlap: runs the rest of a tick of the participants handed to it, one after the other.
@@ -44,10 +48,9 @@ class LockstepCoordinator::Helper {
       : context_(context), wake_(std::move(wake)), thread_([this] { run(); }) {}
   ~Helper() {
     {
-      std::lock_guard<std::mutex> lock(mutex_);
+      std::lock_guard<std::mutex> lock(mutex_);  // set under the lock: run() may be between its check and its wait
       quit_ = true;
     }
-    quit_flag_ = true;
     work_ready_.notify_one();
     thread_.join();
   }
@@ -79,7 +82,7 @@ class LockstepCoordinator::Helper {
   void run() {
     for (;;) {
       const auto spin_until = std::chrono::steady_clock::now() + kSpin;
-      while (!busy() && !quit_flag_.load() && std::chrono::steady_clock::now() < spin_until) pause();
+      while (!busy() && !quit_.load() && std::chrono::steady_clock::now() < spin_until) pause();
       std::vector<std::string> names;
       {
         std::unique_lock<std::mutex> lock(mutex_);
@@ -111,8 +114,8 @@ class LockstepCoordinator::Helper {
   std::condition_variable work_ready_, idle_;
   std::vector<std::string> work_;
   std::atomic<std::uint64_t> posted_{0}, done_{0};
-  bool sleeping_ = false, quit_ = false;
-  std::atomic<bool> quit_flag_{false};
+  bool sleeping_ = false;
+  std::atomic<bool> quit_{false};
   std::thread thread_;
 };
 
@@ -178,7 +181,7 @@ void LockstepCoordinator::onAck(const std::string& name, std::int64_t t) {
 
 bool LockstepCoordinator::allAckedLocked(std::int64_t t_ns, const std::vector<std::string>& except) const {
   for (const auto& [name, p] : participants_)
-    if (p.waited_for && p.acked < t_ns && std::find(except.begin(), except.end(), name) == except.end()) return false;
+    if (p.waited_for && p.acked < t_ns && !listed(except, name)) return false;
   return true;
 }
 
@@ -275,15 +278,18 @@ void LockstepCoordinator::stopDriving() {
   driven_.clear();
 }
 
+void LockstepCoordinator::drive(const std::string& name, Node& n) {
+  if (n.driven()) return;
+  n.setDriven(wake_);
+  driven_.insert(name);
+}
+
 void LockstepCoordinator::driveLocalParticipants(const std::vector<std::string>& except) {
   Context& context = node_.context();
   for (const auto& name : order_) {
-    if (std::find(except.begin(), except.end(), name) != except.end()) continue;
+    if (listed(except, name)) continue;
     context.withLockstepNode(name, [&](Node& n) {
-      if (!n.driven()) {
-        n.setDriven(wake_);
-        driven_.insert(name);
-      }
+      drive(name, n);
       n.runDrivenWork();
     });
   }
@@ -310,10 +316,10 @@ bool LockstepCoordinator::feedsCoordinator(const std::string& name, Node& n) {
   return f.feeds;
 }
 
-std::vector<std::string> LockstepCoordinator::handOverIndependent(std::int64_t t_ns) {
+std::vector<std::string> LockstepCoordinator::handOverIndependent(std::int64_t t_ns, bool overlap) {
   std::vector<std::string> handed;
   // At t = 0 a node's delivery horizon is still 0, and it takes samples as they arrive: the owner's of t + dt too.
-  if (!overlap_tick_ || t_ns <= 0) return handed;
+  if (!overlap || t_ns <= 0) return handed;
   Context& context = node_.context();
   for (const auto& name : order_) {
     {
@@ -322,10 +328,7 @@ std::vector<std::string> LockstepCoordinator::handOverIndependent(std::int64_t t
     }
     context.withLockstepNode(name, [&](Node& n) {
       if (feedsCoordinator(name, n)) return;
-      if (!n.driven()) {
-        n.setDriven(wake_);
-        driven_.insert(name);
-      }
+      drive(name, n);
       // Its /clock(t), queued by the publish: the inputs of t are taken here, before the owner publishes those of
       // t + dt. A node whose lock another thread holds, or which took no /clock(t), stays on this thread.
       runReadyEntities(n);
@@ -354,10 +357,10 @@ void LockstepCoordinator::publishClock(std::int64_t t_ns) {
 }
 
 void LockstepCoordinator::step(std::int64_t t_ns) {
-  overlap_tick_ = overlap_.load() && chooser_.next(std::chrono::steady_clock::now());
+  const bool overlap = overlap_.load() && chooser_.next(std::chrono::steady_clock::now());
   finishPendingTick();
   publishClock(t_ns);
-  const std::vector<std::string> handed = handOverIndependent(t_ns);
+  const std::vector<std::string> handed = handOverIndependent(t_ns, overlap);
   awaitAcks(t_ns, handed);
   if (!handed.empty()) pending_tick_ = t_ns;
   now_ns_ = t_ns;
@@ -387,8 +390,7 @@ void LockstepCoordinator::awaitAcks(std::int64_t t_ns, const std::vector<std::st
         std::lock_guard<std::mutex> lock(mutex_);
         for (const auto& name : order_) {
           Participant& p = participants_[name];
-          if (!p.waited_for || p.acked >= t_ns || std::find(except.begin(), except.end(), name) != except.end())
-            continue;
+          if (!p.waited_for || p.acked >= t_ns || listed(except, name)) continue;
           missing.push_back(name);
           if (options_.on_timeout == LockstepTimeoutPolicy::Drop)
             warnings.push_back(dropLocked(name, p, t_ns, LockstepLoss::Reason::Timeout));

@@ -95,7 +95,8 @@ struct LockstepOptions {
 // overlapped default mission slower than the serial one, recorded: 2.92/2.88 against 3.14/3.08.
 class LockstepOverlapChooser {
  public:
-  explicit LockstepOverlapChooser(int probe_ticks = 1000, int exploit_ticks = 8000);
+  // Stages [ticks]: LockstepOptions::overlap_probe_ticks, overlap_exploit_ticks.
+  LockstepOverlapChooser(int probe_ticks, int exploit_ticks);
   // Whether the tick starting at `now` runs overlapped.
   bool next(std::chrono::steady_clock::time_point now);
   // Wall time of the last probes [s] (0 before the first).
@@ -180,14 +181,17 @@ class LockstepCoordinator {
   // Every waited-for participant acknowledged t, those in `except` aside.
   bool allAckedLocked(std::int64_t t_ns, const std::vector<std::string>& except = {}) const;
   void warn(const std::vector<std::string>& messages) const;
+  // Makes this coordinator drive the local participant n (once; stopDriving() lets go).
+  void drive(const std::string& name, Node& n);
   // Runs the work of every listed participant of this process but those in `except` (the fast path).
   void driveLocalParticipants(const std::vector<std::string>& except = {});
   void publishClock(std::int64_t t_ns);
   // Waits for the acknowledgements of t (those in `except` aside), driving the local participants meanwhile;
   // re-publishes t, applies the timeout policy.
   void awaitAcks(std::int64_t t_ns, const std::vector<std::string>& except);
-  // Overlap: the local participants that take their inputs of t here and run the rest of t on the helper thread.
-  std::vector<std::string> handOverIndependent(std::int64_t t_ns);
+  // Overlap (if `overlap`, this tick): the local participants that take their inputs of t here and run the rest of t
+  // on the helper thread.
+  std::vector<std::string> handOverIndependent(std::int64_t t_ns, bool overlap);
   // Whether one of the node's publishers' topics is one the coordinator's node subscribes to (cached by generation).
   bool feedsCoordinator(const std::string& name, Node& n);
   // The tick the helper thread may still be running: waits for it and for every acknowledgement of it.
@@ -220,7 +224,6 @@ class LockstepCoordinator {
   std::unique_ptr<Helper> helper_;
   std::atomic<bool> overlap_{true};
   LockstepOverlapChooser chooser_;
-  bool overlap_tick_ = false;       // this tick overlapped (overlap_ and chooser_)
   std::int64_t pending_tick_ = -1;  // handed to the helper, not yet known complete
   struct Feeds {
     std::uint64_t generation = ~0ULL, coordinator_generation = ~0ULL;
